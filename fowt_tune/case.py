@@ -1,0 +1,411 @@
+"""The YAML case file: turbine, platform, sensitivity source and control targets (SI).
+
+Every field is declared once in :data:`SCHEMA` with its unit, default and description; the
+loader rejects unknown keys (a typo must not be silently ignored), wrong types, NaN/inf and
+out-of-range values, naming the file and the dotted field.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .errors import InputError
+
+REQUIRED = object()
+
+#: k_beta strategies: the paper's zeta_plt-fixed formula, the coupled-loop solve, ROSCO's
+#: floating feedback, the k_beta = 0 reference, a user-given value.
+STRATEGIES = ("zeta", "coupled", "rosco", "none", "value")
+
+
+@dataclass(frozen=True)
+class Spec:
+    """One case-file field: its kind, default, unit and meaning."""
+
+    kind: str  # "str", "float", "schedule" (scalar or per-wind-speed), "choice", "path", "map"
+    default: object
+    unit: str
+    doc: str
+    minimum: float | None = None  # inclusive lower bound
+    positive: bool = False  # strictly > 0
+    maximum: float | None = None
+    choices: tuple = ()
+
+
+SCHEMA = {
+    "turbine": {
+        "name": Spec("str", REQUIRED, "", "Turbine name."),
+        "rotor_inertia": Spec("float", REQUIRED, "kg·m²", "Drivetrain inertia about the LSS, "
+                              "rotor + hub + generator (cast to LSS), J_r.", positive=True),
+        "gearbox_ratio": Spec("float", REQUIRED, "-", "Gearbox ratio N_g (HSS/LSS speed), "
+                              ">= 1 for geared, 1 for direct drive.", positive=True),
+        "hub_height": Spec("float", REQUIRED, "m", "Height of the rotor above the platform "
+                           "pitch axis, h_t.", positive=True),
+        "rated_rotor_speed": Spec("float", REQUIRED, "rad/s", "Rated rotor (LSS) speed.",
+                                  positive=True),
+        "rated_power": Spec("float", REQUIRED, "W", "Rated electrical power.", positive=True),
+        "rotor_radius": Spec("float", None, "m", "Rotor radius (Cp surface, ROSCO WE).",
+                             positive=True),
+        "air_density": Spec("float", 1.225, "kg/m³", "Air density.", positive=True),
+        "generator_efficiency": Spec("float", 1.0, "-", "Generator efficiency, mechanical "
+                                     "to electrical power, fraction in (0, 1].",
+                                     positive=True, maximum=1.0),
+        "max_pitch_rate": Spec("float", None, "rad/s", "Maximum blade pitch rate.",
+                               positive=True),
+        "max_torque_rate": Spec("float", None, "N·m/s", "Maximum generator torque rate (HSS).",
+                                positive=True),
+        "min_pitch": Spec("float", 0.0, "rad", "Minimum (fine) blade pitch."),
+        "rated_wind_speed": Spec("float", None, "m/s", "Rated wind speed: rows at or above it "
+                                 "are pitch-controlled. Default: rows whose rotor speed is "
+                                 "within 2 % of rated, or all rows if the table has no "
+                                 "rotor_speed.", positive=True),
+    },
+    "platform": {
+        "name": Spec("str", REQUIRED, "", "Platform name."),
+        "pitch_inertia": Spec("float", REQUIRED, "kg·m²", "Platform pitch inertia about the "
+                              "pitch axis incl. added mass, J_t.", positive=True),
+        "pitch_damping": Spec("float", REQUIRED, "N·m·s/rad", "Linear platform pitch damping "
+                              "D_t (without aerodynamics).", minimum=0.0),
+        "pitch_stiffness": Spec("float", REQUIRED, "N·m/rad", "Platform pitch restoring "
+                                "stiffness K_t (hydrostatic + gravity + mooring).",
+                                positive=True),
+    },
+    "control": {
+        "zeta_rot": Spec("schedule", 1.0, "-", "Target damping ratio of the rotor-speed "
+                         "loop (scalar, list per operating point, or {wind_speed, value}).",
+                         positive=True),
+        "nu_rot": Spec("schedule", 0.2, "rad/s", "Target natural frequency of the rotor-speed "
+                       "loop (scalar, list or {wind_speed, value}).", positive=True),
+        "zeta_plt": Spec("schedule", 0.25, "-", "Target platform pitch damping ratio for the "
+                         "'zeta' and 'coupled' strategies."),
+        "k_beta_strategy": Spec("choice", "zeta", "", "How k_beta is chosen: " +
+                                ", ".join(STRATEGIES) + ".", choices=STRATEGIES),
+        "k_beta": Spec("schedule", None, "s", "Blade-pitch gain on platform pitch rate for "
+                       "strategy 'value' (our sign: > 0 feathers while moving downwind)."),
+        "m_tau_g": Spec("schedule", 0.0, "-", "Fraction of the Stockhouse torque "
+                        "compensation, k_tau_g = -m_tau_g·h_t/N_g·dTa/dV, in [0, 1].",
+                        minimum=0.0, maximum=1.0),
+        "torque_compensation_limit": Spec("map", None, "", "Optional limit on the "
+                                          "compensation torque (see TorqueLimit)."),
+    },
+    "torque_compensation_limit": {
+        "max_torque_fraction": Spec("float", REQUIRED, "-", "Largest compensation torque "
+                                    "amplitude as a fraction of rated generator torque.",
+                                    positive=True),
+        "pitch_amplitude": Spec("float", math.radians(2.0), "rad", "Design platform pitch "
+                                "amplitude at nu_plt for which the limit holds (2 deg).",
+                                positive=True),
+    },
+}
+
+SOURCE_KEYS = ("sensitivities", "cp_surface", "openfast_lin")
+TOP_LEVEL = ("turbine", "platform", "control") + SOURCE_KEYS + ("name", "description",
+                                                                 "cp_surface_options")
+
+
+@dataclass(frozen=True)
+class Turbine:
+    """Turbine data (SI). See :data:`SCHEMA` ``turbine`` for each field's unit."""
+
+    name: str
+    rotor_inertia: float
+    gearbox_ratio: float
+    hub_height: float
+    rated_rotor_speed: float
+    rated_power: float
+    rotor_radius: float | None = None
+    air_density: float = 1.225
+    generator_efficiency: float = 1.0
+    max_pitch_rate: float | None = None
+    max_torque_rate: float | None = None
+    min_pitch: float = 0.0
+    rated_wind_speed: float | None = None
+
+    @property
+    def rated_generator_speed(self) -> float:
+        """Rated generator (HSS) speed. [rad/s]"""
+        return self.rated_rotor_speed * self.gearbox_ratio
+
+    @property
+    def rated_generator_torque(self) -> float:
+        """Rated generator torque (HSS), ROSCO's VS_RtTq = P/(eta·Omega_g). [N·m]"""
+        return self.rated_power / (self.generator_efficiency * self.rated_generator_speed)
+
+
+@dataclass(frozen=True)
+class Platform:
+    """Platform pitch data (SI). See :data:`SCHEMA` ``platform``."""
+
+    name: str
+    pitch_inertia: float
+    pitch_damping: float
+    pitch_stiffness: float
+
+
+@dataclass(frozen=True)
+class TorqueLimit:
+    """Limit on the torque compensation: |k_tau_g|·pitch_amplitude·nu_plt <= fraction·T_rated.
+
+    Attributes
+    ----------
+    max_torque_fraction : float
+        Allowed compensation torque amplitude over rated generator torque. [-]
+    pitch_amplitude : float
+        Design platform pitch amplitude, oscillating at nu_plt. [rad]
+    """
+
+    max_torque_fraction: float
+    pitch_amplitude: float = math.radians(2.0)
+
+
+@dataclass(frozen=True)
+class Control:
+    """Control targets. Schedule fields hold a float, a list (one per operating point) or
+    a ``{"wind_speed": [...], "value": [...]}`` mapping interpolated linearly."""
+
+    zeta_rot: object = 1.0
+    nu_rot: object = 0.2
+    zeta_plt: object = 0.25
+    k_beta_strategy: str = "zeta"
+    k_beta: object = None
+    m_tau_g: object = 0.0
+    torque_compensation_limit: TorqueLimit | None = None
+
+
+@dataclass(frozen=True)
+class Case:
+    """A whole case file.
+
+    Attributes
+    ----------
+    path : Path
+        The YAML file (relative paths inside it are relative to its folder).
+    name : str
+        Case name (default: the file stem).
+    turbine, platform, control
+        See :class:`Turbine`, :class:`Platform`, :class:`Control`.
+    source_kind : str
+        ``sensitivities`` (a table), ``cp_surface`` or ``openfast_lin``.
+    source : object
+        Resolved path (or list of paths) of the source.
+    cp_surface_options : dict
+        Options for deriving sensitivities from a Cp surface (wind speeds, ...).
+    """
+
+    path: Path
+    name: str
+    turbine: Turbine
+    platform: Platform
+    control: Control
+    source_kind: str
+    source: object
+    cp_surface_options: dict = field(default_factory=dict)
+
+
+def _check_keys(mapping, allowed, where, path):
+    if not isinstance(mapping, dict):
+        raise InputError(f"expected a mapping of fields, got {type(mapping).__name__}",
+                         path=path, field=where or None)
+    for key in mapping:
+        if key not in allowed:
+            full = f"{where}.{key}" if where else str(key)
+            raise InputError(f"unknown key '{key}' (allowed: {', '.join(allowed)})",
+                             path=path, field=full)
+
+
+def _as_float(value, spec: Spec, name, path):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise InputError(f"expected a number [{spec.unit or '-'}], got {value!r}",
+                         path=path, field=name)
+    value = float(value)
+    if not math.isfinite(value):
+        raise InputError(f"expected a finite number, got {value!r}", path=path, field=name)
+    if spec.positive and value <= 0:
+        raise InputError(f"must be > 0 [{spec.unit or '-'}], got {value!r}", path=path,
+                         field=name)
+    if spec.minimum is not None and value < spec.minimum:
+        raise InputError(f"must be >= {spec.minimum:g}, got {value!r}", path=path, field=name)
+    if spec.maximum is not None and value > spec.maximum:
+        raise InputError(f"must be <= {spec.maximum:g}, got {value!r}", path=path, field=name)
+    return value
+
+
+def _as_schedule(value, spec: Spec, name, path):
+    """A scalar, a list of scalars, or {wind_speed: [...], value: [...]}."""
+    if isinstance(value, list):
+        if not value:
+            raise InputError("empty list", path=path, field=name)
+        return [_as_float(v, spec, f"{name}[{i}]", path) for i, v in enumerate(value)]
+    if isinstance(value, dict):
+        _check_keys(value, ("wind_speed", "value"), name, path)
+        for key in ("wind_speed", "value"):
+            if key not in value or not isinstance(value[key], list) or not value[key]:
+                raise InputError(f"expected a non-empty list '{key}'", path=path,
+                                 field=f"{name}.{key}")
+        ws = [_as_float(v, Spec("float", None, "m/s", "", positive=True),
+                        f"{name}.wind_speed[{i}]", path) for i, v in enumerate(value["wind_speed"])]
+        vals = [_as_float(v, spec, f"{name}.value[{i}]", path) for i, v in enumerate(value["value"])]
+        if len(ws) != len(vals):
+            raise InputError(f"wind_speed has {len(ws)} entries, value has {len(vals)}",
+                             path=path, field=name)
+        if any(b <= a for a, b in zip(ws, ws[1:])):
+            raise InputError("wind_speed must be strictly increasing", path=path,
+                             field=f"{name}.wind_speed")
+        return {"wind_speed": ws, "value": vals}
+    return _as_float(value, spec, name, path)
+
+
+def _parse_section(data, section, path, prefix=None):
+    schema = SCHEMA[section]
+    where = prefix or section
+    _check_keys(data, tuple(schema), where, path)
+    out = {}
+    for key, spec in schema.items():
+        name = f"{where}.{key}"
+        if key not in data or data[key] is None:
+            if spec.default is REQUIRED:
+                raise InputError(f"missing required field [{spec.unit or '-'}]: {spec.doc}",
+                                 path=path, field=name)
+            out[key] = spec.default
+            continue
+        value = data[key]
+        if spec.kind == "str":
+            if not isinstance(value, (str, int, float)) or isinstance(value, bool):
+                raise InputError(f"expected a text, got {value!r}", path=path, field=name)
+            out[key] = str(value)
+        elif spec.kind == "float":
+            out[key] = _as_float(value, spec, name, path)
+        elif spec.kind == "schedule":
+            out[key] = _as_schedule(value, spec, name, path)
+        elif spec.kind == "choice":
+            if value not in spec.choices:
+                raise InputError(f"got {value!r}, expected one of: {', '.join(spec.choices)}",
+                                 path=path, field=name)
+            out[key] = value
+        elif spec.kind == "map":
+            out[key] = TorqueLimit(**_parse_section(value, key, path, prefix=name))
+    return out
+
+
+def _resolve(base: Path, value, name, path):
+    if not isinstance(value, str) or not value.strip():
+        raise InputError(f"expected a file path, got {value!r}", path=path, field=name)
+    resolved = (base / value).resolve() if not Path(value).is_absolute() else Path(value)
+    return resolved
+
+
+def _yaml_loader():
+    """A safe YAML loader that reads 1e8 and 3.1e-2 as floats (YAML 1.2), as engineers write
+    them; PyYAML's YAML 1.1 rules would make them strings."""
+    import re
+
+    import yaml
+
+    class Loader(yaml.SafeLoader):
+        pass
+
+    Loader.add_implicit_resolver(
+        "tag:yaml.org,2002:float",
+        re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+                    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+                    |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+                    |[-+]?\.(?:inf|Inf|INF)
+                    |\.(?:nan|NaN|NAN))$""", re.X),
+        list("-+0123456789."))
+    return Loader
+
+
+def load_case(path, overrides: dict | None = None) -> Case:
+    """Read and validate a YAML case file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The case file.
+    overrides : dict, optional
+        ``{"control.zeta_plt": 0.1, ...}``: values that replace the file's (command-line
+        options), validated like the file's own.
+
+    Returns
+    -------
+    Case
+
+    Raises
+    ------
+    InputError
+        For a missing or unreadable file, YAML syntax errors (with line and column), unknown
+        keys, missing fields, wrong types or values out of range.
+    """
+    import yaml
+
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError("case file not found", path=path) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read the case file: {exc}", path=path) from None
+    try:
+        data = yaml.load(text, Loader=_yaml_loader())
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise InputError(f"invalid YAML: {problem}", path=path,
+                         line=mark.line + 1 if mark else None,
+                         column=mark.column + 1 if mark else None) from None
+    if data is None:
+        raise InputError("the case file is empty", path=path)
+    _check_keys(data, TOP_LEVEL, "", path)
+    for section in ("turbine", "platform", "control"):
+        data.setdefault(section, {} if section == "control" else None)
+        if data[section] is None:
+            raise InputError(f"missing section '{section}'", path=path, field=section)
+    for dotted, value in (overrides or {}).items():
+        section, key = dotted.split(".", 1)
+        data[section] = dict(data[section] or {})
+        data[section][key] = value
+
+    turbine = Turbine(**_parse_section(data["turbine"], "turbine", path))
+    platform = Platform(**_parse_section(data["platform"], "platform", path))
+    control = Control(**_parse_section(data["control"] or {}, "control", path))
+    if control.k_beta_strategy == "value" and control.k_beta is None:
+        raise InputError("k_beta_strategy 'value' needs control.k_beta [s]", path=path,
+                         field="control.k_beta")
+
+    given = [k for k in SOURCE_KEYS if data.get(k) is not None]
+    if len(given) != 1:
+        raise InputError("give exactly one sensitivity source: " + " | ".join(SOURCE_KEYS)
+                         + (f" (got {', '.join(given)})" if given else ""), path=path)
+    kind = given[0]
+    base = path.parent
+    if kind == "openfast_lin":
+        value = data[kind]
+        items = value if isinstance(value, list) else [value]
+        source = [_resolve(base, v, f"{kind}[{i}]", path) for i, v in enumerate(items)]
+    else:
+        source = _resolve(base, data[kind], kind, path)
+    options = data.get("cp_surface_options") or {}
+    if not isinstance(options, dict):
+        raise InputError("expected a mapping", path=path, field="cp_surface_options")
+    name = data.get("name") or path.stem
+    return Case(path=path, name=str(name), turbine=turbine, platform=platform,
+                control=control, source_kind=kind, source=source,
+                cp_surface_options=options)
+
+
+def describe_schema() -> str:
+    """The case-file reference as Markdown (fields, units, defaults), for docs and --help."""
+    lines = []
+    for section, fields in SCHEMA.items():
+        title = (f"control.{section}" if section == "torque_compensation_limit" else section)
+        lines += [f"### `{title}`", "", "| field | unit | default | meaning |",
+                  "|---|---|---|---|"]
+        for key, spec in fields.items():
+            default = ("required" if spec.default is REQUIRED else
+                       "—" if spec.default is None else f"{spec.default:g}"
+                       if isinstance(spec.default, float) else str(spec.default))
+            lines.append(f"| `{key}` | {spec.unit or '-'} | {default} | {spec.doc} |")
+        lines.append("")
+    return "\n".join(lines)

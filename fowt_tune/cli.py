@@ -1,0 +1,98 @@
+"""The ``fowt-tune`` command line: parses options, calls the library, prints.
+
+Heavy modules (numpy, pandas, scipy) are imported inside the commands so that ``--help``
+starts fast.
+"""
+
+from __future__ import annotations
+
+import functools
+import sys
+from pathlib import Path
+
+import click
+
+from . import __version__
+
+EXIT_OK, EXIT_CHECK_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+
+
+def user_errors(func):
+    """Turn InputError (and unreadable-file errors) into 'error: ...' and exit code 2."""
+
+    @functools.wraps(func)
+    def wrapper(*args, **kwargs):
+        from .errors import InputError
+
+        try:
+            return func(*args, **kwargs)
+        except InputError as exc:
+            click.echo(f"error: {exc}", err=True)
+            sys.exit(EXIT_BAD_INPUT)
+
+    return wrapper
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="fowt-tune")
+def main():
+    """Tune the blade-pitch controller of a floating offshore wind turbine for ROSCO.
+
+    Per operating point: speed PI gains, torque and pitch compensation of the platform
+    pitch rate, the coupled closed-loop modes, stability and non-minimum-phase zeros.
+    Units are SI throughout; signs as in docs/method.md.
+    """
+
+
+@main.command()
+@click.argument("case_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("-o", "--outdir", required=True, type=click.Path(file_okay=False, path_type=Path),
+              help="Output folder for schedule.csv and report.md (created if missing).")
+@click.option("--strategy", "k_beta_strategy",
+              type=click.Choice(["zeta", "coupled", "rosco", "none", "value"]),
+              help="k_beta strategy (overrides control.k_beta_strategy).")
+@click.option("--zeta-plt", type=float, help="Target platform damping ratio [-].")
+@click.option("--zeta-rot", type=float, help="Rotor-loop damping ratio [-] (all points).")
+@click.option("--nu-rot", type=float, help="Rotor-loop natural frequency [rad/s].")
+@click.option("--m-tau-g", type=float, help="Torque-compensation fraction in [0, 1] [-].")
+@click.option("--k-beta", type=float, help="k_beta for --strategy value [s].")
+@click.option("--force", is_flag=True, help="Overwrite existing output files.")
+@click.option("--strict", is_flag=True, help="Exit with code 1 if there is any warning.")
+@click.option("-q", "--quiet", is_flag=True, help="Do not print warnings to stderr.")
+@user_errors
+def schedule(case_file, outdir, force, strict, quiet, **overrides):
+    """Compute the gain schedule of CASE_FILE and write OUTDIR/schedule.csv and report.md.
+
+    Exit codes: 0 done, 1 warnings with --strict, 2 bad input (nothing written).
+    """
+    from .case import load_case
+    from .output import write_outputs
+    from .report import render_report, render_schedule_csv
+    from .schedule import tune
+
+    given = {f"control.{key}": value for key, value in overrides.items() if value is not None}
+    case = load_case(case_file, given)
+    result = tune(case)
+    files = {outdir / "schedule.csv": render_schedule_csv(result),
+             outdir / "report.md": render_report(result)}
+    written = write_outputs(files, force=force)
+    if not quiet:
+        for diagnostic in result.diagnostics:
+            click.echo(str(diagnostic), err=True)
+    click.echo(f"wrote {', '.join(str(p) for p in written)}")
+    if strict and result.warnings:
+        click.echo(f"--strict: {len(result.warnings)} warning(s)", err=True)
+        sys.exit(EXIT_CHECK_FAILED)
+
+
+def _register_optional_commands():
+    """Commands that live in their own modules (sensitivities, check)."""
+    for module, name in (("cli_sensitivities", "sensitivities"), ("cli_check", "check")):
+        try:
+            mod = __import__(f"{__package__}.{module}", fromlist=[name])
+        except ImportError:
+            continue
+        main.add_command(getattr(mod, name))
+
+
+_register_optional_commands()

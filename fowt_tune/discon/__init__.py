@@ -1,0 +1,1 @@
+"""ROSCO DISCON.IN support: the sign convention between fowt-tune and ROSCO lives here."""

@@ -1,0 +1,75 @@
+"""Writing output files safely: refuse to overwrite without ``force``, write atomically."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+from .errors import InputError
+
+
+def check_writable(paths, force: bool) -> None:
+    """Raise if any output exists already (and ``force`` is not set) or is a folder.
+
+    Parameters
+    ----------
+    paths : iterable of Path
+    force : bool
+        Allow replacing existing files.
+
+    Raises
+    ------
+    InputError
+    """
+    for path in paths:
+        path = Path(path)
+        if path.is_dir():
+            raise InputError("is a folder, expected a file path", path=path)
+        if path.exists() and not force:
+            raise InputError("exists already; use --force to overwrite it", path=path)
+
+
+def write_atomic(path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file in the same folder and a rename,
+    so a reader never sees a half-written file.
+
+    Parameters
+    ----------
+    path : str or Path
+    text : str
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
+            handle.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def write_outputs(files: dict, force: bool = False) -> list:
+    """Write several rendered files: all are checked first, then each is written atomically.
+
+    Parameters
+    ----------
+    files : dict of Path -> str
+        Output path and its full text (rendered before anything is written).
+    force : bool
+        Overwrite existing files.
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    check_writable(files, force)
+    for path, text in files.items():
+        write_atomic(path, text)
+    return list(files)

@@ -1,0 +1,342 @@
+"""The gain schedule: laws at every operating point, then the coupled closed-loop analysis.
+
+Data flow: case + operating points → :class:`~fowt_tune.plant.Plant` → laws (PI, k_tau_g,
+k_beta) → analysis (modes, stability interval, NMPZ) → :class:`TuningResult` (a table with
+one row per operating point, and the diagnostics).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import laws, nmpz
+from .diagnostics import Diagnostic, format_speeds
+from .errors import InputError
+from .model import Gains, closed_loop
+from .modes import modal_analysis
+from .plant import plant_from_inputs
+from .stability import solve_coupled_k_beta, stable_k_beta_interval
+
+#: Coupled-strategy search range, as decoupled-formula dampings (k_beta_zeta at these).
+COUPLED_SEARCH_ZETA = (-1.0, 2.0)
+#: |zeta_coupled − target| above max(abs, rel·target) is "far from the target".
+TARGET_TOLERANCE = (0.02, 0.2)
+#: Platform participation share below which the modes count as strongly mixed.
+MIXED_MODE_SHARE = 0.6
+#: Torque compensation (fraction of rated torque at 2 deg, nu_plt) worth a warning.
+TORQUE_FRACTION_WARNING = 0.10
+#: Rotor speed within this fraction of rated counts as above rated (no rated_wind_speed).
+RATED_SPEED_TOLERANCE = 0.02
+
+#: Columns of schedule.csv, in order, with their units.
+SCHEDULE_COLUMNS = {
+    "wind_speed": "m/s", "rotor_speed": "rad/s", "pitch": "rad", "above_rated": "bool",
+    "k_P": "s", "k_I": "-", "k_tau_g": "N.m.s/rad (HSS)", "k_tau_g_unlimited": "N.m.s/rad",
+    "torque_limited": "bool", "torque_comp_fraction": "- (of rated torque, 2 deg at nu_plt)",
+    "k_beta": "s", "PC_GS_KP": "s (ROSCO)", "PC_GS_KI": "- (ROSCO)", "Fl_Kp": "s (ROSCO)",
+    "nu_plt": "rad/s", "zeta0_plt": "-", "zeta_plt_decoupled": "-",
+    "zeta_plt_target": "-", "zeta_plt_coupled": "-", "nu_plt_coupled": "rad/s",
+    "zeta_rot_coupled": "-", "nu_rot_coupled": "rad/s", "platform_share": "-",
+    "max_real_eig": "1/s", "stable": "bool", "k_beta_reachable": "bool",
+    "phi_nmpz": "bool", "phi_nmpz_zero": "rad/s", "omega_nmpz": "bool",
+    "omega_nmpz_zero": "rad/s (real part)", "omega_nmpz_zero_imag": "rad/s",
+    "m_tau_g_min": "-", "k_beta_stable_min": "s", "k_beta_stable_max": "s",
+}
+
+
+@dataclass
+class TuningResult:
+    """A tuned schedule and its analysis.
+
+    Attributes
+    ----------
+    case : fowt_tune.case.Case
+    points : fowt_tune.table.OperatingPoints
+    plant : fowt_tune.plant.Plant
+    frame : pandas.DataFrame
+        One row per operating point, columns :data:`SCHEDULE_COLUMNS` (SI).
+    diagnostics : list of Diagnostic
+    """
+
+    case: object
+    points: object
+    plant: object
+    frame: object
+    diagnostics: list = field(default_factory=list)
+
+    @property
+    def warnings(self):
+        """The diagnostics of severity ``warning``."""
+        return [d for d in self.diagnostics if d.severity == "warning"]
+
+
+def per_point(value, wind_speed, name, case_path):
+    """A control field (scalar, list per point, or {wind_speed, value}) as an array.
+
+    Parameters
+    ----------
+    value : float, list or dict
+    wind_speed : numpy.ndarray
+        Operating-point wind speeds. [m/s]
+    name : str
+        Dotted field name for errors.
+    case_path : Path
+        Case file, for errors.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+    """
+    n = len(wind_speed)
+    if isinstance(value, dict):
+        ws, vals = np.asarray(value["wind_speed"]), np.asarray(value["value"])
+        outside = (wind_speed < ws[0] - 1e-9) | (wind_speed > ws[-1] + 1e-9)
+        if outside.any():
+            raise InputError(f"wind speeds {format_speeds(wind_speed[outside])} lie outside "
+                             f"the schedule's {ws[0]:g}–{ws[-1]:g} m/s (no extrapolation)",
+                             path=case_path, field=name)
+        return np.interp(wind_speed, ws, vals)
+    if isinstance(value, list):
+        if len(value) != n:
+            raise InputError(f"has {len(value)} values, the sensitivity table has {n} "
+                             f"operating points", path=case_path, field=name)
+        return np.asarray(value, float)
+    return np.full(n, float(value))
+
+
+def above_rated_rows(points, turbine):
+    """Rows where pitch control is active.
+
+    At or above ``turbine.rated_wind_speed`` if given; else rows whose rotor speed is within
+    :data:`RATED_SPEED_TOLERANCE` of rated; else (no rotor speed in the table) all rows.
+
+    Returns
+    -------
+    numpy.ndarray of bool
+    """
+    if turbine.rated_wind_speed is not None:
+        return points.wind_speed >= turbine.rated_wind_speed
+    speed = points.rotor_speed
+    if np.isnan(speed).all():
+        return np.ones(len(points), bool)
+    return speed >= (1.0 - RATED_SPEED_TOLERANCE) * turbine.rated_rotor_speed
+
+
+def load_operating_points(case):
+    """The operating points named by the case's sensitivity source.
+
+    Parameters
+    ----------
+    case : fowt_tune.case.Case
+
+    Returns
+    -------
+    fowt_tune.table.OperatingPoints
+    """
+    if case.source_kind == "sensitivities":
+        from .table import read_sensitivity_table
+
+        return read_sensitivity_table(case.source)
+    from .sources import points_from_case
+
+    return points_from_case(case)
+
+
+def tune(case, points=None) -> TuningResult:
+    """Compute the gain schedule and its closed-loop analysis for a case.
+
+    Parameters
+    ----------
+    case : fowt_tune.case.Case
+    points : fowt_tune.table.OperatingPoints, optional
+        Defaults to the case's sensitivity source.
+
+    Returns
+    -------
+    TuningResult
+    """
+    import pandas as pd
+
+    from .discon.convention import to_rosco
+
+    if points is None:
+        points = load_operating_points(case)
+    control, turbine = case.control, case.turbine
+    plant = plant_from_inputs(points, turbine, case.platform)
+    ws = points.wind_speed
+    n = len(points)
+
+    def field_(name):
+        return per_point(getattr(control, name), ws, f"control.{name}", case.path)
+
+    zeta_rot, nu_rot, zeta_plt = field_("zeta_rot"), field_("nu_rot"), field_("zeta_plt")
+    m_tau_g = field_("m_tau_g")
+
+    k_P, k_I = laws.speed_pi_gains(plant, zeta_rot, nu_rot)
+    k_tau_full = laws.torque_compensation_gain(plant, m_tau_g)
+    limit = control.torque_compensation_limit
+    k_tau_g, torque_limited = laws.limit_torque_compensation(
+        k_tau_full, plant, turbine.rated_generator_torque, limit)
+    amplitude = limit.pitch_amplitude if limit is not None else np.radians(2.0)
+    torque_fraction = laws.torque_compensation_fraction(
+        k_tau_g, plant, turbine.rated_generator_torque, amplitude)
+
+    gains = Gains(k_P=k_P, k_I=k_I, k_beta=np.zeros(n), k_tau_g=k_tau_g)
+    k_beta_formula = laws.k_beta_zeta(plant, zeta_plt)
+    reachable = np.ones(n, bool)
+    strategy = control.k_beta_strategy
+    if strategy == "zeta":
+        k_beta = k_beta_formula
+    elif strategy == "coupled":
+        bounds = np.sort(np.stack([laws.k_beta_zeta(plant, z) for z in COUPLED_SEARCH_ZETA]),
+                         axis=0)
+        k_beta, reachable, _ = solve_coupled_k_beta(plant, gains, zeta_plt, bounds[0],
+                                                    bounds[1], k_beta_formula)
+        k_beta = np.where(np.isfinite(k_beta), k_beta, k_beta_formula)
+    elif strategy == "rosco":
+        k_beta = laws.k_beta_rosco(plant)
+    elif strategy == "none":
+        k_beta = np.zeros(n)
+    else:
+        k_beta = field_("k_beta")
+    gains = gains.replace(k_beta=k_beta)
+
+    modes = modal_analysis(closed_loop(plant, gains))
+    k_lo, k_hi = stable_k_beta_interval(plant, gains, k_beta)
+    phi_z = nmpz.phi_zero(plant)
+    omega_z = nmpz.omega_zeros(plant, k_tau_g)
+    PC_GS_KP, PC_GS_KI, Fl_Kp = to_rosco(k_P, k_I, k_beta)
+    above = above_rated_rows(points, turbine)
+    uses_target = strategy in ("zeta", "coupled")
+
+    frame = pd.DataFrame({
+        "wind_speed": ws, "rotor_speed": points.rotor_speed, "pitch": points.pitch,
+        "above_rated": above, "k_P": k_P, "k_I": k_I, "k_tau_g": k_tau_g,
+        "k_tau_g_unlimited": k_tau_full, "torque_limited": torque_limited,
+        "torque_comp_fraction": torque_fraction, "k_beta": k_beta,
+        "PC_GS_KP": PC_GS_KP, "PC_GS_KI": PC_GS_KI, "Fl_Kp": Fl_Kp,
+        "nu_plt": plant.nu_plt, "zeta0_plt": laws.open_loop_platform_damping(plant),
+        "zeta_plt_decoupled": laws.decoupled_platform_damping(plant, k_beta),
+        "zeta_plt_target": zeta_plt if uses_target else np.nan,
+        "zeta_plt_coupled": modes.zeta_plt, "nu_plt_coupled": modes.nu_plt,
+        "zeta_rot_coupled": modes.zeta_rot, "nu_rot_coupled": modes.nu_rot,
+        "platform_share": modes.platform_share, "max_real_eig": modes.max_real,
+        "stable": modes.stable, "k_beta_reachable": reachable,
+        "phi_nmpz": phi_z > 0, "phi_nmpz_zero": phi_z,
+        "omega_nmpz": omega_z[:, 0].real > 0, "omega_nmpz_zero": omega_z[:, 0].real,
+        "omega_nmpz_zero_imag": np.abs(omega_z[:, 0].imag),
+        "m_tau_g_min": nmpz.m_tau_g_min(plant),
+        "k_beta_stable_min": k_lo, "k_beta_stable_max": k_hi,
+    }, columns=list(SCHEDULE_COLUMNS))
+    if points.labels:
+        frame.insert(0, "label", points.labels)
+    diagnostics = diagnose(frame, case, points, nu_rot)
+    return TuningResult(case=case, points=points, plant=plant, frame=frame,
+                        diagnostics=diagnostics)
+
+
+def diagnose(frame, case, points, nu_rot):
+    """Warnings about a schedule (pitch-controlled rows only, unless none are).
+
+    Returns
+    -------
+    list of Diagnostic
+    """
+    out = []
+    above = frame["above_rated"].to_numpy()
+    ws = frame["wind_speed"].to_numpy()
+    strategy = case.control.k_beta_strategy
+
+    def add(code, mask, message, severity="warning"):
+        mask = np.asarray(mask, bool) & above
+        if mask.any():
+            out.append(Diagnostic(code, severity, message.format(at=format_speeds(ws[mask])),
+                                  tuple(float(w) for w in ws[mask])))
+
+    if not above.any():
+        out.append(Diagnostic("no_above_rated", "warning",
+                              "no operating point is above rated: nothing for the pitch "
+                              "controller to schedule (check turbine.rated_wind_speed)"))
+    col = {name: frame[name].to_numpy() for name in frame.columns}
+
+    mask = ~col["stable"]
+    if (mask & above).any():
+        worst = col["max_real_eig"][mask & above].max()
+        add("unstable", mask, "coupled closed loop UNSTABLE at {at} "
+            f"(largest eigenvalue real part {worst:.3g} 1/s); see k_beta_stable_min/max")
+    add("phi_nmpz", col["phi_nmpz"], "phi-NMPZ (beta→phi zero in the right half-plane) at "
+        "{at}: a pitch step first moves the platform the wrong way; no gain removes it "
+        "(it is a rotor property)")
+    add("omega_nmpz", col["omega_nmpz"], "omega-NMPZ (beta→omega zero in the right "
+        "half-plane) at {at}; the torque compensation removes it from m_tau_g = m_tau_g_min")
+    no_fix = col["omega_nmpz"] & ~np.isfinite(col["m_tau_g_min"])
+    add("omega_nmpz_unfixable", no_fix, "omega-NMPZ at {at} that no m_tau_g >= 0 removes "
+        "(the sign assumption dTa/dV·dFa/dbeta/dTa/dbeta > 0 does not hold)")
+    add("m_tau_g_min_above_one", col["m_tau_g_min"] > 1.0, "removing the omega-NMPZ at {at} "
+        "needs m_tau_g > 1, beyond the Stockhouse range [0, 1]")
+    if uses_target_strategy(strategy):
+        target = col["zeta_plt_target"]
+        tol = np.maximum(TARGET_TOLERANCE[0], TARGET_TOLERANCE[1] * np.abs(target))
+        far = np.abs(col["zeta_plt_coupled"] - target) > tol
+        add("target_missed", far, "coupled platform damping far from the target zeta_plt at "
+            "{at} (the formula ignores the speed PI loop; compare zeta_plt_coupled with "
+            "zeta_plt_target)")
+    if strategy == "coupled":
+        add("target_unreachable", ~col["k_beta_reachable"], "no stable k_beta reaches the "
+            "target zeta_plt at {at}; k_beta set to the stable value closest to the target "
+            "(or to the zeta formula where no k_beta is stable)")
+    nu_plt = col["nu_plt"]
+    near = (nu_rot / nu_plt > 0.5) & (nu_rot / nu_plt < 2.0)
+    add("nu_rot_near_nu_plt", near, "nu_rot is within a factor 2 of the platform frequency "
+        "nu_plt at {at}: rotor and platform modes interact strongly")
+    kp = col["k_P"]
+    first = kp[above][0] if above.any() else 0.0
+    add("k_P_sign_change", np.sign(kp) != np.sign(first), "k_P changes sign across the "
+        "above-rated schedule (so does PC_GS_KP) at {at}")
+    add("mixed_modes", col["platform_share"] < MIXED_MODE_SHARE, "platform and rotor modes "
+        "are strongly mixed at {at} (platform participation of the 'platform' mode < "
+        f"{MIXED_MODE_SHARE:.0%}): modal dampings are less meaningful")
+    add("torque_limited", col["torque_limited"], "torque compensation limited at {at} "
+        "(control.torque_compensation_limit)", severity="info")
+    if case.control.torque_compensation_limit is None:
+        add("torque_comp_large", col["torque_comp_fraction"] > TORQUE_FRACTION_WARNING,
+            "torque compensation asks more than "
+            f"{TORQUE_FRACTION_WARNING:.0%} of rated torque for a 2 deg platform oscillation "
+            "at nu_plt at {at}; consider control.torque_compensation_limit")
+    out += sign_diagnostics(points, above)
+    return out
+
+
+def sign_diagnostics(points, above):
+    """Warnings where a formula's sign assumption does not hold (method.md §1, §4, §6).
+
+    Returns
+    -------
+    list of Diagnostic
+    """
+    out = []
+    ws = points.wind_speed
+    checks = [
+        ("sign_dTa_dbeta", points.dTa_dbeta >= 0, "dTa/dbeta >= 0 at {at}: the PI law then "
+         "gives k_I <= 0 and the NMPZ conditions as printed (eq. cond_nmpz, cond_nmpz2) "
+         "assume dTa/dbeta < 0"),
+        ("sign_dFa_dbeta", points.dFa_dbeta > 0, "dFa/dbeta > 0 at {at}: k_beta > 0 then "
+         "REMOVES platform damping (the zeta formula still holds)"),
+        ("sign_dTa_dOmega", points.dTa_dOmega >= 0, "dTa/dOmega >= 0 at {at}: the rotor is "
+         "aerodynamically unstable without control"),
+        ("sign_dFa_dV", points.dFa_dV <= 0, "dFa/dV <= 0 at {at}: thrust does not damp the "
+         "platform"),
+    ]
+    for code, mask, message in checks:
+        mask = np.asarray(mask) & above
+        if mask.any():
+            out.append(Diagnostic(code, "warning", message.format(at=format_speeds(ws[mask])),
+                                  tuple(float(w) for w in ws[mask])))
+    return out
+
+
+def uses_target_strategy(strategy) -> bool:
+    """True for the strategies that aim at control.zeta_plt."""
+    return strategy in ("zeta", "coupled")
