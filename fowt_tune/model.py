@@ -106,7 +106,9 @@ def closed_loop(plant, gains: Gains):
 def characteristic_polynomial(A):
     """Coefficients of det(sI − A), highest power first (as ``numpy.poly``), batched.
 
-    Faddeev–LeVerrier recursion; exact in exact arithmetic for any square matrix.
+    c_k = (−1)^k · (sum of the principal minors of order k), each minor an LU determinant;
+    unlike trace recursions this keeps its accuracy when the eigenvalues spread over
+    decades (a stiff rotor pole beside the slow platform pair).
 
     Parameters
     ----------
@@ -115,17 +117,20 @@ def characteristic_polynomial(A):
     Returns
     -------
     numpy.ndarray, shape (..., n + 1)
-        ``[1, c_{n-1}, ..., c_0]``.
+        ``[1, c_1, ..., c_n]``.
     """
+    from itertools import combinations
+
     A = np.asarray(A, dtype=float)
     n = A.shape[-1]
-    eye = np.broadcast_to(np.eye(n), A.shape)
     coeffs = np.zeros(A.shape[:-2] + (n + 1,))
     coeffs[..., 0] = 1.0
-    M = np.zeros_like(A)
     for k in range(1, n + 1):
-        M = A @ M + coeffs[..., k - 1, None, None] * eye
-        coeffs[..., k] = -np.trace(A @ M, axis1=-2, axis2=-1) / k
+        total = 0.0
+        for rows in combinations(range(n), k):
+            idx = np.array(rows)
+            total = total + np.linalg.det(A[..., idx[:, None], idx[None, :]])
+        coeffs[..., k] = (-1) ** k * total
     return coeffs
 
 

@@ -1,0 +1,45 @@
+"""Shared fixtures: random but physically scaled plants, and the bundled IEA-15 example."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fowt_tune.plant import Plant
+
+ROOT = Path(__file__).resolve().parents[1]
+SHARED = ROOT.parent / "shared"
+EXAMPLE_CASE = ROOT / "examples" / "iea15_volturnus" / "case.yaml"
+EXAMPLE_TABLE = ROOT / "examples" / "iea15_volturnus" / "openfast_linearization_sensitivities.csv"
+
+#: IEA-15-240-RWT on VolturnUS-S, method.md §8.
+IEA15 = dict(J_r=3.12456e8, N_g=1.0, h_t=150.0, J_t=5.634e10, D_t=0.0, K_t=2.751e9)
+
+
+def random_plant(rng, n=50, N_g=None) -> Plant:
+    """Random plants around IEA-15 magnitudes, signs as at above-rated points; N_g random
+    unless given. Speed derivatives are per generator speed (Plant convention)."""
+    N_g = rng.uniform(1.0, 100.0, n) if N_g is None else np.full(n, float(N_g))
+    u = lambda lo, hi: rng.uniform(lo, hi, n)  # noqa: E731
+    return Plant(
+        J_r=u(1e7, 5e8), N_g=N_g, h_t=u(80.0, 180.0), J_t=u(1e10, 1e11), D_t=u(0.0, 5e8),
+        K_t=u(1e9, 5e9),
+        dTa_dOmega=-u(1e6, 1.5e8) / N_g, dTa_dV=u(1e6, 7e6), dTa_dbeta=-u(3e7, 4e8),
+        dFa_dOmega=u(-5e6, 3e6) / N_g, dFa_dV=u(1e5, 3e5), dFa_dbeta=-u(3e6, 1.5e7),
+        dTaw_dw=u(0.5, 2.0),
+    )
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(20261212)
+
+
+@pytest.fixture(scope="session")
+def example_result():
+    from fowt_tune.case import load_case
+    from fowt_tune.schedule import tune
+
+    return tune(load_case(EXAMPLE_CASE))
