@@ -31,6 +31,16 @@ def _num(value, fmt="{:.4g}"):
     return fmt.format(value)
 
 
+def _relative(source, case_path) -> str:
+    """A source path relative to the case file's folder (stable across checkouts)."""
+    import os
+
+    try:
+        return os.path.relpath(str(source), start=str(case_path.resolve().parent))
+    except ValueError:
+        return str(source)
+
+
 def render_report(result) -> str:
     """A Markdown summary: inputs, targets, the per-point analysis, and the warnings.
 
@@ -49,7 +59,7 @@ def render_report(result) -> str:
         f"# fowt-tune report: {case.name}",
         "",
         f"- fowt-tune {__version__}; case file `{case.path}`",
-        f"- sensitivities: {case.source_kind} `{result.points.source}`",
+        f"- sensitivities: {case.source_kind} `{_relative(result.points.source, case.path)}`",
         f"- turbine {t.name}: J_r = {t.rotor_inertia:.5g} kg·m², N_g = {t.gearbox_ratio:g}, "
         f"h_t = {t.hub_height:g} m, rated {t.rated_power / 1e6:g} MW at "
         f"{t.rated_rotor_speed:g} rad/s (rated generator torque "
