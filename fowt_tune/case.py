@@ -364,7 +364,8 @@ def load_case(path, overrides: dict | None = None) -> Case:
             raise InputError(f"missing section '{section}'", path=path, field=section)
     for dotted, value in (overrides or {}).items():
         section, key = dotted.split(".", 1)
-        data[section] = dict(data[section] or {})
+        _check_keys(data[section], tuple(SCHEMA[section]), section, path)
+        data[section] = dict(data[section])
         data[section][key] = value
 
     turbine = Turbine(**_parse_section(data["turbine"], "turbine", path))

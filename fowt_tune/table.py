@@ -223,6 +223,7 @@ def read_sensitivity_table(path) -> OperatingPoints:
 
     header_line, header = rows[0]
     names, units = [], []
+    unit_lines = [header_line] * len(header)
     for cell in header:
         name, unit = cell, None
         if "[" in cell and cell.endswith("]"):
@@ -255,7 +256,8 @@ def read_sensitivity_table(path) -> OperatingPoints:
                     raise InputError(f"unit '{unit}' in the units row disagrees with the "
                                      f"header's '{units[j]}'", path=path, line=units_line,
                                      column=names[j])
-                units[j] = units[j] or unit or None
+                if units[j] is None and unit:
+                    units[j], unit_lines[j] = unit, units_line
             data_rows = data_rows[1:]
 
     scales = {}
@@ -263,7 +265,7 @@ def read_sensitivity_table(path) -> OperatingPoints:
         if j == label_col:
             continue
         scales[name] = 1.0 if units[j] is None else _unit_scale(name, units[j], path,
-                                                                 header_line)
+                                                                 unit_lines[j])
 
     columns = {name: [] for name in names if name not in LABEL_COLUMNS}
     labels, lines = [], []
