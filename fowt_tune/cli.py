@@ -85,14 +85,16 @@ def schedule(case_file, outdir, force, strict, quiet, **overrides):
         sys.exit(EXIT_CHECK_FAILED)
 
 
-def _register_optional_commands():
-    """Commands that live in their own modules (sensitivities, check)."""
-    for module, name in (("cli_sensitivities", "sensitivities"), ("cli_check", "check")):
-        try:
-            mod = __import__(f"{__package__}.{module}", fromlist=[name])
-        except ImportError:
-            continue
-        main.add_command(getattr(mod, name))
+def _register_commands():
+    """Commands that live in their own modules."""
+    from .cli_sensitivities import sensitivities
+
+    main.add_command(sensitivities)
+    try:  # written alongside; registered once present
+        from .cli_check import check
+    except ImportError:
+        return
+    main.add_command(check)
 
 
-_register_optional_commands()
+_register_commands()

@@ -294,3 +294,29 @@ def read_sensitivity_table(path) -> OperatingPoints:
 def known_sorted():
     """Column names accepted in a sensitivity table, in display order."""
     return list(COLUMNS) + list(OPTIONAL_COLUMNS) + list(LABEL_COLUMNS)
+
+
+def format_sensitivity_table(points, comments=()) -> str:
+    """The table as CSV text: ``#`` comment lines, a header row, SI values.
+
+    Parameters
+    ----------
+    points : OperatingPoints
+    comments : iterable of str
+        Lines written as ``# ...`` before the header.
+
+    Returns
+    -------
+    str
+        Readable back by :func:`fowt_tune.table.read_sensitivity_table`.
+    """
+    names = ["wind_speed", "rotor_speed", "pitch", *DERIVATIVES]
+    units = {**COLUMNS, **OPTIONAL_COLUMNS}
+    lines = [f"# {c}" for c in comments]
+    lines.append("# SI units: " + ", ".join(f"{n} {units[n][0]}" for n in names)
+                 + " (derivatives per rotor (LSS) speed)")
+    lines.append(",".join(names))
+    arrays = [np.asarray(getattr(points, n), dtype=float) for n in names]
+    for row in zip(*arrays):
+        lines.append(",".join("" if math.isnan(x) else repr(float(x)) for x in row))
+    return "\n".join(lines) + "\n"
