@@ -69,59 +69,58 @@ def _polyval(coeffs, k):
 K_BETA_HORIZON = 1e6
 
 
-def _real_roots(coeffs):
-    """Real roots within ±K_BETA_HORIZON of one polynomial (lowest degree first)."""
-    c = np.trim_zeros(np.asarray(coeffs, float), "b")
-    scale = np.max(np.abs(c)) if c.size else 0.0
-    while c.size > 1 and abs(c[-1]) <= 1e-13 * scale:
-        c = c[:-1]
-    if c.size <= 1:
-        return np.empty(0)
-    roots = np.roots(c[::-1])
-    real = roots[np.abs(roots.imag) <= 1e-9 * (1.0 + np.abs(roots.real))].real
-    return np.unique(real[np.abs(real) < K_BETA_HORIZON])
+def real_roots(coeffs):
+    """Real roots of polynomials of degree <= 3 in k, batched (NaN where there is none).
 
-
-def stable_intervals(conditions, index):
-    """All intervals of k where every condition polynomial is positive, at one point.
+    Leading coefficients below 1e-13 of the largest are dropped, so a polynomial whose top
+    term cancels to round-off is solved at its true degree.
 
     Parameters
     ----------
-    conditions : list of numpy.ndarray
-        From :func:`hurwitz_polynomials_in_k`.
-    index : tuple
-        Index of the operating point in the leading axes.
+    coeffs : numpy.ndarray, shape (..., d + 1), d <= 3
+        Lowest degree first.
 
     Returns
     -------
-    list of (float, float)
-        Open intervals (lo, hi), ±inf for unbounded ends, in increasing order.
+    numpy.ndarray, shape (..., 3)
+        Real roots within ±K_BETA_HORIZON, NaN-padded. [s]
     """
-    polys = [c[index] for c in conditions]
-    breaks = np.unique(np.concatenate([_real_roots(p) for p in polys] + [np.empty(0)]))
-    if breaks.size == 0:
-        edges = np.array([-np.inf, np.inf])
-        probes = np.array([0.0])
-    else:
-        span = 1.0 + np.abs(breaks).max()
-        edges = np.concatenate([[-np.inf], breaks, [np.inf]])
-        probes = np.concatenate([[breaks[0] - span], 0.5 * (breaks[1:] + breaks[:-1]),
-                                 [breaks[-1] + span]])
-    ok = np.all([_polyval(p, probes) > 0 for p in polys], axis=0)
-    intervals = []
-    for i, good in enumerate(ok):
-        if not good:
-            continue
-        lo, hi = edges[i], edges[i + 1]
-        if intervals and intervals[-1][1] == lo:
-            intervals[-1] = (intervals[-1][0], hi)
-        else:
-            intervals.append((lo, hi))
-    return intervals
+    c = np.concatenate([coeffs, np.zeros(coeffs.shape[:-1] + (4 - coeffs.shape[-1],))], -1)
+    scale = np.abs(c).max(axis=-1, keepdims=True)
+    c = np.where(np.abs(c) <= 1e-13 * scale, 0.0, c)
+    out = np.full(c.shape[:-1] + (3,), np.nan + 0j)
+    cubic = c[..., 3] != 0
+    quad = ~cubic & (c[..., 2] != 0)
+    lin = ~cubic & ~quad & (c[..., 1] != 0)
+    if cubic.any():
+        cc = c[cubic]
+        companion = np.zeros((cc.shape[0], 3, 3))
+        companion[:, 1, 0] = companion[:, 2, 1] = 1.0
+        companion[:, :, 2] = -cc[:, :3] / cc[:, 3:4]
+        out[cubic] = np.linalg.eigvals(companion)
+    if quad.any():
+        cq = c[quad]
+        disc = np.sqrt((cq[:, 1] ** 2 - 4 * cq[:, 2] * cq[:, 0]).astype(complex))
+        q = -0.5 * (cq[:, 1] + np.where(cq[:, 1] >= 0, 1.0, -1.0) * disc)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            roots = np.stack([q / cq[:, 2], cq[:, 0] / q, np.full(len(q), np.nan)], -1)
+        out[quad] = roots
+    if lin.any():
+        cl = c[lin]
+        out[lin] = np.stack([-cl[:, 0] / cl[:, 1], np.full(len(cl), np.nan),
+                             np.full(len(cl), np.nan)], -1)
+    real = np.abs(out.imag) <= 1e-9 * (1.0 + np.abs(out.real))
+    roots = np.where(real & (np.abs(out.real) < K_BETA_HORIZON), out.real, np.nan)
+    return roots
 
 
 def stable_k_beta_interval(plant, gains, k_beta):
     """The interval of k_beta keeping the closed loop stable, around the chosen k_beta.
+
+    Vectorised over all leading axes: the breakpoints are the real roots of the
+    Routh–Hurwitz polynomials, each segment between breakpoints is tested at its midpoint,
+    and the run of stable segments containing k_beta (or, if k_beta is unstable, the
+    nearest stable run) is returned.
 
     Parameters
     ----------
@@ -134,21 +133,49 @@ def stable_k_beta_interval(plant, gains, k_beta):
     Returns
     -------
     lo, hi : numpy.ndarray
-        The stable interval containing k_beta, or if k_beta is unstable the nearest one;
         NaN where no k_beta is stable; ±inf where unbounded. [s]
     """
     conditions = hurwitz_polynomials_in_k(plant, gains)
-    k_beta = np.broadcast_to(np.asarray(k_beta, float), plant.shape)
-    lo = np.full(plant.shape, np.nan)
-    hi = np.full(plant.shape, np.nan)
-    for index in np.ndindex(plant.shape):
-        intervals = stable_intervals(conditions, index)
-        if not intervals:
-            continue
-        k = k_beta[index]
-        dist = [0.0 if a <= k <= b else min(abs(k - a), abs(k - b)) for a, b in intervals]
-        lo[index], hi[index] = intervals[int(np.argmin(dist))]
-    return lo, hi
+    shape = np.broadcast_shapes(plant.shape, np.shape(k_beta), conditions[0].shape[:-1])
+    polys = [np.broadcast_to(c, shape + c.shape[-1:]) for c in conditions]
+    k = np.broadcast_to(np.asarray(k_beta, float), shape)
+    breaks = np.sort(np.concatenate([real_roots(p) for p in polys], axis=-1), axis=-1)
+    m = breaks.shape[-1]  # NaN sort last; segments 0..m between -inf, breaks..., +inf
+    finite = np.isfinite(breaks)
+    count = finite.sum(axis=-1)
+    span = 1.0 + np.nanmax(np.abs(np.where(finite, breaks, 0.0)), axis=-1)
+    lower = np.concatenate([np.full(shape + (1,), -np.inf), breaks], -1)  # segment starts
+    upper = np.concatenate([breaks, np.full(shape + (1,), np.inf)], -1)
+    idx = np.arange(m + 1)
+    valid = idx <= count[..., None]
+    upper = np.where(idx == count[..., None], np.inf, upper)
+    first = np.where(count > 0, breaks[..., 0], 0.0)
+    last = np.take_along_axis(breaks, np.maximum(count - 1, 0)[..., None], -1)[..., 0]
+    last = np.where(count > 0, last, 0.0)
+    probe = np.where(np.isfinite(lower) & np.isfinite(upper), 0.5 * (lower + upper),
+                     np.where(np.isfinite(upper), (first - span)[..., None],
+                              (last + span)[..., None]))
+    probe = np.where(count[..., None] == 0, 0.0, probe)
+    ok = valid.copy()
+    for p in polys:
+        ok &= _polyval(p[..., None, :], probe) > 0
+    # distance from k to each stable segment; 0 inside
+    dist = np.where(ok, np.maximum(0.0, np.maximum(lower - k[..., None], k[..., None] - upper)),
+                    np.inf)
+    seg = np.argmin(dist, axis=-1)
+    any_ok = np.isfinite(np.take_along_axis(dist, seg[..., None], -1)[..., 0])
+    # grow the run of stable segments around seg
+    left, right = seg.copy(), seg.copy()
+    for _ in range(m):
+        step_l = (left > 0) & np.take_along_axis(ok, np.maximum(left - 1, 0)[..., None],
+                                                 -1)[..., 0]
+        left = np.where(step_l, left - 1, left)
+        step_r = np.take_along_axis(ok, np.minimum(right + 1, m)[..., None], -1)[..., 0]
+        step_r &= right < m
+        right = np.where(step_r, right + 1, right)
+    lo = np.take_along_axis(lower, left[..., None], -1)[..., 0]
+    hi = np.take_along_axis(upper, right[..., None], -1)[..., 0]
+    return np.where(any_ok, lo, np.nan), np.where(any_ok, hi, np.nan)
 
 
 def solve_coupled_k_beta(plant, gains, zeta_target, k_lo, k_hi, k_guess, samples=161):
