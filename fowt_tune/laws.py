@@ -90,7 +90,8 @@ def limit_torque_compensation(k_tau_g, plant, rated_generator_torque, limit):
     rated_generator_torque : float
         [N·m]
     limit : fowt_tune.case.TorqueLimit or None
-        ``max_torque_fraction`` [-] at ``pitch_amplitude`` [rad] oscillating at nu_plt.
+        ``max_torque_fraction`` [-] (NaN: no limit) at ``pitch_amplitude`` [rad]
+        oscillating at nu_plt; fields may be arrays.
 
     Returns
     -------
@@ -102,8 +103,9 @@ def limit_torque_compensation(k_tau_g, plant, rated_generator_torque, limit):
     k_tau_g = np.asarray(k_tau_g, float)
     if limit is None:
         return k_tau_g, np.zeros(k_tau_g.shape, bool)
-    k_max = (limit.max_torque_fraction * rated_generator_torque
-             / (limit.pitch_amplitude * plant.nu_plt))
+    fraction = np.asarray(limit.max_torque_fraction, float)
+    k_max = np.where(np.isnan(fraction), np.inf,  # NaN fraction: no limit at that point
+                     fraction * rated_generator_torque / (limit.pitch_amplitude * plant.nu_plt))
     limited = np.abs(k_tau_g) > k_max
     return np.clip(k_tau_g, -k_max, k_max), limited
 

@@ -144,6 +144,121 @@ def load_operating_points(case):
     return points_from_case(case)
 
 
+def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_generator_torque,
+            k_beta_value=None, max_torque_fraction=np.nan, pitch_amplitude=np.radians(2.0)):
+    """Laws and closed-loop analysis, vectorised over every axis of ``plant``.
+
+    Parameters
+    ----------
+    plant : Plant
+        Shape (..., n): operating points last, design variants before.
+    zeta_rot, nu_rot, zeta_plt, m_tau_g : array_like
+        Targets broadcasting to the plant: [-], [rad/s], [-], [-].
+    strategy : str
+        One of :data:`fowt_tune.case.STRATEGIES` for all variants of the call.
+    rated_generator_torque : array_like
+        [N·m]
+    k_beta_value : array_like, optional
+        k_beta for strategy ``value``. [s]
+    max_torque_fraction : array_like
+        Torque-compensation limit as a fraction of rated torque; NaN for none. [-]
+    pitch_amplitude : array_like
+        Platform pitch amplitude of the limit (and of the reported fraction). [rad]
+
+    Returns
+    -------
+    dict of str -> numpy.ndarray
+        The numeric columns of :data:`SCHEDULE_COLUMNS` (all but the operating point's
+        wind_speed, rotor_speed, pitch, above_rated), each of the plant's shape.
+    """
+    from .case import TorqueLimit
+    from .discon.convention import to_rosco
+
+    shape = plant.shape
+
+    def full(value):
+        return np.broadcast_to(np.asarray(value, float), shape)
+
+    zeta_plt = full(zeta_plt)
+    k_P, k_I = laws.speed_pi_gains(plant, full(zeta_rot), full(nu_rot))
+    k_tau_full = laws.torque_compensation_gain(plant, full(m_tau_g))
+    fraction, amplitude = full(max_torque_fraction), full(pitch_amplitude)
+    k_tau_g, torque_limited = laws.limit_torque_compensation(
+        k_tau_full, plant, rated_generator_torque, TorqueLimit(fraction, amplitude))
+    torque_fraction = laws.torque_compensation_fraction(k_tau_g, plant, rated_generator_torque,
+                                                        amplitude)
+
+    gains = Gains(k_P=k_P, k_I=k_I, k_beta=np.zeros(shape), k_tau_g=k_tau_g)
+    k_beta_formula = laws.k_beta_zeta(plant, zeta_plt)
+    reachable = np.ones(shape, bool)
+    if strategy == "zeta":
+        k_beta = k_beta_formula
+    elif strategy == "coupled":
+        bounds = np.sort(np.stack([laws.k_beta_zeta(plant, z) for z in COUPLED_SEARCH_ZETA]),
+                         axis=0)
+        k_beta, reachable, _ = solve_coupled_k_beta(plant, gains, zeta_plt, bounds[0],
+                                                    bounds[1], k_beta_formula)
+        k_beta = np.where(np.isfinite(k_beta), k_beta, k_beta_formula)
+    elif strategy == "rosco":
+        k_beta = laws.k_beta_rosco(plant)
+    elif strategy == "none":
+        k_beta = np.zeros(shape)
+    elif strategy == "value":
+        k_beta = full(k_beta_value)
+    else:
+        raise ValueError(f"unknown k_beta strategy {strategy!r}")
+    gains = gains.replace(k_beta=k_beta)
+
+    modes = modal_analysis(closed_loop(plant, gains))
+    k_lo, k_hi = stable_k_beta_interval(plant, gains, k_beta)
+    phi_z = nmpz.phi_zero(plant)
+    omega_z = nmpz.omega_zeros(plant, k_tau_g)[..., 0]
+    PC_GS_KP, PC_GS_KI, Fl_Kp = to_rosco(k_P, k_I, k_beta)
+    uses_target = uses_target_strategy(strategy)
+    return {
+        "k_P": k_P, "k_I": k_I, "k_tau_g": k_tau_g,
+        "k_tau_g_unlimited": k_tau_full, "torque_limited": torque_limited,
+        "torque_comp_fraction": torque_fraction, "k_beta": k_beta,
+        "PC_GS_KP": PC_GS_KP, "PC_GS_KI": PC_GS_KI, "Fl_Kp": Fl_Kp,
+        "nu_plt": plant.nu_plt, "zeta0_plt": laws.open_loop_platform_damping(plant),
+        "zeta_plt_decoupled": laws.decoupled_platform_damping(plant, k_beta),
+        "zeta_plt_target": zeta_plt if uses_target else np.full(shape, np.nan),
+        "zeta_plt_coupled": modes.zeta_plt, "nu_plt_coupled": modes.nu_plt,
+        "zeta_rot_coupled": modes.zeta_rot, "nu_rot_coupled": modes.nu_rot,
+        "platform_share": modes.platform_share, "max_real_eig": modes.max_real,
+        "stable": modes.stable, "k_beta_reachable": reachable,
+        "phi_nmpz": phi_z > 0, "phi_nmpz_zero": phi_z,
+        "omega_nmpz": omega_z.real > 0, "omega_nmpz_zero": omega_z.real,
+        "omega_nmpz_zero_imag": np.abs(omega_z.imag),
+        "m_tau_g_min": nmpz.m_tau_g_min(plant),
+        "k_beta_stable_min": k_lo, "k_beta_stable_max": k_hi,
+    }
+
+
+def control_arrays(case, wind_speed):
+    """The case's control fields per operating point, as keyword arguments of
+    :func:`analyse` (without the plant).
+
+    Returns
+    -------
+    dict
+    """
+    control = case.control
+
+    def field_(name):
+        return per_point(getattr(control, name), wind_speed, f"control.{name}", case.path)
+
+    limit = control.torque_compensation_limit
+    return dict(
+        zeta_rot=field_("zeta_rot"), nu_rot=field_("nu_rot"), zeta_plt=field_("zeta_plt"),
+        m_tau_g=field_("m_tau_g"), strategy=control.k_beta_strategy,
+        k_beta_value=field_("k_beta") if control.k_beta_strategy == "value" else None,
+        rated_generator_torque=case.turbine.rated_generator_torque,
+        max_torque_fraction=limit.max_torque_fraction if limit else np.nan,
+        pitch_amplitude=limit.pitch_amplitude if limit else np.radians(2.0),
+    )
+
+
 def tune(case, points=None) -> TuningResult:
     """Compute the gain schedule and its closed-loop analysis for a case.
 
@@ -159,80 +274,18 @@ def tune(case, points=None) -> TuningResult:
     """
     import pandas as pd
 
-    from .discon.convention import to_rosco
-
     if points is None:
         points = load_operating_points(case)
-    control, turbine = case.control, case.turbine
-    plant = plant_from_inputs(points, turbine, case.platform)
-    ws = points.wind_speed
-    n = len(points)
-
-    def field_(name):
-        return per_point(getattr(control, name), ws, f"control.{name}", case.path)
-
-    zeta_rot, nu_rot, zeta_plt = field_("zeta_rot"), field_("nu_rot"), field_("zeta_plt")
-    m_tau_g = field_("m_tau_g")
-
-    k_P, k_I = laws.speed_pi_gains(plant, zeta_rot, nu_rot)
-    k_tau_full = laws.torque_compensation_gain(plant, m_tau_g)
-    limit = control.torque_compensation_limit
-    k_tau_g, torque_limited = laws.limit_torque_compensation(
-        k_tau_full, plant, turbine.rated_generator_torque, limit)
-    amplitude = limit.pitch_amplitude if limit is not None else np.radians(2.0)
-    torque_fraction = laws.torque_compensation_fraction(
-        k_tau_g, plant, turbine.rated_generator_torque, amplitude)
-
-    gains = Gains(k_P=k_P, k_I=k_I, k_beta=np.zeros(n), k_tau_g=k_tau_g)
-    k_beta_formula = laws.k_beta_zeta(plant, zeta_plt)
-    reachable = np.ones(n, bool)
-    strategy = control.k_beta_strategy
-    if strategy == "zeta":
-        k_beta = k_beta_formula
-    elif strategy == "coupled":
-        bounds = np.sort(np.stack([laws.k_beta_zeta(plant, z) for z in COUPLED_SEARCH_ZETA]),
-                         axis=0)
-        k_beta, reachable, _ = solve_coupled_k_beta(plant, gains, zeta_plt, bounds[0],
-                                                    bounds[1], k_beta_formula)
-        k_beta = np.where(np.isfinite(k_beta), k_beta, k_beta_formula)
-    elif strategy == "rosco":
-        k_beta = laws.k_beta_rosco(plant)
-    elif strategy == "none":
-        k_beta = np.zeros(n)
-    else:
-        k_beta = field_("k_beta")
-    gains = gains.replace(k_beta=k_beta)
-
-    modes = modal_analysis(closed_loop(plant, gains))
-    k_lo, k_hi = stable_k_beta_interval(plant, gains, k_beta)
-    phi_z = nmpz.phi_zero(plant)
-    omega_z = nmpz.omega_zeros(plant, k_tau_g)
-    PC_GS_KP, PC_GS_KI, Fl_Kp = to_rosco(k_P, k_I, k_beta)
-    above = above_rated_rows(points, turbine)
-    uses_target = strategy in ("zeta", "coupled")
-
-    frame = pd.DataFrame({
-        "wind_speed": ws, "rotor_speed": points.rotor_speed, "pitch": points.pitch,
-        "above_rated": above, "k_P": k_P, "k_I": k_I, "k_tau_g": k_tau_g,
-        "k_tau_g_unlimited": k_tau_full, "torque_limited": torque_limited,
-        "torque_comp_fraction": torque_fraction, "k_beta": k_beta,
-        "PC_GS_KP": PC_GS_KP, "PC_GS_KI": PC_GS_KI, "Fl_Kp": Fl_Kp,
-        "nu_plt": plant.nu_plt, "zeta0_plt": laws.open_loop_platform_damping(plant),
-        "zeta_plt_decoupled": laws.decoupled_platform_damping(plant, k_beta),
-        "zeta_plt_target": zeta_plt if uses_target else np.nan,
-        "zeta_plt_coupled": modes.zeta_plt, "nu_plt_coupled": modes.nu_plt,
-        "zeta_rot_coupled": modes.zeta_rot, "nu_rot_coupled": modes.nu_rot,
-        "platform_share": modes.platform_share, "max_real_eig": modes.max_real,
-        "stable": modes.stable, "k_beta_reachable": reachable,
-        "phi_nmpz": phi_z > 0, "phi_nmpz_zero": phi_z,
-        "omega_nmpz": omega_z[:, 0].real > 0, "omega_nmpz_zero": omega_z[:, 0].real,
-        "omega_nmpz_zero_imag": np.abs(omega_z[:, 0].imag),
-        "m_tau_g_min": nmpz.m_tau_g_min(plant),
-        "k_beta_stable_min": k_lo, "k_beta_stable_max": k_hi,
-    }, columns=list(SCHEDULE_COLUMNS))
+    plant = plant_from_inputs(points, case.turbine, case.platform)
+    controls = control_arrays(case, points.wind_speed)
+    columns = analyse(plant, **controls)
+    frame = pd.DataFrame({"wind_speed": points.wind_speed, "rotor_speed": points.rotor_speed,
+                          "pitch": points.pitch,
+                          "above_rated": above_rated_rows(points, case.turbine), **columns},
+                         columns=list(SCHEDULE_COLUMNS))
     if points.labels:
         frame.insert(0, "label", points.labels)
-    diagnostics = diagnose(frame, case, points, nu_rot)
+    diagnostics = diagnose(frame, case, points, controls["nu_rot"])
     return TuningResult(case=case, points=points, plant=plant, frame=frame,
                         diagnostics=diagnostics)
 
