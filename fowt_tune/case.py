@@ -101,8 +101,8 @@ SCHEMA = {
 }
 
 SOURCE_KEYS = ("sensitivities", "cp_surface", "openfast_lin")
-TOP_LEVEL = ("turbine", "platform", "control") + SOURCE_KEYS + ("name", "description",
-                                                                 "cp_surface_options")
+TOP_LEVEL = ("turbine", "platform", "control") + SOURCE_KEYS + (
+    "name", "description", "cp_surface_options", "performance_file")
 
 
 @dataclass(frozen=True)
@@ -192,6 +192,9 @@ class Case:
         Resolved path (or list of paths) of the source.
     cp_surface_options : dict
         Options for deriving sensitivities from a Cp surface (wind speeds, ...).
+    performance_file : Path or None
+        ROSCO rotor-performance file (Cp_Ct_Cq) named in DISCON.IN as PerfFileName for
+        ROSCO's wind-speed estimator; defaults to the ``cp_surface`` source.
     """
 
     path: Path
@@ -202,6 +205,7 @@ class Case:
     source_kind: str
     source: object
     cp_surface_options: dict = field(default_factory=dict)
+    performance_file: Path | None = None
 
 
 def _check_keys(mapping, allowed, where, path):
@@ -390,10 +394,14 @@ def load_case(path, overrides: dict | None = None) -> Case:
     options = data.get("cp_surface_options") or {}
     if not isinstance(options, dict):
         raise InputError("expected a mapping", path=path, field="cp_surface_options")
+    if data.get("performance_file") is not None:
+        performance_file = _resolve(base, data["performance_file"], "performance_file", path)
+    else:
+        performance_file = source if kind == "cp_surface" else None
     name = data.get("name") or path.stem
     return Case(path=path, name=str(name), turbine=turbine, platform=platform,
                 control=control, source_kind=kind, source=source,
-                cp_surface_options=options)
+                cp_surface_options=options, performance_file=performance_file)
 
 
 def describe_schema() -> str:
@@ -410,3 +418,64 @@ def describe_schema() -> str:
             lines.append(f"| `{key}` | {spec.unit or '-'} | {default} | {spec.doc} |")
         lines.append("")
     return "\n".join(lines)
+
+
+def _section_dict(obj) -> dict:
+    from dataclasses import asdict
+
+    return {k: v for k, v in asdict(obj).items() if v is not None}
+
+
+def field_paths() -> list:
+    """Every dotted case field a study may vary (e.g. ``control.zeta_plt``)."""
+    paths = [f"{s}.{k}" for s in ("turbine", "platform", "control") for k in SCHEMA[s]]
+    paths.remove("control.torque_compensation_limit")
+    paths += [f"control.torque_compensation_limit.{k}" for k in
+              SCHEMA["torque_compensation_limit"]]
+    return paths
+
+
+def with_overrides(case: Case, overrides: dict, where: str = "") -> Case:
+    """A copy of a loaded case with some fields replaced, validated like the file's own.
+
+    Parameters
+    ----------
+    case : Case
+    overrides : dict
+        ``{"control.zeta_plt": 0.1, "platform.pitch_stiffness": 3e9, ...}``; for the torque
+        limit, ``control.torque_compensation_limit.max_torque_fraction``.
+    where : str
+        Name of the overriding source (e.g. a study file and variant) for error messages.
+
+    Returns
+    -------
+    Case
+
+    Raises
+    ------
+    InputError
+        For an unknown path or an invalid value.
+    """
+    from dataclasses import replace
+
+    sections = {"turbine": _section_dict(case.turbine), "platform": _section_dict(case.platform),
+                "control": _section_dict(case.control)}
+    for dotted, value in overrides.items():
+        parts = dotted.split(".")
+        if dotted not in field_paths():
+            raise InputError(f"unknown case field '{dotted}' (e.g. control.zeta_plt, "
+                             f"platform.pitch_stiffness)", path=where or case.path, field=dotted)
+        if len(parts) == 3:
+            limit = dict(sections["control"].get("torque_compensation_limit") or {})
+            limit[parts[2]] = value
+            sections["control"]["torque_compensation_limit"] = limit
+        else:
+            sections[parts[0]][parts[1]] = value
+    path = where or case.path
+    turbine = Turbine(**_parse_section(sections["turbine"], "turbine", path))
+    platform = Platform(**_parse_section(sections["platform"], "platform", path))
+    control = Control(**_parse_section(sections["control"], "control", path))
+    if control.k_beta_strategy == "value" and control.k_beta is None:
+        raise InputError("k_beta_strategy 'value' needs control.k_beta [s]", path=path,
+                         field="control.k_beta")
+    return replace(case, turbine=turbine, platform=platform, control=control)

@@ -87,9 +87,11 @@ def schedule(case_file, outdir, force, strict, quiet, **overrides):
 
 def _register_commands():
     """Commands that live in their own modules."""
+    from .cli_batch import batch
     from .cli_sensitivities import sensitivities
 
     main.add_command(sensitivities)
+    main.add_command(batch)
     try:  # written alongside; registered once present
         from .cli_check import check
     except ImportError:

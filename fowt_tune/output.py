@@ -76,3 +76,28 @@ def write_outputs(files: dict, force: bool = False) -> list:
     for path, text in files.items():
         write_atomic(path, text)
     return list(files)
+
+
+def tuning_files(result, outdir, *, schedule=True, report=True, discon=True) -> dict:
+    """Render the files of one tuning (nothing is written here).
+
+    Parameters
+    ----------
+    result : fowt_tune.schedule.TuningResult
+    outdir : Path
+    schedule, report, discon : bool
+        Which of schedule.csv, report.md and DISCON.IN to render.
+
+    Returns
+    -------
+    dict of Path -> str
+    """
+    from .report import render_report, render_schedule_csv
+
+    outdir = Path(outdir)
+    files = {}
+    if schedule:
+        files[outdir / "schedule.csv"] = render_schedule_csv(result)
+    if report:
+        files[outdir / "report.md"] = render_report(result)
+    return files

@@ -94,7 +94,8 @@ def plant_from_inputs(points, turbine, platform) -> Plant:
     points : fowt_tune.table.OperatingPoints
         Sensitivities, speed derivatives per rotor speed (SI).
     turbine : fowt_tune.case.Turbine
-        Uses rotor_inertia [kg·m²], gearbox_ratio [-], hub_height [m].
+        Uses rotor_inertia [kg·m²], gearbox_ratio [-], hub_height [m] (floats, or arrays
+        of shape (V, 1) for V design variants).
     platform : fowt_tune.case.Platform
         Uses pitch_inertia [kg·m²], pitch_damping [N·m·s/rad], pitch_stiffness [N·m/rad].
 
@@ -103,7 +104,7 @@ def plant_from_inputs(points, turbine, platform) -> Plant:
     Plant
         With speed derivatives per generator speed.
     """
-    N_g = float(turbine.gearbox_ratio)
+    N_g = np.asarray(turbine.gearbox_ratio, float)  # arrays allowed (design variants)
     return Plant(
         J_r=turbine.rotor_inertia, N_g=N_g, h_t=turbine.hub_height,
         J_t=platform.pitch_inertia, D_t=platform.pitch_damping, K_t=platform.pitch_stiffness,

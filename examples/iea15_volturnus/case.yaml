@@ -21,6 +21,7 @@ platform:
   pitch_damping: 0.0              # N.m.s/rad (radiation ~3e4; linearized drag not included)
   pitch_stiffness: 2.751e9        # N.m/rad, hydrostatic + gravity + mooring
 sensitivities: openfast_linearization_sensitivities.csv
+performance_file: Cp_Ct_Cq.IEA15MW.txt   # for ROSCO (PerfFileName, wind-speed estimator)
 control:
   zeta_rot: 1.0                   # -   (ROSCO's IEA-15 example)
   nu_rot: 0.2                     # rad/s
