@@ -535,8 +535,7 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
             v = members[i]
             vdir = outdir / v.id
             digest = variant_hash(base_hashes[v.base], v, options)
-            names = (["DISCON.IN"] if _discon_enabled() else []) + (
-                ["schedule.csv"] if schedules else [])
+            names = ["DISCON.IN"] + (["schedule.csv"] if schedules else [])
             if manifest.is_complete(v.id, digest, [vdir / n for n in names]):
                 result.skipped += 1
                 continue
@@ -560,14 +559,3 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
         frame.loc[frame.id == vid, ["status", "error"]] = ["failed", message]
     result.failed = int((frame.status != "ok").sum())
     return result
-
-
-def _discon_enabled() -> bool:
-    """True once the DISCON writer is part of the per-variant outputs."""
-    from .output import tuning_files
-    import inspect
-
-    return "discon" in inspect.signature(tuning_files).parameters and DISCON_IN_BATCH
-
-
-DISCON_IN_BATCH = False

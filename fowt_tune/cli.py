@@ -56,25 +56,28 @@ def main():
 @click.option("--nu-rot", type=float, help="Rotor-loop natural frequency [rad/s].")
 @click.option("--m-tau-g", type=float, help="Torque-compensation fraction in [0, 1] [-].")
 @click.option("--k-beta", type=float, help="k_beta for --strategy value [s].")
-@click.option("--force", is_flag=True, help="Overwrite existing output files.")
+@click.option("--template", type=click.Path(dir_okay=False, path_type=Path),
+              help="Existing DISCON.IN: replace only the blocks fowt-tune owns, keep every "
+                   "other line byte-identical.")
+@click.option("--force", is_flag=True, help="Overwrite existing output files; accept a "
+              "template of another ROSCO version.")
 @click.option("--strict", is_flag=True, help="Exit with code 1 if there is any warning.")
 @click.option("-q", "--quiet", is_flag=True, help="Do not print warnings to stderr.")
 @user_errors
-def schedule(case_file, outdir, force, strict, quiet, **overrides):
-    """Compute the gain schedule of CASE_FILE and write OUTDIR/schedule.csv and report.md.
+def schedule(case_file, outdir, template, force, strict, quiet, **overrides):
+    """Compute the gain schedule of CASE_FILE and write OUTDIR/schedule.csv, report.md and
+    DISCON.IN (ROSCO 2.10).
 
     Exit codes: 0 done, 1 warnings with --strict, 2 bad input (nothing written).
     """
     from .case import load_case
-    from .output import write_outputs
-    from .report import render_report, render_schedule_csv
+    from .output import tuning_files, write_outputs
     from .schedule import tune
 
     given = {f"control.{key}": value for key, value in overrides.items() if value is not None}
     case = load_case(case_file, given)
     result = tune(case)
-    files = {outdir / "schedule.csv": render_schedule_csv(result),
-             outdir / "report.md": render_report(result)}
+    files = tuning_files(result, outdir, template=template, force_template=force)
     written = write_outputs(files, force=force)
     if not quiet:
         for diagnostic in result.diagnostics:

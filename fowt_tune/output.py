@@ -78,7 +78,8 @@ def write_outputs(files: dict, force: bool = False) -> list:
     return list(files)
 
 
-def tuning_files(result, outdir, *, schedule=True, report=True, discon=True) -> dict:
+def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, template=None,
+                 force_template=False) -> dict:
     """Render the files of one tuning (nothing is written here).
 
     Parameters
@@ -86,16 +87,44 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True) -> 
     result : fowt_tune.schedule.TuningResult
     outdir : Path
     schedule, report, discon : bool
-        Which of schedule.csv, report.md and DISCON.IN to render.
+        Which of schedule.csv, report.md and DISCON.IN to render. DISCON.IN needs the case's
+        ``performance_file`` (ROSCO's Cp/Ct/Cq file); without one it is skipped and the
+        result gets a ``no_discon`` warning.
+    template : Path, optional
+        An existing DISCON.IN whose lines we do not own are kept byte-identical.
+    force_template : bool
+        Accept a template written for another ROSCO version.
 
     Returns
     -------
     dict of Path -> str
     """
+    from . import __version__
     from .report import render_report, render_schedule_csv
 
     outdir = Path(outdir)
     files = {}
+    if discon:
+        from .discon.writer import owned_parameters, patch_template, render_discon
+
+        path = outdir / "DISCON.IN"
+        if template is not None:
+            try:
+                text = Path(template).read_text(encoding="utf-8")
+            except OSError as exc:
+                raise InputError(f"cannot read the template: {exc}", path=template) from None
+            files[path] = patch_template(text, owned_parameters(result), force=force_template)
+        elif result.case.performance_file is None:
+            from .diagnostics import Diagnostic
+
+            result.diagnostics.append(Diagnostic(
+                "no_discon", "warning", "DISCON.IN not written: the case names no ROSCO "
+                "performance file (set performance_file: Cp_Ct_Cq.txt, or use cp_surface:)"))
+        else:
+            files[path] = render_discon(result, discon_path=path,
+                                        perf_file=result.case.performance_file,
+                                        tool_version=__version__,
+                                        case_path=result.case.path)
     if schedule:
         files[outdir / "schedule.csv"] = render_schedule_csv(result)
     if report:

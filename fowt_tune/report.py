@@ -104,4 +104,26 @@ def render_report(result) -> str:
     for _, row in f[f["above_rated"]].iterrows():
         lines.append("| " + " | ".join(_num(row[k]) for k, _ in cols) + " |")
     lines += ["", "Full table with all columns and units: `schedule.csv`.", ""]
+    lines += _filter_section(result)
     return "\n".join(lines)
+
+
+def _filter_section(result) -> list:
+    """ROSCO's floating-feedback filter chain at nu_plt: what the rate feedback really is."""
+    from .discon.writer import fl_filter_response, owned_parameters
+    from .errors import InputError
+
+    try:
+        ours = owned_parameters(result)
+    except InputError:
+        return []
+    corner, damping = ours["F_FlCornerFreq"]
+    high = ours["F_FlHighPassFreq"]
+    nu = float(np.mean(result.frame["nu_plt"]))
+    phase, gain = fl_filter_response(nu, corner_freq=corner, damping=damping,
+                                     highpass_freq=high)
+    return ["## ROSCO floating-feedback filters (DISCON.IN)", "",
+            f"F_FlCornerFreq = {corner:.6g} rad/s (damping {damping:.4g}), F_FlHighPassFreq = "
+            f"{high:.6g} rad/s: at nu_plt = {nu:.4g} rad/s the filter chain has phase "
+            f"{phase:+.2f}° and gain {gain:.4f}, so Fl_Kp acts as a rate feedback of "
+            f"{gain:.3f}·k_beta there (the paper assumes a pure rate feedback).", ""]

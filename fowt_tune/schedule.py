@@ -353,6 +353,9 @@ def diagnose(frame, case, points, nu_rot):
         f"{MIXED_MODE_SHARE:.0%}): modal dampings are less meaningful")
     add("torque_limited", col["torque_limited"], "torque compensation limited at {at} "
         "(control.torque_compensation_limit)", severity="info")
+    add("k_tau_g_not_applied_by_rosco", col["k_tau_g"] != 0, "k_tau_g is non-zero at {at}: "
+        "ROSCO 2.10 has no generator-torque feedback of platform pitch, so DISCON.IN carries "
+        "it in the FOWT-TUNE EXTRA section (FT_TauG_*) that ROSCO ignores")
     if case.control.torque_compensation_limit is None:
         add("torque_comp_large", col["torque_comp_fraction"] > TORQUE_FRACTION_WARNING,
             "torque compensation asks more than "

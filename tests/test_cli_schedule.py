@@ -27,7 +27,7 @@ REQUIRED_COLUMNS = [
     "zeta_rot_coupled", "stable", "phi_nmpz", "phi_nmpz_zero", "omega_nmpz",
     "omega_nmpz_zero", "m_tau_g_min", "k_beta_stable_min", "k_beta_stable_max",
 ]
-OUTPUTS = {"schedule.csv", "report.md"}
+OUTPUTS = {"DISCON.IN", "schedule.csv", "report.md"}
 
 
 def _console_script() -> str:
@@ -61,6 +61,8 @@ def copy_example(dest: Path) -> Path:
     dest.mkdir(parents=True, exist_ok=True)
     shutil.copy(EXAMPLE_CASE, dest / "case.yaml")
     shutil.copy(EXAMPLE_TABLE, dest / EXAMPLE_TABLE.name)
+    cp_file = EXAMPLE_CASE.parent / "Cp_Ct_Cq.IEA15MW.txt"
+    shutil.copy(cp_file, dest / cp_file.name)
     return dest / "case.yaml"
 
 

@@ -1,0 +1,264 @@
+"""Run ROSCO's compiled controller (``libdiscon.so``) on a DISCON.IN, in a child process.
+
+ROSCO can end its host process (a Fortran runtime error on a missing Cp file or a string over
+200 characters), so :func:`run_rosco` never loads the library itself: it starts
+``python -m fowt_tune.discon.rosco_runner`` in a temporary folder, which calls
+``DISCON(avrSWAP, aviFAIL, accINFILE, avcOUTNAME, avcMSG)`` through ctypes for a few hundred
+steps of a steady above-rated state and writes its results as JSON.
+
+The swap array (``avrSWAP``, float32, 1-based indices as in the Bladed/ROSCO documentation and
+ROSCO 2.10.6 ``ReadSetParameters.f90::ReadAvrSWAP``) is filled with:
+
+====  ==========================================  ====  ==========================================
+ 1    status (0 first call, 1 running, -1 last)    27   hub-height wind speed [m/s]
+ 2    time [s]                                     28   pitch control: 0 collective
+ 3    time step [s]                                33   blade 2 pitch [rad]
+ 4    blade 1 pitch [rad]                          34   blade 3 pitch [rad]
+ 10   pitch actuator type: 0 = position            49   size of avcMSG [chars]
+ 14   shaft (mechanical) power [W]                 50   length of accINFILE [chars]
+ 15   electrical power [W]                         51   length of avcOUTNAME [chars]
+ 20   generator speed [rad/s]                      60   rotor azimuth [rad]
+ 21   rotor speed [rad/s]                          61   number of blades
+ 23   measured generator torque [N·m]              83   nacelle fore-aft rotational acceleration
+ 24   nacelle vane angle [rad]                          [rad/s², positive nose-down]
+====  ==========================================  ====  ==========================================
+
+ROSCO returns the pitch commands in 42-45 (45 = collective) and the generator torque in 47.
+With ``Ext_Interface = 1`` ROSCO also reads 1001-1018 (platform motions), so the array has
+:data:`SWAP_SIZE` > 1018 entries (left at zero). The plant is not simulated: speeds, torque
+and wind stay at the given steady state and each blade pitch follows the last command, which
+is enough to check that ROSCO accepts the file and how its pitch command reacts to a nacelle
+pitch acceleration.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+#: Length of the float32 swap array passed to ROSCO (> 1018, see module docstring).
+SWAP_SIZE = 3000
+#: Size of the message buffer avcMSG. [characters]
+MSG_SIZE = 1024
+_RESULT_ENV = "FOWT_TUNE_ROSCO_RESULT"
+_WARNING = re.compile(r"warning", re.IGNORECASE)
+
+
+@dataclass
+class RoscoRun:
+    """What ROSCO did with a DISCON.IN.
+
+    Attributes
+    ----------
+    ok : bool
+        True when the child finished and every call returned aviFAIL >= 0.
+    avi_fail : int or None
+        The first non-zero aviFAIL ROSCO returned (0 if all calls returned 0; None if the
+        child crashed before reporting).
+    messages : list of str
+        avcMSG texts ROSCO returned (non-empty ones, in call order, deduplicated).
+    output : str
+        Everything ROSCO and the child printed (stdout + stderr).
+    warnings : list of str
+        Lines of ``output`` containing "warning" (case-insensitive).
+    time : list of float
+        Time of each completed step. [s]
+    pitch : list of float
+        Collective pitch command ROSCO returned at each step (avrSWAP 45). [rad]
+    torque : list of float
+        Generator torque command (avrSWAP 47). [N·m]
+    returncode : int
+        Exit code of the child process (non-zero: ROSCO or the child crashed).
+    crashed : bool
+        True when the child process died without reporting (e.g. Fortran runtime error).
+    """
+
+    ok: bool
+    avi_fail: int | None
+    messages: list = field(default_factory=list)
+    output: str = ""
+    warnings: list = field(default_factory=list)
+    time: list = field(default_factory=list)
+    pitch: list = field(default_factory=list)
+    torque: list = field(default_factory=list)
+    returncode: int = 0
+    crashed: bool = False
+
+
+def library_path() -> Path:
+    """Path of ROSCO's compiled controller shipped with the ``rosco`` package.
+
+    Returns
+    -------
+    Path
+        ``rosco/lib/libdiscon.so`` (``.dylib`` / ``.dll`` on other systems).
+
+    Raises
+    ------
+    FileNotFoundError
+        If the ``rosco`` package or its library is not installed.
+    """
+    import importlib.util
+
+    spec = importlib.util.find_spec("rosco")
+    if spec is None or not spec.submodule_search_locations:
+        raise FileNotFoundError("the 'rosco' package is not installed (pip install rosco)")
+    lib_dir = Path(list(spec.submodule_search_locations)[0]) / "lib"
+    for name in ("libdiscon.so", "libdiscon.dylib", "libdiscon.dll"):
+        if (lib_dir / name).exists():
+            return lib_dir / name
+    raise FileNotFoundError(f"ROSCO's libdiscon not found in {lib_dir}")
+
+
+def run_rosco(discon_path, *, steps=400, dt=0.025, wind_speed=16.0, gen_speed=None,
+              rotor_speed=None, gen_torque=None, pitch=None, nacelle_pitch_accel=0.0,
+              accel_start=0.0, library=None, timeout=120.0) -> RoscoRun:
+    """Run ROSCO's libdiscon on a DISCON.IN for a steady above-rated state, in a child process.
+
+    Parameters
+    ----------
+    discon_path : str or Path
+        The DISCON.IN to load (relative file names inside it resolve from its folder).
+    steps : int, optional
+        Number of controller calls after the first (initialising) one. [-]
+    dt : float, optional
+        Time step. [s]
+    wind_speed : float, optional
+        Hub-height wind speed fed to ROSCO (avrSWAP 27), also its estimator's start. [m/s]
+    gen_speed : float, optional
+        Generator speed (avrSWAP 20); default PC_RefSpd read from the file. [rad/s]
+    rotor_speed : float, optional
+        Rotor speed (avrSWAP 21); default gen_speed / WE_GearboxRatio. [rad/s]
+    gen_torque : float, optional
+        Measured generator torque (avrSWAP 23); default VS_RtTq. [N·m]
+    pitch : float, optional
+        Initial blade pitch (avrSWAP 4, 33, 34); default the first PC_GS_angles value.
+        The blades then follow ROSCO's command. [rad]
+    nacelle_pitch_accel : float, optional
+        Nacelle fore-aft rotational acceleration fed from ``accel_start`` on (avrSWAP 83,
+        positive nose-down). [rad/s²]
+    accel_start : float, optional
+        Time from which ``nacelle_pitch_accel`` is applied. [s]
+    library : str or Path, optional
+        The controller library; default :func:`library_path`.
+    timeout : float, optional
+        Seconds before the child is killed. [s]
+
+    Returns
+    -------
+    RoscoRun
+        aviFAIL, ROSCO's messages and warnings, and the pitch commands.
+    """
+    from .reader import read_discon
+
+    discon_path = Path(discon_path).resolve()
+    disc = read_discon(discon_path)
+    if gen_speed is None:
+        gen_speed = float(disc.get("PC_RefSpd", 1.0))
+    if rotor_speed is None:
+        rotor_speed = gen_speed / float(disc.get("WE_GearboxRatio", 1.0) or 1.0)
+    if gen_torque is None:
+        gen_torque = float(disc.get("VS_RtTq", 0.0))
+    if pitch is None:
+        angles = disc.get("PC_GS_angles") or (0.0,)
+        pitch = float(angles[0])
+    eff = float(disc.get("VS_GenEff", 100.0)) / 100.0
+    settings = dict(discon=str(discon_path), library=str(library or library_path()),
+                    steps=int(steps), dt=float(dt), wind_speed=float(wind_speed),
+                    gen_speed=float(gen_speed), rotor_speed=float(rotor_speed),
+                    gen_torque=float(gen_torque), gen_eff=eff, pitch=float(pitch),
+                    accel=float(nacelle_pitch_accel), accel_start=float(accel_start))
+    with tempfile.TemporaryDirectory(prefix="fowt_tune_rosco_") as tmp:
+        result_file = Path(tmp) / "result.json"
+        settings["outname"] = str(Path(tmp) / "rosco_run")
+        (Path(tmp) / "settings.json").write_text(json.dumps(settings))
+        env = dict(os.environ, **{_RESULT_ENV: str(result_file)})
+        try:
+            proc = subprocess.run([sys.executable, "-m", "fowt_tune.discon.rosco_runner",
+                                   str(Path(tmp) / "settings.json")], cwd=tmp, env=env,
+                                  capture_output=True, text=True, errors="replace",
+                                  timeout=timeout)
+            output, rc = proc.stdout + proc.stderr, proc.returncode
+        except subprocess.TimeoutExpired as exc:
+            out = (exc.stdout or b"") + (exc.stderr or b"")
+            output = out.decode("utf-8", "replace") if isinstance(out, bytes) else str(out)
+            output += f"\n(fowt-tune: ROSCO did not finish within {timeout} s; killed)"
+            rc = -9
+        data = json.loads(result_file.read_text()) if result_file.exists() else None
+    warnings = [ln.strip() for ln in output.splitlines() if _WARNING.search(ln)]
+    if data is None:
+        return RoscoRun(False, None, [], output, warnings, returncode=rc, crashed=True)
+    return RoscoRun(rc == 0 and data["avi_fail"] >= 0, data["avi_fail"], data["messages"],
+                    output, warnings, data["time"], data["pitch"], data["torque"], rc, False)
+
+
+def _child(settings_file: str) -> int:
+    """Child-process side: load libdiscon, run the steps, write the JSON result."""
+    import ctypes
+
+    import numpy as np
+
+    s = json.loads(Path(settings_file).read_text())
+    lib = ctypes.CDLL(s["library"])
+    lib.DISCON.argtypes = [ctypes.POINTER(ctypes.c_float), ctypes.POINTER(ctypes.c_int32),
+                           ctypes.c_char_p, ctypes.c_char_p, ctypes.c_char_p]
+    lib.DISCON.restype = None
+    # Lengths without the C NUL (as ROSCO's own ctypes interface passes them): with the NUL
+    # counted, ROSCO's debug-file names get cut at it and collide.
+    infile = s["discon"].encode()
+    outname = s["outname"].encode()
+    msg = ctypes.create_string_buffer(MSG_SIZE)
+    fail = ctypes.c_int32(0)
+    swap = np.zeros(SWAP_SIZE, dtype=np.float32)
+    swap[49 - 1] = MSG_SIZE
+    swap[50 - 1] = len(infile)
+    swap[51 - 1] = len(outname)
+    swap[3 - 1] = s["dt"]
+    swap[10 - 1] = 0.0          # pitch position actuator
+    swap[28 - 1] = 0.0          # collective pitch
+    swap[61 - 1] = 3.0
+    swap[20 - 1] = s["gen_speed"]
+    swap[21 - 1] = s["rotor_speed"]
+    swap[23 - 1] = s["gen_torque"]
+    swap[14 - 1] = s["gen_torque"] * s["gen_speed"]
+    swap[15 - 1] = s["gen_torque"] * s["gen_speed"] * s["gen_eff"]
+    swap[27 - 1] = s["wind_speed"]
+    for i in (4, 33, 34):
+        swap[i - 1] = s["pitch"]
+    messages, times, pitch, torque, first_fail = [], [], [], [], 0
+    pswap = swap.ctypes.data_as(ctypes.POINTER(ctypes.c_float))
+    azimuth = 0.0
+    for k in range(s["steps"] + 1):
+        t = k * s["dt"]
+        swap[1 - 1] = 0.0 if k == 0 else 1.0
+        swap[2 - 1] = t
+        swap[60 - 1] = azimuth % (2 * np.pi)
+        swap[83 - 1] = s["accel"] if t >= s["accel_start"] and k > 0 else 0.0
+        lib.DISCON(pswap, ctypes.byref(fail), infile, outname, msg)
+        text = msg.value.decode("utf-8", "replace").strip()
+        if text and text not in messages:
+            messages.append(text)
+        if fail.value != 0 and first_fail == 0:
+            first_fail = int(fail.value)
+        if fail.value < 0:
+            break
+        times.append(t)
+        pitch.append(float(swap[45 - 1]))
+        torque.append(float(swap[47 - 1]))
+        for i, j in ((4, 42), (33, 43), (34, 44)):
+            swap[i - 1] = swap[j - 1]
+        azimuth += s["rotor_speed"] * s["dt"]
+    sys.stdout.flush()
+    Path(os.environ.get(_RESULT_ENV, "result.json")).write_text(json.dumps(
+        dict(avi_fail=first_fail, messages=messages, time=times, pitch=pitch, torque=torque)))
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover - runs in the child process
+    sys.exit(_child(sys.argv[1]))
