@@ -15,8 +15,17 @@ import click
 EXIT_OK, EXIT_CHECK_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 
 
-def _text_report(path, findings, run) -> str:
+_LOOP_COLUMNS = ["wind_speed", "k_P", "k_I", "k_beta", "k_tau_g", "zeta_plt_coupled",
+                 "zeta_rot_coupled", "stable", "phi_nmpz", "omega_nmpz"]
+
+
+def _text_report(path, findings, run, loop=None) -> str:
     lines = [f"{path}:"]
+    if loop is not None:
+        lines.append("  closed loop with the file's gains (above-rated points of --case):")
+        lines += ["    " + line for line in
+                  loop[_LOOP_COLUMNS].to_string(index=False, float_format="{:.4g}".format)
+                  .splitlines()]
     if not findings:
         lines.append("  ok: no problems found")
     for f in findings:
@@ -31,9 +40,11 @@ def _text_report(path, findings, run) -> str:
     return "\n".join(lines)
 
 
-def _json_report(path, findings, run, failed) -> str:
+def _json_report(path, findings, run, failed, loop=None) -> str:
     data = {"file": str(path), "ok": not failed,
             "findings": [f.to_dict() for f in findings]}
+    if loop is not None:
+        data["closed_loop"] = json.loads(loop.to_json(orient="records"))
     if run is not None:
         data["rosco"] = {"ok": run.ok, "avi_fail": run.avi_fail, "crashed": run.crashed,
                          "returncode": run.returncode, "messages": run.messages,
@@ -54,10 +65,13 @@ def _json_report(path, findings, run, failed) -> str:
               help="Wind speed of the steady state fed to ROSCO with --rosco [m/s].")
 @click.option("--steps", type=click.IntRange(1, 100000), default=400, show_default=True,
               help="Controller calls with --rosco.")
+@click.option("--case", "case_file", type=click.Path(dir_okay=False, path_type=Path),
+              help="Case file: rebuild the closed loop with the file's gains and report "
+                   "stability and NMPZ per above-rated operating point.")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
               show_default=True, help="Output format.")
 @click.option("--strict", is_flag=True, help="Also fail (exit 1) on warnings.")
-def check(discon_file, run_rosco_, cp_file, wind_speed, steps, fmt, strict):
+def check(discon_file, run_rosco_, cp_file, wind_speed, steps, case_file, fmt, strict):
     """Check DISCON_FILE the way ROSCO 2.10 reads it and flag what ROSCO silently accepts.
 
     Duplicates, unknown names, array lengths disagreeing with their *_n, PC_GS_angles or Fl_U
@@ -78,6 +92,15 @@ def check(discon_file, run_rosco_, cp_file, wind_speed, steps, fmt, strict):
         if cp_file is not None and not cp_file.is_file():
             raise InputError("rotor performance file not found (--cp-file)", path=cp_file)
         findings = check_discon(discon_file, cp_file=cp_file)
+        loop = None
+        if case_file is not None:
+            from .case import load_case
+            from .discon.reader import read_discon
+            from .discon.verify import verify_discon
+
+            loop, loop_findings = verify_discon(read_discon(discon_file), load_case(case_file),
+                                                path=discon_file)
+            findings = findings + loop_findings
         run = None
         if run_rosco_:
             from .discon.rosco_runner import library_path, run_rosco
@@ -97,7 +120,7 @@ def check(discon_file, run_rosco_, cp_file, wind_speed, steps, fmt, strict):
         sys.exit(EXIT_BAD_INPUT)
     bad = failed(findings, strict=strict)
     if fmt == "json":
-        click.echo(_json_report(discon_file, findings, run, bad))
+        click.echo(_json_report(discon_file, findings, run, bad, loop))
     else:
-        click.echo(_text_report(discon_file, findings, run))
+        click.echo(_text_report(discon_file, findings, run, loop))
     sys.exit(EXIT_CHECK_FAILED if bad else EXIT_OK)

@@ -172,7 +172,6 @@ def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_gener
         wind_speed, rotor_speed, pitch, above_rated), each of the plant's shape.
     """
     from .case import TorqueLimit
-    from .discon.convention import to_rosco
 
     shape = plant.shape
 
@@ -208,25 +207,46 @@ def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_gener
     else:
         raise ValueError(f"unknown k_beta strategy {strategy!r}")
     gains = gains.replace(k_beta=k_beta)
-
-    modes = modal_analysis(closed_loop(plant, gains))
-    k_lo, k_hi = stable_k_beta_interval(plant, gains, k_beta)
-    phi_z = nmpz.phi_zero(plant)
-    omega_z = nmpz.omega_zeros(plant, k_tau_g)[..., 0]
-    PC_GS_KP, PC_GS_KI, Fl_Kp = to_rosco(k_P, k_I, k_beta)
     uses_target = uses_target_strategy(strategy)
     return {
-        "k_P": k_P, "k_I": k_I, "k_tau_g": k_tau_g,
         "k_tau_g_unlimited": k_tau_full, "torque_limited": torque_limited,
-        "torque_comp_fraction": torque_fraction, "k_beta": k_beta,
+        "torque_comp_fraction": torque_fraction,
+        "zeta_plt_target": zeta_plt if uses_target else np.full(shape, np.nan),
+        "k_beta_reachable": reachable,
+        **closed_loop_analysis(plant, gains),
+    }
+
+
+def closed_loop_analysis(plant, gains):
+    """Modes, stability, stable k_beta interval and NMPZ of the loop closed with ``gains``.
+
+    Parameters
+    ----------
+    plant : Plant
+    gains : Gains
+        Arrays of the plant's shape.
+
+    Returns
+    -------
+    dict of str -> numpy.ndarray
+        The gains (ours and ROSCO's) and the analysis columns of :data:`SCHEDULE_COLUMNS`.
+    """
+    from .discon.convention import to_rosco
+
+    modes = modal_analysis(closed_loop(plant, gains))
+    k_lo, k_hi = stable_k_beta_interval(plant, gains, gains.k_beta)
+    phi_z = nmpz.phi_zero(plant)
+    omega_z = nmpz.omega_zeros(plant, gains.k_tau_g)[..., 0]
+    PC_GS_KP, PC_GS_KI, Fl_Kp = to_rosco(gains.k_P, gains.k_I, gains.k_beta)
+    return {
+        "k_P": gains.k_P, "k_I": gains.k_I, "k_tau_g": gains.k_tau_g, "k_beta": gains.k_beta,
         "PC_GS_KP": PC_GS_KP, "PC_GS_KI": PC_GS_KI, "Fl_Kp": Fl_Kp,
         "nu_plt": plant.nu_plt, "zeta0_plt": laws.open_loop_platform_damping(plant),
-        "zeta_plt_decoupled": laws.decoupled_platform_damping(plant, k_beta),
-        "zeta_plt_target": zeta_plt if uses_target else np.full(shape, np.nan),
+        "zeta_plt_decoupled": laws.decoupled_platform_damping(plant, gains.k_beta),
         "zeta_plt_coupled": modes.zeta_plt, "nu_plt_coupled": modes.nu_plt,
         "zeta_rot_coupled": modes.zeta_rot, "nu_rot_coupled": modes.nu_rot,
         "platform_share": modes.platform_share, "max_real_eig": modes.max_real,
-        "stable": modes.stable, "k_beta_reachable": reachable,
+        "stable": modes.stable,
         "phi_nmpz": phi_z > 0, "phi_nmpz_zero": phi_z,
         "omega_nmpz": omega_z.real > 0, "omega_nmpz_zero": omega_z.real,
         "omega_nmpz_zero_imag": np.abs(omega_z.imag),
