@@ -61,23 +61,33 @@ def main():
                    "other line byte-identical.")
 @click.option("--force", is_flag=True, help="Overwrite existing output files; accept a "
               "template of another ROSCO version.")
+@click.option("--plots", is_flag=True, help="Also write PNG figures (needs matplotlib, the "
+              "'plots' extra) and link them from report.md.")
 @click.option("--strict", is_flag=True, help="Exit with code 1 if there is any warning.")
 @click.option("-q", "--quiet", is_flag=True, help="Do not print warnings to stderr.")
 @user_errors
-def schedule(case_file, outdir, template, force, strict, quiet, **overrides):
+def schedule(case_file, outdir, template, force, plots, strict, quiet, **overrides):
     """Compute the gain schedule of CASE_FILE and write OUTDIR/schedule.csv, report.md and
     DISCON.IN (ROSCO 2.10).
 
     Exit codes: 0 done, 1 warnings with --strict, 2 bad input (nothing written).
     """
     from .case import load_case
-    from .output import tuning_files, write_outputs
+    from .output import check_writable, tuning_files, write_outputs
     from .schedule import tune
 
     given = {f"control.{key}": value for key, value in overrides.items() if value is not None}
     case = load_case(case_file, given)
     result = tune(case)
     files = tuning_files(result, outdir, template=template, force_template=force)
+    check_writable(files, force)
+    if plots:
+        from .plots import plots_markdown, replace_figures_section, require_matplotlib, write_plots
+
+        require_matplotlib()
+        figures = write_plots(result, outdir, force=force)
+        report = outdir / "report.md"
+        files[report] = replace_figures_section(files[report], plots_markdown(figures, outdir))
     written = write_outputs(files, force=force)
     if not quiet:
         for diagnostic in result.diagnostics:
@@ -89,17 +99,14 @@ def schedule(case_file, outdir, template, force, strict, quiet, **overrides):
 
 
 def _register_commands():
-    """Commands that live in their own modules."""
+    """Commands that live in their own modules (each imports its heavy modules lazily)."""
     from .cli_batch import batch
+    from .cli_check import check
+    from .cli_plots import plot, step
     from .cli_sensitivities import sensitivities
 
-    main.add_command(sensitivities)
-    main.add_command(batch)
-    try:  # written alongside; registered once present
-        from .cli_check import check
-    except ImportError:
-        return
-    main.add_command(check)
+    for command in (sensitivities, check, batch, plot, step):
+        main.add_command(command)
 
 
 _register_commands()
