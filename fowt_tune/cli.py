@@ -98,6 +98,37 @@ def schedule(case_file, outdir, template, force, plots, strict, quiet, **overrid
         sys.exit(EXIT_CHECK_FAILED)
 
 
+@main.command()
+@click.argument("list_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--check", "check_only", is_flag=True,
+              help="Write nothing; exit 1 if any committed file differs from a fresh run.")
+@user_errors
+def regenerate(list_file, check_only):
+    """Regenerate every tuning listed in LIST_FILE (e.g. schedules/schedules.yaml).
+
+    With --check (for CI) nothing is written and the exit code is 1 when a committed
+    DISCON.IN, schedule.csv or report.md is out of date.
+    """
+    from .output import write_outputs
+    from .regenerate import load_list, render_entry, stale_files
+
+    stale = []
+    for entry in load_list(list_file):
+        files = render_entry(entry)
+        if check_only:
+            stale += stale_files(files)
+        else:
+            write_outputs(files, force=True)
+            click.echo(f"{entry.name}: wrote {len(files)} files")
+    if check_only:
+        for path in stale:
+            click.echo(f"out of date: {path}", err=True)
+        if stale:
+            click.echo(f"run: fowt-tune regenerate {list_file}", err=True)
+            sys.exit(EXIT_CHECK_FAILED)
+        click.echo("all committed tuning files are up to date")
+
+
 def _register_commands():
     """Commands that live in their own modules (each imports its heavy modules lazily)."""
     from .cli_batch import batch

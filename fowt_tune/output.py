@@ -78,6 +78,15 @@ def write_outputs(files: dict, force: bool = False) -> list:
     return list(files)
 
 
+def shown_path(path, outdir) -> str:
+    """``path`` relative to the output folder, so files written there name their inputs the
+    same way wherever the project is checked out (absolute if on another drive)."""
+    try:
+        return Path(os.path.relpath(Path(path).resolve(), Path(outdir).resolve())).as_posix()
+    except ValueError:
+        return str(path)
+
+
 def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, template=None,
                  force_template=False) -> dict:
     """Render the files of one tuning (nothing is written here).
@@ -104,6 +113,7 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
 
     outdir = Path(outdir)
     files = {}
+    case_shown = shown_path(result.case.path, outdir)
     if discon:
         from .discon.writer import owned_parameters, patch_template, render_discon
 
@@ -124,9 +134,9 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
             files[path] = render_discon(result, discon_path=path,
                                         perf_file=result.case.performance_file,
                                         tool_version=__version__,
-                                        case_path=result.case.path)
+                                        case_path=case_shown)
     if schedule:
         files[outdir / "schedule.csv"] = render_schedule_csv(result)
     if report:
-        files[outdir / "report.md"] = render_report(result)
+        files[outdir / "report.md"] = render_report(result, case_shown=case_shown)
     return files

@@ -41,12 +41,19 @@ def _relative(source, case_path) -> str:
         return str(source)
 
 
-def render_report(result) -> str:
+def _source_text(case) -> str:
+    sources = case.source if isinstance(case.source, list) else [case.source]
+    return ", ".join(f"`{_relative(s, case.path)}`" for s in sources)
+
+
+def render_report(result, case_shown=None) -> str:
     """A Markdown summary: inputs, targets, the per-point analysis, and the warnings.
 
     Parameters
     ----------
     result : fowt_tune.schedule.TuningResult
+    case_shown : str, optional
+        How to name the case file (default: its path as loaded).
 
     Returns
     -------
@@ -58,8 +65,8 @@ def render_report(result) -> str:
     lines = [
         f"# fowt-tune report: {case.name}",
         "",
-        f"- fowt-tune {__version__}; case file `{case.path}`",
-        f"- sensitivities: {case.source_kind} `{_relative(result.points.source, case.path)}`",
+        f"- fowt-tune {__version__}; case file `{case_shown or case.path}`",
+        f"- sensitivities: {case.source_kind} {_source_text(case)}",
         f"- turbine {t.name}: J_r = {t.rotor_inertia:.5g} kg·m², N_g = {t.gearbox_ratio:g}, "
         f"h_t = {t.hub_height:g} m, rated {t.rated_power / 1e6:g} MW at "
         f"{t.rated_rotor_speed:g} rad/s (rated generator torque "

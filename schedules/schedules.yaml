@@ -1,0 +1,24 @@
+# Committed tuning files of the bundled examples (folders beside this file).
+# Regenerate all:           fowt-tune regenerate schedules/schedules.yaml
+# Check (CI, writes nothing): fowt-tune regenerate schedules/schedules.yaml --check
+# IEA-15-240-RWT on VolturnUS-S, sensitivities from OpenFAST linearizations; PI as ROSCO's
+# IEA-15 example (zeta_rot 1, nu_rot 0.2 rad/s) unless set otherwise.
+schedules:
+  iea15_reference:              # k_beta = 0, the paper's reference
+    case: ../examples/iea15_volturnus/case.yaml
+    set: {control.k_beta_strategy: none}
+  iea15_rosco:                  # ROSCO's floating feedback choice
+    case: ../examples/iea15_volturnus/case.yaml
+    set: {control.k_beta_strategy: rosco}
+  iea15_zeta_0.10:              # zeta_plt-fixed strategy
+    case: ../examples/iea15_volturnus/case.yaml
+    set: {control.k_beta_strategy: zeta, control.zeta_plt: 0.10}
+  iea15_zeta_0.25:
+    case: ../examples/iea15_volturnus/case.yaml
+    set: {control.k_beta_strategy: zeta, control.zeta_plt: 0.25}
+  iea15_coupled_0.25:           # coupled-loop target; needs a slower PI to be reachable
+    case: ../examples/iea15_volturnus/case.yaml
+    set: {control.k_beta_strategy: coupled, control.zeta_plt: 0.25, control.nu_rot: 0.05}
+  iea15_cp_surface_zeta_0.25:   # sensitivities from the Cp/Ct/Cq surface instead
+    case: ../examples/iea15_volturnus/case_cp_surface.yaml
+    set: {control.k_beta_strategy: zeta, control.zeta_plt: 0.25}
