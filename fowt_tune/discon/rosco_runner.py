@@ -198,61 +198,143 @@ def run_rosco(discon_path, *, steps=400, dt=0.025, wind_speed=16.0, gen_speed=No
                     output, warnings, data["time"], data["pitch"], data["torque"], rc, False)
 
 
+class RoscoController:
+    """ROSCO's libdiscon loaded through ctypes, with its swap array (child-process side).
+
+    Load it only in a process that may die: ROSCO allows one instance per process and a
+    Fortran runtime error ends the host. Fills the avrSWAP entries of the module docstring;
+    the caller sets the measurements with :meth:`measure` and calls :meth:`call`.
+
+    Parameters
+    ----------
+    library : str or Path
+        ``libdiscon.so``.
+    discon : str or Path
+        The DISCON.IN (absolute path).
+    outname : str or Path
+        Root name of ROSCO's debug files (avcOUTNAME).
+    dt : float
+        Controller time step (avrSWAP 3). [s]
+    """
+
+    def __init__(self, library, discon, outname, dt):
+        import ctypes
+
+        import numpy as np
+
+        self._lib = ctypes.CDLL(str(library))
+        self._lib.DISCON.argtypes = [ctypes.POINTER(ctypes.c_float),
+                                     ctypes.POINTER(ctypes.c_int32), ctypes.c_char_p,
+                                     ctypes.c_char_p, ctypes.c_char_p]
+        self._lib.DISCON.restype = None
+        # Lengths without the C NUL (as ROSCO's own ctypes interface passes them): with the
+        # NUL counted, ROSCO's debug-file names get cut at it and collide.
+        self._infile = str(discon).encode()
+        self._outname = str(outname).encode()
+        self._msg = ctypes.create_string_buffer(MSG_SIZE)
+        self._fail = ctypes.c_int32(0)
+        self._byref_fail = ctypes.byref(self._fail)
+        swap = np.zeros(SWAP_SIZE, dtype=np.float32)
+        swap[49 - 1] = MSG_SIZE
+        swap[50 - 1] = len(self._infile)
+        swap[51 - 1] = len(self._outname)
+        swap[3 - 1] = dt
+        swap[10 - 1] = 0.0          # pitch position actuator
+        swap[28 - 1] = 0.0          # collective pitch
+        swap[61 - 1] = 3.0
+        self.swap = swap
+        self._pswap = swap.ctypes.data_as(ctypes.POINTER(ctypes.c_float))
+
+    def measure(self, *, time, gen_speed, rotor_speed, gen_torque, gen_eff, wind_speed,
+                azimuth, nacelle_accel=0.0, pitch=None, platform_pitch=None,
+                platform_pitch_rate=None, platform_pitch_accel=None, tower_top_accel=None):
+        """Write the measurements of one step into the swap array (SI, see module docstring).
+
+        ``pitch`` (avrSWAP 4, 33, 34) defaults to the last commands (42-44); the platform
+        pitch, rate and acceleration go to 1005, 1011 and 1017 (Ext_Interface), the tower-top
+        fore-aft acceleration to 53. [s, rad/s, N·m, -, m/s, rad, rad/s², rad, m/s²]
+        """
+        swap = self.swap
+        swap[1] = time
+        swap[19] = gen_speed
+        swap[20] = rotor_speed
+        swap[22] = gen_torque
+        swap[13] = gen_torque * gen_speed
+        swap[14] = gen_torque * gen_speed * gen_eff
+        swap[26] = wind_speed
+        swap[59] = azimuth
+        swap[82] = nacelle_accel
+        if pitch is None:
+            swap[3], swap[32], swap[33] = swap[41], swap[42], swap[43]
+        else:
+            swap[3] = swap[32] = swap[33] = pitch
+        if platform_pitch is not None:
+            swap[1004] = platform_pitch
+        if platform_pitch_rate is not None:
+            swap[1010] = platform_pitch_rate
+        if platform_pitch_accel is not None:
+            swap[1016] = platform_pitch_accel
+        if tower_top_accel is not None:
+            swap[52] = tower_top_accel
+
+    def call(self, status):
+        """Call DISCON once.
+
+        Parameters
+        ----------
+        status : int
+            avrSWAP 1: 0 first call, 1 running, -1 last call.
+
+        Returns
+        -------
+        fail : int
+            aviFAIL (< 0 error, > 0 warning).
+        message : str
+            avcMSG, stripped.
+        """
+        self.swap[0] = status
+        self._lib.DISCON(self._pswap, self._byref_fail, self._infile, self._outname,
+                         self._msg)
+        fail = self._fail.value
+        return fail, (self._msg.value.decode("utf-8", "replace").strip() if fail or
+                      self._msg.value else "")
+
+    @property
+    def pitch_command(self):
+        """Collective pitch command (avrSWAP 45). [rad]"""
+        return float(self.swap[44])
+
+    @property
+    def torque_command(self):
+        """Generator torque command (avrSWAP 47). [N·m]"""
+        return float(self.swap[46])
+
+
 def _child(settings_file: str) -> int:
     """Child-process side: load libdiscon, run the steps, write the JSON result."""
-    import ctypes
-
     import numpy as np
 
     s = json.loads(Path(settings_file).read_text())
-    lib = ctypes.CDLL(s["library"])
-    lib.DISCON.argtypes = [ctypes.POINTER(ctypes.c_float), ctypes.POINTER(ctypes.c_int32),
-                           ctypes.c_char_p, ctypes.c_char_p, ctypes.c_char_p]
-    lib.DISCON.restype = None
-    # Lengths without the C NUL (as ROSCO's own ctypes interface passes them): with the NUL
-    # counted, ROSCO's debug-file names get cut at it and collide.
-    infile = s["discon"].encode()
-    outname = s["outname"].encode()
-    msg = ctypes.create_string_buffer(MSG_SIZE)
-    fail = ctypes.c_int32(0)
-    swap = np.zeros(SWAP_SIZE, dtype=np.float32)
-    swap[49 - 1] = MSG_SIZE
-    swap[50 - 1] = len(infile)
-    swap[51 - 1] = len(outname)
-    swap[3 - 1] = s["dt"]
-    swap[10 - 1] = 0.0          # pitch position actuator
-    swap[28 - 1] = 0.0          # collective pitch
-    swap[61 - 1] = 3.0
-    swap[20 - 1] = s["gen_speed"]
-    swap[21 - 1] = s["rotor_speed"]
-    swap[23 - 1] = s["gen_torque"]
-    swap[14 - 1] = s["gen_torque"] * s["gen_speed"]
-    swap[15 - 1] = s["gen_torque"] * s["gen_speed"] * s["gen_eff"]
-    swap[27 - 1] = s["wind_speed"]
-    for i in (4, 33, 34):
-        swap[i - 1] = s["pitch"]
+    ctl = RoscoController(s["library"], s["discon"], s["outname"], s["dt"])
     messages, times, pitch, torque, first_fail = [], [], [], [], 0
-    pswap = swap.ctypes.data_as(ctypes.POINTER(ctypes.c_float))
     azimuth = 0.0
     for k in range(s["steps"] + 1):
         t = k * s["dt"]
-        swap[1 - 1] = 0.0 if k == 0 else 1.0
-        swap[2 - 1] = t
-        swap[60 - 1] = azimuth % (2 * np.pi)
-        swap[83 - 1] = s["accel"] if t >= s["accel_start"] and k > 0 else 0.0
-        lib.DISCON(pswap, ctypes.byref(fail), infile, outname, msg)
-        text = msg.value.decode("utf-8", "replace").strip()
+        accel = s["accel"] if t >= s["accel_start"] and k > 0 else 0.0
+        ctl.measure(time=t, gen_speed=s["gen_speed"], rotor_speed=s["rotor_speed"],
+                    gen_torque=s["gen_torque"], gen_eff=s["gen_eff"],
+                    wind_speed=s["wind_speed"], azimuth=azimuth % (2 * np.pi),
+                    nacelle_accel=accel, pitch=s["pitch"] if k == 0 else None)
+        fail, text = ctl.call(0 if k == 0 else 1)
         if text and text not in messages:
             messages.append(text)
-        if fail.value != 0 and first_fail == 0:
-            first_fail = int(fail.value)
-        if fail.value < 0:
+        if fail != 0 and first_fail == 0:
+            first_fail = int(fail)
+        if fail < 0:
             break
         times.append(t)
-        pitch.append(float(swap[45 - 1]))
-        torque.append(float(swap[47 - 1]))
-        for i, j in ((4, 42), (33, 43), (34, 44)):
-            swap[i - 1] = swap[j - 1]
+        pitch.append(ctl.pitch_command)
+        torque.append(ctl.torque_command)
         azimuth += s["rotor_speed"] * s["dt"]
     sys.stdout.flush()
     Path(os.environ.get(_RESULT_ENV, "result.json")).write_text(json.dumps(

@@ -19,7 +19,7 @@ they read back bit-identical. No date is written, so a file regenerates byte-ide
 
 from __future__ import annotations
 
-import bisect
+import functools
 import math
 import os
 from pathlib import Path
@@ -632,46 +632,6 @@ def choose_fl_filters(nu_plt, *, ratio=5.0, damping=0.7071):
 
 
 # --------------------------------------------------------------------------- turbine defaults
-class _Rotor:
-    """Cp(TSR, pitch) by bilinear interpolation of the Cp file, and aerodynamic torque."""
-
-    def __init__(self, cp: CpTable, radius: float, rho: float):
-        self.cp_table, self.R, self.rho = cp, radius, rho
-        self._tsr, self._pitch = list(map(float, cp.tsr)), list(map(float, cp.pitch))
-        self._cp = cp.cp.tolist()
-
-    @staticmethod
-    def _cell(grid, x):
-        x = min(max(x, grid[0]), grid[-1])
-        i = min(max(bisect.bisect_right(grid, x) - 1, 0), len(grid) - 2)
-        return i, (x - grid[i]) / (grid[i + 1] - grid[i])
-
-    def cp(self, tsr, pitch):
-        i, a = self._cell(self._tsr, float(tsr))
-        j, b = self._cell(self._pitch, float(pitch))
-        c = self._cp
-        return ((1 - a) * ((1 - b) * c[i][j] + b * c[i][j + 1])
-                + a * ((1 - b) * c[i + 1][j] + b * c[i + 1][j + 1]))
-
-    def torque(self, v, omega, pitch):
-        """Aerodynamic torque on the rotor (LSS). [N·m]"""
-        cp = self.cp(omega * self.R / v, pitch)
-        return 0.5 * self.rho * math.pi * self.R**2 * v**3 * cp / omega
-
-
-def _bisect(f, lo, hi, n=60):
-    """Root of f in [lo, hi] by bisection (f(lo) and f(hi) of opposite signs)."""
-    flo = f(lo)
-    for _ in range(n):
-        mid = 0.5 * (lo + hi)
-        fm = f(mid)
-        if (fm > 0) == (flo > 0):
-            lo, flo = mid, fm
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
-
-
 def rosco_turbine_defaults(turbine, cp: CpTable, options=None) -> dict:
     """ROSCO values the case does not give, derived from the turbine data and the Cp file.
 
@@ -682,6 +642,8 @@ def rosco_turbine_defaults(turbine, cp: CpTable, options=None) -> dict:
       turbine) if given, else the Cp maximum along fine pitch (VS_TSRopt); VS_Rgn2K =
       ρπR⁵Cp(TSR_opt)/(2 TSR_opt³ N_g³). Minimum rotor speed ``min_rotor_speed`` [rad/s]
       if given, else 0 (VS_MinOMSpd = it times N_g).
+    * Cp, Ct and their derivatives come from the smooth surface of
+      :mod:`fowt_tune.sources.cp_surface` (the same interpolant as the sensitivities).
     * Steady operating points at 60 wind speeds (30 from cut-in 3 m/s to rated, 30 from rated
       to cut-out 25 m/s, unless the turbine has ``cut_in_wind_speed``/``cut_out_wind_speed``):
       rotor speed min(TSR_opt·V/R, rated), fine pitch below rated, above rated the pitch that
@@ -689,6 +651,7 @@ def rosco_turbine_defaults(turbine, cp: CpTable, options=None) -> dict:
       ``turbine.rated_wind_speed`` if given, else where fine-pitch power reaches rated power.
       They give VS_FBP_* (torque = aerodynamic torque on the HSS),
       WE_FOPoles = (dTa/dΩ)/J_r per wind speed, SD_MaxPit, IPC_Vramp = [0.8, 1]·V_rated.
+      Computed once per turbine and Cp file (cached): batches reuse it.
     * VS PI (used by VS_ControlMode 2 below rated): ROSCO's ``second_order_PI`` with
       ζ = 1.0, ω = 0.2 rad/s, A = WE_FOPoles at the last below-rated point, B = −N_g²/J_r.
     * VS_RtTq = P/(η Ω_g), VS_MaxTq = 1.1·VS_RtTq, VS_ArSatTq = VS_RtTq; missing
@@ -725,69 +688,83 @@ def rosco_turbine_defaults(turbine, cp: CpTable, options=None) -> dict:
     if not R:
         raise InputError("turbine.rotor_radius is needed to write DISCON.IN (ROSCO's wind "
                          "speed estimator)", field="turbine.rotor_radius")
-    rho, Ng, J = turbine.air_density, turbine.gearbox_ratio, turbine.rotor_inertia
-    eta = turbine.generator_efficiency
-    om_r, P = turbine.rated_rotor_speed, turbine.rated_power
-    fine = float(turbine.min_pitch)
-    rotor = _Rotor(cp, R, rho)
     options = dict(options or {})
+    names = ("tsr_operational", "cut_in_wind_speed", "cut_out_wind_speed", "min_rotor_speed",
+             "blade_edgewise_frequency", "blade_flapwise_frequency", "tower_fore_aft_frequency")
+    extra = tuple((n, options.get(n, getattr(turbine, n, None))) for n in names)
+    key = (str(Path(cp.path).resolve()), Path(cp.path).stat().st_mtime_ns, cp.table_size,
+           float(R), float(turbine.air_density), float(turbine.gearbox_ratio),
+           float(turbine.rotor_inertia), float(turbine.generator_efficiency),
+           float(turbine.rated_rotor_speed), float(turbine.rated_power),
+           float(turbine.min_pitch), turbine.max_pitch_rate, turbine.max_torque_rate,
+           getattr(turbine, "rated_wind_speed", None), extra)
+    return dict(_turbine_defaults(key))
+
+
+@functools.lru_cache(maxsize=64)
+def _turbine_defaults(key) -> dict:
+    from ..sources.cp_surface import (aero_derivatives, bisect_root, optimal_tsr,
+                                      read_cp_surface, steady_schedule)
+
+    (path, _, table_size, R, rho, Ng, J, eta, om_r, P, fine, max_pitch_rate, max_torque_rate,
+     rated_wind_speed, extra) = key
+    extra = dict(extra)
+    surface = read_cp_surface(path)
 
     def option(name, default):
-        value = options.get(name, getattr(turbine, name, None))
+        value = extra.get(name)
         return default if value is None else float(value)
 
-    tsr_opt = option("tsr_operational", None)
-    if tsr_opt is None:
-        tsr_grid = np.linspace(cp.tsr[0], cp.tsr[-1], 2001)
-        cps = np.array([rotor.cp(t, fine) for t in tsr_grid])
-        tsr_opt = float(tsr_grid[cps.argmax()])
-    cp_max = rotor.cp(tsr_opt, fine)
+    tsr_opt = option("tsr_operational", None) or optimal_tsr(surface, fine)
     v_min = option("cut_in_wind_speed", 3.0)
     v_max = option("cut_out_wind_speed", 25.0)
     om_min = option("min_rotor_speed", 0.0)
+    aero = dict(rotor_radius=R, air_density=rho)
 
-    def omega(v):
-        return min(max(tsr_opt * v / R, om_min), om_r)
+    def schedule(v):
+        return steady_schedule(surface, rated_rotor_speed=om_r, rated_power=P,
+                               generator_efficiency=eta, min_rotor_speed=om_min,
+                               min_pitch=fine, tsr_operational=tsr_opt,
+                               wind_speeds=np.atleast_1d(v), **aero)
 
-    def power(v, pitch):
-        return eta * rotor.torque(v, omega(v), pitch) * omega(v)
+    def fine_power(v):
+        omega = np.clip(tsr_opt * v / R, om_min, om_r)
+        cp = aero_derivatives(surface, v, omega, np.full_like(v, fine), **aero)["cp"]
+        return eta * 0.5 * rho * math.pi * R**2 * v**3 * cp
 
-    if power(v_max, fine) < P:
+    if fine_power(np.array([v_max]))[0] < P:
         raise InputError(f"the Cp table cannot reach rated power {P:g} W below "
-                         f"{v_max:g} m/s at fine pitch", path=cp.path)
-    v_rated = getattr(turbine, "rated_wind_speed", None) or _bisect(
-        lambda v: power(v, fine) - P, v_min, v_max)
+                         f"{v_max:g} m/s at fine pitch", path=path)
+    v_rated = rated_wind_speed or float(bisect_root(lambda v: fine_power(np.array([v]))[0] - P,
+                                                v_min, v_max))
     v = np.concatenate([np.linspace(v_min, v_rated, 30), np.linspace(v_rated, v_max, 31)[1:]])
-    pitch = []
-    for vi in v:
-        if vi <= v_rated or power(vi, fine) <= P:
-            pitch.append(fine)
-        else:
-            pitch.append(_bisect(lambda b, vi=vi: power(vi, b) - P, fine, float(cp.pitch[-1])))
-    pitch = np.array(pitch)
-    om = np.array([omega(vi) for vi in v])
-    tau = np.array([rotor.torque(vi, o, b) for vi, o, b in zip(v, om, pitch)])
-    d = 1e-4 * om
-    dtau = np.array([(rotor.torque(vi, o + h, b) - rotor.torque(vi, o - h, b)) / (2 * h)
-                     for vi, o, b, h in zip(v, om, pitch, d)])
-    A = dtau / J
+    steady = schedule(v)
+    om, pitch = steady.rotor_speed, steady.pitch
+    d = aero_derivatives(surface, v, om, pitch, **aero)
+    tau = 0.5 * rho * math.pi * R**2 * v**3 * d["cp"] / om
+    A = d["dTa_dOmega"] / J
     B_tau = -Ng**2 / J
     A_vs = float(A[29])
     zeta_vs, om_vs = 1.0, 0.2
     rated_torque = P / (eta * om_r * Ng)
-    max_pitch_rate = turbine.max_pitch_rate or math.radians(2.0)
-    max_torque_rate = turbine.max_torque_rate or rated_torque / 4.0
-    edge = getattr(turbine, "blade_edgewise_frequency", None)
-    flap = getattr(turbine, "blade_flapwise_frequency", None)
-    tower = getattr(turbine, "tower_fore_aft_frequency", None)
+    max_pitch_rate = max_pitch_rate or math.radians(2.0)
+    max_torque_rate = max_torque_rate or rated_torque / 4.0
+    edge, flap = extra.get("blade_edgewise_frequency"), extra.get("blade_flapwise_frequency")
+    tower = extra.get("tower_fore_aft_frequency")
     lpf = edge / 4.0 if edge else 2.0 * om_r
     r_tab = np.linspace(0.0, 1.0, 20)
-    beta_hi = float(cp.pitch[-1])
-    prc_pitch = []
-    for r in r_tab:
-        f = lambda b, r=r: rotor.cp(tsr_opt, b) - r * cp_max  # noqa: E731
-        prc_pitch.append(fine if r >= 1.0 else
-                         (_bisect(f, fine, beta_hi) if f(beta_hi) < 0 else beta_hi))
+    beta_hi = float(surface.pitch[-1])
+
+    def cp_at(beta):
+        return aero_derivatives(surface, np.ones_like(beta), np.full_like(beta, tsr_opt / R),
+                                beta, **aero)["cp"]
+
+    cp_max = float(cp_at(np.array([fine]))[0])
+    target = r_tab * cp_max
+    reachable = cp_at(np.full_like(r_tab, beta_hi)) - target < 0
+    found = bisect_root(lambda b: cp_at(b) - target, np.full_like(r_tab, fine),
+                    np.full_like(r_tab, beta_hi))
+    prc_pitch = np.where(r_tab >= 1.0, fine, np.where(reachable, found, beta_hi))
     return {
         "F_LPFType": 1, "F_LPFCornerFreq": lpf, "F_LPFDamping": 0.7,
         "F_NumNotchFilts": 1,
@@ -808,10 +785,10 @@ def rosco_turbine_defaults(turbine, cp: CpTable, options=None) -> dict:
         "VS_FBP_n": len(v), "VS_FBP_U": tuple(v), "VS_FBP_Omega": tuple(om * Ng),
         "VS_FBP_Tau": tuple(tau / Ng),
         "PRC_Table_n": len(r_tab), "PRC_R_Table": tuple(r_tab),
-        "PRC_Pitch_Table": tuple(prc_pitch),
+        "PRC_Pitch_Table": tuple(float(p) for p in prc_pitch),
         "PRC_WindSpeeds": (v_min, v_max), "PRC_GenSpeeds": (om_r * Ng, om_r * Ng),
         "WE_BladeRadius": R, "WE_GearboxRatio": Ng, "WE_Jtot": J, "WE_RhoAir": rho,
-        "PerfTableSize": cp.table_size, "WE_FOPoles_N": len(v), "WE_FOPoles_v": tuple(v),
+        "PerfTableSize": table_size, "WE_FOPoles_N": len(v), "WE_FOPoles_v": tuple(v),
         "WE_FOPoles": tuple(A),
         "PS_BldPitchMin_N": len(v), "PS_WindSpeeds": tuple(v),
         "PS_BldPitchMin": tuple(np.full(len(v), fine)),

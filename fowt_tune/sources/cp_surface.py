@@ -289,7 +289,7 @@ def _spline(surface: CpSurface, table: np.ndarray):
     return RectBivariateSpline(surface.pitch, surface.tsr, table.T, kx=3, ky=3, s=0)
 
 
-def _bisect(func, lo, hi, iterations=60):
+def bisect_root(func, lo, hi, iterations=60):
     """Vectorised bisection for func(x) = 0 with sign(func(lo)) != sign(func(hi))."""
     lo, hi = np.array(lo, dtype=float), np.array(hi, dtype=float)
     f_lo = func(lo)
@@ -384,7 +384,7 @@ def _feathered_pitch(surface, cp, v, tsr, target, min_pitch):
                          f"this wind speed", path=surface.path)
     k = np.where(found, np.argmax(below, axis=1), 1)
     lo, hi = grid[np.maximum(k - 1, 0)], grid[k]
-    pitch = _bisect(lambda b: cp.ev(b, tsr) - target, lo, hi)
+    pitch = bisect_root(lambda b: cp.ev(b, tsr) - target, lo, hi)
     return np.where(found, pitch, min_pitch), found
 
 
@@ -497,7 +497,7 @@ def _torque_limited_speed(cp, v, omega_lo, half_rho_a, R, torque, omega_hi, pitc
     def excess(omega):
         return half_rho_a * v**3 * cp.ev(beta, omega * R / v) / omega - torque
 
-    return _bisect(excess, omega_lo, np.full_like(v, omega_hi))
+    return bisect_root(excess, omega_lo, np.full_like(v, omega_hi))
 
 
 # --------------------------------------------------------------------------- derivatives

@@ -1,0 +1,7 @@
+"""Time-domain simulation of the reduced-order FOWT with ROSCO's compiled controller in the loop.
+
+- :mod:`.model` — the nonlinear quasi-steady 2-DOF model (equations and validity).
+- :mod:`.environment` — wind and wave inputs (constant, steps, files, Kaimal, JONSWAP, WAMIT).
+- :mod:`.run` — the time loop, run in a child process together with ROSCO.
+- :mod:`.stats` — statistics, rainflow DEL and bilinear S-N damage.
+"""

@@ -1,0 +1,510 @@
+"""Wind and wave inputs of a simulation, as time series on a uniform grid.
+
+Wind (hub-height, horizontal, along +x = downwind)
+    ``constant:V`` (or just ``V``), ``steps:V0@t0,V1@t1,...`` (piecewise constant from each
+    time on), ``file:PATH`` (two columns: time [s], speed [m/s], comma or whitespace separated,
+    ``#`` comments; linearly interpolated, held constant beyond its ends) and
+    ``kaimal:V,CATEGORY[,seed=N]`` — turbulent wind at the hub point with the IEC 61400-1
+    (ed. 3) normal turbulence model and Kaimal spectrum of the longitudinal component::
+
+        sigma_u = I_ref·(0.75·V + 5.6)                 (NTM; I_ref = 0.16 / 0.14 / 0.12 for
+                                                        categories A / B / C, or ``ti=...``
+                                                        to give sigma_u/V directly)
+        Lambda  = 0.7·z_hub (z_hub < 60 m) else 42 m,   L_u = 8.1·Lambda
+        S_u(f)  = sigma_u²·4·L_u/V / (1 + 6·f·L_u/V)^(5/3)          [m²/s²/Hz]
+
+    synthesised as a sum of cosines at f_k = k/T (T the duration), amplitudes
+    sqrt(2·S_u(f_k)·Δf) and uniform random phases from ``numpy.random.default_rng(seed)``
+    (inverse real FFT), so a seed gives the same wind for the same duration and grid. It is
+    a *point* wind: rotor averaging (which removes high-frequency content over a 240 m rotor)
+    is not modelled, so rotor loads at frequencies above ~0.05 Hz are over-estimated; the
+    variance is that of the spectrum truncated at 1/T (low-frequency content below 1/T is
+    missing).
+
+Waves (platform pitch moment, first-order, heading 0: waves travel along +x, aligned with
+the wind)
+    ``none``, ``regular:H,T`` (height [m], period [s]), ``jonswap:Hs,Tp[,gamma][,seed=N]`` and
+    ``file:PATH`` (two columns: time [s], pitch moment [N·m], positive nose-down).
+
+    The moment comes from the WAMIT first-order excitation file (``.3``; columns PER, BETA,
+    I, Mod, Pha [deg], Re, Im). WAMIT nondimensionalises the exciting force of mode i per unit
+    wave amplitude A as ``X̄_i = X_i / (rho·g·A·ULEN^m)``, m = 2 for forces (i = 1..3) and
+    m = 3 for moments (i = 4..6), and the force in time is ``Re(A·X_i·exp(iωt))`` for a wave
+    elevation ``Re(A·exp(iωt))`` at the origin. So the pitch moment (mode 5, positive by the
+    right-hand rule about +y: nose toward +x, i.e. nose-down/downwind as phi) is::
+
+        tau_w(t) = rho·g·ULEN³ · Σ_k a_k·|X̄_5(ω_k)|·cos(ω_k·t + ∠X̄_5(ω_k) + ε_k)
+
+    with a_k = H/2 (regular) or sqrt(2·S(ω_k)·Δω) for the JONSWAP spectrum (DNV-RP-C205)::
+
+        S(ω) = (1 − 0.287·ln γ)·5/16·Hs²·ωp⁴·ω⁻⁵·exp(−5/4·(ω/ωp)⁻⁴)·γ^exp(−(ω−ωp)²/(2σ²ωp²)),
+        σ = 0.07 (ω ≤ ωp), 0.09 (ω > ωp),   ωp = 2π/Tp.
+
+    X̄_5 is interpolated linearly (real and imaginary parts) in ω and set to zero outside the
+    file's frequency range. rho = 1025 kg/m³, g = 9.80665 m/s², ULEN = 1 m by default (the
+    VolturnUS-S files use ULEN = 1: their hydrostatic C55 × rho·g equals 2.19e9 N·m/rad).
+    Second-order (slow-drift) loads, heave/surge coupling and the wave-induced relative
+    velocity at the rotor are not modelled.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+
+#: Sea-water density and gravity used with WAMIT data. [kg/m³], [m/s²]
+RHO_WATER = 1025.0
+GRAVITY = 9.80665
+#: IEC 61400-1 turbulence categories: I_ref. [-]
+TURBULENCE_CATEGORIES = {"A+": 0.18, "A": 0.16, "B": 0.14, "C": 0.12}
+
+
+@dataclass(frozen=True)
+class WindSpec:
+    """A wind input. ``kind`` is constant | steps | file | kaimal (see module docstring)."""
+
+    kind: str
+    mean: float = 0.0
+    steps: tuple = ()              # ((time, speed), ...)
+    path: Path | None = None
+    turbulence: float | None = None  # sigma_u / V for kaimal (from I_ref or ti)
+    i_ref: float | None = None
+    seed: int = 0
+    text: str = ""
+
+
+@dataclass(frozen=True)
+class WaveSpec:
+    """A wave input. ``kind`` is none | regular | jonswap | file (see module docstring)."""
+
+    kind: str
+    height: float = 0.0            # H (regular) or Hs (jonswap) [m]
+    period: float = 0.0            # T (regular) or Tp (jonswap) [s]
+    gamma: float = 3.3
+    seed: int = 0
+    path: Path | None = None
+    text: str = ""
+
+
+@dataclass
+class WaveExcitation:
+    """First-order pitch excitation per unit amplitude from a WAMIT ``.3`` file.
+
+    Attributes
+    ----------
+    omega : numpy.ndarray
+        Wave frequencies, increasing. [rad/s]
+    x : numpy.ndarray (complex)
+        Nondimensional exciting moment X̄_5 (WAMIT convention, see module docstring). [-]
+    path : Path
+    heading : float
+        Wave heading. [deg]
+    """
+
+    omega: np.ndarray
+    x: np.ndarray
+    path: Path
+    heading: float = 0.0
+    meta: dict = field(default_factory=dict)
+
+
+def _split_options(body: str):
+    positional, options = [], {}
+    for part in [p.strip() for p in body.split(",") if p.strip()]:
+        if "=" in part:
+            key, value = part.split("=", 1)
+            options[key.strip().lower()] = value.strip()
+        else:
+            positional.append(part)
+    return positional, options
+
+
+def _number(text, what, source, positive=True):
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        raise InputError(f"{what}: '{text}' is not a number", field=source) from None
+    if not math.isfinite(value) or (positive and value <= 0):
+        raise InputError(f"{what} must be a positive number, got {text}", field=source)
+    return value
+
+
+def _seed(options, source):
+    if "seed" not in options:
+        return 0
+    try:
+        return int(options["seed"])
+    except ValueError:
+        raise InputError(f"seed must be an integer, got {options['seed']!r}",
+                         field=source) from None
+
+
+def parse_wind(text: str, base: Path | None = None) -> WindSpec:
+    """Parse a wind specification (``16``, ``constant:16``, ``steps:12@0,14@100``,
+    ``file:wind.csv``, ``kaimal:16,B,seed=3`` or ``kaimal:16,ti=0.1,seed=3``).
+
+    Parameters
+    ----------
+    text : str
+    base : Path, optional
+        Folder that relative file names are resolved from (default: working directory).
+
+    Returns
+    -------
+    WindSpec
+
+    Raises
+    ------
+    InputError
+        For an unknown kind, a missing or non-numeric value or an unknown category.
+    """
+    src = "--wind"
+    text = str(text).strip()
+    kind, _, body = text.partition(":")
+    kind = kind.strip().lower()
+    if not body:
+        try:
+            return WindSpec("constant", mean=_number(kind, "wind speed", src), text=text)
+        except InputError:
+            if kind not in ("constant", "steps", "file", "kaimal"):
+                raise InputError(f"unknown wind '{text}' (expected V, constant:V, "
+                                 f"steps:V@t,..., file:PATH or kaimal:V,CATEGORY[,seed=N])",
+                                 field=src) from None
+    if kind == "constant":
+        return WindSpec("constant", mean=_number(body, "wind speed", src), text=text)
+    if kind == "steps":
+        steps = []
+        for part in [p for p in body.split(",") if p.strip()]:
+            speed, _, time = part.partition("@")
+            steps.append((_number(time or "0", "step time", src, positive=False),
+                          _number(speed, "step wind speed", src)))
+        if not steps:
+            raise InputError("steps: give speed@time pairs, e.g. steps:12@0,14@100", field=src)
+        steps.sort()
+        return WindSpec("steps", mean=steps[0][1], steps=tuple(steps), text=text)
+    if kind == "file":
+        path = Path(body.strip())
+        if base is not None and not path.is_absolute():
+            path = base / path
+        data = _read_two_columns(path, "wind file")
+        return WindSpec("file", mean=float(data[0, 1]), path=path, text=text)
+    if kind == "kaimal":
+        positional, options = _split_options(body)
+        if not positional:
+            raise InputError("kaimal: give the mean speed, e.g. kaimal:16,B,seed=1", field=src)
+        mean = _number(positional[0], "mean wind speed", src)
+        i_ref = None
+        if "ti" in options:
+            ti = _number(options["ti"], "turbulence intensity", src, positive=False)
+            if ti < 0:
+                raise InputError("ti must be >= 0", field=src)
+        else:
+            category = (positional[1] if len(positional) > 1 else "B").upper()
+            if category not in TURBULENCE_CATEGORIES:
+                raise InputError(f"unknown turbulence category '{category}' (expected "
+                                 f"{', '.join(TURBULENCE_CATEGORIES)} or ti=...)", field=src)
+            i_ref = TURBULENCE_CATEGORIES[category]
+            ti = i_ref * (0.75 * mean + 5.6) / mean
+        return WindSpec("kaimal", mean=mean, turbulence=ti, i_ref=i_ref,
+                        seed=_seed(options, src), text=text)
+    raise InputError(f"unknown wind kind '{kind}' (constant, steps, file, kaimal)", field=src)
+
+
+def parse_waves(text: str, base: Path | None = None) -> WaveSpec:
+    """Parse a wave specification (``none``, ``regular:H,T``, ``jonswap:Hs,Tp[,gamma][,seed=N]``
+    or ``file:PATH`` with time [s] and pitch moment [N·m]).
+
+    Returns
+    -------
+    WaveSpec
+
+    Raises
+    ------
+    InputError
+    """
+    src = "--waves"
+    text = str(text or "none").strip()
+    kind, _, body = text.partition(":")
+    kind = kind.strip().lower()
+    if kind in ("none", "still", ""):
+        return WaveSpec("none", text=text)
+    positional, options = _split_options(body)
+    if kind == "regular":
+        if len(positional) != 2:
+            raise InputError("regular waves: give height and period, e.g. regular:2,10",
+                             field=src)
+        return WaveSpec("regular", height=_number(positional[0], "wave height", src),
+                        period=_number(positional[1], "wave period", src), text=text)
+    if kind == "jonswap":
+        if len(positional) < 2:
+            raise InputError("jonswap: give Hs and Tp, e.g. jonswap:1.5,11,2,seed=1",
+                             field=src)
+        gamma = _number(positional[2], "peak enhancement gamma", src) if len(
+            positional) > 2 else float(options.get("gamma", 3.3))
+        if gamma < 1:
+            raise InputError(f"gamma must be >= 1, got {gamma:g}", field=src)
+        return WaveSpec("jonswap", height=_number(positional[0], "Hs", src),
+                        period=_number(positional[1], "Tp", src), gamma=gamma,
+                        seed=_seed(options, src), text=text)
+    if kind == "file":
+        path = Path(body.strip())
+        if base is not None and not path.is_absolute():
+            path = base / path
+        _read_two_columns(path, "wave moment file")
+        return WaveSpec("file", path=path, text=text)
+    raise InputError(f"unknown wave kind '{kind}' (none, regular, jonswap, file)", field=src)
+
+
+def _read_two_columns(path: Path, what: str) -> np.ndarray:
+    path = Path(path)
+    try:
+        lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
+    except FileNotFoundError:
+        raise InputError(f"{what} not found", path=path) from None
+    except OSError as exc:
+        raise InputError(f"cannot read the {what}: {exc}", path=path) from None
+    rows = []
+    for lineno, raw in enumerate(lines, start=1):
+        line = raw.split("#", 1)[0].strip()
+        if not line:
+            continue
+        parts = line.replace(",", " ").replace(";", " ").split()
+        try:
+            values = [float(p) for p in parts[:2]]
+        except ValueError:
+            if not rows:
+                continue          # a header line
+            raise InputError(f"not a number in '{raw.strip()}'", path=path,
+                             line=lineno) from None
+        if len(values) < 2 or not all(map(math.isfinite, values)):
+            raise InputError("expected two finite numbers (time, value)", path=path,
+                             line=lineno)
+        rows.append(values)
+    if len(rows) < 1:
+        raise InputError(f"the {what} has no data rows", path=path)
+    data = np.array(rows)
+    if (np.diff(data[:, 0]) <= 0).any():
+        raise InputError("times must be strictly increasing", path=path)
+    return data
+
+
+# --------------------------------------------------------------------------- spectra
+def kaimal_spectrum(f, mean, sigma, hub_height):
+    """IEC 61400-1 Kaimal spectrum of the longitudinal wind component.
+
+    Parameters
+    ----------
+    f : array_like
+        Frequency. [Hz]
+    mean : float
+        Mean hub-height wind speed. [m/s]
+    sigma : float
+        Standard deviation of the longitudinal component. [m/s]
+    hub_height : float
+        Hub height above the ground or sea surface. [m]
+
+    Returns
+    -------
+    numpy.ndarray
+        One-sided spectral density. [m²/s²/Hz]
+    """
+    lam = 0.7 * hub_height if hub_height < 60.0 else 42.0
+    length = 8.1 * lam
+    f = np.asarray(f, float)
+    return sigma**2 * 4.0 * length / mean / (1.0 + 6.0 * f * length / mean) ** (5.0 / 3.0)
+
+
+def jonswap_spectrum(omega, hs, tp, gamma):
+    """JONSWAP wave spectrum (DNV-RP-C205 form, see module docstring).
+
+    Parameters
+    ----------
+    omega : array_like
+        Wave frequency. [rad/s]
+    hs : float
+        Significant wave height. [m]
+    tp : float
+        Peak period. [s]
+    gamma : float
+        Peak enhancement factor. [-]
+
+    Returns
+    -------
+    numpy.ndarray
+        One-sided spectral density of the elevation. [m²·s/rad]
+    """
+    w = np.asarray(omega, float)
+    wp = 2.0 * math.pi / tp
+    out = np.zeros_like(w)
+    pos = w > 0
+    w = w[pos]
+    sigma = np.where(w <= wp, 0.07, 0.09)
+    pm = 5.0 / 16.0 * hs**2 * wp**4 * w**-5 * np.exp(-1.25 * (w / wp) ** -4)
+    out[pos] = (1.0 - 0.287 * math.log(gamma)) * pm * gamma ** np.exp(
+        -((w - wp) ** 2) / (2.0 * sigma**2 * wp**2))
+    return out
+
+
+def _random_sum(amplitudes, phases, n):
+    """x_j = Σ_k a_k·cos(2π·k·j/n + phase_k), k = 0..n/2, via the inverse real FFT."""
+    spec = np.zeros(n // 2 + 1, complex)
+    m = min(len(amplitudes), len(spec))
+    spec[:m] = 0.5 * n * amplitudes[:m] * np.exp(1j * phases[:m])
+    return np.fft.irfft(spec, n)
+
+
+# --------------------------------------------------------------------------- series
+def wind_series(spec: WindSpec, time_step: float, n: int, hub_height: float) -> np.ndarray:
+    """Hub-height wind speed at t_j = j·time_step, j = 0..n−1.
+
+    Parameters
+    ----------
+    spec : WindSpec
+    time_step : float
+        Grid spacing. [s]
+    n : int
+        Number of samples.
+    hub_height : float
+        For the Kaimal length scale. [m]
+
+    Returns
+    -------
+    numpy.ndarray
+        Wind speed. [m/s]
+    """
+    t = np.arange(n) * time_step
+    if spec.kind == "constant":
+        return np.full(n, spec.mean)
+    if spec.kind == "steps":
+        times = np.array([s[0] for s in spec.steps])
+        speeds = np.array([s[1] for s in spec.steps])
+        idx = np.searchsorted(times, t, side="right") - 1
+        return speeds[np.clip(idx, 0, len(speeds) - 1)]
+    if spec.kind == "file":
+        data = _read_two_columns(spec.path, "wind file")
+        return np.interp(t, data[:, 0], data[:, 1])
+    if spec.kind == "kaimal":
+        sigma = spec.turbulence * spec.mean
+        duration = n * time_step
+        f = np.arange(n // 2 + 1) / duration
+        amp = np.sqrt(2.0 * kaimal_spectrum(f, spec.mean, sigma, hub_height) / duration)
+        amp[0] = 0.0
+        phases = np.random.default_rng(spec.seed).uniform(0.0, 2 * math.pi, len(f))
+        return spec.mean + _random_sum(amp, phases, n)
+    raise ValueError(spec.kind)
+
+
+def read_wamit_excitation(path, heading: float = 0.0, dof: int = 5) -> WaveExcitation:
+    """First-order excitation of one mode and heading from a WAMIT ``.3`` file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.3`` file: PER [s], BETA [deg], I, Mod, Pha [deg], Re, Im per line (PER < 0 or
+        0 rows, the zero and infinite frequency, are skipped).
+    heading : float
+        Wave heading BETA. [deg]
+    dof : int
+        Mode I (5 = pitch). [-]
+
+    Returns
+    -------
+    WaveExcitation
+
+    Raises
+    ------
+    InputError
+        For a missing or unreadable file, or no rows of that heading and mode.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace")
+    except FileNotFoundError:
+        raise InputError("WAMIT excitation file (.3) not found", path=path) from None
+    except OSError as exc:
+        raise InputError(f"cannot read the WAMIT file: {exc}", path=path) from None
+    rows = []
+    for lineno, line in enumerate(text.splitlines(), start=1):
+        parts = line.split()
+        if not parts:
+            continue
+        if len(parts) < 7:
+            raise InputError(f"expected 7 columns (PER BETA I Mod Pha Re Im), got "
+                             f"{len(parts)}", path=path, line=lineno)
+        try:
+            per, beta, mode = float(parts[0]), float(parts[1]), int(parts[2])
+            re_, im_ = float(parts[5]), float(parts[6])
+        except ValueError:
+            raise InputError("not a WAMIT .3 line (numbers expected)", path=path,
+                             line=lineno) from None
+        if mode == dof and abs(beta - heading) < 1e-6 and per > 0:
+            rows.append((2.0 * math.pi / per, re_, im_))
+    if not rows:
+        raise InputError(f"no rows for heading {heading:g} deg and mode {dof} (is this a "
+                         f"WAMIT .3 first-order excitation file?)", path=path)
+    rows.sort()
+    data = np.array(rows)
+    return WaveExcitation(omega=data[:, 0], x=data[:, 1] + 1j * data[:, 2], path=path,
+                          heading=heading)
+
+
+def _interp_excitation(exc: WaveExcitation, omega):
+    re_ = np.interp(omega, exc.omega, exc.x.real, left=0.0, right=0.0)
+    im_ = np.interp(omega, exc.omega, exc.x.imag, left=0.0, right=0.0)
+    return re_ + 1j * im_
+
+
+def wave_series(spec: WaveSpec, time_step: float, n: int, excitation: WaveExcitation | None,
+                *, rho: float = RHO_WATER, g: float = GRAVITY, ulen: float = 1.0):
+    """Wave elevation at the origin and first-order pitch moment at t_j = j·time_step.
+
+    Parameters
+    ----------
+    spec : WaveSpec
+    time_step : float
+        [s]
+    n : int
+        Number of samples.
+    excitation : WaveExcitation or None
+        Needed for regular and JONSWAP waves.
+    rho, g, ulen : float
+        Water density [kg/m³], gravity [m/s²], WAMIT length scale ULEN [m].
+
+    Returns
+    -------
+    elevation : numpy.ndarray
+        Wave elevation at the origin (NaN for ``file``). [m]
+    moment : numpy.ndarray
+        Pitch moment, positive nose-down. [N·m]
+    """
+    t = np.arange(n) * time_step
+    if spec.kind == "none":
+        return np.zeros(n), np.zeros(n)
+    if spec.kind == "file":
+        data = _read_two_columns(spec.path, "wave moment file")
+        return np.full(n, np.nan), np.interp(t, data[:, 0], data[:, 1])
+    if excitation is None:
+        raise InputError(f"waves '{spec.text}' need a WAMIT excitation file (--wamit FILE.3)")
+    scale = rho * g * ulen**3
+    if spec.kind == "regular":
+        w = 2.0 * math.pi / spec.period
+        x = complex(_interp_excitation(excitation, np.array([w]))[0])
+        if x == 0:
+            raise InputError(f"the wave period {spec.period:g} s is outside the WAMIT file's "
+                             f"range", path=excitation.path)
+        a = 0.5 * spec.height
+        return a * np.cos(w * t), scale * a * np.abs(x) * np.cos(w * t + np.angle(x))
+    duration = n * time_step
+    dw = 2.0 * math.pi / duration
+    w = np.arange(n // 2 + 1) * dw
+    amp = np.sqrt(2.0 * jonswap_spectrum(w, spec.height, spec.period, spec.gamma) * dw)
+    phases = np.random.default_rng(spec.seed).uniform(0.0, 2 * math.pi, len(w))
+    x = _interp_excitation(excitation, w)
+    elevation = _random_sum(amp, phases, n)
+    moment = scale * _random_sum(amp * np.abs(x), phases + np.angle(x), n)
+    return elevation, moment

@@ -1,0 +1,377 @@
+"""Run one simulation: the time loop and ROSCO together in a child process.
+
+ROSCO allows one instance per process and can end its host (Fortran runtime errors), so
+:func:`simulate` starts ``python -m fowt_tune.simulate.run SETTINGS.json`` in a temporary
+folder. The child loads libdiscon through
+:class:`fowt_tune.discon.rosco_runner.RoscoController` and at every controller step k
+(t_k = k·dt):
+
+1. evaluates the model at the state x_k (aerodynamics, platform acceleration phi'');
+2. writes the measurements into avrSWAP (time, generator and rotor speed, blade pitch,
+   measured torque, hub wind, nacelle pitch acceleration phi'' at 83, platform pitch, rate and
+   acceleration at 1005/1011/1017, tower-top acceleration h_t·phi'' at 53) and calls DISCON;
+3. records row k (state, inputs, commands) into a memory-mapped file;
+4. integrates x_k → x_{k+1} by RK4 with ROSCO's commands held.
+
+Rows go straight into a file mapping, so when ROSCO kills the child the rows written so far
+survive; the parent then returns them with ``partial = True`` and ROSCO's output. The loop
+also stops (partial) when ROSCO returns aviFAIL < 0 or the state leaves its physical range
+(divergent integration or an unstable loop): non-finite values, |phi| > 0.6 rad, the rotor
+speed outside (0.05, 3)·rated or a relative wind below 0.5 m/s.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time as _time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+
+#: Recorded channels, in order, with units (rows of the memory-mapped output).
+CHANNELS = {
+    "time": "s", "wind": "m/s", "v_rel": "m/s", "phi": "rad", "phidot": "rad/s",
+    "phiddot": "rad/s^2", "rotor_speed": "rad/s", "gen_speed": "rad/s", "pitch": "rad",
+    "pitch_cmd": "rad", "gen_torque": "N.m", "power": "W", "thrust": "N",
+    "aero_torque": "N.m", "wave_moment": "N.m", "tsr": "-",
+}
+#: Derived channels added by the parent.
+DERIVED = {"tower_base_moment": "N.m", "wave_elevation": "m", "Fl_PitCom": "rad"}
+_N = len(CHANNELS)
+
+
+@dataclass
+class SimulationResult:
+    """A simulation's time series and what happened.
+
+    Attributes
+    ----------
+    data : pandas.DataFrame
+        One row per controller step, columns :data:`CHANNELS` + :data:`DERIVED` (SI).
+    partial : bool
+        True when the run stopped before the end (see ``error``).
+    error : str or None
+        Why it stopped early (ROSCO error message, divergence, crash).
+    messages : list of str
+        ROSCO's avcMSG texts.
+    output : str
+        Everything ROSCO and the child printed.
+    returncode : int
+        Child exit code.
+    wall_time : float
+        Wall-clock time of the child. [s]
+    settings : dict
+        The inputs (duration, dt, wind, waves, DISCON, initial state).
+    clipped : int
+        Aerodynamic evaluations outside the Cp surface (clipped to it).
+    """
+
+    data: object
+    partial: bool
+    error: str | None = None
+    messages: list = field(default_factory=list)
+    output: str = ""
+    returncode: int = 0
+    wall_time: float = 0.0
+    settings: dict = field(default_factory=dict)
+    clipped: int = 0
+
+    @property
+    def ok(self) -> bool:
+        """True when the run reached the end without error."""
+        return not self.partial and self.error is None
+
+
+def initial_state(model, discon, wind_speed, *, phi_offset=0.0, surface=None):
+    """Steady state of the model at ``wind_speed`` for the controller in ``discon``.
+
+    Uses ROSCO's own targets: rated generator speed PC_RefSpd, VS_RtPwr, VS_TSRopt,
+    PC_MinPit / PC_FinePit, VS_MinOMSpd.
+
+    Parameters
+    ----------
+    model : FowtModel
+    discon : fowt_tune.discon.reader.DisconFile
+    wind_speed : float
+        [m/s]
+    phi_offset : float
+        Added to the steady platform pitch (free decay). [rad]
+
+    Returns
+    -------
+    SteadyPoint
+    """
+    from dataclasses import replace
+
+    from .model import steady_point
+
+    ng = model.gearbox_ratio
+    rated = float(discon.get("PC_RefSpd")) / ng
+    point = steady_point(model, wind_speed, rated_rotor_speed=rated,
+                         rated_power=float(discon.get("VS_RtPwr")),
+                         min_pitch=float(discon.get("PC_FinePit", 0.0) or 0.0),
+                         min_rotor_speed=float(discon.get("VS_MinOMSpd", 0.0) or 0.0) / ng,
+                         tsr_operational=discon.get("VS_TSRopt"), surface=surface)
+    return replace(point, phi=point.phi + phi_offset)
+
+
+def simulate(model, discon_path, wind, waves=None, *, duration=600.0, dt=0.01,
+             excitation=None, phi_offset=0.0, library=None, timeout=None,
+             workdir=None) -> SimulationResult:
+    """Simulate the FOWT with ROSCO in the loop, in a child process.
+
+    Parameters
+    ----------
+    model : FowtModel
+    discon_path : str or Path
+        ROSCO DISCON.IN.
+    wind : WindSpec
+    waves : WaveSpec, optional
+        Default: still water.
+    duration : float
+        Simulated time T. [s]
+    dt : float
+        Controller and integration step. [s]
+    excitation : WaveExcitation, optional
+        WAMIT pitch excitation (regular and JONSWAP waves).
+    phi_offset : float
+        Initial platform pitch offset from the steady state. [rad]
+    library : str or Path, optional
+        libdiscon (default: the ``rosco`` package's).
+    timeout : float, optional
+        Seconds before the child is killed (default 120 + 2 ms per step). [s]
+    workdir : Path, optional
+        Keep the child's files (ROSCO's .dbg) in this folder instead of a temporary one.
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    InputError
+        For a missing DISCON.IN, non-positive duration or step, or inputs outside the model.
+    """
+    from ..discon.reader import read_discon
+    from ..discon.rosco_runner import library_path
+    from .environment import WaveSpec, wave_series, wind_series
+
+    discon_path = Path(discon_path).resolve()
+    if not discon_path.is_file():
+        raise InputError("DISCON.IN not found", path=discon_path)
+    if not (duration > 0 and dt > 0 and math.isfinite(duration) and dt < duration):
+        raise InputError(f"need 0 < dt < duration, got dt = {dt!r} s, T = {duration!r} s")
+    waves = waves or WaveSpec("none")
+    disc = read_discon(discon_path)
+    for name in ("PC_RefSpd", "VS_RtPwr"):
+        if disc.get(name) is None:
+            raise InputError(f"{name} missing: not a ROSCO DISCON.IN?", path=discon_path)
+    n_steps = int(round(duration / dt))
+    n_fine = 2 * n_steps + 3
+    wind_fine = wind_series(wind, 0.5 * dt, n_fine, model.hub_height)
+    if not np.all(np.isfinite(wind_fine)) or wind_fine.min() <= 0:
+        raise InputError(f"the wind '{wind.text}' has non-positive speeds (min "
+                         f"{wind_fine.min():.3g} m/s)")
+    elevation, moment = wave_series(waves, 0.5 * dt, n_fine, excitation)
+    surface = model.surface()
+    point = initial_state(model, disc, float(wind_fine[0]), phi_offset=phi_offset,
+                          surface=surface)
+    settings = dict(model=model.to_dict(), discon=str(discon_path),
+                    library=str(library or library_path()), dt=float(dt), steps=n_steps,
+                    rated_rotor_speed=float(disc.get("PC_RefSpd")) / model.gearbox_ratio,
+                    initial=dict(rotor_speed=point.rotor_speed, phi=point.phi, phidot=0.0,
+                                 pitch=point.pitch, gen_torque=point.gen_torque))
+    info = dict(duration=float(duration), dt=float(dt), wind=wind.text, waves=waves.text,
+                discon=str(discon_path), phi_offset=float(phi_offset),
+                initial=settings["initial"], steady_region=point.region,
+                wamit=str(excitation.path) if excitation is not None else None)
+    if timeout is None:
+        timeout = 120.0 + 0.002 * n_steps
+    with tempfile.TemporaryDirectory(prefix="fowt_tune_sim_") as tmp:
+        folder = Path(workdir) if workdir is not None else Path(tmp)
+        folder.mkdir(parents=True, exist_ok=True)
+        np.save(folder / "wind.npy", wind_fine)
+        np.save(folder / "wave.npy", moment)
+        settings.update(outname=str(folder / "rosco_sim"), series=str(folder / "series.f64"),
+                        result=str(folder / "result.json"))
+        (folder / "settings.json").write_text(json.dumps(settings))
+        start = _time.perf_counter()
+        try:
+            proc = subprocess.run([sys.executable, "-m", "fowt_tune.simulate.run",
+                                   str(folder / "settings.json")], cwd=folder,
+                                  capture_output=True, text=True, errors="replace",
+                                  timeout=timeout)
+            output, rc = proc.stdout + proc.stderr, proc.returncode
+        except subprocess.TimeoutExpired as exc:
+            out = (exc.stdout or b"") + (exc.stderr or b"")
+            output = out.decode("utf-8", "replace") if isinstance(out, bytes) else str(out)
+            output += f"\n(fowt-tune: the simulation did not finish within {timeout:.0f} s)"
+            rc = -9
+        wall = _time.perf_counter() - start
+        result = (json.loads((folder / "result.json").read_text())
+                  if (folder / "result.json").exists() else None)
+        rows = _read_rows(folder / "series.f64", n_steps + 1)
+        fl = _read_dbg_channel(folder, "Fl_PitCom", len(rows))
+    data = _frame(model, rows, elevation, fl)
+    if result is None:
+        error = (f"the simulation process ended without reporting (exit code {rc}); "
+                 f"{_last_lines(output)}")
+        return SimulationResult(data, True, error, [], output, rc, wall, info)
+    partial = len(data) < n_steps + 1 or result["status"] != "ok"
+    return SimulationResult(data, partial, result.get("error"), result["messages"], output, rc,
+                            wall, info, result.get("clipped", 0))
+
+
+def _last_lines(output, n=3):
+    lines = [ln.strip() for ln in output.strip().splitlines() if ln.strip()]
+    tail = [ln for ln in lines if "error" in ln.lower()] or lines
+    return " | ".join(tail[-n:]) if tail else "no output"
+
+
+def _read_rows(path: Path, n_max: int) -> np.ndarray:
+    """The rows the child completed (its counter is the first float of the file)."""
+    if not path.exists():
+        return np.zeros((0, _N))
+    raw = np.fromfile(path, dtype=np.float64)
+    if raw.size < 1:
+        return np.zeros((0, _N))
+    count = int(raw[0]) if np.isfinite(raw[0]) else 0
+    count = max(0, min(count, n_max, (raw.size - 1) // _N))
+    return raw[1:1 + count * _N].reshape(count, _N)
+
+
+def _read_dbg_channel(folder: Path, name: str, n: int):
+    """A channel of ROSCO's ``.RO.dbg`` file (LoggingLevel >= 1), or None."""
+    files = sorted(folder.glob("*.RO.dbg"))
+    if not files or n == 0:
+        return None
+    try:
+        lines = files[0].read_text(errors="replace").splitlines()
+        head = next(i for i, ln in enumerate(lines) if ln.split()[:1] == ["Time"])
+        names = lines[head].split()
+        if name not in names:
+            return None
+        col = names.index(name)
+        values = []
+        for ln in lines[head + 2:]:
+            parts = ln.split()
+            if len(parts) == len(names):
+                values.append(float(parts[col]))
+    except (StopIteration, ValueError, OSError, IndexError):
+        return None
+    out = np.full(n, np.nan)
+    m = min(n, len(values))
+    out[:m] = values[:m]
+    return out
+
+
+def _frame(model, rows, elevation, fl):
+    import pandas as pd
+
+    data = pd.DataFrame(rows, columns=list(CHANNELS))
+    data["tower_base_moment"] = model.tower_base_moment(data["thrust"], data["phi"],
+                                                        data["phiddot"])
+    data["wave_elevation"] = elevation[0:2 * len(data):2][:len(data)]
+    data["Fl_PitCom"] = fl if fl is not None else np.nan
+    return data
+
+
+# --------------------------------------------------------------------------- child
+def _child(settings_file: str) -> int:  # pragma: no cover - runs in the child process
+    """Child-process side: the time loop with ROSCO (see the module docstring)."""
+    from ..discon.rosco_runner import RoscoController
+    from .model import Dynamics, FowtModel
+
+    s = json.loads(Path(settings_file).read_text())
+    result = dict(status="error", error=None, messages=[], clipped=0)
+
+    def report():
+        Path(s["result"]).write_text(json.dumps(result))
+
+    n = s["steps"] + 1
+    series = np.memmap(s["series"], dtype=np.float64, mode="w+", shape=(1 + n * _N,))
+    series[0] = 0.0
+    try:
+        model = FowtModel.from_dict(s["model"])
+        dyn = Dynamics(model)
+        wind = np.load(Path(s["series"]).with_name("wind.npy")).tolist()
+        wave = np.load(Path(s["series"]).with_name("wave.npy")).tolist()
+        ctl = RoscoController(s["library"], s["discon"], s["outname"], s["dt"])
+    except Exception as exc:  # noqa: BLE001 - reported to the parent
+        result["error"] = f"{type(exc).__name__}: {exc}"
+        report()
+        return 1
+    try:
+        status = _loop(s, model, dyn, ctl, wind, wave, series, result)
+    except Exception as exc:  # noqa: BLE001 - reported to the parent
+        result["status"] = "error"
+        result["error"] = f"{type(exc).__name__}: {exc}"
+        status = 1
+    result["clipped"] = dyn.clipped
+    series.flush()
+    sys.stdout.flush()
+    report()
+    return status
+
+
+def _loop(s, model, dyn, ctl, wind, wave, series, result):  # pragma: no cover - child
+    dt, n = s["dt"], s["steps"] + 1
+    ini = s["initial"]
+    x = (ini["rotor_speed"], ini["phi"], ini["phidot"], ini["pitch"])
+    ng, eff, h = model.gearbox_ratio, model.generator_efficiency, model.hub_height
+    rated = s["rated_rotor_speed"]
+    tg, beta_cmd = ini["gen_torque"], ini["pitch"]
+    azimuth = 0.0
+    messages = result["messages"]
+    two_pi = 2.0 * math.pi
+    for k in range(n):
+        t = k * dt
+        om, phi, dphi, beta = x
+        v, w = wind[2 * k], wave[2 * k]
+        v_rel = v - h * dphi
+        if not (math.isfinite(om + phi + dphi + beta) and abs(phi) < 0.6
+                and 0.05 * rated < om < 3.0 * rated and v_rel > 0.5):
+            result["status"] = "diverged"
+            result["error"] = (f"the simulation left the model's range at t = {t:.3f} s "
+                               f"(phi = {math.degrees(phi):.3g} deg, rotor speed "
+                               f"{om:.4g} rad/s, relative wind {v_rel:.4g} m/s): "
+                               f"unstable closed loop or too large a time step")
+            return 1
+        d_om, _, phi_dd, _, ta, fa = dyn.rhs(om, phi, dphi, beta, v, w, beta_cmd, tg)
+        ctl.measure(time=t, gen_speed=om * ng, rotor_speed=om, gen_torque=tg, gen_eff=eff,
+                    wind_speed=v, azimuth=azimuth, nacelle_accel=phi_dd, pitch=beta,
+                    platform_pitch=phi, platform_pitch_rate=dphi,
+                    platform_pitch_accel=phi_dd, tower_top_accel=h * phi_dd)
+        fail, text = ctl.call(0 if k == 0 else 1)
+        if text and text not in messages:
+            messages.append(text)
+        if fail < 0:
+            result["status"] = "controller_error"
+            result["error"] = f"ROSCO returned aviFAIL = {fail} at t = {t:.3f} s: {text}"
+            return 1
+        beta_cmd, tg = ctl.pitch_command, ctl.torque_command
+        base = 1 + k * _N
+        series[base:base + _N] = (t, v, v_rel, phi, dphi, phi_dd, om, om * ng, beta, beta_cmd,
+                                  tg, eff * tg * ng * om, fa, ta, w, om * model.rotor_radius /
+                                  v_rel)
+        series[0] = k + 1
+        if k == n - 1:
+            break
+        x = dyn.step(x, dt, v, wind[2 * k + 1], wind[2 * k + 2], w, wave[2 * k + 1],
+                     wave[2 * k + 2], beta_cmd, tg, aero0=(ta, fa))
+        azimuth = (azimuth + om * dt) % two_pi
+    ctl.call(-1)
+    result["status"] = "ok"
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover - runs in the child process
+    sys.exit(_child(sys.argv[1]))
