@@ -31,6 +31,8 @@ SUMMARY_COLUMNS = {
     "k_beta_reachable": "the strategy reached its target at every point",
 }
 STUDY_KEYS = ("case", "cases", "mode", "vary", "name", "description")
+#: Closed loops analysed per vectorised call (variants × operating points).
+CHUNK_POINTS = 20_000
 
 
 @dataclass
@@ -92,11 +94,6 @@ def _expand_values(spec, where, path):
         raise InputError("expected a list of values or a range {start, stop, step} or "
                          "{start, stop, num}", path=path, field=where)
     return [spec]
-
-
-def _variant_id(case_name, values):
-    text = json.dumps(values, sort_keys=True, default=repr)
-    return f"{case_name}-{hashlib.sha1(text.encode()).hexdigest()[:10]}"
 
 
 def load_study(path) -> Study:
@@ -174,13 +171,22 @@ def load_study(path) -> Study:
                     bad[token] = exc.message
                     break
     variants = []
+    tokens = {k: [json.dumps(v, default=repr) for v in vary[k]] for k in keys}
+    if mode == "grid":
+        index_combos = itertools.product(*(range(len(vary[k])) for k in keys))
+    else:
+        index_combos = zip(*(range(len(vary[k])) for k in keys))
+    index_combos = list(index_combos) if keys else [()]
     for b, case in enumerate(cases):
-        for combo in combos:
+        for combo, indices in zip(combos, index_combos):
             values = dict(zip(keys, combo))
-            errors = [f"{k} = {v!r}: {bad[(k, json.dumps(v, default=repr))]}"
-                      for k, v in values.items() if (k, json.dumps(v, default=repr)) in bad]
-            variants.append(Variant(_variant_id(case.name, values), b, values,
-                                    "; ".join(errors) or None))
+            errors = [f"{k} = {values[k]!r}: {bad[(k, tokens[k][i])]}"
+                      for k, i in zip(keys, indices) if (k, tokens[k][i]) in bad]
+            # = json.dumps(values, sort_keys=True), without re-encoding every value
+            text = "{" + ", ".join(f"{json.dumps(k)}: {tokens[k][i]}" for k, i in
+                                   sorted(zip(keys, indices))) + "}"
+            variants.append(Variant(f"{case.name}-{hashlib.sha1(text.encode()).hexdigest()[:10]}",
+                                    b, values, "; ".join(errors) or None))
     ids = [v.id for v in variants]
     if len(set(ids)) != len(ids):
         raise InputError("two variants have the same values (repeated entries in vary?)",
@@ -345,8 +351,8 @@ def analyse_study(study, *, points_by_case=None):
     Returns
     -------
     summaries : dict of variant id -> dict
-    groups : list of (variants, columns, above, points)
-        For writing files; columns and above have shape (len(variants), n).
+    groups : list of (variants, columns, above, points, plant)
+        For writing files; columns, above and the plant have shape (len(variants), n).
     """
     from .schedule import analyse, load_operating_points
 
@@ -358,12 +364,17 @@ def analyse_study(study, *, points_by_case=None):
     for (b, strategy), members in itertools.groupby(sorted(valid, key=keyfunc), key=keyfunc):
         members = list(members)
         points = points_by_case[b]
-        plant, controls, above = _group_inputs(study, points, members)
-        columns = analyse(plant, **controls)
-        summary = summarise(columns, above, points.wind_speed)
-        for i, v in enumerate(members):
-            summaries[v.id] = {k: a[i].item() for k, a in summary.items()}
-        groups.append((members, columns, above, points))
+        # chunks keep the batched arrays (variants x points x 4 x 4) in cache-sized blocks
+        size = max(1, CHUNK_POINTS // max(1, len(points)))
+        for start in range(0, len(members), size):
+            chunk = members[start:start + size]
+            plant, controls, above = _group_inputs(study, points, chunk)
+            columns = analyse(plant, **controls, intervals=False)
+            summary = summarise(columns, above, points.wind_speed)
+            lists = {k: a.tolist() for k, a in summary.items()}
+            for i, v in enumerate(chunk):
+                summaries[v.id] = {k: values[i] for k, values in lists.items()}
+            groups.append((chunk, columns, above, points, plant))
     return summaries, groups
 
 
@@ -387,7 +398,7 @@ def summary_frame(study, summaries):
     return pd.DataFrame(rows, columns=columns)
 
 
-def variant_result(study, variant, columns, index, above, points):
+def variant_result(study, variant, columns, index, above, points, interval):
     """The TuningResult of one analysed variant (what ``fowt-tune schedule`` would give).
 
     Parameters
@@ -399,6 +410,9 @@ def variant_result(study, variant, columns, index, above, points):
         Row of the variant in ``columns``.
     above : numpy.ndarray of bool, shape (n,)
     points : OperatingPoints
+    interval : tuple of numpy.ndarray
+        The variant's stable k_beta interval (lo, hi) per point (computed for all written
+        variants of a chunk at once). [s]
 
     Returns
     -------
@@ -415,15 +429,16 @@ def variant_result(study, variant, columns, index, above, points):
     n = len(points)
     row = {k: np.broadcast_to(v, (max(len(np.atleast_2d(v)), index + 1), n))[index]
            for k, v in columns.items()}
-    frame = pd.DataFrame({"wind_speed": points.wind_speed, "rotor_speed": points.rotor_speed,
-                          "pitch": points.pitch, "above_rated": above, **row},
-                         columns=list(SCHEDULE_COLUMNS))
+    plant = plant_from_inputs(points, case.turbine, case.platform)
+    row["k_beta_stable_min"], row["k_beta_stable_max"] = interval
+    row = {"wind_speed": points.wind_speed, "rotor_speed": points.rotor_speed,
+           "pitch": points.pitch, "above_rated": above, **row}
+    frame = pd.DataFrame(row, columns=list(SCHEDULE_COLUMNS))
     if points.labels:
         frame.insert(0, "label", points.labels)
     nu_rot = control_arrays(case, points.wind_speed)["nu_rot"]
-    return TuningResult(case=case, points=points,
-                        plant=plant_from_inputs(points, case.turbine, case.platform),
-                        frame=frame, diagnostics=diagnose(frame, case, points, nu_rot))
+    return TuningResult(case=case, points=points, plant=plant, frame=frame,
+                        diagnostics=diagnose(row, case, points, nu_rot))
 
 
 class Manifest:
@@ -505,8 +520,10 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
     BatchResult
         ``summary`` is the pandas summary table (unsorted, unfiltered).
     """
+    from .model import Gains
     from .output import tuning_files, write_outputs
     from .schedule import load_operating_points
+    from .stability import stable_k_beta_interval
 
     outdir = Path(outdir)
     points_by_case = [load_operating_points(c) for c in study.cases]
@@ -523,24 +540,35 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
     base_hashes = [case_input_hash(c) for c in study.cases]
     options = f"schedules={schedules}"
     errors = {}
-    jobs = [(members, columns, above, points, i)
-            for members, columns, above, points in groups for i in range(len(members))]
+    names = ["DISCON.IN"] + (["schedule.csv"] if schedules else [])
+    jobs = []
+    for members, columns, above, points, plant in groups:
+        todo = []
+        for i, v in enumerate(members):
+            digest = variant_hash(base_hashes[v.base], v, options)
+            if manifest.is_complete(v.id, digest, [outdir / v.id / n for n in names]):
+                result.skipped += 1
+            else:
+                todo.append((i, digest))
+        if not todo:
+            continue
+        rows = np.array([i for i, _ in todo])
+        full = {k: np.broadcast_to(columns[k], plant.shape)[rows]
+                for k in ("k_P", "k_I", "k_beta", "k_tau_g")}
+        lo, hi = stable_k_beta_interval(plant.take(rows), Gains(**full), full["k_beta"])
+        jobs += [(members, columns, above, points, i, digest, (lo[j], hi[j]))
+                 for j, (i, digest) in enumerate(todo)]
     iterator = progress(jobs, len(jobs)) if progress else jobs
     try:
         for v in study.variants:
             if v.error:
                 manifest.record({"id": v.id, "status": "invalid", "error": v.error,
                                  "values": v.values})
-        for members, columns, above, points, i in iterator:
+        for members, columns, above, points, i, digest, interval in iterator:
             v = members[i]
             vdir = outdir / v.id
-            digest = variant_hash(base_hashes[v.base], v, options)
-            names = ["DISCON.IN"] + (["schedule.csv"] if schedules else [])
-            if manifest.is_complete(v.id, digest, [vdir / n for n in names]):
-                result.skipped += 1
-                continue
             try:
-                res = variant_result(study, v, columns, i, above[i], points)
+                res = variant_result(study, v, columns, i, above[i], points, interval)
                 files = tuning_files(res, vdir, schedule=schedules, report=False)
                 write_outputs(files, force=True)
             except InputError as exc:

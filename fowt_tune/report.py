@@ -18,7 +18,26 @@ def render_schedule_csv(result) -> str:
     -------
     str
     """
-    return result.frame.to_csv(index=False, lineterminator="\n")
+    frame = result.frame
+    names = list(frame.columns)
+    columns = [frame[name].to_numpy() for name in names]
+    cells = [[_csv_cell(x) for x in column.tolist()] for column in columns]
+    lines = [",".join(names)] + [",".join(row) for row in zip(*cells)]
+    return "\n".join(lines) + "\n"
+
+
+def _csv_cell(value) -> str:
+    """One CSV cell: shortest round-trip float, True/False, empty for NaN (as pandas)."""
+    if isinstance(value, float):
+        return "" if value != value else repr(value)
+    if isinstance(value, str):
+        import csv
+        import io
+
+        buffer = io.StringIO()
+        csv.writer(buffer, lineterminator="").writerow([value])
+        return buffer.getvalue()
+    return str(value)
 
 
 def _num(value, fmt="{:.4g}"):

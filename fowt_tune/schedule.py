@@ -145,7 +145,8 @@ def load_operating_points(case):
 
 
 def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_generator_torque,
-            k_beta_value=None, max_torque_fraction=np.nan, pitch_amplitude=np.radians(2.0)):
+            k_beta_value=None, max_torque_fraction=np.nan, pitch_amplitude=np.radians(2.0),
+            intervals=True):
     """Laws and closed-loop analysis, vectorised over every axis of ``plant``.
 
     Parameters
@@ -164,6 +165,9 @@ def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_gener
         Torque-compensation limit as a fraction of rated torque; NaN for none. [-]
     pitch_amplitude : array_like
         Platform pitch amplitude of the limit (and of the reported fraction). [rad]
+    intervals : bool
+        Compute the stable k_beta interval (the costliest column; batch summaries skip it
+        and compute it only for the variants whose files are written).
 
     Returns
     -------
@@ -213,11 +217,11 @@ def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_gener
         "torque_comp_fraction": torque_fraction,
         "zeta_plt_target": zeta_plt if uses_target else np.full(shape, np.nan),
         "k_beta_reachable": reachable,
-        **closed_loop_analysis(plant, gains),
+        **closed_loop_analysis(plant, gains, intervals=intervals),
     }
 
 
-def closed_loop_analysis(plant, gains):
+def closed_loop_analysis(plant, gains, intervals=True):
     """Modes, stability, stable k_beta interval and NMPZ of the loop closed with ``gains``.
 
     Parameters
@@ -225,6 +229,8 @@ def closed_loop_analysis(plant, gains):
     plant : Plant
     gains : Gains
         Arrays of the plant's shape.
+    intervals : bool
+        Compute k_beta_stable_min/max (NaN otherwise).
 
     Returns
     -------
@@ -234,7 +240,10 @@ def closed_loop_analysis(plant, gains):
     from .discon.convention import to_rosco
 
     modes = modal_analysis(closed_loop(plant, gains))
-    k_lo, k_hi = stable_k_beta_interval(plant, gains, gains.k_beta)
+    if intervals:
+        k_lo, k_hi = stable_k_beta_interval(plant, gains, gains.k_beta)
+    else:
+        k_lo = k_hi = np.full(plant.shape, np.nan)
     phi_z = nmpz.phi_zero(plant)
     omega_z = nmpz.omega_zeros(plant, gains.k_tau_g)[..., 0]
     PC_GS_KP, PC_GS_KI, Fl_Kp = to_rosco(gains.k_P, gains.k_I, gains.k_beta)
@@ -299,27 +308,37 @@ def tune(case, points=None) -> TuningResult:
     plant = plant_from_inputs(points, case.turbine, case.platform)
     controls = control_arrays(case, points.wind_speed)
     columns = analyse(plant, **controls)
-    frame = pd.DataFrame({"wind_speed": points.wind_speed, "rotor_speed": points.rotor_speed,
-                          "pitch": points.pitch,
-                          "above_rated": above_rated_rows(points, case.turbine), **columns},
-                         columns=list(SCHEDULE_COLUMNS))
+    columns = {"wind_speed": points.wind_speed, "rotor_speed": points.rotor_speed,
+               "pitch": points.pitch, "above_rated": above_rated_rows(points, case.turbine),
+               **columns}
+    frame = pd.DataFrame(columns, columns=list(SCHEDULE_COLUMNS))
     if points.labels:
         frame.insert(0, "label", points.labels)
-    diagnostics = diagnose(frame, case, points, controls["nu_rot"])
+    diagnostics = diagnose(columns, case, points, controls["nu_rot"])
     return TuningResult(case=case, points=points, plant=plant, frame=frame,
                         diagnostics=diagnostics)
 
 
-def diagnose(frame, case, points, nu_rot):
+def diagnose(columns, case, points, nu_rot):
     """Warnings about a schedule (pitch-controlled rows only, unless none are).
+
+    Parameters
+    ----------
+    columns : dict of str -> numpy.ndarray
+        The schedule's columns (:data:`SCHEDULE_COLUMNS`), one value per operating point.
+    case : fowt_tune.case.Case
+    points : fowt_tune.table.OperatingPoints
+    nu_rot : numpy.ndarray
+        Rotor-loop frequency per point. [rad/s]
 
     Returns
     -------
     list of Diagnostic
     """
     out = []
-    above = frame["above_rated"].to_numpy()
-    ws = frame["wind_speed"].to_numpy()
+    col = {name: np.asarray(value) for name, value in columns.items()}
+    above = col["above_rated"].astype(bool)
+    ws = col["wind_speed"]
     strategy = case.control.k_beta_strategy
 
     def add(code, mask, message, severity="warning"):
@@ -332,7 +351,6 @@ def diagnose(frame, case, points, nu_rot):
         out.append(Diagnostic("no_above_rated", "warning",
                               "no operating point is above rated: nothing for the pitch "
                               "controller to schedule (check turbine.rated_wind_speed)"))
-    col = {name: frame[name].to_numpy() for name in frame.columns}
 
     mask = ~col["stable"]
     if (mask & above).any():

@@ -163,3 +163,24 @@ def test_cli_analysis_only_filter_and_sort(tmp_path, example_dir):
     assert summary.zeta_plt_coupled_min.is_monotonic_decreasing
     bad = CliRunner().invoke(main, ["batch", str(path), "-o", str(out), "--sort-by", "nope"])
     assert bad.exit_code == 2 and "nope" in bad.stderr
+
+
+def test_written_files_equal_a_single_schedule_run(tmp_path, example_dir):
+    from fowt_tune.output import tuning_files
+
+    path = write_study(tmp_path, {"control.zeta_plt": [0.15, 0.3],
+                                  "control.k_beta_strategy": ["zeta", "coupled"],
+                                  "platform.pitch_damping": [0.0, 2e8]})
+    study = load_study(path)
+    out = tmp_path / "out"
+    run_batch(study, out)
+    base = load_case(example_dir / "case.yaml")
+    for v in study.variants:
+        alone = tuning_files(tune(with_overrides(base, v.values)), out / v.id, report=False)
+        for file, text in alone.items():
+            written = file.read_text()
+            if file.name == "DISCON.IN":  # the header names the variant's values differently
+                written, text = (
+                    "\n".join(line for line in t.splitlines() if not line.startswith("!"))
+                    for t in (written, text))
+            assert written == text, (v.values, file.name)

@@ -143,3 +143,27 @@ def test_iea15_coupled_mode_is_unstable_near_rated_with_fast_pi(example_result):
     above = slow[slow.above_rated]
     assert (np.abs(above.zeta_plt_coupled - 0.25) < 0.03).all()
     assert above.stable.all()
+
+
+def test_closed_form_participation_equals_numerical_eigenvectors(rng):
+    """participation_share (closed-form eigenvectors) against V and V^-1 from LAPACK."""
+    from fowt_tune.modes import participation_share
+
+    p = random_plant(rng, 3000)
+    k_P, k_I = laws.speed_pi_gains(p, rng.uniform(0.3, 1.2, 3000), rng.uniform(0.01, 0.5, 3000))
+    k_tau = laws.torque_compensation_gain(p, rng.uniform(0, 1, 3000))
+    A = closed_loop(p, Gains(k_P=k_P, k_I=k_I, k_beta=rng.uniform(-5, 10, 3000),
+                             k_tau_g=k_tau))
+    lam, V = np.linalg.eig(A)
+    W = np.linalg.inv(V)
+    part = np.abs(V * np.swapaxes(W, -1, -2))
+    reference = (part[:, 2, :] + part[:, 3, :]) / part.sum(axis=1)
+    np.testing.assert_allclose(participation_share(A, lam), reference, atol=1e-10)
+    # decoupled limits: one candidate eigenvector vanishes, the other must be used
+    q = random_plant(rng, 50)
+    q.dTa_dV[:] = 0.0
+    q.dFa_dOmega[:] = 0.0
+    q.dFa_dbeta[:] = 0.0
+    A = closed_loop(q, Gains(k_P=0.5, k_I=0.1))
+    share = participation_share(A, np.linalg.eigvals(A))
+    assert np.allclose(np.sort(share, axis=1), [0.0, 0.0, 1.0, 1.0], atol=1e-9)

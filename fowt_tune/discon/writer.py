@@ -1043,6 +1043,35 @@ def _relative_perf(perf_file, discon_path) -> str:
     return rel
 
 
+def _format_line_cached(name, value, kind, description):
+    """format_line, memoised: most lines are the same in every file of a batch."""
+    try:
+        return _FORMAT_CACHE[(name, value, kind)]
+    except KeyError:
+        line = format_line(name, value, kind, description)
+        if len(_FORMAT_CACHE) < 100_000:
+            _FORMAT_CACHE[(name, value, kind)] = line
+        return line
+    except TypeError:  # unhashable value
+        return format_line(name, value, kind, description)
+
+
+_FORMAT_CACHE: dict = {}
+
+
+def _mtime(path):
+    try:
+        return Path(path).stat().st_mtime_ns
+    except OSError:
+        return None  # read_cp_file reports the missing file
+
+
+@functools.lru_cache(maxsize=16)
+def _read_cp_cached(path, mtime):
+    """read_cp_file, once per file version (a batch writes many DISCON.IN from one Cp file)."""
+    return read_cp_file(path)
+
+
 def render_discon(result, *, discon_path, perf_file, tool_version, case_path) -> str:
     """The complete ROSCO 2.10 DISCON.IN text for a tuning result.
 
@@ -1071,7 +1100,7 @@ def render_discon(result, *, discon_path, perf_file, tool_version, case_path) ->
     InputError
         Missing/unsuitable Cp file, turbine data or schedules.
     """
-    cp = read_cp_file(perf_file)
+    cp = _read_cp_cached(str(Path(perf_file).resolve()), _mtime(perf_file))
     perf_name = _relative_perf(perf_file, discon_path)
     ours = owned_parameters(result)
     derived = rosco_turbine_defaults(result.case.turbine, cp,
@@ -1087,7 +1116,7 @@ def render_discon(result, *, discon_path, perf_file, tool_version, case_path) ->
         for name, desc in items:
             if name not in values:
                 raise KeyError(f"internal: no value for ROSCO parameter {name}")
-            out.append(format_line(name, values[name], _kind(name), desc))
+            out.append(_format_line_cached(name, values[name], _kind(name), desc))
     out += ["", f"!------- {EXTRA_SECTION} " + "-" * 20]
     for name in EXTRA_PARAMETERS:
         out.append(format_line(name, ours[name], _kind(name), _EXTRA_DESCRIPTIONS[name]))

@@ -1,0 +1,5 @@
+"""``python -m fowt_tune`` runs the fowt-tune command line."""
+
+from .cli import main
+
+main()
