@@ -422,7 +422,7 @@ def variant_result(study, variant, columns, index, above, points, interval):
 
     from .case import with_overrides
     from .plant import plant_from_inputs
-    from .schedule import SCHEDULE_COLUMNS, TuningResult, control_arrays, diagnose
+    from .schedule import TuningResult, control_arrays, diagnose, schedule_columns
 
     base = study.cases[variant.base]
     case = with_overrides(base, variant.values, where=str(study.path)) if variant.values else base
@@ -431,14 +431,10 @@ def variant_result(study, variant, columns, index, above, points, interval):
            for k, v in columns.items()}
     plant = plant_from_inputs(points, case.turbine, case.platform)
     row["k_beta_stable_min"], row["k_beta_stable_max"] = interval
-    row = {"wind_speed": points.wind_speed, "rotor_speed": points.rotor_speed,
-           "pitch": points.pitch, "above_rated": above, **row}
-    frame = pd.DataFrame(row, columns=list(SCHEDULE_COLUMNS))
-    if points.labels:
-        frame.insert(0, "label", points.labels)
+    columns = schedule_columns(points, above, row)
     nu_rot = control_arrays(case, points.wind_speed)["nu_rot"]
-    return TuningResult(case=case, points=points, plant=plant, frame=frame,
-                        diagnostics=diagnose(row, case, points, nu_rot))
+    return TuningResult(case=case, points=points, plant=plant, columns=columns,
+                        diagnostics=diagnose(columns, case, points, nu_rot))
 
 
 class Manifest:

@@ -18,10 +18,8 @@ def render_schedule_csv(result) -> str:
     -------
     str
     """
-    frame = result.frame
-    names = list(frame.columns)
-    columns = [frame[name].to_numpy() for name in names]
-    cells = [[_csv_cell(x) for x in column.tolist()] for column in columns]
+    names = list(result.columns)
+    cells = [[_csv_cell(x) for x in result.columns[name].tolist()] for name in names]
     lines = [",".join(names)] + [",".join(row) for row in zip(*cells)]
     return "\n".join(lines) + "\n"
 

@@ -55,16 +55,29 @@ class TuningResult:
     case : fowt_tune.case.Case
     points : fowt_tune.table.OperatingPoints
     plant : fowt_tune.plant.Plant
+    columns : dict of str -> numpy.ndarray
+        One value per operating point for each of :data:`SCHEDULE_COLUMNS` (SI), in order
+        (a ``label`` column first when the table names its rows).
     frame : pandas.DataFrame
-        One row per operating point, columns :data:`SCHEDULE_COLUMNS` (SI).
+        The same as a table (property).
     diagnostics : list of Diagnostic
     """
 
     case: object
     points: object
     plant: object
-    frame: object
+    columns: dict
     diagnostics: list = field(default_factory=list)
+    _frame: object = field(default=None, repr=False)
+
+    @property
+    def frame(self):
+        """The columns as a pandas DataFrame (built on first use)."""
+        if self._frame is None:
+            import pandas as pd
+
+            self._frame = pd.DataFrame(self.columns)
+        return self._frame
 
     @property
     def warnings(self):
@@ -301,22 +314,37 @@ def tune(case, points=None) -> TuningResult:
     -------
     TuningResult
     """
-    import pandas as pd
-
     if points is None:
         points = load_operating_points(case)
     plant = plant_from_inputs(points, case.turbine, case.platform)
     controls = control_arrays(case, points.wind_speed)
     columns = analyse(plant, **controls)
-    columns = {"wind_speed": points.wind_speed, "rotor_speed": points.rotor_speed,
-               "pitch": points.pitch, "above_rated": above_rated_rows(points, case.turbine),
-               **columns}
-    frame = pd.DataFrame(columns, columns=list(SCHEDULE_COLUMNS))
-    if points.labels:
-        frame.insert(0, "label", points.labels)
+    columns = schedule_columns(points, above_rated_rows(points, case.turbine), columns)
     diagnostics = diagnose(columns, case, points, controls["nu_rot"])
-    return TuningResult(case=case, points=points, plant=plant, frame=frame,
+    return TuningResult(case=case, points=points, plant=plant, columns=columns,
                         diagnostics=diagnostics)
+
+
+def schedule_columns(points, above, analysis) -> dict:
+    """The schedule's columns in :data:`SCHEDULE_COLUMNS` order (label first if any).
+
+    Parameters
+    ----------
+    points : OperatingPoints
+    above : numpy.ndarray of bool
+        Pitch-controlled rows.
+    analysis : dict of str -> numpy.ndarray
+        From :func:`analyse`.
+
+    Returns
+    -------
+    dict of str -> numpy.ndarray
+    """
+    data = {"wind_speed": points.wind_speed, "rotor_speed": points.rotor_speed,
+            "pitch": points.pitch, "above_rated": np.asarray(above, bool), **analysis}
+    out = {"label": np.asarray(points.labels, object)} if points.labels else {}
+    out.update((name, np.asarray(data[name])) for name in SCHEDULE_COLUMNS)
+    return out
 
 
 def diagnose(columns, case, points, nu_rot):

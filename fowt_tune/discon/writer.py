@@ -847,6 +847,12 @@ ROSCO_DEFAULTS = {
 
 
 # --------------------------------------------------------------------------- our schedules
+def _columns(result) -> dict:
+    """The result's per-point columns as a mapping name -> array (DataFrame or dict)."""
+    columns = getattr(result, "columns", None)
+    return columns if isinstance(columns, dict) else result.frame
+
+
 def _column(frame, name):
     return np.asarray(frame[name], float)
 
@@ -873,7 +879,7 @@ def owned_parameters(result) -> dict:
         If there is no above-rated point, a gain is not finite, PC_GS_angles are not strictly
         increasing, or two points share a wind speed.
     """
-    f = result.frame
+    f = _columns(result)
     above = np.asarray(f["above_rated"], bool)
     if not above.any():
         raise InputError("no above-rated operating point: ROSCO's pitch gain schedule "
@@ -933,7 +939,8 @@ def filter_report(result, ours=None) -> list:
     ours = ours or owned_parameters(result)
     w, z = ours["F_FlCornerFreq"]
     rows = []
-    for u, nu in zip(_column(result.frame, "wind_speed"), _column(result.frame, "nu_plt")):
+    f = _columns(result)
+    for u, nu in zip(_column(f, "wind_speed"), _column(f, "nu_plt")):
         ph, g = fl_filter_response(nu, corner_freq=w, damping=z,
                                    highpass_freq=ours["F_FlHighPassFreq"])
         rows.append({"wind_speed": float(u), "nu_plt": float(nu), "phase_deg": ph, "gain": g})
@@ -959,7 +966,7 @@ def _header(result, ours, *, tool_version, case_path, perf_name) -> list:
     t, c = result.case.turbine, result.case.control
     plat = result.case.platform
     w, z = ours["F_FlCornerFreq"]
-    nu_mean = float(np.nanmean(_column(result.frame, "nu_plt")))
+    nu_mean = float(np.nanmean(_column(_columns(result), "nu_plt")))
     ph, g = fl_filter_response(nu_mean, corner_freq=w, damping=z,
                                highpass_freq=ours["F_FlHighPassFreq"])
     out = [
@@ -983,17 +990,18 @@ def _header(result, ours, *, tool_version, case_path, perf_name) -> list:
         "!    operating points:  U[m/s]  above_rated  stable  phi_nmpz  omega_nmpz"
         "  k_P[s]  k_I[-]  k_beta[s]  k_tau_g[N.m.s/rad]",
     ]
-    f = result.frame
-    cols = {k: (list(f[k]) if k in f else [None] * len(f)) for k in
+    f = _columns(result)
+    n = len(f["wind_speed"])
+    cols = {k: (list(f[k]) if k in f else [None] * n) for k in
             ("wind_speed", "above_rated", "stable", "phi_nmpz", "omega_nmpz", "k_P", "k_I",
              "k_beta", "k_tau_g")}
-    for i in range(len(f)):
+    for i in range(n):
         out.append("!      " + "  ".join([
             _short(cols["wind_speed"][i]), _yes(cols["above_rated"][i]), _yes(cols["stable"][i]),
             _yes(cols["phi_nmpz"][i]), _yes(cols["omega_nmpz"][i]), _short(cols["k_P"][i]),
             _short(cols["k_I"][i]), _short(cols["k_beta"][i]), _short(cols["k_tau_g"][i])]))
     warn = []
-    for i in range(len(f)):
+    for i in range(n):
         issues = []
         if cols["stable"][i] is not None and not bool(cols["stable"][i]):
             issues.append("closed loop UNSTABLE")
