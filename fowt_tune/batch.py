@@ -233,7 +233,8 @@ def _group_inputs(study, points, variants):
     """Plant and control arrays, shape (V, n), for variants of one base case and strategy.
 
     Values were validated per distinct value in :func:`load_study`; here each field becomes
-    one array over variants (base value where not varied), with no per-variant Case.
+    one array over variants where it is varied and the base value elsewhere, with no
+    per-variant Case.
     """
     from types import SimpleNamespace
 
@@ -243,33 +244,37 @@ def _group_inputs(study, points, variants):
     base = study.cases[variants[0].base]
     ws = points.wind_speed
 
-    def column(section, name, default):
-        key = f"{section}.{name}"
-        return np.array([float(v.values.get(key, default)) for v in variants])[:, None]
+    def column(key, default):
+        if key not in study.vary:
+            return np.array([[np.nan if default is None else float(default)]])
+        return np.array([float(v.values[key]) for v in variants])[:, None]
 
-    turbine = SimpleNamespace(**{n: column("turbine", n, getattr(base.turbine, n))
+    turbine = SimpleNamespace(**{n: column(f"turbine.{n}", getattr(base.turbine, n))
                                  for n in PLANT_FIELDS["turbine"]})
-    platform = SimpleNamespace(**{n: column("platform", n, getattr(base.platform, n))
+    platform = SimpleNamespace(**{n: column(f"platform.{n}", getattr(base.platform, n))
                                   for n in PLANT_FIELDS["platform"]})
+    # one row per variant even where nothing of the plant varies (broadcast views, no copy)
+    turbine.rotor_inertia = np.broadcast_to(turbine.rotor_inertia, (len(variants), 1))
     plant = plant_from_inputs(points, turbine, platform)
-
-    cache = {}
 
     def schedule(name):
         key = f"control.{name}"
         base_value = getattr(base.control, name)
         if key not in study.vary:
-            if base_value is None:
-                return None
-            return per_point(base_value, ws, key, base.path)[None, :]
-        rows = []
-        for v in variants:
-            value = v.values[key]
-            token = (key, json.dumps(value, default=repr))
-            if token not in cache:
-                cache[token] = per_point(value, ws, key, study.path)
-            rows.append(cache[token])
-        return np.stack(rows)
+            return None if base_value is None else per_point(base_value, ws, key,
+                                                             base.path)[None, :]
+        # one per-point array per distinct value, then picked per variant
+        distinct = {}
+        for value in study.vary[key]:
+            token = json.dumps(value, default=repr)
+            distinct[token] = (len(distinct), per_point(value, ws, key, study.path))
+        table = np.stack([row for _, row in distinct.values()])
+        scalar = all(isinstance(x, (int, float)) for x in study.vary[key])
+        index = {repr(float(x)) if scalar else json.dumps(x, default=repr): i
+                 for (i, _), x in zip(distinct.values(), study.vary[key])}
+        pick = [index[repr(float(v.values[key])) if scalar
+                      else json.dumps(v.values[key], default=repr)] for v in variants]
+        return table[np.array(pick)]
 
     limit = base.control.torque_compensation_limit
     rated_torque = (turbine.rated_power / (turbine.generator_efficiency
@@ -280,20 +285,24 @@ def _group_inputs(study, points, variants):
         zeta_plt=schedule("zeta_plt"), m_tau_g=schedule("m_tau_g"),
         strategy=_strategy_of(study, variants[0]),
         k_beta_value=schedule("k_beta"), rated_generator_torque=rated_torque,
-        max_torque_fraction=np.array([float(v.values.get(
-            limit_key + "max_torque_fraction", limit.max_torque_fraction if limit else np.nan))
-            for v in variants])[:, None],
-        pitch_amplitude=np.array([float(v.values.get(
-            limit_key + "pitch_amplitude", limit.pitch_amplitude if limit else np.radians(2)))
-            for v in variants])[:, None],
+        max_torque_fraction=column(limit_key + "max_torque_fraction",
+                                   limit.max_torque_fraction if limit else None),
+        pitch_amplitude=column(limit_key + "pitch_amplitude",
+                               limit.pitch_amplitude if limit else np.radians(2.0)),
     )
+    rws_key = "turbine.rated_wind_speed"
+    rrs = np.broadcast_to(turbine.rated_rotor_speed[:, 0], (len(variants),))
+    if rws_key not in study.vary and "turbine.rated_rotor_speed" not in study.vary:
+        row = above_rated_rows(points, SimpleNamespace(
+            rated_wind_speed=base.turbine.rated_wind_speed, rated_rotor_speed=float(rrs[0])))
+        return plant, controls, np.broadcast_to(row, (len(variants), len(points)))
     above_cache, above = {}, []
-    for v, rrs in zip(variants, turbine.rated_rotor_speed[:, 0]):
-        rws = v.values.get("turbine.rated_wind_speed", base.turbine.rated_wind_speed)
-        if (rws, rrs) not in above_cache:
-            above_cache[(rws, rrs)] = above_rated_rows(
-                points, SimpleNamespace(rated_wind_speed=rws, rated_rotor_speed=rrs))
-        above.append(above_cache[(rws, rrs)])
+    for v, speed in zip(variants, rrs):
+        rws = v.values.get(rws_key, base.turbine.rated_wind_speed)
+        if (rws, speed) not in above_cache:
+            above_cache[(rws, speed)] = above_rated_rows(
+                points, SimpleNamespace(rated_wind_speed=rws, rated_rotor_speed=speed))
+        above.append(above_cache[(rws, speed)])
     return plant, controls, np.stack(above)
 
 
@@ -339,7 +348,7 @@ class BatchResult:
     failed: int = 0
 
 
-def analyse_study(study, *, points_by_case=None):
+def analyse_study(study, *, points_by_case=None, keep_columns=True):
     """Analyse every valid variant; returns per-variant summaries and the raw columns.
 
     Parameters
@@ -347,6 +356,9 @@ def analyse_study(study, *, points_by_case=None):
     study : Study
     points_by_case : list of OperatingPoints, optional
         The base cases' operating points (loaded if not given).
+    keep_columns : bool
+        Keep every chunk's per-point columns for writing files; without it memory stays
+        bounded by one chunk (summaries only).
 
     Returns
     -------
@@ -374,7 +386,8 @@ def analyse_study(study, *, points_by_case=None):
             lists = {k: a.tolist() for k, a in summary.items()}
             for i, v in enumerate(chunk):
                 summaries[v.id] = {k: values[i] for k, values in lists.items()}
-            groups.append((chunk, columns, above, points, plant))
+            if keep_columns:
+                groups.append((chunk, columns, above, points, plant))
     return summaries, groups
 
 
@@ -523,7 +536,8 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
 
     outdir = Path(outdir)
     points_by_case = [load_operating_points(c) for c in study.cases]
-    summaries, groups = analyse_study(study, points_by_case=points_by_case)
+    summaries, groups = analyse_study(study, points_by_case=points_by_case,
+                                      keep_columns=not analysis_only)
     frame = summary_frame(study, summaries)
     result = BatchResult(summary=frame, failed=int((frame.status != "ok").sum()))
     if analysis_only:

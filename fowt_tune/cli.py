@@ -135,8 +135,9 @@ def _register_commands():
     from .cli_check import check
     from .cli_plots import plot, step
     from .cli_sensitivities import sensitivities
+    from .cli_simulate import simulate
 
-    for command in (sensitivities, check, batch, plot, step):
+    for command in (sensitivities, check, batch, plot, step, simulate):
         main.add_command(command)
 
 

@@ -50,7 +50,7 @@ the wind)
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -104,13 +104,15 @@ class WaveExcitation:
     path : Path
     heading : float
         Wave heading. [deg]
+    ulen : float
+        WAMIT length scale ULEN of the file. [m]
     """
 
     omega: np.ndarray
     x: np.ndarray
     path: Path
     heading: float = 0.0
-    meta: dict = field(default_factory=dict)
+    ulen: float = 1.0
 
 
 def _split_options(body: str):
@@ -350,16 +352,34 @@ def jonswap_spectrum(omega, hs, tp, gamma):
     return out
 
 
-def _random_sum(amplitudes, phases, n):
-    """x_j = Σ_k a_k·cos(2π·k·j/n + phase_k), k = 0..n/2, via the inverse real FFT."""
-    spec = np.zeros(n // 2 + 1, complex)
+def _random_sum(amplitudes, phases, n_period, n):
+    """x_j = Σ_k a_k·cos(2π·k·j/n_period + phase_k), k = 0..n_period/2, j = 0..n−1, via the
+    inverse real FFT over one period (repeated beyond it)."""
+    spec = np.zeros(n_period // 2 + 1, complex)
     m = min(len(amplitudes), len(spec))
-    spec[:m] = 0.5 * n * amplitudes[:m] * np.exp(1j * phases[:m])
-    return np.fft.irfft(spec, n)
+    spec[:m] = 0.5 * n_period * amplitudes[:m] * np.exp(1j * phases[:m])
+    one = np.fft.irfft(spec, n_period)
+    return one[np.arange(n) % n_period]
+
+
+def _period_samples(period, time_step, n):
+    if period is None:
+        return n
+    n_period = int(round(period / time_step))
+    if n_period < 2:
+        raise InputError(f"the period {period:g} s is shorter than two samples")
+    return n_period
+
+
+def _phases(seed, n_freq):
+    """Uniform phases of the first ``n_freq`` frequencies: the same seed gives the same
+    phase to the same frequency whatever the sampling step."""
+    return np.random.default_rng(seed).uniform(0.0, 2 * math.pi, n_freq)
 
 
 # --------------------------------------------------------------------------- series
-def wind_series(spec: WindSpec, time_step: float, n: int, hub_height: float) -> np.ndarray:
+def wind_series(spec: WindSpec, time_step: float, n: int, hub_height: float,
+                period: float | None = None) -> np.ndarray:
     """Hub-height wind speed at t_j = j·time_step, j = 0..n−1.
 
     Parameters
@@ -371,6 +391,9 @@ def wind_series(spec: WindSpec, time_step: float, n: int, hub_height: float) -> 
         Number of samples.
     hub_height : float
         For the Kaimal length scale. [m]
+    period : float, optional
+        Period of the synthesised turbulence, the frequency step is 1/period (default
+        n·time_step). Keep it fixed to get the same wind at another time step. [s]
 
     Returns
     -------
@@ -390,16 +413,17 @@ def wind_series(spec: WindSpec, time_step: float, n: int, hub_height: float) -> 
         return np.interp(t, data[:, 0], data[:, 1])
     if spec.kind == "kaimal":
         sigma = spec.turbulence * spec.mean
-        duration = n * time_step
-        f = np.arange(n // 2 + 1) / duration
+        n_period = _period_samples(period, time_step, n)
+        duration = n_period * time_step
+        f = np.arange(n_period // 2 + 1) / duration
         amp = np.sqrt(2.0 * kaimal_spectrum(f, spec.mean, sigma, hub_height) / duration)
         amp[0] = 0.0
-        phases = np.random.default_rng(spec.seed).uniform(0.0, 2 * math.pi, len(f))
-        return spec.mean + _random_sum(amp, phases, n)
+        return spec.mean + _random_sum(amp, _phases(spec.seed, len(f)), n_period, n)
     raise ValueError(spec.kind)
 
 
-def read_wamit_excitation(path, heading: float = 0.0, dof: int = 5) -> WaveExcitation:
+def read_wamit_excitation(path, heading: float = 0.0, dof: int = 5,
+                          ulen: float = 1.0) -> WaveExcitation:
     """First-order excitation of one mode and heading from a WAMIT ``.3`` file.
 
     Parameters
@@ -411,6 +435,9 @@ def read_wamit_excitation(path, heading: float = 0.0, dof: int = 5) -> WaveExcit
         Wave heading BETA. [deg]
     dof : int
         Mode I (5 = pitch). [-]
+    ulen : float
+        WAMIT length scale ULEN the file was computed with (in the WAMIT input; HydroDyn's
+        WAMITULEN). [m]
 
     Returns
     -------
@@ -449,8 +476,10 @@ def read_wamit_excitation(path, heading: float = 0.0, dof: int = 5) -> WaveExcit
                          f"WAMIT .3 first-order excitation file?)", path=path)
     rows.sort()
     data = np.array(rows)
+    if not (ulen > 0 and math.isfinite(ulen)):
+        raise InputError(f"ULEN must be a positive length [m], got {ulen!r}")
     return WaveExcitation(omega=data[:, 0], x=data[:, 1] + 1j * data[:, 2], path=path,
-                          heading=heading)
+                          heading=heading, ulen=float(ulen))
 
 
 def _interp_excitation(exc: WaveExcitation, omega):
@@ -460,7 +489,8 @@ def _interp_excitation(exc: WaveExcitation, omega):
 
 
 def wave_series(spec: WaveSpec, time_step: float, n: int, excitation: WaveExcitation | None,
-                *, rho: float = RHO_WATER, g: float = GRAVITY, ulen: float = 1.0):
+                *, rho: float = RHO_WATER, g: float = GRAVITY, ulen: float | None = None,
+                period: float | None = None):
     """Wave elevation at the origin and first-order pitch moment at t_j = j·time_step.
 
     Parameters
@@ -472,8 +502,12 @@ def wave_series(spec: WaveSpec, time_step: float, n: int, excitation: WaveExcita
         Number of samples.
     excitation : WaveExcitation or None
         Needed for regular and JONSWAP waves.
-    rho, g, ulen : float
-        Water density [kg/m³], gravity [m/s²], WAMIT length scale ULEN [m].
+    rho, g : float
+        Water density [kg/m³], gravity [m/s²].
+    ulen : float, optional
+        WAMIT length scale ULEN; default ``excitation.ulen``. [m]
+    period : float, optional
+        Period of the irregular sea (frequency step 2π/period; default n·time_step). [s]
 
     Returns
     -------
@@ -490,7 +524,7 @@ def wave_series(spec: WaveSpec, time_step: float, n: int, excitation: WaveExcita
         return np.full(n, np.nan), np.interp(t, data[:, 0], data[:, 1])
     if excitation is None:
         raise InputError(f"waves '{spec.text}' need a WAMIT excitation file (--wamit FILE.3)")
-    scale = rho * g * ulen**3
+    scale = rho * g * (excitation.ulen if ulen is None else ulen) ** 3
     if spec.kind == "regular":
         w = 2.0 * math.pi / spec.period
         x = complex(_interp_excitation(excitation, np.array([w]))[0])
@@ -499,12 +533,12 @@ def wave_series(spec: WaveSpec, time_step: float, n: int, excitation: WaveExcita
                              f"range", path=excitation.path)
         a = 0.5 * spec.height
         return a * np.cos(w * t), scale * a * np.abs(x) * np.cos(w * t + np.angle(x))
-    duration = n * time_step
-    dw = 2.0 * math.pi / duration
-    w = np.arange(n // 2 + 1) * dw
+    n_period = _period_samples(period, time_step, n)
+    dw = 2.0 * math.pi / (n_period * time_step)
+    w = np.arange(n_period // 2 + 1) * dw
     amp = np.sqrt(2.0 * jonswap_spectrum(w, spec.height, spec.period, spec.gamma) * dw)
-    phases = np.random.default_rng(spec.seed).uniform(0.0, 2 * math.pi, len(w))
+    phases = _phases(spec.seed, len(w))
     x = _interp_excitation(excitation, w)
-    elevation = _random_sum(amp, phases, n)
-    moment = scale * _random_sum(amp * np.abs(x), phases + np.angle(x), n)
+    elevation = _random_sum(amp, phases, n_period, n)
+    moment = scale * _random_sum(amp * np.abs(x), phases + np.angle(x), n_period, n)
     return elevation, moment

@@ -11,7 +11,8 @@ from :mod:`.environment`. Equations (SI, conventions of docs/method.md §1)::
     Ta       = ½·rho·pi·R²·v_r³·Cp(lambda, beta) / Omega_r      aerodynamic torque (LSS)
     Fa       = ½·rho·pi·R²·v_r²·Ct(lambda, beta)                rotor thrust
     J_r·dOmega_r/dt = Ta − N_g·Tg                               drivetrain, rigid, lossless
-    J_t·phi'' + D_t·phi' + K_t·phi = h_t·Fa + tau_w(t)          platform pitch
+    J_t·phi'' + D_t·phi' + D_q·|phi'|·phi' + K_t·phi
+                                    = h_t·Fa + tau_w(t)          platform pitch
     dbeta/dt = (beta_c − beta)·w_a                              first-order pitch actuator
     P_el     = eta_g·Tg·N_g·Omega_r                             electrical power
 
@@ -39,7 +40,9 @@ and t+dt.
 Validity and what is left out: small platform pitch (sin phi ≈ phi in the restoring moment,
 the thrust arm h_t·cos phi ≈ h_t and the rotor-normal wind v_r·cos phi ≈ v_r — 1 % on the
 wind at 8°), linear hydrostatics and mooring about the pitch axis, constant added mass
-(zero-frequency value in J_t) and linear damping D_t (no radiation memory, no quadratic drag),
+(zero-frequency value in J_t) and linear damping D_t (no radiation memory); viscous drag
+only as the optional quadratic pitch damping D_q [N·m·s²/rad²] (default 0, as in the linear
+analysis, which sees it as zero at small amplitude),
 no surge/heave, rigid blades, tower and drivetrain (no tower or drivetrain modes, so no 3P or
 tower-notch interaction), uniform hub-point wind (no shear, rotor averaging or dynamic
 inflow: quasi-steady aerodynamics, valid for changes slower than ~R/v ≈ 10 s), no tilt, yaw
@@ -111,6 +114,8 @@ class FowtModel:
     actuator_bandwidth : float
         w_a; ``inf`` for an ideal actuator. [rad/s]
     structure : Structure
+    quadratic_damping : float
+        D_q, quadratic platform pitch damping (viscous drag). [N·m·s²/rad²]
     """
 
     rotor_inertia: float
@@ -125,10 +130,12 @@ class FowtModel:
     performance_file: Path
     actuator_bandwidth: float = DEFAULT_ACTUATOR_BANDWIDTH
     structure: Structure = field(default_factory=Structure)
+    quadratic_damping: float = 0.0
 
     @classmethod
     def from_case(cls, case, *, actuator_bandwidth=DEFAULT_ACTUATOR_BANDWIDTH,
-                  structure: Structure | None = None, performance_file=None) -> "FowtModel":
+                  structure: Structure | None = None, performance_file=None,
+                  quadratic_damping: float = 0.0) -> "FowtModel":
         """The model of a loaded case (turbine, platform and its performance file).
 
         Parameters
@@ -139,6 +146,8 @@ class FowtModel:
         structure : Structure, optional
         performance_file : Path, optional
             Overrides ``case.performance_file``.
+        quadratic_damping : float, optional
+            D_q. [N·m·s²/rad²]
 
         Raises
         ------
@@ -160,7 +169,8 @@ class FowtModel:
                    pitch_inertia=p.pitch_inertia, pitch_damping=p.pitch_damping,
                    pitch_stiffness=p.pitch_stiffness, performance_file=Path(perf),
                    actuator_bandwidth=float(actuator_bandwidth),
-                   structure=structure or Structure())
+                   structure=structure or Structure(),
+                   quadratic_damping=float(quadratic_damping))
 
     def to_dict(self) -> dict:
         """JSON-able parameters (for the child process)."""
@@ -220,12 +230,12 @@ class Dynamics:
     """
 
     def __init__(self, model: FowtModel, surface=None):
-        from ..sources.cp_surface import _spline
+        from ..sources.cp_surface import surface_spline
 
         surface = surface if surface is not None else model.surface()
         self.model = model
-        self._cp = _spline(surface, surface.cp).ev
-        self._ct = _spline(surface, surface.ct).ev
+        self._cp = surface_spline(surface, surface.cp).ev
+        self._ct = surface_spline(surface, surface.ct).ev
         self.tsr_range = (float(surface.tsr[0]), float(surface.tsr[-1]))
         self.pitch_range = (float(surface.pitch[0]), float(surface.pitch[-1]))
         self.clipped = 0
@@ -279,7 +289,8 @@ class Dynamics:
         m = self.model
         ta, fa, _ = self.aero(v - m.hub_height * dphi, om, beta)
         d_om = (ta - m.gearbox_ratio * tg) / m.rotor_inertia
-        dd_phi = (m.hub_height * fa + tau_w - m.pitch_damping * dphi
+        dd_phi = (m.hub_height * fa + tau_w - (m.pitch_damping + m.quadratic_damping
+                                                * abs(dphi)) * dphi
                   - m.pitch_stiffness * phi) / m.pitch_inertia
         d_beta = 0.0 if self._ideal else (beta_cmd - beta) * m.actuator_bandwidth
         return d_om, dphi, dd_phi, d_beta, ta, fa
@@ -317,7 +328,8 @@ class Dynamics:
             m = self.model
             ta, fa = aero0
             k1 = ((ta - m.gearbox_ratio * tg) / m.rotor_inertia, dphi,
-                  (m.hub_height * fa + w0 - m.pitch_damping * dphi - m.pitch_stiffness * phi)
+                  (m.hub_height * fa + w0 - (m.pitch_damping + m.quadratic_damping
+                                             * abs(dphi)) * dphi - m.pitch_stiffness * phi)
                   / m.pitch_inertia,
                   0.0 if self._ideal else (beta_cmd - beta) * m.actuator_bandwidth)
         h = 0.5 * dt
@@ -396,3 +408,122 @@ def steady_point(model: FowtModel, wind_speed: float, *, rated_rotor_speed: floa
                        gen_torque=ta / model.gearbox_ratio,
                        phi=model.hub_height * fa / model.pitch_stiffness, thrust=fa,
                        aero_torque=ta, region=sched.region[0])
+
+
+def linear_closed_loop(model: FowtModel, point: SteadyPoint, discon, *, dynamics=None,
+                       ideal=False):
+    """Linearization of the model with ROSCO's above-rated pitch loop, filters included.
+
+    For comparing a simulated free decay with the linear analysis. Plant: Jacobian (central
+    differences) of :class:`Dynamics` at ``point``. Controller, as ROSCO 2.10 runs it above
+    rated (VS_ConstPower = 0: constant torque): first-order low-pass of the generator speed
+    (F_LPFCornerFreq), PI pitch law ``δbeta_c = −KP·δOmega_gf − KI·∫δOmega_gf`` with
+    KP, KI = PC_GS_KP, PC_GS_KI interpolated at the steady pitch, floating feedback
+    ``−Fl_Kp·H(s)·phidot`` with H = second-order low-pass (F_FlCornerFreq) times first-order
+    high-pass (F_FlHighPassFreq) and Fl_Kp at the steady wind, and the model's pitch actuator.
+    Neglected: sampling (dt/2 delay), setpoint smoother, gain-scheduling and wind-estimator
+    dynamics, notch filters.
+
+    With ``ideal=True`` the loop of the paper and of :mod:`fowt_tune.schedule`: no filters,
+    no speed low-pass, an ideal actuator — ``beta = −KP·N_g·δOmega_r − KI·theta − Fl_Kp·phidot``
+    (the same gains), so ``schedule``'s ``zeta_plt_coupled`` is recovered when the case's
+    sensitivities come from the same Cp surface.
+
+    Parameters
+    ----------
+    model : FowtModel
+    point : SteadyPoint
+    discon : fowt_tune.discon.reader.DisconFile
+    ideal : bool
+        Drop ROSCO's filters and the actuator (see above).
+
+    Returns
+    -------
+    A : numpy.ndarray
+        Closed-loop matrix; states (Omega_r, phi, phidot, beta, Omega_gf, theta, lp1, lp2,
+        q_hp), or (Omega_r, phi, phidot, theta) when ``ideal``.
+    platform : complex
+        The eigenvalue (Im >= 0) of the platform-dominated pair. [rad/s]
+    zeta : float
+        Its damping ratio. [-]
+    nu : float
+        Its natural frequency. [rad/s]
+    """
+    dyn = dynamics or Dynamics(model)
+    x0 = np.array([point.rotor_speed, point.phi, 0.0, point.pitch])
+    u0 = np.array([point.pitch, point.gen_torque])
+
+    def f(x, u):
+        return np.array(dyn.rhs(*x, point.wind_speed, 0.0, *u)[:4])
+
+    n_x = 4
+    jx = np.zeros((4, 4))
+    ju = np.zeros((4, 2))
+    for i in range(n_x):
+        h = 1e-6 * max(1.0, abs(x0[i]))
+        e = np.zeros(4)
+        e[i] = h
+        jx[:, i] = (f(x0 + e, u0) - f(x0 - e, u0)) / (2 * h)
+    for i in range(2):
+        h = 1e-6 * max(1.0, abs(u0[i]))
+        e = np.zeros(2)
+        e[i] = h
+        ju[:, i] = (f(x0, u0 + e) - f(x0, u0 - e)) / (2 * h)
+    ng = model.gearbox_ratio
+    w_lpf = float(discon.get("F_LPFCornerFreq"))
+    angles = np.atleast_1d(np.asarray(discon.get("PC_GS_angles"), float))
+    kp = float(np.interp(point.pitch, angles, np.atleast_1d(discon.get("PC_GS_KP"))))
+    ki = float(np.interp(point.pitch, angles, np.atleast_1d(discon.get("PC_GS_KI"))))
+    fl_u = np.atleast_1d(np.asarray(discon.get("Fl_U", [point.wind_speed]), float))
+    fl_kp_all = np.atleast_1d(np.asarray(discon.get("Fl_Kp", 0.0), float))
+    fl_kp = float(np.interp(point.wind_speed, fl_u, fl_kp_all)) if len(fl_kp_all) > 1 \
+        else float(fl_kp_all[0])
+    if int(discon.get("Fl_Mode", 0) or 0) == 0:
+        fl_kp = 0.0
+    corner = np.atleast_1d(np.asarray(discon.get("F_FlCornerFreq"), float))
+    w_c, z_c = float(corner[0]), float(corner[1]) if len(corner) > 1 else 1.0
+    w_hp = float(discon.get("F_FlHighPassFreq"))
+    if ideal:
+        # beta algebraic: d(Om, phi, dphi)/dt = J[:3,:3] x + J[:3, beta]·beta; theta' = N·Om
+        dbeta = jx[:3, 3]
+        A = np.zeros((4, 4))
+        A[:3, :3] = jx[:3, :3]
+        row = np.array([-kp * ng, 0.0, -fl_kp, -ki])
+        A[:3, :] += np.outer(dbeta, row)
+        A[3, 0] = ng
+        return (A, *_platform_mode(A, (1, 2)))
+    if not math.isfinite(model.actuator_bandwidth):
+        raise ValueError("linear_closed_loop needs a finite actuator bandwidth (or ideal=True)")
+    # states: 0 Om, 1 phi, 2 dphi, 3 beta, 4 Om_gf, 5 theta, 6 lp1, 7 lp2, 8 hp(q)
+    n = 9
+    A = np.zeros((n, n))
+    A[:4, :4] = jx
+    # beta is a state: the plant's "beta_cmd" input enters only through dbeta/dt
+    A[4, 0] = w_lpf * ng
+    A[4, 4] = -w_lpf
+    A[5, 4] = 1.0
+    A[6, 7] = 1.0
+    A[7, 2] = w_c**2
+    A[7, 6] = -w_c**2
+    A[7, 7] = -2.0 * z_c * w_c
+    A[8, 6] = w_hp        # q' = w_hp (y − q), y = lp1
+    A[8, 8] = -w_hp
+    # beta_c = −KP·Om_gf − KI·theta − Fl_Kp·(lp1 − q)
+    row = np.zeros(n)
+    row[4], row[5] = -kp, -ki
+    row[6], row[8] = -fl_kp, fl_kp
+    A[:4, :] += np.outer(ju[:, 0], row)
+    return (A, *_platform_mode(A, (1, 2)))
+
+
+def _platform_mode(A, platform_states):
+    """The oscillatory eigenvalue with the largest participation of the platform states."""
+    lam, V = np.linalg.eig(A)
+    W = np.linalg.inv(V)
+    part = np.abs(V * W.T)
+    share = part[list(platform_states)].sum(axis=0) / part.sum(axis=0)
+    candidates = [i for i in range(len(lam)) if lam[i].imag > 1e-6]
+    best = max(candidates, key=lambda i: share[i])
+    eig = complex(lam[best])
+    nu = abs(eig)
+    return eig, -eig.real / nu, nu

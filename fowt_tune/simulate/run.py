@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import subprocess
 import sys
 import tempfile
@@ -176,11 +175,12 @@ def simulate(model, discon_path, wind, waves=None, *, duration=600.0, dt=0.01,
             raise InputError(f"{name} missing: not a ROSCO DISCON.IN?", path=discon_path)
     n_steps = int(round(duration / dt))
     n_fine = 2 * n_steps + 3
-    wind_fine = wind_series(wind, 0.5 * dt, n_fine, model.hub_height)
+    period = n_steps * dt    # same random wind and sea for any dt (frequency step 1/T)
+    wind_fine = wind_series(wind, 0.5 * dt, n_fine, model.hub_height, period=period)
     if not np.all(np.isfinite(wind_fine)) or wind_fine.min() <= 0:
         raise InputError(f"the wind '{wind.text}' has non-positive speeds (min "
                          f"{wind_fine.min():.3g} m/s)")
-    elevation, moment = wave_series(waves, 0.5 * dt, n_fine, excitation)
+    elevation, moment = wave_series(waves, 0.5 * dt, n_fine, excitation, period=period)
     surface = model.surface()
     point = initial_state(model, disc, float(wind_fine[0]), phi_offset=phi_offset,
                           surface=surface)
@@ -322,6 +322,26 @@ def _child(settings_file: str) -> int:  # pragma: no cover - runs in the child p
     return status
 
 
+def _out_of_range(t, om, phi, dphi, beta, v, v_rel, rated):
+    """Which limit of the model the state crossed, in words."""
+    why = []
+    if not math.isfinite(om + phi + dphi + beta):
+        why.append("non-finite state")
+    if abs(phi) >= 0.6:
+        why.append(f"|phi| = {math.degrees(abs(phi)):.3g} deg >= {math.degrees(0.6):.3g} deg")
+    if not om > 0.05 * rated:
+        why.append(f"rotor speed {om:.4g} rad/s <= 5 % of rated")
+    if not om < 3.0 * rated:
+        why.append(f"rotor speed {om:.4g} rad/s >= 3 x rated")
+    if not v_rel > 0.5:
+        why.append(f"relative wind {v_rel:.4g} m/s <= 0.5 m/s (free wind {v:.4g} m/s)")
+    cause = ("the wind itself drops below 0.5 m/s" if v <= 0.5 else
+             "an unstable closed loop or too large a time step")
+    return (f"the simulation left the model's range at t = {t:.3f} s ({'; '.join(why)}; "
+            f"phi = {math.degrees(phi):.3g} deg, rotor speed {om:.4g} rad/s): likely "
+            f"{cause}")
+
+
 def _loop(s, model, dyn, ctl, wind, wave, series, result):  # pragma: no cover - child
     dt, n = s["dt"], s["steps"] + 1
     ini = s["initial"]
@@ -340,10 +360,7 @@ def _loop(s, model, dyn, ctl, wind, wave, series, result):  # pragma: no cover -
         if not (math.isfinite(om + phi + dphi + beta) and abs(phi) < 0.6
                 and 0.05 * rated < om < 3.0 * rated and v_rel > 0.5):
             result["status"] = "diverged"
-            result["error"] = (f"the simulation left the model's range at t = {t:.3f} s "
-                               f"(phi = {math.degrees(phi):.3g} deg, rotor speed "
-                               f"{om:.4g} rad/s, relative wind {v_rel:.4g} m/s): "
-                               f"unstable closed loop or too large a time step")
+            result["error"] = _out_of_range(t, om, phi, dphi, beta, v, v_rel, rated)
             return 1
         d_om, _, phi_dd, _, ta, fa = dyn.rhs(om, phi, dphi, beta, v, w, beta_cmd, tg)
         ctl.measure(time=t, gen_speed=om * ng, rotor_speed=om, gen_torque=tg, gen_eff=eff,
@@ -375,3 +392,78 @@ def _loop(s, model, dyn, ctl, wind, wave, series, result):  # pragma: no cover -
 
 if __name__ == "__main__":  # pragma: no cover - runs in the child process
     sys.exit(_child(sys.argv[1]))
+
+
+def sweep(model, tunings: dict, wind_speeds, seeds, *, turbulence="B", waves_text="none",
+          excitation=None, duration=600.0, dt=0.01, skip=0.0, jobs=None, knee_range=None,
+          progress=None):
+    """A DLC-1.2-like sweep: wind speeds × seeds × tunings, child processes in parallel.
+
+    Each run flies ``kaimal:V,<turbulence>,seed=S`` and the waves ``waves_text`` with the
+    same seed S (so all tunings see identical wind and sea for a (V, S) pair).
+
+    Parameters
+    ----------
+    model : FowtModel
+    tunings : dict of str -> Path
+        Label -> DISCON.IN.
+    wind_speeds : iterable of float
+        Mean hub-height wind speeds. [m/s]
+    seeds : iterable of int
+    turbulence : str
+        IEC category (A+, A, B, C) or ``ti=0.1``.
+    waves_text : str
+        Wave specification (:func:`~.environment.parse_waves`); its seed is replaced by S.
+    excitation : WaveExcitation, optional
+    duration, dt, skip : float
+        [s]
+    jobs : int, optional
+        Parallel simulations (default: the number of CPUs).
+    knee_range : float, optional
+        Bilinear S-N knee range for all runs (default: each run's own DEL). [N·m]
+    progress : callable, optional
+        Called with 1 after each finished run (e.g. a progress bar's ``update``).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per run: tuning, wind_speed, seed, status, error, wall_time and
+        :func:`~.stats.run_summary` columns (NaN for runs that stopped early).
+    """
+    import os
+    from concurrent.futures import ThreadPoolExecutor, as_completed
+
+    import pandas as pd
+
+    from .environment import parse_waves, parse_wind
+    from .stats import run_summary
+
+    runs = [(label, path, float(v), int(s)) for v in wind_speeds for s in seeds
+            for label, path in tunings.items()]
+    wave_base = ",".join(p for p in str(waves_text).split(",") if not p.strip().startswith(
+        "seed="))
+
+    def one(job):
+        label, path, v, s = job
+        wind = parse_wind(f"kaimal:{v:g},{turbulence},seed={s}")
+        waves = parse_waves(wave_base if wave_base.strip().lower() in ("none", "") or
+                            wave_base.startswith("file:") else f"{wave_base},seed={s}")
+        return simulate(model, path, wind, waves, duration=duration, dt=dt,
+                        excitation=excitation)
+
+    rows = [None] * len(runs)
+    with ThreadPoolExecutor(max_workers=max(1, jobs or os.cpu_count() or 1)) as pool:
+        futures = {pool.submit(one, job): i for i, job in enumerate(runs)}
+        for fut in as_completed(futures):
+            i = futures[fut]
+            label, path, v, s = runs[i]
+            res = fut.result()
+            row = dict(tuning=label, wind_speed=v, seed=s,
+                       status="ok" if res.ok else "partial", error=res.error or "",
+                       wall_time=res.wall_time, clipped=res.clipped)
+            if res.ok and len(res.data) > 1:
+                row.update(run_summary(res.data, skip=skip, knee_range=knee_range))
+            rows[i] = row
+            if progress is not None:
+                progress(1)
+    return pd.DataFrame(rows)

@@ -278,7 +278,20 @@ def read_cp_surface(path) -> CpSurface:
 # --------------------------------------------------------------------------- interpolants
 
 
-def _spline(surface: CpSurface, table: np.ndarray):
+def surface_spline(surface: CpSurface, table: np.ndarray):
+    """Bicubic interpolant of a coefficient table over (pitch [rad], TSR [-]).
+
+    Parameters
+    ----------
+    surface : CpSurface
+    table : numpy.ndarray
+        ``surface.cp``, ``surface.ct`` or ``surface.cq`` (rows TSR, columns pitch).
+
+    Returns
+    -------
+    scipy.interpolate.RectBivariateSpline
+        Evaluate with ``.ev(pitch, tsr)``; ``dx=1`` / ``dy=1`` give the partial derivatives.
+    """
     from scipy.interpolate import RectBivariateSpline
 
     n_pitch, n_tsr = len(surface.pitch), len(surface.tsr)
@@ -320,7 +333,7 @@ def optimal_tsr(surface: CpSurface, pitch: float = 0.0) -> float:
     from scipy.optimize import minimize_scalar
 
     _check_pitch_in_grid(surface, pitch, "min_pitch")
-    cp = _spline(surface, surface.cp)
+    cp = surface_spline(surface, surface.cp)
     fine = np.linspace(surface.tsr[0], surface.tsr[-1], 40 * len(surface.tsr))
     values = cp.ev(np.full_like(fine, pitch), fine)
     k = int(np.argmax(values))
@@ -453,7 +466,7 @@ def steady_schedule(surface: CpSurface, *, rotor_radius: float, air_density: flo
         raise InputError(f"tsr_operational = {tsr_operational:g} is outside the surface's TSR "
                          f"range {surface.tsr[0]:g} to {surface.tsr[-1]:g}", path=surface.path)
 
-    cp = _spline(surface, surface.cp)
+    cp = surface_spline(surface, surface.cp)
     R = rotor_radius
     half_rho_a = 0.5 * air_density * math.pi * R**2
     p_aero = rated_power / generator_efficiency
@@ -544,7 +557,7 @@ def aero_derivatives(surface: CpSurface, wind_speed, rotor_speed, pitch, *,
         i = int(np.flatnonzero(outside)[0])
         raise InputError(f"at {v[i]:g} m/s the pitch {math.degrees(beta[i]):g} deg is outside "
                          f"the surface", path=surface.path)
-    cp_s, ct_s = _spline(surface, surface.cp), _spline(surface, surface.ct)
+    cp_s, ct_s = surface_spline(surface, surface.cp), surface_spline(surface, surface.ct)
     cp, cp_b, cp_l = (cp_s.ev(beta, lam), cp_s.ev(beta, lam, dx=1), cp_s.ev(beta, lam, dy=1))
     ct, ct_b, ct_l = (ct_s.ev(beta, lam), ct_s.ev(beta, lam, dx=1), ct_s.ev(beta, lam, dy=1))
     q = 0.5 * air_density * math.pi * R**2

@@ -1,0 +1,265 @@
+"""Statistics of simulated time series: min/mean/max/std, rainflow DEL and S-N damage.
+
+Fatigue (rainflow counting by the ``rainflow`` package, ASTM E1049 four-point method, half
+cycles counted as 0.5)::
+
+    DEL = (Σ_i n_i·S_i^m / N_ref)^(1/m)          Wöhler slope m = 3, N_ref = f_ref·T
+                                                  (f_ref = 1 Hz: the 1-Hz equivalent load
+                                                  over the analysed time T, as in MLife)
+
+    bilinear S-N (DNV-style, knee at N_k = 1e6 cycles, range S_k):
+        N(S) = N_k·(S_k/S)^3   for S >= S_k  (fewer than 1e6 cycles to failure)
+        N(S) = N_k·(S_k/S)^5   for S <  S_k
+        D    = Σ_i n_i / N(S_i)                  (Palmgren-Miner)
+
+Ranges are moment ranges [N·m]; without a section modulus the damage is relative: compare
+tunings with the same S_k (the CLI uses the reference tuning's DEL unless told otherwise).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: Channels of the paper-style table, with their units and a scale for printing.
+TABLE_CHANNELS = {
+    "phi": ("platform pitch", "deg", np.degrees(1.0)),
+    "tower_base_moment": ("tower-base moment", "MN.m", 1e-6),
+    "power": ("generator power", "MW", 1e-6),
+    "pitch": ("blade pitch", "deg", np.degrees(1.0)),
+    "rotor_speed": ("rotor speed", "rpm", 30.0 / np.pi),
+}
+#: Knee of the bilinear S-N curve. [cycles]
+KNEE_CYCLES = 1e6
+
+
+def rainflow_cycles(series):
+    """Rainflow ranges and counts of a series.
+
+    Parameters
+    ----------
+    series : array_like
+
+    Returns
+    -------
+    ranges : numpy.ndarray
+        Cycle ranges (unit of the series).
+    counts : numpy.ndarray
+        1 for full cycles, 0.5 for half cycles.
+    """
+    import rainflow
+
+    x = np.asarray(series, float)
+    x = x[np.isfinite(x)]
+    if len(x) < 3:
+        return np.zeros(0), np.zeros(0)
+    cycles = list(rainflow.extract_cycles(x))
+    if not cycles:
+        return np.zeros(0), np.zeros(0)
+    arr = np.array([(c[0], c[2]) for c in cycles])
+    return arr[:, 0], arr[:, 1]
+
+
+def damage_equivalent_load(series, duration, *, m=3.0, f_ref=1.0):
+    """Damage-equivalent load range (module docstring).
+
+    Parameters
+    ----------
+    series : array_like
+        Load time series, e.g. tower-base moment. [N·m]
+    duration : float
+        Time the series covers. [s]
+    m : float
+        Wöhler slope. [-]
+    f_ref : float
+        Reference frequency: N_ref = f_ref·duration cycles. [Hz]
+
+    Returns
+    -------
+    float
+        DEL (range). [unit of the series]
+    """
+    ranges, counts = rainflow_cycles(series)
+    n_ref = f_ref * duration
+    if n_ref <= 0 or len(ranges) == 0:
+        return 0.0
+    return float((np.sum(counts * ranges**m) / n_ref) ** (1.0 / m))
+
+
+def bilinear_damage(series, knee_range, *, m1=3.0, m2=5.0, knee_cycles=KNEE_CYCLES):
+    """Miner damage with the bilinear S-N curve (module docstring).
+
+    Parameters
+    ----------
+    series : array_like
+        Load time series. [N·m]
+    knee_range : float
+        Range S_k at the knee (N_k cycles to failure). [N·m]
+    m1, m2 : float
+        Slopes above and below the knee range. [-]
+    knee_cycles : float
+        N_k. [cycles]
+
+    Returns
+    -------
+    float
+        Damage D. [-]
+    """
+    ranges, counts = rainflow_cycles(series)
+    if len(ranges) == 0 or not knee_range > 0:
+        return 0.0
+    ratio = np.maximum(ranges, 0.0) / knee_range
+    slope = np.where(ratio >= 1.0, m1, m2)
+    return float(np.sum(counts * ratio**slope) / knee_cycles)
+
+
+def summary(data, *, skip=0.0, channels=None) -> dict:
+    """Min, mean, max and std of channels after a start-up time.
+
+    Parameters
+    ----------
+    data : pandas.DataFrame
+        A simulation's time series (column ``time``).
+    skip : float
+        Leading time left out (start-up transient). [s]
+    channels : iterable of str, optional
+        Default: :data:`TABLE_CHANNELS`.
+
+    Returns
+    -------
+    dict
+        ``{channel: {"min", "mean", "max", "std"}}`` in SI.
+    """
+    part = data[data["time"] >= skip]
+    out = {}
+    for name in channels or TABLE_CHANNELS:
+        x = np.asarray(part[name], float)
+        out[name] = {"min": float(np.min(x)), "mean": float(np.mean(x)),
+                     "max": float(np.max(x)), "std": float(np.std(x))}
+    return out
+
+
+def fatigue(data, *, skip=0.0, channel="tower_base_moment", m=3.0, f_ref=1.0,
+            knee_range=None) -> dict:
+    """Tower-base DEL and bilinear damage after a start-up time.
+
+    Parameters
+    ----------
+    data : pandas.DataFrame
+    skip : float
+        [s]
+    channel : str
+    m, f_ref : float
+        See :func:`damage_equivalent_load`.
+    knee_range : float, optional
+        S_k of :func:`bilinear_damage`; default this run's DEL. [N·m]
+
+    Returns
+    -------
+    dict
+        ``DEL`` [N·m], ``damage`` [-], ``knee_range`` [N·m], ``n_ref`` [cycles].
+    """
+    part = data[data["time"] >= skip]
+    x = np.asarray(part[channel], float)
+    duration = float(part["time"].iloc[-1] - part["time"].iloc[0]) if len(part) > 1 else 0.0
+    del_ = damage_equivalent_load(x, duration, m=m, f_ref=f_ref)
+    knee = knee_range if knee_range is not None else del_
+    return {"DEL": del_, "damage": bilinear_damage(x, knee), "knee_range": knee,
+            "n_ref": f_ref * duration}
+
+
+def platform_period_std(data, nu_plt, *, skip=0.0, band=(0.7, 1.4)) -> float:
+    """Standard deviation of platform pitch in a band around the platform frequency.
+
+    Parameters
+    ----------
+    data : pandas.DataFrame
+    nu_plt : float
+        Platform natural frequency. [rad/s]
+    skip : float
+        [s]
+    band : tuple of float
+        Band as fractions of nu_plt. [-]
+
+    Returns
+    -------
+    float
+        [rad]
+    """
+    part = data[data["time"] >= skip]
+    x = np.asarray(part["phi"], float)
+    x = x - x.mean()
+    dt = float(part["time"].iloc[1] - part["time"].iloc[0])
+    spec = np.fft.rfft(x)
+    w = 2.0 * np.pi * np.fft.rfftfreq(len(x), dt)
+    keep = (w >= band[0] * nu_plt) & (w <= band[1] * nu_plt)
+    filtered = np.fft.irfft(np.where(keep, spec, 0.0), len(x))
+    return float(np.std(filtered))
+
+
+def comparison_table(results: dict, *, skip=0.0, knee_range=None) -> "object":
+    """The paper-style table: statistics per tuning with % change against the first.
+
+    Parameters
+    ----------
+    results : dict of str -> pandas.DataFrame
+        Tuning label -> time series; the first entry is the reference.
+    skip : float
+        [s]
+    knee_range : float, optional
+        Bilinear S-N knee range; default the reference's DEL. [N·m]
+
+    Returns
+    -------
+    pandas.DataFrame
+        Rows ``(quantity, statistic)``, columns per tuning (values in printing units) and
+        ``<label> %`` (change against the reference; NaN for the reference).
+    """
+    import pandas as pd
+
+    labels = list(results)
+    rows, index = [], []
+    ref_fatigue = fatigue(results[labels[0]], skip=skip, knee_range=knee_range)
+    knee = ref_fatigue["knee_range"]
+    stats = {lab: summary(df, skip=skip) for lab, df in results.items()}
+    fat = {lab: fatigue(df, skip=skip, knee_range=knee) for lab, df in results.items()}
+    for name, (title, unit, scale) in TABLE_CHANNELS.items():
+        for stat in ("min", "mean", "max", "std"):
+            index.append((f"{title} [{unit}]", stat))
+            rows.append([stats[lab][name][stat] * scale for lab in labels])
+    index.append(("tower-base DEL [MN.m]", f"m=3, N_ref={ref_fatigue['n_ref']:.0f}"))
+    rows.append([fat[lab]["DEL"] * 1e-6 for lab in labels])
+    index.append(("tower-base damage [-]", f"bilinear 3/5, S_k={knee * 1e-6:.4g} MN.m"))
+    rows.append([fat[lab]["damage"] for lab in labels])
+    table = pd.DataFrame(rows, index=pd.MultiIndex.from_tuples(index), columns=labels)
+    ref = table[labels[0]]
+    for lab in labels[1:]:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            table[f"{lab} %"] = np.where(ref != 0, 100.0 * (table[lab] - ref) / ref.abs(),
+                                         np.nan)
+    return table
+
+
+def run_summary(data, *, skip=0.0, knee_range=None) -> dict:
+    """One flat row of statistics for a sweep table.
+
+    Parameters
+    ----------
+    data : pandas.DataFrame
+    skip : float
+        [s]
+    knee_range : float, optional
+        Bilinear S-N knee range (default: this run's DEL). [N·m]
+
+    Returns
+    -------
+    dict
+        ``<channel>_<min|mean|max|std>`` for :data:`TABLE_CHANNELS` (SI), ``DEL`` [N·m],
+        ``damage`` [-], ``knee_range`` [N·m].
+    """
+    row = {}
+    for name, values in summary(data, skip=skip).items():
+        for stat, value in values.items():
+            row[f"{name}_{stat}"] = value
+    fat = fatigue(data, skip=skip, knee_range=knee_range)
+    row.update(DEL=fat["DEL"], damage=fat["damage"], knee_range=fat["knee_range"])
+    return row
