@@ -232,9 +232,13 @@ def comparison_table(results: dict, *, skip=0.0, knee_range=None) -> "object":
     rows.append([fat[lab]["damage"] for lab in labels])
     table = pd.DataFrame(rows, index=pd.MultiIndex.from_tuples(index), columns=labels)
     ref = table[labels[0]]
+    # a % change is meaningless against a value that is zero up to round-off (e.g. the
+    # minimum pitch at fine pitch): compare with the row's largest magnitude
+    scale = table[labels].abs().max(axis=1)
+    meaningful = ref.abs() > 1e-6 * scale
     for lab in labels[1:]:
         with np.errstate(divide="ignore", invalid="ignore"):
-            table[f"{lab} %"] = np.where(ref != 0, 100.0 * (table[lab] - ref) / ref.abs(),
+            table[f"{lab} %"] = np.where(meaningful, 100.0 * (table[lab] - ref) / ref.abs(),
                                          np.nan)
     return table
 
