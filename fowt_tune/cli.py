@@ -33,6 +33,25 @@ def user_errors(func):
     return wrapper
 
 
+def control_overrides(func):
+    """The command-line options that override a case's control targets (schedule, plot)."""
+    options = [
+        click.option("--strategy", "k_beta_strategy",
+                     type=click.Choice(["zeta", "coupled", "rosco", "none", "value"]),
+                     help="k_beta strategy (overrides control.k_beta_strategy)."),
+        click.option("--zeta-plt", type=float, help="Target platform damping ratio [-]."),
+        click.option("--zeta-rot", type=float, help="Rotor-loop damping ratio [-] (all "
+                     "points)."),
+        click.option("--nu-rot", type=float, help="Rotor-loop natural frequency [rad/s]."),
+        click.option("--m-tau-g", type=float, help="Torque-compensation fraction in [0, 1] "
+                     "[-]."),
+        click.option("--k-beta", type=float, help="k_beta for --strategy value [s]."),
+    ]
+    for option in reversed(options):
+        func = option(func)
+    return func
+
+
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="fowt-tune")
 def main():
@@ -47,15 +66,9 @@ def main():
 @main.command()
 @click.argument("case_file", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("-o", "--outdir", required=True, type=click.Path(file_okay=False, path_type=Path),
-              help="Output folder for schedule.csv and report.md (created if missing).")
-@click.option("--strategy", "k_beta_strategy",
-              type=click.Choice(["zeta", "coupled", "rosco", "none", "value"]),
-              help="k_beta strategy (overrides control.k_beta_strategy).")
-@click.option("--zeta-plt", type=float, help="Target platform damping ratio [-].")
-@click.option("--zeta-rot", type=float, help="Rotor-loop damping ratio [-] (all points).")
-@click.option("--nu-rot", type=float, help="Rotor-loop natural frequency [rad/s].")
-@click.option("--m-tau-g", type=float, help="Torque-compensation fraction in [0, 1] [-].")
-@click.option("--k-beta", type=float, help="k_beta for --strategy value [s].")
+              help="Output folder for DISCON.IN, schedule.csv and report.md (created if "
+                   "missing).")
+@control_overrides
 @click.option("--template", type=click.Path(dir_okay=False, path_type=Path),
               help="Existing DISCON.IN: replace only the blocks fowt-tune owns, keep every "
                    "other line byte-identical.")

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import click
 
-from .cli import user_errors
+from .cli import control_overrides, user_errors
 
 #: Times (after the step) of the printed step-response table. [s]
 TABLE_OFFSETS = (0.0, 0.5, 1.0, 2.0, 5.0, 10.0, 15.0, 20.0, 30.0, 50.0, 75.0, 100.0, 150.0,
@@ -20,23 +20,6 @@ TABLE_OFFSETS = (0.0, 0.5, 1.0, 2.0, 5.0, 10.0, 15.0, 20.0, 30.0, 50.0, 75.0, 10
 #: Speed-PI targets for the paper's sets when a PI is included (the IEA-15 example's,
 #: ROSCO's IEA-15 values; the paper prints no gains for these sets).
 PAPER_PI = dict(zeta_rot=1.0, nu_rot=0.2)
-
-
-def _override_options(func):
-    """The control overrides of ``fowt-tune schedule``, so ``plot`` can reproduce a run."""
-    options = [
-        click.option("--strategy", "k_beta_strategy",
-                     type=click.Choice(["zeta", "coupled", "rosco", "none", "value"]),
-                     help="k_beta strategy (overrides control.k_beta_strategy)."),
-        click.option("--zeta-plt", type=float, help="Target platform damping ratio [-]."),
-        click.option("--zeta-rot", type=float, help="Rotor-loop damping ratio [-]."),
-        click.option("--nu-rot", type=float, help="Rotor-loop natural frequency [rad/s]."),
-        click.option("--m-tau-g", type=float, help="Torque-compensation fraction [-]."),
-        click.option("--k-beta", type=float, help="k_beta for --strategy value [s]."),
-    ]
-    for option in reversed(options):
-        func = option(func)
-    return func
 
 
 def _load_and_tune(case_file, overrides):
@@ -72,7 +55,7 @@ def _compare_with_schedule(result, schedule_csv):
 @click.option("--case", "case_file", required=True,
               type=click.Path(dir_okay=False, path_type=Path),
               help="The case the output folder was made from (tuning is re-run).")
-@_override_options
+@control_overrides
 @click.option("--force", is_flag=True, help="Overwrite existing figures.")
 @user_errors
 def plot(outdir, case_file, force, **overrides):

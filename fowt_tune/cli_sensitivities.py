@@ -7,6 +7,7 @@ from pathlib import Path
 
 import click
 
+from .cli import user_errors
 from .errors import InputError
 
 
@@ -23,9 +24,8 @@ from .errors import InputError
 @click.option("--wind-speeds", "wind_speeds", metavar="START:STOP:STEP|LIST",
               help="Cp surface only: wind speeds [m/s], e.g. 3:25:1 or 5,8,11,14 "
                    "(default 3:25:1).")
-@click.pass_context
-def sensitivities(ctx, case_file, more_lin, cp_surface, openfast_lin, output, force,
-                  wind_speeds):
+@user_errors
+def sensitivities(case_file, more_lin, cp_surface, openfast_lin, output, force, wind_speeds):
     """Write the aerodynamic sensitivity table (SI, per rotor speed) of CASE.yaml's turbine
     from a Cp/Ct surface or OpenFAST linearization files.
 
@@ -36,23 +36,17 @@ def sensitivities(ctx, case_file, more_lin, cp_surface, openfast_lin, output, fo
     from .sources import points_from_case
     from .table import format_sensitivity_table
 
-    try:
-        if more_lin and not openfast_lin:
-            raise InputError(f"unexpected extra arguments ({' '.join(more_lin[:3])}"
-                             f"{' ...' if len(more_lin) > 3 else ''}): .lin files go after "
-                             f"--openfast-lin")
-        openfast_lin = list(openfast_lin) + list(more_lin)
-        check_writable([Path(output)], force)
-        case = load_case(case_file)
-        points = points_from_case(case, cp_surface=cp_surface,
-                                            openfast_lin=openfast_lin or None,
-                                            wind_speeds=wind_speeds)
-        stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
-        comments = [f"fowt-tune sensitivities, {stamp}",
-                    f"case: {case_file}",
-                    f"source: {points.source}"]
-        write_outputs({Path(output): format_sensitivity_table(points, comments)}, force=force)
-    except InputError as exc:
-        click.echo(f"error: {exc}", err=True)
-        ctx.exit(2)
+    if more_lin and not openfast_lin:
+        raise InputError(f"unexpected extra arguments ({' '.join(more_lin[:3])}"
+                         f"{' ...' if len(more_lin) > 3 else ''}): .lin files go after "
+                         f"--openfast-lin")
+    openfast_lin = list(openfast_lin) + list(more_lin)
+    check_writable([Path(output)], force)
+    case = load_case(case_file)
+    points = points_from_case(case, cp_surface=cp_surface, openfast_lin=openfast_lin or None,
+                              wind_speeds=wind_speeds)
+    stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    comments = [f"fowt-tune sensitivities, {stamp}", f"case: {case_file}",
+                f"source: {points.source}"]
+    write_outputs({Path(output): format_sensitivity_table(points, comments)}, force=force)
     click.echo(f"wrote {len(points)} operating points to {output}")
