@@ -113,19 +113,10 @@ def load_study(path) -> Study:
         For unknown keys or field paths, empty value lists, zipped lists of unequal length,
         unreadable base cases.
     """
-    import yaml
-
-    from .case import _check_keys, _yaml_loader, field_paths, load_case, with_overrides
+    from .case import _check_keys, field_paths, load_case, read_yaml, with_overrides
 
     path = Path(path)
-    try:
-        data = yaml.load(path.read_text(encoding="utf-8"), Loader=_yaml_loader())
-    except FileNotFoundError:
-        raise InputError("study file not found", path=path) from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise InputError(f"invalid YAML: {getattr(exc, 'problem', exc)}", path=path,
-                         line=mark.line + 1 if mark else None) from None
+    data = read_yaml(path, "study file")
     _check_keys(data or {}, STUDY_KEYS, "", path)
     data = data or {}
     names = data.get("cases", data.get("case"))

@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import InputError
+from .errors import InputError, read_user_text
 
 REQUIRED = object()
 
@@ -321,6 +321,38 @@ def _yaml_loader():
     return Loader
 
 
+def read_yaml(path, what: str):
+    """Parse a user's YAML file (numbers like 1e8 read as floats).
+
+    Parameters
+    ----------
+    path : Path
+    what : str
+        What the file is, for messages.
+
+    Returns
+    -------
+    object
+        The parsed document (None for an empty file).
+
+    Raises
+    ------
+    InputError
+        For an unreadable file or a YAML syntax error (with its line and column).
+    """
+    import yaml
+
+    text = read_user_text(path, what)
+    try:
+        return yaml.load(text, Loader=_yaml_loader())
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise InputError(f"invalid YAML: {problem}", path=path,
+                         line=mark.line + 1 if mark else None,
+                         column=mark.column + 1 if mark else None) from None
+
+
 def load_case(path, overrides: dict | None = None) -> Case:
     """Read and validate a YAML case file.
 
@@ -342,23 +374,8 @@ def load_case(path, overrides: dict | None = None) -> Case:
         For a missing or unreadable file, YAML syntax errors (with line and column), unknown
         keys, missing fields, wrong types or values out of range.
     """
-    import yaml
-
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("case file not found", path=path) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read the case file: {exc}", path=path) from None
-    try:
-        data = yaml.load(text, Loader=_yaml_loader())
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise InputError(f"invalid YAML: {problem}", path=path,
-                         line=mark.line + 1 if mark else None,
-                         column=mark.column + 1 if mark else None) from None
+    data = read_yaml(path, "case file")
     if data is None:
         raise InputError("the case file is empty", path=path)
     _check_keys(data, TOP_LEVEL, "", path)

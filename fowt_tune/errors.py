@@ -42,3 +42,34 @@ class InputError(Exception):
             where.append(f"field '{self.field}'")
         prefix = ", ".join(where)
         return f"{prefix}: {self.message}" if prefix else self.message
+
+
+def read_user_text(path, what: str, *, encoding: str = "utf-8", errors: str = "strict") -> str:
+    """Read a user's text file, turning every failure into one clear InputError.
+
+    Parameters
+    ----------
+    path : str or Path
+    what : str
+        What the file is, for the message (e.g. ``"case file"``).
+    encoding, errors : str
+        As for :meth:`pathlib.Path.read_text`.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    InputError
+        ``<what> not found``, a folder given for a file, or ``cannot read the <what>: ...``.
+    """
+    path = Path(path)
+    try:
+        return path.read_text(encoding=encoding, errors=errors)
+    except FileNotFoundError:
+        raise InputError(f"{what} not found", path=path) from None
+    except IsADirectoryError:
+        raise InputError(f"cannot read the {what}: it is a folder", path=path) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read the {what}: {exc}", path=path) from None

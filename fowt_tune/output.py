@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import tempfile
 from pathlib import Path
@@ -30,21 +31,27 @@ def check_writable(paths, force: bool) -> None:
             raise InputError("exists already; use --force to overwrite it", path=path)
 
 
-def write_atomic(path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same folder and a rename,
-    so a reader never sees a half-written file.
+@contextlib.contextmanager
+def atomic_target(path):
+    """A temporary path beside ``path`` that replaces it on success (removed on error), so
+    a reader never sees a half-written file.
 
     Parameters
     ----------
     path : str or Path
-    text : str
+
+    Yields
+    ------
+    Path
+        Write the content here.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp" + path.suffix,
+                               dir=path.parent)
+    os.close(fd)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
-            handle.write(text)
+        yield Path(tmp)
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the usual file mode
@@ -55,6 +62,19 @@ def write_atomic(path, text: str) -> None:
         except FileNotFoundError:
             pass
         raise
+
+
+def write_atomic(path, text: str) -> None:
+    """Write ``text`` to ``path`` through :func:`atomic_target`.
+
+    Parameters
+    ----------
+    path : str or Path
+    text : str
+    """
+    with atomic_target(path) as tmp:
+        with open(tmp, "w", encoding="utf-8", newline="") as handle:
+            handle.write(text)
 
 
 def write_outputs(files: dict, force: bool = False) -> list:

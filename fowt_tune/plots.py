@@ -9,7 +9,6 @@ data of :mod:`fowt_tune.responses`) and a path, and writes one PNG atomically.
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -52,24 +51,14 @@ def require_matplotlib() -> None:
 
 
 def _save(fig, path) -> Path:
-    """Save a figure as PNG through a temporary file in the same folder and os.replace."""
+    """Save a figure as PNG atomically (:func:`fowt_tune.output.atomic_target`)."""
+    from .output import atomic_target
+
     plt = _pyplot()
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp.png", dir=path.parent)
-    os.close(fd)
     try:
-        fig.savefig(tmp, format="png", dpi=DPI)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
+        with atomic_target(path) as tmp:
+            fig.savefig(tmp, format="png", dpi=DPI)
     finally:
         plt.close(fig)
     return path

@@ -45,17 +45,10 @@ def load_list(path) -> list:
     InputError
         For a missing file, unknown keys or a malformed entry.
     """
-    import yaml
-
-    from .case import _check_keys, _yaml_loader
+    from .case import _check_keys, read_yaml
 
     path = Path(path)
-    try:
-        data = yaml.load(path.read_text(encoding="utf-8"), Loader=_yaml_loader())
-    except FileNotFoundError:
-        raise InputError("schedules list not found", path=path) from None
-    except yaml.YAMLError as exc:
-        raise InputError(f"invalid YAML: {exc}", path=path) from None
+    data = read_yaml(path, "schedules list")
     _check_keys(data or {}, ("schedules",), "", path)
     entries = []
     for name, spec in ((data or {}).get("schedules") or {}).items():

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, read_user_text
 from .units import format_dims, parse_unit
 
 #: Required columns, their SI unit and (force, length, time) dimension.
@@ -206,12 +206,7 @@ def read_sensitivity_table(path) -> OperatingPoints:
         non-finite cell, an unknown column or unit.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise InputError("sensitivity table not found", path=path) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read the sensitivity table: {exc}", path=path) from None
+    text = read_user_text(path, "sensitivity table", encoding="utf-8-sig")
 
     rows = []  # (line number, cells)
     for lineno, cells in enumerate(csv.reader(text.splitlines()), start=1):

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, read_user_text
 
 #: Line length ROSCO keeps (``MaxLineLength``). [characters]
 MAX_LINE_LENGTH = 2048
@@ -603,12 +603,7 @@ def read_cp_file(path) -> CpTable:
         If the file is missing or its layout or sizes are not ROSCO's.
     """
     path = Path(path)
-    try:
-        lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
-    except FileNotFoundError:
-        raise InputError("rotor performance (Cp) file not found", path=path) from None
-    except OSError as exc:
-        raise InputError(f"cannot read the rotor performance file: {exc}", path=path) from None
+    lines = read_user_text(path, "rotor performance (Cp) file", errors="replace").splitlines()
 
     def numbers(i, what):
         if i >= len(lines):

@@ -55,7 +55,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, read_user_text
 
 #: Sea-water density and gravity used with WAMIT data. [kg/m³], [m/s²]
 RHO_WATER = 1025.0
@@ -264,12 +264,7 @@ def parse_waves(text: str, base: Path | None = None) -> WaveSpec:
 
 def _read_two_columns(path: Path, what: str) -> np.ndarray:
     path = Path(path)
-    try:
-        lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
-    except FileNotFoundError:
-        raise InputError(f"{what} not found", path=path) from None
-    except OSError as exc:
-        raise InputError(f"cannot read the {what}: {exc}", path=path) from None
+    lines = read_user_text(path, what, errors="replace").splitlines()
     rows = []
     for lineno, raw in enumerate(lines, start=1):
         line = raw.split("#", 1)[0].strip()
@@ -449,12 +444,7 @@ def read_wamit_excitation(path, heading: float = 0.0, dof: int = 5,
         For a missing or unreadable file, or no rows of that heading and mode.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8", errors="replace")
-    except FileNotFoundError:
-        raise InputError("WAMIT excitation file (.3) not found", path=path) from None
-    except OSError as exc:
-        raise InputError(f"cannot read the WAMIT file: {exc}", path=path) from None
+    text = read_user_text(path, "WAMIT excitation file (.3)", errors="replace")
     rows = []
     for lineno, line in enumerate(text.splitlines(), start=1):
         parts = line.split()

@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, read_user_text
 from ..table import OperatingPoints
 
 #: Section headers of the file (matched case-insensitively in ``#`` comment lines).
@@ -255,12 +255,7 @@ def read_cp_surface(path) -> CpSurface:
         not strictly increasing; with the file and line number.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8", errors="replace")
-    except FileNotFoundError:
-        raise InputError("Cp surface file not found", path=path) from None
-    except OSError as exc:
-        raise InputError(f"cannot read the Cp surface file: {exc}", path=path) from None
+    text = read_user_text(path, "Cp surface file", errors="replace")
     sections = _split_sections(text, path)
     pitch_deg, pitch_line = _read_vector(sections, "pitch", path)
     tsr, tsr_line = _read_vector(sections, "tsr", path)

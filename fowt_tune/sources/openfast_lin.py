@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, read_user_text
 from ..table import OperatingPoints
 
 #: Descriptions (lower case, substring match) of the columns we need.
@@ -222,12 +222,7 @@ def read_lin_file(path) -> LinFile:
         version, or a table or matrix that does not match the header's sizes; with the line.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8", errors="replace")
-    except FileNotFoundError:
-        raise InputError("linearization file not found", path=path) from None
-    except OSError as exc:
-        raise InputError(f"cannot read the linearization file: {exc}", path=path) from None
+    text = read_user_text(path, "linearization file", errors="replace")
     lines = text.split("\n")
     first = next((k for k, line in enumerate(lines) if line.strip()), None)
     if first is None or not lines[first].lstrip().startswith("Linearized model"):
