@@ -116,6 +116,41 @@ def library_path() -> Path:
     raise FileNotFoundError(f"ROSCO's libdiscon not found in {lib_dir}")
 
 
+def run_child(module, settings_file, *, timeout, env=None, what="the child process"):
+    """Run ``python -m module settings_file`` in the settings file's folder, where ROSCO
+    (one instance per process, and able to crash its host) cannot harm the caller.
+
+    Parameters
+    ----------
+    module : str
+        Module whose ``__main__`` reads the settings file.
+    settings_file : Path
+    timeout : float
+        Seconds before the child is killed. [s]
+    env : dict, optional
+        Environment of the child.
+    what : str
+        Name for the timeout message.
+
+    Returns
+    -------
+    output : str
+        The child's stdout and stderr.
+    returncode : int
+        -9 when it was killed at the timeout.
+    """
+    settings_file = Path(settings_file)
+    try:
+        proc = subprocess.run([sys.executable, "-m", module, str(settings_file)],
+                              cwd=settings_file.parent, env=env, capture_output=True, text=True,
+                              errors="replace", timeout=timeout)
+        return proc.stdout + proc.stderr, proc.returncode
+    except subprocess.TimeoutExpired as exc:
+        out = (exc.stdout or b"") + (exc.stderr or b"")
+        output = out.decode("utf-8", "replace") if isinstance(out, bytes) else str(out)
+        return output + f"\n(fowt-tune: {what} did not finish within {timeout:.0f} s; killed)", -9
+
+
 def run_rosco(discon_path, *, steps=400, dt=0.025, wind_speed=16.0, gen_speed=None,
               rotor_speed=None, gen_torque=None, pitch=None, nacelle_pitch_accel=0.0,
               accel_start=0.0, library=None, timeout=120.0) -> RoscoRun:
@@ -179,17 +214,8 @@ def run_rosco(discon_path, *, steps=400, dt=0.025, wind_speed=16.0, gen_speed=No
         settings["outname"] = str(Path(tmp) / "rosco_run")
         (Path(tmp) / "settings.json").write_text(json.dumps(settings))
         env = dict(os.environ, **{_RESULT_ENV: str(result_file)})
-        try:
-            proc = subprocess.run([sys.executable, "-m", "fowt_tune.discon.rosco_runner",
-                                   str(Path(tmp) / "settings.json")], cwd=tmp, env=env,
-                                  capture_output=True, text=True, errors="replace",
-                                  timeout=timeout)
-            output, rc = proc.stdout + proc.stderr, proc.returncode
-        except subprocess.TimeoutExpired as exc:
-            out = (exc.stdout or b"") + (exc.stderr or b"")
-            output = out.decode("utf-8", "replace") if isinstance(out, bytes) else str(out)
-            output += f"\n(fowt-tune: ROSCO did not finish within {timeout} s; killed)"
-            rc = -9
+        output, rc = run_child("fowt_tune.discon.rosco_runner", Path(tmp) / "settings.json",
+                               timeout=timeout, env=env, what="ROSCO")
         data = json.loads(result_file.read_text()) if result_file.exists() else None
     warnings = [ln.strip() for ln in output.splitlines() if _WARNING.search(ln)]
     if data is None:

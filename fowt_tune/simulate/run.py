@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import json
 import math
-import subprocess
 import sys
 import tempfile
 import time as _time
@@ -160,7 +159,7 @@ def simulate(model, discon_path, wind, waves=None, *, duration=600.0, dt=0.01,
         For a missing DISCON.IN, non-positive duration or step, or inputs outside the model.
     """
     from ..discon.reader import read_discon
-    from ..discon.rosco_runner import library_path
+    from ..discon.rosco_runner import library_path, run_child
     from .environment import WaveSpec, wave_series, wind_series
 
     discon_path = Path(discon_path).resolve()
@@ -204,17 +203,8 @@ def simulate(model, discon_path, wind, waves=None, *, duration=600.0, dt=0.01,
                         result=str(folder / "result.json"))
         (folder / "settings.json").write_text(json.dumps(settings))
         start = _time.perf_counter()
-        try:
-            proc = subprocess.run([sys.executable, "-m", "fowt_tune.simulate.run",
-                                   str(folder / "settings.json")], cwd=folder,
-                                  capture_output=True, text=True, errors="replace",
-                                  timeout=timeout)
-            output, rc = proc.stdout + proc.stderr, proc.returncode
-        except subprocess.TimeoutExpired as exc:
-            out = (exc.stdout or b"") + (exc.stderr or b"")
-            output = out.decode("utf-8", "replace") if isinstance(out, bytes) else str(out)
-            output += f"\n(fowt-tune: the simulation did not finish within {timeout:.0f} s)"
-            rc = -9
+        output, rc = run_child("fowt_tune.simulate.run", folder / "settings.json",
+                               timeout=timeout, what="the simulation")
         wall = _time.perf_counter() - start
         result = (json.loads((folder / "result.json").read_text())
                   if (folder / "result.json").exists() else None)
