@@ -293,6 +293,17 @@ def _parse_section(data, section, path, prefix=None):
     return out
 
 
+def _build_sections(turbine, platform, control, path):
+    """Validated Turbine, Platform and Control from their mappings."""
+    turbine = Turbine(**_parse_section(turbine, "turbine", path))
+    platform = Platform(**_parse_section(platform, "platform", path))
+    control = Control(**_parse_section(control, "control", path))
+    if control.k_beta_strategy == "value" and control.k_beta is None:
+        raise InputError("k_beta_strategy 'value' needs control.k_beta [s]", path=path,
+                         field="control.k_beta")
+    return turbine, platform, control
+
+
 def _resolve(base: Path, value, name, path):
     if not isinstance(value, str) or not value.strip():
         raise InputError(f"expected a file path, got {value!r}", path=path, field=name)
@@ -389,12 +400,8 @@ def load_case(path, overrides: dict | None = None) -> Case:
         data[section] = dict(data[section])
         data[section][key] = value
 
-    turbine = Turbine(**_parse_section(data["turbine"], "turbine", path))
-    platform = Platform(**_parse_section(data["platform"], "platform", path))
-    control = Control(**_parse_section(data["control"] or {}, "control", path))
-    if control.k_beta_strategy == "value" and control.k_beta is None:
-        raise InputError("k_beta_strategy 'value' needs control.k_beta [s]", path=path,
-                         field="control.k_beta")
+    turbine, platform, control = _build_sections(data["turbine"], data["platform"],
+                                                 data["control"] or {}, path)
 
     given = [k for k in SOURCE_KEYS if data.get(k) is not None]
     if len(given) != 1:
@@ -489,10 +496,6 @@ def with_overrides(case: Case, overrides: dict, where: str = "") -> Case:
         else:
             sections[parts[0]][parts[1]] = value
     path = where or case.path
-    turbine = Turbine(**_parse_section(sections["turbine"], "turbine", path))
-    platform = Platform(**_parse_section(sections["platform"], "platform", path))
-    control = Control(**_parse_section(sections["control"], "control", path))
-    if control.k_beta_strategy == "value" and control.k_beta is None:
-        raise InputError("k_beta_strategy 'value' needs control.k_beta [s]", path=path,
-                         field="control.k_beta")
+    turbine, platform, control = _build_sections(sections["turbine"], sections["platform"],
+                                                 sections["control"], path)
     return replace(case, turbine=turbine, platform=platform, control=control)
