@@ -449,6 +449,8 @@ def linear_closed_loop(model: FowtModel, point: SteadyPoint, discon, *, dynamics
     nu : float
         Its natural frequency. [rad/s]
     """
+    from ..discon.convention import from_rosco
+
     dyn = dynamics or Dynamics(model)
     x0 = np.array([point.rotor_speed, point.phi, 0.0, point.pitch])
     u0 = np.array([point.pitch, point.gen_torque])
@@ -483,12 +485,13 @@ def linear_closed_loop(model: FowtModel, point: SteadyPoint, discon, *, dynamics
     corner = np.atleast_1d(np.asarray(discon.get("F_FlCornerFreq"), float))
     w_c, z_c = float(corner[0]), float(corner[1]) if len(corner) > 1 else 1.0
     w_hp = float(discon.get("F_FlHighPassFreq"))
+    k_P, k_I, k_beta = (float(g) for g in from_rosco(kp, ki, fl_kp))  # our sign convention
     if ideal:
         # beta algebraic: d(Om, phi, dphi)/dt = J[:3,:3] x + J[:3, beta]·beta; theta' = N·Om
         dbeta = jx[:3, 3]
         A = np.zeros((4, 4))
         A[:3, :3] = jx[:3, :3]
-        row = np.array([-kp * ng, 0.0, -fl_kp, -ki])
+        row = np.array([k_P * ng, 0.0, k_beta, k_I])
         A[:3, :] += np.outer(dbeta, row)
         A[3, 0] = ng
         return (A, *_platform_mode(A, (1, 2)))
@@ -508,10 +511,10 @@ def linear_closed_loop(model: FowtModel, point: SteadyPoint, discon, *, dynamics
     A[7, 7] = -2.0 * z_c * w_c
     A[8, 6] = w_hp        # q' = w_hp (y − q), y = lp1
     A[8, 8] = -w_hp
-    # beta_c = −KP·Om_gf − KI·theta − Fl_Kp·(lp1 − q)
+    # beta_c = k_P·Om_gf + k_I·theta + k_beta·(lp1 − q), the filtered rate feedback
     row = np.zeros(n)
-    row[4], row[5] = -kp, -ki
-    row[6], row[8] = -fl_kp, fl_kp
+    row[4], row[5] = k_P, k_I
+    row[6], row[8] = k_beta, -k_beta
     A[:4, :] += np.outer(ju[:, 0], row)
     return (A, *_platform_mode(A, (1, 2)))
 
