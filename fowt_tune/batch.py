@@ -10,6 +10,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -357,23 +358,34 @@ def analyse_study(study, *, points_by_case=None, keep_columns=True):
     groups : list of (variants, columns, above, points, plant)
         For writing files; columns, above and the plant have shape (len(variants), n).
     """
+    from concurrent.futures import ThreadPoolExecutor
+
     from .schedule import analyse, load_operating_points
 
     if points_by_case is None:
         points_by_case = [load_operating_points(c) for c in study.cases]
-    summaries, groups = {}, []
     valid = [v for v in study.variants if v.error is None]
     keyfunc = lambda v: (v.base, _strategy_of(study, v))  # noqa: E731
-    for (b, strategy), members in itertools.groupby(sorted(valid, key=keyfunc), key=keyfunc):
+    chunks = []
+    for (b, _), members in itertools.groupby(sorted(valid, key=keyfunc), key=keyfunc):
         members = list(members)
-        points = points_by_case[b]
         # chunks keep the batched arrays (variants x points x 4 x 4) in cache-sized blocks
-        size = max(1, CHUNK_POINTS // max(1, len(points)))
-        for start in range(0, len(members), size):
-            chunk = members[start:start + size]
-            plant, controls, above = _group_inputs(study, points, chunk)
-            columns = analyse(plant, **controls, intervals=False)
-            summary = summarise(columns, above, points.wind_speed)
+        size = max(1, CHUNK_POINTS // max(1, len(points_by_case[b])))
+        chunks += [(members[i:i + size], points_by_case[b])
+                   for i in range(0, len(members), size)]
+
+    def run(job):
+        chunk, points = job
+        plant, controls, above = _group_inputs(study, points, chunk)
+        columns = analyse(plant, **controls, intervals=False)
+        summary = summarise(columns, above, points.wind_speed)
+        return chunk, points, plant, columns, above, summary
+
+    summaries, groups = {}, []
+    # numpy's batched LAPACK and array arithmetic release the GIL: two threads use both cores
+    workers = min(2, os.cpu_count() or 1, len(chunks)) or 1
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        for chunk, points, plant, columns, above, summary in pool.map(run, chunks):
             lists = {k: a.tolist() for k, a in summary.items()}
             for i, v in enumerate(chunk):
                 summaries[v.id] = {k: values[i] for k, values in lists.items()}
