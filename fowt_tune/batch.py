@@ -443,8 +443,8 @@ def variant_result(study, variant, columns, index, above, points, interval):
     base = study.cases[variant.base]
     case = with_overrides(base, variant.values, where=str(study.path)) if variant.values else base
     n = len(points)
-    row = {k: np.broadcast_to(v, (max(len(np.atleast_2d(v)), index + 1), n))[index]
-           for k, v in columns.items()}
+    row = {k: v[index] if np.ndim(v) == 2 and len(v) > index else
+           np.broadcast_to(v, (index + 1, n))[index] for k, v in columns.items()}
     plant = plant_from_inputs(points, case.turbine, case.platform)
     row["k_beta_stable_min"], row["k_beta_stable_max"] = interval
     columns = schedule_columns(points, above, row)

@@ -19,9 +19,19 @@ def render_schedule_csv(result) -> str:
     str
     """
     names = list(result.columns)
-    cells = [[_csv_cell(x) for x in result.columns[name].tolist()] for name in names]
+    cells = [_csv_column(result.columns[name]) for name in names]
     lines = [",".join(names)] + [",".join(row) for row in zip(*cells)]
     return "\n".join(lines) + "\n"
+
+
+def _csv_column(values) -> list:
+    """A column's CSV cells (floats in their shortest round-trip form, NaN empty)."""
+    values = np.asarray(values)
+    if values.dtype.kind == "f":
+        return [repr(x) if x == x else "" for x in values.tolist()]
+    if values.dtype.kind == "b":
+        return ["True" if x else "False" for x in values.tolist()]
+    return [_csv_cell(x) for x in values.tolist()]
 
 
 def _csv_cell(value) -> str:

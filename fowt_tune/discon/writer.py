@@ -1029,6 +1029,7 @@ _ASCII = {"\u2192": "->", "\u2190": "<-", "\u2264": "<=", "\u2265": ">=", "\u00b
           "\u03bd": "nu", "\u03c6": "phi", "\u00b2": "^2", "\u2013": "-", "\u2014": "-"}
 
 
+@functools.lru_cache(maxsize=4096)
 def _ascii(text: str) -> str:
     """Comment text in plain ASCII (the Fortran reader and old editors see bytes)."""
     for k, v in _ASCII.items():
