@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from .cli import user_errors
+from .cli_common import user_errors
 
 
 def _progress(enabled):

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import click
 
-from .cli import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, EXIT_OK
+from .cli_common import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, EXIT_OK
 
 
 _LOOP_COLUMNS = ["wind_speed", "k_P", "k_I", "k_beta", "k_tau_g", "zeta_plt_coupled",

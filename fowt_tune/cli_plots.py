@@ -12,7 +12,7 @@ from pathlib import Path
 
 import click
 
-from .cli import control_overrides, user_errors
+from .cli_common import control_overrides, user_errors
 
 #: Times (after the step) of the printed step-response table. [s]
 TABLE_OFFSETS = (0.0, 0.5, 1.0, 2.0, 5.0, 10.0, 15.0, 20.0, 30.0, 50.0, 75.0, 100.0, 150.0,

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import click
 
-from .cli import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, user_errors
+from .cli_common import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, user_errors
 
 EXIT_PARTIAL = EXIT_CHECK_FAILED
 

@@ -325,17 +325,16 @@ def optimal_tsr(surface: CpSurface, pitch: float = 0.0) -> float:
     float
         TSR maximising Cp(lambda, pitch) within the surface's TSR range. [-]
     """
-    from scipy.optimize import minimize_scalar
-
     _check_pitch_in_grid(surface, pitch, "min_pitch")
     cp = surface_spline(surface, surface.cp)
     fine = np.linspace(surface.tsr[0], surface.tsr[-1], 40 * len(surface.tsr))
     values = cp.ev(np.full_like(fine, pitch), fine)
     k = int(np.argmax(values))
-    lo, hi = fine[max(k - 1, 0)], fine[min(k + 1, len(fine) - 1)]
-    res = minimize_scalar(lambda x: -float(cp.ev(pitch, x)), bounds=(lo, hi),
-                          method="bounded", options={"xatol": 1e-10})
-    return float(res.x)
+    if k == 0 or k == len(fine) - 1:
+        return float(fine[k])  # the maximum sits on the edge of the surface
+    # interior maximum: the root of dCp/dlambda between the neighbours of the best sample
+    slope = lambda x: cp.ev(np.full_like(x, pitch), x, dy=1)  # noqa: E731
+    return float(bisect_root(slope, np.array(fine[k - 1]), np.array(fine[k + 1])))
 
 
 def _check_pitch_in_grid(surface, pitch, name):
