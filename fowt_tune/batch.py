@@ -210,7 +210,16 @@ def case_input_hash(case) -> str:
 
 
 def variant_hash(base_hash, variant, options="") -> str:
-    """Hash of one variant's inputs: its base case's hash, its values and output options."""
+    """Hash of one variant's inputs: its base case's hash, its values and output options.
+
+    Parameters
+    ----------
+    base_hash : str
+        :func:`case_input_hash` of the variant's base case.
+    variant : Variant
+    options : str
+        Output options that change the files (e.g. whether schedule.csv is written).
+    """
     text = json.dumps(variant.values, sort_keys=True, default=repr)
     return hashlib.sha256(f"{base_hash}|{text}|{options}".encode()).hexdigest()
 
@@ -400,7 +409,14 @@ def _strategy_of(study, variant):
 
 
 def summary_frame(study, summaries):
-    """The summary table: one row per variant (failed ones with their error)."""
+    """The summary table: one row per variant (failed ones with their error).
+
+    Parameters
+    ----------
+    study : Study
+    summaries : dict of variant id -> dict
+        From :func:`analyse_study`.
+    """
     import pandas as pd
 
     rows = []

@@ -85,7 +85,14 @@ def state_matrices(plant):
 
 
 def gain_matrix(gains: Gains, shape=()):
-    """K0 = [[k_I, k_P, 0, k_beta], [0, 0, 0, k_tau_g]], shape (..., 2, 4)."""
+    """K0 = [[k_I, k_P, 0, k_beta], [0, 0, 0, k_tau_g]], shape (..., 2, 4).
+
+    Parameters
+    ----------
+    gains : Gains
+    shape : tuple
+        Leading shape to broadcast to (the plant's).
+    """
     shape = np.broadcast_shapes(shape, gains.k_P.shape, gains.k_I.shape, gains.k_beta.shape,
                                 gains.k_tau_g.shape)
     K0 = np.zeros(shape + (2, 4))
@@ -97,7 +104,13 @@ def gain_matrix(gains: Gains, shape=()):
 
 
 def closed_loop(plant, gains: Gains):
-    """Closed-loop matrix A = A0 + Bc·K0 (eq4Matrix), shape (..., 4, 4)."""
+    """Closed-loop matrix A = A0 + Bc·K0 (eq4Matrix), shape (..., 4, 4).
+
+    Parameters
+    ----------
+    plant : fowt_tune.plant.Plant
+    gains : Gains
+    """
     A0, Bc, _ = state_matrices(plant)
     K0 = gain_matrix(gains, plant.shape)
     return A0 + Bc @ K0
@@ -140,6 +153,11 @@ def characteristic_polynomial_closed_form(plant, gains: Gains):
     chi_A = chi_rot·chi_plt + (N_g·h_t/(J_r·J_t))·s·(dFa/dbeta·(k_P·s + k_I) + dFa/dOmega·s)
             ·(h_t·dTa/dV + N_g·k_tau_g − dTa/dbeta·k_beta).
     Used as a tested identity; eigenvalues are always computed from the matrix A.
+
+    Parameters
+    ----------
+    plant : fowt_tune.plant.Plant
+    gains : Gains
 
     Returns
     -------

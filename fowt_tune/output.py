@@ -100,7 +100,15 @@ def write_outputs(files: dict, force: bool = False) -> list:
 
 def shown_path(path, outdir) -> str:
     """``path`` relative to the output folder, so files written there name their inputs the
-    same way wherever the project is checked out (absolute if on another drive)."""
+    same way wherever the project is checked out (absolute if on another drive).
+
+    Parameters
+    ----------
+    path : str or Path
+        An input file.
+    outdir : str or Path
+        The folder the naming file is written to.
+    """
     try:
         return Path(os.path.relpath(Path(path).resolve(), Path(outdir).resolve())).as_posix()
     except ValueError:

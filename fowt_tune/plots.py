@@ -133,6 +133,12 @@ def plot_damping(result, path) -> Path:
     """Figure 2: platform damping vs wind speed (zeta0, target, formula, coupled platform and
     rotor), unstable points shaded, NMPZ points marked.
 
+    Parameters
+    ----------
+    result : TuningResult
+    path : str or Path
+        PNG to write.
+
     Returns
     -------
     Path
@@ -214,6 +220,12 @@ def plot_bode(bodes, labels, path, title="phi/w") -> Path:
 def plot_pole_zero(result, path) -> Path:
     """Figure 4: closed-loop poles (x) and beta → phi / beta → omega zeros (o, □) per
     operating point, coloured by wind speed; right-half-plane zeros in red.
+
+    Parameters
+    ----------
+    result : TuningResult
+    path : str or Path
+        PNG to write.
 
     Returns
     -------
@@ -318,6 +330,8 @@ def plot_step(resp, path, title="blade-pitch step", facts=None) -> Path:
     resp : responses.StepResponse
     path : str or Path
     title : str
+    facts : responses.StepFacts, optional
+        Marks the first sign changes on the curves when given.
 
     Returns
     -------

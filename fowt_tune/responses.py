@@ -468,6 +468,12 @@ class StepResponse:
 def step_matrices(plant, gains):
     """A (closed loop) and b = Bc[:, 0] (pitch input) of the step response, one point.
 
+    Parameters
+    ----------
+    plant : Plant
+        One operating point.
+    gains : Gains
+
     Returns
     -------
     A : numpy.ndarray, shape (4, 4)
@@ -547,6 +553,12 @@ class StepTheory:
 
 def step_theory(plant, gains) -> StepTheory:
     """Initial/final value theorems for a unit pitch step (one point).
+
+    Parameters
+    ----------
+    plant : Plant
+        One operating point.
+    gains : Gains
 
     Returns
     -------
@@ -782,7 +794,14 @@ def nearest_point(wind_speeds, wind):
 
 
 def result_gains(result, index=None) -> Gains:
-    """The tuned gains of a TuningResult (all points, or one point by index)."""
+    """The tuned gains of a TuningResult (all points, or one point by index).
+
+    Parameters
+    ----------
+    result : TuningResult
+    index : int, optional
+        One operating point (all points if None).
+    """
     f = result.frame
     cols = {k: f[k].to_numpy(float) for k in ("k_P", "k_I", "k_beta", "k_tau_g")}
     if index is not None:
@@ -793,6 +812,12 @@ def result_gains(result, index=None) -> Gains:
 def default_points(result, count=3):
     """Indices of up to ``count`` pitch-controlled points spread over the schedule
     (first, middle, last above rated; all rows if none is above rated).
+
+    Parameters
+    ----------
+    result : TuningResult
+    count : int
+        How many points at most.
 
     Returns
     -------

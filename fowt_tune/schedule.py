@@ -125,6 +125,12 @@ def above_rated_rows(points, turbine):
     At or above ``turbine.rated_wind_speed`` if given; else rows whose rotor speed is within
     :data:`RATED_SPEED_TOLERANCE` of rated; else (no rotor speed in the table) all rows.
 
+    Parameters
+    ----------
+    points : OperatingPoints
+    turbine : fowt_tune.case.Turbine
+        Uses rated_wind_speed [m/s] and rated_rotor_speed [rad/s].
+
     Returns
     -------
     numpy.ndarray of bool
@@ -281,6 +287,12 @@ def control_arrays(case, wind_speed):
     """The case's control fields per operating point, as keyword arguments of
     :func:`analyse` (without the plant).
 
+    Parameters
+    ----------
+    case : fowt_tune.case.Case
+    wind_speed : numpy.ndarray
+        Operating-point wind speeds. [m/s]
+
     Returns
     -------
     dict
@@ -433,6 +445,13 @@ def diagnose(columns, case, points, nu_rot):
 
 def sign_diagnostics(points, above):
     """Warnings where a formula's sign assumption does not hold (method.md §1, §4, §6).
+
+    Parameters
+    ----------
+    points : OperatingPoints
+        Sensitivities per rotor speed.
+    above : numpy.ndarray of bool
+        Pitch-controlled rows (the only ones checked).
 
     Returns
     -------

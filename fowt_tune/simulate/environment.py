@@ -221,6 +221,13 @@ def parse_waves(text: str, base: Path | None = None) -> WaveSpec:
     """Parse a wave specification (``none``, ``regular:H,T``, ``jonswap:Hs,Tp[,gamma][,seed=N]``
     or ``file:PATH`` with time [s] and pitch moment [N·m]).
 
+    Parameters
+    ----------
+    text : str
+        The specification.
+    base : Path, optional
+        Folder that relative ``file:`` paths are relative to.
+
     Returns
     -------
     WaveSpec

@@ -102,6 +102,8 @@ def initial_state(model, discon, wind_speed, *, phi_offset=0.0, surface=None):
         [m/s]
     phi_offset : float
         Added to the steady platform pitch (free decay). [rad]
+    surface : CpSurface, optional
+        The rotor surface (read from the model's performance file if not given).
 
     Returns
     -------

@@ -298,7 +298,21 @@ def surface_spline(surface: CpSurface, table: np.ndarray):
 
 
 def bisect_root(func, lo, hi, iterations=60):
-    """Vectorised bisection for func(x) = 0 with sign(func(lo)) != sign(func(hi))."""
+    """Vectorised bisection for func(x) = 0 with sign(func(lo)) != sign(func(hi)).
+
+    Parameters
+    ----------
+    func : callable
+        Vectorised function of an array.
+    lo, hi : numpy.ndarray
+        Brackets, element-wise.
+    iterations : int
+        Halvings (60 reach double precision).
+
+    Returns
+    -------
+    numpy.ndarray
+    """
     lo, hi = np.array(lo, dtype=float), np.array(hi, dtype=float)
     f_lo = func(lo)
     for _ in range(iterations):
