@@ -1,0 +1,64 @@
+"""The committed tuning files: up to date, clean for `check`, and loaded by ROSCO itself.
+
+Also a batch-written file, so every kind of DISCON.IN the project writes meets ROSCO.
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from fowt_tune.batch import load_study, run_batch
+from fowt_tune.discon.check import check_discon
+from fowt_tune.regenerate import load_list, render_entry, stale_files
+
+from .conftest import EXAMPLE_CASE, ROOT
+
+LIST = ROOT / "schedules" / "schedules.yaml"
+COMMITTED = sorted((ROOT / "schedules").glob("*/DISCON.IN"))
+
+
+def test_committed_files_are_what_the_code_writes():
+    for entry in load_list(LIST):
+        assert stale_files(render_entry(entry)) == [], entry.name
+
+
+@pytest.mark.parametrize("path", COMMITTED, ids=[p.parent.name for p in COMMITTED])
+def test_committed_file_passes_check(path):
+    errors = [f for f in check_discon(path) if f.severity == "error"]
+    assert errors == []
+
+
+def _assert_rosco_loads(path):
+    pytest.importorskip("rosco")
+    from fowt_tune.discon.reader import read_discon
+    from fowt_tune.discon.rosco_runner import run_rosco
+
+    angles = read_discon(path).get("PC_GS_angles")
+    run = run_rosco(path, steps=120, wind_speed=16.0, pitch=float(sorted(angles)[len(angles) // 2]))
+    assert not run.crashed, run.output[-2000:]
+    assert run.avi_fail == 0 and run.warnings == [], (run.messages, run.warnings)
+    assert np.all(np.isfinite(run.pitch))
+
+
+@pytest.mark.parametrize("path", COMMITTED, ids=[p.parent.name for p in COMMITTED])
+def test_committed_file_loads_in_rosco(path):
+    _assert_rosco_loads(path)
+
+
+def test_batch_written_file_loads_in_rosco(tmp_path):
+    example = tmp_path / "example"
+    shutil.copytree(EXAMPLE_CASE.parent, example, ignore=shutil.ignore_patterns("simulation"))
+    study = tmp_path / "study.yaml"
+    study.write_text(yaml.safe_dump({"case": "example/case.yaml",
+                                     "vary": {"control.m_tau_g": [0.5],
+                                              "control.k_beta_strategy": ["coupled"],
+                                              "control.nu_rot": [0.05]}}))
+    run_batch(load_study(study), tmp_path / "out")
+    written = list(Path(tmp_path / "out").glob("*/DISCON.IN"))
+    assert len(written) == 1
+    _assert_rosco_loads(written[0])
