@@ -450,7 +450,6 @@ def variant_result(study, variant, columns, index, above, points, interval):
     -------
     fowt_tune.schedule.TuningResult
     """
-    import pandas as pd
 
     from .case import with_overrides
     from .plant import plant_from_inputs
