@@ -93,7 +93,7 @@ def render_report(result, case_shown=None) -> str:
         f"# fowt-tune report: {case.name}",
         "",
         f"- fowt-tune {__version__}; case file `{case_shown or case.path}`",
-        f"- sensitivities: {case.source_kind} {_source_text(case)}",
+        f"- sensitivity source ({case.source_kind}): {_source_text(case)}",
         f"- turbine {t.name}: J_r = {t.rotor_inertia:.5g} kg·m², N_g = {t.gearbox_ratio:g}, "
         f"h_t = {t.hub_height:g} m, rated {t.rated_power / 1e6:g} MW at "
         f"{t.rated_rotor_speed:g} rad/s (rated generator torque "
