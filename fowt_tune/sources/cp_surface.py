@@ -177,11 +177,18 @@ def _split_sections(text: str, path):
     return sections
 
 
+def _has_section(sections, key, path, required):
+    """Whether a section is present; a missing required one is an error."""
+    if key in sections:
+        return True
+    if required:
+        raise InputError(f"no '{_NAMES[key]}' section (a '# ...' header line naming it)",
+                         path=path)
+    return False
+
+
 def _read_vector(sections, key, path, required=True):
-    if key not in sections:
-        if required:
-            raise InputError(f"no '{_NAMES[key]}' section (a '# ...' header line naming it)",
-                             path=path)
+    if not _has_section(sections, key, path, required):
         return None
     header_line, header, rows = sections[key]
     if not rows:
@@ -207,10 +214,7 @@ def _check_increasing(values, lineno, path, what):
 
 
 def _read_matrix(sections, key, n_rows, n_cols, path, required=True):
-    if key not in sections:
-        if required:
-            raise InputError(f"no '{_NAMES[key]}' section (a '# ...' header line naming it)",
-                             path=path)
+    if not _has_section(sections, key, path, required):
         return None
     header_line, _, rows = sections[key]
     what = _NAMES[key]
