@@ -11,11 +11,11 @@ from pathlib import Path
 
 import numpy as np
 
-from fowt_tune.case import load_case
-from fowt_tune.laws import k_beta_zeta, speed_pi_gains
-from fowt_tune.model import Gains, closed_loop
-from fowt_tune.modes import modal_analysis
-from fowt_tune.schedule import tune
+from fowt_tune.inputs.case import load_case
+from fowt_tune.core.laws import k_beta_zeta, speed_pi_gains
+from fowt_tune.core.model import Gains, closed_loop
+from fowt_tune.core.modes import modal_analysis
+from fowt_tune.tuning.schedule import tune
 
 CASE = Path(__file__).resolve().parents[1] / "examples" / "iea15_volturnus" / "case.yaml"
 

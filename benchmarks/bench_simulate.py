@@ -15,7 +15,7 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from fowt_tune.case import load_case
+from fowt_tune.inputs.case import load_case
 from fowt_tune.simulate import environment as env
 from fowt_tune.simulate.model import FowtModel
 from fowt_tune.simulate.run import simulate

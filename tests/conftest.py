@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fowt_tune.plant import Plant
+from fowt_tune.core.plant import Plant
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / "shared"
@@ -39,7 +39,7 @@ def rng():
 
 @pytest.fixture(scope="session")
 def example_result():
-    from fowt_tune.case import load_case
-    from fowt_tune.schedule import tune
+    from fowt_tune.inputs.case import load_case
+    from fowt_tune.tuning.schedule import tune
 
     return tune(load_case(EXAMPLE_CASE))

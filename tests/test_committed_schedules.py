@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 import yaml
 
-from fowt_tune.batch import load_study, run_batch
-from fowt_tune.discon.check import check_discon
-from fowt_tune.regenerate import load_list, render_entry, stale_files
+from fowt_tune.tuning.batch import load_study, run_batch
+from fowt_tune.rosco.check import check_discon
+from fowt_tune.outputs.regenerate import load_list, render_entry, stale_files
 
-from .conftest import EXAMPLE_CASE, ROOT
+from tests.conftest import EXAMPLE_CASE, ROOT
 
 LIST = ROOT / "schedules" / "schedules.yaml"
 COMMITTED = sorted((ROOT / "schedules").glob("*/DISCON.IN"))
@@ -35,8 +35,8 @@ def test_committed_file_passes_check(path):
 
 def _assert_rosco_loads(path):
     pytest.importorskip("rosco")
-    from fowt_tune.discon.reader import read_discon
-    from fowt_tune.discon.rosco_runner import run_rosco
+    from fowt_tune.rosco.reader import read_discon
+    from fowt_tune.rosco.runner import run_rosco
 
     angles = read_discon(path).get("PC_GS_angles")
     run = run_rosco(path, steps=120, wind_speed=16.0, pitch=float(sorted(angles)[len(angles) // 2]))

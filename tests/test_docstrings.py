@@ -6,7 +6,7 @@ import pkgutil
 
 import fowt_tune
 
-SKIP_MODULES = ("fowt_tune.cli", "fowt_tune.__main__")
+SKIP_MODULES = ("fowt_tune.cli.main", "fowt_tune.__main__")
 
 
 def public_functions():

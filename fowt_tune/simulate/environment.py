@@ -55,7 +55,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, read_user_text
+from ..inputs.errors import InputError, read_user_text
 
 #: Sea-water density and gravity used with WAMIT data. [kg/m³], [m/s²]
 RHO_WATER = 1025.0

@@ -16,7 +16,7 @@ from :mod:`.environment`. Equations (SI, conventions of docs/method.md §1)::
     dbeta/dt = (beta_c − beta)·w_a                              first-order pitch actuator
     P_el     = eta_g·Tg·N_g·Omega_r                             electrical power
 
-Cp and Ct are the bicubic splines of :mod:`fowt_tune.sources.cp_surface` (the same
+Cp and Ct are the bicubic splines of :mod:`fowt_tune.aero.cp_file` (the same
 interpolant as the operating schedule and its derivatives); lambda and beta are clipped to the
 surface (the number of clipped evaluations is reported, never silently extrapolated).
 phi is measured from the platform's still-water, no-wind equilibrium and the mean offset
@@ -57,7 +57,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from ..inputs.errors import InputError
 
 #: Default pitch-actuator bandwidth (first order). [rad/s]
 DEFAULT_ACTUATOR_BANDWIDTH = 2.0 * math.pi
@@ -140,7 +140,7 @@ class FowtModel:
 
         Parameters
         ----------
-        case : fowt_tune.case.Case
+        case : fowt_tune.inputs.case.Case
         actuator_bandwidth : float, optional
             [rad/s]
         structure : Structure, optional
@@ -187,8 +187,8 @@ class FowtModel:
         return cls(**d)
 
     def surface(self):
-        """The Cp/Ct surface (:func:`~fowt_tune.sources.cp_surface.read_cp_surface`)."""
-        from ..sources.cp_surface import read_cp_surface
+        """The Cp/Ct surface (:func:`~fowt_tune.aero.cp_file.read_cp_surface`)."""
+        from ..aero.cp_file import read_cp_surface
 
         return read_cp_surface(self.performance_file)
 
@@ -230,7 +230,7 @@ class Dynamics:
     """
 
     def __init__(self, model: FowtModel, surface=None):
-        from ..sources.cp_surface import surface_spline
+        from ..aero.cp_file import surface_spline
 
         surface = surface if surface is not None else model.surface()
         self.model = model
@@ -366,7 +366,7 @@ def steady_point(model: FowtModel, wind_speed: float, *, rated_rotor_speed: floa
                  tsr_operational: float | None = None, surface=None) -> SteadyPoint:
     """Steady state under constant wind: the operating schedule and the platform offset.
 
-    Rotor speed and pitch come from :func:`~fowt_tune.sources.cp_surface.steady_schedule`
+    Rotor speed and pitch come from :func:`~fowt_tune.aero.cp_file.steady_schedule`
     (the same law ROSCO's toolbox tunes for); the generator torque balances the aerodynamic
     torque, Tg = Ta/N_g, and phi = h_t·Fa/K_t.
 
@@ -389,7 +389,7 @@ def steady_point(model: FowtModel, wind_speed: float, *, rated_rotor_speed: floa
     -------
     SteadyPoint
     """
-    from ..sources.cp_surface import aero_derivatives, steady_schedule
+    from ..aero.cp_file import aero_derivatives, steady_schedule
 
     surface = surface if surface is not None else model.surface()
     sched = steady_schedule(surface, rotor_radius=model.rotor_radius,
@@ -424,7 +424,7 @@ def linear_closed_loop(model: FowtModel, point: SteadyPoint, discon, *, dynamics
     Neglected: sampling (dt/2 delay), setpoint smoother, gain-scheduling and wind-estimator
     dynamics, notch filters.
 
-    With ``ideal=True`` the loop of the paper and of :mod:`fowt_tune.schedule`: no filters,
+    With ``ideal=True`` the loop of the paper and of :mod:`fowt_tune.tuning.schedule`: no filters,
     no speed low-pass, an ideal actuator — ``beta = −KP·N_g·δOmega_r − KI·theta − Fl_Kp·phidot``
     (the same gains), so ``schedule``'s ``zeta_plt_coupled`` is recovered when the case's
     sensitivities come from the same Cp surface.
@@ -433,7 +433,7 @@ def linear_closed_loop(model: FowtModel, point: SteadyPoint, discon, *, dynamics
     ----------
     model : FowtModel
     point : SteadyPoint
-    discon : fowt_tune.discon.reader.DisconFile
+    discon : fowt_tune.rosco.reader.DisconFile
     ideal : bool
         Drop ROSCO's filters and the actuator (see above).
 
@@ -449,7 +449,7 @@ def linear_closed_loop(model: FowtModel, point: SteadyPoint, discon, *, dynamics
     nu : float
         Its natural frequency. [rad/s]
     """
-    from ..discon.convention import from_rosco
+    from ..core.convention import from_rosco
 
     dyn = dynamics or Dynamics(model)
     x0 = np.array([point.rotor_speed, point.phi, 0.0, point.pitch])

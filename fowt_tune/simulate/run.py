@@ -3,7 +3,7 @@
 ROSCO allows one instance per process and can end its host (Fortran runtime errors), so
 :func:`simulate` starts ``python -m fowt_tune.simulate.run SETTINGS.json`` in a temporary
 folder. The child loads libdiscon through
-:class:`fowt_tune.discon.rosco_runner.RoscoController` and at every controller step k
+:class:`fowt_tune.rosco.runner.RoscoController` and at every controller step k
 (t_k = k·dt):
 
 1. evaluates the model at the state x_k (aerodynamics, platform acceleration phi'');
@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from ..inputs.errors import InputError
 
 #: Recorded channels, in order, with units (rows of the memory-mapped output).
 CHANNELS = {
@@ -97,7 +97,7 @@ def initial_state(model, discon, wind_speed, *, phi_offset=0.0, surface=None):
     Parameters
     ----------
     model : FowtModel
-    discon : fowt_tune.discon.reader.DisconFile
+    discon : fowt_tune.rosco.reader.DisconFile
     wind_speed : float
         [m/s]
     phi_offset : float
@@ -160,8 +160,8 @@ def simulate(model, discon_path, wind, waves=None, *, duration=600.0, dt=0.01,
     InputError
         For a missing DISCON.IN, non-positive duration or step, or inputs outside the model.
     """
-    from ..discon.reader import read_discon
-    from ..discon.rosco_runner import library_path, run_child
+    from ..rosco.reader import read_discon
+    from ..rosco.runner import library_path, run_child
     from .environment import WaveSpec, wave_series, wind_series
 
     discon_path = Path(discon_path).resolve()
@@ -279,7 +279,7 @@ def _frame(model, rows, elevation, fl):
 # --------------------------------------------------------------------------- child
 def _child(settings_file: str) -> int:  # pragma: no cover - runs in the child process
     """Child-process side: the time loop with ROSCO (see the module docstring)."""
-    from ..discon.rosco_runner import RoscoController
+    from ..rosco.runner import RoscoController
     from .model import Dynamics, FowtModel
 
     s = json.loads(Path(settings_file).read_text())

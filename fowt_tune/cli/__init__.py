@@ -1,0 +1,1 @@
+"""The fowt-tune command line: one thin module per command."""

@@ -1,0 +1,84 @@
+"""``fowt-tune batch``: run a design study and write summary.csv (and each variant's files)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import click
+
+from .common import user_errors
+
+
+def _progress(enabled):
+    if not enabled:
+        return None
+
+    def wrap(items, length):
+        bar = click.progressbar(items, length=length, file=sys.stderr, label="variants")
+        with bar as inner:
+            yield from inner
+
+    return wrap
+
+
+@click.command("batch")
+@click.argument("study_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("-o", "--outdir", required=True, type=click.Path(file_okay=False, path_type=Path),
+              help="Output folder: summary.csv, manifest.json, one folder per variant.")
+@click.option("--analysis-only", is_flag=True, help="Write summary.csv only.")
+@click.option("--no-schedules", is_flag=True, help="No schedule.csv per variant.")
+@click.option("--require-stable", is_flag=True,
+              help="List only variants stable at every above-rated point in summary.csv "
+                   "(invalid or failed variants stay listed).")
+@click.option("--sort-by", default=None, metavar="COLUMN",
+              help="Sort summary.csv by this column (e.g. zeta_plt_coupled_min).")
+@click.option("--ascending/--descending", default=False, show_default=True,
+              help="Sort order for --sort-by.")
+@click.option("--fail-fast", is_flag=True, help="Stop at the first failing variant.")
+@click.option("--force", is_flag=True,
+              help="Write into an existing folder that is not a batch folder; overwrite "
+                   "summary.csv.")
+@click.option("-q", "--quiet", is_flag=True, help="No progress bar.")
+@user_errors
+def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_by, ascending,
+          fail_fast, force, quiet):
+    """Analyse every variant of STUDY_FILE and write OUTDIR/summary.csv.
+
+    Re-running skips variants whose inputs (hash in manifest.json) did not change.
+    Exit codes: 0 done, 1 some variant failed, 2 bad study or options.
+    """
+    from ..tuning.batch import SUMMARY_COLUMNS, load_study, run_batch
+    from ..inputs.errors import InputError
+    from ..outputs.files import write_outputs
+
+    study = load_study(study_file)
+    if sort_by is not None and sort_by not in (["id", "case", *study.vary, *SUMMARY_COLUMNS]):
+        raise InputError(f"--sort-by: unknown column '{sort_by}' (one of: "
+                         f"{', '.join(SUMMARY_COLUMNS)})")
+    summary_path = outdir / "summary.csv"
+    progress = _progress(not quiet and sys.stderr.isatty())
+    try:
+        result = run_batch(study, outdir, analysis_only=analysis_only,
+                           schedules=not no_schedules, fail_fast=fail_fast, force=force,
+                           progress=progress)
+    except KeyboardInterrupt:
+        click.echo("interrupted: manifest.json lists the variants completed so far", err=True)
+        sys.exit(130)
+    table = result.summary
+    if require_stable:
+        table = table[(table.status != "ok") | (table.n_unstable == 0)]
+    if sort_by is not None:
+        table = table.sort_values(sort_by, ascending=ascending, kind="stable")
+    write_outputs({summary_path: table.to_csv(index=False, lineterminator="\n")},
+                  force=True)
+    click.echo(f"{len(study.variants)} variants: {result.written} written, "
+               f"{result.skipped} unchanged, {result.failed} invalid or failed; "
+               f"wrote {summary_path}")
+    if result.failed:
+        for _, row in result.summary[result.summary.status != "ok"].head(5).iterrows():
+            click.echo(f"  {row['id']}: {row['error']}", err=True)
+        sys.exit(1)
+
+
+

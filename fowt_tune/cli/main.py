@@ -1,0 +1,120 @@
+"""The ``fowt-tune`` command line: parses options, calls the library, prints.
+
+Heavy modules (numpy, pandas, scipy) are imported inside the commands so that ``--help``
+starts fast.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import click
+
+from .. import __version__
+from .common import EXIT_CHECK_FAILED, control_overrides, user_errors
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="fowt-tune")
+def main():
+    """Tune the blade-pitch controller of a floating offshore wind turbine for ROSCO.
+
+    Per operating point: speed PI gains, torque and pitch compensation of the platform
+    pitch rate, the coupled closed-loop modes, stability and non-minimum-phase zeros.
+    Units are SI throughout; signs as in docs/method.md.
+    """
+
+
+@main.command()
+@click.argument("case_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("-o", "--outdir", required=True, type=click.Path(file_okay=False, path_type=Path),
+              help="Output folder for DISCON.IN, schedule.csv and report.md (created if "
+                   "missing).")
+@control_overrides
+@click.option("--template", type=click.Path(dir_okay=False, path_type=Path),
+              help="Existing DISCON.IN: replace only the blocks fowt-tune owns, keep every "
+                   "other line byte-identical.")
+@click.option("--force", is_flag=True, help="Overwrite existing output files; accept a "
+              "template of another ROSCO version.")
+@click.option("--plots", is_flag=True, help="Also write PNG figures (needs matplotlib, the "
+              "'plots' extra) and link them from report.md.")
+@click.option("--strict", is_flag=True, help="Exit with code 1 if there is any warning.")
+@click.option("-q", "--quiet", is_flag=True, help="Do not print warnings to stderr.")
+@user_errors
+def schedule(case_file, outdir, template, force, plots, strict, quiet, **overrides):
+    """Compute the gain schedule of CASE_FILE and write OUTDIR/schedule.csv, report.md and
+    DISCON.IN (ROSCO 2.10).
+
+    Exit codes: 0 done, 1 warnings with --strict, 2 bad input (nothing written).
+    """
+    from ..inputs.case import load_case
+    from ..outputs.files import check_writable, tuning_files, write_outputs
+    from ..tuning.schedule import tune
+
+    given = {f"control.{key}": value for key, value in overrides.items() if value is not None}
+    case = load_case(case_file, given)
+    result = tune(case)
+    files = tuning_files(result, outdir, template=template, force_template=force)
+    check_writable(files, force)
+    if plots:
+        from ..outputs.plots import plots_markdown, replace_figures_section, require_matplotlib, write_plots
+
+        require_matplotlib()
+        figures = write_plots(result, outdir, force=force)
+        report = outdir / "report.md"
+        files[report] = replace_figures_section(files[report], plots_markdown(figures, outdir))
+    written = write_outputs(files, force=force)
+    if not quiet:
+        for diagnostic in result.diagnostics:
+            click.echo(str(diagnostic), err=True)
+    click.echo(f"wrote {', '.join(str(p) for p in written)}")
+    if strict and result.warnings:
+        click.echo(f"--strict: {len(result.warnings)} warning(s)", err=True)
+        sys.exit(EXIT_CHECK_FAILED)
+
+
+@main.command()
+@click.argument("list_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--check", "check_only", is_flag=True,
+              help="Write nothing; exit 1 if any committed file differs from a fresh run.")
+@user_errors
+def regenerate(list_file, check_only):
+    """Regenerate every tuning listed in LIST_FILE (e.g. schedules/schedules.yaml).
+
+    With --check (for CI) nothing is written and the exit code is 1 when a committed
+    DISCON.IN, schedule.csv or report.md is out of date.
+    """
+    from ..outputs.files import write_outputs
+    from ..outputs.regenerate import load_list, render_entry, stale_files
+
+    stale = []
+    for entry in load_list(list_file):
+        files = render_entry(entry)
+        if check_only:
+            stale += stale_files(files)
+        else:
+            write_outputs(files, force=True)
+            click.echo(f"{entry.name}: wrote {len(files)} files")
+    if check_only:
+        for path in stale:
+            click.echo(f"out of date: {path}", err=True)
+        if stale:
+            click.echo(f"run: fowt-tune regenerate {list_file}", err=True)
+            sys.exit(EXIT_CHECK_FAILED)
+        click.echo("all committed tuning files are up to date")
+
+
+def _register_commands():
+    """Commands that live in their own modules (each imports its heavy modules lazily)."""
+    from .batch import batch
+    from .check import check
+    from .plot import plot, step
+    from .sensitivities import sensitivities
+    from .simulate import simulate
+
+    for command in (sensitivities, check, batch, plot, step, simulate):
+        main.add_command(command)
+
+
+_register_commands()

@@ -1,0 +1,390 @@
+"""``fowt-tune plot OUTDIR --case CASE.yaml`` and ``fowt-tune step CASE.yaml --wind W``.
+
+Registered on the main group with ``main.add_command(plot)`` / ``main.add_command(step)``.
+Heavy modules (numpy, scipy, pandas, matplotlib) are imported inside the commands;
+matplotlib only when a figure is asked for. Exit codes: 0 done, 2 bad input.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import click
+
+from .common import control_overrides, user_errors
+
+#: Times (after the step) of the printed step-response table. [s]
+TABLE_OFFSETS = (0.0, 0.5, 1.0, 2.0, 5.0, 10.0, 15.0, 20.0, 30.0, 50.0, 75.0, 100.0, 150.0,
+                 200.0, 300.0, 500.0)
+#: Speed-PI targets for the paper's sets when a PI is included (the IEA-15 example's,
+#: ROSCO's IEA-15 values; the paper prints no gains for these sets).
+PAPER_PI = dict(zeta_rot=1.0, nu_rot=0.2)
+
+
+def _load_and_tune(case_file, overrides):
+    from ..inputs.case import load_case
+    from ..tuning.schedule import tune
+
+    given = {f"control.{k}": v for k, v in overrides.items() if v is not None}
+    return tune(load_case(case_file, given))
+
+
+def _compare_with_schedule(result, schedule_csv):
+    """Differences between the re-run and an existing schedule.csv (list of str)."""
+    import numpy as np
+    import pandas as pd
+
+    try:
+        old = pd.read_csv(schedule_csv)
+    except Exception as exc:  # noqa: BLE001 - only a hint
+        return [f"cannot read {schedule_csv} to compare: {exc}"]
+    new = result.frame
+    notes = []
+    if len(old) != len(new) or "wind_speed" not in old:
+        return [f"{schedule_csv} has other operating points than the re-run"]
+    for col in ("wind_speed", "k_P", "k_I", "k_beta", "k_tau_g"):
+        if col in old and not np.allclose(old[col].to_numpy(float), new[col].to_numpy(float),
+                                          rtol=1e-9, atol=0.0, equal_nan=True):
+            notes.append(f"{col} differs from {schedule_csv}")
+    return notes
+
+
+@click.command("plot")
+@click.argument("outdir", type=click.Path(file_okay=False, path_type=Path))
+@click.option("--case", "case_file", required=True,
+              type=click.Path(dir_okay=False, path_type=Path),
+              help="The case the output folder was made from (tuning is re-run).")
+@control_overrides
+@click.option("--force", is_flag=True, help="Overwrite existing figures.")
+@user_errors
+def plot(outdir, case_file, force, **overrides):
+    """Write the figures of CASE's tuning into OUTDIR and link them from OUTDIR/report.md.
+
+    Figures: gain schedules, platform damping, Bode of phi/w with I_damped, pole-zero map,
+    root locus in k_beta. The tuning is re-run from the case (give the same overrides as
+    for `fowt-tune schedule`); a mismatch with OUTDIR/schedule.csv is reported.
+    """
+    from ..outputs.files import write_atomic
+    from ..outputs.plots import plots_markdown, replace_figures_section, write_plots
+
+    result = _load_and_tune(case_file, overrides)
+    schedule_csv = outdir / "schedule.csv"
+    if schedule_csv.exists():
+        for note in _compare_with_schedule(result, schedule_csv):
+            click.echo(f"warning: {note} (were other options used for `schedule`?); the "
+                       "figures show the re-run", err=True)
+    written = write_plots(result, outdir, force=force)
+    report = outdir / "report.md"
+    if report.exists():
+        text = report.read_text(encoding="utf-8")
+        write_atomic(report, replace_figures_section(text, plots_markdown(written, outdir)))
+        written.append(report)
+    else:
+        click.echo(f"note: no {report}; figures written but not linked from a report "
+                   "(run `fowt-tune schedule` first, or `schedule --plots`)", err=True)
+    click.echo(f"wrote {', '.join(str(p) for p in written)}")
+
+
+# --------------------------------------------------------------------------- step
+
+
+def _table(resp, offsets=TABLE_OFFSETS) -> str:
+    import numpy as np
+
+    t_end = resp.time[-1]
+    times = ([resp.t_step - 1.0] + [resp.t_step + o for o in offsets if resp.t_step + o < t_end]
+             + [t_end])
+    rows = [f"{'t [s]':>8} {'beta_ol [rad]':>14} {'omega [rad/s]':>14} {'phi [rad]':>12} "
+            f"{'phidot [rad/s]':>15}"]
+    for t in times:
+        if t < 0:
+            continue
+        i = int(np.argmin(np.abs(resp.time - t)))
+        rows.append(f"{resp.time[i]:8.2f} {resp.beta_ol[i]:14.4g} {resp.omega[i]:14.4g} "
+                    f"{resp.phi[i]:12.4g} {resp.phidot[i]:15.4g}")
+    return "\n".join(rows)
+
+
+def _claims_text(claims, indent="  ") -> str:
+    lines = []
+    for c in claims:
+        verdict = "model shows it" if c.holds else "the model does NOT show this"
+        lines.append(f"{indent}- paper: \"{c.text}\" -> {verdict} ({c.detail})")
+    return "\n".join(lines)
+
+
+def _facts_line(facts, theory, amplitude) -> str:
+    final = theory.final_value * amplitude
+    fin = ("final values (theory, -A^-1 b): omega {:.4g} rad/s, phi {:.4g} rad".format(
+        final[1], final[2]) if theory.stable else "no final value: the closed loop is UNSTABLE")
+    rate = theory.initial_rate * amplitude
+    acc = theory.initial_acceleration * amplitude
+    return (f"initial slopes (theory, b): d(omega)/dt = {rate[1]:.4g} rad/s², "
+            f"d(phidot)/dt = {rate[3]:.4g} rad/s², d²phi/dt² = {acc[2]:.4g} rad/s²; {fin}")
+
+
+def _check_outputs(paths, force):
+    from ..outputs.files import check_writable
+
+    check_writable([p for p in paths if p is not None], force)
+
+
+@click.command("step")
+@click.argument("case_file", required=False, type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--wind", type=float, help="Wind speed; the nearest operating point is used "
+              "[m/s].")
+@click.option("--duration", type=click.FloatRange(min=0, min_open=True), default=200.0,
+              show_default=True, help="Simulated time [s].")
+@click.option("--t-step", type=click.FloatRange(min=0), default=10.0, show_default=True,
+              help="Time of the blade-pitch step [s].")
+@click.option("--dt", type=click.FloatRange(min=0, min_open=True), default=0.05,
+              show_default=True, help="Output sample interval [s].")
+@click.option("--amplitude", type=float, default=1.0, show_default=True,
+              help="Pitch step height [deg] (the model is linear).")
+@click.option("-o", "--output", "out_csv", type=click.Path(dir_okay=False, path_type=Path),
+              help="Write the time series as CSV (SI).")
+@click.option("--plot", "out_png", type=click.Path(dir_okay=False, path_type=Path),
+              help="Write a PNG of the response (needs matplotlib).")
+@click.option("--paper-sets", is_flag=True, help="Run the paper's NMPZ parameter sets "
+              "(completed with IEA-15/VolturnUS-S values) instead of a case, and compare "
+              "with what the paper describes.")
+@click.option("--force", is_flag=True, help="Overwrite existing output files.")
+@user_errors
+def step(case_file, wind, duration, t_step, dt, amplitude, out_csv, out_png, paper_sets,
+         force):
+    """Blade-pitch step response (step at --t-step) of the linear closed loop.
+
+    The step is an open-loop pitch input added to the tuned feedback (paper eq4, input
+    Bc[:, 0]); the state starts at the operating point (zero perturbation). Prints a table
+    and checks the paper's description of such responses (NMPZ section).
+    """
+    import numpy as np
+
+    from ..inputs.errors import InputError
+
+    if not duration > t_step:
+        raise InputError(f"--duration ({duration:g} s) must exceed --t-step ({t_step:g} s)")
+    if amplitude == 0.0:
+        raise InputError("--amplitude must not be 0")
+    amp = float(np.radians(amplitude))
+    _check_outputs([out_csv, out_png], force)
+    if out_png is not None:
+        from ..outputs.plots import require_matplotlib
+
+        require_matplotlib()  # matplotlib missing: say so before anything is computed or written
+    if paper_sets:
+        if wind is not None or case_file is not None:
+            raise InputError("--paper-sets runs the paper's parameter sets: give neither "
+                             "CASE_FILE nor --wind with it")
+        _paper_sets(duration, t_step, dt, amp, out_csv, out_png)
+        return
+    if case_file is None:
+        raise InputError("give CASE_FILE (or --paper-sets)")
+    if wind is None:
+        raise InputError("give --wind W [m/s]: the operating point to step from")
+    _case_step(case_file, wind, duration, t_step, dt, amp, out_csv, out_png)
+
+
+def _case_step(case_file, wind, duration, t_step, dt, amp, out_csv, out_png):
+    import numpy as np
+
+    from ..core import responses as R
+    from ..inputs.case import load_case
+    from ..outputs.files import write_atomic
+    from ..tuning.schedule import tune
+
+    result = tune(load_case(case_file))
+    f = result.frame
+    i = R.nearest_point(f["wind_speed"], wind)
+    w = float(f["wind_speed"].iloc[i])
+    plant, gains = result.plant.take(i), R.result_gains(result, i)
+    resp = R.step_response(plant, gains, duration=duration, t_step=t_step, dt=dt,
+                           amplitude=amp)
+    theory = R.step_theory(plant, gains)
+    facts = R.step_facts(resp, theory.final_value[2] * amp)
+    phi_n, om_n = bool(f["phi_nmpz"].iloc[i]), bool(f["omega_nmpz"].iloc[i])
+    where = "" if abs(w - wind) < 1e-9 else f" (nearest to the requested {wind:g} m/s)"
+    click.echo(f"{result.case.name}: operating point v = {w:g} m/s{where}; pitch step "
+               f"{np.degrees(amp):g} deg at t = {t_step:g} s; gains k_P = "
+               f"{float(gains.k_P):.4g} s, k_I = {float(gains.k_I):.4g}, k_beta = "
+               f"{float(gains.k_beta):.4g} s, k_tau_g = {float(gains.k_tau_g):.4g} N·m·s/rad")
+    click.echo(f"closed loop {'stable' if resp.stable else 'UNSTABLE'}; phi-NMPZ "
+               f"{'yes' if phi_n else 'no'} (zero {float(f['phi_nmpz_zero'].iloc[i]):.4g} "
+               f"rad/s); omega-NMPZ {'yes' if om_n else 'no'}")
+    click.echo(_table(resp))
+    click.echo(_facts_line(facts, theory, amp))
+    click.echo("paper-style verdict:")
+    click.echo(_claims_text(R.paper_claims(facts, phi_n, om_n)))
+    written = []
+    if out_csv is not None:
+        write_atomic(out_csv, resp.frame().to_csv(index=False, lineterminator="\n"))
+        written.append(out_csv)
+    if out_png is not None:
+        from ..outputs.plots import plot_step
+
+        plot_step(resp, out_png, title=f"{result.case.name}, v = {w:g} m/s: "
+                                       f"{np.degrees(amp):g} deg pitch step")
+        written.append(out_png)
+    if written:
+        click.echo(f"wrote {', '.join(str(p) for p in written)}")
+
+
+def paper_set_runs(duration=200.0, t_step=10.0, dt=0.05, amplitude=math.radians(1.0)):
+    """Step responses of the paper's sets, with no feedback and with a speed PI.
+
+    Parameters
+    ----------
+    duration, t_step, dt : float
+        [s]
+    amplitude : float
+        Pitch step. [rad]
+
+    Returns
+    -------
+    list of dict
+        Keys: set (PaperSet), config ("no feedback" or "speed PI ..."), gains, response,
+        theory, facts, phi_nmpz, omega_nmpz (computed), claims.
+    """
+    from ..core import laws, nmpz
+    from ..core import responses as R
+    from ..core.model import Gains
+
+    runs = []
+    for ps in R.paper_sets():
+        phi_n = bool(nmpz.phi_zero(ps.plant) > 0)
+        om_n = bool(nmpz.omega_zeros(ps.plant, 0.0)[0].real > 0)
+        k_P, k_I = laws.speed_pi_gains(ps.plant, PAPER_PI["zeta_rot"], PAPER_PI["nu_rot"])
+        configs = [("no feedback (K0 = 0)", Gains()),
+                   (f"speed PI (zeta_rot = {PAPER_PI['zeta_rot']:g}, nu_rot = "
+                    f"{PAPER_PI['nu_rot']:g} rad/s), k_beta = k_tau_g = 0",
+                    Gains(k_P=k_P, k_I=k_I))]
+        for label, gains in configs:
+            resp = R.step_response(ps.plant, gains, duration=duration, t_step=t_step, dt=dt,
+                                   amplitude=amplitude)
+            theory = R.step_theory(ps.plant, gains)
+            if label.startswith("no feedback"):
+                # theta ramps (pole at 0), the other states settle: static phi is finite
+                phi_final = float(R.static_phi_no_feedback(ps.plant)) * amplitude
+            else:
+                phi_final = theory.final_value[2] * amplitude
+            facts = R.step_facts(resp, phi_final)
+            runs.append(dict(set=ps, config=label, gains=gains, response=resp, theory=theory,
+                             facts=facts, phi_nmpz=phi_n, omega_nmpz=om_n,
+                             claims=R.paper_claims(facts, phi_n, om_n)))
+    return runs
+
+
+def _small(value, scale):
+    """A value printed as 0 when it is round-off relative to ``scale``."""
+    return "0" if abs(value) < 1e-12 * abs(scale) else f"{value:.4g}"
+
+
+def _at(value):
+    return "never" if value != value else f"at t = {value:.2f} s"
+
+
+def _stated(value):
+    return "not stated" if value is None else ("true" if value else "false")
+
+
+def _paper_sets(duration, t_step, dt, amp, out_csv, out_png):
+    import numpy as np
+    import pandas as pd
+
+    from ..core import responses as R
+    from ..core.nmpz import phi_zero
+    from ..outputs.files import write_atomic
+
+    c = R.PAPER_COMPLETION
+    click.echo("The paper's NMPZ parameter sets (tab:nmpz1, tab:nmpz2, tab:nmpz_concl; "
+               "kN converted ×1e3). The paper prints only the six aerodynamic derivatives; "
+               "completed with IEA-15-240-RWT/VolturnUS-S values (docs/method.md §8): "
+               f"J_r = {c['J_r']:.6g} kg·m², N_g = {c['N_g']:g}, h_t = {c['h_t']:g} m, "
+               f"J_t = {c['J_t']:.4g} kg·m², K_t = {c['K_t']:.4g} N·m/rad, D_t = "
+               f"{c['D_t']:g} N·m·s/rad. Speeds taken as generator speed (N_g = 1). "
+               f"Pitch step {np.degrees(amp):g} deg at t = {t_step:g} s, from the operating "
+               "point. Two configurations, since the paper gives no gains: no feedback, and "
+               "a speed PI; parameters were NOT adjusted to match the paper.")
+    runs = paper_set_runs(duration, t_step, dt, amp)
+    frames = []
+    for run in runs:
+        ps, facts, theory = run["set"], run["facts"], run["theory"]
+        click.echo("")
+        click.echo(f"{ps.name} ({ps.table}) — {run['config']}")
+        click.echo(f"  phi-NMPZ: computed {'true' if run['phi_nmpz'] else 'false'} (zero "
+                   f"{float(phi_zero(ps.plant)):.4g} rad/s), paper "
+                   f"{_stated(ps.phi_nmpz_stated)}; omega-NMPZ: computed "
+                   f"{'true' if run['omega_nmpz'] else 'false'}, paper "
+                   f"{_stated(ps.omega_nmpz_stated)}")
+        state = "stable" if theory.stable else "not asymptotically stable"
+        if run["config"].startswith("no") and not theory.stable:
+            state += " (theta integrates omega: pole at 0; the other states settle)"
+        elif not theory.stable:
+            state = "UNSTABLE: the response diverges"
+        click.echo(f"  closed loop {state}; after the step phi first > 0 "
+                   f"{_at(facts.phi_positive_at)}, phidot first > 0 "
+                   f"{_at(facts.phidot_positive_at)}, omega first > 0 "
+                   f"{_at(facts.omega_positive_at)}; final phi {_small(facts.phi_final, amp)} rad "
+                   "(theory)")
+        click.echo(_claims_text(run["claims"], indent="  "))
+        df = run["response"].frame()
+        df.insert(0, "config", "no_feedback" if run["config"].startswith("no") else "speed_pi")
+        df.insert(0, "set", ps.name)
+        frames.append(df)
+    click.echo("")
+    click.echo(_paper_summary(runs))
+    written = []
+    if out_csv is not None:
+        write_atomic(out_csv, pd.concat(frames).to_csv(index=False, lineterminator="\n"))
+        written.append(out_csv)
+    if out_png is not None:
+        from ..outputs.plots import plot_step_grid
+
+        def short(r):
+            return "no feedback" if r["config"].startswith("no") else "speed PI"
+
+        plot_step_grid([(f"{r['set'].name}\n{short(r)}", r["response"]) for r in runs], out_png,
+                       title="Paper NMPZ sets (IEA-15/VolturnUS-S completion): pitch step")
+        written.append(out_png)
+    if written:
+        click.echo(f"wrote {', '.join(str(p) for p in written)}")
+
+
+def _paper_summary(runs) -> str:
+    """One paragraph on what the model shows across the sets."""
+    import numpy as np
+
+    lines = ["Summary:"]
+    first = all(r["claims"][0].holds for r in runs)
+    lines.append("- 'just after the step both omega and phidot decrease': "
+                 + ("shown in every set and configuration (the initial slopes are "
+                    "a·dTa/dbeta < 0 and h_t/J_t·dFa/dbeta < 0)." if first
+                    else "NOT shown in every run (see above)."))
+    no_nmpz = [r for r in runs if not r["phi_nmpz"]]
+    with_nmpz = [r for r in runs if r["phi_nmpz"]]
+    pos_no = [r for r in no_nmpz if not np.isnan(r["facts"].phidot_positive_at)]
+    if no_nmpz:
+        lines.append(f"- without phi-NMPZ, phidot still turns positive in {len(pos_no)} of "
+                     f"{len(no_nmpz)} runs: the lightly damped platform (nu_plt ≈ "
+                     f"{float(runs[0]['set'].plant.nu_plt):.3g} rad/s) overshoots about half a "
+                     "period after the step, so 'phi keeps decreasing' is not what this "
+                     "model shows, and a positive phidot does not distinguish the sets.")
+    nf = [r for r in runs if r["config"].startswith("no")]
+    agree = [r for r in nf if (r["facts"].phi_final > 0) == r["phi_nmpz"]]
+    lines.append(f"- with no feedback, the sign of the static phi follows the phi-NMPZ in "
+                 f"{len(agree)} of {len(nf)} sets (phi ends above its pre-step value exactly "
+                 "when the zero is in the right half-plane): that part of the paper's "
+                 "description is reproduced, as a small static offset under a large "
+                 "oscillation.")
+    pi = [r for r in runs if not r["config"].startswith("no")]
+    unstable = [r["set"].name for r in pi if not r["theory"].stable]
+    lines.append("- with the speed PI the integral action cancels the static effect "
+                 "(final phi = 0 where stable); unstable with the PI: "
+                 + (", ".join(unstable) if unstable else "none") + ".")
+    if with_nmpz:
+        ok = [r for r in with_nmpz if r["claims"][1].holds]
+        lines.append(f"- with phi-NMPZ, 'phidot turns positive and phi rises' holds in "
+                     f"{len(ok)} of {len(with_nmpz)} runs — but it holds equally without "
+                     "the zero (see above).")
+    return "\n".join(lines)

@@ -1,0 +1,288 @@
+"""``fowt-tune simulate``: fly DISCON.IN files on the reduced-order FOWT with ROSCO in the loop."""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import click
+
+from .common import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, user_errors
+
+EXIT_PARTIAL = EXIT_CHECK_FAILED
+
+
+def _label(path: Path, taken: set) -> str:
+    label = path.parent.name if path.name.upper() == "DISCON.IN" and path.parent.name else \
+        path.stem
+    base, i = label, 2
+    while label in taken:
+        label, i = f"{base}-{i}", i + 1
+    taken.add(label)
+    return label
+
+
+def _output_path(output: Path, label: str, partial: bool, several: bool) -> Path:
+    stem = output.stem + (f"_{label}" if several else "") + (".partial" if partial else "")
+    return output.with_name(stem + output.suffix)
+
+
+def _write_series(data, path: Path, force: bool) -> None:
+    from ..outputs.files import check_writable, write_atomic
+
+    check_writable([path], force)
+    if path.suffix.lower() == ".parquet":
+        path.parent.mkdir(parents=True, exist_ok=True)
+        data.to_parquet(path, index=False)
+    else:
+        write_atomic(path, data.to_csv(index=False, float_format="%.9g"))
+
+
+@click.command()
+@click.argument("case_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--discon", "discon", required=True, type=click.Path(dir_okay=False,
+              path_type=Path), help="The tuning to fly (ROSCO 2.10 DISCON.IN); the reference "
+              "of the --compare table.")
+@click.option("--compare", "compare", multiple=True, type=click.Path(dir_okay=False,
+              path_type=Path), help="Further DISCON.IN files flown on the same wind and waves "
+              "(repeatable).")
+@click.option("--wind", help="V | constant:V | steps:V@t,... | file:PATH | "
+              "kaimal:V,CATEGORY[,seed=N] | kaimal:V,ti=0.1[,seed=N]  [m/s, s].")
+@click.option("--waves", default="none", show_default=True, help="none | regular:H,T | "
+              "jonswap:Hs,Tp[,gamma][,seed=N] | file:PATH (time, pitch moment [N.m]).")
+@click.option("--wamit", type=click.Path(dir_okay=False, path_type=Path),
+              help="WAMIT first-order excitation file (.3) for regular/JONSWAP waves.")
+@click.option("--wamit-ulen", default=1.0, show_default=True, type=float,
+              help="WAMIT length scale ULEN [m].")
+@click.option("-T", "--duration", default=600.0, show_default=True, type=float,
+              help="Simulated time [s].")
+@click.option("--dt", default=0.01, show_default=True, type=float,
+              help="Controller and integration time step [s].")
+@click.option("--phi0", default=0.0, show_default=True, type=float,
+              help="Initial platform pitch offset from the steady state [deg] (free decay).")
+@click.option("--skip", default=0.0, show_default=True, type=float,
+              help="Start-up time left out of the statistics [s].")
+@click.option("--actuator-bandwidth", default=2 * math.pi, show_default=True, type=float,
+              help="First-order pitch actuator bandwidth [rad/s] (inf: ideal).")
+@click.option("--quadratic-damping", default=0.0, show_default=True, type=float,
+              help="Quadratic platform pitch damping D_q (viscous drag) [N.m.s^2/rad^2].")
+@click.option("--tower-base-height", default=0.0, type=float, show_default=True,
+              help="Tower base above the pitch axis [m].")
+@click.option("--rna-mass", default=0.0, type=float, show_default=True,
+              help="RNA mass at the hub, for the tower-base moment [kg].")
+@click.option("--tower-mass", default=0.0, type=float, show_default=True, help="Tower mass [kg].")
+@click.option("--tower-cm-height", default=0.0, type=float, show_default=True,
+              help="Tower centre of mass above the pitch axis [m].")
+@click.option("--knee-range", type=float, help="Bilinear S-N knee range [N.m] (default: the "
+              "reference tuning's DEL).")
+@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False, path_type=Path),
+              help="Time-series file (.csv or .parquet); with --compare one per tuning, "
+              "suffixed with its label. A stopped run is written as NAME.partial.csv.")
+@click.option("--stats", "stats_file", type=click.Path(dir_okay=False, path_type=Path),
+              help="Also write the statistics table as CSV.")
+@click.option("--force", is_flag=True, help="Overwrite existing output files.")
+@click.option("--sweep", is_flag=True, help="DLC-1.2-like sweep: --wind-speeds x --seeds x "
+              "tunings (Kaimal wind, --waves with each seed), in parallel; -o is the summary "
+              "CSV.")
+@click.option("--wind-speeds", default="4:24:2", show_default=True,
+              help="Sweep wind speeds: 'start:stop:step' (stop included) or 'v1,v2,...' [m/s].")
+@click.option("--seeds", default=1, show_default=True, type=click.IntRange(1),
+              help="Sweep: seeds 1..N per wind speed.")
+@click.option("--turbulence", default="B", show_default=True,
+              help="Sweep: IEC turbulence category (A+, A, B, C) or ti=VALUE.")
+@click.option("--jobs", type=click.IntRange(1), help="Parallel simulations (default: CPUs).")
+@click.option("--plots", is_flag=True, help="Sweep: also write PNG plots of the statistics "
+              "vs wind speed next to the summary (needs matplotlib).")
+@user_errors
+def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duration, dt, phi0,
+             skip, actuator_bandwidth, quadratic_damping, tower_base_height, rna_mass,
+             tower_mass, tower_cm_height, knee_range, output, stats_file, force, sweep,
+             wind_speeds, seeds, turbulence, jobs, plots):
+    """Simulate CASE_FILE's turbine with ROSCO flying --discon (and --compare files).
+
+    Nonlinear quasi-steady 2-DOF model (rotor speed, platform pitch) with ROSCO 2.10's
+    libdiscon in the loop, in a child process per simulation. Writes the time series and
+    prints the statistics table (% change against the --discon tuning).
+
+    Exit codes: 0 done, 1 a simulation stopped early (its partial series is written),
+    2 bad input.
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
+    from ..inputs.case import load_case
+    from ..inputs.errors import InputError
+    from ..outputs.files import check_writable, write_atomic
+    from ..simulate.environment import parse_waves, parse_wind, read_wamit_excitation
+    from ..simulate.model import FowtModel, Structure
+    from ..simulate.run import simulate as run_simulation
+    from ..simulate.stats import comparison_table
+
+    case = load_case(case_file)
+    structure = Structure(tower_base_height=tower_base_height, rna_mass=rna_mass,
+                          tower_mass=tower_mass, tower_cm_height=tower_cm_height)
+    model = FowtModel.from_case(case, actuator_bandwidth=actuator_bandwidth,
+                                structure=structure, quadratic_damping=quadratic_damping)
+    if wind is None and not sweep:
+        raise InputError("give --wind (or --sweep)")
+    wave_spec = parse_waves(waves)
+    excitation = None
+    if wave_spec.kind in ("regular", "jonswap"):
+        if wamit is None:
+            raise InputError(f"--waves {waves} needs --wamit FILE.3 (WAMIT first-order "
+                             f"excitation)")
+        excitation = read_wamit_excitation(wamit, ulen=wamit_ulen)
+    paths = [discon, *compare]
+    for p in paths:
+        if not p.is_file():
+            raise InputError("DISCON.IN not found", path=p)
+    taken: set = set()
+    labels = [_label(p, taken) for p in paths]
+    if sweep:
+        _sweep(model, dict(zip(labels, paths)), _speeds(wind_speeds), range(1, seeds + 1),
+               turbulence=turbulence, waves=waves, excitation=excitation, duration=duration,
+               dt=dt, skip=skip, jobs=jobs, knee_range=knee_range, output=output,
+               force=force, plots=plots)
+        return
+    wind_spec = parse_wind(wind)
+    several = len(paths) > 1
+    for lab in labels:
+        check_writable([_output_path(output, lab, False, several)], force)
+    if stats_file is not None:
+        check_writable([stats_file], force)
+    if tower_base_height == 0.0 and rna_mass == 0.0 and tower_mass == 0.0:
+        click.echo("note: no tower/RNA data given: the tower-base moment is the thrust "
+                   "moment Fa·h_t only (see --tower-base-height, --rna-mass, --tower-mass)",
+                   err=True)
+
+    def one(path):
+        return run_simulation(model, path, wind_spec, wave_spec, duration=duration, dt=dt,
+                              excitation=excitation, phi_offset=math.radians(phi0))
+
+    import os
+
+    with ThreadPoolExecutor(max_workers=max(1, min(len(paths), os.cpu_count() or 1))) as pool:
+        results = list(pool.map(one, paths))
+    failed = False
+    complete = {}
+    for lab, path, res in zip(labels, paths, results):
+        out = _output_path(output, lab, res.partial, several)
+        if len(res.data):
+            _write_series(res.data, out, force=True if res.partial else force)
+        status = "partial" if res.partial else "done"
+        click.echo(f"{lab}: {status}, {len(res.data)} steps, wall {res.wall_time:.1f} s "
+                   f"({res.settings['duration'] / max(res.wall_time, 1e-9):.0f}x real time)"
+                   + (f" -> {out}" if len(res.data) else ""))
+        for msg in res.messages:
+            click.echo(f"{lab}: ROSCO: {msg}", err=True)
+        if res.clipped:
+            click.echo(f"{lab}: warning: {res.clipped} aerodynamic evaluations outside the Cp "
+                       f"surface were clipped to it", err=True)
+        if res.partial or res.error:
+            failed = True
+            click.echo(f"{lab}: error: {res.error}", err=True)
+        elif len(res.data) > 1:
+            complete[lab] = res.data
+    if complete and labels[0] in complete:
+        import pandas as pd
+
+        table = comparison_table(complete, skip=skip, knee_range=knee_range)
+        with pd.option_context("display.width", 200, "display.max_columns", 50,
+                               "display.float_format", lambda x: f"{x:.4g}"):
+            click.echo(table.to_string())
+        if stats_file is not None:
+            write_atomic(stats_file, table.to_csv(float_format="%.9g"))
+            click.echo(f"wrote {stats_file}")
+    if failed:
+        sys.exit(EXIT_PARTIAL)
+
+
+def _speeds(text):
+    from ..inputs.errors import InputError
+
+    try:
+        if ":" in text:
+            start, stop, step = (float(x) for x in text.split(":"))
+            if step <= 0 or stop < start:
+                raise ValueError
+            n = int(math.floor((stop - start) / step + 1e-9)) + 1
+            values = [start + i * step for i in range(n)]
+        else:
+            values = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise InputError(f"--wind-speeds: expected 'start:stop:step' or 'v1,v2,...', got "
+                         f"'{text}'") from None
+    if not values or min(values) <= 0:
+        raise InputError("--wind-speeds must be positive [m/s]")
+    return values
+
+
+def _sweep(model, tunings, speeds, seeds, *, turbulence, waves, excitation, duration, dt,
+           skip, jobs, knee_range, output, force, plots):
+    import pandas as pd
+
+    from ..outputs.files import check_writable, write_atomic
+    from ..simulate.environment import parse_wind
+    from ..simulate.run import sweep
+
+    parse_wind(f"kaimal:{speeds[0]:g},{turbulence}")       # validate the category early
+    check_writable([output], force)
+    n = len(speeds) * len(seeds) * len(tunings)
+    with click.progressbar(length=n, label=f"{n} simulations", file=sys.stderr) as bar:
+        table = sweep(model, tunings, speeds, seeds, turbulence=turbulence, waves_text=waves,
+                      excitation=excitation, duration=duration, dt=dt, skip=skip, jobs=jobs,
+                      knee_range=knee_range, progress=bar.update)
+    write_atomic(output, table.to_csv(index=False, float_format="%.9g"))
+    click.echo(f"wrote {output}")
+    failed = table[table.status != "ok"]
+    for _, row in failed.iterrows():
+        click.echo(f"{row.tuning} at {row.wind_speed:g} m/s seed {row.seed}: stopped: "
+                   f"{row.error}", err=True)
+    done = table[table.status == "ok"]
+    if len(done):
+        cols = ["phi_std", "tower_base_moment_std", "DEL", "power_mean", "pitch_std"]
+        mean = done.groupby(["wind_speed", "tuning"])[cols].mean().unstack("tuning")
+        scale = {"phi_std": 180 / math.pi, "tower_base_moment_std": 1e-6, "DEL": 1e-6,
+                 "power_mean": 1e-6, "pitch_std": 180 / math.pi}
+        for col in cols:
+            mean[col] = mean[col] * scale[col]
+        with pd.option_context("display.width", 200, "display.max_columns", 60,
+                               "display.float_format", lambda x: f"{x:.4g}"):
+            click.echo("mean over seeds: phi_std [deg], tower_base_moment_std [MN.m], "
+                       "DEL [MN.m], power_mean [MW], pitch_std [deg]")
+            click.echo(mean.to_string())
+        if plots:
+            from ..outputs.plots import require_matplotlib
+
+            require_matplotlib()
+            for path in _sweep_plots(done, output, cols, scale):
+                click.echo(f"wrote {path}")
+    if len(failed):
+        sys.exit(EXIT_PARTIAL)
+
+
+def _sweep_plots(done, output, cols, scale):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    paths = []
+    for col in cols:
+        fig, ax = plt.subplots(figsize=(6, 4))
+        for label, part in done.groupby("tuning"):
+            m = part.groupby("wind_speed")[col].mean() * scale[col]
+            ax.plot(m.index, m.values, "o-", label=label)
+        ax.set_xlabel("wind speed [m/s]")
+        ax.set_ylabel(col)
+        ax.grid(True, alpha=0.3)
+        ax.legend()
+        path = output.with_name(f"{output.stem}_{col}.png")
+        fig.tight_layout()
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        paths.append(path)
+    return paths
+
+
+__all__ = ["simulate", "EXIT_BAD_INPUT"]

@@ -1,0 +1,182 @@
+"""State-space matrices of the 2-DOF FOWT and its closed loop (method.md §2–§3).
+
+x = (theta, omega, phi, phidot), u_c = (beta, tau_g), u_d = (v, w); all functions are batched
+over leading axes (operating points, design variants): matrices have shape ``(..., 4, 4)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+#: State names, in order.
+STATES = ("theta", "omega", "phi", "phidot")
+
+
+@dataclass
+class Gains:
+    """Controller gains (our sign convention, method.md §1), arrays broadcasting together.
+
+    Attributes
+    ----------
+    k_P : array_like
+        Pitch per generator-speed perturbation. [s] (rad per rad/s)
+    k_I : array_like
+        Pitch per integrated generator-speed perturbation. [-] (rad per rad)
+    k_beta : array_like
+        Pitch per platform pitch rate. [s]
+    k_tau_g : array_like
+        Generator torque (HSS) per platform pitch rate. [N·m·s/rad]
+    """
+
+    k_P: np.ndarray = 0.0
+    k_I: np.ndarray = 0.0
+    k_beta: np.ndarray = 0.0
+    k_tau_g: np.ndarray = 0.0
+
+    def __post_init__(self):
+        for f in fields(self):
+            setattr(self, f.name, np.asarray(getattr(self, f.name), dtype=float))
+
+    def replace(self, **changes) -> "Gains":
+        """A copy with some gains replaced."""
+        values = {f.name: getattr(self, f.name) for f in fields(self)}
+        values.update(changes)
+        return Gains(**values)
+
+
+def state_matrices(plant):
+    """Open-loop matrices A0, Bc, Bd of eq. (3).
+
+    Parameters
+    ----------
+    plant : fowt_tune.core.plant.Plant
+        Plant parameters (speed derivatives per generator speed).
+
+    Returns
+    -------
+    A0 : numpy.ndarray, shape (..., 4, 4)
+    Bc : numpy.ndarray, shape (..., 4, 2)
+        Columns: blade pitch [rad], generator torque [N·m].
+    Bd : numpy.ndarray, shape (..., 4, 2)
+        Columns: wind speed [m/s], wave input [unit of w].
+    """
+    p = plant
+    shape = p.shape
+    a = p.a
+    A0 = np.zeros(shape + (4, 4))
+    A0[..., 0, 1] = 1.0
+    A0[..., 1, 1] = a * p.dTa_dOmega
+    A0[..., 1, 3] = -p.h_t * a * p.dTa_dV
+    A0[..., 2, 3] = 1.0
+    A0[..., 3, 1] = p.h_t / p.J_t * p.dFa_dOmega
+    A0[..., 3, 2] = -p.K_t / p.J_t
+    A0[..., 3, 3] = -(p.D_t + p.h_t**2 * p.dFa_dV) / p.J_t
+    Bc = np.zeros(shape + (4, 2))
+    Bc[..., 1, 0] = a * p.dTa_dbeta
+    Bc[..., 1, 1] = -p.N_g * a
+    Bc[..., 3, 0] = p.h_t / p.J_t * p.dFa_dbeta
+    Bd = np.zeros(shape + (4, 2))
+    Bd[..., 1, 0] = a * p.dTa_dV
+    Bd[..., 3, 0] = p.h_t / p.J_t * p.dFa_dV
+    Bd[..., 3, 1] = p.dTaw_dw / p.J_t
+    return A0, Bc, Bd
+
+
+def gain_matrix(gains: Gains, shape=()):
+    """K0 = [[k_I, k_P, 0, k_beta], [0, 0, 0, k_tau_g]], shape (..., 2, 4).
+
+    Parameters
+    ----------
+    gains : Gains
+    shape : tuple
+        Leading shape to broadcast to (the plant's).
+    """
+    shape = np.broadcast_shapes(shape, gains.k_P.shape, gains.k_I.shape, gains.k_beta.shape,
+                                gains.k_tau_g.shape)
+    K0 = np.zeros(shape + (2, 4))
+    K0[..., 0, 0] = gains.k_I
+    K0[..., 0, 1] = gains.k_P
+    K0[..., 0, 3] = gains.k_beta
+    K0[..., 1, 3] = gains.k_tau_g
+    return K0
+
+
+def closed_loop(plant, gains: Gains):
+    """Closed-loop matrix A = A0 + Bc·K0 (eq4Matrix), shape (..., 4, 4).
+
+    Parameters
+    ----------
+    plant : fowt_tune.core.plant.Plant
+    gains : Gains
+    """
+    A0, Bc, _ = state_matrices(plant)
+    K0 = gain_matrix(gains, plant.shape)
+    return A0 + Bc @ K0
+
+
+def characteristic_polynomial(A):
+    """Coefficients of det(sI − A), highest power first (as ``numpy.poly``), batched.
+
+    c_k = (−1)^k · (sum of the principal minors of order k), each minor an LU determinant;
+    unlike trace recursions this keeps its accuracy when the eigenvalues spread over
+    decades (a stiff rotor pole beside the slow platform pair).
+
+    Parameters
+    ----------
+    A : numpy.ndarray, shape (..., n, n)
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., n + 1)
+        ``[1, c_1, ..., c_n]``.
+    """
+    from itertools import combinations
+
+    A = np.asarray(A, dtype=float)
+    n = A.shape[-1]
+    coeffs = np.zeros(A.shape[:-2] + (n + 1,))
+    coeffs[..., 0] = 1.0
+    for k in range(1, n + 1):
+        total = 0.0
+        for rows in combinations(range(n), k):
+            idx = np.array(rows)
+            total = total + np.linalg.det(A[..., idx[:, None], idx[None, :]])
+        coeffs[..., k] = (-1) ** k * total
+    return coeffs
+
+
+def characteristic_polynomial_closed_form(plant, gains: Gains):
+    """det(sI − A) from the corrected eq. (10) of method.md §3, highest power first.
+
+    chi_A = chi_rot·chi_plt + (N_g·h_t/(J_r·J_t))·s·(dFa/dbeta·(k_P·s + k_I) + dFa/dOmega·s)
+            ·(h_t·dTa/dV + N_g·k_tau_g − dTa/dbeta·k_beta).
+    Used as a tested identity; eigenvalues are always computed from the matrix A.
+
+    Parameters
+    ----------
+    plant : fowt_tune.core.plant.Plant
+    gains : Gains
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 5)
+    """
+    p, g = plant, gains
+    a = p.a
+    rot = [np.ones_like(a), -a * (p.dTa_dOmega + p.dTa_dbeta * g.k_P), -a * p.dTa_dbeta * g.k_I]
+    plt_ = [np.ones_like(a),
+            (p.D_t + p.h_t**2 * p.dFa_dV - g.k_beta * p.h_t * p.dFa_dbeta) / p.J_t,
+            p.K_t / p.J_t]
+    rot = np.stack(np.broadcast_arrays(*rot), axis=-1)
+    plt_ = np.stack(np.broadcast_arrays(*plt_), axis=-1)
+    prod = np.zeros(np.broadcast_shapes(rot.shape, plt_.shape)[:-1] + (5,))
+    for i in range(3):
+        for j in range(3):
+            prod[..., i + j] += rot[..., i] * plt_[..., j]
+    c = (p.N_g * p.h_t / (p.J_r * p.J_t)) * (p.h_t * p.dTa_dV + p.N_g * g.k_tau_g
+                                              - p.dTa_dbeta * g.k_beta)
+    prod[..., 2] += c * (p.dFa_dbeta * g.k_P + p.dFa_dOmega)
+    prod[..., 3] += c * p.dFa_dbeta * g.k_I
+    return prod

@@ -1,0 +1,831 @@
+"""Frequency, pole-zero, root-locus and step responses of the linear model (issue 6).
+
+Computation only (numpy, scipy imported inside the functions); :mod:`fowt_tune.outputs.plots`
+draws what these functions return, so every figure shows numbers the tests check.
+
+State x = (theta, omega, phi, phidot), inputs u_c = (beta, tau_g), u_d = (v, w)
+(docs/method.md §2). The closed loop is A = A0 + Bc·K0 (:func:`fowt_tune.core.model.closed_loop`).
+
+- Waves: phi/w through the second column of Bd, coupled (from A) and decoupled (the
+  paper's G_plt of eq:plt_dyn, rotor held at constant speed, k_P = k_I = 0,
+  dFa/dOmega·omega neglected): G_plt(s) = (dTaw/dw / J_t)/(s² + 2·zeta·nu_plt·s + nu_plt²).
+- Blade-pitch step: an open-loop pitch input beta_ol added to the feedback, entering through
+  Bc[:, 0] with the closed-loop A (the paper's NMPZ section, eq4).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import laws, nmpz
+from .model import Gains, STATES, closed_loop, state_matrices
+from .modes import modal_analysis
+
+PHI, PHIDOT, OMEGA, THETA = STATES.index("phi"), STATES.index("phidot"), \
+    STATES.index("omega"), STATES.index("theta")
+
+#: Platform and turbine values completing the paper's NMPZ parameter sets, which print only
+#: the six aerodynamic derivatives: IEA-15-240-RWT on VolturnUS-S, docs/method.md §8.
+PAPER_COMPLETION = dict(J_r=3.12456e8, N_g=1.0, h_t=150.0, J_t=5.634e10, D_t=0.0,
+                        K_t=2.751e9, dTaw_dw=1.0)
+
+#: The paper's printed NMPZ parameter sets (tables tab:nmpz1, tab:nmpz2, tab:nmpz_concl;
+#: also ../shared/data/paper_nmpz_cases.csv), in the paper's kN units:
+#: (case, table, dTa_dV kN·s, dFa_dV kN·s/m, dTa_dOmega kN·m·s/rad, dFa_dOmega kN·s/rad,
+#: dTa_dbeta kN·m/rad, dFa_dbeta kN/rad, phi_nmpz stated, omega_nmpz stated (None: not
+#: stated)). Speeds are the paper's Omega; with N_g = 1 rotor and generator speed coincide.
+PAPER_SETS = (
+    ("nmpz1_false", "tab:nmpz1", 2980.9, 354.8, -58597.1, -5658.0, -152347.8, -16052.2,
+     False, False),
+    ("nmpz1_true", "tab:nmpz1", 3079.0, 355.6, -55499.5, -5820.4, -160140.5, -15260.0,
+     True, None),
+    ("nmpz2_false", "tab:nmpz2", 2980.9, 354.8, -58597.1, -5658.0, -152347.8, -16052.2,
+     False, False),
+    ("nmpz2_true", "tab:nmpz2", 2838.0, 303.0, -59428.7, -6282.9, -133058.7, -18247.0,
+     None, True),
+    ("both_true", "tab:nmpz_concl", 3105.0, 293.0, -51356.5, -7150.0, -148063.0, -16543.6,
+     True, True),
+)
+
+
+# --------------------------------------------------------------------------- frequency
+
+
+def damped_band(nu_plt):
+    """The paper's band I_damped = [nu_plt/√2, √2·nu_plt].
+
+    Parameters
+    ----------
+    nu_plt : array_like
+        Natural platform pitch frequency. [rad/s]
+
+    Returns
+    -------
+    lo, hi : numpy.ndarray
+        Band edges. [rad/s]
+    """
+    nu_plt = np.asarray(nu_plt, float)
+    return nu_plt / np.sqrt(2.0), nu_plt * np.sqrt(2.0)
+
+
+def frequency_grid(nu_plt, n=600, decades=1.5):
+    """Log-spaced angular frequencies centred on nu_plt, ``decades`` either side.
+
+    Parameters
+    ----------
+    nu_plt : float
+        [rad/s]
+    n : int
+        Number of frequencies.
+    decades : float
+        Half-width of the grid in decades.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        [rad/s]
+    """
+    return float(nu_plt) * np.logspace(-decades, decades, n)
+
+
+def frequency_response(A, b, c, omega):
+    """c·(jωI − A)⁻¹·b at each frequency, batched over the leading axes of A, b, c.
+
+    Parameters
+    ----------
+    A : array_like, shape (..., n, n)
+    b : array_like, shape (..., n)
+        Input vector.
+    c : array_like, shape (..., n)
+        Output row.
+    omega : array_like, shape (nw,)
+        Angular frequencies. [rad/s]
+
+    Returns
+    -------
+    numpy.ndarray, complex, shape (..., nw)
+    """
+    A = np.asarray(A, float)
+    n = A.shape[-1]
+    omega = np.asarray(omega, float)
+    M = 1j * omega[:, None, None] * np.eye(n) - A[..., None, :, :]     # (..., nw, n, n)
+    rhs = np.broadcast_to(np.asarray(b, float)[..., None, :, None], M.shape[:-1] + (1,))
+    x = np.linalg.solve(M, rhs)[..., 0]                                   # (..., nw, n)
+    return np.einsum("...k,...wk->...w", np.asarray(c, float), x)
+
+
+def wave_response(plant, gains, omega):
+    """phi/w of the coupled closed loop: e_phi·(jωI − A)⁻¹·Bd[:, 1].
+
+    Parameters
+    ----------
+    plant : Plant
+    gains : Gains
+        All four gains (A = A0 + Bc·K0).
+    omega : array_like, shape (nw,)
+        [rad/s]
+
+    Returns
+    -------
+    numpy.ndarray, complex, shape (plant.shape + (nw,))
+        Platform pitch per wave input. [rad per unit of w; rad/(N·m) for dTaw/dw = 1]
+    """
+    A = closed_loop(plant, gains)
+    _, _, Bd = state_matrices(plant)
+    c = np.zeros(4)
+    c[PHI] = 1.0
+    return frequency_response(A, Bd[..., :, 1], c, omega)
+
+
+def decoupled_wave_response(plant, k_beta, omega):
+    """The paper's G_plt,1,2(jω) = (dTaw/dw/J_t)/(−ω² + 2j·zeta·nu_plt·ω + nu_plt²).
+
+    zeta is :func:`fowt_tune.core.laws.decoupled_platform_damping` at ``k_beta``
+    (eq:plt_dyn_param): the rotor is held at constant speed.
+
+    Parameters
+    ----------
+    plant : Plant
+    k_beta : array_like
+        Broadcasting with the plant. [s]
+    omega : array_like, shape (nw,)
+        [rad/s]
+
+    Returns
+    -------
+    numpy.ndarray, complex, shape (broadcast + (nw,))
+        [rad per unit of w]
+    """
+    zeta = np.asarray(laws.decoupled_platform_damping(plant, k_beta))[..., None]
+    nu = np.asarray(plant.nu_plt)[..., None]
+    s = 1j * np.asarray(omega, float)
+    return (np.asarray(plant.dTaw_dw / plant.J_t)[..., None]
+            / (s * s + 2.0 * zeta * nu * s + nu * nu))
+
+
+def resonance_peak(zeta, nu):
+    """Peak of a 2nd-order low-pass |1/(1 − r² + 2j·zeta·r)|, r = ω/nu (analytic).
+
+    Parameters
+    ----------
+    zeta : array_like
+        Damping ratio, 0 < zeta < 1/√2 for a peak. [-]
+    nu : array_like
+        Natural frequency. [rad/s]
+
+    Returns
+    -------
+    frequency : numpy.ndarray
+        nu·sqrt(1 − 2·zeta²); NaN where there is no peak. [rad/s]
+    height : numpy.ndarray
+        1/(2·zeta·sqrt(1 − zeta²)), relative to the static gain; NaN where no peak. [-]
+    """
+    zeta = np.asarray(zeta, float)
+    ok = (zeta > 0) & (zeta < 1.0 / np.sqrt(2.0))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        freq = np.where(ok, np.asarray(nu, float) * np.sqrt(1.0 - 2.0 * zeta**2), np.nan)
+        height = np.where(ok, 1.0 / (2.0 * zeta * np.sqrt(1.0 - zeta**2)), np.nan)
+    return freq, height
+
+
+@dataclass
+class WaveBode:
+    """Bode data of phi/w at one operating point (figure 3).
+
+    Attributes
+    ----------
+    frequency : numpy.ndarray, shape (nw,)
+        [rad/s]
+    k_beta : numpy.ndarray, shape (nk,)
+        The k_beta of each curve (0 and the tuned value). [s]
+    coupled, decoupled : numpy.ndarray, complex, shape (nk, nw)
+        Coupled closed loop and the paper's G_plt. [rad per unit of w]
+    static_gain : float
+        dTaw/dw / K_t, the decoupled response at ω = 0 (the normalisation). [rad per unit]
+    zeta_decoupled : numpy.ndarray, shape (nk,)
+        Formula damping of each curve. [-]
+    nu_plt : float
+        [rad/s]
+    band : (float, float)
+        I_damped. [rad/s]
+    """
+
+    frequency: np.ndarray
+    k_beta: np.ndarray
+    coupled: np.ndarray
+    decoupled: np.ndarray
+    static_gain: float
+    zeta_decoupled: np.ndarray
+    nu_plt: float
+    band: tuple
+
+
+def wave_bode(plant, gains, omega=None, k_betas=None) -> WaveBode:
+    """phi/w for k_beta = 0 and the tuned k_beta at one operating point.
+
+    Parameters
+    ----------
+    plant : Plant
+        One operating point (shape ()).
+    gains : Gains
+        Tuned gains at that point (scalars).
+    omega : array_like, optional
+        Frequencies [rad/s]; default :func:`frequency_grid` around nu_plt.
+    k_betas : sequence of float, optional
+        Default (0, tuned k_beta). [s]
+
+    Returns
+    -------
+    WaveBode
+    """
+    nu = float(plant.nu_plt)
+    omega = frequency_grid(nu) if omega is None else np.asarray(omega, float)
+    ks = np.array([0.0, float(gains.k_beta)] if k_betas is None else k_betas, float)
+    coupled = np.stack([wave_response(plant, gains.replace(k_beta=k), omega) for k in ks])
+    decoupled = np.stack([decoupled_wave_response(plant, k, omega) for k in ks])
+    lo, hi = damped_band(nu)
+    return WaveBode(frequency=omega, k_beta=ks, coupled=coupled, decoupled=decoupled,
+                    static_gain=float(plant.dTaw_dw / plant.K_t),
+                    zeta_decoupled=np.asarray(laws.decoupled_platform_damping(plant, ks)),
+                    nu_plt=nu, band=(float(lo), float(hi)))
+
+
+# --------------------------------------------------------------------------- poles, zeros
+
+
+def transmission_zeros(A, b, c):
+    """Finite zeros of the SISO system c·(sI − A)⁻¹·b, numerically (one point).
+
+    Generalized eigenvalues of the Rosenbrock pencil [[A, b], [c, 0]] − s·[[I, 0], [0, 0]].
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+    b, c : array_like, shape (n,)
+
+    Returns
+    -------
+    numpy.ndarray, complex
+        Sorted by decreasing real part. [rad/s]
+    """
+    from scipy.linalg import eigvals
+
+    A = np.asarray(A, float)
+    n = A.shape[0]
+    M = np.zeros((n + 1, n + 1))
+    M[:n, :n] = A
+    M[:n, n] = b
+    M[n, :n] = c
+    N = np.zeros((n + 1, n + 1))
+    N[:n, :n] = np.eye(n)
+    z = eigvals(M, N)
+    z = z[np.isfinite(z) & (np.abs(z) < 1e12)]
+    return z[np.argsort(-z.real, kind="stable")]
+
+
+@dataclass
+class PoleZeroMap:
+    """Closed-loop poles and blade-pitch zeros per operating point (figure 4).
+
+    Attributes
+    ----------
+    poles : numpy.ndarray, complex, shape (..., 4)
+        Eigenvalues of A. [rad/s]
+    phi_zeros : numpy.ndarray, complex, shape (..., 2)
+        Zeros of beta → phi: the origin and z of eq6b. [rad/s]
+    omega_zeros : numpy.ndarray, complex, shape (..., 3)
+        Zeros of beta → omega: the origin and the roots of N21/s (with k_tau_g). [rad/s]
+    """
+
+    poles: np.ndarray
+    phi_zeros: np.ndarray
+    omega_zeros: np.ndarray
+
+    @property
+    def rhp_phi(self):
+        """Where a beta → phi zero has Re > 0 (phi-NMPZ)."""
+        return (self.phi_zeros.real > 0).any(axis=-1)
+
+    @property
+    def rhp_omega(self):
+        """Where a beta → omega zero has Re > 0 (omega-NMPZ)."""
+        return (self.omega_zeros.real > 0).any(axis=-1)
+
+
+def pole_zero_data(plant, gains) -> PoleZeroMap:
+    """Poles of the closed loop and the zeros of beta_ol → phi and beta_ol → omega.
+
+    The pitch feedback (k_P, k_I, k_beta) does not move these zeros; k_tau_g moves the omega
+    zeros (method.md §6). Zeros come from :mod:`fowt_tune.core.nmpz` (tested against
+    :func:`transmission_zeros`).
+
+    Parameters
+    ----------
+    plant : Plant
+    gains : Gains
+
+    Returns
+    -------
+    PoleZeroMap
+    """
+    A = closed_loop(plant, gains)
+    poles = np.linalg.eigvals(A)
+    z_phi = np.asarray(nmpz.phi_zero(plant), complex)
+    origin = np.zeros(z_phi.shape, complex)
+    z_om = nmpz.omega_zeros(plant, np.broadcast_to(gains.k_tau_g, plant.shape))
+    return PoleZeroMap(poles=poles, phi_zeros=np.stack([origin, z_phi], axis=-1),
+                       omega_zeros=np.concatenate([origin[..., None], z_om], axis=-1))
+
+
+@dataclass
+class RootLocus:
+    """Closed-loop eigenvalues against k_beta at one operating point (figure 5).
+
+    Attributes
+    ----------
+    k_beta : numpy.ndarray, shape (nk,)
+        [s]
+    eigenvalues : numpy.ndarray, complex, shape (nk, 4)
+        [rad/s]
+    platform_eigenvalue : numpy.ndarray, complex, shape (nk,)
+        Platform-mode eigenvalue (Im >= 0), by modal participation. [rad/s]
+    rotor_eigenvalue : numpy.ndarray, complex, shape (nk,)
+        [rad/s]
+    zeta_plt : numpy.ndarray, shape (nk,)
+        Coupled platform damping ratio. [-]
+    zeta_plt_decoupled : numpy.ndarray, shape (nk,)
+        The paper's formula at each k_beta. [-]
+    stable : numpy.ndarray of bool, shape (nk,)
+    k_beta_tuned : float
+        [s]
+    stable_interval : (float, float)
+        Stable k_beta interval around the tuned value (may be ±inf or NaN). [s]
+    """
+
+    k_beta: np.ndarray
+    eigenvalues: np.ndarray
+    platform_eigenvalue: np.ndarray
+    rotor_eigenvalue: np.ndarray
+    zeta_plt: np.ndarray
+    zeta_plt_decoupled: np.ndarray
+    stable: np.ndarray
+    k_beta_tuned: float
+    stable_interval: tuple
+
+
+def root_locus(plant, gains, k_beta=None, n=241) -> RootLocus:
+    """Platform mode against k_beta (eig(A) on a k_beta grid, :func:`modal_analysis`).
+
+    Parameters
+    ----------
+    plant : Plant
+        One operating point (shape ()).
+    gains : Gains
+        Scalars; ``gains.k_beta`` is the tuned value marked on the figure.
+    k_beta : array_like, optional
+        Grid [s]; default spans 0, the tuned value and the finite ends of the stable
+        interval, with a quarter of that span added on each side.
+    n : int
+        Grid size of the default grid.
+
+    Returns
+    -------
+    RootLocus
+    """
+    from .stability import stable_k_beta_interval
+
+    k_tuned = float(gains.k_beta)
+    lo, hi = stable_k_beta_interval(plant, gains, k_tuned)
+    lo, hi = float(lo), float(hi)
+    if k_beta is None:
+        marks = [0.0, k_tuned] + [v for v in (lo, hi) if np.isfinite(v)]
+        a, b = min(marks), max(marks)
+        span = max(b - a, abs(k_tuned), 1.0)
+        k_beta = np.linspace(a - 0.25 * span, b + 0.25 * span, n)
+    k_beta = np.asarray(k_beta, float)
+    grid = gains.replace(k_beta=k_beta)
+    modes = modal_analysis(closed_loop(plant, grid))
+    return RootLocus(k_beta=k_beta, eigenvalues=modes.eigenvalues,
+                     platform_eigenvalue=modes.platform_eigenvalue,
+                     rotor_eigenvalue=modes.rotor_eigenvalue, zeta_plt=modes.zeta_plt,
+                     zeta_plt_decoupled=np.asarray(
+                         laws.decoupled_platform_damping(plant, k_beta)),
+                     stable=modes.stable, k_beta_tuned=k_tuned, stable_interval=(lo, hi))
+
+
+# --------------------------------------------------------------------------- step
+
+
+@dataclass
+class StepResponse:
+    """States after a blade-pitch step beta_ol = amplitude·1(t − t_step), from x = 0.
+
+    Attributes
+    ----------
+    time : numpy.ndarray, shape (nt,)
+        [s]
+    beta_ol : numpy.ndarray
+        Open-loop pitch input. [rad]
+    theta, omega, phi, phidot : numpy.ndarray
+        Perturbations of the integrated generator speed [rad], generator speed [rad/s],
+        platform pitch [rad] and its rate [rad/s].
+    t_step : float
+        [s]
+    amplitude : float
+        [rad]
+    stable : bool
+        All eigenvalues of A have Re < 0.
+    max_real : float
+        Largest real part of the eigenvalues of A. [1/s]
+    """
+
+    time: np.ndarray
+    beta_ol: np.ndarray
+    theta: np.ndarray
+    omega: np.ndarray
+    phi: np.ndarray
+    phidot: np.ndarray
+    t_step: float
+    amplitude: float
+    stable: bool
+    max_real: float = float("nan")
+
+    def states(self):
+        """(nt, 4) array in the state order (theta, omega, phi, phidot)."""
+        return np.stack([self.theta, self.omega, self.phi, self.phidot], axis=-1)
+
+    def frame(self):
+        """The response as a pandas DataFrame (columns t, beta_ol, theta, omega, phi,
+        phidot; SI)."""
+        import pandas as pd
+
+        return pd.DataFrame({"t": self.time, "beta_ol": self.beta_ol, "theta": self.theta,
+                             "omega": self.omega, "phi": self.phi, "phidot": self.phidot})
+
+
+def step_matrices(plant, gains):
+    """A (closed loop) and b = Bc[:, 0] (pitch input) of the step response, one point.
+
+    Parameters
+    ----------
+    plant : Plant
+        One operating point.
+    gains : Gains
+
+    Returns
+    -------
+    A : numpy.ndarray, shape (4, 4)
+    b : numpy.ndarray, shape (4,)
+    """
+    A = closed_loop(plant, gains)
+    _, Bc, _ = state_matrices(plant)
+    return A, Bc[..., :, 0]
+
+
+def step_response(plant, gains, duration=200.0, t_step=10.0, dt=0.05,
+                  amplitude=np.radians(1.0)) -> StepResponse:
+    """Time response of the linear model to a blade-pitch step at ``t_step``.
+
+    Uses ``scipy.signal.lsim`` from the step on (zero state before it), which is exact for
+    a constant input (matrix exponential); the time grid contains ``t_step`` exactly.
+
+    Parameters
+    ----------
+    plant : Plant
+        One operating point (shape ()).
+    gains : Gains
+        Scalars; the feedback stays active, beta_ol adds to it.
+    duration : float
+        End time. [s]
+    t_step : float
+        Step time. [s]
+    dt : float
+        Output sample interval. [s]
+    amplitude : float
+        Step height of beta_ol. [rad] (default 1 deg)
+
+    Returns
+    -------
+    StepResponse
+    """
+    from scipy import signal
+
+    if not duration > t_step >= 0.0:
+        raise ValueError("need duration > t_step >= 0")
+    A, b = step_matrices(plant, gains)
+    before = np.arange(0.0, t_step, dt)
+    after = t_step + np.arange(0.0, duration - t_step + 0.5 * dt, dt)
+    system = signal.StateSpace(A, b[:, None], np.eye(4), np.zeros((4, 1)))
+    _, _, x = signal.lsim(system, np.full(after.size, float(amplitude)), after - t_step)
+    x = np.atleast_2d(x).reshape(after.size, 4)
+    X = np.concatenate([np.zeros((before.size, 4)), x])
+    t = np.concatenate([before, after])
+    beta = np.where(t >= t_step, float(amplitude), 0.0)
+    max_real = float(np.linalg.eigvals(A).real.max())
+    return StepResponse(time=t, beta_ol=beta, theta=X[:, THETA], omega=X[:, OMEGA],
+                        phi=X[:, PHI], phidot=X[:, PHIDOT], t_step=float(t_step),
+                        amplitude=float(amplitude), stable=max_real < 0,
+                        max_real=max_real)
+
+
+@dataclass
+class StepTheory:
+    """Initial and final values of the step response, from the matrices (per unit step).
+
+    Attributes
+    ----------
+    initial_rate : numpy.ndarray, shape (4,)
+        dx/dt at t_step+ = b (initial value theorem: lim s·sX(s) = C·B). [per rad]
+    initial_acceleration : numpy.ndarray, shape (4,)
+        d²x/dt² at t_step+ = A·b. [per rad]
+    final_value : numpy.ndarray, shape (4,)
+        −A⁻¹·b for a stable A (final value theorem); NaN otherwise. [per rad]
+    stable : bool
+    """
+
+    initial_rate: np.ndarray
+    initial_acceleration: np.ndarray
+    final_value: np.ndarray
+    stable: bool
+
+
+def step_theory(plant, gains) -> StepTheory:
+    """Initial/final value theorems for a unit pitch step (one point).
+
+    Parameters
+    ----------
+    plant : Plant
+        One operating point.
+    gains : Gains
+
+    Returns
+    -------
+    StepTheory
+    """
+    A, b = step_matrices(plant, gains)
+    stable = bool(np.linalg.eigvals(A).real.max() < 0)
+    final = -np.linalg.solve(A, b) if stable else np.full(4, np.nan)
+    return StepTheory(initial_rate=b.copy(), initial_acceleration=A @ b, final_value=final,
+                      stable=stable)
+
+
+def static_phi_no_feedback(plant):
+    """Steady phi per unit pitch step with no feedback (K0 = 0); theta ramps, omega settles.
+
+    phi_ss/beta = h_t/K_t·(dFa/dbeta − dFa/dOmega·dTa/dbeta/dTa/dOmega); its sign is
+    opposite to the initial phi motion exactly when there is a phi-NMPZ (with
+    dTa/dOmega, dFa/dbeta < 0).
+
+    Returns
+    -------
+    numpy.ndarray
+        [rad/rad]
+    """
+    p = plant
+    return p.h_t / p.K_t * (p.dFa_dbeta - p.dFa_dOmega * p.dTa_dbeta / p.dTa_dOmega)
+
+
+# --------------------------------------------------------------------------- paper sets
+
+
+@dataclass
+class PaperSet:
+    """One of the paper's NMPZ parameter sets, completed to a full plant.
+
+    Attributes
+    ----------
+    name, table : str
+    plant : Plant
+        SI; platform and rotor values from :data:`PAPER_COMPLETION`.
+    phi_nmpz_stated, omega_nmpz_stated : bool or None
+        The paper's verdicts (None: not stated).
+    """
+
+    name: str
+    table: str
+    plant: object
+    phi_nmpz_stated: object
+    omega_nmpz_stated: object
+
+
+def paper_sets():
+    """The paper's NMPZ sets (kN converted ×1e3), completed with IEA-15/VolturnUS-S values.
+
+    Returns
+    -------
+    list of PaperSet
+    """
+    from .plant import Plant
+
+    out = []
+    for (name, table, dTa_dV, dFa_dV, dTa_dO, dFa_dO, dTa_db, dFa_db, phi_s,
+         om_s) in PAPER_SETS:
+        plant = Plant(**PAPER_COMPLETION, dTa_dV=dTa_dV * 1e3, dFa_dV=dFa_dV * 1e3,
+                      dTa_dOmega=dTa_dO * 1e3, dFa_dOmega=dFa_dO * 1e3,
+                      dTa_dbeta=dTa_db * 1e3, dFa_dbeta=dFa_db * 1e3)
+        out.append(PaperSet(name, table, plant, phi_s, om_s))
+    return out
+
+
+@dataclass
+class Claim:
+    """One statement of the paper about a step response, checked on the model.
+
+    Attributes
+    ----------
+    text : str
+        What the paper says.
+    holds : bool
+        Whether the model's response shows it.
+    detail : str
+        The numbers behind the verdict.
+    """
+
+    text: str
+    holds: bool
+    detail: str
+
+
+@dataclass
+class StepFacts:
+    """Measured features of a pitch-step response (per unit of the step sign).
+
+    Attributes
+    ----------
+    omega_down_first, phidot_down_first : bool
+        omega and phidot are < 0 over the first ``early`` seconds after the step.
+    phidot_positive_at : float
+        First time phidot > 0 after the step (NaN: never). [s]
+    phi_positive_at : float
+        First time phi > 0 after the step (NaN: never). [s]
+    omega_positive_at : float
+        First time omega > 0 after the step (NaN: never). [s]
+    phi_final : float
+        Final value of phi from the theory (NaN if A is unstable); with no feedback the
+        static value of :func:`static_phi_no_feedback`. [rad]
+    phi_end : float
+        phi at the last sample. [rad]
+    stable : bool
+    diverges : bool
+        An eigenvalue of A has Re > 1e-9 1/s (a pole at 0 — theta with no feedback — does
+        not count).
+    """
+
+    omega_down_first: bool
+    phidot_down_first: bool
+    phidot_positive_at: float
+    phi_positive_at: float
+    omega_positive_at: float
+    phi_final: float
+    phi_end: float
+    stable: bool
+    diverges: bool = False
+
+
+def _first_time(t, mask):
+    idx = np.flatnonzero(mask)
+    return float(t[idx[0]]) if idx.size else float("nan")
+
+
+def step_facts(resp: StepResponse, phi_final=np.nan, early=1.0, rel_tol=1e-9) -> StepFacts:
+    """Features of a step response that the paper's descriptions refer to.
+
+    Parameters
+    ----------
+    resp : StepResponse
+    phi_final : float
+        Final phi from theory, if known. [rad]
+    early : float
+        "Just after the step" window. [s]
+    rel_tol : float
+        Values within rel_tol·max|signal| of zero count as zero (round-off). [-]
+
+    Returns
+    -------
+    StepFacts
+    """
+    sign = np.sign(resp.amplitude) or 1.0
+    t = resp.time
+    after = t > resp.t_step
+    win = after & (t <= resp.t_step + early)
+
+    def positive(x):
+        x = sign * x
+        return after & (x > rel_tol * max(np.abs(x[after]).max(), 1e-300))
+
+    return StepFacts(
+        omega_down_first=bool(np.all(sign * resp.omega[win] < 0)),
+        phidot_down_first=bool(np.all(sign * resp.phidot[win] < 0)),
+        phidot_positive_at=_first_time(t, positive(resp.phidot)),
+        phi_positive_at=_first_time(t, positive(resp.phi)),
+        omega_positive_at=_first_time(t, positive(resp.omega)),
+        phi_final=float(phi_final), phi_end=float(resp.phi[-1]), stable=resp.stable,
+        diverges=bool(resp.max_real > 1e-9))
+
+
+def paper_claims(facts: StepFacts, phi_nmpz: bool, omega_nmpz: bool = False):
+    """The paper's descriptions of the pitch-step response, checked on measured facts.
+
+    - both: "just after the step both omega and phidot decrease";
+    - no phi-NMPZ: "phi keeps decreasing" (phidot stays <= 0 after the step);
+    - phi-NMPZ: "phidot turns positive and phi rises although beta stepped up" (phidot > 0
+      at some time and phi above its pre-step value at some time);
+    - omega-NMPZ: "omega jumps (only for a short time) into positive values";
+    - both NMPZs: "soon both phidot and omega diverge" (an eigenvalue with Re > 0).
+
+    Parameters
+    ----------
+    facts : StepFacts
+    phi_nmpz, omega_nmpz : bool
+        Whether the set has the zero (computed, not as stated).
+
+    Returns
+    -------
+    list of Claim
+    """
+    def at(value):
+        return "never" if np.isnan(value) else f"from t = {value:.2f} s"
+
+    claims = [Claim("just after the step both omega and phidot decrease",
+                    facts.omega_down_first and facts.phidot_down_first,
+                    f"omega {'<' if facts.omega_down_first else 'not <'} 0 and phidot "
+                    f"{'<' if facts.phidot_down_first else 'not <'} 0 over the first second")]
+    if not phi_nmpz:
+        claims.append(Claim("without phi-NMPZ, phi keeps decreasing",
+                            bool(np.isnan(facts.phidot_positive_at)),
+                            f"phidot > 0 {at(facts.phidot_positive_at)}; phi > 0 "
+                            f"{at(facts.phi_positive_at)}"))
+    else:
+        holds = bool(not np.isnan(facts.phidot_positive_at)
+                     and not np.isnan(facts.phi_positive_at))
+        claims.append(Claim("with phi-NMPZ, phidot turns positive and phi rises although "
+                            "beta stepped up", holds,
+                            f"phidot > 0 {at(facts.phidot_positive_at)}; phi > 0 "
+                            f"{at(facts.phi_positive_at)}"))
+    if omega_nmpz:
+        claims.append(Claim("with omega-NMPZ, omega jumps (for a short time) into positive "
+                            "values", bool(not np.isnan(facts.omega_positive_at)),
+                            f"omega > 0 {at(facts.omega_positive_at)}"))
+    if phi_nmpz and omega_nmpz:
+        claims.append(Claim("with both NMPZs, phidot and omega soon diverge", facts.diverges,
+                            "an eigenvalue of A has Re > 0" if facts.diverges
+                            else "no eigenvalue of A has Re > 0"))
+    return claims
+
+
+def nearest_point(wind_speeds, wind):
+    """Index of the operating point nearest ``wind`` (first on ties).
+
+    Parameters
+    ----------
+    wind_speeds : array_like
+        [m/s]
+    wind : float
+        [m/s]
+
+    Returns
+    -------
+    int
+    """
+    ws = np.asarray(wind_speeds, float)
+    return int(np.argmin(np.abs(ws - float(wind))))
+
+
+def result_gains(result, index=None) -> Gains:
+    """The tuned gains of a TuningResult (all points, or one point by index).
+
+    Parameters
+    ----------
+    result : TuningResult
+    index : int, optional
+        One operating point (all points if None).
+    """
+    f = result.frame
+    cols = {k: f[k].to_numpy(float) for k in ("k_P", "k_I", "k_beta", "k_tau_g")}
+    if index is not None:
+        cols = {k: v[index] for k, v in cols.items()}
+    return Gains(**cols)
+
+
+def default_points(result, count=3):
+    """Indices of up to ``count`` pitch-controlled points spread over the schedule
+    (first, middle, last above rated; all rows if none is above rated).
+
+    Parameters
+    ----------
+    result : TuningResult
+    count : int
+        How many points at most.
+
+    Returns
+    -------
+    list of int
+    """
+    above = np.flatnonzero(result.frame["above_rated"].to_numpy(bool))
+    rows = above if above.size else np.arange(len(result.frame))
+    if rows.size <= count:
+        return [int(i) for i in rows]
+    pick = np.unique(np.round(np.linspace(0, rows.size - 1, count)).astype(int))
+    return [int(rows[i]) for i in pick]

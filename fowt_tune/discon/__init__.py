@@ -1,1 +1,0 @@
-"""ROSCO DISCON.IN support: the sign convention between fowt-tune and ROSCO lives here."""

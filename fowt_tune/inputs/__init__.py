@@ -1,0 +1,1 @@
+"""Reading and validating user inputs: case and study files, tables, units, linearizations."""

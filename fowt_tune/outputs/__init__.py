@@ -1,0 +1,1 @@
+"""Files written by fowt-tune: atomic writes, the report, the figures."""

@@ -1,0 +1,170 @@
+"""Writing output files safely: refuse to overwrite without ``force``, write atomically."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from pathlib import Path
+
+from ..inputs.errors import InputError
+
+
+def check_writable(paths, force: bool) -> None:
+    """Raise if any output exists already (and ``force`` is not set) or is a folder.
+
+    Parameters
+    ----------
+    paths : iterable of Path
+    force : bool
+        Allow replacing existing files.
+
+    Raises
+    ------
+    InputError
+    """
+    for path in paths:
+        path = Path(path)
+        if path.is_dir():
+            raise InputError("is a folder, expected a file path", path=path)
+        if path.exists() and not force:
+            raise InputError("exists already; use --force to overwrite it", path=path)
+
+
+@contextlib.contextmanager
+def atomic_target(path):
+    """A temporary path beside ``path`` that replaces it on success (removed on error), so
+    a reader never sees a half-written file.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Yields
+    ------
+    Path
+        Write the content here.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp" + path.suffix,
+                               dir=path.parent)
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the usual file mode
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def write_atomic(path, text: str) -> None:
+    """Write ``text`` to ``path`` through :func:`atomic_target`.
+
+    Parameters
+    ----------
+    path : str or Path
+    text : str
+    """
+    with atomic_target(path) as tmp:
+        with open(tmp, "w", encoding="utf-8", newline="") as handle:
+            handle.write(text)
+
+
+def write_outputs(files: dict, force: bool = False) -> list:
+    """Write several rendered files: all are checked first, then each is written atomically.
+
+    Parameters
+    ----------
+    files : dict of Path -> str
+        Output path and its full text (rendered before anything is written).
+    force : bool
+        Overwrite existing files.
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    check_writable(files, force)
+    for path, text in files.items():
+        write_atomic(path, text)
+    return list(files)
+
+
+def shown_path(path, outdir) -> str:
+    """``path`` relative to the output folder, so files written there name their inputs the
+    same way wherever the project is checked out (absolute if on another drive).
+
+    Parameters
+    ----------
+    path : str or Path
+        An input file.
+    outdir : str or Path
+        The folder the naming file is written to.
+    """
+    try:
+        return Path(os.path.relpath(Path(path).resolve(), Path(outdir).resolve())).as_posix()
+    except ValueError:
+        return str(path)
+
+
+def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, template=None,
+                 force_template=False) -> dict:
+    """Render the files of one tuning (nothing is written here).
+
+    Parameters
+    ----------
+    result : fowt_tune.tuning.schedule.TuningResult
+    outdir : Path
+    schedule, report, discon : bool
+        Which of schedule.csv, report.md and DISCON.IN to render. DISCON.IN needs the case's
+        ``performance_file`` (ROSCO's Cp/Ct/Cq file); without one it is skipped and the
+        result gets a ``no_discon`` warning.
+    template : Path, optional
+        An existing DISCON.IN whose lines we do not own are kept byte-identical.
+    force_template : bool
+        Accept a template written for another ROSCO version.
+
+    Returns
+    -------
+    dict of Path -> str
+    """
+    from .. import __version__
+    from .report import render_report, render_schedule_csv
+
+    outdir = Path(outdir)
+    files = {}
+    case_shown = shown_path(result.case.path, outdir)
+    if discon:
+        from ..rosco.writer import owned_parameters, patch_template, render_discon
+
+        path = outdir / "DISCON.IN"
+        if template is not None:
+            try:
+                text = Path(template).read_text(encoding="utf-8")
+            except OSError as exc:
+                raise InputError(f"cannot read the template: {exc}", path=template) from None
+            files[path] = patch_template(text, owned_parameters(result), force=force_template)
+        elif result.case.performance_file is None:
+            from ..tuning.diagnostics import Diagnostic
+
+            result.diagnostics.append(Diagnostic(
+                "no_discon", "warning", "DISCON.IN not written: the case names no ROSCO "
+                "performance file (set performance_file: Cp_Ct_Cq.txt, or use cp_surface:)"))
+        else:
+            files[path] = render_discon(result, discon_path=path,
+                                        perf_file=result.case.performance_file,
+                                        tool_version=__version__,
+                                        case_path=case_shown)
+    if schedule:
+        files[outdir / "schedule.csv"] = render_schedule_csv(result)
+    if report:
+        files[outdir / "report.md"] = render_report(result, case_shown=case_shown)
+    return files

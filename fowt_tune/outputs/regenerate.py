@@ -1,0 +1,88 @@
+"""Committed tuning files: regenerate them all from one list, or check they are up to date.
+
+The list (YAML) names, per output folder, a case file and the fields to set on it::
+
+    schedules:
+      iea15_zeta_0.25:
+        case: ../examples/iea15_volturnus/case.yaml
+        set: {control.zeta_plt: 0.25}
+
+Paths are relative to the list's folder; each entry writes ``<name>/DISCON.IN``,
+``schedule.csv`` and ``report.md`` there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..inputs.errors import InputError
+
+
+@dataclass
+class Entry:
+    """One committed tuning: its folder, case and overrides."""
+
+    name: str
+    outdir: Path
+    case_path: Path
+    overrides: dict
+
+
+def load_list(path) -> list:
+    """Read a schedules list.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    list of Entry
+
+    Raises
+    ------
+    InputError
+        For a missing file, unknown keys or a malformed entry.
+    """
+    from ..inputs.case import _check_keys, read_yaml
+
+    path = Path(path)
+    data = read_yaml(path, "schedules list")
+    _check_keys(data or {}, ("schedules",), "", path)
+    entries = []
+    for name, spec in ((data or {}).get("schedules") or {}).items():
+        _check_keys(spec, ("case", "set"), f"schedules.{name}", path)
+        if "case" not in spec:
+            raise InputError("missing 'case'", path=path, field=f"schedules.{name}.case")
+        overrides = spec.get("set") or {}
+        if not isinstance(overrides, dict):
+            raise InputError("expected a mapping of dotted fields", path=path,
+                             field=f"schedules.{name}.set")
+        entries.append(Entry(str(name), path.parent / str(name), path.parent / spec["case"],
+                             overrides))
+    if not entries:
+        raise InputError("no schedules listed", path=path, field="schedules")
+    return entries
+
+
+def render_entry(entry) -> dict:
+    """The files of one entry, rendered (Path -> text)."""
+    from ..inputs.case import load_case, with_overrides
+    from .files import tuning_files
+    from ..tuning.schedule import tune
+
+    case = load_case(entry.case_path)
+    if entry.overrides:
+        case = with_overrides(case, entry.overrides)
+    return tuning_files(tune(case), entry.outdir)
+
+
+def stale_files(files: dict) -> list:
+    """Files whose committed content differs from the rendered one (or that are missing)."""
+    out = []
+    for path, text in files.items():
+        path = Path(path)
+        if not path.exists() or path.read_bytes() != text.encode("utf-8"):
+            out.append(path)
+    return out

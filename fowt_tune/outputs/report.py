@@ -1,0 +1,163 @@
+"""schedule.csv and report.md: the tuning as a table and as a readable summary."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import __version__
+
+
+def render_schedule_csv(result) -> str:
+    """The schedule table as CSV text (SI, full float precision, one row per point).
+
+    Parameters
+    ----------
+    result : fowt_tune.tuning.schedule.TuningResult
+
+    Returns
+    -------
+    str
+    """
+    names = list(result.columns)
+    cells = [_csv_column(result.columns[name]) for name in names]
+    lines = [",".join(names)] + [",".join(row) for row in zip(*cells)]
+    return "\n".join(lines) + "\n"
+
+
+def _csv_column(values) -> list:
+    """A column's CSV cells (floats in their shortest round-trip form, NaN empty)."""
+    values = np.asarray(values)
+    if values.dtype.kind == "f":
+        return [repr(x) if x == x else "" for x in values.tolist()]
+    if values.dtype.kind == "b":
+        return ["True" if x else "False" for x in values.tolist()]
+    return [_csv_cell(x) for x in values.tolist()]
+
+
+def _csv_cell(value) -> str:
+    """One CSV cell: shortest round-trip float, True/False, empty for NaN (as pandas)."""
+    if isinstance(value, float):
+        return "" if value != value else repr(value)
+    if isinstance(value, str):
+        import csv
+        import io
+
+        buffer = io.StringIO()
+        csv.writer(buffer, lineterminator="").writerow([value])
+        return buffer.getvalue()
+    return str(value)
+
+
+def _num(value, fmt="{:.4g}"):
+    if isinstance(value, (bool, np.bool_)):
+        return "yes" if value else "no"
+    if value is None or (isinstance(value, float) and np.isnan(value)):
+        return "–"
+    if isinstance(value, float) and np.isinf(value):
+        return "∞" if value > 0 else "−∞"
+    return fmt.format(value)
+
+
+def _relative(source, case_path) -> str:
+    """A source path relative to the case file's folder (stable across checkouts)."""
+    import os
+
+    try:
+        return os.path.relpath(str(source), start=str(case_path.resolve().parent))
+    except ValueError:
+        return str(source)
+
+
+def _source_text(case) -> str:
+    sources = case.source if isinstance(case.source, list) else [case.source]
+    return ", ".join(f"`{_relative(s, case.path)}`" for s in sources)
+
+
+def render_report(result, case_shown=None) -> str:
+    """A Markdown summary: inputs, targets, the per-point analysis, and the warnings.
+
+    Parameters
+    ----------
+    result : fowt_tune.tuning.schedule.TuningResult
+    case_shown : str, optional
+        How to name the case file (default: its path as loaded).
+
+    Returns
+    -------
+    str
+    """
+    case, f = result.case, result.frame
+    c, t, p = case.control, case.turbine, case.platform
+    nu_plt = float(result.plant.nu_plt.flat[0])
+    lines = [
+        f"# fowt-tune report: {case.name}",
+        "",
+        f"- fowt-tune {__version__}; case file `{case_shown or case.path}`",
+        f"- sensitivity source ({case.source_kind}): {_source_text(case)}",
+        f"- turbine {t.name}: J_r = {t.rotor_inertia:.5g} kg·m², N_g = {t.gearbox_ratio:g}, "
+        f"h_t = {t.hub_height:g} m, rated {t.rated_power / 1e6:g} MW at "
+        f"{t.rated_rotor_speed:g} rad/s (rated generator torque "
+        f"{t.rated_generator_torque:.5g} N·m)",
+        f"- platform {p.name}: J_t = {p.pitch_inertia:.5g} kg·m², D_t = {p.pitch_damping:.5g} "
+        f"N·m·s/rad, K_t = {p.pitch_stiffness:.5g} N·m/rad → nu_plt = {nu_plt:.4g} rad/s "
+        f"(T = {2 * np.pi / nu_plt:.3g} s)",
+        f"- targets: zeta_rot = {c.zeta_rot}, nu_rot = {c.nu_rot} rad/s, "
+        f"k_beta strategy `{c.k_beta_strategy}`"
+        + (f", zeta_plt = {c.zeta_plt}" if c.k_beta_strategy in ("zeta", "coupled") else "")
+        + f", m_tau_g = {c.m_tau_g}"
+        + (f", torque limit {c.torque_compensation_limit.max_torque_fraction:g} × rated at "
+           f"{np.degrees(c.torque_compensation_limit.pitch_amplitude):g}° platform pitch"
+           if c.torque_compensation_limit else ""),
+        "",
+        "Signs as in docs/method.md §1 (k_beta > 0 feathers while the rotor moves downwind); "
+        "PC_GS_KP = −k_P, PC_GS_KI = −k_I, Fl_Kp = −k_beta on the ROSCO side. "
+        "zeta_plt_decoupled is the paper's formula (rotor at constant speed); "
+        "zeta_plt_coupled is the platform mode of the full closed loop eig(A0 + Bc·K0).",
+        "",
+        "## Warnings",
+        "",
+    ]
+    if result.diagnostics:
+        lines += [f"- **{d.severity}** `{d.code}`: {d.message}" for d in result.diagnostics]
+    else:
+        lines.append("None.")
+    below = f.loc[~f["above_rated"], "wind_speed"].to_numpy()
+    lines += ["", "## Schedule (pitch-controlled points)", ""]
+    if below.size:
+        lines += [f"Below rated (listed in schedule.csv only, no warnings): "
+                  f"{', '.join(f'{w:g}' for w in below)} m/s.", ""]
+    cols = [("wind_speed", "v [m/s]"), ("k_P", "k_P [s]"), ("k_I", "k_I [-]"),
+            ("k_beta", "k_beta [s]"), ("k_tau_g", "k_tau_g [N·m·s/rad]"),
+            ("zeta_plt_decoupled", "ζ_plt formula"), ("zeta_plt_coupled", "ζ_plt coupled"),
+            ("nu_plt_coupled", "ν_plt coupled [rad/s]"), ("zeta_rot_coupled", "ζ_rot coupled"),
+            ("stable", "stable"), ("k_beta_stable_min", "k_beta stable min"),
+            ("k_beta_stable_max", "k_beta stable max"), ("phi_nmpz", "φ-NMPZ"),
+            ("omega_nmpz", "ω-NMPZ"), ("m_tau_g_min", "m_tau_g min")]
+    lines.append("| " + " | ".join(h for _, h in cols) + " |")
+    lines.append("|" + "---|" * len(cols))
+    for _, row in f[f["above_rated"]].iterrows():
+        lines.append("| " + " | ".join(_num(row[k]) for k, _ in cols) + " |")
+    lines += ["", "Full table with all columns and units: `schedule.csv`.", ""]
+    lines += _filter_section(result)
+    return "\n".join(lines)
+
+
+def _filter_section(result) -> list:
+    """ROSCO's floating-feedback filter chain at nu_plt: what the rate feedback really is."""
+    from ..rosco.writer import fl_filter_response, owned_parameters
+    from ..inputs.errors import InputError
+
+    try:
+        ours = owned_parameters(result)
+    except InputError:
+        return []
+    corner, damping = ours["F_FlCornerFreq"]
+    high = ours["F_FlHighPassFreq"]
+    nu = float(np.mean(result.frame["nu_plt"]))
+    phase, gain = fl_filter_response(nu, corner_freq=corner, damping=damping,
+                                     highpass_freq=high)
+    return ["## ROSCO floating-feedback filters (DISCON.IN)", "",
+            f"F_FlCornerFreq = {corner:.6g} rad/s (damping {damping:.4g}), F_FlHighPassFreq = "
+            f"{high:.6g} rad/s: at nu_plt = {nu:.4g} rad/s the filter chain has phase "
+            f"{phase:+.2f}° and gain {gain:.4f}, so Fl_Kp acts as a rate feedback of "
+            f"{gain:.3f}·k_beta there (the paper assumes a pure rate feedback).", ""]

@@ -1,0 +1,1 @@
+"""ROSCO 2.10 DISCON.IN: parameter layout, writer, reader, check, verification, runner."""

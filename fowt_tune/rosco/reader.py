@@ -1,0 +1,627 @@
+"""Read a DISCON.IN the way ROSCO 2.10's Fortran reader does, keeping what it hides.
+
+ROSCO (``ReadSetParameters.f90`` / ``ROSCO_Helpers.f90``, version 2.10.6) reads the whole file,
+splits each line into words at blanks, tabs, ``,``, ``;``, ``!``, ``'`` and ``"``, and finds a
+parameter as the **last** line whose word number ``n + 1`` (``n`` = expected array length, 1 for
+a scalar) equals the parameter name, case-insensitively. Lines are cut at 2048 characters and
+words at 200. Unknown lines are ignored; a line whose array has the wrong length is simply not
+found ("missing"). :func:`read_discon` reproduces that lookup for every parameter ROSCO 2.10
+reads (:data:`ROSCO_PARAMETERS`) and also keeps, for the checker, every name-like entry with its
+line number, so duplicates and unknown names can be reported. It never raises on bad content:
+problems are stored on each :class:`Parameter` (``error``) for :mod:`fowt_tune.rosco.check`.
+
+:func:`read_cp_file` reads ROSCO's rotor performance text file (``Cp_Ct_Cq.*.txt``).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..inputs.errors import InputError, read_user_text
+
+#: Line length ROSCO keeps (``MaxLineLength``). [characters]
+MAX_LINE_LENGTH = 2048
+#: Word (and string value) length ROSCO keeps (``MaxParamLength``). [characters]
+MAX_PARAM_LENGTH = 200
+#: Names of the fowt-tune extra section (ignored by ROSCO): generator-torque gain on the
+#: platform pitch rate, scheduled on wind speed.
+EXTRA_PARAMETERS = {"FT_TauG_n": ("int", None), "FT_TauG_U": ("float[]", "FT_TauG_n"),
+                    "FT_TauG_Kp": ("float[]", "FT_TauG_n")}
+#: Names ROSCO's toolbox still writes but the 2.10 controller no longer reads.
+RETIRED_PARAMETERS = ("WE_CP_n", "WE_CP")
+
+_SEPARATORS = re.compile(r"[ ,!;'\"\t]+")
+_VERSION = re.compile(r"ROSCO\s+version\s+v?([0-9]+(?:\.[0-9]+)*)", re.IGNORECASE)
+
+# (name as ROSCO spells it, type, expected length: None = scalar, int, or name of the count
+# parameter), in ROSCO 2.10.6's reading order (generated from ReadSetParameters.f90).
+_ROSCO_PARAMETERS = (
+    ('Echo', 'int', None),
+    ('LoggingLevel', 'int', None),
+    ('DT_Out', 'float', None),
+    ('Ext_Interface', 'int', None),
+    ('F_LPFType', 'int', None),
+    ('IPC_ControlMode', 'int', None),
+    ('VS_ControlMode', 'int', None),
+    ('VS_ConstPower', 'int', None),
+    ('VS_FBP', 'int', None),
+    ('PC_ControlMode', 'int', None),
+    ('Y_ControlMode', 'int', None),
+    ('SS_Mode', 'int', None),
+    ('PRC_Mode', 'int', None),
+    ('WE_Mode', 'int', None),
+    ('PS_Mode', 'int', None),
+    ('SU_Mode', 'int', None),
+    ('SD_Mode', 'int', None),
+    ('Fl_Mode', 'int', None),  # ROSCO's reader spells it FL_Mode (case does not matter)
+    ('TD_Mode', 'int', None),
+    ('TRA_Mode', 'int', None),
+    ('Flp_Mode', 'int', None),
+    ('OL_Mode', 'int', None),
+    ('PA_Mode', 'int', None),
+    ('PF_Mode', 'int', None),
+    ('AWC_Mode', 'int', None),
+    ('Ext_Mode', 'int', None),
+    ('ZMQ_Mode', 'int', None),
+    ('CC_Mode', 'int', None),
+    ('StC_Mode', 'int', None),
+    ('F_LPFCornerFreq', 'float', None),
+    ('F_LPFDamping', 'float', None),
+    ('F_NumNotchFilts', 'int', None),
+    ('F_NotchFreqs', 'float[]', 'F_NumNotchFilts'),
+    ('F_NotchBetaNum', 'float[]', 'F_NumNotchFilts'),
+    ('F_NotchBetaDen', 'float[]', 'F_NumNotchFilts'),
+    ('F_GenSpdNotch_N', 'int', None),
+    ('F_TwrTopNotch_N', 'int', None),
+    ('F_SSCornerFreq', 'float', None),
+    ('F_WECornerFreq', 'float', None),
+    ('F_YawErr', 'float', None),
+    ('F_FlCornerFreq', 'float[]', 2),
+    ('F_FlHighPassFreq', 'float', None),
+    ('F_FlpCornerFreq', 'float[]', 2),
+    ('F_VSRefSpdCornerFreq', 'float', None),
+    ('F_GenSpdNotch_Ind', 'int[]', 'F_GenSpdNotch_N'),
+    ('F_TwrTopNotch_Ind', 'int[]', 'F_TwrTopNotch_N'),
+    ('PC_GS_n', 'int', None),
+    ('PC_GS_angles', 'float[]', 'PC_GS_n'),
+    ('PC_GS_KP', 'float[]', 'PC_GS_n'),
+    ('PC_GS_KI', 'float[]', 'PC_GS_n'),
+    ('PC_GS_KD', 'float[]', 'PC_GS_n'),
+    ('PC_GS_TF', 'float[]', 'PC_GS_n'),
+    ('PC_MaxPit', 'float', None),
+    ('PC_MinPit', 'float', None),
+    ('PC_MaxRat', 'float', None),
+    ('PC_MinRat', 'float', None),
+    ('PC_RefSpd', 'float', None),
+    ('PC_FinePit', 'float', None),
+    ('PC_Switch', 'float', None),
+    ('IPC_Vramp', 'float[]', 2),
+    ('IPC_SatMode', 'int', None),
+    ('IPC_IntSat', 'float', None),
+    ('IPC_KP', 'float[]', 2),
+    ('IPC_KI', 'float[]', 2),
+    ('IPC_aziOffset', 'float[]', 2),
+    ('IPC_CornerFreqAct', 'float', None),
+    ('VS_GenEff', 'float', None),
+    ('VS_ArSatTq', 'float', None),
+    ('VS_MaxRat', 'float', None),
+    ('VS_MaxTq', 'float', None),
+    ('VS_MinTq', 'float', None),
+    ('VS_MinOMSpd', 'float', None),
+    ('VS_Rgn2K', 'float', None),
+    ('VS_RtPwr', 'float', None),
+    ('VS_RtTq', 'float', None),
+    ('VS_RefSpd', 'float', None),
+    ('VS_n', 'int', None),
+    ('VS_KP', 'float[]', 'VS_n'),
+    ('VS_KI', 'float[]', 'VS_n'),
+    ('VS_TSRopt', 'float', None),
+    ('VS_FBP_n', 'int', None),
+    ('VS_FBP_U', 'float[]', 'VS_FBP_n'),
+    ('VS_FBP_Omega', 'float[]', 'VS_FBP_n'),
+    ('VS_FBP_Tau', 'float[]', 'VS_FBP_n'),
+    ('SS_VSGain', 'float', None),
+    ('SS_PCGain', 'float', None),
+    ('PRC_Comm', 'int', None),
+    ('PRC_R_Torque', 'float', None),
+    ('PRC_R_Speed', 'float', None),
+    ('PRC_R_Pitch', 'float', None),
+    ('PRC_Table_n', 'int', None),
+    ('PRC_R_Table', 'float[]', 'PRC_Table_n'),
+    ('PRC_Pitch_Table', 'float[]', 'PRC_Table_n'),
+    ('PRC_n', 'int', None),
+    ('PRC_LPF_Freq', 'float', None),
+    ('PRC_WindSpeeds', 'float[]', 'PRC_n'),
+    ('PRC_GenSpeeds', 'float[]', 'PRC_n'),
+    ('WE_BladeRadius', 'float', None),
+    ('WE_Gamma', 'float', None),
+    ('WE_GearboxRatio', 'float', None),
+    ('WE_Jtot', 'float', None),
+    ('WE_RhoAir', 'float', None),
+    ('PerfFileName', 'str', None),
+    ('PerfTableSize', 'int[]', 2),
+    ('WE_FOPoles_N', 'int', None),
+    ('WE_FOPoles_v', 'float[]', 'WE_FOPoles_N'),
+    ('WE_FOPoles', 'float[]', 'WE_FOPoles_N'),
+    ('Y_uSwitch', 'float', None),
+    ('Y_ErrThresh', 'float[]', 2),
+    ('Y_Rate', 'float', None),
+    ('Y_MErrSet', 'float', None),
+    ('Y_IPC_IntSat', 'float', None),
+    ('Y_IPC_KP', 'float', None),
+    ('Y_IPC_KI', 'float', None),
+    ('TRA_ExclSpeed', 'float', None),
+    ('TRA_ExclBand', 'float', None),
+    ('TRA_RateLimit', 'float', None),
+    ('FA_KI', 'float', None),
+    ('FA_HPFCornerFreq', 'float', None),
+    ('FA_IntSat', 'float', None),
+    ('PS_BldPitchMin_N', 'int', None),
+    ('PS_WindSpeeds', 'float[]', 'PS_BldPitchMin_N'),
+    ('PS_BldPitchMin', 'float[]', 'PS_BldPitchMin_N'),
+    ('SU_StartTime', 'float', None),
+    ('SU_FW_MinDuration', 'float', None),
+    ('SU_RotorSpeedThresh', 'float', None),
+    ('SU_RotorSpeedCornerFreq', 'float', None),
+    ('SU_LoadStages_N', 'int', None),
+    ('SU_LoadStages', 'float[]', 'SU_LoadStages_N'),
+    ('SU_LoadRampDuration', 'float[]', 'SU_LoadStages_N'),
+    ('SU_LoadHoldDuration', 'float[]', 'SU_LoadStages_N'),
+    ('SD_TimeActivate', 'float', None),
+    ('SD_EnablePitch', 'int', None),
+    ('SD_EnableYawError', 'int', None),
+    ('SD_EnableGenSpeed', 'int', None),
+    ('SD_EnableTime', 'int', None),
+    ('SD_MaxPit', 'float', None),
+    ('SD_PitchCornerFreq', 'float', None),
+    ('SD_MaxYawError', 'float', None),
+    ('SD_YawErrorCornerFreq', 'float', None),
+    ('SD_MaxGenSpd', 'float', None),
+    ('SD_GenSpdCornerFreq', 'float', None),
+    ('SD_Time', 'float', None),
+    ('SD_Method', 'int', None),
+    ('SD_Stage_N', 'int', None),
+    ('SD_StageTime', 'float[]', 'SD_Stage_N'),
+    ('SD_StagePitch', 'float[]', 'SD_Stage_N'),
+    ('SD_MaxTorqueRate', 'float[]', 'SD_Stage_N'),
+    ('SD_MaxPitchRate', 'float[]', 'SD_Stage_N'),
+    ('Fl_n', 'int', None),
+    ('Fl_Kp', 'float[]', 'Fl_n'),
+    ('Fl_U', 'float[]', 'Fl_n'),
+    ('Flp_Angle', 'float', None),
+    ('Flp_Kp', 'float', None),
+    ('Flp_Ki', 'float', None),
+    ('Flp_MaxPit', 'float', None),
+    ('OL_Filename', 'str', None),
+    ('OL_BP_Mode', 'int', None),
+    ('OL_BP_FiltFreq', 'float', None),
+    ('Ind_Breakpoint', 'int', None),
+    ('Ind_BldPitch', 'int[]', 3),
+    ('Ind_GenTq', 'int', None),
+    ('Ind_YawRate', 'int', None),
+    ('Ind_Azimuth', 'int', None),
+    ('Ind_R_Speed', 'int', None),
+    ('Ind_R_Torque', 'int', None),
+    ('Ind_R_Pitch', 'int', None),
+    ('RP_Gains', 'float[]', 4),
+    ('PA_CornerFreq', 'float', None),
+    ('PA_Damping', 'float', None),
+    ('PF_Offsets', 'float[]', 3),
+    ('PF_TimeStuck', 'float[]', 3),
+    ('AWC_NumModes', 'int', None),
+    ('AWC_n', 'int[]', 'AWC_NumModes'),
+    ('AWC_harmonic', 'int[]', 'AWC_NumModes'),
+    ('AWC_freq', 'float[]', 'AWC_NumModes'),
+    ('AWC_amp', 'float[]', 'AWC_NumModes'),
+    ('AWC_clockangle', 'float[]', 'AWC_NumModes'),
+    ('AWC_phaseoffset', 'float', None),
+    ('AWC_CntrGains', 'float[]', 2),
+    ('DLL_FileName', 'str', None),
+    ('DLL_InFile', 'str', None),
+    ('DLL_ProcName', 'str', None),
+    ('ZMQ_ID', 'int', None),
+    ('ZMQ_CommAddress', 'str', None),
+    ('ZMQ_UpdatePeriod', 'float', None),
+    ('CC_Group_N', 'int', None),
+    ('CC_GroupIndex', 'int[]', 'CC_Group_N'),
+    ('CC_ActTau', 'float', None),
+    ('StC_Group_N', 'int', None),
+    ('StC_GroupIndex', 'int[]', 'StC_Group_N'),
+    ('Ind_CableControl', 'int[]', 'CC_Group_N'),
+    ('Ind_StructControl', 'int[]', 'StC_Group_N'),
+)
+
+#: Every parameter ROSCO 2.10 reads: name -> (type, length spec).
+ROSCO_PARAMETERS = {name: (kind, length) for name, kind, length in _ROSCO_PARAMETERS}
+# ROSCO reads these index arrays only when their count is > 0.
+_ONLY_IF_POSITIVE = {"F_GenSpdNotch_Ind": "F_GenSpdNotch_N", "F_TwrTopNotch_Ind": "F_TwrTopNotch_N"}
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One line that looks like a parameter (values, then a name).
+
+    Attributes
+    ----------
+    name : str
+        The name as written.
+    line : int
+        1-based line number.
+    values : tuple of str
+        The words before the name (quotes removed).
+    text : str
+        The whole line, without its line end.
+    """
+
+    name: str
+    line: int
+    values: tuple
+    text: str
+
+
+@dataclass
+class Parameter:
+    """What ROSCO reads for one parameter.
+
+    Attributes
+    ----------
+    name : str
+        ROSCO's spelling.
+    kind : str
+        ``int``, ``float``, ``str``, ``int[]`` or ``float[]``.
+    length : int or None
+        Array length ROSCO expects (None for scalars, or when its count could not be read).
+    line : int or None
+        1-based line ROSCO takes the value from (the last match), None if not found.
+    value : int, float, str, tuple or None
+        The parsed value (a tuple for arrays), None if missing or unparsable.
+    error : str or None
+        Why the value is missing or unusable, in words.
+    """
+
+    name: str
+    kind: str
+    length: int | None
+    line: int | None = None
+    value: object = None
+    error: str | None = None
+
+    @property
+    def ok(self) -> bool:
+        """True when ROSCO gets a usable value."""
+        return self.error is None
+
+
+@dataclass
+class DisconFile:
+    """A DISCON.IN as ROSCO 2.10 sees it, plus what its reader would not tell.
+
+    Attributes
+    ----------
+    path : Path
+        The file read.
+    lines : list of str
+        Its lines, without line ends.
+    entries : list of Entry
+        Every name-like line, in file order (duplicates and unknown names included).
+    parameters : dict
+        ROSCO parameter name -> :class:`Parameter`, in ROSCO's reading order.
+    extras : dict
+        fowt-tune extra-section name -> :class:`Parameter` (see :data:`EXTRA_PARAMETERS`).
+    rosco_version : str or None
+        Version in a ``ROSCO version X`` header comment, if any.
+    """
+
+    path: Path
+    lines: list
+    entries: list
+    parameters: dict
+    extras: dict = field(default_factory=dict)
+    rosco_version: str | None = None
+
+    def __getitem__(self, name):
+        """Value ROSCO reads for ``name`` (ROSCO or extra parameter); KeyError if unusable."""
+        par = self.parameters.get(name) or self.extras.get(name)
+        if par is None:
+            up = name.upper()
+            par = next((p for n, p in {**self.parameters, **self.extras}.items()
+                        if n.upper() == up), None)
+        if par is None or par.error is not None:
+            raise KeyError(name)
+        return par.value
+
+    def get(self, name, default=None):
+        """Value ROSCO reads for ``name``, or ``default`` when missing or unusable."""
+        try:
+            return self[name]
+        except KeyError:
+            return default
+
+    def duplicates(self) -> dict:
+        """Names (upper case) written more than once -> their entries; ROSCO uses the last."""
+        seen = {}
+        for e in self.entries:
+            seen.setdefault(e.name.upper(), []).append(e)
+        return {k: v for k, v in seen.items() if len(v) > 1}
+
+    def unknown(self) -> list:
+        """Entries whose name neither ROSCO 2.10 nor fowt-tune knows (ROSCO ignores them)."""
+        known = {n.upper() for n in ROSCO_PARAMETERS}
+        known |= {n.upper() for n in EXTRA_PARAMETERS}
+        known |= {n.upper() for n in RETIRED_PARAMETERS}
+        return [e for e in self.entries if e.name.upper() not in known]
+
+
+def split_words(line: str) -> list:
+    """Split a line into words the way ROSCO's ``GetWords`` does.
+
+    Parameters
+    ----------
+    line : str
+        One line of the file.
+
+    Returns
+    -------
+    list of str
+        Words, each cut at :data:`MAX_PARAM_LENGTH` characters.
+    """
+    return [w[:MAX_PARAM_LENGTH] for w in _SEPARATORS.split(line) if w]
+
+
+def _entry_of(number: int, text: str):
+    """The name-like entry on a line: values first, then the first word of the comment."""
+    stripped = text.strip()
+    if not stripped or stripped.startswith("!") or stripped.startswith("#"):
+        return None
+    left, bang, right = text.partition("!")
+    values = split_words(left)
+    if bang:
+        names = split_words(right)
+        if not values or not names:
+            return None
+        return Entry(names[0], number, tuple(values), text)
+    words = split_words(text)
+    for i, w in enumerate(words):
+        if i > 0 and _parse_float(w) is None:
+            return Entry(w, number, tuple(words[:i]), text)
+    return None
+
+
+def _parse_float(word: str):
+    """Parse a Fortran REAL literal (``1.5``, ``1.5e3``, ``1.5D3``); None if not one."""
+    w = word.strip().replace("d", "e").replace("D", "e")
+    if not re.fullmatch(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?", w):
+        return None
+    return float(w)
+
+
+def _parse_int(word: str):
+    """Parse a Fortran INTEGER literal; None if not one (``2.0`` is not an integer)."""
+    return int(word) if re.fullmatch(r"[+-]?\d+", word.strip()) else None
+
+
+def _list_directed(line: str, n: int):
+    """The first ``n`` items of a Fortran list-directed read (``r*value`` repeats allowed)."""
+    items = []
+    for tok in re.split(r"[ ,\t]+", line.strip()):
+        if not tok:
+            continue
+        if tok.startswith("/"):
+            break
+        m = re.fullmatch(r"(\d+)\*(.+)", tok)
+        items.extend([m.group(2)] * int(m.group(1)) if m else [tok])
+        if len(items) >= n:
+            break
+    return items[:n]
+
+
+def _find_line(words_per_line, name: str, word_index: int):
+    """ROSCO's ``FindLine``: last line whose word ``word_index`` (1-based) is ``name``."""
+    found = None
+    upper = name.upper()
+    for i, words in enumerate(words_per_line):
+        if len(words) >= word_index and words[word_index - 1] == upper:
+            found = i
+    return found
+
+
+def _read_parameter(lines, name, kind, length_spec, counts, words_per_line=None) -> Parameter:
+    """Read one parameter following ROSCO's rules; ``counts`` holds count values read so far."""
+    if length_spec is None:
+        length = None
+    elif isinstance(length_spec, int):
+        length = length_spec
+    else:
+        length = counts.get(length_spec)
+        if length is None:
+            return Parameter(name, kind, None,
+                             error=f"its length {length_spec} is missing or unusable")
+        if length_spec == "Fl_n" and length == 0:
+            length = 1  # ROSCO: "Default is 1"
+    par = Parameter(name, kind, length)
+    word_index = 2 if length is None else max(length, 0) + 1
+    if words_per_line is None:
+        words_per_line = [[w.upper() for w in split_words(t[:MAX_LINE_LENGTH])] for t in lines]
+    idx = _find_line(words_per_line, name, word_index)
+    if idx is None:
+        if length is not None:
+            par.error = (f"no line with {length} value(s) followed by the name {name} "
+                         f"(missing, or the array length disagrees with the count)")
+        else:
+            par.error = "missing"
+        return par
+    par.line = idx + 1
+    text = lines[idx][:MAX_LINE_LENGTH]
+    if length is None:
+        word = split_words(text)[0]
+        if kind == "str":
+            par.value = word
+        else:
+            value = _parse_int(word) if kind == "int" else _parse_float(word)
+            if value is None:
+                ftype = "INTEGER" if kind == "int" else "REAL"
+                par.error = f"value {word!r} is not a valid {ftype}"
+            par.value = value
+        return par
+    items = _list_directed(text, max(length, 1))
+    parse = _parse_int if kind == "int[]" else _parse_float
+    values = [parse(w) for w in items]
+    bad = [w for w, v in zip(items, values) if v is None]
+    if bad or len(values) < max(length, 1):
+        par.error = f"array values {bad[:3] if bad else items} are not all valid numbers"
+        return par
+    par.value = tuple(values)
+    return par
+
+
+def parse_discon(text: str, path="DISCON.IN") -> DisconFile:
+    """Parse DISCON.IN text (see :func:`read_discon`).
+
+    Parameters
+    ----------
+    text : str
+        The file content.
+    path : str or Path, optional
+        The file's path, used to resolve relative file names and in messages.
+
+    Returns
+    -------
+    DisconFile
+    """
+    lines = text.replace("\r\n", "\n").split("\n")
+    if lines and lines[-1] == "":
+        lines.pop()
+    entries = [e for e in (_entry_of(i + 1, t) for i, t in enumerate(lines)) if e is not None]
+    counts, params = {}, {}
+    words = [[w.upper() for w in split_words(t[:MAX_LINE_LENGTH])] for t in lines]
+    for name, (kind, length) in ROSCO_PARAMETERS.items():
+        gate = _ONLY_IF_POSITIVE.get(name)
+        if gate is not None and not (counts.get(gate) or 0) > 0:
+            continue
+        par = _read_parameter(lines, name, kind, length, counts, words)
+        params[name] = par
+        if kind == "int" and par.ok:
+            counts[name] = par.value
+    extras, ecounts = {}, {}
+    for name, (kind, length) in EXTRA_PARAMETERS.items():
+        par = _read_parameter(lines, name, kind, length, ecounts, words)
+        extras[name] = par
+        if kind == "int" and par.ok:
+            ecounts[name] = par.value
+    version = None
+    for t in lines[:10]:
+        m = _VERSION.search(t) if t.lstrip().startswith("!") else None
+        if m:
+            version = m.group(1)
+            break
+    return DisconFile(Path(path), lines, entries, params, extras, version)
+
+
+def read_discon(path) -> DisconFile:
+    """Read a DISCON.IN with ROSCO 2.10's rules, keeping line numbers, duplicates, unknowns.
+
+    Parameters
+    ----------
+    path : str or Path
+        The DISCON.IN file.
+
+    Returns
+    -------
+    DisconFile
+        Each ROSCO parameter's value (or why it is unusable) and every entry of the file.
+
+    Raises
+    ------
+    InputError
+        If the file cannot be read or is not text.
+    """
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise InputError("file not found", path=path) from None
+    except OSError as exc:
+        raise InputError(f"cannot read the file: {exc.strerror or exc}", path=path) from None
+    if b"\0" in raw:
+        raise InputError("not a text file (it contains NUL bytes)", path=path)
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        text = raw.decode("latin-1")
+    return parse_discon(text, path)
+
+
+@dataclass(frozen=True)
+class CpTable:
+    """ROSCO rotor performance tables.
+
+    Attributes
+    ----------
+    pitch : numpy.ndarray
+        Blade pitch angles, table columns. [rad]
+    tsr : numpy.ndarray
+        Tip-speed ratios, table rows. [-]
+    cp, ct, cq : numpy.ndarray
+        Power, thrust and torque coefficients, shape (len(tsr), len(pitch)). [-]
+    path : Path
+        The file read.
+    """
+
+    pitch: np.ndarray
+    tsr: np.ndarray
+    cp: np.ndarray
+    ct: np.ndarray
+    cq: np.ndarray
+    path: Path
+
+    @property
+    def table_size(self) -> tuple:
+        """ROSCO's PerfTableSize: (number of pitch angles, number of tip-speed ratios)."""
+        return (len(self.pitch), len(self.tsr))
+
+
+def read_cp_file(path) -> CpTable:
+    """Read a ROSCO rotor performance file (``Cp_Ct_Cq.*.txt``) as ROSCO's ``ReadCpFile`` does.
+
+    Parameters
+    ----------
+    path : str or Path
+        The performance file: 4 header lines, the pitch vector [deg], a comment, the TSR
+        vector, then the Cp, Ct and Cq tables (rows = TSR, columns = pitch) after comments.
+
+    Returns
+    -------
+    CpTable
+
+    Raises
+    ------
+    InputError
+        If the file is missing or its layout or sizes are not ROSCO's.
+    """
+    path = Path(path)
+    lines = read_user_text(path, "rotor performance (Cp) file", errors="replace").splitlines()
+
+    def numbers(i, what):
+        if i >= len(lines):
+            raise InputError(f"file ends before the {what}", path=path, line=i + 1)
+        vals = [_parse_float(w) for w in lines[i].split()]
+        if not vals or any(v is None for v in vals):
+            raise InputError(f"expected the {what} (numbers) here", path=path, line=i + 1)
+        return np.array(vals, float)
+
+    pitch = np.deg2rad(numbers(4, "pitch angle vector"))
+    tsr = numbers(6, "TSR vector")
+    tables, i = [], 12
+    for what in ("Cp", "Ct", "Cq"):
+        rows = [numbers(i + k, f"{what} table row {k + 1}") for k in range(len(tsr))]
+        for k, r in enumerate(rows):
+            if len(r) != len(pitch):
+                raise InputError(f"{what} table row {k + 1} has {len(r)} values, expected "
+                                 f"{len(pitch)} (one per pitch angle)", path=path, line=i + k + 1)
+        tables.append(np.vstack(rows))
+        i += len(tsr) + 4
+    return CpTable(pitch, tsr, tables[0], tables[1], tables[2], path)

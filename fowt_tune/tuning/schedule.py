@@ -1,0 +1,483 @@
+"""The gain schedule: laws at every operating point, then the coupled closed-loop analysis.
+
+Data flow: case + operating points → :class:`~fowt_tune.core.plant.Plant` → laws (PI, k_tau_g,
+k_beta) → analysis (modes, stability interval, NMPZ) → :class:`TuningResult` (a table with
+one row per operating point, and the diagnostics).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..core import laws, nmpz
+from .diagnostics import Diagnostic, format_speeds
+from ..inputs.errors import InputError
+from ..core.model import Gains, closed_loop
+from ..core.modes import modal_analysis
+from ..core.plant import plant_from_inputs
+from ..core.stability import solve_coupled_k_beta, stable_k_beta_interval
+
+#: Coupled-strategy search range, as decoupled-formula dampings (k_beta_zeta at these).
+COUPLED_SEARCH_ZETA = (-1.0, 2.0)
+#: |zeta_coupled − target| above max(abs, rel·target) is "far from the target".
+TARGET_TOLERANCE = (0.02, 0.2)
+#: Platform participation share below which the modes count as strongly mixed.
+MIXED_MODE_SHARE = 0.6
+#: Torque compensation (fraction of rated torque at 2 deg, nu_plt) worth a warning.
+TORQUE_FRACTION_WARNING = 0.10
+#: Rotor speed within this fraction of rated counts as above rated (no rated_wind_speed).
+RATED_SPEED_TOLERANCE = 0.02
+
+#: Columns of schedule.csv, in order, with their units.
+SCHEDULE_COLUMNS = {
+    "wind_speed": "m/s", "rotor_speed": "rad/s", "pitch": "rad", "above_rated": "bool",
+    "k_P": "s", "k_I": "-", "k_tau_g": "N.m.s/rad (HSS)", "k_tau_g_unlimited": "N.m.s/rad",
+    "torque_limited": "bool", "torque_comp_fraction": "- (of rated torque, 2 deg at nu_plt)",
+    "k_beta": "s", "PC_GS_KP": "s (ROSCO)", "PC_GS_KI": "- (ROSCO)", "Fl_Kp": "s (ROSCO)",
+    "nu_plt": "rad/s", "zeta0_plt": "-", "zeta_plt_decoupled": "-",
+    "zeta_plt_target": "-", "zeta_plt_coupled": "-", "nu_plt_coupled": "rad/s",
+    "zeta_rot_coupled": "-", "nu_rot_coupled": "rad/s", "platform_share": "-",
+    "max_real_eig": "1/s", "stable": "bool", "k_beta_reachable": "bool",
+    "phi_nmpz": "bool", "phi_nmpz_zero": "rad/s", "omega_nmpz": "bool",
+    "omega_nmpz_zero": "rad/s (real part)", "omega_nmpz_zero_imag": "rad/s",
+    "m_tau_g_min": "-", "k_beta_stable_min": "s", "k_beta_stable_max": "s",
+}
+
+
+@dataclass
+class TuningResult:
+    """A tuned schedule and its analysis.
+
+    Attributes
+    ----------
+    case : fowt_tune.inputs.case.Case
+    points : fowt_tune.inputs.table.OperatingPoints
+    plant : fowt_tune.core.plant.Plant
+    columns : dict of str -> numpy.ndarray
+        One value per operating point for each of :data:`SCHEDULE_COLUMNS` (SI), in order
+        (a ``label`` column first when the table names its rows).
+    frame : pandas.DataFrame
+        The same as a table (property).
+    diagnostics : list of Diagnostic
+    """
+
+    case: object
+    points: object
+    plant: object
+    columns: dict
+    diagnostics: list = field(default_factory=list)
+    _frame: object = field(default=None, repr=False)
+
+    @property
+    def frame(self):
+        """The columns as a pandas DataFrame (built on first use)."""
+        if self._frame is None:
+            import pandas as pd
+
+            self._frame = pd.DataFrame(self.columns)
+        return self._frame
+
+    @property
+    def warnings(self):
+        """The diagnostics of severity ``warning``."""
+        return [d for d in self.diagnostics if d.severity == "warning"]
+
+
+def per_point(value, wind_speed, name, case_path):
+    """A control field (scalar, list per point, or {wind_speed, value}) as an array.
+
+    Parameters
+    ----------
+    value : float, list or dict
+    wind_speed : numpy.ndarray
+        Operating-point wind speeds. [m/s]
+    name : str
+        Dotted field name for errors.
+    case_path : Path
+        Case file, for errors.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+    """
+    n = len(wind_speed)
+    if isinstance(value, dict):
+        ws, vals = np.asarray(value["wind_speed"]), np.asarray(value["value"])
+        outside = (wind_speed < ws[0] - 1e-9) | (wind_speed > ws[-1] + 1e-9)
+        if outside.any():
+            raise InputError(f"wind speeds {format_speeds(wind_speed[outside])} lie outside "
+                             f"the schedule's {ws[0]:g}–{ws[-1]:g} m/s (no extrapolation)",
+                             path=case_path, field=name)
+        return np.interp(wind_speed, ws, vals)
+    if isinstance(value, list):
+        if len(value) != n:
+            raise InputError(f"has {len(value)} values, the sensitivity table has {n} "
+                             f"operating points", path=case_path, field=name)
+        return np.asarray(value, float)
+    return np.full(n, float(value))
+
+
+def above_rated_rows(points, turbine):
+    """Rows where pitch control is active.
+
+    At or above ``turbine.rated_wind_speed`` if given; else rows whose rotor speed is within
+    :data:`RATED_SPEED_TOLERANCE` of rated; else (no rotor speed in the table) all rows.
+
+    Parameters
+    ----------
+    points : OperatingPoints
+    turbine : fowt_tune.inputs.case.Turbine
+        Uses rated_wind_speed [m/s] and rated_rotor_speed [rad/s].
+
+    Returns
+    -------
+    numpy.ndarray of bool
+    """
+    if turbine.rated_wind_speed is not None:
+        return points.wind_speed >= turbine.rated_wind_speed
+    speed = points.rotor_speed
+    if np.isnan(speed).all():
+        return np.ones(len(points), bool)
+    return speed >= (1.0 - RATED_SPEED_TOLERANCE) * turbine.rated_rotor_speed
+
+
+def load_operating_points(case):
+    """The operating points named by the case's sensitivity source.
+
+    Parameters
+    ----------
+    case : fowt_tune.inputs.case.Case
+
+    Returns
+    -------
+    fowt_tune.inputs.table.OperatingPoints
+    """
+    if case.source_kind == "sensitivities":
+        from ..inputs.table import read_sensitivity_table
+
+        return read_sensitivity_table(case.source)
+    from .inputs import points_from_case
+
+    return points_from_case(case)
+
+
+def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_generator_torque,
+            k_beta_value=None, max_torque_fraction=np.nan, pitch_amplitude=np.radians(2.0),
+            intervals=True):
+    """Laws and closed-loop analysis, vectorised over every axis of ``plant``.
+
+    Parameters
+    ----------
+    plant : Plant
+        Shape (..., n): operating points last, design variants before.
+    zeta_rot, nu_rot, zeta_plt, m_tau_g : array_like
+        Targets broadcasting to the plant: [-], [rad/s], [-], [-].
+    strategy : str
+        One of :data:`fowt_tune.inputs.case.STRATEGIES` for all variants of the call.
+    rated_generator_torque : array_like
+        [N·m]
+    k_beta_value : array_like, optional
+        k_beta for strategy ``value``. [s]
+    max_torque_fraction : array_like
+        Torque-compensation limit as a fraction of rated torque; NaN for none. [-]
+    pitch_amplitude : array_like
+        Platform pitch amplitude of the limit (and of the reported fraction). [rad]
+    intervals : bool
+        Compute the stable k_beta interval (the costliest column; batch summaries skip it
+        and compute it only for the variants whose files are written).
+
+    Returns
+    -------
+    dict of str -> numpy.ndarray
+        The numeric columns of :data:`SCHEDULE_COLUMNS` (all but the operating point's
+        wind_speed, rotor_speed, pitch, above_rated), each of the plant's shape.
+    """
+    from ..inputs.case import TorqueLimit
+
+    shape = plant.shape
+
+    def full(value):
+        return np.broadcast_to(np.asarray(value, float), shape)
+
+    zeta_plt = full(zeta_plt)
+    k_P, k_I = laws.speed_pi_gains(plant, full(zeta_rot), full(nu_rot))
+    k_tau_full = laws.torque_compensation_gain(plant, full(m_tau_g))
+    fraction, amplitude = full(max_torque_fraction), full(pitch_amplitude)
+    k_tau_g, torque_limited = laws.limit_torque_compensation(
+        k_tau_full, plant, rated_generator_torque, TorqueLimit(fraction, amplitude))
+    torque_fraction = laws.torque_compensation_fraction(k_tau_g, plant, rated_generator_torque,
+                                                        amplitude)
+
+    gains = Gains(k_P=k_P, k_I=k_I, k_beta=np.zeros(shape), k_tau_g=k_tau_g)
+    k_beta_formula = laws.k_beta_zeta(plant, zeta_plt)
+    reachable = np.ones(shape, bool)
+    if strategy == "zeta":
+        k_beta = k_beta_formula
+    elif strategy == "coupled":
+        bounds = np.sort(np.stack([laws.k_beta_zeta(plant, z) for z in COUPLED_SEARCH_ZETA]),
+                         axis=0)
+        k_beta, reachable, _ = solve_coupled_k_beta(plant, gains, zeta_plt, bounds[0],
+                                                    bounds[1], k_beta_formula)
+        k_beta = np.where(np.isfinite(k_beta), k_beta, k_beta_formula)
+    elif strategy == "rosco":
+        k_beta = laws.k_beta_rosco(plant)
+    elif strategy == "none":
+        k_beta = np.zeros(shape)
+    elif strategy == "value":
+        k_beta = full(k_beta_value)
+    else:
+        raise ValueError(f"unknown k_beta strategy {strategy!r}")
+    gains = gains.replace(k_beta=k_beta)
+    uses_target = uses_target_strategy(strategy)
+    return {
+        "k_tau_g_unlimited": k_tau_full, "torque_limited": torque_limited,
+        "torque_comp_fraction": torque_fraction,
+        "zeta_plt_target": zeta_plt if uses_target else np.full(shape, np.nan),
+        "k_beta_reachable": reachable,
+        **closed_loop_analysis(plant, gains, intervals=intervals),
+    }
+
+
+def closed_loop_analysis(plant, gains, intervals=True):
+    """Modes, stability, stable k_beta interval and NMPZ of the loop closed with ``gains``.
+
+    Parameters
+    ----------
+    plant : Plant
+    gains : Gains
+        Arrays of the plant's shape.
+    intervals : bool
+        Compute k_beta_stable_min/max (NaN otherwise).
+
+    Returns
+    -------
+    dict of str -> numpy.ndarray
+        The gains (ours and ROSCO's) and the analysis columns of :data:`SCHEDULE_COLUMNS`.
+    """
+    from ..core.convention import to_rosco
+
+    modes = modal_analysis(closed_loop(plant, gains))
+    if intervals:
+        k_lo, k_hi = stable_k_beta_interval(plant, gains, gains.k_beta)
+    else:
+        k_lo = k_hi = np.full(plant.shape, np.nan)
+    phi_z = nmpz.phi_zero(plant)
+    omega_z = nmpz.omega_zeros(plant, gains.k_tau_g)[..., 0]
+    PC_GS_KP, PC_GS_KI, Fl_Kp = to_rosco(gains.k_P, gains.k_I, gains.k_beta)
+    return {
+        "k_P": gains.k_P, "k_I": gains.k_I, "k_tau_g": gains.k_tau_g, "k_beta": gains.k_beta,
+        "PC_GS_KP": PC_GS_KP, "PC_GS_KI": PC_GS_KI, "Fl_Kp": Fl_Kp,
+        "nu_plt": plant.nu_plt, "zeta0_plt": laws.open_loop_platform_damping(plant),
+        "zeta_plt_decoupled": laws.decoupled_platform_damping(plant, gains.k_beta),
+        "zeta_plt_coupled": modes.zeta_plt, "nu_plt_coupled": modes.nu_plt,
+        "zeta_rot_coupled": modes.zeta_rot, "nu_rot_coupled": modes.nu_rot,
+        "platform_share": modes.platform_share, "max_real_eig": modes.max_real,
+        "stable": modes.stable,
+        "phi_nmpz": phi_z > 0, "phi_nmpz_zero": phi_z,
+        "omega_nmpz": omega_z.real > 0, "omega_nmpz_zero": omega_z.real,
+        "omega_nmpz_zero_imag": np.abs(omega_z.imag),
+        "m_tau_g_min": nmpz.m_tau_g_min(plant),
+        "k_beta_stable_min": k_lo, "k_beta_stable_max": k_hi,
+    }
+
+
+def control_arrays(case, wind_speed):
+    """The case's control fields per operating point, as keyword arguments of
+    :func:`analyse` (without the plant).
+
+    Parameters
+    ----------
+    case : fowt_tune.inputs.case.Case
+    wind_speed : numpy.ndarray
+        Operating-point wind speeds. [m/s]
+
+    Returns
+    -------
+    dict
+    """
+    control = case.control
+
+    def field_(name):
+        return per_point(getattr(control, name), wind_speed, f"control.{name}", case.path)
+
+    limit = control.torque_compensation_limit
+    return dict(
+        zeta_rot=field_("zeta_rot"), nu_rot=field_("nu_rot"), zeta_plt=field_("zeta_plt"),
+        m_tau_g=field_("m_tau_g"), strategy=control.k_beta_strategy,
+        k_beta_value=field_("k_beta") if control.k_beta_strategy == "value" else None,
+        rated_generator_torque=case.turbine.rated_generator_torque,
+        max_torque_fraction=limit.max_torque_fraction if limit else np.nan,
+        pitch_amplitude=limit.pitch_amplitude if limit else np.radians(2.0),
+    )
+
+
+def tune(case, points=None) -> TuningResult:
+    """Compute the gain schedule and its closed-loop analysis for a case.
+
+    Parameters
+    ----------
+    case : fowt_tune.inputs.case.Case
+    points : fowt_tune.inputs.table.OperatingPoints, optional
+        Defaults to the case's sensitivity source.
+
+    Returns
+    -------
+    TuningResult
+    """
+    if points is None:
+        points = load_operating_points(case)
+    plant = plant_from_inputs(points, case.turbine, case.platform)
+    controls = control_arrays(case, points.wind_speed)
+    columns = analyse(plant, **controls)
+    columns = schedule_columns(points, above_rated_rows(points, case.turbine), columns)
+    diagnostics = diagnose(columns, case, points, controls["nu_rot"])
+    return TuningResult(case=case, points=points, plant=plant, columns=columns,
+                        diagnostics=diagnostics)
+
+
+def schedule_columns(points, above, analysis) -> dict:
+    """The schedule's columns in :data:`SCHEDULE_COLUMNS` order (label first if any).
+
+    Parameters
+    ----------
+    points : OperatingPoints
+    above : numpy.ndarray of bool
+        Pitch-controlled rows.
+    analysis : dict of str -> numpy.ndarray
+        From :func:`analyse`.
+
+    Returns
+    -------
+    dict of str -> numpy.ndarray
+    """
+    data = {"wind_speed": points.wind_speed, "rotor_speed": points.rotor_speed,
+            "pitch": points.pitch, "above_rated": np.asarray(above, bool), **analysis}
+    out = {"label": np.asarray(points.labels, object)} if points.labels else {}
+    out.update((name, np.asarray(data[name])) for name in SCHEDULE_COLUMNS)
+    return out
+
+
+def diagnose(columns, case, points, nu_rot):
+    """Warnings about a schedule (pitch-controlled rows only, unless none are).
+
+    Parameters
+    ----------
+    columns : dict of str -> numpy.ndarray
+        The schedule's columns (:data:`SCHEDULE_COLUMNS`), one value per operating point.
+    case : fowt_tune.inputs.case.Case
+    points : fowt_tune.inputs.table.OperatingPoints
+    nu_rot : numpy.ndarray
+        Rotor-loop frequency per point. [rad/s]
+
+    Returns
+    -------
+    list of Diagnostic
+    """
+    out = []
+    col = {name: np.asarray(value) for name, value in columns.items()}
+    above = col["above_rated"].astype(bool)
+    ws = col["wind_speed"]
+    strategy = case.control.k_beta_strategy
+
+    def add(code, mask, message, severity="warning"):
+        mask = np.asarray(mask, bool) & above
+        if mask.any():
+            out.append(Diagnostic(code, severity, message.format(at=format_speeds(ws[mask])),
+                                  tuple(float(w) for w in ws[mask])))
+
+    if not above.any():
+        out.append(Diagnostic("no_above_rated", "warning",
+                              "no operating point is above rated: nothing for the pitch "
+                              "controller to schedule (check turbine.rated_wind_speed)"))
+
+    mask = ~col["stable"]
+    if (mask & above).any():
+        worst = col["max_real_eig"][mask & above].max()
+        add("unstable", mask, "coupled closed loop UNSTABLE at {at} "
+            f"(largest eigenvalue real part {worst:.3g} 1/s); see k_beta_stable_min/max")
+    add("phi_nmpz", col["phi_nmpz"], "phi-NMPZ (beta→phi zero in the right half-plane) at "
+        "{at}: a pitch step first moves the platform the wrong way; no gain removes it "
+        "(it is a rotor property)")
+    add("omega_nmpz", col["omega_nmpz"], "omega-NMPZ (beta→omega zero in the right "
+        "half-plane) at {at}; the torque compensation removes it from m_tau_g = m_tau_g_min")
+    no_fix = col["omega_nmpz"] & ~np.isfinite(col["m_tau_g_min"])
+    add("omega_nmpz_unfixable", no_fix, "omega-NMPZ at {at} that no m_tau_g >= 0 removes "
+        "(the sign assumption dTa/dV·dFa/dbeta/dTa/dbeta > 0 does not hold)")
+    add("m_tau_g_min_above_one", col["m_tau_g_min"] > 1.0, "removing the omega-NMPZ at {at} "
+        "needs m_tau_g > 1, beyond the Stockhouse range [0, 1]")
+    if uses_target_strategy(strategy):
+        target = col["zeta_plt_target"]
+        tol = np.maximum(TARGET_TOLERANCE[0], TARGET_TOLERANCE[1] * np.abs(target))
+        far = np.abs(col["zeta_plt_coupled"] - target) > tol
+        add("target_missed", far, "coupled platform damping far from the target zeta_plt at "
+            "{at} (the formula ignores the speed PI loop; compare zeta_plt_coupled with "
+            "zeta_plt_target)")
+    if strategy == "coupled":
+        add("target_unreachable", ~col["k_beta_reachable"], "no stable k_beta reaches the "
+            "target zeta_plt at {at}; k_beta set to the stable value closest to the target "
+            "(or to the zeta formula where no k_beta is stable)")
+    nu_plt = col["nu_plt"]
+    near = (nu_rot / nu_plt > 0.5) & (nu_rot / nu_plt < 2.0)
+    add("nu_rot_near_nu_plt", near, "nu_rot is within a factor 2 of the platform frequency "
+        "nu_plt at {at}: rotor and platform modes interact strongly")
+    kp = col["k_P"]
+    first = kp[above][0] if above.any() else 0.0
+    add("k_P_sign_change", np.sign(kp) != np.sign(first), "k_P changes sign across the "
+        "above-rated schedule (so does PC_GS_KP) at {at}")
+    add("mixed_modes", col["platform_share"] < MIXED_MODE_SHARE, "platform and rotor modes "
+        "are strongly mixed at {at} (platform participation of the 'platform' mode < "
+        f"{MIXED_MODE_SHARE:.0%}): modal dampings are less meaningful")
+    add("torque_limited", col["torque_limited"], "torque compensation limited at {at} "
+        "(control.torque_compensation_limit)", severity="info")
+    add("k_tau_g_not_applied_by_rosco", col["k_tau_g"] != 0, "k_tau_g is non-zero at {at}: "
+        "ROSCO 2.10 has no generator-torque feedback of platform pitch, so DISCON.IN carries "
+        "it in the FOWT-TUNE EXTRA section (FT_TauG_*) that ROSCO ignores")
+    if case.control.torque_compensation_limit is None:
+        add("torque_comp_large", col["torque_comp_fraction"] > TORQUE_FRACTION_WARNING,
+            "torque compensation asks more than "
+            f"{TORQUE_FRACTION_WARNING:.0%} of rated torque for a 2 deg platform oscillation "
+            "at nu_plt at {at}; consider control.torque_compensation_limit")
+    out += sign_diagnostics(points, above)
+    return out
+
+
+def sign_diagnostics(points, above):
+    """Warnings where a formula's sign assumption does not hold (method.md §1, §4, §6).
+
+    Parameters
+    ----------
+    points : OperatingPoints
+        Sensitivities per rotor speed.
+    above : numpy.ndarray of bool
+        Pitch-controlled rows (the only ones checked).
+
+    Returns
+    -------
+    list of Diagnostic
+    """
+    out = []
+    ws = points.wind_speed
+    checks = [
+        ("sign_dTa_dbeta", points.dTa_dbeta >= 0, "dTa/dbeta >= 0 at {at}: the PI law then "
+         "gives k_I <= 0 and the NMPZ conditions as printed (eq. cond_nmpz, cond_nmpz2) "
+         "assume dTa/dbeta < 0"),
+        ("sign_dFa_dbeta", points.dFa_dbeta > 0, "dFa/dbeta > 0 at {at}: k_beta > 0 then "
+         "REMOVES platform damping (the zeta formula still holds)"),
+        ("sign_dTa_dOmega", points.dTa_dOmega >= 0, "dTa/dOmega >= 0 at {at}: the rotor is "
+         "aerodynamically unstable without control"),
+        ("sign_dFa_dV", points.dFa_dV <= 0, "dFa/dV <= 0 at {at}: thrust does not damp the "
+         "platform"),
+    ]
+    for code, mask, message in checks:
+        mask = np.asarray(mask) & above
+        if mask.any():
+            out.append(Diagnostic(code, "warning", message.format(at=format_speeds(ws[mask])),
+                                  tuple(float(w) for w in ws[mask])))
+    return out
+
+
+def uses_target_strategy(strategy) -> bool:
+    """True for the strategies that aim at control.zeta_plt."""
+    return strategy in ("zeta", "coupled")

@@ -1,0 +1,271 @@
+"""DISCON.IN writer: complete file, round-trip of our gains, filters, template patching."""
+
+from __future__ import annotations
+
+import math
+import shutil
+import types
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from fowt_tune.rosco.check import check_discon
+from fowt_tune.core.convention import to_rosco
+from fowt_tune.rosco.reader import ROSCO_PARAMETERS, parse_discon, read_discon
+from fowt_tune.rosco.writer import (OWNED_PARAMETERS, choose_fl_filters, filter_report,
+                                     fl_filter_response, format_number, owned_parameters,
+                                     patch_template, render_discon, rosco_turbine_defaults)
+from fowt_tune.inputs.errors import InputError
+
+DATA = Path("/work/shared/data/iea15_volturnus")
+CP_SRC = DATA / "Cp_Ct_Cq.IEA15MW.txt"
+TEMPLATE = DATA / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN"
+# IEA-15 on VolturnUS-S, method.md §8
+J_R, N_G, H_T, J_T, K_T, D_T = 3.12456e8, 1.0, 150.0, 5.634e10, 2.751e9, 0.0
+
+
+def make_result(*, zeta_plt=0.25, zeta_rot=1.0, nu_rot=0.2, m_tau_g=0.5, k_beta=None,
+                gearbox_ratio=N_G):
+    """A stand-in TuningResult built from the OpenFAST sensitivities and method.md §4."""
+    df = pd.read_csv(DATA / "openfast_linearization_sensitivities.csv", comment="#")
+    a = gearbox_ratio / J_R
+    a_r = a * df.dTa_dOmega / gearbox_ratio          # per generator speed
+    b = a * df.dTa_dbeta
+    f = pd.DataFrame({"wind_speed": df.wind_speed, "pitch": df.pitch})
+    f["above_rated"] = df.wind_speed >= 11.0
+    f["k_I"] = -nu_rot**2 / b
+    f["k_P"] = -(a_r + 2 * zeta_rot * nu_rot) / b
+    if k_beta is None:
+        f["k_beta"] = ((D_T + H_T**2 * df.dFa_dV - 2 * math.sqrt(K_T * J_T) * zeta_plt)
+                       / (H_T * df.dFa_dbeta))
+    else:
+        f["k_beta"] = float(k_beta)
+    f["k_tau_g"] = -m_tau_g * H_T / gearbox_ratio * df.dTa_dV
+    f["PC_GS_KP"], f["PC_GS_KI"], f["Fl_Kp"] = to_rosco(f.k_P, f.k_I, f.k_beta)
+    f["nu_plt"] = math.sqrt(K_T / J_T)
+    f["stable"] = df.wind_speed != 12.0
+    f["phi_nmpz"] = (df.dTa_dOmega / df.dTa_dbeta) < (df.dFa_dOmega / df.dFa_dbeta)
+    f["omega_nmpz"] = False
+    turbine = types.SimpleNamespace(
+        name="IEA-15-240-RWT", rotor_inertia=J_R, gearbox_ratio=gearbox_ratio, hub_height=150.0,
+        rated_rotor_speed=0.79168, rated_power=15e6, rotor_radius=120.97, air_density=1.225,
+        generator_efficiency=0.95756, max_pitch_rate=0.0349, max_torque_rate=4.5e6,
+        min_pitch=0.0, rated_wind_speed=None)
+    platform = types.SimpleNamespace(name="VolturnUS-S", pitch_inertia=J_T, pitch_damping=D_T,
+                                     pitch_stiffness=K_T)
+    control = types.SimpleNamespace(k_beta_strategy="zeta" if k_beta is None else "value",
+                                    zeta_plt=zeta_plt, zeta_rot=zeta_rot, nu_rot=nu_rot,
+                                    m_tau_g=m_tau_g)
+    case = types.SimpleNamespace(turbine=turbine, platform=platform, control=control,
+                                 path=Path("examples/iea15_volturnus/case.yaml"))
+    diagnostics = [types.SimpleNamespace(code="kP-sign", severity="warning",
+                                         message="k_P changes sign", wind_speeds=[23.0, 24.0])]
+    return types.SimpleNamespace(frame=f, case=case, diagnostics=diagnostics)
+
+
+def write_discon(tmp_path, result=None, *, sub="out", cp_sub="data"):
+    """Render a DISCON.IN into tmp_path/sub with the Cp file in tmp_path/cp_sub."""
+    result = result or make_result()
+    (tmp_path / cp_sub).mkdir(exist_ok=True)
+    cp = tmp_path / cp_sub / "Cp_Ct_Cq.IEA15MW.txt"
+    shutil.copy(CP_SRC, cp)
+    out = tmp_path / sub
+    out.mkdir(exist_ok=True)
+    path = out / "DISCON.IN"
+    path.write_text(render_discon(result, discon_path=path, perf_file=cp, tool_version="9.9.9",
+                                  case_path="examples/iea15_volturnus/case.yaml"))
+    return path
+
+
+def test_rendered_file_is_complete_and_clean(tmp_path):
+    path = write_discon(tmp_path)
+    disc = read_discon(path)
+    bad = {n: p.error for n, p in disc.parameters.items() if not p.ok}
+    assert bad == {}
+    assert len(disc.parameters) == len(ROSCO_PARAMETERS) - 2  # notch indices read only if N>0
+    assert disc.duplicates() == {}
+    assert disc.unknown() == []
+    assert disc.rosco_version == "2.10.6"
+    findings = check_discon(path)
+    assert [f for f in findings if f.severity != "note"] == []
+    # every section ROSCO's writer emits, in its order
+    titles = [ln for ln in disc.lines if ln.startswith("!------- ")]
+    ref = [ln for ln in TEMPLATE.read_text().splitlines() if ln.startswith("!------- ")]
+    assert [t.split("---")[0] for t in titles[:len(ref)]] == [t.split("---")[0] for t in ref]
+    assert "FOWT-TUNE EXTRA" in titles[-1]
+
+
+def test_round_trip_full_precision(tmp_path):
+    result = make_result()
+    disc = read_discon(write_discon(tmp_path, result))
+    f = result.frame
+    above = f[f.above_rated].sort_values("wind_speed")
+    kp, ki, kb = to_rosco(above.k_P, above.k_I, above.k_beta)
+    assert disc["PC_GS_n"] == len(above)
+    assert disc["PC_GS_angles"] == tuple(above.pitch)
+    assert disc["PC_GS_KP"] == tuple(kp)           # bit-identical
+    assert disc["PC_GS_KI"] == tuple(ki)
+    assert disc["PC_GS_KD"] == (0.0,) * len(above)
+    assert disc["PC_GS_TF"] == (0.0,) * len(above)
+    _, _, kb_all = to_rosco(f.k_P, f.k_I, f.k_beta)
+    assert disc["Fl_Mode"] == 2
+    assert disc["Fl_n"] == len(f)
+    assert disc["Fl_Kp"] == tuple(kb_all)
+    assert disc["Fl_U"] == tuple(f.wind_speed)
+    assert disc["FT_TauG_Kp"] == tuple(f.k_tau_g)
+    assert disc["FT_TauG_U"] == tuple(f.wind_speed)
+    assert disc["PerfFileName"] == "../data/Cp_Ct_Cq.IEA15MW.txt"
+    assert disc["PerfTableSize"] == (36, 26)
+    # ROSCO-side signs: positive k_P/k_I -> negative PC_GS_KP/KI; k_beta > 0 -> Fl_Kp < 0
+    assert all(k < 0 for k in disc["PC_GS_KI"])
+    assert all(k < 0 for k in disc["Fl_Kp"])
+
+
+def test_header_says_what_and_warns(tmp_path):
+    text = write_discon(tmp_path).read_text()
+    head = text.split("!------- SIMULATION CONTROL")[0]
+    assert "fowt-tune 9.9.9" in head
+    assert "ROSCO version 2.10.6" in head
+    assert "case file: examples/iea15_volturnus/case.yaml" in head
+    assert "k_beta_strategy=zeta zeta_plt=0.25" in head
+    assert "WARNING at 12 m/s: closed loop UNSTABLE" in head
+    assert "[kP-sign]: k_P changes sign (at 23, 24 m/s)" in head
+    assert "ROSCO 2.10 does NOT apply it" in head
+    assert all(ln.startswith("!") or not ln.strip() for ln in head.splitlines())
+
+
+def test_render_is_deterministic(tmp_path):
+    a = write_discon(tmp_path, sub="a").read_text()
+    b = write_discon(tmp_path, sub="b").read_text()
+    assert a == b
+
+
+def test_filters_keep_phase_at_nu_plt():
+    nu = math.sqrt(K_T / J_T)
+    fl = choose_fl_filters(nu)
+    w, z = fl["F_FlCornerFreq"]
+    ph, g = fl_filter_response(nu, corner_freq=w, damping=z, highpass_freq=fl["F_FlHighPassFreq"])
+    assert abs(ph) < 1e-9
+    assert 0.95 < g < 1.0
+    # ROSCO's toolbox default (low-pass at the platform frequency, damping 1) lags ~87 deg
+    ph0, g0 = fl_filter_response(nu, corner_freq=0.2130, damping=1.0, highpass_freq=0.01042)
+    assert -92 < ph0 < -84 and 0.45 < g0 < 0.55
+    # ROSCO's discrete (Tustin, dt = 0.025 s) filters: same to 0.1 deg
+    phd, gd = fl_filter_response(nu, corner_freq=w, damping=z,
+                                 highpass_freq=fl["F_FlHighPassFreq"], dt=0.025)
+    assert abs(phd - ph) < 0.1 and abs(gd - g) < 1e-3
+    rows = filter_report(make_result())
+    assert len(rows) == 20 and all(abs(r["phase_deg"]) < 1e-9 for r in rows)
+
+
+def test_numbers_round_trip_and_refuse_nonfinite():
+    for x in (0.1, -1.1430000000000001e-05, 1e300, 5e-324, 2.0 / 3.0, -0.0):
+        assert float(format_number(x)) == x
+    assert format_number(np.int64(7)) == "7"
+    with pytest.raises(ValueError):
+        format_number(float("nan"))
+
+
+def test_bad_schedules_are_input_errors(tmp_path):
+    r = make_result()
+    r.frame.loc[r.frame.wind_speed == 15.0, "k_P"] = float("nan")
+    with pytest.raises(InputError, match="not finite"):
+        owned_parameters(r)
+    r = make_result()
+    r.frame.loc[r.frame.wind_speed == 15.0, "pitch"] = 0.05
+    with pytest.raises(InputError, match="strictly increasing"):
+        owned_parameters(r)
+    r = make_result()
+    r.frame["above_rated"] = False
+    with pytest.raises(InputError, match="above-rated"):
+        owned_parameters(r)
+    r = make_result()
+    with pytest.raises(InputError, match="not found"):
+        render_discon(r, discon_path=tmp_path / "D.IN", perf_file=tmp_path / "none.txt",
+                      tool_version="1", case_path="c.yaml")
+
+
+def test_gearbox_ratio_scales_hss_values():
+    from fowt_tune.rosco.reader import read_cp_file
+
+    cp = read_cp_file(CP_SRC)
+    t1 = make_result().case.turbine
+    t50 = make_result(gearbox_ratio=50.0).case.turbine
+    d1, d50 = rosco_turbine_defaults(t1, cp), rosco_turbine_defaults(t50, cp)
+    assert d50["PC_RefSpd"] == pytest.approx(50 * d1["PC_RefSpd"])
+    assert d50["VS_RtTq"] == pytest.approx(d1["VS_RtTq"] / 50)
+    assert d50["VS_Rgn2K"] == pytest.approx(d1["VS_Rgn2K"] / 50**3)
+    assert d50["WE_GearboxRatio"] == 50.0
+    assert d50["WE_FOPoles"] == pytest.approx(d1["WE_FOPoles"])   # LSS dynamics unchanged
+    assert 10.0 < d1["_v_rated"] < 11.2                              # IEA-15: 10.6-10.7 m/s
+    assert all(a < 0 for a in d1["WE_FOPoles"])
+
+
+def _template_dir(tmp_path):
+    """The shipped IEA-15 DISCON with its Cp file where its PerfFileName points."""
+    (tmp_path / "IEA-15-240-RWT").mkdir()
+    shutil.copy(CP_SRC, tmp_path / "IEA-15-240-RWT" / "Cp_Ct_Cq.IEA15MW.txt")
+    (tmp_path / "UMaineSemi").mkdir()
+    path = tmp_path / "UMaineSemi" / "DISCON.IN"
+    shutil.copy(TEMPLATE, path)
+    return path
+
+
+def test_template_mode_changes_only_owned_lines(tmp_path):
+    path = _template_dir(tmp_path)
+    text = path.read_text()
+    ours = owned_parameters(make_result())
+    patched = patch_template(text, ours)
+    old, new = text.split("\n"), patched.split("\n")
+    before = parse_discon(text)
+    owned_lines = {before.parameters[n].line for n in OWNED_PARAMETERS}
+    assert len(new) > len(old)                      # extra section appended at the end
+    changed = {i + 1 for i, (a, b) in enumerate(zip(old, new)) if a != b}
+    assert changed <= owned_lines
+    assert all(a == b for i, (a, b) in enumerate(zip(old, new)) if i + 1 not in owned_lines)
+    assert new[len(old) - 1:len(old)] == [""] or old[-1] == new[len(old) - 1]
+    after = parse_discon(patched, path)
+    for name in OWNED_PARAMETERS + ("FT_TauG_n", "FT_TauG_U", "FT_TauG_Kp"):
+        want = ours[name]
+        assert after[name] == (tuple(want) if isinstance(want, (tuple, list)) else want), name
+    # comment parts of the replaced lines are kept
+    i = before.parameters["PC_GS_KP"].line - 1
+    assert new[i].endswith(old[i][old[i].index("!"):])
+    path.write_text(patched)
+    assert [f for f in check_discon(path) if f.severity == "error"] == []
+
+
+def test_template_of_other_version_is_refused(tmp_path):
+    text = TEMPLATE.read_text().replace("ROSCO version 2.10.6", "ROSCO version 2.9.0")
+    ours = owned_parameters(make_result())
+    with pytest.raises(InputError, match="2.9.0"):
+        patch_template(text, ours)
+    assert "Fl_Kp" in patch_template(text, ours, force=True)
+    with pytest.raises(InputError, match="does not say"):
+        patch_template("\n".join(text.split("\n")[2:]), ours)
+
+
+def test_template_keeps_crlf(tmp_path):
+    text = TEMPLATE.read_text().replace("\n", "\r\n")
+    patched = patch_template(text, owned_parameters(make_result()))
+    assert patched.count("\n") == patched.count("\r\n")
+    assert text.split("\r\n")[:5] == patched.split("\r\n")[:5]
+
+
+def test_patching_twice_changes_nothing_more():
+    ours = owned_parameters(make_result())
+    once = patch_template(TEMPLATE.read_text(), ours)
+    assert patch_template(once, ours) == once
+
+
+def test_header_is_ascii_and_keeps_diagnostics(tmp_path):
+    r = make_result()
+    r.diagnostics.append(types.SimpleNamespace(
+        code="omega_nmpz", severity="warning", wind_speeds=[11.0],
+        message="omega-NMPZ (β→ω zero in the right half-plane) at 11 m/s"))
+    text = write_discon(tmp_path, r).read_text()
+    assert text.isascii()
+    assert ("WARNING [omega_nmpz]: omega-NMPZ (beta->omega zero in the right half-plane) "
+            "at 11 m/s\n") in text

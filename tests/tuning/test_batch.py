@@ -1,0 +1,186 @@
+"""`fowt-tune batch`: expansion, ids, summary vs single runs, resume, interruption, failures."""
+
+import shutil
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+from click.testing import CliRunner
+
+from fowt_tune.tuning.batch import load_study, run_batch, summarise
+from fowt_tune.inputs.case import load_case, with_overrides
+from fowt_tune.cli.main import main
+from fowt_tune.inputs.errors import InputError
+from fowt_tune.tuning.schedule import tune
+
+from tests.conftest import EXAMPLE_CASE
+
+
+@pytest.fixture
+def example_dir(tmp_path):
+    dest = tmp_path / "example"
+    shutil.copytree(EXAMPLE_CASE.parent, dest)
+    return dest
+
+
+def write_study(folder, vary, mode="grid", cases=("example/case.yaml",)):
+    path = folder / "study.yaml"
+    path.write_text(yaml.safe_dump({"cases": list(cases), "mode": mode, "vary": vary}))
+    return path
+
+
+def test_grid_zip_and_ranges(tmp_path, example_dir):
+    study = load_study(write_study(tmp_path, {
+        "control.zeta_plt": [0.1, 0.2, 0.3],
+        "control.nu_rot": {"start": 0.02, "stop": 0.1, "num": 5},
+        "platform.pitch_stiffness": {"start": 2.5e9, "stop": 3.0e9, "step": 2.5e8}}))
+    assert len(study.variants) == 3 * 5 * 3
+    assert study.vary["platform.pitch_stiffness"] == [2.5e9, 2.75e9, 3.0e9]
+    zipped = load_study(write_study(tmp_path, {"control.zeta_plt": [0.1, 0.2],
+                                               "control.m_tau_g": [0.0, 0.5]}, mode="zip"))
+    assert [v.values for v in zipped.variants] == [
+        {"control.zeta_plt": 0.1, "control.m_tau_g": 0.0},
+        {"control.zeta_plt": 0.2, "control.m_tau_g": 0.5}]
+
+
+@pytest.mark.parametrize("vary, mode, field", [
+    ({"control.zeta_pl": [0.1]}, "grid", "vary.control.zeta_pl"),
+    ({"control.zeta_plt": []}, "grid", "vary.control.zeta_plt"),
+    ({"control.zeta_plt": [0.1, 0.2], "control.nu_rot": [0.1]}, "zip", "vary"),
+])
+def test_bad_studies_name_the_entry(tmp_path, example_dir, vary, mode, field):
+    with pytest.raises(InputError) as err:
+        load_study(write_study(tmp_path, vary, mode))
+    assert err.value.field == field
+    assert "study.yaml" in str(err.value)
+
+
+def test_ids_are_stable_and_do_not_depend_on_order(tmp_path, example_dir):
+    a = load_study(write_study(tmp_path, {"control.zeta_plt": [0.1, 0.2],
+                                          "control.nu_rot": [0.05, 0.1]}))
+    ids_a = {tuple(sorted(v.values.items())): v.id for v in a.variants}
+    b = load_study(write_study(tmp_path, {"control.nu_rot": [0.1, 0.05],
+                                          "control.zeta_plt": [0.2, 0.1]}))
+    ids_b = {tuple(sorted(v.values.items())): v.id for v in b.variants}
+    assert ids_a == ids_b and len(set(ids_a.values())) == 4
+
+
+def test_summary_rows_equal_single_case_runs(tmp_path, example_dir):
+    vary = {"control.zeta_plt": [0.1, 0.3], "control.nu_rot": [0.05, 0.2],
+            "control.k_beta_strategy": ["zeta", "coupled", "rosco"],
+            "platform.pitch_stiffness": [2.751e9, 3.5e9], "control.m_tau_g": [0.0, 0.4]}
+    study = load_study(write_study(tmp_path, vary))
+    summary = run_batch(study, tmp_path / "out", analysis_only=True).summary
+    base = load_case(example_dir / "case.yaml")
+    rng = np.random.default_rng(1)
+    for i in rng.choice(len(study.variants), 10, replace=False):
+        v = study.variants[i]
+        alone = tune(with_overrides(base, v.values)).frame
+        above = alone["above_rated"].to_numpy()[None, :]
+        cols = {k: alone[k].to_numpy()[None, :] for k in alone.columns}
+        expected = summarise(cols, above, alone["wind_speed"].to_numpy())
+        row = summary[summary.id == v.id].iloc[0]
+        for key, value in expected.items():
+            assert row[key] == pytest.approx(value[0], rel=1e-9, abs=1e-12), (v.values, key)
+
+
+def test_resume_and_hash_invalidation(tmp_path, example_dir):
+    path = write_study(tmp_path, {"control.zeta_plt": [0.1, 0.2, 0.3]})
+    out = tmp_path / "out"
+    first = run_batch(load_study(path), out)
+    assert (first.written, first.skipped) == (3, 0)
+    files = sorted(p.relative_to(out) for p in out.rglob("*") if p.is_file())
+    assert len([f for f in files if f.name == "DISCON.IN"]) == 3
+    assert not [f for f in files if f.name.endswith(".tmp")]
+    second = run_batch(load_study(path), out)
+    assert (second.written, second.skipped) == (0, 3)
+    case = example_dir / "case.yaml"  # change the base case: every variant is rewritten
+    case.write_text(case.read_text().replace("pitch_damping: 0.0", "pitch_damping: 1.0e7"))
+    third = run_batch(load_study(path), out)
+    assert (third.written, third.skipped) == (3, 0)
+
+
+def test_interrupted_run_says_what_is_complete(tmp_path, example_dir):
+    import json
+
+    path = write_study(tmp_path, {"control.zeta_plt": [0.1, 0.15, 0.2, 0.25, 0.3]})
+    out = tmp_path / "out"
+
+    def interrupt_after_two(items, length):
+        for k, item in enumerate(items):
+            if k == 2:
+                raise KeyboardInterrupt
+            yield item
+
+    with pytest.raises(KeyboardInterrupt):
+        run_batch(load_study(path), out, progress=interrupt_after_two)
+    manifest = json.loads((out / "manifest.json").read_text())["variants"]
+    complete = [k for k, e in manifest.items() if e["status"] == "complete"]
+    assert len(complete) == 2
+    for vid in complete:
+        assert (out / vid / "DISCON.IN").stat().st_size > 0
+    assert not list(out.rglob("*.tmp")) and not (out / "manifest.journal").exists()
+    rest = run_batch(load_study(path), out)
+    assert (rest.written, rest.skipped) == (3, 2)
+
+
+def test_failing_variants_are_reported_and_do_not_stop_the_others(tmp_path, example_dir):
+    path = write_study(tmp_path, {"control.m_tau_g": [0.0, 1.5, 0.5]})
+    out = tmp_path / "out"
+    result = CliRunner().invoke(main, ["batch", str(path), "-o", str(out), "-q"])
+    assert result.exit_code == 1, result.output
+    summary = pd.read_csv(out / "summary.csv", keep_default_na=False)
+    bad = summary[summary["control.m_tau_g"] == 1.5].iloc[0]
+    assert bad.status == "invalid" and "must be <= 1" in bad.error
+    assert (summary.status == "ok").sum() == 2
+    assert "Traceback" not in result.output
+
+
+def test_write_failure_and_fail_fast(tmp_path, example_dir):
+    case = example_dir / "case.yaml"
+    case.write_text(case.read_text().replace("  rotor_radius: 120.97", ""))  # DISCON needs it
+    path = write_study(tmp_path, {"control.zeta_plt": [0.1, 0.2]})
+    result = run_batch(load_study(path), tmp_path / "out")
+    assert result.failed == 2 and result.written == 0
+    assert (result.summary.status == "failed").all()
+    assert result.summary.error.str.contains("rotor_radius").all()
+    with pytest.raises(InputError):
+        run_batch(load_study(path), tmp_path / "out2", fail_fast=True)
+
+
+def test_cli_analysis_only_filter_and_sort(tmp_path, example_dir):
+    path = write_study(tmp_path, {"control.nu_rot": [0.02, 0.05, 0.2]})
+    out = tmp_path / "out"
+    result = CliRunner().invoke(main, ["batch", str(path), "-o", str(out), "--analysis-only",
+                                       "--require-stable", "--sort-by",
+                                       "zeta_plt_coupled_min"])
+    assert result.exit_code == 0, result.output
+    assert sorted(p.name for p in out.iterdir()) == ["summary.csv"]
+    summary = pd.read_csv(out / "summary.csv")
+    assert (summary.n_unstable == 0).all()
+    assert 0.2 not in summary["control.nu_rot"].tolist()  # unstable near rated
+    assert summary.zeta_plt_coupled_min.is_monotonic_decreasing
+    bad = CliRunner().invoke(main, ["batch", str(path), "-o", str(out), "--sort-by", "nope"])
+    assert bad.exit_code == 2 and "nope" in bad.stderr
+
+
+def test_written_files_equal_a_single_schedule_run(tmp_path, example_dir):
+    from fowt_tune.outputs.files import tuning_files
+
+    path = write_study(tmp_path, {"control.zeta_plt": [0.15, 0.3],
+                                  "control.k_beta_strategy": ["zeta", "coupled"],
+                                  "platform.pitch_damping": [0.0, 2e8]})
+    study = load_study(path)
+    out = tmp_path / "out"
+    run_batch(study, out)
+    base = load_case(example_dir / "case.yaml")
+    for v in study.variants:
+        alone = tuning_files(tune(with_overrides(base, v.values)), out / v.id, report=False)
+        for file, text in alone.items():
+            written = file.read_text()
+            if file.name == "DISCON.IN":  # the header names the variant's values differently
+                written, text = (
+                    "\n".join(line for line in t.splitlines() if not line.startswith("!"))
+                    for t in (written, text))
+            assert written == text, (v.values, file.name)
