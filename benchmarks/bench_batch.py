@@ -78,7 +78,8 @@ def rosco_toolbox_per_variant(repeat=3):
 
 def main():
     quick = "--quick" in sys.argv
-    from fowt_tune.tuning.batch import load_study, run_batch
+    from fowt_tune.inputs.study import load_study
+    from fowt_tune.outputs.batch import run_batch
 
     with tempfile.TemporaryDirectory() as tmp:
         n_a, n_b = (10, 10) if quick else (40, 25)

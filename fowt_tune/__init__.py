@@ -6,4 +6,4 @@ pitch rate), analyses the coupled closed loop (modes, stability, non-minimum-pha
 and writes tuning files for NREL's ROSCO controller.
 """
 
-__version__ = "0.1.0"
+from ._version import __version__  # noqa: F401

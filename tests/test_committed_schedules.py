@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 import yaml
 
-from fowt_tune.tuning.batch import load_study, run_batch
+from fowt_tune.inputs.study import load_study
+from fowt_tune.outputs.batch import run_batch
 from fowt_tune.rosco.check import check_discon
 from fowt_tune.outputs.regenerate import load_list, render_entry, stale_files
 

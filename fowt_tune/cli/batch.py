@@ -48,7 +48,9 @@ def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_
     Re-running skips variants whose inputs (hash in manifest.json) did not change.
     Exit codes: 0 done, 1 some variant failed, 2 bad study or options.
     """
-    from ..tuning.batch import SUMMARY_COLUMNS, load_study, run_batch
+    from ..inputs.study import load_study
+    from ..outputs.batch import run_batch
+    from ..tuning.batch import SUMMARY_COLUMNS
     from ..inputs.errors import InputError
     from ..outputs.files import write_outputs
 

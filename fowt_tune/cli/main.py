@@ -11,7 +11,7 @@ from pathlib import Path
 
 import click
 
-from .. import __version__
+from .._version import __version__
 from .common import EXIT_CHECK_FAILED, control_overrides, user_errors
 
 

@@ -198,23 +198,9 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
 
 
 def _speeds(text):
-    from ..inputs.errors import InputError
+    from ..inputs.ranges import parse_wind_speeds
 
-    try:
-        if ":" in text:
-            start, stop, step = (float(x) for x in text.split(":"))
-            if step <= 0 or stop < start:
-                raise ValueError
-            n = int(math.floor((stop - start) / step + 1e-9)) + 1
-            values = [start + i * step for i in range(n)]
-        else:
-            values = [float(x) for x in text.split(",") if x.strip()]
-    except ValueError:
-        raise InputError(f"--wind-speeds: expected 'start:stop:step' or 'v1,v2,...', got "
-                         f"'{text}'") from None
-    if not values or min(values) <= 0:
-        raise InputError("--wind-speeds must be positive [m/s]")
-    return values
+    return [float(v) for v in parse_wind_speeds(text, "--wind-speeds")]
 
 
 def _sweep(model, tunings, speeds, seeds, *, turbulence, waves, excitation, duration, dt,

@@ -15,6 +15,10 @@ from .errors import InputError, read_user_text
 
 REQUIRED = object()
 
+#: Design platform pitch amplitude of the torque-compensation limit and of the reported
+#: torque fraction. [rad]
+DEFAULT_PITCH_AMPLITUDE = math.radians(2.0)
+
 #: k_beta strategies: the paper's zeta_plt-fixed formula, the coupled-loop solve, ROSCO's
 #: floating feedback, the k_beta = 0 reference, a user-given value.
 STRATEGIES = ("zeta", "coupled", "rosco", "none", "value")
@@ -94,7 +98,7 @@ SCHEMA = {
         "max_torque_fraction": Spec("float", REQUIRED, "-", "Largest compensation torque "
                                     "amplitude as a fraction of rated generator torque.",
                                     positive=True),
-        "pitch_amplitude": Spec("float", math.radians(2.0), "rad", "Design platform pitch "
+        "pitch_amplitude": Spec("float", DEFAULT_PITCH_AMPLITUDE, "rad", "Design platform pitch "
                                 "amplitude at nu_plt for which the limit holds (2 deg).",
                                 positive=True),
     },
@@ -157,7 +161,7 @@ class TorqueLimit:
     """
 
     max_torque_fraction: float
-    pitch_amplitude: float = math.radians(2.0)
+    pitch_amplitude: float = DEFAULT_PITCH_AMPLITUDE
 
 
 @dataclass(frozen=True)

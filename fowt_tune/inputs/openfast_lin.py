@@ -25,6 +25,7 @@ are converted to N, N-m.
 
 from __future__ import annotations
 
+import glob
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -429,3 +430,35 @@ def _average(group) -> _Point:
     values = {k: float(np.mean([p.values[k] for p in group])) for k in group[0].values}
     return _Point(float(winds.mean()), float(np.mean([p.rotor_speed for p in group])),
                   float(np.mean([p.pitch for p in group])), values, group[0].path)
+
+
+def expand_lin_globs(patterns):
+    """Expand shell-style patterns into a sorted list of existing .lin files.
+
+    Parameters
+    ----------
+    patterns : iterable of str or Path
+
+    Returns
+    -------
+    list of Path
+
+    Raises
+    ------
+    InputError
+        When a pattern matches nothing or a plain path does not exist.
+    """
+    files = []
+    for pattern in patterns:
+        text = str(pattern)
+        if glob.has_magic(text):
+            matches = sorted(glob.glob(text))
+            if not matches:
+                raise InputError(f"no files match '{text}'")
+            files.extend(Path(m) for m in matches)
+        else:
+            if not Path(text).is_file():
+                raise InputError("linearization file not found", path=text)
+            files.append(Path(text))
+    # the same file given twice (two overlapping globs) counts once
+    return list(dict.fromkeys(files))

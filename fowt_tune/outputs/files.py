@@ -136,7 +136,7 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
     -------
     dict of Path -> str
     """
-    from .. import __version__
+    from .._version import __version__
     from .report import render_report, render_schedule_csv
 
     outdir = Path(outdir)

@@ -81,14 +81,12 @@ def verify_discon(disc, case, points=None, path=None):
     """
     import pandas as pd
 
-    from ..core.plant import plant_from_inputs
-    from ..tuning.schedule import above_rated_rows, closed_loop_analysis, load_operating_points
+    from ..tuning.inputs import analysis_inputs
+    from ..tuning.schedule import closed_loop_analysis
     from .check import Finding
 
-    if points is None:
-        points = load_operating_points(case)
-    above = above_rated_rows(points, case.turbine)
-    plant = plant_from_inputs(points, case.turbine, case.platform)
+    inputs = analysis_inputs(case, points=points)
+    points, above, plant = inputs.points[0], inputs.above[0], inputs.plant.take(0)
     columns = closed_loop_analysis(plant, gains_from_discon(disc, points, path))
     frame = pd.DataFrame({"wind_speed": points.wind_speed, "pitch": points.pitch, **columns})
     frame = frame[above].reset_index(drop=True)

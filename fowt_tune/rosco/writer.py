@@ -643,7 +643,7 @@ def rosco_turbine_defaults(turbine, cp: CpTable, options=None) -> dict:
       ρπR⁵Cp(TSR_opt)/(2 TSR_opt³ N_g³). Minimum rotor speed ``min_rotor_speed`` [rad/s]
       if given, else 0 (VS_MinOMSpd = it times N_g).
     * Cp, Ct and their derivatives come from the smooth surface of
-      :mod:`fowt_tune.aero.cp_file` (the same interpolant as the sensitivities).
+      :mod:`fowt_tune.aero.rotor` (the same interpolant as the sensitivities).
     * Steady operating points at 60 wind speeds (30 from cut-in 3 m/s to rated, 30 from rated
       to cut-out 25 m/s, unless the turbine has ``cut_in_wind_speed``/``cut_out_wind_speed``):
       rotor speed min(TSR_opt·V/R, rated), fine pitch below rated, above rated the pitch that
@@ -703,8 +703,8 @@ def rosco_turbine_defaults(turbine, cp: CpTable, options=None) -> dict:
 
 @functools.lru_cache(maxsize=64)
 def _turbine_defaults(key) -> dict:
-    from ..aero.cp_file import (aero_derivatives, bisect_root, optimal_tsr,
-                                      read_cp_surface, steady_schedule)
+    from ..aero.cp_file import read_cp_surface
+    from ..aero.rotor import aero_derivatives, bisect_root, optimal_tsr, steady_schedule
 
     (path, _, table_size, R, rho, Ng, J, eta, om_r, P, fine, max_pitch_rate, max_torque_rate,
      rated_wind_speed, extra) = key

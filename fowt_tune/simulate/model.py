@@ -16,7 +16,7 @@ from :mod:`.environment`. Equations (SI, conventions of docs/method.md §1)::
     dbeta/dt = (beta_c − beta)·w_a                              first-order pitch actuator
     P_el     = eta_g·Tg·N_g·Omega_r                             electrical power
 
-Cp and Ct are the bicubic splines of :mod:`fowt_tune.aero.cp_file` (the same
+Cp and Ct are the bicubic splines of :mod:`fowt_tune.aero.rotor` (the same
 interpolant as the operating schedule and its derivatives); lambda and beta are clipped to the
 surface (the number of clipped evaluations is reported, never silently extrapolated).
 phi is measured from the platform's still-water, no-wind equilibrium and the mean offset
@@ -230,7 +230,7 @@ class Dynamics:
     """
 
     def __init__(self, model: FowtModel, surface=None):
-        from ..aero.cp_file import surface_spline
+        from ..aero.rotor import surface_spline
 
         surface = surface if surface is not None else model.surface()
         self.model = model
@@ -366,7 +366,7 @@ def steady_point(model: FowtModel, wind_speed: float, *, rated_rotor_speed: floa
                  tsr_operational: float | None = None, surface=None) -> SteadyPoint:
     """Steady state under constant wind: the operating schedule and the platform offset.
 
-    Rotor speed and pitch come from :func:`~fowt_tune.aero.cp_file.steady_schedule`
+    Rotor speed and pitch come from :func:`~fowt_tune.aero.rotor.steady_schedule`
     (the same law ROSCO's toolbox tunes for); the generator torque balances the aerodynamic
     torque, Tg = Ta/N_g, and phi = h_t·Fa/K_t.
 
@@ -389,7 +389,7 @@ def steady_point(model: FowtModel, wind_speed: float, *, rated_rotor_speed: floa
     -------
     SteadyPoint
     """
-    from ..aero.cp_file import aero_derivatives, steady_schedule
+    from ..aero.rotor import aero_derivatives, steady_schedule
 
     surface = surface if surface is not None else model.surface()
     sched = steady_schedule(surface, rotor_radius=model.rotor_radius,

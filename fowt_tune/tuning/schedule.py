@@ -16,8 +16,8 @@ from .diagnostics import Diagnostic, format_speeds
 from ..inputs.errors import InputError
 from ..core.model import Gains, closed_loop
 from ..core.modes import modal_analysis
-from ..core.plant import plant_from_inputs
 from ..core.stability import solve_coupled_k_beta, stable_k_beta_interval
+from .inputs import analysis_inputs
 
 #: Coupled-strategy search range, as decoupled-formula dampings (k_beta_zeta at these).
 COUPLED_SEARCH_ZETA = (-1.0, 2.0)
@@ -27,8 +27,6 @@ TARGET_TOLERANCE = (0.02, 0.2)
 MIXED_MODE_SHARE = 0.6
 #: Torque compensation (fraction of rated torque at 2 deg, nu_plt) worth a warning.
 TORQUE_FRACTION_WARNING = 0.10
-#: Rotor speed within this fraction of rated counts as above rated (no rated_wind_speed).
-RATED_SPEED_TOLERANCE = 0.02
 
 #: Columns of schedule.csv, in order, with their units.
 SCHEDULE_COLUMNS = {
@@ -85,86 +83,8 @@ class TuningResult:
         return [d for d in self.diagnostics if d.severity == "warning"]
 
 
-def per_point(value, wind_speed, name, case_path):
-    """A control field (scalar, list per point, or {wind_speed, value}) as an array.
-
-    Parameters
-    ----------
-    value : float, list or dict
-    wind_speed : numpy.ndarray
-        Operating-point wind speeds. [m/s]
-    name : str
-        Dotted field name for errors.
-    case_path : Path
-        Case file, for errors.
-
-    Returns
-    -------
-    numpy.ndarray, shape (n,)
-    """
-    n = len(wind_speed)
-    if isinstance(value, dict):
-        ws, vals = np.asarray(value["wind_speed"]), np.asarray(value["value"])
-        outside = (wind_speed < ws[0] - 1e-9) | (wind_speed > ws[-1] + 1e-9)
-        if outside.any():
-            raise InputError(f"wind speeds {format_speeds(wind_speed[outside])} lie outside "
-                             f"the schedule's {ws[0]:g}–{ws[-1]:g} m/s (no extrapolation)",
-                             path=case_path, field=name)
-        return np.interp(wind_speed, ws, vals)
-    if isinstance(value, list):
-        if len(value) != n:
-            raise InputError(f"has {len(value)} values, the sensitivity table has {n} "
-                             f"operating points", path=case_path, field=name)
-        return np.asarray(value, float)
-    return np.full(n, float(value))
-
-
-def above_rated_rows(points, turbine):
-    """Rows where pitch control is active.
-
-    At or above ``turbine.rated_wind_speed`` if given; else rows whose rotor speed is within
-    :data:`RATED_SPEED_TOLERANCE` of rated; else (no rotor speed in the table) all rows.
-
-    Parameters
-    ----------
-    points : OperatingPoints
-    turbine : fowt_tune.inputs.case.Turbine
-        Uses rated_wind_speed [m/s] and rated_rotor_speed [rad/s].
-
-    Returns
-    -------
-    numpy.ndarray of bool
-    """
-    if turbine.rated_wind_speed is not None:
-        return points.wind_speed >= turbine.rated_wind_speed
-    speed = points.rotor_speed
-    if np.isnan(speed).all():
-        return np.ones(len(points), bool)
-    return speed >= (1.0 - RATED_SPEED_TOLERANCE) * turbine.rated_rotor_speed
-
-
-def load_operating_points(case):
-    """The operating points named by the case's sensitivity source.
-
-    Parameters
-    ----------
-    case : fowt_tune.inputs.case.Case
-
-    Returns
-    -------
-    fowt_tune.inputs.table.OperatingPoints
-    """
-    if case.source_kind == "sensitivities":
-        from ..inputs.table import read_sensitivity_table
-
-        return read_sensitivity_table(case.source)
-    from .inputs import points_from_case
-
-    return points_from_case(case)
-
-
 def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_generator_torque,
-            k_beta_value=None, max_torque_fraction=np.nan, pitch_amplitude=np.radians(2.0),
+            k_beta_value=None, max_torque_fraction=np.nan, pitch_amplitude=None,
             intervals=True):
     """Laws and closed-loop analysis, vectorised over every axis of ``plant``.
 
@@ -182,8 +102,9 @@ def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_gener
         k_beta for strategy ``value``. [s]
     max_torque_fraction : array_like
         Torque-compensation limit as a fraction of rated torque; NaN for none. [-]
-    pitch_amplitude : array_like
-        Platform pitch amplitude of the limit (and of the reported fraction). [rad]
+    pitch_amplitude : array_like, optional
+        Platform pitch amplitude of the limit (and of the reported fraction); default
+        :data:`fowt_tune.inputs.case.DEFAULT_PITCH_AMPLITUDE`. [rad]
     intervals : bool
         Compute the stable k_beta interval (the costliest column; batch summaries skip it
         and compute it only for the variants whose files are written).
@@ -194,8 +115,10 @@ def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_gener
         The numeric columns of :data:`SCHEDULE_COLUMNS` (all but the operating point's
         wind_speed, rotor_speed, pitch, above_rated), each of the plant's shape.
     """
-    from ..inputs.case import TorqueLimit
+    from ..inputs.case import DEFAULT_PITCH_AMPLITUDE, TorqueLimit
 
+    if pitch_amplitude is None:
+        pitch_amplitude = DEFAULT_PITCH_AMPLITUDE
     shape = plant.shape
 
     def full(value):
@@ -283,36 +206,6 @@ def closed_loop_analysis(plant, gains, intervals=True):
     }
 
 
-def control_arrays(case, wind_speed):
-    """The case's control fields per operating point, as keyword arguments of
-    :func:`analyse` (without the plant).
-
-    Parameters
-    ----------
-    case : fowt_tune.inputs.case.Case
-    wind_speed : numpy.ndarray
-        Operating-point wind speeds. [m/s]
-
-    Returns
-    -------
-    dict
-    """
-    control = case.control
-
-    def field_(name):
-        return per_point(getattr(control, name), wind_speed, f"control.{name}", case.path)
-
-    limit = control.torque_compensation_limit
-    return dict(
-        zeta_rot=field_("zeta_rot"), nu_rot=field_("nu_rot"), zeta_plt=field_("zeta_plt"),
-        m_tau_g=field_("m_tau_g"), strategy=control.k_beta_strategy,
-        k_beta_value=field_("k_beta") if control.k_beta_strategy == "value" else None,
-        rated_generator_torque=case.turbine.rated_generator_torque,
-        max_torque_fraction=limit.max_torque_fraction if limit else np.nan,
-        pitch_amplitude=limit.pitch_amplitude if limit else np.radians(2.0),
-    )
-
-
 def tune(case, points=None) -> TuningResult:
     """Compute the gain schedule and its closed-loop analysis for a case.
 
@@ -326,15 +219,39 @@ def tune(case, points=None) -> TuningResult:
     -------
     TuningResult
     """
-    if points is None:
-        points = load_operating_points(case)
-    plant = plant_from_inputs(points, case.turbine, case.platform)
-    controls = control_arrays(case, points.wind_speed)
-    columns = analyse(plant, **controls)
-    columns = schedule_columns(points, above_rated_rows(points, case.turbine), columns)
-    diagnostics = diagnose(columns, case, points, controls["nu_rot"])
-    return TuningResult(case=case, points=points, plant=plant, columns=columns,
-                        diagnostics=diagnostics)
+    inputs = analysis_inputs(case, points=points)
+    return result_of(case, inputs, analyse(inputs.plant, **inputs.controls))
+
+
+def result_of(case, inputs, columns, index=0, *, interval=None) -> TuningResult:
+    """The TuningResult of variant ``index`` of analysed inputs.
+
+    Parameters
+    ----------
+    case : fowt_tune.inputs.case.Case
+        The variant's case (for the report and the diagnostics).
+    inputs : fowt_tune.tuning.inputs.AnalysisInputs
+        Shape (V, n).
+    columns : dict of str -> numpy.ndarray
+        :func:`analyse` of ``inputs``, broadcasting to (V, n).
+    index : int
+        The variant.
+    interval : tuple of numpy.ndarray, optional
+        Its stable k_beta interval (lo, hi) when ``columns`` were analysed without. [s]
+
+    Returns
+    -------
+    TuningResult
+    """
+    shape = inputs.shape
+    row = {k: np.broadcast_to(v, shape)[index] for k, v in columns.items()}
+    if interval is not None:
+        row["k_beta_stable_min"], row["k_beta_stable_max"] = interval
+    points = inputs.points[index]
+    columns = schedule_columns(points, inputs.above[index], row)
+    diagnostics = diagnose(columns, case, points, inputs.row("nu_rot", index))
+    return TuningResult(case=case, points=points, plant=inputs.plant.take(index),
+                        columns=columns, diagnostics=diagnostics)
 
 
 def schedule_columns(points, above, analysis) -> dict:

@@ -10,9 +10,11 @@ import numpy as np
 import pytest
 
 from fowt_tune.inputs.errors import InputError
-from fowt_tune.aero.cp_file import (
+from fowt_tune.aero.cp_file import read_cp_surface
+from fowt_tune.aero.rotor import (
     REGION_ABOVE_RATED, REGION_BELOW_RATED, REGION_TORQUE_LIMITED, aero_derivatives,
-    operating_points_from_cp_surface, optimal_tsr, read_cp_surface, steady_schedule)
+    optimal_tsr, steady_schedule)
+from fowt_tune.tuning.inputs import operating_points_from_cp_surface
 
 ROOT = Path(__file__).resolve().parents[2]
 CP_FILE = ROOT / "examples" / "iea15_volturnus" / "Cp_Ct_Cq.IEA15MW.txt"

@@ -130,7 +130,7 @@ from fowt_tune.rosco.reader import read_discon  # noqa: E402
 from fowt_tune.rosco.runner import library_path  # noqa: E402
 from fowt_tune.simulate.model import FowtModel, linear_closed_loop  # noqa: E402
 from fowt_tune.simulate.run import initial_state, simulate  # noqa: E402
-from fowt_tune.aero.cp_file import aero_derivatives, steady_schedule  # noqa: E402
+from fowt_tune.aero.rotor import aero_derivatives, steady_schedule  # noqa: E402
 
 
 @pytest.fixture(scope="module")

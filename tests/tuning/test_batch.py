@@ -8,7 +8,9 @@ import pytest
 import yaml
 from click.testing import CliRunner
 
-from fowt_tune.tuning.batch import load_study, run_batch, summarise
+from fowt_tune.inputs.study import load_study
+from fowt_tune.outputs.batch import run_batch
+from fowt_tune.tuning.batch import summarise
 from fowt_tune.inputs.case import load_case, with_overrides
 from fowt_tune.cli.main import main
 from fowt_tune.inputs.errors import InputError
@@ -83,6 +85,30 @@ def test_summary_rows_equal_single_case_runs(tmp_path, example_dir):
         row = summary[summary.id == v.id].iloc[0]
         for key, value in expected.items():
             assert row[key] == pytest.approx(value[0], rel=1e-9, abs=1e-12), (v.values, key)
+
+
+def test_varied_turbine_of_a_cp_surface_case_rederives_its_operating_points(tmp_path,
+                                                                              example_dir):
+    # a Cp-surface case's steady schedule depends on the turbine: each variant must get the
+    # operating points of its own turbine, exactly as `fowt-tune schedule` of that variant
+    vary = {"turbine.rated_power": [12e6, 15e6], "turbine.rotor_radius": [115.0, 120.97],
+            "control.zeta_plt": [0.1, 0.3]}
+    study = load_study(write_study(tmp_path, vary, cases=("example/case_cp_surface.yaml",)))
+    summary = run_batch(study, tmp_path / "out", analysis_only=True).summary
+    base = load_case(example_dir / "case_cp_surface.yaml")
+    pitch_at_25 = set()
+    for v in study.variants:
+        alone = tune(with_overrides(base, v.values))
+        frame = alone.frame
+        pitch_at_25.add(round(float(frame["pitch"].iloc[-1]), 9))
+        cols = {k: frame[k].to_numpy()[None, :] for k in frame.columns}
+        expected = summarise(cols, frame["above_rated"].to_numpy()[None, :],
+                             frame["wind_speed"].to_numpy())
+        row = summary[summary.id == v.id].iloc[0]
+        for key, value in expected.items():
+            assert row[key] == pytest.approx(value[0], rel=1e-9, abs=1e-12), (v.values, key)
+    # the turbines differ, so do their steady schedules (the test can fail)
+    assert len(pitch_at_25) == 4
 
 
 def test_resume_and_hash_invalidation(tmp_path, example_dir):

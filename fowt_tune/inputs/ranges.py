@@ -1,0 +1,176 @@
+"""The one parser of ranges: ``start:stop:step`` text (command-line options, case files) and
+``{start, stop, step}`` / ``{start, stop, num}`` mappings (study files), stop included.
+
+Rule: ``step > 0``, ``stop >= start`` and ``stop - start`` a whole number of steps (within
+1e-9 of a step); the values are ``numpy.linspace(start, stop, count + 1)``, so the last one
+is exactly ``stop``.
+"""
+
+from __future__ import annotations
+
+from .errors import InputError
+
+
+def _fail(message, where, path):
+    # a file field is named as the error's field; a command-line option leads the message
+    if path is not None:
+        return InputError(message, path=path, field=where or None)
+    return InputError(f"{where}: {message}" if where else message)
+
+
+def inclusive_range(start, stop, step, where: str = "", path=None) -> list:
+    """``start, start + step, ..., stop`` (stop included).
+
+    Parameters
+    ----------
+    start, stop, step : float
+        The range, in the caller's unit.
+    where : str
+        Option or dotted field, for error messages.
+    path : Path, optional
+        The file the range comes from, for error messages.
+
+    Returns
+    -------
+    list of float
+
+    Raises
+    ------
+    InputError
+        Unless ``step > 0``, ``stop >= start`` and ``stop - start`` is a whole number of steps.
+    """
+    import numpy as np
+
+    start, stop, step = float(start), float(stop), float(step)
+    if not step > 0 or stop < start:
+        raise _fail(f"need step > 0 and stop >= start, got {start:g}:{stop:g}:{step:g}",
+                    where, path)
+    count = (stop - start) / step
+    if abs(count - round(count)) > 1e-9 * max(1.0, count):
+        raise _fail(f"(stop - start) must be a whole number of steps, got "
+                    f"{start:g}:{stop:g}:{step:g}", where, path)
+    return [float(v) for v in np.linspace(start, stop, int(round(count)) + 1)]
+
+
+def parse_range(text: str, where: str = "", path=None) -> list:
+    """Values of a ``"start:stop:step"`` text (see :func:`inclusive_range`).
+
+    Parameters
+    ----------
+    text : str
+        E.g. ``"3:25:1"``.
+    where : str
+        Option or dotted field, for error messages.
+    path : Path, optional
+        The file the text comes from, for error messages.
+
+    Returns
+    -------
+    list of float
+
+    Raises
+    ------
+    InputError
+        For text that is not three numbers separated by colons, or a bad range.
+    """
+    parts = str(text).split(":")
+    try:
+        start, stop, step = (float(p) for p in parts) if len(parts) == 3 else (None,) * 3
+    except ValueError:
+        start = None
+    if start is None:
+        raise _fail(f"expected start:stop:step (e.g. 3:25:1), got '{text}'", where, path)
+    return inclusive_range(start, stop, step, where, path)
+
+
+def range_values(spec, where: str = "", path=None) -> list:
+    """A study's value list: a list as is, ``{start, stop, step}``, ``{start, stop, num}``,
+    a ``"start:stop:step"`` text, or one value.
+
+    Parameters
+    ----------
+    spec : list, dict, str or scalar
+        The specification.
+    where : str
+        Dotted field, for error messages.
+    path : Path, optional
+        The study file, for error messages.
+
+    Returns
+    -------
+    list
+
+    Raises
+    ------
+    InputError
+        For an empty list, an unknown mapping or a bad range.
+    """
+    import numpy as np
+
+    if isinstance(spec, list):
+        if not spec:
+            raise _fail("empty list of values", where, path)
+        return spec
+    if isinstance(spec, dict):
+        keys = set(spec)
+        if keys == {"start", "stop", "num"}:
+            num = spec["num"]
+            if not isinstance(num, int) or isinstance(num, bool) or num < 1:
+                raise _fail(f"num must be a positive integer, got {num!r}", where, path)
+            return [float(v) for v in np.linspace(spec["start"], spec["stop"], num)]
+        if keys == {"start", "stop", "step"}:
+            try:
+                return inclusive_range(spec["start"], spec["stop"], spec["step"], where, path)
+            except (TypeError, ValueError):
+                raise _fail("start, stop and step must be numbers", where, path) from None
+        raise _fail("expected a list of values or a range {start, stop, step} or "
+                    "{start, stop, num}", where, path)
+    return [spec]
+
+
+def parse_wind_speeds(value, where: str = "--wind-speeds"):
+    """Wind speeds from ``"start:stop:step"`` (stop included), ``"3,4,5"`` or a list.
+
+    Parameters
+    ----------
+    value : str or list of float
+        The specification. [m/s]
+    where : str
+        Option or field name, for error messages.
+
+    Returns
+    -------
+    numpy.ndarray
+        Strictly increasing positive wind speeds. [m/s]
+
+    Raises
+    ------
+    InputError
+        For an unparsable, empty, non-positive or non-increasing specification.
+    """
+    import numpy as np
+
+    if isinstance(value, (int, float)):
+        values = [float(value)]
+    elif isinstance(value, str) and ":" in value:
+        values = parse_range(value, where)
+    elif isinstance(value, str):
+        tokens = [t for t in value.replace(",", " ").split() if t]
+        try:
+            values = [float(t) for t in tokens]
+        except ValueError:
+            raise InputError(f"{where}: expected numbers separated by commas, got "
+                             f"'{value}'") from None
+    else:
+        try:
+            values = [float(t) for t in value]
+        except (TypeError, ValueError):
+            raise InputError(f"{where}: expected a list of wind speeds [m/s]") from None
+    v = np.asarray(values, dtype=float)
+    if v.size == 0:
+        raise InputError(f"{where}: no wind speeds given")
+    if not np.isfinite(v).all() or (v <= 0).any():
+        raise InputError(f"{where}: wind speeds must be positive numbers [m/s]")
+    if (np.diff(v) <= 0).any():
+        raise InputError(f"{where}: wind speeds must be strictly increasing")
+    return v
