@@ -94,6 +94,15 @@ SCHEMA = {
         "torque_compensation_limit": Spec("map", None, "", "Optional limit on the "
                                           "compensation torque (see TorqueLimit)."),
     },
+    "cp_surface_options": {
+        "wind_speeds": Spec("speeds", None, "m/s", "Operating wind speeds of a Cp surface: "
+                            "'start:stop:step' (stop included), '3,4,5' or a list. Default "
+                            "3 to 25 m/s by 1 m/s."),
+        "tsr_operational": Spec("float", None, "-", "Region-2 tip-speed ratio. Default: the "
+                                "Cp maximum at fine pitch.", positive=True),
+        "min_rotor_speed": Spec("float", None, "rad/s", "Minimum rotor speed (ROSCO "
+                                "VS_MinOMSpd / N_g). Default 0.", minimum=0.0),
+    },
     "torque_compensation_limit": {
         "max_torque_fraction": Spec("float", REQUIRED, "-", "Largest compensation torque "
                                     "amplitude as a fraction of rated generator torque.",
@@ -195,7 +204,8 @@ class Case:
     source : object
         Resolved path (or list of paths) of the source.
     cp_surface_options : dict
-        Options for deriving sensitivities from a Cp surface (wind speeds, ...).
+        The given keys of :data:`SCHEMA` ``cp_surface_options`` (wind speeds, TSR, minimum
+        rotor speed), validated.
     performance_file : Path or None
         ROSCO rotor-performance file (Cp_Ct_Cq) named in DISCON.IN as PerfFileName for
         ROSCO's wind-speed estimator; defaults to the ``cp_surface`` source.
@@ -291,6 +301,11 @@ def _parse_section(data, section, path, prefix=None):
             if value not in spec.choices:
                 raise InputError(f"got {value!r}, expected one of: {', '.join(spec.choices)}",
                                  path=path, field=name)
+            out[key] = value
+        elif spec.kind == "speeds":
+            from .ranges import parse_wind_speeds
+
+            parse_wind_speeds(value, name, path)
             out[key] = value
         elif spec.kind == "map":
             out[key] = TorqueLimit(**_parse_section(value, key, path, prefix=name))
@@ -420,8 +435,8 @@ def load_case(path, overrides: dict | None = None) -> Case:
     else:
         source = _resolve(base, data[kind], kind, path)
     options = data.get("cp_surface_options") or {}
-    if not isinstance(options, dict):
-        raise InputError("expected a mapping", path=path, field="cp_surface_options")
+    parsed = _parse_section(options, "cp_surface_options", path)
+    options = {key: parsed[key] for key in options}
     if data.get("performance_file") is not None:
         performance_file = _resolve(base, data["performance_file"], "performance_file", path)
     else:

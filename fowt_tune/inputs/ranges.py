@@ -128,7 +128,7 @@ def range_values(spec, where: str = "", path=None) -> list:
     return [spec]
 
 
-def parse_wind_speeds(value, where: str = "--wind-speeds"):
+def parse_wind_speeds(value, where: str = "--wind-speeds", path=None):
     """Wind speeds from ``"start:stop:step"`` (stop included), ``"3,4,5"`` or a list.
 
     Parameters
@@ -137,6 +137,8 @@ def parse_wind_speeds(value, where: str = "--wind-speeds"):
         The specification. [m/s]
     where : str
         Option or field name, for error messages.
+    path : Path, optional
+        The file the value comes from, for error messages.
 
     Returns
     -------
@@ -153,24 +155,24 @@ def parse_wind_speeds(value, where: str = "--wind-speeds"):
     if isinstance(value, (int, float)):
         values = [float(value)]
     elif isinstance(value, str) and ":" in value:
-        values = parse_range(value, where)
+        values = parse_range(value, where, path)
     elif isinstance(value, str):
         tokens = [t for t in value.replace(",", " ").split() if t]
         try:
             values = [float(t) for t in tokens]
         except ValueError:
-            raise InputError(f"{where}: expected numbers separated by commas, got "
-                             f"'{value}'") from None
+            raise _fail(f"expected numbers separated by commas, got '{value}'", where,
+                        path) from None
     else:
         try:
             values = [float(t) for t in value]
         except (TypeError, ValueError):
-            raise InputError(f"{where}: expected a list of wind speeds [m/s]") from None
+            raise _fail(f"expected a list of wind speeds [m/s]", where, path) from None
     v = np.asarray(values, dtype=float)
     if v.size == 0:
-        raise InputError(f"{where}: no wind speeds given")
+        raise _fail(f"no wind speeds given", where, path)
     if not np.isfinite(v).all() or (v <= 0).any():
-        raise InputError(f"{where}: wind speeds must be positive numbers [m/s]")
+        raise _fail(f"wind speeds must be positive numbers [m/s]", where, path)
     if (np.diff(v) <= 0).any():
-        raise InputError(f"{where}: wind speeds must be strictly increasing")
+        raise _fail(f"wind speeds must be strictly increasing", where, path)
     return v

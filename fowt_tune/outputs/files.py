@@ -168,3 +168,34 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
     if report:
         files[outdir / "report.md"] = render_report(result, case_shown=case_shown)
     return files
+
+
+def write_tuning(result, outdir, *, force=False, schedule=True, report=True, discon=True,
+                 template=None, force_template=False) -> list:
+    """Write the files of one tuning (DISCON.IN, schedule.csv, report.md) into ``outdir``.
+
+    All files are rendered and checked before any is written; each is written atomically.
+
+    Parameters
+    ----------
+    result : fowt_tune.tuning.schedule.TuningResult
+    outdir : str or Path
+    force : bool
+        Overwrite existing files.
+    schedule, report, discon, template, force_template
+        As :func:`tuning_files`.
+
+    Returns
+    -------
+    list of Path
+        The files written.
+
+    Raises
+    ------
+    InputError
+        When a file exists (without ``force``) or cannot be written, or the template is bad.
+    """
+    files = tuning_files(result, Path(outdir), schedule=schedule, report=report,
+                         discon=discon, template=template, force_template=force_template)
+    return write_outputs(files, force=force)
+

@@ -189,6 +189,8 @@ def plot_bode(bodes, labels, path, title="phi/w") -> Path:
     labels : list of str
         Panel titles (e.g. the wind speed).
     path : str or Path
+    title : str
+        The figure's title.
 
     Returns
     -------

@@ -86,7 +86,7 @@ def render_report(result, case_shown=None) -> str:
     -------
     str
     """
-    case, f = result.case, result.frame
+    case, f = result.case, result.columns
     c, t, p = case.control, case.turbine, case.platform
     nu_plt = float(result.plant.nu_plt.flat[0])
     lines = [
@@ -121,7 +121,8 @@ def render_report(result, case_shown=None) -> str:
         lines += [f"- **{d.severity}** `{d.code}`: {d.message}" for d in result.diagnostics]
     else:
         lines.append("None.")
-    below = f.loc[~f["above_rated"], "wind_speed"].to_numpy()
+    above = np.asarray(f["above_rated"], bool)
+    below = np.asarray(f["wind_speed"])[~above]
     lines += ["", "## Schedule (pitch-controlled points)", ""]
     if below.size:
         lines += [f"Below rated (listed in schedule.csv only, no warnings): "
@@ -135,8 +136,8 @@ def render_report(result, case_shown=None) -> str:
             ("omega_nmpz", "ω-NMPZ"), ("m_tau_g_min", "m_tau_g min")]
     lines.append("| " + " | ".join(h for _, h in cols) + " |")
     lines.append("|" + "---|" * len(cols))
-    for _, row in f[f["above_rated"]].iterrows():
-        lines.append("| " + " | ".join(_num(row[k]) for k, _ in cols) + " |")
+    for i in np.flatnonzero(above):
+        lines.append("| " + " | ".join(_num(f[k][i]) for k, _ in cols) + " |")
     lines += ["", "Full table with all columns and units: `schedule.csv`.", ""]
     lines += _filter_section(result)
     return "\n".join(lines)
@@ -153,7 +154,7 @@ def _filter_section(result) -> list:
         return []
     corner, damping = ours["F_FlCornerFreq"]
     high = ours["F_FlHighPassFreq"]
-    nu = float(np.mean(result.frame["nu_plt"]))
+    nu = float(np.mean(result.columns["nu_plt"]))
     phase, gain = fl_filter_response(nu, corner_freq=corner, damping=damping,
                                      highpass_freq=high)
     return ["## ROSCO floating-feedback filters (DISCON.IN)", "",

@@ -645,7 +645,7 @@ def rosco_turbine_defaults(turbine, cp: CpTable, options=None) -> dict:
     * Cp, Ct and their derivatives come from the smooth surface of
       :mod:`fowt_tune.aero.rotor` (the same interpolant as the sensitivities).
     * Steady operating points at 60 wind speeds (30 from cut-in 3 m/s to rated, 30 from rated
-      to cut-out 25 m/s, unless the turbine has ``cut_in_wind_speed``/``cut_out_wind_speed``):
+      to cut-out 25 m/s):
       rotor speed min(TSR_opt·V/R, rated), fine pitch below rated, above rated the pitch that
       gives rated power (η = generator_efficiency). Rated wind speed =
       ``turbine.rated_wind_speed`` if given, else where fine-pitch power reaches rated power.
@@ -656,11 +656,10 @@ def rosco_turbine_defaults(turbine, cp: CpTable, options=None) -> dict:
       ζ = 1.0, ω = 0.2 rad/s, A = WE_FOPoles at the last below-rated point, B = −N_g²/J_r.
     * VS_RtTq = P/(η Ω_g), VS_MaxTq = 1.1·VS_RtTq, VS_ArSatTq = VS_RtTq; missing
       max_pitch_rate → 2 deg/s, missing max_torque_rate → VS_RtTq/4 per second.
-    * F_LPFCornerFreq = blade edgewise frequency/4 if the turbine has
-      ``blade_edgewise_frequency``, else 2·rated rotor speed (1st-order filter, F_LPFType 1).
-    * Tower-top notch at ``tower_fore_aft_frequency`` if given (β_num 0, β_den 0.25); else one
-      neutral notch (β_num = β_den, so H = 1) that no signal uses, which keeps ROSCO's reader
-      free of "did not find" warnings.
+    * F_LPFCornerFreq = 2·rated rotor speed (1st-order filter, F_LPFType 1); F_FlpCornerFreq
+      = 9·rated rotor speed (flaps are off).
+    * One neutral notch (β_num = β_den, so H = 1) that no signal uses, which keeps ROSCO's
+      reader free of "did not find" warnings (the case file has no tower frequency).
     * PRC tables: pitch at which Cp(TSR_opt, β) = r·Cp_max for r = 0…1 (20 points).
     * Minimum-pitch table (PS_Mode 0, unused): fine pitch at every wind speed.
 
@@ -672,7 +671,7 @@ def rosco_turbine_defaults(turbine, cp: CpTable, options=None) -> dict:
         The rotor performance tables.
     options : dict, optional
         The case's ``cp_surface_options`` (``tsr_operational`` [-], ``min_rotor_speed``
-        [rad/s]); the turbine's attributes of the same names are used otherwise.
+        [rad/s]).
 
     Returns
     -------
@@ -689,15 +688,13 @@ def rosco_turbine_defaults(turbine, cp: CpTable, options=None) -> dict:
         raise InputError("turbine.rotor_radius is needed to write DISCON.IN (ROSCO's wind "
                          "speed estimator)", field="turbine.rotor_radius")
     options = dict(options or {})
-    names = ("tsr_operational", "cut_in_wind_speed", "cut_out_wind_speed", "min_rotor_speed",
-             "blade_edgewise_frequency", "blade_flapwise_frequency", "tower_fore_aft_frequency")
-    extra = tuple((n, options.get(n, getattr(turbine, n, None))) for n in names)
+    extra = tuple((n, options.get(n)) for n in ("tsr_operational", "min_rotor_speed"))
     key = (str(Path(cp.path).resolve()), Path(cp.path).stat().st_mtime_ns, cp.table_size,
            float(R), float(turbine.air_density), float(turbine.gearbox_ratio),
            float(turbine.rotor_inertia), float(turbine.generator_efficiency),
            float(turbine.rated_rotor_speed), float(turbine.rated_power),
            float(turbine.min_pitch), turbine.max_pitch_rate, turbine.max_torque_rate,
-           getattr(turbine, "rated_wind_speed", None), extra)
+           turbine.rated_wind_speed, extra)
     return dict(_turbine_defaults(key))
 
 
@@ -716,8 +713,7 @@ def _turbine_defaults(key) -> dict:
         return default if value is None else float(value)
 
     tsr_opt = option("tsr_operational", None) or optimal_tsr(surface, fine)
-    v_min = option("cut_in_wind_speed", 3.0)
-    v_max = option("cut_out_wind_speed", 25.0)
+    v_min, v_max = CUT_IN_WIND_SPEED, CUT_OUT_WIND_SPEED
     om_min = option("min_rotor_speed", 0.0)
     aero = dict(rotor_radius=R, air_density=rho)
 
@@ -749,9 +745,7 @@ def _turbine_defaults(key) -> dict:
     rated_torque = P / (eta * om_r * Ng)
     max_pitch_rate = max_pitch_rate or math.radians(2.0)
     max_torque_rate = max_torque_rate or rated_torque / 4.0
-    edge, flap = extra.get("blade_edgewise_frequency"), extra.get("blade_flapwise_frequency")
-    tower = extra.get("tower_fore_aft_frequency")
-    lpf = edge / 4.0 if edge else 2.0 * om_r
+    lpf = 2.0 * om_r
     r_tab = np.linspace(0.0, 1.0, 20)
     beta_hi = float(surface.pitch[-1])
 
@@ -768,11 +762,11 @@ def _turbine_defaults(key) -> dict:
     return {
         "F_LPFType": 1, "F_LPFCornerFreq": lpf, "F_LPFDamping": 0.7,
         "F_NumNotchFilts": 1,
-        "F_NotchFreqs": (tower if tower else 3.0 * 3.0 * om_r,),
-        "F_NotchBetaNum": (0.0 if tower else 0.25,), "F_NotchBetaDen": (0.25,),
+        "F_NotchFreqs": (3.0 * 3.0 * om_r,),
+        "F_NotchBetaNum": (0.25,), "F_NotchBetaDen": (0.25,),
         "F_GenSpdNotch_N": 0, "F_GenSpdNotch_Ind": (0,),
-        "F_TwrTopNotch_N": 1 if tower else 0, "F_TwrTopNotch_Ind": (1 if tower else 0,),
-        "F_FlpCornerFreq": (3.0 * flap if flap else 9.0 * om_r, 1.0),
+        "F_TwrTopNotch_N": 0, "F_TwrTopNotch_Ind": (0,),
+        "F_FlpCornerFreq": (9.0 * om_r, 1.0),
         "PC_MaxRat": max_pitch_rate, "PC_MinRat": -max_pitch_rate,
         "PC_RefSpd": om_r * Ng, "PC_FinePit": fine, "PC_MinPit": fine,
         "IPC_Vramp": (0.8 * v_rated, v_rated),
@@ -798,6 +792,9 @@ def _turbine_defaults(key) -> dict:
         "_v_rated": v_rated, "_cp_max": cp_max,
     }
 
+
+#: ROSCO toolbox cut-in and cut-out wind speeds of the steady operating points. [m/s]
+CUT_IN_WIND_SPEED, CUT_OUT_WIND_SPEED = 3.0, 25.0
 
 #: ROSCO 2.10 values for everything we neither tune nor derive (features switched off, or
 #: ROSCO toolbox/schema defaults).

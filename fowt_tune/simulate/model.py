@@ -434,6 +434,8 @@ def linear_closed_loop(model: FowtModel, point: SteadyPoint, discon, *, dynamics
     model : FowtModel
     point : SteadyPoint
     discon : fowt_tune.rosco.reader.DisconFile
+    dynamics : Dynamics, optional
+        The model's equations at ``point`` (built from ``model`` if not given).
     ideal : bool
         Drop ROSCO's filters and the actuator (see above).
 

@@ -12,7 +12,6 @@ schedule and derivatives of :mod:`fowt_tune.aero.rotor`) or OpenFAST ``*.lin`` f
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,35 +25,6 @@ from .diagnostics import format_speeds
 CP_SURFACE_FIELDS = tuple(f"turbine.{name}" for name in (
     "rotor_radius", "air_density", "rated_rotor_speed", "rated_power", "generator_efficiency",
     "gearbox_ratio", "min_pitch"))
-#: Keys accepted in the case file's ``cp_surface_options`` mapping.
-CP_SURFACE_OPTIONS = ("wind_speeds", "tsr_operational", "min_rotor_speed")
-
-
-def _cp_options(case):
-    options = dict(getattr(case, "cp_surface_options", None) or {})
-    for key in options:
-        if key not in CP_SURFACE_OPTIONS:
-            raise InputError(f"unknown key '{key}' (allowed: {', '.join(CP_SURFACE_OPTIONS)})",
-                             path=getattr(case, "path", None),
-                             field=f"cp_surface_options.{key}")
-    return options
-
-
-def _option_float(options, turbine, name, default, case):
-    value = options.get(name, getattr(turbine, name, None))
-    if value is None:
-        return default
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"expected a number, got {value!r}", path=getattr(case, "path", None),
-                         field=f"cp_surface_options.{name}") from None
-    if not math.isfinite(value):
-        raise InputError("expected a finite number", path=getattr(case, "path", None),
-                         field=f"cp_surface_options.{name}")
-    return value
-
-
 def cp_surface_kwargs(case, wind_speeds=None) -> dict:
     """Keyword arguments of ``operating_points_from_cp_surface`` from a loaded case.
 
@@ -78,27 +48,24 @@ def cp_surface_kwargs(case, wind_speeds=None) -> dict:
         When the rotor radius is missing or an option is invalid.
     """
     turbine = case.turbine
-    path = getattr(case, "path", None)
-    if getattr(turbine, "rotor_radius", None) is None:
-        raise InputError("a Cp surface needs the rotor radius [m]", path=path,
+    if turbine.rotor_radius is None:
+        raise InputError("a Cp surface needs the rotor radius [m]", path=case.path,
                          field="turbine.rotor_radius")
-    options = _cp_options(case)
+    options = case.cp_surface_options  # validated by the schema
     if wind_speeds is not None:
         speeds = parse_wind_speeds(wind_speeds)
     elif options.get("wind_speeds") is not None:
-        speeds = parse_wind_speeds(options["wind_speeds"], "cp_surface_options.wind_speeds")
+        speeds = parse_wind_speeds(options["wind_speeds"], "cp_surface_options.wind_speeds",
+                                   case.path)
     else:
         speeds = None
     return dict(
-        rotor_radius=float(turbine.rotor_radius),
-        air_density=float(getattr(turbine, "air_density", 1.225)),
-        rated_rotor_speed=float(turbine.rated_rotor_speed),
-        rated_power=float(turbine.rated_power),
-        generator_efficiency=float(getattr(turbine, "generator_efficiency", 1.0)),
-        gearbox_ratio=float(getattr(turbine, "gearbox_ratio", 1.0)),
-        min_pitch=float(getattr(turbine, "min_pitch", 0.0) or 0.0),
-        min_rotor_speed=_option_float(options, turbine, "min_rotor_speed", 0.0, case),
-        tsr_operational=_option_float(options, turbine, "tsr_operational", None, case),
+        rotor_radius=turbine.rotor_radius, air_density=turbine.air_density,
+        rated_rotor_speed=turbine.rated_rotor_speed, rated_power=turbine.rated_power,
+        generator_efficiency=turbine.generator_efficiency,
+        gearbox_ratio=turbine.gearbox_ratio, min_pitch=turbine.min_pitch,
+        min_rotor_speed=options.get("min_rotor_speed", 0.0),
+        tsr_operational=options.get("tsr_operational"),
         wind_speeds=speeds,
     )
 
@@ -133,7 +100,7 @@ def points_from_case(case, *, cp_surface=None, openfast_lin=None, wind_speeds=No
     if cp_surface is not None and openfast_lin:
         raise InputError("give either --cp-surface or --openfast-lin, not both")
     if cp_surface is None and not openfast_lin:
-        kind = getattr(case, "source_kind", None)
+        kind = case.source_kind
         if kind == "cp_surface":
             cp_surface = case.source
         elif kind == "openfast_lin":
@@ -141,7 +108,7 @@ def points_from_case(case, *, cp_surface=None, openfast_lin=None, wind_speeds=No
         else:
             raise InputError("no Cp surface or linearization files: give --cp-surface FILE or "
                              "--openfast-lin GLOB (or name cp_surface/openfast_lin in the "
-                             "case file)", path=getattr(case, "path", None))
+                             "case file)", path=case.path)
     if cp_surface is not None:
         surface = read_cp_surface(cp_surface)
         return operating_points_from_cp_surface(surface, **cp_surface_kwargs(case, wind_speeds))

@@ -77,6 +77,10 @@ class TuningResult:
             self._frame = pd.DataFrame(self.columns)
         return self._frame
 
+    def to_frame(self):
+        """The schedule as a pandas DataFrame, one row per operating point (SI)."""
+        return self.frame
+
     @property
     def warnings(self):
         """The diagnostics of severity ``warning``."""
