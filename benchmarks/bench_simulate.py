@@ -22,7 +22,7 @@ from fowt_tune.simulate.run import simulate
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE = ROOT / "examples" / "iea15_volturnus" / "case.yaml"
-WAMIT = Path("/work/shared/data/iea15_volturnus/HydroData/IEA-15-240-RWT-UMaineSemi.3")
+WAMIT = ROOT / "examples" / "iea15_volturnus" / "HydroData" / "IEA-15-240-RWT-UMaineSemi.3"
 STABLE = ROOT / "schedules" / "iea15_coupled_0.25" / "DISCON.IN"
 TUNINGS = [ROOT / "schedules" / "iea15_reference" / "DISCON.IN",
            ROOT / "schedules" / "iea15_zeta_0.25" / "DISCON.IN"]
@@ -30,8 +30,8 @@ TUNINGS = [ROOT / "schedules" / "iea15_reference" / "DISCON.IN",
 
 def main():
     model = FowtModel.from_case(load_case(CASE))
-    excitation = env.read_wamit_excitation(WAMIT) if WAMIT.exists() else None
-    waves = env.parse_waves("jonswap:1.5,11,2,seed=1" if excitation else "none")
+    excitation = env.read_wamit_excitation(WAMIT)
+    waves = env.parse_waves("jonswap:1.5,11,2,seed=1")
     duration, dt = 600.0, 0.01
 
     start = time.perf_counter()

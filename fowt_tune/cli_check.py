@@ -105,10 +105,7 @@ def check(discon_file, run_rosco_, cp_file, wind_speed, steps, case_file, fmt, s
         if run_rosco_:
             from .discon.rosco_runner import library_path, run_rosco
 
-            try:
-                library_path()
-            except FileNotFoundError as exc:
-                raise InputError(f"--rosco: {exc}") from None
+            library_path()
             from .discon.reader import read_discon
 
             angles = read_discon(discon_file).get("PC_GS_angles")

@@ -111,13 +111,16 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
     from concurrent.futures import ThreadPoolExecutor
 
     from .case import load_case
-    from .errors import InputError
+    from .errors import InputError, require_extra
     from .output import check_writable, write_atomic
     from .simulate.environment import parse_waves, parse_wind, read_wamit_excitation
     from .simulate.model import FowtModel, Structure
     from .simulate.run import simulate as run_simulation
+    from .discon.rosco_runner import library_path
     from .simulate.stats import comparison_table
 
+    library_path()  # the [rosco] extra, before any work
+    require_extra("rainflow", "rosco", "fatigue statistics (rainflow counting)")
     case = load_case(case_file)
     structure = Structure(tower_base_height=tower_base_height, rna_mass=rna_mass,
                           tower_mass=tower_mass, tower_cm_height=tower_cm_height)

@@ -73,3 +73,34 @@ def read_user_text(path, what: str, *, encoding: str = "utf-8", errors: str = "s
         raise InputError(f"cannot read the {what}: it is a folder", path=path) from None
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"cannot read the {what}: {exc}", path=path) from None
+
+
+def require_extra(module: str, extra: str, what: str):
+    """Import an optional dependency, or fail with the one ``pip install`` line that fixes it.
+
+    Parameters
+    ----------
+    module : str
+        Importable name of the optional package (e.g. ``"rosco"``).
+    extra : str
+        The fowt-tune extra that installs it (e.g. ``"rosco"``).
+    what : str
+        What needs it, for the message (e.g. ``"simulate"``).
+
+    Returns
+    -------
+    module
+        The imported package.
+
+    Raises
+    ------
+    InputError
+        ``<what> needs the '<extra>' extra: pip install "fowt-tune[<extra>]"``.
+    """
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise InputError(f"{what} needs the '{extra}' extra (package '{module}' is not "
+                         f"installed): pip install \"fowt-tune[{extra}]\"") from None

@@ -35,10 +35,9 @@ ZETA_AXIS = (-1.0, 2.0)
 
 def _pyplot():
     """matplotlib.pyplot with the Agg backend, or an InputError if it is not installed."""
-    try:
-        import matplotlib
-    except ImportError as exc:  # pragma: no cover - depends on the environment
-        raise InputError("figures need matplotlib: pip install 'fowt-tune[plots]'") from exc
+    from .errors import require_extra
+
+    matplotlib = require_extra("matplotlib", "plots", "figures")
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 

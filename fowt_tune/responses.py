@@ -32,7 +32,7 @@ PAPER_COMPLETION = dict(J_r=3.12456e8, N_g=1.0, h_t=150.0, J_t=5.634e10, D_t=0.0
                         K_t=2.751e9, dTaw_dw=1.0)
 
 #: The paper's printed NMPZ parameter sets (tables tab:nmpz1, tab:nmpz2, tab:nmpz_concl;
-#: also ../shared/data/paper_nmpz_cases.csv), in the paper's kN units:
+#: also tests/data/paper_nmpz_cases.csv), in the paper's kN units:
 #: (case, table, dTa_dV kN·s, dFa_dV kN·s/m, dTa_dOmega kN·m·s/rad, dFa_dOmega kN·s/rad,
 #: dTa_dbeta kN·m/rad, dFa_dbeta kN/rad, phi_nmpz stated, omega_nmpz stated (None: not
 #: stated)). Speeds are the paper's Omega; with N_g = 1 rotor and generator speed coincide.

@@ -10,9 +10,14 @@ import pytest
 from fowt_tune.plant import Plant
 
 ROOT = Path(__file__).resolve().parents[1]
-SHARED = ROOT.parent / "shared"
-EXAMPLE_CASE = ROOT / "examples" / "iea15_volturnus" / "case.yaml"
-EXAMPLE_TABLE = ROOT / "examples" / "iea15_volturnus" / "openfast_linearization_sensitivities.csv"
+EXAMPLE_DIR = ROOT / "examples" / "iea15_volturnus"
+TEST_DATA = ROOT / "tests" / "data"
+EXAMPLE_CASE = EXAMPLE_DIR / "case.yaml"
+EXAMPLE_TABLE = EXAMPLE_DIR / "openfast_linearization_sensitivities.csv"
+#: ROSCO 2.10.6's shipped DISCON.IN for this FOWT (PerfFileName pointed at the Cp file beside it).
+ROSCO_SHIPPED_DISCON = EXAMPLE_DIR / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN"
+WAMIT_EXCITATION = EXAMPLE_DIR / "HydroData" / "IEA-15-240-RWT-UMaineSemi.3"
+PAPER_NMPZ_CASES = TEST_DATA / "paper_nmpz_cases.csv"
 
 #: IEA-15-240-RWT on VolturnUS-S, method.md §8.
 IEA15 = dict(J_r=3.12456e8, N_g=1.0, h_t=150.0, J_t=5.634e10, D_t=0.0, K_t=2.751e9)

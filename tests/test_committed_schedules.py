@@ -34,7 +34,6 @@ def test_committed_file_passes_check(path):
 
 
 def _assert_rosco_loads(path):
-    pytest.importorskip("rosco")
     from fowt_tune.discon.reader import read_discon
     from fowt_tune.discon.rosco_runner import run_rosco
 

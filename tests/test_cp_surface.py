@@ -236,7 +236,6 @@ def test_no_extrapolation(surface):
 def rosco_tuned():
     """ROSCO's own IEA-15 example (Examples/Tune_Cases/IEA15MW.yaml + the UMaineSemi model
     shipped in the rosco wheel), tuned with rosco.toolbox.controller.tune_controller."""
-    pytest.importorskip("rosco")
     import rosco
     from rosco.toolbox import controller as rosco_controller
     from rosco.toolbox import turbine as rosco_turbine
@@ -244,8 +243,7 @@ def rosco_tuned():
 
     examples = Path(rosco.__file__).resolve().parents[1] / "Examples"
     tune_yaml = examples / "Tune_Cases" / "IEA15MW.yaml"
-    if not tune_yaml.is_file():
-        pytest.skip("rosco wheel without Examples/")
+    assert tune_yaml.is_file(), f"the rosco test dependency lacks its Examples/: {tune_yaml}"
     with contextlib.redirect_stdout(io.StringIO()):
         inps = load_rosco_yaml(str(tune_yaml))
         paths = inps["path_params"]

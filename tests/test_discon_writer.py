@@ -19,9 +19,10 @@ from fowt_tune.discon.writer import (OWNED_PARAMETERS, choose_fl_filters, filter
                                      patch_template, render_discon, rosco_turbine_defaults)
 from fowt_tune.errors import InputError
 
-DATA = Path("/work/shared/data/iea15_volturnus")
+from .conftest import EXAMPLE_DIR as DATA
+from .conftest import ROSCO_SHIPPED_DISCON as TEMPLATE
+
 CP_SRC = DATA / "Cp_Ct_Cq.IEA15MW.txt"
-TEMPLATE = DATA / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN"
 # IEA-15 on VolturnUS-S, method.md §8
 J_R, N_G, H_T, J_T, K_T, D_T = 3.12456e8, 1.0, 150.0, 5.634e10, 2.751e9, 0.0
 
@@ -204,10 +205,9 @@ def test_gearbox_ratio_scales_hss_values():
 
 
 def _template_dir(tmp_path):
-    """The shipped IEA-15 DISCON with its Cp file where its PerfFileName points."""
-    (tmp_path / "IEA-15-240-RWT").mkdir()
-    shutil.copy(CP_SRC, tmp_path / "IEA-15-240-RWT" / "Cp_Ct_Cq.IEA15MW.txt")
+    """The shipped IEA-15 DISCON with its Cp file where its PerfFileName points (beside it)."""
     (tmp_path / "UMaineSemi").mkdir()
+    shutil.copy(CP_SRC, tmp_path / "UMaineSemi" / "Cp_Ct_Cq.IEA15MW.txt")
     path = tmp_path / "UMaineSemi" / "DISCON.IN"
     shutil.copy(TEMPLATE, path)
     return path

@@ -11,7 +11,7 @@ from fowt_tune.modes import modal_analysis
 from fowt_tune.plant import Plant
 from fowt_tune.stability import solve_coupled_k_beta, stable_k_beta_interval
 
-from .conftest import IEA15, SHARED, random_plant
+from .conftest import EXAMPLE_TABLE, IEA15, PAPER_NMPZ_CASES, random_plant
 
 
 def _state_space_zeros(plant, gains, output):
@@ -66,7 +66,7 @@ def test_printed_conditions_agree_with_zeros(rng):
 
 @pytest.mark.parametrize("D_t", [0.0, 1e8, 1e9])
 def test_papers_three_sets_give_the_stated_verdicts(D_t):
-    sets = pd.read_csv(SHARED / "data" / "paper_nmpz_cases.csv", comment="#")
+    sets = pd.read_csv(PAPER_NMPZ_CASES, comment="#")
     kN = {"dTa_dV": 1e3, "dFa_dV": 1e3, "dTa_dOmega": 1e3, "dFa_dOmega": 1e3,
           "dTa_dbeta": 1e3, "dFa_dbeta": 1e3}
     p = Plant(**{**IEA15, "D_t": D_t}, **{k: sets[k].to_numpy() * f for k, f in kN.items()})
@@ -123,8 +123,7 @@ def test_stable_interval_bounds_are_where_eigenvalues_cross(rng):
 
 
 def test_coupled_strategy_reaches_its_target_where_reachable():
-    t = pd.read_csv(SHARED / "data" / "iea15_volturnus" /
-                    "openfast_linearization_sensitivities.csv", comment="#")
+    t = pd.read_csv(EXAMPLE_TABLE, comment="#")
     t = t[t.wind_speed >= 11]
     p = Plant(**IEA15, dTa_dOmega=t.dTa_dOmega, dTa_dV=t.dTa_dV, dTa_dbeta=t.dTa_dbeta,
               dFa_dOmega=t.dFa_dOmega, dFa_dV=t.dFa_dV, dFa_dbeta=t.dFa_dbeta)

@@ -30,8 +30,7 @@ def _lin_folder():
 @pytest.fixture(scope="module")
 def lin_files():
     folder = _lin_folder()
-    if folder is None:
-        pytest.skip("rosco wheel with Examples/ linearizations not installed")
+    assert folder is not None, "the rosco test dependency lacks its Examples/ linearizations"
     files = sorted(folder.glob("*.lin"))
     assert len(files) == 240  # 20 wind speeds x 12 azimuths
     return files

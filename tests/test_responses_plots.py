@@ -20,7 +20,7 @@ from fowt_tune.plant import Plant
 from fowt_tune.model import closed_loop
 from fowt_tune.modes import modal_analysis
 
-from .conftest import EXAMPLE_CASE, IEA15, SHARED, random_plant
+from .conftest import EXAMPLE_CASE, IEA15, PAPER_NMPZ_CASES, random_plant
 
 
 def hand_matrices(p, g):
@@ -264,11 +264,8 @@ def test_step_facts_and_paper_claims_on_the_paper_sets():
         assert not facts.diverges  # no feedback: only the theta pole at 0
 
 
-def test_paper_sets_match_the_shared_csv():
-    path = SHARED / "data" / "paper_nmpz_cases.csv"
-    if not path.exists():
-        pytest.skip("shared data not present")
-    df = pd.read_csv(path, comment="#")
+def test_paper_sets_match_the_shipped_csv():
+    df = pd.read_csv(PAPER_NMPZ_CASES, comment="#")
     assert list(df["case"]) == [s[0] for s in R.PAPER_SETS]
     cols = ["dTa_dV", "dFa_dV", "dTa_dOmega", "dFa_dOmega", "dTa_dbeta", "dFa_dbeta"]
     np.testing.assert_allclose(df[cols].to_numpy(float),
@@ -290,7 +287,6 @@ PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
 def test_write_plots_writes_non_empty_pngs_and_refuses_to_overwrite(example_result, tmp_path):
-    pytest.importorskip("matplotlib")
     from fowt_tune import plots
 
     out = tmp_path / "figs"
@@ -319,7 +315,6 @@ def test_write_plots_writes_non_empty_pngs_and_refuses_to_overwrite(example_resu
 
 
 def test_plot_command_writes_figures_and_refreshes_the_report(tmp_path):
-    pytest.importorskip("matplotlib")
     from fowt_tune.cli import main
     from fowt_tune.cli_plots import plot
 

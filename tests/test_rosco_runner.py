@@ -8,19 +8,13 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-pytest.importorskip("rosco")
-
 from fowt_tune.cli_check import check  # noqa: E402
 from fowt_tune.discon.reader import read_discon  # noqa: E402
-from fowt_tune.discon.rosco_runner import SWAP_SIZE, library_path, run_rosco  # noqa: E402
+from fowt_tune.discon.rosco_runner import SWAP_SIZE, run_rosco  # noqa: E402
 from fowt_tune.discon.writer import owned_parameters, patch_template  # noqa: E402
 
 from .test_discon_writer import CP_SRC, TEMPLATE, make_result, write_discon  # noqa: E402
 
-try:
-    library_path()
-except FileNotFoundError:  # pragma: no cover
-    pytest.skip("ROSCO's libdiscon is not installed", allow_module_level=True)
 
 STEADY = dict(wind_speed=16.0, pitch=0.2228, steps=240)   # IEA-15 at 16 m/s
 
@@ -73,9 +67,8 @@ def test_pitch_moves_the_way_k_beta_says(tmp_path, k_beta):
 
 
 def test_patched_template_loads(tmp_path):
-    (tmp_path / "IEA-15-240-RWT").mkdir()
-    shutil.copy(CP_SRC, tmp_path / "IEA-15-240-RWT" / "Cp_Ct_Cq.IEA15MW.txt")
     (tmp_path / "UMaineSemi").mkdir()
+    shutil.copy(CP_SRC, tmp_path / "UMaineSemi" / "Cp_Ct_Cq.IEA15MW.txt")
     path = tmp_path / "UMaineSemi" / "DISCON.IN"
     path.write_text(patch_template(TEMPLATE.read_text(), owned_parameters(make_result())))
     assert_loads(run_rosco(path, **STEADY))

@@ -15,8 +15,7 @@ from fowt_tune.simulate import stats
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE = ROOT / "examples" / "iea15_volturnus" / "case.yaml"
-WAMIT = Path("/work/shared/data/iea15_volturnus/HydroData/IEA-15-240-RWT-UMaineSemi.3")
-needs_wamit = pytest.mark.skipif(not WAMIT.exists(), reason="VolturnUS-S WAMIT data missing")
+from .conftest import WAMIT_EXCITATION as WAMIT
 
 
 # --------------------------------------------------------------------------- no ROSCO needed
@@ -83,7 +82,6 @@ def test_jonswap_spectrum_integrates_to_hs():
     assert 4.0 * math.sqrt(m0) == pytest.approx(1.5, rel=0.02)
 
 
-@needs_wamit
 def test_wamit_pitch_excitation_scaling():
     exc = env.read_wamit_excitation(WAMIT)
     assert len(exc.omega) == 100 and np.all(np.diff(exc.omega) > 0)
@@ -110,7 +108,6 @@ def test_missing_wamit_file(tmp_path):
 
 
 def test_del_and_bilinear_damage_of_a_sine():
-    pytest.importorskip("rainflow")
     t = np.arange(0, 100, 0.01)
     x = 5.0 * np.sin(2 * np.pi * 0.5 * t)                # 50 cycles of range 10
     assert stats.damage_equivalent_load(x, 50.0, m=3) == pytest.approx(10.0, rel=0.02)
@@ -136,12 +133,8 @@ from fowt_tune.sources.cp_surface import aero_derivatives, steady_schedule  # no
 @pytest.fixture(scope="module")
 def tunings(tmp_path_factory):
     """DISCON.IN files of the example: zeta_plt 0.25 (paper), reference k_beta = 0, coupled.
-    Every test using ROSCO takes this fixture, which skips without the ``rosco`` package."""
-    pytest.importorskip("rosco")
-    try:
-        library_path()
-    except FileNotFoundError:  # pragma: no cover
-        pytest.skip("ROSCO's libdiscon is not installed")
+    Every test using ROSCO takes this fixture."""
+    library_path()  # the rosco test dependency: missing is a failure, never a skip
     out = {}
     for label, args in (("zeta", []), ("reference", ["--strategy", "none"]),
                         ("coupled", ["--strategy", "coupled"])):
@@ -195,7 +188,6 @@ def test_steady_state_equals_operating_schedule(model, tunings, wind):
                                             / model.pitch_stiffness, rel=1e-4)
 
 
-@needs_wamit
 def test_halving_dt_changes_statistics_by_less_than_1_percent(model, tunings):
     """Default dt = 0.01 s against 0.005 s, turbulent wind and JONSWAP sea, 120 s (measured:
     largest change 0.41 %, the platform-pitch std; 0.02 s against 0.01 s changes it 1.07 %).
@@ -367,9 +359,7 @@ def test_cli_missing_wamit_is_bad_input(tmp_path, tunings):
     assert "error:" in res.output and "not found" in res.output
 
 
-@needs_wamit
 def test_cli_compare_table(tmp_path, tunings):
-    pytest.importorskip("rainflow")
     out = tmp_path / "res.csv"
     stats_file = tmp_path / "stats.csv"
     res = CliRunner().invoke(simulate_cmd, [
@@ -423,7 +413,6 @@ def test_model_equations_quadratic_damping_and_tower_moment():
 
 
 def test_cli_sweep_summary(tmp_path, tunings):
-    pytest.importorskip("rainflow")
     out = tmp_path / "sweep.csv"
     res = CliRunner().invoke(simulate_cmd, [
         str(CASE), "--discon", str(tunings["reference"]), "--compare", str(tunings["coupled"]),

@@ -101,19 +101,19 @@ def library_path() -> Path:
 
     Raises
     ------
-    FileNotFoundError
-        If the ``rosco`` package or its library is not installed.
+    InputError
+        If the ``rosco`` extra or its compiled library is not installed (one ``pip install``
+        line, CLI exit code 2).
     """
-    import importlib.util
+    from ..errors import InputError, require_extra
 
-    spec = importlib.util.find_spec("rosco")
-    if spec is None or not spec.submodule_search_locations:
-        raise FileNotFoundError("the 'rosco' package is not installed (pip install rosco)")
-    lib_dir = Path(list(spec.submodule_search_locations)[0]) / "lib"
+    rosco = require_extra("rosco", "rosco", "running ROSCO's compiled controller")
+    lib_dir = Path(list(rosco.__path__)[0]) / "lib"
     for name in ("libdiscon.so", "libdiscon.dylib", "libdiscon.dll"):
         if (lib_dir / name).exists():
             return lib_dir / name
-    raise FileNotFoundError(f"ROSCO's libdiscon not found in {lib_dir}")
+    raise InputError(f"ROSCO's compiled controller (libdiscon) is missing from {lib_dir}: "
+                     "reinstall it with pip install --force-reinstall \"fowt-tune[rosco]\"")
 
 
 def run_child(module, settings_file, *, timeout, env=None, what="the child process"):

@@ -46,8 +46,9 @@ def rainflow_cycles(series):
     counts : numpy.ndarray
         1 for full cycles, 0.5 for half cycles.
     """
-    import rainflow
+    from ..errors import require_extra
 
+    rainflow = require_extra("rainflow", "rosco", "fatigue statistics (rainflow counting)")
     x = np.asarray(series, float)
     x = x[np.isfinite(x)]
     if len(x) < 3:
