@@ -35,7 +35,6 @@ def test_committed_file_passes_check(path):
 
 
 def _assert_rosco_loads(path):
-    pytest.importorskip("rosco")
     from fowt_tune.rosco.reader import read_discon
     from fowt_tune.rosco.runner import run_rosco
 
