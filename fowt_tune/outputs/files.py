@@ -137,21 +137,29 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
     dict of Path -> str
     """
     from .._version import __version__
+    from ..rosco.writer import owned_parameters, patch_template, render_discon
     from .report import render_report, render_schedule_csv
 
     outdir = Path(outdir)
     files = {}
     case_shown = shown_path(result.case.path, outdir)
+    # the DISCON.IN values, once per tuning (the file and the report's filter section)
+    ours = ours_error = None
+    if discon or report:
+        try:
+            ours = owned_parameters(result)
+        except InputError as exc:
+            ours_error = exc
     if discon:
-        from ..rosco.writer import owned_parameters, patch_template, render_discon
-
         path = outdir / "DISCON.IN"
         if template is not None:
             try:
                 text = Path(template).read_text(encoding="utf-8")
             except OSError as exc:
                 raise InputError(f"cannot read the template: {exc}", path=template) from None
-            files[path] = patch_template(text, owned_parameters(result), force=force_template)
+            if ours_error is not None:
+                raise ours_error
+            files[path] = patch_template(text, ours, force=force_template)
         elif result.case.performance_file is None:
             from ..tuning.diagnostics import Diagnostic
 
@@ -159,14 +167,16 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
                 "no_discon", "warning", "DISCON.IN not written: the case names no ROSCO "
                 "performance file (set performance_file: Cp_Ct_Cq.txt, or use cp_surface:)"))
         else:
+            if ours_error is not None:
+                raise ours_error
             files[path] = render_discon(result, discon_path=path,
                                         perf_file=result.case.performance_file,
                                         tool_version=__version__,
-                                        case_path=case_shown)
+                                        case_path=case_shown, ours=ours)
     if schedule:
         files[outdir / "schedule.csv"] = render_schedule_csv(result)
     if report:
-        files[outdir / "report.md"] = render_report(result, case_shown=case_shown)
+        files[outdir / "report.md"] = render_report(result, case_shown=case_shown, ours=ours)
     return files
 
 

@@ -73,7 +73,7 @@ def _source_text(case) -> str:
     return ", ".join(f"`{_relative(s, case.path)}`" for s in sources)
 
 
-def render_report(result, case_shown=None) -> str:
+def render_report(result, case_shown=None, ours=None) -> str:
     """A Markdown summary: inputs, targets, the per-point analysis, and the warnings.
 
     Parameters
@@ -81,6 +81,9 @@ def render_report(result, case_shown=None) -> str:
     result : fowt_tune.tuning.schedule.TuningResult
     case_shown : str, optional
         How to name the case file (default: its path as loaded).
+    ours : dict, optional
+        The DISCON.IN values of ``result``
+        (:func:`fowt_tune.rosco.writer.owned_parameters`) when the caller has them already.
 
     Returns
     -------
@@ -139,19 +142,20 @@ def render_report(result, case_shown=None) -> str:
     for i in np.flatnonzero(above):
         lines.append("| " + " | ".join(_num(f[k][i]) for k, _ in cols) + " |")
     lines += ["", "Full table with all columns and units: `schedule.csv`.", ""]
-    lines += _filter_section(result)
+    lines += _filter_section(result, ours)
     return "\n".join(lines)
 
 
-def _filter_section(result) -> list:
+def _filter_section(result, ours=None) -> list:
     """ROSCO's floating-feedback filter chain at nu_plt: what the rate feedback really is."""
-    from ..rosco.writer import fl_filter_response, owned_parameters
     from ..inputs.errors import InputError
+    from ..rosco.writer import fl_filter_response, owned_parameters
 
-    try:
-        ours = owned_parameters(result)
-    except InputError:
-        return []
+    if ours is None:
+        try:
+            ours = owned_parameters(result)
+        except InputError:
+            return []
     corner, damping = ours["F_FlCornerFreq"]
     high = ours["F_FlHighPassFreq"]
     nu = float(np.mean(result.columns["nu_plt"]))

@@ -1078,7 +1078,7 @@ def _read_cp_cached(path, mtime):
     return read_cp_file(path)
 
 
-def render_discon(result, *, discon_path, perf_file, tool_version, case_path) -> str:
+def render_discon(result, *, discon_path, perf_file, tool_version, case_path, ours=None) -> str:
     """The complete ROSCO 2.10 DISCON.IN text for a tuning result.
 
     Parameters
@@ -1095,6 +1095,8 @@ def render_discon(result, *, discon_path, perf_file, tool_version, case_path) ->
         fowt-tune version, written in the header.
     case_path : str or Path
         The case file, written in the header as given.
+    ours : dict, optional
+        :func:`owned_parameters` of ``result`` when the caller has it already.
 
     Returns
     -------
@@ -1108,7 +1110,7 @@ def render_discon(result, *, discon_path, perf_file, tool_version, case_path) ->
     """
     cp = _read_cp_cached(str(Path(perf_file).resolve()), _mtime(perf_file))
     perf_name = _relative_perf(perf_file, discon_path)
-    ours = owned_parameters(result)
+    ours = owned_parameters(result) if ours is None else ours
     derived = rosco_turbine_defaults(result.case.turbine, cp,
                                      getattr(result.case, "cp_surface_options", None))
     values = dict(ROSCO_DEFAULTS)
