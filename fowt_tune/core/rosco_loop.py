@@ -600,6 +600,11 @@ class LoopModes:
         return self.max_real < 0.0
 
 
+#: A pair counts as a platform mode when its platform share is at least this fraction of the
+#: largest platform share. [-]
+PLATFORM_SHARE_FRACTION = 0.5
+
+
 def _pair(lam, share):
     """The two eigenvalues with the largest share (ties by Im, so conjugates stay together)."""
     order = np.lexsort((-lam.imag, -np.round(share, 9)), axis=-1)
@@ -621,6 +626,13 @@ def loop_modes(A) -> LoopModes:
     the largest share of (phi, phidot); of the others, the rotor pair is the two with the
     largest share of (theta, omega). Filter poles carry little of either.
 
+    With ROSCO's floating-feedback low-pass near the platform frequency the platform motion
+    splits over two oscillatory pairs of similar share (IEA-15: 0.15 and 0.27 rad/s, shares
+    0.3 each). The platform mode is then the least-damped oscillatory pair whose platform
+    share is at least :data:`PLATFORM_SHARE_FRACTION` of the largest: the one that governs
+    how slowly a platform-pitch disturbance dies out. Where one pair dominates (the paper's
+    loop) this is the pair with the largest share, as in :mod:`fowt_tune.modes`.
+
     Parameters
     ----------
     A : numpy.ndarray, shape (..., m, m)
@@ -638,7 +650,27 @@ def loop_modes(A) -> LoopModes:
     with np.errstate(invalid="ignore", divide="ignore"):
         s_plt = np.nan_to_num((part[..., 2, :] + part[..., 3, :]) / total)
         s_rot = np.nan_to_num((part[..., 0, :] + part[..., 1, :]) / total)
-    p_eig, nu_p, zeta_p, share_p, idx = _pair(lam, s_plt)
+    # platform: the least-damped complex pair among those carrying at least half the largest
+    # platform share (filters at the platform frequency split it into two mixed pairs; the
+    # least damped one dominates the decay of phi)
+    upper = lam.imag > 1e-9 * (1.0 + np.abs(lam))
+    s_up = np.where(upper, s_plt, -1.0)
+    s_max = s_up.max(axis=-1, keepdims=True)
+    ok = upper & (s_up >= PLATFORM_SHARE_FRACTION * s_max)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        zeta_each = -lam.real / np.abs(lam)
+    i_up = np.argmin(np.where(ok, zeta_each, np.inf), axis=-1)[..., None]
+    p_eig = np.take_along_axis(lam, i_up, -1)[..., 0]
+    i_lo = np.argmin(np.abs(lam - np.conj(p_eig)[..., None])
+                     + np.where(np.arange(lam.shape[-1]) == i_up, np.inf, 0.0), axis=-1)[..., None]
+    has_complex = upper.any(axis=-1)
+    f_eig, f_nu, f_zeta, f_share, f_idx = _pair(lam, s_plt)   # no oscillatory mode at all
+    nu_p = np.where(has_complex, np.abs(p_eig), f_nu)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        zeta_p = np.where(has_complex, -p_eig.real / np.abs(p_eig), f_zeta)
+    share_p = np.where(has_complex, np.take_along_axis(s_plt, i_up, -1)[..., 0], f_share)
+    p_eig = np.where(has_complex, p_eig, f_eig)
+    idx = np.where(has_complex[..., None], np.concatenate([i_up, i_lo], -1), f_idx)
     # exclude the platform pair from the rotor choice
     s_rot = s_rot.copy()
     np.put_along_axis(s_rot, idx, -1.0, axis=-1)
