@@ -1,0 +1,216 @@
+"""ROSCO's filtered above-rated loop (fowt_tune.core.rosco_loop / rosco_stability)."""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fowt_tune.case import load_case
+from fowt_tune.core.rosco_loop import (LoopSettings, build_loop, gains_from_discon,
+                                       hpf_block, loop_modes, lpf1_block, lpf2_block,
+                                       notch_block, pade_block, series, transfer)
+from fowt_tune.core.rosco_stability import stable_k_beta_interval
+from fowt_tune.discon.reader import read_discon
+from fowt_tune.model import Gains, closed_loop
+from fowt_tune.modes import modal_analysis
+from fowt_tune.plant import plant_from_inputs
+from fowt_tune.schedule import above_rated_rows, load_operating_points
+
+ROOT = Path(__file__).resolve().parents[1]
+SHIPPED = ROOT / "tests" / "data" / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN"
+CASE = ROOT / "examples" / "iea15_volturnus" / "case.yaml"
+CP_CASE = ROOT / "examples" / "iea15_volturnus" / "case_cp_surface.yaml"
+
+
+def _above(case_path):
+    case = load_case(case_path)
+    pts = load_operating_points(case)
+    ab = above_rated_rows(pts, case.turbine)
+    return plant_from_inputs(pts, case.turbine, case.platform).take(ab), pts.wind_speed[ab], \
+        pts.pitch[ab]
+
+
+@pytest.fixture(scope="module")
+def shipped():
+    return read_discon(SHIPPED)
+
+
+def test_ideal_loop_is_the_papers_matrix(shipped):
+    plant, v, pitch = _above(CASE)
+    k_P, k_I, k_beta = gains_from_discon(shipped, pitch, v)
+    k_tau = np.linspace(0, 1e6, len(v))
+    loop = build_loop(plant, k_P, k_I, k_beta, k_tau)
+    assert loop.A.shape == (len(v), 4, 4)
+    np.testing.assert_array_equal(loop.A, closed_loop(plant, Gains(k_P, k_I, k_beta, k_tau)))
+    ours, paper = loop_modes(loop.A), modal_analysis(loop.A)
+    np.testing.assert_allclose(ours.zeta_plt, paper.zeta_plt, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(ours.nu_rot, paper.nu_rot, rtol=1e-9)
+
+
+def test_settings_from_the_shipped_file(shipped):
+    s = LoopSettings.from_discon(shipped)
+    assert (s.F_LPFType, s.F_LPFCornerFreq, s.F_LPFDamping) == (2, 1.0081, 0.7)
+    assert s.F_FlCornerFreq == (0.213, 1.0) and s.F_FlHighPassFreq == 0.01042
+    assert s.F_TwrTopNotch_Ind == (1,) and s.F_GenSpdNotch_Ind == ()
+    assert (s.PA_Mode, s.PA_CornerFreq, s.PA_Damping) == (2, 1.5708, 0.707)
+    loop = build_loop(_above(CASE)[0], 0.1, 0.01, 1.0, settings=s)
+    assert loop.states == ("theta", "omega", "phi", "phidot", "spd_lpf2", "spd_lpf2_rate",
+                           "fl_lpf2", "fl_lpf2_rate", "fl_hpf", "fl_notch1_a", "fl_notch1_b",
+                           "pa_lpf2", "pa_lpf2_rate")
+
+
+@pytest.mark.parametrize("w", [0.05, 0.213, 1.0, 3.355, 7.0])
+def test_filter_blocks_match_their_closed_forms(w):
+    s = 1j * w
+    cases = [
+        (lpf1_block(0.8, "x"), 0.8 / (s + 0.8)),
+        (lpf2_block(0.213, 0.7, "x"), 0.213**2 / (s * s + 2 * 0.7 * 0.213 * s + 0.213**2)),
+        (hpf_block(0.0104, "x"), s / (s + 0.0104)),
+        (notch_block(3.355, 0.0, 0.25, "x"), (s * s + 3.355**2)
+         / (s * s + 2 * 0.25 * 3.355 * s + 3.355**2)),
+        (pade_block(0.005), (1 - s * 0.0025) / (1 + s * 0.0025)),
+    ]
+    for blk, expected in cases:
+        assert blk.response(w)[0] == pytest.approx(expected, rel=1e-12, abs=1e-14)
+    chain = series(*(c[0] for c in cases))
+    assert chain.response(w)[0] == pytest.approx(np.prod([c[1] for c in cases]), rel=1e-10)
+
+
+def test_rosco_tustin_lpf2_matches_the_continuous_filter():
+    """ROSCO's SecLPFilter difference equation (Filters.f90), run on a sine at DT = 0.01 s,
+    has the continuous filter's gain and phase at the platform frequency (warping ~1e-6)."""
+    dt, wc, z, w = 0.01, 0.213, 1.0, 0.2
+    a2 = dt**2 * wc**2 + 4 + 4 * z * wc * dt
+    a1 = 2 * dt**2 * wc**2 - 8
+    a0 = dt**2 * wc**2 + 4 - 4 * z * wc * dt
+    b2, b1, b0 = dt**2 * wc**2, 2 * dt**2 * wc**2, dt**2 * wc**2
+    n = int(600 / dt)
+    t = np.arange(n) * dt
+    u = np.sin(w * t)
+    y = np.zeros(n)
+    for k in range(2, n):
+        y[k] = (b2 * u[k] + b1 * u[k - 1] + b0 * u[k - 2] - a1 * y[k - 1] - a0 * y[k - 2]) / a2
+    tail = t > 300
+    basis = np.stack([np.sin(w * t[tail]), np.cos(w * t[tail])], 1)
+    c, *_ = np.linalg.lstsq(basis, y[tail], rcond=None)
+    h = lpf2_block(wc, z, "x").response(w)[0]
+    assert complex(c[0], c[1]) == pytest.approx(h, abs=2e-4)
+
+
+def test_pitch_to_phi_transfer_matches_the_hand_elimination():
+    """beta→phi from C(jwI−A)⁻¹B equals the open-loop transfer eliminated by hand."""
+    plant, v, pitch = _above(CASE)
+    p = plant.take(0)
+    loop = build_loop(p, 0.0, 0.0, 0.0)
+    w = 0.3
+    s = 1j * w
+    h = transfer(loop.A, loop.B[..., :1], loop.C[:1], [w])[0, 0, 0]
+    a = p.N_g / p.J_r
+    # eliminate omega from r·omega = c13·s·phi + a·dTa/dbeta·beta and
+    # pl·phi = c31·omega + h_t/J_t·dFa/dbeta·beta (method.md §2 rows 1 and 3)
+    r = s - a * p.dTa_dOmega
+    pl = s * s + (p.D_t + p.h_t**2 * p.dFa_dV) / p.J_t * s + p.K_t / p.J_t
+    c13, c31 = -p.h_t * a * p.dTa_dV, p.h_t / p.J_t * p.dFa_dOmega
+    expected = (c31 * a * p.dTa_dbeta + r * p.h_t / p.J_t * p.dFa_dbeta) / (pl * r
+                                                                          - c31 * c13 * s)
+    assert h == pytest.approx(expected, rel=1e-9)
+
+
+def test_constant_power_adds_the_torque_slope():
+    plant = _above(CASE)[0].take(3)
+    s0 = LoopSettings.ideal()
+    s1 = s0.replace(VS_ConstPower=1, VS_RtPwr=15e6, VS_GenEff=95.756, PC_RefSpd=0.79168)
+    d = build_loop(plant, 0.5, 0.1, 2.0, settings=s1).A - build_loop(plant, 0.5, 0.1, 2.0,
+                                                                      settings=s0).A
+    slope = -15e6 / 0.95756 / 0.79168**2                  # dTg/dOmega_g of P/(eta·Omega)
+    assert d[1, 1] == pytest.approx(-plant.N_g * plant.a * slope, rel=1e-12)
+    d[1, 1] = 0.0
+    assert not d.any()
+
+
+def test_agrees_with_the_numerical_linearisation_of_the_simulation_model(shipped):
+    """simulate.model.linear_closed_loop (Jacobian of the nonlinear model, 1st-order speed
+    low-pass, LPF2×HPF, the model's actuator) against build_loop with the same blocks."""
+    from fowt_tune.simulate.decay import plant_at
+    from fowt_tune.simulate.model import FowtModel, linear_closed_loop
+    from fowt_tune.simulate.run import initial_state
+
+    model = FowtModel.from_case(load_case(CP_CASE))
+    for v in (12.0, 14.0, 18.0):
+        point = initial_state(model, shipped, v)
+        _, _, zeta_ref, nu_ref = linear_closed_loop(model, point, shipped)
+        s = LoopSettings.from_discon(shipped, actuator_bandwidth=model.actuator_bandwidth)
+        s = s.replace(F_LPFType=1, F_TwrTopNotch_Ind=(), PA_Mode=0)
+        k_P, k_I, k_beta = gains_from_discon(shipped, point.pitch, v)
+        loop = build_loop(plant_at(model, point), k_P, k_I, k_beta, settings=s)
+        lam_ref = np.sort_complex(np.linalg.eigvals(linear_closed_loop(model, point,
+                                                                       shipped)[0]))
+        lam = np.sort_complex(np.linalg.eigvals(loop.A))
+        np.testing.assert_allclose(lam, lam_ref, rtol=1e-5, atol=1e-6)
+
+
+@pytest.mark.parametrize("which", ["ideal", "shipped"])
+def test_stable_interval_bounds_are_where_eigenvalues_cross(shipped, which):
+    plant, v, pitch = _above(CP_CASE)
+    k_P, k_I, k_beta = gains_from_discon(shipped, pitch, v)
+    s = LoopSettings.ideal() if which == "ideal" else LoopSettings.from_discon(shipped)
+    loop = build_loop(plant, k_P, k_I, k_beta, settings=s)
+    lo, hi = stable_k_beta_interval(loop, k_beta)
+    grid = np.linspace(-60.0, 160.0, 2201)
+    for i in range(len(v)):
+        A = loop.with_k_beta(grid, k_beta[i])[i] if False else \
+            loop.A[i] + (grid - k_beta[i])[:, None, None] * (loop.b_k[i][:, None] * loop.c_k)
+        stable = np.linalg.eigvals(A).real.max(-1) < 0
+        if np.isnan(lo[i]):
+            assert not stable.any()
+            continue
+        for bound in (lo[i], hi[i]):
+            if np.isfinite(bound):
+                mr = [np.linalg.eigvals(loop.A[i] + (bound + e - k_beta[i])
+                                        * np.outer(loop.b_k[i], loop.c_k)).real.max()
+                      for e in (-1e-6, 1e-6)]
+                assert mr[0] * mr[1] < 0, (v[i], bound, mr)
+        # brute force: the stable grid run containing k_beta (or nearest) equals [lo, hi]
+        inside = (grid > lo[i]) & (grid < hi[i])
+        assert stable[inside].all()
+        step = grid[1] - grid[0]
+        for bound, side in ((lo[i], -1), (hi[i], 1)):
+            if np.isfinite(bound) and grid[0] < bound + side * step < grid[-1]:
+                j = np.searchsorted(grid, bound + side * step)
+                assert not stable[j] or not stable[max(j - 1, 0)]
+
+
+def _shipped_copy(tmp_path):
+    perf = (ROOT / "examples" / "iea15_volturnus" / "Cp_Ct_Cq.IEA15MW.txt").resolve()
+    dst = tmp_path / "DISCON.IN"
+    dst.write_text(re.sub(r'^"[^"]*"(\s+! PerfFileName)', f'"{perf}"\\1', SHIPPED.read_text(),
+                          flags=re.M))
+    return dst
+
+
+@pytest.mark.parametrize("wind", [12.0, 14.0])
+def test_free_decay_of_the_shipped_file_matches_the_loop_model(tmp_path, wind):
+    """ROSCO's shipped IEA-15/VolturnUS-S file flown by libdiscon in the 2-DOF model: the
+    platform damping fitted to a 150 s free decay is the filtered loop's within 0.01 (the
+    paper's loop says −0.054 / −0.003: unstable / undamped). Measured (200 s): 12 m/s lin
+    0.0141 sim 0.0161; 14 m/s lin 0.1539 sim 0.1514."""
+    pytest.importorskip("rosco")
+    from fowt_tune.discon.rosco_runner import library_path
+    from fowt_tune.simulate.decay import free_decay
+    from fowt_tune.simulate.model import FowtModel
+
+    try:
+        library_path()
+    except FileNotFoundError:  # pragma: no cover
+        pytest.skip("ROSCO's libdiscon is not installed")
+    model = FowtModel.from_case(load_case(CP_CASE))
+    r = free_decay(model, _shipped_copy(tmp_path), wind, duration=150.0,
+                   phi_offset=math.radians(1.0))
+    assert r["ok"], r["error"]
+    assert r["zeta_sim"] == pytest.approx(r["zeta_lin"], abs=0.01)
+    assert r["nu_sim"] == pytest.approx(r["nu_lin"], rel=0.02)
+    assert r["zeta_ideal"] < r["zeta_lin"] - 0.05
