@@ -72,14 +72,20 @@ def linear_prediction(model, discon, wind_speed, *, delay=True):
     return loop_modes(loop.A), loop, point
 
 
+#: Eigenvalues with |λ| below this enter the decay fit. [rad/s]
+SLOW_MODES = 2.0
+
+
 def fit_platform_decay(t, phi, loop, modes):
     """Platform damping ratio and frequency fitted to a simulated free decay of phi.
 
-    phi(t) is fitted (least squares) by the linear model's own structure: a damped sinusoid
-    for each oscillatory eigenvalue that carries phi (frequency and damping free for the
-    platform pair, started at the linear values; the other pairs' frequencies and damping held
-    at the linear values, their amplitudes and phases free), plus a constant and the slowest
-    real mode. Only the platform pair's damping and frequency are reported.
+    phi(t) is fitted (least squares) by the linear model's own structure: a constant plus one
+    term per eigenvalue slower than :data:`SLOW_MODES` — a damped sinusoid for the platform
+    pair with free frequency and damping (started at the linear values), damped sinusoids and
+    exponentials at the linear model's other eigenvalues with free amplitudes and phases.
+    Only the platform pair's damping and frequency are fitted, so a filter mode mixed with the
+    platform cannot be mistaken for it. Applied to the linear model's own response, the fit
+    returns the model's platform eigenvalue (tested).
 
     Parameters
     ----------
@@ -100,27 +106,33 @@ def fit_platform_decay(t, phi, loop, modes):
     """
     from scipy.optimize import least_squares
 
-    lam, V = np.linalg.eig(loop.A)
+    lam = np.linalg.eigvals(loop.A)
     p = complex(modes.platform_eigenvalue)
-    others = [x for x in lam if x.imag > 1e-6 and abs(x - p) > 1e-9
-              and abs(V[2, list(lam).index(x)]) > 1e-3 * np.abs(V[2]).max()]
-    slow = min((x.real for x in lam if abs(x.imag) <= 1e-9), key=abs, default=-0.01)
+    slow = np.abs(lam) < SLOW_MODES
+    others = [x for x in lam[slow] if x.imag > 1e-6 and abs(x - p) > 1e-9]
+    reals = [x.real for x in lam[slow] if abs(x.imag) <= 1e-6]
     scale = np.abs(phi).max() or 1.0
     y = phi / scale
+    n_o = len(others)
 
     def model_(x):
         z, w = x[0], x[1]
-        out = np.exp(-z * w * t) * (x[2] * np.cos(w * np.sqrt(abs(1 - z * z)) * t)
-                                    + x[3] * np.sin(w * np.sqrt(abs(1 - z * z)) * t))
-        out = out + x[4] + x[5] * np.exp(slow * t)
+        wd = w * np.sqrt(abs(1 - z * z))
+        out = np.exp(-z * w * t) * (x[2] * np.cos(wd * t) + x[3] * np.sin(wd * t)) + x[4]
         for j, o in enumerate(others):
-            a, b = x[6 + 2 * j], x[7 + 2 * j]
+            a, b = x[5 + 2 * j], x[6 + 2 * j]
             out = out + np.exp(o.real * t) * (a * np.cos(o.imag * t) + b * np.sin(o.imag * t))
+        for j, r in enumerate(reals):
+            out = out + x[5 + 2 * n_o + j] * np.exp(r * t)
         return out
 
-    x0 = np.r_[-p.real / abs(p), abs(p), 1.0, 0.0, 0.0, 0.0, np.zeros(2 * len(others))]
+    x0 = np.r_[-p.real / abs(p), abs(p), 1.0, 0.0, 0.0, np.zeros(2 * n_o + len(reals))]
     res = least_squares(lambda x: model_(x) - y, x0, method="lm", max_nfev=20000)
     return float(res.x[0]), float(res.x[1])
+
+
+#: Growing decays are fitted until |phi − phi_0| exceeds this multiple of the offset. [-]
+GROWTH_LIMIT = 3.0
 
 
 def free_decay(model, discon_path, wind_speed, *, duration=200.0, phi_offset=math.radians(1.0),
@@ -163,6 +175,11 @@ def free_decay(model, discon_path, wind_speed, *, duration=200.0, phi_offset=mat
                ok=bool(run.ok), error=run.error, zeta_sim=np.nan, nu_sim=np.nan)
     if run.ok:
         t = run.data.time.values
-        out["zeta_sim"], out["nu_sim"] = fit_platform_decay(t, run.data.phi.values - point.phi
-                                                            + phi_offset * 0.0, loop, modes)
+        x = run.data.phi.values - point.phi
+        # a growing oscillation is fitted while it is small (linear): up to GROWTH_LIMIT times
+        # the initial offset
+        big = np.flatnonzero(np.abs(x) > GROWTH_LIMIT * abs(phi_offset))
+        end = big[0] if len(big) else len(t)
+        out["fit_window"] = float(t[end - 1])
+        out["zeta_sim"], out["nu_sim"] = fit_platform_decay(t[:end], x[:end], loop, modes)
     return out
