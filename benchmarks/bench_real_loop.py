@@ -1,7 +1,7 @@
 """ROSCO's filtered loop against ROSCO's compiled controller, and the cost of its analysis
 (run on demand: ``python benchmarks/bench_real_loop.py [--quick]``).
 
-1. Free decays (steady wind, still water, 1° initial platform pitch, 300 s) of ROSCO's shipped
+1. Free decays (steady wind, still water, 0.1° initial platform pitch, 300 s) of ROSCO's shipped
    IEA-15/VolturnUS-S DISCON.IN and every committed ``schedules/*/DISCON.IN`` at 12, 14, 18
    and 22 m/s, flown by libdiscon in the 2-DOF model; the platform damping fitted to phi(t)
    against the linear model of :mod:`fowt_tune.core.rosco_loop` (target: within 0.01) and the
@@ -27,6 +27,10 @@ SHIPPED = ROOT / "tests" / "data" / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN"
 CP_CASE = ROOT / "examples" / "iea15_volturnus" / "case_cp_surface.yaml"
 CASE = ROOT / "examples" / "iea15_volturnus" / "case.yaml"
 WINDS = (12.0, 14.0, 18.0, 22.0)
+#: Initial platform-pitch offset. Small: the decay of ROSCO's shipped file at 18 m/s is
+#: amplitude dependent (fitted zeta 0.236 / 0.223 / 0.178 from 0.05° / 0.2° / 1°; linear
+#: model 0.239), the rest of the model is linear at this amplitude. [deg]
+OFFSET_DEG = 0.1
 
 
 def shipped_copy(folder: Path) -> Path:
@@ -52,7 +56,7 @@ def free_decay_table(duration):
     worst = 0.0
     for name, path in files.items():
         for v in WINDS:
-            r = free_decay(model, path, v, duration=duration, phi_offset=math.radians(1.0))
+            r = free_decay(model, path, v, duration=duration, phi_offset=math.radians(OFFSET_DEG))
             diff = r["zeta_sim"] - r["zeta_lin"]
             worst = max(worst, abs(diff))
             print(f"{name:28s} {v:5.1f} {r['zeta_ideal']:+10.4f} {r['zeta_lin']:+9.4f} "

@@ -209,8 +209,46 @@ def test_free_decay_of_the_shipped_file_matches_the_loop_model(tmp_path, wind):
         pytest.skip("ROSCO's libdiscon is not installed")
     model = FowtModel.from_case(load_case(CP_CASE))
     r = free_decay(model, _shipped_copy(tmp_path), wind, duration=150.0,
-                   phi_offset=math.radians(1.0))
+                   phi_offset=math.radians(0.1))
     assert r["ok"], r["error"]
     assert r["zeta_sim"] == pytest.approx(r["zeta_lin"], abs=0.01)
     assert r["nu_sim"] == pytest.approx(r["nu_lin"], rel=0.02)
     assert r["zeta_ideal"] < r["zeta_lin"] - 0.05
+
+
+def test_floating_design_reaches_the_target_or_the_best_reachable(shipped):
+    """ROSCO's default PI (nu_rot 0.2, zeta_rot 1) with the shipped file's other filters:
+    one floating-feedback filter for all points, k_beta per point. Where reported reachable
+    the filtered loop's platform damping is the target (1e-4) and stable; elsewhere no k_beta
+    of a fine brute-force scan of the chosen filter's stable interval does better than the
+    reported best by more than the scan's resolution."""
+    from fowt_tune.laws import speed_pi_gains
+    from fowt_tune.tuning.floating_design import design_floating_feedback
+
+    plant, v, _ = _above(CASE)
+    pick = np.isin(v, (11.0, 14.0, 20.0))
+    plant, v = plant.take(pick), v[pick]
+    k_P, k_I = speed_pi_gains(plant, 1.0, 0.2)
+    s = LoopSettings.from_discon(shipped)
+    target = 0.25
+    r = design_floating_feedback(plant, k_P, k_I, s, target, corners=(0.213, 0.4),
+                                 dampings=(1.0,), samples=41)
+    assert r.settings.F_FlCornerFreq in ((0.213, 1.0), (0.4, 1.0))
+    loop = build_loop(plant, k_P, k_I, r.k_beta, settings=r.settings)
+    modes = loop_modes(loop.A)
+    assert r.reachable.any()
+    for i in range(len(v)):
+        assert modes.stable[i]
+        np.testing.assert_allclose(modes.zeta_plt[i], r.zeta_plt[i], rtol=1e-9)
+        if r.reachable[i]:
+            assert abs(modes.zeta_plt[i] - target) <= 1e-4
+        else:
+            grid = np.linspace(r.k_beta_lo[i], r.k_beta_hi[i], 802)[1:-1]
+            A = loop.A[i] + (grid - r.k_beta[i])[:, None, None] * np.outer(loop.b_k[i],
+                                                                           loop.c_k)
+            m = loop_modes(A)
+            zmax = np.max(np.where(m.stable, m.zeta_plt, -np.inf))
+            assert zmax <= r.zeta_plt[i] + 2e-3, (v[i], zmax, r.zeta_plt[i])
+            assert zmax < target
+    h = r.settings.floating_chain().response(plant.nu_plt)
+    np.testing.assert_allclose(r.filter_phase, np.degrees(np.angle(h)))
