@@ -252,3 +252,34 @@ def test_floating_design_reaches_the_target_or_the_best_reachable(shipped):
             assert zmax < target
     h = r.settings.floating_chain().response(plant.nu_plt)
     np.testing.assert_allclose(r.filter_phase, np.degrees(np.angle(h)))
+
+
+def test_minimum_pitch_table_clips_and_reevaluates(shipped):
+    """PS_BldPitchMin of the shipped file lifts the pitch at 10.5 m/s (table 2.58°); the
+    re-evaluated sensitivities are the surface's at the clipped pitch (central difference of
+    Cp·v³/Omega at that pitch); a table source only gets the flag."""
+    from fowt_tune.sources.cp_surface import aero_derivatives, read_cp_surface
+    from fowt_tune.tuning.operating_point import saturated_operating_points
+
+    surface = read_cp_surface(ROOT / "examples" / "iea15_volturnus" / "Cp_Ct_Cq.IEA15MW.txt")
+    v = np.array([10.5, 14.0])
+    pitch = np.radians([1.0, 9.8])
+    om = np.array([0.7917, 0.7917])
+    table = np.interp(v, np.asarray(shipped["PS_WindSpeeds"]),
+                      np.asarray(shipped["PS_BldPitchMin"]))
+    r = saturated_operating_points(shipped, v, pitch)
+    assert r.clipped.tolist() == [True, False] and r.needs_surface
+    assert r.pitch[0] == pytest.approx(table[0]) and r.pitch[1] == pitch[1]
+    r = saturated_operating_points(shipped, v, pitch, om, surface=surface, rotor_radius=120.97,
+                                   air_density=1.225)
+    assert not r.needs_surface
+    q = 0.5 * 1.225 * math.pi * 120.97**2
+    h = 1e-5
+
+    def torque(b):
+        cp = aero_derivatives(surface, v[:1], om[:1], [b], rotor_radius=120.97,
+                              air_density=1.225)["cp"][0]
+        return q * v[0] ** 3 * cp / om[0]
+
+    fd = (torque(r.pitch[0] + h) - torque(r.pitch[0] - h)) / (2 * h)
+    assert r.derivatives["dTa_dbeta"][0] == pytest.approx(fd, rel=1e-4)
