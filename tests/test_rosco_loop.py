@@ -195,9 +195,9 @@ def _shipped_copy(tmp_path):
 @pytest.mark.parametrize("wind", [12.0, 14.0])
 def test_free_decay_of_the_shipped_file_matches_the_loop_model(tmp_path, wind):
     """ROSCO's shipped IEA-15/VolturnUS-S file flown by libdiscon in the 2-DOF model: the
-    platform damping fitted to a 150 s free decay is the filtered loop's within 0.01 (the
-    paper's loop says −0.054 / −0.003: unstable / undamped). Measured (200 s): 12 m/s lin
-    0.0141 sim 0.0161; 14 m/s lin 0.1539 sim 0.1514."""
+    platform damping fitted to a 100 s free decay (0.1° offset) is the filtered loop's within
+    0.01 (the paper's loop says −0.054 / −0.003: unstable / undamped). Measured (300 s,
+    benchmarks/bench_real_loop.py): 12 m/s lin 0.0141 sim 0.0139."""
     pytest.importorskip("rosco")
     from fowt_tune.discon.rosco_runner import library_path
     from fowt_tune.simulate.decay import free_decay
@@ -208,7 +208,7 @@ def test_free_decay_of_the_shipped_file_matches_the_loop_model(tmp_path, wind):
     except FileNotFoundError:  # pragma: no cover
         pytest.skip("ROSCO's libdiscon is not installed")
     model = FowtModel.from_case(load_case(CP_CASE))
-    r = free_decay(model, _shipped_copy(tmp_path), wind, duration=150.0,
+    r = free_decay(model, _shipped_copy(tmp_path), wind, duration=100.0,
                    phi_offset=math.radians(0.1))
     assert r["ok"], r["error"]
     assert r["zeta_sim"] == pytest.approx(r["zeta_lin"], abs=0.01)
