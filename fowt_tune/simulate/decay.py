@@ -14,13 +14,15 @@ import math
 import numpy as np
 
 
-def plant_at(model, point):
+def plant_at(model, point, surface=None):
     """The linear plant of the simulation model at a steady point (same Cp spline).
 
     Parameters
     ----------
     model : fowt_tune.simulate.model.FowtModel
     point : fowt_tune.simulate.model.SteadyPoint
+    surface : CpSurface, optional
+        Default: read from the model's performance file.
 
     Returns
     -------
@@ -30,7 +32,8 @@ def plant_at(model, point):
     from ..plant import Plant
     from ..sources.cp_surface import aero_derivatives
 
-    d = aero_derivatives(model.surface(), [point.wind_speed], [point.rotor_speed],
+    surface = surface if surface is not None else model.surface()
+    d = aero_derivatives(surface, [point.wind_speed], [point.rotor_speed],
                          [point.pitch], rotor_radius=model.rotor_radius,
                          air_density=model.air_density)
     ng = model.gearbox_ratio
@@ -62,8 +65,9 @@ def linear_prediction(model, discon, wind_speed, *, delay=True):
     from ..core.rosco_loop import LoopSettings, build_loop, gains_from_discon, loop_modes
     from .run import initial_state
 
-    point = initial_state(model, discon, wind_speed)
-    plant = plant_at(model, point)
+    surface = model.surface()
+    point = initial_state(model, discon, wind_speed, surface=surface)
+    plant = plant_at(model, point, surface)
     settings = LoopSettings.from_discon(discon, actuator_bandwidth=model.actuator_bandwidth,
                                         delay=delay)
     k_P, k_I, k_beta = gains_from_discon(discon, point.pitch, point.wind_speed)
@@ -166,7 +170,7 @@ def free_decay(model, discon_path, wind_speed, *, duration=200.0, phi_offset=mat
     disc = read_discon(discon_path)
     modes, loop, point = linear_prediction(model, disc, wind_speed, delay=delay)
     k_P, k_I, k_beta = gains_from_discon(disc, point.pitch, point.wind_speed)
-    ideal = loop_modes(build_loop(plant_at(model, point), k_P, k_I, k_beta).A)
+    ideal = loop_modes(build_loop(plant_at(model, point), k_P, k_I, k_beta).A)  # paper's loop
     run = simulate(model, discon_path, parse_wind(str(wind_speed)), duration=duration,
                    phi_offset=phi_offset)
     out = dict(wind_speed=wind_speed, zeta_lin=float(modes.zeta_plt),
