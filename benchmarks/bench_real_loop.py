@@ -1,7 +1,7 @@
 """ROSCO's filtered loop against ROSCO's compiled controller, and the cost of its analysis
 (run on demand: ``python benchmarks/bench_real_loop.py [--quick]``).
 
-1. Free decays (steady wind, still water, 0.1° initial platform pitch, 300 s) of ROSCO's shipped
+1. Free decays (steady wind, still water, 0.02° initial platform pitch, 300 s) of ROSCO's shipped
    IEA-15/VolturnUS-S DISCON.IN and every committed ``schedules/*/DISCON.IN`` at 12, 14, 18
    and 22 m/s, flown by libdiscon in the 2-DOF model; the platform damping fitted to phi(t)
    against the linear model of :mod:`fowt_tune.core.rosco_loop` (target: within 0.01) and the
@@ -29,8 +29,8 @@ CASE = ROOT / "examples" / "iea15_volturnus" / "case.yaml"
 WINDS = (12.0, 14.0, 18.0, 22.0)
 #: Initial platform-pitch offset. Small: the decay of ROSCO's shipped file at 18 m/s is
 #: amplitude dependent (fitted zeta 0.236 / 0.223 / 0.178 from 0.05° / 0.2° / 1°; linear
-#: model 0.239), the rest of the model is linear at this amplitude. [deg]
-OFFSET_DEG = 0.1
+#: model 0.239); growing cases are fitted up to 10x this (0.2°). [deg]
+OFFSET_DEG = 0.02
 
 
 def shipped_copy(folder: Path) -> Path:

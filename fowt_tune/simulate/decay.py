@@ -136,10 +136,10 @@ def fit_platform_decay(t, phi, loop, modes):
 
 
 #: Growing decays are fitted until |phi − phi_0| exceeds this multiple of the offset. [-]
-GROWTH_LIMIT = 3.0
+GROWTH_LIMIT = 10.0
 
 
-def free_decay(model, discon_path, wind_speed, *, duration=200.0, phi_offset=math.radians(1.0),
+def free_decay(model, discon_path, wind_speed, *, duration=200.0, phi_offset=math.radians(0.02),
                delay=True):
     """Simulated and predicted platform damping of one free decay.
 
