@@ -283,3 +283,26 @@ def test_minimum_pitch_table_clips_and_reevaluates(shipped):
 
     fd = (torque(r.pitch[0] + h) - torque(r.pitch[0] - h)) / (2 * h)
     assert r.derivatives["dTa_dbeta"][0] == pytest.approx(fd, rel=1e-4)
+
+
+def test_free_decay_of_a_committed_tuning_matches_the_loop_model():
+    """schedules/iea15_zeta_0.25 at 14 m/s: its own filters (F_LPFType 1 at 1.58 rad/s,
+    floating LPF2 at 1.10 rad/s) make the platform mode grow (filtered loop −0.057, paper's
+    loop −0.041); the simulated growth from 0.02° (fitted while below 0.2°) has the filtered
+    loop's rate within 0.01."""
+    pytest.importorskip("rosco")
+    from fowt_tune.discon.rosco_runner import library_path
+    from fowt_tune.simulate.decay import free_decay
+    from fowt_tune.simulate.model import FowtModel
+
+    try:
+        library_path()
+    except FileNotFoundError:  # pragma: no cover
+        pytest.skip("ROSCO's libdiscon is not installed")
+    model = FowtModel.from_case(load_case(CP_CASE))
+    r = free_decay(model, ROOT / "schedules" / "iea15_zeta_0.25" / "DISCON.IN", 14.0,
+                   duration=100.0, phi_offset=math.radians(0.02))
+    assert r["ok"], r["error"]
+    assert r["zeta_lin"] < 0
+    assert r["zeta_sim"] == pytest.approx(r["zeta_lin"], abs=0.01)
+    assert r["nu_sim"] == pytest.approx(r["nu_lin"], rel=0.02)
