@@ -306,3 +306,19 @@ def test_free_decay_of_a_committed_tuning_matches_the_loop_model():
     assert r["zeta_lin"] < 0
     assert r["zeta_sim"] == pytest.approx(r["zeta_lin"], abs=0.01)
     assert r["nu_sim"] == pytest.approx(r["nu_lin"], rel=0.02)
+
+
+def test_loop_columns_of_the_shipped_file_on_the_openfast_case(shipped):
+    """Issue 11's 'done' check: ROSCO's shipped file on examples/iea15_volturnus/case.yaml
+    is stable at every above-rated point in the loop ROSCO runs, while the idealised loop
+    reports it unstable at 11–14 m/s (−0.0004, −0.058, −0.019, −0.002)."""
+    from fowt_tune.core.rosco_stability import loop_columns
+
+    plant, v, pitch = _above(CASE)
+    k_P, k_I, k_beta = gains_from_discon(shipped, pitch, v)
+    c = loop_columns(plant, k_P, k_I, k_beta, LoopSettings.from_discon(shipped))
+    assert c["stable"].all()
+    assert (c["zeta_plt_coupled"] > 0).all()
+    np.testing.assert_allclose(c["zeta_plt_coupled_ideal"][:4],
+                               [-0.0004, -0.0576, -0.0189, -0.0016], atol=1e-4)
+    assert (c["k_beta_stable_lo"] < k_beta).all() and (k_beta < c["k_beta_stable_hi"]).all()

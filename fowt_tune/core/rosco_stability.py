@@ -225,3 +225,46 @@ def stable_k_beta_interval(loop, k_beta_now, k_beta=None):
     lo = np.take_along_axis(lower, left[..., None], -1)[..., 0]
     hi = np.take_along_axis(upper, right[..., None], -1)[..., 0]
     return np.where(any_ok, lo, np.nan), np.where(any_ok, hi, np.nan)
+
+
+def loop_columns(plant, k_P, k_I, k_beta, settings, *, k_tau_g=0.0, gen_speed=None,
+                 intervals=True):
+    """Closed-loop analysis columns of the filtered loop beside the paper's idealised loop.
+
+    The one call schedule / check --case / batch / figures need: modes and stability of the
+    loop ROSCO runs (``settings``), the same of the idealised loop (suffix ``_ideal``), and
+    the exact stable k_beta interval of both.
+
+    Parameters
+    ----------
+    plant : fowt_tune.plant.Plant
+    k_P, k_I, k_beta : array_like
+        Our convention. [s], [-], [s]
+    settings : fowt_tune.core.rosco_loop.LoopSettings
+    k_tau_g : array_like
+        [N·m·s/rad]
+    gen_speed : array_like, optional
+        Operating generator speed (VS_ConstPower = 1). [rad/s]
+    intervals : bool
+        Also compute the stable k_beta intervals (the costly part).
+
+    Returns
+    -------
+    dict of str -> numpy.ndarray
+        zeta_plt_coupled, nu_plt_coupled, zeta_rot_coupled, nu_rot_coupled, stable,
+        max_real [1/s], k_beta_stable_lo, k_beta_stable_hi [s], and the same names with
+        ``_ideal`` for the paper's loop.
+    """
+    from .rosco_loop import LoopSettings, build_loop, loop_modes
+
+    out = {}
+    for suffix, s in (("", settings), ("_ideal", LoopSettings.ideal())):
+        loop = build_loop(plant, k_P, k_I, k_beta, k_tau_g, settings=s, gen_speed=gen_speed)
+        m = loop_modes(loop.A)
+        out.update({f"zeta_plt_coupled{suffix}": m.zeta_plt, f"nu_plt_coupled{suffix}": m.nu_plt,
+                    f"zeta_rot_coupled{suffix}": m.zeta_rot, f"nu_rot_coupled{suffix}": m.nu_rot,
+                    f"stable{suffix}": m.stable, f"max_real{suffix}": m.max_real})
+        if intervals:
+            lo, hi = stable_k_beta_interval(loop, k_beta)
+            out[f"k_beta_stable_lo{suffix}"], out[f"k_beta_stable_hi{suffix}"] = lo, hi
+    return out
