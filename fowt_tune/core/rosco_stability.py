@@ -136,8 +136,9 @@ def _crossing_gains(p0, p1):
         k0 = -p0[..., -1] / p1[..., -1]
     R0, I0 = _real_imag_in_w(p0)
     R1, I1 = _real_imag_in_w(p1)
-    f = _pmul(I0, R1) - _pmul(R0, I1)
-    w = _real_positive_roots(f)                               # (..., D)
+    f = _pmul(I0, R1) - _pmul(R0, I1)            # odd in w: f = w·g(w²)
+    u = _real_positive_roots(f[..., 1::2])                    # roots u = w² > 0, (..., D)
+    w = np.sqrt(u)
     s = 1j * np.nan_to_num(w)[..., None]
     powers = s ** np.arange(p0.shape[-1] - 1, -1, -1)
     v0 = (p0[..., None, :] * powers).sum(-1)
