@@ -8,6 +8,12 @@
    paper's idealised loop with the same gains.
 2. Cost of the real-loop analysis (modes and the exact stable k_beta interval) per
    (V = 1000, n = 20) batch.
+
+Measured (2026-12-16, 2 shared cores at load ~6): every |zeta_sim − zeta_lin| <= 0.0008 over
+the 28 decays (shipped file 12/14/18/22 m/s: lin +0.0141/+0.1539/+0.2393/+0.1461, sim
++0.0139/+0.1535/+0.2385/+0.1463; idealised loop −0.054/−0.003/+0.034/+0.058). Cost: 13
+states, build 0.2 s, modes 6.3 s, stable interval 8.8 s per 20 000 points (~1500 s per
+100 000 variants x 20 points).
 """
 
 from __future__ import annotations
