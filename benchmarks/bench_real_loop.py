@@ -44,7 +44,7 @@ def shipped_copy(folder: Path) -> Path:
     perf = (ROOT / "examples" / "iea15_volturnus" / "Cp_Ct_Cq.IEA15MW.txt").resolve()
     dst = folder / "DISCON.IN"
     dst.write_text(re.sub(r'^"[^"]*"(\s+! PerfFileName)', f'"{perf}"\\1', SHIPPED.read_text(),
-                          flags=re.M))
+                          flags=re.MULTILINE))
     return dst
 
 
@@ -73,8 +73,12 @@ def free_decay_table(duration):
 
 def analysis_cost(V=1000, n=20):
     from fowt_tune.case import load_case
-    from fowt_tune.core.rosco_loop import LoopSettings, build_loop, gains_from_discon, \
-        loop_modes
+    from fowt_tune.core.rosco_loop import (
+        LoopSettings,
+        build_loop,
+        gains_from_discon,
+        loop_modes,
+    )
     from fowt_tune.core.rosco_stability import stable_k_beta_interval
     from fowt_tune.discon.reader import read_discon
     from fowt_tune.plant import Plant, plant_from_inputs

@@ -10,9 +10,19 @@ import numpy as np
 import pytest
 
 from fowt_tune.case import load_case
-from fowt_tune.core.rosco_loop import (LoopSettings, build_loop, gains_from_discon,
-                                       hpf_block, loop_modes, lpf1_block, lpf2_block,
-                                       notch_block, pade_block, series, transfer)
+from fowt_tune.core.rosco_loop import (
+    LoopSettings,
+    build_loop,
+    gains_from_discon,
+    hpf_block,
+    loop_modes,
+    lpf1_block,
+    lpf2_block,
+    notch_block,
+    pade_block,
+    series,
+    transfer,
+)
 from fowt_tune.core.rosco_stability import stable_k_beta_interval
 from fowt_tune.discon.reader import read_discon
 from fowt_tune.model import Gains, closed_loop
@@ -103,8 +113,7 @@ def test_rosco_tustin_lpf2_matches_the_continuous_filter():
 
 def test_pitch_to_phi_transfer_matches_the_hand_elimination():
     """beta→phi from C(jwI−A)⁻¹B equals the open-loop transfer eliminated by hand."""
-    plant, v, pitch = _above(CASE)
-    p = plant.take(0)
+    p = _above(CASE)[0].take(0)
     loop = build_loop(p, 0.0, 0.0, 0.0)
     w = 0.3
     s = 1j * w
@@ -142,7 +151,6 @@ def test_agrees_with_the_numerical_linearisation_of_the_simulation_model(shipped
     model = FowtModel.from_case(load_case(CP_CASE))
     for v in (12.0, 14.0, 18.0):
         point = initial_state(model, shipped, v)
-        _, _, zeta_ref, nu_ref = linear_closed_loop(model, point, shipped)
         s = LoopSettings.from_discon(shipped, actuator_bandwidth=model.actuator_bandwidth)
         s = s.replace(F_LPFType=1, F_TwrTopNotch_Ind=(), PA_Mode=0)
         k_P, k_I, k_beta = gains_from_discon(shipped, point.pitch, v)
@@ -162,8 +170,7 @@ def test_stable_interval_bounds_are_where_eigenvalues_cross(shipped, which):
     lo, hi = stable_k_beta_interval(loop, k_beta)
     grid = np.linspace(-60.0, 160.0, 2201)
     for i in range(len(v)):
-        A = loop.with_k_beta(grid, k_beta[i])[i] if False else \
-            loop.A[i] + (grid - k_beta[i])[:, None, None] * (loop.b_k[i][:, None] * loop.c_k)
+        A = loop.A[i] + (grid - k_beta[i])[:, None, None] * (loop.b_k[i][:, None] * loop.c_k)
         stable = np.linalg.eigvals(A).real.max(-1) < 0
         if np.isnan(lo[i]):
             assert not stable.any()
@@ -188,7 +195,7 @@ def _shipped_copy(tmp_path):
     perf = (ROOT / "examples" / "iea15_volturnus" / "Cp_Ct_Cq.IEA15MW.txt").resolve()
     dst = tmp_path / "DISCON.IN"
     dst.write_text(re.sub(r'^"[^"]*"(\s+! PerfFileName)', f'"{perf}"\\1', SHIPPED.read_text(),
-                          flags=re.M))
+                          flags=re.MULTILINE))
     return dst
 
 

@@ -303,12 +303,12 @@ class LoopSettings:
     delay: bool = False
 
     @classmethod
-    def ideal(cls) -> "LoopSettings":
+    def ideal(cls) -> LoopSettings:
         """Every filter off, ideal actuator, constant torque: the paper's loop."""
         return cls()
 
     @classmethod
-    def from_discon(cls, values, *, actuator_bandwidth=None, delay=False) -> "LoopSettings":
+    def from_discon(cls, values, *, actuator_bandwidth=None, delay=False) -> LoopSettings:
         """Settings from DISCON.IN values (a mapping, or a :class:`DisconFile`, by ROSCO name).
 
         Parameters
@@ -362,7 +362,7 @@ class LoopSettings:
             delay=bool(delay),
         )
 
-    def replace(self, **changes) -> "LoopSettings":
+    def replace(self, **changes) -> LoopSettings:
         """A copy with some fields replaced (e.g. another floating-feedback filter)."""
         return replace(self, **changes)
 

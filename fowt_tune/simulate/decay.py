@@ -62,7 +62,12 @@ def linear_prediction(model, discon, wind_speed, *, delay=True):
     loop : fowt_tune.core.rosco_loop.Loop
     point : fowt_tune.simulate.model.SteadyPoint
     """
-    from ..core.rosco_loop import LoopSettings, build_loop, gains_from_discon, loop_modes
+    from ..core.rosco_loop import (
+        LoopSettings,
+        build_loop,
+        gains_from_discon,
+        loop_modes,
+    )
     from .run import initial_state
 
     surface = model.surface()
@@ -137,9 +142,11 @@ def fit_platform_decay(t, phi, loop, modes):
 
 #: Growing decays are fitted until |phi − phi_0| exceeds this multiple of the offset. [-]
 GROWTH_LIMIT = 10.0
+#: Default initial platform-pitch offset (0.02°). [rad]
+DEFAULT_OFFSET = math.radians(0.02)
 
 
-def free_decay(model, discon_path, wind_speed, *, duration=200.0, phi_offset=math.radians(0.02),
+def free_decay(model, discon_path, wind_speed, *, duration=200.0, phi_offset=DEFAULT_OFFSET,
                delay=True):
     """Simulated and predicted platform damping of one free decay.
 
@@ -173,10 +180,10 @@ def free_decay(model, discon_path, wind_speed, *, duration=200.0, phi_offset=mat
     ideal = loop_modes(build_loop(plant_at(model, point), k_P, k_I, k_beta).A)  # paper's loop
     run = simulate(model, discon_path, parse_wind(str(wind_speed)), duration=duration,
                    phi_offset=phi_offset)
-    out = dict(wind_speed=wind_speed, zeta_lin=float(modes.zeta_plt),
-               nu_lin=float(modes.nu_plt), zeta_rot_lin=float(modes.zeta_rot),
-               nu_rot_lin=float(modes.nu_rot), zeta_ideal=float(ideal.zeta_plt),
-               ok=bool(run.ok), error=run.error, zeta_sim=np.nan, nu_sim=np.nan)
+    out = {"wind_speed": wind_speed, "zeta_lin": float(modes.zeta_plt),
+           "nu_lin": float(modes.nu_plt), "zeta_rot_lin": float(modes.zeta_rot),
+           "nu_rot_lin": float(modes.nu_rot), "zeta_ideal": float(ideal.zeta_plt),
+           "ok": bool(run.ok), "error": run.error, "zeta_sim": np.nan, "nu_sim": np.nan}
     if run.ok:
         t = run.data.time.values
         x = run.data.phi.values - point.phi

@@ -85,7 +85,6 @@ def _per_point(plant, k_P, k_I, settings, zeta_target, samples, zeta_rot_min, nu
     shape = plant.shape
     base = build_loop(plant, k_P, k_I, 0.0, settings=settings, gen_speed=gen_speed)
     lo, hi = stable_k_beta_interval(base, 0.0, 0.0)
-    finite = np.isfinite(lo) & np.isfinite(hi)
     lo_c = np.where(np.isfinite(lo), lo, np.where(np.isfinite(hi), hi - 200.0, -200.0))
     hi_c = np.where(np.isfinite(hi), hi, lo_c + 400.0)
     width = hi_c - lo_c
@@ -149,7 +148,6 @@ def _per_point(plant, k_P, k_I, settings, zeta_target, samples, zeta_rot_min, nu
     final = modes_at(np.nan_to_num(k_out))
     adm = _admissible(final, zeta_rot_min, nu_rot_min) & np.isfinite(k_out)
     reach = has & adm & (np.abs(final.zeta_plt - zeta_target) <= 1e-5)
-    del finite
     return k_out, reach, final, adm, lo, hi
 
 
@@ -203,8 +201,8 @@ def design_floating_feedback(plant, k_P, k_I, settings, zeta_target, *, corners=
                 zeta = np.where(adm, final.zeta_plt, -np.inf)
                 key = (int(reach.sum()), float(np.min(np.minimum(zeta, zeta_target))),
                        float(np.min(np.where(adm, final.zeta_rot, -np.inf))))
-                scores.append(dict(corner=float(w), damping=float(z), high_pass=hp,
-                                   n_reached=key[0], min_zeta=key[1]))
+                scores.append({"corner": float(w), "damping": float(z), "high_pass": hp,
+                               "n_reached": key[0], "min_zeta": key[1]})
                 if best is None or key > best[0]:
                     best = (key, s, k, reach, final, adm, lo, hi)
     _, s, k, reach, final, adm, lo, hi = best
