@@ -1,0 +1,231 @@
+"""Map a task function over tasks on Dask distributed, a process pool, or serially.
+
+:func:`map_tasks` is the one entry point (sweeps of ``simulate``, ``batch``)::
+
+    results = map_tasks(fn, tasks, scheduler=None, workers=None, progress=None,
+                        result_dir=None)
+
+- ``scheduler`` ``tcp://HOST:8786`` (or ``$DASK_SCHEDULER_ADDRESS``): the user's Dask cluster;
+- otherwise, with ``distributed`` installed (the ``[distributed]`` extra): an embedded
+  ``LocalCluster`` with one single-threaded worker per core (or ``workers``);
+- without it: a ``concurrent.futures`` process pool runs the same function;
+- ``workers=1`` (and no scheduler) runs serially in this process.
+
+``fn`` and the tasks must be picklable (module-level function, plain data). A task that
+raises is recorded as failed (its error text kept) and the others go on. Results come back in
+task order, whatever the completion order, so a parallel run equals the serial one. With
+``result_dir`` each finished task's value is pickled to ``result_dir/<key>.pkl`` (written
+atomically) and a later call with the same folder loads it instead of running the task again
+(resume after an interruption).
+
+Nothing heavy is imported at import time (dask only when a cluster is used).
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+#: Environment variable Dask itself uses for a scheduler address.
+SCHEDULER_ENV = "DASK_SCHEDULER_ADDRESS"
+
+
+@dataclass
+class TaskResult:
+    """The outcome of one task.
+
+    Attributes
+    ----------
+    index : int
+        Position in the task list.
+    key : str
+        The task's name (result file stem).
+    ok : bool
+        True when the task returned.
+    value : object
+        What it returned (None on failure).
+    error : str
+        ``ExceptionType: message`` when it raised ("" otherwise).
+    wall_time : float
+        Time the task took (0 when loaded from a result file). [s]
+    resumed : bool
+        True when the value was loaded from ``result_dir``.
+    """
+
+    index: int
+    key: str
+    ok: bool
+    value: object = None
+    error: str = ""
+    wall_time: float = 0.0
+    resumed: bool = False
+
+
+def _call(fn, task):
+    """Run one task, catching its failure: (ok, value, error, wall_time)."""
+    start = time.perf_counter()
+    try:
+        value = fn(task)
+    except Exception as exc:  # noqa: BLE001 - a task's failure is recorded, not fatal
+        return False, None, f"{type(exc).__name__}: {exc}", time.perf_counter() - start
+    return True, value, "", time.perf_counter() - start
+
+
+def default_workers() -> int:
+    """One worker per core available to this process.
+
+    Returns
+    -------
+    int
+    """
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+def dask_available() -> bool:
+    """True when ``distributed`` can be imported.
+
+    Returns
+    -------
+    bool
+    """
+    import importlib.util
+
+    return importlib.util.find_spec("distributed") is not None
+
+
+def _save(path: Path, value) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    with open(tmp, "wb") as f:
+        pickle.dump(value, f)
+    os.replace(tmp, path)
+
+
+def map_tasks(fn, tasks, *, scheduler=None, workers=None, progress=None, result_dir=None,
+              keys=None, backend="auto", processes=True) -> list:
+    """Run ``fn(task)`` for every task, in parallel, results in task order (module docstring).
+
+    Parameters
+    ----------
+    fn : callable
+        Picklable function of one task.
+    tasks : iterable
+        Picklable task descriptions.
+    scheduler : str, optional
+        Dask scheduler address ``tcp://HOST:PORT`` (default ``$DASK_SCHEDULER_ADDRESS``).
+    workers : int, optional
+        Local workers (default: one per core); 1 runs serially.
+    progress : callable, optional
+        Called with each :class:`TaskResult` as it finishes (resumed ones first).
+    result_dir : str or Path, optional
+        Folder of per-task result files for resuming.
+    keys : list of str, optional
+        Names of the tasks' result files (default ``task_00000``, ...); must be unique.
+    backend : str
+        ``auto`` (as described), ``dask``, ``processes`` or ``serial``.
+    processes : bool
+        Embedded LocalCluster with worker processes (True) or threads (False).
+
+    Returns
+    -------
+    list of TaskResult
+
+    Raises
+    ------
+    ValueError
+        Duplicate keys, an unknown backend, or ``backend="dask"`` without distributed.
+    """
+    tasks = list(tasks)
+    n = len(tasks)
+    keys = list(keys) if keys is not None else [f"task_{i:05d}" for i in range(n)]
+    if len(keys) != n or len(set(keys)) != n:
+        raise ValueError("map_tasks: keys must be unique, one per task")
+    if backend not in ("auto", "dask", "processes", "serial"):
+        raise ValueError(f"map_tasks: unknown backend {backend!r}")
+    results: list = [None] * n
+    folder = Path(result_dir) if result_dir is not None else None
+    if folder is not None:
+        folder.mkdir(parents=True, exist_ok=True)
+        for i, key in enumerate(keys):
+            path = folder / f"{key}.pkl"
+            if path.is_file():
+                try:
+                    with open(path, "rb") as f:
+                        value = pickle.load(f)
+                except (OSError, pickle.UnpicklingError, EOFError):
+                    continue
+                results[i] = TaskResult(i, key, True, value, resumed=True)
+                if progress is not None:
+                    progress(results[i])
+    todo = [i for i in range(n) if results[i] is None]
+
+    def finish(i, outcome):
+        ok, value, error, wall = outcome
+        results[i] = TaskResult(i, keys[i], ok, value, error, wall)
+        if ok and folder is not None:
+            _save(folder / f"{keys[i]}.pkl", value)
+        if progress is not None:
+            progress(results[i])
+
+    address = scheduler or os.environ.get(SCHEDULER_ENV) or None
+    if backend == "auto":
+        if address:
+            backend = "dask"
+        elif workers == 1 or len(todo) <= 1:
+            backend = "serial"
+        else:
+            backend = "dask" if dask_available() else "processes"
+    if not todo:
+        return results
+    if backend == "serial":
+        for i in todo:
+            finish(i, _call(fn, tasks[i]))
+    elif backend == "processes":
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+
+        with ProcessPoolExecutor(max_workers=min(workers or default_workers(), len(todo))) as pool:
+            futures = {pool.submit(_call, fn, tasks[i]): i for i in todo}
+            for fut in as_completed(futures):
+                try:
+                    outcome = fut.result()
+                except Exception as exc:  # noqa: BLE001 - e.g. a worker that died
+                    outcome = (False, None, f"{type(exc).__name__}: {exc}", 0.0)
+                finish(futures[fut], outcome)
+    else:
+        _run_dask(fn, tasks, todo, finish, address=address, workers=workers,
+                  processes=processes)
+    return results
+
+
+def _run_dask(fn, tasks, todo, finish, *, address, workers, processes):
+    if not dask_available():
+        raise ValueError("Dask is not installed: pip install 'fowt-tune[distributed]' (or "
+                         "leave out the scheduler to use a local process pool)")
+    from distributed import Client, LocalCluster, as_completed
+
+    cluster = None
+    if address:
+        client = Client(address)
+    else:
+        n = min(workers or default_workers(), len(todo))
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes,
+                               dashboard_address=None)
+        client = Client(cluster)
+    try:
+        futures = client.map(_call, [fn] * len(todo), [tasks[i] for i in todo], pure=False)
+        index = {fut.key: i for fut, i in zip(futures, todo)}
+        for fut in as_completed(futures):
+            try:
+                outcome = fut.result()
+            except Exception as exc:  # noqa: BLE001 - e.g. a worker that died
+                outcome = (False, None, f"{type(exc).__name__}: {exc}", 0.0)
+            finish(index[fut.key], outcome)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()

@@ -1,0 +1,795 @@
+"""Fly ROSCO DISCON.IN files in a user's OpenFAST model (the ``--engine openfast`` engine).
+
+One run = one folder::
+
+    RUN/                        symlinks to the model folder's siblings (../X paths resolve)
+    RUN/<model folder>/         copy of the model folder (sub-folders such as HydroData and
+                                files over 2 MB symlinked); the .fst, ElastoDyn, InflowWind,
+                                ServoDyn and SeaState files rewritten with openfast-io
+    RUN/<model folder>/DISCON.IN       the tuning, PerfFileName pointing at the local copy
+    RUN/<model folder>/<Cp file>       its rotor performance file
+    RUN/<model folder>/openfast.log    OpenFAST's screen output
+
+Changed inputs (all read and written with openfast-io's FAST_reader / FAST_writer):
+
+- .fst: ``TMax``, ``DT``, ``OutFileFmt`` 2 (binary), ``DT_Out``;
+- InflowWind: steady ``WindType 1`` with ``HWindSpeed``, or ``WindType 3`` with a TurbSim
+  ``.bts`` (generated, see :mod:`.turbsim`, or the user's);
+- SeaState: still water ``WaveMod 0``, regular ``WaveMod 1`` (H, T) or JONSWAP ``WaveMod 2``
+  (Hs, Tp, peak shape gamma, ``WaveSeed1``);
+- ServoDyn: ``DLL_FileName`` the installed rosco package's libdiscon, ``DLL_InFile`` the copy;
+- ElastoDyn initial conditions ``BlPitch(1..3)`` [deg], ``RotSpeed`` [rpm], ``PtfmPitch``
+  [deg], and the output channels the statistics need switched on.
+
+Outputs (``.outb``) are read with openfast-io's FAST_output_reader and turned into the SI
+channels of :mod:`.stats`::
+
+    time [s] = Time,  phi [rad] = PtfmPitch [deg],  rotor_speed [rad/s] = RotSpeed [rpm],
+    pitch [rad] = BldPitch1 [deg],  power [W] = GenPwr [kW],
+    tower_base_moment [N·m] = TwrBsMyt [kN·m],  thrust [N] = RotThrust [kN]
+
+A run fails (:class:`OpenFastError`, the run folder kept, the last lines of the log quoted)
+on a non-zero exit code, a time-out, an "aborting" message, a missing output file, or
+non-finite outputs.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+import shutil
+import subprocess
+import time as _time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+
+#: Environment variable naming the OpenFAST executable.
+OPENFAST_ENV = "FOWT_TUNE_OPENFAST"
+#: ROSCO 2.10.6's IEA-15 UMaineSemi example, inside the rosco wheel's installed files.
+ROSCO_MODEL = ("Examples/Test_Cases/IEA-15-240-RWT/IEA-15-240-RWT-UMaineSemi/"
+               "IEA-15-240-RWT-UMaineSemi.fst")
+#: OpenFAST channel -> (module outlist, SI channel name, scale to SI).
+CHANNELS = {
+    "PtfmPitch": ("ElastoDyn", "phi", math.pi / 180.0),
+    "RotSpeed": ("ElastoDyn", "rotor_speed", math.pi / 30.0),
+    "BldPitch1": ("ElastoDyn", "pitch", math.pi / 180.0),
+    "GenPwr": ("ServoDyn", "power", 1e3),
+    "TwrBsMyt": ("ElastoDyn", "tower_base_moment", 1e3),
+    "RotThrust": ("ElastoDyn", "thrust", 1e3),
+    "GenTq": ("ServoDyn", "gen_torque", 1e3),
+    "Wind1VelX": ("InflowWind", "wind", 1.0),
+}
+#: Files larger than this are symlinked into the run folder instead of copied. [bytes]
+COPY_LIMIT = 2_000_000
+#: Lines of OpenFAST's log quoted in an error.
+LOG_LINES = 20
+
+
+class OpenFastError(InputError):
+    """An OpenFAST (or TurbSim) run failed; ``folder`` is kept and ``log`` quotes its end.
+
+    Parameters
+    ----------
+    message : str
+    folder : Path, optional
+        The run folder (kept for inspection).
+    log : str
+        The last lines of the program's screen output.
+    """
+
+    def __init__(self, message, *, folder=None, log=""):
+        self.folder = Path(folder) if folder is not None else None
+        self.log = log
+        super().__init__(message + (f"\n--- last lines of the log ---\n{log}" if log else ""))
+
+
+# --------------------------------------------------------------------------- executables
+def find_executable(path, env, names, what, option, *, required=True):
+    """An executable given by option, environment variable or PATH (in that order).
+
+    Parameters
+    ----------
+    path : str or Path or None
+        The option's value.
+    env : str
+        Environment variable name.
+    names : tuple of str
+        Names to look for on PATH.
+    what : str
+        The program, for the message.
+    option : str
+        The command-line option, for the message.
+    required : bool
+        Raise InputError when not found (else return None).
+
+    Returns
+    -------
+    Path or None
+    """
+    given = path or os.environ.get(env) or None
+    if given:
+        p = Path(given).expanduser()
+        if p.is_file() and os.access(p, os.X_OK):
+            return p.resolve()
+        found = shutil.which(str(given))
+        if found:
+            return Path(found)
+        if required:
+            src = option if path else f"${env}"
+            raise InputError(f"{what} executable not found: {src} = {given} is not an "
+                             f"executable file")
+        return None
+    for name in names:
+        found = shutil.which(name)
+        if found:
+            return Path(found)
+    if required:
+        raise InputError(f"{what} not found: give {option} PATH or set ${env} (or put "
+                         f"{names[0]} on PATH)")
+    return None
+
+
+def find_openfast(path=None, *, required=True):
+    """The OpenFAST executable: ``path``, else ``$FOWT_TUNE_OPENFAST``, else ``openfast``.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        Given by the user (``--openfast``).
+    required : bool
+        Raise when not found (else return None).
+
+    Returns
+    -------
+    Path or None
+    """
+    return find_executable(path, OPENFAST_ENV, ("openfast",), "OpenFAST", "--openfast",
+                           required=required)
+
+
+def rosco_example_model() -> Path:
+    """ROSCO 2.10.6's IEA-15 UMaineSemi ``.fst``, as installed by the ``rosco`` wheel.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    InputError
+        When rosco is not installed or its wheel carries no example model.
+    """
+    import importlib.metadata
+
+    try:
+        dist = importlib.metadata.distribution("rosco")
+    except importlib.metadata.PackageNotFoundError:
+        raise InputError("the 'rosco' package is not installed (pip install rosco)") from None
+    path = Path(dist.locate_file(ROSCO_MODEL))
+    if not path.is_file():
+        raise InputError(f"ROSCO's IEA-15 UMaineSemi example not found at {path}")
+    return path
+
+
+def log_tail(path, n=LOG_LINES) -> str:
+    """The last ``n`` non-empty lines of a log file ("" when unreadable).
+
+    Parameters
+    ----------
+    path : str or Path
+    n : int
+
+    Returns
+    -------
+    str
+    """
+    try:
+        lines = Path(path).read_text(errors="replace").splitlines()
+    except OSError:
+        return ""
+    lines = [ln.rstrip() for ln in lines if ln.strip()]
+    return "\n".join(lines[-n:])
+
+
+# --------------------------------------------------------------------------- model
+_MODEL_CACHE: dict = {}
+
+
+def read_model(fst) -> dict:
+    """Read an OpenFAST model with openfast-io (cached per process; a deep copy is returned).
+
+    ROSCO's DISCON.IN named by the model is not read (the tuning comes from the user).
+
+    Parameters
+    ----------
+    fst : str or Path
+        The model's ``.fst``.
+
+    Returns
+    -------
+    dict
+        openfast-io's ``fst_vt``.
+
+    Raises
+    ------
+    InputError
+        Missing file or a file openfast-io cannot read.
+    """
+    import openfast_io.FAST_reader as fast_reader
+
+    fst = Path(fst).resolve()
+    if not fst.is_file():
+        raise InputError("OpenFAST model not found", path=fst)
+    key = (str(fst), fst.stat().st_mtime)
+    if key not in _MODEL_CACHE:
+        reader = fast_reader.InputReader_OpenFAST()
+        reader.FAST_InputFile = fst.name
+        reader.FAST_directory = str(fst.parent)
+        saved = fast_reader.ROSCO
+        fast_reader.ROSCO = False      # skip reading the model's own DISCON.IN
+        try:
+            reader.execute()
+        except Exception as exc:  # noqa: BLE001 - any parse failure is the user's model
+            raise InputError(f"openfast-io cannot read the model: {type(exc).__name__}: "
+                             f"{exc}", path=fst) from None
+        finally:
+            fast_reader.ROSCO = saved
+        for name in ("ElastoDyn", "InflowWind", "ServoDyn"):
+            if not reader.fst_vt.get(name):
+                raise InputError(f"the model has no {name} input (needed to fly a DISCON.IN)",
+                                 path=fst)
+        _MODEL_CACHE[key] = reader.fst_vt
+    return copy.deepcopy(_MODEL_CACHE[key])
+
+
+def model_geometry(fst) -> dict:
+    """Hub height and rotor radius of an OpenFAST model (for TurbSim grids).
+
+    Parameters
+    ----------
+    fst : str or Path
+
+    Returns
+    -------
+    dict
+        ``hub_height`` [m] (InflowWind RefHt), ``rotor_radius`` [m] (ElastoDyn TipRad).
+    """
+    vt = read_model(fst)
+    return {"hub_height": float(vt["InflowWind"]["RefHt"]),
+            "rotor_radius": float(vt["ElastoDyn"]["TipRad"])}
+
+
+@dataclass(frozen=True)
+class InitialState:
+    """ElastoDyn initial conditions (SI).
+
+    Attributes
+    ----------
+    rotor_speed : float
+        [rad/s]
+    pitch : float
+        Blade pitch (all blades). [rad]
+    phi : float
+        Platform pitch. [rad]
+    """
+
+    rotor_speed: float
+    pitch: float
+    phi: float
+
+
+@dataclass
+class RunFolder:
+    """A prepared run.
+
+    Attributes
+    ----------
+    root : Path
+        The run folder.
+    model_dir : Path
+        The copied model folder inside it (OpenFAST runs here).
+    fst : Path
+        The written ``.fst``.
+    discon : Path
+        The DISCON.IN copy.
+    settings : dict
+        What was set (for the record).
+    """
+
+    root: Path
+    model_dir: Path
+    fst: Path
+    discon: Path
+    settings: dict = field(default_factory=dict)
+
+    @property
+    def outb(self) -> Path:
+        """The binary output OpenFAST writes."""
+        return self.fst.with_suffix(".outb")
+
+    @property
+    def log(self) -> Path:
+        """OpenFAST's screen output."""
+        return self.model_dir / "openfast.log"
+
+
+def _link_or_copy_model(model_dir: Path, root: Path) -> Path:
+    """Copy the model folder into ``root`` and symlink its siblings beside it."""
+    root.mkdir(parents=True, exist_ok=True)
+    for sibling in model_dir.parent.iterdir():
+        target = root / sibling.name
+        if sibling.name == model_dir.name or target.exists() or target.is_symlink():
+            continue
+        target.symlink_to(sibling.resolve(), target_is_directory=sibling.is_dir())
+    dest = root / model_dir.name
+    dest.mkdir(exist_ok=True)
+    for item in model_dir.iterdir():
+        target = dest / item.name
+        if target.exists() or target.is_symlink():
+            continue
+        if item.is_dir() or item.stat().st_size > COPY_LIMIT:
+            target.symlink_to(item.resolve(), target_is_directory=item.is_dir())
+        else:
+            shutil.copy2(item, target)
+    return dest
+
+
+def copy_discon(discon, folder) -> Path:
+    """Copy a DISCON.IN and its rotor performance file into ``folder``.
+
+    PerfFileName is rewritten (that one line, by the project's DISCON reader/formatter) to
+    the copy's file name, so ROSCO finds it relative to the DISCON.IN copy.
+
+    Parameters
+    ----------
+    discon : str or Path
+    folder : str or Path
+
+    Returns
+    -------
+    Path
+        The copy (``folder/DISCON.IN``).
+
+    Raises
+    ------
+    InputError
+        Missing DISCON.IN or a PerfFileName that does not resolve.
+    """
+    from ..discon.reader import read_discon
+    from ..discon.writer import format_line
+
+    discon = Path(discon).resolve()
+    disc = read_discon(discon)
+    folder = Path(folder)
+    lines = list(disc.lines)
+    par = disc.parameters.get("PerfFileName")
+    if par is not None and par.ok and par.line is not None:
+        perf = Path(par.value)
+        perf = perf if perf.is_absolute() else discon.parent / perf
+        if not perf.is_file():
+            raise InputError(f"PerfFileName {par.value} not found (resolved relative to the "
+                             f"DISCON.IN: {perf})", path=discon, line=par.line)
+        local = "Cp_Ct_Cq.txt" if perf.name.upper() == "DISCON.IN" else perf.name
+        shutil.copy2(perf, folder / local)
+        old = lines[par.line - 1]
+        comment = old.split("PerfFileName", 1)[1].strip() if "PerfFileName" in old else ""
+        comment = comment.lstrip("-").strip()
+        lines[par.line - 1] = format_line("PerfFileName", local, "str", comment)
+    out = folder / "DISCON.IN"
+    out.write_text("\n".join(lines) + "\n")
+    return out
+
+
+def prepare_run(model_fst, folder, discon, *, wind, waves=None, duration, dt=None,
+                dt_out=None, initial: InitialState | None = None, bts=None,
+                minimal_outputs=False, library=None, vt=None) -> RunFolder:
+    """Build a run folder: a copy of the model with the run's inputs set (module docstring).
+
+    Parameters
+    ----------
+    model_fst : str or Path
+        The user's OpenFAST model (``.fst``).
+    folder : str or Path
+        The run folder (created; must not hold a previous run unless empty).
+    discon : str or Path
+        The DISCON.IN to fly.
+    wind : WindSpec
+        ``constant`` (steady), ``kaimal`` (needs ``bts``) or ``file`` naming a ``.bts``.
+    waves : WaveSpec, optional
+        ``none`` (default), ``regular`` or ``jonswap``.
+    duration : float
+        TMax. [s]
+    dt : float, optional
+        OpenFAST time step (default: the model's). [s]
+    dt_out : float, optional
+        Output step (default: ``dt``). [s]
+    initial : InitialState, optional
+        ElastoDyn initial conditions (default: the model's).
+    bts : str or Path, optional
+        TurbSim full field for a ``kaimal`` wind.
+    minimal_outputs : bool
+        Keep only the channels of :data:`CHANNELS` (small output files).
+    library : str or Path, optional
+        libdiscon (default: the rosco package's).
+    vt : dict, optional
+        The model as read by :func:`read_model` (read if not given).
+
+    Returns
+    -------
+    RunFolder
+    """
+    from openfast_io.FAST_writer import InputWriter_OpenFAST
+
+    from ..discon.rosco_runner import library_path
+    from .environment import WaveSpec
+
+    model_fst = Path(model_fst).resolve()
+    vt = copy.deepcopy(vt) if vt is not None else read_model(model_fst)
+    waves = waves or WaveSpec("none")
+    if not (duration > 0 and math.isfinite(duration)):
+        raise InputError(f"the duration must be positive, got {duration!r} s")
+    dt = float(dt) if dt is not None else float(vt["Fst"]["DT"])
+    if not (dt > 0 and dt < duration):
+        raise InputError(f"need 0 < dt < duration, got dt = {dt!r} s, T = {duration!r} s")
+    discon = Path(discon)
+    if not discon.is_file():
+        raise InputError("DISCON.IN not found", path=discon)
+    root = Path(folder).resolve()
+    model_dir = _link_or_copy_model(model_fst.parent, root)
+    disc_copy = copy_discon(discon, model_dir)
+
+    fst = vt["Fst"]
+    fst["TMax"] = float(duration)
+    fst["DT"] = dt
+    fst["OutFileFmt"] = 2
+    fst["DT_Out"] = float(dt_out) if dt_out is not None else dt
+    fst["TStart"] = 0.0
+    settings = {"model": str(model_fst), "discon": str(discon.resolve()), "TMax": duration,
+                "DT": dt, "DT_Out": fst["DT_Out"], "wind": wind.text, "waves": waves.text}
+
+    ifw = vt["InflowWind"]
+    if wind.kind == "constant":
+        ifw["WindType"] = 1
+        ifw["HWindSpeed"] = float(wind.mean)
+    elif wind.kind in ("kaimal", "file"):
+        src = Path(bts if wind.kind == "kaimal" else wind.path) if (
+            bts is not None or wind.kind == "file") else None
+        if src is None:
+            raise InputError(f"the wind '{wind.text}' needs a TurbSim .bts field")
+        if src.suffix.lower() != ".bts" or not src.is_file():
+            raise InputError("the OpenFAST engine reads wind files as TurbSim full fields "
+                             "(.bts)", path=src)
+        ifw["WindType"] = 3
+        ifw["FileName_BTS"] = str(src.resolve())
+        settings["bts"] = str(src.resolve())
+    else:
+        raise InputError(f"the OpenFAST engine takes a constant wind, kaimal:... (TurbSim) "
+                         f"or file:FIELD.bts, not '{wind.text}'")
+
+    if vt["Fst"].get("CompSeaSt") == 1 and vt.get("SeaState"):
+        ss = vt["SeaState"]
+        if waves.kind == "none":
+            ss["WaveMod"] = 0
+        elif waves.kind in ("regular", "jonswap"):
+            ss["WaveMod"] = 1 if waves.kind == "regular" else 2
+            ss["WaveHs"] = float(waves.height)
+            ss["WaveTp"] = float(waves.period)
+            if waves.kind == "jonswap":
+                ss["WavePkShp"] = float(waves.gamma) if waves.gamma else "DEFAULT"
+                ss["WaveSeed1"] = int(waves.seed)
+            ss["WaveTMax"] = max(float(ss.get("WaveTMax", 0.0) or 0.0), float(duration))
+        else:
+            raise InputError(f"the OpenFAST engine takes waves none, regular:H,T or "
+                             f"jonswap:Hs,Tp[,gamma][,seed=N], not '{waves.text}'")
+    elif waves.kind != "none":
+        raise InputError("the OpenFAST model has no SeaState module for --waves", path=model_fst)
+
+    sd = vt["ServoDyn"]
+    sd["DLL_FileName"] = str(Path(library or library_path()).resolve())
+    sd["DLL_InFile"] = str(disc_copy)
+    settings["library"] = sd["DLL_FileName"]
+
+    ed = vt["ElastoDyn"]
+    if initial is not None:
+        for k in (1, 2, 3):
+            ed[f"BlPitch{k}"] = math.degrees(initial.pitch)
+        ed["RotSpeed"] = initial.rotor_speed * 30.0 / math.pi
+        ed["PtfmPitch"] = math.degrees(initial.phi)
+        settings["initial"] = {"rotor_speed": initial.rotor_speed, "pitch": initial.pitch,
+                               "phi": initial.phi}
+
+    outlist = vt["outlist"]
+    if minimal_outputs:
+        for module in ("ElastoDyn", "ServoDyn", "InflowWind", "AeroDyn", "HydroDyn", "SeaState",
+                       "MoorDyn"):
+            for name in outlist.get(module, {}):
+                if isinstance(outlist[module][name], bool):
+                    outlist[module][name] = False
+    for name, (module, _, _) in CHANNELS.items():
+        if name in outlist.get(module, {}):
+            outlist[module][name] = True
+
+    writer = InputWriter_OpenFAST()
+    writer.fst_vt = vt
+    writer.FAST_runDirectory = str(model_dir)
+    writer.FAST_namingOut = model_fst.stem
+    writer.write_ElastoDyn()
+    writer.write_InflowWind()
+    writer.write_ServoDyn()
+    if vt["Fst"].get("CompSeaSt") == 1 and vt.get("SeaState"):
+        writer.write_SeaState()
+    writer.write_MainInput()
+    for stale in (model_dir / (model_fst.stem + ext) for ext in (".outb", ".out")):
+        if stale.exists():
+            stale.unlink()
+    return RunFolder(root, model_dir, model_dir / (model_fst.stem + ".fst"), disc_copy,
+                     settings)
+
+
+# --------------------------------------------------------------------------- running
+def run_openfast(executable, run: RunFolder, *, timeout=None) -> float:
+    """Run OpenFAST in the run's model folder; raise on any failure.
+
+    Parameters
+    ----------
+    executable : str or Path
+    run : RunFolder
+    timeout : float, optional
+        Seconds before OpenFAST is stopped (default 600 + 2·TMax). [s]
+
+    Returns
+    -------
+    float
+        Wall-clock time. [s]
+
+    Raises
+    ------
+    OpenFastError
+        Non-zero exit, time-out, an abort message or no output file (folder kept).
+    """
+    if timeout is None:
+        timeout = 600.0 + 2.0 * float(run.settings.get("TMax", 0.0))
+    start = _time.perf_counter()
+    with open(run.log, "w") as out:
+        try:
+            proc = subprocess.run([str(executable), run.fst.name], cwd=run.model_dir,
+                                  stdout=out, stderr=subprocess.STDOUT, timeout=timeout)
+            rc = proc.returncode
+        except subprocess.TimeoutExpired:
+            rc = None
+        except OSError as exc:
+            raise OpenFastError(f"cannot start OpenFAST ({executable}): {exc}",
+                                folder=run.root) from None
+    wall = _time.perf_counter() - start
+    tail = log_tail(run.log)
+    text = tail.lower()
+    if rc is None:
+        raise OpenFastError(f"OpenFAST timed out after {timeout:.0f} s; run folder kept: "
+                            f"{run.root}", folder=run.root, log=tail)
+    if rc != 0 or "aborting openfast" in text or "fatal error" in text:
+        raise OpenFastError(f"OpenFAST failed (exit code {rc}); run folder kept: {run.root}",
+                            folder=run.root, log=tail)
+    if not run.outb.is_file():
+        raise OpenFastError(f"OpenFAST wrote no {run.outb.name}; run folder kept: {run.root}",
+                            folder=run.root, log=tail)
+    return wall
+
+
+def read_outb(path):
+    """Read an OpenFAST ``.outb`` (openfast-io) into SI channels (module docstring).
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``time`` and the SI channels of :data:`CHANNELS` that the file has, then every
+        OpenFAST channel under its own name (OpenFAST units).
+
+    Raises
+    ------
+    InputError
+        When the file cannot be read or has no Time channel.
+    """
+    import pandas as pd
+    from openfast_io.FAST_output_reader import FASTOutputFile
+
+    path = Path(path)
+    if not path.is_file():
+        raise InputError("OpenFAST output not found", path=path)
+    try:
+        out = FASTOutputFile(str(path))
+    except Exception as exc:  # noqa: BLE001 - a damaged file is reported, not raised
+        raise InputError(f"cannot read the OpenFAST output: {type(exc).__name__}: {exc}",
+                         path=path) from None
+    names = list(out.info["attribute_names"])
+    raw = pd.DataFrame(np.asarray(out.data, float), columns=names)
+    if "Time" not in raw:
+        raise InputError("no Time channel in the OpenFAST output", path=path)
+    data = pd.DataFrame({"time": raw["Time"].to_numpy()})
+    for name, (_, si, scale) in CHANNELS.items():
+        if name in raw:
+            data[si] = raw[name].to_numpy() * scale
+    return pd.concat([data, raw], axis=1)
+
+
+@dataclass
+class OpenFastResult:
+    """One OpenFAST flight.
+
+    Attributes
+    ----------
+    data : pandas.DataFrame
+        :func:`read_outb` of the run.
+    run : RunFolder
+    wall_time : float
+        OpenFAST's wall-clock time. [s]
+    """
+
+    data: object
+    run: RunFolder
+    wall_time: float
+
+    @property
+    def settings(self) -> dict:
+        """The inputs of the run."""
+        return self.run.settings
+
+
+def check_outputs(data, run: RunFolder):
+    """Raise OpenFastError when outputs are non-finite or stop before TMax.
+
+    Parameters
+    ----------
+    data : pandas.DataFrame
+    run : RunFolder
+    """
+    values = data.drop(columns=["time"]).to_numpy(float)
+    if not np.all(np.isfinite(values)):
+        bad = data.columns[1:][~np.all(np.isfinite(values), axis=0)]
+        row = int(np.argmax(~np.all(np.isfinite(values), axis=1)))
+        raise OpenFastError(f"OpenFAST output has non-finite values in {', '.join(bad[:5])} "
+                            f"from t = {data['time'].iloc[row]:.3f} s; run folder kept: "
+                            f"{run.root}", folder=run.root, log=log_tail(run.log))
+    t_end = float(data["time"].iloc[-1]) if len(data) else 0.0
+    t_max = float(run.settings.get("TMax", 0.0))
+    if t_end < t_max - 1.5 * float(run.settings.get("DT_Out", 0.0)) - 1e-6:
+        raise OpenFastError(f"OpenFAST stopped at t = {t_end:.3f} s before TMax = {t_max:g} s;"
+                            f" run folder kept: {run.root}", folder=run.root,
+                            log=log_tail(run.log))
+
+
+def fly(model_fst, discon, folder, *, wind, waves=None, duration, dt=None, dt_out=None,
+        initial=None, openfast=None, turbsim=None, bts=None, minimal_outputs=False,
+        timeout=None, grid_points=15) -> OpenFastResult:
+    """Fly one DISCON.IN in an OpenFAST model: prepare, (TurbSim,) run, read, check.
+
+    Parameters
+    ----------
+    model_fst : str or Path
+    discon : str or Path
+    folder : str or Path
+        Run folder (kept).
+    wind : WindSpec
+        A ``kaimal`` wind without ``bts`` runs TurbSim (found like OpenFAST) in
+        ``folder/wind``.
+    waves : WaveSpec, optional
+    duration : float
+        [s]
+    dt, dt_out : float, optional
+        [s]
+    initial : InitialState, optional
+    openfast, turbsim : str or Path, optional
+        Executables (else ``$FOWT_TUNE_OPENFAST`` / ``$FOWT_TUNE_TURBSIM`` / PATH).
+    bts : str or Path, optional
+        A ready TurbSim field for a ``kaimal`` wind.
+    minimal_outputs : bool
+    timeout : float, optional
+        [s]
+    grid_points : int
+        TurbSim grid points per side. [-]
+
+    Returns
+    -------
+    OpenFastResult
+
+    Raises
+    ------
+    InputError
+        Bad inputs or missing executables.
+    OpenFastError
+        OpenFAST or TurbSim failed (run folder kept).
+    """
+    exe = find_openfast(openfast)
+    folder = Path(folder)
+    if wind.kind == "kaimal" and bts is None:
+        bts = make_turbulent_field(model_fst, wind, duration, folder / "wind", turbsim=turbsim,
+                                   grid_points=grid_points)
+    run = prepare_run(model_fst, folder, discon, wind=wind, waves=waves, duration=duration,
+                      dt=dt, dt_out=dt_out, initial=initial, bts=bts,
+                      minimal_outputs=minimal_outputs)
+    wall = run_openfast(exe, run, timeout=timeout)
+    data = read_outb(run.outb)
+    check_outputs(data, run)
+    return OpenFastResult(data, run, wall)
+
+
+def make_turbulent_field(model_fst, wind, duration, folder, *, turbsim=None, grid_points=15,
+                         time_step=0.1):
+    """Write the TurbSim input for a ``kaimal`` wind and run TurbSim (reused when present).
+
+    Parameters
+    ----------
+    model_fst : str or Path
+        For the hub height (InflowWind RefHt) and rotor radius (ElastoDyn TipRad).
+    wind : WindSpec
+        ``kaimal:V,CATEGORY[,seed=N]`` or ``kaimal:V,ti=X[,seed=N]``.
+    duration : float
+        [s]
+    folder : str or Path
+    turbsim : str or Path, optional
+    grid_points : int
+    time_step : float
+        [s]
+
+    Returns
+    -------
+    Path
+        The ``.bts``.
+    """
+    from .environment import TURBULENCE_CATEGORIES
+    from .turbsim import TurbulentWind, find_turbsim, run_turbsim, turbsim_category, \
+        write_turbsim_input
+
+    category = next((c for c, i in TURBULENCE_CATEGORIES.items()
+                     if wind.i_ref is not None and abs(i - wind.i_ref) < 1e-12), None)
+    turbc = (turbsim_category(category=category) if category is not None else
+             turbsim_category(turbulence=wind.turbulence))
+    geo = model_geometry(model_fst)
+    spec = TurbulentWind(mean=float(wind.mean), category=turbc, seed=int(wind.seed),
+                         hub_height=geo["hub_height"], rotor_radius=geo["rotor_radius"],
+                         duration=float(duration), time_step=time_step,
+                         grid_points=grid_points)
+    name = f"kaimal_{wind.mean:g}_{turbc}_seed{int(wind.seed)}_T{duration:g}_n{grid_points}"
+    inp = Path(folder) / f"{name}.inp"
+    bts = inp.with_suffix(".bts")
+    if bts.is_file():
+        return bts
+    exe = find_turbsim(turbsim)
+    write_turbsim_input(spec, inp)
+    return run_turbsim(exe, inp)
+
+
+def steady_initial_state(case, discon, wind_speed, *, phi_offset=0.0) -> InitialState:
+    """ElastoDyn initial conditions from the case's steady operating point for a tuning.
+
+    Parameters
+    ----------
+    case : fowt_tune case
+        Loaded with :func:`fowt_tune.case.load_case`.
+    discon : str or Path
+        The DISCON.IN (its rated speed, power and fine pitch set the operating point).
+    wind_speed : float
+        [m/s]
+    phi_offset : float
+        Added platform pitch (free decay). [rad]
+
+    Returns
+    -------
+    InitialState
+    """
+    from ..discon.reader import read_discon
+    from .model import FowtModel
+    from .run import initial_state
+
+    model = FowtModel.from_case(case)
+    point = initial_state(model, read_discon(discon), float(wind_speed), phi_offset=phi_offset)
+    return InitialState(rotor_speed=float(point.rotor_speed), pitch=float(point.pitch),
+                        phi=float(point.phi))

@@ -1,0 +1,114 @@
+"""fowt_tune.parallel: Dask LocalCluster, a scheduler address, a process pool and serial runs
+give the same results in task order; failures are recorded; finished tasks are resumed."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from fowt_tune.parallel import map_tasks
+
+
+def damped_peak(task):
+    """A deterministic task: the largest |x| of a damped oscillator integrated by RK4.
+
+    Closed form to compare: x(t) = exp(-zeta*w*t)*cos(wd*t) for x(0)=1, x'(0)=-zeta*w
+    """
+    w, zeta, seed = task
+    if w < 0:
+        raise ValueError(f"negative frequency {w}")
+    rng = np.random.default_rng(seed)
+    t_end = 5.0 + rng.uniform(0.0, 1.0)
+    dt = 1e-3
+    n = int(t_end / dt)
+    x, v = 1.0, -zeta * w
+
+    def f(x, v):
+        return v, -2 * zeta * w * v - w * w * x
+
+    for _ in range(n):
+        k1 = f(x, v)
+        k2 = f(x + 0.5 * dt * k1[0], v + 0.5 * dt * k1[1])
+        k3 = f(x + 0.5 * dt * k2[0], v + 0.5 * dt * k2[1])
+        k4 = f(x + dt * k3[0], v + dt * k3[1])
+        x += dt / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+        v += dt / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+    wd = w * math.sqrt(1 - zeta**2)
+    exact = math.exp(-zeta * w * n * dt) * math.cos(wd * n * dt)
+    return {"x_end": x, "exact": exact, "t_end": n * dt}
+
+
+TASKS = [(1.0 + 0.5 * i, 0.05 + 0.02 * i, i) for i in range(6)] + [(-1.0, 0.1, 9)]
+
+
+def _values(results):
+    return [(r.ok, r.value, r.error) for r in results]
+
+
+@pytest.fixture(scope="module")
+def serial():
+    return map_tasks(damped_peak, TASKS, backend="serial")
+
+
+def test_serial_results_match_the_closed_form(serial):
+    assert [r.index for r in serial] == list(range(len(TASKS)))
+    for r in serial[:-1]:
+        assert r.ok
+        assert r.value["x_end"] == pytest.approx(r.value["exact"], abs=1e-9)
+    bad = serial[-1]
+    assert not bad.ok and bad.value is None
+    assert bad.error == "ValueError: negative frequency -1.0"
+
+
+def test_local_cluster_two_workers_equals_serial(serial):
+    pytest.importorskip("distributed")
+    seen = []
+    results = map_tasks(damped_peak, TASKS, workers=2, backend="dask", processes=False,
+                        progress=seen.append)
+    assert _values(results) == _values(serial)
+    assert sorted(r.index for r in seen) == list(range(len(TASKS)))
+
+
+def test_scheduler_address_equals_serial(serial):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  protocol="tcp://", host="127.0.0.1", dashboard_address=None) as cluster:
+        address = cluster.scheduler_address
+        assert address.startswith("tcp://127.0.0.1:")
+        results = map_tasks(damped_peak, TASKS, scheduler=address)
+    assert _values(results) == _values(serial)
+
+
+def test_scheduler_from_environment(serial, monkeypatch):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                  protocol="tcp://", host="127.0.0.1", dashboard_address=None) as cluster:
+        monkeypatch.setenv("DASK_SCHEDULER_ADDRESS", cluster.scheduler_address)
+        results = map_tasks(damped_peak, TASKS[:3])
+        seen = set(cluster.scheduler.task_prefixes)
+    assert _values(results) == _values(serial[:3])
+    assert seen      # the tasks went through this scheduler
+
+
+def test_process_pool_equals_serial(serial):
+    results = map_tasks(damped_peak, TASKS, workers=2, backend="processes")
+    assert _values(results) == _values(serial)
+
+
+def test_resume_skips_finished_tasks(tmp_path, serial):
+    first = map_tasks(damped_peak, TASKS[:3], backend="serial", result_dir=tmp_path)
+    assert not any(r.resumed for r in first)
+    assert sorted(p.name for p in tmp_path.glob("*.pkl")) == [
+        "task_00000.pkl", "task_00001.pkl", "task_00002.pkl"]
+    again = map_tasks(damped_peak, TASKS, backend="serial", result_dir=tmp_path)
+    assert [r.resumed for r in again] == [True] * 3 + [False] * 4
+    assert _values(again) == _values(serial)
+    # the failed task left no result file, so it is tried again next time
+    assert not (tmp_path / "task_00006.pkl").exists()
+
+
+def test_duplicate_keys_rejected():
+    with pytest.raises(ValueError, match="unique"):
+        map_tasks(damped_peak, TASKS[:2], keys=["a", "a"], backend="serial")
