@@ -41,9 +41,9 @@ def _write_series(data, path: Path, force: bool) -> None:
 
 @click.command()
 @click.argument("case_file", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--discon", "discon", required=True, type=click.Path(dir_okay=False,
-              path_type=Path), help="The tuning to fly (ROSCO 2.10 DISCON.IN); the reference "
-              "of the --compare table.")
+@click.option("--discon", "discon", required=True, multiple=True,
+              type=click.Path(dir_okay=False, path_type=Path), help="The tuning to fly (ROSCO "
+              "2.10 DISCON.IN; repeatable); the first is the reference of the table.")
 @click.option("--compare", "compare", multiple=True, type=click.Path(dir_okay=False,
               path_type=Path), help="Further DISCON.IN files flown on the same wind and waves "
               "(repeatable).")
@@ -94,11 +94,29 @@ def _write_series(data, path: Path, force: bool) -> None:
 @click.option("--jobs", type=click.IntRange(1), help="Parallel simulations (default: CPUs).")
 @click.option("--plots", is_flag=True, help="Sweep: also write PNG plots of the statistics "
               "vs wind speed next to the summary (needs matplotlib).")
+@click.option("--scheduler", help="Dask scheduler address tcp://HOST:8786 for --sweep (and "
+              "OpenFAST flights); default $DASK_SCHEDULER_ADDRESS, else a local cluster.")
+@click.option("--engine", type=click.Choice(["2dof", "openfast"]), default="2dof",
+              show_default=True, help="2dof: the reduced-order model; openfast: the --model "
+              "OpenFAST model.")
+@click.option("--model", "model_fst", type=click.Path(dir_okay=False, path_type=Path),
+              help="OpenFAST: the model's .fst (default: ROSCO 2.10's IEA-15 UMaineSemi "
+              "example installed with the rosco package).")
+@click.option("--openfast", "openfast_exe", type=click.Path(dir_okay=False, path_type=Path),
+              help="OpenFAST executable (default $FOWT_TUNE_OPENFAST, else openfast on PATH).")
+@click.option("--turbsim", "turbsim_exe", type=click.Path(dir_okay=False, path_type=Path),
+              help="TurbSim executable for kaimal winds (default $FOWT_TUNE_TURBSIM, else "
+              "turbsim on PATH).")
+@click.option("--rundir", type=click.Path(file_okay=False, path_type=Path),
+              help="OpenFAST: folder of the run folders (default: OUTPUT_runs beside -o); a "
+              "rerun of a sweep resumes there.")
+@click.option("--dt-out", type=float, help="OpenFAST: output time step [s] (default: --dt).")
 @user_errors
 def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duration, dt, phi0,
              skip, actuator_bandwidth, quadratic_damping, tower_base_height, rna_mass,
              tower_mass, tower_cm_height, knee_range, output, stats_file, force, sweep,
-             wind_speeds, seeds, turbulence, jobs, plots):
+             wind_speeds, seeds, turbulence, jobs, plots, scheduler, engine, model_fst,
+             openfast_exe, turbsim_exe, rundir, dt_out):
     """Simulate CASE_FILE's turbine with ROSCO flying --discon (and --compare files).
 
     Nonlinear quasi-steady 2-DOF model (rotor speed, platform pitch) with ROSCO 2.10's
@@ -118,6 +136,17 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
     from .simulate.run import simulate as run_simulation
     from .simulate.stats import comparison_table
 
+    if engine == "openfast":
+        from .cli_simulate_openfast import simulate_openfast
+
+        return simulate_openfast(
+            case_file=case_file, paths=[*discon, *compare], labels_of=_label, wind=wind,
+            waves=waves, duration=duration, dt=dt, dt_out=dt_out, phi0=phi0, skip=skip,
+            knee_range=knee_range, output=output, stats_file=stats_file, force=force,
+            sweep=sweep, speeds=_speeds(wind_speeds) if sweep else None, seeds=seeds,
+            turbulence=turbulence, jobs=jobs, scheduler=scheduler, model_fst=model_fst,
+            openfast=openfast_exe, turbsim=turbsim_exe, rundir=rundir,
+            default_dt=click.get_current_context().get_parameter_source("dt").name == "DEFAULT")
     case = load_case(case_file)
     structure = Structure(tower_base_height=tower_base_height, rna_mass=rna_mass,
                           tower_mass=tower_mass, tower_cm_height=tower_cm_height)
@@ -132,7 +161,7 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
             raise InputError(f"--waves {waves} needs --wamit FILE.3 (WAMIT first-order "
                              f"excitation)")
         excitation = read_wamit_excitation(wamit, ulen=wamit_ulen)
-    paths = [discon, *compare]
+    paths = [*discon, *compare]
     for p in paths:
         if not p.is_file():
             raise InputError("DISCON.IN not found", path=p)
@@ -142,7 +171,7 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
         _sweep(model, dict(zip(labels, paths)), _speeds(wind_speeds), range(1, seeds + 1),
                turbulence=turbulence, waves=waves, excitation=excitation, duration=duration,
                dt=dt, skip=skip, jobs=jobs, knee_range=knee_range, output=output,
-               force=force, plots=plots)
+               force=force, plots=plots, scheduler=scheduler)
         return
     wind_spec = parse_wind(wind)
     several = len(paths) > 1
@@ -218,20 +247,22 @@ def _speeds(text):
 
 
 def _sweep(model, tunings, speeds, seeds, *, turbulence, waves, excitation, duration, dt,
-           skip, jobs, knee_range, output, force, plots):
+           skip, jobs, knee_range, output, force, plots, scheduler=None, table=None):
     import pandas as pd
 
     from .output import check_writable, write_atomic
     from .simulate.environment import parse_wind
     from .simulate.run import sweep
 
-    parse_wind(f"kaimal:{speeds[0]:g},{turbulence}")       # validate the category early
-    check_writable([output], force)
-    n = len(speeds) * len(seeds) * len(tunings)
-    with click.progressbar(length=n, label=f"{n} simulations", file=sys.stderr) as bar:
-        table = sweep(model, tunings, speeds, seeds, turbulence=turbulence, waves_text=waves,
-                      excitation=excitation, duration=duration, dt=dt, skip=skip, jobs=jobs,
-                      knee_range=knee_range, progress=bar.update)
+    if table is None:
+        parse_wind(f"kaimal:{speeds[0]:g},{turbulence}")   # validate the category early
+        check_writable([output], force)
+        n = len(speeds) * len(seeds) * len(tunings)
+        with click.progressbar(length=n, label=f"{n} simulations", file=sys.stderr) as bar:
+            table = sweep(model, tunings, speeds, seeds, turbulence=turbulence,
+                          waves_text=waves, excitation=excitation, duration=duration, dt=dt,
+                          skip=skip, jobs=jobs, knee_range=knee_range, progress=bar.update,
+                          scheduler=scheduler)
     write_atomic(output, table.to_csv(index=False, float_format="%.9g"))
     click.echo(f"wrote {output}")
     failed = table[table.status != "ok"]

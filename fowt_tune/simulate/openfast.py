@@ -196,6 +196,33 @@ def log_tail(path, n=LOG_LINES) -> str:
     return "\n".join(lines[-n:])
 
 
+def parse_openfast_wind(text: str, base=None):
+    """``--wind`` for the OpenFAST engine: as :func:`~.environment.parse_wind`, plus
+    ``file:FIELD.bts`` (a TurbSim full field, passed to InflowWind unread).
+
+    Parameters
+    ----------
+    text : str
+    base : Path, optional
+        Folder relative file names are resolved against.
+
+    Returns
+    -------
+    WindSpec
+    """
+    from .environment import WindSpec, parse_wind
+
+    body = str(text).strip()
+    if body.lower().startswith("file:") and body.lower().endswith(".bts"):
+        path = Path(body[5:].strip())
+        if base is not None and not path.is_absolute():
+            path = Path(base) / path
+        if not path.is_file():
+            raise InputError("TurbSim wind field not found", path=path)
+        return WindSpec("file", path=path, text=body)
+    return parse_wind(text, base)
+
+
 # --------------------------------------------------------------------------- model
 _MODEL_CACHE: dict = {}
 
@@ -387,7 +414,7 @@ def copy_discon(discon, folder) -> Path:
 
 def prepare_run(model_fst, folder, discon, *, wind, waves=None, duration, dt=None,
                 dt_out=None, initial: InitialState | None = None, bts=None,
-                minimal_outputs=False, library=None, vt=None) -> RunFolder:
+                minimal_outputs=False, library=None, vt=None, output_format=2) -> RunFolder:
     """Build a run folder: a copy of the model with the run's inputs set (module docstring).
 
     Parameters
@@ -418,6 +445,8 @@ def prepare_run(model_fst, folder, discon, *, wind, waves=None, duration, dt=Non
         libdiscon (default: the rosco package's).
     vt : dict, optional
         The model as read by :func:`read_model` (read if not given).
+    output_format : int
+        OpenFAST OutFileFmt: 2 binary ``.outb`` (read here), 3 text and binary.
 
     Returns
     -------
@@ -446,7 +475,7 @@ def prepare_run(model_fst, folder, discon, *, wind, waves=None, duration, dt=Non
     fst = vt["Fst"]
     fst["TMax"] = float(duration)
     fst["DT"] = dt
-    fst["OutFileFmt"] = 2
+    fst["OutFileFmt"] = int(output_format)
     fst["DT_Out"] = float(dt_out) if dt_out is not None else dt
     fst["TStart"] = 0.0
     settings = {"model": str(model_fst), "discon": str(discon.resolve()), "TMax": duration,

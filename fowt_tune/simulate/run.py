@@ -388,7 +388,7 @@ if __name__ == "__main__":  # pragma: no cover - runs in the child process
 
 def sweep(model, tunings: dict, wind_speeds, seeds, *, turbulence="B", waves_text="none",
           excitation=None, duration=600.0, dt=0.01, skip=0.0, jobs=None, knee_range=None,
-          progress=None):
+          progress=None, scheduler=None, result_dir=None):
     """A DLC-1.2-like sweep: wind speeds × seeds × tunings, child processes in parallel.
 
     Each run flies ``kaimal:V,<turbulence>,seed=S`` and the waves ``waves_text`` with the
@@ -415,6 +415,11 @@ def sweep(model, tunings: dict, wind_speeds, seeds, *, turbulence="B", waves_tex
         Bilinear S-N knee range for all runs (default: each run's own DEL). [N·m]
     progress : callable, optional
         Called with 1 after each finished run (e.g. a progress bar's ``update``).
+    scheduler : str, optional
+        Dask scheduler address (default ``$DASK_SCHEDULER_ADDRESS``, else an embedded
+        LocalCluster, else a process pool; see :func:`fowt_tune.parallel.map_tasks`).
+    result_dir : str or Path, optional
+        Per-run result files: a rerun with the same folder skips finished runs.
 
     Returns
     -------
@@ -422,40 +427,55 @@ def sweep(model, tunings: dict, wind_speeds, seeds, *, turbulence="B", waves_tex
         One row per run: tuning, wind_speed, seed, status, error, wall_time and
         :func:`~.stats.run_summary` columns (NaN for runs that stopped early).
     """
-    import os
-    from concurrent.futures import ThreadPoolExecutor, as_completed
-
     import pandas as pd
 
-    from .environment import parse_waves, parse_wind
-    from .stats import run_summary
+    from ..parallel import map_tasks
 
     runs = [(label, path, float(v), int(s)) for v in wind_speeds for s in seeds
             for label, path in tunings.items()]
     wave_base = ",".join(p for p in str(waves_text).split(",") if not p.strip().startswith(
         "seed="))
-
-    def one(job):
-        label, path, v, s = job
-        wind = parse_wind(f"kaimal:{v:g},{turbulence},seed={s}")
-        waves = parse_waves(wave_base if wave_base.strip().lower() in ("none", "") or
-                            wave_base.startswith("file:") else f"{wave_base},seed={s}")
-        return simulate(model, path, wind, waves, duration=duration, dt=dt,
-                        excitation=excitation)
-
-    rows = [None] * len(runs)
-    with ThreadPoolExecutor(max_workers=max(1, jobs or os.cpu_count() or 1)) as pool:
-        futures = {pool.submit(one, job): i for i, job in enumerate(runs)}
-        for fut in as_completed(futures):
-            i = futures[fut]
-            label, path, v, s = runs[i]
-            res = fut.result()
-            row = dict(tuning=label, wind_speed=v, seed=s,
-                       status="ok" if res.ok else "partial", error=res.error or "",
-                       wall_time=res.wall_time, clipped=res.clipped)
-            if res.ok and len(res.data) > 1:
-                row.update(run_summary(res.data, skip=skip, knee_range=knee_range))
-            rows[i] = row
-            if progress is not None:
-                progress(1)
+    tasks = [(model, str(path), v, s, turbulence, wave_base, excitation, duration, dt, skip,
+              knee_range) for label, path, v, s in runs]
+    done = map_tasks(_sweep_task, tasks, scheduler=scheduler, workers=jobs, processes=False,
+                     progress=None if progress is None else (lambda r: progress(1)),
+                     result_dir=result_dir,
+                     keys=[f"{label}_V{v:g}_s{s}" for label, _, v, s in runs])
+    rows = []
+    for (label, path, v, s), r in zip(runs, done):
+        row = dict(tuning=label, wind_speed=v, seed=s)
+        if r.ok:
+            row.update(r.value)
+        else:
+            row.update(status="partial", error=r.error, wall_time=r.wall_time, clipped=0)
+        rows.append(row)
     return pd.DataFrame(rows)
+
+
+def _sweep_task(task):
+    """One sweep run (worker side): its status and :func:`~.stats.run_summary` row.
+
+    Parameters
+    ----------
+    task : tuple
+        ``(model, DISCON path, V [m/s], seed, turbulence, waves text, excitation,
+        duration [s], dt [s], skip [s], knee_range [N·m] or None)``.
+
+    Returns
+    -------
+    dict
+    """
+    from .environment import parse_waves, parse_wind
+    from .stats import run_summary
+
+    (model, path, v, s, turbulence, wave_base, excitation, duration, dt, skip,
+     knee_range) = task
+    wind = parse_wind(f"kaimal:{v:g},{turbulence},seed={s}")
+    waves = parse_waves(wave_base if wave_base.strip().lower() in ("none", "") or
+                        wave_base.startswith("file:") else f"{wave_base},seed={s}")
+    res = simulate(model, path, wind, waves, duration=duration, dt=dt, excitation=excitation)
+    row = dict(status="ok" if res.ok else "partial", error=res.error or "",
+               wall_time=res.wall_time, clipped=res.clipped)
+    if res.ok and len(res.data) > 1:
+        row.update(run_summary(res.data, skip=skip, knee_range=knee_range))
+    return row

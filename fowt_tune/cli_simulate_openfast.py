@@ -1,0 +1,139 @@
+"""``fowt-tune simulate --engine openfast``: parse-and-print side (the work is in
+:mod:`fowt_tune.simulate.openfast_runs`)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import click
+
+from .cli_common import EXIT_CHECK_FAILED
+
+
+def simulate_openfast(*, case_file, paths, labels_of, wind, waves, duration, dt, dt_out, phi0,
+                      skip, knee_range, output, stats_file, force, sweep, speeds, seeds,
+                      turbulence, jobs, scheduler, model_fst, openfast, turbsim, rundir,
+                      default_dt):
+    """Fly DISCON.IN files in an OpenFAST model and print the statistics table.
+
+    Parameters
+    ----------
+    case_file : Path
+        fowt-tune case (steady initial state of each flight).
+    paths : list of Path
+        DISCON.IN files; the first is the reference.
+    labels_of : callable
+        ``(path, taken) -> label``.
+    wind, waves : str
+        ``--wind`` / ``--waves``.
+    duration, dt : float
+        [s]; dt is the model's own when ``default_dt``.
+    dt_out : float or None
+        [s]
+    phi0 : float
+        [deg]
+    skip : float
+        [s]
+    knee_range : float or None
+        [N·m]
+    output, stats_file : Path
+    force, sweep : bool
+    speeds : list of float or None
+        Sweep wind speeds. [m/s]
+    seeds : int
+    turbulence : str
+    jobs : int or None
+    scheduler : str or None
+    model_fst, openfast, turbsim, rundir : Path or None
+    default_dt : bool
+        True when --dt was not given.
+    """
+    from .case import load_case
+    from .errors import InputError
+    from .output import check_writable, write_atomic
+    from .simulate.environment import parse_waves
+    from .simulate.openfast import parse_openfast_wind as parse_wind
+    from .simulate.openfast import find_openfast, rosco_example_model
+    from .simulate.openfast_runs import FlightSetup, fly_tunings
+    from .simulate.openfast_runs import sweep as run_sweep
+    from .simulate.stats import comparison_table
+
+    find_openfast(openfast)
+    load_case(case_file)                                   # bad case: error before any run
+    model = Path(model_fst) if model_fst is not None else rosco_example_model()
+    if not model.is_file():
+        raise InputError("OpenFAST model not found", path=model)
+    for p in paths:
+        if not p.is_file():
+            raise InputError("DISCON.IN not found", path=p)
+    taken: set = set()
+    labels = [labels_of(p, taken) for p in paths]
+    tunings = dict(zip(labels, paths))
+    parse_waves(waves)
+    root = Path(rundir) if rundir is not None else output.with_name(output.stem + "_runs")
+    setup = FlightSetup(model=str(model.resolve()), case=str(Path(case_file).resolve()),
+                        duration=float(duration), dt=None if default_dt else float(dt),
+                        dt_out=dt_out, phi0=float(phi0),
+                        openfast=str(openfast) if openfast else None,
+                        turbsim=str(turbsim) if turbsim else None)
+    if sweep:
+        from .cli_simulate import _sweep
+        from .simulate.environment import parse_wind as _pw
+
+        _pw(f"kaimal:{speeds[0]:g},{turbulence}")
+        check_writable([output], force)
+        n = len(speeds) * seeds * len(tunings)
+        with click.progressbar(length=n, label=f"{n} OpenFAST flights", file=sys.stderr) as bar:
+            table = run_sweep(setup, tunings, speeds, range(1, seeds + 1),
+                              turbulence=turbulence, waves_text=waves, root=root, skip=skip,
+                              knee_range=knee_range, scheduler=scheduler, workers=jobs,
+                              progress=lambda r: bar.update(1))
+        click.echo(f"run folders in {root}")
+        _sweep(None, tunings, speeds, range(1, seeds + 1), turbulence=turbulence, waves=waves,
+               excitation=None, duration=duration, dt=dt, skip=skip, jobs=jobs,
+               knee_range=knee_range, output=output, force=True, plots=False, table=table)
+        return
+    if wind is None:
+        raise InputError("give --wind (or --sweep)")
+    parse_wind(wind)
+    several = len(paths) > 1
+    outs = {lab: output.with_name(output.stem + (f"_{lab}" if several else "") + output.suffix)
+            for lab in labels}
+    check_writable(list(outs.values()) + ([stats_file] if stats_file else []), force)
+    results = fly_tunings(setup, tunings, wind=wind, waves=waves, root=root,
+                          scheduler=scheduler, workers=jobs)
+    complete, failed = {}, False
+    for lab, r in results.items():
+        if not r.ok:
+            failed = True
+            click.echo(f"{lab}: error: {r.error}", err=True)
+            continue
+        data = r.value["data"]
+        _write(data, outs[lab])
+        click.echo(f"{lab}: done, {len(data)} rows, OpenFAST wall {r.value['wall_time']:.1f} s "
+                   f"({duration / max(r.value['wall_time'], 1e-9):.2f}x real time), run folder "
+                   f"{r.value['folder']} -> {outs[lab]}")
+        complete[lab] = data
+    if complete and labels[0] in complete:
+        import pandas as pd
+
+        table = comparison_table(complete, skip=skip, knee_range=knee_range)
+        with pd.option_context("display.width", 200, "display.max_columns", 50,
+                               "display.float_format", lambda x: f"{x:.4g}"):
+            click.echo(table.to_string())
+        if stats_file is not None:
+            write_atomic(stats_file, table.to_csv(float_format="%.9g"))
+            click.echo(f"wrote {stats_file}")
+    if failed:
+        sys.exit(EXIT_CHECK_FAILED)
+
+
+def _write(data, path: Path) -> None:
+    from .output import write_atomic
+
+    if path.suffix.lower() == ".parquet":
+        path.parent.mkdir(parents=True, exist_ok=True)
+        data.to_parquet(path, index=False)
+    else:
+        write_atomic(path, data.to_csv(index=False, float_format="%.9g"))

@@ -1,0 +1,195 @@
+"""The OpenFAST engine without running OpenFAST: run folders written with openfast-io (read
+back with openfast-io's own reader), TurbSim inputs, the DISCON.IN copy, and .outb parsing
+checked against OpenFAST's own text output of the same run."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("openfast_io")
+pytest.importorskip("rosco")
+
+from fowt_tune.discon.reader import read_discon  # noqa: E402
+from fowt_tune.discon.rosco_runner import library_path  # noqa: E402
+from fowt_tune.errors import InputError  # noqa: E402
+from fowt_tune.simulate.environment import parse_waves, parse_wind  # noqa: E402
+from fowt_tune.simulate.openfast import (InitialState, find_openfast, prepare_run,  # noqa: E402
+                                         parse_openfast_wind, read_outb,
+                                         rosco_example_model)
+
+DATA = Path(__file__).parent / "data"
+ROOT = Path(__file__).resolve().parents[1]
+TUNING = ROOT / "schedules" / "iea15_coupled_0.25" / "DISCON.IN"
+
+
+def _read_back(fst: Path) -> dict:
+    import openfast_io.FAST_reader as fast_reader
+
+    reader = fast_reader.InputReader_OpenFAST()
+    reader.FAST_InputFile = fst.name
+    reader.FAST_directory = str(fst.parent)
+    saved, fast_reader.ROSCO = fast_reader.ROSCO, False
+    try:
+        reader.execute()
+    finally:
+        fast_reader.ROSCO = saved
+    return reader.fst_vt
+
+
+@pytest.fixture(scope="module")
+def steady_run(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("run") / "steady"
+    initial = InitialState(rotor_speed=0.79168, pitch=math.radians(10.0),
+                           phi=math.radians(3.5))
+    run = prepare_run(rosco_example_model(), folder, TUNING, wind=parse_wind("14"),
+                      waves=parse_waves("jonswap:2.5,9.5,2.2,seed=7"), duration=60.0,
+                      dt=0.02, dt_out=0.1, initial=initial, minimal_outputs=True)
+    return run, _read_back(run.fst)
+
+
+def test_written_model_has_the_run_settings(steady_run):
+    run, vt = steady_run
+    fst = vt["Fst"]
+    assert (fst["TMax"], fst["DT"], fst["OutFileFmt"], float(fst["DT_Out"])) == (
+        60.0, 0.02, 2, 0.1)
+    ifw = vt["InflowWind"]
+    assert (ifw["WindType"], ifw["HWindSpeed"]) == (1, 14.0)
+    ss = vt["SeaState"]
+    assert (ss["WaveMod"], ss["WaveHs"], ss["WaveTp"], ss["WaveSeed1"]) == (2, 2.5, 9.5, 7)
+    assert float(ss["WavePkShp"]) == 2.2
+    assert ss["WaveTMax"] >= 60.0
+    sd = vt["ServoDyn"]
+    assert Path(sd["DLL_FileName"]) == library_path().resolve()
+    assert Path(sd["DLL_InFile"]) == run.discon
+    ed = vt["ElastoDyn"]
+    assert [ed[f"BlPitch{k}"] for k in (1, 2, 3)] == pytest.approx([10.0] * 3)
+    assert ed["RotSpeed"] == pytest.approx(0.79168 * 30 / math.pi)    # 7.56 rpm
+    assert ed["PtfmPitch"] == pytest.approx(3.5)
+    for module, name in [("ElastoDyn", "PtfmPitch"), ("ElastoDyn", "TwrBsMyt"),
+                         ("ElastoDyn", "RotThrust"), ("ServoDyn", "GenPwr")]:
+        assert vt["outlist"][module][name] is True
+    assert vt["outlist"]["ElastoDyn"]["Azimuth"] is False           # minimal outputs
+
+
+def test_untouched_model_files_still_resolve(steady_run):
+    run, vt = steady_run
+    original = _read_back(rosco_example_model())
+    # AeroDyn (copied), its airfoils (../IEA-15-240-RWT via the sibling link) and HydroDyn's
+    # potential-flow data (HydroData symlink) read back identical to the installed model
+    assert vt["AeroDyn"]["NumAFfiles"] == original["AeroDyn"]["NumAFfiles"] == 50
+    assert vt["AeroDynBlade"]["BlChord"] == original["AeroDynBlade"]["BlChord"]
+    assert vt["HydroDyn"]["PtfmRefzt"] == original["HydroDyn"]["PtfmRefzt"]
+    potfile = Path(run.model_dir) / vt["HydroDyn"]["PotFile"][0].strip('"')
+    assert potfile.with_suffix(".1").is_file()
+    assert (run.model_dir / "HydroData").is_symlink()
+
+
+def test_discon_copy_changes_only_perf_file_name(steady_run):
+    run, _ = steady_run
+    src = TUNING.read_text().splitlines()
+    dst = run.discon.read_text().splitlines()
+    changed = [i for i, (a, b) in enumerate(zip(src, dst)) if a != b]
+    assert len(src) == len(dst) and len(changed) == 1
+    copy = read_discon(run.discon)
+    assert copy.parameters["PerfFileName"].line == changed[0] + 1
+    perf = run.discon.parent / copy["PerfFileName"]
+    original = TUNING.parent / read_discon(TUNING)["PerfFileName"]
+    assert perf.read_bytes() == original.read_bytes()
+
+
+def test_turbulent_wind_points_inflowwind_at_the_field(tmp_path):
+    bts = tmp_path / "field.bts"
+    bts.write_bytes(b"\0" * 16)                # only its path is written, not read
+    run = prepare_run(rosco_example_model(), tmp_path / "run", TUNING,
+                      wind=parse_openfast_wind(f"file:{bts}"), duration=30.0)
+    vt = _read_back(run.fst)
+    assert vt["InflowWind"]["WindType"] == 3
+    assert Path(vt["InflowWind"]["FileName_BTS"]) == bts.resolve()
+    assert vt["SeaState"]["WaveMod"] == 0      # still water by default
+
+
+def test_turbsim_input(tmp_path):
+    from openfast_io.turbsim_util import TurbsimReader
+
+    from fowt_tune.simulate.turbsim import TurbulentWind, write_turbsim_input
+
+    wind = TurbulentWind(mean=13.0, category="B", seed=42, hub_height=150.0,
+                         rotor_radius=120.97, duration=200.0)
+    bts = write_turbsim_input(wind, tmp_path / "w.inp")
+    assert bts == tmp_path / "w.bts"
+    back = TurbsimReader()
+    back.read_input_file(str(tmp_path / "w.inp"))
+    assert int(back.RandSeed1) == 42
+    assert float(back.URef) == 13.0 and float(back.HubHt) == float(back.RefHt) == 150.0
+    assert back.TurbModel.strip('"') == "IECKAI" and back.IECturbc.strip('"') == "B"
+    assert back.IEC_WindType.strip('"') == "NTM"
+    # the grid covers the rotor diameter with a 10 % margin
+    assert float(back.GridWidth) == float(back.GridHeight) == pytest.approx(2 * 1.1 * 120.97,
+                                                                              abs=0.05)
+    assert int(back.NumGrid_Y) == int(back.NumGrid_Z) == 15
+    assert float(back.UsableTime) == 200.0
+
+
+def test_bad_inputs_are_user_errors(tmp_path):
+    with pytest.raises(InputError, match="steps"):
+        prepare_run(rosco_example_model(), tmp_path / "a", TUNING,
+                    wind=parse_wind("steps:12@0,14@30"), duration=60.0)
+    with pytest.raises(InputError, match="DISCON.IN not found"):
+        prepare_run(rosco_example_model(), tmp_path / "b", tmp_path / "none.IN",
+                    wind=parse_wind("14"), duration=60.0)
+
+
+def test_missing_openfast_names_the_option(monkeypatch, tmp_path):
+    monkeypatch.delenv("FOWT_TUNE_OPENFAST", raising=False)
+    monkeypatch.setenv("PATH", str(tmp_path))
+    with pytest.raises(InputError, match=r"--openfast PATH or set \$FOWT_TUNE_OPENFAST"):
+        find_openfast()
+    monkeypatch.setenv("FOWT_TUNE_OPENFAST", str(tmp_path / "nothing"))
+    with pytest.raises(InputError, match=r"\$FOWT_TUNE_OPENFAST = .*nothing"):
+        find_openfast()
+
+
+def test_cli_without_openfast(monkeypatch, tmp_path):
+    from click.testing import CliRunner
+
+    from fowt_tune.cli import main
+
+    monkeypatch.delenv("FOWT_TUNE_OPENFAST", raising=False)
+    monkeypatch.setenv("PATH", str(tmp_path))
+    res = CliRunner().invoke(main, ["simulate", str(ROOT / "examples/iea15_volturnus/case.yaml"),
+                                    "--engine", "openfast", "--discon", str(TUNING),
+                                    "--wind", "14", "-o", str(tmp_path / "x.csv")])
+    assert res.exit_code == 2
+    lines = [ln for ln in res.output.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: OpenFAST not found")
+    assert "--openfast" in lines[0] and "$FOWT_TUNE_OPENFAST" in lines[0]
+    assert not list(tmp_path.iterdir())
+
+
+def test_outb_matches_openfast_text_output():
+    """The committed run wrote both formats: the binary read through openfast-io equals
+    OpenFAST's own text table (ES10.3E2, 4 significant digits), converted to SI."""
+    data = read_outb(DATA / "openfast_iea15_umainesemi_4s.outb")
+    text = (DATA / "openfast_iea15_umainesemi_4s.out").read_text().splitlines()
+    head = next(i for i, ln in enumerate(text) if ln.split()[:1] == ["Time"])
+    names, units = text[head].split(), text[head + 1].split()
+    table = np.loadtxt(text[head + 2:])
+    col = {n: table[:, i] for i, n in enumerate(names)}
+    assert units[names.index("PtfmPitch")] == "(deg)"
+    assert units[names.index("TwrBsMyt")] == "(kN-m)"
+    assert units[names.index("GenPwr")] == "(kW)"
+    assert units[names.index("RotSpeed")] == "(rpm)"
+    np.testing.assert_allclose(data["time"], col["Time"], atol=1e-9)
+    assert data["time"].iloc[-1] == pytest.approx(4.0)
+    for si, name, scale in [("phi", "PtfmPitch", math.pi / 180), ("pitch", "BldPitch1",
+                             math.pi / 180), ("rotor_speed", "RotSpeed", math.pi / 30),
+                            ("power", "GenPwr", 1e3), ("tower_base_moment", "TwrBsMyt", 1e3),
+                            ("thrust", "RotThrust", 1e3)]:
+        np.testing.assert_allclose(data[si], col[name] * scale, rtol=6e-4,
+                                   atol=1e-6 * np.abs(col[name] * scale).max())
+    # the run started from the initial conditions written to ElastoDyn
+    assert math.degrees(data["phi"].iloc[0]) == pytest.approx(col["PtfmPitch"][0], abs=5e-3)
