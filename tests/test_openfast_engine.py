@@ -174,7 +174,10 @@ def test_outb_matches_openfast_text_output():
     """The committed run wrote both formats: the binary read through openfast-io equals
     OpenFAST's own text table (ES10.3E2, 4 significant digits), converted to SI."""
     data = read_outb(DATA / "openfast_iea15_umainesemi_4s.outb")
-    text = (DATA / "openfast_iea15_umainesemi_4s.out").read_text().splitlines()
+    import gzip
+
+    with gzip.open(DATA / "openfast_iea15_umainesemi_4s.out.gz", "rt") as f:
+        text = f.read().splitlines()
     head = next(i for i, ln in enumerate(text) if ln.split()[:1] == ["Time"])
     names, units = text[head].split(), text[head + 1].split()
     table = np.loadtxt(text[head + 2:])
