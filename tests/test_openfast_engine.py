@@ -196,3 +196,50 @@ def test_outb_matches_openfast_text_output():
                                    atol=1e-6 * np.abs(col[name] * scale).max())
     # the run started from the initial conditions written to ElastoDyn
     assert math.degrees(data["phi"].iloc[0]) == pytest.approx(col["PtfmPitch"][0], abs=5e-3)
+
+
+def _fake_openfast(tmp_path, body):
+    exe = tmp_path / "fake_openfast"
+    exe.write_text("#!/bin/sh\n" + body)
+    exe.chmod(0o755)
+    return exe
+
+
+def test_failed_run_quotes_the_log_and_keeps_the_folder(steady_run, tmp_path):
+    from fowt_tune.simulate.openfast import OpenFastError, run_openfast
+
+    run, _ = steady_run
+    exe = _fake_openfast(tmp_path, 'for i in $(seq 1 40); do echo "line $i"; done\n'
+                                   'echo "FAST_Solution: Aborting OpenFAST."\nexit 1\n')
+    with pytest.raises(OpenFastError) as info:
+        run_openfast(exe, run)
+    err = info.value
+    assert "exit code 1" in str(err) and str(run.root) in str(err)
+    tail = err.log.splitlines()
+    assert len(tail) == 20 and tail[-1] == "FAST_Solution: Aborting OpenFAST."
+    assert tail[0] == "line 22"
+    assert run.root.is_dir() and run.fst.is_file()
+
+
+def test_abort_message_with_exit_code_zero_is_a_failure(steady_run, tmp_path):
+    from fowt_tune.simulate.openfast import OpenFastError, run_openfast
+
+    run, _ = steady_run
+    exe = _fake_openfast(tmp_path, 'echo "Aborting OpenFAST."\nexit 0\n')
+    with pytest.raises(OpenFastError, match="exit code 0"):
+        run_openfast(exe, run)
+
+
+def test_non_finite_outputs_are_a_failure(steady_run):
+    import pandas as pd
+
+    from fowt_tune.simulate.openfast import OpenFastError, check_outputs
+
+    run, _ = steady_run
+    t = np.arange(0.0, 60.01, 0.1)
+    data = pd.DataFrame({"time": t, "phi": np.where(t > 30.0, np.nan, 0.05)})
+    with pytest.raises(OpenFastError, match=r"non-finite values in phi from t = 30.100 s"):
+        check_outputs(data, run)
+    with pytest.raises(OpenFastError, match="stopped at t = 30.000 s"):
+        check_outputs(data[t <= 30.0 + 1e-9].fillna(0.0), run)
+    check_outputs(data.fillna(0.0), run)        # complete and finite: no error
