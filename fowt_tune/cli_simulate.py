@@ -111,12 +111,16 @@ def _write_series(data, path: Path, force: bool) -> None:
               help="OpenFAST: folder of the run folders (default: OUTPUT_runs beside -o); a "
               "rerun of a sweep resumes there.")
 @click.option("--dt-out", type=float, help="OpenFAST: output time step [s] (default: --dt).")
+@click.option("--init-lin", multiple=True, type=click.Path(dir_okay=False, path_type=Path),
+              help="OpenFAST: start from the operating point of these .lin files (platform "
+              "surge, heave, pitch, rotor speed, blade pitch; repeatable, averaged) instead of "
+              "the case's steady point.")
 @user_errors
 def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duration, dt, phi0,
              skip, actuator_bandwidth, quadratic_damping, tower_base_height, rna_mass,
              tower_mass, tower_cm_height, knee_range, output, stats_file, force, sweep,
              wind_speeds, seeds, turbulence, jobs, plots, scheduler, engine, model_fst,
-             openfast_exe, turbsim_exe, rundir, dt_out):
+             openfast_exe, turbsim_exe, rundir, dt_out, init_lin):
     """Simulate CASE_FILE's turbine with ROSCO flying --discon (and --compare files).
 
     Nonlinear quasi-steady 2-DOF model (rotor speed, platform pitch) with ROSCO 2.10's
@@ -145,7 +149,7 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
             knee_range=knee_range, output=output, stats_file=stats_file, force=force,
             sweep=sweep, speeds=_speeds(wind_speeds) if sweep else None, seeds=seeds,
             turbulence=turbulence, jobs=jobs, scheduler=scheduler, model_fst=model_fst,
-            openfast=openfast_exe, turbsim=turbsim_exe, rundir=rundir,
+            openfast=openfast_exe, turbsim=turbsim_exe, rundir=rundir, init_lin=init_lin,
             default_dt=click.get_current_context().get_parameter_source("dt").name == "DEFAULT")
     case = load_case(case_file)
     structure = Structure(tower_base_height=tower_base_height, rna_mass=rna_mass,

@@ -14,7 +14,7 @@ from .cli_common import EXIT_CHECK_FAILED
 def simulate_openfast(*, case_file, paths, labels_of, wind, waves, duration, dt, dt_out, phi0,
                       skip, knee_range, output, stats_file, force, sweep, speeds, seeds,
                       turbulence, jobs, scheduler, model_fst, openfast, turbsim, rundir,
-                      default_dt):
+                      default_dt, init_lin=()):
     """Fly DISCON.IN files in an OpenFAST model and print the statistics table.
 
     Parameters
@@ -48,6 +48,8 @@ def simulate_openfast(*, case_file, paths, labels_of, wind, waves, duration, dt,
     model_fst, openfast, turbsim, rundir : Path or None
     default_dt : bool
         True when --dt was not given.
+    init_lin : tuple of Path
+        Linearization files giving the initial state (else the case's steady point).
     """
     from .case import load_case
     from .errors import InputError
@@ -76,7 +78,12 @@ def simulate_openfast(*, case_file, paths, labels_of, wind, waves, duration, dt,
                         duration=float(duration), dt=None if default_dt else float(dt),
                         dt_out=dt_out, phi0=float(phi0),
                         openfast=str(openfast) if openfast else None,
-                        turbsim=str(turbsim) if turbsim else None)
+                        turbsim=str(turbsim) if turbsim else None,
+                        init_lin=tuple(str(Path(p).resolve()) for p in init_lin))
+    if init_lin:
+        from .simulate.openfast import initial_state_from_lin
+
+        initial_state_from_lin(setup.init_lin)             # bad file: error before any run
     if sweep:
         from .cli_simulate import _sweep
         from .simulate.environment import parse_wind as _pw

@@ -243,3 +243,27 @@ def test_non_finite_outputs_are_a_failure(steady_run):
     with pytest.raises(OpenFastError, match="stopped at t = 30.000 s"):
         check_outputs(data[t <= 30.0 + 1e-9].fillna(0.0), run)
     check_outputs(data.fillna(0.0), run)        # complete and finite: no error
+
+
+def test_turbsim_field_has_the_iec_turbulence(tmp_path):
+    """Needs TurbSim ($FOWT_TUNE_TURBSIM or PATH). IEC 61400-1 ed. 3 NTM, category B:
+    sigma_u = 0.14·(0.75·U + 5.6) = 2.254 m/s at U = 14 m/s; the hub-point series of a
+    600 s field has that standard deviation within 15 % and the mean U within 3 %."""
+    from fowt_tune.simulate.openfast import make_turbulent_field
+    from fowt_tune.simulate.turbsim import find_turbsim
+
+    if find_turbsim(required=False) is None:
+        pytest.skip("TurbSim not found")
+    from openfast_io.turbsim_file import TurbSimFile
+
+    wind = parse_wind("kaimal:14,B,seed=5")
+    bts = make_turbulent_field(rosco_example_model(), wind, 600.0, tmp_path, grid_points=5)
+    ts = TurbSimFile(str(bts))
+    iy, iz = len(ts["y"]) // 2, int(np.argmin(np.abs(ts["z"] - 150.0)))
+    u = ts["u"][0, :, iy, iz]
+    assert ts["z"][iz] == pytest.approx(150.0, abs=1.0)
+    assert u.mean() == pytest.approx(14.0, rel=0.03)
+    assert u.std() == pytest.approx(0.14 * (0.75 * 14.0 + 5.6), rel=0.15)
+    # the same request reuses the field instead of running TurbSim again
+    assert make_turbulent_field(rosco_example_model(), wind, 600.0, tmp_path,
+                                grid_points=5) == bts

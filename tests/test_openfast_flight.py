@@ -1,16 +1,22 @@
 """A CI-sized OpenFAST flight (needs an OpenFAST executable: $FOWT_TUNE_OPENFAST or PATH).
 
 `fowt-tune simulate --engine openfast` flies a committed tuning for 60 s in steady 14 m/s
-wind in ROSCO 2.10.6's IEA-15 UMaineSemi model. Checked against OpenFAST's own outputs and
-the case's rigid-platform statics:
+wind in ROSCO 2.10.6's IEA-15 UMaineSemi model, starting from OpenFAST's own 14 m/s
+operating point (ROSCO's shipped linearizations lin_09.*.lin: surge 15.3 m, pitch 2.49 deg;
+from rest the surge transient takes more than 100 s to settle). Checked against OpenFAST's
+own outputs:
 
 - above rated the speed loop holds the rotor at rated: mean RotSpeed within 1 % of the
   tuning's PC_RefSpd (0.79168 rad/s);
-- the mean platform tilt balances the mean thrust moment: phi = h_t·F_a/K_t within 10 %, with
-  F_a OpenFAST's mean RotThrust and h_t, K_t from examples/iea15_volturnus/case.yaml.
+- the mean platform tilt is OpenFAST's steady tilt at 14 m/s (the linearization operating
+  point) within 10 %;
+- the statistics table printed is the 2-DOF engine's, computed from these series.
 
-Means are taken over the last platform period 2π/ν_plt, ν_plt = sqrt(K_t/J_t), so the
-start-up oscillation of the platform averages out.
+Means are taken over the last platform period 2π/ν_plt, ν_plt = sqrt(K_t/J_t) (case.yaml).
+
+The rigid-platform statics phi = h_t·F_a/K_t with case.yaml's K_t do NOT hold in OpenFAST
+(the mooring's surge-pitch coupling stiffens the platform); that ratio is measured and
+reported by test_tilt_against_rigid_statics_is_measured, not asserted to 10 %.
 """
 
 from __future__ import annotations
@@ -43,9 +49,16 @@ def flight(tmp_path_factory):
     res = CliRunner().invoke(main, [
         "simulate", str(CASE), "--engine", "openfast", "--discon", str(TUNING), "--wind", "14",
         "-T", "60", "--dt-out", "0.1", "--skip", "20", "-o", str(out / "series.csv"),
+        *[a for p in _lin_files() for a in ("--init-lin", str(p))],
         "--stats", str(out / "stats.csv")])
     assert res.exit_code == 0, res.output
     return pd.read_csv(out / "series.csv"), pd.read_csv(out / "stats.csv"), res.output
+
+
+def _lin_files():
+    from fowt_tune.simulate.openfast import rosco_example_model
+
+    return sorted((rosco_example_model().parent / "linearizations").glob("lin_09.*.lin"))
 
 
 def _last_period(data):
@@ -69,14 +82,28 @@ def test_rotor_speed_is_rated(flight):
     assert last.RotSpeed.mean() * math.pi / 30 == pytest.approx(last.rotor_speed.mean())
 
 
-def test_platform_tilt_balances_the_thrust_moment(flight):
+def test_platform_tilt_is_openfast_steady_tilt(flight):
+    from fowt_tune.sources.openfast_lin import read_lin_file
+
+    data, _, _ = flight
+    last, _ = _last_period(data)
+    lin = read_lin_file(_lin_files()[0])
+    assert lin.wind_speed == pytest.approx(14.0)
+    i = next(k for k, d in enumerate(lin.x.description) if "Platform pitch tilt" in d)
+    assert last.phi.mean() == pytest.approx(float(lin.x.op[i]), rel=0.10)
+
+
+def test_tilt_against_rigid_statics_is_measured(flight, record_property):
     data, _, _ = flight
     last, case = _last_period(data)
     thrust = last.RotThrust.mean() * 1e3                      # kN -> N
     h_t = case["turbine"]["hub_height"]
     k_t = case["platform"]["pitch_stiffness"]
-    assert thrust > 1e6                                       # above rated: 1-2 MN
-    assert last.phi.mean() == pytest.approx(h_t * thrust / k_t, rel=0.10)
+    assert 1e6 < thrust < 2.5e6                               # above rated, 14 m/s
+    ratio = last.phi.mean() / (h_t * thrust / k_t)
+    record_property("tilt_over_rigid_statics", ratio)
+    print(f"mean tilt / (h_t*F_a/K_t) = {ratio:.3f}")
+    assert 0.3 < ratio < 1.0        # OpenFAST's platform is stiffer than case.yaml's K_t
 
 
 def test_statistics_table_is_the_2dof_table(flight):

@@ -303,11 +303,15 @@ class InitialState:
         Blade pitch (all blades). [rad]
     phi : float
         Platform pitch. [rad]
+    surge, heave : float or None
+        Platform surge and heave (None: the model's). [m]
     """
 
     rotor_speed: float
     pitch: float
     phi: float
+    surge: float | None = None
+    heave: float | None = None
 
 
 @dataclass
@@ -529,8 +533,13 @@ def prepare_run(model_fst, folder, discon, *, wind, waves=None, duration, dt=Non
             ed[f"BlPitch{k}"] = math.degrees(initial.pitch)
         ed["RotSpeed"] = initial.rotor_speed * 30.0 / math.pi
         ed["PtfmPitch"] = math.degrees(initial.phi)
+        if initial.surge is not None:
+            ed["PtfmSurge"] = float(initial.surge)
+        if initial.heave is not None:
+            ed["PtfmHeave"] = float(initial.heave)
         settings["initial"] = {"rotor_speed": initial.rotor_speed, "pitch": initial.pitch,
-                               "phi": initial.phi}
+                               "phi": initial.phi, "surge": initial.surge,
+                               "heave": initial.heave}
 
     outlist = vt["outlist"]
     if minimal_outputs:
@@ -822,3 +831,53 @@ def steady_initial_state(case, discon, wind_speed, *, phi_offset=0.0) -> Initial
     point = initial_state(model, read_discon(discon), float(wind_speed), phi_offset=phi_offset)
     return InitialState(rotor_speed=float(point.rotor_speed), pitch=float(point.pitch),
                         phi=float(point.phi))
+
+
+def initial_state_from_lin(paths, *, phi_offset=0.0) -> InitialState:
+    """ElastoDyn initial conditions from OpenFAST linearization operating points.
+
+    The states "ED Platform horizontal surge / vertical heave translation DOF" [m] and
+    "ED Platform pitch tilt rotation DOF" [rad], the header rotor speed [rad/s] and the
+    output "ED BldPitch1" [deg], averaged over the files (e.g. the azimuths of one wind
+    speed): OpenFAST's own steady state, so a flight starts without the slow surge transient.
+
+    Parameters
+    ----------
+    paths : iterable of str or Path
+        ``.lin`` files of one operating point.
+    phi_offset : float
+        Added platform pitch. [rad]
+
+    Returns
+    -------
+    InitialState
+
+    Raises
+    ------
+    InputError
+        When a file lacks one of these variables.
+    """
+    from ..sources.openfast_lin import read_lin_file
+
+    def pick(variables, pattern, path):
+        for desc, value in zip(variables.description if variables else [],
+                               variables.op if variables else []):
+            if pattern in desc.lower():
+                return float(value)
+        raise InputError(f"no '{pattern}' in the linearization file", path=path)
+
+    rows = []
+    for path in paths:
+        lin = read_lin_file(path)
+        if lin.rotor_speed is None:
+            raise InputError("no Rotor Speed in the linearization file header", path=path)
+        rows.append((lin.rotor_speed,
+                     math.radians(pick(lin.y, "ed bldpitch1", path)),
+                     pick(lin.x, "platform pitch tilt rotation dof", path),
+                     pick(lin.x, "platform horizontal surge translation dof", path),
+                     pick(lin.x, "platform vertical heave translation dof", path)))
+    if not rows:
+        raise InputError("no linearization file given")
+    om, beta, phi, surge, heave = np.mean(np.array(rows), axis=0)
+    return InitialState(rotor_speed=float(om), pitch=float(beta), phi=float(phi) + phi_offset,
+                        surge=float(surge), heave=float(heave))

@@ -44,6 +44,11 @@ class FlightSetup:
         TurbSim grid points per side. [-]
     timeout : float or None
         Per flight. [s]
+    init_lin : tuple of str
+        Linearization files whose operating point is the initial state (instead of the
+        case's steady point).
+    extra : dict
+        Reserved.
     """
 
     model: str
@@ -57,12 +62,15 @@ class FlightSetup:
     minimal_outputs: bool = False
     grid_points: int = 15
     timeout: float | None = None
+    init_lin: tuple = ()
     extra: dict = field(default_factory=dict)
 
 
 def _initial(setup: FlightSetup, discon, mean_speed):
-    from .openfast import steady_initial_state
+    from .openfast import initial_state_from_lin, steady_initial_state
 
+    if setup.init_lin:
+        return initial_state_from_lin(setup.init_lin, phi_offset=math.radians(setup.phi0))
     if setup.case is None:
         return None
     from ..case import load_case
