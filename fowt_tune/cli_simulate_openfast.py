@@ -117,7 +117,7 @@ def simulate_openfast(*, case_file, paths, labels_of, wind, waves, duration, dt,
             click.echo(f"{lab}: error: {r.error}", err=True)
             continue
         data = r.value["data"]
-        _write(data, outs[lab])
+        _write(_table_columns(data), outs[lab])
         click.echo(f"{lab}: done, {len(data)} rows, OpenFAST wall {r.value['wall_time']:.1f} s "
                    f"({duration / max(r.value['wall_time'], 1e-9):.2f}x real time), run folder "
                    f"{r.value['folder']} -> {outs[lab]}")
@@ -134,6 +134,14 @@ def simulate_openfast(*, case_file, paths, labels_of, wind, waves, duration, dt,
             click.echo(f"wrote {stats_file}")
     if failed:
         sys.exit(EXIT_CHECK_FAILED)
+
+
+def _table_columns(data):
+    """SI channels and their OpenFAST sources (all channels stay in the run's .outb)."""
+    from .simulate.openfast import CHANNELS
+
+    keep = ["time"] + [si for _, si, _ in CHANNELS.values()] + list(CHANNELS)
+    return data[[c for c in dict.fromkeys(keep) if c in data.columns]]
 
 
 def _write(data, path: Path) -> None:
