@@ -267,3 +267,42 @@ def test_turbsim_field_has_the_iec_turbulence(tmp_path):
     # the same request reuses the field instead of running TurbSim again
     assert make_turbulent_field(rosco_example_model(), wind, 600.0, tmp_path,
                                 grid_points=5) == bts
+
+
+def test_cli_flies_several_tunings_with_a_stand_in_openfast(tmp_path):
+    """The command's plumbing without OpenFAST: a stand-in executable 'writes' the committed
+    4 s output; the table's rotor-speed mean equals OpenFAST's own text output's mean."""
+    import gzip
+
+    import pandas as pd
+    from click.testing import CliRunner
+
+    from fowt_tune.cli import main
+
+    exe = _fake_openfast(tmp_path, f'cp "{DATA / "openfast_iea15_umainesemi_4s.outb"}" '
+                                   '"${1%.fst}.outb"\necho "OpenFAST terminated normally."\n')
+    rosco = rosco_example_model().parent / "IEA-15-240-RWT-UMaineSemi_DISCON.IN"
+    res = CliRunner().invoke(main, [
+        "simulate", str(ROOT / "examples/iea15_volturnus/case.yaml"), "--engine", "openfast",
+        "--openfast", str(exe), "--discon", str(rosco), "--discon", str(TUNING), "--wind", "14",
+        "-T", "4", "--dt-out", "0.1", "-o", str(tmp_path / "s.csv"),
+        "--stats", str(tmp_path / "stats.csv"), "--jobs", "2"])
+    assert res.exit_code == 0, res.output
+    assert "platform pitch [deg]" in res.output
+    with gzip.open(DATA / "openfast_iea15_umainesemi_4s.out.gz", "rt") as f:
+        text = f.read().splitlines()
+    head = next(i for i, ln in enumerate(text) if ln.split()[:1] == ["Time"])
+    rpm = np.loadtxt(text[head + 2:])[:, text[head].split().index("RotSpeed")]
+    stats = pd.read_csv(tmp_path / "stats.csv", index_col=[0, 1])
+    labels = ["IEA-15-240-RWT-UMaineSemi_DISCON", "iea15_coupled_0.25"]
+    assert list(stats.columns[:2]) == labels
+    for label in labels:
+        assert stats.loc[("rotor speed [rpm]", "mean"), label] == pytest.approx(rpm.mean(),
+                                                                                rel=1e-3)
+        series = pd.read_csv(tmp_path / f"s_{label}.csv")
+        assert list(series.columns[:4]) == ["time", "phi", "rotor_speed", "pitch"]
+        # each tuning flew in its own folder, with its own DISCON.IN copy
+        disc = tmp_path / "s_runs" / label / "IEA-15-240-RWT-UMaineSemi" / "DISCON.IN"
+        assert read_discon(disc)["PC_RefSpd"] > 0
+    a = (tmp_path / "s_runs" / labels[1] / "IEA-15-240-RWT-UMaineSemi" / "DISCON.IN")
+    assert a.read_text().splitlines()[:5] == TUNING.read_text().splitlines()[:5]
