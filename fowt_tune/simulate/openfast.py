@@ -788,7 +788,8 @@ def make_turbulent_field(model_fst, wind, duration, folder, *, turbsim=None, gri
 
     category = next((c for c, i in TURBULENCE_CATEGORIES.items()
                      if wind.i_ref is not None and abs(i - wind.i_ref) < 1e-12), None)
-    turbc = (turbsim_category(category=category) if category is not None else
+    # TurbSim knows A, B, C; other categories (A+) go as the same sigma_u/U in percent
+    turbc = (turbsim_category(category=category) if category in ("A", "B", "C") else
              turbsim_category(turbulence=wind.turbulence))
     geo = model_geometry(model_fst)
     spec = TurbulentWind(mean=float(wind.mean), category=turbc, seed=int(wind.seed),
