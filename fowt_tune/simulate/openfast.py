@@ -578,7 +578,8 @@ def run_openfast(executable, run: RunFolder, *, timeout=None) -> float:
     executable : str or Path
     run : RunFolder
     timeout : float, optional
-        Seconds before OpenFAST is stopped (default 600 + 2·TMax). [s]
+        Seconds before OpenFAST is stopped (default 1800 + 30·TMax: generous, as a loaded
+        machine runs the IEA-15 model at a tenth of real time). [s]
 
     Returns
     -------
@@ -591,7 +592,7 @@ def run_openfast(executable, run: RunFolder, *, timeout=None) -> float:
         Non-zero exit, time-out, an abort message or no output file (folder kept).
     """
     if timeout is None:
-        timeout = 600.0 + 2.0 * float(run.settings.get("TMax", 0.0))
+        timeout = 1800.0 + 30.0 * float(run.settings.get("TMax", 0.0))
     start = _time.perf_counter()
     with open(run.log, "w") as out:
         try:
