@@ -1,6 +1,7 @@
 """A CI-sized OpenFAST flight (needs an OpenFAST executable: $FOWT_TUNE_OPENFAST or PATH).
 
-`fowt-tune simulate --engine openfast` flies a committed tuning for 60 s in steady 14 m/s
+`fowt-tune simulate --engine openfast` flies the committed ROSCO-strategy tuning
+(schedules/iea15_rosco) for 60 s in steady 14 m/s
 wind in ROSCO 2.10.6's IEA-15 UMaineSemi model, starting from OpenFAST's own 14 m/s
 operating point (ROSCO's shipped linearizations lin_09.*.lin: surge 15.3 m, pitch 2.49 deg;
 from rest the surge transient takes more than 100 s to settle). Checked against OpenFAST's
@@ -13,10 +14,14 @@ own outputs:
 - the statistics table printed is the 2-DOF engine's, computed from these series.
 
 Means are taken over the last platform period 2π/ν_plt, ν_plt = sqrt(K_t/J_t) (case.yaml).
+(Measured: rotor speed -0.25 % of rated, tilt 1.01 x the operating point. The slower
+schedules/iea15_coupled_0.25 is still +1.5 % over rated after 60 s.)
 
-The rigid-platform statics phi = h_t·F_a/K_t with case.yaml's K_t do NOT hold in OpenFAST
-(the mooring's surge-pitch coupling stiffens the platform); that ratio is measured and
-reported by test_tilt_against_rigid_statics_is_measured, not asserted to 10 %.
+The rigid-platform statics phi = h_t·F_a/K_t with case.yaml's K_t and F_a = mean RotThrust do
+NOT hold to 10 % in OpenFAST: measured tilt/(h_t·F_a/K_t) = 0.46 (0.48 for the coupled
+tuning). Likely causes, not verified: the mooring couples surge (15 m offset) and pitch, and
+RotThrust also carries the rotor weight along the 6 deg tilted shaft. The ratio is measured
+(test_tilt_against_rigid_statics_is_measured, bounds 0.3-1.0), not asserted to 10 %.
 """
 
 from __future__ import annotations
@@ -33,7 +38,7 @@ from fowt_tune.simulate.openfast import find_openfast  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE = ROOT / "examples" / "iea15_volturnus" / "case.yaml"
-TUNING = ROOT / "schedules" / "iea15_coupled_0.25" / "DISCON.IN"
+TUNING = ROOT / "schedules" / "iea15_rosco" / "DISCON.IN"
 
 
 @pytest.fixture(scope="module")
@@ -103,7 +108,7 @@ def test_tilt_against_rigid_statics_is_measured(flight, record_property):
     ratio = last.phi.mean() / (h_t * thrust / k_t)
     record_property("tilt_over_rigid_statics", ratio)
     print(f"mean tilt / (h_t*F_a/K_t) = {ratio:.3f}")
-    assert 0.3 < ratio < 1.0        # OpenFAST's platform is stiffer than case.yaml's K_t
+    assert 0.3 < ratio < 1.0        # measured 0.46: OpenFAST tilts less than the 1-DOF statics
 
 
 def test_statistics_table_is_the_2dof_table(flight):
