@@ -4,4 +4,8 @@
 - :mod:`.environment` — wind and wave inputs (constant, steps, files, Kaimal, JONSWAP, WAMIT).
 - :mod:`.run` — the time loop, run in a child process together with ROSCO.
 - :mod:`.stats` — statistics, rainflow DEL and bilinear S-N damage.
+- :mod:`.openfast` — the OpenFAST engine: run folders (openfast-io), running, .outb reading.
+- :mod:`.turbsim` — TurbSim inputs (IEC Kaimal) and running TurbSim.
+- :mod:`.openfast_runs` — several OpenFAST flights side by side, and sweeps, on
+  :func:`fowt_tune.parallel.map_tasks`.
 """
