@@ -306,3 +306,41 @@ def test_cli_flies_several_tunings_with_a_stand_in_openfast(tmp_path):
         assert read_discon(disc)["PC_RefSpd"] > 0
     a = (tmp_path / "s_runs" / labels[1] / "IEA-15-240-RWT-UMaineSemi" / "DISCON.IN")
     assert a.read_text().splitlines()[:5] == TUNING.read_text().splitlines()[:5]
+
+
+def test_cli_sweep_runs_on_a_cluster_and_resumes(tmp_path):
+    """simulate --engine openfast --sweep with stand-in TurbSim and OpenFAST executables:
+    one TurbSim field per (speed, seed), one flight per tuning, a summary row each; a rerun
+    with the same --rundir resumes (no flight runs again) and gives the same table."""
+    import pandas as pd
+    from click.testing import CliRunner
+
+    from fowt_tune.cli import main
+
+    calls = tmp_path / "calls.txt"
+    exe = _fake_openfast(tmp_path, f'echo run >> "{calls}"\n'
+                                   f'cp "{DATA / "openfast_iea15_umainesemi_4s.outb"}" '
+                                   '"${1%.fst}.outb"\n')
+    turbsim = tmp_path / "fake_turbsim"
+    turbsim.write_text(f'#!/bin/sh\necho field >> "{calls}"\ntouch "${{1%.inp}}.bts"\n')
+    turbsim.chmod(0o755)
+    rosco = rosco_example_model().parent / "IEA-15-240-RWT-UMaineSemi_DISCON.IN"
+    args = ["simulate", str(ROOT / "examples/iea15_volturnus/case.yaml"), "--engine",
+            "openfast", "--openfast", str(exe), "--turbsim", str(turbsim), "--discon",
+            str(rosco), "--compare", str(TUNING), "--sweep", "--wind-speeds", "13,15",
+            "--seeds", "1", "-T", "4", "--dt-out", "0.1", "--jobs", "2",
+            "--rundir", str(tmp_path / "runs"), "-o", str(tmp_path / "sweep.csv")]
+    res = CliRunner().invoke(main, args)
+    assert res.exit_code == 0, res.output
+    assert sorted(calls.read_text().split()) == ["field"] * 2 + ["run"] * 4
+    table = pd.read_csv(tmp_path / "sweep.csv")
+    assert len(table) == 4 and set(table.status) == {"ok"}
+    assert sorted(set(table.wind_speed)) == [13.0, 15.0]
+    out = read_outb(DATA / "openfast_iea15_umainesemi_4s.outb")
+    assert table.rotor_speed_mean.to_numpy() == pytest.approx([out.rotor_speed.mean()] * 4)
+    fields = sorted(p.name for p in (tmp_path / "runs" / "wind").glob("*.inp"))
+    assert fields == ["kaimal_13_B_seed1_T4_n15.inp", "kaimal_15_B_seed1_T4_n15.inp"]
+    again = CliRunner().invoke(main, args + ["--force"])
+    assert again.exit_code == 0, again.output
+    assert sorted(calls.read_text().split()) == ["field"] * 2 + ["run"] * 4
+    pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "sweep.csv"), table)
