@@ -15,9 +15,10 @@ PACKAGE = Path(__file__).resolve().parents[1] / "fowt_tune"
 #: Layers from the bottom up; a module may import its own layer and any lower one.
 LAYERS = ("core", "aero", "inputs", "tuning", "paper", "rosco", "outputs", "simulate", "cli")
 
-#: The error type and user-file reading are the foundation every reader raises from: this
-#: module imports nothing from the package, so it sits below every layer.
-FOUNDATION = ("fowt_tune.inputs.errors", "fowt_tune._version")
+#: The error type and user-file reading are the foundation every reader raises from, and the
+#: task runner (serial, process pool or Dask) is plumbing any layer may use: these modules
+#: import nothing from the package, so they sit below every layer.
+FOUNDATION = ("fowt_tune.inputs.errors", "fowt_tune._version", "fowt_tune.parallel")
 
 
 def _module_name(path: Path) -> str:

@@ -9,6 +9,7 @@ from pathlib import Path
 import click
 
 from .common import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, user_errors
+from .sweep_output import write_sweep
 
 EXIT_PARTIAL = EXIT_CHECK_FAILED
 
@@ -41,9 +42,9 @@ def _write_series(data, path: Path, force: bool) -> None:
 
 @click.command()
 @click.argument("case_file", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--discon", "discon", required=True, type=click.Path(dir_okay=False,
-              path_type=Path), help="The tuning to fly (ROSCO 2.10 DISCON.IN); the reference "
-              "of the --compare table.")
+@click.option("--discon", "discon", required=True, multiple=True,
+              type=click.Path(dir_okay=False, path_type=Path), help="The tuning to fly (ROSCO "
+              "2.10 DISCON.IN; repeatable); the first is the reference of the table.")
 @click.option("--compare", "compare", multiple=True, type=click.Path(dir_okay=False,
               path_type=Path), help="Further DISCON.IN files flown on the same wind and waves "
               "(repeatable).")
@@ -94,11 +95,33 @@ def _write_series(data, path: Path, force: bool) -> None:
 @click.option("--jobs", type=click.IntRange(1), help="Parallel simulations (default: CPUs).")
 @click.option("--plots", is_flag=True, help="Sweep: also write PNG plots of the statistics "
               "vs wind speed next to the summary (needs matplotlib).")
+@click.option("--scheduler", help="Dask scheduler address tcp://HOST:8786 for --sweep (and "
+              "OpenFAST flights); default $DASK_SCHEDULER_ADDRESS, else a local cluster.")
+@click.option("--engine", type=click.Choice(["2dof", "openfast"]), default="2dof",
+              show_default=True, help="2dof: the reduced-order model; openfast: the --model "
+              "OpenFAST model.")
+@click.option("--model", "model_fst", type=click.Path(dir_okay=False, path_type=Path),
+              help="OpenFAST: the model's .fst (default: ROSCO 2.10's IEA-15 UMaineSemi "
+              "example installed with the rosco package).")
+@click.option("--openfast", "openfast_exe", type=click.Path(dir_okay=False, path_type=Path),
+              help="OpenFAST executable (default $FOWT_TUNE_OPENFAST, else openfast on PATH).")
+@click.option("--turbsim", "turbsim_exe", type=click.Path(dir_okay=False, path_type=Path),
+              help="TurbSim executable for kaimal winds (default $FOWT_TUNE_TURBSIM, else "
+              "turbsim on PATH).")
+@click.option("--rundir", type=click.Path(file_okay=False, path_type=Path),
+              help="OpenFAST: folder of the run folders (default: OUTPUT_runs beside -o); a "
+              "rerun of a sweep resumes there.")
+@click.option("--dt-out", type=float, help="OpenFAST: output time step [s] (default: --dt).")
+@click.option("--init-lin", multiple=True, type=click.Path(dir_okay=False, path_type=Path),
+              help="OpenFAST: start from the operating point of these .lin files (platform "
+              "surge, heave, pitch, rotor speed, blade pitch; repeatable, averaged) instead of "
+              "the case's steady point.")
 @user_errors
 def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duration, dt, phi0,
              skip, actuator_bandwidth, quadratic_damping, tower_base_height, rna_mass,
              tower_mass, tower_cm_height, knee_range, output, stats_file, force, sweep,
-             wind_speeds, seeds, turbulence, jobs, plots):
+             wind_speeds, seeds, turbulence, jobs, plots, scheduler, engine, model_fst,
+             openfast_exe, turbsim_exe, rundir, dt_out, init_lin):
     """Simulate CASE_FILE's turbine with ROSCO flying --discon (and --compare files).
 
     Nonlinear quasi-steady 2-DOF model (rotor speed, platform pitch) with ROSCO 2.10's
@@ -121,6 +144,17 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
 
     library_path()  # the [rosco] extra, before any work
     require_extra("rainflow", "rosco", "fatigue statistics (rainflow counting)")
+    if engine == "openfast":
+        from .simulate_openfast import simulate_openfast
+
+        return simulate_openfast(
+            case_file=case_file, paths=[*discon, *compare], labels_of=_label, wind=wind,
+            waves=waves, duration=duration, dt=dt, dt_out=dt_out, phi0=phi0, skip=skip,
+            knee_range=knee_range, output=output, stats_file=stats_file, force=force,
+            sweep=sweep, speeds=_speeds(wind_speeds) if sweep else None, seeds=seeds,
+            turbulence=turbulence, jobs=jobs, scheduler=scheduler, model_fst=model_fst,
+            openfast=openfast_exe, turbsim=turbsim_exe, rundir=rundir, init_lin=init_lin,
+            default_dt=click.get_current_context().get_parameter_source("dt").name == "DEFAULT")
     case = load_case(case_file)
     structure = Structure(tower_base_height=tower_base_height, rna_mass=rna_mass,
                           tower_mass=tower_mass, tower_cm_height=tower_cm_height)
@@ -135,17 +169,17 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
             raise InputError(f"--waves {waves} needs --wamit FILE.3 (WAMIT first-order "
                              f"excitation)")
         excitation = read_wamit_excitation(wamit, ulen=wamit_ulen)
-    paths = [discon, *compare]
+    paths = [*discon, *compare]
     for p in paths:
         if not p.is_file():
             raise InputError("DISCON.IN not found", path=p)
     taken: set = set()
     labels = [_label(p, taken) for p in paths]
     if sweep:
-        _sweep(model, dict(zip(labels, paths)), _speeds(wind_speeds), range(1, seeds + 1),
+        write_sweep(model, dict(zip(labels, paths)), _speeds(wind_speeds), range(1, seeds + 1),
                turbulence=turbulence, waves=waves, excitation=excitation, duration=duration,
                dt=dt, skip=skip, jobs=jobs, knee_range=knee_range, output=output,
-               force=force, plots=plots)
+               force=force, plots=plots, scheduler=scheduler)
         return
     wind_spec = parse_wind(wind)
     several = len(paths) > 1
@@ -204,74 +238,6 @@ def _speeds(text):
     from ..inputs.ranges import parse_wind_speeds
 
     return [float(v) for v in parse_wind_speeds(text, "--wind-speeds")]
-
-
-def _sweep(model, tunings, speeds, seeds, *, turbulence, waves, excitation, duration, dt,
-           skip, jobs, knee_range, output, force, plots):
-    import pandas as pd
-
-    from ..outputs.files import check_writable, write_atomic
-    from ..simulate.environment import parse_wind
-    from ..simulate.run import sweep
-
-    parse_wind(f"kaimal:{speeds[0]:g},{turbulence}")       # validate the category early
-    check_writable([output], force)
-    n = len(speeds) * len(seeds) * len(tunings)
-    with click.progressbar(length=n, label=f"{n} simulations", file=sys.stderr) as bar:
-        table = sweep(model, tunings, speeds, seeds, turbulence=turbulence, waves_text=waves,
-                      excitation=excitation, duration=duration, dt=dt, skip=skip, jobs=jobs,
-                      knee_range=knee_range, progress=bar.update)
-    write_atomic(output, table.to_csv(index=False, float_format="%.9g"))
-    click.echo(f"wrote {output}")
-    failed = table[table.status != "ok"]
-    for _, row in failed.iterrows():
-        click.echo(f"{row.tuning} at {row.wind_speed:g} m/s seed {row.seed}: stopped: "
-                   f"{row.error}", err=True)
-    done = table[table.status == "ok"]
-    if len(done):
-        cols = ["phi_std", "tower_base_moment_std", "DEL", "power_mean", "pitch_std"]
-        mean = done.groupby(["wind_speed", "tuning"])[cols].mean().unstack("tuning")
-        scale = {"phi_std": 180 / math.pi, "tower_base_moment_std": 1e-6, "DEL": 1e-6,
-                 "power_mean": 1e-6, "pitch_std": 180 / math.pi}
-        for col in cols:
-            mean[col] = mean[col] * scale[col]
-        with pd.option_context("display.width", 200, "display.max_columns", 60,
-                               "display.float_format", lambda x: f"{x:.4g}"):
-            click.echo("mean over seeds: phi_std [deg], tower_base_moment_std [MN.m], "
-                       "DEL [MN.m], power_mean [MW], pitch_std [deg]")
-            click.echo(mean.to_string())
-        if plots:
-            from ..outputs.plots import require_matplotlib
-
-            require_matplotlib()
-            for path in _sweep_plots(done, output, cols, scale):
-                click.echo(f"wrote {path}")
-    if len(failed):
-        sys.exit(EXIT_PARTIAL)
-
-
-def _sweep_plots(done, output, cols, scale):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    paths = []
-    for col in cols:
-        fig, ax = plt.subplots(figsize=(6, 4))
-        for label, part in done.groupby("tuning"):
-            m = part.groupby("wind_speed")[col].mean() * scale[col]
-            ax.plot(m.index, m.values, "o-", label=label)
-        ax.set_xlabel("wind speed [m/s]")
-        ax.set_ylabel(col)
-        ax.grid(True, alpha=0.3)
-        ax.legend()
-        path = output.with_name(f"{output.stem}_{col}.png")
-        fig.tight_layout()
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        paths.append(path)
-    return paths
 
 
 __all__ = ["simulate", "EXIT_BAD_INPUT"]

@@ -1,0 +1,80 @@
+"""The sweep table and its plots, shared by both simulate engines (CLI output only)."""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import click
+
+from .common import EXIT_CHECK_FAILED as EXIT_PARTIAL
+
+def write_sweep(model, tunings, speeds, seeds, *, turbulence, waves, excitation, duration, dt,
+           skip, jobs, knee_range, output, force, plots, scheduler=None, table=None):
+    import pandas as pd
+
+    from ..outputs.files import check_writable, write_atomic
+    from ..simulate.environment import parse_wind
+    from ..simulate.run import sweep
+
+    if table is None:
+        parse_wind(f"kaimal:{speeds[0]:g},{turbulence}")   # validate the category early
+        check_writable([output], force)
+        n = len(speeds) * len(seeds) * len(tunings)
+        with click.progressbar(length=n, label=f"{n} simulations", file=sys.stderr) as bar:
+            table = sweep(model, tunings, speeds, seeds, turbulence=turbulence,
+                          waves_text=waves, excitation=excitation, duration=duration, dt=dt,
+                          skip=skip, jobs=jobs, knee_range=knee_range, progress=bar.update,
+                          scheduler=scheduler)
+    write_atomic(output, table.to_csv(index=False, float_format="%.9g"))
+    click.echo(f"wrote {output}")
+    failed = table[table.status != "ok"]
+    for _, row in failed.iterrows():
+        click.echo(f"{row.tuning} at {row.wind_speed:g} m/s seed {row.seed}: stopped: "
+                   f"{row.error}", err=True)
+    done = table[table.status == "ok"]
+    if len(done):
+        cols = ["phi_std", "tower_base_moment_std", "DEL", "power_mean", "pitch_std"]
+        mean = done.groupby(["wind_speed", "tuning"])[cols].mean().unstack("tuning")
+        scale = {"phi_std": 180 / math.pi, "tower_base_moment_std": 1e-6, "DEL": 1e-6,
+                 "power_mean": 1e-6, "pitch_std": 180 / math.pi}
+        for col in cols:
+            mean[col] = mean[col] * scale[col]
+        with pd.option_context("display.width", 200, "display.max_columns", 60,
+                               "display.float_format", lambda x: f"{x:.4g}"):
+            click.echo("mean over seeds: phi_std [deg], tower_base_moment_std [MN.m], "
+                       "DEL [MN.m], power_mean [MW], pitch_std [deg]")
+            click.echo(mean.to_string())
+        if plots:
+            from ..outputs.plots import require_matplotlib
+
+            require_matplotlib()
+            for path in sweep_plots(done, output, cols, scale):
+                click.echo(f"wrote {path}")
+    if len(failed):
+        sys.exit(EXIT_PARTIAL)
+
+
+def sweep_plots(done, output, cols, scale):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    paths = []
+    for col in cols:
+        fig, ax = plt.subplots(figsize=(6, 4))
+        for label, part in done.groupby("tuning"):
+            m = part.groupby("wind_speed")[col].mean() * scale[col]
+            ax.plot(m.index, m.values, "o-", label=label)
+        ax.set_xlabel("wind speed [m/s]")
+        ax.set_ylabel(col)
+        ax.grid(True, alpha=0.3)
+        ax.legend()
+        path = output.with_name(f"{output.stem}_{col}.png")
+        fig.tight_layout()
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        paths.append(path)
+    return paths
+

@@ -1,0 +1,346 @@
+"""The OpenFAST engine without running OpenFAST: run folders written with openfast-io (read
+back with openfast-io's own reader), TurbSim inputs, the DISCON.IN copy, and .outb parsing
+checked against OpenFAST's own text output of the same run."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("openfast_io")
+pytest.importorskip("rosco")
+
+from fowt_tune.rosco.reader import read_discon  # noqa: E402
+from fowt_tune.rosco.runner import library_path  # noqa: E402
+from fowt_tune.inputs.errors import InputError  # noqa: E402
+from fowt_tune.simulate.environment import parse_waves, parse_wind  # noqa: E402
+from fowt_tune.simulate.openfast import (InitialState, find_openfast, prepare_run,  # noqa: E402
+                                         parse_openfast_wind, read_outb,
+                                         rosco_example_model)
+
+DATA = Path(__file__).resolve().parents[1] / "data"
+ROOT = Path(__file__).resolve().parents[2]
+TUNING = ROOT / "schedules" / "iea15_coupled_0.25" / "DISCON.IN"
+
+
+def _read_back(fst: Path) -> dict:
+    import openfast_io.FAST_reader as fast_reader
+
+    reader = fast_reader.InputReader_OpenFAST()
+    reader.FAST_InputFile = fst.name
+    reader.FAST_directory = str(fst.parent)
+    saved, fast_reader.ROSCO = fast_reader.ROSCO, False
+    try:
+        reader.execute()
+    finally:
+        fast_reader.ROSCO = saved
+    return reader.fst_vt
+
+
+@pytest.fixture(scope="module")
+def steady_run(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("run") / "steady"
+    initial = InitialState(rotor_speed=0.79168, pitch=math.radians(10.0),
+                           phi=math.radians(3.5))
+    run = prepare_run(rosco_example_model(), folder, TUNING, wind=parse_wind("14"),
+                      waves=parse_waves("jonswap:2.5,9.5,2.2,seed=7"), duration=60.0,
+                      dt=0.02, dt_out=0.1, initial=initial, minimal_outputs=True)
+    return run, _read_back(run.fst)
+
+
+def test_written_model_has_the_run_settings(steady_run):
+    run, vt = steady_run
+    fst = vt["Fst"]
+    assert (fst["TMax"], fst["DT"], fst["OutFileFmt"], float(fst["DT_Out"])) == (
+        60.0, 0.02, 2, 0.1)
+    ifw = vt["InflowWind"]
+    assert (ifw["WindType"], ifw["HWindSpeed"]) == (1, 14.0)
+    ss = vt["SeaState"]
+    assert (ss["WaveMod"], ss["WaveHs"], ss["WaveTp"], ss["WaveSeed1"]) == (2, 2.5, 9.5, 7)
+    assert float(ss["WavePkShp"]) == 2.2
+    assert ss["WaveTMax"] >= 60.0
+    sd = vt["ServoDyn"]
+    assert Path(sd["DLL_FileName"]) == library_path().resolve()
+    assert Path(sd["DLL_InFile"]) == run.discon
+    ed = vt["ElastoDyn"]
+    assert [ed[f"BlPitch{k}"] for k in (1, 2, 3)] == pytest.approx([10.0] * 3)
+    assert ed["RotSpeed"] == pytest.approx(0.79168 * 30 / math.pi)    # 7.56 rpm
+    assert ed["PtfmPitch"] == pytest.approx(3.5)
+    for module, name in [("ElastoDyn", "PtfmPitch"), ("ElastoDyn", "TwrBsMyt"),
+                         ("ElastoDyn", "RotThrust"), ("ServoDyn", "GenPwr")]:
+        assert vt["outlist"][module][name] is True
+    assert vt["outlist"]["ElastoDyn"]["Azimuth"] is False           # minimal outputs
+
+
+def test_untouched_model_files_still_resolve(steady_run):
+    run, vt = steady_run
+    original = _read_back(rosco_example_model())
+    # AeroDyn (copied), its airfoils (../IEA-15-240-RWT via the sibling link) and HydroDyn's
+    # potential-flow data (HydroData symlink) read back identical to the installed model
+    assert vt["AeroDyn"]["NumAFfiles"] == original["AeroDyn"]["NumAFfiles"] == 50
+    assert vt["AeroDynBlade"]["BlChord"] == original["AeroDynBlade"]["BlChord"]
+    assert vt["HydroDyn"]["PtfmRefzt"] == original["HydroDyn"]["PtfmRefzt"]
+    potfile = Path(run.model_dir) / vt["HydroDyn"]["PotFile"][0].strip('"')
+    assert potfile.with_suffix(".1").is_file()
+    assert (run.model_dir / "HydroData").is_symlink()
+
+
+def test_discon_copy_changes_only_perf_file_name(steady_run):
+    run, _ = steady_run
+    src = TUNING.read_text().splitlines()
+    dst = run.discon.read_text().splitlines()
+    changed = [i for i, (a, b) in enumerate(zip(src, dst)) if a != b]
+    assert len(src) == len(dst) and len(changed) == 1
+    copy = read_discon(run.discon)
+    assert copy.parameters["PerfFileName"].line == changed[0] + 1
+    perf = run.discon.parent / copy["PerfFileName"]
+    original = TUNING.parent / read_discon(TUNING)["PerfFileName"]
+    assert perf.read_bytes() == original.read_bytes()
+
+
+def test_turbulent_wind_points_inflowwind_at_the_field(tmp_path):
+    bts = tmp_path / "field.bts"
+    bts.write_bytes(b"\0" * 16)                # only its path is written, not read
+    run = prepare_run(rosco_example_model(), tmp_path / "run", TUNING,
+                      wind=parse_openfast_wind(f"file:{bts}"), duration=30.0)
+    vt = _read_back(run.fst)
+    assert vt["InflowWind"]["WindType"] == 3
+    assert Path(vt["InflowWind"]["FileName_BTS"]) == bts.resolve()
+    assert vt["SeaState"]["WaveMod"] == 0      # still water by default
+
+
+def test_turbsim_input(tmp_path):
+    from openfast_io.turbsim_util import TurbsimReader
+
+    from fowt_tune.simulate.turbsim import TurbulentWind, write_turbsim_input
+
+    wind = TurbulentWind(mean=13.0, category="B", seed=42, hub_height=150.0,
+                         rotor_radius=120.97, duration=200.0)
+    bts = write_turbsim_input(wind, tmp_path / "w.inp")
+    assert bts == tmp_path / "w.bts"
+    back = TurbsimReader()
+    back.read_input_file(str(tmp_path / "w.inp"))
+    assert int(back.RandSeed1) == 42
+    assert float(back.URef) == 13.0 and float(back.HubHt) == float(back.RefHt) == 150.0
+    assert back.TurbModel.strip('"') == "IECKAI" and back.IECturbc.strip('"') == "B"
+    assert back.IEC_WindType.strip('"') == "NTM"
+    # the grid covers the rotor diameter with a 10 % margin
+    assert float(back.GridWidth) == float(back.GridHeight) == pytest.approx(2 * 1.1 * 120.97,
+                                                                              abs=0.05)
+    assert int(back.NumGrid_Y) == int(back.NumGrid_Z) == 15
+    assert float(back.UsableTime) == 200.0
+
+
+def test_bad_inputs_are_user_errors(tmp_path):
+    with pytest.raises(InputError, match="steps"):
+        prepare_run(rosco_example_model(), tmp_path / "a", TUNING,
+                    wind=parse_wind("steps:12@0,14@30"), duration=60.0)
+    with pytest.raises(InputError, match="DISCON.IN not found"):
+        prepare_run(rosco_example_model(), tmp_path / "b", tmp_path / "none.IN",
+                    wind=parse_wind("14"), duration=60.0)
+
+
+def test_missing_openfast_names_the_option(monkeypatch, tmp_path):
+    monkeypatch.delenv("FOWT_TUNE_OPENFAST", raising=False)
+    monkeypatch.setenv("PATH", str(tmp_path))
+    with pytest.raises(InputError, match=r"--openfast PATH or set \$FOWT_TUNE_OPENFAST"):
+        find_openfast()
+    monkeypatch.setenv("FOWT_TUNE_OPENFAST", str(tmp_path / "nothing"))
+    with pytest.raises(InputError, match=r"\$FOWT_TUNE_OPENFAST = .*nothing"):
+        find_openfast()
+
+
+def test_cli_without_openfast(monkeypatch, tmp_path):
+    from click.testing import CliRunner
+
+    from fowt_tune.cli.main import main
+
+    monkeypatch.delenv("FOWT_TUNE_OPENFAST", raising=False)
+    monkeypatch.setenv("PATH", str(tmp_path))
+    res = CliRunner().invoke(main, ["simulate", str(ROOT / "examples/iea15_volturnus/case.yaml"),
+                                    "--engine", "openfast", "--discon", str(TUNING),
+                                    "--wind", "14", "-o", str(tmp_path / "x.csv")])
+    assert res.exit_code == 2
+    lines = [ln for ln in res.output.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: OpenFAST not found")
+    assert "--openfast" in lines[0] and "$FOWT_TUNE_OPENFAST" in lines[0]
+    assert not list(tmp_path.iterdir())
+
+
+def test_outb_matches_openfast_text_output():
+    """The committed run wrote both formats: the binary read through openfast-io equals
+    OpenFAST's own text table (ES10.3E2, 4 significant digits), converted to SI."""
+    data = read_outb(DATA / "openfast_iea15_umainesemi_4s.outb")
+    import gzip
+
+    with gzip.open(DATA / "openfast_iea15_umainesemi_4s.out.gz", "rt") as f:
+        text = f.read().splitlines()
+    head = next(i for i, ln in enumerate(text) if ln.split()[:1] == ["Time"])
+    names, units = text[head].split(), text[head + 1].split()
+    table = np.loadtxt(text[head + 2:])
+    col = {n: table[:, i] for i, n in enumerate(names)}
+    assert units[names.index("PtfmPitch")] == "(deg)"
+    assert units[names.index("TwrBsMyt")] == "(kN-m)"
+    assert units[names.index("GenPwr")] == "(kW)"
+    assert units[names.index("RotSpeed")] == "(rpm)"
+    np.testing.assert_allclose(data["time"], col["Time"], atol=1e-9)
+    assert data["time"].iloc[-1] == pytest.approx(4.0)
+    for si, name, scale in [("phi", "PtfmPitch", math.pi / 180), ("pitch", "BldPitch1",
+                             math.pi / 180), ("rotor_speed", "RotSpeed", math.pi / 30),
+                            ("power", "GenPwr", 1e3), ("tower_base_moment", "TwrBsMyt", 1e3),
+                            ("thrust", "RotThrust", 1e3)]:
+        np.testing.assert_allclose(data[si], col[name] * scale, rtol=6e-4,
+                                   atol=1e-6 * np.abs(col[name] * scale).max())
+    # the run started from the initial conditions written to ElastoDyn
+    assert math.degrees(data["phi"].iloc[0]) == pytest.approx(col["PtfmPitch"][0], abs=5e-3)
+
+
+def _fake_openfast(tmp_path, body):
+    exe = tmp_path / "fake_openfast"
+    exe.write_text("#!/bin/sh\n" + body)
+    exe.chmod(0o755)
+    return exe
+
+
+def test_failed_run_quotes_the_log_and_keeps_the_folder(steady_run, tmp_path):
+    from fowt_tune.simulate.openfast import OpenFastError, run_openfast
+
+    run, _ = steady_run
+    exe = _fake_openfast(tmp_path, 'for i in $(seq 1 40); do echo "line $i"; done\n'
+                                   'echo "FAST_Solution: Aborting OpenFAST."\nexit 1\n')
+    with pytest.raises(OpenFastError) as info:
+        run_openfast(exe, run)
+    err = info.value
+    assert "exit code 1" in str(err) and str(run.root) in str(err)
+    tail = err.log.splitlines()
+    assert len(tail) == 20 and tail[-1] == "FAST_Solution: Aborting OpenFAST."
+    assert tail[0] == "line 22"
+    assert run.root.is_dir() and run.fst.is_file()
+
+
+def test_abort_message_with_exit_code_zero_is_a_failure(steady_run, tmp_path):
+    from fowt_tune.simulate.openfast import OpenFastError, run_openfast
+
+    run, _ = steady_run
+    exe = _fake_openfast(tmp_path, 'echo "Aborting OpenFAST."\nexit 0\n')
+    with pytest.raises(OpenFastError, match="exit code 0"):
+        run_openfast(exe, run)
+
+
+def test_non_finite_outputs_are_a_failure(steady_run):
+    import pandas as pd
+
+    from fowt_tune.simulate.openfast import OpenFastError, check_outputs
+
+    run, _ = steady_run
+    t = np.arange(0.0, 60.01, 0.1)
+    data = pd.DataFrame({"time": t, "phi": np.where(t > 30.0, np.nan, 0.05)})
+    with pytest.raises(OpenFastError, match=r"non-finite values in phi from t = 30.100 s"):
+        check_outputs(data, run)
+    with pytest.raises(OpenFastError, match="stopped at t = 30.000 s"):
+        check_outputs(data[t <= 30.0 + 1e-9].fillna(0.0), run)
+    check_outputs(data.fillna(0.0), run)        # complete and finite: no error
+
+
+def test_turbsim_field_has_the_iec_turbulence(tmp_path):
+    """Needs TurbSim ($FOWT_TUNE_TURBSIM or PATH). IEC 61400-1 ed. 3 NTM, category B:
+    sigma_u = 0.14·(0.75·U + 5.6) = 2.254 m/s at U = 14 m/s; the hub-point series of a
+    600 s field has that standard deviation within 15 % and the mean U within 3 %."""
+    from fowt_tune.simulate.openfast import make_turbulent_field
+    from fowt_tune.simulate.turbsim import find_turbsim
+
+    if find_turbsim(required=False) is None:
+        pytest.skip("TurbSim not found")
+    from openfast_io.turbsim_file import TurbSimFile
+
+    wind = parse_wind("kaimal:14,B,seed=5")
+    bts = make_turbulent_field(rosco_example_model(), wind, 600.0, tmp_path, grid_points=5)
+    ts = TurbSimFile(str(bts))
+    iy, iz = len(ts["y"]) // 2, int(np.argmin(np.abs(ts["z"] - 150.0)))
+    u = ts["u"][0, :, iy, iz]
+    assert ts["z"][iz] == pytest.approx(150.0, abs=1.0)
+    assert u.mean() == pytest.approx(14.0, rel=0.03)
+    assert u.std() == pytest.approx(0.14 * (0.75 * 14.0 + 5.6), rel=0.15)
+    # the same request reuses the field instead of running TurbSim again
+    assert make_turbulent_field(rosco_example_model(), wind, 600.0, tmp_path,
+                                grid_points=5) == bts
+
+
+def test_cli_flies_several_tunings_with_a_stand_in_openfast(tmp_path):
+    """The command's plumbing without OpenFAST: a stand-in executable 'writes' the committed
+    4 s output; the table's rotor-speed mean equals OpenFAST's own text output's mean."""
+    import gzip
+
+    import pandas as pd
+    from click.testing import CliRunner
+
+    from fowt_tune.cli.main import main
+
+    exe = _fake_openfast(tmp_path, f'cp "{DATA / "openfast_iea15_umainesemi_4s.outb"}" '
+                                   '"${1%.fst}.outb"\necho "OpenFAST terminated normally."\n')
+    rosco = rosco_example_model().parent / "IEA-15-240-RWT-UMaineSemi_DISCON.IN"
+    res = CliRunner().invoke(main, [
+        "simulate", str(ROOT / "examples/iea15_volturnus/case.yaml"), "--engine", "openfast",
+        "--openfast", str(exe), "--discon", str(rosco), "--discon", str(TUNING), "--wind", "14",
+        "-T", "4", "--dt-out", "0.1", "-o", str(tmp_path / "s.csv"),
+        "--stats", str(tmp_path / "stats.csv"), "--jobs", "2"])
+    assert res.exit_code == 0, res.output
+    assert "platform pitch [deg]" in res.output
+    with gzip.open(DATA / "openfast_iea15_umainesemi_4s.out.gz", "rt") as f:
+        text = f.read().splitlines()
+    head = next(i for i, ln in enumerate(text) if ln.split()[:1] == ["Time"])
+    rpm = np.loadtxt(text[head + 2:])[:, text[head].split().index("RotSpeed")]
+    stats = pd.read_csv(tmp_path / "stats.csv", index_col=[0, 1])
+    labels = ["IEA-15-240-RWT-UMaineSemi_DISCON", "iea15_coupled_0.25"]
+    assert list(stats.columns[:2]) == labels
+    for label in labels:
+        assert stats.loc[("rotor speed [rpm]", "mean"), label] == pytest.approx(rpm.mean(),
+                                                                                rel=1e-3)
+        series = pd.read_csv(tmp_path / f"s_{label}.csv")
+        assert list(series.columns[:4]) == ["time", "phi", "rotor_speed", "pitch"]
+        # each tuning flew in its own folder, with its own DISCON.IN copy
+        disc = tmp_path / "s_runs" / label / "IEA-15-240-RWT-UMaineSemi" / "DISCON.IN"
+        assert read_discon(disc)["PC_RefSpd"] > 0
+    a = (tmp_path / "s_runs" / labels[1] / "IEA-15-240-RWT-UMaineSemi" / "DISCON.IN")
+    assert a.read_text().splitlines()[:5] == TUNING.read_text().splitlines()[:5]
+
+
+def test_cli_sweep_runs_on_a_cluster_and_resumes(tmp_path):
+    """simulate --engine openfast --sweep with stand-in TurbSim and OpenFAST executables:
+    one TurbSim field per (speed, seed), one flight per tuning, a summary row each; a rerun
+    with the same --rundir resumes (no flight runs again) and gives the same table."""
+    import pandas as pd
+    from click.testing import CliRunner
+
+    from fowt_tune.cli.main import main
+
+    calls = tmp_path / "calls.txt"
+    exe = _fake_openfast(tmp_path, f'echo run >> "{calls}"\n'
+                                   f'cp "{DATA / "openfast_iea15_umainesemi_4s.outb"}" '
+                                   '"${1%.fst}.outb"\n')
+    turbsim = tmp_path / "fake_turbsim"
+    turbsim.write_text(f'#!/bin/sh\necho field >> "{calls}"\ntouch "${{1%.inp}}.bts"\n')
+    turbsim.chmod(0o755)
+    rosco = rosco_example_model().parent / "IEA-15-240-RWT-UMaineSemi_DISCON.IN"
+    args = ["simulate", str(ROOT / "examples/iea15_volturnus/case.yaml"), "--engine",
+            "openfast", "--openfast", str(exe), "--turbsim", str(turbsim), "--discon",
+            str(rosco), "--compare", str(TUNING), "--sweep", "--wind-speeds", "13,15",
+            "--seeds", "1", "-T", "4", "--dt-out", "0.1", "--jobs", "2",
+            "--rundir", str(tmp_path / "runs"), "-o", str(tmp_path / "sweep.csv")]
+    res = CliRunner().invoke(main, args)
+    assert res.exit_code == 0, res.output
+    assert sorted(calls.read_text().split()) == ["field"] * 2 + ["run"] * 4
+    table = pd.read_csv(tmp_path / "sweep.csv")
+    assert len(table) == 4 and set(table.status) == {"ok"}
+    assert sorted(set(table.wind_speed)) == [13.0, 15.0]
+    out = read_outb(DATA / "openfast_iea15_umainesemi_4s.outb")
+    assert table.rotor_speed_mean.to_numpy() == pytest.approx([out.rotor_speed.mean()] * 4)
+    fields = sorted(p.name for p in (tmp_path / "runs" / "wind").glob("*.inp"))
+    assert fields == ["kaimal_13_B_seed1_T4_n15.inp", "kaimal_15_B_seed1_T4_n15.inp"]
+    again = CliRunner().invoke(main, args + ["--force"])
+    assert again.exit_code == 0, again.output
+    assert sorted(calls.read_text().split()) == ["field"] * 2 + ["run"] * 4
+    pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "sweep.csv"), table)
