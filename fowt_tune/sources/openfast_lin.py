@@ -1,4 +1,5 @@
-"""Sensitivities from OpenFAST linearization files (``*.lin``, text format).
+"""Sensitivities from OpenFAST linearization files (``*.lin``, text format), read with
+NREL's openfast-io (``FAST_linearization_reader``; the ``openfast`` extra).
 
 OpenFAST writes one file per linearization time, ``<root>.<k>.lin``; a periodic steady state
 is usually linearized at several rotor azimuths (k = 1..12 here), and each wind speed is a
@@ -200,13 +201,57 @@ def _read_matrix(lines, start, rows, cols, path, name):
     return matrix, start + 1 + rows
 
 
+def _variables(op, info) -> Variables:
+    return Variables(op=np.asarray(op, float),
+                     rotating=np.array([str(r).upper() == "T" for r in info["RotatingFrame"]],
+                                       dtype=bool),
+                     derivative_order=np.array(info["DerivativeOrder"], dtype=int),
+                     description=list(info["Description"]))
+
+
+def _locate_problem(lines, path):
+    """Find, with its line number, what made openfast-io's reader fail (or refuse a file it
+    read); raises the InputError, or returns when the file looks well formed."""
+    header, k = {}, 0
+    while k < len(lines):
+        line = lines[k]
+        stripped = line.strip().lower()
+        if stripped in _TABLES:
+            key = _TABLES[stripped]
+            count = header.get("ny" if key == "y" else "nu" if key == "u" else "nx")
+            if count is None:
+                raise InputError(f"'{line.strip()}' before the header gives its size",
+                                 path=path, line=k + 1)
+            _, k = _read_table(lines, k, count, path, line.strip())
+            continue
+        match = _MATRIX.match(line)
+        if match:
+            name, rows, cols = match.group(1), int(match.group(2)), int(match.group(3))
+            _, k = _read_matrix(lines, k, rows, cols, path, name)
+            continue
+        if ":" in line and k < 40:
+            key, value = _header_value(line, path, k + 1)
+            if key is not None:
+                header[key] = value
+        k += 1
+    for key, what in (("nx", "Number of continuous states"), ("nu", "Number of inputs"),
+                      ("ny", "Number of outputs")):
+        if key not in header:
+            raise InputError(f"unsupported .lin format: no '{what}:' line in the header",
+                             path=path)
+
+
 def read_lin_file(path) -> LinFile:
-    """Read an OpenFAST text linearization file.
+    """Read an OpenFAST text linearization file with openfast-io's reader.
+
+    The file is parsed by ``openfast_io.FAST_linearization_reader.FASTLinearizationFile``;
+    when that fails or the file lacks what fowt-tune relies on, the file is scanned again
+    here to name the line at fault.
 
     Parameters
     ----------
     path : str or Path
-        A ``*.lin`` file written by OpenFAST (2.x/3.x text format: "Order of ..." tables
+        A ``*.lin`` file written by OpenFAST (2.x-5.x text format: "Order of ..." tables
         with a "Derivative Order" column, matrices headed ``A: n x m``).
 
     Returns
@@ -219,8 +264,11 @@ def read_lin_file(path) -> LinFile:
     ------
     InputError
         For a missing file, a file that is not an OpenFAST linearization, another format
-        version, or a table or matrix that does not match the header's sizes; with the line.
+        version, or a table or matrix that does not match the header's sizes; with the line
+        where possible. Also when openfast-io is not installed (``fowt-tune[openfast]``).
     """
+    from ..inputs.openfast_model import require
+
     path = Path(path)
     text = read_user_text(path, "linearization file", errors="replace")
     lines = text.split("\n")
@@ -229,44 +277,46 @@ def read_lin_file(path) -> LinFile:
         raise InputError("not an OpenFAST linearization file (expected 'Linearized model:' "
                          "on the first line)", path=path, line=None if first is None
                          else first + 1)
-    header = {}
-    tables = {}
-    matrices = {}
-    k = first + 1
-    while k < len(lines):
-        line = lines[k]
-        stripped = line.strip().lower()
-        if stripped in _TABLES:
-            key = _TABLES[stripped]
-            count = header.get("ny" if key == "y" else "nu" if key == "u" else "nx")
-            if count is None:
-                raise InputError(f"'{line.strip()}' before the header gives its size",
-                                 path=path, line=k + 1)
-            tables[key], k = _read_table(lines, k, count, path, line.strip())
-            continue
-        match = _MATRIX.match(line)
-        if match:
-            name, rows, cols = match.group(1), int(match.group(2)), int(match.group(3))
-            matrices[name], k = _read_matrix(lines, k, rows, cols, path, name)
-            continue
-        if not tables and ":" in line:
-            key, value = _header_value(line, path, k + 1)
-            if key is not None:
-                header[key] = value
-        k += 1
-    for key, what in (("nx", "Number of continuous states"), ("nu", "Number of inputs"),
-                      ("ny", "Number of outputs")):
-        if key not in header:
-            raise InputError(f"unsupported .lin format: no '{what}:' line in the header",
-                             path=path)
-    lin = LinFile(path=path, wind_speed=header.get("wind_speed"),
-                  rotor_speed=header.get("rotor_speed"), azimuth=header.get("azimuth"),
-                  x=tables.get("x"), xdot=tables.get("xdot"), u=tables.get("u"),
-                  y=tables.get("y"), A=matrices.get("A"), B=matrices.get("B"),
-                  C=matrices.get("C"), D=matrices.get("D"),
+    reader = require("openfast_io.FAST_linearization_reader", "reading OpenFAST .lin files")
+    try:
+        raw = reader.FASTLinearizationFile(str(path))
+    except Exception as exc:  # openfast-io raises bare exceptions, without line numbers
+        _locate_problem(lines, path)
+        message = " ".join(str(exc).split())
+        raise InputError(f"openfast-io could not read the file: {message}", path=path) from None
+    tables = {key: _variables(raw[key], raw[f"{key}_info"]) for key in ("x", "xdot", "u", "y")
+              if key in raw}
+    if any((t.derivative_order < 0).any() for t in tables.values()):
+        _locate_problem(lines, path)  # names the table without a "Derivative Order" column
+    matrices = {name: np.asarray(raw[name], float) for name in _MATRIX_NAMES if name in raw}
+    for name, matrix in matrices.items():
+        if matrix.ndim == 1:  # a one-row (or one-column) matrix comes back flat
+            matrices[name] = matrix.reshape(_expected_shape(name, raw, tables))
+
+    def header(key):
+        value = raw.get(key)
+        return None if value is None else float(value)
+
+    lin = LinFile(path=path, wind_speed=header("WindSpeed"), rotor_speed=header("RotSpeed"),
+                  azimuth=header("Azimuth"), x=tables.get("x"), xdot=tables.get("xdot"),
+                  u=tables.get("u"), y=tables.get("y"), A=matrices.get("A"),
+                  B=matrices.get("B"), C=matrices.get("C"), D=matrices.get("D"),
                   extra={n: m for n, m in matrices.items() if n not in "ABCD"})
-    _check_shapes(lin, header["nx"], header["nu"], header["ny"])
+    nx = len(lin.x.op) if lin.x is not None else 0
+    nu = len(lin.u.op) if lin.u is not None else 0
+    ny = len(lin.y.op) if lin.y is not None else 0
+    _check_shapes(lin, nx, nu, ny)
     return lin
+
+
+_MATRIX_NAMES = ("A", "B", "C", "D", "dUdu", "dUdy")
+
+
+def _expected_shape(name, raw, tables):
+    n = {k: len(t.op) for k, t in tables.items()}
+    return {"A": (n.get("x", 0), n.get("x", 0)), "B": (n.get("x", 0), n.get("u", 0)),
+            "C": (n.get("y", 0), n.get("x", 0)), "D": (n.get("y", 0), n.get("u", 0)),
+            "dUdu": (n.get("u", 0), n.get("u", 0)), "dUdy": (n.get("u", 0), n.get("y", 0))}[name]
 
 
 def _check_shapes(lin: LinFile, nx, nu, ny):

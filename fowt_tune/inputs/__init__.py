@@ -1,0 +1,1 @@
+"""Reading the user's input files (case, tables, ecosystem files)."""

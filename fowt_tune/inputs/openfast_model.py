@@ -1,0 +1,607 @@
+"""Turbine and platform-pitch data from an OpenFAST model (.fst), read with NREL's openfast-io.
+
+From the model (:func:`read_openfast_model`, via ``openfast_io.FAST_reader``):
+
+* Rotor (blades + hub) inertia about the shaft: ElastoDyn ``HubIner`` plus the blade mass
+  distribution (``BMassDen`` x ``AdjBlMs``) integrated as ``(s cos(PreCone))^2`` along the
+  coned blade axis, s = HubRad + BlFract (TipRad - HubRad) from the apex. ROSCO's drivetrain
+  inertia adds the generator: J_r = rotor + ``GenIner`` N_g^2 (its ``WE_Jtot``).
+* Hub height above the platform pitch axis: ``TowerHt + Twr2Shft + OverHang sin(ShftTilt)
+  - PtfmRefzt`` (ElastoDyn's hub height).
+* Platform pitch inertia J_t about the platform reference point (ElastoDyn's pitch axis):
+  every ElastoDyn mass (platform with ``PtfmPIner``, tower ``TMassDen``, yaw bearing,
+  nacelle, hub, three blades) as ``m (x^2 + z^2)`` plus HydroDyn's potential-flow added
+  mass A55 from the WAMIT ``.1`` file **at the platform pitch frequency** (fixed point
+  nu = sqrt(K/J(nu)), interpolated in frequency between WAMIT's zero- and
+  infinite-frequency limits).
+* Pitch restoring K_t: WAMIT ``.hst`` C55 (waterplane + buoyancy, x rho g L^4) + HydroDyn
+  ``AddCLin`` + gravity of the whole floating system ``-g sum(m z)`` + mooring: the 6x6
+  coupled stiffness of the MoorDyn lines at equilibrium, from MoorPy (``moorpy``).
+* Damping D_t: HydroDyn ``AddBLin`` + WAMIT radiation damping B55 at the pitch frequency
+  (quadratic drag ``AddBQuad`` is not linearised: it depends on the motion amplitude).
+
+The ``openfast`` extra (``pip install "fowt-tune[openfast]"``) provides openfast-io and
+MoorPy; both are imported only when a model is read.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+
+#: The pip command that installs this module's dependencies.
+INSTALL_HINT = 'pip install "fowt-tune[openfast]"'
+
+
+def require(module: str, purpose: str):
+    """Import an optional dependency of the ``openfast`` extra, or raise a clear InputError.
+
+    Parameters
+    ----------
+    module : str
+        Module to import (``openfast_io.FAST_reader``, ``moorpy``, ...).
+    purpose : str
+        What it is needed for, for the message.
+
+    Returns
+    -------
+    module
+
+    Raises
+    ------
+    InputError
+        ``<purpose> needs the <package> package: pip install "fowt-tune[openfast]"``.
+    """
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        package = {"openfast_io": "openfast-io", "moorpy": "MoorPy"}.get(
+            module.split(".")[0], module)
+        raise InputError(f"{purpose} needs the {package} package: {INSTALL_HINT}") from None
+
+
+@dataclass(frozen=True)
+class Derived:
+    """One value derived from the model, with its unit and where it came from.
+
+    Attributes
+    ----------
+    value : float
+        The value (SI).
+    unit : str
+    source : str
+        The files and fields it was computed from, in words.
+    """
+
+    value: float
+    unit: str
+    source: str
+
+
+@dataclass
+class OpenFASTModel:
+    """What fowt-tune needs from an OpenFAST model.
+
+    Attributes
+    ----------
+    fst : Path
+        The main input file.
+    turbine : dict
+        Case ``turbine`` field -> :class:`Derived`.
+    platform : dict
+        Case ``platform`` field -> :class:`Derived`.
+    details : dict
+        Intermediate values (str -> :class:`Derived`): rotor inertia without the generator,
+        the parts of J_t and K_t, added mass at zero and infinite frequency, ...
+    notes : list of str
+        What was assumed or not modelled.
+    """
+
+    fst: Path
+    turbine: dict = field(default_factory=dict)
+    platform: dict = field(default_factory=dict)
+    details: dict = field(default_factory=dict)
+    notes: list = field(default_factory=list)
+
+    @property
+    def pitch_frequency(self) -> float:
+        """Platform pitch natural frequency sqrt(K_t/J_t). [rad/s]"""
+        return math.sqrt(self.platform["pitch_stiffness"].value
+                         / self.platform["pitch_inertia"].value)
+
+
+# --------------------------------------------------------------------------- reading
+
+
+def _resolve(base, name) -> Path:
+    name = str(name).strip().strip('"').strip("'")
+    return Path(name) if os.path.isabs(name) else Path(base) / name
+
+
+def _fast_reader_module():
+    """``openfast_io.FAST_reader`` without its optional ROSCO-toolbox import.
+
+    FAST_reader imports ``rosco.toolbox.utilities`` (the whole toolbox: seconds) only to read
+    a DISCON.IN, which fowt-tune does not need from it; blocking that import makes the
+    reader fall back to ``ROSCO = False``.
+    """
+    import sys
+
+    name = "rosco.toolbox.utilities"
+    blocked = name not in sys.modules and "openfast_io.FAST_reader" not in sys.modules
+    if blocked:
+        sys.modules[name] = None  # "import rosco.toolbox.utilities" raises ImportError
+    try:
+        return require("openfast_io.FAST_reader", "reading an OpenFAST model")
+    finally:
+        if blocked:
+            del sys.modules[name]
+
+
+def _read_fast(fst: Path):
+    """The openfast-io reader with the modules fowt-tune uses (quietly)."""
+    reader_module = _fast_reader_module()
+    if not fst.is_file():
+        raise InputError("OpenFAST input file (.fst) not found", path=fst)
+    reader = reader_module.InputReader_OpenFAST()
+    reader.FAST_InputFile = fst.name
+    reader.FAST_directory = str(fst.parent)
+    vt = reader.fst_vt
+    step = f"{fst}"
+    try:
+        with contextlib.redirect_stdout(io.StringIO()):
+            reader.read_MainInput()
+            main = vt["Fst"]
+            if main["CompElast"] != 1:
+                raise InputError(f"CompElast = {main['CompElast']}: fowt-tune reads the "
+                                 f"structure from ElastoDyn (CompElast = 1)", path=fst)
+            ed = step = _resolve(fst.parent, main["EDFile"])
+            reader.read_ElastoDyn(str(ed))
+            blade = step = _resolve(ed.parent, vt["ElastoDyn"]["BldFile1"])
+            reader.read_ElastoDynBlade(str(blade), BladeNumber=0)
+            tower = step = _resolve(ed.parent, vt["ElastoDyn"]["TwrFile"])
+            reader.read_ElastoDynTower(str(tower))
+            if main["CompServo"] == 1:
+                step = _resolve(fst.parent, main["ServoFile"])
+                reader.read_ServoDyn()
+            if main["CompHydro"] == 1:
+                step = _resolve(fst.parent, main["HydroFile"])
+                reader.read_HydroDyn(str(step))
+    except InputError:
+        raise
+    except FileNotFoundError as exc:
+        raise InputError(f"file named in the OpenFAST model not found: {exc.filename}",
+                         path=step) from None
+    except Exception as exc:  # openfast-io raises bare exceptions on malformed files
+        raise InputError(f"openfast-io could not read this file: {type(exc).__name__}: {exc}",
+                         path=step) from None
+    blades = vt["ElastoDynBlade"]
+    vt["ElastoDynBlade"] = blades[0] if isinstance(blades, list) else blades
+    return vt
+
+
+# --------------------------------------------------------------------------- turbine
+
+
+def _blade_stations(ed, blade):
+    """Distance from the apex along the coned axis [m] and mass per length [kg/m]."""
+    s = ed["HubRad"] + np.asarray(blade["BlFract"], float) * (ed["TipRad"] - ed["HubRad"])
+    mu = np.asarray(blade["BMassDen"], float) * float(blade.get("AdjBlMs", 1.0))
+    return s, mu
+
+
+def _precone(ed, k=1) -> float:
+    for key in (f"PreCone({k})", f"PreCone{k}"):
+        if key in ed:
+            return math.radians(ed[key])
+    return 0.0
+
+
+def rotor_inertia(ed, blade) -> float:
+    """Blades + hub inertia about the shaft axis from ElastoDyn.
+
+    Parameters
+    ----------
+    ed : dict
+        openfast-io's ``fst_vt['ElastoDyn']`` (HubIner [kg m^2], HubRad, TipRad [m],
+        NumBl, PreCone(k) [deg]).
+    blade : dict
+        ``fst_vt['ElastoDynBlade']`` (BlFract [-], BMassDen [kg/m], AdjBlMs [-]).
+
+    Returns
+    -------
+    float
+        HubIner + sum over blades of the integral of mu (s cos(precone))^2 ds. [kg m^2]
+    """
+    s, mu = _blade_stations(ed, blade)
+    total = float(ed["HubIner"])
+    for k in range(1, int(ed["NumBl"]) + 1):
+        total += float(np.trapezoid(mu * (s * math.cos(_precone(ed, k))) ** 2, s))
+    return total
+
+
+def hub_height(ed) -> float:
+    """Hub height above the platform reference point (ElastoDyn geometry). [m]
+
+    Parameters
+    ----------
+    ed : dict
+        ``fst_vt['ElastoDyn']``: TowerHt, Twr2Shft, OverHang, PtfmRefzt [m], ShftTilt [deg].
+
+    Returns
+    -------
+    float
+        TowerHt + Twr2Shft + OverHang sin(ShftTilt) - PtfmRefzt. [m]
+    """
+    return (ed["TowerHt"] + ed["Twr2Shft"] + ed["OverHang"] * math.sin(math.radians(
+        ed["ShftTilt"])) - ed["PtfmRefzt"])
+
+
+# --------------------------------------------------------------------------- platform
+
+
+def point_masses(ed, blade, tower) -> tuple:
+    """Every ElastoDyn mass of the floating system as points (x downwind, z up, about the
+    platform reference point), plus their own pitch inertias.
+
+    Parameters
+    ----------
+    ed, blade, tower : dict
+        openfast-io's ElastoDyn, ElastoDynBlade and ElastoDynTower dictionaries.
+
+    Returns
+    -------
+    names : list of str
+        Component of each point.
+    m : numpy.ndarray
+        Masses. [kg]
+    x, z : numpy.ndarray
+        Positions relative to the platform reference point. [m]
+    own : dict
+        Component -> its own pitch inertia about its centre of mass. [kg m^2]
+    """
+    zref = ed["PtfmRefzt"]
+    names, m, x, z = [], [], [], []
+
+    def add(name, mass, xp, zp):
+        names.append(name), m.append(mass), x.append(xp), z.append(zp - zref)
+
+    add("platform", ed["PtfmMass"], ed.get("PtfmCMxt", 0.0), ed["PtfmCMzt"])
+    h = ed["TowerBsHt"] + np.asarray(tower["HtFract"], float) * (ed["TowerHt"] - ed["TowerBsHt"])
+    mu = np.asarray(tower["TMassDen"], float) * float(tower.get("AdjTwMa", 1.0))
+    # the tower as one point per segment (midpoint rule on the tabulated stations)
+    seg_m = 0.5 * (mu[1:] + mu[:-1]) * np.diff(h)
+    seg_z = 0.5 * (h[1:] + h[:-1])
+    for mass, zz in zip(seg_m, seg_z):
+        add("tower", float(mass), 0.0, float(zz))
+    top = ed["TowerHt"]
+    add("yaw bearing", ed["YawBrMass"], 0.0, top)
+    add("nacelle", ed["NacMass"], ed["NacCMxn"], top + ed["NacCMzn"])
+    tilt = math.radians(ed["ShftTilt"])
+    apex_x = ed["OverHang"] * math.cos(tilt)
+    apex_z = top + ed["Twr2Shft"] + ed["OverHang"] * math.sin(tilt)
+    hub_cm = ed.get("HubCM", 0.0)
+    add("hub", ed["HubMass"], apex_x + hub_cm * math.cos(tilt), apex_z + hub_cm * math.sin(tilt))
+    s, mu_b = _blade_stations(ed, blade)
+    ds_m = 0.5 * (mu_b[1:] + mu_b[:-1]) * np.diff(s)
+    s_mid = 0.5 * (s[1:] + s[:-1])
+    n_blades = int(ed["NumBl"])
+    for k in range(n_blades):
+        psi = 2.0 * math.pi * k / n_blades
+        cone = _precone(ed, k + 1)
+        axial = s_mid * math.sin(cone)  # along the shaft, downwind
+        radial = s_mid * math.cos(cone) * math.cos(psi)  # in the rotor plane, vertical part
+        # shaft axis (cos tilt, sin tilt); rotor-plane vertical (-sin tilt, cos tilt)
+        for mass, a, r in zip(ds_m, axial, radial):
+            add("blades", float(mass), apex_x + a * math.cos(tilt) - r * math.sin(tilt),
+                apex_z + a * math.sin(tilt) + r * math.cos(tilt))
+    own = {"platform": float(ed["PtfmPIner"])}
+    return names, np.array(m, float), np.array(x, float), np.array(z, float), own
+
+
+def read_wamit_1(path, rho: float, length: float = 1.0):
+    """Pitch added mass and radiation damping from a WAMIT ``.1`` file, dimensional.
+
+    Parameters
+    ----------
+    path : Path
+        The ``.1`` file: rows ``PER I J A [B]``; PER = -1 is the zero-frequency limit,
+        PER = 0 the infinite-frequency limit (WAMIT's convention, as HydroDyn reads it).
+    rho : float
+        Water density. [kg/m^3]
+    length : float
+        WAMIT length scale ULEN. [m]
+
+    Returns
+    -------
+    omega : numpy.ndarray
+        Frequencies, ascending, 0 first and inf last. [rad/s]
+    a55 : numpy.ndarray
+        Pitch added mass rho L^5 A55. [kg m^2]
+    b55 : numpy.ndarray
+        Pitch radiation damping rho omega L^5 B55 (0 at both limits). [N m s/rad]
+
+    Raises
+    ------
+    InputError
+        For an unreadable file or one without the (5, 5) entries at both limits.
+    """
+    from ..errors import read_user_text
+
+    text = read_user_text(path, "WAMIT .1 file")
+    rows = {}
+    for lineno, line in enumerate(text.splitlines(), 1):
+        words = line.split()
+        if not words:
+            continue
+        try:
+            per, i, j = float(words[0]), int(words[1]), int(words[2])
+            a = float(words[3])
+            b = float(words[4]) if len(words) > 4 else 0.0
+        except (ValueError, IndexError):
+            raise InputError("expected 'PER I J A [B]'", path=path, line=lineno) from None
+        if (i, j) == (5, 5):
+            omega = 0.0 if per < 0 else math.inf if per == 0 else 2.0 * math.pi / per
+            rows[omega] = (a, b)
+    if 0.0 not in rows or math.inf not in rows:
+        raise InputError("no pitch (5, 5) added mass at both the zero (PER = -1) and "
+                         "infinite (PER = 0) frequency limits", path=path)
+    omega = np.array(sorted(rows))
+    scale = rho * length ** 5
+    a55 = np.array([rows[w][0] for w in omega]) * scale
+    b55 = np.array([0.0 if not math.isfinite(w) or w == 0 else rows[w][1] * w
+                    for w in omega]) * scale
+    return omega, a55, b55
+
+
+def read_wamit_hst(path, rho: float, gravity: float, length: float = 1.0) -> float:
+    """Pitch hydrostatic restoring C55 from a WAMIT ``.hst`` file. [N m/rad]
+
+    Parameters
+    ----------
+    path : Path
+        The ``.hst`` file: rows ``I J C`` (non-dimensional).
+    rho : float
+        Water density. [kg/m^3]
+    gravity : float
+        Gravity. [m/s^2]
+    length : float
+        WAMIT length scale ULEN. [m]
+
+    Returns
+    -------
+    float
+        rho g L^4 C55 (waterplane and buoyancy; no body weight). [N m/rad]
+
+    Raises
+    ------
+    InputError
+        For an unreadable file or one without the (5, 5) entry.
+    """
+    from ..errors import read_user_text
+
+    text = read_user_text(path, "WAMIT .hst file")
+    for lineno, line in enumerate(text.splitlines(), 1):
+        words = line.split()
+        if not words:
+            continue
+        try:
+            i, j, c = int(words[0]), int(words[1]), float(words[2])
+        except (ValueError, IndexError):
+            raise InputError("expected 'I J C'", path=path, line=lineno) from None
+        if (i, j) == (5, 5):
+            return c * rho * gravity * length ** 4
+    raise InputError("no pitch (5, 5) entry", path=path)
+
+
+def interpolate_added_mass(omega, a55, b55, nu: float):
+    """Added mass and radiation damping at frequency ``nu``, linear in frequency.
+
+    Parameters
+    ----------
+    omega, a55, b55 : numpy.ndarray
+        As returned by :func:`read_wamit_1`. [rad/s], [kg m^2], [N m s/rad]
+    nu : float
+        Frequency. [rad/s]
+
+    Returns
+    -------
+    tuple of float
+        (A55(nu) [kg m^2], B55(nu) [N m s/rad]).
+    """
+    finite = np.isfinite(omega)
+    return (float(np.interp(nu, omega[finite], a55[finite])),
+            float(np.interp(nu, omega[finite], b55[finite])))
+
+
+def mooring_stiffness(moordyn_file: Path, depth: float) -> np.ndarray:
+    """6x6 stiffness of the MoorDyn lines about the platform reference point, at equilibrium.
+
+    The MoorDyn ``Vessel`` (v1) / coupled points are attached to one coupled MoorPy body at
+    the origin; MoorPy solves the line equilibrium and linearises the line forces.
+
+    Parameters
+    ----------
+    moordyn_file : Path
+        The MoorDyn input file.
+    depth : float
+        Water depth. [m]
+
+    Returns
+    -------
+    numpy.ndarray
+        Stiffness, DOF order surge, sway, heave, roll, pitch, yaw. [N/m, N/rad, N m/rad]
+
+    Raises
+    ------
+    InputError
+        If MoorPy is missing or cannot read or solve the mooring.
+    """
+    mp = require("moorpy", "the mooring stiffness from MoorDyn")
+    try:
+        with contextlib.redirect_stdout(io.StringIO()):
+            system = mp.System(file=str(moordyn_file), depth=depth)
+            body = system.addBody(-1, [0, 0, 0, 0, 0, 0])
+            for point in system.pointList:
+                if point.type == -1:
+                    point.type = 1
+                    body.attachPoint(point.number, np.array(point.r, float))
+            system.initialize()
+            system.solveEquilibrium()
+            return np.array(system.getCoupledStiffness(lines_only=True), float)
+    except Exception as exc:  # MoorPy raises bare exceptions
+        raise InputError(f"MoorPy could not read or solve this mooring: "
+                         f"{type(exc).__name__}: {exc}", path=moordyn_file) from None
+
+
+# --------------------------------------------------------------------------- the model
+
+
+def read_openfast_model(fst) -> OpenFASTModel:
+    """Turbine and platform-pitch parameters of an OpenFAST model.
+
+    Parameters
+    ----------
+    fst : str or Path
+        The OpenFAST main input file (``*.fst``).
+
+    Returns
+    -------
+    OpenFASTModel
+        ``turbine``: rotor_inertia_rotor (blades + hub), gearbox_ratio, hub_height,
+        rotor_radius, air_density, generator_efficiency; ``platform``: pitch_inertia,
+        pitch_stiffness, pitch_damping (see the module docstring), each with its source.
+
+    Raises
+    ------
+    InputError
+        If openfast-io or MoorPy is missing, a file is missing or malformed, or the model has
+        no ElastoDyn / floating platform.
+    """
+    fst = Path(fst)
+    vt = _read_fast(fst)
+    main, ed = vt["Fst"], vt["ElastoDyn"]
+    blade, tower = vt["ElastoDynBlade"], vt["ElastoDynTower"]
+    out = OpenFASTModel(fst=fst)
+    ed_name = Path(str(main["EDFile"]).strip('"')).name
+    rho_air = vt["AeroDyn"].get("AirDens") if isinstance(vt.get("AeroDyn"), dict) else None
+    rho_air = main.get("AirDens") if rho_air in (None, "default", '"default"') else rho_air
+    gravity, rho_w = float(main["Gravity"]), float(main["WtrDens"])
+
+    j_rot = rotor_inertia(ed, blade)
+    n_g = float(ed["GBRatio"])
+    out.details["rotor_inertia_blades_hub"] = Derived(
+        j_rot, "kg·m²", f"{ed_name}: HubIner + blade BMassDen integrated (s·cos PreCone)²")
+    out.details["generator_inertia"] = Derived(float(ed["GenIner"]), "kg·m²",
+                                               f"{ed_name}: GenIner (HSS)")
+    out.turbine["rotor_inertia"] = Derived(
+        j_rot + ed["GenIner"] * n_g ** 2, "kg·m²",
+        f"{ed_name}: rotor (HubIner + blades) + GenIner·GBRatio²")
+    out.turbine["gearbox_ratio"] = Derived(n_g, "-", f"{ed_name}: GBRatio")
+    out.turbine["hub_height"] = Derived(
+        hub_height(ed), "m", f"{ed_name}: TowerHt + Twr2Shft + OverHang·sin(ShftTilt) - "
+        "PtfmRefzt")
+    out.turbine["rotor_radius"] = Derived(float(ed["TipRad"]), "m", f"{ed_name}: TipRad")
+    if rho_air is not None:
+        out.turbine["air_density"] = Derived(float(rho_air), "kg/m³",
+                                             f"{fst.name}: AirDens")
+    if main["CompServo"] == 1:
+        srv = Path(str(main["ServoFile"]).strip('"')).name
+        out.turbine["generator_efficiency"] = Derived(
+            float(vt["ServoDyn"]["GenEff"]) / 100.0, "-", f"{srv}: GenEff/100")
+        if float(ed.get("GBoxEff", 100.0)) != 100.0:
+            out.notes.append(f"{ed_name}: GBoxEff = {ed['GBoxEff']} % is not in "
+                             "generator_efficiency (ROSCO uses GenEff only)")
+
+    names, m, x, z, own = point_masses(ed, blade, tower)
+    j_struct = float(np.sum(m * (x ** 2 + z ** 2)) + sum(own.values()))
+    k_grav = float(-gravity * np.sum(m * z))
+    out.details["structure_mass"] = Derived(float(m.sum()), "kg", f"{ed_name}: all masses")
+    out.details["structure_pitch_inertia"] = Derived(
+        j_struct, "kg·m²", f"{ed_name}: platform (PtfmPIner + m·r²), tower, yaw bearing, "
+        "nacelle, hub, blades about the platform reference point")
+    out.details["gravity_stiffness"] = Derived(
+        k_grav, "N·m/rad", f"{ed_name}: -g·Σ m·z of the whole floating system")
+
+    if main["CompHydro"] != 1:
+        raise InputError("the model has no HydroDyn (CompHydro = 0): not a floating "
+                         "platform; give platform.* in the case", path=fst)
+    hd = vt["HydroDyn"]
+    hd_name = Path(str(main["HydroFile"]).strip('"')).name
+    if int(hd.get("PotMod", 0)) != 1:
+        raise InputError(f"PotMod = {hd.get('PotMod')}: fowt-tune reads the added mass and "
+                         "hydrostatics from WAMIT files (PotMod = 1)", path=fst)
+    pot = hd["PotFile"]
+    pot = Path(pot[0] if isinstance(pot, (list, tuple)) else pot)
+    pot = pot if pot.is_absolute() else _resolve(fst.parent, pot)
+    ulen = hd["WAMITULEN"]
+    ulen = float(ulen[0] if isinstance(ulen, (list, tuple, np.ndarray)) else ulen)
+    k_hst = read_wamit_hst(pot.with_name(pot.name + ".hst"), rho_w, gravity, ulen)
+    add_c = float(np.asarray(hd["AddCLin"], float)[4, 4])
+    add_b = float(np.asarray(hd["AddBLin"], float)[4, 4])
+    omega, a55, b55 = read_wamit_1(pot.with_name(pot.name + ".1"), rho_w, ulen)
+    out.details["hydrostatic_stiffness"] = Derived(
+        k_hst, "N·m/rad", f"{pot.name}.hst: C55·ρ·g·ULEN⁴ (waterplane + buoyancy)")
+    out.details["added_mass_zero_frequency"] = Derived(float(a55[0]), "kg·m²",
+                                                       f"{pot.name}.1: A55 at PER = -1")
+    out.details["added_mass_infinite_frequency"] = Derived(float(a55[-1]), "kg·m²",
+                                                           f"{pot.name}.1: A55 at PER = 0")
+
+    if main["CompMooring"] == 3:
+        md_file = _resolve(fst.parent, main["MooringFile"])
+        depth = _water_depth(vt, main, fst)
+        k_moor = float(mooring_stiffness(md_file, depth)[4, 4])
+        moor_src = f"{md_file.name}: MoorPy coupled stiffness at equilibrium (pitch, pitch)"
+    elif main["CompMooring"] == 0:
+        k_moor, moor_src = 0.0, f"{fst.name}: CompMooring = 0 (no mooring)"
+    else:
+        raise InputError(f"CompMooring = {main['CompMooring']}: fowt-tune linearises MoorDyn "
+                         "moorings (CompMooring = 3); give platform.pitch_stiffness in the "
+                         "case", path=fst)
+    out.details["mooring_stiffness"] = Derived(k_moor, "N·m/rad", moor_src)
+
+    k_total = k_hst + add_c + k_grav + k_moor
+    if not k_total > 0:
+        raise InputError(f"the platform is unstable in pitch: K_t = {k_total:.4g} N·m/rad",
+                         path=fst)
+    nu = math.sqrt(k_total / (j_struct + a55[0]))
+    for _ in range(50):
+        a_nu, b_nu = interpolate_added_mass(omega, a55, b55, nu)
+        new = math.sqrt(k_total / (j_struct + a_nu))
+        if abs(new - nu) < 1e-10:
+            break
+        nu = new
+    out.details["added_mass_at_pitch_frequency"] = Derived(
+        a_nu, "kg·m²", f"{pot.name}.1: A55 interpolated at ν_plt = {nu:.4g} rad/s")
+    out.platform["pitch_inertia"] = Derived(
+        j_struct + a_nu, "kg·m²", "ElastoDyn masses about the platform reference point + "
+        f"WAMIT added mass at the pitch frequency {nu:.4g} rad/s")
+    out.platform["pitch_stiffness"] = Derived(
+        k_total, "N·m/rad", "WAMIT .hst + HydroDyn AddCLin + gravity -g·Σm·z + MoorDyn "
+        "mooring (MoorPy)")
+    out.platform["pitch_damping"] = Derived(
+        add_b + b_nu, "N·m·s/rad", f"{hd_name}: AddBLin(5,5) + WAMIT radiation B55 at "
+        f"{nu:.4g} rad/s (quadratic drag AddBQuad not linearised)")
+    if np.any(np.asarray(hd["AddBQuad"], float)[4, 4] != 0):
+        out.notes.append(f"{hd_name}: AddBQuad(5,5) = {np.asarray(hd['AddBQuad'])[4, 4]:.4g} "
+                         "N·m·s²/rad² (quadratic drag) is not in pitch_damping")
+    return out
+
+
+def _water_depth(vt, main, fst) -> float:
+    for key in ("WtrDpth",):
+        for section in ("Fst", "SeaState", "HydroDyn"):
+            value = (vt.get(section) or {}).get(key)
+            if value not in (None, "default", '"default"'):
+                return float(value)
+    raise InputError("no water depth (WtrDpth) in the model", path=fst)

@@ -1,0 +1,1 @@
+"""ROSCO DISCON.IN: layout, writer, reader, check, verify, runner (issue 15 layout)."""
