@@ -102,7 +102,7 @@ SCHEMA = {
 
 SOURCE_KEYS = ("sensitivities", "cp_surface", "openfast_lin")
 TOP_LEVEL = ("turbine", "platform", "control") + SOURCE_KEYS + (
-    "name", "description", "cp_surface_options", "performance_file")
+    "name", "description", "cp_surface_options", "performance_file", "rosco_tuning")
 
 
 @dataclass(frozen=True)
@@ -195,6 +195,8 @@ class Case:
     performance_file : Path or None
         ROSCO rotor-performance file (Cp_Ct_Cq) named in DISCON.IN as PerfFileName for
         ROSCO's wind-speed estimator; defaults to the ``cp_surface`` source.
+    notes : tuple of str
+        What a ``rosco_tuning`` file gave that fowt-tune does not use (printed by commands).
     """
 
     path: Path
@@ -206,6 +208,7 @@ class Case:
     source: object
     cp_surface_options: dict = field(default_factory=dict)
     performance_file: Path | None = None
+    notes: tuple = ()
 
 
 def _check_keys(mapping, allowed, where, path):
@@ -389,6 +392,7 @@ def load_case(path, overrides: dict | None = None) -> Case:
     data = read_yaml(path, "case file")
     if data is None:
         raise InputError("the case file is empty", path=path)
+    data, notes = _with_rosco_tuning(data, path)
     _check_keys(data, TOP_LEVEL, "", path)
     for section in ("turbine", "platform", "control"):
         data.setdefault(section, {} if section == "control" else None)
@@ -425,7 +429,31 @@ def load_case(path, overrides: dict | None = None) -> Case:
     name = data.get("name") or path.stem
     return Case(path=path, name=str(name), turbine=turbine, platform=platform,
                 control=control, source_kind=kind, source=source,
-                cp_surface_options=options, performance_file=performance_file)
+                cp_surface_options=options, performance_file=performance_file,
+                notes=tuple(notes))
+
+
+def _with_rosco_tuning(data, path):
+    """The case data with what ``rosco_tuning`` (a ROSCO tuning YAML and its OpenFAST model)
+    gives; values written in the case win. A ROSCO tuning YAML given as the case file itself
+    counts as ``rosco_tuning: <that file>``. Returns (data, notes)."""
+    from .inputs.rosco_yaml import is_rosco_tuning, read_rosco_tuning
+
+    if is_rosco_tuning(data):
+        data = {"rosco_tuning": path.name, "name": path.stem}
+    if not isinstance(data, dict) or data.get("rosco_tuning") is None:
+        return data, []
+    rosco = read_rosco_tuning(_resolve(path.parent, data["rosco_tuning"], "rosco_tuning", path))
+    merged = {k: v for k, v in data.items() if k != "rosco_tuning"}
+    for section in ("turbine", "platform", "control", "cp_surface_options"):
+        given = data.get(section) or {}
+        if not isinstance(given, dict):
+            raise InputError("expected a mapping of fields", path=path, field=section)
+        merged[section] = {**rosco.data[section], **given}
+    if not any(data.get(k) is not None for k in SOURCE_KEYS):
+        merged["cp_surface"] = rosco.data["cp_surface"]
+    merged.setdefault("performance_file", rosco.data["performance_file"])
+    return merged, rosco.notes
 
 
 def describe_schema() -> str:

@@ -54,6 +54,9 @@ def schedule(case_file, outdir, template, force, plots, strict, quiet, **overrid
 
     given = {f"control.{key}": value for key, value in overrides.items() if value is not None}
     case = load_case(case_file, given)
+    if not quiet:
+        for note in case.notes:
+            click.echo(f"note: {note}", err=True)
     result = tune(case)
     files = tuning_files(result, outdir, template=template, force_template=force)
     check_writable(files, force)

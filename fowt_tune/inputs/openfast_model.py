@@ -511,6 +511,7 @@ def read_openfast_model(fst) -> OpenFASTModel:
     out.turbine["hub_height"] = Derived(
         hub_height(ed), "m", f"{ed_name}: TowerHt + Twr2Shft + OverHang·sin(ShftTilt) - "
         "PtfmRefzt")
+    out.details["tower_height"] = Derived(float(ed["TowerHt"]), "m", f"{ed_name}: TowerHt")
     out.turbine["rotor_radius"] = Derived(float(ed["TipRad"]), "m", f"{ed_name}: TipRad")
     if rho_air is not None:
         out.turbine["air_density"] = Derived(float(rho_air), "kg/m³",

@@ -479,3 +479,47 @@ def _average(group) -> _Point:
     values = {k: float(np.mean([p.values[k] for p in group])) for k in group[0].values}
     return _Point(float(winds.mean()), float(np.mean([p.rotor_speed for p in group])),
                   float(np.mean([p.pitch for p in group])), values, group[0].path)
+
+
+#: Description (lower case, substring) of ElastoDyn's platform pitch state.
+PLATFORM_PITCH_STATE = "platform pitch tilt rotation dof"
+
+
+def platform_pitch_mode(lin: LinFile):
+    """Frequency and damping ratio of the platform-pitch mode of a linearized model.
+
+    The mode is the oscillatory eigenvalue of A whose eigenvector has the largest platform
+    pitch share among the ElastoDyn position states (``ED ... DOF``, not their derivatives);
+    A includes everything OpenFAST linearized (structure, hydrodynamic radiation states,
+    mooring, aerodynamics).
+
+    Parameters
+    ----------
+    lin : LinFile
+        A linearization with its A matrix and state descriptions.
+
+    Returns
+    -------
+    tuple of float
+        (natural frequency |lambda| [rad/s], damping ratio -Re(lambda)/|lambda| [-]).
+
+    Raises
+    ------
+    InputError
+        If the file has no A matrix or no platform pitch state.
+    """
+    if lin.A is None or lin.x is None:
+        raise InputError("the file has no A matrix / continuous states", path=lin.path)
+    ip = next((i for i, d in enumerate(lin.x.description)
+               if PLATFORM_PITCH_STATE in d.lower() and "derivative" not in d.lower()), None)
+    if ip is None:
+        raise InputError(f"no state whose description contains '{PLATFORM_PITCH_STATE}' "
+                         "(enable ElastoDyn's PtfmPDOF)", path=lin.path)
+    positions = [i for i, d in enumerate(lin.x.description)
+                 if d.startswith("ED ") and "derivative" not in d.lower()]
+    values, vectors = np.linalg.eig(lin.A)
+    oscillatory = np.flatnonzero(values.imag > 1e-9)
+    share = (np.abs(vectors[ip, oscillatory])
+             / np.linalg.norm(vectors[np.ix_(positions, oscillatory)], axis=0))
+    k = oscillatory[int(np.argmax(share))]
+    return float(abs(values[k])), float(-values[k].real / abs(values[k]))
