@@ -112,11 +112,12 @@ def _register_commands():
     """Commands that live in their own modules (each imports its heavy modules lazily)."""
     from .cli_batch import batch
     from .cli_check import check
+    from .cli_init import init
     from .cli_plots import plot, step
     from .cli_sensitivities import sensitivities
     from .cli_simulate import simulate
 
-    for command in (sensitivities, check, batch, plot, step, simulate):
+    for command in (init, sensitivities, check, batch, plot, step, simulate):
         main.add_command(command)
 
 

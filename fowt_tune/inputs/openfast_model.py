@@ -606,3 +606,109 @@ def _water_depth(vt, main, fst) -> float:
             if value not in (None, "default", '"default"'):
                 return float(value)
     raise InputError("no water depth (WtrDpth) in the model", path=fst)
+
+
+@dataclass(frozen=True)
+class LinearizationCheck:
+    """The platform pitch mode of OpenFAST's own linearization vs the derived J_t, K_t.
+
+    Attributes
+    ----------
+    wind_speed : numpy.ndarray
+        Wind speed of each linearization run. [m/s]
+    frequency : numpy.ndarray
+        Platform-pitch mode natural frequency of each run (A-matrix eigenvalue). [rad/s]
+    derived_frequency : float
+        sqrt(K_t/J_t) of the derived parameters. [rad/s]
+    pitch_inertia, pitch_stiffness : float
+        The derived J_t [kg m^2] and K_t [N m/rad].
+    files : int
+        Number of .lin files used (one azimuth per run).
+    """
+
+    wind_speed: np.ndarray
+    frequency: np.ndarray
+    derived_frequency: float
+    pitch_inertia: float
+    pitch_stiffness: float
+    files: int
+
+    @property
+    def median_frequency(self) -> float:
+        """Median over the runs of the linearized pitch frequency. [rad/s]"""
+        return float(np.median(self.frequency))
+
+    @property
+    def stiffness_at_linearized_frequency(self) -> float:
+        """K_t that the derived J_t needs for the median linearized frequency. [N m/rad]"""
+        return self.pitch_inertia * self.median_frequency ** 2
+
+    @property
+    def inertia_at_linearized_frequency(self) -> float:
+        """J_t that the derived K_t needs for the median linearized frequency. [kg m^2]"""
+        return self.pitch_stiffness / self.median_frequency ** 2
+
+    def lines(self) -> list:
+        """The comparison in words, one line each (for comments and reports).
+
+        Returns
+        -------
+        list of str
+        """
+        nu, med = self.derived_frequency, self.median_frequency
+        return [
+            f"OpenFAST linearization ({self.files} files, {self.wind_speed.min():g}-"
+            f"{self.wind_speed.max():g} m/s): platform-pitch mode {self.frequency.min():.4g}-"
+            f"{self.frequency.max():.4g} rad/s, median {med:.4g} rad/s",
+            f"derived nu_plt = sqrt(K_t/J_t) = {nu:.4g} rad/s: {100 * (nu / med - 1):+.1f} % "
+            "vs the median",
+            f"J_t = {self.pitch_inertia:.4g} kg·m² needs K_t = "
+            f"{self.stiffness_at_linearized_frequency:.4g} N·m/rad for the median "
+            f"(derived {self.pitch_stiffness:.4g}, "
+            f"{100 * (self.pitch_stiffness / self.stiffness_at_linearized_frequency - 1):+.1f} %)",
+            f"K_t = {self.pitch_stiffness:.4g} N·m/rad needs J_t = "
+            f"{self.inertia_at_linearized_frequency:.4g} kg·m² for the median (derived "
+            f"{self.pitch_inertia:.4g}, "
+            f"{100 * (self.pitch_inertia / self.inertia_at_linearized_frequency - 1):+.1f} %)",
+            "(the .lin files hold M⁻¹K only, so J_t and K_t are checked through their ratio; "
+            "the linearized mode includes aerodynamics and the mooring model of that run)",
+        ]
+
+
+def linearization_check(model: OpenFASTModel, lin_files) -> LinearizationCheck:
+    """Compare the derived platform parameters with OpenFAST's linearization of the model.
+
+    Parameters
+    ----------
+    model : OpenFASTModel
+        From :func:`read_openfast_model`.
+    lin_files : iterable of Path
+        ``<root>.<k>.lin`` files; the first azimuth of each run is used.
+
+    Returns
+    -------
+    LinearizationCheck
+
+    Raises
+    ------
+    InputError
+        If no file is given, or a file cannot be read or has no platform pitch state.
+    """
+    from ..sources.openfast_lin import _run_key, platform_pitch_mode, read_lin_file
+
+    runs = {}
+    for path in sorted(Path(p) for p in lin_files):
+        runs.setdefault(_run_key(path), path)
+    if not runs:
+        raise InputError("no OpenFAST linearization files to compare with")
+    winds, freqs = [], []
+    for path in runs.values():
+        lin = read_lin_file(path)
+        winds.append(lin.wind_speed if lin.wind_speed is not None else math.nan)
+        freqs.append(platform_pitch_mode(lin)[0])
+    order = np.argsort(winds)
+    return LinearizationCheck(
+        wind_speed=np.asarray(winds)[order], frequency=np.asarray(freqs)[order],
+        derived_frequency=model.pitch_frequency,
+        pitch_inertia=model.platform["pitch_inertia"].value,
+        pitch_stiffness=model.platform["pitch_stiffness"].value, files=len(runs))

@@ -1,0 +1,143 @@
+"""``fowt-tune init``: a complete, commented case file from a ROSCO tuning YAML."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import click
+
+from .cli_common import user_errors
+
+
+def _yaml_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)  # shortest text that reads back to the same float
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k}: {_yaml_value(v)}" for k, v in value.items()) + "}"
+    if isinstance(value, list):
+        return "[" + ", ".join(_yaml_value(v) for v in value) + "]"
+    return json.dumps(str(value), ensure_ascii=False)
+
+
+def _relative(path, folder) -> str:
+    try:
+        return os.path.relpath(Path(path).resolve(), Path(folder).resolve())
+    except ValueError:  # another drive (Windows)
+        return str(Path(path).resolve())
+
+
+def render_case(rosco, output: Path, check=None) -> str:
+    """The case file text for a read ROSCO tuning YAML.
+
+    Parameters
+    ----------
+    rosco : fowt_tune.inputs.rosco_yaml.RoscoCase
+        The YAML and model data.
+    output : Path
+        Where the case will be written (paths inside are made relative to its folder).
+    check : fowt_tune.inputs.openfast_model.LinearizationCheck, optional
+        Comparison with OpenFAST's linearization, printed as comments.
+
+    Returns
+    -------
+    str
+        YAML with every case field, its unit and where its value came from.
+    """
+    from .case import REQUIRED, SCHEMA
+
+    folder = output.parent
+    data, sources = rosco.data, rosco.sources
+    lines = [f"# fowt-tune case written by `fowt-tune init` from {rosco.path.name}",
+             f"# OpenFAST model: {_relative(rosco.fst, folder)}",
+             "# Every field: value, [unit], where it came from. Edit freely: values written here",
+             "# are used as they are. To re-derive them from the model at every run instead,",
+             f"# use `rosco_tuning: {_relative(rosco.path, folder)}` and keep only the fields to "
+             "override.", ""]
+    lines.append(f"name: {_yaml_value(rosco.path.stem)}")
+    lines.append(f"cp_surface: {_yaml_value(_relative(data['cp_surface'], folder))}"
+                 f"   # {sources['cp_surface']}")
+    lines.append(f"performance_file: {_yaml_value(_relative(data['performance_file'], folder))}"
+                 "   # ROSCO's PerfFileName (same file)")
+    lines.append("cp_surface_options:")
+    for key, value in data["cp_surface_options"].items():
+        lines.append(f"  {key}: {_yaml_value(value)}   # "
+                     f"{sources.get('cp_surface_options.' + key, '')}")
+    for section in ("turbine", "platform", "control"):
+        lines += ["", f"{section}:"]
+        given = data[section]
+        for key, spec in SCHEMA[section].items():
+            unit = f"[{spec.unit or '-'}]"
+            if key in given:
+                source = sources.get(f"{section}.{key}", "")
+                lines.append(f"  {key}: {_yaml_value(given[key])}   # {unit} {source}")
+            elif spec.default is None or spec.default is REQUIRED:
+                lines.append(f"  # {key}:   # {unit} not given: {spec.doc}")
+            else:
+                lines.append(f"  {key}: {_yaml_value(spec.default)}   # {unit} fowt-tune "
+                             f"default. {spec.doc}")
+    model = rosco.model
+    lines += ["", "# ---- how the platform parameters were derived (SI) ----"]
+    for name, derived in model.details.items():
+        lines.append(f"# {name} = {derived.value:.6g} {derived.unit}  ({derived.source})")
+    lines.append(f"# nu_plt = sqrt(K_t/J_t) = {model.pitch_frequency:.4g} rad/s")
+    if check is not None:
+        lines += ["#", "# ---- check against OpenFAST's linearization of this model ----"]
+        lines += [f"# {line}" for line in check.lines()]
+    if rosco.notes:
+        lines += ["", "# ---- not used by fowt-tune ----"]
+        lines += [f"# note: {note}" for note in rosco.notes]
+    return "\n".join(lines) + "\n"
+
+
+def _default_lin_files(fst: Path) -> list:
+    return sorted(set(fst.parent.glob("*.lin")) | set(fst.parent.glob("*/*.lin")))
+
+
+@click.command()
+@click.argument("rosco_yaml", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False, path_type=Path),
+              help="The case file to write.")
+@click.option("--lin", "lin_globs", multiple=True, metavar="GLOB",
+              help="OpenFAST .lin files of this model to compare the platform pitch mode with "
+                   "(default: *.lin beside the .fst and one folder below).")
+@click.option("--no-lin", is_flag=True, help="Do not compare with a linearization.")
+@click.option("--force", is_flag=True, help="Overwrite an existing case file.")
+@user_errors
+def init(rosco_yaml, output, lin_globs, no_lin, force):
+    """Write a complete, commented case file from ROSCO_YAML (a ROSCO tuning YAML) and the
+    OpenFAST model it names: turbine, platform pitch inertia/stiffness/damping, control
+    targets, with each value's unit and source. Needs the 'openfast' extra.
+
+    Exit codes: 0 done, 2 bad input (nothing written).
+    """
+    from .inputs.openfast_model import linearization_check
+    from .inputs.rosco_yaml import read_rosco_tuning
+    from .output import check_writable, write_atomic
+
+    check_writable([output], force)
+    rosco = read_rosco_tuning(rosco_yaml)
+    check = None
+    if not no_lin:
+        if lin_globs:
+            from .sources import expand_lin_globs
+
+            files = expand_lin_globs(list(lin_globs))
+        else:
+            files = _default_lin_files(rosco.fst)
+        if files:
+            check = linearization_check(rosco.model, files)
+    text = render_case(rosco, output, check)
+    output.parent.mkdir(parents=True, exist_ok=True)
+    write_atomic(output, text)
+    for note in rosco.notes:
+        click.echo(f"note: {note}", err=True)
+    if check is not None:
+        for line in check.lines()[:2]:
+            click.echo(line)
+    click.echo(f"wrote {output}")
