@@ -1,0 +1,303 @@
+"""ROSCO tuning YAML + OpenFAST model (read with openfast-io): ROSCO 2.10.6's IEA-15 UMaineSemi
+example against OpenFAST's own linearization of that model, ROSCO's own DISCON.IN and
+toolbox schema, and the published numbers of docs/method.md §8."""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from click.testing import CliRunner
+
+pytest.importorskip("openfast_io")
+pytest.importorskip("moorpy")
+
+from fowt_tune.case import SCHEMA, load_case  # noqa: E402
+from fowt_tune.cli import main  # noqa: E402
+from fowt_tune.errors import InputError  # noqa: E402
+from fowt_tune.inputs import rosco_yaml  # noqa: E402
+from fowt_tune.inputs.openfast_model import (linearization_check,  # noqa: E402
+                                             read_openfast_model)
+
+from .conftest import IEA15, ROOT  # noqa: E402
+
+MODEL = Path("Examples/Test_Cases/IEA-15-240-RWT/IEA-15-240-RWT-UMaineSemi")
+
+
+def _rosco_root():
+    spec = importlib.util.find_spec("rosco")
+    if spec is None or spec.origin is None:
+        pytest.skip("rosco not installed")
+    folder = Path(spec.origin).resolve().parents[1] / MODEL
+    if not folder.is_dir():
+        pytest.skip("the rosco wheel's Examples are not installed")
+    return folder
+
+
+@pytest.fixture(scope="module")
+def folder():
+    return _rosco_root()
+
+
+@pytest.fixture(scope="module")
+def tuning_yaml(folder):
+    return folder / "IEA-15-240-RWT-UMaineSemi_ROSCO.yaml"
+
+
+@pytest.fixture(scope="module")
+def model(folder):
+    return read_openfast_model(folder / "IEA-15-240-RWT-UMaineSemi.fst")
+
+
+@pytest.fixture(scope="module")
+def rosco_case(tuning_yaml):
+    return rosco_yaml.read_rosco_tuning(tuning_yaml)
+
+
+def test_platform_matches_openfast_linearization(model, folder):
+    check = linearization_check(model, sorted((folder / "linearizations").glob("*.lin")))
+    assert check.files == 20 and check.wind_speed.tolist() == list(range(5, 25))
+    # OpenFAST's platform-pitch mode (eigenvalue of the full A: structure, radiation
+    # states, mooring, aerodynamics) vs sqrt(K_t/J_t) of the derived parameters
+    assert 0.21 < check.median_frequency < 0.24
+    assert abs(check.derived_frequency / check.median_frequency - 1) < 0.05
+    assert np.all(abs(check.derived_frequency / check.frequency - 1) < 0.13)
+    # above 16 m/s the aerodynamic coupling is weakest: within 2 %
+    high = check.wind_speed >= 16
+    assert np.all(abs(check.derived_frequency / check.frequency[high] - 1) < 0.02)
+
+
+def test_platform_matches_published_numbers(model):
+    # docs/method.md §8 (independent derivation): J_t = 4.387e10 + 1.2466e10 (zero-frequency
+    # added mass), K_t = 2.194e9 + 2.98e8 + 2.59e8, nu_plt = 0.221 rad/s
+    p, d = model.platform, model.details
+    assert p["pitch_inertia"].value == pytest.approx(IEA15["J_t"], rel=0.05)
+    assert p["pitch_stiffness"].value == pytest.approx(IEA15["K_t"], rel=0.05)
+    assert model.pitch_frequency == pytest.approx(0.221, rel=0.05)
+    assert d["structure_pitch_inertia"].value == pytest.approx(4.387e10, rel=0.01)
+    assert d["added_mass_zero_frequency"].value == pytest.approx(1.2466e10, rel=1e-3)
+    assert d["hydrostatic_stiffness"].value == pytest.approx(2.194e9, rel=1e-3)
+    assert d["gravity_stiffness"].value == pytest.approx(2.98e8, rel=0.05)
+    assert d["mooring_stiffness"].value == pytest.approx(2.59e8, rel=0.01)
+    # the zero- and infinite-frequency limits bracket nothing wrongly: A(0) > A(inf) here
+    assert d["added_mass_zero_frequency"].value > d["added_mass_infinite_frequency"].value
+    # radiation damping is negligible (method.md: ~3e4 N m s/rad)
+    assert 1e4 < p["pitch_damping"].value < 1e5
+
+
+def test_turbine_matches_rosco_discon(model, rosco_case, folder):
+    from fowt_tune.discon.reader import read_discon
+
+    theirs = read_discon(folder / "IEA-15-240-RWT-UMaineSemi_DISCON.IN")  # ROSCO's own file
+    t = rosco_case.data["turbine"]
+    assert t["rotor_inertia"] == pytest.approx(theirs["WE_Jtot"], rel=1e-9)
+    assert t["gearbox_ratio"] == theirs["WE_GearboxRatio"]
+    assert t["rotor_radius"] == pytest.approx(theirs["WE_BladeRadius"], rel=1e-9)
+    assert t["air_density"] == pytest.approx(theirs["WE_RhoAir"], rel=1e-9)
+    assert t["rated_power"] == theirs["VS_RtPwr"]
+    rated_torque = t["rated_power"] / (t["generator_efficiency"] * t["rated_rotor_speed"]
+                                       * t["gearbox_ratio"])
+    assert rated_torque == pytest.approx(theirs["VS_RtTq"], rel=1e-5)
+    assert t["hub_height"] == pytest.approx(150.0, abs=1e-3)  # the IEA-15 hub height
+    # ElastoDyn's blades + hub by integration (method.md §8: ~3.50e8; ROSCO's yaml quotes
+    # an older ElastoDyn .sum value, 3.106e8)
+    assert model.details["rotor_inertia_blades_hub"].value == pytest.approx(3.50e8, rel=0.01)
+
+
+def test_mapping_table_covers_rosco_schema_and_our_fields():
+    import rosco.toolbox.inputs as toolbox_inputs
+
+    schema_file = Path(toolbox_inputs.__file__).parent / "toolbox_schema.yaml"
+    schema = yaml.safe_load(schema_file.read_text())["properties"]
+    known = {r.key for r in rosco_yaml.MAPPING}
+    for section in ("path_params", "turbine_params", "controller_params"):
+        for key in schema[section]["properties"]:
+            dotted = f"{section}.{key}"
+            assert dotted in known or (section == "controller_params"
+                                       and key in rosco_yaml.ROSCO_ONLY), dotted
+    fields = {f"{s}.{k}" for s in SCHEMA for k in SCHEMA[s]}
+    fields |= {f"cp_surface_options.{k}" for k in ("wind_speeds", "tsr_operational",
+                                                    "min_rotor_speed")}
+    for rule in rosco_yaml.MAPPING:
+        if rule.target and not rule.target.startswith("("):
+            for target in rule.target.split(", "):
+                assert target in fields or target in ("cp_surface", "performance_file"), rule
+    doc = (ROOT / "docs" / "rosco-yaml.md").read_text()
+    assert rosco_yaml.describe_mapping() in doc
+
+
+def test_unused_keys_become_notes(tmp_path, tuning_yaml, rosco_case):
+    notes = " | ".join(rosco_case.notes)
+    for key in ("PS_Mode = 3", "ps_percent = 0.8", "twr_freq = 3.355", "F_LPFType = 2",
+                "ptfm_freq = 0.213", "vs_minspd", "zeta_vs", "omega_vs"):
+        assert key in notes, key
+    for key in ("omega_pc", "zeta_pc", "rated_power", "Fl_Mode"):
+        assert f"{key} =" not in notes, key
+    data = yaml.safe_load(tuning_yaml.read_text())
+    data["controller_params"]["made_up_key"] = 1
+    data["extra_section"] = {}
+    data["path_params"]["FAST_directory"] = str(tuning_yaml.parent)
+    data["path_params"]["rotor_performance_filename"] = str(
+        (tuning_yaml.parent / data["path_params"]["rotor_performance_filename"]).resolve())
+    other = tmp_path / "other_ROSCO.yaml"
+    other.write_text(yaml.safe_dump(data))
+    notes = rosco_yaml.read_rosco_tuning(other).notes
+    assert any("made_up_key = 1: not known to fowt-tune" in n for n in notes)
+    assert any("'extra_section' is not a ROSCO tuning section" in n for n in notes)
+
+
+def test_control_mapping(rosco_case):
+    c = rosco_case.data["control"]
+    assert c == {"nu_rot": 0.2, "zeta_rot": 1.0}  # omega_pc, zeta_pc; Fl_Mode 2 -> default
+    assert rosco_case.data["cp_surface_options"] == {"tsr_operational": 9.0,
+                                                     "wind_speeds": "3:25:1"}
+
+
+def test_kp_float_and_schedules(tmp_path, tuning_yaml):
+    from fowt_tune.discon.convention import to_rosco
+
+    data = yaml.safe_load(tuning_yaml.read_text())
+    data["path_params"]["FAST_directory"] = str(tuning_yaml.parent)
+    data["path_params"]["rotor_performance_filename"] = str(
+        (tuning_yaml.parent / data["path_params"]["rotor_performance_filename"]).resolve())
+    cp = data["controller_params"]
+    cp.update(U_pc=[12, 18, 24], omega_pc=[0.2, 0.25, 0.3], zeta_pc=[1.0, 0.9, 0.8],
+              Kp_float=[-9.0, -8.0], U_Fl=[12, 20])
+    path = tmp_path / "t_ROSCO.yaml"
+    path.write_text(yaml.safe_dump(data))
+    control = rosco_yaml.read_rosco_tuning(path).data["control"]
+    assert control["nu_rot"] == {"wind_speed": [12.0, 18.0, 24.0], "value": [0.2, 0.25, 0.3]}
+    assert control["k_beta_strategy"] == "value"
+    k_beta = control["k_beta"]["value"]
+    assert [float(to_rosco(0, 0, k)[2]) for k in k_beta] == [-9.0, -8.0]  # round trip
+    cp.update(Fl_Mode=0)
+    path.write_text(yaml.safe_dump(data))
+    assert rosco_yaml.read_rosco_tuning(path).data["control"]["k_beta_strategy"] == "none"
+
+
+def test_case_values_override_the_model(tmp_path, tuning_yaml):
+    case_file = tmp_path / "case.yaml"
+    case_file.write_text(f"rosco_tuning: {tuning_yaml}\nplatform:\n  pitch_stiffness: 3.0e9\n"
+                         "control:\n  zeta_plt: 0.1\n")
+    case = load_case(case_file)
+    assert case.platform.pitch_stiffness == 3.0e9 and case.control.zeta_plt == 0.1
+    assert case.platform.pitch_inertia == pytest.approx(IEA15["J_t"], rel=0.05)
+    assert case.turbine.rotor_inertia == pytest.approx(IEA15["J_r"], rel=1e-6)
+    assert case.source_kind == "cp_surface" and case.source.name == "Cp_Ct_Cq.IEA15MW.txt"
+    assert case.notes and all(isinstance(n, str) for n in case.notes)
+
+
+def test_schedule_on_rosco_yaml_loads_in_rosco(tmp_path, tuning_yaml):
+    from fowt_tune.discon.reader import read_discon
+    from fowt_tune.discon.rosco_runner import run_rosco
+
+    out = tmp_path / "out"
+    result = CliRunner().invoke(main, ["schedule", str(tuning_yaml), "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    assert "note: IEA-15-240-RWT-UMaineSemi_ROSCO.yaml: controller_params.PS_Mode" in \
+        result.stderr
+    disc = read_discon(out / "DISCON.IN")
+    assert disc["WE_Jtot"] == pytest.approx(3.12456e8, rel=1e-6)
+    angles = sorted(disc["PC_GS_angles"])
+    run = run_rosco(out / "DISCON.IN", steps=120, wind_speed=16.0,
+                    pitch=float(angles[len(angles) // 2]))
+    assert not run.crashed, run.output[-2000:]
+    assert run.avi_fail == 0 and run.warnings == [], (run.messages, run.warnings)
+    assert np.all(np.isfinite(run.pitch))
+    check = CliRunner().invoke(main, ["check", str(out / "DISCON.IN"), "--case",
+                                      str(tuning_yaml), "--format", "json"])
+    assert check.exit_code in (0, 1), check.output
+    import json
+
+    rows = json.loads(check.stdout)["closed_loop"]
+    assert rows and len(rows) == len(disc["PC_GS_angles"])
+
+
+def test_init_writes_a_complete_case(tmp_path, tuning_yaml):
+    out = tmp_path / "case.yaml"
+    result = CliRunner().invoke(main, ["init", str(tuning_yaml), "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    text = out.read_text()
+    for section in ("turbine", "platform", "control"):
+        for key in SCHEMA[section]:
+            assert f"  {key}:" in text or f"  # {key}:" in text, (section, key)
+    assert "platform-pitch mode" in text and "vs the median" in text
+    assert "# note: IEA-15-240-RWT-UMaineSemi_ROSCO.yaml: controller_params.twr_freq" in text
+    case = load_case(out)
+    derived = load_case(tuning_yaml)
+    for name in ("pitch_inertia", "pitch_stiffness", "pitch_damping"):
+        assert getattr(case.platform, name) == getattr(derived.platform, name)
+    assert case.turbine == derived.turbine and case.control == derived.control
+    again = CliRunner().invoke(main, ["init", str(tuning_yaml), "-o", str(out)])
+    assert again.exit_code == 2 and again.stderr.startswith("error: ") and \
+        "--force" in again.stderr
+
+
+def test_bad_model_is_one_error_line(tmp_path, tuning_yaml):
+    data = yaml.safe_load(tuning_yaml.read_text())
+    data["path_params"]["FAST_directory"] = str(tmp_path)
+    bad = tmp_path / "bad_ROSCO.yaml"
+    bad.write_text(yaml.safe_dump(data))
+    result = CliRunner().invoke(main, ["init", str(bad), "-o", str(tmp_path / "c.yaml")])
+    assert result.exit_code == 2 and result.stderr.startswith("error: ")
+    assert "IEA-15-240-RWT-UMaineSemi.fst" in result.stderr and "not found" in result.stderr
+    assert not (tmp_path / "c.yaml").exists()
+    with pytest.raises(InputError, match="no 'path_params'"):
+        rosco_yaml.read_rosco_tuning(_write(tmp_path / "x.yaml", "turbine_params: {}\n"))
+
+
+def test_missing_openfast_io_names_the_extra(tmp_path, monkeypatch, folder):
+    import sys
+
+    from fowt_tune.inputs import openfast_model
+
+    monkeypatch.setitem(sys.modules, "openfast_io.FAST_reader", None)
+    with pytest.raises(InputError) as err:
+        openfast_model.read_openfast_model(folder / "IEA-15-240-RWT-UMaineSemi.fst")
+    assert 'pip install "fowt-tune[openfast]"' in str(err.value)
+    assert "openfast-io" in str(err.value)
+
+
+def test_platform_pitch_mode_closed_form(one_lin):
+    from dataclasses import replace
+
+    from fowt_tune.sources.openfast_lin import platform_pitch_mode
+
+    # a 1-DOF oscillator written into a real file's structure: phi'' = -K/J phi - D/J phi'
+    J, K, D = 5.6e10, 2.75e9, 3.0e9
+    x = replace(one_lin.x, description=["ED Platform pitch tilt rotation DOF, rad",
+                                        "ED First time derivative of Platform pitch tilt "
+                                        "rotation DOF, rad/s"],
+                op=np.zeros(2), rotating=np.zeros(2, bool), derivative_order=np.ones(2, int))
+    A = np.array([[0.0, 1.0], [-K / J, -D / J]])
+    nu, zeta = platform_pitch_mode(replace(one_lin, x=x, A=A))
+    assert nu == pytest.approx(math.sqrt(K / J), rel=1e-12)
+    assert zeta == pytest.approx(D / (2 * math.sqrt(K * J)), rel=1e-12)
+
+
+@pytest.fixture(scope="module")
+def one_lin(folder):
+    from fowt_tune.sources.openfast_lin import read_lin_file
+
+    return read_lin_file(folder / "linearizations" / "lin_00.1.lin")
+
+
+def _write(path, text):
+    path.write_text(text)
+    return path
+
+
+def test_diff_discon(tmp_path, folder):
+    from fowt_tune.rosco.diff import diff_discon
+
+    src = folder / "IEA-15-240-RWT-UMaineSemi_DISCON.IN"
+    assert diff_discon(src, src) == []
+    text = src.read_text().replace("312456272.00000     ! WE_Jtot", "3.2e8     ! WE_Jtot")
+    other = _write(tmp_path / "DISCON.IN", text)
+    diffs = diff_discon(src, other)
+    assert [(d.name, d.a, d.b, d.reason) for d in diffs] == [
+        ("WE_Jtot", 312456272.0, 3.2e8, "value")]
