@@ -37,6 +37,8 @@ import numpy as np
 
 from ..errors import InputError
 
+_trapezoid = getattr(np, "trapezoid", None) or np.trapz  # numpy >= 2 / < 2
+
 #: The pip command that installs this module's dependencies.
 INSTALL_HINT = 'pip install "fowt-tune[openfast]"'
 
@@ -226,7 +228,7 @@ def rotor_inertia(ed, blade) -> float:
     s, mu = _blade_stations(ed, blade)
     total = float(ed["HubIner"])
     for k in range(1, int(ed["NumBl"]) + 1):
-        total += float(np.trapezoid(mu * (s * math.cos(_precone(ed, k))) ** 2, s))
+        total += float(_trapezoid(mu * (s * math.cos(_precone(ed, k))) ** 2, s))
     return total
 
 

@@ -448,8 +448,9 @@ def operating_points_from_lin(paths, source: str = "") -> OperatingPoints:
     if not paths:
         raise InputError("no OpenFAST linearization files given")
     groups = {}
-    for path in sorted(paths, key=str):
-        groups.setdefault(_run_key(path), []).append(_point_of(read_lin_file(path)))
+    ordered = sorted(paths, key=str)
+    for path, point in zip(ordered, map(_point_of_file, ordered)):
+        groups.setdefault(_run_key(path), []).append(point)
     points = [_average(group) for group in groups.values()]
     points.sort(key=lambda p: p.wind_speed)
     for a, b in zip(points, points[1:]):
@@ -468,6 +469,10 @@ def operating_points_from_lin(paths, source: str = "") -> OperatingPoints:
         source = (f"OpenFAST linearization: {n_files} files, {len(points)} operating points "
                   f"(azimuth-averaged), e.g. {paths[0]}")
     return OperatingPoints.from_columns(columns, source=source)
+
+
+def _point_of_file(path) -> _Point:
+    return _point_of(read_lin_file(path))
 
 
 def _average(group) -> _Point:
