@@ -3,7 +3,11 @@ issue 14, item 2: what a DISCON.IN "as ROSCO would write it" contains).
 
 Usage::
 
-    python tools/rosco_toolbox_discon.py [TUNING_YAML] -o OUT_DISCON.IN
+    python tools/rosco_toolbox_discon.py [TUNING_YAML] -o OUT_DISCON.IN [--compare OURS.IN]
+
+With ``--compare``, prints the parameters ROSCO would read differently from the two files
+(:func:`fowt_tune.rosco.diff.diff_discon`, relative tolerance ``--rtol``, default 1e-3: ROSCO's
+toolbox writes 4-6 significant digits).
 
 Default TUNING_YAML: the IEA-15-240-RWT-UMaineSemi_ROSCO.yaml installed with the ``rosco``
 wheel (located with importlib). Needs the ``rosco`` package (test dependency).
@@ -79,5 +83,13 @@ if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("tuning_yaml", nargs="?", type=Path)
     parser.add_argument("-o", "--output", type=Path, required=True)
+    parser.add_argument("--compare", type=Path, help="a DISCON.IN to compare with")
+    parser.add_argument("--rtol", type=float, default=1e-3)
     args = parser.parse_args()
     print(write_toolbox_discon(args.tuning_yaml or umaine_semi_yaml(), args.output))
+    if args.compare:
+        from fowt_tune.rosco.diff import diff_discon, format_differences
+
+        differences = diff_discon(args.compare, args.output, rtol=args.rtol)
+        print(f"{len(differences)} parameters differ (rtol {args.rtol:g}):")
+        print(format_differences(differences, str(args.compare), "ROSCO toolbox"))

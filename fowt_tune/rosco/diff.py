@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 
 @dataclass(frozen=True)
@@ -64,6 +65,12 @@ def diff_discon(path_a, path_b, *, rtol: float = 1e-6) -> list:
         vb = pb.value if pb is not None and pb.ok else None
         if va is None and vb is None:
             continue
+        if isinstance(va, str) and isinstance(vb, str) and name.lower().endswith("filename"):
+            # file names: ROSCO opens them relative to its working folder, written relative
+            # to each DISCON.IN here; compare the files they name
+            va_path = (Path(path_a).parent / va).resolve()
+            if va_path == (Path(path_b).parent / vb).resolve():
+                continue
         if va is None or vb is None:
             out.append(Difference(name, va, vb, "missing in a" if va is None else "missing in b"))
         elif not _same(va, vb, rtol):
