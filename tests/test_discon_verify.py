@@ -21,7 +21,9 @@ def test_gains_read_back_reproduce_the_schedule_analysis(tmp_path):
     ours = result.frame[result.frame.above_rated].reset_index(drop=True)
     for name in ("k_P", "k_I", "k_beta", "k_tau_g", "zeta_plt_coupled", "zeta_rot_coupled",
                  "omega_nmpz_zero"):
-        np.testing.assert_allclose(loop[name], ours[name], rtol=1e-12, err_msg=name)
+        # DISCON.IN numbers are rounded to 1e-12 (format_number): the loop to 1e-9
+        np.testing.assert_allclose(loop[name], ours[name], rtol=1e-9, atol=1e-12,
+                                   err_msg=name)
     np.testing.assert_array_equal(loop.stable, ours.stable)
     unstable = {f.message for f in findings if f.code == "closed-loop-unstable"}
     assert len(unstable) == int((~ours.stable).sum())

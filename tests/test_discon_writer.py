@@ -14,9 +14,9 @@ import pytest
 from fowt_tune.discon.check import check_discon
 from fowt_tune.discon.convention import to_rosco
 from fowt_tune.discon.reader import ROSCO_PARAMETERS, parse_discon, read_discon
-from fowt_tune.discon.writer import (OWNED_PARAMETERS, choose_fl_filters, filter_report,
-                                     fl_filter_response, format_number, owned_parameters,
-                                     patch_template, render_discon, rosco_turbine_defaults)
+from fowt_tune.discon.writer import (FORMAT_RTOL, OWNED_PARAMETERS, choose_fl_filters,
+                                     filter_report, fl_filter_response, format_number,
+                                     owned_parameters, patch_template, render_discon, rosco_turbine_defaults)
 from fowt_tune.errors import InputError
 
 DATA = Path("/work/shared/data/iea15_volturnus")
@@ -104,17 +104,18 @@ def test_round_trip_full_precision(tmp_path):
     above = f[f.above_rated].sort_values("wind_speed")
     kp, ki, kb = to_rosco(above.k_P, above.k_I, above.k_beta)
     assert disc["PC_GS_n"] == len(above)
-    assert disc["PC_GS_angles"] == tuple(above.pitch)
-    assert disc["PC_GS_KP"] == tuple(kp)           # bit-identical
-    assert disc["PC_GS_KI"] == tuple(ki)
+    # to FORMAT_RTOL (1e-12): float noise is rounded away (issue 14 item 4)
+    np.testing.assert_allclose(disc["PC_GS_angles"], above.pitch, rtol=FORMAT_RTOL, atol=0)
+    np.testing.assert_allclose(disc["PC_GS_KP"], kp, rtol=FORMAT_RTOL, atol=0)
+    np.testing.assert_allclose(disc["PC_GS_KI"], ki, rtol=FORMAT_RTOL, atol=0)
     assert disc["PC_GS_KD"] == (0.0,) * len(above)
     assert disc["PC_GS_TF"] == (0.0,) * len(above)
     _, _, kb_all = to_rosco(f.k_P, f.k_I, f.k_beta)
     assert disc["Fl_Mode"] == 2
     assert disc["Fl_n"] == len(f)
-    assert disc["Fl_Kp"] == tuple(kb_all)
+    np.testing.assert_allclose(disc["Fl_Kp"], kb_all, rtol=FORMAT_RTOL, atol=0)
     assert disc["Fl_U"] == tuple(f.wind_speed)
-    assert disc["FT_TauG_Kp"] == tuple(f.k_tau_g)
+    np.testing.assert_allclose(disc["FT_TauG_Kp"], f.k_tau_g, rtol=FORMAT_RTOL, atol=0)
     assert disc["FT_TauG_U"] == tuple(f.wind_speed)
     assert disc["PerfFileName"] == "../data/Cp_Ct_Cq.IEA15MW.txt"
     assert disc["PerfTableSize"] == (36, 26)
@@ -161,8 +162,15 @@ def test_filters_keep_phase_at_nu_plt():
 
 
 def test_numbers_round_trip_and_refuse_nonfinite():
-    for x in (0.1, -1.1430000000000001e-05, 1e300, 5e-324, 2.0 / 3.0, -0.0):
-        assert float(format_number(x)) == x
+    for x in (0.1, -1.1430000000000001e-05, 1e300, 5e-324, 2.0 / 3.0, -0.0, 0.7916813478):
+        assert float(format_number(x)) == pytest.approx(x, rel=1e-12, abs=0)
+    # float noise goes, as ROSCO's toolbox would write these; what carries digits keeps them
+    assert format_number(7.125120000000001) == "7.12512"
+    assert format_number(-1.1430000000000001e-05) == "-1.143e-05"
+    assert format_number(15e6) == "1.5e+07" and float(format_number(3.0)) == 3.0
+    assert format_number(0.7916813478) == "0.7916813478"
+    assert format_number(2.0 / 3.0) == "0.666666666667"
+    assert format_number(np.pi / 180) == "0.01745329251994"
     assert format_number(np.int64(7)) == "7"
     with pytest.raises(ValueError):
         format_number(float("nan"))
@@ -229,7 +237,11 @@ def test_template_mode_changes_only_owned_lines(tmp_path):
     after = parse_discon(patched, path)
     for name in OWNED_PARAMETERS + ("FT_TauG_n", "FT_TauG_U", "FT_TauG_Kp"):
         want = ours[name]
-        assert after[name] == (tuple(want) if isinstance(want, (tuple, list)) else want), name
+        if isinstance(want, str) or np.ndim(want) == 0 and isinstance(want, (int, np.integer)):
+            assert after[name] == want, name
+        else:
+            np.testing.assert_allclose(after[name], want, rtol=FORMAT_RTOL, atol=0,
+                                       err_msg=name)
     # comment parts of the replaced lines are kept
     i = before.parameters["PC_GS_KP"].line - 1
     assert new[i].endswith(old[i][old[i].index("!"):])

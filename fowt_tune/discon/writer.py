@@ -463,8 +463,13 @@ _LAYOUT = (
 
 
 # --------------------------------------------------------------------------- formatting
+#: Largest relative change format_number may make to a float (rounding away float noise such
+#: as 7.125120000000001 -> 7.12512); far below what `check --case` must reproduce (1e-9).
+FORMAT_RTOL = 1e-12
+
+
 def format_number(x) -> str:
-    """Format one number so Fortran reads back exactly the same value.
+    """Format one number the way ROSCO's toolbox would, as short as the value allows.
 
     Parameters
     ----------
@@ -474,7 +479,9 @@ def format_number(x) -> str:
     Returns
     -------
     str
-        ``str(int)`` for integers, ``repr(float)`` (shortest round-trip form) for floats.
+        ``str(int)`` for integers; for floats the shortest ``%.Ng`` form (N >= 6 significant
+        digits) that reads back within :data:`FORMAT_RTOL` of the value: 7.12512 rather than
+        7.125120000000001, while tuned gains keep the 12+ digits their closed loop needs.
 
     Raises
     ------
@@ -488,6 +495,10 @@ def format_number(x) -> str:
     f = float(x)
     if not math.isfinite(f):
         raise ValueError(f"cannot write the non-finite number {f!r} to DISCON.IN")
+    for digits in range(6, 17):
+        text = f"{f:.{digits}g}"
+        if abs(float(text) - f) <= FORMAT_RTOL * abs(f):
+            return text
     return repr(f)
 
 
