@@ -301,3 +301,13 @@ def test_diff_discon(tmp_path, folder):
     diffs = diff_discon(src, other)
     assert [(d.name, d.a, d.b, d.reason) for d in diffs] == [
         ("WE_Jtot", 312456272.0, 3.2e8, "value")]
+
+
+def test_lin_reader_without_openfast_io_names_the_extra(monkeypatch, folder):
+    import sys
+
+    from fowt_tune.sources.openfast_lin import read_lin_file
+
+    monkeypatch.setitem(sys.modules, "openfast_io.FAST_linearization_reader", None)
+    with pytest.raises(InputError, match=r'pip install "fowt-tune\[openfast\]"'):
+        read_lin_file(folder / "linearizations" / "lin_00.1.lin")
