@@ -54,6 +54,9 @@ def schedule(case_file, outdir, template, force, plots, strict, quiet, **overrid
 
     given = {f"control.{key}": value for key, value in overrides.items() if value is not None}
     case = load_case(case_file, given)
+    if not quiet:
+        for note in case.notes:
+            click.echo(f"note: {note}", err=True)
     result = tune(case)
     files = tuning_files(result, outdir, template=template, force_template=force)
     check_writable(files, force)
@@ -109,11 +112,12 @@ def _register_commands():
     """Commands that live in their own modules (each imports its heavy modules lazily)."""
     from .batch import batch
     from .check import check
+    from .init import init
     from .plot import plot, step
     from .sensitivities import sensitivities
     from .simulate import simulate
 
-    for command in (sensitivities, check, batch, plot, step, simulate):
+    for command in (init, sensitivities, check, batch, plot, step, simulate):
         main.add_command(command)
 
 

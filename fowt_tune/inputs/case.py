@@ -11,7 +11,8 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import InputError, read_user_text
+from .errors import InputError
+from .yaml_file import read_yaml
 
 REQUIRED = object()
 
@@ -115,7 +116,7 @@ SCHEMA = {
 
 SOURCE_KEYS = ("sensitivities", "cp_surface", "openfast_lin")
 TOP_LEVEL = ("turbine", "platform", "control") + SOURCE_KEYS + (
-    "name", "description", "cp_surface_options", "performance_file")
+    "name", "description", "cp_surface_options", "performance_file", "rosco_tuning")
 
 
 @dataclass(frozen=True)
@@ -209,6 +210,8 @@ class Case:
     performance_file : Path or None
         ROSCO rotor-performance file (Cp_Ct_Cq) named in DISCON.IN as PerfFileName for
         ROSCO's wind-speed estimator; defaults to the ``cp_surface`` source.
+    notes : tuple of str
+        What a ``rosco_tuning`` file gave that fowt-tune does not use (printed by commands).
     """
 
     path: Path
@@ -220,6 +223,7 @@ class Case:
     source: object
     cp_surface_options: dict = field(default_factory=dict)
     performance_file: Path | None = None
+    notes: tuple = ()
 
 
 def _check_keys(mapping, allowed, where, path):
@@ -330,59 +334,6 @@ def _resolve(base: Path, value, name, path):
     return resolved
 
 
-def _yaml_loader():
-    """A safe YAML loader that reads 1e8 and 3.1e-2 as floats (YAML 1.2), as engineers write
-    them; PyYAML's YAML 1.1 rules would make them strings."""
-    import re
-
-    import yaml
-
-    class Loader(yaml.SafeLoader):
-        pass
-
-    Loader.add_implicit_resolver(
-        "tag:yaml.org,2002:float",
-        re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-                    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-                    |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
-                    |[-+]?\.(?:inf|Inf|INF)
-                    |\.(?:nan|NaN|NAN))$""", re.X),
-        list("-+0123456789."))
-    return Loader
-
-
-def read_yaml(path, what: str):
-    """Parse a user's YAML file (numbers like 1e8 read as floats).
-
-    Parameters
-    ----------
-    path : Path
-    what : str
-        What the file is, for messages.
-
-    Returns
-    -------
-    object
-        The parsed document (None for an empty file).
-
-    Raises
-    ------
-    InputError
-        For an unreadable file or a YAML syntax error (with its line and column).
-    """
-    import yaml
-
-    text = read_user_text(path, what)
-    try:
-        return yaml.load(text, Loader=_yaml_loader())
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise InputError(f"invalid YAML: {problem}", path=path,
-                         line=mark.line + 1 if mark else None,
-                         column=mark.column + 1 if mark else None) from None
-
-
 def load_case(path, overrides: dict | None = None) -> Case:
     """Read and validate a YAML case file.
 
@@ -408,6 +359,7 @@ def load_case(path, overrides: dict | None = None) -> Case:
     data = read_yaml(path, "case file")
     if data is None:
         raise InputError("the case file is empty", path=path)
+    data, notes = _with_rosco_tuning(data, path)
     _check_keys(data, TOP_LEVEL, "", path)
     for section in ("turbine", "platform", "control"):
         data.setdefault(section, {} if section == "control" else None)
@@ -444,7 +396,31 @@ def load_case(path, overrides: dict | None = None) -> Case:
     name = data.get("name") or path.stem
     return Case(path=path, name=str(name), turbine=turbine, platform=platform,
                 control=control, source_kind=kind, source=source,
-                cp_surface_options=options, performance_file=performance_file)
+                cp_surface_options=options, performance_file=performance_file,
+                notes=tuple(notes))
+
+
+def _with_rosco_tuning(data, path):
+    """The case data with what ``rosco_tuning`` (a ROSCO tuning YAML and its OpenFAST model)
+    gives; values written in the case win. A ROSCO tuning YAML given as the case file itself
+    counts as ``rosco_tuning: <that file>``. Returns (data, notes)."""
+    from .rosco_yaml import is_rosco_tuning, read_rosco_tuning
+
+    if is_rosco_tuning(data):
+        data = {"rosco_tuning": path.name, "name": path.stem}
+    if not isinstance(data, dict) or data.get("rosco_tuning") is None:
+        return data, []
+    rosco = read_rosco_tuning(_resolve(path.parent, data["rosco_tuning"], "rosco_tuning", path))
+    merged = {k: v for k, v in data.items() if k != "rosco_tuning"}
+    for section in ("turbine", "platform", "control", "cp_surface_options"):
+        given = data.get(section) or {}
+        if not isinstance(given, dict):
+            raise InputError("expected a mapping of fields", path=path, field=section)
+        merged[section] = {**rosco.data[section], **given}
+    if not any(data.get(k) is not None for k in SOURCE_KEYS):
+        merged["cp_surface"] = rosco.data["cp_surface"]
+    merged.setdefault("performance_file", rosco.data["performance_file"])
+    return merged, rosco.notes
 
 
 def describe_schema() -> str:

@@ -75,6 +75,10 @@ def read_user_text(path, what: str, *, encoding: str = "utf-8", errors: str = "s
         raise InputError(f"cannot read the {what}: {exc}", path=path) from None
 
 
+#: Distribution names of optional packages whose import name differs.
+PACKAGE_NAMES = {"openfast_io": "openfast-io", "moorpy": "MoorPy", "distributed": "dask[distributed]"}
+
+
 def require_extra(module: str, extra: str, what: str):
     """Import an optional dependency, or fail with the one ``pip install`` line that fixes it.
 
@@ -102,5 +106,6 @@ def require_extra(module: str, extra: str, what: str):
     try:
         return importlib.import_module(module)
     except ImportError:
-        raise InputError(f"{what} needs the '{extra}' extra (package '{module}' is not "
+        package = PACKAGE_NAMES.get(module.split(".")[0], module.split(".")[0])
+        raise InputError(f"{what} needs the '{extra}' extra (package '{package}' is not "
                          f"installed): pip install \"fowt-tune[{extra}]\"") from None

@@ -167,12 +167,12 @@ def parse_wind_speeds(value, where: str = "--wind-speeds", path=None):
         try:
             values = [float(t) for t in value]
         except (TypeError, ValueError):
-            raise _fail(f"expected a list of wind speeds [m/s]", where, path) from None
+            raise _fail("expected a list of wind speeds [m/s]", where, path) from None
     v = np.asarray(values, dtype=float)
     if v.size == 0:
-        raise _fail(f"no wind speeds given", where, path)
+        raise _fail("no wind speeds given", where, path)
     if not np.isfinite(v).all() or (v <= 0).any():
-        raise _fail(f"wind speeds must be positive numbers [m/s]", where, path)
+        raise _fail("wind speeds must be positive numbers [m/s]", where, path)
     if (np.diff(v) <= 0).any():
-        raise _fail(f"wind speeds must be strictly increasing", where, path)
+        raise _fail("wind speeds must be strictly increasing", where, path)
     return v
