@@ -46,8 +46,19 @@ def _assert_rosco_loads(path):
 
 
 @pytest.mark.parametrize("path", COMMITTED, ids=[p.parent.name for p in COMMITTED])
-def test_committed_file_loads_in_rosco(path):
+def test_committed_file_loads_in_rosco_from_any_folder_it_is_copied_to(path, tmp_path):
+    """Each committed DISCON.IN names the Cp file written beside it, so the pair works
+    wherever a user copies it (ROSCO resolves PerfFileName from the DISCON.IN's folder)."""
+    from fowt_tune.rosco.reader import read_discon
+
+    perf = read_discon(path)["PerfFileName"]
+    assert "/" not in perf and (path.parent / perf).is_file()
     _assert_rosco_loads(path)
+    elsewhere = tmp_path / "an" / "openfast" / "model"
+    elsewhere.mkdir(parents=True)
+    shutil.copy(path, elsewhere / "DISCON.IN")
+    shutil.copy(path.parent / perf, elsewhere / perf)
+    _assert_rosco_loads(elsewhere / "DISCON.IN")
 
 
 def test_batch_written_file_loads_in_rosco(tmp_path):

@@ -35,6 +35,11 @@ def main():
 @click.option("--template", type=click.Path(dir_okay=False, path_type=Path),
               help="Existing DISCON.IN: replace only the blocks fowt-tune owns, keep every "
                    "other line byte-identical.")
+@click.option("--perf-file", "perf_file", type=click.Choice(["copy", "keep", "absolute"]),
+              default="copy", show_default=True,
+              help="How DISCON.IN names ROSCO's Cp/Ct/Cq file (resolved from DISCON.IN's "
+                   "folder): copy it beside DISCON.IN, keep the path relative to DISCON.IN "
+                   "(with --template: the template's own), or write its absolute path.")
 @click.option("--force", is_flag=True, help="Overwrite existing output files; accept a "
               "template of another ROSCO version.")
 @click.option("--plots", is_flag=True, help="Also write PNG figures (needs matplotlib, the "
@@ -42,7 +47,7 @@ def main():
 @click.option("--strict", is_flag=True, help="Exit with code 1 if there is any warning.")
 @click.option("-q", "--quiet", is_flag=True, help="Do not print warnings to stderr.")
 @user_errors
-def schedule(case_file, outdir, template, force, plots, strict, quiet, **overrides):
+def schedule(case_file, outdir, template, perf_file, force, plots, strict, quiet, **overrides):
     """Compute the gain schedule of CASE_FILE and write OUTDIR/schedule.csv, report.md and
     DISCON.IN (ROSCO 2.10).
 
@@ -58,7 +63,8 @@ def schedule(case_file, outdir, template, force, plots, strict, quiet, **overrid
         for note in case.notes:
             click.echo(f"note: {note}", err=True)
     result = tune(case)
-    files = tuning_files(result, outdir, template=template, force_template=force)
+    files = tuning_files(result, outdir, template=template, force_template=force,
+                         perf_file=perf_file)
     check_writable(files, force)
     if plots:
         from ..outputs.plots import plots_markdown, replace_figures_section, require_matplotlib, write_plots

@@ -7,7 +7,7 @@ import os
 import tempfile
 from pathlib import Path
 
-from ..inputs.errors import InputError
+from ..inputs.errors import InputError, read_user_text
 
 
 def check_writable(paths, force: bool) -> None:
@@ -116,7 +116,7 @@ def shown_path(path, outdir) -> str:
 
 
 def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, template=None,
-                 force_template=False) -> dict:
+                 force_template=False, perf_file="copy") -> dict:
     """Render the files of one tuning (nothing is written here).
 
     Parameters
@@ -131,15 +131,25 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
         An existing DISCON.IN whose lines we do not own are kept byte-identical.
     force_template : bool
         Accept a template written for another ROSCO version.
+    perf_file : {"copy", "keep", "absolute"}
+        How DISCON.IN names ROSCO's rotor performance (Cp/Ct/Cq) file, which ROSCO resolves
+        relative to DISCON.IN's folder: ``copy`` (default) writes a copy beside DISCON.IN and
+        names it by its file name, so the pair works from any folder it is copied to;
+        ``keep`` names the case's file relative to DISCON.IN (with ``template``: keeps the
+        template's PerfFileName); ``absolute`` names it by its absolute path. The named file
+        must exist, else InputError.
 
     Returns
     -------
     dict of Path -> str
     """
     from .._version import __version__
-    from ..rosco.writer import owned_parameters, patch_template, render_discon
+    from ..rosco.writer import (PERF_FILE_MODES, owned_parameters, patch_template, perf_file_name,
+                                render_discon)
     from .report import render_report, render_schedule_csv
 
+    if perf_file not in PERF_FILE_MODES:
+        raise InputError(f"--perf-file {perf_file!r}: expected one of {', '.join(PERF_FILE_MODES)}")
     outdir = Path(outdir)
     files = {}
     case_shown = shown_path(result.case.path, outdir)
@@ -157,9 +167,15 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
                 text = Path(template).read_text(encoding="utf-8")
             except OSError as exc:
                 raise InputError(f"cannot read the template: {exc}", path=template) from None
+            except UnicodeDecodeError:
+                raise InputError("the template is not a text file", path=template) from None
             if ours_error is not None:
                 raise ours_error
-            files[path] = patch_template(text, ours, force=force_template)
+            source, name = _template_perf_file(text, Path(template), result.case, path,
+                                               perf_file)
+            files[path] = patch_template(text, ours, force=force_template,
+                                         perf_name=None if perf_file == "keep" else name)
+            files.update(_perf_copy(source, outdir, name, perf_file))
         elif result.case.performance_file is None:
             from ..tuning.diagnostics import Diagnostic
 
@@ -169,10 +185,12 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
         else:
             if ours_error is not None:
                 raise ours_error
-            files[path] = render_discon(result, discon_path=path,
-                                        perf_file=result.case.performance_file,
+            source = Path(result.case.performance_file)
+            name = perf_file_name(source, path, perf_file)
+            files[path] = render_discon(result, discon_path=path, perf_file=source,
                                         tool_version=__version__,
-                                        case_path=case_shown, ours=ours)
+                                        case_path=case_shown, ours=ours, perf_name=name)
+            files.update(_perf_copy(source, outdir, name, perf_file))
     if schedule:
         files[outdir / "schedule.csv"] = render_schedule_csv(result)
     if report:
@@ -180,8 +198,54 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
     return files
 
 
+
+def _template_perf_file(text, template, case, discon_path, mode):
+    """(Cp file to read or copy, PerfFileName to write) for a template-patched DISCON.IN.
+
+    The Cp file is the case's ``performance_file`` if it names one, else the template's
+    PerfFileName resolved against the template's folder (as ROSCO resolves it). ``keep``
+    keeps the template's name, which must then resolve from the new DISCON.IN's folder.
+    """
+    from ..rosco.reader import parse_discon
+    from ..rosco.writer import check_perf_name, perf_file_name
+
+    kept = parse_discon(text, template).get("PerfFileName")
+    if mode == "keep":
+        if not kept:
+            raise InputError("the template names no PerfFileName to keep", path=template)
+        target = Path(kept) if Path(kept).is_absolute() else discon_path.parent / kept
+        if not target.is_file():
+            raise InputError(f"--perf-file keep: the template's PerfFileName {kept!r} does not "
+                             f"exist relative to {discon_path} (ROSCO resolves it from the "
+                             "DISCON.IN's folder); use --perf-file copy or absolute",
+                             path=template)
+        return target, check_perf_name(kept, template)
+    if case.performance_file is not None:
+        source = Path(case.performance_file)
+    elif kept:
+        source = Path(kept) if Path(kept).is_absolute() else template.parent / kept
+    else:
+        raise InputError("no rotor performance file: the case names no performance_file and "
+                         "the template no PerfFileName", path=template)
+    if not source.is_file():
+        raise InputError("rotor performance file (PerfFileName) not found", path=source)
+    return source, perf_file_name(source, discon_path, mode)
+
+
+def _perf_copy(source, outdir, name, mode) -> dict:
+    """The Cp file's copy beside DISCON.IN (``copy`` mode), unless it is that file already."""
+    source = Path(source)
+    if not source.is_file():
+        raise InputError("rotor performance file (PerfFileName) not found", path=source)
+    if mode != "copy":
+        return {}
+    target = Path(outdir) / name
+    if target.resolve() == source.resolve():
+        return {}
+    return {target: read_user_text(source, "rotor performance file")}
+
 def write_tuning(result, outdir, *, force=False, schedule=True, report=True, discon=True,
-                 template=None, force_template=False) -> list:
+                 template=None, force_template=False, perf_file="copy") -> list:
     """Write the files of one tuning (DISCON.IN, schedule.csv, report.md) into ``outdir``.
 
     All files are rendered and checked before any is written; each is written atomically.
@@ -192,7 +256,7 @@ def write_tuning(result, outdir, *, force=False, schedule=True, report=True, dis
     outdir : str or Path
     force : bool
         Overwrite existing files.
-    schedule, report, discon, template, force_template
+    schedule, report, discon, template, force_template, perf_file
         As :func:`tuning_files`.
 
     Returns
@@ -206,6 +270,7 @@ def write_tuning(result, outdir, *, force=False, schedule=True, report=True, dis
         When a file exists (without ``force``) or cannot be written, or the template is bad.
     """
     files = tuning_files(result, Path(outdir), schedule=schedule, report=report,
-                         discon=discon, template=template, force_template=force_template)
+                         discon=discon, template=template, force_template=force_template,
+                         perf_file=perf_file)
     return write_outputs(files, force=force)
 

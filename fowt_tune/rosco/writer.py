@@ -1046,18 +1046,63 @@ def _ascii(text: str) -> str:
 
 
 # --------------------------------------------------------------------------- render / patch
-def _relative_perf(perf_file, discon_path) -> str:
+#: How DISCON.IN names its rotor performance file: a copy beside it (default), the path
+#: kept relative to DISCON.IN, or an absolute path.
+PERF_FILE_MODES = ("copy", "keep", "absolute")
+
+
+def check_perf_name(name: str, source=None) -> str:
+    """A PerfFileName value ROSCO reads whole, or an InputError.
+
+    Parameters
+    ----------
+    name : str
+        The value (a path, relative to DISCON.IN or absolute).
+    source : Path, optional
+        The Cp file it names, for the message.
+
+    Returns
+    -------
+    str
+        ``name`` with forward slashes.
+    """
+    name = str(name).replace(os.sep, "/")
+    if len(name) > 200 or any(ch in name for ch in " ,;!'\"\t"):
+        raise InputError("the Cp file's name in DISCON.IN (PerfFileName) must be at most 200 "
+                         "characters without blanks, commas, semicolons, '!' or quotes (ROSCO "
+                         f"splits or cuts it): {name!r} (try --perf-file copy)", path=source)
+    return name
+
+
+def perf_file_name(perf_file, discon_path, mode: str = "copy") -> str:
+    """The PerfFileName a DISCON.IN at ``discon_path`` gets for the Cp file ``perf_file``.
+
+    ROSCO resolves a relative PerfFileName against the DISCON.IN's folder.
+
+    Parameters
+    ----------
+    perf_file : str or Path
+        The rotor performance (Cp/Ct/Cq) file.
+    discon_path : str or Path
+        Where the DISCON.IN will be written.
+    mode : {"copy", "keep", "absolute"}
+        ``copy``: the file's own name (the caller writes a copy beside DISCON.IN); ``keep``:
+        the path relative to DISCON.IN's folder; ``absolute``: the resolved absolute path.
+
+    Returns
+    -------
+    str
+    """
     perf, disc_dir = Path(perf_file), Path(discon_path).parent
+    if mode == "copy":
+        return check_perf_name(perf.name, perf)
+    if mode == "absolute":
+        return check_perf_name(str(perf.resolve()), perf)
     try:
         rel = os.path.relpath(perf.resolve(), disc_dir.resolve())
     except ValueError:  # other drive (Windows)
         rel = str(perf.resolve())
-    rel = rel.replace(os.sep, "/")
-    if len(rel) > 200 or any(ch in rel for ch in " ,;!'\"\t"):
-        raise InputError("the Cp file's path relative to the DISCON file must be at most 200 "
-                         "characters without blanks, commas, semicolons, '!' or quotes (ROSCO "
-                         f"splits or cuts it): {rel!r}", path=perf)
-    return rel
+    return check_perf_name(rel, perf)
 
 
 def _format_line_cached(name, value, kind, description):
@@ -1089,7 +1134,8 @@ def _read_cp_cached(path, mtime):
     return read_cp_file(path)
 
 
-def render_discon(result, *, discon_path, perf_file, tool_version, case_path, ours=None) -> str:
+def render_discon(result, *, discon_path, perf_file, tool_version, case_path, ours=None,
+                  perf_name=None) -> str:
     """The complete ROSCO 2.10 DISCON.IN text for a tuning result.
 
     Parameters
@@ -1108,6 +1154,9 @@ def render_discon(result, *, discon_path, perf_file, tool_version, case_path, ou
         The case file, written in the header as given.
     ours : dict, optional
         :func:`owned_parameters` of ``result`` when the caller has it already.
+    perf_name : str, optional
+        The PerfFileName to write (see :func:`perf_file_name`); default the path of
+        ``perf_file`` relative to ``discon_path``'s folder.
 
     Returns
     -------
@@ -1120,7 +1169,8 @@ def render_discon(result, *, discon_path, perf_file, tool_version, case_path, ou
         Missing/unsuitable Cp file, turbine data or schedules.
     """
     cp = _read_cp_cached(str(Path(perf_file).resolve()), _mtime(perf_file))
-    perf_name = _relative_perf(perf_file, discon_path)
+    if perf_name is None:
+        perf_name = perf_file_name(perf_file, discon_path, "keep")
     ours = owned_parameters(result) if ours is None else ours
     derived = rosco_turbine_defaults(result.case.turbine, cp,
                                      getattr(result.case, "cp_surface_options", None))
@@ -1155,7 +1205,7 @@ def _replace_value(text: str, name: str, value) -> str:
     return f"{vals}{' ' * pad}{comment}{cr}"
 
 
-def patch_template(template_text: str, ours: dict, *, force=False) -> str:
+def patch_template(template_text: str, ours: dict, *, force=False, perf_name=None) -> str:
     """Put our values into an existing DISCON.IN, leaving every other line byte-identical.
 
     Each owned parameter's value is replaced on the line ROSCO reads it from (the last
@@ -1170,6 +1220,8 @@ def patch_template(template_text: str, ours: dict, *, force=False) -> str:
         Parameter name -> value, e.g. :func:`owned_parameters` output.
     force : bool, optional
         Accept a template whose header names another ROSCO version than 2.10, or none.
+    perf_name : str, optional
+        A new PerfFileName (see :func:`perf_file_name`); default: the template's, unchanged.
 
     Returns
     -------
@@ -1192,6 +1244,8 @@ def patch_template(template_text: str, ours: dict, *, force=False) -> str:
                          "(use --force to patch it anyway)")
     lines = template_text.split("\n")
     appended = []
+    if perf_name is not None:
+        ours = {**ours, "PerfFileName": perf_name}
     for name, value in ours.items():
         if name in ROSCO_PARAMETERS:
             par = disc.parameters.get(name)
