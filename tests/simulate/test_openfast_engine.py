@@ -93,9 +93,10 @@ def test_discon_copy_changes_only_perf_file_name(steady_run):
     src = TUNING.read_text().splitlines()
     dst = run.discon.read_text().splitlines()
     changed = [i for i, (a, b) in enumerate(zip(src, dst)) if a != b]
-    assert len(src) == len(dst) and len(changed) == 1
+    # committed files already name the Cp copy beside them: at most that one line changes
+    assert len(src) == len(dst) and len(changed) <= 1
     copy = read_discon(run.discon)
-    assert copy.parameters["PerfFileName"].line == changed[0] + 1
+    assert all(copy.parameters["PerfFileName"].line == i + 1 for i in changed)
     perf = run.discon.parent / copy["PerfFileName"]
     original = TUNING.parent / read_discon(TUNING)["PerfFileName"]
     assert perf.read_bytes() == original.read_bytes()
