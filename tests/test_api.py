@@ -40,7 +40,7 @@ def test_api_doc_examples_run(tmp_path):
     finally:
         os.chdir(cwd)
     names = sorted(p.name for p in (tmp_path / "out").iterdir())
-    assert names == ["DISCON.IN", "report.md", "schedule.csv"]
+    assert names == ["Cp_Ct_Cq.IEA15MW.txt", "DISCON.IN", "report.md", "schedule.csv"]
     # the written schedule is the one tune() computed (independent reader: csv module)
     import csv
 

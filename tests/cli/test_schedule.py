@@ -27,7 +27,7 @@ REQUIRED_COLUMNS = [
     "zeta_rot_coupled", "stable", "phi_nmpz", "phi_nmpz_zero", "omega_nmpz",
     "omega_nmpz_zero", "m_tau_g_min", "k_beta_stable_min", "k_beta_stable_max",
 ]
-OUTPUTS = {"DISCON.IN", "schedule.csv", "report.md"}
+OUTPUTS = {"DISCON.IN", "schedule.csv", "report.md", "Cp_Ct_Cq.IEA15MW.txt"}
 
 
 def _console_script() -> str:

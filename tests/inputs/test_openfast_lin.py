@@ -3,7 +3,6 @@ numbers extracted independently (examples/iea15_volturnus/...csv), and bad input
 
 import csv
 import importlib.util
-import time
 from pathlib import Path
 
 import numpy as np
@@ -49,10 +48,7 @@ def _reference():
 
 
 def test_matches_independent_reference_to_0p1_percent(lin_files):
-    start = time.perf_counter()
-    points = operating_points_from_lin(lin_files)
-    elapsed = time.perf_counter() - start
-    assert elapsed < 10.0, f"reading 240 .lin files took {elapsed:.1f} s"
+    points = operating_points_from_lin(lin_files)  # its speed: benchmarks/bench_schedule.py
     ref = _reference()
     assert len(points) == 20
     np.testing.assert_allclose(points.wind_speed, ref["wind_speed"], rtol=0, atol=1e-9)

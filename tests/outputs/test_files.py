@@ -18,7 +18,8 @@ def test_owned_parameters_are_computed_once_per_schedule(example_result, tmp_pat
 
     monkeypatch.setattr(writer, "owned_parameters", counting)
     files = tuning_files(example_result, tmp_path)
-    assert sorted(p.name for p in files) == ["DISCON.IN", "report.md", "schedule.csv"]
+    assert sorted(p.name for p in files) == ["Cp_Ct_Cq.IEA15MW.txt", "DISCON.IN", "report.md",
+                                             "schedule.csv"]
     assert len(calls) == 1
     # the report's filter section shows the corner frequency the DISCON.IN carries
     ours = original(example_result)
