@@ -49,7 +49,7 @@ def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_
     Exit codes: 0 done, 1 some variant failed, 2 bad study or options.
     """
     from ..inputs.study import load_study
-    from ..outputs.batch import run_batch
+    from ..outputs.batch import check_summary_target, folder_lock, run_batch
     from ..tuning.batch import SUMMARY_COLUMNS
     from ..inputs.errors import InputError
     from ..outputs.files import write_outputs
@@ -59,21 +59,24 @@ def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_
         raise InputError(f"--sort-by: unknown column '{sort_by}' (one of: "
                          f"{', '.join(SUMMARY_COLUMNS)})")
     summary_path = outdir / "summary.csv"
+    check_summary_target(outdir, study.path, force)
     progress = _progress(not quiet and sys.stderr.isatty())
-    try:
-        result = run_batch(study, outdir, analysis_only=analysis_only,
-                           schedules=not no_schedules, fail_fast=fail_fast, force=force,
-                           progress=progress)
-    except KeyboardInterrupt:
-        click.echo("interrupted: manifest.json lists the variants completed so far", err=True)
-        sys.exit(130)
-    table = result.summary
-    if require_stable:
-        table = table[(table.status != "ok") | (table.n_unstable == 0)]
-    if sort_by is not None:
-        table = table.sort_values(sort_by, ascending=ascending, kind="stable")
-    write_outputs({summary_path: table.to_csv(index=False, lineterminator="\n")},
-                  force=True)
+    with folder_lock(outdir):
+        try:
+            result = run_batch(study, outdir, analysis_only=analysis_only,
+                               schedules=not no_schedules, fail_fast=fail_fast, force=force,
+                               progress=progress)
+        except KeyboardInterrupt:
+            click.echo("interrupted: manifest.json lists the variants completed so far",
+                       err=True)
+            sys.exit(130)
+        table = result.summary
+        if require_stable:
+            table = table[(table.status != "ok") | (table.n_unstable == 0)]
+        if sort_by is not None:
+            table = table.sort_values(sort_by, ascending=ascending, kind="stable")
+        write_outputs({summary_path: table.to_csv(index=False, lineterminator="\n")},
+                      force=True)
     click.echo(f"{len(study.variants)} variants: {result.written} written, "
                f"{result.skipped} unchanged, {result.failed} invalid or failed; "
                f"wrote {summary_path}")

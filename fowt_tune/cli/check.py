@@ -12,7 +12,7 @@ from pathlib import Path
 
 import click
 
-from .common import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, EXIT_OK
+from .common import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, EXIT_OK, user_errors
 
 
 _LOOP_COLUMNS = ["wind_speed", "k_P", "k_I", "k_beta", "k_tau_g", "zeta_plt_coupled",
@@ -71,6 +71,7 @@ def _json_report(path, findings, run, failed, loop=None) -> str:
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
               show_default=True, help="Output format.")
 @click.option("--strict", is_flag=True, help="Also fail (exit 1) on warnings.")
+@user_errors
 def check(discon_file, run_rosco_, cp_file, wind_speed, steps, case_file, fmt, strict):
     """Check DISCON_FILE the way ROSCO 2.10 reads it and flag what ROSCO silently accepts.
 
@@ -84,7 +85,10 @@ def check(discon_file, run_rosco_, cp_file, wind_speed, steps, case_file, fmt, s
     from ..rosco.check import check_discon, failed, rosco_findings
     from ..inputs.errors import InputError
 
+    from ..inputs.limits import check_option
+
     try:
+        check_option("--wind-speed", wind_speed)
         if not discon_file.exists():
             raise InputError("file not found", path=discon_file)
         if discon_file.is_dir():

@@ -163,6 +163,15 @@ def step(case_file, wind, duration, t_step, dt, amplitude, out_csv, out_png, pap
 
     from ..inputs.errors import InputError
 
+    from ..inputs.limits import MAX_TIME_STEPS, check_count, check_option
+
+    for name, value in (("--duration", duration), ("--t-step", t_step), ("--dt", dt),
+                        ("--wind-speed", wind)):
+        check_option(name, value)
+    if not (np.isfinite(amplitude) and abs(amplitude) <= 45.0):
+        raise InputError(f"--amplitude: expected a finite step of at most 45 deg, got "
+                         f"{amplitude!r}")
+    check_count(duration / dt, MAX_TIME_STEPS, "time steps", "--duration / --dt")
     if not duration > t_step:
         raise InputError(f"--duration ({duration:g} s) must exceed --t-step ({t_step:g} s)")
     if amplitude == 0.0:

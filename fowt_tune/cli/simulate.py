@@ -142,6 +142,20 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
     from ..simulate.run import simulate as run_simulation
     from ..simulate.stats import comparison_table
 
+    from ..inputs.limits import MAX_TIME_STEPS, check_count, check_option
+
+    for name, value in (("--duration", duration), ("--dt", dt), ("--skip", skip),
+                        ("--phi0", phi0), ("--actuator-bandwidth", actuator_bandwidth),
+                        ("--quadratic-damping", quadratic_damping),
+                        ("--tower-base-height", tower_base_height), ("--rna-mass", rna_mass),
+                        ("--tower-mass", tower_mass), ("--tower-cm-height", tower_cm_height),
+                        ("--knee-range", knee_range), ("--wamit-ulen", wamit_ulen),
+                        ("--dt-out", dt_out)):
+        check_option("--dt" if name == "--dt-out" else name, value)
+    check_count(duration / dt, MAX_TIME_STEPS, "time steps", "--duration / --dt")
+    if not skip < duration:
+        raise InputError(f"--skip ({skip:g} s) must be shorter than --duration "
+                         f"({duration:g} s): nothing would be left for the statistics")
     library_path()  # the [rosco] extra, before any work
     require_extra("rainflow", "rosco", "fatigue statistics (rainflow counting)")
     if engine == "openfast":

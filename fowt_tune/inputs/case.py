@@ -15,6 +15,8 @@ from .errors import InputError
 from .yaml_file import read_yaml
 
 REQUIRED = object()
+#: Longest turbine/platform name (it is written into DISCON.IN comment lines).
+MAX_NAME_LENGTH = 200
 
 #: Design platform pitch amplitude of the torque-compensation limit and of the reported
 #: torque fraction. [rad]
@@ -113,6 +115,26 @@ SCHEMA = {
                                 positive=True),
     },
 }
+
+
+
+def _with_limits(schema):
+    """Merge the plausibility limits (:data:`fowt_tune.inputs.limits.CASE_LIMITS`, the one
+    table of them) into the schema's bounds."""
+    from dataclasses import replace
+
+    from .limits import CASE_LIMITS
+
+    for dotted, (lo, hi) in CASE_LIMITS.items():
+        section, key = dotted.split(".", 1)
+        spec = schema[section][key]
+        minimum = lo if spec.minimum is None or lo > spec.minimum else spec.minimum
+        maximum = hi if spec.maximum is None or hi < spec.maximum else spec.maximum
+        schema[section][key] = replace(spec, minimum=minimum, maximum=maximum)
+    return schema
+
+
+SCHEMA = _with_limits(SCHEMA)
 
 SOURCE_KEYS = ("sensitivities", "cp_surface", "openfast_lin")
 TOP_LEVEL = ("turbine", "platform", "control") + SOURCE_KEYS + (
@@ -248,9 +270,11 @@ def _as_float(value, spec: Spec, name, path):
         raise InputError(f"must be > 0 [{spec.unit or '-'}], got {value!r}", path=path,
                          field=name)
     if spec.minimum is not None and value < spec.minimum:
-        raise InputError(f"must be >= {spec.minimum:g}, got {value!r}", path=path, field=name)
+        raise InputError(f"must be >= {spec.minimum:g} [{spec.unit or '-'}] (plausibility "
+                         f"limit, docs/limits.md), got {value!r}", path=path, field=name)
     if spec.maximum is not None and value > spec.maximum:
-        raise InputError(f"must be <= {spec.maximum:g}, got {value!r}", path=path, field=name)
+        raise InputError(f"must be <= {spec.maximum:g} [{spec.unit or '-'}] (plausibility "
+                         f"limit, docs/limits.md), got {value!r}", path=path, field=name)
     return value
 
 
@@ -296,6 +320,9 @@ def _parse_section(data, section, path, prefix=None):
         if spec.kind == "str":
             if not isinstance(value, (str, int, float)) or isinstance(value, bool):
                 raise InputError(f"expected a text, got {value!r}", path=path, field=name)
+            if not str(value).isprintable() or len(str(value)) > MAX_NAME_LENGTH:
+                raise InputError(f"expected one line of at most {MAX_NAME_LENGTH} printable "
+                                 f"characters, got {str(value)[:80]!r}", path=path, field=name)
             out[key] = str(value)
         elif spec.kind == "float":
             out[key] = _as_float(value, spec, name, path)
@@ -330,6 +357,9 @@ def _build_sections(turbine, platform, control, path):
 def _resolve(base: Path, value, name, path):
     if not isinstance(value, str) or not value.strip():
         raise InputError(f"expected a file path, got {value!r}", path=path, field=name)
+    if "\x00" in value or len(value) > 4096:
+        raise InputError(f"expected a file path, got {value[:80]!r} (a NUL byte or more "
+                         "than 4096 characters)", path=path, field=name)
     resolved = (base / value).resolve() if not Path(value).is_absolute() else Path(value)
     return resolved
 
@@ -394,6 +424,7 @@ def load_case(path, overrides: dict | None = None) -> Case:
     else:
         performance_file = source if kind == "cp_surface" else None
     name = data.get("name") or path.stem
+    notes = list(notes) + _unusual(control)
     return Case(path=path, name=str(name), turbine=turbine, platform=platform,
                 control=control, source_kind=kind, source=source,
                 cp_surface_options=options, performance_file=performance_file,
@@ -423,18 +454,39 @@ def _with_rosco_tuning(data, path):
     return merged, rosco.notes
 
 
+def _unusual(control) -> list:
+    """Named warnings for legal but unusual control targets (CASE_WARNINGS)."""
+    from .limits import CASE_WARNINGS
+
+    out = []
+    for dotted, (lo, hi) in CASE_WARNINGS.items():
+        value = getattr(control, dotted.split(".", 1)[1], None)
+        if isinstance(value, dict):
+            value = value.get("value")
+        values = value if isinstance(value, list) else [value]
+        if any(v is not None and not lo <= v <= hi for v in values):
+            out.append(f"warning [unusual_{dotted.split('.')[-1]}]: {dotted} = {value!r} is "
+                       f"outside the usual [{lo:g}, {hi:g}]")
+    return out
+
+
 def describe_schema() -> str:
     """The case-file reference as Markdown (fields, units, defaults), for docs and --help."""
     lines = []
     for section, fields in SCHEMA.items():
         title = (f"control.{section}" if section == "torque_compensation_limit" else section)
-        lines += [f"### `{title}`", "", "| field | unit | default | meaning |",
-                  "|---|---|---|---|"]
+        lines += [f"### `{title}`", "", "| field | unit | default | range | meaning |",
+                  "|---|---|---|---|---|"]
         for key, spec in fields.items():
             default = ("required" if spec.default is REQUIRED else
                        "—" if spec.default is None else f"{spec.default:g}"
                        if isinstance(spec.default, float) else str(spec.default))
-            lines.append(f"| `{key}` | {spec.unit or '-'} | {default} | {spec.doc} |")
+            lo = ("> 0" if spec.positive and not spec.minimum else
+                  f">= {spec.minimum:g}" if spec.minimum is not None else "")
+            hi = f"<= {spec.maximum:g}" if spec.maximum is not None else ""
+            bounds = ", ".join(b for b in (lo, hi) if b)
+            lines.append(f"| `{key}` | {spec.unit or '-'} | {default} | {bounds} | "
+                         f"{spec.doc} |")
         lines.append("")
     return "\n".join(lines)
 

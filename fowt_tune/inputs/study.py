@@ -14,6 +14,31 @@ from .ranges import range_values
 
 
 STUDY_KEYS = ("case", "cases", "mode", "vary", "name", "description")
+#: Longest base-case part of a variant id (a folder name; the hash keeps ids distinct).
+MAX_ID_NAME = 60
+
+
+def safe_name(name: str) -> str:
+    """A case name as one harmless folder-name component: letters, digits, '.', '_', '-'.
+
+    Path separators, '..', control characters and leading dots are replaced, so a variant
+    folder named after ``name`` always stays inside the batch output folder.
+
+    Parameters
+    ----------
+    name : str
+        A case's ``name`` (any text).
+
+    Returns
+    -------
+    str
+        Non-empty, at most :data:`MAX_ID_NAME` characters, no leading '.' or '-'.
+    """
+    import re
+
+    text = re.sub(r"[^A-Za-z0-9._-]+", "_", str(name))
+    text = re.sub(r"\.{2,}", "_", text).lstrip(".-_")[:MAX_ID_NAME]
+    return text or "case"
 
 
 @dataclass
@@ -129,8 +154,9 @@ def load_study(path) -> Study:
             # = json.dumps(values, sort_keys=True), without re-encoding every value
             text = "{" + ", ".join(f"{json.dumps(k)}: {tokens[k][i]}" for k, i in
                                    sorted(zip(keys, indices))) + "}"
-            variants.append(Variant(f"{case.name}-{hashlib.sha1(text.encode()).hexdigest()[:10]}",
-                                    b, values, "; ".join(errors) or None))
+            digest = hashlib.sha1(text.encode()).hexdigest()[:10]
+            variants.append(Variant(f"{safe_name(case.name)}-{digest}", b, values,
+                                    "; ".join(errors) or None))
     ids = [v.id for v in variants]
     if len(set(ids)) != len(ids):
         raise InputError("two variants have the same values (repeated entries in vary?)",

@@ -3,7 +3,9 @@ manifest of what is complete."""
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -29,17 +31,26 @@ class Manifest:
         self.entries = {}
         if self.path.exists():
             try:
-                self.entries = json.loads(self.path.read_text())["variants"]
-            except (ValueError, KeyError):
+                self.entries = json.loads(self.path.read_text(encoding="utf-8"))["variants"]
+                if not isinstance(self.entries, dict) or not all(
+                        isinstance(e, dict) for e in self.entries.values()):
+                    raise ValueError("variants is not a mapping of entries")
+            except (ValueError, KeyError, TypeError, OSError):
                 raise InputError("manifest is not readable; remove it or use another "
                                  "output folder", path=self.path) from None
         if self.journal_path.exists():
-            for line in self.journal_path.read_text().splitlines():
+            try:
+                lines = self.journal_path.read_text(encoding="utf-8",
+                                                    errors="replace").splitlines()
+            except OSError as exc:
+                raise InputError(f"cannot read the journal: {exc.strerror or exc}",
+                                 path=self.journal_path) from None
+            for line in lines:
                 try:
                     entry = json.loads(line)
-                except ValueError:
-                    continue  # a line cut by an interruption
-                self.entries[entry["id"]] = entry
+                    self.entries[str(entry["id"])] = entry
+                except (ValueError, KeyError, TypeError):
+                    continue  # a line cut by an interruption (or damaged): redo that variant
         self._journal = None
 
     def is_complete(self, variant_id, input_hash, files) -> bool:
@@ -67,6 +78,137 @@ class Manifest:
         write_atomic(self.path, text + "\n")
         if self.journal_path.exists():
             self.journal_path.unlink()
+
+
+#: The lock file a running batch holds in its output folder (ignored by the empty check).
+LOCK_NAME = ".fowt-tune.lock"
+
+
+def variant_dir(outdir, variant_id) -> Path:
+    """The folder of one variant, proven to be a direct child of ``outdir``.
+
+    Parameters
+    ----------
+    outdir : Path
+    variant_id : str
+
+    Raises
+    ------
+    InputError
+        If the id would leave ``outdir`` (a path separator, '..', an absolute name).
+    """
+    outdir = Path(outdir)
+    vdir = outdir / variant_id
+    if (os.sep in variant_id or "/" in variant_id or variant_id in ("", ".", "..")
+            or vdir.resolve().parent != outdir.resolve()):
+        raise InputError(f"variant id {variant_id!r} is not a plain folder name", path=outdir)
+    return vdir
+
+
+@contextlib.contextmanager
+def folder_lock(outdir):
+    """Hold an exclusive lock on a batch output folder for the duration of a run.
+
+    A second run into the same folder fails at once instead of interleaving its files. The
+    folder is created if needed and removed again if the run fails and left it empty.
+
+    Parameters
+    ----------
+    outdir : Path
+
+    Raises
+    ------
+    InputError
+        When another process holds the lock, or the folder cannot be created.
+    """
+    outdir = Path(outdir)
+    created = not outdir.exists()
+    try:
+        outdir.mkdir(parents=True, exist_ok=True)
+        fd = os.open(outdir / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError as exc:
+        raise InputError(f"cannot use the output folder: {exc.strerror or exc}",
+                         path=outdir) from None
+    ok = False
+    try:
+        try:
+            import fcntl
+        except ImportError:  # Windows: no advisory locks; runs are not guarded
+            fcntl = None
+        if fcntl is not None:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                raise InputError("another fowt-tune batch is writing into this folder; wait "
+                                 "for it to finish or use another folder", path=outdir) from None
+        yield
+        ok = True
+    finally:
+        # removed while still held, so a finished folder holds only results (a run that
+        # opened the file in the microseconds before the unlink could lock the orphan)
+        with contextlib.suppress(OSError):
+            (outdir / LOCK_NAME).unlink()
+        os.close(fd)
+        if created and not ok:
+            with contextlib.suppress(OSError):
+                outdir.rmdir()
+
+
+def batch_folder_study(outdir):
+    """The study file a batch folder belongs to (from manifest.json), or None.
+
+    Parameters
+    ----------
+    outdir : Path
+
+    Returns
+    -------
+    str or None
+        The study path as recorded; ``""`` for a folder with a journal but no manifest.
+    """
+    path = Path(outdir) / "manifest.json"
+    if path.exists():
+        try:
+            return str(json.loads(path.read_text(encoding="utf-8")).get("study", ""))
+        except (ValueError, OSError, AttributeError):
+            raise InputError("manifest is not readable; remove it or use another output "
+                             "folder", path=path) from None
+    if (Path(outdir) / "manifest.journal").exists():
+        return ""
+    return None
+
+
+def check_summary_target(outdir, study_path, force: bool) -> None:
+    """Refuse to replace a summary.csv that is not this study's (unless ``force``).
+
+    Parameters
+    ----------
+    outdir : Path
+    study_path : Path
+        The study being run.
+    force : bool
+
+    Raises
+    ------
+    InputError
+        When ``outdir/summary.csv`` exists and the folder's manifest names another study, or
+        there is no manifest.
+    """
+    summary = Path(outdir) / "summary.csv"
+    if force or not summary.exists():
+        return
+    owner = batch_folder_study(outdir)
+    if owner == "":
+        return  # an interrupted run of some study: its journal, resumed by this run
+    if owner is None:
+        raise InputError("exists already and the folder is not a batch folder (no "
+                         "manifest.json); use --force to overwrite it", path=summary)
+    same = owner == str(study_path)
+    with contextlib.suppress(OSError):
+        same = same or Path(owner).resolve() == Path(study_path).resolve()
+    if not same:
+        raise InputError(f"exists already and belongs to study '{owner}'; use --force to "
+                         "overwrite it or choose another folder", path=summary)
 
 
 def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=False,
@@ -106,7 +248,8 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
     result = BatchResult(summary=frame, failed=int((frame.status != "ok").sum()))
     if analysis_only:
         return result
-    if outdir.exists() and any(outdir.iterdir()) and not (outdir / "manifest.json").exists() \
+    if outdir.exists() and any(p.name != LOCK_NAME for p in outdir.iterdir()) \
+            and not (outdir / "manifest.json").exists() \
             and not (outdir / "manifest.journal").exists() and not force:
         raise InputError("output folder exists and is not a batch folder (no manifest); "
                          "use --force to write into it", path=outdir)
@@ -120,7 +263,8 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
         todo = []
         for i, v in enumerate(members):
             digest = variant_hash(base_hashes[v.base], v, options)
-            if manifest.is_complete(v.id, digest, [outdir / v.id / n for n in names]):
+            if manifest.is_complete(v.id, digest,
+                                    [variant_dir(outdir, v.id) / n for n in names]):
                 result.skipped += 1
             else:
                 todo.append((i, digest))
@@ -140,7 +284,7 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
                                  "values": v.values})
         for members, inputs, columns, i, digest, interval in iterator:
             v = members[i]
-            vdir = outdir / v.id
+            vdir = variant_dir(outdir, v.id)
             try:
                 res = variant_result(study, v, inputs, columns, i, interval)
                 files = tuning_files(res, vdir, schedule=schedules, report=False)

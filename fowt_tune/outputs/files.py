@@ -93,8 +93,28 @@ def write_outputs(files: dict, force: bool = False) -> list:
         The files written.
     """
     check_writable(files, force)
-    for path, text in files.items():
-        write_atomic(path, text)
+    staged = []
+    try:
+        # every file is written in full beside its target first (a full disk or a read-only
+        # folder fails here, before any old file is replaced); the renames cannot run out
+        # of space
+        for path, text in files.items():
+            path = Path(path)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+            staged.append((Path(tmp), path))
+            with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
+                handle.write(text)
+        umask = os.umask(0)
+        os.umask(umask)
+        for tmp, path in staged:
+            os.chmod(tmp, 0o666 & ~umask)
+            os.replace(tmp, path)
+    except BaseException:
+        for tmp, _ in staged:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(tmp)
+        raise
     return list(files)
 
 

@@ -1029,7 +1029,15 @@ def _header(result, ours, *, tool_version, case_path, perf_name) -> list:
                     f"[{getattr(d, 'code', '?')}]: {msg}{where}")
     if warn:
         out += ["!"] + warn
-    return [_ascii(line) for line in out]
+    return [_ascii(_one_line(line)) for line in out]
+
+
+def _one_line(text: str) -> str:
+    """A comment line that stays one line: control characters (a newline in a case name or
+    path) are shown escaped, so no text of the user's can start a parameter line."""
+    if text.isprintable():
+        return text
+    return "".join(ch if ch.isprintable() else repr(ch)[1:-1] for ch in text)
 
 
 _ASCII = {"\u2192": "->", "\u2190": "<-", "\u2264": "<=", "\u2265": ">=", "\u00b7": "*",

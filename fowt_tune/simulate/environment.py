@@ -140,10 +140,13 @@ def _seed(options, source):
     if "seed" not in options:
         return 0
     try:
-        return int(options["seed"])
+        seed = int(options["seed"])
     except ValueError:
         raise InputError(f"seed must be an integer, got {options['seed']!r}",
                          field=source) from None
+    if not 0 <= seed < 2**63:
+        raise InputError(f"seed must be an integer in [0, 2**63), got {seed}", field=source)
+    return seed
 
 
 def parse_wind(text: str, base: Path | None = None) -> WindSpec:
@@ -254,9 +257,10 @@ def parse_waves(text: str, base: Path | None = None) -> WaveSpec:
             raise InputError("jonswap: give Hs and Tp, e.g. jonswap:1.5,11,2,seed=1",
                              field=src)
         gamma = _number(positional[2], "peak enhancement gamma", src) if len(
-            positional) > 2 else float(options.get("gamma", 3.3))
-        if gamma < 1:
-            raise InputError(f"gamma must be >= 1, got {gamma:g}", field=src)
+            positional) > 2 else _number(options.get("gamma", 3.3), "peak enhancement "
+                                         "gamma", src)
+        if not 1 <= gamma <= 20:
+            raise InputError(f"gamma must be in [1, 20], got {gamma:g}", field=src)
         return WaveSpec("jonswap", height=_number(positional[0], "Hs", src),
                         period=_number(positional[1], "Tp", src), gamma=gamma,
                         seed=_seed(options, src), text=text)
