@@ -64,6 +64,12 @@ class CpSurface:
 # --------------------------------------------------------------------------- reading
 
 
+#: No rotor extracts more than 16/27 of the wind's power (Betz). [-]
+BETZ_LIMIT = 16.0 / 27.0
+#: Largest Cp surface (TSR entries × pitch entries) accepted.
+MAX_SURFACE_POINTS = 1_000_000
+
+
 def _section_of(comment: str):
     text = comment.lower()
     for key, marker in _SECTIONS:
@@ -212,5 +218,13 @@ def read_cp_surface(path) -> CpSurface:
     cp = _read_matrix(sections, "cp", *shape, path)
     ct = _read_matrix(sections, "ct", *shape, path)
     cq = _read_matrix(sections, "cq", *shape, path, required=False)
+    if cp.max() > BETZ_LIMIT:
+        i, j = np.unravel_index(int(np.argmax(cp)), cp.shape)
+        raise InputError(f"Cp = {cp[i, j]:.4g} at TSR {tsr[i]:g}, pitch {pitch_deg[j]:g} deg "
+                         f"exceeds the Betz limit 16/27 = {BETZ_LIMIT:.4f}: not a physical "
+                         "rotor", path=path)
+    if len(tsr) * len(pitch_deg) > MAX_SURFACE_POINTS:
+        raise InputError(f"the surface has {len(tsr) * len(pitch_deg)} points, more than "
+                         f"{MAX_SURFACE_POINTS}", path=path)
     return CpSurface(pitch=np.radians(pitch_deg), tsr=tsr, cp=cp, ct=ct, cq=cq,
                      wind_speed=None if wind is None else wind[0], path=path)

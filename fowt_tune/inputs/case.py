@@ -263,7 +263,10 @@ def _as_float(value, spec: Spec, name, path):
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise InputError(f"expected a number [{spec.unit or '-'}], got {value!r}",
                          path=path, field=name)
-    value = float(value)
+    try:
+        value = float(value)
+    except OverflowError:
+        value = math.inf  # an integer of hundreds of digits
     if not math.isfinite(value):
         raise InputError(f"expected a finite number, got {value!r}", path=path, field=name)
     if spec.positive and value <= 0:

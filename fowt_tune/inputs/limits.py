@@ -54,8 +54,9 @@ TABLE_LIMITS = {
     "wind_speed": (0.1, 100.0),  # m/s
     "rotor_speed": (0.0, 50.0),  # rad/s
     "pitch": (-0.5, 1.6),  # rad
-    "Cp": (-2.0, 16.0 / 27.0),  # -, Betz limit
 }
+#: A Cp/Ct/Cq file's Cp above the Betz limit 16/27 is refused (aero.cp_file.BETZ_LIMIT,
+#: kept beside the reader because the aero layer sits below this module).
 
 #: Command-line options: option -> (lower, upper, unit), bounds inclusive.
 OPTION_LIMITS = {
@@ -152,6 +153,8 @@ def check_count(count, limit: int, what: str, where: str = "", path=None) -> int
 
 def describe_limits() -> str:
     """The limits as Markdown tables (docs/limits.md)."""
+    from ..aero.cp_file import BETZ_LIMIT, MAX_SURFACE_POINTS
+
     lines = ["| case field | min | max | warning outside |", "|---|---|---|---|"]
     for key, (lo, hi) in CASE_LIMITS.items():
         warn = CASE_WARNINGS.get(key)
@@ -166,5 +169,7 @@ def describe_limits() -> str:
               f"| operating wind speeds | {MAX_WIND_SPEEDS} |",
               f"| variants of one study | {MAX_VARIANTS} |",
               f"| simulate time steps (duration / dt) | {MAX_TIME_STEPS} |",
-              f"| characters in one table cell | {MAX_TABLE_CELL} |"]
+              f"| characters in one table cell | {MAX_TABLE_CELL} |",
+              f"| Cp of a Cp/Ct/Cq file (Betz) | <= {BETZ_LIMIT:.6f} |",
+              f"| points of a Cp surface | {MAX_SURFACE_POINTS} |"]
     return "\n".join(lines)

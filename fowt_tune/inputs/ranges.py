@@ -41,11 +41,17 @@ def inclusive_range(start, stop, step, where: str = "", path=None) -> list:
     """
     import numpy as np
 
+    from .limits import MAX_RANGE_VALUES, check_count
+
     start, stop, step = float(start), float(stop), float(step)
+    if not all(np.isfinite([start, stop, step])):
+        raise _fail(f"start, stop and step must be finite numbers, got "
+                    f"{start:g}:{stop:g}:{step:g}", where, path)
     if not step > 0 or stop < start:
         raise _fail(f"need step > 0 and stop >= start, got {start:g}:{stop:g}:{step:g}",
                     where, path)
     count = (stop - start) / step
+    check_count(count + 1, MAX_RANGE_VALUES, "values", where, path)
     if abs(count - round(count)) > 1e-9 * max(1.0, count):
         raise _fail(f"(stop - start) must be a whole number of steps, got "
                     f"{start:g}:{stop:g}:{step:g}", where, path)
@@ -107,9 +113,12 @@ def range_values(spec, where: str = "", path=None) -> list:
     """
     import numpy as np
 
+    from .limits import MAX_RANGE_VALUES, check_count
+
     if isinstance(spec, list):
         if not spec:
             raise _fail("empty list of values", where, path)
+        check_count(len(spec), MAX_RANGE_VALUES, "values", where, path)
         return spec
     if isinstance(spec, dict):
         keys = set(spec)
@@ -117,14 +126,21 @@ def range_values(spec, where: str = "", path=None) -> list:
             num = spec["num"]
             if not isinstance(num, int) or isinstance(num, bool) or num < 1:
                 raise _fail(f"num must be a positive integer, got {num!r}", where, path)
+            check_count(num, MAX_RANGE_VALUES, "values", where, path)
+            ends = [spec["start"], spec["stop"]]
+            if not all(isinstance(e, (int, float)) and not isinstance(e, bool)
+                       and np.isfinite(e) for e in ends):
+                raise _fail(f"start and stop must be finite numbers, got {ends!r}", where, path)
             return [float(v) for v in np.linspace(spec["start"], spec["stop"], num)]
         if keys == {"start", "stop", "step"}:
             try:
                 return inclusive_range(spec["start"], spec["stop"], spec["step"], where, path)
-            except (TypeError, ValueError):
+            except (TypeError, ValueError, OverflowError):
                 raise _fail("start, stop and step must be numbers", where, path) from None
         raise _fail("expected a list of values or a range {start, stop, step} or "
                     "{start, stop, num}", where, path)
+    if isinstance(spec, str) and spec.count(":") == 2:
+        return parse_range(spec, where, path)
     return [spec]
 
 
@@ -166,8 +182,11 @@ def parse_wind_speeds(value, where: str = "--wind-speeds", path=None):
     else:
         try:
             values = [float(t) for t in value]
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             raise _fail("expected a list of wind speeds [m/s]", where, path) from None
+    from .limits import MAX_WIND_SPEEDS, check_count
+
+    check_count(len(values), MAX_WIND_SPEEDS, "wind speeds", where, path)
     v = np.asarray(values, dtype=float)
     if v.size == 0:
         raise _fail("no wind speeds given", where, path)

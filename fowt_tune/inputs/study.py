@@ -6,6 +6,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -123,6 +124,11 @@ def load_study(path) -> Study:
         raise InputError(f"zipped lists must have equal lengths ({lengths})", path=path,
                          field="vary")
     keys = list(vary)
+    from .limits import MAX_VARIANTS, check_count
+
+    size = len(cases) * (math.prod(len(v) for v in vary.values()) if mode == "grid"
+                         else (len(next(iter(vary.values()))) if vary else 1))
+    check_count(size, MAX_VARIANTS, "variants", "vary", path)
     if mode == "grid":
         combos = list(itertools.product(*(vary[k] for k in keys))) if keys else [()]
     else:

@@ -142,6 +142,19 @@ class OperatingPoints:
                 i = int(np.flatnonzero(bad)[0])
                 raise InputError(f"value {values[i]!r} is not a finite number",
                                  path=path, line=line_of(i), column=name)
+        from .limits import TABLE_LIMITS
+
+        for name, (lo, hi) in TABLE_LIMITS.items():
+            values = arrays.get(name)
+            if values is None:
+                continue
+            out = (values < lo) | (values > hi)  # NaN (unknown rotor speed) passes
+            if out.any():
+                i = int(np.flatnonzero(out)[0])
+                unit = {**COLUMNS, **OPTIONAL_COLUMNS}.get(name, ("-",))[0]
+                raise InputError(f"value {values[i]:g} {unit} is outside the plausible "
+                                 f"[{lo:g}, {hi:g}] (docs/limits.md)", path=path,
+                                 line=line_of(i), column=name)
         wind = arrays["wind_speed"]
         steps = np.diff(wind)
         if (steps <= 0).any():
@@ -208,11 +221,23 @@ def read_sensitivity_table(path) -> OperatingPoints:
     path = Path(path)
     text = read_user_text(path, "sensitivity table", encoding="utf-8-sig")
 
+    from .limits import MAX_TABLE_CELL
+
     rows = []  # (line number, cells)
-    for lineno, cells in enumerate(csv.reader(text.splitlines()), start=1):
-        if not cells or all(not c.strip() for c in cells) or cells[0].lstrip().startswith("#"):
-            continue
-        rows.append((lineno, [c.strip() for c in cells]))
+    reader = enumerate(csv.reader(text.splitlines()), start=1)
+    lineno = 0
+    try:
+        for lineno, cells in reader:
+            if not cells or all(not c.strip() for c in cells) \
+                    or cells[0].lstrip().startswith("#"):
+                continue
+            if max(len(c) for c in cells) > MAX_TABLE_CELL:
+                raise InputError(f"a cell has more than {MAX_TABLE_CELL} characters", path=path,
+                                 line=lineno)
+            rows.append((lineno, [c.strip() for c in cells]))
+    except csv.Error as exc:
+        raise InputError(f"not a readable CSV table: {exc}", path=path,
+                         line=lineno + 1) from None
     if not rows:
         raise InputError("the file has no header row and no data", path=path)
 

@@ -5,6 +5,14 @@ from __future__ import annotations
 from .errors import InputError, read_user_text
 
 
+class DuplicateKey(Exception):
+    """A key given twice in one YAML mapping (first and second 1-based line)."""
+
+    def __init__(self, key, first, second):
+        self.key, self.first, self.second = key, first, second
+        super().__init__(key)
+
+
 def _yaml_loader():
     """A safe YAML loader that reads 1e8 and 3.1e-2 as floats (YAML 1.2), as engineers write
     them; PyYAML's YAML 1.1 rules would make them strings."""
@@ -13,7 +21,18 @@ def _yaml_loader():
     import yaml
 
     class Loader(yaml.SafeLoader):
-        pass
+        def construct_mapping(self, node, deep=False):
+            # a repeated key would silently replace the first (a second platform: section,
+            # a repeated hub_height): refuse it with both line numbers
+            seen = {}
+            for key_node, _ in node.value:
+                if isinstance(key_node, yaml.ScalarNode):
+                    key = self.construct_scalar(key_node)
+                    line = key_node.start_mark.line + 1
+                    if key in seen:
+                        raise DuplicateKey(key, seen[key], line)
+                    seen[key] = line
+            return super().construct_mapping(node, deep=deep)
 
     Loader.add_implicit_resolver(
         "tag:yaml.org,2002:float",
@@ -50,6 +69,11 @@ def read_yaml(path, what: str):
     text = read_user_text(path, what)
     try:
         return yaml.load(text, Loader=_yaml_loader())
+    except DuplicateKey as exc:
+        raise InputError(f"key '{exc.key}' is given twice (lines {exc.first} and "
+                         f"{exc.second}); remove one", path=path, line=exc.second) from None
+    except RecursionError:
+        raise InputError("invalid YAML: nested too deeply", path=path) from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         problem = getattr(exc, "problem", None) or str(exc)

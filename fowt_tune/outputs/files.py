@@ -173,10 +173,12 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
     if discon:
         path = outdir / "DISCON.IN"
         if template is not None:
-            try:
-                text = Path(template).read_text(encoding="utf-8")
-            except OSError as exc:
-                raise InputError(f"cannot read the template: {exc}", path=template) from None
+            from ..inputs.errors import read_user_text
+
+            text = read_user_text(template, "template")
+            if "\x00" in text:
+                raise InputError("cannot read the template: a binary file, expected a "
+                                 "DISCON.IN text file", path=template)
             if ours_error is not None:
                 raise ours_error
             files[path] = patch_template(text, ours, force=force_template)

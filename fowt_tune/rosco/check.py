@@ -269,6 +269,100 @@ def _check_extras(disc, out):
             out.append(Finding("error", "bad-value", f"{p.name}: {p.error}", p.line, p.name))
 
 
+# --------------------------------------------------------------------------- limits
+#: Mode switches ROSCO 2.10 knows: name -> allowed integer values (others make it stop or
+#: run an undefined branch).
+MODE_VALUES = {
+    "Echo": range(0, 2), "LoggingLevel": range(0, 4), "F_LPFType": range(1, 3),
+    "IPC_ControlMode": range(0, 3), "VS_ControlMode": range(0, 5), "VS_ConstPower": range(0, 2),
+    "VS_FBP": range(0, 4), "PC_ControlMode": range(0, 2), "Y_ControlMode": range(0, 3),
+    "SS_Mode": range(0, 2), "PRC_Mode": range(0, 3), "WE_Mode": range(0, 4),
+    "PS_Mode": range(0, 4), "SU_Mode": range(0, 3), "SD_Mode": range(0, 2),
+    "FL_Mode": range(0, 3), "TD_Mode": range(0, 2), "TRA_Mode": range(0, 2),
+    "Flp_Mode": range(0, 4), "OL_Mode": range(0, 3), "PA_Mode": range(0, 3),
+    "PF_Mode": range(0, 2), "AWC_Mode": range(0, 3), "Ext_Mode": range(0, 2),
+    "ZMQ_Mode": range(0, 2), "CC_Mode": range(0, 3), "StC_Mode": range(0, 3),
+}
+#: Scalar parameters: name -> (lower, upper, lower_open) in ROSCO's units (SI, HSS; VS_GenEff
+#: in percent as ROSCO reads it).
+PARAMETER_LIMITS = {
+    "PC_RefSpd": (0.0, 1e4, True),  # rad/s (HSS)
+    "VS_RefSpd": (0.0, 1e4, True),  # rad/s (HSS)
+    "VS_GenEff": (0.0, 100.0, True),  # %
+    "WE_GearboxRatio": (1e-3, 1e3, False),  # -
+    "WE_BladeRadius": (0.0, 300.0, True),  # m
+    "WE_Jtot": (0.0, 1e11, True),  # kg·m²
+    "WE_RhoAir": (0.5, 1100.0, False),  # kg/m³ (water for ROSCO's MHK examples)
+    "VS_RtPwr": (0.0, 1e8, True),  # W
+    "VS_RtTq": (0.0, 1e9, True),  # N·m (HSS)
+    "VS_MaxTq": (0.0, 1e9, True),  # N·m (HSS)
+    "VS_MaxRat": (0.0, 1e10, True),  # N·m/s
+    "PC_MaxRat": (0.0, 2.0, True),  # rad/s
+    "PC_MaxPit": (-0.5, 1.6, False),  # rad
+    "PC_MinPit": (-0.5, 1.6, False),  # rad
+    "PC_FinePit": (-0.5, 1.6, False),  # rad
+    "F_LPFCornerFreq": (0.0, 1e3, True),  # rad/s
+    "VS_MinOMSpd": (0.0, 1e4, False),  # rad/s
+}
+
+
+def check_limits(disc) -> list:
+    """ROSCO's own constraints and plausibility limits on DISCON parameters.
+
+    New finding codes (all ``error``): ``mode-value`` (a mode number ROSCO 2.10 does not
+    know, e.g. VS_ControlMode = 99), ``out-of-range`` (a value outside
+    :data:`PARAMETER_LIMITS`, e.g. WE_GearboxRatio = 0, PC_RefSpd = 1e999, VS_GenEff
+    outside (0, 100] %), ``pitch-limits`` (PC_MaxPit <= PC_MinPit).
+
+    Parameters
+    ----------
+    disc : fowt_tune.rosco.reader.DisconFile
+        As read by :func:`fowt_tune.rosco.reader.read_discon`.
+
+    Returns
+    -------
+    list of Finding
+    """
+    out = []
+
+    def line(name):
+        par = disc.parameters.get(name)
+        return getattr(par, "line", None)
+
+    def scalar(name):
+        value = disc.get(name)
+        if isinstance(value, (list, tuple, np.ndarray)):
+            return None
+        try:
+            return None if value is None else float(value)
+        except (TypeError, ValueError, OverflowError):
+            return None
+
+    for name, allowed in MODE_VALUES.items():
+        value = scalar(name)
+        if value is not None and (not np.isfinite(value) or value != int(value)
+                                  or int(value) not in allowed):
+            out.append(Finding("error", "mode-value",
+                               f"{name} = {value:g} is not a mode ROSCO 2.10 knows (one of "
+                               f"{', '.join(str(v) for v in allowed)})", line(name), name))
+    for name, (lo, hi, lo_open) in PARAMETER_LIMITS.items():
+        value = scalar(name)
+        if value is None:
+            continue
+        below = value <= lo if lo_open else value < lo
+        if not np.isfinite(value) or below or value > hi:
+            bracket = "(" if lo_open else "["
+            out.append(Finding("error", "out-of-range",
+                               f"{name} = {value:g} is outside {bracket}{lo:g}, {hi:g}]",
+                               line(name), name))
+    top, bottom = scalar("PC_MaxPit"), scalar("PC_MinPit")
+    if top is not None and bottom is not None and not top > bottom:
+        out.append(Finding("error", "pitch-limits",
+                           f"PC_MaxPit = {top:g} rad must exceed PC_MinPit = {bottom:g} rad",
+                           line("PC_MaxPit"), "PC_MaxPit"))
+    return out
+
+
 def check_discon(path, *, cp_file=None) -> list:
     """Check a DISCON.IN for what ROSCO 2.10 silently accepts or crashes on.
 
@@ -296,6 +390,7 @@ def check_discon(path, *, cp_file=None) -> list:
     _check_gains(disc, out)
     _check_perf(disc, cp_file, out)
     _check_extras(disc, out)
+    out += check_limits(disc)
     order = {s: i for i, s in enumerate(SEVERITIES)}
     return sorted(out, key=lambda f: (order[f.severity], f.line or 0))
 
