@@ -290,3 +290,28 @@ def test_unusual_zeta_plt_is_a_named_warning(example):
 
     case = load_case(_case(example, "zeta_plt: 0.25", "zeta_plt: 1.5"))
     assert any("unusual_zeta_plt" in note for note in case.notes)
+
+
+@pytest.mark.parametrize("name, text, code", [
+    ("VS_ControlMode", "99", "mode-value"),
+    ("WE_GearboxRatio", "0.0", "out-of-range"),
+    ("PC_RefSpd", "1e999", "out-of-range"),
+    ("VS_GenEff", "150.0", "out-of-range"),
+    ("PC_MaxPit", "-0.1", "pitch-limits"),
+])
+def test_check_applies_rosco_constraints(example, name, text, code):
+    import re
+
+    from fowt_tune.rosco.check import check_discon
+
+    path = example / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN"
+    original = path.read_text()
+    assert not [f for f in check_discon(path) if f.code == code]  # the real file passes
+    new, n = re.subn(rf"^\S+(\s+! {name}\b)", rf"{text}\1", original, count=1, flags=re.M)
+    assert n == 1
+    path.write_text(new)
+    found = [f for f in check_discon(path) if f.code == code]
+    assert found and all(f.severity == "error" for f in found)
+    assert any(f.name == name for f in found) or code == "pitch-limits"
+    result = CliRunner().invoke(main, ["check", str(path)])
+    assert result.exit_code == 1
