@@ -216,28 +216,35 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
         results = list(pool.map(one, paths))
     failed = False
     complete = {}
+    lines, writes = [], []  # printed and written only once everything is computed
     for lab, path, res in zip(labels, paths, results):
         out = _output_path(output, lab, res.partial, several)
         if len(res.data):
-            _write_series(res.data, out, force=True if res.partial else force)
+            writes.append((res.data, out, True if res.partial else force))
         status = "partial" if res.partial else "done"
-        click.echo(f"{lab}: {status}, {len(res.data)} steps, wall {res.wall_time:.1f} s "
-                   f"({res.settings['duration'] / max(res.wall_time, 1e-9):.0f}x real time)"
-                   + (f" -> {out}" if len(res.data) else ""))
+        lines.append((f"{lab}: {status}, {len(res.data)} steps, wall {res.wall_time:.1f} s "
+                      f"({res.settings['duration'] / max(res.wall_time, 1e-9):.0f}x real "
+                      "time)" + (f" -> {out}" if len(res.data) else ""), False))
         for msg in res.messages:
-            click.echo(f"{lab}: ROSCO: {msg}", err=True)
+            lines.append((f"{lab}: ROSCO: {msg}", True))
         if res.clipped:
-            click.echo(f"{lab}: warning: {res.clipped} aerodynamic evaluations outside the Cp "
-                       f"surface were clipped to it", err=True)
+            lines.append((f"{lab}: warning: {res.clipped} aerodynamic evaluations outside "
+                          "the Cp surface were clipped to it", True))
         if res.partial or res.error:
             failed = True
-            click.echo(f"{lab}: error: {res.error}", err=True)
+            lines.append((f"{lab}: error: {res.error}", True))
         elif len(res.data) > 1:
             complete[lab] = res.data
+    table = None
     if complete and labels[0] in complete:
+        table = comparison_table(complete, skip=skip, knee_range=knee_range)
+    for data, out, overwrite in writes:
+        _write_series(data, out, overwrite)
+    for text, to_err in lines:
+        click.echo(text, err=to_err)
+    if table is not None:
         import pandas as pd
 
-        table = comparison_table(complete, skip=skip, knee_range=knee_range)
         with pd.option_context("display.width", 200, "display.max_columns", 50,
                                "display.float_format", lambda x: f"{x:.4g}"):
             click.echo(table.to_string())

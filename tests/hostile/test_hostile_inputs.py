@@ -315,3 +315,36 @@ def test_check_applies_rosco_constraints(example, name, text, code):
     assert any(f.name == name for f in found) or code == "pitch-limits"
     result = CliRunner().invoke(main, ["check", str(path)])
     assert result.exit_code == 1
+
+
+def test_limits_doc_is_generated_from_the_table():
+    from fowt_tune.inputs.limits import describe_limits
+    from tests.conftest import ROOT
+
+    assert (ROOT / "docs" / "limits.md").read_text().endswith(describe_limits() + "\n")
+
+
+def test_concurrent_batch_from_another_process_refuses(example):
+    import subprocess
+    import sys
+    import time
+
+    _case(example)
+    study = _study(example, {"control.zeta_plt": "[0.2, 0.3]"})
+    out = example / "out"
+    holder = subprocess.Popen(
+        [sys.executable, "-c", "import sys, time; from pathlib import Path; "
+         "from fowt_tune.outputs.batch import folder_lock\n"
+         "with folder_lock(Path(sys.argv[1])):\n print('locked', flush=True); time.sleep(30)",
+         str(out)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        start = time.monotonic()
+        result = CliRunner().invoke(main, ["batch", str(study), "-o", str(out), "-q"])
+        assert result.exit_code == 2, result.output
+        assert result.stderr.count("error:") == 1 and "another fowt-tune batch" in result.stderr
+        assert not (out / "summary.csv").exists() and not (out / "manifest.json").exists()
+        assert time.monotonic() - start < 20
+    finally:
+        holder.kill()
+        holder.wait()
