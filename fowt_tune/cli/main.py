@@ -56,7 +56,7 @@ def schedule(case_file, outdir, template, force, plots, strict, quiet, **overrid
     case = load_case(case_file, given)
     if not quiet:
         for note in case.notes:
-            click.echo(f"note: {note}", err=True)
+            click.echo(note if note.startswith("warning [") else f"note: {note}", err=True)
     result = tune(case)
     files = tuning_files(result, outdir, template=template, force_template=force)
     check_writable(files, force)

@@ -8,6 +8,8 @@ is exactly ``stop``.
 
 from __future__ import annotations
 
+import math
+
 from .errors import InputError
 
 
@@ -119,6 +121,10 @@ def range_values(spec, where: str = "", path=None) -> list:
         if not spec:
             raise _fail("empty list of values", where, path)
         check_count(len(spec), MAX_RANGE_VALUES, "values", where, path)
+        for i, value in enumerate(spec):
+            if isinstance(value, float) and not math.isfinite(value):
+                raise _fail(f"entry {i + 1} is {value!r}, expected a finite number", where,
+                            path)
         return spec
     if isinstance(spec, dict):
         keys = set(spec)

@@ -122,6 +122,8 @@ HOSTILE = {
     # studies
     "study_nan_range": lambda r: (_case(r), ["batch", str(_study(
         r, {"control.zeta_plt": "{start: .nan, stop: 1, step: 0.1}"})), "-o", str(r / "out")])[1],
+    "study_nan_in_list": lambda r: (_case(r), ["batch", str(_study(
+        r, {"control.zeta_plt": "[0.2, .nan]"})), "-o", str(r / "out")])[1],
     "study_inf_num": lambda r: (_case(r), ["batch", str(_study(
         r, {"control.zeta_plt": "{start: 0, stop: .inf, num: 3}"})), "-o", str(r / "out")])[1],
     "study_string_range": lambda r: (_case(r), ["batch", str(_study(
