@@ -190,7 +190,8 @@ def test_hostile_input_gives_one_error_line_exit_2_and_changes_nothing(example, 
 
 
 def test_case_name_cannot_escape_the_batch_folder(example):
-    for i, name in enumerate(["../../ESCAPED", "/tmp/ABSOLUTE", "..", "a/../../b"]):
+    absolute = str(example.parent / "ABSOLUTE")  # an absolute name outside -o
+    for i, name in enumerate(["../../ESCAPED", absolute, "..", "a/../../b"]):
         _case(example, "name: iea15_volturnus", f'name: "{name}"')
         study = _study(example, {"control.zeta_plt": "[0.2]"})
         out = example / f"out{i}"
@@ -202,6 +203,7 @@ def test_case_name_cannot_escape_the_batch_folder(example):
         assert folders[0].resolve().parent == out.resolve()
     assert not any(example.parent.parent.glob("ESCAPED*"))
     assert not any(example.parent.glob("ESCAPED*"))
+    assert not any(example.parent.glob("ABSOLUTE*"))
 
 
 def test_newline_in_platform_name_of_a_header_stays_a_comment():

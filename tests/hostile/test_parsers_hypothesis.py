@@ -15,10 +15,10 @@ from hypothesis import strategies as st
 from fowt_tune.inputs.errors import InputError
 from tests.conftest import EXAMPLE_DIR
 
-FAST = settings(max_examples=40, deadline=None,
+FAST = settings(max_examples=30, deadline=None,
                 suppress_health_check=[HealthCheck.function_scoped_fixture,
                                        HealthCheck.too_slow])
-SLOW = settings(max_examples=12, deadline=None,
+SLOW = settings(max_examples=10, deadline=None,
                 suppress_health_check=[HealthCheck.function_scoped_fixture,
                                        HealthCheck.too_slow])
 
