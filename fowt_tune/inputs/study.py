@@ -6,6 +6,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -14,6 +15,31 @@ from .ranges import range_values
 
 
 STUDY_KEYS = ("case", "cases", "mode", "vary", "name", "description")
+#: Longest base-case part of a variant id (a folder name; the hash keeps ids distinct).
+MAX_ID_NAME = 60
+
+
+def safe_name(name: str) -> str:
+    """A case name as one harmless folder-name component: letters, digits, '.', '_', '-'.
+
+    Path separators, '..', control characters and leading dots are replaced, so a variant
+    folder named after ``name`` always stays inside the batch output folder.
+
+    Parameters
+    ----------
+    name : str
+        A case's ``name`` (any text).
+
+    Returns
+    -------
+    str
+        Non-empty, at most :data:`MAX_ID_NAME` characters, no leading '.' or '-'.
+    """
+    import re
+
+    text = re.sub(r"[^A-Za-z0-9._-]+", "_", str(name))
+    text = re.sub(r"\.{2,}", "_", text).lstrip(".-_")[:MAX_ID_NAME]
+    return text or "case"
 
 
 @dataclass
@@ -98,6 +124,11 @@ def load_study(path) -> Study:
         raise InputError(f"zipped lists must have equal lengths ({lengths})", path=path,
                          field="vary")
     keys = list(vary)
+    from .limits import MAX_VARIANTS, check_count
+
+    size = len(cases) * (math.prod(len(v) for v in vary.values()) if mode == "grid"
+                         else (len(next(iter(vary.values()))) if vary else 1))
+    check_count(size, MAX_VARIANTS, "variants", "vary", path)
     if mode == "grid":
         combos = list(itertools.product(*(vary[k] for k in keys))) if keys else [()]
     else:
@@ -129,8 +160,9 @@ def load_study(path) -> Study:
             # = json.dumps(values, sort_keys=True), without re-encoding every value
             text = "{" + ", ".join(f"{json.dumps(k)}: {tokens[k][i]}" for k, i in
                                    sorted(zip(keys, indices))) + "}"
-            variants.append(Variant(f"{case.name}-{hashlib.sha1(text.encode()).hexdigest()[:10]}",
-                                    b, values, "; ".join(errors) or None))
+            digest = hashlib.sha1(text.encode()).hexdigest()[:10]
+            variants.append(Variant(f"{safe_name(case.name)}-{digest}", b, values,
+                                    "; ".join(errors) or None))
     ids = [v.id for v in variants]
     if len(set(ids)) != len(ids):
         raise InputError("two variants have the same values (repeated entries in vary?)",
