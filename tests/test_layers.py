@@ -18,7 +18,8 @@ LAYERS = ("core", "aero", "inputs", "tuning", "paper", "rosco", "outputs", "simu
 #: The error type and user-file reading are the foundation every reader raises from, and the
 #: task runner (serial, process pool or Dask) is plumbing any layer may use: these modules
 #: import nothing from the package, so they sit below every layer.
-FOUNDATION = ("fowt_tune.inputs.errors", "fowt_tune._version", "fowt_tune.parallel")
+FOUNDATION = ("fowt_tune.inputs.errors", "fowt_tune._version", "fowt_tune.parallel",
+              "fowt_tune.findings")
 
 
 def _module_name(path: Path) -> str:

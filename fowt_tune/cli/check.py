@@ -13,13 +13,16 @@ from pathlib import Path
 import click
 
 from .common import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, EXIT_OK
+from .gate import gate_options
 
 
 _LOOP_COLUMNS = ["wind_speed", "k_P", "k_I", "k_beta", "k_tau_g", "zeta_plt_coupled",
                  "zeta_rot_coupled", "stable", "phi_nmpz", "omega_nmpz"]
 
 
-def _text_report(path, findings, run, loop=None) -> str:
+def _text_report(path, findings, run, loop=None, *, strict=False, allow=()) -> str:
+    from .gate import text_lines, verdict_line
+
     lines = [f"{path}:"]
     if loop is not None:
         lines.append("  closed loop with the file's gains (above-rated points of --case):")
@@ -28,34 +31,103 @@ def _text_report(path, findings, run, loop=None) -> str:
                   .splitlines()]
     if not findings:
         lines.append("  ok: no problems found")
-    for f in findings:
-        where = f"line {f.line}: " if f.line else ""
-        lines.append(f"  {f.severity}: {where}{f.message}")
+    lines += text_lines(findings, allow)
     if run is not None:
         status = ("crashed" if run.crashed else f"aviFAIL = {run.avi_fail}")
         steps = len(run.pitch)
         extra = (f", pitch command {run.pitch[0]:.6g} -> {run.pitch[-1]:.6g} rad"
                  if steps else "")
         lines.append(f"  rosco: libdiscon {status}, {steps} steps{extra}")
+    lines.append("  " + verdict_line(findings, strict=strict, allow=allow))
     return "\n".join(lines)
 
 
-def _json_report(path, findings, run, failed, loop=None) -> str:
-    data = {"file": str(path), "ok": not failed,
-            "findings": [f.to_dict() for f in findings]}
+def _json_report(path, findings, run, loop=None, *, strict=False, allow=()) -> dict:
+    from ..findings import report
+
+    extra = {}
     if loop is not None:
-        data["closed_loop"] = json.loads(loop.to_json(orient="records"))
+        extra["closed_loop"] = json.loads(loop[[c for c in loop.columns]].to_json(
+            orient="records"))
     if run is not None:
-        data["rosco"] = {"ok": run.ok, "avi_fail": run.avi_fail, "crashed": run.crashed,
-                         "returncode": run.returncode, "messages": run.messages,
-                         "warnings": run.warnings, "steps": len(run.pitch),
-                         "pitch_first": run.pitch[0] if run.pitch else None,
-                         "pitch_last": run.pitch[-1] if run.pitch else None}
-    return json.dumps(data, indent=2)
+        extra["rosco"] = {"ok": run.ok, "avi_fail": run.avi_fail, "crashed": run.crashed,
+                          "returncode": run.returncode, "messages": run.messages,
+                          "warnings": run.warnings, "steps": len(run.pitch),
+                          "pitch_first": run.pitch[0] if run.pitch else None,
+                          "pitch_last": run.pitch[-1] if run.pitch else None}
+    return report(path, findings, strict=strict, allow=allow, command="check", **extra)
+
+
+def changed_files(rev) -> list:
+    """DISCON files (DISCON*.IN, *.IN) changed against git revision ``rev`` (and untracked
+    ones), relative to the current folder.
+
+    Parameters
+    ----------
+    rev : str
+        A git revision (e.g. ``HEAD``, ``origin/main``).
+
+    Returns
+    -------
+    list of Path
+        Existing files only (a deleted file has nothing to check).
+    """
+    import subprocess
+
+    from ..inputs.errors import InputError
+
+    def git(*args):
+        try:
+            done = subprocess.run(["git", *args], capture_output=True, text=True, check=False)
+        except OSError:
+            raise InputError("--changed needs git on the PATH") from None
+        if done.returncode:
+            raise InputError(f"--changed {rev}: git {' '.join(args)} failed: "
+                             f"{done.stderr.strip()}")
+        return done.stdout.splitlines()
+
+    names = git("diff", "--name-only", "--relative", rev, "--")
+    names += git("ls-files", "--others", "--exclude-standard")
+    out = []
+    for name in dict.fromkeys(names):
+        path = Path(name)
+        if path.suffix.upper() == ".IN" and path.is_file():
+            out.append(path)
+    return out
+
+
+def _check_one(discon_file, *, run_rosco_, cp_file, wind_speed, steps, case):
+    from ..rosco.check import check_discon, rosco_findings
+    from ..inputs.errors import InputError
+
+    if not discon_file.exists():
+        raise InputError("file not found", path=discon_file)
+    if discon_file.is_dir():
+        raise InputError("is a folder, expected a DISCON.IN file", path=discon_file)
+    loop = None
+    if case is not None:
+        from ..rosco.reader import read_discon
+        from ..rosco.verify import gate
+
+        loop, findings = gate(read_discon(discon_file), case, cp_file=cp_file,
+                              path=discon_file)
+    else:
+        findings = check_discon(discon_file, cp_file=cp_file, declared=True)
+    run = None
+    if run_rosco_:
+        from ..rosco.runner import library_path, run_rosco
+        from ..rosco.reader import read_discon
+
+        library_path()
+        angles = read_discon(discon_file).get("PC_GS_angles")
+        pitch = float(sorted(angles)[len(angles) // 2]) if angles else None
+        run = run_rosco(discon_file, steps=steps, wind_speed=wind_speed, pitch=pitch)
+        findings = findings + rosco_findings(run)
+    return findings, run, loop
 
 
 @click.command("check")
-@click.argument("discon_file", type=click.Path(path_type=Path))
+@click.argument("discon_files", nargs=-1, type=click.Path(path_type=Path))
 @click.option("--rosco", "run_rosco_", is_flag=True,
               help="Also run ROSCO's libdiscon.so on the file (in a child process) for a few "
                    "hundred steps of a steady above-rated state and report its messages.")
@@ -68,56 +140,68 @@ def _json_report(path, findings, run, failed, loop=None) -> str:
 @click.option("--case", "case_file", type=click.Path(dir_okay=False, path_type=Path),
               help="Case file: rebuild the closed loop with the file's gains and report "
                    "stability and NMPZ per above-rated operating point.")
-@click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
-              show_default=True, help="Output format.")
-@click.option("--strict", is_flag=True, help="Also fail (exit 1) on warnings.")
-def check(discon_file, run_rosco_, cp_file, wind_speed, steps, case_file, fmt, strict):
-    """Check DISCON_FILE the way ROSCO 2.10 reads it and flag what ROSCO silently accepts.
+@click.option("--changed", "changed", is_flag=False, flag_value="HEAD", default=None,
+              metavar="[REV]", help="Check the *.IN files changed against git revision REV "
+                                    "(default HEAD) and untracked ones, besides any given.")
+@gate_options()
+def check(discon_files, run_rosco_, cp_file, wind_speed, steps, case_file, changed, fmt,
+          strict, allow):
+    """Check DISCON_FILES the way ROSCO 2.10 reads them and flag what ROSCO silently accepts.
 
     Duplicates, unknown names, array lengths disagreeing with their *_n, PC_GS_angles or Fl_U
     not increasing, PC_GS_KP/KI sign flips, Fl_Kp > 0 (removes damping), a missing Cp file or
-    a PerfTableSize that disagrees with it, strings over 200 characters.
+    a PerfTableSize that disagrees with it, strings over 200 characters. A fowt-tune file's
+    header declares its closed-loop verdicts (an unstable point is an error); with --case the
+    loop is rebuilt from the file's gains, as `fowt-tune schedule` does.
 
     Exit codes: 0 all good (notes and warnings are printed; --strict fails on warnings),
-    1 a check failed (an error), 2 the file or options are unusable.
+    1 a check failed (an error not --allow-ed), 2 the file or options are unusable.
+    Codes and severities: docs/findings.md.
     """
-    from ..rosco.check import check_discon, failed, rosco_findings
+    from ..findings import failed, report
     from ..inputs.errors import InputError
+    from .gate import check_allow, dumps
 
     try:
-        if not discon_file.exists():
-            raise InputError("file not found", path=discon_file)
-        if discon_file.is_dir():
-            raise InputError("is a folder, expected a DISCON.IN file", path=discon_file)
+        check_allow(allow)
         if cp_file is not None and not cp_file.is_file():
             raise InputError("rotor performance file not found (--cp-file)", path=cp_file)
-        findings = check_discon(discon_file, cp_file=cp_file)
-        loop = None
+        files = list(discon_files)
+        if changed is not None:
+            files += [p for p in changed_files(changed) if p not in files]
+        elif not files:
+            raise InputError("no DISCON file given (or use --changed)")
+        case = None
         if case_file is not None:
             from ..inputs.case import load_case
-            from ..rosco.reader import read_discon
-            from ..rosco.verify import verify_discon
 
-            loop, loop_findings = verify_discon(read_discon(discon_file), load_case(case_file),
-                                                path=discon_file)
-            findings = findings + loop_findings
-        run = None
-        if run_rosco_:
-            from ..rosco.runner import library_path, run_rosco
-
-            library_path()
-            from ..rosco.reader import read_discon
-
-            angles = read_discon(discon_file).get("PC_GS_angles")
-            pitch = float(sorted(angles)[len(angles) // 2]) if angles else None
-            run = run_rosco(discon_file, steps=steps, wind_speed=wind_speed, pitch=pitch)
-            findings = findings + rosco_findings(run)
+            case = load_case(case_file)
+        results = [(f, *_check_one(f, run_rosco_=run_rosco_, cp_file=cp_file,
+                                   wind_speed=wind_speed, steps=steps, case=case))
+                   for f in files]
     except InputError as exc:
         click.echo(f"error: {exc}", err=True)
         sys.exit(EXIT_BAD_INPUT)
-    bad = failed(findings, strict=strict)
+    bad = any(failed(f, strict=strict, allow=allow) for _, f, _, _ in results)
     if fmt == "json":
-        click.echo(_json_report(discon_file, findings, run, bad, loop))
+        reports = [_json_report(p, f, run, loop, strict=strict, allow=allow)
+                   for p, f, run, loop in results]
+        if len(reports) == 1:
+            data = reports[0]
+        else:
+            data = report(None, [x for _, f, _, _ in results for x in f], strict=strict,
+                          allow=allow, command="check", reports=reports)
+            data["ok"] = not bad
+        click.echo(dumps(data))
+    elif fmt == "github":
+        from ..findings import github_lines
+
+        for p, f, _, _ in results:
+            for line in github_lines(p, f, allow=allow):
+                click.echo(line)
     else:
-        click.echo(_text_report(discon_file, findings, run, loop))
+        if not results:
+            click.echo("no changed DISCON files")
+        for p, f, run, loop in results:
+            click.echo(_text_report(p, f, run, loop, strict=strict, allow=allow))
     sys.exit(EXIT_CHECK_FAILED if bad else EXIT_OK)

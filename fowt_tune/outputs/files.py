@@ -164,7 +164,7 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
             from ..tuning.diagnostics import Diagnostic
 
             result.diagnostics.append(Diagnostic(
-                "no_discon", "warning", "DISCON.IN not written: the case names no ROSCO "
+                "no_discon", "", "DISCON.IN not written: the case names no ROSCO "
                 "performance file (set performance_file: Cp_Ct_Cq.txt, or use cp_surface:)"))
         else:
             if ours_error is not None:

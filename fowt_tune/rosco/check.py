@@ -13,24 +13,25 @@ and returns :class:`Finding` objects:
 * ``warning`` — legal but worth a look: names ROSCO does not know (ignored), Fl_Kp > 0 (the
   floating feedback removes platform damping, fowt-tune k_beta < 0), a missing parameter
   ROSCO replaces by 0 with a warning.
-* ``note`` — information: PC_GS_KP changing sign along the schedule (ROSCO's own IEA-15
-  schedule does above ~22 m/s), retired names, the fowt-tune k_tau_g section ROSCO ignores.
+  PC_GS_KP changing sign along the schedule (``k_P_sign_change``; ROSCO's own IEA-15
+  schedule does above ~22 m/s).
+* ``note`` — information: retired names, a non-zero fowt-tune k_tau_g section ROSCO ignores.
+
+Codes and severities come from the one catalogue, :mod:`fowt_tune.findings`.
 """
 
 from __future__ import annotations
 
 import re
-from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
+from ..findings import SEVERITIES, Finding, failed, finding, sort_findings
 from ..inputs.errors import InputError
 from .reader import (MAX_LINE_LENGTH, MAX_PARAM_LENGTH, RETIRED_PARAMETERS, read_cp_file,
                      read_discon)
 
-#: Severities, most severe first; ``error`` (and ``warning`` in strict mode) fail a check.
-SEVERITIES = ("error", "warning", "note")
 # Parameters ROSCO 2.10 replaces by 0 (with a printed warning) when missing.
 _OPTIONAL = {"Echo", "LoggingLevel", "DT_Out", "Ext_Interface", "F_LPFType", "IPC_ControlMode",
              "VS_ControlMode", "VS_ConstPower", "VS_FBP", "PC_ControlMode", "Y_ControlMode",
@@ -40,56 +41,8 @@ _OPTIONAL = {"Echo", "LoggingLevel", "DT_Out", "Ext_Interface", "F_LPFType", "IP
              "Fl_n", "Ind_Breakpoint", "Ind_BldPitch", "Ind_GenTq", "Ind_YawRate", "ZMQ_ID"}
 
 
-@dataclass(frozen=True)
-class Finding:
-    """One problem (or remark) about a DISCON.IN.
-
-    Attributes
-    ----------
-    severity : str
-        ``error``, ``warning`` or ``note`` (see module docstring).
-    code : str
-        Short machine-readable kind, e.g. ``duplicate``, ``array-length``, ``perf-file``.
-    message : str
-        What is wrong and what ROSCO does with it.
-    line : int or None
-        1-based line in the DISCON file.
-    name : str or None
-        The parameter concerned.
-    """
-
-    severity: str
-    code: str
-    message: str
-    line: int | None = None
-    name: str | None = None
-
-    def to_dict(self) -> dict:
-        """The finding as a JSON-ready dict."""
-        return asdict(self)
-
-    def __str__(self) -> str:
-        where = f"line {self.line}: " if self.line else ""
-        return f"{self.severity}: {where}{self.message}"
-
-
-def failed(findings, *, strict=False) -> bool:
-    """Whether the findings fail the check.
-
-    Parameters
-    ----------
-    findings : iterable of Finding
-        From :func:`check_discon` (and :func:`rosco_findings`).
-    strict : bool, optional
-        Count warnings as failures too.
-
-    Returns
-    -------
-    bool
-        True if there is an error (or, when ``strict``, a warning).
-    """
-    bad = {"error", "warning"} if strict else {"error"}
-    return any(f.severity in bad for f in findings)
+def _f(code, message, line=None, name=None):
+    return finding(code, message, line=line, name=name)
 
 
 def _raw_first_word(text: str) -> str:
@@ -104,26 +57,26 @@ def _check_structure(disc, out):
         names_on_line.setdefault(e.line, e.name.upper())
     for key, entries in disc.duplicates().items():
         lines = ", ".join(str(e.line) for e in entries)
-        out.append(Finding("error", "duplicate",
+        out.append(_f("duplicate",
                            f"{entries[-1].name} is written {len(entries)} times (lines {lines}); "
                            f"ROSCO silently uses the last one (line {entries[-1].line})",
                            entries[-1].line, entries[-1].name))
     for e in disc.unknown():
-        out.append(Finding("warning", "unknown-name",
+        out.append(_f("unknown-name",
                            f"{e.name} is not a ROSCO 2.10 parameter; ROSCO ignores this line",
                            e.line, e.name))
     for e in disc.entries:
         if e.name in RETIRED_PARAMETERS:
-            out.append(Finding("note", "retired", f"{e.name} is no longer read by ROSCO 2.10",
+            out.append(_f("retired", f"{e.name} is no longer read by ROSCO 2.10",
                                e.line, e.name))
     for i, text in enumerate(disc.lines):
         if len(text) > MAX_LINE_LENGTH:
-            out.append(Finding("error", "line-too-long",
+            out.append(_f("line-too-long",
                                f"line has {len(text)} characters; ROSCO reads only the first "
                                f"{MAX_LINE_LENGTH}", i + 1))
     for name, par in disc.parameters.items():
         if par.line is not None and names_on_line.get(par.line) != name.upper():
-            out.append(Finding("error", "shadowed",
+            out.append(_f("shadowed",
                                f"ROSCO takes {name} from line {par.line}, which is not that "
                                "parameter's line (a comment or another entry has the name at "
                                "the position ROSCO looks at)", par.line, name))
@@ -136,12 +89,12 @@ def _check_values(disc, out):
                 raw = _raw_first_word(disc.lines[par.line - 1][:MAX_LINE_LENGTH])
                 quoted = re.match(r'\s*["\'](.*?)["\']', disc.lines[par.line - 1])
                 if len(raw) > MAX_PARAM_LENGTH:
-                    out.append(Finding("error", "string-too-long",
+                    out.append(_f("string-too-long",
                                        f"{name} has {len(raw)} characters; ROSCO keeps "
                                        f"{MAX_PARAM_LENGTH} and then fails (a missing file "
                                        "crashes the host process)", par.line, name))
                 elif quoted and quoted.group(1) != par.value:
-                    out.append(Finding("error", "string-split",
+                    out.append(_f("string-split",
                                        f"{name} {quoted.group(1)!r} contains a blank, comma, "
                                        f"semicolon or '!': ROSCO reads only {par.value!r}",
                                        par.line, name))
@@ -149,26 +102,27 @@ def _check_values(disc, out):
         entry = [e for e in disc.entries if e.name.upper() == name.upper()]
         if par.length is not None and entry and par.line is None:
             e = entry[-1]
-            out.append(Finding("error", "array-length",
+            out.append(_f("array-length",
                                f"{name} has {len(e.values)} value(s) but ROSCO expects "
                                f"{par.length}; ROSCO treats it as missing", e.line, name))
         elif par.length is None and entry and par.line is None:
             e = entry[-1]
             code = "string-split" if par.kind == "str" else "value-words"
-            out.append(Finding("error", code,
+            out.append(_f(code,
                                f"{name} is written here but ROSCO does not find it: it expects "
                                f"exactly one value word before the name, and this line has "
                                f"{len(e.values)} ({' '.join(e.values)!r}; blanks, commas, "
                                "semicolons, '!' and quotes split a value)", e.line, name))
         elif par.line is not None:
-            out.append(Finding("error", "bad-value", f"{name}: {par.error}", par.line, name))
+            out.append(_f("bad-value", f"{name}: {par.error}", par.line, name))
         elif par.length is None and "length" in (par.error or ""):
-            out.append(Finding("error", "missing", f"{name}: {par.error}", None, name))
+            out.append(_f("missing", f"{name}: {par.error}", None, name))
         else:
             sev = "warning" if name in _OPTIONAL else "error"
             what = ("ROSCO prints a warning and uses 0" if sev == "warning" else
                     "ROSCO stops, or uses 0 if its control mode allows it")
-            out.append(Finding(sev, "missing", f"{name} is missing; {what}", None, name))
+            out.append(_f("missing-optional" if sev == "warning" else "missing",
+                           f"{name} is missing; {what}", None, name))
 
 
 def _increasing(disc, name, out, *, strict):
@@ -178,11 +132,11 @@ def _increasing(disc, name, out, *, strict):
     d = np.diff(np.asarray(vals, float))
     line = disc.parameters[name].line
     if np.any(d < 0) or (strict and np.any(d == 0)):
-        out.append(Finding("error", "not-increasing",
+        out.append(_f("not-increasing",
                            f"{name} must be {'strictly ' if strict else ''}increasing "
                            f"(ROSCO fails at run time otherwise): {list(vals)}", line, name))
     elif np.any(d == 0):
-        out.append(Finding("warning", "not-increasing",
+        out.append(_f("repeated-values",
                            f"{name} has repeated values; ROSCO's interpolation is ill-defined "
                            "there", line, name))
 
@@ -196,13 +150,13 @@ def _check_gains(disc, out):
     if kp:
         kp = np.asarray(kp, float)
         if np.all(kp > 0):
-            out.append(Finding("error", "sign",
+            out.append(_f("sign",
                                "every PC_GS_KP is positive: the sign looks flipped (ROSCO's PI "
                                "acts on PC_RefSpd - GenSpeed, so its gains are negative; "
                                "PC_GS_KP = -k_P)", line_p, "PC_GS_KP"))
         elif np.any(kp > 0):
             idx = [int(i) + 1 for i in np.where(kp > 0)[0]]
-            out.append(Finding("note", "sign-change",
+            out.append(_f("k_P_sign_change",
                                f"PC_GS_KP is positive at schedule entries {idx} (it changes sign "
                                "along the schedule; ROSCO's own IEA-15 schedule does at high "
                                "wind)", line_p, "PC_GS_KP"))
@@ -210,7 +164,7 @@ def _check_gains(disc, out):
         ki = np.asarray(ki, float)
         if np.any(ki > 0):
             idx = [int(i) + 1 for i in np.where(ki > 0)[0]]
-            out.append(Finding("error", "sign",
+            out.append(_f("sign",
                                f"PC_GS_KI is positive at schedule entries {idx}: the sign looks "
                                "flipped (PC_GS_KI = -k_I must be negative)",
                                disc.parameters["PC_GS_KI"].line, "PC_GS_KI"))
@@ -221,7 +175,7 @@ def _check_gains(disc, out):
             u = disc.get("Fl_U") or ()
             at = ([float(u[i]) for i in np.where(fl > 0)[0]] if len(u) == len(fl) else [])
             where = f" at Fl_U = {at} m/s" if at else ""
-            out.append(Finding("warning", "fl-sign",
+            out.append(_f("fl-sign",
                                f"Fl_Kp > 0{where}: this floating feedback removes platform "
                                "damping (damping is added when Fl_Kp < 0, i.e. k_beta > 0)",
                                disc.parameters["Fl_Kp"].line, "Fl_Kp"))
@@ -240,7 +194,7 @@ def _check_perf(disc, cp_file, out):
     size = disc.get("PerfTableSize")
     for f, line in files:
         if not f.exists():
-            out.append(Finding("error", "perf-file",
+            out.append(_f("perf-file",
                                f"rotor performance file {f} not found (PerfFileName is resolved "
                                "relative to the DISCON file); ROSCO crashes its host process "
                                "on this", line, "PerfFileName"))
@@ -248,28 +202,28 @@ def _check_perf(disc, cp_file, out):
         try:
             cp = read_cp_file(f)
         except InputError as exc:
-            out.append(Finding("error", "perf-file", f"rotor performance file: {exc}", line,
+            out.append(_f("perf-file", f"rotor performance file: {exc}", line,
                                "PerfFileName"))
             continue
         if size is not None and tuple(size) != cp.table_size:
-            out.append(Finding("error", "perf-size",
+            out.append(_f("perf-size",
                                f"PerfTableSize {list(size)} disagrees with {f.name} "
                                f"({cp.table_size[0]} pitch angles, {cp.table_size[1]} TSRs)",
                                disc.parameters["PerfTableSize"].line, "PerfTableSize"))
 
 
 def _check_extras(disc, out):
-    present = [p for p in disc.extras.values() if p.line is not None]
-    if present:
-        out.append(Finding("note", "tau-g",
-                           "fowt-tune generator-torque feedback schedule (FT_TauG_*) present: "
-                           "ROSCO 2.10 does not apply it", present[0].line))
+    kp = disc.extras.get("FT_TauG_Kp")
+    if kp is not None and kp.line is not None and kp.ok and np.any(np.asarray(kp.value) != 0):
+        out.append(_f("k_tau_g_not_applied_by_rosco",
+                      "fowt-tune generator-torque feedback schedule FT_TauG_Kp is non-zero: "
+                      "ROSCO 2.10 does not apply it", kp.line, "FT_TauG_Kp"))
     for p in disc.extras.values():
         if p.line is not None and not p.ok:
-            out.append(Finding("error", "bad-value", f"{p.name}: {p.error}", p.line, p.name))
+            out.append(_f("bad-value", f"{p.name}: {p.error}", p.line, p.name))
 
 
-def check_discon(path, *, cp_file=None) -> list:
+def check_discon(path, *, cp_file=None, declared=False) -> list:
     """Check a DISCON.IN for what ROSCO 2.10 silently accepts or crashes on.
 
     Parameters
@@ -278,6 +232,10 @@ def check_discon(path, *, cp_file=None) -> list:
         The DISCON.IN file.
     cp_file : str or Path, optional
         A rotor performance file PerfTableSize must also agree with (e.g. the case's).
+    declared : bool, optional
+        Also report the closed-loop verdicts (``unstable``, ``phi_nmpz``, ``omega_nmpz``)
+        that a fowt-tune file declares in its header table (what ``check`` without
+        ``--case`` can know about the loop).
 
     Returns
     -------
@@ -289,15 +247,96 @@ def check_discon(path, *, cp_file=None) -> list:
     InputError
         If the file cannot be read at all.
     """
-    disc = read_discon(path)
+    return check_disc(read_discon(path), cp_file=cp_file, declared=declared)
+
+
+def check_disc(disc, *, cp_file=None, declared=False) -> list:
+    """:func:`check_discon` of a parsed file (e.g. text about to be written).
+
+    Parameters
+    ----------
+    disc : fowt_tune.rosco.reader.DisconFile
+        From :func:`fowt_tune.rosco.reader.parse_discon`; its path locates PerfFileName.
+    cp_file : str or Path, optional
+        A rotor performance file PerfTableSize must also agree with.
+    declared : bool, optional
+        Also report the verdicts the header table declares (see :func:`check_discon`).
+
+    Returns
+    -------
+    list of Finding
+        Sorted by severity, then line.
+    """
     out = []
     _check_structure(disc, out)
     _check_values(disc, out)
     _check_gains(disc, out)
     _check_perf(disc, cp_file, out)
     _check_extras(disc, out)
-    order = {s: i for i, s in enumerate(SEVERITIES)}
-    return sorted(out, key=lambda f: (order[f.severity], f.line or 0))
+    if declared:
+        out += declared_findings(disc)
+    return sort_findings(out)
+
+
+_TABLE_HEAD = re.compile(r"^!\s+operating points:\s+(.*)$")
+
+
+def declared_table(disc) -> list:
+    """The header table of a fowt-tune DISCON.IN: one dict per operating point.
+
+    Parameters
+    ----------
+    disc : fowt_tune.rosco.reader.DisconFile
+
+    Returns
+    -------
+    list of dict
+        Keys from the table head without units (``U``, ``above_rated``, ``stable``, ...),
+        values as text, and ``line`` (1-based); empty for files without the table.
+    """
+    rows, names = [], None
+    for i, text in enumerate(disc.lines):
+        if not text.startswith("!"):
+            if names is not None:
+                break
+            continue
+        head = _TABLE_HEAD.match(text)
+        if head:
+            names = [w.split("[")[0] for w in head.group(1).split()]
+        elif names is not None:
+            words = text[1:].split()
+            if len(words) != len(names):
+                break
+            rows.append({**dict(zip(names, words)), "line": i + 1})
+    return rows
+
+
+def declared_findings(disc) -> list:
+    """Closed-loop verdicts a fowt-tune file declares in its header (no case needed).
+
+    Parameters
+    ----------
+    disc : fowt_tune.rosco.reader.DisconFile
+
+    Returns
+    -------
+    list of Finding
+        ``unstable`` (error), ``phi_nmpz`` and ``omega_nmpz`` (warnings) at the above-rated
+        rows the table marks so; nothing for a file without the table.
+    """
+    rows = [r for r in declared_table(disc) if r.get("above_rated") == "yes"]
+    out = []
+    for key, code, text in (("stable", "unstable", "closed loop UNSTABLE"),
+                            ("phi_nmpz", "phi_nmpz", "phi-NMPZ"),
+                            ("omega_nmpz", "omega_nmpz", "omega-NMPZ")):
+        bad = [r for r in rows if r.get(key) == ("no" if key == "stable" else "yes")]
+        if bad:
+            speeds = [float(r["U"]) for r in bad]
+            at = ", ".join(r["U"] for r in bad) + " m/s"
+            out.append(Finding(code, "", f"{text} at {at}, as the file's header declares "
+                               "(check --case CASE recomputes it)", tuple(speeds),
+                               bad[0]["line"]))
+    return out
 
 
 def rosco_findings(run) -> list:
@@ -316,19 +355,20 @@ def rosco_findings(run) -> list:
     out = []
     if run.crashed:
         tail = " | ".join(ln.strip() for ln in run.output.strip().splitlines()[-3:])
-        out.append(Finding("error", "rosco-crash",
+        out.append(_f("rosco-crash",
                            f"ROSCO crashed its process (exit code {run.returncode}): {tail}"))
     elif run.avi_fail is not None and run.avi_fail < 0:
-        out.append(Finding("error", "rosco-fail",
+        out.append(_f("rosco-fail",
                            f"ROSCO returned aviFAIL = {run.avi_fail}: "
                            + " | ".join(" ".join(m.split()) for m in run.messages)))
     elif run.avi_fail:
-        out.append(Finding("warning", "rosco-message",
+        out.append(_f("rosco-message",
                            f"ROSCO returned aviFAIL = {run.avi_fail}: "
                            + " | ".join(" ".join(m.split()) for m in run.messages)))
     for w in run.warnings:
-        out.append(Finding("warning", "rosco-warning", f"ROSCO: {w}"))
+        out.append(_f("rosco-warning", f"ROSCO: {w}"))
     return out
 
 
-__all__ = ["Finding", "check_discon", "failed", "rosco_findings", "SEVERITIES"]
+__all__ = ["Finding", "check_disc", "check_discon", "declared_findings", "declared_table",
+           "failed", "rosco_findings", "SEVERITIES"]

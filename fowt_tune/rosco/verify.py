@@ -9,6 +9,8 @@ case's above-rated operating points, then the gains (converted back to our conve
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 
 from ..inputs.errors import InputError
@@ -59,7 +61,37 @@ def gains_from_discon(disc, points, path=None):
     return Gains(k_P=k_P, k_I=k_I, k_beta=k_beta, k_tau_g=k_tau_g)
 
 
-def verify_discon(disc, case, points=None, path=None):
+_STRATEGY = re.compile(r"^!\s+-\s+strategy:.*?k_beta_strategy=(\S+)\s+zeta_plt=(\S+)")
+
+
+def declared_target(disc):
+    """The zeta_plt target a fowt-tune DISCON.IN declares in its header, if any.
+
+    Parameters
+    ----------
+    disc : fowt_tune.rosco.reader.DisconFile
+
+    Returns
+    -------
+    float or None
+        The header's ``zeta_plt=`` when its ``k_beta_strategy=`` aims at it (zeta,
+        coupled); None otherwise (no check against a target). [-]
+    """
+    for text in disc.lines:
+        if not text.startswith("!"):
+            break
+        m = _STRATEGY.match(text)
+        if m:
+            if m.group(1) not in ("zeta", "coupled"):
+                return None
+            try:
+                return float(m.group(2))
+            except ValueError:
+                return None
+    return None
+
+
+def verify_discon(disc, case, points=None, path=None, *, inputs=None, index=0):
     """Closed-loop stability and NMPZ of a DISCON file's gains on a case.
 
     Parameters
@@ -70,38 +102,94 @@ def verify_discon(disc, case, points=None, path=None):
         Defaults to the case's sensitivity source.
     path : Path, optional
         The DISCON file, for messages.
+    inputs : fowt_tune.tuning.inputs.AnalysisInputs, optional
+        Already built inputs of the case (batch passes its chunk's).
+    index : int
+        Variant of ``inputs``.
 
     Returns
     -------
     frame : pandas.DataFrame
         One row per above-rated operating point: wind_speed, pitch, gains, stable,
-        zeta_plt_coupled, zeta_rot_coupled, phi_nmpz, omega_nmpz, ...
-    findings : list of fowt_tune.rosco.check.Finding
-        ``warning`` per unstable point or NMPZ.
+        zeta_plt_coupled, zeta_plt_target (the file's declared target or NaN),
+        zeta_rot_coupled, phi_nmpz, omega_nmpz, ...
+    findings : list of fowt_tune.findings.Finding
+        :func:`fowt_tune.tuning.schedule.diagnose` of the loop the file flies: the same
+        codes ``fowt-tune schedule`` reports.
     """
     import pandas as pd
 
+    from ..core import laws
     from ..tuning.inputs import analysis_inputs
-    from ..tuning.schedule import closed_loop_analysis
-    from .check import Finding
+    from ..tuning.schedule import closed_loop_analysis, diagnose
 
-    inputs = analysis_inputs(case, points=points)
-    points, above, plant = inputs.points[0], inputs.above[0], inputs.plant.take(0)
-    columns = closed_loop_analysis(plant, gains_from_discon(disc, points, path))
-    frame = pd.DataFrame({"wind_speed": points.wind_speed, "pitch": points.pitch, **columns})
-    frame = frame[above].reset_index(drop=True)
-    findings = []
-    for _, row in frame.iterrows():
-        at = f"at {row.wind_speed:g} m/s"
-        if not row.stable:
-            findings.append(Finding("warning", "closed-loop-unstable",
-                                    f"closed loop with the file's gains is UNSTABLE {at} "
-                                    f"(platform zeta {row.zeta_plt_coupled:.3f}, largest "
-                                    f"eigenvalue real part {row.max_real_eig:.3g} 1/s)"))
-        if row.phi_nmpz:
-            findings.append(Finding("note", "phi-nmpz", f"phi-NMPZ {at} (zero at "
-                                    f"{row.phi_nmpz_zero:.4g} rad/s)"))
-        if row.omega_nmpz:
-            findings.append(Finding("note", "omega-nmpz", f"omega-NMPZ {at} (m_tau_g >= "
-                                    f"{row.m_tau_g_min:.3g} removes it)"))
+    if inputs is None:
+        inputs = analysis_inputs(case, points=points)
+        index = 0
+    points, above, plant = inputs.points[index], inputs.above[index], inputs.plant.take(index)
+    gains = gains_from_discon(disc, points, path)
+    columns = closed_loop_analysis(plant, gains, intervals=False)
+    target = declared_target(disc)
+    columns["zeta_plt_target"] = np.full(len(points), np.nan if target is None else target)
+    rated = _of_variant(inputs.controls["rated_generator_torque"], inputs.shape, index)
+    amplitude = _of_variant(inputs.controls["pitch_amplitude"], inputs.shape, index)
+    columns["torque_comp_fraction"] = laws.torque_compensation_fraction(
+        gains.k_tau_g, plant, rated, amplitude)
+    full = {"wind_speed": points.wind_speed, "pitch": points.pitch,
+            "above_rated": np.asarray(above, bool), **columns}
+    findings = diagnose(full, case, points, inputs.row("nu_rot", index))
+    frame = pd.DataFrame(full)[np.asarray(above, bool)].reset_index(drop=True)
     return frame, findings
+
+
+def _of_variant(value, shape, index):
+    value = np.asarray(value, float)
+    if value.ndim == 0:
+        return value
+    if value.shape[0] == shape[0] and value.ndim == 1:
+        return value[index]
+    return np.broadcast_to(value, shape)[index]
+
+
+def gate(disc, case, *, cp_file=None, inputs=None, index=0, path=None):
+    """All findings about a DISCON file flown on a case: the one gate of schedule, check
+    --case and batch.
+
+    Parameters
+    ----------
+    disc : fowt_tune.rosco.reader.DisconFile
+        The file (read or parsed from the text about to be written).
+    case : fowt_tune.inputs.case.Case
+    cp_file : Path, optional
+        A rotor performance file PerfTableSize must also agree with.
+    inputs : fowt_tune.tuning.inputs.AnalysisInputs, optional
+        Already built inputs of the case.
+    index : int
+        Variant of ``inputs``.
+    path : Path, optional
+        The file, for messages.
+
+    Returns
+    -------
+    frame : pandas.DataFrame
+        :func:`verify_discon`'s table (None if the gains cannot be read).
+    findings : list of fowt_tune.findings.Finding
+        The file's findings (:func:`fowt_tune.rosco.check.check_disc`) and, when its gains
+        are readable, the loop's; a loop code the file check already gave is not repeated.
+    """
+    from ..findings import sort_findings
+    from .check import check_disc
+
+    findings = check_disc(disc, cp_file=cp_file)
+    if any(f.severity == "error" and f.name in _GAIN_NAMES for f in findings):
+        return None, findings  # the gains ROSCO would fly are not what the file says
+    try:
+        frame, loop = verify_discon(disc, case, path=path, inputs=inputs, index=index)
+    except InputError:
+        return None, findings
+    seen = {f.code for f in findings}
+    return frame, sort_findings(findings + [f for f in loop if f.code not in seen])
+
+
+_GAIN_NAMES = {"PC_GS_n", "PC_GS_angles", "PC_GS_KP", "PC_GS_KI", "Fl_Mode", "Fl_n", "Fl_Kp",
+               "Fl_U"}

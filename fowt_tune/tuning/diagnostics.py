@@ -1,35 +1,17 @@
-"""Warnings as data: collected by the analysis, shown by the CLI and the report."""
+"""Findings as data: collected by the analysis, shown by the CLI and the report.
+
+:class:`Diagnostic` is :class:`fowt_tune.findings.Finding` (one type, one catalogue of codes);
+the name stays for the code that builds schedule diagnostics.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
+from ..findings import Finding
 
-@dataclass(frozen=True)
-class Diagnostic:
-    """One finding about a tuning.
-
-    Attributes
-    ----------
-    code : str
-        Stable identifier (e.g. ``phi_nmpz``, ``unstable``) for scripts and tests.
-    severity : str
-        ``warning`` (counts for ``--strict``) or ``info``.
-    message : str
-        One readable sentence or two.
-    wind_speeds : tuple of float
-        Operating points concerned. [m/s]
-    """
-
-    code: str
-    severity: str
-    message: str
-    wind_speeds: tuple = ()
-
-    def __str__(self) -> str:
-        return f"{self.severity}: {self.message}"
+#: The one finding type (fowt_tune.findings); kept under its former name.
+Diagnostic = Finding
 
 
 def format_speeds(wind_speeds) -> str:

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core import laws, nmpz
+from ..findings import DAMPING_TOLERANCE
 from .diagnostics import Diagnostic, format_speeds
 from ..inputs.errors import InputError
 from ..core.model import Gains, closed_loop
@@ -85,6 +86,11 @@ class TuningResult:
     def warnings(self):
         """The diagnostics of severity ``warning``."""
         return [d for d in self.diagnostics if d.severity == "warning"]
+
+    @property
+    def errors(self):
+        """The diagnostics of severity ``error``."""
+        return [d for d in self.diagnostics if d.severity == "error"]
 
 
 def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_generator_torque,
@@ -302,18 +308,18 @@ def diagnose(columns, case, points, nu_rot):
     ws = col["wind_speed"]
     strategy = case.control.k_beta_strategy
 
-    def add(code, mask, message, severity="warning"):
+    def add(code, mask, message):
         mask = np.asarray(mask, bool) & above
         if mask.any():
-            out.append(Diagnostic(code, severity, message.format(at=format_speeds(ws[mask])),
+            out.append(Diagnostic(code, "", message.format(at=format_speeds(ws[mask])),
                                   tuple(float(w) for w in ws[mask])))
 
     if not above.any():
-        out.append(Diagnostic("no_above_rated", "warning",
+        out.append(Diagnostic("no_above_rated", "",
                               "no operating point is above rated: nothing for the pitch "
                               "controller to schedule (check turbine.rated_wind_speed)"))
 
-    mask = ~col["stable"]
+    mask = ~col["stable"].astype(bool)
     if (mask & above).any():
         worst = col["max_real_eig"][mask & above].max()
         add("unstable", mask, "coupled closed loop UNSTABLE at {at} "
@@ -328,17 +334,27 @@ def diagnose(columns, case, points, nu_rot):
         "(the sign assumption dTa/dV·dFa/dbeta/dTa/dbeta > 0 does not hold)")
     add("m_tau_g_min_above_one", col["m_tau_g_min"] > 1.0, "removing the omega-NMPZ at {at} "
         "needs m_tau_g > 1, beyond the Stockhouse range [0, 1]")
-    if uses_target_strategy(strategy):
-        target = col["zeta_plt_target"]
+    target = np.asarray(col.get("zeta_plt_target", np.full(len(ws), np.nan)), float)
+    has_target = np.isfinite(target)
+    if (has_target & above).any():
+        zeta = col["zeta_plt_coupled"]
+        low = has_target & (zeta < target - DAMPING_TOLERANCE)
+        if (low & above).any():
+            gap = (target - zeta)[low & above].max()
+            add("damping_below_target", low, "coupled platform damping more than "
+                f"{DAMPING_TOLERANCE:g} below the declared target zeta_plt at {{at}} (up to "
+                f"{gap:.3f} below; compare zeta_plt_coupled with zeta_plt_target)")
         tol = np.maximum(TARGET_TOLERANCE[0], TARGET_TOLERANCE[1] * np.abs(target))
-        far = np.abs(col["zeta_plt_coupled"] - target) > tol
-        add("target_missed", far, "coupled platform damping far from the target zeta_plt at "
-            "{at} (the formula ignores the speed PI loop; compare zeta_plt_coupled with "
-            "zeta_plt_target)")
-    if strategy == "coupled":
-        add("target_unreachable", ~col["k_beta_reachable"], "no stable k_beta reaches the "
-            "target zeta_plt at {at}; k_beta set to the stable value closest to the target "
-            "(or to the zeta formula where no k_beta is stable)")
+        add("target_missed", has_target & (zeta - target > tol), "coupled platform damping "
+            "far above the target zeta_plt at {at} (the formula ignores the speed PI loop; "
+            "compare zeta_plt_coupled with zeta_plt_target)")
+        add("zeta_plt_below_natural", has_target & (target < col["zeta0_plt"]), "the target "
+            "zeta_plt is below the natural platform damping zeta0_plt at {at}: the tuning "
+            "REMOVES platform damping (k_beta < 0, Fl_Kp > 0)")
+    if strategy == "coupled" and "k_beta_reachable" in col:
+        add("target_unreachable", ~col["k_beta_reachable"].astype(bool), "no stable k_beta "
+            "reaches the target zeta_plt at {at}; k_beta set to the stable value closest to "
+            "the target (or to the zeta formula where no k_beta is stable)")
     nu_plt = col["nu_plt"]
     near = (nu_rot / nu_plt > 0.5) & (nu_rot / nu_plt < 2.0)
     add("nu_rot_near_nu_plt", near, "nu_rot is within a factor 2 of the platform frequency "
@@ -350,12 +366,13 @@ def diagnose(columns, case, points, nu_rot):
     add("mixed_modes", col["platform_share"] < MIXED_MODE_SHARE, "platform and rotor modes "
         "are strongly mixed at {at} (platform participation of the 'platform' mode < "
         f"{MIXED_MODE_SHARE:.0%}): modal dampings are less meaningful")
-    add("torque_limited", col["torque_limited"], "torque compensation limited at {at} "
-        "(control.torque_compensation_limit)", severity="info")
+    if "torque_limited" in col:
+        add("torque_limited", col["torque_limited"], "torque compensation limited at {at} "
+            "(control.torque_compensation_limit)")
     add("k_tau_g_not_applied_by_rosco", col["k_tau_g"] != 0, "k_tau_g is non-zero at {at}: "
         "ROSCO 2.10 has no generator-torque feedback of platform pitch, so DISCON.IN carries "
         "it in the FOWT-TUNE EXTRA section (FT_TauG_*) that ROSCO ignores")
-    if case.control.torque_compensation_limit is None:
+    if case.control.torque_compensation_limit is None and "torque_comp_fraction" in col:
         add("torque_comp_large", col["torque_comp_fraction"] > TORQUE_FRACTION_WARNING,
             "torque compensation asks more than "
             f"{TORQUE_FRACTION_WARNING:.0%} of rated torque for a 2 deg platform oscillation "
@@ -394,7 +411,7 @@ def sign_diagnostics(points, above):
     for code, mask, message in checks:
         mask = np.asarray(mask) & above
         if mask.any():
-            out.append(Diagnostic(code, "warning", message.format(at=format_speeds(ws[mask])),
+            out.append(Diagnostic(code, "", message.format(at=format_speeds(ws[mask])),
                                   tuple(float(w) for w in ws[mask])))
     return out
 

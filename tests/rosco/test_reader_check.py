@@ -59,11 +59,19 @@ def test_shipped_file_reads_like_rosco():
 
 
 def test_clean_file_passes_cli(discon):
+    # the file is well formed: what ROSCO reads raises no error, and the only warning is
+    # the k_P sign change the test schedule has at its last points
+    assert codes(check_discon(discon), "error") == set()
+    assert codes(check_discon(discon), "warning") == {"k_P_sign_change"}
+    # its header declares the (ideal-loop) verdicts: 12 m/s is unstable, which fails the gate
     res = run_cli(discon)
+    assert res.exit_code == 1 and "[unstable]" in res.output, res.output
+    res = run_cli(discon, "--allow", "unstable")
     assert res.exit_code == 0, res.output
-    data = json.loads(run_cli(discon, "--format", "json").output)
-    assert data["ok"] is True
-    assert {f["severity"] for f in data["findings"]} <= {"note"}
+    data = json.loads(run_cli(discon, "--format", "json", "--allow", "unstable").output)
+    assert data["ok"] is True and data["schema_version"]
+    assert {f["severity"] for f in data["findings"] if not f["allowed"]} <= {"note", "warning"}
+    assert run_cli(discon, "--allow", "unstable", "--strict").exit_code == 1
 
 
 def test_duplicate_last_wins(discon):
@@ -80,8 +88,9 @@ def test_unknown_name_is_flagged_not_fatal(discon):
     discon.write_text(discon.read_text() + "3.0  ! PC_MaxPitt - typo\n")
     f = check_discon(discon)
     assert "unknown-name" in codes(f, "warning") and not failed(f)
-    assert run_cli(discon).exit_code == 0
-    assert run_cli(discon, "--strict").exit_code == 1
+    # (--allow unstable: the test schedule's header declares an unstable point, an error)
+    assert run_cli(discon, "--allow", "unstable").exit_code == 0
+    assert run_cli(discon, "--allow", "unstable", "--strict").exit_code == 1
 
 
 def test_missing_line(discon):
@@ -162,7 +171,8 @@ def test_positive_fl_kp_warns(tmp_path):
     f = check_discon(path)
     w = [x for x in f if x.code == "fl-sign"]
     assert w and w[0].severity == "warning" and "removes platform damping" in w[0].message
-    assert run_cli(path).exit_code == 0 and run_cli(path, "--strict").exit_code == 1
+    ok = ("--allow", "unstable")  # the header's declared unstable point is an error
+    assert run_cli(path, *ok).exit_code == 0 and run_cli(path, *ok, "--strict").exit_code == 1
 
 
 def test_long_or_split_string(discon):

@@ -25,8 +25,10 @@ def test_gains_read_back_reproduce_the_schedule_analysis(tmp_path):
         np.testing.assert_allclose(loop[name], ours[name], rtol=1e-9, atol=1e-12,
                                    err_msg=name)
     np.testing.assert_array_equal(loop.stable, ours.stable)
-    unstable = {f.message for f in findings if f.code == "closed-loop-unstable"}
-    assert len(unstable) == int((~ours.stable).sum())
+    unstable = [f for f in findings if f.code == "unstable"]
+    n = int((~ours.stable).sum())
+    assert len(unstable) == (1 if n else 0)
+    assert len(unstable[0].wind_speeds if unstable else ()) == n
 
 
 def test_check_case_option_prints_the_closed_loop(tmp_path):

@@ -1,0 +1,86 @@
+"""The CI gate every command shares: --format, --strict, --allow, and how findings are shown.
+
+Exit codes: 0 passes, 1 an error finding (or a warning with ``--strict``) that is not
+``--allow``-ed, 2 unusable input. Severities and codes: docs/findings.md.
+"""
+
+from __future__ import annotations
+
+import json
+
+import click
+
+from .common import EXIT_CHECK_FAILED, EXIT_OK
+
+
+def gate_options(formats=("text", "json", "github")):
+    """``--format``, ``--strict`` and ``--allow CODE`` (repeatable) for a command."""
+    def wrap(func):
+        options = [
+            click.option("--format", "fmt", type=click.Choice(list(formats)), default="text",
+                         show_default=True,
+                         help="Output: text, json (docs/findings-schema.json) or github "
+                              "(::error file=...,line=...:: annotations)."),
+            click.option("--strict", is_flag=True, help="Also fail (exit 1) on warnings."),
+            click.option("--allow", "allow", multiple=True, metavar="CODE",
+                         help="Accept a finding code on purpose (repeatable); it is still "
+                              "reported but does not fail. Codes: docs/findings.md."),
+        ]
+        for option in reversed(options):
+            func = option(func)
+        return func
+    return wrap
+
+
+def check_allow(allow):
+    """Raise InputError for an --allow code that is not in the catalogue."""
+    from ..findings import unknown_codes
+    from ..inputs.errors import InputError
+
+    bad = unknown_codes(allow)
+    if bad:
+        raise InputError(f"--allow: unknown finding code '{bad[0]}' (see docs/findings.md)")
+
+
+def text_lines(findings, allow=(), indent="  ") -> list:
+    """One line per finding, most severe first (allowed ones marked)."""
+    from ..findings import sort_findings
+
+    allow = set(allow)
+    out = []
+    for f in sort_findings(findings):
+        where = f"line {f.line}: " if f.line else ""
+        mark = " (allowed)" if f.code in allow else ""
+        out.append(f"{indent}{f.severity}{mark}: [{f.code}] {where}{f.message}")
+    return out
+
+
+def verdict_line(findings, *, strict, allow) -> str:
+    """'FAIL: 2 error(s), 1 warning(s)' or 'pass: ...'."""
+    from ..findings import counts, failed
+
+    n = counts(findings)
+    word = "FAIL" if failed(findings, strict=strict, allow=allow) else "pass"
+    return f"{word}: {n['error']} error(s), {n['warning']} warning(s), {n['note']} note(s)"
+
+
+def exit_code(findings, *, strict, allow) -> int:
+    """EXIT_CHECK_FAILED when the findings fail the gate, else EXIT_OK."""
+    from ..findings import failed
+
+    return EXIT_CHECK_FAILED if failed(findings, strict=strict, allow=allow) else EXIT_OK
+
+
+def dumps(data) -> str:
+    """JSON text of a report (NaN written as null)."""
+    return json.dumps(_clean(data), indent=2)
+
+
+def _clean(value):
+    if isinstance(value, float) and value != value:
+        return None
+    if isinstance(value, dict):
+        return {k: _clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(v) for v in value]
+    return value
