@@ -13,6 +13,7 @@ import click
 
 from .._version import __version__
 from .common import EXIT_CHECK_FAILED, control_overrides, user_errors
+from .gate import gate_options
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -39,41 +40,76 @@ def main():
               "template of another ROSCO version.")
 @click.option("--plots", is_flag=True, help="Also write PNG figures (needs matplotlib, the "
               "'plots' extra) and link them from report.md.")
-@click.option("--strict", is_flag=True, help="Exit with code 1 if there is any warning.")
+@click.option("--require-pass", is_flag=True,
+              help="Write nothing (exit 1) when the tuning fails the gate; by default the "
+                   "files are written and the exit code is 1.")
 @click.option("-q", "--quiet", is_flag=True, help="Do not print warnings to stderr.")
+@gate_options(formats=("text", "json"))
 @user_errors
-def schedule(case_file, outdir, template, force, plots, strict, quiet, **overrides):
+def schedule(case_file, outdir, template, force, plots, require_pass, quiet, fmt, strict,
+             allow, **overrides):
     """Compute the gain schedule of CASE_FILE and write OUTDIR/schedule.csv, report.md and
     DISCON.IN (ROSCO 2.10).
 
-    Exit codes: 0 done, 1 warnings with --strict, 2 bad input (nothing written).
+    The DISCON.IN written goes through the same gate as `fowt-tune check --case CASE_FILE`
+    (same codes, docs/findings.md): an error (an unstable point, platform damping more
+    than 0.02 below the target, a sign ROSCO would misread) exits 1, a warning too with
+    --strict. The files are still written (to inspect them) unless --require-pass.
+
+    Exit codes: 0 passes, 1 the tuning fails the gate, 2 bad input (nothing written).
     """
+    from ..findings import failed, report
     from ..inputs.case import load_case
     from ..outputs.files import check_writable, tuning_files, write_outputs
     from ..tuning.schedule import tune
+    from .gate import check_allow, dumps, text_lines, verdict_line
 
+    check_allow(allow)
     given = {f"control.{key}": value for key, value in overrides.items() if value is not None}
     case = load_case(case_file, given)
-    if not quiet:
+    if not quiet and fmt == "text":
         for note in case.notes:
             click.echo(f"note: {note}", err=True)
     result = tune(case)
     files = tuning_files(result, outdir, template=template, force_template=force)
     check_writable(files, force)
-    if plots:
-        from ..outputs.plots import plots_markdown, replace_figures_section, require_matplotlib, write_plots
+    discon = outdir / "DISCON.IN"
+    if discon in files:
+        from ..rosco.reader import parse_discon
+        from ..rosco.verify import gate
 
-        require_matplotlib()
-        figures = write_plots(result, outdir, force=force)
-        report = outdir / "report.md"
-        files[report] = replace_figures_section(files[report], plots_markdown(figures, outdir))
-    written = write_outputs(files, force=force)
-    if not quiet:
-        for diagnostic in result.diagnostics:
-            click.echo(str(diagnostic), err=True)
-    click.echo(f"wrote {', '.join(str(p) for p in written)}")
-    if strict and result.warnings:
-        click.echo(f"--strict: {len(result.warnings)} warning(s)", err=True)
+        _, findings = gate(parse_discon(files[discon], discon), case, path=discon)
+        findings = findings + [d for d in result.diagnostics if d.code == "no_discon"]
+    else:
+        findings = list(result.diagnostics)
+    bad = failed(findings, strict=strict, allow=allow)
+    written = []
+    if not (bad and require_pass):
+        if plots:
+            from ..outputs.plots import (plots_markdown, replace_figures_section,
+                                         require_matplotlib, write_plots)
+
+            require_matplotlib()
+            figures = write_plots(result, outdir, force=force)
+            report_md = outdir / "report.md"
+            files[report_md] = replace_figures_section(files[report_md],
+                                                       plots_markdown(figures, outdir))
+        written = write_outputs(files, force=force)
+    if fmt == "json":
+        click.echo(dumps(report(discon if discon in files else None, findings, strict=strict,
+                                allow=allow, command="schedule",
+                                written=[str(p) for p in written])))
+    else:
+        if not quiet:
+            for line in text_lines(findings, allow, indent=""):
+                click.echo(line, err=True)
+        if written:
+            click.echo(f"wrote {', '.join(str(p) for p in written)}")
+        else:
+            click.echo("--require-pass: the tuning fails the gate; nothing written", err=True)
+        if bad or not quiet:
+            click.echo(verdict_line(findings, strict=strict, allow=allow), err=True)
+    if bad:
         sys.exit(EXIT_CHECK_FAILED)
 
 

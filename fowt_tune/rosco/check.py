@@ -22,6 +22,7 @@ Codes and severities come from the one catalogue, :mod:`fowt_tune.findings`.
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 
@@ -188,7 +189,10 @@ def _check_perf(disc, cp_file, out):
     files = []
     if par is not None and par.ok:
         p = Path(par.value)
-        files.append((p if p.is_absolute() else Path(disc.path).parent / p, par.line))
+        f = p if p.is_absolute() else Path(disc.path).parent / p
+        if not f.exists():  # the DISCON folder may not exist yet (a file about to be written)
+            f = Path(os.path.normpath(Path(disc.path).absolute().parent / p))
+        files.append((f, par.line))
     if cp_file is not None:
         files.append((Path(cp_file), None))
     size = disc.get("PerfTableSize")

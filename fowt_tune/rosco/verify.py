@@ -181,15 +181,10 @@ def gate(disc, case, *, cp_file=None, inputs=None, index=0, path=None):
     from .check import check_disc
 
     findings = check_disc(disc, cp_file=cp_file)
-    if any(f.severity == "error" and f.name in _GAIN_NAMES for f in findings):
-        return None, findings  # the gains ROSCO would fly are not what the file says
-    try:
+    try:  # the loop ROSCO flies with the gains as read (even sign-flipped ones)
         frame, loop = verify_discon(disc, case, path=path, inputs=inputs, index=index)
     except InputError:
         return None, findings
     seen = {f.code for f in findings}
     return frame, sort_findings(findings + [f for f in loop if f.code not in seen])
 
-
-_GAIN_NAMES = {"PC_GS_n", "PC_GS_angles", "PC_GS_KP", "PC_GS_KI", "Fl_Mode", "Fl_n", "Fl_Kp",
-               "Fl_U"}
