@@ -8,6 +8,7 @@ from pathlib import Path
 import click
 
 from .common import user_errors
+from .gate import gate_options
 
 
 def _progress(enabled):
@@ -40,20 +41,28 @@ def _progress(enabled):
               help="Write into an existing folder that is not a batch folder; overwrite "
                    "summary.csv.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar.")
+@gate_options(formats=("text", "json"))
 @user_errors
 def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_by, ascending,
-          fail_fast, force, quiet):
+          fail_fast, force, quiet, fmt, strict, allow):
     """Analyse every variant of STUDY_FILE and write OUTDIR/summary.csv.
 
+    Each variant's DISCON.IN goes through the gate of `fowt-tune schedule` and `fowt-tune
+    check --case` (same codes; summary.csv: n_errors, n_warnings, codes).
     Re-running skips variants whose inputs (hash in manifest.json) did not change.
-    Exit codes: 0 done, 1 some variant failed, 2 bad study or options.
+    Exit codes: 0 done, 1 some variant failed (invalid, not written) or a variant listed in
+    summary.csv fails the gate (an error not --allow-ed, or a warning with --strict),
+    2 bad study or options.
     """
     from ..inputs.study import load_study
     from ..outputs.batch import run_batch
     from ..tuning.batch import SUMMARY_COLUMNS
     from ..inputs.errors import InputError
     from ..outputs.files import write_outputs
+    from ..findings import blocking, failed
+    from .gate import check_allow
 
+    check_allow(allow)
     study = load_study(study_file)
     if sort_by is not None and sort_by not in (["id", "case", *study.vary, *SUMMARY_COLUMNS]):
         raise InputError(f"--sort-by: unknown column '{sort_by}' (one of: "
@@ -74,13 +83,32 @@ def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_
         table = table.sort_values(sort_by, ascending=ascending, kind="stable")
     write_outputs({summary_path: table.to_csv(index=False, lineterminator="\n")},
                   force=True)
-    click.echo(f"{len(study.variants)} variants: {result.written} written, "
-               f"{result.skipped} unchanged, {result.failed} invalid or failed; "
-               f"wrote {summary_path}")
+    listed = [vid for vid in table.id if vid in (result.findings or {})]
+    failing = [vid for vid in listed if failed(result.findings[vid], strict=strict, allow=allow)]
+    if fmt == "json":
+        from ..findings import SCHEMA_VERSION, report
+        from .gate import dumps
+
+        rows = table.set_index("id")
+        variants = [{"id": vid, "status": rows.loc[vid, "status"],
+                     **report(None, result.findings.get(vid, []), strict=strict, allow=allow,
+                              command="batch")} for vid in table.id]
+        for v in variants:
+            del v["schema_version"], v["command"], v["strict"], v["allow"], v["file"]
+            v["ok"] = bool(v["ok"]) and v["status"] == "ok"
+        click.echo(dumps({"schema_version": SCHEMA_VERSION, "command": "batch",
+                          "file": str(summary_path), "strict": strict, "allow": list(allow),
+                          "ok": not failing and not result.failed, "variants": variants}))
+    else:
+        click.echo(f"{len(study.variants)} variants: {result.written} written, "
+                   f"{result.skipped} unchanged, {result.failed} invalid or failed, "
+                   f"{len(failing)} failing the gate; wrote {summary_path}")
+        for vid in failing[:5]:
+            codes = sorted({f.code for f in blocking(result.findings[vid], strict=strict,
+                                                     allow=allow)})
+            click.echo(f"  {vid}: fails the gate ({', '.join(codes)})", err=True)
     if result.failed:
         for _, row in result.summary[result.summary.status != "ok"].head(5).iterrows():
             click.echo(f"  {row['id']}: {row['error']}", err=True)
+    if result.failed or failing:
         sys.exit(1)
-
-
-

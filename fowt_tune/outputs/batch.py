@@ -69,6 +69,44 @@ class Manifest:
             self.journal_path.unlink()
 
 
+def variant_findings(study, variant, inputs, columns, index, vdir) -> list:
+    """The gate of one variant: its DISCON.IN (rendered, not written) checked on its case, as
+    ``fowt-tune schedule`` and ``fowt-tune check --case`` do.
+
+    Parameters
+    ----------
+    study : Study
+    variant : Variant
+    inputs : fowt_tune.tuning.inputs.AnalysisInputs
+        The inputs of the variant's chunk.
+    columns : dict of str -> numpy.ndarray
+        Their analysis.
+    index : int
+        Row of the variant.
+    vdir : Path
+        The variant's folder (where PerfFileName is resolved from).
+
+    Returns
+    -------
+    list of fowt_tune.findings.Finding
+        Empty when the variant's DISCON.IN cannot be rendered (its row says why).
+    """
+    from ..rosco.reader import parse_discon
+    from ..rosco.verify import gate
+    from .files import tuning_files
+
+    try:
+        res = variant_result(study, variant, inputs, columns, index, None)
+        files = tuning_files(res, vdir, schedule=False, report=False)
+    except InputError:
+        return []
+    path = Path(vdir) / "DISCON.IN"
+    if path not in files:
+        return list(res.diagnostics)
+    return gate(parse_discon(files[path], path), res.case, inputs=inputs, index=index,
+                path=path)[1]
+
+
 def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=False,
               force=False, progress=None):
     """Analyse a study and write each variant's files, resumably.
@@ -100,10 +138,13 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
 
     outdir = Path(outdir)
     points_by_case = [load_operating_points(c) for c in study.cases]
-    summaries, groups = analyse_study(study, points_by_case=points_by_case,
-                                      keep_columns=not analysis_only)
+    summaries, groups = analyse_study(
+        study, points_by_case=points_by_case, keep_columns=not analysis_only,
+        findings_of=lambda v, inputs, columns, i: variant_findings(study, v, inputs, columns,
+                                                                   i, outdir / v.id))
     frame = summary_frame(study, summaries)
-    result = BatchResult(summary=frame, failed=int((frame.status != "ok").sum()))
+    result = BatchResult(summary=frame, failed=int((frame.status != "ok").sum()),
+                         findings={k: s.get("findings", []) for k, s in summaries.items()})
     if analysis_only:
         return result
     if outdir.exists() and any(outdir.iterdir()) and not (outdir / "manifest.json").exists() \

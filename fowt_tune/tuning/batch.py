@@ -31,7 +31,12 @@ SUMMARY_COLUMNS = {
     "max_abs_Fl_Kp": "largest |Fl_Kp| [s]",
     "max_torque_comp_fraction": "largest torque compensation / rated torque [-]",
     "k_beta_reachable": "the strategy reached its target at every point",
+    "n_errors": "error findings of the variant's DISCON.IN on its case (docs/findings.md)",
+    "n_warnings": "warning findings",
+    "codes": "the distinct finding codes, ';'-separated",
 }
+#: Summary columns that come from the findings (the gate), not from :func:`summarise`.
+FINDING_COLUMNS = ("n_errors", "n_warnings", "codes")
 #: Closed loops analysed per vectorised call (variants × operating points).
 CHUNK_POINTS = 20_000
 
@@ -114,9 +119,10 @@ class BatchResult:
     written: int = 0
     skipped: int = 0
     failed: int = 0
+    findings: dict = None
 
 
-def analyse_study(study, *, points_by_case=None, keep_columns=True):
+def analyse_study(study, *, points_by_case=None, keep_columns=True, findings_of=None):
     """Analyse every valid variant; returns per-variant summaries and the raw columns.
 
     Parameters
@@ -127,6 +133,10 @@ def analyse_study(study, *, points_by_case=None, keep_columns=True):
     keep_columns : bool
         Keep every chunk's per-point columns for writing files; without it memory stays
         bounded by one chunk (summaries only).
+    findings_of : callable, optional
+        ``findings_of(variant, inputs, columns, index)`` -> list of Finding, called for every
+        analysed variant (the gate of its DISCON.IN); adds n_errors, n_warnings and codes to
+        its summary.
 
     Returns
     -------
@@ -167,9 +177,29 @@ def analyse_study(study, *, points_by_case=None, keep_columns=True):
             lists = {k: a.tolist() for k, a in summary.items()}
             for i, v in enumerate(chunk):
                 summaries[v.id] = {k: values[i] for k, values in lists.items()}
+                if findings_of is not None:
+                    summaries[v.id].update(finding_summary(findings_of(v, inputs, columns, i)))
             if keep_columns:
                 groups.append((chunk, inputs, columns))
     return summaries, groups
+
+
+def finding_summary(findings) -> dict:
+    """n_errors, n_warnings, codes (and the findings themselves under ``findings``).
+
+    Parameters
+    ----------
+    findings : list of fowt_tune.findings.Finding
+
+    Returns
+    -------
+    dict
+    """
+    from ..findings import codes_text, counts
+
+    n = counts(findings)
+    return {"n_errors": n["error"], "n_warnings": n["warning"], "codes": codes_text(findings),
+            "findings": list(findings)}
 
 
 def _strategy_of(study, variant):
@@ -194,6 +224,7 @@ def summary_frame(study, summaries):
                "status": "invalid" if v.error else "ok", "error": v.error or ""}
         row.update(v.values)
         row.update(summaries.get(v.id, {k: np.nan for k in SUMMARY_COLUMNS}))
+        row.pop("findings", None)
         rows.append(row)
     columns = ["id", "case", "status", "error", *study.vary, *SUMMARY_COLUMNS]
     return pd.DataFrame(rows, columns=columns)
