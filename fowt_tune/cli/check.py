@@ -186,7 +186,7 @@ def check(discon_files, run_rosco_, cp_file, wind_speed, steps, case_file, chang
     if fmt == "json":
         reports = [_json_report(p, f, run, loop, strict=strict, allow=allow)
                    for p, f, run, loop in results]
-        if len(reports) == 1:
+        if len(reports) == 1 and changed is None:
             data = reports[0]
         else:
             data = report(None, [x for _, f, _, _ in results for x in f], strict=strict,

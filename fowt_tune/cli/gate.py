@@ -57,11 +57,18 @@ def text_lines(findings, allow=(), indent="  ") -> list:
 
 def verdict_line(findings, *, strict, allow) -> str:
     """'FAIL: 2 error(s), 1 warning(s)' or 'pass: ...'."""
-    from ..findings import counts, failed
+    from ..findings import blocking, counts, failed
 
     n = counts(findings)
-    word = "FAIL" if failed(findings, strict=strict, allow=allow) else "pass"
-    return f"{word}: {n['error']} error(s), {n['warning']} warning(s), {n['note']} note(s)"
+    bad = failed(findings, strict=strict, allow=allow)
+    word = "FAIL" if bad else "pass"
+    if bad and strict and not failed(findings, allow=allow):
+        word += " (--strict: warnings fail)"
+    text = f"{word}: {n['error']} error(s), {n['warning']} warning(s), {n['note']} note(s)"
+    if bad:
+        codes = sorted({f.code for f in blocking(findings, strict=strict, allow=allow)})
+        text += f"; failing codes: {', '.join(codes)} (accept on purpose with --allow CODE)"
+    return text
 
 
 def exit_code(findings, *, strict, allow) -> int:

@@ -62,7 +62,8 @@ def schedule(case_file, outdir, template, force, plots, require_pass, quiet, fmt
     from ..inputs.case import load_case
     from ..outputs.files import check_writable, tuning_files, write_outputs
     from ..tuning.schedule import tune
-    from .gate import check_allow, dumps, text_lines, verdict_line
+    from ..findings import sort_findings
+    from .gate import check_allow, dumps, verdict_line
 
     check_allow(allow)
     given = {f"control.{key}": value for key, value in overrides.items() if value is not None}
@@ -74,14 +75,7 @@ def schedule(case_file, outdir, template, force, plots, require_pass, quiet, fmt
     files = tuning_files(result, outdir, template=template, force_template=force)
     check_writable(files, force)
     discon = outdir / "DISCON.IN"
-    if discon in files:
-        from ..rosco.reader import parse_discon
-        from ..rosco.verify import gate
-
-        _, findings = gate(parse_discon(files[discon], discon), case, path=discon)
-        findings = findings + [d for d in result.diagnostics if d.code == "no_discon"]
-    else:
-        findings = list(result.diagnostics)
+    findings = list(result.diagnostics)  # the gate of the DISCON.IN (tuning_files)
     bad = failed(findings, strict=strict, allow=allow)
     written = []
     if not (bad and require_pass):
@@ -101,8 +95,9 @@ def schedule(case_file, outdir, template, force, plots, require_pass, quiet, fmt
                                 written=[str(p) for p in written])))
     else:
         if not quiet:
-            for line in text_lines(findings, allow, indent=""):
-                click.echo(line, err=True)
+            for f in sort_findings(findings):
+                mark = " (allowed)" if f.code in allow else ""
+                click.echo(f"{f.severity}{mark}: {f.message}", err=True)
         if written:
             click.echo(f"wrote {', '.join(str(p) for p in written)}")
         else:

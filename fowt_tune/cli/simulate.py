@@ -213,8 +213,11 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
         for msg in res.messages:
             click.echo(f"{lab}: ROSCO: {msg}", err=True)
         if res.clipped:
-            click.echo(f"{lab}: warning: {res.clipped} aerodynamic evaluations outside the Cp "
-                       f"surface were clipped to it", err=True)
+            from ..findings import finding
+
+            clipped = finding("cp_clipped", f"{res.clipped} aerodynamic evaluations outside "
+                              "the Cp surface were clipped to it")
+            click.echo(f"{lab}: {clipped.severity}: {clipped.message}", err=True)
         if res.partial or res.error:
             failed = True
             click.echo(f"{lab}: error: {res.error}", err=True)

@@ -91,20 +91,14 @@ def variant_findings(study, variant, inputs, columns, index, vdir) -> list:
     list of fowt_tune.findings.Finding
         Empty when the variant's DISCON.IN cannot be rendered (its row says why).
     """
-    from ..rosco.reader import parse_discon
-    from ..rosco.verify import gate
     from .files import tuning_files
 
     try:
         res = variant_result(study, variant, inputs, columns, index, None)
-        files = tuning_files(res, vdir, schedule=False, report=False)
+        tuning_files(res, vdir, schedule=False, report=False)  # sets res.diagnostics
     except InputError:
         return []
-    path = Path(vdir) / "DISCON.IN"
-    if path not in files:
-        return list(res.diagnostics)
-    return gate(parse_discon(files[path], path), res.case, inputs=inputs, index=index,
-                path=path)[1]
+    return list(res.diagnostics)
 
 
 def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=False,
@@ -184,7 +178,7 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
             vdir = outdir / v.id
             try:
                 res = variant_result(study, v, inputs, columns, i, interval)
-                files = tuning_files(res, vdir, schedule=schedules, report=False)
+                files = tuning_files(res, vdir, schedule=schedules, report=False, gate=False)
                 write_outputs(files, force=True)
             except InputError as exc:
                 if fail_fast:

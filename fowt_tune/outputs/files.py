@@ -116,7 +116,7 @@ def shown_path(path, outdir) -> str:
 
 
 def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, template=None,
-                 force_template=False) -> dict:
+                 force_template=False, gate=True) -> dict:
     """Render the files of one tuning (nothing is written here).
 
     Parameters
@@ -131,6 +131,10 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
         An existing DISCON.IN whose lines we do not own are kept byte-identical.
     force_template : bool
         Accept a template written for another ROSCO version.
+    gate : bool
+        Replace ``result.diagnostics`` by the findings of the rendered DISCON.IN on the
+        result's case (:func:`fowt_tune.rosco.verify.gate`, what ``check --case`` reports)
+        before report.md is rendered.
 
     Returns
     -------
@@ -173,6 +177,14 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
                                         perf_file=result.case.performance_file,
                                         tool_version=__version__,
                                         case_path=case_shown, ours=ours)
+    if gate and outdir / "DISCON.IN" in files:
+        # one verdict: the findings of the file as check --case finds them (report.md too)
+        from ..rosco.reader import parse_discon
+        from ..rosco.verify import gate as file_gate
+
+        path = outdir / "DISCON.IN"
+        _, found = file_gate(parse_discon(files[path], path), result.case, path=path)
+        result.diagnostics = found + [d for d in result.diagnostics if d.code == "no_discon"]
     if schedule:
         files[outdir / "schedule.csv"] = render_schedule_csv(result)
     if report:

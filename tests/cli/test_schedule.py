@@ -42,6 +42,13 @@ def run_cli(*args, cwd=None):
                           text=True, cwd=cwd, timeout=60)
 
 
+#: Issue 13: schedule exits 1 when the tuning it writes fails the gate. The example's
+#: tuning as committed today is unstable near rated on the ideal-loop model (and its damping
+#: below the target); these tests are about the files and options, not the verdict
+#: (tests/test_one_verdict.py), so they accept those errors on purpose.
+ALLOW = ("--allow", "unstable", "--allow", "damping_below_target", "--allow", "sign")
+
+
 def invoke(*args):
     """The same command in-process (click 8.2+: stdout and stderr are separate)."""
     return CliRunner().invoke(main, [str(a) for a in args])
@@ -89,7 +96,7 @@ def assert_one_line_error(stderr: str, *parts):
 @pytest.fixture(scope="module")
 def example_run(tmp_path_factory):
     outdir = tmp_path_factory.mktemp("example") / "out"  # does not exist yet
-    proc = run_cli("schedule", EXAMPLE_CASE, "-o", outdir)
+    proc = run_cli("schedule", EXAMPLE_CASE, "-o", outdir, *ALLOW)
     return proc, outdir
 
 
@@ -146,7 +153,7 @@ def test_example_files_are_readable_like_any_other_file(example_run):
 
 def test_strict_fails_on_warnings(tmp_path):
     outdir = tmp_path / "out"
-    proc = run_cli("schedule", EXAMPLE_CASE, "-o", outdir, "--strict")
+    proc = run_cli("schedule", EXAMPLE_CASE, "-o", outdir, *ALLOW, "--strict")
     assert proc.returncode == 1, proc.stderr
     assert "Traceback" not in proc.stderr
     assert "--strict" in proc.stderr
@@ -155,7 +162,7 @@ def test_strict_fails_on_warnings(tmp_path):
 
 
 def test_quiet_keeps_stderr_empty(tmp_path):
-    result = invoke("schedule", EXAMPLE_CASE, "-o", tmp_path / "out", "-q")
+    result = invoke("schedule", EXAMPLE_CASE, "-o", tmp_path / "out", *ALLOW, "-q")
     assert result.exit_code == 0, result.output
     assert result.stderr == ""
 
@@ -293,7 +300,7 @@ def test_strategy_value_needs_k_beta_option(tmp_path):
     result = invoke("schedule", EXAMPLE_CASE, "-o", outdir, "--strategy", "value")
     assert result.exit_code == 2
     assert_one_line_error(result.stderr, "control.k_beta")
-    result = invoke("schedule", EXAMPLE_CASE, "-o", outdir, "--strategy", "value",
+    result = invoke("schedule", EXAMPLE_CASE, "-o", outdir, *ALLOW, "--strategy", "value",
                     "--k-beta", "1.5")
     assert result.exit_code == 0, result.output
     np.testing.assert_array_equal(pd.read_csv(outdir / "schedule.csv")["k_beta"], 1.5)
@@ -319,12 +326,12 @@ def test_override_on_a_non_mapping_section_gives_a_clean_error(tmp_path):
 
 def test_existing_outputs_are_kept_without_force(tmp_path):
     outdir = tmp_path / "out"
-    first = run_cli("schedule", EXAMPLE_CASE, "-o", outdir)
+    first = run_cli("schedule", EXAMPLE_CASE, "-o", outdir, *ALLOW)
     assert first.returncode == 0, first.stderr
     before = {n: ((outdir / n).read_bytes(), (outdir / n).stat().st_mtime_ns)
               for n in OUTPUTS}
     # a different tuning, so that an overwrite would change the content
-    again = run_cli("schedule", EXAMPLE_CASE, "-o", outdir, "--zeta-plt", "0.1")
+    again = run_cli("schedule", EXAMPLE_CASE, "-o", outdir, *ALLOW, "--zeta-plt", "0.1")
     assert again.returncode == 2, again.stderr
     assert_one_line_error(again.stderr, "--force")
     assert "exists" in again.stderr
@@ -333,7 +340,7 @@ def test_existing_outputs_are_kept_without_force(tmp_path):
     assert after == before
     assert_clean_outdir(outdir)
 
-    forced = run_cli("schedule", EXAMPLE_CASE, "-o", outdir, "--zeta-plt", "0.1", "--force")
+    forced = run_cli("schedule", EXAMPLE_CASE, "-o", outdir, *ALLOW, "--zeta-plt", "0.1", "--force")
     assert forced.returncode == 0, forced.stderr
     assert (outdir / "schedule.csv").read_bytes() != before["schedule.csv"][0]
     frame = pd.read_csv(outdir / "schedule.csv")
@@ -347,12 +354,12 @@ def test_one_existing_output_blocks_both(tmp_path):
     outdir = tmp_path / "out"
     outdir.mkdir()
     (outdir / "schedule.csv").write_text("SENTINEL\n")
-    result = invoke("schedule", EXAMPLE_CASE, "-o", outdir)
+    result = invoke("schedule", EXAMPLE_CASE, "-o", outdir, *ALLOW)
     assert result.exit_code == 2
     assert_one_line_error(result.stderr, "schedule.csv", "--force")
     assert (outdir / "schedule.csv").read_text() == "SENTINEL\n"
     assert {p.name for p in outdir.iterdir()} == {"schedule.csv"}
-    result = invoke("schedule", EXAMPLE_CASE, "-o", outdir, "--force")
+    result = invoke("schedule", EXAMPLE_CASE, "-o", outdir, *ALLOW, "--force")
     assert result.exit_code == 0, result.output
     assert (outdir / "schedule.csv").read_text().startswith("wind_speed,")
     assert_clean_outdir(outdir)
@@ -361,7 +368,7 @@ def test_one_existing_output_blocks_both(tmp_path):
 def test_output_path_that_is_a_folder(tmp_path):
     outdir = tmp_path / "out"
     (outdir / "report.md").mkdir(parents=True)
-    result = invoke("schedule", EXAMPLE_CASE, "-o", outdir, "--force")
+    result = invoke("schedule", EXAMPLE_CASE, "-o", outdir, *ALLOW, "--force")
     assert result.exit_code == 2
     assert_one_line_error(result.stderr, "report.md")
     assert {p.name for p in outdir.iterdir()} == {"report.md"}
@@ -375,7 +382,7 @@ def test_output_path_that_is_a_folder(tmp_path):
 @pytest.fixture(scope="module")
 def default_frame(tmp_path_factory):
     outdir = tmp_path_factory.mktemp("default") / "out"
-    result = invoke("schedule", EXAMPLE_CASE, "-o", outdir)
+    result = invoke("schedule", EXAMPLE_CASE, "-o", outdir, *ALLOW)
     assert result.exit_code == 0, result.output
     return pd.read_csv(outdir / "schedule.csv")
 
@@ -395,7 +402,7 @@ def _k_beta_formula(zeta_plt):
 
 def _run_with(tmp_path, *options):
     outdir = tmp_path / "out"
-    result = invoke("schedule", EXAMPLE_CASE, "-o", outdir, *options)
+    result = invoke("schedule", EXAMPLE_CASE, "-o", outdir, *ALLOW, *options)
     assert result.exit_code == 0, result.output
     assert "Traceback" not in result.stderr
     assert_clean_outdir(outdir)
@@ -451,6 +458,6 @@ def test_nu_rot_override_changes_the_pi_gains(tmp_path, default_frame):
 def test_relative_table_path_is_relative_to_the_case_file(tmp_path):
     """The case works from any working directory (the table path is relative to the YAML)."""
     outdir = tmp_path / "out"
-    proc = run_cli("schedule", EXAMPLE_CASE, "-o", outdir, cwd=tmp_path)
+    proc = run_cli("schedule", EXAMPLE_CASE, "-o", outdir, *ALLOW, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert_clean_outdir(outdir)
