@@ -168,11 +168,13 @@ def verdicts(tmp_path_factory):
                      "case": case, "folder": folder / "out", "base": base, "values": values}
     groups = {}
     for name, base, values in CASES:
-        groups.setdefault((base, tuple(sorted(values))), []).append(name)
-    for i, ((base, _), names) in enumerate(groups.items()):
-        batch = batch_json(tmp, base, [out[n]["values"] for n in names], f"study{i}")
-        for n, v in zip(names, batch):
-            out[n]["batch"] = v
+        groups.setdefault((base, tuple(sorted(values))), {}).setdefault(
+            tuple(sorted(values.items())), []).append(name)   # same values: one variant
+    for i, ((base, _), by_values) in enumerate(groups.items()):
+        batch = batch_json(tmp, base, [dict(k) for k in by_values], f"study{i}")
+        for names, v in zip(by_values.values(), batch):
+            for n in names:
+                out[n]["batch"] = v
     return out
 
 

@@ -90,7 +90,8 @@ def test_rendered_file_is_complete_and_clean(tmp_path):
     assert disc.unknown() == []
     assert disc.rosco_version == "2.10.6"
     findings = check_discon(path)
-    assert [f for f in findings if f.severity != "note"] == []
+    # k_P changing sign at the last points (23, 24 m/s) is a warning since issue 13
+    assert [f.code for f in findings if f.severity != "note"] in ([], ["k_P_sign_change"])
     # every section ROSCO's writer emits, in its order
     titles = [ln for ln in disc.lines if ln.startswith("!------- ")]
     ref = [ln for ln in TEMPLATE.read_text().splitlines() if ln.startswith("!------- ")]
