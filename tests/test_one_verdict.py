@@ -66,7 +66,7 @@ def committed():
 def case_file(folder, base, values):
     """The base case with ``values`` set, its file paths made absolute (a case of its own)."""
     data = yaml.safe_load(base.read_text())
-    for key in ("sensitivities", "performance_file"):
+    for key in ("sensitivities", "performance_file", "cp_surface"):
         if isinstance(data.get(key), str):
             data[key] = str((base.parent / data[key]).resolve())
     if isinstance(data.get("cp_surface"), dict):
@@ -170,7 +170,11 @@ def verdicts(tmp_path_factory):
     for name, base, values in CASES:
         groups.setdefault((base, tuple(sorted(values))), {}).setdefault(
             tuple(sorted(values.items())), []).append(name)   # same values: one variant
-    for i, ((base, _), by_values) in enumerate(groups.items()):
+    for i, ((base, keys), by_values) in enumerate(groups.items()):
+        if "control.k_beta" in keys:
+            # a study validates each varied field alone, so strategy 'value' needs a k_beta
+            # in its base case (ignored by the other strategies)
+            base = case_file(tmp / f"base{i}", base, {"control.k_beta": 0.0})
         batch = batch_json(tmp, base, [dict(k) for k in by_values], f"study{i}")
         for names, v in zip(by_values.values(), batch):
             for n in names:

@@ -184,7 +184,13 @@ def gate(disc, case, *, cp_file=None, inputs=None, index=0, path=None):
     try:  # the loop ROSCO flies with the gains as read (even sign-flipped ones)
         frame, loop = verify_discon(disc, case, path=path, inputs=inputs, index=index)
     except InputError:
-        return None, findings
+        if any(f.severity == "error" and f.name in _GAIN_NAMES for f in findings):
+            return None, findings  # unreadable gains: the file's errors say why
+        raise
     seen = {f.code for f in findings}
     return frame, sort_findings(findings + [f for f in loop if f.code not in seen])
 
+
+#: The parameters the loop is rebuilt from (an error on one of them explains a failed rebuild).
+_GAIN_NAMES = {"PC_GS_n", "PC_GS_angles", "PC_GS_KP", "PC_GS_KI", "Fl_Mode", "Fl_n", "Fl_Kp",
+               "Fl_U", "FT_TauG_n", "FT_TauG_U", "FT_TauG_Kp"}
