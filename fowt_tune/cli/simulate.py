@@ -228,8 +228,11 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
         for msg in res.messages:
             lines.append((f"{lab}: ROSCO: {msg}", True))
         if res.clipped:
-            lines.append((f"{lab}: warning: {res.clipped} aerodynamic evaluations outside "
-                          "the Cp surface were clipped to it", True))
+            from ..findings import finding
+
+            clipped = finding("cp_clipped", f"{res.clipped} aerodynamic evaluations outside "
+                              "the Cp surface were clipped to it")
+            lines.append((f"{lab}: {clipped.severity}: {clipped.message}", True))
         if res.partial or res.error:
             failed = True
             lines.append((f"{lab}: error: {res.error}", True))

@@ -136,7 +136,7 @@ def shown_path(path, outdir) -> str:
 
 
 def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, template=None,
-                 force_template=False, perf_file="copy") -> dict:
+                 force_template=False, perf_file="copy", gate=True) -> dict:
     """Render the files of one tuning (nothing is written here).
 
     Parameters
@@ -158,6 +158,10 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
         ``keep`` names the case's file relative to DISCON.IN (with ``template``: keeps the
         template's PerfFileName); ``absolute`` names it by its absolute path. The named file
         must exist, else InputError.
+    gate : bool
+        Replace ``result.diagnostics`` by the findings of the rendered DISCON.IN on the
+        result's case (:func:`fowt_tune.rosco.verify.gate`, what ``check --case`` reports)
+        before report.md is rendered.
 
     Returns
     -------
@@ -172,6 +176,7 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
         raise InputError(f"--perf-file {perf_file!r}: expected one of {', '.join(PERF_FILE_MODES)}")
     outdir = Path(outdir)
     files = {}
+    staged = {}  # Cp copies about to be written: target -> source
     case_shown = shown_path(result.case.path, outdir)
     # the DISCON.IN values, once per tuning (the file and the report's filter section)
     ours = ours_error = None
@@ -193,12 +198,14 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
                                                perf_file)
             files[path] = patch_template(text, ours, force=force_template,
                                          perf_name=None if perf_file == "keep" else name)
-            files.update(_perf_copy(source, outdir, name, perf_file))
+            copy = _perf_copy(source, outdir, name, perf_file)
+            files.update(copy)
+            staged.update({target: source for target in copy})
         elif result.case.performance_file is None:
             from ..tuning.diagnostics import Diagnostic
 
             result.diagnostics.append(Diagnostic(
-                "no_discon", "warning", "DISCON.IN not written: the case names no ROSCO "
+                "no_discon", "", "DISCON.IN not written: the case names no ROSCO "
                 "performance file (set performance_file: Cp_Ct_Cq.txt, or use cp_surface:)"))
         else:
             if ours_error is not None:
@@ -208,7 +215,18 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
             files[path] = render_discon(result, discon_path=path, perf_file=source,
                                         tool_version=__version__,
                                         case_path=case_shown, ours=ours, perf_name=name)
-            files.update(_perf_copy(source, outdir, name, perf_file))
+            copy = _perf_copy(source, outdir, name, perf_file)
+            files.update(copy)
+            staged.update({target: source for target in copy})
+    if gate and outdir / "DISCON.IN" in files:
+        # one verdict: the findings of the file as check --case finds them (report.md too)
+        from ..rosco.reader import parse_discon
+        from ..rosco.verify import gate as file_gate
+
+        path = outdir / "DISCON.IN"
+        _, found = file_gate(parse_discon(files[path], path), result.case, path=path,
+                             staged=staged)
+        result.diagnostics = found + [d for d in result.diagnostics if d.code == "no_discon"]
     if schedule:
         files[outdir / "schedule.csv"] = render_schedule_csv(result)
     if report:
