@@ -212,6 +212,11 @@ class Case:
         ROSCO's wind-speed estimator; defaults to the ``cp_surface`` source.
     notes : tuple of str
         What a ``rosco_tuning`` file gave that fowt-tune does not use (printed by commands).
+    rosco_options : dict or None
+        For a ``rosco_tuning`` case: the ROSCO YAML's controller_params (with turbine_params
+        v_min, v_max, bld_*_freq, TSR_operational and the model's tower_height,
+        gearbox_efficiency) that ROSCO's toolbox rules read
+        (:func:`fowt_tune.tuning.rosco_defaults.toolbox_parameters`); None otherwise.
     """
 
     path: Path
@@ -224,6 +229,7 @@ class Case:
     cp_surface_options: dict = field(default_factory=dict)
     performance_file: Path | None = None
     notes: tuple = ()
+    rosco_options: dict | None = None
 
 
 def _check_keys(mapping, allowed, where, path):
@@ -360,6 +366,7 @@ def load_case(path, overrides: dict | None = None) -> Case:
     if data is None:
         raise InputError("the case file is empty", path=path)
     data, notes = _with_rosco_tuning(data, path)
+    rosco_options = data.pop("_rosco_options", None) if isinstance(data, dict) else None
     _check_keys(data, TOP_LEVEL, "", path)
     for section in ("turbine", "platform", "control"):
         data.setdefault(section, {} if section == "control" else None)
@@ -397,7 +404,7 @@ def load_case(path, overrides: dict | None = None) -> Case:
     return Case(path=path, name=str(name), turbine=turbine, platform=platform,
                 control=control, source_kind=kind, source=source,
                 cp_surface_options=options, performance_file=performance_file,
-                notes=tuple(notes))
+                notes=tuple(notes), rosco_options=rosco_options)
 
 
 def _with_rosco_tuning(data, path):
@@ -420,6 +427,7 @@ def _with_rosco_tuning(data, path):
     if not any(data.get(k) is not None for k in SOURCE_KEYS):
         merged["cp_surface"] = rosco.data["cp_surface"]
     merged.setdefault("performance_file", rosco.data["performance_file"])
+    merged["_rosco_options"] = rosco.data["rosco_options"]
     return merged, rosco.notes
 
 

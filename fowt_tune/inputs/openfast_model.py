@@ -485,6 +485,8 @@ def read_openfast_model(fst) -> OpenFASTModel:
         hub_height(ed), "m", f"{ed_name}: TowerHt + Twr2Shft + OverHang·sin(ShftTilt) - "
         "PtfmRefzt")
     out.details["tower_height"] = Derived(float(ed["TowerHt"]), "m", f"{ed_name}: TowerHt")
+    out.details["gearbox_efficiency"] = Derived(float(ed.get("GBoxEff", 100.0)) / 100.0, "-",
+                                                f"{ed_name}: GBoxEff/100")
     out.turbine["rotor_radius"] = Derived(float(ed["TipRad"]), "m", f"{ed_name}: TipRad")
     if rho_air is not None:
         out.turbine["air_density"] = Derived(float(rho_air), "kg/m³",

@@ -57,9 +57,10 @@ MAPPING = (
          "use 3 m/s"),
     Rule("turbine_params.v_max", "cp_surface_options.wind_speeds",
          "last operating point; DISCON.IN's own tables still use 25 m/s"),
-    Rule("turbine_params.bld_edgewise_freq", None,
-         "F_LPFCornerFreq not derived from it yet (issue 14 item 2)"),
-    Rule("turbine_params.bld_flapwise_freq", None, "used by ROSCO for flap control only"),
+    Rule("turbine_params.bld_edgewise_freq", "(ROSCO toolbox values)",
+         "F_LPFCornerFreq = bld_edgewise_freq/4 (fowt_tune.tuning.rosco_defaults)"),
+    Rule("turbine_params.bld_flapwise_freq", "(ROSCO toolbox values)",
+         "F_FlpCornerFreq = [3·bld_flapwise_freq, 1]"),
     Rule("turbine_params.reynolds_ref", None, "ROSCO's CCBlade option"),
     Rule("controller_params.omega_pc", "control.nu_rot",
          "same [rad/s]; a list with U_pc becomes {wind_speed: U_pc, value: omega_pc}"),
@@ -68,10 +69,9 @@ MAPPING = (
     Rule("controller_params.U_pc", "control.nu_rot, control.zeta_rot",
          "wind speeds of the omega_pc/zeta_pc schedules [m/s]"),
     Rule("controller_params.min_pitch", "turbine.min_pitch", "same [rad]"),
-    Rule("controller_params.vs_minspd", None,
-         "VS_MinOMSpd not written yet: the writer's steady tables start at 3 m/s, where this "
-         "speed's TSR can leave the Cp surface (issue 14 item 2; would map to "
-         "cp_surface_options.min_rotor_speed)"),
+    Rule("controller_params.vs_minspd", "cp_surface_options.min_rotor_speed",
+         "same [rad/s]; the operating points start at the first whole wind speed where this "
+         "speed's TSR is inside the Cp table (ROSCO's toolbox holds TSR_operational there)"),
     Rule("controller_params.Fl_Mode", "control.k_beta_strategy",
          "0 -> none (no floating feedback); 1, 2 -> fowt-tune tunes k_beta (its default "
          "strategy, zeta) unless Kp_float is given"),
@@ -81,25 +81,36 @@ MAPPING = (
     Rule("controller_params.U_Fl", "control.k_beta", "wind speeds of Kp_float [m/s]"),
     Rule("controller_params.ptfm_freq", None,
          "not used: fowt-tune derives nu_plt = sqrt(K_t/J_t) from the OpenFAST model"),
-    Rule("controller_params.twr_freq", None,
-         "tower-top notch not written yet (issue 14 item 2)"),
-    Rule("controller_params.PS_Mode", None, "peak shaving not written yet (issue 14 item 2)"),
-    Rule("controller_params.ps_percent", None, "peak shaving not written yet (issue 14 item 2)"),
-    Rule("controller_params.F_LPFType", None,
-         "DISCON.IN writes its own low-pass filter (issue 14 item 2)"),
-    Rule("controller_params.F_NotchType", None, "DISCON.IN writes its own (issue 14 item 2)"),
-    Rule("controller_params.PA_Mode", None, "DISCON.IN writes its own (issue 14 item 2)"),
-    Rule("controller_params.PA_CornerFreq", None, "DISCON.IN writes its own (issue 14 item 2)"),
-    Rule("controller_params.PA_Damping", None, "DISCON.IN writes its own (issue 14 item 2)"),
-    Rule("controller_params.zeta_vs", None,
-         "below-rated torque loop: a decision of issue 14 item 3"),
-    Rule("controller_params.omega_vs", None,
-         "below-rated torque loop: a decision of issue 14 item 3"),
-    Rule("controller_params.rgn2k_factor", None, "below rated: issue 14 item 3"),
-    Rule("controller_params.VS_ControlMode", None, "below rated: issue 14 item 3"),
-    Rule("controller_params.PC_ControlMode", None, "fowt-tune always writes 1 (PI pitch)"),
-    Rule("controller_params.PC_GS_n", None, "fowt-tune writes one row per operating point"),
-    Rule("controller_params.WS_GS_n", None, "fowt-tune writes one row per operating point"),
+    Rule("controller_params.twr_freq", "(ROSCO toolbox values)",
+         "as ROSCO 2.10.6's toolbox uses it (fowt_tune.tuning.rosco_defaults)"),
+    Rule("controller_params.PS_Mode", "(ROSCO toolbox values)",
+         "as ROSCO 2.10.6's toolbox uses it (fowt_tune.tuning.rosco_defaults)"),
+    Rule("controller_params.ps_percent", "(ROSCO toolbox values)",
+         "as ROSCO 2.10.6's toolbox uses it (fowt_tune.tuning.rosco_defaults)"),
+    Rule("controller_params.F_LPFType", "(ROSCO toolbox values)",
+         "as ROSCO 2.10.6's toolbox uses it (fowt_tune.tuning.rosco_defaults)"),
+    Rule("controller_params.F_NotchType", "(ROSCO toolbox values)",
+         "as ROSCO 2.10.6's toolbox uses it (fowt_tune.tuning.rosco_defaults)"),
+    Rule("controller_params.PA_Mode", "(ROSCO toolbox values)",
+         "as ROSCO 2.10.6's toolbox uses it (fowt_tune.tuning.rosco_defaults)"),
+    Rule("controller_params.PA_CornerFreq", "(ROSCO toolbox values)",
+         "as ROSCO 2.10.6's toolbox uses it (fowt_tune.tuning.rosco_defaults)"),
+    Rule("controller_params.PA_Damping", "(ROSCO toolbox values)",
+         "as ROSCO 2.10.6's toolbox uses it (fowt_tune.tuning.rosco_defaults)"),
+    Rule("controller_params.zeta_vs", "(ROSCO toolbox values)",
+         "as ROSCO 2.10.6's toolbox uses it (fowt_tune.tuning.rosco_defaults)"),
+    Rule("controller_params.omega_vs", "(ROSCO toolbox values)",
+         "as ROSCO 2.10.6's toolbox uses it (fowt_tune.tuning.rosco_defaults)"),
+    Rule("controller_params.rgn2k_factor", "(ROSCO toolbox values)",
+         "as ROSCO 2.10.6's toolbox uses it (fowt_tune.tuning.rosco_defaults)"),
+    Rule("controller_params.VS_ControlMode", "(ROSCO toolbox values)",
+         "as ROSCO 2.10.6's toolbox uses it (fowt_tune.tuning.rosco_defaults)"),
+    Rule("controller_params.PC_ControlMode", "(ROSCO toolbox values)",
+         "as ROSCO 2.10.6's toolbox uses it (fowt_tune.tuning.rosco_defaults)"),
+    Rule("controller_params.PC_GS_n", "(ROSCO toolbox values)",
+         "fowt-tune owns PC_GS_*: one row per above-rated operating point"),
+    Rule("controller_params.WS_GS_n", "(ROSCO toolbox values)",
+         "as ROSCO 2.10.6's toolbox uses it (fowt_tune.tuning.rosco_defaults)"),
     Rule("controller_params.tune_Fl", None, "fowt-tune tunes k_beta itself"),
 )
 
@@ -113,6 +124,9 @@ ROSCO_ONLY = ("LoggingLevel", "IPC_ControlMode", "VS_ConstPower", "VS_FBP", "Y_C
               "flp_kp_norm", "flp_tau", "max_torque_factor", "IPC_Kp1p", "IPC_Kp2p",
               "IPC_Ki1p", "IPC_Ki2p", "IPC_Vramp", "VS_FBP_power_mode", "VS_FBP_speed_mode",
               "VS_FBP_U", "VS_FBP_P", "filter_params", "open_loop", "DISCON")
+
+#: MAPPING target of the keys passed to ROSCO's toolbox rules (rosco_options).
+TOOLBOX = "(ROSCO toolbox values)"
 
 SECTIONS = ("path_params", "turbine_params", "controller_params", "linmodel_tuning")
 
@@ -319,7 +333,15 @@ def read_rosco_tuning(path) -> RoscoCase:
             sources["control.k_beta_strategy"] = (
                 f"{path.name}: controller_params.Fl_Mode = {fl_mode}: k_beta tuned by "
                 "fowt-tune (ROSCO's own floating gain would be strategy 'rosco')")
+    out["rosco_options"] = _toolbox_options(tp, cp, model)
+    if cp.get("vs_minspd"):
+        options["min_rotor_speed"] = _number(cp["vs_minspd"], "controller_params.vs_minspd",
+                                             path, "rad/s")
+        sources["cp_surface_options.min_rotor_speed"] = yaml_source("controller_params.vs_minspd")
+        _start_inside_surface(options, sources, perf, turbine, path)
+    used.add("controller_params.vs_minspd")
     known = {rule.key: rule for rule in MAPPING}
+    used.update(rule.key for rule in MAPPING if rule.target == TOOLBOX)
     for section_name in ("path_params", "turbine_params", "controller_params"):
         for sub, value in _section(data, section_name, path).items():
             key = f"{section_name}.{sub}"
@@ -329,7 +351,9 @@ def read_rosco_tuning(path) -> RoscoCase:
             if rule is not None:
                 reason = rule.how if rule.target is None else "not used with these settings"
             elif section_name == "controller_params" and sub in ROSCO_ONLY:
-                reason = "not used by fowt-tune (DISCON.IN writes its own value)"
+                if sub not in ("DISCON", "open_loop"):
+                    continue  # used by the toolbox rules (rosco_options)
+                reason = "pass-through not applied (DISCON.IN writes the toolbox's values)"
             else:
                 reason = "not known to fowt-tune; not used"
             notes.append(f"{path.name}: {key} = {_short(value)}: {reason}")
@@ -355,6 +379,43 @@ def _operating_wind_speeds(options, sources, tp, path):
                                                  "turbine_params.v_min to v_max")
 
 
+def _toolbox_options(tp, cp, model) -> dict:
+    """The controller_params and turbine_params that ROSCO's toolbox rules
+    (:func:`fowt_tune.tuning.rosco_defaults.toolbox_parameters`) read, plus the model's
+    tower height [m] and gearbox efficiency [-]."""
+    options = {k: v for k, v in cp.items() if k not in ("DISCON", "open_loop")}
+    for key in ("v_min", "v_max", "bld_edgewise_freq", "bld_flapwise_freq", "TSR_operational"):
+        if tp.get(key) is not None:
+            options[key] = tp[key]
+    options["tower_height"] = model.details["tower_height"].value
+    if "gearbox_efficiency" in model.details:
+        options["gearbox_efficiency"] = model.details["gearbox_efficiency"].value
+    return options
+
+
+def _start_inside_surface(options, sources, perf, turbine, path):
+    """Move the first operating point up to where the minimum rotor speed's TSR is inside the
+    Cp table (below that, the steady point would need an extrapolated Cp)."""
+    import math
+
+    from ..aero.cp_file import read_cp_surface
+    from .ranges import parse_wind_speeds
+
+    radius = turbine.get("rotor_radius")
+    if not radius:
+        return
+    tsr_max = float(read_cp_surface(perf).tsr[-1])
+    speeds = parse_wind_speeds(options["wind_speeds"], "cp_surface_options.wind_speeds", path)
+    v_low = options["min_rotor_speed"] * radius / tsr_max
+    kept = [float(v) for v in speeds if v >= v_low]
+    if len(kept) == len(speeds) or not kept:
+        return
+    options["wind_speeds"] = kept
+    sources["cp_surface_options.wind_speeds"] += (
+        f", from {kept[0]:g} m/s: below {v_low:.3g} m/s the minimum rotor speed "
+        f"(vs_minspd) puts the TSR above the Cp table's {tsr_max:g}")
+
+
 def _short(value) -> str:
     text = str(value)
     return text if len(text) <= 40 else text[:37] + "..."
@@ -372,6 +433,8 @@ def describe_mapping() -> str:
     for rule in MAPPING:
         target = f"`{rule.target}`" if rule.target else "— (note)"
         lines.append(f"| `{rule.key}` | {target} | {rule.how} |")
-    lines.append(f"| `controller_params.`{{{', '.join(ROSCO_ONLY)}}} | — (note) | ROSCO "
-                 "modes and options fowt-tune does not tune; DISCON.IN writes its own |")
+    lines.append(f"| `controller_params.`{{{', '.join(ROSCO_ONLY)}}} | `{TOOLBOX}` | ROSCO "
+                 "modes and options fowt-tune does not tune: DISCON.IN gets the values ROSCO "
+                 "2.10.6's toolbox derives from them (fowt_tune.tuning.rosco_defaults; "
+                 "DISCON and open_loop pass-throughs are not applied) |")
     return "\n".join(lines)

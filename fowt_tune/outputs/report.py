@@ -143,6 +143,13 @@ def render_report(result, case_shown=None, ours=None) -> str:
         lines.append("| " + " | ".join(_num(f[k][i]) for k, _ in cols) + " |")
     lines += ["", "Full table with all columns and units: `schedule.csv`.", ""]
     lines += _filter_section(result, ours)
+    if getattr(case, "rosco_options", None) is not None:
+        from ..tuning.rosco_defaults import describe_choices
+
+        lines += ["## Differences from ROSCO's toolbox (DISCON.IN)", "",
+                  "Every parameter not listed here is what ROSCO 2.10.6's toolbox "
+                  "(tune_controller + write_DISCON) writes for this ROSCO tuning YAML "
+                  "(fowt_tune.tuning.rosco_defaults).", "", describe_choices(), ""]
     return "\n".join(lines)
 
 

@@ -643,8 +643,12 @@ def choose_fl_filters(nu_plt, *, ratio=5.0, damping=0.7071):
 
 
 # --------------------------------------------------------------------------- turbine defaults
-def rosco_turbine_defaults(turbine, cp: CpTable, options=None) -> dict:
+def rosco_turbine_defaults(turbine, cp: CpTable, options=None, toolbox_options=None) -> dict:
     """ROSCO values the case does not give, derived from the turbine data and the Cp file.
+
+    For a case read from a ROSCO tuning YAML (``toolbox_options`` given) these are exactly
+    ROSCO 2.10.6's toolbox values,
+    :func:`fowt_tune.tuning.rosco_defaults.toolbox_parameters`. Otherwise:
 
     Follows the ROSCO 2.10 toolbox (``controller.py``, ``utilities.DISCON_dict``, schema
     defaults) where it can, with these rules:
@@ -683,6 +687,8 @@ def rosco_turbine_defaults(turbine, cp: CpTable, options=None) -> dict:
     options : dict, optional
         The case's ``cp_surface_options`` (``tsr_operational`` [-], ``min_rotor_speed``
         [rad/s]).
+    toolbox_options : dict, optional
+        The case's ``rosco_options`` (ROSCO YAML controller_params and turbine extras).
 
     Returns
     -------
@@ -698,6 +704,13 @@ def rosco_turbine_defaults(turbine, cp: CpTable, options=None) -> dict:
     if not R:
         raise InputError("turbine.rotor_radius is needed to write DISCON.IN (ROSCO's wind "
                          "speed estimator)", field="turbine.rotor_radius")
+    if toolbox_options is not None:
+        from ..tuning.rosco_defaults import toolbox_parameters
+
+        try:
+            return toolbox_parameters(turbine, cp, toolbox_options)
+        except ValueError as exc:
+            raise InputError(str(exc), path=cp.path) from None
     options = dict(options or {})
     extra = tuple((n, options.get(n)) for n in ("tsr_operational", "min_rotor_speed"))
     key = (str(Path(cp.path).resolve()), Path(cp.path).stat().st_mtime_ns, cp.table_size,
@@ -1123,7 +1136,8 @@ def render_discon(result, *, discon_path, perf_file, tool_version, case_path, ou
     perf_name = _relative_perf(perf_file, discon_path)
     ours = owned_parameters(result) if ours is None else ours
     derived = rosco_turbine_defaults(result.case.turbine, cp,
-                                     getattr(result.case, "cp_surface_options", None))
+                                     getattr(result.case, "cp_surface_options", None),
+                                     getattr(result.case, "rosco_options", None))
     values = dict(ROSCO_DEFAULTS)
     values.update({k: v for k, v in derived.items() if not k.startswith("_")})
     values.update({k: v for k, v in ours.items() if not k.startswith("FT_")})

@@ -1,0 +1,378 @@
+"""The DISCON.IN values ROSCO 2.10.6's toolbox (``Controller.tune_controller`` +
+``utilities.write_DISCON``) would write for a turbine, for every parameter fowt-tune does not
+tune.
+
+:func:`toolbox_parameters` follows ``rosco/toolbox/controller.py`` (variable-pitch path,
+``VS_FBP = 0``, no flaps), ``turbine.RotorPerformance`` (``RectBivariateSpline`` of the Cp/Ct
+tables and of their ``numpy.gradient``) and ``utilities.DISCON_dict``/``write_DISCON``, with
+the toolbox schema's defaults (:data:`TOOLBOX_DEFAULTS`). The pitch-gain schedule and the
+floating feedback (PC_GS_*, Fl_*, F_Fl*) are computed too but are fowt-tune's own decisions;
+the writer replaces them with ``owned_parameters``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+#: ROSCO 2.10.6 toolbox_schema.yaml defaults of the controller_params this module reads.
+TOOLBOX_DEFAULTS = {
+    "LoggingLevel": 1, "F_LPFType": 1, "F_NotchType": 0, "IPC_ControlMode": 0,
+    "VS_ControlMode": 2, "VS_ConstPower": 0, "VS_FBP": 0, "PC_ControlMode": 1,
+    "Y_ControlMode": 0, "SS_Mode": 1, "WE_Mode": 2, "PS_Mode": 3, "SU_Mode": 0, "SD_Mode": 0,
+    "TD_Mode": 0, "TRA_Mode": 0, "Fl_Mode": 0, "Flp_Mode": 0, "PRC_Mode": 0, "ZMQ_Mode": 0,
+    "PA_Mode": 0, "PF_Mode": 0, "OL_Mode": 0, "AWC_Mode": 0, "Ext_Mode": 0, "CC_Mode": 0,
+    "StC_Mode": 0, "zeta_vs": 1.0, "omega_vs": 0.2, "max_pitch": 1.57, "vs_minspd": 0.0,
+    "ss_vsgain": 1.0, "ss_pcgain": 0.05, "ss_separation": 0.0, "ps_percent": 0.8,
+    "flp_maxpit": 0.1745, "WS_GS_n": 60, "PC_GS_n": 30, "max_torque_factor": 1.1,
+    "IPC_Kp1p": 0.0, "IPC_Kp2p": 0.0, "IPC_Ki1p": 0.0, "IPC_Vramp": [0.0, 0.0],
+    "rgn2k_factor": 1.0, "PA_CornerFreq": 3.14, "PA_Damping": 0.707, "PRC_Table_n": 20,
+    "twr_freq": 0.0, "ptfm_freq": 0.0, "U_Fl": [],
+    # turbine_params / OpenFAST model
+    "v_min": 3.0, "v_max": 25.0, "bld_edgewise_freq": 4.0, "bld_flapwise_freq": 0.0,
+    "TSR_operational": 0.0, "gearbox_efficiency": 1.0, "tower_height": 0.0,
+}
+
+#: filter_params defaults of the toolbox schema. [rad/s]
+FILTER_DEFAULTS = {
+    "f_we_cornerfreq": 0.20944, "f_fl_highpassfreq": 0.01042, "f_ss_cornerfreq": 0.6283,
+    "f_yawerr": 0.17952, "f_sd_pitchcornerfreq": 0.41888, "f_sd_yawerrorcornerfreq": 0.41888,
+    "f_sd_genspdcornerfreq": 0.41888, "f_vs_refspd_cornerfreq": 0.20944,
+}
+
+
+#: Where fowt-tune's DISCON.IN deliberately differs from the toolbox's: (parameters, ours,
+#: toolbox, reason). Everything else equals the toolbox (tests/tuning/test_rosco_defaults.py).
+DELIBERATE_CHOICES = (
+    ("PC_GS_n, PC_GS_angles, PC_GS_KP, PC_GS_KI, PC_GS_KD, PC_GS_TF",
+     "one row per above-rated operating point, gains of the coupled rotor-platform design",
+     "PC_GS_n = 30 rows, second_order_PI on the rotor alone",
+     "the pitch gains are what fowt-tune tunes (the platform pitch couples into the speed loop)"),
+    ("Fl_Mode, Fl_n, Fl_Kp, Fl_U",
+     "Fl_Kp = -k_beta at every operating point (below rated: control.below_rated_k_beta)",
+     "Fl_n = 1, one Kp_float at 1.05·v_rated",
+     "k_beta is what fowt-tune tunes; a schedule follows its variation with wind speed"),
+    ("F_FlCornerFreq, F_FlHighPassFreq",
+     "low-pass 5·nu_plt (damping 0.7071), high-pass cancelling its lag at nu_plt",
+     "low-pass [ptfm_freq, 1.0], high-pass f_fl_highpassfreq (0.01042 rad/s)",
+     "the toolbox's low-pass at the platform frequency lags about 90 deg there, turning the "
+     "tuned rate feedback into a stiffness; ours keeps the phase at nu_plt near zero"),
+)
+
+
+def describe_choices() -> str:
+    """:data:`DELIBERATE_CHOICES` as a Markdown table (docs/rosco-yaml.md, report.md).
+
+    Returns
+    -------
+    str
+    """
+    lines = ["| parameters | fowt-tune | ROSCO 2.10.6 toolbox | why |", "|---|---|---|---|"]
+    lines += [f"| {a} | {b} | {c} | {d} |" for a, b, c, d in DELIBERATE_CHOICES]
+    return "\n".join(lines)
+
+
+#: Parameters whose value write_DISCON changes when printing it (decimals printed): we return
+#: the value ROSCO reads from the toolbox's file.
+PRINTED_DECIMALS = {"IPC_IntSat": 1, "PC_Switch": 5}
+
+
+class _Surface:
+    """ROSCO's RotorPerformance: cubic splines of a table and of its numpy gradient."""
+
+    def __init__(self, table, pitch, tsr):
+        from scipy.interpolate import RectBivariateSpline
+
+        self.table, self.pitch, self.tsr = np.asarray(table), np.asarray(pitch), np.asarray(tsr)
+        g_tsr, g_pitch = np.gradient(self.table)
+        self._f = RectBivariateSpline(self.pitch, self.tsr, self.table.T)
+        self._g_pitch = RectBivariateSpline(self.pitch, self.tsr, g_pitch.T)
+        self._g_tsr = RectBivariateSpline(self.pitch, self.tsr, g_tsr.T)
+        self.max = float(np.amax(self.table))
+        rows, cols = np.where(self.table == self.max)
+        self.tsr_opt, self.pitch_opt = float(self.tsr[rows[-1]]), float(self.pitch[cols[-1]])
+
+    def __call__(self, pitch, tsr):
+        return np.squeeze(self._f(pitch, tsr).T)
+
+    def points(self, pitch, tsr):
+        """Values at paired points (pitch[i], tsr[i])."""
+        return self._f(pitch, tsr, grid=False)
+
+    def rows(self, tsr):
+        """The table along the pitch grid at each TSR: shape (len(tsr), len(pitch))."""
+        tsr = np.atleast_1d(np.asarray(tsr, float))
+        pp, tt = np.meshgrid(self.pitch, tsr)
+        return self._f(pp.ravel(), tt.ravel(), grid=False).reshape(pp.shape)
+
+    def gradient(self, pitch, tsr):
+        """Per-grid-step gradients (d/dpitch, d/dtsr) at paired points, as ROSCO's."""
+        return (self._g_pitch(pitch, tsr, grid=False), self._g_tsr(pitch, tsr, grid=False))
+
+
+def _options(controller_options):
+    opts = dict(TOOLBOX_DEFAULTS)
+    opts.update({k: v for k, v in (controller_options or {}).items() if v is not None})
+    filters = dict(FILTER_DEFAULTS)
+    filters.update(opts.get("filter_params") or {})
+    opts["filter_params"] = filters
+    return opts
+
+
+def toolbox_parameters(turbine, cp_surface, controller_options=None) -> dict:
+    """Every DISCON.IN value ROSCO 2.10.6's toolbox writes, for a turbine and Cp file.
+
+    Parameters
+    ----------
+    turbine : fowt_tune.inputs.case.Turbine
+        rotor_radius [m], air_density [kg/m³], gearbox_ratio [-], rotor_inertia (J_r incl.
+        generator, ROSCO's ``turbine.J``) [kg·m²], generator_efficiency [-],
+        rated_rotor_speed [rad/s], rated_power [W], rated_wind_speed [m/s],
+        max_pitch_rate [rad/s], max_torque_rate [N·m/s], min_pitch [rad] (ROSCO's
+        ``controller_params.min_pitch``).
+    cp_surface : fowt_tune.rosco.reader.CpTable
+        The rotor performance tables (pitch [rad], tsr [-], cp, ct [-]).
+    controller_options : dict, optional
+        ROSCO tuning-YAML ``controller_params`` (modes, vs_minspd [rad/s], ps_percent [-],
+        zeta_vs [-], omega_vs [rad/s], twr_freq/ptfm_freq [rad/s], PC_GS_n, WS_GS_n,
+        PA_*, filter_params ...) plus turbine_params ``v_min``/``v_max`` [m/s],
+        ``bld_edgewise_freq``/``bld_flapwise_freq`` [rad/s], ``TSR_operational`` [-] and the
+        model's ``tower_height`` [m], ``gearbox_efficiency`` [-]. Missing keys take
+        :data:`TOOLBOX_DEFAULTS`.
+
+    Returns
+    -------
+    dict
+        ROSCO parameter name -> value as the toolbox writes it (SI, ROSCO signs); plus
+        ``_v_rated`` [m/s] and ``_cp_max`` [-].
+
+    Raises
+    ------
+    ValueError
+        For toolbox paths not reproduced here (VS_FBP > 0, Flp_Mode > 0), or missing turbine
+        data.
+    """
+    from scipy import interpolate
+
+    o = _options(controller_options)
+    if int(o["VS_FBP"]) > 0 or int(o["Flp_Mode"]) > 0:
+        raise ValueError("toolbox_parameters reproduces the toolbox's variable-pitch path only "
+                         "(VS_FBP = 0, Flp_Mode = 0)")
+    R, rho, Ng, J = (float(turbine.rotor_radius), float(turbine.air_density),
+                     float(turbine.gearbox_ratio), float(turbine.rotor_inertia))
+    om_r, P = float(turbine.rated_rotor_speed), float(turbine.rated_power)
+    gen_eff, gbox_eff = float(turbine.generator_efficiency), float(o["gearbox_efficiency"])
+    v_rated = turbine.rated_wind_speed
+    if not (R and v_rated and turbine.max_pitch_rate and turbine.max_torque_rate):
+        raise ValueError("toolbox_parameters needs rotor_radius, rated_wind_speed, "
+                         "max_pitch_rate and max_torque_rate")
+    v_rated = float(v_rated)
+    max_pitch_rate, max_torque_rate = float(turbine.max_pitch_rate), float(turbine.max_torque_rate)
+    v_min, v_max = float(o["v_min"]), float(o["v_max"])
+    pitch_tab, tsr_tab = np.asarray(cp_surface.pitch), np.asarray(cp_surface.tsr)
+    Cp = _Surface(cp_surface.cp, pitch_tab, tsr_tab)
+    Ct = _Surface(cp_surface.ct, pitch_tab, tsr_tab)
+    tsr_oper = float(o["TSR_operational"]) or Cp.tsr_opt
+    Ar = math.pi * R**2
+    rated_torque = P / (gen_eff * om_r * Ng)
+    min_pitch = float(o["min_pitch"]) if "min_pitch" in o else Cp.pitch_opt
+
+    vs_minspd = float(o["vs_minspd"])
+    vs_minspd = max(vs_minspd, tsr_oper * v_min / R) if vs_minspd else tsr_oper * v_min / R
+
+    # operating points
+    n_ws, n_pc = int(o["WS_GS_n"]), int(o["PC_GS_n"])
+    v_br = np.linspace(v_min, v_rated, n_ws - n_pc)[:-1]
+    v_ar = np.linspace(v_rated, v_max, n_pc + 1)
+    v = np.concatenate((v_br, v_ar))
+    nb = len(v_br)
+    tsr_rated = om_r * R / v_rated
+    tsr_br = np.minimum(tsr_oper, om_r * R / v_br)
+    tsr_ar = om_r * R / v_ar
+    tsr_op = np.concatenate((tsr_br, tsr_ar))
+    cp_ar = float(Cp(min_pitch, tsr_ar[0])) * (tsr_ar / tsr_rated) ** 3
+    cp_op = np.concatenate((Cp.points(np.full(nb, min_pitch), tsr_br), cp_ar))
+
+    # steady pitch: invert Cp(beta) beyond its maximum at each TSR (ROSCO's interp1d)
+    pitch_op = np.empty(len(v))
+    cp_rows = Cp.rows(tsr_op)  # (n_points, n_pitch)
+    for i, row in enumerate(cp_rows):
+        k = int(row.argmax())
+        cp_op[i] = np.clip(cp_op[i], row[k:].min(), row[k:].max())
+        beta = float(interpolate.interp1d(row[k:], pitch_tab[k:])(cp_op[i]))
+        pitch_op[i] = min(min_pitch, beta) if v[i] <= v_rated else max(min_pitch, beta)
+    dcp_b, dcp_t = Cp.gradient(pitch_op, tsr_op)
+    ct_rows = Ct.rows(tsr_op)
+    ct_op = np.array([np.interp(b, pitch_tab, row) for b, row in zip(pitch_op, ct_rows)])
+    ct_op = np.clip(ct_op, ct_rows.min(axis=1), ct_rows.max(axis=1))
+
+    P_op = 0.5 * rho * Ar * cp_op * v**3 * gbox_eff * gen_eff
+    omega_op = np.maximum(np.minimum(om_r, tsr_op * v / R), vs_minspd)
+    omega_gen = omega_op * Ng
+    tau_op = P_op / omega_gen / gen_eff
+
+    dcp_dbeta = dcp_b / np.diff(pitch_tab)[0]
+    dcp_dtsr = dcp_t / np.diff(tsr_tab)[0]
+    dtau_dbeta = Ng / 2 * rho * Ar * R / tsr_op * dcp_dbeta * v**2
+    dtau_dlambda = Ng / 2 * rho * Ar * R * v**2 / tsr_op**2 * (dcp_dtsr * tsr_op - cp_op)
+    A = dtau_dlambda * (R / v / Ng) / J
+    if int(o["VS_ConstPower"]):
+        A[-len(v_ar) + 1:] += Ng**2 / J * P / (Ng**2 * om_r**2)
+    B_tau = -Ng**2 / J
+    B_beta = dtau_dbeta / J
+    dtau_dv = 0.5 * rho * Ar / om_r * (dcp_dtsr * (-tsr_op / v) * v**3 + cp_op * 3 * v**2)
+
+    # region-2 torque PI at the last below-rated point (second_order_PI, not linearised)
+    zeta_vs, om_vs = float(o["zeta_vs"]), float(o["omega_vs"])
+    vs_kp = (2 * zeta_vs * om_vs + A[nb - 1]) / B_tau
+    vs_ki = om_vs**2 / B_tau
+    vs_rgn2k = (math.pi * rho * R**5 * Cp.max * gbox_eff / (2.0 * Cp.tsr_opt**3 * Ng**3)
+                * float(o["rgn2k_factor"]))
+    vs_refspd = min(tsr_oper * v_rated / R, om_r) * Ng
+    ipc_vramp = list(o["IPC_Vramp"])
+    if max(ipc_vramp) == 0.0:
+        ipc_vramp = [v_rated * 0.8, v_rated]
+
+    # minimum pitch: peak shaving (PS_Mode 1, 3) and Cp-maximising saturation (2, 3)
+    ps_mode = int(o["PS_Mode"])
+    ps_min = np.full(len(v), min_pitch)
+    if ps_mode in (1, 3):
+        ps_min = _peak_shaving(Ct, v, tsr_op, pitch_op, min_pitch, float(o["ps_percent"]), rho, Ar)
+    if ps_mode in (2, 3):
+        ps_min = _min_pitch_saturation(Cp, v_br, tsr_op.copy(), ps_min, vs_minspd, R)
+
+    # power reference tables
+    n_prc = int(o["PRC_Table_n"])
+    pitch_range = np.linspace(min_pitch, float(o["max_pitch"]), 100)
+    cp_tsr_opt = Cp(pitch_range, Cp.tsr_opt)
+    r_range = np.linspace(0.0, 1.0, n_prc)
+    prc_pitch = np.interp(r_range * Cp.max, np.flip(cp_tsr_opt), np.flip(pitch_range))
+
+    # floating feedback (fowt-tune replaces these) and the notch it switches on
+    fl_mode = int(o["Fl_Mode"])
+    notch_type = int(o["F_NotchType"])
+    kp_float, u_fl = np.array([0.0]), np.array([0.0])
+    if fl_mode >= 1:
+        u_fl = o["U_Fl"]
+        if isinstance(u_fl, str) and u_fl == "all":
+            u_fl = v[-len(v_ar) + 1:]
+        u_fl = np.atleast_1d(np.asarray(u_fl, float)) if np.size(u_fl) else np.array(
+            [v_rated * 1.05])
+        if o.get("Kp_float") is not None and not o.get("tune_Fl", True):
+            kp_float = np.atleast_1d(np.asarray(o["Kp_float"], float))
+        else:
+            kp = dtau_dv / dtau_dbeta * Ng * (float(o["tower_height"]) if fl_mode == 2 else 1.0)
+            kp_float = np.interp(u_fl, v, kp)
+        notch_type = notch_type or 2
+    notch = {"F_NumNotchFilts": 0, "F_NotchFreqs": [0.0], "F_NotchBetaNum": [0.0],
+             "F_NotchBetaDen": [0.0], "F_GenSpdNotch_N": 0, "F_GenSpdNotch_Ind": [0],
+             "F_TwrTopNotch_N": 0, "F_TwrTopNotch_Ind": [0]}
+    if notch_type:
+        notch.update({"F_NumNotchFilts": 1, "F_NotchFreqs": [float(o["twr_freq"])],
+                      "F_NotchBetaNum": [0.0], "F_NotchBetaDen": [0.25]})
+        key = "F_GenSpdNotch" if notch_type in (1, 3) else "F_TwrTopNotch"
+        notch.update({f"{key}_N": 1, f"{key}_Ind": [1]})
+
+    f = o["filter_params"]
+    lpf_type = int(o["F_LPFType"])
+    out = {
+        "LoggingLevel": int(o["LoggingLevel"]), "F_LPFType": lpf_type,
+        "IPC_ControlMode": int(o["IPC_ControlMode"]), "VS_ControlMode": int(o["VS_ControlMode"]),
+        "VS_ConstPower": int(o["VS_ConstPower"]), "VS_FBP": int(o["VS_FBP"]),
+        "PC_ControlMode": int(o["PC_ControlMode"]), "Y_ControlMode": int(o["Y_ControlMode"]),
+        "SS_Mode": int(o["SS_Mode"]), "PRC_Mode": int(o["PRC_Mode"]),
+        "WE_Mode": int(o["WE_Mode"]), "PS_Mode": int(ps_mode > 0),
+        "SU_Mode": int(o["SU_Mode"]), "SD_Mode": int(o["SD_Mode"]), "Fl_Mode": fl_mode,
+        "TD_Mode": int(o["TD_Mode"]), "TRA_Mode": int(o["TRA_Mode"]),
+        "Flp_Mode": int(o["Flp_Mode"]), "OL_Mode": int(o["OL_Mode"]),
+        "PA_Mode": int(o["PA_Mode"]), "PF_Mode": int(o["PF_Mode"]),
+        "AWC_Mode": int(o["AWC_Mode"]), "Ext_Mode": int(o["Ext_Mode"]),
+        "ZMQ_Mode": int(o["ZMQ_Mode"]), "CC_Mode": int(o["CC_Mode"]),
+        "StC_Mode": int(o["StC_Mode"]),
+        # write_DISCON uses turbine.bld_edgewise_freq/4 whatever filter_params says
+        "F_LPFCornerFreq": float(o["bld_edgewise_freq"]) / 4.0,
+        "F_LPFDamping": 0.7 if lpf_type == 2 else 0.0,
+        **notch,
+        "F_SSCornerFreq": float(f["f_ss_cornerfreq"]),
+        "F_WECornerFreq": float(f["f_we_cornerfreq"]), "F_YawErr": float(f["f_yawerr"]),
+        "F_FlCornerFreq": [float(o["ptfm_freq"]), 1.0],
+        "F_FlHighPassFreq": float(f["f_fl_highpassfreq"]),
+        "F_FlpCornerFreq": [float(o["bld_flapwise_freq"]) * 3.0, 1.0],
+        "F_VSRefSpdCornerFreq": float(f["f_vs_refspd_cornerfreq"]),
+        "PC_MaxPit": float(o["max_pitch"]), "PC_MinPit": min_pitch,
+        "PC_MaxRat": max_pitch_rate, "PC_MinRat": -max_pitch_rate, "PC_RefSpd": om_r * Ng,
+        "PC_FinePit": min_pitch,
+        # write_DISCON prints '{:<014.5f}' (zeros padded on the right): ROSCO reads 0.01745
+        "PC_Switch": round(math.radians(1.0), PRINTED_DECIMALS["PC_Switch"]),
+        "IPC_Vramp": ipc_vramp,
+        # DISCON_dict says 0.2618; write_DISCON prints it with '%.1f', so ROSCO reads 0.3
+        "IPC_IntSat": round(0.2618, PRINTED_DECIMALS["IPC_IntSat"]), "IPC_SatMode": 2,
+        "IPC_KP": [float(o["IPC_Kp1p"]), float(o["IPC_Kp2p"])],
+        # the toolbox reads Ki_ipc2p from IPC_Kp2p (controller.py)
+        "IPC_KI": [float(o["IPC_Ki1p"]), float(o["IPC_Kp2p"])],
+        "IPC_aziOffset": [0.0, 0.0], "IPC_CornerFreqAct": 0.0,
+        "VS_GenEff": 100.0 * gen_eff, "VS_ArSatTq": rated_torque, "VS_MaxRat": max_torque_rate,
+        "VS_MaxTq": rated_torque * float(o["max_torque_factor"]), "VS_MinTq": 0.0,
+        "VS_MinOMSpd": vs_minspd * Ng, "VS_Rgn2K": vs_rgn2k, "VS_RtPwr": P,
+        "VS_RtTq": rated_torque, "VS_RefSpd": vs_refspd * (1 - float(o["ss_separation"])),
+        "VS_n": 1, "VS_KP": [float(vs_kp)], "VS_KI": [float(vs_ki)], "VS_TSRopt": tsr_oper,
+        "VS_FBP_n": len(v), "VS_FBP_U": list(v), "VS_FBP_Omega": list(omega_gen),
+        "VS_FBP_Tau": list(tau_op),
+        "SS_VSGain": float(o["ss_vsgain"]), "SS_PCGain": float(o["ss_pcgain"]),
+        "PRC_Table_n": n_prc, "PRC_R_Table": list(r_range), "PRC_Pitch_Table": list(prc_pitch),
+        "PRC_n": 2, "PRC_WindSpeeds": [v_min, v_max], "PRC_GenSpeeds": [om_r * Ng] * 2,
+        "WE_BladeRadius": R, "WE_CP_n": 1, "WE_CP": [0.0], "WE_Gamma": 0.0,
+        "WE_GearboxRatio": Ng, "WE_Jtot": J, "WE_RhoAir": rho,
+        "PerfTableSize": (len(pitch_tab), len(tsr_tab)),
+        "WE_FOPoles_N": len(v), "WE_FOPoles_v": list(v), "WE_FOPoles": list(A),
+        "PS_BldPitchMin_N": len(v), "PS_WindSpeeds": list(v), "PS_BldPitchMin": list(ps_min),
+        "SD_MaxPit": float(pitch_op[-1]), "SD_MaxGenSpd": float(np.max(omega_gen)) * 1.2,
+        "SD_MaxTorqueRate": [0.05 * max_torque_rate],
+        "SD_MaxPitchRate": [0.125 * max_pitch_rate],
+        "Fl_n": len(kp_float), "Fl_Kp": list(kp_float), "Fl_U": list(u_fl),
+        "Flp_MaxPit": float(o["flp_maxpit"]),
+        "PA_CornerFreq": float(o["PA_CornerFreq"]), "PA_Damping": float(o["PA_Damping"]),
+        # pitch gain schedule (fowt-tune writes its own)
+        "PC_GS_n": n_pc, "PC_GS_angles": list(pitch_op[-len(v_ar) + 1:]),
+        "_v_rated": v_rated, "_cp_max": Cp.max,
+    }
+    return out
+
+
+def _peak_shaving(Ct, v, tsr_op, pitch_op, min_pitch, ps_percent, rho, Ar):
+    """ROSCO's ControllerBlocks.peak_shaving: minimum pitch keeping thrust <= ps_percent·max."""
+    from scipy import interpolate
+
+    pitch_tab = Ct.pitch
+    ct_op = Ct.points(pitch_op, tsr_op)
+    T = 0.5 * rho * Ar * v**2 * ct_op
+    t_max = ps_percent * np.max(T)
+    ct_rows = Ct.rows(tsr_op)
+    ct_max = t_max / (0.5 * rho * Ar * v**2)
+    ct_max = np.where(T > t_max, ct_max, np.minimum(ct_rows.max(axis=1), ct_max))
+    out = np.empty(len(v))
+    for i, row in enumerate(ct_rows):
+        f = interpolate.interp1d(row, pitch_tab, kind="linear", bounds_error=False,
+                                 fill_value=(pitch_tab[0], pitch_tab[-1]))
+        out[i] = max(min_pitch, float(f(ct_max[i])))
+    return out
+
+
+def _min_pitch_saturation(Cp, v_br, tsr_op, ps_min, pc_minspd, R):
+    """ROSCO's ControllerBlocks.min_pitch_saturation: Cp-maximising pitch where the minimum
+    rotor speed holds the TSR above its operating value (stops at the first point where it
+    does not, as ROSCO's loop does)."""
+    from scipy import interpolate, optimize
+
+    ps_min = ps_min.copy()
+    tsr_min = pc_minspd * R / v_br
+    for i in range(len(tsr_min)):
+        if not tsr_min[i] > tsr_op[i]:
+            break
+        cp_row = Cp(Cp.pitch, tsr_min[i])
+        f = interpolate.interp1d(Cp.pitch, -cp_row, kind="quadratic", bounds_error=False,
+                                 fill_value=(Cp.pitch[0], Cp.pitch[-1]))
+        res = optimize.minimize(f, 0.0)
+        ps_min[i] = max(ps_min[i], float(res.x[0]))
+    return ps_min

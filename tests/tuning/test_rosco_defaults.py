@@ -1,0 +1,164 @@
+"""fowt-tune's DISCON.IN against ROSCO 2.10.6's own toolbox (tune_controller + write_DISCON) on
+ROSCO's IEA-15-240-RWT-UMaineSemi tuning YAML (issue 14 item 2): every parameter we do not own
+must be what the toolbox writes."""
+
+from __future__ import annotations
+
+import contextlib
+import importlib.util
+import io
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+pytest.importorskip("openfast_io")
+pytest.importorskip("moorpy")
+pytest.importorskip("rosco")
+
+from fowt_tune.cli.main import main  # noqa: E402
+from fowt_tune.inputs.case import load_case  # noqa: E402
+from fowt_tune.rosco.diff import diff_discon  # noqa: E402
+from fowt_tune.rosco.reader import read_cp_file  # noqa: E402
+from fowt_tune.rosco.writer import OWNED_PARAMETERS  # noqa: E402
+from fowt_tune.tuning.rosco_defaults import PRINTED_DECIMALS, toolbox_parameters  # noqa: E402
+
+#: Parameters where fowt-tune deliberately differs from the toolbox (each listed with its
+#: reason in docs/rosco-yaml.md and the schedule's report.md): none beyond OWNED_PARAMETERS.
+DELIBERATE = ()
+
+
+def _yaml() -> Path:
+    spec = importlib.util.find_spec("rosco")
+    root = Path(spec.origin).resolve().parents[1]
+    path = (root / "Examples" / "Test_Cases" / "IEA-15-240-RWT" / "IEA-15-240-RWT-UMaineSemi"
+            / "IEA-15-240-RWT-UMaineSemi_ROSCO.yaml")
+    if not path.exists():
+        pytest.skip("the rosco wheel's Examples are not installed")
+    return path
+
+
+@pytest.fixture(scope="session")
+def toolbox(tmp_path_factory):
+    """ROSCO's toolbox on the YAML: its DISCON.IN and its full-precision DISCON_dict (~35 s)."""
+    from rosco.toolbox import controller as ROSCO_controller
+    from rosco.toolbox import turbine as ROSCO_turbine
+    from rosco.toolbox.inputs.validation import load_rosco_yaml
+    from rosco.toolbox.utilities import DISCON_dict, write_DISCON
+
+    tuning_yaml = _yaml()
+    out = tmp_path_factory.mktemp("rosco_toolbox") / "DISCON.IN"
+    with contextlib.redirect_stdout(io.StringIO()):
+        inps = load_rosco_yaml(str(tuning_yaml))
+        path_params = inps["path_params"]
+        turbine = ROSCO_turbine.Turbine(inps["turbine_params"])
+        controller = ROSCO_controller.Controller(inps["controller_params"])
+        cp_file = os.path.join(tuning_yaml.parent, path_params["rotor_performance_filename"])
+        turbine.load_from_fast(path_params["FAST_InputFile"],
+                               os.path.join(tuning_yaml.parent, path_params["FAST_directory"]),
+                               rot_source="txt", txt_filename=cp_file)
+        controller.tune_controller(turbine)
+        values = DISCON_dict(turbine, controller, txt_filename=cp_file)
+        write_DISCON(turbine, controller, param_file=str(out),
+                     txt_filename=os.path.relpath(cp_file, out.parent))
+    return out, values
+
+
+@pytest.fixture(scope="session")
+def ours(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ours")
+    result = CliRunner().invoke(main, ["schedule", str(_yaml()), "-o", str(out / "s")])
+    assert result.exit_code == 0, result.output
+    return out / "s"
+
+
+def _printed_tokens(path, name):
+    """The number tokens the toolbox printed on the line of ``name``."""
+    for line in Path(path).read_text().splitlines():
+        head, _, tail = line.partition("!")
+        if tail.split() and tail.split()[0] == name:
+            return head.split()
+    raise KeyError(name)
+
+
+def _half_ulp(token: str) -> float:
+    """Half a unit in the last printed digit of a number token."""
+    mantissa, _, exp = token.lower().partition("e")
+    decimals = len(mantissa.partition(".")[2])
+    return 0.5 * 10.0 ** (-decimals) * 10.0 ** int(exp or 0)
+
+
+def test_toolbox_parameters_equal_rosco_toolbox_in_full_precision(toolbox):
+    """Every value toolbox_parameters returns equals ROSCO's own DISCON_dict (rtol 1e-7),
+    except IPC_IntSat and PC_Switch, which we return as write_DISCON prints them."""
+    _, theirs = toolbox
+    case = load_case(_yaml())
+    values = toolbox_parameters(case.turbine, read_cp_file(case.performance_file),
+                                case.rosco_options)
+    checked = 0
+    for name, value in values.items():
+        if name.startswith("_"):
+            continue
+        assert name in theirs, name
+        a, b = np.atleast_1d(np.asarray(value, float)), np.atleast_1d(np.asarray(theirs[name],
+                                                                                  float))
+        if name in PRINTED_DECIMALS:  # IPC_IntSat 0.2618 printed '%.1f', PC_Switch '%.5f'
+            assert a[0] == round(b[0], PRINTED_DECIMALS[name]) and a[0] != b[0], name
+            continue
+        assert a.shape == b.shape, name
+        np.testing.assert_allclose(a, b, rtol=1e-7, atol=1e-12, err_msg=name)
+        checked += 1
+    assert checked > 100
+
+
+def test_schedule_discon_differs_from_toolbox_only_in_owned_parameters(toolbox, ours):
+    """`fowt-tune schedule` on ROSCO's YAML: a value we do not own equals the toolbox's
+    file to its print precision (rtol 1e-4, or half a unit in its last printed digit)."""
+    theirs_path, _ = toolbox
+    ours_path = ours / "DISCON.IN"
+    differences = diff_discon(ours_path, theirs_path, rtol=1e-4)
+    left = []
+    for d in differences:
+        if d.name in OWNED_PARAMETERS or d.name in DELIBERATE:
+            continue
+        if d.reason == "value":
+            a = np.atleast_1d(np.asarray(d.a, float))
+            b = np.atleast_1d(np.asarray(d.b, float))
+            tol = np.array([_half_ulp(t) for t in _printed_tokens(theirs_path, d.name)])
+            if len(tol) == len(b) and np.all(np.abs(a - b) <= tol * (1 + 1e-9) + 1e-15):
+                continue
+        left.append(d)
+    assert not left, "\n".join(f"{d.name}: ours {d.a} toolbox {d.b}" for d in left)
+    # the owned ones do differ (the test can fail the other way)
+    assert {"PC_GS_KP", "Fl_Kp"} <= {d.name for d in differences}
+
+
+def test_schedule_discon_has_toolbox_minimum_speed_and_peak_shaving(ours):
+    """Spot values against the YAML itself: VS_MinOMSpd = vs_minspd·N_g (0.5236 rad/s, N_g 1),
+    PS_Mode 1 and a minimum pitch above fine pitch near rated (peak shaving, ps_percent 0.8),
+    the tower notch at twr_freq = 3.355 rad/s on the tower-top signal."""
+    from fowt_tune.rosco.reader import read_discon
+
+    p = read_discon(ours / "DISCON.IN").parameters
+    assert math.isclose(p["VS_MinOMSpd"].value, 0.523598775, rel_tol=1e-9)
+    assert p["PS_Mode"].value == 1
+    u = np.asarray(p["PS_WindSpeeds"].value)
+    pmin = np.asarray(p["PS_BldPitchMin"].value)
+    assert pmin[np.argmin(abs(u - 10.74))] > 0.01
+    assert p["F_NotchFreqs"].value == (3.355,) and p["F_TwrTopNotch_N"].value == 1
+    report = (ours / "report.md").read_text()
+    from fowt_tune.tuning.rosco_defaults import describe_choices
+
+    assert describe_choices() in report
+
+
+def test_docs_list_the_deliberate_choices():
+    from fowt_tune.tuning.rosco_defaults import DELIBERATE_CHOICES, describe_choices
+
+    root = Path(__file__).resolve().parents[2]
+    assert describe_choices() in (root / "docs" / "rosco-yaml.md").read_text()
+    listed = {n.strip() for row in DELIBERATE_CHOICES for n in row[0].split(",")}
+    assert listed == set(OWNED_PARAMETERS) - {"FT_TauG_n", "FT_TauG_U", "FT_TauG_Kp"}
