@@ -24,6 +24,10 @@ DEFAULT_PITCH_AMPLITUDE = math.radians(2.0)
 #: floating feedback, the k_beta = 0 reference, a user-given value.
 STRATEGIES = ("zeta", "coupled", "rosco", "none", "value")
 
+#: What Fl_Kp is below rated (control.below_rated_k_beta): see
+#: :func:`fowt_tune.tuning.below_rated.apply_below_rated_policy`.
+BELOW_RATED_POLICIES = ("hold", "taper", "zero", "formula")
+
 
 @dataclass(frozen=True)
 class Spec:
@@ -89,6 +93,18 @@ SCHEMA = {
                                 ", ".join(STRATEGIES) + ".", choices=STRATEGIES),
         "k_beta": Spec("schedule", None, "s", "Blade-pitch gain on platform pitch rate for "
                        "strategy 'value' (our sign: > 0 feathers while moving downwind)."),
+        "below_rated_k_beta": Spec("choice", "hold", "", "Floating feedback below rated "
+                                   "(ROSCO adds Fl_PitCom before the minimum-pitch "
+                                   "saturation, so region-2 Fl_Kp costs power): hold = the "
+                                   "value of the lowest above-rated point at every "
+                                   "below-rated point (what ROSCO's toolbox's single Fl_Kp "
+                                   "does), taper = linear from that value to 0 at "
+                                   "below_rated_k_beta_zero_at, zero, formula = the "
+                                   "strategy's own value at each point.",
+                                   choices=BELOW_RATED_POLICIES),
+        "below_rated_k_beta_zero_at": Spec("float", None, "m/s", "Wind speed where the "
+                                           "'taper' policy reaches k_beta = 0 (below the "
+                                           "lowest above-rated point).", positive=True),
         "m_tau_g": Spec("schedule", 0.0, "-", "Fraction of the Stockhouse torque "
                         "compensation, k_tau_g = -m_tau_g·h_t/N_g·dTa/dV, in [0, 1].",
                         minimum=0.0, maximum=1.0),
@@ -184,6 +200,8 @@ class Control:
     zeta_plt: object = 0.25
     k_beta_strategy: str = "zeta"
     k_beta: object = None
+    below_rated_k_beta: str = "hold"
+    below_rated_k_beta_zero_at: float | None = None
     m_tau_g: object = 0.0
     torque_compensation_limit: TorqueLimit | None = None
 
@@ -330,6 +348,9 @@ def _build_sections(turbine, platform, control, path):
     if control.k_beta_strategy == "value" and control.k_beta is None:
         raise InputError("k_beta_strategy 'value' needs control.k_beta [s]", path=path,
                          field="control.k_beta")
+    if control.below_rated_k_beta == "taper" and control.below_rated_k_beta_zero_at is None:
+        raise InputError("below_rated_k_beta 'taper' needs control.below_rated_k_beta_zero_at "
+                         "[m/s]", path=path, field="control.below_rated_k_beta_zero_at")
     return turbine, platform, control
 
 

@@ -891,7 +891,8 @@ def owned_parameters(result) -> dict:
     -------
     dict
         PC_GS_* (above-rated rows, by wind speed), Fl_Mode/Fl_n/Fl_Kp/Fl_U (all rows with a
-        finite k_beta, sorted by wind speed), F_FlCornerFreq/F_FlHighPassFreq
+        finite k_beta, sorted by wind speed; below rated as ``control.below_rated_k_beta``
+        says, :func:`fowt_tune.tuning.below_rated.apply_below_rated_policy`), F_FlCornerFreq/F_FlHighPassFreq
         (:func:`choose_fl_filters` at the mean nu_plt) and FT_TauG_n/FT_TauG_U/FT_TauG_Kp.
 
     Raises
@@ -906,7 +907,13 @@ def owned_parameters(result) -> dict:
         raise InputError("no above-rated operating point: ROSCO's pitch gain schedule "
                          "(PC_GS_*) needs at least one")
     u = _column(f, "wind_speed")
-    kP, kI, kb = to_rosco(_column(f, "k_P"), _column(f, "k_I"), _column(f, "k_beta"))
+    from ..tuning.below_rated import apply_below_rated_policy
+
+    control = getattr(getattr(result, "case", None), "control", None)
+    k_beta = apply_below_rated_policy(u, _column(f, "k_beta"), above,
+                                      getattr(control, "below_rated_k_beta", "formula"),
+                                      getattr(control, "below_rated_k_beta_zero_at", None))
+    kP, kI, kb = to_rosco(_column(f, "k_P"), _column(f, "k_I"), k_beta)
     pitch = _column(f, "pitch")
     idx = np.where(above)[0]
     idx = idx[np.argsort(u[idx], kind="stable")]
