@@ -939,7 +939,7 @@ def owned_parameters(result) -> dict:
     ours = {"PC_GS_n": len(idx), "PC_GS_angles": tuple(angles), "PC_GS_KP": tuple(kP[idx]),
             "PC_GS_KI": tuple(kI[idx]), "PC_GS_KD": tuple(np.zeros(len(idx))),
             "PC_GS_TF": tuple(np.zeros(len(idx))),
-            "Fl_Mode": 2, "Fl_n": len(fl), "Fl_Kp": tuple(kb[fl]), "Fl_U": tuple(u[fl])}
+            "Fl_Mode": 2, "Fl_n": len(fl), "Fl_Kp": tuple(kb[fl] + 0.0), "Fl_U": tuple(u[fl])}
     ours.update(choose_fl_filters(nu_design))
     ktg = _column(f, "k_tau_g") if "k_tau_g" in f else np.zeros(len(u))
     tg = np.where(np.isfinite(ktg))[0]
