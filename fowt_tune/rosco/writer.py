@@ -892,7 +892,8 @@ def owned_parameters(result) -> dict:
     dict
         PC_GS_* (above-rated rows, by wind speed), Fl_Mode/Fl_n/Fl_Kp/Fl_U (all rows with a
         finite k_beta, sorted by wind speed; below rated as ``control.below_rated_k_beta``
-        says, :func:`fowt_tune.tuning.below_rated.apply_below_rated_policy`), F_FlCornerFreq/F_FlHighPassFreq
+        says, :func:`fowt_tune.tuning.below_rated.apply_below_rated_policy`),
+        F_FlCornerFreq/F_FlHighPassFreq
         (:func:`choose_fl_filters` at the mean nu_plt) and FT_TauG_n/FT_TauG_U/FT_TauG_Kp.
 
     Raises

@@ -220,7 +220,6 @@ def toolbox_parameters(turbine, cp_surface, controller_options=None) -> dict:
     if int(o["VS_ConstPower"]):
         A[-len(v_ar) + 1:] += Ng**2 / J * P / (Ng**2 * om_r**2)
     B_tau = -Ng**2 / J
-    B_beta = dtau_dbeta / J
     dtau_dv = 0.5 * rho * Ar / om_r * (dcp_dtsr * (-tsr_op / v) * v**3 + cp_op * 3 * v**2)
 
     # region-2 torque PI at the last below-rated point (second_order_PI, not linearised)
