@@ -58,7 +58,10 @@ def render_case(rosco, output: Path, check=None) -> str:
              "# Every field: value, [unit], where it came from. Edit freely: values written here",
              "# are used as they are. To re-derive them from the model at every run instead,",
              f"# use `rosco_tuning: {_relative(rosco.path, folder)}` and keep only the fields to "
-             "override.", ""]
+             "override.",
+             "# Only with `rosco_tuning:` does DISCON.IN get ROSCO's toolbox values for what",
+             "# fowt-tune does not tune (filters, notch, peak shaving, VS gains: the YAML's",
+             "# controller_params); this file alone gets fowt-tune's generic rules.", ""]
     lines.append(f"name: {_yaml_value(rosco.path.stem)}")
     lines.append(f"cp_surface: {_yaml_value(_relative(data['cp_surface'], folder))}"
                  f"   # {sources['cp_surface']}")

@@ -132,11 +132,12 @@ def test_mapping_table_covers_rosco_schema_and_our_fields():
 
 def test_unused_keys_become_notes(tmp_path, tuning_yaml, rosco_case):
     notes = " | ".join(rosco_case.notes)
-    for key in ("PS_Mode = 3", "ps_percent = 0.8", "twr_freq = 3.355", "F_LPFType = 2",
-                "ptfm_freq = 0.213", "vs_minspd", "zeta_vs", "omega_vs"):
-        assert key in notes, key
-    for key in ("omega_pc", "zeta_pc", "rated_power", "Fl_Mode"):
+    assert "ptfm_freq = 0.213" in notes
+    # used now: mapped, or passed to ROSCO's toolbox rules (fowt_tune.tuning.rosco_defaults)
+    for key in ("omega_pc", "zeta_pc", "rated_power", "Fl_Mode", "PS_Mode", "ps_percent",
+                "twr_freq", "F_LPFType", "vs_minspd", "zeta_vs", "omega_vs"):
         assert f"{key} =" not in notes, key
+    assert rosco_case.data["rosco_options"]["twr_freq"] == 3.355
     data = yaml.safe_load(tuning_yaml.read_text())
     data["controller_params"]["made_up_key"] = 1
     data["extra_section"] = {}
@@ -153,8 +154,11 @@ def test_unused_keys_become_notes(tmp_path, tuning_yaml, rosco_case):
 def test_control_mapping(rosco_case):
     c = rosco_case.data["control"]
     assert c == {"nu_rot": 0.2, "zeta_rot": 1.0}  # omega_pc, zeta_pc; Fl_Mode 2 -> default
-    assert rosco_case.data["cp_surface_options"] == {"tsr_operational": 9.0,
-                                                     "wind_speeds": "3:25:1"}
+    # vs_minspd = 0.5236 rad/s: TSR 0.5236·120.97/v exceeds the Cp table's 14.5 below
+    # 4.37 m/s, so the whole-m/s operating points start at 5 m/s
+    assert rosco_case.data["cp_surface_options"] == {
+        "tsr_operational": 9.0, "min_rotor_speed": 0.523598775,
+        "wind_speeds": [float(v) for v in range(5, 26)]}
 
 
 def test_kp_float_and_schedules(tmp_path, tuning_yaml):
@@ -198,7 +202,7 @@ def test_schedule_on_rosco_yaml_loads_in_rosco(tmp_path, tuning_yaml):
     out = tmp_path / "out"
     result = CliRunner().invoke(main, ["schedule", str(tuning_yaml), "-o", str(out)])
     assert result.exit_code == 0, result.output
-    assert "note: IEA-15-240-RWT-UMaineSemi_ROSCO.yaml: controller_params.PS_Mode" in \
+    assert "note: IEA-15-240-RWT-UMaineSemi_ROSCO.yaml: controller_params.ptfm_freq" in \
         result.stderr
     disc = read_discon(out / "DISCON.IN")
     assert disc["WE_Jtot"] == pytest.approx(3.12456e8, rel=1e-6)
@@ -226,7 +230,7 @@ def test_init_writes_a_complete_case(tmp_path, tuning_yaml):
         for key in SCHEMA[section]:
             assert f"  {key}:" in text or f"  # {key}:" in text, (section, key)
     assert "platform-pitch mode" in text and "vs the median" in text
-    assert "# note: IEA-15-240-RWT-UMaineSemi_ROSCO.yaml: controller_params.twr_freq" in text
+    assert "# note: IEA-15-240-RWT-UMaineSemi_ROSCO.yaml: controller_params.ptfm_freq" in text
     case = load_case(out)
     derived = load_case(tuning_yaml)
     for name in ("pitch_inertia", "pitch_stiffness", "pitch_damping"):
