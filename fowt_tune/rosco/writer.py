@@ -659,8 +659,9 @@ def rosco_turbine_defaults(turbine, cp: CpTable, options=None, toolbox_options=N
       if given, else 0 (VS_MinOMSpd = it times N_g).
     * Cp, Ct and their derivatives come from the smooth surface of
       :mod:`fowt_tune.aero.rotor` (the same interpolant as the sensitivities).
-    * Steady operating points at 60 wind speeds (30 from cut-in 3 m/s to rated, 30 from rated
-      to cut-out 25 m/s):
+    * Steady operating points at 60 wind speeds (30 from cut-in 3 m/s — or, with a minimum
+      rotor speed, from where its TSR enters the Cp table — to rated, 30 from rated to
+      cut-out 25 m/s):
       rotor speed min(TSR_opt·V/R, rated), fine pitch below rated, above rated the pitch that
       gives rated power (η = generator_efficiency). Rated wind speed =
       ``turbine.rated_wind_speed`` if given, else where fine-pitch power reaches rated power.
@@ -737,8 +738,10 @@ def _turbine_defaults(key) -> dict:
         return default if value is None else float(value)
 
     tsr_opt = option("tsr_operational", None) or optimal_tsr(surface, fine)
-    v_min, v_max = CUT_IN_WIND_SPEED, CUT_OUT_WIND_SPEED
     om_min = option("min_rotor_speed", 0.0)
+    # below this speed the minimum rotor speed's TSR leaves the Cp table (no extrapolation)
+    v_min = max(CUT_IN_WIND_SPEED, om_min * R / float(surface.tsr[-1]) * (1 + 1e-9))
+    v_max = CUT_OUT_WIND_SPEED
     aero = dict(rotor_radius=R, air_density=rho)
 
     def schedule(v):
