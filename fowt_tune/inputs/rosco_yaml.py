@@ -53,10 +53,10 @@ MAPPING = (
     Rule("turbine_params.v_rated", "turbine.rated_wind_speed", "same [m/s]"),
     Rule("turbine_params.TSR_operational", "cp_surface_options.tsr_operational", "same [-]"),
     Rule("turbine_params.v_min", "cp_surface_options.wind_speeds",
-         "operating points every 1 m/s from v_min to v_max; DISCON.IN's own tables still "
-         "use 3 m/s"),
+         "operating points every 1 m/s from v_min to v_max; DISCON.IN's tables are the "
+         "toolbox's (WS_GS_n points from v_min)"),
     Rule("turbine_params.v_max", "cp_surface_options.wind_speeds",
-         "last operating point; DISCON.IN's own tables still use 25 m/s"),
+         "last operating point; DISCON.IN's tables are the toolbox's (up to v_max)"),
     Rule("turbine_params.bld_edgewise_freq", "(ROSCO toolbox values)",
          "F_LPFCornerFreq = bld_edgewise_freq/4 (fowt_tune.tuning.rosco_defaults)"),
     Rule("turbine_params.bld_flapwise_freq", "(ROSCO toolbox values)",
