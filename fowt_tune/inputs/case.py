@@ -26,6 +26,10 @@ DEFAULT_PITCH_AMPLITUDE = math.radians(2.0)
 #: floating feedback, the k_beta = 0 reference, a user-given value.
 STRATEGIES = ("zeta", "coupled", "rosco", "none", "value")
 
+#: What Fl_Kp is below rated (control.below_rated_k_beta): see
+#: :func:`fowt_tune.tuning.below_rated.apply_below_rated_policy`.
+BELOW_RATED_POLICIES = ("hold", "taper", "zero", "formula")
+
 
 @dataclass(frozen=True)
 class Spec:
@@ -91,6 +95,18 @@ SCHEMA = {
                                 ", ".join(STRATEGIES) + ".", choices=STRATEGIES),
         "k_beta": Spec("schedule", None, "s", "Blade-pitch gain on platform pitch rate for "
                        "strategy 'value' (our sign: > 0 feathers while moving downwind)."),
+        "below_rated_k_beta": Spec("choice", "hold", "", "Floating feedback below rated "
+                                   "(ROSCO adds Fl_PitCom before the minimum-pitch "
+                                   "saturation, so region-2 Fl_Kp costs power): hold = the "
+                                   "value of the lowest above-rated point at every "
+                                   "below-rated point (what ROSCO's toolbox's single Fl_Kp "
+                                   "does), taper = linear from that value to 0 at "
+                                   "below_rated_k_beta_zero_at, zero, formula = the "
+                                   "strategy's own value at each point.",
+                                   choices=BELOW_RATED_POLICIES),
+        "below_rated_k_beta_zero_at": Spec("float", None, "m/s", "Wind speed where the "
+                                           "'taper' policy reaches k_beta = 0 (below the "
+                                           "lowest above-rated point).", positive=True),
         "m_tau_g": Spec("schedule", 0.0, "-", "Fraction of the Stockhouse torque "
                         "compensation, k_tau_g = -m_tau_g·h_t/N_g·dTa/dV, in [0, 1].",
                         minimum=0.0, maximum=1.0),
@@ -206,6 +222,8 @@ class Control:
     zeta_plt: object = 0.25
     k_beta_strategy: str = "zeta"
     k_beta: object = None
+    below_rated_k_beta: str = "hold"
+    below_rated_k_beta_zero_at: float | None = None
     m_tau_g: object = 0.0
     torque_compensation_limit: TorqueLimit | None = None
 
@@ -234,6 +252,11 @@ class Case:
         ROSCO's wind-speed estimator; defaults to the ``cp_surface`` source.
     notes : tuple of str
         What a ``rosco_tuning`` file gave that fowt-tune does not use (printed by commands).
+    rosco_options : dict or None
+        For a ``rosco_tuning`` case: the ROSCO YAML's controller_params (with turbine_params
+        v_min, v_max, bld_*_freq, TSR_operational and the model's tower_height,
+        gearbox_efficiency) that ROSCO's toolbox rules read
+        (:func:`fowt_tune.tuning.rosco_defaults.toolbox_parameters`); None otherwise.
     """
 
     path: Path
@@ -246,6 +269,7 @@ class Case:
     cp_surface_options: dict = field(default_factory=dict)
     performance_file: Path | None = None
     notes: tuple = ()
+    rosco_options: dict | None = None
 
 
 def _check_keys(mapping, allowed, where, path):
@@ -354,6 +378,9 @@ def _build_sections(turbine, platform, control, path):
     if control.k_beta_strategy == "value" and control.k_beta is None:
         raise InputError("k_beta_strategy 'value' needs control.k_beta [s]", path=path,
                          field="control.k_beta")
+    if control.below_rated_k_beta == "taper" and control.below_rated_k_beta_zero_at is None:
+        raise InputError("below_rated_k_beta 'taper' needs control.below_rated_k_beta_zero_at "
+                         "[m/s]", path=path, field="control.below_rated_k_beta_zero_at")
     return turbine, platform, control
 
 
@@ -393,6 +420,7 @@ def load_case(path, overrides: dict | None = None) -> Case:
     if data is None:
         raise InputError("the case file is empty", path=path)
     data, notes = _with_rosco_tuning(data, path)
+    rosco_options = data.pop("_rosco_options", None) if isinstance(data, dict) else None
     _check_keys(data, TOP_LEVEL, "", path)
     for section in ("turbine", "platform", "control"):
         data.setdefault(section, {} if section == "control" else None)
@@ -431,7 +459,7 @@ def load_case(path, overrides: dict | None = None) -> Case:
     return Case(path=path, name=str(name), turbine=turbine, platform=platform,
                 control=control, source_kind=kind, source=source,
                 cp_surface_options=options, performance_file=performance_file,
-                notes=tuple(notes))
+                notes=tuple(notes), rosco_options=rosco_options)
 
 
 def _with_rosco_tuning(data, path):
@@ -454,6 +482,7 @@ def _with_rosco_tuning(data, path):
     if not any(data.get(k) is not None for k in SOURCE_KEYS):
         merged["cp_surface"] = rosco.data["cp_surface"]
     merged.setdefault("performance_file", rosco.data["performance_file"])
+    merged["_rosco_options"] = rosco.data["rosco_options"]
     return merged, rosco.notes
 
 

@@ -643,8 +643,12 @@ def choose_fl_filters(nu_plt, *, ratio=5.0, damping=0.7071):
 
 
 # --------------------------------------------------------------------------- turbine defaults
-def rosco_turbine_defaults(turbine, cp: CpTable, options=None) -> dict:
+def rosco_turbine_defaults(turbine, cp: CpTable, options=None, toolbox_options=None) -> dict:
     """ROSCO values the case does not give, derived from the turbine data and the Cp file.
+
+    For a case read from a ROSCO tuning YAML (``toolbox_options`` given) these are exactly
+    ROSCO 2.10.6's toolbox values,
+    :func:`fowt_tune.tuning.rosco_defaults.toolbox_parameters`. Otherwise:
 
     Follows the ROSCO 2.10 toolbox (``controller.py``, ``utilities.DISCON_dict``, schema
     defaults) where it can, with these rules:
@@ -655,8 +659,9 @@ def rosco_turbine_defaults(turbine, cp: CpTable, options=None) -> dict:
       if given, else 0 (VS_MinOMSpd = it times N_g).
     * Cp, Ct and their derivatives come from the smooth surface of
       :mod:`fowt_tune.aero.rotor` (the same interpolant as the sensitivities).
-    * Steady operating points at 60 wind speeds (30 from cut-in 3 m/s to rated, 30 from rated
-      to cut-out 25 m/s):
+    * Steady operating points at 60 wind speeds (30 from cut-in 3 m/s — or, with a minimum
+      rotor speed, from where its TSR enters the Cp table — to rated, 30 from rated to
+      cut-out 25 m/s):
       rotor speed min(TSR_opt·V/R, rated), fine pitch below rated, above rated the pitch that
       gives rated power (η = generator_efficiency). Rated wind speed =
       ``turbine.rated_wind_speed`` if given, else where fine-pitch power reaches rated power.
@@ -683,6 +688,8 @@ def rosco_turbine_defaults(turbine, cp: CpTable, options=None) -> dict:
     options : dict, optional
         The case's ``cp_surface_options`` (``tsr_operational`` [-], ``min_rotor_speed``
         [rad/s]).
+    toolbox_options : dict, optional
+        The case's ``rosco_options`` (ROSCO YAML controller_params and turbine extras).
 
     Returns
     -------
@@ -698,6 +705,13 @@ def rosco_turbine_defaults(turbine, cp: CpTable, options=None) -> dict:
     if not R:
         raise InputError("turbine.rotor_radius is needed to write DISCON.IN (ROSCO's wind "
                          "speed estimator)", field="turbine.rotor_radius")
+    if toolbox_options is not None:
+        from ..tuning.rosco_defaults import toolbox_parameters
+
+        try:
+            return toolbox_parameters(turbine, cp, toolbox_options)
+        except ValueError as exc:
+            raise InputError(str(exc), path=cp.path) from None
     options = dict(options or {})
     extra = tuple((n, options.get(n)) for n in ("tsr_operational", "min_rotor_speed"))
     key = (str(Path(cp.path).resolve()), Path(cp.path).stat().st_mtime_ns, cp.table_size,
@@ -724,8 +738,10 @@ def _turbine_defaults(key) -> dict:
         return default if value is None else float(value)
 
     tsr_opt = option("tsr_operational", None) or optimal_tsr(surface, fine)
-    v_min, v_max = CUT_IN_WIND_SPEED, CUT_OUT_WIND_SPEED
     om_min = option("min_rotor_speed", 0.0)
+    # below this speed the minimum rotor speed's TSR leaves the Cp table (no extrapolation)
+    v_min = max(CUT_IN_WIND_SPEED, om_min * R / float(surface.tsr[-1]) * (1 + 1e-9))
+    v_max = CUT_OUT_WIND_SPEED
     aero = dict(rotor_radius=R, air_density=rho)
 
     def schedule(v):
@@ -878,7 +894,9 @@ def owned_parameters(result) -> dict:
     -------
     dict
         PC_GS_* (above-rated rows, by wind speed), Fl_Mode/Fl_n/Fl_Kp/Fl_U (all rows with a
-        finite k_beta, sorted by wind speed), F_FlCornerFreq/F_FlHighPassFreq
+        finite k_beta, sorted by wind speed; below rated as ``control.below_rated_k_beta``
+        says, :func:`fowt_tune.tuning.below_rated.apply_below_rated_policy`),
+        F_FlCornerFreq/F_FlHighPassFreq
         (:func:`choose_fl_filters` at the mean nu_plt) and FT_TauG_n/FT_TauG_U/FT_TauG_Kp.
 
     Raises
@@ -893,7 +911,13 @@ def owned_parameters(result) -> dict:
         raise InputError("no above-rated operating point: ROSCO's pitch gain schedule "
                          "(PC_GS_*) needs at least one")
     u = _column(f, "wind_speed")
-    kP, kI, kb = to_rosco(_column(f, "k_P"), _column(f, "k_I"), _column(f, "k_beta"))
+    from ..tuning.below_rated import apply_below_rated_policy
+
+    control = getattr(getattr(result, "case", None), "control", None)
+    k_beta = apply_below_rated_policy(u, _column(f, "k_beta"), above,
+                                      getattr(control, "below_rated_k_beta", "formula"),
+                                      getattr(control, "below_rated_k_beta_zero_at", None))
+    kP, kI, kb = to_rosco(_column(f, "k_P"), _column(f, "k_I"), k_beta)
     pitch = _column(f, "pitch")
     idx = np.where(above)[0]
     idx = idx[np.argsort(u[idx], kind="stable")]
@@ -919,7 +943,7 @@ def owned_parameters(result) -> dict:
     ours = {"PC_GS_n": len(idx), "PC_GS_angles": tuple(angles), "PC_GS_KP": tuple(kP[idx]),
             "PC_GS_KI": tuple(kI[idx]), "PC_GS_KD": tuple(np.zeros(len(idx))),
             "PC_GS_TF": tuple(np.zeros(len(idx))),
-            "Fl_Mode": 2, "Fl_n": len(fl), "Fl_Kp": tuple(kb[fl]), "Fl_U": tuple(u[fl])}
+            "Fl_Mode": 2, "Fl_n": len(fl), "Fl_Kp": tuple(kb[fl] + 0.0), "Fl_U": tuple(u[fl])}
     ours.update(choose_fl_filters(nu_design))
     ktg = _column(f, "k_tau_g") if "k_tau_g" in f else np.zeros(len(u))
     tg = np.where(np.isfinite(ktg))[0]
@@ -1181,7 +1205,8 @@ def render_discon(result, *, discon_path, perf_file, tool_version, case_path, ou
         perf_name = perf_file_name(perf_file, discon_path, "keep")
     ours = owned_parameters(result) if ours is None else ours
     derived = rosco_turbine_defaults(result.case.turbine, cp,
-                                     getattr(result.case, "cp_surface_options", None))
+                                     getattr(result.case, "cp_surface_options", None),
+                                     getattr(result.case, "rosco_options", None))
     values = dict(ROSCO_DEFAULTS)
     values.update({k: v for k, v in derived.items() if not k.startswith("_")})
     values.update({k: v for k, v in ours.items() if not k.startswith("FT_")})
