@@ -66,6 +66,14 @@ class Manifest:
         self._journal.write(json.dumps(entry, default=repr) + "\n")
         self._journal.flush()
 
+    def discard(self) -> None:
+        """Drop this run's journal (nothing was completed; there was no manifest before)."""
+        if self._journal is not None:
+            self._journal.close()
+            self._journal = None
+        with contextlib.suppress(OSError):
+            self.journal_path.unlink()
+
     def close(self, study_path) -> None:
         """Write manifest.json atomically and drop the journal."""
         from .files import write_atomic
@@ -253,6 +261,7 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
             and not (outdir / "manifest.journal").exists() and not force:
         raise InputError("output folder exists and is not a batch folder (no manifest); "
                          "use --force to write into it", path=outdir)
+    had_manifest = (outdir / "manifest.json").exists() or (outdir / "manifest.journal").exists()
     manifest = Manifest(outdir)
     base_hashes = [case_input_hash(c) for c in study.cases]
     options = f"schedules={schedules}"
@@ -299,8 +308,18 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
             manifest.record({"id": v.id, "status": "complete", "hash": digest,
                              "values": v.values, "files": names})
             result.written += 1
-    finally:
+    except OSError:
+        # a full disk or a read-only folder: keep what earlier runs and this one completed
+        # (resumable); if nothing was completed, leave no bookkeeping behind either
+        if result.written or had_manifest:
+            manifest.close(study.path)
+        else:
+            manifest.discard()
+        raise
+    except BaseException:
         manifest.close(study.path)
+        raise
+    manifest.close(study.path)
     for vid, message in errors.items():
         frame.loc[frame.id == vid, ["status", "error"]] = ["failed", message]
     result.failed = int((frame.status != "ok").sum())

@@ -93,14 +93,16 @@ def write_outputs(files: dict, force: bool = False) -> list:
         The files written.
     """
     check_writable(files, force)
-    staged = []
+    staged, made = [], []
     try:
         # every file is written in full beside its target first (a full disk or a read-only
         # folder fails here, before any old file is replaced); the renames cannot run out
         # of space
         for path, text in files.items():
             path = Path(path)
+            missing = [p for p in [path.parent, *path.parent.parents] if not p.exists()]
             path.parent.mkdir(parents=True, exist_ok=True)
+            made += missing  # deepest first
             fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
             staged.append((Path(tmp), path))
             with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
@@ -114,6 +116,9 @@ def write_outputs(files: dict, force: bool = False) -> list:
         for tmp, _ in staged:
             with contextlib.suppress(FileNotFoundError):
                 os.unlink(tmp)
+        for folder in made:  # the folders this call created, if still empty
+            with contextlib.suppress(OSError):
+                folder.rmdir()
         raise
     return list(files)
 

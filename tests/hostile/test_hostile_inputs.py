@@ -352,3 +352,30 @@ def test_concurrent_batch_from_another_process_refuses(example):
     finally:
         holder.kill()
         holder.wait()
+
+
+def test_full_disk_in_a_batch_gives_one_error_line_and_no_bookkeeping(example, monkeypatch):
+    import errno
+    import os
+
+    _case(example)
+    study = _study(example, {"control.zeta_plt": "[0.2, 0.3]"})
+    before = _snapshot(example)
+    real = os.fdopen
+
+    def fdopen(fd, *args, **kwargs):
+        if "w" in (args[0] if args else kwargs.get("mode", "r")):
+            os.close(fd)
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(fd, *args, **kwargs)
+
+    monkeypatch.setattr(os, "fdopen", fdopen)
+    result = CliRunner().invoke(main, ["batch", str(study), "-o", str(example / "out"), "-q"])
+    assert result.exit_code == 2, result.output
+    assert result.stderr.count("error:") == 1 and "No space" in result.stderr
+    assert "Traceback" not in result.output
+    out = example / "out"
+    assert not (out / "summary.csv").exists() and not (out / "manifest.json").exists()
+    assert not list(out.rglob("*.tmp")) if out.exists() else True
+    assert not list(out.rglob("*")) if out.exists() else True
+    assert _snapshot(example).keys() - before.keys() <= {"out"}
