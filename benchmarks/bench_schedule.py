@@ -1,15 +1,19 @@
-"""Speed of the core analysis (run on demand: ``python benchmarks/bench_schedule.py [N]``).
+"""Speed of the core analysis (on demand: ``python benchmarks/bench_schedule.py [N] [--startup]``).
 
 Measures `tune` on the bundled IEA-15 example for each k_beta strategy, the batched
 analysis over many design variants (operating points × variants in one numpy call), and
 ``fowt-tune schedule`` end to end as a process (median of N runs, target <= 0.40 s) beside
 ROSCO's toolbox (``tune_controller`` + ``write_DISCON``) as a process on the same case. The
-machine's load average is printed with the timings: they mean little on a busy machine.
+process median is taken for the console script (when installed beside this Python) and for
+``python -m fowt_tune``, next to ``python -c "import numpy"`` as the floor no numpy program
+goes below. ``--startup`` measures only those processes. The machine's load average is printed
+with the timings: they mean little on a busy machine.
 """
 
 from __future__ import annotations
 
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -39,6 +43,16 @@ def best_of(func, repeat=5):
 
 
 def main():
+    args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    runs = int(args[0]) if args else 15
+    if "--startup" not in sys.argv:
+        in_process()
+    cli = startup(runs)
+    if "--startup" not in sys.argv:
+        toolbox_comparison(runs, cli)
+
+
+def in_process():
     for strategy in ("zeta", "coupled", "rosco", "none"):
         case = load_case(CASE, {"control.k_beta_strategy": strategy})
         print(f"tune(IEA-15, {strategy:8s}, 20 points): {best_of(lambda: tune(case)) * 1e3:7.1f} ms")
@@ -58,11 +72,30 @@ def main():
     print(f"modal analysis of {variants} variants x 20 points: {t * 1e3:.0f} ms "
           f"({t / (variants * 20) * 1e6:.2f} us per closed loop)")
 
-    runs = int(sys.argv[1]) if len(sys.argv) > 1 else 10
-    cli = median_process([sys.executable, "-m", "fowt_tune", "schedule", str(CASE), "-o",
-                          "{tmp}", "--force", "-q"], runs)
-    print(f"fowt-tune schedule (process, end to end): median {cli:.3f} s of {runs} runs "
+
+def startup(runs):
+    """Print and return the median [s] of ``fowt-tune schedule`` as a process, end to end."""
+    tail = ["schedule", str(CASE), "-o", "{tmp}", "--force", "-q"]
+    cpu = []
+    floor = median_process([sys.executable, "-c", "import numpy"], runs, cpu)
+    print(f"floor, python -c 'import numpy': median {floor:.3f} s (CPU {cpu[-1]:.3f} s) "
+          f"of {runs} runs; "
+          f"load average {os.getloadavg()[0]:.1f}")
+    console = Path(sys.executable).with_name("fowt-tune")
+    if console.exists():
+        t = median_process([str(console), *tail], runs, cpu)
+        print(f"fowt-tune schedule (console script, end to end): median {t:.3f} s "
+              f"(CPU {cpu[-1]:.3f} s) of {runs} "
+              f"runs (target <= 0.40 s); load average {os.getloadavg()[0]:.1f}")
+    cli = median_process([sys.executable, "-m", "fowt_tune", *tail], runs, cpu)
+    print(f"python -m fowt_tune schedule (end to end): median {cli:.3f} s (CPU {cpu[-1]:.3f} s) "
+          f"of {runs} runs "
           f"(target <= 0.40 s); load average {os.getloadavg()[0]:.1f}")
+    return cli
+
+
+def toolbox_comparison(runs, cli):
+    """Print ROSCO's toolbox as a process on the same case beside ``cli`` [s]."""
     script = ("import sys; sys.argv = ['x']; "
               "from benchmarks.bench_batch import rosco_toolbox_per_variant as f; f(1)")
     try:
@@ -74,15 +107,24 @@ def main():
           f"ratio {toolbox / cli:.1f}x")
 
 
-def median_process(cmd, runs):
-    """Median wall time [s] of ``runs`` runs of ``cmd`` ("{tmp}" -> a fresh folder)."""
-    times = []
+def median_process(cmd, runs, cpu=None):
+    """Median wall time [s] of ``runs`` runs of ``cmd`` ("{tmp}" -> a fresh folder).
+
+    ``cpu``, a list, receives the median user + system CPU time [s] of the child, which a busy
+    machine inflates less than the wall time.
+    """
+    times, cpu_times = [], []
     for _ in range(runs):
         with tempfile.TemporaryDirectory() as tmp:
             args = [a.replace("{tmp}", tmp) for a in cmd]
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
             start = time.perf_counter()
             subprocess.run(args, check=True, capture_output=True, cwd=ROOT)
             times.append(time.perf_counter() - start)
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu_times.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
+    if cpu is not None:
+        cpu.append(statistics.median(cpu_times))
     return statistics.median(times)
 
 

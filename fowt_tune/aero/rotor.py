@@ -32,6 +32,7 @@ import numpy as np
 
 from ..inputs.errors import InputError
 from .cp_file import CpSurface
+from .spline import BicubicSpline
 
 
 #: Default wind speeds: cut-in 3 to cut-out 25 m/s in 1 m/s steps. [m/s]
@@ -88,17 +89,18 @@ def surface_spline(surface: CpSurface, table: np.ndarray):
 
     Returns
     -------
-    scipy.interpolate.RectBivariateSpline
-        Evaluate with ``.ev(pitch, tsr)``; ``dx=1`` / ``dy=1`` give the partial derivatives.
+    fowt_tune.aero.spline.BicubicSpline
+        The interpolating spline scipy's ``RectBivariateSpline(..., kx=3, ky=3, s=0)`` builds,
+        without importing scipy. Evaluate with ``.ev(pitch, tsr)``; ``dx=1`` / ``dy=1`` give
+        the partial derivatives.
     """
-    from scipy.interpolate import RectBivariateSpline
 
     n_pitch, n_tsr = len(surface.pitch), len(surface.tsr)
     if n_pitch < 4 or n_tsr < 4:
         raise InputError(f"the surface needs at least 4 pitch and 4 TSR entries for a smooth "
                          f"(bicubic) interpolant, got {n_pitch} x {n_tsr}", path=surface.path)
     # x = pitch, y = TSR: the table is transposed from the file's rows = TSR.
-    return RectBivariateSpline(surface.pitch, surface.tsr, table.T, kx=3, ky=3, s=0)
+    return BicubicSpline(surface.pitch, surface.tsr, table.T)
 
 
 def bisect_root(func, lo, hi, iterations=60):

@@ -1,0 +1,230 @@
+"""Bicubic interpolating spline on a rectangular grid, numpy only.
+
+Reproduces ``scipy.interpolate.RectBivariateSpline(x, y, z, kx=3, ky=3, s=0)``: FITPACK's
+interpolating spline of degree 3 uses the knots ``[x0]*4 + x[2:-2] + [x_end]*4`` in each
+direction (the not-a-knot end condition), and evaluation clamps points outside the grid to its
+edge, as FITPACK's ``fpbisp`` does. Written here so that the schedule path does not import
+``scipy.interpolate`` (a large share of the CLI's start-up time).
+
+The tensor-product coefficients solve ``Bx @ C @ By.T = Z`` with the two 1-D collocation
+matrices, once; evaluation builds the 4 non-zero cubic B-splines (and their first derivatives)
+per point and direction with the Cox-de Boor recursion.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+DEGREE = 3
+
+
+def interpolation_knots(x: np.ndarray, k: int = DEGREE) -> np.ndarray:
+    """FITPACK's knot vector of the interpolating spline (s=0) of odd degree ``k``.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Strictly increasing data abscissae, at least ``k + 1`` of them. [any unit]
+
+    k : int
+        Odd spline degree. [-]
+
+    Returns
+    -------
+    numpy.ndarray
+        ``len(x) + k + 1`` knots: ``x[0]`` and ``x[-1]`` repeated ``k + 1`` times around
+        ``x[(k+1)//2 : -(k+1)//2]``. [unit of x]
+    """
+    half = (k + 1) // 2
+    return np.concatenate([np.full(k + 1, x[0]), x[half:len(x) - half], np.full(k + 1, x[-1])])
+
+
+def _span(t: np.ndarray, x: np.ndarray, k: int) -> np.ndarray:
+    """Knot interval ``l`` with ``t[l] <= x < t[l+1]`` (last interval closed), per point."""
+    n_coef = len(t) - k - 1
+    return np.clip(np.searchsorted(t, x, side="right") - 1, k, n_coef - 1)
+
+
+def _basis(t: np.ndarray, x: np.ndarray, span: np.ndarray, k: int, derivative: int):
+    """The ``k + 1`` non-zero B-splines of degree ``k`` (or their first derivative) at x.
+
+    Column ``r`` belongs to B-spline ``span - k + r``. Cox-de Boor recursion (Piegl & Tiller,
+    algorithm A2.2), vectorised over the points; the derivative follows from the degree
+    ``k - 1`` values, ``B'_{i,k} = k B_{i,k-1}/(t_{i+k}-t_i) - k B_{i+1,k-1}/(t_{i+k+1}-t_{i+1})``.
+    """
+    m = x.shape[0]
+    left = np.empty((k + 1, m))
+    right = np.empty((k + 1, m))
+    values = np.zeros((k + 1, m))
+    values[0] = 1.0
+    last = k if derivative == 0 else k - 1
+    for j in range(1, last + 1):
+        left[j] = x - t[span + 1 - j]
+        right[j] = t[span + j] - x
+        saved = np.zeros(m)
+        for r in range(j):
+            temp = values[r] / (right[r + 1] + left[j - r])
+            values[r] = saved + right[r + 1] * temp
+            saved = left[j - r] * temp
+        values[j] = saved
+    if derivative == 0:
+        return values.T
+    lower = values[:k]                      # degree k-1, B-splines span-k+1 .. span
+    out = np.zeros((k + 1, m))
+    for r in range(k + 1):
+        i = span - k + r
+        if r >= 1:
+            width = t[i + k] - t[i]
+            out[r] += k * lower[r - 1] / np.where(width > 0, width, 1.0)
+        if r <= k - 1:
+            width = t[i + k + 1] - t[i + 1]
+            out[r] -= k * lower[r] / np.where(width > 0, width, 1.0)
+    return out.T
+
+
+def basis_rows(t: np.ndarray, x: np.ndarray, derivative: int = 0, k: int = DEGREE):
+    """Non-zero B-spline values of a knot vector at points, and where they sit.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Knot vector (non-decreasing). [unit of x]
+    x : numpy.ndarray
+        1-D evaluation points; clamped to ``[t[k], t[-k-1]]``. [unit of x]
+    derivative : int
+        0 for the B-splines, 1 for their first derivative. [-]
+    k : int
+        Spline degree. [-]
+
+    Returns
+    -------
+    first : numpy.ndarray
+        Index of the first non-zero B-spline per point (``span - k``). [-]
+    values : numpy.ndarray
+        ``(len(x), k + 1)`` values of B-splines ``first .. first + k``. [-] or [1/unit of x]
+    """
+    if derivative not in (0, 1):
+        raise ValueError(f"derivative must be 0 or 1, got {derivative}")
+    x = np.clip(np.asarray(x, dtype=float), t[k], t[len(t) - k - 1])
+    span = _span(t, x, k)
+    return span - k, _basis(t, x, span, k, derivative)
+
+
+def collocation_matrix(t: np.ndarray, x: np.ndarray, k: int = DEGREE) -> np.ndarray:
+    """Dense matrix ``B[p, i] = B_i(x_p)`` of the interpolation conditions.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Knot vector with ``len(x) + k + 1`` knots. [unit of x]
+    x : numpy.ndarray
+        Data abscissae. [unit of x]
+    k : int
+        Spline degree. [-]
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(len(x), len(x))`` collocation matrix. [-]
+    """
+    first, values = basis_rows(t, x, 0, k)
+    matrix = np.zeros((len(x), len(t) - k - 1))
+    rows = np.arange(len(x))[:, None]
+    matrix[rows, first[:, None] + np.arange(k + 1)] = values
+    return matrix
+
+
+class BicubicSpline:
+    """Bicubic interpolating spline of ``z[i, j] = f(x[i], y[j])`` (scipy's s=0 spline).
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Strictly increasing abscissae, at least 4. [unit of x]
+    y : numpy.ndarray
+        Strictly increasing ordinates, at least 4. [unit of y]
+    z : numpy.ndarray
+        ``(len(x), len(y))`` data. [unit of z]
+    """
+
+    def __init__(self, x, y, z):
+        x, y, z = (np.asarray(a, dtype=float) for a in (x, y, z))
+        if x.ndim != 1 or y.ndim != 1 or z.shape != (len(x), len(y)):
+            raise ValueError(f"z must have shape (len(x), len(y)) = ({len(x)}, {len(y)}), "
+                             f"got {z.shape}")
+        for name, a in (("x", x), ("y", y)):
+            if len(a) < DEGREE + 1 or np.any(np.diff(a) <= 0):
+                raise ValueError(f"{name} must be strictly increasing with at least "
+                                 f"{DEGREE + 1} entries")
+        self.tx, self.ty = interpolation_knots(x), interpolation_knots(y)
+        bx, by = collocation_matrix(self.tx, x), collocation_matrix(self.ty, y)
+        # Bx C By^T = Z, one solve per direction.
+        self.coefficients = np.linalg.solve(by, np.linalg.solve(bx, z).T).T
+
+    def ev(self, x, y, dx: int = 0, dy: int = 0) -> np.ndarray:
+        """Spline (or a first partial derivative) at the points ``(x[p], y[p])``.
+
+        Parameters
+        ----------
+        x, y : array_like
+            Coordinates, broadcast against each other; clamped to the grid. [units of x, y]
+        dx, dy : int
+            Order (0 or 1) of the partial derivative in x and in y. [-]
+
+        Returns
+        -------
+        numpy.ndarray
+            Values in the broadcast shape of ``x`` and ``y``. [unit of z / (x^dx y^dy)]
+        """
+        x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+        shape = x.shape
+        fx, vx = basis_rows(self.tx, x.ravel(), dx)
+        fy, vy = basis_rows(self.ty, y.ravel(), dy)
+        offsets = np.arange(DEGREE + 1)
+        block = self.coefficients[(fx[:, None] + offsets)[:, :, None],
+                                  (fy[:, None] + offsets)[:, None, :]]
+        return np.einsum("pi,pij,pj->p", vx, block, vy).reshape(shape)
+
+    def grid(self, x, y, dx: int = 0, dy: int = 0) -> np.ndarray:
+        """Spline (or a first partial derivative) on the grid ``x`` by ``y``.
+
+        Parameters
+        ----------
+        x, y : array_like
+            1-D coordinates; clamped to the data grid. [units of x, y]
+        dx, dy : int
+            Order (0 or 1) of the partial derivative in x and in y. [-]
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(len(x), len(y))`` values. [unit of z / (x^dx y^dy)]
+        """
+        x, y = np.atleast_1d(np.asarray(x, dtype=float)), np.atleast_1d(np.asarray(y, dtype=float))
+        return self._matrix(self.tx, x, dx) @ self.coefficients @ self._matrix(self.ty, y, dy).T
+
+    @staticmethod
+    def _matrix(t, points, derivative):
+        first, values = basis_rows(t, points, derivative)
+        matrix = np.zeros((len(points), len(t) - DEGREE - 1))
+        matrix[np.arange(len(points))[:, None], first[:, None] + np.arange(DEGREE + 1)] = values
+        return matrix
+
+    def __call__(self, x, y, dx: int = 0, dy: int = 0, grid: bool = True) -> np.ndarray:
+        """Evaluate like ``RectBivariateSpline.__call__``: on a grid, or at points.
+
+        Parameters
+        ----------
+        x, y : array_like
+            Coordinates. [units of x, y]
+        dx, dy : int
+            Order (0 or 1) of the partial derivative in x and in y. [-]
+        grid : bool
+            True: on the grid ``x`` by ``y``; False: at the points ``(x[p], y[p])``.
+
+        Returns
+        -------
+        numpy.ndarray
+            Values. [unit of z / (x^dx y^dy)]
+        """
+        return self.grid(x, y, dx, dy) if grid else self.ev(x, y, dx, dy)
