@@ -95,12 +95,20 @@ def surface_spline(surface: CpSurface, table: np.ndarray):
         the partial derivatives.
     """
 
+    # One fit per (surface, table): the bisections evaluate the same spline many times. The
+    # cache lives on the surface and holds its arrays by identity, so replacing one refits.
+    cache = surface.__dict__.setdefault("_splines", {})
+    hit = cache.get(id(table))
+    if hit is not None and hit[0] is table and hit[1] is surface.pitch and hit[2] is surface.tsr:
+        return hit[3]
     n_pitch, n_tsr = len(surface.pitch), len(surface.tsr)
     if n_pitch < 4 or n_tsr < 4:
         raise InputError(f"the surface needs at least 4 pitch and 4 TSR entries for a smooth "
                          f"(bicubic) interpolant, got {n_pitch} x {n_tsr}", path=surface.path)
     # x = pitch, y = TSR: the table is transposed from the file's rows = TSR.
-    return BicubicSpline(surface.pitch, surface.tsr, table.T)
+    spline = BicubicSpline(surface.pitch, surface.tsr, table.T)
+    cache[id(table)] = (table, surface.pitch, surface.tsr, spline)
+    return spline
 
 
 def bisect_root(func, lo, hi, iterations=60):
@@ -372,8 +380,8 @@ def aero_derivatives(surface: CpSurface, wind_speed, rotor_speed, pitch, *,
         raise InputError(f"at {v[i]:g} m/s the pitch {math.degrees(beta[i]):g} deg is outside "
                          f"the surface", path=surface.path)
     cp_s, ct_s = surface_spline(surface, surface.cp), surface_spline(surface, surface.ct)
-    cp, cp_b, cp_l = (cp_s.ev(beta, lam), cp_s.ev(beta, lam, dx=1), cp_s.ev(beta, lam, dy=1))
-    ct, ct_b, ct_l = (ct_s.ev(beta, lam), ct_s.ev(beta, lam, dx=1), ct_s.ev(beta, lam, dy=1))
+    cp, cp_b, cp_l = cp_s.ev_gradient(beta, lam)
+    ct, ct_b, ct_l = ct_s.ev_gradient(beta, lam)
     q = 0.5 * air_density * math.pi * R**2
     return {
         "dTa_dOmega": q * v**3 / omega**2 * (lam * cp_l - cp),

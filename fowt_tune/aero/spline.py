@@ -134,6 +134,50 @@ def collocation_matrix(t: np.ndarray, x: np.ndarray, k: int = DEGREE) -> np.ndar
     return matrix
 
 
+def _local_power_basis(t: np.ndarray, k: int = DEGREE):
+    """Per knot interval, the non-zero B-splines as polynomials in ``s = (x - t_l) / h_l``.
+
+    Returns the breakpoints (distinct knots), ``P[l, a, r]`` (coefficient of ``s**a`` in
+    B-spline ``first[l] + r`` on interval ``l``) and ``first``.
+    """
+    spans = np.flatnonzero(t[k:len(t) - k - 1] < t[k + 1:len(t) - k]) + k
+    left, width = t[spans], t[spans + 1] - t[spans]
+    nodes = np.linspace(0.0, 1.0, k + 1)
+    points = (left[:, None] + width[:, None] * nodes).ravel()
+    values = _basis(t, points, np.repeat(spans, k + 1), k, 0).reshape(len(spans), k + 1, k + 1)
+    vandermonde = nodes[:, None] ** np.arange(k + 1)
+    power = np.linalg.solve(vandermonde, values)     # (interval, a, r)
+    breaks = np.append(left, t[spans[-1] + 1])
+    return breaks, power, spans - k
+
+
+def _powers(breaks: np.ndarray, x: np.ndarray, derivative: int):
+    """Cell index and ``[1, s, s^2, s^3]`` (or its x-derivative) per point, clamped.
+
+    Written with plain ufuncs: this runs hundreds of times per DISCON.IN (bisections).
+    """
+    x = np.minimum(np.maximum(x, breaks[0]), breaks[-1])
+    cell = np.searchsorted(breaks, x, side="right") - 1
+    cell = np.minimum(cell, len(breaks) - 2)
+    lo = breaks[cell]
+    width = breaks[cell + 1] - lo
+    s = (x - lo) / width
+    out = np.empty((len(x), DEGREE + 1))
+    if derivative == 0:
+        out[:, 0] = 1.0
+        out[:, 1] = s
+        out[:, 2] = s * s
+        out[:, 3] = out[:, 2] * s
+    elif derivative == 1:
+        out[:, 0] = 0.0
+        out[:, 1] = 1.0 / width
+        out[:, 2] = 2.0 * s / width
+        out[:, 3] = 3.0 * s * s / width
+    else:
+        raise ValueError(f"derivative must be 0 or 1, got {derivative}")
+    return cell, out
+
+
 class BicubicSpline:
     """Bicubic interpolating spline of ``z[i, j] = f(x[i], y[j])`` (scipy's s=0 spline).
 
@@ -160,6 +204,14 @@ class BicubicSpline:
         bx, by = collocation_matrix(self.tx, x), collocation_matrix(self.ty, y)
         # Bx C By^T = Z, one solve per direction.
         self.coefficients = np.linalg.solve(by, np.linalg.solve(bx, z).T).T
+        # Point evaluation uses the piecewise-polynomial form: per cell, 4 x 4 coefficients of
+        # s^a t^b in the cell's normalised coordinates s, t in [0, 1] (few numpy calls per ev).
+        self.breaks_x, px, first_x = _local_power_basis(self.tx)
+        self.breaks_y, py, first_y = _local_power_basis(self.ty)
+        offsets = np.arange(DEGREE + 1)
+        block = self.coefficients[(first_x[:, None] + offsets)[:, None, :, None],
+                                  (first_y[:, None] + offsets)[None, :, None, :]]
+        self.cells = np.einsum("lar,lmrq,mbq->lmab", px, block, py)
 
     def ev(self, x, y, dx: int = 0, dy: int = 0) -> np.ndarray:
         """Spline (or a first partial derivative) at the points ``(x[p], y[p])``.
@@ -178,12 +230,35 @@ class BicubicSpline:
         """
         x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
         shape = x.shape
-        fx, vx = basis_rows(self.tx, x.ravel(), dx)
-        fy, vy = basis_rows(self.ty, y.ravel(), dy)
-        offsets = np.arange(DEGREE + 1)
-        block = self.coefficients[(fx[:, None] + offsets)[:, :, None],
-                                  (fy[:, None] + offsets)[:, None, :]]
-        return np.einsum("pi,pij,pj->p", vx, block, vy).reshape(shape)
+        ix, ux = _powers(self.breaks_x, x.ravel(), dx)
+        iy, uy = _powers(self.breaks_y, y.ravel(), dy)
+        return (ux[:, None, :] @ self.cells[ix, iy] @ uy[:, :, None]).reshape(shape)
+
+    def ev_gradient(self, x, y):
+        """Spline and both first partial derivatives at the points, in one pass.
+
+        Parameters
+        ----------
+        x, y : array_like
+            Coordinates, broadcast against each other; clamped to the grid. [units of x, y]
+
+        Returns
+        -------
+        value, d_dx, d_dy : numpy.ndarray
+            In the broadcast shape of ``x`` and ``y``. [unit of z], [unit of z / unit of x],
+            [unit of z / unit of y]
+        """
+        x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+        shape = x.shape
+        ix, ux = _powers(self.breaks_x, x.ravel(), 0)
+        _, dux = _powers(self.breaks_x, x.ravel(), 1)
+        iy, uy = _powers(self.breaks_y, y.ravel(), 0)
+        _, duy = _powers(self.breaks_y, y.ravel(), 1)
+        right = self.cells[ix, iy] @ np.stack([uy, duy], axis=2)     # (point, a, 2)
+        left = np.stack([ux, dux], axis=1)                            # (point, 2, a)
+        out = left @ right                                            # (point, 2, 2)
+        return (out[:, 0, 0].reshape(shape), out[:, 1, 0].reshape(shape),
+                out[:, 0, 1].reshape(shape))
 
     def grid(self, x, y, dx: int = 0, dy: int = 0) -> np.ndarray:
         """Spline (or a first partial derivative) on the grid ``x`` by ``y``.

@@ -93,3 +93,17 @@ def test_knots_and_bad_input():
         BicubicSpline(np.arange(4.0), np.arange(5.0), np.zeros((4, 4)))
     with pytest.raises(ValueError, match="derivative"):
         BicubicSpline(np.arange(4.0), np.arange(4.0), np.zeros((4, 4))).ev(1.0, 1.0, dx=2)
+
+
+def test_gradient_in_one_pass_matches_fitpack():
+    surface = read_cp_surface(CP_FILE)
+    ours = surface_spline(surface, surface.ct)
+    fitpack = RectBivariateSpline(surface.pitch, surface.tsr, surface.ct.T, kx=3, ky=3, s=0)
+    rng = np.random.default_rng(3)
+    beta = rng.uniform(surface.pitch[0], surface.pitch[-1], (30, 7))
+    lam = rng.uniform(surface.tsr[0], surface.tsr[-1], (30, 7))
+    value, d_beta, d_lam = ours.ev_gradient(beta, lam)
+    assert value.shape == beta.shape
+    assert_close(value, fitpack.ev(beta, lam))
+    assert_close(d_beta, fitpack.ev(beta, lam, dx=1))
+    assert_close(d_lam, fitpack.ev(beta, lam, dy=1))
