@@ -2,8 +2,9 @@
 
 The file holds the power, thrust and torque coefficients of the rotor on a grid of blade
 pitch (degrees in the file) and tip-speed ratio. :func:`read_cp_surface` reads it into a
-:class:`CpSurface` (SI); ``strict=True`` reads it the way ROSCO 2.10's Fortran does (the
-three tables required, the declared sizes exact), as ``fowt-tune check`` needs. The rotor
+:class:`CpSurface` (SI); ``strict=True`` reads it by line position the way ROSCO 2.10's Fortran does (the
+three tables required, their sizes those of the two vectors, Fortran reals), as ``fowt-tune
+check`` and the DISCON.IN writer need. The rotor
 model built on the surface is :mod:`fowt_tune.aero.rotor`.
 """
 
@@ -59,6 +60,11 @@ class CpSurface:
     cq: np.ndarray | None = None
     wind_speed: np.ndarray | None = None
     path: Path | None = None
+
+    @property
+    def table_size(self) -> tuple:
+        """ROSCO's PerfTableSize: (number of pitch angles, number of tip-speed ratios)."""
+        return (len(self.pitch), len(self.tsr))
 
 
 # --------------------------------------------------------------------------- reading
@@ -177,7 +183,55 @@ def _read_matrix(sections, key, n_rows, n_cols, path, required=True):
     return matrix
 
 
-def read_cp_surface(path) -> CpSurface:
+_FORTRAN_REAL = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
+
+
+def fortran_real(word: str):
+    """Parse a Fortran REAL literal (``1.5``, ``1.5e3``, ``1.5D3``); None if not one.
+
+    Parameters
+    ----------
+    word : str
+        One token.
+
+    Returns
+    -------
+    float or None
+    """
+    w = word.strip().replace("d", "e").replace("D", "e")
+    return float(w) if _FORTRAN_REAL.fullmatch(w) else None
+
+
+def _read_rosco_layout(path: Path) -> CpSurface:
+    """The file read by position, as ROSCO's ``ReadCpFile`` does: pitch [deg] on line 5, TSR
+    on line 7, then the Cp, Ct and Cq tables from line 13, each ``len(TSR)`` rows of
+    ``len(pitch)`` Fortran reals followed by 4 lines. Sizes come from the two vectors, so a
+    table of the wrong size, a missing table or a non-numeric token is an error."""
+    lines = read_user_text(path, "rotor performance (Cp) file", errors="replace").splitlines()
+
+    def numbers(i, what):
+        if i >= len(lines):
+            raise InputError(f"file ends before the {what}", path=path, line=i + 1)
+        vals = [fortran_real(w) for w in lines[i].split()]
+        if not vals or any(v is None for v in vals):
+            raise InputError(f"expected the {what} (numbers) here", path=path, line=i + 1)
+        return np.array(vals, float)
+
+    pitch = np.deg2rad(numbers(4, "pitch angle vector"))
+    tsr = numbers(6, "TSR vector")
+    tables, i = [], 12
+    for what in ("Cp", "Ct", "Cq"):
+        rows = [numbers(i + k, f"{what} table row {k + 1}") for k in range(len(tsr))]
+        for k, r in enumerate(rows):
+            if len(r) != len(pitch):
+                raise InputError(f"{what} table row {k + 1} has {len(r)} values, expected "
+                                 f"{len(pitch)} (one per pitch angle)", path=path, line=i + k + 1)
+        tables.append(np.vstack(rows))
+        i += len(tsr) + 4
+    return CpSurface(pitch=pitch, tsr=tsr, cp=tables[0], ct=tables[1], cq=tables[2], path=path)
+
+
+def read_cp_surface(path, strict: bool = False) -> CpSurface:
     """Read a ROSCO rotor-performance text file.
 
     Parameters
@@ -187,6 +241,12 @@ def read_cp_surface(path) -> CpSurface:
         section, the pitch vector [deg], the TSR vector [-], the wind-speed vector [m/s],
         then the power, thrust and (optional) torque coefficient matrices, one row per TSR
         and one column per pitch.
+    strict : bool
+        Read by line position as ROSCO 2.10's ``ReadCpFile`` does (pitch on line 5, TSR on
+        line 7, the three tables from line 13, 4 lines between them; Fortran reals such as
+        ``1.5D0`` accepted), rejecting what ROSCO would not read: a table row whose length
+        is not the pitch count, fewer rows than TSR entries, a missing Cq table or a
+        non-numeric token. The surface has no wind-speed vector then (ROSCO ignores it).
 
     Returns
     -------
@@ -201,6 +261,8 @@ def read_cp_surface(path) -> CpSurface:
         not strictly increasing; with the file and line number.
     """
     path = Path(path)
+    if strict:
+        return _read_rosco_layout(path)
     text = read_user_text(path, "Cp surface file", errors="replace")
     sections = _split_sections(text, path)
     pitch_deg, pitch_line = _read_vector(sections, "pitch", path)

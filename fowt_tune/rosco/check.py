@@ -25,8 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..aero.cp_file import read_cp_surface
 from ..inputs.errors import InputError
-from .reader import (MAX_LINE_LENGTH, MAX_PARAM_LENGTH, RETIRED_PARAMETERS, read_cp_file,
+from .reader import (MAX_LINE_LENGTH, MAX_PARAM_LENGTH, RETIRED_PARAMETERS,
                      read_discon)
 
 #: Severities, most severe first; ``error`` (and ``warning`` in strict mode) fail a check.
@@ -246,7 +247,7 @@ def _check_perf(disc, cp_file, out):
                                "on this", line, "PerfFileName"))
             continue
         try:
-            cp = read_cp_file(f)
+            cp = read_cp_surface(f, strict=True)
         except InputError as exc:
             out.append(Finding("error", "perf-file", f"rotor performance file: {exc}", line,
                                "PerfFileName"))

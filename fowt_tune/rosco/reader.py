@@ -10,7 +10,8 @@ reads (:data:`ROSCO_PARAMETERS`) and also keeps, for the checker, every name-lik
 line number, so duplicates and unknown names can be reported. It never raises on bad content:
 problems are stored on each :class:`Parameter` (``error``) for :mod:`fowt_tune.rosco.check`.
 
-:func:`read_cp_file` reads ROSCO's rotor performance text file (``Cp_Ct_Cq.*.txt``).
+ROSCO's rotor performance text file (``Cp_Ct_Cq.*.txt``) has one reader,
+:func:`fowt_tune.aero.cp_file.read_cp_surface` (``strict=True`` reads it as ROSCO does).
 """
 
 from __future__ import annotations
@@ -19,8 +20,7 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-
+from ..aero.cp_file import fortran_real as _parse_float
 from ..inputs.errors import InputError, read_user_text
 
 #: Line length ROSCO keeps (``MaxLineLength``). [characters]
@@ -391,14 +391,6 @@ def _entry_of(number: int, text: str):
     return None
 
 
-def _parse_float(word: str):
-    """Parse a Fortran REAL literal (``1.5``, ``1.5e3``, ``1.5D3``); None if not one."""
-    w = word.strip().replace("d", "e").replace("D", "e")
-    if not re.fullmatch(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?", w):
-        return None
-    return float(w)
-
-
 def _parse_int(word: str):
     """Parse a Fortran INTEGER literal; None if not one (``2.0`` is not an integer)."""
     return int(word) if re.fullmatch(r"[+-]?\d+", word.strip()) else None
@@ -553,75 +545,3 @@ def read_discon(path) -> DisconFile:
     except UnicodeDecodeError:
         text = raw.decode("latin-1")
     return parse_discon(text, path)
-
-
-@dataclass(frozen=True)
-class CpTable:
-    """ROSCO rotor performance tables.
-
-    Attributes
-    ----------
-    pitch : numpy.ndarray
-        Blade pitch angles, table columns. [rad]
-    tsr : numpy.ndarray
-        Tip-speed ratios, table rows. [-]
-    cp, ct, cq : numpy.ndarray
-        Power, thrust and torque coefficients, shape (len(tsr), len(pitch)). [-]
-    path : Path
-        The file read.
-    """
-
-    pitch: np.ndarray
-    tsr: np.ndarray
-    cp: np.ndarray
-    ct: np.ndarray
-    cq: np.ndarray
-    path: Path
-
-    @property
-    def table_size(self) -> tuple:
-        """ROSCO's PerfTableSize: (number of pitch angles, number of tip-speed ratios)."""
-        return (len(self.pitch), len(self.tsr))
-
-
-def read_cp_file(path) -> CpTable:
-    """Read a ROSCO rotor performance file (``Cp_Ct_Cq.*.txt``) as ROSCO's ``ReadCpFile`` does.
-
-    Parameters
-    ----------
-    path : str or Path
-        The performance file: 4 header lines, the pitch vector [deg], a comment, the TSR
-        vector, then the Cp, Ct and Cq tables (rows = TSR, columns = pitch) after comments.
-
-    Returns
-    -------
-    CpTable
-
-    Raises
-    ------
-    InputError
-        If the file is missing or its layout or sizes are not ROSCO's.
-    """
-    path = Path(path)
-    lines = read_user_text(path, "rotor performance (Cp) file", errors="replace").splitlines()
-
-    def numbers(i, what):
-        if i >= len(lines):
-            raise InputError(f"file ends before the {what}", path=path, line=i + 1)
-        vals = [_parse_float(w) for w in lines[i].split()]
-        if not vals or any(v is None for v in vals):
-            raise InputError(f"expected the {what} (numbers) here", path=path, line=i + 1)
-        return np.array(vals, float)
-
-    pitch = np.deg2rad(numbers(4, "pitch angle vector"))
-    tsr = numbers(6, "TSR vector")
-    tables, i = [], 12
-    for what in ("Cp", "Ct", "Cq"):
-        rows = [numbers(i + k, f"{what} table row {k + 1}") for k in range(len(tsr))]
-        for k, r in enumerate(rows):
-            if len(r) != len(pitch):
-                raise InputError(f"{what} table row {k + 1} has {len(r)} values, expected "
-                                 f"{len(pitch)} (one per pitch angle)", path=path, line=i + k + 1)
-        tables.append(np.vstack(rows))
-        i += len(tsr) + 4
-    return CpTable(pitch, tsr, tables[0], tables[1], tables[2], path)

@@ -28,8 +28,8 @@ import numpy as np
 
 from ..inputs.errors import InputError
 from ..core.convention import to_rosco
-from .reader import (EXTRA_PARAMETERS, MAX_LINE_LENGTH, ROSCO_PARAMETERS, CpTable,
-                     parse_discon, read_cp_file)
+from ..aero.cp_file import CpSurface, read_cp_surface
+from .reader import EXTRA_PARAMETERS, MAX_LINE_LENGTH, ROSCO_PARAMETERS, parse_discon
 
 #: ROSCO version whose DISCON.IN layout and reader rules this module follows.
 ROSCO_VERSION = "2.10.6"
@@ -643,7 +643,7 @@ def choose_fl_filters(nu_plt, *, ratio=5.0, damping=0.7071):
 
 
 # --------------------------------------------------------------------------- turbine defaults
-def rosco_turbine_defaults(turbine, cp: CpTable, options=None) -> dict:
+def rosco_turbine_defaults(turbine, cp: CpSurface, options=None) -> dict:
     """ROSCO values the case does not give, derived from the turbine data and the Cp file.
 
     Follows the ROSCO 2.10 toolbox (``controller.py``, ``utilities.DISCON_dict``, schema
@@ -678,7 +678,7 @@ def rosco_turbine_defaults(turbine, cp: CpTable, options=None) -> dict:
     ----------
     turbine : object
         ``result.case.turbine`` (SI; see :class:`fowt_tune.inputs.case.Turbine`).
-    cp : CpTable
+    cp : CpSurface
         The rotor performance tables.
     options : dict, optional
         The case's ``cp_surface_options`` (``tsr_operational`` [-], ``min_rotor_speed``
@@ -1125,13 +1125,13 @@ def _mtime(path):
     try:
         return Path(path).stat().st_mtime_ns
     except OSError:
-        return None  # read_cp_file reports the missing file
+        return None  # read_cp_surface reports the missing file
 
 
 @functools.lru_cache(maxsize=16)
 def _read_cp_cached(path, mtime):
-    """read_cp_file, once per file version (a batch writes many DISCON.IN from one Cp file)."""
-    return read_cp_file(path)
+    """The Cp file read as ROSCO reads it, once per file version (a batch writes many DISCON.IN from one Cp file)."""
+    return read_cp_surface(path, strict=True)
 
 
 def render_discon(result, *, discon_path, perf_file, tool_version, case_path, ours=None,

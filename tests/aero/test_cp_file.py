@@ -454,3 +454,53 @@ def test_cli_errors_exit_2_and_write_nothing(tmp_path):
         assert result.exit_code == 2, (extra, result.output)
         assert result.output.startswith("error: ") and "Traceback" not in result.output
         assert not out.exists()
+
+
+# --------------------------------------------------------------------------- ROSCO-strict mode
+
+
+def test_strict_reading_agrees_with_rosco_toolbox_and_sectioned_reader():
+    # ROSCO's own python reader of the file is the independent reference.
+    utilities = pytest.importorskip("rosco.toolbox.utilities")
+    with contextlib.redirect_stdout(io.StringIO()):
+        pitch_rad, tsr, cp, ct, cq = utilities.load_from_txt(str(CP_FILE))
+    strict = read_cp_surface(CP_FILE, strict=True)
+    loose = read_cp_surface(CP_FILE)
+    assert strict.table_size == (len(pitch_rad), len(tsr)) == (36, 26)
+    np.testing.assert_allclose(strict.pitch, pitch_rad, rtol=1e-15)
+    np.testing.assert_allclose(strict.tsr, tsr, rtol=1e-15)
+    for ours, theirs in ((strict.cp, cp), (strict.ct, ct), (strict.cq, cq)):
+        np.testing.assert_allclose(ours, theirs, rtol=1e-15)
+    for name in ("pitch", "tsr", "cp", "ct", "cq"):
+        np.testing.assert_array_equal(getattr(strict, name), getattr(loose, name))
+
+
+def _edited(tmp_path, edit):
+    lines = CP_FILE.read_text().splitlines()
+    edit(lines)
+    path = tmp_path / "Cp.txt"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def test_strict_reading_accepts_fortran_reals(tmp_path):
+    def to_d(lines):
+        lines[12] = " ".join(w.replace("e", "D") if "e" in w else w + "D0"
+                             for w in lines[12].split())
+    strict = read_cp_surface(_edited(tmp_path, to_d), strict=True)
+    np.testing.assert_allclose(strict.cp, read_cp_surface(CP_FILE).cp, rtol=1e-15)
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda lines: lines.__setitem__(12, lines[12] + " 0.1"), "Cp table row 1 has 37 values"),
+    (lambda lines: lines.__setitem__(13, lines[13].replace(lines[13].split()[2], "x", 1)),
+     "expected the Cp table row 2 (numbers)"),
+    (lambda lines: lines.__setitem__(6, lines[6] + " 99"), "expected the Cp table row 27 (numbers)"),
+    (lambda lines: lines.__delitem__(slice(len(lines) - 3, None)),
+     "file ends before the Cq table row"),
+])
+def test_strict_reading_rejects_what_rosco_rejects(tmp_path, edit, message):
+    path = _edited(tmp_path, edit)
+    with pytest.raises(InputError) as err:
+        read_cp_surface(path, strict=True)
+    assert message in str(err.value)

@@ -9,7 +9,8 @@ from click.testing import CliRunner
 
 from fowt_tune.cli.check import check
 from fowt_tune.rosco.check import check_discon, failed
-from fowt_tune.rosco.reader import parse_discon, read_cp_file, read_discon, split_words
+from fowt_tune.aero.cp_file import read_cp_surface
+from fowt_tune.rosco.reader import parse_discon, read_discon, split_words
 from fowt_tune.inputs.errors import InputError
 
 from .test_writer import CP_SRC, TEMPLATE, make_result, write_discon
@@ -55,7 +56,7 @@ def test_shipped_file_reads_like_rosco():
     assert d["Fl_Kp"] == (-9.1984,) and d["fl_mode"] == 2   # names are case-insensitive
     assert d["PerfTableSize"] == (36, 26)
     assert d.duplicates() == {} and d.unknown() == []
-    assert read_cp_file(CP_SRC).table_size == (36, 26)
+    assert read_cp_surface(CP_SRC, strict=True).table_size == (36, 26)
 
 
 def test_clean_file_passes_cli(discon):

@@ -197,9 +197,9 @@ def test_bad_schedules_are_input_errors(tmp_path):
 
 
 def test_gearbox_ratio_scales_hss_values():
-    from fowt_tune.rosco.reader import read_cp_file
+    from fowt_tune.aero.cp_file import read_cp_surface
 
-    cp = read_cp_file(CP_SRC)
+    cp = read_cp_surface(CP_SRC, strict=True)
     t1 = make_result().case.turbine
     t50 = make_result(gearbox_ratio=50.0).case.turbine
     d1, d50 = rosco_turbine_defaults(t1, cp), rosco_turbine_defaults(t50, cp)
