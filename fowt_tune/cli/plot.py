@@ -7,7 +7,6 @@ matplotlib only when a figure is asked for. Exit codes: 0 done, 2 bad input.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import click
@@ -17,11 +16,6 @@ from .common import control_overrides, user_errors
 #: Times (after the step) of the printed step-response table. [s]
 TABLE_OFFSETS = (0.0, 0.5, 1.0, 2.0, 5.0, 10.0, 15.0, 20.0, 30.0, 50.0, 75.0, 100.0, 150.0,
                  200.0, 300.0, 500.0)
-#: Speed-PI targets for the paper's sets when a PI is included (the IEA-15 example's,
-#: ROSCO's IEA-15 values; the paper prints no gains for these sets).
-PAPER_PI = dict(zeta_rot=1.0, nu_rot=0.2)
-
-
 def _load_and_tune(case_file, overrides):
     from ..inputs.case import load_case
     from ..tuning.schedule import tune
@@ -192,6 +186,7 @@ def _case_step(case_file, wind, duration, t_step, dt, amp, out_csv, out_png):
     from ..core import responses as R
     from ..inputs.case import load_case
     from ..outputs.files import write_atomic
+    from ..paper import paper_claims, step_facts
     from ..tuning.schedule import tune
 
     result = tune(load_case(case_file))
@@ -202,7 +197,7 @@ def _case_step(case_file, wind, duration, t_step, dt, amp, out_csv, out_png):
     resp = R.step_response(plant, gains, duration=duration, t_step=t_step, dt=dt,
                            amplitude=amp)
     theory = R.step_theory(plant, gains)
-    facts = R.step_facts(resp, theory.final_value[2] * amp)
+    facts = step_facts(resp, theory.final_value[2] * amp)
     phi_n, om_n = bool(f["phi_nmpz"].iloc[i]), bool(f["omega_nmpz"].iloc[i])
     where = "" if abs(w - wind) < 1e-9 else f" (nearest to the requested {wind:g} m/s)"
     click.echo(f"{result.case.name}: operating point v = {w:g} m/s{where}; pitch step "
@@ -215,7 +210,7 @@ def _case_step(case_file, wind, duration, t_step, dt, amp, out_csv, out_png):
     click.echo(_table(resp))
     click.echo(_facts_line(facts, theory, amp))
     click.echo("paper-style verdict:")
-    click.echo(_claims_text(R.paper_claims(facts, phi_n, om_n)))
+    click.echo(_claims_text(paper_claims(facts, phi_n, om_n)))
     written = []
     if out_csv is not None:
         write_atomic(out_csv, resp.frame().to_csv(index=False, lineterminator="\n"))
@@ -228,51 +223,6 @@ def _case_step(case_file, wind, duration, t_step, dt, amp, out_csv, out_png):
         written.append(out_png)
     if written:
         click.echo(f"wrote {', '.join(str(p) for p in written)}")
-
-
-def paper_set_runs(duration=200.0, t_step=10.0, dt=0.05, amplitude=math.radians(1.0)):
-    """Step responses of the paper's sets, with no feedback and with a speed PI.
-
-    Parameters
-    ----------
-    duration, t_step, dt : float
-        [s]
-    amplitude : float
-        Pitch step. [rad]
-
-    Returns
-    -------
-    list of dict
-        Keys: set (PaperSet), config ("no feedback" or "speed PI ..."), gains, response,
-        theory, facts, phi_nmpz, omega_nmpz (computed), claims.
-    """
-    from ..core import laws, nmpz
-    from ..core import responses as R
-    from ..core.model import Gains
-
-    runs = []
-    for ps in R.paper_sets():
-        phi_n = bool(nmpz.phi_zero(ps.plant) > 0)
-        om_n = bool(nmpz.omega_zeros(ps.plant, 0.0)[0].real > 0)
-        k_P, k_I = laws.speed_pi_gains(ps.plant, PAPER_PI["zeta_rot"], PAPER_PI["nu_rot"])
-        configs = [("no feedback (K0 = 0)", Gains()),
-                   (f"speed PI (zeta_rot = {PAPER_PI['zeta_rot']:g}, nu_rot = "
-                    f"{PAPER_PI['nu_rot']:g} rad/s), k_beta = k_tau_g = 0",
-                    Gains(k_P=k_P, k_I=k_I))]
-        for label, gains in configs:
-            resp = R.step_response(ps.plant, gains, duration=duration, t_step=t_step, dt=dt,
-                                   amplitude=amplitude)
-            theory = R.step_theory(ps.plant, gains)
-            if label.startswith("no feedback"):
-                # theta ramps (pole at 0), the other states settle: static phi is finite
-                phi_final = float(R.static_phi_no_feedback(ps.plant)) * amplitude
-            else:
-                phi_final = theory.final_value[2] * amplitude
-            facts = R.step_facts(resp, phi_final)
-            runs.append(dict(set=ps, config=label, gains=gains, response=resp, theory=theory,
-                             facts=facts, phi_nmpz=phi_n, omega_nmpz=om_n,
-                             claims=R.paper_claims(facts, phi_n, om_n)))
-    return runs
 
 
 def _small(value, scale):
@@ -292,11 +242,11 @@ def _paper_sets(duration, t_step, dt, amp, out_csv, out_png):
     import numpy as np
     import pandas as pd
 
-    from ..core import responses as R
     from ..core.nmpz import phi_zero
     from ..outputs.files import write_atomic
+    from ..paper import PAPER_COMPLETION, paper_set_runs, paper_summary
 
-    c = R.PAPER_COMPLETION
+    c = PAPER_COMPLETION
     click.echo("The paper's NMPZ parameter sets (tab:nmpz1, tab:nmpz2, tab:nmpz_concl; "
                "kN converted ×1e3). The paper prints only the six aerodynamic derivatives; "
                "completed with IEA-15-240-RWT/VolturnUS-S values (docs/method.md §8): "
@@ -333,7 +283,7 @@ def _paper_sets(duration, t_step, dt, amp, out_csv, out_png):
         df.insert(0, "set", ps.name)
         frames.append(df)
     click.echo("")
-    click.echo(_paper_summary(runs))
+    click.echo(paper_summary(runs))
     written = []
     if out_csv is not None:
         write_atomic(out_csv, pd.concat(frames).to_csv(index=False, lineterminator="\n"))
@@ -349,42 +299,3 @@ def _paper_sets(duration, t_step, dt, amp, out_csv, out_png):
         written.append(out_png)
     if written:
         click.echo(f"wrote {', '.join(str(p) for p in written)}")
-
-
-def _paper_summary(runs) -> str:
-    """One paragraph on what the model shows across the sets."""
-    import numpy as np
-
-    lines = ["Summary:"]
-    first = all(r["claims"][0].holds for r in runs)
-    lines.append("- 'just after the step both omega and phidot decrease': "
-                 + ("shown in every set and configuration (the initial slopes are "
-                    "a·dTa/dbeta < 0 and h_t/J_t·dFa/dbeta < 0)." if first
-                    else "NOT shown in every run (see above)."))
-    no_nmpz = [r for r in runs if not r["phi_nmpz"]]
-    with_nmpz = [r for r in runs if r["phi_nmpz"]]
-    pos_no = [r for r in no_nmpz if not np.isnan(r["facts"].phidot_positive_at)]
-    if no_nmpz:
-        lines.append(f"- without phi-NMPZ, phidot still turns positive in {len(pos_no)} of "
-                     f"{len(no_nmpz)} runs: the lightly damped platform (nu_plt ≈ "
-                     f"{float(runs[0]['set'].plant.nu_plt):.3g} rad/s) overshoots about half a "
-                     "period after the step, so 'phi keeps decreasing' is not what this "
-                     "model shows, and a positive phidot does not distinguish the sets.")
-    nf = [r for r in runs if r["config"].startswith("no")]
-    agree = [r for r in nf if (r["facts"].phi_final > 0) == r["phi_nmpz"]]
-    lines.append(f"- with no feedback, the sign of the static phi follows the phi-NMPZ in "
-                 f"{len(agree)} of {len(nf)} sets (phi ends above its pre-step value exactly "
-                 "when the zero is in the right half-plane): that part of the paper's "
-                 "description is reproduced, as a small static offset under a large "
-                 "oscillation.")
-    pi = [r for r in runs if not r["config"].startswith("no")]
-    unstable = [r["set"].name for r in pi if not r["theory"].stable]
-    lines.append("- with the speed PI the integral action cancels the static effect "
-                 "(final phi = 0 where stable); unstable with the PI: "
-                 + (", ".join(unstable) if unstable else "none") + ".")
-    if with_nmpz:
-        ok = [r for r in with_nmpz if r["claims"][1].holds]
-        lines.append(f"- with phi-NMPZ, 'phidot turns positive and phi rises' holds in "
-                     f"{len(ok)} of {len(with_nmpz)} runs — but it holds equally without "
-                     "the zero (see above).")
-    return "\n".join(lines)

@@ -331,7 +331,7 @@ def plot_step(resp, path, title="blade-pitch step", facts=None) -> Path:
     resp : responses.StepResponse
     path : str or Path
     title : str
-    facts : responses.StepFacts, optional
+    facts : fowt_tune.paper.StepFacts, optional
         Marks the first sign changes on the curves when given.
 
     Returns

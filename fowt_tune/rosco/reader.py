@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..aero.cp_file import fortran_real as _parse_float
-from ..inputs.errors import InputError, read_user_text
+from ..inputs.errors import InputError
 
 #: Line length ROSCO keeps (``MaxLineLength``). [characters]
 MAX_LINE_LENGTH = 2048

@@ -13,6 +13,7 @@ import pytest
 from click.testing import CliRunner
 
 from fowt_tune.core import laws, nmpz
+from fowt_tune import paper
 from fowt_tune.core import responses as R
 from fowt_tune.inputs.errors import InputError
 from fowt_tune.core.model import Gains
@@ -235,7 +236,7 @@ def test_step_response_matches_the_matrix_exponential_and_the_value_theorems():
 def test_static_phi_without_feedback_and_its_sign_follow_the_phi_nmpz():
     """No feedback: theta ramps (pole at 0) but phi settles at h_t/K_t·(dFa/dbeta −
     dFa/dOmega·dTa/dbeta/dTa/dOmega); it ends above zero exactly with a phi-NMPZ."""
-    for ps in R.paper_sets():
+    for ps in paper.paper_sets():
         p = ps.plant
         static = float(R.static_phi_no_feedback(p))
         A, b, _ = hand_matrices(p, Gains())
@@ -247,7 +248,7 @@ def test_static_phi_without_feedback_and_its_sign_follow_the_phi_nmpz():
 
 
 def test_step_facts_and_paper_claims_on_the_paper_sets():
-    sets = R.paper_sets()
+    sets = paper.paper_sets()
     assert [s.name for s in sets] == ["nmpz1_false", "nmpz1_true", "nmpz2_false",
                                       "nmpz2_true", "both_true"]
     for ps in sets:
@@ -257,8 +258,8 @@ def test_step_facts_and_paper_claims_on_the_paper_sets():
         if ps.omega_nmpz_stated is not None:
             assert bool(nmpz.omega_zeros(ps.plant, 0.0)[0].real > 0) == ps.omega_nmpz_stated
         resp = R.step_response(ps.plant, Gains(), duration=120.0)
-        facts = R.step_facts(resp)
-        claims = R.paper_claims(facts, bool(nmpz.phi_zero(ps.plant) > 0))
+        facts = paper.step_facts(resp)
+        claims = paper.paper_claims(facts, bool(nmpz.phi_zero(ps.plant) > 0))
         assert claims[0].holds  # omega and phidot both decrease just after the step
         assert facts.omega_down_first and facts.phidot_down_first
         assert not facts.diverges  # no feedback: only the theta pole at 0
@@ -266,10 +267,10 @@ def test_step_facts_and_paper_claims_on_the_paper_sets():
 
 def test_paper_sets_match_the_shipped_csv():
     df = pd.read_csv(PAPER_NMPZ_CASES, comment="#")
-    assert list(df["case"]) == [s[0] for s in R.PAPER_SETS]
+    assert list(df["case"]) == [s[0] for s in paper.PAPER_SETS]
     cols = ["dTa_dV", "dFa_dV", "dTa_dOmega", "dFa_dOmega", "dTa_dbeta", "dFa_dbeta"]
     np.testing.assert_allclose(df[cols].to_numpy(float),
-                               np.array([s[2:8] for s in R.PAPER_SETS], float))
+                               np.array([s[2:8] for s in paper.PAPER_SETS], float))
 
 
 def test_nearest_point_and_default_points(example_result):
