@@ -15,7 +15,32 @@ from .._version import __version__
 from .common import EXIT_CHECK_FAILED, control_overrides, user_errors
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+#: Commands that live in their own modules: name -> (module, attribute). They are imported
+#: only when named (or for --help), so ``fowt-tune schedule`` does not pay for them.
+LAZY_COMMANDS = {"init": (".init", "init"), "sensitivities": (".sensitivities", "sensitivities"),
+                 "check": (".check", "check"), "batch": (".batch", "batch"),
+                 "plot": (".plot", "plot"), "step": (".plot", "step"),
+                 "simulate": (".simulate", "simulate")}
+
+
+class _LazyGroup(click.Group):
+    """A click group that imports a command's module when the command is asked for."""
+
+    def list_commands(self, ctx):
+        return sorted(set(super().list_commands(ctx)) | set(LAZY_COMMANDS))
+
+    def get_command(self, ctx, cmd_name):
+        command = super().get_command(ctx, cmd_name)
+        if command is None and cmd_name in LAZY_COMMANDS:
+            import importlib
+
+            module, attribute = LAZY_COMMANDS[cmd_name]
+            command = getattr(importlib.import_module(module, __package__), attribute)
+            self.add_command(command, cmd_name)
+        return command
+
+
+@click.group(cls=_LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="fowt-tune")
 def main():
     """Tune the blade-pitch controller of a floating offshore wind turbine for ROSCO.
@@ -114,17 +139,3 @@ def regenerate(list_file, check_only):
         click.echo("all committed tuning files are up to date")
 
 
-def _register_commands():
-    """Commands that live in their own modules (each imports its heavy modules lazily)."""
-    from .batch import batch
-    from .check import check
-    from .init import init
-    from .plot import plot, step
-    from .sensitivities import sensitivities
-    from .simulate import simulate
-
-    for command in (init, sensitivities, check, batch, plot, step, simulate):
-        main.add_command(command)
-
-
-_register_commands()
