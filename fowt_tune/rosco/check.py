@@ -28,9 +28,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ..aero.cp_file import read_cp_surface
 from ..findings import SEVERITIES, Finding, failed, finding, sort_findings
 from ..inputs.errors import InputError
-from .reader import (MAX_LINE_LENGTH, MAX_PARAM_LENGTH, RETIRED_PARAMETERS, read_cp_file,
+from .reader import (MAX_LINE_LENGTH, MAX_PARAM_LENGTH, RETIRED_PARAMETERS,
                      read_discon)
 
 # Parameters ROSCO 2.10 replaces by 0 (with a printed warning) when missing.
@@ -207,7 +208,7 @@ def _check_perf(disc, cp_file, out, staged=None):
                                "on this", line, "PerfFileName"))
             continue
         try:
-            cp = read_cp_file(f)
+            cp = read_cp_surface(f, strict=True)
         except InputError as exc:
             out.append(_f("perf-file", f"rotor performance file: {exc}", line,
                                "PerfFileName"))

@@ -118,7 +118,7 @@ def points_from_case(case, *, cp_surface=None, openfast_lin=None, wind_speeds=No
     return operating_points_from_lin(expand_lin_globs(openfast_lin))
 
 
-def operating_points_from_cp_surface(surface: CpSurface, *, rotor_radius: float,
+def operating_points_from_cp_surface(surface, *, rotor_radius: float,
                                      air_density: float, rated_rotor_speed: float,
                                      rated_power: float, generator_efficiency: float = 1.0,
                                      gearbox_ratio: float = 1.0, min_rotor_speed: float = 0.0,

@@ -14,7 +14,6 @@ import numpy as np
 from ..core import laws, nmpz
 from ..findings import DAMPING_TOLERANCE
 from .diagnostics import Diagnostic, format_speeds
-from ..inputs.errors import InputError
 from ..core.model import Gains, closed_loop
 from ..core.modes import modal_analysis
 from ..core.stability import solve_coupled_k_beta, stable_k_beta_interval

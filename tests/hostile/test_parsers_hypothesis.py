@@ -140,7 +140,6 @@ CP_TEXT = (EXAMPLE_DIR / "Cp_Ct_Cq.IEA15MW.txt").read_text()
 @given(text=edited(CP_TEXT))
 def test_cp_file(tmp_path_factory, text):
     from fowt_tune.aero.cp_file import BETZ_LIMIT, read_cp_surface
-    from fowt_tune.rosco.reader import read_cp_file
 
     path = tmp_path_factory.mktemp("cp") / "Cp.txt"
     path.write_text(text, encoding="utf-8", errors="surrogatepass")
@@ -148,7 +147,7 @@ def test_cp_file(tmp_path_factory, text):
     if surface is not None:
         assert surface.cp.shape == (len(surface.tsr), len(surface.pitch))
         assert np.isfinite(surface.cp).all() and surface.cp.max() <= BETZ_LIMIT
-    _ok_or_input_error(read_cp_file, path)
+    _ok_or_input_error(lambda p: read_cp_surface(p, strict=True), path)
 
 
 DISCON_TEXT = (EXAMPLE_DIR / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN").read_text()

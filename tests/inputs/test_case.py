@@ -8,16 +8,11 @@ file, the field (YAML) or line/column (CSV), and the offending value.
 from __future__ import annotations
 
 import copy
-import math
 
 import numpy as np
 import pytest
-import yaml
 
-from fowt_tune.core.model import Gains, closed_loop
 from fowt_tune.inputs.case import load_case
-from fowt_tune.inputs.errors import InputError
-from fowt_tune.inputs.table import DERIVATIVES, read_sensitivity_table
 from fowt_tune.tuning.schedule import tune
 
 from tests.inputs.case_files import (  # noqa: F401

@@ -8,11 +8,8 @@ import math
 
 import numpy as np
 import pytest
-import yaml
 
-from fowt_tune.core.model import Gains, closed_loop
 from fowt_tune.inputs.case import load_case
-from fowt_tune.inputs.errors import InputError
 from fowt_tune.inputs.table import DERIVATIVES, read_sensitivity_table
 from fowt_tune.tuning.schedule import tune
 

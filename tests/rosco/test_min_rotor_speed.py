@@ -10,7 +10,8 @@ import yaml
 from click.testing import CliRunner
 
 from fowt_tune.cli.main import main
-from fowt_tune.rosco.reader import read_cp_file, read_discon
+from fowt_tune.aero.cp_file import read_cp_surface
+from fowt_tune.rosco.reader import read_discon
 from tests.conftest import EXAMPLE_DIR
 
 
@@ -26,7 +27,7 @@ def test_minimum_rotor_speed_case_writes_its_tables(tmp_path):
     p = read_discon(tmp_path / "out" / "DISCON.IN").parameters
     n_g, radius = data["turbine"]["gearbox_ratio"], data["turbine"]["rotor_radius"]
     assert np.isclose(p["VS_MinOMSpd"].value, om_min * n_g, rtol=1e-12)
-    tsr_max = read_cp_file(tmp_path / "Cp_Ct_Cq.IEA15MW.txt").tsr[-1]
+    tsr_max = read_cp_surface(tmp_path / "Cp_Ct_Cq.IEA15MW.txt", strict=True).tsr[-1]
     u = np.asarray(p["VS_FBP_U"].value)
     assert np.isclose(u[0], om_min * radius / tsr_max, rtol=1e-8)  # 4.368 m/s
     omega = np.asarray(p["VS_FBP_Omega"].value) / n_g

@@ -22,7 +22,7 @@ pytest.importorskip("rosco")
 from fowt_tune.cli.main import main  # noqa: E402
 from fowt_tune.inputs.case import load_case  # noqa: E402
 from fowt_tune.rosco.diff import diff_discon  # noqa: E402
-from fowt_tune.rosco.reader import read_cp_file  # noqa: E402
+from fowt_tune.aero.cp_file import read_cp_surface  # noqa: E402
 from fowt_tune.rosco.writer import OWNED_PARAMETERS  # noqa: E402
 from fowt_tune.tuning.rosco_defaults import PRINTED_DECIMALS, toolbox_parameters  # noqa: E402
 
@@ -96,7 +96,7 @@ def test_toolbox_parameters_equal_rosco_toolbox_in_full_precision(toolbox):
     except IPC_IntSat and PC_Switch, which we return as write_DISCON prints them."""
     _, theirs = toolbox
     case = load_case(_yaml())
-    values = toolbox_parameters(case.turbine, read_cp_file(case.performance_file),
+    values = toolbox_parameters(case.turbine, read_cp_surface(case.performance_file, strict=True),
                                 case.rosco_options)
     checked = 0
     for name, value in values.items():
