@@ -16,13 +16,15 @@ from .common import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, EXIT_OK
 
 
 _LOOP_COLUMNS = ["wind_speed", "k_P", "k_I", "k_beta", "k_tau_g", "zeta_plt_coupled",
-                 "zeta_rot_coupled", "stable", "phi_nmpz", "omega_nmpz"]
+                 "nu_plt_coupled", "zeta_rot_coupled", "nu_rot_coupled", "stable",
+                 "zeta_plt_ideal", "stable_ideal", "phi_nmpz", "omega_nmpz"]
 
 
 def _text_report(path, findings, run, loop=None) -> str:
     lines = [f"{path}:"]
     if loop is not None:
-        lines.append("  closed loop with the file's gains (above-rated points of --case):")
+        lines.append("  closed loop with the file's gains and filters (above-rated points of "
+                     "--case; *_ideal: the paper's unfiltered loop):")
         lines += ["    " + line for line in
                   loop[_LOOP_COLUMNS].to_string(index=False, float_format="{:.4g}".format)
                   .splitlines()]

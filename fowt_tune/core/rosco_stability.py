@@ -107,22 +107,17 @@ def _real_positive_roots(coeffs):
     idx = lo[..., None] + np.arange(D + 1)
     shifted = np.take_along_axis(c, np.minimum(idx, n), -1)
     shifted = np.where(np.arange(D + 1) <= deg[..., None], shifted, 0.0)
-    # companion of the monic polynomial of degree deg (rows of lower degree padded with
-    # roots at a huge value that are dropped afterwards)
+    # companion of s^(D − deg)·p(s) (p monic of degree deg): rows of lower degree get
+    # D − deg extra roots at 0, dropped below by w > 0
     lead = np.take_along_axis(shifted, deg[..., None], -1)
     lead = np.where(lead != 0, lead, 1.0)
     mon = shifted / lead
     comp = np.zeros(c.shape[:-1] + (D, D))
     comp[..., np.arange(1, D), np.arange(D - 1)] = 1.0
-    pad = np.arange(D) >= deg[..., None]                    # unused top degrees
-    col = -mon[..., :D]
-    col = np.where(pad, 0.0, col)
-    comp[..., :, D - 1] = col
-    # unused degrees: put isolated roots at -1 (negative, dropped) by decoupling them
-    for j in range(D):
-        use = pad[..., j]
-        if use.any():
-            comp[use, j, D - 1] = 0.0
+    shift = (D - deg)[..., None]
+    src = np.arange(D) - shift                               # coefficient index of p
+    col = -np.take_along_axis(mon, np.clip(src, 0, D), -1)
+    comp[..., :, D - 1] = np.where(src >= 0, col, 0.0)
     roots = np.linalg.eigvals(comp)
     # eigenvalues of the padded part are 0 (dropped below by w > 0 with a tolerance)
     real = np.abs(roots.imag) <= 1e-7 * (1.0 + np.abs(roots.real))

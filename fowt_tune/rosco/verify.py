@@ -77,7 +77,9 @@ def verify_discon(disc, case, points=None, path=None):
         One row per above-rated operating point: wind_speed, pitch, gains, stable,
         zeta_plt_coupled, zeta_rot_coupled, phi_nmpz, omega_nmpz, ...
     findings : list of fowt_tune.rosco.check.Finding
-        ``warning`` per unstable point or NMPZ.
+        ``warning`` per unstable point or NMPZ. The loop is the one the file makes ROSCO
+        run (:meth:`~fowt_tune.core.rosco_loop.LoopSettings.from_discon` of its values);
+        the paper's unfiltered loop is in the ``*_ideal`` columns.
     """
     import pandas as pd
 
@@ -85,9 +87,15 @@ def verify_discon(disc, case, points=None, path=None):
     from ..tuning.schedule import closed_loop_analysis
     from .check import Finding
 
+    from ..core.rosco_loop import LoopSettings
+
     inputs = analysis_inputs(case, points=points)
     points, above, plant = inputs.points[0], inputs.above[0], inputs.plant.take(0)
-    columns = closed_loop_analysis(plant, gains_from_discon(disc, points, path))
+    # the loop the file makes ROSCO run: its own filters, actuator and torque law
+    settings = LoopSettings.from_discon(disc)
+    gen_speed = np.asarray(points.rotor_speed, float) * float(case.turbine.gearbox_ratio)
+    columns = closed_loop_analysis(plant, gains_from_discon(disc, points, path),
+                                   settings=settings, gen_speed=gen_speed)
     frame = pd.DataFrame({"wind_speed": points.wind_speed, "pitch": points.pitch, **columns})
     frame = frame[above].reset_index(drop=True)
     findings = []

@@ -13,7 +13,9 @@ smallest |k_beta| (least pitch activity) is refined by bisection to |zeta_plt âˆ
 1e-5; elsewhere the admissible sample of largest zeta_plt is refined by golden-section search
 on its two neighbouring intervals (the best reachable value, flagged unreachable).
 The filter is chosen to reach the target at the most points, then to maximise the smallest
-achieved damping, then the smallest rotor damping.
+achieved damping, then the smallest rotor damping. To stay interactive every candidate filter
+is first scored on a coarse pass (:data:`COARSE_SAMPLES` samples, few iterations); the best
+:data:`COARSE_KEEP` are then designed in full and the best of those is returned.
 """
 
 from __future__ import annotations
@@ -22,13 +24,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.rosco_loop import build_loop, loop_modes
+from ..core.rosco_loop import Loop, build_loop, loop_modes
 from ..core.rosco_stability import stable_k_beta_interval
 
 #: Default grid of F_FlCornerFreq natural frequencies. [rad/s]
 DEFAULT_CORNERS = tuple(np.round(np.geomspace(0.1, 2.0, 11), 4))
 #: Default grid of F_FlCornerFreq damping ratios. [-]
 DEFAULT_DAMPINGS = (0.5, 0.7, 1.0)
+#: Coarse pass: k_beta samples, (bisection, golden-section) iterations, and the |zeta âˆ’ target|
+#: that counts as reached there; the best COARSE_KEEP filters are then refined in full.
+COARSE_SAMPLES, COARSE_ITERATIONS, COARSE_TOLERANCE, COARSE_KEEP = 15, (12, 12), 1e-3, 2
 
 
 @dataclass
@@ -80,10 +85,15 @@ def _admissible(modes, zeta_rot_min, nu_rot_min):
 
 
 def _per_point(plant, k_P, k_I, settings, zeta_target, samples, zeta_rot_min, nu_rot_min,
-               gen_speed):
+               gen_speed, iterations=(50, 40)):
     """Best k_beta per point for one filter (vectorised over the points)."""
-    shape = plant.shape
-    base = build_loop(plant, k_P, k_I, 0.0, settings=settings, gen_speed=gen_speed)
+    base = settings if isinstance(settings, Loop) else build_loop(
+        plant, k_P, k_I, 0.0, settings=settings, gen_speed=gen_speed)
+    shape = base.A.shape[:-2]
+    zeta_target = np.broadcast_to(zeta_target, shape)
+    bk = base.b_k
+    ck = np.broadcast_to(base.c_k.reshape(base.c_k.shape[:-2] + (base.c_k.shape[-1],))
+                         if base.c_k.ndim > 1 else base.c_k, bk.shape)
     lo, hi = stable_k_beta_interval(base, 0.0, 0.0)
     lo_c = np.where(np.isfinite(lo), lo, np.where(np.isfinite(hi), hi - 200.0, -200.0))
     hi_c = np.where(np.isfinite(hi), hi, lo_c + 400.0)
@@ -93,9 +103,10 @@ def _per_point(plant, k_P, k_I, settings, zeta_target, samples, zeta_rot_min, nu
     ks = np.where(np.isnan(ks), 0.0, ks)
 
     def modes_at(k):
-        return loop_modes(base.with_k_beta(k, 0.0) if k.ndim == len(shape)
-                          else base.A[..., None, :, :] + k[..., None, None]
-                          * (base.b_k[..., None, :, None] * base.c_k))
+        if k.ndim == len(shape):
+            return loop_modes(base.A + k[..., None, None] * (bk[..., :, None] * ck[..., None, :]))
+        return loop_modes(base.A[..., None, :, :] + k[..., None, None]
+                          * (bk[..., None, :, None] * ck[..., None, None, :]))
 
     m = modes_at(ks)
     ok = _admissible(m, zeta_rot_min, nu_rot_min) & ~np.isnan(lo)[..., None]
@@ -107,7 +118,7 @@ def _per_point(plant, k_P, k_I, settings, zeta_target, samples, zeta_rot_min, nu
     a = np.take_along_axis(ks, j[..., None], -1)[..., 0]
     b = np.take_along_axis(ks, j[..., None] + 1, -1)[..., 0]
     ea = np.take_along_axis(err, j[..., None], -1)[..., 0]
-    for _ in range(50):
+    for _ in range(iterations[0]):
         c = 0.5 * (a + b)
         ec = modes_at(c).zeta_plt - zeta_target
         same = np.sign(ec) == np.sign(ea)
@@ -127,7 +138,7 @@ def _per_point(plant, k_P, k_I, settings, zeta_target, samples, zeta_rot_min, nu
         return np.where(_admissible(mm, zeta_rot_min, nu_rot_min), mm.zeta_plt, -np.inf)
 
     f1, f2 = f(x1), f(x2)
-    for _ in range(40):
+    for _ in range(iterations[1]):
         up = f1 < f2                        # maximum in [x1, right]
         left = np.where(up, x1, left)
         right = np.where(up, right, x2)
@@ -147,8 +158,42 @@ def _per_point(plant, k_P, k_I, settings, zeta_target, samples, zeta_rot_min, nu
     k_out = np.where(has, k_cross, np.where(any_ok, k_best, np.nan))
     final = modes_at(np.nan_to_num(k_out))
     adm = _admissible(final, zeta_rot_min, nu_rot_min) & np.isfinite(k_out)
-    reach = has & adm & (np.abs(final.zeta_plt - zeta_target) <= 1e-5)
+    tol = 1e-5 if iterations[0] >= 30 else COARSE_TOLERANCE
+    reach = has & adm & (np.abs(final.zeta_plt - zeta_target) <= tol)
     return k_out, reach, final, adm, lo, hi
+
+
+def _stacked(plant, k_P, k_I, candidates, gen_speed):
+    """The k_beta = 0 loops of several filter settings stacked on a leading axis (one Loop)."""
+    loops = [build_loop(plant, k_P, k_I, 0.0, settings=s, gen_speed=gen_speed)
+             for s in candidates]
+    A = np.stack([lp.A for lp in loops])
+    b = np.stack([lp.b_k for lp in loops])
+    c = np.stack([np.broadcast_to(lp.c_k, lp.b_k.shape) for lp in loops])[..., None, :]
+    return Loop(A=A, B=np.stack([lp.B for lp in loops]), C=loops[0].C, states=loops[0].states,
+                b_k=b, c_k=c)
+
+
+def _coarse_keys(plant, k_P, k_I, candidates, zeta_target, samples, zeta_rot_min,
+                 nu_rot_min, gen_speed):
+    """Coarse scores of every candidate filter, the candidates of one state size at once."""
+    sizes = {}
+    for i, s in enumerate(candidates):
+        n = (s.floating_chain().n, s.speed_chain().n, s.actuator_chain().n)
+        sizes.setdefault(n, []).append(i)
+    keys = [None] * len(candidates)
+    for idx in sizes.values():
+        base = _stacked(plant, k_P, k_I, [candidates[i] for i in idx], gen_speed)
+        _, reach, final, adm, _, _ = _per_point(plant, k_P, k_I, base, zeta_target, samples,
+                                                zeta_rot_min, nu_rot_min, gen_speed,
+                                                COARSE_ITERATIONS)
+        zeta = np.where(adm, final.zeta_plt, -np.inf)
+        n_reached = reach.sum(axis=-1)
+        min_zeta = np.min(np.minimum(zeta, zeta_target), axis=-1)
+        min_rot = np.min(np.where(adm, final.zeta_rot, -np.inf), axis=-1)
+        for j, i in enumerate(idx):
+            keys[i] = (int(n_reached[j]), float(min_zeta[j]), float(min_rot[j]))
+    return keys
 
 
 def design_floating_feedback(plant, k_P, k_I, settings, zeta_target, *, corners=None,
@@ -190,21 +235,32 @@ def design_floating_feedback(plant, k_P, k_I, settings, zeta_target, *, corners=
     corners = DEFAULT_CORNERS if corners is None else corners
     dampings = DEFAULT_DAMPINGS if dampings is None else dampings
     high_pass = (settings.F_FlHighPassFreq,) if high_pass is None else high_pass
-    best, scores = None, []
-    for w in corners:
-        for z in dampings:
-            for hp in high_pass:
-                s = settings.replace(F_FlCornerFreq=(float(w), float(z)), F_FlHighPassFreq=hp)
-                k, reach, final, adm, lo, hi = _per_point(plant, k_P, k_I, s, zeta_target,
-                                                          samples, zeta_rot_min, nu_rot_min,
-                                                          gen_speed)
-                zeta = np.where(adm, final.zeta_plt, -np.inf)
-                key = (int(reach.sum()), float(np.min(np.minimum(zeta, zeta_target))),
-                       float(np.min(np.where(adm, final.zeta_rot, -np.inf))))
-                scores.append({"corner": float(w), "damping": float(z), "high_pass": hp,
-                               "n_reached": key[0], "min_zeta": key[1]})
-                if best is None or key > best[0]:
-                    best = (key, s, k, reach, final, adm, lo, hi)
+    def evaluate(s, n_samples, iterations):
+        k, reach, final, adm, lo, hi = _per_point(plant, k_P, k_I, s, zeta_target, n_samples,
+                                                  zeta_rot_min, nu_rot_min, gen_speed,
+                                                  iterations)
+        zeta = np.where(adm, final.zeta_plt, -np.inf)
+        key = (int(reach.sum()), float(np.min(np.minimum(zeta, zeta_target))),
+               float(np.min(np.where(adm, final.zeta_rot, -np.inf))))
+        return key, (key, s, k, reach, final, adm, lo, hi)
+
+    candidates = [settings.replace(F_FlCornerFreq=(float(w), float(z)), F_FlHighPassFreq=hp)
+                  for w in corners for z in dampings for hp in high_pass]
+    keys = _coarse_keys(plant, k_P, k_I, candidates, zeta_target, min(samples, COARSE_SAMPLES),
+                        zeta_rot_min, nu_rot_min, gen_speed) if len(candidates) > COARSE_KEEP \
+        else [(0, 0.0, 0.0)] * len(candidates)
+    scores, coarse = [], []
+    for s, key in zip(candidates, keys):
+        coarse.append((key, s))
+        scores.append({"corner": s.F_FlCornerFreq[0], "damping": s.F_FlCornerFreq[1],
+                       "high_pass": s.F_FlHighPassFreq, "n_reached": key[0],
+                       "min_zeta": key[1]})
+    order = sorted(range(len(coarse)), key=lambda i: coarse[i][0], reverse=True)
+    best = None
+    for i in order[:COARSE_KEEP]:
+        key, full = evaluate(coarse[i][1], samples, (50, 40))
+        if best is None or key > best[0]:
+            best = full
     _, s, k, reach, final, adm, lo, hi = best
     h = s.floating_chain().response(np.ravel(plant.nu_plt)).reshape(np.shape(plant.nu_plt))
     h = np.broadcast_to(h, shape)

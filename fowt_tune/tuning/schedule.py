@@ -41,6 +41,9 @@ SCHEDULE_COLUMNS = {
     "phi_nmpz": "bool", "phi_nmpz_zero": "rad/s", "omega_nmpz": "bool",
     "omega_nmpz_zero": "rad/s (real part)", "omega_nmpz_zero_imag": "rad/s",
     "m_tau_g_min": "-", "k_beta_stable_min": "s", "k_beta_stable_max": "s",
+    "zeta_plt_ideal": "- (paper's unfiltered loop)", "nu_plt_ideal": "rad/s (paper's loop)",
+    "zeta_rot_ideal": "- (paper's loop)", "nu_rot_ideal": "rad/s (paper's loop)",
+    "stable_ideal": "bool (paper's loop)",
 }
 
 
@@ -59,6 +62,11 @@ class TuningResult:
     frame : pandas.DataFrame
         The same as a table (property).
     diagnostics : list of Diagnostic
+    discon : dict
+        The DISCON values (all but the gain schedules) the analysis was run with
+        (:func:`fowt_tune.tuning.rosco_parameters.loop_parameters`); the writer writes them.
+    design : fowt_tune.tuning.floating_design.FloatingDesign or None
+        The ``coupled`` strategy's floating-feedback design (chosen filter, rotor modes).
     """
 
     case: object
@@ -66,6 +74,8 @@ class TuningResult:
     plant: object
     columns: dict
     diagnostics: list = field(default_factory=list)
+    discon: dict = field(default_factory=dict)
+    design: object = None
     _frame: object = field(default=None, repr=False)
 
     @property
@@ -89,7 +99,7 @@ class TuningResult:
 
 def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_generator_torque,
             k_beta_value=None, max_torque_fraction=np.nan, pitch_amplitude=None,
-            intervals=True):
+            intervals=True, settings=None, k_beta_design=None, reachable_design=None):
     """Laws and closed-loop analysis, vectorised over every axis of ``plant``.
 
     Parameters
@@ -112,6 +122,12 @@ def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_gener
     intervals : bool
         Compute the stable k_beta interval (the costliest column; batch summaries skip it
         and compute it only for the variants whose files are written).
+    settings : fowt_tune.core.rosco_loop.LoopSettings, optional
+        The loop ROSCO runs (from the DISCON values to be written); default the paper's
+        idealised loop.
+    k_beta_design, reachable_design : array_like, optional
+        k_beta [s] and its reachable flag from the ``coupled`` floating-feedback design
+        (:func:`coupled_design`), used instead of the idealised-loop solver.
 
     Returns
     -------
@@ -142,6 +158,9 @@ def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_gener
     reachable = np.ones(shape, bool)
     if strategy == "zeta":
         k_beta = k_beta_formula
+    elif strategy == "coupled" and k_beta_design is not None:
+        k_beta = full(k_beta_design)
+        reachable = np.broadcast_to(np.asarray(reachable_design, bool), shape)
     elif strategy == "coupled":
         bounds = np.sort(np.stack([laws.k_beta_zeta(plant, z) for z in COUPLED_SEARCH_ZETA]),
                          axis=0)
@@ -163,11 +182,11 @@ def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_gener
         "torque_comp_fraction": torque_fraction,
         "zeta_plt_target": zeta_plt if uses_target else np.full(shape, np.nan),
         "k_beta_reachable": reachable,
-        **closed_loop_analysis(plant, gains, intervals=intervals),
+        **closed_loop_analysis(plant, gains, intervals=intervals, settings=settings),
     }
 
 
-def closed_loop_analysis(plant, gains, intervals=True):
+def closed_loop_analysis(plant, gains, intervals=True, settings=None, gen_speed=None):
     """Modes, stability, stable k_beta interval and NMPZ of the loop closed with ``gains``.
 
     Parameters
@@ -177,13 +196,20 @@ def closed_loop_analysis(plant, gains, intervals=True):
         Arrays of the plant's shape.
     intervals : bool
         Compute k_beta_stable_min/max (NaN otherwise).
+    settings : fowt_tune.core.rosco_loop.LoopSettings, optional
+        The loop ROSCO runs; default (or ``LoopSettings.ideal()``) the paper's loop, whose
+        closed-form columns are then the main ones.
+    gen_speed : array_like, optional
+        Operating generator speed for VS_ConstPower = 1. [rad/s]
 
     Returns
     -------
     dict of str -> numpy.ndarray
-        The gains (ours and ROSCO's) and the analysis columns of :data:`SCHEDULE_COLUMNS`.
+        The gains (ours and ROSCO's) and the analysis columns of :data:`SCHEDULE_COLUMNS`:
+        the main columns of the loop of ``settings``, the ``*_ideal`` ones of the paper's.
     """
     from ..core.convention import to_rosco
+    from ..core.rosco_loop import LoopSettings
 
     modes = modal_analysis(closed_loop(plant, gains))
     if intervals:
@@ -192,22 +218,120 @@ def closed_loop_analysis(plant, gains, intervals=True):
         k_lo = k_hi = np.full(plant.shape, np.nan)
     phi_z = nmpz.phi_zero(plant)
     omega_z = nmpz.omega_zeros(plant, gains.k_tau_g)[..., 0]
+    ideal = {"zeta_plt_ideal": modes.zeta_plt, "nu_plt_ideal": modes.nu_plt,
+             "zeta_rot_ideal": modes.zeta_rot, "nu_rot_ideal": modes.nu_rot,
+             "stable_ideal": modes.stable}
+    main = {"zeta_plt_coupled": modes.zeta_plt, "nu_plt_coupled": modes.nu_plt,
+            "zeta_rot_coupled": modes.zeta_rot, "nu_rot_coupled": modes.nu_rot,
+            "platform_share": modes.platform_share, "max_real_eig": modes.max_real,
+            "stable": modes.stable, "k_beta_stable_min": k_lo, "k_beta_stable_max": k_hi,
+            "phi_nmpz_zero": phi_z, "omega_zero": omega_z}
+    if settings is not None and settings != LoopSettings.ideal():
+        main = filtered_loop_analysis(plant, gains, settings, intervals=intervals,
+                                      gen_speed=gen_speed)
+    phi_z, omega_z = main.pop("phi_nmpz_zero"), main.pop("omega_zero")
     PC_GS_KP, PC_GS_KI, Fl_Kp = to_rosco(gains.k_P, gains.k_I, gains.k_beta)
     return {
         "k_P": gains.k_P, "k_I": gains.k_I, "k_tau_g": gains.k_tau_g, "k_beta": gains.k_beta,
         "PC_GS_KP": PC_GS_KP, "PC_GS_KI": PC_GS_KI, "Fl_Kp": Fl_Kp,
         "nu_plt": plant.nu_plt, "zeta0_plt": laws.open_loop_platform_damping(plant),
         "zeta_plt_decoupled": laws.decoupled_platform_damping(plant, gains.k_beta),
-        "zeta_plt_coupled": modes.zeta_plt, "nu_plt_coupled": modes.nu_plt,
-        "zeta_rot_coupled": modes.zeta_rot, "nu_rot_coupled": modes.nu_rot,
-        "platform_share": modes.platform_share, "max_real_eig": modes.max_real,
-        "stable": modes.stable,
+        **main, **ideal,
         "phi_nmpz": phi_z > 0, "phi_nmpz_zero": phi_z,
         "omega_nmpz": omega_z.real > 0, "omega_nmpz_zero": omega_z.real,
         "omega_nmpz_zero_imag": np.abs(omega_z.imag),
         "m_tau_g_min": nmpz.m_tau_g_min(plant),
-        "k_beta_stable_min": k_lo, "k_beta_stable_max": k_hi,
     }
+
+
+#: Zeros beyond this magnitude are the filters' / numerics' (not the rotor's). [rad/s]
+ZERO_HORIZON = 100.0
+
+
+def filtered_zeros(loop, output):
+    """Finite zeros of the pitch command → output ``output`` of a loop, per point.
+
+    The transmission zeros of C(sI − A)⁻¹B: the finite generalized eigenvalues of the
+    Rosenbrock system matrix [[A, b], [c, 0]] against [[I, 0], [0, 0]].
+
+    Parameters
+    ----------
+    loop : fowt_tune.core.rosco_loop.Loop
+        Built with k_P = k_I = k_beta = 0 (feedback through the pitch input moves no zero).
+    output : int
+        0 for phi, 1 for omega.
+
+    Returns
+    -------
+    numpy.ndarray (complex), shape (..., m)
+        Zeros with 1e-8 < |z| < :data:`ZERO_HORIZON` (the origin zero of beta → phi and
+        beta → omega is left out), NaN-padded, sorted by decreasing real part. [rad/s]
+    """
+    from scipy.linalg import eigvals
+
+    A = loop.A
+    shape, m = A.shape[:-2], A.shape[-1]
+    out = np.full(shape + (m,), np.nan + 0j)
+    E = np.zeros((m + 1, m + 1))
+    E[:m, :m] = np.eye(m)
+    for idx in np.ndindex(shape):
+        M = np.zeros((m + 1, m + 1))
+        M[:m, :m] = A[idx]
+        M[:m, m] = loop.B[idx][:, 0]
+        M[m, :m] = loop.C[output]
+        with np.errstate(all="ignore"):
+            z = eigvals(M, E)
+        z = z[np.isfinite(z)]
+        z = z[(np.abs(z) > 1e-8) & (np.abs(z) < ZERO_HORIZON)]
+        z = z[np.argsort(-z.real, kind="stable")]
+        out[idx][:len(z)] = z
+    return out
+
+
+def filtered_loop_analysis(plant, gains, settings, *, intervals=True, gen_speed=None):
+    """Modes, stability, stable k_beta interval and zeros of ROSCO's filtered loop.
+
+    Parameters
+    ----------
+    plant : Plant
+    gains : Gains
+    settings : fowt_tune.core.rosco_loop.LoopSettings
+    intervals : bool
+        Compute the exact stable k_beta interval.
+    gen_speed : array_like, optional
+        [rad/s]
+
+    Returns
+    -------
+    dict of str -> numpy.ndarray
+        zeta_plt_coupled, nu_plt_coupled, zeta_rot_coupled, nu_rot_coupled, platform_share,
+        max_real_eig, stable, k_beta_stable_min/max, phi_nmpz_zero (real part of the
+        right-most beta → phi zero) and omega_zero (right-most beta → omega zero, complex).
+    """
+    from ..core.rosco_loop import build_loop, loop_modes
+    from ..core.rosco_stability import stable_k_beta_interval as filtered_interval
+
+    loop = build_loop(plant, gains.k_P, gains.k_I, gains.k_beta, gains.k_tau_g,
+                      settings=settings, gen_speed=gen_speed)
+    m = loop_modes(loop.A)
+    if intervals:
+        k_lo, k_hi = filtered_interval(loop, gains.k_beta)
+    else:
+        k_lo = k_hi = np.full(m.zeta_plt.shape, np.nan)
+    # with k_P = k_I = k_beta = 0 the floating chain (and, at constant torque, the speed
+    # chain) is unobservable: left in, its poles would show up as (decoupling) zeros
+    bare = settings.replace(F_FlCornerFreq=None, F_FlHighPassFreq=None, F_TwrTopNotch_Ind=())
+    if settings.VS_ConstPower != 1:
+        bare = bare.replace(F_LPFType=0, F_LPFCornerFreq=None, F_GenSpdNotch_Ind=())
+    open_loop = build_loop(plant, 0.0, 0.0, 0.0, gains.k_tau_g, settings=bare,
+                           gen_speed=gen_speed)
+    phi_z = filtered_zeros(open_loop, 0)[..., 0]
+    omega_z = filtered_zeros(open_loop, 1)[..., 0]
+    return {"zeta_plt_coupled": m.zeta_plt, "nu_plt_coupled": m.nu_plt,
+            "zeta_rot_coupled": m.zeta_rot, "nu_rot_coupled": m.nu_rot,
+            "platform_share": m.platform_share, "max_real_eig": m.max_real,
+            "stable": m.stable, "k_beta_stable_min": k_lo, "k_beta_stable_max": k_hi,
+            "phi_nmpz_zero": np.real(phi_z), "omega_zero": omega_z}
 
 
 def tune(case, points=None) -> TuningResult:
@@ -223,8 +347,73 @@ def tune(case, points=None) -> TuningResult:
     -------
     TuningResult
     """
+    from .rosco_parameters import loop_parameters, loop_settings
+
     inputs = analysis_inputs(case, points=points)
-    return result_of(case, inputs, analyse(inputs.plant, **inputs.controls))
+    plant = inputs.plant.take(0)
+    above = np.asarray(inputs.above[0], bool)
+    discon = loop_parameters(case, plant.nu_plt, above)
+    settings = loop_settings(discon)
+    extra, design = {}, None
+    if inputs.controls["strategy"] == "coupled" and above.any():
+        design = coupled_design(inputs, settings, case)
+        discon.update({"F_FlCornerFreq": tuple(design.settings.F_FlCornerFreq),
+                       "F_FlHighPassFreq": design.settings.F_FlHighPassFreq})
+        settings = design.settings
+        extra = {"k_beta_design": design.k_beta_all, "reachable_design": design.reachable_all}
+    columns = analyse(inputs.plant, **inputs.controls, settings=settings, **extra)
+    result = result_of(case, inputs, columns)
+    result.discon, result.design = discon, design
+    return result
+
+
+def coupled_design(inputs, settings, case, index=0):
+    """The ``coupled`` strategy on ROSCO's loop: one floating-feedback filter and k_beta.
+
+    :func:`fowt_tune.tuning.floating_design.design_floating_feedback` over the above-rated
+    points with the case's PI gains; below-rated rows take the k_beta of the nearest
+    above-rated point (ROSCO clamps Fl_Kp at the table ends).
+
+    Parameters
+    ----------
+    inputs : fowt_tune.tuning.inputs.AnalysisInputs
+    settings : fowt_tune.core.rosco_loop.LoopSettings
+        ROSCO's other filters (from the DISCON values to be written).
+    case : fowt_tune.inputs.case.Case
+        ``control.zeta_rot_min`` / ``control.nu_rot_min`` floors, when given.
+    index : int
+        The variant.
+
+    Returns
+    -------
+    fowt_tune.tuning.floating_design.FloatingDesign
+        With ``k_beta_all`` [s] and ``reachable_all`` over every operating point.
+    """
+    from .floating_design import design_floating_feedback
+
+    plant = inputs.plant.take(index)
+    above = np.asarray(inputs.above[index], bool)
+    rows = np.where(above)[0]
+    k_P, k_I = laws.speed_pi_gains(plant, np.broadcast_to(inputs.row("zeta_rot", index),
+                                                          plant.shape),
+                                   np.broadcast_to(inputs.row("nu_rot", index), plant.shape))
+    target = np.broadcast_to(np.asarray(inputs.row("zeta_plt", index), float), plant.shape)
+    control = case.control
+    design = design_floating_feedback(
+        plant.take(rows), k_P[rows], k_I[rows], settings, target[rows],
+        zeta_rot_min=getattr(control, "zeta_rot_min", None),
+        nu_rot_min=getattr(control, "nu_rot_min", None))
+    k_rows = np.where(np.isfinite(design.k_beta), design.k_beta,
+                      laws.k_beta_zeta(plant.take(rows), target[rows]))
+    nearest = rows[np.argmin(np.abs(rows[None, :] - np.arange(plant.shape[-1])[:, None]),
+                             axis=1)]
+    pos = np.searchsorted(rows, nearest)
+    design.k_beta_all = k_rows[pos]
+    reach = np.ones(plant.shape[-1], bool)
+    reach[rows] = design.reachable
+    design.reachable_all = reach
+    design.rows = rows
+    return design
 
 
 def result_of(case, inputs, columns, index=0, *, interval=None) -> TuningResult:

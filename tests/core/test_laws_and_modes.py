@@ -137,12 +137,14 @@ def test_iea15_coupled_mode_is_unstable_near_rated_with_fast_pi(example_result):
 
     ref = tune(load_case(EXAMPLE_CASE, {"control.k_beta_strategy": "none"})).frame
     row = ref[ref.wind_speed == 11.0].iloc[0]
-    assert row.zeta_plt_coupled == pytest.approx(-0.16, abs=0.01)
-    assert not row.stable
-    slow = tune(load_case(EXAMPLE_CASE, {"control.nu_rot": 0.01})).frame
+    # the paper's (unfiltered) loop is kept in the *_ideal columns
+    assert row.zeta_plt_ideal == pytest.approx(-0.16, abs=0.01)
+    assert not row.stable_ideal
+    slow = tune(load_case(EXAMPLE_CASE, {"control.nu_rot": 0.01,
+                                         "control.k_beta_strategy": "zeta"})).frame
     above = slow[slow.above_rated]
-    assert (np.abs(above.zeta_plt_coupled - 0.25) < 0.03).all()
-    assert above.stable.all()
+    assert (np.abs(above.zeta_plt_ideal - 0.25) < 0.03).all()
+    assert above.stable_ideal.all()
 
 
 def test_closed_form_participation_equals_numerical_eigenvectors(rng):

@@ -1,0 +1,549 @@
+"""Every DISCON.IN value of a tuning, decided once (issue 15 item 3, issue 11).
+
+One mapping holds what the DISCON.IN will contain: ROSCO 2.10 defaults for features we switch
+off (:data:`ROSCO_DEFAULTS`), the toolbox-style values derived from the turbine and the Cp file
+(:func:`turbine_parameters`, the one call to swap for a fuller toolbox port), the
+floating-feedback filters (:func:`choose_fl_filters`, or the filter designed by the ``coupled``
+strategy) and our schedules (:func:`owned_parameters`, signs through
+:mod:`fowt_tune.core.convention`). The analysis builds its loop from the same mapping
+(:func:`loop_parameters` → :meth:`fowt_tune.core.rosco_loop.LoopSettings.from_discon`) before
+any gain is computed, so the schedule, the report and ``check`` see the loop ROSCO will run.
+The writer in :mod:`fowt_tune.rosco.writer` only formats and patches.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..core.convention import to_rosco
+from ..inputs.errors import InputError
+
+# --------------------------------------------------------------------------- filters
+def fl_filter_response(nu, *, corner_freq, damping, highpass_freq, dt=None):
+    """Phase and gain of ROSCO's floating-feedback filter chain on the platform pitch rate.
+
+    ROSCO 2.10 (``Filters.f90``) filters the nacelle rotational acceleration with a
+    second-order low-pass ``w^2/(s^2 + 2 zeta w s + w^2)`` (F_FlCornerFreq = [w, zeta]) and a
+    first-order high-pass ``s/(s + w_hp)`` (F_FlHighPassFreq), then integrates it to a rate;
+    the chain therefore acts on the rate as ``H(s) = LP(s)·HP(s)`` (tower notches, when
+    F_TwrTopNotch_N > 0, come on top and are not included here).
+
+    Parameters
+    ----------
+    nu : float or array_like
+        Frequency of evaluation, e.g. nu_plt. [rad/s]
+    corner_freq : float
+        Low-pass natural frequency. [rad/s]
+    damping : float
+        Low-pass damping ratio. [-]
+    highpass_freq : float
+        High-pass corner frequency. [rad/s]
+    dt : float, optional
+        Controller time step: evaluate ROSCO's Tustin-discretised filters instead. [s]
+
+    Returns
+    -------
+    phase : float or numpy.ndarray
+        Phase of H at nu (negative = lag). [deg]
+    gain : float or numpy.ndarray
+        |H| at nu. [-]
+    """
+    nu = np.asarray(nu, float)
+    if dt is None:
+        s = 1j * nu
+    else:
+        z = np.exp(1j * nu * dt)
+        s = 2.0 / dt * (z - 1.0) / (z + 1.0)
+    w = corner_freq
+    h = w**2 / (s**2 + 2.0 * damping * w * s + w**2) * s / (s + highpass_freq)
+    phase, gain = np.degrees(np.angle(h)), np.abs(h)
+    if phase.ndim == 0:
+        return float(phase), float(gain)
+    return phase, gain
+
+
+def choose_fl_filters(nu_plt, *, ratio=5.0, damping=0.7071):
+    """Floating-feedback filters keeping the rate feedback's phase at nu_plt near zero.
+
+    The paper assumes a pure rate feedback; ROSCO's default (low-pass at the platform
+    frequency, damping 1) lags about 90° there. We put the low-pass ``ratio`` times above
+    nu_plt (it still attenuates the tower and 3P frequencies) and choose the high-pass corner
+    so its phase lead cancels the low-pass lag at nu_plt exactly:
+    ``w_hp = nu_plt·tan(lag)``, ``lag = atan2(2 zeta r, 1 - r^2)``, ``r = 1/ratio``.
+
+    Parameters
+    ----------
+    nu_plt : float
+        Platform pitch natural frequency. [rad/s]
+    ratio : float, optional
+        Low-pass natural frequency over nu_plt. [-]
+    damping : float, optional
+        Low-pass damping ratio. [-]
+
+    Returns
+    -------
+    dict
+        ``F_FlCornerFreq`` ([w, zeta]) [rad/s, -] and ``F_FlHighPassFreq`` [rad/s].
+    """
+    nu_plt = float(nu_plt)
+    if not (nu_plt > 0 and math.isfinite(nu_plt)):
+        raise ValueError(f"nu_plt must be a positive frequency, got {nu_plt!r}")
+    r = 1.0 / ratio
+    lag = math.atan2(2.0 * damping * r, 1.0 - r * r)
+    return {"F_FlCornerFreq": (ratio * nu_plt, damping),
+            "F_FlHighPassFreq": nu_plt * math.tan(lag)}
+
+
+# --------------------------------------------------------------------------- turbine defaults
+def rosco_turbine_defaults(turbine, cp, options=None) -> dict:
+    """ROSCO values the case does not give, derived from the turbine data and the Cp file.
+
+    Follows the ROSCO 2.10 toolbox (``controller.py``, ``utilities.DISCON_dict``, schema
+    defaults) where it can, with these rules:
+
+    * Fine pitch = ``turbine.min_pitch``; TSR_opt = ``tsr_operational`` (case option or
+      turbine) if given, else the Cp maximum along fine pitch (VS_TSRopt); VS_Rgn2K =
+      ρπR⁵Cp(TSR_opt)/(2 TSR_opt³ N_g³). Minimum rotor speed ``min_rotor_speed`` [rad/s]
+      if given, else 0 (VS_MinOMSpd = it times N_g).
+    * Cp, Ct and their derivatives come from the smooth surface of
+      :mod:`fowt_tune.aero.rotor` (the same interpolant as the sensitivities).
+    * Steady operating points at 60 wind speeds (30 from cut-in 3 m/s to rated, 30 from rated
+      to cut-out 25 m/s):
+      rotor speed min(TSR_opt·V/R, rated), fine pitch below rated, above rated the pitch that
+      gives rated power (η = generator_efficiency). Rated wind speed =
+      ``turbine.rated_wind_speed`` if given, else where fine-pitch power reaches rated power.
+      They give VS_FBP_* (torque = aerodynamic torque on the HSS),
+      WE_FOPoles = (dTa/dΩ)/J_r per wind speed, SD_MaxPit, IPC_Vramp = [0.8, 1]·V_rated.
+      Computed once per turbine and Cp file (cached): batches reuse it.
+    * VS PI (used by VS_ControlMode 2 below rated): ROSCO's ``second_order_PI`` with
+      ζ = 1.0, ω = 0.2 rad/s, A = WE_FOPoles at the last below-rated point, B = −N_g²/J_r.
+    * VS_RtTq = P/(η Ω_g), VS_MaxTq = 1.1·VS_RtTq, VS_ArSatTq = VS_RtTq; missing
+      max_pitch_rate → 2 deg/s, missing max_torque_rate → VS_RtTq/4 per second.
+    * F_LPFCornerFreq = 2·rated rotor speed (1st-order filter, F_LPFType 1); F_FlpCornerFreq
+      = 9·rated rotor speed (flaps are off).
+    * One neutral notch (β_num = β_den, so H = 1) that no signal uses, which keeps ROSCO's
+      reader free of "did not find" warnings (the case file has no tower frequency).
+    * PRC tables: pitch at which Cp(TSR_opt, β) = r·Cp_max for r = 0…1 (20 points).
+    * Minimum-pitch table (PS_Mode 0, unused): fine pitch at every wind speed.
+
+    Parameters
+    ----------
+    turbine : object
+        ``result.case.turbine`` (SI; see :class:`fowt_tune.inputs.case.Turbine`).
+    cp : object
+        The rotor performance tables: ``path`` and ``table_size`` (ROSCO's PerfTableSize,
+        (number of pitch angles, number of tip-speed ratios)), e.g. a
+        ``fowt_tune.rosco.reader.CpTable``.
+    options : dict, optional
+        The case's ``cp_surface_options`` (``tsr_operational`` [-], ``min_rotor_speed``
+        [rad/s]).
+
+    Returns
+    -------
+    dict
+        ROSCO parameter name -> value.
+
+    Raises
+    ------
+    InputError
+        If the turbine lacks rotor_radius or rated power cannot be reached with the Cp table.
+    """
+    R = turbine.rotor_radius
+    if not R:
+        raise InputError("turbine.rotor_radius is needed to write DISCON.IN (ROSCO's wind "
+                         "speed estimator)", field="turbine.rotor_radius")
+    options = dict(options or {})
+    extra = tuple((n, options.get(n)) for n in ("tsr_operational", "min_rotor_speed"))
+    key = (str(Path(cp.path).resolve()), Path(cp.path).stat().st_mtime_ns, cp.table_size,
+           float(R), float(turbine.air_density), float(turbine.gearbox_ratio),
+           float(turbine.rotor_inertia), float(turbine.generator_efficiency),
+           float(turbine.rated_rotor_speed), float(turbine.rated_power),
+           float(turbine.min_pitch), turbine.max_pitch_rate, turbine.max_torque_rate,
+           turbine.rated_wind_speed, extra)
+    return dict(_turbine_defaults(key))
+
+
+@functools.lru_cache(maxsize=64)
+def _turbine_defaults(key) -> dict:
+    from ..aero.cp_file import read_cp_surface
+    from ..aero.rotor import aero_derivatives, bisect_root, optimal_tsr, steady_schedule
+
+    (path, _, table_size, R, rho, Ng, J, eta, om_r, P, fine, max_pitch_rate, max_torque_rate,
+     rated_wind_speed, extra) = key
+    extra = dict(extra)
+    surface = read_cp_surface(path)
+
+    def option(name, default):
+        value = extra.get(name)
+        return default if value is None else float(value)
+
+    tsr_opt = option("tsr_operational", None) or optimal_tsr(surface, fine)
+    v_min, v_max = CUT_IN_WIND_SPEED, CUT_OUT_WIND_SPEED
+    om_min = option("min_rotor_speed", 0.0)
+    aero = dict(rotor_radius=R, air_density=rho)
+
+    def schedule(v):
+        return steady_schedule(surface, rated_rotor_speed=om_r, rated_power=P,
+                               generator_efficiency=eta, min_rotor_speed=om_min,
+                               min_pitch=fine, tsr_operational=tsr_opt,
+                               wind_speeds=np.atleast_1d(v), **aero)
+
+    def fine_power(v):
+        omega = np.clip(tsr_opt * v / R, om_min, om_r)
+        cp = aero_derivatives(surface, v, omega, np.full_like(v, fine), **aero)["cp"]
+        return eta * 0.5 * rho * math.pi * R**2 * v**3 * cp
+
+    if fine_power(np.array([v_max]))[0] < P:
+        raise InputError(f"the Cp table cannot reach rated power {P:g} W below "
+                         f"{v_max:g} m/s at fine pitch", path=path)
+    v_rated = rated_wind_speed or float(bisect_root(lambda v: fine_power(np.array([v]))[0] - P,
+                                                v_min, v_max))
+    v = np.concatenate([np.linspace(v_min, v_rated, 30), np.linspace(v_rated, v_max, 31)[1:]])
+    steady = schedule(v)
+    om, pitch = steady.rotor_speed, steady.pitch
+    d = aero_derivatives(surface, v, om, pitch, **aero)
+    tau = 0.5 * rho * math.pi * R**2 * v**3 * d["cp"] / om
+    A = d["dTa_dOmega"] / J
+    B_tau = -Ng**2 / J
+    A_vs = float(A[29])
+    zeta_vs, om_vs = 1.0, 0.2
+    rated_torque = P / (eta * om_r * Ng)
+    max_pitch_rate = max_pitch_rate or math.radians(2.0)
+    max_torque_rate = max_torque_rate or rated_torque / 4.0
+    lpf = 2.0 * om_r
+    r_tab = np.linspace(0.0, 1.0, 20)
+    beta_hi = float(surface.pitch[-1])
+
+    def cp_at(beta):
+        return aero_derivatives(surface, np.ones_like(beta), np.full_like(beta, tsr_opt / R),
+                                beta, **aero)["cp"]
+
+    cp_max = float(cp_at(np.array([fine]))[0])
+    target = r_tab * cp_max
+    reachable = cp_at(np.full_like(r_tab, beta_hi)) - target < 0
+    found = bisect_root(lambda b: cp_at(b) - target, np.full_like(r_tab, fine),
+                    np.full_like(r_tab, beta_hi))
+    prc_pitch = np.where(r_tab >= 1.0, fine, np.where(reachable, found, beta_hi))
+    return {
+        "F_LPFType": 1, "F_LPFCornerFreq": lpf, "F_LPFDamping": 0.7,
+        "F_NumNotchFilts": 1,
+        "F_NotchFreqs": (3.0 * 3.0 * om_r,),
+        "F_NotchBetaNum": (0.25,), "F_NotchBetaDen": (0.25,),
+        "F_GenSpdNotch_N": 0, "F_GenSpdNotch_Ind": (0,),
+        "F_TwrTopNotch_N": 0, "F_TwrTopNotch_Ind": (0,),
+        "F_FlpCornerFreq": (9.0 * om_r, 1.0),
+        "PC_MaxRat": max_pitch_rate, "PC_MinRat": -max_pitch_rate,
+        "PC_RefSpd": om_r * Ng, "PC_FinePit": fine, "PC_MinPit": fine,
+        "IPC_Vramp": (0.8 * v_rated, v_rated),
+        "VS_GenEff": 100.0 * eta, "VS_ArSatTq": rated_torque, "VS_MaxRat": max_torque_rate,
+        "VS_MaxTq": 1.1 * rated_torque, "VS_MinTq": 0.0, "VS_MinOMSpd": om_min * Ng,
+        "VS_Rgn2K": 0.5 * rho * math.pi * R**5 * cp_max / tsr_opt**3 / Ng**3,
+        "VS_RtPwr": P, "VS_RtTq": rated_torque, "VS_RefSpd": om_r * Ng, "VS_n": 1,
+        "VS_KP": ((2 * zeta_vs * om_vs + A_vs) / B_tau,), "VS_KI": (om_vs**2 / B_tau,),
+        "VS_TSRopt": tsr_opt,
+        "VS_FBP_n": len(v), "VS_FBP_U": tuple(v), "VS_FBP_Omega": tuple(om * Ng),
+        "VS_FBP_Tau": tuple(tau / Ng),
+        "PRC_Table_n": len(r_tab), "PRC_R_Table": tuple(r_tab),
+        "PRC_Pitch_Table": tuple(float(p) for p in prc_pitch),
+        "PRC_WindSpeeds": (v_min, v_max), "PRC_GenSpeeds": (om_r * Ng, om_r * Ng),
+        "WE_BladeRadius": R, "WE_GearboxRatio": Ng, "WE_Jtot": J, "WE_RhoAir": rho,
+        "PerfTableSize": table_size, "WE_FOPoles_N": len(v), "WE_FOPoles_v": tuple(v),
+        "WE_FOPoles": tuple(A),
+        "PS_BldPitchMin_N": len(v), "PS_WindSpeeds": tuple(v),
+        "PS_BldPitchMin": tuple(np.full(len(v), fine)),
+        "SD_MaxPit": float(pitch[-1]), "SD_MaxGenSpd": 1.2 * om_r * Ng,
+        "SD_MaxTorqueRate": (0.05 * max_torque_rate,),
+        "SD_MaxPitchRate": (0.125 * max_pitch_rate,),
+        "_v_rated": v_rated, "_cp_max": cp_max,
+    }
+
+
+#: ROSCO toolbox cut-in and cut-out wind speeds of the steady operating points. [m/s]
+CUT_IN_WIND_SPEED, CUT_OUT_WIND_SPEED = 3.0, 25.0
+
+#: ROSCO 2.10 values for everything we neither tune nor derive (features switched off, or
+#: ROSCO toolbox/schema defaults).
+ROSCO_DEFAULTS = {
+    "LoggingLevel": 1, "DT_Out": 0.0, "Ext_Interface": 1, "Echo": 0,
+    "F_LPFType": 1, "IPC_ControlMode": 0, "VS_ControlMode": 2, "VS_ConstPower": 0,
+    "VS_FBP": 0, "PC_ControlMode": 1, "Y_ControlMode": 0, "SS_Mode": 1, "PRC_Mode": 0,
+    "WE_Mode": 2, "PS_Mode": 0, "SU_Mode": 0, "SD_Mode": 0, "Fl_Mode": 2, "TD_Mode": 0,
+    "TRA_Mode": 0, "Flp_Mode": 0, "OL_Mode": 0, "PA_Mode": 0, "PF_Mode": 0, "AWC_Mode": 0,
+    "Ext_Mode": 0, "ZMQ_Mode": 0, "CC_Mode": 0, "StC_Mode": 0,
+    "F_SSCornerFreq": 0.6283, "F_WECornerFreq": 0.20944, "F_YawErr": 0.17952,
+    "F_VSRefSpdCornerFreq": 0.20944,
+    "PC_MaxPit": 1.57, "PC_Switch": math.radians(1.0),
+    "IPC_SatMode": 2, "IPC_IntSat": 0.2618, "IPC_KP": (0.0, 0.0), "IPC_KI": (0.0, 0.0),
+    "IPC_aziOffset": (0.0, 0.0), "IPC_CornerFreqAct": 0.0,
+    "SS_VSGain": 1.0, "SS_PCGain": 0.05,
+    "PRC_Comm": 0, "PRC_R_Torque": 1.0, "PRC_R_Speed": 1.0, "PRC_R_Pitch": 1.0,
+    "PRC_n": 2, "PRC_LPF_Freq": 0.078539,
+    "WE_CP_n": 1, "WE_CP": (0.0,), "WE_Gamma": 0.0,
+    "Y_uSwitch": 0.0, "Y_ErrThresh": (4.0, 8.0), "Y_Rate": 0.0087, "Y_MErrSet": 0.0,
+    "Y_IPC_IntSat": 0.0, "Y_IPC_KP": 0.0, "Y_IPC_KI": 0.0,
+    "TRA_ExclSpeed": 0.0, "TRA_ExclBand": 0.0, "TRA_RateLimit": 0.0,
+    "FA_KI": 0.0, "FA_HPFCornerFreq": 0.0, "FA_IntSat": 0.0,
+    "SU_StartTime": 120.0, "SU_FW_MinDuration": 200.0, "SU_RotorSpeedThresh": 0.52,
+    "SU_RotorSpeedCornerFreq": 0.41888, "SU_LoadStages_N": 2, "SU_LoadStages": (0.2, 1.0),
+    "SU_LoadRampDuration": (100.0, 100.0), "SU_LoadHoldDuration": (200.0, 100.0),
+    "SD_TimeActivate": 0.0, "SD_EnablePitch": 0, "SD_EnableYawError": 0,
+    "SD_EnableGenSpeed": 0, "SD_EnableTime": 0, "SD_PitchCornerFreq": 0.41888,
+    "SD_MaxYawError": 30.0, "SD_YawErrorCornerFreq": 0.41888, "SD_GenSpdCornerFreq": 0.41888,
+    "SD_Time": 9999.0, "SD_Method": 1, "SD_Stage_N": 1, "SD_StageTime": (1000.0,),
+    "SD_StagePitch": (math.radians(90.0),),
+    "Flp_Angle": 0.0, "Flp_Kp": 0.0, "Flp_Ki": 0.0, "Flp_MaxPit": 0.1745,
+    "OL_Filename": "unused", "OL_BP_Mode": 0, "OL_BP_FiltFreq": 0.0, "Ind_Breakpoint": 0,
+    "Ind_BldPitch": (0, 0, 0), "Ind_GenTq": 0, "Ind_YawRate": 0, "Ind_Azimuth": 0,
+    "RP_Gains": (0.0, 0.0, 0.0, 0.0), "Ind_CableControl": (0,), "Ind_StructControl": (0,),
+    "Ind_R_Speed": 0, "Ind_R_Torque": 0, "Ind_R_Pitch": 0,
+    "PA_CornerFreq": 3.14, "PA_Damping": 0.707,
+    "PF_Offsets": (0.0, 0.0, 0.0), "PF_TimeStuck": (9999.0, 9999.0, 9999.0),
+    "AWC_NumModes": 1, "AWC_n": (1,), "AWC_harmonic": (1,), "AWC_freq": (0.05,),
+    "AWC_amp": (1.0,), "AWC_clockangle": (0.0,), "AWC_phaseoffset": 0.0,
+    "AWC_CntrGains": (0.0, 0.0),
+    "DLL_FileName": "unused", "DLL_InFile": "unused", "DLL_ProcName": "DISCON",
+    "ZMQ_CommAddress": "tcp://localhost:5555", "ZMQ_UpdatePeriod": 1.0, "ZMQ_ID": 0,
+    "CC_Group_N": 1, "CC_GroupIndex": (0,), "CC_ActTau": 20.0,
+    "StC_Group_N": 1, "StC_GroupIndex": (0,),
+}
+
+
+# --------------------------------------------------------------------------- our schedules
+def _columns(result) -> dict:
+    """The result's per-point columns as a mapping name -> array (DataFrame or dict)."""
+    columns = getattr(result, "columns", None)
+    return columns if isinstance(columns, dict) else result.frame
+
+
+def _column(frame, name):
+    return np.asarray(frame[name], float)
+
+
+def owned_parameters(result) -> dict:
+    """The DISCON.IN values fowt-tune owns, computed from a tuning result.
+
+    Parameters
+    ----------
+    result : fowt_tune.tuning.schedule.TuningResult
+        Uses ``result.frame`` columns wind_speed [m/s], pitch [rad], above_rated, k_P [s],
+        k_I [-], k_beta [s], k_tau_g [N·m·s/rad, HSS], nu_plt [rad/s].
+
+    Returns
+    -------
+    dict
+        PC_GS_* (above-rated rows, by wind speed), Fl_Mode/Fl_n/Fl_Kp/Fl_U (all rows with a
+        finite k_beta, sorted by wind speed), F_FlCornerFreq/F_FlHighPassFreq
+        (:func:`choose_fl_filters` at the mean nu_plt) and FT_TauG_n/FT_TauG_U/FT_TauG_Kp.
+
+    Raises
+    ------
+    InputError
+        If there is no above-rated point, a gain is not finite, PC_GS_angles are not strictly
+        increasing, or two points share a wind speed.
+    """
+    f = _columns(result)
+    above = np.asarray(f["above_rated"], bool)
+    if not above.any():
+        raise InputError("no above-rated operating point: ROSCO's pitch gain schedule "
+                         "(PC_GS_*) needs at least one")
+    u = _column(f, "wind_speed")
+    kP, kI, kb = to_rosco(_column(f, "k_P"), _column(f, "k_I"), _column(f, "k_beta"))
+    pitch = _column(f, "pitch")
+    idx = np.where(above)[0]
+    idx = idx[np.argsort(u[idx], kind="stable")]
+    bad = [u[i] for i in idx if not (np.isfinite(kP[i]) and np.isfinite(kI[i])
+                                     and np.isfinite(pitch[i]))]
+    if bad:
+        raise InputError(f"pitch gains or pitch not finite at above-rated wind speeds {bad} m/s")
+    angles = pitch[idx]
+    if np.any(np.diff(angles) <= 0):
+        raise InputError("steady pitch is not strictly increasing with wind speed over the "
+                         "above-rated points; ROSCO schedules its gains on pitch "
+                         "(PC_GS_angles must be increasing)")
+    fl = np.where(np.isfinite(kb))[0]
+    fl = fl[np.argsort(u[fl], kind="stable")]
+    if len(fl) == 0:
+        raise InputError("k_beta is not finite at any operating point")
+    if np.any(np.diff(u[fl]) <= 0):
+        raise InputError("two operating points share a wind speed; ROSCO's Fl_U must be "
+                         "strictly increasing")
+    nu = _column(f, "nu_plt")
+    nu_rows = nu[above] if np.isfinite(nu[above]).any() else nu
+    nu_design = float(np.nanmean(nu_rows))
+    ours = {"PC_GS_n": len(idx), "PC_GS_angles": tuple(angles), "PC_GS_KP": tuple(kP[idx]),
+            "PC_GS_KI": tuple(kI[idx]), "PC_GS_KD": tuple(np.zeros(len(idx))),
+            "PC_GS_TF": tuple(np.zeros(len(idx))),
+            "Fl_Mode": 2, "Fl_n": len(fl), "Fl_Kp": tuple(kb[fl]), "Fl_U": tuple(u[fl])}
+    decided = getattr(result, "discon", None) or {}
+    if "F_FlCornerFreq" in decided:
+        ours.update({"F_FlCornerFreq": tuple(decided["F_FlCornerFreq"]),
+                     "F_FlHighPassFreq": decided["F_FlHighPassFreq"]})
+    else:
+        ours.update(choose_fl_filters(nu_design))
+    ktg = _column(f, "k_tau_g") if "k_tau_g" in f else np.zeros(len(u))
+    tg = np.where(np.isfinite(ktg))[0]
+    tg = tg[np.argsort(u[tg], kind="stable")]
+    ours.update({"FT_TauG_n": len(tg), "FT_TauG_U": tuple(u[tg]),
+                 "FT_TauG_Kp": tuple(ktg[tg])})
+    return ours
+
+
+def filter_report(result, ours=None) -> list:
+    """Phase [deg] and gain of the floating-feedback filter chain at each point's nu_plt.
+
+    Parameters
+    ----------
+    result : TuningResult
+        The tuning result (``frame.wind_speed``, ``frame.nu_plt``).
+    ours : dict, optional
+        :func:`owned_parameters` output (computed if not given).
+
+    Returns
+    -------
+    list of dict
+        One per operating point: wind_speed [m/s], nu_plt [rad/s], phase_deg [deg], gain [-].
+    """
+    ours = ours or owned_parameters(result)
+    w, z = ours["F_FlCornerFreq"]
+    rows = []
+    f = _columns(result)
+    for u, nu in zip(_column(f, "wind_speed"), _column(f, "nu_plt")):
+        ph, g = fl_filter_response(nu, corner_freq=w, damping=z,
+                                   highpass_freq=ours["F_FlHighPassFreq"])
+        rows.append({"wind_speed": float(u), "nu_plt": float(nu), "phase_deg": ph, "gain": g})
+    return rows
+
+
+
+# --------------------------------------------------------------------------- one mapping
+@dataclass(frozen=True)
+class _PerfTable:
+    path: Path
+    table_size: tuple
+
+
+def turbine_parameters(case) -> dict:
+    """The toolbox-style DISCON values the case does not give (the one call to swap).
+
+    Parameters
+    ----------
+    case : fowt_tune.inputs.case.Case
+        Uses ``turbine``, ``cp_surface_options`` and ``performance_file``.
+
+    Returns
+    -------
+    dict
+        ROSCO parameter name -> value (SI; :func:`rosco_turbine_defaults`). Without a
+        performance file only the turbine-data rules that shape the loop (F_LPF*,
+        PC_RefSpd, VS_RtPwr, VS_GenEff).
+    """
+    t = case.turbine
+    perf = getattr(case, "performance_file", None)
+    if perf is None or not Path(perf).is_file():
+        om = float(t.rated_rotor_speed) * float(t.gearbox_ratio)
+        return {"F_LPFType": 1, "F_LPFCornerFreq": 2.0 * float(t.rated_rotor_speed),
+                "F_LPFDamping": 0.7, "PC_RefSpd": om, "VS_RefSpd": om,
+                "VS_RtPwr": float(t.rated_power),
+                "VS_GenEff": 100.0 * float(t.generator_efficiency)}
+    surface = _surface(str(Path(perf).resolve()), Path(perf).stat().st_mtime_ns)
+    table = _PerfTable(Path(perf), (len(surface.pitch), len(surface.tsr)))
+    return {k: v for k, v in rosco_turbine_defaults(
+        t, table, getattr(case, "cp_surface_options", None)).items() if not k.startswith("_")}
+
+
+@functools.lru_cache(maxsize=16)
+def _surface(path, mtime):
+    from ..aero.cp_file import read_cp_surface
+
+    return read_cp_surface(path)
+
+
+def design_nu_plt(nu_plt, above) -> float:
+    """The platform frequency the default floating-feedback filter is placed at.
+
+    Parameters
+    ----------
+    nu_plt : array_like
+        sqrt(K_t/J_t) per operating point. [rad/s]
+    above : array_like of bool
+        Pitch-controlled rows.
+
+    Returns
+    -------
+    float
+        Mean over the above-rated rows (all rows when none is finite there). [rad/s]
+    """
+    nu = np.asarray(nu_plt, float)
+    above = np.asarray(above, bool)
+    rows = nu[above] if np.isfinite(nu[above]).any() else nu
+    return float(np.nanmean(rows))
+
+
+def loop_parameters(case, nu_plt, above, fl_filters=None) -> dict:
+    """The DISCON values the analysis needs, decided before any gain is computed.
+
+    Parameters
+    ----------
+    case : fowt_tune.inputs.case.Case
+    nu_plt : array_like
+        Platform frequency per operating point. [rad/s]
+    above : array_like of bool
+        Pitch-controlled rows.
+    fl_filters : dict, optional
+        ``F_FlCornerFreq`` ([w, zeta]) and ``F_FlHighPassFreq`` [rad/s] to use instead of
+        :func:`choose_fl_filters` (the ``coupled`` design's filter).
+
+    Returns
+    -------
+    dict
+        :data:`ROSCO_DEFAULTS`, :func:`turbine_parameters` and the floating-feedback filters:
+        everything but the gain schedules, as the written file will hold it.
+    """
+    values = dict(ROSCO_DEFAULTS)
+    values.update(turbine_parameters(case))
+    values.update(fl_filters if fl_filters is not None
+                  else choose_fl_filters(design_nu_plt(nu_plt, above)))
+    return values
+
+
+def loop_settings(values):
+    """The loop model of a DISCON mapping (:meth:`LoopSettings.from_discon`).
+
+    Parameters
+    ----------
+    values : mapping
+        DISCON values by ROSCO name.
+
+    Returns
+    -------
+    fowt_tune.core.rosco_loop.LoopSettings
+    """
+    from ..core.rosco_loop import LoopSettings
+
+    return LoopSettings.from_discon(values)
+
+
+def rosco_parameters(result) -> dict:
+    """EVERY DISCON.IN value of a tuning result, as one mapping (ROSCO names, ROSCO signs).
+
+    Parameters
+    ----------
+    result : fowt_tune.tuning.schedule.TuningResult
+        Its ``discon`` (the values the analysis used) and its schedules.
+
+    Returns
+    -------
+    dict
+        :func:`loop_parameters` (as used by the analysis) updated with
+        :func:`owned_parameters` (gain schedules, floating-feedback filters, FT_TauG_*).
+    """
+    values = dict(getattr(result, "discon", None) or loop_parameters(
+        result.case, _column(_columns(result), "nu_plt"),
+        np.asarray(_columns(result)["above_rated"], bool)))
+    values.update(owned_parameters(result))
+    return values
