@@ -25,6 +25,7 @@ performance_file: Cp_Ct_Cq.IEA15MW.txt   # for ROSCO (PerfFileName, wind-speed e
 control:
   zeta_rot: 1.0                   # -   (ROSCO's IEA-15 example)
   nu_rot: 0.2                     # rad/s
-  zeta_plt: 0.25                  # -
-  k_beta_strategy: zeta
+  zeta_plt: 0.25                  # -   target of ROSCO's filtered loop
+  k_beta_strategy: coupled        # Fl_Kp and the floating-feedback filter designed for the
+                                  # loop ROSCO runs (case_paper_zeta.yaml: the paper's formula)
   m_tau_g: 0.0                    # -

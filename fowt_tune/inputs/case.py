@@ -94,6 +94,12 @@ SCHEMA = {
                         minimum=0.0, maximum=1.0),
         "torque_compensation_limit": Spec("map", None, "", "Optional limit on the "
                                           "compensation torque (see TorqueLimit)."),
+        "zeta_rot_min": Spec("float", None, "-", "Strategy 'coupled': floor on the damping "
+                             "ratio of the coupled rotor-speed mode of ROSCO's loop (bounds the "
+                             "cost in speed regulation). Default none.", minimum=0.0),
+        "nu_rot_min": Spec("float", None, "rad/s", "Strategy 'coupled': floor on the natural "
+                           "frequency of the coupled rotor-speed mode of ROSCO's loop. "
+                           "Default none.", minimum=0.0),
     },
     "cp_surface_options": {
         "wind_speeds": Spec("speeds", None, "m/s", "Operating wind speeds of a Cp surface: "
@@ -186,6 +192,8 @@ class Control:
     k_beta: object = None
     m_tau_g: object = 0.0
     torque_compensation_limit: TorqueLimit | None = None
+    zeta_rot_min: float | None = None
+    nu_rot_min: float | None = None
 
 
 @dataclass(frozen=True)

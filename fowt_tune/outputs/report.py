@@ -115,7 +115,10 @@ def render_report(result, case_shown=None, ours=None) -> str:
         "Signs as in docs/method.md §1 (k_beta > 0 feathers while the rotor moves downwind); "
         "PC_GS_KP = −k_P, PC_GS_KI = −k_I, Fl_Kp = −k_beta on the ROSCO side. "
         "zeta_plt_decoupled is the paper's formula (rotor at constant speed); "
-        "zeta_plt_coupled is the platform mode of the full closed loop eig(A0 + Bc·K0).",
+        "zeta_plt_coupled / zeta_rot_coupled are the platform / rotor modes of the loop ROSCO "
+        "runs with this DISCON.IN (its generator-speed low-pass, floating-feedback filters, "
+        "actuator and torque law; fowt_tune.core.rosco_loop); the *_ideal columns of "
+        "schedule.csv are the paper's unfiltered loop eig(A0 + Bc·K0).",
         "",
         "## Warnings",
         "",
@@ -134,7 +137,8 @@ def render_report(result, case_shown=None, ours=None) -> str:
             ("k_beta", "k_beta [s]"), ("k_tau_g", "k_tau_g [N·m·s/rad]"),
             ("zeta_plt_decoupled", "ζ_plt formula"), ("zeta_plt_coupled", "ζ_plt coupled"),
             ("nu_plt_coupled", "ν_plt coupled [rad/s]"), ("zeta_rot_coupled", "ζ_rot coupled"),
-            ("stable", "stable"), ("k_beta_stable_min", "k_beta stable min"),
+            ("nu_rot_coupled", "ν_rot coupled [rad/s]"), ("stable", "stable"),
+            ("zeta_plt_ideal", "ζ_plt paper loop"), ("stable_ideal", "stable paper loop"), ("k_beta_stable_min", "k_beta stable min"),
             ("k_beta_stable_max", "k_beta stable max"), ("phi_nmpz", "φ-NMPZ"),
             ("omega_nmpz", "ω-NMPZ"), ("m_tau_g_min", "m_tau_g min")]
     lines.append("| " + " | ".join(h for _, h in cols) + " |")
@@ -149,7 +153,7 @@ def render_report(result, case_shown=None, ours=None) -> str:
 def _filter_section(result, ours=None) -> list:
     """ROSCO's floating-feedback filter chain at nu_plt: what the rate feedback really is."""
     from ..inputs.errors import InputError
-    from ..rosco.writer import fl_filter_response, owned_parameters
+    from ..tuning.rosco_parameters import fl_filter_response, owned_parameters
 
     if ours is None:
         try:
@@ -161,8 +165,31 @@ def _filter_section(result, ours=None) -> list:
     nu = float(np.mean(result.columns["nu_plt"]))
     phase, gain = fl_filter_response(nu, corner_freq=corner, damping=damping,
                                      highpass_freq=high)
-    return ["## ROSCO floating-feedback filters (DISCON.IN)", "",
-            f"F_FlCornerFreq = {corner:.6g} rad/s (damping {damping:.4g}), F_FlHighPassFreq = "
-            f"{high:.6g} rad/s: at nu_plt = {nu:.4g} rad/s the filter chain has phase "
-            f"{phase:+.2f}° and gain {gain:.4f}, so Fl_Kp acts as a rate feedback of "
-            f"{gain:.3f}·k_beta there (the paper assumes a pure rate feedback).", ""]
+    out = ["## ROSCO floating-feedback filters (DISCON.IN)", "",
+           f"F_FlCornerFreq = {corner:.6g} rad/s (damping {damping:.4g}), F_FlHighPassFreq = "
+           f"{high:.6g} rad/s: at nu_plt = {nu:.4g} rad/s the filter chain has phase "
+           f"{phase:+.2f}° and gain {gain:.4f}, so Fl_Kp acts as a rate feedback of "
+           f"{gain:.3f}·k_beta there (the paper assumes a pure rate feedback).", ""]
+    design = getattr(result, "design", None)
+    if design is not None:
+        f = result.columns
+        rows = getattr(design, "rows", np.arange(len(design.k_beta)))
+        ws = np.asarray(f["wind_speed"])[rows]
+        n_ok = int(np.sum(design.reachable))
+        out += ["### Coupled design on ROSCO's loop", "",
+                f"The filter above and k_beta per point were designed for the filtered loop "
+                f"(fowt_tune.tuning.floating_design): the target zeta_plt is reached at "
+                f"{n_ok} of {len(rows)} above-rated points"
+                + ("" if n_ok == len(rows) else
+                   "; elsewhere k_beta gives the best damping any stable k_beta reaches with "
+                   "the searched filters") + ". The cost in speed regulation is the coupled "
+                "rotor mode:", "",
+                "| v [m/s] | reached | ζ_plt | filter gain at ν_plt | filter phase at ν_plt "
+                "[deg] | ζ_rot coupled | ν_rot coupled [rad/s] |", "|---|---|---|---|---|---|---|"]
+        for j, w in enumerate(ws):
+            out.append(f"| {w:g} | {'yes' if design.reachable[j] else 'no'} | "
+                       f"{_num(design.zeta_plt[j])} | {_num(design.filter_gain[j])} | "
+                       f"{_num(design.filter_phase[j])} | {_num(design.zeta_rot[j])} | "
+                       f"{_num(design.nu_rot[j])} |")
+        out.append("")
+    return out

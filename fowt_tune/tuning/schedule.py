@@ -526,8 +526,9 @@ def diagnose(columns, case, points, nu_rot):
             "zeta_plt_target)")
     if strategy == "coupled":
         add("target_unreachable", ~col["k_beta_reachable"], "no stable k_beta reaches the "
-            "target zeta_plt at {at}; k_beta set to the stable value closest to the target "
-            "(or to the zeta formula where no k_beta is stable)")
+            "target zeta_plt in ROSCO's filtered loop at {at} (over the searched "
+            "floating-feedback filters and the rotor-mode floors); k_beta set to the stable "
+            "value of largest platform damping (or to the zeta formula where none is stable)")
     nu_plt = col["nu_plt"]
     near = (nu_rot / nu_plt > 0.5) & (nu_rot / nu_plt < 2.0)
     add("nu_rot_near_nu_plt", near, "nu_rot is within a factor 2 of the platform frequency "

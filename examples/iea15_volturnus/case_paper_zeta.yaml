@@ -1,0 +1,34 @@
+# IEA-15-240-RWT on the UMaine VolturnUS-S semisubmersible (numbers: docs/method.md §8).
+# FAILING DEMONSTRATION: the paper's zeta formula (k_beta_strategy: zeta) designs k_beta for an
+# unfiltered rate feedback. In the loop ROSCO actually runs (generator-speed low-pass,
+# floating-feedback low-pass/high-pass) this tuning is UNSTABLE at 11-17 m/s, so
+# `fowt-tune schedule` reports it (and the gate fails). case.yaml is the working tuning.
+# Sensitivities: OpenFAST linearizations shipped with ROSCO 2.10.6 (12 azimuths averaged).
+name: iea15_volturnus
+turbine:
+  name: IEA-15-240-RWT
+  rotor_inertia: 3.12456e8        # kg.m^2, LSS (ROSCO WE_Jtot)
+  gearbox_ratio: 1.0              # direct drive
+  hub_height: 150.0               # m above the platform pitch axis (SWL)
+  rated_rotor_speed: 0.79168      # rad/s
+  rated_power: 15.0e6             # W
+  rotor_radius: 120.97            # m
+  air_density: 1.225              # kg/m^3
+  generator_efficiency: 0.95756   # -
+  max_pitch_rate: 0.0349          # rad/s
+  max_torque_rate: 4.5e6          # N.m/s
+  min_pitch: 0.0                  # rad
+  rated_wind_speed: 10.74         # m/s (ROSCO's estimate for this rotor)
+platform:
+  name: UMaine VolturnUS-S
+  pitch_inertia: 5.634e10         # kg.m^2, structure about SWL + zero-frequency added mass
+  pitch_damping: 0.0              # N.m.s/rad (radiation ~3e4; linearized drag not included)
+  pitch_stiffness: 2.751e9        # N.m/rad, hydrostatic + gravity + mooring
+sensitivities: openfast_linearization_sensitivities.csv
+performance_file: Cp_Ct_Cq.IEA15MW.txt   # for ROSCO (PerfFileName, wind-speed estimator)
+control:
+  zeta_rot: 1.0                   # -   (ROSCO's IEA-15 example)
+  nu_rot: 0.2                     # rad/s
+  zeta_plt: 0.25                  # -
+  k_beta_strategy: zeta
+  m_tau_g: 0.0                    # -
