@@ -40,9 +40,14 @@ def _progress(enabled):
               help="Write into an existing folder that is not a batch folder; overwrite "
                    "summary.csv.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar.")
+@click.option("--screen", type=click.Choice(["real", "ideal"]), default="real",
+              show_default=True,
+              help="Loop of summary.csv: 'real' = the loop ROSCO runs with each variant's file "
+                   "(its filters), 'ideal' = the paper's unfiltered loop (about 5x faster, for "
+                   "very large studies). Written files are always analysed on the real loop.")
 @user_errors
 def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_by, ascending,
-          fail_fast, force, quiet):
+          fail_fast, force, quiet, screen):
     """Analyse every variant of STUDY_FILE and write OUTDIR/summary.csv.
 
     Re-running skips variants whose inputs (hash in manifest.json) did not change.
@@ -63,7 +68,7 @@ def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_
     try:
         result = run_batch(study, outdir, analysis_only=analysis_only,
                            schedules=not no_schedules, fail_fast=fail_fast, force=force,
-                           progress=progress)
+                           progress=progress, screen=screen)
     except KeyboardInterrupt:
         click.echo("interrupted: manifest.json lists the variants completed so far", err=True)
         sys.exit(130)

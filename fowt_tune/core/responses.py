@@ -116,7 +116,7 @@ def frequency_response(A, b, c, omega):
     return np.einsum("...k,...wk->...w", np.asarray(c, float), x)
 
 
-def wave_response(plant, gains, omega):
+def wave_response(plant, gains, omega, settings=None):
     """phi/w of the coupled closed loop: e_phi·(jωI − A)⁻¹·Bd[:, 1].
 
     Parameters
@@ -126,12 +126,17 @@ def wave_response(plant, gains, omega):
         All four gains (A = A0 + Bc·K0).
     omega : array_like, shape (nw,)
         [rad/s]
+    settings : fowt_tune.core.rosco_loop.LoopSettings, optional
+        The loop ROSCO runs (filters, actuator); default the paper's loop A0 + Bc·K0.
 
     Returns
     -------
     numpy.ndarray, complex, shape (plant.shape + (nw,))
         Platform pitch per wave input. [rad per unit of w; rad/(N·m) for dTaw/dw = 1]
     """
+    if settings is not None:
+        loop = _loop(plant, gains, settings)
+        return frequency_response(loop.A, loop.B[..., :, 2], loop.C[0], omega)
     A = closed_loop(plant, gains)
     _, _, Bd = state_matrices(plant)
     c = np.zeros(4)
@@ -222,7 +227,14 @@ class WaveBode:
     band: tuple
 
 
-def wave_bode(plant, gains, omega=None, k_betas=None) -> WaveBode:
+def _loop(plant, gains, settings):
+    from .rosco_loop import build_loop
+
+    return build_loop(plant, gains.k_P, gains.k_I, gains.k_beta, gains.k_tau_g,
+                      settings=settings)
+
+
+def wave_bode(plant, gains, omega=None, k_betas=None, settings=None) -> WaveBode:
     """phi/w for k_beta = 0 and the tuned k_beta at one operating point.
 
     Parameters
@@ -235,6 +247,8 @@ def wave_bode(plant, gains, omega=None, k_betas=None) -> WaveBode:
         Frequencies [rad/s]; default :func:`frequency_grid` around nu_plt.
     k_betas : sequence of float, optional
         Default (0, tuned k_beta). [s]
+    settings : fowt_tune.core.rosco_loop.LoopSettings, optional
+        The loop ROSCO runs; default the paper's loop.
 
     Returns
     -------
@@ -243,7 +257,8 @@ def wave_bode(plant, gains, omega=None, k_betas=None) -> WaveBode:
     nu = float(plant.nu_plt)
     omega = frequency_grid(nu) if omega is None else np.asarray(omega, float)
     ks = np.array([0.0, float(gains.k_beta)] if k_betas is None else k_betas, float)
-    coupled = np.stack([wave_response(plant, gains.replace(k_beta=k), omega) for k in ks])
+    coupled = np.stack([wave_response(plant, gains.replace(k_beta=k), omega, settings)
+                        for k in ks])
     decoupled = np.stack([decoupled_wave_response(plant, k, omega) for k in ks])
     lo, hi = damped_band(nu)
     return WaveBode(frequency=omega, k_beta=ks, coupled=coupled, decoupled=decoupled,
@@ -314,7 +329,7 @@ class PoleZeroMap:
         return (self.omega_zeros.real > 0).any(axis=-1)
 
 
-def pole_zero_data(plant, gains) -> PoleZeroMap:
+def pole_zero_data(plant, gains, settings=None) -> PoleZeroMap:
     """Poles of the closed loop and the zeros of beta_ol → phi and beta_ol → omega.
 
     The pitch feedback (k_P, k_I, k_beta) does not move these zeros; k_tau_g moves the omega
@@ -325,12 +340,15 @@ def pole_zero_data(plant, gains) -> PoleZeroMap:
     ----------
     plant : Plant
     gains : Gains
+    settings : fowt_tune.core.rosco_loop.LoopSettings, optional
+        The loop ROSCO runs: its poles (filter poles included); default the paper's loop.
+        Filters and actuator add no finite zero (at constant torque), so the zeros stay.
 
     Returns
     -------
     PoleZeroMap
     """
-    A = closed_loop(plant, gains)
+    A = closed_loop(plant, gains) if settings is None else _loop(plant, gains, settings).A
     poles = np.linalg.eigvals(A)
     z_phi = np.asarray(nmpz.phi_zero(plant), complex)
     origin = np.zeros(z_phi.shape, complex)
@@ -375,7 +393,7 @@ class RootLocus:
     stable_interval: tuple
 
 
-def root_locus(plant, gains, k_beta=None, n=241) -> RootLocus:
+def root_locus(plant, gains, k_beta=None, n=241, settings=None) -> RootLocus:
     """Platform mode against k_beta (eig(A) on a k_beta grid, :func:`modal_analysis`).
 
     Parameters
@@ -389,6 +407,8 @@ def root_locus(plant, gains, k_beta=None, n=241) -> RootLocus:
         interval, with a quarter of that span added on each side.
     n : int
         Grid size of the default grid.
+    settings : fowt_tune.core.rosco_loop.LoopSettings, optional
+        The loop ROSCO runs; default the paper's loop.
 
     Returns
     -------
@@ -397,7 +417,14 @@ def root_locus(plant, gains, k_beta=None, n=241) -> RootLocus:
     from .stability import stable_k_beta_interval
 
     k_tuned = float(gains.k_beta)
-    lo, hi = stable_k_beta_interval(plant, gains, k_tuned)
+    if settings is not None:
+        from .rosco_loop import loop_modes
+        from .rosco_stability import stable_k_beta_interval as filtered_interval
+
+        loop = _loop(plant, gains, settings)
+        lo, hi = filtered_interval(loop, k_tuned)
+    else:
+        lo, hi = stable_k_beta_interval(plant, gains, k_tuned)
     lo, hi = float(lo), float(hi)
     if k_beta is None:
         marks = [0.0, k_tuned] + [v for v in (lo, hi) if np.isfinite(v)]
@@ -406,7 +433,10 @@ def root_locus(plant, gains, k_beta=None, n=241) -> RootLocus:
         k_beta = np.linspace(a - 0.25 * span, b + 0.25 * span, n)
     k_beta = np.asarray(k_beta, float)
     grid = gains.replace(k_beta=k_beta)
-    modes = modal_analysis(closed_loop(plant, grid))
+    if settings is not None:
+        modes = loop_modes(loop.with_k_beta(k_beta, k_tuned))
+    else:
+        modes = modal_analysis(closed_loop(plant, grid))
     return RootLocus(k_beta=k_beta, eigenvalues=modes.eigenvalues,
                      platform_eigenvalue=modes.platform_eigenvalue,
                      rotor_eigenvalue=modes.rotor_eigenvalue, zeta_plt=modes.zeta_plt,

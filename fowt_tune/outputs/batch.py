@@ -70,7 +70,7 @@ class Manifest:
 
 
 def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=False,
-              force=False, progress=None):
+              force=False, progress=None, screen="real"):
     """Analyse a study and write each variant's files, resumably.
 
     Parameters
@@ -87,6 +87,9 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
         Allow an existing output folder that has no manifest.
     progress : callable, optional
         ``progress(iterable, length)`` wrapping the write loop (a progress bar).
+    screen : str
+        Loop of the summaries, ``real`` or ``ideal``
+        (:data:`fowt_tune.tuning.batch.SCREENS`).
 
     Returns
     -------
@@ -101,7 +104,7 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
     outdir = Path(outdir)
     points_by_case = [load_operating_points(c) for c in study.cases]
     summaries, groups = analyse_study(study, points_by_case=points_by_case,
-                                      keep_columns=not analysis_only)
+                                      keep_columns=not analysis_only, screen=screen)
     frame = summary_frame(study, summaries)
     result = BatchResult(summary=frame, failed=int((frame.status != "ok").sum()))
     if analysis_only:

@@ -218,6 +218,16 @@ def plot_bode(bodes, labels, path, title="phi/w") -> Path:
     return _save(fig, path)
 
 
+def _settings(result):
+    """The loop ROSCO runs with the result's DISCON.IN (None: the paper's loop)."""
+    discon = getattr(result, "discon", None)
+    if not discon:
+        return None
+    from ..core.rosco_loop import LoopSettings
+
+    return LoopSettings.from_discon(discon)
+
+
 def plot_pole_zero(result, path) -> Path:
     """Figure 4: closed-loop poles (x) and beta → phi / beta → omega zeros (o, □) per
     operating point, coloured by wind speed; right-half-plane zeros in red.
@@ -235,7 +245,7 @@ def plot_pole_zero(result, path) -> Path:
     plt = _pyplot()
     f = result.frame
     ws = f["wind_speed"].to_numpy(float)
-    pz = R.pole_zero_data(result.plant, R.result_gains(result))
+    pz = R.pole_zero_data(result.plant, R.result_gains(result), _settings(result))
     fig, ax = plt.subplots(figsize=(8, 6.5))
     cmap = plt.get_cmap("viridis")
     norm = plt.Normalize(ws.min(), ws.max() if ws.max() > ws.min() else ws.min() + 1)
@@ -437,8 +447,8 @@ def write_plots(result, outdir, force=False, points=None) -> list:
     bodes, loci = [], []
     for i in points:
         plant, gains = result.plant.take(i), R.result_gains(result, i)
-        bodes.append(R.wave_bode(plant, gains))
-        loci.append(R.root_locus(plant, gains))
+        bodes.append(R.wave_bode(plant, gains, settings=_settings(result)))
+        loci.append(R.root_locus(plant, gains, settings=_settings(result)))
     written = [plot_gain_schedules(result, paths[0]), plot_damping(result, paths[1]),
                plot_bode(bodes, labels, paths[2],
                          title=f"{result.case.name}: platform pitch per wave input"),

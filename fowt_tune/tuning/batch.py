@@ -116,7 +116,62 @@ class BatchResult:
     failed: int = 0
 
 
-def analyse_study(study, *, points_by_case=None, keep_columns=True):
+#: Summary screens: ``real`` analyses every variant on the loop ROSCO runs with the file it
+#: would write (filters decided per variant as ``fowt-tune schedule`` does); ``ideal`` on the
+#: paper's unfiltered loop, about 5x cheaper, for very large studies.
+SCREENS = ("real", "ideal")
+
+
+def _chunk_settings(case, chunk, inputs):
+    """Per variant of a chunk, the LoopSettings of the file it would write (groups of equal)."""
+    from ..inputs.case import with_overrides
+    from .rosco_parameters import loop_parameters, loop_settings
+
+    groups = {}
+    for i, v in enumerate(chunk):
+        own = any(k.startswith("turbine.") or k == "performance_file" for k in v.values)
+        c = with_overrides(case, v.values) if own else case
+        plant = inputs.plant.take(i)
+        s = loop_settings(loop_parameters(c, plant.nu_plt, inputs.above[i]))
+        groups.setdefault(s, []).append(i)
+    return groups
+
+
+def _analyse_real(inputs, groups):
+    """:func:`analyse` per group of variants sharing one loop, reassembled to (V, n)."""
+    from .schedule import analyse
+
+    V, n = inputs.shape
+    out = {}
+    for settings, idx in groups.items():
+        idx = np.asarray(idx)
+        controls = {k: (np.broadcast_to(v, inputs.shape)[idx]
+                        if isinstance(v, np.ndarray) and np.ndim(v) == 2 else v)
+                    for k, v in inputs.controls.items()}
+        cols = analyse(inputs.plant.take(idx), **controls, intervals=False, settings=settings)
+        for k, a in cols.items():
+            a = np.broadcast_to(a, (len(idx), n))
+            if k not in out:
+                out[k] = np.empty((V, n), a.dtype)
+            out[k][idx] = a
+    return out
+
+
+def _coupled_real(case, chunk, points, where):
+    """The coupled design per variant (its own filter search, seconds each), as (V, n)."""
+    from ..inputs.case import with_overrides
+    from .schedule import tune
+
+    results = []
+    for v in chunk:
+        c = with_overrides(case, v.values, where=where) if v.values else case
+        own = any(k.startswith("turbine.") or k.startswith("cp_surface") for k in v.values)
+        results.append(tune(c, points=None if own else points).columns)
+    return {k: np.stack([np.asarray(r[k]) for r in results]) for k in results[0]
+            if k != "label"}
+
+
+def analyse_study(study, *, points_by_case=None, keep_columns=True, screen="real"):
     """Analyse every valid variant; returns per-variant summaries and the raw columns.
 
     Parameters
@@ -127,6 +182,9 @@ def analyse_study(study, *, points_by_case=None, keep_columns=True):
     keep_columns : bool
         Keep every chunk's per-point columns for writing files; without it memory stays
         bounded by one chunk (summaries only).
+    screen : str
+        One of :data:`SCREENS`: the loop of the summaries (written files are always analysed
+        on the real loop, by :func:`variant_result`).
 
     Returns
     -------
@@ -156,7 +214,12 @@ def analyse_study(study, *, points_by_case=None, keep_columns=True):
         case = study.cases[chunk[0].base]
         inputs = analysis_inputs(case, [v.values for v in chunk], points=points,
                                  where=str(study.path))
-        columns = analyse(inputs.plant, **inputs.controls, intervals=False)
+        if screen == "real" and _strategy_of(study, chunk[0]) == "coupled":
+            columns = _coupled_real(case, chunk, points, str(study.path))
+        elif screen == "real":
+            columns = _analyse_real(inputs, _chunk_settings(case, chunk, inputs))
+        else:
+            columns = analyse(inputs.plant, **inputs.controls, intervals=False)
         return chunk, inputs, columns, summarise(columns, inputs.above, points.wind_speed)
 
     summaries, groups = {}, []
@@ -214,16 +277,33 @@ def variant_result(study, variant, inputs, columns, index, interval):
     index : int
         Row of the variant in ``inputs`` and ``columns``.
     interval : tuple of numpy.ndarray
-        The variant's stable k_beta interval (lo, hi) per point (computed for all written
-        variants of a chunk at once). [s]
+        Unused (kept for callers): the written result is re-analysed on the real loop with
+        its own stable k_beta interval. [s]
 
     Returns
     -------
     fowt_tune.tuning.schedule.TuningResult
     """
     from ..inputs.case import with_overrides
-    from .schedule import result_of
+    from .schedule import tune
 
     base = study.cases[variant.base]
     case = with_overrides(base, variant.values, where=str(study.path)) if variant.values else base
-    return result_of(case, inputs, columns, index, interval=interval)
+    # what `fowt-tune schedule` gives: the DISCON values decided first, the real loop
+    return tune(case, points=study_points(study, variant))
+
+
+def study_points(study, variant):
+    """The base case's operating points of a variant when the study holds them, else None.
+
+    Parameters
+    ----------
+    study : Study
+    variant : Variant
+
+    Returns
+    -------
+    OperatingPoints or None
+    """
+    cache = getattr(study, "_points_cache", None)
+    return None if cache is None else cache.get(variant.base)

@@ -288,7 +288,8 @@ def filtered_zeros(loop, output):
     return out
 
 
-def filtered_loop_analysis(plant, gains, settings, *, intervals=True, gen_speed=None):
+def filtered_loop_analysis(plant, gains, settings, *, intervals=True, gen_speed=None,
+                           numeric_zeros=None):
     """Modes, stability, stable k_beta interval and zeros of ROSCO's filtered loop.
 
     Parameters
@@ -300,6 +301,12 @@ def filtered_loop_analysis(plant, gains, settings, *, intervals=True, gen_speed=
         Compute the exact stable k_beta interval.
     gen_speed : array_like, optional
         [rad/s]
+    numeric_zeros : bool, optional
+        Compute the zeros numerically (:func:`filtered_zeros`). Default: only where they
+        differ from the paper's closed forms, i.e. with VS_ConstPower = 1 (torque from the
+        filtered speed acts through the other input); the actuator, ROSCO's PA filter and the
+        measurement filters add poles but no finite zero to beta → phi / omega (the Padé hold
+        delay's zero at 4/DT lies beyond :data:`ZERO_HORIZON`).
 
     Returns
     -------
@@ -318,6 +325,15 @@ def filtered_loop_analysis(plant, gains, settings, *, intervals=True, gen_speed=
         k_lo, k_hi = filtered_interval(loop, gains.k_beta)
     else:
         k_lo = k_hi = np.full(m.zeta_plt.shape, np.nan)
+    if numeric_zeros is None:
+        numeric_zeros = settings.VS_ConstPower == 1
+    if not numeric_zeros:
+        return {"zeta_plt_coupled": m.zeta_plt, "nu_plt_coupled": m.nu_plt,
+                "zeta_rot_coupled": m.zeta_rot, "nu_rot_coupled": m.nu_rot,
+                "platform_share": m.platform_share, "max_real_eig": m.max_real,
+                "stable": m.stable, "k_beta_stable_min": k_lo, "k_beta_stable_max": k_hi,
+                "phi_nmpz_zero": nmpz.phi_zero(plant),
+                "omega_zero": nmpz.omega_zeros(plant, gains.k_tau_g)[..., 0]}
     # with k_P = k_I = k_beta = 0 the floating chain (and, at constant torque, the speed
     # chain) is unobservable: left in, its poles would show up as (decoupling) zeros
     bare = settings.replace(F_FlCornerFreq=None, F_FlHighPassFreq=None, F_TwrTopNotch_Ind=())

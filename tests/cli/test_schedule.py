@@ -18,7 +18,12 @@ from click.testing import CliRunner
 
 from fowt_tune.cli.main import main
 
-from tests.conftest import EXAMPLE_CASE, EXAMPLE_TABLE
+from tests.conftest import EXAMPLE_DIR, EXAMPLE_TABLE
+
+# These tests exercise the CLI on the paper's zeta-formula tuning (the failing demonstration:
+# unstable near rated in ROSCO's loop); examples/iea15_volturnus/case.yaml is the coupled design
+# (tests/tuning/test_real_loop.py).
+EXAMPLE_CASE = EXAMPLE_DIR / "case_paper_zeta.yaml"
 
 #: Columns issue 2 requires in schedule.csv.
 REQUIRED_COLUMNS = [

@@ -157,9 +157,16 @@ def test_pole_zero_data_matches_numeric_transmission_zeros_and_eigenvalues(rng):
                 assert np.min(np.abs(numeric - z)) <= 1e-6 * (1 + abs(z))
 
 
+def _settings(result):
+    from fowt_tune.core.rosco_loop import LoopSettings
+
+    return LoopSettings.from_discon(result.discon)
+
+
 def test_pole_zero_flags_agree_with_the_schedule(example_result):
     f = example_result.frame
-    pz = R.pole_zero_data(example_result.plant, R.result_gains(example_result))
+    pz = R.pole_zero_data(example_result.plant, R.result_gains(example_result),
+                          _settings(example_result))
     np.testing.assert_array_equal(pz.rhp_phi, f["phi_nmpz"].to_numpy(bool))
     np.testing.assert_array_equal(pz.rhp_omega, f["omega_nmpz"].to_numpy(bool))
     np.testing.assert_array_equal(pz.poles.real.max(axis=-1) < 0, f["stable"].to_numpy(bool))
@@ -169,7 +176,7 @@ def test_root_locus_agrees_with_the_stable_interval_and_the_schedule(example_res
     f = example_result.frame
     for i in R.default_points(example_result):
         plant, gains = example_result.plant.take(i), R.result_gains(example_result, i)
-        rl = R.root_locus(plant, gains)
+        rl = R.root_locus(plant, gains, settings=_settings(example_result))
         lo, hi = rl.stable_interval
         assert (lo, hi) == pytest.approx((f["k_beta_stable_min"].iloc[i],
                                           f["k_beta_stable_max"].iloc[i]), nan_ok=True)

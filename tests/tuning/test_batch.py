@@ -74,6 +74,10 @@ def test_summary_rows_equal_single_case_runs(tmp_path, example_dir):
             "platform.pitch_stiffness": [2.751e9, 3.5e9], "control.m_tau_g": [0.0, 0.4]}
     study = load_study(write_study(tmp_path, vary))
     summary = run_batch(study, tmp_path / "out", analysis_only=True).summary
+    # --screen ideal: the paper's loop, equal to single runs' *_ideal columns where the
+    # k_beta does not depend on the loop (zeta, rosco)
+    ideal = run_batch(study, tmp_path / "out_ideal", analysis_only=True, screen="ideal").summary
+    assert len(ideal) == len(summary)
     base = load_case(example_dir / "case.yaml")
     rng = np.random.default_rng(1)
     for i in rng.choice(len(study.variants), 10, replace=False):

@@ -58,7 +58,10 @@ def test_gearbox_ratio_is_a_change_of_variables(tmp_path, strategy):
     np.testing.assert_array_equal(b["stable"], a["stable"])
     np.testing.assert_array_equal(b["omega_nmpz"], a["omega_nmpz"])
     lam_dd, lam_g = _eigenvalues(dd), _eigenvalues(geared)
-    np.testing.assert_allclose(lam_g, lam_dd, rtol=1e-9, atol=1e-12)
+    # coupled: k_beta comes from a bisection on the filtered loop's damping (to 1e-5), so the
+    # change of variables holds to that solver's round-off, not to 1e-9
+    np.testing.assert_allclose(lam_g, lam_dd, rtol=1e-9 if strategy != "coupled" else 1e-6,
+                               atol=1e-12)
 
 
 def test_gearbox_k_tau_g_formula(tmp_path):

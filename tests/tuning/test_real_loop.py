@@ -1,0 +1,194 @@
+"""The schedule, check --case and the coupled strategy read the loop ROSCO runs (issue 11)."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from click.testing import CliRunner
+
+from fowt_tune.core import nmpz
+from fowt_tune.core.model import Gains
+from fowt_tune.core.rosco_loop import LoopSettings, build_loop, loop_modes
+from fowt_tune.core.stability import stable_k_beta_interval as ideal_interval
+from fowt_tune.inputs.case import load_case
+from fowt_tune.tuning.inputs import analysis_inputs
+from fowt_tune.tuning.schedule import closed_loop_analysis, filtered_loop_analysis, tune
+
+ROOT = Path(__file__).resolve().parents[2]
+CASE = ROOT / "examples" / "iea15_volturnus" / "case.yaml"
+SHIPPED = ROOT / "examples" / "iea15_volturnus" / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN"
+
+
+@pytest.fixture(scope="module")
+def quickstart():
+    return tune(load_case(CASE))
+
+
+def _plant_and_gains():
+    inputs = analysis_inputs(load_case(CASE))
+    plant, above = inputs.plant.take(0), inputs.above[0]
+    plant = plant.take(np.where(above)[0])
+    from fowt_tune.core import laws
+
+    k_P, k_I = laws.speed_pi_gains(plant, 1.0, 0.2)
+    n = plant.shape[0]
+    return plant, Gains(k_P=k_P, k_I=k_I, k_beta=np.linspace(-2.0, 12.0, n),
+                        k_tau_g=np.linspace(0.0, 3e6, n))
+
+
+def test_ideal_settings_reproduce_the_papers_closed_forms():
+    """The numerical path (filtered loop, Rosenbrock zeros, exact affine interval) with every
+    filter off equals the paper's closed forms: modes, eq6b's phi zero, the omega zeros of
+    N21 and the Hurwitz interval of core.stability."""
+    plant, gains = _plant_and_gains()
+    paper = closed_loop_analysis(plant, gains)
+    assert closed_loop_analysis(plant, gains, settings=LoopSettings.ideal()) .keys() == \
+        paper.keys()
+    num = filtered_loop_analysis(plant, gains, LoopSettings.ideal(), numeric_zeros=True)
+    for name in ("zeta_plt_coupled", "nu_plt_coupled", "zeta_rot_coupled", "nu_rot_coupled",
+                 "max_real_eig"):
+        np.testing.assert_allclose(num[name], paper[name], rtol=1e-7, atol=1e-10, err_msg=name)
+    np.testing.assert_array_equal(num["stable"], paper["stable"])
+    np.testing.assert_allclose(num["phi_nmpz_zero"], nmpz.phi_zero(plant), rtol=1e-6)
+    closed = nmpz.omega_zeros(plant, gains.k_tau_g)[..., 0]   # a conjugate pair: compare
+    np.testing.assert_allclose(num["omega_zero"].real, closed.real, rtol=1e-6)  # Re and |Im|
+    np.testing.assert_allclose(np.abs(num["omega_zero"].imag), np.abs(closed.imag), rtol=1e-6)
+    lo, hi = ideal_interval(plant, gains, gains.k_beta)
+    np.testing.assert_allclose(num["k_beta_stable_min"], lo, rtol=1e-6)
+    np.testing.assert_allclose(num["k_beta_stable_max"], hi, rtol=1e-6)
+    for name in ("zeta_plt", "nu_plt", "zeta_rot", "nu_rot", "stable"):
+        np.testing.assert_array_equal(paper[f"{name}_ideal"],
+                                      paper[f"{name}_coupled" if name != "stable" else name])
+
+
+def test_batched_stable_interval_equals_the_per_point_interval():
+    from fowt_tune.core.rosco_stability import stable_k_beta_interval
+
+    plant, gains = _plant_and_gains()
+    s = LoopSettings.from_discon({"F_LPFCornerFreq": 1.58, "F_FlCornerFreq": [0.18, 1.0],
+                                  "F_FlHighPassFreq": 0.065})
+    loop = build_loop(plant, gains.k_P, gains.k_I, 0.0, settings=s)
+    lo, hi = stable_k_beta_interval(loop, 0.0, 0.0)
+    for i in range(plant.shape[0]):
+        one = build_loop(plant.take(i), gains.k_P[i], gains.k_I[i], 0.0, settings=s)
+        lo1, hi1 = stable_k_beta_interval(one, 0.0, 0.0)
+        np.testing.assert_allclose([lo[i], hi[i]], [lo1, hi1], rtol=1e-9)
+        for k, ok in ((lo1 + 1e-3 * abs(lo1) + 1e-6, True), (lo1 - 1e-3 * abs(lo1) - 1e-6,
+                                                             False)):
+            if np.isfinite(lo1):
+                assert loop_modes(one.with_k_beta(k, 0.0)).stable == ok
+
+
+def test_check_case_on_the_shipped_file_is_stable_everywhere_above_rated():
+    """Issue 11's done-when: ROSCO's shipped IEA-15/VolturnUS-S file, with its own filters,
+    on the OpenFAST-linearisation case: stable at every above-rated point (the paper's loop
+    says unstable at 11-14 m/s)."""
+    from fowt_tune.cli.main import main
+
+    out = CliRunner().invoke(main, ["check", str(SHIPPED), "--case", str(CASE),
+                                    "--format", "json"])
+    assert out.exit_code == 0, out.output
+    rows = pd.DataFrame(json.loads(out.stdout)["closed_loop"])
+    assert len(rows) == 14 and rows.stable.all()
+    assert (rows.zeta_plt_coupled > 0).all()
+    assert not rows.stable_ideal[rows.wind_speed <= 14].any()
+    # the same loop built independently from the file's values
+    from fowt_tune.core.rosco_loop import gains_from_discon
+    from fowt_tune.rosco.reader import read_discon
+
+    disc = read_discon(SHIPPED)
+    inputs = analysis_inputs(load_case(CASE))
+    above = inputs.above[0]
+    plant = inputs.plant.take(0).take(np.where(above)[0])
+    pts = inputs.points[0]
+    k = gains_from_discon(disc, pts.pitch[above], pts.wind_speed[above])
+    m = loop_modes(build_loop(plant, *k, settings=LoopSettings.from_discon(disc)).A)
+    np.testing.assert_allclose(rows.zeta_plt_coupled, m.zeta_plt, rtol=1e-9)
+
+
+def test_quickstart_is_stable_on_the_loop_it_writes(quickstart, tmp_path):
+    """The README quick start: the coupled design is stable at every above-rated point of
+    the loop ROSCO runs with the written DISCON.IN (read back, its own filters)."""
+    from fowt_tune.outputs.files import tuning_files, write_outputs
+    from fowt_tune.rosco.reader import read_discon
+    from fowt_tune.rosco.verify import verify_discon
+
+    f = quickstart.frame[quickstart.frame.above_rated]
+    assert f.stable.all()
+    write_outputs(tuning_files(quickstart, tmp_path, report=False))
+    disc = read_discon(tmp_path / "DISCON.IN")
+    assert LoopSettings.from_discon(disc) == LoopSettings.from_discon(quickstart.discon)
+    loop, _ = verify_discon(disc, quickstart.case)
+    np.testing.assert_allclose(loop.zeta_plt_coupled, f.zeta_plt_coupled, rtol=1e-8,
+                               atol=1e-10)
+
+
+def test_coupled_design_reaches_the_target_where_any_searched_filter_can(quickstart):
+    """Reached points: zeta_plt of the filtered loop = 0.25 within 1e-4, stable. Unreached
+    points: a brute-force scan over every searched filter (the default grid) and 400
+    k_beta values across each filter's stable interval finds no stable loop reaching 0.25."""
+    from fowt_tune.core.rosco_stability import stable_k_beta_interval
+    from fowt_tune.tuning.floating_design import DEFAULT_CORNERS, DEFAULT_DAMPINGS
+
+    d, f = quickstart.design, quickstart.frame
+    rows = d.rows
+    zeta = f.zeta_plt_coupled.to_numpy()[rows]
+    assert f.stable.to_numpy()[rows].all()
+    assert d.reachable.sum() >= 8
+    np.testing.assert_allclose(zeta[d.reachable], 0.25, atol=1e-4)
+    miss = rows[~d.reachable]
+    assert len(miss) > 0
+    inputs = analysis_inputs(quickstart.case)
+    plant = inputs.plant.take(0).take(miss)
+    k_P, k_I = f.k_P.to_numpy()[miss], f.k_I.to_numpy()[miss]
+    base = LoopSettings.from_discon(quickstart.discon)
+    best = np.full(len(miss), -np.inf)
+    for w in DEFAULT_CORNERS:
+        for z in DEFAULT_DAMPINGS:
+            s = base.replace(F_FlCornerFreq=(float(w), float(z)))
+            loop = build_loop(plant, k_P, k_I, 0.0, settings=s)
+            lo, hi = stable_k_beta_interval(loop, 0.0, 0.0)
+            lo = np.where(np.isfinite(lo), lo, -300.0)
+            hi = np.where(np.isfinite(hi), hi, 300.0)
+            ks = lo[:, None] + (hi - lo)[:, None] * np.linspace(0, 1, 402)[1:-1]
+            ks = np.nan_to_num(ks)
+            A = loop.A[:, None] + ks[..., None, None] * (loop.b_k[:, None, :, None] * loop.c_k)
+            m = loop_modes(A)
+            best = np.maximum(best, np.max(np.where(m.stable, m.zeta_plt, -np.inf), axis=-1))
+    assert (best < 0.25).all(), best
+    # the design's best reachable is the scan's best within the scan resolution
+    assert (zeta[~d.reachable] >= best - 5e-3).all(), (zeta[~d.reachable], best)
+
+
+@pytest.mark.parametrize("name, wind", [("iea15_quickstart", 12.0),
+                                        ("iea15_coupled_0.25", 22.0),
+                                        ("iea15_zeta_0.25", 14.0)])
+def test_committed_schedule_damping_matches_a_free_decay(name, wind):
+    """The committed schedule.csv's zeta_plt_coupled (filtered loop) against the platform
+    damping fitted to a free decay flown by ROSCO's libdiscon in the 2-DOF model of the same
+    case (ideal actuator, as the schedule): within 0.01. All tunings at 12, 14, 18, 22 m/s:
+    benchmarks/bench_real_loop_schedules.py."""
+    pytest.importorskip("rosco")
+    import sys
+
+    from fowt_tune.rosco.runner import library_path
+
+    try:
+        library_path()
+    except FileNotFoundError:  # pragma: no cover
+        pytest.skip("ROSCO's libdiscon is not installed")
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        from bench_real_loop_schedules import schedule_vs_decay
+    finally:
+        sys.path.pop(0)
+    z_sched, r = schedule_vs_decay(name, wind, duration=100.0,
+                                   offset_deg=0.1 if wind > 14 or "zeta" not in name else 0.02)
+    assert r["ok"], r["error"]
+    assert r["zeta_sim"] == pytest.approx(z_sched, abs=0.01)
+    assert math.isfinite(r["zeta_lin"])
