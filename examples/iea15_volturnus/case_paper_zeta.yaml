@@ -1,5 +1,5 @@
 # IEA-15-240-RWT on the UMaine VolturnUS-S semisubmersible (numbers: docs/method.md §8).
-# FAILING DEMONSTRATION: the paper's zeta formula (k_beta_strategy: zeta) designs k_beta for an
+# FAILING DEMONSTRATION: the paper's zeta formula (strategy "zeta") designs k_beta for an
 # unfiltered rate feedback. In the loop ROSCO actually runs (generator-speed low-pass,
 # floating-feedback low-pass/high-pass) this tuning is UNSTABLE at 11-17 m/s, so
 # `fowt-tune schedule` reports it (and the gate fails). case.yaml is the working tuning.

@@ -17,8 +17,6 @@ from fowt_tune.core import responses as R
 from fowt_tune.inputs.errors import InputError
 from fowt_tune.core.model import Gains
 from fowt_tune.core.plant import Plant
-from fowt_tune.core.model import closed_loop
-from fowt_tune.core.modes import modal_analysis
 
 from tests.conftest import EXAMPLE_CASE, IEA15, PAPER_NMPZ_CASES, random_plant
 
@@ -189,9 +187,11 @@ def test_root_locus_agrees_with_the_stable_interval_and_the_schedule(example_res
         for edge, side in ((lo, -1.0), (hi, 1.0)):
             if np.isfinite(edge):
                 k_out = edge + side * 1e-4 * (1 + abs(edge))
-                assert not modal_analysis(closed_loop(plant, gains.replace(k_beta=k_out))).stable
+                assert not R.root_locus(plant, gains, k_beta=[k_out],
+                                        settings=_settings(example_result)).stable[0]
         # tuned value on the grid reproduces the schedule's coupled damping
-        at = R.root_locus(plant, gains, k_beta=[rl.k_beta_tuned])
+        at = R.root_locus(plant, gains, k_beta=[rl.k_beta_tuned],
+                          settings=_settings(example_result))
         assert at.zeta_plt[0] == pytest.approx(f["zeta_plt_coupled"].iloc[i], rel=1e-9)
         assert at.zeta_plt_decoupled[0] == pytest.approx(f["zeta_plt_decoupled"].iloc[i])
 
