@@ -444,7 +444,8 @@ def turbine_parameters(case) -> dict:
     """
     t = case.turbine
     perf = getattr(case, "performance_file", None)
-    if perf is None or not Path(perf).is_file():
+    if perf is None or not Path(perf).is_file() or not t.rotor_radius:
+        # (the writer reports what the full file lacks; the loop needs only these)
         om = float(t.rated_rotor_speed) * float(t.gearbox_ratio)
         return {"F_LPFType": 1, "F_LPFCornerFreq": 2.0 * float(t.rated_rotor_speed),
                 "F_LPFDamping": 0.7, "PC_RefSpd": om, "VS_RefSpd": om,

@@ -180,7 +180,9 @@ def test_write_failure_and_fail_fast(tmp_path, example_dir):
 
 
 def test_cli_analysis_only_filter_and_sort(tmp_path, example_dir):
-    path = write_study(tmp_path, {"control.nu_rot": [0.02, 0.05, 0.2]})
+    # the paper's zeta formula (the example case itself is the stable coupled design)
+    path = write_study(tmp_path, {"control.nu_rot": [0.02, 0.05, 0.2],
+                                  "control.k_beta_strategy": ["zeta"]})
     out = tmp_path / "out"
     result = CliRunner().invoke(main, ["batch", str(path), "-o", str(out), "--analysis-only",
                                        "--require-stable", "--sort-by",
