@@ -252,7 +252,7 @@ def variant_findings(study, variant, inputs, columns, index, vdir) -> list:
 
 
 def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=False,
-              force=False, progress=None):
+              force=False, progress=None, screen="real"):
     """Analyse a study and write each variant's files, resumably.
 
     Parameters
@@ -269,6 +269,9 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
         Allow an existing output folder that has no manifest.
     progress : callable, optional
         ``progress(iterable, length)`` wrapping the write loop (a progress bar).
+    screen : str
+        Loop of the summaries, ``real`` or ``ideal``
+        (:data:`fowt_tune.tuning.batch.SCREENS`).
 
     Returns
     -------
@@ -283,7 +286,7 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
     outdir = Path(outdir)
     points_by_case = [load_operating_points(c) for c in study.cases]
     summaries, groups = analyse_study(
-        study, points_by_case=points_by_case, keep_columns=not analysis_only,
+        study, points_by_case=points_by_case, keep_columns=not analysis_only, screen=screen,
         findings_of=lambda v, inputs, columns, i: variant_findings(study, v, inputs, columns,
                                                                    i, outdir / v.id))
     frame = summary_frame(study, summaries)

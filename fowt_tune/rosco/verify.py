@@ -116,6 +116,9 @@ def verify_discon(disc, case, points=None, path=None, *, inputs=None, index=0):
     findings : list of fowt_tune.findings.Finding
         :func:`fowt_tune.tuning.schedule.diagnose` of the loop the file flies: the same
         codes ``fowt-tune schedule`` reports.
+        The loop is the one the file makes ROSCO run
+        (:meth:`~fowt_tune.core.rosco_loop.LoopSettings.from_discon` of its values); the
+        paper's unfiltered loop is in the ``*_ideal`` columns.
     """
     import pandas as pd
 
@@ -123,12 +126,18 @@ def verify_discon(disc, case, points=None, path=None, *, inputs=None, index=0):
     from ..tuning.inputs import analysis_inputs
     from ..tuning.schedule import closed_loop_analysis, diagnose
 
+    from ..core.rosco_loop import LoopSettings
+
     if inputs is None:
         inputs = analysis_inputs(case, points=points)
         index = 0
     points, above, plant = inputs.points[index], inputs.above[index], inputs.plant.take(index)
     gains = gains_from_discon(disc, points, path)
-    columns = closed_loop_analysis(plant, gains, intervals=False)
+    # the loop the file makes ROSCO run: its own filters, actuator and torque law
+    settings = LoopSettings.from_discon(disc)
+    gen_speed = np.asarray(points.rotor_speed, float) * float(case.turbine.gearbox_ratio)
+    columns = closed_loop_analysis(plant, gains, intervals=False, settings=settings,
+                                   gen_speed=gen_speed)
     target = declared_target(disc)
     columns["zeta_plt_target"] = np.full(len(points), np.nan if target is None else target)
     rated = _of_variant(inputs.controls["rated_generator_torque"], inputs.shape, index)

@@ -18,8 +18,6 @@ from fowt_tune.core import responses as R
 from fowt_tune.inputs.errors import InputError
 from fowt_tune.core.model import Gains
 from fowt_tune.core.plant import Plant
-from fowt_tune.core.model import closed_loop
-from fowt_tune.core.modes import modal_analysis
 
 from tests.conftest import EXAMPLE_CASE, IEA15, PAPER_NMPZ_CASES, random_plant
 
@@ -158,9 +156,16 @@ def test_pole_zero_data_matches_numeric_transmission_zeros_and_eigenvalues(rng):
                 assert np.min(np.abs(numeric - z)) <= 1e-6 * (1 + abs(z))
 
 
+def _settings(result):
+    from fowt_tune.core.rosco_loop import LoopSettings
+
+    return LoopSettings.from_discon(result.discon)
+
+
 def test_pole_zero_flags_agree_with_the_schedule(example_result):
     f = example_result.frame
-    pz = R.pole_zero_data(example_result.plant, R.result_gains(example_result))
+    pz = R.pole_zero_data(example_result.plant, R.result_gains(example_result),
+                          _settings(example_result))
     np.testing.assert_array_equal(pz.rhp_phi, f["phi_nmpz"].to_numpy(bool))
     np.testing.assert_array_equal(pz.rhp_omega, f["omega_nmpz"].to_numpy(bool))
     np.testing.assert_array_equal(pz.poles.real.max(axis=-1) < 0, f["stable"].to_numpy(bool))
@@ -170,7 +175,7 @@ def test_root_locus_agrees_with_the_stable_interval_and_the_schedule(example_res
     f = example_result.frame
     for i in R.default_points(example_result):
         plant, gains = example_result.plant.take(i), R.result_gains(example_result, i)
-        rl = R.root_locus(plant, gains)
+        rl = R.root_locus(plant, gains, settings=_settings(example_result))
         lo, hi = rl.stable_interval
         assert (lo, hi) == pytest.approx((f["k_beta_stable_min"].iloc[i],
                                           f["k_beta_stable_max"].iloc[i]), nan_ok=True)
@@ -183,9 +188,11 @@ def test_root_locus_agrees_with_the_stable_interval_and_the_schedule(example_res
         for edge, side in ((lo, -1.0), (hi, 1.0)):
             if np.isfinite(edge):
                 k_out = edge + side * 1e-4 * (1 + abs(edge))
-                assert not modal_analysis(closed_loop(plant, gains.replace(k_beta=k_out))).stable
+                assert not R.root_locus(plant, gains, k_beta=[k_out],
+                                        settings=_settings(example_result)).stable[0]
         # tuned value on the grid reproduces the schedule's coupled damping
-        at = R.root_locus(plant, gains, k_beta=[rl.k_beta_tuned])
+        at = R.root_locus(plant, gains, k_beta=[rl.k_beta_tuned],
+                          settings=_settings(example_result))
         assert at.zeta_plt[0] == pytest.approx(f["zeta_plt_coupled"].iloc[i], rel=1e-9)
         assert at.zeta_plt_decoupled[0] == pytest.approx(f["zeta_plt_decoupled"].iloc[i])
 
