@@ -196,7 +196,8 @@ def test_schedule_on_rosco_yaml_loads_in_rosco(tmp_path, tuning_yaml):
     from fowt_tune.rosco.runner import run_rosco
 
     out = tmp_path / "out"
-    result = CliRunner().invoke(main, ["schedule", str(tuning_yaml), "-o", str(out)])
+    result = CliRunner().invoke(main, ["schedule", str(tuning_yaml), "-o", str(out),
+                                         "--allow", "unstable", "--allow", "damping_below_target"])
     assert result.exit_code == 0, result.output
     assert "note: IEA-15-240-RWT-UMaineSemi_ROSCO.yaml: controller_params.PS_Mode" in \
         result.stderr

@@ -320,7 +320,8 @@ def test_plot_command_writes_figures_and_refreshes_the_report(tmp_path):
 
     out = tmp_path / "out"
     runner = CliRunner()
-    r = runner.invoke(main, ["schedule", str(EXAMPLE_CASE), "-o", str(out)])
+    r = runner.invoke(main, ["schedule", str(EXAMPLE_CASE), "-o", str(out),
+                             "--allow", "unstable", "--allow", "damping_below_target"])
     assert r.exit_code == 0, r.output
     r = runner.invoke(plot, [str(out), "--case", str(EXAMPLE_CASE)])
     assert r.exit_code == 0, r.output
@@ -377,7 +378,8 @@ from fowt_tune.cli.main import main
 import fowt_tune.cli.plot, fowt_tune.outputs.plots, fowt_tune.core.responses
 main.add_command(fowt_tune.cli.plot.plot)
 main.add_command(fowt_tune.cli.plot.step)
-for args in (["schedule", sys.argv[1], "-o", sys.argv[2], "-q"],
+for args in (["schedule", sys.argv[1], "-o", sys.argv[2], "-q", "--allow", "unstable",
+              "--allow", "damping_below_target"],
              ["step", sys.argv[1], "--wind", "15", "--duration", "50"]):
     try:
         main(args, standalone_mode=False)

@@ -122,6 +122,10 @@ def test_del_and_bilinear_damage_of_a_sine():
 # --------------------------------------------------------------------------- with ROSCO
 from fowt_tune.inputs.case import load_case  # noqa: E402
 from fowt_tune.cli.main import schedule as schedule_cmd  # noqa: E402
+
+#: The tunings flown here include unstable ones on purpose (issue 13: schedule exits 1 on
+#: them unless the finding is accepted).
+ALLOW = ["--allow", "unstable", "--allow", "damping_below_target", "--allow", "sign"]
 from fowt_tune.cli.simulate import simulate as simulate_cmd  # noqa: E402
 from fowt_tune.rosco.reader import read_discon  # noqa: E402
 from fowt_tune.rosco.runner import library_path  # noqa: E402
@@ -139,7 +143,8 @@ def tunings(tmp_path_factory):
     for label, args in (("zeta", []), ("reference", ["--strategy", "none"]),
                         ("coupled", ["--strategy", "coupled"])):
         folder = tmp_path_factory.mktemp(label)
-        res = CliRunner().invoke(schedule_cmd, [str(CASE), "-o", str(folder), "-q"] + args)
+        res = CliRunner().invoke(schedule_cmd,
+                                 [str(CASE), "-o", str(folder), "-q"] + ALLOW + args)
         assert res.exit_code == 0, res.output
         out[label] = folder / "DISCON.IN"
     return out
@@ -222,7 +227,7 @@ CP_CASE = ROOT / "examples" / "iea15_volturnus" / "case_cp_surface.yaml"
 def cp_tuning(tmp_path_factory, tunings):
     """zeta_plt 0.25 tuned from the Cp surface itself (the sensitivities the model flies)."""
     folder = tmp_path_factory.mktemp("cp_zeta")
-    res = CliRunner().invoke(schedule_cmd, [str(CP_CASE), "-o", str(folder), "-q"])
+    res = CliRunner().invoke(schedule_cmd, [str(CP_CASE), "-o", str(folder), "-q"] + ALLOW)
     assert res.exit_code == 0, res.output
     return folder / "DISCON.IN"
 
