@@ -134,6 +134,8 @@ def independent_errors(schedule_csv, discon_text, target):
     out = set()
     if not above.stable.astype(bool).all():
         out.add("unstable")
+    if isinstance(target, dict):  # a per-wind-speed target, as the case file gives it
+        target = np.interp(above.wind_speed, target["wind_speed"], target["value"])
     if target is not None and (above.zeta_plt_coupled < target - DAMPING_TOLERANCE).any():
         out.add("damping_below_target")
     kp = next(ln for ln in discon_text.splitlines() if "! PC_GS_KP" in ln)

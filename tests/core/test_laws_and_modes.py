@@ -140,7 +140,7 @@ def test_iea15_coupled_mode_is_unstable_near_rated_with_fast_pi(example_result):
     # the paper's (unfiltered) loop is kept in the *_ideal columns
     assert row.zeta_plt_ideal == pytest.approx(-0.16, abs=0.01)
     assert not row.stable_ideal
-    slow = tune(load_case(EXAMPLE_CASE, {"control.nu_rot": 0.01,
+    slow = tune(load_case(EXAMPLE_CASE, {"control.nu_rot": 0.01, "control.zeta_plt": 0.25,
                                          "control.k_beta_strategy": "zeta"})).frame
     above = slow[slow.above_rated]
     assert (np.abs(above.zeta_plt_ideal - 0.25) < 0.03).all()

@@ -3,6 +3,7 @@ give exit code 2, exactly one ``error:`` line (no traceback) and leave every fil
 """
 
 import hashlib
+import re
 import shutil
 from pathlib import Path
 
@@ -12,7 +13,9 @@ from click.testing import CliRunner
 from fowt_tune.cli.main import main
 from tests.conftest import EXAMPLE_DIR
 
-CASE = (EXAMPLE_DIR / "case.yaml").read_text()
+#: The example with one scalar damping target (its own is per wind speed), for substitutions.
+CASE = re.sub(r"  zeta_plt:[^\n]*\n(    [^\n]*\n|                                  #[^\n]*\n)*",
+              "  zeta_plt: 0.25\n", (EXAMPLE_DIR / "case.yaml").read_text())
 CP_CASE = (EXAMPLE_DIR / "case_cp_surface.yaml").read_text()
 TABLE = (EXAMPLE_DIR / "openfast_linearization_sensitivities.csv").read_text()
 
@@ -193,7 +196,7 @@ def test_case_name_cannot_escape_the_batch_folder(example):
     absolute = str(example.parent / "ABSOLUTE")  # an absolute name outside -o
     for i, name in enumerate(["../../ESCAPED", absolute, "..", "a/../../b"]):
         _case(example, "name: iea15_volturnus", f'name: "{name}"')
-        study = _study(example, {"control.zeta_plt": "[0.2]"})
+        study = _study(example, {"control.zeta_plt": "[0.12]"})  # reachable: passes the gate
         out = example / f"out{i}"
         result = CliRunner().invoke(main, ["batch", str(study), "-o", str(out), "-q",
                                            "--no-schedules"])

@@ -21,8 +21,9 @@ def test_minimum_rotor_speed_case_writes_its_tables(tmp_path):
     om_min = 0.523598775  # rad/s, ROSCO's IEA-15 vs_minspd
     data["cp_surface_options"] = {"wind_speeds": "5:25:1", "min_rotor_speed": om_min}
     (tmp_path / "case.yaml").write_text(yaml.safe_dump(data))
+    # the file's content is tested here; the gate (unstable with this fast PI) on purpose
     result = CliRunner().invoke(main, ["schedule", str(tmp_path / "case.yaml"), "-o",
-                                       str(tmp_path / "out")])
+                                       str(tmp_path / "out"), "--allow", "unstable", "--allow", "damping_below_target"])
     assert result.exit_code == 0, result.output
     p = read_discon(tmp_path / "out" / "DISCON.IN").parameters
     n_g, radius = data["turbine"]["gearbox_ratio"], data["turbine"]["rotor_radius"]

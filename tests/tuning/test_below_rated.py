@@ -46,7 +46,8 @@ def _schedule(tmp_path, control):
     data["control"].update(control)
     (case_dir / "case.yaml").write_text(yaml.safe_dump(data))
     out = tmp_path / "out"
-    result = CliRunner().invoke(main, ["schedule", str(case_dir / "case.yaml"), "-o", str(out)])
+    result = CliRunner().invoke(main, ["schedule", str(case_dir / "case.yaml"), "-o", str(out),
+                                       "--allow", "unstable", "--allow", "damping_below_target"])
     assert result.exit_code == 0, result.output
     p = read_discon(out / "DISCON.IN").parameters
     frame = np.genfromtxt(out / "schedule.csv", delimiter=",", names=True, dtype=None,

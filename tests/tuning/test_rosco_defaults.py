@@ -70,7 +70,9 @@ def toolbox(tmp_path_factory):
 @pytest.fixture(scope="session")
 def ours(tmp_path_factory):
     out = tmp_path_factory.mktemp("ours")
-    result = CliRunner().invoke(main, ["schedule", str(_yaml()), "-o", str(out / "s")])
+    # ROSCO's yaml PI with our floating feedback fails the gate; the file's values are tested
+    result = CliRunner().invoke(main, ["schedule", str(_yaml()), "-o", str(out / "s"),
+                                       "--allow", "unstable", "--allow", "damping_below_target"])
     assert result.exit_code == 0, result.output
     return out / "s"
 
