@@ -136,12 +136,13 @@ from fowt_tune.aero.rotor import aero_derivatives, steady_schedule  # noqa: E402
 
 @pytest.fixture(scope="module")
 def tunings(tmp_path_factory):
-    """DISCON.IN files of the example: zeta_plt 0.25 (paper), reference k_beta = 0, coupled.
-    Every test using ROSCO takes this fixture."""
+    """DISCON.IN files of the example: the paper's formula for zeta_plt 0.25, the reference
+    k_beta = 0, and the example's own coupled design. Every test using ROSCO takes this
+    fixture."""
     library_path()  # the rosco test dependency: missing is a failure, never a skip
     out = {}
-    for label, args in (("zeta", []), ("reference", ["--strategy", "none"]),
-                        ("coupled", ["--strategy", "coupled"])):
+    for label, args in (("zeta", ["--strategy", "zeta", "--zeta-plt", "0.25"]),
+                        ("reference", ["--strategy", "none"]), ("coupled", [])):
         folder = tmp_path_factory.mktemp(label)
         res = CliRunner().invoke(schedule_cmd,
                                  [str(CASE), "-o", str(folder), "-q"] + ALLOW + args)
@@ -237,13 +238,15 @@ def test_free_decay_damping_matches_linear_analysis(cp_tuning, wind, offset_deg)
     """Platform free decay (offset, constant wind, 150 s) against the linear analysis.
 
     1. Without ROSCO's filters (pure rate feedback, ideal actuator, no speed low-pass) the
-       linearized model reproduces ``schedule``'s zeta_plt_coupled / nu_plt_coupled
-       (1e-6: same Cp spline, same gains).
-    2. With ROSCO's speed low-pass, floating-feedback low/high-pass and the 2π rad/s actuator
-       the damping moves (20 m/s: 0.0209 → 0.0182; 16: −0.0057 → −0.0171; 14: −0.0350 →
-       −0.0500) and the simulated decay (or growth) has that damping: measured 0.01807,
-       −0.01719, −0.05033 against 0.01822, −0.01706, −0.05001; tolerance 0.002 on zeta,
-       0.5 % on nu.
+       simulator's linearization reproduces ``schedule``'s paper-loop columns
+       zeta_plt_ideal / nu_plt_ideal (1e-6: same Cp spline, same gains).
+    2. With the file's filters and actuator the simulator's own linearization agrees with
+       ``schedule``'s real-loop zeta_plt_coupled (core/rosco_loop, built independently from
+       the same DISCON.IN) within 0.003 (20 / 16 / 14 m/s: 0.0182 / −0.0171 / −0.0500 vs
+       0.0176 / −0.0156 / −0.0477; the simulator trims its own equilibrium, with its mean
+       platform tilt, where schedule takes the case's operating point), and the decay
+       (or growth), flown with ROSCO's libdiscon, has that damping: tolerance 0.002 on
+       zeta, 0.5 % on nu.
     """
     import pandas as pd
 
@@ -254,9 +257,11 @@ def test_free_decay_damping_matches_linear_analysis(cp_tuning, wind, offset_deg)
     frame = pd.read_csv(cp_tuning.parent / "schedule.csv", comment="#")
     row = frame[frame.wind_speed == wind].iloc[0]
     _, _, zeta_ideal, nu_ideal = linear_closed_loop(model, point, disc, ideal=True)
-    assert zeta_ideal == pytest.approx(row.zeta_plt_coupled, abs=1e-6)
-    assert nu_ideal == pytest.approx(row.nu_plt_coupled, rel=1e-6)
+    assert zeta_ideal == pytest.approx(row.zeta_plt_ideal, abs=1e-6)
+    assert nu_ideal == pytest.approx(row.nu_plt_ideal, rel=1e-6)
     _, _, zeta_lin, nu_lin = linear_closed_loop(model, point, disc)
+    assert zeta_lin == pytest.approx(row.zeta_plt_coupled, abs=0.003)
+    assert nu_lin == pytest.approx(row.nu_plt_coupled, rel=0.01)
     run = simulate(model, cp_tuning, env.parse_wind(str(wind)), duration=150.0,
                    phi_offset=math.radians(offset_deg))
     assert run.ok, run.error
