@@ -65,8 +65,8 @@ GROUPS = {
             "use k_beta_strategy: coupled (it solves for the coupled damping), a slower PI "
             "(nu_rot), or a lower zeta_plt target"),
         "zeta_plt_below_natural": Code(
-            _W, "the zeta_plt target is below the platform's natural damping zeta0_plt: the "
-                "tuning removes damping (k_beta < 0, Fl_Kp > 0)",
+            _W, "with the zeta formula, a zeta_plt target below the platform's natural "
+                "damping zeta0_plt removes damping (k_beta < 0, Fl_Kp > 0)",
             "raise zeta_plt above zeta0_plt (schedule.csv), or use k_beta_strategy: none"),
         "target_missed": Code(_W, "coupled platform damping is far above the zeta_plt target",
                               "use k_beta_strategy: coupled to aim at the coupled damping"),

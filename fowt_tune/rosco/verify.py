@@ -15,6 +15,7 @@ import numpy as np
 
 from ..inputs.errors import InputError
 from ..core.convention import from_rosco
+from .header import parse_header_schedule, target_per_point
 
 
 def _array(disc, name, path):
@@ -73,9 +74,10 @@ def declared_target(disc):
 
     Returns
     -------
-    float or None
-        The header's ``zeta_plt=`` when its ``k_beta_strategy=`` aims at it (zeta,
-        coupled); None otherwise (no check against a target). [-]
+    float, list, dict or None
+        The header's ``zeta_plt=`` (:mod:`fowt_tune.rosco.header`) when its
+        ``k_beta_strategy=`` aims at it (zeta, coupled); None otherwise (no check against a
+        target). [-]
     """
     for text in disc.lines:
         if not text.startswith("!"):
@@ -84,10 +86,7 @@ def declared_target(disc):
         if m:
             if m.group(1) not in ("zeta", "coupled"):
                 return None
-            try:
-                return float(m.group(2))
-            except ValueError:
-                return None
+            return parse_header_schedule(m.group(2))
     return None
 
 
@@ -139,7 +138,7 @@ def verify_discon(disc, case, points=None, path=None, *, inputs=None, index=0):
     columns = closed_loop_analysis(plant, gains, intervals=False, settings=settings,
                                    gen_speed=gen_speed)
     target = declared_target(disc)
-    columns["zeta_plt_target"] = np.full(len(points), np.nan if target is None else target)
+    columns["zeta_plt_target"] = target_per_point(target, points.wind_speed)
     rated = _of_variant(inputs.controls["rated_generator_torque"], inputs.shape, index)
     amplitude = _of_variant(inputs.controls["pitch_amplitude"], inputs.shape, index)
     columns["torque_comp_fraction"] = laws.torque_compensation_fraction(

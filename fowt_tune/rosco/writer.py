@@ -32,6 +32,7 @@ from ..tuning.rosco_parameters import (  # noqa: F401  (re-exported for callers)
     CUT_IN_WIND_SPEED, CUT_OUT_WIND_SPEED, ROSCO_DEFAULTS, _column, _columns,
     choose_fl_filters, filter_report, fl_filter_response, owned_parameters,
     rosco_turbine_defaults)
+from .header import header_schedule
 from .reader import EXTRA_PARAMETERS, MAX_LINE_LENGTH, ROSCO_PARAMETERS, parse_discon
 
 #: ROSCO version whose DISCON.IN layout and reader rules this module follows.
@@ -599,8 +600,10 @@ def _header(result, ours, *, tool_version, case_path, perf_name) -> list:
         " (ROSCO toolbox layout)",
         f"!    - case file: {case_path}",
         f"!    - strategy: k_beta_strategy={getattr(c, 'k_beta_strategy', '?')}"
-        f" zeta_plt={getattr(c, 'zeta_plt', '?')} zeta_rot={getattr(c, 'zeta_rot', '?')}"
-        f" nu_rot={getattr(c, 'nu_rot', '?')} m_tau_g={getattr(c, 'm_tau_g', '?')}",
+        f" zeta_plt={header_schedule(getattr(c, 'zeta_plt', '?'))}"
+        f" zeta_rot={header_schedule(getattr(c, 'zeta_rot', '?'))}"
+        f" nu_rot={header_schedule(getattr(c, 'nu_rot', '?'))}"
+        f" m_tau_g={header_schedule(getattr(c, 'm_tau_g', '?'))}",
         "!    - signs: ROSCO PC_GS_KP=-k_P PC_GS_KI=-k_I Fl_Kp=-k_beta (fowt-tune k_beta>0 feathers"
         " while the rotor moves downwind)",
         f"!    - floating feedback filters at nu_plt={nu_mean:.6g} rad/s: phase {ph:+.2f} deg,"

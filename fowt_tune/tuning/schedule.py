@@ -552,7 +552,10 @@ def diagnose(columns, case, points, nu_rot):
         add("target_missed", has_target & (zeta - target > tol), "coupled platform damping "
             "far above the target zeta_plt at {at} (the formula ignores the speed PI loop; "
             "compare zeta_plt_coupled with zeta_plt_target)")
-        add("zeta_plt_below_natural", has_target & (target < col["zeta0_plt"]), "the target "
+        # only the formula turns a target below zeta0_plt into k_beta < 0; the coupled
+        # design aims at the closed loop, whose damping without k_beta is another number
+        add("zeta_plt_below_natural", has_target & (target < col["zeta0_plt"])
+            & (strategy == "zeta"), "the target "
             "zeta_plt is below the natural platform damping zeta0_plt at {at}: the tuning "
             "REMOVES platform damping (k_beta < 0, Fl_Kp > 0)")
     if strategy == "coupled" and "k_beta_reachable" in col:

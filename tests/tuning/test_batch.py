@@ -188,14 +188,15 @@ def test_cli_analysis_only_filter_and_sort(tmp_path, example_dir):
                                        "--require-stable", "--sort-by",
                                        "zeta_plt_coupled_min"])
     # nu_rot = 0.02 gives k_P < 0 at every point: PC_GS_KP all positive, a sign ROSCO
-    # misreads, so the listed variant fails the gate (exit 1) unless accepted on purpose
+    # misreads, so the listed variant fails the gate (exit 1) unless accepted on purpose;
+    # the second run replaces the first's summary.csv, which needs --force
     assert result.exit_code == 1 and "fails the gate (sign)" in result.output, result.output
     summary = pd.read_csv(out / "summary.csv", keep_default_na=False)
     assert summary.loc[summary["control.nu_rot"] == 0.02, "codes"].str.contains("sign").all()
     assert (summary.n_errors > 0).tolist() == (summary["control.nu_rot"] == 0.02).tolist()
     result = CliRunner().invoke(main, ["batch", str(path), "-o", str(out), "--analysis-only",
                                        "--require-stable", "--sort-by",
-                                       "zeta_plt_coupled_min", "--allow", "sign"])
+                                       "zeta_plt_coupled_min", "--allow", "sign", "--force"])
     assert result.exit_code == 0, result.output
     assert sorted(p.name for p in out.iterdir()) == ["summary.csv"]
     summary = pd.read_csv(out / "summary.csv")

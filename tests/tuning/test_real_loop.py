@@ -134,13 +134,20 @@ def test_quickstart_is_stable_on_the_loop_it_writes(quickstart, tmp_path):
                                atol=1e-10)
 
 
-def test_coupled_design_reaches_the_target_where_any_searched_filter_can(quickstart):
+@pytest.fixture(scope="module")
+def coupled_025():
+    """The example's coupled design for a flat target 0.25 (out of reach near rated)."""
+    return tune(load_case(CASE, overrides={"control.zeta_plt": 0.25}))
+
+
+def test_coupled_design_reaches_the_target_where_any_searched_filter_can(coupled_025):
     """Reached points: zeta_plt of the filtered loop = 0.25 within 1e-4, stable. Unreached
     points: a brute-force scan over every searched filter (the default grid) and 400
     k_beta values across each filter's stable interval finds no stable loop reaching 0.25."""
     from fowt_tune.core.rosco_stability import stable_k_beta_interval
     from fowt_tune.tuning.floating_design import DEFAULT_CORNERS, DEFAULT_DAMPINGS
 
+    quickstart = coupled_025
     d, f = quickstart.design, quickstart.frame
     rows = d.rows
     zeta = f.zeta_plt_coupled.to_numpy()[rows]

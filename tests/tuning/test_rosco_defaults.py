@@ -26,9 +26,11 @@ from fowt_tune.aero.cp_file import read_cp_surface  # noqa: E402
 from fowt_tune.rosco.writer import OWNED_PARAMETERS  # noqa: E402
 from fowt_tune.tuning.rosco_defaults import PRINTED_DECIMALS, toolbox_parameters  # noqa: E402
 
-#: Parameters where fowt-tune deliberately differs from the toolbox (each listed with its
-#: reason in docs/rosco-yaml.md and the schedule's report.md): none beyond OWNED_PARAMETERS.
-DELIBERATE = ()
+#: Parameters where fowt-tune deliberately differs from the toolbox, beyond OWNED_PARAMETERS:
+#: PerfFileName names the copy of the Cp file written beside DISCON.IN (``--perf-file copy``,
+#: README), where the toolbox names its own relative path; the test checks the two files
+#: hold the same table.
+DELIBERATE = ("PerfFileName",)
 
 
 def _yaml() -> Path:
@@ -136,6 +138,11 @@ def test_schedule_discon_differs_from_toolbox_only_in_owned_parameters(toolbox, 
     assert not left, "\n".join(f"{d.name}: ours {d.a} toolbox {d.b}" for d in left)
     # the owned ones do differ (the test can fail the other way)
     assert {"PC_GS_KP", "Fl_Kp"} <= {d.name for d in differences}
+    perf = {name: read_discon(path)["PerfFileName"] for name, path in
+            (("ours", ours_path), ("theirs", theirs_path))}
+    a = read_cp_surface(ours_path.parent / perf["ours"])
+    b = read_cp_surface(theirs_path.parent / perf["theirs"])
+    np.testing.assert_array_equal(a.cp, b.cp)
 
 
 def test_schedule_discon_has_toolbox_minimum_speed_and_peak_shaving(ours):

@@ -1,0 +1,93 @@
+"""The control targets a fowt-tune DISCON.IN declares in its header, written and read back.
+
+A case's control fields (``zeta_plt``, ``nu_rot``...) are a scalar, a list with one value per
+operating point, or a per-wind-speed schedule ``{wind_speed: [...], value: [...]}``. The
+header's ``strategy:`` line carries each as one whitespace-free token, so that ``check``
+judges a file against the target it was designed for:
+
+* scalar: ``0.25``
+* per operating point: ``0.1,0.2,0.25`` (the sensitivity table's order)
+* per wind speed: ``11:0.12,13:0.19,15:0.25`` (``wind_speed[m/s]:value`` pairs, linear in
+  between, held beyond the ends)
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def header_schedule(value) -> str:
+    """One control field as a header token (see the module docstring).
+
+    Parameters
+    ----------
+    value : float, list of float, dict or str
+        The case's value; anything else is written with ``str``.
+
+    Returns
+    -------
+    str
+        A token without whitespace.
+    """
+    from .writer import format_number
+
+    if isinstance(value, dict) and {"wind_speed", "value"} <= set(value):
+        return ",".join(f"{format_number(w)}:{format_number(v)}"
+                        for w, v in zip(value["wind_speed"], value["value"]))
+    if isinstance(value, (list, tuple)):
+        return ",".join(format_number(v) for v in value)
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return format_number(value)
+    return str(value).replace(" ", "")
+
+
+def parse_header_schedule(token: str):
+    """Read back :func:`header_schedule`'s token.
+
+    Parameters
+    ----------
+    token : str
+
+    Returns
+    -------
+    float, list of float, dict or None
+        None when the token is not a number, a list or a schedule.
+    """
+    try:
+        if ":" in token:
+            pairs = [item.split(":") for item in token.split(",")]
+            if any(len(p) != 2 for p in pairs):
+                return None
+            ws, vals = (list(map(float, column)) for column in zip(*pairs))
+            if any(b <= a for a, b in zip(ws, ws[1:])):
+                return None
+            return {"wind_speed": ws, "value": vals}
+        if "," in token:
+            return [float(v) for v in token.split(",")]
+        return float(token)
+    except ValueError:
+        return None
+
+
+def target_per_point(target, wind_speed):
+    """A declared target at each operating point.
+
+    Parameters
+    ----------
+    target : float, list, dict or None
+        :func:`parse_header_schedule`'s result.
+    wind_speed : numpy.ndarray
+        Operating-point wind speeds. [m/s]
+
+    Returns
+    -------
+    numpy.ndarray
+        The target per point; NaN (no check) for None or a list of another length. [-]
+    """
+    wind_speed = np.asarray(wind_speed, float)
+    if isinstance(target, dict):
+        return np.interp(wind_speed, target["wind_speed"], target["value"])
+    if isinstance(target, list):
+        if len(target) != len(wind_speed):
+            return np.full(len(wind_speed), np.nan)
+        return np.asarray(target, float)
+    return np.full(len(wind_speed), np.nan if target is None else float(target))
