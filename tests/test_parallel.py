@@ -63,7 +63,6 @@ def test_serial_results_match_the_closed_form(serial):
 
 
 def test_local_cluster_two_workers_equals_serial(serial):
-    pytest.importorskip("distributed")
     seen = []
     results = map_tasks(damped_peak, TASKS, workers=2, backend="dask", processes=False,
                         progress=seen.append)
@@ -72,7 +71,7 @@ def test_local_cluster_two_workers_equals_serial(serial):
 
 
 def test_scheduler_address_equals_serial(serial):
-    distributed = pytest.importorskip("distributed")
+    import distributed
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
                                   protocol="tcp://", host="127.0.0.1", dashboard_address=None) as cluster:
         address = cluster.scheduler_address
@@ -82,7 +81,7 @@ def test_scheduler_address_equals_serial(serial):
 
 
 def test_scheduler_from_environment(serial, monkeypatch):
-    distributed = pytest.importorskip("distributed")
+    import distributed
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
                                   protocol="tcp://", host="127.0.0.1", dashboard_address=None) as cluster:
         monkeypatch.setenv("DASK_SCHEDULER_ADDRESS", cluster.scheduler_address)

@@ -131,3 +131,13 @@ def test_a_missing_rosco_extra_is_one_error_line(args, tmp_path):
     assert len(lines) == 1 and lines[0].startswith("error:"), res.stderr
     assert 'pip install "fowt-tune[rosco]"' in lines[0]
     assert list(tmp_path.iterdir()) == []
+
+
+def test_no_test_skips_on_a_missing_test_dependency():
+    """Every test dependency is in the [test] extra: a missing one is a broken install and
+    must fail, not skip (the only allowed skips are an absent OpenFAST or TurbSim, which
+    are a user's own installation)."""
+    needle = "importor" + "skip("  # (split so that this file does not match itself)
+    offenders = [p.relative_to(ROOT).as_posix() for p in _tracked_files()
+                 if p.suffix == ".py" and p.is_file() and needle in p.read_text(errors="replace")]
+    assert not offenders, offenders

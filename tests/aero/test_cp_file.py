@@ -461,7 +461,7 @@ def test_cli_errors_exit_2_and_write_nothing(tmp_path):
 
 def test_strict_reading_agrees_with_rosco_toolbox_and_sectioned_reader():
     # ROSCO's own python reader of the file is the independent reference.
-    utilities = pytest.importorskip("rosco.toolbox.utilities")
+    import rosco.toolbox.utilities as utilities
     with contextlib.redirect_stdout(io.StringIO()):
         pitch_rad, tsr, cp, ct, cq = utilities.load_from_txt(str(CP_FILE))
     strict = read_cp_surface(CP_FILE, strict=True)

@@ -205,7 +205,6 @@ def test_free_decay_of_the_shipped_file_matches_the_loop_model(tmp_path, wind):
     platform damping fitted to a 100 s free decay (0.1° offset) is the filtered loop's within
     0.01 (the paper's loop says −0.054 / −0.003: unstable / undamped). Measured (300 s,
     benchmarks/bench_real_loop.py): 12 m/s lin 0.0141 sim 0.0139."""
-    pytest.importorskip("rosco")
     from fowt_tune.rosco.runner import library_path
     from fowt_tune.simulate.decay import free_decay
     from fowt_tune.simulate.model import FowtModel
@@ -298,7 +297,6 @@ def test_free_decay_of_a_committed_tuning_matches_the_loop_model():
     floating LPF2 at 1.10 rad/s) make the platform mode grow (filtered loop −0.057, paper's
     loop −0.041); the simulated growth from 0.02° (fitted while below 0.2°) has the filtered
     loop's rate within 0.01."""
-    pytest.importorskip("rosco")
     from fowt_tune.rosco.runner import library_path
     from fowt_tune.simulate.decay import free_decay
     from fowt_tune.simulate.model import FowtModel

@@ -174,7 +174,6 @@ LIN_TEXT = LIN_PATH.read_text()
 @SLOW
 @given(text=edited(LIN_TEXT))
 def test_openfast_lin(tmp_path_factory, text):
-    pytest.importorskip("openfast_io")
     from fowt_tune.inputs.openfast_lin import read_lin_file
 
     path = tmp_path_factory.mktemp("lin") / "x.1.lin"

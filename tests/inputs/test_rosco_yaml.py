@@ -13,8 +13,8 @@ import pytest
 import yaml
 from click.testing import CliRunner
 
-pytest.importorskip("openfast_io")
-pytest.importorskip("moorpy")
+import openfast_io  # noqa: F401,E402  (a test dependency: missing is a failure)
+import moorpy  # noqa: F401,E402  (a test dependency: missing is a failure)
 
 from fowt_tune.inputs.case import SCHEMA, load_case  # noqa: E402
 from fowt_tune.cli.main import main  # noqa: E402

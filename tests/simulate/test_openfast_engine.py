@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pytest.importorskip("openfast_io")
-pytest.importorskip("rosco")
+import openfast_io  # noqa: F401,E402  (a test dependency: missing is a failure)
+import rosco  # noqa: F401,E402  (a test dependency: missing is a failure)
 
 from fowt_tune.rosco.reader import read_discon  # noqa: E402
 from fowt_tune.rosco.runner import library_path  # noqa: E402

@@ -31,8 +31,8 @@ from pathlib import Path
 
 import pytest
 
-pytest.importorskip("openfast_io")
-pytest.importorskip("rosco")
+import openfast_io  # noqa: F401,E402  (a test dependency: missing is a failure)
+import rosco  # noqa: F401,E402  (a test dependency: missing is a failure)
 
 from fowt_tune.simulate.openfast import find_openfast  # noqa: E402
 

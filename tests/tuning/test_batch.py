@@ -190,13 +190,17 @@ def test_cli_analysis_only_filter_and_sort(tmp_path, example_dir):
     # nu_rot = 0.02 gives k_P < 0 at every point: PC_GS_KP all positive, a sign ROSCO
     # misreads, so the listed variant fails the gate (exit 1) unless accepted on purpose;
     # the second run replaces the first's summary.csv, which needs --force
-    assert result.exit_code == 1 and "fails the gate (sign)" in result.output, result.output
+    # (the formula also misses the example's declared target on ROSCO's filtered loop:
+    # damping_below_target, the error the gate gives the formula's files)
+    assert result.exit_code == 1 and "fails the gate" in result.output, result.output
     summary = pd.read_csv(out / "summary.csv", keep_default_na=False)
-    assert summary.loc[summary["control.nu_rot"] == 0.02, "codes"].str.contains("sign").all()
-    assert (summary.n_errors > 0).tolist() == (summary["control.nu_rot"] == 0.02).tolist()
+    slow = summary["control.nu_rot"] == 0.02
+    assert summary.loc[slow, "codes"].str.contains("sign").all()
+    assert not summary.loc[~slow, "codes"].str.contains("sign").any()
     result = CliRunner().invoke(main, ["batch", str(path), "-o", str(out), "--analysis-only",
                                        "--require-stable", "--sort-by",
-                                       "zeta_plt_coupled_min", "--allow", "sign", "--force"])
+                                       "zeta_plt_coupled_min", "--allow", "sign",
+                                       "--allow", "damping_below_target", "--force"])
     assert result.exit_code == 0, result.output
     assert sorted(p.name for p in out.iterdir()) == ["summary.csv"]
     summary = pd.read_csv(out / "summary.csv")

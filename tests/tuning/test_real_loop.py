@@ -191,7 +191,6 @@ def test_committed_schedule_damping_matches_a_free_decay(name, wind):
     damping fitted to a free decay flown by ROSCO's libdiscon in the 2-DOF model of the same
     case (ideal actuator, as the schedule): within 0.01. All tunings at 12, 14, 18, 22 m/s:
     benchmarks/bench_real_loop_schedules.py."""
-    pytest.importorskip("rosco")
     import sys
 
     from fowt_tune.rosco.runner import library_path

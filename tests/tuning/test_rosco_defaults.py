@@ -15,13 +15,12 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-pytest.importorskip("openfast_io")
-pytest.importorskip("moorpy")
-pytest.importorskip("rosco")
-
+import openfast_io  # noqa: F401,E402  (a test dependency: missing is a failure)
+import moorpy  # noqa: F401,E402  (a test dependency: missing is a failure)
 from fowt_tune.cli.main import main  # noqa: E402
 from fowt_tune.inputs.case import load_case  # noqa: E402
 from fowt_tune.rosco.diff import diff_discon  # noqa: E402
+from fowt_tune.rosco.reader import read_discon  # noqa: E402
 from fowt_tune.aero.cp_file import read_cp_surface  # noqa: E402
 from fowt_tune.rosco.writer import OWNED_PARAMETERS  # noqa: E402
 from fowt_tune.tuning.rosco_defaults import PRINTED_DECIMALS, toolbox_parameters  # noqa: E402
