@@ -143,7 +143,7 @@ def _git(repo, *args):
 @pytest.fixture
 def scratch_repo(tmp_path, unstable_tuning):
     if shutil.which("git") is None:
-        pytest.skip("git is not installed")
+        pytest.fail("git is not installed")
     repo = tmp_path / "repo"
     repo.mkdir()
     _git(repo, "init", "-q")
@@ -181,7 +181,7 @@ def test_pre_commit_hook_in_a_scratch_repository(scratch_repo, unstable_tuning):
     virtualenv with numpy and scipy; the installed fowt-tune is the entry)."""
     pre_commit = shutil.which("pre-commit") or str(Path(sys.executable).parent / "pre-commit")
     if not Path(pre_commit).exists():
-        pytest.skip("pre-commit is not installed (the 'test' extra)")
+        pytest.fail("pre-commit is not installed (the 'test' extra)")
     hook = yaml.safe_load((ROOT / ".pre-commit-hooks.yaml").read_text())[0]
     assert hook["id"] == "fowt-tune-check" and hook["entry"] == "fowt-tune check"
     assert hook["language"] == "python"

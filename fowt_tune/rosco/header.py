@@ -28,8 +28,6 @@ def header_schedule(value) -> str:
     str
         A token without whitespace.
     """
-    from .writer import format_number
-
     if isinstance(value, dict) and {"wind_speed", "value"} <= set(value):
         return ",".join(f"{format_number(w)}:{format_number(v)}"
                         for w, v in zip(value["wind_speed"], value["value"]))
@@ -38,6 +36,21 @@ def header_schedule(value) -> str:
     if isinstance(value, (int, float)) and not isinstance(value, bool):
         return format_number(value)
     return str(value).replace(" ", "")
+
+
+def format_number(x) -> str:
+    """The shortest decimal that reads back within 1e-12 of ``x`` (float noise rounded).
+
+    Parameters
+    ----------
+    x : float
+        A control value (a damping ratio, a frequency [rad/s], a wind speed [m/s]).
+
+    Returns
+    -------
+    str
+    """
+    return repr(float(f"{float(x):.12g}"))
 
 
 def parse_header_schedule(token: str):

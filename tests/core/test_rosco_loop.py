@@ -212,7 +212,7 @@ def test_free_decay_of_the_shipped_file_matches_the_loop_model(tmp_path, wind):
     try:
         library_path()
     except FileNotFoundError:  # pragma: no cover
-        pytest.skip("ROSCO's libdiscon is not installed")
+        pytest.fail("ROSCO's libdiscon is not installed")
     model = FowtModel.from_case(load_case(CP_CASE))
     r = free_decay(model, _shipped_copy(tmp_path), wind, duration=100.0,
                    phi_offset=math.radians(0.1))
@@ -304,7 +304,7 @@ def test_free_decay_of_a_committed_tuning_matches_the_loop_model():
     try:
         library_path()
     except FileNotFoundError:  # pragma: no cover
-        pytest.skip("ROSCO's libdiscon is not installed")
+        pytest.fail("ROSCO's libdiscon is not installed")
     model = FowtModel.from_case(load_case(CP_CASE))
     r = free_decay(model, ROOT / "schedules" / "iea15_zeta_0.25" / "DISCON.IN", 14.0,
                    duration=100.0, phi_offset=math.radians(0.02))

@@ -31,10 +31,10 @@ MODEL = Path("Examples/Test_Cases/IEA-15-240-RWT/IEA-15-240-RWT-UMaineSemi")
 def _rosco_root():
     spec = importlib.util.find_spec("rosco")
     if spec is None or spec.origin is None:
-        pytest.skip("rosco not installed")
+        pytest.fail("rosco not installed")
     folder = Path(spec.origin).resolve().parents[1] / MODEL
     if not folder.is_dir():
-        pytest.skip("the rosco wheel's Examples are not installed")
+        pytest.fail("the rosco wheel's Examples are not installed")
     return folder
 
 

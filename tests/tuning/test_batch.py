@@ -195,8 +195,8 @@ def test_cli_analysis_only_filter_and_sort(tmp_path, example_dir):
     assert result.exit_code == 1 and "fails the gate" in result.output, result.output
     summary = pd.read_csv(out / "summary.csv", keep_default_na=False)
     slow = summary["control.nu_rot"] == 0.02
-    assert summary.loc[slow, "codes"].str.contains("sign").all()
-    assert not summary.loc[~slow, "codes"].str.contains("sign").any()
+    has_sign = summary.codes.str.split(";").apply(lambda codes: "sign" in codes)
+    assert has_sign.tolist() == slow.tolist()
     result = CliRunner().invoke(main, ["batch", str(path), "-o", str(out), "--analysis-only",
                                        "--require-stable", "--sort-by",
                                        "zeta_plt_coupled_min", "--allow", "sign",

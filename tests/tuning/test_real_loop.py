@@ -195,10 +195,7 @@ def test_committed_schedule_damping_matches_a_free_decay(name, wind):
 
     from fowt_tune.rosco.runner import library_path
 
-    try:
-        library_path()
-    except FileNotFoundError:  # pragma: no cover
-        pytest.skip("ROSCO's libdiscon is not installed")
+    library_path()  # the rosco test dependency: missing is a failure, never a skip
     sys.path.insert(0, str(ROOT / "benchmarks"))
     try:
         from bench_real_loop_schedules import schedule_vs_decay

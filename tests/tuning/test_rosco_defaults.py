@@ -38,7 +38,7 @@ def _yaml() -> Path:
     path = (root / "Examples" / "Test_Cases" / "IEA-15-240-RWT" / "IEA-15-240-RWT-UMaineSemi"
             / "IEA-15-240-RWT-UMaineSemi_ROSCO.yaml")
     if not path.exists():
-        pytest.skip("the rosco wheel's Examples are not installed")
+        pytest.fail("the rosco wheel's Examples are not installed")
     return path
 
 
