@@ -117,7 +117,7 @@ def batch_json(tmp_path, base, variants, name):
               "--no-schedules")
     assert res.exit_code in (0, 1), res.output
     data = json.loads(res.stdout)
-    summary = pd.read_csv(tmp_path / f"{name}_out" / "summary.csv", keep_default_na=False)
+    summary = pd.read_csv(tmp_path / f"{name}_out" / "summary.csv", keep_default_na=False, comment="#")
     by_values = {}
     for row, v in zip(summary.to_dict("records"), data["variants"]):
         assert row["id"] == v["id"] and row["status"] == "ok", row["error"]
@@ -129,7 +129,7 @@ def batch_json(tmp_path, base, variants, name):
 
 def independent_errors(schedule_csv, discon_text, target):
     """The error codes the numbers alone call for: read from schedule.csv and the file."""
-    frame = pd.read_csv(schedule_csv)
+    frame = pd.read_csv(schedule_csv, comment="#")
     above = frame[frame.above_rated.astype(bool)]
     out = set()
     if not above.stable.astype(bool).all():

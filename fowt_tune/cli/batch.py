@@ -64,6 +64,7 @@ def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_
     from ..tuning.batch import SUMMARY_COLUMNS
     from ..inputs.errors import InputError
     from ..outputs.files import write_outputs
+    from ..outputs.tables import render_summary_csv
     from ..findings import blocking, failed
     from .gate import check_allow
 
@@ -88,8 +89,7 @@ def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_
             table = table[(table.status != "ok") | (table.n_unstable == 0)]
         if sort_by is not None:
             table = table.sort_values(sort_by, ascending=ascending, kind="stable")
-        write_outputs({summary_path: table.to_csv(index=False, lineterminator="\n")},
-                      force=True)
+        write_outputs({summary_path: render_summary_csv(table)}, force=True)
     listed = [vid for vid in table.id if vid in (result.findings or {})]
     failing = [vid for vid in listed if failed(result.findings[vid], strict=strict, allow=allow)]
     if fmt == "json":

@@ -30,7 +30,7 @@ def _compare_with_schedule(result, schedule_csv):
     import pandas as pd
 
     try:
-        old = pd.read_csv(schedule_csv)
+        old = pd.read_csv(schedule_csv, comment="#")
     except Exception as exc:  # noqa: BLE001 - only a hint
         return [f"cannot read {schedule_csv} to compare: {exc}"]
     new = result.frame

@@ -82,8 +82,8 @@ def write_outputs(files: dict, force: bool = False) -> list:
 
     Parameters
     ----------
-    files : dict of Path -> str
-        Output path and its full text (rendered before anything is written).
+    files : dict of Path -> str or bytes
+        Output path and its full text or bytes (rendered before anything is written).
     force : bool
         Overwrite existing files.
 
@@ -105,8 +105,12 @@ def write_outputs(files: dict, force: bool = False) -> list:
             made += missing  # deepest first
             fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
             staged.append((Path(tmp), path))
-            with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
-                handle.write(text)
+            if isinstance(text, bytes):
+                with os.fdopen(fd, "wb") as handle:
+                    handle.write(text)
+            else:
+                with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
+                    handle.write(text)
         umask = os.umask(0)
         os.umask(umask)
         for tmp, path in staged:
@@ -175,7 +179,8 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
     from .._version import __version__
     from ..rosco.writer import (PERF_FILE_MODES, owned_parameters, patch_template, perf_file_name,
                                 render_discon)
-    from .report import render_report, render_schedule_csv
+    from .report import render_report
+    from .tables import render_schedule_csv
 
     if perf_file not in PERF_FILE_MODES:
         raise InputError(f"--perf-file {perf_file!r}: expected one of {', '.join(PERF_FILE_MODES)}")

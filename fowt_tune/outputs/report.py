@@ -1,51 +1,10 @@
-"""schedule.csv and report.md: the tuning as a table and as a readable summary."""
+"""report.md: the tuning as a readable summary (schedule.csv: outputs/tables.py)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from .._version import __version__
-
-
-def render_schedule_csv(result) -> str:
-    """The schedule table as CSV text (SI, full float precision, one row per point).
-
-    Parameters
-    ----------
-    result : fowt_tune.tuning.schedule.TuningResult
-
-    Returns
-    -------
-    str
-    """
-    names = list(result.columns)
-    cells = [_csv_column(result.columns[name]) for name in names]
-    lines = [",".join(names)] + [",".join(row) for row in zip(*cells)]
-    return "\n".join(lines) + "\n"
-
-
-def _csv_column(values) -> list:
-    """A column's CSV cells (floats in their shortest round-trip form, NaN empty)."""
-    values = np.asarray(values)
-    if values.dtype.kind == "f":
-        return [repr(x) if x == x else "" for x in values.tolist()]
-    if values.dtype.kind == "b":
-        return ["True" if x else "False" for x in values.tolist()]
-    return [_csv_cell(x) for x in values.tolist()]
-
-
-def _csv_cell(value) -> str:
-    """One CSV cell: shortest round-trip float, True/False, empty for NaN (as pandas)."""
-    if isinstance(value, float):
-        return "" if value != value else repr(value)
-    if isinstance(value, str):
-        import csv
-        import io
-
-        buffer = io.StringIO()
-        csv.writer(buffer, lineterminator="").writerow([value])
-        return buffer.getvalue()
-    return str(value)
 
 
 def _num(value, fmt="{:.4g}"):

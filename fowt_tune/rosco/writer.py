@@ -472,13 +472,16 @@ _LAYOUT = (
 FORMAT_RTOL = 1e-12
 
 
-def format_number(x) -> str:
+def format_number(x, rtol: float = FORMAT_RTOL) -> str:
     """Format one number the way ROSCO's toolbox would, as short as the value allows.
 
     Parameters
     ----------
     x : int, float or numpy scalar
         The value (booleans are written as 0/1).
+    rtol : float
+        Largest relative change the text may make to a float [-] (tables use a tighter
+        one, a few units in the last place of a double).
 
     Returns
     -------
@@ -501,7 +504,7 @@ def format_number(x) -> str:
         raise ValueError(f"cannot write the non-finite number {f!r} to DISCON.IN")
     for digits in range(6, 17):
         text = f"{f:.{digits}g}"
-        if abs(float(text) - f) <= FORMAT_RTOL * abs(f):
+        if abs(float(text) - f) <= rtol * abs(f):
             return text
     return repr(f)
 

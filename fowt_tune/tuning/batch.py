@@ -35,6 +35,15 @@ SUMMARY_COLUMNS = {
     "n_warnings": "warning findings",
     "codes": "the distinct finding codes, ';'-separated",
 }
+#: The unit of each summary.csv column (its ``# units:`` line; a varied case field
+#: ``section.key`` has the unit of that field).
+SUMMARY_UNITS = {
+    "id": "-", "case": "-", "status": "-", "error": "-", "n_points": "-",
+    "zeta_plt_coupled_min": "-", "zeta_plt_coupled_min_wind_speed": "m/s",
+    "n_unstable": "-", "n_phi_nmpz": "-", "n_omega_nmpz": "-", "max_abs_Fl_Kp": "s",
+    "max_torque_comp_fraction": "-", "k_beta_reachable": "bool", "n_errors": "-",
+    "n_warnings": "-", "codes": "-",
+}
 #: Summary columns that come from the findings (the gate), not from :func:`summarise`.
 FINDING_COLUMNS = ("n_errors", "n_warnings", "codes")
 #: Closed loops analysed per vectorised call (variants × operating points).

@@ -114,7 +114,7 @@ def test_example_runs(example_run):
 
 def test_example_schedule_csv(example_run):
     proc, outdir = example_run
-    frame = pd.read_csv(outdir / "schedule.csv")
+    frame = pd.read_csv(outdir / "schedule.csv", comment="#")
     missing = [c for c in REQUIRED_COLUMNS if c not in frame.columns]
     assert not missing, missing
     table = example_table()
@@ -308,7 +308,7 @@ def test_strategy_value_needs_k_beta_option(tmp_path):
     result = invoke("schedule", EXAMPLE_CASE, "-o", outdir, *ALLOW, "--strategy", "value",
                     "--k-beta", "1.5")
     assert result.exit_code == 0, result.output
-    np.testing.assert_array_equal(pd.read_csv(outdir / "schedule.csv")["k_beta"], 1.5)
+    np.testing.assert_array_equal(pd.read_csv(outdir / "schedule.csv", comment="#")["k_beta"], 1.5)
 
 
 def test_override_on_a_non_mapping_section_gives_a_clean_error(tmp_path):
@@ -348,7 +348,7 @@ def test_existing_outputs_are_kept_without_force(tmp_path):
     forced = run_cli("schedule", EXAMPLE_CASE, "-o", outdir, *ALLOW, "--zeta-plt", "0.1", "--force")
     assert forced.returncode == 0, forced.stderr
     assert (outdir / "schedule.csv").read_bytes() != before["schedule.csv"][0]
-    frame = pd.read_csv(outdir / "schedule.csv")
+    frame = pd.read_csv(outdir / "schedule.csv", comment="#")
     np.testing.assert_allclose(frame["zeta_plt_target"], 0.1)
     assert_clean_outdir(outdir)
 
@@ -366,7 +366,7 @@ def test_one_existing_output_blocks_both(tmp_path):
     assert {p.name for p in outdir.iterdir()} == {"schedule.csv"}
     result = invoke("schedule", EXAMPLE_CASE, "-o", outdir, *ALLOW, "--force")
     assert result.exit_code == 0, result.output
-    assert (outdir / "schedule.csv").read_text().startswith("wind_speed,")
+    assert (outdir / "schedule.csv").read_text().splitlines()[1].startswith("wind_speed,")
     assert_clean_outdir(outdir)
 
 
@@ -389,7 +389,7 @@ def default_frame(tmp_path_factory):
     outdir = tmp_path_factory.mktemp("default") / "out"
     result = invoke("schedule", EXAMPLE_CASE, "-o", outdir, *ALLOW)
     assert result.exit_code == 0, result.output
-    return pd.read_csv(outdir / "schedule.csv")
+    return pd.read_csv(outdir / "schedule.csv", comment="#")
 
 
 def _k_beta_formula(zeta_plt):
@@ -411,7 +411,7 @@ def _run_with(tmp_path, *options):
     assert result.exit_code == 0, result.output
     assert "Traceback" not in result.stderr
     assert_clean_outdir(outdir)
-    return pd.read_csv(outdir / "schedule.csv")
+    return pd.read_csv(outdir / "schedule.csv", comment="#")
 
 
 def test_default_k_beta_is_the_zeta_formula(default_frame):

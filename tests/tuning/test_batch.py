@@ -160,7 +160,7 @@ def test_failing_variants_are_reported_and_do_not_stop_the_others(tmp_path, exam
     out = tmp_path / "out"
     result = CliRunner().invoke(main, ["batch", str(path), "-o", str(out), "-q"])
     assert result.exit_code == 1, result.output
-    summary = pd.read_csv(out / "summary.csv", keep_default_na=False)
+    summary = pd.read_csv(out / "summary.csv", keep_default_na=False, comment="#")
     bad = summary[summary["control.m_tau_g"] == 1.5].iloc[0]
     assert bad.status == "invalid" and "must be <= 1" in bad.error
     assert (summary.status == "ok").sum() == 2
@@ -191,7 +191,7 @@ def test_cli_analysis_only_filter_and_sort(tmp_path, example_dir):
     # misreads, so the listed variant fails the gate (exit 1) unless accepted on purpose;
     # the second run replaces the first's summary.csv, which needs --force
     assert result.exit_code == 1 and "fails the gate (sign)" in result.output, result.output
-    summary = pd.read_csv(out / "summary.csv", keep_default_na=False)
+    summary = pd.read_csv(out / "summary.csv", keep_default_na=False, comment="#")
     assert summary.loc[summary["control.nu_rot"] == 0.02, "codes"].str.contains("sign").all()
     assert (summary.n_errors > 0).tolist() == (summary["control.nu_rot"] == 0.02).tolist()
     result = CliRunner().invoke(main, ["batch", str(path), "-o", str(out), "--analysis-only",
@@ -199,7 +199,7 @@ def test_cli_analysis_only_filter_and_sort(tmp_path, example_dir):
                                        "zeta_plt_coupled_min", "--allow", "sign", "--force"])
     assert result.exit_code == 0, result.output
     assert sorted(p.name for p in out.iterdir()) == ["summary.csv"]
-    summary = pd.read_csv(out / "summary.csv")
+    summary = pd.read_csv(out / "summary.csv", comment="#")
     assert (summary.n_unstable == 0).all()
     assert 0.2 not in summary["control.nu_rot"].tolist()  # unstable near rated
     assert summary.zeta_plt_coupled_min.is_monotonic_decreasing

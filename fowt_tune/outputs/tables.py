@@ -1,0 +1,241 @@
+"""CSV (and Parquet) tables people and programs read: schedule.csv, a study's summary.csv.
+
+Numbers are written with the one number formatter of the project
+(:func:`fowt_tune.rosco.writer.format_number`, the DISCON.IN rule) at a tighter tolerance:
+the shortest text that reads back within :data:`TABLE_RTOL` (a few units in the last place)
+of the value, so ``7.12512`` rather than ``7.125120000000001``. The
+first line is a comment naming each column's unit, in column order::
+
+    # units: m/s,rad/s,rad,bool,s,...
+
+``pandas.read_csv(path, comment="#")`` skips it; a program that wants the units reads that
+line and splits it at the commas (docs/outputs.md lists every column).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+
+import numpy as np
+
+#: Largest relative change a table cell makes to a float: a few units in the last place of
+#: a double (2.2e-16), so 7.125120000000001 is written 7.12512 and nothing else is lost.
+TABLE_RTOL = 1e-15
+#: The prefix of a table's unit line.
+UNITS_PREFIX = "# units: "
+
+
+def csv_number(value) -> str:
+    """One number as a CSV cell.
+
+    Parameters
+    ----------
+    value : int, float or numpy scalar
+        The value (SI).
+
+    Returns
+    -------
+    str
+        :func:`fowt_tune.rosco.writer.format_number` (at :data:`TABLE_RTOL`) for finite
+        numbers, an empty cell for
+        NaN (as pandas writes and reads it), ``inf`` / ``-inf`` for infinities.
+    """
+    from ..rosco.writer import format_number
+
+    if isinstance(value, (bool, np.bool_)):
+        return "True" if value else "False"
+    if isinstance(value, (float, np.floating)):
+        f = float(value)
+        if f != f:
+            return ""
+        if f in (float("inf"), float("-inf")):
+            return "inf" if f > 0 else "-inf"
+    return format_number(value, rtol=TABLE_RTOL)
+
+
+def _text_cell(value) -> str:
+    buffer = io.StringIO()
+    csv.writer(buffer, lineterminator="").writerow([value])
+    return buffer.getvalue()
+
+
+def _cells(values) -> list:
+    """A column's CSV cells."""
+    values = np.asarray(values)
+    if values.dtype.kind == "b":
+        return ["True" if x else "False" for x in values.tolist()]
+    if values.dtype.kind in "fiu":
+        return [csv_number(x) for x in values.tolist()]
+    out = []
+    for x in values.tolist():
+        if x is None or (isinstance(x, float) and x != x):
+            out.append("")
+        elif isinstance(x, (bool, int, float, np.number)):
+            out.append(csv_number(x))
+        else:
+            out.append(_text_cell(str(x)))
+    return out
+
+
+def short_unit(unit: str) -> str:
+    """The unit alone, without its note: ``'N.m.s/rad (HSS)'`` -> ``'N.m.s/rad'``.
+
+    Parameters
+    ----------
+    unit : str
+        A unit as documented (e.g. in :data:`fowt_tune.tuning.schedule.SCHEDULE_COLUMNS`).
+
+    Returns
+    -------
+    str
+        The text before the first `` (``, stripped; ``-`` when empty.
+    """
+    text = unit.split(" (")[0].strip()
+    return text or "-"
+
+
+def render_csv(columns: dict, units: dict | None = None) -> str:
+    """A table as CSV text: an optional ``# units:`` line, the header, one row per entry.
+
+    Parameters
+    ----------
+    columns : dict of str -> array_like
+        Column name -> values (all the same length), in order.
+    units : dict of str -> str, optional
+        Column name -> unit (a missing column gets ``-``). Without it no unit line is
+        written.
+
+    Returns
+    -------
+    str
+        The CSV text (``\\n`` line ends).
+    """
+    names = list(columns)
+    lines = []
+    if units is not None:
+        lines.append(UNITS_PREFIX + ",".join(short_unit(units.get(n, "-")) for n in names))
+    lines.append(",".join(_text_cell(n) for n in names))
+    cells = [_cells(columns[n]) for n in names]
+    lines += [",".join(row) for row in zip(*cells)]
+    return "\n".join(lines) + "\n"
+
+
+def read_units(path) -> dict:
+    """The units a table written by :func:`render_csv` declares.
+
+    Parameters
+    ----------
+    path : str or Path
+        The CSV file.
+
+    Returns
+    -------
+    dict of str -> str
+        Column name -> unit; empty when the file has no ``# units:`` line.
+    """
+    with open(path, encoding="utf-8") as handle:
+        first = handle.readline().rstrip("\n")
+        if not first.startswith(UNITS_PREFIX):
+            return {}
+        header = next(csv.reader([handle.readline()]))
+    return dict(zip(header, first[len(UNITS_PREFIX):].split(",")))
+
+
+def schedule_units(names) -> dict:
+    """The unit of each schedule column (``label``: ``-``).
+
+    Parameters
+    ----------
+    names : iterable of str
+        The column names.
+
+    Returns
+    -------
+    dict of str -> str
+    """
+    from ..tuning.schedule import SCHEDULE_COLUMNS
+
+    return {n: SCHEDULE_COLUMNS.get(n, "-") for n in names}
+
+
+def render_schedule_csv(result) -> str:
+    """The schedule table as CSV text (SI, one row per point) with its unit line.
+
+    Parameters
+    ----------
+    result : fowt_tune.tuning.schedule.TuningResult
+        The tuning.
+
+    Returns
+    -------
+    str
+        ``# units: ...``, the header, one row per operating point.
+    """
+    return render_csv(result.columns, schedule_units(result.columns))
+
+
+def render_summary_csv(table) -> str:
+    """A study's summary table as CSV text (the formatter of schedule.csv).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        The summary (:func:`fowt_tune.tuning.batch.summary_frame` columns).
+
+    Returns
+    -------
+    str
+        ``# units: ...``, the header, one row per variant.
+    """
+    from ..inputs.case import SCHEMA
+    from ..tuning.batch import SUMMARY_UNITS
+
+    def unit(name):
+        if name in SUMMARY_UNITS:
+            return SUMMARY_UNITS[name]
+        section, _, key = name.partition(".")
+        spec = SCHEMA.get(section, {}).get(key)
+        return (spec.unit or "-") if spec is not None else "-"
+
+    columns = {name: table[name].to_numpy() for name in table.columns}
+    return render_csv(columns, {n: unit(n) for n in table.columns})
+
+
+def schedule_parquet(result) -> bytes:
+    """The schedule table as Parquet bytes, each column's unit in its field metadata.
+
+    Parameters
+    ----------
+    result : fowt_tune.tuning.schedule.TuningResult
+        The tuning.
+
+    Returns
+    -------
+    bytes
+        A Parquet file (field metadata ``unit``; ``pyarrow.parquet.read_schema(path)``).
+
+    Raises
+    ------
+    fowt_tune.inputs.errors.InputError
+        When pyarrow (the ``parquet`` extra) is not installed.
+    """
+    from ..inputs.errors import InputError
+
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        raise InputError("--format parquet needs pyarrow: pip install 'fowt-tune[parquet]'")
+    units = schedule_units(result.columns)
+    fields, arrays = [], []
+    for name, values in result.columns.items():
+        array = pa.array(np.asarray(values).tolist() if np.asarray(values).dtype == object
+                         else np.asarray(values))
+        fields.append(pa.field(name, array.type,
+                               metadata={"unit": short_unit(units[name]),
+                                         "description": units[name]}))
+        arrays.append(array)
+    sink = pa.BufferOutputStream()
+    pq.write_table(pa.Table.from_arrays(arrays, schema=pa.schema(fields)), sink)
+    return sink.getvalue().to_pybytes()
