@@ -75,3 +75,167 @@ def control_overrides(func):
     for option in reversed(options):
         func = option(func)
     return func
+
+
+# --------------------------------------------------------------------------- one grammar
+# Every command: -o/--outdir for a folder, --output FILE for a file, --plots to draw,
+# -q/--quiet, --format, --force for any overwrite, SI options (a degree option ends in -deg).
+# Old spellings stay for one release as hidden aliases (they work, --help does not show them);
+# tests/cli/test_grammar.py walks every command and checks all of this.
+
+
+class GrammarOption(click.Option):
+    """A click option with old spellings that still work but are not shown in --help.
+
+    Parameters
+    ----------
+    param_decls : list of str
+        The option's names (and its parameter name), as for :class:`click.Option`.
+    aliases : sequence of str
+        Old spellings (e.g. ``"--amplitude"``): accepted, hidden from --help.
+    **kwargs
+        As for :class:`click.Option`.
+    """
+
+    def __init__(self, param_decls=None, aliases=(), **kwargs):
+        self.aliases = tuple(aliases)
+        super().__init__(list(param_decls or ()) + list(self.aliases), **kwargs)
+
+    def get_help_record(self, ctx):
+        saved = self.opts, self.secondary_opts
+        self.opts = [o for o in self.opts if o not in self.aliases]
+        self.secondary_opts = [o for o in self.secondary_opts if o not in self.aliases]
+        try:
+            return super().get_help_record(ctx)
+        finally:
+            self.opts, self.secondary_opts = saved
+
+
+def option(*param_decls, aliases=(), **kwargs):
+    """``click.option`` with hidden old spellings (:class:`GrammarOption`)."""
+    return click.option(*param_decls, cls=GrammarOption, aliases=aliases, **kwargs)
+
+
+def output_file_option(help_text, *, required=False, name="output", aliases=("-o",)):
+    """``--output FILE`` (the one spelling of a file a command writes; ``-o`` is hidden: it
+    names the output folder, ``-o/--outdir``, everywhere else)."""
+    from pathlib import Path
+
+    return option("--output", name, aliases=aliases, required=required,
+                  type=click.Path(dir_okay=False, writable=True, path_type=Path),
+                  help=help_text)
+
+
+def quiet_option(help_text="Print only the result and errors: no notes, warnings or "
+                           "progress on stderr."):
+    """``-q/--quiet``."""
+    return click.option("-q", "--quiet", is_flag=True, help=help_text)
+
+
+def format_option(formats=("text", "json")):
+    """``--format text|json`` of a command without findings (those use gate_options)."""
+    return click.option("--format", "fmt", type=click.Choice(list(formats)), default="text",
+                        show_default=True,
+                        help="Output: text, or json (one JSON document on stdout: the "
+                             "command, exit code, files written and its result; the text "
+                             "lines go to stderr).")
+
+
+def force_option(help_text="Overwrite existing output files."):
+    """``--force``."""
+    return click.option("--force", is_flag=True, help=help_text)
+
+
+class _Result:
+    """What a command reports in ``--format json`` (set through :func:`result`)."""
+
+    def __init__(self, command):
+        self.data = {"command": command, "written": []}
+
+
+_CURRENT = []
+
+
+def result(**items):
+    """Record part of the current command's JSON result (no-op outside ``--format json``).
+
+    Parameters
+    ----------
+    **items
+        Key -> JSON-able value; ``written`` (a list of paths) is appended to.
+    """
+    if not _CURRENT:
+        return
+    data = _CURRENT[-1].data
+    for key, value in items.items():
+        if key == "written":
+            data["written"] += [str(p) for p in value]
+        else:
+            data[key] = value
+
+
+def wrote(paths, *, prefix="wrote"):
+    """Print ``wrote A, B`` and record the files in the JSON result.
+
+    Parameters
+    ----------
+    paths : sequence of Path or str
+        The files written.
+    prefix : str
+        The line's first word(s).
+    """
+    paths = list(paths)
+    result(written=paths)
+    if paths:
+        click.echo(f"{prefix} {', '.join(str(p) for p in paths)}")
+
+
+def grammar_output(command):
+    """Give a command ``-q/--quiet`` and ``--format text|json`` behaviour.
+
+    Text: as the command prints, with stderr silenced by ``--quiet``. JSON: stdout carries
+    one JSON document (``command``, ``exit_code``, ``ok``, ``written`` and what the command
+    recorded with :func:`result`); the text lines go to stderr (none with ``--quiet``).
+    Apply below :func:`user_errors`, so error lines are printed after the streams are
+    restored.
+    """
+    def wrap(func):
+        @functools.wraps(func)
+        def wrapper(*args, **kwargs):
+            import contextlib
+            import io
+            import json
+
+            fmt, quiet = kwargs.get("fmt", "text"), kwargs.get("quiet", False)
+            sink = io.StringIO()
+            out = contextlib.ExitStack()
+            if fmt == "json":
+                out.enter_context(contextlib.redirect_stdout(sink if quiet else sys.stderr))
+            if quiet:
+                out.enter_context(contextlib.redirect_stderr(sink))
+            record = _Result(command)
+            _CURRENT.append(record)
+            real_stdout = sys.stdout
+            code = 0
+            try:
+                with out:
+                    func(*args, **kwargs)
+            except SystemExit as exc:
+                code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+                if code not in (EXIT_OK, EXIT_CHECK_FAILED):
+                    raise
+                raise_after = exc
+            else:
+                raise_after = None
+            finally:
+                _CURRENT.pop()
+            if fmt == "json":
+                from .gate import dumps
+
+                real_stdout.write(dumps({**record.data, "exit_code": code,
+                                         "ok": code == EXIT_OK}) + "\n")
+                real_stdout.flush()
+            if raise_after is not None:
+                raise raise_after
+        return wrapper
+    return wrap

@@ -13,14 +13,21 @@ import click
 from .common import EXIT_CHECK_FAILED, EXIT_OK
 
 
+#: What each --format value prints.
+FORMAT_HELP = {"text": "text", "json": "json (docs/findings-schema.json)",
+               "github": "github (::error file=...,line=...:: annotations)",
+               "parquet": "parquet (text, and OUTDIR/schedule.parquet beside schedule.csv)"}
+
+
 def gate_options(formats=("text", "json", "github")):
     """``--format``, ``--strict`` and ``--allow CODE`` (repeatable) for a command."""
+    shown = [FORMAT_HELP[f] for f in formats]
+    help_text = "Output: " + ", ".join(shown[:-1]) + " or " + shown[-1] + "."
+
     def wrap(func):
         options = [
             click.option("--format", "fmt", type=click.Choice(list(formats)), default="text",
-                         show_default=True,
-                         help="Output: text, json (docs/findings-schema.json) or github "
-                              "(::error file=...,line=...:: annotations)."),
+                         show_default=True, help=help_text),
             click.option("--strict", is_flag=True, help="Also fail (exit 1) on warnings."),
             click.option("--allow", "allow", multiple=True, metavar="CODE",
                          help="Accept a finding code on purpose (repeatable); it is still "

@@ -12,7 +12,8 @@ from pathlib import Path
 import click
 
 from .._version import __version__
-from .common import EXIT_CHECK_FAILED, control_overrides, user_errors
+from .common import (EXIT_CHECK_FAILED, control_overrides, force_option, format_option,
+                     grammar_output, quiet_option, result, user_errors)
 from .gate import gate_options
 
 
@@ -73,8 +74,8 @@ def main():
 @click.option("--require-pass", is_flag=True,
               help="Write nothing (exit 1) when the tuning fails the gate; by default the "
                    "files are written and the exit code is 1.")
-@click.option("-q", "--quiet", is_flag=True, help="Do not print warnings to stderr.")
-@gate_options(formats=("text", "json"))
+@quiet_option("Do not print notes, findings or the verdict (when passing) to stderr.")
+@gate_options(formats=("text", "json", "parquet"))
 @user_errors
 def schedule(case_file, outdir, template, perf_file, force, plots, require_pass, quiet, fmt,
              strict, allow, **overrides):
@@ -86,6 +87,9 @@ def schedule(case_file, outdir, template, perf_file, force, plots, require_pass,
     than 0.02 below the target, a sign ROSCO would misread) exits 1, a warning too with
     --strict. The files are still written (to inspect them) unless --require-pass.
 
+    --format parquet also writes OUTDIR/schedule.parquet (each column's unit in its field
+    metadata; needs pyarrow, the 'parquet' extra) and prints as text.
+
     Exit codes: 0 passes, 1 the tuning fails the gate, 2 bad input (nothing written).
     """
     from ..findings import failed, report
@@ -96,6 +100,12 @@ def schedule(case_file, outdir, template, perf_file, force, plots, require_pass,
     from .gate import check_allow, dumps, verdict_line
 
     check_allow(allow)
+    parquet = fmt == "parquet"
+    if parquet:
+        from ..outputs.tables import require_parquet
+
+        require_parquet()
+        fmt = "text"
     given = {f"control.{key}": value for key, value in overrides.items() if value is not None}
     case = load_case(case_file, given)
     if not quiet and fmt == "text":
@@ -104,6 +114,10 @@ def schedule(case_file, outdir, template, perf_file, force, plots, require_pass,
     result = tune(case)
     files = tuning_files(result, outdir, template=template, force_template=force,
                          perf_file=perf_file)
+    if parquet:
+        from ..outputs.tables import schedule_parquet
+
+        files[outdir / "schedule.parquet"] = schedule_parquet(result)
     check_writable(files, force)
     discon = outdir / "DISCON.IN"
     findings = list(result.diagnostics)  # the gate of the DISCON.IN (tuning_files)
@@ -143,30 +157,45 @@ def schedule(case_file, outdir, template, perf_file, force, plots, require_pass,
 @click.argument("list_file", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--check", "check_only", is_flag=True,
               help="Write nothing; exit 1 if any committed file differs from a fresh run.")
+@force_option("Overwrite committed files that differ from a fresh run (without it only "
+              "missing files are written, and a changed file is an error).")
+@quiet_option()
+@format_option()
 @user_errors
-def regenerate(list_file, check_only):
+@grammar_output("regenerate")
+def regenerate(list_file, check_only, force, quiet, fmt):
     """Regenerate every tuning listed in LIST_FILE (e.g. schedules/schedules.yaml).
 
-    With --check (for CI) nothing is written and the exit code is 1 when a committed
-    DISCON.IN, schedule.csv or report.md is out of date.
+    A committed file that a fresh run would change is overwritten only with --force
+    (otherwise nothing is written and the exit code is 2). With --check (for CI) nothing is
+    written and the exit code is 1 when a committed DISCON.IN, schedule.csv or report.md is
+    out of date.
     """
+    from ..inputs.errors import InputError
     from ..outputs.files import write_outputs
     from ..outputs.regenerate import load_list, render_entry, stale_files
 
-    stale = []
-    for entry in load_list(list_file):
-        files = render_entry(entry)
-        if check_only:
-            stale += stale_files(files)
-        else:
-            write_outputs(files, force=True)
-            click.echo(f"{entry.name}: wrote {len(files)} files")
+    rendered = [(entry, render_entry(entry)) for entry in load_list(list_file)]
+    stale = [path for _, files in rendered for path in stale_files(files)]
+    result(check=check_only, stale=[str(p) for p in stale])
     if check_only:
         for path in stale:
             click.echo(f"out of date: {path}", err=True)
         if stale:
-            click.echo(f"run: fowt-tune regenerate {list_file}", err=True)
+            click.echo(f"run: fowt-tune regenerate {list_file} --force", err=True)
             sys.exit(EXIT_CHECK_FAILED)
         click.echo("all committed tuning files are up to date")
-
-
+        return
+    changed = [p for p in stale if p.exists()]
+    if changed and not force:
+        more = f" and {len(changed) - 1} more" if len(changed) > 1 else ""
+        raise InputError(f"would overwrite {changed[0]}{more} (changed by a fresh run); "
+                         "use --force to overwrite")
+    written = []
+    for entry, files in rendered:
+        todo = {p: t for p, t in files.items() if p in stale}
+        written += write_outputs(todo, force=True)
+        click.echo(f"{entry.name}: wrote {len(todo)} of {len(files)} files "
+                   f"({len(files) - len(todo)} unchanged)", err=True)
+    result(written=written)
+    click.echo(f"wrote {len(written)} files")

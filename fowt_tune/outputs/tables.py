@@ -202,6 +202,24 @@ def render_summary_csv(table) -> str:
     return render_csv(columns, {n: unit(n) for n in table.columns})
 
 
+def require_parquet() -> None:
+    """Raise InputError when pyarrow (the ``parquet`` extra) is not installed.
+
+    Raises
+    ------
+    fowt_tune.inputs.errors.InputError
+        Naming the extra to install.
+    """
+    from ..inputs.errors import InputError
+
+    try:
+        import pyarrow  # noqa: F401
+        import pyarrow.parquet  # noqa: F401
+    except ImportError:
+        raise InputError("--format parquet needs pyarrow, which is not installed: "
+                         "pip install 'fowt-tune[parquet]'") from None
+
+
 def schedule_parquet(result) -> bytes:
     """The schedule table as Parquet bytes, each column's unit in its field metadata.
 
@@ -220,13 +238,10 @@ def schedule_parquet(result) -> bytes:
     fowt_tune.inputs.errors.InputError
         When pyarrow (the ``parquet`` extra) is not installed.
     """
-    from ..inputs.errors import InputError
+    require_parquet()
+    import pyarrow as pa
+    import pyarrow.parquet as pq
 
-    try:
-        import pyarrow as pa
-        import pyarrow.parquet as pq
-    except ImportError:
-        raise InputError("--format parquet needs pyarrow: pip install 'fowt-tune[parquet]'")
     units = schedule_units(result.columns)
     fields, arrays = [], []
     for name, values in result.columns.items():
