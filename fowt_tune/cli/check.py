@@ -145,10 +145,12 @@ def _check_one(discon_file, *, run_rosco_, cp_file, wind_speed, steps, case):
 @click.option("--changed", "changed", is_flag=False, flag_value="HEAD", default=None,
               metavar="[REV]", help="Check the *.IN files changed against git revision REV "
                                     "(default HEAD) and untracked ones, besides any given.")
+@click.option("-q", "--quiet", is_flag=True,
+              help="Text: print only the reports of the files that fail.")
 @gate_options()
 @user_errors
-def check(discon_files, run_rosco_, cp_file, wind_speed, steps, case_file, changed, fmt,
-          strict, allow):
+def check(discon_files, run_rosco_, cp_file, wind_speed, steps, case_file, changed, quiet,
+          fmt, strict, allow):
     """Check DISCON_FILES the way ROSCO 2.10 reads them and flag what ROSCO silently accepts.
 
     Duplicates, unknown names, array lengths disagreeing with their *_n, PC_GS_angles or Fl_U
@@ -206,8 +208,9 @@ def check(discon_files, run_rosco_, cp_file, wind_speed, steps, case_file, chang
             for line in github_lines(p, f, allow=allow):
                 click.echo(line)
     else:
-        if not results:
+        if not results and not quiet:
             click.echo("no changed DISCON files")
         for p, f, run, loop in results:
-            click.echo(_text_report(p, f, run, loop, strict=strict, allow=allow))
+            if not quiet or failed(f, strict=strict, allow=allow):
+                click.echo(_text_report(p, f, run, loop, strict=strict, allow=allow))
     sys.exit(EXIT_CHECK_FAILED if bad else EXIT_OK)

@@ -207,6 +207,7 @@ def grammar_output(command):
             import json
 
             fmt, quiet = kwargs.get("fmt", "text"), kwargs.get("quiet", False)
+            real_stdout = sys.stdout
             sink = io.StringIO()
             out = contextlib.ExitStack()
             if fmt == "json":
@@ -215,7 +216,6 @@ def grammar_output(command):
                 out.enter_context(contextlib.redirect_stderr(sink))
             record = _Result(command)
             _CURRENT.append(record)
-            real_stdout = sys.stdout
             code = 0
             try:
                 with out:

@@ -8,7 +8,8 @@ from pathlib import Path
 
 import click
 
-from .common import user_errors
+from .common import (force_option, format_option, grammar_output, output_file_option,
+                     quiet_option, user_errors, wrote)
 
 
 def _yaml_value(value) -> str:
@@ -104,15 +105,17 @@ def _default_lin_files(fst: Path) -> list:
 
 @click.command()
 @click.argument("rosco_yaml", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False, path_type=Path),
-              help="The case file to write.")
+@output_file_option("The case file to write.", required=True)
 @click.option("--lin", "lin_globs", multiple=True, metavar="GLOB",
               help="OpenFAST .lin files of this model to compare the platform pitch mode with "
                    "(default: *.lin beside the .fst and one folder below).")
 @click.option("--no-lin", is_flag=True, help="Do not compare with a linearization.")
-@click.option("--force", is_flag=True, help="Overwrite an existing case file.")
+@force_option("Overwrite an existing case file.")
+@quiet_option()
+@format_option()
 @user_errors
-def init(rosco_yaml, output, lin_globs, no_lin, force):
+@grammar_output("init")
+def init(rosco_yaml, output, lin_globs, no_lin, force, quiet, fmt):
     """Write a complete, commented case file from ROSCO_YAML (a ROSCO tuning YAML) and the
     OpenFAST model it names: turbine, platform pitch inertia/stiffness/damping, control
     targets, with each value's unit and source. Needs the 'openfast' extra.
@@ -143,4 +146,4 @@ def init(rosco_yaml, output, lin_globs, no_lin, force):
     if check is not None:
         for line in check.lines()[:2]:
             click.echo(line)
-    click.echo(f"wrote {output}")
+    wrote([output])

@@ -11,7 +11,9 @@ from pathlib import Path
 
 import click
 
-from .common import control_overrides, user_errors
+from .common import (control_overrides, force_option, format_option, grammar_output, option,
+                     output_file_option, quiet_option, user_errors, wrote)
+from .common import result as record
 
 #: Times (after the step) of the printed step-response table. [s]
 TABLE_OFFSETS = (0.0, 0.5, 1.0, 2.0, 5.0, 10.0, 15.0, 20.0, 30.0, 50.0, 75.0, 100.0, 150.0,
@@ -51,8 +53,11 @@ def _compare_with_schedule(result, schedule_csv):
               help="The case the output folder was made from (tuning is re-run).")
 @control_overrides
 @click.option("--force", is_flag=True, help="Overwrite existing figures.")
+@quiet_option()
+@format_option()
 @user_errors
-def plot(outdir, case_file, force, **overrides):
+@grammar_output("plot")
+def plot(outdir, case_file, force, quiet, fmt, **overrides):
     """Write the figures of CASE's tuning into OUTDIR and link them from OUTDIR/report.md.
 
     Figures: gain schedules, platform damping, Bode of phi/w with I_damped, pole-zero map,
@@ -77,7 +82,7 @@ def plot(outdir, case_file, force, **overrides):
     else:
         click.echo(f"note: no {report}; figures written but not linked from a report "
                    "(run `fowt-tune schedule` first, or `schedule --plots`)", err=True)
-    click.echo(f"wrote {', '.join(str(p) for p in written)}")
+    wrote(written)
 
 
 # --------------------------------------------------------------------------- step
@@ -134,19 +139,23 @@ def _check_outputs(paths, force):
               help="Time of the blade-pitch step [s].")
 @click.option("--dt", type=click.FloatRange(min=0, min_open=True), default=0.05,
               show_default=True, help="Output sample interval [s].")
-@click.option("--amplitude", type=float, default=1.0, show_default=True,
-              help="Pitch step height [deg] (the model is linear).")
-@click.option("-o", "--output", "out_csv", type=click.Path(dir_okay=False, path_type=Path),
-              help="Write the time series as CSV (SI).")
-@click.option("--plot", "out_png", type=click.Path(dir_okay=False, path_type=Path),
-              help="Write a PNG of the response (needs matplotlib).")
+@option("--amplitude-deg", "amplitude", aliases=("--amplitude",), type=float, default=1.0,
+        show_default=True, help="Pitch step height [deg] (the model is linear).")
+@output_file_option("Write the time series as CSV (SI).", name="out_csv")
+@click.option("--plots", is_flag=True, help="Also write a PNG of the response beside "
+              "--output (OUTPUT with .png; needs matplotlib).")
+@click.option("--plot", "out_png", hidden=True, type=click.Path(dir_okay=False, path_type=Path),
+              help="Old spelling: the PNG to write (use --plots with --output).")
 @click.option("--paper-sets", is_flag=True, help="Run the paper's NMPZ parameter sets "
               "(completed with IEA-15/VolturnUS-S values) instead of a case, and compare "
               "with what the paper describes.")
-@click.option("--force", is_flag=True, help="Overwrite existing output files.")
+@force_option()
+@quiet_option()
+@format_option()
 @user_errors
-def step(case_file, wind, duration, t_step, dt, amplitude, out_csv, out_png, paper_sets,
-         force):
+@grammar_output("step")
+def step(case_file, wind, duration, t_step, dt, amplitude, out_csv, plots, out_png, paper_sets,
+         force, quiet, fmt):
     """Blade-pitch step response (step at --t-step) of the linear closed loop.
 
     The step is an open-loop pitch input added to the tuned feedback (paper eq4, input
@@ -162,14 +171,18 @@ def step(case_file, wind, duration, t_step, dt, amplitude, out_csv, out_png, pap
     for name, value in (("--duration", duration), ("--t-step", t_step), ("--dt", dt),
                         ("--wind-speed", wind)):
         check_option(name, value)
+    if plots and out_png is None:
+        if out_csv is None:
+            raise InputError("--plots writes the PNG beside --output FILE: give --output")
+        out_png = out_csv.with_suffix(".png")
     if not (np.isfinite(amplitude) and abs(amplitude) <= 45.0):
-        raise InputError(f"--amplitude: expected a finite step of at most 45 deg, got "
+        raise InputError(f"--amplitude-deg: expected a finite step of at most 45 deg, got "
                          f"{amplitude!r}")
     check_count(duration / dt, MAX_TIME_STEPS, "time steps", "--duration / --dt")
     if not duration > t_step:
         raise InputError(f"--duration ({duration:g} s) must exceed --t-step ({t_step:g} s)")
     if amplitude == 0.0:
-        raise InputError("--amplitude must not be 0")
+        raise InputError("--amplitude-deg must not be 0")
     amp = float(np.radians(amplitude))
     _check_outputs([out_csv, out_png], force)
     if out_png is not None:
@@ -219,7 +232,16 @@ def _case_step(case_file, wind, duration, t_step, dt, amp, out_csv, out_png):
     click.echo(_table(resp))
     click.echo(_facts_line(facts, theory, amp))
     click.echo("paper-style verdict:")
-    click.echo(_claims_text(paper_claims(facts, phi_n, om_n)))
+    claims = paper_claims(facts, phi_n, om_n)
+    click.echo(_claims_text(claims))
+    final = theory.final_value * amp if theory.stable else None
+    record(case=result.case.name, wind_speed=w, amplitude_rad=amp, t_step=t_step,
+           stable=bool(resp.stable), phi_nmpz=phi_n, omega_nmpz=om_n,
+           gains={k: float(getattr(gains, k)) for k in ("k_P", "k_I", "k_beta", "k_tau_g")},
+           final_omega=None if final is None else float(final[1]),
+           final_phi=None if final is None else float(final[2]),
+           claims=[{"text": c.text, "holds": bool(c.holds), "detail": c.detail}
+                   for c in claims])
     written = []
     if out_csv is not None:
         write_atomic(out_csv, resp.frame().to_csv(index=False, lineterminator="\n"))
@@ -230,8 +252,7 @@ def _case_step(case_file, wind, duration, t_step, dt, amp, out_csv, out_png):
         plot_step(resp, out_png, title=f"{result.case.name}, v = {w:g} m/s: "
                                        f"{np.degrees(amp):g} deg pitch step")
         written.append(out_png)
-    if written:
-        click.echo(f"wrote {', '.join(str(p) for p in written)}")
+    wrote(written)
 
 
 def _small(value, scale):
@@ -266,7 +287,7 @@ def _paper_sets(duration, t_step, dt, amp, out_csv, out_png):
                "point. Two configurations, since the paper gives no gains: no feedback, and "
                "a speed PI; parameters were NOT adjusted to match the paper.")
     runs = paper_set_runs(duration, t_step, dt, amp)
-    frames = []
+    frames, records = [], []
     for run in runs:
         ps, facts, theory = run["set"], run["facts"], run["theory"]
         click.echo("")
@@ -287,12 +308,18 @@ def _paper_sets(duration, t_step, dt, amp, out_csv, out_png):
                    f"{_at(facts.omega_positive_at)}; final phi {_small(facts.phi_final, amp)} rad "
                    "(theory)")
         click.echo(_claims_text(run["claims"], indent="  "))
+        records.append({"set": ps.name, "config": run["config"],
+                        "phi_nmpz": bool(run["phi_nmpz"]), "omega_nmpz": bool(run["omega_nmpz"]),
+                        "stable": bool(theory.stable),
+                        "claims": [{"text": c.text, "holds": bool(c.holds), "detail": c.detail}
+                                   for c in run["claims"]]})
         df = run["response"].frame()
         df.insert(0, "config", "no_feedback" if run["config"].startswith("no") else "speed_pi")
         df.insert(0, "set", ps.name)
         frames.append(df)
     click.echo("")
     click.echo(paper_summary(runs))
+    record(paper_sets=records, amplitude_rad=amp, t_step=t_step)
     written = []
     if out_csv is not None:
         write_atomic(out_csv, pd.concat(frames).to_csv(index=False, lineterminator="\n"))
@@ -306,5 +333,4 @@ def _paper_sets(duration, t_step, dt, amp, out_csv, out_png):
         plot_step_grid([(f"{r['set'].name}\n{short(r)}", r["response"]) for r in runs], out_png,
                        title="Paper NMPZ sets (IEA-15/VolturnUS-S completion): pitch step")
         written.append(out_png)
-    if written:
-        click.echo(f"wrote {', '.join(str(p) for p in written)}")
+    wrote(written)

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import click
 
-from .common import user_errors
+from .common import (force_option, format_option, grammar_output, output_file_option,
+                     quiet_option, result, user_errors, wrote)
 from ..inputs.errors import InputError
 
 
@@ -18,14 +19,17 @@ from ..inputs.errors import InputError
               help="ROSCO rotor-performance file Cp_Ct_Cq.*.txt.")
 @click.option("--openfast-lin", "openfast_lin", multiple=True, metavar="GLOB",
               help="OpenFAST *.lin files (glob, quoted; repeatable).")
-@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
-              help="Table CSV to write.")
-@click.option("--force", is_flag=True, help="Overwrite the output file.")
+@output_file_option("Table CSV to write.", required=True)
+@force_option("Overwrite the output file.")
 @click.option("--wind-speeds", "wind_speeds", metavar="START:STOP:STEP|LIST",
               help="Cp surface only: wind speeds [m/s], e.g. 3:25:1 or 5,8,11,14 "
                    "(default 3:25:1).")
+@quiet_option()
+@format_option()
 @user_errors
-def sensitivities(case_file, more_lin, cp_surface, openfast_lin, output, force, wind_speeds):
+@grammar_output("sensitivities")
+def sensitivities(case_file, more_lin, cp_surface, openfast_lin, output, force, wind_speeds,
+                  quiet, fmt):
     """Write the aerodynamic sensitivity table (SI, per rotor speed) of CASE.yaml's turbine
     from a Cp/Ct surface or OpenFAST linearization files.
 
@@ -49,4 +53,5 @@ def sensitivities(case_file, more_lin, cp_surface, openfast_lin, output, force, 
     comments = [f"fowt-tune sensitivities, {stamp}", f"case: {case_file}",
                 f"source: {points.source}"]
     write_outputs({Path(output): format_sensitivity_table(points, comments)}, force=force)
-    click.echo(f"wrote {len(points)} operating points to {output}")
+    result(n_points=len(points), source=str(points.source))
+    wrote([output], prefix=f"wrote {len(points)} operating points to")

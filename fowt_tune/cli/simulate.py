@@ -8,7 +8,9 @@ from pathlib import Path
 
 import click
 
-from .common import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, user_errors
+from .common import (EXIT_BAD_INPUT, EXIT_CHECK_FAILED, force_option, format_option,
+                     grammar_output, option, output_file_option, quiet_option, result,
+                     user_errors, wrote)
 from .sweep_output import write_sweep
 
 EXIT_PARTIAL = EXIT_CHECK_FAILED
@@ -60,8 +62,8 @@ def _write_series(data, path: Path, force: bool) -> None:
               help="Simulated time [s].")
 @click.option("--dt", default=0.01, show_default=True, type=float,
               help="Controller and integration time step [s].")
-@click.option("--phi0", default=0.0, show_default=True, type=float,
-              help="Initial platform pitch offset from the steady state [deg] (free decay).")
+@option("--phi0-deg", "phi0", aliases=("--phi0",), default=0.0, show_default=True, type=float,
+        help="Initial platform pitch offset from the steady state [deg] (free decay).")
 @click.option("--skip", default=0.0, show_default=True, type=float,
               help="Start-up time left out of the statistics [s].")
 @click.option("--actuator-bandwidth", default=2 * math.pi, show_default=True, type=float,
@@ -77,15 +79,16 @@ def _write_series(data, path: Path, force: bool) -> None:
               help="Tower centre of mass above the pitch axis [m].")
 @click.option("--knee-range", type=float, help="Bilinear S-N knee range [N.m] (default: the "
               "reference tuning's DEL).")
-@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False, path_type=Path),
-              help="Time-series file (.csv or .parquet); with --compare one per tuning, "
-              "suffixed with its label. A stopped run is written as NAME.partial.csv.")
-@click.option("--stats", "stats_file", type=click.Path(dir_okay=False, path_type=Path),
-              help="Also write the statistics table as CSV.")
-@click.option("--force", is_flag=True, help="Overwrite existing output files.")
+@output_file_option("Time-series file (.csv or .parquet); with --compare one per tuning, "
+                    "suffixed with its label. A stopped run is written as NAME.partial.csv.",
+                    required=True)
+@option("--output-stats", "stats_file", aliases=("--stats",),
+        type=click.Path(dir_okay=False, writable=True, path_type=Path),
+        help="Also write the statistics table as CSV.")
+@force_option()
 @click.option("--sweep", is_flag=True, help="DLC-1.2-like sweep: --wind-speeds x --seeds x "
-              "tunings (Kaimal wind, --waves with each seed), in parallel; -o is the summary "
-              "CSV.")
+              "tunings (Kaimal wind, --waves with each seed), in parallel; --output is the "
+              "summary CSV.")
 @click.option("--wind-speeds", default="4:24:2", show_default=True,
               help="Sweep wind speeds: 'start:stop:step' (stop included) or 'v1,v2,...' [m/s].")
 @click.option("--seeds", default=1, show_default=True, type=click.IntRange(1),
@@ -109,19 +112,23 @@ def _write_series(data, path: Path, force: bool) -> None:
               help="TurbSim executable for kaimal winds (default $FOWT_TUNE_TURBSIM, else "
               "turbsim on PATH).")
 @click.option("--rundir", type=click.Path(file_okay=False, path_type=Path),
-              help="OpenFAST: folder of the run folders (default: OUTPUT_runs beside -o); a "
+              help="OpenFAST: working folder of the run folders (default: OUTPUT_runs beside "
+              "--output); a "
               "rerun of a sweep resumes there.")
 @click.option("--dt-out", type=float, help="OpenFAST: output time step [s] (default: --dt).")
 @click.option("--init-lin", multiple=True, type=click.Path(dir_okay=False, path_type=Path),
               help="OpenFAST: start from the operating point of these .lin files (platform "
               "surge, heave, pitch, rotor speed, blade pitch; repeatable, averaged) instead of "
               "the case's steady point.")
+@quiet_option()
+@format_option()
 @user_errors
+@grammar_output("simulate")
 def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duration, dt, phi0,
              skip, actuator_bandwidth, quadratic_damping, tower_base_height, rna_mass,
              tower_mass, tower_cm_height, knee_range, output, stats_file, force, sweep,
              wind_speeds, seeds, turbulence, jobs, plots, scheduler, engine, model_fst,
-             openfast_exe, turbsim_exe, rundir, dt_out, init_lin):
+             openfast_exe, turbsim_exe, rundir, dt_out, init_lin, quiet, fmt):
     """Simulate CASE_FILE's turbine with ROSCO flying --discon (and --compare files).
 
     Nonlinear quasi-steady 2-DOF model (rotor speed, platform pitch) with ROSCO 2.10's
@@ -145,7 +152,7 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
     from ..inputs.limits import MAX_TIME_STEPS, check_count, check_option
 
     for name, value in (("--duration", duration), ("--dt", dt), ("--skip", skip),
-                        ("--phi0", phi0), ("--actuator-bandwidth", actuator_bandwidth),
+                        ("--phi0-deg", phi0), ("--actuator-bandwidth", actuator_bandwidth),
                         ("--quadratic-damping", quadratic_damping),
                         ("--tower-base-height", tower_base_height), ("--rna-mass", rna_mass),
                         ("--tower-mass", tower_mass), ("--tower-cm-height", tower_cm_height),
@@ -243,6 +250,11 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
         table = comparison_table(complete, skip=skip, knee_range=knee_range)
     for data, out, overwrite in writes:
         _write_series(data, out, overwrite)
+    result(written=[out for _, out, _ in writes],
+           runs=[{"label": lab, "discon": str(path), "status": "partial" if res.partial
+                  else "done", "steps": len(res.data), "error": res.error or None,
+                  "messages": list(res.messages)}
+                 for lab, path, res in zip(labels, paths, results)])
     for text, to_err in lines:
         click.echo(text, err=to_err)
     if table is not None:
@@ -251,11 +263,19 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
         with pd.option_context("display.width", 200, "display.max_columns", 50,
                                "display.float_format", lambda x: f"{x:.4g}"):
             click.echo(table.to_string())
+        result(stats=_records(table))
         if stats_file is not None:
             write_atomic(stats_file, table.to_csv(float_format="%.9g"))
-            click.echo(f"wrote {stats_file}")
+            wrote([stats_file])
     if failed:
         sys.exit(EXIT_PARTIAL)
+
+
+def _records(table):
+    """The statistics table as JSON-able records (index columns included)."""
+    import json
+
+    return json.loads(table.reset_index().to_json(orient="records"))
 
 
 def _speeds(text):

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import click
 
-from .common import EXIT_CHECK_FAILED
+from .common import EXIT_CHECK_FAILED, wrote
 
 
 def simulate_openfast(*, case_file, paths, labels_of, wind, waves, duration, dt, dt_out, phi0,
@@ -131,7 +131,7 @@ def simulate_openfast(*, case_file, paths, labels_of, wind, waves, duration, dt,
             click.echo(table.to_string())
         if stats_file is not None:
             write_atomic(stats_file, table.to_csv(float_format="%.9g"))
-            click.echo(f"wrote {stats_file}")
+            wrote([stats_file])
     if failed:
         sys.exit(EXIT_CHECK_FAILED)
 

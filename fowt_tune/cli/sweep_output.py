@@ -8,6 +8,7 @@ import sys
 import click
 
 from .common import EXIT_CHECK_FAILED as EXIT_PARTIAL
+from .common import wrote
 
 def write_sweep(model, tunings, speeds, seeds, *, turbulence, waves, excitation, duration, dt,
            skip, jobs, knee_range, output, force, plots, scheduler=None, table=None):
@@ -27,7 +28,7 @@ def write_sweep(model, tunings, speeds, seeds, *, turbulence, waves, excitation,
                           skip=skip, jobs=jobs, knee_range=knee_range, progress=bar.update,
                           scheduler=scheduler)
     write_atomic(output, table.to_csv(index=False, float_format="%.9g"))
-    click.echo(f"wrote {output}")
+    wrote([output])
     failed = table[table.status != "ok"]
     for _, row in failed.iterrows():
         click.echo(f"{row.tuning} at {row.wind_speed:g} m/s seed {row.seed}: stopped: "
@@ -50,7 +51,7 @@ def write_sweep(model, tunings, speeds, seeds, *, turbulence, waves, excitation,
 
             require_matplotlib()
             for path in sweep_plots(done, output, cols, scale):
-                click.echo(f"wrote {path}")
+                wrote([path])
     if len(failed):
         sys.exit(EXIT_PARTIAL)
 

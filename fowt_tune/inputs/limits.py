@@ -63,7 +63,7 @@ OPTION_LIMITS = {
     "--duration": (1e-3, 1e6, "s"),
     "--dt": (1e-4, 1.0, "s"),
     "--skip": (0.0, 1e6, "s"),
-    "--phi0": (-45.0, 45.0, "deg"),
+    "--phi0-deg": (-45.0, 45.0, "deg"),
     "--actuator-bandwidth": (1e-2, 1e3, "rad/s"),
     "--quadratic-damping": (0.0, 1e15, "N·m·s²/rad²"),
     "--tower-base-height": (-500.0, 500.0, "m"),
