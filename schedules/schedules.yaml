@@ -1,5 +1,5 @@
 # Committed tuning files of the bundled examples (folders beside this file).
-# Regenerate all:           fowt-tune regenerate schedules/schedules.yaml
+# Regenerate all:           fowt-tune regenerate schedules/schedules.yaml --force
 # Check (CI, writes nothing): fowt-tune regenerate schedules/schedules.yaml --check
 # IEA-15-240-RWT on VolturnUS-S, sensitivities from OpenFAST linearizations; PI as ROSCO's
 # IEA-15 example (zeta_rot 1, nu_rot 0.2 rad/s) unless set otherwise.

@@ -254,3 +254,33 @@ def schedule_parquet(result) -> bytes:
     sink = pa.BufferOutputStream()
     pq.write_table(pa.Table.from_arrays(arrays, schema=pa.schema(fields)), sink)
     return sink.getvalue().to_pybytes()
+
+
+def describe_tables() -> str:
+    """The column tables of docs/outputs.md (Markdown), from the code's own unit tables.
+
+    Returns
+    -------
+    str
+        One Markdown table per file: column, unit (as in the ``# units:`` line), notes.
+    """
+    from ..tuning.batch import SUMMARY_COLUMNS, SUMMARY_UNITS
+    from ..tuning.schedule import SCHEDULE_COLUMNS
+
+    lines = ["## schedule.csv", "", "| column | unit | note |", "|---|---|---|",
+             "| `label` (when the table names its rows) | - | the row's name |"]
+    for name, unit in SCHEDULE_COLUMNS.items():
+        note = unit[len(short_unit(unit)):].strip().strip("()") if " (" in unit else ""
+        lines.append(f"| `{name}` | {short_unit(unit)} | {note} |")
+    lines += ["", "## summary.csv (batch)", "", "| column | unit | meaning |", "|---|---|---|",
+              "| `id`, `case`, `status`, `error` | - | the variant, its case, ok/invalid/"
+              "failed and why |",
+              "| one column per varied field `section.key` | that field's unit "
+              "(docs/case-file.md) | its value |"]
+    for name, meaning in SUMMARY_COLUMNS.items():
+        lines.append(f"| `{name}` | {short_unit(SUMMARY_UNITS[name])} | {meaning} |")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":  # python -m fowt_tune.outputs.tables >> docs/outputs.md
+    print(describe_tables())
