@@ -89,9 +89,10 @@ def short_unit(unit: str) -> str:
     Returns
     -------
     str
-        The text before the first `` (``, stripped; ``-`` when empty.
+        The text before the first `` (``, stripped, in ASCII (``N·m`` -> ``N.m``); ``-``
+        when empty.
     """
-    text = unit.split(" (")[0].strip()
+    text = unit.split(" (")[0].strip().replace("·", ".").replace("²", "^2")
     return text or "-"
 
 
