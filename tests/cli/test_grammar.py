@@ -226,3 +226,20 @@ def test_regenerate_refuses_to_overwrite_a_changed_file_without_force(tmp_path):
     assert json.loads(forced.stdout)["written"] == [str(csv)]
     assert csv.read_bytes() == fresh
     assert _invoke("regenerate", listing, "--check").exit_code == 0
+
+
+# --------------------------------------------------------------------------- check -q
+
+SCHEDULES = EXAMPLE_DIR.parents[1] / "schedules"
+
+
+def test_check_quiet_prints_only_failing_files():
+    passing, failing = SCHEDULES / "iea15_quickstart" / "DISCON.IN", \
+        SCHEDULES / "iea15_rosco" / "DISCON.IN"
+    loud = _invoke("check", passing, failing)
+    quiet = _invoke("check", passing, failing, "-q")
+    assert loud.exit_code == quiet.exit_code == 1  # iea15_rosco declares unstable points
+    assert str(passing) in loud.stdout and str(passing) not in quiet.stdout
+    assert str(failing) in quiet.stdout and "FAIL" in quiet.stdout
+    alone = _invoke("check", passing, "-q")
+    assert alone.exit_code == 0 and alone.stdout == ""

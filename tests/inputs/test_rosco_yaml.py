@@ -242,6 +242,20 @@ def test_init_writes_a_complete_case(tmp_path, tuning_yaml):
         "--force" in again.stderr
 
 
+def test_init_old_dash_o_writes_what_output_writes(tmp_path, tuning_yaml):
+    """``-o FILE`` (old spelling, hidden) and ``--output FILE`` give the same case file; with
+    --format json the file is listed."""
+    import json
+
+    new = CliRunner().invoke(main, ["init", str(tuning_yaml), "--output",
+                                    str(tmp_path / "new.yaml"), "--no-lin", "--format", "json"])
+    old = CliRunner().invoke(main, ["init", str(tuning_yaml), "-o", str(tmp_path / "old.yaml"),
+                                    "--no-lin"])
+    assert new.exit_code == old.exit_code == 0, new.output + old.output
+    assert (tmp_path / "new.yaml").read_text() == (tmp_path / "old.yaml").read_text()
+    assert json.loads(new.stdout)["written"] == [str(tmp_path / "new.yaml")]
+
+
 def test_bad_model_is_one_error_line(tmp_path, tuning_yaml):
     data = yaml.safe_load(tuning_yaml.read_text())
     data["path_params"]["FAST_directory"] = str(tmp_path)
