@@ -160,7 +160,7 @@ def test_failing_variants_are_reported_and_do_not_stop_the_others(tmp_path, exam
     out = tmp_path / "out"
     result = CliRunner().invoke(main, ["batch", str(path), "-o", str(out), "-q"])
     assert result.exit_code == 1, result.output
-    summary = pd.read_csv(out / "summary.csv", keep_default_na=False)
+    summary = pd.read_csv(out / "summary.csv", keep_default_na=False, comment="#")
     bad = summary[summary["control.m_tau_g"] == 1.5].iloc[0]
     assert bad.status == "invalid" and "must be <= 1" in bad.error
     assert (summary.status == "ok").sum() == 2
@@ -193,7 +193,7 @@ def test_cli_analysis_only_filter_and_sort(tmp_path, example_dir):
     # (the formula also misses the example's declared target on ROSCO's filtered loop:
     # damping_below_target, the error the gate gives the formula's files)
     assert result.exit_code == 1 and "fails the gate" in result.output, result.output
-    summary = pd.read_csv(out / "summary.csv", keep_default_na=False)
+    summary = pd.read_csv(out / "summary.csv", keep_default_na=False, comment="#")
     slow = summary["control.nu_rot"] == 0.02
     has_sign = summary.codes.str.split(";").apply(lambda codes: "sign" in codes)
     assert has_sign.tolist() == slow.tolist()
@@ -203,7 +203,7 @@ def test_cli_analysis_only_filter_and_sort(tmp_path, example_dir):
                                        "--allow", "damping_below_target", "--force"])
     assert result.exit_code == 0, result.output
     assert sorted(p.name for p in out.iterdir()) == ["summary.csv"]
-    summary = pd.read_csv(out / "summary.csv")
+    summary = pd.read_csv(out / "summary.csv", comment="#")
     assert (summary.n_unstable == 0).all()
     assert 0.2 not in summary["control.nu_rot"].tolist()  # unstable near rated
     assert summary.zeta_plt_coupled_min.is_monotonic_decreasing
