@@ -112,10 +112,12 @@ def schedule(case_file, outdir, template, perf_file, force, plots, require_pass,
     if not (bad and require_pass):
         if plots:
             from ..outputs.plots import (plots_markdown, replace_figures_section,
-                                         require_matplotlib, write_plots)
+                                         require_matplotlib, result_figure_data, write_plots)
 
             require_matplotlib()
-            figures = write_plots(result, outdir, force=force)
+            # drawn from the files about to be written, as `fowt-tune plot OUTDIR` draws them
+            figures = write_plots(result_figure_data(result, files, outdir), outdir,
+                                  force=force)
             report_md = outdir / "report.md"
             files[report_md] = replace_figures_section(files[report_md],
                                                        plots_markdown(figures, outdir))

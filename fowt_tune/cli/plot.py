@@ -1,4 +1,4 @@
-"""``fowt-tune plot OUTDIR --case CASE.yaml`` and ``fowt-tune step CASE.yaml --wind W``.
+"""``fowt-tune plot OUTDIR [--case CASE.yaml]`` and ``fowt-tune step CASE.yaml --wind W``.
 
 Registered on the main group with ``main.add_command(plot)`` / ``main.add_command(step)``.
 Heavy modules (numpy, scipy, pandas, matplotlib) are imported inside the commands;
@@ -16,59 +16,80 @@ from .common import control_overrides, user_errors
 #: Times (after the step) of the printed step-response table. [s]
 TABLE_OFFSETS = (0.0, 0.5, 1.0, 2.0, 5.0, 10.0, 15.0, 20.0, 30.0, 50.0, 75.0, 100.0, 150.0,
                  200.0, 300.0, 500.0)
-def _load_and_tune(case_file, overrides):
+def _case_of(outdir, case_file, discon):
+    """The case behind OUTDIR: --case, else the case file DISCON.IN's header names (None if
+    neither is known or the named file is gone)."""
     from ..inputs.case import load_case
-    from ..tuning.schedule import tune
 
-    given = {f"control.{k}": v for k, v in overrides.items() if v is not None}
-    return tune(load_case(case_file, given))
-
-
-def _compare_with_schedule(result, schedule_csv):
-    """Differences between the re-run and an existing schedule.csv (list of str)."""
-    import numpy as np
-    import pandas as pd
-
-    try:
-        old = pd.read_csv(schedule_csv)
-    except Exception as exc:  # noqa: BLE001 - only a hint
-        return [f"cannot read {schedule_csv} to compare: {exc}"]
-    new = result.frame
-    notes = []
-    if len(old) != len(new) or "wind_speed" not in old:
-        return [f"{schedule_csv} has other operating points than the re-run"]
-    for col in ("wind_speed", "k_P", "k_I", "k_beta", "k_tau_g"):
-        if col in old and not np.allclose(old[col].to_numpy(float), new[col].to_numpy(float),
-                                          rtol=1e-9, atol=0.0, equal_nan=True):
-            notes.append(f"{col} differs from {schedule_csv}")
-    return notes
+    if case_file is not None:
+        return load_case(case_file)
+    if discon is None:
+        return None
+    for line in discon.lines:
+        if not line.startswith("!"):
+            break
+        text = line.lstrip("!").strip()
+        if text.startswith("- case file:"):
+            named = (outdir / text.split(":", 1)[1].strip())
+            if named.is_file():
+                return load_case(named)
+            click.echo(f"note: DISCON.IN names the case file {named}, which does not exist; "
+                       "give --case for the Bode, pole-zero and root-locus figures", err=True)
+    return None
 
 
 @click.command("plot")
 @click.argument("outdir", type=click.Path(file_okay=False, path_type=Path))
-@click.option("--case", "case_file", required=True,
-              type=click.Path(dir_okay=False, path_type=Path),
-              help="The case the output folder was made from (tuning is re-run).")
+@click.option("--case", "case_file", type=click.Path(dir_okay=False, path_type=Path),
+              help="The case OUTDIR was made from, for its plant (default: the case file "
+                   "DISCON.IN's header names). Only the plant is taken from it: the gains "
+                   "and filters are OUTDIR/DISCON.IN's.")
+@click.option("--reference", "reference_file", type=click.Path(dir_okay=False, path_type=Path),
+              help="A reference DISCON.IN (e.g. ROSCO's own tuning of the turbine) drawn beside "
+                   "ours; default ROSCO's shipped file when the case is the IEA-15/VolturnUS-S.")
 @control_overrides
 @click.option("--force", is_flag=True, help="Overwrite existing figures.")
 @user_errors
-def plot(outdir, case_file, force, **overrides):
-    """Write the figures of CASE's tuning into OUTDIR and link them from OUTDIR/report.md.
+def plot(outdir, case_file, reference_file, force, **overrides):
+    """Draw the figures of OUTDIR from its own schedule.csv and DISCON.IN, and link them from
+    OUTDIR/report.md.
 
     Figures: gain schedules, platform damping, Bode of phi/w with I_damped, pole-zero map,
-    root locus in k_beta. The tuning is re-run from the case (give the same overrides as
-    for `fowt-tune schedule`); a mismatch with OUTDIR/schedule.csv is reported.
+    root locus in k_beta. Nothing is re-tuned: the case (--case, or the one DISCON.IN's
+    header names) gives only the plant at schedule.csv's operating points; without a case
+    only the gain-schedule and damping figures are drawn.
     """
+    from ..inputs.errors import InputError
     from ..outputs.files import write_atomic
-    from ..outputs.plots import plots_markdown, replace_figures_section, write_plots
+    from ..outputs.plots import (figure_data, plots_markdown, read_schedule_csv,
+                                 replace_figures_section, require_matplotlib, write_plots)
+    from ..rosco.reader import read_discon
 
-    result = _load_and_tune(case_file, overrides)
-    schedule_csv = outdir / "schedule.csv"
-    if schedule_csv.exists():
-        for note in _compare_with_schedule(result, schedule_csv):
-            click.echo(f"warning: {note} (were other options used for `schedule`?); the "
-                       "figures show the re-run", err=True)
-    written = write_plots(result, outdir, force=force)
+    given = [k.replace("_", "-") for k, v in overrides.items() if v is not None]
+    if given:
+        click.echo("warning: " + ", ".join(f"--{k}" for k in given) + " ignored: plot draws "
+                   f"{outdir}'s own schedule.csv and DISCON.IN and never re-tunes (run "
+                   "`fowt-tune schedule` to change the tuning)", err=True)
+    require_matplotlib()
+    schedule_csv, discon_path = outdir / "schedule.csv", outdir / "DISCON.IN"
+    if not schedule_csv.is_file():
+        raise InputError("not found: plot draws an output folder of `fowt-tune schedule`",
+                         path=schedule_csv)
+    frame = read_schedule_csv(schedule_csv)
+    discon = read_discon(discon_path) if discon_path.is_file() else None
+    case = _case_of(outdir, case_file, discon)
+    reference = None
+    if reference_file is not None:
+        if case is None:
+            raise InputError("--reference needs the case (--case) to fly it on")
+        from ..outputs.reference import load_reference
+
+        reference = load_reference(case, reference_file)
+    data = figure_data(frame, discon, case, reference=reference)
+    if case is None:
+        click.echo("note: no case; only the gain-schedule and damping figures are drawn "
+                   "(give --case for the others)", err=True)
+    written = write_plots(data, outdir, force=force)
     report = outdir / "report.md"
     if report.exists():
         text = report.read_text(encoding="utf-8")

@@ -369,7 +369,7 @@ class RootLocus:
     stable_interval: tuple
 
 
-def root_locus(plant, gains, k_beta=None, n=241, settings=None) -> RootLocus:
+def root_locus(plant, gains, k_beta=None, n=241, settings=None, include_tuned=False) -> RootLocus:
     """Platform mode against k_beta (eig(A) on a k_beta grid, :func:`modal_analysis`).
 
     Parameters
@@ -385,6 +385,9 @@ def root_locus(plant, gains, k_beta=None, n=241, settings=None) -> RootLocus:
         Grid size of the default grid.
     settings : fowt_tune.core.rosco_loop.LoopSettings, optional
         The loop ROSCO runs; default the paper's loop.
+    include_tuned : bool
+        Add ``gains.k_beta`` itself to the grid (so the locus passes through the tuned
+        closed loop exactly).
 
     Returns
     -------
@@ -408,6 +411,8 @@ def root_locus(plant, gains, k_beta=None, n=241, settings=None) -> RootLocus:
         span = max(b - a, abs(k_tuned), 1.0)
         k_beta = np.linspace(a - 0.25 * span, b + 0.25 * span, n)
     k_beta = np.asarray(k_beta, float)
+    if include_tuned:
+        k_beta = np.union1d(k_beta, [k_tuned])
     grid = gains.replace(k_beta=k_beta)
     if settings is not None:
         modes = loop_modes(loop.with_k_beta(k_beta, k_tuned))
@@ -419,6 +424,63 @@ def root_locus(plant, gains, k_beta=None, n=241, settings=None) -> RootLocus:
                      zeta_plt_decoupled=np.asarray(
                          laws.decoupled_platform_damping(plant, k_beta)),
                      stable=modes.stable, k_beta_tuned=k_tuned, stable_interval=(lo, hi))
+
+
+def track_branches(eigenvalues):
+    """Eigenvalues re-ordered along a parameter grid so that each column is one branch.
+
+    Row k is matched to the branches' linear extrapolation from rows k-2, k-1 by nearest
+    neighbour: the closest (branch, eigenvalue) pair is assigned first, then the closest of
+    the rest, and so on. A mode thus keeps its column through a crossing or a change of
+    modal labels, provided the grid is fine compared with the eigenvalues' spacing.
+
+    Parameters
+    ----------
+    eigenvalues : array_like, complex, shape (nk, m)
+        Eigenvalues at each grid value (any order within a row). [rad/s]
+
+    Returns
+    -------
+    numpy.ndarray, complex, shape (nk, m)
+        Row k is a permutation of row k of the input. [rad/s]
+    """
+    lam = np.asarray(eigenvalues, complex)
+    out = lam.copy()
+    m = lam.shape[1]
+    for k in range(1, lam.shape[0]):
+        guess = out[k - 1] if k < 2 else 2.0 * out[k - 1] - out[k - 2]
+        cost = np.abs(guess[:, None] - lam[k][None, :])
+        order = np.argsort(cost, axis=None)
+        free_b, free_e = np.ones(m, bool), np.ones(m, bool)
+        left = m
+        for flat in order:
+            b, e = divmod(int(flat), m)
+            if free_b[b] and free_e[e]:
+                out[k, b] = lam[k, e]
+                free_b[b] = free_e[e] = False
+                left -= 1
+                if not left:
+                    break
+    return out
+
+
+def branch_of(branches, k_index, value):
+    """Column of ``branches`` whose value at row ``k_index`` is nearest to ``value``.
+
+    Parameters
+    ----------
+    branches : numpy.ndarray, complex, shape (nk, m)
+        From :func:`track_branches`. [rad/s]
+    k_index : int
+        Grid row where the mode is identified (e.g. the tuned k_beta).
+    value : complex
+        The mode's eigenvalue there (e.g. the platform eigenvalue by participation). [rad/s]
+
+    Returns
+    -------
+    int
+    """
+    return int(np.argmin(np.abs(np.asarray(branches)[k_index] - complex(value))))
 
 
 # --------------------------------------------------------------------------- step

@@ -1,14 +1,18 @@
-"""Figures of a tuning (issue 6): PNG files drawn from :mod:`fowt_tune.core.responses`.
+"""Figures of a tuning (issues 6, 17): PNG files drawn from a folder's own files.
 
-matplotlib is an optional extra (``pip install fowt-tune[plots]``) and is imported only
-inside the functions, with the headless ``Agg`` backend; importing this module does not
-import it. Every figure function takes a :class:`~fowt_tune.tuning.schedule.TuningResult` (or the
-data of :mod:`fowt_tune.core.responses`) and a path, and writes one PNG atomically.
+The five figures of :func:`write_plots` are drawn from :class:`FigureData`: schedule.csv and
+DISCON.IN as written (``fowt-tune plot OUTDIR`` never re-tunes), the case's plant at the same
+operating points (for the Bode, pole-zero and root-locus figures) and, when the case is that
+turbine, ROSCO's shipped tuning (:mod:`fowt_tune.outputs.reference`). matplotlib is an
+optional extra (``pip install fowt-tune[plots]``), imported only inside the functions; one
+Agg figure (no pyplot) is reused for every figure, with fixed sizes, fonts and margins (no
+tight_layout), so reference images stay comparable and drawing stays fast.
 """
 
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -27,7 +31,16 @@ FIGURES = {
 #: Markers delimiting the figures section in report.md (so it can be refreshed).
 SECTION_BEGIN = "<!-- fowt-tune figures: begin -->"
 SECTION_END = "<!-- fowt-tune figures: end -->"
-DPI = 110
+DPI = 100
+#: Size of the single-axis figures (the same for every run: stable reference images). [in]
+FIGSIZE = (9.0, 5.0)
+#: Fixed text style (DejaVu Sans ships with matplotlib).
+STYLE = {"font.family": "DejaVu Sans", "font.size": 9.0, "axes.titlesize": 10.0,
+         "legend.fontsize": 8.0, "figure.titlesize": 11.0, "axes.unicode_minus": True}
+#: Pole-zero and root-locus axes show |s| up to this. [rad/s]
+ZOOM = 1.5
+#: k_beta grid size of the root locus.
+LOCUS_POINTS = 161
 #: Damping-ratio axes are clipped to this range (a mode turning into two real poles has a
 #: huge "damping ratio" that would flatten everything else). [-]
 ZETA_AXIS = (-1.0, 2.0)
@@ -46,40 +59,256 @@ def _pyplot():
 
 def require_matplotlib() -> None:
     """Raise InputError now if matplotlib is not installed (before any work is done)."""
-    _pyplot()
+    from ..inputs.errors import require_extra
+
+    require_extra("matplotlib", "plots", "figures")
+
+
+def new_figure():
+    """One Agg figure (no pyplot), reused by :func:`write_plots` for every figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    require_matplotlib()
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=FIGSIZE, dpi=DPI)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _style():
+    """A fixed style so committed reference images stay comparable (DejaVu Sans, 9 pt)."""
+    import matplotlib
+
+    return matplotlib.rc_context(STYLE)
 
 
 def _save(fig, path) -> Path:
     """Save a figure as PNG atomically (:func:`fowt_tune.outputs.files.atomic_target`)."""
     from .files import atomic_target
 
-    plt = _pyplot()
     path = Path(path)
-    try:
-        with atomic_target(path) as tmp:
-            fig.savefig(tmp, format="png", dpi=DPI)
-    finally:
-        plt.close(fig)
+    if hasattr(fig, "number"):  # a pyplot figure (step plots): close it after saving
+        plt = _pyplot()
+        try:
+            with atomic_target(path) as tmp:
+                fig.savefig(tmp, format="png", dpi=DPI)
+        finally:
+            plt.close(fig)
+        return path
+    with atomic_target(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=DPI, metadata={"Software": None},
+                    pil_kwargs={"compress_level": 1})
     return path
 
 
-def _shade_unstable(ax, ws, unstable):
-    """Shade half-way around each unstable wind speed."""
-    if len(ws) == 0:
-        return
-    edges = np.concatenate([[ws[0] - 0.5 * (ws[1] - ws[0]) if len(ws) > 1 else ws[0] - 0.5],
-                            0.5 * (ws[1:] + ws[:-1]),
-                            [ws[-1] + 0.5 * (ws[-1] - ws[-2]) if len(ws) > 1 else ws[-1] + 0.5]])
+# --------------------------------------------------------------------------- data
+
+
+@dataclass
+class FigureData:
+    """What the five figures of a tuning are drawn from: the folder's own files.
+
+    Attributes
+    ----------
+    name : str
+        The case's name (figure titles).
+    frame : pandas.DataFrame
+        schedule.csv as written (SI columns).
+    discon : fowt_tune.rosco.reader.DisconFile or None
+        DISCON.IN as written (None when the folder has none).
+    plant : fowt_tune.core.plant.Plant or None
+        The case's plant at schedule.csv's operating points (None without a case: the Bode,
+        pole-zero and root-locus figures are then skipped).
+    gains : fowt_tune.core.model.Gains or None
+        The gains ROSCO applies with ``discon`` at each row (our convention), from
+        :func:`fowt_tune.rosco.verify.gains_from_discon`; schedule.csv's without DISCON.IN.
+    settings : fowt_tune.core.rosco_loop.LoopSettings or None
+        The loop ``discon`` makes ROSCO run (filters, actuator); None: the paper's loop.
+    reference : fowt_tune.outputs.reference.Reference or None
+        ROSCO's own tuning of the same turbine on the same plant.
+    """
+
+    name: str
+    frame: object
+    discon: object = None
+    plant: object = None
+    gains: object = None
+    settings: object = None
+    reference: object = None
+
+    @property
+    def above(self):
+        """Rows of the pitch-controlled (above-rated) points (int array)."""
+        return np.flatnonzero(self.frame["above_rated"].to_numpy(bool))
+
+    def col(self, name, rows=None):
+        """One schedule.csv column as floats (optionally at ``rows``)."""
+        values = self.frame[name].to_numpy(float)
+        return values if rows is None else values[rows]
+
+
+def read_schedule_csv(source):
+    """schedule.csv as a DataFrame (``#`` comment lines, e.g. units, skipped).
+
+    Parameters
+    ----------
+    source : str or Path
+        A path, or the file's text when it contains a newline.
+
+    Returns
+    -------
+    pandas.DataFrame
+    """
+    import io
+
+    import pandas as pd
+
+    if isinstance(source, str) and "\n" in source:
+        source = io.StringIO(source)
+    frame = pd.read_csv(source, comment="#")
+    for name in ("above_rated", "stable", "phi_nmpz", "omega_nmpz"):
+        if name in frame and frame[name].dtype != bool:
+            frame[name] = frame[name].astype(str).str.lower().isin(("true", "1", "yes"))
+    return frame
+
+
+def figure_data(frame, discon=None, case=None, *, plant=None, points=None, inputs=None,
+                reference=None, name=None) -> FigureData:
+    """Assemble :class:`FigureData` from a folder's schedule.csv and DISCON.IN.
+
+    Nothing is re-tuned: the gains are the file's (as ROSCO interpolates them at each
+    operating point); the case only provides the plant at the same operating points.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        schedule.csv (:func:`read_schedule_csv`).
+    discon : fowt_tune.rosco.reader.DisconFile, optional
+    case : fowt_tune.inputs.case.Case, optional
+        For the plant (and the reference tuning of the same turbine).
+    plant, points : optional
+        The plant and operating points when the caller has them (``schedule --plots``).
+    inputs : fowt_tune.tuning.inputs.AnalysisInputs, optional
+    reference : Reference, False or None
+        None: ROSCO's shipped tuning when the case is that turbine; False: none.
+    name : str, optional
+
+    Returns
+    -------
+    FigureData
+
+    Raises
+    ------
+    InputError
+        schedule.csv's operating points are not the case's.
+    """
+    from ..core.model import Gains
+
+    if plant is None and case is not None:
+        from ..tuning.inputs import analysis_inputs
+
+        inputs = inputs if inputs is not None else analysis_inputs(case)
+        plant, points = inputs.plant.take(0), inputs.points[0]
+    ws = frame["wind_speed"].to_numpy(float)
+    if points is not None:
+        theirs = np.asarray(points.wind_speed, float)
+        if theirs.shape != ws.shape or not np.allclose(theirs, ws, rtol=0, atol=1e-9):
+            raise InputError(f"schedule.csv's wind speeds {ws.tolist()} are not the case's "
+                             f"operating points {theirs.tolist()} m/s: give the case the folder "
+                             "was made from", path=getattr(case, "path", None))
+    gains = settings = None
+    if discon is not None and points is not None:
+        from ..core.rosco_loop import LoopSettings
+        from ..rosco.verify import gains_from_discon
+
+        gains = gains_from_discon(discon, points, getattr(discon, "path", None))
+        settings = LoopSettings.from_discon(discon)
+    elif plant is not None:
+        gains = Gains(**{k: frame[k].to_numpy(float) for k in ("k_P", "k_I", "k_beta",
+                                                                "k_tau_g")})
+    if reference is None and case is not None:
+        from .reference import load_reference
+
+        reference = load_reference(case, inputs=inputs)
+    return FigureData(name=name or getattr(case, "name", None) or "tuning", frame=frame,
+                      discon=discon, plant=plant, gains=gains, settings=settings,
+                      reference=reference or None)
+
+
+def result_figure_data(result, files=None, outdir=None, reference=None) -> FigureData:
+    """:class:`FigureData` of a tuning about to be written (``schedule --plots``).
+
+    Drawn from the rendered schedule.csv and DISCON.IN texts (what lands in the folder),
+    with the result's plant.
+
+    Parameters
+    ----------
+    result : TuningResult
+    files : dict of Path -> str, optional
+        :func:`fowt_tune.outputs.files.tuning_files`; without it schedule.csv is rendered
+        here and the gains are the result's.
+    outdir : Path, optional
+        The folder of ``files``.
+    reference : Reference, False or None
+        As :func:`figure_data`.
+
+    Returns
+    -------
+    FigureData
+    """
+    from .report import render_schedule_csv
+
+    files = files or {}
+    outdir = Path(outdir) if outdir is not None else None
+    text = files.get(outdir / "schedule.csv") if outdir is not None else None
+    frame = read_schedule_csv(text if text is not None else render_schedule_csv(result))
+    discon = None
+    if outdir is not None and outdir / "DISCON.IN" in files:
+        from ..rosco.reader import parse_discon
+
+        discon = parse_discon(files[outdir / "DISCON.IN"], outdir / "DISCON.IN")
+    return figure_data(frame, discon, result.case, plant=result.plant, points=result.points,
+                       reference=reference, name=result.case.name)
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _edges(ws):
+    ws = np.asarray(ws, float)
+    if ws.size == 0:
+        return ws
+    step = np.diff(ws) if ws.size > 1 else np.array([1.0])
+    return np.concatenate([[ws[0] - 0.5 * step[0]], 0.5 * (ws[1:] + ws[:-1]),
+                           [ws[-1] + 0.5 * step[-1]]])
+
+
+def _shade(ax, ws, mask, label, color="tab:red", alpha=0.12):
+    """Shade half-way around each wind speed where ``mask`` (adjacent spans merged)."""
+    edges = _edges(ws)
     first = True
-    for i in np.flatnonzero(unstable):
-        ax.axvspan(edges[i], edges[i + 1], color="tab:red", alpha=0.12, lw=0,
-                   label="coupled loop unstable" if first else None)
+    i, n = 0, len(ws)
+    while i < n:
+        if not mask[i]:
+            i += 1
+            continue
+        j = i
+        while j + 1 < n and mask[j + 1]:
+            j += 1
+        ax.axvspan(edges[i], edges[j + 1], color=color, alpha=alpha, lw=0,
+                   label=label if first else None, gid=f"shade:{label}")
         first = False
+        i = j + 1
 
 
 def _zeta_limits(ax, *series):
     """Fit the damping axis to the data, within :data:`ZETA_AXIS`."""
-    values = np.concatenate([np.asarray(v, float).ravel() for v in series])
+    values = np.concatenate([np.asarray(v, float).ravel() for v in series] or [np.zeros(0)])
     values = values[np.isfinite(values)]
     values = np.clip(values, *ZETA_AXIS)
     if values.size:
@@ -88,92 +317,392 @@ def _zeta_limits(ax, *series):
         ax.set_ylim(lo - pad, hi + pad)
 
 
-def plot_gain_schedules(result, path) -> Path:
-    """Figure 1: k_P, k_I, k_beta (with ROSCO's Fl_Kp = −k_beta) and k_tau_g vs wind speed.
+def _begin(fig, size):
+    fig.clear()
+    fig.set_size_inches(*size)
+    return fig
+
+
+# --------------------------------------------------------------------------- figures
+
+
+def draw_gain_schedules(fig, data):
+    """Figure 1: the gains as written in DISCON.IN against wind speed, region 3 only.
+
+    One panel per ROSCO gain (PC_GS_KP, PC_GS_KI, Fl_Kp; FT_TauG_Kp only when not all
+    zero): schedule.csv's column (line), the file's value as ROSCO interpolates it at each
+    point (markers) and ROSCO's shipped tuning of the turbine (grey) when known. Below-rated
+    rows (no pitch control) are left out so they do not set the scale.
 
     Parameters
     ----------
-    result : TuningResult
-    path : str or Path
-        PNG file.
+    fig : matplotlib.figure.Figure
+    data : FigureData
 
     Returns
     -------
-    Path
+    matplotlib.figure.Figure
     """
-    plt = _pyplot()
-    f = result.frame
-    ws = f["wind_speed"].to_numpy(float)
-    above = f["above_rated"].to_numpy(bool)
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
-    panels = [("k_P", "k_P [s]", None), ("k_I", "k_I [-]", None),
-              ("k_beta", "k_beta [s]", "Fl_Kp"), ("k_tau_g", "k_tau_g [N·m·s/rad]", None)]
-    for ax, (col, label, extra) in zip(axes.flat, panels):
-        ax.plot(ws, f[col], "o-", ms=3, label=col)
-        if extra:
-            ax.plot(ws, f[extra], "s--", ms=3, label=f"{extra} (ROSCO) = −k_beta")
-        if col == "k_tau_g" and "k_tau_g_unlimited" in f:
-            ax.plot(ws, f["k_tau_g_unlimited"], ":", label="unlimited")
-        ax.axhline(0.0, color="0.6", lw=0.8)
-        if (~above).any() and above.any():
-            ax.axvspan(ws.min(), ws[above].min(), color="0.9", lw=0, label="below rated")
+    from ..core.convention import to_rosco
+
+    rows = data.above if data.above.size else np.arange(len(data.frame))
+    ws = data.col("wind_speed", rows)
+    panels = [("PC_GS_KP", "PC_GS_KP [s]"), ("PC_GS_KI", "PC_GS_KI [-]"),
+              ("Fl_Kp", "Fl_Kp [s]")]
+    if np.any(data.col("k_tau_g", rows) != 0.0):
+        panels.append(("k_tau_g", "k_tau_g (FT_TauG_Kp) [N·m·s/rad]"))
+    flown = {}
+    if data.gains is not None and data.discon is not None:
+        g = data.gains
+        kp, ki, fl = to_rosco(np.asarray(g.k_P)[rows], np.asarray(g.k_I)[rows],
+                              np.asarray(g.k_beta)[rows])
+        flown = {"PC_GS_KP": kp, "PC_GS_KI": ki, "Fl_Kp": fl,
+                 "k_tau_g": np.asarray(g.k_tau_g, float)[rows]}
+    n = len(panels)
+    _begin(fig, (10.0, 3.4 if n == 3 else 6.4))
+    grid = (1, 3) if n == 3 else (2, 2)
+    axes = fig.subplots(*grid, sharex=True, squeeze=False).ravel()
+    ref = data.reference.frame if data.reference is not None else None
+    for ax, (col, label) in zip(axes, panels):
+        ax.plot(ws, data.col(col, rows), "-", color="tab:blue", lw=1.5,
+                label="schedule.csv", gid=f"schedule:{col}")
+        if col in flown:
+            ax.plot(ws, flown[col], "o", ms=3, color="k", label="DISCON.IN (as ROSCO reads it)",
+                    gid=f"discon:{col}")
+        if ref is not None and col in ref:
+            ax.plot(ref["wind_speed"], ref[col], "-", color="0.55", lw=1.2,
+                    label="ROSCO's shipped tuning", gid=f"reference:{col}")
+        ax.axhline(0.0, color="0.6", lw=0.6)
         ax.set_ylabel(label)
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=8)
-    for ax in axes[-1]:
         ax.set_xlabel("wind speed [m/s]")
-    fig.suptitle(f"{result.case.name}: gain schedules ({result.case.control.k_beta_strategy} "
-                 "strategy)")
-    fig.tight_layout()
-    return _save(fig, path)
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(loc="best")
+    fig.suptitle(f"{data.name}: pitch-controller gains above rated (ROSCO sign convention)")
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.16 if n == 3 else 0.09,
+                        top=0.86 if n == 3 else 0.92, wspace=0.32, hspace=0.3)
+    return fig
 
 
-def plot_damping(result, path) -> Path:
-    """Figure 2: platform damping vs wind speed (zeta0, target, formula, coupled platform and
-    rotor), unstable points shaded, NMPZ points marked.
+def draw_damping(fig, data):
+    """Figure 2: platform damping above rated: target band, the paper's formula and loop,
+    the real (ROSCO) loop, ROSCO's shipped tuning; unstable points shaded; NMPZ ticks.
 
     Parameters
     ----------
-    result : TuningResult
-    path : str or Path
-        PNG to write.
+    fig : matplotlib.figure.Figure
+    data : FigureData
 
     Returns
     -------
-    Path
+    matplotlib.figure.Figure
     """
-    plt = _pyplot()
-    f = result.frame
-    ws = f["wind_speed"].to_numpy(float)
-    fig, ax = plt.subplots(figsize=(9, 5.5))
-    _shade_unstable(ax, ws, ~f["stable"].to_numpy(bool))
-    ax.plot(ws, f["zeta0_plt"], "k:", label="ζ0 (k_beta = 0, decoupled)")
-    if np.isfinite(f["zeta_plt_target"].to_numpy(float)).any():
-        ax.plot(ws, f["zeta_plt_target"], "g--", label="target ζ_plt")
-    ax.plot(ws, f["zeta_plt_decoupled"], "o-", ms=3, color="tab:blue",
-            label="ζ_plt, paper's formula (decoupled)")
-    ax.plot(ws, f["zeta_plt_coupled"], "s-", ms=4, color="tab:orange",
-            label="ζ_plt, coupled closed loop")
-    ax.plot(ws, f["zeta_rot_coupled"], "^-", ms=4, color="tab:purple", alpha=0.7,
-            label="ζ_rot, coupled closed loop")
-    phi_n = f["phi_nmpz"].to_numpy(bool)
-    om_n = f["omega_nmpz"].to_numpy(bool)
-    zc = f["zeta_plt_coupled"].to_numpy(float)
-    if phi_n.any():
-        ax.plot(ws[phi_n], zc[phi_n], "x", color="tab:red", ms=10, mew=2, label="φ-NMPZ")
-    if om_n.any():
-        ax.plot(ws[om_n], zc[om_n], "o", mfc="none", color="tab:red", ms=12,
-                label="ω-NMPZ")
+    from ..findings import DAMPING_TOLERANCE
+
+    rows = data.above if data.above.size else np.arange(len(data.frame))
+    ws = data.col("wind_speed", rows)
+    _begin(fig, FIGSIZE)
+    ax = fig.subplots()
+    unstable = ~data.frame["stable"].to_numpy(bool)[rows]
+    _shade(ax, ws, unstable, "real loop unstable")
+    series = []
+    target = data.col("zeta_plt_target", rows) if "zeta_plt_target" in data.frame else None
+    if target is not None and np.isfinite(target).any():
+        ax.fill_between(ws, target - DAMPING_TOLERANCE, target + DAMPING_TOLERANCE,
+                        color="tab:green", alpha=0.18, lw=0,
+                        label=f"target ζ_plt ± {DAMPING_TOLERANCE:g}", gid="band:target")
+        ax.plot(ws, target, "-", color="tab:green", lw=0.8, gid="schedule:zeta_plt_target")
+        series.append(target)
+    lines = [("zeta0_plt", "ζ0 (k_beta = 0, formula)", dict(color="k", ls=":", lw=1)),
+             ("zeta_plt_decoupled", "paper's formula (decoupled)",
+              dict(color="tab:blue", ls="--", lw=1.2)),
+             ("zeta_plt_ideal", "paper's loop (unfiltered, coupled)",
+              dict(color="tab:cyan", ls="-.", lw=1.2)),
+             ("zeta_plt_coupled", "real ROSCO loop (this DISCON.IN)",
+              dict(color="tab:orange", ls="-", lw=2.2, marker="o", ms=3))]
+    for col, label, style in lines:
+        if col in data.frame:
+            y = data.col(col, rows)
+            ax.plot(ws, y, label=label, gid=f"schedule:{col}", **style)
+            series.append(y)
+    if data.reference is not None:
+        ref = data.reference.frame
+        ax.plot(ref["wind_speed"], ref["zeta_plt_coupled"], "-", color="0.45", lw=1.5,
+                marker="s", ms=3, label="ROSCO's shipped tuning (real loop)",
+                gid="reference:zeta_plt_coupled")
+        series.append(ref["zeta_plt_coupled"].to_numpy(float))
+    from matplotlib.transforms import blended_transform_factory
+
+    rug = blended_transform_factory(ax.transData, ax.transAxes)
+    for col, y, marker, color, label in (("phi_nmpz", 0.025, "v", "tab:red", "φ-NMPZ"),
+                                         ("omega_nmpz", 0.06, "^", "tab:purple", "ω-NMPZ")):
+        if col in data.frame:
+            mask = data.frame[col].to_numpy(bool)[rows]
+            if mask.any():
+                ax.plot(ws[mask], np.full(mask.sum(), y), marker, ms=4, color=color, ls="none",
+                        transform=rug, label=f"{label} (at these wind speeds)",
+                        gid=f"nmpz:{col}")
     ax.axhline(0.0, color="0.5", lw=0.8)
-    _zeta_limits(ax, f["zeta0_plt"], f["zeta_plt_target"], f["zeta_plt_decoupled"], zc,
-                 f["zeta_rot_coupled"])
+    _zeta_limits(ax, *series)
     ax.set_xlabel("wind speed [m/s]")
-    ax.set_ylabel("damping ratio [-]")
+    ax.set_ylabel("platform damping ratio ζ_plt [-]")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
-    ax.set_title(f"{result.case.name}: platform damping")
-    fig.tight_layout()
-    return _save(fig, path)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+    ax.set_title(f"{data.name}: platform damping above rated")
+    fig.subplots_adjust(left=0.08, right=0.68, bottom=0.1, top=0.92)
+    return fig
+
+
+def _zoom(points, limit=ZOOM):
+    """Axis limits around the points within ``limit`` rad/s of the origin (filter and
+    actuator poles far to the left would hide the platform and rotor modes)."""
+    pts = np.asarray(points, complex).ravel()
+    pts = pts[np.isfinite(pts) & (np.abs(pts) <= limit)]
+    if pts.size == 0:
+        return (-limit, limit), (-limit, limit)
+    x = (min(pts.real.min(), 0.0), max(pts.real.max(), 0.0))
+    y = (min(pts.imag.min(), 0.0), max(pts.imag.max(), 0.0))
+    px, py = 0.08 * max(x[1] - x[0], 0.05), 0.08 * max(y[1] - y[0], 0.05)
+    return (x[0] - px, x[1] + px), (y[0] - py, y[1] + py)
+
+
+def draw_pole_zero(fig, data):
+    """Figure 4: closed-loop poles (x), β→φ zeros (o) and β→ω zeros (□) of every
+    above-rated point, coloured by wind speed (colour bar); the right half-plane shaded.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    data : FigureData
+        Needs ``plant`` and ``gains``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from matplotlib import colormaps
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+
+    rows = data.above if data.above.size else np.arange(len(data.frame))
+    ws = data.col("wind_speed", rows)
+    plant = data.plant.take(rows)
+    g = data.gains
+    gains = type(g)(**{k: np.asarray(getattr(g, k), float)[rows]
+                       for k in ("k_P", "k_I", "k_beta", "k_tau_g")})
+    pz = R.pole_zero_data(plant, gains, data.settings)
+    _begin(fig, FIGSIZE)
+    ax = fig.subplots()
+    cmap = colormaps["viridis"]
+    norm = Normalize(ws.min(), ws.max() if ws.max() > ws.min() else ws.min() + 1.0)
+    npole, nphi, nom = pz.poles.shape[-1], pz.phi_zeros.shape[-1], pz.omega_zeros.shape[-1]
+    poles = pz.poles.ravel()
+    zphi, zom = pz.phi_zeros.ravel(), pz.omega_zeros.ravel()
+    ax.scatter(poles.real, poles.imag, c=np.repeat(ws, npole), cmap=cmap, norm=norm,
+               marker="x", s=22, lw=1.0, gid="poles")
+    ax.scatter(zphi.real, zphi.imag, facecolors="none", edgecolors=cmap(norm(np.repeat(ws, nphi))),
+               marker="o", s=30, lw=1.0, gid="zeros:phi")
+    ax.scatter(zom.real, zom.imag, facecolors="none", edgecolors=cmap(norm(np.repeat(ws, nom))),
+               marker="s", s=30, lw=1.0, gid="zeros:omega")
+    xlim, ylim = _zoom(np.concatenate([poles, zphi, zom]))
+    ax.axvspan(0.0, max(xlim[1], 0.0), color="tab:red", alpha=0.07, lw=0,
+               label="right half-plane (a zero here: NMPZ)")
+    ax.plot([], [], "x", color="0.3", label="closed-loop poles")
+    ax.plot([], [], "o", mfc="none", color="0.3", label="zeros β→φ")
+    ax.plot([], [], "s", mfc="none", color="0.3", label="zeros β→ω")
+    ax.axvline(0.0, color="0.4", lw=0.8)
+    ax.axhline(0.0, color="0.4", lw=0.8)
+    ax.set_xlim(*xlim)
+    ax.set_ylim(*ylim)
+    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=ax, label="wind speed [m/s]",
+                 fraction=0.05, pad=0.02)
+    ax.set_xlabel("Re s [1/s]")
+    ax.set_ylabel("Im s [rad/s]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper left")
+    ax.set_title(f"{data.name}: poles and zeros above rated (|s| ≤ {ZOOM:g} rad/s shown)")
+    fig.subplots_adjust(left=0.1, right=0.97, bottom=0.1, top=0.92)
+    return fig
+
+
+def tracked_locus(locus):
+    """The root locus with its modes followed by continuity (not by modal label).
+
+    Parameters
+    ----------
+    locus : responses.RootLocus
+
+    Returns
+    -------
+    branches : numpy.ndarray, complex, shape (nk, m)
+        :func:`responses.track_branches` of the eigenvalues. [rad/s]
+    platform, rotor : int
+        Columns of the platform and rotor branches, identified once at the tuned k_beta.
+    k_index : int
+        Row of the tuned k_beta.
+    """
+    branches = R.track_branches(locus.eigenvalues)
+    k_index = int(np.argmin(np.abs(locus.k_beta - locus.k_beta_tuned)))
+    platform = R.branch_of(branches, k_index, locus.platform_eigenvalue[k_index])
+    rotor = R.branch_of(branches, k_index, locus.rotor_eigenvalue[k_index])
+    return branches, platform, rotor, k_index
+
+
+def locus_points(data, count=3):
+    """Rows of the Bode and root-locus panels: first, middle and last above rated."""
+    rows = data.above if data.above.size else np.arange(len(data.frame))
+    if rows.size <= count:
+        return [int(i) for i in rows]
+    pick = np.unique(np.round(np.linspace(0, rows.size - 1, count)).astype(int))
+    return [int(rows[i]) for i in pick]
+
+
+def _gains_at(data, i):
+    g = data.gains
+    return type(g)(**{k: float(np.asarray(getattr(g, k), float)[i])
+                      for k in ("k_P", "k_I", "k_beta", "k_tau_g")})
+
+
+def root_loci(data, points):
+    """:func:`responses.root_locus` at each row of ``points``, its grid holding the file's
+    k_beta exactly (list of RootLocus)."""
+    loci = []
+    for i in points:
+        plant, gains = data.plant.take(i), _gains_at(data, i)
+        loci.append(R.root_locus(plant, gains, settings=data.settings, n=LOCUS_POINTS,
+                                 include_tuned=True))
+    return loci
+
+
+def draw_root_locus(fig, data, points=None, loci=None):
+    """Figure 5: the platform mode against k_beta, followed by continuity, at up to three
+    above-rated points: eigenvalues (top; every other branch grey) and the damping ratio
+    −Re λ/|λ| of the followed branch with the paper's formula (bottom).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    data : FigureData
+    points : list of int, optional
+        Rows (default :func:`locus_points`).
+    loci : list of RootLocus, optional
+        Already computed (:func:`root_loci`).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    points = locus_points(data) if points is None else list(points)
+    loci = root_loci(data, points) if loci is None else loci
+    n = max(len(loci), 1)
+    _begin(fig, (4.2 * n + 0.6, 7.0))
+    axes = fig.subplots(2, n, squeeze=False)
+    for j, (rl, i) in enumerate(zip(loci, points)):
+        ax, bx = axes[0][j], axes[1][j]
+        branches, ip, ir, k0 = tracked_locus(rl)
+        for c in range(branches.shape[1]):
+            if c in (ip, ir) or np.all(branches[:, c].imag < 0):
+                continue
+            ax.plot(branches[:, c].real, branches[:, c].imag, "-", color="0.8", lw=0.8)
+        rot = branches[:, ir]
+        ax.plot(rot.real, rot.imag, "-", color="tab:purple", lw=1.0, label="rotor mode",
+                gid="locus:rotor")
+        lam = branches[:, ip]
+        ax.plot(lam.real, lam.imag, "-", color="tab:orange", lw=1.8,
+                label="platform mode (followed)", gid="locus:platform")
+        ax.plot(lam.real[-1], lam.imag[-1], ">", color="tab:orange", ms=6,
+                label="largest k_beta of the grid")
+        ax.plot(lam.real[k0], lam.imag[k0], "k*", ms=10, label="k_beta in DISCON.IN", zorder=4)
+        z0 = int(np.argmin(np.abs(rl.k_beta)))
+        ax.plot(lam.real[z0], lam.imag[z0], "ko", mfc="none", ms=7, label="k_beta = 0",
+                zorder=4)
+        xlim, ylim = _zoom(np.concatenate([lam, rot]))
+        ax.set_xlim(*xlim)
+        ax.set_ylim(max(ylim[0], -0.02), ylim[1])
+        ax.axvline(0.0, color="0.4", lw=0.8)
+        ax.locator_params(nbins=5)
+        bx.locator_params(nbins=5)
+        ax.set_xlabel("Re λ [1/s]")
+        ax.set_ylabel("Im λ [rad/s]")
+        ax.set_title(f"v = {data.col('wind_speed')[i]:g} m/s")
+        ax.grid(True, alpha=0.3)
+        lo, hi = rl.stable_interval
+        if np.isfinite(lo) or np.isfinite(hi):
+            a = lo if np.isfinite(lo) else rl.k_beta.min()
+            b = hi if np.isfinite(hi) else rl.k_beta.max()
+            bx.axvspan(a, b, color="tab:green", alpha=0.15, lw=0, label="stable k_beta")
+            bx.set_title(f"stable for k_beta in ({lo:.3g}, {hi:.3g}) s", fontsize=8)
+        else:
+            bx.set_title("no stable k_beta", fontsize=8)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            zeta = -lam.real / np.abs(lam)
+        bx.plot(rl.k_beta, zeta, "-", color="tab:orange", lw=1.6,
+                label="real loop (followed mode)", gid="locus:zeta")
+        bx.plot(rl.k_beta, rl.zeta_plt_decoupled, "--", color="tab:blue",
+                label="paper's formula", gid="locus:formula")
+        bx.axvline(rl.k_beta_tuned, color="k", lw=1, label="k_beta in DISCON.IN")
+        bx.axhline(0.0, color="0.5", lw=0.8)
+        _zeta_limits(bx, zeta, rl.zeta_plt_decoupled)
+        bx.set_xlabel("k_beta [s]")
+        bx.set_ylabel("platform damping ratio [-]")
+        bx.grid(True, alpha=0.3)
+    if loci:  # one legend per row (the same entries in every panel)
+        fig.legend(*axes[0][0].get_legend_handles_labels(), loc="upper right", ncol=5,
+                   fontsize=7, bbox_to_anchor=(0.98, 0.955), frameon=False)
+        fig.legend(*axes[1][0].get_legend_handles_labels(), loc="upper right", ncol=5,
+                   fontsize=7, bbox_to_anchor=(0.98, 0.475), frameon=False)
+    fig.suptitle(f"{data.name}: platform mode against k_beta (other gains and filters "
+                 "as in DISCON.IN)", x=0.02, ha="left")
+    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.08, top=0.88, wspace=0.3,
+                        hspace=0.42)
+    return fig
+
+
+def draw_bode(fig, data, points=None):
+    """Figure 3: |φ/w| normalised by the static gain, coupled (solid) and the paper's G_plt
+    (dashed), at up to three above-rated points, I_damped shaded.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    data : FigureData
+    points : list of int, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    points = locus_points(data) if points is None else list(points)
+    bodes = [R.wave_bode(data.plant.take(i), _gains_at(data, i), settings=data.settings)
+             for i in points]
+    labels = [f"v = {data.col('wind_speed')[i]:g} m/s" for i in points]
+    return _draw_bode(fig, bodes, labels, f"{data.name}: platform pitch per wave input")
+
+
+def _draw_bode(fig, bodes, labels, title):
+    n = max(len(bodes), 1)
+    _begin(fig, (4.2 * n, 4.2))
+    axes = fig.subplots(1, n, squeeze=False, sharey=True)
+    for ax, bode, label in zip(axes[0], bodes, labels):
+        ax.axvspan(*bode.band, color="gold", alpha=0.3, lw=0, label="I_damped")
+        for j, k in enumerate(bode.k_beta):
+            color = f"C{j}"
+            ax.loglog(bode.frequency, np.abs(bode.coupled[j]) / bode.static_gain, "-",
+                      color=color, label=f"coupled, k_beta = {k:.3g} s")
+            ax.loglog(bode.frequency, np.abs(bode.decoupled[j]) / bode.static_gain, "--",
+                      color=color, label=f"G_plt, ζ = {bode.zeta_decoupled[j]:.3g}")
+        ax.axvline(bode.nu_plt, color="0.5", lw=0.8)
+        ax.set_xlabel("ω [rad/s]")
+        ax.set_title(label)
+        ax.grid(True, which="major", alpha=0.3)
+        from matplotlib.ticker import NullLocator
+
+        ax.xaxis.set_minor_locator(NullLocator())
+        ax.yaxis.set_minor_locator(NullLocator())
+        ax.legend(fontsize=7, loc="lower left")
+    axes[0][0].set_ylabel("|φ/w| · K_t / (dTaw/dw)  [-]")
+    fig.suptitle(title)
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.12, top=0.86, wspace=0.08)
+    return fig
 
 
 def plot_bode(bodes, labels, path, title="phi/w") -> Path:
@@ -195,142 +724,9 @@ def plot_bode(bodes, labels, path, title="phi/w") -> Path:
     -------
     Path
     """
-    plt = _pyplot()
-    n = max(len(bodes), 1)
-    fig, axes = plt.subplots(1, n, figsize=(4.6 * n, 4.4), squeeze=False, sharey=True)
-    for ax, bode, label in zip(axes[0], bodes, labels):
-        ax.axvspan(*bode.band, color="gold", alpha=0.3, lw=0, label="I_damped")
-        for j, k in enumerate(bode.k_beta):
-            color = f"C{j}"
-            ax.loglog(bode.frequency, np.abs(bode.coupled[j]) / bode.static_gain, "-",
-                      color=color, label=f"coupled, k_beta = {k:.3g} s")
-            ax.loglog(bode.frequency, np.abs(bode.decoupled[j]) / bode.static_gain, "--",
-                      color=color,
-                      label=f"G_plt, ζ = {bode.zeta_decoupled[j]:.3g}")
-        ax.axvline(bode.nu_plt, color="0.5", lw=0.8)
-        ax.set_xlabel("ω [rad/s]")
-        ax.set_title(label, fontsize=10)
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7)
-    axes[0][0].set_ylabel("|φ/w| · K_t / (dTaw/dw)  [-]")
-    fig.suptitle(title)
-    fig.tight_layout()
-    return _save(fig, path)
-
-
-def _settings(result):
-    """The loop ROSCO runs with the result's DISCON.IN (None: the paper's loop)."""
-    discon = getattr(result, "discon", None)
-    if not discon:
-        return None
-    from ..core.rosco_loop import LoopSettings
-
-    return LoopSettings.from_discon(discon)
-
-
-def plot_pole_zero(result, path) -> Path:
-    """Figure 4: closed-loop poles (x) and beta → phi / beta → omega zeros (o, □) per
-    operating point, coloured by wind speed; right-half-plane zeros in red.
-
-    Parameters
-    ----------
-    result : TuningResult
-    path : str or Path
-        PNG to write.
-
-    Returns
-    -------
-    Path
-    """
-    plt = _pyplot()
-    f = result.frame
-    ws = f["wind_speed"].to_numpy(float)
-    pz = R.pole_zero_data(result.plant, R.result_gains(result), _settings(result))
-    fig, ax = plt.subplots(figsize=(8, 6.5))
-    cmap = plt.get_cmap("viridis")
-    norm = plt.Normalize(ws.min(), ws.max() if ws.max() > ws.min() else ws.min() + 1)
-    colors = cmap(norm(ws))
-    for i in range(len(ws)):
-        p = pz.poles[i]
-        ax.plot(p.real, p.imag, "x", color=colors[i], ms=6)
-        for zeros, marker in ((pz.phi_zeros[i], "o"), (pz.omega_zeros[i], "s")):
-            lhp = zeros.real <= 0
-            ax.plot(zeros.real[lhp], zeros.imag[lhp], marker, mfc="none", color=colors[i],
-                    ms=6)
-            ax.plot(zeros.real[~lhp], zeros.imag[~lhp], marker, mfc="none", color="tab:red",
-                    ms=9, mew=2)
-    ax.plot([], [], "kx", label="closed-loop poles")
-    ax.plot([], [], "ko", mfc="none", label="zeros β→φ")
-    ax.plot([], [], "ks", mfc="none", label="zeros β→ω")
-    ax.plot([], [], "o", mfc="none", color="tab:red", mew=2, label="RHP zero (NMPZ)")
-    ax.axvline(0.0, color="0.4", lw=0.8)
-    ax.axhline(0.0, color="0.4", lw=0.8)
-    sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
-    fig.colorbar(sm, ax=ax, label="wind speed [m/s]")
-    ax.set_xlabel("Re [1/s]")
-    ax.set_ylabel("Im [rad/s]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title(f"{result.case.name}: pole-zero map (open-loop pitch input)")
-    fig.tight_layout()
-    return _save(fig, path)
-
-
-def plot_root_locus(loci, labels, path) -> Path:
-    """Figure 5: platform-mode eigenvalue against k_beta (top) and its damping (bottom),
-    stable k_beta interval shaded, tuned k_beta marked.
-
-    Parameters
-    ----------
-    loci : list of responses.RootLocus
-    labels : list of str
-    path : str or Path
-
-    Returns
-    -------
-    Path
-    """
-    plt = _pyplot()
-    n = max(len(loci), 1)
-    fig, axes = plt.subplots(2, n, figsize=(4.6 * n, 8), squeeze=False)
-    for j, (rl, label) in enumerate(zip(loci, labels)):
-        ax, bx = axes[0][j], axes[1][j]
-        lam = rl.platform_eigenvalue
-        sc = ax.scatter(lam.real, lam.imag, c=rl.k_beta, s=8, cmap="coolwarm")
-        rot = rl.rotor_eigenvalue
-        ax.plot(rot.real, rot.imag, ".", color="0.7", ms=2, label="rotor mode")
-        k_idx = int(np.argmin(np.abs(rl.k_beta - rl.k_beta_tuned)))
-        ax.plot(lam.real[k_idx], lam.imag[k_idx], "k*", ms=12, label="tuned k_beta")
-        z_idx = int(np.argmin(np.abs(rl.k_beta)))
-        ax.plot(lam.real[z_idx], lam.imag[z_idx], "ko", mfc="none", ms=9, label="k_beta = 0")
-        ax.axvline(0.0, color="0.4", lw=0.8)
-        fig.colorbar(sc, ax=ax, label="k_beta [s]")
-        ax.set_xlabel("Re [1/s]")
-        ax.set_ylabel("Im [rad/s]")
-        ax.set_title(label, fontsize=10)
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7)
-        lo, hi = rl.stable_interval
-        if np.isfinite(lo) or np.isfinite(hi):
-            a = lo if np.isfinite(lo) else rl.k_beta.min()
-            b = hi if np.isfinite(hi) else rl.k_beta.max()
-            bx.axvspan(a, b, color="tab:green", alpha=0.15, lw=0,
-                       label=f"stable k_beta ({lo:.3g}, {hi:.3g}) s")
-        else:
-            bx.plot([], [], " ", label="no stable k_beta")
-        bx.plot(rl.k_beta, rl.zeta_plt, "-", color="tab:orange", label="ζ_plt coupled")
-        bx.plot(rl.k_beta, rl.zeta_plt_decoupled, "--", color="tab:blue",
-                label="ζ_plt formula")
-        bx.axvline(rl.k_beta_tuned, color="k", lw=1, label="tuned k_beta")
-        bx.axhline(0.0, color="0.5", lw=0.8)
-        _zeta_limits(bx, rl.zeta_plt, rl.zeta_plt_decoupled)
-        bx.set_xlabel("k_beta [s]")
-        bx.set_ylabel("platform damping ratio [-]")
-        bx.grid(True, alpha=0.3)
-        bx.legend(fontsize=7)
-    fig.suptitle("Platform mode against k_beta (other gains as tuned)")
-    fig.tight_layout()
-    return _save(fig, path)
+    with _style():
+        fig = _draw_bode(new_figure(), bodes, labels, title)
+        return _save(fig, path)
 
 
 def plot_step(resp, path, title="blade-pitch step", facts=None) -> Path:
@@ -400,59 +796,68 @@ def plot_step_grid(items, path, title="blade-pitch step") -> Path:
     return _save(fig, path)
 
 
-def _point_label(result, i):
-    f = result.frame
-    return f"v = {f['wind_speed'].iloc[i]:g} m/s"
+#: The figure functions of :func:`write_plots`, by :data:`FIGURES` key.
+DRAW = {"gain_schedules": draw_gain_schedules, "damping": draw_damping, "bode": draw_bode,
+        "pole_zero": draw_pole_zero, "root_locus": draw_root_locus}
+#: Figures that need the case's plant (skipped when a folder is plotted without its case).
+NEEDS_PLANT = ("bode", "pole_zero", "root_locus")
 
 
-def figure_paths(outdir):
+def figure_paths(outdir, keys=None):
     """The PNG paths :func:`write_plots` writes into ``outdir``, in order."""
-    return [Path(outdir) / name for name, _ in FIGURES.values()]
+    keys = list(FIGURES) if keys is None else keys
+    return [Path(outdir) / FIGURES[k][0] for k in keys]
 
 
-def write_plots(result, outdir, force=False, points=None) -> list:
-    """Write all five figures of a tuning into ``outdir``.
+def write_plots(data, outdir, force=False, points=None) -> list:
+    """Write the figures of a tuning into ``outdir`` (one Agg figure reused for all).
 
     Parameters
     ----------
-    result : TuningResult
+    data : FigureData or TuningResult
+        A TuningResult is drawn through :func:`result_figure_data` (its own schedule.csv;
+        no reference).
     outdir : str or Path
         Created if missing.
     force : bool
         Overwrite existing PNGs (otherwise refuse before writing anything).
     points : list of int, optional
-        Operating-point rows for the Bode and root-locus figures; default
-        :func:`responses.default_points` (first, middle, last above rated).
+        Rows of the Bode and root-locus figures; default :func:`locus_points`.
 
     Returns
     -------
     list of Path
-        Written files, in the order of :data:`FIGURES`.
+        Written files, in the order of :data:`FIGURES` (the plant's figures only when
+        ``data.plant`` is known).
 
     Raises
     ------
     InputError
         A PNG exists and ``force`` is not set, or matplotlib is missing.
     """
+    if not isinstance(data, FigureData):
+        data = result_figure_data(data, reference=False)
+    keys = [k for k in FIGURES if data.plant is not None or k not in NEEDS_PLANT]
     outdir = Path(outdir)
-    paths = figure_paths(outdir)
+    paths = figure_paths(outdir, keys)
     for path in paths:
         if path.is_dir():
             raise InputError("is a folder, expected a file path", path=path)
         if path.exists() and not force:
             raise InputError("exists already; use --force to overwrite it", path=path)
     require_matplotlib()  # fail early, before anything is written
-    points = R.default_points(result) if points is None else list(points)
-    labels = [_point_label(result, i) for i in points]
-    bodes, loci = [], []
-    for i in points:
-        plant, gains = result.plant.take(i), R.result_gains(result, i)
-        bodes.append(R.wave_bode(plant, gains, settings=_settings(result)))
-        loci.append(R.root_locus(plant, gains, settings=_settings(result)))
-    written = [plot_gain_schedules(result, paths[0]), plot_damping(result, paths[1]),
-               plot_bode(bodes, labels, paths[2],
-                         title=f"{result.case.name}: platform pitch per wave input"),
-               plot_pole_zero(result, paths[3]), plot_root_locus(loci, labels, paths[4])]
+    points = locus_points(data) if points is None else list(points)
+    written = []
+    with _style():
+        fig = new_figure()
+        for key, path in zip(keys, paths):
+            draw = DRAW[key]
+            if key in ("bode", "root_locus"):
+                draw(fig, data, points)
+            else:
+                draw(fig, data)
+            written.append(_save(fig, path))
+        fig.clear()
     return written
 
 
