@@ -340,7 +340,7 @@ def test_plot_command_writes_figures_and_refreshes_the_report(tmp_path):
     r = runner.invoke(plot, [str(out), "--case", str(EXAMPLE_CASE), "--zeta-plt", "0.3",
                              "--force"])
     assert r.exit_code == 0, r.output
-    assert "k_beta differs" in r.stderr  # re-run with other options than schedule.csv
+    assert "--zeta-plt ignored" in r.stderr  # plot never re-tunes (tests/outputs/test_figures.py)
     assert (out / "report.md").read_text().count("## Figures") == 1
 
 

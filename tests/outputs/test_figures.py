@@ -1,0 +1,277 @@
+"""The five figures (issue 17): reference images, the data behind each figure, and `plot`
+drawing from the folder's own files without re-tuning.
+
+Reference images are committed under tests/outputs/baseline/ and compared with
+``matplotlib.testing.compare.compare_images`` at an RMS tolerance of :data:`TOLERANCE` (0-255
+grey levels): the figures use a fixed size, dpi and font (DejaVu Sans, shipped with
+matplotlib) on the Agg backend, so only a change in what is drawn exceeds it. They are
+drawn from a frozen copy of schedules/iea15_quickstart (schedule.csv, DISCON.IN) so that
+regenerating the committed schedules does not move them. To refresh them after an
+intended change: ``FOWT_TUNE_UPDATE_BASELINE=1 pytest tests/outputs/test_figures.py``.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from click.testing import CliRunner
+
+from fowt_tune.outputs import plots
+from fowt_tune.rosco.reader import read_discon
+
+from tests.conftest import EXAMPLE_CASE, ROOT, ROSCO_SHIPPED_DISCON
+
+pytest.importorskip("matplotlib")
+
+BASELINE = Path(__file__).parent / "baseline"
+FROZEN = BASELINE / "iea15_quickstart"
+#: RMS difference allowed between a drawn figure and its reference image [grey levels, 0-255].
+TOLERANCE = 2.0
+
+
+@pytest.fixture(scope="module")
+def quick_data():
+    from fowt_tune.inputs.case import load_case
+
+    frame = plots.read_schedule_csv(FROZEN / "schedule.csv")
+    return plots.figure_data(frame, read_discon(FROZEN / "DISCON.IN"), load_case(EXAMPLE_CASE))
+
+
+def _lines(fig):
+    return {line.get_gid(): line for ax in fig.axes for line in ax.get_lines()
+            if line.get_gid()}
+
+
+def _draw(name, data):
+    fig = plots.new_figure()
+    with plots._style():
+        draw = plots.DRAW[name]
+        draw(fig, data)
+    return fig
+
+
+# --------------------------------------------------------------------------- images
+
+
+@pytest.mark.parametrize("key", list(plots.FIGURES))
+def test_figure_matches_its_reference_image(key, quick_data, tmp_path):
+    from matplotlib.testing.compare import compare_images
+
+    name = plots.FIGURES[key][0]
+    written = plots.write_plots(quick_data, tmp_path)
+    actual = tmp_path / name
+    assert actual in written
+    expected = BASELINE / name
+    if os.environ.get("FOWT_TUNE_UPDATE_BASELINE"):
+        shutil.copyfile(actual, expected)
+    assert expected.is_file(), f"no reference image {expected}"
+    result = compare_images(str(expected), str(actual), tol=TOLERANCE)
+    assert result is None, result
+
+
+# --------------------------------------------------------------------------- data behind them
+
+
+def test_gain_schedule_lines_are_schedule_csv_and_the_discon_as_rosco_reads_it(quick_data):
+    fig = _draw("gain_schedules", quick_data)
+    lines = _lines(fig)
+    frame = pd.read_csv(FROZEN / "schedule.csv", comment="#")
+    above = frame[frame["above_rated"]]
+    disc = read_discon(FROZEN / "DISCON.IN")
+    angles = np.asarray(disc["PC_GS_angles"], float)
+    for col in ("PC_GS_KP", "PC_GS_KI", "Fl_Kp"):
+        line = lines[f"schedule:{col}"]
+        np.testing.assert_array_equal(line.get_xdata(), above["wind_speed"].to_numpy())
+        np.testing.assert_array_equal(line.get_ydata(), above[col].to_numpy())
+    # the file's values as ROSCO interpolates them: PC_GS_* in blade pitch, Fl_Kp in wind speed
+    for col in ("PC_GS_KP", "PC_GS_KI"):
+        expected = np.interp(above["pitch"], angles, np.asarray(disc[col], float))
+        np.testing.assert_allclose(lines[f"discon:{col}"].get_ydata(), expected, rtol=1e-12)
+    fl = np.interp(above["wind_speed"], np.asarray(disc["Fl_U"], float),
+                   np.asarray(disc["Fl_Kp"], float))
+    np.testing.assert_allclose(lines["discon:Fl_Kp"].get_ydata(), fl, rtol=1e-12)
+    # ROSCO's shipped file, the same interpolation of its own tables
+    shipped = read_discon(ROSCO_SHIPPED_DISCON)
+    ref = lines["reference:PC_GS_KP"]
+    np.testing.assert_allclose(
+        ref.get_ydata(), np.interp(above["pitch"], np.asarray(shipped["PC_GS_angles"], float),
+                                   np.asarray(shipped["PC_GS_KP"], float)), rtol=1e-12)
+    # region 3 on its own scale: no below-rated point drawn; k_tau_g all zero -> no panel
+    assert lines["schedule:PC_GS_KP"].get_xdata().min() > frame.loc[~frame["above_rated"],
+                                                                    "wind_speed"].max()
+    assert (frame["k_tau_g"] == 0).all() and len(fig.axes) == 3
+    for ax in fig.axes:
+        assert "[" in ax.get_ylabel() and "[" in ax.get_xlabel()
+
+
+def test_damping_lines_shading_and_nmpz_marks(quick_data):
+    fig = _draw("damping", quick_data)
+    lines = _lines(fig)
+    frame = pd.read_csv(FROZEN / "schedule.csv", comment="#")
+    above = frame[frame["above_rated"]]
+    for col in ("zeta_plt_coupled", "zeta_plt_decoupled", "zeta_plt_ideal", "zeta0_plt",
+                "zeta_plt_target"):
+        np.testing.assert_array_equal(lines[f"schedule:{col}"].get_ydata(), above[col])
+    # ROSCO's shipped tuning on the same loop model: its own verify_discon numbers
+    from fowt_tune.inputs.case import load_case
+    from fowt_tune.rosco.verify import verify_discon
+
+    ref, _ = verify_discon(read_discon(ROSCO_SHIPPED_DISCON), load_case(EXAMPLE_CASE))
+    np.testing.assert_allclose(lines["reference:zeta_plt_coupled"].get_ydata(),
+                               ref["zeta_plt_coupled"], rtol=1e-12)
+    # NMPZ ticks sit in a strip at the bottom (axes coordinates), at the NMPZ wind speeds
+    om = lines["nmpz:omega_nmpz"]
+    np.testing.assert_array_equal(om.get_xdata(), above.loc[above["omega_nmpz"], "wind_speed"])
+    assert np.all(np.asarray(om.get_ydata()) < 0.1) and om.get_markersize() <= 5
+    ax = fig.axes[0]
+    assert "[-]" in ax.get_ylabel() and "[m/s]" in ax.get_xlabel()
+
+
+def test_damping_shades_exactly_the_unstable_above_rated_points():
+    frame = plots.read_schedule_csv(ROOT / "schedules" / "iea15_zeta_0.25" / "schedule.csv")
+    assert (~frame["stable"] & ~frame["above_rated"]).any()  # below-rated unstable rows exist
+    data = plots.figure_data(frame, None, None)
+    fig = _draw("damping", data)
+    spans = [p for p in fig.axes[0].patches if str(p.get_gid()).startswith("shade:")]
+    covered = []
+    for patch in spans:
+        if hasattr(patch, "get_width"):  # a Rectangle (matplotlib >= 3.9)
+            lo, hi = patch.get_x(), patch.get_x() + patch.get_width()
+        else:  # a Polygon
+            x = np.asarray(patch.get_xy())[:, 0]
+            lo, hi = float(np.min(x)), float(np.max(x))
+        covered += [w for w in frame["wind_speed"] if lo < w < hi]
+    expected = frame.loc[frame["above_rated"] & ~frame["stable"], "wind_speed"].tolist()
+    assert sorted(covered) == expected
+
+
+def test_pole_zero_colours_every_point_by_wind_speed(quick_data):
+    fig = _draw("pole_zero", quick_data)
+    ax = fig.axes[0]
+    colls = {c.get_gid(): c for c in ax.collections if c.get_gid()}
+    frame = quick_data.frame
+    ws = frame.loc[frame["above_rated"], "wind_speed"].to_numpy()
+    poles = colls["poles"]
+    n_states = len(poles.get_offsets()) // len(ws)
+    np.testing.assert_array_equal(poles.get_array(), np.repeat(ws, n_states))
+    # the zeros' edge colours are the colour bar's colour of their wind speed (RHP ones too)
+    zeros = colls["zeros:omega"]
+    cmap, norm = poles.get_cmap(), poles.norm
+    per = len(zeros.get_offsets()) // len(ws)
+    np.testing.assert_allclose(zeros.get_edgecolors(), cmap(norm(np.repeat(ws, per))))
+    assert len(fig.axes) == 2 and "wind speed [m/s]" in fig.axes[1].get_ylabel()
+
+
+def test_root_locus_follows_the_mode_and_passes_through_the_file_s_loop(quick_data):
+    points = plots.locus_points(quick_data)
+    loci = plots.root_loci(quick_data, points)
+    frame = quick_data.frame
+    for i, rl in zip(points, loci):
+        branches, ip, _, k0 = plots.tracked_locus(rl)
+        assert rl.k_beta[k0] == pytest.approx(frame["k_beta"].iloc[i], rel=1e-12)
+        lam = branches[k0, ip]
+        # at the file's k_beta the followed mode is schedule.csv's real-loop platform mode
+        assert -lam.real / abs(lam) == pytest.approx(frame["zeta_plt_coupled"].iloc[i],
+                                                     rel=1e-6)
+        assert abs(lam) == pytest.approx(frame["nu_plt_coupled"].iloc[i], rel=1e-6)
+        # and it is continuous: no step larger than a tenth of the branch's extent
+        steps = np.abs(np.diff(branches[:, ip]))
+        extent = np.ptp(branches[:, ip].real) + np.ptp(branches[:, ip].imag)
+        assert steps.max() < 0.1 * extent
+
+
+def test_track_branches_follows_crossing_modes_not_their_order():
+    from fowt_tune.core.responses import track_branches
+
+    k = np.linspace(0.0, 1.0, 101)
+    a = -0.1 + 1j * (0.5 + k)        # rises through b at k = 0.5
+    b = -0.2 + 1j * (1.5 - k)
+    c = -1.0 - 0.3 * k + 0j
+    truth = np.stack([a, b, c], axis=1)
+    rng = np.random.default_rng(3)
+    shuffled = np.array([row[rng.permutation(3)] for row in truth])
+    shuffled[0] = truth[0]
+    out = track_branches(shuffled)
+    np.testing.assert_array_equal(out, truth)
+    # sorting by imaginary part (a label) would swap a and b after the crossing
+    by_label = np.sort_complex(shuffled)
+    assert not np.array_equal(by_label[:, 1], truth[:, 0])
+
+
+def test_track_branches_keeps_each_row_a_permutation():
+    from fowt_tune.core.responses import track_branches
+
+    rng = np.random.default_rng(5)
+    lam = rng.normal(size=(30, 6)) + 1j * rng.normal(size=(30, 6))
+    out = track_branches(lam)
+    for row_in, row_out in zip(lam, out):
+        np.testing.assert_array_equal(np.sort_complex(row_in), np.sort_complex(row_out))
+
+
+# --------------------------------------------------------------------------- plot never re-tunes
+
+
+def test_plot_draws_the_folder_not_a_re_tuning(tmp_path):
+    """`schedule --plots` with one set of overrides, then `plot` with other overrides and
+    the case as is: the figures are identical to the first ones (drawn from the folder)."""
+    from matplotlib.testing.compare import compare_images
+
+    from fowt_tune.cli.main import main
+
+    out = tmp_path / "out"
+    runner = CliRunner()
+    r = runner.invoke(main, ["schedule", str(EXAMPLE_CASE), "-o", str(out), "--strategy",
+                             "zeta", "--zeta-plt", "0.1", "--plots", "-q", "--allow",
+                             "unstable", "--allow", "damping_below_target"])
+    assert r.exit_code in (0, 1), r.output
+    first = tmp_path / "first"
+    first.mkdir()
+    for name, _ in plots.FIGURES.values():
+        shutil.copyfile(out / name, first / name)
+    r = runner.invoke(main, ["plot", str(out), "--case", str(EXAMPLE_CASE), "--strategy",
+                             "coupled", "--zeta-plt", "0.3", "--force"])
+    assert r.exit_code == 0, r.output
+    assert "ignored" in r.stderr and "never re-tunes" in r.stderr
+    for name, _ in plots.FIGURES.values():
+        assert compare_images(str(first / name), str(out / name), tol=0) is None, name
+    # and the curves are the folder's: its k_beta (strategy zeta 0.1), not the case's design
+    frame = plots.read_schedule_csv(out / "schedule.csv")
+    from fowt_tune.inputs.case import load_case
+
+    data = plots.figure_data(frame, read_discon(out / "DISCON.IN"), load_case(EXAMPLE_CASE))
+    above = frame["above_rated"].to_numpy()
+    np.testing.assert_allclose(np.asarray(data.gains.k_beta)[above],
+                               frame.loc[above, "k_beta"], rtol=1e-5)
+    assert np.allclose(frame.loc[above, "zeta_plt_decoupled"], 0.1)
+
+
+def test_plot_without_a_case_draws_what_the_folder_holds(tmp_path):
+    from fowt_tune.cli.main import main
+
+    out = tmp_path / "folder"
+    out.mkdir()
+    for name in ("schedule.csv", "DISCON.IN"):
+        shutil.copyfile(FROZEN / name, out / name)  # the header's case path does not resolve
+    r = CliRunner().invoke(main, ["plot", str(out)])
+    assert r.exit_code == 0, r.output
+    assert (out / "gain_schedules.png").is_file() and (out / "platform_damping.png").is_file()
+    assert not (out / "root_locus.png").exists() and "give --case" in r.stderr
+
+
+def test_plot_refuses_a_case_with_other_operating_points(tmp_path):
+    from fowt_tune.cli.main import main
+
+    out = tmp_path / "folder"
+    out.mkdir()
+    frame = pd.read_csv(FROZEN / "schedule.csv")
+    frame["wind_speed"] += 0.5
+    frame.to_csv(out / "schedule.csv", index=False)
+    shutil.copyfile(FROZEN / "DISCON.IN", out / "DISCON.IN")
+    r = CliRunner().invoke(main, ["plot", str(out), "--case", str(EXAMPLE_CASE)])
+    assert r.exit_code == 2 and r.stderr.startswith("error:") and "operating points" in r.stderr
+    assert not list(out.glob("*.png"))
