@@ -70,14 +70,18 @@ def main():
               "template of another ROSCO version.")
 @click.option("--plots", is_flag=True, help="Also write PNG figures (needs matplotlib, the "
               "'plots' extra) and link them from report.md.")
+@click.option("--report-format", "report_format", type=click.Choice(["md", "html"]),
+              default="md", show_default=True,
+              help="html: also write OUTDIR/report.html, report.md as one self-contained "
+                   "page with the figures inline.")
 @click.option("--require-pass", is_flag=True,
               help="Write nothing (exit 1) when the tuning fails the gate; by default the "
                    "files are written and the exit code is 1.")
 @click.option("-q", "--quiet", is_flag=True, help="Do not print warnings to stderr.")
 @gate_options(formats=("text", "json"))
 @user_errors
-def schedule(case_file, outdir, template, perf_file, force, plots, require_pass, quiet, fmt,
-             strict, allow, **overrides):
+def schedule(case_file, outdir, template, perf_file, force, plots, report_format, require_pass,
+             quiet, fmt, strict, allow, **overrides):
     """Compute the gain schedule of CASE_FILE and write OUTDIR/schedule.csv, report.md and
     DISCON.IN (ROSCO 2.10).
 
@@ -104,6 +108,9 @@ def schedule(case_file, outdir, template, perf_file, force, plots, require_pass,
     result = tune(case)
     files = tuning_files(result, outdir, template=template, force_template=force,
                          perf_file=perf_file)
+    report_html = outdir / "report.html"
+    if report_format == "html":
+        files[report_html] = ""  # rendered below, once the figures exist; checked here
     check_writable(files, force)
     discon = outdir / "DISCON.IN"
     findings = list(result.diagnostics)  # the gate of the DISCON.IN (tuning_files)
@@ -121,6 +128,11 @@ def schedule(case_file, outdir, template, perf_file, force, plots, require_pass,
             report_md = outdir / "report.md"
             files[report_md] = replace_figures_section(files[report_md],
                                                        plots_markdown(figures, outdir))
+        if report_format == "html":
+            from ..outputs.html import markdown_to_html
+
+            files[report_html] = markdown_to_html(files[outdir / "report.md"], outdir,
+                                                  title=f"fowt-tune report: {case.name}")
         written = write_outputs(files, force=force)
     if fmt == "json":
         click.echo(dumps(report(discon if discon in files else None, findings, strict=strict,

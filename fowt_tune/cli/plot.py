@@ -47,10 +47,13 @@ def _case_of(outdir, case_file, discon):
 @click.option("--reference", "reference_file", type=click.Path(dir_okay=False, path_type=Path),
               help="A reference DISCON.IN (e.g. ROSCO's own tuning of the turbine) drawn beside "
                    "ours; default ROSCO's shipped file when the case is the IEA-15/VolturnUS-S.")
+@click.option("--report-format", "report_format", type=click.Choice(["md", "html"]),
+              default="md", show_default=True,
+              help="html: also write OUTDIR/report.html with the figures inline.")
 @control_overrides
 @click.option("--force", is_flag=True, help="Overwrite existing figures.")
 @user_errors
-def plot(outdir, case_file, reference_file, force, **overrides):
+def plot(outdir, case_file, reference_file, report_format, force, **overrides):
     """Draw the figures of OUTDIR from its own schedule.csv and DISCON.IN, and link them from
     OUTDIR/report.md.
 
@@ -89,12 +92,26 @@ def plot(outdir, case_file, reference_file, force, **overrides):
     if case is None:
         click.echo("note: no case; only the gain-schedule and damping figures are drawn "
                    "(give --case for the others)", err=True)
-    written = write_plots(data, outdir, force=force)
     report = outdir / "report.md"
+    report_html = outdir / "report.html"
+    if report_format == "html":
+        if not report.exists():
+            raise InputError("not found: --report-format html converts the folder's report.md",
+                             path=report)
+        if report_html.exists() and not force:
+            raise InputError("exists already; use --force to overwrite it", path=report_html)
+    written = write_plots(data, outdir, force=force)
     if report.exists():
-        text = report.read_text(encoding="utf-8")
-        write_atomic(report, replace_figures_section(text, plots_markdown(written, outdir)))
+        text = replace_figures_section(report.read_text(encoding="utf-8"),
+                                       plots_markdown(written, outdir))
+        write_atomic(report, text)
         written.append(report)
+        if report_format == "html":
+            from ..outputs.html import markdown_to_html
+
+            write_atomic(report_html, markdown_to_html(text, outdir,
+                                                       title=f"fowt-tune report: {data.name}"))
+            written.append(report_html)
     else:
         click.echo(f"note: no {report}; figures written but not linked from a report "
                    "(run `fowt-tune schedule` first, or `schedule --plots`)", err=True)

@@ -141,7 +141,7 @@ def shown_path(path, outdir) -> str:
 
 
 def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, template=None,
-                 force_template=False, perf_file="copy", gate=True) -> dict:
+                 force_template=False, perf_file="copy", gate=True, reference=True) -> dict:
     """Render the files of one tuning (nothing is written here).
 
     Parameters
@@ -166,7 +166,10 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
     gate : bool
         Replace ``result.diagnostics`` by the findings of the rendered DISCON.IN on the
         result's case (:func:`fowt_tune.rosco.verify.gate`, what ``check --case`` reports)
-        before report.md is rendered.
+        before report.md is rendered; the DISCON.IN header then lists the same findings.
+    reference : bool
+        Compare with ROSCO's own tuning of the turbine in report.md when the case is that
+        turbine (:func:`fowt_tune.outputs.reference.load_reference`).
 
     Returns
     -------
@@ -232,10 +235,25 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
         _, found = file_gate(parse_discon(files[path], path), result.case, path=path,
                              staged=staged)
         result.diagnostics = found + [d for d in result.diagnostics if d.code == "no_discon"]
+        if template is None:
+            # the header lists the gate's findings (comments only: the gate's verdict stands)
+            files[path] = render_discon(result, discon_path=path, perf_file=source,
+                                        tool_version=__version__, case_path=case_shown,
+                                        ours=ours, perf_name=name)
     if schedule:
         files[outdir / "schedule.csv"] = render_schedule_csv(result)
     if report:
-        files[outdir / "report.md"] = render_report(result, case_shown=case_shown, ours=ours)
+        disc = ref = None
+        if outdir / "DISCON.IN" in files:
+            from ..rosco.reader import parse_discon
+
+            disc = parse_discon(files[outdir / "DISCON.IN"], outdir / "DISCON.IN")
+            if reference:
+                from .reference import load_reference
+
+                ref = load_reference(result.case)
+        files[outdir / "report.md"] = render_report(result, case_shown=case_shown, ours=ours,
+                                                    disc=disc, reference=ref)
     return files
 
 

@@ -73,8 +73,9 @@ def _source_text(case) -> str:
     return ", ".join(f"`{_relative(s, case.path)}`" for s in sources)
 
 
-def render_report(result, case_shown=None, ours=None) -> str:
-    """A Markdown summary: inputs, targets, the per-point analysis, and the warnings.
+def render_report(result, case_shown=None, ours=None, disc=None, reference=None) -> str:
+    """A Markdown summary: inputs, targets, the verdict, the findings, the per-point analysis,
+    the DISCON.IN values as written and ROSCO's own tuning beside them.
 
     Parameters
     ----------
@@ -84,11 +85,17 @@ def render_report(result, case_shown=None, ours=None) -> str:
     ours : dict, optional
         The DISCON.IN values of ``result``
         (:func:`fowt_tune.rosco.writer.owned_parameters`) when the caller has them already.
+    disc : fowt_tune.rosco.reader.DisconFile, optional
+        The DISCON.IN as written (parsed back): its values are tabulated as ROSCO reads them.
+    reference : fowt_tune.outputs.reference.Reference, optional
+        ROSCO's own tuning of the turbine on the same plant, shown side by side.
 
     Returns
     -------
     str
     """
+    from . import review
+
     case, f = result.case, result.columns
     c, t, p = case.control, case.turbine, case.platform
     nu_plt = float(result.plant.nu_plt.flat[0])
@@ -120,18 +127,14 @@ def render_report(result, case_shown=None, ours=None) -> str:
         "actuator and torque law; fowt_tune.core.rosco_loop); the *_ideal columns of "
         "schedule.csv are the paper's unfiltered loop eig(A0 + Bc·K0).",
         "",
-        "## Warnings",
-        "",
     ]
-    if result.diagnostics:
-        lines += [f"- **{d.severity}** `{d.code}`: {d.message}" for d in result.diagnostics]
-    else:
-        lines.append("None.")
+    lines += review.verdict_section(result, result.diagnostics, reference)
+    lines += review.findings_section(result.diagnostics)
     above = np.asarray(f["above_rated"], bool)
     below = np.asarray(f["wind_speed"])[~above]
-    lines += ["", "## Schedule (pitch-controlled points)", ""]
+    lines += ["## Schedule (pitch-controlled points)", ""]
     if below.size:
-        lines += [f"Below rated (listed in schedule.csv only, no warnings): "
+        lines += [f"Below rated (ROSCO's pitch loop inactive; listed in schedule.csv only): "
                   f"{', '.join(f'{w:g}' for w in below)} m/s.", ""]
     cols = [("wind_speed", "v [m/s]"), ("k_P", "k_P [s]"), ("k_I", "k_I [-]"),
             ("k_beta", "k_beta [s]"), ("k_tau_g", "k_tau_g [N·m·s/rad]"),
@@ -143,9 +146,17 @@ def render_report(result, case_shown=None, ours=None) -> str:
             ("omega_nmpz", "ω-NMPZ"), ("m_tau_g_min", "m_tau_g min")]
     lines.append("| " + " | ".join(h for _, h in cols) + " |")
     lines.append("|" + "---|" * len(cols))
+    no_interval = ("k_beta_stable_min", "k_beta_stable_max")
     for i in np.flatnonzero(above):
-        lines.append("| " + " | ".join(_num(f[k][i]) for k, _ in cols) + " |")
+        empty = all(k in f and np.isnan(float(f[k][i])) for k in no_interval)
+        lines.append("| " + " | ".join("none¹" if empty and k in no_interval else _num(f[k][i])
+                                        for k, _ in cols) + " |")
+    reasons = review.unstable_reasons(result)
+    if reasons:
+        lines += ["", "¹ No stable k_beta exists at these points:", ""] + reasons
     lines += ["", "Full table with all columns and units: `schedule.csv`.", ""]
+    if disc is not None:
+        lines += review.values_section(result, disc, reference)
     lines += _filter_section(result, ours)
     if getattr(case, "rosco_options", None) is not None:
         from ..tuning.rosco_defaults import describe_choices

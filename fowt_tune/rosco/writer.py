@@ -628,6 +628,8 @@ def _header(result, ours, *, tool_version, case_path, perf_name) -> list:
             _short(cols["k_I"][i]), _short(cols["k_beta"][i]), _short(cols["k_tau_g"][i])]))
     warn = []
     for i in range(n):
+        if cols["above_rated"][i] is not None and not bool(cols["above_rated"][i]):
+            continue  # ROSCO's pitch loop is inactive below rated (as report.md says)
         issues = []
         if cols["stable"][i] is not None and not bool(cols["stable"][i]):
             issues.append("closed loop UNSTABLE")

@@ -1,0 +1,243 @@
+"""The design-review sections of report.md: the file's values next to ours, the findings with
+their codes, ROSCO's own tuning of the turbine side by side, and a verdict (issue 17).
+
+Everything here is read from what is written: the DISCON.IN text as parsed back
+(:mod:`fowt_tune.rosco.reader`), the gains as ROSCO interpolates them
+(:func:`fowt_tune.rosco.verify.gains_from_discon`) and the one list of findings of the gate
+(:func:`fowt_tune.rosco.verify.gate`), the same list the DISCON.IN header prints.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: DISCON.IN filter and actuator parameters shown in the report (as written).
+FILTER_NAMES = ("F_LPFType", "F_LPFCornerFreq", "F_LPFDamping", "F_NumNotchFilts",
+                "F_NotchFreqs", "F_NotchBetaNum", "F_NotchBetaDen", "F_GenSpdNotch_N",
+                "F_GenSpdNotch_Ind", "F_TwrTopNotch_N", "F_TwrTopNotch_Ind", "F_FlCornerFreq",
+                "F_FlHighPassFreq", "F_FlpCornerFreq", "Fl_Mode", "PA_Mode", "PA_CornerFreq",
+                "PA_Damping")
+#: Units of :data:`FILTER_NAMES` (ROSCO's, SI).
+FILTER_UNITS = {"F_LPFCornerFreq": "rad/s", "F_NotchFreqs": "rad/s", "F_FlCornerFreq":
+                "rad/s, -", "F_FlHighPassFreq": "rad/s", "F_FlpCornerFreq": "rad/s, -",
+                "PA_CornerFreq": "rad/s", "F_LPFDamping": "-", "F_NotchBetaNum": "-",
+                "F_NotchBetaDen": "-", "PA_Damping": "-"}
+
+
+def _fmt(value, fmt="{:.4g}"):
+    if value is None:
+        return "–"
+    if isinstance(value, (bool, np.bool_)):
+        return "yes" if value else "no"
+    if isinstance(value, (tuple, list, np.ndarray)):
+        return ", ".join(_fmt(v, fmt) for v in value) if len(value) else "–"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, float) and not np.isfinite(value):
+        return "–" if np.isnan(value) else ("∞" if value > 0 else "−∞")
+    return fmt.format(value)
+
+
+def file_gains(disc, points):
+    """The gains as written in ``disc`` at each operating point, as ROSCO reads them.
+
+    Parameters
+    ----------
+    disc : fowt_tune.rosco.reader.DisconFile
+    points : fowt_tune.inputs.table.OperatingPoints
+
+    Returns
+    -------
+    dict of str -> numpy.ndarray
+        PC_GS_KP [s], PC_GS_KI [-] (interpolated in blade pitch), Fl_Kp [s] (in wind speed).
+    """
+    from ..core.convention import to_rosco
+    from ..rosco.verify import gains_from_discon
+
+    g = gains_from_discon(disc, points)
+    kp, ki, fl = to_rosco(g.k_P, g.k_I, g.k_beta)
+    return {"PC_GS_KP": np.asarray(kp, float), "PC_GS_KI": np.asarray(ki, float),
+            "Fl_Kp": np.asarray(fl, float)}
+
+
+def values_section(result, disc, reference=None) -> list:
+    """'DISCON.IN as written' table: the file's PC_GS_KP, PC_GS_KI, Fl_Kp at each
+    above-rated point next to our k_P, k_I, k_beta, and the real-loop damping; ROSCO's
+    shipped tuning beside them when known; the filters as written.
+
+    Parameters
+    ----------
+    result : TuningResult
+    disc : fowt_tune.rosco.reader.DisconFile
+        The DISCON.IN as written.
+    reference : fowt_tune.outputs.reference.Reference, optional
+
+    Returns
+    -------
+    list of str
+        Markdown lines.
+    """
+    f = result.columns
+    above = np.flatnonzero(np.asarray(f["above_rated"], bool))
+    values = file_gains(disc, result.points)
+    ref = None
+    if reference is not None:
+        ref = reference.frame.set_index("wind_speed")
+        ref_values = file_gains(reference.values, result.points)
+    head = ["v [m/s]", "PC_GS_KP [s] (file)", "k_P [s]", "PC_GS_KI [-] (file)", "k_I [-]",
+            "Fl_Kp [s] (file)", "k_beta [s]", "ζ_plt real loop", "stable"]
+    if ref is not None:
+        head += ["ROSCO PC_GS_KP [s]", "ROSCO PC_GS_KI [-]", "ROSCO Fl_Kp [s]",
+                 "ROSCO ζ_plt real loop", "ROSCO stable"]
+    out = ["## DISCON.IN as written, next to our gains", "",
+           "The file's values at each pitch-controlled point as ROSCO interpolates them "
+           "(PC_GS_* in blade pitch, Fl_Kp in its wind-speed estimate), beside our k_P, k_I, "
+           "k_beta (PC_GS_KP = −k_P, PC_GS_KI = −k_I, Fl_Kp = −k_beta)"
+           + (f", and ROSCO's own tuning of this turbine (`{reference.path.name}`) flown on the "
+              "same plant and loop model" if ref is not None else "") + ".", "",
+           "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for i in above:
+        w = float(f["wind_speed"][i])
+        cells = [_fmt(w, "{:g}"), _fmt(values["PC_GS_KP"][i]), _fmt(float(f["k_P"][i])),
+                 _fmt(values["PC_GS_KI"][i]), _fmt(float(f["k_I"][i])),
+                 _fmt(values["Fl_Kp"][i]), _fmt(float(f["k_beta"][i])),
+                 _fmt(float(f["zeta_plt_coupled"][i])), _fmt(bool(f["stable"][i]))]
+        if ref is not None:
+            row = ref.loc[w] if w in ref.index else None
+            cells += [_fmt(ref_values["PC_GS_KP"][i]), _fmt(ref_values["PC_GS_KI"][i]),
+                      _fmt(ref_values["Fl_Kp"][i]),
+                      _fmt(None if row is None else float(row["zeta_plt_coupled"])),
+                      _fmt(None if row is None else bool(row["stable"]))]
+        out.append("| " + " | ".join(cells) + " |")
+    out += ["", "### Filters and actuator (as written)", "",
+            "| parameter | unit | this DISCON.IN |" + (" ROSCO's file |" if ref is not None
+                                                      else ""),
+            "|---|---|---|" + ("---|" if ref is not None else "")]
+    for name in FILTER_NAMES:
+        ours = disc.get(name)
+        theirs = reference.values.get(name) if ref is not None else None
+        if ours is None and theirs is None:
+            continue
+        row = f"| {name} | {FILTER_UNITS.get(name, '-')} | {_fmt(ours, '{:.6g}')} |"
+        if ref is not None:
+            row += f" {_fmt(theirs, '{:.6g}')} |"
+        out.append(row)
+    out.append("")
+    return out
+
+
+def findings_section(findings) -> list:
+    """The gate's findings with their codes (the list the DISCON.IN header prints).
+
+    Parameters
+    ----------
+    findings : list of fowt_tune.findings.Finding
+
+    Returns
+    -------
+    list of str
+    """
+    from ..findings import sort_findings
+
+    out = ["## Findings", "",
+           "The gate's findings on the DISCON.IN as written (`fowt-tune check --case` reports the "
+           "same; codes in docs/findings.md; the DISCON.IN header lists the same codes).", ""]
+    if not findings:
+        return out + ["None.", ""]
+    for d in sort_findings(findings):
+        ws = getattr(d, "wind_speeds", ()) or ()
+        where = (f" (at {', '.join(f'{w:g}' for w in ws)} m/s)"
+                 if len(ws) and "m/s" not in d.message else "")
+        out.append(f"- **{d.severity}** `{d.code}`: {d.message}{where}")
+    return out + [""]
+
+
+def unstable_reasons(result) -> list:
+    """Why an above-rated point has no stable k_beta (one line per such point).
+
+    Parameters
+    ----------
+    result : TuningResult
+
+    Returns
+    -------
+    list of str
+    """
+    f = result.columns
+    out = []
+    above = np.asarray(f["above_rated"], bool)
+    lo = np.asarray(f.get("k_beta_stable_min", np.full(above.shape, np.nan)), float)
+    hi = np.asarray(f.get("k_beta_stable_max", np.full(above.shape, np.nan)), float)
+    for i in np.flatnonzero(above & np.isnan(lo) & np.isnan(hi)):
+        zp, zr = float(f["zeta_plt_coupled"][i]), float(f["zeta_rot_coupled"][i])
+        which = ("the platform mode" if zp < 0 else "the rotor-speed mode" if zr < 0
+                 else "a filter or actuator mode")
+        out.append(f"- {float(f['wind_speed'][i]):g} m/s: no Fl_Kp stabilises the loop ROSCO "
+                   f"runs with PC_GS_KP = {-float(f['k_P'][i]):.4g} s, PC_GS_KI = "
+                   f"{-float(f['k_I'][i]):.4g} and these filters; at the written Fl_Kp "
+                   f"{which} is unstable (ζ_plt = {zp:.3g}, ζ_rot = {zr:.3g}, largest Re λ = "
+                   f"{float(f['max_real_eig'][i]):.3g} 1/s). The speed loop itself must change "
+                   "(slower nu_rot, other filters), not k_beta.")
+    return out
+
+
+def verdict_section(result, findings, reference=None) -> list:
+    """A one-paragraph verdict: does the file pass the gate, how much platform damping above
+    rated against the target, and against ROSCO's own tuning.
+
+    Parameters
+    ----------
+    result : TuningResult
+    findings : list of fowt_tune.findings.Finding
+    reference : Reference, optional
+
+    Returns
+    -------
+    list of str
+    """
+    from ..findings import failed
+
+    f = result.columns
+    above = np.asarray(f["above_rated"], bool)
+    ws = np.asarray(f["wind_speed"], float)[above]
+    stable = np.asarray(f["stable"], bool)[above]
+    zeta = np.asarray(f["zeta_plt_coupled"], float)[above]
+    target = np.asarray(f.get("zeta_plt_target", np.full(above.shape, np.nan)), float)[above]
+    errors = sorted({d.code for d in findings if d.severity == "error"})
+    warnings = sorted({d.code for d in findings if d.severity == "warning"})
+    parts = [("**Verdict: the DISCON.IN passes the gate**" if not failed(findings) else
+              "**Verdict: the DISCON.IN FAILS the gate**")
+             + (f" (errors: {', '.join(f'`{c}`' for c in errors)})" if errors else "")
+             + (f"; warnings: {', '.join(f'`{c}`' for c in warnings)}" if warnings else "")
+             + "."]
+    if ws.size:
+        n_ok = int(stable.sum())
+        unstable = ws[~stable]
+        parts.append(f"ROSCO's loop with this file is stable at {n_ok} of {ws.size} "
+                     "pitch-controlled points"
+                     + (f" (unstable at {', '.join(f'{w:g}' for w in unstable)} m/s)"
+                        if unstable.size else "") + ".")
+        parts.append(f"Its platform damping above rated is ζ_plt = {np.nanmin(zeta):.3g} to "
+                     f"{np.nanmax(zeta):.3g}")
+        has_target = np.isfinite(target)
+        if has_target.any():
+            from ..findings import DAMPING_TOLERANCE
+
+            low = has_target & (zeta < target - DAMPING_TOLERANCE)
+            parts[-1] += (", within the target's tolerance everywhere" if not low.any() else
+                          f", more than {DAMPING_TOLERANCE:g} below the target at "
+                          f"{', '.join(f'{w:g}' for w in ws[low])} m/s")
+        parts[-1] += "."
+        if reference is not None:
+            ref = reference.frame
+            parts.append(f"ROSCO's own tuning of this turbine, flown on the same model, gives "
+                         f"ζ_plt = {ref['zeta_plt_coupled'].min():.3g} to "
+                         f"{ref['zeta_plt_coupled'].max():.3g} (mean "
+                         f"{ref['zeta_plt_coupled'].mean():.3g} against our {np.nanmean(zeta):.3g})"
+                         f" and is stable at {int(ref['stable'].sum())} of {len(ref)} points.")
+        om = np.asarray(f["omega_nmpz"], bool)[above]
+        if om.any():
+            parts.append(f"The pitch-to-speed response is non-minimum-phase (ω-NMPZ) at "
+                         f"{int(om.sum())} of {ws.size} points: speed regulation there is "
+                         "limited by the plant, not by the tuning.")
+    return ["## Verdict", "", " ".join(parts), ""]
