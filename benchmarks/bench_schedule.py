@@ -6,8 +6,11 @@ analysis over many design variants (operating points × variants in one numpy ca
 ROSCO's toolbox (``tune_controller`` + ``write_DISCON``) as a process on the same case. The
 process median is taken for the console script (when installed beside this Python) and for
 ``python -m fowt_tune``, next to ``python -c "import numpy"`` as the floor no numpy program
-goes below. ``--startup`` measures only those processes. The machine's load average is printed
-with the timings: they mean little on a busy machine.
+goes below. ``--startup`` measures only those processes. ``--plots`` measures the figures
+(issue 17, targets <= 1.5 s each on the example): ``schedule --plots`` and ``plot OUTDIR`` as
+processes, beside ``schedule`` without figures, and the five figures drawn in-process (one Agg
+figure reused). The machine's load average is printed with the timings: they mean little on a
+busy machine; the child's CPU time is printed too.
 """
 
 from __future__ import annotations
@@ -45,6 +48,9 @@ def best_of(func, repeat=5):
 def main():
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
     runs = int(args[0]) if args else 15
+    if "--plots" in sys.argv:
+        figures(runs)
+        return
     if "--startup" not in sys.argv:
         in_process()
     cli = startup(runs)
@@ -92,6 +98,45 @@ def startup(runs):
           f"of {runs} runs "
           f"(target <= 0.40 s); load average {os.getloadavg()[0]:.1f}")
     return cli
+
+
+def figures(runs):
+    """Print the medians [s] of the figure commands and of drawing the figures in-process."""
+    from fowt_tune.outputs import plots
+    from fowt_tune.outputs.files import tuning_files
+
+    result = tune(load_case(CASE))
+    with tempfile.TemporaryDirectory() as tmp:
+        files = tuning_files(result, Path(tmp))
+        data = plots.result_figure_data(result, files, Path(tmp))
+        plots.write_plots(data, tmp, force=True)  # imports and caches warm
+        draw = []
+        for _ in range(runs):
+            start = time.perf_counter()
+            plots.write_plots(data, tmp, force=True)
+            draw.append(time.perf_counter() - start)
+    print(f"five figures in-process (data ready, one reused Agg figure): median "
+          f"{statistics.median(draw):.3f} s of {runs} runs")
+    console = Path(sys.executable).with_name("fowt-tune")
+    exe = [str(console)] if console.exists() else [sys.executable, "-m", "fowt_tune"]
+    cpu = []
+    base = ["schedule", str(CASE), "-o", "{tmp}", "--force", "-q"]
+    plain = median_process(exe + base, runs, cpu)
+    print(f"fowt-tune schedule: median {plain:.3f} s (CPU {cpu[-1]:.3f} s) of {runs} runs; "
+          f"load average {os.getloadavg()[0]:.1f}")
+    with_plots = median_process(exe + base + ["--plots"], runs, cpu)
+    print(f"fowt-tune schedule --plots: median {with_plots:.3f} s (CPU {cpu[-1]:.3f} s) "
+          f"(target <= 1.5 s; figures add {with_plots - plain:.3f} s); load average "
+          f"{os.getloadavg()[0]:.1f}")
+    with tempfile.TemporaryDirectory() as tmp:
+        subprocess.run(exe + ["schedule", str(CASE), "-o", tmp, "--force", "-q"], check=True,
+                       capture_output=True, cwd=ROOT)
+        t = median_process(exe + ["plot", tmp, "--case", str(CASE), "--force"], runs, cpu)
+        print(f"fowt-tune plot OUTDIR --case CASE: median {t:.3f} s (CPU {cpu[-1]:.3f} s) of "
+              f"{runs} runs (target <= 1.5 s); load average {os.getloadavg()[0]:.1f}")
+        t = median_process(exe + ["plot", tmp, "--force"], runs, cpu)
+        print(f"fowt-tune plot OUTDIR (case from the DISCON.IN header): median {t:.3f} s "
+              f"(CPU {cpu[-1]:.3f} s)")
 
 
 def toolbox_comparison(runs, cli):

@@ -55,26 +55,31 @@ def write_sweep(model, tunings, speeds, seeds, *, turbulence, waves, excitation,
         sys.exit(EXIT_PARTIAL)
 
 
-def sweep_plots(done, output, cols, scale):
-    import matplotlib
+#: Axis label (with the unit after ``scale``) of each sweep statistic.
+SWEEP_LABELS = {"phi_std": "platform pitch std φ_std [deg]",
+                "tower_base_moment_std": "tower-base moment std [MN·m]",
+                "DEL": "tower-base damage-equivalent load [MN·m]",
+                "power_mean": "mean power [MW]", "pitch_std": "blade pitch std [deg]"}
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+
+def sweep_plots(done, output, cols, scale):
+    from ..outputs.plots import _save, _style, new_figure
 
     paths = []
-    for col in cols:
-        fig, ax = plt.subplots(figsize=(6, 4))
-        for label, part in done.groupby("tuning"):
-            m = part.groupby("wind_speed")[col].mean() * scale[col]
-            ax.plot(m.index, m.values, "o-", label=label)
-        ax.set_xlabel("wind speed [m/s]")
-        ax.set_ylabel(col)
-        ax.grid(True, alpha=0.3)
-        ax.legend()
-        path = output.with_name(f"{output.stem}_{col}.png")
-        fig.tight_layout()
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        paths.append(path)
+    with _style():
+        fig = new_figure()  # one Agg figure reused, fixed margins (no tight_layout)
+        for col in cols:
+            fig.clear()
+            fig.set_size_inches(6.0, 4.0)
+            ax = fig.subplots()
+            for label, part in done.groupby("tuning"):
+                m = part.groupby("wind_speed")[col].mean() * scale[col]
+                ax.plot(m.index, m.values, "o-", label=label)
+            ax.set_xlabel("wind speed [m/s]")
+            ax.set_ylabel(SWEEP_LABELS.get(col, col))
+            ax.grid(True, alpha=0.3)
+            ax.legend()
+            fig.subplots_adjust(left=0.14, right=0.97, bottom=0.13, top=0.95)
+            paths.append(_save(fig, output.with_name(f"{output.stem}_{col}.png")))
     return paths
 

@@ -548,7 +548,18 @@ def tracked_locus(locus):
 
 
 def locus_points(data, count=3):
-    """Rows of the Bode and root-locus panels: first, middle and last above rated."""
+    """Rows of the Bode and root-locus panels: first, middle and last above rated.
+
+    Parameters
+    ----------
+    data : FigureData
+    count : int
+        How many rows at most.
+
+    Returns
+    -------
+    list of int
+    """
     rows = data.above if data.above.size else np.arange(len(data.frame))
     if rows.size <= count:
         return [int(i) for i in rows]
@@ -564,7 +575,19 @@ def _gains_at(data, i):
 
 def root_loci(data, points):
     """:func:`responses.root_locus` at each row of ``points``, its grid holding the file's
-    k_beta exactly (list of RootLocus)."""
+    k_beta exactly.
+
+    Parameters
+    ----------
+    data : FigureData
+        Needs ``plant``, ``gains`` (and ``settings`` for ROSCO's loop).
+    points : list of int
+        Rows of ``data.frame``.
+
+    Returns
+    -------
+    list of responses.RootLocus
+    """
     loci = []
     for i in points:
         plant, gains = data.plant.take(i), _gains_at(data, i)
@@ -694,10 +717,12 @@ def _draw_bode(fig, bodes, labels, title):
         ax.set_xlabel("ω [rad/s]")
         ax.set_title(label)
         ax.grid(True, which="major", alpha=0.3)
-        from matplotlib.ticker import NullLocator
+        from matplotlib.ticker import FuncFormatter, NullLocator
 
-        ax.xaxis.set_minor_locator(NullLocator())
-        ax.yaxis.set_minor_locator(NullLocator())
+        plain = FuncFormatter(lambda v, _: f"{v:g}")  # no mathtext 10^k labels: much faster
+        for axis in (ax.xaxis, ax.yaxis):
+            axis.set_minor_locator(NullLocator())
+            axis.set_major_formatter(plain)
         ax.legend(fontsize=7, loc="lower left")
     axes[0][0].set_ylabel("|φ/w| · K_t / (dTaw/dw)  [-]")
     fig.suptitle(title)
@@ -804,7 +829,18 @@ NEEDS_PLANT = ("bode", "pole_zero", "root_locus")
 
 
 def figure_paths(outdir, keys=None):
-    """The PNG paths :func:`write_plots` writes into ``outdir``, in order."""
+    """The PNG paths :func:`write_plots` writes into ``outdir``, in order.
+
+    Parameters
+    ----------
+    outdir : str or Path
+    keys : list of str, optional
+        :data:`FIGURES` keys (default all).
+
+    Returns
+    -------
+    list of Path
+    """
     keys = list(FIGURES) if keys is None else keys
     return [Path(outdir) / FIGURES[k][0] for k in keys]
 
