@@ -252,6 +252,7 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
                 from .reference import load_reference
 
                 ref = load_reference(result.case)
+                result.reference = ref  # the figures of `schedule --plots` reuse it
         files[outdir / "report.md"] = render_report(result, case_shown=case_shown, ours=ours,
                                                     disc=disc, reference=ref)
     return files

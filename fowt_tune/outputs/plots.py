@@ -272,6 +272,8 @@ def result_figure_data(result, files=None, outdir=None, reference=None) -> Figur
         from ..rosco.reader import parse_discon
 
         discon = parse_discon(files[outdir / "DISCON.IN"], outdir / "DISCON.IN")
+    if reference is None and hasattr(result, "reference"):
+        reference = result.reference or False  # analysed already for report.md
     return figure_data(frame, discon, result.case, plant=result.plant, points=result.points,
                        reference=reference, name=result.case.name)
 

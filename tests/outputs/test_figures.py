@@ -13,6 +13,7 @@ intended change: ``FOWT_TUNE_UPDATE_BASELINE=1 pytest tests/outputs/test_figures
 from __future__ import annotations
 
 import os
+import re
 import shutil
 from pathlib import Path
 
@@ -275,3 +276,15 @@ def test_plot_refuses_a_case_with_other_operating_points(tmp_path):
     r = CliRunner().invoke(main, ["plot", str(out), "--case", str(EXAMPLE_CASE)])
     assert r.exit_code == 2 and r.stderr.startswith("error:") and "operating points" in r.stderr
     assert not list(out.glob("*.png"))
+
+
+def test_sweep_plots_label_every_axis_with_its_unit(tmp_path):
+    from fowt_tune.cli.sweep_output import SWEEP_LABELS, sweep_plots
+
+    cols = list(SWEEP_LABELS)
+    done = pd.DataFrame({"tuning": ["a", "a", "b", "b"], "wind_speed": [12.0, 14.0, 12.0, 14.0],
+                         **{c: [1.0, 2.0, 3.0, 4.0] for c in cols}})
+    paths = sweep_plots(done, tmp_path / "sweep.csv", cols, {c: 1.0 for c in cols})
+    assert [p.name for p in paths] == [f"sweep_{c}.png" for c in cols]
+    assert all(p.read_bytes()[:4] == b"\x89PNG" for p in paths)
+    assert all(re.search(r"\[[^\]]+\]$", SWEEP_LABELS[c]) for c in cols)
