@@ -178,7 +178,7 @@ def read_schedule_csv(source):
 
 
 def figure_data(frame, discon=None, case=None, *, plant=None, points=None, inputs=None,
-                reference=None, name=None) -> FigureData:
+                reference=None, name=None, settings=None) -> FigureData:
     """Assemble :class:`FigureData` from a folder's schedule.csv and DISCON.IN.
 
     Nothing is re-tuned: the gains are the file's (as ROSCO interpolates them at each
@@ -197,6 +197,8 @@ def figure_data(frame, discon=None, case=None, *, plant=None, points=None, input
     reference : Reference, False or None
         None: ROSCO's shipped tuning when the case is that turbine; False: none.
     name : str, optional
+    settings : fowt_tune.core.rosco_loop.LoopSettings, optional
+        The loop to analyse when there is no ``discon`` (default: the paper's loop).
 
     Returns
     -------
@@ -221,7 +223,7 @@ def figure_data(frame, discon=None, case=None, *, plant=None, points=None, input
             raise InputError(f"schedule.csv's wind speeds {ws.tolist()} are not the case's "
                              f"operating points {theirs.tolist()} m/s: give the case the folder "
                              "was made from", path=getattr(case, "path", None))
-    gains = settings = None
+    gains = None
     if discon is not None and points is not None:
         from ..core.rosco_loop import LoopSettings
         from ..rosco.verify import gains_from_discon
@@ -274,8 +276,13 @@ def result_figure_data(result, files=None, outdir=None, reference=None) -> Figur
         discon = parse_discon(files[outdir / "DISCON.IN"], outdir / "DISCON.IN")
     if reference is None and hasattr(result, "reference"):
         reference = result.reference or False  # analysed already for report.md
+    settings = None
+    if discon is None and getattr(result, "discon", None):
+        from ..core.rosco_loop import LoopSettings
+
+        settings = LoopSettings.from_discon(result.discon)  # the loop the result was analysed on
     return figure_data(frame, discon, result.case, plant=result.plant, points=result.points,
-                       reference=reference, name=result.case.name)
+                       reference=reference, name=result.case.name, settings=settings)
 
 
 # --------------------------------------------------------------------------- helpers

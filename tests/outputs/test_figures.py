@@ -288,3 +288,22 @@ def test_sweep_plots_label_every_axis_with_its_unit(tmp_path):
     assert [p.name for p in paths] == [f"sweep_{c}.png" for c in cols]
     assert all(p.read_bytes()[:4] == b"\x89PNG" for p in paths)
     assert all(re.search(r"\[[^\]]+\]$", SWEEP_LABELS[c]) for c in cols)
+
+
+def test_bode_curves_are_normalised_by_the_static_gain(quick_data):
+    """|φ/w|·K_t/(dTaw/dw) → 1 as ω → 0 (a rate feedback and a speed loop add no static
+    platform moment): every curve starts at 1, and the band is [ν/√2, √2·ν]."""
+    fig = plots.new_figure()
+    with plots._style():
+        plots.draw_bode(fig, quick_data)
+    nu = quick_data.col("nu_plt")[0]
+    for ax in fig.axes:
+        curves = [ln for ln in ax.get_lines() if len(ln.get_xdata()) > 10]
+        assert len(curves) >= 4
+        for line in curves:
+            assert line.get_ydata()[0] == pytest.approx(1.0, rel=0.02)
+        band = [p for p in ax.patches if p.get_label() == "I_damped"][0]
+        assert band.get_x() == pytest.approx(nu / np.sqrt(2), rel=1e-9)
+        assert band.get_x() + band.get_width() == pytest.approx(nu * np.sqrt(2), rel=1e-9)
+        assert "[rad/s]" in ax.get_xlabel()
+    assert "[-]" in fig.axes[0].get_ylabel()
