@@ -235,8 +235,9 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
         _, found = file_gate(parse_discon(files[path], path), result.case, path=path,
                              staged=staged)
         result.diagnostics = found + [d for d in result.diagnostics if d.code == "no_discon"]
-        if template is None:
-            # the header lists the gate's findings (comments only: the gate's verdict stands)
+        if template is None and report:
+            # the header lists the gate's findings, as report.md does (comments only: the
+            # verdict stands); batch (no report) keeps its one render per variant
             files[path] = render_discon(result, discon_path=path, perf_file=source,
                                         tool_version=__version__, case_path=case_shown,
                                         ours=ours, perf_name=name)
