@@ -110,13 +110,15 @@ def figures(runs):
         files = tuning_files(result, Path(tmp))
         data = plots.result_figure_data(result, files, Path(tmp))
         plots.write_plots(data, tmp, force=True)  # imports and caches warm
-        draw = []
+        draw, draw_cpu = [], []
         for _ in range(runs):
-            start = time.perf_counter()
+            start, cpu_start = time.perf_counter(), time.process_time()
             plots.write_plots(data, tmp, force=True)
             draw.append(time.perf_counter() - start)
+            draw_cpu.append(time.process_time() - cpu_start)
     print(f"five figures in-process (data ready, one reused Agg figure): median "
-          f"{statistics.median(draw):.3f} s of {runs} runs")
+          f"{statistics.median(draw):.3f} s (CPU {statistics.median(draw_cpu):.3f} s) of "
+          f"{runs} runs; load average {os.getloadavg()[0]:.1f}")
     console = Path(sys.executable).with_name("fowt-tune")
     exe = [str(console)] if console.exists() else [sys.executable, "-m", "fowt_tune"]
     cpu = []
