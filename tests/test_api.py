@@ -44,6 +44,7 @@ def test_api_doc_examples_run(tmp_path):
     # the written schedule is the one tune() computed (independent reader: csv module)
     import csv
 
-    rows = list(csv.DictReader((tmp_path / "out" / "schedule.csv").open()))
+    with (tmp_path / "out" / "schedule.csv").open() as f:  # (the first line: # units)
+        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
     res = fowt_tune.tune(fowt_tune.load_case(ROOT / "examples/iea15_volturnus/case.yaml"))
     assert [float(r["k_P"]) for r in rows] == list(res.columns["k_P"])

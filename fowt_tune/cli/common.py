@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import json
 import sys
 
 import click
@@ -230,7 +231,6 @@ def grammar_output(command):
             finally:
                 _CURRENT.pop()
             if fmt == "json":
-                from .gate import dumps
 
                 real_stdout.write(dumps({**record.data, "exit_code": code,
                                          "ok": code == EXIT_OK}) + "\n")
@@ -239,3 +239,28 @@ def grammar_output(command):
                 raise raise_after
         return wrapper
     return wrap
+
+
+def dumps(data) -> str:
+    """JSON text of a report (NaN written as null).
+
+    Parameters
+    ----------
+    data : dict
+        The report.
+
+    Returns
+    -------
+    str
+    """
+    return json.dumps(_clean(data), indent=2)
+
+
+def _clean(value):
+    if isinstance(value, float) and value != value:
+        return None
+    if isinstance(value, dict):
+        return {k: _clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(v) for v in value]
+    return value

@@ -10,7 +10,7 @@ import json
 
 import click
 
-from .common import EXIT_CHECK_FAILED, EXIT_OK
+from .common import EXIT_CHECK_FAILED, EXIT_OK, dumps  # noqa: F401 (dumps: re-exported)
 
 
 #: What each --format value prints.
@@ -85,16 +85,3 @@ def exit_code(findings, *, strict, allow) -> int:
     return EXIT_CHECK_FAILED if failed(findings, strict=strict, allow=allow) else EXIT_OK
 
 
-def dumps(data) -> str:
-    """JSON text of a report (NaN written as null)."""
-    return json.dumps(_clean(data), indent=2)
-
-
-def _clean(value):
-    if isinstance(value, float) and value != value:
-        return None
-    if isinstance(value, dict):
-        return {k: _clean(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_clean(v) for v in value]
-    return value

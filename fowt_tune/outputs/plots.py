@@ -263,7 +263,7 @@ def result_figure_data(result, files=None, outdir=None, reference=None) -> Figur
     -------
     FigureData
     """
-    from .report import render_schedule_csv
+    from .tables import render_schedule_csv
 
     files = files or {}
     outdir = Path(outdir) if outdir is not None else None

@@ -122,7 +122,6 @@ def test_step_dash_o_alias_writes_the_same_file(tmp_path):
 
 
 def test_step_plot_alias_draws_what_plots_draws(tmp_path):
-    pytest.importorskip("matplotlib")
     new = _invoke(*STEP, "--output", tmp_path / "r.csv", "--plots")
     old = _invoke(*STEP, "--plot", tmp_path / "old.png")
     assert new.exit_code == old.exit_code == 0, new.output + old.output
@@ -151,8 +150,6 @@ SIM = ("simulate", CASE, "--discon", EXAMPLE_DIR.parents[1] / "schedules" / "iea
 
 @pytest.fixture(scope="module")
 def sim_reference(tmp_path_factory):
-    pytest.importorskip("rosco")
-    pytest.importorskip("rainflow")
     folder = tmp_path_factory.mktemp("sim")
     res = _invoke(*SIM, "--phi0-deg", "2", "--output", folder / "ref.csv", "--output-stats",
                   folder / "ref_stats.csv")

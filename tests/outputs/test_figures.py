@@ -27,7 +27,7 @@ from fowt_tune.rosco.reader import read_discon
 
 from tests.conftest import EXAMPLE_CASE, ROOT, ROSCO_SHIPPED_DISCON
 
-pytest.importorskip("matplotlib")
+import matplotlib  # noqa: F401,E402  (a test dependency: missing is a failure)
 
 BASELINE = Path(__file__).parent / "baseline"
 FROZEN = BASELINE / "iea15_quickstart"

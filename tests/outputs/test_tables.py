@@ -104,7 +104,7 @@ def test_outputs_doc_is_generated_from_the_unit_tables():
 
 
 def test_schedule_parquet_has_the_csv_numbers_and_units(tmp_path):
-    pq = pytest.importorskip("pyarrow.parquet")
+    import pyarrow.parquet as pq
     out = tmp_path / "out"
     res = CliRunner().invoke(main, ["schedule", str(CASE), "-o", str(out), "-q", *ALLOW,
                                     "--format", "parquet"])

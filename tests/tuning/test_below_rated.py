@@ -50,8 +50,9 @@ def _schedule(tmp_path, control):
                                        "--allow", "unstable", "--allow", "damping_below_target"])
     assert result.exit_code == 0, result.output
     p = read_discon(out / "DISCON.IN").parameters
-    frame = np.genfromtxt(out / "schedule.csv", delimiter=",", names=True, dtype=None,
-                          encoding="utf-8")
+    lines = [ln for ln in (out / "schedule.csv").read_text(encoding="utf-8").splitlines(True)
+             if not ln.startswith("#")]  # (the first line: # units)
+    frame = np.genfromtxt(lines, delimiter=",", names=True, dtype=None, encoding="utf-8")
     return np.asarray(p["Fl_U"].value), np.asarray(p["Fl_Kp"].value), frame
 
 
