@@ -194,3 +194,55 @@ def free_decay(model, discon_path, wind_speed, *, duration=200.0, phi_offset=DEF
         out["fit_window"] = float(t[end - 1])
         out["zeta_sim"], out["nu_sim"] = fit_platform_decay(t[:end], x[:end], loop, modes)
     return out
+
+
+def fit_damped_oscillation(t, y):
+    """Damping ratio and natural frequency of a free decay, model-free.
+
+    Least-squares fit of ``y(t) = c + d·(t − t_0) + exp(−ζ·ν·(t − t_0))·(a·cos ν_d(t − t_0) +
+    b·sin ν_d(t − t_0))``, ν_d = ν·sqrt(1 − ζ²): one damped mode on a slowly drifting mean
+    (the drift takes up a slow surge or mean-tilt settling, as in OpenFAST). Started from the
+    zero crossings' period and the logarithmic decrement of the peaks. For an exact damped
+    sinusoid it returns its ζ and ν (tested).
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Time. [s]
+    y : numpy.ndarray
+        Decaying signal (e.g. platform pitch). [any unit]
+
+    Returns
+    -------
+    zeta : float
+        [-] (negative when the oscillation grows)
+    nu : float
+        Undamped natural frequency. [rad/s]
+    """
+    from scipy.optimize import least_squares
+
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    tau = t - t[0]
+    scale = float(np.abs(y - y.mean()).max()) or 1.0
+    z = (y - y.mean()) / scale
+    cross = np.flatnonzero(np.diff(np.signbit(z)))
+    if len(cross) >= 3:
+        wd0 = math.pi * (len(cross) - 1) / (tau[cross[-1]] - tau[cross[0]])
+    else:
+        wd0 = 2 * math.pi / max(tau[-1], 1e-9)
+    peaks = [np.abs(z[a:b]).max() for a, b in zip(cross[:-1], cross[1:])]
+    zeta0 = 0.05
+    if len(peaks) >= 2 and peaks[0] > 0 and peaks[-1] > 0:
+        dec = math.log(peaks[0] / peaks[-1]) / (len(peaks) - 1)     # per half period
+        zeta0 = float(np.clip(dec / math.sqrt(math.pi ** 2 + dec ** 2), -0.5, 0.9))
+
+    def model_(x):
+        zeta, nu, a, b, c, d = x
+        wd = nu * math.sqrt(max(1.0 - zeta * zeta, 1e-12))
+        return (c + d * tau + np.exp(-zeta * nu * tau) * (a * np.cos(wd * tau)
+                                                          + b * np.sin(wd * tau)))
+
+    x0 = np.r_[zeta0, wd0 / math.sqrt(max(1 - zeta0 ** 2, 1e-6)), z[0], 0.0, 0.0, 0.0]
+    res = least_squares(lambda x: (model_(x) - z), x0, method="lm", max_nfev=20000)
+    return float(res.x[0]), float(abs(res.x[1]))

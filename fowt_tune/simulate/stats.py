@@ -268,3 +268,31 @@ def run_summary(data, *, skip=0.0, knee_range=None) -> dict:
     fat = fatigue(data, skip=skip, knee_range=knee_range)
     row.update(DEL=fat["DEL"], damage=fat["damage"], knee_range=fat["knee_range"])
     return row
+
+
+def pitch_travel(time, pitch, *, per=3600.0) -> float:
+    """Blade-pitch travel (actuator duty): the summed absolute pitch change per unit time.
+
+    ``travel = Σ_k |β_{k+1} − β_k| · per / (t_end − t_0)``; for β = A·sin(2π·f·t) over whole
+    periods it is 4·A·f·per.
+
+    Parameters
+    ----------
+    time : array_like
+        Sample times, increasing. [s]
+    pitch : array_like
+        Blade pitch. [rad] (or any unit: the travel has the same one)
+    per : float
+        Time the travel is normalised to (3600: per hour). [s]
+
+    Returns
+    -------
+    float
+        Travel per ``per`` seconds. [rad]
+    """
+    t = np.asarray(time, dtype=float)
+    b = np.asarray(pitch, dtype=float)
+    span = t[-1] - t[0]
+    if t.size < 2 or span <= 0:
+        raise ValueError("pitch_travel: need at least two increasing sample times")
+    return float(np.abs(np.diff(b)).sum() * per / span)
