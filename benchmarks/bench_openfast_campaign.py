@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import sys
 from pathlib import Path
 
@@ -75,7 +74,7 @@ def lin_files(v):
     from fowt_tune.simulate.openfast import rosco_example_model
 
     files = sorted((rosco_example_model().parent / "linearizations")
-                   .glob(f"lin_{int(round(v)) - 5:02d}.*.lin"))
+                   .glob(f"lin_{round(v) - 5:02d}.*.lin"))
     if not files:
         raise SystemExit(f"no linearization files for {v} m/s")
     return tuple(str(p) for p in files)
@@ -179,8 +178,8 @@ def openfast_task(task):
 def run_openfast(rundir, matrix, *, workers=2, progress=print, collect=False):
     """Fly the OpenFAST matrix; rows of results.csv.
 
-    Order: for each seed, the two tunings of one wind speed side by side (a campaign cut short
-    keeps paired comparisons), wind speeds in :data:`SPEEDS` order; then the decays.
+    Order: the two tunings of one wind speed side by side (a campaign cut short keeps paired
+    comparisons); seed 1 at every wind speed, then the decays, then the other seeds.
 
     Parameters
     ----------
@@ -207,30 +206,34 @@ def run_openfast(rundir, matrix, *, workers=2, progress=print, collect=False):
     wind_folder = str(rundir / "openfast" / "wind")
     base = dict(model=model, case=str(CASE), dt_out=DT_OUT, minimal_outputs=True)
     dur, skip = matrix["duration"], matrix["skip"]
-    tasks, keys, rows = [], [], []
+    turbulent, decays = [], []
     for s in matrix["seeds"]:
         for v in matrix["speeds"]:
             setup = FlightSetup(duration=dur, init_lin=lin_files(v), **base)
             hs, tp = SEA[v]
             for label, path in TUNINGS.items():
                 key = f"turb_{label}_V{v:g}_s{s}_T{dur:g}"
-                tasks.append(("turb", setup, label, str(path),
-                              f"kaimal:{v:g},{TURBULENCE},seed={s}", waves_text(v, s),
-                              str(rundir / "openfast" / key), wind_folder, skip))
-                keys.append(key)
-                rows.append(dict(engine="openfast", kind="turbulent", tuning=label,
-                                 wind_speed=v, seed=s, Hs=hs, Tp=tp, duration=dur, skip=skip))
+                turbulent.append(((
+                    "turb", setup, label, str(path), f"kaimal:{v:g},{TURBULENCE},seed={s}",
+                    waves_text(v, s), str(rundir / "openfast" / key), wind_folder, skip), key,
+                    dict(engine="openfast", kind="turbulent", tuning=label, wind_speed=v,
+                         seed=s, Hs=hs, Tp=tp, duration=dur, skip=skip)))
     for v in matrix["decay_speeds"]:
         setup = FlightSetup(duration=matrix["decay_duration"], phi0=DECAY_OFFSET_DEG,
                             init_lin=lin_files(v), **base)
         for label, path in TUNINGS.items():
             key = f"decay_{label}_V{v:g}_T{matrix['decay_duration']:g}"
-            tasks.append(("decay", setup, label, str(path), f"{v:g}", "none",
-                          str(rundir / "openfast" / key), None, 0.0))
-            keys.append(key)
-            rows.append(dict(engine="openfast", kind="decay", tuning=label, wind_speed=v,
-                             seed=0, Hs=0.0, Tp=0.0, duration=matrix["decay_duration"],
-                             skip=0.0))
+            decays.append((("decay", setup, label, str(path), f"{v:g}", "none",
+                            str(rundir / "openfast" / key), None, 0.0), key,
+                           dict(engine="openfast", kind="decay", tuning=label, wind_speed=v,
+                                seed=0, Hs=0.0, Tp=0.0, duration=matrix["decay_duration"],
+                                skip=0.0)))
+    # the first seed at every wind speed, then the decays, then the other seeds
+    first = 2 * len(matrix["speeds"])
+    order = turbulent[:first] + decays + turbulent[first:]
+    tasks = [t for t, _, _ in order]
+    keys = [k for _, k, _ in order]
+    rows = [r for _, _, r in order]
     if collect:
         return _collect(rows, keys, rundir / "openfast" / "results")
 
@@ -304,7 +307,7 @@ def twodof_task(task):
     start = time.perf_counter()
     run = simulate(model, discon, env.parse_wind(wind_text), env.parse_waves(wave_text),
                    duration=duration, dt=0.01, excitation=excitation,
-                   phi_offset=math.radians(phi0))
+                   phi_offset=math.radians(phi0), timeout=7200.0)  # a loaded machine
     if not run.ok:
         raise RuntimeError(f"2-DOF simulation failed: {run.error}")
     data = run.data
@@ -483,10 +486,29 @@ def write_outputs(rows, traces, matrix):
     plot_metrics(summary, OUT / "turbulent_metrics.png")
     if traces:
         plot_decays(traces, OUT / "free_decays.png")
-    with pd.option_context("display.width", 200, "display.max_rows", 500):
-        print(summary.to_string())
+    print(markdown(summary))
     for key, w in winners(summary).items():
         print(key, w)
+
+
+def markdown(summary):
+    """The README's tables: per engine and wind speed, both tunings and the target."""
+    fmt = {"ptfm_pitch_std_deg": "{:.3f}", "twr_del_MNm": "{:.1f}",
+           "rotor_speed_std_rpm": "{:.3f}", "rotor_speed_max_rpm": "{:.2f}",
+           "power_mean_MW": "{:.3f}", "pitch_travel_deg_per_h": "{:.0f}",
+           "ptfm_pitch_max_deg": "{:.2f}", "rotor_speed_min_rpm": "{:.2f}",
+           "decay_zeta": "{:.3f}", "decay_nu_rad_s": "{:.4f}"}
+    lines = []
+    for (engine, kind), g in summary.groupby(["engine", "kind"], sort=False):
+        lines += ["", f"{engine}, {kind}:", "",
+                  "| wind [m/s] | seeds | metric | ROSCO shipped | recommended | change | "
+                  "target | met |", "|---|---|---|---|---|---|---|---|"]
+        for _, r in g.sort_values(["wind_speed"], kind="stable").iterrows():
+            f = fmt.get(r.metric, "{:.4g}")
+            lines.append(f"| {r.wind_speed:g} | {r.seeds} | {LABELS.get(r.metric, EXTRA_LABELS.get(r.metric, r.metric))} | "
+                         f"{f.format(r.rosco)} | {f.format(r.recommended)} | "
+                         f"{r.change:+.1%} | {r.target} | {r.met} |")
+    return "\n".join(lines)
 
 
 LABELS = {"ptfm_pitch_std_deg": "platform pitch std [deg]",
@@ -495,6 +517,11 @@ LABELS = {"ptfm_pitch_std_deg": "platform pitch std [deg]",
           "rotor_speed_max_rpm": "rotor speed max [rpm]",
           "power_mean_MW": "mean power [MW]",
           "pitch_travel_deg_per_h": "pitch travel [deg/h]"}
+#: Table-only labels.
+EXTRA_LABELS = {"ptfm_pitch_max_deg": "platform pitch max [deg]",
+                "rotor_speed_min_rpm": "rotor speed min [rpm]",
+                "decay_zeta": "decay damping ratio [-]",
+                "decay_nu_rad_s": "decay frequency [rad/s]"}
 
 
 def plot_metrics(summary, path):

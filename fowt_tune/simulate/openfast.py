@@ -712,7 +712,8 @@ def make_turbulent_field(model_fst, wind, duration, folder, *, turbsim=None, gri
                          hub_height=geo["hub_height"], rotor_radius=geo["rotor_radius"],
                          duration=float(duration), time_step=time_step,
                          grid_points=grid_points)
-    name = f"kaimal_{wind.mean:g}_{turbc}_seed{int(wind.seed)}_T{duration:g}_n{grid_points}"
+    name = (f"kaimal_{wind.mean:g}_{turbc}_seed{int(wind.seed)}_T{duration:g}_n{grid_points}"
+            "_twr")                                 # with tower points (WrADTWR)
     inp = Path(folder) / f"{name}.inp"
     bts = inp.with_suffix(".bts")
     if bts.is_file():

@@ -137,9 +137,11 @@ def write_turbsim_input(wind: TurbulentWind, path) -> Path:
         raise InputError(f"the TurbSim grid ({wind.grid_size:g} m) reaches below the sea "
                          f"surface for a hub height of {wind.hub_height:g} m")
     n = int(wind.grid_points)
+    # WrADTWR: tower points below the grid; AeroDyn's tower nodes (TwrAero) reach the tower
+    # base, below a rotor-sized grid, and OpenFAST stops at t = 0 without them
     inputs = SimpleNamespace(
         Echo=False, RandSeed1=int(wind.seed), RandSeed2="RANLUX", WrBHHTP=False, WrFHHTP=False,
-        WrADHH=False, WrADFF=True, WrBLFF=False, WrADTWR=False, WrFMTFF=False, WrACT=False,
+        WrADHH=False, WrADFF=True, WrBLFF=False, WrADTWR=True, WrFMTFF=False, WrACT=False,
         Clockwise=True, ScaleIEC=0,
         NumGrid_Z=n, NumGrid_Y=n, TimeStep=float(wind.time_step),
         AnalysisTime=float(wind.duration), UsableTime=float(wind.duration),
