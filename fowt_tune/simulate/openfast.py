@@ -64,6 +64,9 @@ CHANNELS = {
     "GenTq": ("ServoDyn", "gen_torque", 1e3),
     "Wind1VelX": ("InflowWind", "wind", 1.0),
 }
+#: The TurbSim grid reaches this far below the tower base (AeroDyn's tower nodes move with
+#: the platform; ROSCO's UMaineSemi has TowerBsHt 15 m, its lowest node at 14.9 m). [m]
+TOWER_MARGIN = 5.0
 #: Files larger than this are symlinked into the run folder instead of copied. [bytes]
 COPY_LIMIT = 2_000_000
 #: Lines of OpenFAST's log quoted in an error.
@@ -199,11 +202,13 @@ def model_geometry(fst) -> dict:
     Returns
     -------
     dict
-        ``hub_height`` [m] (InflowWind RefHt), ``rotor_radius`` [m] (ElastoDyn TipRad).
+        ``hub_height`` [m] (InflowWind RefHt), ``rotor_radius`` [m] (ElastoDyn TipRad),
+        ``tower_base_height`` [m] (ElastoDyn TowerBsHt).
     """
     vt = read_model(fst)
     return {"hub_height": float(vt["InflowWind"]["RefHt"]),
-            "rotor_radius": float(vt["ElastoDyn"]["TipRad"])}
+            "rotor_radius": float(vt["ElastoDyn"]["TipRad"]),
+            "tower_base_height": float(vt["ElastoDyn"].get("TowerBsHt", 0.0))}
 
 
 @dataclass(frozen=True)
@@ -711,9 +716,10 @@ def make_turbulent_field(model_fst, wind, duration, folder, *, turbsim=None, gri
     spec = TurbulentWind(mean=float(wind.mean), category=turbc, seed=int(wind.seed),
                          hub_height=geo["hub_height"], rotor_radius=geo["rotor_radius"],
                          duration=float(duration), time_step=time_step,
-                         grid_points=grid_points)
+                         grid_points=grid_points,
+                         bottom=max(geo["tower_base_height"] - TOWER_MARGIN, 0.0))
     name = (f"kaimal_{wind.mean:g}_{turbc}_seed{int(wind.seed)}_T{duration:g}_n{grid_points}"
-            "_twr")                                 # with tower points (WrADTWR)
+            f"_h{spec.grid_size:g}")
     inp = Path(folder) / f"{name}.inp"
     bts = inp.with_suffix(".bts")
     if bts.is_file():

@@ -6,11 +6,14 @@ category A, B or C (or a turbulence intensity in percent), a seed, and a square 
 on the hub that covers the rotor with a 10 % margin::
 
     GridWidth = GridHeight = 2·1.1·R       (R the rotor tip radius)   [m]
+        or 2·(HubHt − bottom) when larger: the grid reaches below the model's tower base
+        (AeroDyn's tower nodes need wind; OpenFAST stops at t = 0 on a rotor-sized grid)
 
 TurbSim lengthens the field by GridWidth/U so the last plane reaches the rotor at TMax.
 """
 
 from __future__ import annotations
+
 
 import os
 import shutil
@@ -73,6 +76,9 @@ class TurbulentWind:
         [s]
     grid_points : int
         Points per side of the square grid. [-]
+    bottom : float
+        Lowest height the grid must reach, e.g. below AeroDyn's lowest tower node (0: the
+        rotor grid only). [m]
     """
 
     mean: float
@@ -83,11 +89,15 @@ class TurbulentWind:
     duration: float
     time_step: float = 0.1
     grid_points: int = 15
+    bottom: float = 0.0
 
     @property
     def grid_size(self) -> float:
-        """Width and height of the grid. [m]"""
-        return round(2.0 * 1.1 * self.rotor_radius, 1)
+        """Width and height of the grid: the rotor diameter + 10 %, or down to ``bottom``. [m]"""
+        size = 2.0 * 1.1 * self.rotor_radius
+        if self.bottom > 0.0:
+            size = max(size, 2.0 * (self.hub_height - self.bottom))
+        return round(size, 1)
 
 
 def turbsim_category(i_ref=None, turbulence=None, category=None) -> str:
@@ -137,11 +147,9 @@ def write_turbsim_input(wind: TurbulentWind, path) -> Path:
         raise InputError(f"the TurbSim grid ({wind.grid_size:g} m) reaches below the sea "
                          f"surface for a hub height of {wind.hub_height:g} m")
     n = int(wind.grid_points)
-    # WrADTWR: tower points below the grid; AeroDyn's tower nodes (TwrAero) reach the tower
-    # base, below a rotor-sized grid, and OpenFAST stops at t = 0 without them
     inputs = SimpleNamespace(
         Echo=False, RandSeed1=int(wind.seed), RandSeed2="RANLUX", WrBHHTP=False, WrFHHTP=False,
-        WrADHH=False, WrADFF=True, WrBLFF=False, WrADTWR=True, WrFMTFF=False, WrACT=False,
+        WrADHH=False, WrADFF=True, WrBLFF=False, WrADTWR=False, WrFMTFF=False, WrACT=False,
         Clockwise=True, ScaleIEC=0,
         NumGrid_Z=n, NumGrid_Y=n, TimeStep=float(wind.time_step),
         AnalysisTime=float(wind.duration), UsableTime=float(wind.duration),

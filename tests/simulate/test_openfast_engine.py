@@ -133,10 +133,14 @@ def test_turbsim_input(tmp_path):
                                                                               abs=0.05)
     assert int(back.NumGrid_Y) == int(back.NumGrid_Z) == 15
     assert float(back.UsableTime) == 200.0
-    # AeroDyn's tower nodes (TwrAero True in ROSCO's UMaineSemi model) reach the tower base at
-    # 15 m, below the grid's bottom 150 - 133 m: OpenFAST needs the tower points
-    assert float(back.HubHt) - 0.5 * float(back.GridHeight) > 15.0
-    assert str(back.WrADTWR).strip().lower() == "true"
+    # a grid that must reach 10 m (below a tower base at 15 m: AeroDyn's tower nodes need
+    # wind) is 2·(150 − 10) m high, centred on the hub
+    low = TurbulentWind(mean=13.0, category="B", seed=42, hub_height=150.0,
+                        rotor_radius=120.97, duration=200.0, bottom=10.0)
+    write_turbsim_input(low, tmp_path / "low.inp")
+    back.read_input_file(str(tmp_path / "low.inp"))
+    assert float(back.GridHeight) == pytest.approx(280.0)
+    assert float(back.HubHt) - 0.5 * float(back.GridHeight) == pytest.approx(10.0)
 
 
 def test_bad_inputs_are_user_errors(tmp_path):
@@ -344,7 +348,7 @@ def test_cli_sweep_runs_on_a_cluster_and_resumes(tmp_path):
     out = read_outb(DATA / "openfast_iea15_umainesemi_4s.outb")
     assert table.rotor_speed_mean.to_numpy() == pytest.approx([out.rotor_speed.mean()] * 4)
     fields = sorted(p.name for p in (tmp_path / "runs" / "wind").glob("*.inp"))
-    assert fields == ["kaimal_13_B_seed1_T4_n15_twr.inp", "kaimal_15_B_seed1_T4_n15_twr.inp"]
+    assert fields == ["kaimal_13_B_seed1_T4_n15_h280.inp", "kaimal_15_B_seed1_T4_n15_h280.inp"]
     again = CliRunner().invoke(main, args + ["--force"])
     assert again.exit_code == 0, again.output
     assert sorted(calls.read_text().split()) == ["field"] * 2 + ["run"] * 4
