@@ -14,7 +14,6 @@ TurbSim lengthens the field by GridWidth/U so the last plane reaches the rotor a
 
 from __future__ import annotations
 
-
 import os
 import shutil
 import subprocess
