@@ -340,23 +340,27 @@ def run_twodof(rundir, matrix, *, workers=2, progress=print, collect=False):
 
     rundir = Path(rundir).resolve()
     dur, skip, ddur = matrix["duration"], matrix["skip"], matrix["decay_duration"]
-    tasks, keys, rows = [], [], []
+    turbulent, decays = [], []
     for s in matrix["seeds"]:
         for v in matrix["speeds"]:
             hs, tp = SEA[v]
             for label, path in TUNINGS.items():
-                tasks.append(("turb", label, str(path), f"kaimal:{v:g},{TURBULENCE},seed={s}",
-                              waves_text(v, s), dur, 0.0, skip))
-                keys.append(f"turb_{label}_V{v:g}_s{s}_T{dur:g}")
-                rows.append(dict(engine="2dof", kind="turbulent", tuning=label, wind_speed=v,
-                                 seed=s, Hs=hs, Tp=tp, duration=dur, skip=skip))
+                turbulent.append((
+                    ("turb", label, str(path), f"kaimal:{v:g},{TURBULENCE},seed={s}",
+                     waves_text(v, s), dur, 0.0, skip), f"turb_{label}_V{v:g}_s{s}_T{dur:g}",
+                    dict(engine="2dof", kind="turbulent", tuning=label, wind_speed=v, seed=s,
+                         Hs=hs, Tp=tp, duration=dur, skip=skip)))
     for v in matrix["decay_speeds"]:
         for label, path in TUNINGS.items():
-            tasks.append(("decay", label, str(path), f"{v:g}", "none", ddur,
-                          DECAY_OFFSET_DEG, 0.0))
-            keys.append(f"decay_{label}_V{v:g}_T{ddur:g}")
-            rows.append(dict(engine="2dof", kind="decay", tuning=label, wind_speed=v, seed=0,
-                             Hs=0.0, Tp=0.0, duration=ddur, skip=0.0))
+            decays.append((("decay", label, str(path), f"{v:g}", "none", ddur,
+                            DECAY_OFFSET_DEG, 0.0), f"decay_{label}_V{v:g}_T{ddur:g}",
+                           dict(engine="2dof", kind="decay", tuning=label, wind_speed=v,
+                                seed=0, Hs=0.0, Tp=0.0, duration=ddur, skip=0.0)))
+    first = 2 * len(matrix["speeds"])                   # as run_openfast
+    order = turbulent[:first] + decays + turbulent[first:]
+    tasks = [t for t, _, _ in order]
+    keys = [k for _, k, _ in order]
+    rows = [r for _, _, r in order]
     if collect:
         return _collect(rows, keys, rundir / "2dof" / "results")
 
@@ -381,6 +385,13 @@ def main(argv=None):
     parser.add_argument("--skip", type=float, default=SKIP, help="start-up [s]")
     parser.add_argument("--decay-speeds", default=",".join(f"{v:g}" for v in DECAY_SPEEDS))
     parser.add_argument("--decay-duration", type=float, default=DECAY_DURATION, help="[s]")
+    parser.add_argument("--twodof-duration", type=float, help="[s] (default: --duration)")
+    parser.add_argument("--twodof-skip", type=float, help="[s] (default: --skip)")
+    parser.add_argument("--twodof-speeds", help="(default: --speeds)")
+    parser.add_argument("--twodof-seeds", type=int, help="(default: --seeds)")
+    parser.add_argument("--part", action="append", default=[],
+                        help="ENGINE:DURATION:SKIP:SPEEDS:SEEDS:DECAY_SPEEDS:DECAY_DURATION "
+                             "(speeds '/'-separated; repeatable; replaces the options above)")
     parser.add_argument("--collect", action="store_true",
                         help="write the outputs from the finished flights only")
     args = parser.parse_args(argv)
@@ -390,12 +401,34 @@ def main(argv=None):
                   decay_duration=args.decay_duration)
     engines = [e.strip() for e in args.engines.split(",")]
     rows, traces = [], {}
+    if args.part:
+        for part in args.part:
+            engine, dur, skip, speeds, seeds, dspeeds, ddur = part.split(":")
+            m = dict(speeds=[float(x) for x in speeds.split("/") if x],
+                     seeds=list(range(1, int(seeds) + 1)), duration=float(dur),
+                     skip=float(skip), decay_speeds=[float(x) for x in dspeeds.split("/") if x],
+                     decay_duration=float(ddur))
+            run = run_openfast if engine == "openfast" else run_twodof
+            r, t = run(args.rundir, m, workers=args.workers, collect=args.collect)
+            rows += r
+            traces.update(t)
+        write_outputs(rows, traces, None)
+        return
     if "openfast" in engines:
         r, t = run_openfast(args.rundir, matrix, workers=args.workers, collect=args.collect)
         rows += r
         traces.update(t)
     if "2dof" in engines:
-        r, t = run_twodof(args.rundir, matrix, workers=args.workers, collect=args.collect)
+        twodof = dict(matrix)
+        if args.twodof_duration is not None:
+            twodof["duration"] = args.twodof_duration
+        if args.twodof_skip is not None:
+            twodof["skip"] = args.twodof_skip
+        if args.twodof_speeds is not None:
+            twodof["speeds"] = [float(x) for x in args.twodof_speeds.split(",") if x]
+        if args.twodof_seeds is not None:
+            twodof["seeds"] = list(range(1, args.twodof_seeds + 1))
+        r, t = run_twodof(args.rundir, twodof, workers=args.workers, collect=args.collect)
         rows += r
         traces.update(t)
     write_outputs(rows, traces, matrix)
@@ -435,7 +468,8 @@ def summarize(results):
 
     ok = results[results.status == "ok"]
     rows = []
-    for (engine, kind, v), g in ok.groupby(["engine", "kind", "wind_speed"], sort=True):
+    for (engine, kind, dur, v), g in ok.groupby(["engine", "kind", "duration", "wind_speed"],
+                                                sort=True):
         # paired: only seeds flown by both tunings
         seeds = sorted(set(g[g.tuning == "rosco"].seed) & set(g[g.tuning == "recommended"].seed))
         g = g[g.seed.isin(seeds)]
@@ -455,7 +489,8 @@ def summarize(results):
                 target, met = f"within {limit:.1%}", abs(change) <= limit
             else:
                 target, met = "reported", None
-            rows.append(dict(engine=engine, kind=kind, wind_speed=v, metric=m, rosco=ros,
+            rows.append(dict(engine=engine, kind=kind, duration=dur,
+                             skip=float(g.skip.iloc[0]), wind_speed=v, metric=m, rosco=ros,
                              recommended=rec, change=change, target=target,
                              met="" if met is None else ("yes" if met else "NO"),
                              seeds=len(seeds)))
@@ -466,9 +501,9 @@ def winners(summary):
     """Per engine and wind speed: which tuning has the lower platform-pitch std and DEL."""
     out = {}
     turb = summary[summary.kind == "turbulent"]
-    for (engine, v), g in turb.groupby(["engine", "wind_speed"]):
+    for (engine, dur, v), g in turb.groupby(["engine", "duration", "wind_speed"]):
         g = g.set_index("metric")
-        out[engine, v] = {m: ("recommended" if g.loc[m, "recommended"] < g.loc[m, "rosco"]
+        out[engine, dur, v] = {m: ("recommended" if g.loc[m, "recommended"] < g.loc[m, "rosco"]
                               else "rosco") for m in ("ptfm_pitch_std_deg", "twr_del_MNm")}
     return out
 
@@ -499,8 +534,10 @@ def markdown(summary):
            "ptfm_pitch_max_deg": "{:.2f}", "rotor_speed_min_rpm": "{:.2f}",
            "decay_zeta": "{:.3f}", "decay_nu_rad_s": "{:.4f}"}
     lines = []
-    for (engine, kind), g in summary.groupby(["engine", "kind"], sort=False):
-        lines += ["", f"{engine}, {kind}:", "",
+    for (engine, kind, dur), g in summary.groupby(["engine", "kind", "duration"], sort=False):
+        window = (f"statistics over {g.skip.iloc[0]:g}-{dur:g} s" if kind == "turbulent"
+                  else f"{dur:g} s")
+        lines += ["", f"**{engine}, {kind}, {window}**", "",
                   "| wind [m/s] | seeds | metric | ROSCO shipped | recommended | change | "
                   "target | met |", "|---|---|---|---|---|---|---|---|"]
         for _, r in g.sort_values(["wind_speed"], kind="stable").iterrows():
@@ -533,14 +570,16 @@ def plot_metrics(summary, path):
     import numpy as np
 
     turb = summary[summary.kind == "turbulent"]
-    engines = [e for e in ("openfast", "2dof") if e in set(turb.engine)]
-    fig, axes = plt.subplots(len(engines), len(LABELS), figsize=(3.2 * len(LABELS),
-                                                                 3.0 * len(engines)),
+    groups = sorted({(e, d, k) for e, d, k in zip(turb.engine, turb.duration, turb.skip)},
+                    key=lambda x: (x[0] != "openfast", x[1]))
+    fig, axes = plt.subplots(len(groups), len(LABELS), figsize=(3.2 * len(LABELS),
+                                                                3.0 * len(groups)),
                              squeeze=False)
-    for i, engine in enumerate(engines):
+    for i, (engine, dur, skip) in enumerate(groups):
         for j, (m, label) in enumerate(LABELS.items()):
             ax = axes[i, j]
-            g = turb[(turb.engine == engine) & (turb.metric == m)].sort_values("wind_speed")
+            g = turb[(turb.engine == engine) & (turb.duration == dur)
+                     & (turb.metric == m)].sort_values("wind_speed")
             x = np.arange(len(g))
             ax.bar(x - 0.2, g.rosco, 0.4, label="ROSCO 2.10.6 shipped", color="0.6")
             ax.bar(x + 0.2, g.recommended, 0.4, label="fowt-tune recommended", color="C0")
@@ -550,7 +589,7 @@ def plot_metrics(summary, path):
                                 xytext=(0, 2), textcoords="offset points", ha="center",
                                 fontsize=7, color="k" if met == "yes" else "C3")
             ax.set_xticks(x, [f"{v:g}" for v in g.wind_speed])
-            ax.set_title(f"{engine}: {label}", fontsize=8)
+            ax.set_title(f"{engine} {skip:g}-{dur:g} s: {label}", fontsize=8)
             ax.set_xlabel("wind speed [m/s]", fontsize=8)
             ax.tick_params(labelsize=7)
             if m in ("power_mean_MW", "rotor_speed_max_rpm") and len(g):
