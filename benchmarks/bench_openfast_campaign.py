@@ -518,7 +518,8 @@ def write_outputs(rows, traces, matrix):
     results.to_csv(OUT / "results.csv", index=False, float_format="%.6g")
     summary = summarize(results)
     summary.to_csv(OUT / "summary.csv", index=False, float_format="%.6g")
-    plot_metrics(summary, OUT / "turbulent_metrics.png")
+    if (summary.kind == "turbulent").any():
+        plot_metrics(summary, OUT / "turbulent_metrics.png")
     if traces:
         plot_decays(traces, OUT / "free_decays.png")
     print(markdown(summary))
