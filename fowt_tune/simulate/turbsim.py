@@ -6,6 +6,8 @@ category A, B or C (or a turbulence intensity in percent), a seed, and a square 
 on the hub that covers the rotor with a 10 % margin::
 
     GridWidth = GridHeight = 2·1.1·R       (R the rotor tip radius)   [m]
+        or 2·(HubHt − bottom) when larger: the grid reaches below the model's tower base
+        (AeroDyn's tower nodes need wind; OpenFAST stops at t = 0 on a rotor-sized grid)
 
 TurbSim lengthens the field by GridWidth/U so the last plane reaches the rotor at TMax.
 """
@@ -73,6 +75,9 @@ class TurbulentWind:
         [s]
     grid_points : int
         Points per side of the square grid. [-]
+    bottom : float
+        Lowest height the grid must reach, e.g. below AeroDyn's lowest tower node (0: the
+        rotor grid only). [m]
     """
 
     mean: float
@@ -83,11 +88,15 @@ class TurbulentWind:
     duration: float
     time_step: float = 0.1
     grid_points: int = 15
+    bottom: float = 0.0
 
     @property
     def grid_size(self) -> float:
-        """Width and height of the grid. [m]"""
-        return round(2.0 * 1.1 * self.rotor_radius, 1)
+        """Width and height of the grid: the rotor diameter + 10 %, or down to ``bottom``. [m]"""
+        size = 2.0 * 1.1 * self.rotor_radius
+        if self.bottom > 0.0:
+            size = max(size, 2.0 * (self.hub_height - self.bottom))
+        return round(size, 1)
 
 
 def turbsim_category(i_ref=None, turbulence=None, category=None) -> str:
