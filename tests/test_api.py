@@ -7,6 +7,8 @@ import re
 import subprocess
 import sys
 
+import pytest
+
 import fowt_tune
 from tests.conftest import ROOT
 
@@ -47,4 +49,8 @@ def test_api_doc_examples_run(tmp_path):
     with (tmp_path / "out" / "schedule.csv").open() as f:  # (the first line: # units)
         rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
     res = fowt_tune.tune(fowt_tune.load_case(ROOT / "examples/iea15_volturnus/case.yaml"))
-    assert [float(r["k_P"]) for r in rows] == list(res.columns["k_P"])
+    # (cells are the shortest decimals within TABLE_RTOL of the value: float noise rounded)
+    from fowt_tune.outputs.tables import TABLE_RTOL
+
+    assert [float(r["k_P"]) for r in rows] == pytest.approx(list(res.columns["k_P"]),
+                                                              rel=TABLE_RTOL, abs=0)
