@@ -146,6 +146,55 @@ def _crossing_gains(p0, p1):
     return np.where(np.isfinite(k) & (np.abs(k) < K_BETA_HORIZON), k, np.nan)
 
 
+def damping_crossing_gains(p0, p1, zeta):
+    """Every real k at which p0 + k·p1 has a root of damping ratio ``zeta``, NaN-padded.
+
+    The root-locus generalisation of the imaginary-axis crossings: a root s = nu·e^{j·phi},
+    phi = pi − arccos(zeta), nu > 0 lies on the ray of damping zeta, and p0(s) + k·p1(s) = 0
+    with k real where Im(p0(s)·conj(p1(s))) = I0·R1 − R0·I1 = 0, a real polynomial in nu of
+    degree < 2m (R, I: the real and imaginary parts of p(nu·e^{j·phi})); then
+    k = −Re(p0(s)/p1(s)). nu is scaled by |p0(0)|^(1/m) (the geometric mean of the k = 0
+    roots' moduli) to keep the companion matrix balanced.
+
+    Parameters
+    ----------
+    p0, p1 : numpy.ndarray, shape (..., m + 1)
+        :func:`affine_polynomials`, highest power first.
+    zeta : array_like
+        Damping ratio, 0 <= zeta < 1; broadcasts against the leading axes. [-]
+
+    Returns
+    -------
+    k : numpy.ndarray, shape (..., D)
+        The gains, unordered, NaN where none. [s]
+    nu : numpy.ndarray, shape (..., D)
+        |s| of the root on the ray at each gain. [rad/s]
+    """
+    shape = p0.shape[:-1]
+    n = p0.shape[-1] - 1
+    zeta = np.broadcast_to(np.asarray(zeta, float), shape)
+    with np.errstate(all="ignore"):
+        sigma = np.abs(p0[..., -1]) ** (1.0 / n)
+    sigma = np.where(np.isfinite(sigma) & (sigma > 0), sigma, 1.0)
+    power = np.arange(n + 1)
+    scale = sigma[..., None] ** power
+    low0, low1 = p0[..., ::-1] * scale, p1[..., ::-1] * scale
+    phi = np.pi - np.arccos(np.clip(zeta, 0.0, 1.0))
+    cos, sin = np.cos(power * phi[..., None]), np.sin(power * phi[..., None])
+    f = _pmul(low0 * sin, low1 * cos) - _pmul(low0 * cos, low1 * sin)
+    x = _real_positive_roots(f)                                   # (..., D), nu / sigma
+    nu = x * sigma[..., None]
+    s = np.nan_to_num(nu) * np.exp(1j * phi)[..., None]
+    powers = s[..., None] ** np.arange(n, -1, -1)
+    v0 = (p0[..., None, :] * powers).sum(-1)
+    v1 = (p1[..., None, :] * powers).sum(-1)
+    with np.errstate(all="ignore"):
+        k = -(v0 / v1)
+    ok = np.isfinite(nu) & np.isfinite(k) & (np.abs(k.imag) <= 1e-6 * (1.0 + np.abs(k.real)))
+    ok &= np.abs(k.real) < K_BETA_HORIZON
+    return np.where(ok, k.real, np.nan), np.where(ok, nu, np.nan)
+
+
 def affine_polynomials(loop, k_beta_now):
     """p0, p1 with det(sI − A(k)) = p0(s) + k·p1(s), highest power first.
 
@@ -166,7 +215,7 @@ def affine_polynomials(loop, k_beta_now):
     return p0, p1
 
 
-def stable_k_beta_interval(loop, k_beta_now, k_beta=None):
+def stable_k_beta_interval(loop, k_beta_now, k_beta=None, polynomials=None):
     """The interval of k_beta keeping ROSCO's filtered loop stable, around k_beta (exact).
 
     Parameters
@@ -177,6 +226,8 @@ def stable_k_beta_interval(loop, k_beta_now, k_beta=None):
         The k_beta ``loop`` was built with. [s]
     k_beta : array_like, optional
         The k_beta whose interval is wanted (default ``k_beta_now``). [s]
+    polynomials : tuple of numpy.ndarray, optional
+        :func:`affine_polynomials` of ``loop`` at ``k_beta_now``, when already computed.
 
     Returns
     -------
@@ -186,7 +237,7 @@ def stable_k_beta_interval(loop, k_beta_now, k_beta=None):
     shape = loop.A.shape[:-2]
     k_now = np.broadcast_to(np.asarray(k_beta_now, float), shape)
     k = np.broadcast_to(np.asarray(k_now if k_beta is None else k_beta, float), shape)
-    p0, p1 = affine_polynomials(loop, k_now)
+    p0, p1 = affine_polynomials(loop, k_now) if polynomials is None else polynomials
     breaks = np.sort(_crossing_gains(p0, p1), axis=-1)       # NaN last
     m = breaks.shape[-1]
     count = np.isfinite(breaks).sum(-1)

@@ -238,7 +238,7 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
 
         path = outdir / "DISCON.IN"
         _, found = file_gate(parse_discon(files[path], path), result.case, path=path,
-                             staged=staged)
+                             staged=staged, as_frame=False)
         result.diagnostics = found + [d for d in result.diagnostics if d.code == "no_discon"]
         if template is None and report:
             # the header lists the gate's findings, as report.md does (comments only: the

@@ -12,6 +12,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 #: File name of ROSCO's shipped IEA-15/VolturnUS-S DISCON.IN (bundled with the example).
 SHIPPED_NAME = "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN"
 #: (turbine name, text in the platform name) of the turbine ROSCO's file was tuned for.
@@ -26,7 +28,7 @@ class Reference:
     ----------
     path : Path
         The reference file.
-    frame : pandas.DataFrame
+    columns : dict of str -> numpy.ndarray
         :func:`fowt_tune.rosco.verify.verify_discon`'s table: one row per above-rated point
         (wind_speed [m/s], k_P [s], k_I [-], k_beta [s], zeta_plt_coupled [-], stable, ...).
     values : fowt_tune.rosco.reader.DisconFile
@@ -34,8 +36,20 @@ class Reference:
     """
 
     path: Path
-    frame: object
+    columns: dict
     values: object
+
+    @property
+    def frame(self):
+        """``columns`` as a pandas DataFrame."""
+        import pandas as pd
+
+        return pd.DataFrame(self.columns)
+
+    def at(self, wind_speed, name):
+        """Column ``name`` at the row of ``wind_speed`` [m/s] (None when there is none)."""
+        rows = np.flatnonzero(np.asarray(self.columns["wind_speed"], float) == wind_speed)
+        return self.columns[name][rows[0]] if rows.size else None
 
 
 def shipped_reference_path(case):
@@ -88,5 +102,5 @@ def load_reference(case, path=None, inputs=None):
     if path is None:
         return None
     disc = read_discon(path)
-    frame, _ = verify_discon(disc, case, path=path, inputs=inputs)
-    return Reference(path=path, frame=frame, values=disc)
+    columns, _ = verify_discon(disc, case, path=path, inputs=inputs, as_frame=False)
+    return Reference(path=path, columns=columns, values=disc)

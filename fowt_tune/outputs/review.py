@@ -82,7 +82,7 @@ def values_section(result, disc, reference=None) -> list:
     values = file_gains(disc, result.points)
     ref = None
     if reference is not None:
-        ref = reference.frame.set_index("wind_speed")
+        ref = reference
         ref_values = file_gains(reference.values, result.points)
     head = ["v [m/s]", "PC_GS_KP [s] (file)", "k_P [s]", "PC_GS_KI [-] (file)", "k_I [-]",
             "Fl_Kp [s] (file)", "k_beta [s]", "ζ_plt real loop", "stable"]
@@ -103,11 +103,11 @@ def values_section(result, disc, reference=None) -> list:
                  _fmt(values["Fl_Kp"][i]), _fmt(float(f["k_beta"][i])),
                  _fmt(float(f["zeta_plt_coupled"][i])), _fmt(bool(f["stable"][i]))]
         if ref is not None:
-            row = ref.loc[w] if w in ref.index else None
+            zeta_ref, stable_ref = ref.at(w, "zeta_plt_coupled"), ref.at(w, "stable")
             cells += [_fmt(ref_values["PC_GS_KP"][i]), _fmt(ref_values["PC_GS_KI"][i]),
                       _fmt(ref_values["Fl_Kp"][i]),
-                      _fmt(None if row is None else float(row["zeta_plt_coupled"])),
-                      _fmt(None if row is None else bool(row["stable"]))]
+                      _fmt(None if zeta_ref is None else float(zeta_ref)),
+                      _fmt(None if stable_ref is None else bool(stable_ref))]
         out.append("| " + " | ".join(cells) + " |")
     out += ["", "### Filters and actuator (as written)", "",
             "| parameter | unit | this DISCON.IN |" + (" ROSCO's file |" if ref is not None
@@ -229,12 +229,12 @@ def verdict_section(result, findings, reference=None) -> list:
                           f"{', '.join(f'{w:g}' for w in ws[low])} m/s")
         parts[-1] += "."
         if reference is not None:
-            ref = reference.frame
+            ref_zeta = np.asarray(reference.columns["zeta_plt_coupled"], float)
+            ref_stable = np.asarray(reference.columns["stable"], bool)
             parts.append(f"ROSCO's own tuning of this turbine, flown on the same model, gives "
-                         f"ζ_plt = {ref['zeta_plt_coupled'].min():.3g} to "
-                         f"{ref['zeta_plt_coupled'].max():.3g} (mean "
-                         f"{ref['zeta_plt_coupled'].mean():.3g} against our {np.nanmean(zeta):.3g})"
-                         f" and is stable at {int(ref['stable'].sum())} of {len(ref)} points.")
+                         f"ζ_plt = {ref_zeta.min():.3g} to {ref_zeta.max():.3g} (mean "
+                         f"{ref_zeta.mean():.3g} against our {np.nanmean(zeta):.3g})"
+                         f" and is stable at {int(ref_stable.sum())} of {ref_stable.size} points.")
         om = np.asarray(f["omega_nmpz"], bool)[above]
         if om.any():
             parts.append(f"The pitch-to-speed response is non-minimum-phase (ω-NMPZ) at "

@@ -411,14 +411,28 @@ def _list_directed(line: str, n: int):
     return items[:n]
 
 
+class _LineIndex:
+    """Upper-cased words per line, indexed by position for ROSCO's ``FindLine``."""
+
+    def __init__(self, words_per_line):
+        self.words_per_line = words_per_line
+        self._by_position = {}
+
+    def find(self, name: str, word_index: int):
+        """Last line whose word ``word_index`` (1-based) is ``name`` (None if none)."""
+        table = self._by_position.get(word_index)
+        if table is None:
+            table = {words[word_index - 1]: i for i, words in enumerate(self.words_per_line)
+                     if len(words) >= word_index}
+            self._by_position[word_index] = table
+        return table.get(name.upper())
+
+
 def _find_line(words_per_line, name: str, word_index: int):
     """ROSCO's ``FindLine``: last line whose word ``word_index`` (1-based) is ``name``."""
-    found = None
-    upper = name.upper()
-    for i, words in enumerate(words_per_line):
-        if len(words) >= word_index and words[word_index - 1] == upper:
-            found = i
-    return found
+    if isinstance(words_per_line, _LineIndex):
+        return words_per_line.find(name, word_index)
+    return _LineIndex(words_per_line).find(name, word_index)
 
 
 def _read_parameter(lines, name, kind, length_spec, counts, words_per_line=None) -> Parameter:
@@ -489,7 +503,7 @@ def parse_discon(text: str, path="DISCON.IN") -> DisconFile:
         lines.pop()
     entries = [e for e in (_entry_of(i + 1, t) for i, t in enumerate(lines)) if e is not None]
     counts, params = {}, {}
-    words = [[w.upper() for w in split_words(t[:MAX_LINE_LENGTH])] for t in lines]
+    words = _LineIndex([[w.upper() for w in split_words(t[:MAX_LINE_LENGTH])] for t in lines])
     for name, (kind, length) in ROSCO_PARAMETERS.items():
         gate = _ONLY_IF_POSITIVE.get(name)
         if gate is not None and not (counts.get(gate) or 0) > 0:

@@ -90,7 +90,8 @@ def declared_target(disc):
     return None
 
 
-def verify_discon(disc, case, points=None, path=None, *, inputs=None, index=0):
+def verify_discon(disc, case, points=None, path=None, *, inputs=None, index=0,
+                  as_frame=True):
     """Closed-loop stability and NMPZ of a DISCON file's gains on a case.
 
     Parameters
@@ -105,10 +106,13 @@ def verify_discon(disc, case, points=None, path=None, *, inputs=None, index=0):
         Already built inputs of the case (batch passes its chunk's).
     index : int
         Variant of ``inputs``.
+    as_frame : bool
+        Return the table as a pandas DataFrame; False gives a dict of numpy arrays (same
+        columns and rows) and keeps pandas out of the command.
 
     Returns
     -------
-    frame : pandas.DataFrame
+    frame : pandas.DataFrame or dict of str -> numpy.ndarray
         One row per above-rated operating point: wind_speed, pitch, gains, stable,
         zeta_plt_coupled, zeta_plt_target (the file's declared target or NaN),
         zeta_rot_coupled, phi_nmpz, omega_nmpz, ...
@@ -119,8 +123,6 @@ def verify_discon(disc, case, points=None, path=None, *, inputs=None, index=0):
         (:meth:`~fowt_tune.core.rosco_loop.LoopSettings.from_discon` of its values); the
         paper's unfiltered loop is in the ``*_ideal`` columns.
     """
-    import pandas as pd
-
     from ..core import laws
     from ..tuning.inputs import analysis_inputs
     from ..tuning.schedule import closed_loop_analysis, diagnose
@@ -146,8 +148,13 @@ def verify_discon(disc, case, points=None, path=None, *, inputs=None, index=0):
     full = {"wind_speed": points.wind_speed, "pitch": points.pitch,
             "above_rated": np.asarray(above, bool), **columns}
     findings = diagnose(full, case, points, inputs.row("nu_rot", index))
-    frame = pd.DataFrame(full)[np.asarray(above, bool)].reset_index(drop=True)
-    return frame, findings
+    rows = np.asarray(above, bool)
+    table = {k: np.broadcast_to(np.asarray(v), rows.shape)[rows] for k, v in full.items()}
+    if not as_frame:
+        return table, findings
+    import pandas as pd
+
+    return pd.DataFrame(table), findings
 
 
 def _of_variant(value, shape, index):
@@ -159,7 +166,8 @@ def _of_variant(value, shape, index):
     return np.broadcast_to(value, shape)[index]
 
 
-def gate(disc, case, *, cp_file=None, inputs=None, index=0, path=None, staged=None):
+def gate(disc, case, *, cp_file=None, inputs=None, index=0, path=None, staged=None,
+         as_frame=True):
     """All findings about a DISCON file flown on a case: the one gate of schedule, check
     --case and batch.
 
@@ -178,10 +186,12 @@ def gate(disc, case, *, cp_file=None, inputs=None, index=0, path=None, staged=No
         The file, for messages.
     staged : dict of Path -> Path, optional
         Files the same command is about to write (see :func:`fowt_tune.rosco.check.check_disc`).
+    as_frame : bool
+        As :func:`verify_discon`.
 
     Returns
     -------
-    frame : pandas.DataFrame
+    frame : pandas.DataFrame or dict of str -> numpy.ndarray
         :func:`verify_discon`'s table (None if the gains cannot be read).
     findings : list of fowt_tune.findings.Finding
         The file's findings (:func:`fowt_tune.rosco.check.check_disc`) and, when its gains
@@ -192,7 +202,8 @@ def gate(disc, case, *, cp_file=None, inputs=None, index=0, path=None, staged=No
 
     findings = check_disc(disc, cp_file=cp_file, staged=staged)
     try:  # the loop ROSCO flies with the gains as read (even sign-flipped ones)
-        frame, loop = verify_discon(disc, case, path=path, inputs=inputs, index=index)
+        frame, loop = verify_discon(disc, case, path=path, inputs=inputs, index=index,
+                                    as_frame=as_frame)
     except InputError:
         if any(f.severity == "error" and f.name in _GAIN_NAMES for f in findings):
             return None, findings  # unreadable gains: the file's errors say why

@@ -5,17 +5,24 @@ choose ONE floating-feedback filter for the whole schedule (ROSCO has one F_FlCo
 one F_FlHighPassFreq) and, per operating point, k_beta (= −Fl_Kp) so that the platform mode of
 the filtered loop (:func:`~fowt_tune.core.rosco_loop.loop_modes`) has the target damping.
 
-Per filter and point: the exact stable k_beta interval
-(:func:`~fowt_tune.core.rosco_stability.stable_k_beta_interval`) is sampled at ``samples``
-points; samples violating the optional rotor-mode floors (zeta_rot, nu_rot) are discarded;
-where zeta_plt − target changes sign between two admissible samples, the crossing with the
-smallest |k_beta| (least pitch activity) is refined by bisection to |zeta_plt − target| <=
-1e-5; elsewhere the admissible sample of largest zeta_plt is refined by golden-section search
-on its two neighbouring intervals (the best reachable value, flagged unreachable).
+Per filter and point, k_beta enters the loop as a rank-one term, A(k) = A(0) + k·b·cᵀ, so
+det(sI − A(k)) = p0(s) + k·p1(s). Every k_beta at which some closed-loop root has exactly the
+target damping is a real root of one polynomial
+(:func:`~fowt_tune.core.rosco_stability.damping_crossing_gains`): no bracketing, no sampling.
+Those inside the exact stable interval
+(:func:`~fowt_tune.core.rosco_stability.stable_k_beta_interval`) are tried by increasing
+|k_beta| (least pitch activity); the first whose root is the platform mode of
+:func:`~fowt_tune.core.rosco_loop.loop_modes` (|zeta_plt − target| <= :data:`TOLERANCE`)
+and that satisfies the optional rotor-mode floors (zeta_rot, nu_rot) is the design. Where no
+crossing qualifies, the stable interval is sampled (``samples``) and the admissible sample
+of largest zeta_plt is refined by golden-section search on its two neighbouring intervals
+(the best reachable value, flagged unreachable).
+
 The filter is chosen to reach the target at the most points, then to maximise the smallest
-achieved damping, then the smallest rotor damping. To stay interactive every candidate filter
-is first scored on a coarse pass (:data:`COARSE_SAMPLES` samples, few iterations); the best
-:data:`COARSE_KEEP` are then designed in full and the best of those is returned.
+achieved damping, then the smallest rotor damping. The number of points reached is exact
+from the crossings of every candidate; only candidates tied on it are scored on the
+best-reachable search, first coarsely (:data:`COARSE_SAMPLES` samples), then the best
+:data:`COARSE_KEEP` in full.
 """
 
 from __future__ import annotations
@@ -24,16 +31,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.rosco_loop import Loop, build_loop, loop_modes
-from ..core.rosco_stability import stable_k_beta_interval
+from ..core.rosco_loop import Loop, LoopModes, build_loop, loop_modes
+from ..core.rosco_stability import (affine_polynomials, damping_crossing_gains,
+                                     stable_k_beta_interval)
 
 #: Default grid of F_FlCornerFreq natural frequencies. [rad/s]
 DEFAULT_CORNERS = tuple(np.round(np.geomspace(0.1, 2.0, 11), 4))
 #: Default grid of F_FlCornerFreq damping ratios. [-]
 DEFAULT_DAMPINGS = (0.5, 0.7, 1.0)
-#: Coarse pass: k_beta samples, (bisection, golden-section) iterations, and the |zeta − target|
-#: that counts as reached there; the best COARSE_KEEP filters are then refined in full.
-COARSE_SAMPLES, COARSE_ITERATIONS, COARSE_TOLERANCE, COARSE_KEEP = 15, (12, 12), 1e-3, 2
+#: |zeta_plt − target| that counts as reached. [-]
+TOLERANCE = 1e-5
+#: Coarse pass: k_beta samples and golden-section iterations of the best-reachable search
+#: (where the target is not reached); the best COARSE_KEEP filters are then refined in full.
+COARSE_SAMPLES, COARSE_ITERATIONS, COARSE_KEEP = 15, 0, 2
+#: Golden-section iterations of the full best-reachable search (0.618^25 ≈ 6e-6 of one
+#: sample interval). [-]
+GOLDEN_ITERATIONS = 25
 
 
 @dataclass
@@ -84,82 +97,131 @@ def _admissible(modes, zeta_rot_min, nu_rot_min):
     return ok
 
 
+def _modes_at(A, b, c, k):
+    """loop_modes of A + k·b·cᵀ (flat batch: A (N, m, m), b, c (N, m), k (N,) or (N, S))."""
+    if k.ndim == 1:
+        return loop_modes(A + k[:, None, None] * (b[:, :, None] * c[:, None, :]))
+    return loop_modes(A[:, None] + k[..., None, None] * (b[:, None, :, None] * c[:, None, None, :]))
+
+
+def _crossing_design(A, b, c, k_cand, target, floors, tol=TOLERANCE, polish=4):
+    """The admissible crossing of smallest |k_beta| whose platform mode has the target.
+
+    ``k_cand`` (N, D) holds every real k_beta at which some closed-loop root has damping
+    ``target`` (:func:`~fowt_tune.core.rosco_stability.damping_crossing_gains`); they are
+    tried by increasing |k_beta| and accepted where :func:`loop_modes` names that root the
+    platform mode (|zeta_plt − target| <= ``tol`` after at most ``polish`` secant steps on
+    round-off) and the loop is admissible. Returns k (N,), NaN where none is accepted.
+    """
+    order = np.argsort(np.where(np.isfinite(k_cand), np.abs(k_cand), np.inf), axis=-1)
+    k_cand = np.take_along_axis(k_cand, order, -1)
+    k_out = np.full(A.shape[0], np.nan)
+    for j in range(k_cand.shape[-1]):
+        todo = np.flatnonzero(np.isnan(k_out) & np.isfinite(k_cand[:, j]))
+        if todo.size == 0:
+            continue
+        k = k_cand[todo, j]
+        Ab, bb, cb, tb = A[todo], b[todo], c[todo], target[todo]
+        m = _modes_at(Ab, bb, cb, k)
+        err = m.zeta_plt - tb
+        ok = _admissible(m, *floors) & (np.abs(err) <= tol)
+        # round-off only (the root is exact in theory): a few secant steps where close
+        near = np.flatnonzero(_admissible(m, *floors) & (np.abs(err) > tol)
+                              & (np.abs(err) < 1e-3))
+        kn, en = k[near], err[near]
+        polish_now = polish if near.size else 0
+        for _ in range(polish_now):
+            h = 1e-7 * (1.0 + np.abs(kn))
+            d = (_modes_at(Ab[near], bb[near], cb[near], kn + h).zeta_plt - tb[near] - en) / h
+            with np.errstate(all="ignore"):
+                kn = kn + np.nan_to_num(np.where(d != 0, -en / d, 0.0))
+            mn = _modes_at(Ab[near], bb[near], cb[near], kn)
+            en = mn.zeta_plt - tb[near]
+            if np.all(np.abs(en) <= tol):
+                break
+        if polish_now:
+            k[near] = kn
+            ok[near] = _admissible(mn, *floors) & (np.abs(en) <= tol)
+        k_out[todo[ok]] = k[ok]
+    return k_out
+
+
+def _best_reachable(A, b, c, lo_c, hi_c, samples, floors, golden_iterations):
+    """Largest admissible zeta_plt: ``samples`` across [lo_c, hi_c], then golden-section
+    search on the best sample's two neighbouring intervals. Returns k (N,), NaN where no
+    sample is admissible."""
+    t = np.linspace(0.0, 1.0, samples)[1:-1]
+    ks = lo_c[:, None] + (hi_c - lo_c)[:, None] * t                     # (N, S)
+    m = _modes_at(A, b, c, ks)
+    score = np.where(_admissible(m, *floors), m.zeta_plt, -np.inf)
+    i = np.argmax(score, axis=-1)
+    S = ks.shape[-1]
+    best = np.take_along_axis(score, i[:, None], -1)[:, 0]
+    k_sample = np.take_along_axis(ks, i[:, None], -1)[:, 0]
+    if golden_iterations:
+        left = np.take_along_axis(ks, np.maximum(i - 1, 0)[:, None], -1)[:, 0]
+        right = np.take_along_axis(ks, np.minimum(i + 1, S - 1)[:, None], -1)[:, 0]
+
+        def f(k):
+            mm = _modes_at(A, b, c, k)
+            return np.where(_admissible(mm, *floors), mm.zeta_plt, -np.inf)
+
+        g = (np.sqrt(5.0) - 1.0) / 2.0
+        x1, x2 = right - g * (right - left), left + g * (right - left)
+        f1, f2 = f(x1), f(x2)
+        for _ in range(golden_iterations):
+            up = f1 < f2                        # maximum in [x1, right]
+            left = np.where(up, x1, left)
+            right = np.where(up, right, x2)
+            x_new = np.where(up, left + g * (right - left), right - g * (right - left))
+            f_new = f(x_new)
+            x1, x2 = np.where(up, x2, x_new), np.where(up, x_new, x1)
+            f1, f2 = np.where(up, f2, f_new), np.where(up, f_new, f1)
+        k_gold = np.where(f1 >= f2, x1, x2)
+        k_sample = np.where(np.maximum(f1, f2) >= best, k_gold, k_sample)
+    return np.where(np.isfinite(best), k_sample, np.nan)
+
+
 def _per_point(plant, k_P, k_I, settings, zeta_target, samples, zeta_rot_min, nu_rot_min,
-               gen_speed, iterations=(50, 40)):
-    """Best k_beta per point for one filter (vectorised over the points)."""
+               gen_speed, golden_iterations=40):
+    """Best k_beta per point for one filter (vectorised over the leading axes).
+
+    Exact crossings first (:func:`_crossing_design`), the best reachable damping
+    (:func:`_best_reachable`, ``samples`` k_beta samples) only where the target is not met;
+    ``samples=None`` skips that search (k_beta NaN there).
+    """
     base = settings if isinstance(settings, Loop) else build_loop(
         plant, k_P, k_I, 0.0, settings=settings, gen_speed=gen_speed)
     shape = base.A.shape[:-2]
-    zeta_target = np.broadcast_to(zeta_target, shape)
-    bk = base.b_k
-    ck = np.broadcast_to(base.c_k.reshape(base.c_k.shape[:-2] + (base.c_k.shape[-1],))
-                         if base.c_k.ndim > 1 else base.c_k, bk.shape)
-    lo, hi = stable_k_beta_interval(base, 0.0, 0.0)
+    m_size = base.A.shape[-1]
+    target = np.broadcast_to(np.asarray(zeta_target, float), shape)
+    bk = np.broadcast_to(base.b_k, shape + (m_size,))
+    ck = np.broadcast_to(np.reshape(base.c_k, base.c_k.shape[:-2] + (m_size,))
+                         if base.c_k.ndim > 1 else base.c_k, shape + (m_size,))
+    polynomials = affine_polynomials(base, 0.0)
+    lo, hi = stable_k_beta_interval(base, 0.0, 0.0, polynomials=polynomials)
     lo_c = np.where(np.isfinite(lo), lo, np.where(np.isfinite(hi), hi - 200.0, -200.0))
     hi_c = np.where(np.isfinite(hi), hi, lo_c + 400.0)
-    width = hi_c - lo_c
-    t = np.linspace(0.0, 1.0, samples)[1:-1]
-    ks = lo_c[..., None] + width[..., None] * t                     # (..., S)
-    ks = np.where(np.isnan(ks), 0.0, ks)
-
-    def modes_at(k):
-        if k.ndim == len(shape):
-            return loop_modes(base.A + k[..., None, None] * (bk[..., :, None] * ck[..., None, :]))
-        return loop_modes(base.A[..., None, :, :] + k[..., None, None]
-                          * (bk[..., None, :, None] * ck[..., None, None, :]))
-
-    m = modes_at(ks)
-    ok = _admissible(m, zeta_rot_min, nu_rot_min) & ~np.isnan(lo)[..., None]
-    err = m.zeta_plt - zeta_target[..., None]
-    cross = ok[..., :-1] & ok[..., 1:] & (np.sign(err[..., :-1]) != np.sign(err[..., 1:]))
-    mid = 0.5 * (ks[..., :-1] + ks[..., 1:])
-    j = np.argmin(np.where(cross, np.abs(mid), np.inf), axis=-1)
-    has = cross.any(axis=-1)
-    a = np.take_along_axis(ks, j[..., None], -1)[..., 0]
-    b = np.take_along_axis(ks, j[..., None] + 1, -1)[..., 0]
-    ea = np.take_along_axis(err, j[..., None], -1)[..., 0]
-    for _ in range(iterations[0]):
-        c = 0.5 * (a + b)
-        ec = modes_at(c).zeta_plt - zeta_target
-        same = np.sign(ec) == np.sign(ea)
-        a, ea, b = np.where(same, c, a), np.where(same, ec, ea), np.where(same, b, c)
-    k_cross = 0.5 * (a + b)
-    # best reachable: largest admissible zeta, refined by golden section on the neighbours
-    score = np.where(ok, m.zeta_plt, -np.inf)
-    i = np.argmax(score, axis=-1)
-    S = ks.shape[-1]
-    left = np.take_along_axis(ks, np.maximum(i - 1, 0)[..., None], -1)[..., 0]
-    right = np.take_along_axis(ks, np.minimum(i + 1, S - 1)[..., None], -1)[..., 0]
-    g = (np.sqrt(5.0) - 1.0) / 2.0
-    x1, x2 = right - g * (right - left), left + g * (right - left)
-
-    def f(k):
-        mm = modes_at(k)
-        return np.where(_admissible(mm, zeta_rot_min, nu_rot_min), mm.zeta_plt, -np.inf)
-
-    f1, f2 = f(x1), f(x2)
-    for _ in range(iterations[1]):
-        up = f1 < f2                        # maximum in [x1, right]
-        left = np.where(up, x1, left)
-        right = np.where(up, right, x2)
-        x1n = np.where(up, x2, right - g * (right - left))
-        x2n = np.where(up, left + g * (right - left), x1)
-        f1n = np.where(up, f2, np.nan)
-        f2n = np.where(up, np.nan, f1)
-        new1, new2 = f(x1n), f(x2n)
-        f1 = np.where(up, f1n, new1)
-        f2 = np.where(up, new2, f2n)
-        x1, x2 = x1n, x2n
-    k_gold = np.where(f1 >= f2, x1, x2)
-    k_sample = np.take_along_axis(ks, i[..., None], -1)[..., 0]
-    better = f(k_gold) >= np.take_along_axis(score, i[..., None], -1)[..., 0]
-    k_best = np.where(better, k_gold, k_sample)
-    any_ok = ok.any(axis=-1)
-    k_out = np.where(has, k_cross, np.where(any_ok, k_best, np.nan))
-    final = modes_at(np.nan_to_num(k_out))
-    adm = _admissible(final, zeta_rot_min, nu_rot_min) & np.isfinite(k_out)
-    tol = 1e-5 if iterations[0] >= 30 else COARSE_TOLERANCE
-    reach = has & adm & (np.abs(final.zeta_plt - zeta_target) <= tol)
+    k_cand, _ = damping_crossing_gains(*polynomials, target)
+    k_cand = np.where((k_cand > lo_c[..., None]) & (k_cand < hi_c[..., None]), k_cand, np.nan)
+    floors = (zeta_rot_min, nu_rot_min)
+    A = base.A.reshape((-1, m_size, m_size))
+    b, c = bk.reshape((-1, m_size)), ck.reshape((-1, m_size))
+    stable_any = ~np.isnan(lo).ravel()
+    k_cross = _crossing_design(A, b, c, k_cand.reshape((A.shape[0], -1)), target.ravel(),
+                               floors)
+    k_out = np.where(stable_any, k_cross, np.nan)
+    rest = np.flatnonzero(stable_any & np.isnan(k_cross))
+    if rest.size and samples:
+        k_out[rest] = _best_reachable(A[rest], b[rest], c[rest], lo_c.ravel()[rest],
+                                      hi_c.ravel()[rest], samples, floors, golden_iterations)
+    final = loop_modes(A + np.nan_to_num(k_out)[:, None, None] * (b[:, :, None] * c[:, None, :]))
+    final = LoopModes(**{f: np.reshape(getattr(final, f), shape + np.shape(getattr(final, f))[1:])
+                         for f in LoopModes.__dataclass_fields__})
+    k_out = k_out.reshape(shape)
+    adm = _admissible(final, *floors) & np.isfinite(k_out)
+    reach = np.isfinite(k_cross.reshape(shape)) & adm & (np.abs(final.zeta_plt - target)
+                                                          <= TOLERANCE)
     return k_out, reach, final, adm, lo, hi
 
 
@@ -174,9 +236,12 @@ def _stacked(plant, k_P, k_I, candidates, gen_speed):
                 b_k=b, c_k=c)
 
 
-def _coarse_keys(plant, k_P, k_I, candidates, zeta_target, samples, zeta_rot_min,
-                 nu_rot_min, gen_speed):
-    """Coarse scores of every candidate filter, the candidates of one state size at once."""
+def _keys(plant, k_P, k_I, candidates, zeta_target, samples, zeta_rot_min, nu_rot_min,
+          gen_speed):
+    """Scores (n_reached, smallest zeta_plt capped at the target, smallest zeta_rot) of
+    candidate filters, the candidates of one state size in one batch. ``samples=None``
+    scores the exact crossings only: n_reached is then final, the rest only where every
+    point is reached (else −inf)."""
     sizes = {}
     for i, s in enumerate(candidates):
         n = (s.floating_chain().n, s.speed_chain().n, s.actuator_chain().n)
@@ -246,19 +311,24 @@ def design_floating_feedback(plant, k_P, k_I, settings, zeta_target, *, corners=
 
     candidates = [settings.replace(F_FlCornerFreq=(float(w), float(z)), F_FlHighPassFreq=hp)
                   for w in corners for z in dampings for hp in high_pass]
-    keys = _coarse_keys(plant, k_P, k_I, candidates, zeta_target, min(samples, COARSE_SAMPLES),
-                        zeta_rot_min, nu_rot_min, gen_speed) if len(candidates) > COARSE_KEEP \
-        else [(0, 0.0, 0.0)] * len(candidates)
-    scores, coarse = [], []
-    for s, key in zip(candidates, keys):
-        coarse.append((key, s))
-        scores.append({"corner": s.F_FlCornerFreq[0], "damping": s.F_FlCornerFreq[1],
-                       "high_pass": s.F_FlHighPassFreq, "n_reached": key[0],
-                       "min_zeta": key[1]})
-    order = sorted(range(len(coarse)), key=lambda i: coarse[i][0], reverse=True)
+    args = (plant, k_P, k_I, None, zeta_target, None, zeta_rot_min, nu_rot_min, gen_speed)
+    # n_reached is exact from the crossings alone; only candidates tied on it need the
+    # (costly) best-reachable search, first coarse, then in full for the best COARSE_KEEP
+    keys = _keys(*args[:3], candidates, *args[4:])
+    top = max(key[0] for key in keys)
+    tied = [i for i, key in enumerate(keys) if key[0] == top]
+    if len(tied) > 1 and top < len(zeta_target):
+        coarse = _keys(*args[:3], [candidates[i] for i in tied], zeta_target,
+                       min(samples, COARSE_SAMPLES), *args[6:])
+        for i, key in zip(tied, coarse):
+            keys[i] = key
+    scores = [{"corner": s.F_FlCornerFreq[0], "damping": s.F_FlCornerFreq[1],
+               "high_pass": s.F_FlHighPassFreq, "n_reached": key[0], "min_zeta": key[1]}
+              for s, key in zip(candidates, keys)]
+    order = sorted(tied, key=lambda i: keys[i], reverse=True)
     best = None
     for i in order[:COARSE_KEEP]:
-        key, full = evaluate(coarse[i][1], samples, (50, 40))
+        key, full = evaluate(candidates[i], samples, GOLDEN_ITERATIONS)
         if best is None or key > best[0]:
             best = full
     _, s, k, reach, final, adm, lo, hi = best
