@@ -72,6 +72,10 @@ GROUPS = {
                               "use k_beta_strategy: coupled to aim at the coupled damping"),
         "target_unreachable": Code(_W, "no stable k_beta reaches the zeta_plt target (coupled "
                                        "strategy)", "lower zeta_plt or slow the PI (nu_rot)"),
+        "target_lowered": Code(_N, "strategy 'recommended' aims below the requested zeta_plt "
+                                   "where that is out of reach (best reachable less 0.01)",
+                               "none needed; schedule.csv's zeta_plt_target is the target "
+                               "designed for"),
         "phi_nmpz": Code(_W, "non-minimum-phase zero from pitch to platform pitch",
                          "none by gains (a rotor property); keep the platform loop slow"),
         "omega_nmpz": Code(_W, "non-minimum-phase zero from pitch to rotor speed",

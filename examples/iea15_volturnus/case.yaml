@@ -31,6 +31,6 @@ control:
                                   # 15 m/s with ROSCO's PI (best: 0.13, 0.13, 0.20, 0.24 at
                                   # 11-14 m/s, see `--zeta-plt 0.25`), so the file declares
                                   # what it reaches and passes the gate (docs/findings.md)
-  k_beta_strategy: coupled        # Fl_Kp and the floating-feedback filter designed for the
+  k_beta_strategy: recommended    # Fl_Kp and the floating-feedback filter designed for the
                                   # loop ROSCO runs (case_paper_zeta.yaml: the paper's formula)
   m_tau_g: 0.0                    # -

@@ -237,8 +237,13 @@ def _read_rosco_layout(path: Path) -> CpSurface:
     return CpSurface(pitch=pitch, tsr=tsr, cp=tables[0], ct=tables[1], cq=tables[2], path=path)
 
 
+#: Surfaces already read in this process, by (path, strict, mtime, size): one command reads
+#: the same file for the operating points, the toolbox defaults, the writer and the check.
+_READ = {}
+
+
 def read_cp_surface(path, strict: bool = False) -> CpSurface:
-    """Read a ROSCO rotor-performance text file.
+    """Read a ROSCO rotor-performance text file (once per process while it is unchanged).
 
     Parameters
     ----------
@@ -267,8 +272,23 @@ def read_cp_surface(path, strict: bool = False) -> CpSurface:
         not strictly increasing; with the file and line number.
     """
     path = Path(path)
-    if strict:
-        return _read_rosco_layout(path)
+    try:
+        stat = path.stat()
+        key = (str(path), bool(strict), stat.st_mtime_ns, stat.st_size)
+    except OSError:
+        key = None  # the reader below reports it
+    if key is not None and key in _READ:
+        return _READ[key]
+    surface = _read_rosco_layout(path) if strict else _read_toolbox_layout(path)
+    if key is not None:
+        if len(_READ) >= 16:
+            _READ.clear()
+        _READ[key] = surface
+    return surface
+
+
+def _read_toolbox_layout(path: Path) -> CpSurface:
+    """:func:`read_cp_surface` of a file with the toolbox's ``#`` section headers."""
     text = read_user_text(path, "Cp surface file", errors="replace")
     sections = _split_sections(text, path)
     pitch_deg, pitch_line = _read_vector(sections, "pitch", path)

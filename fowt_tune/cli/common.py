@@ -63,7 +63,8 @@ def control_overrides(func):
     """The command-line options that override a case's control targets (schedule, plot)."""
     options = [
         click.option("--strategy", "k_beta_strategy",
-                     type=click.Choice(["zeta", "coupled", "rosco", "none", "value"]),
+                     type=click.Choice(["zeta", "coupled", "recommended", "rosco", "none",
+                                        "value"]),
                      help="k_beta strategy (overrides control.k_beta_strategy)."),
         click.option("--zeta-plt", type=float, help="Target platform damping ratio [-]."),
         click.option("--zeta-rot", type=float, help="Rotor-loop damping ratio [-] (all "

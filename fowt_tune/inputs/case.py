@@ -24,7 +24,17 @@ DEFAULT_PITCH_AMPLITUDE = math.radians(2.0)
 
 #: k_beta strategies: the paper's zeta_plt-fixed formula, the coupled-loop solve, ROSCO's
 #: floating feedback, the k_beta = 0 reference, a user-given value.
-STRATEGIES = ("zeta", "coupled", "rosco", "none", "value")
+STRATEGIES = ("zeta", "coupled", "recommended", "rosco", "none", "value")
+#: Strategies that design Fl_Kp and the floating-feedback filter for ROSCO's loop.
+REAL_LOOP_STRATEGIES = ("coupled", "recommended")
+#: Strategies that aim at control.zeta_plt.
+TARGET_STRATEGIES = ("zeta", "coupled", "recommended")
+#: Strategy 'recommended', its defaults (docs/recommended.md): floor on the coupled rotor
+#: mode's damping ratio [-], on its natural frequency as a fraction of nu_rot [-], and the
+#: margin below the best reachable platform damping where the target is out of reach [-].
+RECOMMENDED_ZETA_ROT_MIN = 0.7
+RECOMMENDED_NU_ROT_MIN_FRACTION = 0.4
+RECOMMENDED_TARGET_MARGIN = 0.01
 
 #: What Fl_Kp is below rated (control.below_rated_k_beta): see
 #: :func:`fowt_tune.tuning.below_rated.apply_below_rated_policy`.
@@ -90,7 +100,7 @@ SCHEMA = {
         "nu_rot": Spec("schedule", 0.2, "rad/s", "Target natural frequency of the rotor-speed "
                        "loop (scalar, list or {wind_speed, value}).", positive=True),
         "zeta_plt": Spec("schedule", 0.25, "-", "Target platform pitch damping ratio for the "
-                         "'zeta' and 'coupled' strategies."),
+                         "'zeta', 'coupled' and 'recommended' strategies."),
         "k_beta_strategy": Spec("choice", "zeta", "", "How k_beta is chosen: " +
                                 ", ".join(STRATEGIES) + ".", choices=STRATEGIES),
         "k_beta": Spec("schedule", None, "s", "Blade-pitch gain on platform pitch rate for "
@@ -112,12 +122,14 @@ SCHEMA = {
                         minimum=0.0, maximum=1.0),
         "torque_compensation_limit": Spec("map", None, "", "Optional limit on the "
                                           "compensation torque (see TorqueLimit)."),
-        "zeta_rot_min": Spec("float", None, "-", "Strategy 'coupled': floor on the damping "
-                             "ratio of the coupled rotor-speed mode of ROSCO's loop (bounds the "
-                             "cost in speed regulation). Default none.", minimum=0.0),
-        "nu_rot_min": Spec("float", None, "rad/s", "Strategy 'coupled': floor on the natural "
-                           "frequency of the coupled rotor-speed mode of ROSCO's loop. "
-                           "Default none.", minimum=0.0),
+        "zeta_rot_min": Spec("float", None, "-", "Strategies 'coupled' and 'recommended': "
+                             "floor on the damping ratio of the coupled rotor-speed mode of "
+                             "ROSCO's loop (bounds the cost in speed regulation). Default none "
+                             "('coupled'), 0.7 ('recommended').", minimum=0.0),
+        "nu_rot_min": Spec("float", None, "rad/s", "Strategies 'coupled' and 'recommended': "
+                           "floor on the natural frequency of the coupled rotor-speed mode of "
+                           "ROSCO's loop. Default none ('coupled'), 0.4 x the smallest "
+                           "above-rated nu_rot ('recommended').", minimum=0.0),
     },
     "cp_surface_options": {
         "wind_speeds": Spec("speeds", None, "m/s", "Operating wind speeds of a Cp surface: "

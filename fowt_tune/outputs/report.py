@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._version import __version__
+from ..inputs.case import TARGET_STRATEGIES
 
 
 def _num(value, fmt="{:.4g}"):
@@ -72,7 +73,7 @@ def render_report(result, case_shown=None, ours=None, disc=None, reference=None)
         f"(T = {2 * np.pi / nu_plt:.3g} s)",
         f"- targets: zeta_rot = {c.zeta_rot}, nu_rot = {c.nu_rot} rad/s, "
         f"k_beta strategy `{c.k_beta_strategy}`"
-        + (f", zeta_plt = {c.zeta_plt}" if c.k_beta_strategy in ("zeta", "coupled") else "")
+        + (f", zeta_plt = {c.zeta_plt}" if c.k_beta_strategy in TARGET_STRATEGIES else "")
         + f", m_tau_g = {c.m_tau_g}"
         + (f", torque limit {c.torque_compensation_limit.max_torque_fraction:g} × rated at "
            f"{np.degrees(c.torque_compensation_limit.pitch_amplitude):g}° platform pitch"

@@ -13,6 +13,7 @@ import re
 
 import numpy as np
 
+from ..inputs.case import TARGET_STRATEGIES
 from ..inputs.errors import InputError
 from ..core.convention import from_rosco
 from .header import parse_header_schedule, target_per_point
@@ -76,7 +77,7 @@ def declared_target(disc):
     -------
     float, list, dict or None
         The header's ``zeta_plt=`` (:mod:`fowt_tune.rosco.header`) when its
-        ``k_beta_strategy=`` aims at it (zeta, coupled); None otherwise (no check against a
+        ``k_beta_strategy=`` aims at it (zeta, coupled, recommended); None otherwise (no check against a
         target). [-]
     """
     for text in disc.lines:
@@ -84,7 +85,7 @@ def declared_target(disc):
             break
         m = _STRATEGY.match(text)
         if m:
-            if m.group(1) not in ("zeta", "coupled"):
+            if m.group(1) not in TARGET_STRATEGIES:
                 return None
             return parse_header_schedule(m.group(2))
     return None

@@ -589,6 +589,18 @@ def _short(x) -> str:
         return str(x)
 
 
+def _declared_target(result):
+    """The zeta_plt the header declares: the case's, or for strategy 'recommended' (which
+    lowers an out-of-reach target) the one designed for, per above-rated wind speed."""
+    c = result.case.control
+    if getattr(c, "k_beta_strategy", None) != "recommended":
+        return getattr(c, "zeta_plt", "?")
+    f = _columns(result)
+    above = np.asarray(f["above_rated"], bool)
+    return {"wind_speed": [float(w) for w in np.asarray(f["wind_speed"])[above]],
+            "value": [float(z) for z in np.asarray(f["zeta_plt_target"])[above]]}
+
+
 def _header(result, ours, *, tool_version, case_path, perf_name) -> list:
     t, c = result.case.turbine, result.case.control
     plat = result.case.platform
@@ -603,7 +615,7 @@ def _header(result, ours, *, tool_version, case_path, perf_name) -> list:
         " (ROSCO toolbox layout)",
         f"!    - case file: {case_path}",
         f"!    - strategy: k_beta_strategy={getattr(c, 'k_beta_strategy', '?')}"
-        f" zeta_plt={header_schedule(getattr(c, 'zeta_plt', '?'))}"
+        f" zeta_plt={header_schedule(_declared_target(result))}"
         f" zeta_rot={header_schedule(getattr(c, 'zeta_rot', '?'))}"
         f" nu_rot={header_schedule(getattr(c, 'nu_rot', '?'))}"
         f" m_tau_g={header_schedule(getattr(c, 'm_tau_g', '?'))}",

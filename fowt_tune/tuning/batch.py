@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .._version import __version__
+from ..inputs.case import REAL_LOOP_STRATEGIES
 
 #: Per-variant summary columns (after id, case, status, error and the varied fields).
 SUMMARY_COLUMNS = {
@@ -173,7 +174,7 @@ def _analyse_real(inputs, groups):
 
 
 def _coupled_real(case, chunk, points, where):
-    """The coupled design per variant (its own filter search, seconds each), as (V, n)."""
+    """The coupled / recommended design per variant (its own filter search), as (V, n)."""
     from ..inputs.case import with_overrides
     from .schedule import tune
 
@@ -234,7 +235,7 @@ def analyse_study(study, *, points_by_case=None, keep_columns=True, findings_of=
         case = study.cases[chunk[0].base]
         inputs = analysis_inputs(case, [v.values for v in chunk], points=points,
                                  where=str(study.path))
-        if screen == "real" and _strategy_of(study, chunk[0]) == "coupled":
+        if screen == "real" and _strategy_of(study, chunk[0]) in REAL_LOOP_STRATEGIES:
             columns = _coupled_real(case, chunk, points, str(study.path))
         elif screen == "real":
             columns = _analyse_real(inputs, _chunk_settings(case, chunk, inputs))

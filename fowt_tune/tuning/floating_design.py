@@ -41,6 +41,9 @@ DEFAULT_CORNERS = tuple(np.round(np.geomspace(0.1, 2.0, 11), 4))
 DEFAULT_DAMPINGS = (0.5, 0.7, 1.0)
 #: |zeta_plt − target| that counts as reached. [-]
 TOLERANCE = 1e-5
+#: A design must keep every closed-loop root at least this far left of the imaginary axis.
+#: [1/s]
+STABILITY_MARGIN = 1e-6
 #: Coarse pass: k_beta samples and golden-section iterations of the best-reachable search
 #: (where the target is not reached); the best COARSE_KEEP filters are then refined in full.
 COARSE_SAMPLES, COARSE_ITERATIONS, COARSE_KEEP = 15, 0, 2
@@ -89,7 +92,9 @@ class FloatingDesign:
 
 
 def _admissible(modes, zeta_rot_min, nu_rot_min):
-    ok = modes.stable & np.isfinite(modes.zeta_plt)
+    # a margin: an exact crossing can put a root on the imaginary axis (a target of 0),
+    # which the file's rounded gains would then fly on the wrong side
+    ok = (modes.max_real < -STABILITY_MARGIN) & np.isfinite(modes.zeta_plt)
     if zeta_rot_min is not None:
         ok &= modes.zeta_rot >= zeta_rot_min
     if nu_rot_min is not None:

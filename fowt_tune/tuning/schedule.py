@@ -18,6 +18,8 @@ from ..core.model import Gains, closed_loop
 from ..core.modes import modal_analysis
 from ..core.stability import solve_coupled_k_beta, stable_k_beta_interval
 from .inputs import analysis_inputs
+from ..inputs.case import REAL_LOOP_STRATEGIES, TARGET_STRATEGIES
+from ..inputs.errors import InputError
 
 #: Coupled-strategy search range, as decoupled-formula dampings (k_beta_zeta at these).
 COUPLED_SEARCH_ZETA = (-1.0, 2.0)
@@ -131,8 +133,9 @@ def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_gener
         The loop ROSCO runs (from the DISCON values to be written); default the paper's
         idealised loop.
     k_beta_design, reachable_design : array_like, optional
-        k_beta [s] and its reachable flag from the ``coupled`` floating-feedback design
-        (:func:`coupled_design`), used instead of the idealised-loop solver.
+        k_beta [s] and its reachable flag from the ``coupled`` / ``recommended``
+        floating-feedback design (:func:`coupled_design`), used instead of the idealised-loop
+        solver.
 
     Returns
     -------
@@ -163,10 +166,10 @@ def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_gener
     reachable = np.ones(shape, bool)
     if strategy == "zeta":
         k_beta = k_beta_formula
-    elif strategy == "coupled" and k_beta_design is not None:
+    elif strategy in REAL_LOOP_STRATEGIES and k_beta_design is not None:
         k_beta = full(k_beta_design)
         reachable = np.broadcast_to(np.asarray(reachable_design, bool), shape)
-    elif strategy == "coupled":
+    elif strategy in REAL_LOOP_STRATEGIES:
         bounds = np.sort(np.stack([laws.k_beta_zeta(plant, z) for z in COUPLED_SEARCH_ZETA]),
                          axis=0)
         k_beta, reachable, _ = solve_coupled_k_beta(plant, gains, zeta_plt, bounds[0],
@@ -376,24 +379,33 @@ def tune(case, points=None) -> TuningResult:
     discon = loop_parameters(case, plant.nu_plt, above)
     settings = loop_settings(discon)
     extra, design = {}, None
-    if inputs.controls["strategy"] == "coupled" and above.any():
+    controls = dict(inputs.controls)
+    if controls["strategy"] in REAL_LOOP_STRATEGIES and above.any():
         design = coupled_design(inputs, settings, case)
         discon.update({"F_FlCornerFreq": tuple(design.settings.F_FlCornerFreq),
                        "F_FlHighPassFreq": design.settings.F_FlHighPassFreq})
         settings = design.settings
         extra = {"k_beta_design": design.k_beta_all, "reachable_design": design.reachable_all}
-    columns = analyse(inputs.plant, **inputs.controls, settings=settings, **extra)
+        controls["zeta_plt"] = design.target_all[None, :]
+    columns = analyse(inputs.plant, **controls, settings=settings, **extra)
     result = result_of(case, inputs, columns)
     result.discon, result.design = discon, design
     return result
 
 
 def coupled_design(inputs, settings, case, index=0):
-    """The ``coupled`` strategy on ROSCO's loop: one floating-feedback filter and k_beta.
+    """The ``coupled`` / ``recommended`` strategies on ROSCO's loop: one floating-feedback
+    filter and k_beta per point.
 
     :func:`fowt_tune.tuning.floating_design.design_floating_feedback` over the above-rated
     points with the case's PI gains; below-rated rows take the k_beta of the nearest
-    above-rated point (ROSCO clamps Fl_Kp at the table ends).
+    above-rated point (ROSCO clamps Fl_Kp at the table ends). ``recommended``
+    (docs/recommended.md) adds floors on the coupled rotor mode by default
+    (zeta_rot >= :data:`~fowt_tune.inputs.case.RECOMMENDED_ZETA_ROT_MIN`, nu_rot >=
+    :data:`~fowt_tune.inputs.case.RECOMMENDED_NU_ROT_MIN_FRACTION` x the smallest
+    above-rated nu_rot) and, where the target is out of reach, aims at the best reachable
+    damping less :data:`~fowt_tune.inputs.case.RECOMMENDED_TARGET_MARGIN` with the same
+    filter (the smallest |k_beta| reaching it, not the peak of the damping curve).
 
     Parameters
     ----------
@@ -408,22 +420,46 @@ def coupled_design(inputs, settings, case, index=0):
     Returns
     -------
     fowt_tune.tuning.floating_design.FloatingDesign
-        With ``k_beta_all`` [s] and ``reachable_all`` over every operating point.
+        With ``k_beta_all`` [s], ``reachable_all`` and ``target_all`` (the target the
+        design aimed at, [-]) over every operating point, and ``lowered`` (bool, above-rated
+        points where ``recommended`` lowered the target).
     """
+    from ..inputs.case import (RECOMMENDED_NU_ROT_MIN_FRACTION, RECOMMENDED_TARGET_MARGIN,
+                               RECOMMENDED_ZETA_ROT_MIN)
     from .floating_design import design_floating_feedback
 
     plant = inputs.plant.take(index)
     above = np.asarray(inputs.above[index], bool)
     rows = np.where(above)[0]
+    nu_rot = np.broadcast_to(inputs.row("nu_rot", index), plant.shape)
     k_P, k_I = laws.speed_pi_gains(plant, np.broadcast_to(inputs.row("zeta_rot", index),
-                                                          plant.shape),
-                                   np.broadcast_to(inputs.row("nu_rot", index), plant.shape))
-    target = np.broadcast_to(np.asarray(inputs.row("zeta_plt", index), float), plant.shape)
+                                                          plant.shape), nu_rot)
+    target = np.array(np.broadcast_to(np.asarray(inputs.row("zeta_plt", index), float),
+                                      plant.shape))
     control = case.control
-    design = design_floating_feedback(
-        plant.take(rows), k_P[rows], k_I[rows], settings, target[rows],
-        zeta_rot_min=getattr(control, "zeta_rot_min", None),
-        nu_rot_min=getattr(control, "nu_rot_min", None))
+    zeta_rot_min = getattr(control, "zeta_rot_min", None)
+    nu_rot_min = getattr(control, "nu_rot_min", None)
+    recommended = control.k_beta_strategy == "recommended"
+    if recommended:
+        zeta_rot_min = RECOMMENDED_ZETA_ROT_MIN if zeta_rot_min is None else zeta_rot_min
+        if nu_rot_min is None:
+            nu_rot_min = RECOMMENDED_NU_ROT_MIN_FRACTION * float(np.min(nu_rot[rows]))
+    design = design_floating_feedback(plant.take(rows), k_P[rows], k_I[rows], settings,
+                                      target[rows], zeta_rot_min=zeta_rot_min,
+                                      nu_rot_min=nu_rot_min)
+    lowered = np.zeros(len(rows), bool)
+    if recommended and not design.reachable.all():
+        best = np.where(np.isfinite(design.zeta_plt), design.zeta_plt, np.nan)
+        lowered = ~design.reachable & np.isfinite(best)
+        aim = np.where(lowered, np.minimum(target[rows], best - RECOMMENDED_TARGET_MARGIN),
+                       target[rows])
+        s = design.settings
+        design = design_floating_feedback(plant.take(rows), k_P[rows], k_I[rows], s, aim,
+                                          corners=(s.F_FlCornerFreq[0],),
+                                          dampings=(s.F_FlCornerFreq[1],),
+                                          high_pass=(s.F_FlHighPassFreq,),
+                                          zeta_rot_min=zeta_rot_min, nu_rot_min=nu_rot_min)
+        target[rows] = aim
     k_rows = np.where(np.isfinite(design.k_beta), design.k_beta,
                       laws.k_beta_zeta(plant.take(rows), target[rows]))
     nearest = rows[np.argmin(np.abs(rows[None, :] - np.arange(plant.shape[-1])[:, None]),
@@ -433,6 +469,9 @@ def coupled_design(inputs, settings, case, index=0):
     reach = np.ones(plant.shape[-1], bool)
     reach[rows] = design.reachable
     design.reachable_all = reach
+    design.target_all = target
+    design.lowered = np.zeros(plant.shape[-1], bool)
+    design.lowered[rows] = lowered
     design.rows = rows
     return design
 
@@ -558,7 +597,17 @@ def diagnose(columns, case, points, nu_rot):
             & (strategy == "zeta"), "the target "
             "zeta_plt is below the natural platform damping zeta0_plt at {at}: the tuning "
             "REMOVES platform damping (k_beta < 0, Fl_Kp > 0)")
-    if strategy == "coupled" and "k_beta_reachable" in col:
+    if strategy == "recommended" and has_target.any():
+        from .inputs import per_point
+
+        try:
+            asked = per_point(case.control.zeta_plt, ws, "control.zeta_plt", case.path)
+        except InputError:  # a checked file's points outside the case's schedule
+            asked = target
+        add("target_lowered", has_target & (target < asked - 1e-9), "strategy "
+            "'recommended' aims below the requested zeta_plt at {at}, where it is out of "
+            "reach (at the best reachable damping less 0.01; schedule.csv's zeta_plt_target)")
+    if strategy in REAL_LOOP_STRATEGIES and "k_beta_reachable" in col:
         add("target_unreachable", ~col["k_beta_reachable"].astype(bool), "no stable k_beta "
             "reaches the target zeta_plt in ROSCO's filtered loop at {at} (over the searched "
             "floating-feedback filters and the rotor-mode floors); k_beta set to the stable "
@@ -626,4 +675,4 @@ def sign_diagnostics(points, above):
 
 def uses_target_strategy(strategy) -> bool:
     """True for the strategies that aim at control.zeta_plt."""
-    return strategy in ("zeta", "coupled")
+    return strategy in TARGET_STRATEGIES

@@ -328,3 +328,46 @@ def test_loop_columns_of_the_shipped_file_on_the_openfast_case(shipped):
     np.testing.assert_allclose(c["zeta_plt_coupled_ideal"][:4],
                                [-0.0004, -0.0576, -0.0189, -0.0016], atol=1e-4)
     assert (c["k_beta_stable_lo"] < k_beta).all() and (k_beta < c["k_beta_stable_hi"]).all()
+
+
+@pytest.mark.parametrize("target", [0.05, 0.3, 0.6])
+def test_damping_crossings_are_exact_and_complete(shipped, target):
+    """damping_crossing_gains against the eigenvalues: at every returned k_beta some root
+    of A + k·b·cᵀ has damping ``target`` (1e-8) at the returned |s|; and a dense k_beta
+    scan of the stable interval finds no change of sign of Π(zeta_i − target) over the
+    complex roots (Im > 0) that no returned crossing explains (inside the interval a pair
+    leaving the real axis does so at zeta = 1, which changes no sign). Not 0.25: the
+    shipped notch's poles have that damping at k_beta = 0 and barely move with it."""
+    from fowt_tune.core.laws import speed_pi_gains
+    from fowt_tune.core.rosco_stability import affine_polynomials, damping_crossing_gains
+
+    plant, v, _ = _above(CASE)
+    k_P, k_I = speed_pi_gains(plant, 1.0, 0.2)
+    base = LoopSettings.from_discon(shipped)
+    for corner in ((0.213, 1.0), (0.6, 0.5), (1.5, 0.7)):
+        loop = build_loop(plant, k_P, k_I, 0.0, settings=base.replace(F_FlCornerFreq=corner))
+        p0, p1 = affine_polynomials(loop, 0.0)
+        k_cross, nu = damping_crossing_gains(p0, p1, target)
+        lo, hi = stable_k_beta_interval(loop, 0.0)
+        for i in range(len(v)):
+            bc = np.outer(loop.b_k[i], loop.c_k)
+            for k, n in zip(k_cross[i], nu[i]):
+                if np.isfinite(k):
+                    lam = np.linalg.eigvals(loop.A[i] + k * bc)
+                    err = np.abs(-lam.real / np.abs(lam) - target) + np.abs(np.abs(lam) - n) / n
+                    assert err.min() < 1e-8, (corner, v[i], k)
+            if np.isnan(lo[i]):
+                continue  # no stable k_beta: roots leave the real axis at zeta = -1 there
+            a = lo[i] if np.isfinite(lo[i]) else -100.0
+            b = hi[i] if np.isfinite(hi[i]) else 100.0
+            grid = np.linspace(a, b, 1502)[1:-1]
+            lam = np.linalg.eigvals(loop.A[i] + grid[:, None, None] * bc)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                gap = -lam.real / np.abs(lam) - target
+            factor = np.where(lam.imag > 1e-9, gap, 1.0)
+            sign = np.sign(np.prod(factor, axis=-1))
+            for j in np.flatnonzero(sign[1:] != sign[:-1]):
+                # within a grid cell either side (a root at 1e-7 of the ray at a node)
+                found = np.isfinite(k_cross[i]) & (k_cross[i] >= grid[max(j - 1, 0)]) \
+                    & (k_cross[i] <= grid[min(j + 2, grid.size - 1)])
+                assert found.any(), (corner, v[i], grid[j], grid[j + 1])
