@@ -134,8 +134,17 @@ def independent_errors(schedule_csv, discon_text, target):
     out = set()
     if not above.stable.astype(bool).all():
         out.add("unstable")
+    lowered = isinstance(target, tuple)  # strategy 'recommended': ("lowered", requested)
+    if lowered:
+        target = target[1]
     if isinstance(target, dict):  # a per-wind-speed target, as the case file gives it
         target = np.interp(above.wind_speed, target["wind_speed"], target["value"])
+    if lowered:
+        # it may aim below the request where that is out of reach, never above it; the
+        # file is judged against the target it aimed at
+        designed = above.zeta_plt_target.to_numpy(float)
+        assert (designed <= np.asarray(target, float) + 1e-12).all()
+        target = designed
     if target is not None and (above.zeta_plt_coupled < target - DAMPING_TOLERANCE).any():
         out.add("damping_below_target")
     kp = next(ln for ln in discon_text.splitlines() if "! PC_GS_KP" in ln)
@@ -150,6 +159,8 @@ def independent_errors(schedule_csv, discon_text, target):
 def target_of(values, base):
     control = {**yaml.safe_load(base.read_text())["control"],
                **{k.split(".")[1]: v for k, v in values.items()}}
+    if control["k_beta_strategy"] == "recommended":
+        return ("lowered", control["zeta_plt"])
     return control["zeta_plt"] if control["k_beta_strategy"] in ("zeta", "coupled") else None
 
 
