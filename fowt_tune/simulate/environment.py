@@ -15,11 +15,21 @@ Wind (hub-height, horizontal, along +x = downwind)
 
     synthesised as a sum of cosines at f_k = k/T (T the duration), amplitudes
     sqrt(2·S_u(f_k)·Δf) and uniform random phases from ``numpy.random.default_rng(seed)``
-    (inverse real FFT), so a seed gives the same wind for the same duration and grid. It is
-    a *point* wind: rotor averaging (which removes high-frequency content over a 240 m rotor)
-    is not modelled, so rotor loads at frequencies above ~0.05 Hz are over-estimated; the
-    variance is that of the spectrum truncated at 1/T (low-frequency content below 1/T is
-    missing).
+    (inverse real FFT), so a seed gives the same wind for the same duration and grid; the
+    variance is that of the spectrum truncated at 1/T (content below 1/T is missing).
+
+    The simulator flies the *rotor-effective* wind (``average=rotor``, the default): the
+    longitudinal wind averaged over the rotor disc of radius R, whose spectrum is the point
+    spectrum times the disc-averaged IEC coherence (IEC 61400-1 ed. 3, B.3, as TurbSim's
+    IEC coherence model)::
+
+        Coh(r, f) = exp(−12·sqrt((f·r/V)² + (0.12·r/L_c)²)),   L_c = 8.1·Lambda
+        S_eff(f)  = S_u(f)·gamma²(f),  gamma²(f) = ∫₀^{2R} Coh(r, f)·p_R(r) dr
+
+    with p_R the distance density of two uniform points of a disc,
+    p_R(r) = 4r/(πR²)·(arccos(r/2R) − (r/2R)·sqrt(1 − (r/2R)²)) (:func:`rotor_average_gain`).
+    ``average=point`` flies the hub-point wind instead (more high-frequency load than any
+    rotor sees).
 
 Waves (platform pitch moment, first-order, heading 0: waves travel along +x, aligned with
 the wind)
@@ -76,6 +86,7 @@ class WindSpec:
     i_ref: float | None = None
     seed: int = 0
     text: str = ""
+    average: str = "rotor"           # kaimal: rotor (disc-averaged) | point (hub point)
 
 
 @dataclass(frozen=True)
@@ -215,8 +226,12 @@ def parse_wind(text: str, base: Path | None = None) -> WindSpec:
                                  f"{', '.join(TURBULENCE_CATEGORIES)} or ti=...)", field=src)
             i_ref = TURBULENCE_CATEGORIES[category]
             ti = i_ref * (0.75 * mean + 5.6) / mean
+        average = options.get("average", "rotor").lower()
+        if average not in ("rotor", "point"):
+            raise InputError(f"average must be 'rotor' (the rotor-effective wind) or 'point' "
+                             f"(the hub point), got {options['average']!r}", field=src)
         return WindSpec("kaimal", mean=mean, turbulence=ti, i_ref=i_ref,
-                        seed=_seed(options, src), text=text)
+                        seed=_seed(options, src), text=text, average=average)
     raise InputError(f"unknown wind kind '{kind}' (constant, steps, file, kaimal)", field=src)
 
 
@@ -327,6 +342,67 @@ def kaimal_spectrum(f, mean, sigma, hub_height):
     return sigma**2 * 4.0 * length / mean / (1.0 + 6.0 * f * length / mean) ** (5.0 / 3.0)
 
 
+def iec_coherence(distance, f, mean, hub_height):
+    """IEC 61400-1 (ed. 3, B.3) coherence of the longitudinal wind between two points.
+
+    Parameters
+    ----------
+    distance : array_like
+        Separation in the rotor plane. [m]
+    f : array_like
+        Frequency. [Hz]
+    mean : float
+        Mean hub-height wind speed. [m/s]
+    hub_height : float
+        [m] (the scale Lambda = 0.7·z below 60 m, else 42 m; L_c = 8.1·Lambda).
+
+    Returns
+    -------
+    numpy.ndarray
+        Coherence in [0, 1]. [-]
+    """
+    lam = 0.7 * hub_height if hub_height < 60.0 else 42.0
+    lc = 8.1 * lam
+    r = np.asarray(distance, float)
+    return np.exp(-12.0 * np.sqrt((np.asarray(f, float) * r / mean) ** 2
+                                  + (0.12 * r / lc) ** 2))
+
+
+def rotor_average_gain(f, mean, hub_height, rotor_radius, nodes=200):
+    """gamma²(f): the rotor-effective wind's spectrum over the point spectrum.
+
+    The mean of :func:`iec_coherence` over two independent uniform points of the rotor disc,
+    by Gauss–Legendre quadrature over their distance r with the disc's distance density
+    p_R(r) = 4r/(πR²)·(arccos(r/2R) − (r/2R)·sqrt(1 − (r/2R)²)) on [0, 2R].
+
+    Parameters
+    ----------
+    f : array_like
+        Frequency. [Hz]
+    mean : float
+        Mean hub-height wind speed. [m/s]
+    hub_height : float
+        [m]
+    rotor_radius : float
+        [m]
+    nodes : int
+        Quadrature nodes.
+
+    Returns
+    -------
+    numpy.ndarray
+        gamma² in (0, 1], the shape of ``f``. [-]
+    """
+    x, w = np.polynomial.legendre.leggauss(nodes)
+    r = rotor_radius * (x + 1.0)                     # [0, 2R]
+    q = r / (2.0 * rotor_radius)
+    density = 4.0 * r / (math.pi * rotor_radius**2) * (np.arccos(q) - q * np.sqrt(1.0 - q**2))
+    weights = w * rotor_radius * density             # ∫ p_R dr = 1
+    f = np.asarray(f, float)
+    coh = iec_coherence(r, f[..., None], mean, hub_height)
+    return coh @ weights / weights.sum()
+
+
 def jonswap_spectrum(omega, hs, tp, gamma):
     """JONSWAP wave spectrum (DNV-RP-C205 form, see module docstring).
 
@@ -385,8 +461,8 @@ def _phases(seed, n_freq):
 
 # --------------------------------------------------------------------------- series
 def wind_series(spec: WindSpec, time_step: float, n: int, hub_height: float,
-                period: float | None = None) -> np.ndarray:
-    """Hub-height wind speed at t_j = j·time_step, j = 0..n−1.
+                period: float | None = None, rotor_radius: float | None = None) -> np.ndarray:
+    """Wind speed at t_j = j·time_step, j = 0..n−1 (rotor-effective with ``rotor_radius``).
 
     Parameters
     ----------
@@ -400,6 +476,9 @@ def wind_series(spec: WindSpec, time_step: float, n: int, hub_height: float,
     period : float, optional
         Period of the synthesised turbulence, the frequency step is 1/period (default
         n·time_step). Keep it fixed to get the same wind at another time step. [s]
+    rotor_radius : float, optional
+        Kaimal wind with ``average=rotor``: average it over a rotor disc of this radius
+        (:func:`rotor_average_gain`); without it, the hub-point wind. [m]
 
     Returns
     -------
@@ -423,6 +502,8 @@ def wind_series(spec: WindSpec, time_step: float, n: int, hub_height: float,
         duration = n_period * time_step
         f = np.arange(n_period // 2 + 1) / duration
         amp = np.sqrt(2.0 * kaimal_spectrum(f, spec.mean, sigma, hub_height) / duration)
+        if rotor_radius is not None and spec.average == "rotor":
+            amp *= np.sqrt(rotor_average_gain(f, spec.mean, hub_height, rotor_radius))
         amp[0] = 0.0
         return spec.mean + _random_sum(amp, _phases(spec.seed, len(f)), n_period, n)
     raise ValueError(spec.kind)

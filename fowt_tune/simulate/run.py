@@ -177,7 +177,8 @@ def simulate(model, discon_path, wind, waves=None, *, duration=600.0, dt=0.01,
     n_steps = int(round(duration / dt))
     n_fine = 2 * n_steps + 3
     period = n_steps * dt    # same random wind and sea for any dt (frequency step 1/T)
-    wind_fine = wind_series(wind, 0.5 * dt, n_fine, model.hub_height, period=period)
+    wind_fine = wind_series(wind, 0.5 * dt, n_fine, model.hub_height, period=period,
+                            rotor_radius=model.rotor_radius)
     if not np.all(np.isfinite(wind_fine)) or wind_fine.min() <= 0:
         raise InputError(f"the wind '{wind.text}' has non-positive speeds (min "
                          f"{wind_fine.min():.3g} m/s)")

@@ -76,6 +76,53 @@ def test_kaimal_variance_and_seeds():
     assert np.std(fine - coarse) < 0.07 * sigma
 
 
+def test_rotor_average_gain_is_the_disc_mean_of_the_iec_coherence():
+    """gamma²(f) against an independent Monte-Carlo mean of the IEC coherence over pairs of
+    uniform points of the rotor disc (R = 120.97 m, 14 m/s, hub 150 m); a vanishing rotor
+    gives the point wind; the gain falls with frequency."""
+    rng = np.random.default_rng(0)
+    radius, mean, hub = 120.97, 14.0, 150.0
+    n = 400_000
+    rad, ang = radius * np.sqrt(rng.uniform(size=(2, n))), rng.uniform(0, 2 * np.pi, (2, n))
+    dist = np.hypot(rad[0] * np.cos(ang[0]) - rad[1] * np.cos(ang[1]),
+                    rad[0] * np.sin(ang[0]) - rad[1] * np.sin(ang[1]))
+    f = np.array([0.0, 0.005, 0.02, 0.05, 0.1])
+    lc = 8.1 * 42.0
+    samples = [np.exp(-12 * np.sqrt((fk * dist / mean) ** 2 + (0.12 * dist / lc) ** 2))
+               for fk in f]
+    mc = np.array([x.mean() for x in samples])
+    se = np.array([x.std() / np.sqrt(n) for x in samples])     # Monte-Carlo standard error
+    gain = env.rotor_average_gain(f, mean, hub, radius)
+    assert np.all(np.abs(gain - mc) < 4 * se + 1e-6), (gain, mc, se)
+    assert np.all(np.diff(gain) < 0) and gain[0] < 1.0
+    np.testing.assert_allclose(env.rotor_average_gain(f, mean, hub, 1e-3), 1.0, atol=1e-4)
+
+
+def test_rotor_effective_wind_has_the_filtered_variance():
+    """A rotor-effective Kaimal series over one period has exactly (Parseval) the variance
+    Σ S_u(f_k)·gamma²(f_k)·Δf of its spectrum; same phases as the point wind (same seed);
+    average=point and no rotor give the point wind."""
+    spec = env.parse_wind("kaimal:14,B,seed=3")
+    assert spec.average == "rotor"
+    dt, n = 0.1, 6000
+    eff = env.wind_series(spec, dt, n, 150.0, rotor_radius=120.97)
+    point = env.wind_series(spec, dt, n, 150.0)
+    f = np.arange(n // 2 + 1) / (n * dt)
+    sigma = 0.14 * (0.75 * 14 + 5.6)
+    s_eff = env.kaimal_spectrum(f, 14.0, sigma, 150.0) * env.rotor_average_gain(
+        f, 14.0, 150.0, 120.97)
+    s_eff[0] = 0.0
+    assert np.var(eff) == pytest.approx(np.sum(s_eff[:-1]) / (n * dt)
+                                        + 0.5 * s_eff[-1] / (n * dt), rel=1e-9)
+    assert np.var(eff) < 0.8 * np.var(point)
+    assert np.corrcoef(eff, point)[0, 1] > 0.8
+    same = env.wind_series(env.parse_wind("kaimal:14,B,seed=3,average=point"), dt, n, 150.0,
+                           rotor_radius=120.97)
+    assert np.array_equal(same, point)
+    with pytest.raises(InputError, match="average must be"):
+        env.parse_wind("kaimal:14,B,average=disc")
+
+
 def test_jonswap_spectrum_integrates_to_hs():
     w = np.linspace(0.01, 6.0, 60000)
     m0 = np.trapezoid(env.jonswap_spectrum(w, 1.5, 11.0, 2.0), w)
