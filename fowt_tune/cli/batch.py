@@ -26,7 +26,8 @@ def _progress(enabled):
 @click.command("batch")
 @click.argument("study_file", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("-o", "--outdir", required=True, type=click.Path(file_okay=False, path_type=Path),
-              help="Output folder: summary.csv, manifest.json, one folder per variant.")
+              help="Output folder: summary.csv, report.md, manifest.json, one folder per "
+                   "variant.")
 @click.option("--analysis-only", is_flag=True, help="Write summary.csv only.")
 @click.option("--no-schedules", is_flag=True, help="No schedule.csv per variant.")
 @click.option("--require-stable", is_flag=True,
@@ -46,11 +47,19 @@ def _progress(enabled):
               help="Loop of summary.csv: 'real' = the loop ROSCO runs with each variant's file "
                    "(its filters), 'ideal' = the paper's unfiltered loop (about 5x faster, for "
                    "very large studies). Written files are always analysed on the real loop.")
+@click.option("--report-format", "report_format", type=click.Choice(["md", "html"]),
+              default="md", show_default=True,
+              help="html: also write OUTDIR/report.html, report.md as one self-contained "
+                   "page.")
 @gate_options(formats=("text", "json"))
 @user_errors
 def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_by, ascending,
-          fail_fast, force, quiet, screen, fmt, strict, allow):
-    """Analyse every variant of STUDY_FILE and write OUTDIR/summary.csv.
+          fail_fast, force, quiet, screen, report_format, fmt, strict, allow):
+    """Analyse every variant of STUDY_FILE and write OUTDIR/summary.csv and report.md.
+
+    report.md (and report.html with --report-format html) ranks the variants listed in
+    summary.csv (by zeta_plt_coupled_min unless --sort-by), counts those passing the gate
+    and names the best one that passes.
 
     Each variant's DISCON.IN goes through the gate of `fowt-tune schedule` and `fowt-tune
     check --case` (same codes; summary.csv: n_errors, n_warnings, codes).
@@ -89,7 +98,17 @@ def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_
             table = table[(table.status != "ok") | (table.n_unstable == 0)]
         if sort_by is not None:
             table = table.sort_values(sort_by, ascending=ascending, kind="stable")
-        write_outputs({summary_path: render_summary_csv(table)}, force=True)
+        from ..outputs.study_report import study_report
+
+        report_md = study_report(table, study, result.findings or {}, strict=strict,
+                                 allow=allow, sort_by=sort_by, ascending=ascending)
+        files = {summary_path: render_summary_csv(table), outdir / "report.md": report_md}
+        if report_format == "html":
+            from ..outputs.html import markdown_to_html
+
+            files[outdir / "report.html"] = markdown_to_html(
+                report_md, outdir, title=f"fowt-tune study report: {study.path.name}")
+        write_outputs(files, force=True)
     listed = [vid for vid in table.id if vid in (result.findings or {})]
     failing = [vid for vid in listed if failed(result.findings[vid], strict=strict, allow=allow)]
     if fmt == "json":
@@ -109,7 +128,8 @@ def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_
     else:
         click.echo(f"{len(study.variants)} variants: {result.written} written, "
                    f"{result.skipped} unchanged, {result.failed} invalid or failed, "
-                   f"{len(failing)} failing the gate; wrote {summary_path}")
+                   f"{len(failing)} failing the gate; wrote "
+                   f"{', '.join(str(p) for p in files)}")
         for vid in failing[:5]:
             codes = sorted({f.code for f in blocking(result.findings[vid], strict=strict,
                                                      allow=allow)})

@@ -186,8 +186,12 @@ def batch_folder_study(outdir):
     return None
 
 
+#: The files of the study itself, rewritten by every run of the same study.
+STUDY_FILES = ("summary.csv", "report.md", "report.html")
+
+
 def check_summary_target(outdir, study_path, force: bool) -> None:
-    """Refuse to replace a summary.csv that is not this study's (unless ``force``).
+    """Refuse to replace a summary.csv or report that is not this study's (unless ``force``).
 
     Parameters
     ----------
@@ -199,12 +203,13 @@ def check_summary_target(outdir, study_path, force: bool) -> None:
     Raises
     ------
     InputError
-        When ``outdir/summary.csv`` exists and the folder's manifest names another study, or
-        there is no manifest.
+        When one of :data:`STUDY_FILES` exists in ``outdir`` and the folder's manifest names
+        another study, or there is no manifest.
     """
-    summary = Path(outdir) / "summary.csv"
-    if force or not summary.exists():
+    existing = [Path(outdir) / n for n in STUDY_FILES if (Path(outdir) / n).exists()]
+    if force or not existing:
         return
+    summary = existing[0]
     owner = batch_folder_study(outdir)
     if owner == "":
         return  # an interrupted run of some study: its journal, resumed by this run

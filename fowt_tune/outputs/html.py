@@ -31,7 +31,9 @@ def _inline(text: str) -> str:
 
 
 def _cells(line: str) -> list:
-    return [c.strip() for c in line.strip().strip("|").split("|")]
+    # a backslash-escaped bar is a literal one inside a cell (GitHub's table syntax)
+    inner = line.strip()[1:-1] if line.strip().endswith("|") else line.strip()[1:]
+    return [c.strip().replace("\\|", "|") for c in re.split(r"(?<!\\)\|", inner)]
 
 
 def _image(alt: str, src: str, folder: Path) -> str:
