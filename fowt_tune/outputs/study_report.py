@@ -233,7 +233,8 @@ def _verdict(order, states, study, findings, strict, allow) -> str:
                                                 allow=allow)})
     text = f"**No listed variant passes the gate** ({n} listed)."
     if tally:
-        common = ", ".join(f"`{code}` ({k} of {n})" for code, k in tally.most_common(3))
+        top = sorted(tally.items(), key=lambda item: (-item[1], item[0]))[:3]
+        common = ", ".join(f"`{code}` ({k} of {n})" for code, k in top)
         text += f" Most common blocking codes: {common}."
     invalid = order[order["status"] != "ok"]
     if len(invalid):
