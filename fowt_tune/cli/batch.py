@@ -47,6 +47,10 @@ def _progress(enabled):
               help="Loop of summary.csv: 'real' = the loop ROSCO runs with each variant's file "
                    "(its filters), 'ideal' = the paper's unfiltered loop (about 5x faster, for "
                    "very large studies). Written files are always analysed on the real loop.")
+@click.option("--plots", is_flag=True,
+              help="Also draw OUTDIR/study_damping.png (zeta_plt_coupled_min against the one "
+                   "varied numeric field; needs matplotlib, the 'plots' extra) and link it "
+                   "from report.md.")
 @click.option("--report-format", "report_format", type=click.Choice(["md", "html"]),
               default="md", show_default=True,
               help="html: also write OUTDIR/report.html, report.md as one self-contained "
@@ -54,7 +58,7 @@ def _progress(enabled):
 @gate_options(formats=("text", "json"))
 @user_errors
 def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_by, ascending,
-          fail_fast, force, quiet, screen, report_format, fmt, strict, allow):
+          fail_fast, force, quiet, screen, plots, report_format, fmt, strict, allow):
     """Analyse every variant of STUDY_FILE and write OUTDIR/summary.csv and report.md.
 
     report.md (and report.html with --report-format html) ranks the variants listed in
@@ -78,6 +82,10 @@ def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_
     from .gate import check_allow
 
     check_allow(allow)
+    if plots:
+        from ..outputs.plots import require_matplotlib
+
+        require_matplotlib()
     study = load_study(study_file)
     if sort_by is not None and sort_by not in (["id", "case", *study.vary, *SUMMARY_COLUMNS]):
         raise InputError(f"--sort-by: unknown column '{sort_by}' (one of: "
@@ -98,16 +106,31 @@ def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_
             table = table[(table.status != "ok") | (table.n_unstable == 0)]
         if sort_by is not None:
             table = table.sort_values(sort_by, ascending=ascending, kind="stable")
-        from ..outputs.study_report import study_report
+        from ..outputs.study_report import gate_states, study_report
 
+        files = {summary_path: render_summary_csv(table)}
+        figure = None
+        if plots:
+            from ..outputs.study_figure import FIGURE_NAME, study_figure_png
+
+            png = study_figure_png(table, study, gate_states(table, result.findings or {},
+                                                             strict=strict, allow=allow))
+            if png is not None:
+                files[outdir / FIGURE_NAME] = png
+                figure = FIGURE_NAME
+            elif not quiet and fmt == "text":
+                click.echo("note: --plots: no figure (it needs exactly one varied numeric "
+                           "field and a variant with a value)", err=True)
         report_md = study_report(table, study, result.findings or {}, strict=strict,
-                                 allow=allow, sort_by=sort_by, ascending=ascending)
-        files = {summary_path: render_summary_csv(table), outdir / "report.md": report_md}
+                                 allow=allow, sort_by=sort_by, ascending=ascending,
+                                 figure=figure)
+        files[outdir / "report.md"] = report_md
         if report_format == "html":
             from ..outputs.html import markdown_to_html
 
             files[outdir / "report.html"] = markdown_to_html(
-                report_md, outdir, title=f"fowt-tune study report: {study.path.name}")
+                report_md, outdir, title=f"fowt-tune study report: {study.path.name}",
+                images={figure: files[outdir / figure]} if figure else None)
         write_outputs(files, force=True)
     listed = [vid for vid in table.id if vid in (result.findings or {})]
     failing = [vid for vid in listed if failed(result.findings[vid], strict=strict, allow=allow)]

@@ -187,7 +187,7 @@ def batch_folder_study(outdir):
 
 
 #: The files of the study itself, rewritten by every run of the same study.
-STUDY_FILES = ("summary.csv", "report.md", "report.html")
+STUDY_FILES = ("summary.csv", "report.md", "report.html", "study_damping.png")
 
 
 def check_summary_target(outdir, study_path, force: bool) -> None:

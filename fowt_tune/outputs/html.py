@@ -36,15 +36,16 @@ def _cells(line: str) -> list:
     return [c.strip().replace("\\|", "|") for c in re.split(r"(?<!\\)\|", inner)]
 
 
-def _image(alt: str, src: str, folder: Path) -> str:
+def _image(alt: str, src: str, folder: Path, images: dict) -> str:
     path = Path(src)
     path = path if path.is_absolute() else folder / path
-    data = base64.b64encode(path.read_bytes()).decode("ascii")
+    raw = images[src] if src in images else path.read_bytes()
+    data = base64.b64encode(raw).decode("ascii")
     return (f'<figure><img alt="{html.escape(alt)}" src="data:image/png;base64,{data}">'
             f"<figcaption>{html.escape(alt)}</figcaption></figure>")
 
 
-def markdown_to_html(text: str, folder, title: str = "fowt-tune report") -> str:
+def markdown_to_html(text: str, folder, title: str = "fowt-tune report", images=None) -> str:
     """report.md text as a self-contained HTML page.
 
     Parameters
@@ -55,6 +56,8 @@ def markdown_to_html(text: str, folder, title: str = "fowt-tune report") -> str:
         The report's folder (images are resolved from it).
     title : str
         The page title.
+    images : dict of str -> bytes, optional
+        PNG bytes of images not written yet, by the name the text links them with.
 
     Returns
     -------
@@ -92,7 +95,7 @@ def markdown_to_html(text: str, folder, title: str = "fowt-tune report") -> str:
             out.append(f"<h{level}>{_inline(heading.group(2))}</h{level}>")
         elif image:
             flush()
-            out.append(_image(image.group("alt"), image.group("src"), folder))
+            out.append(_image(image.group("alt"), image.group("src"), folder, images or {}))
         elif stripped.startswith("|") and i + 1 < n and set(lines[i + 1].strip()) <= set("|-: "):
             flush()
             rows = ["<table><thead><tr>" + "".join(f"<th>{_inline(c)}</th>"

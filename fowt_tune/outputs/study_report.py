@@ -13,7 +13,18 @@ from collections import Counter
 RANK_COLUMN = "zeta_plt_coupled_min"
 
 
-def _unit(name: str) -> str:
+def field_unit(name: str) -> str:
+    """The unit of a summary.csv column or a varied case field ``section.key``.
+
+    Parameters
+    ----------
+    name : str
+
+    Returns
+    -------
+    str
+        As in summary.csv's ``# units:`` line (``-`` when dimensionless or unknown).
+    """
     from ..inputs.case import SCHEMA
     from ..tuning.batch import SUMMARY_UNITS
 
@@ -158,7 +169,8 @@ def study_report(table, study, findings, *, strict=False, allow=(), sort_by=None
     lines += ["## Varied fields", ""]
     if study.vary:
         lines += ["| field | unit | values |", "|---|---|---|"]
-        lines += [f"| `{k}` | {_unit(k)} | {_values(values)} |" for k, values in study.vary.items()]
+        lines += [f"| `{k}` | {field_unit(k)} | {_values(values)} |"
+                  for k, values in study.vary.items()]
     else:
         lines.append("None: the study runs its base case(s) as they are.")
     lines.append("")
@@ -180,7 +192,7 @@ def study_report(table, study, findings, *, strict=False, allow=(), sort_by=None
            "by `zeta_plt_coupled_min`, the worst coupled platform damping ratio of the loop "
            "ROSCO runs, largest first")
     lines += ["## Ranking", "", f"Listed variants {how}. Blocking finding codes in bold.", ""]
-    head = (["rank", "id", *(f"{k} [{_unit(k)}]" for k in study.vary), "status [-]",
+    head = (["rank", "id", *(f"{k} [{field_unit(k)}]" for k in study.vary), "status [-]",
              "gate [-]", "zeta_plt_coupled_min [-]", "at wind speed [m/s]", "n_unstable [-]",
              "largest \\|Fl_Kp\\| [s]", "k_beta_reachable [bool]", "finding codes [-]"])
     lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]

@@ -4,6 +4,7 @@ read independently with pandas and the per-variant ``ok`` flags of ``--format js
 
 from __future__ import annotations
 
+import base64
 import json
 import re
 import shutil
@@ -29,13 +30,13 @@ def _write_study(folder, vary):
 
 @pytest.fixture(scope="module")
 def study(tmp_path_factory):
-    """The zeta_plt x k_beta_strategy study: (folder, its --format json document)."""
+    """The zeta_plt x k_beta_strategy study with its figure: (folder, --format json)."""
     root = tmp_path_factory.mktemp("study")
     path = _write_study(root, {"control.zeta_plt": [0.1, 0.25],
                                "control.k_beta_strategy": ["zeta", "coupled"]})
     out = root / "out"
     r = CliRunner().invoke(main, ["batch", str(path), "-o", str(out), "-q", "--format", "json",
-                                  "--report-format", "html"])
+                                  "--report-format", "html", "--plots"])
     assert r.exit_code in (0, 1), r.output
     return out, json.loads(r.stdout)
 
@@ -194,7 +195,13 @@ def test_study_report_html_renders_in_chromium(study, tmp_path):
         pytest.fail("headless Chromium is needed to render report.html: install it with "
                     "`apt-get install -y chromium` (Debian; .ci/run does so)")
     page = (out / "report.html").read_text(encoding="utf-8")
-    assert "href=" not in page and "<link" not in page and "<img" not in page
+    assert "href=" not in page and "<link" not in page
+    # the one figure (zeta_plt is the one numeric field), inline and the same bytes as the PNG
+    srcs = re.findall(r'<img [^>]*src="data:image/png;base64,([^"]+)"', page)
+    assert len(srcs) == 1 and page.count("<img") == 1
+    assert base64.b64decode(srcs[0]) == (out / "study_damping.png").read_bytes()
+    assert "![zeta_plt_coupled_min of each variant](study_damping.png)" in \
+        (out / "report.md").read_text()
     alone = tmp_path / "moved" / "report.html"
     alone.parent.mkdir()
     alone.write_text(page.replace("</body>", LOADED_PROBE + "</body>"), encoding="utf-8")
@@ -203,6 +210,7 @@ def test_study_report_html_renders_in_chromium(study, tmp_path):
                           capture_output=True, text=True, timeout=180)
     m = re.search(r'id="fowt-loaded">(\d+)/(\d+)<', done.stdout)
     assert m, f"Chromium did not run the probe: {done.stderr[-2000:]}"
+    assert m.group(1) == m.group(2) == "1"
     dom = done.stdout
     ranking = dom.split("<h2>Ranking</h2>", 1)[1].split("<h2>", 1)[0]
     heads = re.findall(r"<th>(.*?)</th>", ranking)
@@ -213,3 +221,21 @@ def test_study_report_html_renders_in_chromium(study, tmp_path):
     for row in body:  # every row has one cell per header
         assert len(re.findall(r"<td>", row)) == len(heads)
     assert "Verdict" in dom and "passes the gate" in dom
+
+
+def test_the_figure_needs_exactly_one_varied_numeric_field(tmp_path):
+    from fowt_tune.inputs.study import load_study
+    from fowt_tune.outputs.study_figure import numeric_field
+
+    one = load_study(_write_study(tmp_path, {"control.zeta_plt": [0.1, 0.2],
+                                             "control.k_beta_strategy": ["zeta", "coupled"]}))
+    assert numeric_field(one) == "control.zeta_plt"
+    two = load_study(_write_study(tmp_path, {"control.zeta_plt": [0.1, 0.2],
+                                             "control.nu_rot": [0.2, 0.3]}))
+    assert numeric_field(two) is None
+    out = tmp_path / "out"
+    r = CliRunner().invoke(main, ["batch", str(tmp_path / "study.yaml"), "-o", str(out),
+                                  "--analysis-only", "--plots"])
+    assert r.exit_code in (0, 1), r.output
+    assert "note: --plots: no figure" in r.stderr and not (out / "study_damping.png").exists()
+    assert "![" not in (out / "report.md").read_text()
