@@ -123,7 +123,7 @@ def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_
                            "field and a variant with a value)", err=True)
         report_md = study_report(table, study, result.findings or {}, strict=strict,
                                  allow=allow, sort_by=sort_by, ascending=ascending,
-                                 figure=figure)
+                                 figure=figure, written=not analysis_only)
         files[outdir / "report.md"] = report_md
         if report_format == "html":
             from ..outputs.html import markdown_to_html

@@ -129,7 +129,7 @@ def _gate_rule(strict, allow) -> str:
 
 
 def study_report(table, study, findings, *, strict=False, allow=(), sort_by=None,
-                 ascending=False, figure=None) -> str:
+                 ascending=False, figure=None, written=True) -> str:
     """report.md of one ``fowt-tune batch`` run.
 
     Parameters
@@ -151,6 +151,8 @@ def study_report(table, study, findings, *, strict=False, allow=(), sort_by=None
         The ``--sort-by`` order (only named in the text).
     figure : str, optional
         A PNG beside report.md to link (relative name).
+    written : bool
+        Each variant's DISCON.IN was written (not ``--analysis-only``).
 
     Returns
     -------
@@ -162,9 +164,11 @@ def study_report(table, study, findings, *, strict=False, allow=(), sort_by=None
     states = gate_states(order, findings, strict=strict, allow=allow)
     cases = ", ".join(f"`{c.path.name}` ({c.name})" for c in study.cases)
     lines = [f"# Study report: {study.path.name}", "",
-             f"Base case: {cases}. Mode `{study.mode}`, {len(study.variants)} variants. "
-             "Gains in ROSCO's terms (DISCON.IN: PC_GS_KP, PC_GS_KI, Fl_Kp); per-variant "
-             "values in summary.csv, files in one folder per variant.", ""]
+             (f"Base case: {cases}. Mode `{study.mode}`, {len(study.variants)} variants. "
+              "Gains in ROSCO's terms (DISCON.IN: PC_GS_KP, PC_GS_KI, Fl_Kp); per-variant "
+              "values in summary.csv"
+              + (", files in one folder per variant." if written else
+                 " (--analysis-only: no variant files).")), ""]
 
     lines += ["## Varied fields", ""]
     if study.vary:
@@ -184,8 +188,8 @@ def study_report(table, study, findings, *, strict=False, allow=(), sort_by=None
               f"- invalid or failed (status not ok): {int((order['status'] != 'ok').sum())}",
               f"- failing the gate: {counts['fail']}",
               f"- passing the gate: {counts['pass']}",
-              f"- gate (as the exit code of `fowt-tune batch`): {_gate_rule(strict, allow)}; "
-              "codes in docs/findings.md", ""]
+              (f"- gate (as the exit code of `fowt-tune batch`): {_gate_rule(strict, allow)}; "
+               "codes in docs/findings.md"), ""]
 
     how = (f"in summary.csv's order (--sort-by {sort_by}, "
            f"{'ascending' if ascending else 'descending'})" if sort_by is not None else
@@ -209,11 +213,12 @@ def study_report(table, study, findings, *, strict=False, allow=(), sort_by=None
     if figure:
         lines += [f"![zeta_plt_coupled_min of each variant]({figure})", ""]
 
-    lines += ["## Verdict", "", _verdict(order, states, study, findings, strict, allow), ""]
+    lines += ["## Verdict", "", _verdict(order, states, study, findings, strict, allow, written),
+              ""]
     return "\n".join(lines)
 
 
-def _verdict(order, states, study, findings, strict, allow) -> str:
+def _verdict(order, states, study, findings, strict, allow, written) -> str:
     from ..findings import blocking
 
     if order.empty:
@@ -228,8 +233,8 @@ def _verdict(order, states, study, findings, strict, allow) -> str:
                 f"passes the gate (rank {rank}; {len(passing)} of {n} listed variants pass): "
                 f"zeta_plt_coupled_min = {_fixed(row[RANK_COLUMN], 4)} at "
                 f"{_value(row['zeta_plt_coupled_min_wind_speed'])} m/s, "
-                f"largest |Fl_Kp| = {_value(row['max_abs_Fl_Kp'])} s, its DISCON.IN is "
-                f"`{passing[0]}/DISCON.IN`.")
+                f"largest |Fl_Kp| = {_value(row['max_abs_Fl_Kp'])} s"
+                + (f", its DISCON.IN is `{passing[0]}/DISCON.IN`." if written else "."))
         above = []
         for vid in list(order["id"])[:rank - 1][:3]:
             codes = sorted({f.code for f in blocking(findings.get(vid, []), strict=strict,

@@ -113,6 +113,7 @@ def test_gate_counts_and_verdict_agree_with_the_json_and_summary_csv(study):
     best = next(v for v in ranked["id"] if ok[v])
     verdict = report.split("## Verdict", 1)[1]
     assert verdict.strip().startswith(f"**`{best}`**")
+    assert f"`{best}/DISCON.IN`" in verdict and (out / best / "DISCON.IN").is_file()
     assert "passes the gate" in verdict
     # json exit semantics: the run exits 1 exactly when some variant fails
     assert doc["ok"] is all(ok.values())
@@ -140,11 +141,11 @@ def test_no_passing_variant_names_the_most_common_blocking_codes(tmp_path):
     assert named and all(int(of) == 6 for _, _, of in named)
     assert {code: int(k) for code, k, _ in named}.items() <= tally.items()
     assert int(named[0][1]) == max(tally.values())  # the most common first
-    assert f"2 invalid or failed (e.g. `" in verdict
+    assert "2 invalid or failed (e.g. `" in verdict
     # the (0.1, coupled) variant passes without --strict (test above) but has warnings
     assert _count(report, "failing the gate") == 4
     assert _count(report, r"invalid or failed \(status not ok\)") == 2
-    assert "--strict" in report
+    assert "--strict" in report and "--analysis-only: no variant files" in report
 
 
 def test_sort_by_and_require_stable_are_the_order_and_rows_of_summary_csv(tmp_path):
