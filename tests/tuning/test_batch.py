@@ -202,7 +202,7 @@ def test_cli_analysis_only_filter_and_sort(tmp_path, example_dir):
                                        "zeta_plt_coupled_min", "--allow", "sign",
                                        "--allow", "damping_below_target", "--force"])
     assert result.exit_code == 0, result.output
-    assert sorted(p.name for p in out.iterdir()) == ["summary.csv"]
+    assert sorted(p.name for p in out.iterdir()) == ["report.md", "summary.csv"]
     summary = pd.read_csv(out / "summary.csv", comment="#")
     assert (summary.n_unstable == 0).all()
     assert 0.2 not in summary["control.nu_rot"].tolist()  # unstable near rated
