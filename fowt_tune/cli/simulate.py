@@ -51,7 +51,9 @@ def _write_series(data, path: Path, force: bool) -> None:
               path_type=Path), help="Further DISCON.IN files flown on the same wind and waves "
               "(repeatable).")
 @click.option("--wind", help="V | constant:V | steps:V@t,... | file:PATH | "
-              "kaimal:V,CATEGORY[,seed=N] | kaimal:V,ti=0.1[,seed=N]  [m/s, s].")
+              "kaimal:V,CATEGORY[,seed=N][,average=rotor|point] | kaimal:V,ti=0.1[,seed=N]  "
+              "[m/s, s]. The 2-DOF engine flies the rotor-effective Kaimal wind (disc-averaged "
+              "IEC coherence) unless average=point; OpenFAST gets a TurbSim field.")
 @click.option("--waves", default="none", show_default=True, help="none | regular:H,T | "
               "jonswap:Hs,Tp[,gamma][,seed=N] | file:PATH (time, pitch moment [N.m]).")
 @click.option("--wamit", type=click.Path(dir_okay=False, path_type=Path),
