@@ -39,5 +39,13 @@ def test_per_wind_speed_target_is_linear_and_held_at_the_ends():
 def test_the_committed_quick_start_declares_the_example_case_target():
     case = yaml.safe_load((ROOT / "examples" / "iea15_volturnus" / "case.yaml").read_text())
     disc = read_discon(ROOT / "schedules" / "iea15_quickstart" / "DISCON.IN")
-    assert isinstance(case["control"]["zeta_plt"], dict)
-    assert declared_target(disc) == case["control"]["zeta_plt"]
+    target = case["control"]["zeta_plt"]
+    assert isinstance(target, dict) and case["control"]["k_beta_strategy"] == "recommended"
+    # 'recommended' declares the target it designed for at each above-rated wind speed:
+    # the case's own there (every point of the quick start is within reach)
+    declared = declared_target(disc)
+    speeds = np.asarray(declared["wind_speed"])
+    assert speeds[0] == 11.0 and speeds[-1] == 24.0
+    np.testing.assert_allclose(declared["value"],
+                               np.interp(speeds, target["wind_speed"], target["value"]),
+                               atol=1e-12)

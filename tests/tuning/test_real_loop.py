@@ -137,7 +137,8 @@ def test_quickstart_is_stable_on_the_loop_it_writes(quickstart, tmp_path):
 @pytest.fixture(scope="module")
 def coupled_025():
     """The example's coupled design for a flat target 0.25 (out of reach near rated)."""
-    return tune(load_case(CASE, overrides={"control.zeta_plt": 0.25}))
+    return tune(load_case(CASE, overrides={"control.zeta_plt": 0.25,
+                                           "control.k_beta_strategy": "coupled"}))
 
 
 def test_coupled_design_reaches_the_target_where_any_searched_filter_can(coupled_025):
