@@ -20,6 +20,8 @@ platform:
   pitch_inertia: 5.634e10         # kg.m^2, structure about SWL + zero-frequency added mass
   pitch_damping: 0.0              # N.m.s/rad (radiation ~3e4; linearized drag not included)
   pitch_stiffness: 2.751e9        # N.m/rad, hydrostatic + gravity + mooring
+  pitch_quadratic_damping: 1.68e10  # N.m.s^2/rad^2, viscous drag: HydroDyn AddBQuad(5,5) of
+                                  # ROSCO 2.10.6's UMaineSemi model (simulate only)
 sensitivities: openfast_linearization_sensitivities.csv
 performance_file: Cp_Ct_Cq.IEA15MW.txt   # for ROSCO (PerfFileName, wind-speed estimator)
 control:

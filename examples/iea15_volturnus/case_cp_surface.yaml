@@ -20,6 +20,8 @@ platform:
   pitch_inertia: 5.634e10         # kg.m^2, structure about SWL + zero-frequency added mass
   pitch_damping: 0.0              # N.m.s/rad (radiation ~3e4; linearized drag not included)
   pitch_stiffness: 2.751e9        # N.m/rad, hydrostatic + gravity + mooring
+  pitch_quadratic_damping: 1.68e10  # N.m.s^2/rad^2, viscous drag: HydroDyn AddBQuad(5,5) of
+                                  # ROSCO 2.10.6's UMaineSemi model (simulate only)
 cp_surface: Cp_Ct_Cq.IEA15MW.txt
 control:
   zeta_rot: 1.0                   # -   (ROSCO's IEA-15 example)

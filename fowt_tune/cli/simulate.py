@@ -70,8 +70,9 @@ def _write_series(data, path: Path, force: bool) -> None:
               help="Start-up time left out of the statistics [s].")
 @click.option("--actuator-bandwidth", default=2 * math.pi, show_default=True, type=float,
               help="First-order pitch actuator bandwidth [rad/s] (inf: ideal).")
-@click.option("--quadratic-damping", default=0.0, show_default=True, type=float,
-              help="Quadratic platform pitch damping D_q (viscous drag) [N.m.s^2/rad^2].")
+@click.option("--quadratic-damping", default=None, type=float,
+              help="Quadratic platform pitch damping D_q (viscous drag) [N.m.s^2/rad^2] "
+                   "(default the case's platform.pitch_quadratic_damping).")
 @click.option("--tower-base-height", default=0.0, type=float, show_default=True,
               help="Tower base above the pitch axis [m].")
 @click.option("--rna-mass", default=0.0, type=float, show_default=True,

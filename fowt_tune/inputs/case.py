@@ -92,6 +92,11 @@ SCHEMA = {
         "pitch_stiffness": Spec("float", REQUIRED, "N·m/rad", "Platform pitch restoring "
                                 "stiffness K_t (hydrostatic + gravity + mooring).",
                                 positive=True),
+        "pitch_quadratic_damping": Spec("float", 0.0, "N·m·s²/rad²", "Quadratic (viscous "
+                                        "drag) platform pitch damping D_q, moment "
+                                        "−D_q·|dphi/dt|·dphi/dt, e.g. HydroDyn's "
+                                        "AddBQuad(5,5). Used by `simulate` (2-DOF), not by "
+                                        "the linear tuning.", minimum=0.0),
     },
     "control": {
         "zeta_rot": Spec("schedule", 1.0, "-", "Target damping ratio of the rotor-speed "
@@ -212,6 +217,7 @@ class Platform:
     pitch_inertia: float
     pitch_damping: float
     pitch_stiffness: float
+    pitch_quadratic_damping: float = 0.0
 
 
 @dataclass(frozen=True)

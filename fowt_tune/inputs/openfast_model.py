@@ -568,9 +568,10 @@ def read_openfast_model(fst) -> OpenFASTModel:
     out.platform["pitch_damping"] = Derived(
         add_b + b_nu, "N·m·s/rad", f"{hd_name}: AddBLin(5,5) + WAMIT radiation B55 at "
         f"{nu:.4g} rad/s (quadratic drag AddBQuad not linearised)")
-    if np.any(np.asarray(hd["AddBQuad"], float)[4, 4] != 0):
-        out.notes.append(f"{hd_name}: AddBQuad(5,5) = {np.asarray(hd['AddBQuad'])[4, 4]:.4g} "
-                         "N·m·s²/rad² (quadratic drag) is not in pitch_damping")
+    quad = float(np.asarray(hd["AddBQuad"], float)[4, 4])
+    out.platform["pitch_quadratic_damping"] = Derived(
+        quad, "N·m·s²/rad²", f"{hd_name}: AddBQuad(5,5) (quadratic drag; the 2-DOF "
+        "simulator's, not linearised into pitch_damping)")
     return out
 
 

@@ -135,7 +135,7 @@ class FowtModel:
     @classmethod
     def from_case(cls, case, *, actuator_bandwidth=DEFAULT_ACTUATOR_BANDWIDTH,
                   structure: Structure | None = None, performance_file=None,
-                  quadratic_damping: float = 0.0) -> "FowtModel":
+                  quadratic_damping: float | None = None) -> "FowtModel":
         """The model of a loaded case (turbine, platform and its performance file).
 
         Parameters
@@ -147,7 +147,7 @@ class FowtModel:
         performance_file : Path, optional
             Overrides ``case.performance_file``.
         quadratic_damping : float, optional
-            D_q. [N·m·s²/rad²]
+            D_q (default the case's ``platform.pitch_quadratic_damping``). [N·m·s²/rad²]
 
         Raises
         ------
@@ -170,7 +170,9 @@ class FowtModel:
                    pitch_stiffness=p.pitch_stiffness, performance_file=Path(perf),
                    actuator_bandwidth=float(actuator_bandwidth),
                    structure=structure or Structure(),
-                   quadratic_damping=float(quadratic_damping))
+                   quadratic_damping=float(getattr(p, "pitch_quadratic_damping", 0.0)
+                                           if quadratic_damping is None
+                                           else quadratic_damping))
 
     def to_dict(self) -> dict:
         """JSON-able parameters (for the child process)."""

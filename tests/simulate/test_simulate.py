@@ -449,7 +449,9 @@ def test_model_equations_quadratic_damping_and_tower_moment():
     from fowt_tune.simulate.model import Dynamics, Structure
 
     case = load_case(CASE)
-    base = FowtModel.from_case(case)
+    # the case's platform.pitch_quadratic_damping (HydroDyn AddBQuad(5,5)) by default
+    assert FowtModel.from_case(case).quadratic_damping == 1.68e10
+    base = FowtModel.from_case(case, quadratic_damping=0.0)
     drag = FowtModel.from_case(case, quadratic_damping=2e10)
     a, b = Dynamics(base), Dynamics(drag)
     args = (0.75, 0.05, 0.1, 0.2, 14.0, 1e7, 0.2, 1.9e7)
