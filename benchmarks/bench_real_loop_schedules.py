@@ -46,6 +46,9 @@ def main(duration=100.0):
         for wind in WINDS:
             t = time.perf_counter()
             z_sched, r = schedule_vs_decay(name, wind, duration)
+            if not r["ok"]:
+                print(f"{name:28s} {wind:5.1f} m/s  simulation failed: {r['error']}")
+                continue
             print(f"{name:28s} {wind:5.1f} m/s  schedule {z_sched:+.4f}  sim "
                   f"{r['zeta_sim']:+.4f}  lin(sim model) {r['zeta_lin']:+.4f}  "
                   f"|d| {abs(z_sched - r['zeta_sim']):.4f}  ({time.perf_counter() - t:.1f} s)")

@@ -147,7 +147,7 @@ def simulate(model, discon_path, wind, waves=None, *, duration=600.0, dt=0.01,
     library : str or Path, optional
         libdiscon (default: the ``rosco`` package's).
     timeout : float, optional
-        Seconds before the child is killed (default 120 + 2 ms per step). [s]
+        Seconds before the child is killed (default 300 + 10 ms per step). [s]
     workdir : Path, optional
         Keep the child's files (ROSCO's .dbg) in this folder instead of a temporary one.
 
@@ -195,8 +195,8 @@ def simulate(model, discon_path, wind, waves=None, *, duration=600.0, dt=0.01,
                 discon=str(discon_path), phi_offset=float(phi_offset),
                 initial=settings["initial"], steady_region=point.region,
                 wamit=str(excitation.path) if excitation is not None else None)
-    if timeout is None:
-        timeout = 120.0 + 0.002 * n_steps
+    if timeout is None:  # a hang guard: 10 ms per step is ~10x the speed of a busy core
+        timeout = 300.0 + 0.01 * n_steps
     with tempfile.TemporaryDirectory(prefix="fowt_tune_sim_") as tmp:
         folder = Path(workdir) if workdir is not None else Path(tmp)
         folder.mkdir(parents=True, exist_ok=True)
