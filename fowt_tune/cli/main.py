@@ -115,7 +115,7 @@ def schedule(case_file, outdir, template, perf_file, force, plots, report_format
     if not quiet and fmt == "text":
         for note in case.notes:
             click.echo(note if note.startswith("warning [") else f"note: {note}", err=True)
-    result = tune(case)
+    result = tune(case, template=_template_values(template))
     files = tuning_files(result, outdir, template=template, force_template=force,
                          perf_file=perf_file)
     if parquet:
@@ -165,6 +165,22 @@ def schedule(case_file, outdir, template, perf_file, force, plots, report_format
             click.echo(verdict_line(findings, strict=strict, allow=allow), err=True)
     if bad:
         sys.exit(EXIT_CHECK_FAILED)
+
+
+def _template_values(template):
+    """The template's DISCON values (ROSCO names), so that the loop designed for is the one
+    the patched file flies; None without a template or when it cannot be read (the writer
+    then reports why)."""
+    if template is None:
+        return None
+    from ..inputs.errors import InputError
+    from ..rosco.reader import ROSCO_PARAMETERS, read_discon
+
+    try:
+        disc = read_discon(template)
+    except (InputError, OSError, UnicodeError):
+        return None
+    return {name: disc.get(name) for name in ROSCO_PARAMETERS}
 
 
 @main.command()

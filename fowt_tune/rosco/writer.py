@@ -29,7 +29,7 @@ import numpy as np
 from ..inputs.errors import InputError
 from ..aero.cp_file import read_cp_surface
 from ..tuning.rosco_parameters import (  # noqa: F401  (re-exported for callers)
-    CUT_IN_WIND_SPEED, CUT_OUT_WIND_SPEED, ROSCO_DEFAULTS, _column, _columns,
+    CUT_IN_WIND_SPEED, CUT_OUT_WIND_SPEED, OWNED_PARAMETERS, ROSCO_DEFAULTS, _column, _columns,
     choose_fl_filters, filter_report, fl_filter_response, owned_parameters,
     rosco_turbine_defaults)
 from .header import header_schedule
@@ -37,10 +37,6 @@ from .reader import EXTRA_PARAMETERS, MAX_LINE_LENGTH, ROSCO_PARAMETERS, parse_d
 
 #: ROSCO version whose DISCON.IN layout and reader rules this module follows.
 ROSCO_VERSION = "2.10.6"
-#: Parameters fowt-tune owns (replaced in template mode).
-OWNED_PARAMETERS = ("F_FlCornerFreq", "F_FlHighPassFreq", "PC_GS_n", "PC_GS_angles",
-                    "PC_GS_KP", "PC_GS_KI", "PC_GS_KD", "PC_GS_TF", "Fl_Mode", "Fl_n", "Fl_Kp",
-                    "Fl_U")
 #: Title of the extra section holding what ROSCO 2.10 has no parameter for.
 EXTRA_SECTION = "FOWT-TUNE EXTRA (not read by ROSCO 2.10)"
 _EXTRA_DESCRIPTIONS = {

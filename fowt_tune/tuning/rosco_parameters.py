@@ -506,7 +506,13 @@ def design_nu_plt(nu_plt, above) -> float:
     return float(np.nanmean(rows))
 
 
-def loop_parameters(case, nu_plt, above, fl_filters=None) -> dict:
+#: Parameters fowt-tune owns: the only ones replaced in a ``--template`` DISCON.IN.
+OWNED_PARAMETERS = ("F_FlCornerFreq", "F_FlHighPassFreq", "PC_GS_n", "PC_GS_angles",
+                    "PC_GS_KP", "PC_GS_KI", "PC_GS_KD", "PC_GS_TF", "Fl_Mode", "Fl_n", "Fl_Kp",
+                    "Fl_U")
+
+
+def loop_parameters(case, nu_plt, above, fl_filters=None, template=None) -> dict:
     """The DISCON values the analysis needs, decided before any gain is computed.
 
     Parameters
@@ -519,15 +525,23 @@ def loop_parameters(case, nu_plt, above, fl_filters=None) -> dict:
     fl_filters : dict, optional
         ``F_FlCornerFreq`` ([w, zeta]) and ``F_FlHighPassFreq`` [rad/s] to use instead of
         :func:`choose_fl_filters` (the ``coupled`` design's filter).
+    template : mapping, optional
+        The values of a DISCON.IN our owned parameters will be patched into (ROSCO names):
+        every parameter but :data:`OWNED_PARAMETERS` is the template's, so the loop analysed
+        and designed for is the template's (its speed filter, notches, actuator, torque law).
 
     Returns
     -------
     dict
-        :data:`ROSCO_DEFAULTS`, :func:`turbine_parameters` and the floating-feedback filters:
-        everything but the gain schedules, as the written file will hold it.
+        :data:`ROSCO_DEFAULTS`, :func:`turbine_parameters` (or the template's) and the
+        floating-feedback filters: everything but the gain schedules, as the written file
+        will hold it.
     """
     values = dict(ROSCO_DEFAULTS)
     values.update(turbine_parameters(case))
+    if template is not None:
+        values.update({k: v for k, v in template.items()
+                       if k not in OWNED_PARAMETERS and v is not None})
     values.update(fl_filters if fl_filters is not None
                   else choose_fl_filters(design_nu_plt(nu_plt, above)))
     return values

@@ -358,7 +358,7 @@ def filtered_loop_analysis(plant, gains, settings, *, intervals=True, gen_speed=
             "phi_nmpz_zero": np.real(phi_z), "omega_zero": omega_z}
 
 
-def tune(case, points=None) -> TuningResult:
+def tune(case, points=None, template=None) -> TuningResult:
     """Compute the gain schedule and its closed-loop analysis for a case.
 
     Parameters
@@ -366,6 +366,10 @@ def tune(case, points=None) -> TuningResult:
     case : fowt_tune.inputs.case.Case
     points : fowt_tune.inputs.table.OperatingPoints, optional
         Defaults to the case's sensitivity source.
+    template : mapping, optional
+        DISCON values (ROSCO names) of the template the result will be patched into: the
+        loop designed for and analysed is then the template's
+        (:func:`fowt_tune.tuning.rosco_parameters.loop_parameters`).
 
     Returns
     -------
@@ -376,7 +380,7 @@ def tune(case, points=None) -> TuningResult:
     inputs = analysis_inputs(case, points=points)
     plant = inputs.plant.take(0)
     above = np.asarray(inputs.above[0], bool)
-    discon = loop_parameters(case, plant.nu_plt, above)
+    discon = loop_parameters(case, plant.nu_plt, above, template=template)
     settings = loop_settings(discon)
     extra, design = {}, None
     controls = dict(inputs.controls)

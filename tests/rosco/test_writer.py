@@ -282,3 +282,32 @@ def test_header_is_ascii_and_keeps_diagnostics(tmp_path):
     assert text.isascii()
     assert ("WARNING [omega_nmpz]: omega-NMPZ (beta->omega zero in the right half-plane) "
             "at 11 m/s\n") in text
+
+
+def test_template_tuning_is_designed_for_the_templates_loop(tmp_path):
+    """`schedule --template`: the written file keeps the template's speed filter (ROSCO's
+    second-order low-pass at 1.0081 rad/s, not our first-order default), so the design and
+    schedule.csv must describe that loop: its real-loop columns equal `check --case`'s
+    analysis of the written file (LoopSettings.from_discon of the file as read), and the
+    file's filter is the template's."""
+    from click.testing import CliRunner
+
+    from fowt_tune.cli.main import main
+    from fowt_tune.inputs.case import load_case
+    from fowt_tune.rosco.verify import verify_discon
+
+    from tests.conftest import EXAMPLE_CASE
+
+    out = tmp_path / "out"
+    res = CliRunner().invoke(main, ["schedule", str(EXAMPLE_CASE), "-o", str(out),
+                                    "--template", str(TEMPLATE), "-q"])
+    assert res.exit_code in (0, 1), res.output
+    disc = read_discon(out / "DISCON.IN")
+    assert disc["F_LPFType"] == 2 and disc["F_LPFCornerFreq"] == pytest.approx(1.0081)
+    frame = pd.read_csv(out / "schedule.csv", comment="#")
+    above = frame[frame.above_rated.astype(bool)].reset_index(drop=True)
+    flown, _ = verify_discon(disc, load_case(EXAMPLE_CASE), as_frame=False)
+    for col in ("zeta_plt_coupled", "nu_plt_coupled", "zeta_rot_coupled", "stable"):
+        np.testing.assert_allclose(above[col].to_numpy(float),
+                                   np.asarray(flown[col], float), rtol=1e-6, atol=1e-9,
+                                   err_msg=col)
