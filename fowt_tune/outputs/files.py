@@ -323,7 +323,9 @@ def write_tuning(result, outdir, *, force=False, schedule=True, report=True, dis
     force : bool
         Overwrite existing files.
     schedule, report, discon, template, force_template, perf_file
-        As :func:`tuning_files`.
+        As :func:`tuning_files`. With ``template``, tune with the same template
+        (``tune(case, template=...)``, its values by ROSCO name) so that the design is of the
+        loop the patched file flies.
 
     Returns
     -------
