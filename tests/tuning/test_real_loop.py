@@ -207,3 +207,40 @@ def test_committed_schedule_damping_matches_a_free_decay(name, wind):
     assert r["ok"], r["error"]
     assert r["zeta_sim"] == pytest.approx(z_sched, abs=0.01)
     assert math.isfinite(r["zeta_lin"])
+
+
+def test_recommended_lowers_an_unreachable_target_and_keeps_the_floors():
+    """Strategy 'recommended' with a flat 0.25 on the example: where 0.25 is out of reach
+    (11-14 m/s) it aims at the best reachable damping less 0.01, the best found here by an
+    independent scan of the chosen filter's stable k_beta interval (800 gains; resolution
+    ~2e-3); elsewhere at 0.25; every point meets its target, and the coupled rotor mode keeps
+    the default floors (zeta >= 0.7, nu >= 0.4 x 0.2 rad/s). With the quick start's own
+    per-wind-speed target (all reachable) it gives the coupled design's k_beta."""
+    from fowt_tune.core.rosco_stability import stable_k_beta_interval
+
+    res = tune(load_case(CASE, overrides={"control.zeta_plt": 0.25,
+                                          "control.k_beta_strategy": "recommended"}))
+    f, d = res.frame, res.design
+    rows = d.rows
+    target = f.zeta_plt_target.to_numpy()[rows]
+    zeta = f.zeta_plt_coupled.to_numpy()[rows]
+    np.testing.assert_allclose(zeta, target, atol=1e-4)
+    assert (f.zeta_rot_coupled.to_numpy()[rows] >= 0.7 - 1e-9).all()
+    assert (f.nu_rot_coupled.to_numpy()[rows] >= 0.08 - 1e-9).all()
+    lowered = target < 0.25 - 1e-9
+    assert list(f.wind_speed.to_numpy()[rows][lowered]) == [11.0, 12.0, 13.0, 14.0]
+    assert "target_lowered" in {x.code for x in res.diagnostics}
+    miss = rows[lowered]
+    plant = analysis_inputs(res.case).plant.take(0).take(miss)
+    k_P, k_I = f.k_P.to_numpy()[miss], f.k_I.to_numpy()[miss]
+    loop = build_loop(plant, k_P, k_I, 0.0, settings=d.settings)
+    lo, hi = stable_k_beta_interval(loop, 0.0, 0.0)
+    ks = lo[:, None] + (np.minimum(hi, lo + 400.0) - lo)[:, None] * np.linspace(0, 1, 802)[1:-1]
+    m = loop_modes(loop.A[:, None] + ks[..., None, None]
+                   * (loop.b_k[:, None, :, None] * loop.c_k))
+    ok = m.stable & (m.zeta_rot >= 0.7) & (m.nu_rot >= 0.08)
+    best = np.max(np.where(ok, m.zeta_plt, -np.inf), axis=-1)
+    np.testing.assert_allclose(target[lowered], best - 0.01, atol=3e-3)
+    quick = tune(load_case(CASE))
+    coupled = tune(load_case(CASE, overrides={"control.k_beta_strategy": "coupled"}))
+    np.testing.assert_allclose(quick.frame.k_beta, coupled.frame.k_beta, rtol=1e-12)
