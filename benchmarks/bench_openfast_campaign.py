@@ -46,9 +46,11 @@ TUNINGS = {
 SPEEDS = (14.0, 18.0, 22.0)
 SEEDS = (1, 2, 3)
 TURBULENCE = "B"
-#: JONSWAP sea per wind speed: (Hs [m], Tp [s]), the normal sea states of the IEA-15
-#: VolturnUS-S metocean table used in WEIS's DLC driver (Gulf of Maine site); its 4 m/s entry
-#: (1.10 m, 8.52 s) is the sea of ROSCO's shipped UMaineSemi SeaState file.
+#: JONSWAP sea per wind speed: (Hs [m], Tp [s]), the defaults of WEIS 2.0's
+#: ``DLC_driver.metocean_conditions`` (``weis/inputs/modeling_schema.yaml``: wind 4-24 m/s,
+#: wave_height_NSS 1.10-4.52 m, wave_period_NSS 8.52-9.45 s); its 4 m/s entry (1.10 m,
+#: 8.52 s) is the sea of ROSCO's shipped UMaineSemi SeaState file. WEIS's own IEA-15
+#: UMaineSemi example uses a milder table (14/18/22 m/s: 1.34/1.86/2.62 m, 7.43/7.94/8.63 s).
 SEA = {14.0: (2.19, 7.46), 18.0: (3.06, 8.05), 22.0: (4.03, 8.99)}
 GAMMA = 3.3
 DURATION = 700.0
