@@ -23,6 +23,24 @@ LOADED_PROBE = ('<script>window.addEventListener("load",function(){var im=docume
                 'd.textContent=ok+"/"+im.length;document.body.appendChild(d);});</script>')
 
 
+def render_in_chromium(page, folder):
+    """Load an HTML page in headless Chromium from ``folder`` (away from any PNG beside the
+    report) with :data:`LOADED_PROBE`; returns (images loaded, images, the rendered DOM)."""
+    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    if chromium is None:
+        pytest.fail("headless Chromium is needed to render report.html: install it with "
+                    "`apt-get install -y chromium` (Debian; .ci/run does so)")
+    alone = folder / "report.html"
+    alone.parent.mkdir(parents=True, exist_ok=True)
+    alone.write_text(page.replace("</body>", LOADED_PROBE + "</body>"), encoding="utf-8")
+    done = subprocess.run([chromium, "--headless", "--no-sandbox", "--disable-gpu",
+                           "--virtual-time-budget=10000", "--dump-dom", alone.as_uri()],
+                          capture_output=True, text=True, timeout=180)
+    m = re.search(r'id="fowt-loaded">(\d+)/(\d+)<', done.stdout)
+    assert m, f"Chromium did not run the probe: {done.stderr[-2000:]}"
+    return int(m.group(1)), int(m.group(2)), done.stdout
+
+
 @pytest.fixture(scope="module")
 def folder(tmp_path_factory):
     """`schedule --plots --report-format html` of the quick-start case."""
@@ -102,24 +120,14 @@ def test_report_says_why_no_stable_k_beta_exists(tmp_path):
 
 
 def test_report_html_is_self_contained_and_loads_every_figure_in_chromium(folder, tmp_path):
-    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
-    if chromium is None:
-        pytest.fail("headless Chromium is needed to render report.html: install it with "
-                    "`apt-get install -y chromium` (Debian; .ci/run does so)")
     page = (folder / "report.html").read_text(encoding="utf-8")
     srcs = re.findall(r'<img [^>]*src="([^"]+)"', page)
     assert len(srcs) == 5 and all(s.startswith("data:image/png;base64,") for s in srcs)
     assert "href=" not in page and "<link" not in page  # nothing outside the file
-    alone = tmp_path / "moved" / "report.html"  # away from the PNGs: must still render them
-    alone.parent.mkdir()
-    alone.write_text(page.replace("</body>", LOADED_PROBE + "</body>"), encoding="utf-8")
-    done = subprocess.run([chromium, "--headless", "--no-sandbox", "--disable-gpu",
-                           "--virtual-time-budget=10000", "--dump-dom", alone.as_uri()],
-                          capture_output=True, text=True, timeout=180)
-    m = re.search(r'id="fowt-loaded">(\d+)/(\d+)<', done.stdout)
-    assert m, f"Chromium did not run the probe: {done.stderr[-2000:]}"
-    assert m.group(1) == m.group(2) == "5"
-    assert "<table>" in done.stdout and "Verdict" in done.stdout
+    # away from the PNGs: must still render them
+    loaded, total, dom = render_in_chromium(page, tmp_path / "moved")
+    assert loaded == total == 5
+    assert "<table>" in dom and "Verdict" in dom
 
 
 def test_plot_report_format_html_refreshes_the_page(folder, tmp_path):

@@ -7,8 +7,6 @@ from __future__ import annotations
 import base64
 import json
 import re
-import shutil
-import subprocess
 from collections import Counter
 
 import pandas as pd
@@ -17,7 +15,7 @@ from click.testing import CliRunner
 
 from fowt_tune.cli.main import main
 from tests.conftest import EXAMPLE_CASE
-from tests.outputs.test_report_html import LOADED_PROBE
+from tests.outputs.test_report_html import render_in_chromium
 
 
 def _write_study(folder, vary):
@@ -191,10 +189,6 @@ def test_escaped_bars_stay_inside_their_table_cell():
 
 def test_study_report_html_renders_in_chromium(study, tmp_path):
     out, _ = study
-    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
-    if chromium is None:
-        pytest.fail("headless Chromium is needed to render report.html: install it with "
-                    "`apt-get install -y chromium` (Debian; .ci/run does so)")
     page = (out / "report.html").read_text(encoding="utf-8")
     assert "href=" not in page and "<link" not in page
     # the one figure (zeta_plt is the one numeric field), inline and the same bytes as the PNG
@@ -203,16 +197,8 @@ def test_study_report_html_renders_in_chromium(study, tmp_path):
     assert base64.b64decode(srcs[0]) == (out / "study_damping.png").read_bytes()
     assert "![zeta_plt_coupled_min of each variant](study_damping.png)" in \
         (out / "report.md").read_text()
-    alone = tmp_path / "moved" / "report.html"
-    alone.parent.mkdir()
-    alone.write_text(page.replace("</body>", LOADED_PROBE + "</body>"), encoding="utf-8")
-    done = subprocess.run([chromium, "--headless", "--no-sandbox", "--disable-gpu",
-                           "--virtual-time-budget=10000", "--dump-dom", alone.as_uri()],
-                          capture_output=True, text=True, timeout=180)
-    m = re.search(r'id="fowt-loaded">(\d+)/(\d+)<', done.stdout)
-    assert m, f"Chromium did not run the probe: {done.stderr[-2000:]}"
-    assert m.group(1) == m.group(2) == "1"
-    dom = done.stdout
+    loaded, total, dom = render_in_chromium(page, tmp_path / "moved")
+    assert loaded == total == 1
     ranking = dom.split("<h2>Ranking</h2>", 1)[1].split("<h2>", 1)[0]
     heads = re.findall(r"<th>(.*?)</th>", ranking)
     assert "largest |Fl_Kp| [s]" in heads
