@@ -60,7 +60,7 @@ def study_figure_png(table, study, states):
     groups = list(rows.groupby(others, sort=False)) if others else [((), rows)]
     if len(groups) > MAX_SERIES:
         return None
-    from .study_report import field_unit
+    from .tables import summary_unit
 
     with _style():
         fig = new_figure()
@@ -77,7 +77,7 @@ def study_figure_png(table, study, states):
         ax.plot([], [], linestyle="none", marker="x", color="tab:red",
                 label="fails the gate")
         ax.axhline(0.0, color="0.5", linewidth=0.8)
-        ax.set_xlabel(f"{field} [{field_unit(field)}]")
+        ax.set_xlabel(f"{field} [{summary_unit(field)}]")
         ax.set_ylabel("zeta_plt_coupled_min [-]")
         ax.set_title(f"{study.path.name}: worst coupled platform damping of each variant")
         ax.grid(True, alpha=0.3)

@@ -9,30 +9,10 @@ from __future__ import annotations
 import math
 from collections import Counter
 
+from .tables import summary_unit
+
 #: Column of the default ranking (larger is better).
 RANK_COLUMN = "zeta_plt_coupled_min"
-
-
-def field_unit(name: str) -> str:
-    """The unit of a summary.csv column or a varied case field ``section.key``.
-
-    Parameters
-    ----------
-    name : str
-
-    Returns
-    -------
-    str
-        As in summary.csv's ``# units:`` line (``-`` when dimensionless or unknown).
-    """
-    from ..inputs.case import SCHEMA
-    from ..tuning.batch import SUMMARY_UNITS
-
-    if name in SUMMARY_UNITS:
-        return SUMMARY_UNITS[name]
-    section, _, key = name.partition(".")
-    spec = SCHEMA.get(section, {}).get(key)
-    return (spec.unit or "-") if spec is not None else "-"
 
 
 def _missing(value) -> bool:
@@ -173,7 +153,7 @@ def study_report(table, study, findings, *, strict=False, allow=(), sort_by=None
     lines += ["## Varied fields", ""]
     if study.vary:
         lines += ["| field | unit | values |", "|---|---|---|"]
-        lines += [f"| `{k}` | {field_unit(k)} | {_values(values)} |"
+        lines += [f"| `{k}` | {summary_unit(k)} | {_values(values)} |"
                   for k, values in study.vary.items()]
     else:
         lines.append("None: the study runs its base case(s) as they are.")
@@ -196,7 +176,7 @@ def study_report(table, study, findings, *, strict=False, allow=(), sort_by=None
            "by `zeta_plt_coupled_min`, the worst coupled platform damping ratio of the loop "
            "ROSCO runs, largest first")
     lines += ["## Ranking", "", f"Listed variants {how}. Blocking finding codes in bold.", ""]
-    head = (["rank", "id", *(f"{k} [{field_unit(k)}]" for k in study.vary), "status [-]",
+    head = (["rank", "id", *(f"{k} [{summary_unit(k)}]" for k in study.vary), "status [-]",
              "gate [-]", "zeta_plt_coupled_min [-]", "at wind speed [m/s]", "n_unstable [-]",
              "largest \\|Fl_Kp\\| [s]", "k_beta_reachable [bool]", "finding codes [-]"])
     lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]

@@ -189,18 +189,30 @@ def render_summary_csv(table) -> str:
     str
         ``# units: ...``, the header, one row per variant.
     """
+    columns = {name: table[name].to_numpy() for name in table.columns}
+    return render_csv(columns, {n: summary_unit(n) for n in table.columns})
+
+
+def summary_unit(name: str) -> str:
+    """The unit of a summary.csv column or a varied case field ``section.key``.
+
+    Parameters
+    ----------
+    name : str
+
+    Returns
+    -------
+    str
+        As in summary.csv's ``# units:`` line (``-`` when dimensionless or unknown).
+    """
     from ..inputs.case import SCHEMA
     from ..tuning.batch import SUMMARY_UNITS
 
-    def unit(name):
-        if name in SUMMARY_UNITS:
-            return SUMMARY_UNITS[name]
-        section, _, key = name.partition(".")
-        spec = SCHEMA.get(section, {}).get(key)
-        return (spec.unit or "-") if spec is not None else "-"
-
-    columns = {name: table[name].to_numpy() for name in table.columns}
-    return render_csv(columns, {n: unit(n) for n in table.columns})
+    if name in SUMMARY_UNITS:
+        return SUMMARY_UNITS[name]
+    section, _, key = name.partition(".")
+    spec = SCHEMA.get(section, {}).get(key)
+    return (spec.unit or "-") if spec is not None else "-"
 
 
 def require_parquet() -> None:
