@@ -117,12 +117,49 @@ class Block:
         -------
         numpy.ndarray (complex)
         """
-        w = np.atleast_1d(np.asarray(w, float))
+        return self.at(1j * np.atleast_1d(np.asarray(w, float)))
+
+    def _resolvent_b(self, s):
+        flat = np.asarray(s, complex).ravel()
+        m = flat[:, None, None] * np.eye(self.n) - self.a
+        return m, np.linalg.solve(m, np.broadcast_to(self.b[:, None], (len(flat), self.n, 1))
+                                  .astype(complex))
+
+    def at(self, s):
+        """Transfer function H(s) = c·(sI − a)⁻¹·b + d at complex s.
+
+        Parameters
+        ----------
+        s : array_like (complex)
+            Laplace variable, any shape. [rad/s]
+
+        Returns
+        -------
+        numpy.ndarray (complex), the shape of ``s``
+        """
+        s = np.asarray(s, complex)
         if self.n == 0:
-            return np.full(w.shape, complex(self.d))
-        s = 1j * w[:, None, None] * np.eye(self.n) - self.a
-        return np.linalg.solve(s, np.broadcast_to(self.b[:, None], (len(w), self.n, 1)).astype(
-            complex))[..., 0] @ self.c + self.d
+            return np.full(s.shape, complex(self.d))
+        _, x = self._resolvent_b(s)
+        return (x[..., 0] @ self.c + self.d).reshape(s.shape)
+
+    def derivative_at(self, s):
+        """dH/ds = −c·(sI − a)⁻²·b at complex s.
+
+        Parameters
+        ----------
+        s : array_like (complex)
+            Laplace variable, any shape. [rad/s]
+
+        Returns
+        -------
+        numpy.ndarray (complex), the shape of ``s``. [s]
+        """
+        s = np.asarray(s, complex)
+        if self.n == 0:
+            return np.zeros(s.shape, complex)
+        m, x = self._resolvent_b(s)
+        return (-(np.linalg.solve(m, x)[..., 0] @ self.c)).reshape(s.shape)
 
 
 def identity_block() -> Block:

@@ -153,7 +153,7 @@ def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_gener
         return np.broadcast_to(np.asarray(value, float), shape)
 
     zeta_plt = full(zeta_plt)
-    k_P, k_I = laws.speed_pi_gains(plant, full(zeta_rot), full(nu_rot))
+    k_P, k_I = speed_pi(plant, full(zeta_rot), full(nu_rot), strategy, settings)
     k_tau_full = laws.torque_compensation_gain(plant, full(m_tau_g))
     fraction, amplitude = full(max_torque_fraction), full(pitch_amplitude)
     k_tau_g, torque_limited = laws.limit_torque_compensation(
@@ -192,6 +192,38 @@ def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_gener
         "k_beta_reachable": reachable,
         **closed_loop_analysis(plant, gains, intervals=intervals, settings=settings),
     }
+
+
+def speed_pi(plant, zeta_rot, nu_rot, strategy, settings=None):
+    """The speed PI gains of a strategy.
+
+    ``recommended`` places the rotor-loop roots on ROSCO's filtered loop
+    (:func:`fowt_tune.core.rosco_pi.filtered_speed_pi_gains`: the speed low-pass, notches and
+    pitch-actuator filter of ``settings``); every other strategy uses the paper's law
+    (:func:`fowt_tune.core.laws.speed_pi_gains`), which the former equals without filters.
+
+    Parameters
+    ----------
+    plant : Plant
+    zeta_rot, nu_rot : array_like
+        Rotor-loop targets: [-], [rad/s].
+    strategy : str
+        The k_beta strategy.
+    settings : fowt_tune.core.rosco_loop.LoopSettings, optional
+        The loop ROSCO runs; without it, the paper's law.
+
+    Returns
+    -------
+    k_P : numpy.ndarray
+        [s]
+    k_I : numpy.ndarray
+        [-]
+    """
+    if strategy == "recommended" and settings is not None:
+        from ..core.rosco_pi import filtered_speed_pi_gains
+
+        return filtered_speed_pi_gains(plant, zeta_rot, nu_rot, settings)
+    return laws.speed_pi_gains(plant, zeta_rot, nu_rot)
 
 
 def closed_loop_analysis(plant, gains, intervals=True, settings=None, gen_speed=None):
@@ -436,8 +468,8 @@ def coupled_design(inputs, settings, case, index=0):
     above = np.asarray(inputs.above[index], bool)
     rows = np.where(above)[0]
     nu_rot = np.broadcast_to(inputs.row("nu_rot", index), plant.shape)
-    k_P, k_I = laws.speed_pi_gains(plant, np.broadcast_to(inputs.row("zeta_rot", index),
-                                                          plant.shape), nu_rot)
+    k_P, k_I = speed_pi(plant, np.broadcast_to(inputs.row("zeta_rot", index), plant.shape),
+                        nu_rot, case.control.k_beta_strategy, settings)
     target = np.array(np.broadcast_to(np.asarray(inputs.row("zeta_plt", index), float),
                                       plant.shape))
     control = case.control

@@ -211,7 +211,7 @@ def test_committed_schedule_damping_matches_a_free_decay(name, wind):
 
 def test_recommended_lowers_an_unreachable_target_and_keeps_the_floors():
     """Strategy 'recommended' with a flat 0.25 on the example: where 0.25 is out of reach
-    (11-14 m/s) it aims at the best reachable damping less 0.01, the best found here by an
+    (11-13 m/s; with the PI gains placed on ROSCO's filtered loop 14 m/s reaches it) it aims at the best reachable damping less 0.01, the best found here by an
     independent scan of the chosen filter's stable k_beta interval (800 gains; resolution
     ~2e-3); elsewhere at 0.25; every point meets its target, and the coupled rotor mode keeps
     the default floors (zeta >= 0.7, nu >= 0.4 x 0.2 rad/s). With the quick start's own
@@ -228,7 +228,7 @@ def test_recommended_lowers_an_unreachable_target_and_keeps_the_floors():
     assert (f.zeta_rot_coupled.to_numpy()[rows] >= 0.7 - 1e-9).all()
     assert (f.nu_rot_coupled.to_numpy()[rows] >= 0.08 - 1e-9).all()
     lowered = target < 0.25 - 1e-9
-    assert list(f.wind_speed.to_numpy()[rows][lowered]) == [11.0, 12.0, 13.0, 14.0]
+    assert list(f.wind_speed.to_numpy()[rows][lowered]) == [11.0, 12.0, 13.0]
     assert "target_lowered" in {x.code for x in res.diagnostics}
     miss = rows[lowered]
     plant = analysis_inputs(res.case).plant.take(0).take(miss)
@@ -242,5 +242,17 @@ def test_recommended_lowers_an_unreachable_target_and_keeps_the_floors():
     best = np.max(np.where(ok, m.zeta_plt, -np.inf), axis=-1)
     np.testing.assert_allclose(target[lowered], best - 0.01, atol=3e-3)
     quick = tune(load_case(CASE))
+    q, rows_q = quick.frame, quick.design.rows
+    np.testing.assert_allclose(q.zeta_plt_coupled.to_numpy()[rows_q],
+                               q.zeta_plt_target.to_numpy()[rows_q], atol=1e-4)
+    # recommended's PI places the rotor roots on ROSCO's filtered loop; coupled keeps the
+    # paper's law
+    from fowt_tune.core.laws import speed_pi_gains
+    from fowt_tune.core.rosco_pi import filtered_speed_pi_gains
+
+    plant_q = analysis_inputs(quick.case).plant.take(0)
+    k_P_f, _ = filtered_speed_pi_gains(plant_q, 1.0, 0.2, quick.design.settings)
+    np.testing.assert_allclose(q.k_P.to_numpy(), k_P_f, rtol=1e-12)
     coupled = tune(load_case(CASE, overrides={"control.k_beta_strategy": "coupled"}))
-    np.testing.assert_allclose(quick.frame.k_beta, coupled.frame.k_beta, rtol=1e-12)
+    np.testing.assert_allclose(coupled.frame.k_P.to_numpy(),
+                               speed_pi_gains(plant_q, 1.0, 0.2)[0], rtol=1e-12)
