@@ -231,14 +231,15 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
             copy = _perf_copy(source, outdir, name, perf_file)
             files.update(copy)
             staged.update({target: source for target in copy})
+    gated = None
     if gate and outdir / "DISCON.IN" in files:
         # one verdict: the findings of the file as check --case finds them (report.md too)
         from ..rosco.reader import parse_discon
         from ..rosco.verify import gate as file_gate
 
         path = outdir / "DISCON.IN"
-        _, found = file_gate(parse_discon(files[path], path), result.case, path=path,
-                             staged=staged, as_frame=False)
+        gated = parse_discon(files[path], path)
+        _, found = file_gate(gated, result.case, path=path, staged=staged, as_frame=False)
         result.diagnostics = found + [d for d in result.diagnostics if d.code == "no_discon"]
         if template is None and report:
             # the header lists the gate's findings, as report.md does (comments only: the
@@ -253,7 +254,9 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
         if outdir / "DISCON.IN" in files:
             from ..rosco.reader import parse_discon
 
-            disc = parse_discon(files[outdir / "DISCON.IN"], outdir / "DISCON.IN")
+            # the gate's parse holds the same values (the re-render changes comments only)
+            disc = gated if gated is not None else parse_discon(files[outdir / "DISCON.IN"],
+                                                                outdir / "DISCON.IN")
             if reference:
                 from .reference import load_reference
 

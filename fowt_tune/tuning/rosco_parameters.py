@@ -183,7 +183,8 @@ def rosco_turbine_defaults(turbine, cp, options=None, toolbox_options=None) -> d
 @functools.lru_cache(maxsize=64)
 def _turbine_defaults(key) -> dict:
     from ..aero.cp_file import read_cp_surface
-    from ..aero.rotor import aero_derivatives, bisect_root, optimal_tsr, steady_schedule
+    from ..aero.rotor import (aero_derivatives, bisect_root, optimal_tsr, steady_schedule,
+                              surface_spline)
 
     (path, _, table_size, R, rho, Ng, J, eta, om_r, P, fine, max_pitch_rate, max_torque_rate,
      rated_wind_speed, extra) = key
@@ -233,9 +234,10 @@ def _turbine_defaults(key) -> dict:
     r_tab = np.linspace(0.0, 1.0, 20)
     beta_hi = float(surface.pitch[-1])
 
+    cp_spline = surface_spline(surface, surface.cp)  # the interpolant aero_derivatives uses
+
     def cp_at(beta):
-        return aero_derivatives(surface, np.ones_like(beta), np.full_like(beta, tsr_opt / R),
-                                beta, **aero)["cp"]
+        return cp_spline.ev(beta, np.full_like(beta, tsr_opt))
 
     cp_max = float(cp_at(np.array([fine]))[0])
     target = r_tab * cp_max
