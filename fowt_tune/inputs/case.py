@@ -27,6 +27,8 @@ DEFAULT_PITCH_AMPLITUDE = math.radians(2.0)
 STRATEGIES = ("zeta", "coupled", "recommended", "rosco", "none", "value")
 #: Strategies that design Fl_Kp and the floating-feedback filter for ROSCO's loop.
 REAL_LOOP_STRATEGIES = ("coupled", "recommended")
+#: control.speed_pi: the paper's PI law, or its roots placed on ROSCO's filtered rotor loop.
+SPEED_PI_LAWS = ("paper", "filtered")
 #: Strategies that aim at control.zeta_plt.
 TARGET_STRATEGIES = ("zeta", "coupled", "recommended")
 #: Strategy 'recommended', its defaults (docs/recommended.md): floor on the coupled rotor
@@ -108,6 +110,12 @@ SCHEMA = {
                          "'zeta', 'coupled' and 'recommended' strategies."),
         "k_beta_strategy": Spec("choice", "zeta", "", "How k_beta is chosen: " +
                                 ", ".join(STRATEGIES) + ".", choices=STRATEGIES),
+        "speed_pi": Spec("choice", "paper", "", "Speed PI law for zeta_rot/nu_rot: paper = "
+                         "the paper's (and ROSCO toolbox's) law on the rotor alone; filtered "
+                         "= the same two roots placed on the rotor loop ROSCO runs, with the "
+                         "file's generator-speed low-pass, notches and pitch-actuator filter "
+                         "(fowt_tune.core.rosco_pi; docs/recommended.md).",
+                         choices=SPEED_PI_LAWS),
         "k_beta": Spec("schedule", None, "s", "Blade-pitch gain on platform pitch rate for "
                        "strategy 'value' (our sign: > 0 feathers while moving downwind)."),
         "below_rated_k_beta": Spec("choice", "hold", "", "Floating feedback below rated "
@@ -245,6 +253,7 @@ class Control:
     nu_rot: object = 0.2
     zeta_plt: object = 0.25
     k_beta_strategy: str = "zeta"
+    speed_pi: str = "paper"
     k_beta: object = None
     below_rated_k_beta: str = "hold"
     below_rated_k_beta_zero_at: float | None = None

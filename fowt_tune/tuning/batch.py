@@ -221,9 +221,9 @@ def analyse_study(study, *, points_by_case=None, keep_columns=True, findings_of=
     if points_by_case is None:
         points_by_case = [load_operating_points(c) for c in study.cases]
     valid = [v for v in study.variants if v.error is None]
-    keyfunc = lambda v: (v.base, _strategy_of(study, v))  # noqa: E731
+    keyfunc = lambda v: (v.base, _strategy_of(study, v), _speed_pi_of(study, v))  # noqa: E731
     chunks = []
-    for (b, _), members in itertools.groupby(sorted(valid, key=keyfunc), key=keyfunc):
+    for (b, _, _), members in itertools.groupby(sorted(valid, key=keyfunc), key=keyfunc):
         members = list(members)
         # chunks keep the batched arrays (variants x points x 4 x 4) in cache-sized blocks
         size = max(1, CHUNK_POINTS // max(1, len(points_by_case[b])))
@@ -274,6 +274,10 @@ def finding_summary(findings) -> dict:
     n = counts(findings)
     return {"n_errors": n["error"], "n_warnings": n["warning"], "codes": codes_text(findings),
             "findings": list(findings)}
+
+
+def _speed_pi_of(study, variant):
+    return variant.values.get("control.speed_pi", study.cases[variant.base].control.speed_pi)
 
 
 def _strategy_of(study, variant):

@@ -461,6 +461,12 @@ def analysis_inputs(case, variants=None, *, points=None, where=""):
             raise ValueError("analysis_inputs: the variants must share one k_beta strategy")
         strategies = strategies[0]
 
+    speed_pi_law = _field_values(case, variants, "control.speed_pi")
+    if isinstance(speed_pi_law, _Varied):
+        if len(set(speed_pi_law)) > 1:
+            raise ValueError("analysis_inputs: the variants must share one speed PI law")
+        speed_pi_law = speed_pi_law[0]
+
     def schedule(name):
         key = f"control.{name}"
         return _per_point_rows(_field_values(case, variants, key), wind_speed, key, path,
@@ -476,7 +482,7 @@ def analysis_inputs(case, variants=None, *, points=None, where=""):
     controls = dict(
         zeta_rot=schedule("zeta_rot"), nu_rot=schedule("nu_rot"),
         zeta_plt=schedule("zeta_plt"), m_tau_g=schedule("m_tau_g"),
-        strategy=strategies,
+        strategy=strategies, speed_pi_law=speed_pi_law,
         k_beta_value=schedule("k_beta") if strategies == "value" else None,
         rated_generator_torque=turbine.rated_generator_torque,
         max_torque_fraction=np.nan if fraction is None else fraction,

@@ -106,7 +106,8 @@ class TuningResult:
 
 def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_generator_torque,
             k_beta_value=None, max_torque_fraction=np.nan, pitch_amplitude=None,
-            intervals=True, settings=None, k_beta_design=None, reachable_design=None):
+            intervals=True, settings=None, k_beta_design=None, reachable_design=None,
+            speed_pi_law="paper"):
     """Laws and closed-loop analysis, vectorised over every axis of ``plant``.
 
     Parameters
@@ -132,6 +133,8 @@ def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_gener
     settings : fowt_tune.core.rosco_loop.LoopSettings, optional
         The loop ROSCO runs (from the DISCON values to be written); default the paper's
         idealised loop.
+    speed_pi_law : str
+        ``control.speed_pi``: ``paper`` or ``filtered`` (:func:`speed_pi`).
     k_beta_design, reachable_design : array_like, optional
         k_beta [s] and its reachable flag from the ``coupled`` / ``recommended``
         floating-feedback design (:func:`coupled_design`), used instead of the idealised-loop
@@ -153,7 +156,7 @@ def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_gener
         return np.broadcast_to(np.asarray(value, float), shape)
 
     zeta_plt = full(zeta_plt)
-    k_P, k_I = speed_pi(plant, full(zeta_rot), full(nu_rot), strategy, settings)
+    k_P, k_I = speed_pi(plant, full(zeta_rot), full(nu_rot), speed_pi_law, settings)
     k_tau_full = laws.torque_compensation_gain(plant, full(m_tau_g))
     fraction, amplitude = full(max_torque_fraction), full(pitch_amplitude)
     k_tau_g, torque_limited = laws.limit_torque_compensation(
@@ -194,12 +197,12 @@ def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_gener
     }
 
 
-def speed_pi(plant, zeta_rot, nu_rot, strategy, settings=None):
-    """The speed PI gains of a strategy.
+def speed_pi(plant, zeta_rot, nu_rot, law="paper", settings=None):
+    """The speed PI gains of ``control.speed_pi``.
 
-    ``recommended`` places the rotor-loop roots on ROSCO's filtered loop
+    ``filtered`` places the rotor-loop roots on ROSCO's filtered loop
     (:func:`fowt_tune.core.rosco_pi.filtered_speed_pi_gains`: the speed low-pass, notches and
-    pitch-actuator filter of ``settings``); every other strategy uses the paper's law
+    pitch-actuator filter of ``settings``); ``paper`` is the paper's law
     (:func:`fowt_tune.core.laws.speed_pi_gains`), which the former equals without filters.
 
     Parameters
@@ -207,8 +210,8 @@ def speed_pi(plant, zeta_rot, nu_rot, strategy, settings=None):
     plant : Plant
     zeta_rot, nu_rot : array_like
         Rotor-loop targets: [-], [rad/s].
-    strategy : str
-        The k_beta strategy.
+    law : str
+        ``paper`` or ``filtered``.
     settings : fowt_tune.core.rosco_loop.LoopSettings, optional
         The loop ROSCO runs; without it, the paper's law.
 
@@ -219,7 +222,7 @@ def speed_pi(plant, zeta_rot, nu_rot, strategy, settings=None):
     k_I : numpy.ndarray
         [-]
     """
-    if strategy == "recommended" and settings is not None:
+    if law == "filtered" and settings is not None:
         from ..core.rosco_pi import filtered_speed_pi_gains
 
         return filtered_speed_pi_gains(plant, zeta_rot, nu_rot, settings)
@@ -469,7 +472,7 @@ def coupled_design(inputs, settings, case, index=0):
     rows = np.where(above)[0]
     nu_rot = np.broadcast_to(inputs.row("nu_rot", index), plant.shape)
     k_P, k_I = speed_pi(plant, np.broadcast_to(inputs.row("zeta_rot", index), plant.shape),
-                        nu_rot, case.control.k_beta_strategy, settings)
+                        nu_rot, inputs.controls["speed_pi_law"], settings)
     target = np.array(np.broadcast_to(np.asarray(inputs.row("zeta_plt", index), float),
                                       plant.shape))
     control = case.control

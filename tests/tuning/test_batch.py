@@ -71,6 +71,7 @@ def test_ids_are_stable_and_do_not_depend_on_order(tmp_path, example_dir):
 def test_summary_rows_equal_single_case_runs(tmp_path, example_dir):
     vary = {"control.zeta_plt": [0.1, 0.3], "control.nu_rot": [0.05, 0.2],
             "control.k_beta_strategy": ["zeta", "coupled", "rosco"],
+            "control.speed_pi": ["paper", "filtered"],
             "platform.pitch_stiffness": [2.751e9, 3.5e9], "control.m_tau_g": [0.0, 0.4]}
     study = load_study(write_study(tmp_path, vary))
     summary = run_batch(study, tmp_path / "out", analysis_only=True).summary

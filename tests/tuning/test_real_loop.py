@@ -211,7 +211,7 @@ def test_committed_schedule_damping_matches_a_free_decay(name, wind):
 
 def test_recommended_lowers_an_unreachable_target_and_keeps_the_floors():
     """Strategy 'recommended' with a flat 0.25 on the example: where 0.25 is out of reach
-    (11-13 m/s; with the PI gains placed on ROSCO's filtered loop 14 m/s reaches it) it aims at the best reachable damping less 0.01, the best found here by an
+    (11-14 m/s) it aims at the best reachable damping less 0.01, the best found here by an
     independent scan of the chosen filter's stable k_beta interval (800 gains; resolution
     ~2e-3); elsewhere at 0.25; every point meets its target, and the coupled rotor mode keeps
     the default floors (zeta >= 0.7, nu >= 0.4 x 0.2 rad/s). With the quick start's own
@@ -228,7 +228,7 @@ def test_recommended_lowers_an_unreachable_target_and_keeps_the_floors():
     assert (f.zeta_rot_coupled.to_numpy()[rows] >= 0.7 - 1e-9).all()
     assert (f.nu_rot_coupled.to_numpy()[rows] >= 0.08 - 1e-9).all()
     lowered = target < 0.25 - 1e-9
-    assert list(f.wind_speed.to_numpy()[rows][lowered]) == [11.0, 12.0, 13.0]
+    assert list(f.wind_speed.to_numpy()[rows][lowered]) == [11.0, 12.0, 13.0, 14.0]
     assert "target_lowered" in {x.code for x in res.diagnostics}
     miss = rows[lowered]
     plant = analysis_inputs(res.case).plant.take(0).take(miss)
@@ -242,17 +242,38 @@ def test_recommended_lowers_an_unreachable_target_and_keeps_the_floors():
     best = np.max(np.where(ok, m.zeta_plt, -np.inf), axis=-1)
     np.testing.assert_allclose(target[lowered], best - 0.01, atol=3e-3)
     quick = tune(load_case(CASE))
-    q, rows_q = quick.frame, quick.design.rows
-    np.testing.assert_allclose(q.zeta_plt_coupled.to_numpy()[rows_q],
-                               q.zeta_plt_target.to_numpy()[rows_q], atol=1e-4)
-    # recommended's PI places the rotor roots on ROSCO's filtered loop; coupled keeps the
-    # paper's law
+    coupled = tune(load_case(CASE, overrides={"control.k_beta_strategy": "coupled"}))
+    np.testing.assert_allclose(quick.frame.k_beta, coupled.frame.k_beta, rtol=1e-12)
+
+
+def test_speed_pi_filtered_places_the_pi_on_the_loop_of_the_file():
+    """control.speed_pi: filtered. On the quick start's loop the PI gains are
+    filtered_speed_pi_gains of that loop (paper's law: unchanged default). On ROSCO's shipped
+    loop (`schedule --template`), whose second-order speed filter and actuator filter slow
+    the paper-law rotor mode to 0.08-0.09 rad/s, the recommended design then keeps its
+    declared target far higher where it must lower the case's 0.25 (at 15-24 m/s:
+    smallest 0.19 against 0.04)."""
     from fowt_tune.core.laws import speed_pi_gains
     from fowt_tune.core.rosco_pi import filtered_speed_pi_gains
+    from fowt_tune.rosco.reader import read_discon
+    from tests.conftest import ROOT
 
-    plant_q = analysis_inputs(quick.case).plant.take(0)
-    k_P_f, _ = filtered_speed_pi_gains(plant_q, 1.0, 0.2, quick.design.settings)
-    np.testing.assert_allclose(q.k_P.to_numpy(), k_P_f, rtol=1e-12)
-    coupled = tune(load_case(CASE, overrides={"control.k_beta_strategy": "coupled"}))
-    np.testing.assert_allclose(coupled.frame.k_P.to_numpy(),
-                               speed_pi_gains(plant_q, 1.0, 0.2)[0], rtol=1e-12)
+    filtered = tune(load_case(CASE, overrides={"control.speed_pi": "filtered"}))
+    plant = analysis_inputs(filtered.case).plant.take(0)
+    np.testing.assert_allclose(filtered.frame.k_P.to_numpy(),
+                               filtered_speed_pi_gains(plant, 1.0, 0.2,
+                                                       filtered.design.settings)[0], rtol=1e-12)
+    np.testing.assert_allclose(tune(load_case(CASE)).frame.k_P.to_numpy(),
+                               speed_pi_gains(plant, 1.0, 0.2)[0], rtol=1e-12)
+    rosco = read_discon(ROOT / "examples" / "iea15_volturnus"
+                        / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN")
+    template = {k: getattr(v, "value", v) for k, v in rosco.parameters.items()}
+    lowest = {}
+    for law in ("paper", "filtered"):
+        res = tune(load_case(CASE, overrides={"control.speed_pi": law}), template=template)
+        rows = res.design.rows
+        high = rows[res.frame.wind_speed.to_numpy()[rows] >= 15.0]  # the case aims at 0.25
+        lowest[law] = float(np.min(res.frame.zeta_plt_target.to_numpy()[high]))
+        if law == "paper":
+            assert np.min(res.frame.nu_rot_coupled.to_numpy()[rows]) < 0.1
+    assert lowest["paper"] < 0.06 and lowest["filtered"] > 0.15
