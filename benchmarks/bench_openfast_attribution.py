@@ -6,16 +6,17 @@ comparison of ``bench_openfast_campaign.py`` (IEC Kaimal B, JONSWAP, 700 s, stat
 100–700 s), one file at a time:
 
 * ``rosco``: ROSCO 2.10.6's shipped IEA-15 UMaineSemi file;
-* ``recommended``: the committed quick start (the PI placed on ROSCO's filtered loop);
-* ``paper_pi``: the quick start as committed before that change (the paper's PI law),
-  ``examples/iea15_volturnus/openfast/attribution/recommended_paper_pi_DISCON.IN``;
-* ``paper_pi+notch``, ``paper_pi+speed_filter``, ``paper_pi+speed_filter+actuator``: that
+* ``recommended``: the committed quick start (``k_beta_strategy: recommended``, the paper's
+  PI law);
+* ``recommended+notch``, ``recommended+speed_filter``, ``recommended+speed_filter+actuator``: that
   file with one group of ROSCO's shipped parameters copied in (gains unchanged): the
   tower-top notch, the generator-speed low-pass, and the low-pass plus the pitch-actuator
   filter;
-* ``rosco_loop``: ``fowt-tune schedule --template`` ROSCO's file, the recommended design for
-  ROSCO's own loop (every parameter but the gain schedules and floating-feedback filter is
-  ROSCO's).
+* ``speed_pi_filtered``: ``fowt-tune schedule --speed-pi filtered`` of the quick start (the PI
+  roots placed on ROSCO's filtered rotor loop);
+* ``rosco_loop``: ``fowt-tune schedule --template`` ROSCO's file ``--speed-pi filtered``, the
+  recommended design for ROSCO's own loop (every parameter but the gain schedules and
+  floating-feedback filter is ROSCO's).
 
 For each flight it writes the campaign's statistics and, from the ``.outb``, the standard
 deviation of the tower-base moment TwrBsMyt, of the platform pitch and of the blade pitch in
@@ -43,7 +44,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bench_openfast_campaign as campaign  # noqa: E402
 
 HERE = campaign.OUT / "attribution"
-PAPER_PI = HERE / "recommended_paper_pi_DISCON.IN"
 #: ROSCO 2.10.6's shipped values copied into the paper-PI file, per variant.
 ROSCO_NOTCH = {"F_NumNotchFilts": 1, "F_NotchFreqs": (3.355,), "F_NotchBetaNum": (0.0,),
                "F_NotchBetaDen": (0.25,), "F_TwrTopNotch_N": 1, "F_TwrTopNotch_Ind": (1,)}
@@ -58,22 +58,23 @@ def variants(folder):
     from fowt_tune.rosco.writer import patch_template
 
     folder.mkdir(parents=True, exist_ok=True)
-    files = {"rosco": campaign.TUNINGS["rosco"], "recommended": campaign.TUNINGS["recommended"],
-             "paper_pi": PAPER_PI}
+    files = {"rosco": campaign.TUNINGS["rosco"], "recommended": campaign.TUNINGS["recommended"]}
     perf = str((ROOT / "examples" / "iea15_volturnus" / "Cp_Ct_Cq.IEA15MW.txt").resolve())
-    base = PAPER_PI.read_text()
-    for label, values in (("paper_pi+notch", ROSCO_NOTCH),
-                          ("paper_pi+speed_filter", ROSCO_SPEED_FILTER),
-                          ("paper_pi+speed_filter+actuator",
+    base = Path(campaign.TUNINGS["recommended"]).read_text()
+    for label, values in (("recommended+notch", ROSCO_NOTCH),
+                          ("recommended+speed_filter", ROSCO_SPEED_FILTER),
+                          ("recommended+speed_filter+actuator",
                            {**ROSCO_SPEED_FILTER, **ROSCO_ACTUATOR})):
         path = folder / f"{label}_DISCON.IN"
         path.write_text(patch_template(base, values, perf_name=perf))
         files[label] = path
-    out = folder / "rosco_loop"
-    subprocess.run([sys.executable, "-m", "fowt_tune", "schedule", str(campaign.CASE), "-o",
-                    str(out), "--template", str(campaign.TUNINGS["rosco"]), "--force", "-q"],
-                   check=True, cwd=ROOT)
-    files["rosco_loop"] = out / "DISCON.IN"
+    for label, extra in (("speed_pi_filtered", []),
+                         ("rosco_loop", ["--template", str(campaign.TUNINGS["rosco"])])):
+        out = folder / label
+        subprocess.run([sys.executable, "-m", "fowt_tune", "schedule", str(campaign.CASE), "-o",
+                        str(out), "--speed-pi", "filtered", "--force", "-q", *extra],
+                       check=True, cwd=ROOT, stdout=subprocess.DEVNULL)
+        files[label] = out / "DISCON.IN"
     return files
 
 

@@ -70,6 +70,9 @@ def control_overrides(func):
         click.option("--zeta-rot", type=float, help="Rotor-loop damping ratio [-] (all "
                      "points)."),
         click.option("--nu-rot", type=float, help="Rotor-loop natural frequency [rad/s]."),
+        click.option("--speed-pi", type=click.Choice(["paper", "filtered"]),
+                     help="Speed PI law (overrides control.speed_pi): filtered places its "
+                     "roots on ROSCO's filtered rotor loop."),
         click.option("--m-tau-g", type=float, help="Torque-compensation fraction in [0, 1] "
                      "[-]."),
         click.option("--k-beta", type=float, help="k_beta for --strategy value [s]."),

@@ -126,7 +126,8 @@ def plot(outdir, case_file, reference_file, report_format, force, quiet, fmt, **
 # the control overrides of `schedule` are accepted for old command lines but ignored (plot
 # never re-tunes): hidden from --help
 for _param in plot.params:
-    if _param.name in ("k_beta_strategy", "zeta_plt", "zeta_rot", "nu_rot", "m_tau_g", "k_beta"):
+    if _param.name in ("k_beta_strategy", "zeta_plt", "zeta_rot", "nu_rot", "speed_pi",
+                       "m_tau_g", "k_beta"):
         _param.hidden = True
 
 
