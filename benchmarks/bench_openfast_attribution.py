@@ -18,6 +18,11 @@ comparison of ``bench_openfast_campaign.py`` (IEC Kaimal B, JONSWAP, 700 s, stat
   recommended design for ROSCO's own loop (every parameter but the gain schedules and
   floating-feedback filter is ROSCO's).
 
+With ``--decays`` it also flies free decays at 16 m/s (still water, +2° released, 100 s, as
+the campaign's) of ROSCO's file with Fl_Kp set to :data:`DECAY_FL_KP`, of ``rosco_loop``
+and of ``recommended``, and writes the fitted damping beside the linear model's (``check
+--case``: ``zeta_plt_coupled`` of the file's loop at 16 m/s) to ``decays.csv``.
+
 For each flight it writes the campaign's statistics and, from the ``.outb``, the standard
 deviation of the tower-base moment TwrBsMyt, of the platform pitch and of the blade pitch in
 frequency bands, to ``examples/iea15_volturnus/openfast/attribution/results.csv``, and prints
@@ -49,6 +54,9 @@ ROSCO_NOTCH = {"F_NumNotchFilts": 1, "F_NotchFreqs": (3.355,), "F_NotchBetaNum":
                "F_NotchBetaDen": (0.25,), "F_TwrTopNotch_N": 1, "F_TwrTopNotch_Ind": (1,)}
 ROSCO_SPEED_FILTER = {"F_LPFType": 2, "F_LPFCornerFreq": 1.0081, "F_LPFDamping": 0.7}
 ROSCO_ACTUATOR = {"PA_Mode": 2, "PA_CornerFreq": 1.5708, "PA_Damping": 0.707}
+#: Fl_Kp of ROSCO's file in the decays (ROSCO ships −9.1984). [s]
+DECAY_FL_KP = (-3.0, -5.8, -9.1984, -16.0)
+DECAY_SPEED = 16.0
 #: Frequency bands of the spectral breakdown. [Hz]
 BANDS = ((0.0, 0.02), (0.02, 0.05), (0.05, 0.12), (0.12, 0.3), (0.3, 0.7), (0.7, 10.0))
 
@@ -110,6 +118,59 @@ def bands(folder, skip):
     return out
 
 
+def decays(files, folder, rundir, workers):
+    """Free decays at :data:`DECAY_SPEED`: OpenFAST's fitted damping against the model's."""
+    from fowt_tune.inputs.case import load_case
+    from fowt_tune.parallel import map_tasks
+    from fowt_tune.rosco.reader import read_discon
+    from fowt_tune.rosco.verify import verify_discon
+    from fowt_tune.rosco.writer import patch_template
+    from fowt_tune.simulate.openfast import rosco_example_model
+    from fowt_tune.simulate.openfast_runs import FlightSetup
+
+    perf = str((ROOT / "examples" / "iea15_volturnus" / "Cp_Ct_Cq.IEA15MW.txt").resolve())
+    rosco = Path(campaign.TUNINGS["rosco"]).read_text()
+    flown = {}
+    for k in DECAY_FL_KP:
+        path = folder / f"rosco_Fl_Kp{k:g}_DISCON.IN"
+        path.write_text(patch_template(rosco, {"Fl_Kp": (k,)}, perf_name=perf))
+        flown[f"rosco_Fl_Kp{k:g}"] = path
+    flown["rosco_loop"] = files["rosco_loop"]
+    flown["recommended"] = files["recommended"]
+    v = DECAY_SPEED
+    setup = FlightSetup(duration=100.0, phi0=campaign.DECAY_OFFSET_DEG,
+                        init_lin=campaign.lin_files(v), model=str(rosco_example_model()),
+                        case=str(campaign.CASE), dt_out=campaign.DT_OUT, minimal_outputs=True)
+    keys = [f"attribution_decay_{label}_V{v:g}_T100" for label in flown]
+    tasks = [("decay", setup, label, str(path), f"{v:g}", "none",
+              str(rundir / "openfast" / key), None, 0.0)
+             for (label, path), key in zip(flown.items(), keys)]
+    out = map_tasks(campaign.openfast_task, tasks, workers=workers, processes=False,
+                    progress=lambda r: print(f"{r.key}: {'ok' if r.ok else r.error}"),
+                    result_dir=rundir / "openfast" / "results", keys=keys)
+    case = load_case(campaign.CASE)
+    rows = []
+    for (label, path), r in zip(flown.items(), out):
+        columns, _ = verify_discon(read_discon(path), case, path=path, as_frame=False)
+        at = list(columns["wind_speed"]).index(v)
+        k_beta = float(columns["k_beta"][at])
+        rows.append({"tuning": label, "wind_speed": v, "k_beta_s": k_beta,
+                     "model_zeta_plt": float(columns["zeta_plt_coupled"][at]),
+                     "openfast_decay_zeta": r.value["decay_zeta"] if r.ok else float("nan"),
+                     "openfast_decay_nu_rad_s": r.value["decay_nu_rad_s"] if r.ok
+                     else float("nan")})
+    with open(HERE / "decays.csv", "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows({k: (f"{x:.6g}" if isinstance(x, float) else x) for k, x in r.items()}
+                         for r in rows)
+    print("| file | k_beta = −Fl_Kp at 16 m/s [s] | linear model ζ_plt | OpenFAST decay ζ |")
+    print("|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['tuning']} | {r['k_beta_s']:.2f} | {r['model_zeta_plt']:.3f} | "
+              f"{r['openfast_decay_zeta']:.3f} |")
+
+
 def main(argv=None):
     from fowt_tune.simulate.openfast import rosco_example_model
     from fowt_tune.simulate.openfast_runs import FlightSetup
@@ -119,12 +180,16 @@ def main(argv=None):
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--rundir", type=Path, default=campaign.OUT / "runs")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--decays", action="store_true", help="also the 16 m/s free decays")
     args = parser.parse_args(argv)
     from fowt_tune.parallel import map_tasks
 
     rundir = args.rundir.resolve()
     v, s = args.speed, args.seed
-    files = variants(Path(tempfile.mkdtemp(prefix="attribution_")))
+    folder = Path(tempfile.mkdtemp(prefix="attribution_"))
+    files = variants(folder)
+    if args.decays:
+        decays(files, folder, rundir, args.workers)
     setup = FlightSetup(duration=campaign.DURATION, init_lin=campaign.lin_files(v),
                         model=str(rosco_example_model()), case=str(campaign.CASE),
                         dt_out=campaign.DT_OUT, minimal_outputs=True)
