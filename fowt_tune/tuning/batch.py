@@ -221,7 +221,8 @@ def analyse_study(study, *, points_by_case=None, keep_columns=True, findings_of=
     if points_by_case is None:
         points_by_case = [load_operating_points(c) for c in study.cases]
     valid = [v for v in study.variants if v.error is None]
-    keyfunc = lambda v: (v.base, _strategy_of(study, v), _speed_pi_of(study, v))  # noqa: E731
+    keyfunc = lambda v: (v.base, _strategy_of(study, v),  # noqa: E731
+                         _control_of(study, v, "speed_pi"))
     chunks = []
     for (b, _, _), members in itertools.groupby(sorted(valid, key=keyfunc), key=keyfunc):
         members = list(members)
@@ -276,13 +277,14 @@ def finding_summary(findings) -> dict:
             "findings": list(findings)}
 
 
-def _speed_pi_of(study, variant):
-    return variant.values.get("control.speed_pi", study.cases[variant.base].control.speed_pi)
+def _control_of(study, variant, name):
+    """The variant's ``control.<name>``, or its base case's."""
+    return variant.values.get(f"control.{name}",
+                              getattr(study.cases[variant.base].control, name))
 
 
 def _strategy_of(study, variant):
-    return variant.values.get("control.k_beta_strategy",
-                              study.cases[variant.base].control.k_beta_strategy)
+    return _control_of(study, variant, "k_beta_strategy")
 
 
 def summary_frame(study, summaries):

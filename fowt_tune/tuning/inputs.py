@@ -455,17 +455,17 @@ def analysis_inputs(case, variants=None, *, points=None, where=""):
     turbine, platform = section("turbine"), section("platform")
     plant = plant_from_inputs(stacked, turbine, platform)
 
-    strategies = _field_values(case, variants, "control.k_beta_strategy")
-    if isinstance(strategies, _Varied):
-        if len(set(strategies)) > 1:
-            raise ValueError("analysis_inputs: the variants must share one k_beta strategy")
-        strategies = strategies[0]
+    def shared(key, what):
+        # choice fields hold one value per call: batch groups its variants by them
+        values = _field_values(case, variants, key)
+        if isinstance(values, _Varied):
+            if len(set(values)) > 1:
+                raise ValueError(f"analysis_inputs: the variants must share one {what}")
+            values = values[0]
+        return values
 
-    speed_pi_law = _field_values(case, variants, "control.speed_pi")
-    if isinstance(speed_pi_law, _Varied):
-        if len(set(speed_pi_law)) > 1:
-            raise ValueError("analysis_inputs: the variants must share one speed PI law")
-        speed_pi_law = speed_pi_law[0]
+    strategies = shared("control.k_beta_strategy", "k_beta strategy")
+    speed_pi_law = shared("control.speed_pi", "speed PI law")
 
     def schedule(name):
         key = f"control.{name}"
