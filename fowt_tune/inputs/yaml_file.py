@@ -20,7 +20,9 @@ def _yaml_loader():
 
     import yaml
 
-    class Loader(yaml.SafeLoader):
+    # libyaml's parser when PyYAML was built with it (ten times faster than the pure-Python
+    # one on a case file); constructors, resolvers and marks are the same
+    class Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
         def construct_mapping(self, node, deep=False):
             # a repeated key would silently replace the first (a second platform: section,
             # a repeated hub_height): refuse it with both line numbers

@@ -117,8 +117,8 @@ class FigureData:
     ----------
     name : str
         The case's name (figure titles).
-    frame : pandas.DataFrame
-        schedule.csv as written (SI columns).
+    columns : dict of str -> numpy.ndarray
+        schedule.csv as written (SI columns; :func:`read_schedule_csv`).
     discon : fowt_tune.rosco.reader.DisconFile or None
         DISCON.IN as written (None when the folder has none).
     plant : fowt_tune.core.plant.Plant or None
@@ -134,7 +134,7 @@ class FigureData:
     """
 
     name: str
-    frame: object
+    columns: dict
     discon: object = None
     plant: object = None
     gains: object = None
@@ -144,40 +144,62 @@ class FigureData:
     @property
     def above(self):
         """Rows of the pitch-controlled (above-rated) points (int array)."""
-        return np.flatnonzero(self.frame["above_rated"].to_numpy(bool))
+        return np.flatnonzero(self.columns["above_rated"])
 
     def col(self, name, rows=None):
         """One schedule.csv column as floats (optionally at ``rows``)."""
-        values = self.frame[name].to_numpy(float)
+        values = np.asarray(self.columns[name], float)
         return values if rows is None else values[rows]
 
+    def flag(self, name, rows=None):
+        """One schedule.csv flag column as bools (optionally at ``rows``)."""
+        values = np.asarray(self.columns[name], bool)
+        return values if rows is None else values[rows]
 
-def read_schedule_csv(source):
-    """schedule.csv as a DataFrame (``#`` comment lines, e.g. units, skipped).
+    def __len__(self):
+        return len(self.columns["wind_speed"])
+
+
+#: schedule.csv columns the figures read as flags (also without the file's unit line).
+FLAG_COLUMNS = ("above_rated", "stable", "phi_nmpz", "omega_nmpz")
+#: schedule.csv columns the figures cannot do without.
+REQUIRED_COLUMNS = ("wind_speed", "above_rated", "stable", "k_P", "k_I", "k_beta", "k_tau_g",
+                    "PC_GS_KP", "PC_GS_KI", "Fl_Kp")
+
+
+def read_schedule_csv(source, path=None):
+    """schedule.csv as numpy columns (``#`` comment lines, e.g. units, skipped; no pandas).
 
     Parameters
     ----------
     source : str or Path
         A path, or the file's text when it contains a newline.
+    path : str or Path, optional
+        The file named in messages when ``source`` is text.
 
     Returns
     -------
-    pandas.DataFrame
+    dict of str -> numpy.ndarray
+        Column -> values (floats; bools for :data:`FLAG_COLUMNS`).
+
+    Raises
+    ------
+    InputError
+        A malformed table, or a column of :data:`REQUIRED_COLUMNS` missing.
     """
-    import io
+    from .tables import read_csv_columns
 
-    import pandas as pd
+    if path is None and not (isinstance(source, str) and "\n" in source):
+        path = source
+    columns = read_csv_columns(source, path, flags=FLAG_COLUMNS)
+    missing = [c for c in REQUIRED_COLUMNS if c not in columns]
+    if missing:
+        raise InputError(f"column(s) {', '.join(missing)} missing: expected the schedule.csv "
+                         "of `fowt-tune schedule`", path=path)
+    return columns
 
-    if isinstance(source, str) and "\n" in source:
-        source = io.StringIO(source)
-    frame = pd.read_csv(source, comment="#")
-    for name in ("above_rated", "stable", "phi_nmpz", "omega_nmpz"):
-        if name in frame and frame[name].dtype != bool:
-            frame[name] = frame[name].astype(str).str.lower().isin(("true", "1", "yes"))
-    return frame
 
-
-def figure_data(frame, discon=None, case=None, *, plant=None, points=None, inputs=None,
+def figure_data(columns, discon=None, case=None, *, plant=None, points=None, inputs=None,
                 reference=None, name=None, settings=None) -> FigureData:
     """Assemble :class:`FigureData` from a folder's schedule.csv and DISCON.IN.
 
@@ -186,7 +208,7 @@ def figure_data(frame, discon=None, case=None, *, plant=None, points=None, input
 
     Parameters
     ----------
-    frame : pandas.DataFrame
+    columns : dict of str -> numpy.ndarray
         schedule.csv (:func:`read_schedule_csv`).
     discon : fowt_tune.rosco.reader.DisconFile, optional
     case : fowt_tune.inputs.case.Case, optional
@@ -216,7 +238,7 @@ def figure_data(frame, discon=None, case=None, *, plant=None, points=None, input
 
         inputs = inputs if inputs is not None else analysis_inputs(case)
         plant, points = inputs.plant.take(0), inputs.points[0]
-    ws = frame["wind_speed"].to_numpy(float)
+    ws = np.asarray(columns["wind_speed"], float)
     if points is not None:
         theirs = np.asarray(points.wind_speed, float)
         if theirs.shape != ws.shape or not np.allclose(theirs, ws, rtol=0, atol=1e-9):
@@ -231,13 +253,13 @@ def figure_data(frame, discon=None, case=None, *, plant=None, points=None, input
         gains = gains_from_discon(discon, points, getattr(discon, "path", None))
         settings = LoopSettings.from_discon(discon)
     elif plant is not None:
-        gains = Gains(**{k: frame[k].to_numpy(float) for k in ("k_P", "k_I", "k_beta",
-                                                                "k_tau_g")})
+        gains = Gains(**{k: np.asarray(columns[k], float)
+                         for k in ("k_P", "k_I", "k_beta", "k_tau_g")})
     if reference is None and case is not None:
         from .reference import load_reference
 
         reference = load_reference(case, inputs=inputs)
-    return FigureData(name=name or getattr(case, "name", None) or "tuning", frame=frame,
+    return FigureData(name=name or getattr(case, "name", None) or "tuning", columns=columns,
                       discon=discon, plant=plant, gains=gains, settings=settings,
                       reference=reference or None)
 
@@ -268,7 +290,8 @@ def result_figure_data(result, files=None, outdir=None, reference=None) -> Figur
     files = files or {}
     outdir = Path(outdir) if outdir is not None else None
     text = files.get(outdir / "schedule.csv") if outdir is not None else None
-    frame = read_schedule_csv(text if text is not None else render_schedule_csv(result))
+    columns = read_schedule_csv(text if text is not None else render_schedule_csv(result),
+                                path="schedule.csv")
     discon = None
     if outdir is not None and outdir / "DISCON.IN" in files:
         from ..rosco.reader import parse_discon
@@ -281,7 +304,7 @@ def result_figure_data(result, files=None, outdir=None, reference=None) -> Figur
         from ..core.rosco_loop import LoopSettings
 
         settings = LoopSettings.from_discon(result.discon)  # the loop the result was analysed on
-    return figure_data(frame, discon, result.case, plant=result.plant, points=result.points,
+    return figure_data(columns, discon, result.case, plant=result.plant, points=result.points,
                        reference=reference, name=result.case.name, settings=settings)
 
 
@@ -327,6 +350,10 @@ def _zeta_limits(ax, *series):
 
 
 def _begin(fig, size):
+    # Figure.clear() clears every Axes (rebuilding its ticks) before deleting it: delete the
+    # previous figure's Axes first, then the clear has nothing left to rebuild
+    for ax in tuple(fig.axes):
+        fig.delaxes(ax)
     fig.clear()
     fig.set_size_inches(*size)
     return fig
@@ -354,7 +381,7 @@ def draw_gain_schedules(fig, data):
     """
     from ..core.convention import to_rosco
 
-    rows = data.above if data.above.size else np.arange(len(data.frame))
+    rows = data.above if data.above.size else np.arange(len(data))
     ws = data.col("wind_speed", rows)
     panels = [("PC_GS_KP", "PC_GS_KP [s]"), ("PC_GS_KI", "PC_GS_KI [-]"),
               ("Fl_Kp", "Fl_Kp [s]")]
@@ -371,7 +398,7 @@ def draw_gain_schedules(fig, data):
     _begin(fig, (10.0, 3.4 if n == 3 else 6.4))
     grid = (1, 3) if n == 3 else (2, 2)
     axes = fig.subplots(*grid, sharex=True, squeeze=False).ravel()
-    ref = data.reference.frame if data.reference is not None else None
+    ref = data.reference.columns if data.reference is not None else None
     for ax, (col, label) in zip(axes, panels):
         ax.plot(ws, data.col(col, rows), "-", color="tab:blue", lw=1.5,
                 label="schedule.csv", gid=f"schedule:{col}")
@@ -407,14 +434,14 @@ def draw_damping(fig, data):
     """
     from ..findings import DAMPING_TOLERANCE
 
-    rows = data.above if data.above.size else np.arange(len(data.frame))
+    rows = data.above if data.above.size else np.arange(len(data))
     ws = data.col("wind_speed", rows)
     _begin(fig, FIGSIZE)
     ax = fig.subplots()
-    unstable = ~data.frame["stable"].to_numpy(bool)[rows]
+    unstable = ~data.flag("stable", rows)
     _shade(ax, ws, unstable, "real loop unstable")
     series = []
-    target = data.col("zeta_plt_target", rows) if "zeta_plt_target" in data.frame else None
+    target = data.col("zeta_plt_target", rows) if "zeta_plt_target" in data.columns else None
     if target is not None and np.isfinite(target).any():
         ax.fill_between(ws, target - DAMPING_TOLERANCE, target + DAMPING_TOLERANCE,
                         color="tab:green", alpha=0.18, lw=0,
@@ -429,23 +456,23 @@ def draw_damping(fig, data):
              ("zeta_plt_coupled", "real ROSCO loop (this DISCON.IN)",
               dict(color="tab:orange", ls="-", lw=2.2, marker="o", ms=3))]
     for col, label, style in lines:
-        if col in data.frame:
+        if col in data.columns:
             y = data.col(col, rows)
             ax.plot(ws, y, label=label, gid=f"schedule:{col}", **style)
             series.append(y)
     if data.reference is not None:
-        ref = data.reference.frame
+        ref = data.reference.columns
         ax.plot(ref["wind_speed"], ref["zeta_plt_coupled"], "-", color="0.45", lw=1.5,
                 marker="s", ms=3, label="ROSCO's shipped tuning (real loop)",
                 gid="reference:zeta_plt_coupled")
-        series.append(ref["zeta_plt_coupled"].to_numpy(float))
+        series.append(np.asarray(ref["zeta_plt_coupled"], float))
     from matplotlib.transforms import blended_transform_factory
 
     rug = blended_transform_factory(ax.transData, ax.transAxes)
     for col, y, marker, color, label in (("phi_nmpz", 0.025, "v", "tab:red", "φ-NMPZ"),
                                          ("omega_nmpz", 0.06, "^", "tab:purple", "ω-NMPZ")):
-        if col in data.frame:
-            mask = data.frame[col].to_numpy(bool)[rows]
+        if col in data.columns:
+            mask = data.flag(col, rows)
             if mask.any():
                 ax.plot(ws[mask], np.full(mask.sum(), y), marker, ms=4, color=color, ls="none",
                         transform=rug, label=f"{label} (at these wind speeds)",
@@ -492,7 +519,7 @@ def draw_pole_zero(fig, data):
     from matplotlib.cm import ScalarMappable
     from matplotlib.colors import Normalize
 
-    rows = data.above if data.above.size else np.arange(len(data.frame))
+    rows = data.above if data.above.size else np.arange(len(data))
     ws = data.col("wind_speed", rows)
     plant = data.plant.take(rows)
     g = data.gains
@@ -569,7 +596,7 @@ def locus_points(data, count=3):
     -------
     list of int
     """
-    rows = data.above if data.above.size else np.arange(len(data.frame))
+    rows = data.above if data.above.size else np.arange(len(data))
     if rows.size <= count:
         return [int(i) for i in rows]
     pick = np.unique(np.round(np.linspace(0, rows.size - 1, count)).astype(int))
@@ -591,7 +618,7 @@ def root_loci(data, points):
     data : FigureData
         Needs ``plant``, ``gains`` (and ``settings`` for ROSCO's loop).
     points : list of int
-        Rows of ``data.frame``.
+        Rows of ``data.columns``.
 
     Returns
     -------
@@ -902,7 +929,7 @@ def write_plots(data, outdir, force=False, points=None) -> list:
             else:
                 draw(fig, data)
             written.append(_save(fig, path))
-        fig.clear()
+        _begin(fig, FIGSIZE)
     return written
 
 

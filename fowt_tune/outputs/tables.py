@@ -143,6 +143,82 @@ def read_units(path) -> dict:
     return dict(zip(header, first[len(UNITS_PREFIX):].split(",")))
 
 
+#: Cells read as True / False in a flag column (pandas writes ``True`` / ``False``).
+TRUE_CELLS = ("true", "1", "yes")
+FALSE_CELLS = ("false", "0", "no", "")
+
+
+def read_csv_columns(source, path=None, flags=()) -> dict:
+    """A table written by :func:`render_csv` (or pandas) as numpy columns, without pandas.
+
+    ``#`` comment lines (the unit line) are skipped. A column the unit line calls ``bool``,
+    or named in ``flags``, becomes a bool array; every other column a float array (empty
+    cell: NaN), or an array of str when a cell is not a number.
+
+    Parameters
+    ----------
+    source : str or Path
+        A path, or the table's text when it contains a newline.
+    path : str or Path, optional
+        The file named in messages (default ``source`` when it is a path).
+    flags : iterable of str
+        Columns read as bool even without a unit line.
+
+    Returns
+    -------
+    dict of str -> numpy.ndarray
+        Column name -> values, in the file's order.
+
+    Raises
+    ------
+    InputError
+        No header, a row with the wrong number of cells, or a flag cell that is not
+        True/False (file, line and column named).
+    """
+    from ..inputs.errors import InputError, read_user_text
+
+    if isinstance(source, str) and "\n" in source:
+        text = source
+    else:
+        path = source if path is None else path
+        text = read_user_text(source, "table")
+    units, header, rows = {}, None, []
+    for number, line in enumerate(text.splitlines(), start=1):
+        if line.startswith("#"):
+            if line.startswith(UNITS_PREFIX):
+                units = line[len(UNITS_PREFIX):].split(",")
+            continue
+        if not line.strip():
+            continue
+        cells = next(csv.reader([line]))
+        if header is None:
+            header = cells
+            continue
+        if len(cells) != len(header):
+            raise InputError(f"{len(cells)} cells, expected {len(header)} (one per column of "
+                             "the header)", path=path, line=number)
+        rows.append((number, cells))
+    if header is None:
+        raise InputError("no header line: expected a CSV table", path=path)
+    flags = set(flags) | {n for n, u in zip(header, units) if u.strip() == "bool"}
+    columns = {}
+    for j, name in enumerate(header):
+        cells = [r[j].strip() for _, r in rows]
+        if name in flags:
+            low = [c.lower() for c in cells]
+            for (number, _), cell, c in zip(rows, cells, low):
+                if c not in TRUE_CELLS and c not in FALSE_CELLS:
+                    raise InputError(f"column '{name}': {cell!r} is not True or False",
+                                     path=path, line=number, column=j + 1)
+            columns[name] = np.array([c in TRUE_CELLS for c in low], bool)
+            continue
+        try:
+            columns[name] = np.array([float(c) if c else np.nan for c in cells], float)
+        except ValueError:
+            columns[name] = np.array(cells, str)
+    return columns
+
+
 def schedule_units(names) -> dict:
     """The unit of each schedule column (``label``: ``-``).
 

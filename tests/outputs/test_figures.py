@@ -135,6 +135,7 @@ def test_damping_lines_shading_and_nmpz_marks(quick_data):
 
 def test_damping_shades_exactly_the_unstable_above_rated_points():
     frame = plots.read_schedule_csv(ROOT / "schedules" / "iea15_zeta_0.25" / "schedule.csv")
+    assert frame["stable"].dtype == bool and frame["above_rated"].dtype == bool
     assert (~frame["stable"] & ~frame["above_rated"]).any()  # below-rated unstable rows exist
     data = plots.figure_data(frame, None, None)
     fig = _draw("damping", data)
@@ -147,7 +148,7 @@ def test_damping_shades_exactly_the_unstable_above_rated_points():
             x = np.asarray(patch.get_xy())[:, 0]
             lo, hi = float(np.min(x)), float(np.max(x))
         covered += [w for w in frame["wind_speed"] if lo < w < hi]
-    expected = frame.loc[frame["above_rated"] & ~frame["stable"], "wind_speed"].tolist()
+    expected = frame["wind_speed"][frame["above_rated"] & ~frame["stable"]].tolist()
     assert sorted(covered) == expected
 
 
@@ -155,8 +156,8 @@ def test_pole_zero_colours_every_point_by_wind_speed(quick_data):
     fig = _draw("pole_zero", quick_data)
     ax = fig.axes[0]
     colls = {c.get_gid(): c for c in ax.collections if c.get_gid()}
-    frame = quick_data.frame
-    ws = frame.loc[frame["above_rated"], "wind_speed"].to_numpy()
+    frame = quick_data.columns
+    ws = frame["wind_speed"][frame["above_rated"]]
     poles = colls["poles"]
     n_states = len(poles.get_offsets()) // len(ws)
     np.testing.assert_array_equal(poles.get_array(), np.repeat(ws, n_states))
@@ -171,15 +172,15 @@ def test_pole_zero_colours_every_point_by_wind_speed(quick_data):
 def test_root_locus_follows_the_mode_and_passes_through_the_file_s_loop(quick_data):
     points = plots.locus_points(quick_data)
     loci = plots.root_loci(quick_data, points)
-    frame = quick_data.frame
+    frame = quick_data.columns
     for i, rl in zip(points, loci):
         branches, ip, _, k0 = plots.tracked_locus(rl)
-        assert rl.k_beta[k0] == pytest.approx(frame["k_beta"].iloc[i], rel=1e-12)
+        assert rl.k_beta[k0] == pytest.approx(frame["k_beta"][i], rel=1e-12)
         lam = branches[k0, ip]
         # at the file's k_beta the followed mode is schedule.csv's real-loop platform mode
-        assert -lam.real / abs(lam) == pytest.approx(frame["zeta_plt_coupled"].iloc[i],
+        assert -lam.real / abs(lam) == pytest.approx(frame["zeta_plt_coupled"][i],
                                                      rel=1e-6)
-        assert abs(lam) == pytest.approx(frame["nu_plt_coupled"].iloc[i], rel=1e-6)
+        assert abs(lam) == pytest.approx(frame["nu_plt_coupled"][i], rel=1e-6)
         # and it is continuous: no step larger than a tenth of the branch's extent
         steps = np.abs(np.diff(branches[:, ip]))
         extent = np.ptp(branches[:, ip].real) + np.ptp(branches[:, ip].imag)
@@ -245,10 +246,10 @@ def test_plot_draws_the_folder_not_a_re_tuning(tmp_path):
     from fowt_tune.inputs.case import load_case
 
     data = plots.figure_data(frame, read_discon(out / "DISCON.IN"), load_case(EXAMPLE_CASE))
-    above = frame["above_rated"].to_numpy()
+    above = frame["above_rated"]
     np.testing.assert_allclose(np.asarray(data.gains.k_beta)[above],
-                               frame.loc[above, "k_beta"], rtol=1e-5)
-    assert np.allclose(frame.loc[above, "zeta_plt_decoupled"], 0.1)
+                               frame["k_beta"][above], rtol=1e-5)
+    assert np.allclose(frame["zeta_plt_decoupled"][above], 0.1)
 
 
 def test_plot_without_a_case_draws_what_the_folder_holds(tmp_path):
@@ -276,6 +277,26 @@ def test_plot_refuses_a_case_with_other_operating_points(tmp_path):
     r = CliRunner().invoke(main, ["plot", str(out), "--case", str(EXAMPLE_CASE)])
     assert r.exit_code == 2 and r.stderr.startswith("error:") and "operating points" in r.stderr
     assert not list(out.glob("*.png"))
+
+
+def test_plot_names_a_broken_schedule_csv_and_writes_nothing(tmp_path):
+    from fowt_tune.cli.main import main
+
+    out = tmp_path / "folder"
+    out.mkdir()
+    lines = [x for x in (FROZEN / "schedule.csv").read_text().splitlines()
+             if not x.startswith("#")]
+    header, row = lines[0].split(","), lines[4].split(",")
+    row[header.index("stable")] = "perhaps"
+    lines[4] = ",".join(row)
+    (out / "schedule.csv").write_text("\n".join(lines) + "\n")
+    r = CliRunner().invoke(main, ["plot", str(out)])
+    assert r.exit_code == 2 and r.stderr.startswith("error:"), r.output
+    assert f"line 5, column {header.index('stable') + 1}" in r.stderr and "'perhaps' is not True or False" in r.stderr
+    assert "Traceback" not in r.output and not list(out.glob("*.png"))
+    (out / "schedule.csv").write_text("wind_speed,k_P\n12,1\n")
+    r = CliRunner().invoke(main, ["plot", str(out)])
+    assert r.exit_code == 2 and "missing" in r.stderr and "above_rated" in r.stderr
 
 
 def test_sweep_plots_label_every_axis_with_its_unit(tmp_path):

@@ -11,8 +11,10 @@ import pytest
 from click.testing import CliRunner
 
 from fowt_tune.cli.main import main
-from fowt_tune.outputs.tables import (TABLE_RTOL, csv_number, describe_tables, read_units,
-                                      render_csv, render_summary_csv, short_unit)
+from fowt_tune.inputs.errors import InputError
+from fowt_tune.outputs.tables import (TABLE_RTOL, csv_number, describe_tables,
+                                      read_csv_columns, read_units, render_csv,
+                                      render_summary_csv, short_unit)
 from fowt_tune.tuning.schedule import SCHEDULE_COLUMNS
 from tests.conftest import EXAMPLE_DIR, ROOT
 
@@ -57,6 +59,38 @@ def schedule_out(tmp_path_factory):
     res = CliRunner().invoke(main, ["schedule", str(CASE), "-o", str(out), "-q", *ALLOW])
     assert res.exit_code == 0, res.output
     return out
+
+
+def test_numpy_reader_reads_what_pandas_reads(schedule_out):
+    """The pandas-free reader of the figures gives pandas' values, flags as bools."""
+    path = schedule_out / "schedule.csv"
+    frame = pd.read_csv(path, comment="#")
+    columns = read_csv_columns(path)
+    assert list(columns) == list(frame.columns)
+    for name in frame.columns:
+        if frame[name].dtype == bool:
+            assert columns[name].dtype == bool, name
+            np.testing.assert_array_equal(columns[name], frame[name].to_numpy(), err_msg=name)
+        else:
+            np.testing.assert_array_equal(columns[name], frame[name].to_numpy(float),
+                                          err_msg=name)
+    # a text cell keeps its column as text; an empty cell is NaN
+    text = read_csv_columns("a,b\nx,1\ny,\n")
+    assert text["a"].tolist() == ["x", "y"] and np.isnan(text["b"][1])
+
+
+@pytest.mark.parametrize("body, message, line, column", [
+    ("a,flag\n1,True\n2,maybe\n", "'maybe' is not True or False", 3, 2),
+    ("a,flag\n1,True,3\n", "3 cells, expected 2", 2, None),
+    ("# only a comment\n", "no header line", None, None),
+])
+def test_numpy_reader_names_the_bad_cell(tmp_path, body, message, line, column):
+    path = tmp_path / "schedule.csv"
+    path.write_text(body)
+    with pytest.raises(InputError) as info:
+        read_csv_columns(path, flags=("flag",))
+    assert message in str(info.value) and str(path) in str(info.value)
+    assert info.value.line == line and info.value.column == column
 
 
 def test_schedule_csv_has_every_unit_and_full_precision(schedule_out):

@@ -1,0 +1,37 @@
+"""`schedule` and `plot` on the example import neither pandas nor scipy (issues 15, 17):
+schedule.csv is read with the csv module, the Cp surface with the project's own spline."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from tests.conftest import EXAMPLE_CASE, ROOT
+
+RUN = r'''
+import sys
+from fowt_tune.cli.main import main
+try:
+    main(sys.argv[1:], standalone_mode=False)
+finally:
+    print("HEAVY:" + ",".join(sorted(m for m in sys.modules
+                                     if m.split(".")[0] in ("pandas", "scipy"))))
+'''
+
+
+def heavy_modules(*args):
+    out = subprocess.run([sys.executable, "-c", RUN, *map(str, args)], capture_output=True,
+                         text=True, cwd=ROOT)
+    assert out.returncode == 0, out.stderr
+    return out.stdout.strip().splitlines()[-1].removeprefix("HEAVY:")
+
+
+def test_schedule_and_plot_do_not_import_pandas_or_scipy(tmp_path):
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "out"
+    assert heavy_modules("schedule", EXAMPLE_CASE, "-o", out, "-q") == ""
+    assert (out / "schedule.csv").is_file()
+    assert heavy_modules("plot", out, "--case", EXAMPLE_CASE, "-q") == ""
+    assert (out / "root_locus.png").is_file()
