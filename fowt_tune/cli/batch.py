@@ -85,7 +85,7 @@ def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_
     if plots:
         from ..outputs.plots import require_matplotlib
 
-        require_matplotlib()
+        require_matplotlib(docstrings=False)
     study = load_study(study_file)
     if sort_by is not None and sort_by not in (["id", "case", *study.vary, *SUMMARY_COLUMNS]):
         raise InputError(f"--sort-by: unknown column '{sort_by}' (one of: "

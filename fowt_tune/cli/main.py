@@ -135,7 +135,7 @@ def schedule(case_file, outdir, template, perf_file, force, plots, report_format
             from ..outputs.plots import (plots_markdown, replace_figures_section,
                                          require_matplotlib, result_figure_data, write_plots)
 
-            require_matplotlib()
+            require_matplotlib(docstrings=False)
             # drawn from the files about to be written, as `fowt-tune plot OUTDIR` draws them
             figures = write_plots(result_figure_data(result, files, outdir), outdir,
                                   force=force)

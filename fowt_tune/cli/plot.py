@@ -78,7 +78,7 @@ def plot(outdir, case_file, reference_file, report_format, force, quiet, fmt, **
         click.echo("warning: " + ", ".join(f"--{k}" for k in given) + " ignored: plot draws "
                    f"{outdir}'s own schedule.csv and DISCON.IN and never re-tunes (run "
                    "`fowt-tune schedule` to change the tuning)", err=True)
-    require_matplotlib()
+    require_matplotlib(docstrings=False)
     schedule_csv, discon_path = outdir / "schedule.csv", outdir / "DISCON.IN"
     if not schedule_csv.is_file():
         raise InputError("not found: plot draws an output folder of `fowt-tune schedule`",
@@ -234,7 +234,8 @@ def step(case_file, wind, duration, t_step, dt, amplitude, out_csv, plots, out_p
     if out_png is not None:
         from ..outputs.plots import require_matplotlib
 
-        require_matplotlib()  # matplotlib missing: say so before anything is computed or written
+        # matplotlib missing: say so before anything is computed or written
+        require_matplotlib(docstrings=False)
     if paper_sets:
         if wind is not None or case_file is not None:
             raise InputError("--paper-sets runs the paper's parameter sets: give neither "

@@ -49,7 +49,7 @@ def write_sweep(model, tunings, speeds, seeds, *, turbulence, waves, excitation,
         if plots:
             from ..outputs.plots import require_matplotlib
 
-            require_matplotlib()
+            require_matplotlib(docstrings=False)
             for path in sweep_plots(done, output, cols, scale):
                 wrote([path])
     if len(failed):

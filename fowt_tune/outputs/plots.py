@@ -57,11 +57,42 @@ def _pyplot():
     return plt
 
 
-def require_matplotlib() -> None:
-    """Raise InputError now if matplotlib is not installed (before any work is done)."""
+def require_matplotlib(docstrings: bool = True) -> None:
+    """Raise InputError now if matplotlib is not installed (before any work is done).
+
+    Parameters
+    ----------
+    docstrings : bool
+        False (the ``fowt-tune`` commands that draw): import the classes the figures use
+        without generating matplotlib's property lists. While it imports, matplotlib writes
+        the docstring of every Artist subclass's ``set()`` (``matplotlib.artist.kwdoc``), a
+        third of its import time on a small machine, for text a command-line process never
+        shows. ``kwdoc`` is put back once the import is done; a Python session that imports
+        fowt_tune keeps matplotlib's full docstrings (the library never passes False).
+
+    Raises
+    ------
+    InputError
+        matplotlib is not installed (the ``pip install "fowt-tune[plots]"`` line).
+    """
+    import sys
+
     from ..inputs.errors import require_extra
 
     require_extra("matplotlib", "plots", "figures")
+    if docstrings or "matplotlib.figure" in sys.modules:
+        return
+    import matplotlib.artist as artist
+
+    kwdoc = getattr(artist, "kwdoc", None)
+    if kwdoc is None:  # another matplotlib: import it the usual way
+        return
+    artist.kwdoc = lambda _artist: ""
+    try:
+        import matplotlib.backends.backend_agg  # noqa: F401  (Figure, Axes, their artists)
+        import matplotlib.figure  # noqa: F401
+    finally:
+        artist.kwdoc = kwdoc
 
 
 def new_figure():

@@ -403,3 +403,32 @@ def test_no_figure_code_runs_unless_plots_are_asked_for(tmp_path):
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip().splitlines()[-1] == "NO_MATPLOTLIB"
+
+
+DOCSTRINGS = r"""
+import sys
+import matplotlib.artist
+from fowt_tune.outputs import plots
+kwdoc = matplotlib.artist.kwdoc
+plots.require_matplotlib(docstrings=sys.argv[1] == "1")
+from matplotlib.lines import Line2D
+fig = plots.new_figure()
+fig.subplots().plot([0, 1], [1, 0], lw=2.0)
+fig.canvas.draw()
+print(matplotlib.artist.kwdoc is kwdoc, "agg_filter" in (Line2D.set.__doc__ or ""),
+      fig.axes[0].lines[0].get_linewidth())
+"""
+
+
+@pytest.mark.parametrize("docstrings", [True, False])
+def test_the_commands_import_matplotlib_without_its_docstrings_and_nothing_else_changes(
+        docstrings):
+    """The CLI's import (docstrings=False) skips matplotlib's generated property lists only:
+    figures draw the same, kwdoc is put back; the library keeps the docstrings."""
+    pytest.importorskip("matplotlib")
+    r = subprocess.run([sys.executable, "-c", DOCSTRINGS, "1" if docstrings else "0"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    restored, documented, width = r.stdout.split()
+    assert restored == "True" and float(width) == 2.0
+    assert documented == str(docstrings)
