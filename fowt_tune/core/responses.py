@@ -556,8 +556,10 @@ def step_response(plant, gains, duration=200.0, t_step=10.0, dt=0.05,
                   amplitude=np.radians(1.0)) -> StepResponse:
     """Time response of the linear model to a blade-pitch step at ``t_step``.
 
-    Uses ``scipy.signal.lsim`` from the step on (zero state before it), which is exact for
-    a constant input (matrix exponential); the time grid contains ``t_step`` exactly.
+    Exact at the samples for the constant input after the step (zero-order hold: the
+    matrix exponential of the augmented matrix [[A, b], [0, 0]]·dt, as
+    ``scipy.signal.lsim`` does, without the seconds scipy.signal takes to import); zero
+    state before the step; the time grid contains ``t_step`` exactly.
 
     Parameters
     ----------
@@ -578,16 +580,20 @@ def step_response(plant, gains, duration=200.0, t_step=10.0, dt=0.05,
     -------
     StepResponse
     """
-    from scipy import signal
+    from scipy.linalg import expm
 
     if not duration > t_step >= 0.0:
         raise ValueError("need duration > t_step >= 0")
     A, b = step_matrices(plant, gains)
     before = np.arange(0.0, t_step, dt)
     after = t_step + np.arange(0.0, duration - t_step + 0.5 * dt, dt)
-    system = signal.StateSpace(A, b[:, None], np.eye(4), np.zeros((4, 1)))
-    _, _, x = signal.lsim(system, np.full(after.size, float(amplitude)), after - t_step)
-    x = np.atleast_2d(x).reshape(after.size, 4)
+    augmented = np.zeros((5, 5))
+    augmented[:4, :4], augmented[:4, 4] = A, b
+    hold = expm(augmented * dt)
+    step_map, input_map = hold[:4, :4], hold[:4, 4] * float(amplitude)
+    x = np.zeros((after.size, 4))
+    for k in range(1, after.size):
+        x[k] = step_map @ x[k - 1] + input_map
     X = np.concatenate([np.zeros((before.size, 4)), x])
     t = np.concatenate([before, after])
     beta = np.where(t >= t_step, float(amplitude), 0.0)

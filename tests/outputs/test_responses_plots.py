@@ -207,6 +207,23 @@ def damped_case():
     return p, Gains(k_P=k_P, k_I=k_I, k_beta=0.5)
 
 
+@pytest.mark.parametrize("feedback", [False, True])
+def test_step_response_equals_scipy_lsim_also_with_a_pole_at_zero(feedback):
+    """The zero-order-hold propagation gives scipy.signal.lsim's samples, with the loop
+    closed and for a singular A (no feedback: the rotor angle integrates)."""
+    from scipy import signal
+
+    p = iea_plant(D_t=2.0e10)
+    g = damped_case()[1] if feedback else Gains()
+    A, b = R.step_matrices(p, g)
+    resp = R.step_response(p, g, duration=80.0, t_step=5.0, dt=0.1, amplitude=0.02)
+    after = resp.time >= 5.0
+    _, _, x = signal.lsim(signal.StateSpace(A, b[:, None], np.eye(4), np.zeros((4, 1))),
+                          np.full(after.sum(), 0.02), resp.time[after] - 5.0)
+    np.testing.assert_allclose(resp.states()[after], x, rtol=1e-9, atol=1e-14)
+    assert feedback or abs(np.linalg.det(A)) < 1e-12 * np.abs(A).max() ** 4
+
+
 def test_step_response_matches_the_matrix_exponential_and_the_value_theorems():
     from scipy.linalg import expm
 
