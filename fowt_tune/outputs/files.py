@@ -239,7 +239,8 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
 
         path = outdir / "DISCON.IN"
         gated = parse_discon(files[path], path)
-        _, found = file_gate(gated, result.case, path=path, staged=staged, as_frame=False)
+        _, found = file_gate(gated, result.case, path=path, staged=staged, as_frame=False,
+                             inputs=result.inputs, index=result.index)
         result.diagnostics = found + [d for d in result.diagnostics if d.code == "no_discon"]
         if template is None and report:
             # the header lists the gate's findings, as report.md does (comments only: the
@@ -260,7 +261,7 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
             if reference:
                 from .reference import load_reference
 
-                ref = load_reference(result.case)
+                ref = load_reference(result.case, inputs=result.inputs, index=result.index)
                 result.reference = ref  # the figures of `schedule --plots` reuse it
         files[outdir / "report.md"] = render_report(result, case_shown=case_shown, ours=ours,
                                                     disc=disc, reference=ref)

@@ -80,7 +80,7 @@ def shipped_reference_path(case):
     return None
 
 
-def load_reference(case, path=None, inputs=None):
+def load_reference(case, path=None, inputs=None, index=0):
     """The reference tuning analysed on ``case`` (None when there is none).
 
     Parameters
@@ -90,6 +90,8 @@ def load_reference(case, path=None, inputs=None):
         A reference DISCON.IN given by the user; default :func:`shipped_reference_path`.
     inputs : fowt_tune.tuning.inputs.AnalysisInputs, optional
         Already built inputs of the case.
+    index : int
+        The case's variant of ``inputs``.
 
     Returns
     -------
@@ -102,5 +104,6 @@ def load_reference(case, path=None, inputs=None):
     if path is None:
         return None
     disc = read_discon(path)
-    columns, _ = verify_discon(disc, case, path=path, inputs=inputs, as_frame=False)
+    columns, _ = verify_discon(disc, case, path=path, inputs=inputs, index=index,
+                               as_frame=False)
     return Reference(path=path, columns=columns, values=disc)

@@ -69,6 +69,12 @@ class TuningResult:
         (:func:`fowt_tune.tuning.rosco_parameters.loop_parameters`); the writer writes them.
     design : fowt_tune.tuning.floating_design.FloatingDesign or None
         The ``coupled`` strategy's floating-feedback design (chosen filter, rotor modes).
+    inputs : fowt_tune.tuning.inputs.AnalysisInputs or None
+        The inputs the result was analysed from (variant ``index``), so that the file's
+        gate and the reference tuning read the operating points once (36 ``.lin`` files
+        are seconds); None: they are rebuilt from the case.
+    index : int
+        The variant of ``inputs``.
     """
 
     case: object
@@ -78,6 +84,8 @@ class TuningResult:
     diagnostics: list = field(default_factory=list)
     discon: dict = field(default_factory=dict)
     design: object = None
+    inputs: object = field(default=None, repr=False)
+    index: int = 0
     _frame: object = field(default=None, repr=False)
 
     @property
@@ -543,7 +551,7 @@ def result_of(case, inputs, columns, index=0, *, interval=None) -> TuningResult:
     columns = schedule_columns(points, inputs.above[index], row)
     diagnostics = diagnose(columns, case, points, inputs.row("nu_rot", index))
     return TuningResult(case=case, points=points, plant=inputs.plant.take(index),
-                        columns=columns, diagnostics=diagnostics)
+                        columns=columns, diagnostics=diagnostics, inputs=inputs, index=index)
 
 
 def schedule_columns(points, above, analysis) -> dict:

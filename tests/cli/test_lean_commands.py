@@ -35,3 +35,29 @@ def test_schedule_and_plot_do_not_import_pandas_or_scipy(tmp_path):
     assert (out / "schedule.csv").is_file()
     assert heavy_modules("plot", out, "--case", EXAMPLE_CASE, "-q") == ""
     assert (out / "root_locus.png").is_file()
+
+
+def test_schedule_reads_each_linearization_once(tmp_path, monkeypatch):
+    """The file's gate and ROSCO's reference tuning reuse the tuning's operating points:
+    `schedule` of an openfast_lin case reads each .lin file once, not once per analysis."""
+    from click.testing import CliRunner
+
+    from fowt_tune.cli.main import main
+    from fowt_tune.inputs import openfast_lin
+
+    lin = sorted((EXAMPLE_CASE.parent / "linearizations").glob("*.lin"))
+    assert lin
+    text = EXAMPLE_CASE.read_text()
+    case = tmp_path / "case_lin.yaml"
+    case.write_text("\n".join(
+        f"openfast_lin: [{EXAMPLE_CASE.parent / 'linearizations'}/*.lin]"
+        if line.startswith("sensitivities:") else
+        f"performance_file: {EXAMPLE_CASE.parent / 'Cp_Ct_Cq.IEA15MW.txt'}"
+        if line.startswith("performance_file:") else line
+        for line in text.splitlines()) + "\n")
+    reads = []
+    real = openfast_lin.read_lin_file
+    monkeypatch.setattr(openfast_lin, "read_lin_file", lambda p: reads.append(p) or real(p))
+    r = CliRunner().invoke(main, ["schedule", str(case), "-o", str(tmp_path / "out"), "-q"])
+    assert r.exit_code == 0, r.output
+    assert sorted(map(str, reads)) == sorted(map(str, lin))
