@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import copy
 import math
+import os
 import shutil
 import subprocess
 import time as _time
@@ -722,11 +723,20 @@ def make_turbulent_field(model_fst, wind, duration, folder, *, turbsim=None, gri
             f"_h{spec.grid_size:g}")
     inp = Path(folder) / f"{name}.inp"
     bts = inp.with_suffix(".bts")
-    if bts.is_file():
+    if bts.is_file() and bts.stat().st_size > 0:
         return bts
     exe = find_turbsim(turbsim)
-    write_turbsim_input(spec, inp)
-    return run_turbsim(exe, inp)
+    # TurbSim writes <input stem>.bts while it runs: run it on a private stem and move the
+    # field into place once complete, so a killed or failed run never leaves a truncated
+    # .bts that the next run would reuse (the private files stay for the log on failure)
+    part = inp.with_name(f"{name}.part{os.getpid()}.inp")
+    write_turbsim_input(spec, part)
+    field_file = run_turbsim(exe, part)
+    for suffix in (".inp", ".sum", ".log"):
+        if part.with_suffix(suffix).is_file():
+            os.replace(part.with_suffix(suffix), inp.with_suffix(suffix))
+    os.replace(field_file, bts)
+    return bts
 
 
 def steady_initial_state(case, discon, wind_speed, *, phi_offset=0.0) -> InitialState:

@@ -331,7 +331,7 @@ def test_cli_sweep_runs_on_a_cluster_and_resumes(tmp_path):
                                    f'cp "{DATA / "openfast_iea15_umainesemi_4s.outb"}" '
                                    '"${1%.fst}.outb"\n')
     turbsim = tmp_path / "fake_turbsim"
-    turbsim.write_text(f'#!/bin/sh\necho field >> "{calls}"\ntouch "${{1%.inp}}.bts"\n')
+    turbsim.write_text(f'#!/bin/sh\necho field >> "{calls}"\necho bts > "${{1%.inp}}.bts"\n')
     turbsim.chmod(0o755)
     rosco = rosco_example_model().parent / "IEA-15-240-RWT-UMaineSemi_DISCON.IN"
     args = ["simulate", str(ROOT / "examples/iea15_volturnus/case.yaml"), "--engine",
@@ -353,3 +353,32 @@ def test_cli_sweep_runs_on_a_cluster_and_resumes(tmp_path):
     assert again.exit_code == 0, again.output
     assert sorted(calls.read_text().split()) == ["field"] * 2 + ["run"] * 4
     pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "sweep.csv"), table)
+
+
+def test_a_killed_turbsim_leaves_no_field_that_a_later_run_reuses(tmp_path):
+    """TurbSim runs on a private stem; the field gets its reusable name only when complete
+    (a kill mid-write once left a 0-byte .bts that the next flights read and failed on)."""
+    from fowt_tune.simulate.executables import OpenFastError
+    from fowt_tune.simulate.openfast import make_turbulent_field
+
+    model = rosco_example_model()
+    wind = parse_wind("kaimal:13,B,seed=4")
+    folder = tmp_path / "wind"
+    folder.mkdir()
+    dies = tmp_path / "dies"
+    dies.write_text('#!/bin/sh\nprintf half > "${1%.inp}.bts"\nexit 1\n')
+    dies.chmod(0o755)
+    with pytest.raises(OpenFastError):
+        make_turbulent_field(model, wind, 4.0, folder, turbsim=dies)
+    assert not (folder / "kaimal_13_B_seed4_T4_n15_h280.bts").exists()
+    assert [p.read_text() for p in folder.glob("*.part*.bts")] == ["half"]  # kept, private
+    works = tmp_path / "works"
+    works.write_text('#!/bin/sh\nprintf field > "${1%.inp}.bts"\necho ok\n')
+    works.chmod(0o755)
+    bts = make_turbulent_field(model, wind, 4.0, folder, turbsim=works)
+    assert bts.name == "kaimal_13_B_seed4_T4_n15_h280.bts" and bts.read_text() == "field"
+    assert bts.with_suffix(".inp").is_file() and bts.with_suffix(".log").is_file()
+    bts.write_text("")  # an empty field from an older crash is made again, not reused
+    assert make_turbulent_field(model, wind, 4.0, folder, turbsim=works).read_text() == "field"
+    bts.write_text("kept")  # a complete one is reused
+    assert make_turbulent_field(model, wind, 4.0, folder, turbsim=dies).read_text() == "kept"
