@@ -80,24 +80,34 @@ def in_process():
 
 
 def startup(runs):
-    """Print and return the median [s] of ``fowt-tune schedule`` as a process, end to end."""
+    """Print and return the median [s] of ``fowt-tune schedule`` as a process, end to end.
+
+    The commands run in turn, round after round, beside ``python -c "import numpy"``, so a
+    machine whose speed drifts during the measurement shifts all of them alike; the ratio to
+    that floor is printed too (the number to compare between machines).
+    """
     tail = ["schedule", str(CASE), "-o", "{tmp}", "--force", "-q"]
-    cpu = []
-    floor = median_process([sys.executable, "-c", "import numpy"], runs, cpu)
-    print(f"floor, python -c 'import numpy': median {floor:.3f} s (CPU {cpu[-1]:.3f} s) "
-          f"of {runs} runs; "
-          f"load average {os.getloadavg()[0]:.1f}")
+    commands = {"floor, python -c 'import numpy'": [sys.executable, "-c", "import numpy"]}
     console = Path(sys.executable).with_name("fowt-tune")
     if console.exists():
-        t = median_process([str(console), *tail], runs, cpu)
-        print(f"fowt-tune schedule (console script, end to end): median {t:.3f} s "
-              f"(CPU {cpu[-1]:.3f} s) of {runs} "
-              f"runs (target <= 0.40 s); load average {os.getloadavg()[0]:.1f}")
-    cli = median_process([sys.executable, "-m", "fowt_tune", *tail], runs, cpu)
-    print(f"python -m fowt_tune schedule (end to end): median {cli:.3f} s (CPU {cpu[-1]:.3f} s) "
-          f"of {runs} runs "
-          f"(target <= 0.40 s); load average {os.getloadavg()[0]:.1f}")
-    return cli
+        commands["fowt-tune schedule (console script, end to end)"] = [str(console), *tail]
+    commands["python -m fowt_tune schedule (end to end)"] = [sys.executable, "-m", "fowt_tune",
+                                                             *tail]
+    walls = {name: [] for name in commands}
+    cpus = {name: [] for name in commands}
+    for _ in range(runs):
+        for name, cmd in commands.items():
+            cpu = []
+            walls[name].append(median_process(cmd, 1, cpu))
+            cpus[name].append(cpu[-1])
+    floor = statistics.median(next(iter(walls.values())))
+    for name in commands:
+        wall = statistics.median(walls[name])
+        target = "" if name.startswith("floor") else ", target <= 0.40 s"
+        print(f"{name}: median {wall:.3f} s (CPU {statistics.median(cpus[name]):.3f} s, "
+              f"{wall / floor:.2f}x the floor{target}) of {runs} interleaved runs; "
+              f"load average {os.getloadavg()[0]:.1f}")
+    return statistics.median(walls[name])
 
 
 def figures(runs):
