@@ -6,8 +6,6 @@ from __future__ import annotations
 import subprocess
 import sys
 
-import pytest
-
 from tests.conftest import EXAMPLE_CASE, ROOT
 
 RUN = r'''
@@ -29,7 +27,6 @@ def heavy_modules(*args):
 
 
 def test_schedule_and_plot_do_not_import_pandas_or_scipy(tmp_path):
-    pytest.importorskip("matplotlib")
     out = tmp_path / "out"
     assert heavy_modules("schedule", EXAMPLE_CASE, "-o", out, "-q") == ""
     assert (out / "schedule.csv").is_file()

@@ -442,7 +442,6 @@ def test_the_commands_import_matplotlib_without_its_docstrings_and_nothing_else_
         docstrings):
     """The CLI's import (docstrings=False) skips matplotlib's generated property lists only:
     figures draw the same, kwdoc is put back; the library keeps the docstrings."""
-    pytest.importorskip("matplotlib")
     r = subprocess.run([sys.executable, "-c", DOCSTRINGS, "1" if docstrings else "0"],
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
