@@ -52,6 +52,12 @@ TURBULENCE = "B"
 #: 8.52 s) is the sea of ROSCO's shipped UMaineSemi SeaState file. WEIS's own IEA-15
 #: UMaineSemi example uses a milder table (14/18/22 m/s: 1.34/1.86/2.62 m, 7.43/7.94/8.63 s).
 SEA = {14.0: (2.19, 7.46), 18.0: (3.06, 8.05), 22.0: (4.03, 8.99)}
+#: The 2-DOF engine's tower-base moment adds the rigid RNA and tower inertia and gravity
+#: terms (approximate IEA-15 / VolturnUS-S values, as the simulation example: tower base
+#: 15 m above SWL, RNA 1,017 t at the hub, tower 1,263 t at 71 m) to thrust x height, so
+#: its DEL is comparable with OpenFAST's TwrBsMyt. [m, kg, kg, m]
+TOWER = dict(tower_base_height=15.0, rna_mass=1.017e6, tower_mass=1.263e6,
+             tower_cm_height=71.0)
 GAMMA = 3.3
 DURATION = 700.0
 SKIP = 100.0
@@ -300,11 +306,11 @@ def twodof_task(task):
 
     from fowt_tune.inputs.case import load_case
     from fowt_tune.simulate import environment as env
-    from fowt_tune.simulate.model import FowtModel
+    from fowt_tune.simulate.model import FowtModel, Structure
     from fowt_tune.simulate.run import simulate
 
     kind, label, discon, wind_text, wave_text, duration, phi0, skip = task
-    model = FowtModel.from_case(load_case(CASE))
+    model = FowtModel.from_case(load_case(CASE), structure=Structure(**TOWER))
     excitation = env.read_wamit_excitation(WAMIT) if wave_text != "none" else None
     start = time.perf_counter()
     run = simulate(model, discon, env.parse_wind(wind_text), env.parse_waves(wave_text),
