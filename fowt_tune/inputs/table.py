@@ -197,6 +197,46 @@ def _is_number(text: str) -> bool:
     return True
 
 
+def csv_rows(text: str, path=None) -> list:
+    """The rows of a CSV text, without ``#`` comment lines and blank lines.
+
+    Parameters
+    ----------
+    text : str
+        The file's text.
+    path : str or Path, optional
+        The file, for messages.
+
+    Returns
+    -------
+    list of (int, list of str)
+        (1-based line number, the row's cells stripped of surrounding blanks).
+
+    Raises
+    ------
+    InputError
+        Text the csv module cannot read (e.g. a NUL byte), or a cell longer than
+        :data:`fowt_tune.inputs.limits.MAX_TABLE_CELL` (the line named).
+    """
+    from .limits import MAX_TABLE_CELL
+
+    rows = []
+    lineno = 0
+    try:
+        for lineno, cells in enumerate(csv.reader(text.splitlines()), start=1):
+            if not cells or all(not c.strip() for c in cells) \
+                    or cells[0].lstrip().startswith("#"):
+                continue
+            if max(len(c) for c in cells) > MAX_TABLE_CELL:
+                raise InputError(f"a cell has more than {MAX_TABLE_CELL} characters", path=path,
+                                 line=lineno)
+            rows.append((lineno, [c.strip() for c in cells]))
+    except csv.Error as exc:
+        raise InputError(f"not a readable CSV table: {exc}", path=path,
+                         line=lineno + 1) from None
+    return rows
+
+
 def read_sensitivity_table(path) -> OperatingPoints:
     """Read a sensitivity table CSV into SI operating points.
 
@@ -220,24 +260,7 @@ def read_sensitivity_table(path) -> OperatingPoints:
     """
     path = Path(path)
     text = read_user_text(path, "sensitivity table", encoding="utf-8-sig")
-
-    from .limits import MAX_TABLE_CELL
-
-    rows = []  # (line number, cells)
-    reader = enumerate(csv.reader(text.splitlines()), start=1)
-    lineno = 0
-    try:
-        for lineno, cells in reader:
-            if not cells or all(not c.strip() for c in cells) \
-                    or cells[0].lstrip().startswith("#"):
-                continue
-            if max(len(c) for c in cells) > MAX_TABLE_CELL:
-                raise InputError(f"a cell has more than {MAX_TABLE_CELL} characters", path=path,
-                                 line=lineno)
-            rows.append((lineno, [c.strip() for c in cells]))
-    except csv.Error as exc:
-        raise InputError(f"not a readable CSV table: {exc}", path=path,
-                         line=lineno + 1) from None
+    rows = csv_rows(text, path)
     if not rows:
         raise InputError("the file has no header row and no data", path=path)
 

@@ -172,38 +172,31 @@ def read_csv_columns(source, path=None, flags=()) -> dict:
     Raises
     ------
     InputError
-        No header, a row with the wrong number of cells, or a flag cell that is not
-        True/False (file, line and column named).
+        Text the csv module cannot read, no header, a row with the wrong number of cells,
+        or a flag cell that is not True/False (file, line and column named).
     """
     from ..inputs.errors import InputError, read_user_text
+    from ..inputs.table import csv_rows
 
     if isinstance(source, str) and "\n" in source:
         text = source
     else:
         path = source if path is None else path
         text = read_user_text(source, "table")
-    units, header, rows = {}, None, []
-    for number, line in enumerate(text.splitlines(), start=1):
-        if line.startswith("#"):
-            if line.startswith(UNITS_PREFIX):
-                units = line[len(UNITS_PREFIX):].split(",")
-            continue
-        if not line.strip():
-            continue
-        cells = next(csv.reader([line]))
-        if header is None:
-            header = cells
-            continue
+    units = next((line[len(UNITS_PREFIX):].split(",") for line in text.splitlines()
+                  if line.startswith(UNITS_PREFIX)), [])
+    rows = csv_rows(text, path)
+    if not rows:
+        raise InputError("no header line: expected a CSV table", path=path)
+    header, rows = rows[0][1], rows[1:]
+    for number, cells in rows:
         if len(cells) != len(header):
             raise InputError(f"{len(cells)} cells, expected {len(header)} (one per column of "
                              "the header)", path=path, line=number)
-        rows.append((number, cells))
-    if header is None:
-        raise InputError("no header line: expected a CSV table", path=path)
     flags = set(flags) | {n for n, u in zip(header, units) if u.strip() == "bool"}
     columns = {}
     for j, name in enumerate(header):
-        cells = [r[j].strip() for _, r in rows]
+        cells = [r[j] for _, r in rows]
         if name in flags:
             low = [c.lower() for c in cells]
             for (number, _), cell, c in zip(rows, cells, low):
