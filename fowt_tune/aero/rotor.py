@@ -227,7 +227,9 @@ def _feathered_pitch(surface, cp, v, tsr, target, min_pitch):
     """
     n_fine = 40 * len(surface.pitch)
     grid = np.linspace(max(min_pitch, surface.pitch[0]), surface.pitch[-1], n_fine)
-    values = cp.ev(grid[None, :] + 0 * tsr[:, None], tsr[:, None] + 0 * grid[None, :])
+    # one basis matrix per axis (the spline's tensor form) instead of len(v) x n_fine point
+    # evaluations: the grid only brackets the root that bisect_root then finds with ev
+    values = cp.grid(grid, tsr).T
     peak = np.argmax(values, axis=1)
     rows = np.arange(len(v))
     found = values[rows, peak] >= target

@@ -498,11 +498,24 @@ def format_number(x, rtol: float = FORMAT_RTOL) -> str:
     f = float(x)
     if not math.isfinite(f):
         raise ValueError(f"cannot write the non-finite number {f!r} to DISCON.IN")
-    for digits in range(6, 17):
-        text = f"{f:.{digits}g}"
-        if abs(float(text) - f) <= rtol * abs(f):
-            return text
-    return repr(f)
+    tolerance = rtol * abs(f)
+    text = f"{f:.6g}"
+    if abs(float(text) - f) <= tolerance:
+        return text
+    if abs(f) > 1e307:  # rounding up can overflow to inf: not monotone, scan
+        return next((t for t in (f"{f:.{n}g}" for n in range(7, 17))
+                     if abs(float(t) - f) <= tolerance), repr(f))
+    # the smallest N in 7..16 by bisection: rounding to N + 1 digits is never farther from
+    # f than rounding to N (the N-digit text is an (N + 1)-digit decimal too), so the test
+    # is monotone in N
+    lo, hi = 7, 17
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if abs(float(f"{f:.{mid}g}") - f) <= tolerance:
+            hi = mid
+        else:
+            lo = mid + 1
+    return f"{f:.{lo}g}" if lo <= 16 else repr(f)
 
 
 def format_value(value, kind: str) -> str:

@@ -10,6 +10,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from fowt_tune.rosco.check import check_discon
 from fowt_tune.core.convention import to_rosco
@@ -176,6 +178,33 @@ def test_numbers_round_trip_and_refuse_nonfinite():
     assert format_number(np.int64(7)) == "7"
     with pytest.raises(ValueError):
         format_number(float("nan"))
+
+
+def _shortest_by_scan(f, rtol):
+    """format_number's definition, digit by digit: the shortest %.Ng (N >= 6) within rtol."""
+    for digits in range(6, 17):
+        text = f"{f:.{digits}g}"
+        if abs(float(text) - f) <= rtol * abs(f):
+            return text
+    return repr(f)
+
+
+@settings(max_examples=1500, deadline=None)
+@given(st.floats(allow_nan=False, allow_infinity=False)
+       | st.builds(lambda x, n: round(x, n), st.floats(-1e4, 1e4), st.integers(0, 14)),
+       st.sampled_from([FORMAT_RTOL, 1e-15, 0.0, 1e-9]))
+def test_number_format_is_the_shortest_within_the_tolerance(x, rtol):
+    # format_number bisects on the number of digits; the definition scans them
+    assert format_number(x, rtol=rtol) == _shortest_by_scan(x, rtol)
+
+
+def test_number_format_near_the_largest_double():
+    # rounding up overflows to inf there, which breaks the bisection's monotonicity
+    assert format_number(1.7976931348623157e308) == "1.797693134862e+308"
+    assert format_number(-1.7976931348623157e308) == "-1.797693134862e+308"
+    for x in (1.7976931348623157e308, 1.79769313486231e308, 9.99999999999999e307):
+        assert format_number(x, rtol=1e-15) == _shortest_by_scan(x, 1e-15)
+        assert math.isfinite(float(format_number(x, rtol=1e-15)))
 
 
 def test_bad_schedules_are_input_errors(tmp_path):
