@@ -8,9 +8,10 @@ process median is taken for the console script (when installed beside this Pytho
 ``python -m fowt_tune``, next to ``python -c "import numpy"`` as the floor no numpy program
 goes below. ``--startup`` measures only those processes. ``--plots`` measures the figures
 (issue 17, targets <= 1.5 s each on the example): ``schedule --plots`` and ``plot OUTDIR`` as
-processes, beside ``schedule`` without figures, and the five figures drawn in-process (one Agg
-figure reused). The machine's load average is printed with the timings: they mean little on a
-busy machine; the child's CPU time is printed too.
+processes, beside ``schedule`` without figures, and the five figures drawn with their data
+ready, in one process (one Agg figure reused) and shared between forked processes (the
+default on Linux, one per core). The machine's load average is printed with the timings:
+they mean little on a busy machine; the child's CPU time is printed too.
 """
 
 from __future__ import annotations
@@ -119,16 +120,18 @@ def figures(runs):
     with tempfile.TemporaryDirectory() as tmp:
         files = tuning_files(result, Path(tmp))
         data = plots.result_figure_data(result, files, Path(tmp))
-        plots.write_plots(data, tmp, force=True)  # imports and caches warm
-        draw, draw_cpu = [], []
-        for _ in range(runs):
-            start, cpu_start = time.perf_counter(), time.process_time()
-            plots.write_plots(data, tmp, force=True)
-            draw.append(time.perf_counter() - start)
-            draw_cpu.append(time.process_time() - cpu_start)
-    print(f"five figures in-process (data ready, one reused Agg figure): median "
-          f"{statistics.median(draw):.3f} s (CPU {statistics.median(draw_cpu):.3f} s) of "
-          f"{runs} runs; load average {os.getloadavg()[0]:.1f}")
+        plots.write_plots(data, tmp, force=True, jobs=1)  # imports and caches warm
+        for jobs, how in ((1, "in this process, one reused Agg figure"),
+                          (None, "shared between forked processes, one per core")):
+            draw, draw_cpu = [], []
+            for _ in range(runs):
+                start, cpu_start = time.perf_counter(), time.process_time()
+                plots.write_plots(data, tmp, force=True, jobs=jobs)
+                draw.append(time.perf_counter() - start)
+                draw_cpu.append(time.process_time() - cpu_start)
+            print(f"five figures, data ready ({how}): median {statistics.median(draw):.3f} s "
+                  f"(CPU here {statistics.median(draw_cpu):.3f} s) of {runs} runs; load "
+                  f"average {os.getloadavg()[0]:.1f}")
     console = Path(sys.executable).with_name("fowt-tune")
     exe = [str(console)] if console.exists() else [sys.executable, "-m", "fowt_tune"]
     cpu = []

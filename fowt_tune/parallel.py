@@ -19,6 +19,10 @@ atomically) and a later call with the same folder loads it instead of running th
 (resume after an interruption).
 
 Nothing heavy is imported at import time (dask only when a cluster is used).
+
+:func:`run_forked` is the lighter tool for a few short calls on data already in memory
+(the figures of ``schedule --plots`` and ``plot``): forked children, nothing pickled but
+an error.
 """
 
 from __future__ import annotations
@@ -229,3 +233,122 @@ def _run_dask(fn, tasks, todo, finish, *, address, workers, processes):
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def can_fork() -> bool:
+    """True where :func:`run_forked` runs its calls in parallel: Linux, more than one core.
+
+    Returns
+    -------
+    bool
+    """
+    import sys
+
+    return hasattr(os, "fork") and sys.platform.startswith("linux") and default_workers() > 1
+
+
+def run_forked(calls, *, jobs=None) -> None:
+    """Run argument-less callables at once: the first here, each other in a forked child.
+
+    For short jobs whose inputs are already in memory (the figures of ``schedule --plots``):
+    a forked child shares them without pickling and starts in milliseconds, where a process
+    pool would pickle the inputs and import its machinery. The children report nothing back
+    but an error: each call writes its own files. numpy's OpenBLAS stops its idle threads
+    across a fork (``pthread_atfork``), so a child that runs LAPACK is safe.
+
+    Parameters
+    ----------
+    calls : sequence of callable
+        Each runs once. Without :func:`can_fork`, or with ``jobs=1``, they run here in turn.
+    jobs : int, optional
+        At most this many at once (default one per core); the calls beyond are not merged:
+        pass at most ``jobs`` calls.
+
+    Raises
+    ------
+    Exception
+        The first failure, in call order, once every child has ended, as the child raised
+        it (its traceback as the ``__cause__``, a :class:`ChildTraceback`); RuntimeError
+        for a child that died or raised what does not pickle.
+    """
+    calls = list(calls)
+    jobs = default_workers() if jobs is None else jobs
+    if len(calls) < 2 or jobs < 2 or not can_fork():
+        for call in calls:
+            call()
+        return
+    import sys
+
+    sys.stdout.flush()
+    sys.stderr.flush()  # what is buffered now would otherwise be printed by every child
+    children = []
+    try:
+        for call in calls[1:]:
+            read_end, write_end = os.pipe()
+            pid = os.fork()
+            if pid == 0:  # the child: never returns
+                _child(call, read_end, write_end)
+            os.close(write_end)
+            children.append((pid, read_end))
+        first = None
+        try:
+            calls[0]()
+        except BaseException as exc:  # noqa: BLE001 - raised once the children have ended
+            first = exc
+    finally:
+        failures = [_reap(pid, fd) for pid, fd in children]
+    if first is not None:
+        raise first
+    for failure in failures:
+        if failure is not None:
+            raise failure
+
+
+def _child(call, read_end, write_end):
+    """Run ``call`` in a forked child, send its failure (pickled) up the pipe, and exit."""
+    try:
+        os.close(read_end)
+        try:
+            call()
+            message = b""
+        except BaseException as exc:  # noqa: BLE001 - reported to the parent
+            import traceback
+
+            text = traceback.format_exc()
+            try:
+                message = pickle.dumps((exc, text))
+            except Exception:  # noqa: BLE001 - an exception that does not pickle
+                message = pickle.dumps((None, text))
+        view = memoryview(message)
+        while view:
+            view = view[os.write(write_end, view):]
+    finally:
+        os._exit(0)  # no atexit handlers, no flushing of the parent's buffers
+
+
+class ChildTraceback(Exception):
+    """The traceback of a failure in a forked child (the ``__cause__`` of the error)."""
+
+
+def _reap(pid, read_end):
+    """Wait for one child; its failure as an exception, or None."""
+    chunks = []
+    try:
+        while True:
+            chunk = os.read(read_end, 65536)
+            if not chunk:
+                break
+            chunks.append(chunk)
+    finally:
+        os.close(read_end)
+        _, status = os.waitpid(pid, 0)
+    code = os.waitstatus_to_exitcode(status)
+    if chunks:
+        exc, text = pickle.loads(b"".join(chunks))
+        if exc is None:
+            return RuntimeError(f"a forked child failed:\n{text}")
+        exc.__cause__ = ChildTraceback(text)
+        return exc
+    if code != 0:
+        return RuntimeError(f"a forked child ended with status {code}")
+    return None

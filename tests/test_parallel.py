@@ -4,6 +4,8 @@ give the same results in task order; failures are recorded; finished tasks are r
 from __future__ import annotations
 
 import math
+import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -111,3 +113,58 @@ def test_resume_skips_finished_tasks(tmp_path, serial):
 def test_duplicate_keys_rejected():
     with pytest.raises(ValueError, match="unique"):
         map_tasks(damped_peak, TASKS[:2], keys=["a", "a"], backend="serial")
+
+
+# --------------------------------------------------------------------------- run_forked
+
+
+def _write(path, text):
+    def call():
+        Path(path).write_text(text + f" {os.getpid()}")
+    return call
+
+
+def _fail(exc):
+    def call():
+        raise exc
+    return call
+
+
+def test_forked_calls_all_run_and_in_other_processes(tmp_path):
+    from fowt_tune.parallel import can_fork, run_forked
+
+    files = [tmp_path / f"{i}.txt" for i in range(3)]
+    run_forked([_write(f, f"call {i}") for i, f in enumerate(files)])
+    pids = set()
+    for i, f in enumerate(files):
+        text, pid = f.read_text().rsplit(" ", 1)
+        assert text == f"call {i}"
+        pids.add(int(pid))
+    assert (int(files[0].read_text().split()[-1]) == os.getpid())  # the first runs here
+    assert len(pids) == (3 if can_fork() else 1)
+    run_forked([_write(f, "serial") for f in files], jobs=1)
+    assert {f.read_text().split()[-1] for f in files} == {str(os.getpid())}
+
+
+def test_a_forked_failure_is_raised_here_after_the_others_finish(tmp_path):
+    from fowt_tune.inputs.errors import InputError
+    from fowt_tune.parallel import ChildTraceback, can_fork, run_forked
+
+    done = tmp_path / "done.txt"
+    with pytest.raises(InputError, match=r"case.yaml, line 3: bad value") as info:
+        run_forked([_write(done, "ok"), _fail(InputError("bad value", path="case.yaml", line=3))])
+    assert done.read_text().startswith("ok")
+    if can_fork():
+        assert isinstance(info.value.__cause__, ChildTraceback)
+        assert "InputError" in str(info.value.__cause__)
+    # a bug keeps its type; the first failure in call order wins
+    with pytest.raises(ZeroDivisionError):
+        run_forked([_write(done, "ok"), _fail(ZeroDivisionError("x")), _fail(KeyError("y"))])
+    # a child that dies without a word
+    if can_fork():
+        with pytest.raises(RuntimeError, match="status 3"):
+            run_forked([_write(done, "ok"), lambda: os._exit(3)])
+    # the parent's own failure, after its children have been reaped
+    with pytest.raises(ValueError, match="here"):
+        run_forked([_fail(ValueError("here")), _write(done, "late")])
+    assert done.read_text().startswith("late")

@@ -4,13 +4,15 @@ The five figures of :func:`write_plots` are drawn from :class:`FigureData`: sche
 DISCON.IN as written (``fowt-tune plot OUTDIR`` never re-tunes), the case's plant at the same
 operating points (for the Bode, pole-zero and root-locus figures) and, when the case is that
 turbine, ROSCO's shipped tuning (:mod:`fowt_tune.outputs.reference`). matplotlib is an
-optional extra (``pip install fowt-tune[plots]``), imported only inside the functions; one
-Agg figure (no pyplot) is reused for every figure, with fixed sizes, fonts and margins (no
-tight_layout), so reference images stay comparable and drawing stays fast.
+optional extra (``pip install fowt-tune[plots]``), imported only inside the functions. The
+figures are shared between forked processes, one per core (:func:`write_plots`, Linux), each
+reusing one Agg figure (no pyplot) with fixed sizes, fonts and margins (no tight_layout), so
+reference images stay comparable and drawing stays fast.
 """
 
 from __future__ import annotations
 
+import functools
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -912,8 +914,53 @@ def figure_paths(outdir, keys=None):
     return [Path(outdir) / FIGURES[k][0] for k in keys]
 
 
-def write_plots(data, outdir, force=False, points=None) -> list:
-    """Write the figures of a tuning into ``outdir`` (one Agg figure reused for all).
+#: Relative time to draw each figure (measured on the IEA-15 example), to share the figures
+#: between processes evenly.
+DRAW_COST = {"gain_schedules": 1.3, "damping": 1.0, "bode": 1.7, "pole_zero": 0.9,
+             "root_locus": 2.8}
+
+
+def share_figures(keys, jobs):
+    """Split figure keys into at most ``jobs`` groups of similar drawing time.
+
+    Parameters
+    ----------
+    keys : list of str
+        :data:`FIGURES` keys.
+    jobs : int
+        Number of groups wanted (at least 1).
+
+    Returns
+    -------
+    list of list of str
+        Non-empty groups, the costliest first (greedy: each figure, costliest first, to
+        the group with the least work so far).
+    """
+    groups = [[] for _ in range(max(1, min(jobs, len(keys))))]
+    load = [0.0] * len(groups)
+    for key in sorted(keys, key=lambda k: -DRAW_COST.get(k, 1.0)):
+        i = load.index(min(load))
+        groups[i].append(key)
+        load[i] += DRAW_COST.get(key, 1.0)
+    return [g for g in groups if g]
+
+
+def _draw_and_save(data, keys, paths, points):
+    """Draw the figures ``keys`` into ``paths`` on one reused Agg figure."""
+    with _style():
+        fig = new_figure()
+        for key, path in zip(keys, paths):
+            draw = DRAW[key]
+            if key in ("bode", "root_locus"):
+                draw(fig, data, points)
+            else:
+                draw(fig, data)
+            _save(fig, path)
+        _begin(fig, FIGSIZE)
+
+
+def write_plots(data, outdir, force=False, points=None, jobs=None) -> list:
+    """Write the figures of a tuning into ``outdir``.
 
     Parameters
     ----------
@@ -926,6 +973,10 @@ def write_plots(data, outdir, force=False, points=None) -> list:
         Overwrite existing PNGs (otherwise refuse before writing anything).
     points : list of int, optional
         Rows of the Bode and root-locus figures; default :func:`locus_points`.
+    jobs : int, optional
+        Processes drawing at once (:func:`fowt_tune.parallel.run_forked`, Linux): default
+        one per core; 1 draws every figure here. Each process reuses one Agg figure. The
+        images are the same either way.
 
     Returns
     -------
@@ -938,6 +989,8 @@ def write_plots(data, outdir, force=False, points=None) -> list:
     InputError
         A PNG exists and ``force`` is not set, or matplotlib is missing.
     """
+    from ..parallel import default_workers, run_forked
+
     if not isinstance(data, FigureData):
         data = result_figure_data(data, reference=False)
     keys = [k for k in FIGURES if data.plant is not None or k not in NEEDS_PLANT]
@@ -950,18 +1003,11 @@ def write_plots(data, outdir, force=False, points=None) -> list:
             raise InputError("exists already; use --force to overwrite it", path=path)
     require_matplotlib()  # fail early, before anything is written
     points = locus_points(data) if points is None else list(points)
-    written = []
-    with _style():
-        fig = new_figure()
-        for key, path in zip(keys, paths):
-            draw = DRAW[key]
-            if key in ("bode", "root_locus"):
-                draw(fig, data, points)
-            else:
-                draw(fig, data)
-            written.append(_save(fig, path))
-        _begin(fig, FIGSIZE)
-    return written
+    where = dict(zip(keys, paths))
+    groups = share_figures(keys, default_workers() if jobs is None else jobs)
+    run_forked([functools.partial(_draw_and_save, data, group, [where[k] for k in group],
+                                  points) for group in groups], jobs=len(groups))
+    return paths
 
 
 def plots_markdown(paths, outdir) -> str:

@@ -59,13 +59,20 @@ def _draw(name, data):
 # --------------------------------------------------------------------------- images
 
 
+@pytest.fixture(scope="module")
+def drawn(quick_data, tmp_path_factory):
+    """The five figures written once by write_plots (shared between processes, Linux)."""
+    out = tmp_path_factory.mktemp("figures")
+    return out, plots.write_plots(quick_data, out)
+
+
 @pytest.mark.parametrize("key", list(plots.FIGURES))
-def test_figure_matches_its_reference_image(key, quick_data, tmp_path):
+def test_figure_matches_its_reference_image(key, drawn):
     from matplotlib.testing.compare import compare_images
 
+    out, written = drawn
     name = plots.FIGURES[key][0]
-    written = plots.write_plots(quick_data, tmp_path)
-    actual = tmp_path / name
+    actual = out / name
     assert actual in written
     expected = BASELINE / name
     if os.environ.get("FOWT_TUNE_UPDATE_BASELINE"):
@@ -73,6 +80,20 @@ def test_figure_matches_its_reference_image(key, quick_data, tmp_path):
     assert expected.is_file(), f"no reference image {expected}"
     result = compare_images(str(expected), str(actual), tol=TOLERANCE)
     assert result is None, result
+
+
+def test_figures_drawn_in_one_process_are_the_same_bytes(quick_data, drawn, tmp_path):
+    from fowt_tune.parallel import can_fork
+
+    out, written = drawn
+    assert [p.name for p in written] == [name for name, _ in plots.FIGURES.values()]
+    serial = plots.write_plots(quick_data, tmp_path, jobs=1)
+    for a, b in zip(written, serial):
+        assert a.read_bytes() == b.read_bytes(), a.name
+    groups = plots.share_figures(list(plots.FIGURES), 2)
+    assert sorted(k for g in groups for k in g) == sorted(plots.FIGURES) and len(groups) == 2
+    if can_fork():  # the figures were shared: the root locus (the costliest) drawn alone
+        assert ["root_locus"] in [g[:1] for g in groups]
 
 
 # --------------------------------------------------------------------------- data behind them
