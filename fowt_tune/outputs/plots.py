@@ -916,7 +916,7 @@ def figure_paths(outdir, keys=None):
 
 #: Relative time to draw each figure (measured on the IEA-15 example), to share the figures
 #: between processes evenly.
-DRAW_COST = {"gain_schedules": 1.3, "damping": 1.0, "bode": 1.7, "pole_zero": 0.9,
+DRAW_COST = {"gain_schedules": 1.2, "damping": 1.0, "bode": 1.7, "pole_zero": 1.2,
              "root_locus": 2.8}
 
 
