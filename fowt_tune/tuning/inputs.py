@@ -17,7 +17,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..inputs.errors import InputError
-from ..inputs.openfast_lin import expand_lin_globs
 from ..inputs.ranges import parse_wind_speeds
 from .diagnostics import format_speeds
 
@@ -95,7 +94,7 @@ def points_from_case(case, *, cp_surface=None, openfast_lin=None, wind_speeds=No
         For both or no sources, wind speeds with .lin files, or any error of the readers.
     """
     from ..aero.cp_file import read_cp_surface
-    from ..inputs.openfast_lin import operating_points_from_lin
+    from ..inputs.openfast_lin import expand_lin_globs, operating_points_from_lin
 
     if cp_surface is not None and openfast_lin:
         raise InputError("give either --cp-surface or --openfast-lin, not both")

@@ -1,5 +1,6 @@
 """`schedule` and `plot` on the example import neither pandas nor scipy (issues 15, 17):
-schedule.csv is read with the csv module, the Cp surface with the project's own spline."""
+schedule.csv is read with the csv module, the Cp surface with the project's own spline; the
+.lin reader only for a case made of .lin files."""
 
 from __future__ import annotations
 
@@ -15,7 +16,8 @@ try:
     main(sys.argv[1:], standalone_mode=False)
 finally:
     print("HEAVY:" + ",".join(sorted(m for m in sys.modules
-                                     if m.split(".")[0] in ("pandas", "scipy"))))
+                                     if m.split(".")[0] in ("pandas", "scipy")
+                                     or m == "fowt_tune.inputs.openfast_lin")))
 '''
 
 
