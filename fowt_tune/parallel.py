@@ -316,9 +316,10 @@ def _child(call, read_end, write_end):
 
             text = traceback.format_exc()
             try:
-                message = pickle.dumps((exc, text))
+                error = pickle.dumps(exc)
             except Exception:  # noqa: BLE001 - an exception that does not pickle
-                message = pickle.dumps((None, text))
+                error = None
+            message = pickle.dumps((text, error))
         view = memoryview(message)
         while view:
             view = view[os.write(write_end, view):]
@@ -344,8 +345,12 @@ def _reap(pid, read_end):
         _, status = os.waitpid(pid, 0)
     code = os.waitstatus_to_exitcode(status)
     if chunks:
-        exc, text = pickle.loads(b"".join(chunks))
-        if exc is None:
+        text, error = pickle.loads(b"".join(chunks))
+        try:
+            exc = pickle.loads(error) if error is not None else None
+        except Exception:  # noqa: BLE001 - an exception type that does not unpickle
+            exc = None
+        if not isinstance(exc, BaseException):
             return RuntimeError(f"a forked child failed:\n{text}")
         exc.__cause__ = ChildTraceback(text)
         return exc

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import os
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -160,6 +161,10 @@ def test_a_forked_failure_is_raised_here_after_the_others_finish(tmp_path):
     # a bug keeps its type; the first failure in call order wins
     with pytest.raises(ZeroDivisionError):
         run_forked([_write(done, "ok"), _fail(ZeroDivisionError("x")), _fail(KeyError("y"))])
+    # an exception that does not pickle: its traceback, as a RuntimeError
+    if can_fork():
+        with pytest.raises(RuntimeError, match="Unpicklable: held a lock"):
+            run_forked([_write(done, "ok"), _fail(Unpicklable("held a lock"))])
     # a child that dies without a word
     if can_fork():
         with pytest.raises(RuntimeError, match="status 3"):
@@ -168,3 +173,11 @@ def test_a_forked_failure_is_raised_here_after_the_others_finish(tmp_path):
     with pytest.raises(ValueError, match="here"):
         run_forked([_fail(ValueError("here")), _write(done, "late")])
     assert done.read_text().startswith("late")
+
+
+class Unpicklable(Exception):
+    """An exception that holds what pickle refuses (a lock)."""
+
+    def __init__(self, message):
+        super().__init__(message)
+        self.lock = threading.Lock()
