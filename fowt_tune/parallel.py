@@ -259,10 +259,10 @@ def run_forked(calls, *, jobs=None) -> None:
     Parameters
     ----------
     calls : sequence of callable
-        Each runs once. Without :func:`can_fork`, or with ``jobs=1``, they run here in turn.
+        Each runs once, all at once: give at most one per core. Without :func:`can_fork`, or
+        with ``jobs`` below 2, they run here in turn.
     jobs : int, optional
-        At most this many at once (default one per core); the calls beyond are not merged:
-        pass at most ``jobs`` calls.
+        Processes available (default one per core): below 2, no fork.
 
     Raises
     ------
