@@ -259,22 +259,22 @@ def _case_step(case_file, wind, duration, t_step, dt, amp, out_csv, out_png):
     from ..tuning.schedule import tune
 
     result = tune(load_case(case_file))
-    f = result.frame
+    f = result.columns  # numpy columns: no pandas for one operating point
     i = R.nearest_point(f["wind_speed"], wind)
-    w = float(f["wind_speed"].iloc[i])
+    w = float(f["wind_speed"][i])
     plant, gains = result.plant.take(i), R.result_gains(result, i)
     resp = R.step_response(plant, gains, duration=duration, t_step=t_step, dt=dt,
                            amplitude=amp)
     theory = R.step_theory(plant, gains)
     facts = step_facts(resp, theory.final_value[2] * amp)
-    phi_n, om_n = bool(f["phi_nmpz"].iloc[i]), bool(f["omega_nmpz"].iloc[i])
+    phi_n, om_n = bool(f["phi_nmpz"][i]), bool(f["omega_nmpz"][i])
     where = "" if abs(w - wind) < 1e-9 else f" (nearest to the requested {wind:g} m/s)"
     click.echo(f"{result.case.name}: operating point v = {w:g} m/s{where}; pitch step "
                f"{np.degrees(amp):g} deg at t = {t_step:g} s; gains k_P = "
                f"{float(gains.k_P):.4g} s, k_I = {float(gains.k_I):.4g}, k_beta = "
                f"{float(gains.k_beta):.4g} s, k_tau_g = {float(gains.k_tau_g):.4g} N·m·s/rad")
     click.echo(f"closed loop {'stable' if resp.stable else 'UNSTABLE'}; phi-NMPZ "
-               f"{'yes' if phi_n else 'no'} (zero {float(f['phi_nmpz_zero'].iloc[i]):.4g} "
+               f"{'yes' if phi_n else 'no'} (zero {float(f['phi_nmpz_zero'][i]):.4g} "
                f"rad/s); omega-NMPZ {'yes' if om_n else 'no'}")
     click.echo(_table(resp))
     click.echo(_facts_line(facts, theory, amp))
@@ -291,7 +291,9 @@ def _case_step(case_file, wind, duration, t_step, dt, amp, out_csv, out_png):
                    for c in claims])
     written = []
     if out_csv is not None:
-        write_atomic(out_csv, resp.frame().to_csv(index=False, lineterminator="\n"))
+        from ..outputs.tables import render_csv
+
+        write_atomic(out_csv, render_csv(resp.columns(), exact=True))
         written.append(out_csv)
     if out_png is not None:
         from ..outputs.plots import plot_step
@@ -317,7 +319,6 @@ def _stated(value):
 
 def _paper_sets(duration, t_step, dt, amp, out_csv, out_png):
     import numpy as np
-    import pandas as pd
 
     from ..core.nmpz import phi_zero
     from ..outputs.files import write_atomic
@@ -360,16 +361,20 @@ def _paper_sets(duration, t_step, dt, amp, out_csv, out_png):
                         "stable": bool(theory.stable),
                         "claims": [{"text": c.text, "holds": bool(c.holds), "detail": c.detail}
                                    for c in run["claims"]]})
-        df = run["response"].frame()
-        df.insert(0, "config", "no_feedback" if run["config"].startswith("no") else "speed_pi")
-        df.insert(0, "set", ps.name)
-        frames.append(df)
+        columns = run["response"].columns()
+        n = len(columns["t"])
+        frames.append({"set": [ps.name] * n,
+                       "config": [("no_feedback" if run["config"].startswith("no")
+                                   else "speed_pi")] * n, **columns})
     click.echo("")
     click.echo(paper_summary(runs))
     record(paper_sets=records, amplitude_rad=amp, t_step=t_step)
     written = []
     if out_csv is not None:
-        write_atomic(out_csv, pd.concat(frames).to_csv(index=False, lineterminator="\n"))
+        from ..outputs.tables import render_csv
+
+        write_atomic(out_csv, render_csv({name: np.concatenate([f[name] for f in frames])
+                                          for name in frames[0]}, exact=True))
         written.append(out_csv)
     if out_png is not None:
         from ..outputs.plots import plot_step_grid

@@ -524,13 +524,26 @@ class StepResponse:
         """(nt, 4) array in the state order (theta, omega, phi, phidot)."""
         return np.stack([self.theta, self.omega, self.phi, self.phidot], axis=-1)
 
+    #: Column names of :meth:`columns` and their units (SI).
+    UNITS = {"t": "s", "beta_ol": "rad", "theta": "rad", "omega": "rad/s", "phi": "rad",
+             "phidot": "rad/s"}
+
+    def columns(self):
+        """The response as numpy columns t, beta_ol, theta, omega, phi, phidot (SI; units in
+        :attr:`UNITS`).
+
+        Returns
+        -------
+        dict of str -> numpy.ndarray
+        """
+        return {"t": self.time, "beta_ol": self.beta_ol, "theta": self.theta,
+                "omega": self.omega, "phi": self.phi, "phidot": self.phidot}
+
     def frame(self):
-        """The response as a pandas DataFrame (columns t, beta_ol, theta, omega, phi,
-        phidot; SI)."""
+        """The response as a pandas DataFrame (:meth:`columns`; SI)."""
         import pandas as pd
 
-        return pd.DataFrame({"t": self.time, "beta_ol": self.beta_ol, "theta": self.theta,
-                             "omega": self.omega, "phi": self.phi, "phidot": self.phidot})
+        return pd.DataFrame(self.columns())
 
 
 def step_matrices(plant, gains):
@@ -688,8 +701,7 @@ def result_gains(result, index=None) -> Gains:
     index : int, optional
         One operating point (all points if None).
     """
-    f = result.frame
-    cols = {k: f[k].to_numpy(float) for k in ("k_P", "k_I", "k_beta", "k_tau_g")}
+    cols = {k: np.asarray(result.columns[k], float) for k in ("k_P", "k_I", "k_beta", "k_tau_g")}
     if index is not None:
         cols = {k: v[index] for k, v in cols.items()}
     return Gains(**cols)
@@ -709,8 +721,9 @@ def default_points(result, count=3):
     -------
     list of int
     """
-    above = np.flatnonzero(result.frame["above_rated"].to_numpy(bool))
-    rows = above if above.size else np.arange(len(result.frame))
+    flags = np.asarray(result.columns["above_rated"], bool)
+    above = np.flatnonzero(flags)
+    rows = above if above.size else np.arange(flags.size)
     if rows.size <= count:
         return [int(i) for i in rows]
     pick = np.unique(np.round(np.linspace(0, rows.size - 1, count)).astype(int))

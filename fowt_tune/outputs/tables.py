@@ -60,11 +60,18 @@ def _text_cell(value) -> str:
     return buffer.getvalue()
 
 
-def _cells(values) -> list:
-    """A column's CSV cells."""
+def _exact_number(x: float) -> str:
+    # shortest text that reads back as the same double (what pandas writes); NaN empty
+    return "" if x != x else repr(x)
+
+
+def _cells(values, exact=False) -> list:
+    """A column's CSV cells (``exact``: floats as their shortest round-trip text)."""
     values = np.asarray(values)
     if values.dtype.kind == "b":
         return ["True" if x else "False" for x in values.tolist()]
+    if exact and values.dtype.kind == "f":
+        return [_exact_number(x) for x in values.tolist()]
     if values.dtype.kind in "fiu":
         return [csv_number(x) for x in values.tolist()]
     out = []
@@ -96,7 +103,7 @@ def short_unit(unit: str) -> str:
     return text or "-"
 
 
-def render_csv(columns: dict, units: dict | None = None) -> str:
+def render_csv(columns: dict, units: dict | None = None, exact: bool = False) -> str:
     """A table as CSV text: an optional ``# units:`` line, the header, one row per entry.
 
     Parameters
@@ -106,6 +113,10 @@ def render_csv(columns: dict, units: dict | None = None) -> str:
     units : dict of str -> str, optional
         Column name -> unit (a missing column gets ``-``). Without it no unit line is
         written.
+    exact : bool
+        Floats as the shortest text that reads back as the same double (``repr``, as pandas
+        writes them; time series) instead of :func:`csv_number`'s (within
+        :data:`TABLE_RTOL`, e.g. 7.12512 for 7.125120000000001; tables people read).
 
     Returns
     -------
@@ -117,7 +128,7 @@ def render_csv(columns: dict, units: dict | None = None) -> str:
     if units is not None:
         lines.append(UNITS_PREFIX + ",".join(short_unit(units.get(n, "-")) for n in names))
     lines.append(",".join(_text_cell(n) for n in names))
-    cells = [_cells(columns[n]) for n in names]
+    cells = [_cells(columns[n], exact) for n in names]
     lines += [",".join(row) for row in zip(*cells)]
     return "\n".join(lines) + "\n"
 

@@ -1,6 +1,6 @@
 """`schedule` and `plot` on the example import neither pandas nor scipy (issues 15, 17):
 schedule.csv is read with the csv module, the Cp surface with the project's own spline; the
-.lin reader only for a case made of .lin files."""
+.lin reader only for a case made of .lin files. `step` writes its CSV without pandas."""
 
 from __future__ import annotations
 
@@ -60,3 +60,11 @@ def test_schedule_reads_each_linearization_once(tmp_path, monkeypatch):
     r = CliRunner().invoke(main, ["schedule", str(case), "-o", str(tmp_path / "out"), "-q"])
     assert r.exit_code == 0, r.output
     assert sorted(map(str, reads)) == sorted(map(str, lin))
+
+
+def test_step_writes_its_csv_without_pandas(tmp_path):
+    csv = tmp_path / "step.csv"
+    heavy = heavy_modules("step", EXAMPLE_CASE, "--wind", "16", "--duration", "50",
+                          "--output", csv, "-q").split(",")
+    assert not [m for m in heavy if m.startswith("pandas")]
+    assert csv.read_text().startswith("t,beta_ol,theta,omega,phi,phidot\n0.0,")

@@ -3,6 +3,7 @@ pandas skips, and the column tables of docs/outputs.md generated from the same u
 
 from __future__ import annotations
 
+import io
 import sys
 
 import numpy as np
@@ -167,3 +168,19 @@ def test_parquet_without_pyarrow_is_one_error_line(tmp_path, monkeypatch):
     assert res.stderr.startswith("error: ") and "fowt-tune[parquet]" in res.stderr
     assert len(res.stderr.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def test_exact_csv_is_what_pandas_writes():
+    # time series (step --output) keep every double exactly, as pandas' to_csv wrote them
+    rng = np.random.default_rng(7)
+    x = rng.standard_normal(2001) * 10.0 ** rng.integers(-30, 30, 2001)
+    x[:6] = [np.nan, np.inf, -np.inf, 0.0, -0.0, 7.125120000000001]
+    columns = {"t": np.arange(2001) * 0.05, "x": x, "ints": np.arange(2001),
+               "flag": rng.random(2001) > 0.5}
+    text = render_csv(columns, exact=True)
+    assert text == pd.DataFrame(columns).to_csv(index=False, lineterminator="\n")
+    back = pd.read_csv(io.StringIO(text))
+    np.testing.assert_array_equal(back["x"].to_numpy(), x)  # not an ulp lost
+    assert "7.125120000000001" in text
+    # tables people read round the float noise instead
+    assert render_csv({"x": [7.125120000000001]}) == "x\n7.12512\n"
