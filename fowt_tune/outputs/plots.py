@@ -48,17 +48,6 @@ LOCUS_POINTS = 161
 ZETA_AXIS = (-1.0, 2.0)
 
 
-def _pyplot():
-    """matplotlib.pyplot with the Agg backend, or an InputError if it is not installed."""
-    from ..inputs.errors import require_extra
-
-    matplotlib = require_extra("matplotlib", "plots", "figures")
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def require_matplotlib(docstrings: bool = True) -> None:
     """Raise InputError now if matplotlib is not installed (before any work is done).
 
@@ -125,14 +114,6 @@ def _save(fig, path) -> Path:
     from .files import atomic_target
 
     path = Path(path)
-    if hasattr(fig, "number"):  # a pyplot figure (step plots): close it after saving
-        plt = _pyplot()
-        try:
-            with atomic_target(path) as tmp:
-                fig.savefig(tmp, format="png", dpi=DPI)
-        finally:
-            plt.close(fig)
-        return path
     with atomic_target(path) as tmp:
         fig.savefig(tmp, format="png", dpi=DPI, metadata={"Software": None},
                     pil_kwargs={"compress_level": 1})
@@ -838,20 +819,21 @@ def plot_step(resp, path, title="blade-pitch step", facts=None) -> Path:
     -------
     Path
     """
-    plt = _pyplot()
-    fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
-    series = [(resp.beta_ol, "β_ol [rad]"), (resp.phi, "φ [rad]"),
-              (resp.phidot, "φ̇ [rad/s]"), (resp.omega, "ω [rad/s]")]
-    for ax, (y, label) in zip(axes, series):
-        ax.plot(resp.time, y)
-        ax.axhline(0.0, color="0.5", lw=0.8)
-        ax.axvline(resp.t_step, color="0.5", lw=0.8, ls=":")
-        ax.set_ylabel(label)
-        ax.grid(True, alpha=0.3)
-    axes[-1].set_xlabel("t [s]")
-    fig.suptitle(title + (" (closed loop UNSTABLE)" if resp.max_real > 1e-9 else ""))
-    fig.tight_layout()
-    return _save(fig, path)
+    with _style():
+        fig = _begin(new_figure(), (8.0, 9.0))
+        axes = fig.subplots(4, 1, sharex=True)
+        series = [(resp.beta_ol, "β_ol [rad]"), (resp.phi, "φ [rad]"),
+                  (resp.phidot, "φ̇ [rad/s]"), (resp.omega, "ω [rad/s]")]
+        for ax, (y, label) in zip(axes, series):
+            ax.plot(resp.time, y)
+            ax.axhline(0.0, color="0.5", lw=0.8)
+            ax.axvline(resp.t_step, color="0.5", lw=0.8, ls=":")
+            ax.set_ylabel(label)
+            ax.grid(True, alpha=0.3)
+        axes[-1].set_xlabel("t [s]")
+        fig.suptitle(title + (" (closed loop UNSTABLE)" if resp.max_real > 1e-9 else ""))
+        fig.subplots_adjust(left=0.13, right=0.97, bottom=0.06, top=0.94, hspace=0.12)
+        return _save(fig, path)
 
 
 def plot_step_grid(items, path, title="blade-pitch step") -> Path:
@@ -868,26 +850,28 @@ def plot_step_grid(items, path, title="blade-pitch step") -> Path:
     -------
     Path
     """
-    plt = _pyplot()
     n = max(len(items), 1)
-    fig, axes = plt.subplots(3, n, figsize=(2.9 * n, 7.5), squeeze=False, sharex=True)
-    for j, (label, resp) in enumerate(items):
-        for i, (y, name) in enumerate(((resp.phi, "φ [rad]"), (resp.phidot, "φ̇ [rad/s]"),
-                                       (resp.omega, "ω [rad/s]"))):
-            ax = axes[i][j]
-            ax.plot(resp.time, y, lw=1)
-            ax.axhline(0.0, color="0.5", lw=0.8)
-            ax.axvline(resp.t_step, color="0.5", lw=0.8, ls=":")
-            ax.grid(True, alpha=0.3)
-            ax.tick_params(labelsize=7)
-            if j == 0:
-                ax.set_ylabel(name)
-        diverges = resp.max_real > 1e-9  # a pole at 0 (theta, no feedback) is not divergence
-        axes[0][j].set_title(label + ("\n(UNSTABLE)" if diverges else ""), fontsize=8)
-        axes[-1][j].set_xlabel("t [s]")
-    fig.suptitle(title)
-    fig.tight_layout()
-    return _save(fig, path)
+    with _style():
+        fig = _begin(new_figure(), (2.9 * n, 7.5))
+        axes = fig.subplots(3, n, squeeze=False, sharex=True)
+        for j, (label, resp) in enumerate(items):
+            for i, (y, name) in enumerate(((resp.phi, "φ [rad]"), (resp.phidot, "φ̇ [rad/s]"),
+                                           (resp.omega, "ω [rad/s]"))):
+                ax = axes[i][j]
+                ax.plot(resp.time, y, lw=1)
+                ax.axhline(0.0, color="0.5", lw=0.8)
+                ax.axvline(resp.t_step, color="0.5", lw=0.8, ls=":")
+                ax.grid(True, alpha=0.3)
+                ax.tick_params(labelsize=7)
+                if j == 0:
+                    ax.set_ylabel(name)
+            diverges = resp.max_real > 1e-9  # a pole at 0 (theta, no feedback) is not divergence
+            axes[0][j].set_title(label + ("\n(UNSTABLE)" if diverges else ""), fontsize=8)
+            axes[-1][j].set_xlabel("t [s]")
+        fig.suptitle(title)
+        fig.subplots_adjust(left=0.6 / (2.9 * n) + 0.02, right=0.99, bottom=0.07, top=0.87,
+                            wspace=0.45, hspace=0.12)
+        return _save(fig, path)
 
 
 #: The figure functions of :func:`write_plots`, by :data:`FIGURES` key.
