@@ -524,13 +524,9 @@ class StepResponse:
         """(nt, 4) array in the state order (theta, omega, phi, phidot)."""
         return np.stack([self.theta, self.omega, self.phi, self.phidot], axis=-1)
 
-    #: Column names of :meth:`columns` and their units (SI).
-    UNITS = {"t": "s", "beta_ol": "rad", "theta": "rad", "omega": "rad/s", "phi": "rad",
-             "phidot": "rad/s"}
-
     def columns(self):
-        """The response as numpy columns t, beta_ol, theta, omega, phi, phidot (SI; units in
-        :attr:`UNITS`).
+        """The response as numpy columns: t [s], beta_ol [rad], theta [rad], omega [rad/s],
+        phi [rad], phidot [rad/s].
 
         Returns
         -------
