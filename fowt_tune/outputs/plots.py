@@ -86,8 +86,13 @@ def require_matplotlib(docstrings: bool = True) -> None:
         artist.kwdoc = kwdoc
 
 
-def new_figure():
+def new_figure(size=FIGSIZE):
     """One Agg figure (no pyplot), reused by :func:`write_plots` for every figure.
+
+    Parameters
+    ----------
+    size : tuple of float
+        Width and height. [in]
 
     Returns
     -------
@@ -97,7 +102,7 @@ def new_figure():
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=FIGSIZE, dpi=DPI)
+    fig = Figure(figsize=size, dpi=DPI)
     FigureCanvasAgg(fig)
     return fig
 
@@ -820,7 +825,7 @@ def plot_step(resp, path, title="blade-pitch step", facts=None) -> Path:
     Path
     """
     with _style():
-        fig = _begin(new_figure(), (8.0, 9.0))
+        fig = new_figure((8.0, 9.0))
         axes = fig.subplots(4, 1, sharex=True)
         series = [(resp.beta_ol, "β_ol [rad]"), (resp.phi, "φ [rad]"),
                   (resp.phidot, "φ̇ [rad/s]"), (resp.omega, "ω [rad/s]")]
@@ -852,7 +857,7 @@ def plot_step_grid(items, path, title="blade-pitch step") -> Path:
     """
     n = max(len(items), 1)
     with _style():
-        fig = _begin(new_figure(), (2.9 * n, 7.5))
+        fig = new_figure((2.9 * n, 7.5))
         axes = fig.subplots(3, n, squeeze=False, sharex=True)
         for j, (label, resp) in enumerate(items):
             for i, (y, name) in enumerate(((resp.phi, "φ [rad]"), (resp.phidot, "φ̇ [rad/s]"),
