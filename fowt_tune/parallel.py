@@ -21,8 +21,8 @@ atomically) and a later call with the same folder loads it instead of running th
 Nothing heavy is imported at import time (dask only when a cluster is used).
 
 :func:`run_forked` is the lighter tool for a few short calls on data already in memory
-(the figures of ``schedule --plots`` and ``plot``): forked children, nothing pickled but
-an error.
+(the figures of ``schedule --plots`` and ``plot``, the filter search of ``schedule``): forked
+children, nothing pickled but what they return.
 """
 
 from __future__ import annotations
@@ -247,14 +247,15 @@ def can_fork() -> bool:
     return hasattr(os, "fork") and sys.platform.startswith("linux") and default_workers() > 1
 
 
-def run_forked(calls, *, jobs=None) -> None:
+def run_forked(calls, *, jobs=None) -> list:
     """Run argument-less callables at once: the first here, each other in a forked child.
 
-    For short jobs whose inputs are already in memory (the figures of ``schedule --plots``):
-    a forked child shares them without pickling and starts in milliseconds, where a process
-    pool would pickle the inputs and import its machinery. The children report nothing back
-    but an error: each call writes its own files. numpy's OpenBLAS stops its idle threads
-    across a fork (``pthread_atfork``), so a child that runs LAPACK is safe.
+    For short jobs whose inputs are already in memory (the figures of ``schedule --plots``,
+    the floating-feedback filter search of ``schedule``): a forked child shares them without
+    pickling and starts in milliseconds, where a process pool would pickle the inputs and
+    import its machinery. Only what a call returns comes back (pickled). numpy's OpenBLAS
+    stops its idle threads across a fork (``pthread_atfork``), so a child that runs LAPACK
+    is safe.
 
     Parameters
     ----------
@@ -264,19 +265,23 @@ def run_forked(calls, *, jobs=None) -> None:
     jobs : int, optional
         Processes available (default one per core): below 2, no fork.
 
+    Returns
+    -------
+    list
+        What each call returned, in call order (the same values either way).
+
     Raises
     ------
     Exception
         The first failure, in call order, once every child has ended, as the child raised
-        it (its traceback as the ``__cause__``, a :class:`ChildTraceback`); RuntimeError
-        for a child that died or raised what does not pickle.
+        it (its traceback as the ``__cause__``, a :class:`ChildTraceback`; a value that does
+        not pickle gives pickle's error); RuntimeError for a child that died or raised what
+        does not pickle.
     """
     calls = list(calls)
     jobs = default_workers() if jobs is None else jobs
     if len(calls) < 2 or jobs < 2 or not can_fork():
-        for call in calls:
-            call()
-        return
+        return [call() for call in calls]
     import sys
 
     sys.stdout.flush()
@@ -290,27 +295,28 @@ def run_forked(calls, *, jobs=None) -> None:
                 _child(call, read_end, write_end)
             os.close(write_end)
             children.append((pid, read_end))
-        first = None
+        first = value = None
         try:
-            calls[0]()
+            value = calls[0]()
         except BaseException as exc:  # noqa: BLE001 - raised once the children have ended
             first = exc
     finally:
-        failures = [_reap(pid, fd) for pid, fd in children]
+        outcomes = [_reap(pid, fd) for pid, fd in children]
     if first is not None:
         raise first
-    for failure in failures:
-        if failure is not None:
-            raise failure
+    for ok, outcome in outcomes:
+        if not ok:
+            raise outcome
+    return [value] + [outcome for _, outcome in outcomes]
 
 
 def _child(call, read_end, write_end):
-    """Run ``call`` in a forked child, send its failure (pickled) up the pipe, and exit."""
+    """Run ``call`` in a forked child, send its value or failure (pickled) up the pipe, and
+    exit."""
     try:
         os.close(read_end)
         try:
-            call()
-            message = b""
+            message = pickle.dumps((True, call()))
         except BaseException as exc:  # noqa: BLE001 - reported to the parent
             import traceback
 
@@ -319,7 +325,7 @@ def _child(call, read_end, write_end):
                 error = pickle.dumps(exc)
             except Exception:  # noqa: BLE001 - an exception that does not pickle
                 error = None
-            message = pickle.dumps((text, error))
+            message = pickle.dumps((False, (text, error)))
         view = memoryview(message)
         while view:
             view = view[os.write(write_end, view):]
@@ -332,7 +338,7 @@ class ChildTraceback(Exception):
 
 
 def _reap(pid, read_end):
-    """Wait for one child; its failure as an exception, or None."""
+    """Wait for one child: (True, its value) or (False, its failure as an exception)."""
     chunks = []
     try:
         while True:
@@ -344,16 +350,17 @@ def _reap(pid, read_end):
         os.close(read_end)
         _, status = os.waitpid(pid, 0)
     code = os.waitstatus_to_exitcode(status)
-    if chunks:
-        text, error = pickle.loads(b"".join(chunks))
-        try:
-            exc = pickle.loads(error) if error is not None else None
-        except Exception:  # noqa: BLE001 - an exception type that does not unpickle
-            exc = None
-        if not isinstance(exc, BaseException):
-            return RuntimeError(f"a forked child failed:\n{text}")
-        exc.__cause__ = ChildTraceback(text)
-        return exc
-    if code != 0:
-        return RuntimeError(f"a forked child ended with status {code}")
-    return None
+    if not chunks:
+        return False, RuntimeError(f"a forked child ended with status {code} and sent nothing")
+    ok, payload = pickle.loads(b"".join(chunks))
+    if ok:
+        return True, payload
+    text, error = payload
+    try:
+        exc = pickle.loads(error) if error is not None else None
+    except Exception:  # noqa: BLE001 - an exception type that does not unpickle
+        exc = None
+    if not isinstance(exc, BaseException):
+        return False, RuntimeError(f"a forked child failed:\n{text}")
+    exc.__cause__ = ChildTraceback(text)
+    return False, exc

@@ -147,6 +147,26 @@ def test_forked_calls_all_run_and_in_other_processes(tmp_path):
     assert {f.read_text().split()[-1] for f in files} == {str(os.getpid())}
 
 
+def test_forked_calls_return_their_values_in_call_order():
+    from fowt_tune.parallel import can_fork, run_forked
+
+    def value(i):
+        return lambda: (i, os.getpid(), np.arange(i, dtype=float) ** 2)
+
+    got = run_forked([value(i) for i in range(3)])
+    assert [v[0] for v in got] == [0, 1, 2]
+    for i, (_, _, squares) in enumerate(got):
+        np.testing.assert_array_equal(squares, np.arange(i) ** 2.0)
+    assert got[0][1] == os.getpid()
+    assert len({v[1] for v in got}) == (3 if can_fork() else 1)
+    assert [v[0] for v in run_forked([value(i) for i in range(3)], jobs=1)] == [0, 1, 2]
+    # a child whose value does not pickle: pickle's own error, with the child's traceback
+    if can_fork():
+        with pytest.raises(Exception, match="lock") as info:
+            run_forked([value(0), lambda: threading.Lock()])
+        assert "Traceback" in str(info.value.__cause__)
+
+
 def test_a_forked_failure_is_raised_here_after_the_others_finish(tmp_path):
     from fowt_tune.inputs.errors import InputError
     from fowt_tune.parallel import ChildTraceback, can_fork, run_forked
