@@ -115,7 +115,7 @@ def schedule(case_file, outdir, template, perf_file, force, plots, report_format
     if not quiet and fmt == "text":
         for note in case.notes:
             click.echo(note if note.startswith("warning [") else f"note: {note}", err=True)
-    result = tune(case, template=_template_values(template))
+    result = tune(case, template=_template_values(template), jobs=None)
     files = tuning_files(result, outdir, template=template, force_template=force,
                          perf_file=perf_file)
     if parquet:
@@ -205,7 +205,7 @@ def regenerate(list_file, check_only, force, quiet, fmt):
     from ..outputs.files import write_outputs
     from ..outputs.regenerate import load_list, render_entry, stale_files
 
-    rendered = [(entry, render_entry(entry)) for entry in load_list(list_file)]
+    rendered = [(entry, render_entry(entry, jobs=None)) for entry in load_list(list_file)]
     stale = [path for _, files in rendered for path in stale_files(files)]
     result(check=check_only, stale=[str(p) for p in stale])
     if check_only:

@@ -258,7 +258,7 @@ def _case_step(case_file, wind, duration, t_step, dt, amp, out_csv, out_png):
     from ..paper import paper_claims, step_facts
     from ..tuning.schedule import tune
 
-    result = tune(load_case(case_file))
+    result = tune(load_case(case_file), jobs=None)
     f = result.columns  # numpy columns: no pandas for one operating point
     i = R.nearest_point(f["wind_speed"], wind)
     w = float(f["wind_speed"][i])

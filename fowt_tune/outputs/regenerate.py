@@ -66,8 +66,9 @@ def load_list(path) -> list:
     return entries
 
 
-def render_entry(entry) -> dict:
-    """The files of one entry, rendered (Path -> text)."""
+def render_entry(entry, *, jobs=1) -> dict:
+    """The files of one entry, rendered (Path -> text); ``jobs`` as in
+    :func:`fowt_tune.tuning.schedule.tune`."""
     from ..inputs.case import load_case, with_overrides
     from .files import tuning_files
     from ..tuning.schedule import tune
@@ -75,7 +76,7 @@ def render_entry(entry) -> dict:
     case = load_case(entry.case_path)
     if entry.overrides:
         case = with_overrides(case, entry.overrides)
-    return tuning_files(tune(case), entry.outdir)
+    return tuning_files(tune(case, jobs=jobs), entry.outdir)
 
 
 def stale_files(files: dict) -> list:

@@ -22,11 +22,15 @@ The filter is chosen to reach the target at the most points, then to maximise th
 achieved damping, then the smallest rotor damping. The number of points reached is exact
 from the crossings of every candidate; only candidates tied on it are scored on the
 best-reachable search, first coarsely (:data:`COARSE_SAMPLES` samples), then the best
-:data:`COARSE_KEEP` in full.
+:data:`COARSE_KEEP` in full. The candidates are scored in :data:`SCORE_CHUNKS` fixed chunks
+and the best :data:`COARSE_KEEP` evaluated one each, in forked processes where ``jobs``
+allows (:func:`fowt_tune.parallel.run_forked`): the same batches either way, so the design
+does not depend on ``jobs``.
 """
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,6 +38,7 @@ import numpy as np
 from ..core.rosco_loop import Loop, LoopModes, build_loop, loop_modes
 from ..core.rosco_stability import (affine_polynomials, damping_crossing_gains,
                                      stable_k_beta_interval)
+from ..parallel import run_forked
 
 #: Default grid of F_FlCornerFreq natural frequencies. [rad/s]
 DEFAULT_CORNERS = tuple(np.round(np.geomspace(0.1, 2.0, 11), 4))
@@ -50,6 +55,9 @@ COARSE_SAMPLES, COARSE_ITERATIONS, COARSE_KEEP = 15, 0, 2
 #: Golden-section iterations of the full best-reachable search (0.618^25 ≈ 6e-6 of one
 #: sample interval). [-]
 GOLDEN_ITERATIONS = 25
+#: Candidate filters are scored in this many fixed chunks (one process each where ``jobs``
+#: allows); fixed, so that the batches, and with them the round-off, do not depend on jobs.
+SCORE_CHUNKS = 2
 
 
 @dataclass
@@ -266,9 +274,20 @@ def _keys(plant, k_P, k_I, candidates, zeta_target, samples, zeta_rot_min, nu_ro
     return keys
 
 
+def _chunked_keys(plant, k_P, k_I, candidates, zeta_target, samples, zeta_rot_min,
+                  nu_rot_min, gen_speed, jobs):
+    """:func:`_keys` of the candidates in :data:`SCORE_CHUNKS` fixed chunks, run at once in
+    forked processes where ``jobs`` allows."""
+    bounds = np.linspace(0, len(candidates), SCORE_CHUNKS + 1).round().astype(int)
+    calls = [functools.partial(_keys, plant, k_P, k_I, candidates[a:b], zeta_target, samples,
+                               zeta_rot_min, nu_rot_min, gen_speed)
+             for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
+    return [key for keys in run_forked(calls, jobs=jobs) for key in keys]
+
+
 def design_floating_feedback(plant, k_P, k_I, settings, zeta_target, *, corners=None,
                              dampings=None, high_pass=None, samples=61, zeta_rot_min=None,
-                             nu_rot_min=None, gen_speed=None) -> FloatingDesign:
+                             nu_rot_min=None, gen_speed=None, jobs=1) -> FloatingDesign:
     """Choose the floating-feedback filter (one) and k_beta per point for a target zeta_plt.
 
     Parameters
@@ -295,6 +314,9 @@ def design_floating_feedback(plant, k_P, k_I, settings, zeta_target, *, corners=
         Floors on the coupled rotor mode's damping [-] and frequency [rad/s].
     gen_speed : array_like, optional
         Operating generator speed (VS_ConstPower = 1). [rad/s]
+    jobs : int, optional
+        Processes the search may use (forked, Linux; None: one per core). The design is the
+        same for every value.
 
     Returns
     -------
@@ -319,21 +341,23 @@ def design_floating_feedback(plant, k_P, k_I, settings, zeta_target, *, corners=
     args = (plant, k_P, k_I, None, zeta_target, None, zeta_rot_min, nu_rot_min, gen_speed)
     # n_reached is exact from the crossings alone; only candidates tied on it need the
     # (costly) best-reachable search, first coarse, then in full for the best COARSE_KEEP
-    keys = _keys(*args[:3], candidates, *args[4:])
+    keys = _chunked_keys(*args[:3], candidates, *args[4:], jobs)
     top = max(key[0] for key in keys)
     tied = [i for i, key in enumerate(keys) if key[0] == top]
     if len(tied) > 1 and top < len(zeta_target):
-        coarse = _keys(*args[:3], [candidates[i] for i in tied], zeta_target,
-                       min(samples, COARSE_SAMPLES), *args[6:])
+        coarse = _chunked_keys(*args[:3], [candidates[i] for i in tied], zeta_target,
+                               min(samples, COARSE_SAMPLES), *args[6:], jobs)
         for i, key in zip(tied, coarse):
             keys[i] = key
     scores = [{"corner": s.F_FlCornerFreq[0], "damping": s.F_FlCornerFreq[1],
                "high_pass": s.F_FlHighPassFreq, "n_reached": key[0], "min_zeta": key[1]}
               for s, key in zip(candidates, keys)]
     order = sorted(tied, key=lambda i: keys[i], reverse=True)
+    evaluated = run_forked([functools.partial(evaluate, candidates[i], samples,
+                                              GOLDEN_ITERATIONS) for i in order[:COARSE_KEEP]],
+                           jobs=jobs)
     best = None
-    for i in order[:COARSE_KEEP]:
-        key, full = evaluate(candidates[i], samples, GOLDEN_ITERATIONS)
+    for key, full in evaluated:
         if best is None or key > best[0]:
             best = full
     _, s, k, reach, final, adm, lo, hi = best

@@ -401,7 +401,7 @@ def filtered_loop_analysis(plant, gains, settings, *, intervals=True, gen_speed=
             "phi_nmpz_zero": np.real(phi_z), "omega_zero": omega_z}
 
 
-def tune(case, points=None, template=None) -> TuningResult:
+def tune(case, points=None, template=None, *, jobs=1) -> TuningResult:
     """Compute the gain schedule and its closed-loop analysis for a case.
 
     Parameters
@@ -413,6 +413,9 @@ def tune(case, points=None, template=None) -> TuningResult:
         DISCON values (ROSCO names) of the template the result will be patched into: the
         loop designed for and analysed is then the template's
         (:func:`fowt_tune.tuning.rosco_parameters.loop_parameters`).
+    jobs : int, optional
+        Processes the floating-feedback filter search may fork (Linux; None: one per
+        core; :func:`coupled_design`). The result is the same for every value.
 
     Returns
     -------
@@ -428,7 +431,7 @@ def tune(case, points=None, template=None) -> TuningResult:
     extra, design = {}, None
     controls = dict(inputs.controls)
     if controls["strategy"] in REAL_LOOP_STRATEGIES and above.any():
-        design = coupled_design(inputs, settings, case)
+        design = coupled_design(inputs, settings, case, jobs=jobs)
         discon.update({"F_FlCornerFreq": tuple(design.settings.F_FlCornerFreq),
                        "F_FlHighPassFreq": design.settings.F_FlHighPassFreq})
         settings = design.settings
@@ -440,7 +443,7 @@ def tune(case, points=None, template=None) -> TuningResult:
     return result
 
 
-def coupled_design(inputs, settings, case, index=0):
+def coupled_design(inputs, settings, case, index=0, *, jobs=1):
     """The ``coupled`` / ``recommended`` strategies on ROSCO's loop: one floating-feedback
     filter and k_beta per point.
 
@@ -463,6 +466,9 @@ def coupled_design(inputs, settings, case, index=0):
         ``control.zeta_rot_min`` / ``control.nu_rot_min`` floors, when given.
     index : int
         The variant.
+    jobs : int, optional
+        Processes the filter search may fork (None: one per core); the design is the same
+        for every value.
 
     Returns
     -------
@@ -493,7 +499,7 @@ def coupled_design(inputs, settings, case, index=0):
             nu_rot_min = RECOMMENDED_NU_ROT_MIN_FRACTION * float(np.min(nu_rot[rows]))
     design = design_floating_feedback(plant.take(rows), k_P[rows], k_I[rows], settings,
                                       target[rows], zeta_rot_min=zeta_rot_min,
-                                      nu_rot_min=nu_rot_min)
+                                      nu_rot_min=nu_rot_min, jobs=jobs)
     lowered = np.zeros(len(rows), bool)
     if recommended and not design.reachable.all():
         best = np.where(np.isfinite(design.zeta_plt), design.zeta_plt, np.nan)

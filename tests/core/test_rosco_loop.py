@@ -260,6 +260,42 @@ def test_floating_design_reaches_the_target_or_the_best_reachable(shipped):
     np.testing.assert_allclose(r.filter_phase, np.degrees(np.angle(h)))
 
 
+def test_floating_design_is_the_same_forked(shipped, monkeypatch):
+    """With jobs=2 the exact scoring, the coarse scoring of the tied candidates (two of four
+    tie here) and the two full evaluations each run in a forked process
+    (fowt_tune.parallel.run_forked); the design equals the one-process design bit for bit."""
+    import os
+
+    from fowt_tune import parallel
+    from fowt_tune.core.laws import speed_pi_gains
+    from fowt_tune.tuning.floating_design import design_floating_feedback
+
+    plant, v, _ = _above(CASE)
+    plant = plant.take(np.isin(v, (11.0, 14.0, 20.0)))
+    k_P, k_I = speed_pi_gains(plant, 1.0, 0.2)
+    args = (plant, k_P, k_I, LoopSettings.from_discon(shipped), 0.25)
+    options = dict(corners=(0.213, 0.4), dampings=(0.7, 1.0), samples=41)
+    serial = design_floating_feedback(*args, **options)
+    assert sorted(x["n_reached"] for x in serial.scores) == [0, 0, 1, 1]   # a tie
+    forks = []
+    real_fork = os.fork
+
+    def counting_fork():
+        pid = real_fork()
+        if pid:
+            forks.append(pid)
+        return pid
+
+    monkeypatch.setattr(parallel.os, "fork", counting_fork)
+    forked = design_floating_feedback(*args, **options, jobs=2)
+    assert len(forks) == (3 if parallel.can_fork() else 0)
+    assert forked.settings == serial.settings and forked.scores == serial.scores
+    for name in ("k_beta", "reachable", "zeta_plt", "nu_plt", "zeta_rot", "nu_rot",
+                 "k_beta_lo", "k_beta_hi", "filter_gain", "filter_phase"):
+        np.testing.assert_array_equal(getattr(forked, name), getattr(serial, name),
+                                      err_msg=name)
+
+
 def test_minimum_pitch_table_clips_and_reevaluates(shipped):
     """PS_BldPitchMin of the shipped file lifts the pitch at 10.5 m/s (table 2.58°); the
     re-evaluated sensitivities are the surface's at the clipped pitch (central difference of
