@@ -208,6 +208,29 @@ def fortran_real(word: str):
     return float(w) if _FORTRAN_REAL.fullmatch(w) else None
 
 
+#: A line of whitespace-separated Fortran REAL literals (exponent letter already ``e``).
+_FORTRAN_LINE = re.compile(r"\s*(?:[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?(?:\s+|$))+")
+
+
+def fortran_reals(line: str):
+    """The Fortran REAL literals of one line as floats (:func:`fortran_real` of each
+    whitespace-separated token, at the cost of one match); None if a token is not one or
+    the line is empty.
+
+    Parameters
+    ----------
+    line : str
+
+    Returns
+    -------
+    numpy.ndarray or None
+    """
+    text = line.replace("d", "e").replace("D", "e")
+    if not _FORTRAN_LINE.fullmatch(text):
+        return None
+    return np.array(text.split(), float)
+
+
 def _read_rosco_layout(path: Path) -> CpSurface:
     """The file read by position, as ROSCO's ``ReadCpFile`` does: pitch [deg] on line 5, TSR
     on line 7, then the Cp, Ct and Cq tables from line 13, each ``len(TSR)`` rows of
@@ -218,10 +241,10 @@ def _read_rosco_layout(path: Path) -> CpSurface:
     def numbers(i, what):
         if i >= len(lines):
             raise InputError(f"file ends before the {what}", path=path, line=i + 1)
-        vals = [fortran_real(w) for w in lines[i].split()]
-        if not vals or any(v is None for v in vals):
+        vals = fortran_reals(lines[i])
+        if vals is None:
             raise InputError(f"expected the {what} (numbers) here", path=path, line=i + 1)
-        return np.array(vals, float)
+        return vals
 
     pitch = np.deg2rad(numbers(4, "pitch angle vector"))
     tsr = numbers(6, "TSR vector")

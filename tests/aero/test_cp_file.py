@@ -491,6 +491,41 @@ def test_strict_reading_accepts_fortran_reals(tmp_path):
     np.testing.assert_allclose(strict.cp, read_cp_surface(CP_FILE).cp, rtol=1e-15)
 
 
+def _token_strategy():
+    from hypothesis import strategies as st
+
+    digits = st.text("0123456789", min_size=1, max_size=4)
+    real = st.builds(lambda sign, a, dot, b, e, es, ed: f"{sign}{a}{dot}{b}{e}{es}{ed}" if e
+                     else f"{sign}{a}{dot}{b}",
+                     st.sampled_from(["", "+", "-"]), digits, st.sampled_from(["", "."]),
+                     st.text("0123456789", max_size=3), st.sampled_from(["", "e", "E", "d", "D"]),
+                     st.sampled_from(["", "+", "-"]), digits)
+    junk = st.sampled_from(["x", "nan", "inf", "1e", "--1", ".", "1.2.3", "1_0", "e5", "0x1"])
+    return st.one_of(real, real, real, junk)
+
+
+def test_one_match_per_line_equals_the_token_by_token_reading():
+    """fortran_reals (the strict reader's fast path) against fortran_real of each token."""
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    from fowt_tune.aero.cp_file import fortran_real, fortran_reals
+
+    @settings(max_examples=400, deadline=None)
+    @given(st.lists(_token_strategy(), max_size=6), st.sampled_from([" ", "  ", "\t", " \t "]),
+           st.sampled_from(["", " ", "  "]))
+    def check(tokens, sep, pad):
+        line = pad + sep.join(tokens) + pad
+        slow = [fortran_real(w) for w in line.split()]
+        fast = fortran_reals(line)
+        if not slow or any(v is None for v in slow):
+            assert fast is None
+        else:
+            assert fast is not None and fast.tolist() == slow
+
+    check()
+
+
 @pytest.mark.parametrize("edit, message", [
     (lambda lines: lines.__setitem__(12, lines[12] + " 0.1"), "Cp table row 1 has 37 values"),
     (lambda lines: lines.__setitem__(13, lines[13].replace(lines[13].split()[2], "x", 1)),
