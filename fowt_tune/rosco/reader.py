@@ -372,23 +372,27 @@ def split_words(line: str) -> list:
     return [w[:MAX_PARAM_LENGTH] for w in _SEPARATORS.split(line) if w]
 
 
-def _entry_of(number: int, text: str):
-    """The name-like entry on a line: values first, then the first word of the comment."""
-    stripped = text.strip()
-    if not stripped or stripped.startswith("!") or stripped.startswith("#"):
-        return None
+def _scan_line(number: int, text: str):
+    """(the name-like entry on a line or None, the words of its first
+    :data:`MAX_LINE_LENGTH` characters). The entry: values first, then the first word of the
+    comment. '!' is a separator, so the words of the line are those before it and after it:
+    each part is split once."""
     left, bang, right = text.partition("!")
     values = split_words(left)
+    names = split_words(right) if bang else []
+    words = values + names if len(text) <= MAX_LINE_LENGTH else split_words(
+        text[:MAX_LINE_LENGTH])
+    stripped = text.strip()
+    if not stripped or stripped.startswith("!") or stripped.startswith("#"):
+        return None, words
     if bang:
-        names = split_words(right)
         if not values or not names:
-            return None
-        return Entry(names[0], number, tuple(values), text)
-    words = split_words(text)
-    for i, w in enumerate(words):
+            return None, words
+        return Entry(names[0], number, tuple(values), text), words
+    for i, w in enumerate(values):
         if i > 0 and _parse_float(w) is None:
-            return Entry(w, number, tuple(words[:i]), text)
-    return None
+            return Entry(w, number, tuple(values[:i]), text), words
+    return None, words
 
 
 def _parse_int(word: str):
@@ -414,8 +418,9 @@ def _list_directed(line: str, n: int):
 class _LineIndex:
     """Upper-cased words per line, indexed by position for ROSCO's ``FindLine``."""
 
-    def __init__(self, words_per_line):
+    def __init__(self, words_per_line, original=None):
         self.words_per_line = words_per_line
+        self.original = original  # the same words as written (string values keep their case)
         self._by_position = {}
 
     def find(self, name: str, word_index: int):
@@ -463,7 +468,8 @@ def _read_parameter(lines, name, kind, length_spec, counts, words_per_line=None)
     par.line = idx + 1
     text = lines[idx][:MAX_LINE_LENGTH]
     if length is None:
-        word = split_words(text)[0]
+        original = getattr(words_per_line, "original", None)
+        word = original[idx][0] if original is not None else split_words(text)[0]
         if kind == "str":
             par.value = word
         else:
@@ -501,9 +507,11 @@ def parse_discon(text: str, path="DISCON.IN") -> DisconFile:
     lines = text.replace("\r\n", "\n").split("\n")
     if lines and lines[-1] == "":
         lines.pop()
-    entries = [e for e in (_entry_of(i + 1, t) for i, t in enumerate(lines)) if e is not None]
+    scanned = [_scan_line(i + 1, t) for i, t in enumerate(lines)]
+    entries = [entry for entry, _ in scanned if entry is not None]
+    original = [line_words for _, line_words in scanned]
     counts, params = {}, {}
-    words = _LineIndex([[w.upper() for w in split_words(t[:MAX_LINE_LENGTH])] for t in lines])
+    words = _LineIndex([[w.upper() for w in line_words] for line_words in original], original)
     for name, (kind, length) in ROSCO_PARAMETERS.items():
         gate = _ONLY_IF_POSITIVE.get(name)
         if gate is not None and not (counts.get(gate) or 0) > 0:

@@ -47,6 +47,28 @@ def test_words_like_rosco():
     assert len(split_words("x" * 300)[0]) == 200
 
 
+def test_a_line_is_split_once_into_the_words_rosco_finds():
+    """parse_discon splits each line once, before and after its first '!', and indexes the
+    words of both parts for ROSCO's FindLine: the same words as GetWords of the line's first
+    2048 characters ('!' is a separator), for any mix of separators, comments and lengths."""
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    from fowt_tune.rosco.reader import MAX_LINE_LENGTH, _scan_line
+
+    pieces = st.sampled_from(["1.5", "x", "Fl_Kp", "!", " ", "  ", ",", ";", "'", '"', "\t",
+                              "!!", "#", "-2", "1*3", "a" * 250, "b" * 1200])
+
+    @settings(max_examples=300, deadline=None)
+    @given(st.lists(pieces, max_size=12))
+    def check(parts):
+        line = "".join(parts)
+        _, words = _scan_line(1, line)
+        assert words == split_words(line[:MAX_LINE_LENGTH])
+
+    check()
+
+
 def test_shipped_file_reads_like_rosco():
     d = read_discon(TEMPLATE)
     assert all(p.ok for p in d.parameters.values())
