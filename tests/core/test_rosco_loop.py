@@ -260,12 +260,10 @@ def test_floating_design_reaches_the_target_or_the_best_reachable(shipped):
     np.testing.assert_allclose(r.filter_phase, np.degrees(np.angle(h)))
 
 
-def test_floating_design_is_the_same_forked(shipped, monkeypatch):
+def test_floating_design_is_the_same_forked(shipped, forks):
     """With jobs=2 the exact scoring, the coarse scoring of the tied candidates (two of four
     tie here) and the two full evaluations each run in a forked process
     (fowt_tune.parallel.run_forked); the design equals the one-process design bit for bit."""
-    import os
-
     from fowt_tune import parallel
     from fowt_tune.core.laws import speed_pi_gains
     from fowt_tune.tuning.floating_design import design_floating_feedback
@@ -277,16 +275,6 @@ def test_floating_design_is_the_same_forked(shipped, monkeypatch):
     options = dict(corners=(0.213, 0.4), dampings=(0.7, 1.0), samples=41)
     serial = design_floating_feedback(*args, **options)
     assert sorted(x["n_reached"] for x in serial.scores) == [0, 0, 1, 1]   # a tie
-    forks = []
-    real_fork = os.fork
-
-    def counting_fork():
-        pid = real_fork()
-        if pid:
-            forks.append(pid)
-        return pid
-
-    monkeypatch.setattr(parallel.os, "fork", counting_fork)
     forked = design_floating_feedback(*args, **options, jobs=2)
     assert len(forks) == (3 if parallel.can_fork() else 0)
     assert forked.settings == serial.settings and forked.scores == serial.scores

@@ -280,26 +280,14 @@ def test_speed_pi_filtered_places_the_pi_on_the_loop_of_the_file():
 
 
 @pytest.mark.parametrize("fixture", ["quickstart", "coupled_025"])
-def test_the_filter_search_is_the_same_in_one_process_or_forked(fixture, request, monkeypatch):
+def test_the_filter_search_is_the_same_in_one_process_or_forked(fixture, request, forks):
     """tune(jobs=2) forks the floating-feedback filter search (fowt_tune.parallel.run_forked)
     and gives exactly the result of jobs=1: the same filter, the same k_beta and every column
     bit for bit. coupled_025 has unreachable points, so the coarse and full best-reachable
     searches run too."""
-    import os
-
     from fowt_tune import parallel
 
     serial = request.getfixturevalue(fixture)
-    forks = []
-    real_fork = os.fork
-
-    def counting_fork():
-        pid = real_fork()
-        if pid:
-            forks.append(pid)
-        return pid
-
-    monkeypatch.setattr(parallel.os, "fork", counting_fork)
     forked = tune(serial.case, jobs=2)
     assert len(forks) >= (1 if parallel.can_fork() else 0)
     assert forked.design.settings == serial.design.settings
