@@ -62,7 +62,8 @@ def read_user_text(path, what: str, *, encoding: str = "utf-8", errors: str = "s
     Raises
     ------
     InputError
-        ``<what> not found``, a folder given for a file, or ``cannot read the <what>: ...``.
+        ``<what> not found``, a folder given for a file, or ``cannot read the <what>: ...``
+        (also for a file name with a NUL character).
     """
     path = Path(path)
     try:
@@ -73,6 +74,9 @@ def read_user_text(path, what: str, *, encoding: str = "utf-8", errors: str = "s
         raise InputError(f"cannot read the {what}: it is a folder", path=path) from None
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"cannot read the {what}: {exc}", path=path) from None
+    except ValueError:  # what the OS cannot take as a file name
+        raise InputError(f"cannot read the {what}: the file name {str(path)!r} contains a NUL "
+                         "character", path=path) from None
 
 
 #: Distribution names of optional packages whose import name differs.

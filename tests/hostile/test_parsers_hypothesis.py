@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from fowt_tune.inputs.errors import InputError
@@ -191,6 +191,7 @@ spec_text = st.one_of(
 
 @FAST
 @given(text=spec_text)
+@example(text="file:\x00")  # a NUL in a file name: open() raises ValueError
 def test_wind_and_wave_strings(tmp_path, text):
     from fowt_tune.simulate.environment import parse_waves, parse_wind
 
