@@ -67,8 +67,19 @@ def load_list(path) -> list:
 
 
 def render_entry(entry, *, jobs=1) -> dict:
-    """The files of one entry, rendered (Path -> text); ``jobs`` as in
-    :func:`fowt_tune.tuning.schedule.tune`."""
+    """The files of one entry, rendered.
+
+    Parameters
+    ----------
+    entry : Entry
+        One committed tuning of the list (:func:`load_list`).
+    jobs : int, optional
+        As in :func:`fowt_tune.tuning.schedule.tune` (None: one per core).
+
+    Returns
+    -------
+    dict of Path -> str
+    """
     from ..inputs.case import load_case, with_overrides
     from .files import tuning_files
     from ..tuning.schedule import tune
