@@ -229,3 +229,32 @@ def regenerate(list_file, check_only, force, quiet, fmt):
                    f"({len(files) - len(todo)} unchanged)", err=True)
     result(written=written)
     click.echo(f"wrote {len(written)} files")
+
+
+def run():
+    """The ``fowt-tune`` console script (and ``python -m fowt_tune``): :func:`main`, then exit.
+
+    Once the command has returned and stdout/stderr are flushed, the process ends with the
+    command's exit code at once (``os._exit``), without the interpreter's teardown of every
+    module (numpy's thread pool among them): tens of milliseconds a command line gains
+    nothing from. Every file is closed by then (all writes are atomic, in ``with`` blocks);
+    a bug's traceback still goes the usual way. Tests call :func:`main` (click's runner).
+    """
+    import os
+
+    try:
+        main()
+        code = 0
+    except SystemExit as exc:
+        code = exc.code
+    if code is None:
+        code = 0
+    elif not isinstance(code, int):
+        print(code, file=sys.stderr)  # what sys.exit("message") does
+        code = 1
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe (| head): nothing more to say
+            pass
+    os._exit(code)
