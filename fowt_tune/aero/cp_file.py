@@ -209,7 +209,7 @@ def fortran_real(word: str):
 
 
 #: A line of whitespace-separated Fortran REAL literals (exponent letter already ``e``).
-_FORTRAN_LINE = re.compile(r"\s*(?:[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?(?:\s+|$))+")
+_FORTRAN_LINE = re.compile(rf"\s*(?:{_FORTRAN_REAL.pattern}(?:\s+|$))+")
 
 
 def fortran_reals(line: str):
