@@ -124,11 +124,15 @@ def _crossing_design(A, b, c, k_cand, target, floors, tol=TOLERANCE, polish=4):
     ``target`` (:func:`~fowt_tune.core.rosco_stability.damping_crossing_gains`); they are
     tried by increasing |k_beta| and accepted where :func:`loop_modes` names that root the
     platform mode (|zeta_plt − target| <= ``tol`` after at most ``polish`` secant steps on
-    round-off) and the loop is admissible. Returns k (N,), NaN where none is accepted.
+    round-off) and the loop is admissible.
+
+    Returns k (N,), NaN where none is accepted, and the (rows, LoopModes) pieces of the
+    accepted rows at that k (what :func:`loop_modes` gives there, already computed).
     """
     order = np.argsort(np.where(np.isfinite(k_cand), np.abs(k_cand), np.inf), axis=-1)
     k_cand = np.take_along_axis(k_cand, order, -1)
     k_out = np.full(A.shape[0], np.nan)
+    pieces = []
     for j in range(k_cand.shape[-1]):
         todo = np.flatnonzero(np.isnan(k_out) & np.isfinite(k_cand[:, j]))
         if todo.size == 0:
@@ -152,11 +156,41 @@ def _crossing_design(A, b, c, k_cand, target, floors, tol=TOLERANCE, polish=4):
             en = mn.zeta_plt - tb[near]
             if np.all(np.abs(en) <= tol):
                 break
+        plain = ok.copy()
         if polish_now:
             k[near] = kn
             ok[near] = _admissible(mn, *floors) & (np.abs(en) <= tol)
+            plain[near] = False
+            pieces.append((todo[near][ok[near]], _rows(mn, ok[near])))
+        pieces.append((todo[plain], _rows(m, plain)))
         k_out[todo[ok]] = k[ok]
-    return k_out
+    return k_out, pieces
+
+
+def _rows(modes, select):
+    """The rows ``select`` (mask or indices) of a flat-batch LoopModes."""
+    return LoopModes(**{f: getattr(modes, f)[select] for f in LoopModes.__dataclass_fields__})
+
+
+def _nan_modes(n, m):
+    """A flat-batch LoopModes of ``n`` rows of NaN (``m`` eigenvalues each)."""
+    fields = {f: np.full(n, np.nan) for f in LoopModes.__dataclass_fields__}
+    fields.update(eigenvalues=np.full((n, m), complex(np.nan, np.nan)),
+                  platform_eigenvalue=np.full(n, complex(np.nan, np.nan)),
+                  rotor_eigenvalue=np.full(n, complex(np.nan, np.nan)))
+    return LoopModes(**fields)
+
+
+def _gather(n, pieces):
+    """One flat-batch LoopModes of ``n`` rows from (rows, LoopModes) pieces covering each
+    row once."""
+    out = {}
+    for f in LoopModes.__dataclass_fields__:
+        parts = [getattr(modes, f) for _, modes in pieces]
+        out[f] = np.empty((n,) + parts[0].shape[1:], np.result_type(*parts))
+        for (rows, _), part in zip(pieces, parts):
+            out[f][rows] = part
+    return LoopModes(**out)
 
 
 def _best_reachable(A, b, c, lo_c, hi_c, samples, floors, golden_iterations):
@@ -201,7 +235,8 @@ def _per_point(plant, k_P, k_I, settings, zeta_target, samples, zeta_rot_min, nu
 
     Exact crossings first (:func:`_crossing_design`), the best reachable damping
     (:func:`_best_reachable`, ``samples`` k_beta samples) only where the target is not met;
-    ``samples=None`` skips that search (k_beta NaN there).
+    ``samples=None`` skips that search (k_beta NaN there). Returns k_beta, reached,
+    the modes at k_beta (NaN where k_beta is NaN), admissible, and the stable interval.
     """
     base = settings if isinstance(settings, Loop) else build_loop(
         plant, k_P, k_I, 0.0, settings=settings, gen_speed=gen_speed)
@@ -221,14 +256,28 @@ def _per_point(plant, k_P, k_I, settings, zeta_target, samples, zeta_rot_min, nu
     A = base.A.reshape((-1, m_size, m_size))
     b, c = bk.reshape((-1, m_size)), ck.reshape((-1, m_size))
     stable_any = ~np.isnan(lo).ravel()
-    k_cross = _crossing_design(A, b, c, k_cand.reshape((A.shape[0], -1)), target.ravel(),
-                               floors)
+    k_cross, pieces = _crossing_design(A, b, c, k_cand.reshape((A.shape[0], -1)),
+                                       target.ravel(), floors)
     k_out = np.where(stable_any, k_cross, np.nan)
     rest = np.flatnonzero(stable_any & np.isnan(k_cross))
     if rest.size and samples:
         k_out[rest] = _best_reachable(A[rest], b[rest], c[rest], lo_c.ravel()[rest],
                                       hi_c.ravel()[rest], samples, floors, golden_iterations)
-    final = loop_modes(A + np.nan_to_num(k_out)[:, None, None] * (b[:, :, None] * c[:, None, :]))
+    # the modes at an accepted crossing are known already; the other rows with a k_beta are
+    # solved, and those without one (not admissible, so never read) are NaN
+    pieces = [(rows[stable_any[rows]], _rows(modes, stable_any[rows]))
+              for rows, modes in pieces]
+    other = np.ones(A.shape[0], bool)
+    for rows, _ in pieces:
+        other[rows] = False
+    solve = other & np.isfinite(k_out)
+    if solve.any():
+        k_solve = k_out[solve]
+        pieces.append((np.flatnonzero(solve), loop_modes(
+            A[solve] + k_solve[:, None, None] * (b[solve][:, :, None] * c[solve][:, None, :]))))
+    pieces.append((np.flatnonzero(other & ~solve), _nan_modes(int((other & ~solve).sum()),
+                                                               m_size)))
+    final = _gather(A.shape[0], pieces)
     final = LoopModes(**{f: np.reshape(getattr(final, f), shape + np.shape(getattr(final, f))[1:])
                          for f in LoopModes.__dataclass_fields__})
     k_out = k_out.reshape(shape)

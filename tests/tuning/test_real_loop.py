@@ -293,3 +293,35 @@ def test_the_filter_search_is_the_same_in_one_process_or_forked(fixture, request
     assert forked.design.settings == serial.design.settings
     np.testing.assert_array_equal(forked.design.k_beta_all, serial.design.k_beta_all)
     pd.testing.assert_frame_equal(forked.frame, serial.frame, check_exact=True)
+
+
+def test_the_search_reuses_the_modes_it_accepted_exactly():
+    """Per candidate filter and point the search keeps the modes it computed where it accepted
+    a k_beta (a crossing of the target damping, secant-polished or not) instead of solving
+    them again: they equal loop_modes of the loop rebuilt at that k_beta bit for bit, over
+    every default filter (targets 0.05 and 0.25: most crossings accepted, most not), and are
+    NaN exactly where no k_beta was found."""
+    from fowt_tune.tuning.floating_design import (DEFAULT_CORNERS, DEFAULT_DAMPINGS,
+                                                  _per_point, _stacked)
+
+    plant, gains = _plant_and_gains()
+    base = LoopSettings.from_discon(tune(load_case(CASE)).discon)
+    candidates = [base.replace(F_FlCornerFreq=(float(w), float(z)))
+                  for w in DEFAULT_CORNERS for z in DEFAULT_DAMPINGS]
+    stacked = _stacked(plant, gains.k_P, gains.k_I, candidates, None)
+    found = 0
+    for target in (0.05, 0.25):
+        k, _, final, adm, _, _ = _per_point(plant, gains.k_P, gains.k_I, stacked, target,
+                                            None, None, None, None)
+        has = np.isfinite(k)
+        A = stacked.A[has] + k[has][:, None, None] * (stacked.b_k[has][:, :, None]
+                                                       * stacked.c_k[has])
+        direct = loop_modes(A)
+        for name in ("eigenvalues", "zeta_plt", "nu_plt", "zeta_rot", "nu_rot", "max_real",
+                     "platform_share", "rotor_share"):
+            np.testing.assert_array_equal(getattr(final, name)[has], getattr(direct, name),
+                                          err_msg=name)
+            assert np.isnan(getattr(final, name)[~has]).all(), name
+        assert not adm[~has].any()
+        found += has.sum()
+    assert 0 < found < 2 * k.size
