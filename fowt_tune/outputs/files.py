@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import contextlib
 import os
-import tempfile
 from pathlib import Path
 
 from ..inputs.errors import InputError, read_user_text
@@ -47,14 +46,10 @@ def atomic_target(path):
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp" + path.suffix,
-                               dir=path.parent)
+    fd, tmp = create_beside(path, ".tmp" + path.suffix)
     os.close(fd)
     try:
-        yield Path(tmp)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the usual file mode
+        yield tmp
         os.replace(tmp, path)
     except BaseException:
         try:
@@ -62,6 +57,35 @@ def atomic_target(path):
         except FileNotFoundError:
             pass
         raise
+
+
+def create_beside(path, suffix):
+    """Create a new, empty, hidden file in ``path``'s folder, named after it, for writing.
+
+    The name (``.<name>.<process id><random hex><suffix>``) is new: the file is created
+    exclusively, so no other file is ever opened. Its mode is that of any new file (0666
+    less the umask), so the file that replaces ``path`` has the usual permissions.
+
+    Parameters
+    ----------
+    path : Path
+        The file it stands in for.
+    suffix : str
+
+    Returns
+    -------
+    fd : int
+        Open for writing (binary).
+    staged : Path
+    """
+    flags = (os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0)
+             | getattr(os, "O_BINARY", 0))
+    while True:
+        staged = path.with_name(f".{path.name}.{os.getpid()}{os.urandom(4).hex()}{suffix}")
+        try:
+            return os.open(staged, flags, 0o666), staged
+        except FileExistsError:
+            continue
 
 
 def write_atomic(path, text: str) -> None:
@@ -103,18 +127,15 @@ def write_outputs(files: dict, force: bool = False) -> list:
             missing = [p for p in [path.parent, *path.parent.parents] if not p.exists()]
             path.parent.mkdir(parents=True, exist_ok=True)
             made += missing  # deepest first
-            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-            staged.append((Path(tmp), path))
+            fd, tmp = create_beside(path, ".tmp")
+            staged.append((tmp, path))
             if isinstance(text, bytes):
                 with os.fdopen(fd, "wb") as handle:
                     handle.write(text)
             else:
                 with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
                     handle.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
         for tmp, path in staged:
-            os.chmod(tmp, 0o666 & ~umask)
             os.replace(tmp, path)
     except BaseException:
         for tmp, _ in staged:

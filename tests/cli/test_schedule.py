@@ -143,11 +143,9 @@ def test_example_report_has_the_warnings(example_run):
 
 
 def test_example_files_are_readable_like_any_other_file(example_run):
-    """BUG (output.py, write_atomic: tempfile.mkstemp creates the file with mode 0600 and
-    os.replace keeps it): outputs are private to the user instead of following the umask
-    like a normal write (0644 with umask 022). Fix: os.chmod(tmp, 0o666 & ~umask) before
-    os.replace (read the umask with os.umask(0); os.umask(old)), or keep the mode of the file
-    being replaced."""
+    """Outputs follow the umask like a normal write (0644 with umask 022). An old bug:
+    tempfile.mkstemp made the staged file 0600 and os.replace kept it; the staged file is
+    now created 0666 less the umask (fowt_tune.outputs.files.create_beside)."""
     proc, outdir = example_run
     umask = os.umask(0)
     os.umask(umask)

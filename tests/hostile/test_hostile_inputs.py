@@ -258,7 +258,8 @@ def test_full_disk_writes_nothing(example, monkeypatch):
 def test_read_only_folder_gives_one_error_line(example, monkeypatch):
     import errno
     import os
-    import tempfile
+
+    from fowt_tune.outputs import files
 
     _case(example)
     out = example / "out"
@@ -266,10 +267,10 @@ def test_read_only_folder_gives_one_error_line(example, monkeypatch):
     if os.geteuid() != 0:
         out.chmod(0o555)
     else:  # root ignores folder permissions: fail the way a read-only folder does
-        def mkstemp(*args, **kwargs):
+        def create_beside(*args, **kwargs):
             raise PermissionError(errno.EACCES, "Permission denied", str(out))
 
-        monkeypatch.setattr(tempfile, "mkstemp", mkstemp)
+        monkeypatch.setattr(files, "create_beside", create_beside)
     try:
         result = CliRunner().invoke(main, _schedule(example))
     finally:
