@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import functools
-import json
 import sys
 
 import click
@@ -257,6 +256,8 @@ def dumps(data) -> str:
     -------
     str
     """
+    import json
+
     return json.dumps(_clean(data), indent=2)
 
 

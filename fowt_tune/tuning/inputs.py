@@ -11,7 +11,6 @@ schedule and derivatives of :mod:`fowt_tune.aero.rotor`) or OpenFAST ``*.lin`` f
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 
 import numpy as np
@@ -353,6 +352,8 @@ def _per_point_rows(values, wind_speed, key, path, count):
     :func:`per_point` per distinct value."""
     if not isinstance(values, _Varied):
         return None if values is None else per_point(values, wind_speed, key, path)[None, :]
+    import json
+
     rows, pick = {}, []
     for value in values:
         token = json.dumps(value, sort_keys=True, default=repr)
@@ -367,6 +368,8 @@ def _variant_points(case, variants, points, where):
     variant changes a field its source depends on (a Cp surface depends on the turbine)."""
     if case.source_kind != "cp_surface":
         return [points] * len(variants)
+    import json
+
     from ..inputs.case import with_overrides
 
     cache, out = {}, []
