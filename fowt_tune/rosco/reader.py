@@ -395,20 +395,25 @@ def _scan_line(number: int, text: str):
     return None, words
 
 
+_INTEGER = re.compile(r"[+-]?\d+")
+_LIST_SEPARATORS = re.compile(r"[ ,\t]+")
+_REPEAT = re.compile(r"(\d+)\*(.+)")
+
+
 def _parse_int(word: str):
     """Parse a Fortran INTEGER literal; None if not one (``2.0`` is not an integer)."""
-    return int(word) if re.fullmatch(r"[+-]?\d+", word.strip()) else None
+    return int(word) if _INTEGER.fullmatch(word.strip()) else None
 
 
 def _list_directed(line: str, n: int):
     """The first ``n`` items of a Fortran list-directed read (``r*value`` repeats allowed)."""
     items = []
-    for tok in re.split(r"[ ,\t]+", line.strip()):
+    for tok in _LIST_SEPARATORS.split(line.strip()):
         if not tok:
             continue
         if tok.startswith("/"):
             break
-        m = re.fullmatch(r"(\d+)\*(.+)", tok)
+        m = _REPEAT.fullmatch(tok) if "*" in tok else None
         items.extend([m.group(2)] * int(m.group(1)) if m else [tok])
         if len(items) >= n:
             break
