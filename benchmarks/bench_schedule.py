@@ -85,10 +85,16 @@ def startup(runs):
 
     The commands run in turn, round after round, beside ``python -c "import numpy"``, so a
     machine whose speed drifts during the measurement shifts all of them alike; the ratio to
-    that floor is printed too (the number to compare between machines).
+    that floor is printed too (the number to compare between machines), and the import of
+    the core dependencies (numpy, click, yaml, pathlib) as the floor no start of ``schedule``
+    goes below.
     """
     tail = ["schedule", str(CASE), "-o", "{tmp}", "--force", "-q"]
-    commands = {"floor, python -c 'import numpy'": [sys.executable, "-c", "import numpy"]}
+    commands = {"floor, python -c 'import numpy'": [sys.executable, "-c", "import numpy"],
+                # what schedule cannot start without: its arrays, its command line (click), the
+                # case file (yaml) and paths
+                "floor of the core dependencies, python -c 'import numpy, click, yaml, pathlib'":
+                    [sys.executable, "-c", "import numpy, click, yaml, pathlib"]}
     console = Path(sys.executable).with_name("fowt-tune")
     if console.exists():
         commands["fowt-tune schedule (console script, end to end)"] = [str(console), *tail]

@@ -208,7 +208,6 @@ def grammar_output(command):
         def wrapper(*args, **kwargs):
             import contextlib
             import io
-            import json
 
             fmt, quiet = kwargs.get("fmt", "text"), kwargs.get("quiet", False)
             real_stdout = sys.stdout

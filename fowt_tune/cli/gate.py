@@ -6,7 +6,6 @@ Exit codes: 0 passes, 1 an error finding (or a warning with ``--strict``) that i
 
 from __future__ import annotations
 
-import json
 
 import click
 
