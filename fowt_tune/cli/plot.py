@@ -20,13 +20,13 @@ TABLE_OFFSETS = (0.0, 0.5, 1.0, 2.0, 5.0, 10.0, 15.0, 20.0, 30.0, 50.0, 75.0, 10
                  200.0, 300.0, 500.0)
 def _case_of(outdir, case_file, discon):
     """The case behind OUTDIR: --case, else the case file DISCON.IN's header names (None if
-    neither is known or the named file is gone)."""
+    neither is known or the named file is gone), and the note to print (or None)."""
     from ..inputs.case import load_case
 
     if case_file is not None:
-        return load_case(case_file)
+        return load_case(case_file), None
     if discon is None:
-        return None
+        return None, None
     for line in discon.lines:
         if not line.startswith("!"):
             break
@@ -34,10 +34,10 @@ def _case_of(outdir, case_file, discon):
         if text.startswith("- case file:"):
             named = (outdir / text.split(":", 1)[1].strip())
             if named.is_file():
-                return load_case(named)
-            click.echo(f"note: DISCON.IN names the case file {named}, which does not exist; "
-                       "give --case for the Bode, pole-zero and root-locus figures", err=True)
-    return None
+                return load_case(named), None
+            return None, (f"note: DISCON.IN names the case file {named}, which does not "
+                          "exist; give --case for the Bode, pole-zero and root-locus figures")
+    return None, None
 
 
 @click.command("plot")
@@ -67,10 +67,13 @@ def plot(outdir, case_file, reference_file, report_format, force, quiet, fmt, **
     header names) gives only the plant at schedule.csv's operating points; without a case
     only the gain-schedule and damping figures are drawn.
     """
+    import functools
+
     from ..inputs.errors import InputError
     from ..outputs.files import write_atomic
     from ..outputs.plots import (figure_data, plots_markdown, read_schedule_csv,
                                  replace_figures_section, require_matplotlib, write_plots)
+    from ..parallel import run_forked
     from ..rosco.reader import read_discon
 
     given = [k.replace("_", "-") for k, v in overrides.items() if v is not None]
@@ -78,22 +81,30 @@ def plot(outdir, case_file, reference_file, report_format, force, quiet, fmt, **
         click.echo("warning: " + ", ".join(f"--{k}" for k in given) + " ignored: plot draws "
                    f"{outdir}'s own schedule.csv and DISCON.IN and never re-tunes (run "
                    "`fowt-tune schedule` to change the tuning)", err=True)
-    require_matplotlib(docstrings=False)
-    schedule_csv, discon_path = outdir / "schedule.csv", outdir / "DISCON.IN"
-    if not schedule_csv.is_file():
-        raise InputError("not found: plot draws an output folder of `fowt-tune schedule`",
-                         path=schedule_csv)
-    frame = read_schedule_csv(schedule_csv)
-    discon = read_discon(discon_path) if discon_path.is_file() else None
-    case = _case_of(outdir, case_file, discon)
-    reference = None
-    if reference_file is not None:
-        if case is None:
-            raise InputError("--reference needs the case (--case) to fly it on")
-        from ..outputs.reference import load_reference
+    def folder_data():
+        schedule_csv, discon_path = outdir / "schedule.csv", outdir / "DISCON.IN"
+        if not schedule_csv.is_file():
+            raise InputError("not found: plot draws an output folder of `fowt-tune schedule`",
+                             path=schedule_csv)
+        frame = read_schedule_csv(schedule_csv)
+        discon = read_discon(discon_path) if discon_path.is_file() else None
+        case, note = _case_of(outdir, case_file, discon)
+        reference = None
+        if reference_file is not None:
+            if case is None:
+                raise InputError("--reference needs the case (--case) to fly it on")
+            from ..outputs.reference import load_reference
 
-        reference = load_reference(case, reference_file)
-    data = figure_data(frame, discon, case, reference=reference)
+            reference = load_reference(case, reference_file)
+        return case, note, figure_data(frame, discon, case, reference=reference)
+
+    # matplotlib is imported here while a forked child reads the folder and computes what the
+    # figures show (independent, and each a good part of the command's time); a missing
+    # matplotlib is reported first, as before. The child prints nothing: its note comes back.
+    _, (case, note, data) = run_forked([functools.partial(require_matplotlib,
+                                                          docstrings=False), folder_data])
+    if note is not None:
+        click.echo(note, err=True)
     if case is None:
         click.echo("note: no case; only the gain-schedule and damping figures are drawn "
                    "(give --case for the others)", err=True)

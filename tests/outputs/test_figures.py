@@ -284,6 +284,9 @@ def test_plot_without_a_case_draws_what_the_folder_holds(tmp_path):
     assert r.exit_code == 0, r.output
     assert (out / "gain_schedules.png").is_file() and (out / "platform_damping.png").is_file()
     assert not (out / "root_locus.png").exists() and "give --case" in r.stderr
+    # the note on the header's case file (the folder is read in a forked child while
+    # matplotlib imports) is printed by the command itself
+    assert "DISCON.IN names the case file" in r.stderr and "which does not exist" in r.stderr
 
 
 def test_plot_refuses_a_case_with_other_operating_points(tmp_path):
