@@ -6,6 +6,7 @@ starts fast.
 
 from __future__ import annotations
 
+import functools
 import sys
 from pathlib import Path
 
@@ -115,9 +116,27 @@ def schedule(case_file, outdir, template, perf_file, force, plots, report_format
     if not quiet and fmt == "text":
         for note in case.notes:
             click.echo(note if note.startswith("warning [") else f"note: {note}", err=True)
-    result = tune(case, template=_template_values(template), jobs=None)
-    files = tuning_files(result, outdir, template=template, force_template=force,
-                         perf_file=perf_file)
+    def tuned(jobs):
+        result = tune(case, template=_template_values(template), jobs=jobs)
+        return result, tuning_files(result, outdir, template=template, force_template=force,
+                                    perf_file=perf_file)
+
+    figure_data = None
+    if plots:
+        from ..outputs.plots import require_matplotlib, result_figure_data
+        from ..parallel import run_forked
+
+        def tuned_with_figure_data():
+            result, files = tuned(jobs=1)
+            # drawn from the files about to be written, as `fowt-tune plot OUTDIR` draws them
+            return result, files, result_figure_data(result, files, outdir)
+
+        # matplotlib imports here while a forked child tunes, renders the files and computes
+        # what the figures show (the tuning is the same in one process or several)
+        _, (result, files, figure_data) = run_forked(
+            [functools.partial(require_matplotlib, docstrings=False), tuned_with_figure_data])
+    else:
+        result, files = tuned(jobs=None)
     if parquet:
         from ..outputs.tables import schedule_parquet
 
@@ -132,13 +151,9 @@ def schedule(case_file, outdir, template, perf_file, force, plots, report_format
     written = []
     if not (bad and require_pass):
         if plots:
-            from ..outputs.plots import (plots_markdown, replace_figures_section,
-                                         require_matplotlib, result_figure_data, write_plots)
+            from ..outputs.plots import plots_markdown, replace_figures_section, write_plots
 
-            require_matplotlib(docstrings=False)
-            # drawn from the files about to be written, as `fowt-tune plot OUTDIR` draws them
-            figures = write_plots(result_figure_data(result, files, outdir), outdir,
-                                  force=force)
+            figures = write_plots(figure_data, outdir, force=force)
             report_md = outdir / "report.md"
             files[report_md] = replace_figures_section(files[report_md],
                                                        plots_markdown(figures, outdir))
