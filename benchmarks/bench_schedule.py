@@ -8,7 +8,8 @@ process median is taken for the console script (when installed beside this Pytho
 ``python -m fowt_tune``, next to ``python -c "import numpy"`` as the floor no numpy program
 goes below. ``--startup`` measures only those processes. ``--plots`` measures the figures
 (issue 17, targets <= 1.5 s each on the example): ``schedule --plots`` and ``plot OUTDIR`` as
-processes, beside ``schedule`` without figures, and the five figures drawn with their data
+processes, beside ``schedule`` without figures and the import of numpy and matplotlib's
+classes as the commands import them (their floor), and the five figures drawn with their data
 ready, in one process (one Agg figure reused) and shared between forked processes (the
 default on Linux, one per core). The machine's load average is printed with the timings:
 they mean little on a busy machine; the child's CPU time is printed too.
@@ -141,6 +142,12 @@ def figures(runs):
     console = Path(sys.executable).with_name("fowt-tune")
     exe = [str(console)] if console.exists() else [sys.executable, "-m", "fowt_tune"]
     cpu = []
+    # the floor no figure command goes below: numpy and the matplotlib classes the figures
+    # use, imported as the commands import them
+    floor = median_process([sys.executable, "-c", "from fowt_tune.outputs.plots import "
+                            "require_matplotlib as r; r(docstrings=False)"], runs, cpu)
+    print(f"floor, importing numpy and matplotlib's Figure and Agg canvas as the commands do: "
+          f"median {floor:.3f} s (CPU {cpu[-1]:.3f} s) of {runs} runs")
     base = ["schedule", str(CASE), "-o", "{tmp}", "--force", "-q"]
     plain = median_process(exe + base, runs, cpu)
     print(f"fowt-tune schedule: median {plain:.3f} s (CPU {cpu[-1]:.3f} s) of {runs} runs; "
