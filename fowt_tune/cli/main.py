@@ -123,13 +123,13 @@ def schedule(case_file, outdir, template, perf_file, force, plots, report_format
 
     figure_data = None
     if plots:
-        from ..outputs.plots import require_matplotlib, result_figure_data
+        from ..outputs.plots import compute_responses, require_matplotlib, result_figure_data
         from ..parallel import run_forked
 
         def tuned_with_figure_data():
             result, files = tuned(jobs=1)
             # drawn from the files about to be written, as `fowt-tune plot OUTDIR` draws them
-            return result, files, result_figure_data(result, files, outdir)
+            return result, files, compute_responses(result_figure_data(result, files, outdir))
 
         # matplotlib imports here while a forked child tunes, renders the files and computes
         # what the figures show (the tuning is the same in one process or several)

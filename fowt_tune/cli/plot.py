@@ -71,8 +71,9 @@ def plot(outdir, case_file, reference_file, report_format, force, quiet, fmt, **
 
     from ..inputs.errors import InputError
     from ..outputs.files import write_atomic
-    from ..outputs.plots import (figure_data, plots_markdown, read_schedule_csv,
-                                 replace_figures_section, require_matplotlib, write_plots)
+    from ..outputs.plots import (compute_responses, figure_data, plots_markdown,
+                                 read_schedule_csv, replace_figures_section, require_matplotlib,
+                                 write_plots)
     from ..parallel import run_forked
     from ..rosco.reader import read_discon
 
@@ -96,11 +97,13 @@ def plot(outdir, case_file, reference_file, report_format, force, quiet, fmt, **
             from ..outputs.reference import load_reference
 
             reference = load_reference(case, reference_file)
-        return case, note, figure_data(frame, discon, case, reference=reference)
+        data = figure_data(frame, discon, case, reference=reference)
+        return case, note, compute_responses(data)
 
     # matplotlib is imported here while a forked child reads the folder and computes what the
-    # figures show (independent, and each a good part of the command's time); a missing
-    # matplotlib is reported first, as before. The child prints nothing: its note comes back.
+    # figures show, root loci and Bodes included (independent, and each a good part of the
+    # command's time); a missing matplotlib is reported first, as before. The child prints
+    # nothing: its note comes back.
     _, (case, note, data) = run_forked([functools.partial(require_matplotlib,
                                                           docstrings=False), folder_data])
     if note is not None:

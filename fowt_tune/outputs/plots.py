@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import functools
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -150,6 +150,9 @@ class FigureData:
         The loop ``discon`` makes ROSCO run (filters, actuator); None: the paper's loop.
     reference : fowt_tune.outputs.reference.Reference or None
         ROSCO's own tuning of the same turbine on the same plant.
+    responses : dict
+        What the Bode and root-locus figures show, already computed by
+        :func:`compute_responses` (keyed by figure and rows); drawn from when present.
     """
 
     name: str
@@ -159,6 +162,7 @@ class FigureData:
     gains: object = None
     settings: object = None
     reference: object = None
+    responses: dict = field(default_factory=dict)
 
     @property
     def above(self):
@@ -651,6 +655,38 @@ def root_loci(data, points):
     return loci
 
 
+def _bodes(data, points):
+    """:func:`responses.wave_bode` at each row of ``points``."""
+    return [R.wave_bode(data.plant.take(i), _gains_at(data, i), settings=data.settings)
+            for i in points]
+
+
+def compute_responses(data, points=None):
+    """Compute what the Bode and root-locus figures show and keep it in ``data.responses``.
+
+    Drawing then only draws: e.g. computed in a forked process while matplotlib imports
+    (``fowt-tune plot``, ``schedule --plots``). Without a plant there is nothing to compute.
+
+    Parameters
+    ----------
+    data : FigureData
+    points : list of int, optional
+        Rows (default :func:`locus_points`, the rows the figures draw).
+
+    Returns
+    -------
+    FigureData
+        ``data``.
+    """
+    if data.plant is None:
+        return data
+    points = tuple(locus_points(data) if points is None else points)
+    data.responses[("root_locus", points)] = [(rl, tracked_locus(rl))
+                                              for rl in root_loci(data, list(points))]
+    data.responses[("bode", points)] = _bodes(data, points)
+    return data
+
+
 def draw_root_locus(fig, data, points=None, loci=None):
     """Figure 5: the platform mode against k_beta, followed by continuity, at up to three
     above-rated points: eigenvalues (top; every other branch grey) and the damping ratio
@@ -670,13 +706,16 @@ def draw_root_locus(fig, data, points=None, loci=None):
     matplotlib.figure.Figure
     """
     points = locus_points(data) if points is None else list(points)
-    loci = root_loci(data, points) if loci is None else loci
+    tracked = None if loci is not None else data.responses.get(("root_locus", tuple(points)))
+    if tracked is None:
+        loci = root_loci(data, points) if loci is None else loci
+        tracked = [(rl, tracked_locus(rl)) for rl in loci]
+    loci = [rl for rl, _ in tracked]
     n = max(len(loci), 1)
     _begin(fig, (4.2 * n + 0.6, 7.0))
     axes = fig.subplots(2, n, squeeze=False)
-    for j, (rl, i) in enumerate(zip(loci, points)):
+    for j, ((rl, (branches, ip, ir, k0)), i) in enumerate(zip(tracked, points)):
         ax, bx = axes[0][j], axes[1][j]
-        branches, ip, ir, k0 = tracked_locus(rl)
         for c in range(branches.shape[1]):
             if c in (ip, ir) or np.all(branches[:, c].imag < 0):
                 continue
@@ -750,8 +789,9 @@ def draw_bode(fig, data, points=None):
     matplotlib.figure.Figure
     """
     points = locus_points(data) if points is None else list(points)
-    bodes = [R.wave_bode(data.plant.take(i), _gains_at(data, i), settings=data.settings)
-             for i in points]
+    bodes = data.responses.get(("bode", tuple(points)))
+    if bodes is None:
+        bodes = _bodes(data, points)
     labels = [f"v = {data.col('wind_speed')[i]:g} m/s" for i in points]
     return _draw_bode(fig, bodes, labels, f"{data.name}: platform pitch per wave input")
 

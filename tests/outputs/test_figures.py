@@ -96,6 +96,31 @@ def test_figures_drawn_in_one_process_are_the_same_bytes(quick_data, drawn, tmp_
         assert ["root_locus"] in [g[:1] for g in groups]
 
 
+def test_figures_from_precomputed_responses_are_the_same_bytes(quick_data, drawn, tmp_path,
+                                                               monkeypatch):
+    """compute_responses (run in a forked child while matplotlib imports, by `plot` and
+    `schedule --plots`) computes the root loci and Bodes the figures draw: drawing then
+    computes none, the data pickles (it comes back from the child), and the images are the
+    bytes drawn without it."""
+    import dataclasses
+    import pickle
+
+    from fowt_tune.core import responses
+
+    data = dataclasses.replace(quick_data, responses={})
+    data = pickle.loads(pickle.dumps(plots.compute_responses(data)))
+    assert sorted(kind for kind, _ in data.responses) == ["bode", "root_locus"]
+    calls = []
+    for name in ("root_locus", "wave_bode", "track_branches"):
+        original = getattr(responses, name)
+        monkeypatch.setattr(responses, name,
+                            lambda *a, _f=original, _n=name, **k: calls.append(_n) or _f(*a, **k))
+    written = plots.write_plots(data, tmp_path, jobs=1)
+    assert calls == []
+    for a, b in zip(drawn[1], written):
+        assert a.read_bytes() == b.read_bytes(), a.name
+
+
 # --------------------------------------------------------------------------- data behind them
 
 
