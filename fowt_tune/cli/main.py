@@ -116,6 +116,7 @@ def schedule(case_file, outdir, template, perf_file, force, plots, report_format
     if not quiet and fmt == "text":
         for note in case.notes:
             click.echo(note if note.startswith("warning [") else f"note: {note}", err=True)
+
     def tuned(jobs):
         result = tune(case, template=_template_values(template), jobs=jobs)
         return result, tuning_files(result, outdir, template=template, force_template=force,
