@@ -21,8 +21,9 @@ atomically) and a later call with the same folder loads it instead of running th
 Nothing heavy is imported at import time (dask only when a cluster is used).
 
 :func:`run_forked` is the lighter tool for a few short calls on data already in memory
-(the figures of ``schedule --plots`` and ``plot``, the filter search of ``schedule``): forked
-children, nothing pickled but what they return.
+(the figures of ``schedule --plots`` and ``plot``, the filter search of ``schedule``, the
+figures' data those two prepare while matplotlib imports): forked children, nothing pickled
+but what they return.
 """
 
 from __future__ import annotations
@@ -251,7 +252,8 @@ def run_forked(calls, *, jobs=None) -> list:
     """Run argument-less callables at once: the first here, each other in a forked child.
 
     For short jobs whose inputs are already in memory (the figures of ``schedule --plots``,
-    the floating-feedback filter search of ``schedule``): a forked child shares them without
+    the floating-feedback filter search of ``schedule``, the figures' data while matplotlib
+    imports): a forked child shares them without
     pickling and starts in milliseconds, where a process pool would pickle the inputs and
     import its machinery. Only what a call returns comes back (pickled). numpy's OpenBLAS
     stops its idle threads across a fork (``pthread_atfork``), so a child that runs LAPACK

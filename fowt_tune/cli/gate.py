@@ -6,7 +6,6 @@ Exit codes: 0 passes, 1 an error finding (or a warning with ``--strict``) that i
 
 from __future__ import annotations
 
-
 import click
 
 from .common import EXIT_CHECK_FAILED, EXIT_OK, dumps  # noqa: F401 (dumps: re-exported)

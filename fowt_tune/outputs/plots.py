@@ -655,10 +655,19 @@ def root_loci(data, points):
     return loci
 
 
-def _bodes(data, points):
-    """:func:`responses.wave_bode` at each row of ``points``."""
-    return [R.wave_bode(data.plant.take(i), _gains_at(data, i), settings=data.settings)
-            for i in points]
+def _responses(data, kind, points):
+    """What figure ``kind`` ("root_locus": (RootLocus, :func:`tracked_locus`) pairs, "bode":
+    :func:`responses.wave_bode`) shows at the rows ``points``, computed once per FigureData
+    (kept in ``data.responses``)."""
+    key = (kind, tuple(points))
+    if key not in data.responses:
+        if kind == "root_locus":
+            value = [(rl, tracked_locus(rl)) for rl in root_loci(data, list(points))]
+        else:
+            value = [R.wave_bode(data.plant.take(i), _gains_at(data, i),
+                                 settings=data.settings) for i in points]
+        data.responses[key] = value
+    return data.responses[key]
 
 
 def compute_responses(data, points=None):
@@ -680,10 +689,9 @@ def compute_responses(data, points=None):
     """
     if data.plant is None:
         return data
-    points = tuple(locus_points(data) if points is None else points)
-    data.responses[("root_locus", points)] = [(rl, tracked_locus(rl))
-                                              for rl in root_loci(data, list(points))]
-    data.responses[("bode", points)] = _bodes(data, points)
+    points = locus_points(data) if points is None else points
+    for kind in ("root_locus", "bode"):
+        _responses(data, kind, points)
     return data
 
 
@@ -706,10 +714,8 @@ def draw_root_locus(fig, data, points=None, loci=None):
     matplotlib.figure.Figure
     """
     points = locus_points(data) if points is None else list(points)
-    tracked = None if loci is not None else data.responses.get(("root_locus", tuple(points)))
-    if tracked is None:
-        loci = root_loci(data, points) if loci is None else loci
-        tracked = [(rl, tracked_locus(rl)) for rl in loci]
+    tracked = (_responses(data, "root_locus", points) if loci is None
+               else [(rl, tracked_locus(rl)) for rl in loci])
     loci = [rl for rl, _ in tracked]
     n = max(len(loci), 1)
     _begin(fig, (4.2 * n + 0.6, 7.0))
@@ -789,9 +795,7 @@ def draw_bode(fig, data, points=None):
     matplotlib.figure.Figure
     """
     points = locus_points(data) if points is None else list(points)
-    bodes = data.responses.get(("bode", tuple(points)))
-    if bodes is None:
-        bodes = _bodes(data, points)
+    bodes = _responses(data, "bode", points)
     labels = [f"v = {data.col('wind_speed')[i]:g} m/s" for i in points]
     return _draw_bode(fig, bodes, labels, f"{data.name}: platform pitch per wave input")
 
