@@ -100,7 +100,6 @@ def band_std(t, y, *, skip):
 
 def bands(folder, skip):
     """Band-wise std of TwrBsMyt [MN·m], PtfmPitch [deg] and BldPitch1 [deg] of a flight."""
-    import numpy as np
     from openfast_io.FAST_output_reader import FASTOutputFile
 
     outb = next(Path(folder).rglob("*.outb"))

@@ -1,4 +1,5 @@
-"""Speed of the core analysis (on demand: ``python benchmarks/bench_schedule.py [N] [--startup]``).
+"""Speed of the core analysis (on demand:
+``python benchmarks/bench_schedule.py [N] [--startup | --plots | --lin]``).
 
 Measures `tune` on the bundled IEA-15 example for each k_beta strategy, the batched
 analysis over many design variants (operating points × variants in one numpy call), and
@@ -11,7 +12,9 @@ goes below. ``--startup`` measures only those processes. ``--plots`` measures th
 processes, beside ``schedule`` without figures and the import of numpy and matplotlib's
 classes as the commands import them (their floor), and the five figures drawn with their data
 ready, in one process (one Agg figure reused) and shared between forked processes (the
-default on Linux, one per core). The machine's load average is printed with the timings:
+default on Linux, one per core). ``--lin`` measures the example tuned from the ``rosco``
+wheel's 240 IEA-15 ``.lin`` files: reading them serially and in forked chunks, and
+``schedule`` on a case that names them. The machine's load average is printed with the timings:
 they mean little on a busy machine; the child's CPU time is printed too.
 """
 
@@ -52,6 +55,9 @@ def main():
     runs = int(args[0]) if args else 15
     if "--plots" in sys.argv:
         figures(runs)
+        return
+    if "--lin" in sys.argv:
+        linearizations(runs)
         return
     if "--startup" not in sys.argv:
         in_process()
@@ -165,6 +171,45 @@ def figures(runs):
         t = median_process(exe + ["plot", tmp, "--force"], runs, cpu)
         print(f"fowt-tune plot OUTDIR (case from the DISCON.IN header): median {t:.3f} s "
               f"(CPU {cpu[-1]:.3f} s)")
+
+
+def linearizations(runs):
+    """Print the medians [s] of the example tuned from ROSCO 2.10.6's 240 IEA-15 ``.lin``
+    files (the ``rosco`` wheel's examples): reading them in process, serially and in forked
+    chunks, and ``fowt-tune schedule`` as a process on a case that names them."""
+    import importlib.util
+
+    from fowt_tune.inputs.openfast_lin import operating_points_from_lin
+    from fowt_tune.parallel import default_workers
+
+    spec = importlib.util.find_spec("rosco")
+    folder = None if spec is None else (Path(spec.origin).resolve().parents[1] / "Examples"
+                                        / "Test_Cases" / "IEA-15-240-RWT"
+                                        / "IEA-15-240-RWT-UMaineSemi" / "linearizations")
+    if folder is None or not folder.is_dir():
+        print("rosco not installed (or without its examples): no .lin benchmark")
+        return
+    files = sorted(folder.glob("*.lin"))
+    for jobs in (1, None):
+        t = best_of(lambda: operating_points_from_lin(files, jobs=jobs), max(1, runs // 3))
+        how = "serially" if jobs == 1 else f"in {default_workers()} processes"
+        print(f"read {len(files)} .lin files {how}: best {t:.2f} s ({t / len(files) * 1e3:.1f} "
+              f"ms per file); load average {os.getloadavg()[0]:.1f}")
+    text = CASE.read_text()
+    text = text.replace("sensitivities: openfast_linearization_sensitivities.csv",
+                        f'openfast_lin: "{folder}/*.lin"')
+    text = text.replace("performance_file: Cp_Ct_Cq.IEA15MW.txt",
+                        f'performance_file: "{CASE.parent / "Cp_Ct_Cq.IEA15MW.txt"}"')
+    with tempfile.TemporaryDirectory() as tmp:
+        case = Path(tmp) / "case_lin.yaml"
+        case.write_text(text)
+        console = Path(sys.executable).with_name("fowt-tune")
+        exe = [str(console)] if console.exists() else [sys.executable, "-m", "fowt_tune"]
+        cpu = []
+        t = median_process(exe + ["schedule", str(case), "-o", "{tmp}", "--force", "-q"],
+                           runs, cpu)
+        print(f"fowt-tune schedule from the {len(files)} .lin files: median {t:.2f} s (CPU "
+              f"{cpu[-1]:.2f} s) of {runs} runs; load average {os.getloadavg()[0]:.1f}")
 
 
 def toolbox_comparison(runs, cli):

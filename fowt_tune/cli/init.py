@@ -137,7 +137,7 @@ def init(rosco_yaml, output, lin_globs, no_lin, force, quiet, fmt):
         else:
             files = _default_lin_files(rosco.fst)
         if files:
-            check = linearization_check(rosco.model, files)
+            check = linearization_check(rosco.model, files, jobs=None)
     text = render_case(rosco, output, check)
     output.parent.mkdir(parents=True, exist_ok=True)
     write_atomic(output, text)

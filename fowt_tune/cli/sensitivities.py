@@ -48,7 +48,7 @@ def sensitivities(case_file, more_lin, cp_surface, openfast_lin, output, force, 
     check_writable([Path(output)], force)
     case = load_case(case_file)
     points = points_from_case(case, cp_surface=cp_surface, openfast_lin=openfast_lin or None,
-                              wind_speeds=wind_speeds)
+                              wind_speeds=wind_speeds, jobs=None)
     stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     comments = [f"fowt-tune sensitivities, {stamp}", f"case: {case_file}",
                 f"source: {points.source}"]

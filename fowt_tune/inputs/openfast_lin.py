@@ -278,7 +278,8 @@ def read_lin_file(path) -> LinFile:
         raise InputError("not an OpenFAST linearization file (expected 'Linearized model:' "
                          "on the first line)", path=path, line=None if first is None
                          else first + 1)
-    reader = require_extra("openfast_io.FAST_linearization_reader", "openfast", "reading OpenFAST .lin files")
+    reader = require_extra("openfast_io.FAST_linearization_reader", "openfast",
+                           "reading OpenFAST .lin files")
     try:
         raw = reader.FASTLinearizationFile(str(path))
     except Exception as exc:  # openfast-io raises bare exceptions, without line numbers
@@ -416,7 +417,7 @@ def _run_key(path: Path) -> str:
     return str(path.parent / match.group(1)) if match else str(path)
 
 
-def operating_points_from_lin(paths, source: str = "") -> OperatingPoints:
+def operating_points_from_lin(paths, source: str = "", *, jobs=1) -> OperatingPoints:
     """Aerodynamic sensitivities from OpenFAST linearization files.
 
     Files named ``<root>.<k>.lin`` with the same ``<root>`` (one OpenFAST run, k = azimuth
@@ -429,6 +430,10 @@ def operating_points_from_lin(paths, source: str = "") -> OperatingPoints:
         The ``*.lin`` files (globs already expanded).
     source : str
         Provenance text (default: a summary of the files).
+    jobs : int, optional
+        Processes reading the files at once (Linux; None: one per core): the sorted files
+        (:func:`map_lin_files`). The points, and the error for a bad file, are the same for
+        every value.
 
     Returns
     -------
@@ -450,7 +455,7 @@ def operating_points_from_lin(paths, source: str = "") -> OperatingPoints:
         raise InputError("no OpenFAST linearization files given")
     groups = {}
     ordered = sorted(paths, key=str)
-    for path, point in zip(ordered, map(_point_of_file, ordered)):
+    for path, point in zip(ordered, map_lin_files(_point_of, ordered, jobs=jobs)):
         groups.setdefault(_run_key(path), []).append(point)
     points = [_average(group) for group in groups.values()]
     points.sort(key=lambda p: p.wind_speed)
@@ -472,8 +477,52 @@ def operating_points_from_lin(paths, source: str = "") -> OperatingPoints:
     return OperatingPoints.from_columns(columns, source=source)
 
 
-def _point_of_file(path) -> _Point:
-    return _point_of(read_lin_file(path))
+def map_lin_files(function, paths, *, jobs=1) -> list:
+    """``function(read_lin_file(path))`` for every path, in order, the files read in up to
+    ``jobs`` processes at once.
+
+    openfast-io parses a file's matrices with ``numpy.genfromtxt``, about 40 ms per IEA-15
+    file, and the files are independent: the paths are split into contiguous chunks, each
+    read in a forked child (:func:`fowt_tune.parallel.run_forked`, Linux).
+
+    Parameters
+    ----------
+    function : callable
+        Takes a :class:`LinFile`; what it returns must pickle (it comes back from a child).
+    paths : sequence of Path
+    jobs : int, optional
+        Processes (None: one per core; 1: here, in turn). The values, and the error for a
+        bad file (that of the first one in order), are the same for every value.
+
+    Returns
+    -------
+    list
+        What ``function`` returned for each file.
+
+    Raises
+    ------
+    InputError
+        The first file's error, as :func:`read_lin_file` or ``function`` raised it.
+    """
+    import functools
+
+    from ..parallel import default_workers, run_forked
+
+    paths = list(paths)
+    chunks = min(len(paths), default_workers() if jobs is None else max(1, jobs))
+    if chunks > 1:
+        try:  # imported once here, not in every child; a missing extra is the reader's error
+            import openfast_io.FAST_linearization_reader  # noqa: F401
+        except ImportError:
+            pass
+    bounds = np.linspace(0, len(paths), chunks + 1).round().astype(int)
+    calls = [functools.partial(_map_files, function, paths[a:b])
+             for a, b in zip(bounds[:-1], bounds[1:])]
+    return [value for chunk in run_forked(calls, jobs=jobs) for value in chunk]
+
+
+def _map_files(function, paths) -> list:
+    return [function(read_lin_file(path)) for path in paths]
 
 
 def _average(group) -> _Point:

@@ -651,7 +651,15 @@ class LinearizationCheck:
         ]
 
 
-def linearization_check(model: OpenFASTModel, lin_files) -> LinearizationCheck:
+def _pitch_frequency(lin):
+    """(header wind speed [m/s] or NaN, platform-pitch frequency [rad/s]) of one file."""
+    from .openfast_lin import platform_pitch_mode
+
+    wind = lin.wind_speed if lin.wind_speed is not None else math.nan
+    return wind, platform_pitch_mode(lin)[0]
+
+
+def linearization_check(model: OpenFASTModel, lin_files, *, jobs=1) -> LinearizationCheck:
     """Compare the derived platform parameters with OpenFAST's linearization of the model.
 
     Parameters
@@ -660,6 +668,9 @@ def linearization_check(model: OpenFASTModel, lin_files) -> LinearizationCheck:
         From :func:`read_openfast_model`.
     lin_files : iterable of Path
         ``<root>.<k>.lin`` files; the first azimuth of each run is used.
+    jobs : int, optional
+        Processes reading the files at once (None: one per core;
+        :func:`fowt_tune.inputs.openfast_lin.map_lin_files`).
 
     Returns
     -------
@@ -670,18 +681,14 @@ def linearization_check(model: OpenFASTModel, lin_files) -> LinearizationCheck:
     InputError
         If no file is given, or a file cannot be read or has no platform pitch state.
     """
-    from .openfast_lin import _run_key, platform_pitch_mode, read_lin_file
+    from .openfast_lin import _run_key, map_lin_files
 
     runs = {}
     for path in sorted(Path(p) for p in lin_files):
         runs.setdefault(_run_key(path), path)
     if not runs:
         raise InputError("no OpenFAST linearization files to compare with")
-    winds, freqs = [], []
-    for path in runs.values():
-        lin = read_lin_file(path)
-        winds.append(lin.wind_speed if lin.wind_speed is not None else math.nan)
-        freqs.append(platform_pitch_mode(lin)[0])
+    winds, freqs = np.array(map_lin_files(_pitch_frequency, list(runs.values()), jobs=jobs)).T
     order = np.argsort(winds)
     return LinearizationCheck(
         wind_speed=np.asarray(winds)[order], frequency=np.asarray(freqs)[order],

@@ -68,7 +68,7 @@ def cp_surface_kwargs(case, wind_speeds=None) -> dict:
     )
 
 
-def points_from_case(case, *, cp_surface=None, openfast_lin=None, wind_speeds=None):
+def points_from_case(case, *, cp_surface=None, openfast_lin=None, wind_speeds=None, jobs=1):
     """Sensitivities for a case from a Cp surface or .lin files.
 
     Parameters
@@ -82,6 +82,9 @@ def points_from_case(case, *, cp_surface=None, openfast_lin=None, wind_speeds=No
         ``*.lin`` files or glob patterns.
     wind_speeds : str or list, optional
         Cp surface only: the operating wind speeds. [m/s]
+    jobs : int, optional
+        .lin files only: processes reading them at once (None: one per core;
+        :func:`fowt_tune.inputs.openfast_lin.operating_points_from_lin`).
 
     Returns
     -------
@@ -113,7 +116,7 @@ def points_from_case(case, *, cp_surface=None, openfast_lin=None, wind_speeds=No
     if wind_speeds is not None:
         raise InputError("--wind-speeds applies to --cp-surface only: the wind speeds of "
                          ".lin files are those of the linearization runs")
-    return operating_points_from_lin(expand_lin_globs(openfast_lin))
+    return operating_points_from_lin(expand_lin_globs(openfast_lin), jobs=jobs)
 
 
 def operating_points_from_cp_surface(surface, *, rotor_radius: float,
@@ -299,12 +302,14 @@ def above_rated_rows(points, turbine):
     return np.where(np.isnan(rated), by_speed, by_wind)
 
 
-def load_operating_points(case):
+def load_operating_points(case, *, jobs=1):
     """The operating points named by the case's sensitivity source.
 
     Parameters
     ----------
     case : fowt_tune.inputs.case.Case
+    jobs : int, optional
+        Processes that may read .lin files at once (None: one per core).
 
     Returns
     -------
@@ -314,7 +319,7 @@ def load_operating_points(case):
         from ..inputs.table import read_sensitivity_table
 
         return read_sensitivity_table(case.source)
-    return points_from_case(case)
+    return points_from_case(case, jobs=jobs)
 
 
 class _Varied(list):
@@ -402,7 +407,7 @@ def _stacked(points):
     return OperatingPoints(**arrays, labels=first.labels, source=first.source)
 
 
-def analysis_inputs(case, variants=None, *, points=None, where=""):
+def analysis_inputs(case, variants=None, *, points=None, where="", jobs=1):
     """The analysis inputs of a case and its variants, shape (V, n).
 
     The one builder of plant and control arrays: ``tune`` calls it with V = 1, ``batch``
@@ -423,6 +428,8 @@ def analysis_inputs(case, variants=None, *, points=None, where=""):
         The base case's operating points (loaded from its source if not given).
     where : str
         Name of the overriding source (a study file) for error messages.
+    jobs : int, optional
+        Processes that may read the base case's .lin files at once (None: one per core).
 
     Returns
     -------
@@ -442,7 +449,7 @@ def analysis_inputs(case, variants=None, *, points=None, where=""):
     variants = [dict(v) for v in (variants if variants is not None else [{}])]
     count = len(variants)
     if points is None:
-        points = load_operating_points(case)
+        points = load_operating_points(case, jobs=jobs)
     per_variant = _variant_points(case, variants, points, where)
     stacked = _stacked(per_variant)
     wind_speed = points.wind_speed

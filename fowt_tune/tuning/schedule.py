@@ -414,8 +414,9 @@ def tune(case, points=None, template=None, *, jobs=1) -> TuningResult:
         loop designed for and analysed is then the template's
         (:func:`fowt_tune.tuning.rosco_parameters.loop_parameters`).
     jobs : int, optional
-        Processes the floating-feedback filter search may fork (Linux; None: one per
-        core; :func:`coupled_design`). The result is the same for every value.
+        Processes that reading .lin files and the floating-feedback filter search may fork
+        (Linux; None: one per core; :func:`coupled_design`). The result is the same for
+        every value.
 
     Returns
     -------
@@ -423,7 +424,7 @@ def tune(case, points=None, template=None, *, jobs=1) -> TuningResult:
     """
     from .rosco_parameters import loop_parameters, loop_settings
 
-    inputs = analysis_inputs(case, points=points)
+    inputs = analysis_inputs(case, points=points, jobs=jobs)
     plant = inputs.plant.take(0)
     above = np.asarray(inputs.above[0], bool)
     discon = loop_parameters(case, plant.nu_plt, above, template=template)

@@ -54,12 +54,18 @@ def test_schedule_reads_each_linearization_once(tmp_path, monkeypatch):
         f"performance_file: {EXAMPLE_CASE.parent / 'Cp_Ct_Cq.IEA15MW.txt'}"
         if line.startswith("performance_file:") else line
         for line in text.splitlines()) + "\n")
-    reads = []
+    log = tmp_path / "reads.txt"  # a file: the reads of forked children count too
     real = openfast_lin.read_lin_file
-    monkeypatch.setattr(openfast_lin, "read_lin_file", lambda p: reads.append(p) or real(p))
+
+    def logged(path):
+        with open(log, "a") as handle:
+            handle.write(f"{path}\n")
+        return real(path)
+
+    monkeypatch.setattr(openfast_lin, "read_lin_file", logged)
     r = CliRunner().invoke(main, ["schedule", str(case), "-o", str(tmp_path / "out"), "-q"])
     assert r.exit_code == 0, r.output
-    assert sorted(map(str, reads)) == sorted(map(str, lin))
+    assert sorted(log.read_text().split("\n")[:-1]) == sorted(map(str, lin))
 
 
 def test_step_writes_its_csv_without_pandas(tmp_path):

@@ -8,7 +8,6 @@ machine is shared; the fixtures in test_hostile_inputs.py pin the known hostile 
 import math
 
 import numpy as np
-import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 

@@ -290,10 +290,10 @@ def test_cli_flies_several_tunings_with_a_stand_in_openfast(tmp_path):
 
     exe = _fake_openfast(tmp_path, f'cp "{DATA / "openfast_iea15_umainesemi_4s.outb"}" '
                                    '"${1%.fst}.outb"\necho "OpenFAST terminated normally."\n')
-    rosco = rosco_example_model().parent / "IEA-15-240-RWT-UMaineSemi_DISCON.IN"
+    shipped = rosco_example_model().parent / "IEA-15-240-RWT-UMaineSemi_DISCON.IN"
     res = CliRunner().invoke(main, [
         "simulate", str(ROOT / "examples/iea15_volturnus/case.yaml"), "--engine", "openfast",
-        "--openfast", str(exe), "--discon", str(rosco), "--discon", str(TUNING), "--wind", "14",
+        "--openfast", str(exe), "--discon", str(shipped), "--discon", str(TUNING), "--wind", "14",
         "-T", "4", "--dt-out", "0.1", "-o", str(tmp_path / "s.csv"),
         "--stats", str(tmp_path / "stats.csv"), "--jobs", "2"])
     assert res.exit_code == 0, res.output
@@ -333,10 +333,10 @@ def test_cli_sweep_runs_on_a_cluster_and_resumes(tmp_path):
     turbsim = tmp_path / "fake_turbsim"
     turbsim.write_text(f'#!/bin/sh\necho field >> "{calls}"\necho bts > "${{1%.inp}}.bts"\n')
     turbsim.chmod(0o755)
-    rosco = rosco_example_model().parent / "IEA-15-240-RWT-UMaineSemi_DISCON.IN"
+    shipped = rosco_example_model().parent / "IEA-15-240-RWT-UMaineSemi_DISCON.IN"
     args = ["simulate", str(ROOT / "examples/iea15_volturnus/case.yaml"), "--engine",
             "openfast", "--openfast", str(exe), "--turbsim", str(turbsim), "--discon",
-            str(rosco), "--compare", str(TUNING), "--sweep", "--wind-speeds", "13,15",
+            str(shipped), "--compare", str(TUNING), "--sweep", "--wind-speeds", "13,15",
             "--seeds", "1", "-T", "4", "--dt-out", "0.1", "--jobs", "2",
             "--rundir", str(tmp_path / "runs"), "-o", str(tmp_path / "sweep.csv")]
     res = CliRunner().invoke(main, args)
