@@ -117,8 +117,8 @@ def schedule(case_file, outdir, template, perf_file, force, plots, report_format
         for note in case.notes:
             click.echo(note if note.startswith("warning [") else f"note: {note}", err=True)
 
-    def tuned(jobs):
-        result = tune(case, template=_template_values(template), jobs=jobs)
+    def tuned(jobs, points=None):
+        result = tune(case, points, template=_template_values(template), jobs=jobs)
         return result, tuning_files(result, outdir, template=template, force_template=force,
                                     perf_file=perf_file)
 
@@ -126,9 +126,12 @@ def schedule(case_file, outdir, template, perf_file, force, plots, report_format
     if plots:
         from ..outputs.plots import compute_responses, require_matplotlib, result_figure_data
         from ..parallel import run_forked
+        from ..tuning.inputs import load_operating_points
 
         def tuned_with_figure_data():
-            result, files = tuned(jobs=1)
+            # .lin files are read in parallel (reading them outlasts matplotlib's import),
+            # the filter search is not: it would share the cores with that import
+            result, files = tuned(jobs=1, points=load_operating_points(case, jobs=None))
             # drawn from the files about to be written, as `fowt-tune plot OUTDIR` draws them
             return result, files, compute_responses(result_figure_data(result, files, outdir))
 

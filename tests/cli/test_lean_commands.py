@@ -7,6 +7,8 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import pytest
+
 from tests.conftest import EXAMPLE_CASE, ROOT
 
 RUN = r'''
@@ -36,13 +38,19 @@ def test_schedule_and_plot_do_not_import_pandas_or_scipy(tmp_path):
     assert (out / "root_locus.png").is_file()
 
 
-def test_schedule_reads_each_linearization_once(tmp_path, monkeypatch):
+@pytest.mark.parametrize("plots", [[], ["--plots"]])
+def test_schedule_reads_each_linearization_once(tmp_path, monkeypatch, plots):
     """The file's gate and ROSCO's reference tuning reuse the tuning's operating points:
-    `schedule` of an openfast_lin case reads each .lin file once, not once per analysis."""
+    `schedule` of an openfast_lin case reads each .lin file once, not once per analysis, and
+    in two processes where it can fork (with --plots too, where a child tunes while
+    matplotlib imports)."""
+    import os
+
     from click.testing import CliRunner
 
     from fowt_tune.cli.main import main
     from fowt_tune.inputs import openfast_lin
+    from fowt_tune.parallel import can_fork
 
     lin = sorted((EXAMPLE_CASE.parent / "linearizations").glob("*.lin"))
     assert lin
@@ -59,13 +67,16 @@ def test_schedule_reads_each_linearization_once(tmp_path, monkeypatch):
 
     def logged(path):
         with open(log, "a") as handle:
-            handle.write(f"{path}\n")
+            handle.write(f"{os.getpid()} {path}\n")
         return real(path)
 
     monkeypatch.setattr(openfast_lin, "read_lin_file", logged)
-    r = CliRunner().invoke(main, ["schedule", str(case), "-o", str(tmp_path / "out"), "-q"])
+    r = CliRunner().invoke(main, ["schedule", str(case), "-o", str(tmp_path / "out"), "-q",
+                                  *plots])
     assert r.exit_code == 0, r.output
-    assert sorted(log.read_text().split("\n")[:-1]) == sorted(map(str, lin))
+    reads = [line.split(" ", 1) for line in log.read_text().splitlines()]
+    assert sorted(path for _, path in reads) == sorted(map(str, lin))
+    assert len({pid for pid, _ in reads}) == (2 if can_fork() else 1)
 
 
 def test_step_writes_its_csv_without_pandas(tmp_path):
