@@ -619,8 +619,24 @@ def diagnose(columns, case, points, nu_rot):
     mask = ~col["stable"].astype(bool)
     if (mask & above).any():
         worst = col["max_real_eig"][mask & above].max()
+        # the interval is exact over every real k_beta: where it is empty, only the PI gains
+        # or the filters can make the point stable
+        hopeless = mask & above & np.isnan(col["k_beta_stable_min"])
+        hint = ""
+        if hopeless.any():
+            hint = (f"; at {format_speeds(ws[hopeless])} no k_beta is stable with these PI "
+                    "gains and filters")
+            fixes = [] if strategy in REAL_LOOP_STRATEGIES else [
+                "k_beta_strategy: recommended designs the floating-feedback filter for "
+                "this loop"]
+            if case.control.speed_pi == "paper":
+                fixes.append("control.speed_pi: filtered places the PI's roots on the loop "
+                             "ROSCO runs")
+            if fixes:
+                hint += f" ({'; '.join(fixes)}; docs/recommended.md)"
         add("unstable", mask, "coupled closed loop UNSTABLE at {at} "
-            f"(largest eigenvalue real part {worst:.3g} 1/s); see k_beta_stable_min/max")
+            f"(largest eigenvalue real part {worst:.3g} 1/s); see k_beta_stable_min/max"
+            + hint)
     add("phi_nmpz", col["phi_nmpz"], "phi-NMPZ (beta→phi zero in the right half-plane) at "
         "{at}: a pitch step first moves the platform the wrong way; no gain removes it "
         "(it is a rotor property)")

@@ -229,6 +229,40 @@ def test_schedule_on_rosco_yaml_loads_in_rosco(tmp_path, tuning_yaml):
     assert rows and len(rows) == len(disc["PC_GS_angles"])
 
 
+def test_an_unstable_point_no_k_beta_fixes_is_named_with_the_settings_that_do(tuning_yaml):
+    """ROSCO's yaml with the default strategy (zeta, the paper's PI law) is unstable on the
+    loop of its file from 11 m/s to 17-18 m/s for every k_beta: an independent scan of
+    k_beta over ±2000 s finds no stable loop there. The finding says so and names the two
+    settings; with both, the gate passes."""
+    from fowt_tune.core.rosco_loop import build_loop, loop_modes
+    from fowt_tune.tuning.inputs import analysis_inputs
+    from fowt_tune.tuning.rosco_parameters import loop_settings
+    from fowt_tune.tuning.schedule import tune
+
+    res = tune(load_case(tuning_yaml))
+    f = res.frame
+    unstable = next(d for d in res.diagnostics if d.code == "unstable")
+    above = f.above_rated.to_numpy()
+    hopeless = np.isnan(f.k_beta_stable_min.to_numpy()) & above
+    assert hopeless.sum() >= 7 and (hopeless == (~f.stable.to_numpy() & above)).all()
+    speeds = ", ".join(f"{w:g}" for w in f.wind_speed.to_numpy()[hopeless])
+    assert speeds.startswith("11, 12, 13")
+    assert (f"at {speeds} m/s no k_beta is stable with these PI gains and filters "
+            "(k_beta_strategy: recommended designs the floating-feedback filter for this "
+            "loop; control.speed_pi: filtered places") in unstable.message
+    rows = np.flatnonzero(hopeless)
+    plant = analysis_inputs(res.case).plant.take(0).take(rows)
+    loop = build_loop(plant, f.k_P.to_numpy()[rows], f.k_I.to_numpy()[rows], 0.0,
+                      settings=loop_settings(res.discon))
+    ks = np.linspace(-2000.0, 2000.0, 4001)
+    modes = loop_modes(loop.A[:, None] + ks[:, None, None] * (loop.b_k[:, None, :, None]
+                                                              * loop.c_k))
+    assert not modes.stable.any()
+    fixed = tune(load_case(tuning_yaml, {"control.k_beta_strategy": "recommended",
+                                         "control.speed_pi": "filtered"}))
+    assert not [d for d in fixed.diagnostics if d.severity == "error"]
+
+
 def test_init_writes_a_complete_case(tmp_path, tuning_yaml):
     out = tmp_path / "case.yaml"
     result = CliRunner().invoke(main, ["init", str(tuning_yaml), "-o", str(out)])
