@@ -58,7 +58,9 @@ GROUPS = {
     "Closed loop (the tuning on its case)": {
         "unstable": Code(_E, "the closed loop is unstable at an above-rated operating point",
                          "lower nu_rot or |k_beta| (see k_beta_stable_min/max in "
-                         "schedule.csv), or use k_beta_strategy: coupled"),
+                         "schedule.csv); where no k_beta is stable (empty interval), change "
+                         "the loop: k_beta_strategy: recommended (its filter designed for the "
+                         "loop) or control.speed_pi: filtered"),
         "damping_below_target": Code(
             _E, "coupled platform damping is more than DAMPING_TOLERANCE (0.02) below the "
                 "zeta_plt target the file declares",
