@@ -206,6 +206,11 @@ def _check_outputs(paths, force):
               "--output (OUTPUT with .png; needs matplotlib).")
 @click.option("--plot", "out_png", hidden=True, type=click.Path(dir_okay=False, path_type=Path),
               help="Old spelling: the PNG to write (use --plots with --output).")
+@click.option("--loop", "loop", type=click.Choice(["rosco", "paper"]), default=None,
+              help="Which closed loop: rosco (default with a case) = the loop ROSCO runs "
+              "with the tuning's DISCON.IN, its filters and actuator, as schedule.csv's "
+              "'stable' judges it; paper = the paper's unfiltered loop (eq4; "
+              "schedule.csv's 'stable_ideal'), the only one for --paper-sets.")
 @click.option("--paper-sets", is_flag=True, help="Run the paper's NMPZ parameter sets "
               "(completed with IEA-15/VolturnUS-S values) instead of a case, and compare "
               "with what the paper describes.")
@@ -214,13 +219,15 @@ def _check_outputs(paths, force):
 @format_option()
 @user_errors
 @grammar_output("step")
-def step(case_file, wind, duration, t_step, dt, amplitude, out_csv, plots, out_png, paper_sets,
-         force, quiet, fmt):
+def step(case_file, wind, duration, t_step, dt, amplitude, out_csv, plots, out_png, loop,
+         paper_sets, force, quiet, fmt):
     """Blade-pitch step response (step at --t-step) of the linear closed loop.
 
-    The step is an open-loop pitch input added to the tuned feedback (paper eq4, input
-    Bc[:, 0]); the state starts at the operating point (zero perturbation). Prints a table
-    and checks the paper's description of such responses (NMPZ section).
+    The step is an open-loop pitch command added to the tuned feedback: in the loop ROSCO
+    runs with the tuning's DISCON.IN (default), ahead of its pitch-actuator filter; in the
+    paper's loop (--loop paper), at the blade pitch (eq4, input Bc[:, 0]). The state starts
+    at the operating point (zero perturbation). Prints a table and checks the paper's
+    description of such responses (NMPZ section).
     """
     import numpy as np
 
@@ -254,16 +261,19 @@ def step(case_file, wind, duration, t_step, dt, amplitude, out_csv, plots, out_p
         if wind is not None or case_file is not None:
             raise InputError("--paper-sets runs the paper's parameter sets: give neither "
                              "CASE_FILE nor --wind with it")
+        if loop == "rosco":
+            raise InputError("--paper-sets have no DISCON.IN: they run the paper's loop "
+                             "(drop --loop rosco)")
         _paper_sets(duration, t_step, dt, amp, out_csv, out_png)
         return
     if case_file is None:
         raise InputError("give CASE_FILE (or --paper-sets)")
     if wind is None:
         raise InputError("give --wind W [m/s]: the operating point to step from")
-    _case_step(case_file, wind, duration, t_step, dt, amp, out_csv, out_png)
+    _case_step(case_file, wind, duration, t_step, dt, amp, out_csv, out_png, loop or "rosco")
 
 
-def _case_step(case_file, wind, duration, t_step, dt, amp, out_csv, out_png):
+def _case_step(case_file, wind, duration, t_step, dt, amp, out_csv, out_png, loop):
     import numpy as np
 
     from ..core import responses as R
@@ -277,9 +287,14 @@ def _case_step(case_file, wind, duration, t_step, dt, amp, out_csv, out_png):
     i = R.nearest_point(f["wind_speed"], wind)
     w = float(f["wind_speed"][i])
     plant, gains = result.plant.take(i), R.result_gains(result, i)
+    settings = None
+    if loop == "rosco":
+        from ..core.rosco_loop import LoopSettings
+
+        settings = LoopSettings.from_discon(result.discon)  # the loop schedule analysed
     resp = R.step_response(plant, gains, duration=duration, t_step=t_step, dt=dt,
-                           amplitude=amp)
-    theory = R.step_theory(plant, gains)
+                           amplitude=amp, settings=settings)
+    theory = R.step_theory(plant, gains, settings)
     facts = step_facts(resp, theory.final_value[2] * amp)
     phi_n, om_n = bool(f["phi_nmpz"][i]), bool(f["omega_nmpz"][i])
     where = "" if abs(w - wind) < 1e-9 else f" (nearest to the requested {wind:g} m/s)"
@@ -287,7 +302,9 @@ def _case_step(case_file, wind, duration, t_step, dt, amp, out_csv, out_png):
                f"{np.degrees(amp):g} deg at t = {t_step:g} s; gains k_P = "
                f"{float(gains.k_P):.4g} s, k_I = {float(gains.k_I):.4g}, k_beta = "
                f"{float(gains.k_beta):.4g} s, k_tau_g = {float(gains.k_tau_g):.4g} N·m·s/rad")
-    click.echo(f"closed loop {'stable' if resp.stable else 'UNSTABLE'}; phi-NMPZ "
+    which = ("of ROSCO with the tuning's DISCON.IN (filters and actuator)" if loop == "rosco"
+             else "of the paper (unfiltered)")
+    click.echo(f"closed loop {which}: {'stable' if resp.stable else 'UNSTABLE'}; phi-NMPZ "
                f"{'yes' if phi_n else 'no'} (zero {float(f['phi_nmpz_zero'][i]):.4g} "
                f"rad/s); omega-NMPZ {'yes' if om_n else 'no'}")
     click.echo(_table(resp))
@@ -296,7 +313,7 @@ def _case_step(case_file, wind, duration, t_step, dt, amp, out_csv, out_png):
     claims = paper_claims(facts, phi_n, om_n)
     click.echo(_claims_text(claims))
     final = theory.final_value * amp if theory.stable else None
-    record(case=result.case.name, wind_speed=w, amplitude_rad=amp, t_step=t_step,
+    record(case=result.case.name, wind_speed=w, amplitude_rad=amp, t_step=t_step, loop=loop,
            stable=bool(resp.stable), phi_nmpz=phi_n, omega_nmpz=om_n,
            gains={k: float(getattr(gains, k)) for k in ("k_P", "k_I", "k_beta", "k_tau_g")},
            final_omega=None if final is None else float(final[1]),

@@ -542,27 +542,34 @@ class StepResponse:
         return pd.DataFrame(self.columns())
 
 
-def step_matrices(plant, gains):
-    """A (closed loop) and b = Bc[:, 0] (pitch input) of the step response, one point.
+def step_matrices(plant, gains, settings=None):
+    """A (closed loop) and b (pitch-command input) of the step response, one point.
 
     Parameters
     ----------
     plant : Plant
         One operating point.
     gains : Gains
+    settings : fowt_tune.core.rosco_loop.LoopSettings, optional
+        The loop ROSCO runs (its filters and actuator: b is ``Loop.B[:, 0]``, the additive
+        command at beta_c); default the paper's loop (b = Bc[:, 0]).
 
     Returns
     -------
-    A : numpy.ndarray, shape (4, 4)
-    b : numpy.ndarray, shape (4,)
+    A : numpy.ndarray, shape (m, m)
+        m = 4 for the paper's loop; the plant states (theta, omega, phi, phidot) come first.
+    b : numpy.ndarray, shape (m,)
     """
-    A = closed_loop(plant, gains)
-    _, Bc, _ = state_matrices(plant)
-    return A, Bc[..., :, 0]
+    if settings is None:
+        A = closed_loop(plant, gains)
+        _, Bc, _ = state_matrices(plant)
+        return A, Bc[..., :, 0]
+    loop = _loop(plant, gains, settings)
+    return loop.A, loop.B[..., :, 0]
 
 
 def step_response(plant, gains, duration=200.0, t_step=10.0, dt=0.05,
-                  amplitude=np.radians(1.0)) -> StepResponse:
+                  amplitude=np.radians(1.0), settings=None) -> StepResponse:
     """Time response of the linear model to a blade-pitch step at ``t_step``.
 
     Exact at the samples for the constant input after the step (zero-order hold: the
@@ -584,26 +591,31 @@ def step_response(plant, gains, duration=200.0, t_step=10.0, dt=0.05,
         Output sample interval. [s]
     amplitude : float
         Step height of beta_ol. [rad] (default 1 deg)
+    settings : fowt_tune.core.rosco_loop.LoopSettings, optional
+        ROSCO's loop, where beta_ol adds to the pitch command ahead of its actuator
+        (:func:`step_matrices`); default the paper's loop.
 
     Returns
     -------
     StepResponse
+        The plant states; ``stable`` and ``max_real`` are those of the whole loop.
     """
     from scipy.linalg import expm
 
     if not duration > t_step >= 0.0:
         raise ValueError("need duration > t_step >= 0")
-    A, b = step_matrices(plant, gains)
+    A, b = step_matrices(plant, gains, settings)
+    m = A.shape[-1]
     before = np.arange(0.0, t_step, dt)
     after = t_step + np.arange(0.0, duration - t_step + 0.5 * dt, dt)
-    augmented = np.zeros((5, 5))
-    augmented[:4, :4], augmented[:4, 4] = A, b
+    augmented = np.zeros((m + 1, m + 1))
+    augmented[:m, :m], augmented[:m, m] = A, b
     hold = expm(augmented * dt)
-    step_map, input_map = hold[:4, :4], hold[:4, 4] * float(amplitude)
-    x = np.zeros((after.size, 4))
+    step_map, input_map = hold[:m, :m], hold[:m, m] * float(amplitude)
+    x = np.zeros((after.size, m))
     for k in range(1, after.size):
         x[k] = step_map @ x[k - 1] + input_map
-    X = np.concatenate([np.zeros((before.size, 4)), x])
+    X = np.concatenate([np.zeros((before.size, m)), x])
     t = np.concatenate([before, after])
     beta = np.where(t >= t_step, float(amplitude), 0.0)
     max_real = float(np.linalg.eigvals(A).real.max())
@@ -620,11 +632,12 @@ class StepTheory:
     Attributes
     ----------
     initial_rate : numpy.ndarray, shape (4,)
-        dx/dt at t_step+ = b (initial value theorem: lim s·sX(s) = C·B). [per rad]
+        dx/dt at t_step+ = b (initial value theorem: lim s·sX(s) = C·B), plant states
+        (zero behind an actuator). [per rad]
     initial_acceleration : numpy.ndarray, shape (4,)
-        d²x/dt² at t_step+ = A·b. [per rad]
+        d²x/dt² at t_step+ = A·b, plant states. [per rad]
     final_value : numpy.ndarray, shape (4,)
-        −A⁻¹·b for a stable A (final value theorem); NaN otherwise. [per rad]
+        −A⁻¹·b for a stable A (final value theorem), plant states; NaN otherwise. [per rad]
     stable : bool
     """
 
@@ -634,7 +647,7 @@ class StepTheory:
     stable: bool
 
 
-def step_theory(plant, gains) -> StepTheory:
+def step_theory(plant, gains, settings=None) -> StepTheory:
     """Initial/final value theorems for a unit pitch step (one point).
 
     Parameters
@@ -642,16 +655,19 @@ def step_theory(plant, gains) -> StepTheory:
     plant : Plant
         One operating point.
     gains : Gains
+    settings : fowt_tune.core.rosco_loop.LoopSettings, optional
+        ROSCO's loop (:func:`step_matrices`); default the paper's loop.
 
     Returns
     -------
     StepTheory
     """
-    A, b = step_matrices(plant, gains)
+    A, b = step_matrices(plant, gains, settings)
+    n = len(STATES)
     stable = bool(np.linalg.eigvals(A).real.max() < 0)
-    final = -np.linalg.solve(A, b) if stable else np.full(4, np.nan)
-    return StepTheory(initial_rate=b.copy(), initial_acceleration=A @ b, final_value=final,
-                      stable=stable)
+    final = -np.linalg.solve(A, b)[:n] if stable else np.full(n, np.nan)
+    return StepTheory(initial_rate=b[:n].copy(), initial_acceleration=(A @ b)[:n],
+                      final_value=final, stable=stable)
 
 
 def static_phi_no_feedback(plant):

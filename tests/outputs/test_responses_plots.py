@@ -224,6 +224,56 @@ def test_step_response_equals_scipy_lsim_also_with_a_pole_at_zero(feedback):
     assert feedback or abs(np.linalg.det(A)) < 1e-12 * np.abs(A).max() ** 4
 
 
+def test_step_on_roscos_loop_agrees_with_the_schedule_and_the_integral_action(example_result):
+    """`step` on the loop ROSCO runs with the tuning's DISCON.IN: with every block off it is
+    the paper's step bit for bit; with the file's filters and actuator, at every above-rated
+    point, its verdict is schedule.csv's `stable` (the paper's loop: `stable_ideal`), and a
+    stable loop settles where the PI's integral cancels the step (closed form: omega = phi =
+    phidot = 0, theta = -beta_ol/k_I, whatever the filters, their DC gains being 1 or 0)."""
+    from fowt_tune.core.rosco_loop import LoopSettings
+
+    res = example_result
+    f = res.columns
+    settings = LoopSettings.from_discon(res.discon)
+    rows = np.flatnonzero(f["above_rated"])
+    for i in rows:
+        plant, gains = res.plant.take(i), R.result_gains(res, i)
+        paper_step = R.step_response(plant, gains, duration=30.0, t_step=1.0, dt=0.1)
+        ideal = R.step_response(plant, gains, duration=30.0, t_step=1.0, dt=0.1,
+                                settings=LoopSettings.ideal())
+        assert np.array_equal(ideal.states(), paper_step.states())
+        rosco = R.step_response(plant, gains, duration=30.0, t_step=1.0, dt=0.1,
+                                settings=settings)
+        assert rosco.stable == bool(f["stable"][i]) and paper_step.stable == bool(
+            f["stable_ideal"][i])
+        theory = R.step_theory(plant, gains, settings)
+        if theory.stable:
+            np.testing.assert_allclose(theory.final_value, [-1.0 / float(gains.k_I), 0, 0, 0],
+                                       rtol=1e-9, atol=1e-9)
+    assert bool(f["stable"][rows].all()) and not bool(f["stable_ideal"][rows].all())
+    i = int(rows[np.argmax(f["wind_speed"][rows] == 14.0)])
+    plant, gains = res.plant.take(i), R.result_gains(res, i)
+    long = R.step_response(plant, gains, duration=3000.0, t_step=1.0, dt=1.0, amplitude=0.01,
+                           settings=settings)
+    np.testing.assert_allclose(long.states()[-1], [-0.01 / float(gains.k_I), 0, 0, 0],
+                               atol=1e-8)
+
+
+def test_step_command_names_its_loop_and_gives_the_schedules_verdict():
+    from fowt_tune.cli.main import main
+
+    run = CliRunner().invoke(main, ["step", str(EXAMPLE_CASE), "--wind", "14", "--duration",
+                                    "60", "-q"])
+    assert run.exit_code == 0, run.output
+    assert "closed loop of ROSCO with the tuning's DISCON.IN (filters and actuator): stable" \
+        in run.output
+    paper_loop = CliRunner().invoke(main, ["step", str(EXAMPLE_CASE), "--wind", "14",
+                                           "--duration", "60", "-q", "--loop", "paper"])
+    assert "closed loop of the paper (unfiltered): UNSTABLE" in paper_loop.output
+    bad = CliRunner().invoke(main, ["step", "--paper-sets", "--loop", "rosco"])
+    assert bad.exit_code == 2 and "drop --loop rosco" in bad.output
+
+
 def test_step_response_matches_the_matrix_exponential_and_the_value_theorems():
     from scipy.linalg import expm
 
