@@ -152,7 +152,7 @@ def schedule(case_file, outdir, template, perf_file, force, plots, report_format
     discon = outdir / "DISCON.IN"
     findings = list(result.diagnostics)  # the gate of the DISCON.IN (tuning_files)
     bad = failed(findings, strict=strict, allow=allow)
-    written = []
+    written, figures = [], []
     if not (bad and require_pass):
         if plots:
             from ..outputs.plots import plots_markdown, replace_figures_section, write_plots
@@ -166,7 +166,7 @@ def schedule(case_file, outdir, template, perf_file, force, plots, report_format
 
             files[report_html] = markdown_to_html(files[outdir / "report.md"], outdir,
                                                   title=f"fowt-tune report: {case.name}")
-        written = write_outputs(files, force=force)
+        written = write_outputs(files, force=force) + list(figures)
     if fmt == "json":
         click.echo(dumps(report(discon if discon in files else None, findings, strict=strict,
                                 allow=allow, command="schedule",

@@ -277,6 +277,8 @@ def test_plot_draws_the_folder_not_a_re_tuning(tmp_path):
                              "zeta", "--zeta-plt", "0.1", "--plots", "-q", "--allow",
                              "unstable", "--allow", "damping_below_target"])
     assert r.exit_code in (0, 1), r.output
+    listed = r.stdout.strip().splitlines()[-1].removeprefix("wrote ").split(", ")
+    assert {Path(f).name for f in listed} >= {name for name, _ in plots.FIGURES.values()}
     first = tmp_path / "first"
     first.mkdir()
     for name, _ in plots.FIGURES.values():
