@@ -431,8 +431,8 @@ def operating_points_from_lin(paths, source: str = "", *, jobs=1) -> OperatingPo
     source : str
         Provenance text (default: a summary of the files).
     jobs : int, optional
-        Processes reading the files at once (Linux; None: one per core): the sorted files
-        (:func:`map_lin_files`). The points, and the error for a bad file, are the same for
+        Processes reading the files at once (Linux; None: one per core;
+        :func:`map_lin_files`). The points, and the error for a bad file, are the same for
         every value.
 
     Returns
@@ -502,7 +502,8 @@ def map_lin_files(function, paths, *, jobs=1) -> list:
     Raises
     ------
     InputError
-        The first file's error, as :func:`read_lin_file` or ``function`` raised it.
+        That of the first bad file in order, as :func:`read_lin_file` or ``function``
+        raised it.
     """
     import functools
 
