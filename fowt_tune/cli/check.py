@@ -98,7 +98,7 @@ def changed_files(rev) -> list:
     return out
 
 
-def _check_one(discon_file, *, run_rosco_, cp_file, wind_speed, steps, case):
+def _check_one(discon_file, *, run_rosco_, cp_file, wind_speed, steps, case, inputs=None):
     from ..rosco.check import check_discon, rosco_findings
     from ..inputs.errors import InputError
 
@@ -112,7 +112,7 @@ def _check_one(discon_file, *, run_rosco_, cp_file, wind_speed, steps, case):
         from ..rosco.verify import gate
 
         loop, findings = gate(read_discon(discon_file), case, cp_file=cp_file,
-                              path=discon_file)
+                              path=discon_file, inputs=inputs)
     else:
         findings = check_discon(discon_file, cp_file=cp_file, declared=True)
     run = None
@@ -179,13 +179,19 @@ def check(discon_files, run_rosco_, cp_file, wind_speed, steps, case_file, chang
             files += [p for p in changed_files(changed) if p not in files]
         elif not files:
             raise InputError("no DISCON file given (or use --changed)")
-        case = None
+        case = inputs = None
         if case_file is not None:
             from ..inputs.case import load_case
+            from ..tuning.inputs import analysis_inputs
 
             case = load_case(case_file)
+            try:  # once for every file (a case of .lin files is read on every core)
+                inputs = analysis_inputs(case, jobs=None)
+            except InputError:
+                pass  # each file's gate reports it, as without a shared build
         results = [(f, *_check_one(f, run_rosco_=run_rosco_, cp_file=cp_file,
-                                   wind_speed=wind_speed, steps=steps, case=case))
+                                   wind_speed=wind_speed, steps=steps, case=case,
+                                   inputs=inputs))
                    for f in files]
     except InputError as exc:
         click.echo(f"error: {exc}", err=True)

@@ -38,31 +38,29 @@ def test_schedule_and_plot_do_not_import_pandas_or_scipy(tmp_path):
     assert (out / "root_locus.png").is_file()
 
 
-@pytest.mark.parametrize("plots", [[], ["--plots"]])
-def test_schedule_reads_each_linearization_once(tmp_path, monkeypatch, plots):
-    """The file's gate and ROSCO's reference tuning reuse the tuning's operating points:
-    `schedule` of an openfast_lin case reads each .lin file once, not once per analysis, and
-    in two processes where it can fork (with --plots too, where a child tunes while
-    matplotlib imports)."""
-    import os
+LIN = sorted((EXAMPLE_CASE.parent / "linearizations").glob("*.lin"))
 
-    from click.testing import CliRunner
 
-    from fowt_tune.cli.main import main
-    from fowt_tune.inputs import openfast_lin
-    from fowt_tune.parallel import can_fork
-
-    lin = sorted((EXAMPLE_CASE.parent / "linearizations").glob("*.lin"))
-    assert lin
-    text = EXAMPLE_CASE.read_text()
+def _lin_case(tmp_path):
+    """The example case with its sensitivities from the shipped .lin files."""
+    assert LIN
     case = tmp_path / "case_lin.yaml"
     case.write_text("\n".join(
         f"openfast_lin: [{EXAMPLE_CASE.parent / 'linearizations'}/*.lin]"
         if line.startswith("sensitivities:") else
         f"performance_file: {EXAMPLE_CASE.parent / 'Cp_Ct_Cq.IEA15MW.txt'}"
         if line.startswith("performance_file:") else line
-        for line in text.splitlines()) + "\n")
-    log = tmp_path / "reads.txt"  # a file: the reads of forked children count too
+        for line in EXAMPLE_CASE.read_text().splitlines()) + "\n")
+    return case
+
+
+def _log_reads(monkeypatch, log):
+    """Make every read_lin_file append "pid path" to ``log`` (a file: forked children's
+    reads count too); return a function giving the (pid, path) pairs logged."""
+    import os
+
+    from fowt_tune.inputs import openfast_lin
+
     real = openfast_lin.read_lin_file
 
     def logged(path):
@@ -71,12 +69,48 @@ def test_schedule_reads_each_linearization_once(tmp_path, monkeypatch, plots):
         return real(path)
 
     monkeypatch.setattr(openfast_lin, "read_lin_file", logged)
+    return lambda: [line.split(" ", 1) for line in log.read_text().splitlines()]
+
+
+@pytest.mark.parametrize("plots", [[], ["--plots"]])
+def test_schedule_reads_each_linearization_once(tmp_path, monkeypatch, plots):
+    """The file's gate and ROSCO's reference tuning reuse the tuning's operating points:
+    `schedule` of an openfast_lin case reads each .lin file once, not once per analysis, and
+    in two processes where it can fork (with --plots too, where a child tunes while
+    matplotlib imports)."""
+    from click.testing import CliRunner
+
+    from fowt_tune.cli.main import main
+    from fowt_tune.parallel import can_fork
+
+    case = _lin_case(tmp_path)
+    reads = _log_reads(monkeypatch, tmp_path / "reads.txt")
     r = CliRunner().invoke(main, ["schedule", str(case), "-o", str(tmp_path / "out"), "-q",
                                   *plots])
     assert r.exit_code == 0, r.output
-    reads = [line.split(" ", 1) for line in log.read_text().splitlines()]
-    assert sorted(path for _, path in reads) == sorted(map(str, lin))
-    assert len({pid for pid, _ in reads}) == (2 if can_fork() else 1)
+    assert sorted(path for _, path in reads()) == sorted(map(str, LIN))
+    assert len({pid for pid, _ in reads()}) == (2 if can_fork() else 1)
+
+
+def test_check_of_several_files_reads_the_case_linearizations_once(tmp_path, monkeypatch):
+    """`check A B --case` builds the case's inputs once for every file."""
+    import shutil
+
+    from click.testing import CliRunner
+
+    from fowt_tune.cli.main import main
+    from fowt_tune.parallel import can_fork
+
+    case = _lin_case(tmp_path)
+    r = CliRunner().invoke(main, ["schedule", str(case), "-o", str(tmp_path / "a"), "-q"])
+    assert r.exit_code == 0, r.output
+    shutil.copytree(tmp_path / "a", tmp_path / "b")
+    reads = _log_reads(monkeypatch, tmp_path / "reads.txt")
+    r = CliRunner().invoke(main, ["check", str(tmp_path / "a" / "DISCON.IN"),
+                                  str(tmp_path / "b" / "DISCON.IN"), "--case", str(case), "-q"])
+    assert r.exit_code == 0, r.output
+    assert sorted(path for _, path in reads()) == sorted(map(str, LIN))
+    assert len({pid for pid, _ in reads()}) == (2 if can_fork() else 1)
 
 
 def test_step_writes_its_csv_without_pandas(tmp_path):
