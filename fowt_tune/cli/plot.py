@@ -175,8 +175,9 @@ def _claims_text(claims, indent="  ") -> str:
 
 def _facts_line(facts, theory, amplitude) -> str:
     final = theory.final_value * amplitude
-    fin = ("final values (theory, -A^-1 b): omega {:.4g} rad/s, phi {:.4g} rad".format(
-        final[1], final[2]) if theory.stable else "no final value: the closed loop is UNSTABLE")
+    fin = (f"final values (theory, -A^-1 b): omega {_small(final[1], amplitude)} rad/s, phi "
+           f"{_small(final[2], amplitude)} rad" if theory.stable
+           else "no final value: the closed loop is UNSTABLE")
     rate = theory.initial_rate * amplitude
     acc = theory.initial_acceleration * amplitude
     return (f"initial slopes (theory, b): d(omega)/dt = {rate[1]:.4g} rad/s², "
@@ -330,7 +331,8 @@ def _case_step(case_file, wind, duration, t_step, dt, amp, out_csv, out_png, loo
         from ..outputs.plots import plot_step
 
         plot_step(resp, out_png, title=f"{result.case.name}, v = {w:g} m/s: "
-                                       f"{np.degrees(amp):g} deg pitch step")
+                                       f"{np.degrees(amp):g} deg pitch step, "
+                                       f"{'ROSCO' if loop == 'rosco' else 'paper'}'s loop")
         written.append(out_png)
     wrote(written)
 

@@ -267,6 +267,8 @@ def test_step_command_names_its_loop_and_gives_the_schedules_verdict():
     assert run.exit_code == 0, run.output
     assert "closed loop of ROSCO with the tuning's DISCON.IN (filters and actuator): stable" \
         in run.output
+    # the integral action's closed form, printed as zeros, not as round-off
+    assert "final values (theory, -A^-1 b): omega 0 rad/s, phi 0 rad" in run.output
     paper_loop = CliRunner().invoke(main, ["step", str(EXAMPLE_CASE), "--wind", "14",
                                            "--duration", "60", "-q", "--loop", "paper"])
     assert "closed loop of the paper (unfiltered): UNSTABLE" in paper_loop.output
