@@ -23,7 +23,8 @@ Nothing heavy is imported at import time (dask only when a cluster is used).
 :func:`run_forked` is the lighter tool for a few short calls on data already in memory
 (the figures of ``schedule --plots`` and ``plot``, the filter search of ``schedule``, the
 figures' data those two prepare while matplotlib imports): forked children, nothing pickled
-but what they return.
+but what they return. :func:`run_chunked` runs one function on contiguous chunks of a list
+that way (the filter search's candidates, ``.lin`` files).
 """
 
 from __future__ import annotations
@@ -310,6 +311,35 @@ def run_forked(calls, *, jobs=None) -> list:
         if not ok:
             raise outcome
     return [value] + [outcome for _, outcome in outcomes]
+
+
+def run_chunked(function, items, chunks, *, jobs=None) -> list:
+    """``function(chunk)`` on ``chunks`` contiguous chunks of ``items`` at once
+    (:func:`run_forked`): what the calls return, concatenated in order.
+
+    Parameters
+    ----------
+    function : callable
+        Takes a slice of ``items``; returns a list (what it returns must pickle).
+    items : sequence
+    chunks : int
+        How many chunks (empty ones are skipped). Fixed chunks give the same batches, and so
+        the same round-off, for every ``jobs``.
+    jobs : int, optional
+        As :func:`run_forked`.
+
+    Returns
+    -------
+    list
+    """
+    import functools
+
+    import numpy as np
+
+    bounds = np.linspace(0, len(items), chunks + 1).round().astype(int)
+    calls = [functools.partial(function, items[a:b]) for a, b in zip(bounds[:-1], bounds[1:])
+             if b > a]
+    return [value for part in run_forked(calls, jobs=jobs) for value in part]
 
 
 def _child(call, read_end, write_end):

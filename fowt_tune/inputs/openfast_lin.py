@@ -505,9 +505,7 @@ def map_lin_files(function, paths, *, jobs=1) -> list:
         That of the first bad file in order, as :func:`read_lin_file` or ``function``
         raised it.
     """
-    import functools
-
-    from ..parallel import default_workers, run_forked
+    from ..parallel import default_workers, run_chunked
 
     paths = list(paths)
     chunks = min(len(paths), default_workers() if jobs is None else max(1, jobs))
@@ -516,14 +514,8 @@ def map_lin_files(function, paths, *, jobs=1) -> list:
             import openfast_io.FAST_linearization_reader  # noqa: F401
         except ImportError:
             pass
-    bounds = np.linspace(0, len(paths), chunks + 1).round().astype(int)
-    calls = [functools.partial(_map_files, function, paths[a:b])
-             for a, b in zip(bounds[:-1], bounds[1:])]
-    return [value for chunk in run_forked(calls, jobs=jobs) for value in chunk]
-
-
-def _map_files(function, paths) -> list:
-    return [function(read_lin_file(path)) for path in paths]
+    return run_chunked(lambda chunk: [function(read_lin_file(path)) for path in chunk], paths,
+                       chunks, jobs=jobs)
 
 
 def _average(group) -> _Point:

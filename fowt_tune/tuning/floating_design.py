@@ -38,7 +38,7 @@ import numpy as np
 from ..core.rosco_loop import Loop, LoopModes, build_loop, loop_modes
 from ..core.rosco_stability import (affine_polynomials, damping_crossing_gains,
                                      stable_k_beta_interval)
-from ..parallel import run_forked
+from ..parallel import run_chunked, run_forked
 
 #: Default grid of F_FlCornerFreq natural frequencies. [rad/s]
 DEFAULT_CORNERS = tuple(np.round(np.geomspace(0.1, 2.0, 11), 4))
@@ -327,11 +327,12 @@ def _chunked_keys(plant, k_P, k_I, candidates, zeta_target, samples, zeta_rot_mi
                   nu_rot_min, gen_speed, jobs):
     """:func:`_keys` of the candidates in :data:`SCORE_CHUNKS` fixed chunks, run at once in
     forked processes where ``jobs`` allows."""
-    bounds = np.linspace(0, len(candidates), SCORE_CHUNKS + 1).round().astype(int)
-    calls = [functools.partial(_keys, plant, k_P, k_I, candidates[a:b], zeta_target, samples,
-                               zeta_rot_min, nu_rot_min, gen_speed)
-             for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
-    return [key for keys in run_forked(calls, jobs=jobs) for key in keys]
+
+    def keys(chunk):
+        return _keys(plant, k_P, k_I, chunk, zeta_target, samples, zeta_rot_min, nu_rot_min,
+                     gen_speed)
+
+    return run_chunked(keys, candidates, SCORE_CHUNKS, jobs=jobs)
 
 
 def design_floating_feedback(plant, k_P, k_I, settings, zeta_target, *, corners=None,
