@@ -19,7 +19,7 @@ LAYERS = ("core", "aero", "inputs", "tuning", "paper", "rosco", "outputs", "simu
 #: task runner (serial, process pool or Dask) is plumbing any layer may use: these modules
 #: import nothing from the package, so they sit below every layer.
 FOUNDATION = ("fowt_tune.inputs.errors", "fowt_tune._version", "fowt_tune.parallel",
-              "fowt_tune.findings")
+              "fowt_tune.findings", "fowt_tune.provenance")
 
 
 def _module_name(path: Path) -> str:
