@@ -51,7 +51,9 @@ TURBULENCE = "B"
 #: wave_height_NSS 1.10-4.52 m, wave_period_NSS 8.52-9.45 s); its 4 m/s entry (1.10 m,
 #: 8.52 s) is the sea of ROSCO's shipped UMaineSemi SeaState file. WEIS's own IEA-15
 #: UMaineSemi example uses a milder table (14/18/22 m/s: 1.34/1.86/2.62 m, 7.43/7.94/8.63 s).
-SEA = {14.0: (2.19, 7.46), 18.0: (3.06, 8.05), 22.0: (4.03, 8.99)}
+SEA = {4.0: (1.10, 8.52), 6.0: (1.18, 8.31), 8.0: (1.32, 8.01), 10.0: (1.54, 7.65),
+       12.0: (1.84, 7.44), 14.0: (2.19, 7.46), 16.0: (2.60, 7.64), 18.0: (3.06, 8.05),
+       20.0: (3.62, 8.52), 22.0: (4.03, 8.99), 24.0: (4.52, 9.45)}
 #: The 2-DOF engine's tower-base moment adds the rigid RNA and tower inertia and gravity
 #: terms (approximate IEA-15 / VolturnUS-S values, as the simulation example: tower base
 #: 15 m above SWL, RNA 1,017 t at the hub, tower 1,263 t at 71 m) to thrust x height, so
@@ -174,6 +176,7 @@ def openfast_task(task):
                               wind_text, wind_folder))
     res = fly_task((setup, label, discon, wind_text, wave_text, folder, bts))
     out = {"wall_time": res["wall_time"], "folder": res["folder"]}
+    out.update(flight_provenance(setup, discon, turbulent=wind_folder is not None))
     data = res["data"]
     if kind == "decay":
         out.update(decay_metrics(data))
@@ -181,6 +184,38 @@ def openfast_task(task):
     else:
         out.update(metrics(data, skip=skip))
     return out
+
+
+def flight_provenance(setup, discon, *, turbulent):
+    """The provenance columns of one OpenFAST flight, recorded when it is flown.
+
+    Parameters
+    ----------
+    setup : fowt_tune.simulate.openfast_runs.FlightSetup
+    discon : str
+        The DISCON.IN flown.
+    turbulent : bool
+        Record the TurbSim build as well.
+
+    Returns
+    -------
+    dict
+        :func:`fowt_tune.provenance.provenance` (commit, DISCON.IN sha256, OpenFAST version
+        and sha256, package versions) with ``turbsim_version`` and ``turbsim_sha256``
+        (empty for a steady-wind flight).
+    """
+    from fowt_tune.provenance import file_sha256, openfast_version, provenance
+    from fowt_tune.simulate.openfast import find_openfast
+
+    row = provenance(discon=discon, openfast=find_openfast(setup.openfast))
+    row["turbsim_version"] = row["turbsim_sha256"] = ""
+    if turbulent:
+        from fowt_tune.simulate.turbsim import find_turbsim
+
+        exe = find_turbsim(setup.turbsim)
+        row["turbsim_version"] = openfast_version(str(exe))
+        row["turbsim_sha256"] = file_sha256(exe)
+    return row
 
 
 def run_openfast(rundir, matrix, *, workers=2, progress=print, collect=False):
@@ -278,7 +313,6 @@ def _rows(rows, out):
         if r.ok:
             value = dict(r.value)
             trace = value.pop("trace", None)
-            value.pop("folder", None)
             row.update(value)
             if trace is not None:
                 traces[(row["engine"], row["tuning"], row["wind_speed"])] = trace
@@ -320,6 +354,9 @@ def twodof_task(task):
         raise RuntimeError(f"2-DOF simulation failed: {run.error}")
     data = run.data
     out = {"wall_time": time.perf_counter() - start}
+    from fowt_tune.provenance import provenance
+
+    out.update(provenance(discon=discon))
     if kind == "decay":
         out.update(decay_metrics(data))
         out["trace"] = _trace(data)

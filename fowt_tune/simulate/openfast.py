@@ -65,6 +65,8 @@ CHANNELS = {
     "GenTq": ("ServoDyn", "gen_torque", 1e3),
     "Wind1VelX": ("InflowWind", "wind", 1.0),
 }
+#: The modules whose input files (and so output lists) a run folder rewrites.
+WRITTEN_OUTLISTS = ("ElastoDyn", "ServoDyn", "InflowWind", "SeaState")
 #: The TurbSim grid reaches this far below the tower base (AeroDyn's tower nodes move with
 #: the platform; ROSCO's UMaineSemi has TowerBsHt 15 m, its lowest node at 14.9 m). [m]
 TOWER_MARGIN = 5.0
@@ -339,7 +341,8 @@ def copy_discon(discon, folder) -> Path:
 
 def prepare_run(model_fst, folder, discon, *, wind, waves=None, duration, dt=None,
                 dt_out=None, initial: InitialState | None = None, bts=None,
-                minimal_outputs=False, library=None, vt=None, output_format=2) -> RunFolder:
+                minimal_outputs=False, channels=(), library=None, vt=None,
+                output_format=2) -> RunFolder:
     """Build a run folder: a copy of the model with the run's inputs set (module docstring).
 
     Parameters
@@ -365,7 +368,11 @@ def prepare_run(model_fst, folder, discon, *, wind, waves=None, duration, dt=Non
     bts : str or Path, optional
         TurbSim full field for a ``kaimal`` wind.
     minimal_outputs : bool
-        Keep only the channels of :data:`CHANNELS` (small output files).
+        Keep only the channels of :data:`CHANNELS` and ``channels`` (small output files).
+    channels : iterable of (str, str)
+        More output channels to switch on, as (module outlist, OpenFAST name), e.g.
+        ``("ElastoDyn", "NcIMURAys")``, in a module this function rewrites
+        (:data:`WRITTEN_OUTLISTS`); another module or a name it does not list is an error.
     library : str or Path, optional
         libdiscon (default: the rosco package's).
     vt : dict, optional
@@ -472,6 +479,11 @@ def prepare_run(model_fst, folder, discon, *, wind, waves=None, duration, dt=Non
     for name, (module, _, _) in CHANNELS.items():
         if name in outlist.get(module, {}):
             outlist[module][name] = True
+    for module, name in channels:
+        if module not in WRITTEN_OUTLISTS or name not in outlist.get(module, {}):
+            raise InputError(f"no output channel {name!r} in the {module} outlist",
+                             path=model_fst)
+        outlist[module][name] = True
 
     writer = InputWriter_OpenFAST()
     writer.fst_vt = vt
@@ -628,7 +640,7 @@ def check_outputs(data, run: RunFolder):
 
 def fly(model_fst, discon, folder, *, wind, waves=None, duration, dt=None, dt_out=None,
         initial=None, openfast=None, turbsim=None, bts=None, minimal_outputs=False,
-        timeout=None, grid_points=15) -> OpenFastResult:
+        channels=(), timeout=None, grid_points=15) -> OpenFastResult:
     """Fly one DISCON.IN in an OpenFAST model: prepare, (TurbSim,) run, read, check.
 
     Parameters
@@ -651,6 +663,8 @@ def fly(model_fst, discon, folder, *, wind, waves=None, duration, dt=None, dt_ou
     bts : str or Path, optional
         A ready TurbSim field for a ``kaimal`` wind.
     minimal_outputs : bool
+    channels : iterable of (str, str)
+        More output channels (:func:`prepare_run`).
     timeout : float, optional
         [s]
     grid_points : int
@@ -674,7 +688,7 @@ def fly(model_fst, discon, folder, *, wind, waves=None, duration, dt=None, dt_ou
                                    grid_points=grid_points)
     run = prepare_run(model_fst, folder, discon, wind=wind, waves=waves, duration=duration,
                       dt=dt, dt_out=dt_out, initial=initial, bts=bts,
-                      minimal_outputs=minimal_outputs)
+                      minimal_outputs=minimal_outputs, channels=channels)
     wall = run_openfast(exe, run, timeout=timeout)
     data = read_outb(run.outb)
     check_outputs(data, run)

@@ -47,6 +47,9 @@ class FlightSetup:
     init_lin : tuple of str
         Linearization files whose operating point is the initial state (instead of the
         case's steady point).
+    channels : tuple of (str, str)
+        More output channels, (module outlist, OpenFAST name)
+        (:func:`fowt_tune.simulate.openfast.prepare_run`).
     extra : dict
         Reserved.
     """
@@ -63,6 +66,7 @@ class FlightSetup:
     grid_points: int = 15
     timeout: float | None = None
     init_lin: tuple = ()
+    channels: tuple = ()
     extra: dict = field(default_factory=dict)
 
 
@@ -115,7 +119,8 @@ def fly_task(task):
     res = fly(setup.model, discon, folder, wind=wind, waves=waves, duration=setup.duration,
               dt=setup.dt, dt_out=setup.dt_out, initial=_initial(setup, discon, mean),
               openfast=setup.openfast, turbsim=setup.turbsim, bts=bts,
-              minimal_outputs=setup.minimal_outputs, timeout=setup.timeout,
+              minimal_outputs=setup.minimal_outputs, channels=setup.channels,
+              timeout=setup.timeout,
               grid_points=setup.grid_points)
     return {"data": res.data, "wall_time": res.wall_time, "folder": str(res.run.root)}
 

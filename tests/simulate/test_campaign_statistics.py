@@ -55,3 +55,39 @@ def test_decay_fit_log_decrement():
     i = np.argmax(y[k // 2: 3 * k // 2]) + k // 2                   # second peak
     j = np.argmax(y[i + k // 2: i + 3 * k // 2]) + i + k // 2       # third
     assert delta == pytest.approx(math.log(y[i] / y[j]), rel=1e-3)
+
+
+def test_campaign_flights_record_their_provenance(tmp_path, monkeypatch):
+    # every OpenFAST row of the campaign carries the build that flew it and the file flown
+    import hashlib
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    monkeypatch.syspath_prepend(str(root))
+    from benchmarks.bench_openfast_campaign import flight_provenance
+    from fowt_tune.simulate.openfast_runs import FlightSetup
+
+    exes = {}
+    for name, banner in (("openfast", "OpenFAST-v5.0.0"), ("turbsim", "TurbSim-v5.0.0")):
+        exe = tmp_path / f"fake_{name}"
+        exe.write_text(f"#!/bin/sh\necho ' {banner}'\n")
+        exe.chmod(0o755)
+        exes[name] = exe
+    discon = tmp_path / "DISCON.IN"
+    discon.write_text("! a tuning\n")
+    setup = FlightSetup(model="m.fst", openfast=str(exes["openfast"]),
+                        turbsim=str(exes["turbsim"]))
+    row = flight_provenance(setup, str(discon), turbulent=True)
+    sha = {k: hashlib.sha256(p.read_bytes()).hexdigest() for k, p in exes.items()}
+    assert row["openfast_version"] == row["turbsim_version"] == "v5.0.0"
+    assert (row["openfast_sha256"], row["turbsim_sha256"]) == (sha["openfast"], sha["turbsim"])
+    assert row["discon_sha256"] == hashlib.sha256(b"! a tuning\n").hexdigest()
+    head = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True,
+                          text=True).stdout.strip()
+    assert row["commit"].split("+")[0] == (head or "unknown")
+    assert row["rosco_version"] and row["numpy_version"]
+    steady = flight_provenance(setup, str(discon), turbulent=False)
+    assert steady["turbsim_version"] == steady["turbsim_sha256"] == ""
+    assert sys.modules["benchmarks.bench_openfast_campaign"].SEA[12.0] == (1.84, 7.44)

@@ -382,3 +382,19 @@ def test_a_killed_turbsim_leaves_no_field_that_a_later_run_reuses(tmp_path):
     assert make_turbulent_field(model, wind, 4.0, folder, turbsim=works).read_text() == "field"
     bts.write_text("kept")  # a complete one is reused
     assert make_turbulent_field(model, wind, 4.0, folder, turbsim=dies).read_text() == "kept"
+
+
+def test_extra_channels_are_switched_on_and_unknown_ones_refused(tmp_path):
+    run = prepare_run(rosco_example_model(), tmp_path / "run", TUNING, wind=parse_wind("14"),
+                      duration=10.0, minimal_outputs=True,
+                      channels=[("ElastoDyn", "NcIMURAys"), ("SeaState", "Wave1Elev")])
+    vt = _read_back(run.fst)
+    assert vt["outlist"]["ElastoDyn"]["NcIMURAys"] is True
+    assert vt["outlist"]["SeaState"]["Wave1Elev"] is True
+    assert vt["outlist"]["ElastoDyn"]["Azimuth"] is False
+    with pytest.raises(InputError, match="no output channel 'NoSuchChannel'"):
+        prepare_run(rosco_example_model(), tmp_path / "a", TUNING, wind=parse_wind("14"),
+                    duration=10.0, channels=[("ElastoDyn", "NoSuchChannel")])
+    with pytest.raises(InputError, match="AeroDyn"):       # a file the run does not rewrite
+        prepare_run(rosco_example_model(), tmp_path / "b", TUNING, wind=parse_wind("14"),
+                    duration=10.0, channels=[("AeroDyn", "RtVAvgxh")])

@@ -1,0 +1,211 @@
+"""OpenFAST flights that validate the full-order plant model (issue 31), with provenance.
+
+Slow (hours of one core); CI does not run it. Run on demand, one OpenFAST process at a time::
+
+    FOWT_TUNE_OPENFAST=/path/to/openfast FOWT_TUNE_TURBSIM=/path/to/turbsim \\
+        nice -n 19 python benchmarks/bench_openfast_plant.py [--part NAME ...] [--rundir DIR]
+
+Parts (flown in this order unless ``--part`` names some):
+
+- ``decays``: free decays at 12, 16 and 20 m/s (steady wind, still water), ROSCO's shipped file
+  and the recommended file, platform pitch released 0.5, 1 and 2 deg above OpenFAST's steady
+  tilt, 200 s.
+- ``rosco``: ROSCO's shipped file in DLC-1.2-like turbulence, 12/14/18/22 m/s x seeds 1-3,
+  700 s (statistics over 100-700 s), the campaign's seas (:data:`SEA` of
+  ``bench_openfast_campaign``: WEIS 2.0's defaults, 12 m/s included): the baseline of the
+  ``optimize`` comparison and of the plant's turbulence proof.
+- ``ratelimit``: the 2-deg decays at 16 m/s of both files again with PC_MaxRat raised to
+  0.2 rad/s (the shipped 0.0349 rad/s is the suspect of the linear/nonlinear gap).
+- ``overspeed``: ``schedules/iea15_coupled_0.25`` (its speed PI at nu_rot 0.05 rad/s) at
+  14 m/s, seeds 1-3, 700 s: what the gate's ``overspeed`` finding must fail.
+- ``recommended``: the recommended file at 14/18/22 m/s x seeds 1-3 (the committed campaign
+  again, now with provenance).
+
+Every flight keeps its run folder (``.outb`` with the channels of :data:`CHANNELS`, logs) under
+``--rundir`` (default ``examples/iea15_volturnus/openfast/runs/plant``, ignored by git) and a
+result file there, so a rerun resumes. ``--collect`` writes
+``examples/iea15_volturnus/openfast/plant/flights.csv``: one row per flight with its
+statistics and its provenance (commit, DISCON.IN sha256, OpenFAST and TurbSim builds, package
+versions), recorded by the worker when it flew.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from benchmarks import bench_openfast_campaign as campaign  # noqa: E402
+
+EXAMPLE = ROOT / "examples" / "iea15_volturnus"
+OUT = EXAMPLE / "openfast" / "plant"
+TUNINGS = {
+    "rosco": EXAMPLE / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN",
+    "recommended": ROOT / "schedules" / "iea15_quickstart" / "DISCON.IN",
+    "slow_pi": ROOT / "schedules" / "iea15_coupled_0.25" / "DISCON.IN",
+}
+#: Output channels beyond the statistics' own: platform DOFs and rates, the nacelle IMU
+#: (ROSCO's Fl_Mode 2 signal), tower-top motion, rotor loads, the sea surface.
+CHANNELS = tuple(("ElastoDyn", name) for name in (
+    "PtfmSurge", "PtfmHeave", "PtfmRVyt", "PtfmTVxt", "NcIMURAys", "NcIMURVys", "NcIMUTAxs",
+    "TTDspFA", "YawBrTAxp", "TwrBsFxt", "RotTorq", "GenSpeed")) + (
+    ("SeaState", "Wave1Elev"), ("ServoDyn", "GenTq"))
+DECAY_SPEEDS = (12.0, 16.0, 20.0)
+DECAY_RELEASES_DEG = (0.5, 1.0, 2.0)
+DECAY_DURATION = 200.0
+TURB_DURATION = 700.0
+SKIP = 100.0
+SEEDS = (1, 2, 3)
+#: Raised pitch-rate limit of the ``ratelimit`` experiment. [rad/s]
+FAST_PITCH_RATE = 0.2
+
+
+def _setup(v, *, duration, phi0=0.0):
+    from fowt_tune.simulate.openfast import rosco_example_model
+    from fowt_tune.simulate.openfast_runs import FlightSetup
+
+    return FlightSetup(model=str(rosco_example_model()), case=str(campaign.CASE),
+                       duration=duration, dt_out=campaign.DT_OUT, phi0=phi0,
+                       minimal_outputs=True, init_lin=campaign.lin_files(v), channels=CHANNELS)
+
+
+def with_pitch_rate(discon, rate, folder):
+    """A copy of ``discon`` with PC_MaxRat set to ``rate`` [rad/s], written into ``folder``.
+
+    Parameters
+    ----------
+    discon : Path
+    rate : float
+        [rad/s]
+    folder : Path
+
+    Returns
+    -------
+    Path
+        The copy (its Cp file found through an absolute PerfFileName).
+    """
+    import re
+
+    text = Path(discon).read_text()
+    text, n = re.subn(r"^\s*\S+(\s+! PC_MaxRat\b)", f"{rate:.6f}\\1", text, count=1,
+                      flags=re.MULTILINE)
+    if n != 1:
+        raise SystemExit(f"no PC_MaxRat line in {discon}")
+    perf = re.search(r'^\s*"?([^"\s!]+)"?\s+! PerfFileName', text, re.MULTILINE)
+    if perf:
+        absolute = (Path(discon).parent / perf.group(1)).resolve()
+        text = text.replace(perf.group(0), perf.group(0).replace(perf.group(1), str(absolute)))
+    folder.mkdir(parents=True, exist_ok=True)
+    out = folder / f"{Path(discon).parent.name}_{Path(discon).stem}_maxrat{rate:g}.IN"
+    out.write_text(text)
+    return out
+
+
+def flights(part, rundir):
+    """The flights of one part: a list of (task, key, row).
+
+    Parameters
+    ----------
+    part : str
+        A part name (module docstring).
+    rundir : Path
+
+    Returns
+    -------
+    list of tuple
+    """
+    of = rundir / "flights"
+    wind_folder = str(rundir / "wind")
+    out = []
+    if part in ("decays", "ratelimit"):
+        releases = DECAY_RELEASES_DEG if part == "decays" else (2.0,)
+        speeds = DECAY_SPEEDS if part == "decays" else (16.0,)
+        for v in speeds:
+            for a in releases:
+                setup = _setup(v, duration=DECAY_DURATION, phi0=a)
+                for label in ("rosco", "recommended"):
+                    path = TUNINGS[label]
+                    name = label
+                    if part == "ratelimit":
+                        path = with_pitch_rate(path, FAST_PITCH_RATE, rundir / "discon")
+                        name = f"{label}_maxrat{FAST_PITCH_RATE:g}"
+                    key = f"decay_{name}_V{v:g}_A{a:g}_T{DECAY_DURATION:g}"
+                    out.append((("decay", setup, name, str(path), f"{v:g}", "none",
+                                 str(of / key), None, 0.0), key,
+                                dict(kind="decay", tuning=name, wind_speed=v, seed=0,
+                                     release_deg=a, Hs=0.0, Tp=0.0, duration=DECAY_DURATION,
+                                     skip=0.0)))
+        return out
+    labels, speeds, seeds = {
+        "rosco": (("rosco",), (12.0, 14.0, 18.0, 22.0), SEEDS),
+        "overspeed": (("slow_pi",), (14.0,), SEEDS),
+        "recommended": (("recommended",), (14.0, 18.0, 22.0), SEEDS),
+    }[part]
+    for s in seeds:
+        for v in speeds:
+            setup = _setup(v, duration=TURB_DURATION)
+            hs, tp = campaign.SEA[v]
+            for label in labels:
+                key = f"turb_{label}_V{v:g}_s{s}_T{TURB_DURATION:g}"
+                out.append((("turb", setup, label, str(TUNINGS[label]),
+                             f"kaimal:{v:g},{campaign.TURBULENCE},seed={s}",
+                             campaign.waves_text(v, s), str(of / key), wind_folder, SKIP), key,
+                            dict(kind="turbulent", tuning=label, wind_speed=v, seed=s,
+                                 release_deg=0.0, Hs=hs, Tp=tp, duration=TURB_DURATION,
+                                 skip=SKIP)))
+    return out
+
+
+PARTS = ("decays", "rosco", "ratelimit", "overspeed", "recommended")
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rundir", type=Path, default=EXAMPLE / "openfast" / "runs" / "plant")
+    parser.add_argument("--part", action="append", choices=PARTS,
+                        help="fly only these parts (repeatable; default: all, in order)")
+    parser.add_argument("--collect", action="store_true",
+                        help="write flights.csv from the finished flights only")
+    args = parser.parse_args(argv)
+    rundir = args.rundir.resolve()
+    parts = args.part or list(PARTS)
+    order = [f for part in parts for f in flights(part, rundir)]
+    tasks = [t for t, _, _ in order]
+    keys = [k for _, k, _ in order]
+    rows = [dict(engine="openfast", **r) for _, _, r in order]
+    results = rundir / "results"
+    if args.collect:
+        rows, _ = campaign._collect(rows, keys, results)
+    else:
+        from fowt_tune.parallel import map_tasks
+
+        def report(r):
+            print(f"openfast {r.key}: {'ok' if r.ok else 'FAILED ' + str(r.error)[:300]}"
+                  f"{' (resumed)' if getattr(r, 'resumed', False) else ''}", flush=True)
+
+        out = map_tasks(campaign.openfast_task, tasks, workers=1, processes=False,
+                        progress=report, result_dir=results, keys=keys)
+        rows, _ = campaign._rows(rows, out)
+    import pandas as pd
+
+    for row, key in zip(rows, keys):
+        row["key"] = key
+        row["release_deg"] = row.get("release_deg", 0.0)
+        if "folder" in row:
+            row["folder"] = str(Path(row["folder"]).relative_to(rundir)) if str(
+                row["folder"]).startswith(str(rundir)) else row["folder"]
+    OUT.mkdir(parents=True, exist_ok=True)
+    table = pd.DataFrame(rows)
+    table.to_csv(OUT / "flights.csv", index=False, float_format="%.6g")
+    print(f"wrote {OUT / 'flights.csv'} ({int((table.status == 'ok').sum())} of "
+          f"{len(table)} flights finished)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
