@@ -37,6 +37,29 @@ def random_plant(rng, n=50, N_g=None) -> Plant:
     )
 
 
+#: The one reason a browser test skips (allowed by .ci/run only where Chromium is absent).
+CHROMIUM_NOT_FOUND = "Chromium not found"
+
+
+def find_chromium():
+    """The headless-capable Chromium on PATH (chromium, chromium-browser or google-chrome), or
+    None."""
+    import shutil
+
+    return next((p for p in map(shutil.which, ("chromium", "chromium-browser", "google-chrome"))
+                 if p), None)
+
+
+@pytest.fixture(scope="session")
+def chromium():
+    """The Chromium executable the browser tests render with; they skip with
+    :data:`CHROMIUM_NOT_FOUND` where there is none (like the OpenFAST tests)."""
+    path = find_chromium()
+    if path is None:
+        pytest.skip(CHROMIUM_NOT_FOUND)
+    return path
+
+
 @pytest.fixture
 def rng():
     return np.random.default_rng(20261212)

@@ -15,7 +15,7 @@ import yaml
 from fowt_tune.inputs.study import load_study
 from fowt_tune.outputs.batch import run_batch
 from fowt_tune.rosco.check import check_discon
-from fowt_tune.outputs.regenerate import load_list, render_entry, stale_files
+from fowt_tune.outputs.regenerate import load_list, render_entry, stale_differences
 
 from tests.conftest import EXAMPLE_CASE, ROOT
 
@@ -24,8 +24,10 @@ COMMITTED = sorted((ROOT / "schedules").glob("*/DISCON.IN"))
 
 
 def test_committed_files_are_what_the_code_writes():
+    """Up to date as `regenerate --check` decides: numbers within 1e-9 relative, text exactly,
+    header versions and dates ignored (tests/outputs/test_compare.py tests that compare)."""
     for entry in load_list(LIST):
-        assert stale_files(render_entry(entry)) == [], entry.name
+        assert [str(d) for d in stale_differences(render_entry(entry))] == [], entry.name
 
 
 @pytest.mark.parametrize("path", COMMITTED, ids=[p.parent.name for p in COMMITTED])

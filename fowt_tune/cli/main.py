@@ -218,18 +218,23 @@ def regenerate(list_file, check_only, force, quiet, fmt):
     A committed file that a fresh run would change is overwritten only with --force
     (otherwise nothing is written and the exit code is 2). With --check (for CI) nothing is
     written and the exit code is 1 when a committed DISCON.IN, schedule.csv or report.md is
-    out of date.
+    out of date; each such file is named with the first line, parameter (or column) and wind
+    speed that differ. Numbers count as equal within 1e-9 relative (1e-12 absolute), text
+    must be identical, and versions and dates in the file headers are ignored, so a fresh
+    run on other numpy, scipy or BLAS versions passes unless a design changes.
     """
     from ..inputs.errors import InputError
     from ..outputs.files import write_outputs
-    from ..outputs.regenerate import load_list, render_entry, stale_files
+    from ..outputs.regenerate import load_list, render_entry, stale_differences
 
     rendered = [(entry, render_entry(entry, jobs=None)) for entry in load_list(list_file)]
-    stale = [path for _, files in rendered for path in stale_files(files)]
-    result(check=check_only, stale=[str(p) for p in stale])
+    found = [d for _, files in rendered for d in stale_differences(files)]
+    stale = [d.path for d in found]
+    result(check=check_only, stale=[str(p) for p in stale],
+           differences=[d.as_dict() for d in found])
     if check_only:
-        for path in stale:
-            click.echo(f"out of date: {path}", err=True)
+        for diff in found:
+            click.echo(f"out of date: {diff}", err=True)
         if stale:
             click.echo(f"run: fowt-tune regenerate {list_file} --force", err=True)
             sys.exit(EXIT_CHECK_FAILED)

@@ -90,11 +90,43 @@ def render_entry(entry, *, jobs=1) -> dict:
     return tuning_files(tune(case, jobs=jobs), entry.outdir)
 
 
-def stale_files(files: dict) -> list:
-    """Files whose committed content differs from the rendered one (or that are missing)."""
-    out = []
-    for path, text in files.items():
-        path = Path(path)
-        if not path.exists() or path.read_bytes() != text.encode("utf-8"):
-            out.append(path)
-    return out
+def stale_files(files: dict, *, rtol=None) -> list:
+    """Files whose committed content differs from the rendered one (or that are missing).
+
+    Numbers are compared within a relative tolerance, text exactly, versions and dates in
+    the headers ignored (:func:`fowt_tune.outputs.compare.first_difference`).
+
+    Parameters
+    ----------
+    files : dict of Path -> str
+        What a fresh run writes (:func:`render_entry`).
+    rtol : float, optional
+        Relative tolerance on numbers (default :data:`fowt_tune.outputs.compare.RTOL`,
+        1e-9). [-]
+
+    Returns
+    -------
+    list of Path
+    """
+    return [d.path for d in stale_differences(files, rtol=rtol)]
+
+
+def stale_differences(files: dict, *, rtol=None) -> list:
+    """The first difference of each stale file (see :func:`stale_files`).
+
+    Parameters
+    ----------
+    files : dict of Path -> str
+        What a fresh run writes.
+    rtol : float, optional
+        Relative tolerance on numbers (default 1e-9). [-]
+
+    Returns
+    -------
+    list of fowt_tune.outputs.compare.Difference
+        One per missing or differing file: the line, the parameter or column and the wind
+        speed where it first differs, and how many more lines differ.
+    """
+    from .compare import RTOL, differences
+
+    return differences(files, rtol=RTOL if rtol is None else rtol)

@@ -23,13 +23,10 @@ LOADED_PROBE = ('<script>window.addEventListener("load",function(){var im=docume
                 'd.textContent=ok+"/"+im.length;document.body.appendChild(d);});</script>')
 
 
-def render_in_chromium(page, folder):
-    """Load an HTML page in headless Chromium from ``folder`` (away from any PNG beside the
-    report) with :data:`LOADED_PROBE`; returns (images loaded, images, the rendered DOM)."""
-    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
-    if chromium is None:
-        pytest.fail("headless Chromium is needed to render report.html: install it with "
-                    "`apt-get install -y chromium` (Debian; .ci/run does so)")
+def render_in_chromium(chromium, page, folder):
+    """Load an HTML page in headless Chromium (the executable ``chromium``, from the fixture
+    of that name) from ``folder`` (away from any PNG beside the report) with
+    :data:`LOADED_PROBE`; returns (images loaded, images, the rendered DOM)."""
     alone = folder / "report.html"
     alone.parent.mkdir(parents=True, exist_ok=True)
     alone.write_text(page.replace("</body>", LOADED_PROBE + "</body>"), encoding="utf-8")
@@ -119,13 +116,14 @@ def test_report_says_why_no_stable_k_beta_exists(tmp_path):
     assert "PC_GS_KP = -1" in lines[0]
 
 
-def test_report_html_is_self_contained_and_loads_every_figure_in_chromium(folder, tmp_path):
+def test_report_html_is_self_contained_and_loads_every_figure_in_chromium(chromium, folder,
+                                                                         tmp_path):
     page = (folder / "report.html").read_text(encoding="utf-8")
     srcs = re.findall(r'<img [^>]*src="([^"]+)"', page)
     assert len(srcs) == 5 and all(s.startswith("data:image/png;base64,") for s in srcs)
     assert "href=" not in page and "<link" not in page  # nothing outside the file
     # away from the PNGs: must still render them
-    loaded, total, dom = render_in_chromium(page, tmp_path / "moved")
+    loaded, total, dom = render_in_chromium(chromium, page, tmp_path / "moved")
     assert loaded == total == 5
     assert "<table>" in dom and "Verdict" in dom
 

@@ -187,7 +187,7 @@ def test_escaped_bars_stay_inside_their_table_cell():
     assert page.count("<th>") == page.count("<td>") == 2
 
 
-def test_study_report_html_renders_in_chromium(study, tmp_path):
+def test_study_report_html_renders_in_chromium(chromium, study, tmp_path):
     out, _ = study
     page = (out / "report.html").read_text(encoding="utf-8")
     assert "href=" not in page and "<link" not in page
@@ -197,7 +197,7 @@ def test_study_report_html_renders_in_chromium(study, tmp_path):
     assert base64.b64decode(srcs[0]) == (out / "study_damping.png").read_bytes()
     assert "![zeta_plt_coupled_min of each variant](study_damping.png)" in \
         (out / "report.md").read_text()
-    loaded, total, dom = render_in_chromium(page, tmp_path / "moved")
+    loaded, total, dom = render_in_chromium(chromium, page, tmp_path / "moved")
     assert loaded == total == 1
     ranking = dom.split("<h2>Ranking</h2>", 1)[1].split("<h2>", 1)[0]
     heads = re.findall(r"<th>(.*?)</th>", ranking)
