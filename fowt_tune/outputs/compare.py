@@ -269,6 +269,9 @@ def first_difference(path, committed: str | None, fresh: str, *,
                      rtol: float = RTOL) -> Difference | None:
     """The first difference between a committed file and its fresh rendering, or None.
 
+    In a DISCON.IN the first differing parameter line is reported (its header only sums the
+    parameters up); elsewhere the first differing line.
+
     Parameters
     ----------
     path : str or Path
@@ -292,35 +295,37 @@ def first_difference(path, committed: str | None, fresh: str, *,
         return Difference(path, None, "file", "", "")
     old, new = committed.split("\n"), fresh.split("\n")
     n_head_old, n_head_new = _header_lines(path, old), _header_lines(path, new)
-    first, more = None, 0
+    found = []  # (line index, piece) of every differing line
     for i in range(max(len(old), len(new))):
-        a = old[i] if i < len(old) else None
-        b = new[i] if i < len(new) else None
-        if a is None or b is None:
-            if first is None:
-                first = Difference(path, i + 1, "lines", a if a is not None else "(end of file)",
-                                   b if b is not None else "(end of file)")
-            else:
-                more += 1
+        if i >= len(old) or i >= len(new):
+            found.append((i, None))
             continue
+        a, b = old[i], new[i]
         if i < n_head_old and i < n_head_new:
             a, b = _masked(a), _masked(b)
         equal, piece = _same_line(a, b, rtol)
-        if equal:
-            continue
-        if first is not None:
-            more += 1
-            continue
-        pa, pb = _pieces(a), _pieces(b)
-        if piece % 2 == 0:
-            # differing text: show the lines, not a fragment
-            committed_text, fresh_text = a.strip(), b.strip()
-        else:
-            committed_text, fresh_text = _piece_value(pa, piece), _piece_value(pb, piece)
-        first = Difference(path, i + 1, _where(path, old, i, piece), committed_text, fresh_text)
-    if first is None:
+        if not equal:
+            found.append((i, piece))
+    if not found:
         return None
-    return Difference(first.path, first.line, first.where, first.committed, first.fresh, more)
+    # in a DISCON.IN the first differing parameter says more than the header that sums it up
+    is_parameter = (lambda i: i < len(old) and not old[i].startswith("!") and "!" in old[i]) \
+        if path.suffix.lower() == ".in" else (lambda i: True)
+    i, piece = next(((i, k) for i, k in found if k is not None and is_parameter(i)), found[0])
+    more = len(found) - 1
+    if piece is None:
+        return Difference(path, i + 1, "lines", old[i] if i < len(old) else "(end of file)",
+                          new[i] if i < len(new) else "(end of file)", more)
+    a, b = old[i], new[i]
+    if i < n_head_old and i < n_head_new:
+        a, b = _masked(a), _masked(b)
+    pa, pb = _pieces(a), _pieces(b)
+    if piece % 2 == 0:
+        # differing text: show the lines, not a fragment
+        committed_text, fresh_text = a.strip(), b.strip()
+    else:
+        committed_text, fresh_text = _piece_value(pa, piece), _piece_value(pb, piece)
+    return Difference(path, i + 1, _where(path, old, i, piece), committed_text, fresh_text, more)
 
 
 def differences(files: dict, *, rtol: float = RTOL) -> list:

@@ -184,3 +184,13 @@ def test_regenerate_check_names_the_parameter_and_wind_speed(tmp_path):
     assert data["stale"] == [str(discon)]
     assert data["differences"][0]["line"] == i + 1
     assert data["differences"][0]["where"].startswith(f"PC_GS_KI at {wind:g} m/s")
+
+
+def test_a_discon_in_reports_the_parameter_before_the_header_that_sums_it_up():
+    text = _read("DISCON.IN")
+    changed = re.sub(r"^0\.1821   1 ", "0.2   1    ", text, flags=re.M)
+    changed = changed.replace("low-pass 0.1821 rad/s", "low-pass 0.2 rad/s")
+    diff = first_difference(QUICKSTART / "DISCON.IN", text, changed)
+    assert diff.where == "F_FlCornerFreq (entry 1 of 2)" and diff.more == 1
+    header_line = next(k for k, t in enumerate(text.split("\n")) if "low-pass 0.1821" in t)
+    assert diff.line > header_line + 1
