@@ -7,15 +7,15 @@ Slow (hours of one core); CI does not run it. Run on demand, one OpenFAST proces
 
 Parts (flown in this order unless ``--part`` names some):
 
-- ``decays``: free decays at 12, 16 and 20 m/s (steady wind, still water), ROSCO's shipped file
-  and the recommended file, platform pitch released 0.5, 1 and 2 deg above OpenFAST's steady
-  tilt, 200 s.
+- ``decays``: free decays at 16, 12 and 20 m/s (steady wind, still water), ROSCO's shipped file
+  and the recommended file, platform pitch released 0.5 and 1 deg above OpenFAST's steady
+  tilt (and 2 deg at 16 m/s, the committed campaign's release), 200 s.
+- ``ratelimit``: the 2-deg decays at 16 m/s of both files again with PC_MaxRat raised to
+  0.2 rad/s (the shipped 0.0349 rad/s is the suspect of the linear/nonlinear gap).
 - ``rosco``: ROSCO's shipped file in DLC-1.2-like turbulence, 12/14/18/22 m/s x seeds 1-3,
   700 s (statistics over 100-700 s), the campaign's seas (:data:`SEA` of
   ``bench_openfast_campaign``: WEIS 2.0's defaults, 12 m/s included): the baseline of the
   ``optimize`` comparison and of the plant's turbulence proof.
-- ``ratelimit``: the 2-deg decays at 16 m/s of both files again with PC_MaxRat raised to
-  0.2 rad/s (the shipped 0.0349 rad/s is the suspect of the linear/nonlinear gap).
 - ``overspeed``: ``schedules/iea15_coupled_0.25`` (its speed PI at nu_rot 0.05 rad/s) at
   14 m/s, seeds 1-3, 700 s: what the gate's ``overspeed`` finding must fail.
 - ``recommended``: the recommended file at 14/18/22 m/s x seeds 1-3 (the committed campaign
@@ -55,8 +55,10 @@ CHANNELS = tuple(("ElastoDyn", name) for name in (
     "PtfmSurge", "PtfmHeave", "PtfmRVyt", "PtfmTVxt", "NcIMURAys", "NcIMURVys", "NcIMUTAxs",
     "TTDspFA", "YawBrTAxp", "TwrBsFxt", "RotTorq", "GenSpeed")) + (
     ("SeaState", "Wave1Elev"), ("ServoDyn", "GenTq"))
-DECAY_SPEEDS = (12.0, 16.0, 20.0)
-DECAY_RELEASES_DEG = (0.5, 1.0, 2.0)
+#: Free decays: wind speed [m/s] -> releases [deg], flown in this order.
+DECAYS = {16.0: (0.5, 1.0), 12.0: (0.5, 1.0), 20.0: (0.5, 1.0)}
+#: The 2-deg releases (the committed campaign's) flown after the small ones. [m/s]
+LARGE_RELEASE = {16.0: (2.0,)}
 DECAY_DURATION = 200.0
 TURB_DURATION = 700.0
 SKIP = 100.0
@@ -123,23 +125,23 @@ def flights(part, rundir):
     wind_folder = str(rundir / "wind")
     out = []
     if part in ("decays", "ratelimit"):
-        releases = DECAY_RELEASES_DEG if part == "decays" else (2.0,)
-        speeds = DECAY_SPEEDS if part == "decays" else (16.0,)
-        for v in speeds:
-            for a in releases:
-                setup = _setup(v, duration=DECAY_DURATION, phi0=a)
-                for label in ("rosco", "recommended"):
-                    path = TUNINGS[label]
-                    name = label
-                    if part == "ratelimit":
-                        path = with_pitch_rate(path, FAST_PITCH_RATE, rundir / "discon")
-                        name = f"{label}_maxrat{FAST_PITCH_RATE:g}"
-                    key = f"decay_{name}_V{v:g}_A{a:g}_T{DECAY_DURATION:g}"
-                    out.append((("decay", setup, name, str(path), f"{v:g}", "none",
-                                 str(of / key), None, 0.0), key,
-                                dict(kind="decay", tuning=name, wind_speed=v, seed=0,
-                                     release_deg=a, Hs=0.0, Tp=0.0, duration=DECAY_DURATION,
-                                     skip=0.0)))
+        pairs = ([(v, a) for v, r in DECAYS.items() for a in r]
+                 + [(v, a) for v, r in LARGE_RELEASE.items() for a in r]
+                 if part == "decays" else [(16.0, 2.0)])
+        for v, a in pairs:
+            setup = _setup(v, duration=DECAY_DURATION, phi0=a)
+            for label in ("rosco", "recommended"):
+                path = TUNINGS[label]
+                name = label
+                if part == "ratelimit":
+                    path = with_pitch_rate(path, FAST_PITCH_RATE, rundir / "discon")
+                    name = f"{label}_maxrat{FAST_PITCH_RATE:g}"
+                key = f"decay_{name}_V{v:g}_A{a:g}_T{DECAY_DURATION:g}"
+                out.append((("decay", setup, name, str(path), f"{v:g}", "none",
+                             str(of / key), None, 0.0), key,
+                            dict(kind="decay", tuning=name, wind_speed=v, seed=0,
+                                 release_deg=a, Hs=0.0, Tp=0.0, duration=DECAY_DURATION,
+                                 skip=0.0)))
         return out
     labels, speeds, seeds = {
         "rosco": (("rosco",), (12.0, 14.0, 18.0, 22.0), SEEDS),
@@ -161,7 +163,7 @@ def flights(part, rundir):
     return out
 
 
-PARTS = ("decays", "rosco", "ratelimit", "overspeed", "recommended")
+PARTS = ("decays", "ratelimit", "rosco", "overspeed", "recommended")
 
 
 def main(argv=None):
