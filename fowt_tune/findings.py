@@ -394,6 +394,10 @@ def catalogue_markdown() -> str:
              "target minus this. The target is the `zeta_plt=` of the file's header line "
              "`!    - strategy: k_beta_strategy=zeta|coupled zeta_plt=...` (written by "
              "fowt-tune); files without a declared target skip this check.", "",
+             "A finding's `line` is the DISCON.IN line as written: the parameter's own line, "
+             "or for a finding about operating points the header-table row of its first wind "
+             "speed (a fowt-tune file; none in other files). `schedule`, `check` and `check "
+             "--case` give the same line for the same finding.", "",
              f"JSON reports (`--format json`) carry `\"schema_version\": \"{SCHEMA_VERSION}\"` "
              "and follow [findings-schema.json](findings-schema.json).", ""]
     for group, entries in GROUPS.items():

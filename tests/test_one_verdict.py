@@ -254,3 +254,41 @@ def test_rosco_shipped_file(tmp_path):
     # the file reader's own findings (no case) are a subset
     plain = check_json(SHIPPED)
     assert verdict(plain) <= verdict(data)
+
+
+def _lines(data):
+    """{(code, name, wind speeds): line} of a JSON report's findings."""
+    return {(f["code"], f["name"], tuple(f["wind_speeds"])): f["line"] for f in data["findings"]}
+
+
+def _assert_lines_point_at_their_subject(findings, text):
+    """Each line names what the finding is about, read from the file itself: the parameter's
+    own line, or the header-table row of the finding's first wind speed."""
+    lines = text.split("\n")
+    for (code, name, speeds), line in findings.items():
+        if line is None:
+            continue
+        row = lines[line - 1]
+        if name:
+            assert f"! {name} " in row + " " and not row.startswith("!"), (code, line, row)
+        elif speeds:
+            assert row.startswith("!") and float(row[1:].split()[0]) == speeds[0], (code, row)
+
+
+@pytest.mark.parametrize("name", [c[0] for c in CASES])
+def test_one_line_per_finding_in_schedule_check_and_check_case(verdicts, name):
+    """Issue 28 item 7: schedule's JSON, check --case and check (no case) give one DISCON.IN
+    line for one finding; on the committed files too."""
+    v = verdicts[name]
+    discon = v["folder"] / "DISCON.IN"
+    sched, case = _lines(v["schedule"]), _lines(v["check"])
+    assert sched == case, name
+    plain = _lines(check_json(discon))
+    shared = set(plain) & set(sched)
+    assert shared, name  # at least the retired WE_CP lines or a declared verdict
+    assert {k: plain[k] for k in shared} == {k: sched[k] for k in shared}, name
+    _assert_lines_point_at_their_subject(sched, discon.read_text())
+    if name.startswith("committed-"):
+        folder = ROOT / "schedules" / name.removeprefix("committed-")
+        assert _lines(check_json(folder / "DISCON.IN")) == plain, name
+        assert _lines(check_json(folder / "DISCON.IN", v["case"])) == sched, name

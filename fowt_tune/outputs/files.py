@@ -266,9 +266,11 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
         if template is None and report:
             # the header lists the gate's findings, as report.md does (comments only: the
             # verdict stands); batch (no report) keeps its one render per variant
+            first = files[path]
             files[path] = render_discon(result, discon_path=path, perf_file=source,
                                         tool_version=__version__, case_path=case_shown,
                                         ours=ours, perf_name=name)
+            result.diagnostics = _moved_lines(result.diagnostics, first, files[path])
     if schedule:
         files[outdir / "schedule.csv"] = render_schedule_csv(result)
     if report:
@@ -288,6 +290,33 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
                                                     disc=disc, reference=ref)
     return files
 
+
+
+def _moved_lines(findings, before: str, after: str) -> list:
+    """The findings of DISCON.IN text ``before`` with their lines in ``after``, the same file
+    with a longer header (its findings listed): every line below the header moves down by
+    the lines the header gained, so the JSON, the GitHub annotations and ``check`` name the
+    line of the file as written.
+
+    Parameters
+    ----------
+    findings : list of fowt_tune.findings.Finding
+    before, after : str
+        The DISCON.IN text the findings were computed on, and the one written.
+
+    Returns
+    -------
+    list of Finding
+    """
+    import dataclasses
+
+    old, new = before.split("\n"), after.split("\n")
+    shift = len(new) - len(old)
+    body = next((i for i, text in enumerate(old) if text.startswith("!---")), len(old))
+    if shift == 0 or old[body:] != new[body + shift:]:
+        return findings  # unchanged, or not a header-only change: nothing to move
+    return [dataclasses.replace(f, line=f.line + shift)
+            if getattr(f, "line", None) is not None and f.line > body else f for f in findings]
 
 
 def _template_perf_file(text, template, case, discon_path, mode):

@@ -445,6 +445,40 @@ def declared_findings(disc) -> list:
     return out
 
 
+def locate_in_table(disc, findings) -> list:
+    """Give each finding about operating points the DISCON.IN line that declares its first
+    wind speed: the header-table row of a fowt-tune file (as :func:`declared_findings` does),
+    so ``schedule``, ``check`` and ``check --case`` name one line for one finding.
+
+    Parameters
+    ----------
+    disc : fowt_tune.rosco.reader.DisconFile
+    findings : list of Finding
+        Findings with ``wind_speeds`` and no line get the row's line; others are kept.
+
+    Returns
+    -------
+    list of Finding
+    """
+    import dataclasses
+
+    rows = {}
+    for row in declared_table(disc):
+        try:
+            rows.setdefault(float(row["U"]), row["line"])
+        except (KeyError, ValueError):
+            continue
+    if not rows:
+        return list(findings)
+    out = []
+    for f in findings:
+        if f.line is None and f.wind_speeds:
+            line = next((rows[w] for w in (float(x) for x in f.wind_speeds) if w in rows), None)
+            f = dataclasses.replace(f, line=line) if line is not None else f
+        out.append(f)
+    return out
+
+
 def rosco_findings(run) -> list:
     """Findings from a :class:`fowt_tune.rosco.runner.RoscoRun`.
 
@@ -477,4 +511,4 @@ def rosco_findings(run) -> list:
 
 
 __all__ = ["Finding", "check_disc", "check_discon", "declared_findings", "declared_table",
-           "failed", "rosco_findings", "SEVERITIES"]
+           "failed", "locate_in_table", "rosco_findings", "SEVERITIES"]

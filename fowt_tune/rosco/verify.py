@@ -199,7 +199,7 @@ def gate(disc, case, *, cp_file=None, inputs=None, index=0, path=None, staged=No
         are readable, the loop's; a loop code the file check already gave is not repeated.
     """
     from ..findings import sort_findings
-    from .check import check_disc
+    from .check import check_disc, locate_in_table
 
     findings = check_disc(disc, cp_file=cp_file, staged=staged)
     try:  # the loop ROSCO flies with the gains as read (even sign-flipped ones)
@@ -210,7 +210,8 @@ def gate(disc, case, *, cp_file=None, inputs=None, index=0, path=None, staged=No
             return None, findings  # unreadable gains: the file's errors say why
         raise
     seen = {f.code for f in findings}
-    return frame, sort_findings(findings + [f for f in loop if f.code not in seen])
+    loop = locate_in_table(disc, [f for f in loop if f.code not in seen])
+    return frame, sort_findings(findings + loop)
 
 
 #: The parameters the loop is rebuilt from (an error on one of them explains a failed rebuild).
