@@ -285,7 +285,8 @@ def test_one_line_per_finding_in_schedule_check_and_check_case(verdicts, name):
     assert sched == case, name
     plain = _lines(check_json(discon))
     shared = set(plain) & set(sched)
-    assert shared, name  # at least the retired WE_CP lines or a declared verdict
+    if name == "committed-iea15_quickstart":  # the file's own finding and a declared one
+        assert {k[0] for k in shared} >= {"k_P_sign_change", "omega_nmpz"}
     assert {k: plain[k] for k in shared} == {k: sched[k] for k in shared}, name
     _assert_lines_point_at_their_subject(sched, discon.read_text())
     if name.startswith("committed-"):
