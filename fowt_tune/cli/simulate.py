@@ -149,7 +149,7 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
     from ..rosco.runner import library_path
     from ..simulate.environment import parse_waves, parse_wind, read_wamit_excitation
     from ..simulate.model import FowtModel, Structure
-    from ..simulate.run import simulate as run_simulation
+    from ..simulate.run import flight_inputs, simulate as run_simulation
     from ..simulate.stats import comparison_table
 
     from ..inputs.limits import MAX_TIME_STEPS, check_count, check_option
@@ -216,9 +216,13 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
                    "moment Fa·h_t only (see --tower-base-height, --rna-mass, --tower-mass)",
                    err=True)
 
+    inputs = flight_inputs(model, wind_spec, wave_spec, duration=duration, dt=dt,
+                           excitation=excitation)    # one wind and sea for every tuning
+
     def one(path):
         return run_simulation(model, path, wind_spec, wave_spec, duration=duration, dt=dt,
-                              excitation=excitation, phi_offset=math.radians(phi0))
+                              excitation=excitation, phi_offset=math.radians(phi0),
+                              inputs=inputs)
 
     import os
 

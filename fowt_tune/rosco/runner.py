@@ -271,7 +271,7 @@ class RoscoController:
         self.swap = swap
         self._pswap = swap.ctypes.data_as(ctypes.POINTER(ctypes.c_float))
 
-    def measure(self, *, time, gen_speed, rotor_speed, gen_torque, gen_eff, wind_speed,
+    def measure(self, time, gen_speed, rotor_speed, gen_torque, gen_eff, wind_speed,
                 azimuth, nacelle_accel=0.0, pitch=None, platform_pitch=None,
                 platform_pitch_rate=None, platform_pitch_accel=None, tower_top_accel=None):
         """Write the measurements of one step into the swap array (SI, see module docstring).

@@ -59,6 +59,7 @@ the wind)
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -72,6 +73,8 @@ RHO_WATER = 1025.0
 GRAVITY = 9.80665
 #: IEC 61400-1 turbulence categories: I_ref. [-]
 TURBULENCE_CATEGORIES = {"A+": 0.18, "A": 0.16, "B": 0.14, "C": 0.12}
+#: Frequencies per block of :func:`rotor_average_gain` (bounds its memory). [-]
+GAIN_BLOCK = 1024
 
 
 @dataclass(frozen=True)
@@ -375,6 +378,11 @@ def rotor_average_gain(f, mean, hub_height, rotor_radius, nodes=200):
     by Gauss–Legendre quadrature over their distance r with the disc's distance density
     p_R(r) = 4r/(πR²)·(arccos(r/2R) − (r/2R)·sqrt(1 − (r/2R)²)) on [0, 2R].
 
+    Evaluated in blocks of :data:`GAIN_BLOCK` frequencies (memory bounded whatever the
+    length of ``f``); in each block the nodes whose coherence underflows to exactly 0 at
+    the block's lowest frequency are left out of the sum (they add nothing: the coherence
+    falls with f and with r).
+
     Parameters
     ----------
     f : array_like
@@ -394,13 +402,32 @@ def rotor_average_gain(f, mean, hub_height, rotor_radius, nodes=200):
         gamma² in (0, 1], the shape of ``f``. [-]
     """
     x, w = np.polynomial.legendre.leggauss(nodes)
-    r = rotor_radius * (x + 1.0)                     # [0, 2R]
+    r = rotor_radius * (x + 1.0)                     # [0, 2R], increasing
     q = r / (2.0 * rotor_radius)
     density = 4.0 * r / (math.pi * rotor_radius**2) * (np.arccos(q) - q * np.sqrt(1.0 - q**2))
     weights = w * rotor_radius * density             # ∫ p_R dr = 1
+    total = weights.sum()
     f = np.asarray(f, float)
-    coh = iec_coherence(r, f[..., None], mean, hub_height)
-    return coh @ weights / weights.sum()
+    flat = f.reshape(-1)
+    out = np.empty(flat.shape)
+    for start in range(0, flat.size, GAIN_BLOCK):
+        block = flat[start:start + GAIN_BLOCK]
+        nonzero = np.flatnonzero(iec_coherence(r, block.min(), mean, hub_height))
+        # whole groups of nodes, so the sum runs over the same lanes as over all nodes
+        used = min(nodes, -(-(int(nonzero[-1]) + 1 if nonzero.size else 0) // 32) * 32)
+        coh = iec_coherence(r[:used], block[:, None], mean, hub_height)
+        out[start:start + GAIN_BLOCK] = coh @ weights[:used] / total
+    return out.reshape(f.shape)
+
+
+@functools.lru_cache(maxsize=16)
+def _rotor_amplitude_gain(mean, hub_height, rotor_radius, n_freq, duration):
+    """sqrt(gamma²) at f_k = k/duration, k < n_freq, read-only: the rotor-effective wind of
+    one mean speed and grid is shared by every tuning and seed flown on it. [-]"""
+    gain = np.sqrt(rotor_average_gain(np.arange(n_freq) / duration, mean, hub_height,
+                                      rotor_radius))
+    gain.flags.writeable = False
+    return gain
 
 
 def jonswap_spectrum(omega, hs, tp, gamma):
@@ -503,7 +530,8 @@ def wind_series(spec: WindSpec, time_step: float, n: int, hub_height: float,
         f = np.arange(n_period // 2 + 1) / duration
         amp = np.sqrt(2.0 * kaimal_spectrum(f, spec.mean, sigma, hub_height) / duration)
         if rotor_radius is not None and spec.average == "rotor":
-            amp *= np.sqrt(rotor_average_gain(f, spec.mean, hub_height, rotor_radius))
+            amp *= _rotor_amplitude_gain(float(spec.mean), float(hub_height),
+                                         float(rotor_radius), len(f), float(duration))
         amp[0] = 0.0
         return spec.mean + _random_sum(amp, _phases(spec.seed, len(f)), n_period, n)
     raise ValueError(spec.kind)

@@ -221,6 +221,65 @@ class FowtModel:
         return m - s.tower_cm_inertia * acc
 
 
+def cp_ct_evaluator(cp_spline, ct_spline):
+    """Cp and Ct at one point, in plain floats: the simulator's inner loop.
+
+    Evaluates the piecewise-polynomial cells of two :class:`~fowt_tune.aero.spline.
+    BicubicSpline` fits on the same grid (the schedule's interpolant, to round-off) without
+    numpy: a numpy call costs more than the 2 x 16 multiply-adds of a point. The cell of
+    (x, y) and its normalised coordinates s, t in [0, 1] are found as in
+    ``BicubicSpline.ev``; the value is Σ_b (Σ_a s^a·c_ab)·t^b, summed in that order.
+
+    Parameters
+    ----------
+    cp_spline, ct_spline : fowt_tune.aero.spline.BicubicSpline
+        Fits over (pitch [rad], TSR [-]) on the same breakpoints.
+
+    Returns
+    -------
+    callable
+        ``f(pitch, tsr) -> (cp, ct)`` for a pitch [rad] and TSR [-] inside the grid (the
+        caller clamps). [-, -]
+    """
+    from bisect import bisect_right
+
+    for name in ("breaks_x", "breaks_y"):
+        if not np.array_equal(getattr(cp_spline, name), getattr(ct_spline, name)):
+            raise ValueError("Cp and Ct splines must share their grid")
+    bx, by = cp_spline.breaks_x.tolist(), cp_spline.breaks_y.tolist()
+    last_x, last_y = len(bx) - 2, len(by) - 2
+    both = np.concatenate([cp_spline.cells.reshape(*cp_spline.cells.shape[:2], 16),
+                           ct_spline.cells.reshape(*ct_spline.cells.shape[:2], 16)], axis=2)
+    cells = [[tuple(cell) for cell in row] for row in both.tolist()]
+
+    def cp_ct(x, y):
+        i = bisect_right(bx, x) - 1
+        if i > last_x:
+            i = last_x
+        j = bisect_right(by, y) - 1
+        if j > last_y:
+            j = last_y
+        lo = bx[i]
+        s = (x - lo) / (bx[i + 1] - lo)
+        lo = by[j]
+        t = (y - lo) / (by[j + 1] - lo)
+        s2 = s * s
+        s3 = s2 * s
+        t2 = t * t
+        t3 = t2 * t
+        (p00, p01, p02, p03, p10, p11, p12, p13, p20, p21, p22, p23, p30, p31, p32, p33,
+         q00, q01, q02, q03, q10, q11, q12, q13, q20, q21, q22, q23, q30, q31, q32,
+         q33) = cells[i][j]
+        return ((p00 + s * p10 + s2 * p20 + s3 * p30) + (p01 + s * p11 + s2 * p21 + s3 * p31) * t
+                + (p02 + s * p12 + s2 * p22 + s3 * p32) * t2
+                + (p03 + s * p13 + s2 * p23 + s3 * p33) * t3,
+                (q00 + s * q10 + s2 * q20 + s3 * q30) + (q01 + s * q11 + s2 * q21 + s3 * q31) * t
+                + (q02 + s * q12 + s2 * q22 + s3 * q32) * t2
+                + (q03 + s * q13 + s2 * q23 + s3 * q33) * t3)
+
+    return cp_ct
+
+
 class Dynamics:
     """Right-hand side and RK4 step of the model, in plain floats (fast inner loop).
 
@@ -229,6 +288,11 @@ class Dynamics:
     model : FowtModel
     surface : CpSurface, optional
         Default: read from ``model.performance_file``.
+
+    Attributes
+    ----------
+    clipped : int
+        Aerodynamic evaluations outside the Cp surface so far (clipped to it). [-]
     """
 
     def __init__(self, model: FowtModel, surface=None):
@@ -236,14 +300,15 @@ class Dynamics:
 
         surface = surface if surface is not None else model.surface()
         self.model = model
-        self._cp = surface_spline(surface, surface.cp).ev
-        self._ct = surface_spline(surface, surface.ct).ev
+        self._cp_ct = cp_ct_evaluator(surface_spline(surface, surface.cp),
+                                      surface_spline(surface, surface.ct))
         self.tsr_range = (float(surface.tsr[0]), float(surface.tsr[-1]))
         self.pitch_range = (float(surface.pitch[0]), float(surface.pitch[-1]))
         self.clipped = 0
         m = model
         self._q = 0.5 * m.air_density * math.pi * m.rotor_radius**2
         self._ideal = not math.isfinite(m.actuator_bandwidth)
+        self.rhs = self._derivatives()
 
     def aero(self, v_rel, omega_r, beta):
         """Aerodynamic torque and thrust, and the tip-speed ratio.
@@ -274,28 +339,54 @@ class Dynamics:
             self.clipped += 1
             lam = min(max(lam, lo), hi)
             beta = min(max(beta, blo), bhi)
-        cp = float(self._cp(beta, lam))
-        ct = float(self._ct(beta, lam))
+        cp, ct = self._cp_ct(beta, lam)
         qv2 = self._q * v_rel * v_rel
         return qv2 * v_rel * cp / omega_r, qv2 * ct, lam
 
-    def rhs(self, om, phi, dphi, beta, v, tau_w, beta_cmd, tg):
-        """Time derivatives of (Omega_r, phi, phidot, beta) and (Ta, Fa).
-
-        Returns
-        -------
-        tuple of float
-            dOmega_r/dt [rad/s²], dphi/dt [rad/s], phi'' [rad/s²], dbeta/dt [rad/s],
-            Ta [N·m], Fa [N].
-        """
+    def _derivatives(self):
+        """The right-hand side as a closure over the model's constants (see :meth:`rhs`)."""
         m = self.model
-        ta, fa, _ = self.aero(v - m.hub_height * dphi, om, beta)
-        d_om = (ta - m.gearbox_ratio * tg) / m.rotor_inertia
-        dd_phi = (m.hub_height * fa + tau_w - (m.pitch_damping + m.quadratic_damping
-                                                * abs(dphi)) * dphi
-                  - m.pitch_stiffness * phi) / m.pitch_inertia
-        d_beta = 0.0 if self._ideal else (beta_cmd - beta) * m.actuator_bandwidth
-        return d_om, dphi, dd_phi, d_beta, ta, fa
+        cp_ct, q, radius = self._cp_ct, self._q, m.rotor_radius
+        (lo, hi), (blo, bhi) = self.tsr_range, self.pitch_range
+        ng, j_r, h = m.gearbox_ratio, m.rotor_inertia, m.hub_height
+        d_t, d_q, k_t, j_t = (m.pitch_damping, m.quadratic_damping, m.pitch_stiffness,
+                              m.pitch_inertia)
+        w_a, ideal, inf = m.actuator_bandwidth, self._ideal, math.inf
+
+        def rhs(om, phi, dphi, beta, v, tau_w, beta_cmd, tg):
+            """Time derivatives of (Omega_r, phi, phidot, beta) and (Ta, Fa).
+
+            Parameters
+            ----------
+            om, phi, dphi, beta : float
+                State: rotor speed [rad/s], platform pitch [rad] and rate [rad/s], pitch [rad].
+            v, tau_w : float
+                Wind [m/s] and wave pitch moment [N·m].
+            beta_cmd, tg : float
+                Pitch command [rad] and generator torque [N·m].
+
+            Returns
+            -------
+            tuple of float
+                dOmega_r/dt [rad/s²], dphi/dt [rad/s], phi'' [rad/s²], dbeta/dt [rad/s],
+                Ta [N·m], Fa [N].
+            """
+            v_rel = v - h * dphi
+            lam = om * radius / v_rel if v_rel > 0 else inf
+            b = beta
+            if not (lo <= lam <= hi and blo <= b <= bhi):
+                self.clipped += 1
+                lam = min(max(lam, lo), hi)
+                b = min(max(b, blo), bhi)
+            cp, ct = cp_ct(b, lam)
+            qv2 = q * v_rel * v_rel
+            ta = qv2 * v_rel * cp / om
+            fa = qv2 * ct
+            return ((ta - ng * tg) / j_r, dphi,
+                    (h * fa + tau_w - (d_t + d_q * abs(dphi)) * dphi - k_t * phi) / j_t,
+                    0.0 if ideal else (beta_cmd - beta) * w_a, ta, fa)
+
+        return rhs
 
     def step(self, x, dt, v0, vh, v1, w0, wh, w1, beta_cmd, tg, aero0=None):
         """One RK4 step of length dt with the commands held.
@@ -321,7 +412,8 @@ class Dynamics:
             State at t+dt.
         """
         om, phi, dphi, beta = x
-        if self._ideal:
+        ideal = self._ideal
+        if ideal:
             beta = beta_cmd
         f = self.rhs
         if aero0 is None:
@@ -333,20 +425,20 @@ class Dynamics:
                   (m.hub_height * fa + w0 - (m.pitch_damping + m.quadratic_damping
                                              * abs(dphi)) * dphi - m.pitch_stiffness * phi)
                   / m.pitch_inertia,
-                  0.0 if self._ideal else (beta_cmd - beta) * m.actuator_bandwidth)
+                  0.0 if ideal else (beta_cmd - beta) * m.actuator_bandwidth)
         h = 0.5 * dt
-        k2 = f(om + h * k1[0], phi + h * k1[1], dphi + h * k1[2], beta + h * k1[3], vh, wh,
-               beta_cmd, tg)
-        k3 = f(om + h * k2[0], phi + h * k2[1], dphi + h * k2[2], beta + h * k2[3], vh, wh,
-               beta_cmd, tg)
-        k4 = f(om + dt * k3[0], phi + dt * k3[1], dphi + dt * k3[2], beta + dt * k3[3], v1,
-               w1, beta_cmd, tg)
+        a0, a1, a2, a3 = k1[0], k1[1], k1[2], k1[3]
+        k2 = f(om + h * a0, phi + h * a1, dphi + h * a2, beta + h * a3, vh, wh, beta_cmd, tg)
+        b0, b1, b2, b3 = k2[0], k2[1], k2[2], k2[3]
+        k3 = f(om + h * b0, phi + h * b1, dphi + h * b2, beta + h * b3, vh, wh, beta_cmd, tg)
+        c0, c1, c2, c3 = k3[0], k3[1], k3[2], k3[3]
+        k4 = f(om + dt * c0, phi + dt * c1, dphi + dt * c2, beta + dt * c3, v1, w1, beta_cmd,
+               tg)
         c = dt / 6.0
-        return (om + c * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0]),
-                phi + c * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1]),
-                dphi + c * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2]),
-                beta_cmd if self._ideal else beta + c * (k1[3] + 2 * k2[3] + 2 * k3[3]
-                                                         + k4[3]))
+        return (om + c * (a0 + 2 * b0 + 2 * c0 + k4[0]),
+                phi + c * (a1 + 2 * b1 + 2 * c1 + k4[1]),
+                dphi + c * (a2 + 2 * b2 + 2 * c2 + k4[2]),
+                beta_cmd if ideal else beta + c * (a3 + 2 * b3 + 2 * c3 + k4[3]))
 
 
 @dataclass

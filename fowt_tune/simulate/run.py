@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import json
 import math
+import mmap
+import struct
 import sys
 import tempfile
 import time as _time
@@ -123,9 +125,86 @@ def initial_state(model, discon, wind_speed, *, phi_offset=0.0, surface=None):
     return replace(point, phi=point.phi + phi_offset)
 
 
+@dataclass(frozen=True)
+class FlightInputs:
+    """The wind and sea of one flight, sampled at half the controller step.
+
+    Attributes
+    ----------
+    dt : float
+        Controller step; samples are at t_j = j·dt/2, j = 0 .. 2·steps + 2. [s]
+    steps : int
+        Controller steps of the flight. [-]
+    wind : numpy.ndarray
+        Wind speed the rotor sees (rotor-effective for Kaimal winds). [m/s]
+    elevation : numpy.ndarray
+        Wave elevation at the origin (NaN for a moment file). [m]
+    moment : numpy.ndarray
+        Wave pitch moment, positive nose-down. [N·m]
+    wind_text, waves_text : str
+        The specifications they come from.
+    """
+
+    dt: float
+    steps: int
+    wind: np.ndarray
+    elevation: np.ndarray
+    moment: np.ndarray
+    wind_text: str = ""
+    waves_text: str = ""
+
+
+def flight_inputs(model, wind, waves=None, *, duration=600.0, dt=0.01,
+                  excitation=None) -> FlightInputs:
+    """Wind and waves of a flight, computed once for every tuning flown on them.
+
+    The grid's frequency step is 1/T with T = steps·dt, so a seed gives the same wind and sea
+    for any dt.
+
+    Parameters
+    ----------
+    model : FowtModel
+        Hub height and rotor radius (rotor-effective wind).
+    wind : WindSpec
+    waves : WaveSpec, optional
+        Default: still water.
+    duration : float
+        Simulated time T. [s]
+    dt : float
+        Controller step. [s]
+    excitation : WaveExcitation, optional
+        WAMIT pitch excitation (regular and JONSWAP waves).
+
+    Returns
+    -------
+    FlightInputs
+
+    Raises
+    ------
+    InputError
+        For a non-positive duration or step, or a wind with non-positive speeds.
+    """
+    from .environment import WaveSpec, wave_series, wind_series
+
+    if not (duration > 0 and dt > 0 and math.isfinite(duration) and dt < duration):
+        raise InputError(f"need 0 < dt < duration, got dt = {dt!r} s, T = {duration!r} s")
+    waves = waves or WaveSpec("none")
+    n_steps = int(round(duration / dt))
+    n_fine = 2 * n_steps + 3
+    period = n_steps * dt    # same random wind and sea for any dt (frequency step 1/T)
+    wind_fine = wind_series(wind, 0.5 * dt, n_fine, model.hub_height, period=period,
+                            rotor_radius=model.rotor_radius)
+    if not np.all(np.isfinite(wind_fine)) or wind_fine.min() <= 0:
+        raise InputError(f"the wind '{wind.text}' has non-positive speeds (min "
+                         f"{wind_fine.min():.3g} m/s)")
+    elevation, moment = wave_series(waves, 0.5 * dt, n_fine, excitation, period=period)
+    return FlightInputs(float(dt), n_steps, wind_fine, elevation, moment, wind.text,
+                        waves.text)
+
+
 def simulate(model, discon_path, wind, waves=None, *, duration=600.0, dt=0.01,
              excitation=None, phi_offset=0.0, library=None, timeout=None,
-             workdir=None) -> SimulationResult:
+             workdir=None, inputs=None) -> SimulationResult:
     """Simulate the FOWT with ROSCO in the loop, in a child process.
 
     Parameters
@@ -150,6 +229,9 @@ def simulate(model, discon_path, wind, waves=None, *, duration=600.0, dt=0.01,
         Seconds before the child is killed (default 300 + 10 ms per step). [s]
     workdir : Path, optional
         Keep the child's files (ROSCO's .dbg) in this folder instead of a temporary one.
+    inputs : FlightInputs, optional
+        :func:`flight_inputs` of these wind, waves, duration and dt, computed once for
+        several tunings (default: computed here).
 
     Returns
     -------
@@ -162,27 +244,24 @@ def simulate(model, discon_path, wind, waves=None, *, duration=600.0, dt=0.01,
     """
     from ..rosco.reader import read_discon
     from ..rosco.runner import library_path, run_child
-    from .environment import WaveSpec, wave_series, wind_series
+    from .environment import WaveSpec
 
     discon_path = Path(discon_path).resolve()
     if not discon_path.is_file():
         raise InputError("DISCON.IN not found", path=discon_path)
-    if not (duration > 0 and dt > 0 and math.isfinite(duration) and dt < duration):
-        raise InputError(f"need 0 < dt < duration, got dt = {dt!r} s, T = {duration!r} s")
     waves = waves or WaveSpec("none")
+    if inputs is None:
+        inputs = flight_inputs(model, wind, waves, duration=duration, dt=dt,
+                               excitation=excitation)
+    elif inputs.steps != int(round(duration / dt)) or inputs.dt != float(dt):
+        raise ValueError(f"inputs of {inputs.steps} steps of {inputs.dt} s given for a "
+                         f"flight of {duration} s at dt = {dt} s")
     disc = read_discon(discon_path)
     for name in ("PC_RefSpd", "VS_RtPwr"):
         if disc.get(name) is None:
             raise InputError(f"{name} missing: not a ROSCO DISCON.IN?", path=discon_path)
-    n_steps = int(round(duration / dt))
-    n_fine = 2 * n_steps + 3
-    period = n_steps * dt    # same random wind and sea for any dt (frequency step 1/T)
-    wind_fine = wind_series(wind, 0.5 * dt, n_fine, model.hub_height, period=period,
-                            rotor_radius=model.rotor_radius)
-    if not np.all(np.isfinite(wind_fine)) or wind_fine.min() <= 0:
-        raise InputError(f"the wind '{wind.text}' has non-positive speeds (min "
-                         f"{wind_fine.min():.3g} m/s)")
-    elevation, moment = wave_series(waves, 0.5 * dt, n_fine, excitation, period=period)
+    n_steps = inputs.steps
+    wind_fine, elevation, moment = inputs.wind, inputs.elevation, inputs.moment
     surface = model.surface()
     point = initial_state(model, disc, float(wind_fine[0]), phi_offset=phi_offset,
                           surface=surface)
@@ -242,22 +321,25 @@ def _read_rows(path: Path, n_max: int) -> np.ndarray:
 
 
 def _read_dbg_channel(folder: Path, name: str, n: int):
-    """A channel of ROSCO's ``.RO.dbg`` file (LoggingLevel >= 1), or None."""
+    """A channel of ROSCO's ``.RO.dbg`` file (LoggingLevel >= 1), or None.
+
+    The table has a names line starting with ``Time``, a units line and one line per call;
+    a last line cut short (ROSCO died while writing it) is left out.
+    """
     files = sorted(folder.glob("*.RO.dbg"))
     if not files or n == 0:
         return None
     try:
-        lines = files[0].read_text(errors="replace").splitlines()
-        head = next(i for i, ln in enumerate(lines) if ln.split()[:1] == ["Time"])
-        names = lines[head].split()
+        lines = files[0].read_bytes().splitlines()
+        head = next(i for i, ln in enumerate(lines) if ln.split()[:1] == [b"Time"])
+        names = lines[head].decode("ascii", "replace").split()
         if name not in names:
             return None
         col = names.index(name)
-        values = []
-        for ln in lines[head + 2:]:
-            parts = ln.split()
-            if len(parts) == len(names):
-                values.append(float(parts[col]))
+        rows = lines[head + 2:]
+        while rows and len(rows[-1].split()) != len(names):
+            rows.pop()
+        values = [float(ln.split(None, col + 1)[col]) for ln in rows]
     except (StopIteration, ValueError, OSError, IndexError):
         return None
     out = np.full(n, np.nan)
@@ -290,8 +372,9 @@ def _child(settings_file: str) -> int:  # pragma: no cover - runs in the child p
         Path(s["result"]).write_text(json.dumps(result))
 
     n = s["steps"] + 1
-    series = np.memmap(s["series"], dtype=np.float64, mode="w+", shape=(1 + n * _N,))
-    series[0] = 0.0
+    with open(s["series"], "w+b") as handle:     # zeros: no row written yet
+        handle.truncate(8 * (1 + n * _N))
+        series = mmap.mmap(handle.fileno(), 8 * (1 + n * _N))
     try:
         model = FowtModel.from_dict(s["model"])
         dyn = Dynamics(model)
@@ -340,45 +423,48 @@ def _loop(s, model, dyn, ctl, wind, wave, series, result):  # pragma: no cover -
     ini = s["initial"]
     x = (ini["rotor_speed"], ini["phi"], ini["phidot"], ini["pitch"])
     ng, eff, h = model.gearbox_ratio, model.generator_efficiency, model.hub_height
+    radius = model.rotor_radius
     rated = s["rated_rotor_speed"]
+    om_low, om_high = 0.05 * rated, 3.0 * rated
     tg, beta_cmd = ini["gen_torque"], ini["pitch"]
     azimuth = 0.0
     messages = result["messages"]
     two_pi = 2.0 * math.pi
+    isfinite = math.isfinite
+    rhs, step, measure, call = dyn.rhs, dyn.step, ctl.measure, ctl.call
+    swap = ctl.swap
+    row = struct.Struct(f"{_N}d").pack_into
+    count = struct.Struct("d").pack_into
     for k in range(n):
         t = k * dt
         om, phi, dphi, beta = x
         v, w = wind[2 * k], wave[2 * k]
         v_rel = v - h * dphi
-        if not (math.isfinite(om + phi + dphi + beta) and abs(phi) < 0.6
-                and 0.05 * rated < om < 3.0 * rated and v_rel > 0.5):
+        if not (isfinite(om + phi + dphi + beta) and abs(phi) < 0.6
+                and om_low < om < om_high and v_rel > 0.5):
             result["status"] = "diverged"
             result["error"] = _out_of_range(t, om, phi, dphi, beta, v, v_rel, rated)
             return 1
-        d_om, _, phi_dd, _, ta, fa = dyn.rhs(om, phi, dphi, beta, v, w, beta_cmd, tg)
-        ctl.measure(time=t, gen_speed=om * ng, rotor_speed=om, gen_torque=tg, gen_eff=eff,
-                    wind_speed=v, azimuth=azimuth, nacelle_accel=phi_dd, pitch=beta,
-                    platform_pitch=phi, platform_pitch_rate=dphi,
-                    platform_pitch_accel=phi_dd, tower_top_accel=h * phi_dd)
-        fail, text = ctl.call(0 if k == 0 else 1)
+        d_om, _, phi_dd, _, ta, fa = rhs(om, phi, dphi, beta, v, w, beta_cmd, tg)
+        measure(t, om * ng, om, tg, eff, v, azimuth, phi_dd, beta, phi, dphi, phi_dd,
+                h * phi_dd)
+        fail, text = call(0 if k == 0 else 1)
         if text and text not in messages:
             messages.append(text)
         if fail < 0:
             result["status"] = "controller_error"
             result["error"] = f"ROSCO returned aviFAIL = {fail} at t = {t:.3f} s: {text}"
             return 1
-        beta_cmd, tg = ctl.pitch_command, ctl.torque_command
-        base = 1 + k * _N
-        series[base:base + _N] = (t, v, v_rel, phi, dphi, phi_dd, om, om * ng, beta, beta_cmd,
-                                  tg, eff * tg * ng * om, fa, ta, w, om * model.rotor_radius /
-                                  v_rel)
-        series[0] = k + 1
+        beta_cmd, tg = float(swap[44]), float(swap[46])
+        row(series, 8 * (1 + k * _N), t, v, v_rel, phi, dphi, phi_dd, om, om * ng, beta,
+            beta_cmd, tg, eff * tg * ng * om, fa, ta, w, om * radius / v_rel)
+        count(series, 0, k + 1)
         if k == n - 1:
             break
-        x = dyn.step(x, dt, v, wind[2 * k + 1], wind[2 * k + 2], w, wave[2 * k + 1],
-                     wave[2 * k + 2], beta_cmd, tg, aero0=(ta, fa))
+        x = step(x, dt, v, wind[2 * k + 1], wind[2 * k + 2], w, wave[2 * k + 1],
+                 wave[2 * k + 2], beta_cmd, tg, aero0=(ta, fa))
         azimuth = (azimuth + om * dt) % two_pi
-    ctl.call(-1)
+    call(-1)
     result["status"] = "ok"
     return 0
 

@@ -98,6 +98,53 @@ def test_rotor_average_gain_is_the_disc_mean_of_the_iec_coherence():
     np.testing.assert_allclose(env.rotor_average_gain(f, mean, hub, 1e-3), 1.0, atol=1e-4)
 
 
+def test_rotor_average_gain_in_blocks_equals_the_full_quadrature():
+    """The blocked evaluation that skips nodes whose coherence underflows to 0 gives the
+    Gauss-Legendre sum over all nodes at once (written out here with numpy), to round-off,
+    at 100 Hz as at 0 Hz; and the series cache hands back the same read-only gain."""
+    radius, hub = 120.97, 150.0
+    x, w = np.polynomial.legendre.leggauss(200)
+    r = radius * (x + 1.0)
+    q = r / (2 * radius)
+    weights = w * radius * 4 * r / (np.pi * radius**2) * (np.arccos(q) - q * np.sqrt(1 - q**2))
+    lc = 8.1 * 42.0
+    f = np.arange(0, 60001, 7) / 600.0                         # up to 100 Hz
+    for mean in (3.0, 14.0, 25.0):
+        coh = np.exp(-12 * np.sqrt((f[:, None] * r / mean) ** 2 + (0.12 * r / lc) ** 2))
+        full = (coh * weights).sum(axis=1) / weights.sum()
+        gain = env.rotor_average_gain(f, mean, hub, radius)
+        np.testing.assert_allclose(gain, full, rtol=1e-13, atol=0)
+    assert env.rotor_average_gain(f, 14.0, hub, radius)[-1] < 1e-3   # nodes were skipped
+    cached = env._rotor_amplitude_gain(14.0, hub, radius, 101, 600.0)
+    assert cached is env._rotor_amplitude_gain(14.0, hub, radius, 101, 600.0)
+    assert not cached.flags.writeable
+    np.testing.assert_array_equal(cached, np.sqrt(env.rotor_average_gain(
+        np.arange(101) / 600.0, 14.0, hub, radius)))
+
+
+def test_point_evaluation_of_cp_and_ct_is_fitpack_s0_spline():
+    """The simulator's plain-float Cp/Ct (the inner loop) against scipy's
+    RectBivariateSpline(s=0) of the same table, at random points and on the grid's edges."""
+    from scipy.interpolate import RectBivariateSpline
+
+    from fowt_tune.aero.rotor import surface_spline
+    from fowt_tune.simulate.model import cp_ct_evaluator
+
+    surface = FowtModel.from_case(load_case(CASE)).surface()
+    cp_ct = cp_ct_evaluator(surface_spline(surface, surface.cp),
+                            surface_spline(surface, surface.ct))
+    rng = np.random.default_rng(4)
+    pitch = np.concatenate([rng.uniform(surface.pitch[0], surface.pitch[-1], 500),
+                            surface.pitch[[0, -1]], surface.pitch[[0, -1]]])
+    tsr = np.concatenate([rng.uniform(surface.tsr[0], surface.tsr[-1], 500),
+                          surface.tsr[[0, -1]], surface.tsr[[-1, 0]]])
+    got = np.array([cp_ct(b, lam) for b, lam in zip(pitch, tsr)])
+    for k, table in enumerate((surface.cp, surface.ct)):
+        fitpack = RectBivariateSpline(surface.pitch, surface.tsr, table.T, kx=3, ky=3, s=0)
+        want = fitpack.ev(pitch, tsr)
+        np.testing.assert_allclose(got[:, k], want, rtol=1e-10, atol=1e-12 * np.abs(want).max())
+
+
 def test_rotor_effective_wind_has_the_filtered_variance():
     """A rotor-effective Kaimal series over one period has exactly (Parseval) the variance
     Σ S_u(f_k)·gamma²(f_k)·Δf of its spectrum; same phases as the point wind (same seed);
