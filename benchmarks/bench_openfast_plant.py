@@ -21,7 +21,9 @@ Parts (flown in this order unless ``--part`` names some):
 - ``recommended``: the recommended file at 14/18/22 m/s x seeds 1-3 (the committed campaign
   again, now with provenance).
 
-Every flight keeps its run folder (``.outb`` with the channels of :data:`CHANNELS`, logs) under
+Every flight starts from OpenFAST's steady state at its wind speed, the tower and blades
+deflected as there (``FlightSetup.init_deflections``), so a release is not followed by the
+tower springing back from zero. Every flight keeps its run folder (``.outb`` with the channels of :data:`CHANNELS`, logs) under
 ``--rundir`` (default ``examples/iea15_volturnus/openfast/runs/plant``, ignored by git) and a
 result file there, so a rerun resumes. ``--collect`` writes
 ``examples/iea15_volturnus/openfast/plant/flights.csv``: one row per flight with its
@@ -73,7 +75,8 @@ def _setup(v, *, duration, phi0=0.0):
 
     return FlightSetup(model=str(rosco_example_model()), case=str(campaign.CASE),
                        duration=duration, dt_out=campaign.DT_OUT, phi0=phi0,
-                       minimal_outputs=True, init_lin=campaign.lin_files(v), channels=CHANNELS)
+                       minimal_outputs=True, init_lin=campaign.lin_files(v),
+                       init_deflections=True, channels=CHANNELS)
 
 
 def with_pitch_rate(discon, rate, folder):

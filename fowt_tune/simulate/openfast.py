@@ -228,6 +228,12 @@ class InitialState:
         Platform pitch. [rad]
     surge, heave : float or None
         Platform surge and heave (None: the model's). [m]
+    tower_fa, tower_ss : float or None
+        Tower-top fore-aft and side-to-side deflection (ElastoDyn TTDspFA, TTDspSS; None:
+        the model's). [m]
+    oop_defl, ip_defl : float or None
+        Blade-tip out-of-plane and in-plane deflection (ElastoDyn OoPDefl, IPDefl; None:
+        the model's). [m]
     """
 
     rotor_speed: float
@@ -235,6 +241,10 @@ class InitialState:
     phi: float
     surge: float | None = None
     heave: float | None = None
+    tower_fa: float | None = None
+    tower_ss: float | None = None
+    oop_defl: float | None = None
+    ip_defl: float | None = None
 
 
 @dataclass
@@ -465,9 +475,15 @@ def prepare_run(model_fst, folder, discon, *, wind, waves=None, duration, dt=Non
             ed["PtfmSurge"] = float(initial.surge)
         if initial.heave is not None:
             ed["PtfmHeave"] = float(initial.heave)
+        for name, value in (("TTDspFA", initial.tower_fa), ("TTDspSS", initial.tower_ss),
+                            ("OoPDefl", initial.oop_defl), ("IPDefl", initial.ip_defl)):
+            if value is not None:
+                ed[name] = float(value)
         settings["initial"] = {"rotor_speed": initial.rotor_speed, "pitch": initial.pitch,
                                "phi": initial.phi, "surge": initial.surge,
-                               "heave": initial.heave}
+                               "heave": initial.heave, "tower_fa": initial.tower_fa,
+                               "tower_ss": initial.tower_ss, "oop_defl": initial.oop_defl,
+                               "ip_defl": initial.ip_defl}
 
     outlist = vt["outlist"]
     if minimal_outputs:
@@ -781,13 +797,16 @@ def steady_initial_state(case, discon, wind_speed, *, phi_offset=0.0) -> Initial
                         phi=float(point.phi))
 
 
-def initial_state_from_lin(paths, *, phi_offset=0.0) -> InitialState:
+def initial_state_from_lin(paths, *, phi_offset=0.0, deflections=False) -> InitialState:
     """ElastoDyn initial conditions from OpenFAST linearization operating points.
 
     The states "ED Platform horizontal surge / vertical heave translation DOF" [m] and
     "ED Platform pitch tilt rotation DOF" [rad], the header rotor speed [rad/s] and the
     output "ED BldPitch1" [deg], averaged over the files (e.g. the azimuths of one wind
     speed): OpenFAST's own steady state, so a flight starts without the slow surge transient.
+    With ``deflections`` also the outputs "ED TTDspFA", "ED TTDspSS", "ED OoPDefl1" and
+    "ED IPDefl1" [m] (those the files have), so the tower and blades start deflected as in
+    the steady state instead of springing back from zero.
 
     Parameters
     ----------
@@ -795,6 +814,8 @@ def initial_state_from_lin(paths, *, phi_offset=0.0) -> InitialState:
         ``.lin`` files of one operating point.
     phi_offset : float
         Added platform pitch. [rad]
+    deflections : bool
+        Also start the tower and blades deflected (above).
 
     Returns
     -------
@@ -814,6 +835,14 @@ def initial_state_from_lin(paths, *, phi_offset=0.0) -> InitialState:
                 return float(value)
         raise InputError(f"no '{pattern}' in the linearization file", path=path)
 
+    def maybe(variables, pattern):
+        for desc, value in zip(variables.description if variables else [],
+                               variables.op if variables else []):
+            if desc.lower().startswith(pattern):
+                return float(value)
+        return math.nan
+
+    shapes = ("ed ttdspfa,", "ed ttdspss,", "ed oopdefl1,", "ed ipdefl1,")
     rows = []
     for path in paths:
         lin = read_lin_file(path)
@@ -823,9 +852,12 @@ def initial_state_from_lin(paths, *, phi_offset=0.0) -> InitialState:
                      math.radians(pick(lin.y, "ed bldpitch1", path)),
                      pick(lin.x, "platform pitch tilt rotation dof", path),
                      pick(lin.x, "platform horizontal surge translation dof", path),
-                     pick(lin.x, "platform vertical heave translation dof", path)))
+                     pick(lin.x, "platform vertical heave translation dof", path))
+                    + tuple(maybe(lin.y, p) for p in shapes))
     if not rows:
         raise InputError("no linearization file given")
-    om, beta, phi, surge, heave = np.mean(np.array(rows), axis=0)
+    om, beta, phi, surge, heave, *defl = np.mean(np.array(rows), axis=0)
+    defl = [float(d) if deflections and np.isfinite(d) else None for d in defl]
     return InitialState(rotor_speed=float(om), pitch=float(beta), phi=float(phi) + phi_offset,
-                        surge=float(surge), heave=float(heave))
+                        surge=float(surge), heave=float(heave), tower_fa=defl[0],
+                        tower_ss=defl[1], oop_defl=defl[2], ip_defl=defl[3])

@@ -47,6 +47,9 @@ class FlightSetup:
     init_lin : tuple of str
         Linearization files whose operating point is the initial state (instead of the
         case's steady point).
+    init_deflections : bool
+        With ``init_lin``: also start the tower and blades deflected as in that steady
+        state (:func:`fowt_tune.simulate.openfast.initial_state_from_lin`).
     channels : tuple of (str, str)
         More output channels, (module outlist, OpenFAST name)
         (:func:`fowt_tune.simulate.openfast.prepare_run`).
@@ -66,6 +69,7 @@ class FlightSetup:
     grid_points: int = 15
     timeout: float | None = None
     init_lin: tuple = ()
+    init_deflections: bool = False
     channels: tuple = ()
     extra: dict = field(default_factory=dict)
 
@@ -74,7 +78,8 @@ def _initial(setup: FlightSetup, discon, mean_speed):
     from .openfast import initial_state_from_lin, steady_initial_state
 
     if setup.init_lin:
-        return initial_state_from_lin(setup.init_lin, phi_offset=math.radians(setup.phi0))
+        return initial_state_from_lin(setup.init_lin, phi_offset=math.radians(setup.phi0),
+                                      deflections=setup.init_deflections)
     if setup.case is None:
         return None
     from ..inputs.case import load_case

@@ -398,3 +398,27 @@ def test_extra_channels_are_switched_on_and_unknown_ones_refused(tmp_path):
     with pytest.raises(InputError, match="AeroDyn"):       # a file the run does not rewrite
         prepare_run(rosco_example_model(), tmp_path / "b", TUNING, wind=parse_wind("14"),
                     duration=10.0, channels=[("AeroDyn", "RtVAvgxh")])
+
+
+def test_initial_deflections_come_from_the_linearization_and_reach_elastodyn(tmp_path):
+    from fowt_tune.simulate.openfast import initial_state_from_lin
+
+    files = sorted((rosco_example_model().parent / "linearizations").glob("lin_11.*.lin"))
+    plain = initial_state_from_lin(files)
+    bent = initial_state_from_lin(files, deflections=True)
+    assert plain.tower_fa is None and plain.oop_defl is None
+    # the azimuth mean of the outputs' operating points, as ROSCO's own reader sees them
+    from rosco.toolbox.linear.getMats import get_Mats
+
+    mat, _ = get_Mats([str(f) for f in files], verbose=False)
+    y_op = dict(zip(mat["DescOutput"], np.mean(np.asarray(mat["y_op"], float), axis=1)))
+    assert bent.tower_fa == pytest.approx(y_op["ED TTDspFA, (m)"])
+    assert bent.oop_defl == pytest.approx(y_op["ED OoPDefl1, (m)"])
+    assert bent.ip_defl == pytest.approx(y_op["ED IPDefl1, (m)"])
+    assert (bent.rotor_speed, bent.phi) == (plain.rotor_speed, plain.phi)
+    run = prepare_run(rosco_example_model(), tmp_path / "run", TUNING, wind=parse_wind("16"),
+                      duration=10.0, initial=bent)
+    ed = _read_back(run.fst)["ElastoDyn"]
+    assert float(ed["TTDspFA"]) == pytest.approx(bent.tower_fa)
+    assert float(ed["OoPDefl"]) == pytest.approx(bent.oop_defl)
+    assert float(ed["IPDefl"]) == pytest.approx(bent.ip_defl)
