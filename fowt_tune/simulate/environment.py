@@ -66,15 +66,13 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.spectra import (GAIN_BLOCK, TURBULENCE_CATEGORIES, iec_coherence,  # noqa: F401
+                            jonswap_spectrum, kaimal_spectrum, rotor_average_gain)
 from ..inputs.errors import InputError, read_user_text
 
 #: Sea-water density and gravity used with WAMIT data. [kg/m³], [m/s²]
 RHO_WATER = 1025.0
 GRAVITY = 9.80665
-#: IEC 61400-1 turbulence categories: I_ref. [-]
-TURBULENCE_CATEGORIES = {"A+": 0.18, "A": 0.16, "B": 0.14, "C": 0.12}
-#: Frequencies per block of :func:`rotor_average_gain` (bounds its memory). [-]
-GAIN_BLOCK = 1024
 
 
 @dataclass(frozen=True)
@@ -320,106 +318,6 @@ def _read_two_columns(path: Path, what: str) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------- spectra
-def kaimal_spectrum(f, mean, sigma, hub_height):
-    """IEC 61400-1 Kaimal spectrum of the longitudinal wind component.
-
-    Parameters
-    ----------
-    f : array_like
-        Frequency. [Hz]
-    mean : float
-        Mean hub-height wind speed. [m/s]
-    sigma : float
-        Standard deviation of the longitudinal component. [m/s]
-    hub_height : float
-        Hub height above the ground or sea surface. [m]
-
-    Returns
-    -------
-    numpy.ndarray
-        One-sided spectral density. [m²/s²/Hz]
-    """
-    lam = 0.7 * hub_height if hub_height < 60.0 else 42.0
-    length = 8.1 * lam
-    f = np.asarray(f, float)
-    return sigma**2 * 4.0 * length / mean / (1.0 + 6.0 * f * length / mean) ** (5.0 / 3.0)
-
-
-def iec_coherence(distance, f, mean, hub_height):
-    """IEC 61400-1 (ed. 3, B.3) coherence of the longitudinal wind between two points.
-
-    Parameters
-    ----------
-    distance : array_like
-        Separation in the rotor plane. [m]
-    f : array_like
-        Frequency. [Hz]
-    mean : float
-        Mean hub-height wind speed. [m/s]
-    hub_height : float
-        [m] (the scale Lambda = 0.7·z below 60 m, else 42 m; L_c = 8.1·Lambda).
-
-    Returns
-    -------
-    numpy.ndarray
-        Coherence in [0, 1]. [-]
-    """
-    lam = 0.7 * hub_height if hub_height < 60.0 else 42.0
-    lc = 8.1 * lam
-    r = np.asarray(distance, float)
-    return np.exp(-12.0 * np.sqrt((np.asarray(f, float) * r / mean) ** 2
-                                  + (0.12 * r / lc) ** 2))
-
-
-def rotor_average_gain(f, mean, hub_height, rotor_radius, nodes=200):
-    """gamma²(f): the rotor-effective wind's spectrum over the point spectrum.
-
-    The mean of :func:`iec_coherence` over two independent uniform points of the rotor disc,
-    by Gauss–Legendre quadrature over their distance r with the disc's distance density
-    p_R(r) = 4r/(πR²)·(arccos(r/2R) − (r/2R)·sqrt(1 − (r/2R)²)) on [0, 2R].
-
-    Evaluated in blocks of :data:`GAIN_BLOCK` frequencies (memory bounded whatever the
-    length of ``f``); in each block the nodes whose coherence underflows to exactly 0 at
-    the block's lowest frequency are left out of the sum (they add nothing: the coherence
-    falls with f and with r).
-
-    Parameters
-    ----------
-    f : array_like
-        Frequency. [Hz]
-    mean : float
-        Mean hub-height wind speed. [m/s]
-    hub_height : float
-        [m]
-    rotor_radius : float
-        [m]
-    nodes : int
-        Quadrature nodes.
-
-    Returns
-    -------
-    numpy.ndarray
-        gamma² in (0, 1], the shape of ``f``. [-]
-    """
-    x, w = np.polynomial.legendre.leggauss(nodes)
-    r = rotor_radius * (x + 1.0)                     # [0, 2R], increasing
-    q = r / (2.0 * rotor_radius)
-    density = 4.0 * r / (math.pi * rotor_radius**2) * (np.arccos(q) - q * np.sqrt(1.0 - q**2))
-    weights = w * rotor_radius * density             # ∫ p_R dr = 1
-    total = weights.sum()
-    f = np.asarray(f, float)
-    flat = f.reshape(-1)
-    out = np.empty(flat.shape)
-    for start in range(0, flat.size, GAIN_BLOCK):
-        block = flat[start:start + GAIN_BLOCK]
-        nonzero = np.flatnonzero(iec_coherence(r, block.min(), mean, hub_height))
-        # whole groups of nodes, so the sum runs over the same lanes as over all nodes
-        used = min(nodes, -(-(int(nonzero[-1]) + 1 if nonzero.size else 0) // 32) * 32)
-        coh = iec_coherence(r[:used], block[:, None], mean, hub_height)
-        out[start:start + GAIN_BLOCK] = coh @ weights[:used] / total
-    return out.reshape(f.shape)
-
-
 @functools.lru_cache(maxsize=16)
 def _rotor_amplitude_gain(mean, hub_height, rotor_radius, n_freq, duration):
     """sqrt(gamma²) at f_k = k/duration, k < n_freq, read-only: the rotor-effective wind of
@@ -428,37 +326,6 @@ def _rotor_amplitude_gain(mean, hub_height, rotor_radius, n_freq, duration):
                                       rotor_radius))
     gain.flags.writeable = False
     return gain
-
-
-def jonswap_spectrum(omega, hs, tp, gamma):
-    """JONSWAP wave spectrum (DNV-RP-C205 form, see module docstring).
-
-    Parameters
-    ----------
-    omega : array_like
-        Wave frequency. [rad/s]
-    hs : float
-        Significant wave height. [m]
-    tp : float
-        Peak period. [s]
-    gamma : float
-        Peak enhancement factor. [-]
-
-    Returns
-    -------
-    numpy.ndarray
-        One-sided spectral density of the elevation. [m²·s/rad]
-    """
-    w = np.asarray(omega, float)
-    wp = 2.0 * math.pi / tp
-    out = np.zeros_like(w)
-    pos = w > 0
-    w = w[pos]
-    sigma = np.where(w <= wp, 0.07, 0.09)
-    pm = 5.0 / 16.0 * hs**2 * wp**4 * w**-5 * np.exp(-1.25 * (w / wp) ** -4)
-    out[pos] = (1.0 - 0.287 * math.log(gamma)) * pm * gamma ** np.exp(
-        -((w - wp) ** 2) / (2.0 * sigma**2 * wp**2))
-    return out
 
 
 def _random_sum(amplitudes, phases, n_period, n):
