@@ -23,7 +23,8 @@ from .gate import gate_options
 LAZY_COMMANDS = {"init": (".init", "init"), "sensitivities": (".sensitivities", "sensitivities"),
                  "check": (".check", "check"), "batch": (".batch", "batch"),
                  "plot": (".plot", "plot"), "step": (".plot", "step"),
-                 "simulate": (".simulate", "simulate")}
+                 "simulate": (".simulate", "simulate"),
+                 "upgrade-model": (".upgrade_model", "upgrade_model")}
 
 
 class _LazyGroup(click.Group):

@@ -7,18 +7,27 @@ From the model (:func:`read_openfast_model`, via ``openfast_io.FAST_reader``):
   coned blade axis, s = HubRad + BlFract (TipRad - HubRad) from the apex. ROSCO's drivetrain
   inertia adds the generator: J_r = rotor + ``GenIner`` N_g^2 (its ``WE_Jtot``).
 * Hub height above the platform pitch axis: ``TowerHt + Twr2Shft + OverHang sin(ShftTilt)
-  - PtfmRefzt`` (ElastoDyn's hub height).
-* Platform pitch inertia J_t about the platform reference point (ElastoDyn's pitch axis):
-  every ElastoDyn mass (platform with ``PtfmPIner``, tower ``TMassDen``, yaw bearing,
-  nacelle, hub, three blades) as ``m (x^2 + z^2)`` plus HydroDyn's potential-flow added
-  mass A55 from the WAMIT ``.1`` file **at the platform pitch frequency** (fixed point
-  nu = sqrt(K/J(nu)), interpolated in frequency between WAMIT's zero- and
-  infinite-frequency limits).
-* Pitch restoring K_t: WAMIT ``.hst`` C55 (waterplane + buoyancy, x rho g L^4) + HydroDyn
-  ``AddCLin`` + gravity of the whole floating system ``-g sum(m z)`` + mooring: the 6x6
-  coupled stiffness of the MoorDyn lines at equilibrium, from MoorPy (``moorpy``).
-* Damping D_t: HydroDyn ``AddBLin`` + WAMIT radiation damping B55 at the pitch frequency
-  (quadratic drag ``AddBQuad`` is not linearised: it depends on the motion amplitude).
+  - PtfmRefzt`` (ElastoDyn's hub height above the platform reference point) less the height
+  of the point the platform-pitch mode rotates about (below).
+* The platform-pitch mode (:func:`pitch_mode`): the surge-pitch mass matrix (every ElastoDyn
+  mass -- platform with ``PtfmPIner``, tower ``TMassDen``, yaw bearing, nacelle, hub, three
+  blades -- plus HydroDyn's potential-flow added mass A11, A15, A55 from the WAMIT ``.1``
+  file at the mode's own frequency, interpolated between WAMIT's zero- and
+  infinite-frequency limits) and stiffness matrix (WAMIT ``.hst`` x rho g L^k + HydroDyn
+  ``AddCLin`` + gravity of the whole floating system ``-g sum(m z)`` + the 6x6 coupled
+  stiffness of the MoorDyn lines at equilibrium, from MoorPy), about the platform reference
+  point. A moored platform is free to surge at the pitch frequency, so it pitches about a
+  point below the reference point (tens of metres for a spar, metres for a semi); J_t,
+  K_t and D_t (HydroDyn ``AddBLin`` + WAMIT radiation damping) are the mode's
+  ``phi' M phi``, ``phi' K phi``, ``phi' B phi``.
+* Quadratic pitch damping (``M = -B phidot |phidot|``, the 2-DOF simulator's): HydroDyn
+  ``AddBQuad(5,5)`` + the viscous drag of the Morison members and member ends
+  (:mod:`fowt_tune.inputs.morison`).
+
+Every derived mass and inertia is checked: a blade table whose columns are not the ones
+openfast-io reads by position (an OpenFAST v4 table with PitchAxis,
+:mod:`fowt_tune.inputs.openfast_upgrade`), a non-positive mass per length, rotor inertia,
+system mass or pitch inertia is an error naming the file.
 
 The ``openfast`` extra (``pip install "fowt-tune[openfast]"``) provides openfast-io and
 MoorPy; both are imported only when a model is read.
@@ -36,6 +45,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InputError, require_extra
+from .morison import pitch_quadratic_drag
 
 _trapezoid = getattr(np, "trapezoid", None) or np.trapz  # numpy >= 2 / < 2
 
@@ -98,7 +108,7 @@ class OpenFASTModel:
 
 def _resolve(base, name) -> Path:
     name = str(name).strip().strip('"').strip("'")
-    return Path(name) if os.path.isabs(name) else Path(base) / name
+    return Path(name) if os.path.isabs(name) else Path(os.path.normpath(Path(base) / name))
 
 
 def _fast_reader_module():
@@ -123,9 +133,12 @@ def _fast_reader_module():
 
 def _read_fast(fst: Path):
     """The openfast-io reader with the modules fowt-tune uses (quietly)."""
+    from .openfast_upgrade import require_v5
+
     reader_module = _fast_reader_module()
     if not fst.is_file():
         raise InputError("OpenFAST input file (.fst) not found", path=fst)
+    require_v5(fst)
     reader = reader_module.InputReader_OpenFAST()
     reader.FAST_InputFile = fst.name
     reader.FAST_directory = str(fst.parent)
@@ -160,7 +173,46 @@ def _read_fast(fst: Path):
                          path=step) from None
     blades = vt["ElastoDynBlade"]
     vt["ElastoDynBlade"] = blades[0] if isinstance(blades, list) else blades
+    _check_blade_columns(blade)
+    _check_distribution(vt["ElastoDynBlade"], "BMassDen", blade, "blade")
+    _check_distribution(vt["ElastoDynTower"], "TMassDen", tower, "tower")
     return vt
+
+
+def _check_blade_columns(path: Path) -> None:
+    """Refuse an ElastoDyn blade table whose columns are not the ones openfast-io reads.
+
+    openfast-io reads the table by position (BlFract, StrcTwst, BMassDen, FlpStff,
+    EdgStff); the v4 table with a PitchAxis column would give the twist as mass.
+    """
+    from .errors import read_user_text
+    from .openfast_upgrade import BLADE_COLUMNS
+
+    for lineno, line in enumerate(read_user_text(path, "ElastoDyn blade file").splitlines(),
+                                  1):
+        words = line.split()
+        if words and words[0].lower() == "blfract":
+            names = [w.lower() for w in words[:len(BLADE_COLUMNS)]]
+            if names != [c.lower() for c in BLADE_COLUMNS]:
+                raise InputError(f"blade table columns {' '.join(words)}: OpenFAST v5 and "
+                                 f"openfast-io read {' '.join(BLADE_COLUMNS)} by position "
+                                 "(an OpenFAST v4 table; convert the model with "
+                                 "'fowt-tune upgrade-model')", path=path, line=lineno)
+            return
+
+
+def _check_distribution(table: dict, column: str, path: Path, what: str) -> None:
+    """Every station's mass per length is finite and positive (else an error naming the
+    file, the column and the first bad station)."""
+    values = np.asarray(table.get(column) or [], float)
+    if values.size == 0:
+        raise InputError(f"no {column} column in the {what} table", path=path)
+    bad = ~np.isfinite(values) | (values <= 0.0)
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise InputError(f"{column} (column of the {what} table) is {values[k]:g} kg/m at "
+                         f"station {k + 1} of {values.size}: a {what} mass per length must "
+                         "be positive", path=path)
 
 
 # --------------------------------------------------------------------------- turbine
@@ -397,6 +449,214 @@ def interpolate_added_mass(omega, a55, b55, nu: float):
             float(np.interp(nu, omega[finite], b55[finite])))
 
 
+#: Rows/columns of surge and pitch in OpenFAST's 6-DOF platform matrices.
+SURGE_PITCH = (0, 4)
+#: WAMIT's length-scale exponent of A_ij and B_ij for (surge, surge), (surge, pitch),
+#: (pitch, pitch): L^3, L^4, L^5.
+_WAMIT_POWER = np.array([[3, 4], [4, 5]])
+
+
+def _wamit_entries(path, what, expect):
+    """WAMIT rows as {(first column value, i, j): the remaining numbers}."""
+    from .errors import read_user_text
+
+    rows = {}
+    for lineno, line in enumerate(read_user_text(path, what).splitlines(), 1):
+        words = line.split()
+        if not words:
+            continue
+        try:
+            numbers = [float(w) for w in words]
+        except ValueError:
+            raise InputError(f"expected '{expect}'", path=path, line=lineno) from None
+        if len(numbers) < (4 if "PER" in expect else 3):
+            raise InputError(f"expected '{expect}'", path=path, line=lineno)
+        if "PER" in expect:
+            rows[(numbers[0], int(numbers[1]), int(numbers[2]))] = numbers[3:]
+        else:
+            rows[(int(numbers[0]), int(numbers[1]))] = numbers[2:]
+    return rows
+
+
+def read_wamit_1_matrix(path, rho: float, length: float = 1.0):
+    """Surge-pitch added mass and radiation damping from a WAMIT ``.1`` file, dimensional.
+
+    Parameters
+    ----------
+    path : Path
+        The ``.1`` file: rows ``PER I J A [B]`` (PER = -1 zero, PER = 0 infinite frequency).
+    rho : float
+        Water density. [kg/m³]
+    length : float
+        WAMIT length scale ULEN. [m]
+
+    Returns
+    -------
+    omega : numpy.ndarray, shape (n,)
+        Frequencies, ascending, 0 first and inf last. [rad/s]
+    added_mass : numpy.ndarray, shape (n, 2, 2)
+        ρ L^k A_ij for i, j in (surge, pitch). [kg, kg·m, kg·m²]
+    damping : numpy.ndarray, shape (n, 2, 2)
+        ρ ω L^k B_ij (0 at both limits). [N·s/m, N·s, N·m·s/rad]
+
+    Raises
+    ------
+    InputError
+        For an unreadable file or one without pitch (5, 5) entries at both limits.
+    """
+    rows = _wamit_entries(path, "WAMIT .1 file", "PER I J A [B]")
+    index = {1: 0, 5: 1}
+    by_omega = {}
+    for (per, i, j), rest in rows.items():
+        if i in index and j in index:
+            w = 0.0 if per < 0 else math.inf if per == 0 else 2.0 * math.pi / per
+            a = rest[0]
+            b = rest[1] if len(rest) > 1 else 0.0
+            by_omega.setdefault(w, {})[(index[i], index[j])] = (a, b)
+    if (1, 1) not in by_omega.get(0.0, {}) or (1, 1) not in by_omega.get(math.inf, {}):
+        raise InputError("no pitch (5, 5) added mass at both the zero (PER = -1) and "
+                         "infinite (PER = 0) frequency limits", path=path)
+    omega = np.array(sorted(by_omega))
+    scale = rho * float(length) ** _WAMIT_POWER
+    added = np.zeros((len(omega), 2, 2))
+    damping = np.zeros((len(omega), 2, 2))
+    for n, w in enumerate(omega):
+        for (i, j), (a, b) in by_omega[w].items():
+            added[n, i, j] = a * scale[i, j]
+            if math.isfinite(w) and w > 0.0:
+                damping[n, i, j] = b * w * scale[i, j]
+    return omega, added, damping
+
+
+def read_wamit_hst_matrix(path, rho: float, gravity: float, length: float = 1.0):
+    """Surge-pitch hydrostatic restoring from a WAMIT ``.hst`` file. [N/m, N, N·m/rad]
+
+    Parameters
+    ----------
+    path : Path
+        Rows ``I J C`` (non-dimensional).
+    rho, gravity, length : float
+        [kg/m³], [m/s²], ULEN [m].
+
+    Returns
+    -------
+    numpy.ndarray, shape (2, 2)
+        ρ g L^(k-1) C_ij for i, j in (surge, pitch) (C_11 = C_15 = 0 for a free-floating
+        body; the entries are read, not assumed).
+
+    Raises
+    ------
+    InputError
+        For an unreadable file or one without the (5, 5) entry.
+    """
+    rows = _wamit_entries(path, "WAMIT .hst file", "I J C")
+    if (5, 5) not in rows:
+        raise InputError("no pitch (5, 5) entry", path=path)
+    index = {1: 0, 5: 1}
+    out = np.zeros((2, 2))
+    scale = rho * gravity * float(length) ** (_WAMIT_POWER - 1)
+    for (i, j), rest in rows.items():
+        if i in index and j in index:
+            out[index[i], index[j]] = rest[0] * scale[index[i], index[j]]
+    return out
+
+
+@dataclass(frozen=True)
+class PitchMode:
+    """The platform-pitch mode of the surge-pitch system, reduced to one rotation.
+
+    Attributes
+    ----------
+    frequency : float
+        Undamped natural frequency. [rad/s]
+    rotation_point : float
+        Height above the platform reference point of the point the mode rotates about
+        (mode shape: surge = -rotation_point x pitch). [m]
+    inertia, stiffness, damping : float
+        phi' M phi [kg·m²], phi' K phi [N·m/rad], phi' B phi [N·m·s/rad] with
+        phi = (-rotation_point, 1).
+    added_mass : numpy.ndarray, shape (2, 2)
+        WAMIT added mass at ``frequency``. [kg, kg·m, kg·m²]
+    """
+
+    frequency: float
+    rotation_point: float
+    inertia: float
+    stiffness: float
+    damping: float
+    added_mass: np.ndarray
+
+
+def pitch_mode(mass, stiffness, omega, added_mass, damping, extra_damping=None) -> PitchMode:
+    """The platform-pitch mode of the surge-pitch system, with frequency-dependent added mass.
+
+    A moored floater's surge is soft (its mooring surge period is minutes), so at the pitch
+    frequency the platform is free to surge and rotates about a point below the reference
+    point: for a spar, whose mass and added mass lie far below the water line, that point
+    is tens of metres deep, and its pitch inertia about the water line is several times its
+    inertia in the mode. The pitch mode is the eigenvector of (M + A(ν))⁻¹K whose potential
+    energy is mostly pitch restoring; A(ν) is interpolated at the mode's own frequency
+    (fixed point).
+
+    Parameters
+    ----------
+    mass : numpy.ndarray, shape (2, 2)
+        Structural surge-pitch mass matrix about the reference point. [kg, kg·m, kg·m²]
+    stiffness : numpy.ndarray, shape (2, 2)
+        Surge-pitch stiffness (hydrostatics, gravity, mooring). [N/m, N, N·m/rad]
+    omega, added_mass, damping : numpy.ndarray
+        From :func:`read_wamit_1_matrix`. [rad/s], ..., ...
+    extra_damping : numpy.ndarray, shape (2, 2), optional
+        HydroDyn AddBLin (surge-pitch). [N·s/m, N·s, N·m·s/rad]
+
+    Returns
+    -------
+    PitchMode
+
+    Raises
+    ------
+    InputError
+        When no oscillating pitch mode exists.
+    """
+    finite = np.isfinite(omega)
+    w_tab = omega[finite]
+
+    def at(table, nu):
+        return np.array([[np.interp(nu, w_tab, table[finite, i, j]) for j in (0, 1)]
+                         for i in (0, 1)])
+
+    extra = np.zeros((2, 2)) if extra_damping is None else np.asarray(extra_damping, float)
+    k = np.asarray(stiffness, float)
+    nu = math.sqrt(max(k[1, 1], 0.0) / (mass[1, 1] + added_mass[0, 1, 1]))
+    for _ in range(100):
+        a = at(added_mass, nu)
+        m = np.asarray(mass, float) + a
+        values, vectors = np.linalg.eig(np.linalg.solve(m, k))
+        share = []
+        for n in range(2):
+            v = np.real(vectors[:, n])
+            energy = float(v @ k @ v)
+            share.append(v[1] ** 2 * k[1, 1] / energy if energy > 0 and v[1] != 0 else -1.0)
+        n = int(np.argmax(share))
+        lam = float(np.real(values[n]))
+        if not (lam > 0 and share[n] > 0):
+            raise InputError("no oscillating platform-pitch mode in the surge-pitch system "
+                             f"(eigenvalues {np.real(values)})")
+        new = math.sqrt(lam)
+        if abs(new - nu) < 1e-12 * max(nu, 1.0):
+            nu = new
+            break
+        nu = new
+    v = np.real(vectors[:, n])
+    phi = v / v[1]
+    a = at(added_mass, nu)
+    b = at(damping, nu) + extra
+    m = np.asarray(mass, float) + a
+    return PitchMode(frequency=nu, rotation_point=float(-phi[0]),
+                     inertia=float(phi @ m @ phi), stiffness=float(phi @ k @ phi),
+                     damping=float(phi @ b @ phi), added_mass=a)
+
+
 def mooring_stiffness(moordyn_file: Path, depth: float) -> np.ndarray:
     """6x6 stiffness of the MoorDyn lines about the platform reference point, at equilibrium.
 
@@ -473,6 +733,8 @@ def read_openfast_model(fst) -> OpenFASTModel:
 
     j_rot = rotor_inertia(ed, blade)
     n_g = float(ed["GBRatio"])
+    ed_path = _resolve(fst.parent, main["EDFile"])
+    _require_positive(j_rot, "rotor inertia (HubIner + blades)", "kg·m²", ed_path)
     out.details["rotor_inertia_blades_hub"] = Derived(
         j_rot, "kg·m²", f"{ed_name}: HubIner + blade BMassDen integrated (s·cos PreCone)²")
     out.details["generator_inertia"] = Derived(float(ed["GenIner"]), "kg·m²",
@@ -483,7 +745,7 @@ def read_openfast_model(fst) -> OpenFASTModel:
     out.turbine["gearbox_ratio"] = Derived(n_g, "-", f"{ed_name}: GBRatio")
     out.turbine["hub_height"] = Derived(
         hub_height(ed), "m", f"{ed_name}: TowerHt + Twr2Shft + OverHang·sin(ShftTilt) - "
-        "PtfmRefzt")
+        "PtfmRefzt")  # keeps the field order; the platform's rotation point refines it
     out.details["tower_height"] = Derived(float(ed["TowerHt"]), "m", f"{ed_name}: TowerHt")
     out.details["gearbox_efficiency"] = Derived(float(ed.get("GBoxEff", 100.0)) / 100.0, "-",
                                                 f"{ed_name}: GBoxEff/100")
@@ -501,6 +763,8 @@ def read_openfast_model(fst) -> OpenFASTModel:
 
     names, m, x, z, own = point_masses(ed, blade, tower)
     j_struct = float(np.sum(m * (x ** 2 + z ** 2)) + sum(own.values()))
+    _require_positive(float(m.sum()), "floating-system mass", "kg", ed_path)
+    _require_positive(j_struct, "structural pitch inertia", "kg·m²", ed_path)
     k_grav = float(-gravity * np.sum(m * z))
     out.details["structure_mass"] = Derived(float(m.sum()), "kg", f"{ed_name}: all masses")
     out.details["structure_pitch_inertia"] = Derived(
@@ -522,57 +786,95 @@ def read_openfast_model(fst) -> OpenFASTModel:
     pot = pot if pot.is_absolute() else _resolve(fst.parent, pot)
     ulen = hd["WAMITULEN"]
     ulen = float(ulen[0] if isinstance(ulen, (list, tuple, np.ndarray)) else ulen)
-    k_hst = read_wamit_hst(pot.with_name(pot.name + ".hst"), rho_w, gravity, ulen)
-    add_c = float(np.asarray(hd["AddCLin"], float)[4, 4])
-    add_b = float(np.asarray(hd["AddBLin"], float)[4, 4])
-    omega, a55, b55 = read_wamit_1(pot.with_name(pot.name + ".1"), rho_w, ulen)
+    c_hst = read_wamit_hst_matrix(pot.with_name(pot.name + ".hst"), rho_w, gravity, ulen)
+    add_c = np.asarray(hd["AddCLin"], float)[np.ix_(SURGE_PITCH, SURGE_PITCH)]
+    add_b = np.asarray(hd["AddBLin"], float)[np.ix_(SURGE_PITCH, SURGE_PITCH)]
+    omega, a_sp, b_sp = read_wamit_1_matrix(pot.with_name(pot.name + ".1"), rho_w, ulen)
     out.details["hydrostatic_stiffness"] = Derived(
-        k_hst, "N·m/rad", f"{pot.name}.hst: C55·ρ·g·ULEN⁴ (waterplane + buoyancy)")
-    out.details["added_mass_zero_frequency"] = Derived(float(a55[0]), "kg·m²",
-                                                       f"{pot.name}.1: A55 at PER = -1")
-    out.details["added_mass_infinite_frequency"] = Derived(float(a55[-1]), "kg·m²",
-                                                           f"{pot.name}.1: A55 at PER = 0")
+        float(c_hst[1, 1]), "N·m/rad", f"{pot.name}.hst: C55·ρ·g·ULEN⁴ (waterplane + "
+        "buoyancy)")
+    out.details["added_mass_zero_frequency"] = Derived(
+        float(a_sp[0, 1, 1]), "kg·m²", f"{pot.name}.1: A55 at PER = -1")
+    out.details["added_mass_infinite_frequency"] = Derived(
+        float(a_sp[-1, 1, 1]), "kg·m²", f"{pot.name}.1: A55 at PER = 0")
 
     if main["CompMooring"] == 3:
         md_file = _resolve(fst.parent, main["MooringFile"])
         depth = _water_depth(vt, main, fst)
-        k_moor = float(mooring_stiffness(md_file, depth)[4, 4])
-        moor_src = f"{md_file.name}: MoorPy coupled stiffness at equilibrium (pitch, pitch)"
+        k_moor = mooring_stiffness(md_file, depth)[np.ix_(SURGE_PITCH, SURGE_PITCH)]
+        moor_src = f"{md_file.name}: MoorPy coupled stiffness at equilibrium"
     elif main["CompMooring"] == 0:
-        k_moor, moor_src = 0.0, f"{fst.name}: CompMooring = 0 (no mooring)"
+        k_moor, moor_src = np.zeros((2, 2)), f"{fst.name}: CompMooring = 0 (no mooring)"
     else:
         raise InputError(f"CompMooring = {main['CompMooring']}: fowt-tune linearises MoorDyn "
                          "moorings (CompMooring = 3); give platform.pitch_stiffness in the "
                          "case", path=fst)
-    out.details["mooring_stiffness"] = Derived(k_moor, "N·m/rad", moor_src)
+    out.details["mooring_stiffness"] = Derived(float(k_moor[1, 1]), "N·m/rad",
+                                               moor_src + " (pitch, pitch)")
+    out.details["mooring_surge_stiffness"] = Derived(float(k_moor[0, 0]), "N/m",
+                                                     moor_src + " (surge, surge)")
 
-    k_total = k_hst + add_c + k_grav + k_moor
-    if not k_total > 0:
-        raise InputError(f"the platform is unstable in pitch: K_t = {k_total:.4g} N·m/rad",
+    # surge (1) and pitch (5) about the platform reference point, SI
+    stiffness = c_hst + add_c + k_moor
+    stiffness[1, 1] += k_grav
+    mass = np.array([[m.sum(), np.sum(m * z)], [np.sum(m * z), j_struct]])
+    k55 = float(stiffness[1, 1])
+    if not k55 > 0:
+        raise InputError(f"the platform is unstable in pitch: K55 = {k55:.4g} N·m/rad",
                          path=fst)
-    nu = math.sqrt(k_total / (j_struct + a55[0]))
-    for _ in range(50):
-        a_nu, b_nu = interpolate_added_mass(omega, a55, b55, nu)
-        new = math.sqrt(k_total / (j_struct + a_nu))
-        if abs(new - nu) < 1e-10:
-            break
-        nu = new
+    mode = pitch_mode(mass, stiffness, omega, a_sp, b_sp, add_b)
+    ref = f"{mode.rotation_point:+.4g} m from the platform reference point"
+    out.details["stiffness_about_reference"] = Derived(
+        k55, "N·m/rad", "WAMIT .hst + HydroDyn AddCLin + gravity -g·Σm·z + MoorDyn mooring "
+        "(MoorPy), pitch about the platform reference point")
+    out.details["pitch_inertia_about_reference"] = Derived(
+        float(mass[1, 1] + mode.added_mass[1, 1]), "kg·m²", "ElastoDyn masses + WAMIT A55 "
+        f"at {mode.frequency:.4g} rad/s, about the platform reference point")
+    out.details["pitch_rotation_point"] = Derived(
+        mode.rotation_point, "m", "height above the platform reference point of the point "
+        "the platform-pitch mode rotates about (surge/pitch = -this), from the surge-pitch "
+        "mass and stiffness matrices")
     out.details["added_mass_at_pitch_frequency"] = Derived(
-        a_nu, "kg·m²", f"{pot.name}.1: A55 interpolated at ν_plt = {nu:.4g} rad/s")
+        float(mode.added_mass[1, 1]), "kg·m²",
+        f"{pot.name}.1: A55 interpolated at ν_plt = {mode.frequency:.4g} rad/s")
+    out.turbine["hub_height"] = Derived(
+        hub_height(ed) - mode.rotation_point, "m", f"{ed_name}: TowerHt + Twr2Shft + "
+        "OverHang·sin(ShftTilt) - PtfmRefzt, above the pitch rotation point "
+        f"({ref})")
     out.platform["pitch_inertia"] = Derived(
-        j_struct + a_nu, "kg·m²", "ElastoDyn masses about the platform reference point + "
-        f"WAMIT added mass at the pitch frequency {nu:.4g} rad/s")
+        mode.inertia, "kg·m²", "surge-pitch mass matrix (ElastoDyn masses + WAMIT added "
+        f"mass at the pitch frequency {mode.frequency:.4g} rad/s) reduced to the pitch mode, "
+        f"about its rotation point ({ref})")
     out.platform["pitch_stiffness"] = Derived(
-        k_total, "N·m/rad", "WAMIT .hst + HydroDyn AddCLin + gravity -g·Σm·z + MoorDyn "
-        "mooring (MoorPy)")
+        mode.stiffness, "N·m/rad", "WAMIT .hst + HydroDyn AddCLin + gravity -g·Σm·z + "
+        f"MoorDyn mooring (MoorPy), surge-pitch reduced to the pitch mode ({ref})")
     out.platform["pitch_damping"] = Derived(
-        add_b + b_nu, "N·m·s/rad", f"{hd_name}: AddBLin(5,5) + WAMIT radiation B55 at "
-        f"{nu:.4g} rad/s (quadratic drag AddBQuad not linearised)")
+        mode.damping, "N·m·s/rad", f"{hd_name}: AddBLin + WAMIT radiation damping at "
+        f"{mode.frequency:.4g} rad/s, surge-pitch reduced to the pitch mode (quadratic "
+        "drag not linearised)")
+    rho_point = float(ed["PtfmRefzt"]) + mode.rotation_point
     quad = float(np.asarray(hd["AddBQuad"], float)[4, 4])
+    drag = pitch_quadratic_drag(hd, rho_w, reference_z=rho_point,
+                                path=_resolve(fst.parent, main["HydroFile"]))
+    out.details["morison_member_drag"] = Derived(
+        drag.members, "N·m·s²/rad²", f"{hd_name}: Morison members, ½ρ∫Cd·D·|w_n|³ dl over "
+        "the wetted length (w = velocity per unit pitch rate about the rotation point)")
+    out.details["morison_joint_drag"] = Derived(
+        drag.joints, "N·m·s²/rad²", f"{hd_name}: member-end axial drag at the joints, "
+        "½ρ·AxCd·|A_n|·|w·n|³")
+    out.notes += [f"{hd_name}: {note}" for note in drag.notes]
     out.platform["pitch_quadratic_damping"] = Derived(
-        quad, "N·m·s²/rad²", f"{hd_name}: AddBQuad(5,5) (quadratic drag; the 2-DOF "
-        "simulator's, not linearised into pitch_damping)")
+        quad + drag.total, "N·m·s²/rad²", f"{hd_name}: AddBQuad(5,5) + Morison drag of the "
+        f"members ({drag.members:.4g}) and member ends ({drag.joints:.4g}) for a pitch "
+        "rotation (quadratic drag; the 2-DOF simulator's, not linearised into "
+        "pitch_damping)")
     return out
+
+
+def _require_positive(value, what, unit, path):
+    if not (math.isfinite(value) and value > 0.0):
+        raise InputError(f"the {what} derived from this file is {value:.4g} {unit}; it must "
+                         "be positive (check the mass and inertia inputs)", path=path)
 
 
 def _water_depth(vt, main, fst) -> float:

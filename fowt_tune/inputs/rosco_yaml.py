@@ -351,9 +351,16 @@ def read_rosco_tuning(path) -> RoscoCase:
             if rule is not None:
                 reason = rule.how if rule.target is None else "not used with these settings"
             elif section_name == "controller_params" and sub in ROSCO_ONLY:
-                if sub not in ("DISCON", "open_loop"):
+                if sub == "DISCON" and isinstance(value, dict):
+                    notes.append(f"{path.name}: {key}: {len(value)} values passed through to "
+                                 "DISCON.IN after the toolbox's, as ROSCO's toolbox does "
+                                 f"({_short(', '.join(map(str, value)))}); fowt-tune's own "
+                                 "PC_GS_*, Fl_* and F_Fl* values replace any given there, "
+                                 "and names ROSCO 2.10 does not read are not written")
+                    continue
+                if sub != "open_loop":
                     continue  # used by the toolbox rules (rosco_options)
-                reason = "pass-through not applied (DISCON.IN writes the toolbox's values)"
+                reason = "pass-through not applied (open-loop control is not fowt-tune's)"
             else:
                 reason = "not known to fowt-tune; not used"
             notes.append(f"{path.name}: {key} = {_short(value)}: {reason}")
@@ -384,6 +391,8 @@ def _toolbox_options(tp, cp, model) -> dict:
     (:func:`fowt_tune.tuning.rosco_defaults.toolbox_parameters`) read, plus the model's
     tower height [m] and gearbox efficiency [-]."""
     options = {k: v for k, v in cp.items() if k not in ("DISCON", "open_loop")}
+    if isinstance(cp.get("DISCON"), dict) and cp["DISCON"]:
+        options["DISCON"] = dict(cp["DISCON"])
     for key in ("v_min", "v_max", "bld_edgewise_freq", "bld_flapwise_freq", "TSR_operational"):
         if tp.get(key) is not None:
             options[key] = tp[key]
@@ -433,6 +442,8 @@ def describe_mapping() -> str:
         lines.append(f"| `{rule.key}` | {target} | {rule.how} |")
     lines.append(f"| `controller_params.`{{{', '.join(ROSCO_ONLY)}}} | `{TOOLBOX}` | ROSCO "
                  "modes and options fowt-tune does not tune: DISCON.IN gets the values ROSCO "
-                 "2.10.6's toolbox derives from them (fowt_tune.tuning.rosco_defaults; "
-                 "DISCON and open_loop pass-throughs are not applied) |")
+                 "2.10.6's toolbox derives from them (fowt_tune.tuning.rosco_defaults); the "
+                 "DISCON pass-through is applied after them, as the toolbox does (but "
+                 "fowt-tune's tuned PC_GS_*, Fl_*, F_Fl* replace it); open_loop is not "
+                 "applied |")
     return "\n".join(lines)

@@ -17,7 +17,6 @@ import numpy as np
 
 from ..inputs.errors import InputError
 from ..inputs.ranges import parse_wind_speeds
-from .diagnostics import format_speeds
 
 #: Case fields the steady schedule of a Cp surface depends on (see :func:`cp_surface_kwargs`).
 CP_SURFACE_FIELDS = tuple(f"turbine.{name}" for name in (
@@ -240,6 +239,9 @@ class AnalysisInputs:
 def per_point(value, wind_speed, name, case_path):
     """A control field (scalar, list per point, or {wind_speed, value}) as an array.
 
+    A ``{wind_speed, value}`` schedule is linear between its wind speeds and held at its
+    first and last values outside them (ROSCO's interpolation).
+
     Parameters
     ----------
     value : float, list or dict
@@ -257,12 +259,10 @@ def per_point(value, wind_speed, name, case_path):
     """
     n = len(wind_speed)
     if isinstance(value, dict):
+        # linear between the schedule's wind speeds and held at its end values outside
+        # them, as ROSCO's toolbox interpolates omega_pc/zeta_pc over U_pc and ROSCO its
+        # gain schedules
         ws, vals = np.asarray(value["wind_speed"]), np.asarray(value["value"])
-        outside = (wind_speed < ws[0] - 1e-9) | (wind_speed > ws[-1] + 1e-9)
-        if outside.any():
-            raise InputError(f"wind speeds {format_speeds(wind_speed[outside])} lie outside "
-                             f"the schedule's {ws[0]:g}–{ws[-1]:g} m/s (no extrapolation)",
-                             path=case_path, field=name)
         return np.interp(wind_speed, ws, vals)
     if isinstance(value, list):
         if len(value) != n:

@@ -336,6 +336,8 @@ def toolbox_parameters(turbine, cp_surface, controller_options=None) -> dict:
         "PC_GS_n": n_pc, "PC_GS_angles": list(pitch_op[-len(v_ar) + 1:]),
         "_v_rated": v_rated, "_cp_max": Cp.max,
     }
+    # the YAML's controller_params.DISCON pass-through, last, as DISCON_dict applies it
+    out.update(o.get("DISCON") or {})
     return out
 
 

@@ -309,12 +309,19 @@ def test_schedule_mapping_at_the_end_points_is_not_extrapolation(tmp_path):
     assert result.frame["zeta_plt_target"].iloc[-1] == pytest.approx(0.3)
 
 
-@pytest.mark.parametrize("sched_ws, outside", [([13.0, 20.0], "12"), ([5.0, 14.5], "15")])
-def test_schedule_mapping_refuses_extrapolation(tmp_path, sched_ws, outside):
-    sched = {"wind_speed": sched_ws, "value": [0.1, 0.3]}
+def test_schedule_mapping_is_held_at_its_ends_as_rosco_does(tmp_path):
+    """A schedule that does not cover every operating point keeps its end values outside
+    its wind speeds (ROSCO's toolbox interpolates omega_pc/zeta_pc over U_pc with
+    np.interp, which holds the ends; ROSCO holds its gain schedules the same way)."""
+    sched = {"wind_speed": [13.0, 14.0], "value": [0.1, 0.3]}
     path = write_case(tmp_path, mutate(control={"zeta_plt": sched}))
-    err = raises_input_error(tune, load_case(path))
-    assert_names(err, path, "control.zeta_plt", outside, "extrapolation")
+    frame = tune(load_case(path)).frame
+    ws, target = frame["wind_speed"].to_numpy(), frame["zeta_plt_target"].to_numpy()
+    assert ws.min() < 13.0 and ws.max() > 14.0
+    assert np.all(target[ws <= 13.0] == pytest.approx(0.1))
+    assert np.all(target[ws >= 14.0] == pytest.approx(0.3))
+    inside = (ws > 13.0) & (ws < 14.0)
+    assert np.allclose(target[inside], 0.1 + 0.2 * (ws[inside] - 13.0))
 
 
 @pytest.mark.parametrize("sched, field", [
