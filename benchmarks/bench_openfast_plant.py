@@ -5,7 +5,8 @@ Slow (hours of one core); CI does not run it. Run on demand, one OpenFAST proces
     FOWT_TUNE_OPENFAST=/path/to/openfast FOWT_TUNE_TURBSIM=/path/to/turbsim \\
         nice -n 19 python benchmarks/bench_openfast_plant.py [--part NAME ...] [--rundir DIR]
 
-Parts (flown in this order unless ``--part`` names some):
+Parts (without ``--part``, flown in the order of :data:`STAGES`: the 16 m/s decays, one
+turbulent seed of ROSCO's file per wind speed, the other decays, then the rest):
 
 - ``decays``: free decays at 16, 12 and 20 m/s (steady wind, still water), ROSCO's shipped file
   and the recommended file, platform pitch released 0.5 and 1 deg above OpenFAST's steady
@@ -167,6 +168,37 @@ def flights(part, rundir):
 
 
 PARTS = ("decays", "ratelimit", "rosco", "overspeed", "recommended")
+#: The order flights are flown in when no --part is named: (part, key fragment) stages, so
+#: each kind of evidence arrives early (the 16 m/s decays, one turbulent seed per wind speed)
+#: and the rest follows.
+STAGES = (("decays", "_V16_A0.5_"), ("decays", "_V16_A1_"), ("rosco", "_s1_"),
+          ("decays", "_V12_"), ("decays", "_V20_"), ("decays", "_V16_A2_"), ("ratelimit", ""),
+          ("rosco", "_s2_"), ("rosco", "_s3_"), ("overspeed", ""), ("recommended", ""))
+
+
+def ordered_flights(rundir, parts=None):
+    """Every flight of ``parts`` (default: all, in :data:`STAGES` order), each once.
+
+    Parameters
+    ----------
+    rundir : Path
+    parts : sequence of str, optional
+
+    Returns
+    -------
+    list of tuple
+        (task, key, row) as :func:`flights`.
+    """
+    if parts:
+        return [f for part in parts for f in flights(part, rundir)]
+    every = {part: flights(part, rundir) for part in PARTS}
+    out, seen = [], set()
+    for part, fragment in STAGES + tuple((p, "") for p in PARTS):
+        for f in every[part]:
+            if fragment in f[1] and f[1] not in seen:
+                seen.add(f[1])
+                out.append(f)
+    return out
 
 
 def main(argv=None):
@@ -178,8 +210,7 @@ def main(argv=None):
                         help="write flights.csv from the finished flights only")
     args = parser.parse_args(argv)
     rundir = args.rundir.resolve()
-    parts = args.part or list(PARTS)
-    order = [f for part in parts for f in flights(part, rundir)]
+    order = ordered_flights(rundir, args.part)
     tasks = [t for t, _, _ in order]
     keys = [k for _, k, _ in order]
     rows = [dict(engine="openfast", **r) for _, _, r in order]
