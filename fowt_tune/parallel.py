@@ -18,6 +18,9 @@ task order, whatever the completion order, so a parallel run equals the serial o
 atomically) and a later call with the same folder loads it instead of running the task again
 (resume after an interruption).
 
+:class:`TaskPool` keeps one set of those workers for many calls (the generations of
+``optimize``).
+
 Nothing heavy is imported at import time (dask only when a cluster is used).
 
 :func:`run_forked` is the lighter tool for a few short calls on data already in memory
@@ -235,6 +238,126 @@ def _run_dask(fn, tasks, todo, finish, *, address, workers, processes):
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+class TaskPool:
+    """One set of workers kept for many :meth:`map` calls (an optimiser's generations).
+
+    The backends of :func:`map_tasks` (a Dask scheduler, an embedded ``LocalCluster``, a
+    process pool, or this process), started once on entering the ``with`` block instead of
+    once per call; results come back in task order and a failed task raises.
+
+    Parameters
+    ----------
+    scheduler : str, optional
+        Dask scheduler address (default ``$DASK_SCHEDULER_ADDRESS``).
+    workers : int, optional
+        Local workers (default one per core); 1 (or 0) runs in this process.
+    backend : str
+        ``auto`` (Dask where a scheduler is given or distributed is installed, else
+        processes; serial for one worker), ``dask``, ``processes`` or ``serial``.
+    """
+
+    def __init__(self, *, scheduler=None, workers=None, backend="auto"):
+        if backend not in ("auto", "dask", "processes", "serial"):
+            raise ValueError(f"TaskPool: unknown backend {backend!r}")
+        self.address = scheduler or os.environ.get(SCHEDULER_ENV) or None
+        self.workers = default_workers() if workers is None else max(1, int(workers))
+        if backend == "auto":
+            if self.address:
+                backend = "dask"
+            elif self.workers == 1:
+                backend = "serial"
+            else:
+                backend = "dask" if dask_available() else "processes"
+        self.backend = backend
+        self._client = self._cluster = self._pool = None
+
+    def __enter__(self):
+        if self.backend == "dask":
+            if not dask_available():
+                raise ValueError("Dask is not installed: pip install 'fowt-tune[distributed]'")
+            from distributed import Client, LocalCluster
+
+            if self.address:
+                self._client = Client(self.address)
+            else:
+                self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
+                                             processes=True, dashboard_address=None)
+                self._client = Client(self._cluster)
+        elif self.backend == "processes":
+            from concurrent.futures import ProcessPoolExecutor
+
+            self._pool = ProcessPoolExecutor(max_workers=self.workers)
+        return self
+
+    def __exit__(self, *exc):
+        if self._client is not None:
+            self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+        if self._pool is not None:
+            self._pool.shutdown()
+        self._client = self._cluster = self._pool = None
+        return False
+
+    def share(self, value):
+        """A handle to pass ``value`` to every task without sending it with each one.
+
+        Dask: the value scattered to every worker once (a future the workers resolve);
+        otherwise the value itself.
+
+        Parameters
+        ----------
+        value : object
+            Picklable.
+
+        Returns
+        -------
+        object
+        """
+        if self._client is not None:
+            return self._client.scatter(value, broadcast=True)
+        return value
+
+    @property
+    def size(self) -> int:
+        """Workers that run at once (1 in this process)."""
+        return 1 if self.backend == "serial" else self.workers
+
+    def map(self, fn, tasks) -> list:
+        """``[fn(t) for t in tasks]`` on the pool's workers, in task order.
+
+        Parameters
+        ----------
+        fn : callable
+            Picklable function of one task.
+        tasks : iterable
+            Picklable tasks.
+
+        Returns
+        -------
+        list
+
+        Raises
+        ------
+        RuntimeError
+            A task failed (its ``ExceptionType: message``).
+        """
+        tasks = list(tasks)
+        if self.backend == "serial" or len(tasks) <= 1:
+            outcomes = [_call(fn, t) for t in tasks]
+        elif self._client is not None:
+            futures = self._client.map(_call, [fn] * len(tasks), tasks, pure=False)
+            outcomes = self._client.gather(futures)
+        elif self._pool is not None:
+            outcomes = list(self._pool.map(_call, [fn] * len(tasks), tasks))
+        else:
+            raise RuntimeError("TaskPool.map outside its with block")
+        for ok, _, error, _ in outcomes:
+            if not ok:
+                raise RuntimeError(f"a task failed: {error}")
+        return [value for _, value, _, _ in outcomes]
 
 
 def can_fork() -> bool:

@@ -201,3 +201,27 @@ class Unpicklable(Exception):
     def __init__(self, message):
         super().__init__(message)
         self.lock = threading.Lock()
+
+
+def _square(x):
+    return x * x
+
+
+def test_task_pool_maps_in_order_on_every_backend():
+    from fowt_tune.parallel import TaskPool
+
+    tasks = list(range(7))
+    for backend in ("serial", "processes"):
+        with TaskPool(workers=2, backend=backend) as pool:
+            assert pool.map(_square, tasks) == [t * t for t in tasks]
+            assert pool.share(3) == 3
+
+
+def test_task_pool_raises_a_failed_task():
+    import pytest
+
+    from fowt_tune.parallel import TaskPool
+
+    with TaskPool(workers=1) as pool:
+        with pytest.raises(RuntimeError, match="ZeroDivisionError"):
+            pool.map(lambda x: 1 / x, [1, 0])

@@ -24,7 +24,8 @@ LAZY_COMMANDS = {"init": (".init", "init"), "sensitivities": (".sensitivities", 
                  "check": (".check", "check"), "batch": (".batch", "batch"),
                  "plot": (".plot", "plot"), "step": (".plot", "step"),
                  "simulate": (".simulate", "simulate"),
-                 "upgrade-model": (".upgrade_model", "upgrade_model")}
+                 "upgrade-model": (".upgrade_model", "upgrade_model"),
+                 "optimize": (".optimize", "optimize")}
 
 
 class _LazyGroup(click.Group):

@@ -377,3 +377,41 @@ def _min_pitch_saturation(Cp, v_br, tsr_op, ps_min, pc_minspd, R):
         res = optimize.minimize(f, 0.0)
         ps_min[i] = max(ps_min[i], float(res.x[0]))
     return ps_min
+
+
+def peak_shaving_min_pitch(cp_surface, wind_speed, tsr, pitch, min_pitch, ps_percent,
+                           air_density, rotor_radius):
+    """ROSCO's peak-shaving minimum pitch (``ControllerBlocks.peak_shaving``) on any schedule.
+
+    The minimum blade pitch that keeps the thrust at most ``ps_percent`` of the largest steady
+    thrust of the schedule (the toolbox's PS_BldPitchMin for PS_Mode 1), with the toolbox's
+    own Ct interpolant (:func:`toolbox_parameters` calls the same code).
+
+    Parameters
+    ----------
+    cp_surface : fowt_tune.aero.cp_file.CpSurface
+        Its ``ct`` table, ``pitch`` [rad] and ``tsr`` [-].
+    wind_speed : array_like
+        Steady schedule wind speeds (ROSCO's PS_WindSpeeds). [m/s]
+    tsr : array_like
+        Steady tip-speed ratio there. [-]
+    pitch : array_like
+        Steady blade pitch there. [rad]
+    min_pitch : float
+        Fine pitch. [rad]
+    ps_percent : float
+        Fraction of the largest steady thrust allowed. [-]
+    air_density : float
+        [kg/m³]
+    rotor_radius : float
+        [m]
+
+    Returns
+    -------
+    numpy.ndarray
+        PS_BldPitchMin at each wind speed. [rad]
+    """
+    ct = _Surface(cp_surface.ct, cp_surface.pitch, cp_surface.tsr)
+    return _peak_shaving(ct, np.asarray(wind_speed, float), np.asarray(tsr, float),
+                         np.asarray(pitch, float), float(min_pitch), float(ps_percent),
+                         float(air_density), math.pi * float(rotor_radius) ** 2)

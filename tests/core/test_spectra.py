@@ -48,7 +48,6 @@ def test_narrow_band_dirlik_is_the_rayleigh_closed_form():
 
 @pytest.mark.parametrize("m", [3.0, 4.0])
 def test_dirlik_matches_rainflow_of_a_broadband_record(m):
-    pytest.importorskip("rainflow")
     from fowt_tune.simulate.stats import damage_equivalent_load
 
     # a platform-like low-frequency peak plus a wave band plus a tower peak

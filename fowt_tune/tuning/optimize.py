@@ -1,0 +1,518 @@
+"""``fowt-tune optimize``: the search for a DISCON.IN that beats a baseline file (issue 32).
+
+Objective and constraints (item 2), all from :func:`fowt_tune.tuning.prediction.predict` of
+the candidate and of the baseline (ROSCO's shipped file), per above-rated point i of the case
+with the Rayleigh probability p_i of its wind-speed bin (the case's IEC class,
+:func:`rayleigh_bin_probabilities`, bins from the rated to the
+cut-out wind speed):
+
+- objectives (minimised; :data:`OBJECTIVES`): the lifetime tower-base DEL
+  ``(Σ p_i·DEL_i^4 / Σ p_i)^(1/4)`` (m = 4), the platform-pitch std
+  ``(Σ p_i·sigma_i² / Σ p_i)^(1/2)`` and the pitch travel ``Σ p_i·E|beta'|_i / Σ p_i``; the
+  first named is the one the chosen design minimises, the first two span the Pareto front;
+- constraints (:data:`CONSTRAINTS`, each ``g <= 0``, the worst point counts): stable at
+  every point; speed-loop sensitivity peak Ms <= :data:`MS_LIMIT`; predicted maximum rotor
+  speed <= the baseline's + 2 % and <= 120 % of rated; platform-pitch std <= the baseline's;
+  mean power within ±0.5 % of the baseline's; pitch travel <= the baseline's + 20 %; and
+  (``del_each``, on by default) the tower DEL no higher than the baseline's at any point.
+  The written file then passes the gate of ``fowt-tune check --case`` (every error absent),
+  checked on the file itself by the command.
+
+The optimiser is pymoo's NSGA-II (Deb et al. 2002): a maintained library; population-based
+and derivative-free (the objective has choices and is not smooth where modes merge);
+constraints by Deb's feasibility rules without penalty weights; a Pareto front of DEL
+against platform-pitch std in one run; and a whole population per generation, which is
+evaluated in chunks on the project's task pool (:class:`fowt_tune.parallel.TaskPool`: Dask
+or processes). The same seed gives the same designs whatever the number of workers: every
+candidate is evaluated on its own, and results come back in order. The initial population is
+the default design (the baseline's own values, :meth:`DesignSpace.default`) and a Latin
+hypercube of the bounds from the seed.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+#: Objectives: name -> (prediction key, how the points are combined).
+OBJECTIVES = {
+    "del": ("tower_del_m4", "del4"),
+    "platform_pitch": ("platform_pitch_std", "rms"),
+    "pitch_travel": ("pitch_travel_rate", "mean"),
+}
+#: Constraint names, in the order of :func:`constraints`.
+CONSTRAINTS = ("stable", "ms", "overspeed_baseline", "overspeed_rated", "platform_pitch",
+               "mean_power", "pitch_travel", "del_each")
+#: Sensitivity-peak limit of the speed loop. [-]
+MS_LIMIT = 2.0
+#: Limits relative to the baseline file's predictions and to rated. [-]
+OVERSPEED_MARGIN = 0.02
+OVERSPEED_OF_RATED = 1.2
+POWER_TOLERANCE = 0.005
+PITCH_TRAVEL_MARGIN = 0.2
+#: A constraint value for statistics that do not exist (an unstable loop). [-]
+INFEASIBLE = 1e3
+#: IEC 61400-1 wind classes: annual mean wind speed at hub height V_ave. [m/s]
+IEC_CLASS_MEAN_WIND = {"I": 10.0, "II": 8.5, "III": 7.5}
+#: The ROSCO toolbox's cut-out wind speed: the upper edge of the last bin. [m/s]
+CUT_OUT = 25.0
+
+
+@dataclass
+class Settings:
+    """What the search does.
+
+    Attributes
+    ----------
+    objective : str
+        Key of :data:`OBJECTIVES` the chosen design minimises.
+    iec_class : str
+        I, II or III (Rayleigh V_ave 10, 8.5, 7.5 m/s).
+    turbulence : str
+        IEC category (A+, A, B, C).
+    population, generations : int
+        NSGA-II population size and generations.
+    seed : int
+    del_each : bool
+        Constrain the DEL at every point to the baseline's.
+    """
+
+    objective: str = "del"
+    iec_class: str = "I"
+    turbulence: str = "B"
+    population: int = 48
+    generations: int = 40
+    seed: int = 1
+    del_each: bool = True
+
+
+def combine(values, weights, how):
+    """One number from per-point values (:data:`OBJECTIVES`).
+
+    Parameters
+    ----------
+    values : numpy.ndarray, shape (..., n)
+    weights : numpy.ndarray, shape (n,)
+        Bin probabilities.
+    how : str
+        ``del4`` (m = 4 damage sum), ``rms`` or ``mean``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (...)
+    """
+    w = np.asarray(weights, float) / np.sum(weights)
+    v = np.asarray(values, float)
+    if how == "del4":
+        return np.sum(w * v**4, axis=-1) ** 0.25
+    if how == "rms":
+        return np.sqrt(np.sum(w * v**2, axis=-1))
+    return np.sum(w * v, axis=-1)
+
+
+def constraints(pred, base, rated_rotor_speed, *, del_each=True):
+    """The constraint values g (<= 0 is met) of one prediction, :data:`CONSTRAINTS` order.
+
+    Parameters
+    ----------
+    pred, base : dict
+        :func:`~fowt_tune.tuning.prediction.predict` of the candidate and of the baseline.
+    rated_rotor_speed : float
+        [rad/s]
+    del_each : bool
+
+    Returns
+    -------
+    numpy.ndarray, shape (len(CONSTRAINTS),)
+    """
+    def worst(x):
+        x = np.asarray(x, float)
+        return INFEASIBLE if not np.all(np.isfinite(x)) else float(np.max(x))
+
+    with np.errstate(divide="ignore", invalid="ignore"):
+        g = [
+            float(np.max(pred["max_real"])) + 1e-9,
+            worst(pred["ms"] - MS_LIMIT),
+            worst(pred["rotor_speed_max"] / (base["rotor_speed_max"] * (1 + OVERSPEED_MARGIN))
+                  - 1.0),
+            worst(pred["rotor_speed_max"] / (OVERSPEED_OF_RATED * rated_rotor_speed) - 1.0),
+            worst(pred["platform_pitch_std"] / base["platform_pitch_std"] - 1.0),
+            worst(np.abs(pred["mean_power"] / base["mean_power"] - 1.0) - POWER_TOLERANCE)
+            if np.all(np.isfinite(base["mean_power"])) else 0.0,
+            worst(pred["pitch_travel_rate"] / base["pitch_travel_rate"]
+                  - (1.0 + PITCH_TRAVEL_MARGIN)),
+            worst(pred["tower_del_m4"] / base["tower_del_m4"] - 1.0) if del_each else 0.0,
+        ]
+    return np.array(g)
+
+
+@dataclass
+class Problem:
+    """Everything a worker needs to evaluate designs (picklable).
+
+    Attributes
+    ----------
+    context : fowt_tune.tuning.prediction.PredictionContext
+    space : fowt_tune.tuning.design_space.DesignSpace
+    template : dict
+        The DISCON values designs are patched into (ROSCO names).
+    """
+
+    context: object
+    space: object
+    template: dict
+
+    def values(self, x) -> dict:
+        """The full DISCON mapping of design ``x``."""
+        return {**self.template, **self.space.decode(x)}
+
+
+def evaluate_chunk(task):
+    """Predictions of a chunk of designs (the task function of the pool).
+
+    Parameters
+    ----------
+    task : tuple
+        (:class:`Problem`, designs of shape (k, n_parameters)).
+
+    Returns
+    -------
+    list of dict
+        :func:`~fowt_tune.tuning.prediction.predict` per design.
+    """
+    from .prediction import predict
+
+    problem, X = task
+    return [predict(problem.context, problem.values(x)) for x in np.atleast_2d(X)]
+
+
+@dataclass
+class Archive:
+    """Every design evaluated, in evaluation order.
+
+    Attributes
+    ----------
+    X : list of numpy.ndarray
+    predictions : list of dict
+    F : list of numpy.ndarray
+        Objectives (:data:`OBJECTIVES` order, all three).
+    G : list of numpy.ndarray
+        Constraints (:data:`CONSTRAINTS` order).
+    generation : list of int
+    """
+
+    X: list = field(default_factory=list)
+    predictions: list = field(default_factory=list)
+    F: list = field(default_factory=list)
+    G: list = field(default_factory=list)
+    generation: list = field(default_factory=list)
+
+
+@dataclass
+class Result:
+    """The outcome of :func:`optimize`.
+
+    Attributes
+    ----------
+    problem : Problem
+    settings : Settings
+    weights : numpy.ndarray
+        Bin probabilities of the points. [-]
+    baseline : dict
+        The baseline's predictions.
+    archive : Archive
+    best : int or None
+        Archive index of the chosen design (None if no design is feasible).
+    front : numpy.ndarray of int
+        Archive indices of the feasible non-dominated designs (DEL, platform-pitch std),
+        sorted by DEL.
+    evaluations : int
+    """
+
+    problem: Problem
+    settings: Settings
+    weights: np.ndarray
+    baseline: dict
+    archive: Archive
+    best: int | None
+    front: np.ndarray
+    evaluations: int
+
+    def values(self, index=None) -> dict:
+        """The DISCON mapping of an archived design (default the chosen one)."""
+        return self.problem.values(self.archive.X[self.best if index is None else index])
+
+    def changes(self, index=None) -> dict:
+        """The DISCON values the design changes (what is patched into the template)."""
+        return self.problem.space.decode(self.archive.X[self.best if index is None else index])
+
+
+def objectives(pred, weights):
+    """The three objective values of one prediction.
+
+    Parameters
+    ----------
+    pred : dict
+        :func:`~fowt_tune.tuning.prediction.predict`.
+    weights : numpy.ndarray
+        Bin probabilities of the points. [-]
+
+    Returns
+    -------
+    numpy.ndarray, shape (3,)
+        :data:`OBJECTIVES` order, units of their predictions; inf where a statistic does
+        not exist (an unstable point).
+    """
+    out = []
+    for key, how in OBJECTIVES.values():
+        v = combine(pred[key], weights, how)
+        out.append(float(v) if np.isfinite(v) else math.inf)
+    return np.array(out)
+
+
+def point_weights(context, case, iec_class):
+    """Rayleigh probabilities of the points' bins, from rated to :data:`CUT_OUT` m/s.
+
+    Parameters
+    ----------
+    context : fowt_tune.tuning.prediction.PredictionContext
+    case : fowt_tune.inputs.case.Case
+        Its ``turbine.rated_wind_speed`` [m/s] is the lower edge.
+    iec_class : str
+
+    Returns
+    -------
+    numpy.ndarray
+        [-]
+    """
+    u = np.asarray(context.wind_speed, float)
+    rated = case.turbine.rated_wind_speed
+    lower = float(rated) if rated and rated < u[0] else None
+    upper = CUT_OUT if u[-1] < CUT_OUT else None
+    return rayleigh_bin_probabilities(u, iec_class, lower=lower, upper=upper)
+
+
+def build_problem(case, template, settings, *, inputs=None, sea=None,
+                  structure=None) -> Problem:
+    """The problem of a case and a template (the DISCON values designs are patched into).
+
+    Parameters
+    ----------
+    case : fowt_tune.inputs.case.Case
+    template : mapping
+        DISCON values (``.get``) of the template.
+    settings : Settings
+    inputs : AnalysisInputs, optional
+    sea : fowt_tune.tuning.prediction.Sea, optional
+    structure : fowt_tune.tuning.prediction.Structure, optional
+
+    Returns
+    -------
+    Problem
+    """
+    from .design_space import design_space
+    from .prediction import prediction_context
+
+    context = prediction_context(case, inputs, turbulence=settings.turbulence, sea=sea,
+                                 structure=structure)
+    values = _plain(template)
+    return Problem(context=context, space=design_space(context, case, values),
+                   template=values)
+
+
+def _plain(values) -> dict:
+    """A DisconFile or mapping as a plain dict of ROSCO name -> value."""
+    if isinstance(values, dict):
+        return dict(values)
+    names = list(getattr(values, "parameters", {})) + list(getattr(values, "extras", {}))
+    return {n: values.get(n) for n in names if values.get(n) is not None}
+
+
+def optimize(case, template, baseline, settings=None, *, pool=None, progress=None,
+             inputs=None, sea=None, structure=None) -> Result:
+    """Search the design space for the design that minimises the objective (module docstring).
+
+    Parameters
+    ----------
+    case : fowt_tune.inputs.case.Case
+    template : mapping
+        DISCON values designs are patched into.
+    baseline : mapping
+        DISCON values of the file to beat (its predictions set the constraints).
+    settings : Settings, optional
+    pool : fowt_tune.parallel.TaskPool, optional
+        Entered pool for the evaluations (default: this process).
+    progress : callable, optional
+        ``progress(generation, generations, evaluations, best_objective)`` after each
+        generation (best_objective NaN while no design is feasible).
+    inputs : AnalysisInputs, optional
+    sea, structure : optional
+        Waves and the tower and RNA of the predictions (:func:`build_problem`).
+
+    Returns
+    -------
+    Result
+    """
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+    from pymoo.core.problem import Problem as PymooProblem
+    from pymoo.optimize import minimize
+    from scipy.stats import qmc
+
+    from .prediction import predict
+
+    settings = settings or Settings()
+    if settings.objective not in OBJECTIVES:
+        raise ValueError(f"objective must be one of {', '.join(OBJECTIVES)}")
+    problem = build_problem(case, template, settings, inputs=inputs, sea=sea,
+                            structure=structure)
+    context = problem.context
+    weights = point_weights(context, case, settings.iec_class)
+    base = predict(context, _plain(baseline))
+    rated = float(case.turbine.rated_rotor_speed)
+    archive = Archive()
+    first = list(OBJECTIVES).index(settings.objective)
+    second = 1 if first == 0 else 0
+    lo, hi = problem.space.bounds
+    shared = pool.share(problem) if pool is not None else problem
+    workers = pool.size if pool is not None else 1
+    state = {"generation": 0}
+
+    def evaluate(X):
+        chunks = np.array_split(np.asarray(X, float), min(workers, len(X)))
+        tasks = [(shared, c) for c in chunks]
+        preds = ([p for out in pool.map(evaluate_chunk, tasks) for p in out] if pool
+                 is not None else evaluate_chunk((problem, np.asarray(X, float))))
+        F, G = [], []
+        for x, p in zip(X, preds):
+            f = objectives(p, weights)
+            g = constraints(p, base, rated, del_each=settings.del_each)
+            archive.X.append(np.array(x, float))
+            archive.predictions.append(p)
+            archive.F.append(f)
+            archive.G.append(g)
+            archive.generation.append(state["generation"])
+            F.append([f[first], f[second]])
+            G.append(g)
+        F = np.nan_to_num(np.array(F), nan=INFEASIBLE * 1e3, posinf=INFEASIBLE * 1e3)
+        return F, np.array(G)
+
+    class _Pymoo(PymooProblem):
+        def __init__(self):
+            super().__init__(n_var=len(lo), n_obj=2, n_ieq_constr=len(CONSTRAINTS), xl=lo,
+                             xu=hi)
+
+        def _evaluate(self, X, out, *args, **kwargs):
+            out["F"], out["G"] = evaluate(X)
+
+    sampler = qmc.LatinHypercube(d=len(lo), seed=settings.seed)
+    start = lo + sampler.random(settings.population - 1) * (hi - lo)
+    initial = np.vstack([problem.space.default(problem.template), start])
+
+    def callback(algorithm):
+        state["generation"] += 1
+        if progress is not None:
+            feasible = [f[first] for f, g in zip(archive.F, archive.G) if np.all(g <= 0)]
+            progress(state["generation"], settings.generations, len(archive.X),
+                     min(feasible) if feasible else math.nan)
+
+    minimize(_Pymoo(), NSGA2(pop_size=settings.population, sampling=initial,
+                             eliminate_duplicates=True),
+             ("n_gen", settings.generations), seed=settings.seed, verbose=False,
+             callback=callback)
+    best, front = _choose(archive, first)
+    return Result(problem=problem, settings=settings, weights=weights, baseline=base,
+                  archive=archive, best=best, front=front, evaluations=len(archive.X))
+
+
+def _choose(archive, first):
+    """(chosen index or None, Pareto-front indices sorted by DEL) of the archive."""
+    F = np.array(archive.F)
+    G = np.array(archive.G)
+    feasible = np.where(np.all(G <= 0.0, axis=1) & np.all(np.isfinite(F), axis=1))[0]
+    if len(feasible) == 0:
+        return None, np.array([], int)
+    best = int(feasible[np.argmin(F[feasible, first])])       # ties: the first evaluated
+    pts = F[feasible][:, :2]
+    dominated = np.array([np.any(np.all(pts <= p, axis=1) & np.any(pts < p, axis=1))
+                          for p in pts])
+    front = feasible[~dominated]
+    _, unique = np.unique(F[front][:, :2], axis=0, return_index=True)
+    front = front[np.sort(unique)]
+    front = front[np.lexsort((front, F[front][:, 1], F[front][:, 0]))]
+    return best, front
+
+
+#: Design groups of the attribution: name -> parameter-name prefixes.
+GROUPS = {
+    "Fl_Kp(U)": ("fl_kp_",),
+    "speed PI": ("pi_omega_", "pi_zeta_"),
+    "floating-feedback filter": ("fl_corner", "fl_damping", "fl_highpass"),
+    "generator-speed low-pass": ("lpf_type", "lpf_corner"),
+    "peak shaving": ("ps_mode", "ps_percent"),
+}
+
+
+def attribution(result, index=None) -> list:
+    """What each design group buys: the chosen design with one group at its default.
+
+    Parameters
+    ----------
+    result : Result
+    index : int, optional
+        Archive index (default the chosen design).
+
+    Returns
+    -------
+    list of dict
+        Per group: ``group``, and the objectives (:data:`OBJECTIVES` keys) of the design with
+        that group reverted to the default design's values, beside ``chosen`` and
+        ``default``.
+    """
+    from .prediction import predict
+
+    p = result.problem
+    i = result.best if index is None else index
+    x = np.asarray(result.archive.X[i], float)
+    x0 = p.space.default(p.template)
+    names = p.space.names
+    rows = []
+    for group, prefixes in GROUPS.items():
+        mask = np.array([n.startswith(prefixes) for n in names])
+        xg = np.where(mask, x0, x)
+        f = objectives(predict(p.context, p.values(xg)), result.weights)
+        rows.append({"group": group, **dict(zip(OBJECTIVES, f))})
+    return rows
+
+
+def rayleigh_bin_probabilities(wind_speeds, iec_class, *, lower=None, upper=None):
+    """Probability of the bins around each wind speed under the IEC class's Rayleigh law.
+
+    P(V < v) = 1 − exp(−π/4·(v/V_ave)²). The bins' edges are the midpoints between the
+    sorted wind speeds, and ``lower``/``upper`` (default: half a spacing beyond the ends).
+
+    Parameters
+    ----------
+    wind_speeds : array_like
+        Increasing bin centres. [m/s]
+    iec_class : str
+        ``I``, ``II`` or ``III`` (:data:`IEC_CLASS_MEAN_WIND`).
+    lower, upper : float, optional
+        Outer edges (e.g. rated and cut-out wind speed). [m/s]
+
+    Returns
+    -------
+    numpy.ndarray
+        Probability of each bin (not normalised). [-]
+    """
+    v = np.asarray(wind_speeds, float)
+    if v.ndim != 1 or len(v) == 0 or np.any(np.diff(v) <= 0):
+        raise ValueError("wind speeds must be a non-empty increasing 1-D array")
+    v_ave = IEC_CLASS_MEAN_WIND[iec_class]
+    half = 0.5 * (np.diff(v) if len(v) > 1 else np.array([1.0]))
+    lo = v[0] - half[0] if lower is None else float(lower)
+    hi = v[-1] + half[-1] if upper is None else float(upper)
+    edges = np.concatenate([[lo], 0.5 * (v[1:] + v[:-1]), [hi]])
+    cdf = 1.0 - np.exp(-math.pi / 4.0 * (np.maximum(edges, 0.0) / v_ave) ** 2)
+    return np.diff(cdf)

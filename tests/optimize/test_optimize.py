@@ -1,0 +1,169 @@
+"""The design space, the search and the files of ``fowt-tune optimize``."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fowt_tune.inputs.case import load_case
+from fowt_tune.rosco.reader import parse_discon, read_discon
+from fowt_tune.tuning import optimize as opt
+from fowt_tune.tuning.prediction import predict
+
+
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLE = ROOT / "examples" / "iea15_volturnus"
+ROSCO_FILE = EXAMPLE / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN"
+#: small enough to be quick, large enough to find feasible designs on the example
+SMALL = opt.Settings(population=16, generations=8, seed=7)
+
+
+@pytest.fixture(scope="module")
+def case():
+    return load_case(EXAMPLE / "case.yaml")
+
+
+@pytest.fixture(scope="module")
+def rosco():
+    return read_discon(ROSCO_FILE)
+
+
+@pytest.fixture(scope="module")
+def problem(case, rosco):
+    return opt.build_problem(case, rosco, SMALL)
+
+
+@pytest.fixture(scope="module")
+def result(case, rosco):
+    return opt.optimize(case, rosco, rosco, SMALL)
+
+
+def test_decoded_gains_are_the_pi_law_and_the_knots(problem):
+    """ROSCO reads back (PC_GS_* at the points' pitch, Fl_Kp at the knots) the paper's law
+    k_I = −nu²/b, k_P = −(a_r + 2·zeta·nu)/b and the knot values."""
+    from fowt_tune.core.rosco_loop import gains_from_discon
+
+    space = problem.space
+    x = space.default(problem.template).copy()
+    names = list(space.names)
+    for i, (w, z) in enumerate([(0.15, 1.0), (0.2, 1.0), (0.25, 1.0)]):
+        x[names.index(f"pi_omega_{i}")], x[names.index(f"pi_zeta_{i}")] = w, z
+    x[names.index("fl_kp_1")] = -12.5
+    values = problem.values(x)
+    k_P, k_I, k_beta = gains_from_discon(values, space.pitch, space.wind_speed)
+    plant = space.plant
+    nu = np.interp(space.wind_speed, space.pi_knots, [0.15, 0.2, 0.25])
+    b = plant.a * plant.dTa_dbeta
+    np.testing.assert_allclose(k_I, -nu**2 / b, rtol=1e-9)
+    np.testing.assert_allclose(k_P, -(plant.a * plant.dTa_dOmega + 2 * nu) / b, rtol=1e-9)
+    _, _, at_knots = gains_from_discon(values, np.zeros(4), space.fl_knots)
+    assert -at_knots[1] == pytest.approx(-12.5)
+    assert values["Fl_U"] == tuple(space.fl_knots)
+
+
+def test_default_design_keeps_the_templates_filters(problem, rosco):
+    values = problem.values(problem.space.default(problem.template))
+    assert values["F_FlCornerFreq"] == pytest.approx(tuple(rosco.get("F_FlCornerFreq")))
+    assert values["F_FlHighPassFreq"] == pytest.approx(rosco.get("F_FlHighPassFreq"))
+    assert values["F_LPFType"] == rosco.get("F_LPFType")
+    assert values["F_LPFCornerFreq"] == pytest.approx(rosco.get("F_LPFCornerFreq"))
+    assert values["Fl_Kp"] == pytest.approx((float(np.atleast_1d(rosco.get("Fl_Kp"))[0]),) * 4)
+
+
+def test_peak_shaving_holds_the_thrust(case, problem):
+    """The steady thrust with the pitch at max(steady pitch, PS_BldPitchMin) stays within
+    ps_percent of the largest steady thrust (Ct from the surface, independently)."""
+    from fowt_tune.aero.cp_file import read_cp_surface
+    from fowt_tune.aero.rotor import surface_spline
+
+    s = problem.space.ps_schedule
+    surface = read_cp_surface(case.performance_file)
+    ct = surface_spline(surface, surface.ct)
+    v = s["wind_speed"]
+    thrust = lambda beta: ct.ev(beta, s["tsr"]) * v**2  # noqa: E731 (∝ thrust)
+    steady = thrust(s["pitch"])
+    for p in (0.8, 0.9):
+        table = np.array(problem.space._peak_shaving(p))
+        first = np.where(s["template_table"] <= s["fine_pitch"] + 1e-9)[0][0]
+        held = thrust(np.maximum(table, s["pitch"]))[first:]
+        assert held.max() <= p * steady.max() * 1.01
+    lo, hi = problem.space._peak_shaving(0.8), problem.space._peak_shaving(0.95)
+    assert np.all(np.array(lo) >= np.array(hi) - 1e-12)
+
+
+def test_combine_closed_forms():
+    w = np.array([1.0, 3.0])
+    v = np.array([2.0, 4.0])
+    assert opt.combine(v, w, "del4") == pytest.approx((0.25 * 16 + 0.75 * 256) ** 0.25)
+    assert opt.combine(v, w, "rms") == pytest.approx(math.sqrt(0.25 * 4 + 0.75 * 16))
+    assert opt.combine(v, w, "mean") == pytest.approx(3.5)
+
+
+def test_baseline_meets_its_own_relative_constraints(result):
+    g = opt.constraints(result.baseline, result.baseline, 0.79168)
+    names = list(opt.CONSTRAINTS)
+    for n in ("overspeed_baseline", "platform_pitch", "mean_power", "pitch_travel",
+              "del_each"):
+        assert g[names.index(n)] <= 1e-12, n
+
+
+def test_same_seed_same_designs_serial_or_parallel(case, rosco, result):
+    from fowt_tune.parallel import TaskPool
+
+    with TaskPool(workers=2, backend="processes") as pool:
+        again = opt.optimize(case, rosco, rosco, SMALL, pool=pool)
+    np.testing.assert_array_equal(np.array(result.archive.X), np.array(again.archive.X))
+    np.testing.assert_array_equal(np.array(result.archive.F), np.array(again.archive.F))
+    assert result.best == again.best
+    other = opt.optimize(case, rosco, rosco, opt.Settings(population=16, generations=2, seed=8))
+    assert not np.array_equal(np.array(result.archive.X), np.array(other.archive.X))
+
+
+def test_chosen_is_feasible_and_front_non_dominated(result):
+    assert result.best is not None
+    assert np.all(result.archive.G[result.best] <= 0)
+    F = np.array([result.archive.F[i][:2] for i in result.front])
+    for f in F:
+        assert not np.any(np.all(F <= f, axis=1) & np.any(F < f, axis=1))
+    assert np.all(np.diff(F[:, 0]) >= 0)
+
+
+def test_written_file_flies_what_was_predicted(case, result, tmp_path):
+    """The DISCON.IN text (patched template, read back as ROSCO reads it) gives the archived
+    predictions: the design goes through the one mapping, nothing else."""
+    from fowt_tune.rosco.writer import patch_template
+
+    index = result.best if result.best is not None else 0
+    text = patch_template(ROSCO_FILE.read_text(), result.changes(index), force=True)
+    disc = parse_discon(text, tmp_path / "DISCON.IN")
+    again = predict(result.problem.context, disc)
+    for key in ("tower_del_m4", "platform_pitch_std", "ms", "mean_power"):
+        np.testing.assert_allclose(again[key], result.archive.predictions[index][key],
+                                   rtol=1e-6, err_msg=key)
+
+
+def test_choose_on_a_known_archive():
+    """Feasible designs only; the chosen one has the least first objective; the front is the
+    non-dominated feasible set, sorted by the first objective."""
+    a = opt.Archive()
+    rows = [((3.0, 1.0), 0.0), ((1.0, 3.0), 0.0), ((2.0, 2.0), 0.0), ((2.5, 2.5), 0.0),
+            ((0.5, 0.5), 1.0), ((1.5, 4.0), 0.0)]
+    for f, g in rows:
+        a.F.append(np.array([f[0], f[1], 0.0]))
+        a.G.append(np.array([g]))
+    best, front = opt._choose(a, 0)
+    assert best == 1
+    assert list(front) == [1, 2, 0]
+
+
+def test_rayleigh_bins_are_cdf_differences():
+    v = np.array([12.0, 14.0, 18.0, 22.0])
+    p = opt.rayleigh_bin_probabilities(v, "I", lower=10.74, upper=25.0)
+    edges = np.array([10.74, 13.0, 16.0, 20.0, 25.0])
+    cdf = 1 - np.exp(-np.pi / 4 * (edges / 10.0) ** 2)
+    np.testing.assert_allclose(p, np.diff(cdf), rtol=1e-12)
+    assert opt.rayleigh_bin_probabilities(v, "III").sum() < opt.rayleigh_bin_probabilities(
+        v, "I").sum()
