@@ -121,7 +121,7 @@ def decays(files, folder, rundir, workers):
     """Free decays at :data:`DECAY_SPEED`: OpenFAST's fitted damping against the model's."""
     from fowt_tune.inputs.case import load_case
     from fowt_tune.parallel import map_tasks
-    from fowt_tune.rosco.reader import read_discon
+    from fowt_tune.readers.discon import read_discon
     from fowt_tune.rosco.verify import verify_discon
     from fowt_tune.rosco.writer import patch_template
     from fowt_tune.simulate.openfast import rosco_example_model

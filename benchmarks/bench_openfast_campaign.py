@@ -339,13 +339,14 @@ def twodof_task(task):
     import time
 
     from fowt_tune.inputs.case import load_case
+    from fowt_tune.readers.wamit import read_wamit_excitation
     from fowt_tune.simulate import environment as env
     from fowt_tune.simulate.model import FowtModel, Structure
     from fowt_tune.simulate.run import simulate
 
     kind, label, discon, wind_text, wave_text, duration, phi0, skip = task
     model = FowtModel.from_case(load_case(CASE), structure=Structure(**TOWER))
-    excitation = env.read_wamit_excitation(WAMIT) if wave_text != "none" else None
+    excitation = read_wamit_excitation(WAMIT) if wave_text != "none" else None
     start = time.perf_counter()
     run = simulate(model, discon, env.parse_wind(wind_text), env.parse_waves(wave_text),
                    duration=duration, dt=0.01, excitation=excitation,

@@ -80,7 +80,7 @@ def analysis_cost(V=1000, n=20):
         loop_modes,
     )
     from fowt_tune.core.rosco_stability import stable_k_beta_interval
-    from fowt_tune.rosco.reader import read_discon
+    from fowt_tune.readers.discon import read_discon
     from fowt_tune.core.plant import Plant, plant_from_inputs
     from fowt_tune.tuning.inputs import above_rated_rows, load_operating_points
 

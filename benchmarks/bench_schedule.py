@@ -179,7 +179,7 @@ def linearizations(runs):
     chunks, and ``fowt-tune schedule`` as a process on a case that names them."""
     import importlib.util
 
-    from fowt_tune.inputs.openfast_lin import operating_points_from_lin
+    from fowt_tune.inputs.lin_sensitivities import operating_points_from_lin
     from fowt_tune.parallel import default_workers
 
     spec = importlib.util.find_spec("rosco")

@@ -73,6 +73,7 @@ def one_flight(figure, workdir=None):
     older tree with this function.
     """
     from fowt_tune.inputs.case import load_case
+    from fowt_tune.readers.wamit import read_wamit_excitation
     from fowt_tune.simulate import environment as env
     from fowt_tune.simulate.model import FowtModel
     from fowt_tune.simulate.run import simulate
@@ -82,7 +83,7 @@ def one_flight(figure, workdir=None):
     model = FowtModel.from_case(load_case(CASE))
     extra = {} if workdir is None else {"workdir": workdir}
     run = simulate(model, QUICKSTART, env.parse_wind(wind), env.parse_waves(waves),
-                   duration=DURATION, dt=DT, excitation=env.read_wamit_excitation(WAMIT),
+                   duration=DURATION, dt=DT, excitation=read_wamit_excitation(WAMIT),
                    **extra)
     if not run.ok:
         raise RuntimeError(f"{figure}: the flight stopped: {run.error}")
@@ -92,6 +93,7 @@ def one_flight(figure, workdir=None):
 def sweep():
     """The 12 x 2 sweep on all cores; wall seconds and completed runs."""
     from fowt_tune.inputs.case import load_case
+    from fowt_tune.readers.wamit import read_wamit_excitation
     from fowt_tune.simulate import environment as env
     from fowt_tune.simulate.model import FowtModel
     from fowt_tune.simulate.run import sweep as run_sweep
@@ -101,7 +103,7 @@ def sweep():
     tunings = {p.parent.name: p for p in SWEEP_TUNINGS}
     start, cpu = time.perf_counter(), _cpu()
     table = run_sweep(model, tunings, speeds, [1], waves_text="jonswap:1.5,11,2",
-                      excitation=env.read_wamit_excitation(WAMIT), duration=DURATION, dt=DT)
+                      excitation=read_wamit_excitation(WAMIT), duration=DURATION, dt=DT)
     return dict(wall=time.perf_counter() - start, cpu=_cpu() - cpu,
                 ok=int((table.status == "ok").sum()), runs=len(table))
 

@@ -37,7 +37,7 @@ def test_committed_file_passes_check(path):
 
 
 def _assert_rosco_loads(path):
-    from fowt_tune.rosco.reader import read_discon
+    from fowt_tune.readers.discon import read_discon
     from fowt_tune.rosco.runner import run_rosco
 
     angles = read_discon(path).get("PC_GS_angles")
@@ -51,7 +51,7 @@ def _assert_rosco_loads(path):
 def test_committed_file_loads_in_rosco_from_any_folder_it_is_copied_to(path, tmp_path):
     """Each committed DISCON.IN names the Cp file written beside it, so the pair works
     wherever a user copies it (ROSCO resolves PerfFileName from the DISCON.IN's folder)."""
-    from fowt_tune.rosco.reader import read_discon
+    from fowt_tune.readers.discon import read_discon
 
     perf = read_discon(path)["PerfFileName"]
     assert "/" not in perf and (path.parent / perf).is_file()

@@ -13,7 +13,7 @@ from pathlib import Path
 PACKAGE = Path(__file__).resolve().parents[1] / "fowt_tune"
 
 #: Layers from the bottom up; a module may import its own layer and any lower one.
-LAYERS = ("core", "aero", "inputs", "tuning", "paper", "rosco", "outputs", "simulate", "cli")
+LAYERS = ("core", "readers", "aero", "inputs", "tuning", "paper", "rosco", "outputs", "simulate", "cli")
 
 #: The error type and user-file reading are the foundation every reader raises from, and the
 #: task runner (serial, process pool or Dask) is plumbing any layer may use: these modules

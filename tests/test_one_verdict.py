@@ -241,7 +241,7 @@ def test_rosco_shipped_file(tmp_path):
     """ROSCO's own file on the example case: check --case and the library gate agree, and
     the exit code follows the errors."""
     from fowt_tune.inputs.case import load_case
-    from fowt_tune.rosco.reader import read_discon
+    from fowt_tune.readers.discon import read_discon
     from fowt_tune.rosco.verify import gate
 
     data = check_json(SHIPPED, EXAMPLE / "case.yaml")

@@ -1,1 +1,1 @@
-"""Rotor aerodynamics: the Cp/Ct/Cq file reader and the steady schedule with its derivatives."""
+"""Rotor aerodynamics on a Cp/Ct/Cq surface: the steady schedule and its derivatives."""

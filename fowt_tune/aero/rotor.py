@@ -1,4 +1,4 @@
-"""The rotor model on a Cp/Ct surface (:mod:`fowt_tune.aero.cp_file`): steady schedule and
+"""The rotor model on a Cp/Ct surface (:mod:`fowt_tune.readers.cp_surface`): steady schedule and
 aerodynamic derivatives.
 
 From the surface we build the steady operating schedule the way ROSCO's toolbox does (``rosco.toolbox.controller.Controller.tune_controller``)
@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..inputs.errors import InputError
-from .cp_file import CpSurface
+from ..readers.cp_surface import CpSurface
 from .spline import BicubicSpline
 
 

@@ -108,7 +108,7 @@ def _check_one(discon_file, *, run_rosco_, cp_file, wind_speed, steps, case, inp
         raise InputError("is a folder, expected a DISCON.IN file", path=discon_file)
     loop = None
     if case is not None:
-        from ..rosco.reader import read_discon
+        from ..readers.discon import read_discon
         from ..rosco.verify import gate
 
         loop, findings = gate(read_discon(discon_file), case, cp_file=cp_file,
@@ -118,7 +118,7 @@ def _check_one(discon_file, *, run_rosco_, cp_file, wind_speed, steps, case, inp
     run = None
     if run_rosco_:
         from ..rosco.runner import library_path, run_rosco
-        from ..rosco.reader import read_discon
+        from ..readers.discon import read_discon
 
         library_path()
         angles = read_discon(discon_file).get("PC_GS_angles")

@@ -131,7 +131,7 @@ def init(rosco_yaml, output, lin_globs, no_lin, force, quiet, fmt):
     check = None
     if not no_lin:
         if lin_globs:
-            from ..inputs.openfast_lin import expand_lin_globs
+            from ..readers.openfast_lin import expand_lin_globs
 
             files = expand_lin_globs(list(lin_globs))
         else:

@@ -195,7 +195,7 @@ def _template_values(template):
     if template is None:
         return None
     from ..inputs.errors import InputError
-    from ..rosco.reader import ROSCO_PARAMETERS, read_discon
+    from ..readers.discon import ROSCO_PARAMETERS, read_discon
 
     try:
         disc = read_discon(template)

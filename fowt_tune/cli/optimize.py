@@ -100,7 +100,7 @@ def optimize(case_file, outdir, baseline, template, objective, iec_class, turbul
     from ..outputs.optimize import optimize_files
     from ..parallel import TaskPool
     from ..provenance import file_sha256, git_commit, package_versions
-    from ..rosco.reader import read_discon
+    from ..readers.discon import read_discon
     from ..tuning.optimize import Settings, attribution
     from ..tuning.optimize import optimize as search
 
@@ -190,7 +190,8 @@ def _sea(text, wamit, ulen):
                          "wave excitation)")
     import numpy as np
 
-    from ..simulate.environment import GRAVITY, RHO_WATER, read_wamit_excitation
+    from ..readers.wamit import read_wamit_excitation
+    from ..simulate.environment import GRAVITY, RHO_WATER
     from ..tuning.prediction import Sea
 
     rows = []

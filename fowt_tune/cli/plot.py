@@ -75,7 +75,7 @@ def plot(outdir, case_file, reference_file, report_format, force, quiet, fmt, **
                                  read_schedule_csv, replace_figures_section, require_matplotlib,
                                  write_plots)
     from ..parallel import run_forked
-    from ..rosco.reader import read_discon
+    from ..readers.discon import read_discon
 
     given = [k.replace("_", "-") for k, v in overrides.items() if v is not None]
     if given:

@@ -147,7 +147,8 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
     from ..inputs.errors import InputError, require_extra
     from ..outputs.files import check_writable, write_atomic
     from ..rosco.runner import library_path
-    from ..simulate.environment import parse_waves, parse_wind, read_wamit_excitation
+    from ..readers.wamit import read_wamit_excitation
+    from ..simulate.environment import parse_waves, parse_wind
     from ..simulate.model import FowtModel, Structure
     from ..simulate.run import flight_inputs, simulate as run_simulation
     from ..simulate.stats import comparison_table

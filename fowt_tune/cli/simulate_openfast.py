@@ -138,7 +138,7 @@ def simulate_openfast(*, case_file, paths, labels_of, wind, waves, duration, dt,
 
 def _table_columns(data):
     """SI channels and their OpenFAST sources (all channels stay in the run's .outb)."""
-    from ..simulate.openfast import CHANNELS
+    from ..readers.openfast_output import CHANNELS
 
     keep = ["time"] + [si for _, si, _ in CHANNELS.values()] + list(CHANNELS)
     return data[[c for c in dict.fromkeys(keep) if c in data.columns]]

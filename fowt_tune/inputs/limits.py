@@ -55,7 +55,7 @@ TABLE_LIMITS = {
     "rotor_speed": (0.0, 50.0),  # rad/s
     "pitch": (-0.5, 1.6),  # rad
 }
-#: A Cp/Ct/Cq file's Cp above the Betz limit 16/27 is refused (aero.cp_file.BETZ_LIMIT,
+#: A Cp/Ct/Cq file's Cp above the Betz limit 16/27 is refused (readers.cp_surface.BETZ_LIMIT,
 #: kept beside the reader because the aero layer sits below this module).
 
 #: Command-line options: option -> (lower, upper, unit), bounds inclusive.
@@ -153,7 +153,7 @@ def check_count(count, limit: int, what: str, where: str = "", path=None) -> int
 
 def describe_limits() -> str:
     """The limits as Markdown tables (docs/limits.md)."""
-    from ..aero.cp_file import BETZ_LIMIT, MAX_SURFACE_POINTS
+    from ..readers.cp_surface import BETZ_LIMIT, MAX_SURFACE_POINTS
 
     lines = ["| case field | min | max | warning outside |", "|---|---|---|---|"]
     for key, (lo, hi) in CASE_LIMITS.items():

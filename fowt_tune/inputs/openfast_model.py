@@ -1,6 +1,7 @@
-"""Turbine and platform-pitch data from an OpenFAST model (.fst), read with NREL's openfast-io.
+"""Turbine and platform-pitch data derived from an OpenFAST model (.fst).
 
-From the model (:func:`read_openfast_model`, via ``openfast_io.FAST_reader``):
+From the model (:func:`read_openfast_model`; the files are read by
+:mod:`fowt_tune.readers.openfast_model` and :mod:`fowt_tune.readers.wamit`):
 
 * Rotor (blades + hub) inertia about the shaft: ElastoDyn ``HubIner`` plus the blade mass
   distribution (``BMassDen`` x ``AdjBlMs``) integrated as ``(s cos(PreCone))^2`` along the
@@ -38,12 +39,14 @@ from __future__ import annotations
 import contextlib
 import io
 import math
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from ..readers.openfast_lin import LinFile, map_lin_files, run_key
+from ..readers.openfast_model import read_model, resolve
+from ..readers.wamit import read_wamit_1_matrix, read_wamit_hst_matrix
 from .errors import InputError, require_extra
 from .morison import pitch_quadratic_drag
 
@@ -106,73 +109,23 @@ class OpenFASTModel:
 # --------------------------------------------------------------------------- reading
 
 
-def _resolve(base, name) -> Path:
-    name = str(name).strip().strip('"').strip("'")
-    return Path(name) if os.path.isabs(name) else Path(os.path.normpath(Path(base) / name))
-
-
-def _fast_reader_module():
-    """``openfast_io.FAST_reader`` without its optional ROSCO-toolbox import.
-
-    FAST_reader imports ``rosco.toolbox.utilities`` (the whole toolbox: seconds) only to read
-    a DISCON.IN, which fowt-tune does not need from it; blocking that import makes the
-    reader fall back to ``ROSCO = False``.
-    """
-    import sys
-
-    name = "rosco.toolbox.utilities"
-    blocked = name not in sys.modules and "openfast_io.FAST_reader" not in sys.modules
-    if blocked:
-        sys.modules[name] = None  # "import rosco.toolbox.utilities" raises ImportError
-    try:
-        return require_extra("openfast_io.FAST_reader", "openfast", "reading an OpenFAST model")
-    finally:
-        if blocked:
-            del sys.modules[name]
-
-
 def _read_fast(fst: Path):
-    """The openfast-io reader with the modules fowt-tune uses (quietly)."""
+    """The model's input files (:func:`fowt_tune.readers.openfast_model.read_model`), checked
+    for what the derivation relies on: an OpenFAST v5 deck, ElastoDyn, and blade and tower
+    tables openfast-io reads correctly."""
     from .openfast_upgrade import require_v5
 
-    reader_module = _fast_reader_module()
     if not fst.is_file():
         raise InputError("OpenFAST input file (.fst) not found", path=fst)
     require_v5(fst)
-    reader = reader_module.InputReader_OpenFAST()
-    reader.FAST_InputFile = fst.name
-    reader.FAST_directory = str(fst.parent)
-    vt = reader.fst_vt
-    step = f"{fst}"
-    try:
-        with contextlib.redirect_stdout(io.StringIO()):
-            reader.read_MainInput()
-            main = vt["Fst"]
-            if main["CompElast"] != 1:
-                raise InputError(f"CompElast = {main['CompElast']}: fowt-tune reads the "
-                                 f"structure from ElastoDyn (CompElast = 1)", path=fst)
-            ed = step = _resolve(fst.parent, main["EDFile"])
-            reader.read_ElastoDyn(str(ed))
-            blade = step = _resolve(ed.parent, vt["ElastoDyn"]["BldFile1"])
-            reader.read_ElastoDynBlade(str(blade), BladeNumber=0)
-            tower = step = _resolve(ed.parent, vt["ElastoDyn"]["TwrFile"])
-            reader.read_ElastoDynTower(str(tower))
-            if main["CompServo"] == 1:
-                step = _resolve(fst.parent, main["ServoFile"])
-                reader.read_ServoDyn()
-            if main["CompHydro"] == 1:
-                step = _resolve(fst.parent, main["HydroFile"])
-                reader.read_HydroDyn(str(step))
-    except InputError:
-        raise
-    except FileNotFoundError as exc:
-        raise InputError(f"file named in the OpenFAST model not found: {exc.filename}",
-                         path=step) from None
-    except Exception as exc:  # openfast-io raises bare exceptions on malformed files
-        raise InputError(f"openfast-io could not read this file: {type(exc).__name__}: {exc}",
-                         path=step) from None
-    blades = vt["ElastoDynBlade"]
-    vt["ElastoDynBlade"] = blades[0] if isinstance(blades, list) else blades
+    vt = read_model(fst)
+    main = vt["Fst"]
+    if main["CompElast"] != 1:
+        raise InputError(f"CompElast = {main['CompElast']}: fowt-tune reads the structure "
+                         "from ElastoDyn (CompElast = 1)", path=fst)
+    ed = resolve(fst.parent, main["EDFile"])
+    blade = resolve(ed.parent, vt["ElastoDyn"]["BldFile1"])
+    tower = resolve(ed.parent, vt["ElastoDyn"]["TwrFile"])
     _check_blade_columns(blade)
     _check_distribution(vt["ElastoDynBlade"], "BMassDen", blade, "blade")
     _check_distribution(vt["ElastoDynTower"], "TMassDen", tower, "tower")
@@ -334,233 +287,8 @@ def point_masses(ed, blade, tower) -> tuple:
     return names, np.array(m, float), np.array(x, float), np.array(z, float), own
 
 
-def read_wamit_1(path, rho: float, length: float = 1.0):
-    """Pitch added mass and radiation damping from a WAMIT ``.1`` file, dimensional.
-
-    Parameters
-    ----------
-    path : Path
-        The ``.1`` file: rows ``PER I J A [B]``; PER = -1 is the zero-frequency limit,
-        PER = 0 the infinite-frequency limit (WAMIT's convention, as HydroDyn reads it).
-    rho : float
-        Water density. [kg/m^3]
-    length : float
-        WAMIT length scale ULEN. [m]
-
-    Returns
-    -------
-    omega : numpy.ndarray
-        Frequencies, ascending, 0 first and inf last. [rad/s]
-    a55 : numpy.ndarray
-        Pitch added mass rho L^5 A55. [kg m^2]
-    b55 : numpy.ndarray
-        Pitch radiation damping rho omega L^5 B55 (0 at both limits). [N m s/rad]
-
-    Raises
-    ------
-    InputError
-        For an unreadable file or one without the (5, 5) entries at both limits.
-    """
-    from .errors import read_user_text
-
-    text = read_user_text(path, "WAMIT .1 file")
-    rows = {}
-    for lineno, line in enumerate(text.splitlines(), 1):
-        words = line.split()
-        if not words:
-            continue
-        try:
-            per, i, j = float(words[0]), int(words[1]), int(words[2])
-            a = float(words[3])
-            b = float(words[4]) if len(words) > 4 else 0.0
-        except (ValueError, IndexError):
-            raise InputError("expected 'PER I J A [B]'", path=path, line=lineno) from None
-        if (i, j) == (5, 5):
-            omega = 0.0 if per < 0 else math.inf if per == 0 else 2.0 * math.pi / per
-            rows[omega] = (a, b)
-    if 0.0 not in rows or math.inf not in rows:
-        raise InputError("no pitch (5, 5) added mass at both the zero (PER = -1) and "
-                         "infinite (PER = 0) frequency limits", path=path)
-    omega = np.array(sorted(rows))
-    scale = rho * length ** 5
-    a55 = np.array([rows[w][0] for w in omega]) * scale
-    b55 = np.array([0.0 if not math.isfinite(w) or w == 0 else rows[w][1] * w
-                    for w in omega]) * scale
-    return omega, a55, b55
-
-
-def read_wamit_hst(path, rho: float, gravity: float, length: float = 1.0) -> float:
-    """Pitch hydrostatic restoring C55 from a WAMIT ``.hst`` file. [N m/rad]
-
-    Parameters
-    ----------
-    path : Path
-        The ``.hst`` file: rows ``I J C`` (non-dimensional).
-    rho : float
-        Water density. [kg/m^3]
-    gravity : float
-        Gravity. [m/s^2]
-    length : float
-        WAMIT length scale ULEN. [m]
-
-    Returns
-    -------
-    float
-        rho g L^4 C55 (waterplane and buoyancy; no body weight). [N m/rad]
-
-    Raises
-    ------
-    InputError
-        For an unreadable file or one without the (5, 5) entry.
-    """
-    from .errors import read_user_text
-
-    text = read_user_text(path, "WAMIT .hst file")
-    for lineno, line in enumerate(text.splitlines(), 1):
-        words = line.split()
-        if not words:
-            continue
-        try:
-            i, j, c = int(words[0]), int(words[1]), float(words[2])
-        except (ValueError, IndexError):
-            raise InputError("expected 'I J C'", path=path, line=lineno) from None
-        if (i, j) == (5, 5):
-            return c * rho * gravity * length ** 4
-    raise InputError("no pitch (5, 5) entry", path=path)
-
-
-def interpolate_added_mass(omega, a55, b55, nu: float):
-    """Added mass and radiation damping at frequency ``nu``, linear in frequency.
-
-    Parameters
-    ----------
-    omega, a55, b55 : numpy.ndarray
-        As returned by :func:`read_wamit_1`. [rad/s], [kg m^2], [N m s/rad]
-    nu : float
-        Frequency. [rad/s]
-
-    Returns
-    -------
-    tuple of float
-        (A55(nu) [kg m^2], B55(nu) [N m s/rad]).
-    """
-    finite = np.isfinite(omega)
-    return (float(np.interp(nu, omega[finite], a55[finite])),
-            float(np.interp(nu, omega[finite], b55[finite])))
-
-
 #: Rows/columns of surge and pitch in OpenFAST's 6-DOF platform matrices.
 SURGE_PITCH = (0, 4)
-#: WAMIT's length-scale exponent of A_ij and B_ij for (surge, surge), (surge, pitch),
-#: (pitch, pitch): L^3, L^4, L^5.
-_WAMIT_POWER = np.array([[3, 4], [4, 5]])
-
-
-def _wamit_entries(path, what, expect):
-    """WAMIT rows as {(first column value, i, j): the remaining numbers}."""
-    from .errors import read_user_text
-
-    rows = {}
-    for lineno, line in enumerate(read_user_text(path, what).splitlines(), 1):
-        words = line.split()
-        if not words:
-            continue
-        try:
-            numbers = [float(w) for w in words]
-        except ValueError:
-            raise InputError(f"expected '{expect}'", path=path, line=lineno) from None
-        if len(numbers) < (4 if "PER" in expect else 3):
-            raise InputError(f"expected '{expect}'", path=path, line=lineno)
-        if "PER" in expect:
-            rows[(numbers[0], int(numbers[1]), int(numbers[2]))] = numbers[3:]
-        else:
-            rows[(int(numbers[0]), int(numbers[1]))] = numbers[2:]
-    return rows
-
-
-def read_wamit_1_matrix(path, rho: float, length: float = 1.0):
-    """Surge-pitch added mass and radiation damping from a WAMIT ``.1`` file, dimensional.
-
-    Parameters
-    ----------
-    path : Path
-        The ``.1`` file: rows ``PER I J A [B]`` (PER = -1 zero, PER = 0 infinite frequency).
-    rho : float
-        Water density. [kg/m³]
-    length : float
-        WAMIT length scale ULEN. [m]
-
-    Returns
-    -------
-    omega : numpy.ndarray, shape (n,)
-        Frequencies, ascending, 0 first and inf last. [rad/s]
-    added_mass : numpy.ndarray, shape (n, 2, 2)
-        ρ L^k A_ij for i, j in (surge, pitch). [kg, kg·m, kg·m²]
-    damping : numpy.ndarray, shape (n, 2, 2)
-        ρ ω L^k B_ij (0 at both limits). [N·s/m, N·s, N·m·s/rad]
-
-    Raises
-    ------
-    InputError
-        For an unreadable file or one without pitch (5, 5) entries at both limits.
-    """
-    rows = _wamit_entries(path, "WAMIT .1 file", "PER I J A [B]")
-    index = {1: 0, 5: 1}
-    by_omega = {}
-    for (per, i, j), rest in rows.items():
-        if i in index and j in index:
-            w = 0.0 if per < 0 else math.inf if per == 0 else 2.0 * math.pi / per
-            a = rest[0]
-            b = rest[1] if len(rest) > 1 else 0.0
-            by_omega.setdefault(w, {})[(index[i], index[j])] = (a, b)
-    if (1, 1) not in by_omega.get(0.0, {}) or (1, 1) not in by_omega.get(math.inf, {}):
-        raise InputError("no pitch (5, 5) added mass at both the zero (PER = -1) and "
-                         "infinite (PER = 0) frequency limits", path=path)
-    omega = np.array(sorted(by_omega))
-    scale = rho * float(length) ** _WAMIT_POWER
-    added = np.zeros((len(omega), 2, 2))
-    damping = np.zeros((len(omega), 2, 2))
-    for n, w in enumerate(omega):
-        for (i, j), (a, b) in by_omega[w].items():
-            added[n, i, j] = a * scale[i, j]
-            if math.isfinite(w) and w > 0.0:
-                damping[n, i, j] = b * w * scale[i, j]
-    return omega, added, damping
-
-
-def read_wamit_hst_matrix(path, rho: float, gravity: float, length: float = 1.0):
-    """Surge-pitch hydrostatic restoring from a WAMIT ``.hst`` file. [N/m, N, N·m/rad]
-
-    Parameters
-    ----------
-    path : Path
-        Rows ``I J C`` (non-dimensional).
-    rho, gravity, length : float
-        [kg/m³], [m/s²], ULEN [m].
-
-    Returns
-    -------
-    numpy.ndarray, shape (2, 2)
-        ρ g L^(k-1) C_ij for i, j in (surge, pitch) (C_11 = C_15 = 0 for a free-floating
-        body; the entries are read, not assumed).
-
-    Raises
-    ------
-    InputError
-        For an unreadable file or one without the (5, 5) entry.
-    """
-    rows = _wamit_entries(path, "WAMIT .hst file", "I J C")
-    if (5, 5) not in rows:
-        raise InputError("no pitch (5, 5) entry", path=path)
-    index = {1: 0, 5: 1}
-    out = np.zeros((2, 2))
-    scale = rho * gravity * float(length) ** (_WAMIT_POWER - 1)
-    for (i, j), rest in rows.items():
-        if i in index and j in index:
-            out[index[i], index[j]] = rest[0] * scale[index[i], index[j]]
-    return out
-
-
 @dataclass(frozen=True)
 class PitchMode:
     """The platform-pitch mode of the surge-pitch system, reduced to one rotation.
@@ -605,7 +333,7 @@ def pitch_mode(mass, stiffness, omega, added_mass, damping, extra_damping=None) 
     stiffness : numpy.ndarray, shape (2, 2)
         Surge-pitch stiffness (hydrostatics, gravity, mooring). [N/m, N, N·m/rad]
     omega, added_mass, damping : numpy.ndarray
-        From :func:`read_wamit_1_matrix`. [rad/s], ..., ...
+        From :func:`fowt_tune.readers.wamit.read_wamit_1_matrix`. [rad/s], ..., ...
     extra_damping : numpy.ndarray, shape (2, 2), optional
         HydroDyn AddBLin (surge-pitch). [N·s/m, N·s, N·m·s/rad]
 
@@ -733,7 +461,7 @@ def read_openfast_model(fst) -> OpenFASTModel:
 
     j_rot = rotor_inertia(ed, blade)
     n_g = float(ed["GBRatio"])
-    ed_path = _resolve(fst.parent, main["EDFile"])
+    ed_path = resolve(fst.parent, main["EDFile"])
     _require_positive(j_rot, "rotor inertia (HubIner + blades)", "kg·m²", ed_path)
     out.details["rotor_inertia_blades_hub"] = Derived(
         j_rot, "kg·m²", f"{ed_name}: HubIner + blade BMassDen integrated (s·cos PreCone)²")
@@ -783,7 +511,7 @@ def read_openfast_model(fst) -> OpenFASTModel:
                          "hydrostatics from WAMIT files (PotMod = 1)", path=fst)
     pot = hd["PotFile"]
     pot = Path(pot[0] if isinstance(pot, (list, tuple)) else pot)
-    pot = pot if pot.is_absolute() else _resolve(fst.parent, pot)
+    pot = pot if pot.is_absolute() else resolve(fst.parent, pot)
     ulen = hd["WAMITULEN"]
     ulen = float(ulen[0] if isinstance(ulen, (list, tuple, np.ndarray)) else ulen)
     c_hst = read_wamit_hst_matrix(pot.with_name(pot.name + ".hst"), rho_w, gravity, ulen)
@@ -799,7 +527,7 @@ def read_openfast_model(fst) -> OpenFASTModel:
         float(a_sp[-1, 1, 1]), "kg·m²", f"{pot.name}.1: A55 at PER = 0")
 
     if main["CompMooring"] == 3:
-        md_file = _resolve(fst.parent, main["MooringFile"])
+        md_file = resolve(fst.parent, main["MooringFile"])
         depth = _water_depth(vt, main, fst)
         k_moor = mooring_stiffness(md_file, depth)[np.ix_(SURGE_PITCH, SURGE_PITCH)]
         moor_src = f"{md_file.name}: MoorPy coupled stiffness at equilibrium"
@@ -855,7 +583,7 @@ def read_openfast_model(fst) -> OpenFASTModel:
     rho_point = float(ed["PtfmRefzt"]) + mode.rotation_point
     quad = float(np.asarray(hd["AddBQuad"], float)[4, 4])
     drag = pitch_quadratic_drag(hd, rho_w, reference_z=rho_point,
-                                path=_resolve(fst.parent, main["HydroFile"]))
+                                path=resolve(fst.parent, main["HydroFile"]))
     out.details["morison_member_drag"] = Derived(
         drag.members, "N·m·s²/rad²", f"{hd_name}: Morison members, ½ρ∫Cd·D·|w_n|³ dl over "
         "the wetted length (w = velocity per unit pitch rate about the rotation point)")
@@ -953,10 +681,52 @@ class LinearizationCheck:
         ]
 
 
+#: Description (lower case, substring) of ElastoDyn's platform pitch state.
+PLATFORM_PITCH_STATE = "platform pitch tilt rotation dof"
+
+
+def platform_pitch_mode(lin: LinFile):
+    """Frequency and damping ratio of the platform-pitch mode of a linearized model.
+
+    The mode is the oscillatory eigenvalue of A whose eigenvector has the largest platform
+    pitch share among the ElastoDyn position states (``ED ... DOF``, not their derivatives);
+    A includes everything OpenFAST linearized (structure, hydrodynamic radiation states,
+    mooring, aerodynamics).
+
+    Parameters
+    ----------
+    lin : LinFile
+        A linearization with its A matrix and state descriptions.
+
+    Returns
+    -------
+    tuple of float
+        (natural frequency |lambda| [rad/s], damping ratio -Re(lambda)/|lambda| [-]).
+
+    Raises
+    ------
+    InputError
+        If the file has no A matrix or no platform pitch state.
+    """
+    if lin.A is None or lin.x is None:
+        raise InputError("the file has no A matrix / continuous states", path=lin.path)
+    ip = next((i for i, d in enumerate(lin.x.description)
+               if PLATFORM_PITCH_STATE in d.lower() and "derivative" not in d.lower()), None)
+    if ip is None:
+        raise InputError(f"no state whose description contains '{PLATFORM_PITCH_STATE}' "
+                         "(enable ElastoDyn's PtfmPDOF)", path=lin.path)
+    positions = [i for i, d in enumerate(lin.x.description)
+                 if d.startswith("ED ") and "derivative" not in d.lower()]
+    values, vectors = np.linalg.eig(lin.A)
+    oscillatory = np.flatnonzero(values.imag > 1e-9)
+    share = (np.abs(vectors[ip, oscillatory])
+             / np.linalg.norm(vectors[np.ix_(positions, oscillatory)], axis=0))
+    k = oscillatory[int(np.argmax(share))]
+    return float(abs(values[k])), float(-values[k].real / abs(values[k]))
+
+
 def _pitch_frequency(lin):
     """(header wind speed [m/s] or NaN, platform-pitch frequency [rad/s]) of one file."""
-    from .openfast_lin import platform_pitch_mode
-
     wind = lin.wind_speed if lin.wind_speed is not None else math.nan
     return wind, platform_pitch_mode(lin)[0]
 
@@ -972,7 +742,7 @@ def linearization_check(model: OpenFASTModel, lin_files, *, jobs=1) -> Lineariza
         ``<root>.<k>.lin`` files; the first azimuth of each run is used.
     jobs : int, optional
         Processes reading the files at once (None: one per core;
-        :func:`fowt_tune.inputs.openfast_lin.map_lin_files`).
+        :func:`fowt_tune.readers.openfast_lin.map_lin_files`).
 
     Returns
     -------
@@ -983,11 +753,9 @@ def linearization_check(model: OpenFASTModel, lin_files, *, jobs=1) -> Lineariza
     InputError
         If no file is given, or a file cannot be read or has no platform pitch state.
     """
-    from .openfast_lin import _run_key, map_lin_files
-
     runs = {}
     for path in sorted(Path(p) for p in lin_files):
-        runs.setdefault(_run_key(path), path)
+        runs.setdefault(run_key(path), path)
     if not runs:
         raise InputError("no OpenFAST linearization files to compare with")
     winds, freqs = np.array(map_lin_files(_pitch_frequency, list(runs.values()), jobs=jobs)).T

@@ -405,7 +405,7 @@ def _toolbox_options(tp, cp, model) -> dict:
 def _start_inside_surface(options, sources, perf, turbine, path):
     """Move the first operating point up to where the minimum rotor speed's TSR is inside the
     Cp table (below that, the steady point would need an extrapolated Cp)."""
-    from ..aero.cp_file import read_cp_surface
+    from ..readers.cp_surface import read_cp_surface
     from .ranges import parse_wind_speeds
 
     radius = turbine.get("rotor_radius")

@@ -255,7 +255,7 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
     gated = None
     if gate and outdir / "DISCON.IN" in files:
         # one verdict: the findings of the file as check --case finds them (report.md too)
-        from ..rosco.reader import parse_discon
+        from ..readers.discon import parse_discon
         from ..rosco.verify import gate as file_gate
 
         path = outdir / "DISCON.IN"
@@ -276,7 +276,7 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
     if report:
         disc = ref = None
         if outdir / "DISCON.IN" in files:
-            from ..rosco.reader import parse_discon
+            from ..readers.discon import parse_discon
 
             # the gate's parse holds the same values (the re-render changes comments only)
             disc = gated if gated is not None else parse_discon(files[outdir / "DISCON.IN"],
@@ -326,7 +326,7 @@ def _template_perf_file(text, template, case, discon_path, mode):
     PerfFileName resolved against the template's folder (as ROSCO resolves it). ``keep``
     keeps the template's name, which must then resolve from the new DISCON.IN's folder.
     """
-    from ..rosco.reader import parse_discon
+    from ..readers.discon import parse_discon
     from ..rosco.writer import check_perf_name, perf_file_name
 
     kept = parse_discon(text, template).get("PerfFileName")

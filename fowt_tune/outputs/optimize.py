@@ -310,7 +310,7 @@ def optimize_files(result, outdir, *, template_path, case, recommended, attribut
         The gate of the rendered DISCON.IN.
     """
     from ..inputs.errors import read_user_text
-    from ..rosco.reader import parse_discon
+    from ..readers.discon import parse_discon
     from ..rosco.verify import gate
     from ..rosco.writer import patch_template
     from .files import _perf_copy, _template_perf_file

@@ -138,7 +138,7 @@ class FigureData:
         The case's name (figure titles).
     columns : dict of str -> numpy.ndarray
         schedule.csv as written (SI columns; :func:`read_schedule_csv`).
-    discon : fowt_tune.rosco.reader.DisconFile or None
+    discon : fowt_tune.readers.discon.DisconFile or None
         DISCON.IN as written (None when the folder has none).
     plant : fowt_tune.core.plant.Plant or None
         The case's plant at schedule.csv's operating points (None without a case: the Bode,
@@ -233,7 +233,7 @@ def figure_data(columns, discon=None, case=None, *, plant=None, points=None, inp
     ----------
     columns : dict of str -> numpy.ndarray
         schedule.csv (:func:`read_schedule_csv`).
-    discon : fowt_tune.rosco.reader.DisconFile, optional
+    discon : fowt_tune.readers.discon.DisconFile, optional
     case : fowt_tune.inputs.case.Case, optional
         For the plant (and the reference tuning of the same turbine).
     plant, points : optional
@@ -317,7 +317,7 @@ def result_figure_data(result, files=None, outdir=None, reference=None) -> Figur
                                 path="schedule.csv")
     discon = None
     if outdir is not None and outdir / "DISCON.IN" in files:
-        from ..rosco.reader import parse_discon
+        from ..readers.discon import parse_discon
 
         discon = parse_discon(files[outdir / "DISCON.IN"], outdir / "DISCON.IN")
     if reference is None and hasattr(result, "reference"):

@@ -31,7 +31,7 @@ class Reference:
     columns : dict of str -> numpy.ndarray
         :func:`fowt_tune.rosco.verify.verify_discon`'s table: one row per above-rated point
         (wind_speed [m/s], k_P [s], k_I [-], k_beta [s], zeta_plt_coupled [-], stable, ...).
-    values : fowt_tune.rosco.reader.DisconFile
+    values : fowt_tune.readers.discon.DisconFile
         The file as read (PC_GS_KP, Fl_Kp, filters as written).
     """
 
@@ -97,7 +97,7 @@ def load_reference(case, path=None, inputs=None, index=0):
     -------
     Reference or None
     """
-    from ..rosco.reader import read_discon
+    from ..readers.discon import read_discon
     from ..rosco.verify import verify_discon
 
     path = Path(path) if path is not None else shipped_reference_path(case)

@@ -45,7 +45,7 @@ def render_report(result, case_shown=None, ours=None, disc=None, reference=None)
     ours : dict, optional
         The DISCON.IN values of ``result``
         (:func:`fowt_tune.rosco.writer.owned_parameters`) when the caller has them already.
-    disc : fowt_tune.rosco.reader.DisconFile, optional
+    disc : fowt_tune.readers.discon.DisconFile, optional
         The DISCON.IN as written (parsed back): its values are tabulated as ROSCO reads them.
     reference : fowt_tune.outputs.reference.Reference, optional
         ROSCO's own tuning of the turbine on the same plant, shown side by side.

@@ -2,7 +2,7 @@
 their codes, ROSCO's own tuning of the turbine side by side, and a verdict (issue 17).
 
 Everything here is read from what is written: the DISCON.IN text as parsed back
-(:mod:`fowt_tune.rosco.reader`), the gains as ROSCO interpolates them
+(:mod:`fowt_tune.readers.discon`), the gains as ROSCO interpolates them
 (:func:`fowt_tune.rosco.verify.gains_from_discon`) and the one list of findings of the gate
 (:func:`fowt_tune.rosco.verify.gate`), the same list the DISCON.IN header prints.
 """
@@ -43,7 +43,7 @@ def file_gains(disc, points):
 
     Parameters
     ----------
-    disc : fowt_tune.rosco.reader.DisconFile
+    disc : fowt_tune.readers.discon.DisconFile
     points : fowt_tune.inputs.table.OperatingPoints
 
     Returns
@@ -68,7 +68,7 @@ def values_section(result, disc, reference=None) -> list:
     Parameters
     ----------
     result : TuningResult
-    disc : fowt_tune.rosco.reader.DisconFile
+    disc : fowt_tune.readers.discon.DisconFile
         The DISCON.IN as written.
     reference : fowt_tune.outputs.reference.Reference, optional
 

@@ -1,6 +1,6 @@
 """Check a DISCON.IN for what ROSCO 2.10 would silently accept (or crash on).
 
-:func:`check_discon` reads the file with ROSCO's own rules (:mod:`fowt_tune.rosco.reader`)
+:func:`check_discon` reads the file with ROSCO's own rules (:mod:`fowt_tune.readers.discon`)
 and returns :class:`Finding` objects:
 
 * ``error`` — ROSCO would stop, crash, or run something other than the file seems to say:
@@ -28,10 +28,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..aero.cp_file import read_cp_surface
+from ..readers.cp_surface import read_cp_surface
 from ..findings import SEVERITIES, Finding, failed, finding, sort_findings
 from ..inputs.errors import InputError
-from .reader import (MAX_LINE_LENGTH, MAX_PARAM_LENGTH, RETIRED_PARAMETERS,
+from ..readers.discon import (MAX_LINE_LENGTH, MAX_PARAM_LENGTH, RETIRED_PARAMETERS,
                      read_discon)
 
 # Parameters ROSCO 2.10 replaces by 0 (with a printed warning) when missing.
@@ -278,8 +278,8 @@ def check_limits(disc) -> list:
 
     Parameters
     ----------
-    disc : fowt_tune.rosco.reader.DisconFile
-        As read by :func:`fowt_tune.rosco.reader.read_discon`.
+    disc : fowt_tune.readers.discon.DisconFile
+        As read by :func:`fowt_tune.readers.discon.read_discon`.
 
     Returns
     -------
@@ -357,8 +357,8 @@ def check_disc(disc, *, cp_file=None, declared=False, staged=None) -> list:
 
     Parameters
     ----------
-    disc : fowt_tune.rosco.reader.DisconFile
-        From :func:`fowt_tune.rosco.reader.parse_discon`; its path locates PerfFileName.
+    disc : fowt_tune.readers.discon.DisconFile
+        From :func:`fowt_tune.readers.discon.parse_discon`; its path locates PerfFileName.
     cp_file : str or Path, optional
         A rotor performance file PerfTableSize must also agree with.
     declared : bool, optional
@@ -392,7 +392,7 @@ def declared_table(disc) -> list:
 
     Parameters
     ----------
-    disc : fowt_tune.rosco.reader.DisconFile
+    disc : fowt_tune.readers.discon.DisconFile
 
     Returns
     -------
@@ -422,7 +422,7 @@ def declared_findings(disc) -> list:
 
     Parameters
     ----------
-    disc : fowt_tune.rosco.reader.DisconFile
+    disc : fowt_tune.readers.discon.DisconFile
 
     Returns
     -------
@@ -452,7 +452,7 @@ def locate_in_table(disc, findings) -> list:
 
     Parameters
     ----------
-    disc : fowt_tune.rosco.reader.DisconFile
+    disc : fowt_tune.readers.discon.DisconFile
     findings : list of Finding
         Findings with ``wind_speeds`` and no line get the row's line; others are kept.
 

@@ -55,7 +55,7 @@ def diff_discon(path_a, path_b, *, rtol: float = 1e-6) -> list:
     list of Difference
         In ROSCO's reading order.
     """
-    from .reader import read_discon
+    from ..readers.discon import read_discon
 
     a, b = read_discon(path_a), read_discon(path_b)
     out = []

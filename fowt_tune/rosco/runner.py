@@ -190,7 +190,7 @@ def run_rosco(discon_path, *, steps=400, dt=0.025, wind_speed=16.0, gen_speed=No
     RoscoRun
         aviFAIL, ROSCO's messages and warnings, and the pitch commands.
     """
-    from .reader import read_discon
+    from ..readers.discon import read_discon
 
     discon_path = Path(discon_path).resolve()
     disc = read_discon(discon_path)

@@ -31,7 +31,7 @@ def gains_from_discon(disc, points, path=None):
 
     Parameters
     ----------
-    disc : fowt_tune.rosco.reader.DisconFile
+    disc : fowt_tune.readers.discon.DisconFile
     points : fowt_tune.inputs.table.OperatingPoints
     path : Path, optional
         The DISCON file, for messages.
@@ -71,7 +71,7 @@ def declared_target(disc):
 
     Parameters
     ----------
-    disc : fowt_tune.rosco.reader.DisconFile
+    disc : fowt_tune.readers.discon.DisconFile
 
     Returns
     -------
@@ -97,7 +97,7 @@ def verify_discon(disc, case, points=None, path=None, *, inputs=None, index=0,
 
     Parameters
     ----------
-    disc : fowt_tune.rosco.reader.DisconFile
+    disc : fowt_tune.readers.discon.DisconFile
     case : fowt_tune.inputs.case.Case
     points : OperatingPoints, optional
         Defaults to the case's sensitivity source.
@@ -174,7 +174,7 @@ def gate(disc, case, *, cp_file=None, inputs=None, index=0, path=None, staged=No
 
     Parameters
     ----------
-    disc : fowt_tune.rosco.reader.DisconFile
+    disc : fowt_tune.readers.discon.DisconFile
         The file (read or parsed from the text about to be written).
     case : fowt_tune.inputs.case.Case
     cp_file : Path, optional

@@ -6,7 +6,7 @@ come from three places only:
 
 * our schedules (``result.frame``): PC_GS_* over the above-rated points, Fl_* over every point,
   the floating-feedback filters (:func:`choose_fl_filters`) and the k_tau_g schedule in an
-  extra section ROSCO ignores (``FT_TauG_*``, see :data:`fowt_tune.rosco.reader.EXTRA_PARAMETERS`);
+  extra section ROSCO ignores (``FT_TauG_*``, see :data:`fowt_tune.readers.discon.EXTRA_PARAMETERS`);
 * the turbine data and the Cp file, through :func:`rosco_turbine_defaults` — the one place
   where ROSCO-toolbox rules derive what the case does not give;
 * ROSCO 2.10 defaults for features we switch off (yaw, IPC, flaps, ...).
@@ -27,13 +27,13 @@ from pathlib import Path
 import numpy as np
 
 from ..inputs.errors import InputError
-from ..aero.cp_file import read_cp_surface
+from ..readers.cp_surface import read_cp_surface
 from ..tuning.rosco_parameters import (  # noqa: F401  (re-exported for callers)
     CUT_IN_WIND_SPEED, CUT_OUT_WIND_SPEED, OWNED_PARAMETERS, ROSCO_DEFAULTS, _column, _columns,
     choose_fl_filters, filter_report, fl_filter_response, owned_parameters,
     rosco_turbine_defaults)
 from .header import header_schedule
-from .reader import EXTRA_PARAMETERS, MAX_LINE_LENGTH, ROSCO_PARAMETERS, parse_discon
+from ..readers.discon import EXTRA_PARAMETERS, MAX_LINE_LENGTH, ROSCO_PARAMETERS, parse_discon
 
 #: ROSCO version whose DISCON.IN layout and reader rules this module follows.
 ROSCO_VERSION = "2.10.6"

@@ -1,10 +1,12 @@
 """Time-domain simulation of the reduced-order FOWT with ROSCO's compiled controller in the loop.
 
 - :mod:`.model` — the nonlinear quasi-steady 2-DOF model (equations and validity).
-- :mod:`.environment` — wind and wave inputs (constant, steps, files, Kaimal, JONSWAP, WAMIT).
+- :mod:`.environment` — wind and wave inputs (constant, steps, files, Kaimal, JONSWAP; WAMIT
+  excitation from :mod:`fowt_tune.readers.wamit`).
 - :mod:`.run` — the time loop, run in a child process together with ROSCO.
 - :mod:`.stats` — statistics, rainflow DEL and bilinear S-N damage.
-- :mod:`.openfast` — the OpenFAST engine: run folders (openfast-io), running, .outb reading.
+- :mod:`.openfast` — the OpenFAST engine: run folders (openfast-io), running (the model and
+  its outputs are read by :mod:`fowt_tune.readers`).
 - :mod:`.turbsim` — TurbSim inputs (IEC Kaimal) and running TurbSim.
 - :mod:`.openfast_runs` — several OpenFAST flights side by side, and sweeps, on
   :func:`fowt_tune.parallel.map_tasks`.

@@ -170,7 +170,7 @@ def free_decay(model, discon_path, wind_speed, *, duration=200.0, phi_offset=DEF
         same gains), ok (simulation finished), error.
     """
     from ..core.rosco_loop import build_loop, gains_from_discon, loop_modes
-    from ..rosco.reader import read_discon
+    from ..readers.discon import read_discon
     from .environment import parse_wind
     from .run import simulate
 

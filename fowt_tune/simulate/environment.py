@@ -69,6 +69,7 @@ import numpy as np
 from ..core.spectra import (GAIN_BLOCK, TURBULENCE_CATEGORIES, iec_coherence,  # noqa: F401
                             jonswap_spectrum, kaimal_spectrum, rotor_average_gain)
 from ..inputs.errors import InputError, read_user_text
+from ..readers.wamit import WaveExcitation
 
 #: Sea-water density and gravity used with WAMIT data. [kg/m³], [m/s²]
 RHO_WATER = 1025.0
@@ -101,30 +102,6 @@ class WaveSpec:
     seed: int = 0
     path: Path | None = None
     text: str = ""
-
-
-@dataclass
-class WaveExcitation:
-    """First-order pitch excitation per unit amplitude from a WAMIT ``.3`` file.
-
-    Attributes
-    ----------
-    omega : numpy.ndarray
-        Wave frequencies, increasing. [rad/s]
-    x : numpy.ndarray (complex)
-        Nondimensional exciting moment X̄_5 (WAMIT convention, see module docstring). [-]
-    path : Path
-    heading : float
-        Wave heading. [deg]
-    ulen : float
-        WAMIT length scale ULEN of the file. [m]
-    """
-
-    omega: np.ndarray
-    x: np.ndarray
-    path: Path
-    heading: float = 0.0
-    ulen: float = 1.0
 
 
 def _split_options(body: str):
@@ -402,61 +379,6 @@ def wind_series(spec: WindSpec, time_step: float, n: int, hub_height: float,
         amp[0] = 0.0
         return spec.mean + _random_sum(amp, _phases(spec.seed, len(f)), n_period, n)
     raise ValueError(spec.kind)
-
-
-def read_wamit_excitation(path, heading: float = 0.0, dof: int = 5,
-                          ulen: float = 1.0) -> WaveExcitation:
-    """First-order excitation of one mode and heading from a WAMIT ``.3`` file.
-
-    Parameters
-    ----------
-    path : str or Path
-        The ``.3`` file: PER [s], BETA [deg], I, Mod, Pha [deg], Re, Im per line (PER < 0 or
-        0 rows, the zero and infinite frequency, are skipped).
-    heading : float
-        Wave heading BETA. [deg]
-    dof : int
-        Mode I (5 = pitch). [-]
-    ulen : float
-        WAMIT length scale ULEN the file was computed with (in the WAMIT input; HydroDyn's
-        WAMITULEN). [m]
-
-    Returns
-    -------
-    WaveExcitation
-
-    Raises
-    ------
-    InputError
-        For a missing or unreadable file, or no rows of that heading and mode.
-    """
-    path = Path(path)
-    text = read_user_text(path, "WAMIT excitation file (.3)", errors="replace")
-    rows = []
-    for lineno, line in enumerate(text.splitlines(), start=1):
-        parts = line.split()
-        if not parts:
-            continue
-        if len(parts) < 7:
-            raise InputError(f"expected 7 columns (PER BETA I Mod Pha Re Im), got "
-                             f"{len(parts)}", path=path, line=lineno)
-        try:
-            per, beta, mode = float(parts[0]), float(parts[1]), int(parts[2])
-            re_, im_ = float(parts[5]), float(parts[6])
-        except ValueError:
-            raise InputError("not a WAMIT .3 line (numbers expected)", path=path,
-                             line=lineno) from None
-        if mode == dof and abs(beta - heading) < 1e-6 and per > 0:
-            rows.append((2.0 * math.pi / per, re_, im_))
-    if not rows:
-        raise InputError(f"no rows for heading {heading:g} deg and mode {dof} (is this a "
-                         f"WAMIT .3 first-order excitation file?)", path=path)
-    rows.sort()
-    data = np.array(rows)
-    if not (ulen > 0 and math.isfinite(ulen)):
-        raise InputError(f"ULEN must be a positive length [m], got {ulen!r}")
-    return WaveExcitation(omega=data[:, 0], x=data[:, 1] + 1j * data[:, 2], path=path,
-                          heading=heading, ulen=float(ulen))
 
 
 def _interp_excitation(exc: WaveExcitation, omega):

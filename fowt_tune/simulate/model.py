@@ -189,8 +189,8 @@ class FowtModel:
         return cls(**d)
 
     def surface(self):
-        """The Cp/Ct surface (:func:`~fowt_tune.aero.cp_file.read_cp_surface`)."""
-        from ..aero.cp_file import read_cp_surface
+        """The Cp/Ct surface (:func:`~fowt_tune.readers.cp_surface.read_cp_surface`)."""
+        from ..readers.cp_surface import read_cp_surface
 
         return read_cp_surface(self.performance_file)
 
@@ -527,7 +527,7 @@ def linear_closed_loop(model: FowtModel, point: SteadyPoint, discon, *, dynamics
     ----------
     model : FowtModel
     point : SteadyPoint
-    discon : fowt_tune.rosco.reader.DisconFile
+    discon : fowt_tune.readers.discon.DisconFile
     dynamics : Dynamics, optional
         The model's equations at ``point`` (built from ``model`` if not given).
     ideal : bool

@@ -21,12 +21,8 @@ Changed inputs (all read and written with openfast-io's FAST_reader / FAST_write
 - ElastoDyn initial conditions ``BlPitch(1..3)`` [deg], ``RotSpeed`` [rpm], ``PtfmPitch``
   [deg], and the output channels the statistics need switched on.
 
-Outputs (``.outb``) are read with openfast-io's FAST_output_reader and turned into the SI
-channels of :mod:`.stats`::
-
-    time [s] = Time,  phi [rad] = PtfmPitch [deg],  rotor_speed [rad/s] = RotSpeed [rpm],
-    pitch [rad] = BldPitch1 [deg],  power [W] = GenPwr [kW],
-    tower_base_moment [N·m] = TwrBsMyt [kN·m],  thrust [N] = RotThrust [kN]
+The model is read by :func:`fowt_tune.readers.openfast_model.read_model` and the outputs
+(``.outb``) by :func:`fowt_tune.readers.openfast_output.read_outb` (SI channels).
 
 A run fails (:class:`OpenFastError`, the run folder kept, the last lines of the log quoted)
 on a non-zero exit code, a time-out, an "aborting" message, a missing output file, or
@@ -47,6 +43,8 @@ from pathlib import Path
 import numpy as np
 
 from ..inputs.errors import InputError
+from ..readers.openfast_model import read_model
+from ..readers.openfast_output import CHANNELS, read_outb
 from .executables import LOG_LINES, OpenFastError, find_executable, log_tail  # noqa: F401
 
 #: Environment variable naming the OpenFAST executable.
@@ -54,17 +52,6 @@ OPENFAST_ENV = "FOWT_TUNE_OPENFAST"
 #: ROSCO 2.10.6's IEA-15 UMaineSemi example, inside the rosco wheel's installed files.
 ROSCO_MODEL = ("Examples/Test_Cases/IEA-15-240-RWT/IEA-15-240-RWT-UMaineSemi/"
                "IEA-15-240-RWT-UMaineSemi.fst")
-#: OpenFAST channel -> (module outlist, SI channel name, scale to SI).
-CHANNELS = {
-    "PtfmPitch": ("ElastoDyn", "phi", math.pi / 180.0),
-    "RotSpeed": ("ElastoDyn", "rotor_speed", math.pi / 30.0),
-    "BldPitch1": ("ElastoDyn", "pitch", math.pi / 180.0),
-    "GenPwr": ("ServoDyn", "power", 1e3),
-    "TwrBsMyt": ("ElastoDyn", "tower_base_moment", 1e3),
-    "RotThrust": ("ElastoDyn", "thrust", 1e3),
-    "GenTq": ("ServoDyn", "gen_torque", 1e3),
-    "Wind1VelX": ("InflowWind", "wind", 1.0),
-}
 #: The modules whose input files (and so output lists) a run folder rewrites.
 WRITTEN_OUTLISTS = ("ElastoDyn", "ServoDyn", "InflowWind", "SeaState")
 #: The TurbSim grid reaches this far below the tower base (AeroDyn's tower nodes move with
@@ -145,54 +132,6 @@ def parse_openfast_wind(text: str, base=None):
 
 
 # --------------------------------------------------------------------------- model
-_MODEL_CACHE: dict = {}
-
-
-def read_model(fst) -> dict:
-    """Read an OpenFAST model with openfast-io (cached per process; a deep copy is returned).
-
-    ROSCO's DISCON.IN named by the model is not read (the tuning comes from the user).
-
-    Parameters
-    ----------
-    fst : str or Path
-        The model's ``.fst``.
-
-    Returns
-    -------
-    dict
-        openfast-io's ``fst_vt``.
-
-    Raises
-    ------
-    InputError
-        Missing file or a file openfast-io cannot read.
-    """
-    import openfast_io.FAST_reader as fast_reader
-
-    fst = Path(fst).resolve()
-    if not fst.is_file():
-        raise InputError("OpenFAST model not found", path=fst)
-    key = (str(fst), fst.stat().st_mtime)
-    if key not in _MODEL_CACHE:
-        reader = fast_reader.InputReader_OpenFAST()
-        reader.FAST_InputFile = fst.name
-        reader.FAST_directory = str(fst.parent)
-        saved = fast_reader.ROSCO
-        fast_reader.ROSCO = False      # skip reading the model's own DISCON.IN
-        try:
-            reader.execute()
-        except Exception as exc:  # noqa: BLE001 - any parse failure is the user's model
-            raise InputError(f"openfast-io cannot read the model: {type(exc).__name__}: "
-                             f"{exc}", path=fst) from None
-        finally:
-            fast_reader.ROSCO = saved
-        for name in ("ElastoDyn", "InflowWind", "ServoDyn"):
-            if not reader.fst_vt.get(name):
-                raise InputError(f"the model has no {name} input (needed to fly a DISCON.IN)",
-                                 path=fst)
-        _MODEL_CACHE[key] = reader.fst_vt
-    return copy.deepcopy(_MODEL_CACHE[key])
 
 
 def model_geometry(fst) -> dict:
@@ -324,7 +263,7 @@ def copy_discon(discon, folder) -> Path:
     InputError
         Missing DISCON.IN or a PerfFileName that does not resolve.
     """
-    from ..rosco.reader import read_discon
+    from ..readers.discon import read_discon
     from ..rosco.writer import format_line
 
     discon = Path(discon).resolve()
@@ -386,7 +325,8 @@ def prepare_run(model_fst, folder, discon, *, wind, waves=None, duration, dt=Non
     library : str or Path, optional
         libdiscon (default: the rosco package's).
     vt : dict, optional
-        The model as read by :func:`read_model` (read if not given).
+        The model as read by :func:`~fowt_tune.readers.openfast_model.read_model` (read if
+        not given).
     output_format : int
         OpenFAST OutFileFmt: 2 binary ``.outb`` (read here), 3 text and binary.
 
@@ -401,6 +341,10 @@ def prepare_run(model_fst, folder, discon, *, wind, waves=None, duration, dt=Non
 
     model_fst = Path(model_fst).resolve()
     vt = copy.deepcopy(vt) if vt is not None else read_model(model_fst)
+    for name in ("ElastoDyn", "InflowWind", "ServoDyn"):
+        if not vt.get(name):
+            raise InputError(f"the model has no {name} input (needed to fly a DISCON.IN)",
+                             path=model_fst)
     waves = waves or WaveSpec("none")
     if not (duration > 0 and math.isfinite(duration)):
         raise InputError(f"the duration must be positive, got {duration!r} s")
@@ -566,46 +510,6 @@ def run_openfast(executable, run: RunFolder, *, timeout=None) -> float:
         raise OpenFastError(f"OpenFAST wrote no {run.outb.name}; run folder kept: {run.root}",
                             folder=run.root, log=tail)
     return wall
-
-
-def read_outb(path):
-    """Read an OpenFAST ``.outb`` (openfast-io) into SI channels (module docstring).
-
-    Parameters
-    ----------
-    path : str or Path
-
-    Returns
-    -------
-    pandas.DataFrame
-        ``time`` and the SI channels of :data:`CHANNELS` that the file has, then every
-        OpenFAST channel under its own name (OpenFAST units).
-
-    Raises
-    ------
-    InputError
-        When the file cannot be read or has no Time channel.
-    """
-    import pandas as pd
-    from openfast_io.FAST_output_reader import FASTOutputFile
-
-    path = Path(path)
-    if not path.is_file():
-        raise InputError("OpenFAST output not found", path=path)
-    try:
-        out = FASTOutputFile(str(path))
-    except Exception as exc:  # noqa: BLE001 - a damaged file is reported, not raised
-        raise InputError(f"cannot read the OpenFAST output: {type(exc).__name__}: {exc}",
-                         path=path) from None
-    names = list(out.info["attribute_names"])
-    raw = pd.DataFrame(np.asarray(out.data, float), columns=names)
-    if "Time" not in raw:
-        raise InputError("no Time channel in the OpenFAST output", path=path)
-    data = pd.DataFrame({"time": raw["Time"].to_numpy()})
-    for name, (_, si, scale) in CHANNELS.items():
-        if name in raw:
-            data[si] = raw[name].to_numpy() * scale
-    return pd.concat([data, raw], axis=1)
 
 
 @dataclass
@@ -787,7 +691,7 @@ def steady_initial_state(case, discon, wind_speed, *, phi_offset=0.0) -> Initial
     -------
     InitialState
     """
-    from ..rosco.reader import read_discon
+    from ..readers.discon import read_discon
     from .model import FowtModel
     from .run import initial_state
 
@@ -826,7 +730,7 @@ def initial_state_from_lin(paths, *, phi_offset=0.0, deflections=False) -> Initi
     InputError
         When a file lacks one of these variables.
     """
-    from ..inputs.openfast_lin import read_lin_file
+    from ..readers.openfast_lin import read_lin_file
 
     def pick(variables, pattern, path):
         for desc, value in zip(variables.description if variables else [],

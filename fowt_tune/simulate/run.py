@@ -99,7 +99,7 @@ def initial_state(model, discon, wind_speed, *, phi_offset=0.0, surface=None):
     Parameters
     ----------
     model : FowtModel
-    discon : fowt_tune.rosco.reader.DisconFile
+    discon : fowt_tune.readers.discon.DisconFile
     wind_speed : float
         [m/s]
     phi_offset : float
@@ -242,7 +242,7 @@ def simulate(model, discon_path, wind, waves=None, *, duration=600.0, dt=0.01,
     InputError
         For a missing DISCON.IN, non-positive duration or step, or inputs outside the model.
     """
-    from ..rosco.reader import read_discon
+    from ..readers.discon import read_discon
     from ..rosco.runner import library_path, run_child
     from .environment import WaveSpec
 

@@ -54,7 +54,7 @@ CHUNK_POINTS = 20_000
 def _source_files(case):
     files = [case.path]
     if case.source_kind == "openfast_lin":
-        from ..inputs.openfast_lin import expand_lin_globs
+        from ..readers.openfast_lin import expand_lin_globs
 
         files += expand_lin_globs(case.source)
     else:

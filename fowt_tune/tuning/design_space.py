@@ -294,7 +294,7 @@ def _ps_schedule(case, template):
     v = template.get("PS_WindSpeeds")
     if perf is None or v is None:
         return None
-    from ..aero.cp_file import read_cp_surface
+    from ..readers.cp_surface import read_cp_surface
     from ..aero.rotor import steady_schedule
 
     t = case.turbine

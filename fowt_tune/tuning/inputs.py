@@ -4,7 +4,7 @@ arrays of shape (V, n), variants × operating points.
 Operating points come from the case's sensitivity source: a table
 (:mod:`fowt_tune.inputs.table`), a ROSCO ``Cp_Ct_Cq.*.txt`` rotor-performance file (steady
 schedule and derivatives of :mod:`fowt_tune.aero.rotor`) or OpenFAST ``*.lin`` files
-(:mod:`fowt_tune.inputs.openfast_lin`). :func:`analysis_inputs` then gives
+(:mod:`fowt_tune.inputs.lin_sensitivities`). :func:`analysis_inputs` then gives
 :func:`fowt_tune.tuning.schedule.analyse` everything it needs; ``tune`` calls it with V = 1,
 ``batch`` with the variants of a study.
 """
@@ -83,7 +83,7 @@ def points_from_case(case, *, cp_surface=None, openfast_lin=None, wind_speeds=No
         Cp surface only: the operating wind speeds. [m/s]
     jobs : int, optional
         .lin files only: processes reading them at once (None: one per core;
-        :func:`fowt_tune.inputs.openfast_lin.operating_points_from_lin`).
+        :func:`fowt_tune.inputs.lin_sensitivities.operating_points_from_lin`).
 
     Returns
     -------
@@ -94,8 +94,9 @@ def points_from_case(case, *, cp_surface=None, openfast_lin=None, wind_speeds=No
     InputError
         For both or no sources, wind speeds with .lin files, or any error of the readers.
     """
-    from ..aero.cp_file import read_cp_surface
-    from ..inputs.openfast_lin import expand_lin_globs, operating_points_from_lin
+    from ..readers.cp_surface import read_cp_surface
+    from ..inputs.lin_sensitivities import operating_points_from_lin
+    from ..readers.openfast_lin import expand_lin_globs
 
     if cp_surface is not None and openfast_lin:
         raise InputError("give either --cp-surface or --openfast-lin, not both")

@@ -223,7 +223,7 @@ def _power_model(case, u, sigma_v):
     perf = getattr(case, "performance_file", None)
     if perf is None:
         return None
-    from ..aero.cp_file import read_cp_surface
+    from ..readers.cp_surface import read_cp_surface
     from ..aero.rotor import optimal_tsr, surface_spline
 
     t = case.turbine

@@ -131,7 +131,7 @@ def toolbox_parameters(turbine, cp_surface, controller_options=None) -> dict:
         rated_rotor_speed [rad/s], rated_power [W], rated_wind_speed [m/s],
         max_pitch_rate [rad/s], max_torque_rate [N·m/s], min_pitch [rad] (ROSCO's
         ``controller_params.min_pitch``).
-    cp_surface : fowt_tune.aero.cp_file.CpSurface
+    cp_surface : fowt_tune.readers.cp_surface.CpSurface
         The rotor performance tables (pitch [rad], tsr [-], cp, ct [-]).
     controller_options : dict, optional
         ROSCO tuning-YAML ``controller_params`` (modes, vs_minspd [rad/s], ps_percent [-],
@@ -389,7 +389,7 @@ def peak_shaving_min_pitch(cp_surface, wind_speed, tsr, pitch, min_pitch, ps_per
 
     Parameters
     ----------
-    cp_surface : fowt_tune.aero.cp_file.CpSurface
+    cp_surface : fowt_tune.readers.cp_surface.CpSurface
         Its ``ct`` table, ``pitch`` [rad] and ``tsr`` [-].
     wind_speed : array_like
         Steady schedule wind speeds (ROSCO's PS_WindSpeeds). [m/s]

@@ -138,7 +138,7 @@ def rosco_turbine_defaults(turbine, cp, options=None, toolbox_options=None) -> d
     cp : object
         The rotor performance tables: ``path`` and ``table_size`` (ROSCO's PerfTableSize,
         (number of pitch angles, number of tip-speed ratios)), e.g. a
-        ``fowt_tune.rosco.reader.CpTable``.
+        ``fowt_tune.readers.discon.CpTable``.
     toolbox_options : dict, optional
         The case's ``rosco_options`` (a ROSCO tuning YAML's controller_params and turbine
         extras): then the values are exactly ROSCO 2.10.6's toolbox's,
@@ -182,7 +182,7 @@ def rosco_turbine_defaults(turbine, cp, options=None, toolbox_options=None) -> d
 
 @functools.lru_cache(maxsize=64)
 def _turbine_defaults(key) -> dict:
-    from ..aero.cp_file import read_cp_surface
+    from ..readers.cp_surface import read_cp_surface
     from ..aero.rotor import (aero_derivatives, bisect_root, optimal_tsr, steady_schedule,
                               surface_spline)
 
@@ -482,7 +482,7 @@ def turbine_parameters(case) -> dict:
 
 @functools.lru_cache(maxsize=16)
 def _surface(path, mtime):
-    from ..aero.cp_file import read_cp_surface
+    from ..readers.cp_surface import read_cp_surface
 
     return read_cp_surface(path)
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.interpolate import RectBivariateSpline
 
-from fowt_tune.aero.cp_file import read_cp_surface
+from fowt_tune.readers.cp_surface import read_cp_surface
 from fowt_tune.aero.rotor import surface_spline
 from fowt_tune.aero.spline import BicubicSpline, interpolation_knots
 

@@ -19,7 +19,7 @@ try:
 finally:
     print("HEAVY:" + ",".join(sorted(m for m in sys.modules
                                      if m.split(".")[0] in ("pandas", "scipy")
-                                     or m == "fowt_tune.inputs.openfast_lin")))
+                                     or m == "fowt_tune.readers.openfast_lin")))
 '''
 
 
@@ -59,7 +59,7 @@ def _log_reads(monkeypatch, log):
     reads count too); return a function giving the (pid, path) pairs logged."""
     import os
 
-    from fowt_tune.inputs import openfast_lin
+    from fowt_tune.readers import openfast_lin
 
     real = openfast_lin.read_lin_file
 

@@ -24,7 +24,7 @@ from fowt_tune.core.rosco_loop import (
     transfer,
 )
 from fowt_tune.core.rosco_stability import stable_k_beta_interval
-from fowt_tune.rosco.reader import read_discon
+from fowt_tune.readers.discon import read_discon
 from fowt_tune.core.model import Gains, closed_loop
 from fowt_tune.core.modes import modal_analysis
 from fowt_tune.core.plant import plant_from_inputs
@@ -288,7 +288,7 @@ def test_minimum_pitch_table_clips_and_reevaluates(shipped):
     """PS_BldPitchMin of the shipped file lifts the pitch at 10.5 m/s (table 2.58°); the
     re-evaluated sensitivities are the surface's at the clipped pitch (central difference of
     Cp·v³/Omega at that pitch); a table source only gets the flag."""
-    from fowt_tune.aero.cp_file import read_cp_surface
+    from fowt_tune.readers.cp_surface import read_cp_surface
     from fowt_tune.aero.rotor import aero_derivatives
     from fowt_tune.tuning.operating_point import saturated_operating_points
 

@@ -138,7 +138,7 @@ CP_TEXT = (EXAMPLE_DIR / "Cp_Ct_Cq.IEA15MW.txt").read_text()
 @FAST
 @given(text=edited(CP_TEXT))
 def test_cp_file(tmp_path_factory, text):
-    from fowt_tune.aero.cp_file import BETZ_LIMIT, read_cp_surface
+    from fowt_tune.readers.cp_surface import BETZ_LIMIT, read_cp_surface
 
     path = tmp_path_factory.mktemp("cp") / "Cp.txt"
     path.write_text(text, encoding="utf-8", errors="surrogatepass")
@@ -173,7 +173,7 @@ LIN_TEXT = LIN_PATH.read_text()
 @SLOW
 @given(text=edited(LIN_TEXT))
 def test_openfast_lin(tmp_path_factory, text):
-    from fowt_tune.inputs.openfast_lin import read_lin_file
+    from fowt_tune.readers.openfast_lin import read_lin_file
 
     path = tmp_path_factory.mktemp("lin") / "x.1.lin"
     path.write_text(text, encoding="utf-8", errors="surrogatepass")

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from fowt_tune.inputs.errors import InputError
-from fowt_tune.inputs.openfast_lin import operating_points_from_lin, read_lin_file
+from fowt_tune.inputs.lin_sensitivities import operating_points_from_lin
+from fowt_tune.readers.openfast_lin import read_lin_file
 
 ROOT = Path(__file__).resolve().parents[2]
 REFERENCE = ROOT / "examples" / "iea15_volturnus" / "openfast_linearization_sensitivities.csv"

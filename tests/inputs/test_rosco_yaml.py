@@ -100,7 +100,7 @@ def test_platform_matches_published_numbers(model):
 
 
 def test_turbine_matches_rosco_discon(model, rosco_case, folder):
-    from fowt_tune.rosco.reader import read_discon
+    from fowt_tune.readers.discon import read_discon
 
     theirs = read_discon(folder / "IEA-15-240-RWT-UMaineSemi_DISCON.IN")  # ROSCO's own file
     t = rosco_case.data["turbine"]
@@ -210,7 +210,7 @@ def test_case_values_override_the_model(tmp_path, tuning_yaml):
 
 
 def test_schedule_on_rosco_yaml_loads_in_rosco(tmp_path, tuning_yaml):
-    from fowt_tune.rosco.reader import read_discon
+    from fowt_tune.readers.discon import read_discon
     from fowt_tune.rosco.runner import run_rosco
 
     out = tmp_path / "out"
@@ -339,7 +339,7 @@ def test_missing_openfast_io_names_the_extra(tmp_path, monkeypatch, folder):
 def test_platform_pitch_mode_closed_form(one_lin):
     from dataclasses import replace
 
-    from fowt_tune.inputs.openfast_lin import platform_pitch_mode
+    from fowt_tune.inputs.openfast_model import platform_pitch_mode
 
     # a 1-DOF oscillator written into a real file's structure: phi'' = -K/J phi - D/J phi'
     J, K, D = 5.6e10, 2.75e9, 3.0e9
@@ -355,7 +355,7 @@ def test_platform_pitch_mode_closed_form(one_lin):
 
 @pytest.fixture(scope="module")
 def one_lin(folder):
-    from fowt_tune.inputs.openfast_lin import read_lin_file
+    from fowt_tune.readers.openfast_lin import read_lin_file
 
     return read_lin_file(folder / "linearizations" / "lin_00.1.lin")
 
@@ -380,7 +380,7 @@ def test_diff_discon(tmp_path, folder):
 def test_lin_reader_without_openfast_io_names_the_extra(monkeypatch, folder):
     import sys
 
-    from fowt_tune.inputs.openfast_lin import read_lin_file
+    from fowt_tune.readers.openfast_lin import read_lin_file
 
     monkeypatch.setitem(sys.modules, "openfast_io.FAST_linearization_reader", None)
     with pytest.raises(InputError, match=r'pip install "fowt-tune\[openfast\]"'):
@@ -391,7 +391,8 @@ def test_pitch_rotation_point_matches_openfast_mode_shape(model, folder):
     """The platform pitches about the point its surge-pitch mode rotates about: OpenFAST's
     own linearized platform-pitch mode (full A matrix) has surge/pitch = 5.5-6.2 m above
     16 m/s, where the rotor couples least, and the derived rotation point gives 5.55 m."""
-    from fowt_tune.inputs.openfast_lin import PLATFORM_PITCH_STATE, read_lin_file
+    from fowt_tune.inputs.openfast_model import PLATFORM_PITCH_STATE
+    from fowt_tune.readers.openfast_lin import read_lin_file
 
     derived = -model.details["pitch_rotation_point"].value
     ratios = []

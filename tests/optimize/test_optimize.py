@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from fowt_tune.inputs.case import load_case
-from fowt_tune.rosco.reader import parse_discon, read_discon
+from fowt_tune.readers.discon import parse_discon, read_discon
 from fowt_tune.tuning import optimize as opt
 from fowt_tune.tuning.prediction import predict
 
@@ -76,7 +76,7 @@ def test_default_design_keeps_the_templates_filters(problem, rosco):
 def test_peak_shaving_holds_the_thrust(case, problem):
     """The steady thrust with the pitch at max(steady pitch, PS_BldPitchMin) stays within
     ps_percent of the largest steady thrust (Ct from the surface, independently)."""
-    from fowt_tune.aero.cp_file import read_cp_surface
+    from fowt_tune.readers.cp_surface import read_cp_surface
     from fowt_tune.aero.rotor import surface_spline
 
     s = problem.space.ps_schedule

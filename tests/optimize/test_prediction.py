@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from fowt_tune.inputs.case import load_case
-from fowt_tune.rosco.reader import read_discon
+from fowt_tune.readers.discon import read_discon
 from fowt_tune.tuning import prediction as pr
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -97,7 +97,7 @@ def test_ms_is_the_peak_over_the_grid(context, rosco):
 def test_mean_power_without_turbulence_is_the_steady_power(case, context, rosco):
     """sigma -> 0: rated power where the pitch is free; the Cp power where the peak-shaving
     floor holds the pitch above the steady pitch (closed form on the Cp surface)."""
-    from fowt_tune.aero.cp_file import read_cp_surface
+    from fowt_tune.readers.cp_surface import read_cp_surface
     from fowt_tune.aero.rotor import surface_spline
 
     calm = pr._power_model(case, context.wind_speed, np.full(len(context.wind_speed), 1e-6))

@@ -23,7 +23,7 @@ import pytest
 from click.testing import CliRunner
 
 from fowt_tune.outputs import plots
-from fowt_tune.rosco.reader import read_discon
+from fowt_tune.readers.discon import read_discon
 
 from tests.conftest import EXAMPLE_CASE, ROOT, ROSCO_SHIPPED_DISCON
 

@@ -11,7 +11,7 @@ import pytest
 from click.testing import CliRunner
 
 from fowt_tune.cli.main import main
-from fowt_tune.rosco.reader import read_discon
+from fowt_tune.readers.discon import read_discon
 from fowt_tune.rosco.runner import run_rosco
 from tests.conftest import EXAMPLE_CASE, EXAMPLE_DIR, ROSCO_SHIPPED_DISCON
 

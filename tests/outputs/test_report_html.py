@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from fowt_tune.rosco.reader import read_discon
+from fowt_tune.readers.discon import read_discon
 
 from tests.conftest import EXAMPLE_CASE, ROSCO_SHIPPED_DISCON
 

@@ -5,7 +5,7 @@ import pytest
 import yaml
 
 from fowt_tune.rosco.header import header_schedule, parse_header_schedule, target_per_point
-from fowt_tune.rosco.reader import read_discon
+from fowt_tune.readers.discon import read_discon
 from fowt_tune.rosco.verify import declared_target
 
 from ..conftest import ROOT

@@ -10,8 +10,8 @@ import yaml
 from click.testing import CliRunner
 
 from fowt_tune.cli.main import main
-from fowt_tune.aero.cp_file import read_cp_surface
-from fowt_tune.rosco.reader import read_discon
+from fowt_tune.readers.cp_surface import read_cp_surface
+from fowt_tune.readers.discon import read_discon
 from tests.conftest import EXAMPLE_DIR
 
 

@@ -9,8 +9,8 @@ from click.testing import CliRunner
 
 from fowt_tune.cli.check import check
 from fowt_tune.rosco.check import check_discon, failed
-from fowt_tune.aero.cp_file import read_cp_surface
-from fowt_tune.rosco.reader import parse_discon, read_discon, split_words
+from fowt_tune.readers.cp_surface import read_cp_surface
+from fowt_tune.readers.discon import parse_discon, read_discon, split_words
 from fowt_tune.inputs.errors import InputError
 
 from .test_writer import CP_SRC, TEMPLATE, make_result, write_discon
@@ -54,7 +54,7 @@ def test_a_line_is_split_once_into_the_words_rosco_finds():
     from hypothesis import given, settings
     from hypothesis import strategies as st
 
-    from fowt_tune.rosco.reader import MAX_LINE_LENGTH, _scan_line
+    from fowt_tune.readers.discon import MAX_LINE_LENGTH, _scan_line
 
     pieces = st.sampled_from(["1.5", "x", "Fl_Kp", "!", " ", "  ", ",", ";", "'", '"', "\t",
                               "!!", "#", "-2", "1*3", "a" * 250, "b" * 1200])

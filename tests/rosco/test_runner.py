@@ -9,7 +9,7 @@ import pytest
 from click.testing import CliRunner
 
 from fowt_tune.cli.check import check  # noqa: E402
-from fowt_tune.rosco.reader import read_discon  # noqa: E402
+from fowt_tune.readers.discon import read_discon  # noqa: E402
 from fowt_tune.rosco.runner import SWAP_SIZE, run_rosco  # noqa: E402
 from fowt_tune.rosco.writer import owned_parameters, patch_template  # noqa: E402
 

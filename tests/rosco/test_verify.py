@@ -5,7 +5,7 @@ from click.testing import CliRunner
 
 from fowt_tune.inputs.case import load_case
 from fowt_tune.cli.main import main
-from fowt_tune.rosco.reader import read_discon
+from fowt_tune.readers.discon import read_discon
 from fowt_tune.rosco.verify import verify_discon
 from fowt_tune.outputs.files import tuning_files, write_outputs
 from fowt_tune.tuning.schedule import tune

@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 
 from fowt_tune.rosco.check import check_discon
 from fowt_tune.core.convention import to_rosco
-from fowt_tune.rosco.reader import ROSCO_PARAMETERS, parse_discon, read_discon
+from fowt_tune.readers.discon import ROSCO_PARAMETERS, parse_discon, read_discon
 from fowt_tune.rosco.writer import (FORMAT_RTOL, OWNED_PARAMETERS, choose_fl_filters, filter_report,
                                      fl_filter_response, format_number, owned_parameters,
                                      patch_template, render_discon, rosco_turbine_defaults)
@@ -227,7 +227,7 @@ def test_bad_schedules_are_input_errors(tmp_path):
 
 
 def test_gearbox_ratio_scales_hss_values():
-    from fowt_tune.aero.cp_file import read_cp_surface
+    from fowt_tune.readers.cp_surface import read_cp_surface
 
     cp = read_cp_surface(CP_SRC, strict=True)
     t1 = make_result().case.turbine

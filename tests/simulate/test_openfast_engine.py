@@ -13,7 +13,7 @@ import pytest
 import openfast_io  # noqa: F401,E402  (a test dependency: missing is a failure)
 import rosco  # noqa: F401,E402  (a test dependency: missing is a failure)
 
-from fowt_tune.rosco.reader import read_discon  # noqa: E402
+from fowt_tune.readers.discon import read_discon  # noqa: E402
 from fowt_tune.rosco.runner import library_path  # noqa: E402
 from fowt_tune.inputs.errors import InputError  # noqa: E402
 from fowt_tune.simulate.environment import parse_waves, parse_wind  # noqa: E402

@@ -76,7 +76,7 @@ def _last_period(data):
 
 
 def test_rotor_speed_is_rated(flight):
-    from fowt_tune.rosco.reader import read_discon
+    from fowt_tune.readers.discon import read_discon
 
     data, _, _ = flight
     assert data.time.iloc[-1] == pytest.approx(60.0)
@@ -88,7 +88,7 @@ def test_rotor_speed_is_rated(flight):
 
 
 def test_platform_tilt_is_openfast_steady_tilt(flight):
-    from fowt_tune.inputs.openfast_lin import read_lin_file
+    from fowt_tune.readers.openfast_lin import read_lin_file
 
     data, _, _ = flight
     last, _ = _last_period(data)

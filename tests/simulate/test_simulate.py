@@ -10,6 +10,7 @@ import pytest
 from click.testing import CliRunner
 
 from fowt_tune.inputs.errors import InputError
+from fowt_tune.readers.wamit import read_wamit_excitation
 from fowt_tune.simulate import environment as env
 from fowt_tune.simulate import stats
 
@@ -177,7 +178,7 @@ def test_jonswap_spectrum_integrates_to_hs():
 
 
 def test_wamit_pitch_excitation_scaling():
-    exc = env.read_wamit_excitation(WAMIT)
+    exc = read_wamit_excitation(WAMIT)
     assert len(exc.omega) == 100 and np.all(np.diff(exc.omega) > 0)
     # the file's first T = 125.66 s row: |X| = 108.2447, phase 96.278 deg (Re/Im consistent)
     assert exc.omega[0] == pytest.approx(2 * math.pi / 125.6637, rel=1e-6)
@@ -198,7 +199,7 @@ def test_wamit_pitch_excitation_scaling():
 
 def test_missing_wamit_file(tmp_path):
     with pytest.raises(InputError, match="not found"):
-        env.read_wamit_excitation(tmp_path / "none.3")
+        read_wamit_excitation(tmp_path / "none.3")
 
 
 def test_del_and_bilinear_damage_of_a_sine():
@@ -221,7 +222,7 @@ from fowt_tune.cli.main import schedule as schedule_cmd  # noqa: E402
 #: them unless the finding is accepted).
 ALLOW = ["--allow", "unstable", "--allow", "damping_below_target", "--allow", "sign"]
 from fowt_tune.cli.simulate import simulate as simulate_cmd  # noqa: E402
-from fowt_tune.rosco.reader import read_discon  # noqa: E402
+from fowt_tune.readers.discon import read_discon  # noqa: E402
 from fowt_tune.rosco.runner import library_path  # noqa: E402
 from fowt_tune.simulate.model import FowtModel, linear_closed_loop  # noqa: E402
 from fowt_tune.simulate.run import initial_state, simulate  # noqa: E402
@@ -292,7 +293,7 @@ def test_halving_dt_changes_statistics_by_less_than_1_percent(model, tunings):
     """Default dt = 0.01 s against 0.005 s, turbulent wind and JONSWAP sea, 120 s (measured:
     largest change 0.41 %, the platform-pitch std; 0.02 s against 0.01 s changes it 1.07 %).
     The step is also ROSCO's sampling period, so this covers its discrete filters too."""
-    exc = env.read_wamit_excitation(WAMIT)
+    exc = read_wamit_excitation(WAMIT)
     wind, waves = env.parse_wind("kaimal:20,B,seed=2"), env.parse_waves("jonswap:1.5,11,2,seed=2")
     runs = [simulate(model, tunings["zeta"], wind, waves, duration=120.0, dt=dt, excitation=exc)
             for dt in (0.01, 0.005)]

@@ -12,7 +12,7 @@ from click.testing import CliRunner
 
 from fowt_tune.cli.main import main
 from fowt_tune.inputs.errors import InputError
-from fowt_tune.rosco.reader import read_discon
+from fowt_tune.readers.discon import read_discon
 from fowt_tune.tuning.below_rated import apply_below_rated_policy
 from tests.conftest import EXAMPLE_DIR
 

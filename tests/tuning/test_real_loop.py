@@ -99,7 +99,7 @@ def test_check_case_on_the_shipped_file_is_stable_everywhere_above_rated():
     assert not rows.stable_ideal[rows.wind_speed <= 14].any()
     # the same loop built independently from the file's values
     from fowt_tune.core.rosco_loop import gains_from_discon
-    from fowt_tune.rosco.reader import read_discon
+    from fowt_tune.readers.discon import read_discon
 
     disc = read_discon(SHIPPED)
     inputs = analysis_inputs(load_case(CASE))
@@ -116,7 +116,7 @@ def test_quickstart_is_stable_on_the_loop_it_writes(quickstart, tmp_path):
     """The README quick start: the coupled design is stable at every above-rated point of
     the loop ROSCO runs with the written DISCON.IN (read back, its own filters)."""
     from fowt_tune.outputs.files import tuning_files, write_outputs
-    from fowt_tune.rosco.reader import read_discon
+    from fowt_tune.readers.discon import read_discon
     from fowt_tune.rosco.verify import verify_discon
 
     f = quickstart.frame[quickstart.frame.above_rated]
@@ -255,7 +255,7 @@ def test_speed_pi_filtered_places_the_pi_on_the_loop_of_the_file():
     smallest 0.19 against 0.04)."""
     from fowt_tune.core.laws import speed_pi_gains
     from fowt_tune.core.rosco_pi import filtered_speed_pi_gains
-    from fowt_tune.rosco.reader import read_discon
+    from fowt_tune.readers.discon import read_discon
     from tests.conftest import ROOT
 
     filtered = tune(load_case(CASE, overrides={"control.speed_pi": "filtered"}))

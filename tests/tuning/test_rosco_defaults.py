@@ -20,8 +20,8 @@ import moorpy  # noqa: F401,E402  (a test dependency: missing is a failure)
 from fowt_tune.cli.main import main  # noqa: E402
 from fowt_tune.inputs.case import load_case  # noqa: E402
 from fowt_tune.rosco.diff import diff_discon  # noqa: E402
-from fowt_tune.rosco.reader import read_discon  # noqa: E402
-from fowt_tune.aero.cp_file import read_cp_surface  # noqa: E402
+from fowt_tune.readers.discon import read_discon  # noqa: E402
+from fowt_tune.readers.cp_surface import read_cp_surface  # noqa: E402
 from fowt_tune.rosco.writer import OWNED_PARAMETERS  # noqa: E402
 from fowt_tune.tuning.rosco_defaults import PRINTED_DECIMALS, toolbox_parameters  # noqa: E402
 
@@ -148,7 +148,7 @@ def test_schedule_discon_has_toolbox_minimum_speed_and_peak_shaving(ours):
     """Spot values against the YAML itself: VS_MinOMSpd = vs_minspd·N_g (0.5236 rad/s, N_g 1),
     PS_Mode 1 and a minimum pitch above fine pitch near rated (peak shaving, ps_percent 0.8),
     the tower notch at twr_freq = 3.355 rad/s on the tower-top signal."""
-    from fowt_tune.rosco.reader import read_discon
+    from fowt_tune.readers.discon import read_discon
 
     p = read_discon(ours / "DISCON.IN").parameters
     assert math.isclose(p["VS_MinOMSpd"].value, 0.523598775, rel_tol=1e-9)

@@ -77,11 +77,12 @@ def model_of(params: dict, flight: dict):
 
 def fly(params: dict, flight: dict):
     """Run one flight; returns the SimulationResult."""
+    from fowt_tune.readers.wamit import read_wamit_excitation
     from fowt_tune.simulate import environment as env
     from fowt_tune.simulate.run import simulate
 
     waves = env.parse_waves(flight["waves"])
-    excitation = (env.read_wamit_excitation(WAMIT) if waves.kind in ("regular", "jonswap")
+    excitation = (read_wamit_excitation(WAMIT) if waves.kind in ("regular", "jonswap")
                   else None)
     return simulate(model_of(params, flight), HERE / f"{flight['discon']}_DISCON.IN",
                     env.parse_wind(flight["wind"]), waves, duration=flight["duration"],

@@ -11,7 +11,7 @@ line number, so duplicates and unknown names can be reported. It never raises on
 problems are stored on each :class:`Parameter` (``error``) for :mod:`fowt_tune.rosco.check`.
 
 ROSCO's rotor performance text file (``Cp_Ct_Cq.*.txt``) has one reader,
-:func:`fowt_tune.aero.cp_file.read_cp_surface` (``strict=True`` reads it as ROSCO does).
+:func:`fowt_tune.readers.cp_surface.read_cp_surface` (``strict=True`` reads it as ROSCO does).
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..aero.cp_file import fortran_real as _parse_float
+from .cp_surface import fortran_real as _parse_float
 from ..inputs.errors import InputError
 
 #: Line length ROSCO keeps (``MaxLineLength``). [characters]

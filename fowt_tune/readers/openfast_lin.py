@@ -1,27 +1,11 @@
-"""Sensitivities from OpenFAST linearization files (``*.lin``, text format), read with
-NREL's openfast-io (``FAST_linearization_reader``; the ``openfast`` extra).
+"""OpenFAST linearization files (``*.lin``, text format), read with NREL's openfast-io
+(``FAST_linearization_reader``; the ``openfast`` extra).
 
 OpenFAST writes one file per linearization time, ``<root>.<k>.lin``; a periodic steady state
 is usually linearized at several rotor azimuths (k = 1..12 here), and each wind speed is a
-separate run (``<root>``). :func:`operating_points_from_lin` groups the files of a run,
-averages the rotor-level entries over azimuth and reads:
-
-- ``dFa/dV``, ``dTa/dV``: D[RtAeroFxh, HWindSpeed], D[RtAeroMxh, HWindSpeed] (the
-  InflowWind extended input "horizontal wind speed (steady/uniform wind)");
-- ``dFa/dbeta``, ``dTa/dbeta``: D[., collective blade-pitch command] (ElastoDyn extended
-  input);
-- ``dFa/dOmega``, ``dTa/dOmega``: C[., first time derivative of the variable-speed
-  generator DOF (DOF_GeAz)].
-
-The ElastoDyn generator DOF is the generator azimuth referred to the **low-speed** shaft:
-ElastoDyn computes the rotor power as ``(QD(DOF_GeAz) + QD(DOF_DrTr)) * LSShftMxa`` and the
-HSS power as ``HSShftTq * GBRatio * QD(DOF_GeAz)``, so its rate is the rotor (LSS) speed
-(plus the drivetrain-torsion rate, which is a separate state), and C[., QD_GeAz] is already a
-derivative per rotor speed: no gearbox conversion is applied. (The state's operating point
-equals the header's rotor speed, e.g. 0.3516 rad/s in the IEA-15 files.)
-
-Rows and columns are found by their descriptions, never by position. Outputs in kN or kN-m
-are converted to N, N-m.
+separate run (``<root>``, :func:`run_key`). :func:`read_lin_file` returns the header values,
+the variable tables and the state-space matrices of one file, in the units of the
+descriptions; what fowt-tune derives from them is in :mod:`fowt_tune.inputs.lin_sensitivities`.
 """
 
 from __future__ import annotations
@@ -33,18 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError, read_user_text
-from .table import OperatingPoints
-
-#: Descriptions (lower case, substring match) of the columns we need.
-WIND_INPUT = ("extended input: horizontal wind speed", "hwindspeed")
-PITCH_INPUT = ("extended input: collective blade-pitch command",)
-GENERATOR_SPEED_STATE = ("first time derivative of variable speed generator dof",)
-THRUST_OUTPUT = "RtAeroFxh"
-TORQUE_OUTPUT = "RtAeroMxh"
-
-_UNIT_SCALE = {"n": 1.0, "kn": 1e3, "mn": 1e6, "n-m": 1.0, "n*m": 1.0, "nm": 1.0,
-               "n.m": 1.0, "kn-m": 1e3, "kn*m": 1e3, "knm": 1e3, "kn.m": 1e3, "mn-m": 1e6}
+from ..inputs.errors import InputError, read_user_text
 
 _ROW = re.compile(r"^\s*(\d+)\s+(\S+?,\s*\S+?,\s*\S+|\S+)\s+([TF])\s+(-?\d+)\s+(.*?)\s*$")
 _MATRIX = re.compile(r"^\s*(A|B|C|D|dUdu|dUdy)\s*:\s*(\d+)\s*x\s*(\d+)\s*$")
@@ -268,7 +241,7 @@ def read_lin_file(path) -> LinFile:
         version, or a table or matrix that does not match the header's sizes; with the line
         where possible. Also when openfast-io is not installed (``fowt-tune[openfast]``).
     """
-    from .errors import require_extra
+    from ..inputs.errors import require_extra
 
     path = Path(path)
     text = read_user_text(path, "linearization file", errors="replace")
@@ -330,151 +303,23 @@ def _check_shapes(lin: LinFile, nx, nu, ny):
                              f"header's sizes give {shape[0]} x {shape[1]}", path=lin.path)
 
 
-# --------------------------------------------------------------------------- lookup
-
-
-def _find(descriptions, patterns, what, path, hint):
-    for i, desc in enumerate(descriptions):
-        low = desc.lower()
-        if any(p in low for p in patterns):
-            return i
-    raise InputError(f"no {what} whose description contains '{patterns[0]}' ({hint})",
-                     path=path)
-
-
-def _find_output(lin: LinFile, name: str):
-    """Row index of output ``name`` (e.g. RtAeroFxh) and its scale to N or N-m."""
-    if lin.y is None:
-        raise InputError(f"the file has no outputs; '{name}' is needed (set LinOutputs = 1 "
-                         f"and add it to AeroDyn's OutList)", path=lin.path)
-    for i, desc in enumerate(lin.y.description):
-        label, _, unit = desc.partition(",")
-        if label.split() and label.split()[-1].lower() == name.lower():
-            unit = unit.strip().strip("()").strip().lower().replace(" ", "")
-            if unit not in _UNIT_SCALE:
-                raise InputError(f"output '{desc}': unknown unit '{unit}' (expected N, kN, "
-                                 f"N-m or kN-m)", path=lin.path)
-            return i, _UNIT_SCALE[unit]
-    raise InputError(f"no output '{name}' (add {name} to AeroDyn's OutList and "
-                     f"relinearize with LinOutputs = 1)", path=lin.path)
-
-
-def _input_scale(desc: str, path):
-    unit = desc.rsplit(",", 1)[-1].strip().lower() if "," in desc else ""
-    if unit in ("rad", "m/s"):
-        return 1.0
-    if unit == "deg":
-        return 180.0 / np.pi  # d(out)/d(deg) -> d(out)/d(rad)
-    raise InputError(f"input '{desc}': unexpected unit '{unit}'", path=path)
-
-
-@dataclass
-class _Point:
-    wind_speed: float
-    rotor_speed: float
-    pitch: float
-    values: dict
-    path: Path
-
-
-def _point_of(lin: LinFile) -> _Point:
-    """The six derivatives of one file (SI, per rotor speed)."""
-    path = lin.path
-    if lin.u is None or lin.D is None:
-        raise InputError("the file has no inputs / D matrix (linearize with LinInputs = 1)",
-                         path=path)
-    if lin.x is None or lin.C is None:
-        raise InputError("the file has no continuous states / C matrix", path=path)
-    iv = _find(lin.u.description, WIND_INPUT, "input", path,
-               "InflowWind's extended input HWindSpeed; linearize with LinInputs = 1")
-    ib = _find(lin.u.description, PITCH_INPUT, "input", path,
-               "ElastoDyn's extended collective-pitch input; linearize with LinInputs = 1")
-    iw = _find(lin.x.description, GENERATOR_SPEED_STATE, "state", path,
-               "ElastoDyn's generator DOF must be enabled: GenDOF = True")
-    fx, fx_scale = _find_output(lin, THRUST_OUTPUT)
-    mx, mx_scale = _find_output(lin, TORQUE_OUTPUT)
-    v_scale = _input_scale(lin.u.description[iv], path)
-    b_scale = _input_scale(lin.u.description[ib], path)
-    pitch = lin.u.op[ib] / b_scale if b_scale != 1.0 else lin.u.op[ib]
-    wind = lin.wind_speed if lin.wind_speed is not None else lin.u.op[iv]
-    rotor = lin.rotor_speed if lin.rotor_speed is not None else lin.x.op[iw]
-    values = {
-        "dTa_dOmega": lin.C[mx, iw] * mx_scale,
-        "dTa_dV": lin.D[mx, iv] * mx_scale * v_scale,
-        "dTa_dbeta": lin.D[mx, ib] * mx_scale * b_scale,
-        "dFa_dOmega": lin.C[fx, iw] * fx_scale,
-        "dFa_dV": lin.D[fx, iv] * fx_scale * v_scale,
-        "dFa_dbeta": lin.D[fx, ib] * fx_scale * b_scale,
-    }
-    return _Point(float(wind), float(rotor), float(pitch), values, path)
-
-
 _RUN = re.compile(r"^(.*)\.(\d+)\.lin$", re.IGNORECASE)
 
 
-def _run_key(path: Path) -> str:
-    match = _RUN.match(path.name)
-    return str(path.parent / match.group(1)) if match else str(path)
-
-
-def operating_points_from_lin(paths, source: str = "", *, jobs=1) -> OperatingPoints:
-    """Aerodynamic sensitivities from OpenFAST linearization files.
-
-    Files named ``<root>.<k>.lin`` with the same ``<root>`` (one OpenFAST run, k = azimuth
-    index) form one operating point; its entries are averaged over the files (azimuths).
-    Points are sorted by wind speed.
+def run_key(path: Path) -> str:
+    """The run a linearization file belongs to: ``<folder>/<root>`` of ``<root>.<k>.lin``.
 
     Parameters
     ----------
-    paths : iterable of str or Path
-        The ``*.lin`` files (globs already expanded).
-    source : str
-        Provenance text (default: a summary of the files).
-    jobs : int, optional
-        Processes reading the files at once (Linux; None: one per core;
-        :func:`map_lin_files`). The points, and the error for a bad file, are the same for
-        every value.
+    path : Path
 
     Returns
     -------
-    OperatingPoints
-        Wind speed [m/s] (header), rotor speed [rad/s] (header, averaged), pitch [rad]
-        (collective-pitch input operating point, averaged) and the six derivatives in SI,
-        per rotor (LSS) speed (see the module docstring for the rows and columns used).
-
-    Raises
-    ------
-    InputError
-        For no files, an unreadable file or another format, a missing description (named),
-        files of one run at different wind speeds, or two runs at the same wind speed.
+    str
+        The path without the ``.<k>.lin`` suffix (the path itself for other names).
     """
-    if isinstance(paths, (str, Path)):
-        paths = [paths]
-    paths = [Path(p) for p in paths]
-    if not paths:
-        raise InputError("no OpenFAST linearization files given")
-    groups = {}
-    ordered = sorted(paths, key=str)
-    for path, point in zip(ordered, map_lin_files(_point_of, ordered, jobs=jobs)):
-        groups.setdefault(_run_key(path), []).append(point)
-    points = [_average(group) for group in groups.values()]
-    points.sort(key=lambda p: p.wind_speed)
-    for a, b in zip(points, points[1:]):
-        if abs(a.wind_speed - b.wind_speed) < 1e-6:
-            raise InputError(f"two runs at the same wind speed {a.wind_speed:g} m/s: {a.path} "
-                             f"and {b.path}; give one run per operating point", path=b.path)
-    columns = {
-        "wind_speed": [p.wind_speed for p in points],
-        "rotor_speed": [p.rotor_speed for p in points],
-        "pitch": [p.pitch for p in points],
-    }
-    for name in points[0].values:
-        columns[name] = [p.values[name] for p in points]
-    if not source:
-        n_files = len(paths)
-        source = (f"OpenFAST linearization: {n_files} files, {len(points)} operating points "
-                  f"(azimuth-averaged), e.g. {paths[0]}")
-    return OperatingPoints.from_columns(columns, source=source)
+    match = _RUN.match(path.name)
+    return str(path.parent / match.group(1)) if match else str(path)
 
 
 def map_lin_files(function, paths, *, jobs=1) -> list:
@@ -518,17 +363,6 @@ def map_lin_files(function, paths, *, jobs=1) -> list:
                        chunks, jobs=jobs)
 
 
-def _average(group) -> _Point:
-    winds = np.array([p.wind_speed for p in group])
-    if np.ptp(winds) > 1e-3:
-        i = int(np.argmax(np.abs(winds - winds[0])))
-        raise InputError(f"files of one run disagree on the wind speed: {winds[0]:g} m/s in "
-                         f"{group[0].path}, {winds[i]:g} m/s here", path=group[i].path)
-    values = {k: float(np.mean([p.values[k] for p in group])) for k in group[0].values}
-    return _Point(float(winds.mean()), float(np.mean([p.rotor_speed for p in group])),
-                  float(np.mean([p.pitch for p in group])), values, group[0].path)
-
-
 def expand_lin_globs(patterns):
     """Expand shell-style patterns into a sorted list of existing .lin files.
 
@@ -559,47 +393,3 @@ def expand_lin_globs(patterns):
             files.append(Path(text))
     # the same file given twice (two overlapping globs) counts once
     return list(dict.fromkeys(files))
-
-
-#: Description (lower case, substring) of ElastoDyn's platform pitch state.
-PLATFORM_PITCH_STATE = "platform pitch tilt rotation dof"
-
-
-def platform_pitch_mode(lin: LinFile):
-    """Frequency and damping ratio of the platform-pitch mode of a linearized model.
-
-    The mode is the oscillatory eigenvalue of A whose eigenvector has the largest platform
-    pitch share among the ElastoDyn position states (``ED ... DOF``, not their derivatives);
-    A includes everything OpenFAST linearized (structure, hydrodynamic radiation states,
-    mooring, aerodynamics).
-
-    Parameters
-    ----------
-    lin : LinFile
-        A linearization with its A matrix and state descriptions.
-
-    Returns
-    -------
-    tuple of float
-        (natural frequency |lambda| [rad/s], damping ratio -Re(lambda)/|lambda| [-]).
-
-    Raises
-    ------
-    InputError
-        If the file has no A matrix or no platform pitch state.
-    """
-    if lin.A is None or lin.x is None:
-        raise InputError("the file has no A matrix / continuous states", path=lin.path)
-    ip = next((i for i, d in enumerate(lin.x.description)
-               if PLATFORM_PITCH_STATE in d.lower() and "derivative" not in d.lower()), None)
-    if ip is None:
-        raise InputError(f"no state whose description contains '{PLATFORM_PITCH_STATE}' "
-                         "(enable ElastoDyn's PtfmPDOF)", path=lin.path)
-    positions = [i for i, d in enumerate(lin.x.description)
-                 if d.startswith("ED ") and "derivative" not in d.lower()]
-    values, vectors = np.linalg.eig(lin.A)
-    oscillatory = np.flatnonzero(values.imag > 1e-9)
-    share = (np.abs(vectors[ip, oscillatory])
-             / np.linalg.norm(vectors[np.ix_(positions, oscillatory)], axis=0))
-    k = oscillatory[int(np.argmax(share))]
-    return float(abs(values[k])), float(-values[k].real / abs(values[k]))

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from fowt_tune.inputs.errors import InputError
-from fowt_tune.aero.cp_file import read_cp_surface
+from fowt_tune.readers.cp_surface import read_cp_surface
 from fowt_tune.aero.rotor import (
     REGION_ABOVE_RATED, REGION_BELOW_RATED, REGION_TORQUE_LIMITED, aero_derivatives,
     optimal_tsr, steady_schedule)
@@ -509,7 +509,7 @@ def test_one_match_per_line_equals_the_token_by_token_reading():
     from hypothesis import given, settings
     from hypothesis import strategies as st
 
-    from fowt_tune.aero.cp_file import fortran_real, fortran_reals
+    from fowt_tune.readers.cp_surface import fortran_real, fortran_reals
 
     @settings(max_examples=400, deadline=None)
     @given(st.lists(_token_strategy(), max_size=6), st.sampled_from([" ", "  ", "\t", " \t "]),
