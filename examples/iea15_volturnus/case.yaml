@@ -23,6 +23,7 @@ platform:
   pitch_quadratic_damping: 1.68e10  # N.m.s^2/rad^2, viscous drag: HydroDyn AddBQuad(5,5) of
                                   # ROSCO 2.10.6's UMaineSemi model (simulate only)
 sensitivities: openfast_linearization_sensitivities.csv
+plant_model: plant_model.npz          # full-order plant (fowt-tune plant, from ROSCO's .lin)
 performance_file: Cp_Ct_Cq.IEA15MW.txt   # for ROSCO (PerfFileName, wind-speed estimator)
 control:
   zeta_rot: 1.0                   # -   (ROSCO's IEA-15 example)

@@ -25,7 +25,8 @@ LAZY_COMMANDS = {"init": (".init", "init"), "sensitivities": (".sensitivities", 
                  "plot": (".plot", "plot"), "step": (".plot", "step"),
                  "simulate": (".simulate", "simulate"),
                  "upgrade-model": (".upgrade_model", "upgrade_model"),
-                 "optimize": (".optimize", "optimize")}
+                 "optimize": (".optimize", "optimize"),
+                 "plant": (".plant", "plant"), "predict": (".predict", "predict")}
 
 
 class _LazyGroup(click.Group):

@@ -153,6 +153,30 @@ SCHEMA = {
         "min_rotor_speed": Spec("float", None, "rad/s", "Minimum rotor speed (ROSCO "
                                 "VS_MinOMSpd / N_g). Default 0.", minimum=0.0),
     },
+    "site": {
+        "turbulence": Spec("choice", "B", "", "IEC 61400-1 turbulence category of the normal "
+                           "turbulence model (I_ref 0.18/0.16/0.14/0.12) for the spectral "
+                           "predictions.", choices=("A+", "A", "B", "C")),
+        "turbulence_intensity": Spec("float", None, "-", "sigma_u/V at every wind speed "
+                                     "instead of the category's NTM.", positive=True),
+        "iec_class": Spec("choice", "I", "", "IEC wind class (annual mean 10/8.5/7.5 m/s, "
+                          "Rayleigh distribution) for lifetime-weighted results.",
+                          choices=("I", "II", "III")),
+        "wave_height": Spec("schedule", {"wind_speed": [4.0, 6.0, 8.0, 10.0, 12.0, 14.0, 16.0,
+                                                        18.0, 20.0, 22.0, 24.0],
+                                         "value": [1.10, 1.18, 1.32, 1.54, 1.84, 2.19, 2.60,
+                                                   3.06, 3.62, 4.03, 4.52]},
+                            "m", "Significant wave height of the JONSWAP sea per wind speed "
+                            "(default: WEIS 2.0's normal sea state table).", minimum=0.0),
+        "wave_period": Spec("schedule", {"wind_speed": [4.0, 6.0, 8.0, 10.0, 12.0, 14.0, 16.0,
+                                                        18.0, 20.0, 22.0, 24.0],
+                                         "value": [8.52, 8.31, 8.01, 7.65, 7.44, 7.46, 7.64,
+                                                   8.05, 8.52, 8.99, 9.45]},
+                            "s", "JONSWAP peak period per wind speed (default: WEIS 2.0's).",
+                            positive=True),
+        "wave_gamma": Spec("float", 3.3, "-", "JONSWAP peak enhancement factor.",
+                           minimum=1.0),
+    },
     "torque_compensation_limit": {
         "max_torque_fraction": Spec("float", REQUIRED, "-", "Largest compensation torque "
                                     "amplitude as a fraction of rated generator torque.",
@@ -185,7 +209,8 @@ SCHEMA = _with_limits(SCHEMA)
 
 SOURCE_KEYS = ("sensitivities", "cp_surface", "openfast_lin")
 TOP_LEVEL = ("turbine", "platform", "control") + SOURCE_KEYS + (
-    "name", "description", "cp_surface_options", "performance_file", "rosco_tuning")
+    "name", "description", "cp_surface_options", "performance_file", "rosco_tuning", "site",
+    "plant_model")
 
 
 @dataclass(frozen=True)
@@ -226,6 +251,18 @@ class Platform:
     pitch_damping: float
     pitch_stiffness: float
     pitch_quadratic_damping: float = 0.0
+
+
+@dataclass(frozen=True)
+class Site:
+    """Wind and sea of the spectral predictions (SI). See :data:`SCHEMA` ``site``."""
+
+    turbulence: str = "B"
+    turbulence_intensity: float | None = None
+    iec_class: str = "I"
+    wave_height: object = None
+    wave_period: object = None
+    wave_gamma: float = 3.3
 
 
 @dataclass(frozen=True)
@@ -292,6 +329,10 @@ class Case:
         v_min, v_max, bld_*_freq, TSR_operational and the model's tower_height,
         gearbox_efficiency) that ROSCO's toolbox rules read
         (:func:`fowt_tune.tuning.rosco_defaults.toolbox_parameters`); None otherwise.
+    site : Site
+        Wind and sea of the spectral predictions.
+    plant_model : Path or None
+        The full-order plant model file (``fowt-tune plant``), or None.
     """
 
     path: Path
@@ -305,6 +346,8 @@ class Case:
     performance_file: Path | None = None
     notes: tuple = ()
     rosco_options: dict | None = None
+    site: Site = field(default_factory=lambda: Site(**_parse_section({}, "site", None)))
+    plant_model: Path | None = None
 
 
 def _check_keys(mapping, allowed, where, path):
@@ -491,10 +534,14 @@ def load_case(path, overrides: dict | None = None) -> Case:
         performance_file = source if kind == "cp_surface" else None
     name = data.get("name") or path.stem
     notes = list(notes) + _unusual(control)
+    site = Site(**_parse_section(data.get("site") or {}, "site", path))
+    plant_model = (_resolve(base, data["plant_model"], "plant_model", path)
+                   if data.get("plant_model") is not None else None)
     return Case(path=path, name=str(name), turbine=turbine, platform=platform,
                 control=control, source_kind=kind, source=source,
                 cp_surface_options=options, performance_file=performance_file,
-                notes=tuple(notes), rosco_options=rosco_options)
+                notes=tuple(notes), rosco_options=rosco_options, site=site,
+                plant_model=plant_model)
 
 
 def _with_rosco_tuning(data, path):
@@ -547,7 +594,11 @@ def describe_schema() -> str:
         for key, spec in fields.items():
             default = ("required" if spec.default is REQUIRED else
                        "—" if spec.default is None else f"{spec.default:g}"
-                       if isinstance(spec.default, float) else str(spec.default))
+                       if isinstance(spec.default, float) else
+                       "per wind speed, " + ", ".join(
+                           f"{v:g}: {x:g}" for v, x in zip(spec.default["wind_speed"],
+                                                          spec.default["value"]))
+                       if isinstance(spec.default, dict) else str(spec.default))
             lo = ("> 0" if spec.positive and not spec.minimum else
                   f">= {spec.minimum:g}" if spec.minimum is not None else "")
             hi = f"<= {spec.maximum:g}" if spec.maximum is not None else ""

@@ -40,8 +40,9 @@ def _long(names):
 
 
 def test_the_walk_finds_every_command():
-    assert set(_commands()) == {"batch", "check", "init", "optimize", "plot", "regenerate",
-                                "schedule", "sensitivities", "simulate", "step",
+    assert set(_commands()) == {"batch", "check", "init", "optimize", "plant", "plot",
+                                "predict", "regenerate", "schedule", "sensitivities",
+                                "simulate", "step",
                                 "upgrade-model"}
 
 

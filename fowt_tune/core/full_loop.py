@@ -1,0 +1,472 @@
+"""ROSCO's loop closed around the full-order plant: closed-loop matrices, labelled modes and
+frequency responses, batched over operating points and variants.
+
+The controller is the project's one model of ROSCO 2.10 (:mod:`fowt_tune.core.rosco_loop`):
+the generator-speed chain ``LoopSettings.speed_chain`` (low-pass, notches), the PI with its
+integral of the filtered speed, the floating feedback ``k_beta·F(s)`` on the nacelle pitch
+rate (``floating_chain``: ROSCO filters the nacelle IMU's rotational acceleration NcIMURAys,
+avrSWAP 83, and integrates it, which is the same linear filter on its rate), the actuator
+chain (ROSCO's PA filter, the turbine's actuator, the hold delay) and the torque law
+(constant torque, or constant power ``k_cp·omega_f``)::
+
+    theta'  = omega_f,                     omega_f = S(gen_speed)
+    beta_c  = k_P·omega_f + k_I·theta + k_beta·F(nacelle_pitch_rate)
+    beta    = P(beta_c)                    (plant input "pitch")
+    tau_g   = k_cp·omega_f + k_tau_g·nacelle_pitch_rate      (plant input "gen_torque")
+
+:func:`controller` builds it as one state-space block; :func:`close_loop` connects it to a
+:class:`~fowt_tune.core.full_plant.FullPlant` (sensors: its outputs ``gen_speed`` and
+``nacelle_pitch_rate``), with any feedthrough of the plant solved exactly. Closed around the
+2-DOF plant this gives the matrix of :func:`fowt_tune.core.rosco_loop.build_loop` (tested).
+
+Closed-loop modes (:func:`loop_modes`) are labelled by participation: the share of group g
+in closed-loop eigenvalue i is Σ_j |V_ji·W_ij|·shares_jg over the plant's states j (their
+open-loop group shares), with the PI integral counted as ``rotor`` (as the 2-DOF loop's
+rotor mode is its (theta, omega) pair) and the filter states as ``controller``. Each main
+group (platform pitch, surge, heave, tower fore-aft, rotor) gets the oscillatory or real
+mode where its share is largest, one mode per group (assigned greedily: the largest share
+of any group in any mode first, then the next among the modes and groups left);
+from one wind speed to the next a mode keeps its label when its eigenvalue moves less than
+the gap to any other candidate (:func:`track_modes`), so close modes do not swap labels.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .full_plant import GROUPS, MAIN_GROUPS, FullPlant
+
+
+@dataclass
+class Controller:
+    """A state-space controller x' = A·x + B·s, u = C·x + D·s, batched over leading axes.
+
+    Attributes
+    ----------
+    A : numpy.ndarray, shape (..., q, q)
+    B : numpy.ndarray, shape (..., q, 2)
+        Sensors s = (generator-speed perturbation [rad/s], nacelle pitch rate [rad/s]).
+    C : numpy.ndarray, shape (..., 2, q)
+        Commands u = (blade pitch [rad], generator torque [N·m]).
+    D : numpy.ndarray, shape (..., 2, 2)
+    states : tuple of str
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    states: tuple
+
+
+def controller(settings, k_P, k_I, k_beta, k_tau_g=0.0, gen_speed=None) -> Controller:
+    """ROSCO's above-rated controller as one state-space block (module docstring).
+
+    Parameters
+    ----------
+    settings : fowt_tune.core.rosco_loop.LoopSettings
+    k_P : array_like
+        Pitch per filtered generator-speed perturbation (= −PC_GS_KP). [s]
+    k_I : array_like
+        Pitch per integrated filtered speed perturbation (= −PC_GS_KI). [-]
+    k_beta : array_like
+        Pitch per filtered nacelle pitch rate (= −Fl_Kp). [s]
+    k_tau_g : array_like
+        Generator torque per raw nacelle pitch rate (not in ROSCO 2.10). [N·m·s/rad]
+    gen_speed : array_like, optional
+        Operating generator speed for VS_ConstPower = 1 (default PC_RefSpd). [rad/s]
+
+    Returns
+    -------
+    Controller
+        Batched over the broadcast shape of the gains.
+    """
+    S, F, P = settings.speed_chain(), settings.floating_chain(), settings.actuator_chain()
+    shape = np.broadcast_shapes(*(np.shape(g) for g in (k_P, k_I, k_beta, k_tau_g)))
+    k_P, k_I, k_beta, k_tau_g = (np.broadcast_to(np.asarray(g, float), shape)
+                                 for g in (k_P, k_I, k_beta, k_tau_g))
+    k_cp = np.zeros(shape)
+    if settings.VS_ConstPower == 1:
+        om = np.asarray(settings.PC_RefSpd if gen_speed is None else gen_speed, float)
+        k_cp = np.broadcast_to(-settings.VS_RtPwr / (settings.VS_GenEff / 100.0) / om**2,
+                               shape)
+    names = ("theta",) + S.names + F.names + P.names
+    q = len(names)
+    i_s, i_f, i_p = 1, 1 + S.n, 1 + S.n + F.n
+    # omega_f = wf_x·x + wf_s·s ; rate_f = q_x·x + q_s·s
+    wf_x = np.zeros(q)
+    wf_x[i_s:i_f] = S.c
+    wf_s = np.array([S.d, 0.0])
+    qf_x = np.zeros(q)
+    qf_x[i_f:i_p] = F.c
+    qf_s = np.array([0.0, F.d])
+    e_theta = np.eye(q)[0]
+    bc_x = (k_P[..., None] * wf_x + k_I[..., None] * e_theta + k_beta[..., None] * qf_x)
+    bc_s = k_P[..., None] * wf_s + k_beta[..., None] * qf_s
+    A = np.zeros(shape + (q, q))
+    B = np.zeros(shape + (q, 2))
+    A[..., 0, :] = wf_x
+    B[..., 0, :] = wf_s
+    A[..., i_s:i_f, i_s:i_f] = S.a
+    B[..., i_s:i_f, 0] = S.b
+    A[..., i_f:i_p, i_f:i_p] = F.a
+    B[..., i_f:i_p, 1] = F.b
+    A[..., i_p:, i_p:] += P.a
+    A[..., i_p:, :] += P.b[:, None] * bc_x[..., None, :]
+    B[..., i_p:, :] += P.b[:, None] * bc_s[..., None, :]
+    C = np.zeros(shape + (2, q))
+    D = np.zeros(shape + (2, 2))
+    C[..., 0, :] = P.d * bc_x
+    C[..., 0, i_p:] += P.c
+    D[..., 0, :] = P.d * bc_s
+    C[..., 1, :] = k_cp[..., None] * wf_x
+    D[..., 1, :] = k_cp[..., None] * wf_s + k_tau_g[..., None] * np.array([0.0, 1.0])
+    return Controller(A=A, B=B, C=C, D=D, states=names)
+
+
+@dataclass
+class ClosedLoop:
+    """The full-order plant and ROSCO's controller in feedback, batched.
+
+    State (plant states, then controller states). Disturbances ``wind`` [m/s] and ``wave``
+    [m]; outputs: every plant output, then ``blade_pitch`` [rad] and ``gen_torque_command``
+    [N·m] (perturbations).
+
+    Attributes
+    ----------
+    A : numpy.ndarray, shape (..., m, m)
+        [1/s]
+    B : numpy.ndarray, shape (..., m, 2)
+        Disturbances (wind, wave).
+    C : numpy.ndarray, shape (..., p + 2, m)
+    D : numpy.ndarray, shape (..., p + 2, 2)
+    outputs : tuple of str
+    shares : numpy.ndarray, shape (..., m, len(LOOP_GROUPS))
+        Group shares of each state: the plant's, then the controller's (its PI integral
+        ``theta`` counted as ``rotor``, the other filter states as ``controller``).
+    n_plant : int
+        Number of plant states.
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    outputs: tuple
+    shares: np.ndarray
+    n_plant: int
+
+    def output(self, name) -> int:
+        """Row of output ``name``.
+
+        Parameters
+        ----------
+        name : str
+
+        Returns
+        -------
+        int
+        """
+        return self.outputs.index(name)
+
+
+#: Label columns of closed-loop shares: the plant groups, then the controller.
+LOOP_GROUPS = GROUPS + ("controller",)
+
+
+def close_loop(plant: FullPlant, ctrl: Controller) -> ClosedLoop:
+    """Connect ROSCO's controller to the full-order plant (module docstring).
+
+    Parameters
+    ----------
+    plant : FullPlant
+        n operating points.
+    ctrl : Controller
+        Broadcasting against (n,) on its leading axes, e.g. shape (V, n) for V variants.
+
+    Returns
+    -------
+    ClosedLoop
+        Batched over the broadcast shape.
+    """
+    i_w, i_b, i_t, i_e = (plant_index(n) for n in ("wind", "pitch", "gen_torque", "wave"))
+    sens = [plant.output("gen_speed"), plant.output("nacelle_pitch_rate")]
+    shape = np.broadcast_shapes(ctrl.A.shape[:-2], (plant.n_points,))
+    r, q = plant.n_states, ctrl.A.shape[-1]
+    Ap, Bp, Cp, Dp = (np.broadcast_to(M, shape + M.shape[-2:])
+                      for M in (plant.A, plant.B, plant.C, plant.D))
+    Ak, Bk, Ck, Dk = (np.broadcast_to(M, shape + M.shape[-2:])
+                      for M in (ctrl.A, ctrl.B, ctrl.C, ctrl.D))
+    Bu, Bd = Bp[..., [i_b, i_t]], Bp[..., [i_w, i_e]]
+    Cs, Dsu, Dsd = Cp[..., sens, :], Dp[..., sens, :][..., [i_b, i_t]], \
+        Dp[..., sens, :][..., [i_w, i_e]]
+    # u = Ck·xk + Dk·s,  s = Cs·x + Dsu·u + Dsd·d  =>  u = M·(Ck·xk + Dk·Cs·x + Dk·Dsd·d)
+    M = np.linalg.inv(np.eye(2) - Dk @ Dsu)
+    Ux = M @ Dk @ Cs                                   # u per plant state
+    Uk = M @ Ck                                        # u per controller state
+    Ud = M @ Dk @ Dsd                                  # u per disturbance
+    Sx = Cs + Dsu @ Ux
+    Sk = Dsu @ Uk
+    Sd = Dsd + Dsu @ Ud
+    m = r + q
+    A = np.zeros(shape + (m, m))
+    A[..., :r, :r] = Ap + Bu @ Ux
+    A[..., :r, r:] = Bu @ Uk
+    A[..., r:, :r] = Bk @ Sx
+    A[..., r:, r:] = Ak + Bk @ Sk
+    B = np.zeros(shape + (m, 2))
+    B[..., :r, :] = Bd + Bu @ Ud
+    B[..., r:, :] = Bk @ Sd
+    p = len(plant.outputs)
+    Cyu, Dyu, Dyd = Cp, Dp[..., [i_b, i_t]], Dp[..., [i_w, i_e]]
+    C = np.zeros(shape + (p + 2, m))
+    D = np.zeros(shape + (p + 2, 2))
+    C[..., :p, :r] = Cyu + Dyu @ Ux
+    C[..., :p, r:] = Dyu @ Uk
+    D[..., :p, :] = Dyd + Dyu @ Ud
+    C[..., p:, :r] = Ux
+    C[..., p:, r:] = Uk
+    D[..., p:, :] = Ud
+    shares = np.zeros(shape + (m, len(LOOP_GROUPS)))
+    shares[..., :r, :len(GROUPS)] = np.broadcast_to(plant.shares, shape + plant.shares.shape[-2:])
+    for k, name in enumerate(ctrl.states):     # the PI integral is the rotor mode's, as in
+        group = "rotor" if name == "theta" else "controller"      # the 2-DOF loop's modes
+        shares[..., r + k, LOOP_GROUPS.index(group)] = 1.0
+    return ClosedLoop(A=A, B=B, C=C, D=D,
+                      outputs=tuple(plant.outputs) + ("blade_pitch", "gen_torque_command"),
+                      shares=shares, n_plant=r)
+
+
+def plant_index(name) -> int:
+    """Column of plant input ``name`` (:data:`fowt_tune.core.full_plant.INPUTS`).
+
+    Parameters
+    ----------
+    name : str
+
+    Returns
+    -------
+    int
+    """
+    from .full_plant import INPUTS
+
+    return INPUTS.index(name)
+
+
+@dataclass
+class FullModes:
+    """Closed-loop modes of the main groups, arrays over the leading axes.
+
+    Attributes
+    ----------
+    eigenvalues : numpy.ndarray (complex), shape (..., m)
+        [1/s]
+    vectors, left : numpy.ndarray (complex), shape (..., m, m)
+        Right eigenvectors (columns) and their inverse.
+    shares : numpy.ndarray, shape (..., m, len(LOOP_GROUPS))
+        Group shares of each eigenvalue. [-]
+    labels : tuple of str
+        The main groups (:data:`fowt_tune.core.full_plant.MAIN_GROUPS`).
+    index : numpy.ndarray of int, shape (..., len(labels))
+        The eigenvalue of each label (Im >= 0).
+    nu, zeta : numpy.ndarray, shape (..., len(labels))
+        Natural frequency |λ| [rad/s] and damping ratio −Re λ/|λ| [-] of each label.
+    share : numpy.ndarray, shape (..., len(labels))
+        The label's share in its mode. [-]
+    max_real : numpy.ndarray
+        Largest real part; < 0 is stable. [1/s]
+    """
+
+    eigenvalues: np.ndarray
+    vectors: np.ndarray
+    left: np.ndarray
+    shares: np.ndarray
+    labels: tuple
+    index: np.ndarray
+    nu: np.ndarray
+    zeta: np.ndarray
+    share: np.ndarray
+    max_real: np.ndarray
+
+    @property
+    def stable(self):
+        """True where every eigenvalue has a negative real part."""
+        return self.max_real < 0.0
+
+    def of(self, label):
+        """(nu [rad/s], zeta [-]) of one label.
+
+        Parameters
+        ----------
+        label : str
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+        """
+        k = self.labels.index(label)
+        return self.nu[..., k], self.zeta[..., k]
+
+
+def eigen(A):
+    """Eigenvalues, right eigenvectors and their inverse, batched.
+
+    Parameters
+    ----------
+    A : numpy.ndarray, shape (..., m, m)
+
+    Returns
+    -------
+    lam : numpy.ndarray (complex), shape (..., m)
+    V, W : numpy.ndarray (complex), shape (..., m, m)
+        A = V·diag(lam)·W.
+    """
+    lam, V = np.linalg.eig(A)
+    return lam, V, np.linalg.inv(V)
+
+
+def loop_modes(loop: ClosedLoop, labels=MAIN_GROUPS, *, track_axis=-1) -> FullModes:
+    """Closed-loop modes labelled by participation (module docstring).
+
+    Parameters
+    ----------
+    loop : ClosedLoop
+    labels : tuple of str
+        Groups to label (each gets one mode).
+    track_axis : int
+        Axis of the leading shape along which wind speed increases (labels are tracked
+        along it); ``None`` labels every point on its own.
+
+    Returns
+    -------
+    FullModes
+    """
+    lam, V, W = eigen(loop.A)
+    part = np.abs(V * np.swapaxes(W, -1, -2))              # (..., state, mode)
+    sh = np.swapaxes(part, -1, -2) @ loop.shares           # (..., mode, group)
+    sh = sh / np.maximum(sh.sum(axis=-1, keepdims=True), 1e-300)
+    cols = [LOOP_GROUPS.index(g) for g in labels]
+    batch = lam.shape[:-1]
+    upper = lam.imag >= -1e-9 * (1.0 + np.abs(lam))         # one member of each pair
+    score = np.where(upper[..., None], sh[..., cols], -1.0)  # (..., mode, label)
+    flat_score = score.reshape((-1,) + score.shape[-2:])
+    index = greedy_assignment(flat_score).reshape(batch + (len(labels),))
+    if track_axis is not None and len(batch) and batch[track_axis] > 1:
+        index = track_modes(lam, score, index, axis=track_axis)
+    chosen = np.take_along_axis(lam, index, axis=-1)
+    nu = np.abs(chosen)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        zeta = -chosen.real / nu
+    share = np.take_along_axis(np.moveaxis(score, -1, -2),
+                               index[..., :, None], axis=-1)[..., 0]
+    return FullModes(eigenvalues=lam, vectors=V, left=W, shares=sh, labels=tuple(labels),
+                     index=index, nu=nu, zeta=zeta, share=share,
+                     max_real=lam.real.max(axis=-1))
+
+
+def greedy_assignment(score):
+    """One distinct mode per label, the largest share first.
+
+    Parameters
+    ----------
+    score : numpy.ndarray, shape (b, m, L)
+        Share of label l in mode i, for b systems (−1: not eligible).
+
+    Returns
+    -------
+    numpy.ndarray of int, shape (b, L)
+        The mode of each label.
+    """
+    score = np.array(score, float)
+    b, m, n_labels = score.shape
+    out = np.zeros((b, n_labels), int)
+    rows = np.arange(b)
+    for _ in range(n_labels):
+        flat = score.reshape(b, -1).argmax(axis=1)
+        mode, label = np.divmod(flat, n_labels)
+        out[rows, label] = mode
+        score[rows, mode, :] = -np.inf
+        score[rows, :, label] = -np.inf
+    return out
+
+
+def track_modes(lam, score, index, *, axis=-1):
+    """Keep labels continuous along ``axis`` (wind speed): no swaps between neighbours.
+
+    Walking from the first point to the last, a label keeps the mode nearest to its
+    previous eigenvalue when that mode is nearer than every other candidate mode of the
+    label by a factor 2 (a clear continuation) and carries at least half the share of the
+    label's best mode here; otherwise the participation assignment stands. Two labels never
+    take the same mode.
+
+    Parameters
+    ----------
+    lam : numpy.ndarray (complex), shape (..., m)
+    score : numpy.ndarray, shape (..., m, L)
+        Label shares per mode (−1 for modes not eligible).
+    index : numpy.ndarray of int, shape (..., L)
+        The participation assignment.
+    axis : int
+        The wind-speed axis of the leading shape.
+
+    Returns
+    -------
+    numpy.ndarray of int, shape (..., L)
+    """
+    ax = axis % (lam.ndim - 1)                   # an axis of the leading (batch) shape
+    lam_ = np.moveaxis(lam, ax, 0)
+    score_ = np.moveaxis(score, ax, 0)
+    index_ = np.moveaxis(index, ax, 0).copy()
+    n_labels = index_.shape[-1]
+    for k in range(1, lam_.shape[0]):
+        prev = np.take_along_axis(lam_[k - 1], index_[k - 1], axis=-1)      # (..., L)
+        cur = lam_[k]
+        for j in range(n_labels):
+            dist = np.abs(cur - prev[..., j][..., None])
+            dist = np.where(score_[k][..., j] >= 0, dist, np.inf)
+            order = np.argsort(dist, axis=-1)
+            near = order[..., 0]
+            d0 = np.take_along_axis(dist, order[..., :1], -1)[..., 0]
+            d1 = np.take_along_axis(dist, order[..., 1:2], -1)[..., 0]
+            best = np.take_along_axis(score_[k][..., j], index_[k][..., j:j + 1], -1)[..., 0]
+            s_near = np.take_along_axis(score_[k][..., j], near[..., None], -1)[..., 0]
+            taken = (index_[k] == near[..., None]) & (np.arange(n_labels) != j)
+            ok = (d0 * 2.0 < d1) & (s_near >= 0.5 * best) & ~taken.any(axis=-1)
+            index_[k][..., j] = np.where(ok, near, index_[k][..., j])
+    return np.moveaxis(index_, 0, ax)
+
+
+def frequency_response(loop: ClosedLoop, w, modes: FullModes | None = None, outputs=None):
+    """Closed-loop frequency response from the disturbances (wind, wave) to the outputs.
+
+    Computed from the eigendecomposition: H(jw) = C·V·diag(1/(jw − λ))·W·B + D.
+
+    Parameters
+    ----------
+    loop : ClosedLoop
+    w : array_like, shape (nw,)
+        [rad/s]
+    modes : FullModes, optional
+        Its eigendecomposition (computed if not given).
+    outputs : sequence of str, optional
+        Output names (default: all, in the loop's order).
+
+    Returns
+    -------
+    numpy.ndarray (complex), shape (..., nw, p, 2)
+        [output unit per m/s], [output unit per m].
+    """
+    w = np.atleast_1d(np.asarray(w, float))
+    if modes is None:
+        lam, V, W = eigen(loop.A)
+    else:
+        lam, V, W = modes.eigenvalues, modes.vectors, modes.left
+    rows = (list(range(len(loop.outputs))) if outputs is None
+            else [loop.output(o) for o in outputs])
+    CV = loop.C[..., rows, :] @ V                            # (..., p, m)
+    WB = W @ loop.B                                          # (..., m, 2)
+    g = 1.0 / (1j * w[:, None] - lam[..., None, :])          # (..., nw, m)
+    H = CV[..., None, :, :] @ (g[..., :, :, None] * WB[..., None, :, :])
+    return H + loop.D[..., None, rows, :]

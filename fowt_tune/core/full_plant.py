@@ -1,0 +1,400 @@
+"""The full-order plant of a floating wind turbine at its operating points, and its reduction.
+
+A :class:`FullPlant` is one continuous state-space model per operating point (azimuth
+averaged, fixed frame: :mod:`fowt_tune.inputs.plant_model` builds it from OpenFAST
+linearizations)::
+
+    x' = A·x + B·u,   y = C·x + D·u
+
+with the inputs of :data:`INPUTS` (in this order, SI units) and named outputs of
+:data:`OUTPUT_UNITS`. Models of all points are stacked (leading axis = operating point) so
+every analysis is vectorised; points whose models have fewer states are padded with inert
+states (``A = -PAD_RATE``, no input, no output) labelled ``pad``.
+
+Every state carries its **participation** in the physical groups of :data:`GROUPS`
+(``shares``, summing to 1 per state): for a model read from a linearization, state k of the
+modal form is open-loop mode k, whose group shares are the participation factors
+|V_jk·W_kj| of the linearization's states j summed by the group their description names
+(:func:`group_of`). Closed-loop modes are labelled through these shares
+(:mod:`fowt_tune.core.full_loop`), so a label never depends on the state scaling.
+
+Reduction (:func:`modal_truncation`): the model is brought to real modal form (one state per
+real eigenvalue, a 2×2 block ``[[σ, ω], [−ω, σ]]`` per complex pair), and a mode is dropped
+when its largest frequency-response contribution over :data:`SIGNIFICANCE_BAND` to any
+input-output pair is below ``tolerance`` times that pair's peak response; a dropped mode's
+static contribution ``−C_i·A_i⁻¹·B_i`` moves into ``D`` (matched DC gain). Modes of the
+groups in ``keep_groups`` are always kept. Modal truncation keeps the kept modes' eigenvalues
+exactly; what it changes is the closed loop, which the tests bound (the platform, surge,
+heave, tower and rotor modes within 0.005 in damping).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+#: Inputs of every full-order plant, in order: hub-height wind speed [m/s], collective blade
+#: pitch [rad], generator torque [N·m] (HSS), wave elevation at the platform [m].
+INPUTS = ("wind", "pitch", "gen_torque", "wave")
+#: Known outputs and their SI units.
+OUTPUT_UNITS = {
+    "gen_speed": "rad/s", "rotor_speed": "rad/s", "nacelle_pitch_rate": "rad/s",
+    "platform_pitch": "rad", "platform_surge": "m", "platform_heave": "m",
+    "tower_top_fa": "m", "tower_base_moment": "N·m", "rotor_thrust": "N",
+    "rotor_torque": "N·m", "blade_pitch": "rad",
+}
+#: Physical groups a state's participation is summed into (the last ones are everything
+#: else a linearization may hold).
+GROUPS = ("platform_pitch", "surge", "heave", "tower_fa", "rotor", "sway", "roll", "yaw",
+          "tower_ss", "blade", "hydro", "mooring", "aero", "other", "pad")
+#: The groups whose modes are always kept and reported.
+MAIN_GROUPS = ("platform_pitch", "surge", "heave", "tower_fa", "rotor")
+#: Decay rate of the inert padding states. [1/s]
+PAD_RATE = 1.0e3
+#: Frequencies over which a mode's significance is measured (log grid). [rad/s]
+SIGNIFICANCE_BAND = (1e-3, 2.0 * math.pi * 2.0)
+
+#: Description fragments (lower case) -> group, first match wins.
+_GROUP_PATTERNS = (
+    ("platform pitch", "platform_pitch"), ("platform horizontal surge", "surge"),
+    ("platform vertical heave", "heave"), ("tower fore-aft", "tower_fa"),
+    ("tower side-to-side", "tower_ss"), ("variable speed generator", "rotor"),
+    ("drivetrain", "rotor"), ("platform horizontal sway", "sway"),
+    ("platform roll", "roll"), ("platform yaw", "yaw"), ("flapwise", "blade"),
+    ("edgewise", "blade"), ("blade", "blade"),
+)
+
+
+def group_of(description: str) -> str:
+    """The physical group of a linearization state, from its OpenFAST description.
+
+    Parameters
+    ----------
+    description : str
+        E.g. ``"ED Platform pitch tilt rotation DOF (internal DOF index = DOF_P), rad"``.
+
+    Returns
+    -------
+    str
+        One of :data:`GROUPS`: an ElastoDyn DOF by its name; HydroDyn states ``hydro``,
+        MoorDyn / MAP++ ``mooring``, AeroDyn ``aero``; anything else ``other``.
+    """
+    low = description.lower()
+    module = low.split()[0] if low.split() else ""
+    if module == "ed":
+        for pattern, group in _GROUP_PATTERNS:
+            if pattern in low:
+                return group
+        return "other"
+    return {"hd": "hydro", "md": "mooring", "map": "mooring", "ad": "aero",
+            "bd": "blade"}.get(module, "other")
+
+
+@dataclass
+class FullPlant:
+    """Full-order plants at n operating points (module docstring).
+
+    Attributes
+    ----------
+    wind_speed : numpy.ndarray, shape (n,)
+        [m/s]
+    A : numpy.ndarray, shape (n, r, r)
+        [1/s]
+    B : numpy.ndarray, shape (n, r, 4)
+        Inputs :data:`INPUTS`.
+    C : numpy.ndarray, shape (n, p, r)
+    D : numpy.ndarray, shape (n, p, 4)
+    outputs : tuple of str
+        Names of the p outputs (keys of :data:`OUTPUT_UNITS`), SI units.
+    shares : numpy.ndarray, shape (n, r, len(GROUPS))
+        Participation of each state in each group (rows sum to 1).
+    op : dict of str -> numpy.ndarray, shape (n,)
+        Operating point: ``rotor_speed`` [rad/s], ``gen_speed`` [rad/s], ``pitch`` [rad] and
+        the steady value of every output that the source gives (SI).
+    gearbox_ratio : float
+        Generator over rotor speed. [-]
+    source : str
+        Where the model came from (files, version), for reports.
+    """
+
+    wind_speed: np.ndarray
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    outputs: tuple
+    shares: np.ndarray
+    op: dict = field(default_factory=dict)
+    gearbox_ratio: float = 1.0
+    source: str = ""
+
+    @property
+    def n_points(self) -> int:
+        """Number of operating points."""
+        return len(self.wind_speed)
+
+    @property
+    def n_states(self) -> int:
+        """States per point (padding included)."""
+        return self.A.shape[-1]
+
+    def output(self, name) -> int:
+        """Row of output ``name``.
+
+        Parameters
+        ----------
+        name : str
+
+        Returns
+        -------
+        int
+
+        Raises
+        ------
+        KeyError
+            When the plant has no such output.
+        """
+        try:
+            return self.outputs.index(name)
+        except ValueError:
+            raise KeyError(f"the full-order plant has no output '{name}' (it has "
+                           f"{', '.join(self.outputs)})") from None
+
+    def take(self, index) -> FullPlant:
+        """The plants at some operating points.
+
+        Parameters
+        ----------
+        index : int, slice or array of int
+
+        Returns
+        -------
+        FullPlant
+        """
+        index = np.atleast_1d(np.arange(self.n_points)[index])
+        return replace(self, wind_speed=self.wind_speed[index], A=self.A[index],
+                       B=self.B[index], C=self.C[index], D=self.D[index],
+                       shares=self.shares[index],
+                       op={k: np.asarray(v)[index] for k, v in self.op.items()})
+
+
+def group_shares(A, descriptions):
+    """Participation of the linearization's groups in each eigenvalue of A.
+
+    Parameters
+    ----------
+    A : numpy.ndarray, shape (m, m)
+    descriptions : sequence of str
+        One OpenFAST description per state (:func:`group_of`).
+
+    Returns
+    -------
+    eigenvalues : numpy.ndarray (complex), shape (m,)
+        [1/s]
+    vectors : numpy.ndarray (complex), shape (m, m)
+        Right eigenvectors (columns).
+    shares : numpy.ndarray, shape (m, len(GROUPS))
+        Participation |V_jk·W_kj| summed per group, normalised per eigenvalue. [-]
+    """
+    lam, V = np.linalg.eig(np.asarray(A, float))
+    W = np.linalg.inv(V)
+    part = np.abs(V * W.T)                                       # (state j, mode k)
+    member = np.zeros((len(descriptions), len(GROUPS)))
+    for j, d in enumerate(descriptions):
+        member[j, GROUPS.index(group_of(d))] = 1.0
+    shares = part.T @ member
+    total = shares.sum(axis=1, keepdims=True)
+    return lam, V, shares / np.where(total > 0, total, 1.0)
+
+
+def real_modal_form(A, B, C, descriptions):
+    """The real modal form of one state-space model, with each mode's group shares.
+
+    Parameters
+    ----------
+    A : numpy.ndarray, shape (m, m)
+    B : numpy.ndarray, shape (m, k)
+    C : numpy.ndarray, shape (p, m)
+    descriptions : sequence of str
+        State descriptions (:func:`group_of`).
+
+    Returns
+    -------
+    Am, Bm, Cm : numpy.ndarray
+        The same model in the modal coordinates z = T⁻¹·x: A block diagonal (1×1 per real
+        eigenvalue, ``[[σ, ω], [−ω, σ]]`` per complex pair, slowest first).
+    shares : numpy.ndarray, shape (m, len(GROUPS))
+        Each modal state's group shares (both states of a pair carry the pair's).
+    blocks : list of tuple
+        (first state, size) of each mode.
+    """
+    lam, V, sh = group_shares(A, descriptions)
+    order = np.lexsort((-lam.imag, np.abs(lam)))
+    cols, shares, blocks, used = [], [], [], np.zeros(len(lam), bool)
+    for k in order:
+        if used[k] or lam[k].imag < -1e-12 * max(1.0, abs(lam[k])):
+            continue
+        used[k] = True
+        if abs(lam[k].imag) <= 1e-12 * max(1.0, abs(lam[k])):
+            blocks.append((len(cols), 1))
+            cols.append(V[:, k].real / np.linalg.norm(V[:, k].real))
+            shares.append(sh[k])
+        else:
+            partner = np.argmin(np.abs(lam - np.conj(lam[k])) + np.where(used, np.inf, 0.0))
+            used[partner] = True
+            v = V[:, k] / np.linalg.norm(V[:, k])
+            blocks.append((len(cols), 2))
+            cols += [v.real, v.imag]
+            shares += [sh[k], sh[k]]
+    T = np.column_stack(cols)
+    Ti = np.linalg.inv(T)
+    Am = Ti @ A @ T
+    for start, size in blocks:       # exact block structure (the rest is round-off)
+        blk = Am[start:start + size, start:start + size].copy()
+        Am[start:start + size, :] = 0.0
+        Am[:, start:start + size] = 0.0
+        Am[start:start + size, start:start + size] = blk
+    return Am, Ti @ B, C @ T, np.array(shares), blocks
+
+
+def structural_core(A, B, C):
+    """The states that the inputs reach and the outputs see, by the sparsity of A, B, C.
+
+    A state no input reaches through the nonzero entries of A, or that no output sees, has
+    no part in any input-output response at any frequency (e.g. HydroDyn's sway, roll and
+    yaw radiation states in a model without those DOFs); removing them is exact.
+
+    Parameters
+    ----------
+    A : numpy.ndarray, shape (m, m)
+    B : numpy.ndarray, shape (m, k)
+    C : numpy.ndarray, shape (p, m)
+
+    Returns
+    -------
+    numpy.ndarray of int
+        Indices of the states to keep, in order.
+    """
+    G = np.abs(np.asarray(A)) > 0                    # G[i, j]: state j drives state i
+    reach = np.abs(np.asarray(B)).sum(axis=1) > 0
+    seen = np.abs(np.asarray(C)).sum(axis=0) > 0
+    for _ in range(len(G)):
+        more = reach | G[:, reach].any(axis=1)
+        if (more == reach).all():
+            break
+        reach = more
+    for _ in range(len(G)):
+        more = seen | G[seen, :].any(axis=0)
+        if (more == seen).all():
+            break
+        seen = more
+    return np.flatnonzero(reach & seen)
+
+
+def modal_truncation(A, B, C, D, descriptions, *, tolerance=1e-3,
+                     keep_groups=MAIN_GROUPS, band=SIGNIFICANCE_BAND, n_freq=400):
+    """Modal truncation with matched DC gain of one model (module docstring).
+
+    The states outside :func:`structural_core` are removed first (exactly).
+
+    Parameters
+    ----------
+    A : numpy.ndarray, shape (m, m)
+    B : numpy.ndarray, shape (m, k)
+    C : numpy.ndarray, shape (p, m)
+    D : numpy.ndarray, shape (p, k)
+    descriptions : sequence of str
+        State descriptions (:func:`group_of`).
+    tolerance : float
+        A mode is kept when its response reaches this fraction of an input-output pair's
+        peak response somewhere in ``band``. [-]
+    keep_groups : tuple of str
+        Groups whose dominant modes are always kept.
+    band : tuple of float
+        Frequency range of the significance test. [rad/s]
+    n_freq : int
+        Log-spaced frequencies in ``band``.
+
+    Returns
+    -------
+    Ar, Br, Cr, Dr : numpy.ndarray
+        The reduced model (modal coordinates).
+    shares : numpy.ndarray, shape (r, len(GROUPS))
+    kept : list of tuple
+        (eigenvalue [1/s], dominant group) of each kept mode.
+    """
+    core = structural_core(A, B, C)
+    A, B, C = A[np.ix_(core, core)], B[core], C[:, core]
+    Am, Bm, Cm, shares, blocks = real_modal_form(A, B, C, [descriptions[i] for i in core])
+    w = np.logspace(math.log10(band[0]), math.log10(band[1]), n_freq)
+    contributions = list(_complex_contributions(Am, Bm, Cm, blocks, w))
+    full = np.abs(sum(contributions) + D)           # the modes' responses add up (+ D)
+    peak = full.max(axis=0)
+    peak = np.where(peak > 0, peak, np.inf)
+    keep_idx = [GROUPS.index(g) for g in keep_groups]
+    keep, dropped_dc = [], np.zeros_like(D, dtype=float)
+    for (s, z), contrib in zip(blocks, contributions):
+        blk = Am[s:s + z, s:s + z]
+        significant = (np.abs(contrib).max(axis=0) / peak).max() >= tolerance
+        main = int(np.argmax(shares[s])) in keep_idx
+        singular = abs(np.linalg.det(blk)) < 1e-14
+        if significant or main:
+            keep.append((s, z))
+        elif not singular:
+            dropped_dc -= Cm[:, s:s + z] @ np.linalg.solve(blk, Bm[s:s + z])
+        # a singular dropped block carries no response (insignificant at every frequency)
+    idx = np.concatenate([np.arange(s, s + z) for s, z in keep]).astype(int)
+    kept = []
+    for s, z in keep:
+        blk = Am[s:s + z, s:s + z]
+        lam = complex(blk[0, 0], blk[0, 1]) if z == 2 else complex(blk[0, 0])
+        kept.append((lam, GROUPS[int(np.argmax(shares[s]))]))
+    return (Am[np.ix_(idx, idx)], Bm[idx], Cm[:, idx], D + dropped_dc, shares[idx], kept)
+
+
+def _complex_contributions(Am, Bm, Cm, blocks, w):
+    """C_i·(jwI − A_i)⁻¹·B_i of each modal block, shape (len(w), p, k) each."""
+    for s, z in blocks:
+        a, b, c = Am[s:s + z, s:s + z], Bm[s:s + z], Cm[:, s:s + z]
+        M = 1j * w[:, None, None] * np.eye(z) - a
+        yield c @ np.linalg.solve(M, np.broadcast_to(b, (len(w),) + b.shape).astype(complex))
+
+
+def stack(models, wind_speed, outputs, *, op=None, gearbox_ratio=1.0, source="") -> FullPlant:
+    """Stack per-point models of different sizes into one :class:`FullPlant` (padding).
+
+    Parameters
+    ----------
+    models : list of tuple
+        ``(A, B, C, D, shares)`` per operating point.
+    wind_speed : array_like, shape (n,)
+        [m/s]
+    outputs : tuple of str
+    op : dict, optional
+        Operating point values per point (:class:`FullPlant`).
+    gearbox_ratio : float
+        [-]
+    source : str
+
+    Returns
+    -------
+    FullPlant
+    """
+    r = max(m[0].shape[0] for m in models)
+    n = len(models)
+    p, k = models[0][2].shape[0], models[0][1].shape[1]
+    A = np.zeros((n, r, r))
+    B = np.zeros((n, r, k))
+    C = np.zeros((n, p, r))
+    D = np.zeros((n, p, k))
+    S = np.zeros((n, r, len(GROUPS)))
+    for i, (a, b, c, d, sh) in enumerate(models):
+        m = a.shape[0]
+        A[i, :m, :m], B[i, :m], C[i, :, :m], D[i], S[i, :m] = a, b, c, d, sh
+        A[i, m:, m:] = -PAD_RATE * np.eye(r - m)
+        S[i, m:, GROUPS.index("pad")] = 1.0
+    return FullPlant(wind_speed=np.asarray(wind_speed, float), A=A, B=B, C=C, D=D,
+                     outputs=tuple(outputs), shares=S, op=dict(op or {}),
+                     gearbox_ratio=float(gearbox_ratio), source=source)

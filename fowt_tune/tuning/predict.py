@@ -1,0 +1,484 @@
+"""Spectral predictions of what a DISCON.IN makes an OpenFAST flight do (issue 31 item 3).
+
+For each design (the DISCON values ROSCO reads) and each above-rated operating point of the
+case's full-order plant (:mod:`fowt_tune.core.full_plant`), ROSCO's loop is closed
+(:mod:`fowt_tune.core.full_loop`) and driven by two independent stationary inputs:
+
+- the rotor-effective wind: IEC Kaimal spectrum of the hub-point wind with the normal
+  turbulence model of the case's ``site.turbulence`` category (or ``site.turbulence_intensity``),
+  averaged over the rotor disc with the IEC coherence (:func:`fowt_tune.core.spectra.rotor_wind_psd`,
+  as the 2-DOF engine builds its wind);
+- the JONSWAP sea of ``site.wave_height`` / ``site.wave_period`` / ``site.wave_gamma`` at that
+  wind speed, through the plant's wave-elevation input (OpenFAST's linearized HydroDyn
+  excitation, when the linearization carries it: :func:`wave_input_carries_excitation`).
+
+Each output's PSD is S_y(ω) = |H_yv(jω)|²·S_v(ω) + |H_yη(jω)|²·S_η(ω) on :func:`frequency_grid`;
+from it (:mod:`fowt_tune.core.spectra`):
+
+- the standard deviations of platform pitch, rotor speed, blade pitch and TwrBsMyt;
+- the pitch travel rate E|β̇| = sqrt(2/π)·σ_β̇ (Gaussian; ×3600 s is the campaign's deg/h);
+- the tower-base DEL of TwrBsMyt by Dirlik, m = 3 and m = 4, 1-Hz equivalent over 600 s;
+- the expected maximum rotor speed over 600 s: the operating rotor speed plus Davenport's
+  peak factor g (about 3.3–3.6 here, returned as ``peak_factor``) times its standard
+  deviation.
+
+Everything is vectorised over designs × operating points.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..core import spectra
+from ..core.full_loop import close_loop, controller, frequency_response, loop_modes
+from ..core.full_plant import MAIN_GROUPS, FullPlant
+from ..core.rosco_loop import LoopSettings, gains_from_discon
+
+#: Duration of the statistics (the campaign's 100–700 s window) and the DEL reference
+#: frequency. [s], [Hz]
+DURATION = 600.0
+F_REF = 1.0
+#: Wöhler slopes of the tower-base DEL. [-]
+DEL_SLOPES = (3.0, 4.0)
+#: The statistics in a :class:`PredictionTable` and their units.
+STATISTICS = {
+    "platform_pitch_std": "rad", "rotor_speed_std": "rad/s", "blade_pitch_std": "rad",
+    "tower_base_moment_std": "N·m", "pitch_travel_rate": "rad/s", "tower_del_m3": "N·m",
+    "tower_del_m4": "N·m", "rotor_speed_max": "rad/s",
+}
+
+
+def frequency_grid(n_log=360, n_band=360, band=(0.02, 0.6), span=(2e-3, 15.0)):
+    """Frequencies of the spectral integrals: a log grid plus a dense linear platform band.
+
+    Parameters
+    ----------
+    n_log : int
+        Log-spaced points over ``span``.
+    n_band : int
+        Linear points over ``band`` (surge and platform modes, lightly damped).
+    band : tuple of float
+        [rad/s]
+    span : tuple of float
+        [rad/s]
+
+    Returns
+    -------
+    numpy.ndarray
+        Sorted, unique. [rad/s]
+    """
+    w = np.concatenate([np.logspace(math.log10(span[0]), math.log10(span[1]), n_log),
+                        np.linspace(band[0], band[1], n_band)])
+    return np.unique(w)
+
+
+@dataclass
+class Environment:
+    """Wind and sea per operating point.
+
+    Attributes
+    ----------
+    wind_speed : numpy.ndarray, shape (n,)
+        [m/s]
+    sigma : numpy.ndarray, shape (n,)
+        Hub-point longitudinal wind standard deviation. [m/s]
+    wave_height, wave_period : numpy.ndarray, shape (n,)
+        JONSWAP Hs [m] and Tp [s].
+    wave_gamma : float
+        [-]
+    hub_height, rotor_radius : float
+        [m]
+    """
+
+    wind_speed: np.ndarray
+    sigma: np.ndarray
+    wave_height: np.ndarray
+    wave_period: np.ndarray
+    wave_gamma: float
+    hub_height: float
+    rotor_radius: float
+
+    def wind_psd(self, w):
+        """Rotor-effective wind PSD, shape (n, nw). [m²/s²·s/rad]"""
+        return np.stack([spectra.rotor_wind_psd(w, v, s, self.hub_height, self.rotor_radius)
+                         for v, s in zip(self.wind_speed, self.sigma)])
+
+    def wave_psd(self, w):
+        """Wave-elevation PSD, shape (n, nw). [m²·s/rad]"""
+        return np.stack([spectra.jonswap_spectrum(w, hs, tp, self.wave_gamma)
+                         if hs > 0 else np.zeros_like(w)
+                         for hs, tp in zip(self.wave_height, self.wave_period)])
+
+
+def _schedule(value, wind_speed):
+    if isinstance(value, dict):
+        return np.interp(wind_speed, value["wind_speed"], value["value"])
+    return np.broadcast_to(np.asarray(value, float), np.shape(wind_speed)).astype(float)
+
+
+def environment(case, wind_speed) -> Environment:
+    """The case's site at some wind speeds (module docstring).
+
+    Parameters
+    ----------
+    case : fowt_tune.inputs.case.Case
+    wind_speed : array_like
+        [m/s]
+
+    Returns
+    -------
+    Environment
+    """
+    v = np.asarray(wind_speed, float)
+    site = case.site
+    if site.turbulence_intensity is not None:
+        sigma = site.turbulence_intensity * v
+    else:
+        sigma = spectra.ntm_sigma(v, spectra.TURBULENCE_CATEGORIES[site.turbulence])
+    radius = case.turbine.rotor_radius
+    if radius is None:
+        raise ValueError("the spectral predictions need turbine.rotor_radius")
+    return Environment(wind_speed=v, sigma=np.asarray(sigma, float),
+                       wave_height=_schedule(site.wave_height, v),
+                       wave_period=_schedule(site.wave_period, v),
+                       wave_gamma=float(site.wave_gamma), hub_height=case.turbine.hub_height,
+                       rotor_radius=float(radius))
+
+
+@dataclass
+class PredictionTable:
+    """Predicted statistics, arrays of shape (n_designs, n_wind) (module docstring).
+
+    Attributes
+    ----------
+    designs : tuple of str
+    wind_speed : numpy.ndarray, shape (n_wind,)
+        [m/s]
+    values : dict of str -> numpy.ndarray
+        :data:`STATISTICS` (SI units).
+    modes : dict of str -> tuple of numpy.ndarray
+        Closed-loop (nu [rad/s], zeta [-]) of each main group, (n_designs, n_wind) each.
+    stable : numpy.ndarray of bool, shape (n_designs, n_wind)
+    peak_factor : numpy.ndarray, shape (n_designs, n_wind)
+        Davenport's g of the rotor speed over :data:`DURATION`. [-]
+    rotor_speed : numpy.ndarray, shape (n_wind,)
+        Operating rotor speed (the mean of the prediction). [rad/s]
+    model : str
+        ``full-order`` or ``2-DOF``.
+    notes : list of str
+    """
+
+    designs: tuple
+    wind_speed: np.ndarray
+    values: dict
+    modes: dict
+    stable: np.ndarray
+    peak_factor: np.ndarray
+    rotor_speed: np.ndarray
+    model: str
+    notes: list = field(default_factory=list)
+
+    def __getattr__(self, name):
+        values = self.__dict__.get("values", {})
+        if name in values:
+            return values[name]
+        raise AttributeError(name)
+
+
+def above_rated(plant: FullPlant, rated_wind_speed=None, min_pitch=0.0):
+    """Operating points the pitch controller governs.
+
+    Parameters
+    ----------
+    plant : FullPlant
+    rated_wind_speed : float, optional
+        [m/s] (points at or above it); default: points whose steady pitch exceeds
+        ``min_pitch`` by 0.5 deg.
+    min_pitch : float
+        [rad]
+
+    Returns
+    -------
+    numpy.ndarray of bool, shape (n,)
+    """
+    if rated_wind_speed is not None:
+        return plant.wind_speed >= rated_wind_speed
+    return plant.op["pitch"] > min_pitch + math.radians(0.5)
+
+
+def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=None,
+                  model="full-order") -> PredictionTable:
+    """Spectral predictions of several designs on a full-order plant (module docstring).
+
+    Parameters
+    ----------
+    plant : FullPlant
+        The operating points to predict (e.g. the above-rated ones).
+    designs : sequence of mapping
+        DISCON values per design (``.get(name, default)``, ROSCO's names and units).
+    env : Environment
+        At the plant's wind speeds.
+    names : sequence of str, optional
+        Design labels (default ``design 1``, ...).
+    w : numpy.ndarray, optional
+        Frequency grid (default :func:`frequency_grid`). [rad/s]
+    model : str
+        Recorded in the table.
+
+    Returns
+    -------
+    PredictionTable
+    """
+    w = frequency_grid() if w is None else np.asarray(w, float)
+    designs = list(designs)
+    names = tuple(names) if names is not None else tuple(f"design {i + 1}"
+                                                         for i in range(len(designs)))
+    gains = [gains_from_discon(d, plant.op["pitch"], plant.wind_speed) for d in designs]
+    settings = [LoopSettings.from_discon(d) for d in designs]
+    ctrls = [controller(s, *g, gen_speed=plant.op.get("gen_speed")) for s, g in
+             zip(settings, gains)]
+    if len({c.A.shape[-1] for c in ctrls}) == 1 and len({c.states for c in ctrls}) == 1:
+        from ..core.full_loop import Controller
+
+        ctrl = Controller(A=np.stack([c.A for c in ctrls]), B=np.stack([c.B for c in ctrls]),
+                          C=np.stack([c.C for c in ctrls]), D=np.stack([c.D for c in ctrls]),
+                          states=ctrls[0].states)
+        loops = [close_loop(plant, ctrl)]
+    else:  # different filter structures: one loop per design
+        loops = [close_loop(plant, c) for c in ctrls]
+    Sv, Se = env.wind_psd(w), env.wave_psd(w)
+    out = {k: [] for k in STATISTICS}
+    modes_out = {g: ([], []) for g in MAIN_GROUPS}
+    stable, peak = [], []
+    speed_row = "rotor_speed" if "rotor_speed" in plant.outputs else "gen_speed"
+    speed_scale = 1.0 if speed_row == "rotor_speed" else 1.0 / plant.gearbox_ratio
+    rotor_op = np.asarray(plant.op.get("rotor_speed", plant.op["gen_speed"] * speed_scale))
+    for loop in loops:
+        modes = loop_modes(loop)
+        names_ = ("platform_pitch", speed_row, "blade_pitch", "tower_base_moment")
+        H = frequency_response(loop, w, modes, outputs=names_)     # (..., nw, 4, 2)
+        rows = {k: i for i, k in enumerate(names_)}
+        psd = {k: np.abs(H[..., :, i, 0]) ** 2 * Sv + np.abs(H[..., :, i, 1]) ** 2 * Se
+               for k, i in rows.items()}
+        var = {k: np.trapezoid(v, w, axis=-1) for k, v in psd.items()}
+        out["platform_pitch_std"].append(np.sqrt(var["platform_pitch"]))
+        out["rotor_speed_std"].append(np.sqrt(var[speed_row]) * speed_scale)
+        out["blade_pitch_std"].append(np.sqrt(var["blade_pitch"]))
+        out["tower_base_moment_std"].append(np.sqrt(var["tower_base_moment"]))
+        rate_var = np.trapezoid(psd["blade_pitch"] * w**2, w, axis=-1)
+        out["pitch_travel_rate"].append(math.sqrt(2.0 / math.pi) * np.sqrt(rate_var))
+        for m in DEL_SLOPES:
+            out[f"tower_del_m{m:g}"].append(spectra.dirlik_del(
+                psd["tower_base_moment"], w, m, duration=DURATION, f_ref=F_REF))
+        m0, _, m2, _ = spectra.psd_moments(psd[speed_row] * speed_scale**2, w)
+        g, excursion = spectra.expected_maximum(m0, m2, duration=DURATION)
+        out["rotor_speed_max"].append(rotor_op + excursion)
+        peak.append(g)
+        stable.append(modes.stable)
+        for g_name in MAIN_GROUPS:
+            nu, zeta = modes.of(g_name)
+            modes_out[g_name][0].append(nu)
+            modes_out[g_name][1].append(zeta)
+    n_wind = plant.n_points
+
+    def cat(parts):
+        return np.concatenate([np.reshape(p, (-1, n_wind)) for p in parts], axis=0)
+
+    return PredictionTable(
+        designs=names, wind_speed=plant.wind_speed.copy(),
+        values={k: cat(v) for k, v in out.items()},
+        modes={g: (cat(nu), cat(z)) for g, (nu, z) in modes_out.items()},
+        stable=cat(stable), peak_factor=cat(peak), rotor_speed=rotor_op, model=model)
+
+
+def wave_input_carries_excitation(plant: FullPlant, *, rel=1e-6):
+    """True where the plant's wave-elevation input moves the platform.
+
+    OpenFAST's linearized HydroDyn carries the first-order wave excitation in its
+    wave-elevation input only with state-space excitation (``ExctnMod = 2``); otherwise the
+    column is zero.
+
+    Parameters
+    ----------
+    plant : FullPlant
+    rel : float
+        Threshold on the column relative to the largest entry of B. [-]
+
+    Returns
+    -------
+    numpy.ndarray of bool, shape (n,)
+    """
+    from ..core.full_plant import INPUTS
+
+    col = np.abs(plant.B[..., INPUTS.index("wave")]).max(axis=-1)
+    return col > rel * np.abs(plant.B).max(axis=(-1, -2))
+
+
+def case_plant(case, plant_model=None, *, notes=None):
+    """The full-order plant of a case: its model file, or its ``openfast_lin`` files.
+
+    Parameters
+    ----------
+    case : fowt_tune.inputs.case.Case
+    plant_model : str or Path, optional
+        A model file that overrides the case's ``plant_model``.
+    notes : list, optional
+        Receives a note when ``.lin`` files are converted in this call.
+
+    Returns
+    -------
+    FullPlant or None
+        None when the case has neither (the 2-DOF model then stands).
+    """
+    from ..inputs.plant_model import plant_from_lin, read_plant_model
+
+    path = plant_model if plant_model is not None else case.plant_model
+    if path is not None:
+        return read_plant_model(path)
+    if case.source_kind == "openfast_lin":
+        from ..inputs.openfast_lin import expand_lin_globs
+
+        files = expand_lin_globs(case.source)
+        if notes is not None:
+            notes.append(f"converted {len(files)} .lin files for this run; convert them once "
+                         f"with `fowt-tune plant` and name the file as plant_model:")
+        return plant_from_lin(files, jobs=None)
+    return None
+
+
+def case_predictions(case, designs, *, names=None, wind_speeds=None,
+                     plant_model=None) -> PredictionTable:
+    """Spectral predictions of a case's designs at its above-rated points (module docstring).
+
+    Parameters
+    ----------
+    case : fowt_tune.inputs.case.Case
+    designs : sequence of mapping
+        DISCON values (ROSCO names) per design, e.g. :func:`fowt_tune.rosco.reader.read_discon`.
+    names : sequence of str, optional
+    wind_speeds : array_like, optional
+        Operating points of the plant to predict (default: the above-rated ones). [m/s]
+    plant_model : str or Path, optional
+        Overrides the case's ``plant_model``.
+
+    Returns
+    -------
+    PredictionTable
+
+    Raises
+    ------
+    InputError
+        No full-order plant, or a wind speed the plant has no operating point at.
+    """
+    from ..inputs.errors import InputError
+
+    notes = []
+    plant = case_plant(case, plant_model, notes=notes)
+    if plant is None:
+        raise InputError("the case has no full-order plant: give plant_model: (a file from "
+                         "`fowt-tune plant`) or openfast_lin: in the case, or --plant-model",
+                         path=case.path)
+    if wind_speeds is None:
+        index = np.flatnonzero(above_rated(plant, case.turbine.rated_wind_speed,
+                                           case.turbine.min_pitch))
+    else:
+        index = []
+        for v in np.atleast_1d(np.asarray(wind_speeds, float)):
+            hit = np.flatnonzero(np.abs(plant.wind_speed - v) < 1e-6)
+            if not len(hit):
+                raise InputError(f"the plant has no operating point at {v:g} m/s (it has "
+                                 f"{', '.join(f'{x:g}' for x in plant.wind_speed)})",
+                                 field="--wind")
+            index.append(int(hit[0]))
+    sub = plant.take(np.asarray(index, int))
+    env = environment(case, sub.wind_speed)
+    table = predict_plant(sub, designs, env, names=names)
+    carried = wave_input_carries_excitation(sub)
+    if not carried.all():
+        notes.append("the linearization's wave-elevation input carries no excitation at "
+                     + ", ".join(f"{v:g}" for v in sub.wind_speed[~carried])
+                     + " m/s: those predictions have no waves")
+    table.notes.extend(notes)
+    return table
+
+
+#: Printed rows: (label, statistic, key, scale to the printed unit).
+_ROWS = (
+    ("platform pitch [deg]", "std", "platform_pitch_std", 180.0 / math.pi),
+    ("rotor speed [rpm]", "std", "rotor_speed_std", 30.0 / math.pi),
+    ("rotor speed [rpm]", "max (600 s)", "rotor_speed_max", 30.0 / math.pi),
+    ("blade pitch [deg]", "std", "blade_pitch_std", 180.0 / math.pi),
+    ("blade pitch [deg/h]", "travel", "pitch_travel_rate", 3600.0 * 180.0 / math.pi),
+    ("tower-base moment [MN.m]", "std", "tower_base_moment_std", 1e-6),
+    ("tower-base DEL [MN.m]", "m=3, N_ref=600", "tower_del_m3", 1e-6),
+    ("tower-base DEL [MN.m]", "m=4, N_ref=600", "tower_del_m4", 1e-6),
+)
+
+
+def prediction_frame(table: PredictionTable):
+    """One row per design and wind speed, SI columns (the CSV of ``predict --output``).
+
+    Parameters
+    ----------
+    table : PredictionTable
+
+    Returns
+    -------
+    pandas.DataFrame
+    """
+    import pandas as pd
+
+    rows = []
+    for d, name in enumerate(table.designs):
+        for j, v in enumerate(table.wind_speed):
+            row = {"design": name, "wind_speed": float(v), "model": table.model,
+                   "stable": bool(table.stable[d, j])}
+            row.update({k: float(table.values[k][d, j]) for k in STATISTICS})
+            row["peak_factor"] = float(table.peak_factor[d, j])
+            for g, (nu, zeta) in table.modes.items():
+                row[f"{g}_nu"] = float(nu[d, j])
+                row[f"{g}_zeta"] = float(zeta[d, j])
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def prediction_table_text(table: PredictionTable) -> str:
+    """The printed table: per wind speed, a row per statistic, a column per design and the
+    change against the first (the layout of ``fowt-tune simulate``).
+
+    Parameters
+    ----------
+    table : PredictionTable
+
+    Returns
+    -------
+    str
+    """
+    import pandas as pd
+
+    blocks = []
+    for j, v in enumerate(table.wind_speed):
+        index, rows = [], []
+        for label, stat, key, scale in _ROWS:
+            index.append((label, stat))
+            rows.append([table.values[key][d, j] * scale for d in range(len(table.designs))])
+        nu, zeta = table.modes["platform_pitch"]
+        index.append(("closed-loop platform mode", "damping ratio [-]"))
+        rows.append(list(zeta[:, j]))
+        index.append(("closed-loop platform mode", "frequency [rad/s]"))
+        rows.append(list(nu[:, j]))
+        frame = pd.DataFrame(rows, index=pd.MultiIndex.from_tuples(index),
+                             columns=list(table.designs))
+        ref = frame[table.designs[0]]
+        for name in table.designs[1:]:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                frame[f"{name} %"] = 100.0 * (frame[name] - ref) / ref.abs()
+        stable = ", ".join(f"{n}: {'stable' if s else 'UNSTABLE'}"
+                           for n, s in zip(table.designs, table.stable[:, j]))
+        g = ", ".join(f"{x:.2f}" for x in table.peak_factor[:, j])
+        blocks.append(f"wind {v:g} m/s ({table.model} plant; {stable}; rotor-speed peak "
+                      f"factor {g})\n" + frame.to_string(float_format=lambda x: f"{x:.4g}"))
+    return "\n\n".join(blocks)
