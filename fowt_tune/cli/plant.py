@@ -34,7 +34,7 @@ def plant(lin_files, openfast_lin, model, tolerance, output, force, quiet, fmt):
     through ROSCO's MBC3 and azimuth average (the rosco extra), its inputs, outputs and
     states are found by their descriptions, and it is reduced by modal truncation. Name the
     written file as `plant_model:` in a case; later commands read it in milliseconds."""
-    from ..inputs.openfast_lin import expand_lin_globs
+    from ..readers.openfast_lin import expand_lin_globs
     from ..inputs.plant_model import TOLERANCE, plant_from_lin, plant_model_bytes, \
         tower_top_slopes
     from ..outputs.files import check_writable, write_outputs

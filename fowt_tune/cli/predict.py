@@ -44,7 +44,7 @@ def predict(case_file, discons, labels, wind, plant_model, output, force, quiet,
     import numpy as np
 
     from ..inputs.case import load_case
-    from ..rosco.reader import read_discon
+    from ..readers.discon import read_discon
     from ..tuning.predict import case_predictions, prediction_frame, prediction_table_text
 
     if labels and len(labels) != len(discons):

@@ -98,9 +98,9 @@ def tower_top_slopes(fst):
     dict
         ``{1: slope_1, 2: slope_2}`` [rad/m].
     """
-    from .openfast_model import _read_fast
+    from ..readers.openfast_model import read_model
 
-    vt = _read_fast(Path(fst))
+    vt = read_model(Path(fst))
     ed, tower = vt["ElastoDyn"], vt["ElastoDynTower"]
     length = float(ed["TowerHt"]) - float(ed["TowerBsHt"])
     out = {}

@@ -339,7 +339,7 @@ def case_plant(case, plant_model=None, *, notes=None):
     if path is not None:
         return read_plant_model(path)
     if case.source_kind == "openfast_lin":
-        from ..inputs.openfast_lin import expand_lin_globs
+        from ..readers.openfast_lin import expand_lin_globs
 
         files = expand_lin_globs(case.source)
         if notes is not None:
@@ -357,7 +357,7 @@ def case_predictions(case, designs, *, names=None, wind_speeds=None,
     ----------
     case : fowt_tune.inputs.case.Case
     designs : sequence of mapping
-        DISCON values (ROSCO names) per design, e.g. :func:`fowt_tune.rosco.reader.read_discon`.
+        DISCON values (ROSCO names) per design, e.g. :func:`fowt_tune.readers.discon.read_discon`.
     names : sequence of str, optional
     wind_speeds : array_like, optional
         Operating points of the plant to predict (default: the above-rated ones). [m/s]
