@@ -201,8 +201,8 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
     dict of Path -> str
     """
     from .._version import __version__
-    from ..rosco.writer import (PERF_FILE_MODES, owned_parameters, patch_template, perf_file_name,
-                                render_discon)
+    from ..rosco.writer import PERF_FILE_MODES, patch_template, perf_file_name, render_discon
+    from ..tuning.rosco_parameters import owned_parameters, rosco_parameters
     from .report import render_report
     from .tables import render_schedule_csv
 
@@ -246,9 +246,9 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
                 raise ours_error
             source = Path(result.case.performance_file)
             name = perf_file_name(source, path, perf_file)
-            files[path] = render_discon(result, discon_path=path, perf_file=source,
-                                        tool_version=__version__,
-                                        case_path=case_shown, ours=ours, perf_name=name)
+            values = rosco_parameters(result, perf_file=source, perf_name=name, ours=ours)
+            files[path] = render_discon(result, values, tool_version=__version__,
+                                        case_path=case_shown)
             copy = _perf_copy(source, outdir, name, perf_file)
             files.update(copy)
             staged.update({target: source for target in copy})
@@ -267,9 +267,8 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
             # the header lists the gate's findings, as report.md does (comments only: the
             # verdict stands); batch (no report) keeps its one render per variant
             first = files[path]
-            files[path] = render_discon(result, discon_path=path, perf_file=source,
-                                        tool_version=__version__, case_path=case_shown,
-                                        ours=ours, perf_name=name)
+            files[path] = render_discon(result, values, tool_version=__version__,
+                                        case_path=case_shown)
             result.diagnostics = _moved_lines(result.diagnostics, first, files[path])
     if schedule:
         files[outdir / "schedule.csv"] = render_schedule_csv(result)

@@ -44,7 +44,7 @@ def render_report(result, case_shown=None, ours=None, disc=None, reference=None)
         How to name the case file (default: its path as loaded).
     ours : dict, optional
         The DISCON.IN values of ``result``
-        (:func:`fowt_tune.rosco.writer.owned_parameters`) when the caller has them already.
+        (:func:`fowt_tune.tuning.rosco_parameters.owned_parameters`) when the caller has them already.
     disc : fowt_tune.readers.discon.DisconFile, optional
         The DISCON.IN as written (parsed back): its values are tabulated as ROSCO reads them.
     reference : fowt_tune.outputs.reference.Reference, optional

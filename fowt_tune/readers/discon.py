@@ -6,7 +6,7 @@ parameter as the **last** line whose word number ``n + 1`` (``n`` = expected arr
 a scalar) equals the parameter name, case-insensitively. Lines are cut at 2048 characters and
 words at 200. Unknown lines are ignored; a line whose array has the wrong length is simply not
 found ("missing"). :func:`read_discon` reproduces that lookup for every parameter ROSCO 2.10
-reads (:data:`ROSCO_PARAMETERS`) and also keeps, for the checker, every name-like entry with its
+reads (:data:`ROSCO_PARAMETERS`, from :data:`PARAMETER_TABLE`) and also keeps, for the checker, every name-like entry with its
 line number, so duplicates and unknown names can be reported. It never raises on bad content:
 problems are stored on each :class:`Parameter` (``error``) for :mod:`fowt_tune.rosco.check`.
 
@@ -16,6 +16,8 @@ ROSCO's rotor performance text file (``Cp_Ct_Cq.*.txt``) has one reader,
 
 from __future__ import annotations
 
+import csv
+import io
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,216 +29,42 @@ from ..inputs.errors import InputError
 MAX_LINE_LENGTH = 2048
 #: Word (and string value) length ROSCO keeps (``MaxParamLength``). [characters]
 MAX_PARAM_LENGTH = 200
-#: Names of the fowt-tune extra section (ignored by ROSCO): generator-torque gain on the
-#: platform pitch rate, scheduled on wind speed.
-EXTRA_PARAMETERS = {"FT_TauG_n": ("int", None), "FT_TauG_U": ("float[]", "FT_TauG_n"),
-                    "FT_TauG_Kp": ("float[]", "FT_TauG_n")}
-#: Names ROSCO's toolbox still writes but the 2.10 controller no longer reads.
-RETIRED_PARAMETERS = ("WE_CP_n", "WE_CP")
-
 _SEPARATORS = re.compile(r"[ ,!;'\"\t]+")
 _VERSION = re.compile(r"ROSCO\s+version\s+v?([0-9]+(?:\.[0-9]+)*)", re.IGNORECASE)
 
-# (name as ROSCO spells it, type, expected length: None = scalar, int, or name of the count
-# parameter), in ROSCO 2.10.6's reading order (generated from ReadSetParameters.f90).
-_ROSCO_PARAMETERS = (
-    ('Echo', 'int', None),
-    ('LoggingLevel', 'int', None),
-    ('DT_Out', 'float', None),
-    ('Ext_Interface', 'int', None),
-    ('F_LPFType', 'int', None),
-    ('IPC_ControlMode', 'int', None),
-    ('VS_ControlMode', 'int', None),
-    ('VS_ConstPower', 'int', None),
-    ('VS_FBP', 'int', None),
-    ('PC_ControlMode', 'int', None),
-    ('Y_ControlMode', 'int', None),
-    ('SS_Mode', 'int', None),
-    ('PRC_Mode', 'int', None),
-    ('WE_Mode', 'int', None),
-    ('PS_Mode', 'int', None),
-    ('SU_Mode', 'int', None),
-    ('SD_Mode', 'int', None),
-    ('Fl_Mode', 'int', None),  # ROSCO's reader spells it FL_Mode (case does not matter)
-    ('TD_Mode', 'int', None),
-    ('TRA_Mode', 'int', None),
-    ('Flp_Mode', 'int', None),
-    ('OL_Mode', 'int', None),
-    ('PA_Mode', 'int', None),
-    ('PF_Mode', 'int', None),
-    ('AWC_Mode', 'int', None),
-    ('Ext_Mode', 'int', None),
-    ('ZMQ_Mode', 'int', None),
-    ('CC_Mode', 'int', None),
-    ('StC_Mode', 'int', None),
-    ('F_LPFCornerFreq', 'float', None),
-    ('F_LPFDamping', 'float', None),
-    ('F_NumNotchFilts', 'int', None),
-    ('F_NotchFreqs', 'float[]', 'F_NumNotchFilts'),
-    ('F_NotchBetaNum', 'float[]', 'F_NumNotchFilts'),
-    ('F_NotchBetaDen', 'float[]', 'F_NumNotchFilts'),
-    ('F_GenSpdNotch_N', 'int', None),
-    ('F_TwrTopNotch_N', 'int', None),
-    ('F_SSCornerFreq', 'float', None),
-    ('F_WECornerFreq', 'float', None),
-    ('F_YawErr', 'float', None),
-    ('F_FlCornerFreq', 'float[]', 2),
-    ('F_FlHighPassFreq', 'float', None),
-    ('F_FlpCornerFreq', 'float[]', 2),
-    ('F_VSRefSpdCornerFreq', 'float', None),
-    ('F_GenSpdNotch_Ind', 'int[]', 'F_GenSpdNotch_N'),
-    ('F_TwrTopNotch_Ind', 'int[]', 'F_TwrTopNotch_N'),
-    ('PC_GS_n', 'int', None),
-    ('PC_GS_angles', 'float[]', 'PC_GS_n'),
-    ('PC_GS_KP', 'float[]', 'PC_GS_n'),
-    ('PC_GS_KI', 'float[]', 'PC_GS_n'),
-    ('PC_GS_KD', 'float[]', 'PC_GS_n'),
-    ('PC_GS_TF', 'float[]', 'PC_GS_n'),
-    ('PC_MaxPit', 'float', None),
-    ('PC_MinPit', 'float', None),
-    ('PC_MaxRat', 'float', None),
-    ('PC_MinRat', 'float', None),
-    ('PC_RefSpd', 'float', None),
-    ('PC_FinePit', 'float', None),
-    ('PC_Switch', 'float', None),
-    ('IPC_Vramp', 'float[]', 2),
-    ('IPC_SatMode', 'int', None),
-    ('IPC_IntSat', 'float', None),
-    ('IPC_KP', 'float[]', 2),
-    ('IPC_KI', 'float[]', 2),
-    ('IPC_aziOffset', 'float[]', 2),
-    ('IPC_CornerFreqAct', 'float', None),
-    ('VS_GenEff', 'float', None),
-    ('VS_ArSatTq', 'float', None),
-    ('VS_MaxRat', 'float', None),
-    ('VS_MaxTq', 'float', None),
-    ('VS_MinTq', 'float', None),
-    ('VS_MinOMSpd', 'float', None),
-    ('VS_Rgn2K', 'float', None),
-    ('VS_RtPwr', 'float', None),
-    ('VS_RtTq', 'float', None),
-    ('VS_RefSpd', 'float', None),
-    ('VS_n', 'int', None),
-    ('VS_KP', 'float[]', 'VS_n'),
-    ('VS_KI', 'float[]', 'VS_n'),
-    ('VS_TSRopt', 'float', None),
-    ('VS_FBP_n', 'int', None),
-    ('VS_FBP_U', 'float[]', 'VS_FBP_n'),
-    ('VS_FBP_Omega', 'float[]', 'VS_FBP_n'),
-    ('VS_FBP_Tau', 'float[]', 'VS_FBP_n'),
-    ('SS_VSGain', 'float', None),
-    ('SS_PCGain', 'float', None),
-    ('PRC_Comm', 'int', None),
-    ('PRC_R_Torque', 'float', None),
-    ('PRC_R_Speed', 'float', None),
-    ('PRC_R_Pitch', 'float', None),
-    ('PRC_Table_n', 'int', None),
-    ('PRC_R_Table', 'float[]', 'PRC_Table_n'),
-    ('PRC_Pitch_Table', 'float[]', 'PRC_Table_n'),
-    ('PRC_n', 'int', None),
-    ('PRC_LPF_Freq', 'float', None),
-    ('PRC_WindSpeeds', 'float[]', 'PRC_n'),
-    ('PRC_GenSpeeds', 'float[]', 'PRC_n'),
-    ('WE_BladeRadius', 'float', None),
-    ('WE_Gamma', 'float', None),
-    ('WE_GearboxRatio', 'float', None),
-    ('WE_Jtot', 'float', None),
-    ('WE_RhoAir', 'float', None),
-    ('PerfFileName', 'str', None),
-    ('PerfTableSize', 'int[]', 2),
-    ('WE_FOPoles_N', 'int', None),
-    ('WE_FOPoles_v', 'float[]', 'WE_FOPoles_N'),
-    ('WE_FOPoles', 'float[]', 'WE_FOPoles_N'),
-    ('Y_uSwitch', 'float', None),
-    ('Y_ErrThresh', 'float[]', 2),
-    ('Y_Rate', 'float', None),
-    ('Y_MErrSet', 'float', None),
-    ('Y_IPC_IntSat', 'float', None),
-    ('Y_IPC_KP', 'float', None),
-    ('Y_IPC_KI', 'float', None),
-    ('TRA_ExclSpeed', 'float', None),
-    ('TRA_ExclBand', 'float', None),
-    ('TRA_RateLimit', 'float', None),
-    ('FA_KI', 'float', None),
-    ('FA_HPFCornerFreq', 'float', None),
-    ('FA_IntSat', 'float', None),
-    ('PS_BldPitchMin_N', 'int', None),
-    ('PS_WindSpeeds', 'float[]', 'PS_BldPitchMin_N'),
-    ('PS_BldPitchMin', 'float[]', 'PS_BldPitchMin_N'),
-    ('SU_StartTime', 'float', None),
-    ('SU_FW_MinDuration', 'float', None),
-    ('SU_RotorSpeedThresh', 'float', None),
-    ('SU_RotorSpeedCornerFreq', 'float', None),
-    ('SU_LoadStages_N', 'int', None),
-    ('SU_LoadStages', 'float[]', 'SU_LoadStages_N'),
-    ('SU_LoadRampDuration', 'float[]', 'SU_LoadStages_N'),
-    ('SU_LoadHoldDuration', 'float[]', 'SU_LoadStages_N'),
-    ('SD_TimeActivate', 'float', None),
-    ('SD_EnablePitch', 'int', None),
-    ('SD_EnableYawError', 'int', None),
-    ('SD_EnableGenSpeed', 'int', None),
-    ('SD_EnableTime', 'int', None),
-    ('SD_MaxPit', 'float', None),
-    ('SD_PitchCornerFreq', 'float', None),
-    ('SD_MaxYawError', 'float', None),
-    ('SD_YawErrorCornerFreq', 'float', None),
-    ('SD_MaxGenSpd', 'float', None),
-    ('SD_GenSpdCornerFreq', 'float', None),
-    ('SD_Time', 'float', None),
-    ('SD_Method', 'int', None),
-    ('SD_Stage_N', 'int', None),
-    ('SD_StageTime', 'float[]', 'SD_Stage_N'),
-    ('SD_StagePitch', 'float[]', 'SD_Stage_N'),
-    ('SD_MaxTorqueRate', 'float[]', 'SD_Stage_N'),
-    ('SD_MaxPitchRate', 'float[]', 'SD_Stage_N'),
-    ('Fl_n', 'int', None),
-    ('Fl_Kp', 'float[]', 'Fl_n'),
-    ('Fl_U', 'float[]', 'Fl_n'),
-    ('Flp_Angle', 'float', None),
-    ('Flp_Kp', 'float', None),
-    ('Flp_Ki', 'float', None),
-    ('Flp_MaxPit', 'float', None),
-    ('OL_Filename', 'str', None),
-    ('OL_BP_Mode', 'int', None),
-    ('OL_BP_FiltFreq', 'float', None),
-    ('Ind_Breakpoint', 'int', None),
-    ('Ind_BldPitch', 'int[]', 3),
-    ('Ind_GenTq', 'int', None),
-    ('Ind_YawRate', 'int', None),
-    ('Ind_Azimuth', 'int', None),
-    ('Ind_R_Speed', 'int', None),
-    ('Ind_R_Torque', 'int', None),
-    ('Ind_R_Pitch', 'int', None),
-    ('RP_Gains', 'float[]', 4),
-    ('PA_CornerFreq', 'float', None),
-    ('PA_Damping', 'float', None),
-    ('PF_Offsets', 'float[]', 3),
-    ('PF_TimeStuck', 'float[]', 3),
-    ('AWC_NumModes', 'int', None),
-    ('AWC_n', 'int[]', 'AWC_NumModes'),
-    ('AWC_harmonic', 'int[]', 'AWC_NumModes'),
-    ('AWC_freq', 'float[]', 'AWC_NumModes'),
-    ('AWC_amp', 'float[]', 'AWC_NumModes'),
-    ('AWC_clockangle', 'float[]', 'AWC_NumModes'),
-    ('AWC_phaseoffset', 'float', None),
-    ('AWC_CntrGains', 'float[]', 2),
-    ('DLL_FileName', 'str', None),
-    ('DLL_InFile', 'str', None),
-    ('DLL_ProcName', 'str', None),
-    ('ZMQ_ID', 'int', None),
-    ('ZMQ_CommAddress', 'str', None),
-    ('ZMQ_UpdatePeriod', 'float', None),
-    ('CC_Group_N', 'int', None),
-    ('CC_GroupIndex', 'int[]', 'CC_Group_N'),
-    ('CC_ActTau', 'float', None),
-    ('StC_Group_N', 'int', None),
-    ('StC_GroupIndex', 'int[]', 'StC_Group_N'),
-    ('Ind_CableControl', 'int[]', 'CC_Group_N'),
-    ('Ind_StructControl', 'int[]', 'StC_Group_N'),
-)
+#: The parameter table (a data file beside this module): one row per DISCON.IN line in the
+#: order ROSCO 2.10.6's toolbox writes them, with its section, the value's type (``int``,
+#: ``float``, ``str``, ``int[]``, ``float[]``), the array length (empty for a scalar, a number,
+#: or the name of the count parameter), who reads it (``rosco``; ``retired``: written by the
+#: toolbox, no longer read by ROSCO 2.10; ``fowt-tune``: the extra section ROSCO ignores),
+#: ROSCO's reading order (``ReadSetParameters.f90``) and the toolbox's description.
+PARAMETER_TABLE = Path(__file__).with_name("discon_parameters.csv")
 
-#: Every parameter ROSCO 2.10 reads: name -> (type, length spec).
-ROSCO_PARAMETERS = {name: (kind, length) for name, kind, length in _ROSCO_PARAMETERS}
+
+def _table() -> list:
+    rows = list(csv.DictReader(io.StringIO(PARAMETER_TABLE.read_text(encoding="utf-8"))))
+    for row in rows:
+        length = row["length"]
+        row["length"] = None if not length else int(length) if length.isdigit() else length
+    return rows
+
+
+_ROWS = _table()
+#: Every parameter ROSCO 2.10 reads, in its reading order: name -> (type, length spec).
+ROSCO_PARAMETERS = {r["name"]: (r["kind"], r["length"]) for r in sorted(
+    (r for r in _ROWS if r["read_by"] == "rosco"), key=lambda r: int(r["read_order"]))}
+#: The fowt-tune extra section (ignored by ROSCO): the generator-torque gain on the platform
+#: pitch rate, scheduled on wind speed: name -> (type, length spec).
+EXTRA_PARAMETERS = {r["name"]: (r["kind"], r["length"]) for r in _ROWS
+                    if r["read_by"] == "fowt-tune"}
+#: Title of the extra section (the last).
+EXTRA_SECTION = next(r["section"] for r in _ROWS if r["read_by"] == "fowt-tune")
+#: Names ROSCO's toolbox still writes but the 2.10 controller no longer reads.
+RETIRED_PARAMETERS = tuple(r["name"] for r in _ROWS if r["read_by"] == "retired")
+#: The file's layout: (section title, ((name, type, description), ...)), in file order.
+LAYOUT = tuple((title, tuple((r["name"], r["kind"], r["description"]) for r in _ROWS
+                             if r["section"] == title))
+               for title in dict.fromkeys(r["section"] for r in _ROWS))
 # ROSCO reads these index arrays only when their count is > 0.
 _ONLY_IF_POSITIVE = {"F_GenSpdNotch_Ind": "F_GenSpdNotch_N", "F_TwrTopNotch_Ind": "F_TwrTopNotch_N"}
 

@@ -1,18 +1,13 @@
 """Write ROSCO 2.10 DISCON.IN files: the complete file, or our blocks patched into a template.
 
-:func:`render_discon` writes every section ROSCO 2.10.6's toolbox writer emits, in its order and
-with its descriptions (the shipped ``ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN`` layout). Values
-come from three places only:
-
-* our schedules (``result.frame``): PC_GS_* over the above-rated points, Fl_* over every point,
-  the floating-feedback filters (:func:`choose_fl_filters`) and the k_tau_g schedule in an
-  extra section ROSCO ignores (``FT_TauG_*``, see :data:`fowt_tune.readers.discon.EXTRA_PARAMETERS`);
-* the turbine data and the Cp file, through :func:`rosco_turbine_defaults` — the one place
-  where ROSCO-toolbox rules derive what the case does not give;
-* ROSCO 2.10 defaults for features we switch off (yaw, IPC, flaps, ...).
-
-Signs go through :mod:`fowt_tune.core.convention` only. Numbers are written with ``repr`` so
-they read back bit-identical. No date is written, so a file regenerates byte-identically.
+The writer only formats. :func:`render_discon` writes the mapping that
+:func:`fowt_tune.tuning.rosco_parameters.rosco_parameters` decided, every section ROSCO
+2.10.6's toolbox writer emits, in its order and with its descriptions (the parameter table
+:data:`fowt_tune.readers.discon.LAYOUT`, taken from the shipped
+``ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN``), then the extra section ROSCO ignores
+(``FT_TauG_*``, :data:`fowt_tune.readers.discon.EXTRA_PARAMETERS`). Numbers are written so
+they read back within :data:`FORMAT_RTOL`. No date is written, so a file regenerates
+byte-identically.
 
 :func:`patch_template` replaces only the lines we own in an existing DISCON.IN.
 """
@@ -27,439 +22,15 @@ from pathlib import Path
 import numpy as np
 
 from ..inputs.errors import InputError
-from ..readers.cp_surface import read_cp_surface
-from ..tuning.rosco_parameters import (  # noqa: F401  (re-exported for callers)
-    CUT_IN_WIND_SPEED, CUT_OUT_WIND_SPEED, OWNED_PARAMETERS, ROSCO_DEFAULTS, _column, _columns,
-    choose_fl_filters, filter_report, fl_filter_response, owned_parameters,
-    rosco_turbine_defaults)
+from ..readers.discon import (EXTRA_PARAMETERS, EXTRA_SECTION, LAYOUT, MAX_LINE_LENGTH,
+                              ROSCO_PARAMETERS, parse_discon)
+from ..tuning.rosco_parameters import fl_filter_response, result_columns
 from .header import header_schedule
-from ..readers.discon import EXTRA_PARAMETERS, MAX_LINE_LENGTH, ROSCO_PARAMETERS, parse_discon
 
 #: ROSCO version whose DISCON.IN layout and reader rules this module follows.
 ROSCO_VERSION = "2.10.6"
-#: Title of the extra section holding what ROSCO 2.10 has no parameter for.
-EXTRA_SECTION = "FOWT-TUNE EXTRA (not read by ROSCO 2.10)"
-_EXTRA_DESCRIPTIONS = {
-    "FT_TauG_n": "fowt-tune: number of entries of the generator-torque platform-pitch-rate "
-                 "schedule [-]. ROSCO 2.10 ignores this section.",
-    "FT_TauG_U": "fowt-tune: wind speeds of the FT_TauG_Kp schedule [m/s]",
-    "FT_TauG_Kp": "fowt-tune: generator torque (HSS) per platform pitch rate, "
-                  "tau_g = FT_TauG_Kp*phidot, phidot positive nose-down [N.m.s/rad]",
-}
-
-# The ROSCO 2.10.6 DISCON.IN layout: (section title, ((name, description), ...)), as the
-# ROSCO toolbox writes it (taken from ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN).
-_LAYOUT = (
-    ('SIMULATION CONTROL', (
-        ('LoggingLevel',
-         '0: write no debug files, 1: write standard output .dbg-file, 2: LoggingLevel 1 + '
-         'ROSCO LocalVars (.dbg2) 3: LoggingLevel 2 + complete avrSWAP-array (.dbg3)'),
-        ('DT_Out', 'Time step to output .dbg* files, or 0 to match sampling period of OpenFAST'),
-        ('Ext_Interface',
-         '(0 - use standard bladed interface, 1 - Use the extened DLL interface introduced in '
-         'OpenFAST 3.5.0.)'),
-        ('Echo', '(0 - no Echo, 1 - Echo input data to <RootName>.echo)'),
-    )),
-    ('CONTROLLER FLAGS', (
-        ('F_LPFType',
-         '1: first-order low-pass filter, 2: second-order low-pass filter, [rad/s] (currently '
-         'filters generator speed and pitch control signals'),
-        ('IPC_ControlMode',
-         'Turn Individual Pitch Control (IPC) for fatigue load reductions (pitch contribution)'
-         ' (0: off, 1: 1P reductions, 2: 1P+2P reductions)'),
-        ('VS_ControlMode',
-         'Generator torque control mode in below rated conditions (0- no torque control, 1- '
-         'k*omega^2 with PI transitions, 2- WSE TSR Tracking, 3- Power-based TSR Tracking, 4- '
-         'Torque-based TSR Tracking)'),
-        ('VS_ConstPower',
-         'Do constant power torque control, where above rated torque varies, 0 for constant '
-         'torque)'),
-        ('VS_FBP',
-         'Fixed blade pitch configuration mode (0- variable pitch (disabled), 1- constant '
-         'power overspeed, 2- WSE-lookup reference tracking, 3- torque-lookup reference '
-         'tracking)'),
-        ('PC_ControlMode',
-         'Blade pitch control mode (0: No pitch, fix to fine pitch, 1: active PI blade pitch '
-         'control)'),
-        ('Y_ControlMode',
-         'Yaw control mode (0: no yaw control, 1: yaw rate control, 2: yaw-by-IPC)'),
-        ('SS_Mode',
-         'Setpoint Smoother mode (0: no setpoint smoothing, 1: introduce setpoint smoothing)'),
-        ('PRC_Mode',
-         'Power reference tracking mode (0: power control disabled, 1: lookup table from wind '
-         'speed to generator speed setpoints, 2: change speed, torque, pitch to control power)'),
-        ('WE_Mode',
-         'Wind speed estimator mode (0: One-second low pass filtered hub height wind speed, 1:'
-         ' Immersion and Invariance Estimator, 2: Extended Kalman Filter)'),
-        ('PS_Mode',
-         'Pitch saturation mode (0: no pitch saturation, 1: implement pitch saturation)'),
-        ('SU_Mode', 'Startup mode (0: no startup procedure, 1: startup enabled)'),
-        ('SD_Mode', 'Shutdown mode (0: no shutdown procedure, 1: shutdown enabled)'),
-        ('Fl_Mode',
-         'Floating specific feedback mode (0: no nacelle velocity feedback, 1: feed back '
-         'translational velocity, 2: feed back rotational velocity)'),
-        ('TD_Mode',
-         'Tower damper mode (0- no tower damper, 1- feed back translational nacelle '
-         'accelleration to pitch angle'),
-        ('TRA_Mode',
-         'Tower resonance avoidance mode (0- no tower resonsnace avoidance, 1- use torque '
-         'control setpoints to avoid a specific frequency'),
-        ('Flp_Mode',
-         'Flap control mode (0: no flap control, 1: steady state flap angle, 2: Proportional '
-         'flap control, 2: Cyclic (1P) flap control)'),
-        ('OL_Mode',
-         'Open loop control mode (0: no open loop control, 1: open loop control vs. time, 2: '
-         'rotor position control)'),
-        ('PA_Mode',
-         'Pitch actuator mode (0 - not used, 1 - first order filter, 2 - second order filter)'),
-        ('PF_Mode', 'Pitch fault mode (0 - not used, 1 - constant offset on one or more blades)'),
-        ('AWC_Mode',
-         'Active wake control (0 - not used, 1 - complex number method, 2 - Coleman transform '
-         'method)'),
-        ('Ext_Mode', 'External control mode (0 - not used, 1 - call external dynamic library)'),
-        ('ZMQ_Mode', 'Fuse ZeroMQ interface (0: unused, 1: Yaw Control)'),
-        ('CC_Mode', 'Cable control mode [0- unused, 1- User defined, 2- Open loop control]'),
-        ('StC_Mode', 'Structural control mode [0- unused, 1- User defined, 2- Open loop control]'),
-    )),
-    ('FILTERS', (
-        ('F_LPFCornerFreq', 'Corner frequency (-3dB point) in the low-pass filters, [rad/s]'),
-        ('F_LPFDamping', 'Damping coefficient (used only when F_FilterType = 2) [-]'),
-        ('F_NumNotchFilts', 'Number of notch filters placed on sensors'),
-        ('F_NotchFreqs',
-         'Natural frequency of the notch filters. Array with length F_NumNotchFilts'),
-        ('F_NotchBetaNum',
-         'Damping value of numerator (determines the width of notch). Array with length '
-         'F_NumNotchFilts, [-]'),
-        ('F_NotchBetaDen',
-         'Damping value of denominator (determines the depth of notch). Array with length '
-         'F_NumNotchFilts, [-]'),
-        ('F_GenSpdNotch_N', 'Number of notch filters on generator speed'),
-        ('F_GenSpdNotch_Ind', 'Indices of notch filters on generator speed'),
-        ('F_TwrTopNotch_N', 'Number of notch filters on tower top acceleration signal'),
-        ('F_TwrTopNotch_Ind', 'Indices of notch filters on tower top acceleration signal'),
-        ('F_SSCornerFreq',
-         'Corner frequency (-3dB point) in the first order low pass filter for the setpoint '
-         'smoother, [rad/s].'),
-        ('F_WECornerFreq',
-         'Corner frequency (-3dB point) in the first order low pass filter for the wind speed '
-         'estimate [rad/s].'),
-        ('F_YawErr', 'Low pass filter corner frequency for yaw controller [rad/s].'),
-        ('F_FlCornerFreq',
-         'Natural frequency and damping in the second order low pass filter of the tower-top '
-         'fore-aft motion for floating feedback control [rad/s, -].'),
-        ('F_FlHighPassFreq',
-         'Natural frequency of first-order high-pass filter for nacelle fore-aft motion '
-         '[rad/s].'),
-        ('F_FlpCornerFreq',
-         'Corner frequency and damping in the second order low pass filter of the blade root '
-         'bending moment for flap control'),
-        ('F_VSRefSpdCornerFreq',
-         'Corner frequency (-3dB point) in the first order low pass filter of the generator '
-         'speed reference used for TSR tracking torque control [rad/s].'),
-    )),
-    ('BLADE PITCH CONTROL', (
-        ('PC_GS_n', 'Amount of gain-scheduling table entries'),
-        ('PC_GS_angles', 'Gain-schedule table: pitch angles [rad].'),
-        ('PC_GS_KP', 'Gain-schedule table: pitch controller kp gains [s].'),
-        ('PC_GS_KI', 'Gain-schedule table: pitch controller ki gains [-].'),
-        ('PC_GS_KD', 'Gain-schedule table: pitch controller kd gains'),
-        ('PC_GS_TF', 'Gain-schedule table: pitch controller tf gains (derivative filter)'),
-        ('PC_MaxPit', 'Maximum physical pitch limit, [rad].'),
-        ('PC_MinPit', 'Minimum physical pitch limit, [rad].'),
-        ('PC_MaxRat', 'Maximum pitch rate (in absolute value) in pitch controller, [rad/s].'),
-        ('PC_MinRat', 'Minimum pitch rate (in absolute value) in pitch controller, [rad/s].'),
-        ('PC_RefSpd', 'Desired (reference) HSS speed for pitch controller, [rad/s].'),
-        ('PC_FinePit', 'Record 5: Below-rated pitch angle set-point, [rad]'),
-        ('PC_Switch', 'Angle above lowest minimum pitch angle for switch, [rad]'),
-    )),
-    ('INDIVIDUAL PITCH CONTROL', (
-        ('IPC_Vramp',
-         'Start and end wind speeds for cut-in ramp function. First entry: IPC inactive, '
-         'second entry: IPC fully active. [m/s]'),
-        ('IPC_SatMode',
-         'IPC Saturation method (0 - no saturation (except by PC_MinPit), 1 - saturate by '
-         'PS_BldPitchMin, 2 - saturate sotfly (full IPC cycle) by PC_MinPit, 3 - saturate '
-         'softly by PS_BldPitchMin)'),
-        ('IPC_IntSat',
-         'Integrator saturation (maximum signal amplitude contribution to pitch from IPC), '
-         '[rad]'),
-        ('IPC_KP',
-         'Proportional gain for the individual pitch controller: first parameter for 1P '
-         'reductions, second for 2P reductions, [-]'),
-        ('IPC_KI',
-         'Integral gain for the individual pitch controller: first parameter for 1P '
-         'reductions, second for 2P reductions, [-]'),
-        ('IPC_aziOffset',
-         'Phase offset added to the azimuth angle for the individual pitch controller, [rad].'),
-        ('IPC_CornerFreqAct',
-         'Corner frequency of the first-order actuators model, to induce a phase lag in the '
-         'IPC signal (0: Disable), [rad/s]'),
-    )),
-    ('VS TORQUE CONTROL', (
-        ('VS_GenEff',
-         'Generator efficiency mechanical power -> electrical power, [should match the '
-         'efficiency defined in the generator properties!], [%]'),
-        ('VS_ArSatTq', 'Above rated generator torque PI control saturation, [Nm]'),
-        ('VS_MaxRat', 'Maximum torque rate (in absolute value) in torque controller, [Nm/s].'),
-        ('VS_MaxTq', 'Maximum generator torque in Region 3 (HSS side), [Nm].'),
-        ('VS_MinTq', 'Minimum generator torque (HSS side), [Nm].'),
-        ('VS_MinOMSpd', 'Minimum generator speed [rad/s]'),
-        ('VS_Rgn2K',
-         'Generator torque constant in Region 2 (HSS side). Only used in VS_ControlMode = '
-         '1,3,4'),
-        ('VS_RtPwr', 'Wind turbine rated power [W]'),
-        ('VS_RtTq', 'Rated torque, [Nm].'),
-        ('VS_RefSpd', 'Rated generator speed [rad/s]'),
-        ('VS_n', 'Number of generator PI torque controller gains'),
-        ('VS_KP',
-         'Proportional gain for generator PI torque controller [-]. (Only used in the '
-         'transitional 2.5 region if VS_ControlMode =/ 2)'),
-        ('VS_KI',
-         'Integral gain for generator PI torque controller [s]. (Only used in the transitional'
-         ' 2.5 region if VS_ControlMode =/ 2)'),
-        ('VS_TSRopt',
-         'Power-maximizing region 2 tip-speed-ratio. Only used in VS_ControlMode = 2.'),
-    )),
-    ('FIXED PITCH REGION 3 TORQUE CONTROL', (
-        ('VS_FBP_n', 'Number of gain-scheduling table entries'),
-        ('VS_FBP_U', 'Operating schedule table: Wind speeds [m/s].'),
-        ('VS_FBP_Omega', 'Operating schedule table: Generator speeds [rad/s].'),
-        ('VS_FBP_Tau', 'Operating schedule table: Generator torques [N m].'),
-    )),
-    ('SETPOINT SMOOTHER', (
-        ('SS_VSGain', 'Variable speed torque controller setpoint smoother gain, [-].'),
-        ('SS_PCGain', 'Collective pitch controller setpoint smoother gain, [-].'),
-    )),
-    ('POWER REFERENCE TRACKING', (
-        ('PRC_Comm',
-         'Power reference communication mode when PRC_Mode = 2, 0- use constant DISCON inputs,'
-         ' 1- use open loop inputs, 2- use ZMQ inputs'),
-        ('PRC_R_Torque',
-         'Constant power rating through changing the rated torque, used if PRC_Mode = 2, '
-         'PRC_Comm = 0, default is 1, effective above rated [-]'),
-        ('PRC_R_Speed',
-         'Constant power rating through changing the rated generator speed, used if PRC_Mode ='
-         ' 2, PRC_Comm = 0, default is 1, effective above rated [-]'),
-        ('PRC_R_Pitch',
-         'Constant power rating through changing the fine pitch angle, used if PRC_Mode = 2, '
-         'PRC_Comm = 0, default is 1, effective below rated [-]'),
-        ('PRC_Table_n', 'Number of elements in PRC_R to _Pitch table. Used if PRC_Mode = 1.'),
-        ('PRC_R_Table',
-         'Table of turbine rating versus fine pitch (PRC_Pitch_Table), length should be '
-         'PRC_Table_n, default is 1 [-]. Used if PRC_Mode = 1.'),
-        ('PRC_Pitch_Table',
-         'Table of fine pitch versus PRC_R_Table, length should be PRC_Table_n [rad]. Used if '
-         'PRC_Mode = 1.'),
-        ('PRC_n', 'Number of elements in PRC_WindSpeeds and PRC_GenSpeeds array'),
-        ('PRC_LPF_Freq',
-         'Frequency of the low pass filter on the wind speed estimate used to set '
-         'PRC_GenSpeeds [rad/s]'),
-        ('PRC_WindSpeeds',
-         'Array of wind speeds used in rotor speed vs. wind speed lookup table [m/s]'),
-        ('PRC_GenSpeeds', 'Array of generator speeds corresponding to PRC_WindSpeeds [rad/s]'),
-    )),
-    ('WIND SPEED ESTIMATOR', (
-        ('WE_BladeRadius', 'Blade length (distance from hub center to blade tip), [m]'),
-        ('WE_CP_n', 'Amount of parameters in the Cp array'),
-        ('WE_CP', 'Parameters that define the parameterized CP(lambda) function'),
-        ('WE_Gamma', 'Adaption gain of the wind speed estimator algorithm [m/rad]'),
-        ('WE_GearboxRatio', 'Gearbox ratio [>=1], [-]'),
-        ('WE_Jtot',
-         'Total drivetrain inertia, including blades, hub and casted generator inertia to LSS,'
-         ' [kg m^2]'),
-        ('WE_RhoAir', 'Air density, [kg m^-3]'),
-        ('PerfFileName',
-         'File containing rotor performance tables (Cp,Ct,Cq) (absolute path or relative to '
-         'this file)'),
-        ('PerfTableSize',
-         'Size of rotor performance tables, first number refers to number of blade pitch '
-         'angles, second number referse to number of tip-speed ratios'),
-        ('WE_FOPoles_N', 'Number of first-order system poles used in EKF'),
-        ('WE_FOPoles_v', 'Wind speeds corresponding to first-order system poles [m/s]'),
-        ('WE_FOPoles', 'First order system poles [1/s]'),
-    )),
-    ('YAW CONTROL', (
-        ('Y_uSwitch',
-         'Wind speed to switch between Y_ErrThresh. If zero, only the second value of '
-         'Y_ErrThresh is used [m/s]'),
-        ('Y_ErrThresh',
-         'Yaw error threshold/deadbands. Turbine begins to yaw when it passes this. If '
-         'Y_uSwitch is zero, only the second value is used. [deg].'),
-        ('Y_Rate', 'Yaw rate [rad/s]'),
-        ('Y_MErrSet',
-         'Integrator saturation (maximum signal amplitude contribution to pitch from '
-         'yaw-by-IPC), [rad]'),
-        ('Y_IPC_IntSat',
-         'Integrator saturation (maximum signal amplitude contribution to pitch from '
-         'yaw-by-IPC), [rad]'),
-        ('Y_IPC_KP', 'Yaw-by-IPC proportional controller gain Kp'),
-        ('Y_IPC_KI', 'Yaw-by-IPC integral controller gain Ki'),
-    )),
-    ('TOWER CONTROL', (
-        ('TRA_ExclSpeed', 'Rotor speed for exclusion [LSS, rad/s]'),
-        ('TRA_ExclBand',
-         'Size of the rotor frequency exclusion band [LSS, rad/s]. Torque controller reference'
-         ' will be TRA_ExclSpeed +/- TRA_ExlBand/2'),
-        ('TRA_RateLimit',
-         'Rate limit of change in rotor speed reference [LSS, rad/s]. Suggested to be '
-         'VS_RefSpd/400.'),
-        ('FA_KI', 'Integral gain for the fore-aft tower damper controller, [rad*s/m]'),
-        ('FA_HPFCornerFreq',
-         'Corner frequency (-3dB point) in the high-pass filter on the fore-aft acceleration '
-         'signal [rad/s]'),
-        ('FA_IntSat',
-         'Integrator saturation (maximum signal amplitude contribution to pitch from FA '
-         'damper), [rad]'),
-    )),
-    ('MINIMUM PITCH SATURATION', (
-        ('PS_BldPitchMin_N',
-         'Number of values in minimum blade pitch lookup table (should equal number of values '
-         'in PS_WindSpeeds and PS_BldPitchMin)'),
-        ('PS_WindSpeeds', 'Wind speeds corresponding to minimum blade pitch angles [m/s]'),
-        ('PS_BldPitchMin', 'Minimum blade pitch angles [rad]'),
-    )),
-    ('STARTUP', (
-        ('SU_StartTime', 'Time to start startup routine [s]'),
-        ('SU_FW_MinDuration', 'Free-wheel minimum duration [s]'),
-        ('SU_RotorSpeedThresh',
-         'Rotor speed threshhold to switch from freewheel to loads [rad/s]'),
-        ('SU_RotorSpeedCornerFreq',
-         'Cutoff Frequency for first order low-pass filter for rotor speed for startup [rad/s]'),
-        ('SU_LoadStages_N',
-         'Number of load staged for startup (should equal number of values in SU_LoadStages, '
-         'SU_LoadRampDuration and SU_LoadHoldDuration)'),
-        ('SU_LoadStages',
-         'Array containing loads as a fraction of full generator torque during startup'),
-        ('SU_LoadRampDuration',
-         'Array containing ramp duration to reach the corresponding partial loads during '
-         'startup [s]'),
-        ('SU_LoadHoldDuration',
-         'Array containing duration to hold the partial loads during startup [s]'),
-    )),
-    ('SHUTDOWN', (
-        ('SD_TimeActivate',
-         'Time to acitvate shutdown modes; no shutdown events will occur before this time. [s]'),
-        ('SD_EnablePitch', 'Shutdown when collective blade pitch exceeds a threshold, [-]'),
-        ('SD_EnableYawError', 'Shutdown when yaw error exceeds a threshold, [-]'),
-        ('SD_EnableGenSpeed', 'Shutdown when generator speed exceeds a threshold, [-]'),
-        ('SD_EnableTime', 'Shutdown at a predefined time, [-]'),
-        ('SD_MaxPit', 'Maximum blade pitch angle to initiate shutdown, [rad]'),
-        ('SD_PitchCornerFreq',
-         'Cutoff Frequency for first order low-pass filter for blade pitch angle for shutdown,'
-         ' [rad/s]'),
-        ('SD_MaxYawError', 'Maximum yaw error to initiate shutdown, [deg]'),
-        ('SD_YawErrorCornerFreq',
-         'Cutoff Frequency for first order low-pass filter for yaw error for shutdown, [rad/s]'),
-        ('SD_MaxGenSpd', 'Maximum generator speed to initiate shutdown, [rad/s]'),
-        ('SD_GenSpdCornerFreq',
-         'Cutoff Frequency for first order low-pass filter for generator speed for shutdown, '
-         '[rad/s]'),
-        ('SD_Time', 'Shutdown time, [s]'),
-        ('SD_Method',
-         'Shutdown method {1- Reduce generator torque and increase blade pitch in timed stages'
-         ' (SD_StageTime), 2- stages depend on pitch angle (SD_StagePitch)}'),
-        ('SD_Stage_N',
-         'Number of shutdown stages (should equal number of values in SD_MaxPitchRate and '
-         'SD_MaxTorqueRate) [-]'),
-        ('SD_StageTime', 'Array containing the time to spend in each shutdown stage [s]'),
-        ('SD_StagePitch',
-         'Array with pitch angles to reach in each shutdown stage [rad]. If the pitch < '
-         'SD_StagePitch[i], the SD_Stage = i. If pitch > SD_StagePitch[SD_Stage_N], the '
-         'maximum rates are used.'),
-        ('SD_MaxTorqueRate', 'Maximum torque rate for shutdown [Nm/s]'),
-        ('SD_MaxPitchRate', 'Maximum pitch rate used for shutdown [rad/s]'),
-    )),
-    ('Floating', (
-        ('Fl_n', 'Number of Fl_Kp gains in gain scheduling, optional with default of 1'),
-        ('Fl_Kp', 'Nacelle pitching proportional feedback gain [s]'),
-        ('Fl_U', 'Wind speeds for scheduling Fl_Kp, optional if Fl_Kp is single value [m/s]'),
-    )),
-    ('FLAP ACTUATION', (
-        ('Flp_Angle', 'Initial or steady state flap angle [rad]'),
-        ('Flp_Kp', 'Blade root bending moment proportional gain for flap control [s]'),
-        ('Flp_Ki', 'Flap displacement integral gain for flap control [-]'),
-        ('Flp_MaxPit', 'Maximum (and minimum) flap pitch angle [rad]'),
-    )),
-    ('Open Loop Control', (
-        ('OL_Filename',
-         'Input file with open loop timeseries (absolute path or relative to this file)'),
-        ('OL_BP_Mode',
-         'Breakpoint mode for open loop control, 0 - indexed by time (default), 1 - indexed by'
-         ' wind speed]'),
-        ('OL_BP_FiltFreq',
-         'Natural frequency of 1st order filter on breakpoint for open loop control. 0 will '
-         'skip filter.'),
-        ('Ind_Breakpoint',
-         'The column in OL_Filename that contains the breakpoint (time if OL_Mode = 1)'),
-        ('Ind_BldPitch',
-         'The columns in OL_Filename that contains the blade pitch (1,2,3) inputs in rad '
-         '[array]'),
-        ('Ind_GenTq', 'The column in OL_Filename that contains the generator torque in Nm'),
-        ('Ind_YawRate', 'The column in OL_Filename that contains the yaw rate in rad/s'),
-        ('Ind_Azimuth',
-         'The column in OL_Filename that contains the desired azimuth position in rad (used if'
-         ' OL_Mode = 2)'),
-        ('RP_Gains',
-         'PID gains and Tf of derivative for rotor position control (used if OL_Mode = 2)'),
-        ('Ind_CableControl',
-         'The column(s) in OL_Filename that contains the cable control inputs in m [Used with '
-         'CC_Mode = 2, must be the same size as CC_Group_N]'),
-        ('Ind_StructControl',
-         'The column(s) in OL_Filename that contains the structural control inputs [Used with '
-         'StC_Mode = 2, must be the same size as StC_Group_N]'),
-        ('Ind_R_Speed', 'Index (column, 1-indexed) of power rating via speed offset'),
-        ('Ind_R_Torque', 'Index (column, 1-indexed) of power rating via torque offset'),
-        ('Ind_R_Pitch', 'Index (column, 1-indexed) of power rating via pitch offset'),
-    )),
-    ('Pitch Actuator Model', (
-        ('PA_CornerFreq', 'Pitch actuator bandwidth/cut-off frequency [rad/s]'),
-        ('PA_Damping', 'Pitch actuator damping ratio [-, unused if PA_Mode = 1]'),
-    )),
-    ('Pitch Actuator Faults', (
-        ('PF_Offsets',
-         'Pitch angle offsets for each blade (array with length of 3), only used if PF_Mode = '
-         '1'),
-        ('PF_TimeStuck',
-         'Time pitch actuator becomes stuck at last value for each blade (array with length of'
-         ' 3), only used if PF_Mode = 2'),
-    )),
-    ('Active Wake Control', (
-        ('AWC_NumModes', 'Number of user-defined AWC forcing modes'),
-        ('AWC_n',
-         'Azimuthal mode number(s) (i.e., the number and direction of the lobes of the wake '
-         'structure)'),
-        ('AWC_harmonic',
-         'Harmonic(s) to apply in the AWC Inverse Coleman Transformation (only used when '
-         'AWC_Mode = 2)'),
-        ('AWC_freq', 'Frequency(s) of forcing mode(s) [Hz]'),
-        ('AWC_amp', 'Pitch amplitude(s) of individual forcing mode(s) [deg]'),
-        ('AWC_clockangle', 'Initial angle(s) of forcing mode(s) [deg]'),
-        ('AWC_phaseoffset', 'Azimuth offset in the Coleman transformation [deg]'),
-        ('AWC_CntrGains', 'KP and KI/KR gain of the active wake controller [-]'),
-    )),
-    ('External Controller Interface', (
-        ('DLL_FileName', 'Name/location of the dynamic library in the Bladed-DLL format'),
-        ('DLL_InFile', 'Name of input file sent to the DLL (-)'),
-        ('DLL_ProcName', 'Name of procedure in DLL to be called (-)'),
-    )),
-    ('ZeroMQ Interface', (
-        ('ZMQ_CommAddress', 'Communication address for ZMQ server, (e.g. "tcp://localhost:5555")'),
-        ('ZMQ_UpdatePeriod',
-         'Update period at zmq interface to send measurements and wait for setpoint [sec.]'),
-        ('ZMQ_ID', 'Integer identifier of turbine'),
-    )),
-    ('Cable Control', (
-        ('CC_Group_N', 'Number of cable control groups'),
-        ('CC_GroupIndex', 'First index for cable control group, should correspond to deltaL'),
-        ('CC_ActTau', 'Time constant for line actuator [s]'),
-    )),
-    ('Structural Controllers', (
-        ('StC_Group_N', 'Number of cable control groups'),
-        ('StC_GroupIndex',
-         'First index for structural control group, options specified in ServoDyn summary '
-         'output'),
-    )),
-)
+_KINDS = {name: kind for _, items in LAYOUT for name, kind, _ in items}
+_DESCRIPTIONS = {name: text for _, items in LAYOUT for name, _, text in items}
 
 
 # --------------------------------------------------------------------------- formatting
@@ -575,12 +146,7 @@ def format_line(name: str, value, kind: str, description: str = "") -> str:
 
 
 def _kind(name: str) -> str:
-    if name in ROSCO_PARAMETERS:
-        return ROSCO_PARAMETERS[name][0]
-    if name in EXTRA_PARAMETERS:
-        return EXTRA_PARAMETERS[name][0]
-    return {"WE_CP_n": "int", "WE_CP": "float[]"}.get(name, "float")
-
+    return _KINDS.get(name, "float")
 
 
 # --------------------------------------------------------------------------- header
@@ -604,19 +170,19 @@ def _declared_target(result):
     c = result.case.control
     if getattr(c, "k_beta_strategy", None) != "recommended":
         return getattr(c, "zeta_plt", "?")
-    f = _columns(result)
+    f = result_columns(result)
     above = np.asarray(f["above_rated"], bool)
     return {"wind_speed": [float(w) for w in np.asarray(f["wind_speed"])[above]],
             "value": [float(z) for z in np.asarray(f["zeta_plt_target"])[above]]}
 
 
-def _header(result, ours, *, tool_version, case_path, perf_name) -> list:
+def _header(result, values, *, tool_version, case_path) -> list:
     t, c = result.case.turbine, result.case.control
     plat = result.case.platform
-    w, z = ours["F_FlCornerFreq"]
-    nu_mean = float(np.nanmean(_column(_columns(result), "nu_plt")))
+    w, z = values["F_FlCornerFreq"]
+    nu_mean = float(np.nanmean(np.asarray(result_columns(result)["nu_plt"], float)))
     ph, g = fl_filter_response(nu_mean, corner_freq=w, damping=z,
-                               highpass_freq=ours["F_FlHighPassFreq"])
+                               highpass_freq=values["F_FlHighPassFreq"])
     out = [
         f"! Controller parameter input file for the {t.name} wind turbine on the {plat.name}"
         " platform",
@@ -632,15 +198,15 @@ def _header(result, ours, *, tool_version, case_path, perf_name) -> list:
         " while the rotor moves downwind)",
         f"!    - floating feedback filters at nu_plt={nu_mean:.6g} rad/s: phase {ph:+.2f} deg,"
         f" gain {g:.4f} (low-pass {w:.6g} rad/s zeta {z:.4g}, high-pass"
-        f" {ours['F_FlHighPassFreq']:.6g} rad/s)",
+        f" {values['F_FlHighPassFreq']:.6g} rad/s)",
         "!    - the generator-torque feedback k_tau_g is written in the last section (FT_TauG_*);"
         " ROSCO 2.10 does NOT apply it",
-        f"!    - rotor performance file: {perf_name}",
+        f"!    - rotor performance file: {values['PerfFileName']}",
         "!",
         "!    operating points:  U[m/s]  above_rated  stable  phi_nmpz  omega_nmpz"
         "  k_P[s]  k_I[-]  k_beta[s]  k_tau_g[N.m.s/rad]",
     ]
-    f = _columns(result)
+    f = result_columns(result)
     n = len(f["wind_speed"])
     cols = {k: (list(f[k]) if k in f else [None] * n) for k in
             ("wind_speed", "above_rated", "stable", "phi_nmpz", "omega_nmpz", "k_P", "k_I",
@@ -773,42 +339,21 @@ def _format_line_cached(name, value, kind, description):
 _FORMAT_CACHE: dict = {}
 
 
-def _mtime(path):
-    try:
-        return Path(path).stat().st_mtime_ns
-    except OSError:
-        return None  # read_cp_surface reports the missing file
-
-
-@functools.lru_cache(maxsize=16)
-def _read_cp_cached(path, mtime):
-    """The Cp file read as ROSCO reads it, once per file version (a batch writes many DISCON.IN from one Cp file)."""
-    return read_cp_surface(path, strict=True)
-
-
-def render_discon(result, *, discon_path, perf_file, tool_version, case_path, ours=None,
-                  perf_name=None) -> str:
-    """The complete ROSCO 2.10 DISCON.IN text for a tuning result.
+def render_discon(result, values, *, tool_version, case_path) -> str:
+    """The complete ROSCO 2.10 DISCON.IN text of a tuning: its decided values, formatted.
 
     Parameters
     ----------
     result : fowt_tune.tuning.schedule.TuningResult
-        ``frame`` (one row per operating point), ``case`` (turbine, platform, control, path)
-        and ``diagnostics``.
-    discon_path : str or Path
-        Where the file will be written (PerfFileName is made relative to its folder).
-    perf_file : str or Path
-        The rotor performance (Cp/Ct/Cq) file; read for PerfTableSize and the defaults of
-        :func:`rosco_turbine_defaults`.
+        For the header: ``frame`` (one row per operating point), ``case`` (turbine,
+        platform, control) and ``diagnostics``.
+    values : dict
+        Every value of the file by ROSCO name (ROSCO signs, SI), PerfFileName and FT_TauG_*
+        included: :func:`fowt_tune.tuning.rosco_parameters.rosco_parameters`.
     tool_version : str
         fowt-tune version, written in the header.
     case_path : str or Path
         The case file, written in the header as given.
-    ours : dict, optional
-        :func:`owned_parameters` of ``result`` when the caller has it already.
-    perf_name : str, optional
-        The PerfFileName to write (see :func:`perf_file_name`); default the path of
-        ``perf_file`` relative to ``discon_path``'s folder.
 
     Returns
     -------
@@ -817,34 +362,19 @@ def render_discon(result, *, discon_path, perf_file, tool_version, case_path, ou
 
     Raises
     ------
-    InputError
-        Missing/unsuitable Cp file, turbine data or schedules.
+    KeyError
+        If ``values`` lacks a parameter of the layout (a bug: the mapping is complete).
     """
-    cp = _read_cp_cached(str(Path(perf_file).resolve()), _mtime(perf_file))
-    if perf_name is None:
-        perf_name = perf_file_name(perf_file, discon_path, "keep")
-    ours = owned_parameters(result) if ours is None else ours
-    derived = rosco_turbine_defaults(result.case.turbine, cp,
-                                     getattr(result.case, "cp_surface_options", None),
-                                     getattr(result.case, "rosco_options", None))
-    values = dict(ROSCO_DEFAULTS)
-    values.update({k: v for k, v in derived.items() if not k.startswith("_")})
-    # the values the analysis was run with (fowt_tune.tuning.rosco_parameters)
-    values.update({k: v for k, v in (getattr(result, "discon", None) or {}).items()
-                   if not k.startswith("_")})
-    values.update({k: v for k, v in ours.items() if not k.startswith("FT_")})
-    values["PerfFileName"] = perf_name
-    out = _header(result, ours, tool_version=tool_version, case_path=case_path,
-                  perf_name=perf_name)
-    for title, items in _LAYOUT:
-        out += ["", f"!------- {title} " + "-" * max(3, 70 - len(title))]
-        for name, desc in items:
+    out = _header(result, values, tool_version=tool_version, case_path=case_path)
+    for title, items in LAYOUT:
+        dashes = 20 if title == EXTRA_SECTION else max(3, 70 - len(title))
+        out += ["", f"!------- {title} " + "-" * dashes]
+        for name, kind, desc in items:
             if name not in values:
                 raise KeyError(f"internal: no value for ROSCO parameter {name}")
-            out.append(_format_line_cached(name, values[name], _kind(name), desc))
-    out += ["", f"!------- {EXTRA_SECTION} " + "-" * 20]
-    for name in EXTRA_PARAMETERS:
-        out.append(format_line(name, ours[name], _kind(name), _EXTRA_DESCRIPTIONS[name]))
+            line = (format_line(name, values[name], kind, desc) if name in EXTRA_PARAMETERS
+                    else _format_line_cached(name, values[name], kind, desc))
+            out.append(line)
     return "\n".join(out) + "\n"
 
 
@@ -916,7 +446,7 @@ def patch_template(template_text: str, ours: dict, *, force=False, perf_name=Non
         elif name in EXTRA_PARAMETERS:
             line = _line_by_name(disc, name)
             if line is None:
-                appended.append(format_line(name, value, _kind(name), _EXTRA_DESCRIPTIONS[name]))
+                appended.append(format_line(name, value, _kind(name), _DESCRIPTIONS[name]))
             else:
                 lines[line - 1] = _replace_value(lines[line - 1], name, value)
         else:

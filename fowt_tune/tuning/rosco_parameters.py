@@ -330,8 +330,18 @@ ROSCO_DEFAULTS = {
 
 
 # --------------------------------------------------------------------------- our schedules
-def _columns(result) -> dict:
-    """The result's per-point columns as a mapping name -> array (DataFrame or dict)."""
+def result_columns(result) -> dict:
+    """The per-point columns of a tuning result, name -> array.
+
+    Parameters
+    ----------
+    result : TuningResult
+        Its ``columns`` (a dict) or ``frame`` (a DataFrame).
+
+    Returns
+    -------
+    mapping
+    """
     columns = getattr(result, "columns", None)
     return columns if isinstance(columns, dict) else result.frame
 
@@ -362,7 +372,7 @@ def owned_parameters(result) -> dict:
         If there is no above-rated point, a gain is not finite, PC_GS_angles are not strictly
         increasing, or two points share a wind speed.
     """
-    f = _columns(result)
+    f = result_columns(result)
     above = np.asarray(f["above_rated"], bool)
     if not above.any():
         raise InputError("no above-rated operating point: ROSCO's pitch gain schedule "
@@ -433,7 +443,7 @@ def filter_report(result, ours=None) -> list:
     ours = ours or owned_parameters(result)
     w, z = ours["F_FlCornerFreq"]
     rows = []
-    f = _columns(result)
+    f = result_columns(result)
     for u, nu in zip(_column(f, "wind_speed"), _column(f, "nu_plt")):
         ph, g = fl_filter_response(nu, corner_freq=w, damping=z,
                                    highpass_freq=ours["F_FlHighPassFreq"])
@@ -566,22 +576,65 @@ def loop_settings(values):
     return LoopSettings.from_discon(values)
 
 
-def rosco_parameters(result) -> dict:
+def rosco_parameters(result, *, perf_file=None, perf_name=None, ours=None) -> dict:
     """EVERY DISCON.IN value of a tuning result, as one mapping (ROSCO names, ROSCO signs).
 
     Parameters
     ----------
     result : fowt_tune.tuning.schedule.TuningResult
-        Its ``discon`` (the values the analysis used) and its schedules.
+        Its case (``turbine``, ``cp_surface_options``, ``rosco_options``,
+        ``performance_file``), its ``discon`` (the values the analysis used) and its
+        schedules.
+    perf_file : str or Path, optional
+        The rotor performance (Cp/Ct/Cq) file, read as ROSCO reads it (PerfTableSize and
+        :func:`rosco_turbine_defaults`); default the case's ``performance_file``.
+    perf_name : str, optional
+        The PerfFileName to write (:func:`fowt_tune.rosco.writer.perf_file_name`); default
+        ``perf_file`` as given.
+    ours : dict, optional
+        :func:`owned_parameters` of ``result`` when the caller has it already.
 
     Returns
     -------
     dict
-        :func:`loop_parameters` (as used by the analysis) updated with
-        :func:`owned_parameters` (gain schedules, floating-feedback filters, FT_TauG_*).
+        :data:`ROSCO_DEFAULTS`, updated with :func:`rosco_turbine_defaults`, the values the
+        analysis used (``result.discon``: its filters, a template's values) and
+        :func:`owned_parameters` (gain schedules, floating-feedback filters, FT_TauG_*), and
+        PerfFileName.
+
+    Raises
+    ------
+    InputError
+        A missing or unsuitable Cp file, turbine data or schedules.
     """
-    values = dict(getattr(result, "discon", None) or loop_parameters(
-        result.case, _column(_columns(result), "nu_plt"),
-        np.asarray(_columns(result)["above_rated"], bool)))
-    values.update(owned_parameters(result))
+    case = result.case
+    perf_file = getattr(case, "performance_file", None) if perf_file is None else perf_file
+    if perf_file is None:
+        raise InputError("the case names no ROSCO performance file (performance_file)")
+    cp = _strict_surface(str(Path(perf_file).resolve()), _mtime(perf_file))
+    ours = owned_parameters(result) if ours is None else ours
+    derived = rosco_turbine_defaults(case.turbine, cp, getattr(case, "cp_surface_options", None),
+                                     getattr(case, "rosco_options", None))
+    values = dict(ROSCO_DEFAULTS)
+    values.update({k: v for k, v in derived.items() if not k.startswith("_")})
+    values.update({k: v for k, v in (getattr(result, "discon", None) or {}).items()
+                   if not k.startswith("_")})
+    values.update(ours)
+    values["PerfFileName"] = str(perf_file) if perf_name is None else perf_name
     return values
+
+
+def _mtime(path):
+    try:
+        return Path(path).stat().st_mtime_ns
+    except OSError:
+        return None  # read_cp_surface reports the missing file
+
+
+@functools.lru_cache(maxsize=16)
+def _strict_surface(path, mtime):
+    """The Cp file read as ROSCO reads it, once per file version (a batch writes many
+    DISCON.IN from one Cp file)."""
+    from ..readers.cp_surface import read_cp_surface
+
+    return read_cp_surface(path, strict=True)

@@ -5,20 +5,20 @@ from __future__ import annotations
 
 import os
 
-import fowt_tune.rosco.writer as writer
+import fowt_tune.tuning.rosco_parameters as mapping
 from fowt_tune.outputs.files import create_beside, tuning_files, write_outputs
 
 
 def test_owned_parameters_are_computed_once_per_schedule(example_result, tmp_path,
                                                          monkeypatch):
     calls = []
-    original = writer.owned_parameters
+    original = mapping.owned_parameters
 
     def counting(result):
         calls.append(result)
         return original(result)
 
-    monkeypatch.setattr(writer, "owned_parameters", counting)
+    monkeypatch.setattr(mapping, "owned_parameters", counting)
     files = tuning_files(example_result, tmp_path)
     assert sorted(p.name for p in files) == ["Cp_Ct_Cq.IEA15MW.txt", "DISCON.IN", "report.md",
                                              "schedule.csv"]

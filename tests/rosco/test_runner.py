@@ -11,7 +11,8 @@ from click.testing import CliRunner
 from fowt_tune.cli.check import check  # noqa: E402
 from fowt_tune.readers.discon import read_discon  # noqa: E402
 from fowt_tune.rosco.runner import SWAP_SIZE, run_rosco  # noqa: E402
-from fowt_tune.rosco.writer import owned_parameters, patch_template  # noqa: E402
+from fowt_tune.rosco.writer import patch_template  # noqa: E402
+from fowt_tune.tuning.rosco_parameters import owned_parameters  # noqa: E402
 
 from .test_writer import CP_SRC, TEMPLATE, make_result, write_discon  # noqa: E402
 

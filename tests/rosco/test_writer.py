@@ -16,9 +16,11 @@ from hypothesis import strategies as st
 from fowt_tune.rosco.check import check_discon
 from fowt_tune.core.convention import to_rosco
 from fowt_tune.readers.discon import ROSCO_PARAMETERS, parse_discon, read_discon
-from fowt_tune.rosco.writer import (FORMAT_RTOL, OWNED_PARAMETERS, choose_fl_filters, filter_report,
-                                     fl_filter_response, format_number, owned_parameters,
-                                     patch_template, render_discon, rosco_turbine_defaults)
+from fowt_tune.rosco.writer import (FORMAT_RTOL, format_number, patch_template, perf_file_name,
+                                     render_discon)
+from fowt_tune.tuning.rosco_parameters import (OWNED_PARAMETERS, choose_fl_filters, filter_report,
+                                               fl_filter_response, owned_parameters,
+                                               rosco_parameters, rosco_turbine_defaults)
 from fowt_tune.inputs.errors import InputError
 
 from tests.conftest import EXAMPLE_DIR as DATA
@@ -77,7 +79,8 @@ def write_discon(tmp_path, result=None, *, sub="out", cp_sub="data"):
     out = tmp_path / sub
     out.mkdir(exist_ok=True)
     path = out / "DISCON.IN"
-    path.write_text(render_discon(result, discon_path=path, perf_file=cp, tool_version="9.9.9",
+    values = rosco_parameters(result, perf_file=cp, perf_name=perf_file_name(cp, path, "keep"))
+    path.write_text(render_discon(result, values, tool_version="9.9.9",
                                   case_path="examples/iea15_volturnus/case.yaml"))
     return path
 
@@ -222,8 +225,7 @@ def test_bad_schedules_are_input_errors(tmp_path):
         owned_parameters(r)
     r = make_result()
     with pytest.raises(InputError, match="not found"):
-        render_discon(r, discon_path=tmp_path / "D.IN", perf_file=tmp_path / "none.txt",
-                      tool_version="1", case_path="c.yaml")
+        rosco_parameters(r, perf_file=tmp_path / "none.txt")
 
 
 def test_gearbox_ratio_scales_hss_values():

@@ -22,7 +22,7 @@ from fowt_tune.inputs.case import load_case  # noqa: E402
 from fowt_tune.rosco.diff import diff_discon  # noqa: E402
 from fowt_tune.readers.discon import read_discon  # noqa: E402
 from fowt_tune.readers.cp_surface import read_cp_surface  # noqa: E402
-from fowt_tune.rosco.writer import OWNED_PARAMETERS  # noqa: E402
+from fowt_tune.tuning.rosco_parameters import OWNED_PARAMETERS  # noqa: E402
 from fowt_tune.tuning.rosco_defaults import PRINTED_DECIMALS, toolbox_parameters  # noqa: E402
 
 #: Parameters where fowt-tune deliberately differs from the toolbox, beyond OWNED_PARAMETERS:
