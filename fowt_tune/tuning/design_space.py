@@ -8,7 +8,7 @@ the DISCON values it changes (ROSCO names and signs, through
 | parameter | DISCON.IN | bounds | parameterisation |
 |---|---|---|---|
 | ``fl_kp_<k>`` | Fl_Kp, Fl_U, Fl_n | −30 … 0 s | one value per knot of :attr:`DesignSpace.fl_knots` (Fl_U = the knots): ROSCO interpolates Fl_Kp linearly in its wind-speed estimate between them and holds the end values |
-| ``pi_omega_<k>``, ``pi_zeta_<k>`` | PC_GS_KP, PC_GS_KI (PC_GS_angles = the steady pitch of the case's above-rated points) | 0.05 … 0.4 rad/s, 0.3 … 2.5 | omega and zeta of the PI law (the paper's and ROSCO's toolbox law, :func:`fowt_tune.core.laws.speed_pi_gains`) at the knots of :attr:`DesignSpace.pi_knots`, linear in wind speed between them; the gains of each point follow from its sensitivities, and ROSCO interpolates them linearly in pitch |
+| ``pi_omega_<k>``, ``pi_zeta_<k>`` | PC_GS_KP, PC_GS_KI (PC_GS_angles = the steady pitch of the case's above-rated points) | 0.1 … 0.4 rad/s, 0.3 … 2.5 | omega and zeta of the PI law (the paper's and ROSCO's toolbox law, :func:`fowt_tune.core.laws.speed_pi_gains`) at the knots of :attr:`DesignSpace.pi_knots`, linear in wind speed between them; the gains of each point follow from its sensitivities, and ROSCO interpolates them linearly in pitch |
 | ``fl_corner``, ``fl_damping`` | F_FlCornerFreq | 0.05 … 1.5 rad/s, 0.2 … 1.5 | the floating-feedback low-pass |
 | ``fl_highpass`` | F_FlHighPassFreq | 0.001 … 0.15 rad/s | the floating-feedback high-pass |
 | ``lpf_type`` | F_LPFType | 1 or 2 | generator-speed low-pass order (F_LPFDamping stays the template's) |
@@ -269,7 +269,7 @@ def design_space(context, case, template, *, fl_knots=FL_KNOTS, pi_knots=PI_KNOT
     pi = np.linspace(u[0], u[-1], pi_knots) if len(u) > 1 else u[:1]
     params = [Parameter(f"fl_kp_{i}", -30.0, 0.0, "s", meaning=f"Fl_Kp at {k:.4g} m/s")
               for i, k in enumerate(fl)]
-    params += [Parameter(f"pi_omega_{i}", 0.05, 0.4, "rad/s",
+    params += [Parameter(f"pi_omega_{i}", 0.1, 0.4, "rad/s",
                          meaning=f"PI law omega at {k:.4g} m/s") for i, k in enumerate(pi)]
     params += [Parameter(f"pi_zeta_{i}", 0.3, 2.5, "-", meaning=f"PI law zeta at {k:.4g} m/s")
                for i, k in enumerate(pi)]

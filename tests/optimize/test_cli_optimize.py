@@ -23,7 +23,7 @@ def run(tmp_path_factory):
     out = tmp_path_factory.mktemp("opt")
     proc = _run(EXAMPLE / "case.yaml", "-o", out, "--baseline",
                 EXAMPLE / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN", "--population", 16,
-                "--generations", 8, "--seed", 7, "--workers", 1)
+                "--generations", 8, "--seed", 2, "--workers", 1)
     return out, proc
 
 

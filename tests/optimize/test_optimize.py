@@ -18,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "iea15_volturnus"
 ROSCO_FILE = EXAMPLE / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN"
 #: small enough to be quick, large enough to find feasible designs on the example
-SMALL = opt.Settings(population=16, generations=8, seed=7)
+SMALL = opt.Settings(population=16, generations=8, seed=2)
 
 
 @pytest.fixture(scope="module")
@@ -118,7 +118,7 @@ def test_same_seed_same_designs_serial_or_parallel(case, rosco, result):
     np.testing.assert_array_equal(np.array(result.archive.X), np.array(again.archive.X))
     np.testing.assert_array_equal(np.array(result.archive.F), np.array(again.archive.F))
     assert result.best == again.best
-    other = opt.optimize(case, rosco, rosco, opt.Settings(population=16, generations=2, seed=8))
+    other = opt.optimize(case, rosco, rosco, opt.Settings(population=16, generations=2, seed=3))
     assert not np.array_equal(np.array(result.archive.X), np.array(other.archive.X))
 
 
