@@ -117,6 +117,10 @@ class FullPlant:
         Generator over rotor speed. [-]
     source : str
         Where the model came from (files, version), for reports.
+    releases : dict of str -> numpy.ndarray, shape (n, r)
+        The state of a unit displacement of a DOF from the steady state (e.g.
+        ``platform_pitch``: 1 rad, everything else at rest), the initial state of a free
+        decay. [state per rad or m]
     """
 
     wind_speed: np.ndarray
@@ -129,6 +133,7 @@ class FullPlant:
     op: dict = field(default_factory=dict)
     gearbox_ratio: float = 1.0
     source: str = ""
+    releases: dict = field(default_factory=dict)
 
     @property
     def n_points(self) -> int:
@@ -177,7 +182,8 @@ class FullPlant:
         return replace(self, wind_speed=self.wind_speed[index], A=self.A[index],
                        B=self.B[index], C=self.C[index], D=self.D[index],
                        shares=self.shares[index],
-                       op={k: np.asarray(v)[index] for k, v in self.op.items()})
+                       op={k: np.asarray(v)[index] for k, v in self.op.items()},
+                       releases={k: np.asarray(v)[index] for k, v in self.releases.items()})
 
 
 def group_shares(A, descriptions):
@@ -229,6 +235,8 @@ def real_modal_form(A, B, C, descriptions):
         Each modal state's group shares (both states of a pair carry the pair's).
     blocks : list of tuple
         (first state, size) of each mode.
+    Ti : numpy.ndarray, shape (m, m)
+        The map from the original states to the modal ones, z = Ti·x.
     """
     lam, V, sh = group_shares(A, descriptions)
     order = np.lexsort((-lam.imag, np.abs(lam)))
@@ -256,7 +264,7 @@ def real_modal_form(A, B, C, descriptions):
         Am[start:start + size, :] = 0.0
         Am[:, start:start + size] = 0.0
         Am[start:start + size, start:start + size] = blk
-    return Am, Ti @ B, C @ T, np.array(shares), blocks
+    return Am, Ti @ B, C @ T, np.array(shares), blocks, Ti
 
 
 def structural_core(A, B, C):
@@ -294,7 +302,8 @@ def structural_core(A, B, C):
 
 
 def modal_truncation(A, B, C, D, descriptions, *, tolerance=1e-3,
-                     keep_groups=MAIN_GROUPS, band=SIGNIFICANCE_BAND, n_freq=400):
+                     keep_groups=MAIN_GROUPS, band=SIGNIFICANCE_BAND, n_freq=400,
+                     releases=None):
     """Modal truncation with matched DC gain of one model (module docstring).
 
     The states outside :func:`structural_core` are removed first (exactly).
@@ -316,6 +325,9 @@ def modal_truncation(A, B, C, D, descriptions, *, tolerance=1e-3,
         Frequency range of the significance test. [rad/s]
     n_freq : int
         Log-spaced frequencies in ``band``.
+    releases : dict of str -> numpy.ndarray, optional
+        Initial states in the original coordinates (shape (m,)), e.g. a unit platform-pitch
+        displacement, to express in the reduced model's coordinates.
 
     Returns
     -------
@@ -324,10 +336,12 @@ def modal_truncation(A, B, C, D, descriptions, *, tolerance=1e-3,
     shares : numpy.ndarray, shape (r, len(GROUPS))
     kept : list of tuple
         (eigenvalue [1/s], dominant group) of each kept mode.
+    reduced_releases : dict of str -> numpy.ndarray
+        Each release projected on the kept modes (shape (r,); only with ``releases``).
     """
     core = structural_core(A, B, C)
     A, B, C = A[np.ix_(core, core)], B[core], C[:, core]
-    Am, Bm, Cm, shares, blocks = real_modal_form(A, B, C, [descriptions[i] for i in core])
+    Am, Bm, Cm, shares, blocks, Ti = real_modal_form(A, B, C, [descriptions[i] for i in core])
     w = np.logspace(math.log10(band[0]), math.log10(band[1]), n_freq)
     contributions = list(_complex_contributions(Am, Bm, Cm, blocks, w))
     full = np.abs(sum(contributions) + D)           # the modes' responses add up (+ D)
@@ -351,7 +365,10 @@ def modal_truncation(A, B, C, D, descriptions, *, tolerance=1e-3,
         blk = Am[s:s + z, s:s + z]
         lam = complex(blk[0, 0], blk[0, 1]) if z == 2 else complex(blk[0, 0])
         kept.append((lam, GROUPS[int(np.argmax(shares[s]))]))
-    return (Am[np.ix_(idx, idx)], Bm[idx], Cm[:, idx], D + dropped_dc, shares[idx], kept)
+    out = (Am[np.ix_(idx, idx)], Bm[idx], Cm[:, idx], D + dropped_dc, shares[idx], kept)
+    if releases is None:
+        return out
+    return out + ({name: Ti[idx] @ np.asarray(x0, float)[core] for name, x0 in releases.items()},)
 
 
 def _complex_contributions(Am, Bm, Cm, blocks, w):
@@ -362,7 +379,8 @@ def _complex_contributions(Am, Bm, Cm, blocks, w):
         yield c @ np.linalg.solve(M, np.broadcast_to(b, (len(w),) + b.shape).astype(complex))
 
 
-def stack(models, wind_speed, outputs, *, op=None, gearbox_ratio=1.0, source="") -> FullPlant:
+def stack(models, wind_speed, outputs, *, op=None, gearbox_ratio=1.0, source="",
+          releases=None) -> FullPlant:
     """Stack per-point models of different sizes into one :class:`FullPlant` (padding).
 
     Parameters
@@ -377,6 +395,8 @@ def stack(models, wind_speed, outputs, *, op=None, gearbox_ratio=1.0, source="")
     gearbox_ratio : float
         [-]
     source : str
+    releases : list of dict, optional
+        Per point, name -> initial state (shape (r_i,)) (:class:`FullPlant`).
 
     Returns
     -------
@@ -395,6 +415,11 @@ def stack(models, wind_speed, outputs, *, op=None, gearbox_ratio=1.0, source="")
         A[i, :m, :m], B[i, :m], C[i, :, :m], D[i], S[i, :m] = a, b, c, d, sh
         A[i, m:, m:] = -PAD_RATE * np.eye(r - m)
         S[i, m:, GROUPS.index("pad")] = 1.0
+    rel = {}
+    for name in (releases[0] if releases else {}):
+        rel[name] = np.zeros((n, r))
+        for i, point in enumerate(releases):
+            rel[name][i, :len(point[name])] = point[name]
     return FullPlant(wind_speed=np.asarray(wind_speed, float), A=A, B=B, C=C, D=D,
                      outputs=tuple(outputs), shares=S, op=dict(op or {}),
-                     gearbox_ratio=float(gearbox_ratio), source=source)
+                     gearbox_ratio=float(gearbox_ratio), source=source, releases=rel)

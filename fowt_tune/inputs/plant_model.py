@@ -67,6 +67,12 @@ UNIT_SCALE = {"rpm": math.pi / 30.0, "deg": math.pi / 180.0, "deg/s": math.pi / 
 #: Default modal-truncation tolerance: a mode is kept when it reaches 1 % of an input-output
 #: pair's peak response (tests: the main closed-loop modes move by < 0.005 in damping). [-]
 TOLERANCE = 1e-2
+#: Free-decay initial states kept in the model: name -> ElastoDyn DOF description (a unit
+#: displacement of it, everything else at rest).
+RELEASES = {"platform_pitch": "platform pitch tilt rotation dof",
+            "platform_surge": "platform horizontal surge translation dof",
+            "platform_heave": "platform vertical heave translation dof",
+            "tower_fa": "1st tower fore-aft bending mode dof"}
 #: Outputs the loop needs.
 REQUIRED_OUTPUTS = ("gen_speed", "nacelle_pitch_rate")
 
@@ -221,9 +227,16 @@ def point_model(files, *, tower_slopes=None, tolerance=TOLERANCE):
     op.setdefault("gen_speed", op["rotor_speed"])
     wind = float(np.mean(mat["WindSpeed"])) if np.all(np.isfinite(mat["WindSpeed"])) \
         else float(uop[cols[0]])
-    Ar, Br, Cr, Dr, shares, kept = modal_truncation(A, Bu, Cy, Dy, xd, tolerance=tolerance)
+    releases = {}
+    for name, pattern in RELEASES.items():
+        i = next((k for k, d in enumerate(xd) if pattern in d.lower()
+                  and "first time derivative" not in d.lower()), None)
+        if i is not None:
+            releases[name] = np.eye(len(xd))[i]
+    Ar, Br, Cr, Dr, shares, kept, releases = modal_truncation(
+        A, Bu, Cy, Dy, xd, tolerance=tolerance, releases=releases)
     return {"model": (Ar, Br, Cr, Dr, shares), "outputs": tuple(names), "op": op,
-            "wind_speed": wind, "kept": kept, "n_states": len(xd),
+            "wind_speed": wind, "kept": kept, "n_states": len(xd), "releases": releases,
             "platform_op": {"surge": _state_op(xd, xop, "platform horizontal surge"),
                             "heave": _state_op(xd, xop, "platform vertical heave"),
                             "pitch": _state_op(xd, xop, "platform pitch tilt")}}
@@ -303,8 +316,10 @@ def plant_from_lin(paths, *, tower_slopes=None, tolerance=TOLERANCE, jobs=1,
     op = {k: np.array([p["op"].get(k, np.nan) for p in points]) for k in points[0]["op"]}
     for k in ("surge", "heave", "pitch"):
         op[f"platform_{k}_state"] = np.array([p["platform_op"][k] for p in points])
+    names = [k for k in RELEASES if all(k in p["releases"] for p in points)]
     plant = stack([p["model"] for p in points], [p["wind_speed"] for p in points], outputs,
-                  op=op, source=source)
+                  op=op, source=source,
+                  releases=[{k: p["releases"][k] for k in names} for p in points])
     plant.op["n_states_full"] = np.array([p["n_states"] for p in points], float)
     return plant
 
@@ -350,10 +365,12 @@ def _save(plant, fh, provenance):
     header = {"format": "fowt-tune full-order plant", "version": FORMAT_VERSION,
               "inputs": list(INPUTS), "outputs": list(plant.outputs), "groups": list(GROUPS),
               "gearbox_ratio": plant.gearbox_ratio, "source": plant.source,
-              "op": sorted(plant.op), "provenance": provenance or {}}
+              "op": sorted(plant.op), "releases": sorted(plant.releases),
+              "provenance": provenance or {}}
     arrays = {"wind_speed": plant.wind_speed, "A": plant.A, "B": plant.B, "C": plant.C,
               "D": plant.D, "shares": plant.shares}
     arrays.update({f"op_{k}": np.asarray(v, float) for k, v in plant.op.items()})
+    arrays.update({f"release_{k}": np.asarray(v, float) for k, v in plant.releases.items()})
     np.savez_compressed(fh, header=np.array(json.dumps(header)), **arrays)
 
 
@@ -396,4 +413,5 @@ def read_plant_model(path) -> FullPlant:
                      C=arrays["C"], D=arrays["D"], outputs=tuple(header["outputs"]),
                      shares=arrays["shares"],
                      op={k: arrays[f"op_{k}"] for k in header["op"]},
-                     gearbox_ratio=float(header["gearbox_ratio"]), source=header["source"])
+                     gearbox_ratio=float(header["gearbox_ratio"]), source=header["source"],
+                     releases={k: arrays[f"release_{k}"] for k in header.get("releases", [])})

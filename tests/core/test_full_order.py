@@ -163,7 +163,7 @@ def test_modal_truncation_keeps_significant_modes_exactly_and_the_dc_gain():
 
 def test_real_modal_form_is_a_similarity_with_block_diagonal_a():
     A, B, C, _ = _modal_system([-0.05 + 0.3j, -1.0 + 0j, -0.2 + 2.0j], [1, 1, 1], seed=5)
-    Am, Bm, Cm, shares, blocks = real_modal_form(A, B, C, ["ED x"] * len(A))
+    Am, Bm, Cm, shares, blocks, Ti = real_modal_form(A, B, C, ["ED x"] * len(A))
     assert [z for _, z in blocks] == [2, 1, 2]          # slowest first: |0.304|, |1|, |2.01|
     np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(Am)),
                                np.sort_complex(np.linalg.eigvals(A)), rtol=1e-10)
@@ -171,6 +171,12 @@ def test_real_modal_form_is_a_similarity_with_block_diagonal_a():
     direct = C @ np.linalg.solve(1j * w * np.eye(len(A)) - A, B)
     modal = Cm @ np.linalg.solve(1j * w * np.eye(len(A)) - Am, Bm)
     np.testing.assert_allclose(modal, direct, rtol=1e-10)
+    # an initial state evolves the same in both coordinates: C·exp(At)·x0 = Cm·exp(Am t)·Ti·x0
+    from scipy.linalg import expm
+
+    x0 = np.arange(1.0, len(A) + 1)
+    np.testing.assert_allclose(Cm @ expm(Am * 3.0) @ (Ti @ x0), C @ expm(A * 3.0) @ x0,
+                               rtol=1e-9)
 
 
 def test_structural_core_drops_exactly_what_no_response_sees():
@@ -226,3 +232,22 @@ def test_stack_pads_with_inert_states():
     w = 0.3
     H = plant.C[0] @ np.linalg.solve(1j * w * np.eye(3) - plant.A[0], plant.B[0])
     np.testing.assert_allclose(H, a[2] @ np.linalg.solve(1j * w - a[0], a[1]))
+
+
+def test_initial_response_is_the_matrix_exponential():
+    from scipy.linalg import expm
+
+    plant = _as_full(_two_dof())
+    loop = close_loop(plant, controller(SETTINGS["rosco_like"], 0.6, 0.08, 9.0))
+    from fowt_tune.core.full_loop import initial_response
+
+    x0 = np.zeros((3, 3))
+    x0[:, 1] = math.radians(1.0)                     # 1 deg platform pitch released
+    t = np.array([0.0, 7.5, 31.0])
+    y = initial_response(loop, x0, t, outputs=("platform_pitch", "gen_speed"))
+    for i in range(3):
+        x = np.zeros(loop.A.shape[-1])
+        x[:3] = x0[i]
+        ref = np.stack([loop.C[i][[loop.output("platform_pitch"), loop.output("gen_speed")]]
+                        @ expm(loop.A[i] * tk) @ x for tk in t])
+        np.testing.assert_allclose(y[i], ref, rtol=1e-8, atol=1e-12)
