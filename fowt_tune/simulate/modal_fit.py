@@ -22,6 +22,10 @@ from dataclasses import dataclass
 import numpy as np
 
 
+#: Candidates damped at least this much are fitted as real poles (and not reported). [-]
+OSCILLATORY_ZETA = 0.9
+
+
 @dataclass
 class DecayMode:
     """One identified mode.
@@ -174,9 +178,10 @@ def refine(t, Y, lam0):
 def decay_modes(t, Y, *, band=(0.02, 1.5), order=12, dt=0.5, max_modes=4):
     """The modes of a multi-channel free decay in a frequency band, strongest first.
 
-    ERA at ``order`` (:func:`era`) gives candidates; those in ``band`` with damping in
-    (−0.5, 1) are kept, at most ``max_modes`` by their summed scaled amplitude, and refined
-    together (:func:`refine`).
+    ERA at ``order`` (:func:`era`) gives candidates; those in ``band`` with damping above
+    −0.5 are kept (the ones damped more than :data:`OSCILLATORY_ZETA` as real poles), at
+    most ``max_modes`` by their summed scaled amplitude, and refined together
+    (:func:`refine`). The oscillatory ones are reported.
 
     Parameters
     ----------
@@ -194,7 +199,7 @@ def decay_modes(t, Y, *, band=(0.02, 1.5), order=12, dt=0.5, max_modes=4):
     Returns
     -------
     list of DecayMode
-        Sorted by natural frequency.
+        The oscillatory modes, sorted by natural frequency.
     """
     t = np.asarray(t, float)
     Y = np.asarray(Y, float).reshape(len(t), -1)
@@ -202,9 +207,11 @@ def decay_modes(t, Y, *, band=(0.02, 1.5), order=12, dt=0.5, max_modes=4):
     nu = np.abs(lam)
     with np.errstate(invalid="ignore", divide="ignore"):
         zeta = -lam.real / nu
-    ok = (nu >= band[0]) & (nu <= band[1]) & (zeta > -0.5) & (zeta < 1.0) \
-        & (np.abs(lam.imag) > 1e-9)
+    ok = (nu >= band[0]) & (nu <= band[1]) & (zeta > -0.5)
     cand = lam[ok]
+    # a nearly critically damped pair is a real pole to the fit (a degenerate pair otherwise)
+    cand = np.where(-cand.real / np.abs(cand) >= OSCILLATORY_ZETA, -np.abs(cand) + 0j, cand)
+    cand = np.unique(np.round(cand, 12))
     if not len(cand):
         return []
     ts, Ys = _decimate(t, Y, dt)
@@ -216,7 +223,8 @@ def decay_modes(t, Y, *, band=(0.02, 1.5), order=12, dt=0.5, max_modes=4):
     amp = np.abs(res)
     share = amp / np.maximum(amp.sum(axis=0, keepdims=True), 1e-300)
     out = [DecayMode(nu=float(abs(l_)), zeta=float(-l_.real / abs(l_)), amplitude=amp[i],
-                     share=share[i]) for i, l_ in enumerate(lam)]
+                     share=share[i]) for i, l_ in enumerate(lam)
+           if abs(l_.imag) > 1e-12]
     return sorted(out, key=lambda m: m.nu)
 
 
