@@ -73,7 +73,10 @@ def one_flight(figure, workdir=None):
     older tree with this function.
     """
     from fowt_tune.inputs.case import load_case
-    from fowt_tune.readers.wamit import read_wamit_excitation
+    try:
+        from fowt_tune.readers.wamit import read_wamit_excitation
+    except ImportError:                     # a tree from before the readers package
+        from fowt_tune.simulate.environment import read_wamit_excitation
     from fowt_tune.simulate import environment as env
     from fowt_tune.simulate.model import FowtModel
     from fowt_tune.simulate.run import simulate

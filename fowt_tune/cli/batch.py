@@ -8,19 +8,8 @@ from pathlib import Path
 import click
 
 from .common import user_errors
+from .progress import progress_for
 from .gate import gate_options
-
-
-def _progress(enabled):
-    if not enabled:
-        return None
-
-    def wrap(items, length):
-        bar = click.progressbar(items, length=length, file=sys.stderr, label="variants")
-        with bar as inner:
-            yield from inner
-
-    return wrap
 
 
 @click.command("batch")
@@ -92,7 +81,9 @@ def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_
                          f"{', '.join(SUMMARY_COLUMNS)})")
     summary_path = outdir / "summary.csv"
     check_summary_target(outdir, study.path, force)
-    progress = _progress(not quiet and sys.stderr.isatty())
+    shown = progress_for(quiet)
+    progress = ((lambda items, length: shown.items(items, length, "variants"))
+                if shown.enabled else None)
     with folder_lock(outdir):
         try:
             result = run_batch(study, outdir, analysis_only=analysis_only,

@@ -10,6 +10,7 @@ import click
 
 from .common import (force_option, format_option, grammar_output, output_file_option,
                      quiet_option, user_errors, wrote)
+from .progress import progress_for
 
 
 def _yaml_value(value) -> str:
@@ -127,6 +128,8 @@ def init(rosco_yaml, output, lin_globs, no_lin, force, quiet, fmt):
     from ..outputs.files import check_writable, write_atomic
 
     check_writable([output], force)
+    shown = progress_for(quiet)
+    shown.stage(f"reading {rosco_yaml} and the OpenFAST model it names")
     rosco = read_rosco_tuning(rosco_yaml)
     check = None
     if not no_lin:
@@ -137,7 +140,8 @@ def init(rosco_yaml, output, lin_globs, no_lin, force, quiet, fmt):
         else:
             files = _default_lin_files(rosco.fst)
         if files:
-            check = linearization_check(rosco.model, files, jobs=None)
+            with shown.bar(len(files), f"{len(files)} .lin files") as advance:
+                check = linearization_check(rosco.model, files, jobs=None, progress=advance)
     text = render_case(rosco, output, check)
     output.parent.mkdir(parents=True, exist_ok=True)
     write_atomic(output, text)

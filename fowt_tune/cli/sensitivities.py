@@ -9,6 +9,7 @@ import click
 
 from .common import (force_option, format_option, grammar_output, output_file_option,
                      quiet_option, result, user_errors, wrote)
+from .progress import progress_for
 from ..inputs.errors import InputError
 
 
@@ -47,8 +48,15 @@ def sensitivities(case_file, more_lin, cp_surface, openfast_lin, output, force, 
     openfast_lin = list(openfast_lin) + list(more_lin)
     check_writable([Path(output)], force)
     case = load_case(case_file)
-    points = points_from_case(case, cp_surface=cp_surface, openfast_lin=openfast_lin or None,
-                              wind_speeds=wind_speeds, jobs=None)
+    lin_files = []
+    if cp_surface is None and (openfast_lin or case.source_kind == "openfast_lin"):
+        from ..readers.openfast_lin import expand_lin_globs
+
+        lin_files = expand_lin_globs(openfast_lin or case.source)
+    with progress_for(quiet).bar(len(lin_files), f"{len(lin_files)} .lin files") as advance:
+        points = points_from_case(case, cp_surface=cp_surface,
+                                  openfast_lin=lin_files or openfast_lin or None,
+                                  wind_speeds=wind_speeds, jobs=None, progress=advance)
     stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     comments = [f"fowt-tune sensitivities, {stamp}", f"case: {case_file}",
                 f"source: {points.source}"]

@@ -11,6 +11,7 @@ import click
 from .common import (EXIT_BAD_INPUT, EXIT_CHECK_FAILED, force_option, format_option,
                      grammar_output, option, output_file_option, quiet_option, result,
                      user_errors, wrote)
+from .progress import progress_for
 from .sweep_output import write_sweep
 
 EXIT_PARTIAL = EXIT_CHECK_FAILED
@@ -66,8 +67,9 @@ def _write_series(data, path: Path, force: bool) -> None:
               help="Controller and integration time step [s].")
 @option("--phi0-deg", "phi0", aliases=("--phi0",), default=0.0, show_default=True, type=float,
         help="Initial platform pitch offset from the steady state [deg] (free decay).")
-@click.option("--skip", default=0.0, show_default=True, type=float,
-              help="Start-up time left out of the statistics [s].")
+@click.option("--skip", default=None, type=float,
+              help="Start-up time left out of the statistics [s] (default 100 s, or a fifth "
+                   "of a shorter --duration); the table and JSON name the window they cover.")
 @click.option("--actuator-bandwidth", default=2 * math.pi, show_default=True, type=float,
               help="First-order pitch actuator bandwidth [rad/s] (inf: ideal).")
 @click.option("--quadratic-damping", default=None, type=float,
@@ -151,7 +153,8 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
     from ..simulate.environment import parse_waves, parse_wind
     from ..simulate.model import FowtModel, Structure
     from ..simulate.run import flight_inputs, simulate as run_simulation
-    from ..simulate.stats import comparison_table
+    from ..simulate.stats import (comparison_table, default_skip, table_records,
+                                  table_window)
 
     from ..inputs.limits import MAX_TIME_STEPS, check_count, check_option
 
@@ -164,6 +167,8 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
                         ("--dt-out", dt_out)):
         check_option("--dt" if name == "--dt-out" else name, value)
     check_count(duration / dt, MAX_TIME_STEPS, "time steps", "--duration / --dt")
+    if skip is None:
+        skip = default_skip(duration)
     if not skip < duration:
         raise InputError(f"--skip ({skip:g} s) must be shorter than --duration "
                          f"({duration:g} s): nothing would be left for the statistics")
@@ -179,6 +184,7 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
             sweep=sweep, speeds=_speeds(wind_speeds) if sweep else None, seeds=seeds,
             turbulence=turbulence, jobs=jobs, scheduler=scheduler, model_fst=model_fst,
             openfast=openfast_exe, turbsim=turbsim_exe, rundir=rundir, init_lin=init_lin,
+            shown=progress_for(quiet),
             default_dt=click.get_current_context().get_parameter_source("dt").name == "DEFAULT")
     case = load_case(case_file)
     structure = Structure(tower_base_height=tower_base_height, rna_mass=rna_mass,
@@ -204,7 +210,7 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
         write_sweep(model, dict(zip(labels, paths)), _speeds(wind_speeds), range(1, seeds + 1),
                turbulence=turbulence, waves=waves, excitation=excitation, duration=duration,
                dt=dt, skip=skip, jobs=jobs, knee_range=knee_range, output=output,
-               force=force, plots=plots, scheduler=scheduler)
+               force=force, plots=plots, scheduler=scheduler, shown=progress_for(quiet))
         return
     wind_spec = parse_wind(wind)
     several = len(paths) > 1
@@ -271,19 +277,13 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
         with pd.option_context("display.width", 200, "display.max_columns", 50,
                                "display.float_format", lambda x: f"{x:.4g}"):
             click.echo(table.to_string())
-        result(stats=_records(table))
+        result(stats=table_records(table),
+               statistics_window=table_window(table, labels[0]))
         if stats_file is not None:
             write_atomic(stats_file, table.to_csv(float_format="%.9g"))
             wrote([stats_file])
     if failed:
         sys.exit(EXIT_PARTIAL)
-
-
-def _records(table):
-    """The statistics table as JSON-able records (index columns included)."""
-    import json
-
-    return json.loads(table.reset_index().to_json(orient="records"))
 
 
 def _speeds(text):

@@ -8,13 +8,14 @@ from pathlib import Path
 
 import click
 
-from .common import EXIT_CHECK_FAILED, wrote
+from .common import EXIT_CHECK_FAILED, result, wrote
+from .progress import Progress, flight_line
 
 
 def simulate_openfast(*, case_file, paths, labels_of, wind, waves, duration, dt, dt_out, phi0,
                       skip, knee_range, output, stats_file, force, sweep, speeds, seeds,
                       turbulence, jobs, scheduler, model_fst, openfast, turbsim, rundir,
-                      default_dt, init_lin=()):
+                      default_dt, init_lin=(), shown=None):
     """Fly DISCON.IN files in an OpenFAST model and print the statistics table.
 
     Parameters
@@ -50,6 +51,8 @@ def simulate_openfast(*, case_file, paths, labels_of, wind, waves, duration, dt,
         True when --dt was not given.
     init_lin : tuple of Path
         Linearization files giving the initial state (else the case's steady point).
+    shown : Progress, optional
+        The command's progress (a bar and a line per finished flight).
     """
     from ..inputs.case import load_case
     from ..inputs.errors import InputError
@@ -59,8 +62,9 @@ def simulate_openfast(*, case_file, paths, labels_of, wind, waves, duration, dt,
     from ..simulate.openfast import find_openfast, rosco_example_model
     from ..simulate.openfast_runs import FlightSetup, fly_tunings
     from ..simulate.openfast_runs import sweep as run_sweep
-    from ..simulate.stats import comparison_table
+    from ..simulate.stats import comparison_table, table_records, table_window
 
+    shown = shown or Progress(False)
     find_openfast(openfast)
     load_case(case_file)                                   # bad case: error before any run
     model = Path(model_fst) if model_fst is not None else rosco_example_model()
@@ -91,11 +95,12 @@ def simulate_openfast(*, case_file, paths, labels_of, wind, waves, duration, dt,
         _pw(f"kaimal:{speeds[0]:g},{turbulence}")
         check_writable([output], force)
         n = len(speeds) * seeds * len(tunings)
-        with click.progressbar(length=n, label=f"{n} OpenFAST flights", file=sys.stderr) as bar:
+        with shown.bar(n, f"{n} OpenFAST flights of {duration:g} s") as advance:
             table = run_sweep(setup, tunings, speeds, range(1, seeds + 1),
                               turbulence=turbulence, waves_text=waves, root=root, skip=skip,
                               knee_range=knee_range, scheduler=scheduler, workers=jobs,
-                              progress=lambda r: bar.update(1))
+                              progress=lambda r: (shown.line(flight_line(r, "OpenFAST")),
+                                                  advance(1)))
         click.echo(f"run folders in {root}")
         write_sweep(None, tunings, speeds, range(1, seeds + 1), turbulence=turbulence, waves=waves,
                excitation=None, duration=duration, dt=dt, skip=skip, jobs=jobs,
@@ -108,8 +113,12 @@ def simulate_openfast(*, case_file, paths, labels_of, wind, waves, duration, dt,
     outs = {lab: output.with_name(output.stem + (f"_{lab}" if several else "") + output.suffix)
             for lab in labels}
     check_writable(list(outs.values()) + ([stats_file] if stats_file else []), force)
-    results = fly_tunings(setup, tunings, wind=wind, waves=waves, root=root,
-                          scheduler=scheduler, workers=jobs)
+    label = f"{len(tunings)} OpenFAST flights of {duration:g} s"
+    with shown.bar(len(tunings), label) as advance:
+        results = fly_tunings(setup, tunings, wind=wind, waves=waves, root=root,
+                              scheduler=scheduler, workers=jobs,
+                              progress=lambda r: (shown.line(flight_line(r, "OpenFAST")),
+                                                  advance(1)))
     complete, failed = {}, False
     for lab, r in results.items():
         if not r.ok:
@@ -126,6 +135,8 @@ def simulate_openfast(*, case_file, paths, labels_of, wind, waves, duration, dt,
         import pandas as pd
 
         table = comparison_table(complete, skip=skip, knee_range=knee_range)
+        result(stats=table_records(table),
+               statistics_window=table_window(table, labels[0]))
         with pd.option_context("display.width", 200, "display.max_columns", 50,
                                "display.float_format", lambda x: f"{x:.4g}"):
             click.echo(table.to_string())

@@ -9,9 +9,15 @@ import click
 
 from .common import EXIT_CHECK_FAILED as EXIT_PARTIAL
 from .common import wrote
+from .progress import Progress
 
 def write_sweep(model, tunings, speeds, seeds, *, turbulence, waves, excitation, duration, dt,
-           skip, jobs, knee_range, output, force, plots, scheduler=None, table=None):
+                skip, jobs, knee_range, output, force, plots, scheduler=None, table=None,
+                shown=None):
+    """Run the 2-DOF sweep (unless its ``table`` is given), write it and print its means.
+
+    ``shown`` is the command's :class:`~.progress.Progress` (a bar over the runs).
+    """
     import pandas as pd
 
     from ..outputs.files import check_writable, write_atomic
@@ -22,10 +28,10 @@ def write_sweep(model, tunings, speeds, seeds, *, turbulence, waves, excitation,
         parse_wind(f"kaimal:{speeds[0]:g},{turbulence}")   # validate the category early
         check_writable([output], force)
         n = len(speeds) * len(seeds) * len(tunings)
-        with click.progressbar(length=n, label=f"{n} simulations", file=sys.stderr) as bar:
+        with (shown or Progress(False)).bar(n, f"{n} simulations of {duration:g} s") as advance:
             table = sweep(model, tunings, speeds, seeds, turbulence=turbulence,
                           waves_text=waves, excitation=excitation, duration=duration, dt=dt,
-                          skip=skip, jobs=jobs, knee_range=knee_range, progress=bar.update,
+                          skip=skip, jobs=jobs, knee_range=knee_range, progress=advance,
                           scheduler=scheduler)
     write_atomic(output, table.to_csv(index=False, float_format="%.9g"))
     wrote([output])
@@ -43,8 +49,9 @@ def write_sweep(model, tunings, speeds, seeds, *, turbulence, waves, excitation,
             mean[col] = mean[col] * scale[col]
         with pd.option_context("display.width", 200, "display.max_columns", 60,
                                "display.float_format", lambda x: f"{x:.4g}"):
-            click.echo("mean over seeds: phi_std [deg], tower_base_moment_std [MN.m], "
-                       "DEL [MN.m], power_mean [MW], pitch_std [deg]")
+            click.echo(f"mean over seeds, statistics over t = {skip:g} s to the end: "
+                       "phi_std [deg], tower_base_moment_std [MN.m], DEL [MN.m], power_mean "
+                       "[MW], pitch_std [deg]")
             click.echo(mean.to_string())
         if plots:
             from ..outputs.plots import require_matplotlib

@@ -119,7 +119,8 @@ def _point_of(lin: LinFile) -> _Point:
     return _Point(float(wind), float(rotor), float(pitch), values, path)
 
 
-def operating_points_from_lin(paths, source: str = "", *, jobs=1) -> OperatingPoints:
+def operating_points_from_lin(paths, source: str = "", *, jobs=1,
+                              progress=None) -> OperatingPoints:
     """Aerodynamic sensitivities from OpenFAST linearization files.
 
     Files named ``<root>.<k>.lin`` with the same ``<root>`` (one OpenFAST run, k = azimuth
@@ -136,6 +137,8 @@ def operating_points_from_lin(paths, source: str = "", *, jobs=1) -> OperatingPo
         Processes reading the files at once (Linux; None: one per core;
         :func:`map_lin_files`). The points, and the error for a bad file, are the same for
         every value.
+    progress : callable, optional
+        ``progress(n)`` as files are read (:func:`map_lin_files`).
 
     Returns
     -------
@@ -157,7 +160,8 @@ def operating_points_from_lin(paths, source: str = "", *, jobs=1) -> OperatingPo
         raise InputError("no OpenFAST linearization files given")
     groups = {}
     ordered = sorted(paths, key=str)
-    for path, point in zip(ordered, map_lin_files(_point_of, ordered, jobs=jobs)):
+    for path, point in zip(ordered, map_lin_files(_point_of, ordered, jobs=jobs,
+                                                 progress=progress)):
         groups.setdefault(run_key(path), []).append(point)
     points = [_average(group) for group in groups.values()]
     points.sort(key=lambda p: p.wind_speed)

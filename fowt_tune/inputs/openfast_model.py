@@ -731,7 +731,8 @@ def _pitch_frequency(lin):
     return wind, platform_pitch_mode(lin)[0]
 
 
-def linearization_check(model: OpenFASTModel, lin_files, *, jobs=1) -> LinearizationCheck:
+def linearization_check(model: OpenFASTModel, lin_files, *, jobs=1,
+                        progress=None) -> LinearizationCheck:
     """Compare the derived platform parameters with OpenFAST's linearization of the model.
 
     Parameters
@@ -743,6 +744,9 @@ def linearization_check(model: OpenFASTModel, lin_files, *, jobs=1) -> Lineariza
     jobs : int, optional
         Processes reading the files at once (None: one per core;
         :func:`fowt_tune.readers.openfast_lin.map_lin_files`).
+    progress : callable, optional
+        ``progress(n)`` as files are read, ``len(lin_files)`` in all (the first azimuth's
+        file of a run counts for the run's files).
 
     Returns
     -------
@@ -753,12 +757,24 @@ def linearization_check(model: OpenFASTModel, lin_files, *, jobs=1) -> Lineariza
     InputError
         If no file is given, or a file cannot be read or has no platform pitch state.
     """
-    runs = {}
-    for path in sorted(Path(p) for p in lin_files):
+    runs, files = {}, sorted(Path(p) for p in lin_files)
+    for path in files:
         runs.setdefault(run_key(path), path)
     if not runs:
         raise InputError("no OpenFAST linearization files to compare with")
-    winds, freqs = np.array(map_lin_files(_pitch_frequency, list(runs.values()), jobs=jobs)).T
+    done = [0.0, 0]
+
+    def read(n):
+        done[0] += n * len(files) / len(runs)
+        step = min(int(done[0]), len(files)) - done[1]
+        if step > 0:
+            done[1] += step
+            progress(step)
+
+    winds, freqs = np.array(map_lin_files(_pitch_frequency, list(runs.values()), jobs=jobs,
+                                           progress=read if progress else None)).T
+    if progress is not None and done[1] < len(files):
+        progress(len(files) - done[1])
     order = np.argsort(winds)
     return LinearizationCheck(
         wind_speed=np.asarray(winds)[order], frequency=np.asarray(freqs)[order],

@@ -322,7 +322,7 @@ def run_key(path: Path) -> str:
     return str(path.parent / match.group(1)) if match else str(path)
 
 
-def map_lin_files(function, paths, *, jobs=1) -> list:
+def map_lin_files(function, paths, *, jobs=1, progress=None) -> list:
     """``function(read_lin_file(path))`` for every path, in order, the files read in up to
     ``jobs`` processes at once.
 
@@ -338,6 +338,10 @@ def map_lin_files(function, paths, *, jobs=1) -> list:
     jobs : int, optional
         Processes (None: one per core; 1: here, in turn). The values, and the error for a
         bad file (that of the first one in order), are the same for every value.
+    progress : callable, optional
+        ``progress(n)`` as files are read, ``len(paths)`` in all (a progress bar's
+        ``advance``). With several processes the chunk read in this one counts for every
+        chunk (they are of one size and read at one pace).
 
     Returns
     -------
@@ -350,7 +354,9 @@ def map_lin_files(function, paths, *, jobs=1) -> list:
         That of the first bad file in order, as :func:`read_lin_file` or ``function``
         raised it.
     """
-    from ..parallel import default_workers, run_chunked
+    import os
+
+    from ..parallel import can_fork, default_workers, run_chunked
 
     paths = list(paths)
     chunks = min(len(paths), default_workers() if jobs is None else max(1, jobs))
@@ -359,8 +365,25 @@ def map_lin_files(function, paths, *, jobs=1) -> list:
             import openfast_io.FAST_linearization_reader  # noqa: F401
         except ImportError:
             pass
-    return run_chunked(lambda chunk: [function(read_lin_file(path)) for path in chunk], paths,
-                       chunks, jobs=jobs)
+    here, counted = os.getpid(), [0.0, 0]
+    share = chunks if chunks > 1 and can_fork() else 1
+
+    def read(chunk):
+        values = []
+        for path in chunk:
+            values.append(function(read_lin_file(path)))
+            if progress is not None and os.getpid() == here:
+                counted[0] = min(counted[0] + share, len(paths))
+                step = int(counted[0]) - counted[1]
+                if step:
+                    counted[1] += step
+                    progress(step)
+        return values
+
+    values = run_chunked(read, paths, chunks, jobs=jobs)
+    if progress is not None and counted[1] < len(paths):
+        progress(len(paths) - counted[1])
+    return values
 
 
 def expand_lin_globs(patterns):

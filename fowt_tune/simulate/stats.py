@@ -30,6 +30,50 @@ TABLE_CHANNELS = {
 }
 #: Knee of the bilinear S-N curve. [cycles]
 KNEE_CYCLES = 1e6
+#: Start-up transient the statistics leave out by default (the OpenFAST campaign's). [s]
+DEFAULT_SKIP = 100.0
+#: Row of :func:`comparison_table` that names the statistics window.
+WINDOW_ROW = "statistics window [s]"
+
+
+def default_skip(duration: float) -> float:
+    """The start-up time the statistics leave out unless told: :data:`DEFAULT_SKIP`, or a
+    fifth of a flight shorter than five times that.
+
+    Both engines start from a steady state (OpenFAST's own or the 2-DOF model's), which a
+    turbulent wind and the waves then disturb; the first minutes are that transient.
+
+    Parameters
+    ----------
+    duration : float
+        Simulated time. [s]
+
+    Returns
+    -------
+    float
+        [s]
+    """
+    return min(DEFAULT_SKIP, 0.2 * float(duration))
+
+
+def window(data, *, skip=0.0) -> tuple:
+    """The times the statistics after ``skip`` cover: first and last sample.
+
+    Parameters
+    ----------
+    data : pandas.DataFrame
+        A time series (column ``time``).
+    skip : float
+        [s]
+
+    Returns
+    -------
+    tuple of float
+        (start, end) [s]; NaN when no sample is left.
+    """
+    t = np.asarray(data["time"], float)
+    t = t[t >= skip]
+    return (float(t[0]), float(t[-1])) if t.size else (float("nan"), float("nan"))
 
 
 def rainflow_cycles(series):
@@ -212,8 +256,10 @@ def comparison_table(results: dict, *, skip=0.0, knee_range=None) -> "object":
     Returns
     -------
     pandas.DataFrame
-        Rows ``(quantity, statistic)``, columns per tuning (values in printing units) and
-        ``<label> %`` (change against the reference; NaN for the reference).
+        Rows ``(quantity, statistic)``, the first two the window the statistics cover
+        (:data:`WINDOW_ROW`, ``from`` / ``to``: first and last sample after ``skip`` [s]),
+        columns per tuning (values in printing units) and ``<label> %`` (change against the
+        reference; NaN for the reference and the window).
     """
     import pandas as pd
 
@@ -231,6 +277,9 @@ def comparison_table(results: dict, *, skip=0.0, knee_range=None) -> "object":
     rows.append([fat[lab]["DEL"] * 1e-6 for lab in labels])
     index.append(("tower-base damage [-]", f"bilinear 3/5, S_k={knee * 1e-6:.4g} MN.m"))
     rows.append([fat[lab]["damage"] for lab in labels])
+    spans = [window(results[lab], skip=skip) for lab in labels]
+    index[:0] = [(WINDOW_ROW, "from"), (WINDOW_ROW, "to")]
+    rows[:0] = [[a for a, _ in spans], [b for _, b in spans]]
     table = pd.DataFrame(rows, index=pd.MultiIndex.from_tuples(index), columns=labels)
     ref = table[labels[0]]
     # a % change is meaningless against a value that is zero up to round-off (e.g. the
@@ -241,7 +290,43 @@ def comparison_table(results: dict, *, skip=0.0, knee_range=None) -> "object":
         with np.errstate(divide="ignore", invalid="ignore"):
             table[f"{lab} %"] = np.where(meaningful, 100.0 * (table[lab] - ref) / ref.abs(),
                                          np.nan)
+        table.loc[WINDOW_ROW, f"{lab} %"] = np.nan
     return table
+
+
+def table_records(table) -> list:
+    """:func:`comparison_table` as JSON-able records, index columns included.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+
+    Returns
+    -------
+    list of dict
+        One per row: ``level_0`` (quantity), ``level_1`` (statistic) and the columns.
+    """
+    import json
+
+    return json.loads(table.reset_index().to_json(orient="records"))
+
+
+def table_window(table, label) -> dict:
+    """The statistics window of one tuning of :func:`comparison_table`.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+    label : str
+        The tuning's column.
+
+    Returns
+    -------
+    dict
+        ``{"from": t0, "to": t1}``. [s]
+    """
+    return {"from": float(table.loc[(WINDOW_ROW, "from"), label]),
+            "to": float(table.loc[(WINDOW_ROW, "to"), label])}
 
 
 def run_summary(data, *, skip=0.0, knee_range=None) -> dict:
@@ -258,10 +343,11 @@ def run_summary(data, *, skip=0.0, knee_range=None) -> dict:
     Returns
     -------
     dict
+        ``window_start``, ``window_end`` (:func:`window`) [s],
         ``<channel>_<min|mean|max|std>`` for :data:`TABLE_CHANNELS` (SI), ``DEL`` [N·m],
         ``damage`` [-], ``knee_range`` [N·m].
     """
-    row = {}
+    row = dict(zip(("window_start", "window_end"), window(data, skip=skip)))
     for name, values in summary(data, skip=skip).items():
         for stat, value in values.items():
             row[f"{name}_{stat}"] = value

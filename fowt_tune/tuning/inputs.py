@@ -67,7 +67,8 @@ def cp_surface_kwargs(case, wind_speeds=None) -> dict:
     )
 
 
-def points_from_case(case, *, cp_surface=None, openfast_lin=None, wind_speeds=None, jobs=1):
+def points_from_case(case, *, cp_surface=None, openfast_lin=None, wind_speeds=None, jobs=1,
+                     progress=None):
     """Sensitivities for a case from a Cp surface or .lin files.
 
     Parameters
@@ -84,6 +85,9 @@ def points_from_case(case, *, cp_surface=None, openfast_lin=None, wind_speeds=No
     jobs : int, optional
         .lin files only: processes reading them at once (None: one per core;
         :func:`fowt_tune.inputs.lin_sensitivities.operating_points_from_lin`).
+    progress : callable, optional
+        .lin files only: ``progress(n)`` as files are read, one per file
+        (:func:`fowt_tune.readers.openfast_lin.map_lin_files`).
 
     Returns
     -------
@@ -116,7 +120,8 @@ def points_from_case(case, *, cp_surface=None, openfast_lin=None, wind_speeds=No
     if wind_speeds is not None:
         raise InputError("--wind-speeds applies to --cp-surface only: the wind speeds of "
                          ".lin files are those of the linearization runs")
-    return operating_points_from_lin(expand_lin_globs(openfast_lin), jobs=jobs)
+    return operating_points_from_lin(expand_lin_globs(openfast_lin), jobs=jobs,
+                                     progress=progress)
 
 
 def operating_points_from_cp_surface(surface, *, rotor_radius: float,

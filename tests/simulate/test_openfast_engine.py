@@ -346,7 +346,9 @@ def test_cli_sweep_runs_on_a_cluster_and_resumes(tmp_path):
     assert len(table) == 4 and set(table.status) == {"ok"}
     assert sorted(set(table.wind_speed)) == [13.0, 15.0]
     out = read_outb(DATA / "openfast_iea15_umainesemi_4s.outb")
-    assert table.rotor_speed_mean.to_numpy() == pytest.approx([out.rotor_speed.mean()] * 4)
+    kept = out[out.time >= 0.8]          # the default window leaves out a fifth of 4 s
+    assert table.rotor_speed_mean.to_numpy() == pytest.approx([kept.rotor_speed.mean()] * 4)
+    assert set(table.window_start) == {kept.time.iloc[0]}
     fields = sorted(p.name for p in (tmp_path / "runs" / "wind").glob("*.inp"))
     assert fields == ["kaimal_13_B_seed1_T4_n15_h280.inp", "kaimal_15_B_seed1_T4_n15_h280.inp"]
     again = CliRunner().invoke(main, args + ["--force"])

@@ -222,6 +222,35 @@ from fowt_tune.cli.main import schedule as schedule_cmd  # noqa: E402
 #: them unless the finding is accepted).
 ALLOW = ["--allow", "unstable", "--allow", "damping_below_target", "--allow", "sign"]
 from fowt_tune.cli.simulate import simulate as simulate_cmd  # noqa: E402
+def test_statistics_skip_the_start_up_by_default_and_name_their_window():
+    """Default skip 100 s (a fifth of shorter flights); the table's first rows and
+    run_summary name the window; its statistics are those of the samples in it."""
+    import pandas as pd
+
+    assert stats.default_skip(700.0) == 100.0 and stats.default_skip(600.0) == 100.0
+    assert stats.default_skip(120.0) == pytest.approx(24.0)
+    t = np.arange(0.0, 700.0 + 1e-9, 0.5)
+    frames = {}
+    for k, label in enumerate(("ref", "other")):
+        frames[label] = pd.DataFrame({
+            "time": t, "phi": 0.01 * np.sin(0.2 * t) + 0.001 * k + 0.05 * (t < 100),
+            "tower_base_moment": 1e8 * (1.0 + 0.1 * np.sin(0.5 * t)),
+            "power": np.full_like(t, 15e6), "pitch": np.full_like(t, 0.2 + 0.01 * k),
+            "rotor_speed": np.full_like(t, 0.79)})
+    table = stats.comparison_table(frames, skip=100.0)
+    assert list(table.index[:2]) == [(stats.WINDOW_ROW, "from"), (stats.WINDOW_ROW, "to")]
+    assert table.loc[(stats.WINDOW_ROW, "from"), "ref"] == 100.0
+    assert table.loc[(stats.WINDOW_ROW, "to"), "other"] == 700.0
+    assert table.loc[stats.WINDOW_ROW, "other %"].isna().all()
+    kept = frames["ref"][t >= 100.0]
+    assert table.loc[("platform pitch [deg]", "max"), "ref"] == pytest.approx(
+        np.degrees(kept.phi.max()))           # the start-up step at t < 100 s is left out
+    assert stats.table_window(table, "ref") == {"from": 100.0, "to": 700.0}
+    row = stats.run_summary(frames["ref"], skip=100.0)
+    assert (row["window_start"], row["window_end"]) == (100.0, 700.0)
+    assert row["phi_max"] == pytest.approx(kept.phi.max())
+
+
 from fowt_tune.readers.discon import read_discon  # noqa: E402
 from fowt_tune.rosco.runner import library_path  # noqa: E402
 from fowt_tune.simulate.model import FowtModel, linear_closed_loop  # noqa: E402
@@ -478,7 +507,8 @@ def test_cli_compare_table(tmp_path, tunings):
     ref_file, cpl_file = tmp_path / f"res_{ref_label}.csv", tmp_path / f"res_{cpl_label}.csv"
     assert ref_file.exists() and cpl_file.exists()
     assert f"{cpl_label} %" in res.output and "tower-base DEL" in res.output
-    assert stats_file.exists()
+    assert "statistics window [s]" in res.output
+    assert stats_file.exists() and "statistics window [s],from,50" in stats_file.read_text()
     import pandas as pd
 
     ref = pd.read_csv(ref_file)
@@ -532,7 +562,24 @@ def test_cli_sweep_summary(tmp_path, tunings):
     assert (table.status == "ok").all() and table.DEL.notna().all()
     assert set(table.seed) == {1}
     assert "mean over seeds" in res.output
+    # the default window leaves out the start: a fifth of a 60 s flight
+    assert np.allclose(table.window_start, 12.0) and np.allclose(table.window_end, 60.0)
+    assert "statistics over t = 12 s" in res.output
     bad = CliRunner().invoke(simulate_cmd, [str(CASE), "--discon", str(tunings["reference"]),
                                             "--sweep", "--wind-speeds", "x", "-o", str(out),
                                             "--force"])
     assert bad.exit_code == 2 and "--wind-speeds" in bad.output
+
+
+def test_cli_statistics_window_is_in_the_table_and_json(tmp_path, tunings):
+    """Without --skip a 60 s flight leaves out its first 12 s, and says so."""
+    import json
+
+    res = CliRunner().invoke(simulate_cmd, [str(CASE), "--discon", str(tunings["reference"]),
+                                            "--wind", "14", "-T", "60", "-o",
+                                            str(tmp_path / "r.csv"), "--format", "json"])
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.stdout)
+    assert data["statistics_window"] == {"from": pytest.approx(12.0), "to": pytest.approx(60.0)}
+    rows = {(r["level_0"], r["level_1"]): r for r in data["stats"]}
+    assert rows[("statistics window [s]", "to")]["reference"] == pytest.approx(60.0)
