@@ -204,7 +204,7 @@ def flight_inputs(model, wind, waves=None, *, duration=600.0, dt=0.01,
 
 def simulate(model, discon_path, wind, waves=None, *, duration=600.0, dt=0.01,
              excitation=None, phi_offset=0.0, library=None, timeout=None,
-             workdir=None, inputs=None) -> SimulationResult:
+             workdir=None, inputs=None, rosco_log=True) -> SimulationResult:
     """Simulate the FOWT with ROSCO in the loop, in a child process.
 
     Parameters
@@ -232,6 +232,11 @@ def simulate(model, discon_path, wind, waves=None, *, duration=600.0, dt=0.01,
     inputs : FlightInputs, optional
         :func:`flight_inputs` of these wind, waves, duration and dt, computed once for
         several tunings (default: computed here).
+    rosco_log : bool
+        False: ROSCO flies a copy of the file with ``LoggingLevel 0`` (its relative file
+        names made absolute), the same control without the .dbg file it formats every
+        step (about half its time), and the ``Fl_PitCom`` channel is NaN. For runs whose
+        statistics alone are kept (sweeps).
 
     Returns
     -------
@@ -281,6 +286,8 @@ def simulate(model, discon_path, wind, waves=None, *, duration=600.0, dt=0.01,
         folder.mkdir(parents=True, exist_ok=True)
         np.save(folder / "wind.npy", wind_fine)
         np.save(folder / "wave.npy", moment)
+        if not rosco_log:
+            settings["discon"] = str(_without_log(discon_path, folder))
         settings.update(outname=str(folder / "rosco_sim"), series=str(folder / "series.f64"),
                         result=str(folder / "result.json"))
         (folder / "settings.json").write_text(json.dumps(settings))
@@ -300,6 +307,33 @@ def simulate(model, discon_path, wind, waves=None, *, duration=600.0, dt=0.01,
     partial = len(data) < n_steps + 1 or result["status"] != "ok"
     return SimulationResult(data, partial, result.get("error"), result["messages"], output, rc,
                             wall, info, result.get("clipped", 0))
+
+
+#: DISCON.IN file names ROSCO 2.10 resolves from the file's folder.
+_RELATIVE_TO_FILE = ("PerfFileName", "OL_Filename")
+#: Longest path written into a copy (ROSCO's reader fails on long strings). [characters]
+_MAX_PATH = 180
+
+
+def _without_log(discon_path: Path, folder: Path) -> Path:
+    """A copy of the DISCON.IN in ``folder`` with LoggingLevel 0 (or the file itself when
+    a relative file name it holds cannot be made absolute within :data:`_MAX_PATH`)."""
+    lines = discon_path.read_text(errors="replace").splitlines(keepends=True)
+    for i, line in enumerate(lines):
+        value, bang, comment = line.partition("!")
+        name = comment.split()[0] if bang and comment.split() else ""
+        if name == "LoggingLevel" and value.split():
+            lines[i] = line.replace(value.split()[0], "0", 1)
+        elif name in _RELATIVE_TO_FILE and value.strip():
+            text = value.strip().strip('"').strip("'")
+            if text and not Path(text).is_absolute():
+                full = str((discon_path.parent / text).resolve())
+                if len(full) > _MAX_PATH or '"' in full:
+                    return discon_path
+                lines[i] = f'"{full}"' + " " + bang + comment
+    copy = folder / "DISCON_no_log.IN"
+    copy.write_text("".join(lines))
+    return copy
 
 
 def _last_lines(output, n=3):
@@ -560,7 +594,8 @@ def _sweep_task(task):
     wind = parse_wind(f"kaimal:{v:g},{turbulence},seed={s}")
     waves = parse_waves(wave_base if wave_base.strip().lower() in ("none", "") or
                         wave_base.startswith("file:") else f"{wave_base},seed={s}")
-    res = simulate(model, path, wind, waves, duration=duration, dt=dt, excitation=excitation)
+    res = simulate(model, path, wind, waves, duration=duration, dt=dt, excitation=excitation,
+                   rosco_log=False)
     row = dict(status="ok" if res.ok else "partial", error=res.error or "",
                wall_time=res.wall_time, clipped=res.clipped)
     if res.ok and len(res.data) > 1:

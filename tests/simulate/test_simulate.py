@@ -582,4 +582,28 @@ def test_cli_statistics_window_is_in_the_table_and_json(tmp_path, tunings):
     data = json.loads(res.stdout)
     assert data["statistics_window"] == {"from": pytest.approx(12.0), "to": pytest.approx(60.0)}
     rows = {(r["level_0"], r["level_1"]): r for r in data["stats"]}
-    assert rows[("statistics window [s]", "to")]["reference"] == pytest.approx(60.0)
+    label = tunings["reference"].parent.name
+    assert rows[("statistics window [s]", "to")][label] == pytest.approx(60.0)
+
+
+def test_a_flight_without_rosco_s_log_has_the_same_statistics(tmp_path):
+    """rosco_log=False (sweeps) flies a LoggingLevel-0 copy whose relative Cp file name is
+    made absolute: every recorded channel is bit-identical, only Fl_PitCom (from the log) is
+    missing."""
+    snapshot = ROOT / "tests" / "data" / "simulate_snapshot"
+    discon = snapshot / "quickstart_DISCON.IN"        # PerfFileName ../../../examples/...
+    model = FowtModel.from_case(load_case(CASE))
+    wind = env.parse_wind("kaimal:14,B,seed=2")
+    kept = tmp_path / "kept"
+    runs = [simulate(model, discon, wind, duration=30.0, rosco_log=log,
+                     workdir=kept if not log else None) for log in (True, False)]
+    assert all(r.ok for r in runs), [r.error for r in runs]
+    logged, quiet = (r.data for r in runs)
+    assert np.isfinite(logged.Fl_PitCom).all() and quiet.Fl_PitCom.isna().all()
+    channels = [c for c in logged.columns if c != "Fl_PitCom"]
+    assert logged[channels].equals(quiet[channels])
+    copy = (kept / "DISCON_no_log.IN").read_text()
+    assert not list(kept.glob("*.dbg"))
+    cp_line = next(ln for ln in copy.splitlines() if "! PerfFileName" in ln)
+    assert str((ROOT / "examples" / "iea15_volturnus" / "Cp_Ct_Cq.IEA15MW.txt").resolve()) in cp_line
+    assert next(ln for ln in copy.splitlines() if "! LoggingLevel" in ln).split()[0] == "0"
