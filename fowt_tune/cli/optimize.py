@@ -42,11 +42,12 @@ def _progress(quiet):
               default="del", show_default=True,
               help="What the chosen design minimises: lifetime tower-base DEL (m = 4), "
                    "platform-pitch std or pitch travel, Weibull-weighted.")
-@click.option("--iec-class", type=click.Choice(["I", "II", "III"]), default="I",
-              show_default=True, help="IEC wind class: the Rayleigh distribution of the "
-                                      "wind-speed weights (V_ave 10, 8.5, 7.5 m/s).")
-@click.option("--turbulence", type=click.Choice(["A+", "A", "B", "C"]), default="B",
-              show_default=True, help="IEC turbulence category of the predicted wind.")
+@click.option("--iec-class", type=click.Choice(["I", "II", "III"]),
+              help="IEC wind class: the Rayleigh distribution of the wind-speed weights "
+                   "(V_ave 10, 8.5, 7.5 m/s); default the case's site.iec_class.")
+@click.option("--turbulence", type=click.Choice(["A+", "A", "B", "C"]),
+              help="IEC turbulence category of the predicted wind; default the case's "
+                   "site.turbulence.")
 @click.option("--population", type=click.IntRange(8, 1000), default=48, show_default=True,
               help="NSGA-II population.")
 @click.option("--generations", type=click.IntRange(1, 1000), default=40, show_default=True,
@@ -65,7 +66,8 @@ def _progress(quiet):
               help="WAMIT length scale ULEN [m].")
 @click.option("--sea", metavar="V:HS:TP,...",
               help="Sea states per wind speed [m/s:m:s], interpolated between them (with "
-                   "--wamit), e.g. 12:1.84:7.44,18:3.06:8.05.")
+                   "--wamit), e.g. 12:1.84:7.44,18:3.06:8.05; default the case's site "
+                   "wave_height and wave_period.")
 @click.option("--tower-base-height", type=float, default=0.0, show_default=True,
               help="Tower base above the platform pitch axis [m] (tower-base moment).")
 @click.option("--rna-mass", type=float, default=0.0, show_default=True,
@@ -115,6 +117,11 @@ def optimize(case_file, outdir, baseline, template, objective, iec_class, turbul
     names = ["DISCON.IN", "pareto.csv", "report.md"] + (["pareto.png"] if plots else [])
     check_writable([outdir / n for n in names], force)
     case = load_case(case_file)
+    site = getattr(case, "site", None)
+    iec_class = iec_class or getattr(site, "iec_class", None) or "I"
+    turbulence = turbulence or getattr(site, "turbulence", None) or "B"
+    if wamit is not None and sea is None and site is not None:
+        sea = _site_sea(site)
     base_disc, template_disc = read_discon(baseline), read_discon(template)
     settings = Settings(objective=objective, iec_class=iec_class, turbulence=turbulence,
                         population=population, generations=generations, seed=seed,
@@ -212,6 +219,23 @@ def _sea(text, wamit, ulen):
     return Sea(wind_speed=tuple(r[0] for r in rows), hs=tuple(r[1] for r in rows),
                tp=tuple(r[2] for r in rows), omega=np.asarray(exc.omega, float),
                moment=RHO_WATER * GRAVITY * exc.ulen ** 3 * np.abs(exc.x))
+
+
+def _site_sea(site):
+    """``--sea`` text of the case's site (wave_height, wave_period per wind speed)."""
+    import numpy as np
+
+    def table(value):
+        if isinstance(value, dict):
+            return np.asarray(value["wind_speed"], float), np.asarray(value["value"], float)
+        return None, np.atleast_1d(np.asarray(value, float))
+
+    v_h, hs = table(site.wave_height)
+    v_t, tp = table(site.wave_period)
+    speeds = v_h if v_h is not None else (v_t if v_t is not None else np.array([10.0]))
+    hs = np.interp(speeds, v_h, hs) if v_h is not None else np.full(len(speeds), hs[0])
+    tp = np.interp(speeds, v_t, tp) if v_t is not None else np.full(len(speeds), tp[0])
+    return ",".join(f"{v:g}:{h:g}:{p:g}" for v, h, p in zip(speeds, hs, tp))
 
 
 def _recommended(case, res):

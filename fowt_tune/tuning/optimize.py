@@ -229,6 +229,8 @@ class Result:
         Archive indices of the feasible non-dominated designs (DEL, platform-pitch std),
         sorted by DEL.
     evaluations : int
+    baseline_values : dict
+        The baseline's DISCON values.
     """
 
     problem: Problem
@@ -239,6 +241,7 @@ class Result:
     best: int | None
     front: np.ndarray
     evaluations: int
+    baseline_values: dict = field(default_factory=dict)
 
     def values(self, index=None) -> dict:
         """The DISCON mapping of an archived design (default the chosen one)."""
@@ -369,7 +372,8 @@ def optimize(case, template, baseline, settings=None, *, pool=None, progress=Non
                             structure=structure)
     context = problem.context
     weights = point_weights(context, case, settings.iec_class)
-    base = predict(context, _plain(baseline))
+    baseline_values = _plain(baseline)
+    base = predict(context, baseline_values)
     rated = float(case.turbine.rated_rotor_speed)
     archive = Archive()
     first = list(OBJECTIVES).index(settings.objective)
@@ -423,7 +427,8 @@ def optimize(case, template, baseline, settings=None, *, pool=None, progress=Non
              callback=callback)
     best, front = _choose(archive, first)
     return Result(problem=problem, settings=settings, weights=weights, baseline=base,
-                  archive=archive, best=best, front=front, evaluations=len(archive.X))
+                  archive=archive, best=best, front=front, evaluations=len(archive.X),
+                  baseline_values=baseline_values)
 
 
 def _choose(archive, first):
