@@ -1,13 +1,24 @@
 """The DISCON.IN values ROSCO 2.10.6's toolbox (``Controller.tune_controller`` +
-``utilities.write_DISCON``) would write for a turbine, for every parameter fowt-tune does not
-tune.
+``utilities.write_DISCON``) writes for a turbine, for every parameter fowt-tune does not
+tune: the one port of the toolbox's rules.
 
-:func:`toolbox_parameters` follows ``rosco/toolbox/controller.py`` (variable-pitch path,
-``VS_FBP = 0``, no flaps), ``turbine.RotorPerformance`` (``RectBivariateSpline`` of the Cp/Ct
-tables and of their ``numpy.gradient``) and ``utilities.DISCON_dict``/``write_DISCON``, with
-the toolbox schema's defaults (:data:`TOOLBOX_DEFAULTS`). The pitch-gain schedule and the
-floating feedback (PC_GS_*, Fl_*, F_Fl*) are computed too but are fowt-tune's own decisions;
-the writer replaces them with ``owned_parameters``.
+The laws (the region-2 torque PI of ``second_order_PI``, VS_Rgn2K, rated and maximum torque,
+shutdown and IPC ramps, wind-speed-estimator poles, the tables) are written once
+(:func:`second_order_pi`, :func:`region2_gain`, :func:`_turbine_values`). They are fed with
+one of two sets of steady operating points:
+
+* :func:`toolbox_parameters`, when the case comes with a ROSCO tuning YAML: exactly the
+  toolbox's, following ``rosco/toolbox/controller.py`` (variable-pitch path, ``VS_FBP = 0``,
+  no flaps), ``turbine.RotorPerformance`` (``RectBivariateSpline`` of the Cp/Ct tables and of
+  their ``numpy.gradient``) and ``utilities.DISCON_dict``/``write_DISCON``, with the toolbox
+  schema's defaults (:data:`TOOLBOX_DEFAULTS`);
+* :func:`case_parameters` otherwise: fowt-tune's rotor model (:mod:`fowt_tune.aero.rotor`,
+  the interpolant of the sensitivities) on the toolbox's 60 wind speeds, with the rules
+  listed there for what a case without a tuning YAML does not say.
+
+The pitch-gain schedule and the floating feedback (PC_GS_*, Fl_*, F_Fl*) the toolbox computes
+are fowt-tune's own decisions; :func:`fowt_tune.tuning.rosco_parameters.rosco_parameters`
+replaces them with ``owned_parameters``.
 """
 
 from __future__ import annotations
@@ -120,6 +131,89 @@ def _options(controller_options):
     return opts
 
 
+def second_order_pi(zeta, omega, a, b):
+    """ROSCO toolbox's ``second_order_PI``: PI gains placing the poles of ``x' = a x + b u``.
+
+    Parameters
+    ----------
+    zeta : float
+        Desired damping ratio. [-]
+    omega : float
+        Desired natural frequency. [rad/s]
+    a : float or numpy.ndarray
+        Open-loop pole (e.g. (dTa/dOmega)/J). [1/s]
+    b : float or numpy.ndarray
+        Input gain (e.g. -N_g^2/J for the generator torque). [rad/(N m s^2)]
+
+    Returns
+    -------
+    k_p, k_i : float or numpy.ndarray
+        ``(2 zeta omega + a)/b`` [N m s/rad] and ``omega^2/b`` [N m/rad].
+    """
+    return (2 * zeta * omega + a) / b, omega**2 / b
+
+
+def region2_gain(air_density, rotor_radius, cp, tsr, gearbox_ratio, factor=1.0):
+    """VS_Rgn2K: the k omega^2 torque gain that holds a tip-speed ratio below rated.
+
+    .. math:: K = \\frac{\\pi \\rho R^5 C_p}{2 \\lambda^3 N_g^3} \\cdot factor
+
+    Parameters
+    ----------
+    air_density : float
+        [kg/m^3]
+    rotor_radius : float
+        [m]
+    cp : float
+        Power coefficient there (times the gearbox efficiency, as the toolbox). [-]
+    tsr : float
+        Tip-speed ratio. [-]
+    gearbox_ratio : float
+        [-]
+    factor : float, optional
+        The toolbox's ``rgn2k_factor``. [-]
+
+    Returns
+    -------
+    float
+        Generator torque per generator speed squared. [N m s^2/rad^2]
+    """
+    return (math.pi * air_density * rotor_radius**5 * cp
+            / (2.0 * tsr**3 * gearbox_ratio**3) * factor)
+
+
+def _turbine_values(*, v, omega_gen, tau_gen, fo_poles, pitch_op, ps_min, prc_r, prc_pitch,
+                    v_range, v_rated, R, rho, Ng, J, gen_eff, om_r, P, fine_pitch,
+                    max_pitch_rate, max_torque_rate, max_torque_factor, vs_min_speed,
+                    vs_rgn2k, vs_ref_speed, vs_pi, tsr, ipc_vramp, table_size) -> dict:
+    """The DISCON values both operating-point sources share, from their steady schedule
+    (arrays over the wind speeds ``v`` [m/s]; generator speed [rad/s], HSS torque [N m],
+    pitch [rad], estimator poles [1/s]) and the turbine (SI)."""
+    rated_torque = P / (gen_eff * om_r * Ng)
+    return {
+        "PC_MaxRat": max_pitch_rate, "PC_MinRat": -max_pitch_rate, "PC_RefSpd": om_r * Ng,
+        "PC_FinePit": fine_pitch, "PC_MinPit": fine_pitch, "IPC_Vramp": tuple(ipc_vramp),
+        "VS_GenEff": 100.0 * gen_eff, "VS_ArSatTq": rated_torque, "VS_MaxRat": max_torque_rate,
+        "VS_MaxTq": max_torque_factor * rated_torque, "VS_MinTq": 0.0,
+        "VS_MinOMSpd": vs_min_speed * Ng, "VS_Rgn2K": vs_rgn2k, "VS_RtPwr": P,
+        "VS_RtTq": rated_torque, "VS_RefSpd": vs_ref_speed, "VS_n": 1,
+        "VS_KP": (float(vs_pi[0]),), "VS_KI": (float(vs_pi[1]),), "VS_TSRopt": tsr,
+        "VS_FBP_n": len(v), "VS_FBP_U": tuple(v), "VS_FBP_Omega": tuple(omega_gen),
+        "VS_FBP_Tau": tuple(tau_gen),
+        "PRC_Table_n": len(prc_r), "PRC_R_Table": tuple(prc_r),
+        "PRC_Pitch_Table": tuple(float(p) for p in prc_pitch),
+        "PRC_WindSpeeds": tuple(v_range), "PRC_GenSpeeds": (om_r * Ng, om_r * Ng),
+        "WE_BladeRadius": R, "WE_GearboxRatio": Ng, "WE_Jtot": J, "WE_RhoAir": rho,
+        "PerfTableSize": tuple(table_size), "WE_FOPoles_N": len(v), "WE_FOPoles_v": tuple(v),
+        "WE_FOPoles": tuple(fo_poles),
+        "PS_BldPitchMin_N": len(v), "PS_WindSpeeds": tuple(v), "PS_BldPitchMin": tuple(ps_min),
+        "SD_MaxPit": float(pitch_op[-1]), "SD_MaxGenSpd": 1.2 * float(np.max(omega_gen)),
+        "SD_MaxTorqueRate": (0.05 * max_torque_rate,),
+        "SD_MaxPitchRate": (0.125 * max_pitch_rate,),
+        "_v_rated": v_rated,
+    }
+
+
 def toolbox_parameters(turbine, cp_surface, controller_options=None) -> dict:
     """Every DISCON.IN value ROSCO 2.10.6's toolbox writes, for a turbine and Cp file.
 
@@ -175,7 +269,6 @@ def toolbox_parameters(turbine, cp_surface, controller_options=None) -> dict:
     Ct = _Surface(cp_surface.ct, pitch_tab, tsr_tab)
     tsr_oper = float(o["TSR_operational"]) or Cp.tsr_opt
     Ar = math.pi * R**2
-    rated_torque = P / (gen_eff * om_r * Ng)
     min_pitch = float(o["min_pitch"]) if "min_pitch" in o else Cp.pitch_opt
 
     vs_minspd = float(o["vs_minspd"])
@@ -224,10 +317,8 @@ def toolbox_parameters(turbine, cp_surface, controller_options=None) -> dict:
 
     # region-2 torque PI at the last below-rated point (second_order_PI, not linearised)
     zeta_vs, om_vs = float(o["zeta_vs"]), float(o["omega_vs"])
-    vs_kp = (2 * zeta_vs * om_vs + A[nb - 1]) / B_tau
-    vs_ki = om_vs**2 / B_tau
-    vs_rgn2k = (math.pi * rho * R**5 * Cp.max * gbox_eff / (2.0 * Cp.tsr_opt**3 * Ng**3)
-                * float(o["rgn2k_factor"]))
+    vs_pi = second_order_pi(zeta_vs, om_vs, A[nb - 1], B_tau)
+    vs_rgn2k = region2_gain(rho, R, Cp.max * gbox_eff, Cp.tsr_opt, Ng, float(o["rgn2k_factor"]))
     vs_refspd = min(tsr_oper * v_rated / R, om_r) * Ng
     ipc_vramp = list(o["IPC_Vramp"])
     if max(ipc_vramp) == 0.0:
@@ -299,46 +390,166 @@ def toolbox_parameters(turbine, cp_surface, controller_options=None) -> dict:
         "F_FlHighPassFreq": float(f["f_fl_highpassfreq"]),
         "F_FlpCornerFreq": [float(o["bld_flapwise_freq"]) * 3.0, 1.0],
         "F_VSRefSpdCornerFreq": float(f["f_vs_refspd_cornerfreq"]),
-        "PC_MaxPit": float(o["max_pitch"]), "PC_MinPit": min_pitch,
-        "PC_MaxRat": max_pitch_rate, "PC_MinRat": -max_pitch_rate, "PC_RefSpd": om_r * Ng,
-        "PC_FinePit": min_pitch,
+        "PC_MaxPit": float(o["max_pitch"]),
         # write_DISCON prints '{:<014.5f}' (zeros padded on the right): ROSCO reads 0.01745
         "PC_Switch": round(math.radians(1.0), PRINTED_DECIMALS["PC_Switch"]),
-        "IPC_Vramp": ipc_vramp,
         # DISCON_dict says 0.2618; write_DISCON prints it with '%.1f', so ROSCO reads 0.3
         "IPC_IntSat": round(0.2618, PRINTED_DECIMALS["IPC_IntSat"]), "IPC_SatMode": 2,
         "IPC_KP": [float(o["IPC_Kp1p"]), float(o["IPC_Kp2p"])],
         # the toolbox reads Ki_ipc2p from IPC_Kp2p (controller.py)
         "IPC_KI": [float(o["IPC_Ki1p"]), float(o["IPC_Kp2p"])],
         "IPC_aziOffset": [0.0, 0.0], "IPC_CornerFreqAct": 0.0,
-        "VS_GenEff": 100.0 * gen_eff, "VS_ArSatTq": rated_torque, "VS_MaxRat": max_torque_rate,
-        "VS_MaxTq": rated_torque * float(o["max_torque_factor"]), "VS_MinTq": 0.0,
-        "VS_MinOMSpd": vs_minspd * Ng, "VS_Rgn2K": vs_rgn2k, "VS_RtPwr": P,
-        "VS_RtTq": rated_torque, "VS_RefSpd": vs_refspd * (1 - float(o["ss_separation"])),
-        "VS_n": 1, "VS_KP": [float(vs_kp)], "VS_KI": [float(vs_ki)], "VS_TSRopt": tsr_oper,
-        "VS_FBP_n": len(v), "VS_FBP_U": list(v), "VS_FBP_Omega": list(omega_gen),
-        "VS_FBP_Tau": list(tau_op),
         "SS_VSGain": float(o["ss_vsgain"]), "SS_PCGain": float(o["ss_pcgain"]),
-        "PRC_Table_n": n_prc, "PRC_R_Table": list(r_range), "PRC_Pitch_Table": list(prc_pitch),
-        "PRC_n": 2, "PRC_WindSpeeds": [v_min, v_max], "PRC_GenSpeeds": [om_r * Ng] * 2,
-        "WE_BladeRadius": R, "WE_CP_n": 1, "WE_CP": [0.0], "WE_Gamma": 0.0,
-        "WE_GearboxRatio": Ng, "WE_Jtot": J, "WE_RhoAir": rho,
-        "PerfTableSize": (len(pitch_tab), len(tsr_tab)),
-        "WE_FOPoles_N": len(v), "WE_FOPoles_v": list(v), "WE_FOPoles": list(A),
-        "PS_BldPitchMin_N": len(v), "PS_WindSpeeds": list(v), "PS_BldPitchMin": list(ps_min),
-        "SD_MaxPit": float(pitch_op[-1]), "SD_MaxGenSpd": float(np.max(omega_gen)) * 1.2,
-        "SD_MaxTorqueRate": [0.05 * max_torque_rate],
-        "SD_MaxPitchRate": [0.125 * max_pitch_rate],
+        "PRC_n": 2, "WE_CP_n": 1, "WE_CP": [0.0], "WE_Gamma": 0.0,
         "Fl_n": len(kp_float), "Fl_Kp": list(kp_float), "Fl_U": list(u_fl),
         "Flp_MaxPit": float(o["flp_maxpit"]),
         "PA_CornerFreq": float(o["PA_CornerFreq"]), "PA_Damping": float(o["PA_Damping"]),
         # pitch gain schedule (fowt-tune writes its own)
         "PC_GS_n": n_pc, "PC_GS_angles": list(pitch_op[-len(v_ar) + 1:]),
-        "_v_rated": v_rated, "_cp_max": Cp.max,
+        "_cp_max": Cp.max,
+        **_turbine_values(
+            v=v, omega_gen=omega_gen, tau_gen=tau_op, fo_poles=A, pitch_op=pitch_op,
+            ps_min=ps_min, prc_r=r_range, prc_pitch=prc_pitch, v_range=(v_min, v_max),
+            v_rated=v_rated, R=R, rho=rho, Ng=Ng, J=J, gen_eff=gen_eff, om_r=om_r, P=P,
+            fine_pitch=min_pitch, max_pitch_rate=max_pitch_rate,
+            max_torque_rate=max_torque_rate, max_torque_factor=float(o["max_torque_factor"]),
+            vs_min_speed=vs_minspd, vs_rgn2k=vs_rgn2k,
+            vs_ref_speed=vs_refspd * (1 - float(o["ss_separation"])), vs_pi=vs_pi,
+            tsr=tsr_oper, ipc_vramp=ipc_vramp, table_size=(len(pitch_tab), len(tsr_tab))),
     }
     # the YAML's controller_params.DISCON pass-through, last, as DISCON_dict applies it
     out.update(o.get("DISCON") or {})
     return out
+
+
+#: Cut-in and cut-out wind speeds of the steady operating points (the toolbox's v_min,
+#: v_max defaults). [m/s]
+CUT_IN_WIND_SPEED, CUT_OUT_WIND_SPEED = 3.0, 25.0
+
+
+def case_parameters(surface, table_size, *, rotor_radius, air_density, gearbox_ratio,
+                    rotor_inertia, generator_efficiency, rated_rotor_speed, rated_power,
+                    min_pitch, max_pitch_rate=None, max_torque_rate=None, rated_wind_speed=None,
+                    tsr_operational=None, min_rotor_speed=None) -> dict:
+    """The toolbox's DISCON values on fowt-tune's rotor model, for a case without a ROSCO
+    tuning YAML.
+
+    The toolbox's laws (:func:`_turbine_values`) on these operating points and rules:
+
+    * Fine pitch = ``min_pitch``; TSR_opt = ``tsr_operational`` if given, else the Cp maximum
+      along fine pitch (VS_TSRopt); VS_Rgn2K = :func:`region2_gain` at Cp(TSR_opt). Minimum
+      rotor speed ``min_rotor_speed`` if given, else 0 (VS_MinOMSpd = it times N_g).
+    * Cp, Ct and their derivatives come from the smooth surface of
+      :mod:`fowt_tune.aero.rotor` (the same interpolant as the sensitivities).
+    * Steady operating points at the toolbox's 60 wind speeds (30 from cut-in 3 m/s to rated,
+      30 from rated to cut-out 25 m/s): rotor speed min(TSR_opt·V/R, rated), fine pitch below
+      rated, above rated the pitch that gives rated power (η = generator_efficiency). Rated
+      wind speed = ``rated_wind_speed`` if given, else where fine-pitch power reaches rated
+      power. They give VS_FBP_* (torque = aerodynamic torque on the HSS), WE_FOPoles =
+      (dTa/dΩ)/J_r per wind speed, SD_MaxPit, IPC_Vramp = [0.8, 1]·V_rated.
+    * VS PI (used by VS_ControlMode 2 below rated): :func:`second_order_pi` with ζ = 1.0,
+      ω = 0.2 rad/s, A = WE_FOPoles at the last below-rated point, B = −N_g²/J_r;
+      VS_RefSpd = PC_RefSpd = rated generator speed.
+    * VS_RtTq = P/(η Ω_g), VS_MaxTq = 1.1·VS_RtTq, VS_ArSatTq = VS_RtTq; missing
+      max_pitch_rate → 2 deg/s, missing max_torque_rate → VS_RtTq/4 per second.
+    * F_LPFCornerFreq = 2·rated rotor speed (1st-order filter, F_LPFType 1); F_FlpCornerFreq
+      = 9·rated rotor speed (flaps are off).
+    * One neutral notch (β_num = β_den, so H = 1) that no signal uses, which keeps ROSCO's
+      reader free of "did not find" warnings (the case file has no tower frequency).
+    * PRC tables: pitch at which Cp(TSR_opt, β) = r·Cp_max for r = 0…1 (20 points).
+    * Minimum-pitch table (PS_Mode 0, unused): fine pitch at every wind speed.
+
+    Parameters
+    ----------
+    surface : fowt_tune.readers.cp_surface.CpSurface
+        The rotor performance tables.
+    table_size : tuple of int
+        ROSCO's PerfTableSize (number of pitch angles, number of tip-speed ratios).
+    rotor_radius, air_density, gearbox_ratio, rotor_inertia : float
+        [m], [kg/m³], [-], J_r incl. generator [kg·m²].
+    generator_efficiency, rated_rotor_speed, rated_power, min_pitch : float
+        [-], [rad/s], [W], [rad].
+    max_pitch_rate, max_torque_rate, rated_wind_speed : float, optional
+        [rad/s], [N·m/s], [m/s].
+    tsr_operational, min_rotor_speed : float, optional
+        The case's ``cp_surface_options``: [-], [rad/s].
+
+    Returns
+    -------
+    dict
+        ROSCO parameter name -> value (SI, ROSCO signs); plus ``_v_rated`` [m/s] and
+        ``_cp_max`` [-].
+
+    Raises
+    ------
+    ValueError
+        If rated power cannot be reached with the Cp table below cut-out.
+    """
+    from ..aero.rotor import (aero_derivatives, bisect_root, optimal_tsr, steady_schedule,
+                              surface_spline)
+
+    R, rho, Ng, J = rotor_radius, air_density, gearbox_ratio, rotor_inertia
+    eta, om_r, P, fine = generator_efficiency, rated_rotor_speed, rated_power, min_pitch
+    tsr_opt = (None if tsr_operational is None else float(tsr_operational)) or optimal_tsr(
+        surface, fine)
+    om_min = 0.0 if min_rotor_speed is None else float(min_rotor_speed)
+    # below this speed the minimum rotor speed's TSR leaves the Cp table (no extrapolation)
+    v_min = max(CUT_IN_WIND_SPEED, om_min * R / float(surface.tsr[-1]) * (1 + 1e-9))
+    v_max = CUT_OUT_WIND_SPEED
+    aero = dict(rotor_radius=R, air_density=rho)
+
+    def fine_power(v):
+        omega = np.clip(tsr_opt * v / R, om_min, om_r)
+        cp = aero_derivatives(surface, v, omega, np.full_like(v, fine), **aero)["cp"]
+        return eta * 0.5 * rho * math.pi * R**2 * v**3 * cp
+
+    if fine_power(np.array([v_max]))[0] < P:
+        raise ValueError(f"the Cp table cannot reach rated power {P:g} W below {v_max:g} m/s "
+                         "at fine pitch")
+    v_rated = rated_wind_speed or float(bisect_root(lambda v: fine_power(np.array([v]))[0] - P,
+                                                    v_min, v_max))
+    v = np.concatenate([np.linspace(v_min, v_rated, 30), np.linspace(v_rated, v_max, 31)[1:]])
+    steady = steady_schedule(surface, rated_rotor_speed=om_r, rated_power=P,
+                             generator_efficiency=eta, min_rotor_speed=om_min, min_pitch=fine,
+                             tsr_operational=tsr_opt, wind_speeds=v, **aero)
+    om, pitch = steady.rotor_speed, steady.pitch
+    d = aero_derivatives(surface, v, om, pitch, **aero)
+    tau = 0.5 * rho * math.pi * R**2 * v**3 * d["cp"] / om
+    A = d["dTa_dOmega"] / J
+    rated_torque = P / (eta * om_r * Ng)
+
+    cp_spline = surface_spline(surface, surface.cp)  # the interpolant aero_derivatives uses
+
+    def cp_at(beta):
+        return cp_spline.ev(beta, np.full_like(beta, tsr_opt))
+
+    cp_max = float(cp_at(np.array([fine]))[0])
+    r_tab = np.linspace(0.0, 1.0, 20)
+    beta_hi = float(surface.pitch[-1])
+    target = r_tab * cp_max
+    reachable = cp_at(np.full_like(r_tab, beta_hi)) - target < 0
+    found = bisect_root(lambda b: cp_at(b) - target, np.full_like(r_tab, fine),
+                        np.full_like(r_tab, beta_hi))
+    prc_pitch = np.where(r_tab >= 1.0, fine, np.where(reachable, found, beta_hi))
+    return {
+        "F_LPFType": 1, "F_LPFCornerFreq": 2.0 * om_r, "F_LPFDamping": 0.7,
+        "F_NumNotchFilts": 1, "F_NotchFreqs": (3.0 * 3.0 * om_r,),
+        "F_NotchBetaNum": (0.25,), "F_NotchBetaDen": (0.25,),
+        "F_GenSpdNotch_N": 0, "F_GenSpdNotch_Ind": (0,),
+        "F_TwrTopNotch_N": 0, "F_TwrTopNotch_Ind": (0,),
+        "F_FlpCornerFreq": (9.0 * om_r, 1.0),
+        "_cp_max": cp_max,
+        **_turbine_values(
+            v=v, omega_gen=om * Ng, tau_gen=tau / Ng, fo_poles=A, pitch_op=pitch,
+            ps_min=np.full(len(v), fine), prc_r=r_tab, prc_pitch=prc_pitch,
+            v_range=(v_min, v_max), v_rated=v_rated, R=R, rho=rho, Ng=Ng, J=J, gen_eff=eta,
+            om_r=om_r, P=P, fine_pitch=fine,
+            max_pitch_rate=max_pitch_rate or math.radians(2.0),
+            max_torque_rate=max_torque_rate or rated_torque / 4.0, max_torque_factor=1.1,
+            vs_min_speed=om_min, vs_rgn2k=region2_gain(rho, R, cp_max, tsr_opt, Ng),
+            vs_ref_speed=om_r * Ng, vs_pi=second_order_pi(1.0, 0.2, float(A[29]), -Ng**2 / J),
+            tsr=tsr_opt, ipc_vramp=(0.8 * v_rated, v_rated), table_size=table_size),
+    }
 
 
 def _peak_shaving(Ct, v, tsr_op, pitch_op, min_pitch, ps_percent, rho, Ar):

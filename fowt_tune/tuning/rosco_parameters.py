@@ -103,33 +103,12 @@ def choose_fl_filters(nu_plt, *, ratio=5.0, damping=0.7071):
 def rosco_turbine_defaults(turbine, cp, options=None, toolbox_options=None) -> dict:
     """ROSCO values the case does not give, derived from the turbine data and the Cp file.
 
-    Follows the ROSCO 2.10 toolbox (``controller.py``, ``utilities.DISCON_dict``, schema
-    defaults) where it can, with these rules:
-
-    * Fine pitch = ``turbine.min_pitch``; TSR_opt = ``tsr_operational`` (case option or
-      turbine) if given, else the Cp maximum along fine pitch (VS_TSRopt); VS_Rgn2K =
-      ρπR⁵Cp(TSR_opt)/(2 TSR_opt³ N_g³). Minimum rotor speed ``min_rotor_speed`` [rad/s]
-      if given, else 0 (VS_MinOMSpd = it times N_g).
-    * Cp, Ct and their derivatives come from the smooth surface of
-      :mod:`fowt_tune.aero.rotor` (the same interpolant as the sensitivities).
-    * Steady operating points at 60 wind speeds (30 from cut-in 3 m/s to rated, 30 from rated
-      to cut-out 25 m/s):
-      rotor speed min(TSR_opt·V/R, rated), fine pitch below rated, above rated the pitch that
-      gives rated power (η = generator_efficiency). Rated wind speed =
-      ``turbine.rated_wind_speed`` if given, else where fine-pitch power reaches rated power.
-      They give VS_FBP_* (torque = aerodynamic torque on the HSS),
-      WE_FOPoles = (dTa/dΩ)/J_r per wind speed, SD_MaxPit, IPC_Vramp = [0.8, 1]·V_rated.
-      Computed once per turbine and Cp file (cached): batches reuse it.
-    * VS PI (used by VS_ControlMode 2 below rated): ROSCO's ``second_order_PI`` with
-      ζ = 1.0, ω = 0.2 rad/s, A = WE_FOPoles at the last below-rated point, B = −N_g²/J_r.
-    * VS_RtTq = P/(η Ω_g), VS_MaxTq = 1.1·VS_RtTq, VS_ArSatTq = VS_RtTq; missing
-      max_pitch_rate → 2 deg/s, missing max_torque_rate → VS_RtTq/4 per second.
-    * F_LPFCornerFreq = 2·rated rotor speed (1st-order filter, F_LPFType 1); F_FlpCornerFreq
-      = 9·rated rotor speed (flaps are off).
-    * One neutral notch (β_num = β_den, so H = 1) that no signal uses, which keeps ROSCO's
-      reader free of "did not find" warnings (the case file has no tower frequency).
-    * PRC tables: pitch at which Cp(TSR_opt, β) = r·Cp_max for r = 0…1 (20 points).
-    * Minimum-pitch table (PS_Mode 0, unused): fine pitch at every wind speed.
+    The one port of ROSCO 2.10.6's toolbox (:mod:`fowt_tune.tuning.rosco_defaults`): with a
+    ROSCO tuning YAML exactly the toolbox's values
+    (:func:`~fowt_tune.tuning.rosco_defaults.toolbox_parameters`), otherwise the toolbox's
+    laws on fowt-tune's rotor model with the rules listed in
+    :func:`~fowt_tune.tuning.rosco_defaults.case_parameters`. Computed once per turbine and
+    Cp file (cached): batches reuse it.
 
     Parameters
     ----------
@@ -137,8 +116,8 @@ def rosco_turbine_defaults(turbine, cp, options=None, toolbox_options=None) -> d
         ``result.case.turbine`` (SI; see :class:`fowt_tune.inputs.case.Turbine`).
     cp : object
         The rotor performance tables: ``path`` and ``table_size`` (ROSCO's PerfTableSize,
-        (number of pitch angles, number of tip-speed ratios)), e.g. a
-        ``fowt_tune.readers.discon.CpTable``.
+        (number of pitch angles, number of tip-speed ratios)), e.g. the
+        :class:`fowt_tune.readers.cp_surface.CpSurface` read with ``strict=True``.
     toolbox_options : dict, optional
         The case's ``rosco_options`` (a ROSCO tuning YAML's controller_params and turbine
         extras): then the values are exactly ROSCO 2.10.6's toolbox's,
@@ -183,104 +162,21 @@ def rosco_turbine_defaults(turbine, cp, options=None, toolbox_options=None) -> d
 @functools.lru_cache(maxsize=64)
 def _turbine_defaults(key) -> dict:
     from ..readers.cp_surface import read_cp_surface
-    from ..aero.rotor import (aero_derivatives, bisect_root, optimal_tsr, steady_schedule,
-                              surface_spline)
+    from .rosco_defaults import case_parameters
 
     (path, _, table_size, R, rho, Ng, J, eta, om_r, P, fine, max_pitch_rate, max_torque_rate,
      rated_wind_speed, extra) = key
-    extra = dict(extra)
-    surface = read_cp_surface(path)
-
-    def option(name, default):
-        value = extra.get(name)
-        return default if value is None else float(value)
-
-    tsr_opt = option("tsr_operational", None) or optimal_tsr(surface, fine)
-    om_min = option("min_rotor_speed", 0.0)
-    # below this speed the minimum rotor speed's TSR leaves the Cp table (no extrapolation)
-    v_min = max(CUT_IN_WIND_SPEED, om_min * R / float(surface.tsr[-1]) * (1 + 1e-9))
-    v_max = CUT_OUT_WIND_SPEED
-    aero = dict(rotor_radius=R, air_density=rho)
-
-    def schedule(v):
-        return steady_schedule(surface, rated_rotor_speed=om_r, rated_power=P,
-                               generator_efficiency=eta, min_rotor_speed=om_min,
-                               min_pitch=fine, tsr_operational=tsr_opt,
-                               wind_speeds=np.atleast_1d(v), **aero)
-
-    def fine_power(v):
-        omega = np.clip(tsr_opt * v / R, om_min, om_r)
-        cp = aero_derivatives(surface, v, omega, np.full_like(v, fine), **aero)["cp"]
-        return eta * 0.5 * rho * math.pi * R**2 * v**3 * cp
-
-    if fine_power(np.array([v_max]))[0] < P:
-        raise InputError(f"the Cp table cannot reach rated power {P:g} W below "
-                         f"{v_max:g} m/s at fine pitch", path=path)
-    v_rated = rated_wind_speed or float(bisect_root(lambda v: fine_power(np.array([v]))[0] - P,
-                                                v_min, v_max))
-    v = np.concatenate([np.linspace(v_min, v_rated, 30), np.linspace(v_rated, v_max, 31)[1:]])
-    steady = schedule(v)
-    om, pitch = steady.rotor_speed, steady.pitch
-    d = aero_derivatives(surface, v, om, pitch, **aero)
-    tau = 0.5 * rho * math.pi * R**2 * v**3 * d["cp"] / om
-    A = d["dTa_dOmega"] / J
-    B_tau = -Ng**2 / J
-    A_vs = float(A[29])
-    zeta_vs, om_vs = 1.0, 0.2
-    rated_torque = P / (eta * om_r * Ng)
-    max_pitch_rate = max_pitch_rate or math.radians(2.0)
-    max_torque_rate = max_torque_rate or rated_torque / 4.0
-    lpf = 2.0 * om_r
-    r_tab = np.linspace(0.0, 1.0, 20)
-    beta_hi = float(surface.pitch[-1])
-
-    cp_spline = surface_spline(surface, surface.cp)  # the interpolant aero_derivatives uses
-
-    def cp_at(beta):
-        return cp_spline.ev(beta, np.full_like(beta, tsr_opt))
-
-    cp_max = float(cp_at(np.array([fine]))[0])
-    target = r_tab * cp_max
-    reachable = cp_at(np.full_like(r_tab, beta_hi)) - target < 0
-    found = bisect_root(lambda b: cp_at(b) - target, np.full_like(r_tab, fine),
-                    np.full_like(r_tab, beta_hi))
-    prc_pitch = np.where(r_tab >= 1.0, fine, np.where(reachable, found, beta_hi))
-    return {
-        "F_LPFType": 1, "F_LPFCornerFreq": lpf, "F_LPFDamping": 0.7,
-        "F_NumNotchFilts": 1,
-        "F_NotchFreqs": (3.0 * 3.0 * om_r,),
-        "F_NotchBetaNum": (0.25,), "F_NotchBetaDen": (0.25,),
-        "F_GenSpdNotch_N": 0, "F_GenSpdNotch_Ind": (0,),
-        "F_TwrTopNotch_N": 0, "F_TwrTopNotch_Ind": (0,),
-        "F_FlpCornerFreq": (9.0 * om_r, 1.0),
-        "PC_MaxRat": max_pitch_rate, "PC_MinRat": -max_pitch_rate,
-        "PC_RefSpd": om_r * Ng, "PC_FinePit": fine, "PC_MinPit": fine,
-        "IPC_Vramp": (0.8 * v_rated, v_rated),
-        "VS_GenEff": 100.0 * eta, "VS_ArSatTq": rated_torque, "VS_MaxRat": max_torque_rate,
-        "VS_MaxTq": 1.1 * rated_torque, "VS_MinTq": 0.0, "VS_MinOMSpd": om_min * Ng,
-        "VS_Rgn2K": 0.5 * rho * math.pi * R**5 * cp_max / tsr_opt**3 / Ng**3,
-        "VS_RtPwr": P, "VS_RtTq": rated_torque, "VS_RefSpd": om_r * Ng, "VS_n": 1,
-        "VS_KP": ((2 * zeta_vs * om_vs + A_vs) / B_tau,), "VS_KI": (om_vs**2 / B_tau,),
-        "VS_TSRopt": tsr_opt,
-        "VS_FBP_n": len(v), "VS_FBP_U": tuple(v), "VS_FBP_Omega": tuple(om * Ng),
-        "VS_FBP_Tau": tuple(tau / Ng),
-        "PRC_Table_n": len(r_tab), "PRC_R_Table": tuple(r_tab),
-        "PRC_Pitch_Table": tuple(float(p) for p in prc_pitch),
-        "PRC_WindSpeeds": (v_min, v_max), "PRC_GenSpeeds": (om_r * Ng, om_r * Ng),
-        "WE_BladeRadius": R, "WE_GearboxRatio": Ng, "WE_Jtot": J, "WE_RhoAir": rho,
-        "PerfTableSize": table_size, "WE_FOPoles_N": len(v), "WE_FOPoles_v": tuple(v),
-        "WE_FOPoles": tuple(A),
-        "PS_BldPitchMin_N": len(v), "PS_WindSpeeds": tuple(v),
-        "PS_BldPitchMin": tuple(np.full(len(v), fine)),
-        "SD_MaxPit": float(pitch[-1]), "SD_MaxGenSpd": 1.2 * om_r * Ng,
-        "SD_MaxTorqueRate": (0.05 * max_torque_rate,),
-        "SD_MaxPitchRate": (0.125 * max_pitch_rate,),
-        "_v_rated": v_rated, "_cp_max": cp_max,
-    }
+    try:
+        return case_parameters(read_cp_surface(path), table_size, rotor_radius=R,
+                               air_density=rho, gearbox_ratio=Ng, rotor_inertia=J,
+                               generator_efficiency=eta, rated_rotor_speed=om_r,
+                               rated_power=P, min_pitch=fine, max_pitch_rate=max_pitch_rate,
+                               max_torque_rate=max_torque_rate,
+                               rated_wind_speed=rated_wind_speed, **dict(extra))
+    except ValueError as exc:
+        raise InputError(str(exc), path=path) from None
 
 
-#: ROSCO toolbox cut-in and cut-out wind speeds of the steady operating points. [m/s]
-CUT_IN_WIND_SPEED, CUT_OUT_WIND_SPEED = 3.0, 25.0
 
 #: ROSCO 2.10 values for everything we neither tune nor derive (features switched off, or
 #: ROSCO toolbox/schema defaults).
