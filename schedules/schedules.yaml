@@ -28,3 +28,15 @@ schedules:
   iea15_cp_surface_zeta_0.25:   # sensitivities from the Cp/Ct/Cq surface instead
     case: ../examples/iea15_volturnus/case_cp_surface.yaml
     set: {control.k_beta_strategy: zeta, control.zeta_plt: 0.25}
+  # IEA-22-280-RWT on its semi-submersible (examples/iea22_semi/): the recommended design
+  # patched into the DISCON.IN the IEA-22 repository ships (its filters, peak shaving and
+  # estimator kept; only fowt-tune's PC_GS_*, Fl_* and F_Fl* blocks replaced)
+  iea22_recommended:
+    case: ../examples/iea22_semi/case.yaml
+    template: ../examples/iea22_semi/IEA-22-280-RWT-Semi_DISCON.IN
+  # NREL 5 MW on the OC3-Hywind spar (examples/nrel5mw_oc3spar/)
+  oc3_recommended:              # the PI slowed to 0.2 rad/s, Fl_Kp designed for ROSCO's loop
+    case: ../examples/nrel5mw_oc3spar/case.yaml
+  oc3_fast_pi_no_feedback:      # ROSCO's NREL5MW.yaml PI (0.6 rad/s, zeta 0.7), Fl_Mode 0:
+    case: ../examples/nrel5mw_oc3spar/case.yaml    # the classic negative platform damping
+    set: {control.nu_rot: 0.6, control.k_beta_strategy: none}

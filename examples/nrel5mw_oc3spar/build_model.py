@@ -261,9 +261,13 @@ def build(out: Path) -> Path:
     semi = Path(turbine_fst).parents[1] / "IEA-15-240-RWT" / "IEA-15-240-RWT-UMaineSemi"
     template = read_turbine(semi / "IEA-15-240-RWT-UMaineSemi.fst")
     main, src = vt["Fst"], SOURCE / HYDRODYN
+    # time step and input-output solver settings of OpenFAST's own OC3-Hywind regression test
+    # (r-test 5MW_OC3Spar_DLL_WTurb_WavesIrr: DT 0.0125 s, Jacobian every 1.5 s, linear
+    # interpolation); with the Jacobian never updated the solve fails to converge
     main.update(CompSeaSt=1, CompHydro=1, CompMooring=3, WtrDpth=number(src, "WtrDpth"),
-                WtrDens=number(src, "WtrDens"), MSL2SWL=0.0, DT=0.0125, TMax=60.0,
-                OutFileFmt=2, DT_Out=0.05)
+                WtrDens=number(src, "WtrDens"), MSL2SWL=0.0, DT=0.0125, DT_UJac=1.5,
+                InterpOrder=1, NumCrctn=0, ModCoupling=1, TMax=60.0, OutFileFmt=2,
+                DT_Out=0.05)
     set_platform(vt)
     set_tower_aero(vt)
     vt["HydroDyn"] = hydrodyn(template["HydroDyn"])

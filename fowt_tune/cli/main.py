@@ -190,19 +190,9 @@ def schedule(case_file, outdir, template, perf_file, force, plots, report_format
 
 
 def _template_values(template):
-    """The template's DISCON values (ROSCO names), so that the loop designed for is the one
-    the patched file flies; None without a template or when it cannot be read (the writer
-    then reports why)."""
-    if template is None:
-        return None
-    from ..inputs.errors import InputError
-    from ..readers.discon import ROSCO_PARAMETERS, read_discon
+    from ..readers.discon import template_values
 
-    try:
-        disc = read_discon(template)
-    except (InputError, OSError, UnicodeError):
-        return None
-    return {name: disc.get(name) for name in ROSCO_PARAMETERS}
+    return template_values(template)
 
 
 @main.command()

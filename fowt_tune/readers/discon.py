@@ -400,3 +400,26 @@ def read_discon(path) -> DisconFile:
     except UnicodeDecodeError:
         text = raw.decode("latin-1")
     return parse_discon(text, path)
+
+
+def template_values(path):
+    """A template DISCON.IN's values (ROSCO names), so that the loop designed for is the one
+    the patched file flies.
+
+    Parameters
+    ----------
+    path : str or Path or None
+
+    Returns
+    -------
+    dict or None
+        Name -> value for every parameter ROSCO 2.10 reads; None without a template or when
+        it cannot be read (the writer then reports why).
+    """
+    if path is None:
+        return None
+    try:
+        disc = read_discon(path)
+    except (InputError, OSError, UnicodeError):
+        return None
+    return {name: disc.get(name) for name in ROSCO_PARAMETERS}

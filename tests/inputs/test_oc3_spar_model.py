@@ -47,3 +47,15 @@ def test_oc3_structure_is_the_published_one(oc3):
     assert oc3.details["hydrostatic_stiffness"].value == pytest.approx(-4.999e9, rel=0.002)
     # viscous drag of the 120 m column (Cd 0.6) about the rotation point
     assert oc3.platform["pitch_quadratic_damping"].value > 1e10
+
+
+def test_the_example_case_holds_the_derived_numbers(oc3):
+    from fowt_tune.inputs.case import load_case
+
+    case = load_case(ROOT / "examples" / "nrel5mw_oc3spar" / "case.yaml")
+    for name in ("pitch_inertia", "pitch_stiffness", "pitch_damping",
+                 "pitch_quadratic_damping"):
+        assert getattr(case.platform, name) == pytest.approx(oc3.platform[name].value,
+                                                             rel=2e-5), name
+    assert case.turbine.hub_height == pytest.approx(oc3.turbine["hub_height"].value, abs=1e-3)
+    assert case.turbine.gearbox_ratio == oc3.turbine["gearbox_ratio"].value

@@ -413,3 +413,33 @@ def test_pitch_rotation_point_matches_openfast_mode_shape(model, folder):
         ratios.append((vectors[surge, n] / vectors[pitch, n]).real)
     ratios = np.array(ratios)
     assert np.all(ratios / derived > 0.9) and np.all(ratios / derived < 1.15), ratios
+
+
+def test_discon_pass_through_is_applied_as_the_toolbox_does(tmp_path, tuning_yaml):
+    """controller_params.DISCON overrides the toolbox values in DISCON.IN (ROSCO's
+    DISCON_dict applies it last); fowt-tune's tuned blocks still replace what it gives
+    for them, and a name ROSCO 2.10 does not read is not written."""
+    from fowt_tune.readers.discon import read_discon
+
+    data = yaml.safe_load(tuning_yaml.read_text())
+    data["path_params"]["FAST_directory"] = str(tuning_yaml.parent)
+    data["path_params"]["rotor_performance_filename"] = str(
+        (tuning_yaml.parent / data["path_params"]["rotor_performance_filename"]).resolve())
+    speeds = [3.0, 10.0, 25.0]
+    data["controller_params"]["DISCON"] = {
+        "PS_BldPitchMin_N": 3, "PS_WindSpeeds": speeds, "PS_BldPitchMin": [0.01, 0.02, 0.2],
+        "SU_StartTime": 123.0, "Fl_Kp": [-1.0], "VS_PwrFiltF": 0.314}
+    path = tmp_path / "p_ROSCO.yaml"
+    path.write_text(yaml.safe_dump(data))
+    notes = " ".join(rosco_yaml.read_rosco_tuning(path).notes)
+    assert "controller_params.DISCON: 6 values passed through" in notes
+    out = tmp_path / "out"
+    result = CliRunner().invoke(main, ["schedule", str(path), "-o", str(out), "--allow",
+                                       "unstable", "--allow", "damping_below_target"])
+    assert result.exit_code in (0, 1), result.output
+    disc = read_discon(out / "DISCON.IN")
+    assert disc["PS_BldPitchMin_N"] == 3 and list(disc["PS_WindSpeeds"]) == speeds
+    assert list(disc["PS_BldPitchMin"]) == [0.01, 0.02, 0.2]
+    assert disc["SU_StartTime"] == 123.0
+    assert list(disc["Fl_Kp"]) != [-1.0]  # fowt-tune's own floating feedback
+    assert "VS_PwrFiltF" not in (out / "DISCON.IN").read_text()
