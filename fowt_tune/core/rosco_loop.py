@@ -31,7 +31,14 @@ position limits. ROSCO 2.10 has no torque feedback of the platform pitch rate; `
 (tau_g = k_tau_g·phidot, unfiltered) is kept only so that the paper's loop is the special case
 ``LoopSettings.ideal()``.
 
-In our convention (method.md §1, :mod:`fowt_tune.discon.convention`) the pitch law is::
+The controller is one object, :class:`Controller` (:func:`controller`,
+:func:`controller_from_discon`): inputs the generator-speed perturbation and the floating
+feedback's measured signal, outputs the blade-pitch and generator-torque perturbations, with
+every filter, the actuator filter and the torque law of a DISCON.IN. :func:`build_loop`
+closes it around the 2-DOF plant; a full-order plant (OpenFAST's linearizations) closes the
+same object around itself.
+
+In our convention (method.md §1, :mod:`fowt_tune.core.convention`) the pitch law is::
 
     beta_c = k_P·omega_f + k_I·theta + k_beta·q,      theta' = omega_f
     tau_g  = k_tau_g·phidot + k_cp·omega_f             k_cp = −VS_RtPwr/(eta_g·Omega_g0²)
@@ -347,7 +354,7 @@ class LoopSettings:
 
         Parameters
         ----------
-        values : mapping or fowt_tune.discon.reader.DisconFile
+        values : mapping or fowt_tune.rosco.reader.DisconFile
             Anything with ``.get(name, default)`` returning ROSCO's values.
         actuator_bandwidth : float, optional
             The turbine's own first-order actuator. [rad/s]
@@ -445,6 +452,174 @@ class LoopSettings:
         return series(*blocks)
 
 
+# --------------------------------------------------------------------------- the controller
+#: Controller inputs and outputs, in order (:class:`Controller`).
+CONTROLLER_INPUTS = ("omega", "fl_signal")
+CONTROLLER_OUTPUTS = ("beta", "tau_g")
+
+
+@dataclass
+class Controller:
+    """ROSCO 2.10's above-rated controller of a DISCON.IN as one LTI system, batched.
+
+    x' = A·x + B·u, y = C·x + D·u, arrays over the leading axes (operating points, variants)
+    with the gain schedules evaluated at each operating point. Every filter of the file, its
+    actuator filter and torque law are in it, and nothing ROSCO does not run (no k_tau_g).
+
+    Inputs u (:data:`CONTROLLER_INPUTS`):
+        (0) omega, the generator-speed perturbation (HSS) [rad/s];
+        (1) fl_signal, the floating feedback's measured signal: for Fl_Mode 2 the nacelle
+            pitch rate (the time integral of NacIMU_FA_RAcc, avrSWAP 83), positive nose-down
+            [rad/s]; for Fl_Mode 1 the tower-top fore-aft translational velocity (integral of
+            avrSWAP 53), positive downwind [m/s].
+    Outputs y (:data:`CONTROLLER_OUTPUTS`):
+        (0) beta, the blade-pitch perturbation after ROSCO's PA filter (and the turbine's
+            actuator and the hold delay when the settings set them) [rad], positive to
+            feather;
+        (1) tau_g, the generator-torque perturbation (HSS) [N·m]: the constant-power slope
+            on the filtered speed (VS_ConstPower 1), else 0.
+    States: theta (the integral of the filtered speed, [rad]), then the speed chain, the
+    floating chain and the actuator chain of :class:`LoopSettings` (``states`` names them).
+
+    Attributes
+    ----------
+    A : numpy.ndarray, shape (..., n, n)
+        [1/s]
+    B : numpy.ndarray, shape (..., n, 2)
+    C : numpy.ndarray, shape (..., 2, n)
+    D : numpy.ndarray, shape (..., 2, 2)
+        [s] and [rad per signal unit] from the inputs to beta; [N·m·s/rad] to tau_g.
+    states : tuple of str
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    states: tuple
+
+    def system(self, index=()):
+        """One point's controller as a python-control ``StateSpace`` (named signals).
+
+        Parameters
+        ----------
+        index : tuple of int
+            Index into the leading axes (``()`` when there are none).
+
+        Returns
+        -------
+        control.StateSpace
+        """
+        import control
+
+        return control.ss(self.A[index], self.B[index], self.C[index], self.D[index],
+                          inputs=list(CONTROLLER_INPUTS), outputs=list(CONTROLLER_OUTPUTS),
+                          states=list(self.states), name="rosco")
+
+
+def constant_power_slope(settings, gen_speed=None):
+    """d tau_g / d omega_f of ROSCO's torque law above rated, −VS_RtPwr/(eta·Omega_g²) with
+    VS_ConstPower = 1 (tau_g = VS_RtPwr/(VS_GenEff/100)/GenSpeedF), else 0.
+
+    Parameters
+    ----------
+    settings : LoopSettings
+    gen_speed : array_like, optional
+        Operating generator speed (default PC_RefSpd). [rad/s]
+
+    Returns
+    -------
+    numpy.ndarray
+        [N·m·s/rad] (HSS)
+    """
+    if settings.VS_ConstPower != 1:
+        return np.zeros(np.shape(gen_speed) if gen_speed is not None else ())
+    om = np.asarray(settings.PC_RefSpd if gen_speed is None else gen_speed, float)
+    return -settings.VS_RtPwr / (settings.VS_GenEff / 100.0) / om**2
+
+
+def controller(settings, k_P, k_I, k_fl, gen_speed=None) -> Controller:
+    """ROSCO's controller (:class:`Controller`) with the gains of each operating point.
+
+    Parameters
+    ----------
+    settings : LoopSettings
+        The file's filters, actuator and torque law (:meth:`LoopSettings.from_discon`).
+    k_P, k_I : array_like
+        PI gains, our sign (= −PC_GS_KP, −PC_GS_KI at the point's pitch). [s], [-]
+    k_fl : array_like
+        Pitch per measured floating-feedback signal, our sign (= −Fl_Kp at the point's wind
+        speed): [s] for Fl_Mode 2, [rad·s/m] for Fl_Mode 1; 0 for Fl_Mode 0.
+    gen_speed : array_like, optional
+        Operating generator speed for VS_ConstPower = 1 (default PC_RefSpd). [rad/s]
+
+    Returns
+    -------
+    Controller
+    """
+    S, F, P = settings.speed_chain(), settings.floating_chain(), settings.actuator_chain()
+    k_cp = constant_power_slope(settings, gen_speed)
+    shape = np.broadcast_shapes(*(np.shape(g) for g in (k_P, k_I, k_fl, k_cp)))
+    k_P, k_I, k_fl, k_cp = (np.broadcast_to(np.asarray(g, float), shape)
+                            for g in (k_P, k_I, k_fl, k_cp))
+    states = ("theta",) + S.names + F.names + P.names
+    n = len(states)
+    i_s, i_f, i_p = 1, 1 + S.n, 1 + S.n + F.n
+    # rows over (states, inputs) that form the filtered speed, the filtered rate, beta_c
+    wf = np.zeros(n + 2)
+    wf[i_s:i_f], wf[n] = S.c, S.d
+    q = np.zeros(n + 2)
+    q[i_f:i_p], q[n + 1] = F.c, F.d
+    beta_c = (k_P[..., None] * wf + k_I[..., None] * np.eye(n + 2)[0]
+              + k_fl[..., None] * q)                                   # (..., n + 2)
+    M = np.zeros(shape + (n, n + 2))                                  # [A | B]
+    M[..., 0, :] = wf                                                  # theta' = omega_f
+    M[..., i_s:i_f, i_s:i_f] = S.a
+    M[..., i_s:i_f, n] = S.b
+    M[..., i_f:i_p, i_f:i_p] = F.a
+    M[..., i_f:i_p, n + 1] = F.b
+    M[..., i_p:, i_p:n] += P.a
+    M[..., i_p:, :] += P.b[:, None] * beta_c[..., None, :]
+    out = np.zeros(shape + (2, n + 2))                                 # [C | D]
+    out[..., 0, :] = P.d * beta_c
+    out[..., 0, i_p:n] += P.c
+    out[..., 1, :] = k_cp[..., None] * wf
+    return Controller(A=M[..., :n], B=M[..., n:], C=out[..., :n], D=out[..., n:],
+                      states=states)
+
+
+def controller_from_discon(values, pitch, wind_speed, gen_speed=None, *,
+                           actuator_bandwidth=None, delay=False) -> Controller:
+    """:func:`controller` of a DISCON.IN at operating points (gains as ROSCO schedules them).
+
+    Parameters
+    ----------
+    values : mapping or fowt_tune.rosco.reader.DisconFile
+    pitch : array_like
+        Steady blade pitch of each point (PC_GS_KP/KI are scheduled on it). [rad]
+    wind_speed : array_like
+        Wind speed of each point (Fl_Kp is scheduled on it). [m/s]
+    gen_speed : array_like, optional
+        Operating generator speed (VS_ConstPower = 1; default PC_RefSpd). [rad/s]
+    actuator_bandwidth : float, optional
+        The turbine's own first-order actuator outside ROSCO. [rad/s]
+    delay : bool
+        Model the DT/2 hold delay (Padé).
+
+    Returns
+    -------
+    Controller
+        Its floating input is the signal of the file's Fl_Mode (:class:`Controller`).
+    """
+    from .convention import from_rosco
+
+    settings = LoopSettings.from_discon(values, actuator_bandwidth=actuator_bandwidth,
+                                        delay=delay)
+    kp, ki, fl_kp = scheduled_gains(values, pitch, wind_speed)
+    k_P, k_I, k_fl = from_rosco(kp, ki, fl_kp)
+    return controller(settings, k_P, k_I, k_fl, gen_speed)
+
+
 # --------------------------------------------------------------------------- the loop
 #: Names of the plant states, always first.
 PLANT_STATES = ("theta", "omega", "phi", "phidot")
@@ -497,7 +672,14 @@ class Loop:
 
 def build_loop(plant, k_P, k_I, k_beta, k_tau_g=0.0, settings: LoopSettings | None = None,
                gen_speed=None) -> Loop:
-    """Closed-loop matrices of ROSCO's above-rated loop (module docstring), vectorised.
+    """ROSCO's controller (:func:`controller`) closed around the 2-DOF plant, vectorised.
+
+    The plant is x_p = (omega, phi, phidot) of method.md §2 (A0, Bc, Bd without the theta
+    row: the integrator is the controller's); it feeds the controller omega and phidot (the
+    floating signal of Fl_Mode 2, so ``k_beta`` is the controller's k_fl), and the
+    controller's beta and tau_g drive it. ``k_tau_g`` adds the paper's torque compensation
+    tau_g = k_tau_g·phidot, which ROSCO 2.10 does not run: only the paper's loop
+    (``LoopSettings.ideal()``, the ``*_ideal`` columns) uses it.
 
     Parameters
     ----------
@@ -510,7 +692,8 @@ def build_loop(plant, k_P, k_I, k_beta, k_tau_g=0.0, settings: LoopSettings | No
     k_beta : array_like
         Pitch per filtered platform pitch rate (= −Fl_Kp). [s]
     k_tau_g : array_like
-        Generator torque (HSS) per raw platform pitch rate (not in ROSCO). [N·m·s/rad]
+        Generator torque (HSS) per raw platform pitch rate (the paper's; not in ROSCO).
+        [N·m·s/rad]
     settings : LoopSettings, optional
         Default :meth:`LoopSettings.ideal`.
     gen_speed : array_like, optional
@@ -522,54 +705,47 @@ def build_loop(plant, k_P, k_I, k_beta, k_tau_g=0.0, settings: LoopSettings | No
     """
     settings = settings or LoopSettings.ideal()
     A0, Bc, Bd = state_matrices(plant)
-    shape = np.broadcast_shapes(plant.shape, *(np.shape(g) for g in (k_P, k_I, k_beta,
-                                                                         k_tau_g)))
-    k_P, k_I, k_beta, k_tau_g = (np.broadcast_to(np.asarray(g, float), shape)
-                                 for g in (k_P, k_I, k_beta, k_tau_g))
-    A0, Bc, Bd = (np.broadcast_to(M, shape + M.shape[-2:]) for M in (A0, Bc, Bd))
-    S, F, P = settings.speed_chain(), settings.floating_chain(), settings.actuator_chain()
-    states = PLANT_STATES + S.names + F.names + P.names
-    m = len(states)
-    i_s, i_f, i_p = 4, 4 + S.n, 4 + S.n + F.n
-    # constant rows (no batch): filtered speed omega_f and filtered rate q
-    wf = np.zeros(m)
-    wf[1] = S.d
-    wf[i_s:i_f] = S.c
-    q = np.zeros(m)
-    q[3] = F.d
+    ctrl = controller(settings, k_P, k_I, k_beta, gen_speed)
+    shape = np.broadcast_shapes(plant.shape, ctrl.A.shape[:-2], np.shape(k_tau_g))
+    Ap, Bp, Bw = (np.broadcast_to(M[..., 1:, :], shape + (3, M.shape[-1])) for M in (A0, Bc, Bd))
+    Ap = Ap[..., 1:]                                          # (omega, phi, phidot)
+    Ac, Bk, Ck, Dk = (np.broadcast_to(M, shape + M.shape[-2:])
+                      for M in (ctrl.A, ctrl.B, ctrl.C, ctrl.D))
+    n = Ac.shape[-1]
+    m = n + 3
+    # controller inputs from the plant states: omega, phidot
+    Cp = np.zeros((2, 3))
+    Cp[0, 0] = Cp[1, 2] = 1.0
+    Dk = np.array(Dk)
+    Dk[..., 1, 1] += np.asarray(k_tau_g, float)              # the paper's tau_g = k_tau_g·phidot
+    # closed-loop order: theta, (omega, phi, phidot), then the controller's filter states
+    order = np.r_[0, n:m, 1:n]
+    A = np.zeros(shape + (m, m))                              # over (x_c, x_p), then permuted
+    A[..., :n, :n] = Ac
+    A[..., :n, n:] = Bk @ Cp
+    A[..., n:, :n] = Bp @ Ck
+    A[..., n:, n:] = Ap + Bp @ Dk @ Cp
+    A = A[..., order[:, None], order[None, :]]
+    # the rank-one k_beta term: beta_c += k·q, q from the floating chain (controller rows)
+    F, P = settings.floating_chain(), settings.actuator_chain()
+    S = settings.speed_chain()
+    i_f, i_p = 1 + S.n, 1 + S.n + F.n
+    q = np.zeros(n + 3)
     q[i_f:i_p] = F.c
-    e_theta, e_phidot = np.eye(m)[0], np.eye(m)[3]
-    beta_c = (k_P[..., None] * wf + k_I[..., None] * e_theta + k_beta[..., None] * q)
-    k_cp = np.zeros(shape)
-    if settings.VS_ConstPower == 1:
-        om = np.asarray(settings.PC_RefSpd if gen_speed is None else gen_speed, float)
-        k_cp = np.broadcast_to(-settings.VS_RtPwr / (settings.VS_GenEff / 100.0) / om**2,
-                               shape)
-    tau = k_tau_g[..., None] * e_phidot + k_cp[..., None] * wf
-    beta = P.d * beta_c
-    beta[..., i_p:] += P.c
-    U = np.stack([beta, tau], axis=-2)                       # (..., 2, m)
-    A = np.zeros(shape + (m, m))
-    A[..., :4, :] = Bc @ U
-    A[..., :4, :4] += A0
-    A[..., 0, :] = wf                                        # theta' = omega_f
-    A[..., i_s:i_f, i_s:i_f] = S.a
-    A[..., i_s:i_f, 1] = S.b
-    A[..., i_f:i_p, i_f:i_p] = F.a
-    A[..., i_f:i_p, 3] = F.b
-    A[..., i_p:, i_p:] += P.a
-    A[..., i_p:, :] += P.b[:, None] * beta_c[..., None, :]
-    # inputs: additive pitch command at beta_c, wind, wave
-    b_cmd = np.zeros(shape + (m,))
-    b_cmd[..., :4] = Bc[..., :, 0] * P.d
-    b_cmd[..., i_p:] += P.b
+    q[n + 2] = F.d
+    b_c = np.zeros(shape + (n + 3,))                          # d(x_c, x_p)'/d beta_c
+    b_c[..., i_p:n] = P.b
+    b_c[..., n:] = Bp[..., :, 0] * P.d
+    b_k, c_k = b_c[..., order], q[order]
     B = np.zeros(shape + (m, 3))
-    B[..., :, 0] = b_cmd
-    B[..., :4, 1:] = Bd
+    B[..., :, 0] = b_k
+    B[..., :, 1:] = np.zeros(shape + (n + 3, 2))[..., order, :]
+    B[..., 1:4, 1:] = Bw
     C = np.zeros((2, m))
     C[0, 2] = 1.0
     C[1, 1] = 1.0
-    return Loop(A=A, B=B, C=C, states=states, b_k=b_cmd, c_k=q)
+    states = ("theta",) + PLANT_STATES[1:] + ctrl.states[1:]
+    return Loop(A=A, B=B, C=C, states=states, b_k=b_k, c_k=c_k)
 
 
 def transfer(A, B, C, w, D=None):
@@ -637,6 +813,9 @@ class LoopModes:
 #: A pair counts as a platform mode when its platform share is at least this fraction of the
 #: largest platform share. [-]
 PLATFORM_SHARE_FRACTION = 0.5
+#: Platform pairs whose damping ratios differ by less than this are tied; the tie goes to the
+#: larger platform share. [-]
+MODE_TIE = 1e-9
 
 
 def _pair(lam, share):
@@ -675,10 +854,44 @@ def loop_modes(A) -> LoopModes:
     -------
     LoopModes
     """
-    A = np.asarray(A, float)
-    lam, V = np.linalg.eig(A)
+    return modes_of_eigensystem(*eigensystem(A))[0]
+
+
+def eigensystem(A):
+    """Eigenvalues, right eigenvectors V and W = V⁻¹ (rows: left eigenvectors, W·V = I).
+
+    Parameters
+    ----------
+    A : numpy.ndarray, shape (..., m, m)
+
+    Returns
+    -------
+    lam : numpy.ndarray (complex), shape (..., m)
+        [1/s]
+    V, W : numpy.ndarray (complex), shape (..., m, m)
+    """
+    lam, V = np.linalg.eig(np.asarray(A, float))
     with np.errstate(all="ignore"):
         W = np.linalg.inv(V)
+    return lam, V, W
+
+
+def modes_of_eigensystem(lam, V, W):
+    """:func:`loop_modes` from an :func:`eigensystem`, and the index of the platform
+    eigenvalue (Im >= 0) in ``lam``.
+
+    Parameters
+    ----------
+    lam : numpy.ndarray (complex), shape (..., m)
+        Eigenvalues. [1/s]
+    V, W : numpy.ndarray (complex), shape (..., m, m)
+        Right eigenvectors and W = V⁻¹.
+
+    Returns
+    -------
+    modes : LoopModes
+    index : numpy.ndarray of int, the leading shape
+    """
     part = np.abs(V * np.swapaxes(W, -1, -2))
     total = part.sum(axis=-2)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -693,7 +906,12 @@ def loop_modes(A) -> LoopModes:
     ok = upper & (s_up >= PLATFORM_SHARE_FRACTION * s_max)
     with np.errstate(invalid="ignore", divide="ignore"):
         zeta_each = -lam.real / np.abs(lam)
-    i_up = np.argmin(np.where(ok, zeta_each, np.inf), axis=-1)[..., None]
+    # ties (two pairs within MODE_TIE in damping) go to the larger platform share, so that
+    # round-off cannot swap the reported mode
+    z_ok = np.where(ok, zeta_each, np.inf)
+    z_min = z_ok.min(axis=-1, keepdims=True)
+    ok &= z_ok <= z_min + MODE_TIE
+    i_up = np.argmax(np.where(ok, s_up, -np.inf), axis=-1)[..., None]
     p_eig = np.take_along_axis(lam, i_up, -1)[..., 0]
     i_lo = np.argmin(np.abs(lam - np.conj(p_eig)[..., None])
                      + np.where(np.arange(lam.shape[-1]) == i_up, np.inf, 0.0), axis=-1)[..., None]
@@ -709,23 +927,25 @@ def loop_modes(A) -> LoopModes:
     s_rot = s_rot.copy()
     np.put_along_axis(s_rot, idx, -1.0, axis=-1)
     r_eig, nu_r, zeta_r, share_r, _ = _pair(lam, s_rot)
-    return LoopModes(eigenvalues=lam, platform_eigenvalue=p_eig, rotor_eigenvalue=r_eig,
-                     nu_plt=nu_p, zeta_plt=zeta_p, nu_rot=nu_r, zeta_rot=zeta_r,
-                     platform_share=share_p, rotor_share=share_r,
-                     max_real=lam.real.max(axis=-1))
+    modes = LoopModes(eigenvalues=lam, platform_eigenvalue=p_eig, rotor_eigenvalue=r_eig,
+                      nu_plt=nu_p, zeta_plt=zeta_p, nu_rot=nu_r, zeta_rot=zeta_r,
+                      platform_share=share_p, rotor_share=share_r,
+                      max_real=lam.real.max(axis=-1))
+    return modes, np.where(has_complex, i_up[..., 0], f_idx[..., 0])
 
 
 # --------------------------------------------------------------------------- DISCON gains
-def gains_from_discon(values, pitch, wind_speed):
-    """ROSCO's scheduled gains at operating points, in our convention.
+def scheduled_gains(values, pitch, wind_speed):
+    """ROSCO's scheduled gains at operating points, in ROSCO's sign (Controllers.f90).
 
     PC_GS_KP / PC_GS_KI are interpolated at the steady blade pitch (ROSCO schedules on its
     filtered pitch command), Fl_Kp at the wind speed (ROSCO: on its wind-speed estimate,
-    clamped at the table ends like ``interp1d``); Fl_Mode 0 gives k_beta = 0.
+    clamped at the table ends like ``interp1d``). ``FloatingFeedback`` runs for Fl_Mode 1
+    and 2 only: Fl_Mode 0 gives Fl_Kp = 0.
 
     Parameters
     ----------
-    values : mapping or fowt_tune.discon.reader.DisconFile
+    values : mapping or fowt_tune.rosco.reader.DisconFile
     pitch : array_like
         Steady blade pitch. [rad]
     wind_speed : array_like
@@ -733,10 +953,9 @@ def gains_from_discon(values, pitch, wind_speed):
 
     Returns
     -------
-    k_P, k_I, k_beta : numpy.ndarray
-        [s], [-], [s]
+    PC_GS_KP, PC_GS_KI, Fl_Kp : numpy.ndarray
+        [s], [-], and [s] (Fl_Mode 2) or [s·rad/m] (Fl_Mode 1).
     """
-    from .convention import from_rosco
     g = values.get
     angles = _arr(g("PC_GS_angles"))
     kp = np.interp(pitch, angles, _arr(g("PC_GS_KP")))
@@ -745,6 +964,51 @@ def gains_from_discon(values, pitch, wind_speed):
     fl_u = _arr(g("Fl_U", [0.0]))
     fl = (np.interp(wind_speed, fl_u, fl_kp) if len(fl_kp) > 1
           else np.full(np.shape(wind_speed), fl_kp[0]))
-    if int(g("Fl_Mode", 0) or 0) == 0:
+    if floating_mode(values) == 0:
         fl = np.zeros(np.shape(wind_speed))
-    return from_rosco(kp, ki, fl)
+    return kp, ki, fl
+
+
+def floating_mode(values) -> int:
+    """Fl_Mode of DISCON values (0 when missing).
+
+    Parameters
+    ----------
+    values : mapping or fowt_tune.rosco.reader.DisconFile
+
+    Returns
+    -------
+    int
+    """
+    mode = values.get("Fl_Mode", 0)
+    return int(np.atleast_1d(0 if mode is None else mode)[0])
+
+
+def gains_from_discon(values, pitch, wind_speed, hub_height=None):
+    """ROSCO's scheduled gains at operating points, in our convention, k_beta per platform
+    pitch rate (:func:`scheduled_gains`, :func:`fowt_tune.core.convention.from_rosco`).
+
+    Fl_Mode 2 feeds back the nacelle pitch rate: k_beta = −Fl_Kp. Fl_Mode 1 feeds back the
+    tower-top translational velocity, h_t·phidot on the rigid 2-DOF platform: k_beta =
+    −Fl_Kp·h_t. Fl_Mode 0: k_beta = 0.
+
+    Parameters
+    ----------
+    values : mapping or fowt_tune.rosco.reader.DisconFile
+    pitch : array_like
+        Steady blade pitch. [rad]
+    wind_speed : array_like
+        [m/s]
+    hub_height : array_like, optional
+        h_t, the rotor height above the platform pitch axis; needed for Fl_Mode 1. [m]
+
+    Returns
+    -------
+    k_P, k_I, k_beta : numpy.ndarray
+        [s], [-], [s]
+    """
+    from .convention import floating_gain_per_pitch_rate, from_rosco
+
+    kp, ki, fl = scheduled_gains(values, pitch, wind_speed)
+    k_P, k_I, k_fl = from_rosco(kp, ki, fl)
+    return k_P, k_I, floating_gain_per_pitch_rate(k_fl, floating_mode(values), hub_height)

@@ -1,4 +1,4 @@
-"""Floating feedback designed for the loop it will run in (ROSCO's filters, issue 11 item 3).
+"""Floating feedback designed for the loop it will run in (ROSCO's filters).
 
 For given PI gains and ROSCO's other filters (:class:`~fowt_tune.core.rosco_loop.LoopSettings`)
 choose ONE floating-feedback filter for the whole schedule (ROSCO has one F_FlCornerFreq and
@@ -14,31 +14,41 @@ Those inside the exact stable interval
 |k_beta| (least pitch activity); the first whose root is the platform mode of
 :func:`~fowt_tune.core.rosco_loop.loop_modes` (|zeta_plt − target| <= :data:`TOLERANCE`)
 and that satisfies the optional rotor-mode floors (zeta_rot, nu_rot) is the design. Where no
-crossing qualifies, the stable interval is sampled (``samples``) and the admissible sample
-of largest zeta_plt is refined by golden-section search on its two neighbouring intervals
-(the best reachable value, flagged unreachable).
+crossing qualifies, the stable interval is sampled (``samples``), the admissible sample of
+largest zeta_plt is refined by golden-section search on its two neighbouring intervals, and
+the peak is then located exactly (:func:`_refine_peak`: bisection on the sign of
+d zeta_plt/d k_beta, from the eigenvector derivative, or on the edge of the admissible set):
+the best reachable value, flagged unreachable.
 
-The filter is chosen to reach the target at the most points, then to maximise the smallest
-achieved damping, then the smallest rotor damping. The number of points reached is exact
-from the crossings of every candidate; only candidates tied on it are scored on the
-best-reachable search, first coarsely (:data:`COARSE_SAMPLES` samples), then the best
-:data:`COARSE_KEEP` in full. The candidates are scored in :data:`SCORE_CHUNKS` fixed chunks
-and the best :data:`COARSE_KEEP` evaluated one each, in forked processes where ``jobs``
-allows (:func:`fowt_tune.parallel.run_forked`): the same batches either way, so the design
-does not depend on ``jobs``.
+The filter is chosen for the worst point. Each above-rated point scores
+:func:`point_scores`: 1 where the target is reached, else the ratio of the best reachable
+to the asked damping, less 1 where that is below the floor (``zeta_floor``, capped at the
+asked value), so a filter that keeps every point above the floor always beats one that does
+not. A filter's score is its smallest point score; the chosen filter has the largest score,
+then the least pitch activity (the smallest largest |k_beta|, as the crossings prefer the
+smallest |k_beta| per point). Keys within :data:`SCORE_TIE` are tied, and a tie goes to the
+first candidate in a fixed order (smallest corner frequency, then damping, then high-pass
+corner), so round-off cannot change the choice; the k_beta of the chosen filter are then
+computed (crossings and peaks, both well conditioned).
+
+Only scores need the costly best-reachable search. A filter that reaches the target
+everywhere scores 1, the most possible: if one does, only those are compared. Otherwise the
+filters are scored on a coarse search (:data:`COARSE_SAMPLES` samples, no golden section),
+and those within :data:`COARSE_MARGIN` of the best coarse score again in full; both by
+branch and bound (:func:`_bounded_pool`), so a filter is searched only at the points needed
+to rule it out.
 """
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.rosco_loop import Loop, LoopModes, build_loop, loop_modes
+from ..core.rosco_loop import (Loop, LoopModes, build_loop, eigensystem, loop_modes,
+                               modes_of_eigensystem)
 from ..core.rosco_stability import (affine_polynomials, damping_crossing_gains,
                                      stable_k_beta_interval)
-from ..parallel import run_chunked, run_forked
 
 #: Default grid of F_FlCornerFreq natural frequencies. [rad/s]
 DEFAULT_CORNERS = tuple(np.round(np.geomspace(0.1, 2.0, 11), 4))
@@ -49,15 +59,23 @@ TOLERANCE = 1e-5
 #: A design must keep every closed-loop root at least this far left of the imaginary axis.
 #: [1/s]
 STABILITY_MARGIN = 1e-6
-#: Coarse pass: k_beta samples and golden-section iterations of the best-reachable search
-#: (where the target is not reached); the best COARSE_KEEP filters are then refined in full.
-COARSE_SAMPLES, COARSE_ITERATIONS, COARSE_KEEP = 15, 0, 2
+#: Filter scores (:func:`point_scores`, [-]) and smallest rotor-mode dampings [-] closer than
+#: this are tied (then the fixed candidate order decides).
+SCORE_TIE = 1e-6
+#: Coarse scoring: k_beta samples of the best-reachable search (no golden section). [-]
+COARSE_SAMPLES = 15
+#: Filters whose coarse score is within this of the best coarse score are scored in full. [-]
+COARSE_MARGIN = 0.05
 #: Golden-section iterations of the full best-reachable search (0.618^25 ≈ 6e-6 of one
 #: sample interval). [-]
 GOLDEN_ITERATIONS = 25
-#: Candidate filters are scored in this many fixed chunks (one process each where ``jobs``
-#: allows); fixed, so that the batches, and with them the round-off, do not depend on jobs.
-SCORE_CHUNKS = 2
+#: Half-width of the bracket around the golden-section result in which :func:`_refine_peak`
+#: locates the peak, as a fraction of one sample interval. [-]
+PEAK_BRACKET = 1e-3
+#: Bisection steps of :func:`_refine_peak`. [-]
+PEAK_BISECTIONS = 60
+#: Default floor on the coupled platform damping the search respects. [-]
+ZETA_FLOOR = 0.05
 
 
 @dataclass
@@ -81,8 +99,13 @@ class FloatingDesign:
     filter_gain, filter_phase : numpy.ndarray
         |H| [-] and arg H [deg] of the floating-feedback chain (low-pass × high-pass ×
         notches) at the plant's nu_plt = sqrt(K_t/J_t).
+    score : float
+        The chosen filter's score (smallest :func:`point_scores`). [-]
     scores : list of dict
-        Per candidate filter: corner, damping, high_pass, n_reached, min_zeta.
+        Per candidate filter, in the fixed order: corner [rad/s], damping [-], high_pass
+        [rad/s], n_reached (exact, from the crossings), score [-] and max_abs_k_beta [s]
+        (from the full search where ``full`` is True; else from the coarse one, an upper
+        bound where it stopped early; NaN where no search was needed).
     """
 
     settings: object
@@ -96,7 +119,39 @@ class FloatingDesign:
     k_beta_hi: np.ndarray
     filter_gain: np.ndarray
     filter_phase: np.ndarray
+    score: float
     scores: list
+
+
+def point_scores(zeta, reached, asked, floor=ZETA_FLOOR):
+    """The score of each point for the filter choice (module docstring).
+
+    Parameters
+    ----------
+    zeta : array_like
+        Best reachable coupled platform damping (NaN where no k_beta is admissible). [-]
+    reached : array_like of bool
+        The asked damping is reached.
+    asked : array_like
+        The asked (target) damping. [-]
+    floor : array_like
+        Floor on the damping; a point below min(floor, asked) scores its ratio less 1. [-]
+
+    Returns
+    -------
+    numpy.ndarray
+        1 where reached, else min(zeta/asked, 1) (less 1 below the floor); −inf where no
+        k_beta is admissible. [-]
+    """
+    zeta, asked = np.asarray(zeta, float), np.asarray(asked, float)
+    reached = np.asarray(reached, bool)
+    with np.errstate(all="ignore"):
+        ratio = np.where(asked > 0, np.minimum(zeta / asked, 1.0),
+                         np.where(zeta >= asked, 1.0, -np.inf))
+    below = zeta < np.minimum(np.asarray(floor, float), asked)
+    score = np.where(below, ratio - 1.0, ratio)
+    score = np.where(np.isfinite(zeta), score, -np.inf)
+    return np.where(reached, 1.0, score)
 
 
 def _admissible(modes, zeta_rot_min, nu_rot_min):
@@ -193,10 +248,71 @@ def _gather(n, pieces):
     return LoopModes(**out)
 
 
-def _best_reachable(A, b, c, lo_c, hi_c, samples, floors, golden_iterations):
+def _search_interval(lo, hi):
+    """The k_beta range searched for the best reachable damping: the stable interval, with
+    a finite stand-in (±200 s, 400 s wide) for an unbounded side. [s]"""
+    lo_c = np.where(np.isfinite(lo), lo, np.where(np.isfinite(hi), hi - 200.0, -200.0))
+    hi_c = np.where(np.isfinite(hi), hi, lo_c + 400.0)
+    return lo_c, hi_c
+
+
+def _slope(A, b, c, k, floors):
+    """zeta_plt, d zeta_plt/d k and admissibility of A + k·b·cᵀ (flat batch).
+
+    With W = V⁻¹ the eigenvector derivative of the platform eigenvalue λ is
+    dλ/dk = (W·b)_i·(cᵀ·V)_i, and zeta = −Re λ/|λ| gives
+    d zeta/dk = −(Re λ'·|λ|² − Re λ·Re(conj λ·λ'))/|λ|³.
+    """
+    lam, V, W = eigensystem(A + k[:, None, None] * (b[:, :, None] * c[:, None, :]))
+    modes, i = modes_of_eigensystem(lam, V, W)
+    rows = np.arange(len(k))
+    li = lam[rows, i]
+    d_lam = (W @ b[:, :, None])[rows, i, 0] * (c[:, None, :] @ V)[rows, 0, i]
+    r = np.abs(li)
+    with np.errstate(all="ignore"):
+        dz = -(d_lam.real * r * r - li.real * (np.conj(li) * d_lam).real) / r**3
+    return modes.zeta_plt, dz, _admissible(modes, *floors)
+
+
+def _refine_peak(A, b, c, k, width, floors):
+    """The best-reachable k_beta located exactly near a golden-section result ``k``.
+
+    In [k − width, k + width]: where zeta_plt rises at the left end and falls at the right
+    (both admissible), bisection on the sign of d zeta_plt/d k (:func:`_slope`) finds the
+    stationary point; where the damping rises into the edge of the admissible set (a floor,
+    the stability margin), bisection on admissibility finds the edge (its admissible side).
+    Both are well conditioned, unlike the argmax of sampled values; elsewhere ``k`` is kept.
+    Flat batch; returns k (N,). [s]
+    """
+    lo, hi = k - width, k + width
+    _, g_l, a_l = _slope(A, b, c, lo, floors)
+    _, g_r, a_r = _slope(A, b, c, hi, floors)
+    interior = a_l & a_r & (g_l > 0) & (g_r < 0)
+    right_edge = a_l & ~a_r & (g_l > 0)
+    left_edge = a_r & ~a_l & (g_r < 0)
+    todo = np.flatnonzero(interior | right_edge | left_edge)
+    out = k.copy()
+    if todo.size == 0:
+        return out
+    A, b, c = A[todo], b[todo], c[todo]
+    x_lo, x_hi = lo[todo], hi[todo]
+    inner, right = interior[todo], right_edge[todo]
+    for _ in range(PEAK_BISECTIONS):
+        mid = 0.5 * (x_lo + x_hi)
+        _, g, a = _slope(A, b, c, mid, floors)
+        low_side = np.where(inner, a & (g > 0), np.where(right, a, ~a))
+        x_lo, x_hi = np.where(low_side, mid, x_lo), np.where(low_side, x_hi, mid)
+        if np.all(x_hi - x_lo <= 4.0 * np.finfo(float).eps * (1.0 + np.abs(mid))):
+            break
+    out[todo] = np.where(inner, 0.5 * (x_lo + x_hi), np.where(right, x_lo, x_hi))
+    return out
+
+
+def _best_reachable(A, b, c, lo_c, hi_c, samples, floors, golden_iterations, refine=False):
     """Largest admissible zeta_plt: ``samples`` across [lo_c, hi_c], then golden-section
-    search on the best sample's two neighbouring intervals. Returns k (N,), NaN where no
-    sample is admissible."""
+    search on the best sample's two neighbouring intervals, then (``refine``) the peak
+    located exactly by :func:`_refine_peak`. Returns k (N,), NaN where no sample is
+    admissible."""
     t = np.linspace(0.0, 1.0, samples)[1:-1]
     ks = lo_c[:, None] + (hi_c - lo_c)[:, None] * t                     # (N, S)
     m = _modes_at(A, b, c, ks)
@@ -226,65 +342,37 @@ def _best_reachable(A, b, c, lo_c, hi_c, samples, floors, golden_iterations):
             f1, f2 = np.where(up, f2, f_new), np.where(up, f_new, f1)
         k_gold = np.where(f1 >= f2, x1, x2)
         k_sample = np.where(np.maximum(f1, f2) >= best, k_gold, k_sample)
-    return np.where(np.isfinite(best), k_sample, np.nan)
+    ok = np.isfinite(best)
+    if refine and ok.any():
+        rows = np.flatnonzero(ok)
+        width = PEAK_BRACKET * (hi_c[rows] - lo_c[rows]) / (samples - 1)
+        k_sample[rows] = _refine_peak(A[rows], b[rows], c[rows], k_sample[rows], width, floors)
+    return np.where(ok, k_sample, np.nan)
 
 
-def _per_point(plant, k_P, k_I, settings, zeta_target, samples, zeta_rot_min, nu_rot_min,
-               gen_speed, golden_iterations=40):
-    """Best k_beta per point for one filter (vectorised over the leading axes).
+def candidate_filters(settings, corners=None, dampings=None, high_pass=None):
+    """The candidate floating-feedback filters, in the fixed order that breaks ties.
 
-    Exact crossings first (:func:`_crossing_design`), the best reachable damping
-    (:func:`_best_reachable`, ``samples`` k_beta samples) only where the target is not met;
-    ``samples=None`` skips that search (k_beta NaN there). Returns k_beta, reached,
-    the modes at k_beta (NaN where k_beta is NaN), admissible, and the stable interval.
+    Parameters
+    ----------
+    settings : LoopSettings
+        ROSCO's other filters.
+    corners, dampings, high_pass : sequence of float, optional
+        As :func:`design_floating_feedback`.
+
+    Returns
+    -------
+    list of LoopSettings
+        Ordered by corner frequency, then damping, then high-pass corner (ascending, no
+        high-pass first).
     """
-    base = settings if isinstance(settings, Loop) else build_loop(
-        plant, k_P, k_I, 0.0, settings=settings, gen_speed=gen_speed)
-    shape = base.A.shape[:-2]
-    m_size = base.A.shape[-1]
-    target = np.broadcast_to(np.asarray(zeta_target, float), shape)
-    bk = np.broadcast_to(base.b_k, shape + (m_size,))
-    ck = np.broadcast_to(np.reshape(base.c_k, base.c_k.shape[:-2] + (m_size,))
-                         if base.c_k.ndim > 1 else base.c_k, shape + (m_size,))
-    polynomials = affine_polynomials(base, 0.0)
-    lo, hi = stable_k_beta_interval(base, 0.0, 0.0, polynomials=polynomials)
-    lo_c = np.where(np.isfinite(lo), lo, np.where(np.isfinite(hi), hi - 200.0, -200.0))
-    hi_c = np.where(np.isfinite(hi), hi, lo_c + 400.0)
-    k_cand, _ = damping_crossing_gains(*polynomials, target)
-    k_cand = np.where((k_cand > lo_c[..., None]) & (k_cand < hi_c[..., None]), k_cand, np.nan)
-    floors = (zeta_rot_min, nu_rot_min)
-    A = base.A.reshape((-1, m_size, m_size))
-    b, c = bk.reshape((-1, m_size)), ck.reshape((-1, m_size))
-    stable_any = ~np.isnan(lo).ravel()
-    k_cross, pieces = _crossing_design(A, b, c, k_cand.reshape((A.shape[0], -1)),
-                                       target.ravel(), floors)
-    k_out = np.where(stable_any, k_cross, np.nan)
-    rest = np.flatnonzero(stable_any & np.isnan(k_cross))
-    if rest.size and samples:
-        k_out[rest] = _best_reachable(A[rest], b[rest], c[rest], lo_c.ravel()[rest],
-                                      hi_c.ravel()[rest], samples, floors, golden_iterations)
-    # the modes at an accepted crossing are known already; the other rows with a k_beta are
-    # solved, and those without one (not admissible, so never read) are NaN
-    pieces = [(rows[stable_any[rows]], _rows(modes, stable_any[rows]))
-              for rows, modes in pieces]
-    other = np.ones(A.shape[0], bool)
-    for rows, _ in pieces:
-        other[rows] = False
-    solve = other & np.isfinite(k_out)
-    if solve.any():
-        k_solve = k_out[solve]
-        pieces.append((np.flatnonzero(solve), loop_modes(
-            A[solve] + k_solve[:, None, None] * (b[solve][:, :, None] * c[solve][:, None, :]))))
-    pieces.append((np.flatnonzero(other & ~solve), _nan_modes(int((other & ~solve).sum()),
-                                                               m_size)))
-    final = _gather(A.shape[0], pieces)
-    final = LoopModes(**{f: np.reshape(getattr(final, f), shape + np.shape(getattr(final, f))[1:])
-                         for f in LoopModes.__dataclass_fields__})
-    k_out = k_out.reshape(shape)
-    adm = _admissible(final, *floors) & np.isfinite(k_out)
-    reach = np.isfinite(k_cross.reshape(shape)) & adm & (np.abs(final.zeta_plt - target)
-                                                          <= TOLERANCE)
-    return k_out, reach, final, adm, lo, hi
+    corners = DEFAULT_CORNERS if corners is None else corners
+    dampings = DEFAULT_DAMPINGS if dampings is None else dampings
+    high_pass = (settings.F_FlHighPassFreq,) if high_pass is None else high_pass
+    hp = sorted(set(high_pass), key=lambda h: (h is not None and h != 0, h or 0.0))
+    return [settings.replace(F_FlCornerFreq=(float(w), float(z)), F_FlHighPassFreq=h)
+            for w in sorted(set(float(w) for w in corners))
+            for z in sorted(set(float(z) for z in dampings)) for h in hp]
 
 
 def _stacked(plant, k_P, k_I, candidates, gen_speed):
@@ -298,46 +386,186 @@ def _stacked(plant, k_P, k_I, candidates, gen_speed):
                 b_k=b, c_k=c)
 
 
-def _keys(plant, k_P, k_I, candidates, zeta_target, samples, zeta_rot_min, nu_rot_min,
-          gen_speed):
-    """Scores (n_reached, smallest zeta_plt capped at the target, smallest zeta_rot) of
-    candidate filters, the candidates of one state size in one batch. ``samples=None``
-    scores the exact crossings only: n_reached is then final, the rest only where every
-    point is reached (else −inf)."""
-    sizes = {}
-    for i, s in enumerate(candidates):
-        n = (s.floating_chain().n, s.speed_chain().n, s.actuator_chain().n)
-        sizes.setdefault(n, []).append(i)
-    keys = [None] * len(candidates)
-    for idx in sizes.values():
-        base = _stacked(plant, k_P, k_I, [candidates[i] for i in idx], gen_speed)
-        _, reach, final, adm, _, _ = _per_point(plant, k_P, k_I, base, zeta_target, samples,
-                                                zeta_rot_min, nu_rot_min, gen_speed,
-                                                COARSE_ITERATIONS)
-        zeta = np.where(adm, final.zeta_plt, -np.inf)
-        n_reached = reach.sum(axis=-1)
-        min_zeta = np.min(np.minimum(zeta, zeta_target), axis=-1)
-        min_rot = np.min(np.where(adm, final.zeta_rot, -np.inf), axis=-1)
-        for j, i in enumerate(idx):
-            keys[i] = (int(n_reached[j]), float(min_zeta[j]), float(min_rot[j]))
-    return keys
+#: The per-(candidate, point) results a :class:`_Search` keeps.
+_FIELDS = ("k", "zeta_plt", "nu_plt", "zeta_rot", "nu_rot")
 
 
-def _chunked_keys(plant, k_P, k_I, candidates, zeta_target, samples, zeta_rot_min,
-                  nu_rot_min, gen_speed, jobs):
-    """:func:`_keys` of the candidates in :data:`SCORE_CHUNKS` fixed chunks, run at once in
-    forked processes where ``jobs`` allows."""
+class _Search:
+    """Every (candidate filter, operating point) loop of a filter search.
 
-    def keys(chunk):
-        return _keys(plant, k_P, k_I, chunk, zeta_target, samples, zeta_rot_min, nu_rot_min,
-                     gen_speed)
+    On construction, exact for every pair: the stable interval, the crossings of the target
+    damping and the accepted one (:func:`_crossing_design`), the modes there. :meth:`search`
+    adds the best-reachable search of chosen pairs. Arrays of shape (candidates, points):
+    ``k`` [s], ``zeta_plt``, ``nu_plt``, ``zeta_rot``, ``nu_rot``, ``admissible``,
+    ``reached``, ``known`` (reached or searched), ``lo``, ``hi`` [s]. The candidates of one
+    state size are one batch.
+    """
 
-    return run_chunked(keys, candidates, SCORE_CHUNKS, jobs=jobs)
+    def __init__(self, plant, k_P, k_I, candidates, target, floors, gen_speed):
+        n = plant.shape[-1]
+        C = len(candidates)
+        self.target, self.floors = target, floors
+        for name in _FIELDS:
+            setattr(self, name, np.full((C, n), np.nan))
+        self.lo, self.hi = np.full((C, n), np.nan), np.full((C, n), np.nan)
+        self.admissible = np.zeros((C, n), bool)
+        self.reached = np.zeros((C, n), bool)
+        self._groups = []           # (candidate indices, A, b, c, lo_c, hi_c) per state size
+        self._where = {}            # candidate -> (group, position)
+        sizes = {}
+        for i, s in enumerate(candidates):
+            sizes.setdefault((s.floating_chain().n, s.speed_chain().n, s.actuator_chain().n),
+                             []).append(i)
+        for idx in sizes.values():
+            base = _stacked(plant, k_P, k_I, [candidates[i] for i in idx], gen_speed)
+            m = base.A.shape[-1]
+            shape = base.A.shape[:-2]
+            tg = np.broadcast_to(target, shape)
+            polynomials = affine_polynomials(base, 0.0)
+            lo, hi = stable_k_beta_interval(base, 0.0, 0.0, polynomials=polynomials)
+            lo_c, hi_c = _search_interval(lo, hi)
+            k_cand, _ = damping_crossing_gains(*polynomials, tg)
+            k_cand = np.where((k_cand > lo_c[..., None]) & (k_cand < hi_c[..., None]), k_cand,
+                              np.nan)
+            A = base.A.reshape((-1, m, m))
+            b = np.broadcast_to(base.b_k, shape + (m,)).reshape((-1, m))
+            c = np.broadcast_to(base.c_k.reshape(base.c_k.shape[:-2] + (m,)),
+                                shape + (m,)).reshape((-1, m))
+            k_cross, pieces = _crossing_design(A, b, c, k_cand.reshape((A.shape[0], -1)),
+                                               tg.ravel(), floors)
+            stable_any = ~np.isnan(lo).ravel()
+            rows = np.asarray(idx)
+            self.lo[rows], self.hi[rows] = lo, hi
+            g = len(self._groups)
+            self._groups.append((rows, A, b, c, lo_c.ravel(), hi_c.ravel()))
+            for j, i in enumerate(idx):
+                self._where[i] = (g, j)
+            for flat, modes in pieces:
+                keep = stable_any[flat]
+                self._store(g, flat[keep], k_cross[flat[keep]], _rows(modes, keep))
+        self.known = self.reached.copy()
+
+    def _store(self, g, flat, k, modes):
+        rows, *_ = self._groups[g]
+        n = self.k.shape[1]
+        ci, pi = rows[flat // n], flat % n
+        self.k[ci, pi] = k
+        for name in _FIELDS[1:]:
+            getattr(self, name)[ci, pi] = getattr(modes, name)
+        adm = _admissible(modes, *self.floors) & np.isfinite(k)
+        self.admissible[ci, pi] = adm
+        self.reached[ci, pi] = adm & (np.abs(modes.zeta_plt - self.target[pi]) <= TOLERANCE)
+        if hasattr(self, "known"):
+            self.known[ci, pi] = True
+
+    def search(self, pairs, samples, golden_iterations=GOLDEN_ITERATIONS, refine=False):
+        """The best reachable damping at (candidate, point) pairs not reached.
+
+        Parameters
+        ----------
+        pairs : iterable of (int, int)
+            Candidate and point indices.
+        samples, golden_iterations : int
+            Of :func:`_best_reachable`.
+        refine : bool
+            Locate the peaks exactly (:func:`_refine_peak`).
+        """
+        n = self.k.shape[1]
+        by_group = {}
+        for ci, pi in pairs:
+            if not self.reached[ci, pi] and np.isfinite(self.lo[ci, pi]):
+                g, j = self._where[ci]
+                by_group.setdefault(g, []).append(j * n + pi)
+            else:
+                self.known[ci, pi] = True
+        for g, flat in by_group.items():
+            _, A, b, c, lo_c, hi_c = self._groups[g]
+            flat = np.asarray(flat)
+            k = _best_reachable(A[flat], b[flat], c[flat], lo_c[flat], hi_c[flat], samples,
+                                self.floors, golden_iterations, refine)
+            has = np.isfinite(k)
+            sel = flat[has]
+            self._store(g, sel, k[has], loop_modes(
+                A[sel] + k[has][:, None, None] * (b[sel][:, :, None] * c[sel][:, None, :])))
+            none = flat[~has]
+            rows, *_ = self._groups[g]
+            ci, pi = rows[none // n], none % n
+            self.known[ci, pi] = True
+            self.k[ci, pi] = np.nan
+            self.admissible[ci, pi] = False
+
+    def forget(self, candidates):
+        """Mark the searched points of ``candidates`` unknown again (for a finer search)."""
+        rows = list(candidates)
+        self.known[rows] = self.reached[rows]
+
+    def keys(self, floor):
+        """Per candidate, (score, −largest |k_beta|) over its known points (an upper bound
+        of the score while points are unknown): :func:`point_scores`. [-], [s]"""
+        zeta = np.where(self.admissible, self.zeta_plt, np.nan)
+        score = np.where(self.known, point_scores(zeta, self.reached, self.target, floor),
+                         np.inf)
+        score = np.minimum(score.min(axis=1), 1.0)
+        activity = np.where(self.known & self.admissible, np.abs(self.k), 0.0).max(axis=1)
+        return [(float(a), -float(b)) for a, b in zip(score, activity)]
+
+
+def _choose(keys, pool):
+    """The best of ``pool`` by lexicographic keys (larger is better). Keys within
+    :data:`SCORE_TIE` of the best are tied, part by part, and the first tied index of the
+    pool wins (the candidates are in the fixed order)."""
+    pool = list(pool)
+    for part in range(len(keys[pool[0]])):
+        best = max(keys[i][part] for i in pool)
+        pool = [i for i in pool if keys[i][part] >= best - SCORE_TIE or keys[i][part] == best]
+    return pool[0]
+
+
+def _hardness_order(reached):
+    """Points by decreasing number of candidates that miss the target there (then by index):
+    where a filter's worst point most likely is."""
+    misses = (~reached).sum(axis=0)
+    return np.lexsort((np.arange(reached.shape[1]), -misses))
+
+
+def _bounded_pool(search, floor, among, samples, golden_iterations, margin):
+    """The candidates of ``among`` whose score is within ``margin`` of the best one.
+
+    Branch and bound, exact for that question: a candidate's score is the smallest of its
+    point scores, so its known points bound it from above. The open candidate of best bound
+    is searched at all its points (a lower bound of the best), then every other open one at
+    its hardest unknown point (:func:`_hardness_order`), and candidates whose bound falls
+    more than ``margin`` below the best are dropped. The survivors are searched at every
+    point.
+    """
+    C, n = search.k.shape
+    order = _hardness_order(search.reached)
+    alive = np.zeros(C, bool)
+    alive[list(among)] = True
+    best = -np.inf
+    while True:
+        keys = search.keys(floor)
+        bound = np.array([key[0] for key in keys])
+        complete = search.known.all(axis=1)
+        if (alive & complete).any():
+            best = max(best, bound[alive & complete].max())
+        alive &= bound >= best - margin
+        open_ = alive & ~complete
+        if not open_.any():
+            return [int(i) for i in np.flatnonzero(alive)]
+        lead = int(np.flatnonzero(open_ & (bound == bound[open_].max()))[0])
+        pairs = [(lead, p) for p in range(n) if not search.known[lead, p]]
+        for i in np.flatnonzero(open_):
+            unknown = [p for p in order if not search.known[i, p]]
+            if unknown and i != lead:
+                pairs.append((int(i), int(unknown[0])))
+        search.search(pairs, samples, golden_iterations)
 
 
 def design_floating_feedback(plant, k_P, k_I, settings, zeta_target, *, corners=None,
                              dampings=None, high_pass=None, samples=61, zeta_rot_min=None,
-                             nu_rot_min=None, gen_speed=None, jobs=1) -> FloatingDesign:
+                             nu_rot_min=None, zeta_floor=ZETA_FLOOR,
+                             gen_speed=None) -> FloatingDesign:
     """Choose the floating-feedback filter (one) and k_beta per point for a target zeta_plt.
 
     Parameters
@@ -362,60 +590,52 @@ def design_floating_feedback(plant, k_P, k_I, settings, zeta_target, *, corners=
         k_beta samples across each stable interval.
     zeta_rot_min, nu_rot_min : float, optional
         Floors on the coupled rotor mode's damping [-] and frequency [rad/s].
+    zeta_floor : array_like
+        Floor on the coupled platform damping that the filter choice respects
+        (:func:`point_scores`). [-]
     gen_speed : array_like, optional
         Operating generator speed (VS_ConstPower = 1). [rad/s]
-    jobs : int, optional
-        Processes the search may use (forked, Linux; None: one per core). The design is the
-        same for every value.
 
     Returns
     -------
     FloatingDesign
     """
     shape = plant.shape
-    zeta_target = np.broadcast_to(np.asarray(zeta_target, float), shape)
-    corners = DEFAULT_CORNERS if corners is None else corners
-    dampings = DEFAULT_DAMPINGS if dampings is None else dampings
-    high_pass = (settings.F_FlHighPassFreq,) if high_pass is None else high_pass
-    def evaluate(s, n_samples, iterations):
-        k, reach, final, adm, lo, hi = _per_point(plant, k_P, k_I, s, zeta_target, n_samples,
-                                                  zeta_rot_min, nu_rot_min, gen_speed,
-                                                  iterations)
-        zeta = np.where(adm, final.zeta_plt, -np.inf)
-        key = (int(reach.sum()), float(np.min(np.minimum(zeta, zeta_target))),
-               float(np.min(np.where(adm, final.zeta_rot, -np.inf))))
-        return key, (key, s, k, reach, final, adm, lo, hi)
-
-    candidates = [settings.replace(F_FlCornerFreq=(float(w), float(z)), F_FlHighPassFreq=hp)
-                  for w in corners for z in dampings for hp in high_pass]
-    args = (plant, k_P, k_I, None, zeta_target, None, zeta_rot_min, nu_rot_min, gen_speed)
-    # n_reached is exact from the crossings alone; only candidates tied on it need the
-    # (costly) best-reachable search, first coarse, then in full for the best COARSE_KEEP
-    keys = _chunked_keys(*args[:3], candidates, *args[4:], jobs)
-    top = max(key[0] for key in keys)
-    tied = [i for i, key in enumerate(keys) if key[0] == top]
-    if len(tied) > 1 and top < len(zeta_target):
-        coarse = _chunked_keys(*args[:3], [candidates[i] for i in tied], zeta_target,
-                               min(samples, COARSE_SAMPLES), *args[6:], jobs)
-        for i, key in zip(tied, coarse):
-            keys[i] = key
-    scores = [{"corner": s.F_FlCornerFreq[0], "damping": s.F_FlCornerFreq[1],
-               "high_pass": s.F_FlHighPassFreq, "n_reached": key[0], "min_zeta": key[1]}
-              for s, key in zip(candidates, keys)]
-    order = sorted(tied, key=lambda i: keys[i], reverse=True)
-    evaluated = run_forked([functools.partial(evaluate, candidates[i], samples,
-                                              GOLDEN_ITERATIONS) for i in order[:COARSE_KEEP]],
-                           jobs=jobs)
-    best = None
-    for key, full in evaluated:
-        if best is None or key > best[0]:
-            best = full
-    _, s, k, reach, final, adm, lo, hi = best
+    target = np.broadcast_to(np.asarray(zeta_target, float), shape)
+    floor = np.broadcast_to(np.asarray(zeta_floor, float), shape)
+    candidates = candidate_filters(settings, corners, dampings, high_pass)
+    search = _Search(plant, k_P, k_I, candidates, target, (zeta_rot_min, nu_rot_min),
+                     gen_speed)
+    n_reached = search.reached.sum(axis=1)
+    everywhere = np.flatnonzero(n_reached == target.size)
+    coarse_keys = {}
+    if everywhere.size:         # score 1, the most possible: nothing to search
+        pool = [int(i) for i in everywhere]
+    else:
+        pool = _bounded_pool(search, floor, range(len(candidates)),
+                             min(samples, COARSE_SAMPLES), 0, COARSE_MARGIN)
+        coarse_keys = dict(enumerate(search.keys(floor)))
+        search.forget(pool)
+        pool = _bounded_pool(search, floor, pool, samples, GOLDEN_ITERATIONS, SCORE_TIE)
+    keys = search.keys(floor)
+    chosen = _choose(keys, pool)
+    if not search.reached[chosen].all():        # the peaks located exactly
+        search.search([(chosen, p) for p in range(target.size)], samples, refine=True)
+    scores = []
+    for i, cand in enumerate(candidates):
+        key = keys[i] if i in pool else coarse_keys.get(i, (np.nan, np.nan))
+        scores.append({"corner": cand.F_FlCornerFreq[0], "damping": cand.F_FlCornerFreq[1],
+                       "high_pass": cand.F_FlHighPassFreq, "n_reached": int(n_reached[i]),
+                       "score": key[0], "max_abs_k_beta": -key[1], "full": i in pool})
+    s = candidates[chosen]
     h = s.floating_chain().response(np.ravel(plant.nu_plt)).reshape(np.shape(plant.nu_plt))
     h = np.broadcast_to(h, shape)
-    nan = np.where(adm, 1.0, np.nan)
-    return FloatingDesign(settings=s, k_beta=k, reachable=reach, zeta_plt=final.zeta_plt * nan,
-                          nu_plt=final.nu_plt * nan, zeta_rot=final.zeta_rot * nan,
-                          nu_rot=final.nu_rot * nan, k_beta_lo=lo, k_beta_hi=hi,
-                          filter_gain=np.abs(h), filter_phase=np.degrees(np.angle(h)),
-                          scores=scores)
+    nan = np.where(search.admissible[chosen], 1.0, np.nan)
+    return FloatingDesign(settings=s, k_beta=search.k[chosen], reachable=search.reached[chosen],
+                          zeta_plt=search.zeta_plt[chosen] * nan,
+                          nu_plt=search.nu_plt[chosen] * nan,
+                          zeta_rot=search.zeta_rot[chosen] * nan,
+                          nu_rot=search.nu_rot[chosen] * nan, k_beta_lo=search.lo[chosen],
+                          k_beta_hi=search.hi[chosen], filter_gain=np.abs(h),
+                          filter_phase=np.degrees(np.angle(h)),
+                          score=search.keys(floor)[chosen][0], scores=scores)

@@ -260,11 +260,10 @@ def test_floating_design_reaches_the_target_or_the_best_reachable(shipped):
     np.testing.assert_allclose(r.filter_phase, np.degrees(np.angle(h)))
 
 
-def test_floating_design_is_the_same_forked(shipped, forks):
-    """With jobs=2 the exact scoring, the coarse scoring of the tied candidates (two of four
-    tie here) and the two full evaluations each run in a forked process
-    (fowt_tune.parallel.run_forked); the design equals the one-process design bit for bit."""
-    from fowt_tune import parallel
+def test_floating_design_ties_go_to_the_fixed_order(shipped):
+    """Candidates are searched and tied in one fixed order (corner, then damping, ascending),
+    whatever order they are given in: reversed grids give the same design bit for bit, and
+    a filter given twice ties with itself (scores equal) and is chosen once."""
     from fowt_tune.core.laws import speed_pi_gains
     from fowt_tune.tuning.floating_design import design_floating_feedback
 
@@ -272,16 +271,31 @@ def test_floating_design_is_the_same_forked(shipped, forks):
     plant = plant.take(np.isin(v, (11.0, 14.0, 20.0)))
     k_P, k_I = speed_pi_gains(plant, 1.0, 0.2)
     args = (plant, k_P, k_I, LoopSettings.from_discon(shipped), 0.25)
-    options = dict(corners=(0.213, 0.4), dampings=(0.7, 1.0), samples=41)
-    serial = design_floating_feedback(*args, **options)
-    assert sorted(x["n_reached"] for x in serial.scores) == [0, 0, 1, 1]   # a tie
-    forked = design_floating_feedback(*args, **options, jobs=2)
-    assert len(forks) == (3 if parallel.can_fork() else 0)
-    assert forked.settings == serial.settings and forked.scores == serial.scores
+    one = design_floating_feedback(*args, corners=(0.213, 0.4, 1.0), dampings=(0.7, 1.0),
+                                   samples=41)
+    two = design_floating_feedback(*args, corners=(1.0, 0.4, 0.213, 0.4),
+                                   dampings=(1.0, 0.7), samples=41)
+    assert one.settings == two.settings and one.scores == two.scores
+    assert [(x["corner"], x["damping"]) for x in one.scores] == [
+        (0.213, 0.7), (0.213, 1.0), (0.4, 0.7), (0.4, 1.0), (1.0, 0.7), (1.0, 1.0)]
     for name in ("k_beta", "reachable", "zeta_plt", "nu_plt", "zeta_rot", "nu_rot",
                  "k_beta_lo", "k_beta_hi", "filter_gain", "filter_phase"):
-        np.testing.assert_array_equal(getattr(forked, name), getattr(serial, name),
-                                      err_msg=name)
+        np.testing.assert_array_equal(getattr(one, name), getattr(two, name), err_msg=name)
+
+
+def test_choice_breaks_ties_within_the_stated_tolerance():
+    """_choose: keys within SCORE_TIE of the best are tied, part by part, and the first in
+    the pool's order wins; a difference larger than the tolerance decides."""
+    from fowt_tune.tuning.floating_design import SCORE_TIE, _choose
+
+    keys = [(0.5, -2.0), (0.5 + 0.5 * SCORE_TIE, -3.0), (0.5 - 0.5 * SCORE_TIE, -1.0),
+            (0.4, 0.0)]
+    assert _choose(keys, range(4)) == 2           # tied on the score, least activity
+    keys[2] = (0.5 - 0.5 * SCORE_TIE, -2.0 + 0.5 * SCORE_TIE)
+    assert _choose(keys, range(4)) == 0           # tied on both: the first
+    keys[1] = (0.5 + 2 * SCORE_TIE, -3.0)
+    assert _choose(keys, range(4)) == 1           # a real difference in score decides
+    assert _choose(keys, [3, 0]) == 0
 
 
 def test_minimum_pitch_table_clips_and_reevaluates(shipped):

@@ -134,53 +134,58 @@ def test_quickstart_is_stable_on_the_loop_it_writes(quickstart, tmp_path):
                                atol=1e-10)
 
 
-@pytest.fixture(scope="module")
-def coupled_025():
-    """The example's coupled design for a flat target 0.25 (out of reach near rated)."""
-    return tune(load_case(CASE, overrides={"control.zeta_plt": 0.25,
-                                           "control.k_beta_strategy": "coupled"}))
+def _brute_force_best(plant, k_P, k_I, candidates, target, floors):
+    """Per candidate filter, the best admissible platform damping per point over a fixed grid
+    of 701 k_beta (±400 s, log-spaced to 0.01 s, and linear in ±20 s): no search."""
+    ks = np.concatenate([-np.geomspace(400.0, 0.01, 150), np.linspace(-20.0, 20.0, 401),
+                         np.geomspace(0.01, 400.0, 150)])
+    out = []
+    for s in candidates:
+        loop = build_loop(plant, k_P, k_I, 0.0, settings=s)
+        m = loop_modes(loop.A[:, None] + ks[None, :, None, None]
+                       * (loop.b_k[:, None, :, None] * loop.c_k))
+        ok = (m.max_real < -1e-6) & (m.zeta_rot >= floors[0]) & (m.nu_rot >= floors[1])
+        best = np.max(np.where(ok, m.zeta_plt, -np.inf), axis=1)
+        out.append(np.where(np.isfinite(best), best, np.nan))
+    return np.array(out)
 
 
-def test_coupled_design_reaches_the_target_where_any_searched_filter_can(coupled_025):
-    """Reached points: zeta_plt of the filtered loop = 0.25 within 1e-4, stable. Unreached
-    points: a brute-force scan over every searched filter (the default grid) and 400
-    k_beta values across each filter's stable interval finds no stable loop reaching 0.25."""
-    from fowt_tune.core.rosco_stability import stable_k_beta_interval
-    from fowt_tune.tuning.floating_design import DEFAULT_CORNERS, DEFAULT_DAMPINGS
+@pytest.mark.parametrize("target, floors", [(0.25, (0.7, 0.08)), (0.25, (0.0, 0.0)),
+                                            (0.12, (0.7, 0.08))])
+def test_the_filter_is_chosen_for_the_worst_point(target, floors):
+    """One filter serves every wind speed, chosen for the worst point (issue 28 item 4): a
+    brute-force scan over the same filters and a fixed k_beta grid finds no filter whose
+    worst score (point_scores: the ratio of reached to asked damping, less 1 below the floor)
+    is higher than the design's by more than 0.005. Five above-rated points of the example,
+    ROSCO's PI; with and without recommended's rotor-mode floors; 0.12 is reachable
+    everywhere (score 1). Where a filter reaches the target the scan's best is at least it."""
+    from fowt_tune.core import laws
+    from fowt_tune.tuning.floating_design import (candidate_filters, design_floating_feedback,
+                                                  point_scores)
 
-    quickstart = coupled_025
-    d, f = quickstart.design, quickstart.frame
-    rows = d.rows
-    zeta = f.zeta_plt_coupled.to_numpy()[rows]
-    assert f.stable.to_numpy()[rows].all()
-    assert d.reachable.sum() >= 8
-    np.testing.assert_allclose(zeta[d.reachable], 0.25, atol=1e-4)
-    miss = rows[~d.reachable]
-    assert len(miss) > 0
-    inputs = analysis_inputs(quickstart.case)
-    plant = inputs.plant.take(0).take(miss)
-    k_P, k_I = f.k_P.to_numpy()[miss], f.k_I.to_numpy()[miss]
-    base = LoopSettings.from_discon(quickstart.discon)
-    best = np.full(len(miss), -np.inf)
-    for w in DEFAULT_CORNERS:
-        for z in DEFAULT_DAMPINGS:
-            s = base.replace(F_FlCornerFreq=(float(w), float(z)))
-            loop = build_loop(plant, k_P, k_I, 0.0, settings=s)
-            lo, hi = stable_k_beta_interval(loop, 0.0, 0.0)
-            lo = np.where(np.isfinite(lo), lo, -300.0)
-            hi = np.where(np.isfinite(hi), hi, 300.0)
-            ks = lo[:, None] + (hi - lo)[:, None] * np.linspace(0, 1, 402)[1:-1]
-            ks = np.nan_to_num(ks)
-            A = loop.A[:, None] + ks[..., None, None] * (loop.b_k[:, None, :, None] * loop.c_k)
-            m = loop_modes(A)
-            best = np.maximum(best, np.max(np.where(m.stable, m.zeta_plt, -np.inf), axis=-1))
-    assert (best < 0.25).all(), best
-    # (one filter serves the whole schedule, so an unreached point's damping can be below
-    # what another filter would give it alone; it never exceeds the scan's best)
-    assert (zeta[~d.reachable] <= best + 1e-3).all(), (zeta[~d.reachable], best)
+    inputs = analysis_inputs(load_case(CASE))
+    plant = inputs.plant.take(0)
+    pick = np.isin(inputs.points[0].wind_speed, (11.0, 12.0, 13.0, 16.0, 24.0))
+    plant = plant.take(np.flatnonzero(pick))
+    k_P, k_I = laws.speed_pi_gains(plant, 1.0, 0.2)
+    settings = LoopSettings.from_discon(tune(load_case(CASE)).discon)
+    asked = np.full(plant.shape, target)
+    d = design_floating_feedback(plant, k_P, k_I, settings, asked, zeta_rot_min=floors[0],
+                                 nu_rot_min=floors[1])
+    ours = np.min(point_scores(d.zeta_plt, d.reachable, asked))
+    assert ours == pytest.approx(d.score, abs=1e-12)
+    brute = _brute_force_best(plant, k_P, k_I, candidate_filters(settings), asked, floors)
+    scores = np.min(point_scores(brute, brute >= asked, asked), axis=1)
+    assert scores.max() <= ours + 0.005, (scores.max(), ours)
+    # the design's own damping is within reach of its filter, and no better than the scan
+    # allows beyond its resolution
+    j = [s.F_FlCornerFreq for s in candidate_filters(settings)].index(d.settings.F_FlCornerFreq)
+    assert np.all(d.zeta_plt[~d.reachable] <= brute[j][~d.reachable] + 2e-3)
+    if target == 0.12:
+        assert ours == 1.0 and d.reachable.all()
 
 
-# Measured (100 s decays): quickstart 14 m/s schedule 0.2397, sim 0.2449; zeta_0.25 14 m/s
+# Measured (100 s decays)# Measured (100 s decays): quickstart 14 m/s schedule 0.2397, sim 0.2449; zeta_0.25 14 m/s
 # schedule -0.0519, sim -0.0548. At 12 m/s the quickstart's schedule (OpenFAST-table
 # sensitivities) says 0.133 while the simulator (Cp-surface aerodynamics) flies 0.152 and its
 # own linearisation says 0.155: a sensitivity-source gap, not a loop-model error
@@ -210,11 +215,12 @@ def test_committed_schedule_damping_matches_a_free_decay(name, wind):
 
 
 def test_recommended_lowers_an_unreachable_target_and_keeps_the_floors():
-    """Strategy 'recommended' with a flat 0.25 on the example: where 0.25 is out of reach
-    (11-14 m/s) it aims at the best reachable damping less 0.01, the best found here by an
-    independent scan of the chosen filter's stable k_beta interval (800 gains; resolution
-    ~2e-3); elsewhere at 0.25; every point meets its target, and the coupled rotor mode keeps
-    the default floors (zeta >= 0.7, nu >= 0.4 x 0.2 rad/s). With the quick start's own
+    """Strategy 'recommended' with a flat 0.25 on the example: the filter is chosen for the
+    worst point (no filter reaches 0.25 from 11 to 24 m/s), so the target is lowered at every
+    point to the best reachable damping less 0.01, the best found here by an independent scan
+    of the chosen filter's stable k_beta interval (800 gains; resolution ~2e-3), and never
+    below the 0.05 floor; every point meets its target, and the coupled rotor mode keeps the
+    default floors (zeta >= 0.7, nu >= 0.4 x 0.2 rad/s). With the quick start's own
     per-wind-speed target (all reachable) it gives the coupled design's k_beta."""
     from fowt_tune.core.rosco_stability import stable_k_beta_interval
 
@@ -228,7 +234,8 @@ def test_recommended_lowers_an_unreachable_target_and_keeps_the_floors():
     assert (f.zeta_rot_coupled.to_numpy()[rows] >= 0.7 - 1e-9).all()
     assert (f.nu_rot_coupled.to_numpy()[rows] >= 0.08 - 1e-9).all()
     lowered = target < 0.25 - 1e-9
-    assert list(f.wind_speed.to_numpy()[rows][lowered]) == [11.0, 12.0, 13.0, 14.0]
+    assert lowered.all() and (target >= 0.05).all()
+    assert target.min() > 0.15        # the old choice gave 0.122 at 11 m/s
     assert "target_lowered" in {x.code for x in res.diagnostics}
     miss = rows[lowered]
     plant = analysis_inputs(res.case).plant.take(0).take(miss)
@@ -250,9 +257,9 @@ def test_speed_pi_filtered_places_the_pi_on_the_loop_of_the_file():
     """control.speed_pi: filtered. On the quick start's loop the PI gains are
     filtered_speed_pi_gains of that loop (paper's law: unchanged default). On ROSCO's shipped
     loop (`schedule --template`), whose second-order speed filter and actuator filter slow
-    the paper-law rotor mode to 0.08-0.09 rad/s, the recommended design then keeps its
-    declared target far higher where it must lower the case's 0.25 (at 15-24 m/s:
-    smallest 0.19 against 0.04)."""
+    the paper-law rotor loop, the recommended design then keeps its declared target far
+    higher where it must lower the case's 0.25 (at 15-24 m/s: smallest 0.22 against 0.09);
+    both keep the coupled rotor mode above the 0.08 rad/s floor."""
     from fowt_tune.core.laws import speed_pi_gains
     from fowt_tune.core.rosco_pi import filtered_speed_pi_gains
     from fowt_tune.readers.discon import read_discon
@@ -274,54 +281,37 @@ def test_speed_pi_filtered_places_the_pi_on_the_loop_of_the_file():
         rows = res.design.rows
         high = rows[res.frame.wind_speed.to_numpy()[rows] >= 15.0]  # the case aims at 0.25
         lowest[law] = float(np.min(res.frame.zeta_plt_target.to_numpy()[high]))
-        if law == "paper":
-            assert np.min(res.frame.nu_rot_coupled.to_numpy()[rows]) < 0.1
-    assert lowest["paper"] < 0.06 and lowest["filtered"] > 0.15
+        assert np.min(res.frame.nu_rot_coupled.to_numpy()[rows]) >= 0.08 - 1e-9
+    assert lowest["paper"] < 0.1 and lowest["filtered"] > 0.2
 
 
-@pytest.mark.parametrize("fixture", ["quickstart", "coupled_025"])
-def test_the_filter_search_is_the_same_in_one_process_or_forked(fixture, request, forks):
-    """tune(jobs=2) forks the floating-feedback filter search (fowt_tune.parallel.run_forked)
-    and gives exactly the result of jobs=1: the same filter, the same k_beta and every column
-    bit for bit. coupled_025 has unreachable points, so the coarse and full best-reachable
-    searches run too."""
-    from fowt_tune import parallel
-
-    serial = request.getfixturevalue(fixture)
-    forked = tune(serial.case, jobs=2)
-    assert len(forks) >= (1 if parallel.can_fork() else 0)
-    assert forked.design.settings == serial.design.settings
-    np.testing.assert_array_equal(forked.design.k_beta_all, serial.design.k_beta_all)
-    pd.testing.assert_frame_equal(forked.frame, serial.frame, check_exact=True)
-
-
-def test_the_search_reuses_the_modes_it_accepted_exactly():
-    """Per candidate filter and point the search keeps the modes it computed where it accepted
-    a k_beta (a crossing of the target damping, secant-polished or not) instead of solving
-    them again: they equal loop_modes of the loop rebuilt at that k_beta bit for bit, over
-    every default filter (targets 0.05 and 0.25: most crossings accepted, most not), and are
-    NaN exactly where no k_beta was found."""
-    from fowt_tune.tuning.floating_design import (DEFAULT_CORNERS, DEFAULT_DAMPINGS,
-                                                  _per_point, _stacked)
+def test_the_search_keeps_the_modes_of_the_k_beta_it_found():
+    """Per candidate filter and point the search keeps the modes where it accepted a k_beta
+    (a crossing of the target damping, secant-polished or not; or a best-reachable search)
+    instead of solving them again: they equal loop_modes of the loop rebuilt at that k_beta,
+    over every default filter (targets 0.05 and 0.25: most crossings accepted, most not),
+    and k_beta is NaN exactly where the point is not admissible."""
+    from fowt_tune.tuning.floating_design import _Search, candidate_filters
 
     plant, gains = _plant_and_gains()
     base = LoopSettings.from_discon(tune(load_case(CASE)).discon)
-    candidates = [base.replace(F_FlCornerFreq=(float(w), float(z)))
-                  for w in DEFAULT_CORNERS for z in DEFAULT_DAMPINGS]
-    stacked = _stacked(plant, gains.k_P, gains.k_I, candidates, None)
+    candidates = candidate_filters(base)
     found = 0
     for target in (0.05, 0.25):
-        k, _, final, adm, _, _ = _per_point(plant, gains.k_P, gains.k_I, stacked, target,
-                                            None, None, None, None)
-        has = np.isfinite(k)
-        A = stacked.A[has] + k[has][:, None, None] * (stacked.b_k[has][:, :, None]
-                                                       * stacked.c_k[has])
-        direct = loop_modes(A)
-        for name in ("eigenvalues", "zeta_plt", "nu_plt", "zeta_rot", "nu_rot", "max_real",
-                     "platform_share", "rotor_share"):
-            np.testing.assert_array_equal(getattr(final, name)[has], getattr(direct, name),
-                                          err_msg=name)
-            assert np.isnan(getattr(final, name)[~has]).all(), name
-        assert not adm[~has].any()
-        found += has.sum()
-    assert 0 < found < 2 * k.size
+        search = _Search(plant, gains.k_P, gains.k_I, candidates,
+                         np.full(plant.shape, target), (None, None), None)
+        search.search([(1, p) for p in range(plant.shape[0])], 15, 0)
+        for i, s in enumerate(candidates):
+            k = search.k[i]
+            has = np.isfinite(k)
+            assert (has == search.admissible[i]).all() or not search.known[i].all()
+            if not has.any():
+                continue
+            loop = build_loop(plant.take(np.flatnonzero(has)), gains.k_P[has], gains.k_I[has],
+                              k[has], settings=s)
+            direct = loop_modes(loop.A)
+            for name in ("zeta_plt", "nu_plt", "zeta_rot", "nu_rot"):
+                np.testing.assert_allclose(getattr(search, name)[i][has],
+                                           getattr(direct, name), rtol=1e-9, err_msg=name)
+            found += has.sum()
+    assert 0 < found < 2 * len(candidates) * plant.shape[0]
