@@ -66,6 +66,16 @@ GROUPS = {
                 "zeta_plt target the file declares",
             "use k_beta_strategy: coupled (it solves for the coupled damping), a slower PI "
             "(nu_rot), or a lower zeta_plt target"),
+        "damping_below_floor": Code(
+            _E, "coupled platform damping below the floor the case or --zeta-plt-floor sets "
+                "(control.zeta_plt_floor), whatever the strategy and the declared target",
+            "k_beta_strategy: recommended (the filter designed for the worst point), a "
+            "slower PI (nu_rot), or a lower floor"),
+        "damping_below_default_floor": Code(
+            _W, "coupled platform damping below the default floor 0.05 "
+                "(DEFAULT_ZETA_PLT_FLOOR), whatever the strategy and the declared target",
+            "as damping_below_floor; set control.zeta_plt_floor (or --zeta-plt-floor) to "
+            "make it an error"),
         "zeta_plt_below_natural": Code(
             _W, "with the zeta formula, a zeta_plt target below the platform's natural "
                 "damping zeta0_plt removes damping (k_beta < 0, Fl_Kp > 0)",
@@ -74,6 +84,12 @@ GROUPS = {
                               "use k_beta_strategy: coupled to aim at the coupled damping"),
         "target_unreachable": Code(_W, "no stable k_beta reaches the zeta_plt target (coupled "
                                        "strategy)", "lower zeta_plt or slow the PI (nu_rot)"),
+        "k_tau_g_damping_lost": Code(
+            _W, "the tuning's torque compensation k_tau_g (m_tau_g > 0) is not run by ROSCO "
+                "2.10: the file's platform damping is that of the loop without it (the message "
+                "says how much is lost)",
+            "set m_tau_g: 0 and reach the damping with k_beta (k_beta_strategy: recommended), "
+            "or run the torque feedback in a controller of your own"),
         "target_lowered": Code(_N, "strategy 'recommended' aims below the requested zeta_plt "
                                    "where that is out of reach (best reachable less 0.01)",
                                "none needed; schedule.csv's zeta_plt_target is the target "

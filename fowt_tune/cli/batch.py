@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from .common import user_errors
+from .common import user_errors, zeta_plt_floor_option
 from .progress import progress_for
 from .gate import gate_options
 
@@ -27,6 +27,7 @@ from .gate import gate_options
 @click.option("--ascending/--descending", default=False, show_default=True,
               help="Sort order for --sort-by.")
 @click.option("--fail-fast", is_flag=True, help="Stop at the first failing variant.")
+@zeta_plt_floor_option
 @click.option("--force", is_flag=True,
               help="Write into an existing folder that is not a batch folder; overwrite "
                    "summary.csv.")
@@ -47,7 +48,8 @@ from .gate import gate_options
 @gate_options(formats=("text", "json"))
 @user_errors
 def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_by, ascending,
-          fail_fast, force, quiet, screen, plots, report_format, fmt, strict, allow):
+          fail_fast, zeta_plt_floor, force, quiet, screen, plots, report_format, fmt, strict,
+          allow):
     """Analyse every variant of STUDY_FILE and write OUTDIR/summary.csv and report.md.
 
     report.md (and report.html with --report-format html) ranks the variants listed in
@@ -76,6 +78,11 @@ def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_
 
         require_matplotlib(docstrings=False)
     study = load_study(study_file)
+    if zeta_plt_floor is not None:
+        from ..inputs.case import with_overrides
+
+        study.cases = [with_overrides(c, {"control.zeta_plt_floor": zeta_plt_floor})
+                       for c in study.cases]
     if sort_by is not None and sort_by not in (["id", "case", *study.vary, *SUMMARY_COLUMNS]):
         raise InputError(f"--sort-by: unknown column '{sort_by}' (one of: "
                          f"{', '.join(SUMMARY_COLUMNS)})")

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import click
 
-from .common import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, EXIT_OK, user_errors
+from .common import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, EXIT_OK, user_errors, zeta_plt_floor_option
 from .gate import gate_options
 
 
@@ -145,12 +145,13 @@ def _check_one(discon_file, *, run_rosco_, cp_file, wind_speed, steps, case, inp
 @click.option("--changed", "changed", is_flag=False, flag_value="HEAD", default=None,
               metavar="[REV]", help="Check the *.IN files changed against git revision REV "
                                     "(default HEAD) and untracked ones, besides any given.")
+@zeta_plt_floor_option
 @click.option("-q", "--quiet", is_flag=True,
               help="Text: print only the reports of the files that fail.")
 @gate_options()
 @user_errors
-def check(discon_files, run_rosco_, cp_file, wind_speed, steps, case_file, changed, quiet,
-          fmt, strict, allow):
+def check(discon_files, run_rosco_, cp_file, wind_speed, steps, case_file, changed,
+          zeta_plt_floor, quiet, fmt, strict, allow):
     """Check DISCON_FILES the way ROSCO 2.10 reads them and flag what ROSCO silently accepts.
 
     Duplicates, unknown names, array lengths disagreeing with their *_n, PC_GS_angles or Fl_U
@@ -174,6 +175,9 @@ def check(discon_files, run_rosco_, cp_file, wind_speed, steps, case_file, chang
         check_allow(allow)
         if cp_file is not None and not cp_file.is_file():
             raise InputError("rotor performance file not found (--cp-file)", path=cp_file)
+        if zeta_plt_floor is not None and case_file is None:
+            raise InputError("--zeta-plt-floor needs --case (the damping is the closed loop's "
+                             "on a case)")
         files = list(discon_files)
         if changed is not None:
             files += [p for p in changed_files(changed) if p not in files]
@@ -184,7 +188,8 @@ def check(discon_files, run_rosco_, cp_file, wind_speed, steps, case_file, chang
             from ..inputs.case import load_case
             from ..tuning.inputs import analysis_inputs
 
-            case = load_case(case_file)
+            case = load_case(case_file, None if zeta_plt_floor is None else
+                             {"control.zeta_plt_floor": zeta_plt_floor})
             try:  # once for every file (a case of .lin files is read on every core)
                 inputs = analysis_inputs(case, jobs=None)
             except InputError:

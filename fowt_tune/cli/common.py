@@ -81,6 +81,15 @@ def control_overrides(func):
     return func
 
 
+def zeta_plt_floor_option(func):
+    """``--zeta-plt-floor`` (schedule, check, batch): control.zeta_plt_floor for the case."""
+    return click.option("--zeta-plt-floor", "zeta_plt_floor", type=float, default=None,
+                        help="Floor on the coupled platform damping ratio at every "
+                        "above-rated point [-] (control.zeta_plt_floor): below it the gate "
+                        "reports an error, whatever the strategy and target (without it: a "
+                        "warning below 0.05).")(func)
+
+
 # --------------------------------------------------------------------------- one grammar
 # Every command: -o/--outdir for a folder, --output FILE for a file, --plots to draw,
 # -q/--quiet, --format, --force for any overwrite, SI options (a degree option ends in -deg).

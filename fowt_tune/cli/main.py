@@ -14,7 +14,7 @@ import click
 
 from .._version import __version__
 from .common import (EXIT_CHECK_FAILED, control_overrides, force_option, format_option,
-                     grammar_output, quiet_option, result, user_errors)
+                     grammar_output, quiet_option, result, user_errors, zeta_plt_floor_option)
 from .gate import gate_options
 
 
@@ -63,6 +63,7 @@ def main():
               help="Output folder for DISCON.IN, schedule.csv and report.md (created if "
                    "missing).")
 @control_overrides
+@zeta_plt_floor_option
 @click.option("--template", type=click.Path(dir_okay=False, path_type=Path),
               help="Existing DISCON.IN: replace only the blocks fowt-tune owns, keep every "
                    "other line byte-identical.")

@@ -58,3 +58,36 @@ def from_rosco(PC_GS_KP, PC_GS_KI, Fl_Kp):
         fowt-tune gains. [s], [-], [s]
     """
     return -np.asarray(PC_GS_KP, float), -np.asarray(PC_GS_KI, float), -np.asarray(Fl_Kp, float)
+
+
+def floating_gain_per_pitch_rate(k_fl, fl_mode, hub_height=None):
+    """Our k_beta (pitch per platform pitch rate) from the gain on ROSCO's floating signal.
+
+    ROSCO 2.10's ``FloatingFeedback`` (Controllers.f90) computes Fl_PitCom = −Fl_Kp·signal:
+    Fl_Mode 2 the nacelle pitch rate (phidot on the rigid 2-DOF platform), Fl_Mode 1 the
+    tower-top fore-aft translational velocity (h_t·phidot), Fl_Mode 0 nothing. With
+    k_fl = −Fl_Kp (:func:`from_rosco`): k_beta = k_fl, k_fl·h_t or 0.
+
+    Parameters
+    ----------
+    k_fl : array_like
+        Pitch per floating signal, our sign: [s] (Fl_Mode 2) or [rad·s/m] (Fl_Mode 1).
+    fl_mode : int
+        ROSCO's Fl_Mode.
+    hub_height : array_like, optional
+        h_t, needed for Fl_Mode 1. [m]
+
+    Returns
+    -------
+    numpy.ndarray
+        [s]
+    """
+    k_fl = np.asarray(k_fl, float)
+    if fl_mode == 2:
+        return k_fl
+    if fl_mode == 1:
+        if hub_height is None:
+            raise ValueError("Fl_Mode 1 feeds back the tower-top velocity: the rotor height "
+                             "above the platform pitch axis (h_t) is needed")
+        return k_fl * np.asarray(hub_height, float)
+    return np.zeros(k_fl.shape)

@@ -37,6 +37,10 @@ TARGET_STRATEGIES = ("zeta", "coupled", "recommended")
 RECOMMENDED_ZETA_ROT_MIN = 0.7
 RECOMMENDED_NU_ROT_MIN_FRACTION = 0.4
 RECOMMENDED_TARGET_MARGIN = 0.01
+#: Coupled platform damping below which a tuning gets a finding (``damping_below_floor``):
+#: a warning at this default, an error where the case or ``--zeta-plt-floor`` sets the
+#: floor (control.zeta_plt_floor). The coupled and recommended designs respect it. [-]
+DEFAULT_ZETA_PLT_FLOOR = 0.05
 
 #: What Fl_Kp is below rated (control.below_rated_k_beta): see
 #: :func:`fowt_tune.tuning.below_rated.apply_below_rated_policy`.
@@ -143,6 +147,13 @@ SCHEMA = {
                            "floor on the natural frequency of the coupled rotor-speed mode of "
                            "ROSCO's loop. Default none ('coupled'), 0.4 x the smallest "
                            "above-rated nu_rot ('recommended').", minimum=0.0),
+        "zeta_plt_floor": Spec("float", None, "-", "Floor on the coupled platform damping "
+                               "of ROSCO's loop at every above-rated point, whatever the "
+                               "strategy and target: below it the gate reports "
+                               "damping_below_floor, an error when this field (or "
+                               "--zeta-plt-floor) sets it, a warning at the default 0.05. "
+                               "The 'coupled' and 'recommended' designs respect it.",
+                               minimum=0.0),
     },
     "cp_surface_options": {
         "wind_speeds": Spec("speeds", None, "m/s", "Operating wind speeds of a Cp surface: "
@@ -298,6 +309,7 @@ class Control:
     torque_compensation_limit: TorqueLimit | None = None
     zeta_rot_min: float | None = None
     nu_rot_min: float | None = None
+    zeta_plt_floor: float | None = None
 
 
 @dataclass(frozen=True)

@@ -307,7 +307,10 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
     had_manifest = (outdir / "manifest.json").exists() or (outdir / "manifest.journal").exists()
     manifest = Manifest(outdir)
     base_hashes = [case_input_hash(c) for c in study.cases]
-    options = f"schedules={schedules}"
+    # a floor set on the command line changes the design and the gate, not the case files
+    floors = [getattr(c.control, "zeta_plt_floor", None) for c in study.cases]
+    options = f"schedules={schedules}" + (f"|zeta_plt_floor={floors}" if any(
+        f is not None for f in floors) else "")
     errors = {}
     names = ["DISCON.IN"] + (["schedule.csv"] if schedules else [])
     jobs = []

@@ -145,7 +145,7 @@ class FigureData:
         pole-zero and root-locus figures are then skipped).
     gains : fowt_tune.core.model.Gains or None
         The gains ROSCO applies with ``discon`` at each row (our convention), from
-        :func:`fowt_tune.rosco.verify.gains_from_discon`; schedule.csv's without DISCON.IN.
+        :func:`fowt_tune.rosco.verify.file_gains`; schedule.csv's without DISCON.IN.
     settings : fowt_tune.core.rosco_loop.LoopSettings or None
         The loop ``discon`` makes ROSCO run (filters, actuator); None: the paper's loop.
     reference : fowt_tune.outputs.reference.Reference or None
@@ -271,9 +271,9 @@ def figure_data(columns, discon=None, case=None, *, plant=None, points=None, inp
     gains = None
     if discon is not None and points is not None:
         from ..core.rosco_loop import LoopSettings
-        from ..rosco.verify import gains_from_discon
+        from ..rosco.verify import file_gains
 
-        gains = gains_from_discon(discon, points, getattr(discon, "path", None))
+        gains = file_gains(discon, points, plant.h_t, getattr(discon, "path", None))
         settings = LoopSettings.from_discon(discon)
     elif plant is not None:
         gains = Gains(**{k: np.asarray(columns[k], float)

@@ -3,7 +3,7 @@ their codes, ROSCO's own tuning of the turbine side by side, and a verdict (issu
 
 Everything here is read from what is written: the DISCON.IN text as parsed back
 (:mod:`fowt_tune.readers.discon`), the gains as ROSCO interpolates them
-(:func:`fowt_tune.rosco.verify.gains_from_discon`) and the one list of findings of the gate
+(:func:`fowt_tune.core.rosco_loop.scheduled_gains`) and the one list of findings of the gate
 (:func:`fowt_tune.rosco.verify.gate`), the same list the DISCON.IN header prints.
 """
 
@@ -38,7 +38,7 @@ def _fmt(value, fmt="{:.4g}"):
     return fmt.format(value)
 
 
-def file_gains(disc, points):
+def written_gains(disc, points):
     """The gains as written in ``disc`` at each operating point, as ROSCO reads them.
 
     Parameters
@@ -51,11 +51,9 @@ def file_gains(disc, points):
     dict of str -> numpy.ndarray
         PC_GS_KP [s], PC_GS_KI [-] (interpolated in blade pitch), Fl_Kp [s] (in wind speed).
     """
-    from ..core.convention import to_rosco
-    from ..rosco.verify import gains_from_discon
+    from ..core.rosco_loop import scheduled_gains
 
-    g = gains_from_discon(disc, points)
-    kp, ki, fl = to_rosco(g.k_P, g.k_I, g.k_beta)
+    kp, ki, fl = scheduled_gains(disc, points.pitch, points.wind_speed)
     return {"PC_GS_KP": np.asarray(kp, float), "PC_GS_KI": np.asarray(ki, float),
             "Fl_Kp": np.asarray(fl, float)}
 
@@ -79,11 +77,11 @@ def values_section(result, disc, reference=None) -> list:
     """
     f = result.columns
     above = np.flatnonzero(np.asarray(f["above_rated"], bool))
-    values = file_gains(disc, result.points)
+    values = written_gains(disc, result.points)
     ref = None
     if reference is not None:
         ref = reference
-        ref_values = file_gains(reference.values, result.points)
+        ref_values = written_gains(reference.values, result.points)
     head = ["v [m/s]", "PC_GS_KP [s] (file)", "k_P [s]", "PC_GS_KI [-] (file)", "k_I [-]",
             "Fl_Kp [s] (file)", "k_beta [s]", "ζ_plt real loop", "stable"]
     if ref is not None:
@@ -217,10 +215,20 @@ def verdict_section(result, findings, reference=None) -> list:
                      "pitch-controlled points"
                      + (f" (unstable at {', '.join(f'{w:g}' for w in unstable)} m/s)"
                         if unstable.size else "") + ".")
-        parts.append(f"Its platform damping above rated is ζ_plt = {np.nanmin(zeta):.3g} to "
+        from ..tuning.schedule import zeta_plt_floor
+
+        from ..tuning.diagnostics import extreme
+
+        lowest, at = extreme(zeta, ws)
+        parts.append(f"Its platform damping above rated is ζ_plt = {lowest:.3g} (at {at}) to "
                      f"{np.nanmax(zeta):.3g}")
+        floor = zeta_plt_floor(result.case)
+        below = ~(zeta >= floor)
         has_target = np.isfinite(target)
-        if has_target.any():
+        if below.any():
+            parts[-1] += (f", below the floor {floor:g} at "
+                          f"{', '.join(f'{w:g}' for w in ws[below])} m/s")
+        elif has_target.any():
             from ..findings import DAMPING_TOLERANCE
 
             low = has_target & (zeta < target - DAMPING_TOLERANCE)

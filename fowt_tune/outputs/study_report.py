@@ -40,7 +40,7 @@ def _fixed(value, digits: int) -> str:
     return "—" if _missing(value) else f"{float(value):.{digits}f}"
 
 
-def ranked(table, sort_by=None):
+def ranked(table, sort_by=None, findings=None, *, strict=False, allow=()):
     """The listed variants in report order.
 
     Parameters
@@ -49,16 +49,32 @@ def ranked(table, sort_by=None):
         The summary table as written to summary.csv.
     sort_by : str, optional
         The ``--sort-by`` column: the table is then already in its order.
+    findings : dict of str -> list of fowt_tune.findings.Finding, optional
+        Each analysed variant's findings: the clean passes first, then the passes whose
+        platform damping is below the default floor (``damping_below_default_floor``),
+        then the variants that fail or are invalid.
+    strict : bool
+        Warnings fail too (as the gate).
+    allow : iterable of str
+        Codes accepted on purpose.
 
     Returns
     -------
     pandas.DataFrame
-        ``table`` itself when ``sort_by`` is given, else sorted by ``zeta_plt_coupled_min``
-        descending (stable; variants without a value last).
+        ``table`` itself when ``sort_by`` is given, else sorted by those tiers, then by
+        ``zeta_plt_coupled_min`` descending (stable; variants without a value last).
     """
     if sort_by is not None:
         return table
-    return table.sort_values(RANK_COLUMN, ascending=False, kind="stable", na_position="last")
+    order = table.sort_values(RANK_COLUMN, ascending=False, kind="stable", na_position="last")
+    if findings is None:
+        return order
+    states = gate_states(order, findings, strict=strict, allow=allow)
+    low = {vid for vid, own in findings.items()
+           if any(f.code == "damping_below_default_floor" for f in own)}
+    tier = [0 if states[vid] == "pass" and vid not in low else
+            1 if states[vid] == "pass" else 2 for vid in order["id"]]
+    return order.assign(_tier=tier).sort_values("_tier", kind="stable").drop(columns="_tier")
 
 
 def gate_states(table, findings, *, strict=False, allow=()) -> dict:
@@ -140,7 +156,7 @@ def study_report(table, study, findings, *, strict=False, allow=(), sort_by=None
         The Markdown text (ends with a newline).
     """
     allow = tuple(allow)
-    order = ranked(table, sort_by)
+    order = ranked(table, sort_by, findings, strict=strict, allow=allow)
     states = gate_states(order, findings, strict=strict, allow=allow)
     cases = ", ".join(f"`{c.path.name}` ({c.name})" for c in study.cases)
     lines = [f"# Study report: {study.path.name}", "",
@@ -173,8 +189,10 @@ def study_report(table, study, findings, *, strict=False, allow=(), sort_by=None
 
     how = (f"in summary.csv's order (--sort-by {sort_by}, "
            f"{'ascending' if ascending else 'descending'})" if sort_by is not None else
-           "by `zeta_plt_coupled_min`, the worst coupled platform damping ratio of the loop "
-           "ROSCO runs, largest first")
+           "passing the gate first (those with platform damping below the default floor, "
+           "`damping_below_default_floor`, after every clean pass), then failing; within "
+           "each, by `zeta_plt_coupled_min`, the worst coupled platform damping ratio of the "
+           "loop ROSCO runs, largest first")
     lines += ["## Ranking", "", f"Listed variants {how}. Blocking finding codes in bold.", ""]
     head = (["rank", "id", *(f"{k} [{summary_unit(k)}]" for k in study.vary), "status [-]",
              "gate [-]", "zeta_plt_coupled_min [-]", "at wind speed [m/s]", "n_unstable [-]",

@@ -15,7 +15,6 @@ import numpy as np
 
 from ..inputs.case import TARGET_STRATEGIES
 from ..inputs.errors import InputError
-from ..core.convention import from_rosco
 from .header import parse_header_schedule, target_per_point
 
 
@@ -26,13 +25,19 @@ def _array(disc, name, path):
     return np.atleast_1d(np.asarray(value, float))
 
 
-def gains_from_discon(disc, points, path=None):
-    """Our gains at each operating point as ROSCO would apply the file's schedules.
+def file_gains(disc, points, hub_height, path=None):
+    """Our gains at each operating point as ROSCO applies the file's schedules.
+
+    :func:`fowt_tune.core.rosco_loop.gains_from_discon` (Fl_Mode as ROSCO 2.10 runs it)
+    after checking that the schedules can be read; k_tau_g is the file's FT_TauG schedule
+    (the paper's torque compensation, which ROSCO does not run: for the ``*_ideal`` loop).
 
     Parameters
     ----------
     disc : fowt_tune.readers.discon.DisconFile
     points : fowt_tune.inputs.table.OperatingPoints
+    hub_height : array_like
+        h_t, the rotor height above the platform pitch axis (Fl_Mode 1). [m]
     path : Path, optional
         The DISCON file, for messages.
 
@@ -42,24 +47,18 @@ def gains_from_discon(disc, points, path=None):
         k_P [s], k_I [-], k_beta [s], k_tau_g [N·m·s/rad] per point.
     """
     from ..core.model import Gains
+    from ..core.rosco_loop import floating_mode, gains_from_discon
 
-    angles = _array(disc, "PC_GS_angles", path)
-    kp = np.interp(points.pitch, angles, _array(disc, "PC_GS_KP", path))
-    ki = np.interp(points.pitch, angles, _array(disc, "PC_GS_KI", path))
-    fl_mode = disc.get("Fl_Mode") or 0
-    if int(np.atleast_1d(fl_mode)[0]) == 2:
-        fl_u = _array(disc, "Fl_U", path) if disc.get("Fl_U") is not None else None
-        fl_kp = _array(disc, "Fl_Kp", path)
-        fl = (np.interp(points.wind_speed, fl_u, fl_kp) if fl_u is not None and fl_kp.size > 1
-              else np.full(len(points), fl_kp[0]))
-    else:
-        fl = np.zeros(len(points))
+    for name in ("PC_GS_angles", "PC_GS_KP", "PC_GS_KI"):
+        _array(disc, name, path)
+    if floating_mode(disc) in (1, 2):
+        _array(disc, "Fl_Kp", path)
+    k_P, k_I, k_beta = gains_from_discon(disc, points.pitch, points.wind_speed, hub_height)
     if disc.get("FT_TauG_Kp") is not None and disc.get("FT_TauG_U") is not None:
         k_tau_g = np.interp(points.wind_speed, _array(disc, "FT_TauG_U", path),
                             _array(disc, "FT_TauG_Kp", path))
     else:
         k_tau_g = np.zeros(len(points))
-    k_P, k_I, k_beta = from_rosco(kp, ki, fl)
     return Gains(k_P=k_P, k_I=k_I, k_beta=k_beta, k_tau_g=k_tau_g)
 
 
@@ -134,7 +133,7 @@ def verify_discon(disc, case, points=None, path=None, *, inputs=None, index=0,
         inputs = analysis_inputs(case, points=points)
         index = 0
     points, above, plant = inputs.points[index], inputs.above[index], inputs.plant.take(index)
-    gains = gains_from_discon(disc, points, path)
+    gains = file_gains(disc, points, plant.h_t, path)
     # the loop the file makes ROSCO run: its own filters, actuator and torque law
     settings = LoopSettings.from_discon(disc)
     gen_speed = np.asarray(points.rotor_speed, float) * float(case.turbine.gearbox_ratio)

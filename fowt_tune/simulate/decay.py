@@ -75,7 +75,7 @@ def linear_prediction(model, discon, wind_speed, *, delay=True):
     plant = plant_at(model, point, surface)
     settings = LoopSettings.from_discon(discon, actuator_bandwidth=model.actuator_bandwidth,
                                         delay=delay)
-    k_P, k_I, k_beta = gains_from_discon(discon, point.pitch, point.wind_speed)
+    k_P, k_I, k_beta = gains_from_discon(discon, point.pitch, point.wind_speed, plant.h_t)
     loop = build_loop(plant, k_P, k_I, k_beta, settings=settings,
                       gen_speed=point.rotor_speed * model.gearbox_ratio)
     return loop_modes(loop.A), loop, point
@@ -176,7 +176,8 @@ def free_decay(model, discon_path, wind_speed, *, duration=200.0, phi_offset=DEF
 
     disc = read_discon(discon_path)
     modes, loop, point = linear_prediction(model, disc, wind_speed, delay=delay)
-    k_P, k_I, k_beta = gains_from_discon(disc, point.pitch, point.wind_speed)
+    k_P, k_I, k_beta = gains_from_discon(disc, point.pitch, point.wind_speed,
+                                         model.hub_height)
     ideal = loop_modes(build_loop(plant_at(model, point), k_P, k_I, k_beta).A)  # paper's loop
     run = simulate(model, discon_path, parse_wind(str(wind_speed)), duration=duration,
                    phi_offset=phi_offset)

@@ -18,3 +18,38 @@ def format_speeds(wind_speeds) -> str:
     """'11, 12, 13 m/s' for a list of wind speeds."""
     values = [f"{w:g}" for w in np.atleast_1d(wind_speeds)]
     return ", ".join(values) + " m/s"
+
+
+#: Values within this of the extreme are named together by :func:`extreme` (round-off must
+#: not pick one of two equal dampings). [-]
+EXTREME_TIE = 1e-4
+
+
+def extreme(values, wind_speeds, largest=False):
+    """The smallest (or largest) finite value and every wind speed within
+    :data:`EXTREME_TIE` of it.
+
+    Parameters
+    ----------
+    values : array_like
+        E.g. damping ratios. [-]
+    wind_speeds : array_like
+        [m/s]
+    largest : bool
+        The largest instead of the smallest.
+
+    Returns
+    -------
+    value : float
+        NaN where no value is finite.
+    speeds : str
+        ``'11, 12 m/s'``.
+    """
+    v = np.asarray(values, float)
+    ws = np.asarray(wind_speeds, float)
+    finite = np.isfinite(v)
+    if not finite.any():
+        return float("nan"), format_speeds(ws)
+    best = float(np.max(v[finite]) if largest else np.min(v[finite]))
+    near = finite & (np.abs(v - best) <= EXTREME_TIE)
+    return best, format_speeds(ws[near])

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..core import laws, nmpz
 from ..findings import DAMPING_TOLERANCE
-from .diagnostics import Diagnostic, format_speeds
+from .diagnostics import Diagnostic, extreme, format_speeds
 from ..core.model import Gains, closed_loop
 from ..core.modes import modal_analysis
 from ..core.stability import solve_coupled_k_beta, stable_k_beta_interval
@@ -43,6 +43,7 @@ SCHEDULE_COLUMNS = {
     "phi_nmpz": "bool", "phi_nmpz_zero": "rad/s", "omega_nmpz": "bool",
     "omega_nmpz_zero": "rad/s (real part)", "omega_nmpz_zero_imag": "rad/s",
     "m_tau_g_min": "-", "k_beta_stable_min": "s", "k_beta_stable_max": "s",
+    "zeta_plt_with_k_tau_g": "- (ROSCO's loop with the paper's k_tau_g, which ROSCO does not run)",
     "zeta_plt_ideal": "- (paper's unfiltered loop)", "nu_plt_ideal": "rad/s (paper's loop)",
     "zeta_rot_ideal": "- (paper's loop)", "nu_rot_ideal": "rad/s (paper's loop)",
     "stable_ideal": "bool (paper's loop)",
@@ -277,9 +278,20 @@ def closed_loop_analysis(plant, gains, intervals=True, settings=None, gen_speed=
             "platform_share": modes.platform_share, "max_real_eig": modes.max_real,
             "stable": modes.stable, "k_beta_stable_min": k_lo, "k_beta_stable_max": k_hi,
             "phi_nmpz_zero": phi_z, "omega_zero": omega_z}
+    with_k_tau_g = modes.zeta_plt
     if settings is not None and settings != LoopSettings.ideal():
-        main = filtered_loop_analysis(plant, gains, settings, intervals=intervals,
+        # the loop ROSCO runs: no torque feedback of the platform pitch rate (k_tau_g is the
+        # paper's, in the *_ideal columns); what the file would have with it, beside
+        rosco = gains.replace(k_tau_g=np.zeros(np.shape(gains.k_tau_g)))
+        main = filtered_loop_analysis(plant, rosco, settings, intervals=intervals,
                                       gen_speed=gen_speed)
+        with_k_tau_g = main["zeta_plt_coupled"]
+        if np.any(gains.k_tau_g != 0):
+            from ..core.rosco_loop import build_loop, loop_modes
+
+            with_k_tau_g = loop_modes(build_loop(plant, gains.k_P, gains.k_I, gains.k_beta,
+                                                 gains.k_tau_g, settings=settings,
+                                                 gen_speed=gen_speed).A).zeta_plt
     phi_z, omega_z = main.pop("phi_nmpz_zero"), main.pop("omega_zero")
     PC_GS_KP, PC_GS_KI, Fl_Kp = to_rosco(gains.k_P, gains.k_I, gains.k_beta)
     return {
@@ -287,7 +299,7 @@ def closed_loop_analysis(plant, gains, intervals=True, settings=None, gen_speed=
         "PC_GS_KP": PC_GS_KP, "PC_GS_KI": PC_GS_KI, "Fl_Kp": Fl_Kp,
         "nu_plt": plant.nu_plt, "zeta0_plt": laws.open_loop_platform_damping(plant),
         "zeta_plt_decoupled": laws.decoupled_platform_damping(plant, gains.k_beta),
-        **main, **ideal,
+        **main, "zeta_plt_with_k_tau_g": with_k_tau_g, **ideal,
         "phi_nmpz": phi_z > 0, "phi_nmpz_zero": phi_z,
         "omega_nmpz": omega_z.real > 0, "omega_nmpz_zero": omega_z.real,
         "omega_nmpz_zero_imag": np.abs(omega_z.imag),
@@ -414,9 +426,8 @@ def tune(case, points=None, template=None, *, jobs=1) -> TuningResult:
         loop designed for and analysed is then the template's
         (:func:`fowt_tune.tuning.rosco_parameters.loop_parameters`).
     jobs : int, optional
-        Processes that reading .lin files and the floating-feedback filter search may fork
-        (Linux; None: one per core; :func:`coupled_design`). The result is the same for
-        every value.
+        Processes that reading .lin files may fork (Linux; None: one per core). The result
+        is the same for every value.
 
     Returns
     -------
@@ -432,7 +443,7 @@ def tune(case, points=None, template=None, *, jobs=1) -> TuningResult:
     extra, design = {}, None
     controls = dict(inputs.controls)
     if controls["strategy"] in REAL_LOOP_STRATEGIES and above.any():
-        design = coupled_design(inputs, settings, case, jobs=jobs)
+        design = coupled_design(inputs, settings, case)
         discon.update({"F_FlCornerFreq": tuple(design.settings.F_FlCornerFreq),
                        "F_FlHighPassFreq": design.settings.F_FlHighPassFreq})
         settings = design.settings
@@ -444,7 +455,16 @@ def tune(case, points=None, template=None, *, jobs=1) -> TuningResult:
     return result
 
 
-def coupled_design(inputs, settings, case, index=0, *, jobs=1):
+def zeta_plt_floor(case):
+    """The floor on the coupled platform damping of a case: ``control.zeta_plt_floor`` or
+    :data:`~fowt_tune.inputs.case.DEFAULT_ZETA_PLT_FLOOR`. [-]"""
+    from ..inputs.case import DEFAULT_ZETA_PLT_FLOOR
+
+    floor = getattr(case.control, "zeta_plt_floor", None)
+    return DEFAULT_ZETA_PLT_FLOOR if floor is None else float(floor)
+
+
+def coupled_design(inputs, settings, case, index=0):
     """The ``coupled`` / ``recommended`` strategies on ROSCO's loop: one floating-feedback
     filter and k_beta per point.
 
@@ -467,9 +487,6 @@ def coupled_design(inputs, settings, case, index=0, *, jobs=1):
         ``control.zeta_rot_min`` / ``control.nu_rot_min`` floors, when given.
     index : int
         The variant.
-    jobs : int, optional
-        Processes the filter search may fork (None: one per core); the design is the same
-        for every value.
 
     Returns
     -------
@@ -498,21 +515,26 @@ def coupled_design(inputs, settings, case, index=0, *, jobs=1):
         zeta_rot_min = RECOMMENDED_ZETA_ROT_MIN if zeta_rot_min is None else zeta_rot_min
         if nu_rot_min is None:
             nu_rot_min = RECOMMENDED_NU_ROT_MIN_FRACTION * float(np.min(nu_rot[rows]))
+    floor = zeta_plt_floor(case)
     design = design_floating_feedback(plant.take(rows), k_P[rows], k_I[rows], settings,
                                       target[rows], zeta_rot_min=zeta_rot_min,
-                                      nu_rot_min=nu_rot_min, jobs=jobs)
+                                      nu_rot_min=nu_rot_min, zeta_floor=floor)
     lowered = np.zeros(len(rows), bool)
     if recommended and not design.reachable.all():
         best = np.where(np.isfinite(design.zeta_plt), design.zeta_plt, np.nan)
         lowered = ~design.reachable & np.isfinite(best)
-        aim = np.where(lowered, np.minimum(target[rows], best - RECOMMENDED_TARGET_MARGIN),
-                       target[rows])
+        # just below the best reachable, but never below a floor that is within reach
+        floor_p = np.minimum(floor, target[rows])
+        aim = np.minimum(target[rows], best - RECOMMENDED_TARGET_MARGIN)
+        aim = np.where(best >= floor_p, np.maximum(aim, floor_p), aim)
+        aim = np.where(lowered, aim, target[rows])
         s = design.settings
         design = design_floating_feedback(plant.take(rows), k_P[rows], k_I[rows], s, aim,
                                           corners=(s.F_FlCornerFreq[0],),
                                           dampings=(s.F_FlCornerFreq[1],),
                                           high_pass=(s.F_FlHighPassFreq,),
-                                          zeta_rot_min=zeta_rot_min, nu_rot_min=nu_rot_min)
+                                          zeta_rot_min=zeta_rot_min, nu_rot_min=nu_rot_min,
+                                          zeta_floor=floor)
         target[rows] = aim
     k_rows = np.where(np.isfinite(design.k_beta), design.k_beta,
                       laws.k_beta_zeta(plant.take(rows), target[rows]))
@@ -641,12 +663,31 @@ def diagnose(columns, case, points, nu_rot):
         "{at}: a pitch step first moves the platform the wrong way; no gain removes it "
         "(it is a rotor property)")
     add("omega_nmpz", col["omega_nmpz"], "omega-NMPZ (beta→omega zero in the right "
-        "half-plane) at {at}; the torque compensation removes it from m_tau_g = m_tau_g_min")
+        "half-plane) at {at}; the paper's torque compensation would remove it from "
+        "m_tau_g = m_tau_g_min, but ROSCO 2.10 does not run it")
     no_fix = col["omega_nmpz"] & ~np.isfinite(col["m_tau_g_min"])
     add("omega_nmpz_unfixable", no_fix, "omega-NMPZ at {at} that no m_tau_g >= 0 removes "
         "(the sign assumption dTa/dV·dFa/dbeta/dTa/dbeta > 0 does not hold)")
     add("m_tau_g_min_above_one", col["m_tau_g_min"] > 1.0, "removing the omega-NMPZ at {at} "
         "needs m_tau_g > 1, beyond the Stockhouse range [0, 1]")
+    zeta_all = np.asarray(col["zeta_plt_coupled"], float)
+    floor_set = getattr(case.control, "zeta_plt_floor", None) is not None
+    floor = zeta_plt_floor(case)
+    low = ~(zeta_all >= floor)          # NaN (no platform mode) counts as below
+    if (low & above).any():
+        rows = low & above
+        value, at = extreme(np.where(np.isfinite(zeta_all), zeta_all, -np.inf)[rows],
+                            ws[rows])
+        where = ("control.zeta_plt_floor or --zeta-plt-floor" if floor_set else
+                 "the default; set control.zeta_plt_floor to make it an error")
+        message = (f"coupled platform damping below the floor {floor:g} ({where}) at {{at}}: "
+                   f"lowest {value:.3g} at {at}, whatever the strategy and target "
+                   "(k_beta_strategy: recommended designs the floating feedback for the worst "
+                   "point; or slow the PI, nu_rot)")
+        if floor_set:
+            add("damping_below_floor", low, message)
+        else:
+            add("damping_below_default_floor", low, message)
     target = np.asarray(col.get("zeta_plt_target", np.full(len(ws), np.nan)), float)
     has_target = np.isfinite(target)
     if (has_target & above).any():
@@ -696,9 +737,19 @@ def diagnose(columns, case, points, nu_rot):
     if "torque_limited" in col:
         add("torque_limited", col["torque_limited"], "torque compensation limited at {at} "
             "(control.torque_compensation_limit)")
-    add("k_tau_g_not_applied_by_rosco", col["k_tau_g"] != 0, "k_tau_g is non-zero at {at}: "
-        "ROSCO 2.10 has no generator-torque feedback of platform pitch, so DISCON.IN carries "
-        "it in the FOWT-TUNE EXTRA section (FT_TauG_*) that ROSCO ignores")
+    torque = (col["k_tau_g"] != 0) & above
+    if torque.any() and "zeta_plt_with_k_tau_g" in col:
+        gap = col["zeta_plt_with_k_tau_g"] - col["zeta_plt_coupled"]
+        lost, lost_at = extreme(gap[torque], ws[torque], largest=True)
+        add("k_tau_g_damping_lost", torque, "k_tau_g is non-zero at {at}, but ROSCO 2.10 "
+            "does not run a generator-torque feedback of the platform pitch rate (DISCON.IN "
+            "carries it in the FOWT-TUNE EXTRA section, FT_TauG_*): the file's platform damping "
+            f"is zeta_plt_coupled {np.min(col['zeta_plt_coupled'][torque]):.3g} to "
+            f"{np.max(col['zeta_plt_coupled'][torque]):.3g}, against "
+            f"{np.min(col['zeta_plt_with_k_tau_g'][torque]):.3g} to "
+            f"{np.max(col['zeta_plt_with_k_tau_g'][torque]):.3g} with it (up to "
+            f"{lost:.3g} lost, at {lost_at}; schedule.csv's "
+            "zeta_plt_with_k_tau_g)")
     if case.control.torque_compensation_limit is None and "torque_comp_fraction" in col:
         add("torque_comp_large", col["torque_comp_fraction"] > TORQUE_FRACTION_WARNING,
             "torque compensation asks more than "

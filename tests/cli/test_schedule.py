@@ -445,9 +445,13 @@ def test_m_tau_g_override(tmp_path, default_frame):
     expected = -0.5 * h_t / N_g * table["dTa_dV"].to_numpy()
     np.testing.assert_allclose(frame["k_tau_g"], expected, rtol=1e-14)
     np.testing.assert_array_equal(default_frame["k_tau_g"], 0.0)
-    # k_beta (zeta strategy) is unchanged; the coupled modes are not
+    # k_beta (zeta strategy) is unchanged, and so is the loop ROSCO runs (it has no torque
+    # feedback of the platform pitch rate); the paper's loop and ROSCO's loop with the
+    # paper's k_tau_g are not
     np.testing.assert_array_equal(frame["k_beta"], default_frame["k_beta"])
-    assert not np.allclose(frame["zeta_plt_coupled"], default_frame["zeta_plt_coupled"])
+    np.testing.assert_array_equal(frame["zeta_plt_coupled"], default_frame["zeta_plt_coupled"])
+    assert not np.allclose(frame["zeta_plt_ideal"], default_frame["zeta_plt_ideal"])
+    assert not np.allclose(frame["zeta_plt_with_k_tau_g"], frame["zeta_plt_coupled"])
 
 
 def test_nu_rot_override_changes_the_pi_gains(tmp_path, default_frame):

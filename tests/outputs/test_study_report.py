@@ -61,12 +61,22 @@ def _count(report, label):
     return int(re.search(rf"^- {label}: (\d+)", report, re.M).group(1))
 
 
-def test_report_ranks_the_summary_rows_by_platform_damping(study):
-    out, _ = study
+def _tiers(doc):
+    """0 a clean pass, 1 a pass below the default damping floor, 2 a failing variant."""
+    return {v["id"]: 2 if not v["ok"] else
+            1 if any(f["code"] == "damping_below_default_floor" for f in v["findings"]) else 0
+            for v in doc["variants"]}
+
+
+def test_report_ranks_the_summary_rows_by_gate_then_platform_damping(study):
+    out, doc = study
     report = (out / "report.md").read_text()
     csv = _summary(out)
     rows = _ranking(report)
     expected = csv.sort_values("zeta_plt_coupled_min", ascending=False, kind="stable")
+    tier = _tiers(doc)
+    expected = expected.assign(tier=[tier[v] for v in expected["id"]]).sort_values(
+        "tier", kind="stable")
     assert [r["id"].strip("`") for r in rows] == list(expected["id"])
     assert len(rows) == 4
     assert report.startswith("# Study report: study.yaml")
@@ -108,7 +118,8 @@ def test_gate_counts_and_verdict_agree_with_the_json_and_summary_csv(study):
     for vid in csv.loc[csv["n_unstable"] > 0, "id"]:
         assert gate[vid] == "fail"
     ranked = csv.sort_values("zeta_plt_coupled_min", ascending=False, kind="stable")
-    best = next(v for v in ranked["id"] if ok[v])
+    tier = _tiers(doc)
+    best = min((v for v in ranked["id"] if ok[v]), key=lambda v: tier[v])
     verdict = report.split("## Verdict", 1)[1]
     assert verdict.strip().startswith(f"**`{best}`**")
     assert f"`{best}/DISCON.IN`" in verdict and (out / best / "DISCON.IN").is_file()
@@ -226,3 +237,22 @@ def test_the_figure_needs_exactly_one_varied_numeric_field(tmp_path):
     assert r.exit_code in (0, 1), r.output
     assert "note: --plots: no figure" in r.stderr and not (out / "study_damping.png").exists()
     assert "![" not in (out / "report.md").read_text()
+
+
+def test_a_pass_below_the_default_floor_ranks_below_every_clean_pass():
+    """ranked(): clean passes first, then passes with damping_below_default_floor (a
+    warning: they pass without --strict), then failing and invalid variants; within a tier by
+    zeta_plt_coupled_min, largest first. With --strict the floor warning fails."""
+    from fowt_tune.findings import Finding
+    from fowt_tune.outputs.study_report import ranked
+
+    table = pd.DataFrame({"id": ["a", "b", "c", "d", "e"],
+                          "status": ["ok", "ok", "ok", "ok", "invalid"],
+                          "zeta_plt_coupled_min": [0.04, 0.2, 0.3, 0.1, float("nan")]})
+    floor = Finding("damping_below_default_floor", "", "low", (11.0,))
+    unstable = Finding("unstable", "", "unstable", (11.0,))
+    findings = {"a": [floor], "b": [], "c": [unstable], "d": []}
+    assert list(ranked(table, findings=findings)["id"]) == ["b", "d", "a", "c", "e"]
+    assert list(ranked(table, findings=findings, strict=True)["id"]) == ["b", "d", "c", "a",
+                                                                          "e"]
+    assert list(ranked(table)["id"]) == ["c", "b", "d", "a", "e"]
