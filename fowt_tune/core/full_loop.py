@@ -12,9 +12,10 @@ chain (ROSCO's PA filter, the turbine's actuator, the hold delay) and the torque
     theta'  = omega_f,                     omega_f = S(gen_speed)
     beta_c  = k_P·omega_f + k_I·theta + k_beta·F(nacelle_pitch_rate)
     beta    = P(beta_c)                    (plant input "pitch")
-    tau_g   = k_cp·omega_f + k_tau_g·nacelle_pitch_rate      (plant input "gen_torque")
+    tau_g   = k_cp·omega_f                 (plant input "gen_torque")
 
-:func:`controller` builds it as one state-space block; :func:`close_loop` connects it to a
+(:func:`fowt_tune.core.rosco_loop.controller`: the one controller model, without the
+paper's k_tau_g, which ROSCO does not run); :func:`close_loop` connects it to a
 :class:`~fowt_tune.core.full_plant.FullPlant` (sensors: its outputs ``gen_speed`` and
 ``nacelle_pitch_rate``), with any feedthrough of the plant solved exactly. Closed around the
 2-DOF plant this gives the matrix of :func:`fowt_tune.core.rosco_loop.build_loop` (tested).
@@ -37,93 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .full_plant import GROUPS, MAIN_GROUPS, FullPlant
-
-
-@dataclass
-class Controller:
-    """A state-space controller x' = A·x + B·s, u = C·x + D·s, batched over leading axes.
-
-    Attributes
-    ----------
-    A : numpy.ndarray, shape (..., q, q)
-    B : numpy.ndarray, shape (..., q, 2)
-        Sensors s = (generator-speed perturbation [rad/s], nacelle pitch rate [rad/s]).
-    C : numpy.ndarray, shape (..., 2, q)
-        Commands u = (blade pitch [rad], generator torque [N·m]).
-    D : numpy.ndarray, shape (..., 2, 2)
-    states : tuple of str
-    """
-
-    A: np.ndarray
-    B: np.ndarray
-    C: np.ndarray
-    D: np.ndarray
-    states: tuple
-
-
-def controller(settings, k_P, k_I, k_beta, k_tau_g=0.0, gen_speed=None) -> Controller:
-    """ROSCO's above-rated controller as one state-space block (module docstring).
-
-    Parameters
-    ----------
-    settings : fowt_tune.core.rosco_loop.LoopSettings
-    k_P : array_like
-        Pitch per filtered generator-speed perturbation (= −PC_GS_KP). [s]
-    k_I : array_like
-        Pitch per integrated filtered speed perturbation (= −PC_GS_KI). [-]
-    k_beta : array_like
-        Pitch per filtered nacelle pitch rate (= −Fl_Kp). [s]
-    k_tau_g : array_like
-        Generator torque per raw nacelle pitch rate (not in ROSCO 2.10). [N·m·s/rad]
-    gen_speed : array_like, optional
-        Operating generator speed for VS_ConstPower = 1 (default PC_RefSpd). [rad/s]
-
-    Returns
-    -------
-    Controller
-        Batched over the broadcast shape of the gains.
-    """
-    S, F, P = settings.speed_chain(), settings.floating_chain(), settings.actuator_chain()
-    shape = np.broadcast_shapes(*(np.shape(g) for g in (k_P, k_I, k_beta, k_tau_g)))
-    k_P, k_I, k_beta, k_tau_g = (np.broadcast_to(np.asarray(g, float), shape)
-                                 for g in (k_P, k_I, k_beta, k_tau_g))
-    k_cp = np.zeros(shape)
-    if settings.VS_ConstPower == 1:
-        om = np.asarray(settings.PC_RefSpd if gen_speed is None else gen_speed, float)
-        k_cp = np.broadcast_to(-settings.VS_RtPwr / (settings.VS_GenEff / 100.0) / om**2,
-                               shape)
-    names = ("theta",) + S.names + F.names + P.names
-    q = len(names)
-    i_s, i_f, i_p = 1, 1 + S.n, 1 + S.n + F.n
-    # omega_f = wf_x·x + wf_s·s ; rate_f = q_x·x + q_s·s
-    wf_x = np.zeros(q)
-    wf_x[i_s:i_f] = S.c
-    wf_s = np.array([S.d, 0.0])
-    qf_x = np.zeros(q)
-    qf_x[i_f:i_p] = F.c
-    qf_s = np.array([0.0, F.d])
-    e_theta = np.eye(q)[0]
-    bc_x = (k_P[..., None] * wf_x + k_I[..., None] * e_theta + k_beta[..., None] * qf_x)
-    bc_s = k_P[..., None] * wf_s + k_beta[..., None] * qf_s
-    A = np.zeros(shape + (q, q))
-    B = np.zeros(shape + (q, 2))
-    A[..., 0, :] = wf_x
-    B[..., 0, :] = wf_s
-    A[..., i_s:i_f, i_s:i_f] = S.a
-    B[..., i_s:i_f, 0] = S.b
-    A[..., i_f:i_p, i_f:i_p] = F.a
-    B[..., i_f:i_p, 1] = F.b
-    A[..., i_p:, i_p:] += P.a
-    A[..., i_p:, :] += P.b[:, None] * bc_x[..., None, :]
-    B[..., i_p:, :] += P.b[:, None] * bc_s[..., None, :]
-    C = np.zeros(shape + (2, q))
-    D = np.zeros(shape + (2, 2))
-    C[..., 0, :] = P.d * bc_x
-    C[..., 0, i_p:] += P.c
-    D[..., 0, :] = P.d * bc_s
-    C[..., 1, :] = k_cp[..., None] * wf_x
-    D[..., 1, :] = k_cp[..., None] * wf_s + k_tau_g[..., None] * np.array([0.0, 1.0])
-    return Controller(A=A, B=B, C=C, D=D, states=names)
+from .rosco_loop import Controller
 
 
 @dataclass

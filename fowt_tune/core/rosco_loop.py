@@ -354,7 +354,7 @@ class LoopSettings:
 
         Parameters
         ----------
-        values : mapping or fowt_tune.rosco.reader.DisconFile
+        values : mapping or fowt_tune.readers.discon.DisconFile
             Anything with ``.get(name, default)`` returning ROSCO's values.
         actuator_bandwidth : float, optional
             The turbine's own first-order actuator. [rad/s]
@@ -594,7 +594,7 @@ def controller_from_discon(values, pitch, wind_speed, gen_speed=None, *,
 
     Parameters
     ----------
-    values : mapping or fowt_tune.rosco.reader.DisconFile
+    values : mapping or fowt_tune.readers.discon.DisconFile
     pitch : array_like
         Steady blade pitch of each point (PC_GS_KP/KI are scheduled on it). [rad]
     wind_speed : array_like
@@ -945,7 +945,7 @@ def scheduled_gains(values, pitch, wind_speed):
 
     Parameters
     ----------
-    values : mapping or fowt_tune.rosco.reader.DisconFile
+    values : mapping or fowt_tune.readers.discon.DisconFile
     pitch : array_like
         Steady blade pitch. [rad]
     wind_speed : array_like
@@ -974,7 +974,7 @@ def floating_mode(values) -> int:
 
     Parameters
     ----------
-    values : mapping or fowt_tune.rosco.reader.DisconFile
+    values : mapping or fowt_tune.readers.discon.DisconFile
 
     Returns
     -------
@@ -994,7 +994,7 @@ def gains_from_discon(values, pitch, wind_speed, hub_height=None):
 
     Parameters
     ----------
-    values : mapping or fowt_tune.rosco.reader.DisconFile
+    values : mapping or fowt_tune.readers.discon.DisconFile
     pitch : array_like
         Steady blade pitch. [rad]
     wind_speed : array_like

@@ -33,9 +33,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core import spectra
-from ..core.full_loop import close_loop, controller, frequency_response, loop_modes
+from ..core.full_loop import close_loop, frequency_response, loop_modes
 from ..core.full_plant import MAIN_GROUPS, FullPlant
-from ..core.rosco_loop import LoopSettings, gains_from_discon
+from ..core.rosco_loop import Controller, LoopSettings, controller, gains_from_discon
 
 #: Duration of the statistics (the campaign's 100–700 s window) and the DEL reference
 #: frequency. [s], [Hz]
@@ -241,8 +241,6 @@ def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=
     ctrls = [controller(s, *g, gen_speed=plant.op.get("gen_speed")) for s, g in
              zip(settings, gains)]
     if len({c.A.shape[-1] for c in ctrls}) == 1 and len({c.states for c in ctrls}) == 1:
-        from ..core.full_loop import Controller
-
         ctrl = Controller(A=np.stack([c.A for c in ctrls]), B=np.stack([c.B for c in ctrls]),
                           C=np.stack([c.C for c in ctrls]), D=np.stack([c.D for c in ctrls]),
                           states=ctrls[0].states)

@@ -17,7 +17,7 @@ from fowt_tune.core.plant import Plant
 from fowt_tune.core.rosco_loop import (LoopSettings, build_loop, controller,
                                        controller_from_discon, gains_from_discon,
                                        scheduled_gains)
-from fowt_tune.rosco.reader import read_discon
+from fowt_tune.readers.discon import read_discon
 
 ROOT = Path(__file__).resolve().parents[2]
 SHIPPED = ROOT / "tests" / "data" / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN"
@@ -82,7 +82,6 @@ def test_controller_matches_roscos_linear_control_model():
     second-order floating low-pass, its fixed 100 rad/s actuator, no high-pass or notches)
     and our controller with the same blocks give the same pitch per generator speed [rpm]
     and per nacelle rotational acceleration [deg/s²] at six frequencies."""
-    pytest.importorskip("rosco")
     from rosco.toolbox.linear.linear_models import LinearControlModel
 
     v = _values(F_FlHighPassFreq=0.0, F_TwrTopNotch_N=0, F_GenSpdNotch_N=0, PA_Mode=2,

@@ -8,13 +8,12 @@ import math
 import numpy as np
 import pytest
 
-from fowt_tune.core.full_loop import (close_loop, controller, frequency_response,
-                                      greedy_assignment, loop_modes)
+from fowt_tune.core.full_loop import close_loop, frequency_response, greedy_assignment, loop_modes
 from fowt_tune.core.full_plant import (GROUPS, FullPlant, modal_truncation,
                                        real_modal_form, stack, structural_core)
 from fowt_tune.core.model import state_matrices
 from fowt_tune.core.plant import Plant
-from fowt_tune.core.rosco_loop import LoopSettings, build_loop
+from fowt_tune.core.rosco_loop import LoopSettings, build_loop, controller
 
 
 def _two_dof():
@@ -72,11 +71,10 @@ def test_controller_around_the_2dof_plant_is_the_2dof_loop(name):
     # one controller model: closing it around the 2-DOF plant gives build_loop's eigenvalues
     settings = SETTINGS[name]
     plant = _two_dof()
-    k_P, k_I, k_beta, k_tau_g = (np.array([0.6, 0.3, 0.2]), np.array([0.08, 0.06, 0.05]),
-                                 np.array([9.0, 9.2, 7.0]), np.array([0.0, 1e6, 0.0]))
-    ref = build_loop(plant, k_P, k_I, k_beta, k_tau_g, settings=settings,
-                     gen_speed=np.full(3, 0.7917))
-    loop = close_loop(_as_full(plant), controller(settings, k_P, k_I, k_beta, k_tau_g,
+    k_P, k_I, k_beta = (np.array([0.6, 0.3, 0.2]), np.array([0.08, 0.06, 0.05]),
+                        np.array([9.0, 9.2, 7.0]))
+    ref = build_loop(plant, k_P, k_I, k_beta, settings=settings, gen_speed=np.full(3, 0.7917))
+    loop = close_loop(_as_full(plant), controller(settings, k_P, k_I, k_beta,
                                                   gen_speed=np.full(3, 0.7917)))
     for a, b in zip(np.linalg.eigvals(ref.A), np.linalg.eigvals(loop.A)):
         np.testing.assert_allclose(np.sort_complex(a), np.sort_complex(b), rtol=1e-9,

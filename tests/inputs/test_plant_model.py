@@ -12,9 +12,9 @@ import pytest
 
 import rosco  # noqa: F401,E402  (a test dependency: the .lin files and ROSCO's MBC3)
 
-from fowt_tune.core.full_loop import close_loop, controller, loop_modes  # noqa: E402
+from fowt_tune.core.full_loop import close_loop, loop_modes  # noqa: E402
 from fowt_tune.core.full_plant import MAIN_GROUPS  # noqa: E402
-from fowt_tune.core.rosco_loop import LoopSettings, gains_from_discon  # noqa: E402
+from fowt_tune.core.rosco_loop import LoopSettings, controller, gains_from_discon  # noqa: E402
 from fowt_tune.inputs.errors import InputError  # noqa: E402
 from fowt_tune.inputs.plant_model import (plant_from_lin, point_model,  # noqa: E402
                                           read_plant_model, tower_top_slopes,

@@ -34,7 +34,7 @@ def test_roscos_shipped_file_is_stable_with_its_damping_below_the_default_floor(
     warning where its damping (the check's own table) is below 0.05, naming the lowest; exit
     0. With --zeta-plt-floor 0.05 the same points are an error (exit 1); without --case the
     flag is refused (exit 2)."""
-    from fowt_tune.rosco.reader import read_discon
+    from fowt_tune.readers.discon import read_discon
     from fowt_tune.rosco.verify import verify_discon
 
     res = run("check", ROSCO_SHIPPED_DISCON, "--case", EXAMPLE_CASE, "--format", "json")
