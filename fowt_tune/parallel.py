@@ -282,8 +282,12 @@ class TaskPool:
             if self.address:
                 self._client = Client(self.address)
             else:
+                import logging
+
+                # (a task's failure comes back through its result, not the workers' log)
                 self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
-                                             processes=True, dashboard_address=None)
+                                             processes=True, dashboard_address=None,
+                                             silence_logs=logging.CRITICAL)
                 self._client = Client(self._cluster)
         elif self.backend == "processes":
             from concurrent.futures import ProcessPoolExecutor
@@ -292,10 +296,22 @@ class TaskPool:
         return self
 
     def __exit__(self, *exc):
-        if self._client is not None:
-            self._client.close()
-        if self._cluster is not None:
-            self._cluster.close()
+        import logging
+
+        # the embedded cluster's workers log their lost heartbeat while it shuts down (a
+        # loaded machine): the shutdown is ours and complete, so it is not the user's news
+        quiet = [logging.getLogger(n) for n in ("distributed", "tornado")]
+        levels = [q.level for q in quiet]
+        for q in quiet:
+            q.setLevel(logging.CRITICAL)
+        try:
+            if self._client is not None:
+                self._client.close()
+            if self._cluster is not None:
+                self._cluster.close()
+        finally:
+            for q, level in zip(quiet, levels):
+                q.setLevel(level)
         if self._pool is not None:
             self._pool.shutdown()
         self._client = self._cluster = self._pool = None
