@@ -23,10 +23,20 @@ from .core import responses as R
 from .core.model import Gains
 from .core.plant import Plant
 
+
+
+def _completion() -> dict:
+    import json
+    from pathlib import Path
+
+    data = json.loads((Path(__file__).with_name("paper_completion.json")).read_text())
+    return {k: float(v) for k, v in data.items() if not k.startswith("_")}
+
+
 #: Platform and turbine values completing the paper's NMPZ parameter sets, which print only
-#: the six aerodynamic derivatives: IEA-15-240-RWT on VolturnUS-S, docs/method.md §8.
-PAPER_COMPLETION = dict(J_r=3.12456e8, N_g=1.0, h_t=150.0, J_t=5.634e10, D_t=0.0,
-                        K_t=2.751e9, dTaw_dw=1.0)
+#: the six aerodynamic derivatives: IEA-15-240-RWT on VolturnUS-S, docs/method.md §8 (example
+#: data, in ``paper_completion.json`` beside this module).
+PAPER_COMPLETION = _completion()
 
 #: The paper's printed NMPZ parameter sets (tables tab:nmpz1, tab:nmpz2, tab:nmpz_concl;
 #: also tests/data/paper_nmpz_cases.csv), in the paper's kN units:

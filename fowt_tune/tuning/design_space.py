@@ -153,7 +153,10 @@ class DesignSpace:
         omega, zeta = self._template_pi(template)
         values.update({f"pi_omega_{i}": w for i, w in enumerate(omega)})
         values.update({f"pi_zeta_{i}": z for i, z in enumerate(zeta)})
-        corner = np.atleast_1d(np.asarray(g("F_FlCornerFreq", [0.213, 1.0]), float))
+        # without the template's filter, ROSCO's toolbox's: second order at the platform
+        # frequency, damping 1
+        nu_plt = float(np.nanmean(np.asarray(self.plant.nu_plt, float)))
+        corner = np.atleast_1d(np.asarray(g("F_FlCornerFreq", [nu_plt, 1.0]), float))
         values.update(fl_corner=float(corner[0]),
                       fl_damping=float(corner[1]) if len(corner) > 1 else 1.0,
                       fl_highpass=float(g("F_FlHighPassFreq", 0.01042) or 0.01042),
