@@ -3,19 +3,19 @@
 
 Measures `tune` on the bundled IEA-15 example for each k_beta strategy, the batched
 analysis over many design variants (operating points × variants in one numpy call), and
-``fowt-tune schedule`` end to end as a process (median of N runs, target <= 0.40 s) beside
-ROSCO's toolbox (``tune_controller`` + ``write_DISCON``) as a process on the same case. The
-process median is taken for the console script (when installed beside this Python) and for
-``python -m fowt_tune``, next to ``python -c "import numpy"`` as the floor no numpy program
-goes below. ``--startup`` measures only those processes. ``--plots`` measures the figures
-(issue 17, targets <= 1.5 s each on the example): ``schedule --plots`` and ``plot OUTDIR`` as
-processes, beside ``schedule`` without figures and the import of numpy and matplotlib's
+``fowt-tune schedule`` end to end as a process (median of N interleaved runs) beside
+``python -c "import numpy"``, the floor no numpy program goes below: the target is
+:data:`FLOOR_RATIO` times that floor (issue 30; the absolute start-up targets of issues 15
+and 17 are retired), and beside ROSCO's toolbox (``tune_controller`` + ``write_DISCON``) as
+a process on the same case. The process median is taken for the console script (when
+installed beside this Python) and for ``python -m fowt_tune``. ``--startup`` measures only
+those processes. ``--plots`` measures the figures: ``schedule --plots`` and ``plot OUTDIR``
+as processes, beside ``schedule`` without figures and the import of numpy and matplotlib's
 classes as the commands import them (their floor), and the five figures drawn with their data
-ready, in one process (one Agg figure reused) and shared between forked processes (the
-default on Linux, one per core). ``--lin`` measures the example tuned from the ``rosco``
-wheel's 240 IEA-15 ``.lin`` files: reading them serially and in forked chunks, and
-``schedule`` on a case that names them. The machine's load average is printed with the timings:
-they mean little on a busy machine; the child's CPU time is printed too.
+ready. ``--lin`` measures the example tuned from the ``rosco`` wheel's 240 IEA-15 ``.lin``
+files: reading them, and ``schedule`` on a case that names them. The machine's load average
+is printed with the timings: they mean little on a busy machine; the child's CPU time is
+printed too.
 """
 
 from __future__ import annotations
@@ -39,6 +39,9 @@ from fowt_tune.tuning.schedule import tune
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE = ROOT / "examples" / "iea15_volturnus" / "case.yaml"
+#: ``fowt-tune schedule`` of the example, end to end, within this many times the median of
+#: ``python -c "import numpy"`` run interleaved with it. [-]
+FLOOR_RATIO = 3.0
 
 
 def best_of(func, repeat=5):
@@ -117,7 +120,8 @@ def startup(runs):
     floor = statistics.median(next(iter(walls.values())))
     for name in commands:
         wall = statistics.median(walls[name])
-        target = "" if name.startswith("floor") else ", target <= 0.40 s"
+        met = "met" if wall <= FLOOR_RATIO * floor else "MISSED"
+        target = "" if name.startswith("floor") else f", target <= {FLOOR_RATIO:g}x: {met}"
         print(f"{name}: median {wall:.3f} s (CPU {statistics.median(cpus[name]):.3f} s, "
               f"{wall / floor:.2f}x the floor{target}) of {runs} interleaved runs; "
               f"load average {os.getloadavg()[0]:.1f}")
@@ -133,18 +137,16 @@ def figures(runs):
     with tempfile.TemporaryDirectory() as tmp:
         files = tuning_files(result, Path(tmp))
         data = plots.result_figure_data(result, files, Path(tmp))
-        plots.write_plots(data, tmp, force=True, jobs=1)  # imports and caches warm
-        for jobs, how in ((1, "in this process, one reused Agg figure"),
-                          (None, "shared between forked processes, one per core")):
-            draw, draw_cpu = [], []
-            for _ in range(runs):
-                start, cpu_start = time.perf_counter(), time.process_time()
-                plots.write_plots(data, tmp, force=True, jobs=jobs)
-                draw.append(time.perf_counter() - start)
-                draw_cpu.append(time.process_time() - cpu_start)
-            print(f"five figures, data ready ({how}): median {statistics.median(draw):.3f} s "
-                  f"(CPU here {statistics.median(draw_cpu):.3f} s) of {runs} runs; load "
-                  f"average {os.getloadavg()[0]:.1f}")
+        plots.write_plots(data, tmp, force=True)  # imports and caches warm
+        draw, draw_cpu = [], []
+        for _ in range(runs):
+            start, cpu_start = time.perf_counter(), time.process_time()
+            plots.write_plots(data, tmp, force=True)
+            draw.append(time.perf_counter() - start)
+            draw_cpu.append(time.process_time() - cpu_start)
+        print(f"five figures, data ready (one reused Agg figure): median "
+              f"{statistics.median(draw):.3f} s (CPU {statistics.median(draw_cpu):.3f} s) of "
+              f"{runs} runs; load average {os.getloadavg()[0]:.1f}")
     console = Path(sys.executable).with_name("fowt-tune")
     exe = [str(console)] if console.exists() else [sys.executable, "-m", "fowt_tune"]
     cpu = []
@@ -160,14 +162,14 @@ def figures(runs):
           f"load average {os.getloadavg()[0]:.1f}")
     with_plots = median_process(exe + base + ["--plots"], runs, cpu)
     print(f"fowt-tune schedule --plots: median {with_plots:.3f} s (CPU {cpu[-1]:.3f} s) "
-          f"(target <= 1.5 s; figures add {with_plots - plain:.3f} s); load average "
+          f"(figures add {with_plots - plain:.3f} s); load average "
           f"{os.getloadavg()[0]:.1f}")
     with tempfile.TemporaryDirectory() as tmp:
         subprocess.run(exe + ["schedule", str(CASE), "-o", tmp, "--force", "-q"], check=True,
                        capture_output=True, cwd=ROOT)
         t = median_process(exe + ["plot", tmp, "--case", str(CASE), "--force"], runs, cpu)
         print(f"fowt-tune plot OUTDIR --case CASE: median {t:.3f} s (CPU {cpu[-1]:.3f} s) of "
-              f"{runs} runs (target <= 1.5 s); load average {os.getloadavg()[0]:.1f}")
+              f"{runs} runs; load average {os.getloadavg()[0]:.1f}")
         t = median_process(exe + ["plot", tmp, "--force"], runs, cpu)
         print(f"fowt-tune plot OUTDIR (case from the DISCON.IN header): median {t:.3f} s "
               f"(CPU {cpu[-1]:.3f} s)")
@@ -175,12 +177,11 @@ def figures(runs):
 
 def linearizations(runs):
     """Print the medians [s] of the example tuned from ROSCO 2.10.6's 240 IEA-15 ``.lin``
-    files (the ``rosco`` wheel's examples): reading them in process, serially and in forked
-    chunks, and ``fowt-tune schedule`` as a process on a case that names them."""
+    files (the ``rosco`` wheel's examples): reading them, and ``fowt-tune schedule`` as a
+    process on a case that names them."""
     import importlib.util
 
     from fowt_tune.inputs.lin_sensitivities import operating_points_from_lin
-    from fowt_tune.parallel import default_workers
 
     spec = importlib.util.find_spec("rosco")
     folder = None if spec is None else (Path(spec.origin).resolve().parents[1] / "Examples"
@@ -190,11 +191,9 @@ def linearizations(runs):
         print("rosco not installed (or without its examples): no .lin benchmark")
         return
     files = sorted(folder.glob("*.lin"))
-    for jobs in (1, None):
-        t = best_of(lambda: operating_points_from_lin(files, jobs=jobs), max(1, runs // 3))
-        how = "serially" if jobs == 1 else f"in {default_workers()} processes"
-        print(f"read {len(files)} .lin files {how}: best {t:.2f} s ({t / len(files) * 1e3:.1f} "
-              f"ms per file); load average {os.getloadavg()[0]:.1f}")
+    t = best_of(lambda: operating_points_from_lin(files), max(1, runs // 3))
+    print(f"read {len(files)} .lin files: best {t:.2f} s ({t / len(files) * 1e3:.1f} ms per "
+          f"file); load average {os.getloadavg()[0]:.1f}")
     text = CASE.read_text()
     text = text.replace("sensitivities: openfast_linearization_sensitivities.csv",
                         f'openfast_lin: "{folder}/*.lin"')

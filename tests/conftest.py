@@ -71,23 +71,3 @@ def example_result():
     from fowt_tune.tuning.schedule import tune
 
     return tune(load_case(EXAMPLE_CASE))
-
-
-@pytest.fixture
-def forks(monkeypatch):
-    """The pids of the children fowt_tune.parallel forks during the test (a list)."""
-    import os
-
-    from fowt_tune import parallel
-
-    pids = []
-    real_fork = os.fork
-
-    def counting_fork():
-        pid = real_fork()
-        if pid:
-            pids.append(pid)
-        return pid
-
-    monkeypatch.setattr(parallel.os, "fork", counting_fork)
-    return pids

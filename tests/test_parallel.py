@@ -4,9 +4,6 @@ give the same results in task order; failures are recorded; finished tasks are r
 from __future__ import annotations
 
 import math
-import os
-import threading
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -114,93 +111,6 @@ def test_resume_skips_finished_tasks(tmp_path, serial):
 def test_duplicate_keys_rejected():
     with pytest.raises(ValueError, match="unique"):
         map_tasks(damped_peak, TASKS[:2], keys=["a", "a"], backend="serial")
-
-
-# --------------------------------------------------------------------------- run_forked
-
-
-def _write(path, text):
-    def call():
-        Path(path).write_text(text + f" {os.getpid()}")
-    return call
-
-
-def _fail(exc):
-    def call():
-        raise exc
-    return call
-
-
-def test_forked_calls_all_run_and_in_other_processes(tmp_path):
-    from fowt_tune.parallel import can_fork, run_forked
-
-    files = [tmp_path / f"{i}.txt" for i in range(3)]
-    run_forked([_write(f, f"call {i}") for i, f in enumerate(files)])
-    pids = set()
-    for i, f in enumerate(files):
-        text, pid = f.read_text().rsplit(" ", 1)
-        assert text == f"call {i}"
-        pids.add(int(pid))
-    assert (int(files[0].read_text().split()[-1]) == os.getpid())  # the first runs here
-    assert len(pids) == (3 if can_fork() else 1)
-    run_forked([_write(f, "serial") for f in files], jobs=1)
-    assert {f.read_text().split()[-1] for f in files} == {str(os.getpid())}
-
-
-def test_forked_calls_return_their_values_in_call_order():
-    from fowt_tune.parallel import can_fork, run_forked
-
-    def value(i):
-        return lambda: (i, os.getpid(), np.arange(i, dtype=float) ** 2)
-
-    got = run_forked([value(i) for i in range(3)])
-    assert [v[0] for v in got] == [0, 1, 2]
-    for i, (_, _, squares) in enumerate(got):
-        np.testing.assert_array_equal(squares, np.arange(i) ** 2.0)
-    assert got[0][1] == os.getpid()
-    assert len({v[1] for v in got}) == (3 if can_fork() else 1)
-    assert [v[0] for v in run_forked([value(i) for i in range(3)], jobs=1)] == [0, 1, 2]
-    # a child whose value does not pickle: pickle's own error, with the child's traceback
-    if can_fork():
-        with pytest.raises(Exception, match="lock") as info:
-            run_forked([value(0), lambda: threading.Lock()])
-        assert "Traceback" in str(info.value.__cause__)
-
-
-def test_a_forked_failure_is_raised_here_after_the_others_finish(tmp_path):
-    from fowt_tune.inputs.errors import InputError
-    from fowt_tune.parallel import ChildTraceback, can_fork, run_forked
-
-    done = tmp_path / "done.txt"
-    with pytest.raises(InputError, match=r"case.yaml, line 3: bad value") as info:
-        run_forked([_write(done, "ok"), _fail(InputError("bad value", path="case.yaml", line=3))])
-    assert done.read_text().startswith("ok")
-    if can_fork():
-        assert isinstance(info.value.__cause__, ChildTraceback)
-        assert "InputError" in str(info.value.__cause__)
-    # a bug keeps its type; the first failure in call order wins
-    with pytest.raises(ZeroDivisionError):
-        run_forked([_write(done, "ok"), _fail(ZeroDivisionError("x")), _fail(KeyError("y"))])
-    # an exception that does not pickle: its traceback, as a RuntimeError
-    if can_fork():
-        with pytest.raises(RuntimeError, match="Unpicklable: held a lock"):
-            run_forked([_write(done, "ok"), _fail(Unpicklable("held a lock"))])
-    # a child that dies without a word
-    if can_fork():
-        with pytest.raises(RuntimeError, match="status 3"):
-            run_forked([_write(done, "ok"), lambda: os._exit(3)])
-    # the parent's own failure, after its children have been reaped
-    with pytest.raises(ValueError, match="here"):
-        run_forked([_fail(ValueError("here")), _write(done, "late")])
-    assert done.read_text().startswith("late")
-
-
-class Unpicklable(Exception):
-    """An exception that holds what pickle refuses (a lock)."""
-
-    def __init__(self, message):
-        super().__init__(message)
-        self.lock = threading.Lock()
 
 
 def _square(x):

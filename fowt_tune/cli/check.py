@@ -191,7 +191,7 @@ def check(discon_files, run_rosco_, cp_file, wind_speed, steps, case_file, chang
             case = load_case(case_file, None if zeta_plt_floor is None else
                              {"control.zeta_plt_floor": zeta_plt_floor})
             try:  # once for every file (a case of .lin files is read on every core)
-                inputs = analysis_inputs(case, jobs=None)
+                inputs = analysis_inputs(case)
             except InputError:
                 pass  # each file's gate reports it, as without a shared build
         results = [(f, *_check_one(f, run_rosco_=run_rosco_, cp_file=cp_file,

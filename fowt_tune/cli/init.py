@@ -141,7 +141,7 @@ def init(rosco_yaml, output, lin_globs, no_lin, force, quiet, fmt):
             files = _default_lin_files(rosco.fst)
         if files:
             with shown.bar(len(files), f"{len(files)} .lin files") as advance:
-                check = linearization_check(rosco.model, files, jobs=None, progress=advance)
+                check = linearization_check(rosco.model, files, progress=advance)
     text = render_case(rosco, output, check)
     output.parent.mkdir(parents=True, exist_ok=True)
     write_atomic(output, text)

@@ -6,7 +6,6 @@ starts fast.
 
 from __future__ import annotations
 
-import functools
 import sys
 from pathlib import Path
 
@@ -121,30 +120,21 @@ def schedule(case_file, outdir, template, perf_file, force, plots, report_format
         for note in case.notes:
             click.echo(note if note.startswith("warning [") else f"note: {note}", err=True)
 
-    def tuned(jobs, points=None):
-        result = tune(case, points, template=_template_values(template), jobs=jobs)
+    def tuned():
+        result = tune(case, template=_template_values(template))
         return result, tuning_files(result, outdir, template=template, force_template=force,
                                     perf_file=perf_file)
 
     figure_data = None
     if plots:
         from ..outputs.plots import compute_responses, require_matplotlib, result_figure_data
-        from ..parallel import run_forked
-        from ..tuning.inputs import load_operating_points
 
-        def tuned_with_figure_data():
-            # .lin files are read in parallel (reading them outlasts matplotlib's import),
-            # the filter search is not: it would share the cores with that import
-            result, files = tuned(jobs=1, points=load_operating_points(case, jobs=None))
-            # drawn from the files about to be written, as `fowt-tune plot OUTDIR` draws them
-            return result, files, compute_responses(result_figure_data(result, files, outdir))
-
-        # matplotlib imports here while a forked child tunes, renders the files and computes
-        # what the figures show (the tuning is the same in one process or several)
-        _, (result, files, figure_data) = run_forked(
-            [functools.partial(require_matplotlib, docstrings=False), tuned_with_figure_data])
+        require_matplotlib(docstrings=False)  # a missing extra is reported before any work
+        result, files = tuned()
+        # drawn from the files about to be written, as `fowt-tune plot OUTDIR` draws them
+        figure_data = compute_responses(result_figure_data(result, files, outdir))
     else:
-        result, files = tuned(jobs=None)
+        result, files = tuned()
     if parquet:
         from ..outputs.tables import schedule_parquet
 
@@ -221,7 +211,7 @@ def regenerate(list_file, check_only, force, quiet, fmt):
     from ..outputs.files import write_outputs
     from ..outputs.regenerate import load_list, render_entry, stale_differences
 
-    rendered = [(entry, render_entry(entry, jobs=None)) for entry in load_list(list_file)]
+    rendered = [(entry, render_entry(entry)) for entry in load_list(list_file)]
     found = [d for _, files in rendered for d in stale_differences(files)]
     stale = [d.path for d in found]
     result(check=check_only, stale=[str(p) for p in stale],

@@ -49,7 +49,7 @@ def plant(lin_files, openfast_lin, model, tolerance, output, force, quiet, fmt):
     tol = TOLERANCE if tolerance is None else tolerance
     if not 0.0 <= tol < 1.0:
         raise InputError(f"--tolerance must be in [0, 1), got {tol!r}")
-    full = plant_from_lin(files, tower_slopes=slopes, tolerance=tol, jobs=None,
+    full = plant_from_lin(files, tower_slopes=slopes, tolerance=tol,
                           source=f"{len(files)} OpenFAST linearization files"
                                  f"{', model ' + Path(model).name if model else ''}")
     prov = provenance()

@@ -67,14 +67,11 @@ def plot(outdir, case_file, reference_file, report_format, force, quiet, fmt, **
     header names) gives only the plant at schedule.csv's operating points; without a case
     only the gain-schedule and damping figures are drawn.
     """
-    import functools
-
     from ..inputs.errors import InputError
     from ..outputs.files import write_atomic
     from ..outputs.plots import (compute_responses, figure_data, plots_markdown,
                                  read_schedule_csv, replace_figures_section, require_matplotlib,
                                  write_plots)
-    from ..parallel import run_forked
     from ..readers.discon import read_discon
 
     given = [k.replace("_", "-") for k, v in overrides.items() if v is not None]
@@ -100,12 +97,8 @@ def plot(outdir, case_file, reference_file, report_format, force, quiet, fmt, **
         data = figure_data(frame, discon, case, reference=reference)
         return case, note, compute_responses(data)
 
-    # matplotlib is imported here while a forked child reads the folder and computes what the
-    # figures show, root loci and Bodes included (independent, and each a good part of the
-    # command's time); a missing matplotlib is reported first, as before. The child prints
-    # nothing: its note comes back.
-    _, (case, note, data) = run_forked([functools.partial(require_matplotlib,
-                                                          docstrings=False), folder_data])
+    require_matplotlib(docstrings=False)  # a missing extra is reported before any work
+    case, note, data = folder_data()
     if note is not None:
         click.echo(note, err=True)
     if case is None:
@@ -283,7 +276,7 @@ def _case_step(case_file, wind, duration, t_step, dt, amp, out_csv, out_png, loo
     from ..paper import paper_claims, step_facts
     from ..tuning.schedule import tune
 
-    result = tune(load_case(case_file), jobs=None)
+    result = tune(load_case(case_file))
     f = result.columns  # numpy columns: no pandas for one operating point
     i = R.nearest_point(f["wind_speed"], wind)
     w = float(f["wind_speed"][i])

@@ -56,7 +56,7 @@ def sensitivities(case_file, more_lin, cp_surface, openfast_lin, output, force, 
     with progress_for(quiet).bar(len(lin_files), f"{len(lin_files)} .lin files") as advance:
         points = points_from_case(case, cp_surface=cp_surface,
                                   openfast_lin=lin_files or openfast_lin or None,
-                                  wind_speeds=wind_speeds, jobs=None, progress=advance)
+                                  wind_speeds=wind_speeds, progress=advance)
     stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     comments = [f"fowt-tune sensitivities, {stamp}", f"case: {case_file}",
                 f"source: {points.source}"]

@@ -119,7 +119,7 @@ def _point_of(lin: LinFile) -> _Point:
     return _Point(float(wind), float(rotor), float(pitch), values, path)
 
 
-def operating_points_from_lin(paths, source: str = "", *, jobs=1,
+def operating_points_from_lin(paths, source: str = "", *,
                               progress=None) -> OperatingPoints:
     """Aerodynamic sensitivities from OpenFAST linearization files.
 
@@ -133,10 +133,6 @@ def operating_points_from_lin(paths, source: str = "", *, jobs=1,
         The ``*.lin`` files (globs already expanded).
     source : str
         Provenance text (default: a summary of the files).
-    jobs : int, optional
-        Processes reading the files at once (Linux; None: one per core;
-        :func:`map_lin_files`). The points, and the error for a bad file, are the same for
-        every value.
     progress : callable, optional
         ``progress(n)`` as files are read (:func:`map_lin_files`).
 
@@ -160,7 +156,7 @@ def operating_points_from_lin(paths, source: str = "", *, jobs=1,
         raise InputError("no OpenFAST linearization files given")
     groups = {}
     ordered = sorted(paths, key=str)
-    for path, point in zip(ordered, map_lin_files(_point_of, ordered, jobs=jobs,
+    for path, point in zip(ordered, map_lin_files(_point_of, ordered,
                                                  progress=progress)):
         groups.setdefault(run_key(path), []).append(point)
     points = [_average(group) for group in groups.values()]

@@ -731,7 +731,7 @@ def _pitch_frequency(lin):
     return wind, platform_pitch_mode(lin)[0]
 
 
-def linearization_check(model: OpenFASTModel, lin_files, *, jobs=1,
+def linearization_check(model: OpenFASTModel, lin_files, *,
                         progress=None) -> LinearizationCheck:
     """Compare the derived platform parameters with OpenFAST's linearization of the model.
 
@@ -741,9 +741,6 @@ def linearization_check(model: OpenFASTModel, lin_files, *, jobs=1,
         From :func:`read_openfast_model`.
     lin_files : iterable of Path
         ``<root>.<k>.lin`` files; the first azimuth of each run is used.
-    jobs : int, optional
-        Processes reading the files at once (None: one per core;
-        :func:`fowt_tune.readers.openfast_lin.map_lin_files`).
     progress : callable, optional
         ``progress(n)`` as files are read, ``len(lin_files)`` in all (the first azimuth's
         file of a run counts for the run's files).
@@ -771,7 +768,7 @@ def linearization_check(model: OpenFASTModel, lin_files, *, jobs=1,
             done[1] += step
             progress(step)
 
-    winds, freqs = np.array(map_lin_files(_pitch_frequency, list(runs.values()), jobs=jobs,
+    winds, freqs = np.array(map_lin_files(_pitch_frequency, list(runs.values()),
                                            progress=read if progress else None)).T
     if progress is not None and done[1] < len(files):
         progress(len(files) - done[1])

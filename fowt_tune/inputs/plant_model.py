@@ -268,8 +268,7 @@ def _nacelle_rate_row(xd, slopes, path):
     return row
 
 
-def plant_from_lin(paths, *, tower_slopes=None, tolerance=TOLERANCE, jobs=1,
-                   source="") -> FullPlant:
+def plant_from_lin(paths, *, tower_slopes=None, tolerance=TOLERANCE, source="") -> FullPlant:
     """The full-order plant of every operating point in a set of ``.lin`` files.
 
     Parameters
@@ -280,8 +279,6 @@ def plant_from_lin(paths, *, tower_slopes=None, tolerance=TOLERANCE, jobs=1,
         :func:`tower_top_slopes` (for files without NcIMURVys).
     tolerance : float
         Modal-truncation tolerance. [-]
-    jobs : int or None
-        Processes that convert points in parallel (forked); None: one per core.
     source : str
         Recorded in the model.
 
@@ -295,18 +292,10 @@ def plant_from_lin(paths, *, tower_slopes=None, tolerance=TOLERANCE, jobs=1,
     InputError
         No files, or a file the conversion cannot use.
     """
-    from ..parallel import default_workers, run_chunked
-
     groups = _run_groups(paths)
     if not groups:
         raise InputError("no OpenFAST linearization files given")
-
-    def convert(chunk):
-        return [point_model(g, tower_slopes=tower_slopes, tolerance=tolerance)
-                for g in chunk]
-
-    jobs = min(default_workers() if jobs is None else int(jobs), len(groups))
-    points = run_chunked(convert, groups, jobs, jobs=jobs) if jobs > 1 else convert(groups)
+    points = [point_model(g, tower_slopes=tower_slopes, tolerance=tolerance) for g in groups]
     points = sorted(points, key=lambda p: p["wind_speed"])
     outputs = points[0]["outputs"]
     for p, g in zip(points, groups):

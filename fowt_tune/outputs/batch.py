@@ -289,7 +289,7 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
     from ..core.stability import stable_k_beta_interval
 
     outdir = Path(outdir)
-    points_by_case = [load_operating_points(c, jobs=None) for c in study.cases]  # .lin: all cores
+    points_by_case = [load_operating_points(c) for c in study.cases]
     summaries, groups = analyse_study(
         study, points_by_case=points_by_case, keep_columns=not analysis_only, screen=screen,
         findings_of=lambda v, inputs, columns, i: variant_findings(study, v, inputs, columns,

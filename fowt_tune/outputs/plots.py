@@ -12,7 +12,6 @@ reference images stay comparable and drawing stays fast.
 
 from __future__ import annotations
 
-import functools
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -947,37 +946,6 @@ def figure_paths(outdir, keys=None):
     return [Path(outdir) / FIGURES[k][0] for k in keys]
 
 
-#: Relative time to draw each figure (measured on the IEA-15 example), to share the figures
-#: between processes evenly.
-DRAW_COST = {"gain_schedules": 1.2, "damping": 1.0, "bode": 1.7, "pole_zero": 1.2,
-             "root_locus": 2.8}
-
-
-def share_figures(keys, jobs):
-    """Split figure keys into at most ``jobs`` groups of similar drawing time.
-
-    Parameters
-    ----------
-    keys : list of str
-        :data:`FIGURES` keys.
-    jobs : int
-        Number of groups wanted (at least 1).
-
-    Returns
-    -------
-    list of list of str
-        Non-empty groups, the costliest first (greedy: each figure, costliest first, to
-        the group with the least work so far).
-    """
-    groups = [[] for _ in range(max(1, min(jobs, len(keys))))]
-    load = [0.0] * len(groups)
-    for key in sorted(keys, key=lambda k: -DRAW_COST.get(k, 1.0)):
-        i = load.index(min(load))
-        groups[i].append(key)
-        load[i] += DRAW_COST.get(key, 1.0)
-    return [g for g in groups if g]
-
-
 def _draw_and_save(data, keys, paths, points):
     """Draw the figures ``keys`` into ``paths`` on one reused Agg figure."""
     with _style():
@@ -992,7 +960,7 @@ def _draw_and_save(data, keys, paths, points):
         _begin(fig, FIGSIZE)
 
 
-def write_plots(data, outdir, force=False, points=None, jobs=None) -> list:
+def write_plots(data, outdir, force=False, points=None) -> list:
     """Write the figures of a tuning into ``outdir``.
 
     Parameters
@@ -1006,10 +974,6 @@ def write_plots(data, outdir, force=False, points=None, jobs=None) -> list:
         Overwrite existing PNGs (otherwise refuse before writing anything).
     points : list of int, optional
         Rows of the Bode and root-locus figures; default :func:`locus_points`.
-    jobs : int, optional
-        Processes drawing at once (:func:`fowt_tune.parallel.run_forked`, Linux): default
-        one per core; 1 draws every figure here. Each process reuses one Agg figure. The
-        images are the same either way.
 
     Returns
     -------
@@ -1022,8 +986,6 @@ def write_plots(data, outdir, force=False, points=None, jobs=None) -> list:
     InputError
         A PNG exists and ``force`` is not set, or matplotlib is missing.
     """
-    from ..parallel import default_workers, run_forked
-
     if not isinstance(data, FigureData):
         data = result_figure_data(data, reference=False)
     keys = [k for k in FIGURES if data.plant is not None or k not in NEEDS_PLANT]
@@ -1036,10 +998,7 @@ def write_plots(data, outdir, force=False, points=None, jobs=None) -> list:
             raise InputError("exists already; use --force to overwrite it", path=path)
     require_matplotlib()  # fail early, before anything is written
     points = locus_points(data) if points is None else list(points)
-    where = dict(zip(keys, paths))
-    groups = share_figures(keys, default_workers() if jobs is None else jobs)
-    run_forked([functools.partial(_draw_and_save, data, group, [where[k] for k in group],
-                                  points) for group in groups], jobs=len(groups))
+    _draw_and_save(data, keys, paths, points)
     return paths
 
 

@@ -76,15 +76,13 @@ def load_list(path) -> list:
     return entries
 
 
-def render_entry(entry, *, jobs=1) -> dict:
+def render_entry(entry) -> dict:
     """The files of one entry, rendered.
 
     Parameters
     ----------
     entry : Entry
         One committed tuning of the list (:func:`load_list`).
-    jobs : int, optional
-        As in :func:`fowt_tune.tuning.schedule.tune` (None: one per core).
 
     Returns
     -------
@@ -98,7 +96,7 @@ def render_entry(entry, *, jobs=1) -> dict:
     case = load_case(entry.case_path)
     if entry.overrides:
         case = with_overrides(case, entry.overrides)
-    result = tune(case, template=template_values(entry.template), jobs=jobs)
+    result = tune(case, template=template_values(entry.template))
     return tuning_files(result, entry.outdir, template=entry.template)
 
 

@@ -6,9 +6,10 @@ parameter as the **last** line whose word number ``n + 1`` (``n`` = expected arr
 a scalar) equals the parameter name, case-insensitively. Lines are cut at 2048 characters and
 words at 200. Unknown lines are ignored; a line whose array has the wrong length is simply not
 found ("missing"). :func:`read_discon` reproduces that lookup for every parameter ROSCO 2.10
-reads (:data:`ROSCO_PARAMETERS`, from :data:`PARAMETER_TABLE`) and also keeps, for the checker, every name-like entry with its
-line number, so duplicates and unknown names can be reported. It never raises on bad content:
-problems are stored on each :class:`Parameter` (``error``) for :mod:`fowt_tune.rosco.check`.
+reads (:data:`ROSCO_PARAMETERS`, from :data:`PARAMETER_TABLE`) and also keeps, for the
+checker, every name-like entry with its line number, so duplicates and unknown names can be
+reported. It never raises on bad content: problems are stored on each :class:`Parameter`
+(``error``) for :mod:`fowt_tune.rosco.check`.
 
 ROSCO's rotor performance text file (``Cp_Ct_Cq.*.txt``) has one reader,
 :func:`fowt_tune.readers.cp_surface.read_cp_surface` (``strict=True`` reads it as ROSCO does).

@@ -322,26 +322,16 @@ def run_key(path: Path) -> str:
     return str(path.parent / match.group(1)) if match else str(path)
 
 
-def map_lin_files(function, paths, *, jobs=1, progress=None) -> list:
-    """``function(read_lin_file(path))`` for every path, in order, the files read in up to
-    ``jobs`` processes at once.
-
-    openfast-io parses a file's matrices with ``numpy.genfromtxt``, about 40 ms per IEA-15
-    file, and the files are independent: the paths are split into contiguous chunks, each
-    read in a forked child (:func:`fowt_tune.parallel.run_forked`, Linux).
+def map_lin_files(function, paths, *, progress=None) -> list:
+    """``function(read_lin_file(path))`` for every path, in order.
 
     Parameters
     ----------
     function : callable
-        Takes a :class:`LinFile`; what it returns must pickle (it comes back from a child).
+        Takes a :class:`LinFile`.
     paths : sequence of Path
-    jobs : int, optional
-        Processes (None: one per core; 1: here, in turn). The values, and the error for a
-        bad file (that of the first one in order), are the same for every value.
     progress : callable, optional
-        ``progress(n)`` as files are read, ``len(paths)`` in all (a progress bar's
-        ``advance``). With several processes the chunk read in this one counts for every
-        chunk (they are of one size and read at one pace).
+        ``progress(1)`` after each file (a progress bar's ``advance``).
 
     Returns
     -------
@@ -354,35 +344,11 @@ def map_lin_files(function, paths, *, jobs=1, progress=None) -> list:
         That of the first bad file in order, as :func:`read_lin_file` or ``function``
         raised it.
     """
-    import os
-
-    from ..parallel import can_fork, default_workers, run_chunked
-
-    paths = list(paths)
-    chunks = min(len(paths), default_workers() if jobs is None else max(1, jobs))
-    if chunks > 1:
-        try:  # imported once here, not in every child; a missing extra is the reader's error
-            import openfast_io.FAST_linearization_reader  # noqa: F401
-        except ImportError:
-            pass
-    here, counted = os.getpid(), [0.0, 0]
-    share = chunks if chunks > 1 and can_fork() else 1
-
-    def read(chunk):
-        values = []
-        for path in chunk:
-            values.append(function(read_lin_file(path)))
-            if progress is not None and os.getpid() == here:
-                counted[0] = min(counted[0] + share, len(paths))
-                step = int(counted[0]) - counted[1]
-                if step:
-                    counted[1] += step
-                    progress(step)
-        return values
-
-    values = run_chunked(read, paths, chunks, jobs=jobs)
-    if progress is not None and counted[1] < len(paths):
-        progress(len(paths) - counted[1])
+    values = []
+    for path in paths:
+        values.append(function(read_lin_file(path)))
+        if progress is not None:
+            progress(1)
     return values
 
 

@@ -67,7 +67,7 @@ def cp_surface_kwargs(case, wind_speeds=None) -> dict:
     )
 
 
-def points_from_case(case, *, cp_surface=None, openfast_lin=None, wind_speeds=None, jobs=1,
+def points_from_case(case, *, cp_surface=None, openfast_lin=None, wind_speeds=None,
                      progress=None):
     """Sensitivities for a case from a Cp surface or .lin files.
 
@@ -82,9 +82,6 @@ def points_from_case(case, *, cp_surface=None, openfast_lin=None, wind_speeds=No
         ``*.lin`` files or glob patterns.
     wind_speeds : str or list, optional
         Cp surface only: the operating wind speeds. [m/s]
-    jobs : int, optional
-        .lin files only: processes reading them at once (None: one per core;
-        :func:`fowt_tune.inputs.lin_sensitivities.operating_points_from_lin`).
     progress : callable, optional
         .lin files only: ``progress(n)`` as files are read, one per file
         (:func:`fowt_tune.readers.openfast_lin.map_lin_files`).
@@ -120,7 +117,7 @@ def points_from_case(case, *, cp_surface=None, openfast_lin=None, wind_speeds=No
     if wind_speeds is not None:
         raise InputError("--wind-speeds applies to --cp-surface only: the wind speeds of "
                          ".lin files are those of the linearization runs")
-    return operating_points_from_lin(expand_lin_globs(openfast_lin), jobs=jobs,
+    return operating_points_from_lin(expand_lin_globs(openfast_lin),
                                      progress=progress)
 
 
@@ -308,14 +305,12 @@ def above_rated_rows(points, turbine):
     return np.where(np.isnan(rated), by_speed, by_wind)
 
 
-def load_operating_points(case, *, jobs=1):
+def load_operating_points(case):
     """The operating points named by the case's sensitivity source.
 
     Parameters
     ----------
     case : fowt_tune.inputs.case.Case
-    jobs : int, optional
-        Processes that may read .lin files at once (None: one per core).
 
     Returns
     -------
@@ -325,7 +320,7 @@ def load_operating_points(case, *, jobs=1):
         from ..inputs.table import read_sensitivity_table
 
         return read_sensitivity_table(case.source)
-    return points_from_case(case, jobs=jobs)
+    return points_from_case(case)
 
 
 class _Varied(list):
@@ -413,7 +408,7 @@ def _stacked(points):
     return OperatingPoints(**arrays, labels=first.labels, source=first.source)
 
 
-def analysis_inputs(case, variants=None, *, points=None, where="", jobs=1):
+def analysis_inputs(case, variants=None, *, points=None, where=""):
     """The analysis inputs of a case and its variants, shape (V, n).
 
     The one builder of plant and control arrays: ``tune`` calls it with V = 1, ``batch``
@@ -434,8 +429,6 @@ def analysis_inputs(case, variants=None, *, points=None, where="", jobs=1):
         The base case's operating points (loaded from its source if not given).
     where : str
         Name of the overriding source (a study file) for error messages.
-    jobs : int, optional
-        Processes that may read the base case's .lin files at once (None: one per core).
 
     Returns
     -------
@@ -455,7 +448,7 @@ def analysis_inputs(case, variants=None, *, points=None, where="", jobs=1):
     variants = [dict(v) for v in (variants if variants is not None else [{}])]
     count = len(variants)
     if points is None:
-        points = load_operating_points(case, jobs=jobs)
+        points = load_operating_points(case)
     per_variant = _variant_points(case, variants, points, where)
     stacked = _stacked(per_variant)
     wind_speed = points.wind_speed

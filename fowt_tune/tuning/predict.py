@@ -343,7 +343,7 @@ def case_plant(case, plant_model=None, *, notes=None):
         if notes is not None:
             notes.append(f"converted {len(files)} .lin files for this run; convert them once "
                          f"with `fowt-tune plant` and name the file as plant_model:")
-        return plant_from_lin(files, jobs=None)
+        return plant_from_lin(files)
     return None
 
 

@@ -413,7 +413,7 @@ def filtered_loop_analysis(plant, gains, settings, *, intervals=True, gen_speed=
             "phi_nmpz_zero": np.real(phi_z), "omega_zero": omega_z}
 
 
-def tune(case, points=None, template=None, *, jobs=1) -> TuningResult:
+def tune(case, points=None, template=None) -> TuningResult:
     """Compute the gain schedule and its closed-loop analysis for a case.
 
     Parameters
@@ -425,9 +425,6 @@ def tune(case, points=None, template=None, *, jobs=1) -> TuningResult:
         DISCON values (ROSCO names) of the template the result will be patched into: the
         loop designed for and analysed is then the template's
         (:func:`fowt_tune.tuning.rosco_parameters.loop_parameters`).
-    jobs : int, optional
-        Processes that reading .lin files may fork (Linux; None: one per core). The result
-        is the same for every value.
 
     Returns
     -------
@@ -435,7 +432,7 @@ def tune(case, points=None, template=None, *, jobs=1) -> TuningResult:
     """
     from .rosco_parameters import loop_parameters, loop_settings
 
-    inputs = analysis_inputs(case, points=points, jobs=jobs)
+    inputs = analysis_inputs(case, points=points)
     plant = inputs.plant.take(0)
     above = np.asarray(inputs.above[0], bool)
     discon = loop_parameters(case, plant.nu_plt, above, template=template)

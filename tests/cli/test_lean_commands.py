@@ -75,13 +75,11 @@ def _log_reads(monkeypatch, log):
 @pytest.mark.parametrize("plots", [[], ["--plots"]])
 def test_schedule_reads_each_linearization_once(tmp_path, monkeypatch, plots):
     """The file's gate and ROSCO's reference tuning reuse the tuning's operating points:
-    `schedule` of an openfast_lin case reads each .lin file once, not once per analysis, and
-    in two processes where it can fork (with --plots too, where a child tunes while
-    matplotlib imports)."""
+    `schedule` of an openfast_lin case reads each .lin file once, not once per analysis
+    (with --plots too)."""
     from click.testing import CliRunner
 
     from fowt_tune.cli.main import main
-    from fowt_tune.parallel import can_fork
 
     case = _lin_case(tmp_path)
     reads = _log_reads(monkeypatch, tmp_path / "reads.txt")
@@ -89,7 +87,6 @@ def test_schedule_reads_each_linearization_once(tmp_path, monkeypatch, plots):
                                   *plots])
     assert r.exit_code == 0, r.output
     assert sorted(path for _, path in reads()) == sorted(map(str, LIN))
-    assert len({pid for pid, _ in reads()}) == (2 if can_fork() else 1)
 
 
 def test_check_of_several_files_reads_the_case_linearizations_once(tmp_path, monkeypatch):
@@ -99,7 +96,6 @@ def test_check_of_several_files_reads_the_case_linearizations_once(tmp_path, mon
     from click.testing import CliRunner
 
     from fowt_tune.cli.main import main
-    from fowt_tune.parallel import can_fork
 
     case = _lin_case(tmp_path)
     r = CliRunner().invoke(main, ["schedule", str(case), "-o", str(tmp_path / "a"), "-q"])
@@ -110,7 +106,6 @@ def test_check_of_several_files_reads_the_case_linearizations_once(tmp_path, mon
                                   str(tmp_path / "b" / "DISCON.IN"), "--case", str(case), "-q"])
     assert r.exit_code == 0, r.output
     assert sorted(path for _, path in reads()) == sorted(map(str, LIN))
-    assert len({pid for pid, _ in reads()}) == (2 if can_fork() else 1)
 
 
 def test_step_writes_its_csv_without_pandas(tmp_path):

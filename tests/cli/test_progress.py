@@ -92,13 +92,12 @@ def _lin_files():
     return files
 
 
-@pytest.mark.parametrize("jobs", [1, 2, 3])
-def test_lin_files_report_every_file_once(jobs):
+def test_lin_files_report_every_file_once():
     from fowt_tune.readers.openfast_lin import map_lin_files
 
     files = [f for f in _lin_files() if f.name.startswith(("lin_03.", "lin_14."))]
     calls = []
-    names = map_lin_files(lambda lin: lin.path.name, files, jobs=jobs, progress=calls.append)
+    names = map_lin_files(lambda lin: lin.path.name, files, progress=calls.append)
     assert names == [f.name for f in files]
     assert sum(calls) == len(files) and all(n > 0 for n in calls)
     assert len(calls) > 1                        # it moves while the files are read

@@ -236,35 +236,3 @@ def test_cli_accepts_a_shell_expanded_glob(tmp_path, lin_files):
 def _arrays(points):
     return {name: np.asarray(getattr(points, name))
             for name in ("wind_speed", "rotor_speed", "pitch", *DERIVATIVES)}
-
-
-def test_files_read_in_forked_chunks_give_the_serial_points_bit_for_bit(lin_files, forks):
-    from fowt_tune.parallel import can_fork
-
-    files = [f for f in lin_files if f.name.startswith(("lin_03.", "lin_14."))]  # 8, 19 m/s
-    serial = operating_points_from_lin(files)
-    assert forks == []
-    for jobs in (2, 3):  # 3: chunks of 8 files, two read in children
-        before = len(forks)
-        forked = operating_points_from_lin(files, jobs=jobs)
-        assert len(forks) - before == (jobs - 1 if can_fork() else 0)
-        assert forked.source == serial.source
-        for name, values in _arrays(serial).items():
-            assert np.array_equal(_arrays(forked)[name], values), name
-
-
-def test_a_bad_file_read_in_a_child_is_reported_as_in_a_serial_read(tmp_path, lin_files,
-                                                                   forks):
-    from fowt_tune.parallel import can_fork
-
-    run = [f for f in lin_files if f.name.startswith("lin_03.")][:4]
-    files = [_copy(tmp_path, f, lambda t: t, name=f.name) for f in run[:3]]
-    files.append(_copy(tmp_path, run[3], _drop_a_value_of_d, name=run[3].name))  # last chunk
-    with pytest.raises(InputError) as serial:
-        operating_points_from_lin(files)
-    with pytest.raises(InputError) as forked:
-        operating_points_from_lin(files, jobs=2)
-    assert len(forks) == (1 if can_fork() else 0)
-    assert str(forked.value) == str(serial.value)
-    assert (forked.value.path, forked.value.line) == (serial.value.path, serial.value.line)
-    assert Path(forked.value.path).name == run[3].name and "matrix D" in forked.value.message

@@ -142,7 +142,7 @@ def test_closure_equals_roscos_linear_control_model(slopes):
 def test_reduction_keeps_the_main_modes_within_0005_in_damping(discon, slopes):
     speeds = (12.0, 14.0, 16.0, 18.0, 20.0, 22.0, 24.0)
     files = [f for v in speeds for f in _files(v)]
-    full = plant_from_lin(files, tower_slopes=slopes, tolerance=0.0, jobs=2)
+    full = plant_from_lin(files, tower_slopes=slopes, tolerance=0.0)
     reduced = read_plant_model(EXAMPLE / "plant_model.npz").take(
         [list(read_plant_model(EXAMPLE / "plant_model.npz").wind_speed).index(v)
          for v in speeds])

@@ -58,16 +58,10 @@ def rosco_case(tuning_yaml):
     return rosco_yaml.read_rosco_tuning(tuning_yaml)
 
 
-def test_platform_matches_openfast_linearization(model, folder, forks):
-    from fowt_tune.parallel import can_fork
-
+def test_platform_matches_openfast_linearization(model, folder):
     files = sorted((folder / "linearizations").glob("*.lin"))
     check = linearization_check(model, files)
     assert check.files == 20 and check.wind_speed.tolist() == list(range(5, 25))
-    forked = linearization_check(model, files, jobs=2)  # the files read in two processes
-    assert len(forks) == (1 if can_fork() else 0)
-    assert np.array_equal(forked.wind_speed, check.wind_speed)
-    assert np.array_equal(forked.frequency, check.frequency)
     # OpenFAST's platform-pitch mode (eigenvalue of the full A: structure, radiation
     # states, mooring, aerodynamics) vs sqrt(K_t/J_t) of the derived parameters
     assert 0.21 < check.median_frequency < 0.24

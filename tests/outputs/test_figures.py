@@ -82,40 +82,32 @@ def test_figure_matches_its_reference_image(key, drawn):
     assert result is None, result
 
 
-def test_figures_drawn_in_one_process_are_the_same_bytes(quick_data, drawn, tmp_path):
-    from fowt_tune.parallel import can_fork
-
+def test_figures_drawn_twice_are_the_same_bytes(quick_data, drawn, tmp_path):
     out, written = drawn
     assert [p.name for p in written] == [name for name, _ in plots.FIGURES.values()]
-    serial = plots.write_plots(quick_data, tmp_path, jobs=1)
-    for a, b in zip(written, serial):
+    again = plots.write_plots(quick_data, tmp_path)
+    for a, b in zip(written, again):
         assert a.read_bytes() == b.read_bytes(), a.name
-    groups = plots.share_figures(list(plots.FIGURES), 2)
-    assert sorted(k for g in groups for k in g) == sorted(plots.FIGURES) and len(groups) == 2
-    if can_fork():  # the figures were shared: the root locus (the costliest) drawn alone
-        assert ["root_locus"] in [g[:1] for g in groups]
 
 
 def test_figures_from_precomputed_responses_are_the_same_bytes(quick_data, drawn, tmp_path,
                                                                monkeypatch):
-    """compute_responses (run in a forked child while matplotlib imports, by `plot` and
-    `schedule --plots`) computes the root loci and Bodes the figures draw: drawing then
-    computes none, the data pickles (it comes back from the child), and the images are the
-    bytes drawn without it."""
+    """compute_responses (by `plot` and `schedule --plots`) computes the root loci and Bodes
+    the figures draw: drawing then computes none, and the images are the bytes drawn
+    without it."""
     import dataclasses
-    import pickle
 
     from fowt_tune.core import responses
 
     data = dataclasses.replace(quick_data, responses={})
-    data = pickle.loads(pickle.dumps(plots.compute_responses(data)))
+    data = plots.compute_responses(data)
     assert sorted(kind for kind, _ in data.responses) == ["bode", "root_locus"]
     calls = []
     for name in ("root_locus", "wave_bode", "track_branches"):
         original = getattr(responses, name)
         monkeypatch.setattr(responses, name,
                             lambda *a, _f=original, _n=name, **k: calls.append(_n) or _f(*a, **k))
-    written = plots.write_plots(data, tmp_path, jobs=1)
+    written = plots.write_plots(data, tmp_path)
     assert calls == []
     for a, b in zip(drawn[1], written):
         assert a.read_bytes() == b.read_bytes(), a.name
