@@ -249,7 +249,7 @@ def _recommended(case, res):
 
     control = dataclasses.replace(case.control, k_beta_strategy="recommended")
     try:
-        tuned = tune(dataclasses.replace(case, control=control), jobs=None)
+        tuned = tune(dataclasses.replace(case, control=control))
         return predict(res.problem.context, rosco_parameters(tuned))
     except (InputError, ValueError):
         return None
