@@ -3,9 +3,11 @@
 Run on demand: ``python benchmarks/bench_simulate.py [--profile] [--record]
 [--against TREE --repeat N]``. Prints each figure against its target:
 
-1. ``steady``: the README quick start (``schedules/iea15_quickstart``) for 600 s at
-   dt = 0.01 s (60 000 ROSCO calls) in steady 14 m/s wind with regular 2 m, 10 s waves; wall
-   time including the set-up, ratio to real time (target >= 60x, aim 200x);
+1. ``steady``: the README quick start for 600 s at dt = 0.01 s (60 000 ROSCO calls) in
+   steady 14 m/s wind with regular 2 m, 10 s waves; wall time including the set-up, ratio to
+   real time (target >= 60x, aim 200x). The tuning and the model are the frozen ones of the
+   snapshot test (tests/data/simulate_snapshot: the quick start's DISCON.IN and the example's
+   model parameters at 2098f21), so every tree flies the same inputs;
 2. ``turbulent``: the same in ``kaimal:14,B,seed=1`` wind with ``jonswap:1.5,11,2,seed=1``
    waves (same target);
 3. ``sweep``: 12 wind speeds x 2 tunings x 1 seed of 600 s on all cores (target <= 120 s).
@@ -38,7 +40,8 @@ ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "iea15_volturnus"
 CASE = EXAMPLE / "case.yaml"
 WAMIT = EXAMPLE / "HydroData" / "IEA-15-240-RWT-UMaineSemi.3"
-QUICKSTART = ROOT / "schedules" / "iea15_quickstart" / "DISCON.IN"
+SNAPSHOT = ROOT / "tests" / "data" / "simulate_snapshot"
+QUICKSTART = SNAPSHOT / "quickstart_DISCON.IN"
 SWEEP_TUNINGS = [ROOT / "schedules" / "iea15_reference" / "DISCON.IN",
                  ROOT / "schedules" / "iea15_zeta_0.25" / "DISCON.IN"]
 RESULTS = ROOT / "benchmarks" / "results" / "simulate.csv"
@@ -72,7 +75,6 @@ def one_flight(figure, workdir=None):
     Uses only the API every version of the simulator has, so ``--against`` can time an
     older tree with this function.
     """
-    from fowt_tune.inputs.case import load_case
     try:
         from fowt_tune.readers.wamit import read_wamit_excitation
     except ImportError:                     # a tree from before the readers package
@@ -83,7 +85,9 @@ def one_flight(figure, workdir=None):
 
     wind, waves = FLIGHTS[figure]
     start, cpu = time.perf_counter(), _cpu()
-    model = FowtModel.from_case(load_case(CASE))
+    params = json.loads((SNAPSHOT / "snapshot.json").read_text())["model"]
+    model = FowtModel.from_dict(dict(params, performance_file=str(
+        ROOT / params["performance_file"])))
     extra = {} if workdir is None else {"workdir": workdir}
     run = simulate(model, QUICKSTART, env.parse_wind(wind), env.parse_waves(waves),
                    duration=DURATION, dt=DT, excitation=read_wamit_excitation(WAMIT),
