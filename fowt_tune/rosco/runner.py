@@ -269,7 +269,13 @@ class RoscoController:
         swap[28 - 1] = 0.0          # collective pitch
         swap[61 - 1] = 3.0
         self.swap = swap
+        #: The swap array as a memoryview: Python floats in and out, without numpy scalars.
+        self.view = memoryview(swap)
         self._pswap = swap.ctypes.data_as(ctypes.POINTER(ctypes.c_float))
+        self._discon = self._lib.DISCON
+        self._args = (self._pswap, self._byref_fail, ctypes.c_char_p(self._infile),
+                      ctypes.c_char_p(self._outname), self._msg)
+        self._message = (b"", "")       # the last avcMSG, raw and decoded
 
     def measure(self, time, gen_speed, rotor_speed, gen_torque, gen_eff, wind_speed,
                 azimuth, nacelle_accel=0.0, pitch=None, platform_pitch=None,
@@ -280,7 +286,7 @@ class RoscoController:
         pitch, rate and acceleration go to 1005, 1011 and 1017 (Ext_Interface), the tower-top
         fore-aft acceleration to 53. [s, rad/s, N·m, -, m/s, rad, rad/s², rad, m/s²]
         """
-        swap = self.swap
+        swap = self.view
         swap[1] = time
         swap[19] = gen_speed
         swap[20] = rotor_speed
@@ -318,12 +324,13 @@ class RoscoController:
         message : str
             avcMSG, stripped.
         """
-        self.swap[0] = status
-        self._lib.DISCON(self._pswap, self._byref_fail, self._infile, self._outname,
-                         self._msg)
+        self.view[0] = status
+        self._discon(*self._args)
         fail = self._fail.value
-        return fail, (self._msg.value.decode("utf-8", "replace").strip() if fail or
-                      self._msg.value else "")
+        raw = self._msg.value
+        if raw != self._message[0]:
+            self._message = (raw, raw.decode("utf-8", "replace").strip())
+        return fail, (self._message[1] if fail or raw else "")
 
     @property
     def pitch_command(self):

@@ -466,7 +466,7 @@ def _loop(s, model, dyn, ctl, wind, wave, series, result):  # pragma: no cover -
     two_pi = 2.0 * math.pi
     isfinite = math.isfinite
     rhs, step, measure, call = dyn.rhs, dyn.step, ctl.measure, ctl.call
-    swap = ctl.swap
+    swap = ctl.view
     row = struct.Struct(f"{_N}d").pack_into
     count = struct.Struct("d").pack_into
     for k in range(n):
@@ -489,7 +489,7 @@ def _loop(s, model, dyn, ctl, wind, wave, series, result):  # pragma: no cover -
             result["status"] = "controller_error"
             result["error"] = f"ROSCO returned aviFAIL = {fail} at t = {t:.3f} s: {text}"
             return 1
-        beta_cmd, tg = float(swap[44]), float(swap[46])
+        beta_cmd, tg = swap[44], swap[46]
         row(series, 8 * (1 + k * _N), t, v, v_rel, phi, dphi, phi_dd, om, om * ng, beta,
             beta_cmd, tg, eff * tg * ng * om, fa, ta, w, om * radius / v_rel)
         count(series, 0, k + 1)
