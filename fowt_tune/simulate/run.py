@@ -358,28 +358,72 @@ def _read_dbg_channel(folder: Path, name: str, n: int):
     """A channel of ROSCO's ``.RO.dbg`` file (LoggingLevel >= 1), or None.
 
     The table has a names line starting with ``Time``, a units line and one line per call;
-    a last line cut short (ROSCO died while writing it) is left out.
+    a last line cut short (ROSCO died while writing it) is left out. ROSCO writes the table
+    in fixed-width columns, so the channel is cut out of every line at the place it has in
+    the first one (checked: lines of one length, nothing but blanks beside the column);
+    another layout is read line by line.
     """
     files = sorted(folder.glob("*.RO.dbg"))
     if not files or n == 0:
         return None
     try:
-        lines = files[0].read_bytes().splitlines()
-        head = next(i for i, ln in enumerate(lines) if ln.split()[:1] == [b"Time"])
-        names = lines[head].decode("ascii", "replace").split()
-        if name not in names:
-            return None
-        col = names.index(name)
-        rows = lines[head + 2:]
-        while rows and len(rows[-1].split()) != len(names):
-            rows.pop()
-        values = [float(ln.split(None, col + 1)[col]) for ln in rows]
+        raw = files[0].read_bytes()
+        values = _fixed_width_column(raw, name)
+        if values is None:
+            values = _column_by_words(raw, name)
     except (StopIteration, ValueError, OSError, IndexError):
+        return None
+    if values is None:
         return None
     out = np.full(n, np.nan)
     m = min(n, len(values))
     out[:m] = values[:m]
     return out
+
+
+def _dbg_table(raw: bytes):
+    """(channel names, offset of the first data line) of a .RO.dbg file's bytes."""
+    pos = 0
+    while True:
+        end = raw.index(b"\n", pos)
+        if raw[pos:end].split()[:1] == [b"Time"]:
+            names = raw[pos:end].decode("ascii", "replace").split()
+            return names, raw.index(b"\n", end + 1) + 1     # skip the units line
+        pos = end + 1
+
+
+def _fixed_width_column(raw: bytes, name: str):
+    """The channel from fixed-width lines, or None when the lines are not laid out so."""
+    import re
+
+    names, start = _dbg_table(raw)
+    if name not in names:
+        return None
+    col = names.index(name)
+    first = raw.index(b"\n", start)
+    width = first + 1 - start
+    words = [m.span() for m in re.finditer(rb"\S+", raw[start:first])]
+    if len(words) != len(names):
+        return None
+    a, b = (words[col - 1][1] if col else 0), words[col][1]
+    rows = (len(raw) - start) // width
+    block = np.frombuffer(raw, np.uint8, rows * width, start).reshape(rows, width)
+    if not ((block[:, -1] == ord("\n")).all()
+            and (b == width - 1 or (block[:, b] == ord(" ")).all())):
+        return None
+    return np.ascontiguousarray(block[:, a:b]).view(f"S{b - a}").ravel().astype(float)
+
+
+def _column_by_words(raw: bytes, name: str):
+    """The channel from whitespace-separated lines (a last short line left out), or None."""
+    names, start = _dbg_table(raw)
+    if name not in names:
+        return None
+    col = names.index(name)
+    rows = raw[start:].splitlines()
+    while rows and len(rows[-1].split()) != len(names):
+        rows.pop()
+    return [float(ln.split(None, col + 1)[col]) for ln in rows]
 
 
 def _frame(model, rows, elevation, fl):

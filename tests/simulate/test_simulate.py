@@ -222,6 +222,28 @@ from fowt_tune.cli.main import schedule as schedule_cmd  # noqa: E402
 #: them unless the finding is accepted).
 ALLOW = ["--allow", "unstable", "--allow", "damping_below_target", "--allow", "sign"]
 from fowt_tune.cli.simulate import simulate as simulate_cmd  # noqa: E402
+def test_a_channel_of_rosco_s_debug_file_in_fixed_width_or_loose_lines(tmp_path):
+    """The .RO.dbg column is cut out of fixed-width lines as ROSCO writes them, read word by
+    word from any other layout, and a last line cut short is left out either way."""
+    from fowt_tune.simulate.run import _read_dbg_channel
+
+    values = np.array([[0.0, 2.5e-1, -1.75095e-1], [0.01, 2.4e-1, 3.0e-3],
+                       [0.02, -2.3e-1, 12.5]])
+    head = " Generated on ... using ROSCO-2.10.6\n" + "".join(
+        f"{n:>20s}" for n in ("Time", "WE_Cp", "Fl_PitCom")) + "\n" + "".join(
+        f"{u:>20s}" for u in ("(sec)", "[-]", "[rad]")) + "\n"
+    fixed = "".join("".join(f"{v:20.5E}" for v in row) + "\n" for row in values)
+    loose = "".join("  ".join(repr(float(v)) for v in row) + " \n" for row in values)
+    for i, body in enumerate((fixed, loose, fixed + "   3.00000E-02   1.1")):
+        folder = tmp_path / str(i)
+        folder.mkdir()
+        (folder / "run.RO.dbg").write_text(head + body)
+        got = _read_dbg_channel(folder, "Fl_PitCom", 4)
+        np.testing.assert_allclose(got[:3], values[:, 2], rtol=1e-5)
+        assert np.isnan(got[3])
+    assert _read_dbg_channel(tmp_path / "0", "WE_Vw", 3) is None
+
+
 def test_statistics_skip_the_start_up_by_default_and_name_their_window():
     """Default skip 100 s (a fifth of shorter flights); the table's first rows and
     run_summary name the window; its statistics are those of the samples in it."""
