@@ -130,13 +130,13 @@ def startup(runs):
 
 def figures(runs):
     """Print the medians [s] of the figure commands and of drawing the figures in-process."""
-    from fowt_tune.outputs import plots
+    from fowt_tune.outputs import figure_data, plots
     from fowt_tune.outputs.files import tuning_files
 
     result = tune(load_case(CASE))
     with tempfile.TemporaryDirectory() as tmp:
         files = tuning_files(result, Path(tmp))
-        data = plots.result_figure_data(result, files, Path(tmp))
+        data = figure_data.result_figure_data(result, files, Path(tmp))
         plots.write_plots(data, tmp, force=True)  # imports and caches warm
         draw, draw_cpu = [], []
         for _ in range(runs):

@@ -127,7 +127,8 @@ def schedule(case_file, outdir, template, perf_file, force, plots, report_format
 
     figure_data = None
     if plots:
-        from ..outputs.plots import compute_responses, require_matplotlib, result_figure_data
+        from ..outputs.figure_data import compute_responses, result_figure_data
+        from ..outputs.plots import require_matplotlib
 
         require_matplotlib(docstrings=False)  # a missing extra is reported before any work
         result, files = tuned()

@@ -69,8 +69,8 @@ def plot(outdir, case_file, reference_file, report_format, force, quiet, fmt, **
     """
     from ..inputs.errors import InputError
     from ..outputs.files import write_atomic
-    from ..outputs.plots import (compute_responses, figure_data, plots_markdown,
-                                 read_schedule_csv, replace_figures_section, require_matplotlib,
+    from ..outputs.figure_data import compute_responses, figure_data, read_schedule_csv
+    from ..outputs.plots import (plots_markdown, replace_figures_section, require_matplotlib,
                                  write_plots)
     from ..readers.discon import read_discon
 

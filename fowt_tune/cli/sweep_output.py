@@ -71,10 +71,10 @@ SWEEP_LABELS = {"phi_std": "platform pitch std φ_std [deg]",
 
 
 def sweep_plots(done, output, cols, scale):
-    from ..outputs.plots import _save, _style, new_figure
+    from ..outputs.plots import figure_style, new_figure, save_figure
 
     paths = []
-    with _style():
+    with figure_style():
         fig = new_figure()  # one Agg figure reused, fixed margins (no tight_layout)
         for col in cols:
             fig.clear()
@@ -88,6 +88,6 @@ def sweep_plots(done, output, cols, scale):
             ax.grid(True, alpha=0.3)
             ax.legend()
             fig.subplots_adjust(left=0.14, right=0.97, bottom=0.13, top=0.95)
-            paths.append(_save(fig, output.with_name(f"{output.stem}_{col}.png")))
+            paths.append(save_figure(fig, output.with_name(f"{output.stem}_{col}.png")))
     return paths
 

@@ -137,9 +137,9 @@ def pareto_figure(rows) -> bytes:
     bytes
         The PNG.
     """
-    from .plots import _style, new_figure
+    from .plots import figure_style, new_figure
 
-    with _style():
+    with figure_style():
         fig = new_figure((7.0, 5.0))
         ax = fig.add_axes([0.11, 0.11, 0.72, 0.8])
         front = [r for r in rows if r["label"] == "front"]

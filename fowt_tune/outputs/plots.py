@@ -1,25 +1,24 @@
 """Figures of a tuning (issues 6, 17): PNG files drawn from a folder's own files.
 
-The five figures of :func:`write_plots` are drawn from :class:`FigureData`: schedule.csv and
-DISCON.IN as written (``fowt-tune plot OUTDIR`` never re-tunes), the case's plant at the same
-operating points (for the Bode, pole-zero and root-locus figures) and, when the case is that
-turbine, ROSCO's shipped tuning (:mod:`fowt_tune.outputs.reference`). matplotlib is an
-optional extra (``pip install fowt-tune[plots]``), imported only inside the functions. The
-figures are shared between forked processes, one per core (:func:`write_plots`, Linux), each
-reusing one Agg figure (no pyplot) with fixed sizes, fonts and margins (no tight_layout), so
-reference images stay comparable and drawing stays fast.
+The five figures of :func:`write_plots` are drawn from
+:class:`~fowt_tune.outputs.figure_data.FigureData` (what they show, computed without
+matplotlib, in :mod:`fowt_tune.outputs.figure_data`). matplotlib is an optional extra
+(``pip install fowt-tune[plots]``), imported only inside the functions. The figures reuse one
+Agg figure (no pyplot) with fixed sizes, fonts and margins (no tight_layout), so reference
+images stay comparable and drawing stays fast.
 """
 
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ..core import responses as R
 from ..inputs.errors import InputError
+from .figure_data import (FigureData, figure_responses, locus_points, result_figure_data,
+                          tracked_locus)
 
 #: File name and title of each figure written by :func:`write_plots`, in order.
 FIGURES = {
@@ -40,8 +39,6 @@ STYLE = {"font.family": "DejaVu Sans", "font.size": 9.0, "axes.titlesize": 10.0,
          "legend.fontsize": 8.0, "figure.titlesize": 11.0, "axes.unicode_minus": True}
 #: Pole-zero and root-locus axes show |s| up to this. [rad/s]
 ZOOM = 1.5
-#: k_beta grid size of the root locus.
-LOCUS_POINTS = 161
 #: Damping-ratio axes are clipped to this range (a mode turning into two real poles has a
 #: huge "damping ratio" that would flatten everything else). [-]
 ZETA_AXIS = (-1.0, 2.0)
@@ -106,15 +103,31 @@ def new_figure(size=FIGSIZE):
     return fig
 
 
-def _style():
-    """A fixed style so committed reference images stay comparable (DejaVu Sans, 9 pt)."""
+def figure_style():
+    """A fixed style so committed reference images stay comparable (DejaVu Sans, 9 pt).
+
+    Returns
+    -------
+    contextlib.AbstractContextManager
+        ``matplotlib.rc_context`` of :data:`STYLE`.
+    """
     import matplotlib
 
     return matplotlib.rc_context(STYLE)
 
 
-def _save(fig, path) -> Path:
-    """Save a figure as PNG atomically (:func:`fowt_tune.outputs.files.atomic_target`)."""
+def save_figure(fig, path) -> Path:
+    """Save a figure as PNG atomically (:func:`fowt_tune.outputs.files.atomic_target`).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    path : str or Path
+
+    Returns
+    -------
+    Path
+    """
     from .files import atomic_target
 
     path = Path(path)
@@ -122,212 +135,6 @@ def _save(fig, path) -> Path:
         fig.savefig(tmp, format="png", dpi=DPI, metadata={"Software": None},
                     pil_kwargs={"compress_level": 1})
     return path
-
-
-# --------------------------------------------------------------------------- data
-
-
-@dataclass
-class FigureData:
-    """What the five figures of a tuning are drawn from: the folder's own files.
-
-    Attributes
-    ----------
-    name : str
-        The case's name (figure titles).
-    columns : dict of str -> numpy.ndarray
-        schedule.csv as written (SI columns; :func:`read_schedule_csv`).
-    discon : fowt_tune.readers.discon.DisconFile or None
-        DISCON.IN as written (None when the folder has none).
-    plant : fowt_tune.core.plant.Plant or None
-        The case's plant at schedule.csv's operating points (None without a case: the Bode,
-        pole-zero and root-locus figures are then skipped).
-    gains : fowt_tune.core.model.Gains or None
-        The gains ROSCO applies with ``discon`` at each row (our convention), from
-        :func:`fowt_tune.rosco.verify.file_gains`; schedule.csv's without DISCON.IN.
-    settings : fowt_tune.core.rosco_loop.LoopSettings or None
-        The loop ``discon`` makes ROSCO run (filters, actuator); None: the paper's loop.
-    reference : fowt_tune.outputs.reference.Reference or None
-        ROSCO's own tuning of the same turbine on the same plant.
-    responses : dict
-        What the Bode and root-locus figures show, already computed by
-        :func:`compute_responses` (keyed by figure and rows); drawn from when present.
-    """
-
-    name: str
-    columns: dict
-    discon: object = None
-    plant: object = None
-    gains: object = None
-    settings: object = None
-    reference: object = None
-    responses: dict = field(default_factory=dict)
-
-    @property
-    def above(self):
-        """Rows of the pitch-controlled (above-rated) points (int array)."""
-        return np.flatnonzero(self.columns["above_rated"])
-
-    def col(self, name, rows=None):
-        """One schedule.csv column as floats (optionally at ``rows``)."""
-        values = np.asarray(self.columns[name], float)
-        return values if rows is None else values[rows]
-
-    def flag(self, name, rows=None):
-        """One schedule.csv flag column as bools (optionally at ``rows``)."""
-        values = np.asarray(self.columns[name], bool)
-        return values if rows is None else values[rows]
-
-    def __len__(self):
-        return len(self.columns["wind_speed"])
-
-
-#: schedule.csv columns the figures read as flags (also without the file's unit line).
-FLAG_COLUMNS = ("above_rated", "stable", "phi_nmpz", "omega_nmpz")
-#: schedule.csv columns the figures cannot do without.
-REQUIRED_COLUMNS = ("wind_speed", "above_rated", "stable", "k_P", "k_I", "k_beta", "k_tau_g",
-                    "PC_GS_KP", "PC_GS_KI", "Fl_Kp")
-
-
-def read_schedule_csv(source, path=None):
-    """schedule.csv as numpy columns (``#`` comment lines, e.g. units, skipped; no pandas).
-
-    Parameters
-    ----------
-    source : str or Path
-        A path, or the file's text when it contains a newline.
-    path : str or Path, optional
-        The file named in messages when ``source`` is text.
-
-    Returns
-    -------
-    dict of str -> numpy.ndarray
-        Column -> values (floats; bools for :data:`FLAG_COLUMNS`).
-
-    Raises
-    ------
-    InputError
-        A malformed table, or a column of :data:`REQUIRED_COLUMNS` missing.
-    """
-    from .tables import read_csv_columns
-
-    if path is None and not (isinstance(source, str) and "\n" in source):
-        path = source
-    columns = read_csv_columns(source, path, flags=FLAG_COLUMNS)
-    missing = [c for c in REQUIRED_COLUMNS if c not in columns]
-    if missing:
-        raise InputError(f"column(s) {', '.join(missing)} missing: expected the schedule.csv "
-                         "of `fowt-tune schedule`", path=path)
-    return columns
-
-
-def figure_data(columns, discon=None, case=None, *, plant=None, points=None, inputs=None,
-                reference=None, name=None, settings=None) -> FigureData:
-    """Assemble :class:`FigureData` from a folder's schedule.csv and DISCON.IN.
-
-    Nothing is re-tuned: the gains are the file's (as ROSCO interpolates them at each
-    operating point); the case only provides the plant at the same operating points.
-
-    Parameters
-    ----------
-    columns : dict of str -> numpy.ndarray
-        schedule.csv (:func:`read_schedule_csv`).
-    discon : fowt_tune.readers.discon.DisconFile, optional
-    case : fowt_tune.inputs.case.Case, optional
-        For the plant (and the reference tuning of the same turbine).
-    plant, points : optional
-        The plant and operating points when the caller has them (``schedule --plots``).
-    inputs : fowt_tune.tuning.inputs.AnalysisInputs, optional
-    reference : Reference, False or None
-        None: ROSCO's shipped tuning when the case is that turbine; False: none.
-    name : str, optional
-    settings : fowt_tune.core.rosco_loop.LoopSettings, optional
-        The loop to analyse when there is no ``discon`` (default: the paper's loop).
-
-    Returns
-    -------
-    FigureData
-
-    Raises
-    ------
-    InputError
-        schedule.csv's operating points are not the case's.
-    """
-    from ..core.model import Gains
-
-    if plant is None and case is not None:
-        from ..tuning.inputs import analysis_inputs
-
-        inputs = inputs if inputs is not None else analysis_inputs(case)
-        plant, points = inputs.plant.take(0), inputs.points[0]
-    ws = np.asarray(columns["wind_speed"], float)
-    if points is not None:
-        theirs = np.asarray(points.wind_speed, float)
-        if theirs.shape != ws.shape or not np.allclose(theirs, ws, rtol=0, atol=1e-9):
-            raise InputError(f"schedule.csv's wind speeds {ws.tolist()} are not the case's "
-                             f"operating points {theirs.tolist()} m/s: give the case the folder "
-                             "was made from", path=getattr(case, "path", None))
-    gains = None
-    if discon is not None and points is not None:
-        from ..core.rosco_loop import LoopSettings
-        from ..rosco.verify import file_gains
-
-        gains = file_gains(discon, points, plant.h_t, getattr(discon, "path", None))
-        settings = LoopSettings.from_discon(discon)
-    elif plant is not None:
-        gains = Gains(**{k: np.asarray(columns[k], float)
-                         for k in ("k_P", "k_I", "k_beta", "k_tau_g")})
-    if reference is None and case is not None:
-        from .reference import load_reference
-
-        reference = load_reference(case, inputs=inputs)
-    return FigureData(name=name or getattr(case, "name", None) or "tuning", columns=columns,
-                      discon=discon, plant=plant, gains=gains, settings=settings,
-                      reference=reference or None)
-
-
-def result_figure_data(result, files=None, outdir=None, reference=None) -> FigureData:
-    """:class:`FigureData` of a tuning about to be written (``schedule --plots``).
-
-    Drawn from the rendered schedule.csv and DISCON.IN texts (what lands in the folder),
-    with the result's plant.
-
-    Parameters
-    ----------
-    result : TuningResult
-    files : dict of Path -> str, optional
-        :func:`fowt_tune.outputs.files.tuning_files`; without it schedule.csv is rendered
-        here and the gains are the result's.
-    outdir : Path, optional
-        The folder of ``files``.
-    reference : Reference, False or None
-        As :func:`figure_data`.
-
-    Returns
-    -------
-    FigureData
-    """
-    from .tables import render_schedule_csv
-
-    files = files or {}
-    outdir = Path(outdir) if outdir is not None else None
-    text = files.get(outdir / "schedule.csv") if outdir is not None else None
-    columns = read_schedule_csv(text if text is not None else render_schedule_csv(result),
-                                path="schedule.csv")
-    discon = None
-    if outdir is not None and outdir / "DISCON.IN" in files:
-        from ..readers.discon import parse_discon
-
-        discon = parse_discon(files[outdir / "DISCON.IN"], outdir / "DISCON.IN")
-    if reference is None and hasattr(result, "reference"):
-        reference = result.reference or False  # analysed already for report.md
-    settings = None
-    if discon is None and getattr(result, "discon", None):
-        from ..core.rosco_loop import LoopSettings
-
-        settings = LoopSettings.from_discon(result.discon)  # the loop the result was analysed on
-    return figure_data(columns, discon, result.case, plant=result.plant, points=result.points,
-                       reference=reference, name=result.case.name, settings=settings)
 
 
 # --------------------------------------------------------------------------- helpers
@@ -582,118 +389,6 @@ def draw_pole_zero(fig, data):
     return fig
 
 
-def tracked_locus(locus):
-    """The root locus with its modes followed by continuity (not by modal label).
-
-    Parameters
-    ----------
-    locus : responses.RootLocus
-
-    Returns
-    -------
-    branches : numpy.ndarray, complex, shape (nk, m)
-        :func:`responses.track_branches` of the eigenvalues. [rad/s]
-    platform, rotor : int
-        Columns of the platform and rotor branches, identified once at the tuned k_beta.
-    k_index : int
-        Row of the tuned k_beta.
-    """
-    branches = R.track_branches(locus.eigenvalues)
-    k_index = int(np.argmin(np.abs(locus.k_beta - locus.k_beta_tuned)))
-    platform = R.branch_of(branches, k_index, locus.platform_eigenvalue[k_index])
-    rotor = R.branch_of(branches, k_index, locus.rotor_eigenvalue[k_index])
-    return branches, platform, rotor, k_index
-
-
-def locus_points(data, count=3):
-    """Rows of the Bode and root-locus panels: first, middle and last above rated.
-
-    Parameters
-    ----------
-    data : FigureData
-    count : int
-        How many rows at most.
-
-    Returns
-    -------
-    list of int
-    """
-    rows = data.above if data.above.size else np.arange(len(data))
-    if rows.size <= count:
-        return [int(i) for i in rows]
-    pick = np.unique(np.round(np.linspace(0, rows.size - 1, count)).astype(int))
-    return [int(rows[i]) for i in pick]
-
-
-def _gains_at(data, i):
-    g = data.gains
-    return type(g)(**{k: float(np.asarray(getattr(g, k), float)[i])
-                      for k in ("k_P", "k_I", "k_beta", "k_tau_g")})
-
-
-def root_loci(data, points):
-    """:func:`responses.root_locus` at each row of ``points``, its grid holding the file's
-    k_beta exactly.
-
-    Parameters
-    ----------
-    data : FigureData
-        Needs ``plant``, ``gains`` (and ``settings`` for ROSCO's loop).
-    points : list of int
-        Rows of ``data.columns``.
-
-    Returns
-    -------
-    list of responses.RootLocus
-    """
-    loci = []
-    for i in points:
-        plant, gains = data.plant.take(i), _gains_at(data, i)
-        loci.append(R.root_locus(plant, gains, settings=data.settings, n=LOCUS_POINTS,
-                                 include_tuned=True))
-    return loci
-
-
-def _responses(data, kind, points):
-    """What figure ``kind`` ("root_locus": (RootLocus, :func:`tracked_locus`) pairs, "bode":
-    :func:`responses.wave_bode`) shows at the rows ``points``, computed once per FigureData
-    (kept in ``data.responses``)."""
-    key = (kind, tuple(points))
-    if key not in data.responses:
-        if kind == "root_locus":
-            value = [(rl, tracked_locus(rl)) for rl in root_loci(data, list(points))]
-        else:
-            value = [R.wave_bode(data.plant.take(i), _gains_at(data, i),
-                                 settings=data.settings) for i in points]
-        data.responses[key] = value
-    return data.responses[key]
-
-
-def compute_responses(data, points=None):
-    """Compute what the Bode and root-locus figures show and keep it in ``data.responses``.
-
-    Drawing then only draws: e.g. computed in a forked process while matplotlib imports
-    (``fowt-tune plot``, ``schedule --plots``). Without a plant there is nothing to compute.
-
-    Parameters
-    ----------
-    data : FigureData
-    points : list of int, optional
-        Rows (default :func:`locus_points`, the rows the figures draw).
-
-    Returns
-    -------
-    FigureData
-        ``data``.
-    """
-    if data.plant is None:
-        return data
-    points = locus_points(data) if points is None else points
-    for kind in ("root_locus", "bode"):
-        _responses(data, kind, points)
-    return data
-
-
 def draw_root_locus(fig, data, points=None, loci=None):
     """Figure 5: the platform mode against k_beta, followed by continuity, at up to three
     above-rated points: eigenvalues (top; every other branch grey) and the damping ratio
@@ -704,16 +399,16 @@ def draw_root_locus(fig, data, points=None, loci=None):
     fig : matplotlib.figure.Figure
     data : FigureData
     points : list of int, optional
-        Rows (default :func:`locus_points`).
+        Rows (default :func:`~fowt_tune.outputs.figure_data.locus_points`).
     loci : list of RootLocus, optional
-        Already computed (:func:`root_loci`).
+        Already computed (:func:`~fowt_tune.outputs.figure_data.root_loci`).
 
     Returns
     -------
     matplotlib.figure.Figure
     """
     points = locus_points(data) if points is None else list(points)
-    tracked = (_responses(data, "root_locus", points) if loci is None
+    tracked = (figure_responses(data, "root_locus", points) if loci is None
                else [(rl, tracked_locus(rl)) for rl in loci])
     loci = [rl for rl, _ in tracked]
     n = max(len(loci), 1)
@@ -794,7 +489,7 @@ def draw_bode(fig, data, points=None):
     matplotlib.figure.Figure
     """
     points = locus_points(data) if points is None else list(points)
-    bodes = _responses(data, "bode", points)
+    bodes = figure_responses(data, "bode", points)
     labels = [f"v = {data.col('wind_speed')[i]:g} m/s" for i in points]
     return _draw_bode(fig, bodes, labels, f"{data.name}: platform pitch per wave input")
 
@@ -847,9 +542,9 @@ def plot_bode(bodes, labels, path, title="phi/w") -> Path:
     -------
     Path
     """
-    with _style():
+    with figure_style():
         fig = _draw_bode(new_figure(), bodes, labels, title)
-        return _save(fig, path)
+        return save_figure(fig, path)
 
 
 def plot_step(resp, path, title="blade-pitch step", facts=None) -> Path:
@@ -867,7 +562,7 @@ def plot_step(resp, path, title="blade-pitch step", facts=None) -> Path:
     -------
     Path
     """
-    with _style():
+    with figure_style():
         fig = new_figure((8.0, 9.0))
         axes = fig.subplots(4, 1, sharex=True)
         series = [(resp.beta_ol, "β_ol [rad]"), (resp.phi, "φ [rad]"),
@@ -881,7 +576,7 @@ def plot_step(resp, path, title="blade-pitch step", facts=None) -> Path:
         axes[-1].set_xlabel("t [s]")
         fig.suptitle(title + (" (closed loop UNSTABLE)" if resp.max_real > 1e-9 else ""))
         fig.subplots_adjust(left=0.13, right=0.97, bottom=0.06, top=0.94, hspace=0.12)
-        return _save(fig, path)
+        return save_figure(fig, path)
 
 
 def plot_step_grid(items, path, title="blade-pitch step") -> Path:
@@ -899,7 +594,7 @@ def plot_step_grid(items, path, title="blade-pitch step") -> Path:
     Path
     """
     n = max(len(items), 1)
-    with _style():
+    with figure_style():
         fig = new_figure((2.9 * n, 7.5))
         axes = fig.subplots(3, n, squeeze=False, sharex=True)
         for j, (label, resp) in enumerate(items):
@@ -919,7 +614,7 @@ def plot_step_grid(items, path, title="blade-pitch step") -> Path:
         fig.suptitle(title)
         fig.subplots_adjust(left=0.6 / (2.9 * n) + 0.02, right=0.99, bottom=0.07, top=0.87,
                             wspace=0.45, hspace=0.12)
-        return _save(fig, path)
+        return save_figure(fig, path)
 
 
 #: The figure functions of :func:`write_plots`, by :data:`FIGURES` key.
@@ -948,7 +643,7 @@ def figure_paths(outdir, keys=None):
 
 def _draw_and_save(data, keys, paths, points):
     """Draw the figures ``keys`` into ``paths`` on one reused Agg figure."""
-    with _style():
+    with figure_style():
         fig = new_figure()
         for key, path in zip(keys, paths):
             draw = DRAW[key]
@@ -956,7 +651,7 @@ def _draw_and_save(data, keys, paths, points):
                 draw(fig, data, points)
             else:
                 draw(fig, data)
-            _save(fig, path)
+            save_figure(fig, path)
         _begin(fig, FIGSIZE)
 
 
@@ -966,14 +661,16 @@ def write_plots(data, outdir, force=False, points=None) -> list:
     Parameters
     ----------
     data : FigureData or TuningResult
-        A TuningResult is drawn through :func:`result_figure_data` (its own schedule.csv;
+        A TuningResult is drawn through
+        :func:`~fowt_tune.outputs.figure_data.result_figure_data` (its own schedule.csv;
         no reference).
     outdir : str or Path
         Created if missing.
     force : bool
         Overwrite existing PNGs (otherwise refuse before writing anything).
     points : list of int, optional
-        Rows of the Bode and root-locus figures; default :func:`locus_points`.
+        Rows of the Bode and root-locus figures; default
+        :func:`~fowt_tune.outputs.figure_data.locus_points`.
 
     Returns
     -------

@@ -50,7 +50,7 @@ def study_figure_png(table, study, states):
         None when the study is not one-dimensional numeric, has more than
         :data:`MAX_SERIES` combinations of its other fields, or no variant has a value.
     """
-    from .plots import _style, new_figure
+    from .plots import figure_style, new_figure
 
     field = numeric_field(study)
     others = [k for k in study.vary if k != field]
@@ -62,7 +62,7 @@ def study_figure_png(table, study, states):
         return None
     from .tables import summary_unit
 
-    with _style():
+    with figure_style():
         fig = new_figure()
         ax = fig.add_subplot(1, 1, 1)
         for key, group in groups:

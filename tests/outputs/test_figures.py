@@ -22,7 +22,7 @@ import pandas as pd
 import pytest
 from click.testing import CliRunner
 
-from fowt_tune.outputs import plots
+from fowt_tune.outputs import figure_data, plots
 from fowt_tune.readers.discon import read_discon
 
 from tests.conftest import EXAMPLE_CASE, ROOT, ROSCO_SHIPPED_DISCON
@@ -39,8 +39,9 @@ TOLERANCE = 2.0
 def quick_data():
     from fowt_tune.inputs.case import load_case
 
-    frame = plots.read_schedule_csv(FROZEN / "schedule.csv")
-    return plots.figure_data(frame, read_discon(FROZEN / "DISCON.IN"), load_case(EXAMPLE_CASE))
+    frame = figure_data.read_schedule_csv(FROZEN / "schedule.csv")
+    return figure_data.figure_data(frame, read_discon(FROZEN / "DISCON.IN"),
+                                   load_case(EXAMPLE_CASE))
 
 
 def _lines(fig):
@@ -50,7 +51,7 @@ def _lines(fig):
 
 def _draw(name, data):
     fig = plots.new_figure()
-    with plots._style():
+    with plots.figure_style():
         draw = plots.DRAW[name]
         draw(fig, data)
     return fig
@@ -100,7 +101,7 @@ def test_figures_from_precomputed_responses_are_the_same_bytes(quick_data, drawn
     from fowt_tune.core import responses
 
     data = dataclasses.replace(quick_data, responses={})
-    data = plots.compute_responses(data)
+    data = figure_data.compute_responses(data)
     assert sorted(kind for kind, _ in data.responses) == ["bode", "root_locus"]
     calls = []
     for name in ("root_locus", "wave_bode", "track_branches"):
@@ -172,10 +173,10 @@ def test_damping_lines_shading_and_nmpz_marks(quick_data):
 
 
 def test_damping_shades_exactly_the_unstable_above_rated_points():
-    frame = plots.read_schedule_csv(ROOT / "schedules" / "iea15_zeta_0.25" / "schedule.csv")
+    frame = figure_data.read_schedule_csv(ROOT / "schedules" / "iea15_zeta_0.25" / "schedule.csv")
     assert frame["stable"].dtype == bool and frame["above_rated"].dtype == bool
     assert (~frame["stable"] & ~frame["above_rated"]).any()  # below-rated unstable rows exist
-    data = plots.figure_data(frame, None, None)
+    data = figure_data.figure_data(frame, None, None)
     fig = _draw("damping", data)
     spans = [p for p in fig.axes[0].patches if str(p.get_gid()).startswith("shade:")]
     covered = []
@@ -208,11 +209,11 @@ def test_pole_zero_colours_every_point_by_wind_speed(quick_data):
 
 
 def test_root_locus_follows_the_mode_and_passes_through_the_file_s_loop(quick_data):
-    points = plots.locus_points(quick_data)
-    loci = plots.root_loci(quick_data, points)
+    points = figure_data.locus_points(quick_data)
+    loci = figure_data.root_loci(quick_data, points)
     frame = quick_data.columns
     for i, rl in zip(points, loci):
-        branches, ip, _, k0 = plots.tracked_locus(rl)
+        branches, ip, _, k0 = figure_data.tracked_locus(rl)
         assert rl.k_beta[k0] == pytest.approx(frame["k_beta"][i], rel=1e-12)
         lam = branches[k0, ip]
         # at the file's k_beta the followed mode is schedule.csv's real-loop platform mode
@@ -282,10 +283,10 @@ def test_plot_draws_the_folder_not_a_re_tuning(tmp_path):
     for name, _ in plots.FIGURES.values():
         assert compare_images(str(first / name), str(out / name), tol=0) is None, name
     # and the curves are the folder's: its k_beta (strategy zeta 0.1), not the case's design
-    frame = plots.read_schedule_csv(out / "schedule.csv")
+    frame = figure_data.read_schedule_csv(out / "schedule.csv")
     from fowt_tune.inputs.case import load_case
 
-    data = plots.figure_data(frame, read_discon(out / "DISCON.IN"), load_case(EXAMPLE_CASE))
+    data = figure_data.figure_data(frame, read_discon(out / "DISCON.IN"), load_case(EXAMPLE_CASE))
     above = frame["above_rated"]
     np.testing.assert_allclose(np.asarray(data.gains.k_beta)[above],
                                frame["k_beta"][above], rtol=1e-5)
@@ -358,7 +359,7 @@ def test_bode_curves_are_normalised_by_the_static_gain(quick_data):
     """|φ/w|·K_t/(dTaw/dw) → 1 as ω → 0 (a rate feedback and a speed loop add no static
     platform moment): every curve starts at 1, and the band is [ν/√2, √2·ν]."""
     fig = plots.new_figure()
-    with plots._style():
+    with plots.figure_style():
         plots.draw_bode(fig, quick_data)
     nu = quick_data.col("nu_plt")[0]
     for ax in fig.axes:
