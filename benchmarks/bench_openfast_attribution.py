@@ -124,7 +124,7 @@ def decays(files, folder, rundir, workers):
     from fowt_tune.readers.discon import read_discon
     from fowt_tune.rosco.verify import verify_discon
     from fowt_tune.rosco.writer import patch_template
-    from fowt_tune.simulate.openfast import rosco_example_model
+    from fowt_tune.simulate.openfast_deck import rosco_example_model
     from fowt_tune.simulate.openfast_runs import FlightSetup
 
     perf = str((ROOT / "examples" / "iea15_volturnus" / "Cp_Ct_Cq.IEA15MW.txt").resolve())
@@ -171,7 +171,7 @@ def decays(files, folder, rundir, workers):
 
 
 def main(argv=None):
-    from fowt_tune.simulate.openfast import rosco_example_model
+    from fowt_tune.simulate.openfast_deck import rosco_example_model
     from fowt_tune.simulate.openfast_runs import FlightSetup
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])

@@ -81,7 +81,7 @@ def waves_text(v, seed):
 
 def lin_files(v):
     """ROSCO's shipped linearizations of the UMaineSemi model at wind speed v (5..24 m/s)."""
-    from fowt_tune.simulate.openfast import rosco_example_model
+    from fowt_tune.simulate.openfast_deck import rosco_example_model
 
     files = sorted((rosco_example_model().parent / "linearizations")
                    .glob(f"lin_{round(v) - 5:02d}.*.lin"))
@@ -241,7 +241,7 @@ def run_openfast(rundir, matrix, *, workers=2, progress=print, collect=False):
     traces : dict
     """
     from fowt_tune.parallel import map_tasks
-    from fowt_tune.simulate.openfast import rosco_example_model
+    from fowt_tune.simulate.openfast_deck import rosco_example_model
     from fowt_tune.simulate.openfast_runs import FlightSetup
 
     model = str(rosco_example_model())

@@ -71,7 +71,7 @@ FAST_PITCH_RATE = 0.2
 
 
 def _setup(v, *, duration, phi0=0.0):
-    from fowt_tune.simulate.openfast import rosco_example_model
+    from fowt_tune.simulate.openfast_deck import rosco_example_model
     from fowt_tune.simulate.openfast_runs import FlightSetup
 
     return FlightSetup(model=str(rosco_example_model()), case=str(campaign.CASE),

@@ -58,8 +58,9 @@ def simulate_openfast(*, case_file, paths, labels_of, wind, waves, duration, dt,
     from ..inputs.errors import InputError
     from ..outputs.files import check_writable, write_atomic
     from ..simulate.environment import parse_waves
-    from ..simulate.openfast import parse_openfast_wind as parse_wind
-    from ..simulate.openfast import find_openfast, rosco_example_model
+    from ..simulate.openfast_deck import parse_openfast_wind as parse_wind
+    from ..simulate.openfast import find_openfast
+    from ..simulate.openfast_deck import rosco_example_model
     from ..simulate.openfast_runs import FlightSetup, fly_tunings
     from ..simulate.openfast_runs import sweep as run_sweep
     from ..simulate.stats import comparison_table, table_records, table_window
@@ -85,7 +86,7 @@ def simulate_openfast(*, case_file, paths, labels_of, wind, waves, duration, dt,
                         turbsim=str(turbsim) if turbsim else None,
                         init_lin=tuple(str(Path(p).resolve()) for p in init_lin))
     if init_lin:
-        from ..simulate.openfast import initial_state_from_lin
+        from ..simulate.openfast_deck import initial_state_from_lin
 
         initial_state_from_lin(setup.init_lin)             # bad file: error before any run
     if sweep:

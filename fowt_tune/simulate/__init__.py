@@ -5,8 +5,10 @@
   excitation from :mod:`fowt_tune.readers.wamit`).
 - :mod:`.run` — the time loop, run in a child process together with ROSCO.
 - :mod:`.stats` — statistics, rainflow DEL and bilinear S-N damage.
-- :mod:`.openfast` — the OpenFAST engine: run folders (openfast-io), running (the model and
-  its outputs are read by :mod:`fowt_tune.readers`).
+- :mod:`.openfast_deck` — the OpenFAST engine's input deck: run folders (the model read by
+  :mod:`fowt_tune.readers.openfast_model`, written with openfast-io), initial states.
+- :mod:`.openfast` — the OpenFAST engine's run: OpenFAST (and TurbSim) run, outputs read and
+  checked.
 - :mod:`.turbsim` — TurbSim inputs (IEC Kaimal) and running TurbSim.
 - :mod:`.openfast_runs` — several OpenFAST flights side by side, and sweeps, on
   :func:`fowt_tune.parallel.map_tasks`.

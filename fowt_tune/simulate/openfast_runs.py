@@ -49,10 +49,10 @@ class FlightSetup:
         case's steady point).
     init_deflections : bool
         With ``init_lin``: also start the tower and blades deflected as in that steady
-        state (:func:`fowt_tune.simulate.openfast.initial_state_from_lin`).
+        state (:func:`fowt_tune.simulate.openfast_deck.initial_state_from_lin`).
     channels : tuple of (str, str)
         More output channels, (module outlist, OpenFAST name)
-        (:func:`fowt_tune.simulate.openfast.prepare_run`).
+        (:func:`fowt_tune.simulate.openfast_deck.prepare_run`).
     extra : dict
         Reserved.
     """
@@ -75,7 +75,7 @@ class FlightSetup:
 
 
 def _initial(setup: FlightSetup, discon, mean_speed):
-    from .openfast import initial_state_from_lin, steady_initial_state
+    from .openfast_deck import initial_state_from_lin, steady_initial_state
 
     if setup.init_lin:
         return initial_state_from_lin(setup.init_lin, phi_offset=math.radians(setup.phi0),
@@ -115,7 +115,7 @@ def fly_task(task):
     """
     from .environment import parse_waves
     from .openfast import fly
-    from .openfast import parse_openfast_wind as parse_wind
+    from .openfast_deck import parse_openfast_wind as parse_wind
 
     setup, label, discon, wind_text, waves_text, folder, bts = task
     wind = parse_wind(wind_text)

@@ -20,7 +20,7 @@ from fowt_tune.inputs.plant_model import (plant_from_lin, point_model,  # noqa: 
                                           read_plant_model, tower_top_slopes,
                                           write_plant_model)
 from fowt_tune.readers.discon import read_discon  # noqa: E402
-from fowt_tune.simulate.openfast import rosco_example_model  # noqa: E402
+from fowt_tune.simulate.openfast_deck import rosco_example_model  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "iea15_volturnus"

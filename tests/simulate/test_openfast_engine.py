@@ -17,9 +17,10 @@ from fowt_tune.readers.discon import read_discon  # noqa: E402
 from fowt_tune.rosco.runner import library_path  # noqa: E402
 from fowt_tune.inputs.errors import InputError  # noqa: E402
 from fowt_tune.simulate.environment import parse_waves, parse_wind  # noqa: E402
-from fowt_tune.simulate.openfast import (InitialState, find_openfast, prepare_run,  # noqa: E402
-                                         parse_openfast_wind, read_outb,
-                                         rosco_example_model)
+from fowt_tune.simulate.openfast import find_openfast  # noqa: E402
+from fowt_tune.simulate.openfast_deck import (InitialState, parse_openfast_wind,  # noqa: E402
+                                              prepare_run, rosco_example_model)
+from fowt_tune.readers.openfast_output import read_outb  # noqa: E402
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 ROOT = Path(__file__).resolve().parents[2]
@@ -403,7 +404,7 @@ def test_extra_channels_are_switched_on_and_unknown_ones_refused(tmp_path):
 
 
 def test_initial_deflections_come_from_the_linearization_and_reach_elastodyn(tmp_path):
-    from fowt_tune.simulate.openfast import initial_state_from_lin
+    from fowt_tune.simulate.openfast_deck import initial_state_from_lin
 
     files = sorted((rosco_example_model().parent / "linearizations").glob("lin_11.*.lin"))
     plain = initial_state_from_lin(files)

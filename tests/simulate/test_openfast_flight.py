@@ -61,7 +61,7 @@ def flight(tmp_path_factory):
 
 
 def _lin_files():
-    from fowt_tune.simulate.openfast import rosco_example_model
+    from fowt_tune.simulate.openfast_deck import rosco_example_model
 
     return sorted((rosco_example_model().parent / "linearizations").glob("lin_09.*.lin"))
 
