@@ -280,9 +280,10 @@ def run_openfast(rundir, matrix, *, workers=2, progress=print, collect=False):
     if collect:
         return _collect(rows, keys, rundir / "openfast" / "results")
 
+    from fowt_tune.cli.progress import flight_line
+
     def report(r):
-        progress(f"openfast {r.key}: {'ok' if r.ok else 'FAILED ' + str(r.error)[:300]}"
-                 f"{' (resumed)' if getattr(r, 'resumed', False) else ''}")
+        progress(flight_line(r, "openfast", simulated=rows[r.index]["duration"]))
 
     out = map_tasks(openfast_task, tasks, workers=workers, processes=False, progress=report,
                     result_dir=rundir / "openfast" / "results", keys=keys)
@@ -410,8 +411,10 @@ def run_twodof(rundir, matrix, *, workers=2, progress=print, collect=False):
     if collect:
         return _collect(rows, keys, rundir / "2dof" / "results")
 
+    from fowt_tune.cli.progress import flight_line
+
     def report(r):
-        progress(f"2dof {r.key}: {'ok' if r.ok else 'FAILED ' + str(r.error)[:300]}")
+        progress(flight_line(r, "2dof", simulated=rows[r.index]["duration"]))
 
     out = map_tasks(twodof_task, tasks, workers=workers, progress=report,
                     result_dir=rundir / "2dof" / "results", keys=keys)

@@ -143,17 +143,21 @@ def progress_for(quiet: bool) -> Progress:
     return Progress(not quiet and stderr_is_terminal())
 
 
-def flight_line(result, what: str = "") -> str:
+def flight_line(result, what: str = "", simulated=None) -> str:
     """One line for a finished flight: its name, the time it simulated, the wall time.
 
     Parameters
     ----------
     result : fowt_tune.parallel.TaskResult
-        A finished flight; its value carries a ``data`` frame with a ``time`` column, or
-        the end of its statistics window ``window_end`` (:func:`fowt_tune.simulate.stats.
-        run_summary`) [s], and ``wall_time`` [s].
+        A finished flight; its value carries the time it simulated, ``simulated`` [s], or a
+        ``data`` frame with a ``time`` column, or the end of its statistics window
+        ``window_end`` (:func:`fowt_tune.simulate.stats.run_summary`) [s]; and
+        ``wall_time`` [s].
     what : str
         Prefix, e.g. ``"OpenFAST"``.
+    simulated : float, optional
+        The time the flight simulated, when its value does not say (a campaign's setup
+        duration). [s]
 
     Returns
     -------
@@ -166,7 +170,7 @@ def flight_line(result, what: str = "") -> str:
         first = str(result.error or "").strip().splitlines()[:1]
         return f"{name}: failed: {first[0] if first else 'no message'}"
     value = result.value if isinstance(result.value, dict) else {}
-    simulated = value.get("window_end")
+    simulated = value.get("simulated", value.get("window_end", simulated))
     data = value.get("data")
     if simulated is None and data is not None and "time" in getattr(data, "columns", ()):
         simulated = float(data["time"].iloc[-1] - data["time"].iloc[0]) if len(data) else 0.0

@@ -79,6 +79,9 @@ def test_a_flight_line_names_its_simulated_time():
     assert flight_line(failed) == "x: failed: RuntimeError: OpenFAST ended"
     resumed = TaskResult(3, "y", True, {"window_end": 600.0}, resumed=True)
     assert "resumed" in flight_line(resumed)
+    campaign = TaskResult(4, "turb_rosco_V14_s1_T700", True, {"wall_time": 875.0})
+    assert flight_line(campaign, "openfast", simulated=700.0).endswith(
+        "done, 700 s simulated in 875 s (0.80x real time)")
 
 
 def _lin_files():
