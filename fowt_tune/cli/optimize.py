@@ -10,21 +10,15 @@ import click
 
 from .common import (EXIT_CHECK_FAILED, force_option, format_option, grammar_output,
                      quiet_option, result, user_errors, wrote)
+from .progress import progress_for
 
 
-def _progress(quiet):
-    """A one-line progress report on stderr, only when it is a terminal and not --quiet."""
-    if quiet or not sys.stderr.isatty():
-        return None
-    start = time.perf_counter()
+def _generations(advance):
+    """The search's ``progress(generation, generations, evaluations, best)`` on a bar."""
 
     def report(generation, generations, evaluations, best):
         shown = "none feasible yet" if best != best else f"best {best:.6g}"
-        sys.stderr.write(f"\roptimize: generation {generation}/{generations}, "
-                         f"{evaluations} designs, {shown}, {time.perf_counter() - start:.0f} s ")
-        if generation == generations:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
+        advance(1, f"{evaluations} designs, {shown}")
 
     return report
 
@@ -132,9 +126,10 @@ def optimize(case_file, outdir, baseline, template, objective, iec_class, turbul
                           tower_mass=tower_mass, tower_cm_height=tower_cm_height)
     waves = _sea(sea, wamit, wamit_ulen)
     start = time.perf_counter()
-    with TaskPool(scheduler=scheduler, workers=workers) as pool:
+    with TaskPool(scheduler=scheduler, workers=workers) as pool, progress_for(quiet).bar(
+            generations, f"optimize: {generations} generations") as advance:
         res = search(case, template_disc, base_disc, settings, pool=pool,
-                     progress=_progress(quiet), sea=waves, structure=structure)
+                     progress=_generations(advance), sea=waves, structure=structure)
     elapsed = time.perf_counter() - start
     command = (f"fowt-tune optimize {case_file} --baseline {baseline} --objective {objective} "
                f"--iec-class {iec_class} --turbulence {turbulence} --population {population} "

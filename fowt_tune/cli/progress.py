@@ -81,16 +81,18 @@ class Progress:
         Yields
         ------
         callable
-            ``advance(n=1)``: n more units done.
+            ``advance(n=1, status=None)``: n more units done; ``status`` (a short text, e.g.
+            the best objective so far) is shown after the bar.
         """
         if not self.enabled or total <= 0:
             yield _nothing
             return
         with click.progressbar(length=int(total), label=label, file=self.stream,
-                               show_pos=True, show_percent=True) as bar:
+                               show_pos=True, show_percent=True,
+                               item_show_func=lambda status: status) as bar:
             self._bar = bar
             try:
-                yield lambda n=1: bar.update(n)
+                yield lambda n=1, status=None: bar.update(n, status)
             finally:
                 self._bar = None
 
@@ -115,7 +117,7 @@ class Progress:
                 advance(1)
 
 
-def _nothing(n=1):
+def _nothing(n=1, status=None):
     """The ``advance`` of a disabled bar."""
 
 

@@ -159,3 +159,17 @@ def test_init_says_what_it_reads_and_counts_the_lin_files(tmp_path, terminal):
     assert "24 .lin files" in shown.stderr and "24/24" in shown.stderr
     quiet = CliRunner().invoke(init, args + ["--force", "-q"])
     assert quiet.exit_code == 0 and "OpenFAST model" not in quiet.stderr
+
+
+def test_optimize_reports_its_generations_on_the_one_bar():
+    from fowt_tune.cli.optimize import _generations
+
+    stream = Terminal()
+    shown = Progress(True, stream)
+    with shown.bar(2, "optimize: 2 generations") as advance:
+        report = _generations(advance)
+        report(1, 2, 48, float("nan"))
+        report(2, 2, 96, 1.5)
+    text = stream.getvalue()
+    assert "optimize: 2 generations" in text and "2/2" in text
+    assert "48 designs, none feasible yet" in text and "96 designs, best 1.5" in text
