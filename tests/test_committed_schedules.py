@@ -24,8 +24,10 @@ COMMITTED = sorted((ROOT / "schedules").glob("*/DISCON.IN"))
 
 
 def test_committed_files_are_what_the_code_writes():
-    """Up to date as `regenerate --check` decides: numbers within 1e-9 relative, text exactly,
-    header versions and dates ignored (tests/outputs/test_compare.py tests that compare)."""
+    """A snapshot test: the committed files are up to date as `regenerate --check` decides
+    (numbers within 1e-9 relative, text exactly, header versions and dates ignored;
+    tests/outputs/test_compare.py tests that compare). It proves the files current, not
+    right: the other tests here and the physics tests do that."""
     for entry in load_list(LIST):
         assert [str(d) for d in stale_differences(render_entry(entry))] == [], entry.name
 

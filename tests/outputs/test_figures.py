@@ -1,18 +1,20 @@
-"""The five figures (issue 17): reference images, the data behind each figure, and `plot`
+"""The five figures (issue 17): image snapshots, the data behind each figure, and `plot`
 drawing from the folder's own files without re-tuning.
 
-Reference images are committed under tests/outputs/baseline/ and compared with
+The image tests are snapshot tests (they catch a change, they do not prove the figure right;
+the data tests below check what is drawn against schedule.csv, the DISCON.IN and the
+analysis). The snapshots are committed under tests/outputs/figure_snapshot/ and compared with
 ``matplotlib.testing.compare.compare_images`` at an RMS tolerance of :data:`TOLERANCE` (0-255
 grey levels): the figures use a fixed size, dpi and font (DejaVu Sans, shipped with
 matplotlib) on the Agg backend, so only a change in what is drawn exceeds it. They are
 drawn from a frozen copy of schedules/iea15_quickstart (schedule.csv, DISCON.IN) so that
-regenerating the committed schedules does not move them. To refresh them after an
-intended change: ``FOWT_TUNE_UPDATE_BASELINE=1 pytest tests/outputs/test_figures.py``.
+regenerating the committed schedules does not move them. A test never writes them: after an
+intended change, ``python tests/outputs/figure_snapshot/make_snapshot.py`` redraws them, in
+the same commit.
 """
 
 from __future__ import annotations
 
-import os
 import re
 import shutil
 from pathlib import Path
@@ -29,9 +31,9 @@ from tests.conftest import EXAMPLE_CASE, ROOT, ROSCO_SHIPPED_DISCON
 
 import matplotlib  # noqa: F401,E402  (a test dependency: missing is a failure)
 
-BASELINE = Path(__file__).parent / "baseline"
-FROZEN = BASELINE / "iea15_quickstart"
-#: RMS difference allowed between a drawn figure and its reference image [grey levels, 0-255].
+SNAPSHOT = Path(__file__).parent / "figure_snapshot"
+FROZEN = SNAPSHOT / "iea15_quickstart"
+#: RMS difference allowed between a drawn figure and its snapshot [grey levels, 0-255].
 TOLERANCE = 2.0
 
 
@@ -62,23 +64,21 @@ def _draw(name, data):
 
 @pytest.fixture(scope="module")
 def drawn(quick_data, tmp_path_factory):
-    """The five figures written once by write_plots (shared between processes, Linux)."""
+    """The five figures written once by write_plots."""
     out = tmp_path_factory.mktemp("figures")
     return out, plots.write_plots(quick_data, out)
 
 
 @pytest.mark.parametrize("key", list(plots.FIGURES))
-def test_figure_matches_its_reference_image(key, drawn):
+def test_figure_matches_its_snapshot(key, drawn):
     from matplotlib.testing.compare import compare_images
 
     out, written = drawn
     name = plots.FIGURES[key][0]
     actual = out / name
     assert actual in written
-    expected = BASELINE / name
-    if os.environ.get("FOWT_TUNE_UPDATE_BASELINE"):
-        shutil.copyfile(actual, expected)
-    assert expected.is_file(), f"no reference image {expected}"
+    expected = SNAPSHOT / name
+    assert expected.is_file(), f"no snapshot {expected} (make_snapshot.py draws it)"
     result = compare_images(str(expected), str(actual), tol=TOLERANCE)
     assert result is None, result
 

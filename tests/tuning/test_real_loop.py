@@ -97,19 +97,104 @@ def test_check_case_on_the_shipped_file_is_stable_everywhere_above_rated():
     assert len(rows) == 14 and rows.stable.all()
     assert (rows.zeta_plt_coupled > 0).all()
     assert not rows.stable_ideal[rows.wind_speed <= 14].any()
-    # the same loop built independently from the file's values
-    from fowt_tune.core.rosco_loop import gains_from_discon
+    # ROSCO's loop rebuilt here, independently of fowt_tune's loop model: the 2-DOF plant of
+    # docs/method.md §2 written out from the case and the sensitivity table, and ROSCO 2.10's
+    # controller (Filters.f90, Controllers.f90 as method.md §7 and §9 describe them) as
+    # python-control blocks made from the file's values, closed with ct.interconnect
     from fowt_tune.readers.discon import read_discon
 
     disc = read_discon(SHIPPED)
-    inputs = analysis_inputs(load_case(CASE))
+    case = load_case(CASE)
+    inputs = analysis_inputs(case)
+    points, above = inputs.points[0], inputs.above[0]
+    rows = rows.sort_values("wind_speed").reset_index(drop=True)
+    assert np.allclose(rows.wind_speed, points.wind_speed[above])
+    ours = loop_modes(build_loop(*_file_plant_and_gains(disc, case, points),
+                                 settings=LoopSettings.from_discon(disc)).A)
+    for i, w in enumerate(rows.wind_speed):
+        lam = np.linalg.eigvals(_rosco_closed_loop(disc, case, points, w).A)
+        assert rows.stable[i] == bool(np.all(lam.real < 0)), w
+        zeta = -lam.real / np.abs(lam)
+        # check's platform damping is the damping ratio of one of ROSCO's closed-loop modes
+        # (the JSON report carries 10 significant digits)
+        assert np.min(np.abs(zeta - rows.zeta_plt_coupled[i])) <= 1e-8, w
+        assert ours.zeta_plt[i] == pytest.approx(rows.zeta_plt_coupled[i], rel=1e-8, abs=1e-10)
+
+
+def _file_plant_and_gains(disc, case, points):
+    """fowt-tune's plant at the above-rated points and the gains ROSCO reads from ``disc``,
+    for build_loop (the loop check analyses)."""
+    from fowt_tune.core.rosco_loop import gains_from_discon
+
+    inputs = analysis_inputs(case)
     above = inputs.above[0]
     plant = inputs.plant.take(0).take(np.where(above)[0])
-    pts = inputs.points[0]
-    k = gains_from_discon(disc, pts.pitch[above], pts.wind_speed[above])
-    m = loop_modes(build_loop(plant, *k, settings=LoopSettings.from_discon(disc)).A)
-    # (the JSON report carries 10 significant digits)
-    np.testing.assert_allclose(rows.zeta_plt_coupled, m.zeta_plt, rtol=1e-8, atol=1e-10)
+    return (plant, *gains_from_discon(disc, points.pitch[above], points.wind_speed[above]))
+
+
+def _second_order(w, zeta):
+    import control as ct
+
+    return ct.tf([w * w], [1.0, 2.0 * zeta * w, w * w])
+
+
+def _notch(w, beta_num, beta_den):
+    import control as ct
+
+    return ct.tf([1.0, 2.0 * beta_num * w, w * w], [1.0, 2.0 * beta_den * w, w * w])
+
+
+def _rosco_closed_loop(disc, case, points, wind_speed):
+    """The closed loop ROSCO 2.10 runs with ``disc`` at one operating point, built from
+    docs/method.md and the file's values with python-control (no fowt_tune loop code)."""
+    import control as ct
+
+    i = int(np.argmin(np.abs(points.wind_speed - wind_speed)))
+    t, p = case.turbine, case.platform
+    N, J_r, h, J_t, K_t, D_t = (t.gearbox_ratio, t.rotor_inertia, t.hub_height,
+                               p.pitch_inertia, p.pitch_stiffness, p.pitch_damping)
+    a = N / J_r
+    dTa_dW, dFa_dW = points.dTa_dOmega[i] / N, points.dFa_dOmega[i] / N  # per generator speed
+    # states (omega, phi, phidot); inputs (beta, tau_g); outputs (omega, phidot)
+    A = [[a * dTa_dW, 0.0, -h * a * points.dTa_dV[i]],
+         [0.0, 0.0, 1.0],
+         [h / J_t * dFa_dW, -K_t / J_t, -(D_t + h * h * points.dFa_dV[i]) / J_t]]
+    B = [[a * points.dTa_dbeta[i], -N * a], [0.0, 0.0], [h / J_t * points.dFa_dbeta[i], 0.0]]
+    plant = ct.ss(A, B, [[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]], np.zeros((2, 2)),
+                  inputs=["beta", "tau_g"], outputs=["omega", "phidot"], name="plant")
+    value = disc.get
+    # generator-speed filter and notches
+    w_lp = value("F_LPFCornerFreq")
+    speed = (ct.tf([w_lp], [1.0, w_lp]) if value("F_LPFType") == 1
+             else _second_order(w_lp, value("F_LPFDamping")))
+    freqs, nums, dens = (np.atleast_1d(value(k)) for k in
+                         ("F_NotchFreqs", "F_NotchBetaNum", "F_NotchBetaDen"))
+    for k in np.atleast_1d(value("F_GenSpdNotch_Ind") or ()) if value("F_GenSpdNotch_N") else ():
+        speed = speed * _notch(freqs[k - 1], nums[k - 1], dens[k - 1])
+    # PI on (PC_RefSpd - omega_f), gains interpolated on the steady pitch
+    kp = np.interp(points.pitch[i], value("PC_GS_angles"), value("PC_GS_KP"))
+    ki = np.interp(points.pitch[i], value("PC_GS_angles"), value("PC_GS_KI"))
+    pi = -ct.tf([kp, ki], [1.0, 0.0])
+    # Fl_Mode 2: -Fl_Kp times the integral of the filtered nacelle pitch acceleration, i.e.
+    # the filtered pitch rate; Fl_Kp interpolated on the wind speed
+    assert value("Fl_Mode") == 2
+    w_fl, z_fl = value("F_FlCornerFreq")
+    floating = _second_order(w_fl, z_fl) * ct.tf([1.0, 0.0], [1.0, value("F_FlHighPassFreq")])
+    for k in np.atleast_1d(value("F_TwrTopNotch_Ind") or ()) if value("F_TwrTopNotch_N") else ():
+        floating = floating * _notch(freqs[k - 1], nums[k - 1], dens[k - 1])
+    fl_kp = np.interp(points.wind_speed[i], np.atleast_1d(value("Fl_U")),
+                      np.atleast_1d(value("Fl_Kp")))
+    # pitch actuator on the command
+    mode, w_pa = value("PA_Mode"), value("PA_CornerFreq")
+    actuator = (ct.tf([1.0], [1.0]) if mode == 0 else ct.tf([w_pa], [1.0, w_pa]) if mode == 1
+                else _second_order(w_pa, value("PA_Damping")))
+    assert value("VS_ConstPower") == 0  # constant torque above rated: tau_g perturbation 0
+    blocks = [plant,
+              ct.ss(speed * pi, inputs="omega", outputs="beta_pi", name="speed"),
+              ct.ss(-fl_kp * floating, inputs="phidot", outputs="beta_fl", name="floating"),
+              ct.ss(actuator, inputs="beta_cmd", outputs="beta", name="actuator"),
+              ct.summing_junction(["beta_pi", "beta_fl"], "beta_cmd", name="sum")]
+    return ct.interconnect(blocks, inplist=["tau_g"], outlist=["omega"])
 
 
 def test_quickstart_is_stable_on_the_loop_it_writes(quickstart, tmp_path):
