@@ -8,18 +8,22 @@ a lazy import inside a function counts like any other.
 from __future__ import annotations
 
 import ast
+import importlib.util
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "fowt_tune"
+_SPEC = importlib.util.spec_from_file_location(
+    "architecture", PACKAGE.parent / "tools" / "architecture.py")
+ARCHITECTURE = importlib.util.module_from_spec(_SPEC)
+_SPEC.loader.exec_module(ARCHITECTURE)
 
 #: Layers from the bottom up; a module may import its own layer and any lower one.
-LAYERS = ("core", "readers", "aero", "inputs", "tuning", "paper", "rosco", "outputs", "simulate", "cli")
+LAYERS = ARCHITECTURE.LAYERS
 
 #: The error type and user-file reading are the foundation every reader raises from, and the
 #: task runner (serial, process pool or Dask) is plumbing any layer may use: these modules
 #: import nothing from the package, so they sit below every layer.
-FOUNDATION = ("fowt_tune.inputs.errors", "fowt_tune._version", "fowt_tune.parallel",
-              "fowt_tune.findings", "fowt_tune.provenance")
+FOUNDATION = ARCHITECTURE.FOUNDATION
 
 
 def _module_name(path: Path) -> str:
@@ -123,3 +127,16 @@ def test_the_checker_sees_an_upward_import(tmp_path):
         elif isinstance(node, ast.Import):
             found |= {a.name for a in node.names}
     assert found == {"fowt_tune.cli.main", "fowt_tune.rosco.writer"}
+
+
+def test_docs_architecture_lists_every_module():
+    """docs/architecture.md's module table is the one tools/architecture.py generates: a new,
+    moved or deleted module, or a module whose docstring's first sentence changed, fails here
+    until the table is regenerated."""
+    text = ARCHITECTURE.DOC.read_text()
+    table = ARCHITECTURE.current_table(text)
+    assert table, "docs/architecture.md has no module table"
+    for path in sorted(PACKAGE.rglob("*.py")):
+        rel = path.relative_to(PACKAGE.parent).as_posix()
+        assert f"`{rel}`" in table, f"{rel} missing: run python tools/architecture.py"
+    assert table == ARCHITECTURE.module_table(), "stale: run python tools/architecture.py"

@@ -1,8 +1,9 @@
 """The linearized 2-DOF FOWT plant at each operating point, in the paper's variables.
 
 The paper's speed is the **generator** speed Omega (method.md §1), while tables give speed
-derivatives per rotor speed; :func:`plant_from_inputs` is the one place that converts them
-(dTa/dOmega_gen = dTa/dOmega_rot / N_g, same for dFa/dOmega).
+derivatives per rotor speed. Every change of shaft side goes through :func:`to_generator`
+and :func:`to_rotor` (speed x N_g, torque / N_g, a derivative per speed / N_g, an inertia
+/ N_g^2); :func:`plant_from_inputs` converts the table's derivatives with them.
 """
 
 from __future__ import annotations
@@ -10,6 +11,59 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 
 import numpy as np
+
+
+#: How a rotor-side (low-speed shaft) quantity scales on the generator (high-speed) side:
+#: the power of N_g it is multiplied by.
+SHAFT_POWERS = {"speed": 1, "torque": -1, "per_speed": -1, "inertia": -2}
+
+
+def to_generator(value, gearbox_ratio, quantity):
+    """A low-speed-shaft (rotor) quantity seen on the high-speed (generator) shaft.
+
+    .. math:: x_{gen} = x_{rot} \\cdot N_g^{k}, \\quad k = 1 \\text{ (speed)}, -1
+       \\text{ (torque, derivative per speed)}, -2 \\text{ (inertia)}
+
+    Parameters
+    ----------
+    value : array_like
+        The rotor-side value: a speed [rad/s], a torque [N·m], a derivative per rotor speed
+        [unit·s/rad] or an inertia [kg·m²].
+    gearbox_ratio : array_like
+        N_g, generator speed over rotor speed. [-]
+    quantity : {"speed", "torque", "per_speed", "inertia"}
+        What ``value`` is (:data:`SHAFT_POWERS`).
+
+    Returns
+    -------
+    numpy.ndarray or float
+        The generator-side value (same unit).
+    """
+    k = SHAFT_POWERS[quantity]
+    n = np.asarray(gearbox_ratio, float) if np.ndim(gearbox_ratio) else float(gearbox_ratio)
+    return value * n if k == 1 else value / n if k == -1 else value / (n * n)
+
+
+def to_rotor(value, gearbox_ratio, quantity):
+    """A high-speed-shaft (generator) quantity seen on the rotor shaft: the inverse of
+    :func:`to_generator`.
+
+    Parameters
+    ----------
+    value : array_like
+        The generator-side value (see :func:`to_generator`).
+    gearbox_ratio : array_like
+        N_g. [-]
+    quantity : {"speed", "torque", "per_speed", "inertia"}
+
+    Returns
+    -------
+    numpy.ndarray or float
+        The rotor-side value (same unit).
+    """
+    k = SHAFT_POWERS[quantity]
+    n = np.asarray(gearbox_ratio, float) if np.ndim(gearbox_ratio) else float(gearbox_ratio)
+    return value / n if k == 1 else value * n if k == -1 else value * (n * n)
 
 
 @dataclass
@@ -108,7 +162,7 @@ def plant_from_inputs(points, turbine, platform) -> Plant:
     return Plant(
         J_r=turbine.rotor_inertia, N_g=N_g, h_t=turbine.hub_height,
         J_t=platform.pitch_inertia, D_t=platform.pitch_damping, K_t=platform.pitch_stiffness,
-        dTa_dOmega=points.dTa_dOmega / N_g, dTa_dV=points.dTa_dV,
-        dTa_dbeta=points.dTa_dbeta, dFa_dOmega=points.dFa_dOmega / N_g,
+        dTa_dOmega=to_generator(points.dTa_dOmega, N_g, "per_speed"), dTa_dV=points.dTa_dV,
+        dTa_dbeta=points.dTa_dbeta, dFa_dOmega=to_generator(points.dFa_dOmega, N_g, "per_speed"),
         dFa_dV=points.dFa_dV, dFa_dbeta=points.dFa_dbeta,
     )

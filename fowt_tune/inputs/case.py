@@ -245,7 +245,9 @@ class Turbine:
     @property
     def rated_generator_speed(self) -> float:
         """Rated generator (HSS) speed. [rad/s]"""
-        return self.rated_rotor_speed * self.gearbox_ratio
+        from ..core.plant import to_generator
+
+        return to_generator(self.rated_rotor_speed, self.gearbox_ratio, "speed")
 
     @property
     def rated_generator_torque(self) -> float:

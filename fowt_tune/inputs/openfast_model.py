@@ -44,6 +44,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.plant import to_rotor
 from ..readers.openfast_lin import LinFile, map_lin_files, run_key
 from ..readers.openfast_model import read_model, resolve
 from ..readers.wamit import read_wamit_1_matrix, read_wamit_hst_matrix
@@ -468,7 +469,7 @@ def read_openfast_model(fst) -> OpenFASTModel:
     out.details["generator_inertia"] = Derived(float(ed["GenIner"]), "kg·m²",
                                                f"{ed_name}: GenIner (HSS)")
     out.turbine["rotor_inertia"] = Derived(
-        j_rot + ed["GenIner"] * n_g ** 2, "kg·m²",
+        j_rot + to_rotor(float(ed["GenIner"]), n_g, "inertia"), "kg·m²",
         f"{ed_name}: rotor (HubIner + blades) + GenIner·GBRatio²")
     out.turbine["gearbox_ratio"] = Derived(n_g, "-", f"{ed_name}: GBRatio")
     out.turbine["hub_height"] = Derived(

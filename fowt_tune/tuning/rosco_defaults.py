@@ -27,6 +27,8 @@ import math
 
 import numpy as np
 
+from ..core.plant import to_generator
+
 #: ROSCO 2.10.6 toolbox_schema.yaml defaults of the controller_params this module reads.
 TOOLBOX_DEFAULTS = {
     "LoggingLevel": 1, "F_LPFType": 1, "F_NotchType": 0, "IPC_ControlMode": 0,
@@ -189,20 +191,22 @@ def _turbine_values(*, v, omega_gen, tau_gen, fo_poles, pitch_op, ps_min, prc_r,
     """The DISCON values both operating-point sources share, from their steady schedule
     (arrays over the wind speeds ``v`` [m/s]; generator speed [rad/s], HSS torque [N m],
     pitch [rad], estimator poles [1/s]) and the turbine (SI)."""
-    rated_torque = P / (gen_eff * om_r * Ng)
+    rated_speed = to_generator(om_r, Ng, "speed")
+    rated_torque = P / (gen_eff * rated_speed)
     return {
-        "PC_MaxRat": max_pitch_rate, "PC_MinRat": -max_pitch_rate, "PC_RefSpd": om_r * Ng,
+        "PC_MaxRat": max_pitch_rate, "PC_MinRat": -max_pitch_rate, "PC_RefSpd": rated_speed,
         "PC_FinePit": fine_pitch, "PC_MinPit": fine_pitch, "IPC_Vramp": tuple(ipc_vramp),
         "VS_GenEff": 100.0 * gen_eff, "VS_ArSatTq": rated_torque, "VS_MaxRat": max_torque_rate,
         "VS_MaxTq": max_torque_factor * rated_torque, "VS_MinTq": 0.0,
-        "VS_MinOMSpd": vs_min_speed * Ng, "VS_Rgn2K": vs_rgn2k, "VS_RtPwr": P,
+        "VS_MinOMSpd": to_generator(vs_min_speed, Ng, "speed"), "VS_Rgn2K": vs_rgn2k,
+        "VS_RtPwr": P,
         "VS_RtTq": rated_torque, "VS_RefSpd": vs_ref_speed, "VS_n": 1,
         "VS_KP": (float(vs_pi[0]),), "VS_KI": (float(vs_pi[1]),), "VS_TSRopt": tsr,
         "VS_FBP_n": len(v), "VS_FBP_U": tuple(v), "VS_FBP_Omega": tuple(omega_gen),
         "VS_FBP_Tau": tuple(tau_gen),
         "PRC_Table_n": len(prc_r), "PRC_R_Table": tuple(prc_r),
         "PRC_Pitch_Table": tuple(float(p) for p in prc_pitch),
-        "PRC_WindSpeeds": tuple(v_range), "PRC_GenSpeeds": (om_r * Ng, om_r * Ng),
+        "PRC_WindSpeeds": tuple(v_range), "PRC_GenSpeeds": (rated_speed, rated_speed),
         "WE_BladeRadius": R, "WE_GearboxRatio": Ng, "WE_Jtot": J, "WE_RhoAir": rho,
         "PerfTableSize": tuple(table_size), "WE_FOPoles_N": len(v), "WE_FOPoles_v": tuple(v),
         "WE_FOPoles": tuple(fo_poles),
@@ -302,7 +306,7 @@ def toolbox_parameters(turbine, cp_surface, controller_options=None) -> dict:
 
     P_op = 0.5 * rho * Ar * cp_op * v**3 * gbox_eff * gen_eff
     omega_op = np.maximum(np.minimum(om_r, tsr_op * v / R), vs_minspd)
-    omega_gen = omega_op * Ng
+    omega_gen = to_generator(omega_op, Ng, "speed")
     tau_op = P_op / omega_gen / gen_eff
 
     dcp_dbeta = dcp_b / np.diff(pitch_tab)[0]
@@ -319,7 +323,7 @@ def toolbox_parameters(turbine, cp_surface, controller_options=None) -> dict:
     zeta_vs, om_vs = float(o["zeta_vs"]), float(o["omega_vs"])
     vs_pi = second_order_pi(zeta_vs, om_vs, A[nb - 1], B_tau)
     vs_rgn2k = region2_gain(rho, R, Cp.max * gbox_eff, Cp.tsr_opt, Ng, float(o["rgn2k_factor"]))
-    vs_refspd = min(tsr_oper * v_rated / R, om_r) * Ng
+    vs_refspd = to_generator(min(tsr_oper * v_rated / R, om_r), Ng, "speed")
     ipc_vramp = list(o["IPC_Vramp"])
     if max(ipc_vramp) == 0.0:
         ipc_vramp = [v_rated * 0.8, v_rated]
@@ -516,7 +520,7 @@ def case_parameters(surface, table_size, *, rotor_radius, air_density, gearbox_r
     d = aero_derivatives(surface, v, om, pitch, **aero)
     tau = 0.5 * rho * math.pi * R**2 * v**3 * d["cp"] / om
     A = d["dTa_dOmega"] / J
-    rated_torque = P / (eta * om_r * Ng)
+    rated_torque = P / (eta * to_generator(om_r, Ng, "speed"))
 
     cp_spline = surface_spline(surface, surface.cp)  # the interpolant aero_derivatives uses
 
@@ -540,14 +544,16 @@ def case_parameters(surface, table_size, *, rotor_radius, air_density, gearbox_r
         "F_FlpCornerFreq": (9.0 * om_r, 1.0),
         "_cp_max": cp_max,
         **_turbine_values(
-            v=v, omega_gen=om * Ng, tau_gen=tau / Ng, fo_poles=A, pitch_op=pitch,
+            v=v, omega_gen=to_generator(om, Ng, "speed"),
+            tau_gen=to_generator(tau, Ng, "torque"), fo_poles=A, pitch_op=pitch,
             ps_min=np.full(len(v), fine), prc_r=r_tab, prc_pitch=prc_pitch,
             v_range=(v_min, v_max), v_rated=v_rated, R=R, rho=rho, Ng=Ng, J=J, gen_eff=eta,
             om_r=om_r, P=P, fine_pitch=fine,
             max_pitch_rate=max_pitch_rate or math.radians(2.0),
             max_torque_rate=max_torque_rate or rated_torque / 4.0, max_torque_factor=1.1,
             vs_min_speed=om_min, vs_rgn2k=region2_gain(rho, R, cp_max, tsr_opt, Ng),
-            vs_ref_speed=om_r * Ng, vs_pi=second_order_pi(1.0, 0.2, float(A[29]), -Ng**2 / J),
+            vs_ref_speed=to_generator(om_r, Ng, "speed"),
+            vs_pi=second_order_pi(1.0, 0.2, float(A[29]), -Ng**2 / J),
             tsr=tsr_opt, ipc_vramp=(0.8 * v_rated, v_rated), table_size=table_size),
     }
 

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.convention import to_rosco
+from ..core.plant import to_generator
 from ..inputs.errors import InputError
 
 # --------------------------------------------------------------------------- filters
@@ -374,7 +375,7 @@ def turbine_parameters(case) -> dict:
     perf = getattr(case, "performance_file", None)
     if perf is None or not Path(perf).is_file() or not t.rotor_radius:
         # (the writer reports what the full file lacks; the loop needs only these)
-        om = float(t.rated_rotor_speed) * float(t.gearbox_ratio)
+        om = to_generator(float(t.rated_rotor_speed), float(t.gearbox_ratio), "speed")
         return {"F_LPFType": 1, "F_LPFCornerFreq": 2.0 * float(t.rated_rotor_speed),
                 "F_LPFDamping": 0.7, "PC_RefSpd": om, "VS_RefSpd": om,
                 "VS_RtPwr": float(t.rated_power),
