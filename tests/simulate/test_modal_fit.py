@@ -52,9 +52,8 @@ def test_full_order_decay_modes_are_the_loop_eigenvalues():
     # eigenvalues (like-for-like check of the fit against the model)
     from pathlib import Path
 
-    from fowt_tune.core.full_loop import (close_loop, controller, initial_response,
-                                          loop_modes)
-    from fowt_tune.core.rosco_loop import LoopSettings, gains_from_discon
+    from fowt_tune.core.full_loop import close_loop, initial_response, loop_modes
+    from fowt_tune.core.rosco_loop import LoopSettings, controller, gains_from_discon
     from fowt_tune.inputs.plant_model import read_plant_model
     from fowt_tune.readers.discon import read_discon
 
