@@ -17,7 +17,9 @@ from ..inputs.errors import InputError
               help="OpenFAST *.lin files (glob, quoted; repeatable).")
 @click.option("--model", "model", type=click.Path(dir_okay=False), metavar="MODEL.fst",
               help="The OpenFAST model linearized: its ElastoDyn tower mode shapes give "
-                   "the nacelle pitch rate when the files lack NcIMURVys.")
+                   "the nacelle pitch rate when the files lack NcIMURVys, and its WAMIT "
+                   "files and HydroDyn drag the platform loads (first-order wave "
+                   "excitation, quadratic drag).")
 @click.option("--tolerance", type=float, default=None,
               help="Modal-truncation tolerance: a mode is kept when it reaches this "
                    "fraction of an input-output pair's peak response [-] (default 0.01).")
@@ -46,10 +48,11 @@ def plant(lin_files, openfast_lin, model, tolerance, output, force, quiet, fmt):
     output = Path(output)
     check_writable([output], force)
     slopes = tower_top_slopes(model) if model else None
+    hydro = _hydro(model) if model else None
     tol = TOLERANCE if tolerance is None else tolerance
     if not 0.0 <= tol < 1.0:
         raise InputError(f"--tolerance must be in [0, 1), got {tol!r}")
-    full = plant_from_lin(files, tower_slopes=slopes, tolerance=tol,
+    full = plant_from_lin(files, tower_slopes=slopes, tolerance=tol, hydro=hydro,
                           source=f"{len(files)} OpenFAST linearization files"
                                  f"{', model ' + Path(model).name if model else ''}")
     prov = provenance()
@@ -60,3 +63,14 @@ def plant(lin_files, openfast_lin, model, tolerance, output, force, quiet, fmt):
            wind_speeds=[float(v) for v in full.wind_speed])
     wrote([output], prefix=f"wrote {full.n_points} operating points "
                            f"({full.n_states} states each) to")
+
+
+def _hydro(model):
+    """The model's WAMIT data, or None (with a note) for a model without them."""
+    from ..inputs.plant_model import hydro_data
+
+    try:
+        return hydro_data(model)
+    except InputError as exc:
+        click.echo(f"note: no platform-load inputs: {exc}", err=True)
+        return None

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .full_plant import GROUPS, MAIN_GROUPS, FullPlant
+from .full_plant import DISTURBANCES, GROUPS, MAIN_GROUPS, FullPlant
 from .rosco_loop import Controller
 
 
@@ -45,18 +45,20 @@ from .rosco_loop import Controller
 class ClosedLoop:
     """The full-order plant and ROSCO's controller in feedback, batched.
 
-    State (plant states, then controller states). Disturbances ``wind`` [m/s] and ``wave``
-    [m]; outputs: every plant output, then ``blade_pitch`` [rad] and ``gen_torque_command``
-    [N·m] (perturbations).
+    State (plant states, then controller states). Disturbances: the plant's inputs other
+    than pitch and torque (:data:`fowt_tune.core.full_plant.DISTURBANCES`: wind [m/s], wave
+    elevation [m], platform surge and heave force [N] and pitch moment [N·m]); outputs:
+    every plant output, then ``blade_pitch`` [rad] and ``gen_torque_command`` [N·m]
+    (perturbations).
 
     Attributes
     ----------
     A : numpy.ndarray, shape (..., m, m)
         [1/s]
-    B : numpy.ndarray, shape (..., m, 2)
-        Disturbances (wind, wave).
+    B : numpy.ndarray, shape (..., m, len(DISTURBANCES))
+        Disturbances.
     C : numpy.ndarray, shape (..., p + 2, m)
-    D : numpy.ndarray, shape (..., p + 2, 2)
+    D : numpy.ndarray, shape (..., p + 2, len(DISTURBANCES))
     outputs : tuple of str
     shares : numpy.ndarray, shape (..., m, len(LOOP_GROUPS))
         Group shares of each state: the plant's, then the controller's (its PI integral
@@ -106,7 +108,8 @@ def close_loop(plant: FullPlant, ctrl: Controller) -> ClosedLoop:
     ClosedLoop
         Batched over the broadcast shape.
     """
-    i_w, i_b, i_t, i_e = (plant_index(n) for n in ("wind", "pitch", "gen_torque", "wave"))
+    i_b, i_t = plant_index("pitch"), plant_index("gen_torque")
+    i_d = [plant_index(n) for n in DISTURBANCES]
     sens = [plant.output("gen_speed"), plant.output("nacelle_pitch_rate")]
     shape = np.broadcast_shapes(ctrl.A.shape[:-2], (plant.n_points,))
     r, q = plant.n_states, ctrl.A.shape[-1]
@@ -114,9 +117,9 @@ def close_loop(plant: FullPlant, ctrl: Controller) -> ClosedLoop:
                       for M in (plant.A, plant.B, plant.C, plant.D))
     Ak, Bk, Ck, Dk = (np.broadcast_to(M, shape + M.shape[-2:])
                       for M in (ctrl.A, ctrl.B, ctrl.C, ctrl.D))
-    Bu, Bd = Bp[..., [i_b, i_t]], Bp[..., [i_w, i_e]]
+    Bu, Bd = Bp[..., [i_b, i_t]], Bp[..., i_d]
     Cs, Dsu, Dsd = Cp[..., sens, :], Dp[..., sens, :][..., [i_b, i_t]], \
-        Dp[..., sens, :][..., [i_w, i_e]]
+        Dp[..., sens, :][..., i_d]
     # u = Ck·xk + Dk·s,  s = Cs·x + Dsu·u + Dsd·d  =>  u = M·(Ck·xk + Dk·Cs·x + Dk·Dsd·d)
     M = np.linalg.inv(np.eye(2) - Dk @ Dsu)
     Ux = M @ Dk @ Cs                                   # u per plant state
@@ -131,13 +134,13 @@ def close_loop(plant: FullPlant, ctrl: Controller) -> ClosedLoop:
     A[..., :r, r:] = Bu @ Uk
     A[..., r:, :r] = Bk @ Sx
     A[..., r:, r:] = Ak + Bk @ Sk
-    B = np.zeros(shape + (m, 2))
+    B = np.zeros(shape + (m, len(i_d)))
     B[..., :r, :] = Bd + Bu @ Ud
     B[..., r:, :] = Bk @ Sd
     p = len(plant.outputs)
-    Cyu, Dyu, Dyd = Cp, Dp[..., [i_b, i_t]], Dp[..., [i_w, i_e]]
+    Cyu, Dyu, Dyd = Cp, Dp[..., [i_b, i_t]], Dp[..., i_d]
     C = np.zeros(shape + (p + 2, m))
-    D = np.zeros(shape + (p + 2, 2))
+    D = np.zeros(shape + (p + 2, len(i_d)))
     C[..., :p, :r] = Cyu + Dyu @ Ux
     C[..., :p, r:] = Dyu @ Uk
     D[..., :p, :] = Dyd + Dyu @ Ud
@@ -354,7 +357,7 @@ def track_modes(lam, score, index, *, axis=-1):
 
 
 def frequency_response(loop: ClosedLoop, w, modes: FullModes | None = None, outputs=None):
-    """Closed-loop frequency response from the disturbances (wind, wave) to the outputs.
+    """Closed-loop frequency response from the disturbances to the outputs.
 
     Computed from the eigendecomposition: H(jw) = C·V·diag(1/(jw − λ))·W·B + D.
 
@@ -370,8 +373,8 @@ def frequency_response(loop: ClosedLoop, w, modes: FullModes | None = None, outp
 
     Returns
     -------
-    numpy.ndarray (complex), shape (..., nw, p, 2)
-        [output unit per m/s], [output unit per m].
+    numpy.ndarray (complex), shape (..., nw, p, len(DISTURBANCES))
+        Output per unit of each disturbance (:data:`fowt_tune.core.full_plant.DISTURBANCES`).
     """
     w = np.atleast_1d(np.asarray(w, float))
     if modes is None:
@@ -381,7 +384,7 @@ def frequency_response(loop: ClosedLoop, w, modes: FullModes | None = None, outp
     rows = (list(range(len(loop.outputs))) if outputs is None
             else [loop.output(o) for o in outputs])
     CV = loop.C[..., rows, :] @ V                            # (..., p, m)
-    WB = W @ loop.B                                          # (..., m, 2)
+    WB = W @ loop.B                                          # (..., m, k)
     g = 1.0 / (1j * w[:, None] - lam[..., None, :])          # (..., nw, m)
     H = CV[..., None, :, :] @ (g[..., :, :, None] * WB[..., None, :, :])
     return H + loop.D[..., None, rows, :]

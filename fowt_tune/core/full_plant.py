@@ -36,14 +36,22 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 #: Inputs of every full-order plant, in order: hub-height wind speed [m/s], collective blade
-#: pitch [rad], generator torque [N·m] (HSS), wave elevation at the platform [m].
-INPUTS = ("wind", "pitch", "gen_torque", "wave")
+#: pitch [rad], generator torque [N·m] (HSS), wave elevation at the platform [m] (through
+#: the linearization's own wave excitation), and the generalized platform loads that act at
+#: the platform reference point — surge force [N], heave force [N], pitch moment [N·m] —
+#: zero columns where the source gives no way to apply them.
+INPUTS = ("wind", "pitch", "gen_torque", "wave", "surge_force", "heave_force", "pitch_moment")
+#: The inputs the controller drives; every other input is a disturbance.
+CONTROL_INPUTS = ("pitch", "gen_torque")
+#: The disturbance inputs, in order.
+DISTURBANCES = tuple(name for name in INPUTS if name not in CONTROL_INPUTS)
 #: Known outputs and their SI units.
 OUTPUT_UNITS = {
     "gen_speed": "rad/s", "rotor_speed": "rad/s", "nacelle_pitch_rate": "rad/s",
     "platform_pitch": "rad", "platform_surge": "m", "platform_heave": "m",
     "tower_top_fa": "m", "tower_base_moment": "N·m", "rotor_thrust": "N",
-    "rotor_torque": "N·m", "blade_pitch": "rad",
+    "rotor_torque": "N·m", "blade_pitch": "rad", "platform_surge_rate": "m/s",
+    "platform_heave_rate": "m/s", "platform_pitch_rate": "rad/s",
 }
 #: Physical groups a state's participation is summed into (the last ones are everything
 #: else a linearization may hold).
@@ -102,10 +110,10 @@ class FullPlant:
         [m/s]
     A : numpy.ndarray, shape (n, r, r)
         [1/s]
-    B : numpy.ndarray, shape (n, r, 4)
+    B : numpy.ndarray, shape (n, r, len(INPUTS))
         Inputs :data:`INPUTS`.
     C : numpy.ndarray, shape (n, p, r)
-    D : numpy.ndarray, shape (n, p, 4)
+    D : numpy.ndarray, shape (n, p, len(INPUTS))
     outputs : tuple of str
         Names of the p outputs (keys of :data:`OUTPUT_UNITS`), SI units.
     shares : numpy.ndarray, shape (n, r, len(GROUPS))
@@ -121,6 +129,11 @@ class FullPlant:
         The state of a unit displacement of a DOF from the steady state (e.g.
         ``platform_pitch``: 1 rad, everything else at rest), the initial state of a free
         decay. [state per rad or m]
+    hydro : dict
+        What the platform-load inputs need (empty without them): ``omega`` (nw,) [rad/s],
+        ``excitation`` (3, nw) complex first-order wave loads per metre of wave amplitude
+        on surge, heave, pitch [N/m, N/m, N·m/m], ``quadratic_drag`` (6, 6) HydroDyn's
+        AddBQuad.
     """
 
     wind_speed: np.ndarray
@@ -134,6 +147,7 @@ class FullPlant:
     gearbox_ratio: float = 1.0
     source: str = ""
     releases: dict = field(default_factory=dict)
+    hydro: dict = field(default_factory=dict)
 
     @property
     def n_points(self) -> int:

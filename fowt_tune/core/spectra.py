@@ -314,3 +314,104 @@ def expected_maximum(m0, m2, duration=600.0):
         a = np.sqrt(2.0 * np.log(np.maximum(nu0 * duration, math.e)))
     g = a + EULER_GAMMA / a
     return g, g * np.sqrt(m0)
+
+
+def rotor_harmonic_gain(f, mean, hub_height, rotor_radius, harmonic, *, radial_nodes=12,
+                        azimuth_nodes=48):
+    """G_n(f): the n-th azimuthal harmonic of the IEC coherence over the rotor.
+
+    G_n(f) = ∫∫ w(r1)·w(r2)·C_n(r1, r2, f) dr1 dr2 with the disc weight w(r) = 2r/R² and
+    C_n = (1/2π)∫ Coh(d, f)·cos(nθ) dθ, d² = r1² + r2² − 2·r1·r2·cos θ: G_0 is the
+    disc-average gain γ² (:func:`rotor_average_gain`, by another quadrature), and G_n with
+    n a multiple of the blade count is the part of the turbulence that the rotating blades
+    sample at n times the rotor frequency (:func:`rotor_wind_psd`).
+
+    Parameters
+    ----------
+    f : array_like
+        Frequency. [Hz]
+    mean : float
+        [m/s]
+    hub_height : float
+        [m]
+    rotor_radius : float
+        [m]
+    harmonic : int
+        n. [-]
+    radial_nodes, azimuth_nodes : int
+        Gauss–Legendre nodes in radius and uniform nodes in azimuth.
+
+    Returns
+    -------
+    numpy.ndarray
+        The shape of ``f``. [-]
+    """
+    x, wx = _gauss_legendre(radial_nodes)
+    r = 0.5 * rotor_radius * (x + 1.0)
+    w = 0.5 * rotor_radius * wx * 2.0 * r / rotor_radius**2          # ∫ w dr = 1
+    theta = (np.arange(azimuth_nodes) + 0.5) * 2.0 * math.pi / azimuth_nodes
+    d = np.sqrt(np.maximum(r[:, None, None] ** 2 + r[None, :, None] ** 2
+                           - 2.0 * r[:, None, None] * r[None, :, None]
+                           * np.cos(theta)[None, None, :], 0.0))
+    kernel = (w[:, None, None] * w[None, :, None] * np.cos(harmonic * theta)[None, None, :]
+              / azimuth_nodes).ravel()
+    f = np.asarray(f, float)
+    flat = f.reshape(-1)
+    out = np.empty(flat.shape)
+    dd = d.ravel()
+    for start in range(0, flat.size, 256):
+        block = flat[start:start + 256]
+        out[start:start + 256] = iec_coherence(dd, block[:, None], mean, hub_height) @ kernel
+    return out.reshape(f.shape)
+
+
+def rotationally_sampled_psd(w, mean, sigma, hub_height, rotor_radius, rotor_speed,
+                             blades=3, harmonics=2):
+    """One-sided PSD of the collective rotor-effective wind of rotating blades per rad/s.
+
+    For a rotor of ``blades`` blades turning at Ω the collective (blade-summed) sampling of
+    a frozen IEC field keeps the azimuthal harmonics n = k·blades of the coherence, each
+    shifted by n·Ω (rotational sampling)::
+
+        S(f) = Σ_n S_u(|f − n·f_Ω|)·G_n(|f − n·f_Ω|),   n = 0, ±B, ±2B, …,  f_Ω = Ω/2π
+
+    n = 0 is the disc-averaged rotor-effective wind (:func:`rotor_wind_psd`); the others
+    put turbulence energy around 3P, 6P, … (the tower-band forcing of an azimuth-averaged
+    model). G_n is :func:`rotor_harmonic_gain` on a log grid, interpolated.
+
+    Parameters
+    ----------
+    w : array_like
+        [rad/s]
+    mean : float
+        [m/s]
+    sigma : float
+        [m/s]
+    hub_height : float
+        [m]
+    rotor_radius : float
+        [m]
+    rotor_speed : float
+        Ω. [rad/s]
+    blades : int
+    harmonics : int
+        Highest k of n = ±k·blades. [-]
+
+    Returns
+    -------
+    numpy.ndarray
+        [m²/s²·s/rad]
+    """
+    f = np.asarray(w, float) / (2.0 * math.pi)
+    f_rot = rotor_speed / (2.0 * math.pi)
+    grid = np.logspace(-4.0, math.log10(max(4.0, f.max() + (harmonics * blades + 1) * f_rot)),
+                       160)
+    out = kaimal_spectrum(f, mean, sigma, hub_height) * rotor_average_gain(
+        f, mean, hub_height, rotor_radius)
+    for k in range(1, harmonics + 1):
+        n = k * blades
+        gain = np.clip(rotor_harmonic_gain(grid, mean, hub_height, rotor_radius, n), 0.0, None)
+        for shifted in (np.abs(f - n * f_rot), f + n * f_rot):
+            g = np.interp(np.log(np.maximum(shifted, grid[0])), np.log(grid), gain)
+            out = out + kaimal_spectrum(shifted, mean, sigma, hub_height) * g
+    return out / (2.0 * math.pi)

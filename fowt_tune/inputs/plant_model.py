@@ -19,7 +19,18 @@ Conversion (:func:`plant_from_lin`), once per set of ``.lin`` files:
    ``nacelle_pitch_rate`` is its rate, NcIMURVys when the linearization has it, otherwise
    platform pitch rate + Σ (tower-top slope of fore-aft mode k) × (mode k rate), with the
    slopes of the ElastoDyn tower mode shapes (:func:`tower_top_slopes`).
-5. :func:`fowt_tune.core.full_plant.modal_truncation` reduces each point; the points are
+5. The generalized platform loads (inputs ``surge_force``, ``heave_force``,
+   ``pitch_moment``): OpenFAST's standard linearization inputs hold none, but HydroDyn's
+   radiation states do: each drives the ElastoDyn accelerations through the platform load
+   it makes, so their columns of A are M⁻¹·(the radiation state-space's output matrix C_r,
+   read from the model's WAMIT ``.ss`` file). Solving A[accelerations, radiation] = X·C_r
+   for X (least squares; the residual, ~1e-4 for ROSCO's IEA-15 files, is checked) gives
+   the accelerations per unit surge force, heave force and pitch moment: the input
+   columns. With them the predictions apply the WAMIT ``.3`` first-order excitation that
+   the flown model uses (HydroDyn ExctnMod 1) and HydroDyn's quadratic drag ``AddBQuad``,
+   linearized at the response (:mod:`fowt_tune.tuning.predict`); both are kept in the
+   model file (:class:`Hydro`).
+6. :func:`fowt_tune.core.full_plant.modal_truncation` reduces each point; the points are
    stacked (:func:`fowt_tune.core.full_plant.stack`).
 
 Model file (:func:`write_plant_model`, :func:`read_plant_model`): a numpy ``.npz`` with the
@@ -32,6 +43,7 @@ from __future__ import annotations
 import json
 import math
 import re
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -40,7 +52,7 @@ from ..core.full_plant import GROUPS, INPUTS, FullPlant, modal_truncation, stack
 from .errors import InputError, require_extra
 
 #: Version of the model-file layout.
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 #: Input columns by description (lower case, substring), in the order of ``INPUTS``.
 INPUT_PATTERNS = {
     "wind": ("extended input: horizontal wind speed",),
@@ -67,6 +79,15 @@ UNIT_SCALE = {"rpm": math.pi / 30.0, "deg": math.pi / 180.0, "deg/s": math.pi / 
 #: Default modal-truncation tolerance: a mode is kept when it reaches 1 % of an input-output
 #: pair's peak response (tests: the main closed-loop modes move by < 0.005 in damping). [-]
 TOLERANCE = 1e-2
+#: Platform DOFs of the force inputs: (input, ElastoDyn DOF description, WAMIT mode 1-6).
+PLATFORM_LOADS = (("surge_force", "platform horizontal surge translation dof", 1),
+                  ("heave_force", "platform vertical heave translation dof", 3),
+                  ("pitch_moment", "platform pitch tilt rotation dof", 5))
+#: Largest relative residual of the radiation-coupling fit that gives the force columns. [-]
+FORCE_FIT_RESIDUAL = 1e-3
+#: The velocity output of each platform load's DOF.
+VELOCITY_OUTPUTS = {"surge_force": "platform_surge_rate", "heave_force": "platform_heave_rate",
+                    "pitch_moment": "platform_pitch_rate"}
 #: Free-decay initial states kept in the model: name -> ElastoDyn DOF description (a unit
 #: displacement of it, everything else at rest).
 RELEASES = {"platform_pitch": "platform pitch tilt rotation dof",
@@ -116,6 +137,137 @@ def tower_top_slopes(fst):
     return out
 
 
+@dataclass
+class Hydro:
+    """The hydrodynamic data of the flown model that the linearization does not carry.
+
+    Attributes
+    ----------
+    ss_c : numpy.ndarray, shape (6, n_r)
+        Output matrix of HydroDyn's radiation state-space (WAMIT ``.ss``): platform loads
+        per radiation state, dimensional (N, N·m).
+    ss_a : numpy.ndarray, shape (n_r, n_r)
+        Its state matrix (to check that the linearization used the same file). [1/s]
+    omega : numpy.ndarray, shape (nw,)
+        WAMIT frequencies of the first-order excitation. [rad/s]
+    excitation : numpy.ndarray (complex), shape (3, nw)
+        Surge force, heave force and pitch moment per metre of wave amplitude, heading 0
+        (ρ·g·ULEN^m·X̄_i of the ``.3`` file). [N/m, N/m, N·m/m]
+    quadratic_drag : numpy.ndarray, shape (6, 6)
+        HydroDyn ``AddBQuad``: F_i = −Σ_j B_ij·|v_j|·v_j. [N·s²/m², ...]
+    source : str
+    """
+
+    ss_c: np.ndarray
+    ss_a: np.ndarray
+    omega: np.ndarray
+    excitation: np.ndarray
+    quadratic_drag: np.ndarray
+    source: str = ""
+
+
+def _read_ss(path):
+    """A, B, C of a WAMIT/SS_Fitting radiation state-space file (``.ss``)."""
+    from .errors import read_user_text
+
+    lines = read_user_text(path, "WAMIT radiation state-space file (.ss)").splitlines()
+    try:
+        n = int(lines[2].split()[0])
+        values = [float(x) for line in lines[4:] for x in line.split()[:max(n, 6)]
+                  if _is_number(x)]
+    except (IndexError, ValueError):
+        raise InputError("not an SS_Fitting radiation state-space file", path=path) from None
+    need = n * n + 12 * n
+    if len(values) < need:
+        raise InputError(f"expected {need} numbers for {n} states, found {len(values)}",
+                         path=path)
+    a = np.array(values[:n * n]).reshape(n, n)
+    b = np.array(values[n * n:n * n + 6 * n]).reshape(n, 6)
+    c = np.array(values[n * n + 6 * n:need]).reshape(6, n)
+    return a, b, c
+
+
+def _is_number(text):
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def hydro_data(fst) -> Hydro:
+    """The WAMIT radiation state-space, first-order excitation and quadratic drag of a model.
+
+    Parameters
+    ----------
+    fst : str or Path
+        The OpenFAST model (its HydroDyn file names the WAMIT root ``PotFile``).
+
+    Returns
+    -------
+    Hydro
+
+    Raises
+    ------
+    InputError
+        A model without HydroDyn's potential-flow data (PotMod 1) or a missing file.
+    """
+    from ..readers.openfast_model import read_model
+    from ..readers.wamit import read_wamit_excitation
+
+    vt = read_model(Path(fst))
+    hd = vt.get("HydroDyn") or {}
+    if int(hd.get("PotMod", 0) or 0) != 1:
+        raise InputError("the model has no WAMIT potential-flow HydroDyn (PotMod 1)",
+                         path=fst)
+    root = hd["PotFile"][0] if isinstance(hd["PotFile"], list) else hd["PotFile"]
+    root = Path(str(root).strip('"'))
+    if not root.is_absolute():
+        root = (Path(fst).parent / root).resolve()
+    ulen = float(np.atleast_1d(hd.get("WAMITULEN", 1.0))[0])
+    rho = vt.get("SeaState", {}).get("WtrDens")
+    rho = float(rho) if _is_number(str(rho)) else float(vt["Fst"].get("WtrDens", 1025.0))
+    g = float(vt["Fst"].get("Gravity", 9.80665))
+    ss_a, _, ss_c = _read_ss(root.with_suffix(".ss"))
+    rows = []
+    omega = None
+    for _, _, mode in PLATFORM_LOADS:
+        exc = read_wamit_excitation(root.with_suffix(".3"), heading=0.0, dof=mode, ulen=ulen)
+        power = 2 if mode <= 3 else 3
+        if omega is None:
+            omega = exc.omega
+        rows.append(np.interp(omega, exc.omega, exc.x.real) + 1j * np.interp(
+            omega, exc.omega, exc.x.imag))
+        rows[-1] = rows[-1] * rho * g * ulen ** power
+    drag = np.asarray(hd.get("AddBQuad", np.zeros((6, 6))), float).reshape(6, 6)
+    return Hydro(ss_c=ss_c, ss_a=ss_a, omega=np.asarray(omega, float),
+                 excitation=np.array(rows), quadratic_drag=drag, source=str(root))
+
+
+def _force_columns(A, xd, hydro, path):
+    """The state-derivative columns of unit platform loads (module docstring, step 5)."""
+    rad = [i for i, d in enumerate(xd) if d.lower().startswith("hd rdtn")]
+    acc = [i for i, d in enumerate(xd) if d.lower().startswith("ed first time derivative")]
+    out = np.zeros((len(xd), len(PLATFORM_LOADS)))
+    if not rad or hydro is None:
+        return out, False
+    if len(rad) != hydro.ss_c.shape[1] or not np.allclose(
+            A[np.ix_(rad, rad)], hydro.ss_a, rtol=1e-3, atol=1e-3 * np.abs(hydro.ss_a).max()):
+        raise InputError(f"the linearization's {len(rad)} HydroDyn radiation states are not "
+                         f"those of {hydro.source}.ss (another WAMIT model?)", path=path)
+    modes = [m - 1 for _, _, m in PLATFORM_LOADS]
+    block = A[np.ix_(acc, rad)]
+    X, *_ = np.linalg.lstsq(hydro.ss_c[modes].T, block.T, rcond=None)
+    residual = np.linalg.norm(X.T @ hydro.ss_c[modes] - block) / max(np.linalg.norm(block),
+                                                                      1e-300)
+    if residual > FORCE_FIT_RESIDUAL:
+        raise InputError(f"the radiation coupling does not factor through the platform loads "
+                         f"(residual {residual:.1e}); the force inputs cannot be formed",
+                         path=path)
+    out[acc] = X.T
+    return out, True
+
+
 def _find(descriptions, patterns):
     for i, d in enumerate(descriptions):
         if any(p in d.lower() for p in patterns):
@@ -149,7 +301,15 @@ def _mbc3(files):
     return mbc, mat
 
 
-def point_model(files, *, tower_slopes=None, tolerance=TOLERANCE):
+def _check_complete(path):
+    """Raise unless the file holds the state matrices (OpenFAST writes them last)."""
+    text = Path(path).read_text(errors="replace")
+    if not re.search(r"^\s*A:\s*\d+\s*x\s*\d+", text, re.MULTILINE):
+        raise InputError("the linearization file has no state matrix A (OpenFAST stopped "
+                         "while writing it?)", path=path)
+
+
+def point_model(files, *, tower_slopes=None, tolerance=TOLERANCE, hydro=None):
     """The reduced full-order model of one operating point (module docstring).
 
     Parameters
@@ -160,6 +320,8 @@ def point_model(files, *, tower_slopes=None, tolerance=TOLERANCE):
         :func:`tower_top_slopes`; needed when the files have no NcIMURVys output.
     tolerance : float
         :func:`fowt_tune.core.full_plant.modal_truncation`. [-]
+    hydro : Hydro, optional
+        The model's WAMIT data (:func:`hydro_data`): gives the force inputs.
 
     Returns
     -------
@@ -173,6 +335,8 @@ def point_model(files, *, tower_slopes=None, tolerance=TOLERANCE):
     InputError
         A missing input, output or state the loop needs, with the file and what to add.
     """
+    for path in files:
+        _check_complete(path)
     mbc, mat = _mbc3(files)
     xd = list(mat["DescStates"])
     ud = list(mat["DescCntrlInpt"])
@@ -188,14 +352,17 @@ def point_model(files, *, tower_slopes=None, tolerance=TOLERANCE):
     uop = np.mean(np.asarray(mat["u_op"], float), axis=1)
     yop = np.mean(np.asarray(mat["y_op"], float), axis=1)
     cols = []
-    for name in INPUTS:
+    for name in INPUTS[:4]:
         j = _find(ud, INPUT_PATTERNS[name])
         if j is None and name != "wave":
             raise InputError(f"no input '{INPUT_PATTERNS[name][0]}' in the linearization "
                              f"(linearize with LinInputs = 1)", path=files[0])
         cols.append(j)
-    Bu = np.column_stack([B[:, j] if j is not None else np.zeros(len(xd)) for j in cols])
-    Du = np.column_stack([D[:, j] if j is not None else np.zeros(len(yd)) for j in cols])
+    forces, has_forces = _force_columns(A, xd, hydro, files[0])
+    Bu = np.column_stack([B[:, j] if j is not None else np.zeros(len(xd)) for j in cols]
+                         + [forces])
+    Du = np.column_stack([D[:, j] if j is not None else np.zeros(len(yd)) for j in cols]
+                         + [np.zeros((len(yd), forces.shape[1]))])
     rows, names, scales, op = [], [], [], {}
     for channel, out in OUTPUT_CHANNELS:
         if out in names:
@@ -218,6 +385,13 @@ def point_model(files, *, tower_slopes=None, tolerance=TOLERANCE):
         Dy = np.vstack([Dy, np.zeros(len(INPUTS))])
         names.append("nacelle_pitch_rate")
         op["nacelle_pitch_rate"] = 0.0
+    for name, pattern, _ in PLATFORM_LOADS:       # platform velocities (the drag's)
+        i = _find(xd, (f"first time derivative of {pattern}",))
+        if i is not None:
+            Cy = np.vstack([Cy, np.eye(len(xd))[i]])
+            Dy = np.vstack([Dy, np.zeros(len(INPUTS))])
+            names.append(VELOCITY_OUTPUTS[name])
+            op[VELOCITY_OUTPUTS[name]] = 0.0
     if "gen_speed" not in names:
         raise InputError("no generator speed output (add GenSpeed to ElastoDyn's OutList and "
                          "relinearize with LinOutputs = 1)", path=files[0])
@@ -237,6 +411,7 @@ def point_model(files, *, tower_slopes=None, tolerance=TOLERANCE):
         A, Bu, Cy, Dy, xd, tolerance=tolerance, releases=releases)
     return {"model": (Ar, Br, Cr, Dr, shares), "outputs": tuple(names), "op": op,
             "wind_speed": wind, "kept": kept, "n_states": len(xd), "releases": releases,
+            "forces": has_forces,
             "platform_op": {"surge": _state_op(xd, xop, "platform horizontal surge"),
                             "heave": _state_op(xd, xop, "platform vertical heave"),
                             "pitch": _state_op(xd, xop, "platform pitch tilt")}}
@@ -268,7 +443,8 @@ def _nacelle_rate_row(xd, slopes, path):
     return row
 
 
-def plant_from_lin(paths, *, tower_slopes=None, tolerance=TOLERANCE, source="") -> FullPlant:
+def plant_from_lin(paths, *, tower_slopes=None, tolerance=TOLERANCE, source="",
+                   hydro=None) -> FullPlant:
     """The full-order plant of every operating point in a set of ``.lin`` files.
 
     Parameters
@@ -281,6 +457,9 @@ def plant_from_lin(paths, *, tower_slopes=None, tolerance=TOLERANCE, source="") 
         Modal-truncation tolerance. [-]
     source : str
         Recorded in the model.
+    hydro : Hydro, optional
+        The model's WAMIT data (:func:`hydro_data`): the force inputs, the first-order
+        excitation and the quadratic drag.
 
     Returns
     -------
@@ -295,7 +474,8 @@ def plant_from_lin(paths, *, tower_slopes=None, tolerance=TOLERANCE, source="") 
     groups = _run_groups(paths)
     if not groups:
         raise InputError("no OpenFAST linearization files given")
-    points = [point_model(g, tower_slopes=tower_slopes, tolerance=tolerance) for g in groups]
+    points = [point_model(g, tower_slopes=tower_slopes, tolerance=tolerance, hydro=hydro)
+              for g in groups]
     points = sorted(points, key=lambda p: p["wind_speed"])
     outputs = points[0]["outputs"]
     for p, g in zip(points, groups):
@@ -310,6 +490,10 @@ def plant_from_lin(paths, *, tower_slopes=None, tolerance=TOLERANCE, source="") 
                   op=op, source=source,
                   releases=[{k: p["releases"][k] for k in names} for p in points])
     plant.op["n_states_full"] = np.array([p["n_states"] for p in points], float)
+    plant.op["force_inputs"] = np.array([float(p["forces"]) for p in points])
+    if hydro is not None:
+        plant.hydro = {"omega": hydro.omega, "excitation": hydro.excitation,
+                       "quadratic_drag": hydro.quadratic_drag}
     return plant
 
 
@@ -360,6 +544,11 @@ def _save(plant, fh, provenance):
               "D": plant.D, "shares": plant.shares}
     arrays.update({f"op_{k}": np.asarray(v, float) for k, v in plant.op.items()})
     arrays.update({f"release_{k}": np.asarray(v, float) for k, v in plant.releases.items()})
+    if plant.hydro:
+        arrays.update(hydro_omega=plant.hydro["omega"],
+                      hydro_excitation_re=plant.hydro["excitation"].real,
+                      hydro_excitation_im=plant.hydro["excitation"].imag,
+                      hydro_quadratic_drag=plant.hydro["quadratic_drag"])
     np.savez_compressed(fh, header=np.array(json.dumps(header)), **arrays)
 
 
@@ -403,4 +592,9 @@ def read_plant_model(path) -> FullPlant:
                      shares=arrays["shares"],
                      op={k: arrays[f"op_{k}"] for k in header["op"]},
                      gearbox_ratio=float(header["gearbox_ratio"]), source=header["source"],
-                     releases={k: arrays[f"release_{k}"] for k in header.get("releases", [])})
+                     releases={k: arrays[f"release_{k}"] for k in header.get("releases", [])},
+                     hydro=({"omega": arrays["hydro_omega"],
+                             "excitation": arrays["hydro_excitation_re"]
+                             + 1j * arrays["hydro_excitation_im"],
+                             "quadratic_drag": arrays["hydro_quadratic_drag"]}
+                            if "hydro_omega" in arrays else {}))

@@ -101,10 +101,21 @@ class Environment:
     hub_height: float
     rotor_radius: float
 
-    def wind_psd(self, w):
-        """Rotor-effective wind PSD, shape (n, nw). [m²/s²·s/rad]"""
-        return np.stack([spectra.rotor_wind_psd(w, v, s, self.hub_height, self.rotor_radius)
-                         for v, s in zip(self.wind_speed, self.sigma)])
+    def wind_psd(self, w, rotor_speed=None):
+        """Rotor-effective wind PSD, shape (n, nw). [m²/s²·s/rad]
+
+        With ``rotor_speed`` (n,) [rad/s] the rotationally sampled collective wind of a
+        three-bladed rotor (:func:`fowt_tune.core.spectra.rotationally_sampled_psd`),
+        else the disc average alone (:func:`fowt_tune.core.spectra.rotor_wind_psd`)."""
+        if rotor_speed is None:
+            return np.stack([spectra.rotor_wind_psd(w, v, s, self.hub_height,
+                                                    self.rotor_radius)
+                             for v, s in zip(self.wind_speed, self.sigma)])
+        return np.stack([spectra.rotationally_sampled_psd(w, v, s, self.hub_height,
+                                                          self.rotor_radius, om)
+                         for v, s, om in zip(self.wind_speed, self.sigma,
+                                             np.broadcast_to(rotor_speed,
+                                                             self.wind_speed.shape))])
 
     def wave_psd(self, w):
         """Wave-elevation PSD, shape (n, nw). [m²·s/rad]"""
@@ -209,9 +220,103 @@ def above_rated(plant: FullPlant, rated_wind_speed=None, min_pitch=0.0):
     return plant.op["pitch"] > min_pitch + math.radians(0.5)
 
 
+def _controllers(plant, designs):
+    """One batched controller per filter structure: [(design indices, Controller)]."""
+    gains = [gains_from_discon(d, plant.op["pitch"], plant.wind_speed) for d in designs]
+    ctrls = [controller(LoopSettings.from_discon(d), *g, gen_speed=plant.op.get("gen_speed"))
+             for d, g in zip(designs, gains)]
+    groups = {}
+    for i, c in enumerate(ctrls):
+        groups.setdefault(c.states, []).append(i)
+    out = []
+    for states, idx in groups.items():
+        out.append((idx, Controller(A=np.stack([ctrls[i].A for i in idx]),
+                                    B=np.stack([ctrls[i].B for i in idx]),
+                                    C=np.stack([ctrls[i].C for i in idx]),
+                                    D=np.stack([ctrls[i].D for i in idx]), states=states)))
+    return out
+
+
+#: Platform loads of the drag and the wave excitation: (input, velocity output, DOF 0-5).
+PLATFORM_DOFS = (("surge_force", "platform_surge_rate", 0),
+                 ("heave_force", "platform_heave_rate", 2),
+                 ("pitch_moment", "platform_pitch_rate", 4))
+#: Rounds of the drag's stochastic linearization (the velocity std settles in 3–4). [-]
+DRAG_ITERATIONS = 4
+
+
+def has_platform_loads(plant: FullPlant) -> bool:
+    """True when the plant carries the platform-load inputs and the WAMIT data they need.
+
+    Parameters
+    ----------
+    plant : FullPlant
+
+    Returns
+    -------
+    bool
+    """
+    return bool(plant.hydro) and all(v in plant.outputs for _, v, _ in PLATFORM_DOFS) \
+        and bool(np.all(plant.op.get("force_inputs", 0.0)))
+
+
+def _wave_columns(plant, w):
+    """Per disturbance, the factor that turns a unit wave elevation into it, shape (nw, k).
+
+    With the platform loads: the WAMIT first-order excitation on surge, heave and pitch
+    (the flown model's HydroDyn ExctnMod 1), and no linearized excitation; without them,
+    the linearization's own wave-elevation input.
+    """
+    from ..core.full_plant import DISTURBANCES
+
+    out = np.zeros((len(w), len(DISTURBANCES)), complex)
+    if has_platform_loads(plant):
+        om = plant.hydro["omega"]
+        for k, (name, _, _) in enumerate(PLATFORM_DOFS):
+            x = plant.hydro["excitation"][k]
+            inside = (w >= om[0]) & (w <= om[-1])
+            out[inside, DISTURBANCES.index(name)] = (np.interp(w[inside], om, x.real)
+                                                     + 1j * np.interp(w[inside], om, x.imag))
+    else:
+        out[:, DISTURBANCES.index("wave")] = 1.0
+    return out
+
+
+def _with_drag(plant, sigma_v):
+    """The plant with HydroDyn's quadratic drag linearized for Gaussian velocities.
+
+    F_i = −Σ_j B_ij·|v_j|·v_j has the equivalent linear damping B_ij·sqrt(8/π)·σ_j (the
+    stochastic linearization of |v|·v); it enters as −B_F·B_eq·C_v (B_F the platform-load
+    columns, C_v the velocity rows).
+    """
+    from ..core.full_plant import INPUTS
+
+    cols = [INPUTS.index(n) for n, _, _ in PLATFORM_DOFS]
+    rows = [plant.output(v) for _, v, _ in PLATFORM_DOFS]
+    dofs = [d for _, _, d in PLATFORM_DOFS]
+    bq = plant.hydro["quadratic_drag"][np.ix_(dofs, dofs)]
+    b_eq = bq * math.sqrt(8.0 / math.pi) * np.asarray(sigma_v)[..., None, :]
+    A = plant.A - plant.B[..., cols] @ b_eq @ plant.C[..., rows, :]
+    return FullPlant(wind_speed=plant.wind_speed, A=A, B=plant.B, C=plant.C, D=plant.D,
+                     outputs=plant.outputs, shares=plant.shares, op=plant.op,
+                     gearbox_ratio=plant.gearbox_ratio, source=plant.source,
+                     releases=plant.releases, hydro=plant.hydro)
+
+
+def _output_psd(H, wave_factor, Sv, Se):
+    """PSD of each output: the wind through column 0, the sea through the wave factors."""
+    hw = H[..., 0]
+    he = (H * wave_factor[:, None, :]).sum(axis=-1)
+    return np.abs(hw) ** 2 * Sv[..., :, None] + np.abs(he) ** 2 * Se[..., :, None]
+
+
 def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=None,
-                  model="full-order") -> PredictionTable:
+                  model="full-order", drag=True) -> PredictionTable:
     """Spectral predictions of several designs on a full-order plant (module docstring).
+
+    With the platform-load inputs (:func:`has_platform_loads`) the sea acts through the
+    WAMIT first-order excitation and HydroDyn's quadratic drag is linearized at the
+    predicted platform velocities (``drag``; :data:`DRAG_ITERATIONS` rounds from no drag).
 
     Parameters
     ----------
@@ -227,6 +332,8 @@ def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=
         Frequency grid (default :func:`frequency_grid`). [rad/s]
     model : str
         Recorded in the table.
+    drag : bool
+        Linearize the quadratic drag (with the platform-load inputs).
 
     Returns
     -------
@@ -236,60 +343,55 @@ def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=
     designs = list(designs)
     names = tuple(names) if names is not None else tuple(f"design {i + 1}"
                                                          for i in range(len(designs)))
-    gains = [gains_from_discon(d, plant.op["pitch"], plant.wind_speed) for d in designs]
-    settings = [LoopSettings.from_discon(d) for d in designs]
-    ctrls = [controller(s, *g, gen_speed=plant.op.get("gen_speed")) for s, g in
-             zip(settings, gains)]
-    if len({c.A.shape[-1] for c in ctrls}) == 1 and len({c.states for c in ctrls}) == 1:
-        ctrl = Controller(A=np.stack([c.A for c in ctrls]), B=np.stack([c.B for c in ctrls]),
-                          C=np.stack([c.C for c in ctrls]), D=np.stack([c.D for c in ctrls]),
-                          states=ctrls[0].states)
-        loops = [close_loop(plant, ctrl)]
-    else:  # different filter structures: one loop per design
-        loops = [close_loop(plant, c) for c in ctrls]
-    Sv, Se = env.wind_psd(w), env.wave_psd(w)
-    out = {k: [] for k in STATISTICS}
-    modes_out = {g: ([], []) for g in MAIN_GROUPS}
-    stable, peak = [], []
     speed_row = "rotor_speed" if "rotor_speed" in plant.outputs else "gen_speed"
     speed_scale = 1.0 if speed_row == "rotor_speed" else 1.0 / plant.gearbox_ratio
     rotor_op = np.asarray(plant.op.get("rotor_speed", plant.op["gen_speed"] * speed_scale))
-    for loop in loops:
-        modes = loop_modes(loop)
-        names_ = ("platform_pitch", speed_row, "blade_pitch", "tower_base_moment")
-        H = frequency_response(loop, w, modes, outputs=names_)     # (..., nw, 4, 2)
-        rows = {k: i for i, k in enumerate(names_)}
-        psd = {k: np.abs(H[..., :, i, 0]) ** 2 * Sv + np.abs(H[..., :, i, 1]) ** 2 * Se
-               for k, i in rows.items()}
-        var = {k: np.trapezoid(v, w, axis=-1) for k, v in psd.items()}
-        out["platform_pitch_std"].append(np.sqrt(var["platform_pitch"]))
-        out["rotor_speed_std"].append(np.sqrt(var[speed_row]) * speed_scale)
-        out["blade_pitch_std"].append(np.sqrt(var["blade_pitch"]))
-        out["tower_base_moment_std"].append(np.sqrt(var["tower_base_moment"]))
-        rate_var = np.trapezoid(psd["blade_pitch"] * w**2, w, axis=-1)
-        out["pitch_travel_rate"].append(math.sqrt(2.0 / math.pi) * np.sqrt(rate_var))
+    Sv, Se = env.wind_psd(w, rotor_op), env.wave_psd(w)
+    factor = _wave_columns(plant, w)
+    loads = has_platform_loads(plant)
+    outs = ("platform_pitch", speed_row, "blade_pitch", "tower_base_moment")
+    vel = tuple(v for _, v, _ in PLATFORM_DOFS) if loads else ()
+    n_d, n_wind = len(designs), plant.n_points
+    out = {k: np.zeros((n_d, n_wind)) for k in STATISTICS}
+    modes_out = {g: (np.zeros((n_d, n_wind)), np.zeros((n_d, n_wind))) for g in MAIN_GROUPS}
+    stable, peak = np.zeros((n_d, n_wind), bool), np.zeros((n_d, n_wind))
+    for idx, ctrl in _controllers(plant, designs):
+        sigma_v = np.zeros((len(idx), n_wind, len(vel)))
+        for _ in range(DRAG_ITERATIONS if (loads and drag) else 1):
+            current = _with_drag(plant, sigma_v) if (loads and drag) else plant
+            loop = close_loop(current, ctrl)
+            modes = loop_modes(loop)
+            H = frequency_response(loop, w, modes, outputs=outs + vel)
+            psd = _output_psd(H, factor, Sv, Se)                   # (V, n, nw, p)
+            if vel:
+                sigma_v = np.sqrt(np.trapezoid(psd[..., len(outs):], w, axis=-2))
+        var = np.trapezoid(psd, w, axis=-2)
+        k = {name: i for i, name in enumerate(outs)}
+        out["platform_pitch_std"][idx] = np.sqrt(var[..., k["platform_pitch"]])
+        out["rotor_speed_std"][idx] = np.sqrt(var[..., k[speed_row]]) * speed_scale
+        out["blade_pitch_std"][idx] = np.sqrt(var[..., k["blade_pitch"]])
+        out["tower_base_moment_std"][idx] = np.sqrt(var[..., k["tower_base_moment"]])
+        rate = np.trapezoid(psd[..., k["blade_pitch"]] * w**2, w, axis=-1)
+        out["pitch_travel_rate"][idx] = math.sqrt(2.0 / math.pi) * np.sqrt(rate)
         for m in DEL_SLOPES:
-            out[f"tower_del_m{m:g}"].append(spectra.dirlik_del(
-                psd["tower_base_moment"], w, m, duration=DURATION, f_ref=F_REF))
-        m0, _, m2, _ = spectra.psd_moments(psd[speed_row] * speed_scale**2, w)
+            out[f"tower_del_m{m:g}"][idx] = spectra.dirlik_del(
+                psd[..., k["tower_base_moment"]], w, m, duration=DURATION, f_ref=F_REF)
+        m0, _, m2, _ = spectra.psd_moments(psd[..., k[speed_row]] * speed_scale**2, w)
         g, excursion = spectra.expected_maximum(m0, m2, duration=DURATION)
-        out["rotor_speed_max"].append(rotor_op + excursion)
-        peak.append(g)
-        stable.append(modes.stable)
+        out["rotor_speed_max"][idx] = rotor_op + excursion
+        peak[idx] = g
+        stable[idx] = modes.stable
         for g_name in MAIN_GROUPS:
             nu, zeta = modes.of(g_name)
-            modes_out[g_name][0].append(nu)
-            modes_out[g_name][1].append(zeta)
-    n_wind = plant.n_points
-
-    def cat(parts):
-        return np.concatenate([np.reshape(p, (-1, n_wind)) for p in parts], axis=0)
-
-    return PredictionTable(
-        designs=names, wind_speed=plant.wind_speed.copy(),
-        values={k: cat(v) for k, v in out.items()},
-        modes={g: (cat(nu), cat(z)) for g, (nu, z) in modes_out.items()},
-        stable=cat(stable), peak_factor=cat(peak), rotor_speed=rotor_op, model=model)
+            modes_out[g_name][0][idx] = nu
+            modes_out[g_name][1][idx] = zeta
+    table = PredictionTable(designs=names, wind_speed=plant.wind_speed.copy(), values=out,
+                            modes=modes_out, stable=stable, peak_factor=peak,
+                            rotor_speed=rotor_op, model=model)
+    if loads:
+        table.notes.append("waves: WAMIT first-order excitation; HydroDyn quadratic drag "
+                           "linearized at the predicted platform velocities")
+    return table
 
 
 def wave_input_carries_excitation(plant: FullPlant, *, rel=1e-6):
@@ -395,7 +497,7 @@ def case_predictions(case, designs, *, names=None, wind_speeds=None,
     env = environment(case, sub.wind_speed)
     table = predict_plant(sub, designs, env, names=names)
     carried = wave_input_carries_excitation(sub)
-    if not carried.all():
+    if not has_platform_loads(sub) and not carried.all():
         notes.append("the linearization's wave-elevation input carries no excitation at "
                      + ", ".join(f"{v:g}" for v in sub.wind_speed[~carried])
                      + " m/s: those predictions have no waves")

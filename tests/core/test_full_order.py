@@ -34,7 +34,11 @@ def _as_full(plant: Plant) -> FullPlant:
     A0, Bc, Bd = state_matrices(plant)
     keep = [1, 2, 3]
     A = A0[..., keep, :][..., :, keep]
-    B = np.concatenate([Bd[..., keep, :1], Bc[..., keep, :], Bd[..., keep, 1:]], axis=-1)
+    n = A.shape[0]
+    # inputs: wind, pitch, torque, wave elevation (none here), surge and heave force (none),
+    # pitch moment (the 2-DOF plant's wave input is a pitch moment)
+    B = np.concatenate([Bd[..., keep, :1], Bc[..., keep, :], np.zeros((n, 3, 3)),
+                        Bd[..., keep, 1:]], axis=-1)
     n = A.shape[0]
     C = np.zeros((n, 3, 3))
     C[:, 0, 0] = 1.0                 # gen_speed
@@ -44,7 +48,7 @@ def _as_full(plant: Plant) -> FullPlant:
     shares[:, 0, GROUPS.index("rotor")] = 1.0
     shares[:, 1:, GROUPS.index("platform_pitch")] = 1.0
     return FullPlant(wind_speed=np.array([12.0, 16.0, 20.0]), A=A, B=B, C=C,
-                     D=np.zeros((n, 3, 4)),
+                     D=np.zeros((n, 3, 7)),
                      outputs=("gen_speed", "nacelle_pitch_rate", "platform_pitch"),
                      shares=shares, op={"gen_speed": np.full(n, 0.7917)})
 
@@ -208,8 +212,8 @@ def test_labels_follow_their_modes_where_two_cross():
     shares[:, :2, GROUPS.index("surge")] = 0.4      # both groups in both modes: mixed
     shares[:, 2:, GROUPS.index("surge")] = 0.55
     shares[:, 2:, GROUPS.index("platform_pitch")] = 0.45
-    plant = FullPlant(wind_speed=np.arange(n, dtype=float) + 10, A=A, B=np.zeros((n, 4, 4)),
-                      C=np.zeros((n, 2, 4)), D=np.zeros((n, 2, 4)),
+    plant = FullPlant(wind_speed=np.arange(n, dtype=float) + 10, A=A, B=np.zeros((n, 4, 7)),
+                      C=np.zeros((n, 2, 4)), D=np.zeros((n, 2, 7)),
                       outputs=("gen_speed", "nacelle_pitch_rate"), shares=shares)
     loop = close_loop(plant, controller(LoopSettings.ideal(), 0.0, 0.0, 0.0))
     modes = loop_modes(loop, labels=("platform_pitch", "surge"))
@@ -220,9 +224,9 @@ def test_labels_follow_their_modes_where_two_cross():
 
 
 def test_stack_pads_with_inert_states():
-    a = (np.array([[-1.0]]), np.ones((1, 4)), np.ones((2, 1)), np.zeros((2, 4)),
+    a = (np.array([[-1.0]]), np.ones((1, 7)), np.ones((2, 1)), np.zeros((2, 7)),
          np.eye(1, len(GROUPS)))
-    b = (-np.eye(3), np.ones((3, 4)), np.ones((2, 3)), np.zeros((2, 4)),
+    b = (-np.eye(3), np.ones((3, 7)), np.ones((2, 3)), np.zeros((2, 7)),
          np.tile(np.eye(1, len(GROUPS)), (3, 1)))
     plant = stack([a, b], [10.0, 12.0], ("gen_speed", "nacelle_pitch_rate"))
     assert plant.A.shape == (2, 3, 3)

@@ -85,3 +85,32 @@ def test_rotor_wind_psd_integrates_to_the_rotor_effective_variance():
     assert 0.2 * sigma**2 < rotor < point          # 1.30 of 4.0 for a 120-m rotor
     assert spectra.ntm_sigma(14.0, spectra.TURBULENCE_CATEGORIES["B"]) == pytest.approx(
         0.14 * (0.75 * 14.0 + 5.6))
+
+
+def test_rotor_harmonic_gain_n0_is_the_disc_average_and_vanishes_for_a_coherent_field():
+    f = np.array([1e-3, 0.02, 0.1, 0.5])
+    g0 = spectra.rotor_harmonic_gain(f, 16.0, 150.0, 120.0, 0, radial_nodes=24,
+                                     azimuth_nodes=96)
+    np.testing.assert_allclose(g0, spectra.rotor_average_gain(f, 16.0, 150.0, 120.0),
+                               rtol=2e-3, atol=1e-5)
+    # a rotor of 1 mm sees a coherent field: no azimuthal harmonics
+    tiny = spectra.rotor_harmonic_gain(f, 16.0, 150.0, 1e-3, 3)
+    np.testing.assert_allclose(tiny, 0.0, atol=1e-5)              # G_0 is 1 there
+    assert (spectra.rotor_harmonic_gain(f, 16.0, 150.0, 120.0, 3) >= 0).all()
+
+
+def test_rotational_sampling_moves_variance_to_3p_and_keeps_the_low_frequencies():
+    mean, hub, radius, omega = 18.0, 150.0, 120.0, 0.79
+    sigma = spectra.ntm_sigma(mean, spectra.TURBULENCE_CATEGORIES["B"])
+    w = np.linspace(1e-3, 12.0, 24000)
+    disc = spectra.rotor_wind_psd(w, mean, sigma, hub, radius)
+    rot = spectra.rotationally_sampled_psd(w, mean, sigma, hub, radius, omega)
+    f = w / (2 * math.pi)
+    low = f < 0.05
+    np.testing.assert_allclose(np.trapezoid(rot[low], w[low]), np.trapezoid(disc[low], w[low]),
+                               rtol=2e-3)
+    three_p = 3 * omega / (2 * math.pi)
+    band = np.abs(f - three_p) < 0.05
+    assert np.trapezoid(rot[band], w[band]) > 50 * np.trapezoid(disc[band], w[band])
+    # the harmonic terms are the shifted spectra: at 3P exactly, S_u(0+)·G_3(0+) dominates
+    assert rot[np.argmin(np.abs(f - three_p))] > rot[np.argmin(np.abs(f - three_p - 0.1))]
