@@ -21,6 +21,12 @@ turbulent seed of ROSCO's file per wind speed, the other decays, then the rest):
   14 m/s, seeds 1-3, 700 s: what the gate's ``overspeed`` finding must fail.
 - ``recommended``: the recommended file at 14/18/22 m/s x seeds 1-3 (the committed campaign
   again, now with provenance).
+- ``linearize``: OpenFAST 5 linearizations of the flown model (``fowt-tune linearize``'s
+  :func:`fowt_tune.simulate.linearize.linearize_task`, MAP++ for MoorDyn, over one rotor
+  revolution from 20 s after a start at the trimmed state of ROSCO's shipped linearizations,
+  whose blade pitch is the flown model's: 12.77 deg at 16 m/s in both) at the wind speeds
+  of :data:`LINEARIZATIONS`, quasi-steady induction, and frozen-wake and dynamic-inflow ones
+  at 16 m/s (their effect on platform damping).
 
 Every flight starts from OpenFAST's steady state at its wind speed, the tower and blades
 deflected as there (``FlightSetup.init_deflections``), so a release is not followed by the
@@ -147,6 +153,27 @@ def flights(part, rundir):
                                  release_deg=a, Hs=0.0, Tp=0.0, duration=DECAY_DURATION,
                                  skip=0.0)))
         return out
+    if part == "linearize":
+        from fowt_tune.simulate.linearize import LinearizationSetup
+        from fowt_tune.simulate.openfast_deck import rosco_example_model
+
+        model = rosco_example_model()
+        mapfile = str(model.parent / (model.stem + "_MAP.dat"))
+        starts = {}
+        for aero, speeds in LINEARIZATIONS:
+            setup = LinearizationSetup(model=str(model), aero=aero, mooring=mapfile,
+                                       trim="initial", settle=20.0)
+            for v in speeds:
+                if v not in starts:
+                    from fowt_tune.simulate.openfast_deck import initial_state_from_lin
+                    starts[v] = initial_state_from_lin(campaign.lin_files(v), deflections=True)
+                key = f"lin_{aero}_V{v:g}"
+                out.append((("linearize", setup, v, str(rundir / "linearizations" / aero
+                                                        / f"V{v:g}"), starts[v]), key,
+                            dict(kind="linearization", tuning=aero, wind_speed=v, seed=0,
+                                 release_deg=0.0, Hs=0.0, Tp=0.0, duration=1500.0,
+                                 skip=0.0)))
+        return out
     labels, speeds, seeds = {
         "rosco": (("rosco",), (12.0, 14.0, 18.0, 22.0), SEEDS),
         "overspeed": (("slow_pi",), (14.0,), SEEDS),
@@ -167,13 +194,48 @@ def flights(part, rundir):
     return out
 
 
-PARTS = ("decays", "ratelimit", "rosco", "overspeed", "recommended")
+PARTS = ("decays", "ratelimit", "rosco", "overspeed", "recommended", "linearize")
+#: OpenFAST 5 linearizations of the flown model: (aerodynamic setting, wind speeds [m/s]),
+#: with MAP++'s quasi-static lines for MoorDyn (the model's own MAP input file).
+LINEARIZATIONS = (("quasi-steady", (16.0, 12.0, 20.0, 14.0, 18.0, 22.0)),
+                  ("frozen", (16.0,)), ("dynamic", (16.0,)))
 #: The order flights are flown in when no --part is named: (part, key fragment) stages, so
 #: each kind of evidence arrives early (the 16 m/s decays, one turbulent seed per wind speed)
 #: and the rest follows.
-STAGES = (("decays", "_V16_A0.5_"), ("decays", "_V16_A1_"), ("rosco", "_s1_"),
+STAGES = (("decays", "_V16_A0.5_"), ("linearize", "quasi-steady_V16"), ("decays", "_V16_A1_"),
+          ("linearize", "quasi-steady_V12"), ("linearize", "quasi-steady_V20"),
+          ("rosco", "_s1_"), ("linearize", "quasi-steady"), ("linearize", ""),
           ("decays", "_V12_"), ("decays", "_V20_"), ("decays", "_V16_A2_"), ("ratelimit", ""),
           ("rosco", "_s2_"), ("rosco", "_s3_"), ("overspeed", ""), ("recommended", ""))
+
+
+def plant_task(task):
+    """One task of the queue: a linearization (``("linearize", setup, v, folder, initial)``)
+    or a flight (:func:`bench_openfast_campaign.openfast_task`), with its provenance.
+
+    Parameters
+    ----------
+    task : tuple
+
+    Returns
+    -------
+    dict
+    """
+    if task[0] != "linearize":
+        return campaign.openfast_task(task)
+    import time
+
+    from fowt_tune.provenance import provenance
+    from fowt_tune.simulate.linearize import linearize_task
+    from fowt_tune.simulate.openfast import find_openfast
+
+    _, setup, v, folder, initial = task
+    start = time.perf_counter()
+    files = linearize_task((setup, v, folder, initial))
+    out = {"wall_time": time.perf_counter() - start, "folder": folder,
+           "lin_files": ";".join(files)}
+    out.update(provenance(openfast=find_openfast(setup.openfast)))
+    return out
 
 
 def ordered_flights(rundir, parts=None):
@@ -224,7 +286,7 @@ def main(argv=None):
             print(f"openfast {r.key}: {'ok' if r.ok else 'FAILED ' + str(r.error)[:300]}"
                   f"{' (resumed)' if getattr(r, 'resumed', False) else ''}", flush=True)
 
-        out = map_tasks(campaign.openfast_task, tasks, workers=1, processes=False,
+        out = map_tasks(plant_task, tasks, workers=1, processes=False,
                         progress=report, result_dir=results, keys=keys)
         rows, _ = campaign._rows(rows, out)
     import pandas as pd

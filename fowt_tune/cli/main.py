@@ -25,7 +25,8 @@ LAZY_COMMANDS = {"init": (".init", "init"), "sensitivities": (".sensitivities", 
                  "simulate": (".simulate", "simulate"),
                  "upgrade-model": (".upgrade_model", "upgrade_model"),
                  "optimize": (".optimize", "optimize"),
-                 "plant": (".plant", "plant"), "predict": (".predict", "predict")}
+                 "plant": (".plant", "plant"), "predict": (".predict", "predict"),
+                 "linearize": (".linearize", "linearize")}
 
 
 class _LazyGroup(click.Group):

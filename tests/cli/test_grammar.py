@@ -40,8 +40,8 @@ def _long(names):
 
 
 def test_the_walk_finds_every_command():
-    assert set(_commands()) == {"batch", "check", "init", "optimize", "plant", "plot",
-                                "predict", "regenerate", "schedule", "sensitivities",
+    assert set(_commands()) == {"batch", "check", "init", "linearize", "optimize", "plant",
+                                "plot", "predict", "regenerate", "schedule", "sensitivities",
                                 "simulate", "step",
                                 "upgrade-model"}
 
