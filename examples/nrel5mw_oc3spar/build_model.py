@@ -155,7 +155,7 @@ def hydrodyn(template: dict) -> dict:
     hd.update(PotMod=int(number(src, "PotMod")), ExctnMod=1, ExctnDisp=0, ExctnCutOff=10.0,
               PtfmYMod=0, PtfmRefY=0.0, PtfmYCutOff=0.01, NExctnHdg=36,
               RdtnMod=int(number(src, "RdtnMod")), RdtnTMax=number(src, "RdtnTMax"),
-              RdtnDT=number(src, "RdtnDT"), NBody=1, NBodyMod=1, PotFile=["HydroData/spar"],
+              RdtnDT="DEFAULT", NBody=1, NBodyMod=1, PotFile=["HydroData/spar"],
               WAMITULEN=[number(src, "WAMITULEN")], PtfmRefxt=[0.0], PtfmRefyt=[0.0],
               PtfmRefzt=[0.0], PtfmRefztRot=[0.0], PtfmVol0=[number(src, "PtfmVol0")],
               PtfmCOBxt=[number(src, "PtfmCOBxt")], PtfmCOByt=[number(src, "PtfmCOByt")],
@@ -261,12 +261,14 @@ def build(out: Path) -> Path:
     semi = Path(turbine_fst).parents[1] / "IEA-15-240-RWT" / "IEA-15-240-RWT-UMaineSemi"
     template = read_turbine(semi / "IEA-15-240-RWT-UMaineSemi.fst")
     main, src = vt["Fst"], SOURCE / HYDRODYN
-    # time step and input-output solver settings of OpenFAST's own OC3-Hywind regression test
-    # (r-test 5MW_OC3Spar_DLL_WTurb_WavesIrr: DT 0.0125 s, Jacobian every 1.5 s, linear
-    # interpolation); with the Jacobian never updated the solve fails to converge
+    # time step and Jacobian interval of OpenFAST's own OC3-Hywind regression test (r-test
+    # 5MW_OC3Spar_DLL_WTurb_WavesIrr: DT 0.0125 s, input-output Jacobian every 1.5 s: with
+    # it never updated the solve fails to converge once the platform has pitched a few
+    # degrees); quadratic interpolation as ROSCO's NREL-5MW model (with r-test's linear one
+    # the rotor diverges after 15 s with ROSCO in the loop)
     main.update(CompSeaSt=1, CompHydro=1, CompMooring=3, WtrDpth=number(src, "WtrDpth"),
                 WtrDens=number(src, "WtrDens"), MSL2SWL=0.0, DT=0.0125, DT_UJac=1.5,
-                InterpOrder=1, NumCrctn=0, ModCoupling=1, TMax=60.0, OutFileFmt=2,
+                InterpOrder=2, NumCrctn=0, ModCoupling=1, TMax=60.0, OutFileFmt=2,
                 DT_Out=0.05)
     set_platform(vt)
     set_tower_aero(vt)

@@ -53,6 +53,9 @@ class FlightSetup:
     channels : tuple of (str, str)
         More output channels, (module outlist, OpenFAST name)
         (:func:`fowt_tune.simulate.openfast_deck.prepare_run`).
+    initial : fowt_tune.simulate.openfast_deck.InitialState or None
+        The initial state, used as it is (instead of ``init_lin`` or the case's steady
+        point; ``phi0`` is not added).
     extra : dict
         Reserved.
     """
@@ -71,12 +74,15 @@ class FlightSetup:
     init_lin: tuple = ()
     init_deflections: bool = False
     channels: tuple = ()
+    initial: object = None
     extra: dict = field(default_factory=dict)
 
 
 def _initial(setup: FlightSetup, discon, mean_speed):
     from .openfast_deck import initial_state_from_lin, steady_initial_state
 
+    if setup.initial is not None:
+        return setup.initial
     if setup.init_lin:
         return initial_state_from_lin(setup.init_lin, phi_offset=math.radians(setup.phi0),
                                       deflections=setup.init_deflections)

@@ -1,0 +1,468 @@
+"""OpenFAST comparisons of fowt-tune's tunings on the other turbines (issue 35): the NREL 5 MW
+on the OC3-Hywind spar and the IEA-22-280-RWT on its semi-submersible, with the method of
+the IEA-15 campaign (benchmarks/bench_openfast_campaign.py, whose flight task, statistics,
+sea table and provenance this script uses).
+
+Slow (hours of one core); CI does not run it. Run on demand::
+
+    FOWT_TUNE_OPENFAST=/path/to/openfast FOWT_TUNE_TURBSIM=/path/to/turbsim \\
+        python benchmarks/bench_openfast_turbines.py oc3 [--rundir DIR] [--workers 1]
+    python benchmarks/bench_openfast_turbines.py iea22 ...
+    python benchmarks/bench_openfast_turbines.py oc3 --collect     # tables from what flew
+
+It writes ``examples/<turbine>/openfast/{results.csv, summary.csv, tables.md, *.png}``
+(``tables.md`` is what the README there quotes; tests/test_turbine_campaigns.py checks it
+against summary.csv and summary.csv against results.csv). Run folders and per-flight
+result files go to ``--rundir`` (default ``examples/<turbine>/openfast/runs``, ignored by
+git): a rerun resumes from them. Flights are the tool's own OpenFAST engine
+(:func:`fowt_tune.simulate.openfast_runs.fly_task`, what ``fowt-tune simulate --engine
+openfast`` runs) on :func:`fowt_tune.parallel.map_tasks` (Dask or a process pool; one
+OpenFAST process per worker).
+
+Matrix per turbine (:data:`TURBINES`): DLC-1.2-like flights at 14, 18, 22 m/s, IEC Kaimal
+class B seeds 1-3 (TurbSim), JONSWAP sea of the IEA-15 campaign's table, 700 s, statistics
+over 100-700 s; free decays (steady wind, still water, platform pitch released 2 deg above
+its steady tilt, 200 s) at 12, 16, 20 m/s. Flights start from the case's steady operating
+point (rotor speed, blade pitch, platform pitch) with the platform surged to the static
+equilibrium of the MoorDyn lines under that point's thrust (MoorPy), so no slow surge
+transient enters the statistics (these models ship no linearization to start from).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from benchmarks import bench_openfast_campaign as campaign  # noqa: E402
+
+EXAMPLES = ROOT / "examples"
+
+
+@dataclass(frozen=True)
+class Turbine:
+    """One turbine's comparison.
+
+    Attributes
+    ----------
+    name : str
+    folder : Path
+        The example folder (outputs go to ``folder/openfast``).
+    model : Path
+        The OpenFAST ``.fst`` flown.
+    case : Path
+        The fowt-tune case (steady initial state).
+    tunings : dict
+        Label -> DISCON.IN, the reference first.
+    speeds, seeds, decay_speeds : tuple
+    dt : float or None
+        OpenFAST step (None: the model's). [s]
+    model_note : str
+        What the flown model changes against the published one.
+    """
+
+    name: str
+    folder: Path
+    model: Path
+    case: Path
+    tunings: dict
+    speeds: tuple = (14.0, 18.0, 22.0)
+    seeds: tuple = (1, 2, 3)
+    decay_speeds: tuple = (12.0, 16.0, 20.0)
+    dt: float | None = None
+    model_note: str = ""
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def out(self) -> Path:
+        return self.folder / "openfast"
+
+    @property
+    def reference(self) -> str:
+        return next(iter(self.tunings))
+
+
+OC3 = EXAMPLES / "nrel5mw_oc3spar"
+IEA22 = EXAMPLES / "iea22_semi"
+TURBINES = {
+    "oc3": Turbine(
+        name="NREL 5 MW on the OC3-Hywind spar", folder=OC3,
+        model=OC3 / "model_coarse" / "NREL5MW_OC3Spar" / "NREL5MW_OC3Spar.fst",
+        case=OC3 / "case.yaml",
+        tunings={"toolbox_slow_fl": OC3 / "ROSCO_toolbox_slow_Fl_DISCON.IN",
+                 "recommended": ROOT / "schedules" / "oc3_recommended" / "DISCON.IN",
+                 "toolbox": OC3 / "ROSCO_toolbox_DISCON.IN",
+                 "toolbox_fl": OC3 / "ROSCO_toolbox_Fl_DISCON.IN"},
+        model_note="HydroDyn members divided every 4 m instead of 0.5 m (drag only: the "
+                   "potential flow is WAMIT's)",
+        # the unstable case is flown to show it oscillates: one seed is enough
+        extra={"seeds": {"toolbox": (1,), "toolbox_fl": ()}}),
+    "iea22": Turbine(
+        name="IEA-22-280-RWT on its semi-submersible", folder=IEA22,
+        model=IEA22 / "model_coarse" / "IEA-22-280-RWT-Semi" / "IEA-22-280-RWT-Semi.fst",
+        case=IEA22 / "case.yaml",
+        tunings={"shipped": IEA22 / "IEA-22-280-RWT-Semi_DISCON.IN",
+                 "recommended": ROOT / "schedules" / "iea22_recommended" / "DISCON.IN"},
+        model_note="HydroDyn members divided every 2 m instead of 0.5 m (drag only: the "
+                   "potential flow is WAMIT's)"),
+}
+DECAY_OFFSET_DEG = campaign.DECAY_OFFSET_DEG
+DECAY_DURATION = 200.0
+
+
+# ----------------------------------------------------------------------------- initial state
+
+def steady_state(turbine: Turbine, discon, wind_speed, *, phi_offset_deg=0.0):
+    """The case's steady operating point with the surge of the moored static equilibrium.
+
+    Parameters
+    ----------
+    turbine : Turbine
+    discon : str or Path
+    wind_speed : float
+        [m/s]
+    phi_offset_deg : float
+        Added platform pitch (free decay). [deg]
+
+    Returns
+    -------
+    fowt_tune.simulate.openfast_deck.InitialState
+    """
+    from fowt_tune.inputs.case import load_case
+    from fowt_tune.readers.discon import read_discon
+    from fowt_tune.simulate.model import FowtModel
+    from fowt_tune.simulate.openfast_deck import InitialState
+    from fowt_tune.simulate.run import initial_state
+
+    model = FowtModel.from_case(load_case(turbine.case))
+    point = initial_state(model, read_discon(discon), float(wind_speed),
+                          phi_offset=math.radians(phi_offset_deg))
+    return InitialState(rotor_speed=float(point.rotor_speed), pitch=float(point.pitch),
+                        phi=float(point.phi),
+                        surge=moored_surge(turbine.model, float(point.thrust),
+                                           pitch=float(point.phi)))
+
+
+def moored_surge(fst, thrust, *, pitch=0.0) -> float:
+    """Surge of the platform reference point where the MoorDyn lines hold ``thrust`` with the
+    platform pitched by ``pitch``. [m]
+
+    Parameters
+    ----------
+    fst : Path
+        The OpenFAST model (its MoorDyn file and water depth).
+    thrust : float
+        Steady rotor thrust. [N]
+    pitch : float
+        Platform pitch, positive nose-down (the fairleads below move upwind). [rad]
+    """
+    import contextlib
+    import io
+
+    import moorpy as mp
+    import numpy as np
+    from scipy.optimize import brentq
+
+    from fowt_tune.readers.openfast_model import read_model, resolve
+
+    vt = read_model(fst)
+    moor = resolve(Path(fst).parent, vt["Fst"]["MooringFile"])
+    depth = float(vt["Fst"]["WtrDpth"])
+    with contextlib.redirect_stdout(io.StringIO()):
+        system = mp.System(file=str(moor), depth=depth)
+        body = system.addBody(-1, [0, 0, 0, 0, 0, 0])
+        for point in system.pointList:
+            if point.type == -1:
+                point.type = 1
+                body.attachPoint(point.number, np.array(point.r, float))
+        system.initialize()
+
+        def force(x):
+            body.setPosition([x, 0, 0, 0, pitch, 0])
+            system.solveEquilibrium()
+            return float(body.getForces(lines_only=True)[0]) + thrust
+
+        return float(brentq(force, 0.0, 200.0, xtol=1e-3))
+
+
+# ----------------------------------------------------------------------------- flights
+
+def flight_task(task):
+    """One flight (worker side): ``(turbine key, kind, label, discon, wind text, waves text,
+    folder, wind folder, skip, duration, phi0 [deg], dt)`` -> metrics and provenance."""
+    import fcntl
+
+    from fowt_tune.simulate.executables import OpenFastError
+    from fowt_tune.simulate.openfast_runs import FlightSetup, field_task, fly_task
+
+    key, kind, label, discon, wind_text, wave_text, folder, wind_folder, skip, duration, \
+        phi0, dt = task
+    t = TURBINES[key]
+    speed = float(wind_text.split(":")[-1].split(",")[0])
+    setup = FlightSetup(model=str(t.model), case=str(t.case), duration=duration, dt=dt,
+                        dt_out=campaign.DT_OUT, minimal_outputs=True,
+                        initial=steady_state(t, discon, speed, phi_offset_deg=phi0))
+    bts = None
+    if wind_folder is not None:
+        from dataclasses import replace
+
+        Path(wind_folder).mkdir(parents=True, exist_ok=True)
+        lock = Path(wind_folder) / (wind_text.replace(":", "_").replace(",", "_") + ".lock")
+        with open(lock, "w") as fh:
+            fcntl.flock(fh, fcntl.LOCK_EX)
+            bts = field_task((replace(setup, duration=max(campaign.FIELD_DURATION, duration)),
+                              wind_text, wind_folder))
+    try:
+        res = fly_task((setup, label, discon, wind_text, wave_text, folder, bts))
+    except OpenFastError as exc:
+        # an unstable tuning may end the flight (OpenFAST stops at a tower strike): its
+        # record up to there is the evidence
+        res = _partial(setup, folder, exc)
+    out = {"wall_time": res["wall_time"], "stopped_at": res.get("stopped_at", "")}
+    out.update(campaign.flight_provenance(setup, discon, turbulent=wind_folder is not None))
+    data = res["data"]
+    if kind == "decay":
+        out.update(campaign.decay_metrics(data))
+        out["trace"] = campaign._trace(data)
+    else:
+        stopped = out["stopped_at"]
+        if stopped != "" and stopped < skip + 200.0:
+            skip = stopped / 3.0   # a flight that stopped early: its statistics from there
+        out.update(campaign.metrics(data, skip=skip))
+        out["oscillation"] = oscillation(data, skip=skip)
+        out["statistics_from"] = skip
+    return out
+
+
+def _partial(setup, folder, exc):
+    """The time series of a flight OpenFAST stopped, when it wrote one (else re-raise)."""
+    from fowt_tune.readers.openfast_output import read_outb
+
+    outb = Path(folder) / Path(setup.model).parent.name / (Path(setup.model).stem + ".outb")
+    if not outb.is_file():
+        raise exc
+    data = read_outb(outb)
+    data = data[data.time <= data.time.iloc[-1]]
+    return {"data": data, "wall_time": float("nan"),
+            "stopped_at": float(data.time.iloc[-1])}
+
+
+def oscillation(data, *, skip):
+    """Platform-pitch std of the last 200 s over that of the 200 s after ``skip`` [-]: above 1
+    a growing oscillation."""
+    import numpy as np
+
+    d = data[data.time >= skip]
+    t = d.time.to_numpy()
+    late = d.phi.to_numpy()[t >= t[-1] - 200.0]
+    early = d.phi.to_numpy()[t < t[0] + 200.0]
+    return float(np.std(late) / np.std(early)) if np.std(early) > 0 else float("nan")
+
+
+def plan(turbine_key, rundir, *, duration=700.0, skip=100.0, tunings=None):
+    """The flights in flying order: seed 1 at every wind speed, the decays, the other seeds;
+    the tunings of one (speed, seed) side by side."""
+    t = TURBINES[turbine_key]
+    labels = list(tunings or t.tunings)
+    rundir = Path(rundir).resolve()
+    wind_folder = str(rundir / "wind")
+    first, later, decays = [], [], []
+    seeds_of = t.extra.get("seeds", {})
+    for s in t.seeds:
+        for v in t.speeds:
+            hs, tp = campaign.SEA[v]
+            for label in labels:
+                if s not in seeds_of.get(label, t.seeds):
+                    continue
+                key = f"turb_{label}_V{v:g}_s{s}_T{duration:g}"
+                item = ((turbine_key, "turb", label, str(t.tunings[label]),
+                         f"kaimal:{v:g},{campaign.TURBULENCE},seed={s}",
+                         campaign.waves_text(v, s), str(rundir / key), wind_folder, skip,
+                         duration, 0.0, t.dt), key,
+                        dict(engine="openfast", turbine=turbine_key, kind="turbulent",
+                             tuning=label,
+                             wind_speed=v, seed=s, Hs=hs, Tp=tp, duration=duration,
+                             skip=skip))
+                (first if s == t.seeds[0] else later).append(item)
+    for v in t.decay_speeds:
+        for label in labels:
+            key = f"decay_{label}_V{v:g}_T{DECAY_DURATION:g}"
+            decays.append(((turbine_key, "decay", label, str(t.tunings[label]), f"{v:g}",
+                            "none", str(rundir / key), None, 0.0, DECAY_DURATION,
+                            DECAY_OFFSET_DEG, t.dt), key,
+                           dict(engine="openfast", turbine=turbine_key, kind="decay",
+                                tuning=label,
+                                wind_speed=v, seed=0, Hs=0.0, Tp=0.0,
+                                duration=DECAY_DURATION, skip=0.0)))
+    return first + decays + later
+
+
+def run(turbine_key, rundir, *, workers=1, collect=False, scheduler=None, progress=print,
+        **kwargs):
+    """Fly (or only collect) the plan; rows of results.csv and the decay traces."""
+    from fowt_tune.parallel import map_tasks
+
+    items = plan(turbine_key, rundir, **kwargs)
+    tasks, keys, rows = ([x[0] for x in items], [x[1] for x in items],
+                         [dict(x[2]) for x in items])
+    results = Path(rundir) / "results"
+    if collect:
+        return campaign._collect(rows, keys, results)
+
+    def report(r):
+        progress(f"{turbine_key} {r.key}: {'ok' if r.ok else 'FAILED ' + str(r.error)[:300]}"
+                 f"{' (resumed)' if getattr(r, 'resumed', False) else ''}")
+
+    out = map_tasks(flight_task, tasks, workers=workers, processes=False, progress=report,
+                    result_dir=results, keys=keys, scheduler=scheduler, backend="dask")
+    return campaign._rows(rows, out)
+
+
+# ----------------------------------------------------------------------------- tables
+
+def summarize(results, reference):
+    """Per kind, wind speed and tuning: seed means over the seeds flown by the tuning and
+    the reference, the change against the reference and the campaign's target.
+
+    Parameters
+    ----------
+    results : pandas.DataFrame
+        results.csv.
+    reference : str
+        The reference tuning's label.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Rows (kind, duration, skip, wind_speed, tuning, metric, reference, value, change,
+        target, met, seeds).
+    """
+    import numpy as np
+    import pandas as pd
+
+    ok = results[results.status == "ok"]
+    rows = []
+    for (kind, dur, v), g in ok.groupby(["kind", "duration", "wind_speed"], sort=True):
+        ref = g[g.tuning == reference]
+        for tuning in [t for t in dict.fromkeys(g.tuning) if t != reference]:
+            mine = g[g.tuning == tuning]
+            seeds = sorted(set(ref.seed) & set(mine.seed))
+            if not seeds:
+                continue
+            metrics = (list(campaign.TARGETS) + ["oscillation"] if kind == "turbulent"
+                       else ["decay_zeta", "decay_nu_rad_s"])
+            for m in metrics:
+                a = float(ref[ref.seed.isin(seeds)][m].mean())
+                b = float(mine[mine.seed.isin(seeds)][m].mean())
+                change = b / a - 1 if a != 0 else np.nan
+                target_kind, limit = campaign.TARGETS.get(m, (None, None))
+                if target_kind == "lower":
+                    target, met = f"lower than {reference}", b < a
+                elif target_kind == "rel_max":
+                    target, met = f"<= +{limit:.0%}", change <= limit
+                elif target_kind == "abs_rel":
+                    target, met = f"within {limit:.1%}", abs(change) <= limit
+                else:
+                    target, met = "reported", None
+                rows.append(dict(kind=kind, duration=dur, skip=float(g.skip.iloc[0]),
+                                 wind_speed=v, tuning=tuning, metric=m, reference=a,
+                                 value=b, change=change, target=target,
+                                 met="" if met is None else ("yes" if met else "NO"),
+                                 seeds=len(seeds)))
+    return pd.DataFrame(rows)
+
+
+LABELS = {**campaign.LABELS, **campaign.EXTRA_LABELS,
+          "oscillation": "pitch std, last 200 s / first 200 s [-]"}
+FORMATS = {"ptfm_pitch_std_deg": "{:.3f}", "twr_del_MNm": "{:.2f}",
+           "rotor_speed_std_rpm": "{:.3f}", "rotor_speed_max_rpm": "{:.2f}",
+           "power_mean_MW": "{:.3f}", "pitch_travel_deg_per_h": "{:.0f}",
+           "ptfm_pitch_max_deg": "{:.2f}", "rotor_speed_min_rpm": "{:.2f}",
+           "decay_zeta": "{:.3f}", "decay_nu_rad_s": "{:.4f}", "oscillation": "{:.2f}"}
+
+
+def markdown(summary, reference):
+    """tables.md: one table per (kind, tuning), from summary.csv alone."""
+    lines = []
+    for (kind, dur, tuning), g in summary.groupby(["kind", "duration", "tuning"], sort=False):
+        window = (f"statistics over {g.skip.iloc[0]:g}-{dur:g} s" if kind == "turbulent"
+                  else f"{dur:g} s")
+        lines += ["", f"**{tuning} against {reference}, {kind}, {window}**", "",
+                  f"| wind [m/s] | seeds | metric | {reference} | {tuning} | change | target "
+                  "| met |", "|---|---|---|---|---|---|---|---|"]
+        for _, r in g.sort_values(["wind_speed"], kind="stable").iterrows():
+            f = FORMATS.get(r.metric, "{:.4g}")
+            lines.append(f"| {r.wind_speed:g} | {r.seeds} | {LABELS.get(r.metric, r.metric)} | "
+                         f"{f.format(r.reference)} | {f.format(r.value)} | {r.change:+.1%} | "
+                         f"{r.target} | {r.met} |")
+    return "\n".join(lines).lstrip("\n") + "\n"
+
+
+def write_outputs(turbine_key, rows, traces):
+    """results.csv, summary.csv, tables.md, free_decays.png (module docstring)."""
+    import pandas as pd
+
+    t = TURBINES[turbine_key]
+    t.out.mkdir(parents=True, exist_ok=True)
+    results = pd.DataFrame(rows)
+    results.to_csv(t.out / "results.csv", index=False, float_format="%.6g")
+    summary = summarize(results, t.reference)
+    summary.to_csv(t.out / "summary.csv", index=False, float_format="%.6g")
+    (t.out / "tables.md").write_text(markdown(summary, t.reference))
+    if traces:
+        plot_decays(traces, t.out / "free_decays.png")
+    print(markdown(summary, t.reference))
+
+
+def plot_decays(traces, path):
+    """Platform pitch of the free decays, every tuning, per wind speed."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    speeds = sorted({k[2] for k in traces})
+    tunings = list(dict.fromkeys(k[1] for k in traces))
+    fig, axes = plt.subplots(1, len(speeds), figsize=(4 * len(speeds), 2.8), squeeze=False)
+    for j, v in enumerate(speeds):
+        ax = axes[0, j]
+        for i, tuning in enumerate(tunings):
+            tr = traces.get(("openfast", tuning, v))
+            if tr is not None:
+                ax.plot(tr["t"], tr["phi_deg"], color=f"C{i}", lw=1, label=tuning)
+        ax.set_title(f"OpenFAST, {v:g} m/s, steady wind, still water", fontsize=8)
+        ax.set_xlabel("time [s]", fontsize=8)
+        ax.set_ylabel("platform pitch [deg]", fontsize=8)
+        ax.tick_params(labelsize=7)
+    axes[0, 0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("turbine", choices=sorted(TURBINES))
+    parser.add_argument("--rundir", type=Path)
+    parser.add_argument("--workers", type=int, default=1)
+    parser.add_argument("--scheduler", help="Dask scheduler address (tcp://HOST:8786)")
+    parser.add_argument("--tunings", help="comma-separated labels (default: all)")
+    parser.add_argument("--collect", action="store_true",
+                        help="write the outputs from the finished flights only")
+    args = parser.parse_args(argv)
+    t = TURBINES[args.turbine]
+    rundir = args.rundir or (t.out / "runs")
+    tunings = args.tunings.split(",") if args.tunings else None
+    rows, traces = run(args.turbine, rundir, workers=args.workers, collect=args.collect,
+                       scheduler=args.scheduler, tunings=tunings)
+    write_outputs(args.turbine, rows, traces)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,74 @@
+"""The OpenFAST comparisons of the other turbines (benchmarks/bench_openfast_turbines.py):
+the summary pairs seeds and computes changes and targets as stated; the initial surge is
+the moored static equilibrium (checked against MoorPy's own linear stiffness)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from benchmarks import bench_openfast_turbines as bench
+
+
+def _row(tuning, v, seed, std, power=5.0, kind="turbulent"):
+    row = dict(engine="openfast", turbine="oc3", kind=kind, tuning=tuning, wind_speed=v,
+               seed=seed, duration=700.0, skip=100.0, status="ok")
+    for m in bench.campaign.TARGETS:
+        row[m] = 1.0
+    row.update(ptfm_pitch_std_deg=std, power_mean_MW=power, oscillation=1.0)
+    return row
+
+
+def test_summary_pairs_the_seeds_both_tunings_flew():
+    results = pd.DataFrame([
+        _row("ref", 14.0, 1, 1.0), _row("ref", 14.0, 2, 3.0), _row("ref", 14.0, 3, 100.0),
+        _row("new", 14.0, 1, 0.5), _row("new", 14.0, 2, 2.5),
+        _row("new", 14.0, 3, 0.1) | {"status": "failed"}])
+    s = bench.summarize(results, "ref")
+    std = s[s.metric == "ptfm_pitch_std_deg"].iloc[0]
+    # seeds 1 and 2 only (seed 3 failed for "new"): (1 + 3)/2 against (0.5 + 2.5)/2
+    assert std.seeds == 2 and std.reference == 2.0 and std.value == 1.5
+    assert std.change == pytest.approx(-0.25) and std.met == "yes"
+    power = s[s.metric == "power_mean_MW"].iloc[0]
+    assert power.met == "yes" and power.target == "within 0.5%"
+
+
+def test_tables_come_from_the_summary_alone():
+    results = pd.DataFrame([_row("ref", 18.0, 1, 2.0), _row("new", 18.0, 1, 2.2)])
+    text = bench.markdown(bench.summarize(results, "ref"), "ref")
+    assert "**new against ref, turbulent, statistics over 100-700 s**" in text
+    assert "| 18 | 1 | platform pitch std [deg] | 2.000 | 2.200 | +10.0% | lower than ref " \
+           "| NO |" in text
+
+
+def test_oscillation_ratio_of_a_growing_and_a_steady_record():
+    t = np.arange(0.0, 700.0, 0.05)
+    steady = pd.DataFrame({"time": t, "phi": 0.01 * np.sin(0.2 * t)})
+    growing = pd.DataFrame({"time": t, "phi": 0.01 * np.exp(0.005 * t) * np.sin(0.2 * t)})
+    assert bench.oscillation(steady, skip=100.0) == pytest.approx(1.0, abs=0.02)
+    # the envelope grows by exp(0.005 * 400) = 7.4 between the two 200-s windows' middles
+    assert bench.oscillation(growing, skip=100.0) == pytest.approx(math.exp(2.0), rel=0.05)
+
+
+def test_initial_surge_is_the_moored_equilibrium(tmp_path):
+    """For a small thrust the surge is thrust over the lines' linear surge stiffness (MoorPy's
+    coupled stiffness, as init derives K_t); pitched by phi, the fairleads 70 m below the
+    reference point swing 70·sin(phi) upwind, and the platform surges as much further to
+    keep the lines' tension."""
+    import importlib.util
+
+    from fowt_tune.inputs.openfast_model import mooring_stiffness
+    from tests.conftest import ROOT
+
+    spec = importlib.util.spec_from_file_location(
+        "build_oc3", ROOT / "examples" / "nrel5mw_oc3spar" / "build_model.py")
+    builder = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(builder)
+    fst = builder.build(tmp_path)
+    k11 = mooring_stiffness(fst.parent / "NREL5MW_OC3Spar_MoorDyn.dat", 320.0)[0, 0]
+    assert bench.moored_surge(fst, 1e4) == pytest.approx(1e4 / k11, rel=0.02)
+    shift = bench.moored_surge(fst, 1e4, pitch=0.05) - bench.moored_surge(fst, 1e4)
+    assert shift == pytest.approx(70.0 * math.sin(0.05), rel=0.05)
