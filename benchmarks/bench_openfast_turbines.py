@@ -145,18 +145,28 @@ def steady_state(turbine: Turbine, discon, wind_speed, *, phi_offset_deg=0.0):
                           phi_offset=math.radians(phi_offset_deg))
     return InitialState(rotor_speed=float(point.rotor_speed), pitch=float(point.pitch),
                         phi=float(point.phi),
-                        surge=moored_surge(turbine.model, float(point.thrust),
+                        surge=moored_surge(*mooring_of(turbine.model), float(point.thrust),
                                            pitch=float(point.phi)))
 
 
-def moored_surge(fst, thrust, *, pitch=0.0) -> float:
+def mooring_of(fst):
+    """The MoorDyn file of an OpenFAST model and its water depth [m]."""
+    from fowt_tune.readers.openfast_model import read_model, resolve
+
+    vt = read_model(fst)
+    return resolve(Path(fst).parent, vt["Fst"]["MooringFile"]), float(vt["Fst"]["WtrDpth"])
+
+
+def moored_surge(moordyn, depth, thrust, *, pitch=0.0) -> float:
     """Surge of the platform reference point where the MoorDyn lines hold ``thrust`` with the
     platform pitched by ``pitch``. [m]
 
     Parameters
     ----------
-    fst : Path
-        The OpenFAST model (its MoorDyn file and water depth).
+    moordyn : Path
+        A MoorDyn v2 input file (:func:`mooring_of`).
+    depth : float
+        Water depth. [m]
     thrust : float
         Steady rotor thrust. [N]
     pitch : float
@@ -169,13 +179,8 @@ def moored_surge(fst, thrust, *, pitch=0.0) -> float:
     import numpy as np
     from scipy.optimize import brentq
 
-    from fowt_tune.readers.openfast_model import read_model, resolve
-
-    vt = read_model(fst)
-    moor = resolve(Path(fst).parent, vt["Fst"]["MooringFile"])
-    depth = float(vt["Fst"]["WtrDpth"])
     with contextlib.redirect_stdout(io.StringIO()):
-        system = mp.System(file=str(moor), depth=depth)
+        system = mp.System(file=str(moordyn), depth=float(depth))
         body = system.addBody(-1, [0, 0, 0, 0, 0, 0])
         for point in system.pointList:
             if point.type == -1:

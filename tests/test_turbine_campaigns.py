@@ -53,22 +53,46 @@ def test_oscillation_ratio_of_a_growing_and_a_steady_record():
     assert bench.oscillation(growing, skip=100.0) == pytest.approx(math.exp(2.0), rel=0.05)
 
 
+#: The OC3-Hywind lines (Jonkman 2010, NREL/TP-500-47535, table 3-1; the delta connection
+#: lumped into one line per fairlead as FAST's certification test 24) in MoorDyn v2's layout.
+OC3_MOORDYN = """--------------------- MoorDyn Input File ------------------------------------
+OC3-Hywind lines
+---------------------- LINE TYPES ------------------------------------------
+Name  Diam  MassDen  EA  BA/-zeta  EI  Cd  Ca  CdAx  CaAx
+(-)  (m)  (kg/m)  (N)  (N-s/-)  (N-m^2)  (-)  (-)  (-)  (-)
+main  0.09  77.7066  384.243e6  -0.8  0.0  1.6  1.0  0.1  0.0
+---------------------- POINTS --------------------------------
+ID  Attachment  X  Y  Z  M  V  CdA  CA
+(-)  (-)  (m)  (m)  (m)  (kg)  (m^3)  (m^2)  (-)
+1  Fixed  853.87  0.0  -320.0  0  0  0  0
+2  Fixed  -426.94  739.47  -320.0  0  0  0  0
+3  Fixed  -426.94  -739.47  -320.0  0  0  0  0
+4  Vessel  5.2  0.0  -70.0  0  0  0  0
+5  Vessel  -2.6  4.5  -70.0  0  0  0  0
+6  Vessel  -2.6  -4.5  -70.0  0  0  0  0
+---------------------- LINES --------------------------------------
+Line  LineType  AttachA  AttachB  UnstrLen  NumSegs  Outputs
+(-)  (-)  (-)  (-)  (m)  (-)  (-)
+1  main  1  4  902.2  20  -
+2  main  2  5  902.2  20  -
+3  main  3  6  902.2  20  -
+---------------------- SOLVER OPTIONS ---------------------------------------
+0.001  DTM  - time step (s)
+------------------------- END --------------------------------------
+"""
+
+
 def test_initial_surge_is_the_moored_equilibrium(tmp_path):
     """For a small thrust the surge is thrust over the lines' linear surge stiffness (MoorPy's
     coupled stiffness, as init derives K_t); pitched by phi, the fairleads 70 m below the
     reference point swing 70·sin(phi) upwind, and the platform surges as much further to
     keep the lines' tension."""
-    import importlib.util
-
     from fowt_tune.inputs.openfast_model import mooring_stiffness
-    from tests.conftest import ROOT
 
-    spec = importlib.util.spec_from_file_location(
-        "build_oc3", ROOT / "examples" / "nrel5mw_oc3spar" / "build_model.py")
-    builder = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(builder)
-    fst = builder.build(tmp_path)
-    k11 = mooring_stiffness(fst.parent / "NREL5MW_OC3Spar_MoorDyn.dat", 320.0)[0, 0]
-    assert bench.moored_surge(fst, 1e4) == pytest.approx(1e4 / k11, rel=0.02)
-    shift = bench.moored_surge(fst, 1e4, pitch=0.05) - bench.moored_surge(fst, 1e4)
+    moordyn = tmp_path / "OC3_MoorDyn.dat"
+    moordyn.write_text(OC3_MOORDYN)
+    k11 = mooring_stiffness(moordyn, 320.0)[0, 0]
+    assert bench.moored_surge(moordyn, 320.0, 1e4) == pytest.approx(1e4 / k11, rel=0.02)
+    shift = bench.moored_surge(moordyn, 320.0, 1e4, pitch=0.05) - \
+        bench.moored_surge(moordyn, 320.0, 1e4)
     assert shift == pytest.approx(70.0 * math.sin(0.05), rel=0.05)

@@ -152,6 +152,8 @@ def hydrodyn(template: dict) -> dict:
     """OC3 HydroDyn from test 24's file, in the openfast-io v5 dictionary layout."""
     src = SOURCE / HYDRODYN
     hd = copy.deepcopy(template)
+    # RdtnDT DEFAULT: the glue code's DT (test 24's 0.0125 s), so that a flight flown at
+    # another step keeps the radiation kernel's step consistent with it
     hd.update(PotMod=int(number(src, "PotMod")), ExctnMod=1, ExctnDisp=0, ExctnCutOff=10.0,
               PtfmYMod=0, PtfmRefY=0.0, PtfmYCutOff=0.01, NExctnHdg=36,
               RdtnMod=int(number(src, "RdtnMod")), RdtnTMax=number(src, "RdtnTMax"),
