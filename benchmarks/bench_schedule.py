@@ -33,8 +33,7 @@ import numpy as np
 
 from fowt_tune.inputs.case import load_case
 from fowt_tune.core.laws import k_beta_zeta, speed_pi_gains
-from fowt_tune.core.model import Gains, closed_loop
-from fowt_tune.core.modes import modal_analysis
+from fowt_tune.core.rosco_loop import build_loop, loop_modes
 from fowt_tune.tuning.schedule import tune
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -82,8 +81,7 @@ def in_process():
     def batched():
         k_P, k_I = speed_pi_gains(plant, 1.0, nu)
         k_beta = k_beta_zeta(plant, zeta)
-        A = closed_loop(plant, Gains(k_P=k_P, k_I=k_I, k_beta=k_beta, k_tau_g=0.0))
-        return modal_analysis(A)
+        return loop_modes(build_loop(plant, k_P, k_I, k_beta).A)
 
     t = best_of(batched, 3)
     print(f"modal analysis of {variants} variants x 20 points: {t * 1e3:.0f} ms "

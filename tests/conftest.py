@@ -71,3 +71,11 @@ def example_result():
     from fowt_tune.tuning.schedule import tune
 
     return tune(load_case(EXAMPLE_CASE))
+
+
+def paper_matrix(plant, gains):
+    """The paper's closed-loop matrix A0 + Bc·K0 (method.md §2): build_loop with every block
+    off (LoopSettings.ideal()), the paper's k_tau_g included."""
+    from fowt_tune.core.rosco_loop import build_loop
+
+    return build_loop(plant, gains.k_P, gains.k_I, gains.k_beta, gains.k_tau_g).A

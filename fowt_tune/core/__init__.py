@@ -1,1 +1,2 @@
-"""Physics of the reduced-order model: plant, closed loop, laws, modes, stability, zeros (no I/O)."""
+"""Physics of the reduced-order model: plant, closed loop, laws, modes, stability, zeros
+(no I/O)."""

@@ -9,14 +9,18 @@ from __future__ import annotations
 import numpy as np
 
 
-def speed_pi_gains(plant, zeta_rot, nu_rot):
+def speed_pi_gains(plant, zeta_rot, nu_rot, torque_slope=0.0):
     """PI gains giving the rotor loop chi_rot = s² + 2·zeta_rot·nu_rot·s + nu_rot².
 
     .. math::
         k_I = -\\nu_{rot}^2 / b, \\qquad k_P = -(a_r + 2\\zeta_{rot}\\nu_{rot}) / b,
 
-    with :math:`a_r = (N_g/J_r)\\,\\partial T_a/\\partial\\Omega` and
-    :math:`b = (N_g/J_r)\\,\\partial T_a/\\partial\\beta` (paper eq:PI_tuning).
+    with :math:`a_r = (N_g/J_r)\\,(\\partial T_a/\\partial\\Omega - N_g\\,k_{cp})` and
+    :math:`b = (N_g/J_r)\\,\\partial T_a/\\partial\\beta` (paper eq:PI_tuning). k_cp is
+    the slope of the generator torque with the generator speed, d tau_g/d Omega_g: ROSCO's
+    constant-power law above rated (VS_ConstPower 1) has k_cp = −P/(eta·Omega_g²) and adds
+    N_g·a·P/(eta·Omega_g²) to the rotor pole, as ROSCO's toolbox adds
+    P/(J·Omega_rot²) to its ``A`` (controller.py, without eta); 0 for constant torque.
 
     Parameters
     ----------
@@ -25,6 +29,8 @@ def speed_pi_gains(plant, zeta_rot, nu_rot):
         Target rotor-loop damping ratio. [-]
     nu_rot : array_like
         Target rotor-loop natural frequency. [rad/s]
+    torque_slope : array_like
+        k_cp, d tau_g/d Omega_g of the torque law (HSS). [N·m·s/rad]
 
     Returns
     -------
@@ -33,7 +39,7 @@ def speed_pi_gains(plant, zeta_rot, nu_rot):
     k_I : numpy.ndarray
         [-]
     """
-    a_r = plant.a * plant.dTa_dOmega
+    a_r = plant.a * (plant.dTa_dOmega - plant.N_g * np.asarray(torque_slope, float))
     b = plant.a * plant.dTa_dbeta
     k_I = -np.asarray(nu_rot, float) ** 2 / b
     k_P = -(a_r + 2.0 * np.asarray(zeta_rot, float) * nu_rot) / b

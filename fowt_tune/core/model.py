@@ -1,7 +1,9 @@
-"""State-space matrices of the 2-DOF FOWT and its closed loop (method.md §2–§3).
+"""State-space matrices of the 2-DOF FOWT (method.md §2–§3) and the controller gains.
 
 x = (theta, omega, phi, phidot), u_c = (beta, tau_g), u_d = (v, w); all functions are batched
 over leading axes (operating points, design variants): matrices have shape ``(..., 4, 4)``.
+The closed loop, the paper's A0 + Bc·K0 included, is
+:func:`fowt_tune.core.rosco_loop.build_loop` (``LoopSettings.ideal()``).
 """
 
 from __future__ import annotations
@@ -84,75 +86,13 @@ def state_matrices(plant):
     return A0, Bc, Bd
 
 
-def gain_matrix(gains: Gains, shape=()):
-    """K0 = [[k_I, k_P, 0, k_beta], [0, 0, 0, k_tau_g]], shape (..., 2, 4).
-
-    Parameters
-    ----------
-    gains : Gains
-    shape : tuple
-        Leading shape to broadcast to (the plant's).
-    """
-    shape = np.broadcast_shapes(shape, gains.k_P.shape, gains.k_I.shape, gains.k_beta.shape,
-                                gains.k_tau_g.shape)
-    K0 = np.zeros(shape + (2, 4))
-    K0[..., 0, 0] = gains.k_I
-    K0[..., 0, 1] = gains.k_P
-    K0[..., 0, 3] = gains.k_beta
-    K0[..., 1, 3] = gains.k_tau_g
-    return K0
-
-
-def closed_loop(plant, gains: Gains):
-    """Closed-loop matrix A = A0 + Bc·K0 (eq4Matrix), shape (..., 4, 4).
-
-    Parameters
-    ----------
-    plant : fowt_tune.core.plant.Plant
-    gains : Gains
-    """
-    A0, Bc, _ = state_matrices(plant)
-    K0 = gain_matrix(gains, plant.shape)
-    return A0 + Bc @ K0
-
-
-def characteristic_polynomial(A):
-    """Coefficients of det(sI − A), highest power first (as ``numpy.poly``), batched.
-
-    c_k = (−1)^k · (sum of the principal minors of order k), each minor an LU determinant;
-    unlike trace recursions this keeps its accuracy when the eigenvalues spread over
-    decades (a stiff rotor pole beside the slow platform pair).
-
-    Parameters
-    ----------
-    A : numpy.ndarray, shape (..., n, n)
-
-    Returns
-    -------
-    numpy.ndarray, shape (..., n + 1)
-        ``[1, c_1, ..., c_n]``.
-    """
-    from itertools import combinations
-
-    A = np.asarray(A, dtype=float)
-    n = A.shape[-1]
-    coeffs = np.zeros(A.shape[:-2] + (n + 1,))
-    coeffs[..., 0] = 1.0
-    for k in range(1, n + 1):
-        total = 0.0
-        for rows in combinations(range(n), k):
-            idx = np.array(rows)
-            total = total + np.linalg.det(A[..., idx[:, None], idx[None, :]])
-        coeffs[..., k] = (-1) ** k * total
-    return coeffs
-
-
 def characteristic_polynomial_closed_form(plant, gains: Gains):
     """det(sI − A) from the corrected eq. (10) of method.md §3, highest power first.
 
     chi_A = chi_rot·chi_plt + (N_g·h_t/(J_r·J_t))·s·(dFa/dbeta·(k_P·s + k_I) + dFa/dOmega·s)
             ·(h_t·dTa/dV + N_g·k_tau_g − dTa/dbeta·k_beta).
-    Used as a tested identity; eigenvalues are always computed from the matrix A.
+    Used as a tested identity (det(sI − A) of ``build_loop`` with the paper's settings);
+    eigenvalues are always computed from the matrix A.
 
     Parameters
     ----------

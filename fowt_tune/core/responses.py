@@ -4,7 +4,9 @@ Computation only (numpy, scipy imported inside the functions); :mod:`fowt_tune.o
 draws what these functions return, so every figure shows numbers the tests check.
 
 State x = (theta, omega, phi, phidot), inputs u_c = (beta, tau_g), u_d = (v, w)
-(docs/method.md §2). The closed loop is A = A0 + Bc·K0 (:func:`fowt_tune.core.model.closed_loop`).
+(docs/method.md §2), then the filter states of ROSCO's loop: every closed loop is
+:func:`fowt_tune.core.rosco_loop.build_loop` (the paper's A = A0 + Bc·K0 with its settings
+``LoopSettings.ideal()``).
 
 - Waves: phi/w through the second column of Bd, coupled (from A) and decoupled (the
   paper's G_plt of eq:plt_dyn, rotor held at constant speed, k_P = k_I = 0,
@@ -20,8 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import laws, nmpz
-from .model import Gains, STATES, closed_loop, state_matrices
-from .modes import modal_analysis
+from .model import Gains, STATES
 
 PHI, PHIDOT, OMEGA, THETA = STATES.index("phi"), STATES.index("phidot"), \
     STATES.index("omega"), STATES.index("theta")
@@ -110,14 +111,8 @@ def wave_response(plant, gains, omega, settings=None):
     numpy.ndarray, complex, shape (plant.shape + (nw,))
         Platform pitch per wave input. [rad per unit of w; rad/(N·m) for dTaw/dw = 1]
     """
-    if settings is not None:
-        loop = _loop(plant, gains, settings)
-        return frequency_response(loop.A, loop.B[..., :, 2], loop.C[0], omega)
-    A = closed_loop(plant, gains)
-    _, _, Bd = state_matrices(plant)
-    c = np.zeros(4)
-    c[PHI] = 1.0
-    return frequency_response(A, Bd[..., :, 1], c, omega)
+    loop = _loop(plant, gains, settings)
+    return frequency_response(loop.A, loop.B[..., :, 2], loop.C[0], omega)
 
 
 def decoupled_wave_response(plant, k_beta, omega):
@@ -203,11 +198,14 @@ class WaveBode:
     band: tuple
 
 
-def _loop(plant, gains, settings):
-    from .rosco_loop import build_loop
+def _loop(plant, gains, settings=None):
+    """build_loop of the gains: the paper's loop (with its k_tau_g) when ``settings`` is None
+    or ideal, else ROSCO's loop of ``settings`` (no k_tau_g: ROSCO does not run it)."""
+    from .rosco_loop import LoopSettings, build_loop
 
-    return build_loop(plant, gains.k_P, gains.k_I, gains.k_beta, gains.k_tau_g,
-                      settings=settings)
+    paper = settings is None or settings == LoopSettings.ideal()
+    return build_loop(plant, gains.k_P, gains.k_I, gains.k_beta,
+                      gains.k_tau_g if paper else 0.0, settings=settings)
 
 
 def wave_bode(plant, gains, omega=None, k_betas=None, settings=None) -> WaveBode:
@@ -324,7 +322,7 @@ def pole_zero_data(plant, gains, settings=None) -> PoleZeroMap:
     -------
     PoleZeroMap
     """
-    A = closed_loop(plant, gains) if settings is None else _loop(plant, gains, settings).A
+    A = _loop(plant, gains, settings).A
     poles = np.linalg.eigvals(A)
     z_phi = np.asarray(nmpz.phi_zero(plant), complex)
     origin = np.zeros(z_phi.shape, complex)
@@ -370,7 +368,7 @@ class RootLocus:
 
 
 def root_locus(plant, gains, k_beta=None, n=241, settings=None, include_tuned=False) -> RootLocus:
-    """Platform mode against k_beta (eig(A) on a k_beta grid, :func:`modal_analysis`).
+    """Platform mode against k_beta (eig(A) on a k_beta grid, ``loop_modes``).
 
     Parameters
     ----------
@@ -393,18 +391,12 @@ def root_locus(plant, gains, k_beta=None, n=241, settings=None, include_tuned=Fa
     -------
     RootLocus
     """
-    from .stability import stable_k_beta_interval
+    from .rosco_loop import loop_modes
+    from .rosco_stability import stable_k_beta_interval
 
     k_tuned = float(gains.k_beta)
-    if settings is not None:
-        from .rosco_loop import loop_modes
-        from .rosco_stability import stable_k_beta_interval as filtered_interval
-
-        loop = _loop(plant, gains, settings)
-        lo, hi = filtered_interval(loop, k_tuned)
-    else:
-        lo, hi = stable_k_beta_interval(plant, gains, k_tuned)
-    lo, hi = float(lo), float(hi)
+    loop = _loop(plant, gains, settings)
+    lo, hi = (float(x) for x in stable_k_beta_interval(loop, k_tuned))
     if k_beta is None:
         marks = [0.0, k_tuned] + [v for v in (lo, hi) if np.isfinite(v)]
         a, b = min(marks), max(marks)
@@ -413,11 +405,7 @@ def root_locus(plant, gains, k_beta=None, n=241, settings=None, include_tuned=Fa
     k_beta = np.asarray(k_beta, float)
     if include_tuned:
         k_beta = np.union1d(k_beta, [k_tuned])
-    grid = gains.replace(k_beta=k_beta)
-    if settings is not None:
-        modes = loop_modes(loop.with_k_beta(k_beta, k_tuned))
-    else:
-        modes = modal_analysis(closed_loop(plant, grid))
+    modes = loop_modes(loop.with_k_beta(k_beta, k_tuned))
     return RootLocus(k_beta=k_beta, eigenvalues=modes.eigenvalues,
                      platform_eigenvalue=modes.platform_eigenvalue,
                      rotor_eigenvalue=modes.rotor_eigenvalue, zeta_plt=modes.zeta_plt,
@@ -560,10 +548,6 @@ def step_matrices(plant, gains, settings=None):
         m = 4 for the paper's loop; the plant states (theta, omega, phi, phidot) come first.
     b : numpy.ndarray, shape (m,)
     """
-    if settings is None:
-        A = closed_loop(plant, gains)
-        _, Bc, _ = state_matrices(plant)
-        return A, Bc[..., :, 0]
     loop = _loop(plant, gains, settings)
     return loop.A, loop.B[..., :, 0]
 

@@ -69,7 +69,7 @@ State vector (the one place it is defined; ``Loop.states`` carries the names)::
     delay               first-order Padé state of the DT/2 hold delay                  rad
 
 With every block off the state is (theta, omega, phi, phidot) and ``A`` equals the paper's
-``A0 + Bc·K0`` (fowt_tune.model) bit for bit.
+``A0 + Bc·K0`` (:mod:`fowt_tune.core.model`) bit for bit.
 
 Inputs of ``Loop.B``: (0) an additive blade-pitch command at beta_c [rad] (sensor-free
 pitch disturbance, for beta→phi / beta→omega responses), (1) wind speed v [m/s], (2) wave
@@ -844,7 +844,8 @@ def loop_modes(A) -> LoopModes:
     0.3 each). The platform mode is then the least-damped oscillatory pair whose platform
     share is at least :data:`PLATFORM_SHARE_FRACTION` of the largest: the one that governs
     how slowly a platform-pitch disturbance dies out. Where one pair dominates (the paper's
-    loop) this is the pair with the largest share, as in :mod:`fowt_tune.modes`.
+    loop, whose 4 x 4 matrix gets its participation in closed form) this is the pair with the
+    largest share.
 
     Parameters
     ----------
@@ -854,7 +855,54 @@ def loop_modes(A) -> LoopModes:
     -------
     LoopModes
     """
+    A = np.asarray(A, float)
+    if A.shape[-1] == 4 and _paper_structure(A):
+        lam = np.linalg.eigvals(A)
+        s_plt = _paper_platform_share(A, lam)
+        return _modes_of_shares(lam, s_plt, 1.0 - s_plt)[0]
     return modes_of_eigensystem(*eigensystem(A))[0]
+
+
+def _paper_structure(A) -> bool:
+    """True when rows 0 and 2 of every 4 x 4 matrix are theta' = omega and phi' = phidot."""
+    return bool(np.all(A[..., 0, :] == (0.0, 1.0, 0.0, 0.0))
+                and np.all(A[..., 2, :] == (0.0, 0.0, 0.0, 1.0)))
+
+
+def _paper_platform_share(A, lam):
+    """Platform participation share of each eigenvalue of the paper's 4 x 4 loop, closed form.
+
+    For A with rows theta' = omega and phi' = phidot, right eigenvectors are
+    v = (v0, λ·v0, v2, λ·v2) with v0·p(λ) = a13·λ·v2 and v2·q(λ) = (a30 + a31·λ)·v0, where
+    p = λ² − a11·λ − a10 and q = λ² − a33·λ − a32; left eigenvectors satisfy
+    w1·p = w3·(a30 + a31·λ), w3·q = a13·λ·w1, w0 = (λ − a11)·w1 − a31·w3,
+    w2 = (λ − a33)·w3 − a13·w1. The share (|v2·w2| + |v3·w3|)/Σ_k |v_k·w_k| needs no
+    normalisation; it equals :func:`eigensystem`'s, without the eigenvector matrix and its
+    inverse (the paper's loop of millions of batch variants).
+    """
+    a = A[..., None]  # broadcast over the eigenvalue axis
+    a10, a11, a13 = a[..., 1, 0, :], a[..., 1, 1, :], a[..., 1, 3, :]
+    a30, a31, a32, a33 = a[..., 3, 0, :], a[..., 3, 1, :], a[..., 3, 2, :], a[..., 3, 3, :]
+    p = lam * lam - a11 * lam - a10
+    q = lam * lam - a33 * lam - a32
+    c = a30 + a31 * lam
+    a13_lam = a13 * lam
+    use_a = np.abs(a13_lam) ** 2 + np.abs(p) ** 2 >= np.abs(q) ** 2 + np.abs(c) ** 2
+    v0 = np.where(use_a, a13_lam, q)
+    v2 = np.where(use_a, p, c)
+
+    def left(w1, w3):
+        return (lam - a11) * w1 - a31 * w3, w1, (lam - a33) * w3 - a13 * w1, w3
+
+    la, lb = left(c, p), left(q, a13_lam)
+    norm_a = sum(np.abs(x) ** 2 for x in la)
+    norm_b = sum(np.abs(x) ** 2 for x in lb)
+    w0, w1, w2, w3 = (np.where(norm_a >= norm_b, xa, xb) for xa, xb in zip(la, lb))
+    parts = (np.abs(v0 * w0), np.abs(lam * v0 * w1), np.abs(v2 * w2), np.abs(lam * v2 * w3))
+    total = parts[0] + parts[1] + parts[2] + parts[3]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        share = (parts[2] + parts[3]) / total
+    return np.where(np.isfinite(share), share, 0.0)
 
 
 def eigensystem(A):
@@ -897,6 +945,12 @@ def modes_of_eigensystem(lam, V, W):
     with np.errstate(invalid="ignore", divide="ignore"):
         s_plt = np.nan_to_num((part[..., 2, :] + part[..., 3, :]) / total)
         s_rot = np.nan_to_num((part[..., 0, :] + part[..., 1, :]) / total)
+    return _modes_of_shares(lam, s_plt, s_rot)
+
+
+def _modes_of_shares(lam, s_plt, s_rot):
+    """:func:`modes_of_eigensystem` from the eigenvalues and their platform and rotor
+    participation shares."""
     # platform: the least-damped complex pair among those carrying at least half the largest
     # platform share (filters at the platform frequency split it into two mixed pairs; the
     # least damped one dominates the decay of phi)

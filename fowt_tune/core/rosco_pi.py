@@ -6,12 +6,13 @@ The paper's PI law (:func:`fowt_tune.core.laws.speed_pi_gains`) places the roots
 speed after its low-pass and notches, and (PA_Mode 1/2) sends the pitch command through its
 actuator filter, so the rotor loop it runs is
 
-    s − a_r − b·G(s)·(k_P + k_I/s) = 0,    G(s) = H_speed(s)·H_actuator(s).
+    s − a_r + N_g·a·k_cp·H_speed(s) − b·G(s)·(k_P + k_I/s) = 0,    G = H_speed·H_actuator,
 
-The gains enter linearly. Asking that the two roots s₁, s₂ of χ_rot be roots of this loop
-gives two linear equations
+with k_cp the constant-power torque slope on the filtered speed (VS_ConstPower 1, else 0:
+:func:`fowt_tune.core.rosco_loop.constant_power_slope`). The gains enter linearly. Asking
+that the two roots s₁, s₂ of χ_rot be roots of this loop gives two linear equations
 
-    k_P + k_I/s_i = c(s_i),    c(s) = (s − a_r) / (b·G(s)):
+    k_P + k_I/s_i = c(s_i),    c(s) = (s − a_r + N_g·a·k_cp·H_speed(s)) / (b·G(s)):
 
 * ζ_rot < 1: s₁ = ν(−ζ + j√(1−ζ²)); one complex equation gives both real gains,
   k_I = Im c(s₁) / Im(1/s₁), k_P = Re c(s₁) − k_I·Re(1/s₁);
@@ -19,7 +20,8 @@ gives two linear equations
 * ζ_rot = 1: the double root −ν also zeroes the derivative: k_I = −s²·c'(s),
   k_P = c(s) + s·c'(s).
 
-With G = 1 each case is the paper's law exactly. The filters' own roots are not placed:
+With G = H_speed = 1 each case is the paper's law exactly (with the slope, as
+:func:`fowt_tune.core.laws.speed_pi_gains`). The filters' own roots are not placed:
 they stay near their corners when those are well above ν_rot (``build_loop`` shows them).
 """
 
@@ -31,7 +33,7 @@ import numpy as np
 DOUBLE_ROOT_TOLERANCE = 1e-6
 
 
-def filtered_speed_pi_gains(plant, zeta_rot, nu_rot, settings):
+def filtered_speed_pi_gains(plant, zeta_rot, nu_rot, settings, gen_speed=None):
     """PI gains placing χ_rot's roots on ROSCO's filtered rotor loop (module docstring).
 
     Parameters
@@ -43,7 +45,9 @@ def filtered_speed_pi_gains(plant, zeta_rot, nu_rot, settings):
     nu_rot : array_like
         Target rotor-loop natural frequency, > 0. [rad/s]
     settings : fowt_tune.core.rosco_loop.LoopSettings
-        The loop's generator-speed chain and actuator chain.
+        The loop's generator-speed chain, actuator chain and torque law.
+    gen_speed : array_like, optional
+        Operating generator speed of the constant-power slope (default PC_RefSpd). [rad/s]
 
     Returns
     -------
@@ -52,20 +56,24 @@ def filtered_speed_pi_gains(plant, zeta_rot, nu_rot, settings):
     k_I : numpy.ndarray
         [-]
     """
-    from .rosco_loop import series
+    from .rosco_loop import constant_power_slope, series
 
-    chain = series(settings.speed_chain(), settings.actuator_chain())
+    speed = settings.speed_chain()
+    chain = series(speed, settings.actuator_chain())
     a_r = np.asarray(plant.a * plant.dTa_dOmega, float)
     b = np.asarray(plant.a * plant.dTa_dbeta, float)
-    zeta, nu, a_r, b = np.broadcast_arrays(np.asarray(zeta_rot, float),
-                                           np.asarray(nu_rot, float), a_r, b)
+    torque = np.asarray(plant.a * plant.N_g * constant_power_slope(settings, gen_speed), float)
+    zeta, nu, a_r, b, torque = np.broadcast_arrays(np.asarray(zeta_rot, float),
+                                                   np.asarray(nu_rot, float), a_r, b, torque)
 
     def c(s):
-        return (s - a_r) / (b * chain.at(s))
+        return (s - a_r + torque * speed.at(s)) / (b * chain.at(s))
 
     def c_prime(s):
         g = chain.at(s)
-        return (g - (s - a_r) * chain.derivative_at(s)) / (b * g * g)
+        num = s - a_r + torque * speed.at(s)
+        d_num = 1.0 + torque * speed.derivative_at(s)
+        return (d_num * g - num * chain.derivative_at(s)) / (b * g * g)
 
     root = np.sqrt(np.abs(1.0 - zeta**2) + 0j)
     # complex pair (ζ < 1)

@@ -249,7 +249,7 @@ def variant_findings(study, variant, inputs, columns, index, vdir) -> list:
     from .files import tuning_files
 
     try:
-        res = variant_result(study, variant, inputs, columns, index, None)
+        res = variant_result(study, variant)
         tuning_files(res, vdir, schedule=False, report=False)  # sets res.diagnostics
     except InputError:
         return []
@@ -283,10 +283,8 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
     BatchResult
         ``summary`` is the pandas summary table (unsorted, unfiltered).
     """
-    from ..core.model import Gains
     from ..tuning.inputs import load_operating_points
     from .files import tuning_files, write_outputs
-    from ..core.stability import stable_k_beta_interval
 
     outdir = Path(outdir)
     points_by_case = [load_operating_points(c) for c in study.cases]
@@ -325,23 +323,18 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
                 todo.append((i, digest))
         if not todo:
             continue
-        rows = np.array([i for i, _ in todo])
-        full = {k: np.broadcast_to(columns[k], inputs.shape)[rows]
-                for k in ("k_P", "k_I", "k_beta", "k_tau_g")}
-        lo, hi = stable_k_beta_interval(inputs.plant.take(rows), Gains(**full), full["k_beta"])
-        jobs += [(members, inputs, columns, i, digest, (lo[j], hi[j]))
-                 for j, (i, digest) in enumerate(todo)]
+        jobs += [(members, inputs, columns, i, digest) for i, digest in todo]
     iterator = progress(jobs, len(jobs)) if progress else jobs
     try:
         for v in study.variants:
             if v.error:
                 manifest.record({"id": v.id, "status": "invalid", "error": v.error,
                                  "values": v.values})
-        for members, inputs, columns, i, digest, interval in iterator:
+        for members, inputs, columns, i, digest in iterator:
             v = members[i]
             vdir = variant_dir(outdir, v.id)
             try:
-                res = variant_result(study, v, inputs, columns, i, interval)
+                res = variant_result(study, v)
                 files = tuning_files(res, vdir, schedule=schedules, report=False, gate=False)
                 write_outputs(files, force=True)
             except InputError as exc:

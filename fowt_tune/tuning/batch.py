@@ -310,23 +310,14 @@ def summary_frame(study, summaries):
     return pd.DataFrame(rows, columns=columns)
 
 
-def variant_result(study, variant, inputs, columns, index, interval):
-    """The TuningResult of one analysed variant: what ``fowt-tune schedule`` gives for the
-    variant's case.
+def variant_result(study, variant):
+    """The TuningResult of one variant: what ``fowt-tune schedule`` gives for the variant's
+    case (the DISCON values decided first, the real loop, its stable k_beta interval).
 
     Parameters
     ----------
     study : Study
     variant : Variant
-    inputs : fowt_tune.tuning.inputs.AnalysisInputs
-        The inputs of the variant's chunk.
-    columns : dict of str -> numpy.ndarray, shape (V, n)
-        :func:`fowt_tune.tuning.schedule.analyse` of ``inputs``.
-    index : int
-        Row of the variant in ``inputs`` and ``columns``.
-    interval : tuple of numpy.ndarray
-        Unused (kept for callers): the written result is re-analysed on the real loop with
-        its own stable k_beta interval. [s]
 
     Returns
     -------
@@ -337,7 +328,6 @@ def variant_result(study, variant, inputs, columns, index, interval):
 
     base = study.cases[variant.base]
     case = with_overrides(base, variant.values, where=str(study.path)) if variant.values else base
-    # what `fowt-tune schedule` gives: the DISCON values decided first, the real loop
     return tune(case, points=study_points(study, variant))
 
 

@@ -364,8 +364,11 @@ def candidate_filters(settings, corners=None, dampings=None, high_pass=None):
     -------
     list of LoopSettings
         Ordered by corner frequency, then damping, then high-pass corner (ascending, no
-        high-pass first).
+        high-pass first); a loop without a floating-feedback low-pass (the paper's) and no
+        grid given is its own one candidate.
     """
+    if settings.F_FlCornerFreq is None and corners is None and dampings is None:
+        return [settings]                   # no floating-feedback low-pass (the paper's loop)
     corners = DEFAULT_CORNERS if corners is None else corners
     dampings = DEFAULT_DAMPINGS if dampings is None else dampings
     high_pass = (settings.F_FlHighPassFreq,) if high_pass is None else high_pass
@@ -624,7 +627,8 @@ def design_floating_feedback(plant, k_P, k_I, settings, zeta_target, *, corners=
     scores = []
     for i, cand in enumerate(candidates):
         key = keys[i] if i in pool else coarse_keys.get(i, (np.nan, np.nan))
-        scores.append({"corner": cand.F_FlCornerFreq[0], "damping": cand.F_FlCornerFreq[1],
+        corner, damping = cand.F_FlCornerFreq or (np.nan, np.nan)
+        scores.append({"corner": corner, "damping": damping,
                        "high_pass": cand.F_FlHighPassFreq, "n_reached": int(n_reached[i]),
                        "score": key[0], "max_abs_k_beta": -key[1], "full": i in pool})
     s = candidates[chosen]

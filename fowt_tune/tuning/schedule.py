@@ -14,15 +14,11 @@ import numpy as np
 from ..core import laws, nmpz
 from ..findings import DAMPING_TOLERANCE
 from .diagnostics import Diagnostic, extreme, format_speeds
-from ..core.model import Gains, closed_loop
-from ..core.modes import modal_analysis
-from ..core.stability import solve_coupled_k_beta, stable_k_beta_interval
+from ..core.model import Gains
 from .inputs import analysis_inputs
 from ..inputs.case import REAL_LOOP_STRATEGIES, TARGET_STRATEGIES
 from ..inputs.errors import InputError
 
-#: Coupled-strategy search range, as decoupled-formula dampings (k_beta_zeta at these).
-COUPLED_SEARCH_ZETA = (-1.0, 2.0)
 #: |zeta_coupled − target| above max(abs, rel·target) is "far from the target".
 TARGET_TOLERANCE = (0.02, 0.2)
 #: Platform participation share below which the modes count as strongly mixed.
@@ -182,10 +178,9 @@ def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_gener
         k_beta = full(k_beta_design)
         reachable = np.broadcast_to(np.asarray(reachable_design, bool), shape)
     elif strategy in REAL_LOOP_STRATEGIES:
-        bounds = np.sort(np.stack([laws.k_beta_zeta(plant, z) for z in COUPLED_SEARCH_ZETA]),
-                         axis=0)
-        k_beta, reachable, _ = solve_coupled_k_beta(plant, gains, zeta_plt, bounds[0],
-                                                    bounds[1], k_beta_formula)
+        # no design given (batch --screen ideal: the paper's loop): the coupled k_beta of
+        # the loop analysed, point by point (no filter to choose)
+        k_beta, reachable = coupled_k_beta(plant, k_P, k_I, zeta_plt, settings)
         k_beta = np.where(np.isfinite(k_beta), k_beta, k_beta_formula)
     elif strategy == "rosco":
         k_beta = laws.k_beta_rosco(plant)
@@ -206,6 +201,45 @@ def analyse(plant, *, zeta_rot, nu_rot, zeta_plt, m_tau_g, strategy, rated_gener
     }
 
 
+def coupled_k_beta(plant, k_P, k_I, zeta_plt, settings=None):
+    """k_beta giving the platform mode of a loop the target damping, point by point, with
+    the loop's own floating-feedback filter (:func:`fowt_tune.tuning.floating_design.
+    design_floating_feedback` over every point at once).
+
+    Parameters
+    ----------
+    plant : Plant
+        Any shape.
+    k_P, k_I : numpy.ndarray
+        Our convention, the plant's shape. [s], [-]
+    zeta_plt : numpy.ndarray
+        Target, the plant's shape. [-]
+    settings : fowt_tune.core.rosco_loop.LoopSettings, optional
+        Default the paper's loop.
+
+    Returns
+    -------
+    k_beta : numpy.ndarray
+        NaN where no k_beta is stable. [s]
+    reachable : numpy.ndarray of bool
+    """
+    from dataclasses import fields
+
+    from ..core.plant import Plant
+    from ..core.rosco_loop import LoopSettings
+    from .floating_design import design_floating_feedback
+
+    settings = settings or LoopSettings.ideal()
+    shape = plant.shape
+    flat = Plant(**{f.name: np.ravel(getattr(plant, f.name)) for f in fields(Plant)})
+    fl = settings.F_FlCornerFreq
+    d = design_floating_feedback(flat, np.ravel(k_P), np.ravel(k_I), settings,
+                                 np.ravel(np.broadcast_to(zeta_plt, shape)),
+                                 corners=None if fl is None else (fl[0],),
+                                 dampings=None if fl is None else (fl[1],))
+    return d.k_beta.reshape(shape), d.reachable.reshape(shape)
+
+
 def speed_pi(plant, zeta_rot, nu_rot, law="paper", settings=None):
     """The speed PI gains of ``control.speed_pi``.
 
@@ -213,6 +247,8 @@ def speed_pi(plant, zeta_rot, nu_rot, law="paper", settings=None):
     (:func:`fowt_tune.core.rosco_pi.filtered_speed_pi_gains`: the speed low-pass, notches and
     pitch-actuator filter of ``settings``); ``paper`` is the paper's law
     (:func:`fowt_tune.core.laws.speed_pi_gains`), which the former equals without filters.
+    Both include the torque law's slope with the speed (VS_ConstPower 1: constant power, as
+    ROSCO's toolbox), so the PI roots land on their target in the loop ROSCO runs.
 
     Parameters
     ----------
@@ -235,7 +271,12 @@ def speed_pi(plant, zeta_rot, nu_rot, law="paper", settings=None):
         from ..core.rosco_pi import filtered_speed_pi_gains
 
         return filtered_speed_pi_gains(plant, zeta_rot, nu_rot, settings)
-    return laws.speed_pi_gains(plant, zeta_rot, nu_rot)
+    slope = 0.0
+    if settings is not None:
+        from ..core.rosco_loop import constant_power_slope
+
+        slope = constant_power_slope(settings)
+    return laws.speed_pi_gains(plant, zeta_rot, nu_rot, slope)
 
 
 def closed_loop_analysis(plant, gains, intervals=True, settings=None, gen_speed=None):
@@ -261,34 +302,23 @@ def closed_loop_analysis(plant, gains, intervals=True, settings=None, gen_speed=
         the main columns of the loop of ``settings``, the ``*_ideal`` ones of the paper's.
     """
     from ..core.convention import to_rosco
-    from ..core.rosco_loop import LoopSettings
+    from ..core.rosco_loop import LoopSettings, build_loop, loop_modes
 
-    modes = modal_analysis(closed_loop(plant, gains))
-    if intervals:
-        k_lo, k_hi = stable_k_beta_interval(plant, gains, gains.k_beta)
-    else:
-        k_lo = k_hi = np.full(plant.shape, np.nan)
-    phi_z = nmpz.phi_zero(plant)
-    omega_z = nmpz.omega_zeros(plant, gains.k_tau_g)[..., 0]
-    ideal = {"zeta_plt_ideal": modes.zeta_plt, "nu_plt_ideal": modes.nu_plt,
-             "zeta_rot_ideal": modes.zeta_rot, "nu_rot_ideal": modes.nu_rot,
-             "stable_ideal": modes.stable}
-    main = {"zeta_plt_coupled": modes.zeta_plt, "nu_plt_coupled": modes.nu_plt,
-            "zeta_rot_coupled": modes.zeta_rot, "nu_rot_coupled": modes.nu_rot,
-            "platform_share": modes.platform_share, "max_real_eig": modes.max_real,
-            "stable": modes.stable, "k_beta_stable_min": k_lo, "k_beta_stable_max": k_hi,
-            "phi_nmpz_zero": phi_z, "omega_zero": omega_z}
-    with_k_tau_g = modes.zeta_plt
-    if settings is not None and settings != LoopSettings.ideal():
+    real = settings is not None and settings != LoopSettings.ideal()
+    # the paper's loop: every block off, with its torque compensation k_tau_g
+    paper = loop_analysis(plant, gains, LoopSettings.ideal(), intervals=intervals and not real)
+    ideal = {"zeta_plt_ideal": paper["zeta_plt_coupled"],
+             "nu_plt_ideal": paper["nu_plt_coupled"],
+             "zeta_rot_ideal": paper["zeta_rot_coupled"],
+             "nu_rot_ideal": paper["nu_rot_coupled"], "stable_ideal": paper["stable"]}
+    main, with_k_tau_g = paper, paper["zeta_plt_coupled"]
+    if real:
         # the loop ROSCO runs: no torque feedback of the platform pitch rate (k_tau_g is the
         # paper's, in the *_ideal columns); what the file would have with it, beside
         rosco = gains.replace(k_tau_g=np.zeros(np.shape(gains.k_tau_g)))
-        main = filtered_loop_analysis(plant, rosco, settings, intervals=intervals,
-                                      gen_speed=gen_speed)
+        main = loop_analysis(plant, rosco, settings, intervals=intervals, gen_speed=gen_speed)
         with_k_tau_g = main["zeta_plt_coupled"]
         if np.any(gains.k_tau_g != 0):
-            from ..core.rosco_loop import build_loop, loop_modes
-
             with_k_tau_g = loop_modes(build_loop(plant, gains.k_P, gains.k_I, gains.k_beta,
                                                  gains.k_tau_g, settings=settings,
                                                  gen_speed=gen_speed).A).zeta_plt
@@ -351,9 +381,10 @@ def filtered_zeros(loop, output):
     return out
 
 
-def filtered_loop_analysis(plant, gains, settings, *, intervals=True, gen_speed=None,
-                           numeric_zeros=None):
-    """Modes, stability, stable k_beta interval and zeros of ROSCO's filtered loop.
+def loop_analysis(plant, gains, settings, *, intervals=True, gen_speed=None,
+                  numeric_zeros=None):
+    """Modes, stability, stable k_beta interval and zeros of a loop (:func:`build_loop`):
+    ROSCO's with the file's ``settings`` or the paper's (``LoopSettings.ideal()``).
 
     Parameters
     ----------
@@ -379,13 +410,13 @@ def filtered_loop_analysis(plant, gains, settings, *, intervals=True, gen_speed=
         right-most beta → phi zero) and omega_zero (right-most beta → omega zero, complex).
     """
     from ..core.rosco_loop import build_loop, loop_modes
-    from ..core.rosco_stability import stable_k_beta_interval as filtered_interval
+    from ..core.rosco_stability import stable_k_beta_interval
 
     loop = build_loop(plant, gains.k_P, gains.k_I, gains.k_beta, gains.k_tau_g,
                       settings=settings, gen_speed=gen_speed)
     m = loop_modes(loop.A)
     if intervals:
-        k_lo, k_hi = filtered_interval(loop, gains.k_beta)
+        k_lo, k_hi = stable_k_beta_interval(loop, gains.k_beta)
     else:
         k_lo = k_hi = np.full(m.zeta_plt.shape, np.nan)
     if numeric_zeros is None:

@@ -5,11 +5,11 @@ import pytest
 
 from fowt_tune.core import laws
 from fowt_tune.core.convention import from_rosco, to_rosco
-from fowt_tune.core.model import Gains, closed_loop
-from fowt_tune.core.modes import modal_analysis
+from fowt_tune.core.model import Gains
+from fowt_tune.core.rosco_loop import loop_modes
 from fowt_tune.core.plant import Plant
 
-from tests.conftest import IEA15, random_plant
+from tests.conftest import IEA15, paper_matrix, random_plant
 
 
 def _pair_damping(roots):
@@ -38,7 +38,7 @@ def test_pi_loop_eigenvalues_when_platform_is_decoupled(rng):
     p.dFa_dOmega[:] = 0.0
     p.dFa_dbeta[:] = 0.0
     k_P, k_I = laws.speed_pi_gains(p, 0.7, 0.2)
-    modes = modal_analysis(closed_loop(p, Gains(k_P=k_P, k_I=k_I)))
+    modes = loop_modes(paper_matrix(p, Gains(k_P=k_P, k_I=k_I)))
     np.testing.assert_allclose(modes.zeta_rot, 0.7, rtol=1e-9)
     np.testing.assert_allclose(modes.nu_rot, 0.2, rtol=1e-9)
     np.testing.assert_allclose(modes.nu_plt, np.sqrt(p.K_t / p.J_t), rtol=1e-9)
@@ -51,12 +51,12 @@ def test_zeta_formula_is_exact_for_decoupled_platform(rng):
     target = rng.uniform(-0.1, 0.6, 100)
     k_beta = laws.k_beta_zeta(p, target)
     k_tau_g = laws.torque_compensation_gain(p, rng.uniform(0, 1, 100))
-    A = closed_loop(p, Gains(k_beta=k_beta, k_tau_g=k_tau_g))
+    A = paper_matrix(p, Gains(k_beta=k_beta, k_tau_g=k_tau_g))
     for i in range(100):
         lam = np.linalg.eigvals(A[i])
         platform = lam[np.argmax(np.abs(lam.imag))]  # the only oscillatory pair
         assert -platform.real / abs(platform) == pytest.approx(target[i], abs=1e-9)
-    modes = modal_analysis(A)
+    modes = loop_modes(A)
     np.testing.assert_allclose(modes.zeta_plt, target, atol=1e-9)
     np.testing.assert_allclose(laws.decoupled_platform_damping(p, k_beta), target, atol=1e-12)
 
@@ -120,7 +120,7 @@ def test_platform_mode_identified_by_eigenvector(rng):
     nu_plt = np.sqrt(p.K_t / p.J_t)
     nu = np.where(np.arange(40) % 2 == 0, 3.0, 0.3) * nu_plt
     k_P, k_I = laws.speed_pi_gains(p, 0.5, nu)
-    modes = modal_analysis(closed_loop(p, Gains(k_P=k_P, k_I=k_I)))
+    modes = loop_modes(paper_matrix(p, Gains(k_P=k_P, k_I=k_I)))
     assert (modes.platform_share > 0.9).all()
     np.testing.assert_allclose(modes.nu_plt, nu_plt, rtol=1e-3)
     np.testing.assert_allclose(modes.zeta_plt, laws.open_loop_platform_damping(p), atol=1e-3)
@@ -148,13 +148,14 @@ def test_iea15_coupled_mode_is_unstable_near_rated_with_fast_pi(example_result):
 
 
 def test_closed_form_participation_equals_numerical_eigenvectors(rng):
-    """participation_share (closed-form eigenvectors) against V and V^-1 from LAPACK."""
-    from fowt_tune.core.modes import participation_share
+    """The paper's loop's closed-form participation (loop_modes' 4 x 4 path) against V and
+    V^-1 from LAPACK."""
+    from fowt_tune.core.rosco_loop import _paper_platform_share as participation_share
 
     p = random_plant(rng, 3000)
     k_P, k_I = laws.speed_pi_gains(p, rng.uniform(0.3, 1.2, 3000), rng.uniform(0.01, 0.5, 3000))
     k_tau = laws.torque_compensation_gain(p, rng.uniform(0, 1, 3000))
-    A = closed_loop(p, Gains(k_P=k_P, k_I=k_I, k_beta=rng.uniform(-5, 10, 3000),
+    A = paper_matrix(p, Gains(k_P=k_P, k_I=k_I, k_beta=rng.uniform(-5, 10, 3000),
                              k_tau_g=k_tau))
     lam, V = np.linalg.eig(A)
     W = np.linalg.inv(V)
@@ -166,6 +167,6 @@ def test_closed_form_participation_equals_numerical_eigenvectors(rng):
     q.dTa_dV[:] = 0.0
     q.dFa_dOmega[:] = 0.0
     q.dFa_dbeta[:] = 0.0
-    A = closed_loop(q, Gains(k_P=0.5, k_I=0.1))
+    A = paper_matrix(q, Gains(k_P=0.5, k_I=0.1))
     share = participation_share(A, np.linalg.eigvals(A))
     assert np.allclose(np.sort(share, axis=1), [0.0, 0.0, 1.0, 1.0], atol=1e-9)

@@ -6,17 +6,19 @@ import pytest
 from scipy import signal
 
 from fowt_tune.core import laws, nmpz
-from fowt_tune.core.model import Gains, closed_loop, state_matrices
-from fowt_tune.core.modes import modal_analysis
+from fowt_tune.core.model import Gains, state_matrices
+from fowt_tune.core.rosco_loop import loop_modes
 from fowt_tune.core.plant import Plant
-from fowt_tune.core.stability import solve_coupled_k_beta, stable_k_beta_interval
+from fowt_tune.core.rosco_loop import build_loop
+from fowt_tune.core.rosco_stability import stable_k_beta_interval
 
-from tests.conftest import EXAMPLE_TABLE, IEA15, PAPER_NMPZ_CASES, random_plant
+from tests.conftest import (EXAMPLE_TABLE, IEA15, PAPER_NMPZ_CASES, paper_matrix,
+                            random_plant)
 
 
 def _state_space_zeros(plant, gains, output):
     """Non-origin zeros of beta_ol -> state `output` of the closed loop, via ss2tf."""
-    A = closed_loop(plant, gains)
+    A = paper_matrix(plant, gains)
     _, Bc, _ = state_matrices(plant)
     C = np.zeros((1, 4))
     C[0, output] = 1.0
@@ -100,13 +102,13 @@ def test_stable_interval_bounds_are_where_eigenvalues_cross(rng):
     k_P, k_I = laws.speed_pi_gains(plants, 0.8, rng.uniform(0.02, 0.3, 30))
     gains = Gains(k_P=k_P, k_I=k_I, k_beta=np.zeros(30), k_tau_g=np.zeros(30))
     chosen = laws.k_beta_zeta(plants, 0.3)
-    lo, hi = stable_k_beta_interval(plants, gains, chosen)
+    lo, hi = stable_k_beta_interval(build_loop(plants, k_P, k_I, 0.0), 0.0, chosen)
     checked = 0
     for i in range(30):
         p, g = plants.take(i), Gains(k_P=k_P[i], k_I=k_I[i])
 
         def max_re(k):
-            return np.linalg.eigvals(closed_loop(p, g.replace(k_beta=k))).real.max()
+            return np.linalg.eigvals(paper_matrix(p, g.replace(k_beta=k))).real.max()
 
         if np.isnan(lo[i]):
             ks = np.linspace(-100, 100, 201)
@@ -123,6 +125,10 @@ def test_stable_interval_bounds_are_where_eigenvalues_cross(rng):
 
 
 def test_coupled_strategy_reaches_its_target_where_reachable():
+    """The coupled k_beta on the paper's loop (schedule.coupled_k_beta, the design of
+    fowt_tune.tuning.floating_design with no filter): the target where reached, stable."""
+    from fowt_tune.tuning.schedule import coupled_k_beta
+
     t = pd.read_csv(EXAMPLE_TABLE, comment="#")
     t = t[t.wind_speed >= 11]
     p = Plant(**IEA15, dTa_dOmega=t.dTa_dOmega, dTa_dV=t.dTa_dV, dTa_dbeta=t.dTa_dbeta,
@@ -131,10 +137,8 @@ def test_coupled_strategy_reaches_its_target_where_reachable():
     for nu_rot, expect_all in ((0.05, True), (0.2, False)):
         k_P, k_I = laws.speed_pi_gains(p, 1.0, nu_rot)
         gains = Gains(k_P=k_P, k_I=k_I, k_beta=np.zeros(n), k_tau_g=np.zeros(n))
-        guess = laws.k_beta_zeta(p, 0.25)
-        k, ok, zeta = solve_coupled_k_beta(p, gains, 0.25, laws.k_beta_zeta(p, -1.0),
-                                           laws.k_beta_zeta(p, 2.0), guess)
-        modes = modal_analysis(closed_loop(p, gains.replace(k_beta=np.nan_to_num(k))))
+        k, ok = coupled_k_beta(p, k_P, k_I, np.full(n, 0.25))
+        modes = loop_modes(paper_matrix(p, gains.replace(k_beta=np.nan_to_num(k))))
         assert ok.all() == expect_all
         np.testing.assert_allclose(modes.zeta_plt[ok], 0.25, atol=1e-6)
         assert modes.stable[ok].all()

@@ -25,8 +25,7 @@ from fowt_tune.core.rosco_loop import (
 )
 from fowt_tune.core.rosco_stability import stable_k_beta_interval
 from fowt_tune.readers.discon import read_discon
-from fowt_tune.core.model import Gains, closed_loop
-from fowt_tune.core.modes import modal_analysis
+from fowt_tune.core.model import Gains
 from fowt_tune.core.plant import plant_from_inputs
 from fowt_tune.tuning.inputs import above_rated_rows, load_operating_points
 
@@ -50,15 +49,24 @@ def shipped():
 
 
 def test_ideal_loop_is_the_papers_matrix(shipped):
+    """With every block off, build_loop is the paper's 4 x 4 matrix A0 + Bc·K0 (method.md
+    §2, printed in tests/core/test_model.py), whose characteristic polynomial is the
+    corrected eq. (10) of method.md §3."""
+    from fowt_tune.core.model import characteristic_polynomial_closed_form, state_matrices
+
     plant, v, pitch = _above(CASE)
     k_P, k_I, k_beta = gains_from_discon(shipped, pitch, v)
     k_tau = np.linspace(0, 1e6, len(v))
     loop = build_loop(plant, k_P, k_I, k_beta, k_tau)
     assert loop.A.shape == (len(v), 4, 4)
-    np.testing.assert_array_equal(loop.A, closed_loop(plant, Gains(k_P, k_I, k_beta, k_tau)))
-    ours, paper = loop_modes(loop.A), modal_analysis(loop.A)
-    np.testing.assert_allclose(ours.zeta_plt, paper.zeta_plt, rtol=1e-9, atol=1e-12)
-    np.testing.assert_allclose(ours.nu_rot, paper.nu_rot, rtol=1e-9)
+    A0, Bc, _ = state_matrices(plant)
+    K0 = np.zeros((len(v), 2, 4))
+    K0[:, 0, 0], K0[:, 0, 1], K0[:, 0, 3], K0[:, 1, 3] = k_I, k_P, k_beta, k_tau
+    np.testing.assert_allclose(loop.A, A0 + Bc @ K0, rtol=1e-14, atol=0)
+    closed = characteristic_polynomial_closed_form(plant, Gains(k_P, k_I, k_beta, k_tau))
+    for i in range(len(v)):
+        np.testing.assert_allclose(np.poly(loop.A[i]), closed[i], rtol=1e-8,
+                                   atol=1e-12 * np.abs(closed[i]).max())
 
 
 def test_settings_from_the_shipped_file(shipped):
@@ -352,20 +360,21 @@ def test_free_decay_of_a_committed_tuning_matches_the_loop_model():
     assert r["nu_sim"] == pytest.approx(r["nu_lin"], rel=0.02)
 
 
-def test_loop_columns_of_the_shipped_file_on_the_openfast_case(shipped):
+def test_loop_analysis_of_the_shipped_file_on_the_openfast_case(shipped):
     """Issue 11's 'done' check: ROSCO's shipped file on examples/iea15_volturnus/case.yaml
     is stable at every above-rated point in the loop ROSCO runs, while the idealised loop
     reports it unstable at 11–14 m/s (−0.0004, −0.058, −0.019, −0.002)."""
-    from fowt_tune.core.rosco_stability import loop_columns
+    from fowt_tune.tuning.schedule import closed_loop_analysis
 
     plant, v, pitch = _above(CASE)
     k_P, k_I, k_beta = gains_from_discon(shipped, pitch, v)
-    c = loop_columns(plant, k_P, k_I, k_beta, LoopSettings.from_discon(shipped))
+    c = closed_loop_analysis(plant, Gains(k_P, k_I, k_beta, 0.0),
+                             settings=LoopSettings.from_discon(shipped))
     assert c["stable"].all()
     assert (c["zeta_plt_coupled"] > 0).all()
-    np.testing.assert_allclose(c["zeta_plt_coupled_ideal"][:4],
+    np.testing.assert_allclose(c["zeta_plt_ideal"][:4],
                                [-0.0004, -0.0576, -0.0189, -0.0016], atol=1e-4)
-    assert (c["k_beta_stable_lo"] < k_beta).all() and (k_beta < c["k_beta_stable_hi"]).all()
+    assert (c["k_beta_stable_min"] < k_beta).all() and (k_beta < c["k_beta_stable_max"]).all()
 
 
 @pytest.mark.parametrize("target", [0.05, 0.3, 0.6])

@@ -21,15 +21,17 @@ ROSCO_SHIPPED = dict(F_LPFType=2, F_LPFCornerFreq=1.0081, F_LPFDamping=0.7, PA_M
 
 
 def plant():
-    return SimpleNamespace(a=1.0, dTa_dOmega=A_R, dTa_dbeta=B)
+    return SimpleNamespace(a=1.0, N_g=1.0, dTa_dOmega=A_R, dTa_dbeta=B)
 
 
-def rotor_loop(a_r, b, k_P, k_I, w_f, z_f, w_a, z_a):
+def rotor_loop(a_r, b, k_P, k_I, w_f, z_f, w_a, z_a, k_cp=0.0):
     """The rotor loop written out by hand: states (Ω, y, y', θ, β, β'), with y the
-    speed after ROSCO's SecLPFilter, θ = ∫y, β the pitch after the actuator filter and
-    β_c = k_P·y + k_I·θ."""
+    speed after ROSCO's SecLPFilter, θ = ∫y, β the pitch after the actuator filter,
+    β_c = k_P·y + k_I·θ and the generator torque k_cp·y (a = N_g = 1: Ω' = a_r·Ω + b·β −
+    k_cp·y)."""
     A = np.zeros((6, 6))
     A[0, 0], A[0, 4] = a_r, b
+    A[0, 1] = -k_cp
     A[1, 2] = 1.0
     A[2, 0], A[2, 1], A[2, 2] = w_f**2, -w_f**2, -2 * z_f * w_f
     A[3, 1] = 1.0
@@ -76,3 +78,34 @@ def test_block_at_and_derivative_agree_with_the_transfer_function():
     np.testing.assert_allclose(chain.derivative_at(s),
                                -w**2 * (2 * s + 2 * z * w) / (s**2 + 2 * z * w * s + w**2)**2,
                                rtol=1e-10)
+
+
+#: A constant-power torque law (VS_ConstPower 1): k_cp = −VS_RtPwr/(eta·PC_RefSpd²) = −0.05.
+CONST_POWER = dict(VS_ConstPower=1, VS_RtPwr=0.05, VS_GenEff=100.0, PC_RefSpd=1.0)
+
+
+@pytest.mark.parametrize("filters", [{}, ROSCO_SHIPPED])
+def test_the_constant_power_slope_is_in_the_pi_law(filters):
+    """With VS_ConstPower 1 the torque falls as the speed rises (k_cp = −P/(eta·Ω²)), which
+    ROSCO's toolbox adds to its A (controller.py): both laws place the roots on the rotor loop
+    that has it (written out by hand; no filters: the 2nd-order roots of the paper's law with
+    a_r − N_g·a·k_cp); without the slope the roots are off by more than 1 %."""
+    nu, zeta = 0.2, 0.7
+    target = np.roots([1.0, 2 * zeta * nu, nu**2])
+    settings = LoopSettings.ideal().replace(**filters, **CONST_POWER)
+    w_f, z_f = (1.0081, 0.7) if filters else (1e6, 0.7)        # no filter: a very fast one
+    w_a, z_a = (1.5708, 0.707) if filters else (1e6, 0.707)
+    from fowt_tune.tuning.schedule import speed_pi
+
+    law = "filtered" if filters else "paper"
+    k_P, k_I = speed_pi(plant(), zeta, nu, law, settings)
+    p0, q0 = (filtered_speed_pi_gains(plant(), zeta, nu, settings.replace(VS_ConstPower=0))
+              if filters else speed_pi_gains(plant(), zeta, nu))
+    for i in range(len(A_R)):
+        lam = np.linalg.eigvals(rotor_loop(A_R[i], B[i], k_P[i], k_I[i], w_f, z_f, w_a, z_a,
+                                           k_cp=-0.05))
+        for r in target:
+            assert np.min(np.abs(lam - r)) < 1e-5 * nu, (i, r, lam)
+        lam0 = np.linalg.eigvals(rotor_loop(A_R[i], B[i], p0[i], q0[i], w_f, z_f, w_a, z_a,
+                                            k_cp=-0.05))
+        assert max(np.min(np.abs(lam0 - r)) for r in target) > 1e-2 * nu

@@ -6,9 +6,11 @@ from __future__ import annotations
 import copy
 
 import numpy as np
+
+from tests.conftest import paper_matrix
 import pytest
 
-from fowt_tune.core.model import Gains, closed_loop
+from fowt_tune.core.model import Gains
 from fowt_tune.inputs.case import load_case
 from fowt_tune.tuning.schedule import tune
 
@@ -37,7 +39,7 @@ def _eigenvalues(result):
     f = result.frame
     gains = Gains(k_P=f["k_P"].to_numpy(), k_I=f["k_I"].to_numpy(),
                   k_beta=f["k_beta"].to_numpy(), k_tau_g=f["k_tau_g"].to_numpy())
-    lam = np.linalg.eigvals(closed_loop(result.plant, gains))
+    lam = np.linalg.eigvals(paper_matrix(result.plant, gains))
     return np.sort_complex(lam)
 
 

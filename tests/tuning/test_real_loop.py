@@ -14,10 +14,10 @@ from click.testing import CliRunner
 from fowt_tune.core import nmpz
 from fowt_tune.core.model import Gains
 from fowt_tune.core.rosco_loop import LoopSettings, build_loop, loop_modes
-from fowt_tune.core.stability import stable_k_beta_interval as ideal_interval
 from fowt_tune.inputs.case import load_case
 from fowt_tune.tuning.inputs import analysis_inputs
-from fowt_tune.tuning.schedule import closed_loop_analysis, filtered_loop_analysis, tune
+from fowt_tune.tuning.schedule import closed_loop_analysis, loop_analysis, tune
+from tests.conftest import paper_matrix
 
 ROOT = Path(__file__).resolve().parents[2]
 CASE = ROOT / "examples" / "iea15_volturnus" / "case.yaml"
@@ -42,25 +42,32 @@ def _plant_and_gains():
 
 
 def test_ideal_settings_reproduce_the_papers_closed_forms():
-    """The numerical path (filtered loop, Rosenbrock zeros, exact affine interval) with every
-    filter off equals the paper's closed forms: modes, eq6b's phi zero, the omega zeros of
-    N21 and the Hurwitz interval of core.stability."""
+    """The paper's loop (every block off) through the numerical path (Rosenbrock zeros,
+    exact affine interval) equals the paper's closed forms: eq6b's phi zero, the omega
+    zeros of N21; the interval's bounds are where an eigenvalue of A0 + Bc·K0 crosses the
+    imaginary axis; its *_ideal columns are its main columns."""
     plant, gains = _plant_and_gains()
     paper = closed_loop_analysis(plant, gains)
-    assert closed_loop_analysis(plant, gains, settings=LoopSettings.ideal()) .keys() == \
+    assert closed_loop_analysis(plant, gains, settings=LoopSettings.ideal()).keys() == \
         paper.keys()
-    num = filtered_loop_analysis(plant, gains, LoopSettings.ideal(), numeric_zeros=True)
-    for name in ("zeta_plt_coupled", "nu_plt_coupled", "zeta_rot_coupled", "nu_rot_coupled",
-                 "max_real_eig"):
-        np.testing.assert_allclose(num[name], paper[name], rtol=1e-7, atol=1e-10, err_msg=name)
-    np.testing.assert_array_equal(num["stable"], paper["stable"])
+    num = loop_analysis(plant, gains, LoopSettings.ideal(), numeric_zeros=True)
     np.testing.assert_allclose(num["phi_nmpz_zero"], nmpz.phi_zero(plant), rtol=1e-6)
     closed = nmpz.omega_zeros(plant, gains.k_tau_g)[..., 0]   # a conjugate pair: compare
     np.testing.assert_allclose(num["omega_zero"].real, closed.real, rtol=1e-6)  # Re and |Im|
     np.testing.assert_allclose(np.abs(num["omega_zero"].imag), np.abs(closed.imag), rtol=1e-6)
-    lo, hi = ideal_interval(plant, gains, gains.k_beta)
-    np.testing.assert_allclose(num["k_beta_stable_min"], lo, rtol=1e-6)
-    np.testing.assert_allclose(num["k_beta_stable_max"], hi, rtol=1e-6)
+    checked = 0
+    for i in range(plant.shape[0]):
+        g = gains
+        for bound, inward in ((num["k_beta_stable_min"][i], 1), (num["k_beta_stable_max"][i], -1)):
+            if not np.isfinite(bound):
+                continue
+            step = 1e-6 * (1 + abs(bound))
+            for k, sign in ((bound + inward * step, -1), (bound - inward * step, 1)):
+                A = paper_matrix(plant.take(i), Gains(k_P=g.k_P[i], k_I=g.k_I[i], k_beta=k,
+                                                      k_tau_g=g.k_tau_g[i]))
+                assert sign * np.linalg.eigvals(A).real.max() > 0, (i, bound)
+            checked += 1
+    assert checked >= 5
     for name in ("zeta_plt", "nu_plt", "zeta_rot", "nu_rot", "stable"):
         np.testing.assert_array_equal(paper[f"{name}_ideal"],
                                       paper[f"{name}_coupled" if name != "stable" else name])
