@@ -38,7 +38,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .full_plant import DISTURBANCES, GROUPS, MAIN_GROUPS, FullPlant
-from .rosco_loop import Controller
+from .rosco_loop import Controller, eigensystem
+from .rosco_loop import frequency_response as _transfer_response
 
 
 @dataclass
@@ -228,23 +229,6 @@ class FullModes:
         return self.nu[..., k], self.zeta[..., k]
 
 
-def eigen(A):
-    """Eigenvalues, right eigenvectors and their inverse, batched.
-
-    Parameters
-    ----------
-    A : numpy.ndarray, shape (..., m, m)
-
-    Returns
-    -------
-    lam : numpy.ndarray (complex), shape (..., m)
-    V, W : numpy.ndarray (complex), shape (..., m, m)
-        A = V·diag(lam)·W.
-    """
-    lam, V = np.linalg.eig(A)
-    return lam, V, np.linalg.inv(V)
-
-
 def loop_modes(loop: ClosedLoop, labels=MAIN_GROUPS, *, track_axis=-1) -> FullModes:
     """Closed-loop modes labelled by participation (module docstring).
 
@@ -261,7 +245,7 @@ def loop_modes(loop: ClosedLoop, labels=MAIN_GROUPS, *, track_axis=-1) -> FullMo
     -------
     FullModes
     """
-    lam, V, W = eigen(loop.A)
+    lam, V, W = eigensystem(loop.A)
     part = np.abs(V * np.swapaxes(W, -1, -2))              # (..., state, mode)
     sh = np.swapaxes(part, -1, -2) @ loop.shares           # (..., mode, group)
     sh = sh / np.maximum(sh.sum(axis=-1, keepdims=True), 1e-300)
@@ -359,7 +343,8 @@ def track_modes(lam, score, index, *, axis=-1):
 def frequency_response(loop: ClosedLoop, w, modes: FullModes | None = None, outputs=None):
     """Closed-loop frequency response from the disturbances to the outputs.
 
-    Computed from the eigendecomposition: H(jw) = C·V·diag(1/(jw − λ))·W·B + D.
+    :func:`fowt_tune.core.rosco_loop.frequency_response` (from the eigendecomposition,
+    H(jw) = C·V·diag(1/(jw − λ))·W·B + D, the loop's own when ``modes`` are given).
 
     Parameters
     ----------
@@ -376,18 +361,11 @@ def frequency_response(loop: ClosedLoop, w, modes: FullModes | None = None, outp
     numpy.ndarray (complex), shape (..., nw, p, len(DISTURBANCES))
         Output per unit of each disturbance (:data:`fowt_tune.core.full_plant.DISTURBANCES`).
     """
-    w = np.atleast_1d(np.asarray(w, float))
-    if modes is None:
-        lam, V, W = eigen(loop.A)
-    else:
-        lam, V, W = modes.eigenvalues, modes.vectors, modes.left
+    decomposition = None if modes is None else (modes.eigenvalues, modes.vectors, modes.left)
     rows = (list(range(len(loop.outputs))) if outputs is None
             else [loop.output(o) for o in outputs])
-    CV = loop.C[..., rows, :] @ V                            # (..., p, m)
-    WB = W @ loop.B                                          # (..., m, k)
-    g = 1.0 / (1j * w[:, None] - lam[..., None, :])          # (..., nw, m)
-    H = CV[..., None, :, :] @ (g[..., :, :, None] * WB[..., None, :, :])
-    return H + loop.D[..., None, rows, :]
+    return _transfer_response(loop.A, loop.B, loop.C[..., rows, :], w, loop.D[..., rows, :],
+                              eigen=decomposition)
 
 
 def initial_response(loop: ClosedLoop, x0, t, outputs=None, modes: FullModes | None = None):
@@ -415,7 +393,7 @@ def initial_response(loop: ClosedLoop, x0, t, outputs=None, modes: FullModes | N
     """
     t = np.atleast_1d(np.asarray(t, float))
     if modes is None:
-        lam, V, W = eigen(loop.A)
+        lam, V, W = eigensystem(loop.A)
     else:
         lam, V, W = modes.eigenvalues, modes.vectors, modes.left
     rows = (list(range(len(loop.outputs))) if outputs is None

@@ -67,32 +67,6 @@ def frequency_grid(nu_plt, n=600, decades=1.5):
     return float(nu_plt) * np.logspace(-decades, decades, n)
 
 
-def frequency_response(A, b, c, omega):
-    """c·(jωI − A)⁻¹·b at each frequency, batched over the leading axes of A, b, c.
-
-    Parameters
-    ----------
-    A : array_like, shape (..., n, n)
-    b : array_like, shape (..., n)
-        Input vector.
-    c : array_like, shape (..., n)
-        Output row.
-    omega : array_like, shape (nw,)
-        Angular frequencies. [rad/s]
-
-    Returns
-    -------
-    numpy.ndarray, complex, shape (..., nw)
-    """
-    A = np.asarray(A, float)
-    n = A.shape[-1]
-    omega = np.asarray(omega, float)
-    M = 1j * omega[:, None, None] * np.eye(n) - A[..., None, :, :]     # (..., nw, n, n)
-    rhs = np.broadcast_to(np.asarray(b, float)[..., None, :, None], M.shape[:-1] + (1,))
-    x = np.linalg.solve(M, rhs)[..., 0]                                   # (..., nw, n)
-    return np.einsum("...k,...wk->...w", np.asarray(c, float), x)
-
-
 def wave_response(plant, gains, omega, settings=None):
     """phi/w of the coupled closed loop: e_phi·(jωI − A)⁻¹·Bd[:, 1].
 
@@ -111,8 +85,10 @@ def wave_response(plant, gains, omega, settings=None):
     numpy.ndarray, complex, shape (plant.shape + (nw,))
         Platform pitch per wave input. [rad per unit of w; rad/(N·m) for dTaw/dw = 1]
     """
+    from .rosco_loop import frequency_response
+
     loop = _loop(plant, gains, settings)
-    return frequency_response(loop.A, loop.B[..., :, 2], loop.C[0], omega)
+    return frequency_response(loop.A, loop.B[..., :, 2:3], loop.C[:1], omega)[..., 0, 0]
 
 
 def decoupled_wave_response(plant, k_beta, omega):
@@ -244,36 +220,6 @@ def wave_bode(plant, gains, omega=None, k_betas=None, settings=None) -> WaveBode
 # --------------------------------------------------------------------------- poles, zeros
 
 
-def transmission_zeros(A, b, c):
-    """Finite zeros of the SISO system c·(sI − A)⁻¹·b, numerically (one point).
-
-    Generalized eigenvalues of the Rosenbrock pencil [[A, b], [c, 0]] − s·[[I, 0], [0, 0]].
-
-    Parameters
-    ----------
-    A : array_like, shape (n, n)
-    b, c : array_like, shape (n,)
-
-    Returns
-    -------
-    numpy.ndarray, complex
-        Sorted by decreasing real part. [rad/s]
-    """
-    from scipy.linalg import eigvals
-
-    A = np.asarray(A, float)
-    n = A.shape[0]
-    M = np.zeros((n + 1, n + 1))
-    M[:n, :n] = A
-    M[:n, n] = b
-    M[n, :n] = c
-    N = np.zeros((n + 1, n + 1))
-    N[:n, :n] = np.eye(n)
-    z = eigvals(M, N)
-    z = z[np.isfinite(z) & (np.abs(z) < 1e12)]
-    return z[np.argsort(-z.real, kind="stable")]
-
-
 @dataclass
 class PoleZeroMap:
     """Closed-loop poles and blade-pitch zeros per operating point (figure 4).
@@ -308,7 +254,7 @@ def pole_zero_data(plant, gains, settings=None) -> PoleZeroMap:
 
     The pitch feedback (k_P, k_I, k_beta) does not move these zeros; k_tau_g moves the omega
     zeros (method.md §6). Zeros come from :mod:`fowt_tune.core.nmpz` (tested against
-    :func:`transmission_zeros`).
+    :func:`fowt_tune.core.rosco_loop.transmission_zeros`).
 
     Parameters
     ----------

@@ -126,14 +126,8 @@ class Block:
         """
         return self.at(1j * np.atleast_1d(np.asarray(w, float)))
 
-    def _resolvent_b(self, s):
-        flat = np.asarray(s, complex).ravel()
-        m = flat[:, None, None] * np.eye(self.n) - self.a
-        return m, np.linalg.solve(m, np.broadcast_to(self.b[:, None], (len(flat), self.n, 1))
-                                  .astype(complex))
-
     def at(self, s):
-        """Transfer function H(s) = c·(sI − a)⁻¹·b + d at complex s.
+        """Transfer function H(s) = c·(sI − a)⁻¹·b + d at complex s (:func:`evaluate`).
 
         Parameters
         ----------
@@ -147,8 +141,8 @@ class Block:
         s = np.asarray(s, complex)
         if self.n == 0:
             return np.full(s.shape, complex(self.d))
-        _, x = self._resolvent_b(s)
-        return (x[..., 0] @ self.c + self.d).reshape(s.shape)
+        H = evaluate(self.a, self.b[:, None], self.c[None, :], s.ravel())[:, 0, 0]
+        return (H + self.d).reshape(s.shape)
 
     def derivative_at(self, s):
         """dH/ds = −c·(sI − a)⁻²·b at complex s.
@@ -165,8 +159,11 @@ class Block:
         s = np.asarray(s, complex)
         if self.n == 0:
             return np.zeros(s.shape, complex)
-        m, x = self._resolvent_b(s)
-        return (-(np.linalg.solve(m, x)[..., 0] @ self.c)).reshape(s.shape)
+        flat = s.ravel()
+        M = flat[:, None, None] * np.eye(self.n) - self.a
+        x = np.linalg.solve(M, np.broadcast_to(self.b[:, None], (flat.size, self.n, 1))
+                            .astype(complex))
+        return (-(np.linalg.solve(M, x)[..., 0] @ self.c)).reshape(s.shape)
 
 
 def identity_block() -> Block:
@@ -748,29 +745,115 @@ def build_loop(plant, k_P, k_I, k_beta, k_tau_g=0.0, settings: LoopSettings | No
     return Loop(A=A, B=B, C=C, states=states, b_k=b_k, c_k=c_k)
 
 
-def transfer(A, B, C, w, D=None):
-    """Frequency response C·(jwI − A)⁻¹·B (+ D), batched.
+#: An eigenvector matrix this ill-conditioned (a nearly defective A: the double root of a
+#: critically damped PI) is not used for responses; they are solved per frequency instead.
+EIGEN_CONDITION = 1e8
+
+
+def evaluate(A, B, C, s, D=None, eigen=None):
+    """C·(sI − A)⁻¹·B (+ D) at complex s: the one evaluation of every transfer function
+    (frequency responses at s = jω, Block.at, the PI law's chain).
+
+    By the eigendecomposition A = V·diag(λ)·V⁻¹ (one per system, then O(m²) per s):
+    C·V·diag(1/(s − λ))·V⁻¹·B; a system whose V is ill-conditioned
+    (:data:`EIGEN_CONDITION`) is solved at each s instead.
 
     Parameters
     ----------
     A : numpy.ndarray, shape (..., m, m)
     B : numpy.ndarray, shape (..., m, k)
     C : numpy.ndarray, shape (..., p, m)
-    w : array_like, shape (nw,)
+    s : array_like (complex), shape (ns,)
         [rad/s]
-    D : numpy.ndarray, optional, shape (p, k)
+    D : numpy.ndarray, optional, shape (..., p, k)
+    eigen : tuple of numpy.ndarray, optional
+        (λ, V, W = V⁻¹) of A, when already computed (:func:`eigensystem`).
+
+    Returns
+    -------
+    numpy.ndarray (complex), shape (..., ns, p, k)
+    """
+    A, B, C = (np.asarray(x, float) for x in (A, B, C))
+    s = np.atleast_1d(np.asarray(s, complex))
+    shape = np.broadcast_shapes(A.shape[:-2], B.shape[:-2], C.shape[:-2])
+    m = A.shape[-1]
+    if m == 0:
+        H = np.zeros(shape + (s.size, C.shape[-2], B.shape[-1]), complex)
+    else:
+        lam, V, W = eigensystem(A) if eigen is None else eigen
+        with np.errstate(all="ignore"):
+            cond = np.linalg.norm(V, axis=(-2, -1)) * np.linalg.norm(W, axis=(-2, -1))
+        good = np.broadcast_to(np.isfinite(cond) & (cond < EIGEN_CONDITION), shape)
+        CV, WB = C @ V, W @ B
+        g = 1.0 / (s[:, None] - lam[..., None, :])                      # (..., ns, m)
+        H = np.broadcast_to(CV[..., None, :, :] @ (g[..., :, :, None] * WB[..., None, :, :]),
+                            shape + (s.size, C.shape[-2], B.shape[-1])).copy()
+        if not good.all():
+            bad = ~good
+            Ab, Bb, Cb = (np.broadcast_to(x, shape + x.shape[-2:])[bad] for x in (A, B, C))
+            M = s[:, None, None] * np.eye(m) - Ab[:, None]
+            X = np.linalg.solve(M, np.broadcast_to(Bb[:, None], M.shape[:-1] + Bb.shape[-1:])
+                                .astype(complex))
+            H[bad] = Cb[:, None] @ X
+    return H if D is None else H + np.asarray(D)[..., None, :, :]
+
+
+def frequency_response(A, B, C, w, D=None, eigen=None):
+    """C·(jωI − A)⁻¹·B (+ D), batched: :func:`evaluate` at s = jω.
+
+    Parameters
+    ----------
+    A, B, C, D, eigen
+        As :func:`evaluate`.
+    w : array_like, shape (nw,)
+        Angular frequencies. [rad/s]
 
     Returns
     -------
     numpy.ndarray (complex), shape (..., nw, p, k)
     """
-    w = np.atleast_1d(np.asarray(w, float))
-    m = A.shape[-1]
-    M = 1j * w[:, None, None] * np.eye(m) - A[..., None, :, :]
-    X = np.linalg.solve(M, np.broadcast_to(B[..., None, :, :], M.shape[:-1] + B.shape[-1:])
-                        .astype(complex))
-    H = C[..., None, :, :] @ X if np.ndim(C) > 2 else np.einsum("pm,...mk->...pk", C, X)
-    return H if D is None else H + D
+    return evaluate(A, B, C, 1j * np.atleast_1d(np.asarray(w, float)), D, eigen)
+
+
+#: Zeros beyond this magnitude are the filters' / numerics' (not the rotor's). [rad/s]
+ZERO_HORIZON = 100.0
+
+
+def transmission_zeros(A, b, c, horizon=ZERO_HORIZON):
+    """Finite zeros of the SISO systems c·(sI − A)⁻¹·b, batched over the leading axes.
+
+    The finite generalized eigenvalues of the Rosenbrock pencil [[A, b], [c, 0]] −
+    s·[[I, 0], [0, 0]] (as python-control's ``zeros`` without slycot).
+
+    Parameters
+    ----------
+    A : numpy.ndarray, shape (..., m, m)
+    b, c : numpy.ndarray, shape (..., m)
+    horizon : float
+        Zeros with |z| >= horizon are left out, and so is the origin (|z| <= 1e-8). [rad/s]
+
+    Returns
+    -------
+    numpy.ndarray (complex), shape (..., m)
+        NaN-padded, sorted by decreasing real part. [rad/s]
+    """
+    from scipy.linalg import eigvals
+
+    A = np.asarray(A, float)
+    shape, m = A.shape[:-2], A.shape[-1]
+    b, c = np.broadcast_to(b, shape + (m,)), np.broadcast_to(c, shape + (m,))
+    out = np.full(shape + (m,), np.nan + 0j)
+    E = np.zeros((m + 1, m + 1))
+    E[:m, :m] = np.eye(m)
+    for idx in np.ndindex(shape):
+        M = np.zeros((m + 1, m + 1))
+        M[:m, :m], M[:m, m], M[m, :m] = A[idx], b[idx], c[idx]
+        with np.errstate(all="ignore"):
+            z = eigvals(M, E)
+        z = z[np.isfinite(z)]
+        z = z[(np.abs(z) > 1e-8) & (np.abs(z) < horizon)]
+        out[idx][:len(z)] = z[np.argsort(-z.real, kind="stable")]
+    return out
 
 
 # --------------------------------------------------------------------------- modes

@@ -32,7 +32,9 @@ def fl_filter_response(nu, *, corner_freq, damping, highpass_freq, dt=None):
     second-order low-pass ``w^2/(s^2 + 2 zeta w s + w^2)`` (F_FlCornerFreq = [w, zeta]) and a
     first-order high-pass ``s/(s + w_hp)`` (F_FlHighPassFreq), then integrates it to a rate;
     the chain therefore acts on the rate as ``H(s) = LP(s)·HP(s)`` (tower notches, when
-    F_TwrTopNotch_N > 0, come on top and are not included here).
+    F_TwrTopNotch_N > 0, come on top and are not included here): the floating chain of
+    :class:`fowt_tune.core.rosco_loop.LoopSettings`, evaluated at s = jω (or at the Tustin
+    map of z = exp(jωT)).
 
     Parameters
     ----------
@@ -54,14 +56,17 @@ def fl_filter_response(nu, *, corner_freq, damping, highpass_freq, dt=None):
     gain : float or numpy.ndarray
         |H| at nu. [-]
     """
+    from ..core.rosco_loop import LoopSettings
+
     nu = np.asarray(nu, float)
     if dt is None:
         s = 1j * nu
     else:
         z = np.exp(1j * nu * dt)
         s = 2.0 / dt * (z - 1.0) / (z + 1.0)
-    w = corner_freq
-    h = w**2 / (s**2 + 2.0 * damping * w * s + w**2) * s / (s + highpass_freq)
+    chain = LoopSettings(F_FlCornerFreq=(float(corner_freq), float(damping)),
+                         F_FlHighPassFreq=float(highpass_freq)).floating_chain()
+    h = chain.at(s)
     phase, gain = np.degrees(np.angle(h)), np.abs(h)
     if phase.ndim == 0:
         return float(phase), float(gain)

@@ -337,50 +337,6 @@ def closed_loop_analysis(plant, gains, intervals=True, settings=None, gen_speed=
     }
 
 
-#: Zeros beyond this magnitude are the filters' / numerics' (not the rotor's). [rad/s]
-ZERO_HORIZON = 100.0
-
-
-def filtered_zeros(loop, output):
-    """Finite zeros of the pitch command → output ``output`` of a loop, per point.
-
-    The transmission zeros of C(sI − A)⁻¹B: the finite generalized eigenvalues of the
-    Rosenbrock system matrix [[A, b], [c, 0]] against [[I, 0], [0, 0]].
-
-    Parameters
-    ----------
-    loop : fowt_tune.core.rosco_loop.Loop
-        Built with k_P = k_I = k_beta = 0 (feedback through the pitch input moves no zero).
-    output : int
-        0 for phi, 1 for omega.
-
-    Returns
-    -------
-    numpy.ndarray (complex), shape (..., m)
-        Zeros with 1e-8 < |z| < :data:`ZERO_HORIZON` (the origin zero of beta → phi and
-        beta → omega is left out), NaN-padded, sorted by decreasing real part. [rad/s]
-    """
-    from scipy.linalg import eigvals
-
-    A = loop.A
-    shape, m = A.shape[:-2], A.shape[-1]
-    out = np.full(shape + (m,), np.nan + 0j)
-    E = np.zeros((m + 1, m + 1))
-    E[:m, :m] = np.eye(m)
-    for idx in np.ndindex(shape):
-        M = np.zeros((m + 1, m + 1))
-        M[:m, :m] = A[idx]
-        M[:m, m] = loop.B[idx][:, 0]
-        M[m, :m] = loop.C[output]
-        with np.errstate(all="ignore"):
-            z = eigvals(M, E)
-        z = z[np.isfinite(z)]
-        z = z[(np.abs(z) > 1e-8) & (np.abs(z) < ZERO_HORIZON)]
-        z = z[np.argsort(-z.real, kind="stable")]
-        out[idx][:len(z)] = z
-    return out
-
-
 def loop_analysis(plant, gains, settings, *, intervals=True, gen_speed=None,
                   numeric_zeros=None):
     """Modes, stability, stable k_beta interval and zeros of a loop (:func:`build_loop`):
@@ -396,11 +352,12 @@ def loop_analysis(plant, gains, settings, *, intervals=True, gen_speed=None,
     gen_speed : array_like, optional
         [rad/s]
     numeric_zeros : bool, optional
-        Compute the zeros numerically (:func:`filtered_zeros`). Default: only where they
+        Compute the zeros numerically (:func:`fowt_tune.core.rosco_loop.transmission_zeros`
+        of beta_c → phi, omega). Default: only where they
         differ from the paper's closed forms, i.e. with VS_ConstPower = 1 (torque from the
         filtered speed acts through the other input); the actuator, ROSCO's PA filter and the
         measurement filters add poles but no finite zero to beta → phi / omega (the Padé hold
-        delay's zero at 4/DT lies beyond :data:`ZERO_HORIZON`).
+        delay's zero at 4/DT lies beyond ``rosco_loop.ZERO_HORIZON``).
 
     Returns
     -------
@@ -409,7 +366,7 @@ def loop_analysis(plant, gains, settings, *, intervals=True, gen_speed=None,
         max_real_eig, stable, k_beta_stable_min/max, phi_nmpz_zero (real part of the
         right-most beta → phi zero) and omega_zero (right-most beta → omega zero, complex).
     """
-    from ..core.rosco_loop import build_loop, loop_modes
+    from ..core.rosco_loop import build_loop, loop_modes, transmission_zeros
     from ..core.rosco_stability import stable_k_beta_interval
 
     loop = build_loop(plant, gains.k_P, gains.k_I, gains.k_beta, gains.k_tau_g,
@@ -435,8 +392,8 @@ def loop_analysis(plant, gains, settings, *, intervals=True, gen_speed=None,
         bare = bare.replace(F_LPFType=0, F_LPFCornerFreq=None, F_GenSpdNotch_Ind=())
     open_loop = build_loop(plant, 0.0, 0.0, 0.0, gains.k_tau_g, settings=bare,
                            gen_speed=gen_speed)
-    phi_z = filtered_zeros(open_loop, 0)[..., 0]
-    omega_z = filtered_zeros(open_loop, 1)[..., 0]
+    phi_z = transmission_zeros(open_loop.A, open_loop.B[..., :, 0], open_loop.C[0])[..., 0]
+    omega_z = transmission_zeros(open_loop.A, open_loop.B[..., :, 0], open_loop.C[1])[..., 0]
     return {"zeta_plt_coupled": m.zeta_plt, "nu_plt_coupled": m.nu_plt,
             "zeta_rot_coupled": m.zeta_rot, "nu_rot_coupled": m.nu_rot,
             "platform_share": m.platform_share, "max_real_eig": m.max_real,

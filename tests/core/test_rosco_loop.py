@@ -21,7 +21,7 @@ from fowt_tune.core.rosco_loop import (
     notch_block,
     pade_block,
     series,
-    transfer,
+    frequency_response,
 )
 from fowt_tune.core.rosco_stability import stable_k_beta_interval
 from fowt_tune.readers.discon import read_discon
@@ -125,7 +125,7 @@ def test_pitch_to_phi_transfer_matches_the_hand_elimination():
     loop = build_loop(p, 0.0, 0.0, 0.0)
     w = 0.3
     s = 1j * w
-    h = transfer(loop.A, loop.B[..., :1], loop.C[:1], [w])[0, 0, 0]
+    h = frequency_response(loop.A, loop.B[..., :1], loop.C[:1], [w])[0, 0, 0]
     a = p.N_g / p.J_r
     # eliminate omega from r·omega = c13·s·phi + a·dTa/dbeta·beta and
     # pl·phi = c31·omega + h_t/J_t·dFa/dbeta·beta (method.md §2 rows 1 and 3)

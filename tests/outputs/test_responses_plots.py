@@ -7,6 +7,7 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import control as ct
 import numpy as np
 import pandas as pd
 import pytest
@@ -150,7 +151,7 @@ def test_pole_zero_data_matches_numeric_transmission_zeros_and_eigenvalues(rng):
                                    np.sort_complex(np.linalg.eigvals(A)), rtol=1e-9, atol=1e-12)
         for row, zeros in ((2, pz.phi_zeros[i]), (1, pz.omega_zeros[i])):
             c = np.eye(4)[row]
-            numeric = R.transmission_zeros(A, b, c)
+            numeric = ct.ss(A, b[:, None], c[None, :], 0).zeros()   # python-control
             assert numeric.size == zeros.size
             for z in zeros:
                 assert np.min(np.abs(numeric - z)) <= 1e-6 * (1 + abs(z))
