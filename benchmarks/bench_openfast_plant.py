@@ -35,13 +35,17 @@ tower springing back from zero. Every flight keeps its run folder (``.outb`` wit
 result file there, so a rerun resumes. ``--collect`` writes
 ``examples/iea15_volturnus/openfast/plant/flights.csv``: one row per flight with its
 statistics and its provenance (commit, DISCON.IN sha256, OpenFAST and TurbSim builds, package
-versions), recorded by the worker when it flew.
+versions), recorded by the worker when it flew. ``--traces`` writes
+``examples/iea15_volturnus/openfast/plant/decay_traces.csv`` from the finished decays'
+``.outb`` files: platform pitch, surge and rotor speed every :data:`TRACE_DT` s, each row with
+the flight's provenance (the tests fit their modes against the closed-loop model's).
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import re
 import sys
 from pathlib import Path
 
@@ -263,6 +267,89 @@ def ordered_flights(rundir, parts=None):
     return out
 
 
+#: Sample interval of the committed decay traces. [s]
+TRACE_DT = 0.5
+#: Channels of the committed decay traces: (OpenFAST channel, csv column).
+TRACE_CHANNELS = (("PtfmPitch", "platform_pitch_deg"), ("PtfmSurge", "platform_surge_m"),
+                  ("RotSpeed", "rotor_speed_rpm"))
+
+
+def decay_traces(rundir, out):
+    """Write the finished decays' traces with their provenance (module docstring).
+
+    A flight without a result file (flown by an older queue that did not record one) gets
+    the provenance its run folder still proves: the source DISCON.IN's sha256 when the run's
+    copy is that of a flight with a record, the OpenFAST build of its log; ``commit`` says
+    it was not recorded.
+
+    Parameters
+    ----------
+    rundir : Path
+    out : Path
+        The csv written.
+
+    Returns
+    -------
+    pandas.DataFrame
+    """
+    import pickle
+
+    import numpy as np
+    import pandas as pd
+
+    from fowt_tune.provenance import file_sha256
+    from fowt_tune.readers.openfast_output import read_outb
+
+    frames, known = [], {}
+    flights_dir = rundir / "flights"
+    folders = sorted(p for p in flights_dir.glob("decay_*") if p.is_dir())
+    for folder in folders:
+        record = rundir / "results" / f"{folder.name}.pkl"
+        if record.exists():
+            with open(record, "rb") as fh:
+                r = pickle.load(fh)
+            copy = next(folder.rglob("DISCON.IN"), None)
+            if copy is not None:
+                known[file_sha256(copy)] = r["discon_sha256"]
+    for folder in folders:
+        outb = next(folder.rglob("*.outb"), None)
+        if outb is None:
+            continue
+        m = re.match(r"decay_(\w+?)_V([\d.]+)_A([\d.]+)_T(\d+)", folder.name)
+        record = rundir / "results" / f"{folder.name}.pkl"
+        if record.exists():
+            with open(record, "rb") as fh:
+                r = pickle.load(fh)
+            prov = {k: r.get(k, "") for k in ("commit", "discon_sha256", "openfast_version",
+                                              "openfast_sha256", "rosco_version")}
+        else:
+            copy = next(folder.rglob("DISCON.IN"), None)
+            log = next(folder.rglob("openfast.log"), None)
+            version = ""
+            if log is not None:
+                found = re.search(r"^\s*(OpenFAST-\S+)", log.read_text(errors="replace"),
+                                  re.MULTILINE)
+                version = found.group(1) if found else ""
+            prov = {"commit": "not recorded (flown before result files carried provenance)",
+                    "discon_sha256": known.get(file_sha256(copy), "") if copy else "",
+                    "openfast_version": version, "openfast_sha256": "", "rosco_version": ""}
+        data = read_outb(outb)
+        t = np.asarray(data["Time"], float)
+        grid = np.arange(0.0, t[-1] + 1e-9, TRACE_DT)
+        frame = pd.DataFrame({"flight": folder.name, "tuning": m.group(1),
+                              "wind_speed": float(m.group(2)), "release_deg": float(m.group(3)),
+                              "time": grid})
+        for channel, column in TRACE_CHANNELS:
+            frame[column] = np.interp(grid, t, np.asarray(data[channel], float))
+        for k, v in prov.items():
+            frame[k] = v
+        frames.append(frame)
+    table = pd.concat(frames, ignore_index=True)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    table.to_csv(out, index=False, float_format="%.7g")
+    return table
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rundir", type=Path, default=EXAMPLE / "openfast" / "runs" / "plant")
@@ -270,8 +357,14 @@ def main(argv=None):
                         help="fly only these parts (repeatable; default: all, in order)")
     parser.add_argument("--collect", action="store_true",
                         help="write flights.csv from the finished flights only")
+    parser.add_argument("--traces", action="store_true",
+                        help="write decay_traces.csv from the finished decays only")
     args = parser.parse_args(argv)
     rundir = args.rundir.resolve()
+    if args.traces:
+        table = decay_traces(rundir, OUT / "decay_traces.csv")
+        print(f"wrote {OUT / 'decay_traces.csv'} ({table.flight.nunique()} decays)")
+        return 0
     order = ordered_flights(rundir, args.part)
     tasks = [t for t, _, _ in order]
     keys = [k for _, k, _ in order]
