@@ -22,6 +22,17 @@ from it (:mod:`fowt_tune.core.spectra`):
   peak factor g (about 3.3–3.6 here, returned as ``peak_factor``) times its standard
   deviation.
 
+Stability is judged twice where the plant has HydroDyn's quadratic drag
+(:func:`has_platform_loads`): ``stable`` in the case's sea, the drag linearized at the
+predicted platform velocities, and ``still_water_stable`` at rest (a free decay in still
+water: no drag at zero velocity). Between the two lies the slow surge mode: above rated the
+speed PI makes the thrust fall as the relative wind rises, a negative damping on the ~100-s
+surge mode that radiation and a quasi-static mooring barely resist. OpenFAST's own 12 m/s
+decay of ROSCO's shipped file grows in surge as the model says (tests/simulate/
+test_surge_mode.py); the quadratic drag bounds it. :func:`surge_limit_cycle` gives the
+amplitude where it does (harmonic balance: the drag's equivalent damping
+(8/3π)·B·ω·a on a surge oscillation of amplitude a).
+
 Everything is vectorised over designs × operating points.
 """
 
@@ -180,6 +191,11 @@ class PredictionTable:
     model : str
         ``full-order`` or ``2-DOF``.
     notes : list of str
+    still_water_stable : numpy.ndarray of bool, shape (n_designs, n_wind), optional
+        Stable at rest, no drag (module docstring); None: the same as ``stable``.
+    surge_limit_cycle : numpy.ndarray, shape (n_designs, n_wind), optional
+        Surge amplitude at which the quadratic drag stops a still-water instability
+        (:func:`surge_limit_cycle`; 0 where stable at rest, inf where drag cannot). [m]
     """
 
     designs: tuple
@@ -191,6 +207,8 @@ class PredictionTable:
     rotor_speed: np.ndarray
     model: str
     notes: list = field(default_factory=list)
+    still_water_stable: np.ndarray | None = None
+    surge_limit_cycle: np.ndarray | None = None
 
     def __getattr__(self, name):
         values = self.__dict__.get("values", {})
@@ -282,12 +300,13 @@ def _wave_columns(plant, w):
     return out
 
 
-def _with_drag(plant, sigma_v):
+def _with_drag(plant, sigma_v, factor=math.sqrt(8.0 / math.pi)):
     """The plant with HydroDyn's quadratic drag linearized for Gaussian velocities.
 
     F_i = −Σ_j B_ij·|v_j|·v_j has the equivalent linear damping B_ij·sqrt(8/π)·σ_j (the
-    stochastic linearization of |v|·v); it enters as −B_F·B_eq·C_v (B_F the platform-load
-    columns, C_v the velocity rows).
+    stochastic linearization of |v|·v; ``factor`` 8/3π with velocity amplitudes in place of
+    σ is the harmonic one); it enters as −B_F·B_eq·C_v (B_F the platform-load columns, C_v
+    the velocity rows).
     """
     from ..core.full_plant import INPUTS
 
@@ -295,12 +314,73 @@ def _with_drag(plant, sigma_v):
     rows = [plant.output(v) for _, v, _ in PLATFORM_DOFS]
     dofs = [d for _, _, d in PLATFORM_DOFS]
     bq = plant.hydro["quadratic_drag"][np.ix_(dofs, dofs)]
-    b_eq = bq * math.sqrt(8.0 / math.pi) * np.asarray(sigma_v)[..., None, :]
+    b_eq = bq * factor * np.asarray(sigma_v)[..., None, :]
     A = plant.A - plant.B[..., cols] @ b_eq @ plant.C[..., rows, :]
     return FullPlant(wind_speed=plant.wind_speed, A=A, B=plant.B, C=plant.C, D=plant.D,
                      outputs=plant.outputs, shares=plant.shares, op=plant.op,
                      gearbox_ratio=plant.gearbox_ratio, source=plant.source,
                      releases=plant.releases, hydro=plant.hydro)
+
+
+#: Largest surge velocity amplitude :func:`surge_limit_cycle` searches, and its bisection
+#: steps. [m/s], [-]
+LIMIT_CYCLE_VELOCITY = 3.0
+LIMIT_CYCLE_STEPS = 14
+
+
+def _max_real(plant, ctrl):
+    return np.linalg.eigvals(close_loop(plant, ctrl).A).real.max(axis=-1)
+
+
+def surge_limit_cycle(plant: FullPlant, ctrl):
+    """Surge amplitude at which HydroDyn's quadratic drag stops a still-water instability.
+
+    A surge oscillation of velocity amplitude V meets the drag's describing-function damping
+    (8/3π)·B_11·V (B = ``AddBQuad``, the surge term only: the conservative choice). The
+    smallest V that makes the closed loop stable is found by bisection; the amplitude is
+    V/ν with ν the closed-loop surge frequency at rest. 0 where the loop is stable at rest;
+    inf where no V up to :data:`LIMIT_CYCLE_VELOCITY` does it (not a surge limit cycle) or
+    the plant has no drag data.
+
+    Parameters
+    ----------
+    plant : FullPlant
+    ctrl : fowt_tune.core.rosco_loop.Controller
+        Batched over designs (leading axis) as :func:`predict_plant` closes it.
+
+    Returns
+    -------
+    amplitude : numpy.ndarray, shape (designs, n_wind)
+        [m]
+    still_stable : numpy.ndarray of bool, shape (designs, n_wind)
+    """
+    rest = _max_real(plant, ctrl)
+    still = rest < 0.0
+    amplitude = np.where(still, 0.0, np.inf)
+    if still.all() or not has_platform_loads(plant):
+        return amplitude, still
+    cols = np.flatnonzero((~still).reshape(-1, still.shape[-1]).any(axis=0))
+    sub = plant.take(cols)
+    part = Controller(A=ctrl.A[..., cols, :, :], B=ctrl.B[..., cols, :, :],
+                      C=ctrl.C[..., cols, :, :], D=ctrl.D[..., cols, :, :], states=ctrl.states)
+    nu, _ = loop_modes(close_loop(sub, part)).of("surge")
+    factor = 8.0 / (3.0 * math.pi)
+
+    def stable_at(v):
+        sigma = np.zeros(v.shape + (len(PLATFORM_DOFS),))
+        sigma[..., 0] = v
+        return _max_real(_with_drag(sub, sigma, factor), part) < 0.0
+
+    hi = np.full(nu.shape, LIMIT_CYCLE_VELOCITY)
+    reach = stable_at(hi) & ~still[..., cols]
+    lo = np.zeros(nu.shape)
+    for _ in range(LIMIT_CYCLE_STEPS):
+        mid = 0.5 * (lo + hi)
+        ok = stable_at(mid)
+        hi = np.where(ok, mid, hi)
+        lo = np.where(ok, lo, mid)
+    amplitude[..., cols] = np.where(reach, hi / np.maximum(nu, 1e-9), amplitude[..., cols])
+    return amplitude, still
 
 
 def _output_psd(H, wave_factor, Sv, Se):
@@ -355,7 +435,9 @@ def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=
     out = {k: np.zeros((n_d, n_wind)) for k in STATISTICS}
     modes_out = {g: (np.zeros((n_d, n_wind)), np.zeros((n_d, n_wind))) for g in MAIN_GROUPS}
     stable, peak = np.zeros((n_d, n_wind), bool), np.zeros((n_d, n_wind))
+    still, cycle = np.zeros((n_d, n_wind), bool), np.zeros((n_d, n_wind))
     for idx, ctrl in _controllers(plant, designs):
+        cycle[idx], still[idx] = surge_limit_cycle(plant, ctrl)
         sigma_v = np.zeros((len(idx), n_wind, len(vel)))
         for _ in range(DRAG_ITERATIONS if (loads and drag) else 1):
             current = _with_drag(plant, sigma_v) if (loads and drag) else plant
@@ -387,10 +469,21 @@ def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=
             modes_out[g_name][1][idx] = zeta
     table = PredictionTable(designs=names, wind_speed=plant.wind_speed.copy(), values=out,
                             modes=modes_out, stable=stable, peak_factor=peak,
-                            rotor_speed=rotor_op, model=model)
+                            rotor_speed=rotor_op, model=model, still_water_stable=still,
+                            surge_limit_cycle=cycle)
     if loads:
         table.notes.append("waves: WAMIT first-order excitation; HydroDyn quadratic drag "
                            "linearized at the predicted platform velocities")
+        for d, name in enumerate(names):
+            bad = ~still[d] & stable[d]
+            if bad.any():
+                winds = ", ".join(f"{v:g}" for v in plant.wind_speed[bad])
+                table.notes.append(
+                    f"{name}: in still water the surge mode is negatively damped at {winds} "
+                    f"m/s (the speed PI's thrust feedback; OpenFAST's decays show it); "
+                    f"HydroDyn's quadratic drag bounds it at a surge amplitude of "
+                    f"{np.min(cycle[d][bad]):.1f}-{np.max(cycle[d][bad]):.1f} m; "
+                    f"damped in the case's sea")
     return table
 
 
@@ -535,7 +628,12 @@ def prediction_frame(table: PredictionTable):
     for d, name in enumerate(table.designs):
         for j, v in enumerate(table.wind_speed):
             row = {"design": name, "wind_speed": float(v), "model": table.model,
-                   "stable": bool(table.stable[d, j])}
+                   "stable": bool(table.stable[d, j]),
+                   "still_water_stable": bool(table.stable[d, j]
+                                              if table.still_water_stable is None
+                                              else table.still_water_stable[d, j]),
+                   "surge_limit_cycle": float(0.0 if table.surge_limit_cycle is None
+                                              else table.surge_limit_cycle[d, j])}
             row.update({k: float(table.values[k][d, j]) for k in STATISTICS})
             row["peak_factor"] = float(table.peak_factor[d, j])
             for g, (nu, zeta) in table.modes.items():
@@ -576,8 +674,14 @@ def prediction_table_text(table: PredictionTable) -> str:
         for name in table.designs[1:]:
             with np.errstate(divide="ignore", invalid="ignore"):
                 frame[f"{name} %"] = 100.0 * (frame[name] - ref) / ref.abs()
-        stable = ", ".join(f"{n}: {'stable' if s else 'UNSTABLE'}"
-                           for n, s in zip(table.designs, table.stable[:, j]))
+        still = (table.stable if table.still_water_stable is None
+                 else table.still_water_stable)[:, j]
+        cycle = (np.zeros(len(table.designs)) if table.surge_limit_cycle is None
+                 else table.surge_limit_cycle[:, j])
+        stable = ", ".join(
+            f"{n}: {'stable' if s else 'UNSTABLE'}"
+            + ("" if r or not s else f" (still water: surge limit cycle ~{a:.1f} m)")
+            for n, s, r, a in zip(table.designs, table.stable[:, j], still, cycle))
         g = ", ".join(f"{x:.2f}" for x in table.peak_factor[:, j])
         blocks.append(f"wind {v:g} m/s ({table.model} plant; {stable}; rotor-speed peak "
                       f"factor {g})\n" + frame.to_string(float_format=lambda x: f"{x:.4g}"))

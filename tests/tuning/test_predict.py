@@ -98,9 +98,16 @@ def test_case_predictions_of_the_example_rank_and_run(tmp_path):
                                wind_speeds=[14.0, 18.0])
     assert table.values["platform_pitch_std"].shape == (1, 2)
     assert table.stable.all()
+    # in still water the 14 m/s surge mode grows until the drag stops it (test_surge_mode)
+    assert list(table.still_water_stable[0]) == [False, True]
+    assert 0.2 < table.surge_limit_cycle[0, 0] < 3.0 and table.surge_limit_cycle[0, 1] == 0
+    assert any("surge limit cycle" in line or "bounds it at a surge amplitude" in line
+               for line in table.notes)
     # the peak factor is Davenport's for the rotor speed's up-crossing rate over 600 s
     assert (2.3 < table.peak_factor).all() and (table.peak_factor < 3.5).all()
     frame = P.prediction_frame(table)
     assert list(frame.design) == ["rosco", "rosco"]
+    assert list(frame.still_water_stable) == [False, True]
     text = P.prediction_table_text(table)
     assert "tower-base DEL [MN.m]" in text and "wind 18 m/s" in text
+    assert "still water: surge limit cycle" in text
