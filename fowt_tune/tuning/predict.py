@@ -391,7 +391,7 @@ def _output_psd(H, wave_factor, Sv, Se):
 
 
 def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=None,
-                  model="full-order", drag=True) -> PredictionTable:
+                  model="full-order", drag=True, still_water=True) -> PredictionTable:
     """Spectral predictions of several designs on a full-order plant (module docstring).
 
     With the platform-load inputs (:func:`has_platform_loads`) the sea acts through the
@@ -414,6 +414,11 @@ def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=
         Recorded in the table.
     drag : bool
         Linearize the quadratic drag (with the platform-load inputs).
+    still_water : bool
+        Also judge stability at rest and find the surge limit cycle
+        (:func:`surge_limit_cycle`; up to :data:`LIMIT_CYCLE_STEPS` + 2 eigenvalue
+        problems per design); False leaves ``still_water_stable`` and
+        ``surge_limit_cycle`` None.
 
     Returns
     -------
@@ -437,7 +442,8 @@ def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=
     stable, peak = np.zeros((n_d, n_wind), bool), np.zeros((n_d, n_wind))
     still, cycle = np.zeros((n_d, n_wind), bool), np.zeros((n_d, n_wind))
     for idx, ctrl in _controllers(plant, designs):
-        cycle[idx], still[idx] = surge_limit_cycle(plant, ctrl)
+        if still_water:
+            cycle[idx], still[idx] = surge_limit_cycle(plant, ctrl)
         sigma_v = np.zeros((len(idx), n_wind, len(vel)))
         for _ in range(DRAG_ITERATIONS if (loads and drag) else 1):
             current = _with_drag(plant, sigma_v) if (loads and drag) else plant
@@ -469,14 +475,15 @@ def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=
             modes_out[g_name][1][idx] = zeta
     table = PredictionTable(designs=names, wind_speed=plant.wind_speed.copy(), values=out,
                             modes=modes_out, stable=stable, peak_factor=peak,
-                            rotor_speed=rotor_op, model=model, still_water_stable=still,
-                            surge_limit_cycle=cycle)
+                            rotor_speed=rotor_op, model=model,
+                            still_water_stable=still if still_water else None,
+                            surge_limit_cycle=cycle if still_water else None)
     if loads:
         table.notes.append("waves: WAMIT first-order excitation; HydroDyn quadratic drag "
                            "linearized at the predicted platform velocities")
         for d, name in enumerate(names):
             bad = ~still[d] & stable[d]
-            if bad.any():
+            if still_water and bad.any():
                 winds = ", ".join(f"{v:g}" for v in plant.wind_speed[bad])
                 table.notes.append(
                     f"{name}: in still water the surge mode is negatively damped at {winds} "
