@@ -17,6 +17,9 @@ is :func:`markdown` of the csv). Sources, each recorded with its sha256 in every
   engine, 700-s flights, statistics over 100-700 s, 3 seeds, both files): seed mean and
   seed standard deviation against :func:`fowt_tune.tuning.predict.case_predictions` of
   ``examples/iea15_volturnus/case.yaml`` (IEC Kaimal class B wind, the campaign's WEIS sea).
+- bands: the campaign's attribution flight (``openfast/attribution/results.csv``, ROSCO's
+  file, 18 m/s, seed 1): standard deviations per frequency band against the predicted PSDs
+  (:func:`band_rows`).
 """
 
 from __future__ import annotations
@@ -93,7 +96,8 @@ def _provenance():
                                                 "numpy_version", "scipy_version",
                                                 "control_version")}
     sources = {"decays": OPENFAST / "plant" / "decay_traces.csv",
-               "turbulence": OPENFAST / "results.csv"}
+               "turbulence": OPENFAST / "results.csv",
+               "bands": OPENFAST / "attribution" / "results.csv"}
     return out, {k: (str(v.relative_to(ROOT)), file_sha256(v)) for k, v in sources.items()}
 
 
@@ -175,6 +179,64 @@ def turbulence_rows():
     return rows
 
 
+#: Frequency bands of the campaign's attribution (bench_openfast_attribution.BANDS). [Hz]
+BANDS = ((0.0, 0.02), (0.02, 0.05), (0.05, 0.12), (0.12, 0.3), (0.3, 0.7), (0.7, 10.0))
+#: Attribution channels: csv prefix -> (plant output, scale to the csv's unit).
+BAND_CHANNELS = {"twr": ("tower_base_moment", 1e-6), "ptfm": ("platform_pitch", 180 / math.pi),
+                 "bld": ("blade_pitch", 180 / math.pi)}
+
+
+def band_rows(tuning="rosco", wind_speed=18.0):
+    """Rows of the band attribution: the predicted standard deviation of TwrBsMyt, platform
+    pitch and blade pitch in each of :data:`BANDS` against OpenFAST's (the campaign's
+    attribution flight, seed 1; ``attribution/results.csv``). The PSDs are those of
+    :func:`fowt_tune.tuning.predict.predict_plant` (its drag rounds repeated here).
+
+    Returns
+    -------
+    list of dict
+    """
+    import numpy as np
+    import pandas as pd
+
+    from fowt_tune.core.full_loop import close_loop, frequency_response
+    from fowt_tune.inputs.case import load_case
+    from fowt_tune.readers.discon import read_discon
+    from fowt_tune.tuning import predict as P
+
+    flights = pd.read_csv(OPENFAST / "attribution" / "results.csv")
+    of = flights[(flights.tuning == tuning) & (flights.wind_speed == wind_speed)].iloc[0]
+    case = load_case(EXAMPLE / "case.yaml")
+    plant = P.case_plant(case)
+    plant = plant.take([list(plant.wind_speed).index(wind_speed)])
+    env = P.environment(case, plant.wind_speed)
+    w = P.frequency_grid()
+    rotor = np.asarray(plant.op["rotor_speed"])
+    Sv, Se = env.wind_psd(w, rotor), env.wave_psd(w)
+    factor = P._wave_columns(plant, w)
+    [(_, ctrl)] = P._controllers(plant, [read_discon(FILES[tuning])])
+    outs = tuple(o for o, _ in BAND_CHANNELS.values())
+    vel = tuple(v for _, v, _ in P.PLATFORM_DOFS)
+    sigma_v = np.zeros((1, 1, len(vel)))
+    for _ in range(P.DRAG_ITERATIONS):
+        loop = close_loop(P._with_drag(plant, sigma_v), ctrl)
+        psd = P._output_psd(frequency_response(loop, w, outputs=outs + vel), factor, Sv, Se)
+        sigma_v = np.sqrt(np.trapezoid(psd[..., len(outs):], w, axis=-2))
+    f = w / (2 * math.pi)
+    rows = []
+    for k, (prefix, (_, scale)) in enumerate(BAND_CHANNELS.items()):
+        for lo, hi in BANDS:
+            inside = (f >= lo) & (f < hi)
+            std = math.sqrt(np.trapezoid(psd[0, 0, inside, k], w[inside])) * scale
+            column = f"{prefix}_std_{lo:g}_{hi:g}Hz"
+            rows.append({"kind": "bands", "tuning": tuning, "wind_speed": wind_speed,
+                         "metric": column, "seeds": 1, "openfast": float(of[column]),
+                         "openfast_scatter": math.nan, "full_order": std,
+                         "full_order_eigenvalue": math.nan, "two_dof": math.nan,
+                         "release_deg": math.nan})
+    return rows
+
+
 def proof_table():
     """Every row with its provenance.
 
@@ -185,10 +247,11 @@ def proof_table():
     import pandas as pd
 
     prov, sources = _provenance()
-    rows = decay_rows() + turbulence_rows()
+    rows = decay_rows() + turbulence_rows() + band_rows()
     for r in rows:
         r.update(prov[r["tuning"]])
-        source, sha = sources["decays" if r["kind"] == "decay" else "turbulence"]
+        source, sha = sources[{"decay": "decays", "turbulent": "turbulence"}.get(r["kind"],
+                                                                                 "bands")]
         r["source"], r["source_sha256"] = source, sha
     return pd.DataFrame(rows)
 
@@ -243,6 +306,22 @@ def markdown(table):
         agree = ("yes" if d_of * d_fo > 0 else "no") if abs(d_of) > scatter else "(within scatter)"
         lines.append(f"| {v:g} | {LABELS[metric]} | {d_of:+.4g} | {scatter:.2g} | "
                      f"{d_fo:+.4g} | {agree} |")
+    bands = table[table.kind == "bands"]
+    if len(bands):
+        r0 = bands.iloc[0]
+        lines += ["", f"**Where the misses are, by frequency band** ({r0.tuning}, "
+                  f"{r0.wind_speed:g} m/s; OpenFAST: the attribution flight, seed 1, "
+                  "`attribution/results.csv`; standard deviation in each band):", "",
+                  "| band [Hz] | TwrBsMyt OpenFAST [MN.m] | full-order | platform pitch "
+                  "OpenFAST [deg] | full-order | blade pitch OpenFAST [deg] | full-order |",
+                  "|---|---|---|---|---|---|---|"]
+        by = bands.set_index("metric")
+        for lo, hi in BANDS:
+            cells = []
+            for prefix in BAND_CHANNELS:
+                r = by.loc[f"{prefix}_std_{lo:g}_{hi:g}Hz"]
+                cells += [f"{r.openfast:.3g}", f"{r.full_order:.3g}"]
+            lines.append(f"| {lo:g}–{hi:g} | " + " | ".join(cells) + " |")
     lines += ["", END]
     return "\n".join(lines)
 
