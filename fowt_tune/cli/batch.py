@@ -12,6 +12,10 @@ from .progress import progress_for
 from .gate import gate_options
 
 
+#: Failing (and invalid) variants named one per line on stderr; the rest are counted.
+LISTED = 10
+
+
 @click.command("batch")
 @click.argument("study_file", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("-o", "--outdir", required=True, type=click.Path(file_okay=False, path_type=Path),
@@ -64,7 +68,8 @@ def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_
     2 bad study or options.
     """
     from ..inputs.study import load_study
-    from ..outputs.batch import check_summary_target, folder_lock, run_batch
+    from ..outputs.batch import (check_summary_target, folder_lock, is_study_folder,
+                                 run_batch, stale_study_files)
     from ..tuning.batch import SUMMARY_COLUMNS
     from ..inputs.errors import InputError
     from ..outputs.files import write_outputs
@@ -88,6 +93,7 @@ def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_
                          f"{', '.join(SUMMARY_COLUMNS)})")
     summary_path = outdir / "summary.csv"
     check_summary_target(outdir, study.path, force)
+    own_folder = is_study_folder(outdir, study.path)
     shown = progress_for(quiet)
     progress = ((lambda items, length: shown.items(items, length, "variants"))
                 if shown.enabled else None)
@@ -130,6 +136,10 @@ def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_
                 report_md, outdir, title=f"fowt-tune study report: {study.path.name}",
                 images={figure: files[outdir / figure]} if figure else None)
         write_outputs(files, force=True)
+        if own_folder:  # this study's report.html or figure of an earlier run, not rewritten
+            for stale in stale_study_files(outdir, files):
+                stale.unlink()
+    labels = {v.id: v.label for v in study.variants}
     listed = [vid for vid in table.id if vid in (result.findings or {})]
     failing = [vid for vid in listed if failed(result.findings[vid], strict=strict, allow=allow)]
     if fmt == "json":
@@ -137,7 +147,9 @@ def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_
         from .gate import dumps
 
         rows = table.set_index("id")
-        variants = [{"id": vid, "status": rows.loc[vid, "status"],
+        values = {v.id: v.values for v in study.variants}
+        variants = [{"id": vid, "label": labels.get(vid, vid),
+                     "values": values.get(vid, {}), "status": rows.loc[vid, "status"],
                      **report(None, result.findings.get(vid, []), strict=strict, allow=allow,
                               command="batch")} for vid in table.id]
         for v in variants:
@@ -151,12 +163,21 @@ def batch(study_file, outdir, analysis_only, no_schedules, require_stable, sort_
                    f"{result.skipped} unchanged, {result.failed} invalid or failed, "
                    f"{len(failing)} failing the gate; wrote "
                    f"{', '.join(str(p) for p in files)}")
-        for vid in failing[:5]:
+        for vid in failing[:LISTED]:
             codes = sorted({f.code for f in blocking(result.findings[vid], strict=strict,
                                                      allow=allow)})
-            click.echo(f"  {vid}: fails the gate ({', '.join(codes)})", err=True)
+            click.echo(f"  {labels.get(vid, vid)} ({vid}): fails the gate "
+                       f"({', '.join(codes)})", err=True)
+        if len(failing) > LISTED:
+            click.echo(f"  and {len(failing) - LISTED} more failing the gate (all in "
+                       f"{outdir / 'report.md'})", err=True)
     if result.failed:
-        for _, row in result.summary[result.summary.status != "ok"].head(5).iterrows():
-            click.echo(f"  {row['id']}: {row['error']}", err=True)
+        invalid = result.summary[result.summary.status != "ok"]
+        for _, row in invalid.head(LISTED).iterrows():
+            click.echo(f"  {labels.get(row['id'], row['id'])} ({row['id']}): {row['error']}",
+                       err=True)
+        if len(invalid) > LISTED:
+            click.echo(f"  and {len(invalid) - LISTED} more invalid or failed (all in "
+                       f"{summary_path})", err=True)
     if result.failed or failing:
         sys.exit(1)

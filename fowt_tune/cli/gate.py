@@ -47,17 +47,48 @@ def check_allow(allow):
         raise InputError(f"--allow: unknown finding code '{bad[0]}' (see docs/findings.md)")
 
 
-def text_lines(findings, allow=(), indent="  ") -> list:
-    """One line per finding, most severe first (allowed ones marked)."""
+def text_lines(findings, allow=(), indent="  ", lines=True) -> list:
+    """One line per finding, most severe first (allowed ones marked); ``lines=False`` leaves
+    out the DISCON.IN line numbers."""
     from ..findings import sort_findings
 
     allow = set(allow)
     out = []
     for f in sort_findings(findings):
-        where = f"line {f.line}: " if f.line else ""
+        where = f"line {f.line}: " if f.line and lines else ""
         mark = " (allowed)" if f.code in allow else ""
         out.append(f"{indent}{f.severity}{mark}: [{f.code}] {where}{f.message}")
     return out
+
+
+def next_step(findings, outdir, *, strict, allow) -> str:
+    """The line after the verdict of ``schedule``: what to read or run next.
+
+    Parameters
+    ----------
+    findings : list of Finding
+    outdir : Path
+        The folder the files were written to.
+    strict : bool
+    allow : sequence of str
+
+    Returns
+    -------
+    str
+        On a pass: the report, the figures and the CI check; on a fail: the remedy
+        (docs/findings.md) of the blocking code listed first in the catalogue (``unstable``
+        before ``damping_below_target``) and the report.
+    """
+    from ..findings import CATALOGUE, blocking
+
+    report = outdir / "report.md"
+    order = {code: i for i, code in enumerate(CATALOGUE)}  # the catalogue's: causes first
+    bad = sorted(blocking(findings, strict=strict, allow=allow), key=lambda f: order[f.code])
+    if bad:
+        return (f"next: fix [{bad[0].code}]: {CATALOGUE[bad[0].code].remedy}; "
+                f"{report} says where and why")
+    return (f"next: read {report}; figures: fowt-tune plot {outdir}; "
+            f"in CI: fowt-tune check {outdir / 'DISCON.IN'}")
 
 
 def verdict_line(findings, *, strict, allow) -> str:

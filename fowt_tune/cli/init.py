@@ -61,9 +61,9 @@ def render_case(rosco, output: Path, check=None) -> str:
              "# are used as they are. To re-derive them from the model at every run instead,",
              f"# use `rosco_tuning: {_relative(rosco.path, folder)}` and keep only the fields to "
              "override.",
-             "# Only with `rosco_tuning:` does DISCON.IN get ROSCO's toolbox values for what",
-             "# fowt-tune does not tune (filters, notch, peak shaving, VS gains: the YAML's",
-             "# controller_params); this file alone gets fowt-tune's generic rules.", ""]
+             "# `schedule` on this file writes the same DISCON.IN as `schedule` on the YAML:",
+             "# the `rosco_toolbox:` section at the end keeps what the YAML says about every",
+             "# value fowt-tune does not tune (filters, notch, peak shaving, VS, WE, PA).", ""]
     lines.append(f"name: {_yaml_value(rosco.path.stem)}")
     lines.append(f"cp_surface: {_yaml_value(_relative(data['cp_surface'], folder))}"
                  f"   # {sources['cp_surface']}")
@@ -86,6 +86,7 @@ def render_case(rosco, output: Path, check=None) -> str:
             else:
                 lines.append(f"  {key}: {_yaml_value(spec.default)}   # {unit} fowt-tune "
                              f"default. {spec.doc}")
+    lines += _toolbox_lines(rosco)
     model = rosco.model
     lines += ["", "# ---- how the platform parameters were derived (SI) ----"]
     for name, derived in model.details.items():
@@ -98,6 +99,27 @@ def render_case(rosco, output: Path, check=None) -> str:
         lines += ["", "# ---- not used by fowt-tune ----"]
         lines += [f"# note: {note}" for note in rosco.notes]
     return "\n".join(lines) + "\n"
+
+
+def _toolbox_lines(rosco) -> list:
+    """The ``rosco_toolbox:`` section: the YAML's values ROSCO's toolbox rules read for the
+    DISCON.IN parameters fowt-tune does not tune (those that feed only what fowt-tune tunes,
+    :data:`~fowt_tune.inputs.rosco_yaml.TUNED_KEYS`, are left out)."""
+    from ..inputs.rosco_yaml import TUNED_KEYS, toolbox_keys
+
+    options = rosco.data.get("rosco_options") or {}
+    allowed = set(toolbox_keys()) - set(TUNED_KEYS)
+    kept = {k: v for k, v in options.items() if k in allowed}
+    if not kept:
+        return []
+    lines = ["", "# ROSCO 2.10.6's toolbox derives DISCON.IN's filters, notch, peak shaving, VS, WE",
+             "# and PA values from these (fowt_tune.tuning.rosco_defaults; docs/rosco-yaml.md).",
+             "# fowt-tune tunes PC_GS_*, Fl_* and F_Fl* itself from the sections above.",
+             "rosco_toolbox:"]
+    for key, value in kept.items():
+        lines.append(f"  {key}: {_yaml_value(value)}   # "
+                     f"{rosco.sources.get('rosco_toolbox.' + key, '')}")
+    return lines
 
 
 def _default_lin_files(fst: Path) -> list:

@@ -105,8 +105,7 @@ def schedule(case_file, outdir, template, perf_file, force, plots, report_format
     from ..inputs.case import load_case
     from ..outputs.files import check_writable, tuning_files, write_outputs
     from ..tuning.schedule import tune
-    from ..findings import sort_findings
-    from .gate import check_allow, dumps, verdict_line
+    from .gate import check_allow, dumps, next_step, text_lines, verdict_line
 
     check_allow(allow)
     parquet = fmt == "parquet"
@@ -168,16 +167,17 @@ def schedule(case_file, outdir, template, perf_file, force, plots, report_format
                                 allow=allow, command="schedule",
                                 written=[str(p) for p in written])))
     else:
-        if not quiet:
-            for f in sort_findings(findings):
-                mark = " (allowed)" if f.code in allow else ""
-                click.echo(f"{f.severity}{mark}: {f.message}", err=True)
         if written:
             click.echo(f"wrote {', '.join(str(p) for p in written)}")
         else:
             click.echo("--require-pass: the tuning fails the gate; nothing written", err=True)
+        if not quiet:
+            for line in text_lines(findings, allow, indent="", lines=False):
+                click.echo(line, err=True)
         if bad or not quiet:
             click.echo(verdict_line(findings, strict=strict, allow=allow), err=True)
+        if written and not quiet:
+            click.echo(next_step(findings, outdir, strict=strict, allow=allow), err=True)
     if bad:
         sys.exit(EXIT_CHECK_FAILED)
 

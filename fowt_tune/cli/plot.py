@@ -87,18 +87,27 @@ def plot(outdir, case_file, reference_file, report_format, force, quiet, fmt, **
         frame = read_schedule_csv(schedule_csv)
         discon = read_discon(discon_path) if discon_path.is_file() else None
         case, note = _case_of(outdir, case_file, discon)
-        reference = None
+        reference, section, inputs = None, None, None
         if reference_file is not None:
             if case is None:
                 raise InputError("--reference needs the case (--case) to fly it on")
-            from ..outputs.reference import load_reference
+            from types import SimpleNamespace
 
-            reference = load_reference(case, reference_file)
-        data = figure_data(frame, discon, case, reference=reference)
-        return case, note, compute_responses(data)
+            from ..outputs.reference import load_reference
+            from ..outputs.review import values_section
+            from ..tuning.inputs import analysis_inputs
+
+            inputs = analysis_inputs(case)
+            reference = load_reference(case, reference_file, inputs=inputs)
+            if discon is not None:  # report.md's table of the file, with the reference's
+                section = values_section(SimpleNamespace(columns=frame,
+                                                         points=inputs.points[0]),
+                                         discon, reference)
+        data = figure_data(frame, discon, case, inputs=inputs, reference=reference)
+        return case, note, section, compute_responses(data)
 
     require_matplotlib(docstrings=False)  # a missing extra is reported before any work
-    case, note, data = folder_data()
+    case, note, section, data = folder_data()
     if note is not None:
         click.echo(note, err=True)
     if case is None:
@@ -116,6 +125,10 @@ def plot(outdir, case_file, reference_file, report_format, force, quiet, fmt, **
     if report.exists():
         text = replace_figures_section(report.read_text(encoding="utf-8"),
                                        plots_markdown(written, outdir))
+        if section is not None:
+            from ..outputs.review import replace_values_section
+
+            text = replace_values_section(text, section)
         write_atomic(report, text)
         written.append(report)
         if report_format == "html":

@@ -162,6 +162,9 @@ class WaveBode:
         [rad/s]
     band : (float, float)
         I_damped. [rad/s]
+    stable : numpy.ndarray of bool, shape (nk,)
+        Whether the coupled closed loop of each curve is stable (an unstable loop has no
+        steady response: its curve is only the transfer function's magnitude).
     """
 
     frequency: np.ndarray
@@ -172,6 +175,7 @@ class WaveBode:
     zeta_decoupled: np.ndarray
     nu_plt: float
     band: tuple
+    stable: np.ndarray = None
 
 
 def _loop(plant, gains, settings=None):
@@ -210,11 +214,13 @@ def wave_bode(plant, gains, omega=None, k_betas=None, settings=None) -> WaveBode
     coupled = np.stack([wave_response(plant, gains.replace(k_beta=k), omega, settings)
                         for k in ks])
     decoupled = np.stack([decoupled_wave_response(plant, k, omega) for k in ks])
+    stable = np.array([np.max(np.linalg.eigvals(_loop(plant, gains.replace(k_beta=k),
+                                                      settings).A).real) < 0.0 for k in ks])
     lo, hi = damped_band(nu)
     return WaveBode(frequency=omega, k_beta=ks, coupled=coupled, decoupled=decoupled,
                     static_gain=float(plant.dTaw_dw / plant.K_t),
                     zeta_decoupled=np.asarray(laws.decoupled_platform_damping(plant, ks)),
-                    nu_plt=nu, band=(float(lo), float(hi)))
+                    nu_plt=nu, band=(float(lo), float(hi)), stable=stable)
 
 
 # --------------------------------------------------------------------------- poles, zeros

@@ -112,8 +112,13 @@ SCHEMA = {
                        "loop (scalar, list or {wind_speed, value}).", positive=True),
         "zeta_plt": Spec("schedule", 0.25, "-", "Target platform pitch damping ratio for the "
                          "'zeta', 'coupled' and 'recommended' strategies."),
-        "k_beta_strategy": Spec("choice", "zeta", "", "How k_beta is chosen: " +
-                                ", ".join(STRATEGIES) + ".", choices=STRATEGIES),
+        "k_beta_strategy": Spec("choice", "recommended", "", "How k_beta is chosen: "
+                                "recommended (Fl_Kp and the floating-feedback filter designed "
+                                "for the loop ROSCO runs, docs/recommended.md), coupled (the "
+                                "same without its floors and lowered targets), zeta (the "
+                                "paper's zeta_plt-fixed formula on the rigid-rotor loop, kept "
+                                "to reproduce the paper), rosco (ROSCO's floating gain), none "
+                                "(k_beta = 0), value (control.k_beta).", choices=STRATEGIES),
         "speed_pi": Spec("choice", "paper", "", "Speed PI law for zeta_rot/nu_rot: paper = "
                          "the paper's (and ROSCO toolbox's) law on the rotor alone; filtered "
                          "= the same two roots placed on the rotor loop ROSCO runs, with the "
@@ -221,7 +226,7 @@ SCHEMA = _with_limits(SCHEMA)
 SOURCE_KEYS = ("sensitivities", "cp_surface", "openfast_lin")
 TOP_LEVEL = ("turbine", "platform", "control") + SOURCE_KEYS + (
     "name", "description", "cp_surface_options", "performance_file", "rosco_tuning", "site",
-    "plant_model")
+    "plant_model", "rosco_toolbox")
 
 
 @dataclass(frozen=True)
@@ -302,7 +307,7 @@ class Control:
     zeta_rot: object = 1.0
     nu_rot: object = 0.2
     zeta_plt: object = 0.25
-    k_beta_strategy: str = "zeta"
+    k_beta_strategy: str = "recommended"
     speed_pi: str = "paper"
     k_beta: object = None
     below_rated_k_beta: str = "hold"
@@ -339,10 +344,11 @@ class Case:
     notes : tuple of str
         What a ``rosco_tuning`` file gave that fowt-tune does not use (printed by commands).
     rosco_options : dict or None
-        For a ``rosco_tuning`` case: the ROSCO YAML's controller_params (with turbine_params
-        v_min, v_max, bld_*_freq, TSR_operational and the model's tower_height,
-        gearbox_efficiency) that ROSCO's toolbox rules read
-        (:func:`fowt_tune.tuning.rosco_defaults.toolbox_parameters`); None otherwise.
+        For a ``rosco_tuning`` case or one with a ``rosco_toolbox`` section (which wins key
+        by key): the ROSCO YAML's controller_params (with turbine_params v_min, v_max,
+        bld_*_freq, TSR_operational and the model's tower_height, gearbox_efficiency) that
+        ROSCO's toolbox rules read (:func:`fowt_tune.tuning.rosco_defaults.toolbox_parameters`);
+        None otherwise.
     site : Site
         Wind and sea of the spectral predictions.
     plant_model : Path or None
@@ -514,6 +520,11 @@ def load_case(path, overrides: dict | None = None) -> Case:
     data, notes = _with_rosco_tuning(data, path)
     rosco_options = data.pop("_rosco_options", None) if isinstance(data, dict) else None
     _check_keys(data, TOP_LEVEL, "", path)
+    if data.get("rosco_toolbox") is not None:
+        from .rosco_yaml import parse_toolbox_section
+
+        rosco_options = {**(rosco_options or {}),
+                         **parse_toolbox_section(data["rosco_toolbox"], path)}
     for section in ("turbine", "platform", "control"):
         data.setdefault(section, {} if section == "control" else None)
         if data[section] is None:

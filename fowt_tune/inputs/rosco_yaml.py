@@ -74,7 +74,7 @@ MAPPING = (
          "speed's TSR is inside the Cp table (ROSCO's toolbox holds TSR_operational there)"),
     Rule("controller_params.Fl_Mode", "control.k_beta_strategy",
          "0 -> none (no floating feedback); 1, 2 -> fowt-tune tunes k_beta (its default "
-         "strategy, zeta) unless Kp_float is given"),
+         "strategy, recommended) unless Kp_float is given"),
     Rule("controller_params.Kp_float", "control.k_beta",
          "strategy value, k_beta = -Kp_float (Fl_Mode 2, pitch rate) or -Kp_float·TowerHt "
          "(Fl_Mode 1, nacelle velocity); with U_Fl a {wind_speed, value} schedule"),
@@ -127,6 +127,14 @@ ROSCO_ONLY = ("LoggingLevel", "IPC_ControlMode", "VS_ConstPower", "VS_FBP", "Y_C
 
 #: MAPPING target of the keys passed to ROSCO's toolbox rules (rosco_options).
 TOOLBOX = "(ROSCO toolbox values)"
+
+#: turbine_params keys, and values of the OpenFAST model (ElastoDyn TowerHt [m], GBoxEff
+#: [-]), that ROSCO's toolbox rules read beside controller_params.
+TOOLBOX_EXTRAS = ("v_min", "v_max", "bld_edgewise_freq", "bld_flapwise_freq",
+                  "TSR_operational", "tower_height", "gearbox_efficiency")
+#: controller_params keys that feed only what fowt-tune tunes itself (PC_GS_*, Fl_*, F_Fl*):
+#: a case's ``rosco_toolbox`` section does not need them (``init`` leaves them out).
+TUNED_KEYS = ("omega_pc", "zeta_pc", "U_pc", "ptfm_freq", "Kp_float", "U_Fl", "tune_Fl")
 
 SECTIONS = ("path_params", "turbine_params", "controller_params", "linmodel_tuning")
 
@@ -333,7 +341,7 @@ def read_rosco_tuning(path) -> RoscoCase:
             sources["control.k_beta_strategy"] = (
                 f"{path.name}: controller_params.Fl_Mode = {fl_mode}: k_beta tuned by "
                 "fowt-tune (ROSCO's own floating gain would be strategy 'rosco')")
-    out["rosco_options"] = _toolbox_options(tp, cp, model)
+    out["rosco_options"] = _toolbox_options(tp, cp, model, sources, path.name)
     if cp.get("vs_minspd"):
         options["min_rotor_speed"] = _number(cp["vs_minspd"], "controller_params.vs_minspd",
                                              path, "rad/s")
@@ -386,19 +394,97 @@ def _operating_wind_speeds(options, sources, tp, path):
                                                  "turbine_params.v_min to v_max")
 
 
-def _toolbox_options(tp, cp, model) -> dict:
+def toolbox_keys() -> tuple:
+    """Every key a case's ``rosco_toolbox`` section may hold: ROSCO's controller_params
+    (those of :data:`MAPPING` and :data:`ROSCO_ONLY`) and :data:`TOOLBOX_EXTRAS`.
+
+    Returns
+    -------
+    tuple of str
+    """
+    keys = [rule.key.split(".", 1)[1] for rule in MAPPING
+            if rule.key.startswith("controller_params.")]
+    keys += [k for k in ROSCO_ONLY if k != "open_loop"]
+    return tuple(dict.fromkeys(keys + list(TOOLBOX_EXTRAS)))
+
+
+def _toolbox_value(value, name, path):
+    """A number, a text, or a list / mapping of them (ROSCO's own YAML types)."""
+    import math
+
+    if isinstance(value, bool):
+        return int(value)
+    if isinstance(value, (int, float)):
+        if not math.isfinite(value):
+            raise InputError(f"expected a finite number, got {value!r}", path=path, field=name)
+        return value
+    if isinstance(value, str) and value.isprintable() and len(value) <= 200:
+        return value
+    if isinstance(value, list):
+        return [_toolbox_value(v, f"{name}[{i}]", path) for i, v in enumerate(value)]
+    if isinstance(value, dict):
+        return {str(k): _toolbox_value(v, f"{name}.{k}", path) for k, v in value.items()}
+    raise InputError(f"expected a number, a text or a list of them (as in ROSCO's tuning "
+                     f"YAML), got {str(value)[:80]!r}", path=path, field=name)
+
+
+def parse_toolbox_section(value, path) -> dict:
+    """Validate a case's ``rosco_toolbox`` section: ROSCO's controller_params and the
+    turbine values its toolbox rules read, for every DISCON.IN parameter fowt-tune does not
+    tune (:func:`fowt_tune.tuning.rosco_defaults.toolbox_parameters`).
+
+    Parameters
+    ----------
+    value : object
+        The parsed section (a mapping of ROSCO key -> value, ROSCO's units: SI).
+    path : Path
+        The case file (for error messages).
+
+    Returns
+    -------
+    dict
+        The section's keys and values.
+
+    Raises
+    ------
+    InputError
+        For a section that is not a mapping, an unknown key or a value of another type.
+    """
+    if not isinstance(value, dict):
+        raise InputError("expected a mapping of ROSCO controller_params keys", path=path,
+                         field="rosco_toolbox")
+    allowed = toolbox_keys()
+    out = {}
+    for key, item in value.items():
+        if key not in allowed:
+            raise InputError(f"unknown key '{key}' (ROSCO tuning-YAML controller_params, or "
+                             f"{', '.join(TOOLBOX_EXTRAS)}; docs/rosco-yaml.md)", path=path,
+                             field=f"rosco_toolbox.{key}")
+        if item is not None:
+            out[key] = _toolbox_value(item, f"rosco_toolbox.{key}", path)
+    return out
+
+
+def _toolbox_options(tp, cp, model, sources, name) -> dict:
     """The controller_params and turbine_params that ROSCO's toolbox rules
     (:func:`fowt_tune.tuning.rosco_defaults.toolbox_parameters`) read, plus the model's
-    tower height [m] and gearbox efficiency [-]."""
+    tower height [m] and gearbox efficiency [-]; each one's source goes into ``sources``
+    (``rosco_toolbox.KEY``)."""
     options = {k: v for k, v in cp.items() if k not in ("DISCON", "open_loop")}
+    for key in options:
+        sources[f"rosco_toolbox.{key}"] = f"{name}: controller_params.{key}"
     if isinstance(cp.get("DISCON"), dict) and cp["DISCON"]:
         options["DISCON"] = dict(cp["DISCON"])
+        sources["rosco_toolbox.DISCON"] = (f"{name}: controller_params.DISCON (pass-through, "
+                                           "written after the toolbox's values)")
     for key in ("v_min", "v_max", "bld_edgewise_freq", "bld_flapwise_freq", "TSR_operational"):
         if tp.get(key) is not None:
             options[key] = tp[key]
-    options["tower_height"] = model.details["tower_height"].value
-    if "gearbox_efficiency" in model.details:
-        options["gearbox_efficiency"] = model.details["gearbox_efficiency"].value
+            sources[f"rosco_toolbox.{key}"] = f"{name}: turbine_params.{key}"
+    for key in ("tower_height", "gearbox_efficiency"):
+        if key in model.details:
+            options[key] = model.details[key].value
+            sources[f"rosco_toolbox.{key}"] = model.details[key].source
     return options
 
 

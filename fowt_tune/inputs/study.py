@@ -56,12 +56,17 @@ class Variant:
         Varied dotted fields and their values.
     error : str or None
         Why the variant is invalid (then it is not analysed).
+    label : str
+        What a reader knows the variant by: its varied values (and base case, when the
+        study has several), :func:`variant_label`.
     """
 
     id: str
     base: int
     values: dict
     error: str | None = None
+    #: The varied values as text (:func:`variant_label`), e.g. ``zeta_plt=0.25, nu_rot=0.1``.
+    label: str = ""
 
 
 @dataclass
@@ -73,6 +78,40 @@ class Study:
     vary: dict
     mode: str
     variants: list = field(default_factory=list)
+
+
+def variant_label(values, case_name=None) -> str:
+    """A variant named by its varied values: ``zeta_plt=0.25, k_beta_strategy=zeta``.
+
+    Parameters
+    ----------
+    values : dict
+        Dotted case field -> value. A field is named by its last part unless two varied
+        fields share it (then in full).
+    case_name : str, optional
+        The base case, put first (studies with several base cases).
+
+    Returns
+    -------
+    str
+        ``"base case"`` when nothing is varied and no case name is given.
+    """
+    last = [key.rsplit(".", 1)[-1] for key in values]
+    parts = [f"{short if last.count(short) == 1 else key}={_text(value)}"
+             for key, short, value in zip(values, last, values.values())]
+    if case_name is not None:
+        parts.insert(0, str(case_name))
+    return ", ".join(parts) or "base case"
+
+
+def _text(value) -> str:
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k}: {_text(v)}" for k, v in value.items()) + "}"
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_text(v) for v in value) + "]"
+    return str(value)
 
 
 def load_study(path) -> Study:
@@ -161,8 +200,9 @@ def load_study(path) -> Study:
             text = "{" + ", ".join(f"{json.dumps(k)}: {tokens[k][i]}" for k, i in
                                    sorted(zip(keys, indices))) + "}"
             digest = hashlib.sha1(text.encode()).hexdigest()[:10]
+            label = variant_label(values, case.name if len(cases) > 1 else None)
             variants.append(Variant(f"{safe_name(case.name)}-{digest}", b, values,
-                                    "; ".join(errors) or None))
+                                    "; ".join(errors) or None, label))
     ids = [v.id for v in variants]
     if len(set(ids)) != len(ids):
         raise InputError("two variants have the same values (repeated entries in vary?)",

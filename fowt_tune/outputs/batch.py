@@ -224,6 +224,45 @@ def check_summary_target(outdir, study_path, force: bool) -> None:
                          "overwrite it or choose another folder", path=summary)
 
 
+def is_study_folder(outdir, study_path) -> bool:
+    """Whether ``outdir`` is already the batch folder of this study (its manifest says so).
+
+    Parameters
+    ----------
+    outdir : Path
+    study_path : Path
+
+    Returns
+    -------
+    bool
+    """
+    owner = batch_folder_study(outdir)
+    if not owner:
+        return False
+    with contextlib.suppress(OSError):
+        return owner == str(study_path) or Path(owner).resolve() == Path(study_path).resolve()
+    return owner == str(study_path)
+
+
+def stale_study_files(outdir, written) -> list:
+    """The :data:`STUDY_FILES` in ``outdir`` that this run did not write (a report.html or
+    figure of an earlier run with other options), to be removed.
+
+    Parameters
+    ----------
+    outdir : Path
+    written : iterable of Path
+        The study files this run wrote.
+
+    Returns
+    -------
+    list of Path
+    """
+    written = {Path(p).name for p in written}
+    return [Path(outdir) / n for n in STUDY_FILES
+            if n not in written and (Path(outdir) / n).is_file()]
+
+
 def variant_findings(study, variant, inputs, columns, index, vdir) -> list:
     """The gate of one variant: its DISCON.IN (rendered, not written) checked on its case, as
     ``fowt-tune schedule`` and ``fowt-tune check --case`` do.

@@ -178,6 +178,77 @@ def _zeta_limits(ax, *series):
         ax.set_ylim(lo - pad, hi + pad)
 
 
+def _reference_label(data) -> str:
+    from .reference import SHIPPED_NAME
+
+    path = Path(data.reference.path)
+    return "ROSCO's shipped tuning" if path.name == SHIPPED_NAME else f"reference {path.name}"
+
+
+def loop_name(data) -> str:
+    """The loop a figure of ``data`` draws, for its title: ROSCO's (the DISCON.IN's filters,
+    actuator and torque law) or, without a file or settings, the paper's."""
+    if data.settings is None:
+        return "the paper's loop (no filters)"
+    return "ROSCO's loop with this DISCON.IN" if data.discon is not None else "ROSCO's loop"
+
+
+#: Tukey fence (in interquartile ranges) beyond which a damping value of a compared tuning
+#: is an outlier: clipped at the axis edge and marked with its value. [-]
+OUTLIER_FENCE = 3.0
+
+
+def damping_axis(compared, band=()) -> tuple:
+    """The damping figure's axis: the band where the compared tunings are.
+
+    Parameters
+    ----------
+    compared : sequence of array_like
+        The compared tunings' damping ratios (this DISCON.IN's, the reference's). [-]
+    band : sequence of array_like
+        Values the axis must show besides (the target band). [-]
+
+    Returns
+    -------
+    lo, hi : float
+        Axis limits, padded by 5 %: the compared values within OUTLIER_FENCE
+        interquartile ranges of their quartiles (and within :data:`ZETA_AXIS`), the band
+        and 0. [-]
+    """
+    values = np.concatenate([np.ravel(np.asarray(v, float)) for v in compared] or [[]])
+    values = values[np.isfinite(values)]
+    keep = values
+    if values.size >= 4:
+        q1, q3 = np.percentile(values, [25.0, 75.0])
+        reach = OUTLIER_FENCE * max(q3 - q1, 0.02)
+        keep = values[(values >= q1 - reach) & (values <= q3 + reach)]
+    extra = np.concatenate([np.ravel(np.asarray(v, float)) for v in band] or [[]])
+    keep = np.concatenate([np.clip(keep, *ZETA_AXIS), extra[np.isfinite(extra)], [0.0]])
+    lo, hi = float(keep.min()), float(keep.max())
+    pad = 0.05 * max(hi - lo, 0.1)
+    return lo - pad, hi + pad
+
+
+def _mark_outside(ax, ws, y, limits, color, gid, values=False):
+    """Points of a curve beyond the axis limits: a triangle at the edge (its value written
+    beside it when ``values``)."""
+    from matplotlib.transforms import blended_transform_factory
+
+    edge = blended_transform_factory(ax.transData, ax.transAxes)
+    y = np.asarray(y, float)
+    for side, mask, pos, marker in (("above", y > limits[1], 0.985, "^"),
+                                    ("below", y < limits[0], 0.015, "v")):
+        if not mask.any():
+            continue
+        ax.plot(ws[mask], np.full(mask.sum(), pos), marker, ms=6, color=color, ls="none",
+                transform=edge, clip_on=False, gid=f"outside:{gid}")
+        if values:
+            for w, v in zip(ws[mask], y[mask]):
+                ax.annotate(f"{v:.3g}", (w, pos), xycoords=edge, xytext=(4, -3 if side ==
+                            "above" else 3), textcoords="offset points", fontsize=7,
+                            color=color, va="top" if side == "above" else "bottom")
+
+
 def _begin(fig, size):
     # Figure.clear() clears every Axes (rebuilding its ticks) before deleting it: delete the
     # previous figure's Axes first, then the clear has nothing left to rebuild
@@ -236,7 +307,7 @@ def draw_gain_schedules(fig, data):
                     gid=f"discon:{col}")
         if ref is not None and col in ref:
             ax.plot(ref["wind_speed"], ref[col], "-", color="0.55", lw=1.2,
-                    label="ROSCO's shipped tuning", gid=f"reference:{col}")
+                    label=_reference_label(data), gid=f"reference:{col}")
         ax.axhline(0.0, color="0.6", lw=0.6)
         ax.set_ylabel(label)
         ax.set_xlabel("wind speed [m/s]")
@@ -269,7 +340,7 @@ def draw_damping(fig, data):
     ax = fig.subplots()
     unstable = ~data.flag("stable", rows)
     _shade(ax, ws, unstable, "real loop unstable")
-    series = []
+    series, unstable_points = [], []
     target = data.col("zeta_plt_target", rows) if "zeta_plt_target" in data.columns else None
     if target is not None and np.isfinite(target).any():
         ax.fill_between(ws, target - DAMPING_TOLERANCE, target + DAMPING_TOLERANCE,
@@ -284,17 +355,36 @@ def draw_damping(fig, data):
               dict(color="tab:cyan", ls="-.", lw=1.2)),
              ("zeta_plt_coupled", "real ROSCO loop (this DISCON.IN)",
               dict(color="tab:orange", ls="-", lw=2.2, marker="o", ms=3))]
+    compared, curves = [], []
+    stability = {"zeta_plt_ideal": "stable_ideal", "zeta_plt_coupled": "stable"}
     for col, label, style in lines:
         if col in data.columns:
             y = data.col(col, rows)
             ax.plot(ws, y, label=label, gid=f"schedule:{col}", **style)
-            series.append(y)
+            curves.append((ws, y, style["color"], col, col == "zeta_plt_coupled"))
+            if col == "zeta_plt_coupled":
+                compared.append(y)
+            flag = stability.get(col)
+            if flag in data.columns:
+                bad = ~data.flag(flag, rows)
+                unstable_points.append((ws[bad], y[bad], col))
     if data.reference is not None:
         ref = data.reference.columns
-        ax.plot(ref["wind_speed"], ref["zeta_plt_coupled"], "-", color="0.45", lw=1.5,
-                marker="s", ms=3, label="ROSCO's shipped tuning (real loop)",
-                gid="reference:zeta_plt_coupled")
-        series.append(np.asarray(ref["zeta_plt_coupled"], float))
+        rw, ry = np.asarray(ref["wind_speed"], float), np.asarray(ref["zeta_plt_coupled"], float)
+        ax.plot(rw, ry, "-", color="0.45", lw=1.5, marker="s", ms=3,
+                label=f"{_reference_label(data)} (real loop)", gid="reference:zeta_plt_coupled")
+        compared.append(ry)
+        curves.append((rw, ry, "0.45", "reference", True))
+        if "stable" in ref:
+            bad = ~np.asarray(ref["stable"], bool)
+            unstable_points.append((rw[bad], ry[bad], "reference"))
+    first = True
+    for uw, uy, col in unstable_points:
+        if uw.size:
+            ax.plot(uw, uy, "x", color="tab:red", ms=7, mew=1.6, ls="none", zorder=5,
+                    label="unstable loop at this point (× on its curve)" if first else None,
+                    gid=f"unstable:{col}")
+            first = False
     from matplotlib.transforms import blended_transform_factory
 
     rug = blended_transform_factory(ax.transData, ax.transAxes)
@@ -307,13 +397,23 @@ def draw_damping(fig, data):
                         transform=rug, label=f"{label} (at these wind speeds)",
                         gid=f"nmpz:{col}")
     ax.axhline(0.0, color="0.5", lw=0.8)
-    _zeta_limits(ax, *series)
+    band = [target - DAMPING_TOLERANCE, target + DAMPING_TOLERANCE] if series else []
+    limits = damping_axis(compared or [c[1] for c in curves], band)
+    ax.set_ylim(*limits)
+    outside = False
+    for cw, cy, color, gid, named in curves:
+        _mark_outside(ax, cw, cy, limits, color, gid, values=named)
+        outside = outside or bool(np.any((cy > limits[1]) | (cy < limits[0])))
+    if outside:
+        ax.plot([], [], "^", color="0.3", ls="none",
+                label="beyond the axis (▲ above, ▼ below; compared tunings: value)")
     ax.set_xlabel("wind speed [m/s]")
     ax.set_ylabel("platform damping ratio ζ_plt [-]")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
-    ax.set_title(f"{data.name}: platform damping above rated")
-    fig.subplots_adjust(left=0.08, right=0.68, bottom=0.1, top=0.92)
+    fig.suptitle(f"{data.name}: platform damping above rated, {loop_name(data)} "
+                 "and the paper's", x=0.02, ha="left")
+    fig.subplots_adjust(left=0.08, right=0.68, bottom=0.1, top=0.9)
     return fig
 
 
@@ -384,7 +484,8 @@ def draw_pole_zero(fig, data):
     ax.set_ylabel("Im s [rad/s]")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper left")
-    ax.set_title(f"{data.name}: poles and zeros above rated (|s| ≤ {ZOOM:g} rad/s shown)")
+    ax.set_title(f"{data.name}: poles and zeros above rated, {loop_name(data)} "
+                 f"(|s| ≤ {ZOOM:g} rad/s shown)")
     fig.subplots_adjust(left=0.1, right=0.97, bottom=0.1, top=0.92)
     return fig
 
@@ -467,8 +568,8 @@ def draw_root_locus(fig, data, points=None, loci=None):
                    fontsize=7, bbox_to_anchor=(0.98, 0.955), frameon=False)
         fig.legend(*axes[1][0].get_legend_handles_labels(), loc="upper right", ncol=5,
                    fontsize=7, bbox_to_anchor=(0.98, 0.475), frameon=False)
-    fig.suptitle(f"{data.name}: platform mode against k_beta (other gains and filters "
-                 "as in DISCON.IN)", x=0.02, ha="left")
+    fig.suptitle(f"{data.name}: platform mode against k_beta, {loop_name(data)} (other "
+                 "gains and filters as in the file)", x=0.02, ha="left")
     fig.subplots_adjust(left=0.07, right=0.98, bottom=0.08, top=0.88, wspace=0.3,
                         hspace=0.42)
     return fig
@@ -491,7 +592,8 @@ def draw_bode(fig, data, points=None):
     points = locus_points(data) if points is None else list(points)
     bodes = figure_responses(data, "bode", points)
     labels = [f"v = {data.col('wind_speed')[i]:g} m/s" for i in points]
-    return _draw_bode(fig, bodes, labels, f"{data.name}: platform pitch per wave input")
+    return _draw_bode(fig, bodes, labels, f"{data.name}: platform pitch per wave input, "
+                      f"{loop_name(data)} (solid) and the paper's G_plt (dashed)")
 
 
 def _draw_bode(fig, bodes, labels, title):
@@ -502,8 +604,12 @@ def _draw_bode(fig, bodes, labels, title):
         ax.axvspan(*bode.band, color="gold", alpha=0.3, lw=0, label="I_damped")
         for j, k in enumerate(bode.k_beta):
             color = f"C{j}"
-            ax.loglog(bode.frequency, np.abs(bode.coupled[j]) / bode.static_gain, "-",
-                      color=color, label=f"coupled, k_beta = {k:.3g} s")
+            stable = bode.stable is None or bool(bode.stable[j])
+            ax.loglog(bode.frequency, np.abs(bode.coupled[j]) / bode.static_gain,
+                      "-" if stable else ":", color=color, lw=1.5 if stable else 2.0,
+                      label=f"coupled, k_beta = {k:.3g} s"
+                            + ("" if stable else ": UNSTABLE loop, no steady response"),
+                      gid=f"bode:coupled:{j}:{'stable' if stable else 'unstable'}")
             ax.loglog(bode.frequency, np.abs(bode.decoupled[j]) / bode.static_gain, "--",
                       color=color, label=f"G_plt, ζ = {bode.zeta_decoupled[j]:.3g}")
         ax.axvline(bode.nu_plt, color="0.5", lw=0.8)

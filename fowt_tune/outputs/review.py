@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .reference import SHIPPED_NAME
+
 #: DISCON.IN filter and actuator parameters shown in the report (as written).
 FILTER_NAMES = ("F_LPFType", "F_LPFCornerFreq", "F_LPFDamping", "F_NumNotchFilts",
                 "F_NotchFreqs", "F_NotchBetaNum", "F_NotchBetaDen", "F_GenSpdNotch_N",
@@ -84,15 +86,18 @@ def values_section(result, disc, reference=None) -> list:
         ref_values = written_gains(reference.values, result.points)
     head = ["v [m/s]", "PC_GS_KP [s] (file)", "k_P [s]", "PC_GS_KI [-] (file)", "k_I [-]",
             "Fl_Kp [s] (file)", "k_beta [s]", "ζ_plt real loop", "stable"]
+    shipped = ref is not None and reference.path.name == SHIPPED_NAME
+    who = "ROSCO" if shipped else "reference"
     if ref is not None:
-        head += ["ROSCO PC_GS_KP [s]", "ROSCO PC_GS_KI [-]", "ROSCO Fl_Kp [s]",
-                 "ROSCO ζ_plt real loop", "ROSCO stable"]
-    out = ["## DISCON.IN as written, next to our gains", "",
+        head += [f"{who} PC_GS_KP [s]", f"{who} PC_GS_KI [-]", f"{who} Fl_Kp [s]",
+                 f"{who} ζ_plt real loop", f"{who} stable"]
+    out = [VALUES_HEADING, "",
            "The file's values at each pitch-controlled point as ROSCO interpolates them "
            "(PC_GS_* in blade pitch, Fl_Kp in its wind-speed estimate), beside our k_P, k_I, "
            "k_beta (PC_GS_KP = −k_P, PC_GS_KI = −k_I, Fl_Kp = −k_beta)"
-           + (f", and ROSCO's own tuning of this turbine (`{reference.path.name}`) flown on the "
-              "same plant and loop model" if ref is not None else "") + ".", "",
+           + ((f", and ROSCO's own tuning of this turbine (`{reference.path.name}`)" if shipped
+               else f", and the reference `{reference.path}`") + " flown on the same plant "
+              "and loop model" if ref is not None else "") + ".", "",
            "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for i in above:
         w = float(f["wind_speed"][i])
@@ -108,7 +113,8 @@ def values_section(result, disc, reference=None) -> list:
                       _fmt(None if stable_ref is None else bool(stable_ref))]
         out.append("| " + " | ".join(cells) + " |")
     out += ["", "### Filters and actuator (as written)", "",
-            "| parameter | unit | this DISCON.IN |" + (" ROSCO's file |" if ref is not None
+            "| parameter | unit | this DISCON.IN |" + ((" ROSCO's file |" if shipped else
+                                                       " reference |") if ref is not None
                                                       else ""),
             "|---|---|---|" + ("---|" if ref is not None else "")]
     for name in FILTER_NAMES:
@@ -122,6 +128,41 @@ def values_section(result, disc, reference=None) -> list:
         out.append(row)
     out.append("")
     return out
+
+
+#: Heading of :func:`values_section` in report.md.
+VALUES_HEADING = "## DISCON.IN as written, next to our gains"
+
+
+def replace_values_section(report_text: str, section: list) -> str:
+    """report.md with its :func:`values_section` replaced by ``section`` (``plot
+    --reference``: the table then has the reference's columns).
+
+    Parameters
+    ----------
+    report_text : str
+        A report.md of ``fowt-tune schedule``.
+    section : list of str
+        The new section's lines (:func:`values_section`).
+
+    Returns
+    -------
+    str
+        The section replaces the old one up to the next ``## `` heading; a report without
+        one gets it before its figures section (or at the end).
+    """
+    text = "\n".join(section).rstrip("\n") + "\n\n"
+    start = report_text.find(VALUES_HEADING)
+    if start < 0:
+        from .plots import SECTION_BEGIN
+
+        start = report_text.find(SECTION_BEGIN)
+        start = len(report_text) if start < 0 else start
+        end = start
+    else:
+        end = report_text.find("\n## ", start + len(VALUES_HEADING))
+        end = len(report_text) if end < 0 else end + 1
+    return report_text[:start] + text + report_text[end:]
 
 
 def findings_section(findings) -> list:

@@ -226,8 +226,8 @@ def _verdict(order, states, study, findings, strict, allow, written) -> str:
     if passing:
         row = order[order["id"] == passing[0]].iloc[0]
         rank = list(order["id"]).index(passing[0]) + 1
-        values = ", ".join(f"{k} = {_value(row[k])}" for k in study.vary)
-        text = (f"**`{passing[0]}`** ({values or 'the base case'}) is the best variant that "
+        values = _label(order, passing[0], study)
+        text = (f"**`{passing[0]}`** ({values}) is the best variant that "
                 f"passes the gate (rank {rank}; {len(passing)} of {n} listed variants pass): "
                 f"zeta_plt_coupled_min = {_fixed(row[RANK_COLUMN], 4)} at "
                 f"{_value(row['zeta_plt_coupled_min_wind_speed'])} m/s, "
@@ -237,7 +237,8 @@ def _verdict(order, states, study, findings, strict, allow, written) -> str:
         for vid in list(order["id"])[:rank - 1][:3]:
             codes = sorted({f.code for f in blocking(findings.get(vid, []), strict=strict,
                                                      allow=allow)})
-            above.append(f"`{vid}` ({', '.join(codes) or 'invalid'})")
+            above.append(f"`{vid}` ({_label(order, vid, study)}: "
+                         f"{', '.join(codes) or 'invalid'})")
         if above:
             more = f" and {rank - 1 - len(above)} more" if rank - 1 > len(above) else ""
             text += f" Ranked above it but failing: {', '.join(above)}{more}."
@@ -254,5 +255,13 @@ def _verdict(order, states, study, findings, strict, allow, written) -> str:
     invalid = order[order["status"] != "ok"]
     if len(invalid):
         first = str(invalid.iloc[0]["error"]).replace("|", "\\|")
-        text += f" {len(invalid)} invalid or failed (e.g. `{invalid.iloc[0]['id']}`: {first})."
+        vid = invalid.iloc[0]["id"]
+        text += (f" {len(invalid)} invalid or failed (e.g. `{vid}`, "
+                 f"{_label(order, vid, study)}: {first}).")
     return text
+
+
+def _label(order, vid, study) -> str:
+    """The varied values of variant ``vid`` as text (its row of the table)."""
+    row = order[order["id"] == vid].iloc[0]
+    return ", ".join(f"{k} = {_value(row[k])}" for k in study.vary) or "the base case"

@@ -143,6 +143,22 @@ def _increasing(disc, name, out, *, strict):
                            "there", line, name))
 
 
+def _entries(disc, mask) -> str:
+    """Where PC_GS entries ``mask`` are: the wind speeds of a fowt-tune file's header table
+    (one above-rated row per entry), else their PC_GS_angles in degrees."""
+    from ..tuning.diagnostics import format_speeds
+
+    mask = np.asarray(mask, bool)
+    winds = [float(r["U"]) for r in declared_table(disc) if r.get("above_rated") == "yes"]
+    if len(winds) == len(mask):
+        return format_speeds(np.asarray(winds)[mask], winds)
+    angles = disc.get("PC_GS_angles")
+    if angles is not None and len(angles) == len(mask):
+        return ("PC_GS_angles " + ", ".join(f"{np.degrees(a):.3g}" for a in
+                                            np.asarray(angles, float)[mask]) + " deg")
+    return "entries " + ", ".join(str(int(i) + 1) for i in np.flatnonzero(mask))
+
+
 def _check_gains(disc, out):
     _increasing(disc, "PC_GS_angles", out, strict=False)
     if (disc.get("Fl_Mode") or 0) > 0 and (disc.get("Fl_n") or 1) > 1:
@@ -157,18 +173,16 @@ def _check_gains(disc, out):
                                "acts on PC_RefSpd - GenSpeed, so its gains are negative; "
                                "PC_GS_KP = -k_P)", line_p, "PC_GS_KP"))
         elif np.any(kp > 0):
-            idx = [int(i) + 1 for i in np.where(kp > 0)[0]]
             out.append(_f("k_P_sign_change",
-                               f"PC_GS_KP is positive at schedule entries {idx} (it changes sign "
-                               "along the schedule; ROSCO's own IEA-15 schedule does at high "
-                               "wind)", line_p, "PC_GS_KP"))
+                               f"PC_GS_KP is positive at {_entries(disc, kp > 0)} (it changes "
+                               "sign along the schedule; ROSCO's own IEA-15 schedule does at "
+                               "high wind)", line_p, "PC_GS_KP"))
     if ki:
         ki = np.asarray(ki, float)
         if np.any(ki > 0):
-            idx = [int(i) + 1 for i in np.where(ki > 0)[0]]
             out.append(_f("sign",
-                               f"PC_GS_KI is positive at schedule entries {idx}: the sign looks "
-                               "flipped (PC_GS_KI = -k_I must be negative)",
+                               f"PC_GS_KI is positive at {_entries(disc, ki > 0)}: the sign "
+                               "looks flipped (PC_GS_KI = -k_I must be negative)",
                                disc.parameters["PC_GS_KI"].line, "PC_GS_KI"))
     fl = disc.get("Fl_Kp")
     if fl and (disc.get("Fl_Mode") or 0) > 0:
@@ -411,8 +425,8 @@ def declared_table(disc) -> list:
             names = [w.split("[")[0] for w in head.group(1).split()]
         elif names is not None:
             words = text[1:].split()
-            if len(words) != len(names):
-                break
+            if len(words) < len(names) or words[1] not in ("yes", "no"):
+                break  # (a below-rated row ends with the words "not pitch-controlled")
             rows.append({**dict(zip(names, words)), "line": i + 1})
     return rows
 
@@ -430,7 +444,10 @@ def declared_findings(disc) -> list:
         ``unstable`` (error), ``phi_nmpz`` and ``omega_nmpz`` (warnings) at the above-rated
         rows the table marks so; nothing for a file without the table.
     """
+    from ..tuning.diagnostics import format_speeds
+
     rows = [r for r in declared_table(disc) if r.get("above_rated") == "yes"]
+    grid = [float(r["U"]) for r in rows]
     out = []
     for key, code, text in (("stable", "unstable", "closed loop UNSTABLE"),
                             ("phi_nmpz", "phi_nmpz", "phi-NMPZ"),
@@ -438,7 +455,7 @@ def declared_findings(disc) -> list:
         bad = [r for r in rows if r.get(key) == ("no" if key == "stable" else "yes")]
         if bad:
             speeds = [float(r["U"]) for r in bad]
-            at = ", ".join(r["U"] for r in bad) + " m/s"
+            at = format_speeds(speeds, grid)
             out.append(Finding(code, "", f"{text} at {at}, as the file's header declares "
                                "(check --case CASE recomputes it)", tuple(speeds),
                                bad[0]["line"]))

@@ -23,7 +23,7 @@ import numpy as np
 
 from ..inputs.errors import InputError
 from ..readers.discon import (EXTRA_PARAMETERS, EXTRA_SECTION, LAYOUT, MAX_LINE_LENGTH,
-                              ROSCO_PARAMETERS, parse_discon)
+                              RETIRED_PARAMETERS, ROSCO_PARAMETERS, parse_discon)
 from ..tuning.rosco_parameters import fl_filter_response, result_columns
 from .header import header_schedule
 
@@ -212,10 +212,14 @@ def _header(result, values, *, tool_version, case_path) -> list:
             ("wind_speed", "above_rated", "stable", "phi_nmpz", "omega_nmpz", "k_P", "k_I",
              "k_beta", "k_tau_g")}
     for i in range(n):
+        below = cols["above_rated"][i] is not None and not bool(cols["above_rated"][i])
+        # ROSCO's pitch loop does not run below rated: no closed-loop verdict to declare
+        verdicts = (["-"] * 3 if below else
+                    [_yes(cols[k][i]) for k in ("stable", "phi_nmpz", "omega_nmpz")])
         out.append("!      " + "  ".join([
-            _short(cols["wind_speed"][i]), _yes(cols["above_rated"][i]), _yes(cols["stable"][i]),
-            _yes(cols["phi_nmpz"][i]), _yes(cols["omega_nmpz"][i]), _short(cols["k_P"][i]),
-            _short(cols["k_I"][i]), _short(cols["k_beta"][i]), _short(cols["k_tau_g"][i])]))
+            _short(cols["wind_speed"][i]), _yes(cols["above_rated"][i]), *verdicts,
+            _short(cols["k_P"][i]), _short(cols["k_I"][i]), _short(cols["k_beta"][i]),
+            _short(cols["k_tau_g"][i])] + (["not pitch-controlled"] if below else [])))
     warn = []
     for i in range(n):
         if cols["above_rated"][i] is not None and not bool(cols["above_rated"][i]):
@@ -370,6 +374,8 @@ def render_discon(result, values, *, tool_version, case_path) -> str:
         dashes = 20 if title == EXTRA_SECTION else max(3, 70 - len(title))
         out += ["", f"!------- {title} " + "-" * dashes]
         for name, kind, desc in items:
+            if name in RETIRED_PARAMETERS:
+                continue  # the toolbox still writes them; ROSCO 2.10 does not read them
             if name not in values:
                 raise KeyError(f"internal: no value for ROSCO parameter {name}")
             line = (format_line(name, values[name], kind, desc) if name in EXTRA_PARAMETERS

@@ -14,10 +14,37 @@ from ..findings import Finding
 Diagnostic = Finding
 
 
-def format_speeds(wind_speeds) -> str:
-    """'11, 12, 13 m/s' for a list of wind speeds."""
-    values = [f"{w:g}" for w in np.atleast_1d(wind_speeds)]
-    return ", ".join(values) + " m/s"
+def format_speeds(wind_speeds, grid=None) -> str:
+    """'11, 12, 13 m/s' for a list of wind speeds; with ``grid``, '11–13, 15 m/s'.
+
+    Parameters
+    ----------
+    wind_speeds : array_like
+        The wind speeds to name, increasing. [m/s]
+    grid : array_like, optional
+        Every operating point they are taken from, increasing (e.g. the above-rated ones):
+        a run of three or more consecutive grid points prints as its two ends, so 'a–b'
+        always means every operating point from a to b. [m/s]
+
+    Returns
+    -------
+    str
+    """
+    speeds = [float(w) for w in np.atleast_1d(wind_speeds)]
+    if grid is None or len(speeds) < 3:
+        return ", ".join(f"{w:g}" for w in speeds) + " m/s"
+    position = {float(g): i for i, g in enumerate(np.atleast_1d(grid))}
+    index = [position.get(w) for w in speeds]
+    parts, start = [], 0
+    for end in range(1, len(speeds) + 1):
+        if (end < len(speeds) and index[end] is not None and index[end - 1] is not None
+                and index[end] == index[end - 1] + 1):
+            continue
+        run = speeds[start:end]
+        parts += ([f"{run[0]:g}\u2013{run[-1]:g}"] if len(run) >= 3
+                  else [f"{w:g}" for w in run])
+        start = end
+    return ", ".join(parts) + " m/s"
 
 
 #: Values within this of the extreme are named together by :func:`extreme` (round-off must

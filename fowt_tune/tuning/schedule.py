@@ -615,7 +615,8 @@ def diagnose(columns, case, points, nu_rot):
     def add(code, mask, message):
         mask = np.asarray(mask, bool) & above
         if mask.any():
-            out.append(Diagnostic(code, "", message.format(at=format_speeds(ws[mask])),
+            out.append(Diagnostic(code, "", message.format(at=format_speeds(ws[mask],
+                                                                             ws[above])),
                                   tuple(float(w) for w in ws[mask])))
 
     if not above.any():
@@ -631,7 +632,8 @@ def diagnose(columns, case, points, nu_rot):
         hopeless = mask & above & np.isnan(col["k_beta_stable_min"])
         hint = ""
         if hopeless.any():
-            hint = (f"; at {format_speeds(ws[hopeless])} no k_beta is stable with these PI "
+            hint = (f"; at {format_speeds(ws[hopeless], ws[above])} no k_beta is stable "
+                    "with these PI "
                     "gains and filters")
             fixes = [] if strategy in REAL_LOOP_STRATEGIES else [
                 "k_beta_strategy: recommended designs the floating-feedback filter for "
@@ -774,7 +776,8 @@ def sign_diagnostics(points, above):
     for code, mask, message in checks:
         mask = np.asarray(mask) & above
         if mask.any():
-            out.append(Diagnostic(code, "", message.format(at=format_speeds(ws[mask])),
+            out.append(Diagnostic(code, "", message.format(at=format_speeds(ws[mask],
+                                                                             ws[above])),
                                   tuple(float(w) for w in ws[mask])))
     return out
 

@@ -135,8 +135,9 @@ def test_example_report_has_the_warnings(example_run):
     warnings = [line[len("warning: "):] for line in proc.stderr.splitlines()
                 if line.startswith("warning: ")]
     assert warnings, "the example is expected to produce warnings (see issue 2)"
-    for message in warnings:
-        assert message in report, message
+    for line in warnings:  # "[code] message" on the screen, "`code`: message" in the report
+        code, message = line[1:].split("] ", 1)
+        assert f"`{code}`: {message}" in report, line
     # the physics the issue calls out for nu_rot = 0.2 rad/s: unstable near rated
     assert "UNSTABLE" in report
     assert "wrote" in proc.stdout

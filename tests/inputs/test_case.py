@@ -183,6 +183,49 @@ def test_strategy_value_with_k_beta(tmp_path):
     np.testing.assert_array_equal(frame["k_beta"], 1.25)
 
 
+def test_the_default_strategy_is_recommended(tmp_path):
+    """Without control.k_beta_strategy a case is designed with 'recommended' (the strategy
+    that designs Fl_Kp and its filter for ROSCO's loop), not the paper's formula: its k_beta
+    is not the zeta formula's (method.md §4, computed here by hand)."""
+    from fowt_tune.inputs.case import SCHEMA, Control
+
+    assert SCHEMA["control"]["k_beta_strategy"].default == "recommended"
+    assert Control().k_beta_strategy == "recommended"
+    case = load_case(write_case(tmp_path, mutate(control={"k_beta_strategy": DELETE})))
+    assert case.control.k_beta_strategy == "recommended"
+    f = tune(case).frame
+    J_t, K_t, D_t, h = 5.634e10, 2.751e9, 0.0, 150.0
+    dFa_dV = np.array([float(r[7]) for r in ROWS])
+    dFa_dbeta = np.array([float(r[8]) for r in ROWS])
+    formula = (D_t + h**2 * dFa_dV - 2 * np.sqrt(K_t * J_t) * 0.25) / (h * dFa_dbeta)
+    assert not np.allclose(f["k_beta"], formula, rtol=1e-3)
+    paper = tune(load_case(write_case(tmp_path, mutate(control={"k_beta_strategy": "zeta"}))))
+    np.testing.assert_allclose(paper.frame["k_beta"], formula, rtol=1e-9)
+
+
+def test_rosco_toolbox_section_is_validated(tmp_path):
+    """rosco_toolbox: ROSCO's controller_params keys (and the toolbox's turbine extras) pass
+    into Case.rosco_options; an unknown key or a value of the wrong kind is one error naming
+    the dotted field."""
+    data = mutate()
+    data["rosco_toolbox"] = {"PS_Mode": 3, "ps_percent": 0.8, "F_LPFType": 2,
+                             "bld_edgewise_freq": 4.0324, "filter_params": {"f_we_cornerfreq": 0.2}}
+    case = load_case(write_case(tmp_path, data))
+    assert case.rosco_options == data["rosco_toolbox"]
+    assert load_case(write_case(tmp_path, mutate())).rosco_options is None
+    data["rosco_toolbox"] = {"PS_mode": 3}
+    path = write_case(tmp_path, data)
+    err = raises_input_error(load_case, path)
+    assert_names(err, path, "rosco_toolbox.PS_mode", "unknown key")
+    data["rosco_toolbox"] = {"ps_percent": float("nan")}
+    path = write_case(tmp_path, data)
+    assert_names(raises_input_error(load_case, path), path, "rosco_toolbox.ps_percent",
+                 "finite")
+    data["rosco_toolbox"] = [1, 2]
+    path = write_case(tmp_path, data)
+    assert_names(raises_input_error(load_case, path), path, "rosco_toolbox")
+
+
 def test_override_on_a_section_that_is_not_a_mapping(tmp_path):
     """BUG (case.py, load_case, the overrides loop `data[section] = dict(data[section] or
     {})`): with `control: 5` and a command-line override the loader raises TypeError (a

@@ -231,7 +231,7 @@ def test_schedule_on_rosco_yaml_loads_in_rosco(tmp_path, tuning_yaml):
 
 
 def test_an_unstable_point_no_k_beta_fixes_is_named_with_the_settings_that_do(tuning_yaml):
-    """ROSCO's yaml with the default strategy (zeta, the paper's PI law) is unstable on the
+    """ROSCO's yaml with the paper's strategy (zeta, the paper's PI law) is unstable on the
     loop of its file from 11 m/s to 17-18 m/s for every k_beta: an independent scan of
     k_beta over ±2000 s finds no stable loop there. The finding says so and names the two
     settings; with both, every point but the first above rated is stable."""
@@ -240,14 +240,16 @@ def test_an_unstable_point_no_k_beta_fixes_is_named_with_the_settings_that_do(tu
     from fowt_tune.tuning.rosco_parameters import loop_settings
     from fowt_tune.tuning.schedule import tune
 
-    res = tune(load_case(tuning_yaml))
+    res = tune(load_case(tuning_yaml, {"control.k_beta_strategy": "zeta"}))
     f = res.frame
     unstable = next(d for d in res.diagnostics if d.code == "unstable")
     above = f.above_rated.to_numpy()
     hopeless = np.isnan(f.k_beta_stable_min.to_numpy()) & above
     assert hopeless.sum() >= 7 and (hopeless == (~f.stable.to_numpy() & above)).all()
-    speeds = ", ".join(f"{w:g}" for w in f.wind_speed.to_numpy()[hopeless])
-    assert speeds.startswith("11, 12, 13")
+    hopeless_speeds = f.wind_speed.to_numpy()[hopeless]
+    # every operating point from 11 m/s to the last hopeless one: printed as one range
+    assert hopeless_speeds[0] == 11 and np.all(np.diff(hopeless_speeds) == 1)
+    speeds = f"11\u2013{hopeless_speeds[-1]:g}"
     assert (f"at {speeds} m/s no k_beta is stable with these PI gains and filters "
             "(k_beta_strategy: recommended designs the floating-feedback filter for this "
             "loop; control.speed_pi: filtered places") in unstable.message

@@ -372,3 +372,106 @@ def test_bode_curves_are_normalised_by_the_static_gain(quick_data):
         assert band.get_x() + band.get_width() == pytest.approx(nu * np.sqrt(2), rel=1e-9)
         assert "[rad/s]" in ax.get_xlabel()
     assert "[-]" in fig.axes[0].get_ylabel()
+
+
+def _folder_data(name):
+    """FigureData of a committed schedules/ folder with its case's plant."""
+    from fowt_tune.inputs.case import load_case
+
+    folder = ROOT / "schedules" / name
+    frame = plots.read_schedule_csv(folder / "schedule.csv")
+    return plots.figure_data(frame, read_discon(folder / "DISCON.IN"), load_case(EXAMPLE_CASE))
+
+
+def _titles(fig):
+    return " ".join([fig._suptitle.get_text() if fig._suptitle else ""]
+                    + [ax.get_title() for ax in fig.axes])
+
+
+@pytest.mark.parametrize("key", ["damping", "bode", "pole_zero", "root_locus"])
+def test_each_loop_figure_names_the_loop_it_draws(key, quick_data):
+    fig = _draw(key, quick_data)
+    assert "ROSCO's loop with this DISCON.IN" in _titles(fig)
+    frame = plots.read_schedule_csv(FROZEN / "schedule.csv")
+    paper = plots.figure_data(frame, None, None)  # no file: the paper's loop
+    assert "the paper's loop" in _titles(_draw("damping", paper))
+
+
+def test_damping_marks_each_unstable_point_on_its_loop_s_curve():
+    """A × on the real-loop curve where schedule.csv's `stable` is false, on the paper's
+    loop where `stable_ideal` is, on the reference where its own analysis says so."""
+    data = _folder_data("iea15_zeta_0.25")
+    lines = _lines(_draw("damping", data))
+    frame = pd.read_csv(ROOT / "schedules" / "iea15_zeta_0.25" / "schedule.csv", comment="#")
+    above = frame[frame["above_rated"]]
+    for col, flag in (("zeta_plt_coupled", "stable"), ("zeta_plt_ideal", "stable_ideal")):
+        bad = above[~above[flag]]
+        assert len(bad)  # the paper's formula with ROSCO's PI: unstable near rated
+        mark = lines[f"unstable:{col}"]
+        np.testing.assert_array_equal(mark.get_xdata(), bad["wind_speed"])
+        np.testing.assert_array_equal(mark.get_ydata(), bad[col])
+    ref = data.reference.columns
+    if (~np.asarray(ref["stable"], bool)).any():
+        assert "unstable:reference" in lines
+    else:
+        assert "unstable:reference" not in lines
+    # the quick start is stable everywhere: no mark on its curve
+    assert "unstable:zeta_plt_coupled" not in _lines(_draw("damping", _folder_data(
+        "iea15_quickstart")))
+
+
+def test_damping_axis_covers_the_compared_tunings_and_marks_outliers(quick_data):
+    """The axis spans this file's real-loop damping and the reference's; a value far outside
+    them (an outlier of a compared tuning, or another curve leaving that band) is drawn as a
+    triangle on the axis edge, with its value for the compared tunings."""
+    fig = _draw("damping", quick_data)
+    lo, hi = fig.axes[0].get_ylim()
+    rows = quick_data.above
+    ours = quick_data.col("zeta_plt_coupled", rows)
+    ref = np.asarray(quick_data.reference.columns["zeta_plt_coupled"], float)
+    assert lo <= min(ours.min(), ref.min()) and hi >= max(ours.max(), ref.max())
+    assert hi - lo <= 1.2 * (max(ours.max(), ref.max(), 0.27) - min(ours.min(), ref.min(), 0))
+
+    columns = {k: np.array(v, copy=True) for k, v in quick_data.columns.items()}
+    i, j = rows[3], rows[5]
+    columns["zeta_plt_coupled"][i] = -0.9   # an outlier of this tuning
+    columns["zeta_plt_ideal"][j] = 1.7      # another curve far above the band
+    from dataclasses import replace
+
+    data = replace(quick_data, columns=columns, responses={})
+    fig = _draw("damping", data)
+    lo2, hi2 = fig.axes[0].get_ylim()
+    assert lo2 > -0.9 and hi2 < 1.7 and (lo2, hi2) == pytest.approx((lo, hi), abs=0.05)
+    lines = _lines(fig)
+    w = quick_data.col("wind_speed")
+    low = lines["outside:zeta_plt_coupled"]
+    assert list(low.get_xdata()) == [w[i]] and low.get_marker() == "v"
+    high = lines["outside:zeta_plt_ideal"]
+    assert list(high.get_xdata()) == [w[j]] and high.get_marker() == "^"
+    texts = [t.get_text() for t in fig.axes[0].texts]
+    assert "-0.9" in texts and "1.7" not in texts
+
+
+def test_bode_marks_the_curves_of_unstable_loops():
+    """Each coupled curve's loop is checked: dotted and labelled UNSTABLE where the loop
+    ROSCO runs is unstable. The verdicts agree with the committed schedules' own analysis:
+    the paper's formula (tuned k_beta) is unstable at 11 and 17 m/s and stable at 24, and
+    k_beta = 0 (the reference schedule) likewise."""
+    data = _folder_data("iea15_zeta_0.25")
+    points = plots.locus_points(data)
+    bodes = plots._responses(data, "bode", points)
+    tuned = pd.read_csv(ROOT / "schedules" / "iea15_zeta_0.25" / "schedule.csv", comment="#")
+    zero = pd.read_csv(ROOT / "schedules" / "iea15_reference" / "schedule.csv", comment="#")
+    for i, bode in zip(points, bodes):
+        assert list(bode.stable) == [bool(zero["stable"][i]), bool(tuned["stable"][i])]
+    assert not all(b.stable.all() for b in bodes) and any(b.stable.all() for b in bodes)
+    fig = plots.new_figure()
+    with plots._style():
+        plots.draw_bode(fig, data, points)
+    for ax, bode in zip(fig.axes, bodes):
+        for j, ok in enumerate(bode.stable):
+            state = "stable" if ok else "unstable"
+            line = next(ln for ln in ax.get_lines()
+                        if ln.get_gid() == f"bode:coupled:{j}:{state}")
+            assert (line.get_linestyle() == ":") == (not ok)
+            assert ("UNSTABLE" in line.get_label()) == (not ok)

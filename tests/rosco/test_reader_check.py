@@ -239,3 +239,52 @@ def test_parse_keeps_line_numbers():
     d = parse_discon("! header\n\n2   ! Fl_Mode - x\n1  ! Fl_n\n-3.5 ! Fl_Kp\n")
     assert d.parameters["Fl_Mode"].line == 3 and d["Fl_Kp"] == (-3.5,)
     assert [(e.name, e.line) for e in d.entries] == [("Fl_Mode", 3), ("Fl_n", 4), ("Fl_Kp", 5)]
+
+
+def test_fowt_tune_writes_no_line_that_check_notes(discon):
+    """WE_CP_n and WE_CP (retired: ROSCO 2.10 does not read them) are not written, so a file
+    fowt-tune wrote never draws a note about its own lines; a file that has them (ROSCO's
+    toolbox still writes them) still does."""
+    text = discon.read_text()
+    assert "WE_CP_n" not in text and "! WE_CP " not in text
+    assert "retired" not in codes(check_discon(discon))
+    assert "retired" in codes(check_discon(TEMPLATE), "note")
+
+
+def test_below_rated_rows_of_the_header_are_not_pitch_controlled(discon):
+    """Below-rated rows of the header table carry no closed-loop verdict (ROSCO's pitch loop
+    does not run there): '-' and 'not pitch-controlled'; check still reads the above-rated
+    verdicts from the same table."""
+    from fowt_tune.rosco.check import declared_table
+
+    rows = [ln for ln in discon.read_text().splitlines() if ln.startswith("!      ")]
+    below = [ln for ln in rows if ln.split()[2] == "no"]
+    above = [ln for ln in rows if ln.split()[2] == "yes"]
+    assert below and above  # make_result: above rated from 11 m/s
+    assert all(ln.split()[3:6] == ["-", "-", "-"] and ln.endswith("not pitch-controlled")
+               for ln in below)
+    assert not any("not pitch-controlled" in ln for ln in above)
+    table = declared_table(read_discon(discon))
+    assert len(table) == len(rows)
+    assert [r["U"] for r in table if r["above_rated"] == "yes"] == [ln.split()[1] for ln in above]
+    assert next(r for r in table if r["U"] == "12")["stable"] == "no"  # make_result's 12 m/s
+
+
+def test_k_p_sign_change_names_wind_speeds_or_pitch_angles(discon, tmp_path):
+    """k_P_sign_change names the wind speeds of the positive PC_GS_KP entries (the header's
+    above-rated rows, one per entry) in m/s, not entry numbers; a file without the table
+    (ROSCO's own) gets the entries' PC_GS_angles in degrees."""
+    import numpy as np
+
+    disc = read_discon(discon)
+    above = [float(ln.split()[1]) for ln in discon.read_text().splitlines()
+             if ln.startswith("!      ") and ln.split()[2] == "yes"]
+    kp = np.asarray(disc["PC_GS_KP"])
+    positive = [w for w, k in zip(above, kp) if k > 0]
+    assert positive == [23.0, 24.0]  # make_result's last two points
+    found = next(f for f in check_discon(discon) if f.code == "k_P_sign_change")
+    assert "at 23, 24 m/s" in found.message and "entries" not in found.message
+    theirs = read_discon(TEMPLATE)
+    angles = np.degrees(np.asarray(theirs["PC_GS_angles"]))[np.asarray(theirs["PC_GS_KP"]) > 0]
+    found = next(f for f in check_discon(TEMPLATE) if f.code == "k_P_sign_change")
+    assert ("PC_GS_angles " + ", ".join(f"{a:.3g}" for a in angles) + " deg") in found.message

@@ -231,3 +231,78 @@ def test_written_files_equal_a_single_schedule_run(tmp_path, example_dir):
                     "\n".join(line for line in t.splitlines() if not line.startswith("!"))
                     for t in (written, text))
             assert written == text, (v.values, file.name)
+
+
+def test_variants_are_named_by_their_varied_values(tmp_path, example_dir):
+    """stderr, the JSON and report.md name a variant by its varied values (not only its
+    hash id); a study of several base cases puts the case name first."""
+    import json
+
+    from fowt_tune.inputs.study import variant_label
+
+    assert variant_label({"control.zeta_plt": 0.25, "control.nu_rot": 0.1}) == \
+        "zeta_plt=0.25, nu_rot=0.1"
+    assert variant_label({"turbine.name": "a", "platform.name": "b"}) == \
+        "turbine.name=a, platform.name=b"  # the same last part: named in full
+    assert variant_label({}) == "base case" and variant_label({}, "iea") == "iea"
+    path = write_study(tmp_path, {"control.k_beta_strategy": ["zeta", "recommended"],
+                                  "control.zeta_plt": [0.25]})
+    study = load_study(path)
+    assert [v.label for v in study.variants] == [
+        "k_beta_strategy=zeta, zeta_plt=0.25", "k_beta_strategy=recommended, zeta_plt=0.25"]
+    out = tmp_path / "out"
+    result = CliRunner().invoke(main, ["batch", str(path), "-o", str(out), "-q",
+                                       "--analysis-only"])
+    assert result.exit_code == 1, result.output  # the paper's formula fails the gate
+    failing = study.variants[0]
+    assert (f"  {failing.label} ({failing.id}): fails the gate (damping_below_target, "
+            "unstable)") in result.stderr.splitlines()
+    data = json.loads(CliRunner().invoke(main, ["batch", str(path), "-o", str(out), "-q",
+                                                "--analysis-only", "--format", "json"]).stdout)
+    by_id = {v["id"]: v for v in data["variants"]}
+    for v in study.variants:
+        assert by_id[v.id]["label"] == v.label and by_id[v.id]["values"] == v.values
+    report = (out / "report.md").read_text()
+    assert ("control.k_beta_strategy = recommended, control.zeta_plt = 0.25" in
+            report.split("## Verdict", 1)[1])
+
+
+def test_failing_variants_are_all_listed_or_counted(tmp_path, example_dir, monkeypatch):
+    """Up to LISTED failing variants are named on stderr, then how many more there are."""
+    from fowt_tune.cli import batch as batch_cli
+
+    monkeypatch.setattr(batch_cli, "LISTED", 2)
+    path = write_study(tmp_path, {"control.zeta_plt": [0.1, 0.15, 0.2, 0.25, 0.3],
+                                  "control.k_beta_strategy": ["zeta"]})
+    out = tmp_path / "out"
+    result = CliRunner().invoke(main, ["batch", str(path), "-o", str(out), "-q",
+                                       "--analysis-only"])
+    named = [ln for ln in result.stderr.splitlines() if ln.endswith(")") and
+             "fails the gate" in ln]
+    assert result.exit_code == 1 and len(named) == 2, result.output
+    assert f"  and 3 more failing the gate (all in {out / 'report.md'})" in result.stderr
+
+
+def test_a_rerun_removes_its_own_stale_report_html_and_figure(tmp_path, example_dir):
+    """report.html and study_damping.png of an earlier run of the same study go when the
+    rerun does not write them; in a folder of another study nothing is removed."""
+    path = write_study(tmp_path, {"control.zeta_plt": [0.1, 0.2]})
+    out = tmp_path / "out"
+    first = CliRunner().invoke(main, ["batch", str(path), "-o", str(out), "-q",
+                                      "--analysis-only", "--report-format", "html",
+                                      "--plots"])
+    assert first.exit_code == 0, first.output
+    assert (out / "report.html").is_file() and (out / "study_damping.png").is_file()
+    again = CliRunner().invoke(main, ["batch", str(path), "-o", str(out), "-q",
+                                      "--analysis-only"])
+    assert again.exit_code == 0, again.output
+    assert not (out / "report.html").exists() and not (out / "study_damping.png").exists()
+    assert (out / "report.md").is_file() and (out / "summary.csv").is_file()
+    # a folder that is no batch folder: --force writes into it and leaves its files alone
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "report.html").write_text("<p>mine</p>")
+    forced = CliRunner().invoke(main, ["batch", str(path), "-o", str(other), "-q",
+                                       "--analysis-only", "--force"])
+    assert forced.exit_code == 0, forced.output
+    assert (other / "report.html").read_text() == "<p>mine</p>"

@@ -28,8 +28,9 @@ from fowt_tune.tuning.rosco_defaults import PRINTED_DECIMALS, toolbox_parameters
 #: Parameters where fowt-tune deliberately differs from the toolbox, beyond OWNED_PARAMETERS:
 #: PerfFileName names the copy of the Cp file written beside DISCON.IN (``--perf-file copy``,
 #: README), where the toolbox names its own relative path; the test checks the two files
-#: hold the same table.
-DELIBERATE = ("PerfFileName",)
+#: hold the same table. WE_CP_n and WE_CP are not written (ROSCO 2.10 no longer reads them;
+#: the toolbox still writes them).
+DELIBERATE = ("PerfFileName", "WE_CP_n", "WE_CP")
 
 
 def _yaml() -> Path:
@@ -49,6 +50,10 @@ def toolbox(tmp_path_factory):
     from rosco.toolbox import turbine as ROSCO_turbine
     from rosco.toolbox.inputs.validation import load_rosco_yaml
     from rosco.toolbox.utilities import DISCON_dict, write_DISCON
+    import openfast_io.FAST_reader as fast_reader
+
+    if not fast_reader.ROSCO:  # fowt-tune read a model first, with the toolbox import blocked
+        importlib.reload(fast_reader)
 
     tuning_yaml = _yaml()
     out = tmp_path_factory.mktemp("rosco_toolbox") / "DISCON.IN"
@@ -68,14 +73,50 @@ def toolbox(tmp_path_factory):
     return out, values
 
 
-@pytest.fixture(scope="session")
-def ours(tmp_path_factory):
-    out = tmp_path_factory.mktemp("ours")
+@pytest.fixture(scope="session", params=["yaml", "init"])
+def ours(request, tmp_path_factory):
+    """`schedule X_ROSCO.yaml`, and `init X_ROSCO.yaml` + `schedule case.yaml`."""
+    out = tmp_path_factory.mktemp(f"ours_{request.param}")
+    case = _yaml()
+    if request.param == "init":
+        case = out / "case.yaml"
+        made = CliRunner().invoke(main, ["init", str(_yaml()), "--output", str(case),
+                                         "--no-lin"])
+        assert made.exit_code == 0, made.output
     # ROSCO's yaml PI with our floating feedback fails the gate; the file's values are tested
-    result = CliRunner().invoke(main, ["schedule", str(_yaml()), "-o", str(out / "s"),
+    result = CliRunner().invoke(main, ["schedule", str(case), "-o", str(out / "s"),
                                        "--allow", "unstable", "--allow", "damping_below_target"])
     assert result.exit_code == 0, result.output
     return out / "s"
+
+
+def test_init_and_schedule_write_the_file_schedule_writes_from_the_yaml(tmp_path):
+    """The case `init` writes keeps what the YAML says about every value fowt-tune does not
+    tune (its rosco_toolbox section): the DISCON.IN is the same, line by line, but for the
+    header line naming the case file."""
+    case = tmp_path / "case.yaml"
+    made = CliRunner().invoke(main, ["init", str(_yaml()), "--output", str(case), "--no-lin"])
+    assert made.exit_code == 0, made.output
+    assert "\nrosco_toolbox:\n" in case.read_text()
+    files = {}
+    for name, source in (("yaml", _yaml()), ("init", case)):
+        res = CliRunner().invoke(main, ["schedule", str(source), "-o", str(tmp_path / name),
+                                        "--format", "json"])
+        assert res.exit_code in (0, 1), res.output
+        files[name] = (tmp_path / name / "DISCON.IN").read_text().splitlines()
+    a, b = files["yaml"], files["init"]
+    assert len(a) == len(b) > 200
+    differing = [(x, y) for x, y in zip(a, b) if x != y]
+    assert len(differing) == 1 and differing[0][0].startswith("!    - case file:"), differing
+    # a toolbox option changed in the case moves the file (the section is read)
+    text = case.read_text().replace("  ps_percent: 0.8", "  ps_percent: 0.9")
+    assert text != case.read_text()
+    case.write_text(text)
+    res = CliRunner().invoke(main, ["schedule", str(case), "-o", str(tmp_path / "ps"),
+                                    "--format", "json"])
+    assert res.exit_code in (0, 1), res.output
+    changed = read_discon(tmp_path / "ps" / "DISCON.IN")["PS_BldPitchMin"]
+    assert changed != read_discon(tmp_path / "yaml" / "DISCON.IN")["PS_BldPitchMin"]
 
 
 def _printed_tokens(path, name):
@@ -137,6 +178,16 @@ def test_schedule_discon_differs_from_toolbox_only_in_owned_parameters(toolbox, 
     assert not left, "\n".join(f"{d.name}: ours {d.a} toolbox {d.b}" for d in left)
     # the owned ones do differ (the test can fail the other way)
     assert {"PC_GS_KP", "Fl_Kp"} <= {d.name for d in differences}
+    # the parameters issue 33 names are compared, present in both files
+    named = ("PS_Mode", "PS_BldPitchMin_N", "PS_WindSpeeds", "PS_BldPitchMin", "F_LPFType",
+             "F_LPFCornerFreq", "F_LPFDamping", "F_NumNotchFilts", "F_NotchFreqs",
+             "F_NotchBetaNum", "F_NotchBetaDen", "F_TwrTopNotch_N", "F_TwrTopNotch_Ind",
+             "PA_Mode", "PA_CornerFreq", "PA_Damping", "VS_ControlMode", "VS_MinOMSpd",
+             "VS_Rgn2K", "VS_RtTq", "VS_KP", "VS_KI", "VS_TSRopt", "WE_Mode", "WE_FOPoles_v",
+             "WE_FOPoles", "WE_Jtot", "WE_BladeRadius")
+    mine, toolbox_file = read_discon(ours_path), read_discon(theirs_path)
+    assert all(mine.get(n) is not None and toolbox_file.get(n) is not None for n in named)
+    assert not {d.name for d in left} & set(named)
     perf = {name: read_discon(path)["PerfFileName"] for name, path in
             (("ours", ours_path), ("theirs", theirs_path))}
     a = read_cp_surface(ours_path.parent / perf["ours"])
