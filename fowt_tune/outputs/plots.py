@@ -230,7 +230,7 @@ def damping_axis(compared, band=()) -> tuple:
 
 
 def _mark_outside(ax, ws, y, limits, color, gid, values=False):
-    """Points of a curve beyond the axis limits: a triangle at the edge (its value written
+    """Points of a curve beyond the axis limits: a triangle on the edge (its value written
     beside it when ``values``)."""
     from matplotlib.transforms import blended_transform_factory
 
@@ -241,7 +241,7 @@ def _mark_outside(ax, ws, y, limits, color, gid, values=False):
         if not mask.any():
             continue
         ax.plot(ws[mask], np.full(mask.sum(), pos), marker, ms=6, color=color, ls="none",
-                transform=edge, clip_on=False, gid=f"outside:{gid}")
+                transform=edge, clip_on=False, gid=f"outside:{gid}:{side}")
         if values:
             for w, v in zip(ws[mask], y[mask]):
                 ax.annotate(f"{v:.3g}", (w, pos), xycoords=edge, xytext=(4, -3 if side ==
@@ -400,13 +400,22 @@ def draw_damping(fig, data):
     band = [target - DAMPING_TOLERANCE, target + DAMPING_TOLERANCE] if series else []
     limits = damping_axis(compared or [c[1] for c in curves], band)
     ax.set_ylim(*limits)
-    outside = False
-    for cw, cy, color, gid, named in curves:
-        _mark_outside(ax, cw, cy, limits, color, gid, values=named)
-        outside = outside or bool(np.any((cy > limits[1]) | (cy < limits[0])))
+    outside, lines_by_gid = False, {ln.get_gid(): ln for ln in ax.get_lines()}
+    for cw, cy, color, gid, compared_tuning in curves:
+        beyond = (cy > limits[1]) | (cy < limits[0])
+        if not beyond.any():
+            continue
+        if compared_tuning:  # an outlier of a compared tuning: on the edge, with its value
+            _mark_outside(ax, cw, cy, limits, color, gid, values=True)
+            outside = True
+        else:  # a reference curve leaving the compared band: its legend says so
+            line = lines_by_gid.get(f"schedule:{gid}")
+            if line is not None:
+                line.set_label(f"{line.get_label()}\n({int(beyond.sum())} of {beyond.size} "
+                               "points beyond the axis)")
     if outside:
         ax.plot([], [], "^", color="0.3", ls="none",
-                label="beyond the axis (▲ above, ▼ below; compared tunings: value)")
+                label="outlier beyond the axis (▲ above, ▼ below, value)")
     ax.set_xlabel("wind speed [m/s]")
     ax.set_ylabel("platform damping ratio ζ_plt [-]")
     ax.grid(True, alpha=0.3)

@@ -421,9 +421,9 @@ def test_damping_marks_each_unstable_point_on_its_loop_s_curve():
 
 
 def test_damping_axis_covers_the_compared_tunings_and_marks_outliers(quick_data):
-    """The axis spans this file's real-loop damping and the reference's; a value far outside
-    them (an outlier of a compared tuning, or another curve leaving that band) is drawn as a
-    triangle on the axis edge, with its value for the compared tunings."""
+    """The axis spans this file's real-loop damping and the reference's; an outlier of a
+    compared tuning is clipped and drawn as a triangle on the axis edge with its value; a
+    reference curve (the paper's formula and loop) leaving that band says so in the legend."""
     fig = _draw("damping", quick_data)
     lo, hi = fig.axes[0].get_ylim()
     rows = quick_data.above
@@ -444,12 +444,16 @@ def test_damping_axis_covers_the_compared_tunings_and_marks_outliers(quick_data)
     assert lo2 > -0.9 and hi2 < 1.7 and (lo2, hi2) == pytest.approx((lo, hi), abs=0.05)
     lines = _lines(fig)
     w = quick_data.col("wind_speed")
-    low = lines["outside:zeta_plt_coupled"]
+    low = lines["outside:zeta_plt_coupled:below"]
     assert list(low.get_xdata()) == [w[i]] and low.get_marker() == "v"
-    high = lines["outside:zeta_plt_ideal"]
-    assert list(high.get_xdata()) == [w[j]] and high.get_marker() == "^"
+    assert "outside:zeta_plt_coupled:above" not in lines
+    assert not any(gid.startswith("outside:zeta_plt_ideal") for gid in lines)
+    ideal = lines["schedule:zeta_plt_ideal"]
+    beyond = int(np.sum((ideal.get_ydata() > hi2) | (ideal.get_ydata() < lo2)))
+    assert beyond >= 1 and ideal.get_label().endswith(
+        f"({beyond} of {len(rows)} points beyond the axis)")
     texts = [t.get_text() for t in fig.axes[0].texts]
-    assert "-0.9" in texts and "1.7" not in texts
+    assert texts == ["-0.9"]
 
 
 def test_bode_marks_the_curves_of_unstable_loops():

@@ -258,7 +258,8 @@ def test_variants_are_named_by_their_varied_values(tmp_path, example_dir):
     assert (f"  {failing.label} ({failing.id}): fails the gate (damping_below_target, "
             "unstable)") in result.stderr.splitlines()
     data = json.loads(CliRunner().invoke(main, ["batch", str(path), "-o", str(out), "-q",
-                                                "--analysis-only", "--format", "json"]).stdout)
+                                                "--analysis-only", "--format", "json",
+                                                "--force"]).stdout)
     by_id = {v["id"]: v for v in data["variants"]}
     for v in study.variants:
         assert by_id[v.id]["label"] == v.label and by_id[v.id]["values"] == v.values
@@ -289,12 +290,12 @@ def test_a_rerun_removes_its_own_stale_report_html_and_figure(tmp_path, example_
     path = write_study(tmp_path, {"control.zeta_plt": [0.1, 0.2]})
     out = tmp_path / "out"
     first = CliRunner().invoke(main, ["batch", str(path), "-o", str(out), "-q",
-                                      "--analysis-only", "--report-format", "html",
+                                      "--no-schedules", "--report-format", "html",
                                       "--plots"])
     assert first.exit_code == 0, first.output
     assert (out / "report.html").is_file() and (out / "study_damping.png").is_file()
     again = CliRunner().invoke(main, ["batch", str(path), "-o", str(out), "-q",
-                                      "--analysis-only"])
+                                      "--no-schedules"])
     assert again.exit_code == 0, again.output
     assert not (out / "report.html").exists() and not (out / "study_damping.png").exists()
     assert (out / "report.md").is_file() and (out / "summary.csv").is_file()
