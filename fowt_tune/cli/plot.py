@@ -126,9 +126,10 @@ def plot(outdir, case_file, reference_file, report_format, force, quiet, fmt, **
         text = replace_figures_section(report.read_text(encoding="utf-8"),
                                        plots_markdown(written, outdir))
         if section is not None:
+            from ..outputs.plots import SECTION_BEGIN
             from ..outputs.review import replace_values_section
 
-            text = replace_values_section(text, section)
+            text = replace_values_section(text, section, before=SECTION_BEGIN)
         write_atomic(report, text)
         written.append(report)
         if report_format == "html":

@@ -216,10 +216,7 @@ def check_summary_target(outdir, study_path, force: bool) -> None:
     if owner is None:
         raise InputError("exists already and the folder is not a batch folder (no "
                          "manifest.json); use --force to overwrite it", path=summary)
-    same = owner == str(study_path)
-    with contextlib.suppress(OSError):
-        same = same or Path(owner).resolve() == Path(study_path).resolve()
-    if not same:
+    if not _same_study(owner, study_path):
         raise InputError(f"exists already and belongs to study '{owner}'; use --force to "
                          "overwrite it or choose another folder", path=summary)
 
@@ -237,11 +234,16 @@ def is_study_folder(outdir, study_path) -> bool:
     bool
     """
     owner = batch_folder_study(outdir)
-    if not owner:
-        return False
+    return bool(owner) and _same_study(owner, study_path)
+
+
+def _same_study(owner: str, study_path) -> bool:
+    """Whether the study a manifest records is ``study_path`` (as given, or resolved)."""
+    if owner == str(study_path):
+        return True
     with contextlib.suppress(OSError):
-        return owner == str(study_path) or Path(owner).resolve() == Path(study_path).resolve()
-    return owner == str(study_path)
+        return Path(owner).resolve() == Path(study_path).resolve()
+    return False
 
 
 def stale_study_files(outdir, written) -> list:

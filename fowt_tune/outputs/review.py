@@ -134,7 +134,7 @@ def values_section(result, disc, reference=None) -> list:
 VALUES_HEADING = "## DISCON.IN as written, next to our gains"
 
 
-def replace_values_section(report_text: str, section: list) -> str:
+def replace_values_section(report_text: str, section: list, before: str = "") -> str:
     """report.md with its :func:`values_section` replaced by ``section`` (``plot
     --reference``: the table then has the reference's columns).
 
@@ -144,19 +144,19 @@ def replace_values_section(report_text: str, section: list) -> str:
         A report.md of ``fowt-tune schedule``.
     section : list of str
         The new section's lines (:func:`values_section`).
+    before : str, optional
+        Where a report without the section gets it: before this text (e.g. the figures
+        section's marker), else at the end.
 
     Returns
     -------
     str
-        The section replaces the old one up to the next ``## `` heading; a report without
-        one gets it before its figures section (or at the end).
+        The section replaces the old one up to the next ``## `` heading.
     """
     text = "\n".join(section).rstrip("\n") + "\n\n"
     start = report_text.find(VALUES_HEADING)
     if start < 0:
-        from .plots import SECTION_BEGIN
-
-        start = report_text.find(SECTION_BEGIN)
+        start = report_text.find(before) if before else -1
         start = len(report_text) if start < 0 else start
         end = start
     else:
