@@ -439,3 +439,49 @@ def test_discon_pass_through_is_applied_as_the_toolbox_does(tmp_path, tuning_yam
     assert disc["SU_StartTime"] == 123.0
     assert list(disc["Fl_Kp"]) != [-1.0]  # fowt-tune's own floating feedback
     assert "VS_PwrFiltF" not in (out / "DISCON.IN").read_text()
+
+
+def test_rosco_s_yaml_passes_with_the_defaults_and_says_why_11_m_s_is_low(tuning_yaml):
+    """`schedule X_ROSCO.yaml` with the defaults (strategy recommended): no error; the one
+    point below the default damping floor is 11 m/s, just above rated, and docs/rosco-yaml.md
+    says why. An independent scan of k_beta (3001 values, the file's loop, the same rotor
+    floors) finds the same best damping there: below 0.05 with the YAML's second-order
+    1.008 rad/s speed low-pass, above 0.12 with a first-order 1.58 rad/s one. The filter of
+    the high-wind points (0.1821 rad/s, damping 1; the design before the worst-point rule)
+    leaves no stable k_beta at all at 11 m/s: the failure issue 33 found."""
+    from fowt_tune.core.rosco_loop import build_loop, loop_modes
+    from fowt_tune.tuning.inputs import analysis_inputs
+    from fowt_tune.tuning.rosco_parameters import loop_settings
+    from fowt_tune.tuning.schedule import speed_pi, tune
+
+    res = tune(load_case(tuning_yaml))
+    assert res.case.control.k_beta_strategy == "recommended"
+    assert not [d for d in res.diagnostics if d.severity == "error"]
+    low = [d for d in res.diagnostics if d.code == "damping_below_default_floor"]
+    assert [d.wind_speeds for d in low] == [(11.0,)]
+    f = res.frame
+    i = int(np.flatnonzero(f.above_rated.to_numpy())[0])
+    assert f.wind_speed[i] == 11.0 and f.pitch[i] < np.radians(4)  # 3.5 deg: near rated
+    plant = analysis_inputs(res.case).plant.take(0).take([i])
+    settings = loop_settings(res.discon)
+    ks = np.linspace(-50.0, 250.0, 3001)
+
+    def best(s, floors=True):
+        k_P, k_I = speed_pi(plant, np.array([1.0]), np.array([0.2]), "paper", s)
+        loop = build_loop(plant, np.repeat(k_P, ks.size), np.repeat(k_I, ks.size), ks,
+                          settings=s)
+        modes = loop_modes(loop.A)
+        ok = np.max(np.linalg.eigvals(loop.A).real, axis=-1) < -1e-6
+        if floors:
+            ok &= (modes.zeta_rot >= 0.7) & (modes.nu_rot >= 0.08)
+        return float(np.max(np.where(ok, modes.zeta_plt, -np.inf))), int(ok.sum())
+
+    reach, _ = best(settings)
+    assert settings.F_LPFType == 2 and settings.F_LPFCornerFreq == pytest.approx(4.0324 / 4)
+    assert reach < 0.05
+    # the design aims 0.01 below the best it finds (strategy recommended): the scan agrees
+    assert f.zeta_plt_coupled[i] == pytest.approx(reach - 0.01, abs=2e-3)
+    first_order, _ = best(settings.replace(F_LPFType=1, F_LPFCornerFreq=1.5834))
+    assert first_order > 0.12
+    _, n_stable = best(settings.replace(F_FlCornerFreq=(0.1821, 1.0)), floors=False)
+    assert n_stable == 0

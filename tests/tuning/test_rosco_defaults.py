@@ -73,20 +73,40 @@ def toolbox(tmp_path_factory):
     return out, values
 
 
+def _readme_commands(section):
+    """The fowt-tune commands of the first bash block under a README section heading."""
+    import shlex
+
+    text = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    block = text.split(f"## {section}\n", 1)[1].split("```bash\n", 1)[1].split("```", 1)[0]
+    return [shlex.split(line.split("#")[0]) for line in block.splitlines()
+            if line.startswith("fowt-tune ")]
+
+
 @pytest.fixture(scope="session", params=["yaml", "init"])
 def ours(request, tmp_path_factory):
-    """`schedule X_ROSCO.yaml`, and `init X_ROSCO.yaml` + `schedule case.yaml`."""
+    """The README's "Start from your ROSCO yaml" on ROSCO's shipped UMaineSemi yaml, as a user
+    runs it: `schedule X_ROSCO.yaml` (the first block), and `init` + `schedule case.yaml`
+    (the second); with the defaults, both pass the gate (exit 0)."""
     out = tmp_path_factory.mktemp(f"ours_{request.param}")
+    (one,) = _readme_commands("Start from your ROSCO yaml")
+    yaml_name = _yaml().name
+    assert one[1] == "schedule" and one[2] == yaml_name and one[3] == "-o"
     case = _yaml()
     if request.param == "init":
+        text = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+        later = text.split("## Start from your ROSCO yaml\n", 1)[1].split("## ", 1)[0]
+        init_line = next(ln for ln in later.splitlines() if ln.startswith("fowt-tune init"))
+        words = init_line.split()
+        assert words[2] == yaml_name and words[3] == "--output"
         case = out / "case.yaml"
         made = CliRunner().invoke(main, ["init", str(_yaml()), "--output", str(case),
                                          "--no-lin"])
         assert made.exit_code == 0, made.output
-    # ROSCO's yaml PI with our floating feedback fails the gate; the file's values are tested
-    result = CliRunner().invoke(main, ["schedule", str(case), "-o", str(out / "s"),
-                                       "--allow", "unstable", "--allow", "damping_below_target"])
+    result = CliRunner().invoke(main, ["schedule", str(case), "-o", str(out / "s")]
+                                + one[5:])
     assert result.exit_code == 0, result.output
+    assert result.output.splitlines()[-2].startswith("pass: "), result.output
     return out / "s"
 
 
