@@ -379,8 +379,9 @@ def _folder_data(name):
     from fowt_tune.inputs.case import load_case
 
     folder = ROOT / "schedules" / name
-    frame = plots.read_schedule_csv(folder / "schedule.csv")
-    return plots.figure_data(frame, read_discon(folder / "DISCON.IN"), load_case(EXAMPLE_CASE))
+    frame = figure_data.read_schedule_csv(folder / "schedule.csv")
+    return figure_data.figure_data(frame, read_discon(folder / "DISCON.IN"),
+                                   load_case(EXAMPLE_CASE))
 
 
 def _titles(fig):
@@ -392,8 +393,8 @@ def _titles(fig):
 def test_each_loop_figure_names_the_loop_it_draws(key, quick_data):
     fig = _draw(key, quick_data)
     assert "ROSCO's loop with this DISCON.IN" in _titles(fig)
-    frame = plots.read_schedule_csv(FROZEN / "schedule.csv")
-    paper = plots.figure_data(frame, None, None)  # no file: the paper's loop
+    frame = figure_data.read_schedule_csv(FROZEN / "schedule.csv")
+    paper = figure_data.figure_data(frame, None, None)  # no file: the paper's loop
     assert "the paper's loop" in _titles(_draw("damping", paper))
 
 
@@ -462,15 +463,15 @@ def test_bode_marks_the_curves_of_unstable_loops():
     the paper's formula (tuned k_beta) is unstable at 11 and 17 m/s and stable at 24, and
     k_beta = 0 (the reference schedule) likewise."""
     data = _folder_data("iea15_zeta_0.25")
-    points = plots.locus_points(data)
-    bodes = plots._responses(data, "bode", points)
+    points = figure_data.locus_points(data)
+    bodes = figure_data.figure_responses(data, "bode", points)
     tuned = pd.read_csv(ROOT / "schedules" / "iea15_zeta_0.25" / "schedule.csv", comment="#")
     zero = pd.read_csv(ROOT / "schedules" / "iea15_reference" / "schedule.csv", comment="#")
     for i, bode in zip(points, bodes):
         assert list(bode.stable) == [bool(zero["stable"][i]), bool(tuned["stable"][i])]
     assert not all(b.stable.all() for b in bodes) and any(b.stable.all() for b in bodes)
     fig = plots.new_figure()
-    with plots._style():
+    with plots.figure_style():
         plots.draw_bode(fig, data, points)
     for ax, bode in zip(fig.axes, bodes):
         for j, ok in enumerate(bode.stable):
