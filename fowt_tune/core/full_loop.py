@@ -301,7 +301,8 @@ def track_modes(lam, score, index, *, axis=-1):
     previous eigenvalue when that mode is nearer than every other candidate mode of the
     label by a factor 2 (a clear continuation) and carries at least half the share of the
     label's best mode here; otherwise the participation assignment stands. Two labels never
-    take the same mode.
+    take the same mode; the labels are visited again while one moves (a label whose
+    continuation was held by another label gets it once that one has moved on).
 
     Parameters
     ----------
@@ -325,7 +326,7 @@ def track_modes(lam, score, index, *, axis=-1):
     for k in range(1, lam_.shape[0]):
         prev = np.take_along_axis(lam_[k - 1], index_[k - 1], axis=-1)      # (..., L)
         cur = lam_[k]
-        for j in range(n_labels):
+        for j in [j for _ in range(n_labels) for j in range(n_labels)]:
             dist = np.abs(cur - prev[..., j][..., None])
             dist = np.where(score_[k][..., j] >= 0, dist, np.inf)
             order = np.argsort(dist, axis=-1)

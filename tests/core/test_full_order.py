@@ -223,6 +223,54 @@ def test_labels_follow_their_modes_where_two_cross():
     np.testing.assert_allclose(modes.of("surge")[0], nu_s, rtol=1e-9)
 
 
+def test_a_label_gets_its_continuation_back_when_another_label_moves_off_it():
+    # mode A continues the platform label, but at the second point the participation
+    # assignment hands A to the second label (its share there is the largest) and the
+    # platform label to B; the second label then follows its own branch R and the platform
+    # label must take A back (ROSCO's file on the example's plant at 19 -> 20 m/s did swap,
+    # with the rotor label in the second role)
+    modes_ = {"A": (0.14, 0.3), "R": (0.125, 0.9), "B": (0.29, 0.2)}
+    shares_ = [{"A": (0.5, 0.3), "R": (0.05, 0.6), "B": (0.2, 0.1)},
+               {"A": (0.31, 0.33), "R": (0.05, 0.32), "B": (0.29, 0.1)}]
+    n = len(shares_)
+    A = np.zeros((n, 6, 6))
+    shares = np.zeros((n, 6, len(GROUPS)))
+    for k in range(n):
+        for j, name in enumerate(modes_):
+            nu, z = modes_[name]
+            nu *= 1.0 + 0.01 * k
+            sig, om = -z * nu, nu * math.sqrt(1 - z * z)
+            A[k, 2 * j:2 * j + 2, 2 * j:2 * j + 2] = [[sig, om], [-om, sig]]
+            p_, r_ = shares_[k][name]
+            shares[k, 2 * j:2 * j + 2, GROUPS.index("platform_pitch")] = p_
+            shares[k, 2 * j:2 * j + 2, GROUPS.index("surge")] = r_
+            shares[k, 2 * j:2 * j + 2, GROUPS.index("other")] = 1.0 - p_ - r_
+    plant = FullPlant(wind_speed=np.arange(n, dtype=float) + 19, A=A, B=np.zeros((n, 6, 7)),
+                      C=np.zeros((n, 2, 6)), D=np.zeros((n, 2, 7)),
+                      outputs=("gen_speed", "nacelle_pitch_rate"), shares=shares)
+    loop = close_loop(plant, controller(LoopSettings.ideal(), 0.0, 0.0, 0.0))
+    modes = loop_modes(loop, labels=("platform_pitch", "surge"))
+    np.testing.assert_allclose(modes.of("platform_pitch")[0], [0.14, 0.1414], rtol=1e-9)
+    np.testing.assert_allclose(modes.of("surge")[0], [0.125, 0.12625], rtol=1e-9)
+
+
+def test_example_platform_label_is_continuous_above_rated():
+    from pathlib import Path
+
+    from fowt_tune.inputs.plant_model import read_plant_model
+    from fowt_tune.readers.discon import read_discon
+    from fowt_tune.tuning.predict import _controllers
+
+    example = Path(__file__).resolve().parents[2] / "examples" / "iea15_volturnus"
+    plant = read_plant_model(example / "plant_model.npz")
+    plant = plant.take(np.flatnonzero(plant.wind_speed >= 11.0))
+    [(_, ctrl)] = _controllers(plant, [read_discon(
+        example / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN")])
+    nu, _ = loop_modes(close_loop(plant, ctrl)).of("platform_pitch")
+    step = np.abs(np.diff(nu[0])) / nu[0, :-1]
+    assert step.max() < 0.12          # 0.143..0.161..0.120 rad/s; the swap jumped 0.135->0.289
+
+
 def test_stack_pads_with_inert_states():
     a = (np.array([[-1.0]]), np.ones((1, 7)), np.ones((2, 1)), np.zeros((2, 7)),
          np.eye(1, len(GROUPS)))
