@@ -480,3 +480,54 @@ def test_bode_marks_the_curves_of_unstable_loops():
                         if ln.get_gid() == f"bode:coupled:{j}:{state}")
             assert (line.get_linestyle() == ":") == (not ok)
             assert ("UNSTABLE" in line.get_label()) == (not ok)
+
+
+def test_plot_reference_puts_the_reference_s_table_into_report_md(tmp_path, monkeypatch):
+    """`plot DIR --case CASE --reference FILE` replaces report.md's "DISCON.IN as written"
+    table by one with the reference's columns: its PC_GS_KP / PC_GS_KI interpolated in blade
+    pitch at each point (np.interp on the file's own PC_GS_angles), its Fl_Kp, and its
+    real-loop damping and stability, which are those of the reference's own committed tuning
+    of the same case (schedules/iea15_zeta_0.25/schedule.csv). The figures are not what this
+    test is about: drawing them is skipped."""
+    from fowt_tune.cli.main import main
+    from fowt_tune.outputs import review
+
+    out = tmp_path / "quick"
+    out.mkdir()
+    for name in ("schedule.csv", "DISCON.IN", "report.md"):
+        shutil.copyfile(ROOT / "schedules" / "iea15_quickstart" / name, out / name)
+    before = (out / "report.md").read_text()
+    assert "| ROSCO PC_GS_KP [s] |" in before  # the quick start's report: ROSCO's file beside
+    monkeypatch.setattr(figure_data, "compute_responses", lambda data: data)
+    monkeypatch.setattr(plots, "write_plots", lambda data, outdir, force=False: [])
+    ref_folder = ROOT / "schedules" / "iea15_zeta_0.25"
+    r = CliRunner().invoke(main, ["plot", str(out), "--case", str(EXAMPLE_CASE),
+                                  "--reference", str(ref_folder / "DISCON.IN"), "--force"])
+    assert r.exit_code == 0, r.output
+    text = (out / "report.md").read_text()
+    assert text.count(review.VALUES_HEADING) == 1
+    section = text.split(review.VALUES_HEADING, 1)[1].split("\n## ", 1)[0]
+    rows = [ln for ln in section.splitlines() if ln.startswith("| ")]
+    head = [c.strip() for c in rows[0].strip("|").split("|")]
+    assert head[-5:] == ["reference PC_GS_KP [s]", "reference PC_GS_KI [-]",
+                         "reference Fl_Kp [s]", "reference ζ_plt real loop", "reference stable"]
+    table = {float(r.split("|")[1]): [c.strip() for c in r.strip("|").split("|")]
+             for r in rows[1:] if r.split("|")[1].strip().replace(".", "").isdigit()}
+    frame = pd.read_csv(out / "schedule.csv", comment="#")
+    theirs = pd.read_csv(ref_folder / "schedule.csv", comment="#")
+    ref = read_discon(ref_folder / "DISCON.IN")
+    above = frame[frame["above_rated"]]
+    assert sorted(table) == list(above["wind_speed"])
+    for _, row in above.iterrows():
+        cells = table[float(row["wind_speed"])]
+        kp = np.interp(row["pitch"], ref["PC_GS_angles"], ref["PC_GS_KP"])
+        ki = np.interp(row["pitch"], ref["PC_GS_angles"], ref["PC_GS_KI"])
+        assert float(cells[-5]) == pytest.approx(kp, rel=5e-4)
+        assert float(cells[-4]) == pytest.approx(ki, rel=5e-4)
+        mine = theirs[theirs["wind_speed"] == row["wind_speed"]].iloc[0]
+        fl = np.interp(row["wind_speed"], ref["Fl_U"], ref["Fl_Kp"]) if np.size(
+            ref["Fl_Kp"]) > 1 else float(np.ravel(ref["Fl_Kp"])[0])
+        assert float(cells[-3]) == pytest.approx(fl, rel=5e-4)
+        assert float(cells[-2]) == pytest.approx(mine["zeta_plt_coupled"], rel=5e-4, abs=1e-4)
+        assert cells[-1] == ("yes" if mine["stable"] else "no")
+    assert "| ROSCO PC_GS_KP [s] |" not in text and "reference `" in section
