@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import importlib.util
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -460,6 +461,16 @@ def test_rosco_s_yaml_passes_with_the_defaults_and_says_why_11_m_s_is_low(tuning
     low = [d for d in res.diagnostics if d.code == "damping_below_default_floor"]
     assert [d.wind_speeds for d in low] == [(11.0,)]
     f = res.frame
+    # the README's sentence on this yaml: the target band, and the low point's damping
+    readme = (ROOT / "README.md").read_text()
+    said = re.search(r"ζ_plt 0\.25 at (\d+)–(\d+) m/s, the best reachable\s+elsewhere, and a "
+                     r"warning at (\d+) m/s, just above rated \(ζ_plt (0\.\d+)\)", readme)
+    assert said, "README: the UMaineSemi sentence moved"
+    lo, hi, at, value = (float(x) for x in said.groups())
+    above = f[f.above_rated.to_numpy()]
+    hit = np.isclose(above.zeta_plt_coupled, 0.25, atol=1e-3)
+    assert list(above.wind_speed[hit]) == list(np.arange(lo, hi + 1))
+    assert round(float(above.zeta_plt_coupled[above.wind_speed == at].iloc[0]), 3) == value
     i = int(np.flatnonzero(f.above_rated.to_numpy())[0])
     assert f.wind_speed[i] == 11.0 and f.pitch[i] < np.radians(4)  # 3.5 deg: near rated
     plant = analysis_inputs(res.case).plant.take(0).take([i])

@@ -87,7 +87,8 @@ def _readme_commands(section):
 def ours(request, tmp_path_factory):
     """The README's "Start from your ROSCO yaml" on ROSCO's shipped UMaineSemi yaml, as a user
     runs it: `schedule X_ROSCO.yaml` (the first block), and `init` + `schedule case.yaml`
-    (the second); with the defaults, both pass the gate (exit 0)."""
+    (the second); with the defaults, both pass the gate (exit 0) on a first screen of at most
+    15 lines."""
     out = tmp_path_factory.mktemp(f"ours_{request.param}")
     (one,) = _readme_commands("Start from your ROSCO yaml")
     yaml_name = _yaml().name
@@ -106,7 +107,10 @@ def ours(request, tmp_path_factory):
     result = CliRunner().invoke(main, ["schedule", str(case), "-o", str(out / "s")]
                                 + one[5:])
     assert result.exit_code == 0, result.output
-    assert result.output.splitlines()[-2].startswith("pass: "), result.output
+    lines = result.output.splitlines()
+    # the first screen: at most 15 lines, the verdict then the next step
+    assert len(lines) <= 15 and lines[-2].startswith("pass: "), result.output
+    assert lines[-1].startswith("next: read "), result.output
     return out / "s"
 
 
