@@ -57,10 +57,15 @@ HOSTILE = [
 ]
 
 
+LISTING = yaml.safe_load((ROOT / "schedules" / "schedules.yaml").read_text())["schedules"]
+#: The committed entries rendered into a template DISCON.IN (``template:``).
+TEMPLATES = {f"committed-{name}": (ROOT / "schedules" / entry["template"]).resolve()
+             for name, entry in LISTING.items() if "template" in entry}
+
+
 def committed():
-    listing = yaml.safe_load((ROOT / "schedules" / "schedules.yaml").read_text())["schedules"]
     return [(name, (ROOT / "schedules" / entry["case"]).resolve(), entry.get("set", {}))
-            for name, entry in listing.items()]
+            for name, entry in LISTING.items()]
 
 
 def case_file(folder, base, values):
@@ -90,8 +95,9 @@ def run(*args):
     return CliRunner().invoke(main, [str(a) for a in args])
 
 
-def schedule_json(base, values, outdir):
+def schedule_json(base, values, outdir, template=None):
     flags = [x for k, v in values.items() for x in (FLAGS[k], v)]
+    flags += ["--template", template] if template is not None else []
     res = run("schedule", base, "-o", outdir, "--format", "json", *flags)
     assert res.exit_code in (0, 1), res.output
     data = json.loads(res.stdout)
@@ -170,7 +176,8 @@ CASES = ([(f"committed-{n}", b, v) for n, b, v in committed()]
 
 @pytest.fixture(scope="module")
 def verdicts(tmp_path_factory):
-    """{name: (schedule, check --case on the file schedule wrote, batch, files folder)}."""
+    """{name: (schedule, check --case on the file schedule wrote, batch, files folder,
+    and as_committed: the schedule and folder rendered as regenerate renders the entry)}."""
     tmp = tmp_path_factory.mktemp("verdicts")
     out = {}
     for name, base, values in CASES:
@@ -179,6 +186,10 @@ def verdicts(tmp_path_factory):
         case = case_file(folder / "case", base, values)
         out[name] = {"schedule": sched, "check": check_json(folder / "out" / "DISCON.IN", case),
                      "case": case, "folder": folder / "out", "base": base, "values": values}
+        out[name]["as_committed"] = out[name]
+        if name in TEMPLATES:  # schedule --template, as the committed file was written
+            rendered = schedule_json(base, values, folder / "templated", TEMPLATES[name])
+            out[name]["as_committed"] = {"schedule": rendered, "folder": folder / "templated"}
     groups = {}
     for name, base, values in CASES:
         groups.setdefault((base, tuple(sorted(values))), {}).setdefault(
@@ -222,7 +233,7 @@ def test_hostile_variants_cover_the_errors(verdicts):
 def test_committed_file_checks_like_a_fresh_schedule(verdicts, name):
     folder = ROOT / "schedules" / name.removeprefix("committed-")
     assert verdict(check_json(folder / "DISCON.IN", verdicts[name]["case"])) == \
-        verdict(verdicts[name]["schedule"])
+        verdict(verdicts[name]["as_committed"]["schedule"])
 
 
 def test_unstable_tuning_fails_plain_check(verdicts):
@@ -270,7 +281,9 @@ def _assert_lines_point_at_their_subject(findings, text):
             continue
         row = lines[line - 1]
         if name:
-            assert f"! {name} " in row + " " and not row.startswith("!"), (code, line, row)
+            # the parameter's line: its name first after the '!' (then a space or a tab)
+            named = row.split("!", 1)[1].split()[:1] if "!" in row else []
+            assert named == [name] and not row.startswith("!"), (code, line, row)
         elif speeds:
             assert row.startswith("!") and float(row[1:].split()[0]) == speeds[0], (code, row)
 
@@ -290,6 +303,12 @@ def test_one_line_per_finding_in_schedule_check_and_check_case(verdicts, name):
     assert {k: plain[k] for k in shared} == {k: sched[k] for k in shared}, name
     _assert_lines_point_at_their_subject(sched, discon.read_text())
     if name.startswith("committed-"):
+        # the committed file against a fresh one written as regenerate writes it
         folder = ROOT / "schedules" / name.removeprefix("committed-")
-        assert _lines(check_json(folder / "DISCON.IN")) == plain, name
-        assert _lines(check_json(folder / "DISCON.IN", v["case"])) == sched, name
+        fresh = v["as_committed"]
+        fresh_sched = _lines(fresh["schedule"])
+        assert _lines(check_json(folder / "DISCON.IN")) == \
+            _lines(check_json(fresh["folder"] / "DISCON.IN")), name
+        assert _lines(check_json(folder / "DISCON.IN", v["case"])) == fresh_sched, name
+        _assert_lines_point_at_their_subject(fresh_sched,
+                                             (fresh["folder"] / "DISCON.IN").read_text())

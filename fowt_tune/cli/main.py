@@ -66,7 +66,9 @@ def main():
 @zeta_plt_floor_option
 @click.option("--template", type=click.Path(dir_okay=False, path_type=Path),
               help="Existing DISCON.IN: replace only the blocks fowt-tune owns, keep every "
-                   "other line byte-identical.")
+                   "other line byte-identical; fowt-tune's header comments (strategy, target, "
+                   "operating points) are added after the template's, so that check --case "
+                   "reads what the file was designed for.")
 @click.option("--perf-file", "perf_file", type=click.Choice(["copy", "keep", "absolute"]),
               default="copy", show_default=True,
               help="How DISCON.IN names ROSCO's Cp/Ct/Cq file (resolved from DISCON.IN's "

@@ -201,7 +201,9 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
     dict of Path -> str
     """
     from .._version import __version__
-    from ..rosco.writer import PERF_FILE_MODES, patch_template, perf_file_name, render_discon
+    from ..readers.discon import parse_discon
+    from ..rosco.writer import (PERF_FILE_MODES, patch_template, perf_file_name, render_discon,
+                                template_header)
     from ..tuning.rosco_parameters import owned_parameters, rosco_parameters
     from .report import render_report
     from .tables import render_schedule_csv
@@ -230,8 +232,20 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
                 raise ours_error
             source, name = _template_perf_file(text, Path(template), result.case, path,
                                                perf_file)
-            files[path] = patch_template(text, ours, force=force_template,
-                                         perf_name=None if perf_file == "keep" else name)
+            perf_name = None if perf_file == "keep" else name
+
+            def patched():
+                # the header declares what the file was designed for (check --case reads it)
+                plain = patch_template(text, ours, force=force_template, perf_name=perf_name)
+                kept = parse_discon(plain, path)
+                values = {k: kept[k] for k in ("F_FlCornerFreq", "F_FlHighPassFreq",
+                                               "PerfFileName")}
+                return patch_template(text, ours, force=force_template, perf_name=perf_name,
+                                      header=template_header(result, values,
+                                                             tool_version=__version__,
+                                                             case_path=case_shown))
+
+            files[path] = patched()
             copy = _perf_copy(source, outdir, name, perf_file)
             files.update(copy)
             staged.update({target: source for target in copy})
@@ -255,7 +269,6 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
     gated = None
     if gate and outdir / "DISCON.IN" in files:
         # one verdict: the findings of the file as check --case finds them (report.md too)
-        from ..readers.discon import parse_discon
         from ..rosco.verify import gate as file_gate
 
         path = outdir / "DISCON.IN"
@@ -263,20 +276,19 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
         _, found = file_gate(gated, result.case, path=path, staged=staged, as_frame=False,
                              inputs=result.inputs, index=result.index)
         result.diagnostics = found + [d for d in result.diagnostics if d.code == "no_discon"]
-        if template is None and report:
+        if report:
             # the header lists the gate's findings, as report.md does (comments only: the
             # verdict stands); batch (no report) keeps its one render per variant
             first = files[path]
-            files[path] = render_discon(result, values, tool_version=__version__,
-                                        case_path=case_shown)
+            files[path] = (patched() if template is not None else
+                           render_discon(result, values, tool_version=__version__,
+                                         case_path=case_shown))
             result.diagnostics = _moved_lines(result.diagnostics, first, files[path])
     if schedule:
         files[outdir / "schedule.csv"] = render_schedule_csv(result)
     if report:
         disc = ref = None
         if outdir / "DISCON.IN" in files:
-            from ..readers.discon import parse_discon
-
             # the gate's parse holds the same values (the re-render changes comments only)
             disc = gated if gated is not None else parse_discon(files[outdir / "DISCON.IN"],
                                                                 outdir / "DISCON.IN")

@@ -397,12 +397,57 @@ def _replace_value(text: str, name: str, value) -> str:
     return f"{vals}{' ' * pad}{comment}{cr}"
 
 
-def patch_template(template_text: str, ours: dict, *, force=False, perf_name=None) -> str:
+#: First line of the block :func:`patch_template` adds to a template's header.
+TEMPLATE_MARK = "!    - fowt-tune "
+
+
+def template_header(result, values, *, tool_version, case_path) -> list:
+    """fowt-tune's header for a patched template: what the file declares (strategy, target,
+    operating points, findings), as in a complete file, under one line that says what
+    fowt-tune replaced.
+
+    Parameters
+    ----------
+    result : fowt_tune.tuning.schedule.TuningResult
+    values : dict
+        ``F_FlCornerFreq``, ``F_FlHighPassFreq`` and ``PerfFileName`` of the patched file.
+    tool_version : str
+    case_path : str or Path
+
+    Returns
+    -------
+    list of str
+        Comment lines, the first starting with :data:`TEMPLATE_MARK`.
+    """
+    lines = _header(result, values, tool_version=tool_version, case_path=case_path)
+    mark = (f"{TEMPLATE_MARK}{tool_version} wrote its PC_GS_*, Fl_*, F_FlCornerFreq, "
+            "F_FlHighPassFreq and FT_TauG_* values into this file (schedule --template); "
+            "every other parameter line is the template's")
+    return [mark] + lines[2:]
+
+
+def _insert_header(lines: list, header) -> list:
+    """``lines`` with ``header`` at the end of the leading comment block (where check reads a
+    file's declarations), replacing a block an earlier patch put there."""
+    end = 0
+    while end < len(lines) and lines[end].lstrip().startswith("!") \
+            and not lines[end].startswith("!---"):
+        end += 1
+    start = next((i for i in range(end) if lines[i].startswith(TEMPLATE_MARK)), end)
+    eol = "\r" if lines and lines[0].endswith("\r") else ""
+    return lines[:start] + [h + eol for h in header] + lines[end:]
+
+
+def patch_template(template_text: str, ours: dict, *, force=False, perf_name=None,
+                   header=None) -> str:
     """Put our values into an existing DISCON.IN, leaving every other line byte-identical.
 
     Each owned parameter's value is replaced on the line ROSCO reads it from (the last
     match; its comment part is kept). Extra parameters (FT_*) missing from the template are
-    appended in a marked section at the end.
+    appended in a marked section at the end. With ``header``, fowt-tune's comment lines
+    (:func:`template_header`) end the template's leading comment block, so that ``check``
+    reads the strategy, target and operating points the file was designed for; a block a
+    previous patch left there is replaced.
 
     Parameters
     ----------
@@ -414,6 +459,8 @@ def patch_template(template_text: str, ours: dict, *, force=False, perf_name=Non
         Accept a template whose header names another ROSCO version than 2.10, or none.
     perf_name : str, optional
         A new PerfFileName (see :func:`perf_file_name`); default: the template's, unchanged.
+    header : list of str, optional
+        Comment lines to add (:func:`template_header`); default none.
 
     Returns
     -------
@@ -457,6 +504,8 @@ def patch_template(template_text: str, ours: dict, *, force=False, perf_name=Non
                 lines[line - 1] = _replace_value(lines[line - 1], name, value)
         else:
             raise InputError(f"{name} is not a ROSCO 2.10 or fowt-tune parameter")
+    if header is not None:
+        lines = _insert_header(lines, header)
     text = "\n".join(lines)
     if appended:
         eol = "\r\n" if "\r\n" in template_text else "\n"

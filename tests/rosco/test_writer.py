@@ -16,8 +16,8 @@ from hypothesis import strategies as st
 from fowt_tune.rosco.check import check_discon
 from fowt_tune.core.convention import to_rosco
 from fowt_tune.readers.discon import ROSCO_PARAMETERS, parse_discon, read_discon
-from fowt_tune.rosco.writer import (FORMAT_RTOL, format_number, patch_template, perf_file_name,
-                                     render_discon)
+from fowt_tune.rosco.writer import (FORMAT_RTOL, TEMPLATE_MARK, format_number, patch_template,
+                                     perf_file_name, render_discon, template_header)
 from fowt_tune.tuning.rosco_parameters import (OWNED_PARAMETERS, choose_fl_filters, filter_report,
                                                fl_filter_response, owned_parameters,
                                                rosco_parameters, rosco_turbine_defaults)
@@ -302,6 +302,70 @@ def test_patching_twice_changes_nothing_more():
     ours = owned_parameters(make_result())
     once = patch_template(TEMPLATE.read_text(), ours)
     assert patch_template(once, ours) == once
+
+
+def test_template_header_declares_the_design_and_nothing_else_moves():
+    """A patched template carries fowt-tune's header at the end of its leading comment block:
+    the same lines as a complete file's header (strategy, declared target, operating
+    points) under one marker line; without those lines the file is the plain patch byte for
+    byte, and a second patch replaces the block instead of adding one."""
+    from fowt_tune.rosco.verify import declared_target
+
+    r = make_result(zeta_plt=0.3)
+    ours = owned_parameters(r)
+    text = TEMPLATE.read_text()
+    values = {"F_FlCornerFreq": ours["F_FlCornerFreq"],
+              "F_FlHighPassFreq": ours["F_FlHighPassFreq"], "PerfFileName": "Cp.txt"}
+    header = template_header(r, values, tool_version="9.9", case_path="case.yaml")
+    patched = patch_template(text, ours, header=header)
+    plain = patch_template(text, ours).split("\n")
+    lines = patched.split("\n")
+    at = lines.index(header[0])
+    assert header[0].startswith(TEMPLATE_MARK) and "ROSCO version" not in header[0]
+    assert lines[at:at + len(header)] == header
+    assert lines[:at] + lines[at + len(header):] == plain
+    # inside the template's leading comments, after its own (its ROSCO version still read)
+    assert all(ln.startswith("!") for ln in lines[:at]) and not plain[at].startswith("!")
+    disc = parse_discon(patched)
+    assert disc.rosco_version == parse_discon(text).rosco_version
+    assert declared_target(disc) == pytest.approx(0.3)
+    again = patch_template(patched, ours, header=header)
+    assert again == patched
+    crlf = patch_template(text.replace("\n", "\r\n"), ours, header=header)
+    assert crlf.count("\n") == crlf.count("\r\n")
+
+
+def test_template_schedule_is_gated_against_its_target(tmp_path):
+    """`schedule --template` with a target the loop cannot reach: the file declares it, so
+    schedule and `check --case` on the written file both find damping_below_target, exactly
+    where schedule.csv's coupled damping lies more than the tolerance below the target."""
+    import json
+
+    from click.testing import CliRunner
+
+    from fowt_tune.cli.main import main
+    from fowt_tune.findings import DAMPING_TOLERANCE
+
+    from tests.conftest import EXAMPLE_CASE
+
+    out = tmp_path / "out"
+    res = CliRunner().invoke(main, ["schedule", str(EXAMPLE_CASE), "-o", str(out), "--template",
+                                    str(TEMPLATE), "--strategy", "zeta", "--zeta-plt", "0.6",
+                                    "--format", "json"])
+    assert res.exit_code == 1, res.output
+    frame = pd.read_csv(out / "schedule.csv", comment="#")
+    above = frame[frame.above_rated.astype(bool)]
+    low = above.wind_speed[above.zeta_plt_coupled < 0.6 - DAMPING_TOLERANCE].tolist()
+    assert low
+    def verdict(stdout):
+        return {f["code"]: (f["severity"], f["wind_speeds"], f["line"])
+                for f in json.loads(stdout)["findings"]}
+
+    found = verdict(res.stdout)
+    assert found["damping_below_target"][:2] == ("error", low)
+    check = CliRunner().invoke(main, ["check", str(out / "DISCON.IN"), "--case",
+                                      str(EXAMPLE_CASE), "--format", "json"])
+    assert check.exit_code == 1 and verdict(check.stdout) == found
 
 
 def test_header_is_ascii_and_keeps_diagnostics(tmp_path):
