@@ -237,7 +237,90 @@ def band_rows(tuning="rosco", wind_speed=18.0):
     return rows
 
 
-def proof_table():
+#: The wind bands compared with a flight's own wind (:func:`wind_rows`). [Hz]
+WIND_BANDS = ((0.0, 0.02), (0.02, 0.05), (0.05, 0.12), (0.12, 0.3), (0.3, 0.7), (0.0, 10.0))
+
+
+def _band_std(x, dt, lo, hi):
+    """Standard deviation of a record in a frequency band (periodogram, Parseval)."""
+    import numpy as np
+
+    x = np.asarray(x, float) - np.mean(x)
+    p = np.abs(np.fft.rfft(x)) ** 2 / len(x) ** 2
+    p[1:] *= 2.0
+    f = np.fft.rfftfreq(len(x), dt)
+    inside = (f >= lo) & (f < hi)
+    return math.sqrt(p[inside].sum())
+
+
+def wind_rows(flight, checkout):
+    """The wind a turbulent OpenFAST flight saw against the wind the predictions assume.
+
+    Hub-point wind (``Wind1VelX``) against the IEC Kaimal point spectrum, and the
+    rotor-averaged relative wind (``RtVAvgxh``, which also holds the hub's motion) against
+    the rotationally sampled rotor-effective spectrum of :mod:`fowt_tune.tuning.predict`, in
+    :data:`WIND_BANDS`, over the campaign's 100–700 s.
+
+    Parameters
+    ----------
+    flight : Path
+        The flight's run folder (``.../flights/turb_rosco_V14_s1_T700``).
+    checkout : Path
+        The checkout that flew it (the recorded source is relative to it).
+
+    Returns
+    -------
+    list of dict
+    """
+    import pickle
+    import re
+
+    import numpy as np
+
+    from fowt_tune.core import spectra
+    from fowt_tune.inputs.case import load_case
+    from fowt_tune.provenance import file_sha256
+    from fowt_tune.readers.openfast_output import read_outb
+    from fowt_tune.tuning import predict as P
+
+    flight = Path(flight).resolve()
+    m = re.match(r"turb_(\w+?)_V([\d.]+)_s(\d+)_T", flight.name)
+    tuning, v = m.group(1), float(m.group(2))
+    outb = next(flight.rglob("*.outb"))
+    record = flight.parent.parent / "results" / f"{flight.name}.pkl"
+    with open(record, "rb") as fh:
+        flown = pickle.load(fh)
+    data = read_outb(outb)
+    t = np.asarray(data["Time"], float)
+    keep = t >= 100.0
+    dt = float(t[1] - t[0])
+    case = load_case(EXAMPLE / "case.yaml")
+    env = P.environment(case, np.array([v]))
+    plant = P.case_plant(case)
+    rotor = np.asarray(plant.op["rotor_speed"])[list(plant.wind_speed).index(v)]
+    w = P.frequency_grid()
+    f = w / (2 * math.pi)
+    rotor_psd = env.wind_psd(w, np.array([rotor]))[0]
+    point_psd = spectra.kaimal_spectrum(f, v, env.sigma[0], env.hub_height) / (2 * math.pi)
+    rows = []
+    for channel, metric, psd in (("Wind1VelX", "hub_wind", point_psd),
+                                 ("RtVAvgxh", "rotor_wind", rotor_psd)):
+        for lo, hi in WIND_BANDS:
+            inside = (f >= lo) & (f < hi)
+            rows.append({"kind": "wind", "tuning": tuning, "wind_speed": v,
+                         "metric": f"{metric}_std_{lo:g}_{hi:g}Hz", "seeds": 1,
+                         "openfast": _band_std(np.asarray(data[channel])[keep], dt, lo, hi),
+                         "openfast_scatter": math.nan,
+                         "full_order": math.sqrt(np.trapezoid(psd[inside], w[inside])),
+                         "full_order_eigenvalue": math.nan, "two_dof": math.nan,
+                         "release_deg": math.nan,
+                         "source": str(outb.relative_to(Path(checkout).resolve())),
+                         "source_sha256": file_sha256(outb),
+                         "flight_commit": flown.get("commit", "")})
+    return rows
+
+
+def proof_table(flights=(), checkout=None):
     """Every row with its provenance.
 
     Returns
@@ -253,6 +336,10 @@ def proof_table():
         source, sha = sources[{"decay": "decays", "turbulent": "turbulence"}.get(r["kind"],
                                                                                  "bands")]
         r["source"], r["source_sha256"] = source, sha
+    for flight in flights:
+        for r in wind_rows(flight, checkout):
+            r.update(prov.get(r["tuning"], {}))
+            rows.append(r)
     return pd.DataFrame(rows)
 
 
@@ -322,6 +409,20 @@ def markdown(table):
                 r = by.loc[f"{prefix}_std_{lo:g}_{hi:g}Hz"]
                 cells += [f"{r.openfast:.3g}", f"{r.full_order:.3g}"]
             lines.append(f"| {lo:g}–{hi:g} | " + " | ".join(cells) + " |")
+    wind = table[table.kind == "wind"]
+    for (tuning, v), g in wind.groupby(["tuning", "wind_speed"]):
+        by = g.set_index("metric")
+        lines += ["", f"**The wind of a flight against the predictions' wind** ({tuning}, "
+                  f"{v:g} m/s, seed 1, 100–700 s; `{g.source.iloc[0]}` flown at "
+                  f"{str(g.flight_commit.iloc[0])[:7]}; standard deviation per band [m/s]):",
+                  "", "| band [Hz] | hub wind OpenFAST | IEC Kaimal (point) | rotor-averaged "
+                  "relative wind OpenFAST | rotor-effective wind predicted |",
+                  "|---|---|---|---|---|"]
+        for lo, hi in WIND_BANDS:
+            a = by.loc[f"hub_wind_std_{lo:g}_{hi:g}Hz"]
+            b = by.loc[f"rotor_wind_std_{lo:g}_{hi:g}Hz"]
+            lines.append(f"| {lo:g}–{hi:g} | {a.openfast:.3f} | {a.full_order:.3f} | "
+                         f"{b.openfast:.3f} | {b.full_order:.3f} |")
     lines += ["", END]
     return "\n".join(lines)
 
@@ -348,11 +449,20 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--readme", action="store_true",
                         help="rewrite the generated section of the campaign README")
+    parser.add_argument("--flight", action="append", default=[], type=Path,
+                        help="a turbulent flight's run folder whose wind to compare "
+                             "(repeatable; default: keep the csv's wind rows)")
+    parser.add_argument("--checkout", type=Path, default=ROOT,
+                        help="the checkout that flew the --flight folders")
     args = parser.parse_args(argv)
-    table = proof_table()
+    import pandas as pd
+
+    table = proof_table(args.flight, args.checkout)
+    if not args.flight and OUT.exists():
+        old = pd.read_csv(OUT)
+        table = pd.concat([table, old[old.kind == "wind"]], ignore_index=True)
     OUT.parent.mkdir(parents=True, exist_ok=True)
     table.to_csv(OUT, index=False, float_format="%.6g")
-    import pandas as pd
 
     section = markdown(pd.read_csv(OUT))
     print(section)

@@ -26,8 +26,10 @@ def test_readme_section_is_the_csv(table):
 
 
 def test_csv_names_its_sources_and_files(table):
-    for source, sha in set(zip(table.source, table.source_sha256)):
+    checked = table[table.kind != "wind"]          # a flight's run folder is not committed
+    for source, sha in set(zip(checked.source, checked.source_sha256)):
         assert file_sha256(proof.ROOT / source) == sha, f"{source} changed: regenerate"
+    assert not table.source.str.startswith("/").any()
     for tuning, sha in set(zip(table.tuning, table.discon_sha256)):
         assert file_sha256(proof.FILES[tuning]) == sha
     assert table.commit.str.len().ge(40).all()
