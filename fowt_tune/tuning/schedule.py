@@ -667,10 +667,14 @@ def diagnose(columns, case, points, nu_rot):
                             ws[rows])
         where = ("control.zeta_plt_floor or --zeta-plt-floor" if floor_set else
                  "the default; set control.zeta_plt_floor to make it an error")
+        # the next step: a design for the worst point, unless the case has it already
+        hint = ("no floating feedback reaches more with this speed PI and filter: "
+                "control.speed_pi: filtered or a slower PI (nu_rot) raise it"
+                if case.control.k_beta_strategy == "recommended" else
+                "k_beta_strategy: recommended designs the floating feedback for the worst "
+                "point; or slow the PI, nu_rot")
         message = (f"coupled platform damping below the floor {floor:g} ({where}) at {{at}}: "
-                   f"lowest {value:.3g} at {at}, whatever the strategy and target "
-                   "(k_beta_strategy: recommended designs the floating feedback for the worst "
-                   "point; or slow the PI, nu_rot)")
+                   f"lowest {value:.3g} at {at}, whatever the strategy and target ({hint})")
         if floor_set:
             add("damping_below_floor", low, message)
         else:

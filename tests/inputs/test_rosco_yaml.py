@@ -477,8 +477,8 @@ def test_rosco_s_yaml_passes_with_the_defaults_and_says_why_11_m_s_is_low(tuning
     settings = loop_settings(res.discon)
     ks = np.linspace(-50.0, 250.0, 3001)
 
-    def best(s, floors=True):
-        k_P, k_I = speed_pi(plant, np.array([1.0]), np.array([0.2]), "paper", s)
+    def best(s, floors=True, pi="paper", nu_rot=0.2):
+        k_P, k_I = speed_pi(plant, np.array([1.0]), np.array([nu_rot]), pi, s)
         loop = build_loop(plant, np.repeat(k_P, ks.size), np.repeat(k_I, ks.size), ks,
                           settings=s)
         modes = loop_modes(loop.A)
@@ -496,3 +496,9 @@ def test_rosco_s_yaml_passes_with_the_defaults_and_says_why_11_m_s_is_low(tuning
     assert first_order > 0.12
     _, n_stable = best(settings.replace(F_FlCornerFreq=(0.1821, 1.0)), floors=False)
     assert n_stable == 0
+    # the finding's next step, for a case already on `recommended`: the speed PI placed on
+    # the filtered loop, or a slower PI, lets a k_beta of the same loop reach the floor
+    (message,) = [d.message for d in low]
+    assert "control.speed_pi: filtered or a slower PI (nu_rot)" in message
+    assert "k_beta_strategy: recommended designs" not in message
+    assert best(settings, pi="filtered")[0] > 0.05 and best(settings, nu_rot=0.15)[0] > 0.05
