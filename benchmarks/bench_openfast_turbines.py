@@ -9,6 +9,7 @@ Slow (hours of one core); CI does not run it. Run on demand::
         python benchmarks/bench_openfast_turbines.py oc3 [--rundir DIR] [--workers 1]
     python benchmarks/bench_openfast_turbines.py iea22 ...
     python benchmarks/bench_openfast_turbines.py oc3 --collect     # tables from what flew
+    python benchmarks/bench_openfast_turbines.py iea22 --linearize 14,18   # .lin files
 
 It writes ``examples/<turbine>/openfast/{results.csv, summary.csv, tables.md, *.png}``
 (``tables.md`` is what the README there quotes; tests/test_turbine_campaigns.py checks it
@@ -196,6 +197,87 @@ def moored_surge(moordyn, depth, thrust, *, pitch=0.0) -> float:
         return float(brentq(force, 0.0, 200.0, xtol=1e-3))
 
 
+def moordyn_tables(path) -> dict:
+    """The LINE TYPES, POINTS and LINES tables of a MoorDyn v2 input file.
+
+    Parameters
+    ----------
+    path : Path
+
+    Returns
+    -------
+    dict
+        Section name (``LINE TYPES``, ``POINTS``, ``LINES``) -> list of dict (column name ->
+        text), the units row skipped.
+    """
+    tables, name, head, skip = {}, None, None, 0
+    for text in Path(path).read_text().splitlines():
+        if text.lstrip().startswith("---"):
+            title = text.strip("- \t").upper()
+            name = next((k for k in ("LINE TYPES", "POINTS", "LINES") if title == k
+                         or title.startswith(k + " ")), None)
+            head, skip = None, 0
+            continue
+        if name is None or not text.strip():
+            continue
+        if head is None:
+            head, skip = text.split(), 1
+            tables[name] = []
+        elif skip:
+            skip = 0          # the units row
+        else:
+            tables[name].append(dict(zip(head, text.split())))
+    return tables
+
+
+def map_from_moordyn(moordyn, depth) -> str:
+    """A MAP++ input file with the lines of a MoorDyn v2 file, quasi-static (what OpenFAST's
+    linearization of a floater needs: MoorDyn's line states make it take hours).
+
+    Each line keeps its type (diameter, mass per length in air, axial stiffness), anchor,
+    fairlead and unstretched length; MAP++ neglects the lines' drag and inertia and adds
+    seabed friction (CB 1, as ROSCO's IEA-15 MAP file).
+
+    Parameters
+    ----------
+    moordyn : Path
+    depth : float
+        Water depth. [m]
+
+    Returns
+    -------
+    str
+    """
+    t = moordyn_tables(moordyn)
+    kinds = {"fixed": "fix", "anchor": "fix", "vessel": "Vessel", "coupled": "Vessel",
+             "body1": "Vessel"}
+    out = ["---------------------- LINE DICTIONARY ---------------------------------------",
+           "LineType     Diam     MassDenInAir    EA        CB   CIntDamp  Ca   Cdn  Cdt",
+           "(-)          (m)      (kg/m)         (N)       (-)   (Pa-s)   (-)  (-)  (-)"]
+    for r in t["LINE TYPES"]:
+        out.append(f"{r['Name']}  {float(r['Diam']):.6g}  {float(r['MassDen']):.8g}  "
+                   f"{float(r['EA']):.8g}  1.0  0  0  0  0")
+    out += ["---------------------- NODE PROPERTIES ---------------------------------------",
+            "Node Type       X        Y        Z      M     B     FX    FY    FZ",
+            "(-)  (-)       (m)      (m)      (m)    (kg)  (m^3)  (N)   (N)   (N)"]
+    for r in t["POINTS"]:
+        kind = kinds.get(r["Attachment"].lower())
+        if kind is None:
+            raise ValueError(f"{moordyn}: point {r['ID']} is {r['Attachment']}: only anchors "
+                             "and fairleads (fixed, vessel) convert to MAP++")
+        z = "depth" if kind == "fix" and abs(float(r["Z"]) + depth) < 1e-6 else r["Z"]
+        out.append(f"{r['ID']}  {kind}  {r['X']}  {r['Y']}  {z}  0  0  0  0  0")
+    out += ["---------------------- LINE PROPERTIES ---------------------------------------",
+            "Line   LineType  UnstrLen    NodeAnch  NodeFair  Flags",
+            "(-)      (-)       (m)         (-)       (-)       (-)"]
+    for r in t["LINES"]:
+        out.append(f"{r['Line']}  {r['LineType']}  {r['UnstrLen']}  {r['AttachA']}  "
+                   f"{r['AttachB']}")
+    out += ["---------------------- SOLVER OPTIONS-----------------------------------------",
+            "Option", "(-)", "help", "outer_tol 1e-5", ""]
+    return "\n".join(out)
+
+
 # ----------------------------------------------------------------------------- flights
 
 def flight_task(task):
@@ -329,6 +411,65 @@ def run(turbine_key, rundir, *, workers=1, collect=False, scheduler=None, progre
     return campaign._rows(rows, out)
 
 
+# ----------------------------------------------------------------------------- linearizations
+
+def linearize(turbine_key, wind_speeds, rundir, *, aero="quasi-steady", settle=20.0,
+              progress=print):
+    """OpenFAST linearizations of the flown model with the engine of ``fowt-tune linearize``
+    (:func:`fowt_tune.simulate.linearize.linearize_task`): MAP++'s quasi-static lines in
+    place of MoorDyn (:func:`map_from_moordyn`), no trim (``trim="initial"``): started at
+    the reference tuning's steady point (:func:`steady_state`) and linearized over one rotor
+    revolution after ``settle`` seconds.
+
+    Parameters
+    ----------
+    turbine_key : str
+    wind_speeds : iterable of float
+        [m/s]
+    rundir : Path
+        Run folders ``rundir/linearize/<aero>/V<speed>`` (one done before is kept).
+    aero : str
+        Aerodynamic setting (:data:`fowt_tune.simulate.linearize.AERO_SETTINGS`).
+    settle : float
+        [s]
+    progress : callable
+
+    Returns
+    -------
+    list of dict
+        Per wind speed: ``wind_speed``, ``files`` (the ``.lin`` paths), ``cpu_time`` (OpenFAST's
+        user + system CPU time [s], 0 for a folder done before).
+    """
+    import resource
+
+    from fowt_tune.simulate.linearize import LinearizationSetup, linearize_task
+
+    t = TURBINES[turbine_key]
+    base = Path(rundir).resolve() / "linearize" / aero
+    base.mkdir(parents=True, exist_ok=True)
+    mapfile = base / "MAP.dat"
+    mapfile.write_text(map_from_moordyn(*mooring_of(t.model)))
+    setup = LinearizationSetup(model=str(t.model), aero=aero, mooring=str(mapfile),
+                               trim="initial", settle=settle)
+    out = []
+    for v in wind_speeds:
+        folder = base / f"V{v:g}"
+        done = sorted(folder.glob(f"*/{t.model.stem}.*.lin"))
+        if len(done) >= setup.azimuths:
+            progress(f"{turbine_key} linearization at {v:g} m/s: done before")
+            out.append(dict(wind_speed=v, files=[str(f) for f in done], cpu_time=0.0))
+            continue
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        files = linearize_task((setup, float(v), str(folder),
+                                steady_state(t, t.tunings[t.reference], v)))
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+        progress(f"{turbine_key} linearization at {v:g} m/s: {len(files)} .lin files, "
+                 f"{cpu:.0f} s of CPU")
+        out.append(dict(wind_speed=v, files=files, cpu_time=cpu))
+    return out
+
+
 # ----------------------------------------------------------------------------- tables
 
 def summarize(results, reference):
@@ -460,9 +601,14 @@ def main(argv=None):
     parser.add_argument("--tunings", help="comma-separated labels (default: all)")
     parser.add_argument("--collect", action="store_true",
                         help="write the outputs from the finished flights only")
+    parser.add_argument("--linearize", metavar="SPEEDS",
+                        help="comma-separated wind speeds [m/s]: linearize instead of flying")
     args = parser.parse_args(argv)
     t = TURBINES[args.turbine]
     rundir = args.rundir or (t.out / "runs")
+    if args.linearize:
+        linearize(args.turbine, [float(x) for x in args.linearize.split(",")], rundir)
+        return
     tunings = args.tunings.split(",") if args.tunings else None
     rows, traces = run(args.turbine, rundir, workers=args.workers, collect=args.collect,
                        scheduler=args.scheduler, tunings=tunings)

@@ -116,6 +116,41 @@ class LinearizationSetup:
     settle: float = 10.0
 
 
+def check_radiation_model(hydro) -> None:
+    """Check that a HydroDyn file's potential flow has the state-space radiation model that
+    its linearization (``RdtnMod 2``) reads: ``<PotFile>.ss`` (SS_Fitting's output), which
+    not every model ships (the IEA-22 semi's does not).
+
+    Parameters
+    ----------
+    hydro : Path
+        The HydroDyn input file (``PotFile`` is relative to its folder).
+
+    Raises
+    ------
+    InputError
+        ``PotMod 1`` and no ``.ss`` file beside the WAMIT files.
+    """
+    lines = Path(hydro).read_text().splitlines()
+
+    def value(name):
+        for text in lines:
+            words = text.split()
+            if len(words) > 1 and words[1] == name:
+                return words[0].strip('"')
+        return None
+
+    root = value("PotFile")
+    if value("PotMod") != "1" or root is None:
+        return
+    ss = Path(hydro).parent / (root + ".ss")
+    if not ss.is_file():
+        raise InputError(f"HydroDyn's state-space radiation model {root}.ss is not there: "
+                         "OpenFAST's linearization needs it (RdtnMod 2; the convolution "
+                         "cannot be linearized); fit one from the WAMIT .1 file with "
+                         "OpenFAST's SS_Fitting", path=hydro, field="PotFile")
+
+
 def set_values(path, values):
     """Replace the value of ``value  NAME  - description`` lines of an OpenFAST input file.
 
@@ -222,7 +257,7 @@ def prepare_linearization(setup: LinearizationSetup, wind_speed, folder, *, init
     fst.update(Linearize=True, CalcSteady=setup.trim == "steady", TrimCase=3,
                TrimTol=float(setup.trim_tol), TrimGain=TRIM_GAIN, Twr_Kdmp=0.0, Bld_Kdmp=0.0,
                NLinTimes=int(setup.azimuths), LinInputs=1, LinOutputs=1, LinOutJac=False,
-               LinOutMod=False, TMax=float(setup.tmax), OutFileFmt=2, WrVTK=0)
+               LinOutMod=False, TMax=float(setup.tmax), TStart=0.0, OutFileFmt=2, WrVTK=0)
     if setup.trim == "initial":
         omega = (initial.rotor_speed if initial is not None
                  else float(vt["ElastoDyn"]["RotSpeed"]) * math.pi / 30.0)
@@ -284,6 +319,7 @@ def prepare_linearization(setup: LinearizationSetup, wind_speed, folder, *, init
         hydro = _local_copy(_module_file(vt, model_dir, "HydroFile"), model_dir)
         set_values(hydro, {"ExctnMod": 0, "RdtnMod": 2, "DiffQTF": 0, "SumQTF": 0,
                            "MnDrift": 0, "NewmanApp": 0})
+        check_radiation_model(hydro)
     for stale in model_dir.glob(f"{model_fst.stem}.*.lin"):
         stale.unlink()
     settings = {"model": str(model_fst), "wind_speed": float(wind_speed), "aero": setup.aero,

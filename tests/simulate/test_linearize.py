@@ -42,7 +42,7 @@ def test_linearization_folder_has_the_trim_and_the_aero_setting(tmp_path, aero):
     assert [str(fst[k]) for k in ("Linearize", "CalcSteady")] == ["True", "True"]
     assert [int(fst[k]) for k in ("TrimCase", "NLinTimes", "LinInputs", "LinOutputs")] == [
         3, 12, 1, 1]
-    assert float(fst["TMax"]) == 900.0
+    assert float(fst["TMax"]) == 900.0 and float(fst["TStart"]) == 0.0
     assert int(vt["AeroDyn"]["DBEMT_Mod"]) == AERO_SETTINGS[aero][0]
     assert int(vt["AeroDyn"]["UA_Mod"]) == 0
     assert int(vt["HydroDyn"]["RdtnMod"]) == 2 and int(vt["HydroDyn"]["ExctnMod"]) == 0
@@ -81,3 +81,23 @@ def test_map_in_place_of_moordyn_and_bad_settings(tmp_path):
     assert f.read_text() == "1   Alpha  - a\n7   Beta   - b\n"
     with pytest.raises(InputError, match="no 'Gamma' line"):
         set_values(f, {"Gamma": 1})
+
+
+def test_a_model_without_its_radiation_state_space_is_refused_before_openfast(tmp_path):
+    """HydroDyn's RdtnMod 2 reads <PotFile>.ss; a model that ships only the WAMIT files (the
+    IEA-22 semi) gets an error naming the file and the field, not OpenFAST's FATAL ERROR after
+    the deck is written."""
+    from fowt_tune.simulate.linearize import check_radiation_model
+
+    (tmp_path / "HydroData").mkdir()
+    hydro = tmp_path / "HydroDyn.dat"
+    hydro.write_text("---- HydroDyn ----\n1   PotMod   - potential flow\n"
+                     '"HydroData/semi"   PotFile   - WAMIT root\n')
+    with pytest.raises(InputError, match=r"semi\.ss is not there") as err:
+        check_radiation_model(hydro)
+    assert "PotFile" in str(err.value) and "HydroDyn.dat" in str(err.value)
+    (tmp_path / "HydroData" / "semi.ss").write_text("")
+    check_radiation_model(hydro)
+    hydro.write_text(hydro.read_text().replace("1   PotMod", "0   PotMod"))
+    (tmp_path / "HydroData" / "semi.ss").unlink()
+    check_radiation_model(hydro)   # no potential flow: nothing to linearize there
