@@ -1,13 +1,23 @@
-"""Batch speed against the issue-5 targets, and against ROSCO's own toolbox.
+"""Batch speed against issue 29's targets, and against ROSCO's own toolbox.
 
-Run on demand: ``python benchmarks/bench_batch.py [--quick]``. Prints
+Run on demand: ``python benchmarks/bench_batch.py [--quick] [--full] [--profile]
+[--against TREE]`` (``--full``: the 100,000 variants themselves, else 1,000 and the linear
+extrapolation).
+Prints each figure against its target:
 
-* 1,000 variants × 20 operating points, full analysis + DISCON.IN + schedule.csv (target ≤ 5 s);
-* 100,000 variants, ``--analysis-only`` (target ≤ 10 s) and its peak memory;
+* 1,000 variants × 20 operating points, full analysis + DISCON.IN + schedule.csv (target
+  ≤ 5 s), and a resume of that finished batch (target ≤ 1 s);
+* ``--screen ideal --analysis-only`` against the written batch (target ≥ 5× faster);
+* 100,000 variants, ``--analysis-only`` (target ≤ 60 s) and its peak memory;
 * ROSCO's toolbox (``tune_controller`` + ``write_DISCON``) per variant on the same machine, and
-  the per-variant throughput ratio (target ≥ 100×);
+  the per-variant throughput ratio;
 * ``fowt-tune schedule`` end to end as a process vs ROSCO's toolbox as a process on the same
   case.
+
+``--profile`` adds the functions with the most own time in the written batch (the summary
+committed with a measurement, so that the next regression is visible). ``--against TREE``
+times the written batch and its resume in child processes of this tree and of TREE (another
+checkout, e.g. ``git archive 2098f21``), interleaved, and prints their medians.
 """
 
 from __future__ import annotations
@@ -76,8 +86,86 @@ def rosco_toolbox_per_variant(repeat=3):
     return min(times)
 
 
+def written_batch(n_a, n_b, strategy=None):
+    """Seconds of a written batch (n_a × n_b variants) and of its resume, in this process.
+
+    Parameters
+    ----------
+    n_a, n_b : int
+        Values of control.zeta_plt and control.nu_rot (a grid).
+    strategy : str, optional
+        control.k_beta_strategy of every variant (default: the case's).
+
+    Returns
+    -------
+    dict
+        ``variants``, ``write`` [s], ``resume`` [s].
+    """
+    from fowt_tune.inputs.study import load_study
+    from fowt_tune.outputs.batch import run_batch
+
+    vary = {"control.zeta_plt": {"start": 0.05, "stop": 0.5, "num": n_a},
+            "control.nu_rot": {"start": 0.01, "stop": 0.2, "num": n_b}}
+    if strategy:
+        vary["control.k_beta_strategy"] = [strategy]
+    with tempfile.TemporaryDirectory() as tmp:
+        s = study(tmp, vary)
+        t_write, result = timed(lambda: run_batch(load_study(s), Path(tmp) / "out"))
+        t_resume, again = timed(lambda: run_batch(load_study(s), Path(tmp) / "out"))
+        assert again.written == 0 and again.skipped == len(result.summary)
+    return {"variants": len(result.summary), "write": t_write, "resume": t_resume}
+
+
+def profile_summary(n_a, n_b, strategy=None, n=15):
+    """The functions with the most own time in a written batch (text lines)."""
+    import cProfile
+    import pstats
+
+    profiler = cProfile.Profile()
+    profiler.enable()
+    written_batch(n_a, n_b, strategy)
+    profiler.disable()
+    out = io.StringIO()
+    pstats.Stats(profiler, stream=out).sort_stats("tottime").print_stats(n)
+    lines = out.getvalue().splitlines()
+    start = next(i for i, line in enumerate(lines) if line.strip().startswith("ncalls"))
+    return [line.replace(str(ROOT) + "/", "") for line in lines[start:start + n + 1]]
+
+
+def against(tree, n_a, n_b, strategy, rounds=3):
+    """Medians of interleaved child runs of :func:`written_batch` in this tree and ``tree``."""
+    import json
+    import statistics
+
+    script = ("import json, sys; from benchmarks.bench_batch import written_batch; "
+              f"print(json.dumps(written_batch({n_a}, {n_b}, {strategy!r})))")
+    times = {"this": [], "other": []}
+    for _ in range(rounds):
+        for label, path in (("other", Path(tree)), ("this", ROOT)):
+            env = dict(os.environ, PYTHONPATH=f"{path}{os.pathsep}{ROOT}",
+                       PYTHONDONTWRITEBYTECODE="1")
+            out = subprocess.run([sys.executable, "-c", script], check=True,
+                                 capture_output=True, text=True, env=env, cwd=ROOT).stdout
+            times[label].append(json.loads(out.splitlines()[-1]))
+    for label in ("other", "this"):
+        w = statistics.median(r["write"] for r in times[label])
+        r = statistics.median(r["resume"] for r in times[label])
+        n = times[label][0]["variants"]
+        print(f"{label:5s} ({tree if label == 'other' else ROOT}): {n} variants written "
+              f"{w:.2f} s ({w / n * 1e3:.0f} ms/variant), resume {r:.2f} s "
+              f"(median of {rounds}, interleaved)")
+
+
 def main():
     quick = "--quick" in sys.argv
+    print(f"load average at start: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    if "--against" in sys.argv:
+        tree = sys.argv[sys.argv.index("--against") + 1]
+        against(tree, *((5, 4) if quick else (10, 10)), "zeta")
+        return
+    if "--profile" in sys.argv:
+        print("written batch, 20 variants (zeta), top functions by own time:")
+        print("\n".join(profile_summary(5, 4, "zeta")))
     from fowt_tune.inputs.study import load_study
     from fowt_tune.outputs.batch import run_batch
 
@@ -90,9 +178,16 @@ def main():
         per_ours = t / n
         print(f"batch, {n} variants x 20 points, analysis + DISCON.IN + schedule.csv: "
               f"{t:.2f} s ({per_ours * 1e3:.2f} ms/variant; target 1000 in <= 5 s)")
+        t_resume, _ = timed(lambda: run_batch(load_study(s), Path(tmp) / "out"))
+        print(f"resume of that finished batch: {t_resume:.2f} s (target <= 1 s)")
         shutil.rmtree(Path(tmp) / "out")
+        t_ideal, _ = timed(lambda: run_batch(load_study(s), Path(tmp) / "ideal",
+                                             analysis_only=True, screen="ideal"))
+        print(f"batch --screen ideal --analysis-only, {n} variants: {t_ideal:.2f} s "
+              f"({t / t_ideal:.1f}x faster than the written batch; target >= 5x)")
 
-        big = (10, 10, 10) if quick else (100, 100, 10)
+        # 100,000 only with --full: at today's per-variant gate it runs for hours
+        big = (100, 100, 10) if "--full" in sys.argv else (5, 4, 5) if quick else (10, 10, 10)
         s = study(tmp, {"control.zeta_plt": {"start": 0.05, "stop": 0.5, "num": big[0]},
                         "control.nu_rot": {"start": 0.01, "stop": 0.2, "num": big[1]},
                         "control.m_tau_g": {"start": 0.0, "stop": 0.9, "num": big[2]}})
@@ -102,8 +197,10 @@ def main():
         subprocess.run(cmd, check=True, capture_output=True)
         t_big = time.perf_counter() - start
         peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-        print(f"batch --analysis-only, {big[0] * big[1] * big[2]} variants: {t_big:.2f} s "
-              f"(target 100,000 in <= 10 s), peak memory {peak:.0f} MB")
+        n_big = big[0] * big[1] * big[2]
+        print(f"batch --analysis-only, {n_big} variants: {t_big:.2f} s "
+              f"(linearly {t_big * 100_000 / n_big:.0f} s for 100,000; target <= 60 s), "
+              f"peak memory {peak:.0f} MB")
 
     try:
         per_rosco = rosco_toolbox_per_variant()

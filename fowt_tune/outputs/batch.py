@@ -12,8 +12,8 @@ import numpy as np
 
 from .._version import __version__
 from ..inputs.errors import InputError
-from ..tuning.batch import (BatchResult, analyse_study, case_input_hash, summary_frame,
-                            variant_hash, variant_result)
+from ..tuning.batch import (BatchResult, analyse_study, case_input_hash, finding_summary,
+                            summary_frame, variant_hash, variant_result)
 
 
 class Manifest:
@@ -265,7 +265,7 @@ def stale_study_files(outdir, written) -> list:
             if n not in written and (Path(outdir) / n).is_file()]
 
 
-def variant_findings(study, variant, inputs, columns, index, vdir) -> list:
+def variant_findings(study, variant, inputs, columns, index, vdir, points_by_case=None) -> list:
     """The gate of one variant: its DISCON.IN (rendered, not written) checked on its case, as
     ``fowt-tune schedule`` and ``fowt-tune check --case`` do.
 
@@ -281,6 +281,8 @@ def variant_findings(study, variant, inputs, columns, index, vdir) -> list:
         Row of the variant.
     vdir : Path
         The variant's folder (where PerfFileName is resolved from).
+    points_by_case : list of OperatingPoints, optional
+        The base cases' operating points (:func:`fowt_tune.tuning.batch.variant_result`).
 
     Returns
     -------
@@ -290,11 +292,37 @@ def variant_findings(study, variant, inputs, columns, index, vdir) -> list:
     from .files import tuning_files
 
     try:
-        res = variant_result(study, variant)
+        res = variant_result(study, variant, points_by_case)
         tuning_files(res, vdir, schedule=False, report=False)  # sets res.diagnostics
     except InputError:
         return []
     return list(res.diagnostics)
+
+
+def _finding_from_dict(entry: dict):
+    from ..findings import Finding
+
+    return Finding(entry["code"], entry["severity"], entry["message"],
+                   tuple(entry["wind_speeds"]), entry["line"], entry["name"])
+
+
+def _reused(entry: dict, screen: str):
+    """A complete manifest entry's summary row (with its findings), when it holds one
+    computed on ``screen``; else None."""
+    row = entry.get("summary")
+    if not isinstance(row, dict) or entry.get("screen") != screen:
+        return None
+    try:
+        findings = [_finding_from_dict(f) for f in entry.get("findings", [])]
+    except (KeyError, TypeError, ValueError):
+        return None
+    return {**row, "findings": findings}
+
+
+def _summary_entry(summary: dict) -> dict:
+    """A summary row as the manifest keeps it (JSON values; findings as dicts)."""
+    row = {k: v for k, v in summary.items() if k != "findings"}
+    return {"summary": row, "findings": [f.to_dict() for f in summary.get("findings", [])]}
 
 
 def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=False,
@@ -329,15 +357,14 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
 
     outdir = Path(outdir)
     points_by_case = [load_operating_points(c) for c in study.cases]
-    summaries, groups = analyse_study(
-        study, points_by_case=points_by_case, keep_columns=not analysis_only, screen=screen,
-        findings_of=lambda v, inputs, columns, i: variant_findings(study, v, inputs, columns,
-                                                                   i, outdir / v.id))
-    frame = summary_frame(study, summaries)
-    result = BatchResult(summary=frame, failed=int((frame.status != "ok").sum()),
-                         findings={k: s.get("findings", []) for k, s in summaries.items()})
     if analysis_only:
-        return result
+        summaries, _ = analyse_study(
+            study, points_by_case=points_by_case, keep_columns=False, screen=screen,
+            findings_of=lambda v, inputs, columns, i: variant_findings(
+                study, v, inputs, columns, i, outdir / v.id, points_by_case))
+        frame = summary_frame(study, summaries)
+        return BatchResult(summary=frame, failed=int((frame.status != "ok").sum()),
+                           findings={k: s.get("findings", []) for k, s in summaries.items()})
     if outdir.exists() and any(p.name != LOCK_NAME for p in outdir.iterdir()) \
             and not (outdir / "manifest.json").exists() \
             and not (outdir / "manifest.journal").exists() and not force:
@@ -350,43 +377,49 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
     floors = [getattr(c.control, "zeta_plt_floor", None) for c in study.cases]
     options = f"schedules={schedules}" + (f"|zeta_plt_floor={floors}" if any(
         f is not None for f in floors) else "")
-    errors = {}
     names = ["DISCON.IN"] + (["schedule.csv"] if schedules else [])
-    jobs = []
-    for members, inputs, columns in groups:
-        todo = []
-        for i, v in enumerate(members):
-            digest = variant_hash(base_hashes[v.base], v, options)
-            if manifest.is_complete(v.id, digest,
-                                    [variant_dir(outdir, v.id) / n for n in names]):
-                result.skipped += 1
-            else:
-                todo.append((i, digest))
-        if not todo:
-            continue
-        jobs += [(members, inputs, columns, i, digest) for i, digest in todo]
+    digests = {v.id: variant_hash(base_hashes[v.base], v, options)
+               for v in study.variants if v.error is None}
+    # a resumed run takes a complete variant's summary and findings from its manifest entry
+    done = {}
+    for vid, digest in digests.items():
+        if manifest.is_complete(vid, digest, [variant_dir(outdir, vid) / n for n in names]):
+            row = _reused(manifest.entries[vid], screen)
+            if row is not None:
+                done[vid] = row
+    # the gate of each written variant is that of the files written (one tune per variant)
+    summaries, groups = analyse_study(study, points_by_case=points_by_case, screen=screen,
+                                      skip=done)
+    summaries.update(done)
+    result = BatchResult(summary=None, skipped=len(done))
+    errors = {}
+    jobs = [(members, i) for members, _, _ in groups for i in range(len(members))]
     iterator = progress(jobs, len(jobs)) if progress else jobs
     try:
         for v in study.variants:
             if v.error:
                 manifest.record({"id": v.id, "status": "invalid", "error": v.error,
                                  "values": v.values})
-        for members, inputs, columns, i, digest in iterator:
+        for members, i in iterator:
             v = members[i]
+            digest = digests[v.id]
             vdir = variant_dir(outdir, v.id)
             try:
-                res = variant_result(study, v)
-                files = tuning_files(res, vdir, schedule=schedules, report=False, gate=False)
+                res = variant_result(study, v, points_by_case)
+                files = tuning_files(res, vdir, schedule=schedules, report=False)
+                summaries[v.id].update(finding_summary(res.diagnostics))
                 write_outputs(files, force=True)
             except InputError as exc:
                 if fail_fast:
                     raise
                 errors[v.id] = exc.message
+                summaries[v.id].update(finding_summary([]))
                 manifest.record({"id": v.id, "status": "failed", "error": exc.message,
                                  "hash": digest, "values": v.values})
                 continue
             manifest.record({"id": v.id, "status": "complete", "hash": digest,
-                             "values": v.values, "files": names})
+                             "values": v.values, "files": names, "screen": screen,
+                             **_summary_entry(summaries[v.id])})
             result.written += 1
     except OSError:
         # a full disk or a read-only folder: keep what earlier runs and this one completed
@@ -400,7 +433,10 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
         manifest.close(study.path)
         raise
     manifest.close(study.path)
+    frame = summary_frame(study, summaries)
     for vid, message in errors.items():
         frame.loc[frame.id == vid, ["status", "error"]] = ["failed", message]
+    result.summary = frame
+    result.findings = {k: s.get("findings", []) for k, s in summaries.items()}
     result.failed = int((frame.status != "ok").sum())
     return result

@@ -173,6 +173,17 @@ def _analyse_real(inputs, groups):
     return out
 
 
+#: Case fields whose variants have operating points of their own (not the base case's).
+OWN_POINTS_FIELDS = ("turbine.", "cp_surface", "sensitivities", "openfast_lin",
+                     "performance_file")
+
+
+def own_points(variant) -> bool:
+    """Whether a variant changes a field its operating points are computed from
+    (:data:`OWN_POINTS_FIELDS`), so that its base case's points are not its own."""
+    return any(k.startswith(OWN_POINTS_FIELDS) for k in variant.values)
+
+
 def _coupled_real(case, chunk, points, where):
     """The coupled / recommended design per variant (its own filter search), as (V, n)."""
     from ..inputs.case import with_overrides
@@ -181,14 +192,13 @@ def _coupled_real(case, chunk, points, where):
     results = []
     for v in chunk:
         c = with_overrides(case, v.values, where=where) if v.values else case
-        own = any(k.startswith("turbine.") or k.startswith("cp_surface") for k in v.values)
-        results.append(tune(c, points=None if own else points).columns)
+        results.append(tune(c, points=None if own_points(v) else points).columns)
     return {k: np.stack([np.asarray(r[k]) for r in results]) for k in results[0]
             if k != "label"}
 
 
 def analyse_study(study, *, points_by_case=None, keep_columns=True, findings_of=None,
-                  screen="real"):
+                  screen="real", skip=()):
     """Analyse every valid variant; returns per-variant summaries and the raw columns.
 
     Parameters
@@ -206,6 +216,8 @@ def analyse_study(study, *, points_by_case=None, keep_columns=True, findings_of=
     screen : str
         One of :data:`SCREENS`: the loop of the summaries (written files are always analysed
         on the real loop, by :func:`variant_result`).
+    skip : collection of str
+        Ids of variants not to analyse (a resumed batch's complete ones).
 
     Returns
     -------
@@ -220,7 +232,7 @@ def analyse_study(study, *, points_by_case=None, keep_columns=True, findings_of=
 
     if points_by_case is None:
         points_by_case = [load_operating_points(c) for c in study.cases]
-    valid = [v for v in study.variants if v.error is None]
+    valid = [v for v in study.variants if v.error is None and v.id not in skip]
     keyfunc = lambda v: (v.base, _strategy_of(study, v),  # noqa: E731
                          _control_of(study, v, "speed_pi"))
     chunks = []
@@ -310,7 +322,7 @@ def summary_frame(study, summaries):
     return pd.DataFrame(rows, columns=columns)
 
 
-def variant_result(study, variant):
+def variant_result(study, variant, points_by_case=None):
     """The TuningResult of one variant: what ``fowt-tune schedule`` gives for the variant's
     case (the DISCON values decided first, the real loop, its stable k_beta interval).
 
@@ -318,6 +330,9 @@ def variant_result(study, variant):
     ----------
     study : Study
     variant : Variant
+    points_by_case : list of OperatingPoints, optional
+        The base cases' operating points, already loaded (used unless the variant has its
+        own, :func:`own_points`).
 
     Returns
     -------
@@ -328,20 +343,6 @@ def variant_result(study, variant):
 
     base = study.cases[variant.base]
     case = with_overrides(base, variant.values, where=str(study.path)) if variant.values else base
-    return tune(case, points=study_points(study, variant))
-
-
-def study_points(study, variant):
-    """The base case's operating points of a variant when the study holds them, else None.
-
-    Parameters
-    ----------
-    study : Study
-    variant : Variant
-
-    Returns
-    -------
-    OperatingPoints or None
-    """
-    cache = getattr(study, "_points_cache", None)
-    return None if cache is None else cache.get(variant.base)
+    points = (None if points_by_case is None or own_points(variant)
+              else points_by_case[variant.base])
+    return tune(case, points=points)

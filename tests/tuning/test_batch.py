@@ -132,6 +132,42 @@ def test_resume_and_hash_invalidation(tmp_path, example_dir):
     assert (third.written, third.skipped) == (3, 0)
 
 
+def test_work_per_variant_one_tune_each_and_none_on_resume(tmp_path, example_dir,
+                                                           monkeypatch):
+    """A complexity guard (no wall time): a written batch tunes each variant once (its files
+    and its gate come from that one tuning) and reads the operating points once per base
+    case; a resume of a finished batch tunes nothing and gives the same summary and gate."""
+    import fowt_tune.tuning.inputs as inputs_module
+    import fowt_tune.tuning.schedule as schedule_module
+
+    calls = {"tune": 0, "points": 0}
+    real_tune, real_points = schedule_module.tune, inputs_module.load_operating_points
+
+    def counted_tune(*args, **kwargs):
+        calls["tune"] += 1
+        return real_tune(*args, **kwargs)
+
+    def counted_points(*args, **kwargs):
+        calls["points"] += 1
+        return real_points(*args, **kwargs)
+
+    monkeypatch.setattr(schedule_module, "tune", counted_tune)
+    monkeypatch.setattr(inputs_module, "load_operating_points", counted_points)
+    path = write_study(tmp_path, {"control.zeta_plt": [0.1, 0.2, 0.3],
+                                  "control.k_beta_strategy": ["zeta"]})
+    out = tmp_path / "out"
+    first = run_batch(load_study(path), out)
+    assert first.written == 3
+    assert calls == {"tune": 3, "points": 1}
+    calls.update(tune=0, points=0)
+    again = run_batch(load_study(path), out)
+    assert (again.written, again.skipped, calls["tune"]) == (0, 3, 0)
+    pd.testing.assert_frame_equal(again.summary, first.summary)
+    assert {k: [f.to_dict() for f in v] for k, v in again.findings.items()} == \
+        {k: [f.to_dict() for f in v] for k, v in first.findings.items()}
+    assert any(first.findings.values())
+
+
 def test_interrupted_run_says_what_is_complete(tmp_path, example_dir):
     import json
 
