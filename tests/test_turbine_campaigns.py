@@ -96,3 +96,29 @@ def test_initial_surge_is_the_moored_equilibrium(tmp_path):
     shift = bench.moored_surge(moordyn, 320.0, 1e4, pitch=0.05) - \
         bench.moored_surge(moordyn, 320.0, 1e4)
     assert shift == pytest.approx(70.0 * math.sin(0.05), rel=0.05)
+
+
+def test_map_file_keeps_the_moordyn_lines(tmp_path):
+    """The MAP++ file linearizations use in place of MoorDyn: the same line type (diameter,
+    mass per length, EA), anchors at the sea bed (MAP's `depth`), fairleads and unstretched
+    lengths, read back from its tables."""
+    moordyn = tmp_path / "OC3_MoorDyn.dat"
+    moordyn.write_text(OC3_MOORDYN)
+    text = bench.map_from_moordyn(moordyn, 320.0)
+    sections = {}
+    for line in text.splitlines():
+        if line.startswith("---"):
+            name = line.strip("- ").split("-")[0].strip()
+            sections[name] = []
+        elif not line.startswith("(") and line.split():
+            sections[name].append(line.split())
+    types = sections["LINE DICTIONARY"][1:]
+    assert [[float(x) for x in types[0][1:4]]] == [[0.09, 77.7066, 384.243e6]]
+    nodes = sections["NODE PROPERTIES"][1:]
+    assert [n[1] for n in nodes] == ["fix"] * 3 + ["Vessel"] * 3
+    assert [n[4] for n in nodes[:3]] == ["depth"] * 3
+    assert [float(n[2]) for n in nodes] == [853.87, -426.94, -426.94, 5.2, -2.6, -2.6]
+    assert [float(n[4]) for n in nodes[3:]] == [-70.0] * 3
+    lines = sections["LINE PROPERTIES"][1:]
+    assert [(r[2], r[3], r[4]) for r in lines] == [("902.2", "1", "4"), ("902.2", "2", "5"),
+                                                  ("902.2", "3", "6")]
