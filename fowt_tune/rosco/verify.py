@@ -79,14 +79,20 @@ def declared_target(disc):
         ``k_beta_strategy=`` aims at it (zeta, coupled, recommended); None otherwise (no check against a
         target). [-]
     """
+    m = _strategy_line(disc)
+    if m is None or m.group(1) not in TARGET_STRATEGIES:
+        return None
+    return parse_header_schedule(m.group(2))
+
+
+def _strategy_line(disc):
+    """The match of the header's ``k_beta_strategy=`` line (strategy, zeta_plt), or None."""
     for text in disc.lines:
         if not text.startswith("!"):
             break
         m = _STRATEGY.match(text)
         if m:
-            if m.group(1) not in TARGET_STRATEGIES:
-                return None
-            return parse_header_schedule(m.group(2))
+            return m
     return None
 
 
@@ -147,7 +153,9 @@ def verify_discon(disc, case, points=None, path=None, *, inputs=None, index=0,
         gains.k_tau_g, plant, rated, amplitude)
     full = {"wind_speed": points.wind_speed, "pitch": points.pitch,
             "above_rated": np.asarray(above, bool), **columns}
-    findings = diagnose(full, case, points, inputs.row("nu_rot", index))
+    declared = _strategy_line(disc)
+    findings = diagnose(full, case, points, inputs.row("nu_rot", index),
+                        designed_by="" if declared is None else declared.group(1))
     rows = np.asarray(above, bool)
     table = {k: np.broadcast_to(np.asarray(v), rows.shape)[rows] for k, v in full.items()}
     if not as_frame:

@@ -590,7 +590,7 @@ def schedule_columns(points, above, analysis) -> dict:
     return out
 
 
-def diagnose(columns, case, points, nu_rot):
+def diagnose(columns, case, points, nu_rot, designed_by=None):
     """Warnings about a schedule (pitch-controlled rows only, unless none are).
 
     Parameters
@@ -601,6 +601,9 @@ def diagnose(columns, case, points, nu_rot):
     points : fowt_tune.inputs.table.OperatingPoints
     nu_rot : numpy.ndarray
         Rotor-loop frequency per point. [rad/s]
+    designed_by : str, optional
+        The k_beta_strategy that designed the gains, for the findings' next step: default
+        the case's; for a checked file the one its header declares ("" if none).
 
     Returns
     -------
@@ -670,7 +673,7 @@ def diagnose(columns, case, points, nu_rot):
         # the next step: a design for the worst point, unless the case has it already
         hint = ("no floating feedback reaches more with this speed PI and filter: "
                 "control.speed_pi: filtered or a slower PI (nu_rot) raise it"
-                if case.control.k_beta_strategy == "recommended" else
+                if (strategy if designed_by is None else designed_by) == "recommended" else
                 "k_beta_strategy: recommended designs the floating feedback for the worst "
                 "point; or slow the PI, nu_rot")
         message = (f"coupled platform damping below the floor {floor:g} ({where}) at {{at}}: "

@@ -49,6 +49,17 @@ def test_roscos_shipped_file_is_stable_with_its_damping_below_the_default_floor(
     low = list(table["wind_speed"][zeta < 0.05])
     assert low and warning["wind_speeds"] == low
     assert f"lowest {zeta.min():.3g}" in warning["message"]
+    # the next step follows the file, not the case: ROSCO's file declares no strategy, and
+    # the case's own design (recommended, the committed quick start) does clear the floor
+    # there, so the finding points to it, though the case is on recommended
+    assert load_case(EXAMPLE_CASE).control.k_beta_strategy == "recommended"
+    assert "k_beta_strategy: recommended designs the floating feedback" in warning["message"]
+    import pandas as pd
+
+    from tests.conftest import ROOT
+
+    quick = pd.read_csv(ROOT / "schedules" / "iea15_quickstart" / "schedule.csv", comment="#")
+    assert (quick.set_index("wind_speed").loc[low, "zeta_plt_coupled"] > 0.05).all()
     res = run("check", ROSCO_SHIPPED_DISCON, "--case", EXAMPLE_CASE, "--zeta-plt-floor", 0.05,
               "--format", "json")
     assert res.exit_code == 1
