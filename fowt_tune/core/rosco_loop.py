@@ -585,6 +585,66 @@ def controller(settings, k_P, k_I, k_fl, gen_speed=None) -> Controller:
                       states=states)
 
 
+@dataclass
+class ControllerResponse:
+    """Frequency response of :func:`controller`, with the two factors the speed loop's
+    sensitivity needs (:func:`controller_response`).
+
+    Attributes
+    ----------
+    K : numpy.ndarray (complex), shape (..., nw, 2, 2)
+        Outputs (beta, tau_g) per inputs (omega, fl_signal) (:data:`CONTROLLER_INPUTS`,
+        :data:`CONTROLLER_OUTPUTS`). [s], [rad per signal unit], [N·m·s/rad]
+    pi_law : numpy.ndarray (complex), shape (..., nw)
+        The PI's pitch command per generator-speed perturbation, (k_P + k_I/(jw))·S(jw)
+        with S the speed chain. [s]
+    actuator : numpy.ndarray (complex), shape (nw,)
+        beta per pitch command beta_c, the actuator chain P(jw). [-]
+    """
+
+    K: np.ndarray
+    pi_law: np.ndarray
+    actuator: np.ndarray
+
+
+def controller_response(settings, k_P, k_I, k_fl, w, gen_speed=None) -> ControllerResponse:
+    """The frequency response of :func:`controller` at real frequencies, batched.
+
+    From the chains of ``settings`` (speed S, floating F, actuator P) and the gains, the
+    controller of :func:`controller` is, in the frequency domain,
+    beta = P·((k_P + k_I/(jw))·S·omega + k_fl·F·fl_signal), tau_g = k_cp·S·omega: each chain's
+    response is computed once for all operating points, which makes this much cheaper than
+    C·(jwI − A)⁻¹·B + D of the state-space form for many points and designs.
+
+    Parameters
+    ----------
+    settings : LoopSettings
+    k_P, k_I, k_fl : array_like
+        As :func:`controller` (our sign). [s], [-], [s] or [rad·s/m]
+    w : array_like, shape (nw,)
+        Angular frequencies, > 0. [rad/s]
+    gen_speed : array_like, optional
+        Operating generator speed for VS_ConstPower = 1 (default PC_RefSpd). [rad/s]
+
+    Returns
+    -------
+    ControllerResponse
+        Leading axes: the broadcast shape of the gains.
+    """
+    w = np.atleast_1d(np.asarray(w, float))
+    S, F, P = settings.speed_chain(), settings.floating_chain(), settings.actuator_chain()
+    s, f, a = S.response(w), F.response(w), P.response(w)
+    k_cp = constant_power_slope(settings, gen_speed)
+    k_P, k_I, k_fl, k_cp = (np.asarray(g, float)[..., None]
+                            for g in np.broadcast_arrays(k_P, k_I, k_fl, k_cp))
+    pi_law = (k_P + k_I / (1j * w)) * s
+    K = np.zeros(pi_law.shape + (2, 2), complex)
+    K[..., 0, 0] = a * pi_law
+    K[..., 0, 1] = a * (k_fl * f)
+    K[..., 1, 0] = k_cp * s
+    return ControllerResponse(K=K, pi_law=pi_law, actuator=a)
+
+
 def controller_from_discon(values, pitch, wind_speed, gen_speed=None, *,
                            actuator_bandwidth=None, delay=False) -> Controller:
     """:func:`controller` of a DISCON.IN at operating points (gains as ROSCO schedules them).

@@ -15,8 +15,8 @@ import pytest
 from fowt_tune.core.convention import floating_gain_per_pitch_rate
 from fowt_tune.core.plant import Plant
 from fowt_tune.core.rosco_loop import (LoopSettings, build_loop, controller,
-                                       controller_from_discon, gains_from_discon,
-                                       scheduled_gains)
+                                       controller_from_discon, controller_response,
+                                       gains_from_discon, scheduled_gains)
 from fowt_tune.readers.discon import read_discon
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -75,6 +75,31 @@ def test_controller_is_roscos_filters_and_pi(changes):
         np.testing.assert_allclose(H[i, j], tf(1j * W), rtol=1e-9, atol=1e-12,
                                    err_msg=f"{out}/{inp}")
     assert np.all(np.abs(H[1, 1]) <= 1e-12 * (1.0 + np.abs(H[1, 0]).max()))   # no path
+
+
+@pytest.mark.parametrize("changes", [{}, {"VS_ConstPower": 1, "F_GenSpdNotch_N": 1,
+                                          "F_GenSpdNotch_Ind": [1], "F_LPFType": 1,
+                                          "PA_Mode": 1, "F_FlCornerFreq": [0.3, 1.0]}])
+def test_controller_response_is_the_state_space_response(changes):
+    """controller_response (the chains' responses times the gains) is python-control's
+    frequency response of controller()'s state space at every point (batched gains, a
+    turbine actuator and the hold delay included), and its PI and actuator factors are
+    ROSCO's (k_P + k_I/s)·S and PA filter."""
+    v = _values(**changes)
+    settings = LoopSettings.from_discon(v, actuator_bandwidth=5.0, delay=True)
+    k_P, k_I, k_fl = np.array([0.9, 0.5]), np.array([0.11, 0.07]), np.array([8.5, -3.0])
+    om = np.array([0.79, 0.8])
+    got = controller_response(settings, k_P, k_I, k_fl, W, gen_speed=om)
+    c = controller(settings, k_P, k_I, k_fl, gen_speed=om)
+    for i in range(2):
+        H = c.system((i,))(1j * W)                                       # (2, 2, nw)
+        ref = np.moveaxis(H, -1, 0)
+        np.testing.assert_allclose(got.K[i], ref, rtol=1e-9, atol=1e-12 * np.abs(ref).max())
+    k_cp = -v["VS_RtPwr"] / (v["VS_GenEff"] / 100) / om**2 if v["VS_ConstPower"] == 1 else 0 * om
+    tf = _tf_controller(v, k_P[0], k_I[0], k_fl[0], k_cp[0])
+    pa = settings.actuator_chain().response(W)
+    np.testing.assert_allclose(got.pi_law[0] * pa, got.K[0, :, 0, 0], rtol=1e-12)
+    assert got.actuator.shape == W.shape
 
 
 def test_controller_matches_roscos_linear_control_model():
