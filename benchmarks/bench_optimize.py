@@ -1,11 +1,13 @@
 """Speed of ``fowt-tune optimize`` on the IEA-15 example (issue 32: <= 2 minutes on 2 cores).
 
-Runs the example command of docs/optimize.md (default search: population 48, 40 generations)
-``--repeat`` times and prints each wall time, the median, the machine's load average and the
-OpenFAST flights the same search would need (designs x above-rated wind speeds x 3 seeds x
-700 s, at the campaign's 15 min per flight)::
+Runs the example command of docs/optimize.md (default search: population 48, 40 generations;
+``--model full-order``, the case's plant model, or ``2-dof`` with the campaign's rigid tower
+and WAMIT waves) ``--repeat`` times and prints each wall time, the median, the machine's load
+average and the OpenFAST flights the same search would need (designs x above-rated wind
+speeds x 3 seeds x 700 s, at the campaign's 15 min per flight)::
 
-    nice -n 10 python benchmarks/bench_optimize.py [--repeat 3] [--workers 2]
+    nice -n 10 python benchmarks/bench_optimize.py [--repeat 3] [--workers 2] [--model 2-dof]
+        [--population 48] [--generations 40]
 
 Run on demand (not in CI); others' load distorts the timings, so the load average is printed
 beside them.
@@ -34,22 +36,27 @@ TARGET = 120.0
 TARGET_TEXT = "<= 120 s"
 
 
-def command(outdir, workers):
+def command(outdir, workers, model="full-order", population=48, generations=40):
     """The example command (docs/optimize.md) into ``outdir``.
 
     Parameters
     ----------
     outdir : Path
     workers : int
+    model : str
+        ``full-order`` or ``2-dof``.
+    population, generations : int
 
     Returns
     -------
     list of str
     """
+    two_dof = (["--wamit", str(EXAMPLE / "HydroData" / "IEA-15-240-RWT-UMaineSemi.3"),
+                "--sea", SEA, *TOWER] if model == "2-dof" else [])
     return [sys.executable, "-m", "fowt_tune", "optimize", str(EXAMPLE / "case.yaml"), "-o",
             str(outdir), "--baseline", str(EXAMPLE / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN"),
-            "--wamit", str(EXAMPLE / "HydroData" / "IEA-15-240-RWT-UMaineSemi.3"),
-            "--sea", SEA, *TOWER, "--workers", str(workers), "--force", "--format", "json"]
+            "--model", model, *two_dof, "--population", str(population), "--generations",
+            str(generations), "--workers", str(workers), "--force", "--format", "json"]
 
 
 def main(argv=None):
@@ -58,13 +65,17 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--model", choices=("full-order", "2-dof"), default="full-order")
+    parser.add_argument("--population", type=int, default=48)
+    parser.add_argument("--generations", type=int, default=40)
     args = parser.parse_args(argv)
     times, evaluations = [], None
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(args.repeat):
             load = os.getloadavg()[0]
             start = time.perf_counter()
-            proc = subprocess.run(command(Path(tmp) / f"run{i}", args.workers),
+            proc = subprocess.run(command(Path(tmp) / f"run{i}", args.workers, args.model,
+                                          args.population, args.generations),
                                   capture_output=True, text=True, cwd=ROOT)
             wall = time.perf_counter() - start
             if proc.returncode not in (0, 1):

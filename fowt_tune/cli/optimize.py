@@ -50,18 +50,26 @@ def _generations(advance):
               help="Random seed: the same seed gives the same design.")
 @click.option("--del-each/--no-del-each", default=True, show_default=True,
               help="Constrain the tower DEL at every wind speed to the baseline's.")
+@click.option("--model", type=click.Choice(["full-order", "2-dof"]),
+              help="The plant the predictions close ROSCO's loop around: the full-order plant "
+                   "(the case's plant_model or --plant-model) or the 2-DOF plant of the "
+                   "case's sensitivities; default full-order where the case has one.")
+@click.option("--plant-model", type=click.Path(dir_okay=False, path_type=Path),
+              help="A full-order plant file (fowt-tune plant) in place of the case's "
+                   "plant_model.")
 @click.option("--workers", type=click.IntRange(1, 256),
               help="Parallel evaluations (default one per core; 1: this process).")
 @click.option("--scheduler", help="Dask scheduler address tcp://HOST:8786 (default "
                                   "$DASK_SCHEDULER_ADDRESS, else a local cluster).")
 @click.option("--wamit", type=click.Path(dir_okay=False, path_type=Path),
-              help="WAMIT first-order excitation file (.3): waves in the predictions.")
+              help="WAMIT first-order excitation file (.3): waves in the 2-DOF plant's "
+                   "predictions (the full-order plant carries its own).")
 @click.option("--wamit-ulen", type=float, default=1.0, show_default=True,
               help="WAMIT length scale ULEN [m].")
 @click.option("--sea", metavar="V:HS:TP,...",
-              help="Sea states per wind speed [m/s:m:s], interpolated between them (with "
-                   "--wamit), e.g. 12:1.84:7.44,18:3.06:8.05; default the case's site "
-                   "wave_height and wave_period.")
+              help="Sea states per wind speed [m/s:m:s], interpolated between them, e.g. "
+                   "12:1.84:7.44,18:3.06:8.05; default the case's site wave_height and "
+                   "wave_period.")
 @click.option("--tower-base-height", type=float, default=0.0, show_default=True,
               help="Tower base above the platform pitch axis [m] (tower-base moment).")
 @click.option("--rna-mass", type=float, default=0.0, show_default=True,
@@ -78,9 +86,9 @@ def _generations(advance):
 @user_errors
 @grammar_output("optimize")
 def optimize(case_file, outdir, baseline, template, objective, iec_class, turbulence,
-             population, generations, seed, del_each, workers, scheduler, wamit, wamit_ulen,
-             sea, tower_base_height, rna_mass, tower_mass, tower_cm_height, plots, force,
-             quiet, fmt):
+             population, generations, seed, del_each, model, plant_model, workers, scheduler,
+             wamit, wamit_ulen, sea, tower_base_height, rna_mass, tower_mass, tower_cm_height,
+             plots, force, quiet, fmt):
     """Search the DISCON.IN of CASE.yaml's turbine that minimises the predicted lifetime
     tower-base DEL (or another objective) under the constraints against --baseline, and
     write it with its Pareto front and report.
@@ -88,7 +96,8 @@ def optimize(case_file, outdir, baseline, template, objective, iec_class, turbul
     The design: Fl_Kp at 4 wind speeds, the speed PI's omega and zeta at 3, the
     floating-feedback low-pass and high-pass, the generator-speed low-pass (order, corner)
     and peak shaving (on/off, thrust fraction). The predictions come from the loop ROSCO
-    runs with each candidate file around the case's plant (docs/optimize.md). Exit codes:
+    runs with each candidate file around the case's full-order plant, or its 2-DOF plant
+    without one (docs/optimize.md). Exit codes:
     0 done, 1 no design met the constraints or the written file fails the gate, 2 bad input.
     """
     from ..inputs.case import load_case
@@ -114,28 +123,34 @@ def optimize(case_file, outdir, baseline, template, objective, iec_class, turbul
     site = getattr(case, "site", None)
     iec_class = iec_class or getattr(site, "iec_class", None) or "I"
     turbulence = turbulence or getattr(site, "turbulence", None) or "B"
-    if wamit is not None and sea is None and site is not None:
-        sea = _site_sea(site)
     base_disc, template_disc = read_discon(baseline), read_discon(template)
     settings = Settings(objective=objective, iec_class=iec_class, turbulence=turbulence,
                         population=population, generations=generations, seed=seed,
                         del_each=del_each)
-    from ..tuning.prediction import Structure
+    from ..core.full_plant import Structure
 
     structure = Structure(tower_base_height=tower_base_height, rna_mass=rna_mass,
                           tower_mass=tower_mass, tower_cm_height=tower_cm_height)
-    waves = _sea(sea, wamit, wamit_ulen)
+    seas = _sea(sea)
+    excitation = _excitation(wamit, wamit_ulen)
     start = time.perf_counter()
     with TaskPool(scheduler=scheduler, workers=workers) as pool, progress_for(quiet).bar(
             generations, f"optimize: {generations} generations") as advance:
         res = search(case, template_disc, base_disc, settings, pool=pool,
-                     progress=_generations(advance), sea=waves, structure=structure)
+                     progress=_generations(advance), model=_MODELS.get(model),
+                     plant_model=plant_model, structure=structure,
+                     wave_excitation=excitation, sea=seas)
     elapsed = time.perf_counter() - start
     command = (f"fowt-tune optimize {case_file} --baseline {baseline} --objective {objective} "
                f"--iec-class {iec_class} --turbulence {turbulence} --population {population} "
                f"--generations {generations} --seed {seed}"
                + ("" if del_each else " --no-del-each")
-               + (f" --wamit {wamit} --sea {sea}" if waves is not None else "")
+               + (f" --model {model}" if model else "")
+               + (f" --plant-model {plant_model}" if plant_model else "")
+               + (f" --wamit {wamit}" if wamit is not None else "")
+               + (f" --wamit-ulen {wamit_ulen:g}" if wamit is not None and wamit_ulen != 1
+                  else "")
+               + (f" --sea {sea}" if sea else "")
                + "".join(f" --{k.replace('_', '-')} {v:g}" for k, v in
                          vars(structure).items() if v))
     versions = package_versions()
@@ -180,22 +195,16 @@ def optimize(case_file, outdir, baseline, template, objective, iec_class, turbul
         sys.exit(EXIT_CHECK_FAILED)
 
 
-def _sea(text, wamit, ulen):
-    """The Sea of ``--sea`` and ``--wamit`` (None without both; one without the other is an
-    error)."""
+#: --model choices -> the search's plant.
+_MODELS = {"full-order": "full-order", "2-dof": "2-DOF"}
+
+
+def _sea(text):
+    """(wind speeds [m/s], Hs [m], Tp [s]) of ``--sea`` (None without it)."""
     from ..inputs.errors import InputError
 
-    if text is None and wamit is None:
+    if text is None:
         return None
-    if text is None or wamit is None:
-        raise InputError("--sea and --wamit go together (the sea states and the platform's "
-                         "wave excitation)")
-    import numpy as np
-
-    from ..readers.wamit import read_wamit_excitation
-    from ..simulate.environment import GRAVITY, RHO_WATER
-    from ..tuning.prediction import Sea
-
     rows = []
     for item in [s for s in text.split(",") if s.strip()]:
         parts = item.split(":")
@@ -210,27 +219,22 @@ def _sea(text, wamit, ulen):
     rows.sort()
     if not rows or len({r[0] for r in rows}) != len(rows):
         raise InputError("--sea: give one V:HS:TP per wind speed", field="--sea")
-    exc = read_wamit_excitation(wamit, ulen=ulen)
-    return Sea(wind_speed=tuple(r[0] for r in rows), hs=tuple(r[1] for r in rows),
-               tp=tuple(r[2] for r in rows), omega=np.asarray(exc.omega, float),
-               moment=RHO_WATER * GRAVITY * exc.ulen ** 3 * np.abs(exc.x))
+    return tuple(tuple(r[i] for r in rows) for i in range(3))
 
 
-def _site_sea(site):
-    """``--sea`` text of the case's site (wave_height, wave_period per wind speed)."""
+def _excitation(wamit, ulen):
+    """The 2-DOF plant's (omega [rad/s], complex pitch moment per metre of wave amplitude
+    [N·m/m]) of a WAMIT .3 file: ρ·g·ULEN³·X̄5 (None without ``--wamit``)."""
+    if wamit is None:
+        return None
     import numpy as np
 
-    def table(value):
-        if isinstance(value, dict):
-            return np.asarray(value["wind_speed"], float), np.asarray(value["value"], float)
-        return None, np.atleast_1d(np.asarray(value, float))
+    from ..readers.wamit import read_wamit_excitation
+    from ..simulate.environment import GRAVITY, RHO_WATER
 
-    v_h, hs = table(site.wave_height)
-    v_t, tp = table(site.wave_period)
-    speeds = v_h if v_h is not None else (v_t if v_t is not None else np.array([10.0]))
-    hs = np.interp(speeds, v_h, hs) if v_h is not None else np.full(len(speeds), hs[0])
-    tp = np.interp(speeds, v_t, tp) if v_t is not None else np.full(len(speeds), tp[0])
-    return ",".join(f"{v:g}:{h:g}:{p:g}" for v, h, p in zip(speeds, hs, tp))
+    exc = read_wamit_excitation(wamit, ulen=ulen)
+    return (np.asarray(exc.omega, float),
+            RHO_WATER * GRAVITY * exc.ulen ** 3 * np.asarray(exc.x, complex))
 
 
 def _recommended(case, res):
@@ -238,13 +242,12 @@ def _recommended(case, res):
     import dataclasses
 
     from ..inputs.errors import InputError
-    from ..tuning.prediction import predict
     from ..tuning.rosco_parameters import rosco_parameters
     from ..tuning.schedule import tune
 
     control = dataclasses.replace(case.control, k_beta_strategy="recommended")
     try:
         tuned = tune(dataclasses.replace(case, control=control))
-        return predict(res.problem.context, rosco_parameters(tuned))
+        return res.problem.predict([rosco_parameters(tuned)])[0]
     except (InputError, ValueError):
         return None

@@ -34,8 +34,8 @@ from ..inputs.errors import InputError
 @grammar_output("predict")
 def predict(case_file, discons, labels, wind, plant_model, output, force, quiet, fmt):
     """Predict what OpenFAST flies with each DISCON.IN: ROSCO's loop closed around the case's
-    full-order plant, driven by the rotor-effective IEC Kaimal wind and the JONSWAP sea of
-    the case's site, per above-rated wind speed.
+    full-order plant (its 2-DOF plant where it has none), driven by the rotor-effective IEC
+    Kaimal wind and the JONSWAP sea of the case's site, per above-rated wind speed.
 
     Rows: platform-pitch, rotor-speed, blade-pitch and tower-base-moment standard
     deviations, pitch travel, tower-base DEL (Dirlik, m = 3 and 4, 1 Hz over 600 s), the

@@ -406,3 +406,117 @@ def initial_response(loop: ClosedLoop, x0, t, outputs=None, modes: FullModes | N
     CV = loop.C[..., rows, :] @ V                                       # (..., p, m)
     e = np.exp(lam[..., None, :] * t[:, None])                          # (..., nt, m)
     return np.real(np.einsum("...pm,...tm,...m->...tp", CV, e, q0))
+
+
+# ------------------------------------------------------- many controllers around one plant
+@dataclass
+class PlantResponse:
+    """The open-loop frequency response of a full-order plant, computed once per point.
+
+    Attributes
+    ----------
+    w : numpy.ndarray, shape (nw,)
+        [rad/s]
+    H : numpy.ndarray (complex), shape (n, nw, p, len(INPUTS))
+        Every output per every input (:data:`fowt_tune.core.full_plant.INPUTS`), with the
+        plant's feedthrough.
+    outputs : tuple of str
+        The plant's outputs (rows of ``H``).
+    """
+
+    w: np.ndarray
+    H: np.ndarray
+    outputs: tuple
+
+    def rows(self, names):
+        """Row indices of some outputs."""
+        return [self.outputs.index(n) for n in names]
+
+
+def plant_response(plant: FullPlant, w) -> PlantResponse:
+    """C·(jwI − A)⁻¹·B + D of each operating point of a plant
+    (:func:`fowt_tune.core.rosco_loop.frequency_response`).
+
+    Parameters
+    ----------
+    plant : FullPlant
+    w : array_like, shape (nw,)
+        [rad/s]
+
+    Returns
+    -------
+    PlantResponse
+    """
+    w = np.atleast_1d(np.asarray(w, float))
+    return PlantResponse(w=w, H=_transfer_response(plant.A, plant.B, plant.C, w, plant.D),
+                         outputs=tuple(plant.outputs))
+
+
+def close_feedback(H, K, sensors, inputs):
+    """The frequency response of a system with the feedback u += K(jw)·s closed around it.
+
+    The system's inputs ``inputs`` (columns of H) get K times its outputs ``sensors`` (rows
+    of H) added::
+
+        H' = H + H[:, inputs]·(I − K·H[sensors, inputs])⁻¹·K·H[sensors, :]
+
+    which is the frequency response of the closed loop (:func:`close_loop` for ROSCO's
+    controller, or any static feedback such as a linearized drag) without forming or
+    decomposing its matrix: for many controllers around one plant only small
+    (len(inputs))² solves per frequency remain. Loops closed one after the other give the
+    loop closed at once.
+
+    Parameters
+    ----------
+    H : numpy.ndarray (complex), shape (..., nw, p, m)
+        The system's response (e.g. :attr:`PlantResponse.H` with chosen rows and columns,
+        plus selector rows for the inputs themselves).
+    K : numpy.ndarray (complex), shape (..., nw, len(inputs), len(sensors))
+        The feedback, broadcasting against H's leading axes.
+    sensors : sequence of int
+        Rows of H that K reads.
+    inputs : sequence of int
+        Columns of H that K drives.
+
+    Returns
+    -------
+    numpy.ndarray (complex), shape: the broadcast of H and K, (..., nw, p, m)
+    """
+    sensors, inputs = list(sensors), list(inputs)
+    Hs = H[..., sensors, :]
+    KHs = K @ Hs
+    M = np.eye(len(inputs)) - KHs[..., inputs]
+    return H + H[..., :, inputs] @ solve_small(M, KHs)
+
+
+def solve_small(M, b):
+    """x = M⁻¹·b for stacks of small matrices: Cramer's rule up to 3×3, LAPACK beyond.
+
+    Parameters
+    ----------
+    M : numpy.ndarray, shape (..., k, k)
+    b : numpy.ndarray, shape (..., k, r)
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., k, r)
+    """
+    k = M.shape[-1]
+    if k == 1:
+        return b / M
+    if k == 2:
+        a, c, d, e = M[..., 0, 0], M[..., 0, 1], M[..., 1, 0], M[..., 1, 1]
+        det = (a * e - c * d)[..., None]
+        return np.stack([e[..., None] * b[..., 0, :] - c[..., None] * b[..., 1, :],
+                         a[..., None] * b[..., 1, :] - d[..., None] * b[..., 0, :]],
+                        axis=-2) / det[..., None, :]
+    if k == 3:
+        m = [[M[..., i, j] for j in range(3)] for i in range(3)]
+        cof = [[m[(j + 1) % 3][(i + 1) % 3] * m[(j + 2) % 3][(i + 2) % 3]
+                - m[(j + 1) % 3][(i + 2) % 3] * m[(j + 2) % 3][(i + 1) % 3]
+                for j in range(3)] for i in range(3)]                  # adjugate[i][j]
+        det = m[0][0] * cof[0][0] + m[0][1] * cof[1][0] + m[0][2] * cof[2][0]
+        rows = [sum(cof[i][j][..., None] * b[..., j, :] for j in range(3)) for i in range(3)]
+        return np.stack(rows, axis=-2) / det[..., None, None]
+    return np.linalg.solve(M, np.broadcast_to(b, np.broadcast_shapes(
+        M.shape[:-2], b.shape[:-2]) + b.shape[-2:]))

@@ -437,3 +437,128 @@ def stack(models, wind_speed, outputs, *, op=None, gearbox_ratio=1.0, source="",
     return FullPlant(wind_speed=np.asarray(wind_speed, float), A=A, B=B, C=C, D=D,
                      outputs=tuple(outputs), shares=S, op=dict(op or {}),
                      gearbox_ratio=float(gearbox_ratio), source=source, releases=rel)
+
+
+# ------------------------------------------------------------------ the 2-DOF plant
+#: Gravity of the rigid tower's restoring moment. [m/s²]
+GRAVITY = 9.80665
+
+
+@dataclass(frozen=True)
+class Structure:
+    """Rigid tower and RNA data for the tower-base moment of a 2-DOF model (SI), heights
+    above the platform pitch axis: the 2-DOF plant's (:func:`two_dof_plant`) and the 2-DOF
+    simulator's.
+
+    Attributes
+    ----------
+    tower_base_height : float
+        Height of the tower base z_b. [m]
+    rna_mass : float
+        Rotor-nacelle assembly mass, lumped at the hub. [kg]
+    tower_mass : float
+        Tower mass. [kg]
+    tower_cm_height : float
+        Height of the tower's centre of mass. [m]
+    tower_cm_inertia : float
+        Tower pitch inertia about its own centre of mass. [kg·m²]
+    """
+
+    tower_base_height: float = 0.0
+    rna_mass: float = 0.0
+    tower_mass: float = 0.0
+    tower_cm_height: float = 0.0
+    tower_cm_inertia: float = 0.0
+
+
+def two_dof_plant(plant, wind_speed, *, pitch, rotor_speed, structure=Structure(),
+                  wave_excitation=None) -> FullPlant:
+    """The 2-DOF plant of docs/method.md §2 as a :class:`FullPlant` (a case without ``.lin``).
+
+    States (omega, phi, phidot): generator speed [rad/s], platform pitch [rad] and its rate,
+    the rows of eq. (3) without the PI integral (the controller's). Inputs
+    :data:`INPUTS`: wind, pitch and generator torque as in eq. (3); ``pitch_moment`` [N·m]
+    the platform pitch moment (1/J_t on phidot); ``wave``, ``surge_force`` and
+    ``heave_force`` act on nothing (the model has no surge or heave). Outputs:
+    ``gen_speed``, ``rotor_speed`` (= omega/N_g), ``nacelle_pitch_rate`` and
+    ``platform_pitch_rate`` (= phidot, a rigid tower), ``platform_pitch`` and
+    ``tower_base_moment``, the rigid tower's fore-aft moment about its base:
+    M = (h_t − z_b)·dFa + Σ_i m_i·(z_i − z_b)·(g·phi − z_i·phi'') − I_t·phi'', dFa =
+    dFa/dV·(v − h_t·phi') + dFa/dbeta·beta + dFa/dOmega·omega, with phi'' the plant's own
+    (the 2-DOF simulator's moment linearised; without masses: thrust × (h_t − z_b) alone); with ``wave_excitation`` also ``platform_surge_rate`` and
+    ``platform_heave_rate`` (zero) and :attr:`FullPlant.hydro`, so the sea acts through the
+    pitch-moment input (no quadratic drag).
+
+    Parameters
+    ----------
+    plant : fowt_tune.core.plant.Plant
+        Shape (n,); speed derivatives per generator speed.
+    wind_speed, pitch, rotor_speed : array_like, shape (n,)
+        Operating points. [m/s], [rad], [rad/s]
+    structure : Structure
+    wave_excitation : tuple of numpy.ndarray, optional
+        (omega [rad/s], complex first-order pitch moment per metre of wave amplitude
+        [N·m/m]), e.g. ρ·g·ULEN³·X̄5 of a WAMIT ``.3`` file.
+
+    Returns
+    -------
+    FullPlant
+    """
+    from .model import state_matrices
+
+    A0, Bc, Bd = state_matrices(plant)
+    n = len(np.atleast_1d(wind_speed))
+    keep = [1, 2, 3]
+    A = np.array(np.broadcast_to(A0[..., keep, :][..., :, keep], (n, 3, 3)))
+    B = np.zeros((n, 3, len(INPUTS)))
+    B[:, :, INPUTS.index("wind")] = Bd[..., keep, 0]
+    B[:, :, INPUTS.index("pitch")] = Bc[..., keep, 0]
+    B[:, :, INPUTS.index("gen_torque")] = Bc[..., keep, 1]
+    B[:, 2, INPUTS.index("pitch_moment")] = 1.0 / plant.J_t
+    outputs = ["gen_speed", "rotor_speed", "nacelle_pitch_rate", "platform_pitch",
+               "platform_pitch_rate", "tower_base_moment"]
+    if wave_excitation is not None:
+        outputs += ["platform_surge_rate", "platform_heave_rate"]
+    C = np.zeros((n, len(outputs), 3))
+    D = np.zeros((n, len(outputs), len(INPUTS)))
+    row = {name: i for i, name in enumerate(outputs)}
+    C[:, row["gen_speed"], 0] = 1.0
+    C[:, row["rotor_speed"], 0] = 1.0 / plant.N_g
+    C[:, row["nacelle_pitch_rate"], 2] = C[:, row["platform_pitch_rate"], 2] = 1.0
+    C[:, row["platform_pitch"], 1] = 1.0
+    h = plant.h_t
+    s = structure
+    arm = h - s.tower_base_height
+    m = row["tower_base_moment"]
+    C[:, m, 0] = arm * plant.dFa_dOmega
+    C[:, m, 2] = -arm * plant.dFa_dV * h
+    D[:, m, INPUTS.index("wind")] = arm * plant.dFa_dV
+    D[:, m, INPUTS.index("pitch")] = arm * plant.dFa_dbeta
+    inertia = np.asarray(s.tower_cm_inertia, float)          # of every phi'' term
+    for mass, z in ((s.rna_mass, h), (s.tower_mass, s.tower_cm_height)):
+        if mass:
+            lever = mass * (z - s.tower_base_height)              # (g·phi − z·phi'')
+            C[:, m, 1] += lever * GRAVITY
+            inertia = inertia + lever * z
+    inertia = np.broadcast_to(inertia, (n,))[:, None]
+    C[:, m, :] -= inertia * A[:, 2, :]
+    D[:, m, :] -= inertia * B[:, 2, :]
+    shares = np.zeros((n, 3, len(GROUPS)))
+    shares[:, 0, GROUPS.index("rotor")] = 1.0
+    shares[:, 1:, GROUPS.index("platform_pitch")] = 1.0
+    rotor_speed = np.broadcast_to(np.asarray(rotor_speed, float), (n,))
+    N_g = np.broadcast_to(plant.N_g, (n,))
+    op = {"pitch": np.broadcast_to(np.asarray(pitch, float), (n,)).copy(),
+          "rotor_speed": rotor_speed.copy(), "gen_speed": rotor_speed * N_g}
+    hydro = {}
+    if wave_excitation is not None:
+        omega, moment = (np.asarray(x) for x in wave_excitation)
+        excitation = np.zeros((3, len(omega)), complex)
+        excitation[2] = moment
+        hydro = {"omega": np.asarray(omega, float), "excitation": excitation,
+                 "quadratic_drag": np.zeros((6, 6))}
+        op["force_inputs"] = np.ones(n)
+    gearbox = float(np.atleast_1d(N_g)[0])
+    return FullPlant(wind_speed=np.asarray(wind_speed, float).reshape(n), A=A, B=B, C=C, D=D,
+                     outputs=tuple(outputs), shares=shares, op=op, gearbox_ratio=gearbox,
+                     source="2-DOF plant (docs/method.md §2)", hydro=hydro)

@@ -177,7 +177,7 @@ def _fmt(x, digits=4):
 
 
 def render_report(result, *, recommended, attribution_rows, findings, elapsed, command,
-                  provenance_lines, full_order=None) -> str:
+                  provenance_lines) -> str:
     """report.md (module docstring).
 
     Parameters
@@ -193,8 +193,6 @@ def render_report(result, *, recommended, attribution_rows, findings, elapsed, c
         Wall time of the search. [s]
     command : str
     provenance_lines : list of str
-    full_order : fowt_tune.tuning.predict.PredictionTable, optional
-        The case's full-order predictions of (baseline, chosen), shown beside the search's.
 
     Returns
     -------
@@ -205,18 +203,19 @@ def render_report(result, *, recommended, attribution_rows, findings, elapsed, c
                                    objectives)
 
     s, a = result.settings, result.archive
-    c = result.problem.context
+    wind = result.problem.wind_speed
     lines = ["# fowt-tune optimize", "", f"`{command}`", ""]
     lines += [f"- {p}" for p in provenance_lines]
     lines += ["", "## Search", "",
               f"pymoo NSGA-II, population {s.population}, {s.generations} generations, seed "
               f"{s.seed}: {result.evaluations} designs evaluated in {elapsed:.1f} s. "
               f"Objective: `{s.objective}` ({OBJECTIVES[s.objective][0]}); IEC class "
-              f"{s.iec_class} (Rayleigh), turbulence {s.turbulence}. The same search flown in "
-              f"OpenFAST would need {result.evaluations} designs × {len(c.wind_speed)} wind "
-              f"speeds × {OPENFAST_SEEDS} seeds = "
-              f"{result.evaluations * len(c.wind_speed) * OPENFAST_SEEDS:,} flights of 700 s, "
-              f"about {result.evaluations * len(c.wind_speed) * OPENFAST_SEEDS * OPENFAST_FLIGHT_SECONDS / 3600.0:,.0f}"
+              f"{s.iec_class} (Rayleigh), turbulence {s.turbulence}. Predictions: "
+              f"`fowt_tune.tuning.predict` on the case's {result.problem.model} plant. The "
+              f"same search flown in OpenFAST would need {result.evaluations} designs × "
+              f"{len(wind)} wind speeds × {OPENFAST_SEEDS} seeds = "
+              f"{result.evaluations * len(wind) * OPENFAST_SEEDS:,} flights of 700 s, "
+              f"about {result.evaluations * len(wind) * OPENFAST_SEEDS * OPENFAST_FLIGHT_SECONDS / 3600.0:,.0f}"
               " core-hours at 15 min each.", "",
               "Constraints (g <= 0 at every above-rated wind speed): stable; speed-loop "
               f"sensitivity peak Ms <= {MS_LIMIT:g}; max rotor speed <= baseline + "
@@ -249,7 +248,7 @@ def render_report(result, *, recommended, attribution_rows, findings, elapsed, c
               "mean power | pitch travel | Ms chosen | Ms baseline |",
               "|---|---|---|---|---|---|---|---|---|"]
     w = result.weights / result.weights.sum()
-    for i, u in enumerate(c.wind_speed):
+    for i, u in enumerate(wind):
         def ch(key):
             return f"{100 * (best[key][i] / result.baseline[key][i] - 1):+.1f} %"
         lines.append(f"| {u:g} | {w[i]:.3f} | {ch('tower_del_m4')} | "
@@ -274,8 +273,6 @@ def render_report(result, *, recommended, attribution_rows, findings, elapsed, c
     for r in attribution_rows:
         lines.append(f"| chosen, {r['group']} at default | "
                      + " | ".join(_fmt(r[k]) for k in OBJECTIVES) + " |")
-    if full_order is not None:
-        lines += _full_order_lines(full_order)
     lines += ["", "## Gate of the written DISCON.IN", ""]
     errors = [f for f in findings if f.severity == "error"]
     lines.append("passes (no error finding)" if not errors else
@@ -286,7 +283,7 @@ def render_report(result, *, recommended, attribution_rows, findings, elapsed, c
 
 
 def optimize_files(result, outdir, *, template_path, case, recommended, attribution_rows,
-                   elapsed, command, provenance_lines, plots=True, full_order=True):
+                   elapsed, command, provenance_lines, plots=True):
     """Render every file of an optimize run (nothing is written here).
 
     Parameters
@@ -306,9 +303,6 @@ def optimize_files(result, outdir, *, template_path, case, recommended, attribut
     provenance_lines : list of str
     plots : bool
         Render pareto.png (needs matplotlib).
-    full_order : bool
-        Add the case's full-order predictions of the baseline and the chosen file to the
-        report (where the case has a ``plant_model``).
 
     Returns
     -------
@@ -340,37 +334,7 @@ def optimize_files(result, outdir, *, template_path, case, recommended, attribut
     files[outdir / "pareto.csv"] = render_pareto_csv(rows, provenance_lines)
     if plots:
         files[outdir / "pareto.png"] = pareto_figure(rows)
-    table = None
-    if full_order and getattr(case, "plant_model", None) is not None:
-        from ..tuning.predict import case_predictions
-
-        table = case_predictions(case, [result.baseline_values, result.values()],
-                                 names=["baseline", "chosen"],
-                                 wind_speeds=result.problem.context.wind_speed)
     files[outdir / "report.md"] = render_report(
         result, recommended=recommended, attribution_rows=attribution_rows, findings=findings,
-        elapsed=elapsed, command=command, provenance_lines=provenance_lines, full_order=table)
+        elapsed=elapsed, command=command, provenance_lines=provenance_lines)
     return files, findings
-
-
-def _full_order_lines(table):
-    """report.md's section of the full-order predictions (baseline, chosen)."""
-    v = table.values
-    lines = ["", "## The full-order plant's view (not used by the search)", "",
-             f"`fowt_tune.tuning.predict` ({table.model}, the case's plant_model), baseline "
-             "and chosen file: chosen against baseline per wind speed; `unstable` where that "
-             "model finds the loop unstable.", "",
-             "| wind [m/s] | baseline stable | chosen stable | tower DEL m=4 | "
-             "platform-pitch std | max rotor speed | pitch travel |", "|---|---|---|---|---|---|---|"]
-    for i, u in enumerate(table.wind_speed):
-        def ch(key):
-            a, b = v[key][0][i], v[key][1][i]
-            if not (table.stable[0][i] and table.stable[1][i]):
-                return "—"
-            return f"{100 * (b / a - 1):+.1f} %"
-        lines.append(f"| {u:g} | {'yes' if table.stable[0][i] else 'unstable'} | "
-                     f"{'yes' if table.stable[1][i] else 'unstable'} | {ch('tower_del_m4')} | "
-                     f"{ch('platform_pitch_std')} | {ch('rotor_speed_max')} | "
-                     f"{ch('pitch_travel_rate')} |")
-    lines += [f"- {n}" for n in table.notes]
-    return lines

@@ -57,36 +57,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.full_plant import Structure  # noqa: F401  (the rigid tower: one model)
 from ..inputs.errors import InputError
 
 #: Default pitch-actuator bandwidth (first order). [rad/s]
 DEFAULT_ACTUATOR_BANDWIDTH = 2.0 * math.pi
 GRAVITY = 9.80665
-
-
-@dataclass(frozen=True)
-class Structure:
-    """Tower and RNA data for the tower-base moment (SI). Heights above the pitch axis.
-
-    Attributes
-    ----------
-    tower_base_height : float
-        Height of the tower base z_b. [m]
-    rna_mass : float
-        Rotor-nacelle assembly mass, lumped at the hub. [kg]
-    tower_mass : float
-        Tower mass. [kg]
-    tower_cm_height : float
-        Height of the tower's centre of mass. [m]
-    tower_cm_inertia : float
-        Tower pitch inertia about its own centre of mass. [kg·m²]
-    """
-
-    tower_base_height: float = 0.0
-    rna_mass: float = 0.0
-    tower_mass: float = 0.0
-    tower_cm_height: float = 0.0
-    tower_cm_inertia: float = 0.0
 
 
 @dataclass

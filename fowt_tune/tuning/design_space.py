@@ -244,17 +244,20 @@ class DesignSpace:
         return hit
 
 
-def design_space(context, case, template, *, fl_knots=FL_KNOTS, pi_knots=PI_KNOTS):
+def design_space(case, template, *, wind_speed, pitch, plant, fl_knots=FL_KNOTS,
+                 pi_knots=PI_KNOTS):
     """The design space of a case's above-rated points, patched into a template.
 
     Parameters
     ----------
-    context : fowt_tune.tuning.prediction.PredictionContext
-        The above-rated points and their plant.
     case : fowt_tune.inputs.case.Case
         Its turbine and rotor performance file (peak shaving).
     template : mapping
         DISCON values of the file the design is patched into (PS_WindSpeeds).
+    wind_speed, pitch : array_like, shape (n,)
+        The above-rated points (PC_GS_angles = pitch, increasing). [m/s], [rad]
+    plant : fowt_tune.core.plant.Plant
+        Their 2-DOF plant, shape (n,) (the PI law's sensitivities).
     fl_knots, pi_knots : int
         Number of knots. [-]
 
@@ -262,8 +265,9 @@ def design_space(context, case, template, *, fl_knots=FL_KNOTS, pi_knots=PI_KNOT
     -------
     DesignSpace
     """
-    u = np.asarray(context.wind_speed, float)
-    if np.any(np.diff(context.pitch) <= 0):
+    u = np.asarray(wind_speed, float)
+    pitch = np.asarray(pitch, float)
+    if np.any(np.diff(pitch) <= 0):
         from ..inputs.errors import InputError
 
         raise InputError("steady pitch is not strictly increasing over the above-rated "
@@ -287,7 +291,7 @@ def design_space(context, case, template, *, fl_knots=FL_KNOTS, pi_knots=PI_KNOT
         Parameter("ps_percent", 0.75, 1.0, "-", meaning="peak-shaving thrust fraction"),
     ]
     return DesignSpace(parameters=tuple(params), fl_knots=fl, pi_knots=pi, wind_speed=u,
-                       pitch=np.asarray(context.pitch, float), plant=context.plant,
+                       pitch=pitch, plant=plant,
                        ps_schedule=_ps_schedule(case, template))
 
 

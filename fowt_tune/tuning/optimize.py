@@ -1,10 +1,11 @@
 """``fowt-tune optimize``: the search for a DISCON.IN that beats a baseline file (issue 32).
 
-Objective and constraints (item 2), all from :func:`fowt_tune.tuning.prediction.predict` of
-the candidate and of the baseline (ROSCO's shipped file), per above-rated point i of the case
-with the Rayleigh probability p_i of its wind-speed bin (the case's IEC class,
-:func:`rayleigh_bin_probabilities`, bins from the rated to the
-cut-out wind speed):
+Objective and constraints (item 2), all from the project's one spectral predictor,
+:func:`fowt_tune.tuning.predict.predict_plant` (the case's full-order plant where it has
+one, its 2-DOF plant otherwise), of the candidate and of the baseline (ROSCO's shipped file),
+per above-rated point i of the case with the Rayleigh probability p_i of its wind-speed bin
+(the case's IEC class, :func:`rayleigh_bin_probabilities`, bins from the rated to the cut-out
+wind speed), and the quasi-steady mean power of :func:`mean_power`:
 
 - objectives (minimised; :data:`OBJECTIVES`): the lifetime tower-base DEL
   ``(Σ p_i·DEL_i^4 / Σ p_i)^(1/4)`` (m = 4), the platform-pitch std
@@ -17,6 +18,15 @@ cut-out wind speed):
   (``del_each``, on by default) the tower DEL no higher than the baseline's at any point.
   The written file then passes the gate of ``fowt-tune check --case`` (every error absent),
   checked on the file itself by the command.
+
+Mean power (:func:`mean_power`): quasi-steady over the Gaussian rotor-effective wind
+v ~ N(U, sigma_v²) (sigma_v the std of the disc-averaged wind spectrum),
+P(v) = min(P_rated, eta·½·rho·π·R²·v³·Cp(lambda(v), max(PC_FinePit, PS_BldPitchMin(v)))),
+lambda(v) = min(TSR_opt, Omega_rated·R/v): above rated the speed loop holds rated power
+wherever the pitch is free, and the peak-shaving floor (PS_Mode 1, interpolated as ROSCO
+does) costs the power the rotor cannot make with its pitch held above the optimum. A linear
+model has no mean-power effect of its own (constant torque above rated: mean power = rated
+torque × mean speed); this is the part that changes between tunings.
 
 The optimiser is pymoo's NSGA-II (Deb et al. 2002): a maintained library; population-based
 and derivative-free (the objective has choices and is not smooth where modes merge);
@@ -58,6 +68,8 @@ INFEASIBLE = 1e3
 IEC_CLASS_MEAN_WIND = {"I": 10.0, "II": 8.5, "III": 7.5}
 #: The ROSCO toolbox's cut-out wind speed: the upper edge of the last bin. [m/s]
 CUT_OUT = 25.0
+#: Gauss–Hermite nodes of the mean-power expectation over the wind distribution. [-]
+POWER_NODES = 32
 
 
 @dataclass
@@ -118,7 +130,7 @@ def constraints(pred, base, rated_rotor_speed, *, del_each=True):
     Parameters
     ----------
     pred, base : dict
-        :func:`~fowt_tune.tuning.prediction.predict` of the candidate and of the baseline.
+        :meth:`Problem.predict` of the candidate and of the baseline.
     rated_rotor_speed : float
         [rad/s]
     del_each : bool
@@ -154,19 +166,66 @@ class Problem:
 
     Attributes
     ----------
-    context : fowt_tune.tuning.prediction.PredictionContext
+    plant : fowt_tune.core.full_plant.FullPlant
+        The above-rated points the search predicts (full-order or 2-DOF).
+    env : fowt_tune.tuning.predict.Environment
+        Wind and sea at those points.
+    response : fowt_tune.core.full_loop.PlantResponse
+        The plant's open-loop response on the prediction grid (computed once).
     space : fowt_tune.tuning.design_space.DesignSpace
     template : dict
         The DISCON values designs are patched into (ROSCO names).
+    power : dict or None
+        The mean-power model (:func:`power_model`; None without a rotor performance file).
+    model : str
+        ``full-order`` or ``2-DOF``.
     """
 
-    context: object
+    plant: object
+    env: object
+    response: object
     space: object
     template: dict
+    power: dict | None = None
+    model: str = "2-DOF"
+
+    @property
+    def wind_speed(self):
+        """The points' wind speeds. [m/s]"""
+        return self.plant.wind_speed
 
     def values(self, x) -> dict:
         """The full DISCON mapping of design ``x``."""
         return {**self.template, **self.space.decode(x)}
+
+    def predict(self, designs) -> list:
+        """Predictions of DISCON mappings at the points, one dict per design.
+
+        Parameters
+        ----------
+        designs : sequence of mapping
+            DISCON values (``.get``).
+
+        Returns
+        -------
+        list of dict
+            The statistics of :data:`fowt_tune.tuning.predict.STATISTICS` (SI units, NaN
+            where the loop is unstable), ``ms`` (= ``speed_loop_ms``), ``stable``,
+            ``max_real`` [1/s] and ``mean_power`` [W], arrays over the points.
+        """
+        from .predict import STATISTICS, predict_plant
+
+        designs = list(designs)
+        table = predict_plant(self.plant, designs, self.env, response=self.response,
+                              modes=False, still_water=False, model=self.model)
+        out = []
+        for d, values in enumerate(designs):
+            nan = np.where(table.stable[d], 1.0, np.nan)
+            p = {k: table.values[k][d] * nan for k in STATISTICS}
+            p.update(ms=p["speed_loop_ms"], stable=table.stable[d],
+                     max_real=table.max_real[d], mean_power=mean_power(self.power, values))
+            out.append(p)
+        return out
 
 
 def evaluate_chunk(task):
@@ -180,12 +239,10 @@ def evaluate_chunk(task):
     Returns
     -------
     list of dict
-        :func:`~fowt_tune.tuning.prediction.predict` per design.
+        :meth:`Problem.predict` per design.
     """
-    from .prediction import predict
-
     problem, X = task
-    return [predict(problem.context, problem.values(x)) for x in np.atleast_2d(X)]
+    return problem.predict([problem.values(x) for x in np.atleast_2d(X)])
 
 
 @dataclass
@@ -258,7 +315,7 @@ def objectives(pred, weights):
     Parameters
     ----------
     pred : dict
-        :func:`~fowt_tune.tuning.prediction.predict`.
+        :meth:`Problem.predict`.
     weights : numpy.ndarray
         Bin probabilities of the points. [-]
 
@@ -275,12 +332,13 @@ def objectives(pred, weights):
     return np.array(out)
 
 
-def point_weights(context, case, iec_class):
+def point_weights(wind_speed, case, iec_class):
     """Rayleigh probabilities of the points' bins, from rated to :data:`CUT_OUT` m/s.
 
     Parameters
     ----------
-    context : fowt_tune.tuning.prediction.PredictionContext
+    wind_speed : array_like
+        The points. [m/s]
     case : fowt_tune.inputs.case.Case
         Its ``turbine.rated_wind_speed`` [m/s] is the lower edge.
     iec_class : str
@@ -290,15 +348,15 @@ def point_weights(context, case, iec_class):
     numpy.ndarray
         [-]
     """
-    u = np.asarray(context.wind_speed, float)
+    u = np.asarray(wind_speed, float)
     rated = case.turbine.rated_wind_speed
     lower = float(rated) if rated and rated < u[0] else None
     upper = CUT_OUT if u[-1] < CUT_OUT else None
     return rayleigh_bin_probabilities(u, iec_class, lower=lower, upper=upper)
 
 
-def build_problem(case, template, settings, *, inputs=None, sea=None,
-                  structure=None) -> Problem:
+def build_problem(case, template, settings, *, inputs=None, model=None, plant_model=None,
+                  structure=None, wave_excitation=None, sea=None) -> Problem:
     """The problem of a case and a template (the DISCON values designs are patched into).
 
     Parameters
@@ -308,21 +366,160 @@ def build_problem(case, template, settings, *, inputs=None, sea=None,
         DISCON values (``.get``) of the template.
     settings : Settings
     inputs : AnalysisInputs, optional
-    sea : fowt_tune.tuning.prediction.Sea, optional
-    structure : fowt_tune.tuning.prediction.Structure, optional
+    model : str, optional
+        ``full-order`` (needs the case's plant model or ``plant_model``) or ``2-DOF``;
+        default the full-order plant where the case has one.
+    plant_model : str or Path, optional
+        A full-order plant file in place of the case's.
+    structure : fowt_tune.core.full_plant.Structure, optional
+        The 2-DOF plant's rigid tower and RNA.
+    wave_excitation : tuple, optional
+        The 2-DOF plant's first-order pitch excitation (omega [rad/s], complex moment per
+        metre of wave amplitude [N·m/m]); without it the 2-DOF plant has no waves.
+    sea : tuple, optional
+        (wind speeds [m/s], Hs [m], Tp [s]) interpolated in place of the site's seas.
 
     Returns
     -------
     Problem
-    """
-    from .design_space import design_space
-    from .prediction import prediction_context
 
-    context = prediction_context(case, inputs, turbulence=settings.turbulence, sea=sea,
-                                 structure=structure)
+    Raises
+    ------
+    InputError
+        ``full-order`` without a plant model, or a point the plant model does not have.
+    """
+    from ..core.full_loop import plant_response
+    from ..inputs.errors import InputError
+    from .design_space import design_space
+    from .inputs import analysis_inputs
+    from .predict import case_plant, case_two_dof_plant, environment, frequency_grid
+
+    if inputs is None:
+        inputs = analysis_inputs(case)
+    two_dof, core = case_two_dof_plant(case, inputs, structure=structure,
+                                       wave_excitation=wave_excitation)
+    full = None if model == "2-DOF" else case_plant(case, plant_model)
+    if model == "full-order" and full is None:
+        raise InputError("--model full-order needs a full-order plant: plant_model: in the "
+                         "case or --plant-model", path=case.path)
+    plant, label = two_dof, "2-DOF"
+    if full is not None:
+        index = []
+        for v in two_dof.wind_speed:
+            hit = np.flatnonzero(np.abs(full.wind_speed - v) < 1e-6)
+            if not len(hit):
+                raise InputError(f"the plant model has no operating point at {v:g} m/s, an "
+                                 "above-rated point of the case (it has "
+                                 f"{', '.join(f'{x:g}' for x in full.wind_speed)})",
+                                 path=case.path)
+            index.append(int(hit[0]))
+        plant, label = full.take(np.asarray(index, int)), "full-order"
+    env = environment(case, plant.wind_speed, turbulence=settings.turbulence)
+    if sea is not None:
+        v, hs, tp = (np.asarray(x, float) for x in sea)
+        env.wave_height = np.interp(plant.wind_speed, v, hs)
+        env.wave_period = np.interp(plant.wind_speed, v, tp)
+    w = frequency_grid()
+    env.wind_psd(w, plant.op.get("rotor_speed"))             # computed once, kept
+    env.wave_psd(w)
+    sigma_v = np.sqrt(np.trapezoid(env.wind_psd(w), w, axis=-1))
     values = _plain(template)
-    return Problem(context=context, space=design_space(context, case, values),
-                   template=values)
+    space = design_space(case, values, wind_speed=two_dof.wind_speed,
+                         pitch=two_dof.op["pitch"], plant=core)
+    return Problem(plant=plant, env=env, response=plant_response(plant, w), space=space,
+                   template=values, power=power_model(case, plant.wind_speed, sigma_v),
+                   model=label)
+
+
+def power_model(case, wind_speed, sigma_v):
+    """The data of :func:`mean_power`: Gauss–Hermite nodes of the wind at each point.
+
+    Parameters
+    ----------
+    case : fowt_tune.inputs.case.Case
+        Its turbine and rotor performance file.
+    wind_speed : array_like, shape (n,)
+        [m/s]
+    sigma_v : array_like, shape (n,)
+        Std of the rotor-effective wind. [m/s]
+
+    Returns
+    -------
+    dict or None
+        Nodes ``v`` (n, q) [m/s], ``weights`` (n, q), ``tsr`` (n, q), ``rated_power`` [W],
+        ``eta`` [-], ``rho_area`` [kg/m], ``spline`` (Cp(pitch, tsr)) and its ranges, or
+        None without a rotor performance file.
+    """
+    perf = getattr(case, "performance_file", None)
+    if perf is None:
+        return None
+    from ..aero.rotor import optimal_tsr, surface_spline
+    from ..readers.cp_surface import read_cp_surface
+
+    t = case.turbine
+    u, sigma_v = np.asarray(wind_speed, float), np.asarray(sigma_v, float)
+    surface = read_cp_surface(perf)
+    x, wq = np.polynomial.hermite_e.hermegauss(POWER_NODES)
+    v = np.maximum(u[:, None] + sigma_v[:, None] * x[None, :], 0.1)
+    tsr_opt = optimal_tsr(surface, float(t.min_pitch))
+    tsr = np.minimum(tsr_opt, float(t.rated_rotor_speed) * float(t.rotor_radius) / v)
+    return {"v": v, "weights": np.broadcast_to(wq / wq.sum(), v.shape).copy(), "tsr": tsr,
+            "rated_power": float(t.rated_power), "eta": float(t.generator_efficiency),
+            "rho_area": 0.5 * float(t.air_density) * math.pi * float(t.rotor_radius) ** 2,
+            "spline": surface_spline(surface, surface.cp),
+            "tsr_range": (float(surface.tsr[0]), float(surface.tsr[-1])),
+            "pitch_range": (float(surface.pitch[0]), float(surface.pitch[-1])),
+            "fine_pitch": float(t.min_pitch)}
+
+
+def pitch_floor(values, wind_speed):
+    """The minimum pitch ROSCO applies at a wind speed: PC_FinePit, or the peak-shaving table.
+
+    Parameters
+    ----------
+    values : mapping
+        DISCON values: PS_Mode, PS_WindSpeeds [m/s], PS_BldPitchMin [rad], PC_FinePit [rad].
+    wind_speed : array_like
+        [m/s]
+
+    Returns
+    -------
+    numpy.ndarray
+        [rad]
+    """
+    g = values.get
+    v = np.asarray(wind_speed, float)
+    fine = float(g("PC_FinePit", 0.0) or 0.0)
+    if int(g("PS_Mode", 0) or 0) > 0 and g("PS_WindSpeeds") is not None:
+        table = np.interp(v, np.atleast_1d(np.asarray(g("PS_WindSpeeds"), float)),
+                          np.atleast_1d(np.asarray(g("PS_BldPitchMin"), float)))
+        return np.maximum(table, fine)
+    return np.full(v.shape, fine)
+
+
+def mean_power(power, values):
+    """Quasi-steady mean electrical power per point (module docstring).
+
+    Parameters
+    ----------
+    power : dict or None
+        :func:`power_model`.
+    values : mapping
+        DISCON values.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        [W]; NaN without a rotor performance file (``power`` None).
+    """
+    if power is None:
+        return np.nan
+    p = power
+    beta = np.maximum(pitch_floor(values, p["v"]), p["fine_pitch"])
+    beta = np.clip(beta, *p["pitch_range"])
+    cp = p["spline"].ev(beta, np.clip(p["tsr"], *p["tsr_range"]))
+    watts = np.minimum(p["rated_power"], p["eta"] * p["rho_area"] * p["v"] ** 3 * cp)
+    return np.sum(watts * p["weights"], axis=-1)
 
 
 def _plain(values) -> dict:
@@ -334,7 +531,7 @@ def _plain(values) -> dict:
 
 
 def optimize(case, template, baseline, settings=None, *, pool=None, progress=None,
-             inputs=None, sea=None, structure=None) -> Result:
+             inputs=None, **problem) -> Result:
     """Search the design space for the design that minimises the objective (module docstring).
 
     Parameters
@@ -351,8 +548,9 @@ def optimize(case, template, baseline, settings=None, *, pool=None, progress=Non
         ``progress(generation, generations, evaluations, best_objective)`` after each
         generation (best_objective NaN while no design is feasible).
     inputs : AnalysisInputs, optional
-    sea, structure : optional
-        Waves and the tower and RNA of the predictions (:func:`build_problem`).
+    **problem
+        ``model``, ``plant_model``, ``structure``, ``wave_excitation``, ``sea`` of
+        :func:`build_problem`.
 
     Returns
     -------
@@ -363,17 +561,13 @@ def optimize(case, template, baseline, settings=None, *, pool=None, progress=Non
     from pymoo.optimize import minimize
     from scipy.stats import qmc
 
-    from .prediction import predict
-
     settings = settings or Settings()
     if settings.objective not in OBJECTIVES:
         raise ValueError(f"objective must be one of {', '.join(OBJECTIVES)}")
-    problem = build_problem(case, template, settings, inputs=inputs, sea=sea,
-                            structure=structure)
-    context = problem.context
-    weights = point_weights(context, case, settings.iec_class)
+    problem = build_problem(case, template, settings, inputs=inputs, **problem)
+    weights = point_weights(problem.wind_speed, case, settings.iec_class)
     baseline_values = _plain(baseline)
-    base = predict(context, baseline_values)
+    base = problem.predict([baseline_values])[0]
     rated = float(case.turbine.rated_rotor_speed)
     archive = Archive()
     first = list(OBJECTIVES).index(settings.objective)
@@ -475,20 +669,17 @@ def attribution(result, index=None) -> list:
         that group reverted to the default design's values, beside ``chosen`` and
         ``default``.
     """
-    from .prediction import predict
-
     p = result.problem
     i = result.best if index is None else index
     x = np.asarray(result.archive.X[i], float)
     x0 = p.space.default(p.template)
     names = p.space.names
-    rows = []
-    for group, prefixes in GROUPS.items():
+    variants = []
+    for prefixes in GROUPS.values():
         mask = np.array([n.startswith(prefixes) for n in names])
-        xg = np.where(mask, x0, x)
-        f = objectives(predict(p.context, p.values(xg)), result.weights)
-        rows.append({"group": group, **dict(zip(OBJECTIVES, f))})
-    return rows
+        variants.append(p.values(np.where(mask, x0, x)))
+    return [{"group": group, **dict(zip(OBJECTIVES, objectives(pred, result.weights)))}
+            for group, pred in zip(GROUPS, p.predict(variants))]
 
 
 def rayleigh_bin_probabilities(wind_speeds, iec_class, *, lower=None, upper=None):

@@ -39,14 +39,16 @@ Everything is vectorised over designs × operating points.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from ..core import spectra
-from ..core.full_loop import close_loop, frequency_response, loop_modes
-from ..core.full_plant import MAIN_GROUPS, FullPlant
-from ..core.rosco_loop import Controller, LoopSettings, controller, gains_from_discon
+from ..core.full_loop import (PlantResponse, close_feedback, close_loop, loop_modes,
+                              plant_response)
+from ..core.full_plant import DISTURBANCES, MAIN_GROUPS, FullPlant
+from ..core.rosco_loop import (Controller, LoopSettings, controller, controller_response,
+                               gains_from_discon)
 
 #: Duration of the statistics (the campaign's 100–700 s window) and the DEL reference
 #: frequency. [s], [Hz]
@@ -58,7 +60,7 @@ DEL_SLOPES = (3.0, 4.0)
 STATISTICS = {
     "platform_pitch_std": "rad", "rotor_speed_std": "rad/s", "blade_pitch_std": "rad",
     "tower_base_moment_std": "N·m", "pitch_travel_rate": "rad/s", "tower_del_m3": "N·m",
-    "tower_del_m4": "N·m", "rotor_speed_max": "rad/s",
+    "tower_del_m4": "N·m", "rotor_speed_max": "rad/s", "speed_loop_ms": "-",
 }
 
 
@@ -111,13 +113,22 @@ class Environment:
     wave_gamma: float
     hub_height: float
     rotor_radius: float
+    _cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     def wind_psd(self, w, rotor_speed=None):
         """Rotor-effective wind PSD, shape (n, nw). [m²/s²·s/rad]
 
         With ``rotor_speed`` (n,) [rad/s] the rotationally sampled collective wind of a
         three-bladed rotor (:func:`fowt_tune.core.spectra.rotationally_sampled_psd`),
-        else the disc average alone (:func:`fowt_tune.core.spectra.rotor_wind_psd`)."""
+        else the disc average alone (:func:`fowt_tune.core.spectra.rotor_wind_psd`).
+        Kept per grid and rotor speed (the environment does not change)."""
+        key = ("wind", np.asarray(w, float).tobytes(),
+               None if rotor_speed is None else np.asarray(rotor_speed, float).tobytes())
+        if key not in self._cache:
+            self._cache[key] = self._wind_psd(w, rotor_speed)
+        return self._cache[key]
+
+    def _wind_psd(self, w, rotor_speed):
         if rotor_speed is None:
             return np.stack([spectra.rotor_wind_psd(w, v, s, self.hub_height,
                                                     self.rotor_radius)
@@ -130,6 +141,12 @@ class Environment:
 
     def wave_psd(self, w):
         """Wave-elevation PSD, shape (n, nw). [m²·s/rad]"""
+        key = ("wave", np.asarray(w, float).tobytes())
+        if key not in self._cache:
+            self._cache[key] = self._wave_psd(w)
+        return self._cache[key]
+
+    def _wave_psd(self, w):
         return np.stack([spectra.jonswap_spectrum(w, hs, tp, self.wave_gamma)
                          if hs > 0 else np.zeros_like(w)
                          for hs, tp in zip(self.wave_height, self.wave_period)])
@@ -141,7 +158,7 @@ def _schedule(value, wind_speed):
     return np.broadcast_to(np.asarray(value, float), np.shape(wind_speed)).astype(float)
 
 
-def environment(case, wind_speed) -> Environment:
+def environment(case, wind_speed, *, turbulence=None) -> Environment:
     """The case's site at some wind speeds (module docstring).
 
     Parameters
@@ -149,6 +166,8 @@ def environment(case, wind_speed) -> Environment:
     case : fowt_tune.inputs.case.Case
     wind_speed : array_like
         [m/s]
+    turbulence : str, optional
+        IEC turbulence category (A+, A, B, C) in place of the site's.
 
     Returns
     -------
@@ -156,7 +175,9 @@ def environment(case, wind_speed) -> Environment:
     """
     v = np.asarray(wind_speed, float)
     site = case.site
-    if site.turbulence_intensity is not None:
+    if turbulence is not None:
+        sigma = spectra.ntm_sigma(v, spectra.TURBULENCE_CATEGORIES[turbulence])
+    elif site.turbulence_intensity is not None:
         sigma = site.turbulence_intensity * v
     else:
         sigma = spectra.ntm_sigma(v, spectra.TURBULENCE_CATEGORIES[site.turbulence])
@@ -196,6 +217,8 @@ class PredictionTable:
     surge_limit_cycle : numpy.ndarray, shape (n_designs, n_wind), optional
         Surge amplitude at which the quadratic drag stops a still-water instability
         (:func:`surge_limit_cycle`; 0 where stable at rest, inf where drag cannot). [m]
+    max_real : numpy.ndarray, shape (n_designs, n_wind), optional
+        Largest real part of the closed loop's eigenvalues in the sea; < 0 is stable. [1/s]
     """
 
     designs: tuple
@@ -209,6 +232,7 @@ class PredictionTable:
     notes: list = field(default_factory=list)
     still_water_stable: np.ndarray | None = None
     surge_limit_cycle: np.ndarray | None = None
+    max_real: np.ndarray | None = None
 
     def __getattr__(self, name):
         values = self.__dict__.get("values", {})
@@ -238,11 +262,14 @@ def above_rated(plant: FullPlant, rated_wind_speed=None, min_pitch=0.0):
     return plant.op["pitch"] > min_pitch + math.radians(0.5)
 
 
-def _controllers(plant, designs):
+def _controllers(plant, designs, settings=None, gains=None):
     """One batched controller per filter structure: [(design indices, Controller)]."""
-    gains = [gains_from_discon(d, plant.op["pitch"], plant.wind_speed) for d in designs]
-    ctrls = [controller(LoopSettings.from_discon(d), *g, gen_speed=plant.op.get("gen_speed"))
-             for d, g in zip(designs, gains)]
+    if gains is None:
+        gains = [gains_from_discon(d, plant.op["pitch"], plant.wind_speed) for d in designs]
+    if settings is None:
+        settings = [LoopSettings.from_discon(d) for d in designs]
+    ctrls = [controller(st, *g, gen_speed=plant.op.get("gen_speed"))
+             for st, g in zip(settings, gains)]
     groups = {}
     for i, c in enumerate(ctrls):
         groups.setdefault(c.states, []).append(i)
@@ -261,6 +288,8 @@ PLATFORM_DOFS = (("surge_force", "platform_surge_rate", 0),
                  ("pitch_moment", "platform_pitch_rate", 4))
 #: Rounds of the drag's stochastic linearization (the velocity std settles in 3–4). [-]
 DRAG_ITERATIONS = 4
+#: Designs whose responses are held in memory at once (about 13 MB each here). [-]
+DESIGN_CHUNK = 8
 
 
 def has_platform_loads(plant: FullPlant) -> bool:
@@ -305,21 +334,28 @@ def _with_drag(plant, sigma_v, factor=math.sqrt(8.0 / math.pi)):
 
     F_i = −Σ_j B_ij·|v_j|·v_j has the equivalent linear damping B_ij·sqrt(8/π)·σ_j (the
     stochastic linearization of |v|·v; ``factor`` 8/3π with velocity amplitudes in place of
-    σ is the harmonic one); it enters as −B_F·B_eq·C_v (B_F the platform-load columns, C_v
-    the velocity rows).
+    σ is the harmonic one): the static feedback F = f + G·v, G = −B_eq, on the
+    platform-load inputs (columns F) from the velocity outputs v = C_v·x + D_v·u, closed
+    exactly with the model's feedthrough: R = (I − G·D_vF)⁻¹, and A + B_F·R·G·C_v,
+    B + B_F·R·G·D_v, C + D_F·R·G·C_v, D + D_F·R·G·D_v (f stays an input: the wave loads).
     """
     from ..core.full_plant import INPUTS
 
     cols = [INPUTS.index(n) for n, _, _ in PLATFORM_DOFS]
     rows = [plant.output(v) for _, v, _ in PLATFORM_DOFS]
+    G = -_equivalent_drag(plant, sigma_v, factor)
+    Cv, Dv = plant.C[..., rows, :], plant.D[..., rows, :]
+    RG = np.linalg.solve(np.eye(len(cols)) - G @ Dv[..., cols], G)
+    BF, DF = plant.B[..., cols], plant.D[..., cols]
+    return replace(plant, A=plant.A + BF @ RG @ Cv, B=plant.B + BF @ RG @ Dv,
+                   C=plant.C + DF @ RG @ Cv, D=plant.D + DF @ RG @ Dv)
+
+
+def _equivalent_drag(plant, sigma_v, factor=math.sqrt(8.0 / math.pi)):
+    """B_ij·factor·σ_j of the platform DOFs, shape sigma_v.shape[:-1] + (3, 3)."""
     dofs = [d for _, _, d in PLATFORM_DOFS]
     bq = plant.hydro["quadratic_drag"][np.ix_(dofs, dofs)]
-    b_eq = bq * factor * np.asarray(sigma_v)[..., None, :]
-    A = plant.A - plant.B[..., cols] @ b_eq @ plant.C[..., rows, :]
-    return FullPlant(wind_speed=plant.wind_speed, A=A, B=plant.B, C=plant.C, D=plant.D,
-                     outputs=plant.outputs, shares=plant.shares, op=plant.op,
-                     gearbox_ratio=plant.gearbox_ratio, source=plant.source,
-                     releases=plant.releases, hydro=plant.hydro)
+    return bq * factor * np.asarray(sigma_v)[..., None, :]
 
 
 #: Largest surge velocity amplitude :func:`surge_limit_cycle` searches, and its bisection
@@ -383,20 +419,25 @@ def surge_limit_cycle(plant: FullPlant, ctrl):
     return amplitude, still
 
 
-def _output_psd(H, wave_factor, Sv, Se):
-    """PSD of each output: the wind through column 0, the sea through the wave factors."""
-    hw = H[..., 0]
-    he = (H * wave_factor[:, None, :]).sum(axis=-1)
-    return np.abs(hw) ** 2 * Sv[..., :, None] + np.abs(he) ** 2 * Se[..., :, None]
-
-
 def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=None,
-                  model="full-order", drag=True, still_water=True) -> PredictionTable:
+                  model="full-order", drag=True, still_water=True, modes=True,
+                  response: PlantResponse | None = None) -> PredictionTable:
     """Spectral predictions of several designs on a full-order plant (module docstring).
 
     With the platform-load inputs (:func:`has_platform_loads`) the sea acts through the
     WAMIT first-order excitation and HydroDyn's quadratic drag is linearized at the
     predicted platform velocities (``drag``; :data:`DRAG_ITERATIONS` rounds from no drag).
+
+    The responses come from the open plant's response, computed once
+    (:func:`fowt_tune.core.full_loop.plant_response`), with each design's controller
+    (:func:`fowt_tune.core.rosco_loop.controller_response`) and the linearized drag closed
+    around it frequency by frequency (:func:`fowt_tune.core.full_loop.feedback_response`);
+    the closed loop's matrix is formed only for its eigenvalues (stability, and the
+    labelled modes with ``modes``). The speed loop's robustness is the peak of its input
+    sensitivity with every other loop closed, Ms = max_w |1 + C_PI·G_r|, C_PI the PI's
+    pitch command per generator speed and G_r the generator-speed response to an additive
+    pitch command (through the actuator chain) of the closed loop: S = 1/(1 + L) with L the
+    loop opened at the PI.
 
     Parameters
     ----------
@@ -419,12 +460,19 @@ def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=
         (:func:`surge_limit_cycle`; up to :data:`LIMIT_CYCLE_STEPS` + 2 eigenvalue
         problems per design); False leaves ``still_water_stable`` and
         ``surge_limit_cycle`` None.
+    modes : bool
+        Label the closed-loop modes (else :attr:`PredictionTable.modes` is NaN).
+    response : PlantResponse, optional
+        The plant's response on ``w``, computed once for many calls.
 
     Returns
     -------
     PredictionTable
     """
-    w = frequency_grid() if w is None else np.asarray(w, float)
+    from ..core.full_plant import INPUTS
+
+    w = (response.w if response is not None else frequency_grid()) if w is None \
+        else np.asarray(w, float)
     designs = list(designs)
     names = tuple(names) if names is not None else tuple(f"design {i + 1}"
                                                          for i in range(len(designs)))
@@ -432,55 +480,121 @@ def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=
     speed_scale = 1.0 if speed_row == "rotor_speed" else 1.0 / plant.gearbox_ratio
     rotor_op = np.asarray(plant.op.get("rotor_speed", plant.op["gen_speed"] * speed_scale))
     Sv, Se = env.wind_psd(w, rotor_op), env.wave_psd(w)
-    factor = _wave_columns(plant, w)
     loads = has_platform_loads(plant)
-    outs = ("platform_pitch", speed_row, "blade_pitch", "tower_base_moment")
-    vel = tuple(v for _, v, _ in PLATFORM_DOFS) if loads else ()
-    n_d, n_wind = len(designs), plant.n_points
-    out = {k: np.zeros((n_d, n_wind)) for k in STATISTICS}
-    modes_out = {g: (np.zeros((n_d, n_wind)), np.zeros((n_d, n_wind))) for g in MAIN_GROUPS}
-    stable, peak = np.zeros((n_d, n_wind), bool), np.zeros((n_d, n_wind))
-    still, cycle = np.zeros((n_d, n_wind), bool), np.zeros((n_d, n_wind))
-    for idx, ctrl in _controllers(plant, designs):
-        if still_water:
-            cycle[idx], still[idx] = surge_limit_cycle(plant, ctrl)
-        sigma_v = np.zeros((len(idx), n_wind, len(vel)))
-        for _ in range(DRAG_ITERATIONS if (loads and drag) else 1):
-            current = _with_drag(plant, sigma_v) if (loads and drag) else plant
-            loop = close_loop(current, ctrl)
-            modes = loop_modes(loop)
-            H = frequency_response(loop, w, modes, outputs=outs + vel)
-            psd = _output_psd(H, factor, Sv, Se)                   # (V, n, nw, p)
-            if vel:
-                sigma_v = np.sqrt(np.trapezoid(psd[..., len(outs):], w, axis=-2))
+    dofs = [d for _, _, d in PLATFORM_DOFS]
+    with_drag = loads and drag and bool(np.any(
+        plant.hydro["quadratic_drag"][np.ix_(dofs, dofs)]))
+    if response is None or len(response.w) != len(w) or np.any(response.w != w):
+        response = plant_response(plant, w)
+    # disturbances: wind, the sea (every wave column with its factor), an additive pitch
+    factor = _wave_columns(plant, w)
+    E = np.zeros((len(w), len(INPUTS), 3), complex)
+    E[:, INPUTS.index("wind"), 0] = 1.0
+    for j, name in enumerate(DISTURBANCES):
+        E[:, INPUTS.index(name), 1] += factor[:, j]
+    E[:, INPUTS.index("pitch"), 2] = 1.0
+    vel = [plant.output(v) for _, v, _ in PLATFORM_DOFS] if with_drag else []
+    outs = ("platform_pitch", speed_row, "tower_base_moment")
+    rows = [plant.output(o) for o in outs]
+    n_d, n_wind, nw = len(designs), plant.n_points, len(w)
+    settings = [LoopSettings.from_discon(d) for d in designs]
+    gains = [gains_from_discon(d, plant.op["pitch"], plant.wind_speed) for d in designs]
+    # the plant's response on the rows and columns the loops need, with a selector row for
+    # the blade pitch actually applied: rows (gen speed, nacelle pitch rate, outputs, blade
+    # pitch, velocities), columns (pitch = an additive pitch, torque, wind, sea, loads)
+    ctrl_cols = [INPUTS.index("pitch"), INPUTS.index("gen_torque")]
+    load_cols = [INPUTS.index(n) for n, _, _ in PLATFORM_DOFS] if vel else []
+    Hr = response.H[..., [plant.output("gen_speed"), plant.output("nacelle_pitch_rate")]
+                    + rows, :]
+    pitch_row = np.zeros((n_wind, nw, 1, len(INPUTS)), complex)
+    pitch_row[..., 0, INPUTS.index("pitch")] = 1.0
+    Hr = np.concatenate([Hr, pitch_row, response.H[..., vel, :]], axis=-2)
+    H0 = np.concatenate([Hr[..., ctrl_cols], Hr @ E[..., :2], Hr[..., load_cols]], axis=-1)
+    i_out = list(range(2, 2 + len(rows)))
+    i_beta = 2 + len(rows)
+    i_vel = list(range(i_beta + 1, i_beta + 1 + len(vel)))
+    keep = [0, 2, 3] + list(range(4, 4 + len(load_cols)))   # pitch, wind, sea, loads
+    out = {key: np.zeros((n_d, n_wind)) for key in STATISTICS}
+    peak = np.zeros((n_d, n_wind))
+    used = np.zeros((n_d, n_wind, len(vel)))
+    k = {name: i for i, name in enumerate(outs + ("blade_pitch",))}
+    for chunk in np.array_split(np.arange(n_d), max(1, math.ceil(n_d / DESIGN_CHUNK))):
+        crs = [controller_response(settings[i], *gains[i], w, gen_speed=plant.op.get(
+            "gen_speed")) for i in chunk]
+        K = np.stack([np.broadcast_to(c.K, (n_wind, nw, 2, 2)) for c in crs])
+        # ROSCO's controller closed: columns pitch (now an additive pitch command), wind,
+        # sea, loads
+        Hd = Hc = close_feedback(H0, K, [0, 1], [0, 1])[..., keep]
+        j_load = list(range(3, 3 + len(load_cols)))
+        sigma_v = np.zeros((len(chunk), n_wind, len(vel)))
+        for it in range(DRAG_ITERATIONS if with_drag else 1):
+            used[chunk] = sigma_v
+            last = it == (DRAG_ITERATIONS - 1 if with_drag else 0)
+            if with_drag:               # the drag's feedback from the velocities closed
+                G = -_equivalent_drag(plant, sigma_v)[:, :, None].astype(complex)
+                sub = Hc if last else Hc[..., i_vel, :]
+                Hd = close_feedback(sub, G, i_vel if last else [0, 1, 2], j_load)
+            if vel and not last:
+                hv = Hd[..., -len(vel):, :] if not last else Hd[..., i_vel, :]
+                psd_v = (np.abs(hv[..., 1]) ** 2 * Sv[..., None]
+                         + np.abs(hv[..., 2]) ** 2 * Se[..., None])
+                sigma_v = np.sqrt(np.trapezoid(psd_v, w, axis=-2))
+        j_dist = [1, 2]
+        j_pitch = 0
+        resp = Hd[..., i_out + [i_beta], :]
+        psd = (np.abs(resp[..., j_dist[0]]) ** 2 * Sv[..., None]
+               + np.abs(resp[..., j_dist[1]]) ** 2 * Se[..., None])   # (d, n, nw, 4)
         var = np.trapezoid(psd, w, axis=-2)
-        k = {name: i for i, name in enumerate(outs)}
-        out["platform_pitch_std"][idx] = np.sqrt(var[..., k["platform_pitch"]])
-        out["rotor_speed_std"][idx] = np.sqrt(var[..., k[speed_row]]) * speed_scale
-        out["blade_pitch_std"][idx] = np.sqrt(var[..., k["blade_pitch"]])
-        out["tower_base_moment_std"][idx] = np.sqrt(var[..., k["tower_base_moment"]])
+        out["platform_pitch_std"][chunk] = np.sqrt(var[..., k["platform_pitch"]])
+        out["rotor_speed_std"][chunk] = np.sqrt(var[..., k[speed_row]]) * speed_scale
+        out["blade_pitch_std"][chunk] = np.sqrt(var[..., k["blade_pitch"]])
+        out["tower_base_moment_std"][chunk] = np.sqrt(var[..., k["tower_base_moment"]])
         rate = np.trapezoid(psd[..., k["blade_pitch"]] * w**2, w, axis=-1)
-        out["pitch_travel_rate"][idx] = math.sqrt(2.0 / math.pi) * np.sqrt(rate)
+        out["pitch_travel_rate"][chunk] = math.sqrt(2.0 / math.pi) * np.sqrt(rate)
         for m in DEL_SLOPES:
-            out[f"tower_del_m{m:g}"][idx] = spectra.dirlik_del(
+            out[f"tower_del_m{m:g}"][chunk] = spectra.dirlik_del(
                 psd[..., k["tower_base_moment"]], w, m, duration=DURATION, f_ref=F_REF)
         m0, _, m2, _ = spectra.psd_moments(psd[..., k[speed_row]] * speed_scale**2, w)
-        g, excursion = spectra.expected_maximum(m0, m2, duration=DURATION)
-        out["rotor_speed_max"][idx] = rotor_op + excursion
-        peak[idx] = g
-        stable[idx] = modes.stable
-        for g_name in MAIN_GROUPS:
-            nu, zeta = modes.of(g_name)
-            modes_out[g_name][0][idx] = nu
-            modes_out[g_name][1][idx] = zeta
-    table = PredictionTable(designs=names, wind_speed=plant.wind_speed.copy(), values=out,
-                            modes=modes_out, stable=stable, peak_factor=peak,
-                            rotor_speed=rotor_op, model=model,
+        peak[chunk], excursion = spectra.expected_maximum(m0, m2, duration=DURATION)
+        out["rotor_speed_max"][chunk] = rotor_op + excursion
+        # S = 1 + C_PI·(generator speed per additive pitch command)·actuator
+        pi_law = np.stack([np.broadcast_to(c.pi_law, (n_wind, nw)) for c in crs])
+        actuator = np.stack([c.actuator for c in crs])[:, None, :]
+        sensitivity = 1.0 + pi_law * Hd[..., 0, j_pitch] * actuator
+        out["speed_loop_ms"][chunk] = np.abs(sensitivity).max(axis=-1)
+    stable = np.zeros((n_d, n_wind), bool)
+    max_real = np.zeros((n_d, n_wind))
+    modes_out = {g: (np.full((n_d, n_wind), np.nan), np.full((n_d, n_wind), np.nan))
+                 for g in MAIN_GROUPS}
+    still, cycle = np.zeros((n_d, n_wind), bool), np.zeros((n_d, n_wind))
+    current = _with_drag(plant, used) if with_drag else plant
+    for idx, ctrl in _controllers(plant, designs, settings, gains):
+        if still_water:
+            cycle[idx], still[idx] = surge_limit_cycle(plant, ctrl)
+        sub = current if not with_drag else replace(current, A=current.A[idx],
+                                                    B=current.B[idx], C=current.C[idx],
+                                                    D=current.D[idx])
+        loop = close_loop(sub, ctrl)
+        if modes:
+            labelled = loop_modes(loop)
+            max_real[idx] = labelled.max_real
+            for g_name in MAIN_GROUPS:
+                nu, zeta = labelled.of(g_name)
+                modes_out[g_name][0][idx] = nu
+                modes_out[g_name][1][idx] = zeta
+        else:
+            max_real[idx] = np.linalg.eigvals(loop.A).real.max(axis=-1)
+        stable[idx] = max_real[idx] < 0.0
+    table = PredictionTable(designs=names, wind_speed=plant.wind_speed.copy(),
+                            values={key: np.asarray(out[key], float) for key in STATISTICS},
+                            modes=modes_out, stable=stable, peak_factor=np.asarray(peak),
+                            rotor_speed=rotor_op, model=model, max_real=max_real,
                             still_water_stable=still if still_water else None,
                             surge_limit_cycle=cycle if still_water else None)
     if loads:
-        table.notes.append("waves: WAMIT first-order excitation; HydroDyn quadratic drag "
-                           "linearized at the predicted platform velocities")
+        table.notes.append("waves: WAMIT first-order excitation"
+                           + ("; HydroDyn quadratic drag linearized at the predicted "
+                              "platform velocities" if with_drag else ""))
         for d, name in enumerate(names):
             bad = ~still[d] & stable[d]
             if still_water and bad.any():
@@ -549,6 +663,53 @@ def case_plant(case, plant_model=None, *, notes=None):
     return None
 
 
+def case_two_dof_plant(case, inputs=None, *, structure=None, wave_excitation=None):
+    """The 2-DOF plant of a case's above-rated operating points, as a FullPlant.
+
+    Parameters
+    ----------
+    case : fowt_tune.inputs.case.Case
+    inputs : fowt_tune.tuning.inputs.AnalysisInputs, optional
+        Already built inputs of the case (variant 0 is used).
+    structure : fowt_tune.core.full_plant.Structure, optional
+        The rigid tower and RNA of the tower-base moment (default: thrust × hub height).
+    wave_excitation : tuple, optional
+        (omega [rad/s], complex pitch moment per metre of wave amplitude [N·m/m]).
+
+    Returns
+    -------
+    tuple
+        (:class:`FullPlant` of :func:`fowt_tune.core.full_plant.two_dof_plant` at the
+        above-rated points, their core :class:`~fowt_tune.core.plant.Plant`).
+
+    Raises
+    ------
+    InputError
+        No above-rated point.
+    """
+    from ..core.full_plant import Structure, two_dof_plant
+    from ..inputs.errors import InputError
+    from .inputs import analysis_inputs
+
+    if inputs is None:
+        inputs = analysis_inputs(case)
+    above = np.asarray(inputs.above[0], bool)
+    if not above.any():
+        raise InputError("the case has no above-rated operating point", path=case.path)
+    points = inputs.points[0]
+    core = inputs.plant.take(0).take(above)
+    rated = float(case.turbine.rated_rotor_speed)
+    speed = getattr(points, "rotor_speed", None)
+    speed = (np.full(int(above.sum()), rated) if speed is None
+             else np.asarray(speed, float)[above])
+    speed = np.where(np.isfinite(speed), speed, rated)
+    plant = two_dof_plant(core, np.asarray(points.wind_speed, float)[above],
+                          pitch=np.asarray(points.pitch, float)[above], rotor_speed=speed,
+                          structure=structure or Structure(),
+                          wave_excitation=wave_excitation)
+    return plant, core
+
+
 def case_predictions(case, designs, *, names=None, wind_speeds=None,
                      plant_model=None) -> PredictionTable:
     """Spectral predictions of a case's designs at its above-rated points (module docstring).
@@ -571,19 +732,28 @@ def case_predictions(case, designs, *, names=None, wind_speeds=None,
     Raises
     ------
     InputError
-        No full-order plant, or a wind speed the plant has no operating point at.
+        A wind speed the plant has no operating point at.
+
+    Notes
+    -----
+    Without a full-order plant the case's 2-DOF plant
+    (:func:`case_two_dof_plant`, its above-rated points) is predicted.
     """
     from ..inputs.errors import InputError
 
     notes = []
     plant = case_plant(case, plant_model, notes=notes)
+    model = "full-order"
     if plant is None:
-        raise InputError("the case has no full-order plant: give plant_model: (a file from "
-                         "`fowt-tune plant`) or openfast_lin: in the case, or --plant-model",
-                         path=case.path)
+        plant, _ = case_two_dof_plant(case)
+        model = "2-DOF"
+        notes.append("the case has no full-order plant (plant_model: or openfast_lin:): the "
+                     "2-DOF plant of its sensitivities, rigid tower (thrust × hub height), "
+                     "no waves")
     if wind_speeds is None:
-        index = np.flatnonzero(above_rated(plant, case.turbine.rated_wind_speed,
-                                           case.turbine.min_pitch))
+        index = (np.arange(plant.n_points) if model == "2-DOF" else
+                 np.flatnonzero(above_rated(plant, case.turbine.rated_wind_speed,
+                                            case.turbine.min_pitch)))
     else:
         index = []
         for v in np.atleast_1d(np.asarray(wind_speeds, float)):
@@ -595,9 +765,9 @@ def case_predictions(case, designs, *, names=None, wind_speeds=None,
             index.append(int(hit[0]))
     sub = plant.take(np.asarray(index, int))
     env = environment(case, sub.wind_speed)
-    table = predict_plant(sub, designs, env, names=names)
+    table = predict_plant(sub, designs, env, names=names, model=model)
     carried = wave_input_carries_excitation(sub)
-    if not has_platform_loads(sub) and not carried.all():
+    if model == "full-order" and not has_platform_loads(sub) and not carried.all():
         notes.append("the linearization's wave-elevation input carries no excitation at "
                      + ", ".join(f"{v:g}" for v in sub.wind_speed[~carried])
                      + " m/s: those predictions have no waves")

@@ -22,8 +22,8 @@ def _run(*args):
 def run(tmp_path_factory):
     out = tmp_path_factory.mktemp("opt")
     proc = _run(EXAMPLE / "case.yaml", "-o", out, "--baseline",
-                EXAMPLE / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN", "--population", 16,
-                "--generations", 8, "--seed", 2, "--workers", 1)
+                EXAMPLE / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN", "--population", 24,
+                "--generations", 10, "--seed", 3, "--workers", 1, "--model", "2-dof")
     return out, proc
 
 
@@ -57,11 +57,11 @@ def test_existing_files_need_force(run):
     assert proc.stderr.startswith("error:") and "--force" in proc.stderr
 
 
-def test_sea_without_wamit_is_an_input_error(tmp_path):
+def test_a_bad_sea_is_an_input_error(tmp_path):
     proc = _run(EXAMPLE / "case.yaml", "-o", tmp_path / "x", "--baseline",
-                EXAMPLE / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN", "--sea", "12:1.8:7.4")
+                EXAMPLE / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN", "--sea", "12:1.8")
     assert proc.returncode == 2
-    assert proc.stderr.count("\n") == 1 and "--wamit" in proc.stderr
+    assert proc.stderr.count("\n") == 1 and "--sea" in proc.stderr
     assert not (tmp_path / "x").exists()
 
 

@@ -11,14 +11,15 @@ import pytest
 from fowt_tune.inputs.case import load_case
 from fowt_tune.readers.discon import parse_discon, read_discon
 from fowt_tune.tuning import optimize as opt
-from fowt_tune.tuning.prediction import predict
 
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "iea15_volturnus"
 ROSCO_FILE = EXAMPLE / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN"
-#: small enough to be quick, large enough to find feasible designs on the example
-SMALL = opt.Settings(population=16, generations=8, seed=2)
+#: small enough to be quick, large enough to find feasible designs on the example's 2-DOF plant
+SMALL = opt.Settings(population=24, generations=10, seed=3)
+#: the reproducibility runs
+TINY = opt.Settings(population=8, generations=2, seed=2)
 
 
 @pytest.fixture(scope="module")
@@ -33,12 +34,12 @@ def rosco():
 
 @pytest.fixture(scope="module")
 def problem(case, rosco):
-    return opt.build_problem(case, rosco, SMALL)
+    return opt.build_problem(case, rosco, SMALL, model="2-DOF")
 
 
 @pytest.fixture(scope="module")
 def result(case, rosco):
-    return opt.optimize(case, rosco, rosco, SMALL)
+    return opt.optimize(case, rosco, rosco, SMALL, model="2-DOF")
 
 
 def test_decoded_gains_are_the_pi_law_and_the_knots(problem):
@@ -110,16 +111,18 @@ def test_baseline_meets_its_own_relative_constraints(result):
         assert g[names.index(n)] <= 1e-12, n
 
 
-def test_same_seed_same_designs_serial_or_parallel(case, rosco, result):
+def test_same_seed_same_designs_serial_or_parallel(case, rosco):
     from fowt_tune.parallel import TaskPool
 
+    first = opt.optimize(case, rosco, rosco, TINY, model="2-DOF")
     with TaskPool(workers=2, backend="processes") as pool:
-        again = opt.optimize(case, rosco, rosco, SMALL, pool=pool)
-    np.testing.assert_array_equal(np.array(result.archive.X), np.array(again.archive.X))
-    np.testing.assert_array_equal(np.array(result.archive.F), np.array(again.archive.F))
-    assert result.best == again.best
-    other = opt.optimize(case, rosco, rosco, opt.Settings(population=16, generations=2, seed=3))
-    assert not np.array_equal(np.array(result.archive.X), np.array(other.archive.X))
+        again = opt.optimize(case, rosco, rosco, TINY, pool=pool, model="2-DOF")
+    np.testing.assert_array_equal(np.array(first.archive.X), np.array(again.archive.X))
+    np.testing.assert_array_equal(np.array(first.archive.F), np.array(again.archive.F))
+    assert first.best == again.best
+    other = opt.optimize(case, rosco, rosco, opt.Settings(population=8, generations=2, seed=3),
+                         model="2-DOF")
+    assert not np.array_equal(np.array(first.archive.X), np.array(other.archive.X))
 
 
 def test_chosen_is_feasible_and_front_non_dominated(result):
@@ -139,7 +142,7 @@ def test_written_file_flies_what_was_predicted(case, result, tmp_path):
     index = result.best if result.best is not None else 0
     text = patch_template(ROSCO_FILE.read_text(), result.changes(index), force=True)
     disc = parse_discon(text, tmp_path / "DISCON.IN")
-    again = predict(result.problem.context, disc)
+    again = result.problem.predict([disc])[0]
     for key in ("tower_del_m4", "platform_pitch_std", "ms", "mean_power"):
         np.testing.assert_allclose(again[key], result.archive.predictions[index][key],
                                    rtol=1e-6, err_msg=key)
@@ -167,3 +170,45 @@ def test_rayleigh_bins_are_cdf_differences():
     np.testing.assert_allclose(p, np.diff(cdf), rtol=1e-12)
     assert opt.rayleigh_bin_probabilities(v, "III").sum() < opt.rayleigh_bin_probabilities(
         v, "I").sum()
+
+
+def test_the_search_predicts_with_the_one_predictor_on_the_full_order_plant(case, rosco):
+    """Where the case has a plant model the search's predictions are predict_plant's on it
+    (ROSCO's loop around the full-order plant, drag and waves), at the case's points."""
+    from fowt_tune.tuning.predict import case_plant, environment, predict_plant
+
+    res = opt.optimize(case, rosco, rosco, opt.Settings(population=8, generations=1, seed=1))
+    assert res.problem.model == "full-order"
+    full = case_plant(case)
+    sub = full.take([list(full.wind_speed).index(v) for v in res.problem.wind_speed])
+    direct = predict_plant(sub, [rosco], environment(case, sub.wind_speed))
+    for key in ("tower_del_m4", "platform_pitch_std", "rotor_speed_max", "speed_loop_ms"):
+        np.testing.assert_allclose(res.baseline[key], direct.values[key][0], rtol=1e-9,
+                                   err_msg=key)
+
+
+def test_mean_power_without_turbulence_is_the_steady_power(case, problem):
+    """sigma -> 0: rated power where the pitch is free; the Cp power where the peak-shaving
+    floor holds the pitch above the steady pitch (closed form on the Cp surface)."""
+    from fowt_tune.aero.rotor import surface_spline
+    from fowt_tune.readers.cp_surface import read_cp_surface
+
+    v = problem.wind_speed
+    calm = opt.power_model(case, v, np.full(len(v), 1e-6))
+    power = opt.mean_power(calm, {"PS_Mode": 0, "PC_FinePit": 0.0})
+    np.testing.assert_allclose(power, case.turbine.rated_power, rtol=1e-9)
+    floor = {"PS_Mode": 1, "PS_WindSpeeds": [3.0, 25.0], "PS_BldPitchMin": [0.3, 0.3],
+             "PC_FinePit": 0.0}
+    t = case.turbine
+    surface = read_cp_surface(case.performance_file)
+    tsr = t.rated_rotor_speed * t.rotor_radius / v
+    cp = surface_spline(surface, surface.cp).ev(np.full(len(v), 0.3), tsr)
+    steady = np.minimum(t.rated_power, t.generator_efficiency * 0.5 * t.air_density * math.pi
+                        * t.rotor_radius**2 * v**3 * cp)
+    np.testing.assert_allclose(opt.mean_power(calm, floor), steady, rtol=1e-6)
+    assert (steady < t.rated_power).any()
+
+
+def test_turbulence_costs_power_near_rated(problem):
+    power = opt.mean_power(problem.power, {"PS_Mode": 0, "PC_FinePit": 0.0})
+    assert power[0] < power[-1] <= 15e6 * (1 + 1e-12)

@@ -1,21 +1,26 @@
-"""The predictions of fowt_tune.tuning.prediction against independent derivations."""
+"""The one spectral predictor (fowt_tune.tuning.predict.predict_plant) on the 2-DOF plant as
+a FullPlant and on the full-order plant, against independent derivations: the Lyapunov
+variance, python-control's sensitivity, the closed loop's own eigen-decomposition."""
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from fowt_tune.core.full_loop import close_loop, frequency_response, plant_response
+from fowt_tune.core.full_plant import Structure
 from fowt_tune.inputs.case import load_case
 from fowt_tune.readers.discon import read_discon
-from fowt_tune.tuning import prediction as pr
+from fowt_tune.tuning import predict as P
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "iea15_volturnus"
 ROSCO_FILE = EXAMPLE / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN"
+TOWER = Structure(tower_base_height=15.0, rna_mass=1.017e6, tower_mass=1.263e6,
+                  tower_cm_height=71.0)
 
 
 @pytest.fixture(scope="module")
@@ -24,125 +29,172 @@ def case():
 
 
 @pytest.fixture(scope="module")
-def context(case):
-    return pr.prediction_context(case)
-
-
-@pytest.fixture(scope="module")
-def rosco(context):
+def rosco():
     return read_discon(ROSCO_FILE)
 
 
-def _loop(context, values):
+@pytest.fixture(scope="module")
+def two_dof(case):
+    return P.case_two_dof_plant(case, structure=TOWER)
+
+
+class _Flat:
+    """A flat one-sided wind spectrum S0 and no sea (an Environment's interface)."""
+
+    def __init__(self, n, s0):
+        self.n, self.s0 = n, s0
+
+    def wind_psd(self, w, rotor_speed=None):
+        return np.full((self.n, len(w)), self.s0)
+
+    def wave_psd(self, w):
+        return np.zeros((self.n, len(w)))
+
+
+def _loop(core, values, wind_speed, pitch, gen_speed):
     from fowt_tune.core.rosco_loop import LoopSettings, build_loop, gains_from_discon
 
-    settings = LoopSettings.from_discon(values)
-    k_P, k_I, k_beta = gains_from_discon(values, context.pitch, context.wind_speed)
-    loop = build_loop(context.plant, k_P, k_I, k_beta, settings=settings,
-                      gen_speed=context.rotor_speed * context.gearbox_ratio)
-    return loop, settings, np.asarray(k_P), np.asarray(k_I), np.asarray(k_beta)
+    k_P, k_I, k_beta = gains_from_discon(values, pitch, wind_speed)
+    loop = build_loop(core, k_P, k_I, k_beta, settings=LoopSettings.from_discon(values),
+                      gen_speed=gen_speed)
+    return loop, np.asarray(k_P), np.asarray(k_I)
 
 
-def test_white_noise_variance_equals_the_lyapunov_solution(context, rosco):
-    """A flat wind spectrum S0: var(phi) = pi·S0·C·P·C^T with A·P + P·A^T + b·b^T = 0."""
+def test_white_noise_variance_equals_the_lyapunov_solution(two_dof, rosco):
+    """The 2-DOF plant as a FullPlant in the one predictor: a flat wind spectrum S0 gives
+    var(phi) = pi·S0·P_phiphi with A·P + P·A^T + b·b^T = 0 of build_loop's 2-DOF loop."""
     from scipy.linalg import solve_continuous_lyapunov
 
-    w = np.linspace(1e-4, 400.0, 400_000)
-    s0 = 1.0
-    flat = dataclasses.replace(context, w=w, wind_psd=np.full((len(context.wind_speed), len(w)),
-                                                               s0),
-                               wave_psd=None, power=None)
+    plant, core = two_dof
     keep = [5, 9]
-    flat = dataclasses.replace(flat, wind_speed=flat.wind_speed[keep], pitch=flat.pitch[keep],
-                               rotor_speed=flat.rotor_speed[keep],
-                               plant=flat.plant.take(keep), wind_psd=flat.wind_psd[keep])
-    got = pr.predict(flat, rosco)["platform_pitch_std"] ** 2
-    loop, *_ = _loop(flat, rosco)
+    sub, core = plant.take(keep), core.take(keep)
+    w = np.unique(np.concatenate([np.linspace(1e-4, 4.0, 16_000),
+                                  np.geomspace(4.0, 4000.0, 6_000)]))
+    s0 = 1.0
+    table = P.predict_plant(sub, [rosco], _Flat(len(keep), s0), w=w)
+    got = table.values["platform_pitch_std"][0] ** 2
+    loop, _, _ = _loop(core, rosco, sub.wind_speed, sub.op["pitch"], sub.op["gen_speed"])
     for i in range(len(keep)):
         b = loop.B[i][:, 1:2]
-        P = solve_continuous_lyapunov(loop.A[i], -b @ b.T)
-        assert got[i] == pytest.approx(math.pi * s0 * P[2, 2], rel=2e-3)
+        Pm = solve_continuous_lyapunov(loop.A[i], -b @ b.T)
+        assert got[i] == pytest.approx(math.pi * s0 * Pm[2, 2], rel=2e-3)
+    assert table.stable.all()
 
 
-def test_speed_loop_sensitivity_against_python_control(context, rosco):
-    """|S| = |1/(1 − L)|, L the PI times the plant with the floating loop closed (positive
-    feedback in our convention: beta = +k_P·omega_f + k_I·theta), built with python-control
-    from the loop with the PI's row removed."""
+def test_speed_loop_sensitivity_against_python_control(two_dof, rosco):
+    """Ms = max |1/(1 − L)|, L the PI times the plant with the floating loop closed
+    (positive feedback in our convention: beta = +k_P·omega_f + k_I·theta), built with
+    python-control from build_loop's loop with the PI's row taken out."""
     import control
 
-    loop, settings, k_P, k_I, k_beta = _loop(context, rosco)
+    plant, core = two_dof
     w = np.geomspace(0.02, 5.0, 60)
     i = 3
+    loop, k_P, k_I = _loop(core, rosco, plant.wind_speed, plant.op["pitch"],
+                           plant.op["gen_speed"])
     A = loop.A[i]
     wf = A[0, :].copy()
     b = loop.B[i][:, 0]
     k_pi = k_P[i] * wf + k_I[i] * np.eye(len(wf))[0]
-    a_open = A - np.outer(b, k_pi)          # the PI's feedback taken out
-    L = control.ss(a_open, b[:, None], k_pi[None, :], 0.0)
-    resp = control.frequency_response(L, w)
-    expected = np.abs(1.0 / (1.0 - resp.complex.ravel()))
-    got = pr.speed_loop_sensitivity(loop.A[i:i + 1], b[None], k_pi[None], w)[0]
-    np.testing.assert_allclose(got, expected, rtol=1e-7)
+    L = control.ss(A - np.outer(b, k_pi), b[:, None], k_pi[None, :], 0.0)
+    expected = np.abs(1.0 / (1.0 - control.frequency_response(L, w).complex.ravel())).max()
+    table = P.predict_plant(plant.take([i]), [rosco], _Flat(1, 1.0), w=w)
+    assert table.values["speed_loop_ms"][0, 0] == pytest.approx(expected, rel=1e-7)
 
 
-def test_ms_is_the_peak_over_the_grid(context, rosco):
-    loop, settings, k_P, k_I, _ = _loop(context, rosco)
-    got = pr.predict(context, rosco)["ms"]
-    wf = loop.A[:, 0, :]
-    k_pi = k_P[:, None] * wf + k_I[:, None] * np.eye(wf.shape[-1])[0]
-    direct = pr.speed_loop_sensitivity(loop.A, loop.B[:, :, 0], k_pi, context.w).max(axis=1)
-    np.testing.assert_allclose(got, direct, rtol=1e-8)
+def test_two_dof_tower_moment_is_the_simulators_linearised(two_dof):
+    """The 2-DOF plant's tower-base moment row is the 2-DOF simulator's moment
+    (simulate.model.FowtModel.tower_base_moment) at a small state, with the thrust
+    perturbation and the platform acceleration of the same plant."""
+    from fowt_tune.core.full_plant import INPUTS
+    from fowt_tune.simulate.model import FowtModel
+
+    plant, core = two_dof
+    model = FowtModel.from_case(load_case(EXAMPLE / "case.yaml"), structure=TOWER)
+    rng = np.random.default_rng(3)
+    i = 4
+    x = rng.standard_normal(3) * np.array([0.01, 1e-4, 1e-4])
+    u = np.zeros(len(INPUTS))
+    u[INPUTS.index("wind")], u[INPUTS.index("pitch")] = 0.3, 1e-3
+    y = plant.C[i] @ x + plant.D[i] @ u
+    m = plant.output("tower_base_moment")
+    h = float(core.h_t[i])
+    thrust = (core.dFa_dV[i] * (u[INPUTS.index("wind")] - h * x[2])
+              + core.dFa_dbeta[i] * u[INPUTS.index("pitch")] + core.dFa_dOmega[i] * x[0])
+    acc = plant.A[i, 2] @ x + plant.B[i, 2] @ u
+    expected = model.tower_base_moment(thrust, x[1], acc) - model.tower_base_moment(0, 0, 0)
+    assert y[m] == pytest.approx(float(expected), rel=1e-6)
 
 
-def test_mean_power_without_turbulence_is_the_steady_power(case, context, rosco):
-    """sigma -> 0: rated power where the pitch is free; the Cp power where the peak-shaving
-    floor holds the pitch above the steady pitch (closed form on the Cp surface)."""
-    from fowt_tune.readers.cp_surface import read_cp_surface
-    from fowt_tune.aero.rotor import surface_spline
+def test_the_responses_are_the_closed_loops_own_with_the_drag(case, rosco):
+    """feedback closures of the open plant's response (the predictor) give the responses of
+    the closed loop's own eigen-decomposition (close_loop + frequency_response), around the
+    full-order plant with the drag linearized at the converged velocities."""
+    from fowt_tune.inputs.plant_model import read_plant_model
 
-    calm = pr._power_model(case, context.wind_speed, np.full(len(context.wind_speed), 1e-6))
-    still = dataclasses.replace(context, power=calm)
-    power = pr.mean_power(still, {"PS_Mode": 0, "PC_FinePit": 0.0})
-    np.testing.assert_allclose(power, case.turbine.rated_power, rtol=1e-9)
-    floor = {"PS_Mode": 1, "PS_WindSpeeds": [3.0, 25.0], "PS_BldPitchMin": [0.3, 0.3],
-             "PC_FinePit": 0.0}
-    t = case.turbine
-    surface = read_cp_surface(case.performance_file)
-    v = context.wind_speed
-    tsr = t.rated_rotor_speed * t.rotor_radius / v
-    cp = surface_spline(surface, surface.cp).ev(np.full(len(v), 0.3), tsr)
-    steady = np.minimum(t.rated_power, t.generator_efficiency * 0.5 * t.air_density * math.pi
-                        * t.rotor_radius**2 * v**3 * cp)
-    np.testing.assert_allclose(pr.mean_power(still, floor), steady, rtol=1e-6)
-    assert (steady < t.rated_power).any()
+    plant = read_plant_model(EXAMPLE / "plant_model.npz")
+    plant = plant.take([list(plant.wind_speed).index(16.0)])
+    env = P.environment(case, plant.wind_speed)
+    w = P.frequency_grid()
+    table = P.predict_plant(plant, [rosco], env, w=w, modes=False)
+    [(_, ctrl)] = P._controllers(plant, [rosco])
+    factor = P._wave_columns(plant, w)
+    Sv, Se = env.wind_psd(w, plant.op["rotor_speed"]), env.wave_psd(w)
+    outs = ("platform_pitch", "rotor_speed", "blade_pitch", "tower_base_moment")
+    vel = tuple(v for _, v, _ in P.PLATFORM_DOFS)
+    sigma = np.zeros((1, 1, 3))
+    for _ in range(P.DRAG_ITERATIONS):                         # the same fixed point
+        loop = close_loop(P._with_drag(plant, sigma), ctrl)
+        H = frequency_response(loop, w, outputs=outs + vel)
+        psd = (np.abs(H[..., 0]) ** 2 * Sv[..., None]
+               + np.abs((H * factor[:, None, :]).sum(axis=-1)) ** 2 * Se[..., None])
+        sigma = np.sqrt(np.trapezoid(psd[..., 4:], w, axis=-2))
+    std = np.sqrt(np.trapezoid(psd[..., :4], w, axis=-2))[0, 0]
+    for k, key in enumerate(("platform_pitch_std", "rotor_speed_std", "blade_pitch_std",
+                             "tower_base_moment_std")):
+        assert table.values[key][0, 0] == pytest.approx(std[k], rel=1e-6), key
+    assert table.stable.all() and (table.max_real < 0).all()
 
 
-def test_turbulence_costs_power_near_rated(context):
-    power = pr.mean_power(context, {"PS_Mode": 0, "PC_FinePit": 0.0})
-    assert power[0] < power[-1] <= 15e6 * (1 + 1e-12)
+def test_plant_response_is_the_resolvent(two_dof):
+    plant, _ = two_dof
+    w = np.array([0.05, 0.3, 2.0])
+    r = plant_response(plant.take([0]), w)
+    M = 1j * w[:, None, None] * np.eye(3) - plant.A[0]
+    ref = plant.C[0] @ np.linalg.solve(M, np.broadcast_to(plant.B[0], (3,) + plant.B[0].shape)
+                                       .astype(complex)) + plant.D[0]
+    np.testing.assert_allclose(r.H[0], ref, rtol=1e-10, atol=1e-14 * np.abs(ref).max())
 
 
-def test_rosco_file_predictions_are_finite_and_plausible(context, rosco):
+def test_rosco_file_predictions_are_plausible_on_both_plants(case, rosco, two_dof):
     """ROSCO's file at 18 m/s: platform-pitch and rotor-speed std of the order OpenFAST
     flies (0.71 deg, 0.48 rpm, campaign README), not a regression snapshot."""
-    p = pr.predict(context, rosco)
-    i = list(context.wind_speed).index(18.0)
-    assert p["stable"].all()
-    assert 0.3 < math.degrees(p["platform_pitch_std"][i]) < 1.5
-    assert 0.2 < p["rotor_speed_std"][i] * 30 / math.pi < 1.0
-    assert p["rotor_speed_max"][i] > context.rotor_speed[i]
+    plant, _ = two_dof
+    i = list(plant.wind_speed).index(18.0)
+    for sub in (plant.take([i]), None):
+        if sub is None:
+            from fowt_tune.inputs.plant_model import read_plant_model
+
+            full = read_plant_model(EXAMPLE / "plant_model.npz")
+            sub = full.take([list(full.wind_speed).index(18.0)])
+        t = P.predict_plant(sub, [rosco], P.environment(case, sub.wind_speed))
+        assert t.stable.all()
+        assert 0.3 < math.degrees(t.values["platform_pitch_std"][0, 0]) < 1.5
+        assert 0.2 < t.values["rotor_speed_std"][0, 0] * 30 / math.pi < 1.0
+        assert t.values["rotor_speed_max"][0, 0] > sub.op["rotor_speed"][0]
 
 
-def test_mean_absolute_rate_against_a_gaussian_record():
-    from fowt_tune.core.spectra import psd_moments
+def test_a_case_without_a_plant_model_is_predicted_on_its_two_dof_plant(case, rosco,
+                                                                      two_dof):
+    """case_predictions (``fowt-tune predict``) falls back to the case's 2-DOF plant: the
+    same table as predict_plant on case_two_dof_plant, with a note."""
+    import dataclasses
 
-    w = np.linspace(0.005, 4.0, 4000)
-    psd = 1e-3 / ((0.04 - w**2) ** 2 + (0.04 * w) ** 2) + 3 * np.exp(-0.5 * ((w - 0.8) / 0.08)
-                                                                      ** 2)
-    dt, n = 0.05, int(20 * 3600 / 0.05)
-    wk = 2 * np.pi * np.fft.rfftfreq(n, dt)
-    amp = np.sqrt(2 * np.interp(wk, w, psd, left=0, right=0) * (wk[1] - wk[0]))
-    phase = np.random.default_rng(3).uniform(0, 2 * np.pi, len(wk))
-    x = np.fft.irfft(amp * np.exp(1j * phase) * n / 2, n)
-    rate = np.mean(np.abs(np.diff(x))) / dt
-    assert pr.mean_absolute_rate(psd_moments(psd, w)[2]) == pytest.approx(rate, rel=0.03)
+    bare = dataclasses.replace(case, plant_model=None)
+    table = P.case_predictions(bare, [rosco], wind_speeds=[18.0])
+    plant, _ = P.case_two_dof_plant(bare)
+    i = list(plant.wind_speed).index(18.0)
+    direct = P.predict_plant(plant.take([i]), [rosco], P.environment(bare, [18.0]))
+    assert table.model == "2-DOF" and any("2-DOF" in n for n in table.notes)
+    np.testing.assert_allclose(table.values["tower_del_m4"], direct.values["tower_del_m4"],
+                               rtol=1e-12)
