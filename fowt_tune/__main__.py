@@ -1,5 +1,5 @@
 """``python -m fowt_tune`` runs the fowt-tune command line."""
 
-from .cli.main import run
+from .cli.entry import run
 
 run()

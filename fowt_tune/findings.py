@@ -110,6 +110,11 @@ GROUPS = {
         "mixed_modes": Code(_W, "platform and rotor modes are strongly mixed (platform share "
                                 "< 60 %): modal dampings are less meaningful",
                             "separate nu_rot from nu_plt"),
+        "unusual_platform_frequency": Code(
+            _W, "the platform pitch frequency nu_plt is outside the 0.1-0.6 rad/s of "
+                "semi-submersibles and spars (a tension-leg platform pitches much stiffer)",
+            "for a TLP none; otherwise check platform.pitch_inertia [kg·m²] and "
+            "pitch_stiffness [N·m/rad] (docs/limits.md)"),
         "no_above_rated": Code(_W, "no operating point is above rated",
                                "check turbine.rated_wind_speed and the operating points"),
         "torque_limited": Code(_N, "torque compensation limited by "
@@ -385,10 +390,41 @@ def github_lines(path, findings, *, allow=()) -> list:
     out = []
     for f in sort_findings(findings):
         level = "notice" if f.code in set(allow) else kind[f.severity]
-        where = f"file={path}" + (f",line={f.line}" if f.line else "")
-        message = f.message.replace("%", "%25").replace("\r", "%0D").replace("\n", "%0A")
-        out.append(f"::{level} {where},title={f.code}::{message}")
+        where = f"file={escape_property(path)}" + (f",line={f.line}" if f.line else "")
+        out.append(f"::{level} {where},title={escape_property(f.code)}::"
+                   f"{escape_data(f.message)}")
     return out
+
+
+def escape_data(text) -> str:
+    """A workflow command's message, escaped as GitHub's toolkit does (``%``, CR, LF), so
+    no text of the user's can end the command or start another.
+
+    Parameters
+    ----------
+    text : str
+
+    Returns
+    -------
+    str
+    """
+    return str(text).replace("%", "%25").replace("\r", "%0D").replace("\n", "%0A")
+
+
+def escape_property(text) -> str:
+    """A workflow command's property value (``file=``, ``title=``), escaped as GitHub's
+    toolkit does: the data escapes and ``:`` and ``,``, so a path with ``,`` or ``::``
+    cannot rewrite the line or title and a newline cannot inject a command.
+
+    Parameters
+    ----------
+    text : str or Path
+
+    Returns
+    -------
+    str
+    """
+    return escape_data(text).replace(":", "%3A").replace(",", "%2C")
 
 
 def catalogue_markdown() -> str:

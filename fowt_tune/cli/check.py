@@ -74,22 +74,26 @@ def changed_files(rev) -> list:
     list of Path
         Existing files only (a deleted file has nothing to check).
     """
+    import os
     import subprocess
 
     from ..inputs.errors import InputError
 
     def git(*args):
+        # -z: names as they are (git quotes non-ASCII characters and newlines otherwise)
         try:
-            done = subprocess.run(["git", *args], capture_output=True, text=True, check=False)
+            done = subprocess.run(["git", *args], capture_output=True, check=False)
         except OSError:
             raise InputError("--changed needs git on the PATH") from None
         if done.returncode:
-            raise InputError(f"--changed {rev}: git {' '.join(args)} failed: "
-                             f"{done.stderr.strip()}")
-        return done.stdout.splitlines()
+            stderr = done.stderr.decode("utf-8", "replace").strip()
+            raise InputError(f"--changed {rev}: git {' '.join(args)} failed: {stderr}")
+        return [os.fsdecode(name) for name in done.stdout.split(b"\0") if name]
 
-    names = git("diff", "--name-only", "--relative", rev, "--")
-    names += git("ls-files", "--others", "--exclude-standard")
+    if not rev or rev.startswith("-") or "\0" in rev:
+        raise InputError(f"--changed {rev!r}: expected a git revision (e.g. HEAD, origin/main)")
+    names = git("diff", "-z", "--name-only", "--relative", rev, "--")
+    names += git("ls-files", "-z", "--others", "--exclude-standard")
     out = []
     for name in dict.fromkeys(names):
         path = Path(name)

@@ -29,8 +29,37 @@ LAZY_COMMANDS = {"init": (".init", "init"), "sensitivities": (".sensitivities", 
                  "linearize": (".linearize", "linearize")}
 
 
+#: Exit code of a command stopped by Ctrl-C (128 + SIGINT, as a shell reports it).
+EXIT_INTERRUPTED = 130
+
+
 class _LazyGroup(click.Group):
-    """A click group that imports a command's module when the command is asked for."""
+    """A click group that imports a command's module when the command is asked for, and the
+    one place that turns click's own errors into fowt-tune's: a usage mistake (an unknown
+    option, a folder given for a file) is one ``error:`` line with exit code 2, and Ctrl-C
+    is exit code 130 in every command."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True,
+             **extra):
+        if not standalone_mode:
+            return super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        try:
+            code = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        except (KeyboardInterrupt, click.exceptions.Abort):
+            click.echo("interrupted (Ctrl-C): nothing half-written was left", err=True)
+            sys.exit(EXIT_INTERRUPTED)
+        except getattr(click.exceptions, "NoArgsIsHelpError", ()) as exc:
+            click.echo(exc.format_message(), err=True)  # the help, as click shows it
+            sys.exit(exc.exit_code)
+        except click.exceptions.UsageError as exc:
+            where = f" (see '{exc.ctx.command_path} --help')" if exc.ctx is not None else ""
+            message = " ".join(exc.format_message().split())
+            click.echo(f"error: {message}{where}", err=True)
+            sys.exit(exc.exit_code)
+        except click.exceptions.ClickException as exc:
+            click.echo(f"error: {' '.join(exc.format_message().split())}", err=True)
+            sys.exit(exc.exit_code)
+        sys.exit(code if isinstance(code, int) else 0)
 
     def list_commands(self, ctx):
         return sorted(set(super().list_commands(ctx)) | set(LAZY_COMMANDS))
@@ -152,18 +181,25 @@ def schedule(case_file, outdir, template, perf_file, force, plots, report_format
     written, figures = [], []
     if not (bad and require_pass):
         if plots:
-            from ..outputs.plots import plots_markdown, replace_figures_section, write_plots
+            from ..outputs.plots import plots_markdown, render_plots, replace_figures_section
 
-            figures = write_plots(figure_data, outdir, force=force)
+            # staged with the other files: an interrupted run leaves no figure behind
+            images = render_plots(figure_data, outdir, force=force)
+            figures = list(images)
             report_md = outdir / "report.md"
             files[report_md] = replace_figures_section(files[report_md],
                                                        plots_markdown(figures, outdir))
+            files.update(images)
         if report_format == "html":
             from ..outputs.html import markdown_to_html
 
+            from ..outputs.plots import figure_link
+
+            staged = {figure_link(p, outdir): files[p] for p in figures}
             files[report_html] = markdown_to_html(files[outdir / "report.md"], outdir,
-                                                  title=f"fowt-tune report: {case.name}")
-        written = write_outputs(files, force=force) + list(figures)
+                                                  title=f"fowt-tune report: {case.name}",
+                                                  images=staged)
+        written = write_outputs(files, force=force)
     if fmt == "json":
         click.echo(dumps(report(discon if discon in files else None, findings, strict=strict,
                                 allow=allow, command="schedule",

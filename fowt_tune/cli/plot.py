@@ -67,11 +67,11 @@ def plot(outdir, case_file, reference_file, report_format, force, quiet, fmt, **
     header names) gives only the plant at schedule.csv's operating points; without a case
     only the gain-schedule and damping figures are drawn.
     """
-    from ..inputs.errors import InputError
-    from ..outputs.files import write_atomic
+    from ..inputs.errors import InputError, read_user_text
     from ..outputs.figure_data import compute_responses, figure_data, read_schedule_csv
-    from ..outputs.plots import (plots_markdown, replace_figures_section, require_matplotlib,
-                                 write_plots)
+    from ..outputs.files import write_outputs
+    from ..outputs.plots import (plots_markdown, render_plots, replace_figures_section,
+                                 require_matplotlib)
     from ..readers.discon import read_discon
 
     given = [k.replace("_", "-") for k, v in overrides.items() if v is not None]
@@ -121,27 +121,34 @@ def plot(outdir, case_file, reference_file, report_format, force, quiet, fmt, **
                              path=report)
         if report_html.exists() and not force:
             raise InputError("exists already; use --force to overwrite it", path=report_html)
-    written = write_plots(data, outdir, force=force)
+    # every file of the command is staged, then all are renamed (write_outputs): an
+    # interrupted plot leaves the folder as it was
+    files = render_plots(data, outdir, force=force)
     if report.exists():
-        text = replace_figures_section(report.read_text(encoding="utf-8"),
-                                       plots_markdown(written, outdir))
+        text = replace_figures_section(read_user_text(report, "report"),
+                                       plots_markdown(list(files), outdir))
         if section is not None:
             from ..outputs.plots import SECTION_BEGIN
             from ..outputs.review import replace_values_section
 
             text = replace_values_section(text, section, before=SECTION_BEGIN)
-        write_atomic(report, text)
-        written.append(report)
+        files[report] = text
         if report_format == "html":
             from ..outputs.html import markdown_to_html
 
-            write_atomic(report_html, markdown_to_html(text, outdir,
-                                                       title=f"fowt-tune report: {data.name}"))
-            written.append(report_html)
+            from ..outputs.plots import figure_link
+
+            staged = {figure_link(p, outdir): b for p, b in files.items()
+                      if isinstance(b, bytes)}
+            files[report_html] = markdown_to_html(text, outdir,
+                                                  title=f"fowt-tune report: {data.name}",
+                                                  images=staged)
     else:
         click.echo(f"note: no {report}; figures written but not linked from a report "
                    "(run `fowt-tune schedule` first, or `schedule --plots`)", err=True)
-    wrote(written)
+    # report.md is the folder's own (refreshed); the figures and report.html were checked
+    # against --force above
+    wrote(write_outputs(files, force=True))
 
 
 # the control overrides of `schedule` are accepted for old command lines but ignored (plot

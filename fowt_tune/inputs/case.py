@@ -470,8 +470,11 @@ def _parse_section(data, section, path, prefix=None):
 
 def _build_sections(turbine, platform, control, path):
     """Validated Turbine, Platform and Control from their mappings."""
+    from .plausibility import check_derived
+
     turbine = Turbine(**_parse_section(turbine, "turbine", path))
     platform = Platform(**_parse_section(platform, "platform", path))
+    check_derived(turbine, platform, path)
     control = Control(**_parse_section(control, "control", path))
     if control.k_beta_strategy == "value" and control.k_beta is None:
         raise InputError("k_beta_strategy 'value' needs control.k_beta [s]", path=path,

@@ -81,12 +81,35 @@ OPTION_LIMITS = {
     "--k-beta": CASE_LIMITS["control.k_beta"] + ("s",),
 }
 
+#: Derived quantities (fowt_tune.inputs.plausibility; docs/limits.md gives the sources).
+#: Platform pitch frequency nu_plt = sqrt(K_t / J_t): refused outside, [rad/s] (periods of
+#: 1.3 to 126 s: no floating wind platform pitches outside them).
+PLATFORM_FREQUENCY_LIMITS = (0.05, 5.0)
+#: The band of semi-submersibles and spars, [rad/s] (pitch periods 10 to 63 s): a warning
+#: outside it (a tension-leg platform pitches much stiffer).
+PLATFORM_FREQUENCY_BAND = (0.1, 0.6)
+#: Rated tip-speed ratio Omega_rated * R / V_rated: refused outside. [-]
+RATED_TSR_LIMITS = (3.0, 15.0)
+#: Inertia constant of a wind turbine rotor, H = J_r * Omega^2 / (2 P_rated), with Omega the
+#: rotor speed at a rated tip speed of REFERENCE_TIP_SPEED. [s]
+INERTIA_CONSTANT = 6.0
+#: Rated tip speed of the inertia check (rotor speed v_tip / R when R is given). [m/s]
+REFERENCE_TIP_SPEED = 85.0
+#: The rotor inertia is refused beyond this factor of 2 H P / Omega^2 (either way). [-]
+INERTIA_FACTOR = 10.0
+#: Rotor coefficients at rated (actuator-disc values of a modern rotor) used to estimate the
+#: rated wind speed (when the case gives none) and the rated thrust. [-]
+RATED_POWER_COEFFICIENT = 0.45
+RATED_THRUST_COEFFICIENT = 0.8
+
 #: Resource limits (checked before anything is allocated).
 MAX_RANGE_VALUES = 10_000  # values in one start:stop:step range or value list
 MAX_WIND_SPEEDS = 1_000  # operating wind speeds of a Cp surface or sweep
 MAX_VARIANTS = 200_000  # variants of one study (about 1 kB of bookkeeping each)
 MAX_TIME_STEPS = 5_000_000  # simulate: duration / dt (about 0.2 kB per step)
 MAX_TABLE_CELL = 1_000  # characters in one sensitivity-table cell
+MAX_YAML_BYTES = 10_000_000  # size of a case, study or ROSCO tuning YAML file
+MAX_YAML_NODES = 1_000_000  # values of a YAML file once its aliases are expanded
 
 
 def check_option(name: str, value, unit: str | None = None):
@@ -160,6 +183,39 @@ def describe_limits() -> str:
         warn = CASE_WARNINGS.get(key)
         lines.append(f"| `{key}` | {lo:g} | {hi:g} | "
                      + (f"[{warn[0]:g}, {warn[1]:g}]" if warn else "") + " |")
+    f_lo, f_hi = PLATFORM_FREQUENCY_LIMITS
+    b_lo, b_hi = PLATFORM_FREQUENCY_BAND
+    t_lo, t_hi = RATED_TSR_LIMITS
+    two_pi = 2 * math.pi
+    lines += [
+        "", "Derived quantities (`fowt_tune.inputs.plausibility`): what the case's fields "
+        "imply together. Outside the limits the case is refused with one line naming the "
+        "field most likely at fault (and the unit slip that explains the value: rpm for "
+        "rad/s, t·m² for kg·m², kN·m/rad for N·m/rad, a diameter for a radius). The limits "
+        "scale with the turbine's rated power, rotor radius and hub height.", "",
+        "| quantity | refused outside | warning outside | source |", "|---|---|---|---|",
+        f"| platform pitch frequency nu_plt = sqrt(K_t / J_t) | {f_lo:g}-{f_hi:g} rad/s "
+        f"(periods {two_pi / f_hi:.3g}-{two_pi / f_lo:.3g} s) | {b_lo:g}-{b_hi:g} rad/s "
+        f"(periods {two_pi / b_hi:.3g}-{two_pi / b_lo:.3g} s; finding "
+        "`unusual_platform_frequency`) | the band: pitch periods of semi-submersibles "
+        "(OC4-DeepCwind about 27 s, VolturnUS-S 28 s) and spars (OC3-Hywind about 30 s) "
+        "(Robertson et al. 2014, NREL/TP-5000-60601; Allen et al. 2020, "
+        "NREL/TP-5000-76773; Jonkman 2010, NREL/TP-500-47535; OC3-Hywind 0.034 Hz); "
+        "tension-leg platforms, whose tendons make pitch much stiffer, pitch at a few "
+        "seconds. The limits lie 2x (slow) and 8x (fast) beyond that band |",
+        f"| rated tip-speed ratio Omega_rated R / V_rated (with a rotor radius) | "
+        f"{t_lo:g}-{t_hi:g} | — | the design tip-speed ratios of three-bladed rotors are "
+        "7-11 (NREL 5-MW 7.55, DTU 10-MW 7.5, IEA 15-MW 9.0), two-bladed rotors to about "
+        "13 (Burton et al., Wind Energy Handbook); 3 and 15 leave a margin either way. "
+        "V_rated is `turbine.rated_wind_speed`, or the speed at which a rotor of power "
+        f"coefficient {RATED_POWER_COEFFICIENT:g} makes the rated power |",
+        f"| rotor inertia J_r against 2 H P_rated / Omega_ref^2 | beyond a factor "
+        f"{INERTIA_FACTOR:g} either way | — | the inertia constant H = J_r Omega^2 / (2 P) of "
+        f"utility rotors is about {INERTIA_CONSTANT:g} s (NREL 5-MW 6.5 s, DTU 10-MW 8 s, "
+        "IEA 15-MW 6.5 s from their reports; 2-9 s in the power-system literature); Omega_ref "
+        f"= {REFERENCE_TIP_SPEED:g} m/s / R (rated tip speeds are 75-100 m/s), the rated "
+        "rotor speed when the case gives no rotor radius |",
+    ]
     lines += ["", "| sensitivity-table column | min | max |", "|---|---|---|"]
     lines += [f"| `{k}` | {lo:g} | {hi:.6g} |" for k, (lo, hi) in TABLE_LIMITS.items()]
     lines += ["", "| option | min | max | unit |", "|---|---|---|---|"]
@@ -170,6 +226,8 @@ def describe_limits() -> str:
               f"| variants of one study | {MAX_VARIANTS} |",
               f"| simulate time steps (duration / dt) | {MAX_TIME_STEPS} |",
               f"| characters in one table cell | {MAX_TABLE_CELL} |",
+              f"| bytes of a YAML file (case, study, ROSCO tuning) | {MAX_YAML_BYTES} |",
+              f"| values of a YAML file, aliases expanded | {MAX_YAML_NODES} |",
               f"| Cp of a Cp/Ct/Cq file (Betz) | <= {BETZ_LIMIT:.6f} |",
               f"| points of a Cp surface | {MAX_SURFACE_POINTS} |"]
     return "\n".join(lines)

@@ -66,14 +66,35 @@ def read_yaml(path, what: str):
     InputError
         For an unreadable file or a YAML syntax error (with its line and column).
     """
+    import os
+
     import yaml
 
-    text = read_user_text(path, what)
+    from .limits import MAX_YAML_BYTES, MAX_YAML_NODES, check_count
+
     try:
-        return yaml.load(text, Loader=_yaml_loader())
+        size = os.stat(path).st_size
+    except (OSError, ValueError):
+        size = 0  # read_user_text says why it cannot be read
+    check_count(size, MAX_YAML_BYTES, f"bytes to read the {what}", path=path)
+    text = read_user_text(path, what)
+    loader = _yaml_loader()(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        expanded = _expanded_size(node, MAX_YAML_NODES)
+        if expanded > MAX_YAML_NODES:
+            raise InputError(f"the {what}'s aliases (*name) expand to more than "
+                             f"{MAX_YAML_NODES} values (docs/limits.md); write the values "
+                             "out or use fewer nested aliases", path=path)
+        return loader.construct_document(node)
     except DuplicateKey as exc:
         raise InputError(f"key '{exc.key}' is given twice (lines {exc.first} and "
                          f"{exc.second}); remove one", path=path, line=exc.second) from None
+    except _RecursiveAlias as exc:
+        raise InputError("invalid YAML: an alias refers to a node that contains it (a value "
+                         "that contains itself)", path=path, line=exc.line) from None
     except RecursionError:
         raise InputError("invalid YAML: nested too deeply", path=path) from None
     except yaml.YAMLError as exc:
@@ -82,3 +103,62 @@ def read_yaml(path, what: str):
         raise InputError(f"invalid YAML: {problem}", path=path,
                          line=mark.line + 1 if mark else None,
                          column=mark.column + 1 if mark else None) from None
+    finally:
+        loader.dispose()
+
+
+class _RecursiveAlias(Exception):
+    """An alias inside the node it names (1-based line of that node)."""
+
+    def __init__(self, line):
+        self.line = line
+        super().__init__(line)
+
+
+def _expanded_size(root, limit: int) -> int:
+    """How many nodes the document has once every alias is expanded (a YAML alias bomb
+    nests aliases so that a few kB expand to 10^9 values), counted without expanding:
+    the composed graph shares an aliased node, so each node's size is computed once.
+    Stops counting beyond ``limit``.
+
+    Raises
+    ------
+    _RecursiveAlias
+        For an alias inside the node it names.
+    """
+    import yaml
+
+    sizes = {}
+    on_path = set()
+    stack = [(root, False)]
+    while stack:
+        node, done = stack.pop()
+        key = id(node)
+        if done:
+            on_path.discard(key)
+            if isinstance(node, yaml.SequenceNode):
+                children = node.value
+            elif isinstance(node, yaml.MappingNode):
+                children = [n for pair in node.value for n in pair]
+            else:
+                children = ()
+            sizes[key] = min(limit + 1, 1 + sum(sizes[id(c)] for c in children))
+            continue
+        if key in sizes:
+            continue
+        if key in on_path:
+            raise _RecursiveAlias(node.start_mark.line + 1)
+        on_path.add(key)
+        stack.append((node, True))
+        if isinstance(node, yaml.SequenceNode):
+            children = node.value
+        elif isinstance(node, yaml.MappingNode):
+            children = [n for pair in node.value for n in pair]
+        else:
+            children = ()
+        for child in children:
+            if id(child) in on_path:
+                raise _RecursiveAlias(child.start_mark.line + 1)
+            if id(child) not in sizes:
+                stack.append((child, False))
+    return sizes[id(root)]

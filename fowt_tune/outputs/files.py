@@ -88,6 +88,52 @@ def create_beside(path, suffix):
             continue
 
 
+def remove_stale_staging(path) -> list:
+    """Remove what a killed fowt-tune left staged beside ``path``: the hidden files
+    :func:`create_beside` names after it, of processes that no longer run (``kill -9``
+    leaves them; Ctrl-C and errors remove their own).
+
+    Parameters
+    ----------
+    path : str or Path
+        A file about to be written.
+
+    Returns
+    -------
+    list of Path
+        The files removed.
+    """
+    import glob
+    import re
+
+    path = Path(path)
+    removed = []
+    try:
+        candidates = list(path.parent.glob(f".{glob.escape(path.name)}.*.tmp*"))
+    except OSError:
+        return removed
+    pattern = re.compile(re.escape(f".{path.name}.") + r"(\d+)[0-9a-f]{8}\.tmp")
+    for staged in candidates:
+        match = pattern.match(staged.name)
+        if match is None or int(match.group(1)) == os.getpid() or _running(int(match.group(1))):
+            continue
+        with contextlib.suppress(OSError):
+            staged.unlink()
+            removed.append(staged)
+    return removed
+
+
+def _running(pid: int) -> bool:
+    """Whether a process with this id exists (signal 0 checks without sending)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError, ValueError):
+        return True  # another user's process, or not a process id we can judge: keep
+    return True
+
+
 def write_atomic(path, text: str) -> None:
     """Write ``text`` to ``path`` through :func:`atomic_target`.
 
@@ -117,6 +163,8 @@ def write_outputs(files: dict, force: bool = False) -> list:
         The files written.
     """
     check_writable(files, force)
+    for path in files:
+        remove_stale_staging(path)
     staged, made = [], []
     try:
         # every file is written in full beside its target first (a full disk or a read-only

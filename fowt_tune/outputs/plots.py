@@ -132,9 +132,28 @@ def save_figure(fig, path) -> Path:
 
     path = Path(path)
     with atomic_target(path) as tmp:
-        fig.savefig(tmp, format="png", dpi=DPI, metadata={"Software": None},
-                    pil_kwargs={"compress_level": 1})
+        with open(tmp, "wb") as handle:
+            handle.write(figure_png(fig))
     return path
+
+
+def figure_png(fig) -> bytes:
+    """The figure as PNG bytes (what :func:`save_figure` writes).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+
+    Returns
+    -------
+    bytes
+    """
+    import io
+
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=DPI, metadata={"Software": None},
+                pil_kwargs={"compress_level": 1})
+    return buffer.getvalue()
 
 
 # --------------------------------------------------------------------------- helpers
@@ -756,18 +775,20 @@ def figure_paths(outdir, keys=None):
     return [Path(outdir) / FIGURES[k][0] for k in keys]
 
 
-def _draw_and_save(data, keys, paths, points):
-    """Draw the figures ``keys`` into ``paths`` on one reused Agg figure."""
+def _draw_png(data, keys, points) -> list:
+    """Draw the figures ``keys`` on one reused Agg figure; their PNG bytes."""
+    out = []
     with figure_style():
         fig = new_figure()
-        for key, path in zip(keys, paths):
+        for key in keys:
             draw = DRAW[key]
             if key in ("bode", "root_locus"):
                 draw(fig, data, points)
             else:
                 draw(fig, data)
-            save_figure(fig, path)
+            out.append(figure_png(fig))
         _begin(fig, FIGSIZE)
+    return out
 
 
 def write_plots(data, outdir, force=False, points=None) -> list:
@@ -798,6 +819,31 @@ def write_plots(data, outdir, force=False, points=None) -> list:
     InputError
         A PNG exists and ``force`` is not set, or matplotlib is missing.
     """
+    from .files import write_outputs
+
+    return write_outputs(render_plots(data, outdir, force=force, points=points), force=force)
+
+
+def render_plots(data, outdir, force=False, points=None) -> dict:
+    """The figures of a tuning as PNG bytes, for the command to write with its other files
+    in one :func:`fowt_tune.outputs.files.write_outputs` (all staged, then renamed: an
+    interrupted command leaves no figure without its DISCON.IN).
+
+    Parameters
+    ----------
+    data, outdir, force, points
+        As for :func:`write_plots`.
+
+    Returns
+    -------
+    dict of Path -> bytes
+        In the order of :data:`FIGURES`.
+
+    Raises
+    ------
+    InputError
+        A PNG exists and ``force`` is not set, or matplotlib is missing.
+    """
     if not isinstance(data, FigureData):
         data = result_figure_data(data, reference=False)
     keys = [k for k in FIGURES if data.plant is not None or k not in NEEDS_PLANT]
@@ -810,8 +856,28 @@ def write_plots(data, outdir, force=False, points=None) -> list:
             raise InputError("exists already; use --force to overwrite it", path=path)
     require_matplotlib()  # fail early, before anything is written
     points = locus_points(data) if points is None else list(points)
-    _draw_and_save(data, keys, paths, points)
-    return paths
+    return dict(zip(paths, _draw_png(data, keys, points)))
+
+
+def figure_link(path, outdir) -> str:
+    """How report.md links a figure: its path relative to ``outdir``, with ``/``.
+
+    Parameters
+    ----------
+    path : str or Path
+        The figure.
+    outdir : str or Path
+        The report's folder.
+
+    Returns
+    -------
+    str
+    """
+    try:
+        rel = os.path.relpath(Path(path), Path(outdir))
+    except ValueError:
+        rel = str(path)
+    return rel.replace(os.sep, "/")
 
 
 def plots_markdown(paths, outdir) -> str:
@@ -834,11 +900,7 @@ def plots_markdown(paths, outdir) -> str:
     lines = [SECTION_BEGIN, "## Figures", ""]
     for path in paths:
         path = Path(path)
-        try:
-            rel = os.path.relpath(path, Path(outdir))
-        except ValueError:
-            rel = str(path)
-        rel = rel.replace(os.sep, "/")
+        rel = figure_link(path, outdir)
         title = titles.get(path.name, path.stem)
         lines += [f"### {title}", "", f"![{title}]({rel})", ""]
     lines.append("Drawn from the same functions as the numbers (`fowt_tune.core.responses`). "

@@ -208,7 +208,9 @@ def gate(disc, case, *, cp_file=None, inputs=None, index=0, path=None, staged=No
     from ..findings import sort_findings
     from .check import check_disc, locate_in_table
 
-    findings = check_disc(disc, cp_file=cp_file, staged=staged)
+    from ..inputs.plausibility import platform_findings
+
+    findings = check_disc(disc, cp_file=cp_file, staged=staged) + platform_findings(case.platform)
     try:  # the loop ROSCO flies with the gains as read (even sign-flipped ones)
         frame, loop = verify_discon(disc, case, path=path, inputs=inputs, index=index,
                                     as_frame=as_frame)

@@ -1,4 +1,4 @@
-"""The console script (``fowt_tune.cli.main:run``, also ``python -m fowt_tune``) ends the
+"""The console script (``fowt_tune.cli.entry:run``, also ``python -m fowt_tune``) ends the
 process as soon as the command returns: same exit codes and output as click's ``main``."""
 
 from __future__ import annotations

@@ -74,11 +74,23 @@ def test_gearbox_k_tau_g_formula(tmp_path):
 def test_gearbox_equivalence_is_not_vacuous(tmp_path):
     """Reading J_r as an HSS inertia (J_r/N_g²) would change the eigenvalues: the
     comparison above really depends on the convention."""
+    import dataclasses
+
     (tmp_path / "dd").mkdir()
+    case = load_case(write_case(tmp_path / "dd"))
+    dd = tune(case)
+    # built directly: load_case refuses a rotor inertia N_g^2 too small for the rotor
+    # (docs/limits.md), which is the point of this convention
+    turbine = dataclasses.replace(case.turbine, gearbox_ratio=N_G,
+                                  rotor_inertia=case.turbine.rotor_inertia / N_G**2)
+    wrong = tune(dataclasses.replace(case, turbine=turbine))
+    assert not np.allclose(_eigenvalues(wrong), _eigenvalues(dd), rtol=1e-3)
+
+
+def test_an_hss_inertia_is_refused_naming_the_gearbox(tmp_path):
     (tmp_path / "wrong").mkdir()
-    dd = tune(load_case(write_case(tmp_path / "dd")))
     data = copy.deepcopy(BASE_CASE)
     data["turbine"]["gearbox_ratio"] = N_G
     data["turbine"]["rotor_inertia"] = BASE_CASE["turbine"]["rotor_inertia"] / N_G**2
-    wrong = tune(load_case(write_case(tmp_path / "wrong", data)))
-    assert not np.allclose(_eigenvalues(wrong), _eigenvalues(dd), rtol=1e-3)
+    message = str(raises_input_error(lambda: load_case(write_case(tmp_path / "wrong", data))))
+    assert "turbine.rotor_inertia" in message and "HSS" in message and f"gearbox_ratio^2 = {N_G ** 2:g}" in message
