@@ -24,7 +24,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 #: Version of the JSON report layout (docs/findings-schema.json); bump on a breaking change.
-SCHEMA_VERSION = "1.0"
+SCHEMA_VERSION = "1.1"
 #: Severities, most severe first.
 SEVERITIES = ("error", "warning", "note")
 #: Coupled platform damping may fall this far below the target the file declares before it is
@@ -144,6 +144,12 @@ GROUPS = {
         "unknown-name": Code(_W, "a name ROSCO 2.10 does not read (the line is ignored)",
                              "fix the spelling or delete the line"),
         "retired": Code(_N, "a parameter ROSCO 2.10 no longer reads", "delete the line"),
+        "rosco_version": Code(_E, "a file written for a ROSCO older than 2.10 (its header's "
+                                  "version, or many 2.10 parameters missing): its per-line "
+                                  "findings are summed up in this one",
+                              "convert it with ROSCO's rosco.toolbox.tune."
+                              "update_discon_version (Examples/19_update_discon_version.py) "
+                              "or write it afresh from the tuning yaml"),
         "line-too-long": Code(_E, "a line longer than ROSCO's 2048 characters",
                               "shorten the line (fewer digits or a shorter comment)"),
         "shadowed": Code(_E, "ROSCO takes the value from another line than the parameter's",

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import click
 
-from .common import EXIT_BAD_INPUT, EXIT_CHECK_FAILED, EXIT_OK, user_errors, zeta_plt_floor_option
+from .common import EXIT_CHECK_FAILED, EXIT_OK, user_errors, zeta_plt_floor_option
 from .gate import gate_options
 
 
@@ -174,37 +174,33 @@ def check(discon_files, run_rosco_, cp_file, wind_speed, steps, case_file, chang
 
     from ..inputs.limits import check_option
 
-    try:
-        check_option("--wind-speed", wind_speed)
-        check_allow(allow)
-        if cp_file is not None and not cp_file.is_file():
-            raise InputError("rotor performance file not found (--cp-file)", path=cp_file)
-        if zeta_plt_floor is not None and case_file is None:
-            raise InputError("--zeta-plt-floor needs --case (the damping is the closed loop's "
-                             "on a case)")
-        files = list(discon_files)
-        if changed is not None:
-            files += [p for p in changed_files(changed) if p not in files]
-        elif not files:
-            raise InputError("no DISCON file given (or use --changed)")
-        case = inputs = None
-        if case_file is not None:
-            from ..inputs.case import load_case
-            from ..tuning.inputs import analysis_inputs
+    check_option("--wind-speed", wind_speed)
+    check_allow(allow)
+    if cp_file is not None and not cp_file.is_file():
+        raise InputError("rotor performance file not found (--cp-file)", path=cp_file)
+    if zeta_plt_floor is not None and case_file is None:
+        raise InputError("--zeta-plt-floor needs --case (the damping is the closed loop's "
+                         "on a case)")
+    files = list(discon_files)
+    if changed is not None:
+        files += [p for p in changed_files(changed) if p not in files]
+    elif not files:
+        raise InputError("no DISCON file given (or use --changed)")
+    case = inputs = None
+    if case_file is not None:
+        from ..inputs.case import load_case
+        from ..tuning.inputs import analysis_inputs
 
-            case = load_case(case_file, None if zeta_plt_floor is None else
-                             {"control.zeta_plt_floor": zeta_plt_floor})
-            try:  # once for every file (a case of .lin files is read on every core)
-                inputs = analysis_inputs(case)
-            except InputError:
-                pass  # each file's gate reports it, as without a shared build
-        results = [(f, *_check_one(f, run_rosco_=run_rosco_, cp_file=cp_file,
-                                   wind_speed=wind_speed, steps=steps, case=case,
-                                   inputs=inputs))
-                   for f in files]
-    except InputError as exc:
-        click.echo(f"error: {exc}", err=True)
-        sys.exit(EXIT_BAD_INPUT)
+        case = load_case(case_file, None if zeta_plt_floor is None else
+                         {"control.zeta_plt_floor": zeta_plt_floor})
+        try:  # once for every file (a case of .lin files is read on every core)
+            inputs = analysis_inputs(case)
+        except InputError:
+            pass  # each file's gate reports it, as without a shared build
+    results = [(f, *_check_one(f, run_rosco_=run_rosco_, cp_file=cp_file,
+                               wind_speed=wind_speed, steps=steps, case=case,
+                               inputs=inputs))
+               for f in files]
     bad = any(failed(f, strict=strict, allow=allow) for _, f, _, _ in results)
     if fmt == "json":
         reports = [_json_report(p, f, run, loop, strict=strict, allow=allow)

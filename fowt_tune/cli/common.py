@@ -33,29 +33,119 @@ def user_errors(func):
     def wrapper(*args, **kwargs):
         from ..inputs.errors import InputError
 
+        json_errors = kwargs.get("fmt") == "json"
+
+        def bad_input(line):
+            if json_errors:  # stdout still carries one JSON document
+                click.echo(_error_document(func.__name__, line[len("error: "):]))
+            click.echo(line, err=True)
+            sys.exit(EXIT_BAD_INPUT)
+
         try:
             return func(*args, **kwargs)
         except InputError as exc:
-            click.echo(f"error: {' '.join(str(exc).splitlines())}", err=True)
-            sys.exit(EXIT_BAD_INPUT)
+            bad_input(f"error: {' '.join(str(exc).splitlines())}")
         except OSError as exc:
-            click.echo(_os_error_line(exc), err=True)
-            sys.exit(EXIT_BAD_INPUT)
+            bad_input(_os_error_line(exc))
         except MemoryError:
-            click.echo("error: out of memory (see docs/limits.md for the size limits)",
-                       err=True)
-            sys.exit(EXIT_BAD_INPUT)
+            bad_input("error: out of memory (see docs/limits.md for the size limits)")
         except (click.exceptions.Exit, click.ClickException, click.Abort, KeyboardInterrupt,
                 SystemExit):
             raise
+        except RuntimeError as exc:
+            loop = _symlink_loop(exc)
+            if loop is None:
+                _report_bug()
+            bad_input(f"error: {loop}: a symbolic link that points back at itself (a "
+                      "symlink loop)")
         except Exception:  # noqa: BLE001 - the one place that reports bugs
-            import traceback
-
-            traceback.print_exc()
-            click.echo(BUG_LINE, err=True)
-            sys.exit(EXIT_BUG)
+            _report_bug()
 
     return wrapper
+
+
+#: Commands whose JSON follows docs/findings-schema.json.
+_GATE_COMMANDS = ("check", "schedule", "batch")
+
+
+def _error_document(command: str, message: str) -> str:
+    """The one JSON document of ``--format json`` when the input is unusable (exit 2)."""
+    if command in _GATE_COMMANDS:  # docs/findings-schema.json's error_report
+        from ..findings import SCHEMA_VERSION
+
+        data = {"schema_version": SCHEMA_VERSION, "command": command, "ok": False,
+                "exit_code": EXIT_BAD_INPUT, "error": message}
+    else:
+        data = {"command": command, "written": [], "exit_code": EXIT_BAD_INPUT, "ok": False,
+                "error": message}
+    return dumps(data)
+
+
+def _symlink_loop(exc: RuntimeError):
+    """The path of pathlib's ``Symlink loop from '...'`` (Python < 3.13; later versions
+    raise OSError ELOOP, reported as any OSError), else None."""
+    text = str(exc)
+    prefix = "Symlink loop from "
+    return text[len(prefix):].strip("'\"") if text.startswith(prefix) else None
+
+
+def _report_bug():
+    """Print the current exception's traceback and :data:`BUG_LINE`; exit 3."""
+    import traceback
+
+    traceback.print_exc()
+    click.echo(BUG_LINE, err=True)
+    sys.exit(EXIT_BUG)
+
+
+#: The control options of `schedule` (:func:`control_overrides`, --zeta-plt-floor) and their
+#: case fields.
+CONTROL_FLAGS = {"k_beta_strategy": "--strategy", "zeta_plt": "--zeta-plt",
+                 "zeta_rot": "--zeta-rot", "nu_rot": "--nu-rot", "speed_pi": "--speed-pi",
+                 "m_tau_g": "--m-tau-g", "k_beta": "--k-beta",
+                 "zeta_plt_floor": "--zeta-plt-floor"}
+
+
+def load_case_with_flags(case_file, overrides: dict):
+    """The case with the control options given on the command line; an option's bad value
+    is named by the option (``--zeta-plt 25``), not by the case file's field.
+
+    Parameters
+    ----------
+    case_file : Path
+    overrides : dict
+        :func:`control_overrides`' parameters (None: not given).
+
+    Returns
+    -------
+    fowt_tune.inputs.case.Case
+
+    Raises
+    ------
+    InputError
+    """
+    from ..inputs.case import load_case
+    from ..inputs.errors import InputError
+    from ..inputs.limits import OPTION_LIMITS, check_option
+
+    given, flags = {}, {}
+    for key, value in overrides.items():
+        if value is None:
+            continue
+        flag = CONTROL_FLAGS[key]
+        if flag in OPTION_LIMITS:
+            check_option(flag, value)
+        given[f"control.{key}"], flags[f"control.{key}"] = value, flag
+    try:
+        return load_case(case_file, given)
+    except InputError as exc:
+        if exc.field in flags:
+            raise InputError(f"{flags[exc.field]} {given[exc.field]}: {exc.message}") from None
+        other = {f"control.{k}": f for k, f in CONTROL_FLAGS.items()}.get(exc.field or "")
+        if other is not None and given:  # a field an option could have given
+            raise InputError(f"{exc.message} (or give {other})", path=exc.path,
+                             field=exc.field) from None
+        raise
 
 
 def control_overrides(func):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 from pathlib import Path
@@ -126,6 +127,40 @@ def _default_lin_files(fst: Path) -> list:
     return sorted(set(fst.parent.glob("*.lin")) | set(fst.parent.glob("*/*.lin")))
 
 
+def _write_checked(output: Path, text: str, rosco) -> None:
+    """Write the case only if it loads as a case (:func:`fowt_tune.inputs.case.load_case`,
+    every field and what they imply together): staged beside ``output``, loaded from there
+    (its paths are relative to that folder), then renamed; a value the case refuses is
+    named by the ROSCO YAML key or model file it came from, and nothing is written."""
+    from ..inputs.case import load_case
+    from ..inputs.errors import InputError
+    from ..outputs.files import create_beside, remove_stale_staging
+
+    made = [p for p in [output.parent, *output.parent.parents] if not p.exists()]
+    output.parent.mkdir(parents=True, exist_ok=True)
+    remove_stale_staging(output)
+    fd, staged = create_beside(output, ".tmp.yaml")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
+            handle.write(text)
+        try:
+            load_case(staged)
+        except InputError as exc:
+            source = rosco.sources.get(exc.field or "", "")
+            origin = f", from {source}" if source else ""
+            raise InputError(f"the case init would write is refused: {exc.message} "
+                             f"({exc.field or 'case'}{origin}); nothing written",
+                             path=rosco.path) from None
+        os.replace(staged, output)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(staged)
+        for folder in made:
+            with contextlib.suppress(OSError):
+                folder.rmdir()
+        raise
+
+
 @click.command()
 @click.argument("rosco_yaml", type=click.Path(dir_okay=False, path_type=Path))
 @output_file_option("The case file to write.", required=True)
@@ -147,7 +182,7 @@ def init(rosco_yaml, output, lin_globs, no_lin, force, quiet, fmt):
     """
     from ..inputs.openfast_model import linearization_check
     from ..inputs.rosco_yaml import read_rosco_tuning
-    from ..outputs.files import check_writable, write_atomic
+    from ..outputs.files import check_writable
 
     check_writable([output], force)
     shown = progress_for(quiet)
@@ -165,8 +200,7 @@ def init(rosco_yaml, output, lin_globs, no_lin, force, quiet, fmt):
             with shown.bar(len(files), f"{len(files)} .lin files") as advance:
                 check = linearization_check(rosco.model, files, progress=advance)
     text = render_case(rosco, output, check)
-    output.parent.mkdir(parents=True, exist_ok=True)
-    write_atomic(output, text)
+    _write_checked(output, text, rosco)
     for note in rosco.notes:
         click.echo(f"note: {note}", err=True)
     if check is not None:

@@ -13,7 +13,8 @@ import click
 
 from .._version import __version__
 from .common import (EXIT_CHECK_FAILED, control_overrides, force_option, format_option,
-                     grammar_output, quiet_option, result, user_errors, zeta_plt_floor_option)
+                     grammar_output, load_case_with_flags, quiet_option, result, user_errors,
+                     zeta_plt_floor_option)
 from .gate import gate_options
 
 
@@ -133,7 +134,6 @@ def schedule(case_file, outdir, template, perf_file, force, plots, report_format
     Exit codes: 0 passes, 1 the tuning fails the gate, 2 bad input (nothing written).
     """
     from ..findings import failed, report
-    from ..inputs.case import load_case
     from ..outputs.files import check_writable, tuning_files, write_outputs
     from ..tuning.schedule import tune
     from .gate import check_allow, dumps, next_step, text_lines, verdict_line
@@ -145,8 +145,7 @@ def schedule(case_file, outdir, template, perf_file, force, plots, report_format
 
         require_parquet()
         fmt = "text"
-    given = {f"control.{key}": value for key, value in overrides.items() if value is not None}
-    case = load_case(case_file, given)
+    case = load_case_with_flags(case_file, overrides)
     if not quiet and fmt == "text":
         for note in case.notes:
             click.echo(note if note.startswith("warning [") else f"note: {note}", err=True)

@@ -27,9 +27,9 @@ def _case_of(outdir, case_file, discon):
         return load_case(case_file), None
     if discon is None:
         return None, None
-    for line in discon.lines:
-        if not line.startswith("!"):
-            break
+    from ..rosco.header import unwrap_comments
+
+    for line in unwrap_comments(discon.lines):
         text = line.lstrip("!").strip()
         if text.startswith("- case file:"):
             named = (outdir / text.split(":", 1)[1].strip())

@@ -33,14 +33,17 @@ def _output_path(output: Path, label: str, partial: bool, several: bool) -> Path
 
 
 def _write_series(data, path: Path, force: bool) -> None:
-    from ..outputs.files import check_writable, write_atomic
+    from ..outputs.files import write_outputs
 
-    check_writable([path], force)
     if path.suffix.lower() == ".parquet":
-        path.parent.mkdir(parents=True, exist_ok=True)
-        data.to_parquet(path, index=False)
+        import io
+
+        buffer = io.BytesIO()
+        data.to_parquet(buffer, index=False)
+        content = buffer.getvalue()
     else:
-        write_atomic(path, data.to_csv(index=False, float_format="%.9g"))
+        content = data.to_csv(index=False, float_format="%.9g")
+    write_outputs({path: content}, force=force)  # staged, then renamed
 
 
 @click.command()
@@ -165,7 +168,7 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
                         ("--tower-mass", tower_mass), ("--tower-cm-height", tower_cm_height),
                         ("--knee-range", knee_range), ("--wamit-ulen", wamit_ulen),
                         ("--dt-out", dt_out)):
-        check_option("--dt" if name == "--dt-out" else name, value)
+        check_option(name, value)
     check_count(duration / dt, MAX_TIME_STEPS, "time steps", "--duration / --dt")
     if skip is None:
         skip = default_skip(duration)
@@ -214,8 +217,9 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
         return
     wind_spec = parse_wind(wind)
     several = len(paths) > 1
-    for lab in labels:
-        check_writable([_output_path(output, lab, False, several)], force)
+    for lab in labels:  # a run that stops early writes NAME.partial.csv: no overwrite either
+        check_writable([_output_path(output, lab, partial, several)
+                        for partial in (False, True)], force)
     if stats_file is not None:
         check_writable([stats_file], force)
     if tower_base_height == 0.0 and rna_mass == 0.0 and tower_mass == 0.0:
@@ -241,7 +245,7 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
     for lab, path, res in zip(labels, paths, results):
         out = _output_path(output, lab, res.partial, several)
         if len(res.data):
-            writes.append((res.data, out, True if res.partial else force))
+            writes.append((res.data, out, force))
         status = "partial" if res.partial else "done"
         lines.append((f"{lab}: {status}, {len(res.data)} steps, wall {res.wall_time:.1f} s "
                       f"({res.settings['duration'] / max(res.wall_time, 1e-9):.0f}x real "

@@ -582,7 +582,11 @@ def _with_rosco_tuning(data, path):
         data = {"rosco_tuning": path.name, "name": path.stem}
     if not isinstance(data, dict) or data.get("rosco_tuning") is None:
         return data, []
-    rosco = read_rosco_tuning(_resolve(path.parent, data["rosco_tuning"], "rosco_tuning", path))
+    given = {section: data.get(section) for section in
+             ("turbine", "platform", "control", "cp_surface_options")
+             if isinstance(data.get(section), dict)}
+    rosco = read_rosco_tuning(_resolve(path.parent, data["rosco_tuning"], "rosco_tuning", path),
+                              given=given)
     merged = {k: v for k, v in data.items() if k != "rosco_tuning"}
     for section in ("turbine", "platform", "control", "cp_surface_options"):
         given = data.get(section) or {}

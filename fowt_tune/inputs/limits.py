@@ -54,6 +54,10 @@ TABLE_LIMITS = {
     "wind_speed": (0.1, 100.0),  # m/s
     "rotor_speed": (0.0, 50.0),  # rad/s
     "pitch": (-0.5, 1.6),  # rad
+    # the sensitivities: 10^4 times the largest of a 20-MW rotor (|dTa/dbeta| ~ 1e9 N·m/rad);
+    # beyond, the loop's matrices overflow (1e308 gives a LinAlgError, not a design)
+    **{name: (-1e13, 1e13) for name in ("dTa_dOmega", "dTa_dV", "dTa_dbeta", "dFa_dOmega",
+                                         "dFa_dV", "dFa_dbeta")},
 }
 #: A Cp/Ct/Cq file's Cp above the Betz limit 16/27 is refused (readers.cp_surface.BETZ_LIMIT,
 #: kept beside the reader because the aero layer sits below this module).
@@ -62,6 +66,7 @@ TABLE_LIMITS = {
 OPTION_LIMITS = {
     "--duration": (1e-3, 1e6, "s"),
     "--dt": (1e-4, 1.0, "s"),
+    "--dt-out": (1e-4, 1e3, "s"),
     "--skip": (0.0, 1e6, "s"),
     "--phi0-deg": (-45.0, 45.0, "deg"),
     "--actuator-bandwidth": (1e-2, 1e3, "rad/s"),

@@ -176,7 +176,8 @@ def operating_points_from_lin(paths, source: str = "", *,
         n_files = len(paths)
         source = (f"OpenFAST linearization: {n_files} files, {len(points)} operating points "
                   f"(azimuth-averaged), e.g. {paths[0]}")
-    return OperatingPoints.from_columns(columns, source=source)
+    return OperatingPoints.from_columns(columns, source=source,
+                                        row_paths=[p.path for p in points])
 
 
 def _average(group) -> _Point:

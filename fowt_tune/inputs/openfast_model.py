@@ -130,7 +130,52 @@ def _read_fast(fst: Path):
     _check_blade_columns(blade)
     _check_distribution(vt["ElastoDynBlade"], "BMassDen", blade, "blade")
     _check_distribution(vt["ElastoDynTower"], "TMassDen", tower, "tower")
+    _check_numbers(vt["Fst"], _NUMBERS["Fst"], fst)
+    _check_numbers(vt["ElastoDyn"], _NUMBERS["ElastoDyn"], ed)
+    if main.get("CompServo") == 1 and isinstance(vt.get("ServoDyn"), dict):
+        _check_numbers(vt["ServoDyn"], _NUMBERS["ServoDyn"],
+                       resolve(fst.parent, main["ServoFile"]))
     return vt
+
+
+#: The scalar inputs the derivation reads, by module: each must be a finite number (openfast-io
+#: keeps a word it cannot read as a number, e.g. ``GBRatio abc``, as text).
+_NUMBERS = {
+    "Fst": ("Gravity", "WtrDens", "CompElast", "CompServo", "CompHydro", "CompMooring"),
+    "ElastoDyn": ("GBRatio", "GBoxEff", "GenIner", "HubIner", "HubMass", "HubRad", "HubCM",
+                  "TipRad", "NumBl", "TowerHt", "TowerBsHt", "Twr2Shft", "OverHang",
+                  "ShftTilt", "NacMass", "NacCMxn", "NacCMzn", "YawBrMass", "PtfmMass",
+                  "PtfmPIner", "PtfmRefzt", "PtfmCMzt", "PtfmCMxt", "PreCone(1)",
+                  "PreCone(2)", "PreCone(3)", "PreCone1", "PreCone2", "PreCone3"),
+    "ServoDyn": ("GenEff",),
+}
+
+
+def _check_numbers(values: dict, keys, path: Path) -> None:
+    """Refuse a scalar input that is not a finite number, naming the file, line and key."""
+    for key in keys:
+        if key not in values:
+            continue
+        value = values[key]
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer,
+                                                             np.floating)) \
+                or not math.isfinite(float(value)):
+            raise InputError(f"{key} = {str(value)[:80]!r}: expected a finite number",
+                             path=path, line=_line_of(path, key))
+
+
+def _line_of(path: Path, key: str):
+    """1-based line of an OpenFAST input that sets ``key`` (value first, then the name), or
+    None."""
+    try:
+        with open(path, encoding="utf-8", errors="replace") as handle:
+            for number, line in enumerate(handle, 1):
+                words = line.split()
+                if len(words) >= 2 and words[1] == key:
+                    return number
+    except OSError:
+        return None
+    return None
 
 
 def _check_blade_columns(path: Path) -> None:

@@ -192,14 +192,34 @@ def _section(data, name, path):
 
 
 def _number(value, key, path, unit):
+    import math
+
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise InputError(f"expected a number [{unit}], got {value!r}", path=path, field=key)
+    if not math.isfinite(value):
+        raise InputError(f"expected a finite number [{unit}], got {value!r}", path=path,
+                         field=key)
     return float(value)
+
+
+def _file_name(value, key, path) -> str:
+    """A path_params file name: a non-empty string without NUL bytes, of a sane length."""
+    if not isinstance(value, str) or not value.strip():
+        raise InputError(f"expected a file name, got {value!r}", path=path, field=key)
+    if "\x00" in value or len(value) > 4096:
+        raise InputError(f"expected a file name, got {value[:80]!r} (a NUL byte or more than "
+                         "4096 characters)", path=path, field=key)
+    return value
 
 
 def _schedule(values, speeds, key, speeds_key, path, unit):
     """A scalar, or with wind speeds a {wind_speed, value} mapping."""
     if isinstance(values, list):
+        from .limits import MAX_RANGE_VALUES, check_count
+
+        check_count(len(values), MAX_RANGE_VALUES, "values", key, path)
+        if isinstance(speeds, list):
+            check_count(len(speeds), MAX_RANGE_VALUES, "values", speeds_key, path)
         numbers = [_number(v, f"{key}[{i}]", path, unit) for i, v in enumerate(values)]
         if speeds is None:
             if len(numbers) == 1:
@@ -217,7 +237,7 @@ def _schedule(values, speeds, key, speeds_key, path, unit):
     return _number(values, key, path, unit)
 
 
-def read_rosco_tuning(path) -> RoscoCase:
+def read_rosco_tuning(path, *, given=None) -> RoscoCase:
     """Read a ROSCO tuning YAML and its OpenFAST model into fowt-tune case sections.
 
     Parameters
@@ -225,6 +245,9 @@ def read_rosco_tuning(path) -> RoscoCase:
     path : str or Path
         The ``*_ROSCO.yaml`` file. Paths inside are relative to its folder (as ROSCO's
         toolbox reads them).
+    given : dict, optional
+        The sections of a case that names this file by ``rosco_tuning:`` (their fields win;
+        see :func:`validate`).
 
     Returns
     -------
@@ -234,8 +257,9 @@ def read_rosco_tuning(path) -> RoscoCase:
     Raises
     ------
     InputError
-        For an unreadable YAML, a missing path_params entry, wrong types, or a model that
-        cannot be read (see :func:`fowt_tune.inputs.openfast_model.read_openfast_model`).
+        For an unreadable YAML, a missing path_params entry, wrong types, a model that
+        cannot be read (see :func:`fowt_tune.inputs.openfast_model.read_openfast_model`), or
+        values the case's validation refuses (:func:`validate`).
     """
     from .yaml_file import read_yaml
     from .openfast_model import read_openfast_model
@@ -253,8 +277,9 @@ def read_rosco_tuning(path) -> RoscoCase:
     cp = _section(data, "controller_params", path)
     base = path.parent
     for key in ("FAST_InputFile", "rotor_performance_filename"):
-        if not isinstance(pp.get(key), str) or not pp[key].strip():
-            raise InputError("expected a file name", path=path, field=f"path_params.{key}")
+        _file_name(pp.get(key), f"path_params.{key}", path)
+    if pp.get("FAST_directory") is not None:
+        _file_name(str(pp["FAST_directory"]), "path_params.FAST_directory", path)
     fast_dir = base / str(pp.get("FAST_directory") or ".")
     fst = (fast_dir / pp["FAST_InputFile"]).resolve()
     perf = (base / pp["rotor_performance_filename"]).resolve()
@@ -376,7 +401,48 @@ def read_rosco_tuning(path) -> RoscoCase:
         notes.append(f"{path.name}: linmodel_tuning: not used (fowt-tune tunes from its own "
                      "2-DOF model)")
     notes += model.notes
-    return RoscoCase(path=path, fst=fst, data=out, sources=sources, notes=notes, model=model)
+    rosco = RoscoCase(path=path, fst=fst, data=out, sources=sources, notes=notes, model=model)
+    validate(rosco, given)
+    return rosco
+
+
+def validate(rosco, given=None) -> None:
+    """Run what a ROSCO tuning YAML and its model give through the case's own validation
+    (the schema, its limits and the plausibility of what they imply together), before any
+    case is written or tuned from it.
+
+    Parameters
+    ----------
+    rosco : RoscoCase
+    given : dict, optional
+        Sections of a case that names this file by ``rosco_tuning:``: their fields win, and
+        an error in one of them is the case's (not reported here).
+
+    Raises
+    ------
+    InputError
+        Naming the ROSCO YAML key or the model file the value came from, the case field it
+        became and what was expected.
+    """
+    from .case import _build_sections, _parse_section
+
+    given = given or {}
+    data = {section: {**rosco.data[section], **(given.get(section) or {})}
+            for section in ("turbine", "platform", "control", "cp_surface_options")}
+    try:
+        _build_sections(data["turbine"], data["platform"], data["control"], rosco.path)
+        _parse_section(data["cp_surface_options"], "cp_surface_options", rosco.path)
+    except InputError as exc:
+        section, _, key = (exc.field or "").partition(".")
+        if key.split(".")[0] in (given.get(section) or {}):
+            raise  # the case's own value: load_case names it in the case file
+        source = rosco.sources.get(exc.field or "", "")
+        yaml_key = source.split(": ", 1)[1] if source.startswith(f"{rosco.path.name}: ") \
+            else None
+        origin = (f" (the case's {exc.field}, from {source})" if exc.field and source
+                  else f" (the case's {exc.field})" if exc.field else "")
+        field = yaml_key.split()[0] if yaml_key else None
+        raise InputError(f"{exc.message}{origin}", path=rosco.path, field=field) from None
 
 
 def _operating_wind_speeds(options, sources, tp, path):

@@ -143,6 +143,15 @@ def load_study(path) -> Study:
     names = names if isinstance(names, list) else [names]
     cases = [load_case((path.parent / str(n)) if not Path(str(n)).is_absolute() else n)
              for n in names]
+    seen = {}
+    for i, case in enumerate(cases):
+        name = safe_name(case.name)
+        if name in seen:  # the variant folders are named after the case
+            raise InputError(f"cases {seen[name] + 1} and {i + 1} ({names[seen[name]]} and "
+                             f"{names[i]}) share the name '{case.name}': give each base case "
+                             "its own name: (its variant folders are named after it)",
+                             path=path, field="cases")
+        seen[name] = i
     mode = data.get("mode", "grid")
     if mode not in ("grid", "zip"):
         raise InputError(f"expected grid or zip, got {mode!r}", path=path, field="mode")

@@ -96,7 +96,7 @@ class OperatingPoints:
 
     @classmethod
     def from_columns(cls, columns: dict, *, source: str = "", labels=None,
-                     lines=None, path=None) -> "OperatingPoints":
+                     lines=None, path=None, row_paths=None) -> "OperatingPoints":
         """Build and validate operating points from SI columns.
 
         Parameters
@@ -111,6 +111,9 @@ class OperatingPoints:
             File line number of each row, for error messages.
         path : str or Path, optional
             File the rows came from, for error messages.
+        row_paths : list of Path, optional
+            The file of each row (rows from several files, e.g. OpenFAST .lin runs), for
+            error messages; overrides ``path``.
 
         Raises
         ------
@@ -131,6 +134,7 @@ class OperatingPoints:
         if n == 0:
             raise InputError("the table has no operating points", path=path)
         line_of = (lambda i: lines[i]) if lines is not None else (lambda i: None)
+        file_of = (lambda i: row_paths[i]) if row_paths is not None else (lambda i: path)
         for name, values in arrays.items():
             if len(values) != n:
                 raise InputError(f"column '{name}' has {len(values)} values, expected {n}",
@@ -141,7 +145,7 @@ class OperatingPoints:
             if bad.any():
                 i = int(np.flatnonzero(bad)[0])
                 raise InputError(f"value {values[i]!r} is not a finite number",
-                                 path=path, line=line_of(i), column=name)
+                                 path=file_of(i), line=line_of(i), column=name)
         from .limits import TABLE_LIMITS
 
         for name, (lo, hi) in TABLE_LIMITS.items():
@@ -153,7 +157,7 @@ class OperatingPoints:
                 i = int(np.flatnonzero(out)[0])
                 unit = {**COLUMNS, **OPTIONAL_COLUMNS}.get(name, ("-",))[0]
                 raise InputError(f"value {values[i]:g} {unit} is outside the plausible "
-                                 f"[{lo:g}, {hi:g}] (docs/limits.md)", path=path,
+                                 f"[{lo:g}, {hi:g}] (docs/limits.md)", path=file_of(i),
                                  line=line_of(i), column=name)
         wind = arrays["wind_speed"]
         steps = np.diff(wind)
@@ -162,17 +166,17 @@ class OperatingPoints:
             what = "duplicated" if steps[i - 1] == 0 else "not increasing"
             raise InputError(f"wind speed {wind[i]:g} m/s is {what} (previous row "
                              f"{wind[i - 1]:g} m/s); wind speeds must be strictly increasing",
-                             path=path, line=line_of(i), column="wind_speed")
+                             path=file_of(i), line=line_of(i), column="wind_speed")
         if (wind <= 0).any():
             i = int(np.flatnonzero(wind <= 0)[0])
             raise InputError(f"wind speed {wind[i]:g} m/s must be positive",
-                             path=path, line=line_of(i), column="wind_speed")
+                             path=file_of(i), line=line_of(i), column="wind_speed")
         zero = arrays["dFa_dbeta"] == 0
         if zero.any():
             i = int(np.flatnonzero(zero)[0])
             raise InputError("dFa_dbeta = 0: the zeta_plt formula divides by it; "
                              "expected a non-zero thrust sensitivity to pitch",
-                             path=path, line=line_of(i), column="dFa_dbeta")
+                             path=file_of(i), line=line_of(i), column="dFa_dbeta")
         return cls(**arrays, labels=list(labels or []), source=source)
 
 

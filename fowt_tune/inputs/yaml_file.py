@@ -100,9 +100,16 @@ def read_yaml(path, what: str):
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         problem = getattr(exc, "problem", None) or str(exc)
-        raise InputError(f"invalid YAML: {problem}", path=path,
-                         line=mark.line + 1 if mark else None,
-                         column=mark.column + 1 if mark else None) from None
+        line = column = None
+        if mark is not None:
+            line, column = mark.line + 1, mark.column + 1
+        elif isinstance(getattr(exc, "position", None), int):  # a character YAML refuses
+            before = text[:exc.position]
+            line, column = before.count("\n") + 1, exc.position - before.rfind("\n")
+            problem = (f"character {exc.character!r} is not allowed in YAML"
+                       if hasattr(exc, "character") else problem)
+        raise InputError(f"invalid YAML: {problem}", path=path, line=line,
+                         column=column) from None
     finally:
         loader.dispose()
 

@@ -26,7 +26,8 @@ def check_writable(paths, force: bool) -> None:
         path = Path(path)
         if path.is_dir():
             raise InputError("is a folder, expected a file path", path=path)
-        if path.exists() and not force:
+        # a symbolic link counts as existing even when it points nowhere (or at itself)
+        if (path.is_symlink() or path.exists()) and not force:
             raise InputError("exists already; use --force to overwrite it", path=path)
 
 
@@ -143,8 +144,11 @@ def write_atomic(path, text: str) -> None:
     text : str
     """
     with atomic_target(path) as tmp:
-        with open(tmp, "w", encoding="utf-8", newline="") as handle:
-            handle.write(text)
+        try:
+            with open(tmp, "w", encoding="utf-8", newline="") as handle:
+                handle.write(text)
+        except OSError as exc:
+            raise _naming(exc, path) from None
 
 
 def write_outputs(files: dict, force: bool = False) -> list:
@@ -177,12 +181,16 @@ def write_outputs(files: dict, force: bool = False) -> list:
             made += missing  # deepest first
             fd, tmp = create_beside(path, ".tmp")
             staged.append((tmp, path))
-            if isinstance(text, bytes):
-                with os.fdopen(fd, "wb") as handle:
-                    handle.write(text)
-            else:
-                with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
-                    handle.write(text)
+            try:
+                if isinstance(text, bytes):
+                    with os.fdopen(fd, "wb") as handle:
+                        handle.write(text)
+                else:
+                    with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
+                        handle.write(text)
+            except OSError as exc:
+                # a full disk fails the write through a descriptor, which names no file
+                raise _naming(exc, path) from None
         for tmp, path in staged:
             os.replace(tmp, path)
     except BaseException:
@@ -194,6 +202,13 @@ def write_outputs(files: dict, force: bool = False) -> list:
                 folder.rmdir()
         raise
     return list(files)
+
+
+def _naming(exc: OSError, path) -> OSError:
+    """``exc`` with ``path`` as its file name when it names none (ENOSPC on a write)."""
+    if exc.filename is not None:
+        return exc
+    return OSError(exc.errno, exc.strerror or str(exc), str(path))
 
 
 def shown_path(path, outdir) -> str:

@@ -328,6 +328,9 @@ def _read_toolbox_layout(path: Path) -> CpSurface:
         raise InputError(f"Cp = {cp[i, j]:.4g} at TSR {tsr[i]:g}, pitch {pitch_deg[j]:g} deg "
                          f"exceeds the Betz limit 16/27 = {BETZ_LIMIT:.4f}: not a physical "
                          "rotor", path=path)
+    if not cp.max() > 0:
+        raise InputError(f"no positive Cp (largest {cp.max():.4g}): the surface describes a "
+                         "rotor that extracts no power from the wind", path=path)
     if len(tsr) * len(pitch_deg) > MAX_SURFACE_POINTS:
         raise InputError(f"the surface has {len(tsr) * len(pitch_deg)} points, more than "
                          f"{MAX_SURFACE_POINTS}", path=path)

@@ -109,8 +109,29 @@ def _header_value(line: str, path, lineno):
         raise InputError(f"'{key}' value '{token}' is not a number", path=path,
                          line=lineno) from None
     if _HEADER_KEYS[key] in ("nx", "nu", "ny"):
+        if not (value.is_integer() and 0 <= value <= _MAX_SIZE):
+            raise InputError(f"'{key}' value '{token}' is not a count of 0 to {_MAX_SIZE}",
+                             path=path, line=lineno)
         value = int(value)
     return _HEADER_KEYS[key], value
+
+
+#: Largest state, input or output count of a .lin file read (OpenFAST's full IEA-15 models
+#: have a few hundred; a larger count would only make openfast-io allocate for it).
+_MAX_SIZE = 100_000
+
+
+def _check_sizes(lines, path):
+    """The header's state, input and output counts, checked before openfast-io allocates
+    arrays of those sizes: whole numbers, and no more than the file has lines for their
+    tables."""
+    for k, line in enumerate(lines[:60]):
+        if ":" not in line:
+            continue
+        key, value = _header_value(line, path, k + 1)
+        if key in ("nx", "nu", "ny") and value > len(lines):
+            raise InputError(f"the header gives {value} {key[1:]} entries, but the file has "
+                             f"only {len(lines)} lines", path=path, line=k + 1)
 
 
 def _read_table(lines, start, n, path, title):
@@ -142,7 +163,11 @@ def _read_table(lines, start, n, path, title):
             raise InputError(f"operating point '{match.group(2)}' is not a number",
                              path=path, line=k + 1) from None
         rot[i] = match.group(3) == "T"
-        order[i] = int(match.group(4))
+        try:
+            order[i] = int(match.group(4))
+        except (ValueError, OverflowError):
+            raise InputError(f"derivative order '{match.group(4)}' is not a small integer",
+                             path=path, line=k + 1) from None
         desc.append(match.group(5))
     return Variables(op, rot, order, desc), first + n
 
@@ -253,6 +278,7 @@ def read_lin_file(path) -> LinFile:
                          else first + 1)
     reader = require_extra("openfast_io.FAST_linearization_reader", "openfast",
                            "reading OpenFAST .lin files")
+    _check_sizes(lines, path)
     try:
         raw = reader.FASTLinearizationFile(str(path))
     except Exception as exc:  # openfast-io raises bare exceptions, without line numbers
@@ -280,8 +306,26 @@ def read_lin_file(path) -> LinFile:
     nx = len(lin.x.op) if lin.x is not None else 0
     nu = len(lin.u.op) if lin.u is not None else 0
     ny = len(lin.y.op) if lin.y is not None else 0
+    _check_declared_sizes(lines, matrices, path)
     _check_shapes(lin, nx, nu, ny)
     return lin
+
+
+def _check_declared_sizes(lines, matrices, path):
+    """Each matrix as large as its own ``A: n x m`` line says (openfast-io sizes a matrix by
+    the rows it reads, so a header of 106 x 105 over 106 columns would pass unnoticed)."""
+    for k, line in enumerate(lines):
+        if ":" not in line:
+            continue
+        match = _MATRIX.match(line)
+        if match is None or match.group(1) not in matrices:
+            continue
+        declared = (int(match.group(2)), int(match.group(3)))
+        shape = matrices[match.group(1)].shape
+        if shape != declared:
+            raise InputError(f"matrix {match.group(1)}: the line says {declared[0]} x "
+                             f"{declared[1]}, the file holds {shape[0]} x {shape[1]}",
+                             path=path, line=k + 1)
 
 
 _MATRIX_NAMES = ("A", "B", "C", "D", "dUdu", "dUdy")

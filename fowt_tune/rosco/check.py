@@ -22,6 +22,7 @@ Codes and severities come from the one catalogue, :mod:`fowt_tune.findings`.
 
 from __future__ import annotations
 
+import math
 import os
 import re
 from pathlib import Path
@@ -279,6 +280,18 @@ PARAMETER_LIMITS = {
     "PC_FinePit": (-0.5, 1.6, False),  # rad
     "F_LPFCornerFreq": (0.0, 1e3, True),  # rad/s
     "VS_MinOMSpd": (0.0, 1e4, False),  # rad/s
+    "DT_Out": (0.0, 1e4, False),  # s (0: OpenFAST's sampling period)
+}
+#: Gain-schedule arrays: name -> largest magnitude of an entry in ROSCO's units (10^4 times
+#: the largest of a utility turbine: IEA-15's |PC_GS_KP| <= 1.8 s, |Fl_Kp| <= 34 s).
+ARRAY_LIMITS = {
+    "PC_GS_KP": 1e4,  # s (rad of pitch per rad/s of generator speed)
+    "PC_GS_KI": 1e4,  # - (rad of pitch per rad of generator speed)
+    "PC_GS_KD": 1e4,  # s²
+    "PC_GS_TF": 1e4,  # s
+    "Fl_Kp": 1e4,  # s
+    "VS_KP": 1e12,  # N·m·s/rad
+    "VS_KI": 1e12,  # N·m/rad
 }
 
 
@@ -330,6 +343,29 @@ def check_limits(disc) -> list:
             bracket = "(" if lo_open else "["
             out.append(finding("out-of-range",
                                f"{name} = {value:g} is outside {bracket}{lo:g}, {hi:g}]",
+                               line=line(name), name=name))
+    for name, largest in ARRAY_LIMITS.items():
+        values = disc.get(name)
+        if values is None:
+            continue
+        try:
+            values = np.atleast_1d(np.asarray(values, float))
+        except (TypeError, ValueError):
+            continue  # not numbers: bad-value says so
+        out_of = ~(np.abs(values) <= largest)  # NaN and inf too
+        if out_of.any():
+            i = int(np.flatnonzero(out_of)[0])
+            out.append(finding("out-of-range",
+                               f"{name} entry {i + 1} = {values[i]:g} is outside "
+                               f"[-{largest:g}, {largest:g}]",
+                               line=line(name), name=name))
+    for name, par in disc.parameters.items():  # any real ROSCO would read as inf or NaN
+        if name in PARAMETER_LIMITS or name in ARRAY_LIMITS or not getattr(par, "ok", False):
+            continue
+        values = par.value if isinstance(par.value, tuple) else (par.value,)
+        if any(isinstance(v, float) and not math.isfinite(v) for v in values):
+            out.append(finding("out-of-range", f"{name} is not a finite number "
+                               f"({', '.join(str(v) for v in values[:4])})",
                                line=line(name), name=name))
     top, bottom = scalar("PC_MaxPit"), scalar("PC_MinPit")
     if top is not None and bottom is not None and not top > bottom:
@@ -393,9 +429,52 @@ def check_disc(disc, *, cp_file=None, declared=False, staged=None) -> list:
     _check_perf(disc, cp_file, out, staged)
     _check_extras(disc, out)
     out += check_limits(disc)
+    out = _older_rosco(disc, out)
     if declared:
         out += declared_findings(disc)
     return sort_findings(out)
+
+
+#: What the layout of an older ROSCO gives, one finding per line: summed up in one
+#: ``rosco_version`` finding instead.
+_MIGRATION_CODES = ("missing", "missing-optional", "unknown-name", "retired", "array-length",
+                    "value-words", "shadowed", "bad-value")
+#: Without a version in its header, a file missing this many of ROSCO 2.10's parameters is
+#: taken for an older layout.
+_OLD_LAYOUT_MISSING = 20
+
+
+def _older_rosco(disc, out) -> list:
+    """One ``rosco_version`` error for a file written for a ROSCO older than 2.10 (its header
+    says so, or it lacks many 2.10 parameters) in place of the per-line findings its older
+    layout causes (a 2.4.1 file gives some 60 of them), with what ROSCO 2.10 needs and
+    ROSCO's own tool to convert it."""
+    version = disc.rosco_version
+    older = None
+    if version is not None:
+        try:
+            older = tuple(int(x) for x in version.split(".")[:2]) < (2, 10)
+        except ValueError:
+            older = None
+    missing = [f for f in out if f.code in ("missing", "missing-optional")]
+    if older is False or (older is None and len(missing) < _OLD_LAYOUT_MISSING):
+        return out
+    gone = [f for f in out if f.code in ("unknown-name", "retired")]
+    names = ", ".join(f.name for f in missing[:5] if f.name) + (" ..." if len(missing) > 5
+                                                                 else "")
+    said = (f"written for ROSCO {version} (its header)" if older
+            else f"in a layout older than ROSCO 2.10 ({len(missing)} of its parameters are "
+                 "missing)")
+    line = next((i + 1 for i, text in enumerate(disc.lines)
+                 if version and text.startswith("!") and version in text), None)
+    summary = finding(
+        "rosco_version",
+        f"{said}: ROSCO 2.10 needs {len(missing)} parameters it lacks ({names}) and no longer "
+        f"reads {len(gone)} of its lines; convert it with ROSCO's "
+        "rosco.toolbox.tune.update_discon_version(file, tuning_yaml, new_file) (ROSCO's "
+        "Examples/19_update_discon_version.py) and check the new file, or write it afresh "
+        "from the tuning yaml (fowt-tune schedule X_ROSCO.yaml)", line=line)
+    return [summary] + [f for f in out if f.code not in _MIGRATION_CODES]
 
 
 _TABLE_HEAD = re.compile(r"^!\s+operating points:\s+(.*)$")

@@ -14,6 +14,67 @@ from __future__ import annotations
 
 import numpy as np
 
+#: Longest header comment line written (ROSCO reads 2048 characters of a line; a longer
+#: comment, e.g. a case path of 3,400 characters, continues on the next line).
+COMMENT_WIDTH = 1000
+#: A header line ending with this continues on the next line, which starts with
+#: :data:`CONTINUED`; the text joins without a separator.
+CONTINUES = "\\"
+CONTINUED = "!+"
+
+
+def wrap_comment(line: str, width: int = COMMENT_WIDTH) -> list:
+    """A header comment line as lines of at most ``width`` characters.
+
+    Parameters
+    ----------
+    line : str
+        A comment line (starts with ``!``).
+    width : int
+        Longest line written. [characters]
+
+    Returns
+    -------
+    list of str
+        ``[line]`` when it fits; else pieces ending with :data:`CONTINUES`, each next one
+        starting with :data:`CONTINUED` (:func:`unwrap_comments` joins them back).
+    """
+    if len(line) <= width:
+        return [line]
+    room = width - len(CONTINUES)
+    out, rest = [line[:room] + CONTINUES], line[room:]
+    room = width - len(CONTINUED) - len(CONTINUES)
+    while len(rest) + len(CONTINUED) > width:
+        out.append(CONTINUED + rest[:room] + CONTINUES)
+        rest = rest[room:]
+    out.append(CONTINUED + rest)
+    return out
+
+
+def unwrap_comments(lines) -> list:
+    """The leading comment lines of a DISCON.IN with :func:`wrap_comment`'s pieces joined.
+
+    Parameters
+    ----------
+    lines : iterable of str
+        The file's lines; reading stops at the first line that is not a comment.
+
+    Returns
+    -------
+    list of str
+    """
+    out = []
+    joining = False
+    for text in lines:
+        if not text.startswith("!"):
+            break
+        if joining and text.startswith(CONTINUED):
+            out[-1] = out[-1][:-len(CONTINUES)] + text[len(CONTINUED):]
+        else:
+            out.append(text)
+        joining = out[-1].endswith(CONTINUES)
+    return out
+
 
 def header_schedule(value) -> str:
     """One control field as a header token (see the module docstring).

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..inputs.case import TARGET_STRATEGIES
 from ..inputs.errors import InputError
-from .header import parse_header_schedule, target_per_point
+from .header import parse_header_schedule, target_per_point, unwrap_comments
 
 
 def _array(disc, name, path):
@@ -87,9 +87,7 @@ def declared_target(disc):
 
 def _strategy_line(disc):
     """The match of the header's ``k_beta_strategy=`` line (strategy, zeta_plt), or None."""
-    for text in disc.lines:
-        if not text.startswith("!"):
-            break
+    for text in unwrap_comments(disc.lines):
         m = _STRATEGY.match(text)
         if m:
             return m

@@ -25,7 +25,7 @@ from ..inputs.errors import InputError
 from ..readers.discon import (EXTRA_PARAMETERS, EXTRA_SECTION, LAYOUT, MAX_LINE_LENGTH,
                               RETIRED_PARAMETERS, ROSCO_PARAMETERS, parse_discon)
 from ..tuning.rosco_parameters import fl_filter_response, result_columns
-from .header import header_schedule
+from .header import header_schedule, wrap_comment
 
 #: ROSCO version whose DISCON.IN layout and reader rules this module follows.
 ROSCO_VERSION = "2.10.6"
@@ -243,7 +243,9 @@ def _header(result, values, *, tool_version, case_path) -> list:
                     f"[{getattr(d, 'code', '?')}]: {msg}{where}")
     if warn:
         out += ["!"] + warn
-    return [_ascii(_one_line(line)) for line in out]
+    # a long comment (a deep case path, a long per-wind-speed target) continues on the next
+    # line, within ROSCO's 2048 characters (fowt_tune.rosco.header.unwrap_comments reads it)
+    return [piece for line in out for piece in wrap_comment(_ascii(_one_line(line)))]
 
 
 def _one_line(text: str) -> str:

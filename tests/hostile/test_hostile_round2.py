@@ -293,3 +293,309 @@ def test_ctrl_c_is_exit_130_in_every_command(tmp_path, monkeypatch, argv):
     assert "Traceback" not in res.output and "Aborted" not in res.output
     assert res.stderr.strip().splitlines()[-1].startswith("interrupted")
     assert sorted(p.name for p in (tmp_path / "OUT").iterdir()) == ["schedule.csv"]
+
+
+# --------------------------------------------------------------------------- 5. init
+def _rosco_example(tmp_path):
+    """A copy of ROSCO 2.10's UMaineSemi example (the yaml, its OpenFAST model and the Cp
+    file beside it), without its linearizations."""
+    import importlib.util
+
+    spec = importlib.util.find_spec("rosco")
+    if spec is None or spec.origin is None:
+        pytest.fail("rosco not installed (a test dependency)")
+    root = Path(spec.origin).resolve().parents[1] / "Examples/Test_Cases/IEA-15-240-RWT"
+    shutil.copytree(root / "IEA-15-240-RWT", tmp_path / "IEA-15-240-RWT")
+    shutil.copytree(root / "IEA-15-240-RWT-UMaineSemi", tmp_path / "semi",
+                    ignore=shutil.ignore_patterns("linearizations"))
+    return tmp_path / "semi"
+
+
+@pytest.fixture(scope="module")
+def rosco_example(tmp_path_factory):
+    return _rosco_example(tmp_path_factory.mktemp("rosco"))
+
+
+YAML_NAME = "IEA-15-240-RWT-UMaineSemi_ROSCO.yaml"
+
+
+def _init_variant(folder, tmp_path, old, new, *, elastodyn=None):
+    """The example with one substitution in its yaml (or its ElastoDyn file); init's argv."""
+    import re
+
+    work = tmp_path / "w"
+    shutil.copytree(folder, work / "semi")
+    shutil.copytree(folder.parent / "IEA-15-240-RWT", work / "IEA-15-240-RWT")
+    target = work / "semi" / (elastodyn or YAML_NAME)
+    text = target.read_text()
+    changed = re.sub(old, new, text, count=1, flags=re.M)
+    assert changed != text, old
+    target.write_text(changed)
+    return work, ["init", work / "semi" / YAML_NAME, "--output", work / "case.yaml", "--no-lin"]
+
+
+@pytest.mark.parametrize("old, new, parts", [
+    (r"rated_rotor_speed:\s+\S+", "rated_rotor_speed: .nan", ["turbine_params.rated_rotor_speed",
+                                                               "finite"]),
+    (r"rotor_inertia:\s+\S+", "rotor_inertia: -310619488.", ["turbine_params.rotor_inertia",
+                                                              "> 0"]),
+    (r"v_min:\s+\S+", "v_min: .nan", ["turbine_params.v_min", "finite"]),
+    (r"v_max:\s+\S+", "v_max: .inf", ["turbine_params.v_max", "finite"]),
+    (r"FAST_InputFile: \S+", 'FAST_InputFile: "a\\\\0b.fst"', ["path_params.FAST_InputFile",
+                                                             "NUL"]),
+    (r"omega_pc:\s+\S+", "omega_pc: [" + ", ".join(["0.2"] * 20000) + "]",
+     ["controller_params.omega_pc", "10000"]),
+    (r"rated_rotor_speed:\s+\S+", "rated_rotor_speed: 7.56", ["rated_rotor_speed", "rpm"]),
+], ids=["rated_nan", "inertia_negative", "v_min_nan", "v_max_inf", "nul_in_fst",
+        "omega_pc_20000", "rpm"])
+def test_init_refuses_what_the_case_would_refuse_and_writes_nothing(rosco_example, tmp_path,
+                                                                    old, new, parts):
+    work, argv = _init_variant(rosco_example, tmp_path, old, new)
+    good = work / "case.yaml"
+    good.write_text("a good case\n")
+    res = run(*argv, "--force")  # --force must not replace a good case with a bad one
+    one_error_line(res, YAML_NAME, *parts)
+    assert good.read_text() == "a good case\n"
+    assert _hidden(work) == []
+
+
+def test_init_names_the_elastodyn_line_of_a_word_for_a_number(rosco_example, tmp_path):
+    ed = "IEA-15-240-RWT-UMaineSemi_ElastoDyn.dat"
+    work, argv = _init_variant(rosco_example, tmp_path, r"^(\s*)1(\s+GBRatio)", r"\1abc\2",
+                               elastodyn=ed)
+    line = next(i for i, t in enumerate((work / "semi" / ed).read_text().splitlines(), 1)
+                if "GBRatio" in t.split())
+    one_error_line(run(*argv), ed, f"line {line}", "GBRatio", "abc")
+    assert not (work / "case.yaml").exists()
+
+
+def test_init_with_a_system_file_as_model_prints_none_of_it(rosco_example, tmp_path):
+    secret = tmp_path / "secret.fst"
+    secret.write_text("root:x:0:0:the secret line:/root:/bin/bash\n" * 3)
+    work, argv = _init_variant(rosco_example, tmp_path, r"FAST_InputFile: \S+",
+                               f"FAST_InputFile: '{secret}'")
+    line = one_error_line(run(*argv), "secret.fst")
+    assert "the secret line" not in line and "root:x" not in line
+
+
+# --------------------------------------------------------------------------- 6. exit 3s
+def test_an_output_folder_in_a_symlink_loop_is_one_error_line(tmp_path):
+    (tmp_path / "loop").symlink_to(tmp_path / "loop")
+    for out in (tmp_path / "loop", tmp_path / "loop" / "sub"):
+        one_error_line(run("schedule", CASE, "-o", out), "loop", "symlink loop")
+
+
+def _table_case(tmp_path, column, value):
+    import re
+
+    text = (EXAMPLE_DIR / "openfast_linearization_sensitivities.csv").read_text()
+    lines = text.splitlines()
+    header = next(i for i, t in enumerate(lines) if t and not t.startswith("#"))
+    names = [c.split("[")[0].strip() for c in lines[header].split(",")]
+    j = names.index(column)
+    for i in range(header + 1, len(lines)):
+        if lines[i] and not lines[i].startswith("#") and re.match(r"^[\d.]", lines[i]):
+            cells = lines[i].split(",")
+            cells[j] = value
+            lines[i] = ",".join(cells)
+    (tmp_path / "t.csv").write_text("\n".join(lines) + "\n")
+    case = CASE.read_text().replace("openfast_linearization_sensitivities.csv",
+                                    str(tmp_path / "t.csv"))
+    for name in ("Cp_Ct_Cq.IEA15MW.txt",):
+        case = case.replace(f"performance_file: {name}",
+                            f"performance_file: {EXAMPLE_DIR / name}")
+    (tmp_path / "case.yaml").write_text(case)
+    return tmp_path / "case.yaml"
+
+
+@pytest.mark.parametrize("column, value", [("dTa_dbeta", "-1e308"), ("dTa_dV", "1e308"),
+                                           ("dFa_dbeta", "-1e300")])
+def test_overflowing_derivatives_are_refused_by_the_table(tmp_path, column, value):
+    case = _table_case(tmp_path, column, value)
+    one_error_line(run("schedule", case, "-o", tmp_path / "o"), "t.csv", column,
+                   "plausible")
+    assert not (tmp_path / "o").exists()
+
+
+def test_simulate_does_not_replace_a_partial_series_without_force(tmp_path):
+    (tmp_path / "ts.partial.csv").write_text("someone's partial run\n")
+    res = run("simulate", CASE, "--discon", SHIPPED, "--wind", "16", "-T", "5",
+              "-o", tmp_path / "ts.csv")
+    one_error_line(res, "ts.partial.csv", "--force")
+    assert (tmp_path / "ts.partial.csv").read_text() == "someone's partial run\n"
+
+
+# --------------------------------------------------------------------------- 7. our header
+def test_a_case_at_a_3400_character_path_gives_a_file_check_accepts(tmp_path):
+    deep = tmp_path
+    for k in range(17):
+        deep = deep / (f"{k:02d}" + "d" * 198)
+    deep.mkdir(parents=True)
+    for name in ("case.yaml", "openfast_linearization_sensitivities.csv",
+                 "Cp_Ct_Cq.IEA15MW.txt"):
+        shutil.copy(EXAMPLE_DIR / name, deep / name)
+    assert len(str(deep / "case.yaml")) > 3400
+    out = tmp_path / "o"
+    res = run("schedule", deep / "case.yaml", "-o", out, "-q")
+    assert res.exit_code == 0, res.output
+    text = (out / "DISCON.IN").read_text()
+    assert max(len(line) for line in text.splitlines()) <= 2048
+    check = run("check", out / "DISCON.IN")
+    assert check.exit_code == 0 and "line-too-long" not in check.output, check.output
+    # the case path is read back whole (plot finds its case by it)
+    from fowt_tune.readers.discon import read_discon
+    from fowt_tune.rosco.header import unwrap_comments
+
+    named = [t for t in unwrap_comments(read_discon(out / "DISCON.IN").lines)
+             if "- case file:" in t]
+    assert len(named) == 1 and named[0].endswith("case.yaml")
+    assert (out / named[0].split("case file:", 1)[1].strip()).resolve() == \
+        (deep / "case.yaml").resolve()
+
+
+# --------------------------------------------------------------------------- 8. meaningless
+@pytest.mark.parametrize("name, value", [("DT_Out", "-1"), ("PC_GS_KP", "-1e300"),
+                                         ("Fl_Kp", "nan")])
+def test_check_refuses_meaningless_values(tmp_path, name, value):
+    lines = SHIPPED.read_text().splitlines()
+    i = next(k for k, t in enumerate(lines) if re.search(rf"!\s*{name}\b", t))
+    values, rest = lines[i].split("!", 1)
+    words = values.split()
+    words[0] = value
+    lines[i] = "   ".join(words) + "   !" + rest
+    path = tmp_path / "DISCON.IN"
+    path.write_text("\n".join(lines).replace("Cp_Ct_Cq.IEA15MW.txt", str(CP_FILE)) + "\n")
+    import json
+
+    res = run("check", path, "--format", "json")
+    assert res.exit_code == 1, res.output
+    found = [f for f in json.loads(res.stdout)["findings"] if f["name"] == name]
+    # ROSCO's reader takes 'nan' for no number (bad-value); the others are numbers out of
+    # their range
+    assert found and found[0]["code"] in ("out-of-range", "bad-value")
+    assert found[0]["severity"] == "error" and found[0]["line"] == i + 1
+
+
+def test_sensitivities_refuses_a_surface_schedule_refuses(tmp_path):
+    text = CP_FILE.read_text().split("\n")
+    out, section = [], None
+    for line in text:
+        if line.startswith("#"):
+            section = ("cp" if "Power coefficient" in line else "ct" if "Thrust" in line
+                       else "cq" if "Torque" in line else None)
+        elif section == "cp" and line.strip():
+            line = "   ".join(str(-abs(float(x))) for x in line.split())
+        out.append(line)
+    (tmp_path / "neg.txt").write_text("\n".join(out))
+    case = (EXAMPLE_DIR / "case_cp_surface.yaml").read_text().replace(
+        "cp_surface: Cp_Ct_Cq.IEA15MW.txt", f"cp_surface: {tmp_path / 'neg.txt'}")
+    (tmp_path / "case.yaml").write_text(case)
+    for argv in (["sensitivities", tmp_path / "case.yaml", "--output", tmp_path / "t.csv"],
+                 ["schedule", tmp_path / "case.yaml", "-o", tmp_path / "o"]):
+        one_error_line(run(*argv), "neg.txt", "no positive Cp")
+    assert not (tmp_path / "t.csv").exists() and not (tmp_path / "o").exists()
+
+
+def test_a_lin_matrix_larger_than_its_header_is_refused():
+    from fowt_tune.inputs.errors import InputError
+    from fowt_tune.readers.openfast_lin import read_lin_file
+    from tests.conftest import EXAMPLE_DIR as EX
+
+    lin = sorted((EX / "linearizations").rglob("*.lin"))[0]
+    lines = lin.read_text().split("\n")
+    k = next(i for i, t in enumerate(lines) if re.match(r"^\s*A:\s*\d+\s*x\s*\d+", t))
+    n = int(re.findall(r"\d+", lines[k])[0])
+    lines[k] = lines[k].replace(f"{n} x {n}", f"{n} x {n - 1}")
+    bad = Path(os.environ.get("TMPDIR", "/tmp")) / f"fowt_tune_bad_{os.getpid()}.lin"
+    try:
+        bad.write_text("\n".join(lines))
+        with pytest.raises(InputError) as info:
+            read_lin_file(bad)
+    finally:
+        bad.unlink()
+    assert info.value.line == k + 1 and f"{n} x {n - 1}" in info.value.message
+
+
+def test_a_lin_value_error_names_the_lin_file(tmp_path):
+    """A derivative out of range (the table's limits) names the .lin run it came from."""
+    from fowt_tune.inputs.errors import InputError
+    from fowt_tune.inputs.table import OperatingPoints
+
+    columns = {"wind_speed": [12.0, 14.0], "pitch": [0.1, 0.17], "rotor_speed": [0.79, 0.79],
+               "dTa_dOmega": [-1e7, -3e7], "dTa_dV": [4e6, 1e300], "dTa_dbeta": [-1e8, -1.6e8],
+               "dFa_dOmega": [1e6, -2e5], "dFa_dV": [2e5, 2e5], "dFa_dbeta": [-1e7, -1.1e7]}
+    with pytest.raises(InputError) as info:
+        OperatingPoints.from_columns(columns, row_paths=[tmp_path / "a.1.lin",
+                                                         tmp_path / "b.1.lin"])
+    assert info.value.path == tmp_path / "b.1.lin" and info.value.column == "dTa_dV"
+
+
+# --------------------------------------------------------------------------- 9. minor
+@pytest.mark.parametrize("argv, parts", [
+    (["schedule", EXAMPLE_DIR], ["CASE_FILE", "directory", "schedule --help"]),
+    (["check", SHIPPED, "--no-such-option"], ["--no-such-option", "check --help"]),
+    (["no-such-command"], ["no-such-command"]),
+    (["simulate", CASE, "--discon", SHIPPED, "--wind", "16", "--dt-out", "-1", "-o", "TS"],
+     ["--dt-out"]),
+])
+def test_usage_mistakes_are_one_error_line(tmp_path, argv, parts):
+    line = one_error_line(run(*[tmp_path / "ts.csv" if a == "TS" else a for a in argv]), *parts)
+    if "--dt-out" in parts:
+        assert "--dt " not in line and "--dt:" not in line
+
+
+def test_a_full_disk_names_the_file(tmp_path, monkeypatch):
+    import errno
+
+    import fowt_tune.outputs.files as files_module
+
+    real_fdopen = os.fdopen
+
+    class Full:
+        def __init__(self, fd, *args, **kwargs):
+            self.handle = real_fdopen(fd, *args, **kwargs)
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            self.handle.close()
+
+        def write(self, data):
+            raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(files_module.os, "fdopen", Full)
+    line = one_error_line(run("schedule", CASE, "-o", tmp_path / "o"), "No space left")
+    assert str(tmp_path / "o") in line
+    assert not (tmp_path / "o").exists() or _names(tmp_path / "o") == []
+
+
+@pytest.mark.parametrize("argv", [["check", "MISSING"], ["check", SHIPPED, "--case", "MISSING"],
+                                  ["schedule", "MISSING", "-o", "OUT"],
+                                  ["regenerate", "MISSING", "--check"]])
+def test_json_gives_one_document_on_a_fatal_input_error(tmp_path, argv):
+    import json
+
+    import jsonschema
+
+    args = [str(tmp_path / a) if a in ("MISSING", "OUT") else a for a in argv]
+    res = run(*args, "--format", "json")
+    one_error_line(res, "MISSING")
+    data = json.loads(res.stdout)
+    assert data["ok"] is False and data["exit_code"] == 2 and "MISSING" in data["error"]
+    if argv[0] in ("check", "schedule"):
+        schema = json.loads((EXAMPLE_DIR.parents[1] / "docs" / "findings-schema.json")
+                            .read_text())
+        jsonschema.validate(data, schema)
+
+
+def test_two_base_cases_with_one_name_are_named_as_such(tmp_path):
+    for k in (1, 2):
+        shutil.copy(CASE, tmp_path / f"case{k}.yaml")
+    for name in ("openfast_linearization_sensitivities.csv", "Cp_Ct_Cq.IEA15MW.txt"):
+        shutil.copy(EXAMPLE_DIR / name, tmp_path / name)
+    (tmp_path / "study.yaml").write_text("cases: [case1.yaml, case2.yaml]\n"
+                                         "vary: {control.zeta_plt: [0.2]}\n")
+    line = one_error_line(run("batch", tmp_path / "study.yaml", "-o", tmp_path / "o"),
+                          "case1.yaml", "case2.yaml", "name")
+    assert "repeated entries" not in line

@@ -8,6 +8,7 @@ machine is shared; the fixtures in test_hostile_inputs.py pin the known hostile 
 import math
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
@@ -215,3 +216,111 @@ def test_range_strings(text):
     if speeds is not None:
         assert 1 <= len(speeds) <= MAX_WIND_SPEEDS and (speeds > 0).all()
     _ok_or_input_error(range_values, text)
+
+
+# --------------------------------------------------------------------------- round 2
+def _rosco_root():
+    import importlib.util
+    from pathlib import Path
+
+    spec = importlib.util.find_spec("rosco")
+    assert spec is not None and spec.origin is not None, "rosco is a test dependency"
+    return Path(spec.origin).resolve().parents[1] / "Examples/Test_Cases/IEA-15-240-RWT"
+
+
+@pytest.fixture(scope="module")
+def rosco_copy(tmp_path_factory):
+    """ROSCO 2.10's UMaineSemi example (yaml, OpenFAST model, Cp file), without .lin files."""
+    import shutil
+
+    root, folder = _rosco_root(), tmp_path_factory.mktemp("rosco")
+    shutil.copytree(root / "IEA-15-240-RWT", folder / "IEA-15-240-RWT")
+    shutil.copytree(root / "IEA-15-240-RWT-UMaineSemi", folder / "semi",
+                    ignore=shutil.ignore_patterns("linearizations"))
+    return folder / "semi"
+
+
+ROSCO_YAML = "IEA-15-240-RWT-UMaineSemi_ROSCO.yaml"
+ELASTODYN = "IEA-15-240-RWT-UMaineSemi_ElastoDyn.dat"
+
+
+#: The ROSCO yaml and model reads: each example reads an OpenFAST model (seconds).
+MODEL = settings(max_examples=5, deadline=None,
+                 suppress_health_check=[HealthCheck.function_scoped_fixture,
+                                        HealthCheck.too_slow])
+
+
+@MODEL
+@given(data=st.data())
+def test_rosco_tuning_yaml_and_init(rosco_copy, tmp_path_factory, data):
+    """An edited ROSCO tuning yaml: read (what `init` and `rosco_tuning:` do) into a case
+    the case's own validation accepts, or an InputError; what init would write loads as a
+    case, or nothing is written."""
+    from fowt_tune.cli.init import _write_checked, render_case
+    from fowt_tune.inputs.case import load_case
+    from fowt_tune.inputs.rosco_yaml import read_rosco_tuning
+
+    text = data.draw(edited((rosco_copy / ROSCO_YAML).read_text()))
+    path = rosco_copy / f"edited_{data.draw(st.integers(0, 10**9))}_ROSCO.yaml"
+    path.write_text(text, encoding="utf-8", errors="surrogatepass")
+    try:
+        rosco = _ok_or_input_error(read_rosco_tuning, path)
+        if rosco is not None:
+            out = tmp_path_factory.mktemp("init") / "case.yaml"
+            written = _ok_or_input_error(_write_checked, out, render_case(rosco, out), rosco)
+            if out.exists():
+                assert isinstance(load_case(out).turbine.rotor_inertia, float)
+            else:
+                assert written is None and not any(out.parent.iterdir())
+        case = path.with_name(path.stem + "_case.yaml")
+        case.write_text(f"rosco_tuning: {path.name}\n")
+        _ok_or_input_error(load_case, case)
+    finally:
+        path.unlink()
+
+
+@MODEL
+@given(data=st.data())
+def test_openfast_model_of_init(rosco_copy, tmp_path_factory, data):
+    """An edited ElastoDyn file behind a ROSCO yaml: a model or an InputError."""
+    import shutil
+
+    from fowt_tune.inputs.rosco_yaml import read_rosco_tuning
+
+    folder = tmp_path_factory.mktemp("model") / "semi"
+    shutil.copytree(rosco_copy, folder, ignore=shutil.ignore_patterns("edited_*"))
+    (folder.parent / "IEA-15-240-RWT").symlink_to(rosco_copy.parent / "IEA-15-240-RWT")
+    text = data.draw(edited((rosco_copy / ELASTODYN).read_text()))
+    (folder / ELASTODYN).write_text(text, encoding="utf-8", errors="surrogatepass")
+    _ok_or_input_error(read_rosco_tuning, folder / ROSCO_YAML)
+
+
+@FAST
+@given(path=st.text(min_size=1, max_size=40), message=st.text(max_size=60),
+       line=st.one_of(st.none(), st.integers(1, 10**6)))
+def test_github_annotations_are_one_command_each(path, message, line):
+    """Whatever the path and message, each finding is one workflow command whose file=
+    property decodes back to the path (GitHub's escapes) and nothing else can be injected."""
+    import re
+
+    from fowt_tune.findings import finding, github_lines
+
+    lines = github_lines(path, [finding("duplicate", message or "m", line=line)])
+    assert len(lines) == 1 and "\n" not in lines[0] and "\r" not in lines[0]
+    m = re.fullmatch(r"::error file=([^,:]*)(,line=\d+)?,title=duplicate::(.*)", lines[0])
+    assert m, lines[0]
+    decode = (lambda s: s.replace("%2C", ",").replace("%3A", ":").replace("%0A", "\n")
+              .replace("%0D", "\r").replace("%25", "%"))
+    assert decode(m.group(1)) == path
+    assert decode(m.group(3)) == (message or "m")
+
+
+@FAST
+@given(text=st.text(max_size=4000), width=st.integers(20, 2048))
+def test_long_header_comments_wrap_and_read_back(text, width):
+    from fowt_tune.rosco.header import unwrap_comments, wrap_comment
+
+    line = "!    - case file: " + text.replace("\n", " ").replace("\r", " ")
+    pieces = wrap_comment(line, width)
+    assert all(len(p) <= width for p in pieces)
+    assert unwrap_comments(pieces) == [line]
