@@ -181,13 +181,13 @@ def init(rosco_yaml, output, lin_globs, no_lin, force, quiet, fmt):
     Exit codes: 0 done, 2 bad input (nothing written).
     """
     from ..inputs.openfast_model import linearization_check
-    from ..inputs.rosco_yaml import read_rosco_tuning
+    from ..inputs.case import read_rosco_case
     from ..outputs.files import check_writable
 
     check_writable([output], force)
     shown = progress_for(quiet)
     shown.stage(f"reading {rosco_yaml} and the OpenFAST model it names")
-    rosco = read_rosco_tuning(rosco_yaml)
+    rosco = read_rosco_case(rosco_yaml)
     check = None
     if not no_lin:
         if lin_globs:

@@ -572,11 +572,76 @@ def load_case(path, overrides: dict | None = None) -> Case:
                 plant_model=plant_model)
 
 
+def read_rosco_case(path, given=None):
+    """A ROSCO tuning YAML and its OpenFAST model (:func:`~.rosco_yaml.read_rosco_tuning`),
+    checked by the case's own validation (:func:`validate_rosco_tuning`): what ``init`` writes
+    and ``rosco_tuning:`` reads.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``*_ROSCO.yaml`` file.
+    given : dict, optional
+        As for :func:`validate_rosco_tuning`.
+
+    Returns
+    -------
+    fowt_tune.inputs.rosco_yaml.RoscoCase
+
+    Raises
+    ------
+    InputError
+    """
+    from .rosco_yaml import read_rosco_tuning
+
+    rosco = read_rosco_tuning(path)
+    validate_rosco_tuning(rosco, given)
+    return rosco
+
+
+def validate_rosco_tuning(rosco, given=None) -> None:
+    """Run what a ROSCO tuning YAML and its model give through the case's own validation
+    (the schema, its limits and the plausibility of what they imply together), before any
+    case is written or tuned from it.
+
+    Parameters
+    ----------
+    rosco : fowt_tune.inputs.rosco_yaml.RoscoCase
+    given : dict, optional
+        Sections of a case that names this file by ``rosco_tuning:``: their fields win, and
+        an error in one of them is the case's (not reported here).
+
+    Raises
+    ------
+    InputError
+        Naming the ROSCO YAML key or the model file the value came from, the case field it
+        became and what was expected.
+    """
+    given = given or {}
+    data = {section: {**rosco.data[section], **(given.get(section) or {})}
+            for section in ("turbine", "platform", "control", "cp_surface_options")}
+    try:
+        _build_sections(data["turbine"], data["platform"], data["control"], rosco.path)
+        _parse_section(data["cp_surface_options"], "cp_surface_options", rosco.path)
+    except InputError as exc:
+        section, _, key = (exc.field or "").partition(".")
+        if key.split(".")[0] in (given.get(section) or {}):
+            raise  # the case's own value: load_case names it in the case file
+        source = rosco.sources.get(exc.field or "", "")
+        yaml_key = source.split(": ", 1)[1] if source.startswith(f"{rosco.path.name}: ") \
+            else None
+        origin = (f" (the case's {exc.field}, from {source})" if exc.field and source
+                  else f" (the case's {exc.field})" if exc.field else "")
+        field = yaml_key.split()[0] if yaml_key else None
+        raise InputError(f"{exc.message}{origin}", path=rosco.path, field=field) from None
+
+
+
 def _with_rosco_tuning(data, path):
     """The case data with what ``rosco_tuning`` (a ROSCO tuning YAML and its OpenFAST model)
     gives; values written in the case win. A ROSCO tuning YAML given as the case file itself
     counts as ``rosco_tuning: <that file>``. Returns (data, notes)."""
-    from .rosco_yaml import is_rosco_tuning, read_rosco_tuning
+    from .rosco_yaml import is_rosco_tuning
 
     if is_rosco_tuning(data):
         data = {"rosco_tuning": path.name, "name": path.stem}
@@ -585,8 +650,8 @@ def _with_rosco_tuning(data, path):
     given = {section: data.get(section) for section in
              ("turbine", "platform", "control", "cp_surface_options")
              if isinstance(data.get(section), dict)}
-    rosco = read_rosco_tuning(_resolve(path.parent, data["rosco_tuning"], "rosco_tuning", path),
-                              given=given)
+    rosco = read_rosco_case(_resolve(path.parent, data["rosco_tuning"], "rosco_tuning", path),
+                            given=given)
     merged = {k: v for k, v in data.items() if k != "rosco_tuning"}
     for section in ("turbine", "platform", "control", "cp_surface_options"):
         given = data.get(section) or {}

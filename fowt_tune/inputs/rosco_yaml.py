@@ -237,7 +237,7 @@ def _schedule(values, speeds, key, speeds_key, path, unit):
     return _number(values, key, path, unit)
 
 
-def read_rosco_tuning(path, *, given=None) -> RoscoCase:
+def read_rosco_tuning(path) -> RoscoCase:
     """Read a ROSCO tuning YAML and its OpenFAST model into fowt-tune case sections.
 
     Parameters
@@ -245,9 +245,6 @@ def read_rosco_tuning(path, *, given=None) -> RoscoCase:
     path : str or Path
         The ``*_ROSCO.yaml`` file. Paths inside are relative to its folder (as ROSCO's
         toolbox reads them).
-    given : dict, optional
-        The sections of a case that names this file by ``rosco_tuning:`` (their fields win;
-        see :func:`validate`).
 
     Returns
     -------
@@ -257,9 +254,9 @@ def read_rosco_tuning(path, *, given=None) -> RoscoCase:
     Raises
     ------
     InputError
-        For an unreadable YAML, a missing path_params entry, wrong types, a model that
-        cannot be read (see :func:`fowt_tune.inputs.openfast_model.read_openfast_model`), or
-        values the case's validation refuses (:func:`validate`).
+        For an unreadable YAML, a missing path_params entry, wrong types, or a model that
+        cannot be read (see :func:`fowt_tune.inputs.openfast_model.read_openfast_model`).
+        What the case's validation refuses is :func:`fowt_tune.inputs.case.read_rosco_case`'s.
     """
     from .yaml_file import read_yaml
     from .openfast_model import read_openfast_model
@@ -401,48 +398,7 @@ def read_rosco_tuning(path, *, given=None) -> RoscoCase:
         notes.append(f"{path.name}: linmodel_tuning: not used (fowt-tune tunes from its own "
                      "2-DOF model)")
     notes += model.notes
-    rosco = RoscoCase(path=path, fst=fst, data=out, sources=sources, notes=notes, model=model)
-    validate(rosco, given)
-    return rosco
-
-
-def validate(rosco, given=None) -> None:
-    """Run what a ROSCO tuning YAML and its model give through the case's own validation
-    (the schema, its limits and the plausibility of what they imply together), before any
-    case is written or tuned from it.
-
-    Parameters
-    ----------
-    rosco : RoscoCase
-    given : dict, optional
-        Sections of a case that names this file by ``rosco_tuning:``: their fields win, and
-        an error in one of them is the case's (not reported here).
-
-    Raises
-    ------
-    InputError
-        Naming the ROSCO YAML key or the model file the value came from, the case field it
-        became and what was expected.
-    """
-    from .case import _build_sections, _parse_section
-
-    given = given or {}
-    data = {section: {**rosco.data[section], **(given.get(section) or {})}
-            for section in ("turbine", "platform", "control", "cp_surface_options")}
-    try:
-        _build_sections(data["turbine"], data["platform"], data["control"], rosco.path)
-        _parse_section(data["cp_surface_options"], "cp_surface_options", rosco.path)
-    except InputError as exc:
-        section, _, key = (exc.field or "").partition(".")
-        if key.split(".")[0] in (given.get(section) or {}):
-            raise  # the case's own value: load_case names it in the case file
-        source = rosco.sources.get(exc.field or "", "")
-        yaml_key = source.split(": ", 1)[1] if source.startswith(f"{rosco.path.name}: ") \
-            else None
-        origin = (f" (the case's {exc.field}, from {source})" if exc.field and source
-                  else f" (the case's {exc.field})" if exc.field else "")
-        field = yaml_key.split()[0] if yaml_key else None
-        raise InputError(f"{exc.message}{origin}", path=rosco.path, field=field) from None
+    return RoscoCase(path=path, fst=fst, data=out, sources=sources, notes=notes, model=model)
 
 
 def _operating_wind_speeds(options, sources, tp, path):

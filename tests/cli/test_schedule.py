@@ -292,10 +292,13 @@ def test_bad_input_cli_runner(tmp_path, breaker):
     ("--nu-rot", "0", "control.nu_rot"),
 ])
 def test_bad_option_values(tmp_path, option, value, field):
+    """A bad option value is blamed on the option (issue 33 item 5), not on the case file's
+    field it sets."""
     outdir = tmp_path / "out"
     result = invoke("schedule", EXAMPLE_CASE, "-o", outdir, option, value)
     assert result.exit_code == 2, result.output
-    assert_one_line_error(result.stderr, str(EXAMPLE_CASE), field, value)
+    assert_one_line_error(result.stderr, option, value)
+    assert str(EXAMPLE_CASE) not in result.stderr and field not in result.stderr
     assert not outdir.exists()
 
 

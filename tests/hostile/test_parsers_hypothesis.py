@@ -257,14 +257,13 @@ def test_rosco_tuning_yaml_and_init(rosco_copy, tmp_path_factory, data):
     the case's own validation accepts, or an InputError; what init would write loads as a
     case, or nothing is written."""
     from fowt_tune.cli.init import _write_checked, render_case
-    from fowt_tune.inputs.case import load_case
-    from fowt_tune.inputs.rosco_yaml import read_rosco_tuning
+    from fowt_tune.inputs.case import load_case, read_rosco_case
 
     text = data.draw(edited((rosco_copy / ROSCO_YAML).read_text()))
     path = rosco_copy / f"edited_{data.draw(st.integers(0, 10**9))}_ROSCO.yaml"
     path.write_text(text, encoding="utf-8", errors="surrogatepass")
     try:
-        rosco = _ok_or_input_error(read_rosco_tuning, path)
+        rosco = _ok_or_input_error(read_rosco_case, path)
         if rosco is not None:
             out = tmp_path_factory.mktemp("init") / "case.yaml"
             written = _ok_or_input_error(_write_checked, out, render_case(rosco, out), rosco)
@@ -285,14 +284,14 @@ def test_openfast_model_of_init(rosco_copy, tmp_path_factory, data):
     """An edited ElastoDyn file behind a ROSCO yaml: a model or an InputError."""
     import shutil
 
-    from fowt_tune.inputs.rosco_yaml import read_rosco_tuning
+    from fowt_tune.inputs.case import read_rosco_case
 
     folder = tmp_path_factory.mktemp("model") / "semi"
     shutil.copytree(rosco_copy, folder, ignore=shutil.ignore_patterns("edited_*"))
     (folder.parent / "IEA-15-240-RWT").symlink_to(rosco_copy.parent / "IEA-15-240-RWT")
     text = data.draw(edited((rosco_copy / ELASTODYN).read_text()))
     (folder / ELASTODYN).write_text(text, encoding="utf-8", errors="surrogatepass")
-    _ok_or_input_error(read_rosco_tuning, folder / ROSCO_YAML)
+    _ok_or_input_error(read_rosco_case, folder / ROSCO_YAML)
 
 
 @FAST
