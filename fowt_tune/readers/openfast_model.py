@@ -44,22 +44,34 @@ def resolve(base, name) -> Path:
     return Path(name) if os.path.isabs(name) else Path(os.path.normpath(Path(base) / name))
 
 
+#: The ROSCO-less ``openfast_io.FAST_reader`` of :func:`_fast_reader_module`, once imported.
+_READER_WITHOUT_ROSCO = None
+
+
 def _fast_reader_module():
     """``openfast_io.FAST_reader`` without its optional ROSCO-toolbox import.
 
     FAST_reader imports ``rosco.toolbox.utilities`` (the whole toolbox: seconds) only to read
     a DISCON.IN, which fowt-tune does not need from it; blocking that import makes the
-    reader fall back to ``ROSCO = False``.
+    reader fall back to ``ROSCO = False``. That copy is kept here and taken out of
+    ``sys.modules``: ROSCO's own toolbox (``turbine.load_from_fast``) calls the reader's
+    ``read_DISCON_in``, which needs the whole module, and imports it later in the same process.
     """
-    name = "rosco.toolbox.utilities"
-    blocked = name not in sys.modules and "openfast_io.FAST_reader" not in sys.modules
-    if blocked:
+    global _READER_WITHOUT_ROSCO
+    name, reader = "rosco.toolbox.utilities", "openfast_io.FAST_reader"
+    if name in sys.modules or reader in sys.modules:  # the whole reader is cheap now
+        return require_extra(reader, "openfast", "reading an OpenFAST model")
+    if _READER_WITHOUT_ROSCO is None:
         sys.modules[name] = None  # "import rosco.toolbox.utilities" raises ImportError
-    try:
-        return require_extra("openfast_io.FAST_reader", "openfast", "reading an OpenFAST model")
-    finally:
-        if blocked:
+        try:
+            _READER_WITHOUT_ROSCO = require_extra(reader, "openfast", "reading an OpenFAST model")
+        finally:
             del sys.modules[name]
+            sys.modules.pop(reader, None)
+            package = sys.modules.get("openfast_io")
+            if package is not None and "FAST_reader" in vars(package):
+                del package.FAST_reader
+    return _READER_WITHOUT_ROSCO
 
 
 def _read(fst: Path, reader_module) -> dict:
