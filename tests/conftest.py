@@ -9,6 +9,22 @@ import pytest
 
 from fowt_tune.core.plant import Plant
 
+try:
+    from hypothesis import settings as _hypothesis_settings
+except ImportError:  # a test dependency; its tests fail on import, the others run
+    _hypothesis_settings = None
+else:
+    #: Reproducible property tests (BRIEF: reproducibility): every run of a test draws the same
+    #: examples (seeded from the test function, no example database), on any machine; no
+    #: deadline (a loaded CI machine is not a failure). Loaded here, before any test module
+    #: builds its ``settings(...)``, which inherit it. ``--hypothesis-profile random
+    #: --hypothesis-seed N`` explores other examples.
+    _hypothesis_settings.register_profile("fowt-tune", derandomize=True, deadline=None,
+                                          database=None, print_blob=True)
+    _hypothesis_settings.register_profile("random", _hypothesis_settings.get_profile(
+        "fowt-tune"), derandomize=False)
+    _hypothesis_settings.load_profile("fowt-tune")
+
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE_DIR = ROOT / "examples" / "iea15_volturnus"
 TEST_DATA = ROOT / "tests" / "data"
