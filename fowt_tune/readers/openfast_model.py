@@ -44,34 +44,80 @@ def resolve(base, name) -> Path:
     return Path(name) if os.path.isabs(name) else Path(os.path.normpath(Path(base) / name))
 
 
-#: The ROSCO-less ``openfast_io.FAST_reader`` of :func:`_fast_reader_module`, once imported.
-_READER_WITHOUT_ROSCO = None
+#: fowt-tune's own copy of ``openfast_io.FAST_reader`` (:func:`_fast_reader_module`).
+_READER = None
+#: Reads past the end of a file after which openfast-io is looping (it reads an OutList or
+#: a table until an END line, with ``readline`` returning "" forever at the end of a file).
+EOF_READS = 1000
+
+
+class _EndedFile:
+    """A text file for openfast-io whose ``readline`` raises :class:`InputError` once the
+    reader keeps reading past the file's end (a file cut before its END line)."""
+
+    def __init__(self, handle, path):
+        self._handle, self._path, self._eof_reads = handle, path, 0
+
+    def readline(self, *args):
+        line = self._handle.readline(*args)
+        if not line:
+            self._eof_reads += 1
+            if self._eof_reads > EOF_READS:
+                raise InputError("the file ends before the END line that closes its output "
+                                 "list (OutList) or table", path=self._path)
+        return line
+
+    def __getattr__(self, name):
+        return getattr(self._handle, name)
+
+    def __iter__(self):
+        return iter(self._handle)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self._handle.close()
+        return False
+
+
+def _bounded_open(file, mode="r", *args, **kwargs):
+    """``open`` for openfast-io's reader: text files read through :class:`_EndedFile`."""
+    handle = open(file, mode, *args, **kwargs)
+    if "b" in mode or any(c in mode for c in "wax+"):
+        return handle
+    return _EndedFile(handle, Path(os.fsdecode(file)) if not isinstance(file, int) else file)
 
 
 def _fast_reader_module():
-    """``openfast_io.FAST_reader`` without its optional ROSCO-toolbox import.
+    """fowt-tune's own copy of ``openfast_io.FAST_reader``: without its optional ROSCO-toolbox
+    import, and reading files that end before their END line as an error, not forever.
 
     FAST_reader imports ``rosco.toolbox.utilities`` (the whole toolbox: seconds) only to read
-    a DISCON.IN, which fowt-tune does not need from it; blocking that import makes the
-    reader fall back to ``ROSCO = False``. That copy is kept here and taken out of
-    ``sys.modules``: ROSCO's own toolbox (``turbine.load_from_fast``) calls the reader's
-    ``read_DISCON_in``, which needs the whole module, and imports it later in the same process.
+    a DISCON.IN, which fowt-tune does not need from it; blocking that import makes the copy
+    fall back to ``ROSCO = False``. The copy is never in ``sys.modules``: ROSCO's own toolbox
+    (``turbine.load_from_fast`` -> ``read_DISCON_in``) needs the whole module, and imports it
+    in the same process.
     """
-    global _READER_WITHOUT_ROSCO
-    name, reader = "rosco.toolbox.utilities", "openfast_io.FAST_reader"
-    if name in sys.modules or reader in sys.modules:  # the whole reader is cheap now
-        return require_extra(reader, "openfast", "reading an OpenFAST model")
-    if _READER_WITHOUT_ROSCO is None:
-        sys.modules[name] = None  # "import rosco.toolbox.utilities" raises ImportError
+    global _READER
+    if _READER is None:
+        import importlib.util
+
+        require_extra("openfast_io", "openfast", "reading an OpenFAST model")
+        spec = importlib.util.find_spec("openfast_io.FAST_reader")
+        module = importlib.util.module_from_spec(spec)
+        name = "rosco.toolbox.utilities"
+        blocked = name not in sys.modules
+        if blocked:
+            sys.modules[name] = None  # "import rosco.toolbox.utilities" raises ImportError
         try:
-            _READER_WITHOUT_ROSCO = require_extra(reader, "openfast", "reading an OpenFAST model")
+            spec.loader.exec_module(module)
         finally:
-            del sys.modules[name]
-            sys.modules.pop(reader, None)
-            package = sys.modules.get("openfast_io")
-            if package is not None and "FAST_reader" in vars(package):
-                del package.FAST_reader
-    return _READER_WITHOUT_ROSCO
+            if blocked:
+                del sys.modules[name]
+        module.open = _bounded_open
+        _READER = module
+    return _READER
 
 
 def _read(fst: Path, reader_module) -> dict:
@@ -106,6 +152,8 @@ def _read(fst: Path, reader_module) -> dict:
     except FileNotFoundError as exc:
         raise InputError(f"file named in the OpenFAST model not found: {exc.filename}",
                          path=step) from None
+    except InputError:
+        raise
     except Exception as exc:  # openfast-io raises bare exceptions on malformed files
         message = " ".join(str(exc).split())
         raise InputError(f"openfast-io could not read this file: {type(exc).__name__}: "
