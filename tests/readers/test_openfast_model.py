@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-openfast_io = pytest.importorskip("openfast_io")
+import openfast_io  # noqa: E402  (a test dependency: missing is a failure)
 
 from fowt_tune.inputs.errors import InputError  # noqa: E402
 from fowt_tune.readers import openfast_model  # noqa: E402
