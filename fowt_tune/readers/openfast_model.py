@@ -105,6 +105,8 @@ def _fast_reader_module():
 
         require_extra("openfast_io", "openfast", "reading an OpenFAST model")
         spec = importlib.util.find_spec("openfast_io.FAST_reader")
+        if spec is None:  # not importable: the extra's error
+            require_extra("openfast_io.FAST_reader", "openfast", "reading an OpenFAST model")
         module = importlib.util.module_from_spec(spec)
         name = "rosco.toolbox.utilities"
         blocked = name not in sys.modules

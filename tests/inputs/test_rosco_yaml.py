@@ -325,8 +325,10 @@ def test_missing_openfast_io_names_the_extra(tmp_path, monkeypatch, folder):
     import sys
 
     from fowt_tune.inputs import openfast_model
+    from fowt_tune.readers import openfast_model as model_reader
 
     monkeypatch.setitem(sys.modules, "openfast_io.FAST_reader", None)
+    monkeypatch.setattr(model_reader, "_READER", None)  # not imported yet
     with pytest.raises(InputError) as err:
         openfast_model.read_openfast_model(folder / "IEA-15-240-RWT-UMaineSemi.fst")
     assert 'pip install "fowt-tune[openfast]"' in str(err.value)
