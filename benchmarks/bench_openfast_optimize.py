@@ -92,6 +92,8 @@ def main(argv=None):
     parser.add_argument("--rosco-rundir", type=Path,
                         default=EXAMPLE / "openfast" / "runs" / "plant",
                         help="bench_openfast_plant's run folder (ROSCO's flights, the winds)")
+    parser.add_argument("--full-order-rundir", type=Path,
+                        help="run folder of the full_order file's flights (label full_order)")
     parser.add_argument("--collect", action="store_true",
                         help="write flights.csv and comparison.csv from finished flights")
     args = parser.parse_args(argv)
@@ -105,6 +107,13 @@ def main(argv=None):
         base = [f for f in plant.flights("rosco", rosco_dir)]
         base_rows, _ = campaign._collect([dict(engine="openfast", **r) for _, _, r in base],
                                          [k for _, k, _ in base], rosco_dir / "results")
+        if args.full_order_rundir is not None:
+            fdir = args.full_order_rundir.resolve()
+            more = flights(fdir, fdir / "wind", label="full_order",
+                           discon=TUNED["full_order"])
+            extra, _ = campaign._collect([dict(engine="openfast", **r) for _, _, r in more],
+                                         [k for _, k, _ in more], fdir / "results")
+            rows = rows + extra
         return collect(base_rows + campaign_rows() + rows)
     from fowt_tune.parallel import map_tasks
 
@@ -209,11 +218,16 @@ def read_comparison(path=COMPARISON_CSV):
     """comparison.csv as written (the seeds as text)."""
     import pandas as pd
 
-    return pd.read_csv(path, dtype={"seeds": str})
+    return pd.read_csv(path, dtype={"seeds": str, "tuning": str})
+
+
+#: The tunings compared with ROSCO's file: label -> the DISCON.IN flown.
+TUNED = {"optimized": OPTIMISED, "full_order": OUT / "full_order" / "DISCON.IN"}
 
 
 def compare(table):
-    """Per wind speed, the seeds flown by both files: means and change (module docstring).
+    """Per tuned file and wind speed, the seeds flown by it and ROSCO's file: means and
+    change (module docstring).
 
     Parameters
     ----------
@@ -223,31 +237,35 @@ def compare(table):
     Returns
     -------
     pandas.DataFrame
-        ``wind_speed``, ``seeds``, then per statistic of :data:`COMPARED` ``<col>_rosco``,
-        ``<col>_optimized`` and ``<col>_change_pct`` (NaN where a file lacks it).
+        ``tuning``, ``wind_speed``, ``seeds``, then per statistic of :data:`COMPARED`
+        ``<col>_rosco``, ``<col>_tuned`` and ``<col>_change_pct`` (NaN where a file lacks
+        it).
     """
     import pandas as pd
 
     out = []
-    for v in sorted(set(table.wind_speed)):
-        a = table[(table.wind_speed == v) & (table.tuning == "rosco")]
-        b = table[(table.wind_speed == v) & (table.tuning == "optimized")]
-        seeds = sorted(set(a.seed) & set(b.seed))
-        if not seeds:
-            continue
-        a, b = a[a.seed.isin(seeds)], b[b.seed.isin(seeds)]
-        row = {"wind_speed": v, "seeds": " ".join(str(int(x)) for x in seeds)}
-        for col, _, _ in COMPARED:
-            x, y = (float(f[col].mean()) if col in f and f[col].notna().all() else math.nan
-                    for f in (a, b))
-            row.update({f"{col}_rosco": x, f"{col}_optimized": y,
-                        f"{col}_change_pct": 100.0 * (y / x - 1.0)})
-        out.append(row)
+    for label in TUNED:
+        for v in sorted(set(table.wind_speed)):
+            a = table[(table.wind_speed == v) & (table.tuning == "rosco")]
+            b = table[(table.wind_speed == v) & (table.tuning == label)]
+            seeds = sorted(set(a.seed) & set(b.seed))
+            if not seeds:
+                continue
+            a, b = a[a.seed.isin(seeds)], b[b.seed.isin(seeds)]
+            row = {"tuning": label, "wind_speed": v,
+                   "seeds": " ".join(str(int(x)) for x in seeds)}
+            for col, _, _ in COMPARED:
+                x, y = (float(f[col].mean()) if col in f and f[col].notna().all()
+                        else math.nan for f in (a, b))
+                row.update({f"{col}_rosco": x, f"{col}_tuned": y,
+                            f"{col}_change_pct": 100.0 * (y / x - 1.0)})
+            out.append(row)
     return pd.DataFrame(out)
 
 
 def readme_table(comparison):
-    """The README's generated block: per wind speed and statistic, both files and the change.
+    """The README's generated block: per tuned file, wind speed and statistic, both files and
+    the change.
 
     Parameters
     ----------
@@ -259,15 +277,15 @@ def readme_table(comparison):
     str
         From :data:`TABLE_BEGIN` to just before :data:`TABLE_END`.
     """
-    lines = [TABLE_BEGIN, "", "| wind [m/s] | seeds | statistic | ROSCO's file | optimized "
-             "| change |", "|---|---|---|---|---|---|"]
+    lines = [TABLE_BEGIN, "", "| file | wind [m/s] | seeds | statistic | ROSCO's file | "
+             "this file | change |", "|---|---|---|---|---|---|---|"]
     for _, r in comparison.iterrows():
         for col, label, unit in COMPARED:
-            x, y, c = (r[f"{col}_rosco"], r[f"{col}_optimized"], r[f"{col}_change_pct"])
+            x, y, c = (r[f"{col}_rosco"], r[f"{col}_tuned"], r[f"{col}_change_pct"])
             if not (math.isfinite(x) and math.isfinite(y)):
                 continue
-            lines.append(f"| {r['wind_speed']:g} | {r['seeds']} | {label} [{unit}] | "
-                         f"{x:.4g} | {y:.4g} | {c:+.1f} % |")
+            lines.append(f"| `{r['tuning']}` | {r['wind_speed']:g} | {r['seeds']} | {label} "
+                         f"[{unit}] | {x:.4g} | {y:.4g} | {c:+.1f} % |")
     return "\n".join(lines) + "\n\n"
 
 

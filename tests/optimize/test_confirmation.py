@@ -29,24 +29,25 @@ def test_readme_table_is_the_comparison_csv():
 def test_comparison_is_the_flights(flights):
     committed = bench.read_comparison()
     fresh = bench.compare(flights)
+    assert list(committed.tuning) == list(fresh.tuning)
     assert list(committed.wind_speed) == list(fresh.wind_speed)
     assert list(committed.seeds) == list(fresh.seeds)
-    for col in committed.columns[2:]:
+    for col in committed.columns[3:]:
         np.testing.assert_allclose(committed[col], fresh[col], rtol=2e-5, err_msg=col)
     # the change is the means' (not a typed number), and only seeds flown by both count
     for _, r in fresh.iterrows():
         seeds = [int(s) for s in str(r.seeds).split()]
         both = flights[(flights.wind_speed == r.wind_speed) & flights.seed.isin(seeds)]
         a = both[both.tuning == "rosco"].ptfm_pitch_std_deg.mean()
-        b = both[both.tuning == "optimized"].ptfm_pitch_std_deg.mean()
+        b = both[both.tuning == r.tuning].ptfm_pitch_std_deg.mean()
         assert r.ptfm_pitch_std_deg_change_pct == pytest.approx(100 * (b / a - 1), rel=1e-9)
 
 
 def test_every_flight_names_its_file_and_source(flights):
-    shipped = file_sha256(bench.campaign.TUNINGS["rosco"])
-    optimised = file_sha256(bench.OPTIMISED)
+    files = {label: file_sha256(path) for label, path in bench.TUNED.items()}
+    files["rosco"] = file_sha256(bench.campaign.TUNINGS["rosco"])
     for _, r in flights.iterrows():
-        assert r.discon_sha256 == (optimised if r.tuning == "optimized" else shipped), r.tuning
+        assert r.discon_sha256 == files[r.tuning], r.tuning
         flown_here = isinstance(r.commit, str) and len(r.commit) == 40
         assert flown_here or str(r.source).startswith("examples/iea15_volturnus/openfast/")
     campaign = flights[flights.source.astype(str).str.contains("results.csv sha256")]
