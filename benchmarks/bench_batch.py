@@ -137,15 +137,17 @@ def against(tree, n_a, n_b, strategy, rounds=3):
     import json
     import statistics
 
-    script = ("import json, sys; from benchmarks.bench_batch import written_batch; "
-              f"print(json.dumps(written_batch({n_a}, {n_b}, {strategy!r})))")
+    # this file's written_batch, on the fowt_tune of each tree (first on PYTHONPATH)
+    script = ("import importlib.util, json; spec = importlib.util.spec_from_file_location("
+              f"'bench_batch', {str(Path(__file__).resolve())!r}); "
+              "bench = importlib.util.module_from_spec(spec); spec.loader.exec_module(bench); "
+              f"print(json.dumps(bench.written_batch({n_a}, {n_b}, {strategy!r})))")
     times = {"this": [], "other": []}
     for _ in range(rounds):
         for label, path in (("other", Path(tree)), ("this", ROOT)):
-            env = dict(os.environ, PYTHONPATH=f"{path}{os.pathsep}{ROOT}",
-                       PYTHONDONTWRITEBYTECODE="1")
+            env = dict(os.environ, PYTHONPATH=str(path), PYTHONDONTWRITEBYTECODE="1")
             out = subprocess.run([sys.executable, "-c", script], check=True,
-                                 capture_output=True, text=True, env=env, cwd=ROOT).stdout
+                                 capture_output=True, text=True, env=env, cwd=path).stdout
             times[label].append(json.loads(out.splitlines()[-1]))
     for label in ("other", "this"):
         w = statistics.median(r["write"] for r in times[label])
@@ -161,7 +163,9 @@ def main():
     print(f"load average at start: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     if "--against" in sys.argv:
         tree = sys.argv[sys.argv.index("--against") + 1]
-        against(tree, *((5, 4) if quick else (10, 10)), "zeta")
+        against(tree, *((5, 4) if quick else (10, 10)), "zeta",
+                rounds=int(sys.argv[sys.argv.index("--rounds") + 1]) if "--rounds" in sys.argv
+                else 3)
         return
     if "--profile" in sys.argv:
         print("written batch, 20 variants (zeta), top functions by own time:")
