@@ -232,10 +232,8 @@ def prepare_linearization(setup: LinearizationSetup, wind_speed, folder, *, init
     """
     import copy
 
-    from openfast_io.FAST_writer import InputWriter_OpenFAST
-
     from ..readers.openfast_model import read_model
-    from .openfast_deck import RunFolder, _link_or_copy_model
+    from .openfast_deck import RunFolder, _link_or_copy_model, write_deck
 
     if setup.aero not in AERO_SETTINGS:
         raise InputError(f"unknown aerodynamic setting '{setup.aero}' (expected "
@@ -300,16 +298,7 @@ def prepare_linearization(setup: LinearizationSetup, wind_speed, folder, *, init
         outlist["ElastoDyn"][name] = True
     if vt["Fst"].get("CompSeaSt") == 1 and vt.get("SeaState"):
         vt["SeaState"].update(WaveMod=0, WvDiffQTF=False, WvSumQTF=False)
-    writer = InputWriter_OpenFAST()
-    writer.fst_vt = vt
-    writer.FAST_runDirectory = str(model_dir)
-    writer.FAST_namingOut = model_fst.stem
-    writer.write_ElastoDyn()
-    writer.write_InflowWind()
-    writer.write_ServoDyn()
-    if vt["Fst"].get("CompSeaSt") == 1 and vt.get("SeaState"):
-        writer.write_SeaState()
-    writer.write_MainInput()
+    write_deck(vt, model_dir, model_fst.stem)
     # AeroDyn and HydroDyn are edited line by line (their tables and paths stay as they are)
     aero = _local_copy(_module_file(vt, model_dir, "AeroFile"), model_dir)
     set_values(aero, {"DBEMT_Mod": AERO_SETTINGS[setup.aero][0], "UA_Mod": 0,

@@ -255,6 +255,34 @@ def copy_discon(discon, folder) -> Path:
     return out
 
 
+def write_deck(vt, model_dir, stem):
+    """Write the modules a run rewrites (:data:`WRITTEN_OUTLISTS`) and the main input.
+
+    ElastoDyn, InflowWind, ServoDyn, SeaState (when the model has it) and ``<stem>.fst``
+    into ``model_dir`` with openfast-io's writer.
+
+    Parameters
+    ----------
+    vt : dict
+        The model as read by :func:`~fowt_tune.readers.openfast_model.read_model`, edited.
+    model_dir : Path
+    stem : str
+        The main input's name without ``.fst``.
+    """
+    from openfast_io.FAST_writer import InputWriter_OpenFAST
+
+    writer = InputWriter_OpenFAST()
+    writer.fst_vt = vt
+    writer.FAST_runDirectory = str(model_dir)
+    writer.FAST_namingOut = stem
+    writer.write_ElastoDyn()
+    writer.write_InflowWind()
+    writer.write_ServoDyn()
+    if vt["Fst"].get("CompSeaSt") == 1 and vt.get("SeaState"):
+        writer.write_SeaState()
+    writer.write_MainInput()
+
+
 def prepare_run(model_fst, folder, discon, *, wind, waves=None, duration, dt=None,
                 dt_out=None, initial: InitialState | None = None, bts=None,
                 minimal_outputs=False, channels=(), library=None, vt=None,
@@ -301,8 +329,6 @@ def prepare_run(model_fst, folder, discon, *, wind, waves=None, duration, dt=Non
     -------
     RunFolder
     """
-    from openfast_io.FAST_writer import InputWriter_OpenFAST
-
     from ..rosco.runner import library_path
     from .environment import WaveSpec
 
@@ -412,16 +438,7 @@ def prepare_run(model_fst, folder, discon, *, wind, waves=None, duration, dt=Non
                              path=model_fst)
         outlist[module][name] = True
 
-    writer = InputWriter_OpenFAST()
-    writer.fst_vt = vt
-    writer.FAST_runDirectory = str(model_dir)
-    writer.FAST_namingOut = model_fst.stem
-    writer.write_ElastoDyn()
-    writer.write_InflowWind()
-    writer.write_ServoDyn()
-    if vt["Fst"].get("CompSeaSt") == 1 and vt.get("SeaState"):
-        writer.write_SeaState()
-    writer.write_MainInput()
+    write_deck(vt, model_dir, model_fst.stem)
     for stale in (model_dir / (model_fst.stem + ext) for ext in (".outb", ".out")):
         if stale.exists():
             stale.unlink()
