@@ -137,11 +137,11 @@ GROUPS = {
         "sign": Code(_E, "a gain sign ROSCO would misread (every PC_GS_KP > 0, or a "
                          "PC_GS_KI > 0)", "PC_GS_KP = -k_P and PC_GS_KI = -k_I are negative "
                                           "(ROSCO's PI acts on PC_RefSpd - GenSpeed)"),
-        "fl-sign": Code(_W, "Fl_Kp > 0: the floating feedback removes platform damping",
+        "fl_sign": Code(_W, "Fl_Kp > 0: the floating feedback removes platform damping",
                         "Fl_Kp = -k_beta must be negative to add damping"),
         "duplicate": Code(_E, "a parameter is written twice; ROSCO silently uses the last",
                           "delete the extra line"),
-        "unknown-name": Code(_W, "a name ROSCO 2.10 does not read (the line is ignored)",
+        "unknown_name": Code(_W, "a name ROSCO 2.10 does not read (the line is ignored)",
                              "fix the spelling or delete the line"),
         "retired": Code(_N, "a parameter ROSCO 2.10 no longer reads", "delete the line"),
         "rosco_version": Code(_E, "a file written for a ROSCO older than 2.10 (its header's "
@@ -150,47 +150,47 @@ GROUPS = {
                               "convert it with ROSCO's rosco.toolbox.tune."
                               "update_discon_version (Examples/19_update_discon_version.py) "
                               "or write it afresh from the tuning yaml"),
-        "line-too-long": Code(_E, "a line longer than ROSCO's 2048 characters",
+        "line_too_long": Code(_E, "a line longer than ROSCO's 2048 characters",
                               "shorten the line (fewer digits or a shorter comment)"),
         "shadowed": Code(_E, "ROSCO takes the value from another line than the parameter's",
                          "put the value word first, the name second"),
-        "string-too-long": Code(_E, "a string longer than ROSCO's 200 characters",
+        "string_too_long": Code(_E, "a string longer than ROSCO's 200 characters",
                                 "use a shorter (relative) path"),
-        "string-split": Code(_E, "a string with a blank, comma, semicolon or '!': ROSCO reads "
+        "string_split": Code(_E, "a string with a blank, comma, semicolon or '!': ROSCO reads "
                                  "only its first word", "rename the file without them"),
-        "array-length": Code(_E, "an array whose length disagrees with its *_n",
+        "array_length": Code(_E, "an array whose length disagrees with its *_n",
                              "write as many values as the *_n parameter says"),
-        "value-words": Code(_E, "a line with more or fewer value words than ROSCO expects",
+        "value_words": Code(_E, "a line with more or fewer value words than ROSCO expects",
                             "one value word (or *_n for arrays) before the name"),
-        "bad-value": Code(_E, "a value ROSCO cannot read as its type", "write a number"),
+        "bad_value": Code(_E, "a value ROSCO cannot read as its type", "write a number"),
         "missing": Code(_E, "a required parameter is missing", "add it (see ROSCO's "
                                                               "DISCON.IN layout)"),
-        "missing-optional": Code(_W, "a parameter ROSCO replaces by 0 when missing",
+        "missing_optional": Code(_W, "a parameter ROSCO replaces by 0 when missing",
                                  "add it explicitly"),
-        "not-increasing": Code(_E, "PC_GS_angles or Fl_U not increasing: ROSCO fails at run "
+        "not_increasing": Code(_E, "PC_GS_angles or Fl_U not increasing: ROSCO fails at run "
                                    "time", "sort the schedule"),
-        "repeated-values": Code(_W, "PC_GS_angles has repeated values",
+        "repeated_values": Code(_W, "PC_GS_angles has repeated values",
                                 "remove the repeated entries"),
-        "perf-file": Code(_E, "the rotor performance file is missing or unreadable",
+        "perf_file": Code(_E, "the rotor performance file is missing or unreadable",
                           "fix PerfFileName (relative to the DISCON file)"),
-        "perf-size": Code(_E, "PerfTableSize disagrees with the performance file",
+        "perf_size": Code(_E, "PerfTableSize disagrees with the performance file",
                           "set PerfTableSize to the file's table size"),
-        "mode-value": Code(_E, "a mode number ROSCO 2.10 does not know (e.g. VS_ControlMode "
+        "mode_value": Code(_E, "a mode number ROSCO 2.10 does not know (e.g. VS_ControlMode "
                                "= 99): ROSCO stops or runs an undefined branch",
                            "use one of the values ROSCO's DISCON.IN documents for the mode"),
-        "out-of-range": Code(_E, "a parameter outside its physically meaningful range "
+        "out_of_range": Code(_E, "a parameter outside its physically meaningful range "
                                  "(docs/limits.md), e.g. WE_GearboxRatio = 0 or VS_GenEff > 100 %",
                              "fix the value (units as ROSCO reads them: SI, HSS, VS_GenEff in %)"),
-        "pitch-limits": Code(_E, "PC_MaxPit is not above PC_MinPit", "swap or fix the limits"),
+        "pitch_limits": Code(_E, "PC_MaxPit is not above PC_MinPit", "swap or fix the limits"),
         "k_tau_g_not_applied_by_rosco": Code(
             _N, "a non-zero generator-torque feedback (FT_TauG_Kp) that ROSCO 2.10 ignores",
             "none needed in ROSCO; apply it in your own controller"),
     },
     "ROSCO's library (check --rosco)": {
-        "rosco-crash": Code(_E, "ROSCO crashed its process", "read ROSCO's messages"),
-        "rosco-fail": Code(_E, "ROSCO returned aviFAIL < 0", "read ROSCO's messages"),
-        "rosco-message": Code(_W, "ROSCO returned aviFAIL > 0", "read ROSCO's messages"),
-        "rosco-warning": Code(_W, "ROSCO printed a warning", "read ROSCO's messages"),
+        "rosco_crash": Code(_E, "ROSCO crashed its process", "read ROSCO's messages"),
+        "rosco_fail": Code(_E, "ROSCO returned aviFAIL < 0", "read ROSCO's messages"),
+        "rosco_message": Code(_W, "ROSCO returned aviFAIL > 0", "read ROSCO's messages"),
+        "rosco_warning": Code(_W, "ROSCO printed a warning", "read ROSCO's messages"),
     },
     "Simulation": {
         "cp_clipped": Code(_W, "aerodynamic evaluations outside the Cp table (clipped)",
@@ -200,6 +200,26 @@ GROUPS = {
 
 #: code -> Code, all groups.
 CATALOGUE = {code: entry for group in GROUPS.values() for code, entry in group.items()}
+#: Old spellings of codes (hyphenated until 2026-12), still accepted by ``--allow``.
+CODE_ALIASES = {code.replace("_", "-"): code for code in (
+    "fl_sign", "unknown_name", "line_too_long", "string_too_long", "string_split",
+    "array_length", "value_words", "bad_value", "missing_optional", "not_increasing",
+    "repeated_values", "perf_file", "perf_size", "mode_value", "out_of_range", "pitch_limits",
+    "rosco_crash", "rosco_fail", "rosco_message", "rosco_warning")}
+
+
+def canonical_codes(allow) -> list:
+    """``allow`` with old spellings (:data:`CODE_ALIASES`) replaced by the catalogue's codes.
+
+    Parameters
+    ----------
+    allow : iterable of str
+
+    Returns
+    -------
+    list of str
+    """
+    return [CODE_ALIASES.get(code, code) for code in allow]
 
 
 @dataclass(frozen=True)
@@ -250,7 +270,7 @@ class Finding:
         """
         return {"code": self.code, "severity": self.severity, "message": self.message,
                 "line": self.line, "name": self.name, "wind_speeds": list(self.wind_speeds),
-                "allowed": self.code in set(allow)}
+                "allowed": self.code in set(canonical_codes(allow))}
 
     def __str__(self) -> str:
         where = f"line {self.line}: " if self.line else ""
@@ -288,7 +308,7 @@ def sort_findings(findings) -> list:
 
 def unknown_codes(allow) -> list:
     """The codes of ``allow`` that are not in the catalogue (for an ``error:`` line)."""
-    return [c for c in allow if c not in CATALOGUE]
+    return [c for c in allow if CODE_ALIASES.get(c, c) not in CATALOGUE]
 
 
 def blocking(findings, *, strict=False, allow=()) -> list:
@@ -308,7 +328,7 @@ def blocking(findings, *, strict=False, allow=()) -> list:
         Errors (and warnings when ``strict``) whose code is not allowed.
     """
     bad = {"error", "warning"} if strict else {"error"}
-    allow = set(allow)
+    allow = set(canonical_codes(allow))
     return [f for f in findings if f.severity in bad and f.code not in allow]
 
 
@@ -395,7 +415,7 @@ def github_lines(path, findings, *, allow=()) -> list:
     kind = {"error": "error", "warning": "warning", "note": "notice"}
     out = []
     for f in sort_findings(findings):
-        level = "notice" if f.code in set(allow) else kind[f.severity]
+        level = "notice" if f.code in set(canonical_codes(allow)) else kind[f.severity]
         where = f"file={escape_property(path)}" + (f",line={f.line}" if f.line else "")
         out.append(f"::{level} {where},title={escape_property(f.code)}::"
                    f"{escape_data(f.message)}")
@@ -446,7 +466,9 @@ def catalogue_markdown() -> str:
              "* **warning**: exit 0, exit 1 with `--strict`;",
              "* **note**: information only.", "",
              "`--allow CODE` (repeatable) accepts a known finding on purpose: it is still "
-             "reported (marked allowed) but does not fail.", "",
+             "reported (marked allowed) but does not fail. Codes are snake_case; the old "
+             "hyphenated spellings (" + ", ".join(f"`{a}`" for a in CODE_ALIASES) +
+             ") are still accepted by `--allow`.", "",
              f"`damping_below_target` uses a tolerance of {DAMPING_TOLERANCE} (damping ratio): "
              "an error when the coupled platform damping at an above-rated point is below the "
              "target minus this. The target is the `zeta_plt=` of the file's header line "

@@ -44,7 +44,7 @@ def test_every_code_in_the_source_is_catalogued():
     used |= set(re.findall(r"\(\"(sign_\w+)\", points\.", schedule))    # sign_diagnostics
     check = (ROOT / "fowt_tune" / "rosco" / "check.py").read_text()
     used |= set(re.findall(r"\(\"\w+\", \"(\w+)\", \"", check))      # declared verdicts
-    used |= {"string-split", "value-words", "missing", "missing-optional"}  # chosen by value
+    used |= {"string_split", "value_words", "missing", "missing_optional"}  # chosen by value
     assert used - set(F.CATALOGUE) == set()
     assert set(F.CATALOGUE) - used == set(), "catalogued codes nothing produces"
     for code, entry in F.CATALOGUE.items():
@@ -67,6 +67,28 @@ def test_gate_semantics():
     assert F.failed([warn], strict=True) and not F.failed([note], strict=True)
     assert not F.failed([err, warn], strict=True, allow=["sign", "phi_nmpz"])
     assert F.counts([err, warn, warn]) == {"error": 1, "warning": 2, "note": 0}
+
+
+def test_codes_are_snake_case_and_the_old_hyphenated_ones_are_allow_aliases(tmp_path):
+    """Issue 33 item 5: one spelling (snake_case); ``--allow`` still takes the old one."""
+    assert all(re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*", code) for code in F.CATALOGUE)
+    assert F.CODE_ALIASES and all(F.CODE_ALIASES[old] in F.CATALOGUE and "-" in old and
+                                  old.replace("-", "_") == new
+                                  for old, new in F.CODE_ALIASES.items())
+    bad = F.finding("bad_value", "x")
+    assert F.failed([bad]) and not F.failed([bad], allow=["bad-value"])
+    assert F.unknown_codes(["bad-value", "bad_value", "bad-valu"]) == ["bad-valu"]
+    discon = tmp_path / "DISCON.IN"
+    shipped = EXAMPLE / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN"
+    discon.write_text(shipped.read_text() + "1   NoSuchParam   - not a ROSCO parameter\n")
+    shutil.copy(EXAMPLE / "Cp_Ct_Cq.IEA15MW.txt", tmp_path)
+    args = ("check", discon, "--strict", "--allow", "k_P_sign_change", "--format", "json")
+    assert run(*args).exit_code == 1
+    for spelling in ("unknown-name", "unknown_name"):
+        res = run(*args, "--allow", spelling)
+        assert res.exit_code == 0, res.output
+        data = json.loads(res.stdout)
+        assert [f["allowed"] for f in data["findings"] if f["code"] == "unknown_name"] == [True]
 
 
 @pytest.fixture(scope="module")

@@ -226,7 +226,7 @@ def test_hostile_variants_cover_the_errors(verdicts):
     warnings = set().union(*({c for c, s in verdict(v["schedule"]) if s == "warning"}
                              for v in verdicts.values()))
     assert {"unstable", "sign", "damping_below_target"} <= errors
-    assert {"fl-sign", "zeta_plt_below_natural", "omega_nmpz", "k_P_sign_change"} <= warnings
+    assert {"fl_sign", "zeta_plt_below_natural", "omega_nmpz", "k_P_sign_change"} <= warnings
 
 
 @pytest.mark.parametrize("name", [c[0] for c in CASES if c[0].startswith("committed-")])

@@ -28,6 +28,7 @@ def gate_options(formats=("text", "json", "github")):
                          show_default=True, help=help_text),
             click.option("--strict", is_flag=True, help="Also fail (exit 1) on warnings."),
             click.option("--allow", "allow", multiple=True, metavar="CODE",
+                         callback=_canonical_allow,
                          help="Accept a finding code on purpose (repeatable); it is still "
                               "reported but does not fail. Codes: docs/findings.md."),
         ]
@@ -35,6 +36,13 @@ def gate_options(formats=("text", "json", "github")):
             func = option(func)
         return func
     return wrap
+
+
+def _canonical_allow(ctx, param, value):
+    """``--allow``'s codes with old hyphenated spellings replaced (findings.CODE_ALIASES)."""
+    from ..findings import canonical_codes
+
+    return tuple(canonical_codes(value))
 
 
 def check_allow(allow):
@@ -52,7 +60,9 @@ def text_lines(findings, allow=(), indent="  ", lines=True) -> list:
     out the DISCON.IN line numbers."""
     from ..findings import sort_findings
 
-    allow = set(allow)
+    from ..findings import canonical_codes
+
+    allow = set(canonical_codes(allow))
     out = []
     for f in sort_findings(findings):
         where = f"line {f.line}: " if f.line and lines else ""

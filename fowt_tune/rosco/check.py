@@ -65,7 +65,7 @@ def _check_structure(disc, out):
                            f"ROSCO silently uses the last one (line {entries[-1].line})",
                            entries[-1].line, entries[-1].name))
     for e in disc.unknown():
-        out.append(_f("unknown-name",
+        out.append(_f("unknown_name",
                            f"{e.name} is not a ROSCO 2.10 parameter; ROSCO ignores this line",
                            e.line, e.name))
     for e in disc.entries:
@@ -74,7 +74,7 @@ def _check_structure(disc, out):
                                e.line, e.name))
     for i, text in enumerate(disc.lines):
         if len(text) > MAX_LINE_LENGTH:
-            out.append(_f("line-too-long",
+            out.append(_f("line_too_long",
                                f"line has {len(text)} characters; ROSCO reads only the first "
                                f"{MAX_LINE_LENGTH}", i + 1))
     for name, par in disc.parameters.items():
@@ -92,12 +92,12 @@ def _check_values(disc, out):
                 raw = _raw_first_word(disc.lines[par.line - 1][:MAX_LINE_LENGTH])
                 quoted = re.match(r'\s*["\'](.*?)["\']', disc.lines[par.line - 1])
                 if len(raw) > MAX_PARAM_LENGTH:
-                    out.append(_f("string-too-long",
+                    out.append(_f("string_too_long",
                                        f"{name} has {len(raw)} characters; ROSCO keeps "
                                        f"{MAX_PARAM_LENGTH} and then fails (a missing file "
                                        "crashes the host process)", par.line, name))
                 elif quoted and quoted.group(1) != par.value:
-                    out.append(_f("string-split",
+                    out.append(_f("string_split",
                                        f"{name} {quoted.group(1)!r} contains a blank, comma, "
                                        f"semicolon or '!': ROSCO reads only {par.value!r}",
                                        par.line, name))
@@ -105,26 +105,26 @@ def _check_values(disc, out):
         entry = [e for e in disc.entries if e.name.upper() == name.upper()]
         if par.length is not None and entry and par.line is None:
             e = entry[-1]
-            out.append(_f("array-length",
+            out.append(_f("array_length",
                                f"{name} has {len(e.values)} value(s) but ROSCO expects "
                                f"{par.length}; ROSCO treats it as missing", e.line, name))
         elif par.length is None and entry and par.line is None:
             e = entry[-1]
-            code = "string-split" if par.kind == "str" else "value-words"
+            code = "string_split" if par.kind == "str" else "value_words"
             out.append(_f(code,
                                f"{name} is written here but ROSCO does not find it: it expects "
                                f"exactly one value word before the name, and this line has "
                                f"{len(e.values)} ({' '.join(e.values)!r}; blanks, commas, "
                                "semicolons, '!' and quotes split a value)", e.line, name))
         elif par.line is not None:
-            out.append(_f("bad-value", f"{name}: {par.error}", par.line, name))
+            out.append(_f("bad_value", f"{name}: {par.error}", par.line, name))
         elif par.length is None and "length" in (par.error or ""):
             out.append(_f("missing", f"{name}: {par.error}", None, name))
         else:
             sev = "warning" if name in _OPTIONAL else "error"
             what = ("ROSCO prints a warning and uses 0" if sev == "warning" else
                     "ROSCO stops, or uses 0 if its control mode allows it")
-            out.append(_f("missing-optional" if sev == "warning" else "missing",
+            out.append(_f("missing_optional" if sev == "warning" else "missing",
                            f"{name} is missing; {what}", None, name))
 
 
@@ -135,11 +135,11 @@ def _increasing(disc, name, out, *, strict):
     d = np.diff(np.asarray(vals, float))
     line = disc.parameters[name].line
     if np.any(d < 0) or (strict and np.any(d == 0)):
-        out.append(_f("not-increasing",
+        out.append(_f("not_increasing",
                            f"{name} must be {'strictly ' if strict else ''}increasing "
                            f"(ROSCO fails at run time otherwise): {list(vals)}", line, name))
     elif np.any(d == 0):
-        out.append(_f("repeated-values",
+        out.append(_f("repeated_values",
                            f"{name} has repeated values; ROSCO's interpolation is ill-defined "
                            "there", line, name))
 
@@ -192,7 +192,7 @@ def _check_gains(disc, out):
             u = disc.get("Fl_U") or ()
             at = ([float(u[i]) for i in np.where(fl > 0)[0]] if len(u) == len(fl) else [])
             where = f" at Fl_U = {at} m/s" if at else ""
-            out.append(_f("fl-sign",
+            out.append(_f("fl_sign",
                                f"Fl_Kp > 0{where}: this floating feedback removes platform "
                                "damping (damping is added when Fl_Kp < 0, i.e. k_beta > 0)",
                                disc.parameters["Fl_Kp"].line, "Fl_Kp"))
@@ -217,7 +217,7 @@ def _check_perf(disc, cp_file, out, staged=None):
     size = disc.get("PerfTableSize")
     for f, line in files:
         if not f.exists():
-            out.append(_f("perf-file",
+            out.append(_f("perf_file",
                                f"rotor performance file {f} not found (PerfFileName is resolved "
                                "relative to the DISCON file); ROSCO crashes its host process "
                                "on this", line, "PerfFileName"))
@@ -225,11 +225,11 @@ def _check_perf(disc, cp_file, out, staged=None):
         try:
             cp = read_cp_surface(f, strict=True)
         except InputError as exc:
-            out.append(_f("perf-file", f"rotor performance file: {exc}", line,
+            out.append(_f("perf_file", f"rotor performance file: {exc}", line,
                                "PerfFileName"))
             continue
         if size is not None and tuple(size) != cp.table_size:
-            out.append(_f("perf-size",
+            out.append(_f("perf_size",
                                f"PerfTableSize {list(size)} disagrees with {f.name} "
                                f"({cp.table_size[0]} pitch angles, {cp.table_size[1]} TSRs)",
                                disc.parameters["PerfTableSize"].line, "PerfTableSize"))
@@ -243,7 +243,7 @@ def _check_extras(disc, out):
                       "ROSCO 2.10 does not apply it", kp.line, "FT_TauG_Kp"))
     for p in disc.extras.values():
         if p.line is not None and not p.ok:
-            out.append(_f("bad-value", f"{p.name}: {p.error}", p.line, p.name))
+            out.append(_f("bad_value", f"{p.name}: {p.error}", p.line, p.name))
 
 
 # --------------------------------------------------------------------------- limits
@@ -298,10 +298,10 @@ ARRAY_LIMITS = {
 def check_limits(disc) -> list:
     """ROSCO's own constraints and plausibility limits on DISCON parameters.
 
-    New finding codes (all ``error``): ``mode-value`` (a mode number ROSCO 2.10 does not
-    know, e.g. VS_ControlMode = 99), ``out-of-range`` (a value outside
+    New finding codes (all ``error``): ``mode_value`` (a mode number ROSCO 2.10 does not
+    know, e.g. VS_ControlMode = 99), ``out_of_range`` (a value outside
     :data:`PARAMETER_LIMITS`, e.g. WE_GearboxRatio = 0, PC_RefSpd = 1e999, VS_GenEff
-    outside (0, 100] %), ``pitch-limits`` (PC_MaxPit <= PC_MinPit).
+    outside (0, 100] %), ``pitch_limits`` (PC_MaxPit <= PC_MinPit).
 
     Parameters
     ----------
@@ -331,7 +331,7 @@ def check_limits(disc) -> list:
         value = scalar(name)
         if value is not None and (not np.isfinite(value) or value != int(value)
                                   or int(value) not in allowed):
-            out.append(finding("mode-value", f"{name} = {value:g} is not a mode ROSCO 2.10 "
+            out.append(finding("mode_value", f"{name} = {value:g} is not a mode ROSCO 2.10 "
                                f"knows (one of {', '.join(str(v) for v in allowed)})",
                                line=line(name), name=name))
     for name, (lo, hi, lo_open) in PARAMETER_LIMITS.items():
@@ -341,7 +341,7 @@ def check_limits(disc) -> list:
         below = value <= lo if lo_open else value < lo
         if not np.isfinite(value) or below or value > hi:
             bracket = "(" if lo_open else "["
-            out.append(finding("out-of-range",
+            out.append(finding("out_of_range",
                                f"{name} = {value:g} is outside {bracket}{lo:g}, {hi:g}]",
                                line=line(name), name=name))
     for name, largest in ARRAY_LIMITS.items():
@@ -351,11 +351,11 @@ def check_limits(disc) -> list:
         try:
             values = np.atleast_1d(np.asarray(values, float))
         except (TypeError, ValueError):
-            continue  # not numbers: bad-value says so
+            continue  # not numbers: bad_value says so
         out_of = ~(np.abs(values) <= largest)  # NaN and inf too
         if out_of.any():
             i = int(np.flatnonzero(out_of)[0])
-            out.append(finding("out-of-range",
+            out.append(finding("out_of_range",
                                f"{name} entry {i + 1} = {values[i]:g} is outside "
                                f"[-{largest:g}, {largest:g}]",
                                line=line(name), name=name))
@@ -364,12 +364,12 @@ def check_limits(disc) -> list:
             continue
         values = par.value if isinstance(par.value, tuple) else (par.value,)
         if any(isinstance(v, float) and not math.isfinite(v) for v in values):
-            out.append(finding("out-of-range", f"{name} is not a finite number "
+            out.append(finding("out_of_range", f"{name} is not a finite number "
                                f"({', '.join(str(v) for v in values[:4])})",
                                line=line(name), name=name))
     top, bottom = scalar("PC_MaxPit"), scalar("PC_MinPit")
     if top is not None and bottom is not None and not top > bottom:
-        out.append(finding("pitch-limits",
+        out.append(finding("pitch_limits",
                            f"PC_MaxPit = {top:g} rad must exceed PC_MinPit = {bottom:g} rad",
                            line=line("PC_MaxPit"), name="PC_MaxPit"))
     return out
@@ -437,8 +437,8 @@ def check_disc(disc, *, cp_file=None, declared=False, staged=None) -> list:
 
 #: What the layout of an older ROSCO gives, one finding per line: summed up in one
 #: ``rosco_version`` finding instead.
-_MIGRATION_CODES = ("missing", "missing-optional", "unknown-name", "retired", "array-length",
-                    "value-words", "shadowed", "bad-value")
+_MIGRATION_CODES = ("missing", "missing_optional", "unknown_name", "retired", "array_length",
+                    "value_words", "shadowed", "bad_value")
 #: Without a version in its header, a file missing this many of ROSCO 2.10's parameters is
 #: taken for an older layout.
 _OLD_LAYOUT_MISSING = 20
@@ -456,10 +456,10 @@ def _older_rosco(disc, out) -> list:
             older = tuple(int(x) for x in version.split(".")[:2]) < (2, 10)
         except ValueError:
             older = None
-    missing = [f for f in out if f.code in ("missing", "missing-optional")]
+    missing = [f for f in out if f.code in ("missing", "missing_optional")]
     if older is False or (older is None and len(missing) < _OLD_LAYOUT_MISSING):
         return out
-    gone = [f for f in out if f.code in ("unknown-name", "retired")]
+    gone = [f for f in out if f.code in ("unknown_name", "retired")]
     names = ", ".join(f.name for f in missing[:5] if f.name) + (" ..." if len(missing) > 5
                                                                  else "")
     said = (f"written for ROSCO {version} (its header)" if older
@@ -591,18 +591,18 @@ def rosco_findings(run) -> list:
     out = []
     if run.crashed:
         tail = " | ".join(ln.strip() for ln in run.output.strip().splitlines()[-3:])
-        out.append(_f("rosco-crash",
+        out.append(_f("rosco_crash",
                            f"ROSCO crashed its process (exit code {run.returncode}): {tail}"))
     elif run.avi_fail is not None and run.avi_fail < 0:
-        out.append(_f("rosco-fail",
+        out.append(_f("rosco_fail",
                            f"ROSCO returned aviFAIL = {run.avi_fail}: "
                            + " | ".join(" ".join(m.split()) for m in run.messages)))
     elif run.avi_fail:
-        out.append(_f("rosco-message",
+        out.append(_f("rosco_message",
                            f"ROSCO returned aviFAIL = {run.avi_fail}: "
                            + " | ".join(" ".join(m.split()) for m in run.messages)))
     for w in run.warnings:
-        out.append(_f("rosco-warning", f"ROSCO: {w}"))
+        out.append(_f("rosco_warning", f"ROSCO: {w}"))
     return out
 
 

@@ -59,7 +59,7 @@ def test_a_discon_for_an_older_rosco_is_one_finding(tmp_path, version):
     data = json.loads(run("check", path, "--format", "json").stdout)
     codes = [f["code"] for f in data["findings"]]
     assert codes.count("rosco_version") == 1
-    assert not {"missing", "missing-optional", "unknown-name", "retired"} & set(codes)
+    assert not {"missing", "missing_optional", "unknown_name", "retired"} & set(codes)
     old = next(f for f in data["findings"] if f["code"] == "rosco_version")
     assert "update_discon_version" in old["message"]
     if version is not None:

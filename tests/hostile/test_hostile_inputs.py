@@ -301,11 +301,11 @@ def test_unusual_zeta_plt_is_a_named_warning(example):
 
 
 @pytest.mark.parametrize("name, text, code", [
-    ("VS_ControlMode", "99", "mode-value"),
-    ("WE_GearboxRatio", "0.0", "out-of-range"),
-    ("PC_RefSpd", "1e999", "out-of-range"),
-    ("VS_GenEff", "150.0", "out-of-range"),
-    ("PC_MaxPit", "-0.1", "pitch-limits"),
+    ("VS_ControlMode", "99", "mode_value"),
+    ("WE_GearboxRatio", "0.0", "out_of_range"),
+    ("PC_RefSpd", "1e999", "out_of_range"),
+    ("VS_GenEff", "150.0", "out_of_range"),
+    ("PC_MaxPit", "-0.1", "pitch_limits"),
 ])
 def test_check_applies_rosco_constraints(example, name, text, code):
     import re
@@ -320,7 +320,7 @@ def test_check_applies_rosco_constraints(example, name, text, code):
     path.write_text(new)
     found = [f for f in check_discon(path) if f.code == code]
     assert found and all(f.severity == "error" for f in found)
-    assert any(f.name == name for f in found) or code == "pitch-limits"
+    assert any(f.name == name for f in found) or code == "pitch_limits"
     result = CliRunner().invoke(main, ["check", str(path)])
     assert result.exit_code == 1
 

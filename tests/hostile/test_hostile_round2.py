@@ -441,7 +441,7 @@ def test_a_case_at_a_3400_character_path_gives_a_file_check_accepts(tmp_path):
     text = (out / "DISCON.IN").read_text()
     assert max(len(line) for line in text.splitlines()) <= 2048
     check = run("check", out / "DISCON.IN")
-    assert check.exit_code == 0 and "line-too-long" not in check.output, check.output
+    assert check.exit_code == 0 and "line_too_long" not in check.output, check.output
     # the case path is read back whole (plot finds its case by it)
     from fowt_tune.readers.discon import read_discon
     from fowt_tune.rosco.header import unwrap_comments
@@ -472,7 +472,7 @@ def test_check_refuses_meaningless_values(tmp_path, name, value):
     found = [f for f in json.loads(res.stdout)["findings"] if f["name"] == name]
     # ROSCO's reader takes 'nan' for no number (bad-value); the others are numbers out of
     # their range
-    assert found and found[0]["code"] in ("out-of-range", "bad-value")
+    assert found and found[0]["code"] in ("out_of_range", "bad_value")
     assert found[0]["severity"] == "error" and found[0]["line"] == i + 1
 
 

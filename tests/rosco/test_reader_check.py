@@ -110,7 +110,7 @@ def test_duplicate_last_wins(discon):
 def test_unknown_name_is_flagged_not_fatal(discon):
     discon.write_text(discon.read_text() + "3.0  ! PC_MaxPitt - typo\n")
     f = check_discon(discon)
-    assert "unknown-name" in codes(f, "warning") and not failed(f)
+    assert "unknown_name" in codes(f, "warning") and not failed(f)
     # (--allow unstable: the test schedule's header declares an unstable point, an error)
     assert run_cli(discon, "--allow", "unstable").exit_code == 0
     assert run_cli(discon, "--allow", "unstable", "--strict").exit_code == 1
@@ -132,7 +132,7 @@ def test_short_array(discon):
     edit(discon, old, short)
     d = read_discon(discon)
     assert d.parameters["PC_GS_KP"].line is None          # ROSCO: "missing"
-    f = [x for x in check_discon(discon) if x.code == "array-length"]
+    f = [x for x in check_discon(discon) if x.code == "array_length"]
     assert f and f[0].name == "PC_GS_KP" and f[0].line is not None
     assert "13 value(s) but ROSCO expects 14" in f[0].message
     res = run_cli(discon)
@@ -142,7 +142,7 @@ def test_short_array(discon):
 def test_non_numeric_value(discon):
     old = line_of(discon, "PC_MaxRat")
     edit(discon, old, "fast" + old[len(old.split()[0]):])
-    f = [x for x in check_discon(discon) if x.code == "bad-value"]
+    f = [x for x in check_discon(discon) if x.code == "bad_value"]
     assert f and f[0].name == "PC_MaxRat" and "'fast'" in f[0].message
     assert run_cli(discon).exit_code == 1
     old = line_of(discon, "PC_GS_n")
@@ -153,7 +153,7 @@ def test_non_numeric_value(discon):
 def test_missing_cp_file_is_reported_without_crash(discon):
     (discon.parent.parent / "data" / "Cp_Ct_Cq.IEA15MW.txt").unlink()
     f = check_discon(discon)
-    assert "perf-file" in codes(f, "error")
+    assert "perf_file" in codes(f, "error")
     res = run_cli(discon)
     assert res.exit_code == 1 and "not found" in res.output and "Traceback" not in res.output
 
@@ -161,7 +161,7 @@ def test_missing_cp_file_is_reported_without_crash(discon):
 def test_perf_table_size_disagrees(discon):
     old = line_of(discon, "PerfTableSize")
     edit(discon, old, "36   25" + old[len(" ".join(old.split()[:2])):])
-    f = [x for x in check_discon(discon) if x.code == "perf-size"]
+    f = [x for x in check_discon(discon) if x.code == "perf_size"]
     assert f and "36 pitch angles, 26 TSRs" in f[0].message
 
 
@@ -184,15 +184,15 @@ def test_not_increasing_and_signs(discon):
     edit(discon, old, "   ".join(repr(a) for a in ki) + "  !" + old.partition("!")[2])
     f = check_discon(discon)
     names = {(x.code, x.name) for x in f if x.severity == "error"}
-    assert ("not-increasing", "PC_GS_angles") in names
-    assert ("not-increasing", "Fl_U") in names
+    assert ("not_increasing", "PC_GS_angles") in names
+    assert ("not_increasing", "Fl_U") in names
     assert ("sign", "PC_GS_KP") in names and ("sign", "PC_GS_KI") in names
 
 
 def test_positive_fl_kp_warns(tmp_path):
     path = write_discon(tmp_path, make_result(k_beta=-2.0))
     f = check_discon(path)
-    w = [x for x in f if x.code == "fl-sign"]
+    w = [x for x in f if x.code == "fl_sign"]
     assert w and w[0].severity == "warning" and "removes platform damping" in w[0].message
     ok = ("--allow", "unstable")  # the header's declared unstable point is an error
     assert run_cli(path, *ok).exit_code == 0 and run_cli(path, *ok, "--strict").exit_code == 1
@@ -201,9 +201,9 @@ def test_positive_fl_kp_warns(tmp_path):
 def test_long_or_split_string(discon):
     old = line_of(discon, "PerfFileName")
     edit(discon, old, '"' + "x" * 250 + '.txt"   !' + old.partition("!")[2])
-    assert "string-too-long" in codes(check_discon(discon), "error")
+    assert "string_too_long" in codes(check_discon(discon), "error")
     edit(discon, '"' + "x" * 250 + '.txt"', '"my Cp.txt"')
-    f = [x for x in check_discon(discon) if x.code == "string-split"]
+    f = [x for x in check_discon(discon) if x.code == "string_split"]
     assert f and f[0].severity == "error" and "'my Cp.txt'" in f[0].message
 
 
@@ -231,7 +231,7 @@ def test_cp_file_option(discon, tmp_path):
     bad = tmp_path / "bad_cp.txt"
     bad.write_text("# x\n# y\n\n# Pitch\n0 1 2\n# TSR\n3 4\n")
     f = check_discon(discon, cp_file=bad)
-    assert "perf-file" in codes(f, "error")
+    assert "perf_file" in codes(f, "error")
     assert run_cli(discon, "--cp-file", tmp_path / "missing.txt").exit_code == 2
 
 

@@ -97,7 +97,7 @@ def test_long_string_crash_is_contained(tmp_path):
     run = run_rosco(path, steps=5)
     assert not run.ok
     res = CliRunner().invoke(check, [str(path), "--rosco", "--format", "json"])
-    assert res.exit_code == 1 and '"string-too-long"' in res.output
+    assert res.exit_code == 1 and '"string_too_long"' in res.output
 
 
 def test_rosco_rejects_what_it_checks(tmp_path):
