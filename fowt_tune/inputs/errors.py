@@ -109,7 +109,12 @@ def require_extra(module: str, extra: str, what: str):
 
     try:
         return importlib.import_module(module)
-    except ImportError:
+    except ImportError as exc:
+        cause = exc
+        while cause is not None:  # a Ctrl-C that a package's import turned into ImportError
+            if isinstance(cause, KeyboardInterrupt):
+                raise KeyboardInterrupt from None
+            cause = cause.__cause__ or cause.__context__
         package = PACKAGE_NAMES.get(module.split(".")[0], module.split(".")[0])
         raise InputError(f"{what} needs the '{extra}' extra (package '{package}' is not "
                          f"installed): pip install \"fowt-tune[{extra}]\"") from None
