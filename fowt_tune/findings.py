@@ -84,10 +84,18 @@ GROUPS = {
                               "use k_beta_strategy: coupled to aim at the coupled damping"),
         "target_unreachable": Code(_W, "no stable k_beta reaches the zeta_plt target (coupled "
                                        "strategy)", "lower zeta_plt or slow the PI (nu_rot)"),
+        "k_tau_g_needed": Code(
+            _E, "the file reaches its declared zeta_plt target (less 0.02) or the floor only "
+                "with its generator-torque feedback k_tau_g (m_tau_g > 0), which ROSCO 2.10 "
+                "does not run: ROSCO delivers less (the message names the wind speeds and the "
+                "damping ROSCO's loop has there)",
+            "set m_tau_g: 0 and design k_beta for the loop ROSCO runs (k_beta_strategy: "
+            "recommended), or lower the target"),
         "k_tau_g_damping_lost": Code(
             _W, "the tuning's torque compensation k_tau_g (m_tau_g > 0) is not run by ROSCO "
                 "2.10: the file's platform damping is that of the loop without it (the message "
-                "says how much is lost)",
+                "says how much is lost); the file meets its target and floor without it "
+                "(else k_tau_g_needed)",
             "set m_tau_g: 0 and reach the damping with k_beta (k_beta_strategy: recommended), "
             "or run the torque feedback in a controller of your own"),
         "target_lowered": Code(_N, "strategy 'recommended' aims below the requested zeta_plt "

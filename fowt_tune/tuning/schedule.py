@@ -733,17 +733,36 @@ def diagnose(columns, case, points, nu_rot, designed_by=None):
             "(control.torque_compensation_limit)")
     torque = (col["k_tau_g"] != 0) & above
     if torque.any() and "zeta_plt_with_k_tau_g" in col:
-        gap = col["zeta_plt_with_k_tau_g"] - col["zeta_plt_coupled"]
-        lost, lost_at = extreme(gap[torque], ws[torque], largest=True)
-        add("k_tau_g_damping_lost", torque, "k_tau_g is non-zero at {at}, but ROSCO 2.10 "
-            "does not run a generator-torque feedback of the platform pitch rate (DISCON.IN "
-            "carries it in the FOWT-TUNE EXTRA section, FT_TauG_*): the file's platform damping "
-            f"is zeta_plt_coupled {np.min(col['zeta_plt_coupled'][torque]):.3g} to "
-            f"{np.max(col['zeta_plt_coupled'][torque]):.3g}, against "
-            f"{np.min(col['zeta_plt_with_k_tau_g'][torque]):.3g} to "
-            f"{np.max(col['zeta_plt_with_k_tau_g'][torque]):.3g} with it (up to "
-            f"{lost:.3g} lost, at {lost_at}; schedule.csv's "
-            "zeta_plt_with_k_tau_g)")
+        zeta, with_it = (np.asarray(col[k], float) for k in ("zeta_plt_coupled",
+                                                             "zeta_plt_with_k_tau_g"))
+        # the gate's bars: the declared target less its tolerance, and the floor
+        bar = np.where(has_target, np.fmax(target - DAMPING_TOLERANCE, floor), floor)
+        needed = torque & ~(zeta >= bar) & (with_it >= bar)
+        if needed.any():
+            low, low_at = extreme(np.where(np.isfinite(zeta), zeta, -np.inf)[needed],
+                                  ws[needed])
+            asked = ("its declared target zeta_plt (less 0.02) and the floor "
+                     f"{floor:g}" if (has_target & needed).any() else f"the floor {floor:g}")
+            add("k_tau_g_needed", needed, f"the file reaches {asked} at {{at}} only with "
+                "its generator-torque feedback k_tau_g (FT_TauG_*), which ROSCO 2.10 does "
+                "not run: ROSCO will deliver zeta_plt_coupled "
+                f"{np.min(zeta[needed]):.3g} to {np.max(zeta[needed]):.3g} there (lowest "
+                f"{low:.3g} at {low_at}), against {np.min(with_it[needed]):.3g} to "
+                f"{np.max(with_it[needed]):.3g} with k_tau_g; fix: control.m_tau_g: 0 and a "
+                "k_beta designed for the loop ROSCO runs (k_beta_strategy: recommended)")
+        lost_rows = torque & ~needed
+        gap = with_it - zeta
+        if lost_rows.any():
+            lost, lost_at = extreme(gap[lost_rows], ws[lost_rows], largest=True)
+            add("k_tau_g_damping_lost", lost_rows, "k_tau_g is non-zero at {at}, but ROSCO "
+                "2.10 does not run a generator-torque feedback of the platform pitch rate "
+                "(DISCON.IN carries it in the FOWT-TUNE EXTRA section, FT_TauG_*): the file's "
+                f"platform damping is zeta_plt_coupled {np.min(zeta[lost_rows]):.3g} to "
+                f"{np.max(zeta[lost_rows]):.3g}, against "
+                f"{np.min(with_it[lost_rows]):.3g} to {np.max(with_it[lost_rows]):.3g} with "
+                f"it (up to {lost:.3g} lost, at {lost_at}; schedule.csv's "
+                "zeta_plt_with_k_tau_g); without it the file still meets its declared target "
+                "and floor there")
     if case.control.torque_compensation_limit is None and "torque_comp_fraction" in col:
         add("torque_comp_large", col["torque_comp_fraction"] > TORQUE_FRACTION_WARNING,
             "torque compensation asks more than "

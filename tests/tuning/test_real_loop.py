@@ -151,9 +151,11 @@ def _notch(w, beta_num, beta_den):
     return ct.tf([1.0, 2.0 * beta_num * w, w * w], [1.0, 2.0 * beta_den * w, w * w])
 
 
-def _rosco_closed_loop(disc, case, points, wind_speed):
+def _rosco_closed_loop(disc, case, points, wind_speed, k_tau_g=0.0):
     """The closed loop ROSCO 2.10 runs with ``disc`` at one operating point, built from
-    docs/method.md and the file's values with python-control (no fowt_tune loop code)."""
+    docs/method.md and the file's values with python-control (no fowt_tune loop code);
+    with ``k_tau_g`` [N·m·s/rad] the paper's torque feedback tau_g = k_tau_g·phidot, which
+    ROSCO does not run, added to it."""
     import control as ct
 
     i = int(np.argmin(np.abs(points.wind_speed - wind_speed)))
@@ -200,8 +202,10 @@ def _rosco_closed_loop(disc, case, points, wind_speed):
               ct.ss(speed * pi, inputs="omega", outputs="beta_pi", name="speed"),
               ct.ss(-fl_kp * floating, inputs="phidot", outputs="beta_fl", name="floating"),
               ct.ss(actuator, inputs="beta_cmd", outputs="beta", name="actuator"),
-              ct.summing_junction(["beta_pi", "beta_fl"], "beta_cmd", name="sum")]
-    return ct.interconnect(blocks, inplist=["tau_g"], outlist=["omega"])
+              ct.summing_junction(["beta_pi", "beta_fl"], "beta_cmd", name="sum"),
+              ct.ss([], [], [], [[k_tau_g]], inputs="phidot", outputs="tau_fb", name="torque"),
+              ct.summing_junction(["tau_d", "tau_fb"], "tau_g", name="torque_sum")]
+    return ct.interconnect(blocks, inplist=["tau_d"], outlist=["omega"])
 
 
 def test_quickstart_is_stable_on_the_loop_it_writes(quickstart, tmp_path):
