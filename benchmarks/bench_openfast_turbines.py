@@ -352,9 +352,14 @@ def oscillation(data, *, skip):
     return float(np.std(late) / np.std(early)) if np.std(early) > 0 else float("nan")
 
 
-def plan(turbine_key, rundir, *, duration=700.0, skip=100.0, tunings=None):
+def plan(turbine_key, rundir, *, duration=700.0, skip=100.0, tunings=None, kinds=None,
+         speeds=None, seeds=None):
     """The flights in flying order: seed 1 at every wind speed, the decays, the other seeds;
-    the tunings of one (speed, seed) side by side."""
+    the tunings of one (speed, seed) side by side.
+
+    ``tunings`` (labels), ``kinds`` (``turbulent``, ``decay``), ``speeds`` [m/s] and
+    ``seeds`` select part of the matrix (None: all); the run keys stay those of the whole
+    matrix, so selections resume and collect together."""
     t = TURBINES[turbine_key]
     labels = list(tunings or t.tunings)
     rundir = Path(rundir).resolve()
@@ -387,7 +392,11 @@ def plan(turbine_key, rundir, *, duration=700.0, skip=100.0, tunings=None):
                                 tuning=label,
                                 wind_speed=v, seed=0, Hs=0.0, Tp=0.0,
                                 duration=DECAY_DURATION, skip=0.0)))
-    return first + decays + later
+    items = first + decays + later
+    return [x for x in items
+            if (kinds is None or x[2]["kind"] in kinds)
+            and (speeds is None or x[2]["wind_speed"] in speeds)
+            and (seeds is None or x[2]["kind"] == "decay" or x[2]["seed"] in seeds)]
 
 
 def run(turbine_key, rundir, *, workers=1, collect=False, scheduler=None, progress=print,
@@ -599,6 +608,9 @@ def main(argv=None):
     parser.add_argument("--workers", type=int, default=1)
     parser.add_argument("--scheduler", help="Dask scheduler address (tcp://HOST:8786)")
     parser.add_argument("--tunings", help="comma-separated labels (default: all)")
+    parser.add_argument("--kinds", help="comma-separated: turbulent, decay (default: both)")
+    parser.add_argument("--speeds", help="comma-separated wind speeds [m/s] (default: all)")
+    parser.add_argument("--seeds", help="comma-separated turbulence seeds (default: all)")
     parser.add_argument("--collect", action="store_true",
                         help="write the outputs from the finished flights only")
     parser.add_argument("--linearize", metavar="SPEEDS",
@@ -609,9 +621,15 @@ def main(argv=None):
     if args.linearize:
         linearize(args.turbine, [float(x) for x in args.linearize.split(",")], rundir)
         return
-    tunings = args.tunings.split(",") if args.tunings else None
-    rows, traces = run(args.turbine, rundir, workers=args.workers, collect=args.collect,
-                       scheduler=args.scheduler, tunings=tunings)
+    def listed(text, kind=str):
+        return [kind(x) for x in text.split(",")] if text else None
+
+    if not args.collect:
+        run(args.turbine, rundir, workers=args.workers, scheduler=args.scheduler,
+            tunings=listed(args.tunings), kinds=listed(args.kinds),
+            speeds=listed(args.speeds, float), seeds=listed(args.seeds, int))
+    # the outputs hold every flight of the matrix that has flown (a selection included)
+    rows, traces = run(args.turbine, rundir, collect=True)
     write_outputs(args.turbine, rows, traces)
 
 
