@@ -284,6 +284,7 @@ def flight_task(task):
     """One flight (worker side): ``(turbine key, kind, label, discon, wind text, waves text,
     folder, wind folder, skip, duration, phi0 [deg], dt)`` -> metrics and provenance."""
     import fcntl
+    import resource
 
     from fowt_tune.simulate.executables import OpenFastError
     from fowt_tune.simulate.openfast_runs import FlightSetup, field_task, fly_task
@@ -305,13 +306,17 @@ def flight_task(task):
             fcntl.flock(fh, fcntl.LOCK_EX)
             bts = field_task((replace(setup, duration=max(campaign.FIELD_DURATION, duration)),
                               wind_text, wind_folder))
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     try:
         res = fly_task((setup, label, discon, wind_text, wave_text, folder, bts))
     except OpenFastError as exc:
         # an unstable tuning may end the flight (OpenFAST stops at a tower strike): its
         # record up to there is the evidence
         res = _partial(setup, folder, exc)
-    out = {"wall_time": res["wall_time"], "stopped_at": res.get("stopped_at", "")}
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    # OpenFAST's CPU time (one flight at a time per worker process: --workers 1)
+    out = {"wall_time": res["wall_time"], "stopped_at": res.get("stopped_at", ""),
+           "cpu_time": (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)}
     out.update(campaign.flight_provenance(setup, discon, turbulent=wind_folder is not None))
     data = res["data"]
     if kind == "decay":
@@ -559,20 +564,163 @@ def markdown(summary, reference):
     return "\n".join(lines).lstrip("\n") + "\n"
 
 
+README_BEGIN = ("<!-- bench_openfast_turbines: begin (generated from openfast/results.csv and "
+                "openfast/summary.csv by benchmarks/bench_openfast_turbines.py TURBINE "
+                "--collect) -->")
+README_END = "<!-- bench_openfast_turbines: end -->"
+#: Window at the start and at the end of a free decay whose platform-pitch range is reported. [s]
+DECAY_WINDOW = 50.0
+
+
+def model_damping(turbine_key, tuning, wind_speed):
+    """The linear model's platform mode of a tuning at one wind speed: ``fowt-tune check FILE
+    --case CASE``'s coupled loop (ROSCO's loop with the file's gains and filters).
+
+    Returns
+    -------
+    zeta : float
+        ``zeta_plt_coupled``. [-]
+    nu : float
+        ``nu_plt_coupled``. [rad/s]
+    """
+    from fowt_tune.inputs.case import load_case
+    from fowt_tune.readers.discon import read_discon
+    from fowt_tune.rosco.verify import verify_discon
+
+    t = TURBINES[turbine_key]
+    path = t.tunings[tuning]
+    columns, _ = verify_discon(read_discon(path), load_case(t.case), path=path,
+                               as_frame=False)
+    at = [float(v) for v in columns["wind_speed"]].index(float(wind_speed))
+    return float(columns["zeta_plt_coupled"][at]), float(columns["nu_plt_coupled"][at])
+
+
+def pitch_ranges(trace, window=DECAY_WINDOW):
+    """Peak-to-peak platform pitch of a decay trace over its first and its last ``window``
+    seconds. [deg]"""
+    import numpy as np
+
+    t, phi = np.asarray(trace["t"], float), np.asarray(trace["phi_deg"], float)
+    first, last = phi[t <= t[0] + window], phi[t >= t[-1] - window]
+    return float(np.ptp(first)), float(np.ptp(last))
+
+
+def add_decay_columns(turbine_key, results, traces):
+    """The flown decays' model damping (:func:`model_damping`) and platform-pitch ranges
+    (:func:`pitch_ranges`) as columns ``model_zeta_plt``, ``model_nu_plt_rad_s``,
+    ``pitch_range_first_deg``, ``pitch_range_last_deg`` of results (NaN elsewhere)."""
+    import numpy as np
+
+    for col in ("model_zeta_plt", "model_nu_plt_rad_s", "pitch_range_first_deg",
+                "pitch_range_last_deg"):
+        results[col] = np.nan
+    for i, r in results.iterrows():
+        if r.kind != "decay" or r.status != "ok":
+            continue
+        zeta, nu = model_damping(turbine_key, r.tuning, r.wind_speed)
+        first, last = pitch_ranges(traces[(r.engine, r.tuning, r.wind_speed)])
+        results.loc[i, ["model_zeta_plt", "model_nu_plt_rad_s", "pitch_range_first_deg",
+                        "pitch_range_last_deg"]] = [zeta, nu, first, last]
+    return results
+
+
+def readme_block(turbine_key, results, summary):
+    """The README's generated block: what results.csv holds of the plan, OpenFAST's cost, the
+    free decays against the linear model, the comparison tables (:func:`markdown`).
+
+    Parameters
+    ----------
+    turbine_key : str
+    results, summary : pandas.DataFrame
+        results.csv and summary.csv.
+
+    Returns
+    -------
+    str
+        From :data:`README_BEGIN` to just before :data:`README_END`.
+    """
+    import numpy as np
+    import pandas as pd
+
+    t = TURBINES[turbine_key]
+    flown = results[results.status == "ok"]
+    counts = []
+    for kind in ("turbulent", "decay"):
+        n = int((results.kind == kind).sum())
+        counts.append(f"{int((flown.kind == kind).sum())} of the {n} {kind} flights")
+    lines = [README_BEGIN, "",
+             f"`openfast/results.csv` holds {len(flown)} of the {len(results)} planned flights "
+             f"({counts[0]}, {counts[1]}); the others are listed there as "
+             f"`{'`, `'.join(sorted(set(results.status) - {'ok'}))}`. "
+             f"Model flown: {t.model_note}."]
+    if "cpu_time" in flown and flown.cpu_time.notna().any():
+        timed = flown[flown.cpu_time.notna()]
+        simulated = pd.to_numeric(timed.stopped_at, errors="coerce").fillna(timed.duration)
+        rate = np.median(timed.cpu_time / simulated)
+        lines.append(f"OpenFAST's CPU time: median {rate:.2f} s per simulated second "
+                     f"({len(timed)} flights with a `cpu_time`).")
+    decays = flown[flown.kind == "decay"]
+    if len(decays):
+        lines += ["", f"**Free decays** (steady wind, still water, platform pitch released "
+                  f"{DECAY_OFFSET_DEG:g} deg above its steady tilt, {DECAY_DURATION:g} s): the "
+                  "linear model's platform mode (`fowt-tune check FILE --case case.yaml`, "
+                  "coupled loop) against the damping and frequency fitted to OpenFAST's "
+                  f"platform pitch, and the pitch range over the first and the last "
+                  f"{DECAY_WINDOW:g} s", "",
+                  "| tuning | wind [m/s] | model ζ_plt | OpenFAST ζ | model ν_plt [rad/s] | "
+                  "OpenFAST ν [rad/s] | pitch range, first / last [deg] |",
+                  "|---|---|---|---|---|---|---|"]
+        for _, r in decays.sort_values(["wind_speed"], kind="stable").iterrows():
+            lines.append(f"| {r.tuning} | {r.wind_speed:g} | {r.model_zeta_plt:.3f} | "
+                         f"{r.decay_zeta:.3f} | {r.model_nu_plt_rad_s:.3f} | "
+                         f"{r.decay_nu_rad_s:.3f} | {r.pitch_range_first_deg:.2f} / "
+                         f"{r.pitch_range_last_deg:.2f} |")
+    if len(summary):
+        lines += ["", markdown(summary, t.reference).rstrip("\n")]
+    else:
+        lines += ["", f"No turbulent flight pair (a tuning and {t.reference} on one seed) "
+                  "has flown yet."]
+    return "\n".join(lines) + "\n"
+
+
+def write_readme(turbine_key, results, summary):
+    """Replace the generated block of ``examples/<turbine>/README.md`` (if it has one)."""
+    path = TURBINES[turbine_key].folder / "README.md"
+    text = path.read_text()
+    if README_BEGIN not in text:
+        print(f"{path} has no generated block ({README_BEGIN}): not written")
+        return
+    begin, end = text.index(README_BEGIN), text.index(README_END)
+    path.write_text(text[:begin] + readme_block(turbine_key, results, summary) + text[end:])
+
+
 def write_outputs(turbine_key, rows, traces):
-    """results.csv, summary.csv, tables.md, free_decays.png (module docstring)."""
+    """results.csv, summary.csv, tables.md, free_decays.png, the README's block (module
+    docstring)."""
     import pandas as pd
 
     t = TURBINES[turbine_key]
     t.out.mkdir(parents=True, exist_ok=True)
-    results = pd.DataFrame(rows)
+    results = add_decay_columns(turbine_key, pd.DataFrame(rows), traces)
     results.to_csv(t.out / "results.csv", index=False, float_format="%.6g")
     summary = summarize(results, t.reference)
     summary.to_csv(t.out / "summary.csv", index=False, float_format="%.6g")
-    (t.out / "tables.md").write_text(markdown(summary, t.reference))
+    (t.out / "tables.md").write_text(markdown(summary, t.reference) if len(summary) else "")
     if traces:
         plot_decays(traces, t.out / "free_decays.png")
-    print(markdown(summary, t.reference))
+    results, summary = read_outputs(turbine_key)
+    write_readme(turbine_key, results, summary)
+    print(readme_block(turbine_key, results, summary))
+
+
+def read_outputs(turbine_key):
+    """results.csv and summary.csv as written (what the README's block is made from)."""
+    import pandas as pd
+
+    out = TURBINES[turbine_key].out
+    summary = out / "summary.csv"
+    return (pd.read_csv(out / "results.csv"),
+            pd.read_csv(summary) if summary.stat().st_size > 1 else pd.DataFrame())
 
 
 def plot_decays(traces, path):

@@ -5,6 +5,7 @@ the moored static equilibrium (checked against MoorPy's own linear stiffness).""
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pandas as pd
@@ -122,3 +123,87 @@ def test_map_file_keeps_the_moordyn_lines(tmp_path):
     lines = sections["LINE PROPERTIES"][1:]
     assert [(r[2], r[3], r[4]) for r in lines] == [("902.2", "1", "4"), ("902.2", "2", "5"),
                                                   ("902.2", "3", "6")]
+
+
+def test_pitch_ranges_of_a_decaying_trace():
+    """Over the first and the last 50 s of 2·exp(-a t)·sin(w t) (200 s): the range is the
+    largest minus the smallest of the window's end values and its extrema, which lie at
+    w t = atan(w / a) + k·pi (closed form)."""
+    a, w = 0.01, 0.2
+    t = np.arange(0.0, 200.0001, 0.01)
+
+    def f(x):
+        return 2.0 * math.exp(-a * x) * math.sin(w * x)
+
+    extrema = [(math.atan(w / a) + k * math.pi) / w for k in range(20)]
+    first, last = bench.pitch_ranges({"t": t.tolist(), "phi_deg": [f(x) for x in t]})
+    for got, (lo, hi) in ((first, (0.0, 50.0)), (last, (150.0, 200.0))):
+        values = [f(lo), f(hi)] + [f(x) for x in extrema if lo <= x <= hi]
+        assert got == pytest.approx(max(values) - min(values), rel=1e-5)
+
+
+# ----------------------------------------------------------------------------- committed OC3
+
+OC3 = bench.TURBINES["oc3"]
+
+
+@pytest.fixture(scope="module")
+def oc3_outputs():
+    return bench.read_outputs("oc3")
+
+
+def test_oc3_readme_block_is_the_committed_csvs(oc3_outputs):
+    results, summary = oc3_outputs
+    text = (OC3.folder / "README.md").read_text()
+    begin, end = text.index(bench.README_BEGIN), text.index(bench.README_END)
+    assert text[begin:end] == bench.readme_block("oc3", results, summary), \
+        "regenerate: python benchmarks/bench_openfast_turbines.py oc3 --collect"
+
+
+def test_oc3_summary_is_the_results(oc3_outputs):
+    results, summary = oc3_outputs
+    fresh = bench.summarize(results, OC3.reference)
+    assert len(fresh) == len(summary)
+    if len(fresh):
+        assert list(fresh.metric) == list(summary.metric)
+        assert list(fresh.tuning) == list(summary.tuning)
+        for col in ("reference", "value", "change"):
+            np.testing.assert_allclose(summary[col], fresh[col], rtol=2e-5, err_msg=col)
+    # the planned matrix is all there, flown or not
+    planned = bench.plan("oc3", OC3.out / "runs")
+    assert len(results) == len(planned)
+
+
+def test_oc3_every_flight_names_its_file_commit_and_tools(oc3_outputs):
+    """Provenance: the DISCON.IN flown is the committed file of its label (same sha256), the
+    commit is a clean 40-digit one, OpenFAST's version and build are recorded."""
+    from fowt_tune.provenance import file_sha256
+
+    results, _ = oc3_outputs
+    flown = results[results.status == "ok"]
+    assert len(flown) >= 1
+    files = {label: file_sha256(path) for label, path in OC3.tunings.items()}
+    for _, r in flown.iterrows():
+        assert r.discon_sha256 == files[r.tuning], f"{r.tuning}: the committed file changed"
+        assert re.fullmatch(r"[0-9a-f]{40}(\+dirty)?", str(r.commit)), r.commit
+        assert str(r.openfast_version) and len(str(r.openfast_sha256)) == 64
+        if r.kind == "turbulent":
+            assert len(str(r.turbsim_sha256)) == 64
+
+
+def test_oc3_decays_hold_the_models_damping(oc3_outputs):
+    """The decay rows' model columns are `check --case`'s coupled platform mode of that file
+    at that wind speed (rosco.verify, recomputed here)."""
+    from fowt_tune.inputs.case import load_case
+    from fowt_tune.readers.discon import read_discon
+    from fowt_tune.rosco.verify import verify_discon
+
+    results, _ = oc3_outputs
+    decays = results[(results.kind == "decay") & (results.status == "ok")]
+    case = load_case(OC3.case)
+    for _, r in decays.iterrows():
+        path = OC3.tunings[r.tuning]
+        frame, _ = verify_discon(read_discon(path), case, path=path)
+        row = frame[frame.wind_speed == r.wind_speed].iloc[0]
+        assert r.model_zeta_plt == pytest.approx(row.zeta_plt_coupled, rel=1e-4, abs=1e-6)
+        assert r.model_nu_plt_rad_s == pytest.approx(row.nu_plt_coupled, rel=1e-4)
