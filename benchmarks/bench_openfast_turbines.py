@@ -21,8 +21,8 @@ openfast`` runs) on :func:`fowt_tune.parallel.map_tasks` (Dask or a process pool
 OpenFAST process per worker).
 
 Matrix per turbine (:data:`TURBINES`): DLC-1.2-like flights at 14, 18, 22 m/s, IEC Kaimal
-class B seeds 1-3 (TurbSim), JONSWAP sea of the IEA-15 campaign's table, 700 s, statistics
-over 100-700 s; free decays (steady wind, still water, platform pitch released 2 deg above
+class B seeds 1-3 (TurbSim), JONSWAP sea of the IEA-15 campaign's table, 700 s (the OC3
+spar: 400 s), statistics from 100 s; free decays (steady wind, still water, platform pitch released 2 deg above
 its steady tilt, 200 s) at 12, 16, 20 m/s. Flights start from the case's steady operating
 point (rotor speed, blade pitch, platform pitch) with the platform surged to the static
 equilibrium of the MoorDyn lines under that point's thrust (MoorPy), so no slow surge
@@ -62,6 +62,8 @@ class Turbine:
     tunings : dict
         Label -> DISCON.IN, the reference first.
     speeds, seeds, decay_speeds : tuple
+    duration : float
+        Turbulent flights. [s]
     dt : float or None
         OpenFAST step (None: the model's). [s]
     model_note : str
@@ -76,6 +78,7 @@ class Turbine:
     speeds: tuple = (14.0, 18.0, 22.0)
     seeds: tuple = (1, 2, 3)
     decay_speeds: tuple = (12.0, 16.0, 20.0)
+    duration: float = 700.0
     dt: float | None = None
     model_note: str = ""
     extra: dict = field(default_factory=dict)
@@ -102,6 +105,9 @@ TURBINES = {
                  "toolbox_fl": OC3 / "ROSCO_toolbox_Fl_DISCON.IN"},
         model_note="HydroDyn members divided every 4 m instead of 0.5 m (drag only: the "
                    "potential flow is WAMIT's)",
+        # 400 s (statistics over 100-400 s), not the IEA-15 campaign's 700 s: ~600 s of CPU
+        # per flight, so that the comparisons of one seed fit a shared 2-core machine
+        duration=400.0,
         # the unstable case is flown to show it oscillates: one seed is enough
         extra={"seeds": {"toolbox": (1,), "toolbox_fl": ()}}),
     "iea22": Turbine(
@@ -357,7 +363,7 @@ def oscillation(data, *, skip):
     return float(np.std(late) / np.std(early)) if np.std(early) > 0 else float("nan")
 
 
-def plan(turbine_key, rundir, *, duration=700.0, skip=100.0, tunings=None, kinds=None,
+def plan(turbine_key, rundir, *, duration=None, skip=100.0, tunings=None, kinds=None,
          speeds=None, seeds=None):
     """The flights in flying order: seed 1 at every wind speed, the decays, the other seeds;
     the tunings of one (speed, seed) side by side.
@@ -366,6 +372,7 @@ def plan(turbine_key, rundir, *, duration=700.0, skip=100.0, tunings=None, kinds
     ``seeds`` select part of the matrix (None: all); the run keys stay those of the whole
     matrix, so selections resume and collect together."""
     t = TURBINES[turbine_key]
+    duration = t.duration if duration is None else duration
     labels = list(tunings or t.tunings)
     rundir = Path(rundir).resolve()
     wind_folder = str(rundir / "wind")
