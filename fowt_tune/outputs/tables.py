@@ -54,6 +54,32 @@ def csv_number(value) -> str:
     return format_number(value, rtol=TABLE_RTOL)
 
 
+def csv_numbers(values) -> list:
+    """:func:`csv_number` of every float of an array (one vectorised
+    :func:`fowt_tune.rosco.writer.format_numbers` for the finite ones).
+
+    Parameters
+    ----------
+    values : array_like of float
+        (SI)
+
+    Returns
+    -------
+    list of str
+    """
+    from ..rosco.writer import format_numbers
+
+    x = np.asarray(values, float).ravel()
+    finite = np.isfinite(x)
+    if finite.all():
+        return format_numbers(x, rtol=TABLE_RTOL)
+    cells = ["" if f != f else "inf" if f > 0 else "-inf" for f in x.tolist()]
+    for i, text in zip(np.flatnonzero(finite).tolist(),
+                       format_numbers(x[finite], rtol=TABLE_RTOL)):
+        cells[i] = text
+    return cells
+
+
 def _text_cell(value) -> str:
     buffer = io.StringIO()
     csv.writer(buffer, lineterminator="").writerow([value])
@@ -72,7 +98,9 @@ def _cells(values, exact=False) -> list:
         return ["True" if x else "False" for x in values.tolist()]
     if exact and values.dtype.kind == "f":
         return [_exact_number(x) for x in values.tolist()]
-    if values.dtype.kind in "fiu":
+    if values.dtype.kind == "f":
+        return csv_numbers(values)
+    if values.dtype.kind in "iu":
         return [csv_number(x) for x in values.tolist()]
     out = []
     for x in values.tolist():
@@ -128,7 +156,17 @@ def render_csv(columns: dict, units: dict | None = None, exact: bool = False) ->
     if units is not None:
         lines.append(UNITS_PREFIX + ",".join(short_unit(units.get(n, "-")) for n in names))
     lines.append(",".join(_text_cell(n) for n in names))
-    cells = [_cells(columns[n], exact) for n in names]
+    arrays = {n: np.asarray(columns[n]) for n in names}
+    # every float column's cells in one vectorised call (a table is many short columns)
+    floats = [] if exact else [n for n in names if arrays[n].dtype.kind == "f"]
+    cells = {}
+    if floats:
+        texts = csv_numbers(np.concatenate([arrays[n].ravel() for n in floats]))
+        start = 0
+        for n in floats:
+            cells[n] = texts[start:start + arrays[n].size]
+            start += arrays[n].size
+    cells = [cells[n] if n in cells else _cells(arrays[n], exact) for n in names]
     lines += [",".join(row) for row in zip(*cells)]
     return "\n".join(lines) + "\n"
 

@@ -89,6 +89,62 @@ def format_number(x, rtol: float = FORMAT_RTOL) -> str:
     return f"{f:.{lo}g}" if lo <= 16 else repr(f)
 
 
+def format_numbers(values, rtol: float = FORMAT_RTOL) -> list:
+    """:func:`format_number` of every float of an array, decided together.
+
+    The same texts as ``[format_number(x, rtol) for x in values]``: the same candidates
+    (``%.6g``, then the bisection over 7..16 significant digits) read back and compared with
+    the same arithmetic, but each step tests every number still undecided at once.
+
+    Parameters
+    ----------
+    values : array_like of float
+        Finite values.
+    rtol : float
+        As :func:`format_number`. [-]
+
+    Returns
+    -------
+    list of str
+
+    Raises
+    ------
+    ValueError
+        For NaN or infinite values.
+    """
+    x = np.asarray(values, float).ravel()
+    if not np.isfinite(x).all():
+        bad = float(x[~np.isfinite(x)][0])
+        raise ValueError(f"cannot write the non-finite number {bad!r} to DISCON.IN")
+    floats = x.tolist()
+    texts = [f"{f:.6g}" for f in floats]
+    tolerance = rtol * np.abs(x)
+    back = np.array([float(t) for t in texts])
+    undecided = np.flatnonzero(np.abs(back - x) > tolerance)
+    if not len(undecided):
+        return texts
+    huge = np.abs(x[undecided]) > 1e307  # rounding up can overflow: the scalar's scan
+    for i in undecided[huge].tolist():
+        texts[i] = format_number(floats[i], rtol)
+    undecided = undecided[~huge]
+    # the bisection of format_number, every undecided number one step at a time
+    lo = np.full(len(undecided), 7)
+    hi = np.full(len(undecided), 17)
+    sub, tol = x[undecided], tolerance[undecided]
+    active = lo < hi
+    while active.any():
+        k = np.flatnonzero(active)
+        mid = (lo[k] + hi[k]) // 2
+        back = np.array([float(f"{f:.{n}g}") for f, n in zip(sub[k].tolist(), mid.tolist())])
+        ok = np.abs(back - sub[k]) <= tol[k]
+        hi[k] = np.where(ok, mid, hi[k])
+        lo[k] = np.where(ok, lo[k], mid + 1)
+        active = lo < hi
+    for i, f, n in zip(undecided.tolist(), sub.tolist(), lo.tolist()):
+        texts[i] = f"{f:.{n}g}" if n <= 16 else repr(f)
+    return texts
+
+
 def format_value(value, kind: str) -> str:
     """Format a parameter value for its DISCON.IN line.
 
@@ -108,8 +164,9 @@ def format_value(value, kind: str) -> str:
     if np.ndim(value) == 0 and not isinstance(value, (list, tuple)):
         value = value if kind != "int" else int(value)
         return format_number(value)
-    conv = int if kind.startswith("int") else float
-    return "   ".join(format_number(conv(v)) for v in value)
+    if kind.startswith("int"):
+        return "   ".join(format_number(int(v)) for v in value)
+    return "   ".join(format_numbers(value))
 
 
 def format_line(name: str, value, kind: str, description: str = "") -> str:
