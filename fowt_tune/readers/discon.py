@@ -18,6 +18,7 @@ ROSCO's rotor performance text file (``Cp_Ct_Cq.*.txt``) has one reader,
 from __future__ import annotations
 
 import csv
+import functools
 import io
 import re
 from dataclasses import dataclass, field
@@ -206,22 +207,32 @@ def _scan_line(number: int, text: str):
     :data:`MAX_LINE_LENGTH` characters). The entry: values first, then the first word of the
     comment. '!' is a separator, so the words of the line are those before it and after it:
     each part is split once."""
+    found, words, _ = _scan_text(text)
+    return (None if found is None else Entry(found[0], number, found[1], text)), list(words)
+
+
+@functools.lru_cache(maxsize=1 << 16)
+def _scan_text(text: str):
+    """:func:`_scan_line` of a line's text: ((name, values) or None, its words, the words
+    upper-cased), memoised (the files of a batch share most of their lines)."""
     left, bang, right = text.partition("!")
     values = split_words(left)
     names = split_words(right) if bang else []
     words = values + names if len(text) <= MAX_LINE_LENGTH else split_words(
         text[:MAX_LINE_LENGTH])
+    words = tuple(words)
+    upper = tuple(w.upper() for w in words)
     stripped = text.strip()
     if not stripped or stripped.startswith("!") or stripped.startswith("#"):
-        return None, words
+        return None, words, upper
     if bang:
         if not values or not names:
-            return None, words
-        return Entry(names[0], number, tuple(values), text), words
+            return None, words, upper
+        return (names[0], tuple(values)), words, upper
     for i, w in enumerate(values):
         if i > 0 and _parse_float(w) is None:
-            return Entry(w, number, tuple(values[:i]), text), words
-    return None, words
+            return (w, tuple(values[:i])), words, upper
+    return None, words, upper
 
 
 _INTEGER = re.compile(r"[+-]?\d+")
@@ -313,15 +324,22 @@ def _read_parameter(lines, name, kind, length_spec, counts, words_per_line=None)
                 par.error = f"value {word!r} is not a valid {ftype}"
             par.value = value
         return par
-    items = _list_directed(text, max(length, 1))
-    parse = _parse_int if kind == "int[]" else _parse_float
-    values = [parse(w) for w in items]
+    items, values = _array_values(text, max(length, 1), kind)
     bad = [w for w, v in zip(items, values) if v is None]
     if bad or len(values) < max(length, 1):
-        par.error = f"array values {bad[:3] if bad else items} are not all valid numbers"
+        par.error = f"array values {bad[:3] if bad else list(items)} are not all valid numbers"
         return par
-    par.value = tuple(values)
+    par.value = values
     return par
+
+
+@functools.lru_cache(maxsize=1 << 14)
+def _array_values(text: str, n: int, kind: str):
+    """The first ``n`` list-directed items of a line and their values (None where one is not
+    a number of ``kind``), memoised (the files of a batch share most of their lines)."""
+    items = tuple(_list_directed(text, n))
+    parse = _parse_int if kind == "int[]" else _parse_float
+    return items, tuple(parse(w) for w in items)
 
 
 def parse_discon(text: str, path="DISCON.IN") -> DisconFile:
@@ -341,11 +359,12 @@ def parse_discon(text: str, path="DISCON.IN") -> DisconFile:
     lines = text.replace("\r\n", "\n").split("\n")
     if lines and lines[-1] == "":
         lines.pop()
-    scanned = [_scan_line(i + 1, t) for i, t in enumerate(lines)]
-    entries = [entry for entry, _ in scanned if entry is not None]
-    original = [line_words for _, line_words in scanned]
+    scanned = [_scan_text(t) for t in lines]
+    entries = [Entry(found[0], i + 1, found[1], t)
+               for i, ((found, _, _), t) in enumerate(zip(scanned, lines)) if found is not None]
+    original = [line_words for _, line_words, _ in scanned]
     counts, params = {}, {}
-    words = _LineIndex([[w.upper() for w in line_words] for line_words in original], original)
+    words = _LineIndex([upper for _, _, upper in scanned], original)
     for name, (kind, length) in ROSCO_PARAMETERS.items():
         gate = _ONLY_IF_POSITIVE.get(name)
         if gate is not None and not (counts.get(gate) or 0) > 0:
