@@ -13,7 +13,7 @@ import numpy as np
 from .._version import __version__
 from ..inputs.errors import InputError
 from ..tuning.batch import (BatchResult, analyse_study, case_input_hash, finding_summary,
-                            summary_frame, variant_hash, variant_result)
+                            summary_frame, variant_hash)
 
 
 class Manifest:
@@ -265,38 +265,83 @@ def stale_study_files(outdir, written) -> list:
             if n not in written and (Path(outdir) / n).is_file()]
 
 
-def variant_findings(study, variant, inputs, columns, index, vdir, points_by_case=None) -> list:
-    """The gate of one variant: its DISCON.IN (rendered, not written) checked on its case, as
-    ``fowt-tune schedule`` and ``fowt-tune check --case`` do.
+#: Variants rendered and gated together (their loops in one batched analysis).
+GATE_BLOCK = 100
+
+
+def variant_files(results, vdirs, *, schedule=True) -> list:
+    """The files of many variants, as ``fowt-tune schedule`` renders them (no report), their
+    DISCON.IN gated together: :func:`fowt_tune.rosco.verify.gates` analyses the loops the
+    files fly in batched calls, and each result's diagnostics become its file's findings.
 
     Parameters
     ----------
-    study : Study
-    variant : Variant
-    inputs : fowt_tune.tuning.inputs.AnalysisInputs
-        The inputs of the variant's chunk.
-    columns : dict of str -> numpy.ndarray
-        Their analysis.
-    index : int
-        Row of the variant.
-    vdir : Path
-        The variant's folder (where PerfFileName is resolved from).
-    points_by_case : list of OperatingPoints, optional
-        The base cases' operating points (:func:`fowt_tune.tuning.batch.variant_result`).
+    results : list of fowt_tune.tuning.schedule.TuningResult
+    vdirs : list of Path
+        Each variant's folder (where PerfFileName is resolved from).
+    schedule : bool
+        Render schedule.csv too.
 
     Returns
     -------
-    list of fowt_tune.findings.Finding
-        Empty when the variant's DISCON.IN cannot be rendered (its row says why).
+    list
+        Per variant its files (dict of Path -> str), or the InputError that stopped them.
     """
-    from .files import tuning_files
+    from ..readers.discon import parse_discon
+    from ..rosco.verify import gates
+    from .files import gated_diagnostics, tuning_files
 
-    try:
-        res = variant_result(study, variant, points_by_case)
-        tuning_files(res, vdir, schedule=False, report=False)  # sets res.diagnostics
-    except InputError:
-        return []
-    return list(res.diagnostics)
+    out, staged = [], []
+    for res, vdir in zip(results, vdirs):
+        staged.append({})
+        try:
+            out.append(tuning_files(res, vdir, schedule=schedule, report=False, gate=False,
+                                    staged_into=staged[-1]))
+        except InputError as exc:
+            out.append(exc)
+    # one gate call per analysis the results come from (a chunk's, or a variant's own)
+    by_inputs = {}
+    for k, (res, vdir) in enumerate(zip(results, vdirs)):
+        if isinstance(out[k], dict) and vdir / "DISCON.IN" in out[k]:
+            by_inputs.setdefault(id(res.inputs), []).append(k)
+    for members in by_inputs.values():
+        paths = [vdirs[k] / "DISCON.IN" for k in members]
+        discs = [parse_discon(out[k][p], p) for k, p in zip(members, paths)]
+        gated = gates(discs, [results[k].case for k in members],
+                      inputs=results[members[0]].inputs,
+                      indices=[results[k].index for k in members], paths=paths,
+                      staged=[staged[k] for k in members])
+        for k, g in zip(members, gated):
+            if isinstance(g, InputError):
+                out[k] = g
+            else:
+                results[k].diagnostics = gated_diagnostics(results[k], g[1])
+    return out
+
+
+def variant_findings(results, vdirs) -> list:
+    """The gate of each variant: its DISCON.IN (rendered, not written) checked on its case,
+    as ``fowt-tune schedule`` and ``fowt-tune check --case`` do (:func:`variant_files`).
+
+    Parameters
+    ----------
+    results : list of fowt_tune.tuning.schedule.TuningResult
+        The variants' tunings (:func:`fowt_tune.tuning.batch.tune_chunk`).
+    vdirs : list of Path
+        Each variant's folder (where PerfFileName is resolved from).
+
+    Returns
+    -------
+    list of list of fowt_tune.findings.Finding
+        Per variant; empty when its DISCON.IN cannot be rendered (its row says why).
+    """
+    findings = []
+    for start in range(0, len(results), GATE_BLOCK):
+        block = results[start:start + GATE_BLOCK]
+        files = variant_files(block, vdirs[start:start + GATE_BLOCK], schedule=False)
+        findings += [[] if isinstance(f, InputError) else list(res.diagnostics)
+                     for res, f in zip(block, files)]
+    return findings
 
 
 def _finding_from_dict(entry: dict):
@@ -359,9 +404,9 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
     points_by_case = [load_operating_points(c) for c in study.cases]
     if analysis_only:
         summaries, _ = analyse_study(
-            study, points_by_case=points_by_case, keep_columns=False, screen=screen,
-            findings_of=lambda v, inputs, columns, i: variant_findings(
-                study, v, inputs, columns, i, outdir / v.id, points_by_case))
+            study, points_by_case=points_by_case, keep_results=False, screen=screen,
+            findings_of=lambda chunk, results: variant_findings(
+                results, [outdir / v.id for v in chunk]))
         frame = summary_frame(study, summaries)
         return BatchResult(summary=frame, failed=int((frame.status != "ok").sum()),
                            findings={k: s.get("findings", []) for k, s in summaries.items()})
@@ -388,25 +433,31 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
             if row is not None:
                 done[vid] = row
     # the gate of each written variant is that of the files written (one tune per variant)
-    summaries, groups = analyse_study(study, points_by_case=points_by_case, screen=screen,
-                                      skip=done)
+    summaries, results = analyse_study(study, points_by_case=points_by_case, screen=screen,
+                                       skip=done)
     summaries.update(done)
     result = BatchResult(summary=None, skipped=len(done))
     errors = {}
-    jobs = [(members, i) for members, _, _ in groups for i in range(len(members))]
+    jobs = [v for v in study.variants if v.id in results]
     iterator = progress(jobs, len(jobs)) if progress else jobs
+    rendered = {}
     try:
         for v in study.variants:
             if v.error:
                 manifest.record({"id": v.id, "status": "invalid", "error": v.error,
                                  "values": v.values})
-        for members, i in iterator:
-            v = members[i]
+        for position, v in enumerate(iterator):
             digest = digests[v.id]
-            vdir = variant_dir(outdir, v.id)
+            if v.id not in rendered:  # the next block: rendered, then gated together
+                block = jobs[position:position + GATE_BLOCK]
+                tuned = [results.pop(m.id) for m in block]
+                files = variant_files(tuned, [variant_dir(outdir, m.id) for m in block],
+                                      schedule=schedules)
+                rendered = {m.id: (res, f) for m, res, f in zip(block, tuned, files)}
+            res, files = rendered.pop(v.id)
             try:
-                res = variant_result(study, v, points_by_case)
-                files = tuning_files(res, vdir, schedule=schedules, report=False)
+                if isinstance(files, InputError):
+                    raise files
                 summaries[v.id].update(finding_summary(res.diagnostics))
                 write_outputs(files, force=True)
             except InputError as exc:

@@ -229,7 +229,8 @@ def shown_path(path, outdir) -> str:
 
 
 def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, template=None,
-                 force_template=False, perf_file="copy", gate=True, reference=True) -> dict:
+                 force_template=False, perf_file="copy", gate=True, reference=True,
+                 staged_into=None) -> dict:
     """Render the files of one tuning (nothing is written here).
 
     Parameters
@@ -258,6 +259,10 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
     reference : bool
         Compare with ROSCO's own tuning of the turbine in report.md when the case is that
         turbine (:func:`fowt_tune.outputs.reference.load_reference`).
+    staged_into : dict, optional
+        Filled with the Cp copies about to be written (target -> source), for a gate run
+        on the rendered DISCON.IN later (:func:`gated_diagnostics`; batch gates many files
+        at once).
 
     Returns
     -------
@@ -338,7 +343,7 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
         gated = parse_discon(files[path], path)
         _, found = file_gate(gated, result.case, path=path, staged=staged, as_frame=False,
                              inputs=result.inputs, index=result.index)
-        result.diagnostics = found + [d for d in result.diagnostics if d.code == "no_discon"]
+        result.diagnostics = gated_diagnostics(result, found)
         if report:
             # the header lists the gate's findings, as report.md does (comments only: the
             # verdict stands); batch (no report) keeps its one render per variant
@@ -347,6 +352,8 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
                            render_discon(result, values, tool_version=__version__,
                                          case_path=case_shown))
             result.diagnostics = _moved_lines(result.diagnostics, first, files[path])
+    if staged_into is not None:
+        staged_into.update(staged)
     if schedule:
         files[outdir / "schedule.csv"] = render_schedule_csv(result)
     if report:
@@ -364,6 +371,23 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
                                                     disc=disc, reference=ref)
     return files
 
+
+
+def gated_diagnostics(result, findings) -> list:
+    """A tuning's diagnostics once its DISCON.IN is gated: the gate's findings, and the
+    ``no_discon`` warning if the file was not written.
+
+    Parameters
+    ----------
+    result : fowt_tune.tuning.schedule.TuningResult
+    findings : list of fowt_tune.findings.Finding
+        :func:`fowt_tune.rosco.verify.gate` of the rendered DISCON.IN.
+
+    Returns
+    -------
+    list
+    """
+    return findings + [d for d in result.diagnostics if d.code == "no_discon"]
 
 
 def _moved_lines(findings, before: str, after: str) -> list:

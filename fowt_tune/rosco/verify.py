@@ -127,40 +127,95 @@ def verify_discon(disc, case, points=None, path=None, *, inputs=None, index=0,
         (:meth:`~fowt_tune.core.rosco_loop.LoopSettings.from_discon` of its values); the
         paper's unfiltered loop is in the ``*_ideal`` columns.
     """
-    from ..core import laws
     from ..tuning.inputs import analysis_inputs
-    from ..tuning.schedule import closed_loop_analysis, diagnose
-
-    from ..core.rosco_loop import LoopSettings
 
     if inputs is None:
         inputs = analysis_inputs(case, points=points)
         index = 0
-    points, above, plant = inputs.points[index], inputs.above[index], inputs.plant.take(index)
-    gains = file_gains(disc, points, plant.h_t, path)
-    # the loop the file makes ROSCO run: its own filters, actuator and torque law
-    settings = LoopSettings.from_discon(disc)
-    gen_speed = np.asarray(points.rotor_speed, float) * float(case.turbine.gearbox_ratio)
-    columns = closed_loop_analysis(plant, gains, intervals=False, settings=settings,
-                                   gen_speed=gen_speed)
-    target = declared_target(disc)
-    columns["zeta_plt_target"] = target_per_point(target, points.wind_speed)
-    rated = _of_variant(inputs.controls["rated_generator_torque"], inputs.shape, index)
-    amplitude = _of_variant(inputs.controls["pitch_amplitude"], inputs.shape, index)
-    columns["torque_comp_fraction"] = laws.torque_compensation_fraction(
-        gains.k_tau_g, plant, rated, amplitude)
-    full = {"wind_speed": points.wind_speed, "pitch": points.pitch,
-            "above_rated": np.asarray(above, bool), **columns}
-    declared = _strategy_line(disc)
-    findings = diagnose(full, case, points, inputs.row("nu_rot", index),
-                        designed_by="" if declared is None else declared.group(1))
-    rows = np.asarray(above, bool)
-    table = {k: np.broadcast_to(np.asarray(v), rows.shape)[rows] for k, v in full.items()}
-    if not as_frame:
-        return table, findings
-    import pandas as pd
+    out = verify_discons([disc], [case], inputs, [index], paths=[path], as_frame=as_frame)[0]
+    if isinstance(out, InputError):
+        raise out
+    return out
 
-    return pd.DataFrame(table), findings
+
+def verify_discons(discs, cases, inputs, indices, *, paths=None, as_frame=False) -> list:
+    """:func:`verify_discon` of many files, each on its variant of one analysis: the loops
+    of the files that fly the same loop are analysed in one batched call (variants ×
+    operating points), the findings per file.
+
+    Parameters
+    ----------
+    discs : list of fowt_tune.readers.discon.DisconFile
+    cases : list of fowt_tune.inputs.case.Case
+        Each file's case.
+    inputs : fowt_tune.tuning.inputs.AnalysisInputs
+        The analysis the cases are variants of.
+    indices : list of int
+        Each file's variant of ``inputs``.
+    paths : list of Path, optional
+        The files, for messages.
+    as_frame : bool
+        As :func:`verify_discon`.
+
+    Returns
+    -------
+    list
+        Per file, :func:`verify_discon`'s (table, findings), or the InputError its gains
+        raised (unreadable schedules).
+    """
+    from ..core import laws
+    from ..core.model import Gains
+    from ..core.rosco_loop import LoopSettings
+    from ..tuning.schedule import closed_loop_analysis, diagnose
+
+    paths = list(paths) if paths is not None else [None] * len(discs)
+    out = [None] * len(discs)
+    read, groups = {}, {}
+    for k, (disc, case, index, path) in enumerate(zip(discs, cases, indices, paths)):
+        points = inputs.points[index]
+        try:
+            gains = file_gains(disc, points, inputs.plant.take(index).h_t, path)
+        except InputError as exc:
+            out[k] = exc
+            continue
+        gen_speed = np.asarray(points.rotor_speed, float) * float(case.turbine.gearbox_ratio)
+        read[k] = (gains, gen_speed)
+        # the loop the file makes ROSCO run: its own filters, actuator and torque law
+        groups.setdefault(LoopSettings.from_discon(disc), []).append(k)
+    analysed = {}
+    for settings, members in groups.items():
+        plant = inputs.plant.take(np.asarray([indices[k] for k in members]))
+        gains = Gains(**{name: np.stack([np.asarray(getattr(read[k][0], name), float)
+                                         for k in members])
+                         for name in ("k_P", "k_I", "k_beta", "k_tau_g")})
+        columns = closed_loop_analysis(plant, gains, intervals=False, settings=settings,
+                                       gen_speed=np.stack([read[k][1] for k in members]))
+        for row, k in enumerate(members):
+            analysed[k] = {name: np.broadcast_to(v, plant.shape)[row]
+                           for name, v in columns.items()}
+    for k, columns in analysed.items():
+        disc, case, index, gains = discs[k], cases[k], indices[k], read[k][0]
+        points, above, plant = inputs.points[index], inputs.above[index], inputs.plant.take(index)
+        target = declared_target(disc)
+        columns["zeta_plt_target"] = target_per_point(target, points.wind_speed)
+        rated = _of_variant(inputs.controls["rated_generator_torque"], inputs.shape, index)
+        amplitude = _of_variant(inputs.controls["pitch_amplitude"], inputs.shape, index)
+        columns["torque_comp_fraction"] = laws.torque_compensation_fraction(
+            gains.k_tau_g, plant, rated, amplitude)
+        full = {"wind_speed": points.wind_speed, "pitch": points.pitch,
+                "above_rated": np.asarray(above, bool), **columns}
+        declared = _strategy_line(disc)
+        findings = diagnose(full, case, points, inputs.row("nu_rot", index),
+                            designed_by="" if declared is None else declared.group(1))
+        rows = np.asarray(above, bool)
+        table = {name: np.broadcast_to(np.asarray(v), rows.shape)[rows]
+                 for name, v in full.items()}
+        if as_frame:
+            import pandas as pd
+
+            table = pd.DataFrame(table)
+        out[k] = (table, findings)
+    return out
 
 
 def _of_variant(value, shape, index):
@@ -203,22 +258,75 @@ def gate(disc, case, *, cp_file=None, inputs=None, index=0, path=None, staged=No
         The file's findings (:func:`fowt_tune.rosco.check.check_disc`) and, when its gains
         are readable, the loop's; a loop code the file check already gave is not repeated.
     """
+    if inputs is None:
+        from ..tuning.inputs import analysis_inputs
+
+        try:
+            inputs, index = analysis_inputs(case), 0
+        except InputError:
+            from .check import check_disc
+
+            from ..inputs.plausibility import platform_findings
+
+            findings = check_disc(disc, cp_file=cp_file, staged=staged) + platform_findings(
+                case.platform)
+            if any(f.severity == "error" and f.name in _GAIN_NAMES for f in findings):
+                return None, findings  # unreadable gains: the file's errors say why
+            raise
+    out = gates([disc], [case], inputs=inputs, indices=[index], paths=[path], staged=[staged],
+                cp_file=cp_file, as_frame=as_frame)[0]
+    if isinstance(out, InputError):
+        raise out
+    return out
+
+
+def gates(discs, cases, *, inputs, indices, paths=None, staged=None, cp_file=None,
+          as_frame=False) -> list:
+    """:func:`gate` of many files, each on its variant of one analysis (a batch's), their
+    loops analysed together (:func:`verify_discons`).
+
+    Parameters
+    ----------
+    discs : list of fowt_tune.readers.discon.DisconFile
+    cases : list of fowt_tune.inputs.case.Case
+    inputs : fowt_tune.tuning.inputs.AnalysisInputs
+    indices : list of int
+        Each file's variant of ``inputs``.
+    paths : list of Path, optional
+    staged : list of dict, optional
+        Per file, as :func:`gate`'s ``staged``.
+    cp_file : Path, optional
+        As :func:`gate`, for every file.
+    as_frame : bool
+
+    Returns
+    -------
+    list
+        Per file, :func:`gate`'s (frame, findings), or the InputError it raises.
+    """
     from ..findings import sort_findings
     from .check import check_disc, locate_in_table
 
     from ..inputs.plausibility import platform_findings
 
-    findings = check_disc(disc, cp_file=cp_file, staged=staged) + platform_findings(case.platform)
-    try:  # the loop ROSCO flies with the gains as read (even sign-flipped ones)
-        frame, loop = verify_discon(disc, case, path=path, inputs=inputs, index=index,
-                                    as_frame=as_frame)
-    except InputError:
-        if any(f.severity == "error" and f.name in _GAIN_NAMES for f in findings):
-            return None, findings  # unreadable gains: the file's errors say why
-        raise
-    seen = {f.code for f in findings}
-    loop = locate_in_table(disc, [f for f in loop if f.code not in seen])
-    return frame, sort_findings(findings + loop)
+    staged = list(staged) if staged is not None else [None] * len(discs)
+    checked = [check_disc(d, cp_file=cp_file, staged=s) + platform_findings(c.platform)
+               for d, c, s in zip(discs, cases, staged)]
+    out = []
+    # the loop ROSCO flies with the gains as read (even sign-flipped ones)
+    for disc, findings, verified in zip(discs, checked, verify_discons(
+            discs, cases, inputs, indices, paths=paths, as_frame=as_frame)):
+        if isinstance(verified, InputError):
+            # unreadable gains: the file's errors say why
+            out.append((None, findings) if any(
+                f.severity == "error" and f.name in _GAIN_NAMES for f in findings)
+                else verified)
+            continue
+        frame, loop = verified
+        seen = {f.code for f in findings}
+        loop = locate_in_table(disc, [f for f in loop if f.code not in seen])
+        out.append((frame, sort_findings(findings + loop)))
+    return out
 
 
 #: The parameters the loop is rebuilt from (an error on one of them explains a failed rebuild).

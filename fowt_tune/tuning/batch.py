@@ -2,9 +2,10 @@
 
 A study (:mod:`fowt_tune.inputs.study`) names base cases and a ``vary:`` block over dotted
 case fields. All variants of one base case and k_beta strategy get their inputs from the one
-builder :func:`fowt_tune.tuning.inputs.analysis_inputs` and are analysed in one vectorised
-call of :func:`fowt_tune.tuning.schedule.analyse` (variants × operating points); a variant's
-files come from :func:`fowt_tune.tuning.schedule.result_of`, as ``fowt-tune schedule`` does.
+builder :func:`fowt_tune.tuning.inputs.analysis_inputs` and are tuned by
+:func:`fowt_tune.tuning.schedule.tune_variants` (what ``fowt-tune schedule`` does, in batched
+calls over variants × operating points); a variant's summary, gate and files all come from
+that one TuningResult.
 """
 
 from __future__ import annotations
@@ -138,41 +139,6 @@ class BatchResult:
 SCREENS = ("real", "ideal")
 
 
-def _chunk_settings(case, chunk, inputs):
-    """Per variant of a chunk, the LoopSettings of the file it would write (groups of equal)."""
-    from ..inputs.case import with_overrides
-    from .rosco_parameters import loop_parameters, loop_settings
-
-    groups = {}
-    for i, v in enumerate(chunk):
-        own = any(k.startswith("turbine.") or k == "performance_file" for k in v.values)
-        c = with_overrides(case, v.values) if own else case
-        plant = inputs.plant.take(i)
-        s = loop_settings(loop_parameters(c, plant.nu_plt, inputs.above[i]))
-        groups.setdefault(s, []).append(i)
-    return groups
-
-
-def _analyse_real(inputs, groups):
-    """:func:`analyse` per group of variants sharing one loop, reassembled to (V, n)."""
-    from .schedule import analyse
-
-    V, n = inputs.shape
-    out = {}
-    for settings, idx in groups.items():
-        idx = np.asarray(idx)
-        controls = {k: (np.broadcast_to(v, inputs.shape)[idx]
-                        if isinstance(v, np.ndarray) and np.ndim(v) == 2 else v)
-                    for k, v in inputs.controls.items()}
-        cols = analyse(inputs.plant.take(idx), **controls, intervals=False, settings=settings)
-        for k, a in cols.items():
-            a = np.broadcast_to(a, (len(idx), n))
-            if k not in out:
-                out[k] = np.empty((V, n), a.dtype)
-            out[k][idx] = a
-    return out
-
-
 #: Case fields whose variants have operating points of their own (not the base case's).
 OWN_POINTS_FIELDS = ("turbine.", "cp_surface", "sensitivities", "openfast_lin",
                      "performance_file")
@@ -184,46 +150,75 @@ def own_points(variant) -> bool:
     return any(k.startswith(OWN_POINTS_FIELDS) for k in variant.values)
 
 
-def _coupled_real(case, chunk, points, where):
-    """The coupled / recommended design per variant (its own filter search), as (V, n)."""
+def tune_chunk(study, chunk, points, inputs=None):
+    """The TuningResult of every variant of a chunk (one base case and strategy): what
+    ``fowt-tune schedule`` gives for each variant's case, tuned in batched calls
+    (:func:`fowt_tune.tuning.schedule.tune_variants`); a variant with operating points of its
+    own (:func:`own_points`) is tuned from them.
+
+    Parameters
+    ----------
+    study : Study
+    chunk : list of Variant
+        Of one base case and k_beta strategy.
+    points : OperatingPoints
+        The base case's operating points.
+    inputs : fowt_tune.tuning.inputs.AnalysisInputs, optional
+        :func:`fowt_tune.tuning.inputs.analysis_inputs` of the chunk (built if not given).
+
+    Returns
+    -------
+    list of fowt_tune.tuning.schedule.TuningResult
+        In the order of ``chunk``.
+    """
     from ..inputs.case import with_overrides
-    from .schedule import tune
+    from .inputs import analysis_inputs
+    from .schedule import tune, tune_variants
 
-    results = []
-    for v in chunk:
-        c = with_overrides(case, v.values, where=where) if v.values else case
-        results.append(tune(c, points=None if own_points(v) else points).columns)
-    return {k: np.stack([np.asarray(r[k]) for r in results]) for k in results[0]
-            if k != "label"}
+    base = study.cases[chunk[0].base]
+    cases = [with_overrides(base, v.values, where=str(study.path)) if v.values else base
+             for v in chunk]
+    shared = [i for i, v in enumerate(chunk) if not own_points(v)]
+    results = [None] * len(chunk)
+    if shared:
+        if inputs is None or len(shared) < len(chunk):
+            inputs = analysis_inputs(base, [chunk[i].values for i in shared], points=points,
+                                     where=str(study.path))
+        for i, res in zip(shared, tune_variants(inputs, [cases[i] for i in shared])):
+            results[i] = res
+    for i, v in enumerate(chunk):
+        if results[i] is None:
+            results[i] = tune(cases[i])
+    return results
 
 
-def analyse_study(study, *, points_by_case=None, keep_columns=True, findings_of=None,
+def analyse_study(study, *, points_by_case=None, keep_results=True, findings_of=None,
                   screen="real", skip=()):
-    """Analyse every valid variant; returns per-variant summaries and the raw columns.
+    """Tune and analyse every valid variant; returns per-variant summaries and the results.
 
     Parameters
     ----------
     study : Study
     points_by_case : list of OperatingPoints, optional
         The base cases' operating points (loaded if not given).
-    keep_columns : bool
-        Keep every chunk's per-point columns for writing files; without it memory stays
-        bounded by one chunk (summaries only).
+    keep_results : bool
+        Keep every variant's TuningResult for writing files; without it memory stays
+        bounded by a chunk (summaries and findings only).
     findings_of : callable, optional
-        ``findings_of(variant, inputs, columns, index)`` -> list of Finding, called for every
-        analysed variant (the gate of its DISCON.IN); adds n_errors, n_warnings and codes to
-        its summary.
+        ``findings_of(variants, results)`` -> per variant a list of Finding, called for
+        every chunk with its variants' TuningResults (the gates of their DISCON.IN files,
+        batched); adds n_errors, n_warnings and codes to each summary.
     screen : str
-        One of :data:`SCREENS`: the loop of the summaries (written files are always analysed
-        on the real loop, by :func:`variant_result`).
+        One of :data:`SCREENS`: the loop of the summaries (files and findings always come
+        from the variant's TuningResult on the real loop).
     skip : collection of str
         Ids of variants not to analyse (a resumed batch's complete ones).
 
     Returns
     -------
     summaries : dict of variant id -> dict
-    groups : list of (variants, AnalysisInputs, columns)
-        For writing files; the inputs and columns have shape (len(variants), n).
+    results : dict of variant id -> fowt_tune.tuning.schedule.TuningResult
+        Empty without ``keep_results``.
     """
     from concurrent.futures import ThreadPoolExecutor
 
@@ -238,37 +233,41 @@ def analyse_study(study, *, points_by_case=None, keep_columns=True, findings_of=
     chunks = []
     for (b, _, _), members in itertools.groupby(sorted(valid, key=keyfunc), key=keyfunc):
         members = list(members)
-        # chunks keep the batched arrays (variants x points x 4 x 4) in cache-sized blocks
+        # chunks keep the batched arrays (variants x points x states²) in bounded blocks
         size = max(1, CHUNK_POINTS // max(1, len(points_by_case[b])))
         chunks += [(members[i:i + size], points_by_case[b])
                    for i in range(0, len(members), size)]
+    tuned = screen == "real" or keep_results or findings_of is not None
 
     def run(job):
         chunk, points = job
         case = study.cases[chunk[0].base]
         inputs = analysis_inputs(case, [v.values for v in chunk], points=points,
                                  where=str(study.path))
-        if screen == "real" and _strategy_of(study, chunk[0]) in REAL_LOOP_STRATEGIES:
-            columns = _coupled_real(case, chunk, points, str(study.path))
-        elif screen == "real":
-            columns = _analyse_real(inputs, _chunk_settings(case, chunk, inputs))
+        results = tune_chunk(study, chunk, points, inputs) if tuned else None
+        if screen == "real":
+            columns = {k: np.stack([np.asarray(r.columns[k]) for r in results])
+                       for k in results[0].columns if k != "label"}
+            above = columns["above_rated"]
         else:
             columns = analyse(inputs.plant, **inputs.controls, intervals=False)
-        return chunk, inputs, columns, summarise(columns, inputs.above, points.wind_speed)
+            above = inputs.above
+        lists = {k: a.tolist() for k, a in summarise(columns, above, points.wind_speed).items()}
+        rows = [{k: values[i] for k, values in lists.items()} for i in range(len(chunk))]
+        if findings_of is not None:
+            for row, found in zip(rows, findings_of(chunk, results)):
+                row.update(finding_summary(found))
+        return chunk, rows, results if keep_results else None
 
-    summaries, groups = {}, []
+    summaries, results = {}, {}
     # numpy's batched LAPACK and array arithmetic release the GIL: two threads use both cores
     workers = min(2, os.cpu_count() or 1, len(chunks)) or 1
     with ThreadPoolExecutor(max_workers=workers) as pool:
-        for chunk, inputs, columns, summary in pool.map(run, chunks):
-            lists = {k: a.tolist() for k, a in summary.items()}
-            for i, v in enumerate(chunk):
-                summaries[v.id] = {k: values[i] for k, values in lists.items()}
-                if findings_of is not None:
-                    summaries[v.id].update(finding_summary(findings_of(v, inputs, columns, i)))
-            if keep_columns:
-                groups.append((chunk, inputs, columns))
-    return summaries, groups
+        for chunk, rows, kept in pool.map(run, chunks):
+            summaries.update((v.id, row) for v, row in zip(chunk, rows))
+            if kept is not None:
+                results.update((v.id, res) for v, res in zip(chunk, kept))
+    return summaries, results
 
 
 def finding_summary(findings) -> dict:
@@ -320,29 +319,3 @@ def summary_frame(study, summaries):
         rows.append(row)
     columns = ["id", "case", "status", "error", *study.vary, *SUMMARY_COLUMNS]
     return pd.DataFrame(rows, columns=columns)
-
-
-def variant_result(study, variant, points_by_case=None):
-    """The TuningResult of one variant: what ``fowt-tune schedule`` gives for the variant's
-    case (the DISCON values decided first, the real loop, its stable k_beta interval).
-
-    Parameters
-    ----------
-    study : Study
-    variant : Variant
-    points_by_case : list of OperatingPoints, optional
-        The base cases' operating points, already loaded (used unless the variant has its
-        own, :func:`own_points`).
-
-    Returns
-    -------
-    fowt_tune.tuning.schedule.TuningResult
-    """
-    from ..inputs.case import with_overrides
-    from .schedule import tune
-
-    base = study.cases[variant.base]
-    case = with_overrides(base, variant.values, where=str(study.path)) if variant.values else base
-    points = (None if points_by_case is None or own_points(variant)
-              else points_by_case[variant.base])
-    return tune(case, points=points)

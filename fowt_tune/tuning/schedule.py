@@ -72,6 +72,8 @@ class TuningResult:
         are seconds); None: they are rebuilt from the case.
     index : int
         The variant of ``inputs``.
+    settings : fowt_tune.core.rosco_loop.LoopSettings or None
+        The loop the main columns were analysed on (what the DISCON values make ROSCO run).
     """
 
     case: object
@@ -83,6 +85,7 @@ class TuningResult:
     design: object = None
     inputs: object = field(default=None, repr=False)
     index: int = 0
+    settings: object = None
     _frame: object = field(default=None, repr=False)
 
     @property
@@ -418,26 +421,76 @@ def tune(case, points=None, template=None) -> TuningResult:
     -------
     TuningResult
     """
+    return tune_variants(analysis_inputs(case, points=points), [case], template=template)[0]
+
+
+def tune_variants(inputs, cases, *, template=None) -> list:
+    """:func:`tune` of every variant of analysed inputs, in batched calls.
+
+    Each variant's DISCON values and loop are decided as :func:`tune` decides them (its
+    ``coupled`` / ``recommended`` filter search is its own); variants that fly the same loop
+    are then analysed together (one batched eigen-solve over variants × points), so a study
+    costs one analysis per group of equal loops instead of one per variant.
+
+    Parameters
+    ----------
+    inputs : fowt_tune.tuning.inputs.AnalysisInputs
+        Shape (V, n), from :func:`fowt_tune.tuning.inputs.analysis_inputs`.
+    cases : list of fowt_tune.inputs.case.Case
+        The V variants' cases (the base case with each variant's overrides).
+    template : mapping, optional
+        As :func:`tune`, for every variant.
+
+    Returns
+    -------
+    list of TuningResult
+        One per variant, each equal to :func:`tune` of its case.
+    """
     from .rosco_parameters import loop_parameters, loop_settings
 
-    inputs = analysis_inputs(case, points=points)
-    plant = inputs.plant.take(0)
-    above = np.asarray(inputs.above[0], bool)
-    discon = loop_parameters(case, plant.nu_plt, above, template=template)
-    settings = loop_settings(discon)
-    extra, design = {}, None
-    controls = dict(inputs.controls)
-    if controls["strategy"] in REAL_LOOP_STRATEGIES and above.any():
-        design = coupled_design(inputs, settings, case)
-        discon.update({"F_FlCornerFreq": tuple(design.settings.F_FlCornerFreq),
-                       "F_FlHighPassFreq": design.settings.F_FlHighPassFreq})
-        settings = design.settings
-        extra = {"k_beta_design": design.k_beta_all, "reachable_design": design.reachable_all}
-        controls["zeta_plt"] = design.target_all[None, :]
-    columns = analyse(inputs.plant, **controls, settings=settings, **extra)
-    result = result_of(case, inputs, columns)
-    result.discon, result.design = discon, design
-    return result
+    V, n = inputs.shape
+    controls = inputs.controls
+    discons, designs, settings_of, groups = [], [], [], {}
+    zeta_plt = np.array(np.broadcast_to(np.asarray(controls["zeta_plt"], float), (V, n)))
+    k_design = np.full((V, n), np.nan)
+    reach_design = np.ones((V, n), bool)
+    for i, case in enumerate(cases):
+        above = np.asarray(inputs.above[i], bool)
+        discon = loop_parameters(case, inputs.plant.take(i).nu_plt, above, template=template)
+        settings = loop_settings(discon)
+        design = None
+        if controls["strategy"] in REAL_LOOP_STRATEGIES and above.any():
+            design = coupled_design(inputs, settings, case, index=i)
+            discon.update({"F_FlCornerFreq": tuple(design.settings.F_FlCornerFreq),
+                           "F_FlHighPassFreq": design.settings.F_FlHighPassFreq})
+            settings = design.settings
+            k_design[i], reach_design[i] = design.k_beta_all, design.reachable_all
+            zeta_plt[i] = design.target_all
+        discons.append(discon)
+        designs.append(design)
+        settings_of.append(settings)
+        groups.setdefault((settings, design is not None), []).append(i)
+    columns = {}
+    for (settings, designed), idx in groups.items():
+        idx = np.asarray(idx)
+        rows = {k: (np.broadcast_to(v, (V, n))[idx] if isinstance(v, np.ndarray) else v)
+                for k, v in controls.items()}
+        rows["zeta_plt"] = zeta_plt[idx]
+        extra = ({"k_beta_design": k_design[idx], "reachable_design": reach_design[idx]}
+                 if designed else {})
+        cols = analyse(inputs.plant.take(idx), **rows, settings=settings, **extra)
+        for k, a in cols.items():
+            a = np.broadcast_to(a, (len(idx), n))
+            if k not in columns:
+                columns[k] = np.empty((V, n), a.dtype)
+            columns[k][idx] = a
+    results = []
+    for i, case in enumerate(cases):
+        result = result_of(case, inputs, columns, i)
+        result.discon, result.design = discons[i], designs[i]
+        result.settings = settings_of[i]
+        results.append(result)
+    return results
 
 
 def zeta_plt_floor(case):

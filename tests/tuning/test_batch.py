@@ -134,34 +134,52 @@ def test_resume_and_hash_invalidation(tmp_path, example_dir):
 
 def test_work_per_variant_one_tune_each_and_none_on_resume(tmp_path, example_dir,
                                                            monkeypatch):
-    """A complexity guard (no wall time): a written batch tunes each variant once (its files
-    and its gate come from that one tuning) and reads the operating points once per base
-    case; a resume of a finished batch tunes nothing and gives the same summary and gate."""
+    """A complexity guard (no wall time): a written batch tunes each variant once, in one
+    batched call per chunk (its files and its gate come from that one tuning), analyses each
+    group of equal loops in one call (tunings and gates alike), and reads the operating
+    points once per base case; a resume of a finished batch tunes nothing and gives the
+    same summary and gate."""
     import fowt_tune.tuning.inputs as inputs_module
     import fowt_tune.tuning.schedule as schedule_module
 
-    calls = {"tune": 0, "points": 0}
-    real_tune, real_points = schedule_module.tune, inputs_module.load_operating_points
+    calls = {"tune_variants": 0, "variants": 0, "analyse": 0, "loops": 0, "points": 0}
+    real_tune, real_points = schedule_module.tune_variants, inputs_module.load_operating_points
+    real_analyse, real_loops = schedule_module.analyse, schedule_module.closed_loop_analysis
 
-    def counted_tune(*args, **kwargs):
-        calls["tune"] += 1
-        return real_tune(*args, **kwargs)
+    def counted_tune(inputs, cases, **kwargs):
+        calls["tune_variants"] += 1
+        calls["variants"] += len(cases)
+        return real_tune(inputs, cases, **kwargs)
+
+    def counted_analyse(*args, **kwargs):
+        calls["analyse"] += 1
+        return real_analyse(*args, **kwargs)
+
+    def counted_loops(*args, **kwargs):
+        calls["loops"] += 1
+        return real_loops(*args, **kwargs)
 
     def counted_points(*args, **kwargs):
         calls["points"] += 1
         return real_points(*args, **kwargs)
 
-    monkeypatch.setattr(schedule_module, "tune", counted_tune)
+    monkeypatch.setattr(schedule_module, "tune_variants", counted_tune)
+    monkeypatch.setattr(schedule_module, "closed_loop_analysis", counted_loops)
+    monkeypatch.setattr(schedule_module, "analyse", counted_analyse)
     monkeypatch.setattr(inputs_module, "load_operating_points", counted_points)
     path = write_study(tmp_path, {"control.zeta_plt": [0.1, 0.2, 0.3],
+                                  "control.nu_rot": [0.15, 0.2],
                                   "control.k_beta_strategy": ["zeta"]})
     out = tmp_path / "out"
     first = run_batch(load_study(path), out)
-    assert first.written == 3
-    assert calls == {"tune": 3, "points": 1}
-    calls.update(tune=0, points=0)
+    assert first.written == 6
+    # one loop (the zeta strategy's filters do not depend on the targets): one analysis of
+    # the six tunings, one of the six files' gains (the gate)
+    assert calls == {"tune_variants": 1, "variants": 6, "analyse": 1, "loops": 2,
+                     "points": 1}
+    calls.update(tune_variants=0, variants=0, analyse=0, loops=0, points=0)
     again = run_batch(load_study(path), out)
-    assert (again.written, again.skipped, calls["tune"]) == (0, 3, 0)
+    assert (again.written, again.skipped, calls["variants"]) == (0, 6, 0)
     pd.testing.assert_frame_equal(again.summary, first.summary)
     assert {k: [f.to_dict() for f in v] for k, v in again.findings.items()} == \
         {k: [f.to_dict() for f in v] for k, v in first.findings.items()}
