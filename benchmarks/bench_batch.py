@@ -1,23 +1,31 @@
 """Batch speed against issue 29's targets, and against ROSCO's own toolbox.
 
 Run on demand: ``python benchmarks/bench_batch.py [--quick] [--full] [--profile]
-[--against TREE]`` (``--full``: the 100,000 variants themselves, else 1,000 and the linear
-extrapolation).
-Prints each figure against its target:
+[--against TREE [--label NAME] [--rounds N]] [--record] [--rosco]``.
+Prints each figure against its target (on the example case, 20 operating points):
 
-* 1,000 variants × 20 operating points, full analysis + DISCON.IN + schedule.csv (target
-  ≤ 5 s), and a resume of that finished batch (target ≤ 1 s);
-* ``--screen ideal --analysis-only`` against the written batch (target ≥ 5× faster);
-* 100,000 variants, ``--analysis-only`` (target ≤ 60 s) and its peak memory;
-* ROSCO's toolbox (``tune_controller`` + ``write_DISCON``) per variant on the same machine, and
-  the per-variant throughput ratio;
-* ``fowt-tune schedule`` end to end as a process vs ROSCO's toolbox as a process on the same
-  case.
+* ``written``: a ``zeta_plt`` × ``nu_rot`` grid with the ``zeta`` strategy on the loop ROSCO
+  runs, full analysis + DISCON.IN + schedule.csv, scaled linearly to 1,000 variants (target
+  ≤ 5 s), and ``resume``: a resume of that finished batch (target ≤ 1 s for 1,000);
+* ``ideal``: ``--screen ideal --analysis-only`` of the same grid (target ≥ 5× faster than
+  ``written``);
+* ``analysis``: ``--analysis-only`` on the real loop, scaled to 100,000 variants (target
+  ≤ 60 s; ``--full`` runs the 100,000 themselves as a process and prints its peak memory);
+* ``recommended``: the written batch with the case's own strategy (``recommended``: each
+  variant's floating-feedback filter search), scaled to 1,000 variants (same target as
+  ``written``);
+* with ``--rosco``: ROSCO's toolbox (``tune_controller`` + ``write_DISCON``) per variant, and
+  ``fowt-tune schedule`` end to end as a process against ROSCO's toolbox as a process.
 
-``--profile`` adds the functions with the most own time in the written batch (the summary
-committed with a measurement, so that the next regression is visible). ``--against TREE``
-times the written batch and its resume in child processes of this tree and of TREE (another
-checkout, e.g. ``git archive 2098f21``), interleaved, and prints their medians.
+Each figure is timed in a child process after a warm-up batch (imports paid): its value is
+CPU seconds (both threads; on a shared machine wall time measures the others' load), the
+wall seconds are printed and recorded beside.
+``--against TREE`` times the same figures with another source tree (e.g. ``git archive
+c02b45f | tar -x -C TREE``) in child processes interleaved with this tree's, ``--rounds``
+times each, and prints the medians. ``--record`` appends the rows, with their provenance,
+to ``benchmarks/results/batch.csv`` and rewrites the README's batch table from it
+(:func:`readme_table`). ``--profile`` adds the functions with the most own time in a written
+batch (the summary committed with a measurement, so that the next regression is visible).
 """
 
 from __future__ import annotations
@@ -132,94 +140,196 @@ def profile_summary(n_a, n_b, strategy=None, n=15):
     return [line.replace(str(ROOT) + "/", "") for line in lines[start:start + n + 1]]
 
 
-def against(tree, n_a, n_b, strategy, rounds=3):
-    """Medians of interleaved child runs of :func:`written_batch` in this tree and ``tree``."""
-    import json
-    import statistics
-
-    # this file's written_batch, on the fowt_tune of each tree (first on PYTHONPATH)
-    script = ("import importlib.util, json; spec = importlib.util.spec_from_file_location("
-              f"'bench_batch', {str(Path(__file__).resolve())!r}); "
-              "bench = importlib.util.module_from_spec(spec); spec.loader.exec_module(bench); "
-              f"print(json.dumps(bench.written_batch({n_a}, {n_b}, {strategy!r})))")
-    times = {"this": [], "other": []}
-    for _ in range(rounds):
-        for label, path in (("other", Path(tree)), ("this", ROOT)):
-            env = dict(os.environ, PYTHONPATH=str(path), PYTHONDONTWRITEBYTECODE="1")
-            out = subprocess.run([sys.executable, "-c", script], check=True,
-                                 capture_output=True, text=True, env=env, cwd=path).stdout
-            times[label].append(json.loads(out.splitlines()[-1]))
-    for label in ("other", "this"):
-        w = statistics.median(r["write"] for r in times[label])
-        r = statistics.median(r["resume"] for r in times[label])
-        n = times[label][0]["variants"]
-        print(f"{label:5s} ({tree if label == 'other' else ROOT}): {n} variants written "
-              f"{w:.2f} s ({w / n * 1e3:.0f} ms/variant), resume {r:.2f} s "
-              f"(median of {rounds}, interleaved)")
+#: figure -> (what, target, unit, variants it is scaled to).
+TARGETS = {
+    "written": ("1,000 variants x 20 points, zeta strategy, DISCON.IN + schedule.csv", 5.0,
+                "s", 1_000),
+    "resume": ("resume of that finished batch", 1.0, "s", 1_000),
+    "ideal": ("--screen ideal --analysis-only, same grid", 5.0, "x faster than written", None),
+    "analysis": ("100,000 variants --analysis-only (real loop)", 60.0, "s", 100_000),
+    "recommended": ("1,000 variants, the case's recommended strategy, written", 5.0, "s",
+                    1_000),
+}
+RESULTS = ROOT / "benchmarks" / "results" / "batch.csv"
+README = ROOT / "README.md"
+TABLE_BEGIN = "<!-- bench_batch: begin (generated from benchmarks/results/batch.csv) -->"
+TABLE_END = "<!-- bench_batch: end -->"
+COLUMNS = ["date", "figure", "tree", "value", "unit", "target", "variants", "wall_s", "cpu_s",
+           "repeats", "load_1min", "cpus", "commit", "numpy_version", "fowt-tune_version"]
+#: The grids of the figures: (zeta_plt values, nu_rot values) and the strategy.
+GRIDS = {"quick": (5, 4), "default": (10, 10), "recommended": (5, 4)}
 
 
-def main():
-    quick = "--quick" in sys.argv
-    print(f"load average at start: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
-    if "--against" in sys.argv:
-        tree = sys.argv[sys.argv.index("--against") + 1]
-        against(tree, *((5, 4) if quick else (10, 10)), "zeta",
-                rounds=int(sys.argv[sys.argv.index("--rounds") + 1]) if "--rounds" in sys.argv
-                else 3)
-        return
-    if "--profile" in sys.argv:
-        print("written batch, 20 variants (zeta), top functions by own time:")
-        print("\n".join(profile_summary(5, 4, "zeta")))
+def _cpu():
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    return own.ru_utime + own.ru_stime
+
+
+def figures(n_a, n_b, n_rec_a, n_rec_b):
+    """Every figure of this file's targets, timed in this process (one child of main).
+
+    Uses only ``load_study`` and ``run_batch`` (every tree since issue 5 has them), so
+    ``--against`` can time an older tree with this function.
+
+    Returns
+    -------
+    dict of figure -> dict
+        ``wall`` [s], ``cpu`` [s], ``variants``.
+    """
     from fowt_tune.inputs.study import load_study
     from fowt_tune.outputs.batch import run_batch
 
-    with tempfile.TemporaryDirectory() as tmp:
-        n_a, n_b = (10, 10) if quick else (40, 25)
-        s = study(tmp, {"control.zeta_plt": {"start": 0.05, "stop": 0.5, "num": n_a},
-                        "control.nu_rot": {"start": 0.01, "stop": 0.2, "num": n_b}})
-        t, result = timed(lambda: run_batch(load_study(s), Path(tmp) / "out"))
-        n = len(result.summary)
-        per_ours = t / n
-        print(f"batch, {n} variants x 20 points, analysis + DISCON.IN + schedule.csv: "
-              f"{t:.2f} s ({per_ours * 1e3:.2f} ms/variant; target 1000 in <= 5 s)")
-        t_resume, _ = timed(lambda: run_batch(load_study(s), Path(tmp) / "out"))
-        print(f"resume of that finished batch: {t_resume:.2f} s (target <= 1 s)")
-        shutil.rmtree(Path(tmp) / "out")
-        t_ideal, _ = timed(lambda: run_batch(load_study(s), Path(tmp) / "ideal",
-                                             analysis_only=True, screen="ideal"))
-        print(f"batch --screen ideal --analysis-only, {n} variants: {t_ideal:.2f} s "
-              f"({t / t_ideal:.1f}x faster than the written batch; target >= 5x)")
+    def timed_run(s, out, **kwargs):
+        start, cpu = time.perf_counter(), _cpu()
+        result = run_batch(load_study(s), out, **kwargs)
+        return {"wall": time.perf_counter() - start, "cpu": _cpu() - cpu,
+                "variants": len(result.summary)}
 
-        # 100,000 only with --full: at today's per-variant gate it runs for hours
-        big = (100, 100, 10) if "--full" in sys.argv else (5, 4, 5) if quick else (10, 10, 10)
-        s = study(tmp, {"control.zeta_plt": {"start": 0.05, "stop": 0.5, "num": big[0]},
-                        "control.nu_rot": {"start": 0.01, "stop": 0.2, "num": big[1]},
-                        "control.m_tau_g": {"start": 0.0, "stop": 0.9, "num": big[2]}})
+    grid = {"control.zeta_plt": {"start": 0.05, "stop": 0.5, "num": n_a},
+            "control.nu_rot": {"start": 0.01, "stop": 0.2, "num": n_b}}
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        for name in ("z", "r", "warm"):
+            (tmp / name).mkdir()
+        # imports and first-use caches are paid once, before any figure is timed
+        warm = study(tmp / "warm", {"control.zeta_plt": [0.1],
+                                    "control.k_beta_strategy": ["zeta"]})
+        run_batch(load_study(warm), tmp / "warm_out")
+        zeta = study(tmp / "z", dict(grid, **{"control.k_beta_strategy": ["zeta"]}))
+        out["written"] = timed_run(zeta, tmp / "written")
+        out["resume"] = timed_run(zeta, tmp / "written")
+        out["ideal"] = timed_run(zeta, tmp / "ideal", analysis_only=True, screen="ideal")
+        out["analysis"] = timed_run(zeta, tmp / "analysis", analysis_only=True)
+        rec = study(tmp / "r", {"control.zeta_plt": {"start": 0.05, "stop": 0.5,
+                                                     "num": n_rec_a},
+                                "control.nu_rot": {"start": 0.1, "stop": 0.2,
+                                                   "num": n_rec_b}})
+        out["recommended"] = timed_run(rec, tmp / "recommended")
+    return out
+
+
+def _in_child(tree, grids):
+    """:func:`figures` with the fowt_tune of ``tree``, in a fresh interpreter."""
+    import json
+
+    script = ("import importlib.util, json; spec = importlib.util.spec_from_file_location("
+              f"'bench_batch', {str(Path(__file__).resolve())!r}); "
+              "bench = importlib.util.module_from_spec(spec); spec.loader.exec_module(bench); "
+              f"print(json.dumps(bench.figures(*{tuple(grids)!r})))")
+    env = dict(os.environ, PYTHONPATH=str(tree), PYTHONDONTWRITEBYTECODE="1")
+    out = subprocess.run([sys.executable, "-c", script], check=True, capture_output=True,
+                         text=True, env=env, cwd=tree).stdout
+    return json.loads(out.splitlines()[-1])
+
+
+def figure_value(name, runs):
+    """The figure's value from the median run(s): CPU seconds (the machine is shared: its
+    wall time is the load's) scaled to its variant count, or (``ideal``) the ratio of CPU
+    to ``written``'s."""
+    import statistics
+
+    if name == "ideal":
+        return (statistics.median(r["written"]["cpu"] for r in runs)
+                / statistics.median(r["ideal"]["cpu"] for r in runs))
+    scale = TARGETS[name][3] / runs[0][name]["variants"]
+    return statistics.median(r[name]["cpu"] for r in runs) * scale
+
+
+def verdict(name, value):
+    """'meets' or 'MISSES' the figure's target."""
+    target = TARGETS[name][1]
+    return "meets" if (value >= target if name == "ideal" else value <= target) else "MISSES"
+
+
+def _provenance():
+    from fowt_tune.provenance import provenance
+
+    p = provenance()
+    return {k: p.get(k, "") for k in ("commit", "numpy_version", "fowt-tune_version")}
+
+
+def record(rows):
+    """Append rows to the results csv and rewrite the README's table from it."""
+    import csv
+
+    RESULTS.parent.mkdir(parents=True, exist_ok=True)
+    new = not RESULTS.exists()
+    with open(RESULTS, "a", newline="") as handle:
+        writer = csv.DictWriter(handle, COLUMNS)
+        if new:
+            writer.writeheader()
+        writer.writerows(rows)
+    text = README.read_text()
+    begin, end = text.index(TABLE_BEGIN), text.index(TABLE_END)
+    README.write_text(text[:begin] + readme_table() + text[end:])
+
+
+def readme_table(path=RESULTS):
+    """The README's batch block: the newest row per figure and tree, with its target.
+
+    Parameters
+    ----------
+    path : Path
+        The results csv.
+
+    Returns
+    -------
+    str
+        The block from :data:`TABLE_BEGIN` to just before :data:`TABLE_END`.
+    """
+    import csv
+
+    with open(path, newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    latest = {}
+    for row in rows:
+        latest[(row["figure"], row["tree"])] = row
+    lines = [TABLE_BEGIN, "",
+             "| figure | code | measured | target | from | wall [s] | CPU [s] | date, load |",
+             "|---|---|---|---|---|---|---|---|"]
+    for (name, tree), row in sorted(latest.items(), key=lambda kv: (
+            list(TARGETS).index(kv[0][0]), kv[0][1] != "this")):
+        what, target, unit, _ = TARGETS[name]
+        code = row["commit"][:7] if tree == "this" else tree
+        median = f" (median of {row['repeats']})" if int(row["repeats"]) > 1 else ""
+        sign = ">=" if name == "ideal" else "<="
+        lines.append(f"| {what} | {code} | {float(row['value']):.3g} {unit}{median} | "
+                     f"{sign} {target:g} | {row['variants']} variants | "
+                     f"{float(row['wall_s']):.2f} | {float(row['cpu_s']):.2f} | "
+                     f"{row['date']}, {float(row['load_1min']):.1f} on {row['cpus']} cores |")
+    return "\n".join(lines) + "\n\n"
+
+
+def full_analysis():
+    """The 100,000 variants themselves, ``--analysis-only``, as a process: wall, peak MB."""
+    with tempfile.TemporaryDirectory() as tmp:
+        s = study(tmp, {"control.zeta_plt": {"start": 0.05, "stop": 0.5, "num": 100},
+                        "control.nu_rot": {"start": 0.01, "stop": 0.2, "num": 100},
+                        "control.m_tau_g": {"start": 0.0, "stop": 0.9, "num": 10},
+                        "control.k_beta_strategy": ["zeta"]})
         cmd = [sys.executable, "-m", "fowt_tune", "batch", str(s), "-o",
                str(Path(tmp) / "big"), "-q", "--analysis-only"]
         start = time.perf_counter()
         subprocess.run(cmd, check=True, capture_output=True)
-        t_big = time.perf_counter() - start
-        peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-        n_big = big[0] * big[1] * big[2]
-        print(f"batch --analysis-only, {n_big} variants: {t_big:.2f} s "
-              f"(linearly {t_big * 100_000 / n_big:.0f} s for 100,000; target <= 60 s), "
-              f"peak memory {peak:.0f} MB")
+        wall = time.perf_counter() - start
+    return wall, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
 
+
+def rosco_comparison():
+    """ROSCO's toolbox per variant and as a process against ``fowt-tune schedule``."""
     try:
         per_rosco = rosco_toolbox_per_variant()
     except ImportError:
         print("rosco not installed: no toolbox comparison")
         return
-    print(f"ROSCO toolbox tune_controller + write_DISCON: {per_rosco * 1e3:.0f} ms/variant; "
-          f"fowt-tune is {per_rosco / per_ours:.0f}x faster per variant (target >= 100x)")
-
+    print(f"ROSCO toolbox tune_controller + write_DISCON: {per_rosco * 1e3:.0f} ms/variant")
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
         subprocess.run(["fowt-tune", "schedule", str(CASE), "-o", tmp, "--force", "-q"],
                        check=True, capture_output=True)
         t_cli = time.perf_counter() - start
-        script = ("import time; t=time.perf_counter(); import sys; sys.argv=['x'];"
+        script = ("import sys; sys.argv=['x'];"
                   "from benchmarks.bench_batch import rosco_toolbox_per_variant as f; f(1)")
         start = time.perf_counter()
         subprocess.run([sys.executable, "-c", script], check=True, capture_output=True,
@@ -227,6 +337,65 @@ def main():
         t_rosco = time.perf_counter() - start
     print(f"fowt-tune schedule (process, end to end): {t_cli:.2f} s; ROSCO toolbox as a "
           f"process on the same case: {t_rosco:.2f} s; ratio {t_rosco / t_cli:.1f}x")
+
+
+def main(argv=None):
+    import argparse
+    import statistics
+    from datetime import date
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="smaller grids")
+    parser.add_argument("--full", action="store_true", help="the 100,000 variants themselves")
+    parser.add_argument("--profile", action="store_true")
+    parser.add_argument("--against", type=Path, help="another source tree to interleave")
+    parser.add_argument("--label", help="name of the --against tree (default its folder)")
+    parser.add_argument("--rounds", "--repeat", type=int, default=1, dest="rounds")
+    parser.add_argument("--record", action="store_true")
+    parser.add_argument("--rosco", action="store_true", help="ROSCO's toolbox comparison")
+    args = parser.parse_args(argv)
+    print(f"load average at start: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    if args.profile:
+        print("written batch, 20 variants (zeta), top functions by own time:")
+        print("\n".join(profile_summary(5, 4, "zeta")))
+    grids = (*GRIDS["quick" if args.quick else "default"], *GRIDS["recommended"])
+    trees = {"this": ROOT}
+    if args.against is not None:
+        trees[args.label or args.against.name] = args.against.resolve()
+    runs = {label: [] for label in trees}
+    loads = []
+    for _ in range(args.rounds):
+        for label, tree in trees.items():  # interleaved: the same load for both
+            runs[label].append(_in_child(tree, grids))
+            loads.append(os.getloadavg()[0])
+    base = dict(date=date.today().isoformat(), cpus=os.cpu_count(),
+                load_1min=f"{statistics.median(loads):.2f}", **_provenance())
+    rows = []
+    for label, measured in runs.items():
+        for name, (what, target, unit, _) in TARGETS.items():
+            value = figure_value(name, measured)
+            wall = statistics.median(r[name]["wall"] for r in measured)
+            cpu = statistics.median(r[name]["cpu"] for r in measured)
+            n = measured[0][name]["variants"]
+            print(f"{label:>10s} {name:12s} {what}: {value:.3g} {unit} (target "
+                  f"{'>=' if name == 'ideal' else '<='} {target:g}): {verdict(name, value)}; "
+                  f"{n} variants in {wall:.2f} s wall, {cpu:.2f} s CPU"
+                  + (f", median of {len(measured)}" if len(measured) > 1 else ""))
+            rows.append(dict(base, figure=name, tree=label, value=f"{value:.4g}", unit=unit,
+                             target=target, variants=n, wall_s=f"{wall:.4g}",
+                             cpu_s=f"{cpu:.4g}", repeats=len(measured)))
+            if label != "this":
+                rows[-1]["commit"] = label
+    print(f"load average at the end: {os.getloadavg()[0]:.1f}")
+    if args.full:
+        wall, peak = full_analysis()
+        print(f"batch --analysis-only, 100,000 variants (process): {wall:.1f} s (target "
+              f"<= 60 s): {'meets' if wall <= 60 else 'MISSES'}; peak memory {peak:.0f} MB")
+    if args.rosco:
+        rosco_comparison()
+    if args.record:
+        record(rows)
+        print(f"recorded {len(rows)} rows in {RESULTS.relative_to(ROOT)} and the README table")
 
 
 if __name__ == "__main__":
