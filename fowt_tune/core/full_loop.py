@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .full_plant import DISTURBANCES, GROUPS, MAIN_GROUPS, FullPlant
-from .rosco_loop import Controller, eigensystem
+from .rosco_loop import Controller, LoopModes, eigensystem
 from .rosco_loop import frequency_response as _transfer_response
 
 
@@ -174,62 +174,7 @@ def plant_index(name) -> int:
     return INPUTS.index(name)
 
 
-@dataclass
-class FullModes:
-    """Closed-loop modes of the main groups, arrays over the leading axes.
-
-    Attributes
-    ----------
-    eigenvalues : numpy.ndarray (complex), shape (..., m)
-        [1/s]
-    vectors, left : numpy.ndarray (complex), shape (..., m, m)
-        Right eigenvectors (columns) and their inverse.
-    shares : numpy.ndarray, shape (..., m, len(LOOP_GROUPS))
-        Group shares of each eigenvalue. [-]
-    labels : tuple of str
-        The main groups (:data:`fowt_tune.core.full_plant.MAIN_GROUPS`).
-    index : numpy.ndarray of int, shape (..., len(labels))
-        The eigenvalue of each label (Im >= 0).
-    nu, zeta : numpy.ndarray, shape (..., len(labels))
-        Natural frequency |λ| [rad/s] and damping ratio −Re λ/|λ| [-] of each label.
-    share : numpy.ndarray, shape (..., len(labels))
-        The label's share in its mode. [-]
-    max_real : numpy.ndarray
-        Largest real part; < 0 is stable. [1/s]
-    """
-
-    eigenvalues: np.ndarray
-    vectors: np.ndarray
-    left: np.ndarray
-    shares: np.ndarray
-    labels: tuple
-    index: np.ndarray
-    nu: np.ndarray
-    zeta: np.ndarray
-    share: np.ndarray
-    max_real: np.ndarray
-
-    @property
-    def stable(self):
-        """True where every eigenvalue has a negative real part."""
-        return self.max_real < 0.0
-
-    def of(self, label):
-        """(nu [rad/s], zeta [-]) of one label.
-
-        Parameters
-        ----------
-        label : str
-
-        Returns
-        -------
-        tuple of numpy.ndarray
-        """
-        k = self.labels.index(label)
-        return self.nu[..., k], self.zeta[..., k]
-
-
-def loop_modes(loop: ClosedLoop, labels=MAIN_GROUPS, *, track_axis=-1) -> FullModes:
+def loop_modes(loop: ClosedLoop, labels=MAIN_GROUPS, *, track_axis=-1) -> LoopModes:
     """Closed-loop modes labelled by participation (module docstring).
 
     Parameters
@@ -243,7 +188,7 @@ def loop_modes(loop: ClosedLoop, labels=MAIN_GROUPS, *, track_axis=-1) -> FullMo
 
     Returns
     -------
-    FullModes
+    LoopModes
     """
     lam, V, W = eigensystem(loop.A)
     part = np.abs(V * np.swapaxes(W, -1, -2))              # (..., state, mode)
@@ -263,9 +208,8 @@ def loop_modes(loop: ClosedLoop, labels=MAIN_GROUPS, *, track_axis=-1) -> FullMo
         zeta = -chosen.real / nu
     share = np.take_along_axis(np.moveaxis(score, -1, -2),
                                index[..., :, None], axis=-1)[..., 0]
-    return FullModes(eigenvalues=lam, vectors=V, left=W, shares=sh, labels=tuple(labels),
-                     index=index, nu=nu, zeta=zeta, share=share,
-                     max_real=lam.real.max(axis=-1))
+    return LoopModes(eigenvalues=lam, labels=tuple(labels), index=index, nu=nu, zeta=zeta,
+                     share=share, max_real=lam.real.max(axis=-1), vectors=V, left=W, shares=sh)
 
 
 def greedy_assignment(score):
@@ -341,7 +285,7 @@ def track_modes(lam, score, index, *, axis=-1):
     return np.moveaxis(index_, 0, ax)
 
 
-def frequency_response(loop: ClosedLoop, w, modes: FullModes | None = None, outputs=None):
+def frequency_response(loop: ClosedLoop, w, modes: LoopModes | None = None, outputs=None):
     """Closed-loop frequency response from the disturbances to the outputs.
 
     :func:`fowt_tune.core.rosco_loop.frequency_response` (from the eigendecomposition,
@@ -352,7 +296,7 @@ def frequency_response(loop: ClosedLoop, w, modes: FullModes | None = None, outp
     loop : ClosedLoop
     w : array_like, shape (nw,)
         [rad/s]
-    modes : FullModes, optional
+    modes : LoopModes, optional
         Its eigendecomposition (computed if not given).
     outputs : sequence of str, optional
         Output names (default: all, in the loop's order).
@@ -362,14 +306,15 @@ def frequency_response(loop: ClosedLoop, w, modes: FullModes | None = None, outp
     numpy.ndarray (complex), shape (..., nw, p, len(DISTURBANCES))
         Output per unit of each disturbance (:data:`fowt_tune.core.full_plant.DISTURBANCES`).
     """
-    decomposition = None if modes is None else (modes.eigenvalues, modes.vectors, modes.left)
+    decomposition = (None if modes is None or modes.vectors is None
+                     else (modes.eigenvalues, modes.vectors, modes.left))
     rows = (list(range(len(loop.outputs))) if outputs is None
             else [loop.output(o) for o in outputs])
     return _transfer_response(loop.A, loop.B, loop.C[..., rows, :], w, loop.D[..., rows, :],
                               eigen=decomposition)
 
 
-def initial_response(loop: ClosedLoop, x0, t, outputs=None, modes: FullModes | None = None):
+def initial_response(loop: ClosedLoop, x0, t, outputs=None, modes: LoopModes | None = None):
     """Free response of the closed loop from a plant state, the controller at rest.
 
     y(t) = C·V·exp(Λt)·W·x(0), x(0) = (x0, 0): a free decay from a release
@@ -384,7 +329,7 @@ def initial_response(loop: ClosedLoop, x0, t, outputs=None, modes: FullModes | N
         [s]
     outputs : sequence of str, optional
         Output names (default: all).
-    modes : FullModes, optional
+    modes : LoopModes, optional
         The loop's eigendecomposition (computed if not given).
 
     Returns
@@ -393,7 +338,7 @@ def initial_response(loop: ClosedLoop, x0, t, outputs=None, modes: FullModes | N
         Output perturbations (SI).
     """
     t = np.atleast_1d(np.asarray(t, float))
-    if modes is None:
+    if modes is None or modes.vectors is None:
         lam, V, W = eigensystem(loop.A)
     else:
         lam, V, W = modes.eigenvalues, modes.vectors, modes.left

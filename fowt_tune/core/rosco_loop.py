@@ -917,40 +917,137 @@ def transmission_zeros(A, b, c, horizon=ZERO_HORIZON):
 
 
 # --------------------------------------------------------------------------- modes
+#: The labels of the 2-DOF loop's modes (:func:`loop_modes`).
+PAIR_LABELS = ("platform_pitch", "rotor")
+
+
 @dataclass
 class LoopModes:
-    """Platform and rotor modes of the filtered loop, arrays over the leading axes.
+    """Labelled closed-loop modes, arrays over the leading axes: the one modes class.
+
+    The 2-DOF loop's :func:`loop_modes` labels ``platform_pitch`` and ``rotor``
+    (:data:`PAIR_LABELS`); the full-order loop's
+    :func:`fowt_tune.core.full_loop.loop_modes` labels its main groups, ``platform_pitch``
+    and ``rotor`` among them, so the named properties below serve both.
 
     Attributes
     ----------
     eigenvalues : numpy.ndarray (complex), shape (..., m)
-        [rad/s]
-    platform_eigenvalue, rotor_eigenvalue : numpy.ndarray (complex)
-        The pair member with Im >= 0. [rad/s]
-    nu_plt, zeta_plt, nu_rot, zeta_rot : numpy.ndarray
-        Natural frequency [rad/s] and damping ratio [-] of each pair (nu = sqrt|λ1·λ2|,
-        zeta = −Re(λ1 + λ2)/(2·nu), so a pair of real roots gives zeta >= 1).
-    platform_share, rotor_share : numpy.ndarray
-        Participation share of (phi, phidot), resp. (theta, omega), in the chosen pair. [-]
+        [1/s]
+    labels : tuple of str
+        The labelled modes, in the order of the last axis of ``index``, ``nu``, ``zeta``
+        and ``share``.
+    index : numpy.ndarray of int, shape (..., len(labels))
+        The eigenvalue of each label in ``eigenvalues`` (Im >= 0).
+    nu, zeta : numpy.ndarray, shape (..., len(labels))
+        Natural frequency [rad/s] and damping ratio [-] of each label: |λ| and −Re λ/|λ|
+        of an oscillatory mode; a 2-DOF label on a pair of real roots λ1, λ2 gets
+        nu = sqrt|λ1·λ2| and zeta = −(λ1 + λ2)/(2·nu) (so zeta >= 1).
+    share : numpy.ndarray, shape (..., len(labels))
+        The label's participation share in its mode. [-]
     max_real : numpy.ndarray
         Largest real part; < 0 is stable. [1/s]
+    vectors, left : numpy.ndarray (complex), shape (..., m, m), optional
+        Right eigenvectors (columns) and their inverse, where the labeller computed them
+        (the full-order loop; None otherwise).
+    shares : numpy.ndarray, shape (..., m, groups), optional
+        Group shares of each eigenvalue (the full-order loop's
+        :data:`fowt_tune.core.full_loop.LOOP_GROUPS`; None otherwise). [-]
     """
 
     eigenvalues: np.ndarray
-    platform_eigenvalue: np.ndarray
-    rotor_eigenvalue: np.ndarray
-    nu_plt: np.ndarray
-    zeta_plt: np.ndarray
-    nu_rot: np.ndarray
-    zeta_rot: np.ndarray
-    platform_share: np.ndarray
-    rotor_share: np.ndarray
+    labels: tuple
+    index: np.ndarray
+    nu: np.ndarray
+    zeta: np.ndarray
+    share: np.ndarray
     max_real: np.ndarray
+    vectors: np.ndarray | None = None
+    left: np.ndarray | None = None
+    shares: np.ndarray | None = None
 
     @property
     def stable(self):
         """True where every eigenvalue has a negative real part."""
         return self.max_real < 0.0
+
+    def of(self, label):
+        """(nu [rad/s], zeta [-]) of one label.
+
+        Parameters
+        ----------
+        label : str
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+        """
+        k = self.labels.index(label)
+        return self.nu[..., k], self.zeta[..., k]
+
+    def eigenvalue(self, label):
+        """The eigenvalue (Im >= 0) of one label. [1/s]
+
+        Parameters
+        ----------
+        label : str
+
+        Returns
+        -------
+        numpy.ndarray (complex), the leading shape
+        """
+        k = self.labels.index(label)
+        return np.take_along_axis(self.eigenvalues, self.index[..., k:k + 1], -1)[..., 0]
+
+    def rows(self, select):
+        """The modes of the rows ``select`` (mask or indices) of a flat batch.
+
+        Parameters
+        ----------
+        select : numpy.ndarray of bool or int
+
+        Returns
+        -------
+        LoopModes
+        """
+        return LoopModes(labels=self.labels, **{
+            f: None if getattr(self, f) is None else getattr(self, f)[select]
+            for f in self.__dataclass_fields__ if f != "labels"})
+
+    @property
+    def platform_eigenvalue(self):
+        """Platform-pitch eigenvalue (Im >= 0). [1/s]"""
+        return self.eigenvalue("platform_pitch")
+
+    @property
+    def rotor_eigenvalue(self):
+        """Rotor eigenvalue (Im >= 0). [1/s]"""
+        return self.eigenvalue("rotor")
+
+    @property
+    def nu_plt(self):
+        """Platform-pitch natural frequency. [rad/s]"""
+        return self.of("platform_pitch")[0]
+
+    @property
+    def zeta_plt(self):
+        """Platform-pitch damping ratio. [-]"""
+        return self.of("platform_pitch")[1]
+
+    @property
+    def nu_rot(self):
+        """Rotor natural frequency. [rad/s]"""
+        return self.of("rotor")[0]
+
+    @property
+    def zeta_rot(self):
+        """Rotor damping ratio. [-]"""
+        return self.of("rotor")[1]
+
+    @property
+    def platform_share(self):
+        """Platform-pitch participation share in its mode. [-]"""
+        return self.share[..., self.labels.index("platform_pitch")]
 
 
 #: A pair counts as a platform mode when its platform share is at least this fraction of the
@@ -962,7 +1059,9 @@ MODE_TIE = 1e-9
 
 
 def _pair(lam, share):
-    """The two eigenvalues with the largest share (ties by Im, so conjugates stay together)."""
+    """The two eigenvalues with the largest share (ties by Im, so conjugates stay together):
+    the index of the member with the larger Im, the pair's nu, zeta and mean share, and both
+    indices."""
     order = np.lexsort((-lam.imag, -np.round(share, 9)), axis=-1)
     l1 = np.take_along_axis(lam, order[..., :1], -1)[..., 0]
     l2 = np.take_along_axis(lam, order[..., 1:2], -1)[..., 0]
@@ -971,7 +1070,8 @@ def _pair(lam, share):
     nu = np.sqrt(np.abs((l1 * l2).real))
     with np.errstate(invalid="ignore", divide="ignore"):
         zeta = -(l1 + l2).real / (2.0 * nu)
-    return np.where(l1.imag >= l2.imag, l1, l2), nu, zeta, s, order[..., :2]
+    upper = np.where(l1.imag >= l2.imag, order[..., 0], order[..., 1])
+    return upper, nu, zeta, s, order[..., :2]
 
 
 def loop_modes(A) -> LoopModes:
@@ -1002,8 +1102,8 @@ def loop_modes(A) -> LoopModes:
     if A.shape[-1] == 4 and _paper_structure(A):
         lam = np.linalg.eigvals(A)
         s_plt = _paper_platform_share(A, lam)
-        return _modes_of_shares(lam, s_plt, 1.0 - s_plt)[0]
-    return modes_of_eigensystem(*eigensystem(A))[0]
+        return _modes_of_shares(lam, s_plt, 1.0 - s_plt)
+    return modes_of_eigensystem(*eigensystem(A))
 
 
 def _paper_structure(A) -> bool:
@@ -1068,8 +1168,7 @@ def eigensystem(A):
 
 
 def modes_of_eigensystem(lam, V, W):
-    """:func:`loop_modes` from an :func:`eigensystem`, and the index of the platform
-    eigenvalue (Im >= 0) in ``lam``.
+    """:func:`loop_modes` from an :func:`eigensystem`.
 
     Parameters
     ----------
@@ -1080,8 +1179,8 @@ def modes_of_eigensystem(lam, V, W):
 
     Returns
     -------
-    modes : LoopModes
-    index : numpy.ndarray of int, the leading shape
+    LoopModes
+        Labels :data:`PAIR_LABELS`.
     """
     part = np.abs(V * np.swapaxes(W, -1, -2))
     total = part.sum(axis=-2)
@@ -1113,22 +1212,20 @@ def _modes_of_shares(lam, s_plt, s_rot):
     i_lo = np.argmin(np.abs(lam - np.conj(p_eig)[..., None])
                      + np.where(np.arange(lam.shape[-1]) == i_up, np.inf, 0.0), axis=-1)[..., None]
     has_complex = upper.any(axis=-1)
-    f_eig, f_nu, f_zeta, f_share, f_idx = _pair(lam, s_plt)   # no oscillatory mode at all
+    f_up, f_nu, f_zeta, f_share, f_idx = _pair(lam, s_plt)   # no oscillatory mode at all
     nu_p = np.where(has_complex, np.abs(p_eig), f_nu)
     with np.errstate(invalid="ignore", divide="ignore"):
         zeta_p = np.where(has_complex, -p_eig.real / np.abs(p_eig), f_zeta)
     share_p = np.where(has_complex, np.take_along_axis(s_plt, i_up, -1)[..., 0], f_share)
-    p_eig = np.where(has_complex, p_eig, f_eig)
     idx = np.where(has_complex[..., None], np.concatenate([i_up, i_lo], -1), f_idx)
     # exclude the platform pair from the rotor choice
     s_rot = s_rot.copy()
     np.put_along_axis(s_rot, idx, -1.0, axis=-1)
-    r_eig, nu_r, zeta_r, share_r, _ = _pair(lam, s_rot)
-    modes = LoopModes(eigenvalues=lam, platform_eigenvalue=p_eig, rotor_eigenvalue=r_eig,
-                      nu_plt=nu_p, zeta_plt=zeta_p, nu_rot=nu_r, zeta_rot=zeta_r,
-                      platform_share=share_p, rotor_share=share_r,
-                      max_real=lam.real.max(axis=-1))
-    return modes, np.where(has_complex, i_up[..., 0], f_idx[..., 0])
+    r_up, nu_r, zeta_r, share_r, _ = _pair(lam, s_rot)
+    return LoopModes(eigenvalues=lam, labels=PAIR_LABELS,
+                     index=np.stack([np.where(has_complex, i_up[..., 0], f_up), r_up], -1),
+                     nu=np.stack([nu_p, nu_r], -1), zeta=np.stack([zeta_p, zeta_r], -1),
+                     share=np.stack([share_p, share_r], -1), max_real=lam.real.max(axis=-1))
 
 
 # --------------------------------------------------------------------------- DISCON gains

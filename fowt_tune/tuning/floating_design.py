@@ -45,8 +45,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.rosco_loop import (Loop, LoopModes, build_loop, eigensystem, loop_modes,
-                               modes_of_eigensystem)
+from ..core.rosco_loop import Loop, build_loop, eigensystem, loop_modes, modes_of_eigensystem
 from ..core.rosco_stability import (affine_polynomials, damping_crossing_gains,
                                      stable_k_beta_interval)
 
@@ -216,36 +215,10 @@ def _crossing_design(A, b, c, k_cand, target, floors, tol=TOLERANCE, polish=4):
             k[near] = kn
             ok[near] = _admissible(mn, *floors) & (np.abs(en) <= tol)
             plain[near] = False
-            pieces.append((todo[near][ok[near]], _rows(mn, ok[near])))
-        pieces.append((todo[plain], _rows(m, plain)))
+            pieces.append((todo[near][ok[near]], mn.rows(ok[near])))
+        pieces.append((todo[plain], m.rows(plain)))
         k_out[todo[ok]] = k[ok]
     return k_out, pieces
-
-
-def _rows(modes, select):
-    """The rows ``select`` (mask or indices) of a flat-batch LoopModes."""
-    return LoopModes(**{f: getattr(modes, f)[select] for f in LoopModes.__dataclass_fields__})
-
-
-def _nan_modes(n, m):
-    """A flat-batch LoopModes of ``n`` rows of NaN (``m`` eigenvalues each)."""
-    fields = {f: np.full(n, np.nan) for f in LoopModes.__dataclass_fields__}
-    fields.update(eigenvalues=np.full((n, m), complex(np.nan, np.nan)),
-                  platform_eigenvalue=np.full(n, complex(np.nan, np.nan)),
-                  rotor_eigenvalue=np.full(n, complex(np.nan, np.nan)))
-    return LoopModes(**fields)
-
-
-def _gather(n, pieces):
-    """One flat-batch LoopModes of ``n`` rows from (rows, LoopModes) pieces covering each
-    row once."""
-    out = {}
-    for f in LoopModes.__dataclass_fields__:
-        parts = [getattr(modes, f) for _, modes in pieces]
-        out[f] = np.empty((n,) + parts[0].shape[1:], np.result_type(*parts))
-        for (rows, _), part in zip(pieces, parts):
-            out[f][rows] = part
-    return LoopModes(**out)
 
 
 def _search_interval(lo, hi):
@@ -264,7 +237,8 @@ def _slope(A, b, c, k, floors):
     d zeta/dk = −(Re λ'·|λ|² − Re λ·Re(conj λ·λ'))/|λ|³.
     """
     lam, V, W = eigensystem(A + k[:, None, None] * (b[:, :, None] * c[:, None, :]))
-    modes, i = modes_of_eigensystem(lam, V, W)
+    modes = modes_of_eigensystem(lam, V, W)
+    i = modes.index[:, 0]
     rows = np.arange(len(k))
     li = lam[rows, i]
     d_lam = (W @ b[:, :, None])[rows, i, 0] * (c[:, None, :] @ V)[rows, 0, i]
@@ -445,7 +419,7 @@ class _Search:
                 self._where[i] = (g, j)
             for flat, modes in pieces:
                 keep = stable_any[flat]
-                self._store(g, flat[keep], k_cross[flat[keep]], _rows(modes, keep))
+                self._store(g, flat[keep], k_cross[flat[keep]], modes.rows(keep))
         self.known = self.reached.copy()
 
     def _store(self, g, flat, k, modes):
