@@ -152,6 +152,9 @@ GROUPS = {
         "unknown_name": Code(_W, "a name ROSCO 2.10 does not read (the line is ignored)",
                              "fix the spelling or delete the line"),
         "retired": Code(_N, "a parameter ROSCO 2.10 no longer reads", "delete the line"),
+        "array_placeholder": Code(_N, "the toolbox's single 0 written to an array whose count "
+                                      "is 0 (e.g. F_NotchFreqs with F_NumNotchFilts = 0): ROSCO "
+                                      "2.10 uses its default 0, the same", "none needed"),
         "rosco_version": Code(_E, "a file written for a ROSCO older than 2.10 (its header's "
                                   "version, or many 2.10 parameters missing): its per-line "
                                   "findings are summed up in this one",
@@ -168,6 +171,10 @@ GROUPS = {
                                  "only its first word", "rename the file without them"),
         "array_length": Code(_E, "an array whose length disagrees with its *_n",
                              "write as many values as the *_n parameter says"),
+        "array_ignored": Code(_W, "values written to an array whose count is 0 (e.g. "
+                                  "F_NotchFreqs with F_NumNotchFilts = 0): ROSCO 2.10 ignores "
+                                  "them", "set the count (F_NumNotchFilts, ...) to use them, "
+                                          "or write the single placeholder 0"),
         "value_words": Code(_E, "a line with more or fewer value words than ROSCO expects",
                             "one value word (or *_n for arrays) before the name"),
         "bad_value": Code(_E, "a value ROSCO cannot read as its type", "write a number"),

@@ -137,7 +137,7 @@ def load_case_with_flags(case_file, overrides: dict):
             check_option(flag, value)
         given[f"control.{key}"], flags[f"control.{key}"] = value, flag
     try:
-        return load_case(case_file, given)
+        case = load_case(case_file, given)
     except InputError as exc:
         if exc.field in flags:
             raise InputError(f"{flags[exc.field]} {given[exc.field]}: {exc.message}") from None
@@ -146,6 +146,24 @@ def load_case_with_flags(case_file, overrides: dict):
             raise InputError(f"{exc.message} (or give {other})", path=exc.path,
                              field=exc.field) from None
         raise
+    _refuse_unused_flags(case, given)
+    return case
+
+
+def _refuse_unused_flags(case, given):
+    """An option the case's strategy would silently ignore is a mistake, not a tuning."""
+    from ..inputs.errors import InputError
+    from ..tuning.schedule import uses_target_strategy
+
+    strategy = case.control.k_beta_strategy
+    if "control.k_beta" in given and strategy != "value":
+        raise InputError(f"--k-beta {given['control.k_beta']:g}: only --strategy value uses "
+                         f"it (the strategy here is '{strategy}', which sets k_beta itself); "
+                         "add --strategy value")
+    if "control.zeta_plt" in given and not uses_target_strategy(strategy):
+        raise InputError(f"--zeta-plt {given['control.zeta_plt']:g}: strategy '{strategy}' "
+                         "has no damping target (zeta, coupled and recommended aim at one); "
+                         "give --strategy recommended, or leave --zeta-plt out")
 
 
 def control_overrides(func):

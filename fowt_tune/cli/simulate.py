@@ -155,7 +155,7 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
     from ..readers.wamit import read_wamit_excitation
     from ..simulate.environment import parse_waves, parse_wind
     from ..simulate.model import FowtModel, Structure
-    from ..simulate.run import flight_inputs, simulate as run_simulation
+    from ..simulate.run import flight_inputs, read_flight_discon, simulate as run_simulation
     from ..simulate.stats import (comparison_table, default_skip, table_records,
                                   table_window)
 
@@ -205,8 +205,7 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
         excitation = read_wamit_excitation(wamit, ulen=wamit_ulen)
     paths = [*discon, *compare]
     for p in paths:
-        if not p.is_file():
-            raise InputError("DISCON.IN not found", path=p)
+        read_flight_discon(p)
     taken: set = set()
     labels = [_label(p, taken) for p in paths]
     if sweep:
@@ -222,10 +221,6 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
                         for partial in (False, True)], force)
     if stats_file is not None:
         check_writable([stats_file], force)
-    if tower_base_height == 0.0 and rna_mass == 0.0 and tower_mass == 0.0:
-        click.echo("note: no tower/RNA data given: the tower-base moment is the thrust "
-                   "moment Fa·h_t only (see --tower-base-height, --rna-mass, --tower-mass)",
-                   err=True)
 
     inputs = flight_inputs(model, wind_spec, wave_spec, duration=duration, dt=dt,
                            excitation=excitation)    # one wind and sea for every tuning
@@ -242,6 +237,10 @@ def simulate(case_file, discon, compare, wind, waves, wamit, wamit_ulen, duratio
     failed = False
     complete = {}
     lines, writes = [], []  # printed and written only once everything is computed
+    if tower_base_height == 0.0 and rna_mass == 0.0 and tower_mass == 0.0:
+        lines.append(("note: no tower/RNA data given: the tower-base moment is the thrust "
+                      "moment Fa·h_t only (see --tower-base-height, --rna-mass, "
+                      "--tower-mass)", True))
     for lab, path, res in zip(labels, paths, results):
         out = _output_path(output, lab, res.partial, several)
         if len(res.data):

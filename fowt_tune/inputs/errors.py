@@ -44,7 +44,55 @@ class InputError(Exception):
         return f"{prefix}: {self.message}" if prefix else self.message
 
 
-def read_user_text(path, what: str, *, encoding: str = "utf-8", errors: str = "strict") -> str:
+#: Bytes fowt-tune reads of one input text file (a DISCON.IN, Cp/Ct/Cq, .lin or table),
+#: before it refuses it: a bound on memory for a device or a runaway file
+#: (docs/limits.md). [bytes]
+MAX_TEXT_BYTES = 200_000_000
+
+
+def read_user_bytes(path, what: str, limit: int = MAX_TEXT_BYTES) -> bytes:
+    """Read at most ``limit`` bytes of a user's file, turning every failure into one clear
+    InputError (``/dev/zero`` or a FIFO is refused after ``limit`` bytes, not read forever).
+
+    Parameters
+    ----------
+    path : str or Path
+    what : str
+        What the file is, for the message (e.g. ``"case file"``).
+    limit : int, optional
+        Largest size accepted. [bytes]
+
+    Returns
+    -------
+    bytes
+
+    Raises
+    ------
+    InputError
+        ``<what> not found``, a folder given for a file, ``cannot read the <what>: ...``
+        (also for a file name with a NUL character), or more than ``limit`` bytes.
+    """
+    path = Path(path)
+    try:
+        with open(path, "rb") as f:
+            raw = f.read(limit + 1)
+    except FileNotFoundError:
+        raise InputError(f"{what} not found", path=path) from None
+    except IsADirectoryError:
+        raise InputError(f"cannot read the {what}: it is a folder", path=path) from None
+    except OSError as exc:
+        raise InputError(f"cannot read the {what}: {exc.strerror or exc}", path=path) from None
+    except ValueError:  # what the OS cannot take as a file name
+        raise InputError(f"cannot read the {what}: the file name {str(path)!r} contains a NUL "
+                         "character", path=path) from None
+    if len(raw) > limit:
+        raise InputError(f"the {what} has more than {limit} bytes, the limit "
+                         "(docs/limits.md): not a file fowt-tune reads", path=path)
+    return raw
+
+
+def read_user_text(path, what: str, *, encoding: str = "utf-8", errors: str = "strict",
+                   limit: int = MAX_TEXT_BYTES) -> str:
     """Read a user's text file, turning every failure into one clear InputError.
 
     Parameters
@@ -53,7 +101,9 @@ def read_user_text(path, what: str, *, encoding: str = "utf-8", errors: str = "s
     what : str
         What the file is, for the message (e.g. ``"case file"``).
     encoding, errors : str
-        As for :meth:`pathlib.Path.read_text`.
+        As for :meth:`bytes.decode`.
+    limit : int, optional
+        Largest size accepted (:func:`read_user_bytes`). [bytes]
 
     Returns
     -------
@@ -62,21 +112,14 @@ def read_user_text(path, what: str, *, encoding: str = "utf-8", errors: str = "s
     Raises
     ------
     InputError
-        ``<what> not found``, a folder given for a file, or ``cannot read the <what>: ...``
-        (also for a file name with a NUL character).
+        ``<what> not found``, a folder given for a file, ``cannot read the <what>: ...``
+        (also for a file name with a NUL character), or more than ``limit`` bytes.
     """
-    path = Path(path)
+    raw = read_user_bytes(path, what, limit)
     try:
-        return path.read_text(encoding=encoding, errors=errors)
-    except FileNotFoundError:
-        raise InputError(f"{what} not found", path=path) from None
-    except IsADirectoryError:
-        raise InputError(f"cannot read the {what}: it is a folder", path=path) from None
-    except (OSError, UnicodeDecodeError) as exc:
+        return raw.decode(encoding, errors).replace("\r\n", "\n").replace("\r", "\n")
+    except UnicodeDecodeError as exc:
         raise InputError(f"cannot read the {what}: {exc}", path=path) from None
-    except ValueError:  # what the OS cannot take as a file name
-        raise InputError(f"cannot read the {what}: the file name {str(path)!r} contains a NUL "
-                         "character", path=path) from None
 
 
 #: Distribution names of optional packages whose import name differs.

@@ -182,6 +182,7 @@ def check_count(count, limit: int, what: str, where: str = "", path=None) -> int
 def describe_limits() -> str:
     """The limits as Markdown tables (docs/limits.md)."""
     from ..readers.cp_surface import BETZ_LIMIT, MAX_SURFACE_POINTS
+    from .errors import MAX_TEXT_BYTES
 
     lines = ["| case field | min | max | warning outside |", "|---|---|---|---|"]
     for key, (lo, hi) in CASE_LIMITS.items():
@@ -232,6 +233,8 @@ def describe_limits() -> str:
               f"| simulate time steps (duration / dt) | {MAX_TIME_STEPS} |",
               f"| characters in one table cell | {MAX_TABLE_CELL} |",
               f"| bytes of a YAML file (case, study, ROSCO tuning) | {MAX_YAML_BYTES} |",
+              f"| bytes read of another input file (DISCON.IN, template; read at most this, "
+              f"so /dev/zero or a FIFO is refused) | {MAX_TEXT_BYTES} |",
               f"| values of a YAML file, aliases expanded | {MAX_YAML_NODES} |",
               f"| Cp of a Cp/Ct/Cq file (Betz) | <= {BETZ_LIMIT:.6f} |",
               f"| points of a Cp surface | {MAX_SURFACE_POINTS} |"]

@@ -190,7 +190,7 @@ def parse_wind_speeds(value, where: str = "--wind-speeds", path=None):
             values = [float(t) for t in value]
         except (TypeError, ValueError, OverflowError):
             raise _fail("expected a list of wind speeds [m/s]", where, path) from None
-    from .limits import MAX_WIND_SPEEDS, check_count
+    from .limits import MAX_WIND_SPEEDS, TABLE_LIMITS, check_count
 
     check_count(len(values), MAX_WIND_SPEEDS, "wind speeds", where, path)
     v = np.asarray(values, dtype=float)
@@ -200,4 +200,9 @@ def parse_wind_speeds(value, where: str = "--wind-speeds", path=None):
         raise _fail("wind speeds must be positive numbers [m/s]", where, path)
     if (np.diff(v) <= 0).any():
         raise _fail("wind speeds must be strictly increasing", where, path)
+    lo, hi = TABLE_LIMITS["wind_speed"]
+    outside = v[(v < lo) | (v > hi)]
+    if outside.size:
+        raise _fail(f"{outside[0]:g} m/s is outside the plausible [{lo:g}, {hi:g}] m/s "
+                    "(docs/limits.md)", where, path)
     return v

@@ -77,7 +77,7 @@ def read_yaml(path, what: str):
     except (OSError, ValueError):
         size = 0  # read_user_text says why it cannot be read
     check_count(size, MAX_YAML_BYTES, f"bytes to read the {what}", path=path)
-    text = read_user_text(path, what)
+    text = read_user_text(path, what, limit=MAX_YAML_BYTES)
     loader = _yaml_loader()(text)
     try:
         node = loader.get_single_node()

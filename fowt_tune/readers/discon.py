@@ -178,6 +178,11 @@ class DisconFile:
             seen.setdefault(e.name.upper(), []).append(e)
         return {k: v for k, v in seen.items() if len(v) > 1}
 
+    def names_a_parameter(self) -> bool:
+        """True when an entry names a ROSCO 2.10 (or fowt-tune extra, or retired) parameter:
+        the file is a DISCON.IN, however old or broken."""
+        return len(self.unknown()) < len(self.entries)
+
     def unknown(self) -> list:
         """Entries whose name neither ROSCO 2.10 nor fowt-tune knows (ROSCO ignores them)."""
         known = {n.upper() for n in ROSCO_PARAMETERS}
@@ -404,22 +409,25 @@ def read_discon(path) -> DisconFile:
     Raises
     ------
     InputError
-        If the file cannot be read or is not text.
+        If the file cannot be read, is not text, has more than
+        :data:`~fowt_tune.inputs.errors.MAX_TEXT_BYTES` bytes or names no ROSCO parameter.
     """
+    from ..inputs.errors import read_user_bytes
+
     path = Path(path)
-    try:
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise InputError("file not found", path=path) from None
-    except OSError as exc:
-        raise InputError(f"cannot read the file: {exc.strerror or exc}", path=path) from None
+    raw = read_user_bytes(path, "file")
     if b"\0" in raw:
         raise InputError("not a text file (it contains NUL bytes)", path=path)
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
         text = raw.decode("latin-1")
-    return parse_discon(text, path)
+    disc = parse_discon(text, path)
+    if not disc.names_a_parameter():
+        raise InputError("not a DISCON.IN: no line names a ROSCO 2.10 parameter (a DISCON.IN "
+                         "line is 'VALUE ! NAME - description', e.g. '1 ! LoggingLevel')",
+                         path=path)
+    return disc
 
 
 def template_values(path):

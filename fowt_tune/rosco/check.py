@@ -85,6 +85,40 @@ def _check_structure(disc, out):
                                "the position ROSCO looks at)", par.line, name))
 
 
+#: Arrays whose count ROSCO 2.10 allows to be 0, and then fills with its default [0]
+#: (ReadSetParameters.f90: ParseAry(..., AllowDefault = count == 0)): the count of each.
+_DEFAULT_WHEN_NONE = {
+    "F_NotchFreqs": "F_NumNotchFilts", "F_NotchBetaNum": "F_NumNotchFilts",
+    "F_NotchBetaDen": "F_NumNotchFilts", "F_GenSpdNotch_Ind": "F_GenSpdNotch_N",
+    "F_TwrTopNotch_Ind": "F_TwrTopNotch_N", "SU_LoadStages": "SU_LoadStages_N",
+    "SU_LoadRampDuration": "SU_LoadStages_N", "SU_LoadHoldDuration": "SU_LoadStages_N"}
+
+
+def _placeholder(name, entry):
+    """The finding for values written to an array whose count is 0 (ROSCO's toolbox writes a
+    single 0): ROSCO 2.10's FindLine looks for the name as the line's first word, does not
+    find it, prints "Did not find correct size" and uses its default [0], which nothing
+    reads while the count is 0."""
+    count = _DEFAULT_WHEN_NONE[name]
+    values = [v for v in (_to_float(w) for w in entry.values)]
+    if all(v == 0 for v in values):
+        return _f("array_placeholder",
+                  f"{name} holds the placeholder {' '.join(entry.values)} with {count} = 0: "
+                  "ROSCO 2.10 prints \"Did not find correct size\" and uses its default 0, "
+                  "which nothing reads while the count is 0", entry.line, name)
+    return _f("array_ignored",
+              f"{name} has {len(entry.values)} value(s) ({' '.join(entry.values[:4])}) but "
+              f"{count} = 0: ROSCO 2.10 ignores them (it uses its default 0 and no filter or "
+              f"stage reads it); set {count} to use them", entry.line, name)
+
+
+def _to_float(word):
+    try:
+        return float(word.replace("d", "e").replace("D", "e"))
+    except ValueError:
+        return None
+
+
 def _check_values(disc, out):
     for name, par in disc.parameters.items():
         if par.ok:
@@ -103,7 +137,9 @@ def _check_values(disc, out):
                                        par.line, name))
             continue
         entry = [e for e in disc.entries if e.name.upper() == name.upper()]
-        if par.length is not None and entry and par.line is None:
+        if par.length == 0 and entry and par.line is None and name in _DEFAULT_WHEN_NONE:
+            out.append(_placeholder(name, entry[-1]))
+        elif par.length is not None and entry and par.line is None:
             e = entry[-1]
             out.append(_f("array_length",
                                f"{name} has {len(e.values)} value(s) but ROSCO expects "
@@ -438,6 +474,7 @@ def check_disc(disc, *, cp_file=None, declared=False, staged=None) -> list:
 #: What the layout of an older ROSCO gives, one finding per line: summed up in one
 #: ``rosco_version`` finding instead.
 _MIGRATION_CODES = ("missing", "missing_optional", "unknown_name", "retired", "array_length",
+                    "array_placeholder", "array_ignored",
                     "value_words", "shadowed", "bad_value")
 #: Without a version in its header, a file missing this many of ROSCO 2.10's parameters is
 #: taken for an older layout.

@@ -202,6 +202,35 @@ def flight_inputs(model, wind, waves=None, *, duration=600.0, dt=0.01,
                         waves.text)
 
 
+def read_flight_discon(path):
+    """A DISCON.IN to fly, with the values the flight starts from.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    fowt_tune.readers.discon.DisconFile
+
+    Raises
+    ------
+    InputError
+        Not found, not a DISCON.IN, or without PC_RefSpd / VS_RtPwr.
+    """
+    from ..readers.discon import read_discon
+
+    path = Path(path)
+    if not path.is_file():
+        raise InputError("DISCON.IN not found", path=path)
+    disc = read_discon(path)
+    for name in ("PC_RefSpd", "VS_RtPwr"):
+        if disc.get(name) is None:
+            raise InputError(f"{name} missing or unusable: the flight starts from it",
+                             path=path)
+    return disc
+
+
 def simulate(model, discon_path, wind, waves=None, *, duration=600.0, dt=0.01,
              excitation=None, phi_offset=0.0, library=None, timeout=None,
              workdir=None, inputs=None, rosco_log=True) -> SimulationResult:
@@ -247,13 +276,11 @@ def simulate(model, discon_path, wind, waves=None, *, duration=600.0, dt=0.01,
     InputError
         For a missing DISCON.IN, non-positive duration or step, or inputs outside the model.
     """
-    from ..readers.discon import read_discon
     from ..rosco.runner import library_path, run_child
     from .environment import WaveSpec
 
     discon_path = Path(discon_path).resolve()
-    if not discon_path.is_file():
-        raise InputError("DISCON.IN not found", path=discon_path)
+    disc = read_flight_discon(discon_path)
     waves = waves or WaveSpec("none")
     if inputs is None:
         inputs = flight_inputs(model, wind, waves, duration=duration, dt=dt,
@@ -261,10 +288,6 @@ def simulate(model, discon_path, wind, waves=None, *, duration=600.0, dt=0.01,
     elif inputs.steps != int(round(duration / dt)) or inputs.dt != float(dt):
         raise ValueError(f"inputs of {inputs.steps} steps of {inputs.dt} s given for a "
                          f"flight of {duration} s at dt = {dt} s")
-    disc = read_discon(discon_path)
-    for name in ("PC_RefSpd", "VS_RtPwr"):
-        if disc.get(name) is None:
-            raise InputError(f"{name} missing: not a ROSCO DISCON.IN?", path=discon_path)
     n_steps = inputs.steps
     wind_fine, elevation, moment = inputs.wind, inputs.elevation, inputs.moment
     surface = model.surface()

@@ -278,9 +278,12 @@ def test_ctrl_c_is_exit_130_in_every_command(tmp_path, monkeypatch, argv):
     def interrupt(*args, **kwargs):
         raise KeyboardInterrupt
 
+    from fowt_tune.inputs import errors
+
     for name in ("read_text", "read_bytes"):
         monkeypatch.setattr(Path, name, interrupt)
     monkeypatch.setattr(pandas, "read_csv", interrupt)
+    monkeypatch.setattr(errors, "read_user_bytes", interrupt)   # the bounded reader
     (tmp_path / "OUT").mkdir()
     (tmp_path / "OUT" / "schedule.csv").write_bytes(b"wind_speed\n1\n")
     (tmp_path / "STUDY").write_bytes(b"case: x\n")
@@ -599,3 +602,70 @@ def test_two_base_cases_with_one_name_are_named_as_such(tmp_path):
     line = one_error_line(run("batch", tmp_path / "study.yaml", "-o", tmp_path / "o"),
                           "case1.yaml", "case2.yaml", "name")
     assert "repeated entries" not in line
+
+
+# --------------------------------------------------------------------------- audit, round 3
+@pytest.mark.parametrize("content", ["", "root:x:0:0:root:/root:/bin/bash\nbin x 1 1\n",
+                                     "a0: &a0 [x, x]\nb: *a0\n"])
+def test_check_of_a_file_that_is_no_discon_is_one_error_line(tmp_path, content):
+    path = tmp_path / "passwd"
+    path.write_text(content)
+    one_error_line(run("check", path), str(path), "not a DISCON.IN")
+    one_error_line(run("check", path, "--case", EXAMPLE_DIR / "case.yaml"), "not a DISCON.IN")
+
+
+def test_check_of_etc_passwd_is_not_a_discon():
+    if not Path("/etc/passwd").is_file():
+        pytest.skip("no /etc/passwd")
+    one_error_line(run("check", "/etc/passwd"), "/etc/passwd", "not a DISCON.IN")
+
+
+def test_an_endless_file_is_read_only_up_to_the_limit(tmp_path):
+    """/dev/zero (or a FIFO) is refused after a bounded read, not read until memory ends."""
+    from fowt_tune.inputs.errors import InputError, read_user_bytes, read_user_text
+
+    if not Path("/dev/zero").exists():
+        pytest.skip("no /dev/zero")
+    with pytest.raises(InputError, match="more than 1000 bytes"):
+        read_user_bytes("/dev/zero", "DISCON.IN", limit=1000)
+    with pytest.raises(InputError, match="more than 1000 bytes"):
+        read_user_text("/dev/zero", "case file", limit=1000)
+    small = tmp_path / "small.txt"
+    small.write_bytes(b"a\r\nb\rc\n")
+    assert read_user_text(small, "x", limit=1000) == "a\nb\nc\n"   # as Path.read_text
+
+
+def test_simulate_with_an_empty_discon_prints_only_the_error(tmp_path):
+    empty = tmp_path / "DISCON.IN"
+    empty.write_text("")
+    res = run("simulate", EXAMPLE_DIR / "case.yaml", "--discon", empty, "--wind", "16",
+              "-T", "5", "-o", tmp_path / "ts.csv")
+    one_error_line(res, str(empty), "not a DISCON.IN")
+    assert res.stdout == ""
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["DISCON.IN"]
+
+
+@pytest.mark.parametrize("argv, parts", [
+    (["--k-beta", "-1"], ["--k-beta -1", "--strategy value"]),
+    (["--strategy", "rosco", "--k-beta", "3"], ["--k-beta 3", "'rosco'"]),
+    (["--strategy", "none", "--zeta-plt", "0.3"], ["--zeta-plt 0.3", "'none'"])])
+def test_an_option_the_strategy_ignores_is_refused(tmp_path, argv, parts):
+    """`schedule case.yaml --k-beta -1` on a recommended case wrote the recommended design
+    with exit 0: the option was silently unused."""
+    res = run("schedule", EXAMPLE_DIR / "case.yaml", "-o", tmp_path / "out", *argv)
+    one_error_line(res, *parts)
+    assert not (tmp_path / "out").exists()
+
+
+def test_an_absurd_wind_speed_is_one_error_line(tmp_path):
+    """--wind-speeds 1e308 printed numpy's overflow warning before the error."""
+    res = run("sensitivities", EXAMPLE_DIR / "case_cp_surface.yaml", "--output",
+              tmp_path / "t.csv", "--wind-speeds", "1e308")
+    one_error_line(res, "--wind-speeds", "1e+308 m/s", "docs/limits.md")
+
+
+def test_simulate_to_an_impossible_output_prints_only_the_error(tmp_path):
+    """The note about the missing tower data came before the output error."""
+    res = run("simulate", EXAMPLE_DIR / "case.yaml", "--discon", SHIPPED, "--wind", "16",
+              "-T", "2", "-o", "/dev/null/x/ts.csv")
+    one_error_line(res, "/dev/null/x")

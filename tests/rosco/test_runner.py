@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import json
+import re
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -113,3 +116,35 @@ def test_rosco_rejects_what_it_checks(tmp_path):
     assert any("PC_GS_angles must be non-decreasing" in m for m in run.messages)
     res = CliRunner().invoke(check, [str(path), "--rosco"])
     assert res.exit_code == 1 and "aviFAIL = -1" in res.output
+
+
+ROOT = Path(__file__).resolve().parents[2]
+TOOLBOX = ROOT / "examples" / "nrel5mw_oc3spar" / "ROSCO_toolbox_DISCON.IN"
+
+
+@pytest.mark.parametrize("placeholder, code", [("0.0000", "array_placeholder"),
+                                               ("3.35", "array_ignored")])
+def test_notch_arrays_without_notches_are_what_rosco_reads(tmp_path, placeholder, code):
+    """ROSCO's toolbox writes F_NotchFreqs/BetaNum/BetaDen with one 0 when
+    F_NumNotchFilts = 0. ROSCO 2.10 does not find them (it looks for the name as the first
+    word), says so, uses its default and runs: check accepts the placeholder (a note) and
+    warns about real values that no notch will use, never an error."""
+    shutil.copy(TOOLBOX.with_name("Cp_Ct_Cq.NREL5MW.txt"), tmp_path)
+    path = tmp_path / "DISCON.IN"
+    text = TOOLBOX.read_text()
+    line = next(t for t in text.splitlines() if "! F_NotchFreqs" in t)
+    path.write_text(text.replace(line, line.replace("0.0000", placeholder, 1)))
+    run = run_rosco(path, wind_speed=16.0, pitch=0.17, steps=40)
+    assert not run.crashed and run.avi_fail == 0, run.messages
+    assert len(run.warnings) == 3
+    for name, warning in zip(("F_NotchFreqs", "F_NotchBetaNum", "F_NotchBetaDen"),
+                             run.warnings):
+        assert re.fullmatch(rf"ROSCO Warning: Did not find correct size {name} in input "
+                            r"file\.  Using default value of \[ +0\.0+ +\]", warning)
+    res = CliRunner().invoke(check, [str(path), "--format", "json"])
+    assert res.exit_code == 0, res.output
+    found = {(f["code"], f["name"]): f["severity"] for f in json.loads(res.stdout)["findings"]}
+    assert found[(code, "F_NotchFreqs")] == ("note" if code == "array_placeholder" else
+                                              "warning")
+    assert found[("array_placeholder", "F_NotchBetaNum")] == "note"
+    assert not any(sev == "error" for sev in found.values())
