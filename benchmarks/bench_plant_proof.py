@@ -34,8 +34,14 @@ EXAMPLE = ROOT / "examples" / "iea15_volturnus"
 OPENFAST = EXAMPLE / "openfast"
 OUT = OPENFAST / "plant" / "proof.csv"
 README = OPENFAST / "README.md"
+#: An OpenFAST flight's tower-base moment (tests/test_plant_proof.py's DEL-method test).
+TOWER_RECORD = OPENFAST / "plant" / "tower_moment_full_order_V18_s1.csv"
 FILES = {"rosco": EXAMPLE / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN",
-         "recommended": ROOT / "schedules" / "iea15_quickstart" / "DISCON.IN"}
+         "recommended": ROOT / "schedules" / "iea15_quickstart" / "DISCON.IN",
+         "full_order": EXAMPLE / "optimize" / "full_order" / "DISCON.IN",
+         "optimized": EXAMPLE / "optimize" / "DISCON.IN"}
+#: The committed campaign's two files (its turbulent flights).
+CAMPAIGN = ("rosco", "recommended")
 #: Turbulent metrics: campaign column -> (prediction statistic, scale to the column's unit).
 TURBULENT = {"ptfm_pitch_std_deg": ("platform_pitch_std", 180.0 / math.pi),
              "rotor_speed_std_rpm": ("rotor_speed_std", 30.0 / math.pi),
@@ -156,7 +162,7 @@ def turbulence_rows():
     flights = pd.read_csv(OPENFAST / "results.csv")
     flights = flights[(flights.kind == "turbulent") & (flights.status == "ok")]
     speeds = sorted(flights.wind_speed.unique())
-    names = list(FILES)
+    names = list(CAMPAIGN)
     table = case_predictions(load_case(EXAMPLE / "case.yaml"),
                              [read_discon(FILES[n]) for n in names], names=names,
                              wind_speeds=speeds)
@@ -190,7 +196,7 @@ def band_rows(tuning="rosco", wind_speed=18.0):
     """Rows of the band attribution: the predicted standard deviation of TwrBsMyt, platform
     pitch and blade pitch in each of :data:`BANDS` against OpenFAST's (the campaign's
     attribution flight, seed 1; ``attribution/results.csv``). The PSDs are those of
-    :func:`fowt_tune.tuning.predict.predict_plant` (its drag rounds repeated here).
+    :func:`fowt_tune.tuning.predict.predict_plant` (``keep_psd``).
 
     Returns
     -------
@@ -199,35 +205,23 @@ def band_rows(tuning="rosco", wind_speed=18.0):
     import numpy as np
     import pandas as pd
 
-    from fowt_tune.core.full_loop import close_loop, frequency_response
     from fowt_tune.inputs.case import load_case
     from fowt_tune.readers.discon import read_discon
-    from fowt_tune.tuning import predict as P
+    from fowt_tune.tuning.predict import case_predictions
 
     flights = pd.read_csv(OPENFAST / "attribution" / "results.csv")
     of = flights[(flights.tuning == tuning) & (flights.wind_speed == wind_speed)].iloc[0]
-    case = load_case(EXAMPLE / "case.yaml")
-    plant = P.case_plant(case)
-    plant = plant.take([list(plant.wind_speed).index(wind_speed)])
-    env = P.environment(case, plant.wind_speed)
-    w = P.frequency_grid()
-    rotor = np.asarray(plant.op["rotor_speed"])
-    Sv, Se = env.wind_psd(w, rotor), env.wave_psd(w)
-    factor = P._wave_columns(plant, w)
-    [(_, ctrl)] = P._controllers(plant, [read_discon(FILES[tuning])])
-    outs = tuple(o for o, _ in BAND_CHANNELS.values())
-    vel = tuple(v for _, v, _ in P.PLATFORM_DOFS)
-    sigma_v = np.zeros((1, 1, len(vel)))
-    for _ in range(P.DRAG_ITERATIONS):
-        loop = close_loop(P._with_drag(plant, sigma_v), ctrl)
-        psd = P._output_psd(frequency_response(loop, w, outputs=outs + vel), factor, Sv, Se)
-        sigma_v = np.sqrt(np.trapezoid(psd[..., len(outs):], w, axis=-2))
+    table = case_predictions(load_case(EXAMPLE / "case.yaml"), [read_discon(FILES[tuning])],
+                             wind_speeds=[wind_speed], keep_psd=True)
+    w = table.psd["w"]
+    psd = np.stack([table.psd[o]["wind"][0, 0] + table.psd[o]["sea"][0, 0]
+                    for o, _ in BAND_CHANNELS.values()], axis=-1)
     f = w / (2 * math.pi)
     rows = []
     for k, (prefix, (_, scale)) in enumerate(BAND_CHANNELS.items()):
         for lo, hi in BANDS:
             inside = (f >= lo) & (f < hi)
-            std = math.sqrt(np.trapezoid(psd[0, 0, inside, k], w[inside])) * scale
+            std = math.sqrt(np.trapezoid(psd[inside, k], w[inside])) * scale
             column = f"{prefix}_std_{lo:g}_{hi:g}Hz"
             rows.append({"kind": "bands", "tuning": tuning, "wind_speed": wind_speed,
                          "metric": column, "seeds": 1, "openfast": float(of[column]),
@@ -320,8 +314,352 @@ def wind_rows(flight, checkout):
     return rows
 
 
-def proof_table(flights=(), checkout=None):
+def periodogram(x, dt):
+    """One-sided periodogram of a record per Hz (mean removed, no window: its sum times the
+    bin width is the record's variance).
+
+    Parameters
+    ----------
+    x : array_like
+        [unit]
+    dt : float
+        [s]
+
+    Returns
+    -------
+    f : numpy.ndarray
+        [Hz]
+    p : numpy.ndarray
+        [unit²/Hz]
+    """
+    import numpy as np
+
+    x = np.asarray(x, float) - np.mean(x)
+    n = len(x)
+    p = np.abs(np.fft.rfft(x)) ** 2 * dt / n
+    p[1:(n + 1) // 2] *= 2.0
+    return np.fft.rfftfreq(n, dt), p
+
+
+def on_grid(f, p, w):
+    """A periodogram as a PSD per rad/s on another grid, each grid cell holding the variance
+    of the bins it covers (band variances are kept).
+
+    Parameters
+    ----------
+    f, p : numpy.ndarray
+        :func:`periodogram`. [Hz], [unit²/Hz]
+    w : numpy.ndarray
+        Increasing grid. [rad/s]
+
+    Returns
+    -------
+    numpy.ndarray
+        [unit²·s/rad]
+    """
+    import numpy as np
+
+    df = f[1] - f[0]
+    cumulative = np.concatenate([[0.0], np.cumsum(p) * df])
+    bin_edges = np.concatenate([[0.0], f + 0.5 * df])
+    edges = np.concatenate([[0.0], 0.5 * (w[1:] + w[:-1]), [w[-1]]])
+    return np.diff(np.interp(edges / (2 * math.pi), bin_edges, cumulative)) / np.diff(edges)
+
+
+def sampled_rotor_wind(bts, rotor_speed, hub_height, rotor_radius, radial_nodes=12):
+    """The collective rotor-effective wind that three rotating blades sample from a TurbSim
+    field: the longitudinal wind at Gauss nodes along each blade (bilinear in the grid),
+    weighted by the disc's 2r/R² (as :func:`fowt_tune.core.spectra.rotor_harmonic_gain`) and
+    averaged over the blades, the rotor turning at a constant speed; no induction, no rotor
+    motion (the wind the predictions' spectrum stands for).
+
+    Parameters
+    ----------
+    bts : Path
+        TurbSim binary full field.
+    rotor_speed : float
+        [rad/s]
+    hub_height, rotor_radius : float
+        [m]
+    radial_nodes : int
+
+    Returns
+    -------
+    t : numpy.ndarray
+        TurbSim's time. [s]
+    u : numpy.ndarray
+        [m/s]
+    y_width : float
+        The grid's width (InflowWind sees the field at t + y_width/2/U). [m]
+    """
+    import numpy as np
+    from openfast_io.turbsim_file import TurbSimFile
+
+    field = TurbSimFile(str(bts))
+    u = np.asarray(field["u"][0], float)                        # (nt, ny, nz)
+    y, z, t = (np.asarray(field[k], float) for k in ("y", "z", "t"))
+    x, wx = np.polynomial.legendre.leggauss(radial_nodes)
+    r = 0.5 * rotor_radius * (x + 1.0)
+    weight = 0.5 * rotor_radius * wx * 2.0 * r / rotor_radius**2
+    it = np.arange(len(t))[:, None]
+    out = np.zeros(len(t))
+    for blade in range(3):
+        psi = rotor_speed * t[:, None] + 2.0 * math.pi * blade / 3.0
+        fy = (r[None, :] * np.sin(psi) - y[0]) / (y[1] - y[0])
+        fz = (hub_height + r[None, :] * np.cos(psi) - z[0]) / (z[1] - z[0])
+        iy = np.clip(np.floor(fy).astype(int), 0, len(y) - 2)
+        iz = np.clip(np.floor(fz).astype(int), 0, len(z) - 2)
+        ay, az = fy - iy, fz - iz
+        value = (u[it, iy, iz] * (1 - ay) * (1 - az) + u[it, iy + 1, iz] * ay * (1 - az)
+                 + u[it, iy, iz + 1] * (1 - ay) * az + u[it, iy + 1, iz + 1] * ay * az)
+        out += (value * weight[None, :]).sum(axis=1) / 3.0
+    return t, out, float(y[-1] - y[0])
+
+
+def _own_environment_class():
+    from dataclasses import dataclass
+
+    from fowt_tune.tuning.predict import Environment
+
+    @dataclass
+    class OwnEnvironment(Environment):
+        """An :class:`~fowt_tune.tuning.predict.Environment` whose wind and sea PSDs are
+        recorded periodograms ((f [Hz], p [unit²/Hz]) each), mapped by :func:`on_grid`."""
+
+        own_wind: tuple = ()
+        own_sea: tuple = ()
+
+        def _wind_psd(self, w, rotor_speed):
+            return on_grid(*self.own_wind, w)[None]
+
+        def _wave_psd(self, w):
+            return on_grid(*self.own_sea, w)[None]
+
+    return OwnEnvironment
+
+
+#: Metrics of a flight's rows (:func:`flight_rows`) besides the TwrBsMyt bands.
+FLIGHT_DELS = {"twr_del_m3": 3.0, "twr_del_m4": 4.0}
+
+
+def flight_rows(flight, checkout):
+    """Where a turbulent flight's tower-base DEL is lost: TwrBsMyt per band of
+    :data:`BANDS` and its DEL (m = 3, 4), OpenFAST against three predictions:
+
+    - ``full_order``: the predictions' own IEC Kaimal wind and JONSWAP sea;
+    - ``full_order_own``: the same model driven by the flight's own wind and sea (the
+      periodogram of the collective wind its TurbSim field holds, :func:`sampled_rotor_wind`,
+      and of its ``Wave1Elev``): what is left is the model's, not the seed's;
+    - ``dirlik_flight`` (DEL rows): Dirlik's DEL of the flight's own TwrBsMyt periodogram:
+      the spectral DEL method against the flight's rainflow;
+    - ``del_if_predicted`` (band rows): Dirlik's m = 3 DEL of the flight's periodogram with
+      that one band scaled to the ``full_order`` band variance: the DEL the band's miss costs.
+
+    Parameters
+    ----------
+    flight : Path
+        The flight's run folder (``.../flights/turb_full_order_V18_s1_T700``).
+    checkout : Path
+        The checkout that flew it.
+
+    Returns
+    -------
+    list of dict
+    """
+    import pickle
+    import re
+
+    import numpy as np
+
+    from fowt_tune.core import spectra
+    from fowt_tune.inputs.case import load_case
+    from fowt_tune.provenance import file_sha256
+    from fowt_tune.readers.discon import read_discon
+    from fowt_tune.readers.openfast_output import read_outb
+    from fowt_tune.simulate.stats import damage_equivalent_load
+    from fowt_tune.tuning import predict as P
+
+    flight = Path(flight).resolve()
+    m = re.match(r"turb_(\w+?)_V([\d.]+)_s(\d+)_T", flight.name)
+    tuning, v, seed = m.group(1), float(m.group(2)), int(m.group(3))
+    with open(flight.parent.parent / "results" / f"{flight.name}.pkl", "rb") as fh:
+        flown = pickle.load(fh)
+    if flown.get("discon_sha256") != file_sha256(FILES[tuning]):
+        raise SystemExit(f"{flight.name} did not fly {FILES[tuning]}")
+    outb = next(flight.rglob("*.outb"))
+    inflow = next(outb.parent.glob("*InflowWind.dat")).read_text()
+    bts = Path(re.search(r'"([^"]+\.bts)"\s+FileName_BTS', inflow).group(1))
+    data = read_outb(outb)
+    t = np.asarray(data["Time"], float)
+    keep = (t >= 100.0) & (t <= 700.0)
+    dt = float(t[1] - t[0])
+    moment = np.asarray(data["TwrBsMyt"], float)[keep] * 1e3          # kN·m -> N·m
+    f_of, p_of = periodogram(moment, dt)
+    case = load_case(EXAMPLE / "case.yaml")
+    plant = P.case_plant(case)
+    plant = plant.take([list(plant.wind_speed).index(v)])
+    rotor = float(np.asarray(plant.op["rotor_speed"])[0])
+    env = P.environment(case, plant.wind_speed)
+    tw, uw, width = sampled_rotor_wind(bts, rotor, env.hub_height, env.rotor_radius)
+    inside = (tw >= 100.0 + 0.5 * width / v) & (tw < 700.0 + 0.5 * width / v)
+    own_wind = periodogram(uw[inside], float(tw[1] - tw[0]))
+    own_sea = periodogram(np.asarray(data["Wave1Elev"], float)[keep], dt)
+    own = _own_environment_class()(**{k: getattr(env, k) for k in (
+        "wind_speed", "sigma", "wave_height", "wave_period", "wave_gamma", "hub_height",
+        "rotor_radius")}, own_wind=own_wind, own_sea=own_sea)
+    design = [read_discon(FILES[tuning])]
+    tables = [P.predict_plant(plant, design, e, keep_psd=True, still_water=False,
+                              modes=False) for e in (env, own)]
+    w = tables[0].psd["w"]
+    f = w / (2 * math.pi)
+    psd = [tb.psd["tower_base_moment"]["wind"][0, 0] + tb.psd["tower_base_moment"]["sea"][0, 0]
+           for tb in tables]
+    w_of, psd_of = 2 * math.pi * f_of, p_of / (2 * math.pi)
+    common = {"kind": "flight", "tuning": tuning, "wind_speed": v, "seeds": 1,
+              "flight_seed": seed,
+              "openfast_scatter": math.nan, "full_order_eigenvalue": math.nan,
+              "two_dof": math.nan, "release_deg": math.nan,
+              "source": str(outb.relative_to(Path(checkout).resolve())),
+              "source_sha256": file_sha256(outb), "flight_commit": flown.get("commit", "")}
+    rows = []
+    for metric, slope in FLIGHT_DELS.items():
+        rows.append({**common, "metric": metric,
+                     "openfast": damage_equivalent_load(moment, 600.0, m=slope) * 1e-6,
+                     "full_order": float(spectra.dirlik_del(psd[0], w, slope)) * 1e-6,
+                     "full_order_own": float(spectra.dirlik_del(psd[1], w, slope)) * 1e-6,
+                     "dirlik_flight": float(spectra.dirlik_del(psd_of, w_of, slope)) * 1e-6})
+    if seed == 1:                       # the attribution flights are seed 1
+        rows += pair_rows(tuning, v, moment, f_of, p_of, common)
+    for lo, hi in BANDS:
+        band, band_of = (f >= lo) & (f < hi), (f_of >= lo) & (f_of < hi)
+        var_of = p_of[band_of].sum() * (f_of[1] - f_of[0])
+        var = [np.trapezoid(q[band], w[band]) for q in psd]
+        scaled = psd_of.copy()
+        scaled[band_of] *= var[0] / var_of
+        rows.append({**common, "metric": f"twr_std_{lo:g}_{hi:g}Hz",
+                     "openfast": math.sqrt(var_of) * 1e-6,
+                     "full_order": math.sqrt(var[0]) * 1e-6,
+                     "full_order_own": math.sqrt(var[1]) * 1e-6,
+                     "del_if_predicted": float(spectra.dirlik_del(scaled, w_of, 3.0)) * 1e-6})
+    return rows
+
+
+def pair_rows(tuning, wind_speed, moment, f_of, p_of, common):
+    """The sign test of a DEL difference: a flight against each campaign file flown in the
+    same wind and sea (the attribution flights, seed 1: ``attribution/results.csv``).
+
+    Metric ``twr_del_m3_vs_<other>``, the other file's DEL over this flight's minus one:
+    ``openfast`` by rainflow of both flights; ``dirlik_flight`` by Dirlik from this flight's
+    TwrBsMyt periodogram with each band of :data:`BANDS` scaled to the other flight's band
+    variance (what the two flights' spectra say); ``full_order`` predicted (IEC Kaimal,
+    JONSWAP).
+
+    Parameters
+    ----------
+    tuning : str
+    wind_speed : float
+        [m/s]
+    moment : numpy.ndarray
+        This flight's TwrBsMyt over 100–700 s. [N·m]
+    f_of, p_of : numpy.ndarray
+        Its :func:`periodogram`. [Hz], [N²·m²/Hz]
+    common : dict
+        The row's other columns.
+
+    Returns
+    -------
+    list of dict
+    """
+    import pandas as pd
+
+    from fowt_tune.core import spectra
+    from fowt_tune.inputs.case import load_case
+    from fowt_tune.readers.discon import read_discon
+    from fowt_tune.simulate.stats import damage_equivalent_load
+    from fowt_tune.tuning.predict import case_predictions
+
+    att = pd.read_csv(OPENFAST / "attribution" / "results.csv")
+    att = att[(att.wind_speed == wind_speed) & (att.seed == 1) & att.tuning.isin(CAMPAIGN)
+              & (att.tuning != tuning)]
+    if not len(att):
+        return []
+    names = [tuning] + list(att.tuning)
+    table = case_predictions(load_case(EXAMPLE / "case.yaml"),
+                             [read_discon(FILES[n]) for n in names], names=names,
+                             wind_speeds=[wind_speed])
+    predicted = table.values["tower_del_m3"][:, 0]
+    rainflow = damage_equivalent_load(moment, 600.0, m=3.0) * 1e-6
+    w_of, df = 2 * math.pi * f_of, f_of[1] - f_of[0]
+    base = float(spectra.dirlik_del(p_of / (2 * math.pi), w_of, 3.0))
+    rows = []
+    for k, (_, other) in enumerate(att.iterrows(), start=1):
+        scaled = p_of.copy()
+        for lo, hi in BANDS:
+            band = (f_of >= lo) & (f_of < hi)
+            scaled[band] *= (other[f"twr_std_{lo:g}_{hi:g}Hz"] * 1e6) ** 2 / (
+                p_of[band].sum() * df)
+        rows.append({**common, "metric": f"twr_del_m3_vs_{other.tuning}",
+                     "openfast": other.twr_del_MNm / rainflow - 1.0,
+                     "dirlik_flight": float(spectra.dirlik_del(scaled / (2 * math.pi), w_of,
+                                                               3.0)) / base - 1.0,
+                     "full_order": predicted[k] / predicted[0] - 1.0})
+    return rows
+
+
+def tower_record(flight, checkout, out):
+    """Write a flight's TwrBsMyt over 100–700 s with its provenance (``#`` lines), the
+    OpenFAST load the spectral DEL method is tested against (tests/test_plant_proof.py).
+
+    Parameters
+    ----------
+    flight : Path
+        The flight's run folder.
+    checkout : Path
+        The checkout that flew it.
+    out : Path
+
+    Returns
+    -------
+    Path
+    """
+    import pickle
+
+    import numpy as np
+
+    from fowt_tune.provenance import file_sha256
+    from fowt_tune.readers.openfast_output import read_outb
+
+    flight = Path(flight).resolve()
+    with open(flight.parent.parent / "results" / f"{flight.name}.pkl", "rb") as fh:
+        flown = pickle.load(fh)
+    outb = next(flight.rglob("*.outb"))
+    data = read_outb(outb)
+    t = np.asarray(data["Time"], float)
+    keep = (t >= 100.0) & (t <= 700.0)
+    lines = [f"# {flight.name}: OpenFAST TwrBsMyt over 100-700 s "
+             "(benchmarks/bench_plant_proof.py --tower-record)",
+             f"# source: {outb.relative_to(Path(checkout).resolve())} sha256 "
+             f"{file_sha256(outb)}"]
+    lines += [f"# {k}: {flown.get(k, '')}" for k in (
+        "commit", "discon_sha256", "openfast_version", "openfast_sha256", "rosco_version",
+        "turbsim_sha256")]
+    lines.append("time,tower_base_moment_kNm")
+    lines += [f"{a:.3f},{b:.6g}" for a, b in zip(t[keep], np.asarray(data["TwrBsMyt"])[keep])]
+    Path(out).write_text("\n".join(lines) + "\n")
+    return Path(out)
+
+
+def proof_table(flights=(), checkout=None, wind_flights=()):
     """Every row with its provenance.
+
+    Parameters
+    ----------
+    flights : sequence of Path
+        Turbulent flights' run folders for :func:`flight_rows`.
+    checkout : Path
+        The checkout that flew them.
+    wind_flights : sequence of Path
+        Run folders for :func:`wind_rows`.
 
     Returns
     -------
@@ -336,9 +674,13 @@ def proof_table(flights=(), checkout=None):
         source, sha = sources[{"decay": "decays", "turbulent": "turbulence"}.get(r["kind"],
                                                                                  "bands")]
         r["source"], r["source_sha256"] = source, sha
-    for flight in flights:
+    for flight in wind_flights:
         for r in wind_rows(flight, checkout):
             r.update(prov.get(r["tuning"], {}))
+            rows.append(r)
+    for flight in flights:
+        for r in flight_rows(flight, checkout):
+            r.update(prov[r["tuning"]])
             rows.append(r)
     return pd.DataFrame(rows)
 
@@ -358,16 +700,19 @@ def markdown(table):
     lines = [BEGIN, "", f"Generated from `plant/proof.csv` (commit "
              f"{str(table.commit.iloc[0])[:12]}); `python benchmarks/bench_plant_proof.py "
              "--readme` regenerates both.", "",
-             "**Free decays, ROSCO's shipped file, 0.5-deg release, still water** (OpenFAST and "
-             "the full-order model's linear decay fitted the same way; the model's eigenvalue "
-             "beside):", "",
-             "| wind [m/s] | metric | OpenFAST | full-order (fit) | full-order (eigenvalue) |",
-             "|---|---|---|---|---|"]
+             "**Free decays, 0.5-deg release, still water** (OpenFAST and the full-order "
+             "model's linear decay fitted the same way; the model's eigenvalue beside; the "
+             "issue's target: platform damping within 0.02):", "",
+             "| file | wind [m/s] | metric | OpenFAST | full-order (fit) | full-order "
+             "(eigenvalue) | fit − OpenFAST |", "|---|---|---|---|---|---|---|"]
     decays = table[table.kind == "decay"]
-    for _, r in decays.sort_values(["wind_speed", "metric"], kind="stable").iterrows():
+    for _, r in decays.sort_values(["tuning", "wind_speed", "metric"],
+                                   kind="stable").iterrows():
         f = "{:.4f}" if r.metric.endswith("_nu") else "{:+.3f}"
-        lines.append(f"| {r.wind_speed:g} | {LABELS[r.metric]} | {f.format(r.openfast)} | "
-                     f"{f.format(r.full_order)} | {f.format(r.full_order_eigenvalue)} |")
+        lines.append(f"| {r.tuning} | {r.wind_speed:g} | {LABELS[r.metric]} | "
+                     f"{f.format(r.openfast)} | {f.format(r.full_order)} | "
+                     f"{f.format(r.full_order_eigenvalue)} | "
+                     f"{f.format(r.full_order - r.openfast)} |")
     lines += ["", "**Turbulence, the committed campaign** (OpenFAST seed mean ± seed std; the "
               "full-order prediction and its error; the 2-DOF engine's seed mean; "
               f"within {TOLERANCE:.0%} is the issue's target):", "",
@@ -423,8 +768,70 @@ def markdown(table):
             b = by.loc[f"rotor_wind_std_{lo:g}_{hi:g}Hz"]
             lines.append(f"| {lo:g}–{hi:g} | {a.openfast:.3f} | {a.full_order:.3f} | "
                          f"{b.openfast:.3f} | {b.full_order:.3f} |")
+    lines += flight_markdown(table[table.kind == "flight"])
     lines += ["", END]
     return "\n".join(lines)
+
+
+def flight_markdown(flights):
+    """The README lines of :func:`flight_rows` (empty without them).
+
+    Parameters
+    ----------
+    flights : pandas.DataFrame
+        The ``flight`` rows.
+
+    Returns
+    -------
+    list of str
+    """
+    if not len(flights):
+        return []
+    lines = ["", "**Where the tower DEL is lost** (turbulent OpenFAST flights, 100–700 s; "
+             "the DEL by rainflow, by Dirlik from the flight's own TwrBsMyt spectrum, and "
+             "predicted from the IEC Kaimal wind and JONSWAP sea or from the flight's own "
+             "wind (its TurbSim field sampled by the rotating blades) and sea (its Wave1Elev)):",
+             "", "| file | wind [m/s] | seed | DEL | OpenFAST rainflow [MN.m] | Dirlik of "
+             "the flight's spectrum | predicted | predicted, the flight's wind and sea |",
+             "|---|---|---|---|---|---|---|---|"]
+    order = flights.sort_values(["wind_speed", "tuning", "flight_seed"], kind="stable")
+    groups = ["wind_speed", "tuning", "flight_seed"]
+    for (v, tuning, seed), g in order.groupby(groups, sort=False):
+        by = g.set_index("metric")
+        for metric, slope in FLIGHT_DELS.items():
+            r = by.loc[metric]
+            lines.append(f"| {tuning} | {v:g} | {seed:g} | m={slope:g} | {r.openfast:.1f} | "
+                         f"{r.dirlik_flight:.1f} ({r.dirlik_flight / r.openfast - 1:+.1%}) | "
+                         f"{r.full_order:.1f} ({r.full_order / r.openfast - 1:+.1%}) | "
+                         f"{r.full_order_own:.1f} ({r.full_order_own / r.openfast - 1:+.1%}) |")
+    pairs = order[order.metric.str.startswith("twr_del_m3_vs_")]
+    if len(pairs):
+        lines += ["", "**The sign of a DEL difference** (the other file's m=3 DEL over this "
+                  "flight's, minus one; same wind and sea, seed 1; the other file's flight "
+                  "is the campaign's attribution flight): by rainflow of the two flights, by "
+                  "Dirlik from this flight's spectrum with each band scaled to the other "
+                  "flight's band variance, and predicted:", "",
+                  "| file | other file | wind [m/s] | OpenFAST rainflow | Dirlik of the flown "
+                  "band spectra | predicted |", "|---|---|---|---|---|---|"]
+        for _, r in pairs.iterrows():
+            lines.append(f"| {r.tuning} | {r.metric.removeprefix('twr_del_m3_vs_')} | "
+                         f"{r.wind_speed:g} | {r.openfast:+.1%} | {r.dirlik_flight:+.1%} | "
+                         f"{r.full_order:+.1%} |")
+    lines += ["", "TwrBsMyt standard deviation per band [MN.m], OpenFAST / predicted / "
+              "predicted with the flight's wind and sea, and (in brackets) the Dirlik m=3 DEL "
+              "of the flight's spectrum with that one band scaled to the prediction:", "",
+              "| file | wind [m/s] | seed | " + " | ".join(f"{lo:g}–{hi:g} Hz" for lo, hi in BANDS)
+              + " |", "|---|---|---|" + "---|" * len(BANDS)]
+    for (v, tuning, seed), g in order.groupby(groups, sort=False):
+        by = g.set_index("metric")
+        dirlik = by.loc["twr_del_m3"].dirlik_flight
+        cells = []
+        for lo, hi in BANDS:
+            r = by.loc[f"twr_std_{lo:g}_{hi:g}Hz"]
+            cells.append(f"{r.openfast:.1f} / {r.full_order:.1f} / {r.full_order_own:.1f} "
+                         f"({r.del_if_predicted - dirlik:+.1f})")
+        lines.append(f"| {tuning} | {v:g} | {seed:g} | " + " | ".join(cells) + " |")
+    return lines
 
 
 def replace_section(text, section):
@@ -450,17 +857,28 @@ def main(argv=None):
     parser.add_argument("--readme", action="store_true",
                         help="rewrite the generated section of the campaign README")
     parser.add_argument("--flight", action="append", default=[], type=Path,
+                        help="a turbulent flight's run folder whose tower DEL to break down "
+                             "(repeatable; default: keep the csv's flight rows)")
+    parser.add_argument("--wind-flight", action="append", default=[], type=Path,
                         help="a turbulent flight's run folder whose wind to compare "
                              "(repeatable; default: keep the csv's wind rows)")
     parser.add_argument("--checkout", type=Path, default=ROOT,
                         help="the checkout that flew the --flight folders")
+    parser.add_argument("--tower-record", type=Path,
+                        help="write this flight's TwrBsMyt (the DEL method's test data) "
+                             f"to {TOWER_RECORD.relative_to(ROOT)} and stop")
     args = parser.parse_args(argv)
     import pandas as pd
 
-    table = proof_table(args.flight, args.checkout)
-    if not args.flight and OUT.exists():
+    if args.tower_record:
+        print(f"wrote {tower_record(args.tower_record, args.checkout, TOWER_RECORD)}")
+        return 0
+    table = proof_table(args.flight, args.checkout, args.wind_flight)
+    if OUT.exists():
         old = pd.read_csv(OUT)
-        table = pd.concat([table, old[old.kind == "wind"]], ignore_index=True)
+        kept = [k for k, given in (("wind", args.wind_flight), ("flight", args.flight))
+                if not given]
+        table = pd.concat([table, old[old.kind.isin(kept)]], ignore_index=True)
     OUT.parent.mkdir(parents=True, exist_ok=True)
     table.to_csv(OUT, index=False, float_format="%.6g")
 

@@ -62,6 +62,8 @@ STATISTICS = {
     "tower_base_moment_std": "N·m", "pitch_travel_rate": "rad/s", "tower_del_m3": "N·m",
     "tower_del_m4": "N·m", "rotor_speed_max": "rad/s", "speed_loop_ms": "-",
 }
+#: Outputs whose PSDs ``predict_plant(..., keep_psd=True)`` keeps.
+PSD_OUTPUTS = ("platform_pitch", "rotor_speed", "tower_base_moment", "blade_pitch")
 
 
 def frequency_grid(n_log=360, n_band=360, band=(0.02, 0.6), span=(2e-3, 15.0)):
@@ -219,6 +221,11 @@ class PredictionTable:
         (:func:`surge_limit_cycle`; 0 where stable at rest, inf where drag cannot). [m]
     max_real : numpy.ndarray, shape (n_designs, n_wind), optional
         Largest real part of the closed loop's eigenvalues in the sea; < 0 is stable. [1/s]
+    psd : dict, optional
+        With ``predict_plant(..., keep_psd=True)``: ``w`` the frequency grid [rad/s] and, per
+        output (:data:`PSD_OUTPUTS`), its one-sided PSD split by disturbance,
+        ``{"wind": array, "sea": array}`` of shape (n_designs, n_wind, nw) [unit²·s/rad]
+        (SI: rad, rad/s of the rotor, N·m).
     """
 
     designs: tuple
@@ -233,6 +240,7 @@ class PredictionTable:
     still_water_stable: np.ndarray | None = None
     surge_limit_cycle: np.ndarray | None = None
     max_real: np.ndarray | None = None
+    psd: dict | None = None
 
     def __getattr__(self, name):
         values = self.__dict__.get("values", {})
@@ -421,7 +429,7 @@ def surge_limit_cycle(plant: FullPlant, ctrl):
 
 def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=None,
                   model="full-order", drag=True, still_water=True, modes=True,
-                  response: PlantResponse | None = None) -> PredictionTable:
+                  response: PlantResponse | None = None, keep_psd=False) -> PredictionTable:
     """Spectral predictions of several designs on a full-order plant (module docstring).
 
     With the platform-load inputs (:func:`has_platform_loads`) the sea acts through the
@@ -464,6 +472,8 @@ def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=
         Label the closed-loop modes (else :attr:`PredictionTable.modes` is NaN).
     response : PlantResponse, optional
         The plant's response on ``w``, computed once for many calls.
+    keep_psd : bool
+        Keep the outputs' PSDs, by disturbance (:attr:`PredictionTable.psd`).
 
     Returns
     -------
@@ -518,6 +528,8 @@ def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=
     peak = np.zeros((n_d, n_wind))
     used = np.zeros((n_d, n_wind, len(vel)))
     k = {name: i for i, name in enumerate(outs + ("blade_pitch",))}
+    kept = ({o: {"wind": np.zeros((n_d, n_wind, nw)), "sea": np.zeros((n_d, n_wind, nw))}
+             for o in PSD_OUTPUTS} if keep_psd else None)
     for chunk in np.array_split(np.arange(n_d), max(1, math.ceil(n_d / DESIGN_CHUNK))):
         crs = [controller_response(settings[i], *gains[i], w, gen_speed=plant.op.get(
             "gen_speed")) for i in chunk]
@@ -545,6 +557,12 @@ def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=
         psd = (np.abs(resp[..., j_dist[0]]) ** 2 * Sv[..., None]
                + np.abs(resp[..., j_dist[1]]) ** 2 * Se[..., None])   # (d, n, nw, 4)
         var = np.trapezoid(psd, w, axis=-2)
+        if kept is not None:
+            for o in PSD_OUTPUTS:
+                j, scale = ((k[speed_row], speed_scale**2) if o == "rotor_speed"
+                            else (k[o], 1.0))
+                kept[o]["wind"][chunk] = np.abs(resp[..., j, j_dist[0]]) ** 2 * Sv * scale
+                kept[o]["sea"][chunk] = np.abs(resp[..., j, j_dist[1]]) ** 2 * Se * scale
         out["platform_pitch_std"][chunk] = np.sqrt(var[..., k["platform_pitch"]])
         out["rotor_speed_std"][chunk] = np.sqrt(var[..., k[speed_row]]) * speed_scale
         out["blade_pitch_std"][chunk] = np.sqrt(var[..., k["blade_pitch"]])
@@ -590,7 +608,8 @@ def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=
                             modes=modes_out, stable=stable, peak_factor=np.asarray(peak),
                             rotor_speed=rotor_op, model=model, max_real=max_real,
                             still_water_stable=still if still_water else None,
-                            surge_limit_cycle=cycle if still_water else None)
+                            surge_limit_cycle=cycle if still_water else None,
+                            psd=None if kept is None else {"w": w, **kept})
     if loads:
         table.notes.append("waves: WAMIT first-order excitation"
                            + ("; HydroDyn quadratic drag linearized at the predicted "
@@ -711,7 +730,7 @@ def case_two_dof_plant(case, inputs=None, *, structure=None, wave_excitation=Non
 
 
 def case_predictions(case, designs, *, names=None, wind_speeds=None,
-                     plant_model=None) -> PredictionTable:
+                     plant_model=None, keep_psd=False) -> PredictionTable:
     """Spectral predictions of a case's designs at its above-rated points (module docstring).
 
     Parameters
@@ -724,6 +743,8 @@ def case_predictions(case, designs, *, names=None, wind_speeds=None,
         Operating points of the plant to predict (default: the above-rated ones). [m/s]
     plant_model : str or Path, optional
         Overrides the case's ``plant_model``.
+    keep_psd : bool
+        Keep the outputs' PSDs (:attr:`PredictionTable.psd`).
 
     Returns
     -------
@@ -765,7 +786,7 @@ def case_predictions(case, designs, *, names=None, wind_speeds=None,
             index.append(int(hit[0]))
     sub = plant.take(np.asarray(index, int))
     env = environment(case, sub.wind_speed)
-    table = predict_plant(sub, designs, env, names=names, model=model)
+    table = predict_plant(sub, designs, env, names=names, model=model, keep_psd=keep_psd)
     carried = wave_input_carries_excitation(sub)
     if model == "full-order" and not has_platform_loads(sub) and not carried.all():
         notes.append("the linearization's wave-elevation input carries no excitation at "

@@ -111,3 +111,31 @@ def test_case_predictions_of_the_example_rank_and_run(tmp_path):
     text = P.prediction_table_text(table)
     assert "tower-base DEL [MN.m]" in text and "wind 18 m/s" in text
     assert "still water: surge limit cycle" in text
+
+
+def test_kept_psds_are_the_wind_and_sea_responses_of_the_closed_loop(plant18):
+    # keep_psd: the tower-base moment's PSD by disturbance against the closed loop's own
+    # frequency response (no drag, so one closed loop): |H_wind|²·S_wind and |H_sea|²·S_sea,
+    # and the variances the table reports are their integrals
+    from fowt_tune.inputs.case import load_case
+
+    case = load_case(EXAMPLE / "case.yaml")
+    env = P.environment(case, plant18.wind_speed)
+    design = read_discon(ROSCO_FILE)
+    table = P.predict_plant(plant18, [design], env, drag=False, still_water=False,
+                            modes=False, keep_psd=True)
+    w = table.psd["w"]
+    [(_, ctrl)] = P._controllers(plant18, [design])
+    H = frequency_response(close_loop(plant18, ctrl), w, outputs=("tower_base_moment",))[0, 0]
+    from fowt_tune.core.full_plant import DISTURBANCES
+
+    factor = P._wave_columns(plant18, w)            # closed-loop columns: the disturbances
+    sea = sum(H[:, 0, j] * factor[:, j] for j in range(len(DISTURBANCES)))
+    rotor = np.asarray(plant18.op["rotor_speed"])
+    wind = np.abs(H[:, 0, DISTURBANCES.index("wind")]) ** 2 * env.wind_psd(w, rotor)[0]
+    kept = table.psd["tower_base_moment"]
+    np.testing.assert_allclose(kept["wind"][0, 0], wind, rtol=1e-6, atol=1e-9 * wind.max())
+    np.testing.assert_allclose(kept["sea"][0, 0], np.abs(sea) ** 2 * env.wave_psd(w)[0],
+                               rtol=1e-6, atol=1e-9 * kept["sea"].max())
+    var = np.trapezoid(kept["wind"] + kept["sea"], w, axis=-1)
+    np.testing.assert_allclose(np.sqrt(var), table.values["tower_base_moment_std"], rtol=1e-12)
