@@ -151,8 +151,26 @@ _NUMBERS = {
 }
 
 
+_LENGTH, _MASS = (-1e4, 1e4, "m"), (0.0, 1e13, "kg or kg·m²")
+#: Plausible ranges of the scalars the derivation reads (inclusive), with their unit: wide
+#: enough for any wind turbine, narrow enough that no derived number overflows.
+_RANGES = {
+    **{key: _LENGTH for key in ("HubRad", "HubCM", "TowerBsHt", "Twr2Shft", "OverHang",
+                                "NacCMxn", "NacCMzn", "PtfmRefzt", "PtfmCMzt", "PtfmCMxt")},
+    "TipRad": (0.1, 1e4, "m"), "TowerHt": _LENGTH,
+    **{key: _MASS for key in ("GenIner", "HubIner", "HubMass", "NacMass", "YawBrMass",
+                              "PtfmMass", "PtfmPIner")},
+    "NumBl": (1, 3, "blades"), "GBRatio": (1e-3, 1e4, "-"), "GBoxEff": (1e-3, 100.0, "%"),
+    "GenEff": (1e-3, 100.0, "%"), "ShftTilt": (-90.0, 90.0, "deg"),
+    **{key: (-90.0, 90.0, "deg") for key in ("PreCone(1)", "PreCone(2)", "PreCone(3)",
+                                             "PreCone1", "PreCone2", "PreCone3")},
+    "Gravity": (0.0, 100.0, "m/s²"), "WtrDens": (0.0, 1e5, "kg/m³"),
+}
+
+
 def _check_numbers(values: dict, keys, path: Path) -> None:
-    """Refuse a scalar input that is not a finite number, naming the file, line and key."""
+    """Refuse a scalar input that is not a finite number in its plausible range
+    (:data:`_RANGES`), naming the file, line and key."""
     for key in keys:
         if key not in values:
             continue
@@ -161,6 +179,11 @@ def _check_numbers(values: dict, keys, path: Path) -> None:
                                                              np.floating)) \
                 or not math.isfinite(float(value)):
             raise InputError(f"{key} = {str(value)[:80]!r}: expected a finite number",
+                             path=path, line=_line_of(path, key))
+        lo, hi, unit = _RANGES.get(key, (-math.inf, math.inf, ""))
+        if not lo <= float(value) <= hi or (key == "NumBl" and float(value) != int(value)):
+            kind = "an integer" if key == "NumBl" else "a number"
+            raise InputError(f"{key} = {value!r}: expected {kind} in [{lo:g}, {hi:g}] {unit}",
                              path=path, line=_line_of(path, key))
 
 

@@ -669,3 +669,17 @@ def test_simulate_to_an_impossible_output_prints_only_the_error(tmp_path):
     res = run("simulate", EXAMPLE_DIR / "case.yaml", "--discon", SHIPPED, "--wind", "16",
               "-T", "2", "-o", "/dev/null/x/ts.csv")
     one_error_line(res, "/dev/null/x")
+
+
+@pytest.mark.parametrize("key, value", [("TowerHt", "1e308"), ("NumBl", "0"),
+                                        ("TipRad", "-1")])
+def test_init_refuses_an_implausible_elastodyn_value(rosco_example, tmp_path, key, value):
+    """TowerHt 1e308 printed three numpy overflow warnings before its error; NumBl 0 wrote a
+    case with exit 0."""
+    ed = "IEA-15-240-RWT-UMaineSemi_ElastoDyn.dat"
+    work, argv = _init_variant(rosco_example, tmp_path, rf"^(\s*)\S+(\s+{re.escape(key)}\s)",
+                               rf"\g<1>{value}\2", elastodyn=ed)
+    line = next(i for i, t in enumerate((work / "semi" / ed).read_text().splitlines(), 1)
+                if key in t.split())
+    one_error_line(run(*argv), ed, f"line {line}", key, "expected")
+    assert not (work / "case.yaml").exists()
