@@ -567,7 +567,7 @@ def markdown(summary, reference):
             f = FORMATS.get(r.metric, "{:.4g}")
             lines.append(f"| {r.wind_speed:g} | {r.seeds} | {LABELS.get(r.metric, r.metric)} | "
                          f"{f.format(r.reference)} | {f.format(r.value)} | {r.change:+.1%} | "
-                         f"{r.target} | {r.met} |")
+                         f"{r.target} | {r.met if isinstance(r.met, str) else ''} |")
     return "\n".join(lines).lstrip("\n") + "\n"
 
 
