@@ -160,20 +160,10 @@ def openfast_task(task):
     -------
     dict
     """
-    import fcntl
-    from dataclasses import replace
-
-    from fowt_tune.simulate.openfast_runs import field_task, fly_task
+    from fowt_tune.simulate.openfast_runs import fly_task
 
     kind, setup, label, discon, wind_text, wave_text, folder, wind_folder, skip = task
-    bts = None
-    if wind_folder is not None:
-        Path(wind_folder).mkdir(parents=True, exist_ok=True)
-        lock = Path(wind_folder) / (wind_text.replace(":", "_").replace(",", "_") + ".lock")
-        with open(lock, "w") as fh:
-            fcntl.flock(fh, fcntl.LOCK_EX)
-            bts = field_task((replace(setup, duration=max(FIELD_DURATION, setup.duration)),
-                              wind_text, wind_folder))
+    bts = shared_wind_field(setup, wind_text, wind_folder)
     res = fly_task((setup, label, discon, wind_text, wave_text, folder, bts))
     out = {"wall_time": res["wall_time"], "folder": res["folder"]}
     out.update(flight_provenance(setup, discon, turbulent=wind_folder is not None))
@@ -184,6 +174,39 @@ def openfast_task(task):
     else:
         out.update(metrics(data, skip=skip))
     return out
+
+
+def shared_wind_field(setup, wind_text, wind_folder):
+    """The TurbSim field of a turbulent flight, made or reused under a file lock (the
+    flights of one wind speed and seed share it); None for a steady wind.
+
+    Parameters
+    ----------
+    setup : fowt_tune.simulate.openfast_runs.FlightSetup
+        The field lasts at least :data:`FIELD_DURATION` [s] (and the flight).
+    wind_text : str
+        The flight's wind (``kaimal:...``).
+    wind_folder : str or Path or None
+        Where the fields are kept (None: a steady wind).
+
+    Returns
+    -------
+    str or None
+        The ``.bts`` file.
+    """
+    import fcntl
+    from dataclasses import replace
+
+    from fowt_tune.simulate.openfast_runs import field_task
+
+    if wind_folder is None:
+        return None
+    Path(wind_folder).mkdir(parents=True, exist_ok=True)
+    lock = Path(wind_folder) / (wind_text.replace(":", "_").replace(",", "_") + ".lock")
+    with open(lock, "w") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        return field_task((replace(setup, duration=max(FIELD_DURATION, setup.duration)),
+                           wind_text, wind_folder))
 
 
 def flight_provenance(setup, discon, *, turbulent):
@@ -216,6 +239,28 @@ def flight_provenance(setup, discon, *, turbulent):
         row["turbsim_version"] = openfast_version(str(exe))
         row["turbsim_sha256"] = file_sha256(exe)
     return row
+
+
+def flight_order(turbulent, decays, n_speeds):
+    """Tasks, result keys and result rows in flying order: the first seed at every wind speed
+    (the tunings side by side, so a campaign cut short keeps paired comparisons), then the
+    decays, then the other seeds.
+
+    Parameters
+    ----------
+    turbulent, decays : list of (task, key, row)
+        The turbulent flights (seed by seed, wind speed by wind speed, tuning by tuning) and
+        the decays.
+    n_speeds : int
+        Wind speeds of the turbulent flights.
+
+    Returns
+    -------
+    tasks, keys, rows : list
+    """
+    first = len(TUNINGS) * n_speeds
+    order = turbulent[:first] + decays + turbulent[first:]
+    return [t for t, _, _ in order], [k for _, k, _ in order], [r for _, _, r in order]
 
 
 def run_openfast(rundir, matrix, *, workers=2, progress=print, collect=False):
@@ -271,12 +316,7 @@ def run_openfast(rundir, matrix, *, workers=2, progress=print, collect=False):
                            dict(engine="openfast", kind="decay", tuning=label, wind_speed=v,
                                 seed=0, Hs=0.0, Tp=0.0, duration=matrix["decay_duration"],
                                 skip=0.0)))
-    # the first seed at every wind speed, then the decays, then the other seeds
-    first = 2 * len(matrix["speeds"])
-    order = turbulent[:first] + decays + turbulent[first:]
-    tasks = [t for t, _, _ in order]
-    keys = [k for _, k, _ in order]
-    rows = [r for _, _, r in order]
+    tasks, keys, rows = flight_order(turbulent, decays, len(matrix["speeds"]))
     if collect:
         return _collect(rows, keys, rundir / "openfast" / "results")
 
@@ -403,11 +443,7 @@ def run_twodof(rundir, matrix, *, workers=2, progress=print, collect=False):
                             DECAY_OFFSET_DEG, 0.0), f"decay_{label}_V{v:g}_T{ddur:g}",
                            dict(engine="2dof", kind="decay", tuning=label, wind_speed=v,
                                 seed=0, Hs=0.0, Tp=0.0, duration=ddur, skip=0.0)))
-    first = 2 * len(matrix["speeds"])                   # as run_openfast
-    order = turbulent[:first] + decays + turbulent[first:]
-    tasks = [t for t, _, _ in order]
-    keys = [k for _, k, _ in order]
-    rows = [r for _, _, r in order]
+    tasks, keys, rows = flight_order(turbulent, decays, len(matrix["speeds"]))
     if collect:
         return _collect(rows, keys, rundir / "2dof" / "results")
 

@@ -182,19 +182,12 @@ def moored_surge(moordyn, depth, thrust, *, pitch=0.0) -> float:
     import contextlib
     import io
 
-    import moorpy as mp
-    import numpy as np
     from scipy.optimize import brentq
 
-    with contextlib.redirect_stdout(io.StringIO()):
-        system = mp.System(file=str(moordyn), depth=float(depth))
-        body = system.addBody(-1, [0, 0, 0, 0, 0, 0])
-        for point in system.pointList:
-            if point.type == -1:
-                point.type = 1
-                body.attachPoint(point.number, np.array(point.r, float))
-        system.initialize()
+    from fowt_tune.inputs.openfast_model import moored_body
 
+    system, body = moored_body(moordyn, depth)
+    with contextlib.redirect_stdout(io.StringIO()):
         def force(x):
             body.setPosition([x, 0, 0, 0, pitch, 0])
             system.solveEquilibrium()
@@ -289,11 +282,10 @@ def map_from_moordyn(moordyn, depth) -> str:
 def flight_task(task):
     """One flight (worker side): ``(turbine key, kind, label, discon, wind text, waves text,
     folder, wind folder, skip, duration, phi0 [deg], dt)`` -> metrics and provenance."""
-    import fcntl
     import resource
 
     from fowt_tune.simulate.executables import OpenFastError
-    from fowt_tune.simulate.openfast_runs import FlightSetup, field_task, fly_task
+    from fowt_tune.simulate.openfast_runs import FlightSetup, fly_task
 
     key, kind, label, discon, wind_text, wave_text, folder, wind_folder, skip, duration, \
         phi0, dt = task
@@ -302,16 +294,7 @@ def flight_task(task):
     setup = FlightSetup(model=str(t.model), case=str(t.case), duration=duration, dt=dt,
                         dt_out=campaign.DT_OUT, minimal_outputs=True,
                         initial=steady_state(t, discon, speed, phi_offset_deg=phi0))
-    bts = None
-    if wind_folder is not None:
-        from dataclasses import replace
-
-        Path(wind_folder).mkdir(parents=True, exist_ok=True)
-        lock = Path(wind_folder) / (wind_text.replace(":", "_").replace(",", "_") + ".lock")
-        with open(lock, "w") as fh:
-            fcntl.flock(fh, fcntl.LOCK_EX)
-            bts = field_task((replace(setup, duration=max(campaign.FIELD_DURATION, duration)),
-                              wind_text, wind_folder))
+    bts = campaign.shared_wind_field(setup, wind_text, wind_folder)
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     try:
         res = fly_task((setup, label, discon, wind_text, wave_text, folder, bts))

@@ -4,11 +4,15 @@ tunings are compared with.
 
 Usage::
 
-    python examples/rosco_toolbox_discon.py X_ROSCO.yaml --output DISCON.IN \\
-        [--set controller_params.Fl_Mode=2 ...]
+    python examples/rosco_toolbox_discon.py [X_ROSCO.yaml] --output DISCON.IN \\
+        [--set controller_params.Fl_Mode=2 ...] [--compare OURS.IN [--rtol 1e-3]]
 
-``--set`` changes one YAML value before tuning (a number, or text). The Cp file is named by
-its path relative to the written DISCON.IN, as ROSCO resolves PerfFileName.
+Default X_ROSCO.yaml: the IEA-15-240-RWT-UMaineSemi_ROSCO.yaml installed with the ``rosco``
+wheel. ``--set`` changes one YAML value before tuning (a number, or text). The Cp file is
+named by its path relative to the written DISCON.IN, as ROSCO resolves PerfFileName. With
+``--compare``, prints the parameters ROSCO would read differently from the two files
+(:func:`fowt_tune.rosco.diff.diff_discon`, relative tolerance ``--rtol``: ROSCO's toolbox
+writes 4-6 significant digits).
 """
 
 from __future__ import annotations
@@ -18,6 +22,25 @@ import contextlib
 import io
 import os
 from pathlib import Path
+
+
+def umaine_semi_yaml() -> Path:
+    """The IEA-15 UMaineSemi ROSCO tuning YAML installed with the ``rosco`` wheel.
+
+    Returns
+    -------
+    Path
+        ``.../Examples/Test_Cases/IEA-15-240-RWT/IEA-15-240-RWT-UMaineSemi/
+        IEA-15-240-RWT-UMaineSemi_ROSCO.yaml`` under the rosco wheel's site-packages.
+    """
+    import importlib.util
+
+    spec = importlib.util.find_spec("rosco")
+    if spec is None or spec.origin is None:
+        raise SystemExit("error: the rosco package is not installed (pip install rosco)")
+    root = Path(spec.origin).resolve().parents[1]
+    return (root / "Examples" / "Test_Cases" / "IEA-15-240-RWT" / "IEA-15-240-RWT-UMaineSemi"
+            / "IEA-15-240-RWT-UMaineSemi_ROSCO.yaml")
 
 
 def toolbox_discon(tuning_yaml: Path, output: Path, changes=()) -> Path:
@@ -72,16 +95,25 @@ def _value(text):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("tuning_yaml", type=Path)
-    parser.add_argument("--output", type=Path, required=True)
+    parser.add_argument("tuning_yaml", type=Path, nargs="?")
+    parser.add_argument("-o", "--output", type=Path, required=True)
     parser.add_argument("--set", dest="changes", action="append", default=[],
                         metavar="SECTION.KEY=VALUE")
+    parser.add_argument("--compare", type=Path, help="a DISCON.IN to compare with")
+    parser.add_argument("--rtol", type=float, default=1e-3)
     args = parser.parse_args(argv)
     changes = []
     for item in args.changes:
         key, _, value = item.partition("=")
         changes.append((key, _value(value)))
-    print(f"wrote {toolbox_discon(args.tuning_yaml, args.output, changes)}")
+    written = toolbox_discon(args.tuning_yaml or umaine_semi_yaml(), args.output, changes)
+    print(f"wrote {written}")
+    if args.compare:
+        from fowt_tune.rosco.diff import diff_discon, format_differences
+
+        differences = diff_discon(args.compare, written, rtol=args.rtol)
+        print(f"{len(differences)} parameters differ (rtol {args.rtol:g}):")
+        print(format_differences(differences, str(args.compare), "ROSCO toolbox"))
 
 
 if __name__ == "__main__":

@@ -95,3 +95,35 @@ def paper_matrix(plant, gains):
     from fowt_tune.core.rosco_loop import build_loop
 
     return build_loop(plant, gains.k_P, gains.k_I, gains.k_beta, gains.k_tau_g).A
+
+
+def read_deck_back(fst) -> dict:
+    """An OpenFAST deck read back in full by openfast-io (``InputReader_OpenFAST.execute``,
+    every module it names, ROSCO's toolbox not consulted): the independent reader of the
+    files fowt-tune writes."""
+    import openfast_io.FAST_reader as fast_reader
+
+    fst = Path(fst)
+    reader = fast_reader.InputReader_OpenFAST()
+    reader.FAST_InputFile = fst.name
+    reader.FAST_directory = str(fst.parent)
+    saved, fast_reader.ROSCO = fast_reader.ROSCO, False
+    try:
+        reader.execute()
+    finally:
+        fast_reader.ROSCO = saved
+    return reader.fst_vt
+
+
+def rosco_examples(*parts) -> Path:
+    """A file or folder under the ``rosco`` wheel's ``Examples/`` (rosco is a test
+    dependency: a missing package or example fails the test)."""
+    import importlib.util
+
+    spec = importlib.util.find_spec("rosco")
+    if spec is None or spec.origin is None:
+        pytest.fail("rosco not installed (a test dependency)")
+    path = Path(spec.origin).resolve().parents[1].joinpath("Examples", *parts)
+    if not path.exists():
+        pytest.fail(f"the rosco wheel's Examples are not installed ({path} is missing)")
+    return path

@@ -53,9 +53,6 @@ from .morison import pitch_quadratic_drag
 
 _trapezoid = getattr(np, "trapezoid", None) or np.trapz  # numpy >= 2 / < 2
 
-#: The pip command that installs this module's dependencies.
-INSTALL_HINT = 'pip install "fowt-tune[openfast]"'
-
 
 @dataclass(frozen=True)
 class Derived:
@@ -454,6 +451,41 @@ def pitch_mode(mass, stiffness, omega, added_mass, damping, extra_damping=None) 
                      damping=float(phi @ b @ phi), added_mass=a)
 
 
+def moored_body(moordyn_file: Path, depth: float):
+    """A MoorPy system of the MoorDyn lines, their ``Vessel`` (v1) / coupled points attached
+    to one coupled body at the platform reference point (the origin).
+
+    Parameters
+    ----------
+    moordyn_file : Path
+        The MoorDyn input file.
+    depth : float
+        Water depth. [m]
+
+    Returns
+    -------
+    system : moorpy.System
+        Initialized, not yet in equilibrium.
+    body : moorpy.Body
+        The coupled body (its position: surge, sway, heave [m], roll, pitch, yaw [rad]).
+
+    Raises
+    ------
+    InputError
+        If MoorPy is missing.
+    """
+    mp = require_extra("moorpy", "openfast", "the mooring stiffness from MoorDyn")
+    with contextlib.redirect_stdout(io.StringIO()):
+        system = mp.System(file=str(moordyn_file), depth=float(depth))
+        body = system.addBody(-1, [0, 0, 0, 0, 0, 0])
+        for point in system.pointList:
+            if point.type == -1:
+                point.type = 1
+                body.attachPoint(point.number, np.array(point.r, float))
+        system.initialize()
+    return system, body
+
+
 def mooring_stiffness(moordyn_file: Path, depth: float) -> np.ndarray:
     """6x6 stiffness of the MoorDyn lines about the platform reference point, at equilibrium.
 
@@ -477,18 +509,13 @@ def mooring_stiffness(moordyn_file: Path, depth: float) -> np.ndarray:
     InputError
         If MoorPy is missing or cannot read or solve the mooring.
     """
-    mp = require_extra("moorpy", "openfast", "the mooring stiffness from MoorDyn")
     try:
+        system, _ = moored_body(moordyn_file, depth)
         with contextlib.redirect_stdout(io.StringIO()):
-            system = mp.System(file=str(moordyn_file), depth=depth)
-            body = system.addBody(-1, [0, 0, 0, 0, 0, 0])
-            for point in system.pointList:
-                if point.type == -1:
-                    point.type = 1
-                    body.attachPoint(point.number, np.array(point.r, float))
-            system.initialize()
             system.solveEquilibrium()
             return np.array(system.getCoupledStiffness(lines_only=True), float)
+    except InputError:
+        raise
     except Exception as exc:  # MoorPy raises bare exceptions
         raise InputError(f"MoorPy could not read or solve this mooring: "
                          f"{type(exc).__name__}: {exc}", path=moordyn_file) from None

@@ -94,8 +94,6 @@ RELEASES = {"platform_pitch": "platform pitch tilt rotation dof",
             "platform_surge": "platform horizontal surge translation dof",
             "platform_heave": "platform vertical heave translation dof",
             "tower_fa": "1st tower fore-aft bending mode dof"}
-#: Outputs the loop needs.
-REQUIRED_OUTPUTS = ("gen_speed", "nacelle_pitch_rate")
 
 _RUN = re.compile(r"^(.*)\.(\d+)\.lin$", re.IGNORECASE)
 

@@ -60,6 +60,12 @@ class FigureData:
         """Rows of the pitch-controlled (above-rated) points (int array)."""
         return np.flatnonzero(self.columns["above_rated"])
 
+    @property
+    def drawn(self):
+        """Rows the figures draw: the above-rated ones, every row when none is (int array)."""
+        above = self.above
+        return above if above.size else np.arange(len(self))
+
     def col(self, name, rows=None):
         """One schedule.csv column as floats (optionally at ``rows``)."""
         values = np.asarray(self.columns[name], float)
@@ -258,7 +264,7 @@ def locus_points(data, count=3):
     -------
     list of int
     """
-    rows = data.above if data.above.size else np.arange(len(data))
+    rows = data.drawn
     if rows.size <= count:
         return [int(i) for i in rows]
     pick = np.unique(np.round(np.linspace(0, rows.size - 1, count)).astype(int))

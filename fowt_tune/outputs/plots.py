@@ -300,7 +300,7 @@ def draw_gain_schedules(fig, data):
     """
     from ..core.convention import to_rosco
 
-    rows = data.above if data.above.size else np.arange(len(data))
+    rows = data.drawn
     ws = data.col("wind_speed", rows)
     panels = [("PC_GS_KP", "PC_GS_KP [s]"), ("PC_GS_KI", "PC_GS_KI [-]"),
               ("Fl_Kp", "Fl_Kp [s]")]
@@ -353,7 +353,7 @@ def draw_damping(fig, data):
     """
     from ..findings import DAMPING_TOLERANCE
 
-    rows = data.above if data.above.size else np.arange(len(data))
+    rows = data.drawn
     ws = data.col("wind_speed", rows)
     _begin(fig, FIGSIZE)
     ax = fig.subplots()
@@ -476,7 +476,7 @@ def draw_pole_zero(fig, data):
     from matplotlib.cm import ScalarMappable
     from matplotlib.colors import Normalize
 
-    rows = data.above if data.above.size else np.arange(len(data))
+    rows = data.drawn
     ws = data.col("wind_speed", rows)
     plant = data.plant.take(rows)
     g = data.gains
@@ -655,30 +655,6 @@ def _draw_bode(fig, bodes, labels, title):
     fig.suptitle(title)
     fig.subplots_adjust(left=0.08, right=0.98, bottom=0.12, top=0.86, wspace=0.08)
     return fig
-
-
-def plot_bode(bodes, labels, path, title="phi/w") -> Path:
-    """Figure 3: |phi/w| normalised by the static gain dTaw/dw/K_t, for each WaveBode.
-
-    Solid: coupled closed loop; dashed: the paper's decoupled G_plt; one colour per k_beta;
-    the band I_damped shaded (the paper's Bode figure).
-
-    Parameters
-    ----------
-    bodes : list of responses.WaveBode
-    labels : list of str
-        Panel titles (e.g. the wind speed).
-    path : str or Path
-    title : str
-        The figure's title.
-
-    Returns
-    -------
-    Path
-    """
-    with figure_style():
-        fig = _draw_bode(new_figure(), bodes, labels, title)
-        return save_figure(fig, path)
 
 
 def plot_step(resp, path, title="blade-pitch step", facts=None) -> Path:

@@ -271,15 +271,7 @@ def prepare_linearization(setup: LinearizationSetup, wind_speed, folder, *, init
     ifw["HWindSpeed"] = float(wind_speed)
     ed = vt["ElastoDyn"]
     if initial is not None:
-        for k in (1, 2, 3):
-            ed[f"BlPitch{k}"] = math.degrees(initial.pitch)
-        ed["RotSpeed"] = initial.rotor_speed * 30.0 / math.pi
-        ed["PtfmPitch"] = math.degrees(initial.phi)
-        for name, value in (("PtfmSurge", initial.surge), ("PtfmHeave", initial.heave),
-                            ("TTDspFA", initial.tower_fa), ("TTDspSS", initial.tower_ss),
-                            ("OoPDefl", initial.oop_defl), ("IPDefl", initial.ip_defl)):
-            if value is not None:
-                ed[name] = float(value)
+        initial.set_elastodyn(ed)
     rpm = float(ed["RotSpeed"]) * float(ed.get("GBRatio", 1.0))
     sd = vt["ServoDyn"]
     sd.update(PCMode=0, VSContrl=1, VS_RtGnSp=0.995 * rpm, GenTiStr=True, GenTiStp=True,

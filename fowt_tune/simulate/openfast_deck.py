@@ -29,7 +29,7 @@ from __future__ import annotations
 import copy
 import math
 import shutil
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -151,6 +151,26 @@ class InitialState:
     tower_ss: float | None = None
     oop_defl: float | None = None
     ip_defl: float | None = None
+
+    def set_elastodyn(self, ed):
+        """Write this state into an openfast-io ElastoDyn dict: BlPitch1-3 [deg], RotSpeed
+        [rpm], PtfmPitch [deg], and each of PtfmSurge, PtfmHeave, TTDspFA, TTDspSS, OoPDefl,
+        IPDefl [m] that is given.
+
+        Parameters
+        ----------
+        ed : dict
+            ``vt["ElastoDyn"]``, edited in place.
+        """
+        for k in (1, 2, 3):
+            ed[f"BlPitch{k}"] = math.degrees(self.pitch)
+        ed["RotSpeed"] = self.rotor_speed * 30.0 / math.pi
+        ed["PtfmPitch"] = math.degrees(self.phi)
+        for name, value in (("PtfmSurge", self.surge), ("PtfmHeave", self.heave),
+                            ("TTDspFA", self.tower_fa), ("TTDspSS", self.tower_ss),
+                            ("OoPDefl", self.oop_defl), ("IPDefl", self.ip_defl)):
+            if value is not None:
+                ed[name] = float(value)
 
 
 @dataclass
@@ -402,25 +422,9 @@ def prepare_run(model_fst, folder, discon, *, wind, waves=None, duration, dt=Non
     sd["DLL_InFile"] = str(disc_copy)
     settings["library"] = sd["DLL_FileName"]
 
-    ed = vt["ElastoDyn"]
     if initial is not None:
-        for k in (1, 2, 3):
-            ed[f"BlPitch{k}"] = math.degrees(initial.pitch)
-        ed["RotSpeed"] = initial.rotor_speed * 30.0 / math.pi
-        ed["PtfmPitch"] = math.degrees(initial.phi)
-        if initial.surge is not None:
-            ed["PtfmSurge"] = float(initial.surge)
-        if initial.heave is not None:
-            ed["PtfmHeave"] = float(initial.heave)
-        for name, value in (("TTDspFA", initial.tower_fa), ("TTDspSS", initial.tower_ss),
-                            ("OoPDefl", initial.oop_defl), ("IPDefl", initial.ip_defl)):
-            if value is not None:
-                ed[name] = float(value)
-        settings["initial"] = {"rotor_speed": initial.rotor_speed, "pitch": initial.pitch,
-                               "phi": initial.phi, "surge": initial.surge,
-                               "heave": initial.heave, "tower_fa": initial.tower_fa,
-                               "tower_ss": initial.tower_ss, "oop_defl": initial.oop_defl,
-                               "ip_defl": initial.ip_defl}
+        initial.set_elastodyn(vt["ElastoDyn"])
+        settings["initial"] = asdict(initial)
 
     outlist = vt["outlist"]
     if minimal_outputs:

@@ -15,7 +15,6 @@ TurbSim lengthens the field by GridWidth/U so the last plane reaches the rotor a
 from __future__ import annotations
 
 import os
-import shutil
 import subprocess
 from dataclasses import dataclass
 from pathlib import Path
@@ -209,17 +208,3 @@ def run_turbsim(executable, input_file, *, timeout=600.0) -> Path:
         raise OpenFastError(f"TurbSim failed ({what}); run folder kept: {input_file.parent}",
                             folder=input_file.parent, log=log_tail(log))
     return bts
-
-
-def turbsim_available(path=None) -> bool:
-    """True when a TurbSim executable is found (see :func:`find_turbsim`).
-
-    Parameters
-    ----------
-    path : str or Path, optional
-
-    Returns
-    -------
-    bool
-    """
-    return find_turbsim(path, required=False) is not None or bool(shutil.which("turbsim"))

@@ -4,15 +4,13 @@ ROSCO's own converter, not one finding per line of its older layout."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
-from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
 
 from fowt_tune.cli.main import main
-from tests.conftest import EXAMPLE_CASE
+from tests.conftest import EXAMPLE_CASE, rosco_examples
 
 
 def run(*args):
@@ -35,14 +33,7 @@ def test_an_option_that_needs_another_says_which(tmp_path):
 
 
 def _old_discon():
-    spec = importlib.util.find_spec("rosco")
-    if spec is None or spec.origin is None:
-        pytest.fail("rosco not installed (a test dependency)")
-    path = (Path(spec.origin).resolve().parents[1] / "Examples" / "example_inputs"
-            / "DISCON_v2.2.0.IN")
-    if not path.is_file():
-        pytest.fail("the rosco wheel's Examples are not installed")
-    return path
+    return rosco_examples("example_inputs", "DISCON_v2.2.0.IN")
 
 
 @pytest.mark.parametrize("version", [None, "2.4.1"])

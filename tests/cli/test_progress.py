@@ -13,6 +13,7 @@ from click.testing import CliRunner
 from fowt_tune.cli import progress as progress_module
 from fowt_tune.cli.progress import Progress, flight_line, progress_for
 from fowt_tune.parallel import TaskResult
+from tests.conftest import rosco_examples
 
 ROOT = Path(__file__).resolve().parents[2]
 CASE = ROOT / "examples" / "iea15_volturnus" / "case.yaml"
@@ -85,11 +86,8 @@ def test_a_flight_line_names_its_simulated_time():
 
 
 def _lin_files():
-    import importlib.util
-
-    spec = importlib.util.find_spec("rosco")
-    folder = (Path(spec.origin).resolve().parents[1] / "Examples" / "Test_Cases"
-              / "IEA-15-240-RWT" / "IEA-15-240-RWT-UMaineSemi" / "linearizations")
+    folder = rosco_examples("Test_Cases", "IEA-15-240-RWT", "IEA-15-240-RWT-UMaineSemi",
+                            "linearizations")
     files = sorted(folder.glob("*.lin"))
     assert len(files) == 240, "the rosco test dependency lacks its Examples/ linearizations"
     return files
@@ -145,12 +143,9 @@ def test_batch_counts_its_variants_on_a_terminal(tmp_path, terminal):
 
 
 def test_init_says_what_it_reads_and_counts_the_lin_files(tmp_path, terminal):
-    import importlib.util
-
     from fowt_tune.cli.init import init
 
-    examples = Path(importlib.util.find_spec("rosco").origin).resolve().parents[1] / "Examples"
-    tuning = examples / "Tune_Cases" / "IEA15MW.yaml"
+    tuning = rosco_examples("Tune_Cases", "IEA15MW.yaml")
     lin = str(_lin_files()[0].parent / "lin_0[01].*.lin")               # 24 files, 2 runs
     args = [str(tuning), "--output", str(tmp_path / "case.yaml"), "--lin", lin]
     shown = CliRunner().invoke(init, args)

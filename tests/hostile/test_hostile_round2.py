@@ -15,7 +15,7 @@ import pytest
 from click.testing import CliRunner
 
 from fowt_tune.cli.main import main
-from tests.conftest import EXAMPLE_DIR
+from tests.conftest import EXAMPLE_DIR, rosco_examples
 
 SHIPPED = EXAMPLE_DIR / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN"
 CP_FILE = EXAMPLE_DIR / "Cp_Ct_Cq.IEA15MW.txt"
@@ -302,12 +302,7 @@ def test_ctrl_c_is_exit_130_in_every_command(tmp_path, monkeypatch, argv):
 def _rosco_example(tmp_path):
     """A copy of ROSCO 2.10's UMaineSemi example (the yaml, its OpenFAST model and the Cp
     file beside it), without its linearizations."""
-    import importlib.util
-
-    spec = importlib.util.find_spec("rosco")
-    if spec is None or spec.origin is None:
-        pytest.fail("rosco not installed (a test dependency)")
-    root = Path(spec.origin).resolve().parents[1] / "Examples/Test_Cases/IEA-15-240-RWT"
+    root = rosco_examples("Test_Cases", "IEA-15-240-RWT")
     shutil.copytree(root / "IEA-15-240-RWT", tmp_path / "IEA-15-240-RWT")
     shutil.copytree(root / "IEA-15-240-RWT-UMaineSemi", tmp_path / "semi",
                     ignore=shutil.ignore_patterns("linearizations"))

@@ -13,7 +13,7 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from fowt_tune.inputs.errors import InputError
-from tests.conftest import EXAMPLE_DIR
+from tests.conftest import EXAMPLE_DIR, rosco_examples
 
 FAST = settings(max_examples=30, deadline=None,
                 suppress_health_check=[HealthCheck.function_scoped_fixture,
@@ -220,12 +220,7 @@ def test_range_strings(text):
 
 # --------------------------------------------------------------------------- round 2
 def _rosco_root():
-    import importlib.util
-    from pathlib import Path
-
-    spec = importlib.util.find_spec("rosco")
-    assert spec is not None and spec.origin is not None, "rosco is a test dependency"
-    return Path(spec.origin).resolve().parents[1] / "Examples/Test_Cases/IEA-15-240-RWT"
+    return rosco_examples("Test_Cases", "IEA-15-240-RWT")
 
 
 @pytest.fixture(scope="module")

@@ -2,7 +2,6 @@
 numbers extracted independently (examples/iea15_volturnus/...csv), and bad input."""
 
 import csv
-import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -11,26 +10,18 @@ import pytest
 from fowt_tune.inputs.errors import InputError
 from fowt_tune.inputs.lin_sensitivities import operating_points_from_lin
 from fowt_tune.readers.openfast_lin import read_lin_file
+from tests.conftest import rosco_examples
 
 ROOT = Path(__file__).resolve().parents[2]
 REFERENCE = ROOT / "examples" / "iea15_volturnus" / "openfast_linearization_sensitivities.csv"
 CASE_FILE = ROOT / "examples" / "iea15_volturnus" / "case.yaml"
-LIN_SUBDIR = Path("Examples/Test_Cases/IEA-15-240-RWT/IEA-15-240-RWT-UMaineSemi/linearizations")
+LIN_SUBDIR = Path("Test_Cases/IEA-15-240-RWT/IEA-15-240-RWT-UMaineSemi/linearizations")
 DERIVATIVES = ("dTa_dOmega", "dTa_dV", "dTa_dbeta", "dFa_dOmega", "dFa_dV", "dFa_dbeta")
-
-
-def _lin_folder():
-    spec = importlib.util.find_spec("rosco")
-    if spec is None or spec.origin is None:
-        return None
-    folder = Path(spec.origin).resolve().parents[1] / LIN_SUBDIR
-    return folder if folder.is_dir() else None
 
 
 @pytest.fixture(scope="module")
 def lin_files():
-    folder = _lin_folder()
-    assert folder is not None, "the rosco test dependency lacks its Examples/ linearizations"
+    folder = rosco_examples(*LIN_SUBDIR.parts)
     files = sorted(folder.glob("*.lin"))
     assert len(files) == 240  # 20 wind speeds x 12 azimuths
     return files

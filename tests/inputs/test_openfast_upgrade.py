@@ -8,7 +8,6 @@ from the original, and upgrading the original must change nothing."""
 
 from __future__ import annotations
 
-import importlib.util
 import re
 import shutil
 from pathlib import Path
@@ -24,19 +23,14 @@ from fowt_tune.inputs.errors import InputError
 from fowt_tune.inputs.openfast_model import read_openfast_model
 from fowt_tune.inputs.openfast_upgrade import (BLADE_COLUMNS, RULES, Insert, line_key,
                                                upgrade_model)
+from tests.conftest import read_deck_back, rosco_examples
 
-CASES = Path("Examples/Test_Cases/IEA-15-240-RWT")
+CASES = Path("Test_Cases/IEA-15-240-RWT")
 SEMI = "IEA-15-240-RWT-UMaineSemi"
 
 
 def _rosco_cases():
-    spec = importlib.util.find_spec("rosco")
-    if spec is None or spec.origin is None:
-        pytest.fail("rosco not installed")
-    folder = Path(spec.origin).resolve().parents[1] / CASES
-    if not folder.is_dir():
-        pytest.fail("the rosco wheel's Examples are not installed")
-    return folder
+    return rosco_examples(*CASES.parts)
 
 
 @pytest.fixture(scope="module")
@@ -107,18 +101,6 @@ def _make_v4(v5_fst: Path, root: Path) -> Path:
     return fst
 
 
-def _read(fst: Path) -> dict:
-    import openfast_io.FAST_reader as reader_module
-
-    reader = reader_module.InputReader_OpenFAST()
-    reader.FAST_InputFile = fst.name
-    reader.FAST_directory = str(fst.parent)
-    saved, reader_module.ROSCO = reader_module.ROSCO, False
-    try:
-        reader.execute()
-    finally:
-        reader_module.ROSCO = saved
-    return reader.fst_vt
 
 
 def _same(a, b):
@@ -148,7 +130,7 @@ def test_v4_deck_upgraded_reads_as_the_v5_deck(v5_deck, tmp_path):
     assert "added column(s) TwrCp, TwrCa = 0" in result.output
     assert "removed Buoyancy" in result.output
     assert "dropped column(s) PitchAxis" in result.output
-    got, want = _read(new), _read(v5_deck)
+    got, want = read_deck_back(new), read_deck_back(v5_deck)
     for module in ("Fst", "ElastoDyn", "ElastoDynBlade", "ElastoDynTower", "AeroDyn",
                    "ServoDyn", "SeaState", "HydroDyn", "InflowWind"):
         neutral = {r.key: r.value for rules in RULES.values() for r in rules

@@ -4,7 +4,6 @@ toolbox schema, and the published numbers of docs/method.md §8."""
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import re
 from pathlib import Path
@@ -24,19 +23,13 @@ from fowt_tune.inputs import rosco_yaml  # noqa: E402
 from fowt_tune.inputs.openfast_model import (linearization_check,  # noqa: E402
                                              read_openfast_model)
 
-from tests.conftest import IEA15, ROOT  # noqa: E402
+from tests.conftest import IEA15, ROOT, rosco_examples  # noqa: E402
 
-MODEL = Path("Examples/Test_Cases/IEA-15-240-RWT/IEA-15-240-RWT-UMaineSemi")
+MODEL = Path("Test_Cases/IEA-15-240-RWT/IEA-15-240-RWT-UMaineSemi")
 
 
 def _rosco_root():
-    spec = importlib.util.find_spec("rosco")
-    if spec is None or spec.origin is None:
-        pytest.fail("rosco not installed")
-    folder = Path(spec.origin).resolve().parents[1] / MODEL
-    if not folder.is_dir():
-        pytest.fail("the rosco wheel's Examples are not installed")
-    return folder
+    return rosco_examples(*MODEL.parts)
 
 
 @pytest.fixture(scope="module")

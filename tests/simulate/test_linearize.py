@@ -13,20 +13,9 @@ from fowt_tune.inputs.errors import InputError
 from fowt_tune.simulate.linearize import (AERO_SETTINGS, LIN_CHANNELS, LinearizationSetup,
                                           initial_states, prepare_linearization, set_values)
 from fowt_tune.simulate.openfast_deck import rosco_example_model
+from tests.conftest import read_deck_back
 
 
-def _read_back(fst):
-    import openfast_io.FAST_reader as fast_reader
-
-    reader = fast_reader.InputReader_OpenFAST()
-    reader.FAST_InputFile = fst.name
-    reader.FAST_directory = str(fst.parent)
-    saved, fast_reader.ROSCO = fast_reader.ROSCO, False
-    try:
-        reader.execute()
-    finally:
-        fast_reader.ROSCO = saved
-    return reader.fst_vt
 
 
 @pytest.mark.parametrize("aero", list(AERO_SETTINGS))
@@ -37,7 +26,7 @@ def test_linearization_folder_has_the_trim_and_the_aero_setting(tmp_path, aero):
     run = prepare_linearization(LinearizationSetup(model=str(model), aero=aero, tmax=900.0,
                                                    azimuths=12), 16.0, tmp_path / "V16",
                                 initial=start)
-    vt = _read_back(run.fst)
+    vt = read_deck_back(run.fst)
     fst = vt["Fst"]
     assert [str(fst[k]) for k in ("Linearize", "CalcSteady")] == ["True", "True"]
     assert [int(fst[k]) for k in ("TrimCase", "NLinTimes", "LinInputs", "LinOutputs")] == [
@@ -67,7 +56,7 @@ def test_map_in_place_of_moordyn_and_bad_settings(tmp_path):
     mapfile = model.parent / (model.stem + "_MAP.dat")
     run = prepare_linearization(LinearizationSetup(model=str(model), mooring=str(mapfile)),
                                 16.0, tmp_path / "V16")
-    fst = _read_back(run.fst)["Fst"]
+    fst = read_deck_back(run.fst)["Fst"]
     assert int(fst["CompMooring"]) == 1
     with pytest.raises(InputError, match="unknown aerodynamic setting"):
         prepare_linearization(LinearizationSetup(model=str(model), aero="vortex"), 16.0,

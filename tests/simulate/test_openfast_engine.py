@@ -21,24 +21,13 @@ from fowt_tune.simulate.openfast import find_openfast  # noqa: E402
 from fowt_tune.simulate.openfast_deck import (InitialState, parse_openfast_wind,  # noqa: E402
                                               prepare_run, rosco_example_model)
 from fowt_tune.readers.openfast_output import read_outb  # noqa: E402
+from tests.conftest import read_deck_back  # noqa: E402
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 ROOT = Path(__file__).resolve().parents[2]
 TUNING = ROOT / "schedules" / "iea15_coupled_0.25" / "DISCON.IN"
 
 
-def _read_back(fst: Path) -> dict:
-    import openfast_io.FAST_reader as fast_reader
-
-    reader = fast_reader.InputReader_OpenFAST()
-    reader.FAST_InputFile = fst.name
-    reader.FAST_directory = str(fst.parent)
-    saved, fast_reader.ROSCO = fast_reader.ROSCO, False
-    try:
-        reader.execute()
-    finally:
-        fast_reader.ROSCO = saved
-    return reader.fst_vt
 
 
 @pytest.fixture(scope="module")
@@ -49,7 +38,7 @@ def steady_run(tmp_path_factory):
     run = prepare_run(rosco_example_model(), folder, TUNING, wind=parse_wind("14"),
                       waves=parse_waves("jonswap:2.5,9.5,2.2,seed=7"), duration=60.0,
                       dt=0.02, dt_out=0.1, initial=initial, minimal_outputs=True)
-    return run, _read_back(run.fst)
+    return run, read_deck_back(run.fst)
 
 
 def test_written_model_has_the_run_settings(steady_run):
@@ -78,7 +67,7 @@ def test_written_model_has_the_run_settings(steady_run):
 
 def test_untouched_model_files_still_resolve(steady_run):
     run, vt = steady_run
-    original = _read_back(rosco_example_model())
+    original = read_deck_back(rosco_example_model())
     # AeroDyn (copied), its airfoils (../IEA-15-240-RWT via the sibling link) and HydroDyn's
     # potential-flow data (HydroData symlink) read back identical to the installed model
     assert vt["AeroDyn"]["NumAFfiles"] == original["AeroDyn"]["NumAFfiles"] == 50
@@ -108,7 +97,7 @@ def test_turbulent_wind_points_inflowwind_at_the_field(tmp_path):
     bts.write_bytes(b"\0" * 16)                # only its path is written, not read
     run = prepare_run(rosco_example_model(), tmp_path / "run", TUNING,
                       wind=parse_openfast_wind(f"file:{bts}"), duration=30.0)
-    vt = _read_back(run.fst)
+    vt = read_deck_back(run.fst)
     assert vt["InflowWind"]["WindType"] == 3
     assert Path(vt["InflowWind"]["FileName_BTS"]) == bts.resolve()
     assert vt["SeaState"]["WaveMod"] == 0      # still water by default
@@ -391,7 +380,7 @@ def test_extra_channels_are_switched_on_and_unknown_ones_refused(tmp_path):
     run = prepare_run(rosco_example_model(), tmp_path / "run", TUNING, wind=parse_wind("14"),
                       duration=10.0, minimal_outputs=True,
                       channels=[("ElastoDyn", "NcIMURAys"), ("SeaState", "Wave1Elev")])
-    vt = _read_back(run.fst)
+    vt = read_deck_back(run.fst)
     assert vt["outlist"]["ElastoDyn"]["NcIMURAys"] is True
     assert vt["outlist"]["SeaState"]["Wave1Elev"] is True
     assert vt["outlist"]["ElastoDyn"]["Azimuth"] is False
@@ -421,7 +410,7 @@ def test_initial_deflections_come_from_the_linearization_and_reach_elastodyn(tmp
     assert (bent.rotor_speed, bent.phi) == (plain.rotor_speed, plain.phi)
     run = prepare_run(rosco_example_model(), tmp_path / "run", TUNING, wind=parse_wind("16"),
                       duration=10.0, initial=bent)
-    ed = _read_back(run.fst)["ElastoDyn"]
+    ed = read_deck_back(run.fst)["ElastoDyn"]
     assert float(ed["TTDspFA"]) == pytest.approx(bent.tower_fa)
     assert float(ed["OoPDefl"]) == pytest.approx(bent.oop_defl)
     assert float(ed["IPDefl"]) == pytest.approx(bent.ip_defl)

@@ -5,7 +5,7 @@ must be what the toolbox writes."""
 from __future__ import annotations
 
 import contextlib
-import importlib.util
+import importlib
 import io
 import math
 import os
@@ -24,6 +24,7 @@ from fowt_tune.readers.discon import read_discon  # noqa: E402
 from fowt_tune.readers.cp_surface import read_cp_surface  # noqa: E402
 from fowt_tune.tuning.rosco_parameters import OWNED_PARAMETERS  # noqa: E402
 from fowt_tune.tuning.rosco_defaults import PRINTED_DECIMALS, toolbox_parameters  # noqa: E402
+from tests.conftest import rosco_examples  # noqa: E402
 
 #: Parameters where fowt-tune deliberately differs from the toolbox, beyond OWNED_PARAMETERS:
 #: PerfFileName names the copy of the Cp file written beside DISCON.IN (``--perf-file copy``,
@@ -34,13 +35,8 @@ DELIBERATE = ("PerfFileName", "WE_CP_n", "WE_CP")
 
 
 def _yaml() -> Path:
-    spec = importlib.util.find_spec("rosco")
-    root = Path(spec.origin).resolve().parents[1]
-    path = (root / "Examples" / "Test_Cases" / "IEA-15-240-RWT" / "IEA-15-240-RWT-UMaineSemi"
-            / "IEA-15-240-RWT-UMaineSemi_ROSCO.yaml")
-    if not path.exists():
-        pytest.fail("the rosco wheel's Examples are not installed")
-    return path
+    return rosco_examples("Test_Cases", "IEA-15-240-RWT", "IEA-15-240-RWT-UMaineSemi",
+                          "IEA-15-240-RWT-UMaineSemi_ROSCO.yaml")
 
 
 @pytest.fixture(scope="session")
