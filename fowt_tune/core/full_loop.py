@@ -397,7 +397,7 @@ def plant_response(plant: FullPlant, w) -> PlantResponse:
                          outputs=tuple(plant.outputs))
 
 
-def close_feedback(H, K, sensors, inputs):
+def close_feedback(H, K, sensors, inputs, *, rows=None, columns=None):
     """The frequency response of a system with the feedback u += K(jw)·s closed around it.
 
     The system's inputs ``inputs`` (columns of H) get K times its outputs ``sensors`` (rows
@@ -409,59 +409,103 @@ def close_feedback(H, K, sensors, inputs):
     controller, or any static feedback such as a linearized drag) without forming or
     decomposing its matrix: for many controllers around one plant only small
     (len(inputs))² solves per frequency remain. Loops closed one after the other give the
-    loop closed at once.
+    loop closed at once. ``rows`` and ``columns`` select the part of H' computed (the loop
+    itself still reads every sensor and drives every input).
+
+    The responses are held frequency-last, (..., p, m, nw): every entry of the small
+    matrices is then a contiguous run of frequencies, and the products and solves below
+    are a few elementwise operations on whole runs (numpy's matmul and solve on stacks of
+    2×2 or 3×3 matrices spend their time per matrix).
 
     Parameters
     ----------
-    H : numpy.ndarray (complex), shape (..., nw, p, m)
+    H : numpy.ndarray (complex), shape (..., p, m, nw)
         The system's response (e.g. :attr:`PlantResponse.H` with chosen rows and columns,
-        plus selector rows for the inputs themselves).
-    K : numpy.ndarray (complex), shape (..., nw, len(inputs), len(sensors))
-        The feedback, broadcasting against H's leading axes.
+        plus selector rows for the inputs themselves, frequency-last).
+    K : numpy.ndarray (complex), shape (..., len(inputs), len(sensors), nw or 1)
+        The feedback (1 on the last axis: the same at every frequency), broadcasting
+        against H's leading axes.
     sensors : sequence of int
         Rows of H that K reads.
     inputs : sequence of int
         Columns of H that K drives.
+    rows, columns : sequence of int, optional
+        The rows and columns of H' to return (default all), in that order.
 
     Returns
     -------
-    numpy.ndarray (complex), shape: the broadcast of H and K, (..., nw, p, m)
+    numpy.ndarray (complex), shape: the broadcast of H and K, (..., len(rows),
+    len(columns), nw)
     """
-    sensors, inputs = list(sensors), list(inputs)
-    Hs = H[..., sensors, :]
-    KHs = K @ Hs
-    M = np.eye(len(inputs)) - KHs[..., inputs]
-    return H + H[..., :, inputs] @ solve_small(M, KHs)
+    sensors, inputs, rows, columns = (_indexer(x) for x in (sensors, inputs, rows, columns))
+    Hs = H[..., sensors, :, :]
+    Hr = H[..., rows, :, :]
+    Hs_c, Hr_c = Hs[..., columns, :], Hr[..., columns, :]
+    M = np.eye(K.shape[-3])[:, :, None] - multiply_small(K, Hs[..., inputs, :])
+    out = multiply_small(Hr[..., inputs, :], solve_small(M, multiply_small(K, Hs_c)))
+    out += Hr_c
+    return out
 
 
-def solve_small(M, b):
-    """x = M⁻¹·b for stacks of small matrices: Cramer's rule up to 3×3, LAPACK beyond.
+def _indexer(index):
+    """A slice (a view, no copy) for None or consecutive increasing indices, else a list."""
+    if index is None:
+        return slice(None)
+    index = [int(i) for i in index]
+    if index and index == list(range(index[0], index[0] + len(index))):
+        return slice(index[0], index[0] + len(index))
+    return index
+
+
+def multiply_small(a, b):
+    """a·b for stacks of small matrices held frequency-last.
 
     Parameters
     ----------
-    M : numpy.ndarray, shape (..., k, k)
-    b : numpy.ndarray, shape (..., k, r)
+    a : numpy.ndarray, shape (..., p, k, nw)
+    b : numpy.ndarray, shape (..., k, m, nw)
+        nw may be 1 in either (the same at every frequency).
 
     Returns
     -------
-    numpy.ndarray, shape (..., k, r)
+    numpy.ndarray, shape (..., p, m, nw)
     """
-    k = M.shape[-1]
+    out = a[..., :, 0, None, :] * b[..., None, 0, :, :]
+    for j in range(1, a.shape[-2]):
+        out += a[..., :, j, None, :] * b[..., None, j, :, :]
+    return out
+
+
+def solve_small(M, b):
+    """x = M⁻¹·b for stacks of small matrices held frequency-last: Cramer's rule up to
+    3×3, LAPACK beyond.
+
+    Parameters
+    ----------
+    M : numpy.ndarray, shape (..., k, k, nw)
+    b : numpy.ndarray, shape (..., k, r, nw)
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., k, r, nw)
+    """
+    k = M.shape[-2]
+    m = [[M[..., i, j, None, :] for j in range(k)] for i in range(k)]     # (..., 1, nw)
     if k == 1:
-        return b / M
+        return b / m[0][0][..., None, :, :]
     if k == 2:
-        a, c, d, e = M[..., 0, 0], M[..., 0, 1], M[..., 1, 0], M[..., 1, 1]
-        det = (a * e - c * d)[..., None]
-        return np.stack([e[..., None] * b[..., 0, :] - c[..., None] * b[..., 1, :],
-                         a[..., None] * b[..., 1, :] - d[..., None] * b[..., 0, :]],
-                        axis=-2) / det[..., None, :]
+        (a, c), (d, e) = m
+        det = a * e - c * d
+        return np.stack([(e * b[..., 0, :, :] - c * b[..., 1, :, :]) / det,
+                         (a * b[..., 1, :, :] - d * b[..., 0, :, :]) / det], axis=-3)
     if k == 3:
-        m = [[M[..., i, j] for j in range(3)] for i in range(3)]
         cof = [[m[(j + 1) % 3][(i + 1) % 3] * m[(j + 2) % 3][(i + 2) % 3]
                 - m[(j + 1) % 3][(i + 2) % 3] * m[(j + 2) % 3][(i + 1) % 3]
                 for j in range(3)] for i in range(3)]                  # adjugate[i][j]
         det = m[0][0] * cof[0][0] + m[0][1] * cof[1][0] + m[0][2] * cof[2][0]
-        rows = [sum(cof[i][j][..., None] * b[..., j, :] for j in range(3)) for i in range(3)]
-        return np.stack(rows, axis=-2) / det[..., None, None]
-    return np.linalg.solve(M, np.broadcast_to(b, np.broadcast_shapes(
-        M.shape[:-2], b.shape[:-2]) + b.shape[-2:]))
+        return np.stack([(cof[i][0] * b[..., 0, :, :] + cof[i][1] * b[..., 1, :, :]
+                          + cof[i][2] * b[..., 2, :, :]) / det for i in range(3)], axis=-3)
+    shape = np.broadcast_shapes(M.shape[:-3], b.shape[:-3]) + (max(M.shape[-1], b.shape[-1]),)
+    Mf = np.broadcast_to(np.moveaxis(M, -1, -3), shape + M.shape[-3:-1])
+    bf = np.broadcast_to(np.moveaxis(b, -1, -3), shape + b.shape[-3:-1])
+    return np.moveaxis(np.linalg.solve(Mf, bf), -3, -1)

@@ -61,6 +61,7 @@ STATISTICS = {
     "platform_pitch_std": "rad", "rotor_speed_std": "rad/s", "blade_pitch_std": "rad",
     "tower_base_moment_std": "N·m", "pitch_travel_rate": "rad/s", "tower_del_m3": "N·m",
     "tower_del_m4": "N·m", "rotor_speed_max": "rad/s", "speed_loop_ms": "-",
+    "speed_loop_bandwidth": "rad/s",
 }
 #: Outputs whose PSDs ``predict_plant(..., keep_psd=True)`` keeps.
 PSD_OUTPUTS = ("platform_pitch", "rotor_speed", "tower_base_moment", "blade_pitch")
@@ -296,8 +297,9 @@ PLATFORM_DOFS = (("surge_force", "platform_surge_rate", 0),
                  ("pitch_moment", "platform_pitch_rate", 4))
 #: Rounds of the drag's stochastic linearization (the velocity std settles in 3–4). [-]
 DRAG_ITERATIONS = 4
-#: Designs whose responses are held in memory at once (about 13 MB each here). [-]
-DESIGN_CHUNK = 8
+#: Designs whose responses are held in memory at once (about 8 MB each here; larger
+#: chunks cost more in page faults than they save in calls). [-]
+DESIGN_CHUNK = 2
 
 
 def has_platform_loads(plant: FullPlant) -> bool:
@@ -445,7 +447,8 @@ def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=
     sensitivity with every other loop closed, Ms = max_w |1 + C_PI·G_r|, C_PI the PI's
     pitch command per generator speed and G_r the generator-speed response to an additive
     pitch command (through the actuator chain) of the closed loop: S = 1/(1 + L) with L the
-    loop opened at the PI.
+    loop opened at the PI. Its bandwidth (:func:`sensitivity_bandwidth`, the lowest
+    frequency where |S| reaches 1/√2) is how fast the speed loop recovers from a gust.
 
     Parameters
     ----------
@@ -509,21 +512,23 @@ def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=
     n_d, n_wind, nw = len(designs), plant.n_points, len(w)
     settings = [LoopSettings.from_discon(d) for d in designs]
     gains = [gains_from_discon(d, plant.op["pitch"], plant.wind_speed) for d in designs]
-    # the plant's response on the rows and columns the loops need, with a selector row for
-    # the blade pitch actually applied: rows (gen speed, nacelle pitch rate, outputs, blade
-    # pitch, velocities), columns (pitch = an additive pitch, torque, wind, sea, loads)
-    ctrl_cols = [INPUTS.index("pitch"), INPUTS.index("gen_torque")]
+    # the plant's response on the rows and columns the loops need, frequency-last, with a
+    # selector row for the blade pitch actually applied: rows (gen speed, outputs, blade
+    # pitch, velocities, nacelle pitch rate), columns (pitch = an additive pitch, wind, sea,
+    # loads, torque); the controller's own sensor and input come last, dropped once closed
     load_cols = [INPUTS.index(n) for n, _, _ in PLATFORM_DOFS] if vel else []
-    Hr = response.H[..., [plant.output("gen_speed"), plant.output("nacelle_pitch_rate")]
-                    + rows, :]
     pitch_row = np.zeros((n_wind, nw, 1, len(INPUTS)), complex)
     pitch_row[..., 0, INPUTS.index("pitch")] = 1.0
-    Hr = np.concatenate([Hr, pitch_row, response.H[..., vel, :]], axis=-2)
-    H0 = np.concatenate([Hr[..., ctrl_cols], Hr @ E[..., :2], Hr[..., load_cols]], axis=-1)
-    i_out = list(range(2, 2 + len(rows)))
-    i_beta = 2 + len(rows)
+    Hr = np.concatenate([response.H[..., [plant.output("gen_speed")] + rows, :], pitch_row,
+                         response.H[..., vel + [plant.output("nacelle_pitch_rate")], :]],
+                        axis=-2)
+    H0 = np.concatenate([Hr[..., [INPUTS.index("pitch")]], Hr @ E[..., :2],
+                         Hr[..., load_cols + [INPUTS.index("gen_torque")]]], axis=-1)
+    H0 = np.ascontiguousarray(np.moveaxis(H0, -3, -1))
+    n_rows, n_cols = H0.shape[-3:-1]
+    i_out = list(range(1, 1 + len(rows)))
+    i_beta = 1 + len(rows)
     i_vel = list(range(i_beta + 1, i_beta + 1 + len(vel)))
-    keep = [0, 2, 3] + list(range(4, 4 + len(load_cols)))   # pitch, wind, sea, loads
     out = {key: np.zeros((n_d, n_wind)) for key in STATISTICS}
     peak = np.zeros((n_d, n_wind))
     used = np.zeros((n_d, n_wind, len(vel)))
@@ -533,24 +538,28 @@ def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=
     for chunk in np.array_split(np.arange(n_d), max(1, math.ceil(n_d / DESIGN_CHUNK))):
         crs = [controller_response(settings[i], *gains[i], w, gen_speed=plant.op.get(
             "gen_speed")) for i in chunk]
-        K = np.stack([np.broadcast_to(c.K, (n_wind, nw, 2, 2)) for c in crs])
+        K = np.stack([np.moveaxis(np.broadcast_to(c.K, (n_wind, nw, 2, 2)), 1, -1)
+                      for c in crs])
         # ROSCO's controller closed: columns pitch (now an additive pitch command), wind,
         # sea, loads
-        Hd = Hc = close_feedback(H0, K, [0, 1], [0, 1])[..., keep]
-        j_load = list(range(3, 3 + len(load_cols)))
-        sigma_v = np.zeros((len(chunk), n_wind, len(vel)))
-        for it in range(DRAG_ITERATIONS if with_drag else 1):
-            used[chunk] = sigma_v
-            last = it == (DRAG_ITERATIONS - 1 if with_drag else 0)
-            if with_drag:               # the drag's feedback from the velocities closed
-                G = -_equivalent_drag(plant, sigma_v)[:, :, None].astype(complex)
-                sub = Hc if last else Hc[..., i_vel, :]
-                Hd = close_feedback(sub, G, i_vel if last else [0, 1, 2], j_load)
-            if vel and not last:
-                hv = Hd[..., -len(vel):, :] if not last else Hd[..., i_vel, :]
-                psd_v = (np.abs(hv[..., 1]) ** 2 * Sv[..., None]
-                         + np.abs(hv[..., 2]) ** 2 * Se[..., None])
-                sigma_v = np.sqrt(np.trapezoid(psd_v, w, axis=-2))
+        Hd = Hc = close_feedback(H0, K, [0, n_rows - 1], [0, n_cols - 1],
+                                 rows=range(n_rows - 1), columns=range(n_cols - 1))
+        if with_drag:
+            # the drag's stochastic linearization from no drag: each round closes the drag
+            # at the last round's velocity std on the velocity rows' wind and sea columns
+            # alone, the last one on the rows the statistics read
+            j_load = list(range(3, 3 + len(load_cols)))
+            hv = Hc[..., i_vel, 1:3, :]
+            for it in range(DRAG_ITERATIONS - 1):
+                if it:
+                    hv = close_feedback(Hc, G, i_vel, j_load, rows=i_vel, columns=[1, 2])
+                psd_v = (np.abs(hv[..., 0, :]) ** 2 * Sv[..., None, :]
+                         + np.abs(hv[..., 1, :]) ** 2 * Se[..., None, :])
+                used[chunk] = np.sqrt(np.trapezoid(psd_v, w, axis=-1))
+                G = -_equivalent_drag(plant, used[chunk])[..., None].astype(complex)
+            Hd = close_feedback(Hc, G, i_vel, j_load, rows=range(i_beta + 1),
+                                columns=[0, 1, 2])
+        Hd = np.moveaxis(Hd, -1, -3)                          # (d, n, nw, rows, columns)
         j_dist = [1, 2]
         j_pitch = 0
         resp = Hd[..., i_out + [i_beta], :]
@@ -580,6 +589,7 @@ def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=
         actuator = np.stack([c.actuator for c in crs])[:, None, :]
         sensitivity = 1.0 + pi_law * Hd[..., 0, j_pitch] * actuator
         out["speed_loop_ms"][chunk] = np.abs(sensitivity).max(axis=-1)
+        out["speed_loop_bandwidth"][chunk] = sensitivity_bandwidth(np.abs(sensitivity), w)
     stable = np.zeros((n_d, n_wind), bool)
     max_real = np.zeros((n_d, n_wind))
     modes_out = {g: (np.full((n_d, n_wind), np.nan), np.full((n_d, n_wind), np.nan))
@@ -625,6 +635,44 @@ def predict_plant(plant: FullPlant, designs, env: Environment, *, names=None, w=
                     f"{np.min(cycle[d][bad]):.1f}-{np.max(cycle[d][bad]):.1f} m; "
                     f"damped in the case's sea")
     return table
+
+
+def sensitivity_bandwidth(magnitude, w, level=1.0 / math.sqrt(2.0)):
+    """The lowest frequency where a sensitivity's magnitude first reaches ``level``.
+
+    The speed loop's disturbance-rejection bandwidth (Skogestad & Postlethwaite, §2.4.5:
+    ω_B, where |S(jω)| first crosses 1/√2 from below): below it a gust's speed error is
+    rejected, above it not. Interpolated linearly in log ω between the grid's frequencies
+    (so the value moves continuously with the design).
+
+    Parameters
+    ----------
+    magnitude : numpy.ndarray, shape (..., nw)
+        |S(jω)| on ``w``. [-]
+    w : numpy.ndarray, shape (nw,)
+        Increasing. [rad/s]
+    level : float
+        [-]
+
+    Returns
+    -------
+    numpy.ndarray, shape (...)
+        [rad/s]; ``w[0]`` where |S| starts above ``level``, ``w[-1]`` where it never
+        reaches it.
+    """
+    s = np.asarray(magnitude, float)
+    w = np.asarray(w, float)
+    above = s >= level
+    k = np.argmax(above, axis=-1)
+    k_prev = np.maximum(k - 1, 0)
+    s1 = np.take_along_axis(s, k[..., None], -1)[..., 0]
+    s0 = np.take_along_axis(s, k_prev[..., None], -1)[..., 0]
+    lw1, lw0 = np.log(w[k]), np.log(w[k_prev])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        frac = np.where(s1 > s0, (level - s0) / (s1 - s0), 1.0)
+    out = np.exp(lw0 + np.clip(frac, 0.0, 1.0) * (lw1 - lw0))
+    out = np.where(k == 0, w[0], out)
+    return np.where(above.any(axis=-1), out, w[-1])
 
 
 def wave_input_carries_excitation(plant: FullPlant, *, rel=1e-6):

@@ -198,3 +198,71 @@ def test_a_case_without_a_plant_model_is_predicted_on_its_two_dof_plant(case, ro
     assert table.model == "2-DOF" and any("2-DOF" in n for n in table.notes)
     np.testing.assert_allclose(table.values["tower_del_m4"], direct.values["tower_del_m4"],
                                rtol=1e-12)
+
+
+def test_small_solves_and_products_are_numpys():
+    """solve_small (Cramer up to 3x3, LAPACK beyond) and multiply_small on frequency-last
+    stacks against numpy.linalg.solve and matmul per frequency, with a feedback constant in
+    frequency (last axis 1) broadcasting."""
+    from fowt_tune.core.full_loop import multiply_small, solve_small
+
+    rng = np.random.default_rng(3)
+    for k in (1, 2, 3, 4):
+        M = rng.standard_normal((2, k, k, 5)) + 1j * rng.standard_normal((2, k, k, 5))
+        b = rng.standard_normal((2, k, 3, 1)) + 1j * rng.standard_normal((2, k, 3, 1))
+        x = solve_small(M, b)
+        ref = np.linalg.solve(np.moveaxis(M, -1, -3),
+                              np.broadcast_to(np.moveaxis(b, -1, -3), (2, 5, k, 3)))
+        np.testing.assert_allclose(np.moveaxis(x, -1, -3), ref, rtol=1e-10, atol=1e-12)
+        a = rng.standard_normal((4, k, 5)) + 0j
+        np.testing.assert_allclose(
+            np.moveaxis(multiply_small(a, M), -1, -3),
+            np.moveaxis(a, -1, -3) @ np.moveaxis(M, -1, -3), rtol=1e-12)
+
+
+def test_closing_part_of_a_feedback_is_that_part_of_the_whole(case):
+    """close_feedback's rows/columns are the same entries of the full closure, and the
+    full closure is the closed loop's own response: (I - H K)^-1 H for sensors = inputs."""
+    from fowt_tune.core.full_loop import close_feedback
+
+    rng = np.random.default_rng(4)
+    H = rng.standard_normal((6, 5, 7)) + 1j * rng.standard_normal((6, 5, 7))
+    K = rng.standard_normal((2, 2, 7)) * 0.3 + 0j
+    full = close_feedback(H, K, [1, 4], [0, 3])
+    part = close_feedback(H, K, [1, 4], [0, 3], rows=[5, 0, 1], columns=range(2, 5))
+    np.testing.assert_allclose(part, full[[5, 0, 1]][:, 2:5], rtol=1e-12)
+    # square: sensors and inputs the same 2 indices of a 2x2 system -> (I - H K)^-1 H
+    h = H[:2, :2]
+    ref = np.stack([np.linalg.solve(np.eye(2) - h[..., f] @ K[..., f], h[..., f])
+                    for f in range(7)], axis=-1)
+    np.testing.assert_allclose(close_feedback(h, K, [0, 1], [0, 1]), ref, rtol=1e-10)
+
+
+def test_sensitivity_bandwidth_of_a_first_order_loop_is_its_corner():
+    """|S| = w/sqrt(w² + a²) (S = s/(s + a), an integrator loop of gain a) reaches 1/√2
+    at w = a exactly; a loop above the level from the first frequency gives w[0], one that
+    never reaches it w[-1]."""
+    w = np.geomspace(1e-3, 10.0, 400)
+    a = np.array([[0.05], [0.3]])
+    mag = w / np.sqrt(w**2 + a**2)
+    np.testing.assert_allclose(P.sensitivity_bandwidth(mag, w), a[:, 0], rtol=2e-3)
+    assert P.sensitivity_bandwidth(np.ones_like(w), w) == w[0]
+    assert P.sensitivity_bandwidth(np.full_like(w, 0.1), w) == w[-1]
+
+
+def test_the_bandwidth_constraint_excludes_the_file_that_flew_into_region_2(case, rosco):
+    """The 2-DOF-chosen file (examples/iea15_volturnus/optimize/DISCON.IN) flew into region
+    2 at 14 m/s (rotor speed down to 69 % of rated, power -17 %; the example README's
+    table); the full-order-chosen file did not. On the full-order plant the speed-loop
+    bandwidth constraint fails for the first at 14 m/s and holds for the second."""
+    from fowt_tune.inputs.plant_model import read_plant_model
+    from fowt_tune.tuning import optimize as opt
+
+    full = read_plant_model(EXAMPLE / "plant_model.npz")
+    sub = full.take([list(full.wind_speed).index(14.0)])
+    files = [rosco, read_discon(EXAMPLE / "optimize" / "DISCON.IN"),
+             read_discon(EXAMPLE / "optimize" / "full_order" / "DISCON.IN")]
+    t = P.predict_plant(sub, files, P.environment(case, sub.wind_speed), modes=False,
+                        still_water=False)
+    ratio = t.values["speed_loop_bandwidth"][:, 0] / t.values["speed_loop_bandwidth"][0, 0]
+    assert ratio[1] < opt.BANDWIDTH_OF_BASELINE < ratio[2]
