@@ -198,9 +198,9 @@ def render_report(result, *, recommended, attribution_rows, findings, elapsed, c
     -------
     str
     """
-    from ..tuning.optimize import (CONSTRAINTS, MS_LIMIT, OBJECTIVES, OVERSPEED_MARGIN,
-                                   OVERSPEED_OF_RATED, PITCH_TRAVEL_MARGIN, POWER_TOLERANCE,
-                                   objectives)
+    from ..tuning.optimize import (BANDWIDTH_OF_BASELINE, CONSTRAINTS, MS_LIMIT, OBJECTIVES,
+                                   OVERSPEED_MARGIN, OVERSPEED_OF_RATED, PITCH_TRAVEL_MARGIN,
+                                   POWER_TOLERANCE, objectives)
 
     s, a = result.settings, result.archive
     wind = result.problem.wind_speed
@@ -223,7 +223,8 @@ def render_report(result, *, recommended, attribution_rows, findings, elapsed, c
               "platform-pitch std <= baseline; mean power within "
               f"±{100 * POWER_TOLERANCE:g} %; pitch travel <= baseline + "
               f"{100 * PITCH_TRAVEL_MARGIN:g} %"
-              + ("; tower DEL <= baseline" if s.del_each else "") + ".", ""]
+              + ("; tower DEL <= baseline" if s.del_each else "")
+              + f"; speed-loop bandwidth >= {BANDWIDTH_OF_BASELINE:g} × baseline's.", ""]
     if result.best is None:
         G = np.array(a.G)
         lines += ["**No design met every constraint.** Smallest violation of each constraint "
@@ -245,8 +246,8 @@ def render_report(result, *, recommended, attribution_rows, findings, elapsed, c
         lines.append(row)
     lines += ["", "Per wind speed, chosen against baseline (predicted):", "",
               "| wind [m/s] | weight | tower DEL m=4 | platform-pitch std | max rotor speed | "
-              "mean power | pitch travel | Ms chosen | Ms baseline |",
-              "|---|---|---|---|---|---|---|---|---|"]
+              "mean power | pitch travel | speed-loop bandwidth | Ms chosen | Ms baseline |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
     w = result.weights / result.weights.sum()
     for i, u in enumerate(wind):
         def ch(key):
@@ -254,7 +255,7 @@ def render_report(result, *, recommended, attribution_rows, findings, elapsed, c
         lines.append(f"| {u:g} | {w[i]:.3f} | {ch('tower_del_m4')} | "
                      f"{ch('platform_pitch_std')} | {ch('rotor_speed_max')} | "
                      f"{ch('mean_power')} | {ch('pitch_travel_rate')} | "
-                     f"{_fmt(best['ms'][i], 3)} | {_fmt(result.baseline['ms'][i], 3)} |")
+                     f"{ch('speed_loop_bandwidth')} | {_fmt(best['ms'][i], 3)} | {_fmt(result.baseline['ms'][i], 3)} |")
     space = result.problem.space
     default = space.values(space.default(result.problem.template))
     chosen = space.values(a.X[result.best])

@@ -14,8 +14,11 @@ wind speed), and the quasi-steady mean power of :func:`mean_power`:
 - constraints (:data:`CONSTRAINTS`, each ``g <= 0``, the worst point counts): stable at
   every point; speed-loop sensitivity peak Ms <= :data:`MS_LIMIT`; predicted maximum rotor
   speed <= the baseline's + 2 % and <= 120 % of rated; platform-pitch std <= the baseline's;
-  mean power within ±0.5 % of the baseline's; pitch travel <= the baseline's + 20 %; and
-  (``del_each``, on by default) the tower DEL no higher than the baseline's at any point.
+  mean power within ±0.5 % of the baseline's; pitch travel <= the baseline's + 20 %;
+  (``del_each``, on by default) the tower DEL no higher than the baseline's at any point;
+  and the speed loop's bandwidth (``speed_loop_bandwidth``, where |S| reaches 1/√2) at least
+  :data:`BANDWIDTH_OF_BASELINE` of the baseline's at every point (a slower speed loop lets
+  the rotor speed sag into region 2 in the gusts' troughs, which no linear model shows).
   The written file then passes the gate of ``fowt-tune check --case`` (every error absent),
   checked on the file itself by the command.
 
@@ -54,7 +57,7 @@ OBJECTIVES = {
 }
 #: Constraint names, in the order of :func:`constraints`.
 CONSTRAINTS = ("stable", "ms", "overspeed_baseline", "overspeed_rated", "platform_pitch",
-               "mean_power", "pitch_travel", "del_each")
+               "mean_power", "pitch_travel", "del_each", "speed_bandwidth")
 #: Sensitivity-peak limit of the speed loop. [-]
 MS_LIMIT = 2.0
 #: Limits relative to the baseline file's predictions and to rated. [-]
@@ -62,6 +65,10 @@ OVERSPEED_MARGIN = 0.02
 OVERSPEED_OF_RATED = 1.2
 POWER_TOLERANCE = 0.005
 PITCH_TRAVEL_MARGIN = 0.2
+#: Smallest speed-loop bandwidth relative to the baseline file's at the same point: the
+#: 2-DOF-chosen file that flew into region 2 at 14 m/s had 0.54 of ROSCO's there on the
+#: full-order plant (docs/optimize.md). [-]
+BANDWIDTH_OF_BASELINE = 0.7
 #: A constraint value for statistics that do not exist (an unstable loop). [-]
 INFEASIBLE = 1e3
 #: IEC 61400-1 wind classes: annual mean wind speed at hub height V_ave. [m/s]
@@ -156,6 +163,8 @@ def constraints(pred, base, rated_rotor_speed, *, del_each=True):
             worst(pred["pitch_travel_rate"] / base["pitch_travel_rate"]
                   - (1.0 + PITCH_TRAVEL_MARGIN)),
             worst(pred["tower_del_m4"] / base["tower_del_m4"] - 1.0) if del_each else 0.0,
+            worst(BANDWIDTH_OF_BASELINE - pred["speed_loop_bandwidth"]
+                  / base["speed_loop_bandwidth"]),
         ]
     return np.array(g)
 
