@@ -1,16 +1,24 @@
 """Speed of ``fowt-tune optimize`` on the IEA-15 example (issue 32: <= 2 minutes on 2 cores).
 
-Runs the example command of docs/optimize.md (default search: population 48, 40 generations;
-``--model full-order``, the case's plant model, or ``2-dof`` with the campaign's rigid tower
-and WAMIT waves) ``--repeat`` times and prints each wall time, the median, the machine's load
-average and the OpenFAST flights the same search would need (designs x above-rated wind
-speeds x 3 seeds x 700 s, at the campaign's 15 min per flight)::
+Runs the example command of docs/optimize.md (``--population 32 --generations 20``, the
+example's ``optimize/full_order/`` search, by default; ``--model full-order``, the case's
+plant model, or ``2-dof`` with the campaign's rigid tower and WAMIT waves) ``--repeat``
+times and prints each wall time and CPU time (the command and its Dask workers, from
+``getrusage(RUSAGE_CHILDREN)``), the medians, the machine's load average and the OpenFAST
+flights the same search would need (designs x above-rated wind speeds x 3 seeds x 700 s, at
+the campaign's 15 min per flight)::
 
     nice -n 10 python benchmarks/bench_optimize.py [--repeat 3] [--workers 2] [--model 2-dof]
-        [--population 48] [--generations 40]
+        [--population 32] [--generations 20] [--against TREE] [--record]
 
-Run on demand (not in CI); others' load distorts the timings, so the load average is printed
-beside them.
+``--against TREE`` runs the same command on another checkout's ``fowt_tune`` (e.g. a
+``git archive`` of an older commit, with the commit in a ``COMMIT`` file), interleaved with
+this one's, run by run. ``--record``
+appends every run to :data:`RECORD` (``benchmarks/results/optimize_speed.csv``) with its
+provenance (this checkout's commit and package versions, the other tree's commit) and
+regenerates the table of docs/optimize.md from it (tests/optimize/test_speed_record.py
+checks it). Run on demand (not in CI); others' load distorts the timings, so the load
+average is recorded beside them.
 """
 
 from __future__ import annotations
@@ -34,9 +42,15 @@ TOWER = ("--tower-base-height", "15", "--rna-mass", "1.017e6", "--tower-mass", "
          "--tower-cm-height", "71")
 TARGET = 120.0
 TARGET_TEXT = "<= 120 s"
+#: Every recorded run.
+RECORD = ROOT / "benchmarks" / "results" / "optimize_speed.csv"
+DOC = ROOT / "docs" / "optimize.md"
+TABLE_BEGIN = ("<!-- bench_optimize: begin (generated from benchmarks/results/optimize_speed.csv "
+               "by benchmarks/bench_optimize.py --record) -->")
+TABLE_END = "<!-- bench_optimize: end -->"
 
 
-def command(outdir, workers, model="full-order", population=48, generations=40):
+def command(outdir, workers, model="full-order", population=32, generations=20):
     """The example command (docs/optimize.md) into ``outdir``.
 
     Parameters
@@ -59,38 +73,147 @@ def command(outdir, workers, model="full-order", population=48, generations=40):
             str(generations), "--workers", str(workers), "--force", "--format", "json"]
 
 
-def main(argv=None):
+def run_once(tree, outdir, args):
+    """One run of the example command on ``tree``'s fowt_tune: a record row (no provenance).
+
+    Parameters
+    ----------
+    tree : Path
+        The checkout whose ``fowt_tune`` runs (first on PYTHONPATH).
+    outdir : Path
+    args : argparse.Namespace
+
+    Returns
+    -------
+    dict or None
+        ``wall_s``, ``cpu_s`` (the command and its children), ``search_s`` (the command's own
+        figure), ``designs``, ``load_before``/``load_after`` (1-min load average); None when
+        the command failed (its stderr printed).
+    """
     import json
+    import resource
+
+    env = dict(os.environ, PYTHONPATH=str(tree), PYTHONDONTWRITEBYTECODE="1")
+    load = os.getloadavg()[0]
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    proc = subprocess.run(command(outdir, args.workers, args.model, args.population,
+                                  args.generations), capture_output=True, text=True,
+                          cwd=tree, env=env)
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if proc.returncode not in (0, 1):
+        print(proc.stderr)
+        return None
+    data = json.loads(proc.stdout)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return {"wall_s": round(wall, 2), "cpu_s": round(cpu, 2), "search_s": data.get("seconds"),
+            "designs": data.get("evaluations"), "load_before": round(load, 2),
+            "load_after": round(os.getloadavg()[0], 2)}
+
+
+def tree_commit(tree):
+    """The commit of a checkout, or of a ``git archive`` with the commit in its COMMIT file."""
+    from fowt_tune.provenance import git_commit
+
+    code = git_commit(tree)
+    if code == "unknown" and (Path(tree) / "COMMIT").is_file():
+        code = (Path(tree) / "COMMIT").read_text().strip()
+    return code
+
+
+def record(rows):
+    """Append rows to :data:`RECORD` and regenerate docs/optimize.md's table from it."""
+    import pandas as pd
+
+    RECORD.parent.mkdir(parents=True, exist_ok=True)
+    old = pd.read_csv(RECORD) if RECORD.exists() else None
+    table = pd.DataFrame(rows) if old is None else pd.concat([old, pd.DataFrame(rows)],
+                                                             ignore_index=True)
+    table.to_csv(RECORD, index=False)
+    text = DOC.read_text()
+    begin, end = text.index(TABLE_BEGIN), text.index(TABLE_END)
+    DOC.write_text(text[:begin] + doc_table(table) + text[end:])
+
+
+def doc_table(table):
+    """docs/optimize.md's generated block: per recorded session (date) and code (commit),
+    the median wall and CPU time of the runs with their load.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        :data:`RECORD`.
+
+    Returns
+    -------
+    str
+        From :data:`TABLE_BEGIN` to just before :data:`TABLE_END`.
+    """
+    lines = [TABLE_BEGIN, "", "| date (UTC) | code | search | workers | runs | designs | "
+             "wall, median [s] | CPU, median [s] | CPU per design [s] | load average |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    keys = ["date", "code_commit", "model", "population", "generations", "workers"]
+    for key, g in table.groupby(keys, sort=False):
+        date, code, model, pop, gens, workers = key
+        wall, cpu = g.wall_s.median(), g.cpu_s.median()
+        designs = int(g.designs.median())
+        lines.append(f"| {date} | `{code[:7]}` | {model} {pop} x {gens} | {workers} | "
+                     f"{len(g)} | {designs} | {wall:.0f} | {cpu:.0f} | {cpu / designs:.3f} | "
+                     f"{g.load_before.min():.1f}-{g.load_after.max():.1f} |")
+    return "\n".join(lines) + "\n\n"
+
+
+def main(argv=None):
+    import datetime
+
+    from fowt_tune.provenance import provenance
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--model", choices=("full-order", "2-dof"), default="full-order")
-    parser.add_argument("--population", type=int, default=48)
-    parser.add_argument("--generations", type=int, default=40)
+    parser.add_argument("--population", type=int, default=32)
+    parser.add_argument("--generations", type=int, default=20)
+    parser.add_argument("--against", type=Path, help="another checkout, run interleaved")
+    parser.add_argument("--record", action="store_true",
+                        help=f"append the runs to {RECORD.relative_to(ROOT)}")
     args = parser.parse_args(argv)
-    times, evaluations = [], None
+    trees = [("this", ROOT)] + ([("other", args.against.resolve())] if args.against else [])
+    base = provenance(where=ROOT)
+    base["commit"] = tree_commit(ROOT)
+    date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M")
+    runs = {label: [] for label, _ in trees}
+    rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(args.repeat):
-            load = os.getloadavg()[0]
-            start = time.perf_counter()
-            proc = subprocess.run(command(Path(tmp) / f"run{i}", args.workers, args.model,
-                                          args.population, args.generations),
-                                  capture_output=True, text=True, cwd=ROOT)
-            wall = time.perf_counter() - start
-            if proc.returncode not in (0, 1):
-                print(proc.stderr)
-                return 2
-            data = json.loads(proc.stdout)
-            evaluations = data.get("evaluations")
-            times.append(wall)
-            print(f"run {i + 1}: {wall:.1f} s wall ({data.get('seconds')} s search), "
-                  f"{evaluations} designs, load average {load:.1f}", flush=True)
-    median = statistics.median(times)
-    flights = (evaluations or 0) * 14 * 3
-    print(f"median {median:.1f} s (target {TARGET_TEXT}: {'met' if median <= TARGET else 'MISSED'})")
-    print(f"the same search in OpenFAST: {evaluations} designs x 14 wind speeds x 3 seeds = "
-          f"{flights:,} flights of 700 s, ~{flights * 0.25:,.0f} core-hours at 15 min each")
+            for label, tree in (trees if i % 2 == 0 else trees[::-1]):
+                r = run_once(tree, Path(tmp) / f"{label}{i}", args)
+                if r is None:
+                    return 2
+                runs[label].append(r)
+                code = tree_commit(tree)
+                rows.append({"date": date, "code": label, "code_commit": code,
+                             "model": args.model, "population": args.population,
+                             "generations": args.generations, "workers": args.workers,
+                             "run": i + 1, **r, **base})
+                print(f"{label} run {i + 1}: {r['wall_s']:.1f} s wall, {r['cpu_s']:.1f} s CPU "
+                      f"({r['search_s']} s search), {r['designs']} designs, load average "
+                      f"{r['load_before']:.1f}-{r['load_after']:.1f}", flush=True)
+    for label, tree in trees:
+        wall = statistics.median(r["wall_s"] for r in runs[label])
+        cpu = statistics.median(r["cpu_s"] for r in runs[label])
+        designs = runs[label][0]["designs"] or 0
+        verdict = "met" if wall <= TARGET else "MISSED"
+        print(f"{label} ({tree}): median {wall:.1f} s wall (target {TARGET_TEXT}: {verdict}), "
+              f"{cpu:.1f} s CPU, {cpu / max(designs, 1):.3f} s CPU per design")
+        flights = designs * 14 * 3
+        print(f"the same search in OpenFAST: {designs} designs x 14 wind speeds x 3 seeds = "
+              f"{flights:,} flights of 700 s, ~{flights * 0.25:,.0f} core-hours at 15 min "
+              "each")
+    if args.record:
+        record(rows)
+        print(f"recorded in {RECORD.relative_to(ROOT)} and docs/optimize.md")
     return 0
 
 
