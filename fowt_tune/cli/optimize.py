@@ -10,7 +10,7 @@ import click
 
 from .common import (EXIT_CHECK_FAILED, force_option, format_option, grammar_output,
                      quiet_option, result, user_errors, wrote)
-from .progress import progress_for
+from .progress import flight_line, progress_for
 
 
 def _generations(advance):
@@ -80,6 +80,29 @@ def _generations(advance):
               help="Tower centre of mass above the pitch axis [m].")
 @click.option("--plots/--no-plots", default=True, show_default=True,
               help="Write pareto.png (needs matplotlib).")
+@click.option("--confirm", type=click.Choice(["openfast"]),
+              help="Then fly the chosen DISCON.IN and --baseline in OpenFAST in the same "
+                   "turbulent winds (TurbSim Kaimal, the search's --turbulence) and seas (the "
+                   "case's site JONSWAP per wind speed, wave seed = wind seed), on the Dask "
+                   "path of simulate --engine openfast --sweep; writes OUTDIR/confirm.csv.")
+@click.option("--confirm-wind-speeds", default="12,14,18,22", show_default=True,
+              metavar="V,V,...", help="Wind speeds of the confirmation flights [m/s].")
+@click.option("--confirm-seeds", type=click.IntRange(1, 100), default=3, show_default=True,
+              help="Turbulence seeds per wind speed (1..N).")
+@click.option("--confirm-duration", type=click.FloatRange(min=1.0), default=700.0,
+              show_default=True, help="Simulated time per flight [s].")
+@click.option("--confirm-skip", type=click.FloatRange(min=0.0), default=100.0,
+              show_default=True, help="Start-up time left out of the statistics [s].")
+@click.option("--openfast", type=click.Path(dir_okay=False, path_type=Path),
+              help="OpenFAST executable (default $FOWT_TUNE_OPENFAST, else PATH).")
+@click.option("--turbsim", type=click.Path(dir_okay=False, path_type=Path),
+              help="TurbSim executable (default $FOWT_TUNE_TURBSIM, else PATH).")
+@click.option("--model-fst", type=click.Path(dir_okay=False, path_type=Path),
+              help="OpenFAST model of the flights (default: ROSCO's IEA-15 UMaineSemi "
+                   "example model).")
+@click.option("--rundir", type=click.Path(file_okay=False, path_type=Path),
+              help="Run folders of the flights (default OUTDIR/confirm_runs; a rerun "
+                   "resumes there).")
 @force_option("Overwrite existing files in OUTDIR.")
 @quiet_option()
 @format_option()
@@ -88,7 +111,8 @@ def _generations(advance):
 def optimize(case_file, outdir, baseline, template, objective, iec_class, turbulence,
              population, generations, seed, del_each, model, plant_model, workers, scheduler,
              wamit, wamit_ulen, sea, tower_base_height, rna_mass, tower_mass, tower_cm_height,
-             plots, force, quiet, fmt):
+             plots, confirm, confirm_wind_speeds, confirm_seeds, confirm_duration, confirm_skip,
+             openfast, turbsim, model_fst, rundir, force, quiet, fmt):
     """Search the DISCON.IN of CASE.yaml's turbine that minimises the predicted lifetime
     tower-base DEL (or another objective) under the constraints against --baseline, and
     write it with its Pareto front and report.
@@ -97,8 +121,10 @@ def optimize(case_file, outdir, baseline, template, objective, iec_class, turbul
     floating-feedback low-pass and high-pass, the generator-speed low-pass (order, corner)
     and peak shaving (on/off, thrust fraction). The predictions come from the loop ROSCO
     runs with each candidate file around the case's full-order plant, or its 2-DOF plant
-    without one (docs/optimize.md). Exit codes:
-    0 done, 1 no design met the constraints or the written file fails the gate, 2 bad input.
+    without one (docs/optimize.md). With --confirm openfast the chosen file and --baseline
+    then fly in OpenFAST in the same winds and seas (confirm.csv). Exit codes: 0 done, 1 no
+    design met the constraints or the written file fails the gate, 2 bad input, 3 a
+    confirmation flight failed.
     """
     from ..inputs.case import load_case
     from ..outputs.files import check_writable, write_outputs
@@ -117,9 +143,17 @@ def optimize(case_file, outdir, baseline, template, objective, iec_class, turbul
 
         require_matplotlib(docstrings=False)
     template = template or baseline
-    names = ["DISCON.IN", "pareto.csv", "report.md"] + (["pareto.png"] if plots else [])
+    names = (["DISCON.IN", "pareto.csv", "report.md"] + (["pareto.png"] if plots else [])
+             + (["confirm.csv"] if confirm else []))
     check_writable([outdir / n for n in names], force)
     case = load_case(case_file)
+    speeds = _confirm_speeds(confirm_wind_speeds) if confirm else None
+    if confirm:
+        from ..simulate.openfast import find_openfast
+        from ..simulate.turbsim import find_turbsim
+
+        find_openfast(openfast)                  # missing: an error before the search
+        find_turbsim(turbsim)
     site = getattr(case, "site", None)
     iec_class = iec_class or getattr(site, "iec_class", None) or "I"
     turbulence = turbulence or getattr(site, "turbulence", None) or "B"
@@ -193,6 +227,84 @@ def optimize(case_file, outdir, baseline, template, objective, iec_class, turbul
             click.echo(f"{f.severity}: {f.code}: {f.message}", err=True)
     if errors:
         sys.exit(EXIT_CHECK_FAILED)
+    if confirm:
+        confirm_openfast(case, case_file, {"baseline": baseline,
+                                           "optimized": outdir / "DISCON.IN"},
+                         speeds, confirm_seeds, turbulence=turbulence,
+                         duration=confirm_duration, skip=confirm_skip, openfast=openfast,
+                         turbsim=turbsim, model_fst=model_fst,
+                         rundir=rundir or outdir / "confirm_runs",
+                         output=outdir / "confirm.csv", scheduler=scheduler, workers=workers,
+                         quiet=quiet)
+
+
+def confirm_openfast(case, case_file, tunings, speeds, seeds, *, turbulence, duration, skip,
+                     openfast, turbsim, model_fst, rundir, output, scheduler, workers, quiet):
+    """Fly the tunings in OpenFAST in the same winds and seas (``--confirm openfast``).
+
+    The sweep of ``simulate --engine openfast --sweep``
+    (:func:`fowt_tune.simulate.openfast_runs.sweep`, on :func:`fowt_tune.parallel.map_tasks`:
+    Dask): TurbSim Kaimal fields per (wind speed, seed) shared by the tunings, the case's
+    site JONSWAP sea at each wind speed (wave seed = wind seed), every flight from the
+    case's steady state; statistics over ``skip`` to the end.
+
+    Parameters
+    ----------
+    case : fowt_tune.inputs.case.Case
+    case_file : Path
+    tunings : dict of str -> Path
+        Label -> DISCON.IN.
+    speeds : list of float
+        [m/s]
+    seeds : int
+        Seeds 1..seeds.
+    turbulence : str
+        IEC category.
+    duration, skip : float
+        [s]
+    openfast, turbsim, model_fst, rundir, output : Path or None
+    scheduler : str or None
+    workers : int or None
+    quiet : bool
+    """
+    from ..simulate.openfast_deck import rosco_example_model
+    from ..simulate.openfast_runs import FlightSetup, sweep
+    from ..tuning.predict import environment
+    from .sweep_output import write_sweep
+
+    env = environment(case, speeds)
+    waves = {float(v): f"jonswap:{hs:g},{tp:g},{env.wave_gamma:g}"
+             for v, hs, tp in zip(speeds, env.wave_height, env.wave_period)}
+    model = Path(model_fst) if model_fst is not None else rosco_example_model()
+    setup = FlightSetup(model=str(model.resolve()), case=str(Path(case_file).resolve()),
+                        duration=float(duration), openfast=str(openfast) if openfast else None,
+                        turbsim=str(turbsim) if turbsim else None)
+    n = len(speeds) * seeds * len(tunings)
+    shown = progress_for(quiet)
+    with shown.bar(n, f"confirm: {n} OpenFAST flights of {duration:g} s") as advance:
+        table = sweep(setup, tunings, speeds, range(1, seeds + 1), turbulence=turbulence,
+                      waves_text=waves, root=Path(rundir), skip=skip, scheduler=scheduler,
+                      workers=workers,
+                      progress=lambda r: (shown.line(flight_line(r, "OpenFAST")), advance(1)))
+    click.echo(f"confirm: run folders in {rundir}")
+    write_sweep(None, tunings, speeds, range(1, seeds + 1), turbulence=turbulence, waves=waves,
+                excitation=None, duration=duration, dt=None, skip=skip, jobs=workers,
+                knee_range=None, output=output, force=True, plots=False, table=table)
+
+
+def _confirm_speeds(text):
+    """The wind speeds of ``--confirm-wind-speeds`` [m/s]."""
+    from ..inputs.errors import InputError
+
+    try:
+        speeds = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise InputError(f"--confirm-wind-speeds: expected V,V,... in m/s, got {text!r}",
+                         field="--confirm-wind-speeds") from None
+    if not speeds or any(not v > 0 for v in speeds) or len(set(speeds)) != len(speeds):
+        raise InputError(f"--confirm-wind-speeds: {text!r}: give distinct positive wind "
+                         "speeds", field="--confirm-wind-speeds")
+    return speeds
 
 
 #: --model choices -> the search's plant.

@@ -198,12 +198,13 @@ def render_report(result, *, recommended, attribution_rows, findings, elapsed, c
     -------
     str
     """
-    from ..tuning.optimize import (BANDWIDTH_OF_BASELINE, CONSTRAINTS, MS_LIMIT, OBJECTIVES,
-                                   OVERSPEED_MARGIN, OVERSPEED_OF_RATED, PITCH_TRAVEL_MARGIN,
-                                   POWER_TOLERANCE, objectives)
+    from ..tuning.optimize import (CONSTRAINTS, MS_LIMIT, OBJECTIVES, OVERSPEED_MARGIN,
+                                   OVERSPEED_OF_RATED, PITCH_TRAVEL_MARGIN, POWER_TOLERANCE,
+                                   objectives)
 
     s, a = result.settings, result.archive
     wind = result.problem.wind_speed
+    bw = s.bandwidth(result.problem.model)
     lines = ["# fowt-tune optimize", "", f"`{command}`", ""]
     lines += [f"- {p}" for p in provenance_lines]
     lines += ["", "## Search", "",
@@ -224,7 +225,8 @@ def render_report(result, *, recommended, attribution_rows, findings, elapsed, c
               f"±{100 * POWER_TOLERANCE:g} %; pitch travel <= baseline + "
               f"{100 * PITCH_TRAVEL_MARGIN:g} %"
               + ("; tower DEL <= baseline" if s.del_each else "")
-              + f"; speed-loop bandwidth >= {BANDWIDTH_OF_BASELINE:g} × baseline's.", ""]
+              + (f"; speed-loop bandwidth >= {bw:g} × baseline's" if bw > 0 else "")
+              + ".", ""]
     if result.best is None:
         G = np.array(a.G)
         lines += ["**No design met every constraint.** Smallest violation of each constraint "
@@ -255,7 +257,8 @@ def render_report(result, *, recommended, attribution_rows, findings, elapsed, c
         lines.append(f"| {u:g} | {w[i]:.3f} | {ch('tower_del_m4')} | "
                      f"{ch('platform_pitch_std')} | {ch('rotor_speed_max')} | "
                      f"{ch('mean_power')} | {ch('pitch_travel_rate')} | "
-                     f"{ch('speed_loop_bandwidth')} | {_fmt(best['ms'][i], 3)} | {_fmt(result.baseline['ms'][i], 3)} |")
+                     f"{ch('speed_loop_bandwidth')} | {_fmt(best['ms'][i], 3)} | "
+                     f"{_fmt(result.baseline['ms'][i], 3)} |")
     space = result.problem.space
     default = space.values(space.default(result.problem.template))
     chosen = space.values(a.X[result.best])

@@ -230,8 +230,9 @@ def sweep(setup: FlightSetup, tunings: dict, wind_speeds, seeds, *, turbulence="
     seeds : iterable of int
     turbulence : str
         IEC category (A, B, C) or ``ti=0.1``.
-    waves_text : str
-        Waves; a JONSWAP sea takes each flight's seed.
+    waves_text : str or dict of float -> str
+        Waves, or waves per wind speed [m/s] (every speed of ``wind_speeds``); a JONSWAP sea
+        takes each flight's seed.
     root : str or Path
     skip : float
         Start-up time left out of the statistics. [s]
@@ -254,19 +255,21 @@ def sweep(setup: FlightSetup, tunings: dict, wind_speeds, seeds, *, turbulence="
     root = Path(root).resolve()
     runs = [(label, Path(path).resolve(), float(v), int(s)) for v in wind_speeds for s in seeds
             for label, path in tunings.items()]
-    wave_base = ",".join(p for p in str(waves_text).split(",")
-                         if not p.strip().startswith("seed="))
+    by_speed = (waves_text if isinstance(waves_text, dict)
+                else {v: waves_text for _, _, v, _ in runs})
 
     def wind_of(v, s):
         return f"kaimal:{v:g},{turbulence},seed={s}"
 
-    def waves_of(s):
+    def waves_of(s, v):
+        wave_base = ",".join(p for p in str(by_speed[v]).split(",")
+                             if not p.strip().startswith("seed="))
         plain = wave_base.strip().lower() in ("none", "") or wave_base.startswith("file:")
         return wave_base if plain else f"{wave_base},seed={s}"
 
     bts = _fields(setup, [wind_of(v, s) for _, _, v, s in runs], root, scheduler=scheduler,
                   workers=workers, progress=None)
-    tasks = [((setup, label, str(path), wind_of(v, s), waves_of(s),
+    tasks = [((setup, label, str(path), wind_of(v, s), waves_of(s, v),
                str(root / f"{label}_V{v:g}_s{s}"), bts[wind_of(v, s)]), skip, knee_range)
              for label, path, v, s in runs]
     keys = [f"{label}_V{v:g}_s{s}" for label, _, v, s in runs]

@@ -16,8 +16,8 @@ wind speed), and the quasi-steady mean power of :func:`mean_power`:
   speed <= the baseline's + 2 % and <= 120 % of rated; platform-pitch std <= the baseline's;
   mean power within ±0.5 % of the baseline's; pitch travel <= the baseline's + 20 %;
   (``del_each``, on by default) the tower DEL no higher than the baseline's at any point;
-  and the speed loop's bandwidth (``speed_loop_bandwidth``, where |S| reaches 1/√2) at least
-  :data:`BANDWIDTH_OF_BASELINE` of the baseline's at every point (a slower speed loop lets
+  and, on the full-order plant, the speed loop's bandwidth (``speed_loop_bandwidth``, where
+  |S| reaches 1/√2) at least :data:`BANDWIDTH_OF_BASELINE` of the baseline's at every point (a slower speed loop lets
   the rotor speed sag into region 2 in the gusts' troughs, which no linear model shows).
   The written file then passes the gate of ``fowt-tune check --case`` (every error absent),
   checked on the file itself by the command.
@@ -96,6 +96,11 @@ class Settings:
     seed : int
     del_each : bool
         Constrain the DEL at every point to the baseline's.
+    bandwidth_of_baseline : float or None
+        The smallest speed-loop bandwidth relative to the baseline's (0: no such
+        constraint); None: :data:`BANDWIDTH_OF_BASELINE` on the full-order plant, 0 on the
+        2-DOF plant (whose baseline at 11–12 m/s sits at the edge of stability, Ms 13 and 45
+        for ROSCO's file, so its bandwidth there is no reference).
     """
 
     objective: str = "del"
@@ -105,6 +110,13 @@ class Settings:
     generations: int = 40
     seed: int = 1
     del_each: bool = True
+    bandwidth_of_baseline: float | None = None
+
+    def bandwidth(self, model) -> float:
+        """The bandwidth fraction of the ``speed_bandwidth`` constraint on a plant model."""
+        if self.bandwidth_of_baseline is not None:
+            return float(self.bandwidth_of_baseline)
+        return BANDWIDTH_OF_BASELINE if model == "full-order" else 0.0
 
 
 def combine(values, weights, how):
@@ -131,7 +143,8 @@ def combine(values, weights, how):
     return np.sum(w * v, axis=-1)
 
 
-def constraints(pred, base, rated_rotor_speed, *, del_each=True):
+def constraints(pred, base, rated_rotor_speed, *, del_each=True,
+                bandwidth=BANDWIDTH_OF_BASELINE):
     """The constraint values g (<= 0 is met) of one prediction, :data:`CONSTRAINTS` order.
 
     Parameters
@@ -141,6 +154,8 @@ def constraints(pred, base, rated_rotor_speed, *, del_each=True):
     rated_rotor_speed : float
         [rad/s]
     del_each : bool
+    bandwidth : float
+        The smallest speed-loop bandwidth relative to the baseline's (0: none). [-]
 
     Returns
     -------
@@ -163,8 +178,8 @@ def constraints(pred, base, rated_rotor_speed, *, del_each=True):
             worst(pred["pitch_travel_rate"] / base["pitch_travel_rate"]
                   - (1.0 + PITCH_TRAVEL_MARGIN)),
             worst(pred["tower_del_m4"] / base["tower_del_m4"] - 1.0) if del_each else 0.0,
-            worst(BANDWIDTH_OF_BASELINE - pred["speed_loop_bandwidth"]
-                  / base["speed_loop_bandwidth"]),
+            worst(bandwidth - pred["speed_loop_bandwidth"] / base["speed_loop_bandwidth"])
+            if bandwidth > 0 else 0.0,
         ]
     return np.array(g)
 
@@ -594,7 +609,8 @@ def optimize(case, template, baseline, settings=None, *, pool=None, progress=Non
         F, G = [], []
         for x, p in zip(X, preds):
             f = objectives(p, weights)
-            g = constraints(p, base, rated, del_each=settings.del_each)
+            g = constraints(p, base, rated, del_each=settings.del_each,
+                            bandwidth=settings.bandwidth(problem.model))
             archive.X.append(np.array(x, float))
             archive.predictions.append(p)
             archive.F.append(f)
