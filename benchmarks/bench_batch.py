@@ -34,7 +34,6 @@ import contextlib
 import io
 import os
 import resource
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -249,20 +248,21 @@ def _provenance():
     return {k: p.get(k, "") for k in ("commit", "numpy_version", "fowt-tune_version")}
 
 
+def _results_table():
+    """benchmarks/results_table.py of this checkout, however this file was started (appended
+    to the path: never in front of the fowt_tune already imported)."""
+    if str(ROOT) not in sys.path:
+        sys.path.append(str(ROOT))
+    from benchmarks import results_table
+
+    return results_table
+
+
 def record(rows):
     """Append rows to the results csv and rewrite the README's table from it."""
-    import csv
-
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    new = not RESULTS.exists()
-    with open(RESULTS, "a", newline="") as handle:
-        writer = csv.DictWriter(handle, COLUMNS)
-        if new:
-            writer.writeheader()
-        writer.writerows(rows)
-    text = README.read_text()
-    begin, end = text.index(TABLE_BEGIN), text.index(TABLE_END)
-    README.write_text(text[:begin] + readme_table() + text[end:])
+    table = _results_table()
+    table.append_rows(RESULTS, COLUMNS, rows)
+    table.replace_block(README, TABLE_BEGIN, TABLE_END, readme_table())
 
 
 def readme_table(path=RESULTS):
@@ -278,13 +278,7 @@ def readme_table(path=RESULTS):
     str
         The block from :data:`TABLE_BEGIN` to just before :data:`TABLE_END`.
     """
-    import csv
-
-    with open(path, newline="") as handle:
-        rows = list(csv.DictReader(handle))
-    latest = {}
-    for row in rows:
-        latest[(row["figure"], row["tree"])] = row
+    latest = _results_table().latest_rows(path)
     lines = [TABLE_BEGIN, "",
              "| figure | code | measured | target | from | wall [s] | CPU [s] | date, load |",
              "|---|---|---|---|---|---|---|---|"]

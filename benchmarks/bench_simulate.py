@@ -24,7 +24,6 @@ measured-speed table of the README from it (``readme_table``).
 from __future__ import annotations
 
 import argparse
-import csv
 import io
 import json
 import os
@@ -178,18 +177,21 @@ def _provenance():
                                       "rosco_version", "fowt-tune_version")}
 
 
+def _results_table():
+    """benchmarks/results_table.py of this checkout, however this file was started (appended
+    to the path: never in front of the fowt_tune already imported)."""
+    if str(ROOT) not in sys.path:
+        sys.path.append(str(ROOT))
+    from benchmarks import results_table
+
+    return results_table
+
+
 def record(rows):
     """Append rows to the results csv and rewrite the README's table from it."""
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    new = not RESULTS.exists()
-    with open(RESULTS, "a", newline="") as handle:
-        writer = csv.DictWriter(handle, COLUMNS)
-        if new:
-            writer.writeheader()
-        writer.writerows(rows)
-    text = README.read_text()
-    begin, end = text.index(TABLE_BEGIN), text.index(TABLE_END)
-    README.write_text(text[:begin] + readme_table() + text[end:])
+    table = _results_table()
+    table.append_rows(RESULTS, COLUMNS, rows)
+    table.replace_block(README, TABLE_BEGIN, TABLE_END, readme_table())
 
 
 TABLE_BEGIN = "<!-- bench_simulate: begin (generated from benchmarks/results/simulate.csv) -->"
@@ -209,11 +211,7 @@ def readme_table(path=RESULTS):
     str
         The block from :data:`TABLE_BEGIN` to just before :data:`TABLE_END`.
     """
-    with open(path, newline="") as handle:
-        rows = list(csv.DictReader(handle))
-    latest = {}
-    for row in rows:
-        latest[(row["figure"], row["tree"])] = row
+    latest = _results_table().latest_rows(path)
     lines = [TABLE_BEGIN, "",
              "| figure | code | measured | target | wall [s] | CPU [s] | date, load |",
              "|---|---|---|---|---|---|---|"]

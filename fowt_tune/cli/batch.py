@@ -38,9 +38,10 @@ LISTED = 10
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar.")
 @click.option("--screen", type=click.Choice(["real", "ideal"]), default="real",
               show_default=True,
-              help="Loop of summary.csv: 'real' = the loop ROSCO runs with each variant's file "
-                   "(its filters), 'ideal' = the paper's unfiltered loop (about 5x faster, for "
-                   "very large studies). Written files are always analysed on the real loop.")
+              help="Loop of summary.csv's damping columns: 'real' = the loop ROSCO runs with "
+                   "each variant's file (its filters), 'ideal' = the paper's unfiltered loop. "
+                   "Each variant's gate (n_errors, n_warnings, codes) and its written files "
+                   "always come from its tuning on the real loop, so 'ideal' costs as much.")
 @click.option("--plots", is_flag=True,
               help="Also draw OUTDIR/study_damping.png (zeta_plt_coupled_min against the one "
                    "varied numeric field; needs matplotlib, the 'plots' extra) and link it "

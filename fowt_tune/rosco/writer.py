@@ -112,10 +112,30 @@ def format_numbers(values, rtol: float = FORMAT_RTOL) -> list:
     ValueError
         For NaN or infinite values.
     """
-    x = np.asarray(values, float).ravel()
+    x = np.ascontiguousarray(np.asarray(values, float).ravel())
     if not np.isfinite(x).all():
         bad = float(x[~np.isfinite(x)][0])
         raise ValueError(f"cannot write the non-finite number {bad!r} to DISCON.IN")
+    # a batch writes the same numbers (operating points, defaults) in every file: each
+    # distinct double (by its bits, so 0.0 and -0.0 stay apart) is decided once
+    bits = x.view(np.int64).tolist()
+    known = _NUMBER_TEXTS.setdefault(float(rtol), {})
+    texts = [known.get(b) for b in bits]
+    missing = [i for i, t in enumerate(texts) if t is None]
+    if missing:
+        if len(known) > 200_000:
+            known.clear()
+        for i, text in zip(missing, _shortest_texts(x[missing], rtol)):
+            texts[i] = known[bits[i]] = text
+    return texts
+
+
+#: rtol -> {bits of a double: its text} of :func:`format_numbers`.
+_NUMBER_TEXTS: dict = {}
+
+
+def _shortest_texts(x, rtol) -> list:
+    """:func:`format_numbers` of finite doubles, decided together (no memo)."""
     floats = x.tolist()
     texts = [f"{f:.6g}" for f in floats]
     tolerance = rtol * np.abs(x)

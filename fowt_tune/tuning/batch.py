@@ -135,7 +135,8 @@ class BatchResult:
 
 #: Summary screens: ``real`` analyses every variant on the loop ROSCO runs with the file it
 #: would write (filters decided per variant as ``fowt-tune schedule`` does); ``ideal`` on the
-#: paper's unfiltered loop, about 5x cheaper, for very large studies.
+#: paper's unfiltered loop (the damping columns only: every variant is still tuned on the
+#: real loop for its gate and files).
 SCREENS = ("real", "ideal")
 
 

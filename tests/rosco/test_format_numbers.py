@@ -39,3 +39,14 @@ def test_non_finite_numbers_are_refused_as_by_format_number():
         format_numbers([1.0, np.nan])
     with pytest.raises(ValueError, match="non-finite"):
         format_number(np.inf)
+
+
+def test_repeated_numbers_keep_their_own_texts():
+    """Each distinct double is decided once per batch; 0.0 and -0.0 (equal, not the same
+    double) keep their own texts, and a number's text does not depend on its neighbours."""
+    x = [0.0, -0.0, 7.125120000000001, 1 / 3, -0.0, 0.0, 1 / 3]
+    first = format_numbers(x)
+    assert first == [format_number(v) for v in x]
+    assert first[:2] == ["0", "-0"]
+    assert format_numbers(x[::-1]) == first[::-1]
+    assert format_numbers(x, 1e-15) == [format_number(v, 1e-15) for v in x]
