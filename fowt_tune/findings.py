@@ -30,6 +30,11 @@ SEVERITIES = ("error", "warning", "note")
 #: Coupled platform damping may fall this far below the target the file declares before it is
 #: an error (``damping_below_target``). [-] (damping ratio, absolute)
 DAMPING_TOLERANCE = 0.02
+#: Coupled platform damping may fall this far below the floor (``zeta_plt_floor``) and still
+#: meet it: a design placed on the floor reads back from its DISCON.IN's rounded numbers a
+#: hair (~1e-12) away from it, and that round-off must not flip the finding. [-] (damping
+#: ratio, absolute)
+FLOOR_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True)
@@ -489,6 +494,9 @@ def catalogue_markdown() -> str:
              "target minus this. The target is the `zeta_plt=` of the file's header line "
              "`!    - strategy: k_beta_strategy=zeta|coupled zeta_plt=...` (written by "
              "fowt-tune); files without a declared target skip this check.", "",
+             f"`damping_below_floor` and `damping_below_default_floor` use a tolerance of "
+             f"{FLOOR_TOLERANCE:g} (damping ratio), so that a design placed on the floor "
+             "is not judged below it by the round-off of its file's numbers.", "",
              "A finding's `line` is the DISCON.IN line as written: the parameter's own line, "
              "or for a finding about operating points the header-table row of its first wind "
              "speed (a fowt-tune file; none in other files). `schedule`, `check` and `check "

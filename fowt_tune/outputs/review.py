@@ -256,15 +256,15 @@ def verdict_section(result, findings, reference=None) -> list:
                      "pitch-controlled points"
                      + (f" (unstable at {', '.join(f'{w:g}' for w in unstable)} m/s)"
                         if unstable.size else "") + ".")
-        from ..tuning.schedule import zeta_plt_floor
-
+        from ..findings import FLOOR_TOLERANCE
         from ..tuning.diagnostics import extreme
+        from ..tuning.schedule import zeta_plt_floor
 
         lowest, at = extreme(zeta, ws)
         parts.append(f"Its platform damping above rated is ζ_plt = {lowest:.3g} (at {at}) to "
                      f"{np.nanmax(zeta):.3g}")
         floor = zeta_plt_floor(result.case)
-        below = ~(zeta >= floor)
+        below = ~(zeta >= floor - FLOOR_TOLERANCE)
         has_target = np.isfinite(target)
         if below.any():
             parts[-1] += (f", below the floor {floor:g} at "

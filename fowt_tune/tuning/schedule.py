@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core import laws, nmpz
-from ..findings import DAMPING_TOLERANCE
+from ..findings import DAMPING_TOLERANCE, FLOOR_TOLERANCE
 from .diagnostics import Diagnostic, extreme, format_speeds
 from ..core.model import Gains
 from .inputs import analysis_inputs
@@ -716,7 +716,7 @@ def diagnose(columns, case, points, nu_rot, designed_by=None):
     zeta_all = np.asarray(col["zeta_plt_coupled"], float)
     floor_set = getattr(case.control, "zeta_plt_floor", None) is not None
     floor = zeta_plt_floor(case)
-    low = ~(zeta_all >= floor)          # NaN (no platform mode) counts as below
+    low = ~(zeta_all >= floor - FLOOR_TOLERANCE)   # NaN (no platform mode) counts as below
     if (low & above).any():
         rows = low & above
         value, at = extreme(np.where(np.isfinite(zeta_all), zeta_all, -np.inf)[rows],
@@ -789,7 +789,8 @@ def diagnose(columns, case, points, nu_rot, designed_by=None):
         zeta, with_it = (np.asarray(col[k], float) for k in ("zeta_plt_coupled",
                                                              "zeta_plt_with_k_tau_g"))
         # the gate's bars: the declared target less its tolerance, and the floor
-        bar = np.where(has_target, np.fmax(target - DAMPING_TOLERANCE, floor), floor)
+        met = floor - FLOOR_TOLERANCE
+        bar = np.where(has_target, np.fmax(target - DAMPING_TOLERANCE, met), met)
         needed = torque & ~(zeta >= bar) & (with_it >= bar)
         if needed.any():
             low, low_at = extreme(np.where(np.isfinite(zeta), zeta, -np.inf)[needed],

@@ -137,3 +137,28 @@ def test_recommended_never_aims_below_a_floor_within_reach():
     np.testing.assert_allclose(target[raised], floor, atol=1e-12)
     far = best < floor - 2e-3
     np.testing.assert_allclose(target[far], best[far] - 0.01, atol=3e-3)
+
+
+def test_a_file_on_the_floor_meets_it_whatever_its_round_off():
+    """The floor check has a stated tolerance (findings.FLOOR_TOLERANCE, 1e-6): a floor set to
+    ROSCO's file's own lowest damping, 1e-12 relative above it (the size of a DISCON.IN's
+    rounding), is met (exit 0, no damping_below_floor); a floor 1e-3 above it is not (exit 1),
+    and the finding names the lowest damping that verify_discon computes."""
+    from fowt_tune.findings import FLOOR_TOLERANCE
+    from fowt_tune.readers.discon import read_discon
+    from fowt_tune.rosco.verify import verify_discon
+
+    assert 0 < FLOOR_TOLERANCE <= 1e-6
+    table, _ = verify_discon(read_discon(ROSCO_SHIPPED_DISCON), load_case(EXAMPLE_CASE),
+                             as_frame=False)
+    lowest = float(np.min(table["zeta_plt_coupled"]))
+    assert lowest > 0
+    on = run("check", ROSCO_SHIPPED_DISCON, "--case", EXAMPLE_CASE, "--format", "json",
+             "--zeta-plt-floor", repr(lowest * (1 + 1e-12)))
+    assert on.exit_code == 0, on.output
+    assert "damping_below_floor" not in _codes(json.loads(on.stdout))
+    above = run("check", ROSCO_SHIPPED_DISCON, "--case", EXAMPLE_CASE, "--format", "json",
+                "--zeta-plt-floor", repr(lowest + 1e-3))
+    assert above.exit_code == 1, above.output
+    error = _codes(json.loads(above.stdout))["damping_below_floor"]
+    assert f"lowest {lowest:.3g}" in error["message"]
