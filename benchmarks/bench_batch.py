@@ -245,7 +245,8 @@ def _provenance():
     from fowt_tune.provenance import provenance
 
     p = provenance()
-    return {k: p.get(k, "") for k in ("commit", "numpy_version", "fowt-tune_version")}
+    return {k: p.get(k.replace("-", "_"), "") for k in ("commit", "numpy_version",
+                                                         "fowt-tune_version")}
 
 
 def _results_table():
