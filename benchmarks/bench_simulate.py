@@ -173,8 +173,8 @@ def _provenance():
     from fowt_tune.provenance import provenance
 
     p = provenance(discon=QUICKSTART)
-    return {k: p.get(k.replace("-", "_"), "") for k in ("discon_sha256", "commit", "numpy_version",
-                                      "rosco_version", "fowt-tune_version")}
+    keys = ("discon_sha256", "commit", "numpy_version", "rosco_version", "fowt-tune_version")
+    return {k: p.get(k.replace("-", "_"), "") for k in keys}
 
 
 def _results_table():
