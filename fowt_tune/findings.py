@@ -97,11 +97,13 @@ GROUPS = {
             "set m_tau_g: 0 and design k_beta for the loop ROSCO runs (k_beta_strategy: "
             "recommended), or lower the target"),
         "k_tau_g_damping_lost": Code(
-            _W, "the tuning's torque compensation k_tau_g (m_tau_g > 0) is not run by ROSCO "
-                "2.10: the file's platform damping is that of the loop without it (the message "
-                "says how much is lost); the file meets its target and floor without it "
-                "(else k_tau_g_needed)",
-            "set m_tau_g: 0 and reach the damping with k_beta (k_beta_strategy: recommended), "
+            _E, "the case asks for a torque compensation k_tau_g (m_tau_g > 0) that ROSCO "
+                "2.10 does not run: the file's platform damping is that of the loop without it "
+                "(the message says how much of the asked-for damping is lost); the file meets "
+                "its target and floor without it (else k_tau_g_needed), but the tuning that "
+                "runs is not the one the case asks for",
+            "set m_tau_g: 0 (ROSCO runs the same gains; k_beta_strategy: recommended reaches "
+            "the damping with k_beta), --allow k_tau_g_damping_lost to accept it knowingly, "
             "or run the torque feedback in a controller of your own"),
         "target_lowered": Code(_N, "strategy 'recommended' aims below the requested zeta_plt "
                                    "where that is out of reach (best reachable less 0.01)",

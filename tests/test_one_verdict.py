@@ -153,6 +153,20 @@ def independent_errors(schedule_csv, discon_text, target):
         target = designed
     if target is not None and (above.zeta_plt_coupled < target - DAMPING_TOLERANCE).any():
         out.add("damping_below_target")
+    # a torque compensation ROSCO 2.10 does not run: needed where only it meets the bars
+    # (the declared target less its tolerance, the default floor 0.05), lost elsewhere
+    torque = above.k_tau_g.to_numpy(float) != 0
+    if torque.any():
+        zeta = above.zeta_plt_coupled.to_numpy(float)
+        with_it = above.zeta_plt_with_k_tau_g.to_numpy(float)
+        bar = np.full(zeta.shape, 0.05 - 1e-6)
+        if target is not None:
+            bar = np.fmax(np.asarray(target, float) - DAMPING_TOLERANCE, bar)
+        needed = torque & ~(zeta >= bar) & (with_it >= bar)
+        if needed.any():
+            out.add("k_tau_g_needed")
+        if (torque & ~needed).any():
+            out.add("k_tau_g_damping_lost")
     kp = next(ln for ln in discon_text.splitlines() if "! PC_GS_KP" in ln)
     ki = next(ln for ln in discon_text.splitlines() if "! PC_GS_KI" in ln)
     kp = np.array(kp.split("!")[0].split(), float)

@@ -17,7 +17,7 @@ from tests.conftest import EXAMPLE_DIR
 CASE = EXAMPLE_DIR / "case_paper_zeta.yaml"
 CP_SURFACE = EXAMPLE_DIR / "Cp_Ct_Cq.IEA15MW.txt"
 #: Folder options that are not the command's output folder (name kept on purpose).
-WORKING_FOLDERS = {("simulate", "--rundir")}
+WORKING_FOLDERS = {("simulate", "--rundir"), ("optimize", "--rundir")}
 #: The old spellings: command -> old option names (hidden aliases for one release).
 OLD_SPELLINGS = {"init": {"-o"}, "sensitivities": {"-o"},
                  "simulate": {"-o", "--phi0", "--stats"},

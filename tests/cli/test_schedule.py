@@ -442,7 +442,8 @@ def test_strategy_none_override(tmp_path, default_frame):
 
 
 def test_m_tau_g_override(tmp_path, default_frame):
-    frame = _run_with(tmp_path, "--m-tau-g", "0.5")
+    # ROSCO 2.10 does not run the torque compensation: accepted knowingly
+    frame = _run_with(tmp_path, "--m-tau-g", "0.5", "--allow", "k_tau_g_damping_lost")
     case, table = example_yaml(), example_table()
     h_t = float(case["turbine"]["hub_height"])
     N_g = float(case["turbine"]["gearbox_ratio"])

@@ -104,14 +104,20 @@ def test_check_case_agrees_with_schedule(rosco_strategy_with_torque):
     assert theirs["wind_speeds"] == ours["wind_speeds"]
 
 
-def test_a_file_that_meets_its_target_without_k_tau_g_passes_with_the_warning(tmp_path):
+def test_a_torque_compensation_rosco_does_not_run_fails_even_where_the_target_is_met(
+        tmp_path):
     """The recommended design is made on ROSCO's loop: with m_tau_g = 0.5 ROSCO runs the
-    m_tau_g = 0 file (only FT_TauG differs) and it meets the declared target."""
+    m_tau_g = 0 file (only FT_TauG differs) and it meets the declared target, but the case
+    asked for a torque compensation that does not run: exit 1 (error k_tau_g_damping_lost,
+    not k_tau_g_needed); accepted knowingly with --allow (exit 0); m_tau_g = 0 passes."""
     with_torque, without = tmp_path / "a", tmp_path / "b"
     code, report = _json("schedule", CASE, "-o", with_torque, "--m-tau-g", "0.5")
-    assert code == 0
+    assert code == 1
     assert _finding(report, "k_tau_g_needed") is None
-    assert _finding(report, "k_tau_g_damping_lost")["severity"] == "warning"
+    assert _finding(report, "k_tau_g_damping_lost")["severity"] == "error"
+    code, report = _json("schedule", CASE, "-o", tmp_path / "allowed", "--m-tau-g", "0.5",
+                         "--allow", "k_tau_g_damping_lost")
+    assert code == 0
     assert _json("schedule", CASE, "-o", without)[0] == 0
 
     def rosco_lines(path):
