@@ -27,6 +27,9 @@ its steady tilt, 200 s) at 12, 16, 20 m/s. Flights start from the case's steady 
 point (rotor speed, blade pitch, platform pitch) with the platform surged to the static
 equilibrium of the MoorDyn lines under that point's thrust (MoorPy), so no slow surge
 transient enters the statistics (these models ship no linearization to start from).
+``--collect`` also reads each flown run folder's OpenFAST and ROSCO debug outputs for the
+operating state it ran (mean pitch, rotor speed, power, ROSCO's wind estimate, how often the
+speed PI sat at the file's minimum pitch) beside the model's trim (:func:`add_trim_columns`).
 """
 
 from __future__ import annotations
@@ -614,6 +617,144 @@ def add_decay_columns(turbine_key, results, traces):
     return results
 
 
+#: "The speed PI sits at ROSCO's minimum pitch": PC_PICommand within this of PC_MinPit. [rad]
+FLOOR_TOLERANCE = 1e-3
+#: The settled end of a free decay whose operating state is reported (trim columns). [s]
+TRIM_WINDOW = 100.0
+TRIM_COLUMNS = ("trim_pitch_deg", "pitch_floor_deg", "model_zeta0_plt", "flown_pitch_deg",
+                "flown_rotor_speed_rpm", "flown_power_MW", "flown_wind_estimate_m_s",
+                "pi_at_floor_share", "pi_above_floor_deg")
+
+
+def model_trim(turbine_key, tuning, wind_speed):
+    """The linear model's operating point of a tuning at one wind speed.
+
+    Returns
+    -------
+    dict
+        ``trim_pitch_deg``: the case's trim pitch [deg]; ``pitch_floor_deg``: the minimum
+        pitch the tuning's DISCON.IN makes ROSCO apply there (PC_FinePit, or the peak-shaving
+        table PS_BldPitchMin at that wind speed when PS_Mode is on) [deg];
+        ``model_zeta0_plt``: the platform damping with the pitch fixed and the rotor at
+        constant speed (``zeta0_plt`` of schedule.csv) [-].
+    """
+    import numpy as np
+
+    from fowt_tune.core import laws
+    from fowt_tune.inputs.case import load_case
+    from fowt_tune.readers.discon import read_discon
+    from fowt_tune.tuning.inputs import analysis_inputs
+    from fowt_tune.tuning.optimize import pitch_floor
+
+    t = TURBINES[turbine_key]
+    inputs = analysis_inputs(load_case(t.case))
+    points = inputs.points[0]
+    at = [float(v) for v in points.wind_speed].index(float(wind_speed))
+    zeta0 = np.broadcast_to(laws.open_loop_platform_damping(inputs.plant.take(0)),
+                            np.shape(points.wind_speed))
+    floor = pitch_floor(read_discon(t.tunings[tuning]), float(wind_speed))
+    return {"trim_pitch_deg": math.degrees(float(points.pitch[at])),
+            "pitch_floor_deg": math.degrees(float(floor)),
+            "model_zeta0_plt": float(zeta0[at])}
+
+
+def read_rosco_debug(path):
+    """ROSCO's ``.RO.dbg`` text output as a DataFrame (its header row's names)."""
+    import numpy as np
+    import pandas as pd
+
+    lines = Path(path).read_text().splitlines()
+    names = lines[1].split()
+    rows = [line.split()[:len(names)] for line in lines[3:] if line.strip()]
+    return pd.DataFrame(np.asarray(rows, float), columns=names)
+
+
+def operating_state(folder, model, start):
+    """What a flight ran from ``start`` on: its OpenFAST outputs and ROSCO's debug file.
+
+    Parameters
+    ----------
+    folder : Path
+        The flight's run folder (the model's folder inside it holds ``.outb`` and
+        ``.RO.dbg``).
+    model : Path
+        The ``.fst`` flown (its folder and file names).
+    start : float
+        [s]
+
+    Returns
+    -------
+    dict
+        ``flown_pitch_deg``, ``flown_rotor_speed_rpm``, ``flown_power_MW`` (means),
+        ``flown_wind_estimate_m_s`` (ROSCO's wind-speed estimate WE_Vw, mean) and
+        ``pi_at_floor_share``: the share of ROSCO's steps with its speed PI's output
+        PC_PICommand within :data:`FLOOR_TOLERANCE` of the minimum pitch PC_MinPit (there the
+        PI is saturated and the pitch loop the linear model analyses does not run) [-];
+        ``pi_above_floor_deg``: PC_PICommand - PC_MinPit, mean [deg].
+    """
+    from fowt_tune.readers.openfast_output import read_outb
+
+    run = Path(folder) / Path(model).parent.name
+    data = read_outb(run / (Path(model).stem + ".outb"))
+    data = data[data.time >= start]
+    dbg = read_rosco_debug(run / (Path(model).stem + ".RO.dbg"))
+    dbg = dbg[dbg.Time >= start]
+    share, above = speed_pi_at_floor(dbg)
+    return {"flown_pitch_deg": math.degrees(float(data.pitch.mean())),
+            "flown_rotor_speed_rpm": float(data.rotor_speed.mean()) * 30.0 / math.pi,
+            "flown_power_MW": float(data.power.mean()) / 1e6,
+            "flown_wind_estimate_m_s": float(dbg.WE_Vw.mean()),
+            "pi_at_floor_share": share, "pi_above_floor_deg": math.degrees(above)}
+
+
+def speed_pi_at_floor(dbg):
+    """How much of the time ROSCO's speed PI sat at the minimum pitch.
+
+    Parameters
+    ----------
+    dbg : pandas.DataFrame
+        ROSCO's debug output (:func:`read_rosco_debug`): PC_PICommand and PC_MinPit [rad].
+
+    Returns
+    -------
+    share : float
+        Steps with PC_PICommand - PC_MinPit below :data:`FLOOR_TOLERANCE`. [-]
+    above : float
+        PC_PICommand - PC_MinPit, mean. [rad]
+    """
+    gap = (dbg.PC_PICommand - dbg.PC_MinPit).to_numpy(float)
+    return float((gap < FLOOR_TOLERANCE).mean()), float(gap.mean())
+
+
+def add_trim_columns(turbine_key, results, rundir):
+    """The model's operating point (:func:`model_trim`) and what each flown flight ran
+    (:func:`operating_state`: a decay's last :data:`TRIM_WINDOW` seconds, a turbulent
+    flight's statistics window) as the :data:`TRIM_COLUMNS` of results (NaN where a flight
+    has not flown or its run folder is gone)."""
+    import numpy as np
+
+    t = TURBINES[turbine_key]
+    for col in TRIM_COLUMNS:
+        results[col] = np.nan
+    for i, r in results.iterrows():
+        if r.status != "ok":
+            continue
+        if r.kind == "decay":
+            key, start = f"decay_{r.tuning}_V{r.wind_speed:g}_T{r.duration:g}", \
+                r.duration - TRIM_WINDOW
+        else:
+            key, start = f"turb_{r.tuning}_V{r.wind_speed:g}_s{r.seed:g}_T{r.duration:g}", \
+                r.skip
+        values = model_trim(turbine_key, r.tuning, r.wind_speed)
+        try:
+            values.update(operating_state(Path(rundir) / key, t.model, start))
+        except FileNotFoundError:
+            pass
+        for col, value in values.items():
+            results.loc[i, col] = value
+    return results
+
+
 def readme_block(turbine_key, results, summary):
     """The README's generated block: what results.csv holds of the plan, OpenFAST's cost, the
     free decays against the linear model, the comparison tables (:func:`markdown`).
@@ -665,12 +806,47 @@ def readme_block(turbine_key, results, summary):
                          f"{r.decay_zeta:.3f} | {r.model_nu_plt_rad_s:.3f} | "
                          f"{r.decay_nu_rad_s:.3f} | {r.pitch_range_first_deg:.2f} / "
                          f"{r.pitch_range_last_deg:.2f} |")
+        lines += trim_table(decays, "decay", f"last {TRIM_WINDOW:g} s")
+    turbulent = flown[flown.kind == "turbulent"]
+    if len(turbulent):
+        lines += trim_table(turbulent, "turbulent", "statistics window")
     if len(summary):
         lines += ["", markdown(summary, t.reference).rstrip("\n")]
     else:
         lines += ["", f"No turbulent flight pair (a tuning and {t.reference} on one seed) "
                   "has flown yet."]
     return "\n".join(lines) + "\n"
+
+
+def trim_table(flights, kind, window):
+    """README lines: the model's operating point beside what the flights ran (:data:`TRIM_COLUMNS`)."""
+    import numpy as np
+
+    if "flown_pitch_deg" not in flights or not flights.flown_pitch_deg.notna().any():
+        return []
+    lines = ["", f"**Operating state of the {kind} flights** ({window}): the linear model's "
+             "trim pitch (the case's operating point) and the minimum pitch the file makes "
+             "ROSCO apply (PC_FinePit or its peak-shaving table PS_BldPitchMin at that wind "
+             "speed) against OpenFAST's mean pitch, rotor speed and power, ROSCO's mean "
+             "wind-speed estimate, and the share of ROSCO's steps with its speed PI saturated "
+             f"at the minimum pitch (PC_PICommand within {FLOOR_TOLERANCE:g} rad of "
+             "PC_MinPit: there the pitch loop the model analyses does not run); model ζ0: "
+             "the platform damping with the pitch fixed and the rotor at constant speed", "",
+             "| tuning | wind [m/s] | seed | model trim pitch [deg] | file's minimum pitch "
+             "[deg] | flown pitch [deg] | flown rotor speed [rpm] | flown power [MW] | "
+             "ROSCO's wind estimate [m/s] | PI at minimum pitch | PI above it, mean [deg] | "
+             "model ζ0 |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for _, r in flights.sort_values(["wind_speed", "seed"], kind="stable").iterrows():
+        if not np.isfinite(r.flown_pitch_deg):
+            continue
+        seed = "–" if r.kind == "decay" else f"{r.seed:g}"
+        lines.append(f"| {r.tuning} | {r.wind_speed:g} | {seed} | {r.trim_pitch_deg:.2f} | "
+                     f"{r.pitch_floor_deg:.2f} | {r.flown_pitch_deg:.2f} | "
+                     f"{r.flown_rotor_speed_rpm:.2f} | {r.flown_power_MW:.2f} | "
+                     f"{r.flown_wind_estimate_m_s:.2f} | {r.pi_at_floor_share:.0%} | "
+                     f"{r.pi_above_floor_deg:.2f} | "
+                     f"{r.model_zeta0_plt:.3f} |")
+    return lines
 
 
 def write_readme(turbine_key, results, summary):
@@ -684,14 +860,15 @@ def write_readme(turbine_key, results, summary):
     path.write_text(text[:begin] + readme_block(turbine_key, results, summary) + text[end:])
 
 
-def write_outputs(turbine_key, rows, traces):
+def write_outputs(turbine_key, rows, traces, rundir=None):
     """results.csv, summary.csv, tables.md, free_decays.png, the README's block (module
-    docstring)."""
+    docstring); ``rundir`` holds the flights' run folders (the trim columns)."""
     import pandas as pd
 
     t = TURBINES[turbine_key]
     t.out.mkdir(parents=True, exist_ok=True)
     results = add_decay_columns(turbine_key, pd.DataFrame(rows), traces)
+    results = add_trim_columns(turbine_key, results, rundir or (t.out / "runs"))
     results.to_csv(t.out / "results.csv", index=False, float_format="%.6g")
     summary = summarize(results, t.reference)
     summary.to_csv(t.out / "summary.csv", index=False, float_format="%.6g")
@@ -768,7 +945,7 @@ def main(argv=None):
             speeds=listed(args.speeds, float), seeds=listed(args.seeds, int))
     # the outputs hold every flight of the matrix that has flown (a selection included)
     rows, traces = run(args.turbine, rundir, collect=True)
-    write_outputs(args.turbine, rows, traces)
+    write_outputs(args.turbine, rows, traces, rundir)
 
 
 if __name__ == "__main__":
