@@ -279,21 +279,17 @@ def readme_table(path=RESULTS):
     str
         The block from :data:`TABLE_BEGIN` to just before :data:`TABLE_END`.
     """
-    latest = _results_table().latest_rows(path)
-    lines = [TABLE_BEGIN, "",
-             "| figure | code | measured | target | from | wall [s] | CPU [s] | date, load |",
-             "|---|---|---|---|---|---|---|---|"]
-    for (name, tree), row in sorted(latest.items(), key=lambda kv: (
-            list(TARGETS).index(kv[0][0]), kv[0][1] != "this")):
+    def cells(name, row, code, median):
         what, target, unit, _ = TARGETS[name]
-        code = row["commit"][:7] if tree == "this" else tree
-        median = f" (median of {row['repeats']})" if int(row["repeats"]) > 1 else ""
         sign = ">=" if name == "ideal" else "<="
-        lines.append(f"| {what} | {code} | {float(row['value']):.3g} {unit}{median} | "
-                     f"{sign} {target:g} | {row['variants']} variants | "
-                     f"{float(row['wall_s']):.2f} | {float(row['cpu_s']):.2f} | "
-                     f"{row['date']}, {float(row['load_1min']):.1f} on {row['cpus']} cores |")
-    return "\n".join(lines) + "\n\n"
+        return [what, code, f"{float(row['value']):.3g} {unit}{median}", f"{sign} {target:g}",
+                f"{row['variants']} variants", f"{float(row['wall_s']):.2f}",
+                f"{float(row['cpu_s']):.2f}",
+                f"{row['date']}, {float(row['load_1min']):.1f} on {row['cpus']} cores"]
+
+    return _results_table().readme_block(
+        path, TABLE_BEGIN, TARGETS, ["figure", "code", "measured", "target", "from",
+                                     "wall [s]", "CPU [s]", "date, load"], cells)
 
 
 def full_analysis():

@@ -211,20 +211,16 @@ def readme_table(path=RESULTS):
     str
         The block from :data:`TABLE_BEGIN` to just before :data:`TABLE_END`.
     """
-    latest = _results_table().latest_rows(path)
-    lines = [TABLE_BEGIN, "",
-             "| figure | code | measured | target | wall [s] | CPU [s] | date, load |",
-             "|---|---|---|---|---|---|---|"]
-    for (figure, tree), row in sorted(latest.items(), key=lambda kv: (
-            list(TARGETS).index(kv[0][0]), kv[0][1] != "this")):
+    def cells(figure, row, code, median):
         what, target, unit, larger = TARGETS[figure]
-        code = (f"{row['commit'][:7]}" if tree == "this" else tree)
-        median = f" (median of {row['repeats']})" if int(row["repeats"]) > 1 else ""
-        lines.append(f"| {what} | {code} | {float(row['value']):.0f} {unit}{median} | "
-                     f"{'>=' if larger else '<='} {target:g} | {float(row['wall_s']):.1f} | "
-                     f"{float(row['cpu_s']):.1f} | {row['date']}, {float(row['load_1min']):.1f}"
-                     f" on {row['cpus']} cores |")
-    return "\n".join(lines) + "\n\n"
+        return [what, code, f"{float(row['value']):.0f} {unit}{median}",
+                f"{'>=' if larger else '<='} {target:g}", f"{float(row['wall_s']):.1f}",
+                f"{float(row['cpu_s']):.1f}",
+                f"{row['date']}, {float(row['load_1min']):.1f} on {row['cpus']} cores"]
+
+    return _results_table().readme_block(
+        path, TABLE_BEGIN, TARGETS, ["figure", "code", "measured", "target", "wall [s]",
+                                     "CPU [s]", "date, load"], cells)
 
 
 def main(argv=None):

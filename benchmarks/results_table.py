@@ -64,3 +64,37 @@ def replace_block(readme, begin: str, end: str, block: str) -> None:
     text = readme.read_text()
     first, last = text.index(begin), text.index(end)
     readme.write_text(text[:first] + block + text[last:])
+
+
+def readme_block(path, begin: str, figures, header, cells) -> str:
+    """A README block of a results csv: its newest row per figure and tree, one table line
+    each, in the order of ``figures`` (this tree's row before another tree's).
+
+    Parameters
+    ----------
+    path : Path
+        The results csv.
+    begin : str
+        The block's begin marker (its first line).
+    figures : sequence of str
+        The figures, in table order.
+    header : list of str
+        The table's column titles.
+    cells : callable
+        ``cells(figure, row, code, median)`` -> the line's cells (list of str): ``code`` is
+        the row's commit (7 characters) or the other tree's label, ``median`` the
+        `` (median of N)`` note of a median ("" for one run).
+
+    Returns
+    -------
+    str
+        The block from ``begin`` to just before its end marker.
+    """
+    order = list(figures)
+    lines = [begin, "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for (figure, tree), row in sorted(latest_rows(path).items(), key=lambda kv: (
+            order.index(kv[0][0]), kv[0][1] != "this")):
+        code = row["commit"][:7] if tree == "this" else tree
+        median = f" (median of {row['repeats']})" if int(row["repeats"]) > 1 else ""
+        lines.append("| " + " | ".join(cells(figure, row, code, median)) + " |")
+    return "\n".join(lines) + "\n\n"
