@@ -29,9 +29,12 @@ class Manifest:
         self.path = self.outdir / "manifest.json"
         self.journal_path = self.outdir / "manifest.journal"
         self.entries = {}
+        self._study = None          # the study manifest.json names
+        self._changed = False       # an entry recorded that manifest.json does not hold
         if self.path.exists():
             try:
-                self.entries = json.loads(self.path.read_text(encoding="utf-8"))["variants"]
+                content = json.loads(self.path.read_text(encoding="utf-8"))
+                self.entries, self._study = content["variants"], content.get("study")
                 if not isinstance(self.entries, dict) or not all(
                         isinstance(e, dict) for e in self.entries.values()):
                     raise ValueError("variants is not a mapping of entries")
@@ -59,11 +62,16 @@ class Manifest:
                 and entry.get("hash") == input_hash and all(Path(f).exists() for f in files))
 
     def record(self, entry: dict) -> None:
+        text = json.dumps(entry, default=repr)
+        known = self.entries.get(entry["id"])
+        if known is not None and known == json.loads(text):
+            return  # the manifest holds it as it is (an invalid variant, resumed)
         self.entries[entry["id"]] = entry
+        self._changed = True
         if self._journal is None:
             self.outdir.mkdir(parents=True, exist_ok=True)
             self._journal = open(self.journal_path, "a", encoding="utf-8")
-        self._journal.write(json.dumps(entry, default=repr) + "\n")
+        self._journal.write(text + "\n")
         self._journal.flush()
 
     def discard(self) -> None:
@@ -81,6 +89,9 @@ class Manifest:
         if self._journal is not None:
             self._journal.close()
             self._journal = None
+        if (not self._changed and self._study == str(study_path) and self.path.exists()
+                and not self.journal_path.exists()):
+            return  # a resume that completed nothing new: manifest.json is already this
         text = json.dumps({"tool": f"fowt-tune {__version__}", "study": str(study_path),
                            "variants": self.entries}, indent=1, sort_keys=True, default=repr)
         write_atomic(self.path, text + "\n")
@@ -92,13 +103,15 @@ class Manifest:
 LOCK_NAME = ".fowt-tune.lock"
 
 
-def variant_dir(outdir, variant_id) -> Path:
+def variant_dir(outdir, variant_id, resolved=None) -> Path:
     """The folder of one variant, proven to be a direct child of ``outdir``.
 
     Parameters
     ----------
     outdir : Path
     variant_id : str
+    resolved : Path, optional
+        ``outdir.resolve()``, when the caller has it (many variants of one folder).
 
     Raises
     ------
@@ -108,7 +121,7 @@ def variant_dir(outdir, variant_id) -> Path:
     outdir = Path(outdir)
     vdir = outdir / variant_id
     if (os.sep in variant_id or "/" in variant_id or variant_id in ("", ".", "..")
-            or vdir.resolve().parent != outdir.resolve()):
+            or vdir.resolve().parent != (resolved or outdir.resolve())):
         raise InputError(f"variant id {variant_id!r} is not a plain folder name", path=outdir)
     return vdir
 
@@ -427,8 +440,10 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
                for v in study.variants if v.error is None}
     # a resumed run takes a complete variant's summary and findings from its manifest entry
     done = {}
+    root = outdir.resolve()
     for vid, digest in digests.items():
-        if manifest.is_complete(vid, digest, [variant_dir(outdir, vid) / n for n in names]):
+        if manifest.is_complete(vid, digest, [variant_dir(outdir, vid, root) / n
+                                              for n in names]):
             row = _reused(manifest.entries[vid], screen)
             if row is not None:
                 done[vid] = row
@@ -451,7 +466,7 @@ def run_batch(study, outdir, *, analysis_only=False, schedules=True, fail_fast=F
             if v.id not in rendered:  # the next block: rendered, then gated together
                 block = jobs[position:position + GATE_BLOCK]
                 tuned = [results.pop(m.id) for m in block]
-                files = variant_files(tuned, [variant_dir(outdir, m.id) for m in block],
+                files = variant_files(tuned, [variant_dir(outdir, m.id, root) for m in block],
                                       schedule=schedules)
                 rendered = {m.id: (res, f) for m, res, f in zip(block, tuned, files)}
             res, files = rendered.pop(v.id)

@@ -178,8 +178,13 @@ def test_work_per_variant_one_tune_each_and_none_on_resume(tmp_path, example_dir
     assert calls == {"tune_variants": 1, "variants": 6, "analyse": 1, "loops": 2,
                      "points": 1}
     calls.update(tune_variants=0, variants=0, analyse=0, loops=0, points=0)
+    manifest = out / "manifest.json"
+    before = (manifest.read_bytes(), manifest.stat().st_mtime_ns)
     again = run_batch(load_study(path), out)
     assert (again.written, again.skipped, calls["variants"]) == (0, 6, 0)
+    # a resume that completes nothing new writes no bookkeeping either
+    assert (manifest.read_bytes(), manifest.stat().st_mtime_ns) == before
+    assert not (out / "manifest.journal").exists()
     pd.testing.assert_frame_equal(again.summary, first.summary)
     assert {k: [f.to_dict() for f in v] for k, v in again.findings.items()} == \
         {k: [f.to_dict() for f in v] for k, v in first.findings.items()}
@@ -220,6 +225,11 @@ def test_failing_variants_are_reported_and_do_not_stop_the_others(tmp_path, exam
     assert bad.status == "invalid" and "must be <= 1" in bad.error
     assert (summary.status == "ok").sum() == 2
     assert "Traceback" not in result.output
+    # its resume completes nothing new: the manifest (invalid entry included) is left as is
+    before = (out / "manifest.json").stat().st_mtime_ns
+    again = run_batch(load_study(path), out)
+    assert (again.written, again.skipped, again.failed) == (0, 2, 1)
+    assert (out / "manifest.json").stat().st_mtime_ns == before
 
 
 def test_write_failure_and_fail_fast(tmp_path, example_dir):
