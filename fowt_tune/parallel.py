@@ -1,27 +1,12 @@
 """Map a task function over tasks on Dask distributed, a process pool, or serially.
 
-:func:`map_tasks` is the one entry point (sweeps of ``simulate``, ``batch``)::
-
-    results = map_tasks(fn, tasks, scheduler=None, workers=None, progress=None,
-                        result_dir=None)
-
-- ``scheduler`` ``tcp://HOST:8786`` (or ``$DASK_SCHEDULER_ADDRESS``): the user's Dask cluster;
-- otherwise, with ``distributed`` installed (the ``[distributed]`` extra): an embedded
-  ``LocalCluster`` with one single-threaded worker per core (or ``workers``);
-- without it: a ``concurrent.futures`` process pool runs the same function;
-- ``workers=1`` (and no scheduler) runs serially in this process.
-
-``fn`` and the tasks must be picklable (module-level function, plain data). A task that
-raises is recorded as failed (its error text kept) and the others go on. Results come back in
-task order, whatever the completion order, so a parallel run equals the serial one. With
-``result_dir`` each finished task's value is pickled to ``result_dir/<key>.pkl`` (written
-atomically) and a later call with the same folder loads it instead of running the task again
-(resume after an interruption).
-
-:class:`TaskPool` keeps one set of those workers for many calls (the generations of
-``optimize``).
-
-Nothing heavy is imported at import time (dask only when a cluster is used).
+:func:`map_tasks` (sweeps of ``simulate``, ``batch``, the OpenFAST campaigns) runs each task
+once, records a failure instead of raising, returns results in task order and, with
+``result_dir``, resumes from the pickled results of an earlier call. :class:`TaskPool` keeps
+one set of those workers for many calls (the generations of ``optimize``). The backend: the
+user's Dask scheduler (``scheduler`` or ``$DASK_SCHEDULER_ADDRESS``), else an embedded
+``LocalCluster`` when ``distributed`` is installed, else a process pool; one worker runs
+serially. dask is imported only when a cluster is used.
 """
 
 from __future__ import annotations
@@ -175,63 +160,12 @@ def map_tasks(fn, tasks, *, scheduler=None, workers=None, progress=None, result_
         if progress is not None:
             progress(results[i])
 
-    address = scheduler or os.environ.get(SCHEDULER_ENV) or None
-    if backend == "auto":
-        if address:
-            backend = "dask"
-        elif workers == 1 or len(todo) <= 1:
-            backend = "serial"
-        else:
-            backend = "dask" if dask_available() else "processes"
-    if not todo:
-        return results
-    if backend == "serial":
-        for i in todo:
-            finish(i, _call(fn, tasks[i]))
-    elif backend == "processes":
-        from concurrent.futures import ProcessPoolExecutor, as_completed
-
-        with ProcessPoolExecutor(max_workers=min(workers or default_workers(), len(todo))) as pool:
-            futures = {pool.submit(_call, fn, tasks[i]): i for i in todo}
-            for fut in as_completed(futures):
-                try:
-                    outcome = fut.result()
-                except Exception as exc:  # noqa: BLE001 - e.g. a worker that died
-                    outcome = (False, None, f"{type(exc).__name__}: {exc}", 0.0)
-                finish(futures[fut], outcome)
-    else:
-        _run_dask(fn, tasks, todo, finish, address=address, workers=workers,
-                  processes=processes)
+    if todo:
+        with TaskPool(scheduler=scheduler, workers=min(workers or default_workers(), len(todo)),
+                      backend=backend, processes=processes) as pool:
+            for j, outcome in pool.completed(fn, [tasks[i] for i in todo]):
+                finish(todo[j], outcome)
     return results
-
-
-def _run_dask(fn, tasks, todo, finish, *, address, workers, processes):
-    if not dask_available():
-        raise ValueError("Dask is not installed: pip install 'fowt-tune[distributed]' (or "
-                         "leave out the scheduler to use a local process pool)")
-    from distributed import Client, LocalCluster, as_completed
-
-    cluster = None
-    if address:
-        client = Client(address)
-    else:
-        n = min(workers or default_workers(), len(todo))
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes,
-                               dashboard_address=None)
-        client = Client(cluster)
-    try:
-        futures = client.map(_call, [fn] * len(todo), [tasks[i] for i in todo], pure=False)
-        index = {fut.key: i for fut, i in zip(futures, todo)}
-        for fut in as_completed(futures):
-            try:
-                outcome = fut.result()
-            except Exception as exc:  # noqa: BLE001 - e.g. a worker that died
-                outcome = (False, None, f"{type(exc).__name__}: {exc}", 0.0)
-            finish(index[fut.key], outcome)
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
 
 
 class TaskPool:
@@ -250,9 +184,11 @@ class TaskPool:
     backend : str
         ``auto`` (Dask where a scheduler is given or distributed is installed, else
         processes; serial for one worker), ``dask``, ``processes`` or ``serial``.
+    processes : bool
+        Embedded LocalCluster with worker processes (True) or threads (False).
     """
 
-    def __init__(self, *, scheduler=None, workers=None, backend="auto"):
+    def __init__(self, *, scheduler=None, workers=None, backend="auto", processes=True):
         if backend not in ("auto", "dask", "processes", "serial"):
             raise ValueError(f"TaskPool: unknown backend {backend!r}")
         self.address = scheduler or os.environ.get(SCHEDULER_ENV) or None
@@ -264,13 +200,14 @@ class TaskPool:
                 backend = "serial"
             else:
                 backend = "dask" if dask_available() else "processes"
-        self.backend = backend
+        self.backend, self.processes = backend, processes
         self._client = self._cluster = self._pool = None
 
     def __enter__(self):
         if self.backend == "dask":
             if not dask_available():
-                raise ValueError("Dask is not installed: pip install 'fowt-tune[distributed]'")
+                raise ValueError("Dask is not installed: pip install 'fowt-tune[distributed]' "
+                                 "(or leave out the scheduler to use a local process pool)")
             from distributed import Client, LocalCluster
 
             if self.address:
@@ -280,7 +217,8 @@ class TaskPool:
 
                 # (a task's failure comes back through its result, not the workers' log)
                 self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
-                                             processes=True, dashboard_address=None,
+                                             processes=self.processes,
+                                             dashboard_address=None,
                                              silence_logs=logging.CRITICAL)
                 self._client = Client(self._cluster)
         elif self.backend == "processes":
@@ -354,17 +292,48 @@ class TaskPool:
         RuntimeError
             A task failed (its ``ExceptionType: message``).
         """
-        tasks = list(tasks)
-        if self.backend == "serial" or len(tasks) <= 1:
-            outcomes = [_call(fn, t) for t in tasks]
-        elif self._client is not None:
-            futures = self._client.map(_call, [fn] * len(tasks), tasks, pure=False)
-            outcomes = self._client.gather(futures)
-        elif self._pool is not None:
-            outcomes = list(self._pool.map(_call, [fn] * len(tasks), tasks))
-        else:
-            raise RuntimeError("TaskPool.map outside its with block")
-        for ok, _, error, _ in outcomes:
+        outcomes = dict(self.completed(fn, tasks))
+        for ok, _, error, _ in outcomes.values():
             if not ok:
                 raise RuntimeError(f"a task failed: {error}")
-        return [value for _, value, _, _ in outcomes]
+        return [outcomes[i][1] for i in range(len(outcomes))]
+
+    def completed(self, fn, tasks):
+        """``(index, (ok, value, error, wall_time))`` of every task, as each one finishes.
+
+        Parameters
+        ----------
+        fn : callable
+            Picklable function of one task.
+        tasks : iterable
+            Picklable tasks.
+
+        Yields
+        ------
+        tuple
+            The task's index and outcome; a task that raised (or whose worker died) has
+            ``ok`` False and its ``ExceptionType: message`` as ``error``.
+        """
+        tasks = list(tasks)
+        if self.backend == "serial" or len(tasks) <= 1:
+            for i, t in enumerate(tasks):
+                yield i, _call(fn, t)
+            return
+        if self._client is not None:
+            from distributed import as_completed
+
+            futures = self._client.map(_call, [fn] * len(tasks), tasks, pure=False)
+            index = {fut.key: i for i, fut in enumerate(futures)}
+        elif self._pool is not None:
+            from concurrent.futures import as_completed
+
+            futures = [self._pool.submit(_call, fn, t) for t in tasks]
+            index = {fut: i for i, fut in enumerate(futures)}
+        else:
+            raise RuntimeError("TaskPool used outside its with block")
+        for fut in as_completed(futures):
+            try:
+                outcome = fut.result()
+            except Exception as exc:  # noqa: BLE001 - e.g. a worker that died
+                outcome = (False, None, f"{type(exc).__name__}: {exc}", 0.0)
+            yield index[fut.key if self._client is not None else fut], outcome

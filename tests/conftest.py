@@ -127,3 +127,39 @@ def rosco_examples(*parts) -> Path:
     if not path.exists():
         pytest.fail(f"the rosco wheel's Examples are not installed ({path} is missing)")
     return path
+
+
+def characteristic_polynomial_closed_form(plant, gains):
+    """det(sI − A) from the corrected eq. (10) of method.md §3, highest power first.
+
+    chi_A = chi_rot·chi_plt + (N_g·h_t/(J_r·J_t))·s·(dFa/dbeta·(k_P·s + k_I) + dFa/dOmega·s)
+            ·(h_t·dTa/dV + N_g·k_tau_g − dTa/dbeta·k_beta).
+    Used as a tested identity (det(sI − A) of ``build_loop`` with the paper's settings);
+    eigenvalues are always computed from the matrix A.
+
+    Parameters
+    ----------
+    plant : fowt_tune.core.plant.Plant
+    gains : Gains
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 5)
+    """
+    p, g = plant, gains
+    a = p.a
+    rot = [np.ones_like(a), -a * (p.dTa_dOmega + p.dTa_dbeta * g.k_P), -a * p.dTa_dbeta * g.k_I]
+    plt_ = [np.ones_like(a),
+            (p.D_t + p.h_t**2 * p.dFa_dV - g.k_beta * p.h_t * p.dFa_dbeta) / p.J_t,
+            p.K_t / p.J_t]
+    rot = np.stack(np.broadcast_arrays(*rot), axis=-1)
+    plt_ = np.stack(np.broadcast_arrays(*plt_), axis=-1)
+    prod = np.zeros(np.broadcast_shapes(rot.shape, plt_.shape)[:-1] + (5,))
+    for i in range(3):
+        for j in range(3):
+            prod[..., i + j] += rot[..., i] * plt_[..., j]
+    c = (p.N_g * p.h_t / (p.J_r * p.J_t)) * (p.h_t * p.dTa_dV + p.N_g * g.k_tau_g
+                                              - p.dTa_dbeta * g.k_beta)
+    prod[..., 2] += c * (p.dFa_dbeta * g.k_P + p.dFa_dOmega)
+    prod[..., 3] += c * p.dFa_dbeta * g.k_I
+    return prod

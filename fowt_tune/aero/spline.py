@@ -7,8 +7,8 @@ edge, as FITPACK's ``fpbisp`` does. Written here so that the schedule path does 
 ``scipy.interpolate`` (a large share of the CLI's start-up time).
 
 The tensor-product coefficients solve ``Bx @ C @ By.T = Z`` with the two 1-D collocation
-matrices, once; evaluation builds the 4 non-zero cubic B-splines (and their first derivatives)
-per point and direction with the Cox-de Boor recursion.
+matrices (Cox-de Boor recursion), once; they are then converted to the piecewise-polynomial
+form (per grid cell, 4 x 4 coefficients of s^a·t^b) that every evaluation uses.
 """
 
 from __future__ import annotations
@@ -45,20 +45,16 @@ def _span(t: np.ndarray, x: np.ndarray, k: int) -> np.ndarray:
     return np.clip(np.searchsorted(t, x, side="right") - 1, k, n_coef - 1)
 
 
-def _basis(t: np.ndarray, x: np.ndarray, span: np.ndarray, k: int, derivative: int):
-    """The ``k + 1`` non-zero B-splines of degree ``k`` (or their first derivative) at x.
-
-    Column ``r`` belongs to B-spline ``span - k + r``. Cox-de Boor recursion (Piegl & Tiller,
-    algorithm A2.2), vectorised over the points; the derivative follows from the degree
-    ``k - 1`` values, ``B'_{i,k} = k B_{i,k-1}/(t_{i+k}-t_i) - k B_{i+1,k-1}/(t_{i+k+1}-t_{i+1})``.
-    """
+def _basis(t: np.ndarray, x: np.ndarray, span: np.ndarray, k: int):
+    """The ``k + 1`` non-zero B-splines of degree ``k`` at x (column ``r``: B-spline
+    ``span - k + r``), by the Cox-de Boor recursion (Piegl & Tiller, algorithm A2.2),
+    vectorised over the points."""
     m = x.shape[0]
     left = np.empty((k + 1, m))
     right = np.empty((k + 1, m))
     values = np.zeros((k + 1, m))
     values[0] = 1.0
-    last = k if derivative == 0 else k - 1
-    for j in range(1, last + 1):
+    for j in range(1, k + 1):
         left[j] = x - t[span + 1 - j]
         right[j] = t[span + j] - x
         saved = np.zeros(m)
@@ -67,47 +63,7 @@ def _basis(t: np.ndarray, x: np.ndarray, span: np.ndarray, k: int, derivative: i
             values[r] = saved + right[r + 1] * temp
             saved = left[j - r] * temp
         values[j] = saved
-    if derivative == 0:
-        return values.T
-    lower = values[:k]                      # degree k-1, B-splines span-k+1 .. span
-    out = np.zeros((k + 1, m))
-    for r in range(k + 1):
-        i = span - k + r
-        if r >= 1:
-            width = t[i + k] - t[i]
-            out[r] += k * lower[r - 1] / np.where(width > 0, width, 1.0)
-        if r <= k - 1:
-            width = t[i + k + 1] - t[i + 1]
-            out[r] -= k * lower[r] / np.where(width > 0, width, 1.0)
-    return out.T
-
-
-def basis_rows(t: np.ndarray, x: np.ndarray, derivative: int = 0, k: int = DEGREE):
-    """Non-zero B-spline values of a knot vector at points, and where they sit.
-
-    Parameters
-    ----------
-    t : numpy.ndarray
-        Knot vector (non-decreasing). [unit of x]
-    x : numpy.ndarray
-        1-D evaluation points; clamped to ``[t[k], t[-k-1]]``. [unit of x]
-    derivative : int
-        0 for the B-splines, 1 for their first derivative. [-]
-    k : int
-        Spline degree. [-]
-
-    Returns
-    -------
-    first : numpy.ndarray
-        Index of the first non-zero B-spline per point (``span - k``). [-]
-    values : numpy.ndarray
-        ``(len(x), k + 1)`` values of B-splines ``first .. first + k``. [-] or [1/unit of x]
-    """
-    if derivative not in (0, 1):
-        raise ValueError(f"derivative must be 0 or 1, got {derivative}")
-    x = np.clip(np.asarray(x, dtype=float), t[k], t[len(t) - k - 1])
-    span = _span(t, x, k)
-    return span - k, _basis(t, x, span, k, derivative)
+    return values.T
 
 
 def collocation_matrix(t: np.ndarray, x: np.ndarray, k: int = DEGREE) -> np.ndarray:
@@ -127,10 +83,10 @@ def collocation_matrix(t: np.ndarray, x: np.ndarray, k: int = DEGREE) -> np.ndar
     numpy.ndarray
         ``(len(x), len(x))`` collocation matrix. [-]
     """
-    first, values = basis_rows(t, x, 0, k)
+    x = np.asarray(x, dtype=float)
+    span = _span(t, x, k)
     matrix = np.zeros((len(x), len(t) - k - 1))
-    rows = np.arange(len(x))[:, None]
-    matrix[rows, first[:, None] + np.arange(k + 1)] = values
+    matrix[np.arange(len(x))[:, None], span[:, None] - k + np.arange(k + 1)] = _basis(t, x, span, k)
     return matrix
 
 
@@ -144,7 +100,7 @@ def _local_power_basis(t: np.ndarray, k: int = DEGREE):
     left, width = t[spans], t[spans + 1] - t[spans]
     nodes = np.linspace(0.0, 1.0, k + 1)
     points = (left[:, None] + width[:, None] * nodes).ravel()
-    values = _basis(t, points, np.repeat(spans, k + 1), k, 0).reshape(len(spans), k + 1, k + 1)
+    values = _basis(t, points, np.repeat(spans, k + 1), k).reshape(len(spans), k + 1, k + 1)
     vandermonde = nodes[:, None] ** np.arange(k + 1)
     power = np.linalg.solve(vandermonde, values)     # (interval, a, r)
     breaks = np.append(left, t[spans[-1] + 1])
@@ -204,7 +160,7 @@ class BicubicSpline:
         bx, by = collocation_matrix(self.tx, x), collocation_matrix(self.ty, y)
         # Bx C By^T = Z, one solve per direction.
         self.coefficients = np.linalg.solve(by, np.linalg.solve(bx, z).T).T
-        # Point evaluation uses the piecewise-polynomial form: per cell, 4 x 4 coefficients of
+        # Evaluation uses the piecewise-polynomial form: per cell, 4 x 4 coefficients of
         # s^a t^b in the cell's normalised coordinates s, t in [0, 1] (few numpy calls per ev).
         self.breaks_x, px, first_x = _local_power_basis(self.tx)
         self.breaks_y, py, first_y = _local_power_basis(self.ty)
@@ -276,14 +232,11 @@ class BicubicSpline:
             ``(len(x), len(y))`` values. [unit of z / (x^dx y^dy)]
         """
         x, y = np.atleast_1d(np.asarray(x, dtype=float)), np.atleast_1d(np.asarray(y, dtype=float))
-        return self._matrix(self.tx, x, dx) @ self.coefficients @ self._matrix(self.ty, y, dy).T
-
-    @staticmethod
-    def _matrix(t, points, derivative):
-        first, values = basis_rows(t, points, derivative)
-        matrix = np.zeros((len(points), len(t) - DEGREE - 1))
-        matrix[np.arange(len(points))[:, None], first[:, None] + np.arange(DEGREE + 1)] = values
-        return matrix
+        ix, ux = _powers(self.breaks_x, x, dx)
+        iy, uy = _powers(self.breaks_y, y, dy)
+        # contract the x powers first (one row of cells per x), then pick each y's cell
+        left = np.einsum("pa,pmab->pmb", ux, self.cells[ix])
+        return np.einsum("pqb,qb->pq", left[:, iy], uy)
 
     def __call__(self, x, y, dx: int = 0, dy: int = 0, grid: bool = True) -> np.ndarray:
         """Evaluate like ``RectBivariateSpline.__call__``: on a grid, or at points.

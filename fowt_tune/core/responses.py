@@ -117,31 +117,6 @@ def decoupled_wave_response(plant, k_beta, omega):
             / (s * s + 2.0 * zeta * nu * s + nu * nu))
 
 
-def resonance_peak(zeta, nu):
-    """Peak of a 2nd-order low-pass |1/(1 − r² + 2j·zeta·r)|, r = ω/nu (analytic).
-
-    Parameters
-    ----------
-    zeta : array_like
-        Damping ratio, 0 < zeta < 1/√2 for a peak. [-]
-    nu : array_like
-        Natural frequency. [rad/s]
-
-    Returns
-    -------
-    frequency : numpy.ndarray
-        nu·sqrt(1 − 2·zeta²); NaN where there is no peak. [rad/s]
-    height : numpy.ndarray
-        1/(2·zeta·sqrt(1 − zeta²)), relative to the static gain; NaN where no peak. [-]
-    """
-    zeta = np.asarray(zeta, float)
-    ok = (zeta > 0) & (zeta < 1.0 / np.sqrt(2.0))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        freq = np.where(ok, np.asarray(nu, float) * np.sqrt(1.0 - 2.0 * zeta**2), np.nan)
-        height = np.where(ok, 1.0 / (2.0 * zeta * np.sqrt(1.0 - zeta**2)), np.nan)
-    return freq, height
-
-
 @dataclass
 class WaveBode:
     """Bode data of phi/w at one operating point (figure 3).
@@ -243,16 +218,6 @@ class PoleZeroMap:
     poles: np.ndarray
     phi_zeros: np.ndarray
     omega_zeros: np.ndarray
-
-    @property
-    def rhp_phi(self):
-        """Where a beta → phi zero has Re > 0 (phi-NMPZ)."""
-        return (self.phi_zeros.real > 0).any(axis=-1)
-
-    @property
-    def rhp_omega(self):
-        """Where a beta → omega zero has Re > 0 (omega-NMPZ)."""
-        return (self.omega_zeros.real > 0).any(axis=-1)
 
 
 def pole_zero_data(plant, gains, settings=None) -> PoleZeroMap:
@@ -653,26 +618,3 @@ def result_gains(result, index=None) -> Gains:
     if index is not None:
         cols = {k: v[index] for k, v in cols.items()}
     return Gains(**cols)
-
-
-def default_points(result, count=3):
-    """Indices of up to ``count`` pitch-controlled points spread over the schedule
-    (first, middle, last above rated; all rows if none is above rated).
-
-    Parameters
-    ----------
-    result : TuningResult
-    count : int
-        How many points at most.
-
-    Returns
-    -------
-    list of int
-    """
-    flags = np.asarray(result.columns["above_rated"], bool)
-    above = np.flatnonzero(flags)
-    rows = above if above.size else np.arange(flags.size)
-    if rows.size <= count:
-        return [int(i) for i in rows]
-    pick = np.unique(np.round(np.linspace(0, rows.size - 1, count)).astype(int))
-    return [int(rows[i]) for i in pick]

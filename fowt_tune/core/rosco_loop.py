@@ -31,10 +31,10 @@ position limits. ROSCO 2.10 has no torque feedback of the platform pitch rate; `
 (tau_g = k_tau_g·phidot, unfiltered) is kept only so that the paper's loop is the special case
 ``LoopSettings.ideal()``.
 
-The controller is one object, :class:`Controller` (:func:`controller`,
-:func:`controller_from_discon`): inputs the generator-speed perturbation and the floating
-feedback's measured signal, outputs the blade-pitch and generator-torque perturbations, with
-every filter, the actuator filter and the torque law of a DISCON.IN. :func:`build_loop`
+The controller is one object, :class:`Controller` (:func:`controller`): inputs the
+generator-speed perturbation and the floating feedback's measured signal, outputs the
+blade-pitch and generator-torque perturbations, with every filter, the actuator filter and the
+torque law of a DISCON.IN. :func:`build_loop`
 closes it around the 2-DOF plant; a full-order plant (OpenFAST's linearizations) closes the
 same object around itself.
 
@@ -643,38 +643,6 @@ def controller_response(settings, k_P, k_I, k_fl, w, gen_speed=None) -> Controll
     K[..., 0, 1] = a * (k_fl * f)
     K[..., 1, 0] = k_cp * s
     return ControllerResponse(K=K, pi_law=pi_law, actuator=a)
-
-
-def controller_from_discon(values, pitch, wind_speed, gen_speed=None, *,
-                           actuator_bandwidth=None, delay=False) -> Controller:
-    """:func:`controller` of a DISCON.IN at operating points (gains as ROSCO schedules them).
-
-    Parameters
-    ----------
-    values : mapping or fowt_tune.readers.discon.DisconFile
-    pitch : array_like
-        Steady blade pitch of each point (PC_GS_KP/KI are scheduled on it). [rad]
-    wind_speed : array_like
-        Wind speed of each point (Fl_Kp is scheduled on it). [m/s]
-    gen_speed : array_like, optional
-        Operating generator speed (VS_ConstPower = 1; default PC_RefSpd). [rad/s]
-    actuator_bandwidth : float, optional
-        The turbine's own first-order actuator outside ROSCO. [rad/s]
-    delay : bool
-        Model the DT/2 hold delay (Padé).
-
-    Returns
-    -------
-    Controller
-        Its floating input is the signal of the file's Fl_Mode (:class:`Controller`).
-    """
-    from .convention import from_rosco
-
-    settings = LoopSettings.from_discon(values, actuator_bandwidth=actuator_bandwidth,
-                                        delay=delay)
-    kp, ki, fl_kp = scheduled_gains(values, pitch, wind_speed)
-    k_P, k_I, k_fl = from_rosco(kp, ki, fl_kp)
-    return controller(settings, k_P, k_I, k_fl, gen_speed)
 
 
 # --------------------------------------------------------------------------- the loop

@@ -100,27 +100,6 @@ def render_entry(entry) -> dict:
     return tuning_files(result, entry.outdir, template=entry.template)
 
 
-def stale_files(files: dict, *, rtol=None) -> list:
-    """Files whose committed content differs from the rendered one (or that are missing).
-
-    Numbers are compared within a relative tolerance, text exactly, versions and dates in
-    the headers ignored (:func:`fowt_tune.outputs.compare.first_difference`).
-
-    Parameters
-    ----------
-    files : dict of Path -> str
-        What a fresh run writes (:func:`render_entry`).
-    rtol : float, optional
-        Relative tolerance on numbers (default :data:`fowt_tune.outputs.compare.RTOL`,
-        1e-9). [-]
-
-    Returns
-    -------
-    list of Path
-    """
-    return [d.path for d in stale_differences(files, rtol=rtol)]
-
-
 def stale_differences(files: dict, *, rtol=None) -> list:
     """The first difference of each stale file (see :func:`stale_files`).
 

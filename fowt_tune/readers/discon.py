@@ -207,19 +207,12 @@ def split_words(line: str) -> list:
     return [w[:MAX_PARAM_LENGTH] for w in _SEPARATORS.split(line) if w]
 
 
-def _scan_line(number: int, text: str):
-    """(the name-like entry on a line or None, the words of its first
-    :data:`MAX_LINE_LENGTH` characters). The entry: values first, then the first word of the
-    comment. '!' is a separator, so the words of the line are those before it and after it:
-    each part is split once."""
-    found, words, _ = _scan_text(text)
-    return (None if found is None else Entry(found[0], number, found[1], text)), list(words)
-
-
 @functools.lru_cache(maxsize=1 << 16)
 def _scan_text(text: str):
-    """:func:`_scan_line` of a line's text: ((name, values) or None, its words, the words
-    upper-cased), memoised (the files of a batch share most of their lines)."""
+    """A line's text scanned once: ((name, values) or None, the words of its first
+    :data:`MAX_LINE_LENGTH` characters, those words upper-cased), memoised (the files of a
+    batch share most of their lines). The entry: values first, then the first word of the
+    comment; '!' is a separator, so the words are those before it and after it."""
     left, bang, right = text.partition("!")
     values = split_words(left)
     names = split_words(right) if bang else []

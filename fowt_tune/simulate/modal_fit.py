@@ -226,38 +226,3 @@ def decay_modes(t, Y, *, band=(0.02, 1.5), order=12, dt=0.5, max_modes=4):
                      share=share[i]) for i, l_ in enumerate(lam)
            if abs(l_.imag) > 1e-12]
     return sorted(out, key=lambda m: m.nu)
-
-
-def platform_mode(modes, channel=0):
-    """The mode with the largest amplitude in a channel (default: the first, platform pitch).
-
-    Parameters
-    ----------
-    modes : list of DecayMode
-    channel : int
-
-    Returns
-    -------
-    DecayMode or None
-    """
-    if not modes:
-        return None
-    return max(modes, key=lambda m: m.amplitude[channel])
-
-
-def damped_sum(t, modes):
-    """Σ_i Re(r_i·e^(λ_i t)) of (eigenvalue, residue) pairs (a test helper and a check).
-
-    Parameters
-    ----------
-    t : array_like
-        [s]
-    modes : sequence of (complex, complex)
-
-    Returns
-    -------
-    numpy.ndarray
-    """
-    t = np.asarray(t, float)
-    return sum(np.real(r * np.exp(lam * t)) for lam, r in modes) + 0.0 * t
-

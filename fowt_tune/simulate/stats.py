@@ -212,35 +212,6 @@ def fatigue(data, *, skip=0.0, channel="tower_base_moment", m=3.0, f_ref=1.0,
             "n_ref": f_ref * duration}
 
 
-def platform_period_std(data, nu_plt, *, skip=0.0, band=(0.7, 1.4)) -> float:
-    """Standard deviation of platform pitch in a band around the platform frequency.
-
-    Parameters
-    ----------
-    data : pandas.DataFrame
-    nu_plt : float
-        Platform natural frequency. [rad/s]
-    skip : float
-        [s]
-    band : tuple of float
-        Band as fractions of nu_plt. [-]
-
-    Returns
-    -------
-    float
-        [rad]
-    """
-    part = data[data["time"] >= skip]
-    x = np.asarray(part["phi"], float)
-    x = x - x.mean()
-    dt = float(part["time"].iloc[1] - part["time"].iloc[0])
-    spec = np.fft.rfft(x)
-    w = 2.0 * np.pi * np.fft.rfftfreq(len(x), dt)
-    keep = (w >= band[0] * nu_plt) & (w <= band[1] * nu_plt)
-    filtered = np.fft.irfft(np.where(keep, spec, 0.0), len(x))
-    return float(np.std(filtered))
-
-
 def comparison_table(results: dict, *, skip=0.0, knee_range=None) -> "object":
     """The paper-style table: statistics per tuning with % change against the first.
 

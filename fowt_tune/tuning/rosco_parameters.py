@@ -183,7 +183,6 @@ def _turbine_defaults(key) -> dict:
         raise InputError(str(exc), path=path) from None
 
 
-
 #: ROSCO 2.10 values for everything we neither tune nor derive (features switched off, or
 #: ROSCO toolbox/schema defaults).
 ROSCO_DEFAULTS = {
@@ -325,33 +324,6 @@ def owned_parameters(result) -> dict:
     ours.update({"FT_TauG_n": len(tg), "FT_TauG_U": tuple(u[tg]),
                  "FT_TauG_Kp": tuple(ktg[tg])})
     return ours
-
-
-def filter_report(result, ours=None) -> list:
-    """Phase [deg] and gain of the floating-feedback filter chain at each point's nu_plt.
-
-    Parameters
-    ----------
-    result : TuningResult
-        The tuning result (``frame.wind_speed``, ``frame.nu_plt``).
-    ours : dict, optional
-        :func:`owned_parameters` output (computed if not given).
-
-    Returns
-    -------
-    list of dict
-        One per operating point: wind_speed [m/s], nu_plt [rad/s], phase_deg [deg], gain [-].
-    """
-    ours = ours or owned_parameters(result)
-    w, z = ours["F_FlCornerFreq"]
-    rows = []
-    f = result_columns(result)
-    for u, nu in zip(_column(f, "wind_speed"), _column(f, "nu_plt")):
-        ph, g = fl_filter_response(nu, corner_freq=w, damping=z,
-                                   highpass_freq=ours["F_FlHighPassFreq"])
-        rows.append({"wind_speed": float(u), "nu_plt": float(nu), "phase_deg": ph, "gain": g})
-    return rows
-
 
 
 # --------------------------------------------------------------------------- one mapping

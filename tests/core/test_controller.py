@@ -12,10 +12,9 @@ import control as ct
 import numpy as np
 import pytest
 
-from fowt_tune.core.convention import floating_gain_per_pitch_rate
+from fowt_tune.core.convention import floating_gain_per_pitch_rate, from_rosco
 from fowt_tune.core.plant import Plant
-from fowt_tune.core.rosco_loop import (LoopSettings, build_loop, controller,
-                                       controller_from_discon, controller_response,
+from fowt_tune.core.rosco_loop import (LoopSettings, build_loop, controller, controller_response,
                                        gains_from_discon, scheduled_gains)
 from fowt_tune.readers.discon import read_discon
 
@@ -125,7 +124,8 @@ def test_controller_matches_roscos_linear_control_model():
         model.connect_elements()
     H_theirs = model.C_all(1j * W)[0]                                  # (2, nw)
     v["Fl_Kp"] = fl_kp
-    ours = controller_from_discon(v, pitch, 15.0).system()(1j * W)
+    k_P, k_I, k_fl = from_rosco(*scheduled_gains(v, pitch, 15.0))
+    ours = controller(LoopSettings.from_discon(v), k_P, k_I, k_fl).system()(1j * W)
     rpm = 2 * np.pi / 60
     np.testing.assert_allclose(H_theirs[0], ours[0, 0] * rpm, rtol=1e-9)
     np.testing.assert_allclose(H_theirs[1], ours[0, 1] / (1j * W) * np.pi / 180, rtol=1e-9)

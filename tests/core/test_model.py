@@ -2,11 +2,11 @@
 
 import numpy as np
 
-from fowt_tune.core.model import Gains, characteristic_polynomial_closed_form, state_matrices
+from fowt_tune.core.model import Gains, state_matrices
 from fowt_tune.core.plant import plant_from_inputs
 from fowt_tune.inputs.table import OperatingPoints
 
-from tests.conftest import paper_matrix, random_plant
+from tests.conftest import characteristic_polynomial_closed_form, paper_matrix, random_plant
 
 
 def _random_gains(rng, n):

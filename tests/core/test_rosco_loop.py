@@ -52,7 +52,8 @@ def test_ideal_loop_is_the_papers_matrix(shipped):
     """With every block off, build_loop is the paper's 4 x 4 matrix A0 + Bc·K0 (method.md
     §2, printed in tests/core/test_model.py), whose characteristic polynomial is the
     corrected eq. (10) of method.md §3."""
-    from fowt_tune.core.model import characteristic_polynomial_closed_form, state_matrices
+    from fowt_tune.core.model import state_matrices
+    from tests.conftest import characteristic_polynomial_closed_form
 
     plant, v, pitch = _above(CASE)
     k_P, k_I, k_beta = gains_from_discon(shipped, pitch, v)
@@ -150,10 +151,11 @@ def test_constant_power_adds_the_torque_slope():
 
 
 def test_agrees_with_the_numerical_linearisation_of_the_simulation_model(shipped):
-    """simulate.model.linear_closed_loop (Jacobian of the nonlinear model, 1st-order speed
+    """linear_closed_loop (tests/simulate/linear_loop.py: Jacobian of the nonlinear model, 1st-order speed
     low-pass, LPF2×HPF, the model's actuator) against build_loop with the same blocks."""
     from fowt_tune.simulate.decay import plant_at
-    from fowt_tune.simulate.model import FowtModel, linear_closed_loop
+    from fowt_tune.simulate.model import FowtModel
+    from tests.simulate.linear_loop import linear_closed_loop
     from fowt_tune.simulate.run import initial_state
 
     model = FowtModel.from_case(load_case(CP_CASE))
@@ -304,38 +306,6 @@ def test_choice_breaks_ties_within_the_stated_tolerance():
     keys[1] = (0.5 + 2 * SCORE_TIE, -3.0)
     assert _choose(keys, range(4)) == 1           # a real difference in score decides
     assert _choose(keys, [3, 0]) == 0
-
-
-def test_minimum_pitch_table_clips_and_reevaluates(shipped):
-    """PS_BldPitchMin of the shipped file lifts the pitch at 10.5 m/s (table 2.58°); the
-    re-evaluated sensitivities are the surface's at the clipped pitch (central difference of
-    Cp·v³/Omega at that pitch); a table source only gets the flag."""
-    from fowt_tune.readers.cp_surface import read_cp_surface
-    from fowt_tune.aero.rotor import aero_derivatives
-    from fowt_tune.tuning.operating_point import saturated_operating_points
-
-    surface = read_cp_surface(ROOT / "examples" / "iea15_volturnus" / "Cp_Ct_Cq.IEA15MW.txt")
-    v = np.array([10.5, 14.0])
-    pitch = np.radians([1.0, 9.8])
-    om = np.array([0.7917, 0.7917])
-    table = np.interp(v, np.asarray(shipped["PS_WindSpeeds"]),
-                      np.asarray(shipped["PS_BldPitchMin"]))
-    r = saturated_operating_points(shipped, v, pitch)
-    assert r.clipped.tolist() == [True, False] and r.needs_surface
-    assert r.pitch[0] == pytest.approx(table[0]) and r.pitch[1] == pitch[1]
-    r = saturated_operating_points(shipped, v, pitch, om, surface=surface, rotor_radius=120.97,
-                                   air_density=1.225)
-    assert not r.needs_surface
-    q = 0.5 * 1.225 * math.pi * 120.97**2
-    h = 1e-5
-
-    def torque(b):
-        cp = aero_derivatives(surface, v[:1], om[:1], [b], rotor_radius=120.97,
-                              air_density=1.225)["cp"][0]
-        return q * v[0] ** 3 * cp / om[0]
-
-    fd = (torque(r.pitch[0] + h) - torque(r.pitch[0] - h)) / (2 * h)
-    assert r.derivatives["dTa_dbeta"][0] == pytest.approx(fd, rel=1e-4)
 
 
 def test_free_decay_of_a_committed_tuning_matches_the_loop_model():

@@ -23,6 +23,54 @@ from fowt_tune.core.plant import Plant
 from tests.conftest import EXAMPLE_CASE, IEA15, PAPER_NMPZ_CASES, random_plant
 
 
+def resonance_peak(zeta, nu):
+    """Peak of a 2nd-order low-pass |1/(1 − r² + 2j·zeta·r)|, r = ω/nu (analytic).
+
+    Parameters
+    ----------
+    zeta : array_like
+        Damping ratio, 0 < zeta < 1/√2 for a peak. [-]
+    nu : array_like
+        Natural frequency. [rad/s]
+
+    Returns
+    -------
+    frequency : numpy.ndarray
+        nu·sqrt(1 − 2·zeta²); NaN where there is no peak. [rad/s]
+    height : numpy.ndarray
+        1/(2·zeta·sqrt(1 − zeta²)), relative to the static gain; NaN where no peak. [-]
+    """
+    zeta = np.asarray(zeta, float)
+    ok = (zeta > 0) & (zeta < 1.0 / np.sqrt(2.0))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        freq = np.where(ok, np.asarray(nu, float) * np.sqrt(1.0 - 2.0 * zeta**2), np.nan)
+        height = np.where(ok, 1.0 / (2.0 * zeta * np.sqrt(1.0 - zeta**2)), np.nan)
+    return freq, height
+
+
+def default_points(result, count=3):
+    """Indices of up to ``count`` pitch-controlled points spread over the schedule
+    (first, middle, last above rated; all rows if none is above rated).
+
+    Parameters
+    ----------
+    result : TuningResult
+    count : int
+        How many points at most.
+
+    Returns
+    -------
+    list of int
+    """
+    flags = np.asarray(result.columns["above_rated"], bool)
+    above = np.flatnonzero(flags)
+    rows = above if above.size else np.arange(flags.size)
+    if rows.size <= count:
+        return [int(i) for i in rows]
+    pick = np.unique(np.round(np.linspace(0, rows.size - 1, count)).astype(int))
+    return [int(rows[i]) for i in pick]
+
+
 def hand_matrices(p, g):
     """A = A0 + Bc·K0 and Bd written out from docs/method.md §2 / the paper's eq4Matrix
     (one point, scalars), independently of fowt_tune.core.model."""
@@ -101,13 +149,13 @@ def test_g_plt_peak_frequency_and_height_match_the_analytic_values(zeta):
     nu = float(p.nu_plt)
     w = nu * np.linspace(0.3, 1.5, 200001)
     mag = np.abs(R.decoupled_wave_response(p, k_beta, w)) / (p.dTaw_dw / p.K_t)
-    f_peak, h_peak = R.resonance_peak(zeta, nu)
+    f_peak, h_peak = resonance_peak(zeta, nu)
     assert f_peak == pytest.approx(nu * np.sqrt(1 - 2 * zeta**2), rel=1e-12)
     assert h_peak == pytest.approx(1 / (2 * zeta * np.sqrt(1 - zeta**2)), rel=1e-12)
     assert w[np.argmax(mag)] == pytest.approx(f_peak, abs=2 * (w[1] - w[0]))
     assert mag.max() == pytest.approx(h_peak, rel=1e-8)
     assert mag.max() == pytest.approx(1 / (2 * zeta), rel=zeta**2 + 1e-3)  # issue's ≈ 1/(2ζ)
-    assert np.isnan(R.resonance_peak(0.8, nu)[0])  # no peak above 1/√2
+    assert np.isnan(resonance_peak(0.8, nu)[0])  # no peak above 1/√2
 
 
 def test_coupled_response_reduces_to_g_plt_when_the_rotor_is_decoupled(rng):
@@ -125,7 +173,7 @@ def test_damped_band_and_bode_data_of_the_example(example_result):
     lo, hi = R.damped_band(0.221)
     assert (lo, hi) == pytest.approx((0.221 / np.sqrt(2), 0.221 * np.sqrt(2)))
     assert hi / lo == pytest.approx(2.0)
-    i = R.default_points(example_result)[1]
+    i = default_points(example_result)[1]
     plant, gains = example_result.plant.take(i), R.result_gains(example_result, i)
     bode = R.wave_bode(plant, gains)
     assert bode.band == pytest.approx(R.damped_band(plant.nu_plt))
@@ -167,14 +215,14 @@ def test_pole_zero_flags_agree_with_the_schedule(example_result):
     f = example_result.frame
     pz = R.pole_zero_data(example_result.plant, R.result_gains(example_result),
                           _settings(example_result))
-    np.testing.assert_array_equal(pz.rhp_phi, f["phi_nmpz"].to_numpy(bool))
-    np.testing.assert_array_equal(pz.rhp_omega, f["omega_nmpz"].to_numpy(bool))
+    np.testing.assert_array_equal((pz.phi_zeros.real > 0).any(axis=-1), f["phi_nmpz"].to_numpy(bool))
+    np.testing.assert_array_equal((pz.omega_zeros.real > 0).any(axis=-1), f["omega_nmpz"].to_numpy(bool))
     np.testing.assert_array_equal(pz.poles.real.max(axis=-1) < 0, f["stable"].to_numpy(bool))
 
 
 def test_root_locus_agrees_with_the_stable_interval_and_the_schedule(example_result):
     f = example_result.frame
-    for i in R.default_points(example_result):
+    for i in default_points(example_result):
         plant, gains = example_result.plant.take(i), R.result_gains(example_result, i)
         rl = R.root_locus(plant, gains, settings=_settings(example_result))
         lo, hi = rl.stable_interval
@@ -350,12 +398,10 @@ def test_paper_sets_match_the_shipped_csv():
                                np.array([s[2:8] for s in paper.PAPER_SETS], float))
 
 
-def test_nearest_point_and_default_points(example_result):
+def test_nearest_point(example_result):
     ws = example_result.frame["wind_speed"].to_numpy()
     assert ws[R.nearest_point(ws, 16.4)] == 16.0
     assert ws[R.nearest_point(ws, 100.0)] == ws.max()
-    pts = R.default_points(example_result)
-    assert len(pts) == 3 and example_result.frame["above_rated"].iloc[pts].all()
 
 
 # --------------------------------------------------------------------------- files, CLI

@@ -54,7 +54,7 @@ def test_a_line_is_split_once_into_the_words_rosco_finds():
     from hypothesis import given, settings
     from hypothesis import strategies as st
 
-    from fowt_tune.readers.discon import MAX_LINE_LENGTH, _scan_line
+    from fowt_tune.readers.discon import MAX_LINE_LENGTH, _scan_text
 
     pieces = st.sampled_from(["1.5", "x", "Fl_Kp", "!", " ", "  ", ",", ";", "'", '"', "\t",
                               "!!", "#", "-2", "1*3", "a" * 250, "b" * 1200])
@@ -63,8 +63,8 @@ def test_a_line_is_split_once_into_the_words_rosco_finds():
     @given(st.lists(pieces, max_size=12))
     def check(parts):
         line = "".join(parts)
-        _, words = _scan_line(1, line)
-        assert words == split_words(line[:MAX_LINE_LENGTH])
+        _, words, _ = _scan_text(line)
+        assert list(words) == split_words(line[:MAX_LINE_LENGTH])
 
     check()
 

@@ -18,7 +18,7 @@ from fowt_tune.core.convention import to_rosco
 from fowt_tune.readers.discon import ROSCO_PARAMETERS, parse_discon, read_discon
 from fowt_tune.rosco.writer import (FORMAT_RTOL, TEMPLATE_MARK, format_number, patch_template,
                                      perf_file_name, render_discon, template_header)
-from fowt_tune.tuning.rosco_parameters import (OWNED_PARAMETERS, choose_fl_filters, filter_report,
+from fowt_tune.tuning.rosco_parameters import (OWNED_PARAMETERS, choose_fl_filters,
                                                fl_filter_response, owned_parameters,
                                                rosco_parameters, rosco_turbine_defaults)
 from fowt_tune.inputs.errors import InputError
@@ -164,8 +164,6 @@ def test_filters_keep_phase_at_nu_plt():
     phd, gd = fl_filter_response(nu, corner_freq=w, damping=z,
                                  highpass_freq=fl["F_FlHighPassFreq"], dt=0.025)
     assert abs(phd - ph) < 0.1 and abs(gd - g) < 1e-3
-    rows = filter_report(make_result())
-    assert len(rows) == 20 and all(abs(r["phase_deg"]) < 1e-9 for r in rows)
 
 
 def test_numbers_round_trip_and_refuse_nonfinite():

@@ -8,7 +8,41 @@ import math
 import numpy as np
 import pytest
 
-from fowt_tune.simulate.modal_fit import damped_sum, decay_modes, era, platform_mode
+from fowt_tune.simulate.modal_fit import decay_modes, era
+
+
+def platform_mode(modes, channel=0):
+    """The mode with the largest amplitude in a channel (default: the first, platform pitch).
+
+    Parameters
+    ----------
+    modes : list of DecayMode
+    channel : int
+
+    Returns
+    -------
+    DecayMode or None
+    """
+    if not modes:
+        return None
+    return max(modes, key=lambda m: m.amplitude[channel])
+
+
+def damped_sum(t, modes):
+    """Σ_i Re(r_i·e^(λ_i t)) of (eigenvalue, residue) pairs (a test helper and a check).
+
+    Parameters
+    ----------
+    t : array_like
+        [s]
+    modes : sequence of (complex, complex)
+
+    Returns
+    -------
+    numpy.ndarray
+    """
+    t = np.asarray(t, float)
+    return sum(np.real(r * np.exp(lam * t)) for lam, r in modes) + 0.0 * t
 
 
 def _record(modes, mix, t, noise=0.0, seed=0):

@@ -275,9 +275,39 @@ def test_statistics_skip_the_start_up_by_default_and_name_their_window():
 
 from fowt_tune.readers.discon import read_discon  # noqa: E402
 from fowt_tune.rosco.runner import library_path  # noqa: E402
-from fowt_tune.simulate.model import FowtModel, linear_closed_loop  # noqa: E402
+from fowt_tune.simulate.model import FowtModel  # noqa: E402
+from tests.simulate.linear_loop import linear_closed_loop  # noqa: E402
 from fowt_tune.simulate.run import initial_state, simulate  # noqa: E402
 from fowt_tune.aero.rotor import aero_derivatives, steady_schedule  # noqa: E402
+
+
+def platform_period_std(data, nu_plt, *, skip=0.0, band=(0.7, 1.4)) -> float:
+    """Standard deviation of platform pitch in a band around the platform frequency.
+
+    Parameters
+    ----------
+    data : pandas.DataFrame
+    nu_plt : float
+        Platform natural frequency. [rad/s]
+    skip : float
+        [s]
+    band : tuple of float
+        Band as fractions of nu_plt. [-]
+
+    Returns
+    -------
+    float
+        [rad]
+    """
+    part = data[data["time"] >= skip]
+    x = np.asarray(part["phi"], float)
+    x = x - x.mean()
+    dt = float(part["time"].iloc[1] - part["time"].iloc[0])
+    spec = np.fft.rfft(x)
+    w = 2.0 * np.pi * np.fft.rfftfreq(len(x), dt)
+    keep = (w >= band[0] * nu_plt) & (w <= band[1] * nu_plt)
+    filtered = np.fft.irfft(np.where(keep, spec, 0.0), len(x))
+    return float(np.std(filtered))
 
 
 @pytest.fixture(scope="module")
@@ -540,8 +570,8 @@ def test_cli_compare_table(tmp_path, tunings):
     # the coupled tuning (stable at 16 m/s per the analysis) reduces the platform-period
     # response of the reference (unstable per the analysis)
     nu = 0.19
-    assert (stats.platform_period_std(cpl, nu, skip=50) <
-            0.8 * stats.platform_period_std(ref, nu, skip=50))
+    assert (platform_period_std(cpl, nu, skip=50) <
+            0.8 * platform_period_std(ref, nu, skip=50))
 
 
 def test_model_equations_quadratic_damping_and_tower_moment():
