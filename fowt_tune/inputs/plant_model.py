@@ -49,6 +49,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.full_plant import GROUPS, INPUTS, FullPlant, modal_truncation, stack
+from ..readers.openfast_lin import run_groups
 from .errors import InputError, require_extra
 
 #: Version of the model-file layout.
@@ -94,8 +95,6 @@ RELEASES = {"platform_pitch": "platform pitch tilt rotation dof",
             "platform_surge": "platform horizontal surge translation dof",
             "platform_heave": "platform vertical heave translation dof",
             "tower_fa": "1st tower fore-aft bending mode dof"}
-
-_RUN = re.compile(r"^(.*)\.(\d+)\.lin$", re.IGNORECASE)
 
 
 def _channel(description):
@@ -271,16 +270,6 @@ def _find(descriptions, patterns):
         if any(p in d.lower() for p in patterns):
             return i
     return None
-
-
-def _run_groups(paths):
-    groups = {}
-    for p in paths:
-        p = Path(p)
-        m = _RUN.match(p.name)
-        key = str(p.parent / m.group(1)) if m else str(p)
-        groups.setdefault(key, []).append((int(m.group(2)) if m else 0, str(p)))
-    return [[f for _, f in sorted(v)] for _, v in sorted(groups.items())]
 
 
 def _mbc3(files):
@@ -469,7 +458,7 @@ def plant_from_lin(paths, *, tower_slopes=None, tolerance=TOLERANCE, source="",
     InputError
         No files, or a file the conversion cannot use.
     """
-    groups = _run_groups(paths)
+    groups = run_groups(paths)
     if not groups:
         raise InputError("no OpenFAST linearization files given")
     points = [point_model(g, tower_slopes=tower_slopes, tolerance=tolerance, hydro=hydro)

@@ -366,6 +366,25 @@ def run_key(path: Path) -> str:
     return str(path.parent / match.group(1)) if match else str(path)
 
 
+def run_groups(paths) -> list:
+    """The linearization files of each run: runs in the order of :func:`run_key`, each run's
+    files in the order of their azimuth index ``k``.
+
+    Parameters
+    ----------
+    paths : iterable of str or Path
+
+    Returns
+    -------
+    list of list of str
+    """
+    groups = {}
+    for p in map(Path, paths):
+        match = _RUN.match(p.name)
+        groups.setdefault(run_key(p), []).append((int(match.group(2)) if match else 0, str(p)))
+    return [[f for _, f in sorted(v)] for _, v in sorted(groups.items())]
+
+
 def map_lin_files(function, paths, *, progress=None) -> list:
     """``function(read_lin_file(path))`` for every path, in order.
 
