@@ -1,45 +1,12 @@
-"""``fowt-tune optimize``: the search for a DISCON.IN that beats a baseline file (issue 32).
+"""``fowt-tune optimize``: the search for a DISCON.IN that beats a baseline file.
 
-Objective and constraints (item 2), all from the project's one spectral predictor,
-:func:`fowt_tune.tuning.predict.predict_plant` (the case's full-order plant where it has
-one, its 2-DOF plant otherwise), of the candidate and of the baseline (ROSCO's shipped file),
-per above-rated point i of the case with the Rayleigh probability p_i of its wind-speed bin
-(the case's IEC class, :func:`rayleigh_bin_probabilities`, bins from the rated to the cut-out
-wind speed), and the quasi-steady mean power of :func:`mean_power`:
-
-- objectives (minimised; :data:`OBJECTIVES`): the lifetime tower-base DEL
-  ``(Σ p_i·DEL_i^4 / Σ p_i)^(1/4)`` (m = 4), the platform-pitch std
-  ``(Σ p_i·sigma_i² / Σ p_i)^(1/2)`` and the pitch travel ``Σ p_i·E|beta'|_i / Σ p_i``; the
-  first named is the one the chosen design minimises, the first two span the Pareto front;
-- constraints (:data:`CONSTRAINTS`, each ``g <= 0``, the worst point counts): stable at
-  every point; speed-loop sensitivity peak Ms <= :data:`MS_LIMIT`; predicted maximum rotor
-  speed <= the baseline's + 2 % and <= 120 % of rated; platform-pitch std <= the baseline's;
-  mean power within ±0.5 % of the baseline's; pitch travel <= the baseline's + 20 %;
-  (``del_each``, on by default) the tower DEL no higher than the baseline's at any point;
-  and, on the full-order plant, the speed loop's bandwidth (``speed_loop_bandwidth``, where
-  |S| reaches 1/√2) at least :data:`BANDWIDTH_OF_BASELINE` of the baseline's at every point (a slower speed loop lets
-  the rotor speed sag into region 2 in the gusts' troughs, which no linear model shows).
-  The written file then passes the gate of ``fowt-tune check --case`` (every error absent),
-  checked on the file itself by the command.
-
-Mean power (:func:`mean_power`): quasi-steady over the Gaussian rotor-effective wind
-v ~ N(U, sigma_v²) (sigma_v the std of the disc-averaged wind spectrum),
-P(v) = min(P_rated, eta·½·rho·π·R²·v³·Cp(lambda(v), max(PC_FinePit, PS_BldPitchMin(v)))),
-lambda(v) = min(TSR_opt, Omega_rated·R/v): above rated the speed loop holds rated power
-wherever the pitch is free, and the peak-shaving floor (PS_Mode 1, interpolated as ROSCO
-does) costs the power the rotor cannot make with its pitch held above the optimum. A linear
-model has no mean-power effect of its own (constant torque above rated: mean power = rated
-torque × mean speed); this is the part that changes between tunings.
-
-The optimiser is pymoo's NSGA-II (Deb et al. 2002): a maintained library; population-based
-and derivative-free (the objective has choices and is not smooth where modes merge);
-constraints by Deb's feasibility rules without penalty weights; a Pareto front of DEL
-against platform-pitch std in one run; and a whole population per generation, which is
-evaluated in chunks on the project's task pool (:class:`fowt_tune.parallel.TaskPool`: Dask
-or processes). The same seed gives the same designs whatever the number of workers: every
-candidate is evaluated on its own, and results come back in order. The initial population is
-the default design (the baseline's own values, :meth:`DesignSpace.default`) and a Latin
-hypercube of the bounds from the seed.
+docs/optimize.md is the method: the design space (:mod:`fowt_tune.tuning.design_space`),
+the objectives (:data:`OBJECTIVES`) and constraints (:data:`CONSTRAINTS`, each ``g <= 0``,
+the worst point counts) from the one spectral predictor
+(:func:`fowt_tune.tuning.predict.predict_plant`) weighted by the IEC class's Rayleigh bins
+(:func:`rayleigh_bin_probabilities`), the quasi-steady mean power (:func:`mean_power`), and
+pymoo's NSGA-II evaluated on the project's task pool (:class:`fowt_tune.parallel.TaskPool`):
+the same seed gives the same designs whatever the number of workers.
 """
 
 from __future__ import annotations
@@ -522,7 +489,7 @@ def pitch_floor(values, wind_speed):
 
 
 def mean_power(power, values):
-    """Quasi-steady mean electrical power per point (module docstring).
+    """Quasi-steady mean electrical power per point (docs/optimize.md, "Mean power").
 
     Parameters
     ----------
@@ -556,7 +523,7 @@ def _plain(values) -> dict:
 
 def optimize(case, template, baseline, settings=None, *, pool=None, progress=None,
              inputs=None, **problem) -> Result:
-    """Search the design space for the design that minimises the objective (module docstring).
+    """Search the design space for the design that minimises the objective (docs/optimize.md).
 
     Parameters
     ----------
