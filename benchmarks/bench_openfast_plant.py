@@ -37,8 +37,11 @@ result file there, so a rerun resumes. ``--collect`` writes
 statistics and its provenance (commit, DISCON.IN sha256, OpenFAST and TurbSim builds, package
 versions), recorded by the worker when it flew. ``--traces`` writes
 ``examples/iea15_volturnus/openfast/plant/decay_traces.csv`` from the finished decays'
-``.outb`` files: platform pitch, surge and rotor speed every :data:`TRACE_DT` s, each row with
-the flight's provenance (the tests fit their modes against the closed-loop model's).
+``.outb`` files: platform pitch, surge and rotor speed every :data:`TRACE_DT` s, with the
+nacelle pitch rate (ROSCO's Fl_Mode 2 signal, averaged over each interval) and ROSCO's own
+floating-feedback pitch command (``Fl_PitCom`` of its ``.RO.dbg``), each row with the
+flight's provenance (the tests fit their modes against the closed-loop model's; the proof
+separates the floating feedback's start-up offset from its response to the motion).
 """
 
 from __future__ import annotations
@@ -272,6 +275,56 @@ TRACE_DT = 0.5
 #: Channels of the committed decay traces: (OpenFAST channel, csv column).
 TRACE_CHANNELS = (("PtfmPitch", "platform_pitch_deg"), ("PtfmSurge", "platform_surge_m"),
                   ("RotSpeed", "rotor_speed_rpm"))
+#: Channels averaged over each trace interval (their content above the traces' Nyquist
+#: frequency would alias): (OpenFAST channel, csv column).
+TRACE_MEANS = (("NcIMURVys", "nacelle_pitch_rate_deg_s"),)
+#: ROSCO debug channels of the traces: (``.RO.dbg`` column, csv column, scale).
+TRACE_DEBUG = (("Fl_PitCom", "fl_pitch_command_deg", 180.0 / math.pi),)
+
+
+def rosco_debug(path):
+    """ROSCO's ``.RO.dbg`` debug output (a title line, names, units, then numbers).
+
+    Parameters
+    ----------
+    path : Path
+
+    Returns
+    -------
+    pandas.DataFrame
+        One column per name (ROSCO's units: rad, rad/s, s).
+    """
+    import numpy as np
+    import pandas as pd
+
+    lines = Path(path).read_text().splitlines()
+    names = lines[1].split()
+    data = np.loadtxt(lines[3:], ndmin=2)
+    return pd.DataFrame(data[:, :len(names)], columns=names[:data.shape[1]])
+
+
+def interval_means(t, x, grid, dt):
+    """Mean of samples ``x(t)`` over [g − dt/2, g + dt/2) around each grid time.
+
+    Parameters
+    ----------
+    t, x : numpy.ndarray, shape (N,)
+    grid : numpy.ndarray, shape (M,)
+    dt : float
+        [s]
+
+    Returns
+    -------
+    numpy.ndarray, shape (M,)
+        The interpolated value where an interval holds no sample.
+    """
+    import numpy as np
+
+    edges = np.searchsorted(t, np.concatenate([grid - dt / 2.0, [grid[-1] + dt / 2.0]]))
+    sums = np.concatenate([[0.0], np.cumsum(x)])
+    count = np.diff(edges)
+    mean = (sums[edges[1:]] - sums[edges[:-1]]) / np.maximum(count, 1)
+    return np.where(count > 0, mean, np.interp(grid, t, x))
 
 
 def decay_traces(rundir, out):
@@ -341,6 +394,15 @@ def decay_traces(rundir, out):
                               "time": grid})
         for channel, column in TRACE_CHANNELS:
             frame[column] = np.interp(grid, t, np.asarray(data[channel], float))
+        for channel, column in TRACE_MEANS:
+            frame[column] = interval_means(t, np.asarray(data[channel], float), grid, TRACE_DT)
+        debug = next(folder.rglob("*.RO.dbg"), None)
+        if debug is None:
+            raise SystemExit(f"{folder}: no ROSCO debug output (.RO.dbg)")
+        debug = rosco_debug(debug)
+        for channel, column, scale in TRACE_DEBUG:
+            frame[column] = scale * np.interp(grid, debug["Time"].to_numpy(),
+                                              debug[channel].to_numpy())
         for k, v in prov.items():
             frame[k] = v
         frames.append(frame)

@@ -8,11 +8,15 @@ speed and metric) and prints its markdown; ``--readme`` also rewrites the genera
 of ``examples/iea15_volturnus/openfast/README.md`` (tests/test_plant_proof.py checks that it
 is :func:`markdown` of the csv). Sources, each recorded with its sha256 in every row:
 
-- decays: ``openfast/plant/decay_traces.csv`` (OpenFAST free decays, 0.5-deg platform-pitch
-  release, still water). OpenFAST's and the model's decays are fitted the same way
+- decays: ``openfast/plant/decay_traces.csv`` (OpenFAST decays, 0.5-deg platform-pitch
+  release, still water). They are not free decays: ROSCO's floating feedback starts with an
+  offset from the start-up transient (:func:`startup_offset`, 1.2-3.4 deg of pitch) that
+  drives the first minute. OpenFAST's and the model's decays are fitted the same way
   (:func:`fit`: ERA then a joint least-squares fit of platform pitch, surge and rotor speed
-  from 20 s, :func:`fowt_tune.simulate.modal_fit.decay_modes`); the model's decay is the
-  linear closed loop released by the same 0.5 deg, no drag (still water, small motion).
+  from 20 s, :func:`fowt_tune.simulate.modal_fit.decay_modes`); the model's decay
+  (:func:`model_decay`) is the linear closed loop released by the same 0.5 deg and driven by
+  the same offset as an additive pitch command (``full_order``; ``full_order_free`` without
+  the offset), no drag (still water, small motion).
 - turbulence: the committed campaign's ``openfast/results.csv`` (OpenFAST and the 2-DOF
   engine, 700-s flights, statistics over 100-700 s, 3 seeds, both files): seed mean and
   seed standard deviation against :func:`fowt_tune.tuning.predict.case_predictions` of
@@ -107,6 +111,81 @@ def _provenance():
     return out, {k: (str(v.relative_to(ROOT)), file_sha256(v)) for k, v in sources.items()}
 
 
+def startup_offset(g, discon, wind_speed):
+    """The part of ROSCO's floating-feedback command that is not its response to the motion.
+
+    ROSCO integrates its filtered nacelle pitch acceleration (``FloatingFeedback``); at a
+    flight's start the integral picks up an offset from the start-up transient, which the
+    high-pass then bleeds off (1.2-3.4 deg of pitch in the committed decays, over 15-100 s):
+    ``Fl_PitCom`` minus the linear floating chain of the recorded nacelle pitch rate
+    (:meth:`fowt_tune.core.rosco_loop.LoopSettings.floating_chain`, the file's Fl_Kp at the
+    wind speed), both from the traces.
+
+    Parameters
+    ----------
+    g : pandas.DataFrame
+        One decay's rows of ``decay_traces.csv``.
+    discon : fowt_tune.readers.discon.DisconFile
+    wind_speed : float
+        [m/s]
+
+    Returns
+    -------
+    numpy.ndarray, shape (len(g),)
+        [rad]
+    """
+    import numpy as np
+    from scipy.signal import lsim
+
+    from fowt_tune.core.rosco_loop import LoopSettings, scheduled_gains
+
+    t = g.time.to_numpy()
+    chain = LoopSettings.from_discon(discon).floating_chain()
+    rate = np.radians(g.nacelle_pitch_rate_deg_s.to_numpy())
+    _, q, _ = lsim((chain.a, chain.b[:, None], chain.c[None, :], np.array([[chain.d]])),
+                   rate, t)
+    fl_kp = float(np.ravel(scheduled_gains(discon, 0.0, wind_speed)[2])[0])
+    return np.radians(g.fl_pitch_command_deg.to_numpy()) + fl_kp * np.asarray(q)
+
+
+def model_decay(plant, ctrl, release_deg, t, offset=None):
+    """The closed-loop model's decay: platform pitch [deg], surge [m], rotor speed [rpm].
+
+    Parameters
+    ----------
+    plant : FullPlant
+        One point.
+    ctrl : Controller
+    release_deg : float
+        [deg]
+    t : numpy.ndarray, shape (N,)
+        Equally spaced. [s]
+    offset : numpy.ndarray, shape (N,), optional
+        An additive pitch command (:func:`startup_offset`). [rad]
+
+    Returns
+    -------
+    numpy.ndarray, shape (N, 3)
+    """
+    import numpy as np
+    from scipy.signal import lsim
+
+    from fowt_tune.core.full_loop import close_loop, pitch_command_input
+
+    loop = close_loop(plant, ctrl)
+    b, d = pitch_command_input(plant, ctrl)
+    m = loop.A.shape[-1]
+    rows = [loop.output(o) for o in ("platform_pitch", "platform_surge", "rotor_speed")]
+    A, b, C, d = (loop.A.reshape(-1, m, m)[0], b.reshape(-1, m)[0],
+                  loop.C.reshape(-1, len(loop.outputs), m)[0][rows],
+                  d.reshape(-1, len(loop.outputs))[0][rows])
+    x0 = np.zeros(m)
+    x0[:plant.n_states] = plant.releases["platform_pitch"][0] * math.radians(release_deg)
+    u = np.zeros(len(t)) if offset is None else offset
+    _, y, _ = lsim((A, b[:, None], C, d[:, None]), u, t, X0=x0)
+    return np.asarray(y) * np.array([180.0 / math.pi, 1.0, 30.0 / math.pi])
+
+
 def decay_rows():
     """Rows of the decay table (module docstring).
 
@@ -114,10 +193,9 @@ def decay_rows():
     -------
     list of dict
     """
-    import numpy as np
     import pandas as pd
 
-    from fowt_tune.core.full_loop import close_loop, initial_response, loop_modes
+    from fowt_tune.core.full_loop import close_loop, loop_modes
     from fowt_tune.inputs.plant_model import read_plant_model
     from fowt_tune.readers.discon import read_discon
     from fowt_tune.tuning import predict as P
@@ -129,20 +207,22 @@ def decay_rows():
         t = g.time.to_numpy()
         of = fit(t, g[CHANNELS].to_numpy())
         plant = model.take([list(model.wind_speed).index(v)])
-        [(_, ctrl)] = P._controllers(plant, [read_discon(FILES[tuning])])
-        loop = close_loop(plant, ctrl)
-        y = initial_response(loop, plant.releases["platform_pitch"] * math.radians(release), t,
-                             outputs=("platform_pitch", "platform_surge", "rotor_speed"))[0, 0]
-        lin = fit(t, np.asarray(y))
-        eig = loop_modes(loop)
+        discon = read_discon(FILES[tuning])
+        [(_, ctrl)] = P._controllers(plant, [discon])
+        offset = startup_offset(g, discon, v)
+        forced = fit(t, model_decay(plant, ctrl, release, t, offset))
+        free = fit(t, model_decay(plant, ctrl, release, t))
+        eig = loop_modes(close_loop(plant, ctrl))
         for k, (mode, group) in enumerate((("platform", "platform_pitch"), ("surge", "surge"))):
             nu, zeta = (float(x[0, 0]) for x in eig.of(group))
             for j, metric in enumerate(("nu", "zeta")):
                 rows.append({"kind": "decay", "tuning": tuning, "wind_speed": v,
                              "metric": f"{mode}_{metric}", "seeds": 1, "openfast": of[k][j],
-                             "openfast_scatter": math.nan, "full_order": lin[k][j],
+                             "openfast_scatter": math.nan, "full_order": forced[k][j],
+                             "full_order_free": free[k][j],
                              "full_order_eigenvalue": (nu, zeta)[j], "two_dof": math.nan,
-                             "release_deg": release})
+                             "release_deg": release,
+                             "startup_offset_max_deg": math.degrees(float(abs(offset).max()))})
     return rows
 
 
@@ -700,19 +780,24 @@ def markdown(table):
     lines = [BEGIN, "", f"Generated from `plant/proof.csv` (commit "
              f"{str(table.commit.iloc[0])[:12]}); `python benchmarks/bench_plant_proof.py "
              "--readme` regenerates both.", "",
-             "**Free decays, 0.5-deg release, still water** (OpenFAST and the full-order "
-             "model's linear decay fitted the same way; the model's eigenvalue beside; the "
-             "issue's target: platform damping within 0.02):", "",
-             "| file | wind [m/s] | metric | OpenFAST | full-order (fit) | full-order "
-             "(eigenvalue) | fit − OpenFAST |", "|---|---|---|---|---|---|---|"]
+             "**Decays, 0.5-deg release, still water** (OpenFAST and the full-order "
+             "model's linear decay fitted the same way, the model driven by the flight's own "
+             "start-up offset of ROSCO's floating feedback (largest value in the last "
+             "column); without it (free) and the model's eigenvalue beside; the issue's "
+             "target: platform damping within 0.02):", "",
+             "| file | wind [m/s] | metric | OpenFAST | full-order (fit) | fit − OpenFAST "
+             "| full-order (free, fit) | full-order (eigenvalue) | offset [deg] |",
+             "|---|---|---|---|---|---|---|---|---|"]
     decays = table[table.kind == "decay"]
     for _, r in decays.sort_values(["tuning", "wind_speed", "metric"],
                                    kind="stable").iterrows():
         f = "{:.4f}" if r.metric.endswith("_nu") else "{:+.3f}"
         lines.append(f"| {r.tuning} | {r.wind_speed:g} | {LABELS[r.metric]} | "
                      f"{f.format(r.openfast)} | {f.format(r.full_order)} | "
+                     f"{f.format(r.full_order - r.openfast)} | "
+                     f"{f.format(r.full_order_free)} | "
                      f"{f.format(r.full_order_eigenvalue)} | "
-                     f"{f.format(r.full_order - r.openfast)} |")
+                     f"{r.startup_offset_max_deg:.2f} |")
     lines += ["", "**Turbulence, the committed campaign** (OpenFAST seed mean ± seed std; the "
               "full-order prediction and its error; the 2-DOF engine's seed mean; "
               f"within {TOLERANCE:.0%} is the issue's target):", "",

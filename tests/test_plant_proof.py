@@ -102,3 +102,37 @@ def test_periodogram_keeps_the_variance_and_on_grid_the_band_variances():
     inside = (f > edges[250] / (2 * math.pi)) & (f < edges[450] / (2 * math.pi))
     band = psd[250:450] @ np.diff(edges)[250:450]
     assert band == pytest.approx(p[inside].sum() * (f[1] - f[0]), rel=0.02)
+
+
+@pytest.mark.parametrize("tuning", ["rosco", "recommended"])
+@pytest.mark.parametrize("wind_speed", [16.0, 20.0])
+def test_model_driven_by_roscos_startup_offset_flies_the_openfast_decay(tuning, wind_speed):
+    # OpenFAST's decays are not free decays: ROSCO's floating feedback starts with an offset
+    # (Fl_PitCom minus the floating chain of the recorded nacelle rate). The closed-loop model
+    # driven by it follows OpenFAST's platform pitch and rotor speed over the first 100 s;
+    # released alone it does not
+    from fowt_tune.inputs.plant_model import read_plant_model
+    from fowt_tune.readers.discon import read_discon
+    from fowt_tune.tuning import predict as P
+
+    traces = pd.read_csv(proof.OPENFAST / "plant" / "decay_traces.csv")
+    g = traces[(traces.tuning == tuning) & (traces.wind_speed == wind_speed)]
+    t = g.time.to_numpy()
+    model = read_plant_model(proof.EXAMPLE / "plant_model.npz")
+    plant = model.take([list(model.wind_speed).index(wind_speed)])
+    discon = read_discon(proof.FILES[tuning])
+    [(_, ctrl)] = P._controllers(plant, [discon])
+    offset = proof.startup_offset(g, discon, wind_speed)
+    assert 1.0 < math.degrees(abs(offset).max()) < 4.0
+    flown = g[["platform_pitch_deg", "rotor_speed_rpm"]].to_numpy()
+    flown = flown - flown[t >= 150].mean(axis=0)             # OpenFAST's steady state
+    first = t <= 100.0
+
+    def error(y):
+        e = flown[first] - y[first][:, [0, 2]]
+        return np.sqrt((e ** 2).mean(axis=0) / (flown[first] ** 2).mean(axis=0))
+
+    forced = error(proof.model_decay(plant, ctrl, 0.5, t, offset))
+    free = error(proof.model_decay(plant, ctrl, 0.5, t))
+    assert (forced < 0.5).all(), forced
+    assert (free > 0.6).all(), free

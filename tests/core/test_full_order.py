@@ -301,3 +301,37 @@ def test_initial_response_is_the_matrix_exponential():
         ref = np.stack([loop.C[i][[loop.output("platform_pitch"), loop.output("gen_speed")]]
                         @ expm(loop.A[i] * tk) @ x for tk in t])
         np.testing.assert_allclose(y[i], ref, rtol=1e-8, atol=1e-12)
+
+
+def test_pitch_command_input_is_python_controls_feedback_at_the_plant_input():
+    # an additive pitch command c at the plant input: python-control's positive feedback of
+    # the plant (inputs pitch, torque; sensors gen_speed, nacelle rate) with ROSCO's
+    # controller gives the same response c -> platform pitch, blade pitch; with a sensor
+    # feedthrough from the pitch, so the loop equation is solved
+    import control
+
+    from fowt_tune.core.full_loop import pitch_command_input
+
+    plant = _as_full(_two_dof())
+    plant.D[:, 1, 1] = 0.02                      # nacelle rate per rad of pitch
+    ctrl = controller(SETTINGS["everything"], 0.6, 0.08, 9.0, gen_speed=0.7917)
+    loop = close_loop(plant, ctrl)
+    b, d = pitch_command_input(plant, ctrl)
+    w = np.array([0.03, 0.2, 1.1])
+    rows = [loop.output("platform_pitch"), loop.output("blade_pitch")]
+    for i in range(3):
+        M = 1j * w[:, None, None] * np.eye(loop.A.shape[-1]) - loop.A[i]
+        ours = (loop.C[i][rows] @ np.linalg.solve(M, b[i][:, None]))[..., 0] + d[i][rows]
+        Ap, Bp, Cp, Dp = plant.A[i], plant.B[i][:, 1:3], plant.C[i], plant.D[i][:, 1:3]
+        Ak, Bk, Ck, Dk = (M_[()] if M_.ndim == 2 else M_ for M_ in (ctrl.A, ctrl.B, ctrl.C,
+                                                                       ctrl.D))
+        sys_k = control.ss(Ak, Bk, Ck, Dk)
+        # the plant inputs u = c + K·P·u = (I - K·P)^-1·c, then phi = Cp[2]·x + Dp[2]·u
+        u_of_c = control.feedback(control.ss(np.zeros((0, 0)), np.zeros((0, 2)),
+                                             np.zeros((2, 0)), np.eye(2)),
+                                  sys_k * control.ss(Ap, Bp, Cp[:2], Dp[:2]), sign=1)
+        phi = control.series(u_of_c, control.ss(Ap, Bp, Cp[2:3], Dp[2:3]))
+        H_phi = np.array([phi(1j * wk)[0, 0] for wk in w])
+        H_beta = np.array([u_of_c(1j * wk)[0, 0] for wk in w])
+        np.testing.assert_allclose(ours[:, 0], H_phi, rtol=1e-8)
+        np.testing.assert_allclose(ours[:, 1], H_beta, rtol=1e-8)
