@@ -148,6 +148,47 @@ def startup_offset(g, discon, wind_speed):
     return np.radians(g.fl_pitch_command_deg.to_numpy()) + fl_kp * np.asarray(q)
 
 
+def pitch_command_input(plant, ctrl):
+    """The closed loop's column and feedthrough of an additive blade-pitch command.
+
+    A command ``c`` added to the controller's pitch output (the plant's input ``pitch`` is
+    then ``beta + c``), e.g. what ROSCO adds that the linear controller does not model. With
+    the sensor feedthrough solved (the algebra of :func:`fowt_tune.core.full_loop.close_loop`),
+    the plant inputs per unit ``c`` are ``M·e_pitch`` (``M = (I − Dk·Dsu)⁻¹``).
+
+    Parameters
+    ----------
+    plant : fowt_tune.core.full_plant.FullPlant
+    ctrl : fowt_tune.core.rosco_loop.Controller
+        As for :func:`fowt_tune.core.full_loop.close_loop`.
+
+    Returns
+    -------
+    b : numpy.ndarray, shape (..., m)
+        Column of ``ClosedLoop.A``'s state equation. [state per rad]
+    d : numpy.ndarray, shape (..., p + 2)
+        Feedthrough to the loop's outputs (``blade_pitch`` gets the total pitch). [per rad]
+    """
+    import numpy as np
+
+    from fowt_tune.core.full_loop import plant_index
+
+    i_b, i_t = plant_index("pitch"), plant_index("gen_torque")
+    sens = [plant.output("gen_speed"), plant.output("nacelle_pitch_rate")]
+    shape = np.broadcast_shapes(ctrl.A.shape[:-2], (plant.n_points,))
+    Bp, Dp = (np.broadcast_to(M, shape + M.shape[-2:]) for M in (plant.B, plant.D))
+    Bk, Dk = (np.broadcast_to(M, shape + M.shape[-2:]) for M in (ctrl.B, ctrl.D))
+    Bu, Dyu = Bp[..., [i_b, i_t]], Dp[..., [i_b, i_t]]
+    Dsu = Dyu[..., sens, :]
+    u = np.linalg.solve(np.eye(2) - Dk @ Dsu, np.array([1.0, 0.0]))   # plant inputs per c
+    r, q = plant.n_states, ctrl.A.shape[-1]
+    b = np.zeros(shape + (r + q,))
+    b[..., :r] = np.einsum("...ij,...j->...i", Bu, u)
+    b[..., r:] = np.einsum("...ij,...j->...i", Bk @ Dsu, u)
+    d = np.concatenate([np.einsum("...ij,...j->...i", Dyu, u), u], axis=-1)
+    return b, d
+
+
 def model_decay(plant, ctrl, release_deg, t, offset=None):
     """The closed-loop model's decay: platform pitch [deg], surge [m], rotor speed [rpm].
 
@@ -170,7 +211,7 @@ def model_decay(plant, ctrl, release_deg, t, offset=None):
     import numpy as np
     from scipy.signal import lsim
 
-    from fowt_tune.core.full_loop import close_loop, pitch_command_input
+    from fowt_tune.core.full_loop import close_loop
 
     loop = close_loop(plant, ctrl)
     b, d = pitch_command_input(plant, ctrl)

@@ -314,43 +314,6 @@ def frequency_response(loop: ClosedLoop, w, modes: LoopModes | None = None, outp
                               eigen=decomposition)
 
 
-def pitch_command_input(plant: FullPlant, ctrl: Controller):
-    """The closed loop's column and feedthrough of an additive blade-pitch command.
-
-    A command ``c`` added to the controller's pitch output (the plant's input ``pitch`` is
-    then ``beta + c``), e.g. what ROSCO adds that the linear controller does not model. With
-    the sensor feedthrough solved as in :func:`close_loop`, the plant inputs per unit ``c``
-    are ``M·e_pitch`` (``M = (I − Dk·Dsu)⁻¹``).
-
-    Parameters
-    ----------
-    plant : FullPlant
-    ctrl : Controller
-        As for :func:`close_loop`.
-
-    Returns
-    -------
-    b : numpy.ndarray, shape (..., m)
-        Column of ``ClosedLoop.A``'s state equation. [state per rad]
-    d : numpy.ndarray, shape (..., p + 2)
-        Feedthrough to the loop's outputs (``blade_pitch`` gets the total pitch). [per rad]
-    """
-    i_b, i_t = plant_index("pitch"), plant_index("gen_torque")
-    sens = [plant.output("gen_speed"), plant.output("nacelle_pitch_rate")]
-    shape = np.broadcast_shapes(ctrl.A.shape[:-2], (plant.n_points,))
-    Bp, Dp = (np.broadcast_to(M, shape + M.shape[-2:]) for M in (plant.B, plant.D))
-    Bk, Dk = (np.broadcast_to(M, shape + M.shape[-2:]) for M in (ctrl.B, ctrl.D))
-    Bu, Dyu = Bp[..., [i_b, i_t]], Dp[..., [i_b, i_t]]
-    Dsu = Dyu[..., sens, :]
-    u = np.linalg.solve(np.eye(2) - Dk @ Dsu, np.array([1.0, 0.0]))   # plant inputs per c
-    r, q = plant.n_states, ctrl.A.shape[-1]
-    b = np.zeros(shape + (r + q,))
-    b[..., :r] = np.einsum("...ij,...j->...i", Bu, u)
-    b[..., r:] = np.einsum("...ij,...j->...i", Bk @ Dsu, u)
-    d = np.concatenate([np.einsum("...ij,...j->...i", Dyu, u), u], axis=-1)
-    return b, d
-
-
 def initial_response(loop: ClosedLoop, x0, t, outputs=None, modes: LoopModes | None = None):
     """Free response of the closed loop from a plant state, the controller at rest.
 

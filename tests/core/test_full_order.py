@@ -310,7 +310,7 @@ def test_pitch_command_input_is_python_controls_feedback_at_the_plant_input():
     # feedthrough from the pitch, so the loop equation is solved
     import control
 
-    from fowt_tune.core.full_loop import pitch_command_input
+    from benchmarks.bench_plant_proof import pitch_command_input
 
     plant = _as_full(_two_dof())
     plant.D[:, 1, 1] = 0.02                      # nacelle rate per rad of pitch
