@@ -73,6 +73,8 @@ GOLDEN_ITERATIONS = 25
 PEAK_BRACKET = 1e-3
 #: Bisection steps of :func:`_refine_peak`. [-]
 PEAK_BISECTIONS = 60
+#: Searches a ``shared`` dict of :func:`design_floating_feedback` keeps (the most recent). [-]
+SHARED_SEARCHES = 8
 #: Default floor on the coupled platform damping the search respects. [-]
 ZETA_FLOOR = 0.05
 
@@ -367,28 +369,23 @@ def _stacked(plant, k_P, k_I, candidates, gen_speed):
 _FIELDS = ("k", "zeta_plt", "nu_plt", "zeta_rot", "nu_rot")
 
 
-class _Search:
-    """Every (candidate filter, operating point) loop of a filter search.
+class _SearchLoops:
+    """What a filter search needs that does not depend on the target damping: per group of
+    candidates of one state size, the k_beta = 0 loops (flat: A (N, m, m), b, c (N, m)), their
+    affine polynomials, stable intervals and search intervals, and the best-reachable k_beta
+    found so far per (group, flat row, samples, golden iterations).
 
-    On construction, exact for every pair: the stable interval, the crossings of the target
-    damping and the accepted one (:func:`_crossing_design`), the modes there. :meth:`search`
-    adds the best-reachable search of chosen pairs. Arrays of shape (candidates, points):
-    ``k`` [s], ``zeta_plt``, ``nu_plt``, ``zeta_rot``, ``nu_rot``, ``admissible``,
-    ``reached``, ``known`` (reached or searched), ``lo``, ``hi`` [s]. The candidates of one
-    state size are one batch.
+    Variants of a study with the same plant, PI gains, candidate filters and rotor floors
+    (e.g. a sweep of the target damping) share one (:func:`design_floating_feedback`'s
+    ``shared``): their searches cost one build of the loops, and the best-reachable searches
+    of the pairs they have in common are done once. Each row's search is independent of the
+    others in its batch (fixed iterations, one eigen-solve per matrix), so a shared result is
+    the same double as a fresh one.
     """
 
-    def __init__(self, plant, k_P, k_I, candidates, target, floors, gen_speed):
-        n = plant.shape[-1]
-        C = len(candidates)
-        self.target, self.floors = target, floors
-        for name in _FIELDS:
-            setattr(self, name, np.full((C, n), np.nan))
-        self.lo, self.hi = np.full((C, n), np.nan), np.full((C, n), np.nan)
-        self.admissible = np.zeros((C, n), bool)
-        self.reached = np.zeros((C, n), bool)
-        self._groups = []           # (candidate indices, A, b, c, lo_c, hi_c) per state size
-        self._where = {}            # candidate -> (group, position)
+    def __init__(self, plant, k_P, k_I, candidates, gen_speed):
+        self.groups = []            # (candidate indices, A, b, c, lo, hi, lo_c, hi_c, polys)
+        self.best = {}              # (group, flat, samples, golden iterations) -> k [s]
         sizes = {}
         for i, s in enumerate(candidates):
             sizes.setdefault((s.floating_chain().n, s.speed_chain().n, s.actuator_chain().n),
@@ -397,25 +394,78 @@ class _Search:
             base = _stacked(plant, k_P, k_I, [candidates[i] for i in idx], gen_speed)
             m = base.A.shape[-1]
             shape = base.A.shape[:-2]
-            tg = np.broadcast_to(target, shape)
             polynomials = affine_polynomials(base, 0.0)
             lo, hi = stable_k_beta_interval(base, 0.0, 0.0, polynomials=polynomials)
             lo_c, hi_c = _search_interval(lo, hi)
-            k_cand, _ = damping_crossing_gains(*polynomials, tg)
-            k_cand = np.where((k_cand > lo_c[..., None]) & (k_cand < hi_c[..., None]), k_cand,
-                              np.nan)
             A = base.A.reshape((-1, m, m))
             b = np.broadcast_to(base.b_k, shape + (m,)).reshape((-1, m))
             c = np.broadcast_to(base.c_k.reshape(base.c_k.shape[:-2] + (m,)),
                                 shape + (m,)).reshape((-1, m))
+            self.groups.append((np.asarray(idx), A, b, c, lo, hi, lo_c, hi_c, polynomials))
+
+    @staticmethod
+    def key(plant, k_P, k_I, candidates, floors, gen_speed):
+        """The inputs that decide a :class:`_SearchLoops` and its best-reachable searches
+        (bytes of the arrays: equal inputs, equal key)."""
+        from dataclasses import fields
+
+        def raw(x):
+            x = np.asarray(x, float)
+            return x.shape, x.tobytes()
+
+        return (tuple(raw(getattr(plant, f.name)) for f in fields(plant)), raw(k_P), raw(k_I),
+                tuple(candidates), tuple(floors),
+                None if gen_speed is None else raw(gen_speed))
+
+    def best_reachable(self, g, flat, samples, floors, golden_iterations):
+        """:func:`_best_reachable` (no refinement) of rows ``flat`` of group ``g``, each row
+        searched once. [s]"""
+        _, A, b, c, _, _, lo_c, hi_c, _ = self.groups[g]
+        keys = [(g, f, samples, golden_iterations) for f in flat.tolist()]
+        todo = np.asarray([i for i, key in enumerate(keys) if key not in self.best], int)
+        if todo.size:
+            rows = flat[todo]
+            found = _best_reachable(A[rows], b[rows], c[rows], lo_c.ravel()[rows],
+                                    hi_c.ravel()[rows], samples, floors, golden_iterations)
+            self.best.update(zip([keys[i] for i in todo.tolist()], found.tolist()))
+        return np.array([self.best[key] for key in keys], float)
+
+
+class _Search:
+    """Every (candidate filter, operating point) loop of a filter search.
+
+    On construction, exact for every pair: the stable interval, the crossings of the target
+    damping and the accepted one (:func:`_crossing_design`), the modes there. :meth:`search`
+    adds the best-reachable search of chosen pairs. Arrays of shape (candidates, points):
+    ``k`` [s], ``zeta_plt``, ``nu_plt``, ``zeta_rot``, ``nu_rot``, ``admissible``,
+    ``reached``, ``known`` (reached or searched), ``lo``, ``hi`` [s]. The candidates of one
+    state size are one batch; the loops come from ``loops`` (a :class:`_SearchLoops` of the
+    same plant, gains, candidates and floors, possibly shared with other searches).
+    """
+
+    def __init__(self, loops, n, target, floors):
+        C = sum(len(group[0]) for group in loops.groups)
+        self.loops = loops
+        self.target, self.floors = target, floors
+        for name in _FIELDS:
+            setattr(self, name, np.full((C, n), np.nan))
+        self.lo, self.hi = np.full((C, n), np.nan), np.full((C, n), np.nan)
+        self.admissible = np.zeros((C, n), bool)
+        self.reached = np.zeros((C, n), bool)
+        self._groups = []           # (candidate indices, A, b, c, lo_c, hi_c) per state size
+        self._where = {}            # candidate -> (group, position)
+        for rows, A, b, c, lo, hi, lo_c, hi_c, polynomials in loops.groups:
+            tg = np.broadcast_to(target, lo.shape)
+            k_cand, _ = damping_crossing_gains(*polynomials, tg)
+            k_cand = np.where((k_cand > lo_c[..., None]) & (k_cand < hi_c[..., None]), k_cand,
+                              np.nan)
             k_cross, pieces = _crossing_design(A, b, c, k_cand.reshape((A.shape[0], -1)),
                                                tg.ravel(), floors)
             stable_any = ~np.isnan(lo).ravel()
-            rows = np.asarray(idx)
             self.lo[rows], self.hi[rows] = lo, hi
             g = len(self._groups)
             self._groups.append((rows, A, b, c, lo_c.ravel(), hi_c.ravel()))
-            for j, i in enumerate(idx):
+            for j, i in enumerate(rows.tolist()):
                 self._where[i] = (g, j)
             for flat, modes in pieces:
                 keep = stable_any[flat]
@@ -458,8 +508,12 @@ class _Search:
         for g, flat in by_group.items():
             _, A, b, c, lo_c, hi_c = self._groups[g]
             flat = np.asarray(flat)
-            k = _best_reachable(A[flat], b[flat], c[flat], lo_c[flat], hi_c[flat], samples,
-                                self.floors, golden_iterations, refine)
+            k = self.loops.best_reachable(g, flat, samples, self.floors, golden_iterations)
+            if refine and np.isfinite(k).any():     # as _best_reachable(..., refine=True)
+                rows = flat[np.isfinite(k)]
+                width = PEAK_BRACKET * (hi_c[rows] - lo_c[rows]) / (samples - 1)
+                k[np.isfinite(k)] = _refine_peak(A[rows], b[rows], c[rows], k[np.isfinite(k)],
+                                                 width, self.floors)
             has = np.isfinite(k)
             sel = flat[has]
             self._store(g, sel, k[has], loop_modes(
@@ -542,7 +596,7 @@ def _bounded_pool(search, floor, among, samples, golden_iterations, margin):
 def design_floating_feedback(plant, k_P, k_I, settings, zeta_target, *, corners=None,
                              dampings=None, high_pass=None, samples=61, zeta_rot_min=None,
                              nu_rot_min=None, zeta_floor=ZETA_FLOOR,
-                             gen_speed=None) -> FloatingDesign:
+                             gen_speed=None, shared=None) -> FloatingDesign:
     """Choose the floating-feedback filter (one) and k_beta per point for a target zeta_plt.
 
     Parameters
@@ -572,6 +626,10 @@ def design_floating_feedback(plant, k_P, k_I, settings, zeta_target, *, corners=
         (:func:`point_scores`). [-]
     gen_speed : array_like, optional
         Operating generator speed (VS_ConstPower = 1). [rad/s]
+    shared : dict, optional
+        Searches of other designs (e.g. the variants of a batch), kept in this dict: a
+        design with the same plant, gains, candidate filters and rotor floors reuses their
+        loops and best-reachable searches (the same numbers as searching afresh).
 
     Returns
     -------
@@ -581,8 +639,16 @@ def design_floating_feedback(plant, k_P, k_I, settings, zeta_target, *, corners=
     target = np.broadcast_to(np.asarray(zeta_target, float), shape)
     floor = np.broadcast_to(np.asarray(zeta_floor, float), shape)
     candidates = candidate_filters(settings, corners, dampings, high_pass)
-    search = _Search(plant, k_P, k_I, candidates, target, (zeta_rot_min, nu_rot_min),
-                     gen_speed)
+    floors = (zeta_rot_min, nu_rot_min)
+    shared = {} if shared is None else shared
+    key = _SearchLoops.key(plant, k_P, k_I, candidates, floors, gen_speed)
+    loops = shared.pop(key, None)
+    if loops is None:
+        loops = _SearchLoops(plant, k_P, k_I, candidates, gen_speed)
+        while len(shared) >= SHARED_SEARCHES:      # bounded memory: the oldest goes
+            shared.pop(next(iter(shared)))
+    shared[key] = loops                             # the newest last
+    search = _Search(loops, shape[-1], target, floors)
     n_reached = search.reached.sum(axis=1)
     everywhere = np.flatnonzero(n_reached == target.size)
     coarse_keys = {}

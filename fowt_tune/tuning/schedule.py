@@ -455,21 +455,27 @@ def tune_variants(inputs, cases, *, template=None) -> list:
     k_design = np.full((V, n), np.nan)
     reach_design = np.ones((V, n), bool)
     for i, case in enumerate(cases):
-        above = np.asarray(inputs.above[i], bool)
-        discon = loop_parameters(case, inputs.plant.take(i).nu_plt, above, template=template)
-        settings = loop_settings(discon)
-        design = None
-        if controls["strategy"] in REAL_LOOP_STRATEGIES and above.any():
-            design = coupled_design(inputs, settings, case, index=i)
-            discon.update({"F_FlCornerFreq": tuple(design.settings.F_FlCornerFreq),
+        discons.append(loop_parameters(case, inputs.plant.take(i).nu_plt, inputs.above[i],
+                                       template=template))
+        settings_of.append(loop_settings(discons[i]))
+        designs.append(None)
+    designed = [i for i in range(V) if controls["strategy"] in REAL_LOOP_STRATEGIES
+                and np.asarray(inputs.above[i], bool).any()]
+    # variants with the same rotor-loop targets (the same PI gains) designed one after the
+    # other: their filter searches share loops and best-reachable searches
+    searches = {}
+    designed.sort(key=lambda i: (inputs.row("zeta_rot", i).tobytes(),
+                                 inputs.row("nu_rot", i).tobytes()))
+    for i in designed:
+        design = coupled_design(inputs, settings_of[i], cases[i], index=i, shared=searches)
+        discons[i].update({"F_FlCornerFreq": tuple(design.settings.F_FlCornerFreq),
                            "F_FlHighPassFreq": design.settings.F_FlHighPassFreq})
-            settings = design.settings
-            k_design[i], reach_design[i] = design.k_beta_all, design.reachable_all
-            zeta_plt[i] = design.target_all
-        discons.append(discon)
-        designs.append(design)
-        settings_of.append(settings)
-        groups.setdefault((settings, design is not None), []).append(i)
+        settings_of[i] = design.settings
+        k_design[i], reach_design[i] = design.k_beta_all, design.reachable_all
+        zeta_plt[i] = design.target_all
+        designs[i] = design
+    for i in range(V):
+        groups.setdefault((settings_of[i], designs[i] is not None), []).append(i)
     columns = {}
     for (settings, designed), idx in groups.items():
         idx = np.asarray(idx)
@@ -502,7 +508,7 @@ def zeta_plt_floor(case):
     return DEFAULT_ZETA_PLT_FLOOR if floor is None else float(floor)
 
 
-def coupled_design(inputs, settings, case, index=0):
+def coupled_design(inputs, settings, case, index=0, shared=None):
     """The ``coupled`` / ``recommended`` strategies on ROSCO's loop: one floating-feedback
     filter and k_beta per point.
 
@@ -525,6 +531,9 @@ def coupled_design(inputs, settings, case, index=0):
         ``control.zeta_rot_min`` / ``control.nu_rot_min`` floors, when given.
     index : int
         The variant.
+    shared : dict, optional
+        The filter searches of other variants
+        (:func:`~fowt_tune.tuning.floating_design.design_floating_feedback`'s ``shared``).
 
     Returns
     -------
@@ -556,7 +565,8 @@ def coupled_design(inputs, settings, case, index=0):
     floor = zeta_plt_floor(case)
     design = design_floating_feedback(plant.take(rows), k_P[rows], k_I[rows], settings,
                                       target[rows], zeta_rot_min=zeta_rot_min,
-                                      nu_rot_min=nu_rot_min, zeta_floor=floor)
+                                      nu_rot_min=nu_rot_min, zeta_floor=floor,
+                                      shared=shared)
     lowered = np.zeros(len(rows), bool)
     if recommended and not design.reachable.all():
         best = np.where(np.isfinite(design.zeta_plt), design.zeta_plt, np.nan)
@@ -572,7 +582,7 @@ def coupled_design(inputs, settings, case, index=0):
                                           dampings=(s.F_FlCornerFreq[1],),
                                           high_pass=(s.F_FlHighPassFreq,),
                                           zeta_rot_min=zeta_rot_min, nu_rot_min=nu_rot_min,
-                                          zeta_floor=floor)
+                                          zeta_floor=floor, shared=shared)
         target[rows] = aim
     k_rows = np.where(np.isfinite(design.k_beta), design.k_beta,
                       laws.k_beta_zeta(plant.take(rows), target[rows]))

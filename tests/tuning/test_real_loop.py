@@ -387,15 +387,15 @@ def test_the_search_keeps_the_modes_of_the_k_beta_it_found():
     instead of solving them again: they equal loop_modes of the loop rebuilt at that k_beta,
     over every default filter (targets 0.05 and 0.25: most crossings accepted, most not),
     and k_beta is NaN exactly where the point is not admissible."""
-    from fowt_tune.tuning.floating_design import _Search, candidate_filters
+    from fowt_tune.tuning.floating_design import _Search, _SearchLoops, candidate_filters
 
     plant, gains = _plant_and_gains()
     base = LoopSettings.from_discon(tune(load_case(CASE)).discon)
     candidates = candidate_filters(base)
     found = 0
     for target in (0.05, 0.25):
-        search = _Search(plant, gains.k_P, gains.k_I, candidates,
-                         np.full(plant.shape, target), (None, None), None)
+        loops = _SearchLoops(plant, gains.k_P, gains.k_I, candidates, None)
+        search = _Search(loops, plant.shape[0], np.full(plant.shape, target), (None, None))
         search.search([(1, p) for p in range(plant.shape[0])], 15, 0)
         for i, s in enumerate(candidates):
             k = search.k[i]
@@ -411,3 +411,40 @@ def test_the_search_keeps_the_modes_of_the_k_beta_it_found():
                                            getattr(direct, name), rtol=1e-9, err_msg=name)
             found += has.sum()
     assert 0 < found < 2 * len(candidates) * plant.shape[0]
+
+
+def test_a_shared_search_gives_the_design_of_a_fresh_one(monkeypatch):
+    """Designs of the same plant, gains and filters for other targets share their loops and
+    best-reachable searches (design_floating_feedback(shared=)): each design is the same
+    doubles as searched afresh (k_beta, modes, chosen filter, scores), in any order of the
+    targets, and a repeated target searches no pair again."""
+    import fowt_tune.tuning.floating_design as fd
+
+    plant, gains = _plant_and_gains()
+    base = LoopSettings.from_discon(tune(load_case(CASE)).discon)
+    searched = []
+    real = fd._best_reachable
+
+    def counted(A, *args, **kwargs):
+        searched.append(A.shape[0])
+        return real(A, *args, **kwargs)
+
+    monkeypatch.setattr(fd, "_best_reachable", counted)
+    targets = (0.6, 0.35)
+    fresh = [fd.design_floating_feedback(plant, gains.k_P, gains.k_I, base, t,
+                                         zeta_rot_min=0.5, nu_rot_min=0.05) for t in targets]
+    n_fresh = sum(searched)
+    searched.clear()
+    shared = {}
+    again = [fd.design_floating_feedback(plant, gains.k_P, gains.k_I, base, t,
+                                         zeta_rot_min=0.5, nu_rot_min=0.05, shared=shared)
+             for t in targets]
+    assert len(shared) == 1 and n_fresh > 0
+    assert sum(searched) < n_fresh
+    for a, b in zip(fresh, again):
+        assert a.settings == b.settings
+        for name in ("k_beta", "reachable", "zeta_plt", "nu_plt", "zeta_rot", "nu_rot",
+                     "k_beta_lo", "k_beta_hi"):
+            np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+        assert all(x == y or (x != x and y != y) for sa, sb in zip(a.scores, b.scores)
+                   for x, y in zip(sa.values(), sb.values()))
