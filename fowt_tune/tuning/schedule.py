@@ -454,12 +454,12 @@ def tune_variants(inputs, cases, *, template=None) -> list:
     zeta_plt = np.array(np.broadcast_to(np.asarray(controls["zeta_plt"], float), (V, n)))
     k_design = np.full((V, n), np.nan)
     reach_design = np.ones((V, n), bool)
+    nu_plt = np.broadcast_to(inputs.plant.nu_plt, (V, n))
     for i, case in enumerate(cases):
-        discons.append(loop_parameters(case, inputs.plant.take(i).nu_plt, inputs.above[i],
-                                       template=template))
+        discons.append(loop_parameters(case, nu_plt[i], inputs.above[i], template=template))
         settings_of.append(loop_settings(discons[i]))
         designs.append(None)
-    designed = [i for i in range(V) if controls["strategy"] in REAL_LOOP_STRATEGIES
+    designed = [i for i in range(len(cases)) if controls["strategy"] in REAL_LOOP_STRATEGIES
                 and np.asarray(inputs.above[i], bool).any()]
     # variants with the same rotor-loop targets (the same PI gains) designed one after the
     # other: their filter searches share loops and best-reachable searches
@@ -474,7 +474,7 @@ def tune_variants(inputs, cases, *, template=None) -> list:
         k_design[i], reach_design[i] = design.k_beta_all, design.reachable_all
         zeta_plt[i] = design.target_all
         designs[i] = design
-    for i in range(V):
+    for i in range(len(cases)):
         groups.setdefault((settings_of[i], designs[i] is not None), []).append(i)
     columns = {}
     for (settings, designed), idx in groups.items():
@@ -621,7 +621,8 @@ def result_of(case, inputs, columns, index=0, *, interval=None) -> TuningResult:
     TuningResult
     """
     shape = inputs.shape
-    row = {k: np.broadcast_to(v, shape)[index] for k, v in columns.items()}
+    row = {k: (v if np.shape(v) == shape else np.broadcast_to(v, shape))[index]
+           for k, v in columns.items()}
     if interval is not None:
         row["k_beta_stable_min"], row["k_beta_stable_max"] = interval
     points = inputs.points[index]
