@@ -40,7 +40,7 @@ OUT = EXAMPLE / "openfast"
 CASE = EXAMPLE / "case.yaml"
 WAMIT = EXAMPLE / "HydroData" / "IEA-15-240-RWT-UMaineSemi.3"
 TUNINGS = {
-    "recommended": ROOT / "schedules" / "iea15_quickstart" / "DISCON.IN",
+    "recommended": EXAMPLE / "recommended_nu_rot_0.2_DISCON.IN",
     "rosco": EXAMPLE / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN",
 }
 SPEEDS = (14.0, 18.0, 22.0)

@@ -62,7 +62,7 @@ EXAMPLE = ROOT / "examples" / "iea15_volturnus"
 OUT = EXAMPLE / "openfast" / "plant"
 TUNINGS = {
     "rosco": EXAMPLE / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN",
-    "recommended": ROOT / "schedules" / "iea15_quickstart" / "DISCON.IN",
+    "recommended": EXAMPLE / "recommended_nu_rot_0.2_DISCON.IN",
     "slow_pi": ROOT / "schedules" / "iea15_coupled_0.25" / "DISCON.IN",
 }
 #: Output channels beyond the statistics' own: platform DOFs and rates, the nacelle IMU

@@ -41,7 +41,7 @@ README = OPENFAST / "README.md"
 #: An OpenFAST flight's tower-base moment (tests/test_plant_proof.py's DEL-method test).
 TOWER_RECORD = OPENFAST / "plant" / "tower_moment_full_order_V18_s1.csv"
 FILES = {"rosco": EXAMPLE / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN",
-         "recommended": ROOT / "schedules" / "iea15_quickstart" / "DISCON.IN",
+         "recommended": EXAMPLE / "recommended_nu_rot_0.2_DISCON.IN",
          "full_order": EXAMPLE / "optimize" / "full_order" / "DISCON.IN",
          "optimized": EXAMPLE / "optimize" / "DISCON.IN"}
 #: The committed campaign's two files (its turbulent flights).

@@ -66,6 +66,19 @@ GROUPS = {
                          "schedule.csv); where no k_beta is stable (empty interval), change "
                          "the loop: k_beta_strategy: recommended (its filter designed for the "
                          "loop) or control.speed_pi: filtered"),
+        "unstable_full_order": Code(
+            _E, "the full-order closed loop (ROSCO's loop on the case's plant model, in the "
+                "case's sea) is unstable at an above-rated operating point (cases with "
+                "plant_model:)",
+            "as unstable; compare the *_full_order columns of schedule.csv with the 2-DOF "
+            "ones (fowt-tune predict gives the full-order modes of any file)"),
+        "overspeed": Code(
+            _E, "the predicted maximum rotor speed over 600 s (full-order plant, the case's "
+                "wind and sea: rotor_speed_max_full_order) is above the overspeed limit, "
+                "control.overspeed_limit (or --overspeed-limit) times the rated rotor speed, "
+                "default 1.2, at an above-rated operating point (cases with plant_model:)",
+            "a faster speed PI (nu_rot), or a lower |k_beta|; `fowt-tune predict` gives the "
+            "rotor-speed std and maximum of any file"),
         "damping_below_target": Code(
             _E, "coupled platform damping is more than DAMPING_TOLERANCE (0.02) below the "
                 "zeta_plt target the file declares",

@@ -154,7 +154,8 @@ def test_require_pass_writes_nothing(tmp_path):
     assert res.exit_code == 1 and not out.exists()
     assert "failing codes:" in res.stderr and "sign" in res.stderr.split("failing codes:")[1]
     res = run("schedule", EXAMPLE / "case.yaml", "-o", out, "--nu-rot", "0.01",
-              "--require-pass", "--allow", "sign", "--allow", "damping_below_target")
+              "--require-pass", "--allow", "sign", "--allow", "damping_below_target",
+              "--allow", "overspeed")
     assert res.exit_code == 0 and (out / "DISCON.IN").exists()
 
 

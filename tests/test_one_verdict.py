@@ -71,7 +71,7 @@ def committed():
 def case_file(folder, base, values):
     """The base case with ``values`` set, its file paths made absolute (a case of its own)."""
     data = yaml.safe_load(base.read_text())
-    for key in ("sensitivities", "performance_file", "cp_surface"):
+    for key in ("sensitivities", "performance_file", "cp_surface", "plant_model"):
         if isinstance(data.get(key), str):
             data[key] = str((base.parent / data[key]).resolve())
     if isinstance(data.get("cp_surface"), dict):
@@ -133,13 +133,20 @@ def batch_json(tmp_path, base, variants, name):
     return [by_values[tuple(v[k] for k in keys)] for v in variants]
 
 
-def independent_errors(schedule_csv, discon_text, target):
+def independent_errors(schedule_csv, discon_text, target, rated_rotor_speed=None):
     """The error codes the numbers alone call for: read from schedule.csv and the file."""
     frame = pd.read_csv(schedule_csv, comment="#")
     above = frame[frame.above_rated.astype(bool)]
     out = set()
     if not above.stable.astype(bool).all():
         out.add("unstable")
+    if "rotor_speed_max_full_order" in above:  # a case with a full-order plant model
+        stable = above.stable_full_order.astype(bool)
+        if not stable.all():
+            out.add("unstable_full_order")
+        # the issue's limit, 120 % of rated, on the predicted maximum over 600 s
+        if (stable & (above.rotor_speed_max_full_order > 1.2 * rated_rotor_speed)).any():
+            out.add("overspeed")
     lowered = isinstance(target, tuple)  # strategy 'recommended': ("lowered", requested)
     if lowered:
         target = target[1]
@@ -230,7 +237,9 @@ def test_schedule_check_case_and_batch_agree(verdicts, name):
     # the errors are exactly those the numbers call for
     discon = v["folder"] / "DISCON.IN"
     expected = independent_errors(v["folder"] / "schedule.csv", discon.read_text(),
-                                  target_of(v["values"], v["base"]))
+                                  target_of(v["values"], v["base"]),
+                                  yaml.safe_load(v["base"].read_text())["turbine"]
+                                  ["rated_rotor_speed"])
     assert {c for c, s in codes if s == "error"} == expected, name
 
 

@@ -27,7 +27,12 @@ plant_model: plant_model.npz          # full-order plant (fowt-tune plant, from 
 performance_file: Cp_Ct_Cq.IEA15MW.txt   # for ROSCO (PerfFileName, wind-speed estimator)
 control:
   zeta_rot: 1.0                   # -   (ROSCO's IEA-15 example)
-  nu_rot: 0.2                     # rad/s
+  nu_rot:                         # rad/s: ROSCO's IEA-15 PI (0.2), slightly faster above 22 m/s:
+    wind_speed: [1.0, 22.0, 24.0, 30.0]   # m/s
+    value:      [0.2, 0.2, 0.21, 0.21]    # with 0.2 the full-order prediction of the maximum
+                                  # rotor speed over 600 s is 120.1 % of rated at 24 m/s
+                                  # (the overspeed limit is 120 %); 0.21 rad/s, the smallest
+                                  # 0.01 step that meets it, gives 119.0 % (docs/findings.md)
   zeta_plt:                       # -   target of ROSCO's filtered loop, per wind speed:
     wind_speed: [1.0, 11.0, 12.0, 13.0, 14.0, 15.0, 30.0]   # m/s
     value:      [0.12, 0.12, 0.12, 0.19, 0.23, 0.25, 0.25]  # 0.25 is out of reach below

@@ -12,7 +12,8 @@ from pathlib import Path
 
 import click
 
-from .common import EXIT_CHECK_FAILED, EXIT_OK, user_errors, zeta_plt_floor_option
+from .common import (EXIT_CHECK_FAILED, EXIT_OK, overspeed_limit_option, user_errors,
+                     zeta_plt_floor_option)
 from .gate import gate_options
 
 
@@ -20,17 +21,29 @@ _LOOP_COLUMNS = ["wind_speed", "k_P", "k_I", "k_beta", "k_tau_g", "zeta_plt_coup
                  "nu_plt_coupled", "zeta_rot_coupled", "nu_rot_coupled", "stable",
                  "zeta_plt_ideal", "stable_ideal", "phi_nmpz", "omega_nmpz"]
 
+#: The full-order columns check --case prints (when the case has a plant model).
+_FULL_ORDER_COLUMNS = ["wind_speed", "stable_full_order", "zeta_plt_full_order",
+                       "nu_plt_full_order", "zeta_rot_full_order", "nu_rot_full_order",
+                       "rotor_speed_max_full_order"]
+
 
 def _text_report(path, findings, run, loop=None, *, strict=False, allow=()) -> str:
     from .gate import text_lines, verdict_line
 
     lines = [f"{path}:"]
     if loop is not None:
-        lines.append("  closed loop with the file's gains and filters (above-rated points of "
-                     "--case; *_ideal: the paper's unfiltered loop):")
+        lines.append("  2-DOF closed loop with the file's gains and filters (above-rated "
+                     "points of --case; *_ideal: the paper's unfiltered loop):")
         lines += ["    " + line for line in
                   loop[_LOOP_COLUMNS].to_string(index=False, float_format="{:.4g}".format)
                   .splitlines()]
+        if _FULL_ORDER_COLUMNS[1] in loop:
+            lines.append("  full-order closed loop (ROSCO's loop on the case's plant model, in "
+                         "its wind and sea; rotor_speed_max: expected over 600 s [rad/s]):")
+            lines += ["    " + line for line in
+                      loop[_FULL_ORDER_COLUMNS].to_string(index=False,
+                                                          float_format="{:.4g}".format)
+                      .splitlines()]
     if not findings:
         lines.append("  ok: no problems found")
     lines += text_lines(findings, allow)
@@ -150,12 +163,13 @@ def _check_one(discon_file, *, run_rosco_, cp_file, wind_speed, steps, case, inp
               metavar="[REV]", help="Check the *.IN files changed against git revision REV "
                                     "(default HEAD) and untracked ones, besides any given.")
 @zeta_plt_floor_option
+@overspeed_limit_option
 @click.option("-q", "--quiet", is_flag=True,
               help="Text: print only the reports of the files that fail.")
 @gate_options()
 @user_errors
 def check(discon_files, run_rosco_, cp_file, wind_speed, steps, case_file, changed,
-          zeta_plt_floor, quiet, fmt, strict, allow):
+          zeta_plt_floor, overspeed_limit, quiet, fmt, strict, allow):
     """Check DISCON_FILES the way ROSCO 2.10 reads them and flag what ROSCO silently accepts.
 
     Duplicates, unknown names, array lengths disagreeing with their *_n, PC_GS_angles or Fl_U
@@ -181,6 +195,9 @@ def check(discon_files, run_rosco_, cp_file, wind_speed, steps, case_file, chang
     if zeta_plt_floor is not None and case_file is None:
         raise InputError("--zeta-plt-floor needs --case (the damping is the closed loop's "
                          "on a case)")
+    if overspeed_limit is not None and case_file is None:
+        raise InputError("--overspeed-limit needs --case (the rotor speed is predicted on "
+                         "the case's full-order plant)")
     files = list(discon_files)
     if changed is not None:
         files += [p for p in changed_files(changed) if p not in files]
@@ -191,8 +208,10 @@ def check(discon_files, run_rosco_, cp_file, wind_speed, steps, case_file, chang
         from ..inputs.case import load_case
         from ..tuning.inputs import analysis_inputs
 
-        case = load_case(case_file, None if zeta_plt_floor is None else
-                         {"control.zeta_plt_floor": zeta_plt_floor})
+        given = {f"control.{k}": v for k, v in (("zeta_plt_floor", zeta_plt_floor),
+                                                 ("overspeed_limit", overspeed_limit))
+                 if v is not None}
+        case = load_case(case_file, given or None)
         try:  # once for every file (a case of .lin files is read on every core)
             inputs = analysis_inputs(case)
         except InputError:

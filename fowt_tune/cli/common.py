@@ -98,12 +98,12 @@ def _report_bug():
     sys.exit(EXIT_BUG)
 
 
-#: The control options of `schedule` (:func:`control_overrides`, --zeta-plt-floor) and their
-#: case fields.
+#: The control options of `schedule` (:func:`control_overrides`, --zeta-plt-floor,
+#: --overspeed-limit) and their case fields.
 CONTROL_FLAGS = {"k_beta_strategy": "--strategy", "zeta_plt": "--zeta-plt",
                  "zeta_rot": "--zeta-rot", "nu_rot": "--nu-rot", "speed_pi": "--speed-pi",
                  "m_tau_g": "--m-tau-g", "k_beta": "--k-beta",
-                 "zeta_plt_floor": "--zeta-plt-floor"}
+                 "zeta_plt_floor": "--zeta-plt-floor", "overspeed_limit": "--overspeed-limit"}
 
 
 def load_case_with_flags(case_file, overrides: dict):
@@ -197,6 +197,15 @@ def zeta_plt_floor_option(func):
                         "reports an error, whatever the strategy and target (without it: a "
                         "warning below 0.05).")(func)
 
+
+
+def overspeed_limit_option(func):
+    """``--overspeed-limit`` (schedule, check, batch): control.overspeed_limit for the case."""
+    return click.option("--overspeed-limit", "overspeed_limit", type=float, default=None,
+                        help="Limit of the predicted maximum rotor speed over 600 s at every "
+                        "above-rated point, a fraction of rated [-] (control.overspeed_limit, "
+                        "default 1.2): above it the gate reports overspeed, an error (cases "
+                        "with a full-order plant_model:).")(func)
 
 # --------------------------------------------------------------------------- one grammar
 # Every command: -o/--outdir for a folder, --output FILE for a file, --plots to draw,

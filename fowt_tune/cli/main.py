@@ -14,7 +14,7 @@ import click
 from .._version import __version__
 from .common import (EXIT_CHECK_FAILED, control_overrides, force_option, format_option,
                      grammar_output, load_case_with_flags, quiet_option, result, user_errors,
-                     zeta_plt_floor_option)
+                     overspeed_limit_option, zeta_plt_floor_option)
 from .gate import gate_options
 
 
@@ -94,6 +94,7 @@ def main():
                    "missing).")
 @control_overrides
 @zeta_plt_floor_option
+@overspeed_limit_option
 @click.option("--template", type=click.Path(dir_okay=False, path_type=Path),
               help="Existing DISCON.IN: replace only the blocks fowt-tune owns, keep every "
                    "other line byte-identical; fowt-tune's header comments (strategy, target, "

@@ -346,23 +346,38 @@ def rotor_harmonic_gain(f, mean, hub_height, rotor_radius, harmonic, *, radial_n
     numpy.ndarray
         The shape of ``f``. [-]
     """
-    x, wx = _gauss_legendre(radial_nodes)
-    r = 0.5 * rotor_radius * (x + 1.0)
-    w = 0.5 * rotor_radius * wx * 2.0 * r / rotor_radius**2          # ∫ w dr = 1
-    theta = (np.arange(azimuth_nodes) + 0.5) * 2.0 * math.pi / azimuth_nodes
-    d = np.sqrt(np.maximum(r[:, None, None] ** 2 + r[None, :, None] ** 2
-                           - 2.0 * r[:, None, None] * r[None, :, None]
-                           * np.cos(theta)[None, None, :], 0.0))
-    kernel = (w[:, None, None] * w[None, :, None] * np.cos(harmonic * theta)[None, None, :]
-              / azimuth_nodes).ravel()
+    dd, kernel = _harmonic_kernel(rotor_radius, harmonic, radial_nodes, azimuth_nodes)
     f = np.asarray(f, float)
     flat = f.reshape(-1)
     out = np.empty(flat.shape)
-    dd = d.ravel()
     for start in range(0, flat.size, 256):
         block = flat[start:start + 256]
         out[start:start + 256] = iec_coherence(dd, block[:, None], mean, hub_height) @ kernel
     return out.reshape(f.shape)
+
+
+@functools.lru_cache(maxsize=32)
+def _harmonic_kernel(rotor_radius, harmonic, radial_nodes, azimuth_nodes):
+    """The distinct point distances of :func:`rotor_harmonic_gain`'s quadrature and their
+    weights: the integrand is symmetric in r1 ↔ r2 and in θ ↔ 2π − θ (the midpoint nodes
+    pair up), so each distance is kept once with the weights of its copies summed."""
+    x, wx = _gauss_legendre(radial_nodes)
+    r = 0.5 * rotor_radius * (x + 1.0)
+    w = 0.5 * rotor_radius * wx * 2.0 * r / rotor_radius**2          # ∫ w dr = 1
+    theta = (np.arange(azimuth_nodes) + 0.5) * 2.0 * math.pi / azimuth_nodes
+    i, j = np.triu_indices(radial_nodes)
+    half = theta[: (azimuth_nodes + 1) // 2]
+    # θ_k and θ_(N−1−k) have the same cosine; the middle node of an odd N stands alone
+    copies = np.where(np.arange(len(half)) == azimuth_nodes - 1 - np.arange(len(half)),
+                      1.0, 2.0)
+    d = np.sqrt(np.maximum(r[i, None] ** 2 + r[j, None] ** 2
+                           - 2.0 * r[i, None] * r[j, None] * np.cos(half)[None, :], 0.0))
+    pair = np.where(i == j, 1.0, 2.0) * w[i] * w[j]
+    kernel = pair[:, None] * (copies * np.cos(harmonic * half))[None, :] / azimuth_nodes
+    dd, kk = d.ravel(), kernel.ravel()
+    dd.setflags(write=False)
+    kk.setflags(write=False)
+    return dd, kk
 
 
 def rotationally_sampled_psd(w, mean, sigma, hub_height, rotor_radius, rotor_speed,

@@ -159,6 +159,11 @@ SCHEMA = {
                                "--zeta-plt-floor) sets it, a warning at the default 0.05. "
                                "The 'coupled' and 'recommended' designs respect it.",
                                minimum=0.0),
+        "overspeed_limit": Spec("float", None, "-", "Limit of the predicted maximum rotor "
+                                "speed over 600 s at every above-rated point, a fraction of "
+                                "turbine.rated_rotor_speed (default 1.2): above it the gate "
+                                "reports overspeed, an error (cases with plant_model:, whose "
+                                "full-order loop predicts it).", minimum=1.0),
     },
     "cp_surface_options": {
         "wind_speeds": Spec("speeds", None, "m/s", "Operating wind speeds of a Cp surface: "
@@ -317,6 +322,7 @@ class Control:
     zeta_rot_min: float | None = None
     nu_rot_min: float | None = None
     zeta_plt_floor: float | None = None
+    overspeed_limit: float | None = None
 
 
 @dataclass(frozen=True)

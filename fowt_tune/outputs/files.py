@@ -341,9 +341,10 @@ def tuning_files(result, outdir, *, schedule=True, report=True, discon=True, tem
 
         path = outdir / "DISCON.IN"
         gated = parse_discon(files[path], path)
-        _, found = file_gate(gated, result.case, path=path, staged=staged, as_frame=False,
-                             inputs=result.inputs, index=result.index)
+        table, found = file_gate(gated, result.case, path=path, staged=staged,
+                                 as_frame=False, inputs=result.inputs, index=result.index)
         result.diagnostics = gated_diagnostics(result, found)
+        with_full_order_columns(result, table)
         if report:
             # the header lists the gate's findings, as report.md does (comments only: the
             # verdict stands); batch (no report) keeps its one render per variant
@@ -388,6 +389,32 @@ def gated_diagnostics(result, findings) -> list:
     list
     """
     return findings + [d for d in result.diagnostics if d.code == "no_discon"]
+
+
+def with_full_order_columns(result, table):
+    """Add the gate's full-order columns (cases with a plant model) to a tuning's
+    schedule, after its 2-DOF ones: schedule.csv carries the analysis of record.
+
+    Parameters
+    ----------
+    result : fowt_tune.tuning.schedule.TuningResult
+        Changed in place (its columns; NaN, or False, below rated).
+    table : dict of str -> numpy.ndarray or None
+        :func:`fowt_tune.rosco.verify.gate`'s table of its DISCON.IN (above-rated rows).
+    """
+    import numpy as np
+
+    from ..tuning.full_order import FULL_ORDER_COLUMNS
+
+    if not table or "zeta_plt_full_order" not in table:
+        return
+    above = np.asarray(result.columns["above_rated"], bool)
+    for name in FULL_ORDER_COLUMNS:
+        column = (np.zeros(len(above), bool) if name == "stable_full_order"
+                  else np.full(len(above), np.nan))
+        column[above] = np.asarray(table[name])
+        result.columns[name] = column
+    result._frame = None
 
 
 def _moved_lines(findings, before: str, after: str) -> list:

@@ -273,9 +273,11 @@ def schedule_units(names) -> dict:
     -------
     dict of str -> str
     """
+    from ..tuning.full_order import FULL_ORDER_COLUMNS
     from ..tuning.schedule import SCHEDULE_COLUMNS
 
-    return {n: SCHEDULE_COLUMNS.get(n, "-") for n in names}
+    units = {**SCHEDULE_COLUMNS, **FULL_ORDER_COLUMNS}
+    return {n: units.get(n, "-") for n in names}
 
 
 def render_schedule_csv(result) -> str:
@@ -396,11 +398,12 @@ def describe_tables() -> str:
         One Markdown table per file: column, unit (as in the ``# units:`` line), notes.
     """
     from ..tuning.batch import SUMMARY_COLUMNS, SUMMARY_UNITS
+    from ..tuning.full_order import FULL_ORDER_COLUMNS
     from ..tuning.schedule import SCHEDULE_COLUMNS
 
     lines = ["## schedule.csv", "", "| column | unit | note |", "|---|---|---|",
              "| `label` (when the table names its rows) | - | the row's name |"]
-    for name, unit in SCHEDULE_COLUMNS.items():
+    for name, unit in {**SCHEDULE_COLUMNS, **FULL_ORDER_COLUMNS}.items():
         note = unit[len(short_unit(unit)):].strip().strip("()") if " (" in unit else ""
         lines.append(f"| `{name}` | {short_unit(unit)} | {note} |")
     lines += ["", "## summary.csv (batch)", "", "| column | unit | meaning |", "|---|---|---|",

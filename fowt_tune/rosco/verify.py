@@ -193,6 +193,7 @@ def verify_discons(discs, cases, inputs, indices, *, paths=None, as_frame=False)
         for row, k in enumerate(members):
             analysed[k] = {name: np.broadcast_to(v, plant.shape)[row]
                            for name, v in columns.items()}
+    full_order = _full_order(discs, cases, inputs, indices, analysed)
     for k, columns in analysed.items():
         disc, case, index, gains = discs[k], cases[k], indices[k], read[k][0]
         points, above, plant = inputs.points[index], inputs.above[index], inputs.plant.take(index)
@@ -207,6 +208,12 @@ def verify_discons(discs, cases, inputs, indices, *, paths=None, as_frame=False)
         declared = _strategy_line(disc)
         findings = diagnose(full, case, points, inputs.row("nu_rot", index),
                             designed_by="" if declared is None else declared.group(1))
+        if k in full_order:
+            # the analysis of record where the case has a full-order plant model
+            from ..tuning.full_order import FULL_ORDER_COLUMNS, full_order_findings
+
+            findings += full_order_findings(full_order[k], case, points.wind_speed)
+            full.update((name, full_order[k][name]) for name in FULL_ORDER_COLUMNS)
         rows = np.asarray(above, bool)
         table = {name: np.broadcast_to(np.asarray(v), rows.shape)[rows]
                  for name, v in full.items()}
@@ -215,6 +222,32 @@ def verify_discons(discs, cases, inputs, indices, *, paths=None, as_frame=False)
 
             table = pd.DataFrame(table)
         out[k] = (table, findings)
+    return out
+
+
+def _full_order(discs, cases, inputs, indices, analysed) -> dict:
+    """{file: its :func:`fowt_tune.tuning.full_order.full_order_columns`} of the analysed
+    files whose case has a full-order plant model, the files of one plant, site and
+    operating points in one batched call."""
+    from ..tuning.full_order import full_order_columns, has_full_order
+
+    groups = {}
+    for k in analysed:
+        case = cases[k]
+        if not has_full_order(case):
+            continue
+        points, above = inputs.points[indices[k]], np.asarray(inputs.above[indices[k]], bool)
+        key = (str(case.plant_model), repr(case.site), case.turbine.hub_height,
+               case.turbine.rotor_radius, np.asarray(points.wind_speed, float).tobytes(),
+               above.tobytes())
+        groups.setdefault(key, []).append(k)
+    out = {}
+    for members in groups.values():
+        k0 = members[0]
+        columns = full_order_columns([discs[k] for k in members], cases[k0],
+                                     inputs.points[indices[k0]].wind_speed,
+                                     inputs.above[indices[k0]])
+        out.update(zip(members, columns))
     return out
 
 

@@ -49,7 +49,9 @@ def _lin_case(tmp_path):
         f"openfast_lin: [{EXAMPLE_CASE.parent / 'linearizations'}/*.lin]"
         if line.startswith("sensitivities:") else
         f"performance_file: {EXAMPLE_CASE.parent / 'Cp_Ct_Cq.IEA15MW.txt'}"
-        if line.startswith("performance_file:") else line
+        if line.startswith("performance_file:") else
+        f"plant_model: {EXAMPLE_CASE.parent / 'plant_model.npz'}"
+        if line.startswith("plant_model:") else line
         for line in EXAMPLE_CASE.read_text().splitlines()) + "\n")
     return case
 

@@ -31,15 +31,17 @@ def _codes(doc):
 
 def test_roscos_shipped_file_is_stable_with_its_damping_below_the_default_floor():
     """check --case on ROSCO's shipped IEA-15 file: stable at every above-rated point, and a
-    warning where its damping (the check's own table) is below 0.05, naming the lowest; exit
-    0. With --zeta-plt-floor 0.05 the same points are an error (exit 1); without --case the
-    flag is refused (exit 2)."""
+    warning where its damping (the check's own table) is below 0.05, naming the lowest. Its
+    one error is the full-order `overspeed` at 23-24 m/s (tests/tuning/test_full_order_gate.py),
+    so it exits 1. With --zeta-plt-floor 0.05 the same points are an error too; without --case
+    the flag is refused (exit 2)."""
     from fowt_tune.readers.discon import read_discon
     from fowt_tune.rosco.verify import verify_discon
 
     res = run("check", ROSCO_SHIPPED_DISCON, "--case", EXAMPLE_CASE, "--format", "json")
-    assert res.exit_code == 0, res.output
+    assert res.exit_code == 1, res.output
     codes = _codes(json.loads(res.stdout))
+    assert {c for c, f in codes.items() if f["severity"] == "error"} == {"overspeed"}
     warning = codes["damping_below_default_floor"]
     assert warning["severity"] == "warning" and "unstable" not in codes
     table, _ = verify_discon(read_discon(ROSCO_SHIPPED_DISCON), load_case(EXAMPLE_CASE),
@@ -75,7 +77,7 @@ def test_a_file_that_meets_its_low_target_gets_the_floor_finding(tmp_path):
     'within the target's tolerance'."""
     out = tmp_path / "low"
     res = run("schedule", EXAMPLE_CASE, "-o", out, "--strategy", "coupled", "--zeta-plt",
-              0.03, "--format", "json")
+              0.03, "--format", "json", "--allow", "overspeed")
     assert res.exit_code == 0, res.output
     codes = _codes(json.loads(res.stdout))
     assert "damping_below_default_floor" in codes and "damping_below_target" not in codes
@@ -88,7 +90,7 @@ def test_a_file_that_meets_its_low_target_gets_the_floor_finding(tmp_path):
     assert _codes(json.loads(res.stdout))["damping_below_floor"]["severity"] == "error"
     case = yaml.safe_load(EXAMPLE_CASE.read_text())
     case["control"].update(zeta_plt_floor=0.05, zeta_plt=0.03, k_beta_strategy="coupled")
-    for key in ("sensitivities", "performance_file"):
+    for key in ("sensitivities", "performance_file", "plant_model"):
         case[key] = str(EXAMPLE_CASE.parent / case[key])
     path = tmp_path / "case.yaml"
     path.write_text(yaml.safe_dump(case))
@@ -142,8 +144,9 @@ def test_recommended_never_aims_below_a_floor_within_reach():
 def test_a_file_on_the_floor_meets_it_whatever_its_round_off():
     """The floor check has a stated tolerance (findings.FLOOR_TOLERANCE, 1e-6): a floor set to
     ROSCO's file's own lowest damping, 1e-12 relative above it (the size of a DISCON.IN's
-    rounding), is met (exit 0, no damping_below_floor); a floor 1e-3 above it is not (exit 1),
-    and the finding names the lowest damping that verify_discon computes."""
+    rounding), is met (exit 0 with its overspeed allowed, no damping_below_floor); a floor
+    1e-3 above it is not (exit 1), and the finding names the lowest damping that
+    verify_discon computes."""
     from fowt_tune.findings import FLOOR_TOLERANCE
     from fowt_tune.readers.discon import read_discon
     from fowt_tune.rosco.verify import verify_discon
@@ -154,11 +157,11 @@ def test_a_file_on_the_floor_meets_it_whatever_its_round_off():
     lowest = float(np.min(table["zeta_plt_coupled"]))
     assert lowest > 0
     on = run("check", ROSCO_SHIPPED_DISCON, "--case", EXAMPLE_CASE, "--format", "json",
-             "--zeta-plt-floor", repr(lowest * (1 + 1e-12)))
+             "--zeta-plt-floor", repr(lowest * (1 + 1e-12)), "--allow", "overspeed")
     assert on.exit_code == 0, on.output
     assert "damping_below_floor" not in _codes(json.loads(on.stdout))
     above = run("check", ROSCO_SHIPPED_DISCON, "--case", EXAMPLE_CASE, "--format", "json",
-                "--zeta-plt-floor", repr(lowest + 1e-3))
+                "--zeta-plt-floor", repr(lowest + 1e-3), "--allow", "overspeed")
     assert above.exit_code == 1, above.output
     error = _codes(json.loads(above.stdout))["damping_below_floor"]
     assert f"lowest {lowest:.3g}" in error["message"]

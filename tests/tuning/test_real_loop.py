@@ -94,13 +94,16 @@ def test_batched_stable_interval_equals_the_per_point_interval():
 def test_check_case_on_the_shipped_file_is_stable_everywhere_above_rated():
     """Issue 11's done-when: ROSCO's shipped IEA-15/VolturnUS-S file, with its own filters,
     on the OpenFAST-linearisation case: stable at every above-rated point (the paper's loop
-    says unstable at 11-14 m/s)."""
+    says unstable at 11-14 m/s). Its one error is the full-order `overspeed` at 23-24 m/s
+    (tests/tuning/test_full_order_gate.py)."""
     from fowt_tune.cli.main import main
 
     out = CliRunner().invoke(main, ["check", str(SHIPPED), "--case", str(CASE),
                                     "--format", "json"])
-    assert out.exit_code == 0, out.output
-    rows = pd.DataFrame(json.loads(out.stdout)["closed_loop"])
+    assert out.exit_code == 1, out.output
+    doc = json.loads(out.stdout)
+    assert {f["code"] for f in doc["findings"] if f["severity"] == "error"} == {"overspeed"}
+    rows = pd.DataFrame(doc["closed_loop"])
     assert len(rows) == 14 and rows.stable.all()
     assert (rows.zeta_plt_coupled > 0).all()
     assert not rows.stable_ideal[rows.wind_speed <= 14].any()
@@ -363,11 +366,14 @@ def test_speed_pi_filtered_places_the_pi_on_the_loop_of_the_file():
 
     filtered = tune(load_case(CASE, overrides={"control.speed_pi": "filtered"}))
     plant = analysis_inputs(filtered.case).plant.take(0)
+    # the case's nu_rot: 0.2 rad/s, 0.21 at 24 m/s (its overspeed margin)
+    nu_rot = np.interp(filtered.frame.wind_speed, [1.0, 22.0, 24.0, 30.0],
+                       [0.2, 0.2, 0.21, 0.21])
     np.testing.assert_allclose(filtered.frame.k_P.to_numpy(),
-                               filtered_speed_pi_gains(plant, 1.0, 0.2,
+                               filtered_speed_pi_gains(plant, 1.0, nu_rot,
                                                        filtered.design.settings)[0], rtol=1e-12)
     np.testing.assert_allclose(tune(load_case(CASE)).frame.k_P.to_numpy(),
-                               speed_pi_gains(plant, 1.0, 0.2)[0], rtol=1e-12)
+                               speed_pi_gains(plant, 1.0, nu_rot)[0], rtol=1e-12)
     rosco = read_discon(ROOT / "examples" / "iea15_volturnus"
                         / "ROSCO_2.10_IEA15_UMaineSemi_DISCON.IN")
     template = {k: getattr(v, "value", v) for k, v in rosco.parameters.items()}
