@@ -48,6 +48,19 @@ DOC = ROOT / "docs" / "optimize.md"
 TABLE_BEGIN = ("<!-- bench_optimize: begin (generated from benchmarks/results/optimize_speed.csv "
                "by benchmarks/bench_optimize.py --record) -->")
 TABLE_END = "<!-- bench_optimize: end -->"
+#: The example's chosen search (its folder: the command's output) and README blocks.
+CHOSEN = EXAMPLE / "optimize" / "bandwidth"
+README = EXAMPLE / "optimize" / "README.md"
+#: The flown wind speeds the README's constraint-cost table shows. [m/s]
+FLOWN = (12, 14, 18, 22)
+BLOCKS = {
+    "attribution": ("<!-- bench_optimize attribution: begin (generated from "
+                    "bandwidth/attribution.csv by benchmarks/bench_optimize.py --readme) -->",
+                    "<!-- bench_optimize attribution: end -->"),
+    "relaxed": ("<!-- bench_optimize relaxed: begin (generated from bandwidth/relaxed.csv by "
+                "benchmarks/bench_optimize.py --readme) -->",
+                "<!-- bench_optimize relaxed: end -->"),
+}
 
 
 def command(outdir, workers, model="full-order", population=32, generations=20):
@@ -164,6 +177,38 @@ def doc_table(table):
     return "\n".join(lines) + "\n\n"
 
 
+def readme_blocks(folder=CHOSEN):
+    """The example README's generated tables from a search's output folder.
+
+    Parameters
+    ----------
+    folder : Path
+        ``fowt-tune optimize``'s output (attribution.csv, relaxed.csv).
+
+    Returns
+    -------
+    dict of str -> str
+        Per :data:`BLOCKS` key, the block from its begin marker to just before its end.
+    """
+    import pandas as pd
+
+    from fowt_tune.outputs.optimize import attribution_markdown, relaxed_markdown
+
+    attribution = pd.read_csv(folder / "attribution.csv", comment="#")
+    relaxed = pd.read_csv(folder / "relaxed.csv", comment="#")
+    return {"attribution": (f"{BLOCKS['attribution'][0]}\n\n"
+                            f"{attribution_markdown(attribution)}\n"),
+            "relaxed": f"{BLOCKS['relaxed'][0]}\n\n{relaxed_markdown(relaxed, FLOWN)}\n"}
+
+
+def write_readme(folder=CHOSEN, readme=README):
+    """Regenerate the README's blocks (:func:`readme_blocks`)."""
+    from benchmarks.results_table import replace_block
+
+    for key, block in readme_blocks(folder).items():
+        replace_block(readme, BLOCKS[key][0], BLOCKS[key][1], block)
+
+
 def main(argv=None):
     import datetime
 
@@ -178,7 +223,14 @@ def main(argv=None):
     parser.add_argument("--against", type=Path, help="another checkout, run interleaved")
     parser.add_argument("--record", action="store_true",
                         help=f"append the runs to {RECORD.relative_to(ROOT)}")
+    parser.add_argument("--readme", action="store_true",
+                        help=f"only regenerate {README.relative_to(ROOT)}'s tables from "
+                             f"{CHOSEN.relative_to(ROOT)}")
     args = parser.parse_args(argv)
+    if args.readme:
+        write_readme()
+        print(f"regenerated {README.relative_to(ROOT)}")
+        return 0
     trees = [("this", ROOT)] + ([("other", args.against.resolve())] if args.against else [])
     base = provenance(where=ROOT)
     base["commit"] = tree_commit(ROOT)

@@ -26,7 +26,8 @@ def _generations(advance):
 @click.command("optimize")
 @click.argument("case_file", metavar="CASE.yaml", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("-o", "--outdir", required=True, type=click.Path(file_okay=False, path_type=Path),
-              help="Output folder: DISCON.IN, pareto.csv, pareto.png, report.md.")
+              help="Output folder: DISCON.IN, pareto.csv, attribution.csv, relaxed.csv, "
+                   "pareto.png, report.md.")
 @click.option("--baseline", required=True, type=click.Path(dir_okay=False, path_type=Path),
               help="The DISCON.IN to beat (e.g. ROSCO's shipped file): its predictions set "
                    "the constraints.")
@@ -50,6 +51,11 @@ def _generations(advance):
               help="Random seed: the same seed gives the same design.")
 @click.option("--del-each/--no-del-each", default=True, show_default=True,
               help="Constrain the tower DEL at every wind speed to the baseline's.")
+@click.option("--speed-bandwidth", type=click.FloatRange(min=0.0, max=10.0),
+              help="Smallest speed-loop bandwidth (where |S| reaches 1/sqrt 2) relative "
+                   "to --baseline's at every wind speed, the speed_bandwidth constraint "
+                   "(0: none); default 0.7 on the full-order plant, none on the 2-DOF "
+                   "plant.")
 @click.option("--model", type=click.Choice(["full-order", "2-dof"]),
               help="The plant the predictions close ROSCO's loop around: the full-order plant "
                    "(the case's plant_model or --plant-model) or the 2-DOF plant of the "
@@ -109,7 +115,7 @@ def _generations(advance):
 @user_errors
 @grammar_output("optimize")
 def optimize(case_file, outdir, baseline, template, objective, iec_class, turbulence,
-             population, generations, seed, del_each, model, plant_model, workers, scheduler,
+             population, generations, seed, del_each, speed_bandwidth, model, plant_model, workers, scheduler,
              wamit, wamit_ulen, sea, tower_base_height, rna_mass, tower_mass, tower_cm_height,
              plots, confirm, confirm_wind_speeds, confirm_seeds, confirm_duration, confirm_skip,
              openfast, turbsim, model_fst, rundir, force, quiet, fmt):
@@ -132,7 +138,7 @@ def optimize(case_file, outdir, baseline, template, objective, iec_class, turbul
     from ..parallel import TaskPool
     from ..provenance import file_sha256, git_commit, package_versions
     from ..readers.discon import read_discon
-    from ..tuning.optimize import Settings, attribution
+    from ..tuning.optimize import Settings, group_steps
     from ..tuning.optimize import optimize as search
 
     from ..inputs.errors import require_extra
@@ -143,7 +149,8 @@ def optimize(case_file, outdir, baseline, template, objective, iec_class, turbul
 
         require_matplotlib(docstrings=False)
     template = template or baseline
-    names = (["DISCON.IN", "pareto.csv", "report.md"] + (["pareto.png"] if plots else [])
+    names = (["DISCON.IN", "pareto.csv", "attribution.csv", "relaxed.csv", "report.md"]
+             + (["pareto.png"] if plots else [])
              + (["confirm.csv"] if confirm else []))
     check_writable([outdir / n for n in names], force)
     case = load_case(case_file)
@@ -160,7 +167,7 @@ def optimize(case_file, outdir, baseline, template, objective, iec_class, turbul
     base_disc, template_disc = read_discon(baseline), read_discon(template)
     settings = Settings(objective=objective, iec_class=iec_class, turbulence=turbulence,
                         population=population, generations=generations, seed=seed,
-                        del_each=del_each)
+                        del_each=del_each, bandwidth_of_baseline=speed_bandwidth)
     from ..core.full_plant import Structure
 
     structure = Structure(tower_base_height=tower_base_height, rna_mass=rna_mass,
@@ -179,6 +186,7 @@ def optimize(case_file, outdir, baseline, template, objective, iec_class, turbul
                f"--iec-class {iec_class} --turbulence {turbulence} --population {population} "
                f"--generations {generations} --seed {seed}"
                + ("" if del_each else " --no-del-each")
+               + ("" if speed_bandwidth is None else f" --speed-bandwidth {speed_bandwidth:g}")
                + (f" --model {model}" if model else "")
                + (f" --plant-model {plant_model}" if plant_model else "")
                + (f" --wamit {wamit}" if wamit is not None else "")
@@ -208,7 +216,8 @@ def optimize(case_file, outdir, baseline, template, objective, iec_class, turbul
     recommended = _recommended(case, res)
     files, findings = optimize_files(
         res, outdir, template_path=template, case=case, recommended=recommended,
-        attribution_rows=attribution(res), elapsed=elapsed, command=command,
+        attribution_rows=group_steps(res.problem, res.baseline_values, res.values(),
+                                     res.weights), elapsed=elapsed, command=command,
         provenance_lines=prov, plots=plots)
     write_outputs(files, force=force)
     f_best, f_base = res.archive.F[res.best], None

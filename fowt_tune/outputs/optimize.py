@@ -1,4 +1,5 @@
-"""The files of ``fowt-tune optimize``: DISCON.IN, pareto.csv, pareto.png, report.md.
+"""The files of ``fowt-tune optimize``: DISCON.IN, pareto.csv, attribution.csv, pareto.png,
+report.md.
 
 - ``DISCON.IN``: the template with the chosen design's values patched in
   (:func:`fowt_tune.rosco.writer.patch_template`: every other line as the template's), a
@@ -8,6 +9,10 @@
   platform-pitch std), then the ``baseline``, ``recommended`` and ``chosen`` rows; objectives,
   the worst-point overspeed margin and Ms, and the design parameters; ``#`` lines with the
   provenance (commit, template and baseline sha256, package versions).
+- ``attribution.csv``: what each design group buys
+  (:func:`fowt_tune.tuning.optimize.group_steps`): the baseline file with one group of DISCON
+  entries moved alone to the chosen file's values, the chosen file with one group put back,
+  and both files; the predicted lifetime figures and their changes against the baseline.
 - ``pareto.png``: DEL against platform-pitch std, coloured by the overspeed margin, with the
   baseline, the recommended tuning and the chosen design marked.
 - ``report.md``: the settings, the constraints and their values, what moved (parameters and
@@ -124,6 +129,143 @@ def render_pareto_csv(rows, provenance_lines) -> str:
     return out.getvalue()
 
 
+#: attribution.csv columns after step and group: name -> unit.
+ATTRIBUTION_COLUMNS = {
+    "lifetime_tower_del_m4": "N.m", "platform_pitch_std": "rad", "pitch_travel_rate": "rad/s",
+    "mean_power": "W",
+}
+#: attribution.csv's figures: column -> :data:`fowt_tune.tuning.optimize.STEP_FIGURES` key.
+_ATTRIBUTION_FIGURES = dict(zip(ATTRIBUTION_COLUMNS, ("del", "platform_pitch",
+                                                      "pitch_travel", "mean_power")))
+_ATTRIBUTION_RENAME = {f"{v}_change": f"{k}_change" for k, v in _ATTRIBUTION_FIGURES.items()}
+
+
+def render_attribution_csv(rows, provenance_lines) -> str:
+    """attribution.csv text: ``#`` provenance lines, a ``# units:`` line, then the rows.
+
+    Parameters
+    ----------
+    rows : list of dict
+        :func:`fowt_tune.tuning.optimize.group_steps`.
+    provenance_lines : list of str
+
+    Returns
+    -------
+    str
+        Columns ``step``, ``group``, the figures (:data:`ATTRIBUTION_COLUMNS`) and their
+        changes against the baseline (``<figure>_change`` [-]).
+    """
+    from .tables import csv_number
+
+    figures = list(ATTRIBUTION_COLUMNS)
+    names = ["step", "group"] + figures + [f"{f}_change" for f in figures]
+    units = ["-", "-"] + list(ATTRIBUTION_COLUMNS.values()) + ["-"] * len(figures)
+    out = io.StringIO()
+    for line in provenance_lines:
+        out.write(f"# {line}\n")
+    out.write("# units: " + ",".join(units) + "\n")
+    out.write(",".join(names) + "\n")
+    for r in rows:
+        values = ([r[_ATTRIBUTION_FIGURES[f]] for f in figures]
+                  + [r[f"{_ATTRIBUTION_FIGURES[f]}_change"] for f in figures])
+        out.write(",".join([r["step"], f'"{r["group"]}"' if "," in r["group"] else r["group"]]
+                           + [csv_number(v) for v in values]) + "\n")
+    return out.getvalue()
+
+
+def attribution_markdown(table) -> str:
+    """The attribution table of a README from attribution.csv (read with ``comment='#'``).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        :func:`render_attribution_csv`'s rows.
+
+    Returns
+    -------
+    str
+        A markdown table: per row, the change of the lifetime tower DEL (m = 4),
+        platform-pitch std, pitch travel and mean power against the baseline, in percent.
+    """
+    label = {"baseline": "baseline file", "chosen": "chosen file (every group)"}
+    lines = ["| step | group | tower DEL (m = 4) | platform-pitch std | pitch travel | "
+             "mean power |", "|---|---|---|---|---|---|"]
+    for r in table.itertuples(index=False):
+        group = "" if not isinstance(r.group, str) else r.group
+        step = label.get(r.step, {"alone": "moved alone", "all but": "all but"}.get(r.step,
+                                                                                  r.step))
+        lines.append(f"| {step} | {group} | " + " | ".join(
+            f"{100.0 * getattr(r, f + '_change'):+.1f} %" for f in ATTRIBUTION_COLUMNS)
+            + " |")
+    return "\n".join(lines) + "\n"
+
+
+def render_relaxed_csv(rows, wind_speed, provenance_lines) -> str:
+    """relaxed.csv text: what each constraint costs (``#`` provenance, ``# units:``, rows).
+
+    Parameters
+    ----------
+    rows : list of dict
+        :func:`fowt_tune.tuning.optimize.relaxations`.
+    wind_speed : array_like, shape (n,)
+        The points. [m/s]
+    provenance_lines : list of str
+
+    Returns
+    -------
+    str
+        Columns ``relaxed``, ``designs``, ``archive_index``, ``objective_change`` [-] and
+        ``del_change_V<v>`` [-] per point.
+    """
+    from .tables import csv_number
+
+    points = [f"del_change_V{v:g}" for v in np.asarray(wind_speed, float)]
+    out = io.StringIO()
+    for line in provenance_lines:
+        out.write(f"# {line}\n")
+    out.write("# units: " + ",".join(["-"] * (4 + len(points))) + "\n")
+    out.write(",".join(["relaxed", "designs", "archive_index", "objective_change"] + points)
+              + "\n")
+    for r in rows:
+        out.write(",".join([r["relaxed"], str(r["designs"]), str(r["archive_index"]),
+                            csv_number(r["objective_change"])]
+                           + [csv_number(v) for v in r["del_change"]]) + "\n")
+    return out.getvalue()
+
+
+def relaxed_markdown(table, wind_speeds=None) -> str:
+    """The "what the constraints cost" table of a README from relaxed.csv.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        :func:`render_relaxed_csv`'s rows (read with ``comment='#'``).
+    wind_speeds : sequence of float, optional
+        The points shown (default every point). [m/s]
+
+    Returns
+    -------
+    str
+        A markdown table: per relaxed constraint, the designs meeting the others, the best
+        objective change and the lowest tower-DEL change at each point shown, in percent.
+    """
+    cols = [c for c in table.columns if c.startswith("del_change_V")]
+    if wind_speeds is not None:
+        cols = [f"del_change_V{v:g}" for v in wind_speeds]
+    head = ["constraint dropped", "designs meeting the rest", "best objective"] + [
+        f"lowest DEL at {c[len('del_change_V'):]} m/s" for c in cols]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+
+    def pct(v):
+        return "–" if not np.isfinite(v) else f"{100.0 * v:+.1f} %"
+
+    for r in table.itertuples(index=False):
+        name = "none (the chosen file)" if r.relaxed == "none" else f"`{r.relaxed}`"
+        lines.append(f"| {name} | {r.designs} | {pct(r.objective_change)} | "
+                     + " | ".join(pct(getattr(r, c)) for c in cols) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def pareto_figure(rows) -> bytes:
     """pareto.png: DEL against platform-pitch std, coloured by the overspeed margin.
 
@@ -177,7 +319,7 @@ def _fmt(x, digits=4):
 
 
 def render_report(result, *, recommended, attribution_rows, findings, elapsed, command,
-                  provenance_lines) -> str:
+                  provenance_lines, relaxed_rows=()) -> str:
     """report.md (module docstring).
 
     Parameters
@@ -186,7 +328,9 @@ def render_report(result, *, recommended, attribution_rows, findings, elapsed, c
     recommended : dict or None
         Predictions of the recommended tuning.
     attribution_rows : list of dict
-        :func:`fowt_tune.tuning.optimize.attribution`.
+        :func:`fowt_tune.tuning.optimize.group_steps` (empty: no attribution section).
+    relaxed_rows : list of dict
+        :func:`fowt_tune.tuning.optimize.relaxations` (empty: no such section).
     findings : list of fowt_tune.findings.Finding
         The gate of the written file.
     elapsed : float
@@ -268,15 +412,25 @@ def render_report(result, *, recommended, attribution_rows, findings, elapsed, c
     for p in space.parameters:
         lines.append(f"| `{p.name}` | {p.meaning} | {p.unit} | {_fmt(default[p.name])} | "
                      f"{_fmt(chosen[p.name])} | {_fmt(p.lower)} … {_fmt(p.upper)} |")
-    lines += ["", "## Attribution", "",
-              "The chosen design with one group of parameters put back to the default design "
-              "(predicted objectives; the difference to `chosen` is what that group buys):", "",
-              "| design | " + " | ".join(OBJECTIVES) + " |",
-              "|---|" + "---|" * len(OBJECTIVES)]
-    lines.append("| chosen | " + " | ".join(_fmt(v) for v in f_best) + " |")
-    for r in attribution_rows:
-        lines.append(f"| chosen, {r['group']} at default | "
-                     + " | ".join(_fmt(r[k]) for k in OBJECTIVES) + " |")
+    if attribution_rows:
+        import pandas as pd
+
+        lines += ["", "## Attribution", "",
+                  "Each group of DISCON entries moved alone from the baseline file to the "
+                  "chosen file's values, and the chosen file with each group put back to the "
+                  "baseline's (predicted lifetime figures against the baseline; also in "
+                  "attribution.csv):", "", attribution_markdown(pd.DataFrame(attribution_rows)
+                                                      .rename(columns=_ATTRIBUTION_RENAME))]
+    if relaxed_rows:
+        import pandas as pd
+
+        text = render_relaxed_csv(relaxed_rows, result.problem.wind_speed, [])
+        table = pd.read_csv(io.StringIO(text), comment="#")
+        lines += ["", "## What the constraints cost", "",
+                  "Per constraint, the evaluated design of lowest objective among those "
+                  "meeting every other constraint, and per wind speed the lowest predicted "
+                  "tower DEL (m = 4) among them, against the baseline (also in "
+                  "relaxed.csv):", "", relaxed_markdown(table)]
     lines += ["", "## Gate of the written DISCON.IN", ""]
     errors = [f for f in findings if f.severity == "error"]
     lines.append("passes (no error finding)" if not errors else
@@ -318,6 +472,7 @@ def optimize_files(result, outdir, *, template_path, case, recommended, attribut
     from ..readers.discon import parse_discon
     from ..rosco.verify import gate
     from ..rosco.writer import patch_template
+    from ..tuning.optimize import relaxations
     from .files import _perf_copy, _template_perf_file
 
     outdir = Path(outdir)
@@ -336,9 +491,16 @@ def optimize_files(result, outdir, *, template_path, case, recommended, attribut
                        path=discon_path, staged=staged, as_frame=False)
     rows = pareto_rows(result, recommended)
     files[outdir / "pareto.csv"] = render_pareto_csv(rows, provenance_lines)
+    if attribution_rows:
+        files[outdir / "attribution.csv"] = render_attribution_csv(attribution_rows,
+                                                                   provenance_lines)
     if plots:
         files[outdir / "pareto.png"] = pareto_figure(rows)
+    relaxed = relaxations(result)
+    files[outdir / "relaxed.csv"] = render_relaxed_csv(relaxed, result.problem.wind_speed,
+                                                       provenance_lines)
     files[outdir / "report.md"] = render_report(
         result, recommended=recommended, attribution_rows=attribution_rows, findings=findings,
-        elapsed=elapsed, command=command, provenance_lines=provenance_lines)
+        elapsed=elapsed, command=command, provenance_lines=provenance_lines,
+        relaxed_rows=relaxed)
     return files, findings

@@ -8,7 +8,7 @@ the DISCON values it changes (ROSCO names and signs, through
 | parameter | DISCON.IN | bounds | parameterisation |
 |---|---|---|---|
 | ``fl_kp_<k>`` | Fl_Kp, Fl_U, Fl_n | −30 … 0 s | one value per knot of :attr:`DesignSpace.fl_knots` (Fl_U = the knots): ROSCO interpolates Fl_Kp linearly in its wind-speed estimate between them and holds the end values |
-| ``pi_omega_<k>``, ``pi_zeta_<k>`` | PC_GS_KP, PC_GS_KI (PC_GS_angles = the steady pitch of the case's above-rated points) | 0.1 … 0.4 rad/s, 0.3 … 2.5 | omega and zeta of the PI law (the paper's and ROSCO's toolbox law, :func:`fowt_tune.core.laws.speed_pi_gains`) at the knots of :attr:`DesignSpace.pi_knots`, linear in wind speed between them; the gains of each point follow from its sensitivities, and ROSCO interpolates them linearly in pitch |
+| ``pi_omega_<k>``, ``pi_zeta_<k>`` | PC_GS_KP, PC_GS_KI (PC_GS_angles = the steady pitch of the case's above-rated points) | 0.1 … 0.4 rad/s, 0.3 … 2.5 | omega and zeta of the PI law (the paper's and ROSCO's toolbox law, :func:`fowt_tune.core.laws.speed_pi_gains`) at the knots of :attr:`DesignSpace.pi_knots`; between them the template's own law (its PC_GS gains inverted at every point) moved by the piecewise-linear difference at the knots, so the default design is the template's PI at every point (linear in wind speed without a usable template schedule); the gains of each point follow from its sensitivities, and ROSCO interpolates them linearly in pitch |
 | ``fl_corner``, ``fl_damping`` | F_FlCornerFreq | 0.05 … 1.5 rad/s, 0.2 … 1.5 | the floating-feedback low-pass |
 | ``fl_highpass`` | F_FlHighPassFreq | 0.001 … 0.15 rad/s | the floating-feedback high-pass |
 | ``lpf_type`` | F_LPFType | 1 or 2 | generator-speed low-pass order (F_LPFDamping stays the template's) |
@@ -85,6 +85,10 @@ class DesignSpace:
     ps_schedule : dict or None
         Steady schedule on the template's PS_WindSpeeds for peak shaving: ``wind_speed``,
         ``tsr``, ``pitch`` and the Cp surface, fine pitch, air density, rotor radius.
+    pi_shape : tuple of numpy.ndarray or None
+        The template's own PI law at every point, (omega [rad/s], zeta [-]): between the
+        knots the decoded omega(U), zeta(U) follow it, moved by the piecewise-linear
+        difference at the knots (None: linear between the knots).
     """
 
     parameters: tuple
@@ -94,6 +98,7 @@ class DesignSpace:
     pitch: np.ndarray
     plant: object
     ps_schedule: dict | None = None
+    pi_shape: tuple | None = None
     _ps_cache: dict = field(default_factory=dict, repr=False)
 
     @property
@@ -165,24 +170,17 @@ class DesignSpace:
                       ps_mode=float(int(g("PS_Mode", 0) or 0) > 0), ps_percent=0.8)
         return self.vector(values)
 
-    def _template_pi(self, template):
-        """omega and zeta of the PI law that give the template's gains at the PI knots (the
-        law inverted: nu² = −k_I·b, zeta = (−k_P·b − a_r)/(2·nu)); ROSCO's IEA-15 PI (0.2
+    def _template_pi(self, template, at=None):
+        """omega and zeta of the PI law that give the template's gains at the wind speeds
+        ``at`` [m/s] (default: at the points, interpolated to the PI knots; the law
+        inverted: nu² = −k_I·b, zeta = (−k_P·b − a_r)/(2·nu)); ROSCO's IEA-15 PI (0.2
         rad/s, 1.0) where the template has no usable schedule."""
-        from ..core.rosco_loop import gains_from_discon
-
-        n = len(self.pi_knots)
-        try:
-            pitch = np.interp(self.pi_knots, self.wind_speed, self.pitch)
-            k_P, k_I, _ = gains_from_discon(template, pitch, self.pi_knots)
-            a = np.interp(self.pi_knots, self.wind_speed, self.plant.a * self.plant.dTa_dOmega)
-            b = np.interp(self.pi_knots, self.wind_speed, self.plant.a * self.plant.dTa_dbeta)
-            nu = np.sqrt(-np.asarray(k_I, float) * b)
-            zeta = (-np.asarray(k_P, float) * b - a) / (2.0 * nu)
-        except (TypeError, ValueError):
-            return [0.2] * n, [1.0] * n
-        ok = np.isfinite(nu) & np.isfinite(zeta) & (nu > 0)
-        return (list(np.where(ok, nu, 0.2).astype(float)),
+        if at is None:                      # the law at the points, read at the knots
+            omega, zeta = self._template_pi(template, self.wind_speed)
+            return (list(np.interp(self.pi_knots, self.wind_speed, omega)),
+                    list(np.interp(self.pi_knots, self.wind_speed, zeta)))
+        omega, zeta, ok = template_pi_law(template, self.wind_speed, self.pitch, self.plant, at)
+        return (list(np.where(ok, omega, 0.2).astype(float)),
                 list(np.where(ok, zeta, 1.0).astype(float)))
 
     def decode(self, x) -> dict:
@@ -204,10 +202,13 @@ class DesignSpace:
 
         v = self.values(x)
         n_pi = len(self.pi_knots)
-        omega = np.interp(self.wind_speed, self.pi_knots,
-                          [v[f"pi_omega_{i}"] for i in range(n_pi)])
-        zeta = np.interp(self.wind_speed, self.pi_knots,
-                         [v[f"pi_zeta_{i}"] for i in range(n_pi)])
+        at_knots = [np.array([v[f"pi_{q}_{i}"] for i in range(n_pi)]) for q in ("omega", "zeta")]
+        if self.pi_shape is None:
+            omega, zeta = (np.interp(self.wind_speed, self.pi_knots, k) for k in at_knots)
+        else:
+            omega, zeta = (shape + np.interp(self.wind_speed, self.pi_knots,
+                                             k - np.interp(self.pi_knots, self.wind_speed, shape))
+                           for shape, k in zip(self.pi_shape, at_knots))
         k_P, k_I = laws.speed_pi_gains(self.plant, zeta, omega)
         fl = np.array([v[f"fl_kp_{i}"] for i in range(len(self.fl_knots))])
         kp, ki, _ = to_rosco(k_P, k_I, -fl)
@@ -290,9 +291,52 @@ def design_space(case, template, *, wind_speed, pitch, plant, fl_knots=FL_KNOTS,
                   meaning="peak shaving: 0 off, 1 the template's table, 2 ps_percent's"),
         Parameter("ps_percent", 0.75, 1.0, "-", meaning="peak-shaving thrust fraction"),
     ]
+    omega, zeta, ok = template_pi_law(template, u, pitch, plant, u)
     return DesignSpace(parameters=tuple(params), fl_knots=fl, pi_knots=pi, wind_speed=u,
                        pitch=pitch, plant=plant,
-                       ps_schedule=_ps_schedule(case, template))
+                       ps_schedule=_ps_schedule(case, template),
+                       pi_shape=(omega, zeta) if np.all(ok) else None)
+
+
+def template_pi_law(template, wind_speed, pitch, plant, at):
+    """omega and zeta of the PI law that give a template's PC_GS gains (the law inverted:
+    nu² = −k_I·b, zeta = (−k_P·b − a_r)/(2·nu), at the points' sensitivities interpolated).
+
+    Parameters
+    ----------
+    template : mapping
+        DISCON values (PC_GS_angles, PC_GS_KP, PC_GS_KI).
+    wind_speed, pitch : numpy.ndarray, shape (n,)
+        The points and their steady pitch. [m/s], [rad]
+    plant : fowt_tune.core.plant.Plant
+        Their sensitivities.
+    at : array_like
+        Wind speeds of the answer. [m/s]
+
+    Returns
+    -------
+    omega : numpy.ndarray
+        [rad/s]
+    zeta : numpy.ndarray
+        [-]
+    ok : numpy.ndarray of bool
+        Where the template's gains give a positive omega and finite values (all False
+        without a usable schedule).
+    """
+    from ..core.rosco_loop import gains_from_discon
+
+    at = np.atleast_1d(np.asarray(at, float))
+    try:
+        k_P, k_I, _ = gains_from_discon(template, np.interp(at, wind_speed, pitch), at)
+        a = np.interp(at, wind_speed, plant.a * plant.dTa_dOmega)
+        b = np.interp(at, wind_speed, plant.a * plant.dTa_dbeta)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            nu = np.sqrt(-np.asarray(k_I, float) * b)
+            zeta = (-np.asarray(k_P, float) * b - a) / (2.0 * nu)
+    except (TypeError, ValueError):
+        nan = np.full(at.shape, np.nan)
+        return nan, nan, np.zeros(at.shape, bool)
+    return nu, zeta, np.isfinite(nu) & np.isfinite(zeta) & (nu > 0)
 
 
 def _ps_schedule(case, template):

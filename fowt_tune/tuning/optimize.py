@@ -135,7 +135,7 @@ def constraints(pred, base, rated_rotor_speed, *, del_each=True,
     with np.errstate(divide="ignore", invalid="ignore"):
         g = [
             float(np.max(pred["max_real"])) + 1e-9,
-            worst(pred["ms"] - MS_LIMIT),
+            worst(pred["ms"] - np.maximum(MS_LIMIT, base["ms"])),
             worst(pred["rotor_speed_max"] / (base["rotor_speed_max"] * (1 + OVERSPEED_MARGIN))
                   - 1.0),
             worst(pred["rotor_speed_max"] / (OVERSPEED_OF_RATED * rated_rotor_speed) - 1.0),
@@ -635,43 +635,103 @@ def _choose(archive, first):
     return best, front
 
 
-#: Design groups of the attribution: name -> parameter-name prefixes.
-GROUPS = {
-    "Fl_Kp(U)": ("fl_kp_",),
-    "speed PI": ("pi_omega_", "pi_zeta_"),
-    "floating-feedback filter": ("fl_corner", "fl_damping", "fl_highpass"),
-    "generator-speed low-pass": ("lpf_type", "lpf_corner"),
-    "peak shaving": ("ps_mode", "ps_percent"),
+#: Design groups of the attribution: name -> the DISCON entries the group writes
+#: (:meth:`fowt_tune.tuning.design_space.DesignSpace.decode`).
+GROUP_ENTRIES = {
+    "Fl_Kp(U)": ("Fl_Mode", "Fl_n", "Fl_Kp", "Fl_U"),
+    "speed PI": ("PC_GS_n", "PC_GS_angles", "PC_GS_KP", "PC_GS_KI", "PC_GS_KD", "PC_GS_TF"),
+    "floating-feedback filter": ("F_FlCornerFreq", "F_FlHighPassFreq"),
+    "generator-speed low-pass": ("F_LPFType", "F_LPFCornerFreq"),
+    "peak shaving": ("PS_Mode", "PS_BldPitchMin"),
 }
+#: Lifetime figures of :func:`group_steps`: name -> (prediction key, how combined).
+STEP_FIGURES = {**OBJECTIVES, "mean_power": ("mean_power", "mean")}
 
 
-def attribution(result, index=None) -> list:
-    """What each design group buys: the chosen design with one group at its default.
+def group_steps(problem, baseline, chosen, weights) -> list:
+    """What each design group buys on its own, from file to file (issue 32 item 3).
+
+    Every group's DISCON entries (:data:`GROUP_ENTRIES`) are moved alone from the baseline
+    file to the chosen file's values (``alone``), and the chosen file has each group put
+    back to the baseline's (``all but``); the lifetime figures (:data:`STEP_FIGURES`,
+    combined over the points as the objectives are) come from the problem's predictor.
 
     Parameters
     ----------
-    result : Result
-    index : int, optional
-        Archive index (default the chosen design).
+    problem : Problem
+    baseline, chosen : mapping
+        DISCON values (ROSCO names) of the two files.
+    weights : numpy.ndarray, shape (n,)
+        Bin probabilities of the points. [-]
 
     Returns
     -------
     list of dict
-        Per group: ``group``, and the objectives (:data:`OBJECTIVES` keys) of the design with
-        that group reverted to the default design's values, beside ``chosen`` and
-        ``default``.
+        Rows ``step`` (``baseline``, ``alone``, ``all but``, ``chosen``), ``group`` ('' for
+        the two files), each figure (SI: N·m, rad, rad/s, W; inf/NaN where a point is
+        unstable; the power NaN without a rotor performance file) and its change against
+        the baseline, ``<figure>_change`` [-].
     """
-    p = result.problem
-    i = result.best if index is None else index
-    x = np.asarray(result.archive.X[i], float)
-    x0 = p.space.default(p.template)
-    names = p.space.names
-    variants = []
-    for prefixes in GROUPS.values():
-        mask = np.array([n.startswith(prefixes) for n in names])
-        variants.append(p.values(np.where(mask, x0, x)))
-    return [{"group": group, **dict(zip(OBJECTIVES, objectives(pred, result.weights)))}
-            for group, pred in zip(GROUPS, p.predict(variants))]
+    base, best = _plain(baseline), _plain(chosen)
+    variants = [("baseline", "", base)]
+    variants += [("alone", group, {**base, **{k: best[k] for k in entries if k in best}})
+                 for group, entries in GROUP_ENTRIES.items()]
+    variants += [("all but", group, {**best, **{k: base[k] for k in entries if k in base}})
+                 for group, entries in GROUP_ENTRIES.items()]
+    variants.append(("chosen", "", best))
+    preds = problem.predict([v for _, _, v in variants])
+    rows = []
+    for (step, group, _), pred in zip(variants, preds):
+        row = {"step": step, "group": group}
+        for name, (key, how) in STEP_FIGURES.items():
+            v = float(combine(pred[key], weights, how))
+            row[name] = v if np.isfinite(v) or name not in OBJECTIVES else math.inf
+        rows.append(row)
+    for row in rows:
+        for name in STEP_FIGURES:
+            row[f"{name}_change"] = row[name] / rows[0][name] - 1.0
+    return rows
+
+
+def relaxations(result) -> list:
+    """What the constraints cost: the archive's best design with each constraint dropped.
+
+    The evidence behind a DEL target (issue 32 item 4): per constraint of
+    :data:`CONSTRAINTS` the evaluated design of lowest objective among those meeting every
+    other constraint, and per point the lowest predicted tower DEL (m = 4) among the same
+    designs (each point on its own: the best of each need not be one design).
+
+    Parameters
+    ----------
+    result : Result
+
+    Returns
+    -------
+    list of dict
+        Rows ``relaxed`` (``none`` first, then each constraint name), ``designs`` (how many
+        meet the rest), ``archive_index`` (-1 where none), ``objective_change`` (of the
+        search's objective against the baseline) [-] and ``del_change`` (n,), the lowest
+        per-point DEL change [-] (NaN where no design qualifies).
+    """
+    a = result.archive
+    G = np.array(a.G)
+    F = np.array(a.F)
+    k = list(OBJECTIVES).index(result.settings.objective)
+    f_base = objectives(result.baseline, result.weights)[k]
+    dels = np.array([np.asarray(p["tower_del_m4"], float) for p in a.predictions])
+    rel = dels / np.asarray(result.baseline["tower_del_m4"], float) - 1.0
+    rows = []
+    for relaxed in ("none",) + CONSTRAINTS:
+        keep = np.array([c != relaxed for c in CONSTRAINTS])
+        ok = np.all(G[:, keep] <= 0.0, axis=1) & np.isfinite(F[:, k])
+        idx = np.flatnonzero(ok)
+        best = int(idx[np.argmin(F[idx, k])]) if len(idx) else -1
+        rows.append({"relaxed": relaxed, "designs": int(len(idx)), "archive_index": best,
+                     "objective_change": F[best, k] / f_base - 1.0 if len(idx) else math.nan,
+                     "del_change": (np.nanmin(np.where(np.isfinite(rel[idx]), rel[idx],
+                                                       np.nan), axis=0) if len(idx)
+                                    else np.full(rel.shape[1], np.nan))})
+    return rows
 
 
 def rayleigh_bin_probabilities(wind_speeds, iec_class, *, lower=None, upper=None):

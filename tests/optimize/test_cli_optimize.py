@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 
@@ -32,7 +33,8 @@ def test_writes_the_files_and_the_file_passes_check(run):
 
     out, proc = run
     assert proc.returncode == 0, proc.stderr
-    for name in ("DISCON.IN", "pareto.csv", "pareto.png", "report.md", "Cp_Ct_Cq.IEA15MW.txt"):
+    for name in ("DISCON.IN", "pareto.csv", "attribution.csv", "relaxed.csv", "pareto.png",
+                 "report.md", "Cp_Ct_Cq.IEA15MW.txt"):
         assert (out / name).is_file(), name
     table = pd.read_csv(out / "pareto.csv", comment="#")
     assert {"front", "baseline", "recommended", "chosen"} <= set(table["label"])
@@ -45,8 +47,18 @@ def test_writes_the_files_and_the_file_passes_check(run):
                            text=True, cwd=ROOT)
     assert check.returncode == 0, check.stdout + check.stderr
     report = (out / "report.md").read_text()
-    for section in ("## Search", "## What moved", "## Attribution", "## Gate"):
+    for section in ("## Search", "## What moved", "## Attribution",
+                    "## What the constraints cost", "## Gate"):
         assert section in report
+    relaxed = pd.read_csv(out / "relaxed.csv", comment="#")
+    none = relaxed[relaxed.relaxed == "none"].iloc[0]
+    np.testing.assert_allclose(none.objective_change, chosen["lifetime_tower_del_m4"]
+                               / baseline["lifetime_tower_del_m4"] - 1.0, rtol=1e-9)
+    steps = pd.read_csv(out / "attribution.csv", comment="#")
+    np.testing.assert_allclose(steps[steps.step == "chosen"].lifetime_tower_del_m4,
+                               chosen["lifetime_tower_del_m4"], rtol=1e-9)
+    np.testing.assert_allclose(steps[steps.step == "baseline"].lifetime_tower_del_m4,
+                               baseline["lifetime_tower_del_m4"], rtol=1e-9)
 
 
 def test_existing_files_need_force(run):

@@ -44,25 +44,50 @@ def result(case, rosco):
 
 def test_decoded_gains_are_the_pi_law_and_the_knots(problem):
     """ROSCO reads back (PC_GS_* at the points' pitch, Fl_Kp at the knots) the paper's law
-    k_I = −nu²/b, k_P = −(a_r + 2·zeta·nu)/b and the knot values."""
+    k_I = −nu²/b, k_P = −(a_r + 2·zeta·nu)/b and the knot values; between the PI knots nu
+    and zeta are the template's own law (its gains inverted) moved by the piecewise-linear
+    difference at the knots."""
     from fowt_tune.core.rosco_loop import gains_from_discon
 
     space = problem.space
     x = space.default(problem.template).copy()
     names = list(space.names)
-    for i, (w, z) in enumerate([(0.15, 1.0), (0.2, 1.0), (0.25, 1.0)]):
+    knots = [(0.15, 1.0), (0.2, 1.1), (0.25, 0.9)]
+    for i, (w, z) in enumerate(knots):
         x[names.index(f"pi_omega_{i}")], x[names.index(f"pi_zeta_{i}")] = w, z
     x[names.index("fl_kp_1")] = -12.5
     values = problem.values(x)
     k_P, k_I, k_beta = gains_from_discon(values, space.pitch, space.wind_speed)
     plant = space.plant
-    nu = np.interp(space.wind_speed, space.pi_knots, [0.15, 0.2, 0.25])
-    b = plant.a * plant.dTa_dbeta
+    a, b = plant.a * plant.dTa_dOmega, plant.a * plant.dTa_dbeta
+    # the template's law, inverted from ROSCO's own PC_GS_KP/KI at each point
+    t_P, t_I, _ = gains_from_discon(problem.template, space.pitch, space.wind_speed)
+    nu_t = np.sqrt(-np.asarray(t_I) * b)
+    zeta_t = (-np.asarray(t_P) * b - a) / (2 * nu_t)
+    u = space.wind_speed
+    nu = nu_t + np.interp(u, space.pi_knots, [w for w, _ in knots]
+                          - np.interp(space.pi_knots, u, nu_t))
+    zeta = zeta_t + np.interp(u, space.pi_knots, [z for _, z in knots]
+                              - np.interp(space.pi_knots, u, zeta_t))
+    np.testing.assert_allclose(np.interp(space.pi_knots, u, nu)[[0, 2]], [0.15, 0.25])
     np.testing.assert_allclose(k_I, -nu**2 / b, rtol=1e-9)
-    np.testing.assert_allclose(k_P, -(plant.a * plant.dTa_dOmega + 2 * nu) / b, rtol=1e-9)
+    np.testing.assert_allclose(k_P, -(a + 2 * zeta * nu) / b, rtol=1e-9)
     _, _, at_knots = gains_from_discon(values, np.zeros(4), space.fl_knots)
     assert -at_knots[1] == pytest.approx(-12.5)
     assert values["Fl_U"] == tuple(space.fl_knots)
+
+
+def test_default_design_is_the_templates_pi_at_every_point(problem, rosco):
+    """The default design gives ROSCO's own gains at every point (ROSCO's PC_GS table read
+    at the points' pitch), so its speed loop is the baseline's."""
+    from fowt_tune.core.rosco_loop import gains_from_discon
+
+    space = problem.space
+    values = problem.values(space.default(problem.template))
+    ours = gains_from_discon(values, space.pitch, space.wind_speed)
+    theirs = gains_from_discon(rosco, space.pitch, space.wind_speed)
+    np.testing.assert_allclose(ours[0], theirs[0], rtol=1e-9)
+    np.testing.assert_allclose(ours[1], theirs[1], rtol=1e-9)
 
 
 def test_default_design_keeps_the_templates_filters(problem, rosco):
@@ -212,3 +237,101 @@ def test_mean_power_without_turbulence_is_the_steady_power(case, problem):
 def test_turbulence_costs_power_near_rated(problem):
     power = opt.mean_power(problem.power, {"PS_Mode": 0, "PC_FinePit": 0.0})
     assert power[0] < power[-1] <= 15e6 * (1 + 1e-12)
+
+
+def test_group_steps_are_the_patched_files_predictions(case, rosco, problem, tmp_path):
+    """Each 'moved alone' row is the prediction of ROSCO's file text with that group's lines
+    taken from the chosen file (patched and read back as ROSCO reads it), combined by the
+    closed forms of the objectives; both files' rows are their own predictions."""
+    from fowt_tune.rosco.writer import patch_template
+
+    chosen_path = EXAMPLE / "optimize" / "full_order" / "DISCON.IN"
+    chosen = read_discon(chosen_path)
+    w = opt.point_weights(problem.wind_speed, case, "I")
+    rows = opt.group_steps(problem, rosco, chosen, w)
+    assert [r["step"] for r in rows] == (["baseline"] + ["alone"] * len(opt.GROUP_ENTRIES)
+                                         + ["all but"] * len(opt.GROUP_ENTRIES) + ["chosen"])
+    p = w / w.sum()
+    texts = [ROSCO_FILE.read_text()]
+    for entries in opt.GROUP_ENTRIES.values():
+        texts.append(patch_template(ROSCO_FILE.read_text(),
+                                    {k: chosen.get(k) for k in entries}, force=True))
+    texts.append(chosen_path.read_text())
+    files = [parse_discon(t, tmp_path / f"{i}.IN") for i, t in enumerate(texts)]
+    preds = problem.predict(files)
+    expect = rows[:1 + len(opt.GROUP_ENTRIES)] + rows[-1:]
+    for row, pred in zip(expect, preds):
+        np.testing.assert_allclose(row["del"], np.sum(p * pred["tower_del_m4"] ** 4) ** 0.25,
+                                   rtol=1e-9, err_msg=row["group"])
+        np.testing.assert_allclose(row["platform_pitch"],
+                                   np.sqrt(np.sum(p * pred["platform_pitch_std"] ** 2)),
+                                   rtol=1e-9, err_msg=row["group"])
+        np.testing.assert_allclose(row["mean_power"], np.sum(p * pred["mean_power"]),
+                                   rtol=1e-9, err_msg=row["group"])
+        np.testing.assert_allclose(row["del_change"], row["del"] / rows[0]["del"] - 1.0)
+    assert rows[0]["del_change"] == 0.0
+    # the two files share their peak-shaving entries: moving them changes nothing
+    shaving = rows[list(opt.GROUP_ENTRIES).index("peak shaving") + 1]
+    assert shaving["del"] == rows[0]["del"]
+
+
+def test_attribution_csv_and_its_table(case, rosco, problem):
+    """attribution.csv reads back to the rows, and the README table shows its changes."""
+    import io
+
+    import pandas as pd
+
+    from fowt_tune.outputs.optimize import attribution_markdown, render_attribution_csv
+
+    chosen = read_discon(EXAMPLE / "optimize" / "full_order" / "DISCON.IN")
+    rows = opt.group_steps(problem, rosco, chosen, opt.point_weights(problem.wind_speed,
+                                                                     case, "I"))
+    text = render_attribution_csv(rows, ["commit abc"])
+    table = pd.read_csv(io.StringIO(text), comment="#")
+    assert text.startswith("# commit abc\n# units: -,-,N.m,rad,rad/s,W,")
+    np.testing.assert_allclose(table.lifetime_tower_del_m4, [r["del"] for r in rows],
+                               rtol=1e-12)
+    md = attribution_markdown(table).splitlines()
+    assert len(md) == 2 + len(rows)
+    speed_pi = md[2 + list(opt.GROUP_ENTRIES).index("speed PI") + 1]
+    assert speed_pi.startswith("| moved alone | speed PI | ")
+    assert f"{100 * rows[2]['del_change']:+.1f} %" in speed_pi
+
+
+def test_relaxations_on_a_known_archive():
+    """Dropping a constraint admits the designs that violate only it: the best of them by
+    the objective, and per point the lowest DEL among them (counted by hand)."""
+    from types import SimpleNamespace
+
+    n_c = len(opt.CONSTRAINTS)
+    a = opt.Archive()
+    base_del = np.array([10.0, 20.0])
+    designs = [  # (lifetime objective, per-point DEL, violated constraint or None)
+        (9.0, [9.0, 19.0], None),
+        (8.0, [7.0, 19.5], None),
+        (5.0, [5.0, 15.0], "speed_bandwidth"),
+        (4.0, [4.0, 30.0], "ms"),
+        (3.0, [3.0, 3.0], ("ms", "speed_bandwidth")),
+    ]
+    for f, d, bad in designs:
+        g = np.full(n_c, -1.0)
+        for name in ((bad,) if isinstance(bad, str) else bad or ()):
+            g[opt.CONSTRAINTS.index(name)] = 0.5
+        a.F.append(np.array([f, 1.0, 1.0]))
+        a.G.append(g)
+        a.predictions.append({"tower_del_m4": np.array(d)})
+    base = {"tower_del_m4": base_del, "platform_pitch_std": np.ones(2),
+            "pitch_travel_rate": np.ones(2)}
+    res = SimpleNamespace(archive=a, settings=opt.Settings(), weights=np.array([1.0, 1.0]),
+                          baseline=base)
+    f_base = np.sqrt(np.sqrt((10.0**4 + 20.0**4) / 2))      # (Σ p·DEL⁴ / Σ p)^(1/4)
+    rows = {r["relaxed"]: r for r in opt.relaxations(res)}
+    assert list(rows) == ["none", *opt.CONSTRAINTS]
+    assert rows["none"]["designs"] == 2 and rows["none"]["archive_index"] == 1
+    np.testing.assert_allclose(rows["none"]["objective_change"], 8.0 / f_base - 1.0)
+    np.testing.assert_allclose(rows["none"]["del_change"], [7 / 10 - 1, 19 / 20 - 1])
+    assert rows["speed_bandwidth"]["archive_index"] == 2
+    np.testing.assert_allclose(rows["speed_bandwidth"]["del_change"], [5 / 10 - 1, 15 / 20 - 1])
+    assert rows["ms"]["archive_index"] == 3
+    np.testing.assert_allclose(rows["ms"]["del_change"], [4 / 10 - 1, 19 / 20 - 1])
+    assert rows["stable"]["archive_index"] == 1
