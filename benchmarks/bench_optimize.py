@@ -203,6 +203,8 @@ def readme_blocks(folder=CHOSEN):
 
 def write_readme(folder=CHOSEN, readme=README):
     """Regenerate the README's blocks (:func:`readme_blocks`)."""
+    if str(ROOT) not in sys.path:          # appended: never ahead of the fowt_tune imported
+        sys.path.append(str(ROOT))
     from benchmarks.results_table import replace_block
 
     for key, block in readme_blocks(folder).items():

@@ -19,6 +19,13 @@ from pathlib import Path
 
 #: Environment variable Dask itself uses for a scheduler address.
 SCHEDULER_ENV = "DASK_SCHEDULER_ADDRESS"
+#: glibc malloc settings of the embedded Dask cluster's workers (environment variables).
+#: Dask's own (MALLOC_TRIM_THRESHOLD_ 65536) also fixes glibc's mmap threshold at 128 kB, so
+#: every array above it is mapped afresh and page-faulted on first touch: the optimiser's
+#: workers spent a third of their CPU in the kernel (17 million minor faults for 640
+#: designs). Arrays up to 32 MiB (glibc's largest mmap threshold) come from the heap and
+#: are reused instead. [bytes]
+WORKER_MALLOC = {"MALLOC_TRIM_THRESHOLD_": 256 * 2**20, "MALLOC_MMAP_THRESHOLD_": 32 * 2**20}
 
 
 @dataclass
@@ -216,10 +223,15 @@ class TaskPool:
                 import logging
 
                 # (a task's failure comes back through its result, not the workers' log)
-                self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
-                                             processes=self.processes,
-                                             dashboard_address=None,
-                                             silence_logs=logging.CRITICAL)
+                import dask
+
+                environ = {f"distributed.nanny.pre-spawn-environ.{k}": v
+                           for k, v in WORKER_MALLOC.items()}
+                with dask.config.set(environ):
+                    self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
+                                                 processes=self.processes,
+                                                 dashboard_address=None,
+                                                 silence_logs=logging.CRITICAL)
                 self._client = Client(self._cluster)
         elif self.backend == "processes":
             from concurrent.futures import ProcessPoolExecutor

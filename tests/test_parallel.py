@@ -127,6 +127,28 @@ def test_task_pool_maps_in_order_on_every_backend():
             assert pool.share(3) == 3
 
 
+def _malloc_environ(_):
+    import os
+
+    from fowt_tune.parallel import WORKER_MALLOC
+
+    return {k: os.environ.get(k) for k in WORKER_MALLOC}
+
+
+def test_dask_workers_keep_their_heap():
+    """The embedded cluster's workers get WORKER_MALLOC, not Dask's 64 kB trim threshold
+    (which pins glibc's mmap threshold at 128 kB: a page fault per fresh array)."""
+    import pytest
+
+    from fowt_tune.parallel import WORKER_MALLOC, TaskPool, dask_available
+
+    if not dask_available():
+        pytest.skip("distributed not installed")
+    with TaskPool(workers=2, backend="dask") as pool:
+        seen = pool.map(_malloc_environ, [0, 1])
+    assert seen == [{k: str(v) for k, v in WORKER_MALLOC.items()}] * 2
+
+
 def test_task_pool_raises_a_failed_task():
     import pytest
 

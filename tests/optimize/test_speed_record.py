@@ -24,3 +24,16 @@ def test_every_run_has_its_provenance():
     assert (table.code_commit.str.len() >= 40).all()
     assert (table.commit.str.len() >= 40).all()
     assert (table.cpu_s > 0).all() and (table.wall_s > 0).all()
+
+
+def test_example_readme_tables_are_the_searchs_csvs():
+    """The example README's attribution and constraint-cost tables are bandwidth/'s
+    attribution.csv and relaxed.csv (regenerate: bench_optimize.py --readme), and the
+    csvs name the commit and the files they came from."""
+    text = bench.README.read_text()
+    for key, block in bench.readme_blocks().items():
+        begin, end = bench.BLOCKS[key]
+        assert text[text.index(begin):text.index(end)] == block, key
+    for name in ("attribution.csv", "relaxed.csv"):
+        head = (bench.CHOSEN / name).read_text().splitlines()[:3]
+        assert head[0].startswith("# commit ") and "baseline " in head[1], name
