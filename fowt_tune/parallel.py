@@ -222,9 +222,9 @@ class TaskPool:
             else:
                 import logging
 
-                # (a task's failure comes back through its result, not the workers' log)
                 import dask
 
+                # (a task's failure comes back through its result, not the workers' log)
                 environ = {f"distributed.nanny.pre-spawn-environ.{k}": v
                            for k, v in WORKER_MALLOC.items()}
                 with dask.config.set(environ):
