@@ -163,27 +163,6 @@ class Hydro:
     source: str = ""
 
 
-def _read_ss(path):
-    """A, B, C of a WAMIT/SS_Fitting radiation state-space file (``.ss``)."""
-    from .errors import read_user_text
-
-    lines = read_user_text(path, "WAMIT radiation state-space file (.ss)").splitlines()
-    try:
-        n = int(lines[2].split()[0])
-        values = [float(x) for line in lines[4:] for x in line.split()[:max(n, 6)]
-                  if _is_number(x)]
-    except (IndexError, ValueError):
-        raise InputError("not an SS_Fitting radiation state-space file", path=path) from None
-    need = n * n + 12 * n
-    if len(values) < need:
-        raise InputError(f"expected {need} numbers for {n} states, found {len(values)}",
-                         path=path)
-    a = np.array(values[:n * n]).reshape(n, n)
-    b = np.array(values[n * n:n * n + 6 * n]).reshape(n, 6)
-    c = np.array(values[n * n + 6 * n:need]).reshape(6, n)
-    return a, b, c
-
-
 def _is_number(text):
     try:
         float(text)
@@ -210,7 +189,7 @@ def hydro_data(fst) -> Hydro:
         A model without HydroDyn's potential-flow data (PotMod 1) or a missing file.
     """
     from ..readers.openfast_model import read_model
-    from ..readers.wamit import read_wamit_excitation
+    from ..readers.wamit import read_wamit_excitation, read_wamit_ss
 
     vt = read_model(Path(fst))
     hd = vt.get("HydroDyn") or {}
@@ -225,7 +204,7 @@ def hydro_data(fst) -> Hydro:
     rho = vt.get("SeaState", {}).get("WtrDens")
     rho = float(rho) if _is_number(str(rho)) else float(vt["Fst"].get("WtrDens", 1025.0))
     g = float(vt["Fst"].get("Gravity", 9.80665))
-    ss_a, _, ss_c = _read_ss(root.with_suffix(".ss"))
+    ss_a, _, ss_c = read_wamit_ss(root.with_suffix(".ss"))
     rows = []
     omega = None
     for _, _, mode in PLATFORM_LOADS:

@@ -39,7 +39,9 @@ _VERSION = re.compile(r"ROSCO\s+version\s+v?([0-9]+(?:\.[0-9]+)*)", re.IGNORECAS
 #: ``float``, ``str``, ``int[]``, ``float[]``), the array length (empty for a scalar, a number,
 #: or the name of the count parameter), who reads it (``rosco``; ``retired``: written by the
 #: toolbox, no longer read by ROSCO 2.10; ``fowt-tune``: the extra section ROSCO ignores),
-#: ROSCO's reading order (``ReadSetParameters.f90``) and the toolbox's description.
+#: ROSCO's reading order (``ReadSetParameters.f90``), the value fowt-tune writes where it
+#: neither tunes nor derives one (``default``: ROSCO 2.10 toolbox/schema defaults, features
+#: off; array entries space-separated) and the toolbox's description.
 PARAMETER_TABLE = Path(__file__).with_name("discon_parameters.csv")
 
 
@@ -63,6 +65,18 @@ EXTRA_PARAMETERS = {r["name"]: (r["kind"], r["length"]) for r in _ROWS
 EXTRA_SECTION = next(r["section"] for r in _ROWS if r["read_by"] == "fowt-tune")
 #: Names ROSCO's toolbox still writes but the 2.10 controller no longer reads.
 RETIRED_PARAMETERS = tuple(r["name"] for r in _ROWS if r["read_by"] == "retired")
+_KIND_TYPES = {"int": int, "float": float, "str": str, "int[]": int, "float[]": float}
+
+
+def _default(row):
+    convert = _KIND_TYPES[row["kind"]]
+    if row["kind"].endswith("[]"):
+        return tuple(convert(w) for w in row["default"].split())
+    return convert(row["default"])
+
+
+#: ROSCO 2.10 values for everything fowt-tune neither tunes nor derives: name -> value.
+DEFAULTS = {r["name"]: _default(r) for r in _ROWS if r["default"]}
 #: The file's layout: (section title, ((name, type, description), ...)), in file order.
 LAYOUT = tuple((title, tuple((r["name"], r["kind"], r["description"]) for r in _ROWS
                              if r["section"] == title))

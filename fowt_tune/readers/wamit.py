@@ -1,5 +1,6 @@
 """WAMIT output files as HydroDyn reads them: the added mass and radiation damping (``.1``),
-the hydrostatic restoring (``.hst``) and the wave excitation (``.3``), dimensional (SI)."""
+the hydrostatic restoring (``.hst``), the wave excitation (``.3``), dimensional (SI), and
+SS_Fitting's radiation state-space (``.ss``)."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import numpy as np
 from ..inputs.errors import InputError, read_user_text
 
 __all__ = ["WaveExcitation", "read_wamit_1_matrix", "read_wamit_excitation",
-           "read_wamit_hst_matrix"]
+           "read_wamit_hst_matrix", "read_wamit_ss"]
 
 #: WAMIT's length-scale exponent of A_ij and B_ij for (surge, surge), (surge, pitch),
 #: (pitch, pitch): L^3, L^4, L^5.
@@ -200,3 +201,49 @@ def read_wamit_excitation(path, heading: float = 0.0, dof: int = 5,
         raise InputError(f"ULEN must be a positive length [m], got {ulen!r}")
     return WaveExcitation(omega=data[:, 0], x=data[:, 1] + 1j * data[:, 2], path=path,
                           heading=heading, ulen=float(ulen))
+
+
+def read_wamit_ss(path):
+    """A, B, C of a WAMIT/SS_Fitting radiation state-space file (``.ss``), as HydroDyn's
+    ``RdtnMod 2`` reads it.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    a : numpy.ndarray, shape (n, n)
+        State matrix. [1/s]
+    b : numpy.ndarray, shape (n, 6)
+        Input matrix (platform velocities). [as written]
+    c : numpy.ndarray, shape (6, n)
+        Output matrix (platform loads per state). [as written]
+
+    Raises
+    ------
+    InputError
+        Not an SS_Fitting file, or fewer numbers than its state count needs.
+    """
+    lines = read_user_text(path, "WAMIT radiation state-space file (.ss)").splitlines()
+    try:
+        n = int(lines[2].split()[0])
+        values = [float(x) for line in lines[4:] for x in line.split()[:max(n, 6)]
+                  if _is_number(x)]
+    except (IndexError, ValueError):
+        raise InputError("not an SS_Fitting radiation state-space file", path=path) from None
+    need = n * n + 12 * n
+    if len(values) < need:
+        raise InputError(f"expected {need} numbers for {n} states, found {len(values)}",
+                         path=path)
+    return (np.array(values[:n * n]).reshape(n, n),
+            np.array(values[n * n:n * n + 6 * n]).reshape(n, 6),
+            np.array(values[n * n + 6 * n:need]).reshape(6, n))
+
+
+def _is_number(text):
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True

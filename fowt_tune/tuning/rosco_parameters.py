@@ -23,6 +23,7 @@ import numpy as np
 from ..core.convention import to_rosco
 from ..core.plant import to_generator
 from ..inputs.errors import InputError
+from ..readers.discon import DEFAULTS
 
 # --------------------------------------------------------------------------- filters
 def fl_filter_response(nu, *, corner_freq, damping, highpass_freq, dt=None):
@@ -184,50 +185,8 @@ def _turbine_defaults(key) -> dict:
 
 
 #: ROSCO 2.10 values for everything we neither tune nor derive (features switched off, or
-#: ROSCO toolbox/schema defaults).
-ROSCO_DEFAULTS = {
-    "LoggingLevel": 1, "DT_Out": 0.0, "Ext_Interface": 1, "Echo": 0,
-    "F_LPFType": 1, "IPC_ControlMode": 0, "VS_ControlMode": 2, "VS_ConstPower": 0,
-    "VS_FBP": 0, "PC_ControlMode": 1, "Y_ControlMode": 0, "SS_Mode": 1, "PRC_Mode": 0,
-    "WE_Mode": 2, "PS_Mode": 0, "SU_Mode": 0, "SD_Mode": 0, "Fl_Mode": 2, "TD_Mode": 0,
-    "TRA_Mode": 0, "Flp_Mode": 0, "OL_Mode": 0, "PA_Mode": 0, "PF_Mode": 0, "AWC_Mode": 0,
-    "Ext_Mode": 0, "ZMQ_Mode": 0, "CC_Mode": 0, "StC_Mode": 0,
-    "F_SSCornerFreq": 0.6283, "F_WECornerFreq": 0.20944, "F_YawErr": 0.17952,
-    "F_VSRefSpdCornerFreq": 0.20944,
-    "PC_MaxPit": 1.57, "PC_Switch": math.radians(1.0),
-    "IPC_SatMode": 2, "IPC_IntSat": 0.2618, "IPC_KP": (0.0, 0.0), "IPC_KI": (0.0, 0.0),
-    "IPC_aziOffset": (0.0, 0.0), "IPC_CornerFreqAct": 0.0,
-    "SS_VSGain": 1.0, "SS_PCGain": 0.05,
-    "PRC_Comm": 0, "PRC_R_Torque": 1.0, "PRC_R_Speed": 1.0, "PRC_R_Pitch": 1.0,
-    "PRC_n": 2, "PRC_LPF_Freq": 0.078539,
-    "WE_CP_n": 1, "WE_CP": (0.0,), "WE_Gamma": 0.0,
-    "Y_uSwitch": 0.0, "Y_ErrThresh": (4.0, 8.0), "Y_Rate": 0.0087, "Y_MErrSet": 0.0,
-    "Y_IPC_IntSat": 0.0, "Y_IPC_KP": 0.0, "Y_IPC_KI": 0.0,
-    "TRA_ExclSpeed": 0.0, "TRA_ExclBand": 0.0, "TRA_RateLimit": 0.0,
-    "FA_KI": 0.0, "FA_HPFCornerFreq": 0.0, "FA_IntSat": 0.0,
-    "SU_StartTime": 120.0, "SU_FW_MinDuration": 200.0, "SU_RotorSpeedThresh": 0.52,
-    "SU_RotorSpeedCornerFreq": 0.41888, "SU_LoadStages_N": 2, "SU_LoadStages": (0.2, 1.0),
-    "SU_LoadRampDuration": (100.0, 100.0), "SU_LoadHoldDuration": (200.0, 100.0),
-    "SD_TimeActivate": 0.0, "SD_EnablePitch": 0, "SD_EnableYawError": 0,
-    "SD_EnableGenSpeed": 0, "SD_EnableTime": 0, "SD_PitchCornerFreq": 0.41888,
-    "SD_MaxYawError": 30.0, "SD_YawErrorCornerFreq": 0.41888, "SD_GenSpdCornerFreq": 0.41888,
-    "SD_Time": 9999.0, "SD_Method": 1, "SD_Stage_N": 1, "SD_StageTime": (1000.0,),
-    "SD_StagePitch": (math.radians(90.0),),
-    "Flp_Angle": 0.0, "Flp_Kp": 0.0, "Flp_Ki": 0.0, "Flp_MaxPit": 0.1745,
-    "OL_Filename": "unused", "OL_BP_Mode": 0, "OL_BP_FiltFreq": 0.0, "Ind_Breakpoint": 0,
-    "Ind_BldPitch": (0, 0, 0), "Ind_GenTq": 0, "Ind_YawRate": 0, "Ind_Azimuth": 0,
-    "RP_Gains": (0.0, 0.0, 0.0, 0.0), "Ind_CableControl": (0,), "Ind_StructControl": (0,),
-    "Ind_R_Speed": 0, "Ind_R_Torque": 0, "Ind_R_Pitch": 0,
-    "PA_CornerFreq": 3.14, "PA_Damping": 0.707,
-    "PF_Offsets": (0.0, 0.0, 0.0), "PF_TimeStuck": (9999.0, 9999.0, 9999.0),
-    "AWC_NumModes": 1, "AWC_n": (1,), "AWC_harmonic": (1,), "AWC_freq": (0.05,),
-    "AWC_amp": (1.0,), "AWC_clockangle": (0.0,), "AWC_phaseoffset": 0.0,
-    "AWC_CntrGains": (0.0, 0.0),
-    "DLL_FileName": "unused", "DLL_InFile": "unused", "DLL_ProcName": "DISCON",
-    "ZMQ_CommAddress": "tcp://localhost:5555", "ZMQ_UpdatePeriod": 1.0, "ZMQ_ID": 0,
-    "CC_Group_N": 1, "CC_GroupIndex": (0,), "CC_ActTau": 20.0,
-    "StC_Group_N": 1, "StC_GroupIndex": (0,),
-}
+#: ROSCO toolbox/schema defaults): the ``default`` column of the parameter table.
+ROSCO_DEFAULTS = DEFAULTS
 
 
 # --------------------------------------------------------------------------- our schedules
