@@ -304,11 +304,14 @@ class TaskPool:
         RuntimeError
             A task failed (its ``ExceptionType: message``).
         """
-        outcomes = dict(self.completed(fn, tasks))
-        for ok, _, error, _ in outcomes.values():
+        tasks = list(tasks)
+        done = dict(self.completed(fn, tasks)) if len(tasks) > 1 else {0: _call(fn, t)
+                                                                       for t in tasks}
+        outcomes = [done[i] for i in range(len(tasks))]
+        for ok, _, error, _ in outcomes:
             if not ok:
                 raise RuntimeError(f"a task failed: {error}")
-        return [outcomes[i][1] for i in range(len(outcomes))]
+        return [value for _, value, _, _ in outcomes]
 
     def completed(self, fn, tasks):
         """``(index, (ok, value, error, wall_time))`` of every task, as each one finishes.
@@ -327,7 +330,7 @@ class TaskPool:
             ``ok`` False and its ``ExceptionType: message`` as ``error``.
         """
         tasks = list(tasks)
-        if self.backend == "serial" or len(tasks) <= 1:
+        if self.backend == "serial":
             for i, t in enumerate(tasks):
                 yield i, _call(fn, t)
             return
