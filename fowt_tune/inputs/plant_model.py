@@ -49,6 +49,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.full_plant import GROUPS, INPUTS, FullPlant, modal_truncation, stack
+from ..readers.cp_surface import fortran_real
 from ..readers.openfast_lin import run_groups
 from .errors import InputError, require_extra
 
@@ -163,14 +164,6 @@ class Hydro:
     source: str = ""
 
 
-def _is_number(text):
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
-
-
 def hydro_data(fst) -> Hydro:
     """The WAMIT radiation state-space, first-order excitation and quadratic drag of a model.
 
@@ -202,7 +195,9 @@ def hydro_data(fst) -> Hydro:
         root = (Path(fst).parent / root).resolve()
     ulen = float(np.atleast_1d(hd.get("WAMITULEN", 1.0))[0])
     rho = vt.get("SeaState", {}).get("WtrDens")
-    rho = float(rho) if _is_number(str(rho)) else float(vt["Fst"].get("WtrDens", 1025.0))
+    if fortran_real(str(rho)) is None:
+        rho = vt["Fst"].get("WtrDens", 1025.0)
+    rho = float(rho)
     g = float(vt["Fst"].get("Gravity", 9.80665))
     ss_a, _, ss_c = read_wamit_ss(root.with_suffix(".ss"))
     rows = []

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..inputs.errors import InputError, read_user_text
+from .cp_surface import fortran_real
 
 __all__ = ["WaveExcitation", "read_wamit_1_matrix", "read_wamit_excitation",
            "read_wamit_hst_matrix", "read_wamit_ss"]
@@ -228,8 +229,8 @@ def read_wamit_ss(path):
     lines = read_user_text(path, "WAMIT radiation state-space file (.ss)").splitlines()
     try:
         n = int(lines[2].split()[0])
-        values = [float(x) for line in lines[4:] for x in line.split()[:max(n, 6)]
-                  if _is_number(x)]
+        values = [v for line in lines[4:] for v in map(fortran_real, line.split()[:max(n, 6)])
+                  if v is not None]
     except (IndexError, ValueError):
         raise InputError("not an SS_Fitting radiation state-space file", path=path) from None
     need = n * n + 12 * n
@@ -239,11 +240,3 @@ def read_wamit_ss(path):
     return (np.array(values[:n * n]).reshape(n, n),
             np.array(values[n * n:n * n + 6 * n]).reshape(n, 6),
             np.array(values[n * n + 6 * n:need]).reshape(6, n))
-
-
-def _is_number(text):
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
