@@ -430,7 +430,7 @@ def test_a_case_at_a_3400_character_path_gives_a_file_check_accepts(tmp_path):
         deep = deep / (f"{k:02d}" + "d" * 198)
     deep.mkdir(parents=True)
     for name in ("case.yaml", "openfast_linearization_sensitivities.csv",
-                 "Cp_Ct_Cq.IEA15MW.txt"):
+                 "Cp_Ct_Cq.IEA15MW.txt", "plant_model.npz"):
         shutil.copy(EXAMPLE_DIR / name, deep / name)
     assert len(str(deep / "case.yaml")) > 3400
     out = tmp_path / "o"

@@ -154,7 +154,7 @@ def test_a_tlp_is_a_warning_in_schedule_and_check_case(tmp_path):
 
     data = yaml.safe_load(EXAMPLE_CASE.read_text())
     data["platform"]["pitch_stiffness"] = float(data["platform"]["pitch_inertia"]) * 1.5 ** 2
-    for key in ("sensitivities", "performance_file"):
+    for key in ("sensitivities", "performance_file", "plant_model"):
         if data.get(key):
             data[key] = str(EXAMPLE_CASE.parent / data[key])
     case = tmp_path / "tlp.yaml"
