@@ -314,21 +314,9 @@ class TaskPool:
         return [value for _, value, _, _ in outcomes]
 
     def completed(self, fn, tasks):
-        """``(index, (ok, value, error, wall_time))`` of every task, as each one finishes.
-
-        Parameters
-        ----------
-        fn : callable
-            Picklable function of one task.
-        tasks : iterable
-            Picklable tasks.
-
-        Yields
-        ------
-        tuple
-            The task's index and outcome; a task that raised (or whose worker died) has
-            ``ok`` False and its ``ExceptionType: message`` as ``error``.
-        """
+        """``(index, (ok, value, error, wall_time))`` of every task of :meth:`map`'s
+        arguments, as each one finishes; a task that raised (or whose worker died) has ``ok``
+        False and its ``ExceptionType: message`` as ``error``."""
         tasks = list(tasks)
         if self.backend == "serial":
             for i, t in enumerate(tasks):

@@ -314,45 +314,6 @@ def frequency_response(loop: ClosedLoop, w, modes: LoopModes | None = None, outp
                               eigen=decomposition)
 
 
-def initial_response(loop: ClosedLoop, x0, t, outputs=None, modes: LoopModes | None = None):
-    """Free response of the closed loop from a plant state, the controller at rest.
-
-    y(t) = C·V·exp(Λt)·W·x(0), x(0) = (x0, 0): a free decay from a release
-    (:attr:`fowt_tune.core.full_plant.FullPlant.releases`).
-
-    Parameters
-    ----------
-    loop : ClosedLoop
-    x0 : array_like, shape (..., n_plant)
-        Initial plant state (perturbation).
-    t : array_like, shape (nt,)
-        [s]
-    outputs : sequence of str, optional
-        Output names (default: all).
-    modes : LoopModes, optional
-        The loop's eigendecomposition (computed if not given).
-
-    Returns
-    -------
-    numpy.ndarray, shape (..., nt, p)
-        Output perturbations (SI).
-    """
-    t = np.atleast_1d(np.asarray(t, float))
-    if modes is None or modes.vectors is None:
-        lam, V, W = eigensystem(loop.A)
-    else:
-        lam, V, W = modes.eigenvalues, modes.vectors, modes.left
-    rows = (list(range(len(loop.outputs))) if outputs is None
-            else [loop.output(o) for o in outputs])
-    x = np.zeros(loop.A.shape[:-1])
-    x0 = np.asarray(x0, float)
-    x[..., :x0.shape[-1]] = x0
-    q0 = np.einsum("...ij,...j->...i", W, x.astype(complex))            # modal amplitudes
-    CV = loop.C[..., rows, :] @ V                                       # (..., p, m)
-    e = np.exp(lam[..., None, :] * t[:, None])                          # (..., nt, m)
-    return np.real(np.einsum("...pm,...tm,...m->...tp", CV, e, q0))
-
-
 # ------------------------------------------------------- many controllers around one plant
 @dataclass
 class PlantResponse:

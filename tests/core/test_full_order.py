@@ -284,25 +284,6 @@ def test_stack_pads_with_inert_states():
     np.testing.assert_allclose(H, a[2] @ np.linalg.solve(1j * w - a[0], a[1]))
 
 
-def test_initial_response_is_the_matrix_exponential():
-    from scipy.linalg import expm
-
-    plant = _as_full(_two_dof())
-    loop = close_loop(plant, controller(SETTINGS["rosco_like"], 0.6, 0.08, 9.0))
-    from fowt_tune.core.full_loop import initial_response
-
-    x0 = np.zeros((3, 3))
-    x0[:, 1] = math.radians(1.0)                     # 1 deg platform pitch released
-    t = np.array([0.0, 7.5, 31.0])
-    y = initial_response(loop, x0, t, outputs=("platform_pitch", "gen_speed"))
-    for i in range(3):
-        x = np.zeros(loop.A.shape[-1])
-        x[:3] = x0[i]
-        ref = np.stack([loop.C[i][[loop.output("platform_pitch"), loop.output("gen_speed")]]
-                        @ expm(loop.A[i] * tk) @ x for tk in t])
-        np.testing.assert_allclose(y[i], ref, rtol=1e-8, atol=1e-12)
-
-
 def test_pitch_command_input_is_python_controls_feedback_at_the_plant_input():
     # an additive pitch command c at the plant input: python-control's positive feedback of
     # the plant (inputs pitch, torque; sensors gen_speed, nacelle rate) with ROSCO's

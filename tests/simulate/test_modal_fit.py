@@ -86,7 +86,9 @@ def test_full_order_decay_modes_are_the_loop_eigenvalues():
     # eigenvalues (like-for-like check of the fit against the model)
     from pathlib import Path
 
-    from fowt_tune.core.full_loop import close_loop, initial_response, loop_modes
+    from scipy.linalg import expm
+
+    from fowt_tune.core.full_loop import close_loop, loop_modes
     from fowt_tune.core.rosco_loop import LoopSettings, controller, gains_from_discon
     from fowt_tune.inputs.plant_model import read_plant_model
     from fowt_tune.readers.discon import read_discon
@@ -100,9 +102,17 @@ def test_full_order_decay_modes_are_the_loop_eigenvalues():
     loop = close_loop(plant, controller(LoopSettings.from_discon(values), k_P, k_I, k_beta))
     modes = loop_modes(loop)
     t = np.arange(0.0, 200.0, 0.05)
-    y = initial_response(loop, plant.releases["platform_pitch"] * math.radians(1.0), t,
-                         outputs=("platform_pitch", "platform_surge", "rotor_speed"),
-                         modes=modes)[0]
+    # the free response y = C·exp(A·t)·x0 (plant released, controller at rest), stepped
+    # with the exact transition matrix
+    x = np.zeros(loop.A.shape[-1])
+    x0 = plant.releases["platform_pitch"][0] * math.radians(1.0)
+    x[:x0.size] = x0
+    step = expm(loop.A[0] * (t[1] - t[0]))
+    C = loop.C[0][[loop.output(o) for o in ("platform_pitch", "platform_surge", "rotor_speed")]]
+    y = np.empty((t.size, 3))
+    for k in range(t.size):
+        y[k] = C @ x
+        x = step @ x
     found = decay_modes(t[t >= 5], y[t >= 5], max_modes=4)
     lam = modes.eigenvalues[0]
     for mode in found:
