@@ -101,7 +101,9 @@ def render_entry(entry) -> dict:
 
 
 def stale_differences(files: dict, *, rtol=None) -> list:
-    """The first difference of each stale file (see :func:`stale_files`).
+    """The first difference of each file whose committed content differs from the rendered
+    one, or that is missing: numbers within a relative tolerance, text exactly, versions and
+    dates in the headers ignored (:func:`fowt_tune.outputs.compare.first_difference`).
 
     Parameters
     ----------
