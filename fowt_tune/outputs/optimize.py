@@ -118,14 +118,32 @@ def render_pareto_csv(rows, provenance_lines) -> str:
     names = ["label"] + list(PARETO_COLUMNS) + [k for k in rows[0] if k not in PARETO_COLUMNS
                                                  and k != "label"]
     units = ["-"] + list(PARETO_COLUMNS.values()) + ["" for _ in names[len(PARETO_COLUMNS) + 1:]]
+    return _csv_text(provenance_lines, units, names,
+                     [[str(r[n]) if isinstance(r[n], str) else csv_number(r[n]) for n in names]
+                      for r in rows])
+
+
+def _csv_text(provenance_lines, units, names, cells) -> str:
+    """A csv of this module: ``#`` provenance lines, a ``# units:`` line, the header, rows.
+
+    Parameters
+    ----------
+    provenance_lines : list of str
+    units, names : list of str
+    cells : list of list of str
+        Formatted rows.
+
+    Returns
+    -------
+    str
+    """
     out = io.StringIO()
     for line in provenance_lines:
         out.write(f"# {line}\n")
     out.write("# units: " + ",".join(units) + "\n")
     out.write(",".join(names) + "\n")
-    for r in rows:
-        out.write(",".join(str(r[n]) if isinstance(r[n], str) else csv_number(r[n])
-                           for n in names) + "\n")
+    for row in cells:
+        out.write(",".join(row) + "\n")
     return out.getvalue()
 
 
@@ -160,17 +178,13 @@ def render_attribution_csv(rows, provenance_lines) -> str:
     figures = list(ATTRIBUTION_COLUMNS)
     names = ["step", "group"] + figures + [f"{f}_change" for f in figures]
     units = ["-", "-"] + list(ATTRIBUTION_COLUMNS.values()) + ["-"] * len(figures)
-    out = io.StringIO()
-    for line in provenance_lines:
-        out.write(f"# {line}\n")
-    out.write("# units: " + ",".join(units) + "\n")
-    out.write(",".join(names) + "\n")
+    cells = []
     for r in rows:
         values = ([r[_ATTRIBUTION_FIGURES[f]] for f in figures]
                   + [r[f"{_ATTRIBUTION_FIGURES[f]}_change"] for f in figures])
-        out.write(",".join([r["step"], f'"{r["group"]}"' if "," in r["group"] else r["group"]]
-                           + [csv_number(v) for v in values]) + "\n")
-    return out.getvalue()
+        cells.append([r["step"], f'"{r["group"]}"' if "," in r["group"] else r["group"]]
+                     + [csv_number(v) for v in values])
+    return _csv_text(provenance_lines, units, names, cells)
 
 
 def attribution_markdown(table) -> str:
@@ -220,17 +234,11 @@ def render_relaxed_csv(rows, wind_speed, provenance_lines) -> str:
     from .tables import csv_number
 
     points = [f"del_change_V{v:g}" for v in np.asarray(wind_speed, float)]
-    out = io.StringIO()
-    for line in provenance_lines:
-        out.write(f"# {line}\n")
-    out.write("# units: " + ",".join(["-"] * (4 + len(points))) + "\n")
-    out.write(",".join(["relaxed", "designs", "archive_index", "objective_change"] + points)
-              + "\n")
-    for r in rows:
-        out.write(",".join([r["relaxed"], str(r["designs"]), str(r["archive_index"]),
-                            csv_number(r["objective_change"])]
-                           + [csv_number(v) for v in r["del_change"]]) + "\n")
-    return out.getvalue()
+    names = ["relaxed", "designs", "archive_index", "objective_change"] + points
+    return _csv_text(provenance_lines, ["-"] * len(names), names,
+                     [[r["relaxed"], str(r["designs"]), str(r["archive_index"]),
+                       csv_number(r["objective_change"])]
+                      + [csv_number(v) for v in r["del_change"]] for r in rows])
 
 
 def relaxed_markdown(table, wind_speeds=None) -> str:
