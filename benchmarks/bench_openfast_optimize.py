@@ -94,6 +94,8 @@ def main(argv=None):
                         help="bench_openfast_plant's run folder (ROSCO's flights, the winds)")
     parser.add_argument("--full-order-rundir", type=Path,
                         help="run folder of the full_order file's flights (label full_order)")
+    parser.add_argument("--bandwidth-rundir", type=Path,
+                        help="run folder of the bandwidth file's flights (label bandwidth)")
     parser.add_argument("--collect", action="store_true",
                         help="write flights.csv and comparison.csv from finished flights")
     args = parser.parse_args(argv)
@@ -107,10 +109,12 @@ def main(argv=None):
         base = [f for f in plant.flights("rosco", rosco_dir)]
         base_rows, _ = campaign._collect([dict(engine="openfast", **r) for _, _, r in base],
                                          [k for _, k, _ in base], rosco_dir / "results")
-        if args.full_order_rundir is not None:
-            fdir = args.full_order_rundir.resolve()
-            more = flights(fdir, fdir / "wind", label="full_order",
-                           discon=TUNED["full_order"])
+        for label, folder in (("full_order", args.full_order_rundir),
+                              ("bandwidth", args.bandwidth_rundir)):
+            if folder is None:
+                continue
+            fdir = folder.resolve()
+            more = flights(fdir, fdir / "wind", label=label, discon=TUNED[label])
             extra, _ = campaign._collect([dict(engine="openfast", **r) for _, _, r in more],
                                          [k for _, k, _ in more], fdir / "results")
             rows = rows + extra
@@ -222,7 +226,8 @@ def read_comparison(path=COMPARISON_CSV):
 
 
 #: The tunings compared with ROSCO's file: label -> the DISCON.IN flown.
-TUNED = {"optimized": OPTIMISED, "full_order": OUT / "full_order" / "DISCON.IN"}
+TUNED = {"optimized": OPTIMISED, "full_order": OUT / "full_order" / "DISCON.IN",
+         "bandwidth": OUT / "bandwidth" / "DISCON.IN"}
 
 
 def compare(table):
