@@ -302,7 +302,8 @@ def variant_files(results, vdirs, *, schedule=True) -> list:
     """
     from ..readers.discon import parse_discon
     from ..rosco.verify import gates
-    from .files import gated_diagnostics, tuning_files
+    from .files import gated_diagnostics, tuning_files, with_full_order_columns
+    from .tables import render_schedule_csv
 
     out, staged = [], []
     for res, vdir in zip(results, vdirs):
@@ -329,6 +330,9 @@ def variant_files(results, vdirs, *, schedule=True) -> list:
                 out[k] = g
             else:
                 results[k].diagnostics = gated_diagnostics(results[k], g[1])
+                if schedule and with_full_order_columns(results[k], g[0]):
+                    # the gate's full-order columns (a plant_model case), as schedule writes
+                    out[k][vdirs[k] / "schedule.csv"] = render_schedule_csv(results[k])
     return out
 
 

@@ -401,13 +401,18 @@ def with_full_order_columns(result, table):
         Changed in place (its columns; NaN, or False, below rated).
     table : dict of str -> numpy.ndarray or None
         :func:`fowt_tune.rosco.verify.gate`'s table of its DISCON.IN (above-rated rows).
+
+    Returns
+    -------
+    bool
+        True when the table had full-order columns (the result changed).
     """
     import numpy as np
 
     from ..tuning.full_order import FULL_ORDER_COLUMNS
 
     if not table or "zeta_plt_full_order" not in table:
-        return
+        return False
     above = np.asarray(result.columns["above_rated"], bool)
     for name in FULL_ORDER_COLUMNS:
         column = (np.zeros(len(above), bool) if name == "stable_full_order"
@@ -415,6 +420,7 @@ def with_full_order_columns(result, table):
         column[above] = np.asarray(table[name])
         result.columns[name] = column
     result._frame = None
+    return True
 
 
 def _moved_lines(findings, before: str, after: str) -> list:

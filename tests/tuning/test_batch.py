@@ -256,7 +256,8 @@ def test_cli_analysis_only_filter_and_sort(tmp_path, example_dir):
     # misreads, so the listed variant fails the gate (exit 1) unless accepted on purpose;
     # the second run replaces the first's summary.csv, which needs --force
     # (the formula also misses the example's declared target on ROSCO's filtered loop:
-    # damping_below_target, the error the gate gives the formula's files)
+    # damping_below_target, the error the gate gives the formula's files; and the slow PIs
+    # overspeed on the case's full-order plant: overspeed)
     assert result.exit_code == 1 and "fails the gate" in result.output, result.output
     summary = pd.read_csv(out / "summary.csv", keep_default_na=False, comment="#")
     slow = summary["control.nu_rot"] == 0.02
@@ -265,7 +266,8 @@ def test_cli_analysis_only_filter_and_sort(tmp_path, example_dir):
     result = CliRunner().invoke(main, ["batch", str(path), "-o", str(out), "--analysis-only",
                                        "--require-stable", "--sort-by",
                                        "zeta_plt_coupled_min", "--allow", "sign",
-                                       "--allow", "damping_below_target", "--force"])
+                                       "--allow", "damping_below_target", "--allow",
+                                       "overspeed", "--force"])
     assert result.exit_code == 0, result.output
     assert sorted(p.name for p in out.iterdir()) == ["report.md", "summary.csv"]
     summary = pd.read_csv(out / "summary.csv", comment="#")
@@ -320,7 +322,7 @@ def test_variants_are_named_by_their_varied_values(tmp_path, example_dir):
     assert result.exit_code == 1, result.output  # the paper's formula fails the gate
     failing = study.variants[0]
     assert (f"  {failing.label} ({failing.id}): fails the gate (damping_below_target, "
-            "unstable)") in result.stderr.splitlines()
+            "overspeed, unstable, unstable_full_order)") in result.stderr.splitlines()
     data = json.loads(CliRunner().invoke(main, ["batch", str(path), "-o", str(out), "-q",
                                                 "--analysis-only", "--format", "json",
                                                 "--force"]).stdout)
