@@ -36,10 +36,12 @@ def test_check_case_option_prints_the_closed_loop(tmp_path):
     write_outputs(tuning_files(result, tmp_path, report=False))
     out = CliRunner().invoke(main, ["check", str(tmp_path / "DISCON.IN"), "--case",
                                     str(EXAMPLE_CASE), "--format", "json"])
-    assert out.exit_code == 0, out.output
     import json
 
     data = json.loads(out.stdout)
+    # the slow PI (0.05 rad/s) is stable but overspeeds on the case's full-order plant
+    assert out.exit_code == 1, out.output
+    assert {f["code"] for f in data["findings"] if f["severity"] == "error"} == {"overspeed"}
     rows = data["closed_loop"]
     assert len(rows) == int(result.frame.above_rated.sum())
     assert all(r["stable"] for r in rows)
