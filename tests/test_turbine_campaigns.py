@@ -188,8 +188,11 @@ def test_oc3_summary_is_the_results(oc3_outputs):
     if len(fresh):
         assert list(fresh.metric) == list(summary.metric)
         assert list(fresh.tuning) == list(summary.tuning)
-        for col in ("reference", "value", "change"):
+        for col in ("reference", "value"):
             np.testing.assert_allclose(summary[col], fresh[col], rtol=2e-5, err_msg=col)
+        # change = value / reference - 1 from two 6-digit numbers: known to (1 + change)·1e-5
+        np.testing.assert_allclose(summary.change, fresh.change, rtol=0,
+                                   atol=2e-5 * (1 + np.abs(fresh.change).max()), err_msg="change")
     # the planned matrix is all there, flown or not
     planned = bench.plan("oc3", OC3.out / "runs")
     assert len(results) == len(planned)
