@@ -598,7 +598,9 @@ def locate_in_table(disc, findings) -> list:
     rows = {}
     for row in declared_table(disc):
         try:
-            rows.setdefault(float(row["U"]), row["line"])
+            # to 1e-6 m/s: the header prints the wind speed rounded, the finding has it
+            # as computed (a round-off apart on another machine)
+            rows.setdefault(round(float(row["U"]), 6), row["line"])
         except (KeyError, ValueError):
             continue
     if not rows:
@@ -606,7 +608,8 @@ def locate_in_table(disc, findings) -> list:
     out = []
     for f in findings:
         if f.line is None and f.wind_speeds:
-            line = next((rows[w] for w in (float(x) for x in f.wind_speeds) if w in rows), None)
+            line = next((rows[w] for w in (round(float(x), 6) for x in f.wind_speeds)
+                         if w in rows), None)
             f = dataclasses.replace(f, line=line) if line is not None else f
         out.append(f)
     return out

@@ -60,6 +60,10 @@ def perturbed_case(case_path, folder, seed):
             source = Path(case_path).parent / data[key]
             (folder / Path(data[key]).name).write_text(_perturb_text(source.read_text(), rng))
             text = text.replace(data[key], Path(data[key]).name)
+    if isinstance(data.get("plant_model"), str):  # a binary model file: copied as it is
+        source = Path(case_path).parent / data["plant_model"]
+        (folder / source.name).write_bytes(source.read_bytes())
+        text = text.replace(data["plant_model"], source.name)
     target = folder / Path(case_path).name
     target.write_text(_perturb_text(text, rng))
     return target
