@@ -50,7 +50,6 @@ import numpy as np
 
 from ..core.full_plant import GROUPS, INPUTS, FullPlant, modal_truncation, stack
 from ..readers.cp_surface import fortran_real
-from ..readers.openfast_lin import run_groups
 from .errors import InputError, require_extra
 
 #: Version of the model-file layout.
@@ -432,6 +431,8 @@ def plant_from_lin(paths, *, tower_slopes=None, tolerance=TOLERANCE, source="",
     InputError
         No files, or a file the conversion cannot use.
     """
+    from ..readers.openfast_lin import run_groups   # only a conversion reads .lin files
+
     groups = run_groups(paths)
     if not groups:
         raise InputError("no OpenFAST linearization files given")

@@ -220,7 +220,8 @@ from fowt_tune.cli.main import schedule as schedule_cmd  # noqa: E402
 
 #: The tunings flown here include unstable ones on purpose (issue 13: schedule exits 1 on
 #: them unless the finding is accepted).
-ALLOW = ["--allow", "unstable", "--allow", "damping_below_target", "--allow", "sign"]
+ALLOW = ["--allow", "unstable", "--allow", "damping_below_target", "--allow", "sign",
+         "--allow", "unstable_full_order", "--allow", "overspeed"]
 from fowt_tune.cli.simulate import simulate as simulate_cmd  # noqa: E402
 def test_a_channel_of_rosco_s_debug_file_in_fixed_width_or_loose_lines(tmp_path):
     """The .RO.dbg column is cut out of fixed-width lines as ROSCO writes them, read word by
