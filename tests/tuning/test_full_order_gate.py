@@ -175,3 +175,19 @@ def test_rosco_s_overspeed_agrees_with_its_openfast_flights():
     rows = pd.DataFrame(doc["closed_loop"]).set_index("wind_speed")
     assert abs(rows.rotor_speed_max_full_order.loc[22.0] / flown_max - 1.0) < 0.01
     assert _codes(doc)["overspeed"]["wind_speeds"] == [23.0, 24.0]
+
+
+def test_the_slowed_pi_overspeeds_in_openfast():
+    """The file the gate fails with `overspeed` overspeeds in OpenFAST: flown at 18 m/s
+    (openfast/overspeed.csv, benchmarks/bench_openfast_overspeed.py, the committed file's
+    sha256) its maximum rotor speed over 60-300 s exceeds 1.2 × rated, and the gate's
+    `overspeed` error names 18 m/s."""
+    from fowt_tune.provenance import file_sha256
+
+    flown = pd.read_csv(ROOT / "examples" / "iea15_volturnus" / "openfast" / "overspeed.csv")
+    assert len(flown) == 1 and flown.status[0] == "ok"
+    assert flown.discon_sha256[0] == file_sha256(SLOWED)
+    assert flown.wind_speed[0] == 18.0
+    assert flown.rotor_speed_max_rpm[0] * math.pi / 30.0 > 1.2 * RATED
+    _, doc = check_json(SLOWED)
+    assert 18.0 in _codes(doc)["overspeed"]["wind_speeds"]
