@@ -196,9 +196,9 @@ def main(argv=None):
     for label, path in files.items():
         key = f"attribution_{label}_V{v:g}_s{s}_T{campaign.DURATION:g}"
         keys.append(key)
-        tasks.append(("turb", setup, label, str(path), f"kaimal:{v:g},{campaign.TURBULENCE},"
-                      f"seed={s}", campaign.waves_text(v, s), str(rundir / "openfast" / key),
-                      str(rundir / "openfast" / "wind"), campaign.SKIP))
+        tasks.append(campaign.turbulent_task(setup, label, path, v, s,
+                                             rundir / "openfast" / key,
+                                             str(rundir / "openfast" / "wind"), campaign.SKIP))
     out = map_tasks(campaign.openfast_task, tasks, workers=args.workers, processes=False,
                     progress=lambda r: print(f"{r.key}: {'ok' if r.ok else r.error}"),
                     result_dir=rundir / "openfast" / "results", keys=keys)

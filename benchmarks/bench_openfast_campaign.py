@@ -145,6 +145,35 @@ def _trace(data):
 
 # ----------------------------------------------------------------------------- OpenFAST
 
+def turbulent_task(setup, label, discon, wind_speed, seed, folder, wind_folder, skip):
+    """The :func:`openfast_task` tuple of one turbulent flight in the campaign's wind and sea.
+
+    Parameters
+    ----------
+    setup : FlightSetup
+    label : str
+    discon : Path or str
+        The DISCON.IN flown.
+    wind_speed : float
+        Hub-height mean wind speed of the Kaimal field. [m/s]
+    seed : int
+        TurbSim and wave seed.
+    folder : Path or str
+        The flight's run folder.
+    wind_folder : Path or str
+        Where the TurbSim field is made or reused.
+    skip : float
+        Start of the statistics window. [s]
+
+    Returns
+    -------
+    tuple
+    """
+    return ("turb", setup, label, str(discon),
+            f"kaimal:{wind_speed:g},{TURBULENCE},seed={seed}", waves_text(wind_speed, seed),
+            str(folder), wind_folder, skip)
+
+
 def openfast_task(task):
     """One OpenFAST flight -> metrics (worker side). A turbulent flight first makes (or
     reuses) its TurbSim field, under a file lock: the tunings of one (wind speed, seed) share
@@ -301,11 +330,12 @@ def run_openfast(rundir, matrix, *, workers=2, progress=print, collect=False):
             hs, tp = SEA[v]
             for label, path in TUNINGS.items():
                 key = f"turb_{label}_V{v:g}_s{s}_T{dur:g}"
-                turbulent.append(((
-                    "turb", setup, label, str(path), f"kaimal:{v:g},{TURBULENCE},seed={s}",
-                    waves_text(v, s), str(rundir / "openfast" / key), wind_folder, skip), key,
-                    dict(engine="openfast", kind="turbulent", tuning=label, wind_speed=v,
-                         seed=s, Hs=hs, Tp=tp, duration=dur, skip=skip)))
+                turbulent.append((turbulent_task(setup, label, path, v, s,
+                                                 rundir / "openfast" / key, wind_folder, skip),
+                                  key,
+                                  dict(engine="openfast", kind="turbulent", tuning=label,
+                                       wind_speed=v, seed=s, Hs=hs, Tp=tp, duration=dur,
+                                       skip=skip)))
     for v in matrix["decay_speeds"]:
         setup = FlightSetup(duration=matrix["decay_duration"], phi0=DECAY_OFFSET_DEG,
                             init_lin=lin_files(v), **base)

@@ -75,10 +75,9 @@ def flights(rundir, wind_folder, label="optimized", discon=OPTIMISED):
             setup = plant._setup(v, duration=plant.TURB_DURATION)
             hs, tp = campaign.SEA[v]
             key = f"turb_{label}_V{v:g}_s{s}_T{plant.TURB_DURATION:g}"
-            out.append((("turb", setup, label, str(discon),
-                         f"kaimal:{v:g},{campaign.TURBULENCE},seed={s}",
-                         campaign.waves_text(v, s), str(rundir / "flights" / key),
-                         str(wind_folder), plant.SKIP), key,
+            out.append((campaign.turbulent_task(setup, label, discon, v, s,
+                                                rundir / "flights" / key, str(wind_folder),
+                                                plant.SKIP), key,
                         dict(kind="turbulent", tuning=label, wind_speed=v, seed=s,
                              release_deg=0.0, Hs=hs, Tp=tp, duration=plant.TURB_DURATION,
                              skip=plant.SKIP)))

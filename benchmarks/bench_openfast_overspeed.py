@@ -54,10 +54,8 @@ def flight(rundir, discon=SLOWED):
     setup = plant._setup(WIND_SPEED, duration=DURATION)
     hs, tp = campaign.SEA[WIND_SPEED]
     key = f"turb_{LABEL}_V{WIND_SPEED:g}_s{SEED}_T{DURATION:g}"
-    task = ("turb", setup, LABEL, str(discon),
-            f"kaimal:{WIND_SPEED:g},{campaign.TURBULENCE},seed={SEED}",
-            campaign.waves_text(WIND_SPEED, SEED), str(rundir / "flights" / key),
-            str(rundir / "wind"), SKIP)
+    task = campaign.turbulent_task(setup, LABEL, discon, WIND_SPEED, SEED,
+                                   rundir / "flights" / key, str(rundir / "wind"), SKIP)
     row = dict(engine="openfast", kind="turbulent", tuning=LABEL, wind_speed=WIND_SPEED,
                seed=SEED, release_deg=0.0, Hs=hs, Tp=tp, duration=DURATION, skip=SKIP)
     return task, key, row

@@ -192,9 +192,8 @@ def flights(part, rundir):
             hs, tp = campaign.SEA[v]
             for label in labels:
                 key = f"turb_{label}_V{v:g}_s{s}_T{TURB_DURATION:g}"
-                out.append((("turb", setup, label, str(TUNINGS[label]),
-                             f"kaimal:{v:g},{campaign.TURBULENCE},seed={s}",
-                             campaign.waves_text(v, s), str(of / key), wind_folder, SKIP), key,
+                out.append((campaign.turbulent_task(setup, label, TUNINGS[label], v, s, of / key,
+                                                    wind_folder, SKIP), key,
                             dict(kind="turbulent", tuning=label, wind_speed=v, seed=s,
                                  release_deg=0.0, Hs=hs, Tp=tp, duration=TURB_DURATION,
                                  skip=SKIP)))
